@@ -28,11 +28,18 @@ pub struct Cli {
     pub command: Command,
 }
 
+// Parsed once per run: the size difference of the variants does not matter.
+#[allow(clippy::large_enum_variant)]
 #[derive(Subcommand, Debug)]
 pub enum Command {
-    /// Compute events and the 14 gait metrics of a recording.
+    /// Compute events and the 14 gait metrics of a recording (or a batch).
+    #[command(after_help = crate::commands::batch::ANALYZE_EXAMPLES)]
     Analyze(AnalyzeArgs),
     /// Calibrate the sensor from a standing rest and save the calibration.
+    #[command(after_help = "Examples:\n  \
+siana calibrate rest.csv --out calib.json\n  \
+siana calibrate walk.csv --preset pyshoe --rest 0:4 --out calib.json\n  \
+siana analyze run.csv --calibration calib.json --mass 70")]
     Calibrate(CalibrateArgs),
     /// Compare an analysis (`analyze --json`) with a reference: events,
     /// metrics, detection rates, Bland–Altman.
@@ -72,6 +79,9 @@ siana accuracy --check          fail if the committed report is stale (CI)\n  \
 siana accuracy --speeds 3 --seeds 1 --out /tmp/quick.md --plots /tmp/plots"
     )]
     Accuracy(AccuracyArgs),
+    /// Print a shell completion script (bash, zsh, fish, elvish, powershell).
+    #[command(after_help = crate::commands::completions::EXAMPLES)]
+    Completions(crate::commands::completions::CompletionsArgs),
 }
 
 #[derive(Args, Debug)]
@@ -239,8 +249,10 @@ pub struct CalibrationArgs {
 
 #[derive(Args, Debug)]
 pub struct AnalyzeArgs {
-    /// Recording (CSV).
-    pub input: PathBuf,
+    /// Recording (CSV); several files or directories (their *.csv
+    /// recordings) make a batch run, which needs --out-dir.
+    #[arg(required = true, value_name = "INPUT")]
+    pub inputs: Vec<PathBuf>,
     #[command(flatten)]
     pub frame: FrameArgs,
     #[command(flatten)]
@@ -278,9 +290,11 @@ pub struct AnalyzeArgs {
     /// Print `timing STAGE SECONDS` lines to stderr.
     #[arg(long)]
     pub timings: bool,
-    /// Print nothing on stdout (files are still written).
+    /// Print nothing on stdout and no progress bar (files are still written).
     #[arg(long, short)]
     pub quiet: bool,
+    #[command(flatten)]
+    pub tool: crate::commands::batch::ToolArgs,
 }
 
 #[derive(Args, Debug)]

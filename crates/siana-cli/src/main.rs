@@ -6,6 +6,7 @@
 mod cli;
 mod commands;
 mod error;
+mod html;
 mod input;
 mod output;
 
@@ -19,6 +20,7 @@ fn main() {
         cli::Command::Evaluate(args) => commands::evaluate::run(&args),
         cli::Command::Simulate(args) => commands::simulate::run(&args),
         cli::Command::Accuracy(args) => commands::accuracy::run(&args),
+        cli::Command::Completions(args) => commands::completions::run(&args),
     };
     if let Err(err) = result {
         if error::is_broken_pipe(&err) {

@@ -1,18 +1,29 @@
-//! `siana analyze`: the whole pipeline on one recording.
+//! `siana analyze`: the whole pipeline on one recording (or, with several
+//! inputs or `--out-dir`, a batch: [`super::batch`]).
 
 use std::io::Write;
+use std::path::Path;
 
-use siana_core::pipeline::{analyze, Method, PipelineSettings};
+use siana_core::pipeline::{analyze, Analysis, Method, Observer, PipelineSettings};
+use siana_core::sensor::{ImuSeries, SensorFrameSettings};
 
-use super::{calibration_settings, rest_arg, write_file, Watch};
+use super::{batch, calibration_settings, rest_arg, write_file, Watch};
 use crate::cli::{AnalyzeArgs, MethodArg};
 use crate::error::UsageError;
+use crate::html;
 use crate::input;
 use crate::output::{self, Exporter, Report};
 
-pub fn run(args: &AnalyzeArgs) -> anyhow::Result<()> {
+/// What every recording of one `analyze` run shares: the flags, checked once.
+pub struct Prepared {
+    pub frame: SensorFrameSettings,
+    pub method: Method,
+    pub settings: PipelineSettings,
+    pub saved: Option<siana_core::pipeline::CalibrationResult>,
+}
+
+pub fn prepare(args: &AnalyzeArgs) -> anyhow::Result<Prepared> {
     let frame = args.frame.frame()?;
-    let series = input::load(&args.input, &frame)?;
     let method = match args.method {
         MethodArg::Seed => Method::Seed,
         MethodArg::Zupt => Method::Zupt,
@@ -38,24 +49,56 @@ pub fn run(args: &AnalyzeArgs) -> anyhow::Result<()> {
         .as_deref()
         .map(super::calibrate::load)
         .transpose()?;
-    let rest = rest_arg(&args.calibration, &series)?;
-    let mut watch = Watch::new(args.timings, args.quiet);
-    let analysis = analyze(&series, &settings, saved.as_ref(), rest, &mut watch)
-        .map_err(|e| UsageError(format!("{}: {e}", args.input.display())))?;
+    Ok(Prepared {
+        frame,
+        method,
+        settings,
+        saved,
+    })
+}
 
-    let path = args.input.display().to_string();
+/// Reads and analyses one recording.
+pub fn analyze_file(
+    path: &Path,
+    p: &Prepared,
+    args: &AnalyzeArgs,
+    observer: &mut dyn Observer,
+) -> anyhow::Result<(ImuSeries, Analysis)> {
+    let series = input::load(path, &p.frame)?;
+    let rest = rest_arg(&args.calibration, &series)?;
+    let analysis = analyze(&series, &p.settings, p.saved.as_ref(), rest, observer)
+        .map_err(|e| UsageError(format!("{}: {e}", path.display())))?;
+    Ok((series, analysis))
+}
+
+pub fn run(args: &AnalyzeArgs) -> anyhow::Result<()> {
+    let prepared = prepare(args)?;
+    if let Some(plan) = batch::plan(args)? {
+        return batch::run(args, &prepared, &plan);
+    }
+    let input = &args.inputs[0];
+    let (series, analysis) = {
+        let mut watch = Watch::new(args.timings, args.quiet);
+        analyze_file(input, &prepared, args, &mut watch)?
+    };
+
+    let path = input.display().to_string();
     let report = Report {
         analysis: &analysis,
         input_path: &path,
         preset: args.frame.preset.name(),
         samples: series.len(),
-        method: method.name(),
+        method: prepared.method.name(),
     };
     if let Some(p) = &args.json {
         write_file(p, &output::json::Json.render(&report)?)?;
     }
     if let Some(p) = &args.csv {
         write_file(p, &output::csv::Csv.render(&report)?)?;
+    }
+    if let Some(p) = &args.tool.report {
+        let html = html::render(&report, &series, &args.tool)?;
+        write_file(p, html.as_bytes())?;
     }
     if !args.quiet {
         let mut out = std::io::stdout().lock();

@@ -2,13 +2,17 @@
 
 pub mod accuracy;
 pub mod analyze;
+pub mod batch;
 pub mod calibrate;
+pub mod completions;
 pub mod evaluate;
 pub mod simulate;
 
 use std::io::IsTerminal;
 use std::path::Path;
-use std::time::Instant;
+use std::time::{Duration, Instant};
+
+use indicatif::{ProgressBar, ProgressStyle};
 
 use siana_core::calibration::rest::RestPeriod;
 use siana_core::calibration::{AccelerometerSolver, CalibrationSettings};
@@ -85,47 +89,76 @@ pub fn calibration_settings(args: &CalibrationArgs) -> CalibrationSettings {
     s
 }
 
-/// Times stages for `--timings` and shows progress on an interactive stderr.
+/// Times stages for `--timings` and shows progress (an indicatif spinner,
+/// a bar while strides are counted) on an interactive stderr; nothing is
+/// drawn when stderr is not a terminal or with `--quiet`.
 pub struct Watch {
     timings: bool,
-    interactive: bool,
+    bar: ProgressBar,
     started: Option<(Stage, Instant)>,
+}
+
+/// True when progress may be drawn: stderr is a terminal and not `--quiet`.
+pub fn interactive(quiet: bool) -> bool {
+    !quiet && std::io::stderr().is_terminal()
 }
 
 impl Watch {
     pub fn new(timings: bool, quiet: bool) -> Self {
+        let bar = if interactive(quiet) {
+            let bar = ProgressBar::new_spinner();
+            bar.set_style(
+                ProgressStyle::with_template("{spinner} {msg}")
+                    .unwrap_or_else(|_| ProgressStyle::default_spinner()),
+            );
+            bar.enable_steady_tick(Duration::from_millis(100));
+            bar
+        } else {
+            ProgressBar::hidden()
+        };
         Watch {
             timings,
-            interactive: !quiet && std::io::stderr().is_terminal(),
+            bar,
             started: None,
         }
     }
 }
 
+impl Drop for Watch {
+    fn drop(&mut self) {
+        self.bar.finish_and_clear();
+    }
+}
+
 impl Observer for Watch {
     fn stage_started(&mut self, stage: Stage) {
-        if self.interactive {
-            eprint!("\r\x1b[K{} …", stage.name());
-        }
+        self.bar.set_message(format!("{} …", stage.name()));
         self.started = Some((stage, Instant::now()));
     }
     fn stage_finished(&mut self, stage: Stage) {
         if let Some((s, t)) = self.started.take() {
             if s == stage && self.timings {
-                if self.interactive {
-                    eprint!("\r\x1b[K");
-                }
-                eprintln!("timing {} {:.6}", stage.name(), t.elapsed().as_secs_f64());
+                // Above the bar when one is drawn; plain stderr otherwise.
+                self.bar.suspend(|| {
+                    eprintln!("timing {} {:.6}", stage.name(), t.elapsed().as_secs_f64())
+                });
             }
-        }
-        if self.interactive {
-            eprint!("\r\x1b[K");
         }
     }
     fn progress(&mut self, stage: Stage, done: usize, total: usize) {
-        if self.interactive && (done % 16 == 0 || done == total) {
-            eprint!("\r\x1b[K{} {done}/{total}", stage.name());
+        if self.bar.is_hidden() {
+            return;
         }
+        if self.bar.length() != Some(total as u64) {
+            self.bar.set_style(
+                ProgressStyle::with_template("{spinner} {msg} [{bar:30}] {pos}/{len}")
+                    .unwrap_or_else(|_| ProgressStyle::default_bar())
+                    .progress_chars("=> "),
+            );
+            self.bar.set_length(total as u64);
+            self.bar.set_message(stage.name());
+        }
+        self.bar.set_position(done as u64);
     }
 }
 
