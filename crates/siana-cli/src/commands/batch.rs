@@ -282,8 +282,9 @@ pub fn run(args: &AnalyzeArgs, p: &Prepared, plan: &Plan) -> anyhow::Result<()> 
     })?;
     if !plan.skipped.is_empty() && !args.quiet {
         eprintln!(
-            "siana: skipped {} files that are references or outputs, not recordings (*.reference.csv, *.vicon.csv, *.strides.csv, summary.csv)",
-            plan.skipped.len()
+            "siana: skipped {} {} that are references or outputs, not recordings (*.reference.csv, *.vicon.csv, *.strides.csv, summary.csv)",
+            plan.skipped.len(),
+            if plan.skipped.len() == 1 { "file" } else { "files" }
         );
     }
     let n = plan.recordings.len();
@@ -330,7 +331,8 @@ pub fn run(args: &AnalyzeArgs, p: &Prepared, plan: &Plan) -> anyhow::Result<()> 
     for ((path, name), (result, usage)) in plan.recordings.iter().zip(results) {
         let file = path.display().to_string();
         let result = result.map_err(|e| {
-            eprintln!("siana: error: {file}: {e:#}");
+            // Every error of a recording names its file already.
+            eprintln!("siana: error: {e:#}");
             failed += 1;
             failed_usage += usize::from(usage);
             format!("{e:#}")

@@ -45,12 +45,11 @@ fn event_marks(a: &Analysis) -> Vec<Mark> {
 }
 
 /// The readable window: [`WINDOW_STRIDES`] strides from the middle of the
-/// run, or the 5 s after the rest without strides.
+/// run, or the first 5 s without strides.
 pub fn window_s(a: &Analysis, duration_s: f64) -> (f64, f64) {
     let s = &a.strides;
     if s.is_empty() {
-        let start = a.calibration.rest_s.1.min(duration_s);
-        return (start, (start + 5.0).min(duration_s.max(start + 1e-3)));
+        return (0.0, duration_s.clamp(1e-3, 5.0));
     }
     let n = WINDOW_STRIDES.min(s.len());
     let first = (s.len() - n) / 2;

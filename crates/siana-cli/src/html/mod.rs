@@ -8,7 +8,7 @@ mod plots;
 
 use std::fmt::Write;
 
-use siana_lab::eval::fmt::{agreement_cells, fixed, fixed_or_dash, percent};
+use siana_lab::eval::fmt::{agreement_cells, fixed, percent};
 use siana_lab::eval::{evaluate, AnalysisJson, Evaluation, EvaluationSettings};
 
 use crate::commands::batch::ToolArgs;
@@ -79,9 +79,7 @@ const LEGEND: &str = r#"<p class="legend"><span class="sw landing"></span>right 
 
 fn summary_rows(r: &Report<'_>) -> Vec<Vec<String>> {
     let s = &r.analysis.summary;
-    let v = |x: Option<f64>, d: usize, u: &str| {
-        x.map_or("—".to_string(), |x| format!("{} {u}", fixed(x, d)))
-    };
+    let v = with_unit;
     [
         ("step time", v(s.mean_step_time_s, 3, "s")),
         ("stride time", v(s.mean_stride_time_s, 3, "s")),
@@ -105,6 +103,13 @@ fn summary_rows(r: &Report<'_>) -> Vec<Vec<String>> {
     .into_iter()
     .map(|(a, b)| vec![a.to_string(), b])
     .collect()
+}
+
+/// `v` with its unit, or "—".
+fn with_unit(v: Option<f64>, decimals: usize, unit: &str) -> String {
+    v.map_or("—".to_string(), |x| {
+        format!("{} {unit}", fixed(x, decimals))
+    })
 }
 
 fn matrix_rows(name: &str, m: &[[f64; 3]; 3]) -> Vec<Vec<String>> {
@@ -248,19 +253,13 @@ pub fn render(r: &Report<'_>, raw: &ImuSeries, tool: &ToolArgs) -> anyhow::Resul
     for (label, value) in [
         ("strides", s.stride_count.to_string()),
         ("distance", format!("{} m", fixed(s.distance_m, 1))),
-        (
-            "stride length",
-            fixed_or_dash(s.mean_stride_length_m, 2) + " m",
-        ),
+        ("stride length", with_unit(s.mean_stride_length_m, 2, "m")),
         (
             "cadence",
             s.mean_step_time_s
                 .map_or("—".into(), |t| format!("{} /min", fixed(60.0 / t, 0))),
         ),
-        (
-            "mean speed",
-            fixed_or_dash(s.mean_mean_speed_m_s, 2) + " m/s",
-        ),
+        ("mean speed", with_unit(s.mean_mean_speed_m_s, 2, "m/s")),
     ] {
         let _ = write!(
             o,
@@ -298,10 +297,13 @@ pub fn render(r: &Report<'_>, raw: &ImuSeries, tool: &ToolArgs) -> anyhow::Resul
         &mut o,
         &svg,
         &format!(
-            "Calibrated signals, {}–{} s ({} strides from the middle of the run), sensor frame: x right, y forward, z up.",
+            "Calibrated signals, {}–{} s ({}), sensor frame: x right, y forward, z up.",
             fixed(win.0, 2),
             fixed(win.1, 2),
-            figures::WINDOW_STRIDES.min(a.strides.len())
+            match figures::WINDOW_STRIDES.min(a.strides.len()) {
+                0 => "the start: no complete stride".to_string(),
+                n => format!("{n} strides from the middle of the run"),
+            }
         ),
     );
     let svg = figures::signals_svg(
