@@ -75,6 +75,7 @@ fn batch_writes_each_recording_as_a_single_run_would_and_reports_failures() {
     };
     let o1 = run(&out1, "1");
     let o2 = run(&out2, "2");
+    assert_eq!(o2.status.code(), Some(2));
     // One broken recording: exit 2 (bad input), the others still written.
     assert_eq!(
         o1.status.code(),
