@@ -18,3 +18,6 @@ else
   cargo test --workspace --no-fail-fast "$@"
 fi
 cargo test --workspace --doc
+# The HTML report in a real headless browser (installs Debian's chromium if
+# missing; prints SKIPPED outside CI when it cannot).
+scripts/test_browser.sh
