@@ -111,6 +111,7 @@ impl Watch {
                 ProgressStyle::with_template("{spinner} {msg}")
                     .unwrap_or_else(|_| ProgressStyle::default_spinner()),
             );
+            bar.set_message("reading the recording …");
             bar.enable_steady_tick(Duration::from_millis(100));
             bar
         } else {
