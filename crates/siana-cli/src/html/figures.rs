@@ -125,6 +125,9 @@ pub fn main_metrics(strides: &[StrideMetrics]) -> Vec<MetricOf> {
     m
 }
 
+/// Most strides whose trend points are drawn as dots too.
+const TREND_DOTS_MAX: usize = 80;
+
 /// Each main metric against the stride's start time.
 pub fn trends_svg(strides: &[StrideMetrics]) -> anyhow::Result<String> {
     let panels: Vec<Panel> = main_metrics(strides)
@@ -140,11 +143,14 @@ pub fn trends_svg(strides: &[StrideMetrics]) -> anyhow::Result<String> {
                 color: AFTER,
                 dots: false,
             });
-            p.traces.push(Trace {
-                points,
-                color: AFTER,
-                dots: true,
-            });
+            // Dots only while they stay apart (a few per 100 px).
+            if strides.len() <= TREND_DOTS_MAX {
+                p.traces.push(Trace {
+                    points,
+                    color: AFTER,
+                    dots: true,
+                });
+            }
             p
         })
         .collect();
