@@ -18,9 +18,13 @@ metrics per stride and in total.\n\n\
 Input is a CSV file with the columns acc_x, acc_y, acc_z, gyr_x, gyr_y, gyr_z (time_s optional, \
 other columns ignored). Start the recording with a few seconds standing still.",
     after_help = "Examples:\n  \
-siana analyze run.csv                          device format (mG, mdeg/s, 400 Hz)\n  \
+siana analyze run.csv                              device format (mG, mdeg/s, 400 Hz)\n  \
 siana analyze walk.csv --preset pyshoe --json out.json --csv strides.csv\n  \
-siana calibrate rest.csv --out calib.json && siana analyze run.csv --calibration calib.json --mass 70\n\n\
+siana calibrate rest.csv --out calib.json && siana analyze run.csv --calibration calib.json --mass 70\n  \
+siana analyze run.csv --mass 70 --report run.html  one HTML page with the plots\n  \
+siana analyze season/ --out-dir out/               a batch: out/NAME.json, out/summary.csv\n  \
+siana completions bash > ~/.local/share/bash-completion/completions/siana\n\n\
+Input formats: docs/input.md; output keys: docs/output.md; metrics: docs/metrics.md.\n\
 Exit codes: 0 success, 2 bad usage or bad input, 1 internal error."
 )]
 pub struct Cli {
