@@ -235,3 +235,62 @@ fn reference_needs_report() {
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("--report"));
 }
+
+#[test]
+fn gaitmap_report_shows_the_event_timing_agreement_of_siana_evaluate() {
+    let Some(data) = siana_lab::data::data_dir_or_skip("gaitmap-walk report") else {
+        return;
+    };
+    let g = data.join("gaitmap-walk");
+    let (right, right_ref, left_ref) = (
+        g.join("right_foot.csv"),
+        g.join("right_foot.reference.csv"),
+        g.join("left_foot.reference.csv"),
+    );
+    let d = scratch("report-gaitmap");
+    let (html_path, json_path, eval_path) = (d.join("r.html"), d.join("r.json"), d.join("e.json"));
+    siana(&[
+        "analyze",
+        "-q",
+        s(&right),
+        "--preset",
+        "gaitmap",
+        "--json",
+        s(&json_path),
+        "--report",
+        s(&html_path),
+        "--reference",
+        s(&right_ref),
+        "--left-reference",
+        s(&left_ref),
+    ]);
+    siana(&[
+        "evaluate",
+        s(&json_path),
+        "--reference",
+        s(&right_ref),
+        "--left-reference",
+        s(&left_ref),
+        "--json",
+        s(&eval_path),
+    ]);
+    let html = std::fs::read_to_string(&html_path).unwrap();
+    let eval: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(&eval_path).unwrap()).unwrap();
+    for e in eval["events"].as_array().unwrap() {
+        let a = &e["agreement"];
+        let key = format!("{}_s", e["event"].as_str().unwrap());
+        // Mocap events are exact: timing agreement and a Bland–Altman panel.
+        assert!(
+            html.contains(&format!(">{key} (")),
+            "no Bland–Altman panel for {key}"
+        );
+        let cells = format!(
+            "<td>{}</td><td>{:.3}</td><td>{:.3}</td>",
+            a["n"],
+            a["rmse"].as_f64().unwrap(),
+            a["mean_bias"].as_f64().unwrap()
+        );
+        assert!(html.contains(&cells), "{key}: {cells}");
+    }
+}
