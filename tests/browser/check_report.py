@@ -19,6 +19,7 @@ Usage: check_report.py CHROMIUM PAGE.html SHOT.png [--expect-console-errors]
 import base64
 import json
 import os
+import select
 import subprocess
 import sys
 import tempfile
@@ -70,7 +71,9 @@ class Browser:
 
     def _read_message(self, deadline):
         while b"\0" not in self.buf:
-            if time.time() > deadline:
+            left = deadline - time.time()
+            ready, _, _ = select.select([self.from_child], [], [], max(left, 0))
+            if not ready:
                 raise TimeoutError("no answer from Chromium")
             chunk = os.read(self.from_child, 1 << 20)
             if not chunk:
