@@ -5,9 +5,10 @@
 
 mod cli;
 mod commands;
-mod error;
-mod input;
-mod output;
+
+// Formats and errors live in the library (src/lib.rs), shared with the
+// Python package.
+use siana_cli::{error, input, output};
 
 use clap::Parser;
 

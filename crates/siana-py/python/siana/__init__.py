@@ -1,0 +1,355 @@
+"""SIANA Motion from Python: gait metrics from one foot-mounted IMU.
+
+One 6-DoF IMU (accelerometer + gyroscope) on the instep of the right shoe
+gives, per stride, the 14 metrics of the SIANA Motion thesis (2022): step,
+stride, stance and swing time, stride length, vertical oscillation, speed,
+forces, energy and power, plus totals. The computation is the Rust library
+behind the ``siana`` command; results are the same numbers, with the same
+keys, as ``siana analyze FILE --json`` (docs/output.md).
+
+Example::
+
+    import siana
+    result = siana.analyze("examples/pyshoe-jog.csv", preset="pyshoe")
+    result["summary"]["stride_count"]          # 14. number of strides
+    siana.strides_frame(result)                # pandas, one row per stride
+
+Functions:
+
+- :func:`analyze` — a recording (numpy array, pandas DataFrame or CSV path)
+  to a dict: ``summary``, ``strides``, ``events``, ``calibration``, ``input``.
+- :func:`strides_frame`, :func:`events_frame`, :func:`summary_frame` —
+  those results as pandas DataFrames (pandas is needed only for these).
+- :func:`simulate` — a synthetic recording with exact truth (for tests,
+  demos and examples/dask_cluster.py).
+
+Errors in the input or the arguments raise ``ValueError`` with the CLI's
+message (naming the file, line and column, or the parameter).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from typing import Any, Dict, Iterable, Mapping, Optional, Sequence, Tuple, Union
+
+import numpy as np
+
+from . import _native
+
+__all__ = [
+    "COLUMNS",
+    "PRESETS",
+    "METHODS",
+    "analyze",
+    "simulate",
+    "strides_frame",
+    "events_frame",
+    "summary_frame",
+    "__version__",
+]
+
+__version__: str = _native.VERSION
+
+#: The six input columns, in the order an (n, 6) array holds them.
+COLUMNS: Tuple[str, ...] = ("acc_x", "acc_y", "acc_z", "gyr_x", "gyr_y", "gyr_z")
+
+#: Input conventions (units, axes, rate) of known sources; see ``analyze``.
+PRESETS: Tuple[str, ...] = ("siana", "pyshoe", "gaitmap")
+
+#: Algorithm variants; ``gyro-zupt`` is the default and the most accurate.
+METHODS: Tuple[str, ...] = ("gyro-zupt", "seed", "zupt", "kalman")
+
+Recording = Union[np.ndarray, "os.PathLike[str]", str, Any]
+
+
+def _rows(data: Any) -> Tuple[np.ndarray, Optional[np.ndarray], str]:
+    """(n, 6) float64 rows, optional time_s and a default name from an array or DataFrame."""
+    columns = getattr(data, "columns", None)
+    if columns is not None:  # a pandas (or pandas-like) DataFrame
+        by_name = {str(c).lower(): c for c in columns}
+        missing = [c for c in COLUMNS if c not in by_name]
+        if missing:
+            raise ValueError(
+                f"<DataFrame>: no column '{missing[0]}' (it needs acc_x, acc_y, acc_z, "
+                f"gyr_x, gyr_y, gyr_z; time_s is optional); it has {list(columns)}"
+            )
+        try:
+            rows = np.asarray(data[[by_name[c] for c in COLUMNS]].to_numpy(), dtype=np.float64)
+            time_s = (
+                np.asarray(data[by_name["time_s"]].to_numpy(), dtype=np.float64)
+                if "time_s" in by_name
+                else None
+            )
+        except (TypeError, ValueError) as e:
+            raise ValueError(f"<DataFrame>: the columns must be numbers: {e}") from None
+        return rows, time_s, "<DataFrame>"
+    try:
+        rows = np.asarray(data, dtype=np.float64)
+    except (TypeError, ValueError) as e:
+        raise ValueError(f"<array>: the samples must be numbers: {e}") from None
+    if rows.ndim != 2 or rows.shape[1] != 6:
+        raise ValueError(
+            f"<array>: expected shape (n, 6) with columns acc_x, acc_y, acc_z, gyr_x, "
+            f"gyr_y, gyr_z; got {rows.shape}"
+        )
+    return rows, None, "<array>"
+
+
+def _rest(rest_s: Any) -> Optional[Tuple[float, float]]:
+    if rest_s is None:
+        return None
+    if isinstance(rest_s, str):
+        parts = rest_s.split(":")
+    else:
+        parts = list(rest_s)
+    try:
+        start, end = (float(p) for p in parts)
+    except (TypeError, ValueError):
+        raise ValueError(
+            f"invalid value {rest_s!r} for rest_s: expected (start_s, end_s) or 'START_S:END_S', e.g. (0, 8.5)"
+        ) from None
+    return start, end
+
+
+def analyze(
+    data: Recording,
+    preset: str = "siana",
+    rate_hz: Optional[float] = None,
+    mass_kg: Optional[float] = None,
+    method: str = "gyro-zupt",
+    *,
+    acc_unit: Optional[str] = None,
+    gyro_unit: Optional[str] = None,
+    axes: Optional[str] = None,
+    left_handed: bool = False,
+    rest_s: Union[None, str, Sequence[float]] = None,
+    acc_solver: str = "closed-form",
+    seed: int = 0,
+    beta: Optional[float] = None,
+    energy_constant: float = 1.0,
+    name: Optional[str] = None,
+) -> Dict[str, Any]:
+    """Compute gait events and the 14 metrics of one recording.
+
+    The same computation, settings and output as ``siana analyze FILE --json``:
+    for the same recording and options the returned dict equals the JSON the
+    CLI writes (docs/output.md describes every key).
+
+    Args:
+        data: the recording, one of
+            - a path (``str`` or ``os.PathLike``) to a CSV file with the columns
+              ``acc_x, acc_y, acc_z, gyr_x, gyr_y, gyr_z`` (``time_s``
+              optional, other columns ignored), read exactly as the CLI reads it;
+            - an ``(n, 6)`` array-like of numbers, columns in that order;
+            - a pandas DataFrame with those columns (any order, any case;
+              a ``time_s`` column is checked against the rate like the CLI
+              checks it).
+            Values are in the preset's units and axes (below). Start the
+            recording with a few seconds standing still: the calibration
+            uses that rest.
+        preset: input conventions of a known source:
+            ``"siana"`` the SIANA device: mG, mdeg/s, 400 Hz, left-handed frame;
+            ``"pyshoe"`` PyShoe VICON: m/s², rad/s, 200 Hz, X fwd, Y right, Z down;
+            ``"gaitmap"`` gaitmap foot frame: m/s², deg/s, 204.8 Hz, X toe, Y left, Z up.
+        rate_hz: sample rate in Hz (default: the preset's).
+        mass_kg: the runner's mass, kg; needed for landing/take-off force,
+            energy and power (else those are ``None`` and ``summary["notes"]`` says so).
+        method: ``"gyro-zupt"`` (default, the most accurate: gait-cycle events
+            from the sagittal angular rate, Kalman trajectory with zero-velocity
+            updates and RTS smoothing), ``"seed"`` (the 2022 thesis, faithfully),
+            ``"zupt"`` or ``"kalman"`` (thesis events with those trajectories).
+        acc_unit: override the preset's accelerometer unit: ``"mg"``, ``"g"``, ``"m/s2"``.
+        gyro_unit: override the gyroscope unit: ``"mdps"``, ``"dps"``, ``"rad/s"``.
+        axes: signed input columns giving the local X (right), Y (forward),
+            Z (up) axes, e.g. ``"y,x,-z"``; a mirroring map needs ``left_handed=True``.
+        left_handed: the input frame is left-handed.
+        rest_s: the standing rest to calibrate from, ``(start_s, end_s)`` or
+            ``"START_S:END_S"`` (default: detected within the first 10 s).
+        acc_solver: ``"closed-form"`` (default, fast) or ``"qhadam"`` (the thesis's iterations).
+        seed: seed of the gyroscope calibration's random windows (same seed, same result).
+        beta: Madgwick gain of the ``"seed"`` method, rad/s (other methods refuse it).
+        energy_constant: the energy calibration constant K_E (SPEC eq. 49).
+        name: what ``result["input"]["path"]`` and error messages call the
+            recording (default: the path as given, ``"<array>"`` or ``"<DataFrame>"``).
+
+    Returns:
+        A dict with the keys of docs/output.md: ``format``, ``method``,
+        ``input``, ``calibration`` (K_A, gyro bias, K_omega, losses, rest),
+        ``events`` (landing/toe-off times, s), ``strides`` (a list of dicts,
+        one per stride) and ``summary`` (totals, means and ``notes``).
+        Missing values are ``None``.
+
+    Raises:
+        ValueError: bad input or arguments, with the CLI's message (file,
+            line and column — rows of an array count as CSV lines, row + 2 —
+            or the parameter).
+
+    Example:
+        >>> import siana
+        >>> rec = siana.simulate(speed_m_s=3.0, strides=10, seed=1)
+        >>> r = siana.analyze(rec["data"], preset=rec["preset"], mass_kg=70)
+        >>> r["summary"]["stride_count"]
+        11
+    """
+    options = {
+        "preset": preset,
+        "rate_hz": None if rate_hz is None else float(rate_hz),
+        "acc_unit": acc_unit,
+        "gyro_unit": gyro_unit,
+        "axes": axes,
+        "left_handed": bool(left_handed),
+        "method": method,
+        "mass_kg": None if mass_kg is None else float(mass_kg),
+        "energy_constant": float(energy_constant),
+        "rest_s": _rest(rest_s),
+        "acc_solver": acc_solver,
+        "seed": int(seed),
+        "beta": None if beta is None else float(beta),
+    }
+    if seed < 0:
+        raise ValueError(f"invalid value {seed} for seed: expected a whole number ≥ 0")
+    if isinstance(data, (str, os.PathLike)):
+        path = os.fspath(data)
+        if name is not None:
+            raise ValueError("name applies to arrays and DataFrames; a CSV is named by its path")
+        text = _native.analyze_csv(path, options)
+    else:
+        rows, time_s, default = _rows(data)
+        text = _native.analyze_samples(
+            np.ascontiguousarray(rows).tobytes(),
+            None if time_s is None else np.ascontiguousarray(time_s).tobytes(),
+            default if name is None else str(name),
+            options,
+        )
+    return json.loads(text)
+
+
+def simulate(
+    speed_m_s: float = 3.0,
+    strides: int = 20,
+    seed: int = 1,
+    preset: str = "siana",
+    rate_hz: Optional[float] = None,
+    mass_kg: float = 70.0,
+    *,
+    mount_pitch_deg: Optional[float] = None,
+    ideal: bool = False,
+    impacts: bool = True,
+) -> Dict[str, Any]:
+    """Simulate a recording with exact truth (the ``siana simulate`` model).
+
+    A rigid foot lands, rolls, pushes off and swings; the IMU's specific
+    force and angular rate follow from the motion, with landing vibrations
+    and sensor errors (scale, cross-axis, bias, noise, quantisation,
+    saturation), a mounting tilt and a standing rest at both ends
+    (docs/simulator.md). Deterministic for the same arguments.
+
+    Args:
+        speed_m_s: running/walking speed, m/s (about 1 walking to 5 running).
+        strides: number of strides.
+        seed: seed of every random choice (same seed, same recording).
+        preset: units, axes and rate of the output rows (see ``analyze``).
+        rate_hz: sample rate, Hz (default: the preset's).
+        mass_kg: the runner's mass for the truth's forces, energy and power.
+        mount_pitch_deg: pitch of the sensor on the instep, degrees
+            (default: the simulator's −10°).
+        ideal: a perfect sensor (no errors): isolates the algorithm's error.
+        impacts: landing vibrations (``False``: none).
+
+    Returns:
+        ``{"data": (n, 6) float64 array in the preset's units (columns
+        COLUMNS), "rate_hz": float, "preset": str, "truth": dict}``; ``data``
+        equals what ``analyze`` reads from the CSV ``siana simulate`` writes,
+        and ``truth`` is its ``PREFIX.truth.json`` (exact events and metrics).
+
+    Raises:
+        ValueError: an invalid setting, naming it.
+
+    Example:
+        >>> rec = siana.simulate(speed_m_s=1.2, strides=8, preset="pyshoe")
+        >>> rec["data"].shape[1], rec["rate_hz"]
+        (6, 200.0)
+    """
+    if strides < 0 or seed < 0:
+        raise ValueError("strides and seed must be whole numbers ≥ 0")
+    samples, rate, truth = _native.simulate(
+        float(speed_m_s),
+        int(strides),
+        int(seed),
+        preset,
+        None if rate_hz is None else float(rate_hz),
+        float(mass_kg),
+        None if mount_pitch_deg is None else float(mount_pitch_deg),
+        bool(ideal),
+        bool(impacts),
+    )
+    data = np.frombuffer(samples, dtype=np.float64).reshape(-1, 6).copy()
+    return {"data": data, "rate_hz": rate, "preset": preset, "truth": json.loads(truth)}
+
+
+def _pandas():
+    try:
+        import pandas
+    except ImportError:  # pragma: no cover - exercised only without pandas
+        raise ImportError(
+            "this function returns a pandas DataFrame: pip install pandas (or siana[pandas])"
+        ) from None
+    return pandas
+
+
+def strides_frame(result: Mapping[str, Any]):
+    """One row per stride of an ``analyze`` result, as a pandas DataFrame.
+
+    Columns are the ``strides[]`` keys of docs/output.md in their order
+    (``index, start_s, end_s, step_time_s, stride_time_s, …, power_w``);
+    missing values are NaN. Needs pandas.
+
+    Example:
+        >>> siana.strides_frame(result)[["stride_time_s", "stride_length_m"]].describe()
+    """
+    pd = _pandas()
+    strides = list(result["strides"])
+    if strides:
+        return pd.DataFrame.from_records(strides, columns=list(strides[0].keys()))
+    return pd.DataFrame(columns=["index", "start_s", "end_s"])
+
+
+def events_frame(result: Mapping[str, Any]):
+    """The gait events of an ``analyze`` result, one row per event, in time order.
+
+    Columns: ``time_s`` (seconds from the first sample) and ``event``, one of
+    ``right_initial_contact`` (D_o, right landing), ``right_toe_off`` (D_f)
+    and ``left_initial_contact`` (I_o, left landing felt through the body).
+    Needs pandas.
+    """
+    pd = _pandas()
+    rows = [
+        (t, key[: -len("_s")])
+        for key, times in result["events"].items()
+        for t in times
+    ]
+    rows.sort(key=lambda r: (r[0], r[1]))
+    return pd.DataFrame(rows, columns=["time_s", "event"])
+
+
+def summary_frame(results: Union[Mapping[str, Mapping[str, Any]], Iterable[Mapping[str, Any]]]):
+    """One row per recording: the ``summary`` of several ``analyze`` results.
+
+    ``results`` is a mapping name → result (names become the index) or an
+    iterable of results (indexed by ``input.path``). Columns are the summary
+    keys (``stride_count``, ``distance_m``, ``mean_…``) without ``notes``,
+    plus ``method`` and ``samples``. Needs pandas.
+    """
+    pd = _pandas()
+    items = results.items() if isinstance(results, Mapping) else (
+        (r["input"]["path"], r) for r in results
+    )
+    names, rows = [], []
+    for name, r in items:
+        row = {k: v for k, v in r["summary"].items() if k != "notes"}
+        row["method"] = r["method"]
+        row["samples"] = r["input"]["samples"]
+        names.append(name)
+        rows.append(row)
+    return pd.DataFrame(rows, index=pd.Index(names, name="recording"))

@@ -1,0 +1,182 @@
+//! `siana._native`: the Rust side of the `siana` Python package.
+//!
+//! Thin on purpose: the recording is read (CSV, via the CLI's reader) or
+//! taken as raw rows (numpy/pandas, via the Python layer), analysed by
+//! `siana_core::pipeline::analyze` with the settings the CLI's flags would
+//! give, and rendered by the CLI's JSON exporter, so a result equals
+//! `siana analyze … --json` byte for byte. The Python layer
+//! (python/siana/__init__.py) parses that JSON into dicts and holds the
+//! docstrings and defaults.
+
+mod options;
+mod simulate;
+
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use siana_cli::error::UsageError;
+use siana_cli::input::Preset;
+use siana_cli::input::{self, RawRecording};
+use siana_cli::output::{json::Json, Exporter, Report};
+use siana_core::pipeline::{analyze, Method, PipelineSettings};
+use siana_core::sensor::SensorFrameSettings;
+
+use options::AnalyzeOptions;
+
+/// A usage error as Python's ValueError, with the CLI's message.
+fn value_error(e: UsageError) -> PyErr {
+    PyValueError::new_err(e.0)
+}
+
+/// The options checked and turned into settings before any input is read
+/// (as clap checks the CLI's flags first).
+struct Plan {
+    preset: Preset,
+    frame: SensorFrameSettings,
+    method: Method,
+    settings: PipelineSettings,
+}
+
+impl Plan {
+    fn new(options: &AnalyzeOptions) -> Result<Plan, UsageError> {
+        let (preset, frame) = options.frame()?;
+        let method = options.method()?;
+        let settings = options.pipeline(method)?;
+        Ok(Plan {
+            preset,
+            frame,
+            method,
+            settings,
+        })
+    }
+}
+
+/// Checks the raw rows as the CLI does, analyses them and renders the JSON.
+fn run(
+    raw: RawRecording,
+    name: &str,
+    plan: &Plan,
+    options: &AnalyzeOptions,
+) -> Result<String, UsageError> {
+    if let Some(t) = &raw.time_s {
+        input::check_time(t, plan.frame.sample_rate_hz, name)?;
+    }
+    input::check_range(&raw, &plan.frame, name)?;
+    let series = plan
+        .frame
+        .to_local(&raw.acc, &raw.gyr)
+        .map_err(|e| UsageError(format!("{name}: {e}")))?;
+    let rest = options.rest(&series)?;
+    let analysis = analyze(&series, &plan.settings, None, rest, &mut ())
+        .map_err(|e| UsageError(format!("{name}: {e}")))?;
+    let report = Report {
+        analysis: &analysis,
+        input_path: name,
+        preset: plan.preset.name(),
+        samples: series.len(),
+        method: plan.method.name(),
+    };
+    let bytes = Json
+        .render(&report)
+        .map_err(|e| UsageError(format!("{name}: cannot render the JSON: {e}")))?;
+    String::from_utf8(bytes).map_err(|e| UsageError(format!("{name}: {e}")))
+}
+
+/// `siana analyze PATH --json`: reads the CSV at `path` (the CLI's reader)
+/// and returns the analysis JSON. Releases the GIL while it works.
+#[pyfunction]
+fn analyze_csv(py: Python<'_>, path: &str, options: AnalyzeOptions) -> PyResult<String> {
+    py.detach(|| {
+        let plan = Plan::new(&options)?;
+        let raw = input::read_csv(std::path::Path::new(path))?;
+        run(raw, path, &plan, &options)
+    })
+    .map_err(value_error)
+}
+
+/// Decodes native-endian f64s (`numpy.ndarray.tobytes()` of a C-contiguous
+/// float64 array).
+fn f64s(bytes: &[u8], what: &str) -> Result<Vec<f64>, UsageError> {
+    if bytes.len() % 8 != 0 {
+        return Err(UsageError(format!(
+            "{what}: {} bytes is not a whole number of float64 values",
+            bytes.len()
+        )));
+    }
+    Ok(bytes
+        .chunks_exact(8)
+        .map(|c| {
+            let mut b = [0u8; 8];
+            b.copy_from_slice(c);
+            f64::from_ne_bytes(b)
+        })
+        .collect())
+}
+
+/// The rows of an (n, 6) float64 array (acc_x, acc_y, acc_z, gyr_x, gyr_y,
+/// gyr_z, in the preset's units and axes), checked as the CSV reader checks
+/// its cells: finite, and rows named as CSV lines (row + 2).
+fn rows(samples: &[u8], time_s: Option<&[u8]>, name: &str) -> Result<RawRecording, UsageError> {
+    const COLUMNS: [&str; 6] = ["acc_x", "acc_y", "acc_z", "gyr_x", "gyr_y", "gyr_z"];
+    let values = f64s(samples, name)?;
+    if values.len() % 6 != 0 {
+        return Err(UsageError(format!(
+            "{name}: {} values do not make rows of six (acc_x, acc_y, acc_z, gyr_x, gyr_y, gyr_z)",
+            values.len()
+        )));
+    }
+    if values.is_empty() {
+        return Err(UsageError(format!("{name}: no samples")));
+    }
+    let mut rec = RawRecording::default();
+    for (i, row) in values.chunks_exact(6).enumerate() {
+        if let Some(k) = row.iter().position(|v| !v.is_finite()) {
+            return Err(UsageError(format!(
+                "{name}: line {}, column '{}': '{}' is not finite",
+                i + 2,
+                COLUMNS[k],
+                row[k]
+            )));
+        }
+        rec.acc.push([row[0], row[1], row[2]]);
+        rec.gyr.push([row[3], row[4], row[5]]);
+    }
+    if let Some(t) = time_s {
+        let t = f64s(t, name)?;
+        if t.len() != rec.acc.len() {
+            return Err(UsageError(format!(
+                "{name}: time_s has {} values for {} samples",
+                t.len(),
+                rec.acc.len()
+            )));
+        }
+        rec.time_s = Some(t);
+    }
+    Ok(rec)
+}
+
+/// Analyses raw rows (see [`rows`]); `time_s`, if given, is checked against
+/// the rate as the CLI checks a CSV's time_s column.
+#[pyfunction]
+#[pyo3(signature = (samples, time_s, name, options))]
+fn analyze_samples(
+    py: Python<'_>,
+    samples: &[u8],
+    time_s: Option<&[u8]>,
+    name: &str,
+    options: AnalyzeOptions,
+) -> PyResult<String> {
+    py.detach(|| {
+        let plan = Plan::new(&options)?;
+        run(rows(samples, time_s, name)?, name, &plan, &options)
+    })
+    .map_err(value_error)
+}
+
+#[pymodule]
+fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(analyze_csv, m)?)?;
+    m.add_function(wrap_pyfunction!(analyze_samples, m)?)?;
+    m.add_function(wrap_pyfunction!(simulate::simulate, m)?)?;
+    m.add("VERSION", env!("CARGO_PKG_VERSION"))?;
+    Ok(())
+}

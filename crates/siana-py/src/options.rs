@@ -1,0 +1,126 @@
+//! The keyword arguments of `siana.analyze`, turned into the same settings
+//! the CLI's flags give (crates/siana-cli/src/commands/analyze.rs).
+
+use clap::ValueEnum;
+use pyo3::FromPyObject;
+use siana_cli::error::UsageError;
+use siana_cli::input::{AccUnitArg, FrameArgs, GyroUnitArg, Preset};
+use siana_core::calibration::rest::RestPeriod;
+use siana_core::calibration::AccelerometerSolver;
+use siana_core::pipeline::{Method, PipelineSettings};
+use siana_core::sensor::{ImuSeries, SensorFrameSettings};
+
+/// `siana.analyze`'s keyword arguments, as a dict built by the Python layer
+/// (python/siana/__init__.py), which holds the defaults and the docstring.
+#[derive(Debug, FromPyObject)]
+#[pyo3(from_item_all)]
+pub struct AnalyzeOptions {
+    pub preset: String,
+    pub rate_hz: Option<f64>,
+    pub acc_unit: Option<String>,
+    pub gyro_unit: Option<String>,
+    pub axes: Option<String>,
+    pub left_handed: bool,
+    pub method: String,
+    pub mass_kg: Option<f64>,
+    pub energy_constant: f64,
+    pub rest_s: Option<(f64, f64)>,
+    pub acc_solver: String,
+    pub seed: u64,
+    pub beta: Option<f64>,
+}
+
+/// Parses a value of one of the CLI's `ValueEnum`s, naming the parameter.
+fn choice<T: ValueEnum>(param: &str, text: &str) -> Result<T, UsageError> {
+    T::from_str(text, true).map_err(|_| {
+        let names: Vec<String> = T::value_variants()
+            .iter()
+            .filter_map(|v| v.to_possible_value().map(|p| p.get_name().to_string()))
+            .collect();
+        UsageError(format!(
+            "invalid value '{text}' for {param}: expected one of {}",
+            names.join(", ")
+        ))
+    })
+}
+
+/// A preset by name (`siana`, `pyshoe`, `gaitmap`).
+pub fn preset(text: &str) -> Result<Preset, UsageError> {
+    choice("preset", text)
+}
+
+impl AnalyzeOptions {
+    /// The input conventions: the preset with the overrides applied.
+    pub fn frame(&self) -> Result<(Preset, SensorFrameSettings), UsageError> {
+        let preset = preset(&self.preset)?;
+        let args = FrameArgs {
+            preset,
+            rate: self.rate_hz,
+            acc_unit: self
+                .acc_unit
+                .as_deref()
+                .map(|u| choice::<AccUnitArg>("acc_unit", u))
+                .transpose()?,
+            gyro_unit: self
+                .gyro_unit
+                .as_deref()
+                .map(|u| choice::<GyroUnitArg>("gyro_unit", u))
+                .transpose()?,
+            axes: self.axes.clone(),
+            left_handed: self.left_handed,
+        };
+        Ok((preset, args.frame()?))
+    }
+
+    /// The algorithm variant by its CLI name (`gyro-zupt`, `seed`, `zupt`, `kalman`).
+    pub fn method(&self) -> Result<Method, UsageError> {
+        Method::ALL
+            .into_iter()
+            .find(|m| m.name() == self.method)
+            .ok_or_else(|| {
+                let names: Vec<&str> = Method::ALL.iter().map(|m| m.name()).collect();
+                UsageError(format!(
+                    "invalid value '{}' for method: expected one of {}",
+                    self.method,
+                    names.join(", ")
+                ))
+            })
+    }
+
+    /// The pipeline settings, as `siana analyze` builds them from its flags.
+    pub fn pipeline(&self, method: Method) -> Result<PipelineSettings, UsageError> {
+        let mut s = PipelineSettings::for_method(method);
+        s.calibration.accelerometer.solver = match self.acc_solver.as_str() {
+            "closed-form" => AccelerometerSolver::ClosedForm,
+            "qhadam" => AccelerometerSolver::Qhadam,
+            other => {
+                return Err(UsageError(format!(
+                    "invalid value '{other}' for acc_solver: expected one of closed-form, qhadam"
+                )))
+            }
+        };
+        s.calibration.gyroscope.seed = self.seed;
+        if let Some(beta) = self.beta {
+            if method != Method::Seed {
+                return Err(UsageError(format!(
+                    "beta sets the seed method's Madgwick gain; method='{}' uses its own dynamic β (pass method='seed', or drop beta)",
+                    method.name()
+                )));
+            }
+            s.madgwick.beta = beta;
+        }
+        s.metrics.mass_kg = self.mass_kg;
+        s.metrics.energy_constant = self.energy_constant;
+        Ok(s)
+    }
+
+    /// The rest period `rest_s = (start, end)`, if given, against the recording.
+    pub fn rest(&self, series: &ImuSeries) -> Result<Option<RestPeriod>, UsageError> {
+        self.rest_s
+            .map(|(a, b)| {
+                RestPeriod::from_seconds(a, b, series.sample_rate_hz, series.len())
+                    .map_err(|e| UsageError(format!("rest_s ({a}, {b}): {e}")))
+            })
+            .transpose()
+    }
+}

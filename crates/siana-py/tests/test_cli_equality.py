@@ -1,0 +1,86 @@
+"""`siana.analyze` gives exactly the CLI's JSON (`siana analyze … --json`).
+
+Exact equality, no tolerance: both run the same Rust pipeline on the same
+f64 samples (the CLI's CSV reader, or the same values through numpy) and
+the same JSON renderer; serde_json's shortest round-trip floats parse back
+to the same doubles in Python.
+"""
+
+import numpy as np
+import pandas as pd
+import pytest
+
+import siana
+from conftest import EXAMPLE, diff
+
+
+@pytest.mark.parametrize(
+    "kwargs, flags",
+    [
+        ({}, []),
+        ({"mass_kg": 70.0}, ["--mass", "70"]),
+        ({"method": "seed", "mass_kg": 62.5}, ["--method", "seed", "--mass", "62.5"]),
+        ({"method": "zupt", "rest_s": (0, 2.5)}, ["--method", "zupt", "--rest", "0:2.5"]),
+        ({"method": "kalman", "acc_solver": "qhadam", "seed": 3}, ["--method", "kalman", "--acc-solver", "qhadam", "--seed", "3"]),
+    ],
+    ids=["default", "mass", "seed-method", "zupt-rest", "kalman-qhadam"],
+)
+def test_csv_path_equals_cli_key_by_key(cli, kwargs, flags):
+    expected = cli("analyze", EXAMPLE, "--preset", "pyshoe", *flags)
+    got = siana.analyze(EXAMPLE, preset="pyshoe", **kwargs)
+    assert diff(got, expected) == []
+    assert got["summary"]["stride_count"] > 5  # the comparison is not of two empty results
+
+
+def test_overrides_equal_cli(cli):
+    """Unit/axis/rate overrides reach the same frame as the CLI's flags."""
+    flags = ["--preset", "gaitmap", "--rate", "200", "--gyro-unit", "rad/s", "--acc-unit", "m/s2", "--axes", "y,x,-z"]
+    expected = cli("analyze", EXAMPLE, *flags)
+    got = siana.analyze(EXAMPLE, preset="gaitmap", rate_hz=200, gyro_unit="rad/s", acc_unit="m/s2", axes="y,x,-z")
+    assert diff(got, expected) == []
+
+
+def test_numpy_array_equals_csv():
+    """The same samples as an (n, 6) array: the same result (numpy's parser
+    and Rust's are both correctly rounded, so the doubles are identical)."""
+    table = np.loadtxt(EXAMPLE, delimiter=",", skiprows=1)
+    assert table.shape[1] == 7  # time_s + six columns
+    got = siana.analyze(table[:, 1:], preset="pyshoe", name=EXAMPLE)
+    assert diff(got, siana.analyze(EXAMPLE, preset="pyshoe")) == []
+
+
+def test_dataframe_equals_csv_any_column_order_and_case():
+    df = pd.read_csv(EXAMPLE)
+    shuffled = df[["gyr_z", "time_s", "acc_y", "acc_x", "gyr_x", "acc_z", "gyr_y"]]
+    shuffled.columns = [c.upper() for c in shuffled.columns]
+    got = siana.analyze(shuffled, preset="pyshoe", name=EXAMPLE)
+    assert diff(got, siana.analyze(EXAMPLE, preset="pyshoe")) == []
+
+
+def test_default_names():
+    rows = np.loadtxt(EXAMPLE, delimiter=",", skiprows=1)[:, 1:]
+    assert siana.analyze(rows, preset="pyshoe")["input"]["path"] == "<array>"
+    df = pd.DataFrame(rows, columns=siana.COLUMNS)
+    assert siana.analyze(df, preset="pyshoe")["input"]["path"] == "<DataFrame>"
+
+
+def test_simulate_equals_cli_simulate(siana_bin, tmp_path, cli):
+    """`siana.simulate` gives the rows and truth `siana simulate` writes, and
+    their analysis equals the CLI's analysis of that file."""
+    import json
+    import subprocess
+
+    prefix = tmp_path / "run"
+    subprocess.run(
+        [siana_bin, "simulate", "--out", str(prefix), "--speed", "2.5", "--strides", "12", "--seed", "4", "--preset", "pyshoe"],
+        check=True,
+        capture_output=True,
+    )
+    rec = siana.simulate(speed_m_s=2.5, strides=12, seed=4, preset="pyshoe")
+    file_rows = np.loadtxt(f"{prefix}.csv", delimiter=",", skiprows=1)[:, 1:]
+    assert rec["rate_hz"] == 200.0
+    assert np.array_equal(rec["data"], file_rows)
+    assert diff(rec["truth"], json.loads(open(f"{prefix}.truth.json").read())) == []
+    expected = cli("analyze", f"{prefix}.csv", "--preset", "pyshoe", "--mass", "70")
+    got = siana.analyze(rec["data"], preset="pyshoe", mass_kg=70, name=f"{prefix}.csv")
+    assert diff(got, expected) == []
