@@ -18,3 +18,5 @@ else
   cargo test --workspace --no-fail-fast "$@"
 fi
 cargo test --workspace --doc
+# The Python package (crates/siana-py) and the Dask example: pytest in a venv.
+scripts/test_python.sh

@@ -8,7 +8,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 start=$(date +%s)
-venv=target/python-venv
+venv="${SIANA_PY_VENV:-target/python-venv}"
 req=crates/siana-py/requirements-test.txt
 
 skip_or_fail() {
@@ -29,7 +29,7 @@ py="$venv/bin/python"
 export PATH="$PWD/$venv/bin:$PATH"
 # Re-install only when the pins changed (a stamp beside the venv).
 if ! cmp -s "$req" "$venv/requirements.stamp"; then
-  if ! "$py" -m pip install -q --disable-pip-version-check -r "$req"; then
+  if ! "$py" -m pip install -q --disable-pip-version-check --timeout 30 --retries 2 -r "$req"; then
     skip_or_fail "pip could not install $req (no package index reachable?)"
   fi
   cp "$req" "$venv/requirements.stamp"
@@ -37,9 +37,11 @@ fi
 
 # The package as a user installs it (no build isolation: maturin is pinned above).
 "$py" -m pip install -q --disable-pip-version-check --no-build-isolation --force-reinstall --no-deps ./crates/siana-py
-# The CLI the equality test compares against.
-cargo build -q -p siana-cli --bin siana
+# The CLI the equality tests compare against (the test profile: the binary
+# scripts/test.sh's nextest run has just built, so nothing is rebuilt).
+cargo build -q --profile test -p siana-cli --bin siana
 export SIANA_BIN="$PWD/target/debug/siana"
 echo "python package built and installed ($(( $(date +%s) - start )) s)"
-"$py" -m pytest -q crates/siana-py/tests "$@"
+# -rs: name every skipped test and why (the shared-data ones without the data).
+"$py" -m pytest -q -rs crates/siana-py/tests "$@"
 echo "python tests: $(( $(date +%s) - start )) s"
