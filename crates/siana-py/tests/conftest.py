@@ -54,7 +54,7 @@ def data_dir():
     env = os.environ.get("SIANA_DATA_DIR")
     d = Path(env) if env else ROOT.parent / "shared" / "data"
     if not (d / "pyshoe-vicon").is_dir() or not (d / "gaitmap-walk").is_dir():
-        pytest.skip(f"SKIPPED: the shared recordings were not found at {d} (set SIANA_DATA_DIR)")
+        pytest.skip(f"the shared recordings were not found at {d} (set SIANA_DATA_DIR)")
     return d
 
 

@@ -22,3 +22,13 @@ def test_python_md_examples_print_what_the_doc_says():
         with contextlib.redirect_stdout(out):
             exec(compile(code, "docs/python.md", "exec"), {})
         assert out.getvalue() == expected
+
+
+def test_docstring_examples_run():
+    """The `>>>` examples in the package's docstrings give what they show."""
+    import doctest
+
+    import siana
+
+    failures, tried = doctest.testmod(siana, extraglobs={"siana": siana}, optionflags=doctest.ELLIPSIS)
+    assert tried >= 8 and failures == 0

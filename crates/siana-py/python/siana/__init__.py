@@ -306,7 +306,10 @@ def strides_frame(result: Mapping[str, Any]):
     missing values are NaN. Needs pandas.
 
     Example:
-        >>> siana.strides_frame(result)[["stride_time_s", "stride_length_m"]].describe()
+        >>> r = siana.analyze(siana.simulate(strides=5)["data"])
+        >>> df = siana.strides_frame(r)
+        >>> len(df), list(df.columns[:3])
+        (5, ['index', 'start_s', 'end_s'])
     """
     pd = _pandas()
     strides = list(result["strides"])
@@ -322,6 +325,11 @@ def events_frame(result: Mapping[str, Any]):
     ``right_initial_contact`` (D_o, right landing), ``right_toe_off`` (D_f)
     and ``left_initial_contact`` (I_o, left landing felt through the body).
     Needs pandas.
+
+    Example:
+        >>> r = siana.analyze(siana.simulate(strides=5)["data"])
+        >>> int((siana.events_frame(r)["event"] == "right_initial_contact").sum())
+        6
     """
     pd = _pandas()
     rows = [
@@ -340,6 +348,12 @@ def summary_frame(results: Union[Mapping[str, Mapping[str, Any]], Iterable[Mappi
     iterable of results (indexed by ``input.path``). Columns are the summary
     keys (``stride_count``, ``distance_m``, ``mean_…``) without ``notes``,
     plus ``method`` and ``samples``. Needs pandas.
+
+    Example:
+        >>> runs = {f"{v} m/s": siana.simulate(speed_m_s=v, strides=5) for v in (2.0, 4.0)}
+        >>> table = siana.summary_frame({k: siana.analyze(r["data"]) for k, r in runs.items()})
+        >>> table["stride_count"].tolist()
+        [6, 6]
     """
     pd = _pandas()
     items = results.items() if isinstance(results, Mapping) else (
