@@ -53,6 +53,20 @@ def test_deterministic(sim):
     assert not np.array_equal(other["data"][: len(sim["data"])], sim["data"][: len(other["data"])])
 
 
+def test_threads_give_the_same_results(sim):
+    """Threads may analyse side by side (the GIL is released while the
+    pipeline works); each gets exactly the sequential result."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    speeds = (1.5, 2.5, 3.5, 4.5)
+    recs = [siana.simulate(speed_m_s=v, strides=8, seed=3) for v in speeds]
+    sequential = [siana.analyze(r["data"]) for r in recs]
+    with ThreadPoolExecutor(max_workers=4) as pool:
+        threaded = list(pool.map(lambda r: siana.analyze(r["data"]), recs))
+    for a, b in zip(threaded, sequential):
+        assert diff(a, b) == []
+
+
 def test_non_contiguous_and_integer_arrays(sim):
     """Fortran order, a strided view and Python lists are the same samples."""
     expected = siana.analyze(sim["data"], preset="siana")

@@ -74,13 +74,19 @@ def test_script_on_a_local_cluster(tmp_path):
     assert list(table.index) == [str(d / "run0.csv"), str(d / "run1.csv")]
     assert (table["stride_count"] == 13).all()  # 12 strides: 13 right landings
     assert "2 analysed, 0 failed" in run.stderr
+    # A running cluster, reached by its address as a real one would be
+    # (--scheduler): here a LocalCluster on the loopback interface.
     (d / "broken.csv").write_text("acc_x,acc_y,acc_z,gyr_x,gyr_y,gyr_z\n1,2,oops,4,5,6\n")
-    run = subprocess.run(
-        [sys.executable, str(ROOT / "examples" / "dask_cluster.py"), str(d), "--workers", "2"],
-        capture_output=True, text=True, timeout=300,
-    )
-    assert run.returncode == 1
+    with distributed.LocalCluster(
+        n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None, host="127.0.0.1"
+    ) as cluster:
+        run = subprocess.run(
+            [sys.executable, str(ROOT / "examples" / "dask_cluster.py"), str(d), "--scheduler", cluster.scheduler_address],
+            capture_output=True, text=True, timeout=300,
+        )
+    assert run.returncode == 1, run.stderr
     assert "FAILED" in run.stderr and "line 2, column 'acc_z'" in run.stderr
+    assert "2 analysed, 1 failed" in run.stderr
 
 
 def test_shared_data_on_a_local_cluster(data_dir):
