@@ -37,9 +37,10 @@ fi
 
 # The package as a user installs it (no build isolation: maturin is pinned above).
 "$py" -m pip install -q --disable-pip-version-check --no-build-isolation --force-reinstall --no-deps ./crates/siana-py
-# The CLI the equality tests compare against (the test profile: the binary
-# scripts/test.sh's nextest run has just built, so nothing is rebuilt).
-cargo build -q --profile test -p siana-cli --bin siana
+# The CLI the equality tests compare against: the binary scripts/test.sh's
+# test run builds (the same `cargo test --workspace` selection and profile,
+# so after that run this compiles nothing).
+cargo test -q --workspace --no-run
 export SIANA_BIN="$PWD/target/debug/siana"
 echo "python package built and installed ($(( $(date +%s) - start )) s)"
 # -rs: name every skipped test and why (the shared-data ones without the data).
