@@ -21,3 +21,5 @@ cargo test --workspace --doc
 # The HTML report in a real headless browser (installs Debian's chromium if
 # missing; prints SKIPPED outside CI when it cannot).
 scripts/test_browser.sh
+# The Python package (crates/siana-py) and the Dask example: pytest in a venv.
+scripts/test_python.sh
