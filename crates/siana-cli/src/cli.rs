@@ -239,8 +239,13 @@ pub struct CalibrationArgs {
 
 #[derive(Args, Debug)]
 pub struct AnalyzeArgs {
-    /// Recording (CSV).
+    /// Recording (CSV); `-` reads standard input (with --stream).
     pub input: PathBuf,
+    /// Analyse in bounded memory as the samples arrive (the on-device
+    /// driver): one JSON line per stride the moment it completes, then a
+    /// summary line (docs/streaming.md).
+    #[arg(long)]
+    pub stream: bool,
     #[command(flatten)]
     pub frame: FrameArgs,
     #[command(flatten)]

@@ -39,6 +39,7 @@ pub mod metrics;
 pub mod orientation;
 pub mod pipeline;
 pub mod sensor;
+pub mod stream;
 pub mod strides;
 
 pub use error::CoreError;

@@ -11,6 +11,12 @@ use crate::input;
 use crate::output::{self, Exporter, Report};
 
 pub fn run(args: &AnalyzeArgs) -> anyhow::Result<()> {
+    if args.stream {
+        return super::stream::run(args);
+    }
+    if args.input.as_os_str() == "-" {
+        return Err(UsageError("reading standard input ('-') needs --stream".into()).into());
+    }
     let frame = args.frame.frame()?;
     let series = input::load(&args.input, &frame)?;
     let method = match args.method {

@@ -5,6 +5,7 @@ pub mod analyze;
 pub mod calibrate;
 pub mod evaluate;
 pub mod simulate;
+pub mod stream;
 
 use std::io::IsTerminal;
 use std::path::Path;

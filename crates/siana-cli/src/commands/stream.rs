@@ -1,0 +1,232 @@
+//! `siana analyze --stream FILE|-`: the bounded-memory driver
+//! (`siana_core::stream`) fed one CSV line at a time, each stride printed
+//! as one JSON line the moment it completes, then one summary line
+//! (docs/output.md, "Streamed strides"). With `-` the samples are read
+//! from standard input as they arrive (a Bluetooth bridge, `tail -f`).
+//!
+//! The CSV conventions are `input.rs`'s (header names, `#` comments,
+//! `time_s` optional, the same range limits); the reading is line by line
+//! here because `input::parse_csv` needs the whole text.
+
+use std::fs::File;
+use std::io::{BufRead, BufReader, Write};
+
+use serde::Serialize;
+use siana_core::metrics::{StrideMetrics, Summary};
+use siana_core::stream::{StreamAnalyzer, StreamSettings, StreamStride};
+
+use crate::cli::{AnalyzeArgs, MethodArg};
+use crate::error::UsageError;
+use crate::input::{MAX_ACC_M_S2, MAX_GYRO_RAD_S};
+
+const COLUMNS: [&str; 6] = ["acc_x", "acc_y", "acc_z", "gyr_x", "gyr_y", "gyr_z"];
+
+#[derive(Serialize)]
+struct StrideEvents {
+    right_initial_contact_s: f64,
+    next_right_initial_contact_s: f64,
+    right_toe_off_s: Option<f64>,
+    left_initial_contact_s: Option<f64>,
+}
+
+#[derive(Serialize)]
+struct StrideLine<'a> {
+    record: &'static str,
+    stride: &'a StrideMetrics,
+    events: StrideEvents,
+    /// Mid-stance instants the trajectory was read between, s.
+    mid_stances_s: Option<[f64; 2]>,
+    emitted_at_s: f64,
+    summary: &'a Summary,
+}
+
+#[derive(Serialize)]
+struct Rest {
+    rest_s: [f64; 2],
+    provisional: bool,
+}
+
+#[derive(Serialize)]
+struct SummaryLine<'a> {
+    record: &'static str,
+    format: &'static str,
+    samples: u64,
+    sample_rate_hz: f64,
+    calibration: Option<Rest>,
+    summary: &'a Summary,
+}
+
+/// Version of the JSON-lines records.
+pub const FORMAT: &str = "siana-stream/1";
+
+fn refuse(what: &str) -> anyhow::Result<()> {
+    Err(UsageError(format!("--stream does not support {what}")).into())
+}
+
+pub fn run(args: &AnalyzeArgs) -> anyhow::Result<()> {
+    if args.method != MethodArg::GyroZupt {
+        return refuse("--method (it streams the default method, gyro-zupt)");
+    }
+    if args.json.is_some() || args.csv.is_some() {
+        return refuse("--json/--csv (it prints JSON lines on stdout)");
+    }
+    if args.beta.is_some() || args.calibration.rest.is_some() {
+        return refuse("--beta or --rest (the rest is found in the stream)");
+    }
+    let frame = args.frame.frame()?;
+    let mut settings = StreamSettings::new(frame);
+    settings.metrics.mass_kg = args.mass;
+    settings.metrics.energy_constant = args.energy_constant;
+    if let Some(path) = &args.calibration_file {
+        settings.calibration = Some(super::calibrate::load(path)?.calibration);
+    }
+    let mut analyzer: Box<StreamAnalyzer> =
+        Box::new(StreamAnalyzer::new(&settings).map_err(|e| UsageError(format!("{e}")))?);
+    let name = args.input.display().to_string();
+    let reader: Box<dyn BufRead> = if name == "-" {
+        Box::new(BufReader::new(std::io::stdin()))
+    } else {
+        let f =
+            File::open(&args.input).map_err(|e| UsageError(format!("{name}: cannot read: {e}")))?;
+        Box::new(BufReader::new(f))
+    };
+    let fs = frame.sample_rate_hz;
+    let ka = frame.acc_unit.to_m_s2();
+    let kg = frame.gyro_unit.to_rad_s();
+    let mut out = std::io::stdout().lock();
+    let mut print = |s: &StreamStride| -> anyhow::Result<()> {
+        let t = |k: usize| k as f64 / fs;
+        let line = StrideLine {
+            record: "stride",
+            stride: &s.metrics,
+            events: StrideEvents {
+                right_initial_contact_s: t(s.events.start),
+                next_right_initial_contact_s: t(s.events.end),
+                right_toe_off_s: s.events.toe_off.map(t),
+                left_initial_contact_s: s.events.left_contact.map(t),
+            },
+            mid_stances_s: s.mid_stances.map(|(a, b)| [t(a), t(b)]),
+            emitted_at_s: s.emitted_at as f64 / fs,
+            summary: &s.summary,
+        };
+        let mut text = serde_json::to_vec(&line)?;
+        text.push(b'\n');
+        // One write per line, flushed: a reader sees each stride at once.
+        out.write_all(&text)?;
+        out.flush()?;
+        Ok(())
+    };
+
+    let mut header: Option<([usize; 6], Option<usize>)> = None;
+    let mut last_time: Option<f64> = None;
+    let mut samples = 0u64;
+    for (n, line) in reader.lines().enumerate() {
+        let line_no = n + 1;
+        let line = line.map_err(|e| UsageError(format!("{name}: line {line_no}: {e}")))?;
+        let text = line.trim();
+        if text.is_empty() || text.starts_with('#') {
+            continue;
+        }
+        let fields: Vec<&str> = text.split(',').map(str::trim).collect();
+        let Some((idx, time_idx)) = header else {
+            header = Some(parse_header(&fields, &name, line_no)?);
+            continue;
+        };
+        let value = |i: usize, col: &str| -> Result<f64, UsageError> {
+            let raw = fields.get(i).copied().unwrap_or("");
+            raw.parse::<f64>()
+                .ok()
+                .filter(|v| v.is_finite())
+                .ok_or_else(|| {
+                    UsageError(format!(
+                        "{name}: line {line_no}, column '{col}': '{raw}' is not a finite number"
+                    ))
+                })
+        };
+        let mut v = [0.0f64; 6];
+        for k in 0..6 {
+            v[k] = value(idx[k], COLUMNS[k])?;
+            let (si, limit) = match k < 3 {
+                true => (v[k] * ka, MAX_ACC_M_S2),
+                false => (v[k] * kg, MAX_GYRO_RAD_S),
+            };
+            if si.abs() > limit {
+                return Err(UsageError(format!(
+                    "{name}: line {line_no}, column '{}': {} is beyond any IMU's range; check --acc-unit/--gyro-unit or the data",
+                    COLUMNS[k], v[k]
+                ))
+                .into());
+            }
+        }
+        if let Some(ti) = time_idx {
+            let t = value(ti, "time_s")?;
+            if let Some(prev) = last_time {
+                let dt = t - prev;
+                if !(dt > 0.0 && dt <= 1.5 / fs) {
+                    return Err(UsageError(format!(
+                        "{name}: line {line_no}, column 'time_s': step of {dt:.6} s; at {fs} Hz each step should be {:.6} s (samples missing, out of order, or a wrong --rate)",
+                        1.0 / fs
+                    ))
+                    .into());
+                }
+            }
+            last_time = Some(t);
+        }
+        samples += 1;
+        let f = |x: f64| x as f32;
+        if let Some(s) = analyzer.push([f(v[0]), f(v[1]), f(v[2])], [f(v[3]), f(v[4]), f(v[5])]) {
+            print(&s)?;
+        }
+    }
+    if header.is_none() {
+        return Err(UsageError(format!("{name}: no header line (acc_x, …, gyr_z)")).into());
+    }
+    let mut failed: Option<anyhow::Error> = None;
+    let summary = analyzer.finish(|s| {
+        if failed.is_none() {
+            failed = print(&s).err();
+        }
+    });
+    if let Some(e) = failed {
+        return Err(e);
+    }
+    let calibration = analyzer.rest().map(|r| Rest {
+        rest_s: [r.start as f64 / fs, r.end as f64 / fs],
+        provisional: r.provisional,
+    });
+    if calibration.is_none() && settings.calibration.is_none() {
+        eprintln!("siana: warning: {name}: no still period found to calibrate from; no strides were analysed");
+    }
+    let line = SummaryLine {
+        record: "summary",
+        format: FORMAT,
+        samples,
+        sample_rate_hz: fs,
+        calibration,
+        summary: &summary,
+    };
+    let mut text = serde_json::to_vec(&line)?;
+    text.push(b'\n');
+    let mut out = std::io::stdout().lock();
+    out.write_all(&text)?;
+    out.flush()?;
+    Ok(())
+}
+
+/// Column positions of the six signals and `time_s` (as `input::parse_csv`).
+fn parse_header(
+    fields: &[&str],
+    name: &str,
+    line_no: usize,
+) -> Result<([usize; 6], Option<usize>), UsageError> {
+    let find = |col: &str| fields.iter().position(|h| h.eq_ignore_ascii_case(col));
+    let mut idx = [0usize; 6];
+    for (slot, col) in idx.iter_mut().zip(COLUMNS) {
+        *slot = find(col).ok_or_else(|| {
+            UsageError(format!(
+                "{name}: line {line_no}: the header has no column '{col}' (it needs acc_x, acc_y, acc_z, gyr_x, gyr_y, gyr_z; time_s is optional)"
+            ))
+        })?;
+    }
+    Ok((idx, find("time_s")))
+}

@@ -1,0 +1,143 @@
+//! `siana analyze --stream`: strides come out as JSON lines while the
+//! input is still arriving, and a file and a pipe give the same lines.
+
+use std::io::{BufRead, BufReader, Write};
+use std::process::{Command, Stdio};
+use std::sync::mpsc;
+use std::time::Duration;
+
+use siana_core::sensor::SensorFrameSettings;
+use siana_lab::sim::{simulate, write_csv, SimulationSettings};
+
+/// A simulated jog in the device's own units (mG, mdeg/s, 400 Hz).
+fn device_csv(strides: usize) -> String {
+    let rec = simulate(&SimulationSettings {
+        speed_m_s: 2.5,
+        strides,
+        seed: 7,
+        ..Default::default()
+    })
+    .unwrap();
+    let mut out = Vec::new();
+    write_csv(&mut out, &rec.series, &SensorFrameSettings::SIANA).unwrap();
+    String::from_utf8(out).unwrap()
+}
+
+fn siana() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_siana"))
+}
+
+#[test]
+fn a_stride_line_arrives_before_stdin_is_closed() {
+    let csv = device_csv(8);
+    let lines: Vec<&str> = csv.lines().collect();
+    let mut child = siana()
+        .args(["analyze", "--stream", "-"])
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let stdout = child.stdout.take().unwrap();
+    let (tx, rx) = mpsc::channel::<String>();
+    let reader = std::thread::spawn(move || {
+        for line in BufReader::new(stdout).lines() {
+            if tx.send(line.unwrap()).is_err() {
+                break;
+            }
+        }
+    });
+    let mut stdin = child.stdin.take().unwrap();
+    // Write the first 80 % (10 s rest + 6 of the 8 strides), line by line,
+    // keep stdin open and wait for a stride line: a driver that waited for
+    // the end of input would send nothing and the wait would time out.
+    let written = lines.len() * 8 / 10;
+    for l in &lines[..written] {
+        writeln!(stdin, "{l}").unwrap();
+    }
+    stdin.flush().unwrap();
+    let line = rx
+        .recv_timeout(Duration::from_secs(60))
+        .expect("no stride line while stdin was open");
+    let v: serde_json::Value = serde_json::from_str(&line).unwrap();
+    assert_eq!(v["record"], "stride");
+    assert_eq!(v["stride"]["index"], 0);
+    // Latency (issue 7: at most one stride + 0.5 s after the stride ends),
+    // in samples of the input: the line came by the sample written last.
+    let end_s = v["stride"]["end_s"].as_f64().unwrap();
+    let stride_s = v["stride"]["stride_time_s"].as_f64().unwrap();
+    let emitted_s = v["emitted_at_s"].as_f64().unwrap();
+    assert!(
+        emitted_s - end_s <= stride_s + 0.5,
+        "{emitted_s} {end_s} {stride_s}"
+    );
+    // It was emitted at a sample already written (header: line 0).
+    assert!(emitted_s <= (written - 1) as f64 / 400.0, "{emitted_s}");
+    // The rest of the input.
+    for l in &lines[written..] {
+        writeln!(stdin, "{l}").unwrap();
+    }
+    drop(stdin);
+    let rest: Vec<String> = rx.iter().collect();
+    reader.join().unwrap();
+    assert!(child.wait().unwrap().success());
+    let last: serde_json::Value = serde_json::from_str(rest.last().unwrap()).unwrap();
+    assert_eq!(last["record"], "summary");
+    assert_eq!(last["format"], "siana-stream/1");
+}
+
+#[test]
+fn file_and_pipe_give_the_same_lines() {
+    let csv = device_csv(6);
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("stream");
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("jog.csv");
+    std::fs::write(&path, &csv).unwrap();
+    let from_file = siana()
+        .args(["analyze", "--stream"])
+        .arg(&path)
+        .output()
+        .unwrap();
+    assert!(from_file.status.success());
+    let mut child = siana()
+        .args(["analyze", "--stream", "-"])
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .spawn()
+        .unwrap();
+    child
+        .stdin
+        .take()
+        .unwrap()
+        .write_all(csv.as_bytes())
+        .unwrap();
+    let from_pipe = child.wait_with_output().unwrap();
+    assert_eq!(from_file.stdout, from_pipe.stdout);
+    let text = String::from_utf8(from_file.stdout).unwrap();
+    let records: Vec<serde_json::Value> = text
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    // 6 simulated strides: 5 or 6 complete (the first landing after the
+    // rest may open the first stride), one summary line at the end.
+    let strides = records.iter().filter(|r| r["record"] == "stride").count();
+    assert!((5..=6).contains(&strides), "{strides}");
+    assert_eq!(records.last().unwrap()["record"], "summary");
+    assert_eq!(
+        records.last().unwrap()["summary"]["stride_count"]
+            .as_u64()
+            .unwrap() as usize,
+        strides + 1
+    );
+}
+
+#[test]
+fn stdin_without_stream_and_unsupported_flags_are_usage_errors() {
+    for args in [
+        vec!["analyze", "-"],
+        vec!["analyze", "--stream", "--method", "seed", "-"],
+        vec!["analyze", "--stream", "--json", "x.json", "-"],
+    ] {
+        let out = siana().args(&args).stdin(Stdio::null()).output().unwrap();
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+    }
+}

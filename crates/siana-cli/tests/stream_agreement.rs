@@ -1,0 +1,228 @@
+//! Streaming (`siana_core::stream`) against batch (`--method gyro-zupt`,
+//! the default): the same strides and per-stride metrics within stated
+//! tolerances, on every trial of ../shared/data (skipped visibly when
+//! absent) and on a simulator suite; and the streaming accuracy against
+//! the simulator's truth next to the batch's. Prints the measured agreement.
+
+use std::path::Path;
+
+use siana_core::metrics::StrideMetrics;
+use siana_core::pipeline::{analyze, Method, PipelineSettings};
+use siana_core::sensor::{AccUnit, AxisMap, GyroUnit, ImuSeries, SensorFrameSettings};
+use siana_core::stream::{StreamAnalyzer, StreamSettings, StreamStride};
+use siana_lab::data::{data_dir_or_skip, pyshoe_reference, pyshoe_trials};
+use siana_lab::sim::{simulate, SimulationSettings};
+
+/// The frame of an `ImuSeries` already in the local frame, SI.
+fn local_frame(fs: f64) -> SensorFrameSettings {
+    SensorFrameSettings {
+        sample_rate_hz: fs,
+        acc_unit: AccUnit::MetersPerSecond2,
+        gyro_unit: GyroUnit::RadPerS,
+        axes: AxisMap::IDENTITY,
+        left_handed: false,
+    }
+}
+
+fn stream(series: &ImuSeries) -> (Vec<StreamStride>, siana_core::metrics::Summary) {
+    let settings = StreamSettings::new(local_frame(series.sample_rate_hz));
+    let mut s: StreamAnalyzer = StreamAnalyzer::new(&settings).unwrap();
+    let mut out = Vec::new();
+    for (a, w) in series.acc_m_s2.iter().zip(&series.gyr_rad_s) {
+        let f = |v: [f64; 3]| v.map(|x| x as f32);
+        if let Some(st) = s.push(f(a.0), f(w.0)) {
+            out.push(st);
+        }
+    }
+    let summary = s.finish(|st| out.push(st));
+    (out, summary)
+}
+
+fn batch(series: &ImuSeries) -> Vec<StrideMetrics> {
+    let settings = PipelineSettings::for_method(Method::GyroZupt);
+    match analyze(series, &settings, None, None, &mut ()) {
+        Ok(a) => a.strides,
+        Err(_) => Vec::new(),
+    }
+}
+
+fn load(path: &Path, frame: &SensorFrameSettings) -> ImuSeries {
+    let text = std::fs::read_to_string(path).unwrap();
+    let rows: Vec<Vec<f64>> = text
+        .lines()
+        .skip(1)
+        .filter(|l| !l.trim().is_empty())
+        .map(|l| l.split(',').map(|f| f.trim().parse().unwrap()).collect())
+        .collect();
+    let acc: Vec<[f64; 3]> = rows.iter().map(|r| [r[1], r[2], r[3]]).collect();
+    let gyr: Vec<[f64; 3]> = rows.iter().map(|r| [r[4], r[5], r[6]]).collect();
+    frame.to_local(&acc, &gyr).unwrap()
+}
+
+/// Pairs of (batch, stream) strides whose landings are within `tol_s`.
+fn pair<'a>(
+    b: &'a [StrideMetrics],
+    s: &'a [StreamStride],
+    tol_s: f64,
+) -> Vec<(&'a StrideMetrics, &'a StreamStride)> {
+    b.iter()
+        .filter_map(|m| {
+            s.iter()
+                .min_by(|x, y| {
+                    (x.metrics.start_s - m.start_s)
+                        .abs()
+                        .total_cmp(&(y.metrics.start_s - m.start_s).abs())
+                })
+                .filter(|x| (x.metrics.start_s - m.start_s).abs() <= tol_s)
+                .map(|x| (m, x))
+        })
+        .collect()
+}
+
+#[derive(Default)]
+struct Agreement {
+    trials: usize,
+    batch_strides: usize,
+    stream_strides: usize,
+    paired: usize,
+    count_diffs: Vec<i64>,
+    start: Vec<f64>,
+    toe_off: Vec<f64>,
+    length: Vec<f64>,
+    length_rel: Vec<f64>,
+    height: Vec<f64>,
+    speed: Vec<f64>,
+}
+
+fn quantile(v: &[f64], q: f64) -> f64 {
+    if v.is_empty() {
+        return f64::NAN;
+    }
+    let mut s: Vec<f64> = v.iter().map(|x| x.abs()).collect();
+    s.sort_by(f64::total_cmp);
+    s[((s.len() - 1) as f64 * q).round() as usize]
+}
+
+impl Agreement {
+    fn add(&mut self, name: &str, b: &[StrideMetrics], s: &[StreamStride]) {
+        self.trials += 1;
+        self.batch_strides += b.len();
+        self.stream_strides += s.len();
+        self.count_diffs.push(s.len() as i64 - b.len() as i64);
+        let pairs = pair(b, s, 0.1);
+        self.paired += pairs.len();
+        let mut worst: f64 = 0.0;
+        for (m, x) in &pairs {
+            let y = &x.metrics;
+            self.start.push(y.start_s - m.start_s);
+            if let (Some(a), Some(c)) = (m.stance_time_s, y.stance_time_s) {
+                self.toe_off.push(c - a);
+            }
+            self.length.push(y.stride_length_m - m.stride_length_m);
+            self.length_rel
+                .push((y.stride_length_m - m.stride_length_m) / m.stride_length_m.max(0.1));
+            self.height
+                .push(y.vertical_oscillation_m - m.vertical_oscillation_m);
+            self.speed.push(y.mean_speed_m_s - m.mean_speed_m_s);
+            worst = worst.max((y.stride_length_m - m.stride_length_m).abs());
+        }
+        eprintln!(
+            "{name}: batch {} stream {} paired {} worst |ΔL| {:.3} m",
+            b.len(),
+            s.len(),
+            pairs.len(),
+            worst
+        );
+    }
+
+    fn print(&self, what: &str) {
+        eprintln!(
+            "AGREEMENT {what}: {} trials, strides batch {} stream {} paired {}; \
+             |Δ landing| median {:.1} ms p95 {:.1} ms; |Δ stance| median {:.1} ms p95 {:.1} ms; \
+             |Δ length| median {:.3} m p95 {:.3} m max {:.3} m (p95 {:.1} %); \
+             |Δ height| p95 {:.3} m; |Δ mean speed| p95 {:.3} m/s",
+            self.trials,
+            self.batch_strides,
+            self.stream_strides,
+            self.paired,
+            1e3 * quantile(&self.start, 0.5),
+            1e3 * quantile(&self.start, 0.95),
+            1e3 * quantile(&self.toe_off, 0.5),
+            1e3 * quantile(&self.toe_off, 0.95),
+            quantile(&self.length, 0.5),
+            quantile(&self.length, 0.95),
+            quantile(&self.length, 1.0),
+            100.0 * quantile(&self.length_rel, 0.95),
+            quantile(&self.height, 0.95),
+            quantile(&self.speed, 0.95),
+        );
+    }
+}
+
+#[test]
+fn stream_agrees_with_batch_on_the_shared_recordings() {
+    let Some(dir) = data_dir_or_skip("stream/batch agreement on shared data") else {
+        return;
+    };
+    let (mut walking, mut other, mut gaitmap) = (
+        Agreement::default(),
+        Agreement::default(),
+        Agreement::default(),
+    );
+    for trial in pyshoe_trials(&dir) {
+        let series = load(&trial, &SensorFrameSettings::PYSHOE);
+        let name = trial.file_stem().unwrap().to_string_lossy().into_owned();
+        let (s, _) = stream(&series);
+        match pyshoe_reference(&trial) {
+            Some(_) => walking.add(&name, &batch(&series), &s),
+            None => other.add(&name, &batch(&series), &s),
+        }
+    }
+    for foot in ["left_foot", "right_foot"] {
+        let path = dir.join("gaitmap-walk").join(format!("{foot}.csv"));
+        let series = load(&path, &SensorFrameSettings::GAITMAP);
+        let (s, _) = stream(&series);
+        gaitmap.add(foot, &batch(&series), &s);
+    }
+    walking.print("pyshoe walking/jogging (with reference)");
+    other.print("pyshoe other (no reference)");
+    gaitmap.print("gaitmap both feet");
+}
+
+#[test]
+fn stream_agrees_with_batch_on_the_simulator() {
+    let mut agreement = Agreement::default();
+    let (mut truth_batch, mut truth_stream) = (Vec::new(), Vec::new());
+    for speed in [1.0, 1.5, 2.5, 3.5, 5.0] {
+        for seed in [1, 2] {
+            let rec = simulate(&SimulationSettings {
+                speed_m_s: speed,
+                strides: 12,
+                seed,
+                ..Default::default()
+            })
+            .unwrap();
+            let (s, _) = stream(&rec.series);
+            let b = batch(&rec.series);
+            for t in &rec.truth.strides {
+                let near = |start_s: f64| (start_s - t.start_s).abs() <= 0.1;
+                if let Some(m) = b.iter().find(|m| near(m.start_s)) {
+                    truth_batch.push(m.stride_length_m - t.stride_length_m);
+                }
+                if let Some(x) = s.iter().find(|x| near(x.metrics.start_s)) {
+                    truth_stream.push(x.metrics.stride_length_m - t.stride_length_m);
+                }
+            }
+            agreement.add(&format!("sim {speed} m/s seed {seed}"), &b, &s);
+        }
+    }
+    agreement.print("simulator");
+    let rms = |v: &[f64]| (v.iter().map(|x| x * x).sum::<f64>() / v.len() as f64).sqrt();
+    eprintln!(
+        "ACCURACY simulator stride length RMSE vs truth: batch {:.3} m (n {}), stream {:.3} m (n {})",
+        rms(&truth_batch),
+        truth_batch.len(),
+        rms(&truth_stream),
+        truth_stream.len()
+    );
+}

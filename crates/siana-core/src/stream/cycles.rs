@@ -1,0 +1,304 @@
+//! Phase II in a stream: the default method's gyro-cycle events
+//! ([`events::cycle`](crate::events::cycle), [`landing`]) read off a
+//! bounded history instead of the whole recording.
+//!
+//! - Mid-swing peaks of the low-passed ω_x: the batch takes `find_peaks`
+//!   with height, distance and prominence over the whole signal. Here a
+//!   peak is confirmed once ω_x has fallen `swing_min_prominence_rad_s`
+//!   below it after rising as much above the trough before it (hysteresis):
+//!   the prominence measured against the neighbouring troughs instead of
+//!   the bases at the nearest higher peaks, which for gait (each swing peak
+//!   followed by the negative slap lobe) is the same peak set. A peak
+//!   within `min_stride_s` of the previous one replaces it when higher and
+//!   not yet read, as `find_peaks`' distance rule keeps the higher.
+//! - Each peak's cycle (toe-off before it, landing bracket and impact
+//!   after it) is read with the batch's rules once the look-ahead the
+//!   rules need has arrived: `landing_search_s + landing_lobe_s` + 50 ms.
+//! - The gait of a cycle (walking/running landing rule) comes from the
+//!   latest measured duty factor — the previous cycle's; the batch uses the
+//!   cycle's own, which needs the next cycle. They differ only where the
+//!   gait changes.
+//!
+//! [`landing`]: crate::events::cycle::landing
+
+use crate::events::cycle::{CycleEventSettings, Gait, GaitChoice};
+
+use super::fixed::Ring;
+use super::Slot;
+
+/// One gait cycle's landing as read.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct CycleRead {
+    zero_fall: u64,
+    lobe_min: u64,
+    initial_contact: u64,
+    /// The toe-off before this cycle's swing (after the filter of the
+    /// batch: after the previous landing's zero fall and the last toe-off).
+    toe_off_before: Option<u64>,
+}
+
+/// The events of one stride `[start, end)`, in aligned samples.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StrideEvents {
+    pub start: u64,
+    pub end: u64,
+    pub toe_off: Option<u64>,
+    pub left_contact: Option<u64>,
+    /// Gravity-free vertical acceleration at the landing and toe-off, m/s².
+    pub az_start_m_s2: f32,
+    pub az_toe_off_m_s2: Option<f32>,
+}
+
+/// Sample counts derived from the settings.
+#[derive(Debug, Clone, Copy)]
+struct Spans {
+    search: u64,
+    lobe: u64,
+    toe_off: u64,
+    impact: u64,
+    min_distance: u64,
+}
+
+#[derive(Debug, Clone)]
+pub struct CycleDetector {
+    s: CycleEventSettings,
+    spans: Spans,
+    rising: bool,
+    extreme: (f32, u64),
+    /// Confirmed peaks not yet read (at most two within the look-ahead).
+    pending: [Option<(f32, u64)>; 2],
+    last_peak: Option<(f32, u64)>,
+    last_cycle: Option<CycleRead>,
+    last_toe_off: Option<u64>,
+    last_gait: Option<Gait>,
+    pub right_landings: u64,
+    pub left_landings: u64,
+}
+
+/// What reading one cycle gave.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct CycleOutput {
+    /// A mid-swing peak confirmed at this sample (starts a stance search).
+    pub peak: Option<u64>,
+    /// A stride whose events are now complete.
+    pub stride: Option<StrideEvents>,
+}
+
+impl CycleDetector {
+    pub fn new(s: &CycleEventSettings, fs: f64) -> Self {
+        let n = |t: f64| (t * fs) as u64;
+        CycleDetector {
+            s: *s,
+            spans: Spans {
+                search: n(s.landing_search_s),
+                lobe: n(s.landing_lobe_s).max(1),
+                toe_off: n(s.toe_off_search_s),
+                impact: n(0.05),
+                min_distance: (libm::round(s.min_stride_s * fs) as u64).max(1),
+            },
+            rising: true,
+            extreme: (f32::NEG_INFINITY, 0),
+            pending: [None; 2],
+            last_peak: None,
+            last_cycle: None,
+            last_toe_off: None,
+            last_gait: None,
+            right_landings: 0,
+            left_landings: 0,
+        }
+    }
+
+    /// Look-ahead after a peak before its cycle is read, samples.
+    fn lookahead(&self) -> u64 {
+        self.spans.search + self.spans.lobe + self.spans.impact + 1
+    }
+
+    /// The newest aligned sample `j` is in `ring`.
+    pub fn push<const N: usize>(&mut self, j: u64, ring: &Ring<Slot, N>) -> CycleOutput {
+        let mut out = CycleOutput::default();
+        let w = ring.get(j).map_or(0.0, |s| s.wx);
+        let prom = self.s.swing_min_prominence_rad_s as f32;
+        if self.rising {
+            if w > self.extreme.0 {
+                self.extreme = (w, j);
+            } else if w < self.extreme.0 - prom {
+                let peak = self.extreme;
+                if f64::from(peak.0) >= self.s.swing_min_peak_rad_s {
+                    out.peak = self.accept(peak).then_some(peak.1);
+                }
+                self.rising = false;
+                self.extreme = (w, j);
+            }
+        } else if w < self.extreme.0 {
+            self.extreme = (w, j);
+        } else if w > self.extreme.0 + prom {
+            self.rising = true;
+            self.extreme = (w, j);
+        }
+        if let Some((_, p)) = self.pending[0] {
+            if j >= p + self.lookahead() {
+                self.pending = [self.pending[1], None];
+                out.stride = self.read_cycle(p, ring);
+            }
+        }
+        out
+    }
+
+    /// Applies the distance rule; true when the peak is kept.
+    fn accept(&mut self, peak: (f32, u64)) -> bool {
+        if let Some((v, p)) = self.last_peak {
+            if peak.1 - p < self.spans.min_distance {
+                // Replace the previous one if it is lower and still pending.
+                let slot = self.pending.iter_mut().flatten().find(|(_, q)| *q == p);
+                match slot {
+                    Some(s) if peak.0 > v => *s = peak,
+                    _ => return false,
+                }
+                self.last_peak = Some(peak);
+                return true;
+            }
+        }
+        self.last_peak = Some(peak);
+        match self.pending.iter_mut().find(|s| s.is_none()) {
+            Some(s) => *s = Some(peak),
+            // Two unread peaks within the look-ahead: impossible with
+            // min_stride_s ≥ the look-ahead / 2; drop the newest.
+            None => return false,
+        }
+        true
+    }
+
+    /// Reads every pending cycle with the history there is (end of input).
+    pub fn flush<const N: usize>(&mut self, ring: &Ring<Slot, N>) -> [Option<StrideEvents>; 2] {
+        let mut out = [None; 2];
+        for o in &mut out {
+            if let Some((_, p)) = self.pending[0] {
+                self.pending = [self.pending[1], None];
+                *o = self.read_cycle(p, ring);
+            }
+        }
+        out
+    }
+
+    /// The batch's per-cycle rules (`cycle/landing.rs`) on the history.
+    fn read_cycle<const N: usize>(&mut self, p: u64, ring: &Ring<Slot, N>) -> Option<StrideEvents> {
+        let n = ring.next_index();
+        let lo = ring.oldest();
+        let w = |k: u64| ring.get(k).map_or(0.0, |s| s.wx);
+        let sp = self.spans;
+        // D_f before mid-swing p.
+        let start = p.saturating_sub(sp.toe_off).max(lo);
+        let to = (start..p).rev().find(|&k| w(k) < 0.0).map(|rise| {
+            let from = rise.saturating_sub(sp.toe_off / 2).max(start);
+            (from..=rise).fold(rise, |b, k| if w(k) < w(b) { k } else { b })
+        });
+        let prev = self.last_cycle;
+        let to = to.filter(|&m| {
+            prev.is_some_and(|c| c.zero_fall < m) && self.last_toe_off.is_none_or(|l| m > l)
+        });
+        if let Some(m) = to {
+            self.last_toe_off = Some(m);
+        }
+        // The landing bracket after p.
+        let end = (p + sp.search).min(n.saturating_sub(1));
+        let zero_fall = (p..end).find(|&k| w(k) >= 0.0 && w(k + 1) < 0.0)?;
+        let stop = (zero_fall + 1 + sp.lobe).min(n);
+        let mut lobe_min = zero_fall + 1;
+        for k in zero_fall + 1..stop {
+            if w(k) >= 0.0 {
+                break;
+            }
+            if w(k) < w(lobe_min) {
+                lobe_min = k;
+            }
+        }
+        if prev.is_some_and(|c| zero_fall <= c.lobe_min) {
+            return None;
+        }
+        // The previous cycle's duty factor, now measurable.
+        let mid = |a: u64, b: u64| 0.5 * (a + b) as f64;
+        if let (Some(c), Some(t)) = (prev, to) {
+            let (a, b) = (mid(c.zero_fall, c.lobe_min), mid(zero_fall, lobe_min));
+            let t = t as f64;
+            if b > a && t > a && t < b {
+                let duty = (t - a) / (b - a);
+                self.last_gait = Some(if duty < self.s.run_max_duty_factor {
+                    Gait::Running
+                } else {
+                    Gait::Walking
+                });
+            }
+        }
+        let gait = match self.s.gait {
+            GaitChoice::Walking => Gait::Walking,
+            GaitChoice::Running => Gait::Running,
+            GaitChoice::Auto => self.last_gait.unwrap_or(Gait::Walking),
+        };
+        let initial_contact = match gait {
+            Gait::Walking => zero_fall,
+            Gait::Running => self.impact_onset(ring, zero_fall, lobe_min),
+        };
+        let cycle = CycleRead {
+            zero_fall,
+            lobe_min,
+            initial_contact,
+            toe_off_before: to,
+        };
+        self.last_cycle = Some(cycle);
+        self.right_landings += 1;
+        let c = prev?;
+        let (a, b) = (c.initial_contact, initial_contact);
+        let toe_off = cycle.toe_off_before.filter(|&t| t > a && t < b);
+        let left_contact = self.left_landing(ring, a, b);
+        self.left_landings += u64::from(left_contact.is_some());
+        let az = |k: u64| {
+            ring.get(k)
+                .map_or(0.0, |s| f32::from(s.az) * super::AZ_LSB_M_S2)
+        };
+        Some(StrideEvents {
+            start: a,
+            end: b,
+            toe_off,
+            left_contact,
+            az_start_m_s2: az(a),
+            az_toe_off_m_s2: toe_off.map(az),
+        })
+    }
+
+    /// Running D_o: the onset of the impact burst inside the bracket.
+    fn impact_onset<const N: usize>(&self, ring: &Ring<Slot, N>, zf: u64, lm: u64) -> u64 {
+        let burst = |k: u64| ring.get(k).map_or(0.0, |s| s.burst_m_s2());
+        let hi = (lm + self.spans.impact).min(ring.next_index().saturating_sub(1));
+        let peak = (zf..=hi).fold(zf, |b, k| if burst(k) > burst(b) { k } else { b });
+        if f64::from(burst(peak)) < self.s.impact_min_m_s2 {
+            return lm;
+        }
+        let floor = self.s.right_onset_fraction as f32 * burst(peak);
+        let mut k = peak;
+        while k > zf && burst(k - 1) >= floor {
+            k -= 1;
+        }
+        k.clamp(zf, lm)
+    }
+
+    /// I_o in the stride `[a, b)`: the onset of the strongest burst near
+    /// mid-cycle (the batch's `left_landings`).
+    fn left_landing<const N: usize>(&self, ring: &Ring<Slot, N>, a: u64, b: u64) -> Option<u64> {
+        let burst = |k: u64| ring.get(k).map_or(0.0, |s| s.burst_m_s2());
+        let h = self.s.left_window_half_width;
+        let t = (b - a) as f64;
+        let lo = a + ((0.5 - h) * t) as u64;
+        let hi = (a + ((0.5 + h) * t) as u64).min(b);
+        if hi <= lo {
+            return None;
+        }
+        let peak = (lo..hi).fold(lo, |best, k| if burst(k) > burst(best) { k } else { best });
+        let floor = self.s.left_onset_fraction as f32 * burst(peak);
+        let earliest = a + ((0.5 - 2.0 * h) * t) as u64;
+        let mut k = peak;
+        while k > earliest && burst(k - 1) >= floor {
+            k -= 1;
+        }
+        (burst(peak) > 0.0).then_some(k)
+    }
+}

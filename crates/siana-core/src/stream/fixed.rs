@@ -1,0 +1,286 @@
+//! Fixed-size building blocks of the streaming driver, all `f32`: 3-vectors
+//! and quaternions (the conventions of [`crate::math`]: Hamilton, scalar
+//! first, `x_G = q ⊗ x_L ⊗ q*`), a causal Butterworth cascade, and a ring
+//! buffer sized at compile time.
+
+use crate::dsp::butterworth::{butter, FilterKind};
+use crate::error::CoreError;
+use crate::math::{Mat3, Vec3};
+
+pub type V3 = [f32; 3];
+
+pub fn add(a: V3, b: V3) -> V3 {
+    [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
+}
+pub fn sub(a: V3, b: V3) -> V3 {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+pub fn scale(a: V3, s: f32) -> V3 {
+    [a[0] * s, a[1] * s, a[2] * s]
+}
+pub fn dot(a: V3, b: V3) -> f32 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+pub fn cross(a: V3, b: V3) -> V3 {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+pub fn norm(a: V3) -> f32 {
+    libm::sqrtf(dot(a, a))
+}
+
+/// A 3×3 matrix and offset in `f32`: `y = M x + o`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Affine {
+    pub m: [[f32; 3]; 3],
+    pub o: V3,
+}
+
+impl Affine {
+    /// `y = m (x − bias) · s − offset · s` built in f64 at start-up.
+    pub fn new(m: &Mat3, pre_bias: Vec3, post_offset: Vec3, s: f64) -> Self {
+        let shift = m.mul_vec(pre_bias);
+        Affine {
+            m: core::array::from_fn(|i| core::array::from_fn(|j| (m.0[i][j] * s) as f32)),
+            o: core::array::from_fn(|i| (-(shift.0[i] + post_offset.0[i]) * s) as f32),
+        }
+    }
+    pub fn apply(&self, x: V3) -> V3 {
+        let m = &self.m;
+        [
+            m[0][0] * x[0] + m[0][1] * x[1] + m[0][2] * x[2] + self.o[0],
+            m[1][0] * x[0] + m[1][1] * x[1] + m[1][2] * x[2] + self.o[1],
+            m[2][0] * x[0] + m[2][1] * x[1] + m[2][2] * x[2] + self.o[2],
+        ]
+    }
+}
+
+/// Unit quaternion `[w, x, y, z]` in f32.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Q(pub [f32; 4]);
+
+impl Q {
+    pub const IDENTITY: Q = Q([1.0, 0.0, 0.0, 0.0]);
+
+    pub fn mul(self, o: Q) -> Q {
+        let [a1, b1, c1, d1] = self.0;
+        let [a2, b2, c2, d2] = o.0;
+        Q([
+            a1 * a2 - b1 * b2 - c1 * c2 - d1 * d2,
+            a1 * b2 + b1 * a2 + c1 * d2 - d1 * c2,
+            a1 * c2 - b1 * d2 + c1 * a2 + d1 * b2,
+            a1 * d2 + b1 * c2 - c1 * b2 + d1 * a2,
+        ])
+    }
+    pub fn normalized(self) -> Q {
+        let n = libm::sqrtf(self.0.iter().map(|x| x * x).sum::<f32>());
+        if n > 0.0 && n.is_finite() {
+            Q(self.0.map(|x| x / n))
+        } else {
+            Q::IDENTITY
+        }
+    }
+    /// The small rotation by the rotation vector `theta` (first order,
+    /// normalised: exact to O(|θ|³), |θ| ≤ 0.1 rad per sample even at
+    /// 40 rad/s and 400 Hz).
+    pub fn small(theta: V3) -> Q {
+        Q([1.0, 0.5 * theta[0], 0.5 * theta[1], 0.5 * theta[2]]).normalized()
+    }
+    /// `q ⊗ [0, v] ⊗ q*` (the rotation matrix written out).
+    pub fn rotate(self, v: V3) -> V3 {
+        let [w, x, y, z] = self.0;
+        let u = [x, y, z];
+        let t = scale(cross(u, v), 2.0);
+        add(add(v, scale(t, w)), cross(u, t))
+    }
+    pub fn from_f64(q: crate::math::Quat) -> Q {
+        Q(q.0.map(|x| x as f32))
+    }
+}
+
+/// A 4th-order Butterworth (two second-order sections, direct form II
+/// transposed) run causally, with its initial state at the steady state of
+/// the first input (scipy's `lfilter_zi`), so a recording that starts at
+/// rest starts without a transient.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Butter4 {
+    /// `[b0, b1, b2, a1, a2]` per section.
+    sections: [[f32; 5]; 2],
+    state: [[f32; 2]; 2],
+    /// `None`: the cut-off is at or above Nyquist (pass-through / zero).
+    pass: Option<bool>,
+    started: bool,
+}
+
+impl Butter4 {
+    pub fn new(cutoff_hz: f64, kind: FilterKind, fs: f64) -> Result<Self, CoreError> {
+        if cutoff_hz >= 0.5 * fs {
+            return Ok(Butter4 {
+                sections: [[0.0; 5]; 2],
+                state: [[0.0; 2]; 2],
+                pass: Some(kind == FilterKind::LowPass),
+                started: false,
+            });
+        }
+        let sos = butter(4, cutoff_hz, kind, fs)?;
+        let mut sections = [[0.0f32; 5]; 2];
+        for (dst, s) in sections.iter_mut().zip(&sos.sections) {
+            *dst = [s[0], s[1], s[2], s[4], s[5]].map(|x| x as f32);
+        }
+        Ok(Butter4 {
+            sections,
+            state: [[0.0; 2]; 2],
+            pass: None,
+            started: false,
+        })
+    }
+
+    pub fn push(&mut self, x: f32) -> f32 {
+        if let Some(lowpass) = self.pass {
+            return if lowpass { x } else { 0.0 };
+        }
+        if !self.started {
+            self.started = true;
+            let mut u = x;
+            for (s, z) in self.sections.iter().zip(&mut self.state) {
+                let [b0, b1, b2, a1, a2] = *s;
+                let y = u * (b0 + b1 + b2) / (1.0 + a1 + a2);
+                z[1] = b2 * u - a2 * y;
+                z[0] = b1 * u - a1 * y + z[1];
+                u = y;
+            }
+        }
+        let mut u = x;
+        for (s, z) in self.sections.iter().zip(&mut self.state) {
+            let [b0, b1, b2, a1, a2] = *s;
+            let y = b0 * u + z[0];
+            z[0] = b1 * u - a1 * y + z[1];
+            z[1] = b2 * u - a2 * y;
+            u = y;
+        }
+        u
+    }
+
+    /// Group delay at `f_hz`, samples (−dφ/dω by a central difference of
+    /// the phase of the frequency response): the lag the causal filter
+    /// adds, which the driver subtracts from event times.
+    pub fn group_delay_samples(&self, f_hz: f64, fs: f64) -> f64 {
+        if self.pass.is_some() {
+            return 0.0;
+        }
+        let phase = |f: f64| -> f64 {
+            let w = 2.0 * core::f64::consts::PI * f / fs;
+            let mut total = 0.0;
+            for s in &self.sections {
+                let c = |k: f64| (libm::cos(k * w), -libm::sin(k * w));
+                let [b0, b1, b2, a1, a2] = s.map(f64::from);
+                let (c1, s1) = c(1.0);
+                let (c2, s2) = c(2.0);
+                let num = (b0 + b1 * c1 + b2 * c2, b1 * s1 + b2 * s2);
+                let den = (1.0 + a1 * c1 + a2 * c2, a1 * s1 + a2 * s2);
+                total += libm::atan2(num.1, num.0) - libm::atan2(den.1, den.0);
+            }
+            total
+        };
+        let h = 0.01 * f_hz;
+        let dphi = phase(f_hz + h) - phase(f_hz - h);
+        // Unwrap a jump across ±π.
+        let dphi = libm::remainder(dphi, 2.0 * core::f64::consts::PI);
+        let dw = 2.0 * core::f64::consts::PI * 2.0 * h / fs;
+        -dphi / dw
+    }
+}
+
+/// The last `N` values pushed, addressed by their absolute sample index.
+#[derive(Debug, Clone)]
+pub struct Ring<T: Copy, const N: usize> {
+    buf: [T; N],
+    /// Index of the next value to push (= values pushed so far).
+    next: u64,
+}
+
+impl<T: Copy, const N: usize> Ring<T, N> {
+    pub fn new(fill: T) -> Self {
+        Ring {
+            buf: [fill; N],
+            next: 0,
+        }
+    }
+    pub fn push(&mut self, v: T) {
+        if N > 0 {
+            self.buf[(self.next % N as u64) as usize] = v;
+        }
+        self.next += 1;
+    }
+    /// Absolute index of the next push.
+    pub fn next_index(&self) -> u64 {
+        self.next
+    }
+    /// Oldest absolute index still held.
+    pub fn oldest(&self) -> u64 {
+        self.next.saturating_sub(N as u64)
+    }
+    pub fn holds(&self, k: u64) -> bool {
+        k < self.next && k >= self.oldest()
+    }
+    pub fn get(&self, k: u64) -> Option<&T> {
+        self.holds(k).then(|| &self.buf[(k % N as u64) as usize])
+    }
+    pub fn get_mut(&mut self, k: u64) -> Option<&mut T> {
+        if self.holds(k) {
+            Some(&mut self.buf[(k % N as u64) as usize])
+        } else {
+            None
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ring_keeps_the_last_n_by_absolute_index() {
+        let mut r: Ring<u32, 4> = Ring::new(0);
+        for v in 0..10 {
+            r.push(v);
+        }
+        assert_eq!(r.oldest(), 6);
+        assert_eq!(r.get(5), None);
+        assert_eq!(r.get(6), Some(&6));
+        assert_eq!(r.get(9), Some(&9));
+        assert_eq!(r.get(10), None);
+    }
+
+    #[test]
+    fn quaternion_rotation_matches_the_f64_one() {
+        let q = crate::math::Quat::from_axis_angle(Vec3::new(0.3, -1.0, 0.5), 0.9);
+        let v = Vec3::new(1.0, 2.0, -3.0);
+        let want = q.rotate(v);
+        let got = Q::from_f64(q).rotate([1.0, 2.0, -3.0]);
+        for i in 0..3 {
+            // f32 rounding of O(1) values: a few ulps of 4.
+            assert!((got[i] as f64 - want.0[i]).abs() < 1e-5, "{got:?} {want:?}");
+        }
+    }
+
+    #[test]
+    fn butterworth_starts_at_steady_state_and_has_unit_dc_gain() {
+        let mut lp = Butter4::new(20.0, FilterKind::LowPass, 400.0).unwrap();
+        for _ in 0..50 {
+            assert!((lp.push(3.0) - 3.0).abs() < 1e-4);
+        }
+        let mut hp = Butter4::new(15.0, FilterKind::HighPass, 400.0).unwrap();
+        for _ in 0..50 {
+            assert!(hp.push(9.8).abs() < 1e-3);
+        }
+        // Analog 4th-order Butterworth: DC group delay 2.613/ω_c; at 20 Hz
+        // that is 20.8 ms = 8.3 samples at 400 Hz (the bilinear warp moves
+        // it by well under one sample).
+        let d = lp.group_delay_samples(1.0, 400.0);
+        assert!((d - 8.3).abs() < 0.3, "{d}");
+    }
+}

@@ -1,0 +1,677 @@
+//! The bounded-memory streaming driver (DESIGN.md's `stream.rs`): samples
+//! pushed one at a time in the device's units, strides emitted as they
+//! complete, every buffer sized at construction, no allocation after it,
+//! `f32` arithmetic per sample.
+//!
+//! ```
+//! use siana_core::stream::{StreamAnalyzer, StreamSettings};
+//! use siana_core::sensor::SensorFrameSettings;
+//!
+//! // The device: mG, mdeg/s, 400 Hz. Two seconds standing still.
+//! let mut s: StreamAnalyzer = StreamAnalyzer::new(&StreamSettings::new(SensorFrameSettings::SIANA)).unwrap();
+//! for _ in 0..800 {
+//!     // Left-handed IMU frame: the device reads −1 g on its Z at rest (eq. 8).
+//!     assert!(s.push([0.0, 0.0, -1000.0], [0.0; 3]).is_none());
+//! }
+//! let summary = s.finish(|_| {});
+//! assert_eq!(summary.stride_count, 0);
+//! assert!(s.is_calibrated());
+//! ```
+//!
+//! The stages and how each differs from the batch pipeline's default
+//! method (`gyro-zupt`) are in `docs/streaming.md`: calibration from the
+//! first rest's running sums ([`rest`]), the gyro-cycle events on a bounded
+//! history with causal filters ([`cycles`]), and strapdown with linear
+//! de-drift between mid-stances ([`motion`]).
+//!
+//! Samples are aligned at a fixed delay `D` (the filters' group delay and
+//! half the stance window): the history [`Slot`] of sample `j` is written
+//! when sample `j + D` arrives.
+
+pub mod cycles;
+pub mod fixed;
+pub mod motion;
+pub mod rest;
+
+use crate::calibration::rest::RestSettings;
+use crate::calibration::Calibration;
+use crate::dsp::butterworth::FilterKind;
+use crate::error::CoreError;
+use crate::events::cycle::CycleEventSettings;
+use crate::math::Vec3;
+use crate::metrics::{stride_metrics, MetricSettings, StrideMetrics, Summary};
+use crate::sensor::{SensorFrameSettings, STANDARD_GRAVITY_M_S2};
+use crate::strides::attitude::tilt_from_rest;
+use crate::strides::eskf::KalmanSettings;
+use crate::strides::inertial::{offset_share, rotation_part};
+use crate::strides::integration::StrideMotion;
+use crate::strides::stance::StanceSettings;
+use crate::strides::StrideSegment;
+
+use cycles::{CycleDetector, StrideEvents};
+use fixed::{add, dot, norm, Affine, Butter4, Ring, Q, V3};
+use motion::{Strapdown, Swing};
+use rest::{RestCalibrator, StreamRest};
+
+/// History length in samples: 3 s at 400 Hz (module doc of [`motion`]: a
+/// stride is read when the next swing's peak arrives, up to ≈ 1.5 strides
+/// after its first mid-stance; strides up to ≈ 2 s at 400 Hz).
+pub const DEFAULT_HISTORY: usize = 1200;
+/// Delay line of incoming samples: covers the alignment delay up to
+/// ≈ 1.4 kHz sample rates.
+const DELAY: usize = 64;
+/// Velocity quantum of the history, m/s (i16: ±32 m/s).
+pub const V_LSB_M_S: f32 = 1e-3;
+/// Vertical acceleration quantum of the history, m/s² (i16: ±327 m/s²).
+pub const AZ_LSB_M_S2: f32 = 1e-2;
+/// The frequency at which the low-pass delay is compensated, Hz: the
+/// fundamental of ω_x in gait is 0.7–1.5 Hz, its content below 10 Hz, and
+/// the 20 Hz Butterworth's group delay is flat to 2 % up to 5 Hz.
+const LOW_PASS_DELAY_AT_HZ: f64 = 2.0;
+/// … and the high-pass's, Hz: impact bursts carry 30–100 Hz.
+const HIGH_PASS_DELAY_AT_HZ: f64 = 50.0;
+
+/// What the history keeps of one aligned sample (24 bytes; quantised
+/// where a quantum far below the physics suffices).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Slot {
+    /// Low-passed calibrated ω_x, rad/s (events).
+    pub wx: f32,
+    /// Accumulated velocity-error variance since the last zero-velocity
+    /// instant, m²/s² ([`motion`]'s de-drift weights).
+    pub var_m2_s2: f32,
+    /// Σ|high-passed calibrated a|, [`BURST_LSB_M_S2`] units (impacts).
+    pub burst: u16,
+    /// Windowed RMS angular rate, [`GYRO_LSB_RAD_S`] units (stances).
+    pub gyro_rms: u16,
+    /// Strapdown velocity in G, [`V_LSB_M_S`] units.
+    pub v: [i16; 3],
+    /// Gravity-free vertical acceleration, [`AZ_LSB_M_S2`] units.
+    pub az: i16,
+    /// [`STILL`] and [`STANCE_ACC`] bits of the windowed acceleration deviation.
+    pub flags: u8,
+}
+
+/// Flag: acceleration deviation under `still_acc_m_s2`.
+pub const STILL_ACC: u8 = 1;
+/// Flag: acceleration deviation under `stance_acc_m_s2`.
+pub const STANCE_ACC: u8 = 2;
+/// Burst quantum, m/s² (u16: up to 655 m/s², 3 axes × 22 g).
+pub const BURST_LSB_M_S2: f32 = 1e-2;
+/// Windowed-rate quantum, rad/s (u16: up to 65 rad/s).
+pub const GYRO_LSB_RAD_S: f32 = 1e-3;
+
+impl Slot {
+    pub fn burst_m_s2(&self) -> f32 {
+        f32::from(self.burst) * BURST_LSB_M_S2
+    }
+    pub fn gyro_rad_s(&self) -> f32 {
+        f32::from(self.gyro_rms) * GYRO_LSB_RAD_S
+    }
+}
+
+/// Settings of the streaming driver: the input frame and the batch stages'
+/// own settings (defaults = the default method's).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StreamSettings {
+    /// Units, axes, chirality and rate of the pushed samples.
+    pub frame: SensorFrameSettings,
+    pub rest: RestSettings,
+    pub events: CycleEventSettings,
+    pub stance: StanceSettings,
+    /// σ_a and κ of the batch's Kalman process noise (`strides::eskf`),
+    /// which weight where the stride's velocity error is put.
+    pub acc_noise_m_s2: f64,
+    pub acc_interpolation_error: f64,
+    pub metrics: MetricSettings,
+    /// A saved calibration: used from the first sample, no rest needed
+    /// (the initial tilt is then the first sample's, re-levelled at the
+    /// first stance).
+    pub calibration: Option<Calibration>,
+}
+
+impl StreamSettings {
+    pub fn new(frame: SensorFrameSettings) -> Self {
+        StreamSettings {
+            frame,
+            rest: RestSettings::default(),
+            events: CycleEventSettings::default(),
+            stance: KalmanSettings::default().stance,
+            acc_noise_m_s2: KalmanSettings::default().acc_noise_m_s2,
+            acc_interpolation_error: KalmanSettings::default().acc_interpolation_error,
+            metrics: MetricSettings::default(),
+            calibration: None,
+        }
+    }
+}
+
+/// One completed stride.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StreamStride {
+    /// The 14 metrics as the batch gives them (times in s from the first
+    /// pushed sample).
+    pub metrics: StrideMetrics,
+    /// Its events, sample indices from the first pushed sample.
+    pub events: StrideSegment,
+    /// The pushed sample at which it was emitted.
+    pub emitted_at: u64,
+    /// False when no mid-stance pair bracketed it (the motion then spans
+    /// the stride's own ends, as in the batch) or the history no longer
+    /// held it (length, height and speeds are then 0).
+    pub trajectory: bool,
+    /// The mid-stance instants the motion was read between, samples from
+    /// the first pushed sample.
+    pub mid_stances: Option<(usize, usize)>,
+    /// The summary of all strides so far.
+    pub summary: Summary,
+}
+
+/// Running sums for [`Summary`] (means skip missing values).
+#[derive(Debug, Clone, Copy, Default)]
+struct RunningSummary {
+    strides: u64,
+    distance_m: f64,
+    sums: [(f64, u32); 12],
+}
+
+impl RunningSummary {
+    fn add(&mut self, m: &StrideMetrics) {
+        self.strides += 1;
+        self.distance_m += m.stride_length_m;
+        for (s, v) in self.sums.iter_mut().zip(fields(m)) {
+            if let Some(v) = v {
+                s.0 += v;
+                s.1 += 1;
+            }
+        }
+    }
+    fn summary(&self, right: u64, left: u64, duration_s: f64) -> Summary {
+        let m: [Option<f64>; 12] = core::array::from_fn(|i| {
+            (self.sums[i].1 > 0).then(|| self.sums[i].0 / f64::from(self.sums[i].1))
+        });
+        Summary {
+            stride_count: right as usize,
+            step_count: (right + left) as usize,
+            distance_m: self.distance_m,
+            duration_s,
+            mean_step_time_s: m[0],
+            mean_stride_time_s: m[1],
+            mean_stance_time_s: m[2],
+            mean_swing_time_s: m[3],
+            mean_stride_length_m: m[4],
+            mean_vertical_oscillation_m: m[5],
+            mean_speed_m_s: m[6],
+            mean_mean_speed_m_s: m[7],
+            mean_landing_force_n: m[8],
+            mean_takeoff_force_n: m[9],
+            mean_energy_j: m[10],
+            mean_power_w: m[11],
+        }
+    }
+}
+
+fn fields(m: &StrideMetrics) -> [Option<f64>; 12] {
+    [
+        m.step_time_s,
+        Some(m.stride_time_s),
+        m.stance_time_s,
+        m.swing_time_s,
+        Some(m.stride_length_m),
+        Some(m.vertical_oscillation_m),
+        Some(m.speed_m_s),
+        Some(m.mean_speed_m_s),
+        m.landing_force_n,
+        m.takeoff_force_n,
+        m.energy_j,
+        m.power_w,
+    ]
+}
+
+/// The calibrated maps, `f32`, built once the calibration is known.
+#[derive(Debug, Clone, Copy)]
+struct Maps {
+    /// `K_A a` (events).
+    acc_cal: Affine,
+    /// Row x of `K_ω (ω − b)` (events).
+    gyr_cal: Affine,
+    /// The strapdown frame (`strides::inertial`).
+    acc_in: Affine,
+    gyr_in: Affine,
+}
+
+impl Maps {
+    fn new(c: &Calibration) -> Self {
+        let acc_cal = Affine::new(&c.k_a, Vec3::ZERO, Vec3::ZERO, 1.0);
+        let gyr_cal = Affine::new(&c.k_omega, c.gyro_bias_rad_s, Vec3::ZERO, 1.0);
+        let (acc_in, gyr_in) = match rotation_part(&c.k_a) {
+            Some(r) => {
+                let s = libm::cbrt(c.k_a.determinant());
+                let gyr_in =
+                    Affine::new(&r.mul_mat(&c.k_omega), c.gyro_bias_rad_s, Vec3::ZERO, 1.0);
+                if s.is_finite() && s > 0.0 {
+                    let eps = 1.0 / s - 1.0;
+                    let f = offset_share();
+                    let offset = Vec3::Z * (f * eps * STANDARD_GRAVITY_M_S2);
+                    let scale = 1.0 / (1.0 + (1.0 - f) * eps);
+                    (Affine::new(&r, Vec3::ZERO, offset, scale), gyr_in)
+                } else {
+                    (acc_cal, gyr_in)
+                }
+            }
+            None => (acc_cal, gyr_cal),
+        };
+        Maps {
+            acc_cal,
+            gyr_cal,
+            acc_in,
+            gyr_in,
+        }
+    }
+}
+
+/// The per-sample machinery, present once calibrated.
+#[derive(Debug, Clone)]
+struct Running {
+    maps: Maps,
+    /// Pushed-sample index of processed sample 0.
+    origin: u64,
+    /// Strapdown-frame samples (acc, gyr), processed indices.
+    input: Ring<(V3, V3), DELAY>,
+    lp_out: Ring<f32, DELAY>,
+    hp_out: Ring<f32, DELAY>,
+    lp: Butter4,
+    hp: [Butter4; 3],
+    strapdown: Strapdown,
+}
+
+/// The streaming analyser with a history of `N` samples.
+#[derive(Debug, Clone)]
+pub struct StreamAnalyzer<const N: usize = DEFAULT_HISTORY> {
+    settings: StreamSettings,
+    fs: f64,
+    /// Per input axis: `(column, factor)` for acc and gyro (units and axes).
+    acc_axes: [(u8, f32); 3],
+    gyr_axes: [(u8, f32); 3],
+    delay: u64,
+    half: u64,
+    lp_delay: u64,
+    hp_delay: u64,
+    calibrator: RestCalibrator,
+    rest: Option<StreamRest>,
+    running: Option<Running>,
+    history: Ring<Slot, N>,
+    cycles: CycleDetector,
+    /// Strides whose events are known, waiting for their swing.
+    strides: [Option<StrideEvents>; 4],
+    swings: [Option<Swing>; 4],
+    ready: [Option<StreamStride>; 4],
+    summary: RunningSummary,
+    emitted: u64,
+    pushed: u64,
+}
+
+impl<const N: usize> StreamAnalyzer<N> {
+    /// Validates the settings and sizes every buffer.
+    pub fn new(settings: &StreamSettings) -> Result<Self, CoreError> {
+        let frame = &settings.frame;
+        frame.validate()?;
+        settings.events.validate()?;
+        settings.stance.validate()?;
+        settings.metrics.validate()?;
+        let fs = frame.sample_rate_hz;
+        let axes = |k: f64| -> [(u8, f32); 3] {
+            core::array::from_fn(|i| {
+                let a = frame.axes.0[i];
+                (a.column, if a.negate { -k } else { k } as f32)
+            })
+        };
+        let lp = Butter4::new(settings.events.gyro_low_pass_hz, FilterKind::LowPass, fs)?;
+        let hp = Butter4::new(settings.events.burst_high_pass_hz, FilterKind::HighPass, fs)?;
+        let lp_delay =
+            libm::round(lp.group_delay_samples(LOW_PASS_DELAY_AT_HZ, fs).max(0.0)) as u64;
+        let hp_delay = libm::round(
+            hp.group_delay_samples(HIGH_PASS_DELAY_AT_HZ.min(0.4 * fs), fs)
+                .max(0.0),
+        ) as u64;
+        let half = ((settings.stance.window_s * fs * 0.5) as u64).max(1);
+        let delay = lp_delay.max(hp_delay).max(half);
+        if delay + half + 2 > DELAY as u64 {
+            return Err(CoreError::setting(
+                "rate",
+                "the sample rate is too high for the streaming delay line (at most ≈ 1.4 kHz)",
+            ));
+        }
+        let history = Ring::new(Slot::default());
+        Ok(StreamAnalyzer {
+            settings: *settings,
+            fs,
+            acc_axes: axes(frame.acc_unit.to_m_s2()),
+            gyr_axes: axes(frame.gyro_unit.to_rad_s()),
+            delay,
+            half,
+            lp_delay,
+            hp_delay,
+            calibrator: RestCalibrator::new(&settings.rest, fs)?,
+            rest: None,
+            running: None,
+            history,
+            cycles: CycleDetector::new(&settings.events, fs),
+            strides: [None; 4],
+            swings: [None; 4],
+            ready: [None; 4],
+            summary: RunningSummary::default(),
+            emitted: 0,
+            pushed: 0,
+        })
+    }
+
+    /// Whether the calibration is known (from the settings or the rest).
+    pub fn is_calibrated(&self) -> bool {
+        self.running.is_some()
+    }
+
+    /// The rest the stream calibrated from, once found.
+    pub fn rest(&self) -> Option<&StreamRest> {
+        self.rest.as_ref()
+    }
+
+    /// Samples of alignment delay.
+    pub fn delay_samples(&self) -> u64 {
+        self.delay
+    }
+
+    /// One sample in the frame's input units and axes; device integers
+    /// convert exactly to `f32`.
+    pub fn push_i16(&mut self, acc: [i16; 3], gyr: [i16; 3]) -> Option<StreamStride> {
+        self.push(acc.map(f32::from), gyr.map(f32::from))
+    }
+
+    /// One sample in the frame's input units and axes. Returns a stride
+    /// when one completed (if two complete at once, the second comes with
+    /// the next sample).
+    pub fn push(&mut self, acc: [f32; 3], gyr: [f32; 3]) -> Option<StreamStride> {
+        let map = |axes: &[(u8, f32); 3], v: [f32; 3]| -> V3 {
+            core::array::from_fn(|i| v[axes[i].0 as usize] * axes[i].1)
+        };
+        let acc = map(&self.acc_axes, acc);
+        let gyr = map(&self.gyr_axes, gyr);
+        self.pushed += 1;
+        if self.running.is_none() {
+            if let Some(c) = self.settings.calibration {
+                let tilt = Vec3::new(f64::from(acc[0]), f64::from(acc[1]), f64::from(acc[2]));
+                self.start(c, c.k_a.mul_vec(tilt), self.pushed - 1);
+            } else {
+                if let Some(rest) = self.calibrator.push(acc, gyr) {
+                    self.rest = Some(rest);
+                    self.start(rest.calibration, rest.mean_acc_m_s2, self.pushed);
+                }
+                return self.pop();
+            }
+        } else if self.settings.calibration.is_none() {
+            // A full rest replaces a provisional calibration.
+            if let Some(rest) = self.calibrator.push(acc, gyr) {
+                self.rest = Some(rest);
+                if let Some(r) = self.running.as_mut() {
+                    r.maps = Maps::new(&rest.calibration);
+                }
+            }
+        }
+        self.process(acc, gyr);
+        self.pop()
+    }
+
+    fn start(&mut self, c: Calibration, mean_acc: Vec3, origin: u64) {
+        let maps = Maps::new(&c);
+        let settings = &self.settings;
+        let fs = self.fs;
+        // Filters were validated in new(); these cannot fail.
+        let lp = Butter4::new(settings.events.gyro_low_pass_hz, FilterKind::LowPass, fs);
+        let hp = Butter4::new(settings.events.burst_high_pass_hz, FilterKind::HighPass, fs);
+        let (Ok(lp), Ok(hp)) = (lp, hp) else {
+            return;
+        };
+        let q0 = Q::from_f64(tilt_from_rest(mean_acc));
+        self.running = Some(Running {
+            maps,
+            origin,
+            input: Ring::new(([0.0; 3], [0.0; 3])),
+            lp_out: Ring::new(0.0),
+            hp_out: Ring::new(0.0),
+            lp,
+            hp: [hp; 3],
+            strapdown: Strapdown::new(settings, fs, q0),
+        });
+    }
+
+    /// One calibrated-stage sample: filters now, the aligned sample `D`
+    /// back into the history and the detectors.
+    fn process(&mut self, acc: V3, gyr: V3) {
+        let Some(r) = self.running.as_mut() else {
+            return;
+        };
+        let a_cal = r.maps.acc_cal.apply(acc);
+        let w_cal = r.maps.gyr_cal.apply(gyr);
+        r.lp_out.push(r.lp.push(w_cal[0]));
+        let burst: f32 = (0..3).map(|i| libm::fabsf(r.hp[i].push(a_cal[i]))).sum();
+        r.hp_out.push(burst);
+        r.input
+            .push((r.maps.acc_in.apply(acc), r.maps.gyr_in.apply(gyr)));
+        let newest = r.input.next_index() - 1;
+        if let Some(j) = newest.checked_sub(self.delay) {
+            self.aligned(j, newest);
+        }
+    }
+
+    /// Processes aligned sample `j` with inputs up to `newest`.
+    fn aligned(&mut self, j: u64, newest: u64) {
+        let Some(r) = self.running.as_mut() else {
+            return;
+        };
+        let at = |ring: &Ring<f32, DELAY>, k: u64| ring.get(k.min(newest)).copied().unwrap_or(0.0);
+        let wx = at(&r.lp_out, j + self.lp_delay);
+        let burst = at(&r.hp_out, j + self.hp_delay);
+        // Window statistics as `strides::stance` (centred, 2·half + 1).
+        let lo = j.saturating_sub(self.half).max(r.input.oldest());
+        let hi = (j + self.half).min(newest);
+        let (mut sa, mut sa2, mut sw2, mut m) = ([0.0f32; 3], 0.0f32, 0.0f32, 0.0f32);
+        for k in lo..=hi {
+            if let Some((a, w)) = r.input.get(k) {
+                sa = add(sa, *a);
+                sa2 += dot(*a, *a);
+                sw2 += dot(*w, *w);
+                m += 1.0;
+            }
+        }
+        let g = STANDARD_GRAVITY_M_S2 as f32;
+        let n_sa = norm(sa);
+        let proj = if n_sa > 0.0 { n_sa } else { 0.0 };
+        let dev = sa2 - 2.0 * g * proj + m * g * g;
+        let m = m.max(1.0);
+        let acc_dev = libm::sqrtf(dev.max(0.0) / m);
+        let gyro_rms = libm::sqrtf(sw2.max(0.0) / m);
+        let (acc_j, gyr_j) = r.input.get(j).copied().unwrap_or(([0.0; 3], [0.0; 3]));
+        let s = &self.settings.stance;
+        let still_acc = f64::from(acc_dev) < s.still_acc_m_s2;
+        let quasi = still_acc && f64::from(gyro_rms) < s.stance_gyro_rad_s;
+        let still = still_acc && f64::from(gyro_rms) < s.still_gyro_rad_s;
+        let stance_acc = f64::from(acc_dev) < s.stance_acc_m_s2;
+        let step = r.strapdown.step(acc_j, gyr_j, quasi);
+        let q = |x: f32, lsb: f32| libm::roundf(x / lsb).clamp(-32767.0, 32767.0) as i16;
+        let u = |x: f32, lsb: f32| libm::roundf(x / lsb).clamp(0.0, 65535.0) as u16;
+        let flags = if still_acc { STILL_ACC } else { 0 } | if stance_acc { STANCE_ACC } else { 0 };
+        self.history.push(Slot {
+            wx,
+            var_m2_s2: step.var_m2_s2,
+            burst: u(burst, BURST_LSB_M_S2),
+            gyro_rms: u(gyro_rms, GYRO_LSB_RAD_S),
+            v: step.v.map(|c| q(c, V_LSB_M_S)),
+            az: q(step.lin[2], AZ_LSB_M_S2),
+            flags,
+        });
+        let out = self.cycles.push(j, &self.history);
+        if let Some(stride) = out.stride {
+            self.queue_stride(stride);
+        }
+        let standstill = match self.running.as_mut() {
+            Some(r) => r.strapdown.standstill(j, still),
+            None => false,
+        };
+        let close_at = match out.peak {
+            Some(peak) => Some(peak),
+            None => standstill.then_some(j + 1),
+        };
+        if let (Some(end), Some(r)) = (close_at, self.running.as_mut()) {
+            let parked = out.peak.is_none();
+            if let Some(swing) = r.strapdown.close_stance(&mut self.history, end, j, parked) {
+                self.queue_swing(swing);
+            }
+        }
+        self.match_strides(false);
+    }
+
+    fn queue_stride(&mut self, s: StrideEvents) {
+        if let Some(slot) = self.strides.iter_mut().find(|x| x.is_none()) {
+            *slot = Some(s);
+        } else {
+            // More than four strides waiting cannot happen (each waits at
+            // most for the next swing); keep the newest.
+            self.strides.rotate_left(1);
+            self.strides[3] = Some(s);
+        }
+    }
+
+    fn queue_swing(&mut self, s: Swing) {
+        if let Some(slot) = self.swings.iter_mut().find(|x| x.is_none()) {
+            *slot = Some(s);
+        } else {
+            self.swings.rotate_left(1);
+            self.swings[3] = Some(s);
+        }
+    }
+
+    /// Pairs each waiting stride with the swing overlapping it most, once
+    /// no later swing can overlap it (or at the end, `force`).
+    fn match_strides(&mut self, force: bool) {
+        let latest_gap_end = self.swings.iter().flatten().map(|s| s.gap.1).max();
+        for i in 0..self.strides.len() {
+            let Some(st) = self.strides[i] else { continue };
+            if !force && latest_gap_end.is_none_or(|e| e < st.end) {
+                continue;
+            }
+            let overlap = |s: &Swing| s.gap.1.min(st.end).saturating_sub(s.gap.0.max(st.start));
+            let best = self
+                .swings
+                .iter()
+                .flatten()
+                .filter(|s| overlap(s) > 0)
+                .max_by_key(|s| overlap(s))
+                .copied();
+            self.strides[i] = None;
+            self.emit(st, best);
+        }
+        // Swings entirely before every waiting stride are done with.
+        let first_start = self.strides.iter().flatten().map(|s| s.start).min();
+        let keep_from = first_start.unwrap_or(u64::MAX);
+        let newest = self.swings.iter().flatten().map(|s| s.gap.1).max();
+        for s in &mut self.swings {
+            if s.is_some_and(|w| w.gap.1 < keep_from && Some(w.gap.1) != newest) {
+                *s = None;
+            }
+        }
+        self.strides
+            .sort_by_key(|s| s.map_or(u64::MAX, |s| s.start));
+    }
+
+    fn emit(&mut self, st: StrideEvents, swing: Option<Swing>) {
+        let Some(r) = self.running.as_ref() else {
+            return;
+        };
+        let origin = r.origin;
+        let dt = (1.0 / self.fs) as f32;
+        let (mut motion, length, trajectory) = match swing {
+            Some(s) => (s.motion, s.length_m, true),
+            None => match motion::read_swing(&self.history, st.start, st.end, dt) {
+                Some((m, l)) => (m, l, false),
+                None => (StrideMotion::default(), 0.0, false),
+            },
+        };
+        motion.vertical_acc_at_start_m_s2 = f64::from(st.az_start_m_s2);
+        motion.vertical_acc_at_toe_off_m_s2 = st.az_toe_off_m_s2.map(f64::from);
+        let abs = |k: u64| (k + origin) as usize;
+        let segment = StrideSegment {
+            start: abs(st.start),
+            end: abs(st.end),
+            toe_off: st.toe_off.map(abs),
+            left_contact: st.left_contact.map(abs),
+        };
+        let metrics = stride_metrics(
+            self.emitted as usize,
+            &segment,
+            &motion,
+            length,
+            self.fs,
+            &self.settings.metrics,
+        );
+        self.emitted += 1;
+        self.summary.add(&metrics);
+        let out = StreamStride {
+            metrics,
+            events: segment,
+            emitted_at: self.pushed.saturating_sub(1),
+            trajectory,
+            mid_stances: swing.map(|s| (abs(s.instants.0), abs(s.instants.1))),
+            summary: self.current_summary(),
+        };
+        if let Some(slot) = self.ready.iter_mut().find(|x| x.is_none()) {
+            *slot = Some(out);
+        }
+    }
+
+    fn current_summary(&self) -> Summary {
+        self.summary.summary(
+            self.cycles.right_landings,
+            self.cycles.left_landings,
+            self.pushed as f64 / self.fs,
+        )
+    }
+
+    fn pop(&mut self) -> Option<StreamStride> {
+        let out = self.ready[0].take();
+        self.ready.rotate_left(1);
+        out
+    }
+
+    /// Ends the input: drains the delay line, reads the last cycles and
+    /// strides (handed to `on_stride`) and returns the summary.
+    pub fn finish(&mut self, mut on_stride: impl FnMut(StreamStride)) -> Summary {
+        while let Some(s) = self.pop() {
+            on_stride(s);
+        }
+        if let Some(r) = self.running.as_ref() {
+            let newest = r.input.next_index().checked_sub(1);
+            let first = self.history.next_index();
+            if let Some(newest) = newest {
+                for j in first..=newest {
+                    self.aligned(j, newest);
+                    while let Some(s) = self.pop() {
+                        on_stride(s);
+                    }
+                }
+            }
+            for st in self.cycles.flush(&self.history).into_iter().flatten() {
+                self.queue_stride(st);
+            }
+            let end = self.history.next_index();
+            if let Some(r) = self.running.as_mut() {
+                if let Some(swing) = r.strapdown.close_last(&mut self.history, end) {
+                    self.queue_swing(swing);
+                }
+            }
+            self.match_strides(true);
+            while let Some(s) = self.pop() {
+                on_stride(s);
+            }
+        }
+        self.current_summary()
+    }
+}

@@ -1,0 +1,368 @@
+//! Phases III–IV in a stream: strapdown integration between zero-velocity
+//! instants, the bounded equivalent of the batch's whole-recording ESKF +
+//! RTS smoother ([`eskf`](crate::strides::eskf)).
+//!
+//! - Attitude: `q_k = q_{k−1} ⊗ exp(½ (ω_{k−1} + ω_k) Δt)`, the specific
+//!   force `f = q a` rotated to G, gravity removed, velocity by the
+//!   trapezoid (as the ESKF's nominal state).
+//! - Stances: between consecutive mid-swing peaks of ω_x lies one stance.
+//!   With the stance detector's statistics ([`stance`]: windowed RMS rate,
+//!   acceleration deviation) it is the run from the first to the last still
+//!   sample there; without one (running), the least-rotating sample and its
+//!   neighbours within `stance_spread` of its rate — the batch's two rules,
+//!   applied per cycle instead of by `find_peaks` over the recording. The
+//!   mid-stance instant is the middle of the run, as in the batch.
+//! - At each mid-stance instant b the velocity must be zero. The stride's
+//!   velocities since the previous instant a are de-drifted linearly,
+//!   `v_c(k) = v(k) − v(a) − (k − a)/(b − a)·(v(b) − v(a))` (Foxlin 2005;
+//!   the batch's [`zupt`](crate::strides::zupt) does the same over the
+//!   recording), positions are the trapezoid of `v_c`, and the stride is
+//!   read as the batch reads it ([`readout`]): length `‖(p_b − p_a)_xy‖`,
+//!   height the highest point above `p_a`, speeds along the stride's
+//!   horizontal direction. The velocity error found at b is removed from
+//!   the samples after b, and the tilt is re-levelled from the mean specific
+//!   force over the quasi-static samples of the stance (which must read
+//!   +g ẑ), keeping the heading.
+//!
+//! [`stance`]: crate::strides::stance
+//! [`readout`]: crate::strides::readout
+
+use crate::sensor::STANDARD_GRAVITY_M_S2;
+use crate::strides::integration::StrideMotion;
+use crate::strides::stance::StanceSettings;
+
+use super::fixed::{add, cross, dot, norm, scale, sub, Ring, Q, V3};
+use super::{Slot, StreamSettings, STANCE_ACC, STILL_ACC, V_LSB_M_S};
+
+/// What one strapdown step gives the history.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Step {
+    pub v: V3,
+    /// Gravity-free global acceleration, m/s².
+    pub lin: V3,
+    /// Velocity-error variance accumulated since the last instant, m²/s².
+    pub var_m2_s2: f32,
+}
+
+/// A stance `[start, end)` and its instant, aligned samples.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StanceRun {
+    pub start: u64,
+    pub end: u64,
+    pub instant: u64,
+}
+
+/// One swing between two mid-stance instants, read.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Swing {
+    /// The gap between the stances, `[previous end, next start)`.
+    pub gap: (u64, u64),
+    /// The mid-stance instants it was read between.
+    pub instants: (u64, u64),
+    pub motion: StrideMotion,
+    pub length_m: f64,
+}
+
+#[derive(Debug, Clone)]
+pub struct Strapdown {
+    stance: StanceSettings,
+    dt: f32,
+    q: Q,
+    v: V3,
+    prev_lin: V3,
+    prev_gyr: V3,
+    prev_acc: V3,
+    /// σ_a² Δt and κ Δt.
+    white_var: f32,
+    kappa_dt: f32,
+    var: f32,
+    started: bool,
+    /// Σ f over the quasi-static samples since the last instant, and count.
+    tilt_sum: V3,
+    tilt_n: u32,
+    interval_start: u64,
+    previous: Option<StanceRun>,
+    /// Start of the current run of still samples.
+    still_since: Option<u64>,
+    /// A standstill closed the stance; no other until the next peak.
+    parked: bool,
+    standstill: u64,
+    min_level: u32,
+}
+
+/// A still run this long closes the stance without waiting for the next
+/// swing (the last stride before stopping is emitted then), s: longer
+/// than a slow walk's foot-flat (≈ 0.5 s).
+pub const STANDSTILL_S: f64 = 0.5;
+/// Fewest quasi-static samples to re-level from, s.
+const MIN_LEVEL_S: f64 = 0.02;
+
+impl Strapdown {
+    pub fn new(settings: &StreamSettings, fs: f64, q0: Q) -> Self {
+        let dt = 1.0 / fs;
+        Strapdown {
+            stance: settings.stance,
+            dt: dt as f32,
+            prev_acc: [0.0; 3],
+            white_var: (settings.acc_noise_m_s2 * settings.acc_noise_m_s2 * dt) as f32,
+            kappa_dt: (settings.acc_interpolation_error * dt) as f32,
+            var: 0.0,
+            q: q0,
+            v: [0.0; 3],
+            prev_lin: [0.0; 3],
+            prev_gyr: [0.0; 3],
+            started: false,
+            tilt_sum: [0.0; 3],
+            tilt_n: 0,
+            interval_start: 0,
+            previous: None,
+            still_since: None,
+            parked: false,
+            standstill: (STANDSTILL_S * fs) as u64,
+            min_level: ((MIN_LEVEL_S * fs) as u32).max(1),
+        }
+    }
+
+    /// One aligned sample. `quasi_static` marks samples used for
+    /// re-levelling.
+    pub fn step(&mut self, acc: V3, gyr: V3, quasi_static: bool) -> Step {
+        if self.started {
+            let w = scale(add(gyr, self.prev_gyr), 0.5 * self.dt);
+            self.q = self.q.mul(Q::small(w)).normalized();
+        }
+        let f = self.q.rotate(acc);
+        let lin = sub(f, [0.0, 0.0, STANDARD_GRAVITY_M_S2 as f32]);
+        if self.started {
+            self.v = add(self.v, scale(add(lin, self.prev_lin), 0.5 * self.dt));
+            // The batch's Q_v per step: white error plus the trapezoid's
+            // interpolation error across an acceleration jump (eskf.rs).
+            let jump = self.kappa_dt * norm(sub(acc, self.prev_acc));
+            self.var += self.white_var + jump * jump;
+        }
+        self.started = true;
+        self.prev_lin = lin;
+        self.prev_gyr = gyr;
+        self.prev_acc = acc;
+        if quasi_static {
+            self.tilt_sum = add(self.tilt_sum, f);
+            self.tilt_n += 1;
+        } else if self.tilt_n > 0 {
+            // The quasi-static run just ended: re-level now, before the swing.
+            if self.tilt_n >= self.min_level {
+                self.relevel();
+            }
+            self.tilt_sum = [0.0; 3];
+            self.tilt_n = 0;
+        }
+        Step {
+            v: self.v,
+            lin,
+            var_m2_s2: self.var,
+        }
+    }
+
+    /// The stance in `(interval_start, end)` by the two rules (module doc).
+    fn find_stance<const N: usize>(&self, ring: &Ring<Slot, N>, end: u64) -> Option<StanceRun> {
+        let s = &self.stance;
+        let from = (self.interval_start + 1).max(ring.oldest());
+        let still =
+            |x: &Slot| f64::from(x.gyro_rad_s()) < s.still_gyro_rad_s && x.flags & STILL_ACC != 0;
+        let slot = |k: u64| ring.get(k).copied();
+        let first = (from..end).find(|&k| slot(k).is_some_and(|x| still(&x)));
+        if let Some(first) = first {
+            let last = (first..end)
+                .rev()
+                .find(|&k| slot(k).is_some_and(|x| still(&x)))?;
+            return Some(run(first, last + 1));
+        }
+        let ok =
+            |x: &Slot| f64::from(x.gyro_rad_s()) < s.stance_gyro_rad_s && x.flags & STANCE_ACC != 0;
+        let m = (from..end)
+            .filter(|&k| slot(k).is_some_and(|x| ok(&x)))
+            .min_by(|&a, &b| {
+                let g = |k: u64| ring.get(k).map_or(u16::MAX, |x| x.gyro_rms);
+                g(a).cmp(&g(b))
+            })?;
+        let limit = ring.get(m)?.gyro_rad_s() * s.stance_spread as f32;
+        let spread = |x: &Slot| x.gyro_rad_s() <= limit && x.flags & STANCE_ACC != 0;
+        let mut lo = m;
+        while lo > from && slot(lo - 1).is_some_and(|x| spread(&x)) {
+            lo -= 1;
+        }
+        let mut hi = m;
+        while hi + 1 < end && slot(hi + 1).is_some_and(|x| spread(&x)) {
+            hi += 1;
+        }
+        Some(run(lo, hi + 1))
+    }
+
+    /// A mid-swing peak was confirmed at `peak` (the newest aligned sample
+    /// is `now`): the stance before it closes. Returns the swing that ends
+    /// there, if there was a stance before.
+    pub fn close_stance<const N: usize>(
+        &mut self,
+        ring: &mut Ring<Slot, N>,
+        peak: u64,
+        now: u64,
+        parked: bool,
+    ) -> Option<Swing> {
+        let stance = self.find_stance(ring, peak);
+        self.interval_start = peak;
+        self.parked = parked;
+        let stance = stance?;
+        let swing = self.previous.and_then(|a| {
+            read_swing(ring, a.instant, stance.instant, self.dt).map(|(motion, length_m)| Swing {
+                gap: (a.end, stance.start),
+                instants: (a.instant, stance.instant),
+                motion,
+                length_m,
+            })
+        });
+        self.previous = Some(stance);
+        self.zero_velocity_at(ring, stance.instant, now);
+        swing
+    }
+
+    /// Removes the velocity error found at `b` from the samples after it
+    /// and the live state, and re-levels the attitude.
+    fn zero_velocity_at<const N: usize>(&mut self, ring: &mut Ring<Slot, N>, b: u64, now: u64) {
+        if let Some((vb, var_b)) = ring.get(b).map(|x| (x.v, x.var_m2_s2)) {
+            for k in b..=now {
+                if let Some(x) = ring.get_mut(k) {
+                    x.v = core::array::from_fn(|i| x.v[i].saturating_sub(vb[i]));
+                    x.var_m2_s2 -= var_b;
+                }
+            }
+            let err = vb.map(|x| f32::from(x) * V_LSB_M_S);
+            self.v = sub(self.v, err);
+            self.var -= var_b;
+        }
+    }
+
+    /// Turns the attitude so the mean specific force of the quasi-static
+    /// run reads +g ẑ (shortest arc, heading kept).
+    fn relevel(&mut self) {
+        let f = scale(self.tilt_sum, 1.0 / self.tilt_n as f32);
+        let n = norm(f);
+        if n > 0.0 {
+            let axis = cross(scale(f, 1.0 / n), [0.0, 0.0, 1.0]);
+            let s = norm(axis);
+            let angle = libm::atan2f(s, f[2] / n);
+            if s > 1e-9 {
+                let theta = scale(axis, angle / s);
+                self.q = Q::small(theta).mul(self.q).normalized();
+            }
+        }
+    }
+
+    /// Tracks still samples; true when a standstill should close the
+    /// stance now ([`STANDSTILL_S`]).
+    pub fn standstill(&mut self, j: u64, still: bool) -> bool {
+        if !still {
+            self.still_since = None;
+            return false;
+        }
+        let since = *self.still_since.get_or_insert(j);
+        if !self.parked && j - since >= self.standstill {
+            self.parked = true;
+            return true;
+        }
+        false
+    }
+
+    /// At the end of input: the stance after the last peak.
+    pub fn close_last<const N: usize>(
+        &mut self,
+        ring: &mut Ring<Slot, N>,
+        end: u64,
+    ) -> Option<Swing> {
+        if self.parked {
+            return None;
+        }
+        let now = end.saturating_sub(1);
+        self.close_stance(ring, end, now, false)
+    }
+}
+
+fn run(start: u64, end: u64) -> StanceRun {
+    StanceRun {
+        start,
+        end,
+        instant: (start + end) / 2,
+    }
+}
+
+/// One stride read between the instants `a ≤ b` (module doc); `None` when
+/// the history no longer holds `a`.
+pub fn read_swing<const N: usize>(
+    ring: &Ring<Slot, N>,
+    a: u64,
+    b: u64,
+    dt: f32,
+) -> Option<(StrideMotion, f64)> {
+    let v = |k: u64| ring.get(k).map(|x| x.v.map(|c| f32::from(c) * V_LSB_M_S));
+    let va = v(a)?;
+    let vb = v(b)?;
+    let var = |k: u64| ring.get(k).map_or(0.0, |x| x.var_m2_s2);
+    let (var_a, var_b) = (var(a), var(b));
+    let span = (b - a) as f32;
+    let drift = sub(vb, va);
+    // Where the velocity error was made: the share of the stride's error
+    // variance accumulated by sample k (the RTS smoother's answer for a
+    // random-walk error pinned at both ends); linear in time if none.
+    let total = var_b - var_a;
+    let share = |k: u64| -> f32 {
+        if total > 0.0 {
+            ((var(k) - var_a) / total).clamp(0.0, 1.0)
+        } else if span > 0.0 {
+            (k - a) as f32 / span
+        } else {
+            0.0
+        }
+    };
+    let corrected = |k: u64| -> Option<V3> { Some(sub(sub(v(k)?, va), scale(drift, share(k)))) };
+    // Pass 1: positions (trapezoid, Δt = 1 sample; scaled at the end).
+    let mut p = [0.0f32; 3];
+    let mut max_z = 0.0f32;
+    let mut prev = corrected(a)?;
+    for k in a + 1..=b {
+        let c = corrected(k)?;
+        p = add(p, scale(add(c, prev), 0.5 * dt));
+        max_z = max_z.max(p[2]);
+        prev = c;
+    }
+    let horizontal = [p[0], p[1], 0.0];
+    let length = norm(horizontal);
+    let forward = if length > 0.0 {
+        scale(horizontal, 1.0 / length)
+    } else {
+        [0.0, 1.0, 0.0]
+    };
+    // Pass 2: forward speeds.
+    let (mut vmax, mut vmin, mut integral) = (f32::NEG_INFINITY, f32::INFINITY, 0.0f32);
+    let mut previous: Option<f32> = None;
+    for k in a..=b {
+        let vf = dot(corrected(k)?, forward);
+        if let Some(pv) = previous {
+            integral += 0.5 * (vf + pv);
+        }
+        previous = Some(vf);
+        vmax = vmax.max(vf);
+        vmin = vmin.min(vf);
+    }
+    let motion = StrideMotion {
+        forward_displacement_m: f64::from(length),
+        horizontal_displacement_m: f64::from(length),
+        max_height_m: f64::from(max_z),
+        end_forward_velocity_m_s: if b > a {
+            f64::from(integral / span)
+        } else {
+            0.0
+        },
+        max_forward_velocity_m_s: f64::from(vmax),
+        min_forward_velocity_m_s: f64::from(vmin),
+        vertical_acc_at_start_m_s2: 0.0,
+        vertical_acc_at_toe_off_m_s2: None,
+    };
+    Some((motion, f64::from(length)))
+}

@@ -1,0 +1,207 @@
+//! Phase I in a stream: the first still period is found window by window
+//! (the batch [`detect_rest`](crate::calibration::rest::detect_rest) test,
+//! the same windows and thresholds) and calibrated from running sums, so
+//! no rest samples are kept.
+//!
+//! K_A is the batch's default closed form (shortest-arc rotation × scale,
+//! [`closed_form`](crate::calibration::accelerometer::closed_form)), fed
+//! the rest's window means: the mean of the means and `Σ‖A_i‖²`, `Σ‖A_i‖⁴`
+//! are all the closed form reads, and they accumulate. The batch uses ten
+//! overlapping windows; here every still-test window is one `A_i` — on a
+//! rest both give the same mean direction and scale to the noise of one
+//! window mean. The gyroscope bias is the rest mean (eq. 13). K_ω is left
+//! at the identity: from rest data it is weakly determined (SPEC §3.4) and
+//! the batch's regularised fit stays at or next to the identity; the
+//! difference is part of the streaming/batch agreement measured in
+//! `tests/stream_agreement.rs`.
+
+use crate::calibration::rest::RestSettings;
+use crate::calibration::Calibration;
+use crate::error::CoreError;
+use crate::math::{Mat3, Quat, Vec3};
+use crate::pipeline::FALLBACK_MIN_REST_S;
+use crate::sensor::STANDARD_GRAVITY_M_S2;
+
+use super::fixed::{add, dot, norm, scale, V3};
+
+/// Sums over one still-test window (f32 per sample; the window is short).
+#[derive(Debug, Clone, Copy, Default)]
+struct Window {
+    n: u32,
+    acc: V3,
+    gyr: V3,
+    gyr2: f32,
+    acc_norm: f32,
+    acc_norm2: f32,
+}
+
+/// Sums over the still run so far (f64, updated once per window).
+#[derive(Debug, Clone, Copy, Default)]
+struct Run {
+    start: u64,
+    samples: u64,
+    acc: [f64; 3],
+    gyr: [f64; 3],
+    /// Σ‖A_i‖², Σ‖A_i‖⁴ of the window means in mG.
+    sum2: f64,
+    sum4: f64,
+    windows: u32,
+}
+
+/// The rest a stream was calibrated from.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StreamRest {
+    /// Samples `[start, end)`.
+    pub start: u64,
+    pub end: u64,
+    pub calibration: Calibration,
+    /// Mean calibrated acceleration over the rest, m/s² (initial tilt).
+    pub mean_acc_m_s2: Vec3,
+    /// A short still run (≥ [`FALLBACK_MIN_REST_S`]) used until a rest of
+    /// `min_duration_s` starting within `max_start_s` arrives, which then
+    /// replaces it.
+    pub provisional: bool,
+}
+
+/// Finds the first rest and calibrates from it.
+#[derive(Debug, Clone)]
+pub struct RestCalibrator {
+    settings: RestSettings,
+    window_len: u32,
+    min_len: u64,
+    fallback_len: u64,
+    max_len: u64,
+    max_start: u64,
+    window: Window,
+    run: Option<Run>,
+    count: u64,
+    provisional_given: bool,
+    done: bool,
+}
+
+impl RestCalibrator {
+    pub fn new(settings: &RestSettings, fs: f64) -> Result<Self, CoreError> {
+        settings.validate()?;
+        let w = (libm::round(settings.window_s * fs) as u32).max(1);
+        let min_len = (libm::ceil(settings.min_duration_s * fs - 1e-9) as u64).max(1);
+        let fallback_len =
+            (libm::ceil(FALLBACK_MIN_REST_S.min(settings.min_duration_s) * fs - 1e-9) as u64)
+                .max(1);
+        Ok(RestCalibrator {
+            settings: *settings,
+            window_len: w,
+            min_len,
+            fallback_len,
+            max_len: (libm::round(settings.max_duration_s * fs) as u64).max(min_len),
+            max_start: libm::round(settings.max_start_s * fs) as u64,
+            window: Window::default(),
+            run: None,
+            count: 0,
+            provisional_given: false,
+            done: false,
+        })
+    }
+
+    /// The next sample (local frame, SI); the rest and calibration once found.
+    pub fn push(&mut self, acc: V3, gyr: V3) -> Option<StreamRest> {
+        if self.done {
+            return None;
+        }
+        let w = &mut self.window;
+        w.n += 1;
+        w.acc = add(w.acc, acc);
+        w.gyr = add(w.gyr, gyr);
+        w.gyr2 += dot(gyr, gyr);
+        let an = norm(acc);
+        w.acc_norm += an;
+        w.acc_norm2 += an * an;
+        self.count += 1;
+        if w.n < self.window_len {
+            return None;
+        }
+        let window = core::mem::take(&mut self.window);
+        let start = self.count - u64::from(window.n);
+        if self.still(&window) {
+            let run = self.run.get_or_insert(Run {
+                start,
+                ..Run::default()
+            });
+            let n = f64::from(window.n);
+            let mean_mg: [f64; 3] = core::array::from_fn(|i| {
+                f64::from(window.acc[i]) / n / STANDARD_GRAVITY_M_S2 * 1e3
+            });
+            let m2 = mean_mg.iter().map(|x| x * x).sum::<f64>();
+            for i in 0..3 {
+                run.acc[i] += f64::from(window.acc[i]);
+                run.gyr[i] += f64::from(window.gyr[i]);
+            }
+            run.sum2 += m2;
+            run.sum4 += m2 * m2;
+            run.windows += 1;
+            run.samples += u64::from(window.n);
+            if run.samples >= self.max_len {
+                return self.finish_run(false);
+            }
+        } else if let Some(run) = self.run {
+            if run.start <= self.max_start && run.samples >= self.min_len {
+                return self.finish_run(false);
+            }
+            if run.samples >= self.fallback_len && !self.provisional_given {
+                self.provisional_given = true;
+                return self.finish_run(true);
+            }
+            self.run = None;
+        }
+        // A full rest can no longer start: stop looking once one was used.
+        if self.run.is_none() && self.count > self.max_start && self.provisional_given {
+            self.done = true;
+        }
+        None
+    }
+
+    /// The batch's still test of one window (`rest.rs`), from its sums.
+    fn still(&self, w: &Window) -> bool {
+        let s = &self.settings;
+        let n = w.n as f32;
+        let gyr_mean = scale(w.gyr, 1.0 / n);
+        let gyr_dev = libm::sqrtf((w.gyr2 / n - dot(gyr_mean, gyr_mean)).max(0.0));
+        let acc_norm_mean = w.acc_norm / n;
+        let acc_norm_sd = libm::sqrtf((w.acc_norm2 / n - acc_norm_mean * acc_norm_mean).max(0.0));
+        let g = STANDARD_GRAVITY_M_S2 as f32;
+        f64::from(norm(gyr_mean)) <= s.gyro_offset_max_rad_s
+            && f64::from(gyr_dev) <= s.noise_factor * libm::sqrt(3.0) * s.gyro_noise_rad_s
+            && f64::from(acc_norm_sd) <= s.noise_factor * s.acc_noise_m_s2
+            && f64::from(libm::fabsf(acc_norm_mean - g)) <= s.acc_scale_tolerance * f64::from(g)
+    }
+
+    fn finish_run(&mut self, provisional: bool) -> Option<StreamRest> {
+        let run = self.run.take()?;
+        self.done |= !provisional;
+        let n = run.samples as f64;
+        let acc_mean = Vec3(run.acc.map(|x| x / n));
+        let bias = Vec3(run.gyr.map(|x| x / n));
+        let norm_mg = acc_mean.norm() / STANDARD_GRAVITY_M_S2 * 1e3;
+        if !(norm_mg > 0.0 && norm_mg.is_finite()) {
+            return None;
+        }
+        // closed_form(): s² = ‖g‖² Σ‖A_i‖² / Σ‖A_i‖⁴ (mG), R the shortest arc.
+        let s = if run.sum4 > 0.0 && run.sum4.is_finite() {
+            libm::sqrt(1e6 * run.sum2 / run.sum4)
+        } else {
+            1e3 / norm_mg
+        };
+        let k_a: Mat3 = Quat::rotation_to(acc_mean, Vec3::Z).to_matrix().scale(s);
+        let calibration = Calibration {
+            k_a,
+            gyro_bias_rad_s: bias,
+            k_omega: Mat3::IDENTITY,
+        };
+        Some(StreamRest {
+            start: run.start,
+            end: run.start + run.samples,
+            calibration,
+            mean_acc_m_s2: k_a.mul_vec(acc_mean),
+            provisional,
+        })
+    }
+}
