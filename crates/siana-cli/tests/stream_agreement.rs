@@ -159,11 +159,44 @@ impl Agreement {
     }
 }
 
+/// Stride-length errors against the VICON reference: the reference
+/// stride (mid-stance to mid-stance) is the first starting after the
+/// stride's landing, within 60 % of its duration; strides both methods
+/// have are compared.
+fn vicon_errors(
+    reference: &Path,
+    b: &[StrideMetrics],
+    s: &[StreamStride],
+    out: &mut (Vec<f64>, Vec<f64>),
+) {
+    let text = std::fs::read_to_string(reference).unwrap();
+    let refs: Vec<(f64, f64)> = text
+        .lines()
+        .skip(1)
+        .map(|l| {
+            let v: Vec<f64> = l.split(',').map(|x| x.parse().unwrap()).collect();
+            (v[0], v[4])
+        })
+        .collect();
+    let find = |m: &StrideMetrics| {
+        refs.iter()
+            .find(|(start, _)| *start > m.start_s && *start < m.start_s + 0.6 * m.stride_time_s)
+            .map(|r| r.1)
+    };
+    for (m, x) in pair(b, s, 0.1) {
+        if let (Some(rb), Some(rs)) = (find(m), find(&x.metrics)) {
+            out.0.push(m.stride_length_m - rb);
+            out.1.push(x.metrics.stride_length_m - rs);
+        }
+    }
+}
+
 #[test]
 fn stream_agrees_with_batch_on_the_shared_recordings() {
     let Some(dir) = data_dir_or_skip("stream/batch agreement on shared data") else {
         return;
     };
+    let mut vicon = (Vec::new(), Vec::new());
     let (mut walking, mut other, mut gaitmap) = (
         Agreement::default(),
         Agreement::default(),
@@ -173,9 +206,13 @@ fn stream_agrees_with_batch_on_the_shared_recordings() {
         let series = load(&trial, &SensorFrameSettings::PYSHOE);
         let name = trial.file_stem().unwrap().to_string_lossy().into_owned();
         let (s, _) = stream(&series);
+        let b = batch(&series);
         match pyshoe_reference(&trial) {
-            Some(_) => walking.add(&name, &batch(&series), &s),
-            None => other.add(&name, &batch(&series), &s),
+            Some(r) => {
+                vicon_errors(&r, &b, &s, &mut vicon);
+                walking.add(&name, &b, &s)
+            }
+            None => other.add(&name, &b, &s),
         }
     }
     for foot in ["left_foot", "right_foot"] {
@@ -185,6 +222,15 @@ fn stream_agrees_with_batch_on_the_shared_recordings() {
         gaitmap.add(foot, &batch(&series), &s);
     }
     walking.print("pyshoe walking/jogging (with reference)");
+    let rms = |v: &[f64]| (v.iter().map(|x| x * x).sum::<f64>() / v.len() as f64).sqrt();
+    eprintln!(
+        "ACCURACY pyshoe stride length vs VICON (strides both methods read): RMSE batch {:.3} m, stream {:.3} m; median |error| batch {:.3} m, stream {:.3} m (n {})",
+        rms(&vicon.0),
+        rms(&vicon.1),
+        quantile(&vicon.0, 0.5),
+        quantile(&vicon.1, 0.5),
+        vicon.0.len()
+    );
     other.print("pyshoe other (no reference)");
     gaitmap.print("gaitmap both feet");
 }

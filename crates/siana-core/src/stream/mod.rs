@@ -53,13 +53,13 @@ use fixed::{add, dot, norm, Affine, Butter4, Ring, Q, V3};
 use motion::{Strapdown, Swing};
 use rest::{RestCalibrator, StreamRest};
 
-/// History length in samples: 3 s at 400 Hz (module doc of [`motion`]: a
+/// History length in samples: 2.75 s at 400 Hz (module doc of [`motion`]: a
 /// stride is read when the next swing's peak arrives, up to ≈ 1.5 strides
-/// after its first mid-stance; strides up to ≈ 2 s at 400 Hz).
-pub const DEFAULT_HISTORY: usize = 1200;
+/// after its first mid-stance: strides up to ≈ 1.8 s at 400 Hz).
+pub const DEFAULT_HISTORY: usize = 1100;
 /// Delay line of incoming samples: covers the alignment delay up to
-/// ≈ 1.4 kHz sample rates.
-const DELAY: usize = 64;
+/// ≈ 1 kHz sample rates.
+const DELAY: usize = 48;
 /// Velocity quantum of the history, m/s (i16: ±32 m/s).
 pub const V_LSB_M_S: f32 = 1e-3;
 /// Vertical acceleration quantum of the history, m/s² (i16: ±327 m/s²).
@@ -162,8 +162,18 @@ pub struct StreamStride {
     /// The mid-stance instants the motion was read between, samples from
     /// the first pushed sample.
     pub mid_stances: Option<(usize, usize)>,
-    /// The summary of all strides so far.
+    /// The summary of all strides so far (as of the sample it is returned at).
     pub summary: Summary,
+}
+
+/// A stride waiting to be returned (its summary is added then).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Ready {
+    metrics: StrideMetrics,
+    events: StrideSegment,
+    emitted_at: u64,
+    trajectory: bool,
+    mid_stances: Option<(usize, usize)>,
 }
 
 /// Running sums for [`Summary`] (means skip missing values).
@@ -296,6 +306,9 @@ pub struct StreamAnalyzer<const N: usize = DEFAULT_HISTORY> {
     half: u64,
     lp_delay: u64,
     hp_delay: u64,
+    /// The event filters, designed at construction (copied at start).
+    lp: Butter4,
+    hp: Butter4,
     calibrator: RestCalibrator,
     rest: Option<StreamRest>,
     running: Option<Running>,
@@ -304,7 +317,7 @@ pub struct StreamAnalyzer<const N: usize = DEFAULT_HISTORY> {
     /// Strides whose events are known, waiting for their swing.
     strides: [Option<StrideEvents>; 4],
     swings: [Option<Swing>; 4],
-    ready: [Option<StreamStride>; 4],
+    ready: [Option<Ready>; 4],
     summary: RunningSummary,
     emitted: u64,
     pushed: u64,
@@ -338,7 +351,7 @@ impl<const N: usize> StreamAnalyzer<N> {
         if delay + half + 2 > DELAY as u64 {
             return Err(CoreError::setting(
                 "rate",
-                "the sample rate is too high for the streaming delay line (at most ≈ 1.4 kHz)",
+                "the sample rate is too high for the streaming delay line (at most ≈ 1 kHz)",
             ));
         }
         let history = Ring::new(Slot::default());
@@ -351,6 +364,8 @@ impl<const N: usize> StreamAnalyzer<N> {
             half,
             lp_delay,
             hp_delay,
+            lp,
+            hp,
             calibrator: RestCalibrator::new(&settings.rest, fs)?,
             rest: None,
             running: None,
@@ -373,6 +388,11 @@ impl<const N: usize> StreamAnalyzer<N> {
     /// The rest the stream calibrated from, once found.
     pub fn rest(&self) -> Option<&StreamRest> {
         self.rest.as_ref()
+    }
+
+    #[doc(hidden)]
+    pub fn debug_state(&self) -> Option<([f32; 3], [f32; 4])> {
+        self.running.as_ref().map(|r| r.strapdown.debug())
     }
 
     /// Samples of alignment delay.
@@ -413,6 +433,10 @@ impl<const N: usize> StreamAnalyzer<N> {
                 self.rest = Some(rest);
                 if let Some(r) = self.running.as_mut() {
                     r.maps = Maps::new(&rest.calibration);
+                    // The strapdown frame turned with K_A's rotation part.
+                    let q0 = Q::from_f64(tilt_from_rest(rest.mean_acc_m_s2));
+                    let from = rest.start.saturating_sub(r.origin);
+                    r.strapdown.restart(q0, &mut self.history, from);
                 }
             }
         }
@@ -424,12 +448,7 @@ impl<const N: usize> StreamAnalyzer<N> {
         let maps = Maps::new(&c);
         let settings = &self.settings;
         let fs = self.fs;
-        // Filters were validated in new(); these cannot fail.
-        let lp = Butter4::new(settings.events.gyro_low_pass_hz, FilterKind::LowPass, fs);
-        let hp = Butter4::new(settings.events.burst_high_pass_hz, FilterKind::HighPass, fs);
-        let (Ok(lp), Ok(hp)) = (lp, hp) else {
-            return;
-        };
+        let (lp, hp) = (self.lp, self.hp);
         let q0 = Q::from_f64(tilt_from_rest(mean_acc));
         self.running = Some(Running {
             maps,
@@ -495,7 +514,7 @@ impl<const N: usize> StreamAnalyzer<N> {
         let quasi = still_acc && f64::from(gyro_rms) < s.stance_gyro_rad_s;
         let still = still_acc && f64::from(gyro_rms) < s.still_gyro_rad_s;
         let stance_acc = f64::from(acc_dev) < s.stance_acc_m_s2;
-        let step = r.strapdown.step(acc_j, gyr_j, quasi);
+        let step = r.strapdown.step(acc_j, gyr_j, quasi, still);
         let q = |x: f32, lsb: f32| libm::roundf(x / lsb).clamp(-32767.0, 32767.0) as i16;
         let u = |x: f32, lsb: f32| libm::roundf(x / lsb).clamp(0.0, 65535.0) as u16;
         let flags = if still_acc { STILL_ACC } else { 0 } | if stance_acc { STANCE_ACC } else { 0 };
@@ -614,16 +633,21 @@ impl<const N: usize> StreamAnalyzer<N> {
         );
         self.emitted += 1;
         self.summary.add(&metrics);
-        let out = StreamStride {
+        let out = Ready {
             metrics,
             events: segment,
             emitted_at: self.pushed.saturating_sub(1),
             trajectory,
             mid_stances: swing.map(|s| (abs(s.instants.0), abs(s.instants.1))),
-            summary: self.current_summary(),
         };
-        if let Some(slot) = self.ready.iter_mut().find(|x| x.is_none()) {
-            *slot = Some(out);
+        match self.ready.iter_mut().find(|x| x.is_none()) {
+            Some(slot) => *slot = Some(out),
+            // Four strides ready at one sample cannot happen (at most one
+            // per closed stance and one per read cycle); keep the newest.
+            None => {
+                self.ready.rotate_left(1);
+                self.ready[3] = Some(out);
+            }
         }
     }
 
@@ -636,9 +660,16 @@ impl<const N: usize> StreamAnalyzer<N> {
     }
 
     fn pop(&mut self) -> Option<StreamStride> {
-        let out = self.ready[0].take();
+        let r = self.ready[0].take()?;
         self.ready.rotate_left(1);
-        out
+        Some(StreamStride {
+            metrics: r.metrics,
+            events: r.events,
+            emitted_at: r.emitted_at,
+            trajectory: r.trajectory,
+            mid_stances: r.mid_stances,
+            summary: self.current_summary(),
+        })
     }
 
     /// Ends the input: drains the delay line, reads the last cycles and

@@ -125,7 +125,14 @@ impl Strapdown {
 
     /// One aligned sample. `quasi_static` marks samples used for
     /// re-levelling.
-    pub fn step(&mut self, acc: V3, gyr: V3, quasi_static: bool) -> Step {
+    ///
+    /// While the foot stands still past [`STANDSTILL_S`] (parked), every
+    /// still sample is a zero-velocity instant of its own: the velocity and
+    /// its error variance are zeroed and the tilt re-levelled every
+    /// [`MIN_LEVEL_S`]·5 — the batch's ZUPT at every still sample, which a
+    /// long pause needs (0.4 m/s² of tilt residual over a 4 s pause is
+    /// 1.6 m/s).
+    pub fn step(&mut self, acc: V3, gyr: V3, quasi_static: bool, still: bool) -> Step {
         if self.started {
             let w = scale(add(gyr, self.prev_gyr), 0.5 * self.dt);
             self.q = self.q.mul(Q::small(w)).normalized();
@@ -146,6 +153,11 @@ impl Strapdown {
         if quasi_static {
             self.tilt_sum = add(self.tilt_sum, f);
             self.tilt_n += 1;
+            if self.parked && still && self.tilt_n >= 5 * self.min_level {
+                self.relevel();
+                self.tilt_sum = [0.0; 3];
+                self.tilt_n = 0;
+            }
         } else if self.tilt_n > 0 {
             // The quasi-static run just ended: re-level now, before the swing.
             if self.tilt_n >= self.min_level {
@@ -153,6 +165,10 @@ impl Strapdown {
             }
             self.tilt_sum = [0.0; 3];
             self.tilt_n = 0;
+        }
+        if self.parked && still {
+            self.v = [0.0; 3];
+            self.var = 0.0;
         }
         Step {
             v: self.v,
@@ -253,6 +269,30 @@ impl Strapdown {
                 self.q = Q::small(theta).mul(self.q).normalized();
             }
         }
+    }
+
+    /// A new calibration changed the sensor frame (at the end of a still
+    /// run): restart the attitude from the rest's tilt with the foot still.
+    /// The history's velocities over the still run `from..` are zeroed too
+    /// (they were integrated in the old frame).
+    pub fn restart<const N: usize>(&mut self, q0: Q, ring: &mut Ring<Slot, N>, from: u64) {
+        for k in from.max(ring.oldest())..ring.next_index() {
+            if let Some(x) = ring.get_mut(k) {
+                x.v = [0; 3];
+                x.var_m2_s2 = 0.0;
+            }
+        }
+        self.var = 0.0;
+        self.q = q0;
+        self.v = [0.0; 3];
+        self.started = false;
+        self.tilt_sum = [0.0; 3];
+        self.tilt_n = 0;
+    }
+
+    #[doc(hidden)]
+    pub fn debug(&self) -> ([f32; 3], [f32; 4]) {
+        (self.v, self.q.0)
     }
 
     /// Tracks still samples; true when a standstill should close the

@@ -1,0 +1,110 @@
+//! The streaming driver's memory contract (issue 7): its whole state fits
+//! 32 KiB at 400 Hz, and nothing is allocated after construction, on a
+//! gait-like input that runs every stage (rest, calibration, cycles,
+//! stances, strides).
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+
+use siana_core::sensor::SensorFrameSettings;
+use siana_core::stream::{StreamAnalyzer, StreamSettings, DEFAULT_HISTORY};
+
+/// Counts this thread's allocations (tests run on their own threads).
+struct Counting;
+
+thread_local! {
+    static ALLOCATIONS: Cell<u64> = const { Cell::new(0) };
+}
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+fn allocations() -> u64 {
+    ALLOCATIONS.with(|c| c.get())
+}
+
+/// The device (mG, mdeg/s, 400 Hz, left-handed: −Z up): `rest_s` still,
+/// then 1 s cycles of 0.4 s flat stance and a 0.6 s swing whose sagittal
+/// rate is one period of `6 sin` rad/s (dorsiflexion peak, then the
+/// plantar-flexion lobe ending at the landing), with a forward swing
+/// acceleration so the strides have length.
+fn gait_sample(k: usize, rest_s: f64) -> ([f32; 3], [f32; 3]) {
+    let t = k as f64 / 400.0 - rest_s;
+    let (mut wx, mut ay) = (0.0, 0.0);
+    if t > 0.0 {
+        let phase = t % 1.0;
+        if phase >= 0.4 {
+            let s = (phase - 0.4) / 0.6;
+            wx = 6.0 * (2.0 * std::f64::consts::PI * s).sin();
+            ay = 20.0 * (2.0 * std::f64::consts::PI * s).sin();
+        }
+    }
+    let mg = |a: f64| (a / 9.80665 * 1000.0).round() as f32;
+    let mdps = |w: f64| (w.to_degrees() * 1000.0).round() as f32;
+    ([0.0, mg(ay), -1000.0], [mdps(wx), 0.0, 0.0])
+}
+
+#[test]
+fn the_state_fits_32_kib_at_400_hz() {
+    let size = std::mem::size_of::<StreamAnalyzer<DEFAULT_HISTORY>>();
+    eprintln!(
+        "StreamAnalyzer state: {size} bytes (history {DEFAULT_HISTORY} samples = 2.75 s at 400 Hz)"
+    );
+    assert!(size <= 32 * 1024, "{size} bytes");
+    // Every buffer is inline: the analyser owns no heap memory (checked
+    // by the allocation test below), so size_of is the whole state.
+}
+
+#[test]
+fn no_allocation_after_construction() {
+    let settings = StreamSettings::new(SensorFrameSettings::SIANA);
+    let mut s: Box<StreamAnalyzer> = Box::new(StreamAnalyzer::new(&settings).unwrap());
+    let before = allocations();
+    let mut strides = 0;
+    for k in 0..400 * 40 {
+        let (a, w) = gait_sample(k, 5.0);
+        if s.push(a, w).is_some() {
+            strides += 1;
+        }
+    }
+    let summary = s.finish(|_| strides += 1);
+    let after = allocations();
+    assert!(s.is_calibrated());
+    // The input ran every stage: strides came out.
+    assert!(strides >= 20, "{strides} strides");
+    assert_eq!(summary.stride_count, strides + 1);
+    assert_eq!(after - before, 0, "allocations after construction");
+}
+
+#[test]
+fn rest_only_short_and_empty_inputs_make_no_strides_and_no_panic() {
+    let settings = StreamSettings::new(SensorFrameSettings::SIANA);
+    // Empty.
+    let mut s: Box<StreamAnalyzer> = Box::new(StreamAnalyzer::new(&settings).unwrap());
+    let summary = s.finish(|_| panic!("no stride expected"));
+    assert_eq!((summary.stride_count, summary.step_count), (0, 0));
+    // One sample; a constant non-gravity signal (never calibrates); rest.
+    for (n, acc) in [
+        (1, [0i16, 0, -1000]),
+        (4000, [500, 500, 500]),
+        (8000, [0, 0, -1000]),
+    ] {
+        let mut s: Box<StreamAnalyzer> = Box::new(StreamAnalyzer::new(&settings).unwrap());
+        for _ in 0..n {
+            assert!(s.push_i16(acc, [0, 0, 0]).is_none());
+        }
+        let summary = s.finish(|_| panic!("no stride expected"));
+        assert_eq!(summary.stride_count, 0);
+        assert_eq!(s.is_calibrated(), n == 8000, "{n} samples of {acc:?}");
+    }
+}
