@@ -135,6 +135,10 @@ impl Agreement {
         );
     }
 
+    fn max_count_diff(&self) -> i64 {
+        self.count_diffs.iter().map(|d| d.abs()).max().unwrap_or(0)
+    }
+
     fn print(&self, what: &str) {
         eprintln!(
             "AGREEMENT {what}: {} trials, strides batch {} stream {} paired {}; \
@@ -222,6 +226,8 @@ fn stream_agrees_with_batch_on_the_shared_recordings() {
         gaitmap.add(foot, &batch(&series), &s);
     }
     walking.print("pyshoe walking/jogging (with reference)");
+    other.print("pyshoe other (no reference)");
+    gaitmap.print("gaitmap both feet");
     let rms = |v: &[f64]| (v.iter().map(|x| x * x).sum::<f64>() / v.len() as f64).sqrt();
     eprintln!(
         "ACCURACY pyshoe stride length vs VICON (strides both methods read): RMSE batch {:.3} m, stream {:.3} m; median |error| batch {:.3} m, stream {:.3} m (n {})",
@@ -231,8 +237,37 @@ fn stream_agrees_with_batch_on_the_shared_recordings() {
         quantile(&vicon.1, 0.5),
         vicon.0.len()
     );
-    other.print("pyshoe other (no reference)");
-    gaitmap.print("gaitmap both feet");
+    if walking.trials == 0 {
+        return;
+    }
+    // Stride count: equal, or ±1 where one side reads one gait cycle
+    // differently (a turn, the first cycle after the rest, the last
+    // before the end: the stream decides a cycle's gait from the previous
+    // cycle and cannot calibrate from a rest at the end).
+    assert!(walking.max_count_diff() <= 1, "{:?}", walking.count_diffs);
+    assert_eq!(gaitmap.max_count_diff(), 0, "{:?}", gaitmap.count_diffs);
+    // Neither invents strides on crawling/shuffling trials.
+    assert!(other.stream_strides <= other.batch_strides);
+    // 97 % of the strides pair within 0.1 s of landing.
+    assert!(walking.paired as f64 >= 0.97 * walking.batch_strides as f64);
+    // Landings: the causal filter's delay is compensated at 2 Hz; what
+    // remains is its phase distortion at a zero crossing (≤ 1 sample) and
+    // the walking/running rule of a cycle where the gait changes: the
+    // median is exact, the 95th percentile within the 30–50 ms slap lobe.
+    assert!(quantile(&walking.start, 0.5) <= 0.005);
+    assert!(quantile(&walking.start, 0.95) <= 0.040);
+    // Stride length. Walking with a flat foot (gaitmap): both pin zero
+    // velocity at the same still mid-stances, so only the smoother versus
+    // the weighted linear de-drift differ: 3 cm at the 95th percentile
+    // (2 % of a 1.5 m stride). Jogging (PyShoe): the foot is not still at
+    // mid-stance, σ_v = lever·ω ≈ 0.1 m × 2.5 rad/s = 0.25 m/s, which the
+    // batch weighs softly and the stream pins; that moves a stride by up
+    // to σ_v·T/2 ≈ 0.15 m over a 1.2 s stride.
+    assert!(quantile(&gaitmap.length, 0.95) <= 0.03);
+    assert!(quantile(&walking.length, 0.5) <= 0.04);
+    assert!(quantile(&walking.length, 0.95) <= 0.15);
+    // Against VICON the typical stride is as good as the batch's.
+    assert!(quantile(&vicon.1, 0.5) <= quantile(&vicon.0, 0.5) + 0.01);
 }
 
 #[test]
@@ -263,6 +298,15 @@ fn stream_agrees_with_batch_on_the_simulator() {
         }
     }
     agreement.print("simulator");
+    // Same strides (equal counts), every batch stride paired.
+    assert_eq!(agreement.max_count_diff(), 0, "{:?}", agreement.count_diffs);
+    assert_eq!(agreement.paired, agreement.batch_strides);
+    // Landings within 6 samples at 400 Hz (see the shared-data test).
+    assert!(quantile(&agreement.start, 0.95) <= 0.015);
+    // Strides of 1–3.5 m on a noiseless-attitude simulator, the same
+    // mid-stances: within 3 cm at the 95th percentile, 5 cm at worst.
+    assert!(quantile(&agreement.length, 0.95) <= 0.03);
+    assert!(quantile(&agreement.length, 1.0) <= 0.05);
     let rms = |v: &[f64]| (v.iter().map(|x| x * x).sum::<f64>() / v.len() as f64).sqrt();
     eprintln!(
         "ACCURACY simulator stride length RMSE vs truth: batch {:.3} m (n {}), stream {:.3} m (n {})",
@@ -271,4 +315,6 @@ fn stream_agrees_with_batch_on_the_simulator() {
         rms(&truth_stream),
         truth_stream.len()
     );
+    // Streaming accuracy next to the batch's: within 1 cm RMSE.
+    assert!(rms(&truth_stream) <= rms(&truth_batch) + 0.01);
 }

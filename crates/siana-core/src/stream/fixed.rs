@@ -65,7 +65,8 @@ pub struct Q(pub [f32; 4]);
 impl Q {
     pub const IDENTITY: Q = Q([1.0, 0.0, 0.0, 0.0]);
 
-    pub fn mul(self, o: Q) -> Q {
+    /// The Hamilton product `self ⊗ o`.
+    pub fn product(self, o: Q) -> Q {
         let [a1, b1, c1, d1] = self.0;
         let [a2, b2, c2, d2] = o.0;
         Q([

@@ -390,11 +390,6 @@ impl<const N: usize> StreamAnalyzer<N> {
         self.rest.as_ref()
     }
 
-    #[doc(hidden)]
-    pub fn debug_state(&self) -> Option<([f32; 3], [f32; 4])> {
-        self.running.as_ref().map(|r| r.strapdown.debug())
-    }
-
     /// Samples of alignment delay.
     pub fn delay_samples(&self) -> u64 {
         self.delay
@@ -541,7 +536,8 @@ impl<const N: usize> StreamAnalyzer<N> {
         };
         if let (Some(end), Some(r)) = (close_at, self.running.as_mut()) {
             let parked = out.peak.is_none();
-            if let Some(swing) = r.strapdown.close_stance(&mut self.history, end, j, parked) {
+            let swings = r.strapdown.close_stance(&mut self.history, end, j, parked);
+            for swing in swings.into_iter().flatten() {
                 self.queue_swing(swing);
             }
         }
@@ -694,7 +690,8 @@ impl<const N: usize> StreamAnalyzer<N> {
             }
             let end = self.history.next_index();
             if let Some(r) = self.running.as_mut() {
-                if let Some(swing) = r.strapdown.close_last(&mut self.history, end) {
+                let swings = r.strapdown.close_last(&mut self.history, end);
+                for swing in swings.into_iter().flatten() {
                     self.queue_swing(swing);
                 }
             }

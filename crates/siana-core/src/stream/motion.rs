@@ -88,6 +88,7 @@ pub struct Strapdown {
     parked: bool,
     standstill: u64,
     min_level: u32,
+    max_gap: u64,
 }
 
 /// A still run this long closes the stance without waiting for the next
@@ -120,6 +121,7 @@ impl Strapdown {
             parked: false,
             standstill: (STANDSTILL_S * fs) as u64,
             min_level: ((MIN_LEVEL_S * fs) as u32).max(1),
+            max_gap: ((settings.stance.min_swing_s * fs) as u64).max(1),
         }
     }
 
@@ -135,7 +137,7 @@ impl Strapdown {
     pub fn step(&mut self, acc: V3, gyr: V3, quasi_static: bool, still: bool) -> Step {
         if self.started {
             let w = scale(add(gyr, self.prev_gyr), 0.5 * self.dt);
-            self.q = self.q.mul(Q::small(w)).normalized();
+            self.q = self.q.product(Q::small(w)).normalized();
         }
         let f = self.q.rotate(acc);
         let lin = sub(f, [0.0, 0.0, STANDARD_GRAVITY_M_S2 as f32]);
@@ -178,18 +180,36 @@ impl Strapdown {
     }
 
     /// The stance in `(interval_start, end)` by the two rules (module doc).
-    fn find_stance<const N: usize>(&self, ring: &Ring<Slot, N>, end: u64) -> Option<StanceRun> {
+    /// Still runs closer than `max_gap` samples are one stance (the
+    /// batch's `min_swing_s`); a longer gap is a swing, and the next run
+    /// is returned by the next call (from its `end`). The least-rotating
+    /// rule applies only where the interval has no still sample at all.
+    fn find_stance<const N: usize>(
+        &self,
+        ring: &Ring<Slot, N>,
+        from: u64,
+        end: u64,
+        any_still: bool,
+    ) -> Option<StanceRun> {
         let s = &self.stance;
-        let from = (self.interval_start + 1).max(ring.oldest());
+        let from = from.max(ring.oldest());
         let still =
             |x: &Slot| f64::from(x.gyro_rad_s()) < s.still_gyro_rad_s && x.flags & STILL_ACC != 0;
         let slot = |k: u64| ring.get(k).copied();
         let first = (from..end).find(|&k| slot(k).is_some_and(|x| still(&x)));
         if let Some(first) = first {
-            let last = (first..end)
-                .rev()
-                .find(|&k| slot(k).is_some_and(|x| still(&x)))?;
+            let mut last = first;
+            let mut k = first + 1;
+            while k < end && k - last < self.max_gap {
+                if slot(k).is_some_and(|x| still(&x)) {
+                    last = k;
+                }
+                k += 1;
+            }
             return Some(run(first, last + 1));
+        }
+        if any_still {
+            return None;
         }
         let ok =
             |x: &Slot| f64::from(x.gyro_rad_s()) < s.stance_gyro_rad_s && x.flags & STANCE_ACC != 0;
@@ -221,22 +241,31 @@ impl Strapdown {
         peak: u64,
         now: u64,
         parked: bool,
-    ) -> Option<Swing> {
-        let stance = self.find_stance(ring, peak);
+    ) -> [Option<Swing>; 3] {
+        let mut out = [None; 3];
+        let mut from = self.interval_start + 1;
+        let mut any_still = false;
+        for slot in &mut out {
+            let Some(stance) = self.find_stance(ring, from, peak, any_still) else {
+                break;
+            };
+            any_still = true;
+            from = stance.end;
+            *slot = self.previous.and_then(|a| {
+                let read = read_swing(ring, a.instant, stance.instant, self.dt);
+                read.map(|(motion, length_m)| Swing {
+                    gap: (a.end, stance.start),
+                    instants: (a.instant, stance.instant),
+                    motion,
+                    length_m,
+                })
+            });
+            self.previous = Some(stance);
+            self.zero_velocity_at(ring, stance.instant, now);
+        }
         self.interval_start = peak;
         self.parked = parked;
-        let stance = stance?;
-        let swing = self.previous.and_then(|a| {
-            read_swing(ring, a.instant, stance.instant, self.dt).map(|(motion, length_m)| Swing {
-                gap: (a.end, stance.start),
-                instants: (a.instant, stance.instant),
-                motion,
-                length_m,
-            })
-        });
-        self.previous = Some(stance);
-        self.zero_velocity_at(ring, stance.instant, now);
-        swing
+        out
     }
 
     /// Removes the velocity error found at `b` from the samples after it
@@ -266,7 +295,7 @@ impl Strapdown {
             let angle = libm::atan2f(s, f[2] / n);
             if s > 1e-9 {
                 let theta = scale(axis, angle / s);
-                self.q = Q::small(theta).mul(self.q).normalized();
+                self.q = Q::small(theta).product(self.q).normalized();
             }
         }
     }
@@ -290,11 +319,6 @@ impl Strapdown {
         self.tilt_n = 0;
     }
 
-    #[doc(hidden)]
-    pub fn debug(&self) -> ([f32; 3], [f32; 4]) {
-        (self.v, self.q.0)
-    }
-
     /// Tracks still samples; true when a standstill should close the
     /// stance now ([`STANDSTILL_S`]).
     pub fn standstill(&mut self, j: u64, still: bool) -> bool {
@@ -315,9 +339,9 @@ impl Strapdown {
         &mut self,
         ring: &mut Ring<Slot, N>,
         end: u64,
-    ) -> Option<Swing> {
+    ) -> [Option<Swing>; 3] {
         if self.parked {
-            return None;
+            return [None; 3];
         }
         let now = end.saturating_sub(1);
         self.close_stance(ring, end, now, false)
@@ -340,6 +364,9 @@ pub fn read_swing<const N: usize>(
     b: u64,
     dt: f32,
 ) -> Option<(StrideMotion, f64)> {
+    if b < a {
+        return None;
+    }
     let v = |k: u64| ring.get(k).map(|x| x.v.map(|c| f32::from(c) * V_LSB_M_S));
     let va = v(a)?;
     let vb = v(b)?;
