@@ -92,6 +92,10 @@ struct Agreement {
     length_rel: Vec<f64>,
     height: Vec<f64>,
     speed: Vec<f64>,
+    /// Emission time after the stride's end minus (stride time + 0.5 s),
+    /// for strides emitted before the end of input.
+    latency_excess: Vec<f64>,
+    latency: Vec<f64>,
 }
 
 fn quantile(v: &[f64], q: f64) -> f64 {
@@ -104,8 +108,15 @@ fn quantile(v: &[f64], q: f64) -> f64 {
 }
 
 impl Agreement {
-    fn add(&mut self, name: &str, b: &[StrideMetrics], s: &[StreamStride]) {
+    fn add(&mut self, name: &str, b: &[StrideMetrics], s: &[StreamStride], fs: f64) {
         self.trials += 1;
+        let last = s.iter().map(|x| x.emitted_at).max().unwrap_or(0);
+        for x in s.iter().filter(|x| x.emitted_at < last) {
+            let after_end = x.emitted_at as f64 / fs - x.metrics.end_s;
+            self.latency.push(after_end);
+            self.latency_excess
+                .push(after_end - (x.metrics.stride_time_s + 0.5));
+        }
         self.batch_strides += b.len();
         self.stream_strides += s.len();
         self.count_diffs.push(s.len() as i64 - b.len() as i64);
@@ -144,7 +155,9 @@ impl Agreement {
             "AGREEMENT {what}: {} trials, strides batch {} stream {} paired {}; \
              |Δ landing| median {:.1} ms p95 {:.1} ms; |Δ stance| median {:.1} ms p95 {:.1} ms; \
              |Δ length| median {:.3} m p95 {:.3} m max {:.3} m (p95 {:.1} %); \
-             |Δ height| p95 {:.3} m; |Δ mean speed| p95 {:.3} m/s",
+             |Δ height| p95 {:.3} m; |Δ mean speed| p95 {:.3} m/s; \
+             emitted after the stride's end: median {:.2} s, max {:.2} s, \
+             max over (stride time + 0.5 s) {:+.2} s",
             self.trials,
             self.batch_strides,
             self.stream_strides,
@@ -159,6 +172,12 @@ impl Agreement {
             100.0 * quantile(&self.length_rel, 0.95),
             quantile(&self.height, 0.95),
             quantile(&self.speed, 0.95),
+            quantile(&self.latency, 0.5),
+            quantile(&self.latency, 1.0),
+            self.latency_excess
+                .iter()
+                .copied()
+                .fold(f64::NEG_INFINITY, f64::max),
         );
     }
 }
@@ -214,16 +233,16 @@ fn stream_agrees_with_batch_on_the_shared_recordings() {
         match pyshoe_reference(&trial) {
             Some(r) => {
                 vicon_errors(&r, &b, &s, &mut vicon);
-                walking.add(&name, &b, &s)
+                walking.add(&name, &b, &s, 200.0)
             }
-            None => other.add(&name, &b, &s),
+            None => other.add(&name, &b, &s, 200.0),
         }
     }
     for foot in ["left_foot", "right_foot"] {
         let path = dir.join("gaitmap-walk").join(format!("{foot}.csv"));
         let series = load(&path, &SensorFrameSettings::GAITMAP);
         let (s, _) = stream(&series);
-        gaitmap.add(foot, &batch(&series), &s);
+        gaitmap.add(foot, &batch(&series), &s, 204.8);
     }
     walking.print("pyshoe walking/jogging (with reference)");
     other.print("pyshoe other (no reference)");
@@ -266,6 +285,9 @@ fn stream_agrees_with_batch_on_the_shared_recordings() {
     assert!(quantile(&gaitmap.length, 0.95) <= 0.03);
     assert!(quantile(&walking.length, 0.5) <= 0.04);
     assert!(quantile(&walking.length, 0.95) <= 0.15);
+    // Latency (issue 7) on walking/jogging: within one stride + 0.5 s.
+    assert!(walking.latency_excess.iter().all(|&e| e <= 0.0));
+    assert!(gaitmap.latency_excess.iter().all(|&e| e <= 0.0));
     // Against VICON the typical stride is as good as the batch's.
     assert!(quantile(&vicon.1, 0.5) <= quantile(&vicon.0, 0.5) + 0.01);
 }
@@ -294,7 +316,7 @@ fn stream_agrees_with_batch_on_the_simulator() {
                     truth_stream.push(x.metrics.stride_length_m - t.stride_length_m);
                 }
             }
-            agreement.add(&format!("sim {speed} m/s seed {seed}"), &b, &s);
+            agreement.add(&format!("sim {speed} m/s seed {seed}"), &b, &s, 400.0);
         }
     }
     agreement.print("simulator");
@@ -315,6 +337,8 @@ fn stream_agrees_with_batch_on_the_simulator() {
         rms(&truth_stream),
         truth_stream.len()
     );
+    // Latency (issue 7): every stride out within one stride + 0.5 s of its end.
+    assert!(agreement.latency_excess.iter().all(|&e| e <= 0.0));
     // Streaming accuracy next to the batch's: within 1 cm RMSE.
     assert!(rms(&truth_stream) <= rms(&truth_batch) + 0.01);
 }

@@ -530,9 +530,17 @@ impl<const N: usize> StreamAnalyzer<N> {
             Some(r) => r.strapdown.standstill(j, still),
             None => false,
         };
+        // Latency bound (issue 7): a stride is out within one stride +
+        // 0.5 s of its end; if its next stance has not closed by then (a
+        // stop without stillness, a turn), close it now.
+        let overdue = self
+            .strides
+            .iter()
+            .flatten()
+            .any(|st| self.deadline(st) <= j);
         let close_at = match out.peak {
             Some(peak) => Some(peak),
-            None => standstill.then_some(j + 1),
+            None => (standstill || overdue).then_some(j + 1),
         };
         if let (Some(end), Some(r)) = (close_at, self.running.as_mut()) {
             let parked = out.peak.is_none();
@@ -541,7 +549,14 @@ impl<const N: usize> StreamAnalyzer<N> {
                 self.queue_swing(swing);
             }
         }
-        self.match_strides(false);
+        self.match_strides(false, j);
+    }
+
+    /// The aligned sample by which stride `st` must be emitted: one stride
+    /// + 0.5 s after its end, less the alignment delay and a sample.
+    fn deadline(&self, st: &StrideEvents) -> u64 {
+        let half_s = (0.5 * self.fs) as u64;
+        (st.end + (st.end - st.start) + half_s).saturating_sub(self.delay + 2)
     }
 
     fn queue_stride(&mut self, s: StrideEvents) {
@@ -566,11 +581,12 @@ impl<const N: usize> StreamAnalyzer<N> {
 
     /// Pairs each waiting stride with the swing overlapping it most, once
     /// no later swing can overlap it (or at the end, `force`).
-    fn match_strides(&mut self, force: bool) {
+    fn match_strides(&mut self, force: bool, j: u64) {
         let latest_gap_end = self.swings.iter().flatten().map(|s| s.gap.1).max();
         for i in 0..self.strides.len() {
             let Some(st) = self.strides[i] else { continue };
-            if !force && latest_gap_end.is_none_or(|e| e < st.end) {
+            let due = force || self.deadline(&st) <= j;
+            if !due && latest_gap_end.is_none_or(|e| e < st.end) {
                 continue;
             }
             let overlap = |s: &Swing| s.gap.1.min(st.end).saturating_sub(s.gap.0.max(st.start));
@@ -695,7 +711,7 @@ impl<const N: usize> StreamAnalyzer<N> {
                     self.queue_swing(swing);
                 }
             }
-            self.match_strides(true);
+            self.match_strides(true, u64::MAX);
             while let Some(s) = self.pop() {
                 on_stride(s);
             }
