@@ -690,6 +690,13 @@ impl<const N: usize> StreamAnalyzer<N> {
         while let Some(s) = self.pop() {
             on_stride(s);
         }
+        if self.running.is_none() && self.settings.calibration.is_none() {
+            // All rest (or the rest ran to the end): calibrated, no strides.
+            if let Some(rest) = self.calibrator.flush() {
+                self.rest = Some(rest);
+                self.start(rest.calibration, rest.mean_acc_m_s2, self.pushed);
+            }
+        }
         if let Some(r) = self.running.as_ref() {
             let newest = r.input.next_index().checked_sub(1);
             let first = self.history.next_index();

@@ -159,6 +159,20 @@ impl RestCalibrator {
         None
     }
 
+    /// End of input: a still run that reaches it is a rest if long enough
+    /// (the batch closes it there too).
+    pub fn flush(&mut self) -> Option<StreamRest> {
+        let run = self.run?;
+        if self.done {
+            return None;
+        }
+        let full = run.start <= self.max_start && run.samples >= self.min_len;
+        if full || (run.samples >= self.fallback_len && !self.provisional_given) {
+            return self.finish_run(!full);
+        }
+        None
+    }
+
     /// The batch's still test of one window (`rest.rs`), from its sums.
     fn still(&self, w: &Window) -> bool {
         let s = &self.settings;
