@@ -201,6 +201,8 @@ pub struct Ring<T: Copy, const N: usize> {
     buf: [T; N],
     /// Index of the next value to push (= values pushed so far).
     next: u64,
+    /// Its slot, `next % N`, kept to avoid a division per access.
+    pos: usize,
 }
 
 impl<T: Copy, const N: usize> Ring<T, N> {
@@ -208,11 +210,13 @@ impl<T: Copy, const N: usize> Ring<T, N> {
         Ring {
             buf: [fill; N],
             next: 0,
+            pos: 0,
         }
     }
     pub fn push(&mut self, v: T) {
         if N > 0 {
-            self.buf[(self.next % N as u64) as usize] = v;
+            self.buf[self.pos] = v;
+            self.pos = if self.pos + 1 == N { 0 } else { self.pos + 1 };
         }
         self.next += 1;
     }
@@ -227,16 +231,34 @@ impl<T: Copy, const N: usize> Ring<T, N> {
     pub fn holds(&self, k: u64) -> bool {
         k < self.next && k >= self.oldest()
     }
+    /// The slot of a held index: `back` = 1..=N samples before `next`.
+    fn slot(&self, k: u64) -> usize {
+        let back = (self.next - k) as usize;
+        if self.pos >= back {
+            self.pos - back
+        } else {
+            self.pos + N - back
+        }
+    }
     pub fn get(&self, k: u64) -> Option<&T> {
-        self.holds(k).then(|| &self.buf[(k % N as u64) as usize])
+        self.holds(k).then(|| &self.buf[self.slot(k)])
     }
     pub fn get_mut(&mut self, k: u64) -> Option<&mut T> {
         if self.holds(k) {
-            Some(&mut self.buf[(k % N as u64) as usize])
+            let i = self.slot(k);
+            Some(&mut self.buf[i])
         } else {
             None
         }
     }
+}
+
+/// `round(x)` to the nearest integer, saturated to `[lo, hi]` (cheaper
+/// than `libm::roundf` on the per-sample path).
+pub fn quantize(x: f32, lo: f32, hi: f32) -> f32 {
+    let r = if x >= 0.0 { x + 0.5 } else { x - 0.5 };
+    // Truncation toward zero after ±0.5 rounds half away from zero.
+    (r as i32 as f32).clamp(lo, hi)
 }
 
 #[cfg(test)]
@@ -254,6 +276,14 @@ mod tests {
         assert_eq!(r.get(6), Some(&6));
         assert_eq!(r.get(9), Some(&9));
         assert_eq!(r.get(10), None);
+        for k in 6..10 {
+            *r.get_mut(k).unwrap() += 100;
+            assert_eq!(r.get(k), Some(&(k as u32 + 100)));
+        }
+        assert_eq!(quantize(2.5, -9.0, 9.0), 3.0);
+        assert_eq!(quantize(-2.5, -9.0, 9.0), -3.0);
+        assert_eq!(quantize(-2.4, -9.0, 9.0), -2.0);
+        assert_eq!(quantize(1e9, -9.0, 9.0), 9.0);
     }
 
     #[test]

@@ -49,7 +49,7 @@ use crate::strides::stance::StanceSettings;
 use crate::strides::StrideSegment;
 
 use cycles::{CycleDetector, StrideEvents};
-use fixed::{add, dot, norm, Affine, Butter4, Ring, Q, V3};
+use fixed::{add, dot, norm, quantize, Affine, Butter4, Ring, Q, V3};
 use motion::{Strapdown, Swing};
 use rest::{RestCalibrator, StreamRest};
 
@@ -88,7 +88,7 @@ pub struct Slot {
     pub v: [i16; 3],
     /// Gravity-free vertical acceleration, [`AZ_LSB_M_S2`] units.
     pub az: i16,
-    /// [`STILL`] and [`STANCE_ACC`] bits of the windowed acceleration deviation.
+    /// [`STILL_ACC`] and [`STANCE_ACC`] bits of the windowed acceleration deviation.
     pub flags: u8,
 }
 
@@ -292,6 +292,58 @@ struct Running {
     lp: Butter4,
     hp: [Butter4; 3],
     strapdown: Strapdown,
+    window: WindowSums,
+}
+
+/// Σa, Σ‖a‖², Σ‖ω‖² over the samples `[lo, hi]` of the delay line,
+/// updated as the window slides and recomputed every [`RESUM_EVERY`]
+/// slides, which bounds the f32 rounding a running sum accumulates.
+#[derive(Debug, Clone, Copy, Default)]
+struct WindowSums {
+    lo: u64,
+    /// One past the last sample included.
+    end: u64,
+    sa: V3,
+    sa2: f32,
+    sw2: f32,
+    slides: u32,
+}
+
+const RESUM_EVERY: u32 = 64;
+
+impl WindowSums {
+    fn add(&mut self, x: &(V3, V3), sign: f32) {
+        let (a, w) = x;
+        self.sa = add(self.sa, fixed::scale(*a, sign));
+        self.sa2 += sign * dot(*a, *a);
+        self.sw2 += sign * dot(*w, *w);
+    }
+
+    /// The sums over `[lo, hi]` (both only ever grow) and the count.
+    fn advance(&mut self, input: &Ring<(V3, V3), DELAY>, lo: u64, hi: u64) -> (V3, f32, f32, f32) {
+        self.slides += 1;
+        if self.slides >= RESUM_EVERY || lo < self.lo || hi + 1 < self.end || self.end < lo {
+            *self = WindowSums {
+                lo,
+                end: lo,
+                ..WindowSums::default()
+            };
+        }
+        while self.end <= hi {
+            if let Some(x) = input.get(self.end) {
+                self.add(x, 1.0);
+            }
+            self.end += 1;
+        }
+        while self.lo < lo {
+            if let Some(x) = input.get(self.lo) {
+                self.add(x, -1.0);
+            }
+            self.lo += 1;
+        }
+        let m = (self.end - self.lo) as f32;
+        (self.sa, self.sa2, self.sw2, m)
+    }
 }
 
 /// The streaming analyser with a history of `N` samples.
@@ -454,6 +506,7 @@ impl<const N: usize> StreamAnalyzer<N> {
             lp,
             hp: [hp; 3],
             strapdown: Strapdown::new(settings, fs, q0),
+            window: WindowSums::default(),
         });
     }
 
@@ -484,18 +537,11 @@ impl<const N: usize> StreamAnalyzer<N> {
         let at = |ring: &Ring<f32, DELAY>, k: u64| ring.get(k.min(newest)).copied().unwrap_or(0.0);
         let wx = at(&r.lp_out, j + self.lp_delay);
         let burst = at(&r.hp_out, j + self.hp_delay);
-        // Window statistics as `strides::stance` (centred, 2·half + 1).
+        // Window statistics as `strides::stance` (centred, 2·half + 1),
+        // as running sums over the delay line.
         let lo = j.saturating_sub(self.half).max(r.input.oldest());
         let hi = (j + self.half).min(newest);
-        let (mut sa, mut sa2, mut sw2, mut m) = ([0.0f32; 3], 0.0f32, 0.0f32, 0.0f32);
-        for k in lo..=hi {
-            if let Some((a, w)) = r.input.get(k) {
-                sa = add(sa, *a);
-                sa2 += dot(*a, *a);
-                sw2 += dot(*w, *w);
-                m += 1.0;
-            }
-        }
+        let (sa, sa2, sw2, m) = r.window.advance(&r.input, lo, hi);
         let g = STANDARD_GRAVITY_M_S2 as f32;
         let n_sa = norm(sa);
         let proj = if n_sa > 0.0 { n_sa } else { 0.0 };
@@ -510,8 +556,8 @@ impl<const N: usize> StreamAnalyzer<N> {
         let still = still_acc && f64::from(gyro_rms) < s.still_gyro_rad_s;
         let stance_acc = f64::from(acc_dev) < s.stance_acc_m_s2;
         let step = r.strapdown.step(acc_j, gyr_j, quasi, still);
-        let q = |x: f32, lsb: f32| libm::roundf(x / lsb).clamp(-32767.0, 32767.0) as i16;
-        let u = |x: f32, lsb: f32| libm::roundf(x / lsb).clamp(0.0, 65535.0) as u16;
+        let q = |x: f32, lsb: f32| quantize(x / lsb, -32767.0, 32767.0) as i16;
+        let u = |x: f32, lsb: f32| quantize(x / lsb, 0.0, 65535.0) as u16;
         let flags = if still_acc { STILL_ACC } else { 0 } | if stance_acc { STANCE_ACC } else { 0 };
         self.history.push(Slot {
             wx,

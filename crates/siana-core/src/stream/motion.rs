@@ -131,7 +131,7 @@ impl Strapdown {
     /// While the foot stands still past [`STANDSTILL_S`] (parked), every
     /// still sample is a zero-velocity instant of its own: the velocity and
     /// its error variance are zeroed and the tilt re-levelled every
-    /// [`MIN_LEVEL_S`]·5 — the batch's ZUPT at every still sample, which a
+    /// 0.1 s — the batch's ZUPT at every still sample, which a
     /// long pause needs (0.4 m/s² of tilt residual over a 4 s pause is
     /// 1.6 m/s).
     pub fn step(&mut self, acc: V3, gyr: V3, quasi_static: bool, still: bool) -> Step {
