@@ -136,8 +136,52 @@ fn stdin_without_stream_and_unsupported_flags_are_usage_errors() {
         vec!["analyze", "-"],
         vec!["analyze", "--stream", "--method", "seed", "-"],
         vec!["analyze", "--stream", "--json", "x.json", "-"],
+        vec!["analyze", "--stream", "--quiet", "-"],
     ] {
         let out = siana().args(&args).stdin(Stdio::null()).output().unwrap();
         assert_eq!(out.status.code(), Some(2), "{args:?}");
     }
+}
+
+#[test]
+fn a_saved_calibration_streams_the_same_strides() {
+    let csv = device_csv(6);
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("stream-cal");
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("jog.csv");
+    std::fs::write(&path, &csv).unwrap();
+    let cal = dir.join("cal.json");
+    let o = siana()
+        .args(["calibrate", "--out"])
+        .arg(&cal)
+        .arg(&path)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let run = |extra: &[&std::ffi::OsStr]| -> Vec<serde_json::Value> {
+        let o = siana()
+            .args(["analyze", "--stream"])
+            .args(extra)
+            .arg(&path)
+            .output()
+            .unwrap();
+        assert!(o.status.success());
+        String::from_utf8(o.stdout)
+            .unwrap()
+            .lines()
+            .map(|l| serde_json::from_str(l).unwrap())
+            .collect()
+    };
+    let own = run(&[]);
+    let saved = run(&["--calibration".as_ref(), cal.as_os_str()]);
+    let landings = |r: &[serde_json::Value]| -> Vec<f64> {
+        r.iter()
+            .filter(|x| x["record"] == "stride")
+            .map(|x| x["stride"]["start_s"].as_f64().unwrap())
+            .collect()
+    };
+    // The same rest calibrates both (the saved K_ω is the batch's fit, the
+    // stream's own is the identity): the same landings.
+    assert_eq!(landings(&own), landings(&saved));
+    assert!(saved.last().unwrap()["calibration"].is_null());
 }

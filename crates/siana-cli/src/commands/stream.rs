@@ -70,6 +70,9 @@ pub fn run(args: &AnalyzeArgs) -> anyhow::Result<()> {
     if args.json.is_some() || args.csv.is_some() {
         return refuse("--json/--csv (it prints JSON lines on stdout)");
     }
+    if args.quiet || args.timings {
+        return refuse("--quiet or --timings (the JSON lines are the output)");
+    }
     if args.beta.is_some() || args.calibration.rest.is_some() {
         return refuse("--beta or --rest (the rest is found in the stream)");
     }
