@@ -95,8 +95,14 @@ pub struct Strapdown {
 /// swing (the last stride before stopping is emitted then), s: longer
 /// than a slow walk's foot-flat (≈ 0.5 s).
 pub const STANDSTILL_S: f64 = 0.5;
-/// Fewest quasi-static samples to re-level from, s.
-const MIN_LEVEL_S: f64 = 0.02;
+/// Shortest quasi-static run to re-level from, s: a walking foot-flat
+/// (0.2–0.4 s), where the mean specific force is gravity. The shorter
+/// quasi-static runs of jogging are the roll-over, when the foot still
+/// accelerates; re-levelling from them tilts the attitude (on PyShoe, runs
+/// from 0.02 s: stride length Δ to the batch median 2.3 cm, p95 11.5 cm;
+/// from 0.15 s: 1.7 cm, 8.7 cm; gaitmap's walking needs the re-levelling,
+/// 1.0 s: 2.7 cm median there).
+const MIN_LEVEL_S: f64 = 0.15;
 
 impl Strapdown {
     pub fn new(settings: &StreamSettings, fs: f64, q0: Q) -> Self {
@@ -131,7 +137,7 @@ impl Strapdown {
     /// While the foot stands still past [`STANDSTILL_S`] (parked), every
     /// still sample is a zero-velocity instant of its own: the velocity and
     /// its error variance are zeroed and the tilt re-levelled every
-    /// 0.1 s — the batch's ZUPT at every still sample, which a
+    /// 0.75 s — the batch's ZUPT at every still sample, which a
     /// long pause needs (0.4 m/s² of tilt residual over a 4 s pause is
     /// 1.6 m/s).
     pub fn step(&mut self, acc: V3, gyr: V3, quasi_static: bool, still: bool) -> Step {
