@@ -254,9 +254,15 @@ pub struct CalibrationArgs {
 #[derive(Args, Debug)]
 pub struct AnalyzeArgs {
     /// Recording (CSV); several files or directories (their *.csv
-    /// recordings) make a batch run, which needs --out-dir.
+    /// recordings) make a batch run, which needs --out-dir;
+    /// `-` reads standard input (with --stream).
     #[arg(required = true, value_name = "INPUT")]
     pub inputs: Vec<PathBuf>,
+    /// Analyse in bounded memory as the samples arrive (the on-device
+    /// driver): one JSON line per stride the moment it completes, then a
+    /// summary line (docs/streaming.md).
+    #[arg(long)]
+    pub stream: bool,
     #[command(flatten)]
     pub frame: FrameArgs,
     #[command(flatten)]

@@ -72,6 +72,12 @@ pub fn analyze_file(
 }
 
 pub fn run(args: &AnalyzeArgs) -> anyhow::Result<()> {
+    if args.stream {
+        return super::stream::run(args);
+    }
+    if args.inputs.iter().any(|p| p.as_os_str() == "-") {
+        return Err(UsageError("reading standard input ('-') needs --stream".into()).into());
+    }
     let prepared = prepare(args)?;
     if let Some(plan) = batch::plan(args)? {
         return batch::run(args, &prepared, &plan);

@@ -7,6 +7,7 @@ pub mod calibrate;
 pub mod completions;
 pub mod evaluate;
 pub mod simulate;
+pub mod stream;
 
 use std::io::IsTerminal;
 use std::path::Path;

@@ -1,0 +1,344 @@
+//! Streaming (`siana_core::stream`) against batch (`--method gyro-zupt`,
+//! the default): the same strides and per-stride metrics within stated
+//! tolerances, on every trial of ../shared/data (skipped visibly when
+//! absent) and on a simulator suite; and the streaming accuracy against
+//! the simulator's truth next to the batch's. Prints the measured agreement.
+
+use std::path::Path;
+
+use siana_core::metrics::StrideMetrics;
+use siana_core::pipeline::{analyze, Method, PipelineSettings};
+use siana_core::sensor::{AccUnit, AxisMap, GyroUnit, ImuSeries, SensorFrameSettings};
+use siana_core::stream::{StreamAnalyzer, StreamSettings, StreamStride};
+use siana_lab::data::{data_dir_or_skip, pyshoe_reference, pyshoe_trials};
+use siana_lab::sim::{simulate, SimulationSettings};
+
+/// The frame of an `ImuSeries` already in the local frame, SI.
+fn local_frame(fs: f64) -> SensorFrameSettings {
+    SensorFrameSettings {
+        sample_rate_hz: fs,
+        acc_unit: AccUnit::MetersPerSecond2,
+        gyro_unit: GyroUnit::RadPerS,
+        axes: AxisMap::IDENTITY,
+        left_handed: false,
+    }
+}
+
+fn stream(series: &ImuSeries) -> (Vec<StreamStride>, siana_core::metrics::Summary) {
+    let settings = StreamSettings::new(local_frame(series.sample_rate_hz));
+    let mut s: StreamAnalyzer = StreamAnalyzer::new(&settings).unwrap();
+    let mut out = Vec::new();
+    for (a, w) in series.acc_m_s2.iter().zip(&series.gyr_rad_s) {
+        let f = |v: [f64; 3]| v.map(|x| x as f32);
+        if let Some(st) = s.push(f(a.0), f(w.0)) {
+            out.push(st);
+        }
+    }
+    let summary = s.finish(|st| out.push(st));
+    (out, summary)
+}
+
+fn batch(series: &ImuSeries) -> Vec<StrideMetrics> {
+    let settings = PipelineSettings::for_method(Method::GyroZupt);
+    match analyze(series, &settings, None, None, &mut ()) {
+        Ok(a) => a.strides,
+        Err(_) => Vec::new(),
+    }
+}
+
+fn load(path: &Path, frame: &SensorFrameSettings) -> ImuSeries {
+    let text = std::fs::read_to_string(path).unwrap();
+    let rows: Vec<Vec<f64>> = text
+        .lines()
+        .skip(1)
+        .filter(|l| !l.trim().is_empty())
+        .map(|l| l.split(',').map(|f| f.trim().parse().unwrap()).collect())
+        .collect();
+    let acc: Vec<[f64; 3]> = rows.iter().map(|r| [r[1], r[2], r[3]]).collect();
+    let gyr: Vec<[f64; 3]> = rows.iter().map(|r| [r[4], r[5], r[6]]).collect();
+    frame.to_local(&acc, &gyr).unwrap()
+}
+
+/// Pairs of (batch, stream) strides whose landings are within `tol_s`.
+fn pair<'a>(
+    b: &'a [StrideMetrics],
+    s: &'a [StreamStride],
+    tol_s: f64,
+) -> Vec<(&'a StrideMetrics, &'a StreamStride)> {
+    b.iter()
+        .filter_map(|m| {
+            s.iter()
+                .min_by(|x, y| {
+                    (x.metrics.start_s - m.start_s)
+                        .abs()
+                        .total_cmp(&(y.metrics.start_s - m.start_s).abs())
+                })
+                .filter(|x| (x.metrics.start_s - m.start_s).abs() <= tol_s)
+                .map(|x| (m, x))
+        })
+        .collect()
+}
+
+#[derive(Default)]
+struct Agreement {
+    trials: usize,
+    batch_strides: usize,
+    stream_strides: usize,
+    paired: usize,
+    count_diffs: Vec<i64>,
+    start: Vec<f64>,
+    toe_off: Vec<f64>,
+    length: Vec<f64>,
+    length_rel: Vec<f64>,
+    height: Vec<f64>,
+    speed: Vec<f64>,
+    /// Emission time after the stride's end minus (stride time + 0.5 s),
+    /// for strides emitted before the end of input.
+    latency_excess: Vec<f64>,
+    latency: Vec<f64>,
+}
+
+fn quantile(v: &[f64], q: f64) -> f64 {
+    if v.is_empty() {
+        return f64::NAN;
+    }
+    let mut s: Vec<f64> = v.iter().map(|x| x.abs()).collect();
+    s.sort_by(f64::total_cmp);
+    s[((s.len() - 1) as f64 * q).round() as usize]
+}
+
+impl Agreement {
+    fn add(&mut self, name: &str, b: &[StrideMetrics], s: &[StreamStride], fs: f64) {
+        self.trials += 1;
+        let last = s.iter().map(|x| x.emitted_at).max().unwrap_or(0);
+        for x in s.iter().filter(|x| x.emitted_at < last) {
+            let after_end = x.emitted_at as f64 / fs - x.metrics.end_s;
+            self.latency.push(after_end);
+            self.latency_excess
+                .push(after_end - (x.metrics.stride_time_s + 0.5));
+        }
+        self.batch_strides += b.len();
+        self.stream_strides += s.len();
+        self.count_diffs.push(s.len() as i64 - b.len() as i64);
+        let pairs = pair(b, s, 0.1);
+        self.paired += pairs.len();
+        let mut worst: f64 = 0.0;
+        for (m, x) in &pairs {
+            let y = &x.metrics;
+            self.start.push(y.start_s - m.start_s);
+            if let (Some(a), Some(c)) = (m.stance_time_s, y.stance_time_s) {
+                self.toe_off.push(c - a);
+            }
+            self.length.push(y.stride_length_m - m.stride_length_m);
+            self.length_rel
+                .push((y.stride_length_m - m.stride_length_m) / m.stride_length_m.max(0.1));
+            self.height
+                .push(y.vertical_oscillation_m - m.vertical_oscillation_m);
+            self.speed.push(y.mean_speed_m_s - m.mean_speed_m_s);
+            worst = worst.max((y.stride_length_m - m.stride_length_m).abs());
+        }
+        eprintln!(
+            "{name}: batch {} stream {} paired {} worst |ΔL| {:.3} m",
+            b.len(),
+            s.len(),
+            pairs.len(),
+            worst
+        );
+    }
+
+    fn max_count_diff(&self) -> i64 {
+        self.count_diffs.iter().map(|d| d.abs()).max().unwrap_or(0)
+    }
+
+    fn print(&self, what: &str) {
+        eprintln!(
+            "AGREEMENT {what}: {} trials, strides batch {} stream {} paired {}; \
+             |Δ landing| median {:.1} ms p95 {:.1} ms; |Δ stance| median {:.1} ms p95 {:.1} ms; \
+             |Δ length| median {:.3} m p95 {:.3} m max {:.3} m (p95 {:.1} %); \
+             |Δ height| p95 {:.3} m; |Δ mean speed| p95 {:.3} m/s; \
+             emitted after the stride's end: median {:.2} s, max {:.2} s, \
+             max over (stride time + 0.5 s) {:+.2} s",
+            self.trials,
+            self.batch_strides,
+            self.stream_strides,
+            self.paired,
+            1e3 * quantile(&self.start, 0.5),
+            1e3 * quantile(&self.start, 0.95),
+            1e3 * quantile(&self.toe_off, 0.5),
+            1e3 * quantile(&self.toe_off, 0.95),
+            quantile(&self.length, 0.5),
+            quantile(&self.length, 0.95),
+            quantile(&self.length, 1.0),
+            100.0 * quantile(&self.length_rel, 0.95),
+            quantile(&self.height, 0.95),
+            quantile(&self.speed, 0.95),
+            quantile(&self.latency, 0.5),
+            quantile(&self.latency, 1.0),
+            self.latency_excess
+                .iter()
+                .copied()
+                .fold(f64::NEG_INFINITY, f64::max),
+        );
+    }
+}
+
+/// Stride-length errors against the VICON reference: the reference
+/// stride (mid-stance to mid-stance) is the first starting after the
+/// stride's landing, within 60 % of its duration; strides both methods
+/// have are compared.
+fn vicon_errors(
+    reference: &Path,
+    b: &[StrideMetrics],
+    s: &[StreamStride],
+    out: &mut (Vec<f64>, Vec<f64>),
+) {
+    let text = std::fs::read_to_string(reference).unwrap();
+    let refs: Vec<(f64, f64)> = text
+        .lines()
+        .skip(1)
+        .map(|l| {
+            let v: Vec<f64> = l.split(',').map(|x| x.parse().unwrap()).collect();
+            (v[0], v[4])
+        })
+        .collect();
+    let find = |m: &StrideMetrics| {
+        refs.iter()
+            .find(|(start, _)| *start > m.start_s && *start < m.start_s + 0.6 * m.stride_time_s)
+            .map(|r| r.1)
+    };
+    for (m, x) in pair(b, s, 0.1) {
+        if let (Some(rb), Some(rs)) = (find(m), find(&x.metrics)) {
+            out.0.push(m.stride_length_m - rb);
+            out.1.push(x.metrics.stride_length_m - rs);
+        }
+    }
+}
+
+#[test]
+fn stream_agrees_with_batch_on_the_shared_recordings() {
+    let Some(dir) = data_dir_or_skip("stream/batch agreement on shared data") else {
+        return;
+    };
+    let mut vicon = (Vec::new(), Vec::new());
+    let (mut walking, mut other, mut gaitmap) = (
+        Agreement::default(),
+        Agreement::default(),
+        Agreement::default(),
+    );
+    for trial in pyshoe_trials(&dir) {
+        let series = load(&trial, &SensorFrameSettings::PYSHOE);
+        let name = trial.file_stem().unwrap().to_string_lossy().into_owned();
+        let (s, _) = stream(&series);
+        let b = batch(&series);
+        match pyshoe_reference(&trial) {
+            Some(r) => {
+                vicon_errors(&r, &b, &s, &mut vicon);
+                walking.add(&name, &b, &s, 200.0)
+            }
+            None => other.add(&name, &b, &s, 200.0),
+        }
+    }
+    for foot in ["left_foot", "right_foot"] {
+        let path = dir.join("gaitmap-walk").join(format!("{foot}.csv"));
+        let series = load(&path, &SensorFrameSettings::GAITMAP);
+        let (s, _) = stream(&series);
+        gaitmap.add(foot, &batch(&series), &s, 204.8);
+    }
+    walking.print("pyshoe walking/jogging (with reference)");
+    other.print("pyshoe other (no reference)");
+    gaitmap.print("gaitmap both feet");
+    let rms = |v: &[f64]| (v.iter().map(|x| x * x).sum::<f64>() / v.len() as f64).sqrt();
+    eprintln!(
+        "ACCURACY pyshoe stride length vs VICON (strides both methods read): RMSE batch {:.3} m, stream {:.3} m; median |error| batch {:.3} m, stream {:.3} m (n {})",
+        rms(&vicon.0),
+        rms(&vicon.1),
+        quantile(&vicon.0, 0.5),
+        quantile(&vicon.1, 0.5),
+        vicon.0.len()
+    );
+    if walking.trials == 0 {
+        return;
+    }
+    // Stride count: equal, or ±1 where one side reads one gait cycle
+    // differently (a turn, the first cycle after the rest, the last
+    // before the end: the stream decides a cycle's gait from the previous
+    // cycle and cannot calibrate from a rest at the end).
+    assert!(walking.max_count_diff() <= 1, "{:?}", walking.count_diffs);
+    assert_eq!(gaitmap.max_count_diff(), 0, "{:?}", gaitmap.count_diffs);
+    // Neither invents strides on crawling/shuffling trials.
+    assert!(other.stream_strides <= other.batch_strides);
+    // 97 % of the strides pair within 0.1 s of landing.
+    assert!(walking.paired as f64 >= 0.97 * walking.batch_strides as f64);
+    // Landings: the causal filter's delay is compensated at 2 Hz; what
+    // remains is its phase distortion at a zero crossing (≤ 1 sample) and
+    // the walking/running rule of a cycle where the gait changes: the
+    // median is exact, the 95th percentile within the 30–50 ms slap lobe.
+    assert!(quantile(&walking.start, 0.5) <= 0.005);
+    assert!(quantile(&walking.start, 0.95) <= 0.040);
+    // Stride length. Walking with a flat foot (gaitmap): both pin zero
+    // velocity at the same still mid-stances, so only the smoother versus
+    // the weighted linear de-drift differ: 3 cm at the 95th percentile
+    // (2 % of a 1.5 m stride). Jogging (PyShoe): the foot is not still at
+    // mid-stance, σ_v = lever·ω ≈ 0.1 m × 2.5 rad/s = 0.25 m/s, which the
+    // batch weighs softly and the stream pins; that moves a stride by up
+    // to σ_v·T/2 ≈ 0.15 m over a 1.2 s stride.
+    assert!(quantile(&gaitmap.length, 0.95) <= 0.03);
+    assert!(quantile(&walking.length, 0.5) <= 0.04);
+    assert!(quantile(&walking.length, 0.95) <= 0.15);
+    // Latency (issue 7) on walking/jogging: within one stride + 0.5 s.
+    assert!(walking.latency_excess.iter().all(|&e| e <= 0.0));
+    assert!(gaitmap.latency_excess.iter().all(|&e| e <= 0.0));
+    // Against VICON the typical stride is as good as the batch's.
+    assert!(quantile(&vicon.1, 0.5) <= quantile(&vicon.0, 0.5) + 0.01);
+}
+
+#[test]
+fn stream_agrees_with_batch_on_the_simulator() {
+    let mut agreement = Agreement::default();
+    let (mut truth_batch, mut truth_stream) = (Vec::new(), Vec::new());
+    for speed in [1.0, 1.5, 2.5, 3.5, 5.0] {
+        for seed in [1, 2] {
+            let rec = simulate(&SimulationSettings {
+                speed_m_s: speed,
+                strides: 12,
+                seed,
+                ..Default::default()
+            })
+            .unwrap();
+            let (s, _) = stream(&rec.series);
+            let b = batch(&rec.series);
+            for t in &rec.truth.strides {
+                let near = |start_s: f64| (start_s - t.start_s).abs() <= 0.1;
+                if let Some(m) = b.iter().find(|m| near(m.start_s)) {
+                    truth_batch.push(m.stride_length_m - t.stride_length_m);
+                }
+                if let Some(x) = s.iter().find(|x| near(x.metrics.start_s)) {
+                    truth_stream.push(x.metrics.stride_length_m - t.stride_length_m);
+                }
+            }
+            agreement.add(&format!("sim {speed} m/s seed {seed}"), &b, &s, 400.0);
+        }
+    }
+    agreement.print("simulator");
+    // Same strides (equal counts), every batch stride paired.
+    assert_eq!(agreement.max_count_diff(), 0, "{:?}", agreement.count_diffs);
+    assert_eq!(agreement.paired, agreement.batch_strides);
+    // Landings within 6 samples at 400 Hz (see the shared-data test).
+    assert!(quantile(&agreement.start, 0.95) <= 0.015);
+    // Strides of 1–3.5 m on a noiseless-attitude simulator, the same
+    // mid-stances: within 3 cm at the 95th percentile, 5 cm at worst.
+    assert!(quantile(&agreement.length, 0.95) <= 0.03);
+    assert!(quantile(&agreement.length, 1.0) <= 0.05);
+    let rms = |v: &[f64]| (v.iter().map(|x| x * x).sum::<f64>() / v.len() as f64).sqrt();
+    eprintln!(
+        "ACCURACY simulator stride length RMSE vs truth: batch {:.3} m (n {}), stream {:.3} m (n {})",
+        rms(&truth_batch),
+        truth_batch.len(),
+        rms(&truth_stream),
+        truth_stream.len()
+    );
+    // Latency (issue 7): every stride out within one stride + 0.5 s of its end.
+    assert!(agreement.latency_excess.iter().all(|&e| e <= 0.0));
+    // Streaming accuracy next to the batch's: within 1 cm RMSE.
+    assert!(rms(&truth_stream) <= rms(&truth_batch) + 0.01);
+}
