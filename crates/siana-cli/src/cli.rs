@@ -222,6 +222,15 @@ pub enum MethodArg {
     Kalman,
 }
 
+/// Stride boundaries (`--stride-boundary`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum StrideBoundaryArg {
+    /// Landing to landing, `[D_o(i), D_o(i+1))`.
+    InitialContact,
+    /// Mid-stance to mid-stance (zero-velocity instants).
+    MidStance,
+}
+
 /// Flags of the calibration stage shared by `analyze` and `calibrate`.
 #[derive(Args, Debug, Clone)]
 pub struct CalibrationArgs {
@@ -249,6 +258,12 @@ pub struct AnalyzeArgs {
     /// `seed` reproduces the 2022 thesis faithfully.
     #[arg(long, value_enum, default_value = "gyro-zupt")]
     pub method: MethodArg,
+    /// Where strides start and end: `initial-contact` (landing to landing,
+    /// as the thesis) or `mid-stance` (between the zero-velocity instants
+    /// of consecutive stances, as mocap references; needs a method with
+    /// stance detection: gyro-zupt or kalman).
+    #[arg(long, value_enum, default_value = "initial-contact")]
+    pub stride_boundary: StrideBoundaryArg,
     /// Reuse a calibration saved by `siana calibrate` instead of calibrating
     /// (the calibration flags then do not apply).
     #[arg(long = "calibration", value_name = "FILE", conflicts_with_all = ["rest", "acc_solver", "seed"])]

@@ -5,6 +5,46 @@ use crate::sensor::STANDARD_GRAVITY_M_S2;
 use crate::strides::integration::StrideMotion;
 use crate::strides::StrideSegment;
 
+/// Where a stride starts and ends (`--stride-boundary`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "kebab-case"))]
+pub enum StrideBoundary {
+    /// `[D_o(i), D_o(i+1))`, landing to landing, as the thesis (SPEC §7).
+    #[default]
+    InitialContact,
+    /// Between the mid-stance (zero-velocity) instants of the stances
+    /// around the stride's swing, as the mocap references (gaitmap's
+    /// min-velocity strides, PyShoe's still-period centres). The stride
+    /// time and the mean speed then use these ends; the event-based times
+    /// (step, stance, swing) stay measured from D_o.
+    MidStance,
+}
+
+impl StrideBoundary {
+    pub fn name(self) -> &'static str {
+        match self {
+            StrideBoundary::InitialContact => "initial-contact",
+            StrideBoundary::MidStance => "mid-stance",
+        }
+    }
+}
+
+/// Re-times a stride to run `[start, end]` in samples (the mid-stances of
+/// [`StrideBoundary::MidStance`]): `start_s`, `end_s`, `stride_time_s`,
+/// `mean_speed_m_s = L_Tr / T_Tr` and `power_w = E_Tr / T_Tr` follow. A
+/// span of zero samples leaves the stride as it was.
+pub fn rebound(m: &mut StrideMetrics, start: usize, end: usize, sample_rate_hz: f64) {
+    if end <= start {
+        return;
+    }
+    m.start_s = start as f64 / sample_rate_hz;
+    m.end_s = end as f64 / sample_rate_hz;
+    m.stride_time_s = m.end_s - m.start_s;
+    m.mean_speed_m_s = m.stride_length_m / m.stride_time_s;
+    m.power_w = m.energy_j.map(|e| e / m.stride_time_s);
+}
+
 /// Settings of the metric stage.
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
@@ -274,6 +314,31 @@ mod tests {
         assert_eq!(sum.distance_m, 5.0);
         assert_eq!(sum.mean_stride_length_m, Some(2.5));
         assert_eq!(sum.mean_energy_j, None);
+    }
+
+    #[test]
+    fn a_mid_stance_boundary_retimes_the_stride() {
+        let settings = MetricSettings {
+            mass_kg: Some(70.0),
+            energy_constant: 1.0,
+        };
+        let mut s = stride_metrics(0, &segment(), &motion(), 2.4, 400.0, &settings);
+        let before = s;
+        // Mid-stances at 1.1 s and 1.9 s: 0.8 s, as landing to landing.
+        rebound(&mut s, 440, 760, 400.0);
+        assert!((s.start_s - 1.1).abs() < 1e-12 && (s.end_s - 1.9).abs() < 1e-12);
+        assert!((s.stride_time_s - 0.8).abs() < 1e-12);
+        assert!((s.mean_speed_m_s - 3.0).abs() < 1e-12);
+        // Event-based times do not move.
+        assert_eq!(s.stance_time_s, before.stance_time_s);
+        assert_eq!(s.step_time_s, before.step_time_s);
+        // 0.6 s between mid-stances: 4 m/s.
+        rebound(&mut s, 440, 680, 400.0);
+        assert!((s.mean_speed_m_s - 4.0).abs() < 1e-12);
+        assert!((s.power_w.unwrap() - s.energy_j.unwrap() / 0.6).abs() < 1e-9);
+        let kept = s;
+        rebound(&mut s, 500, 500, 400.0);
+        assert_eq!(s, kept);
     }
 
     #[test]

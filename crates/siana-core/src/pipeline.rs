@@ -11,7 +11,9 @@ use crate::error::CoreError;
 use crate::events::cycle::{detect_cycle_events, CycleEventSettings};
 use crate::events::{detect_events, EventSettings, GaitEvents};
 use crate::math::{Quat, Vec3};
-use crate::metrics::{stride_metrics, summarize, MetricSettings, StrideMetrics, Summary};
+use crate::metrics::{
+    rebound, stride_metrics, summarize, MetricSettings, StrideBoundary, StrideMetrics, Summary,
+};
 use crate::orientation::madgwick::{Madgwick, MadgwickSettings};
 use crate::sensor::ImuSeries;
 use crate::strides::attitude::{heading_from_mean, initial_attitude, tilt_from_rest};
@@ -111,6 +113,11 @@ pub struct StrideSettings {
     /// Window at the start of each stride assumed at rest for `q_z`, s
     /// (thesis: 0.25 s, §2.8 footnote 4).
     pub rest_window_s: f64,
+    /// Where strides start and end. [`StrideBoundary::MidStance`] needs a
+    /// stance detector: with [`Trajectory::Seed`] and [`Trajectory::Zupt`]
+    /// strides stay landing to landing ([`Analysis::stride_boundary`] says
+    /// which was used).
+    pub boundary: StrideBoundary,
 }
 
 impl Default for StrideSettings {
@@ -118,6 +125,7 @@ impl Default for StrideSettings {
         StrideSettings {
             trajectory: Trajectory::Seed,
             rest_window_s: 0.25,
+            boundary: StrideBoundary::InitialContact,
         }
     }
 }
@@ -221,6 +229,9 @@ pub struct Analysis {
     pub sample_rate_hz: f64,
     pub strides: Vec<StrideMetrics>,
     pub summary: Summary,
+    /// The stride boundary the strides were cut at (the requested one, or
+    /// initial contact when the trajectory has no stances).
+    pub stride_boundary: StrideBoundary,
 }
 
 /// Without a rest at the start and no saved calibration's own, the
@@ -320,6 +331,8 @@ pub fn analyze(
     observer.stage_started(Stage::Strides);
     let segments = segment_strides(&events);
     let mut motions = Vec::with_capacity(segments.len());
+    // The mid-stances around each stride's swing, where the trajectory has them.
+    let mut mid_stances: Option<Vec<(usize, usize)>> = None;
     match settings.strides.trajectory {
         Trajectory::Seed => {
             // Phase IV.1 belongs to the seed's integration only.
@@ -350,13 +363,19 @@ pub fn analyze(
             eskf::estimate_each(&inertial, &detection, own_rest.clone(), &k, |i, sample| {
                 strides.push(i, sample)
             })?;
+            mid_stances = Some(strides.mid_stances());
             motions.extend(strides.finish());
         }
     }
     observer.stage_finished(Stage::Strides);
 
     observer.stage_started(Stage::Metrics);
-    let strides: Vec<StrideMetrics> = segments
+    let mid_stances = mid_stances.filter(|_| settings.strides.boundary == StrideBoundary::MidStance);
+    let stride_boundary = match mid_stances {
+        Some(_) => StrideBoundary::MidStance,
+        None => StrideBoundary::InitialContact,
+    };
+    let mut strides: Vec<StrideMetrics> = segments
         .iter()
         .zip(&motions)
         .enumerate()
@@ -364,6 +383,11 @@ pub fn analyze(
             stride_metrics(i, segment, motion, *length_m, fs, &settings.metrics)
         })
         .collect();
+    if let Some(bounds) = &mid_stances {
+        for (s, &(a, b)) in strides.iter_mut().zip(bounds) {
+            rebound(s, a, b, fs);
+        }
+    }
     let summary = summarize(
         &strides,
         events.right_initial_contact.len(),
@@ -378,6 +402,7 @@ pub fn analyze(
         sample_rate_hz: fs,
         strides,
         summary,
+        stride_boundary,
     })
 }
 

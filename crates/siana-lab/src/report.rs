@@ -94,6 +94,16 @@ fn cell(s: &str) -> String {
 
 /// Renders the whole report (deterministic; see the module doc).
 pub fn render_accuracy_markdown(trials: &[TrialEvaluation], meta: &ReportMeta) -> String {
+    render_accuracy_markdown_with_targets(trials, None, meta)
+}
+
+/// [`render_accuracy_markdown`] with the issue-4 targets section
+/// ([`crate::eval::targets`]) after the method notes.
+pub fn render_accuracy_markdown_with_targets(
+    trials: &[TrialEvaluation],
+    targets: Option<&crate::eval::targets::TargetInputs>,
+    meta: &ReportMeta,
+) -> String {
     let groups = pool(trials);
     let settings = trials
         .first()
@@ -110,6 +120,9 @@ pub fn render_accuracy_markdown(trials: &[TrialEvaluation], meta: &ReportMeta) -
         meta.command, meta.git_commit
     );
     write_method(&mut s, &settings);
+    if let Some(t) = targets {
+        s.push_str(&crate::eval::targets::render_targets(t));
+    }
     if groups.is_empty() {
         let _ = writeln!(s, "No trials were evaluated.");
         return s;

@@ -6,12 +6,14 @@ use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 
 use anyhow::Context;
+use siana_core::metrics::StrideBoundary;
 use siana_core::pipeline::{analyze, Method, PipelineSettings};
 use siana_core::sensor::SensorFrameSettings;
 use siana_lab::data::{pyshoe_reference, pyshoe_trials};
 use siana_lab::eval::pool::{Dataset, TrialEvaluation};
 use siana_lab::eval::{evaluate, AnalysisJson, EvaluationSettings, Reference};
-use siana_lab::report::{bland_altman_plots, render_accuracy_markdown, ReportMeta};
+use siana_lab::eval::targets::{stride_rule, NonGaitTrial, TargetInputs};
+use siana_lab::report::{bland_altman_plots, render_accuracy_markdown_with_targets, ReportMeta};
 
 use super::write_file;
 use crate::cli::AccuracyArgs;
@@ -20,6 +22,7 @@ use crate::input;
 use crate::output::{json::Json, Exporter, Report};
 
 /// One recording with its reference, ready to analyse.
+#[derive(Clone)]
 pub(crate) struct Trial {
     pub name: String,
     pub path: PathBuf,
@@ -33,10 +36,12 @@ pub(crate) struct Trial {
 fn analysis_json(
     trial: &Trial,
     method: Method,
+    boundary: StrideBoundary,
     mass_kg: Option<f64>,
 ) -> anyhow::Result<AnalysisJson> {
     let series = input::load(&trial.path, &trial.frame)?;
     let mut settings = PipelineSettings::for_method(method);
+    settings.strides.boundary = boundary;
     settings.metrics.mass_kg = mass_kg;
     let analysis = analyze(&series, &settings, None, None, &mut ())
         .map_err(|e| UsageError(format!("{}: {e}", trial.path.display())))?;
@@ -47,6 +52,7 @@ fn analysis_json(
         preset: trial.preset,
         samples: series.len(),
         method: method.name(),
+        requested_boundary: boundary,
     };
     let bytes = Json.render(&report)?;
     let text = String::from_utf8(bytes)?;
@@ -93,6 +99,74 @@ fn real_trials(data: &Path) -> anyhow::Result<Vec<Trial>> {
     Ok(trials)
 }
 
+/// The pyshoe recordings without a reference (crawling, shuffling, broken
+/// tracks): must not invent strides.
+fn non_gait_trials(data: &Path) -> anyhow::Result<Vec<Trial>> {
+    // No reference strides: an empty pyshoe reference (the header only).
+    let none = Reference::from_pyshoe_csv_str(
+        "stride_start_s,stride_end_s,still_end_s,next_still_start_s,stride_length_m,max_foot_height_m,mean_speed_m_s\n",
+        "no reference",
+    )?;
+    Ok(pyshoe_trials(data)
+        .into_iter()
+        .filter(|rec| pyshoe_reference(rec).is_none())
+        .map(|rec| Trial {
+            name: format!(
+                "pyshoe-vicon/{}",
+                rec.file_stem()
+                    .map(|s| s.to_string_lossy().into_owned())
+                    .unwrap_or_default()
+            ),
+            path: rec,
+            preset: "pyshoe",
+            frame: SensorFrameSettings::PYSHOE,
+            reference: none.clone(),
+        })
+        .collect())
+}
+
+/// The issue-4 targets of the default method: its mid-stance strides on
+/// the real data, the stride-detection rule, the non-gait recordings.
+fn targets(
+    real: &[Trial],
+    non_gait: &[Trial],
+    initial_contact: &[TrialEvaluation],
+    settings: &EvaluationSettings,
+) -> anyhow::Result<TargetInputs> {
+    let method = DEFAULT_METHOD;
+    let mut out = TargetInputs {
+        method: method.name().to_string(),
+        initial_contact: initial_contact.to_vec(),
+        ..TargetInputs::default()
+    };
+    for trial in real {
+        let analysis = analysis_json(trial, method, StrideBoundary::MidStance, Some(70.0))?;
+        out.rules.push(stride_rule(&analysis, &trial.reference));
+        let evaluation = evaluate(&analysis, &trial.reference, settings)
+            .with_context(|| format!("evaluating {}", trial.name))?;
+        let dataset = Dataset::of_reference(&trial.reference)
+            .with_context(|| format!("{}: reference has no dataset", trial.name))?;
+        out.mid_stance.push(TrialEvaluation {
+            dataset,
+            method: method.name().to_string(),
+            trial: trial.name.clone(),
+            evaluation,
+        });
+    }
+    for trial in non_gait {
+        let analysis = analysis_json(trial, method, StrideBoundary::InitialContact, None)?;
+        out.non_gait.push(NonGaitTrial {
+            trial: trial.name.clone(),
+            strides: analysis.strides.len(),
+            duration_s: analysis.duration_s().unwrap_or(0.0),
+        });
+    }
+    Ok(out)
+}
+
+/// The CLI's default `--method` (cli.rs), whose targets the report states.
+const DEFAULT_METHOD: Method = Method::GyroZupt;
+
 fn git_commit() -> String {
     let run = |args: &[&str]| {
         std::process::Command::new("git")
@@ -128,8 +202,12 @@ pub fn run(args: &AccuracyArgs) -> anyhow::Result<()> {
         None => siana_lab::data::data_dir(),
     };
     let mut trials = Vec::new();
+    let mut non_gait = Vec::new();
     match &data {
-        Some(d) if d.is_dir() => trials.extend(real_trials(d)?),
+        Some(d) if d.is_dir() => {
+            trials.extend(real_trials(d)?);
+            non_gait = non_gait_trials(d)?;
+        }
         Some(d) => {
             return Err(UsageError(format!("--data {}: not a directory", d.display())).into())
         }
@@ -171,7 +249,7 @@ pub fn run(args: &AccuracyArgs) -> anyhow::Result<()> {
                     trial.name
                 );
             }
-            let analysis = analysis_json(trial, method, Some(70.0))?;
+            let analysis = analysis_json(trial, method, StrideBoundary::InitialContact, Some(70.0))?;
             let evaluation = evaluate(&analysis, &trial.reference, &settings)
                 .with_context(|| format!("evaluating {}", trial.name))?;
             let dataset = Dataset::of_reference(&trial.reference)
@@ -198,7 +276,13 @@ pub fn run(args: &AccuracyArgs) -> anyhow::Result<()> {
         git_commit: git_commit(),
         plot_dir: plot_dir.clone(),
     };
-    let markdown = render_accuracy_markdown(&evaluations, &meta);
+    let real: Vec<Trial> = trials
+        .iter()
+        .filter(|t| t.reference.format != siana_lab::eval::ReferenceFormat::Truth)
+        .cloned()
+        .collect();
+    let targets = targets(&real, &non_gait, &evaluations, &settings)?;
+    let markdown = render_accuracy_markdown_with_targets(&evaluations, Some(&targets), &meta);
     let mut files = vec![(args.out.clone(), markdown)];
     if let Some(dir) = &args.plots {
         let groups = siana_lab::eval::pool::pool(&evaluations);

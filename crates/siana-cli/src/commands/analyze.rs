@@ -2,10 +2,11 @@
 
 use std::io::Write;
 
+use siana_core::metrics::StrideBoundary;
 use siana_core::pipeline::{analyze, Method, PipelineSettings};
 
 use super::{calibration_settings, rest_arg, write_file, Watch};
-use crate::cli::{AnalyzeArgs, MethodArg};
+use crate::cli::{AnalyzeArgs, MethodArg, StrideBoundaryArg};
 use crate::error::UsageError;
 use crate::input;
 use crate::output::{self, Exporter, Report};
@@ -31,6 +32,10 @@ pub fn run(args: &AnalyzeArgs) -> anyhow::Result<()> {
         }
         settings.madgwick.beta = beta;
     }
+    settings.strides.boundary = match args.stride_boundary {
+        StrideBoundaryArg::InitialContact => StrideBoundary::InitialContact,
+        StrideBoundaryArg::MidStance => StrideBoundary::MidStance,
+    };
     settings.metrics.mass_kg = args.mass;
     settings.metrics.energy_constant = args.energy_constant;
     let saved = args
@@ -50,6 +55,7 @@ pub fn run(args: &AnalyzeArgs) -> anyhow::Result<()> {
         preset: args.frame.preset.name(),
         samples: series.len(),
         method: method.name(),
+        requested_boundary: settings.strides.boundary,
     };
     if let Some(p) = &args.json {
         write_file(p, &output::json::Json.render(&report)?)?;

@@ -55,6 +55,8 @@ struct SummaryJson<'a> {
 struct Document<'a> {
     format: &'static str,
     method: &'a str,
+    /// Appended: `initial-contact` or `mid-stance` (docs/output.md).
+    stride_boundary: &'static str,
     input: Input<'a>,
     calibration: CalibrationJson,
     events: Events,
@@ -70,6 +72,7 @@ impl Exporter for Json {
         let doc = Document {
             format: "siana-analysis/1",
             method: r.method,
+            stride_boundary: a.stride_boundary.name(),
             input: Input {
                 path: r.input_path,
                 sample_rate_hz: a.sample_rate_hz,

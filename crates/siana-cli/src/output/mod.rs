@@ -14,6 +14,8 @@ pub struct Report<'a> {
     pub preset: &'a str,
     pub samples: usize,
     pub method: &'a str,
+    /// The `--stride-boundary` asked for (the analysis says which was used).
+    pub requested_boundary: siana_core::metrics::StrideBoundary,
 }
 
 /// One output format.
@@ -47,6 +49,14 @@ pub fn notes(report: &Report<'_>) -> Vec<String> {
         notes.push(
             "landing/take-off force, energy and power are null: they need the runner's mass (--mass KG)".to_string(),
         );
+    }
+    if report.requested_boundary != report.analysis.stride_boundary {
+        notes.push(format!(
+            "--stride-boundary {} needs stance detection, which --method {} has not: strides run {}",
+            report.requested_boundary.name(),
+            report.method,
+            report.analysis.stride_boundary.name()
+        ));
     }
     if report.analysis.strides.is_empty() {
         notes.push(if report.analysis.events.right_initial_contact.len() < 2 {

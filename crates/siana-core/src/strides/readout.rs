@@ -218,6 +218,12 @@ impl StrideReadout {
         self.motions
     }
 
+    /// The mid-stance instants `(a, b)` each stride is read between, in
+    /// segment order (the segment's own ends when no stance brackets it).
+    pub fn mid_stances(&self) -> Vec<(usize, usize)> {
+        self.spans.iter().map(|s| (s.a, s.b)).collect()
+    }
+
     /// The samples `[first, last]` stride `i` is read from.
     fn samples_of(&self, i: usize) -> Option<(usize, usize)> {
         self.spans.get(i).map(|s| (s.first, s.last))

@@ -25,6 +25,7 @@ pub mod plot;
 pub mod pool;
 pub mod reference;
 pub mod stats;
+pub mod targets;
 pub mod text;
 
 pub use analysis::{AnalysisEvents, AnalysisInput, AnalysisJson, AnalysisSummary, StrideRecord};
