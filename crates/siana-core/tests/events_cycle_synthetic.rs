@@ -128,13 +128,17 @@ fn walking_lands_at_the_zero_fall() {
         // D_o is the last sample before the fall through zero; the 20 Hz
         // low-pass moves a 0.12 s lobe's zero by well under a sample.
         assert!(worst(&ev.right_initial_contact, fs, &contacts) <= 1.5 / fs);
-        // D_f at the push-off minimum; the first push-off (before any
-        // landing) is not reported.
-        let toe_offs: Vec<f64> = (1..8).map(|k| g.contact(k) + g.to_s).collect();
-        assert_eq!(ev.right_toe_off.len(), 7);
+        // D_f at the push-off minimum, every one of the 8 push-offs: the
+        // first follows a landing with no swing before it (as a walk's
+        // first step from standing) and is reported too.
+        let toe_offs: Vec<f64> = (0..8).map(|k| g.contact(k) + g.to_s).collect();
+        assert_eq!(ev.right_toe_off.len(), 8);
         assert!(worst(&ev.right_toe_off, fs, &toe_offs) <= 1.5 / fs);
         // I_o: the 20 Hz left burst's onset, within a quarter period
         // (12.5 ms) plus the zero-phase high-pass's spread (≈ 1/(2·15 Hz)).
+        // The first (before the first detected right landing) is not
+        // searched; after the last right landing there is no left burst,
+        // and none is invented.
         let left: Vec<f64> = (0..8).map(|k| g.contact(k) + 0.5 * g.stride_s).collect();
         assert_eq!(ev.left_initial_contact.len(), 7);
         assert!(worst(&ev.left_initial_contact, fs, &left) < 0.0125 + 0.033);
@@ -224,4 +228,29 @@ fn invalid_settings_are_refused_by_name() {
     let s = WALK.series(200.0, 2);
     let e = detect_cycle_events(&s, &bad).unwrap_err().to_string();
     assert!(e.contains("events.run_max_duty_factor"), "{e}");
+}
+
+/// The left foot's last landing, after the right's last one (the step that
+/// ends a walk), is found where the last stride repeated would put it; a
+/// weaker burst there (under half the other left landings') is not taken.
+#[test]
+fn the_last_left_landing_after_the_last_right_one() {
+    let fs = 200.0;
+    let g = WALK;
+    let strides = 8;
+    let t_left = g.contact(strides) + 0.5 * g.stride_s;
+    for (amp, expect) in [(8.0, 8), (2.0, 7)] {
+        let mut series = g.series(fs, strides);
+        for (i, a) in series.acc_m_s2.iter_mut().enumerate() {
+            let r = ring(i as f64 / fs, t_left, amp, 20.0, 0.02);
+            *a += Vec3::new(0.0, 0.3 * r, r);
+        }
+        let ev = detect_cycle_events(&series, &CycleEventSettings::default()).unwrap();
+        assert_eq!(ev.left_initial_contact.len(), expect, "amplitude {amp}");
+        if expect == 8 {
+            let last = *ev.left_initial_contact.last().unwrap() as f64 / fs;
+            // As for the others: a quarter period plus the high-pass spread.
+            assert!((last - t_left).abs() < 0.0125 + 0.033, "{last} vs {t_left}");
+        }
+    }
 }

@@ -245,14 +245,29 @@ pub fn detect_cycle_events(
 }
 
 /// I_o: in each right cycle, the onset of the strongest high-frequency
-/// acceleration burst within the mid-cycle window.
+/// acceleration burst within the mid-cycle window. After the last right
+/// landing the left foot still lands once more (the step that ends the
+/// walk): that window is placed as if the last stride repeated, and its
+/// burst is a landing only if it reaches half the median peak of the
+/// recording's other left landings (a foot standing still makes no burst).
 fn left_landings(burst: &[f64], landings: &[usize], s: &CycleEventSettings) -> Vec<usize> {
     let mut out = Vec::with_capacity(landings.len());
-    for pair in landings.windows(2) {
-        let (a, b) = (pair[0], pair[1]);
+    let mut peaks: Vec<f64> = Vec::with_capacity(landings.len());
+    let mut pairs: Vec<(usize, usize)> = landings.windows(2).map(|w| (w[0], w[1])).collect();
+    let n_real = pairs.len();
+    if let Some(&(a, b)) = pairs.last() {
+        // Only if its whole window lies inside the recording.
+        let next = b + (b - a);
+        if b + ((0.5 + s.left_window_half_width) * (b - a) as f64) as usize <= burst.len() {
+            pairs.push((b, next));
+        }
+    }
+    for (i, &(a, b)) in pairs.iter().enumerate() {
         let t = (b - a) as f64;
         let lo = a + ((0.5 - s.left_window_half_width) * t) as usize;
-        let hi = (a + ((0.5 + s.left_window_half_width) * t) as usize).min(b);
+        let hi = (a + ((0.5 + s.left_window_half_width) * t) as usize)
+            .min(b)
+            .min(burst.len());
         if hi <= lo {
             continue;
         }
@@ -263,8 +278,16 @@ fn left_landings(burst: &[f64], landings: &[usize], s: &CycleEventSettings) -> V
         while k > earliest && burst[k - 1] >= floor {
             k -= 1;
         }
+        if i >= n_real {
+            peaks.sort_by(f64::total_cmp);
+            let median = peaks.get(peaks.len() / 2).copied().unwrap_or(f64::INFINITY);
+            if burst[peak] < 0.5 * median {
+                break;
+            }
+        }
         if burst[peak] > 0.0 {
             out.push(k);
+            peaks.push(burst[peak]);
         }
     }
     out

@@ -120,7 +120,9 @@ pub(super) fn cycles(
     let mut to_before: Vec<Option<usize>> = Vec::with_capacity(swings.len());
     for &p in swings {
         let to = toe_off(w, p, to_span);
-        let after_landing = |m: usize| out.last().is_some_and(|c| c.zero_fall < m);
+        // The first swing's toe-off is the gait's initiation (from standing,
+        // no landing before it); every later one follows a landing.
+        let after_landing = |m: usize| out.last().is_none_or(|c| c.zero_fall < m);
         let to = to.filter(|&m| after_landing(m) && toe_offs.last().is_none_or(|&l| m > l));
         if let Some(m) = to {
             toe_offs.push(m);
