@@ -114,7 +114,16 @@ fn analyze_example_writes_every_contract_key() {
         assert!(!v["summary"][k].is_null(), "summary.{k}");
     }
     let csv_text = std::fs::read_to_string(&csv).unwrap();
-    assert_eq!(csv_text.lines().next().unwrap(), keys.join(","));
+    let header = csv_text.lines().next().unwrap();
+    // The SPEC §7 columns first, then the appended running metrics; every
+    // column is a key of the JSON strides.
+    assert!(header.starts_with(&keys.join(",")), "{header}");
+    for k in header.split(',') {
+        assert!(
+            strides[0].get(k).is_some(),
+            "CSV column {k} not in strides[]"
+        );
+    }
     assert_eq!(csv_text.lines().count(), strides.len() + 1);
 }
 

@@ -32,8 +32,14 @@ fn mid_stance_strides_run_between_stances_around_the_same_landings() {
     let ms = analyze(&["--stride-boundary", "mid-stance"], "ms.json");
     assert_eq!(ic["stride_boundary"], "initial-contact");
     assert_eq!(ms["stride_boundary"], "mid-stance");
-    assert_eq!(ic["events"], ms["events"], "events do not depend on the boundary");
-    let (a, b) = (ic["strides"].as_array().unwrap(), ms["strides"].as_array().unwrap());
+    assert_eq!(
+        ic["events"], ms["events"],
+        "events do not depend on the boundary"
+    );
+    let (a, b) = (
+        ic["strides"].as_array().unwrap(),
+        ms["strides"].as_array().unwrap(),
+    );
     assert_eq!(a.len(), b.len());
     assert!(!a.is_empty());
     let landings: Vec<f64> = ic["events"]["right_initial_contact_s"]

@@ -1,4 +1,11 @@
-//! Phase V — the 14 metrics (SPEC §7, eq. 39–53).
+//! Phase V — the 14 metrics (SPEC §7, eq. 39–53), and the running
+//! wearables' metrics of [`running`] (docs/metrics.md).
+
+#[path = "metrics/running.rs"]
+pub mod running;
+
+use crate::math::Vec3;
+use running::StrikeType;
 
 use crate::error::CoreError;
 use crate::sensor::STANDARD_GRAVITY_M_S2;
@@ -119,6 +126,30 @@ pub struct StrideMetrics {
     pub energy_j: Option<f64>,
     /// 12. P_Tr = E_Tr / T_Tr (eq. 51).
     pub power_w: Option<f64>,
+    // Running wearables' metrics (docs/metrics.md); appended to the contract.
+    /// Steps per minute, `120 / (D_o(i+1) − D_o(i))`.
+    pub cadence_steps_min: Option<f64>,
+    /// Ground contact time `D_f(i) − D_o(i)` (the thesis's T_A), s.
+    pub ground_contact_time_s: Option<f64>,
+    /// `max(0, I_o(i) − D_f(i))`, s.
+    pub flight_time_s: Option<f64>,
+    /// Ground contact time over `D_o(i+1) − D_o(i)`.
+    pub duty_factor: Option<f64>,
+    /// Foot pitch at contact relative to foot flat, degrees, toe up positive.
+    pub foot_strike_angle_deg: Option<f64>,
+    /// Rearfoot / midfoot / forefoot by the strike angle.
+    pub strike_type: Option<StrikeType>,
+    /// Largest eversion after contact during the stance, degrees.
+    pub pronation_excursion_deg: Option<f64>,
+    /// Peak eversion rate during the stance, deg/s.
+    pub peak_pronation_velocity_deg_s: Option<f64>,
+    /// Highest point of the sensor above its stance height, m.
+    pub max_foot_clearance_m: Option<f64>,
+    /// Heading change of the stride's displacement from the previous
+    /// stride's, degrees, left turn positive.
+    pub turning_angle_deg: Option<f64>,
+    /// Symmetry index of right step `T_P` vs left step `T_Tr − T_P`, %.
+    pub step_time_asymmetry_pct: Option<f64>,
 }
 
 /// Computes the metrics of one stride from its segment and integrated motion.
@@ -138,6 +169,8 @@ pub fn stride_metrics(
     let stride_time_s = end_s - start_s;
     let mass = settings.mass_kg;
     let vertical_oscillation_m = motion.max_height_m;
+    let step_time_s = segment.left_contact.map(|s| t(s) - start_s);
+    let contact_s = segment.toe_off.map(|s| t(s) - start_s);
     let energy_j = mass.map(|m| {
         let vmax = motion.max_forward_velocity_m_s;
         let vmin = motion.min_forward_velocity_m_s;
@@ -149,9 +182,9 @@ pub fn stride_metrics(
         index,
         start_s,
         end_s,
-        step_time_s: segment.left_contact.map(|s| t(s) - start_s),
+        step_time_s,
         stride_time_s,
-        stance_time_s: segment.toe_off.map(|s| t(s) - start_s),
+        stance_time_s: contact_s,
         swing_time_s: segment.toe_off.map(|s| end_s - t(s)),
         stride_length_m,
         vertical_oscillation_m,
@@ -161,6 +194,51 @@ pub fn stride_metrics(
         takeoff_force_n: mass.and_then(|m| motion.vertical_acc_at_toe_off_m_s2.map(|a| m * a)),
         energy_j,
         power_w: energy_j.map(|e| e / stride_time_s),
+        cadence_steps_min: running::cadence_steps_min(stride_time_s),
+        ground_contact_time_s: contact_s,
+        flight_time_s: running::flight_time_s(segment.toe_off.map(t), segment.left_contact.map(t)),
+        duty_factor: contact_s
+            .filter(|_| stride_time_s > 0.0)
+            .map(|c| c / stride_time_s),
+        foot_strike_angle_deg: None,
+        strike_type: None,
+        pronation_excursion_deg: None,
+        peak_pronation_velocity_deg_s: None,
+        max_foot_clearance_m: vertical_oscillation_m
+            .is_finite()
+            .then_some(vertical_oscillation_m),
+        turning_angle_deg: None,
+        step_time_asymmetry_pct: running::step_time_asymmetry_pct(step_time_s, stride_time_s),
+    }
+}
+
+/// Fills the stance-rotation metrics of [`running::stance_rotation`] from
+/// the angular rates `gyr_rad_s` (frame L, the same samples the events
+/// were found in) and the turning angles from the strides' headings
+/// (`None` where the trajectory has none).
+pub fn add_rotation_metrics(
+    strides: &mut [StrideMetrics],
+    segments: &[StrideSegment],
+    gyr_rad_s: &[Vec3],
+    sample_rate_hz: f64,
+    headings_rad: Option<&[Option<f64>]>,
+) {
+    for (m, seg) in strides.iter_mut().zip(segments) {
+        let Some(toe_off) = seg.toe_off else { continue };
+        if let Some(r) = running::stance_rotation(gyr_rad_s, sample_rate_hz, seg.start, toe_off) {
+            m.foot_strike_angle_deg = Some(r.strike_angle_deg);
+            m.strike_type = Some(StrikeType::of_angle(r.strike_angle_deg));
+            m.pronation_excursion_deg = Some(r.pronation_excursion_deg);
+            m.peak_pronation_velocity_deg_s = Some(r.peak_pronation_velocity_deg_s);
+        }
+    }
+    if let Some(h) = headings_rad {
+        // Only consecutive strides (sharing a landing) have a turn between them.
+        for i in 1..strides.len().min(h.len()).min(segments.len()) {
+            if segments[i - 1].end == segments[i].start {
+                strides[i].turning_angle_deg = running::turning_angle_deg(h[i - 1], h[i]);
+            }
+        }
     }
 }
 
@@ -189,6 +267,26 @@ pub struct Summary {
     pub mean_takeoff_force_n: Option<f64>,
     pub mean_energy_j: Option<f64>,
     pub mean_power_w: Option<f64>,
+    // Appended (docs/metrics.md).
+    pub mean_cadence_steps_min: Option<f64>,
+    pub mean_ground_contact_time_s: Option<f64>,
+    pub mean_flight_time_s: Option<f64>,
+    pub mean_duty_factor: Option<f64>,
+    pub mean_foot_strike_angle_deg: Option<f64>,
+    /// Strides of each strike type.
+    pub rearfoot_strikes: usize,
+    pub midfoot_strikes: usize,
+    pub forefoot_strikes: usize,
+    pub mean_pronation_excursion_deg: Option<f64>,
+    pub mean_peak_pronation_velocity_deg_s: Option<f64>,
+    pub mean_max_foot_clearance_m: Option<f64>,
+    /// Σ turning angle, degrees (net heading change).
+    pub total_turning_angle_deg: Option<f64>,
+    pub mean_step_time_asymmetry_pct: Option<f64>,
+    /// Stride-to-stride variability: coefficient of variation, %.
+    pub stride_time_cv_pct: Option<f64>,
+    pub stride_length_cv_pct: Option<f64>,
+    pub ground_contact_time_cv_pct: Option<f64>,
 }
 
 fn mean_of(values: impl Iterator<Item = Option<f64>>) -> Option<f64> {
@@ -206,6 +304,7 @@ pub fn summarize(
     duration_s: f64,
 ) -> Summary {
     let m = |f: fn(&StrideMetrics) -> Option<f64>| mean_of(strides.iter().map(f));
+    let count = |t: StrikeType| strides.iter().filter(|s| s.strike_type == Some(t)).count();
     Summary {
         stride_count: right_landings,
         step_count: right_landings + left_landings,
@@ -224,6 +323,27 @@ pub fn summarize(
         mean_takeoff_force_n: m(|s| s.takeoff_force_n),
         mean_energy_j: m(|s| s.energy_j),
         mean_power_w: m(|s| s.power_w),
+        mean_cadence_steps_min: m(|s| s.cadence_steps_min),
+        mean_ground_contact_time_s: m(|s| s.ground_contact_time_s),
+        mean_flight_time_s: m(|s| s.flight_time_s),
+        mean_duty_factor: m(|s| s.duty_factor),
+        mean_foot_strike_angle_deg: m(|s| s.foot_strike_angle_deg),
+        rearfoot_strikes: count(StrikeType::Rearfoot),
+        midfoot_strikes: count(StrikeType::Midfoot),
+        forefoot_strikes: count(StrikeType::Forefoot),
+        mean_pronation_excursion_deg: m(|s| s.pronation_excursion_deg),
+        mean_peak_pronation_velocity_deg_s: m(|s| s.peak_pronation_velocity_deg_s),
+        mean_max_foot_clearance_m: m(|s| s.max_foot_clearance_m),
+        total_turning_angle_deg: strides
+            .iter()
+            .filter_map(|s| s.turning_angle_deg)
+            .fold(None, |acc, t| Some(acc.unwrap_or(0.0) + t)),
+        mean_step_time_asymmetry_pct: m(|s| s.step_time_asymmetry_pct),
+        stride_time_cv_pct: running::cv_pct(strides.iter().map(|s| s.stride_time_s)),
+        stride_length_cv_pct: running::cv_pct(strides.iter().map(|s| s.stride_length_m)),
+        ground_contact_time_cv_pct: running::cv_pct(
+            strides.iter().filter_map(|s| s.ground_contact_time_s),
+        ),
     }
 }
 

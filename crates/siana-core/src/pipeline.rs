@@ -12,7 +12,8 @@ use crate::events::cycle::{detect_cycle_events, CycleEventSettings};
 use crate::events::{detect_events, EventSettings, GaitEvents};
 use crate::math::{Quat, Vec3};
 use crate::metrics::{
-    rebound, stride_metrics, summarize, MetricSettings, StrideBoundary, StrideMetrics, Summary,
+    add_rotation_metrics, rebound, stride_metrics, summarize, MetricSettings, StrideBoundary,
+    StrideMetrics, Summary,
 };
 use crate::orientation::madgwick::{Madgwick, MadgwickSettings};
 use crate::sensor::ImuSeries;
@@ -333,6 +334,7 @@ pub fn analyze(
     let mut motions = Vec::with_capacity(segments.len());
     // The mid-stances around each stride's swing, where the trajectory has them.
     let mut mid_stances: Option<Vec<(usize, usize)>> = None;
+    let mut headings: Option<Vec<Option<f64>>> = None;
     match settings.strides.trajectory {
         Trajectory::Seed => {
             // Phase IV.1 belongs to the seed's integration only.
@@ -364,13 +366,15 @@ pub fn analyze(
                 strides.push(i, sample)
             })?;
             mid_stances = Some(strides.mid_stances());
+            headings = Some(strides.headings_rad());
             motions.extend(strides.finish());
         }
     }
     observer.stage_finished(Stage::Strides);
 
     observer.stage_started(Stage::Metrics);
-    let mid_stances = mid_stances.filter(|_| settings.strides.boundary == StrideBoundary::MidStance);
+    let mid_stances =
+        mid_stances.filter(|_| settings.strides.boundary == StrideBoundary::MidStance);
     let stride_boundary = match mid_stances {
         Some(_) => StrideBoundary::MidStance,
         None => StrideBoundary::InitialContact,
@@ -383,6 +387,17 @@ pub fn analyze(
             stride_metrics(i, segment, motion, *length_m, fs, &settings.metrics)
         })
         .collect();
+    // Stance rotation from the gyroscope in the accelerometer's levelled
+    // frame (`strides::inertial`): its axes are the foot's, not the tilted
+    // sensor's.
+    let levelled = inertial_series(series, &calibration.calibration);
+    add_rotation_metrics(
+        &mut strides,
+        &segments,
+        &levelled.gyr_rad_s,
+        fs,
+        headings.as_deref(),
+    );
     if let Some(bounds) = &mid_stances {
         for (s, &(a, b)) in strides.iter_mut().zip(bounds) {
             rebound(s, a, b, fs);

@@ -11,8 +11,8 @@ use siana_core::pipeline::{analyze, Method, PipelineSettings};
 use siana_core::sensor::SensorFrameSettings;
 use siana_lab::data::{pyshoe_reference, pyshoe_trials};
 use siana_lab::eval::pool::{Dataset, TrialEvaluation};
-use siana_lab::eval::{evaluate, AnalysisJson, EvaluationSettings, Reference};
 use siana_lab::eval::targets::{stride_rule, NonGaitTrial, TargetInputs};
+use siana_lab::eval::{evaluate, AnalysisJson, EvaluationSettings, Reference};
 use siana_lab::report::{bland_altman_plots, render_accuracy_markdown_with_targets, ReportMeta};
 
 use super::write_file;
@@ -249,7 +249,8 @@ pub fn run(args: &AccuracyArgs) -> anyhow::Result<()> {
                     trial.name
                 );
             }
-            let analysis = analysis_json(trial, method, StrideBoundary::InitialContact, Some(70.0))?;
+            let analysis =
+                analysis_json(trial, method, StrideBoundary::InitialContact, Some(70.0))?;
             let evaluation = evaluate(&analysis, &trial.reference, &settings)
                 .with_context(|| format!("evaluating {}", trial.name))?;
             let dataset = Dataset::of_reference(&trial.reference)

@@ -6,8 +6,9 @@ use super::{Exporter, Report};
 pub struct Csv;
 
 /// The columns: `index, start_s, end_s`, then the per-stride metric keys in
-/// SPEC §7 order (the same keys the JSON and the evaluator use).
-pub const HEADER: [&str; 15] = [
+/// SPEC §7 order (the same keys the JSON and the evaluator use), then the
+/// running wearables' metrics (docs/metrics.md), appended.
+pub const HEADER: [&str; 26] = [
     "index",
     "start_s",
     "end_s",
@@ -23,7 +24,28 @@ pub const HEADER: [&str; 15] = [
     "takeoff_force_n",
     "energy_j",
     "power_w",
+    "cadence_steps_min",
+    "ground_contact_time_s",
+    "flight_time_s",
+    "duty_factor",
+    "foot_strike_angle_deg",
+    "strike_type",
+    "pronation_excursion_deg",
+    "peak_pronation_velocity_deg_s",
+    "max_foot_clearance_m",
+    "turning_angle_deg",
+    "step_time_asymmetry_pct",
 ];
+
+/// The JSON spelling of a strike type.
+fn strike_name(t: siana_core::metrics::running::StrikeType) -> &'static str {
+    use siana_core::metrics::running::StrikeType;
+    match t {
+        StrikeType::Rearfoot => "rearfoot",
+        StrikeType::Midfoot => "midfoot",
+        StrikeType::Forefoot => "forefoot",
+    }
+}
 
 impl Exporter for Csv {
     fn render(&self, r: &Report<'_>) -> anyhow::Result<Vec<u8>> {
@@ -47,6 +69,20 @@ impl Exporter for Csv {
                 opt(s.takeoff_force_n),
                 opt(s.energy_j),
                 opt(s.power_w),
+                opt(s.cadence_steps_min),
+                opt(s.ground_contact_time_s),
+                opt(s.flight_time_s),
+                opt(s.duty_factor),
+                opt(s.foot_strike_angle_deg),
+                s.strike_type
+                    .map(strike_name)
+                    .unwrap_or_default()
+                    .to_string(),
+                opt(s.pronation_excursion_deg),
+                opt(s.peak_pronation_velocity_deg_s),
+                opt(s.max_foot_clearance_m),
+                opt(s.turning_angle_deg),
+                opt(s.step_time_asymmetry_pct),
             ])?;
         }
         Ok(w.into_inner()?)
@@ -62,6 +98,6 @@ mod tests {
     fn header_is_the_evaluators_metric_list() {
         assert_eq!(HEADER[..3], ["index", "start_s", "end_s"]);
         let keys: Vec<&str> = Metric::ALL.iter().map(|m| m.key()).collect();
-        assert_eq!(HEADER[3..], keys[..]);
+        assert_eq!(HEADER[3..3 + keys.len()], keys[..]);
     }
 }

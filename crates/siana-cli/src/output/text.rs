@@ -72,6 +72,50 @@ impl Exporter for Text {
             opt(s.mean_mean_speed_m_s, 3, "m/s")
         )?;
         writeln!(o, "{:<22} {}", "complete strides", a.strides.len())?;
+        let pct = |v: Option<f64>| opt(v, 1, "%");
+        let running: [(&str, String); 10] = [
+            ("cadence", opt(s.mean_cadence_steps_min, 1, "steps/min")),
+            (
+                "ground contact time",
+                opt(s.mean_ground_contact_time_s, 3, "s"),
+            ),
+            ("flight time", opt(s.mean_flight_time_s, 3, "s")),
+            ("duty factor", opt(s.mean_duty_factor, 3, "")),
+            (
+                "foot strike angle",
+                format!(
+                    "{} (rear/mid/fore {}/{}/{})",
+                    opt(s.mean_foot_strike_angle_deg, 1, "°"),
+                    s.rearfoot_strikes,
+                    s.midfoot_strikes,
+                    s.forefoot_strikes
+                ),
+            ),
+            (
+                "pronation excursion",
+                opt(s.mean_pronation_excursion_deg, 1, "°"),
+            ),
+            (
+                "peak pronation vel.",
+                opt(s.mean_peak_pronation_velocity_deg_s, 0, "°/s"),
+            ),
+            (
+                "max foot clearance",
+                opt(s.mean_max_foot_clearance_m, 3, "m"),
+            ),
+            ("step asymmetry", pct(s.mean_step_time_asymmetry_pct)),
+            (
+                "stride time/length CV",
+                format!(
+                    "{} / {}",
+                    pct(s.stride_time_cv_pct),
+                    pct(s.stride_length_cv_pct)
+                ),
+            ),
+        ];
+        for (name, value) in running {
+            writeln!(o, "{name:<22} {}", value.trim_end())?;
+        }
         for n in notes(r) {
             writeln!(o, "note: {n}")?;
         }

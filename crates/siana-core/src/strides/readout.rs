@@ -136,16 +136,24 @@ pub struct StrideReadout {
     next: usize,
     active: Vec<Pending>,
     motions: Vec<(StrideMotion, f64)>,
+    /// Heading of each stride's horizontal displacement, rad from +X
+    /// counter-clockwise; `None` under [`MIN_HEADING_LENGTH_M`] or unread.
+    headings_rad: Vec<Option<f64>>,
 }
+
+/// Strides shorter than this have no heading (turning on the spot), m.
+pub const MIN_HEADING_LENGTH_M: f64 = 0.1;
 
 impl StrideReadout {
     /// The strides `segments` of a recording of `n` samples with `stances`.
     pub fn new(segments: &[StrideSegment], stances: &[Stance], n: usize) -> Self {
         let motions = alloc::vec![(StrideMotion::default(), 0.0); segments.len()];
+        let headings_rad = alloc::vec![None; segments.len()];
         let Some(last) = n.checked_sub(1) else {
             // No samples: every stride stays empty.
             return StrideReadout {
                 motions,
+                headings_rad,
                 ..StrideReadout::default()
             };
         };
@@ -177,6 +185,7 @@ impl StrideReadout {
             next: 0,
             active: Vec::new(),
             motions,
+            headings_rad,
         }
     }
 
@@ -205,6 +214,9 @@ impl StrideReadout {
             if self.active[j].span.last <= k {
                 let done = self.active.swap_remove(j);
                 let index = done.index;
+                let d = done.position_b - done.position_a;
+                self.headings_rad[index] = (libm::hypot(d.x(), d.y()) >= MIN_HEADING_LENGTH_M)
+                    .then(|| libm::atan2(d.y(), d.x()));
                 self.motions[index] = done.finish();
             } else {
                 j += 1;
@@ -216,6 +228,12 @@ impl StrideReadout {
     /// whose samples did not all arrive stays at its default).
     pub fn finish(self) -> Vec<(StrideMotion, f64)> {
         self.motions
+    }
+
+    /// The heading of each stride's displacement (see the field), in
+    /// segment order; call before [`finish`](Self::finish).
+    pub fn headings_rad(&self) -> Vec<Option<f64>> {
+        self.headings_rad.clone()
     }
 
     /// The mid-stance instants `(a, b)` each stride is read between, in

@@ -164,9 +164,8 @@ pub fn render_targets(inputs: &TargetInputs) -> String {
         match g.dataset {
             Dataset::Simulator { .. } => {
                 let length = pairs_of(g, Metric::StrideLengthM);
-                let mean_ref = (!length.is_empty()).then(|| {
-                    length.iter().map(|p| p.reference).sum::<f64>() / length.len() as f64
-                });
+                let mean_ref = (!length.is_empty())
+                    .then(|| length.iter().map(|p| p.reference).sum::<f64>() / length.len() as f64);
                 let rel = rmse(length).zip(mean_ref).map(|(e, l)| e / l);
                 rows.push(Row {
                     target: "stride length RMSE / mean stride length".into(),
