@@ -11,7 +11,7 @@ use siana_core::pipeline::{analyze, Method, PipelineSettings};
 use siana_core::sensor::SensorFrameSettings;
 use siana_lab::data::{pyshoe_reference, pyshoe_trials};
 use siana_lab::eval::pool::{Dataset, TrialEvaluation};
-use siana_lab::eval::targets::{stride_rule, NonGaitTrial, TargetInputs};
+use siana_lab::eval::targets::{stride_rule, unsplit_mean_speed_pairs, NonGaitTrial, TargetInputs};
 use siana_lab::eval::{evaluate, AnalysisJson, EvaluationSettings, Reference};
 use siana_lab::report::{bland_altman_plots, render_accuracy_markdown_with_targets, ReportMeta};
 
@@ -146,6 +146,13 @@ fn targets(
             .with_context(|| format!("evaluating {}", trial.name))?;
         let dataset = Dataset::of_reference(&trial.reference)
             .with_context(|| format!("{}: reference has no dataset", trial.name))?;
+        if trial.reference.format == siana_lab::eval::ReferenceFormat::Pyshoe {
+            out.unsplit_speed.extend(
+                unsplit_mean_speed_pairs(&evaluation, &analysis, &trial.reference)
+                    .into_iter()
+                    .map(|p| (dataset, p)),
+            );
+        }
         out.mid_stance.push(TrialEvaluation {
             dataset,
             method: method.name().to_string(),

@@ -43,6 +43,39 @@ pub fn stride_rule(analysis: &AnalysisJson, reference: &Reference) -> StrideRule
     rule
 }
 
+/// Mean-speed pairs of the matched strides whose reference stride shares
+/// both ends with its neighbours (the previous stride ends where it
+/// starts, the next starts where it ends). PyShoe's reference splits a
+/// stance's still period in two when VICON sees the foot move above
+/// 0.35 m/s inside it (≈ 15 % of consecutive strides): such a stride's
+/// end is not its stance's centre, and its time is not comparable.
+pub fn unsplit_mean_speed_pairs(
+    evaluation: &super::Evaluation,
+    analysis: &AnalysisJson,
+    reference: &Reference,
+) -> Vec<PairedValue> {
+    const SAME_S: f64 = 1e-3;
+    let r = &reference.strides;
+    let unsplit = |i: usize| {
+        i > 0
+            && i + 1 < r.len()
+            && (r[i - 1].record.end_s - r[i].record.start_s).abs() < SAME_S
+            && (r[i + 1].record.start_s - r[i].record.end_s).abs() < SAME_S
+    };
+    evaluation
+        .strides
+        .pairs
+        .iter()
+        .filter(|p| unsplit(p.reference_index))
+        .filter_map(|p| {
+            Some(PairedValue {
+                detected: Metric::MeanSpeedMS.of(analysis.strides.get(p.detected_index)?)?,
+                reference: Metric::MeanSpeedMS.of(&r[p.reference_index].record)?,
+            })
+        })
+        .collect()
+}
+
 /// Strides found in a recording with no gait reference (crawling,
 /// shuffling, broken tracks).
 #[derive(Debug, Clone, PartialEq)]
@@ -64,6 +97,8 @@ pub struct TargetInputs {
     /// The stride-detection rule per real trial.
     pub rules: Vec<StrideRule>,
     pub non_gait: Vec<NonGaitTrial>,
+    /// [`unsplit_mean_speed_pairs`] per PyShoe dataset (a diagnostic row).
+    pub unsplit_speed: Vec<(Dataset, PairedValue)>,
 }
 
 /// One target row.
@@ -157,6 +192,21 @@ pub fn render_targets(inputs: &TargetInputs) -> String {
                 measured: ev.map_or("—".into(), |v| format!("{} m/s", fixed(v, 3))),
                 goal: "≤ 0.05 m/s".into(),
                 met: at_most(ev, 0.05),
+            });
+            let u: Vec<PairedValue> = inputs
+                .unsplit_speed
+                .iter()
+                .filter(|(d, _)| *d == g.dataset)
+                .map(|(_, p)| *p)
+                .collect();
+            let eu = rmse(&u);
+            rows.push(Row {
+                target: "(diagnostic) mean speed RMSE, reference strides without split stills"
+                    .into(),
+                data: format!("{} (n {}), mid-stance", g.dataset.label(), u.len()),
+                measured: eu.map_or("—".into(), |v| format!("{} m/s", fixed(v, 3))),
+                goal: "—".into(),
+                met: None,
             });
         }
     }
@@ -273,10 +323,11 @@ pub fn render_targets(inputs: &TargetInputs) -> String {
     let _ = writeln!(s, "| target | data | measured | goal | status |");
     let _ = writeln!(s, "|---|---|---:|---:|---|");
     for r in &rows {
-        let status = match r.met {
-            Some(true) => "met",
-            Some(false) => "**missed**",
-            None => "stated",
+        let status = match (r.met, r.goal.as_str()) {
+            (Some(true), _) => "met",
+            (Some(false), _) => "**missed**",
+            (None, "—") => "diagnostic",
+            (None, _) => "stated",
         };
         let _ = writeln!(
             s,
@@ -301,4 +352,61 @@ pub fn render_targets(inputs: &TargetInputs) -> String {
         let _ = writeln!(s);
     }
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::eval::{evaluate, EvaluationSettings};
+
+    const HEADER: &str = "stride_start_s,stride_end_s,still_end_s,next_still_start_s,stride_length_m,max_foot_height_m,mean_speed_m_s\n";
+
+    /// Four reference strides of 1 s; the third starts 0.2 s after the
+    /// second ends (a split still period).
+    fn reference() -> Reference {
+        let text = format!(
+            "{HEADER}1.0,2.0,1.2,1.8,1.0,0.1,1.0\n2.0,3.0,2.2,2.8,1.0,0.1,1.0\n3.2,4.2,3.4,4.0,1.0,0.1,1.0\n4.2,5.2,4.4,5.0,1.0,0.1,1.0\n5.2,6.2,5.4,6.0,1.0,0.1,1.0\n"
+        );
+        Reference::from_pyshoe_csv_str(&text, "test").unwrap()
+    }
+
+    fn analysis(landings: &[f64], toe_offs: &[f64]) -> AnalysisJson {
+        let strides: Vec<serde_json::Value> = (0..5)
+            .map(|i| {
+                let start = 1.0 + i as f64 + if i >= 2 { 0.2 } else { 0.0 };
+                serde_json::json!({"index": i, "start_s": start, "end_s": start + 1.0,
+                    "stride_length_m": 1.0, "mean_speed_m_s": 1.0 + 0.1 * i as f64})
+            })
+            .collect();
+        let doc = serde_json::json!({
+            "input": {"duration_s": 8.0},
+            "events": {"right_initial_contact_s": landings, "right_toe_off_s": toe_offs,
+                       "left_initial_contact_s": []},
+            "strides": strides,
+        });
+        AnalysisJson::from_json_str(&doc.to_string(), "test").unwrap()
+    }
+
+    #[test]
+    fn the_stride_rule_counts_exactly_one_of_each_inside() {
+        let r = reference();
+        // Stride 1 (2.0–3.0) has two landings, stride 3 (4.2–5.2) no
+        // toe-off; a landing on the boundary 6.2 belongs to no stride.
+        let a = analysis(&[1.9, 2.5, 2.9, 4.0, 5.0, 5.9, 6.2], &[1.3, 2.3, 3.5, 5.5]);
+        let rule = stride_rule(&a, &r);
+        assert_eq!(rule.reference_strides, 5);
+        assert_eq!(rule.satisfied, 3, "{rule:?}");
+    }
+
+    #[test]
+    fn only_strides_with_shared_ends_give_unsplit_speeds() {
+        let r = reference();
+        let a = analysis(&[1.9, 2.9, 4.0, 5.0, 6.0], &[1.3, 2.3, 3.5, 4.5, 5.5]);
+        let e = evaluate(&a, &r, &EvaluationSettings::default()).unwrap();
+        let p = unsplit_mean_speed_pairs(&e, &a, &r);
+        // Strides 0 and 4 have a missing neighbour, 1 and 2 sit on the
+        // split: only stride 3 (detected speed 1.3) is left.
+        assert_eq!(p.len(), 1, "{p:?}");
+        assert!((p[0].detected - 1.3).abs() < 1e-12 && p[0].reference == 1.0);
+    }
 }
