@@ -71,6 +71,11 @@ pub struct CycleEventSettings {
     /// Shortest stride, s (sprinting cadence ~ 130 strides/min).
     pub min_stride_s: f64,
     /// The landing's zero fall follows mid-swing within this time, s.
+    /// Normal walking takes about half a swing (≈ 0.2 s), but slow and
+    /// turning steps hold the foot's rotation on a plateau after the peak
+    /// (PyShoe slow walking: up to ≈ 0.45 s); the fall taken is the
+    /// *first* after the peak, so a longer window only finds landings a
+    /// shorter one misses. 0.6 s, the swing of a slow walk.
     pub landing_search_s: f64,
     /// The landing's plantar-flexion lobe (foot slap) is searched this long
     /// after the zero fall, s: the slap lasts ≈ 60–100 ms walking, less
@@ -107,7 +112,7 @@ impl Default for CycleEventSettings {
             swing_min_peak_rad_s: 1.0,
             swing_min_prominence_rad_s: 2.0,
             min_stride_s: 0.45,
-            landing_search_s: 0.4,
+            landing_search_s: 0.6,
             landing_lobe_s: 0.15,
             toe_off_search_s: 0.4,
             burst_high_pass_hz: 15.0,
