@@ -74,6 +74,7 @@ fn run(
         preset: plan.preset.name(),
         samples: series.len(),
         method: plan.method.name(),
+        requested_boundary: plan.settings.strides.boundary,
     };
     let bytes = Json
         .render(&report)

@@ -7,6 +7,7 @@ use siana_cli::error::UsageError;
 use siana_cli::input::{AccUnitArg, FrameArgs, GyroUnitArg, Preset};
 use siana_core::calibration::rest::RestPeriod;
 use siana_core::calibration::AccelerometerSolver;
+use siana_core::metrics::StrideBoundary;
 use siana_core::pipeline::{Method, PipelineSettings};
 use siana_core::sensor::{ImuSeries, SensorFrameSettings};
 
@@ -28,6 +29,7 @@ pub struct AnalyzeOptions {
     pub acc_solver: String,
     pub seed: u64,
     pub beta: Option<f64>,
+    pub stride_boundary: String,
 }
 
 /// Parses a value of one of the CLI's `ValueEnum`s, naming the parameter.
@@ -109,6 +111,15 @@ impl AnalyzeOptions {
             }
             s.madgwick.beta = beta;
         }
+        s.strides.boundary = match self.stride_boundary.as_str() {
+            "initial-contact" => StrideBoundary::InitialContact,
+            "mid-stance" => StrideBoundary::MidStance,
+            other => {
+                return Err(UsageError(format!(
+                    "invalid value '{other}' for stride_boundary: expected one of initial-contact, mid-stance"
+                )))
+            }
+        };
         s.metrics.mass_kg = self.mass_kg;
         s.metrics.energy_constant = self.energy_constant;
         Ok(s)

@@ -4,11 +4,12 @@
 use std::io::Write;
 use std::path::Path;
 
+use siana_core::metrics::StrideBoundary;
 use siana_core::pipeline::{analyze, Analysis, Method, Observer, PipelineSettings};
 use siana_core::sensor::{ImuSeries, SensorFrameSettings};
 
 use super::{batch, calibration_settings, rest_arg, write_file, Watch};
-use crate::cli::{AnalyzeArgs, MethodArg};
+use crate::cli::{AnalyzeArgs, MethodArg, StrideBoundaryArg};
 use crate::error::UsageError;
 use crate::html;
 use crate::input;
@@ -42,6 +43,10 @@ pub fn prepare(args: &AnalyzeArgs) -> anyhow::Result<Prepared> {
         }
         settings.madgwick.beta = beta;
     }
+    settings.strides.boundary = match args.stride_boundary {
+        StrideBoundaryArg::InitialContact => StrideBoundary::InitialContact,
+        StrideBoundaryArg::MidStance => StrideBoundary::MidStance,
+    };
     settings.metrics.mass_kg = args.mass;
     settings.metrics.energy_constant = args.energy_constant;
     let saved = args
@@ -95,6 +100,7 @@ pub fn run(args: &AnalyzeArgs) -> anyhow::Result<()> {
         preset: args.frame.preset.name(),
         samples: series.len(),
         method: prepared.method.name(),
+        requested_boundary: prepared.settings.strides.boundary,
     };
     if let Some(p) = &args.json {
         write_file(p, &output::json::Json.render(&report)?)?;

@@ -188,6 +188,7 @@ fn process(
         preset: args.frame.preset.name(),
         samples: series.len(),
         method: p.method.name(),
+        requested_boundary: p.settings.strides.boundary,
     };
     write_file(
         &out_dir.join(format!("{name}.json")),

@@ -71,6 +71,11 @@ pub struct CycleEventSettings {
     /// Shortest stride, s (sprinting cadence ~ 130 strides/min).
     pub min_stride_s: f64,
     /// The landing's zero fall follows mid-swing within this time, s.
+    /// Normal walking takes about half a swing (≈ 0.2 s), but slow and
+    /// turning steps hold the foot's rotation on a plateau after the peak
+    /// (PyShoe slow walking: up to ≈ 0.45 s); the fall taken is the
+    /// *first* after the peak, so a longer window only finds landings a
+    /// shorter one misses. 0.6 s, the swing of a slow walk.
     pub landing_search_s: f64,
     /// The landing's plantar-flexion lobe (foot slap) is searched this long
     /// after the zero fall, s: the slap lasts ≈ 60–100 ms walking, less
@@ -107,7 +112,7 @@ impl Default for CycleEventSettings {
             swing_min_peak_rad_s: 1.0,
             swing_min_prominence_rad_s: 2.0,
             min_stride_s: 0.45,
-            landing_search_s: 0.4,
+            landing_search_s: 0.6,
             landing_lobe_s: 0.15,
             toe_off_search_s: 0.4,
             burst_high_pass_hz: 15.0,
@@ -245,14 +250,29 @@ pub fn detect_cycle_events(
 }
 
 /// I_o: in each right cycle, the onset of the strongest high-frequency
-/// acceleration burst within the mid-cycle window.
+/// acceleration burst within the mid-cycle window. After the last right
+/// landing the left foot still lands once more (the step that ends the
+/// walk): that window is placed as if the last stride repeated, and its
+/// burst is a landing only if it reaches half the median peak of the
+/// recording's other left landings (a foot standing still makes no burst).
 fn left_landings(burst: &[f64], landings: &[usize], s: &CycleEventSettings) -> Vec<usize> {
     let mut out = Vec::with_capacity(landings.len());
-    for pair in landings.windows(2) {
-        let (a, b) = (pair[0], pair[1]);
+    let mut peaks: Vec<f64> = Vec::with_capacity(landings.len());
+    let mut pairs: Vec<(usize, usize)> = landings.windows(2).map(|w| (w[0], w[1])).collect();
+    let n_real = pairs.len();
+    if let Some(&(a, b)) = pairs.last() {
+        // Only if its whole window lies inside the recording.
+        let next = b + (b - a);
+        if b + ((0.5 + s.left_window_half_width) * (b - a) as f64) as usize <= burst.len() {
+            pairs.push((b, next));
+        }
+    }
+    for (i, &(a, b)) in pairs.iter().enumerate() {
         let t = (b - a) as f64;
         let lo = a + ((0.5 - s.left_window_half_width) * t) as usize;
-        let hi = (a + ((0.5 + s.left_window_half_width) * t) as usize).min(b);
+        let hi = (a + ((0.5 + s.left_window_half_width) * t) as usize)
+            .min(b)
+            .min(burst.len());
         if hi <= lo {
             continue;
         }
@@ -263,8 +283,16 @@ fn left_landings(burst: &[f64], landings: &[usize], s: &CycleEventSettings) -> V
         while k > earliest && burst[k - 1] >= floor {
             k -= 1;
         }
+        if i >= n_real {
+            peaks.sort_by(f64::total_cmp);
+            let median = peaks.get(peaks.len() / 2).copied().unwrap_or(f64::INFINITY);
+            if burst[peak] < 0.5 * median {
+                break;
+            }
+        }
         if burst[peak] > 0.0 {
             out.push(k);
+            peaks.push(burst[peak]);
         }
     }
     out

@@ -39,6 +39,7 @@ use crate::dsp::butterworth::FilterKind;
 use crate::error::CoreError;
 use crate::events::cycle::CycleEventSettings;
 use crate::math::Vec3;
+use crate::metrics::running::StrikeType;
 use crate::metrics::{stride_metrics, MetricSettings, StrideMetrics, Summary};
 use crate::sensor::{SensorFrameSettings, STANDARD_GRAVITY_M_S2};
 use crate::strides::attitude::tilt_from_rest;
@@ -177,11 +178,45 @@ struct Ready {
 }
 
 /// Running sums for [`Summary`] (means skip missing values).
+/// The batch [`summarize`](crate::metrics::summarize), kept as running sums
+/// so that no stride needs to be stored: the means, the strike-type counts,
+/// the total turn, and Welford accumulators for the coefficients of variation.
 #[derive(Debug, Clone, Copy, Default)]
 struct RunningSummary {
     strides: u64,
     distance_m: f64,
-    sums: [(f64, u32); 12],
+    sums: [(f64, u32); MEANS],
+    strikes: [usize; 3],
+    turning_deg: Option<f64>,
+    /// Stride time, stride length, ground contact time.
+    spread: [Welford; 3],
+}
+
+/// Running mean and sum of squared deviations (Welford 1962).
+#[derive(Debug, Clone, Copy, Default)]
+struct Welford {
+    n: u32,
+    mean: f64,
+    m2: f64,
+}
+
+impl Welford {
+    fn add(&mut self, x: Option<f64>) {
+        let Some(x) = x.filter(|x| x.is_finite()) else {
+            return;
+        };
+        self.n += 1;
+        let d = x - self.mean;
+        self.mean += d / f64::from(self.n);
+        self.m2 += d * (x - self.mean);
+    }
+    /// As [`running::cv_pct`](crate::metrics::running::cv_pct): sample SD
+    /// over |mean|, %.
+    fn cv_pct(&self) -> Option<f64> {
+        (self.n >= 2 && self.mean != 0.0).then(|| {
+            100.0 * libm::sqrt(self.m2 / f64::from(self.n - 1)) / libm::fabs(self.mean)
+        })
+    }
 }
 
 impl RunningSummary {
@@ -194,9 +229,21 @@ impl RunningSummary {
                 s.1 += 1;
             }
         }
+        match m.strike_type {
+            Some(StrikeType::Rearfoot) => self.strikes[0] += 1,
+            Some(StrikeType::Midfoot) => self.strikes[1] += 1,
+            Some(StrikeType::Forefoot) => self.strikes[2] += 1,
+            None => {}
+        }
+        if let Some(t) = m.turning_angle_deg {
+            self.turning_deg = Some(self.turning_deg.unwrap_or(0.0) + t);
+        }
+        self.spread[0].add(Some(m.stride_time_s));
+        self.spread[1].add(Some(m.stride_length_m));
+        self.spread[2].add(m.ground_contact_time_s);
     }
     fn summary(&self, right: u64, left: u64, duration_s: f64) -> Summary {
-        let m: [Option<f64>; 12] = core::array::from_fn(|i| {
+        let m: [Option<f64>; MEANS] = core::array::from_fn(|i| {
             (self.sums[i].1 > 0).then(|| self.sums[i].0 / f64::from(self.sums[i].1))
         });
         Summary {
@@ -216,11 +263,30 @@ impl RunningSummary {
             mean_takeoff_force_n: m[9],
             mean_energy_j: m[10],
             mean_power_w: m[11],
+            mean_cadence_steps_min: m[12],
+            mean_ground_contact_time_s: m[13],
+            mean_flight_time_s: m[14],
+            mean_duty_factor: m[15],
+            mean_foot_strike_angle_deg: m[16],
+            rearfoot_strikes: self.strikes[0],
+            midfoot_strikes: self.strikes[1],
+            forefoot_strikes: self.strikes[2],
+            mean_pronation_excursion_deg: m[17],
+            mean_peak_pronation_velocity_deg_s: m[18],
+            mean_max_foot_clearance_m: m[19],
+            total_turning_angle_deg: self.turning_deg,
+            mean_step_time_asymmetry_pct: m[20],
+            stride_time_cv_pct: self.spread[0].cv_pct(),
+            stride_length_cv_pct: self.spread[1].cv_pct(),
+            ground_contact_time_cv_pct: self.spread[2].cv_pct(),
         }
     }
 }
 
-fn fields(m: &StrideMetrics) -> [Option<f64>; 12] {
+/// How many per-stride values the summary averages.
+const MEANS: usize = 21;
+
+fn fields(m: &StrideMetrics) -> [Option<f64>; MEANS] {
     [
         m.step_time_s,
         Some(m.stride_time_s),
@@ -234,6 +300,15 @@ fn fields(m: &StrideMetrics) -> [Option<f64>; 12] {
         m.takeoff_force_n,
         m.energy_j,
         m.power_w,
+        m.cadence_steps_min,
+        m.ground_contact_time_s,
+        m.flight_time_s,
+        m.duty_factor,
+        m.foot_strike_angle_deg,
+        m.pronation_excursion_deg,
+        m.peak_pronation_velocity_deg_s,
+        m.max_foot_clearance_m,
+        m.step_time_asymmetry_pct,
     ]
 }
 

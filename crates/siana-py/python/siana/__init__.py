@@ -127,6 +127,7 @@ def analyze(
     acc_solver: str = "closed-form",
     seed: int = 0,
     beta: Optional[float] = None,
+    stride_boundary: str = "initial-contact",
     energy_constant: float = 1.0,
     name: Optional[str] = None,
 ) -> Dict[str, Any]:
@@ -169,6 +170,10 @@ def analyze(
         acc_solver: ``"closed-form"`` (default, fast) or ``"qhadam"`` (the thesis's iterations).
         seed: seed of the gyroscope calibration's random windows (same seed, same result).
         beta: Madgwick gain of the ``"seed"`` method, rad/s (other methods refuse it).
+        stride_boundary: ``"initial-contact"`` (default, as the thesis: each
+            stride from a right landing to the next) or ``"mid-stance"``
+            (between consecutive zero-velocity instants, like mocap references;
+            the Kalman methods only, others fall back and say so in the notes).
         energy_constant: the energy calibration constant K_E (SPEC eq. 49).
         name: what ``result["input"]["path"]`` and error messages call the
             recording (default: the path as given, ``"<array>"`` or ``"<DataFrame>"``).
@@ -206,6 +211,7 @@ def analyze(
         "acc_solver": acc_solver,
         "seed": int(seed),
         "beta": None if beta is None else float(beta),
+        "stride_boundary": stride_boundary,
     }
     if seed < 0:
         raise ValueError(f"invalid value {seed} for seed: expected a whole number ≥ 0")

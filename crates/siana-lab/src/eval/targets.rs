@@ -1,0 +1,412 @@
+//! The targets of issue 4 ("centimetre strides and millisecond events"),
+//! measured for one method and stated met / missed.
+//!
+//! Inputs: the method's evaluations with strides landing to landing (the
+//! simulator truth's strides, gaitmap's exact events) and with strides
+//! mid-stance to mid-stance (`--stride-boundary mid-stance`, like the
+//! PyShoe and gaitmap references), the stride-detection rule per trial
+//! ([`stride_rule`]) and the strides found in the non-gait recordings.
+
+use std::fmt::Write;
+
+use super::analysis::AnalysisJson;
+use super::fmt::{fixed, percent};
+use super::pool::{pool, Dataset, PooledGroup, TrialEvaluation};
+use super::reference::Reference;
+use super::stats::{mean_bias, rmse, PairedValue};
+use super::{Event, Metric};
+
+/// The stride-detection rule on one trial: of the reference strides
+/// (mid-stance to mid-stance), how many hold exactly one detected right
+/// landing and exactly one detected right toe-off.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct StrideRule {
+    pub reference_strides: usize,
+    pub satisfied: usize,
+}
+
+/// Counts [`StrideRule`] for one analysis against its reference. A
+/// reference stride is `[start_s, end_s)`, so an event on a shared
+/// boundary counts once.
+pub fn stride_rule(analysis: &AnalysisJson, reference: &Reference) -> StrideRule {
+    let inside = |times: &[f64], a: f64, b: f64| times.iter().filter(|&&t| a <= t && t < b).count();
+    let mut rule = StrideRule::default();
+    for s in &reference.strides {
+        let (a, b) = (s.record.start_s, s.record.end_s);
+        rule.reference_strides += 1;
+        if inside(&analysis.events.right_initial_contact_s, a, b) == 1
+            && inside(&analysis.events.right_toe_off_s, a, b) == 1
+        {
+            rule.satisfied += 1;
+        }
+    }
+    rule
+}
+
+/// Mean-speed pairs of the matched strides whose reference stride shares
+/// both ends with its neighbours (the previous stride ends where it
+/// starts, the next starts where it ends). PyShoe's reference splits a
+/// stance's still period in two when VICON sees the foot move above
+/// 0.35 m/s inside it (≈ 15 % of consecutive strides): such a stride's
+/// end is not its stance's centre, and its time is not comparable.
+pub fn unsplit_mean_speed_pairs(
+    evaluation: &super::Evaluation,
+    analysis: &AnalysisJson,
+    reference: &Reference,
+) -> Vec<PairedValue> {
+    const SAME_S: f64 = 1e-3;
+    let r = &reference.strides;
+    let unsplit = |i: usize| {
+        i > 0
+            && i + 1 < r.len()
+            && (r[i - 1].record.end_s - r[i].record.start_s).abs() < SAME_S
+            && (r[i + 1].record.start_s - r[i].record.end_s).abs() < SAME_S
+    };
+    evaluation
+        .strides
+        .pairs
+        .iter()
+        .filter(|p| unsplit(p.reference_index))
+        .filter_map(|p| {
+            Some(PairedValue {
+                detected: Metric::MeanSpeedMS.of(analysis.strides.get(p.detected_index)?)?,
+                reference: Metric::MeanSpeedMS.of(&r[p.reference_index].record)?,
+            })
+        })
+        .collect()
+}
+
+/// Strides found in a recording with no gait reference (crawling,
+/// shuffling, broken tracks).
+#[derive(Debug, Clone, PartialEq)]
+pub struct NonGaitTrial {
+    pub trial: String,
+    pub strides: usize,
+    pub duration_s: f64,
+}
+
+/// Everything the targets are read from (module doc).
+#[derive(Debug, Clone, Default)]
+pub struct TargetInputs {
+    /// The method whose targets these are.
+    pub method: String,
+    /// Evaluations of every method, strides landing to landing.
+    pub initial_contact: Vec<TrialEvaluation>,
+    /// The method's evaluations on the real data, strides mid-stance to mid-stance.
+    pub mid_stance: Vec<TrialEvaluation>,
+    /// The stride-detection rule per real trial.
+    pub rules: Vec<StrideRule>,
+    pub non_gait: Vec<NonGaitTrial>,
+    /// [`unsplit_mean_speed_pairs`] per PyShoe dataset (a diagnostic row).
+    pub unsplit_speed: Vec<(Dataset, PairedValue)>,
+}
+
+/// One target row.
+struct Row {
+    target: String,
+    data: String,
+    measured: String,
+    goal: String,
+    met: Option<bool>,
+}
+
+fn pairs_of(g: &PooledGroup, metric: Metric) -> &[PairedValue] {
+    g.metrics
+        .iter()
+        .find(|m| m.metric == metric)
+        .map_or(&[][..], |m| &m.pairs[..])
+}
+
+fn event_pairs(g: &PooledGroup, event: Event) -> &[PairedValue] {
+    g.events
+        .iter()
+        .find(|e| e.event == event)
+        .map_or(&[][..], |e| &e.pairs[..])
+}
+
+fn cm(v: Option<f64>) -> String {
+    v.map_or("—".into(), |v| format!("{} cm", fixed(100.0 * v, 1)))
+}
+
+fn ms(v: Option<f64>) -> String {
+    v.map_or("—".into(), |v| format!("{} ms", fixed(1000.0 * v, 1)))
+}
+
+fn at_most(v: Option<f64>, goal: f64) -> Option<bool> {
+    v.map(|v| v.abs() <= goal)
+}
+
+/// Renders the "Targets" section: one row per target, met / missed.
+pub fn render_targets(inputs: &TargetInputs) -> String {
+    let mine = |t: &&TrialEvaluation| t.method == inputs.method;
+    let ic: Vec<TrialEvaluation> = inputs
+        .initial_contact
+        .iter()
+        .filter(mine)
+        .cloned()
+        .collect();
+    let ic = pool(&ic);
+    let mid = pool(&inputs.mid_stance);
+    let mut rows: Vec<Row> = Vec::new();
+
+    for g in &mid {
+        if !matches!(
+            g.dataset,
+            Dataset::PyshoeWalking | Dataset::PyshoeJogging | Dataset::GaitmapWalk
+        ) {
+            continue;
+        }
+        let length = pairs_of(g, Metric::StrideLengthM);
+        let data = format!("{} (n {}), mid-stance", g.dataset.label(), length.len());
+        let e = rmse(length);
+        rows.push(Row {
+            target: "stride length RMSE".into(),
+            data: data.clone(),
+            measured: cm(e),
+            goal: "≤ 4 cm".into(),
+            met: at_most(e, 0.04),
+        });
+        if g.dataset != Dataset::GaitmapWalk {
+            let b = mean_bias(length);
+            rows.push(Row {
+                target: "stride length |bias|".into(),
+                data,
+                measured: cm(b),
+                goal: "≤ 1.5 cm".into(),
+                met: at_most(b, 0.015),
+            });
+            let h = pairs_of(g, Metric::VerticalOscillationM);
+            let eh = rmse(h);
+            rows.push(Row {
+                target: "max foot height RMSE".into(),
+                data: format!("{} (n {}), mid-stance", g.dataset.label(), h.len()),
+                measured: format!("{} (bias {})", cm(eh), cm(mean_bias(h))),
+                goal: "≤ 2 cm".into(),
+                met: at_most(eh, 0.02),
+            });
+            let v = pairs_of(g, Metric::MeanSpeedMS);
+            let ev = rmse(v);
+            rows.push(Row {
+                target: "per-stride mean speed RMSE".into(),
+                data: format!("{} (n {}), mid-stance", g.dataset.label(), v.len()),
+                measured: ev.map_or("—".into(), |v| format!("{} m/s", fixed(v, 3))),
+                goal: "≤ 0.05 m/s".into(),
+                met: at_most(ev, 0.05),
+            });
+            let u: Vec<PairedValue> = inputs
+                .unsplit_speed
+                .iter()
+                .filter(|(d, _)| *d == g.dataset)
+                .map(|(_, p)| *p)
+                .collect();
+            let eu = rmse(&u);
+            rows.push(Row {
+                target: "(diagnostic) mean speed RMSE, reference strides without split stills"
+                    .into(),
+                data: format!("{} (n {}), mid-stance", g.dataset.label(), u.len()),
+                measured: eu.map_or("—".into(), |v| format!("{} m/s", fixed(v, 3))),
+                goal: "—".into(),
+                met: None,
+            });
+        }
+    }
+    for g in &ic {
+        match g.dataset {
+            Dataset::Simulator { .. } => {
+                let length = pairs_of(g, Metric::StrideLengthM);
+                let mean_ref = (!length.is_empty())
+                    .then(|| length.iter().map(|p| p.reference).sum::<f64>() / length.len() as f64);
+                let rel = rmse(length).zip(mean_ref).map(|(e, l)| e / l);
+                rows.push(Row {
+                    target: "stride length RMSE / mean stride length".into(),
+                    data: format!("{} (n {})", g.dataset.label(), length.len()),
+                    measured: percent(rel),
+                    goal: "≤ 2 %".into(),
+                    met: at_most(rel, 0.02),
+                });
+                for (event, goal) in [
+                    (Event::RightInitialContact, 0.005),
+                    (Event::RightToeOff, 0.005),
+                    (Event::LeftInitialContact, 0.010),
+                ] {
+                    let p = event_pairs(g, event);
+                    let e = rmse(p);
+                    rows.push(Row {
+                        target: format!("{} RMSE", event.symbol()),
+                        data: format!("{} (n {})", g.dataset.label(), p.len()),
+                        measured: ms(e),
+                        goal: format!("≤ {} ms", fixed(1000.0 * goal, 0)),
+                        met: at_most(e, goal),
+                    });
+                }
+                let counts = g
+                    .events
+                    .iter()
+                    .fold(super::DetectionCounts::default(), |c, e| c.plus(e.counts));
+                let r = counts.rates();
+                let ok = r
+                    .sensitivity
+                    .zip(r.precision)
+                    .map(|(s, p)| s >= 0.995 && p >= 0.995);
+                rows.push(Row {
+                    target: "event sensitivity / precision (D_o, D_f, I_o pooled)".into(),
+                    data: format!("{} (n {})", g.dataset.label(), counts.true_positives),
+                    measured: format!("{} / {}", percent(r.sensitivity), percent(r.precision)),
+                    goal: "≥ 99.5 % each".into(),
+                    met: ok,
+                });
+            }
+            Dataset::GaitmapWalk => {
+                for (event, name) in [
+                    (Event::RightInitialContact, "initial contact"),
+                    (Event::RightToeOff, "toe-off"),
+                ] {
+                    let p = event_pairs(g, event);
+                    let e = rmse(p);
+                    rows.push(Row {
+                        target: format!("{name} RMSE vs mocap"),
+                        data: format!("{} (n {})", g.dataset.label(), p.len()),
+                        measured: format!("{} (bias {})", ms(e), ms(mean_bias(p))),
+                        goal: "≤ 20 ms".into(),
+                        met: at_most(e, 0.020),
+                    });
+                }
+            }
+            _ => {}
+        }
+    }
+    let total = inputs
+        .rules
+        .iter()
+        .fold(StrideRule::default(), |a, r| StrideRule {
+            reference_strides: a.reference_strides + r.reference_strides,
+            satisfied: a.satisfied + r.satisfied,
+        });
+    let share = (total.reference_strides > 0)
+        .then(|| total.satisfied as f64 / total.reference_strides as f64);
+    rows.push(Row {
+        target: "reference strides with exactly one D_o and one D_f inside".into(),
+        data: format!(
+            "../shared/data, all {} reference strides",
+            total.reference_strides
+        ),
+        measured: format!(
+            "{} ({} of {})",
+            percent(share),
+            total.satisfied,
+            total.reference_strides
+        ),
+        goal: "≥ 99.5 %".into(),
+        met: share.map(|s| s >= 0.995),
+    });
+    let strides: usize = inputs.non_gait.iter().map(|t| t.strides).sum();
+    let minutes: f64 = inputs.non_gait.iter().map(|t| t.duration_s).sum::<f64>() / 60.0;
+    let rate = (minutes > 0.0).then(|| strides as f64 / minutes);
+    rows.push(Row {
+        target: "strides in non-gait recordings".into(),
+        data: format!(
+            "pyshoe-vicon without reference, {} trials, {} min",
+            inputs.non_gait.len(),
+            fixed(minutes, 1)
+        ),
+        measured: format!(
+            "{} strides/min ({strides} strides)",
+            rate.map_or("—".into(), |r| fixed(r, 1))
+        ),
+        goal: "few or none (stated)".into(),
+        met: None,
+    });
+
+    let mut s = String::new();
+    let _ = writeln!(s, "## Targets (issue 4, method `{}`)\n", inputs.method);
+    let _ = writeln!(s, "Strides on PyShoe and gaitmap are cut mid-stance to mid-stance (`--stride-boundary mid-stance`, as their references); simulator strides and gaitmap events use the default landing-to-landing strides. The stride-detection rule counts detected events inside each reference stride `[start, end)`.\n");
+    let _ = writeln!(s, "| target | data | measured | goal | status |");
+    let _ = writeln!(s, "|---|---|---:|---:|---|");
+    for r in &rows {
+        let status = match (r.met, r.goal.as_str()) {
+            (Some(true), _) => "met",
+            (Some(false), _) => "**missed**",
+            (None, "—") => "diagnostic",
+            (None, _) => "stated",
+        };
+        let _ = writeln!(
+            s,
+            "| {} | {} | {} | {} | {status} |",
+            r.target, r.data, r.measured, r.goal
+        );
+    }
+    let _ = writeln!(s);
+    if !inputs.non_gait.is_empty() {
+        let _ = writeln!(s, "Non-gait recordings (strides detected / duration):\n");
+        let _ = writeln!(s, "| trial | strides | duration [s] |");
+        let _ = writeln!(s, "|---|---:|---:|");
+        for t in &inputs.non_gait {
+            let _ = writeln!(
+                s,
+                "| {} | {} | {} |",
+                t.trial,
+                t.strides,
+                fixed(t.duration_s, 1)
+            );
+        }
+        let _ = writeln!(s);
+    }
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::eval::{evaluate, EvaluationSettings};
+
+    const HEADER: &str = "stride_start_s,stride_end_s,still_end_s,next_still_start_s,stride_length_m,max_foot_height_m,mean_speed_m_s\n";
+
+    /// Four reference strides of 1 s; the third starts 0.2 s after the
+    /// second ends (a split still period).
+    fn reference() -> Reference {
+        let text = format!(
+            "{HEADER}1.0,2.0,1.2,1.8,1.0,0.1,1.0\n2.0,3.0,2.2,2.8,1.0,0.1,1.0\n3.2,4.2,3.4,4.0,1.0,0.1,1.0\n4.2,5.2,4.4,5.0,1.0,0.1,1.0\n5.2,6.2,5.4,6.0,1.0,0.1,1.0\n"
+        );
+        Reference::from_pyshoe_csv_str(&text, "test").unwrap()
+    }
+
+    fn analysis(landings: &[f64], toe_offs: &[f64]) -> AnalysisJson {
+        let strides: Vec<serde_json::Value> = (0..5)
+            .map(|i| {
+                let start = 1.0 + i as f64 + if i >= 2 { 0.2 } else { 0.0 };
+                serde_json::json!({"index": i, "start_s": start, "end_s": start + 1.0,
+                    "stride_length_m": 1.0, "mean_speed_m_s": 1.0 + 0.1 * i as f64})
+            })
+            .collect();
+        let doc = serde_json::json!({
+            "input": {"duration_s": 8.0},
+            "events": {"right_initial_contact_s": landings, "right_toe_off_s": toe_offs,
+                       "left_initial_contact_s": []},
+            "strides": strides,
+        });
+        AnalysisJson::from_json_str(&doc.to_string(), "test").unwrap()
+    }
+
+    #[test]
+    fn the_stride_rule_counts_exactly_one_of_each_inside() {
+        let r = reference();
+        // Stride 1 (2.0–3.0) has two landings, stride 3 (4.2–5.2) no
+        // toe-off; a landing on the boundary 6.2 belongs to no stride.
+        let a = analysis(&[1.9, 2.5, 2.9, 4.0, 5.0, 5.9, 6.2], &[1.3, 2.3, 3.5, 5.5]);
+        let rule = stride_rule(&a, &r);
+        assert_eq!(rule.reference_strides, 5);
+        assert_eq!(rule.satisfied, 3, "{rule:?}");
+    }
+
+    #[test]
+    fn only_strides_with_shared_ends_give_unsplit_speeds() {
+        let r = reference();
+        let a = analysis(&[1.9, 2.9, 4.0, 5.0, 6.0], &[1.3, 2.3, 3.5, 4.5, 5.5]);
+        let e = evaluate(&a, &r, &EvaluationSettings::default()).unwrap();
+        let p = unsplit_mean_speed_pairs(&e, &a, &r);
+        // Strides 0 and 4 have a missing neighbour, 1 and 2 sit on the
+        // split: only stride 3 (detected speed 1.3) is left.
+        assert_eq!(p.len(), 1, "{p:?}");
+        assert!((p[0].detected - 1.3).abs() < 1e-12 && p[0].reference == 1.0);
+    }
+}
