@@ -58,7 +58,7 @@ fn gait_sample(k: usize, rest_s: f64) -> ([f32; 3], [f32; 3]) {
 fn the_state_fits_32_kib_at_400_hz() {
     let size = std::mem::size_of::<StreamAnalyzer<DEFAULT_HISTORY>>();
     eprintln!(
-        "StreamAnalyzer state: {size} bytes (history {DEFAULT_HISTORY} samples = 2.75 s at 400 Hz)"
+        "StreamAnalyzer state: {size} bytes (history {DEFAULT_HISTORY} samples = 2.7 s at 400 Hz)"
     );
     assert!(size <= 32 * 1024, "{size} bytes");
     // Every buffer is inline: the analyser owns no heap memory (checked

@@ -54,10 +54,10 @@ use fixed::{add, dot, norm, quantize, Affine, Butter4, Ring, Q, V3};
 use motion::{Strapdown, Swing};
 use rest::{RestCalibrator, StreamRest};
 
-/// History length in samples: 2.75 s at 400 Hz (module doc of [`motion`]: a
+/// History length in samples: 2.7 s at 400 Hz (module doc of [`motion`]: a
 /// stride is read when the next swing's peak arrives, up to ≈ 1.5 strides
 /// after its first mid-stance: strides up to ≈ 1.8 s at 400 Hz).
-pub const DEFAULT_HISTORY: usize = 1100;
+pub const DEFAULT_HISTORY: usize = 1080;
 /// Delay line of incoming samples: covers the alignment delay up to
 /// ≈ 1 kHz sample rates.
 const DELAY: usize = 48;
@@ -213,9 +213,8 @@ impl Welford {
     /// As [`running::cv_pct`](crate::metrics::running::cv_pct): sample SD
     /// over |mean|, %.
     fn cv_pct(&self) -> Option<f64> {
-        (self.n >= 2 && self.mean != 0.0).then(|| {
-            100.0 * libm::sqrt(self.m2 / f64::from(self.n - 1)) / libm::fabs(self.mean)
-        })
+        (self.n >= 2 && self.mean != 0.0)
+            .then(|| 100.0 * libm::sqrt(self.m2 / f64::from(self.n - 1)) / libm::fabs(self.mean))
     }
 }
 
