@@ -21,7 +21,7 @@ def result(sim):
 
 
 def test_result_has_the_documented_keys(result):
-    assert list(result) == ["format", "method", "input", "calibration", "events", "strides", "summary"]
+    assert list(result) == ["format", "method", "stride_boundary", "input", "calibration", "events", "strides", "summary"]
     assert result["format"] == "siana-analysis/1"
     assert result["method"] == "gyro-zupt"
     assert set(result["events"]) == {"right_initial_contact_s", "right_toe_off_s", "left_initial_contact_s"}
