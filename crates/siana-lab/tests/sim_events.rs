@@ -132,3 +132,49 @@ fn gyro_zupt_recovers_the_landings_in_both_gaits() {
         }
     }
 }
+
+#[test]
+fn gyro_zupt_toe_off_is_read_where_the_filter_does_not_move_it() {
+    // The 20 Hz zero-phase low-pass moves the asymmetric push-off trough
+    // by ≈ −7 ms at 1 m/s; D_f is read on the 40 Hz signal instead. What
+    // is left: the simulator's own trough offset (−1.2 ms at 1 m/s, raw)
+    // and the 2.5 ms sample grid at 400 Hz (RMS 0.7 ms): within 3 ms RMS
+    // at every speed, and ≤ 3 ms mean either way. Read at 20 Hz only
+    // (`toe_off_refine_s` 0) the 1 m/s case fails both.
+    for (v, refine_s, holds) in [
+        (1.0, 0.02, true),
+        (3.0, 0.02, true),
+        (5.0, 0.02, true),
+        (1.0, 0.0, false),
+    ] {
+        let r = rec(v);
+        let fs = r.series.sample_rate_hz;
+        let s = CycleEventSettings {
+            toe_off_refine_s: refine_s,
+            ..Default::default()
+        };
+        let (_, toe_offs) = detect_cycles(&r.series, &s).unwrap();
+        let err: Vec<f64> = r
+            .truth
+            .events
+            .right_toe_off_s
+            .iter()
+            .map(|&to| {
+                toe_offs
+                    .iter()
+                    .map(|&k| k as f64 / fs - to)
+                    .min_by(|a, b| a.abs().total_cmp(&b.abs()))
+                    .unwrap()
+            })
+            .collect();
+        let n = err.len() as f64;
+        let mean = err.iter().sum::<f64>() / n;
+        let rms = (err.iter().map(|e| e * e).sum::<f64>() / n).sqrt();
+        eprintln!("{v} m/s, refine {refine_s} s: D_f mean {mean:.4} s, RMS {rms:.4} s");
+        assert_eq!(
+            rms <= 0.003 && mean.abs() <= 0.003,
+            holds,
+            "{v} m/s, refine {refine_s} s: D_f mean {mean}, RMS {rms}"
+        );
+    }
+}

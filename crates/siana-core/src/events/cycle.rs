@@ -35,7 +35,9 @@
 //!
 //! - D_f, right toe-off: the peak plantar-flexion rate (minimum of ω_x) in
 //!   the push-off before mid-swing — the seed's own feature (§2.6.2),
-//!   Falbriard et al.'s for terminal contact;
+//!   Falbriard et al.'s for terminal contact — found on the 20 Hz signal
+//!   and read on a 40 Hz one (`toe_off_low_pass_hz`), whose minimum the
+//!   filter moves less;
 //! - I_o, left landing: the onset of the strongest acceleration burst near
 //!   the middle of the right cycle. The window encodes one prior: steps of
 //!   healthy gait split the stride nearly in half (step asymmetry well
@@ -83,6 +85,17 @@ pub struct CycleEventSettings {
     pub landing_lobe_s: f64,
     /// The toe-off precedes mid-swing within this time, s.
     pub toe_off_search_s: f64,
+    /// Low-pass of ω_x where D_f is refined, Hz. The push-off trough is
+    /// asymmetric, and a zero-phase low-pass moves an asymmetric minimum
+    /// toward its broader side: at `gyro_low_pass_hz` (20 Hz) the
+    /// simulator's slow-walk toe-off reads 7 ms early (1 m/s), at 40 Hz
+    /// 1 ms, while 40 Hz still drops the sensor noise a raw minimum picks.
+    pub toe_off_low_pass_hz: f64,
+    /// D_f is the minimum of the `toe_off_low_pass_hz` signal within this
+    /// time of the `gyro_low_pass_hz` minimum, s: the 20 Hz filter's
+    /// impulse response reaches ≈ 1/(2·20 Hz) = 25 ms either side, so the
+    /// shift it causes is smaller than that.
+    pub toe_off_refine_s: f64,
     /// High-pass of the accelerometer for the impact bursts (both feet), Hz.
     pub burst_high_pass_hz: f64,
     /// Half-width of the left-landing window around mid-cycle, as a
@@ -115,6 +128,8 @@ impl Default for CycleEventSettings {
             landing_search_s: 0.6,
             landing_lobe_s: 0.15,
             toe_off_search_s: 0.4,
+            toe_off_low_pass_hz: 40.0,
+            toe_off_refine_s: 0.02,
             burst_high_pass_hz: 15.0,
             left_window_half_width: 0.1,
             left_onset_fraction: 0.5,
@@ -139,10 +154,17 @@ impl CycleEventSettings {
             ("events.landing_search_s", self.landing_search_s),
             ("events.landing_lobe_s", self.landing_lobe_s),
             ("events.toe_off_search_s", self.toe_off_search_s),
+            ("events.toe_off_low_pass_hz", self.toe_off_low_pass_hz),
             ("events.burst_high_pass_hz", self.burst_high_pass_hz),
             ("events.impact_min_m_s2", self.impact_min_m_s2),
         ];
         CoreError::require_positive(&positive)?;
+        if !(self.toe_off_refine_s >= 0.0 && self.toe_off_refine_s.is_finite()) {
+            return Err(CoreError::setting(
+                "events.toe_off_refine_s",
+                "must be finite and ≥ 0",
+            ));
+        }
         if !(self.left_window_half_width > 0.0 && self.left_window_half_width < 0.5) {
             return Err(CoreError::setting(
                 "events.left_window_half_width",
@@ -226,8 +248,14 @@ pub fn detect_cycles(
             min_prominence: Some(settings.swing_min_prominence_rad_s),
         },
     )?;
+    let fine = filtered(
+        &series.gyr_axis(0),
+        fs,
+        settings.toe_off_low_pass_hz,
+        FilterKind::LowPass,
+    )?;
     let burst = burst_signal(series, settings)?;
-    landing::cycles(&w, &burst, &swings, fs, settings)
+    landing::cycles(&w, &fine, &burst, &swings, fs, settings)
 }
 
 /// D_o, D_f and I_o from the gait cycles of a calibrated series.

@@ -74,6 +74,20 @@ fn toe_off(w: &[f64], p: usize, span: usize) -> Option<usize> {
     Some((lo..=rise).fold(rise, |best, k| if w[k] < w[best] { k } else { best }))
 }
 
+/// The minimum of `fine` within `radius` samples of `k`: the toe-off read
+/// on the less-smoothed ω_x (`toe_off_low_pass_hz`).
+fn refine_min(fine: &[f64], k: usize, radius: usize) -> usize {
+    if fine.is_empty() {
+        return k;
+    }
+    let hi = (k + radius).min(fine.len().saturating_sub(1));
+    let lo = k.saturating_sub(radius).min(hi);
+    (lo..=hi).fold(
+        k.min(hi),
+        |best, j| if fine[j] < fine[best] { j } else { best },
+    )
+}
+
 /// Running D_o: where the impact burst first rises above `fraction` of its
 /// peak, the peak searched from the zero fall to `impact_span` past the
 /// lobe minimum; kept inside `[zero_fall, lobe_min]`. No burst above
@@ -103,6 +117,7 @@ fn impact_onset(
 /// and the toe-offs (each after a landing), all strictly increasing.
 pub(super) fn cycles(
     w: &[f64],
+    fine: &[f64],
     burst: &[f64],
     swings: &[usize],
     fs: f64,
@@ -111,6 +126,7 @@ pub(super) fn cycles(
     let search = (s.landing_search_s * fs) as usize;
     let lobe_span = ((s.landing_lobe_s * fs) as usize).max(1);
     let to_span = (s.toe_off_search_s * fs) as usize;
+    let refine = (s.toe_off_refine_s * fs) as usize;
     // The impact may peak after the slap's peak rate; look this far beyond it.
     let impact_span = (0.05 * fs) as usize;
     let mut out: Vec<Cycle> = Vec::with_capacity(swings.len());
@@ -119,7 +135,7 @@ pub(super) fn cycles(
     // the previous landing), to measure the previous cycle's duty factor.
     let mut to_before: Vec<Option<usize>> = Vec::with_capacity(swings.len());
     for &p in swings {
-        let to = toe_off(w, p, to_span);
+        let to = toe_off(w, p, to_span).map(|m| refine_min(fine, m, refine));
         // The first swing's toe-off is the gait's initiation (from standing,
         // no landing before it); every later one follows a landing.
         let after_landing = |m: usize| out.last().is_none_or(|c| c.zero_fall < m);
@@ -196,6 +212,20 @@ pub(super) fn cycles(
 
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn refine_min_takes_the_lowest_sample_within_the_radius() {
+        let fine = [0.0, -1.0, -3.0, -2.0, -4.0, 0.0, -9.0];
+        // From 3 within 1 sample: samples 2..=4, lowest at 4.
+        assert_eq!(super::refine_min(&fine, 3, 1), 4);
+        // Radius 0 keeps the coarse sample; the window clips at both ends.
+        assert_eq!(super::refine_min(&fine, 3, 0), 3);
+        assert_eq!(super::refine_min(&fine, 0, 2), 2);
+        assert_eq!(super::refine_min(&fine, 6, 10), 6);
+        // A coarse index past the end is clipped, never out of bounds.
+        assert_eq!(super::refine_min(&fine, 9, 1), 6);
+        assert_eq!(super::refine_min(&[], 3, 2), 3);
+    }
+
     use super::*;
 
     #[test]
