@@ -54,8 +54,10 @@ use crate::error::CoreError;
 use crate::math::{Quat, Vec3};
 use crate::sensor::{ImuSeries, STANDARD_GRAVITY_M_S2};
 use crate::strides::attitude::{rest_mean, tilt_from_rest};
+#[cfg(test)]
+use crate::strides::linalg::transpose;
 use crate::strides::linalg::{
-    cholesky, cholesky_solve, identity, mul, mul_transposed, symmetrize, transpose, zeros, Mat,
+    cholesky, cholesky_solve, identity, mul, mul_transposed, symmetrize, zeros, Mat,
 };
 use crate::strides::smoother::{self, SmootherSettings};
 use crate::strides::stance::{detect_stances, Stance, StanceDetection, StanceSettings};
@@ -65,6 +67,9 @@ pub const N: usize = 9;
 const P: usize = 0;
 pub(crate) const V: usize = 3;
 const TH: usize = 6;
+/// The smoothed error states, δv and δθ (the filter's from [`V`] on):
+/// what the smoother needs of each sample's covariance.
+pub(crate) const M: usize = N - V;
 
 /// Settings of the Kalman trajectory.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -181,8 +186,15 @@ impl StepModel {
         self.dt_s
     }
 
+    /// The dense transition, for the tests' textbook oracles.
+    #[cfg(test)]
     pub(crate) fn transition(&self, step: &Step) -> Mat<N, N> {
         transition(step.force_m_s2, self.dt_s)
+    }
+
+    /// The structured transition of one step.
+    pub(crate) fn structure(&self, step: &Step) -> Transition {
+        Transition::new(step.force_m_s2, self.dt_s)
     }
 
     /// Diagonal of Q for one step.
@@ -196,6 +208,7 @@ impl StepModel {
 }
 
 /// Error-state transition `F = I + A Δt` for the global specific force `f`.
+#[cfg(test)]
 fn transition(f: Vec3, dt: f64) -> Mat<N, N> {
     let mut m = identity::<N>();
     let s = skew(f);
@@ -208,8 +221,87 @@ fn transition(f: Vec3, dt: f64) -> Mat<N, N> {
     m
 }
 
-/// `F P Fᵀ + Q`, as `(F (F P)ᵀ)ᵀ` (P symmetric) so that both products skip
-/// the zeros of the sparse F.
+/// `F = I + A Δt` by its non-zero blocks: Δt I from δv into δp and
+/// `G = −[f]× Δt` from δθ into δv (zero diagonal). Products with it cost
+/// ~2 multiply-adds per entry instead of a dense product's 9 (or 6), and
+/// add the same terms in the same order as the dense product that skips
+/// zeros, so the results are bit for bit those of [`mul`] with the dense F.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Transition {
+    dt_s: f64,
+    coupling: [[f64; 3]; 3],
+}
+
+/// The two other axes of axis i, ascending.
+const OTHERS: [(usize, usize); 3] = [(1, 2), (0, 2), (0, 1)];
+
+impl Transition {
+    fn new(f: Vec3, dt: f64) -> Self {
+        let s = skew(f);
+        Transition {
+            dt_s: dt,
+            coupling: core::array::from_fn(|i| core::array::from_fn(|j| -s[i][j] * dt)),
+        }
+    }
+
+    /// `F X` for the 9-state F (S = 9) or its (δv, δθ) block (S = 6).
+    pub(crate) fn mul<const S: usize>(&self, x: &Mat<S, S>) -> Mat<S, S> {
+        let v = S - 6;
+        let g = &self.coupling;
+        let mut out = *x;
+        if v == 3 {
+            for i in 0..3 {
+                for j in 0..S {
+                    out[i][j] = x[i][j] + self.dt_s * x[v + i][j];
+                }
+            }
+        }
+        for (i, &(a, b)) in OTHERS.iter().enumerate() {
+            for j in 0..S {
+                out[v + i][j] =
+                    (x[v + i][j] + g[i][a] * x[v + 3 + a][j]) + g[i][b] * x[v + 3 + b][j];
+            }
+        }
+        out
+    }
+
+    /// `X Fᵀ` (each row of X through F), summed as `(F Xᵀ)ᵀ`.
+    pub(crate) fn mul_transposed<const S: usize>(&self, x: &Mat<S, S>) -> Mat<S, S> {
+        let v = S - 6;
+        let g = &self.coupling;
+        let mut out = *x;
+        for (o, row) in out.iter_mut().zip(x) {
+            if v == 3 {
+                for i in 0..3 {
+                    o[i] = row[i] + self.dt_s * row[v + i];
+                }
+            }
+            for (i, &(a, b)) in OTHERS.iter().enumerate() {
+                o[v + i] = (row[v + i] + g[i][a] * row[v + 3 + a]) + g[i][b] * row[v + 3 + b];
+            }
+        }
+        out
+    }
+
+    /// `F P Fᵀ + Q` from `F P` (P symmetric), symmetrized.
+    pub(crate) fn predict_from<const S: usize>(&self, fp: &Mat<S, S>, q: &[f64; S]) -> Mat<S, S> {
+        let mut out = self.mul_transposed(fp);
+        for (i, qi) in q.iter().enumerate() {
+            out[i][i] += qi;
+        }
+        symmetrize(&mut out);
+        out
+    }
+
+    /// `F P Fᵀ + Q` (P symmetric), symmetrized.
+    pub(crate) fn predict<const S: usize>(&self, p: &Mat<S, S>, q: &[f64; S]) -> Mat<S, S> {
+        self.predict_from(&self.mul(p), q)
+    }
+}
+
+/// `F P Fᵀ + Q` for a dense F, as `(F (F P)ᵀ)ᵀ` (P symmetric): the tests'
+/// oracle for [`Transition::predict`].
+#[cfg(test)]
 pub(crate) fn predict<const S: usize>(f: &Mat<S, S>, p: &Mat<S, S>, q: &[f64; S]) -> Mat<S, S> {
     let mut out = transpose(&mul(f, &transpose(&mul(f, p))));
     for (i, qi) in q.iter().enumerate() {
@@ -308,7 +400,9 @@ impl ZuptKalman {
             position_m: self.position_m,
             velocity_m_s: self.velocity_m_s,
             orientation: self.orientation,
-            covariance: self.covariance,
+            covariance: core::array::from_fn(|i| {
+                core::array::from_fn(|j| self.covariance[V + i][V + j])
+            }),
             step,
             update,
             zero_velocity,
@@ -336,11 +430,10 @@ impl ZuptKalman {
             force_m_s2: force,
             extra_velocity_variance: sd * sd,
         };
-        self.covariance = predict(
-            &self.model.transition(&step),
-            &self.covariance,
-            &self.model.noise(&step),
-        );
+        self.covariance = self
+            .model
+            .structure(&step)
+            .predict(&self.covariance, &self.model.noise(&step));
         self.last_force = f_next;
         self.last_acc = acc_m_s2;
         self.last_gyro = gyr_rad_s;
@@ -419,8 +512,8 @@ pub(crate) struct Record {
     pub position_m: Vec3,
     pub velocity_m_s: Vec3,
     pub orientation: Quat,
-    /// P_{k|k}.
-    pub covariance: Mat<N, N>,
+    /// The (δv, δθ) block of P_{k|k}, all the smoother needs.
+    pub covariance: Mat<M, M>,
     /// The step into this sample (default for the first).
     pub step: Step,
     /// The correction the update at this sample applied (zero if none).
@@ -528,5 +621,39 @@ impl FootTrajectory {
             position_m: *self.position_m.get(k)?,
             zero_velocity: *self.zero_velocity.get(k)?,
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The structured products add the dense product's non-zero terms in
+    /// its order, so they agree bit for bit (not merely to rounding) with
+    /// the dense `F P Fᵀ + Q`, for the 9 states and the (δv, δθ) block.
+    #[test]
+    fn structured_prediction_is_the_dense_one_bit_for_bit() {
+        let dt = 1.0 / 400.0;
+        let force = Vec3::new(3.1, -7.25, 11.5);
+        // A symmetric positive definite P with no zero entries.
+        let p: Mat<N, N> = core::array::from_fn(|i| {
+            core::array::from_fn(|j| {
+                let base = 1e-3 / (1.0 + (i as f64 - j as f64).abs());
+                if i == j {
+                    base * (2.0 + i as f64)
+                } else {
+                    base * 0.3
+                }
+            })
+        });
+        let q = [1e-12, 1e-12, 1e-12, 6e-6, 6e-6, 6e-6, 1e-8, 1e-8, 1e-8];
+        let t = Transition::new(force, dt);
+        let dense = transition(force, dt);
+        assert_eq!(t.predict(&p, &q), predict(&dense, &p, &q));
+        assert_eq!(t.mul(&p), mul(&dense, &p));
+        let f6: Mat<M, M> = core::array::from_fn(|i| core::array::from_fn(|j| dense[V + i][V + j]));
+        let p6: Mat<M, M> = core::array::from_fn(|i| core::array::from_fn(|j| p[V + i][V + j]));
+        let q6: [f64; M] = core::array::from_fn(|i| q[V + i]);
+        assert_eq!(t.predict(&p6, &q6), predict(&f6, &p6, &q6));
     }
 }

@@ -44,6 +44,23 @@ pub fn mul<const R: usize, const K: usize, const C: usize>(
     out
 }
 
+/// `a · b` for dense `a`: no test for zeros, so the loops vectorise. The
+/// same sums as [`mul`] (a skipped zero term adds ±0).
+pub fn mul_dense<const R: usize, const K: usize, const C: usize>(
+    a: &Mat<R, K>,
+    b: &Mat<K, C>,
+) -> Mat<R, C> {
+    let mut out = zeros::<R, C>();
+    for (row, ai) in out.iter_mut().zip(a) {
+        for (&aik, bk) in ai.iter().zip(b) {
+            for (o, &bkj) in row.iter_mut().zip(bk) {
+                *o += aik * bkj;
+            }
+        }
+    }
+    out
+}
+
 /// `a · bᵀ`.
 pub fn mul_transposed<const R: usize, const K: usize, const C: usize>(
     a: &Mat<R, K>,
@@ -171,5 +188,6 @@ mod tests {
         assert_eq!(transpose(&b), [[1.0, 0.0, 1.0], [0.0, 1.0, 1.0]]);
         assert_eq!(mul_vec(&a, &[1.0, 1.0, 1.0]), [6.0, 15.0]);
         assert_eq!(mul(&identity::<2>(), &a), a);
+        assert_eq!(mul_dense(&a, &b), [[4.0, 5.0], [10.0, 11.0]]);
     }
 }

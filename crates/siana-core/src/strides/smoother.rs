@@ -36,9 +36,9 @@ use alloc::vec::Vec;
 
 use crate::error::CoreError;
 use crate::math::Vec3;
-use crate::strides::eskf::{inject, predict, Record, Step, StepModel, ZuptKalman, N, V};
+use crate::strides::eskf::{inject, Record, Step, StepModel, ZuptKalman, M, N, V};
 use crate::strides::linalg::{
-    cholesky, cholesky_solve, identity, mul, mul_vec, transpose, zeros, Mat,
+    cholesky, cholesky_solve, identity, mul_dense, mul_vec, transpose, zeros, Mat,
 };
 
 /// The smoother's lag (module doc).
@@ -77,11 +77,10 @@ impl SmootherSettings {
     }
 }
 
-/// The smoothed error states, δv and δθ (the filter's from [`V`] on).
-/// δp enters no measurement and no other row of F, so the posterior of
-/// (δv, δθ) is that of their own model, with their block of P: the 9-state
-/// smoother's corrections exactly, at (6/9)³ of the cost.
-const M: usize = N - V;
+// The smoothed error states are δv and δθ ([`M`], the filter's from [`V`]
+// on). δp enters no measurement and no other row of F, so the posterior of
+// (δv, δθ) is that of their own model, with their block of P: the 9-state
+// smoother's corrections exactly, at (6/9)³ of the cost.
 
 fn smoothed_part(x: &[f64; N]) -> [f64; M] {
     core::array::from_fn(|i| x[V + i])
@@ -129,15 +128,14 @@ impl Checkpoint {
 /// covariance and the step into k + 1. Zero if `P_{k+1|k}` were not positive
 /// definite (Q > 0 and P_{k|k} PD rule that out): the correction then stops
 /// there rather than propagate garbage.
-fn gain(model: &StepModel, covariance: &Mat<N, N>, next: &Step) -> Mat<M, M> {
-    let f9 = model.transition(next);
-    let q9 = model.noise(next);
-    let f: Mat<M, M> = core::array::from_fn(|i| core::array::from_fn(|j| f9[V + i][V + j]));
-    let p: Mat<M, M> = core::array::from_fn(|i| core::array::from_fn(|j| covariance[V + i][V + j]));
-    let prior = predict(&f, &p, &smoothed_part(&q9));
+fn gain(model: &StepModel, covariance: &Mat<M, M>, next: &Step) -> Mat<M, M> {
+    // F's (δv, δθ) block has F's structure without the δp rows.
+    let f = model.structure(next);
+    let fp = f.mul(covariance);
+    let prior = f.predict_from(&fp, &smoothed_part(&model.noise(next)));
     match cholesky(&prior) {
         // Cᵀ = P_{k+1|k}⁻¹ F P_{k|k}.
-        Some(l) => transpose(&cholesky_solve(&l, &mul(&f, &p))),
+        Some(l) => transpose(&cholesky_solve(&l, &fp)),
         None => zeros(),
     }
 }
@@ -182,7 +180,7 @@ fn transfer(model: &StepModel, records: &mut [Record], next: Option<&Record>) ->
             *di = offset[i] + update[i];
         }
         offset = mul_vec(c, &d);
-        gain_ = mul(c, &gain_);
+        gain_ = mul_dense(c, &gain_);
     });
     Transfer {
         offset,
@@ -402,7 +400,8 @@ mod tests {
     use super::*;
     use crate::math::Quat;
     use crate::sensor::STANDARD_GRAVITY_M_S2;
-    use crate::strides::eskf::KalmanSettings;
+    use crate::strides::eskf::{predict, KalmanSettings};
+    use crate::strides::linalg::mul;
     use alloc::string::ToString;
     use rand_core::{RngCore, SeedableRng};
     use rand_xoshiro::Xoshiro256PlusPlus;
@@ -465,7 +464,7 @@ mod tests {
         let ks = KalmanSettings::default();
         let mut f = ZuptKalman::new(&ks, FS, Quat::IDENTITY, acc[0], gyr[0]).unwrap();
         let model = f.model();
-        let mut records = Vec::new();
+        let (mut records, mut covariances) = (Vec::new(), Vec::new());
         for k in 0..n {
             let step = if k > 0 {
                 f.propagate(acc[k], gyr[k])
@@ -474,14 +473,15 @@ mod tests {
             };
             let update = sigma[k].map_or([0.0; N], |s| f.zero_velocity(s));
             records.push(f.record(step, update, sigma[k].is_some()));
+            covariances.push(*f.covariance());
         }
         let mut s = [0.0; N];
         for k in (0..n - 1).rev() {
             let next = records[k + 1];
             let f9 = model.transition(&next.step);
-            let prior = predict(&f9, &records[k].covariance, &model.noise(&next.step));
+            let prior = predict(&f9, &covariances[k], &model.noise(&next.step));
             let l = cholesky(&prior).unwrap();
-            let c = transpose(&cholesky_solve(&l, &mul(&f9, &records[k].covariance)));
+            let c = transpose(&cholesky_solve(&l, &mul(&f9, &covariances[k])));
             let d: [f64; N] = core::array::from_fn(|i| s[i] + next.update[i]);
             s = mul_vec(&c, &d);
             let r = &mut records[k];
