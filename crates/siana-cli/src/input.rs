@@ -171,7 +171,9 @@ pub fn read_csv(path: &Path) -> Result<RawRecording, UsageError> {
 /// Parses CSV text; `name` is used in error messages.
 pub fn parse_csv(text: &str, name: &str) -> Result<RawRecording, UsageError> {
     let mut reader = csv::ReaderBuilder::new()
-        .trim(csv::Trim::All)
+        // Fields are trimmed below, in place: csv's Trim::All copies every
+        // record (a quarter of `siana analyze`'s time).
+        .trim(csv::Trim::Headers)
         .comment(Some(b'#'))
         .from_reader(text.as_bytes());
     let headers = reader
@@ -197,20 +199,31 @@ pub fn parse_csv(text: &str, name: &str) -> Result<RawRecording, UsageError> {
         time_s: time_idx.map(|_| Vec::new()),
         ..RawRecording::default()
     };
-    for result in reader.records() {
-        let record = result.map_err(|e| {
+    // One record reused for every row: no allocation per sample.
+    let mut record = csv::ByteRecord::new();
+    loop {
+        let more = reader.read_byte_record(&mut record).map_err(|e| {
             let line = e.position().map(|p| p.line()).unwrap_or(0);
             UsageError(format!("{name}: line {line}: {e}"))
         })?;
+        if !more {
+            break;
+        }
         let line = record.position().map(|p| p.line()).unwrap_or(0);
         let field = |i: usize, col: &str| -> Result<f64, UsageError> {
-            let raw = record.get(i).unwrap_or("");
-            let v: f64 = raw.parse().map_err(|_| {
-                UsageError(format!(
-                    "{name}: line {line}, column '{col}': '{raw}' is not a number"
-                ))
-            })?;
+            let bytes = record.get(i).unwrap_or(b"").trim_ascii();
+            let raw = || String::from_utf8_lossy(bytes);
+            let v: f64 = std::str::from_utf8(bytes)
+                .ok()
+                .and_then(|t| t.parse().ok())
+                .ok_or_else(|| {
+                    UsageError(format!(
+                        "{name}: line {line}, column '{col}': '{}' is not a number",
+                        raw()
+                    ))
+                })?;
             if !v.is_finite() {
+                let raw = raw();
                 return Err(UsageError(format!(
                     "{name}: line {line}, column '{col}': '{raw}' is not finite"
                 )));
