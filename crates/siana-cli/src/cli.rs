@@ -229,8 +229,14 @@ pub struct CalibrationArgs {
     /// the first 10 s).
     #[arg(long, value_name = "START_S:END_S", allow_hyphen_values = true)]
     pub rest: Option<String>,
-    /// Solver for the accelerometer matrix K_A.
-    #[arg(long, value_enum, default_value = "closed-form")]
+    /// Solver for the accelerometer matrix K_A (eq. 12): the closed form
+    /// (≈ 1 ms for a 10 s rest at 400 Hz) or the thesis's QHAdam.
+    #[arg(
+        long = "calibration-solver",
+        visible_alias = "acc-solver",
+        value_enum,
+        default_value = "closed-form"
+    )]
     pub acc_solver: AccSolverArg,
     /// Seed of the random windows of the gyroscope calibration (same seed, same output).
     #[arg(long, value_name = "N", default_value_t = 0)]
