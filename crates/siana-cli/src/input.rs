@@ -170,6 +170,12 @@ pub fn read_csv(path: &Path) -> Result<RawRecording, UsageError> {
 
 /// Parses CSV text; `name` is used in error messages.
 pub fn parse_csv(text: &str, name: &str) -> Result<RawRecording, UsageError> {
+    parse_csv_with(text, name, true)
+}
+
+/// [`parse_csv`], with or without the plain-file fast path
+/// ([`fast_csv`](crate::fast_csv): same numbers, the csv crate's errors).
+fn parse_csv_with(text: &str, name: &str, fast: bool) -> Result<RawRecording, UsageError> {
     let mut reader = csv::ReaderBuilder::new()
         // Fields are trimmed below, in place: csv's Trim::All copies every
         // record (a quarter of `siana analyze`'s time).
@@ -195,6 +201,22 @@ pub fn parse_csv(text: &str, name: &str) -> Result<RawRecording, UsageError> {
         })?;
     }
     let time_idx = find("time_s");
+    let body = text.get(reader.position().byte() as usize..).unwrap_or("");
+    if let Some(rows) = fast
+        .then(|| {
+            let t = time_idx.unwrap_or(idx[0]);
+            let cols = [idx[0], idx[1], idx[2], idx[3], idx[4], idx[5], t];
+            crate::fast_csv::records(body, headers.len(), cols)
+        })
+        .flatten()
+        .filter(|rows| !rows.is_empty())
+    {
+        return Ok(RawRecording {
+            acc: rows.iter().map(|r| [r[0], r[1], r[2]]).collect(),
+            gyr: rows.iter().map(|r| [r[3], r[4], r[5]]).collect(),
+            time_s: time_idx.map(|_| rows.iter().map(|r| r[6]).collect()),
+        });
+    }
     let mut rec = RawRecording {
         time_s: time_idx.map(|_| Vec::new()),
         ..RawRecording::default()
@@ -339,6 +361,25 @@ mod tests {
         assert_eq!(rec.acc, vec![[1.0, 2.0, 3.0]]);
         assert_eq!(rec.gyr, vec![[4.0, 5.0, 6.0]]);
         assert!(rec.time_s.is_none());
+    }
+
+    #[test]
+    fn the_fast_path_reads_what_the_csv_crate_reads() {
+        let example = concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples/pyshoe-jog.csv");
+        let text = std::fs::read_to_string(example).unwrap();
+        let crlf = "# device 7\r\ntime_s, acc_x,acc_y,acc_z,gyr_x,gyr_y,gyr_z\r\n\r\n0.0025, -7.5,1e2,3,4,5,6\r\n# pause\r\n0.005,1,2,3,4,5,+6\r\n";
+        for t in [text.as_str(), crlf] {
+            let (fast, slow) = (parse_csv_with(t, "f", true), parse_csv_with(t, "s", false));
+            let (fast, slow) = (fast.unwrap(), slow.unwrap());
+            // Bits, not tolerance: the fast path must change nothing.
+            let bits = |r: &RawRecording| {
+                let mut v: Vec<u64> = r.acc.iter().chain(&r.gyr).flatten().map(|x| x.to_bits()).collect();
+                v.extend(r.time_s.iter().flatten().map(|x| x.to_bits()));
+                v
+            };
+            assert_eq!(bits(&fast), bits(&slow));
+            assert!(!fast.acc.is_empty() && fast.time_s.is_some());
+        }
     }
 
     #[test]

@@ -6,6 +6,7 @@
 mod cli;
 mod commands;
 mod error;
+mod fast_csv;
 mod input;
 mod output;
 

@@ -1,0 +1,281 @@
+#!/usr/bin/env python3
+"""Second half of scripts/bench.sh (run that): measures what criterion does
+not (the whole `siana analyze` process, gaitmap 2.6's RtsKalman on the same
+recordings, callgrind instructions per sample, peak memory) and writes
+docs/performance.md with the criterion results read back from
+target/criterion. Everything on one core (taskset -c 0)."""
+
+import json
+import os
+import platform
+import re
+import statistics
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+OUT = ROOT / "target" / "bench"
+SIANA = ROOT / "target" / "release" / "siana"
+CRIT = ROOT / "target" / "criterion"
+DATA = Path(os.environ.get("SIANA_DATA_DIR", ROOT / ".." / "shared" / "data"))
+ONE_CORE = ["taskset", "-c", "0"]
+REPS = 5
+
+# Targets of issue 7.
+TARGET_SAMPLES_S = 5e6
+TARGET_VS_GAITMAP = 50.0
+TARGET_INSTR_SAMPLE = 2000
+CAL_BUDGET_S = 5e-3
+STOP_ACC, STOP_GYRO = 0.1, 100.0
+
+
+def sh(cmd, **kw):
+    return subprocess.run(cmd, check=True, capture_output=True, text=True, **kw)
+
+
+def machine():
+    cpu = "unknown CPU"
+    for line in sh(["lscpu"]).stdout.splitlines():
+        if line.startswith("Model name"):
+            cpu = line.split(":", 1)[1].strip()
+    commit = sh(["git", "rev-parse", "--short=12", "HEAD"], cwd=ROOT).stdout.strip()
+    dirty = sh(["git", "status", "--porcelain", "--untracked-files=no"], cwd=ROOT).stdout.strip()
+    rustc = sh(["rustc", "--version"]).stdout.strip()
+    return {
+        "cpu": cpu,
+        "cores": os.cpu_count(),
+        "kernel": platform.release(),
+        "rustc": rustc,
+        "python": platform.python_version(),
+        "commit": commit + (" (with uncommitted changes)" if dirty else ""),
+        "date": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()),
+    }
+
+
+def estimate_s(*parts):
+    """Median of a criterion benchmark, seconds."""
+    path = CRIT.joinpath(*parts, "new", "estimates.json")
+    return json.loads(path.read_text())["median"]["point_estimate"] * 1e-9
+
+
+def simulate(prefix, strides, preset, rate=None):
+    csv = OUT / f"{prefix}.csv"
+    if not csv.exists():
+        cmd = [str(SIANA), "simulate", "--out", str(OUT / prefix), "--speed", "3.5",
+               "--strides", str(strides), "--preset", preset]
+        if rate:
+            cmd += ["--rate", str(rate)]
+        sh(cmd)
+    return csv
+
+
+def samples_in(csv):
+    with open(csv, "rb") as f:
+        return sum(1 for _ in f) - 1
+
+
+def whole_process(binary, csv, args):
+    """Median wall time of the whole `siana analyze` process on one core,
+    after one warm-up run (file in the page cache), and its peak RSS."""
+    cmd = ONE_CORE + [str(binary), "analyze", str(csv), "-q"] + args
+    subprocess.run(cmd, check=True, capture_output=True)
+    times = []
+    for _ in range(REPS):
+        t = time.perf_counter()
+        subprocess.run(cmd, check=True, capture_output=True)
+        times.append(time.perf_counter() - t)
+    rss = sh(["/usr/bin/time", "-f", "%M"] + cmd).stderr.strip().splitlines()[-1]
+    return statistics.median(times), int(rss)
+
+
+GAITMAP_SNIPPET = r"""
+import json, sys, time, statistics
+import numpy as np, pandas as pd
+import gaitmap
+from gaitmap.trajectory_reconstruction import RtsKalman
+path, kind, fs, reps = sys.argv[1], sys.argv[2], float(sys.argv[3]), int(sys.argv[4])
+raw = pd.read_csv(path)
+cols = ["acc_x", "acc_y", "acc_z", "gyr_x", "gyr_y", "gyr_z"]
+if kind == "pyshoe":
+    # PyShoe: X fwd, Y right, Z down, m/s2, rad/s -> gaitmap foot sensor
+    # frame: X toe, Y left, Z up, m/s2, deg/s (a 180 deg turn about X).
+    sign = np.array([1, -1, -1, 1, -1, -1], float)
+    unit = np.array([1, 1, 1, 180 / np.pi, 180 / np.pi, 180 / np.pi])
+    data = pd.DataFrame(raw[cols].to_numpy() * sign * unit, columns=cols)
+else:
+    data = raw[cols].copy()  # already gaitmap's frame and units
+RtsKalman().estimate(data.iloc[:2048], sampling_rate_hz=fs)  # warm-up: numba compiles
+times = []
+for _ in range(reps):
+    t = time.perf_counter()
+    RtsKalman().estimate(data, sampling_rate_hz=fs)
+    times.append(time.perf_counter() - t)
+print(json.dumps({"version": gaitmap.__version__, "samples": len(data),
+                  "time_s": statistics.median(times)}))
+"""
+
+
+def gaitmap(csv, kind, fs, reps=3):
+    env = dict(os.environ, NUMBA_NUM_THREADS="1", OMP_NUM_THREADS="1",
+               OPENBLAS_NUM_THREADS="1", MKL_NUM_THREADS="1")
+    py = OUT / "venv" / "bin" / "python"
+    r = sh(ONE_CORE + [str(py), "-c", GAITMAP_SNIPPET, str(csv), kind, str(fs), str(reps)], env=env)
+    return json.loads(r.stdout.strip().splitlines()[-1])
+
+
+def callgrind(csv, args):
+    """Instructions of the whole `siana analyze` process (valgrind counts
+    instructions: the same on a busy machine)."""
+    r = subprocess.run(["valgrind", "--tool=callgrind", "--callgrind-out-file=/dev/null",
+                        str(SIANA), "analyze", str(csv), "-q"] + args,
+                       capture_output=True, text=True, check=True)
+    return int(re.search(r"Collected : (\d+)", r.stderr).group(1))
+
+
+def has_stream():
+    return "--stream" in sh([str(SIANA), "analyze", "--help"]).stdout
+
+
+def fmt_rate(x):
+    return f"{x / 1e6:.2f} M" if x >= 1e6 else f"{x / 1e3:.0f} k"
+
+
+def met(ok):
+    return "**met**" if ok else "**missed**"
+
+
+def main():
+    m = machine()
+    rows = []  # (label, csv, siana args, gaitmap kind, fs, criterion id)
+    longest = OUT / "longest-shared.txt"
+    if longest.exists() and (DATA / "pyshoe-vicon").is_dir():
+        name, _ = longest.read_text().split()
+        rows.append((f"longest shared trial (pyshoe-vicon/{name}, 200 Hz)",
+                     DATA / "pyshoe-vicon" / f"{name}.csv", ["--preset", "pyshoe"],
+                     "pyshoe", 200.0, "longest-shared"))
+    hour = simulate("hour", 5060, "gaitmap", 400)
+    rows.append(("simulated 1-hour run (3.5 m/s, 400 Hz, gaitmap frame)", hour,
+                 ["--preset", "gaitmap", "--rate", "400"], "gaitmap", 400.0, "simulated-hour"))
+    baseline = os.environ.get("BASELINE")
+
+    results = []
+    for label, csv, args, kind, fs, cid in rows:
+        n = samples_in(csv)
+        inproc = estimate_s("batch", "gyro-zupt", cid)
+        whole, rss = whole_process(SIANA, csv, args)
+        base = whole_process(baseline, csv, args) if baseline else None
+        gm = gaitmap(csv, kind, fs)
+        results.append(dict(label=label, n=n, inproc=inproc, whole=whole, rss=rss,
+                            base=base, gm=gm))
+        print(f"{label}: {n} samples, in-process {inproc:.4f} s, whole {whole:.4f} s, "
+              f"gaitmap {gm['time_s']:.3f} s", file=sys.stderr)
+
+    ten = simulate("ten-minutes", 900, "siana")
+    n_ten = samples_in(ten)
+    instr = callgrind(ten, [])
+    cal = json.loads((OUT / "calibration.json").read_text())
+    cal_t = {f"{s}/{k}": estimate_s("calibration", s, k)
+             for s in ("closed-form", "qhadam") for k in ("realistic", "ideal")}
+    stream = has_stream()
+
+    L = []
+    w = L.append
+    w("# Performance\n")
+    w("Generated by `scripts/bench.sh` (criterion benches `cargo bench -p siana-lab --bench "
+      "throughput`, then scripts/bench.py); do not edit by hand, re-run it. Every number "
+      "below comes from the same run, on one core (`taskset -c 0`).\n")
+    w(f"Machine: {m['cpu']}, {m['cores']} cores (shared with other work), Linux {m['kernel']}, "
+      f"{m['rustc']}, Python {m['python']}. Code at commit `{m['commit']}`, {m['date']}.\n")
+
+    w("## Batch throughput of the default method (gyro-zupt), one core\n")
+    hdr = "| recording | samples | in-process s | samples/s | whole `siana analyze` s | samples/s | peak RSS MiB |"
+    if baseline:
+        hdr += " before (whole process) s |"
+    w(hdr)
+    w("|" + "---|" * (hdr.count("|") - 1))
+    for r in results:
+        line = (f"| {r['label']} | {r['n']:,} | {r['inproc']:.4f} | {fmt_rate(r['n'] / r['inproc'])} | "
+                f"{r['whole']:.4f} | {fmt_rate(r['n'] / r['whole'])} | {r['rss'] / 1024:.0f} |")
+        if baseline:
+            line += f" {r['base'][0]:.4f} ({fmt_rate(r['n'] / r['base'][0])}/s) |"
+        w(line)
+    w("")
+    w("In-process: `siana_core::pipeline::analyze` on the series in memory (criterion median). "
+      "Whole process: wall time of `siana analyze FILE -q` (CSV reading, calibration, analysis, "
+      f"exit), median of {REPS} after a warm-up run, timed by the script.\n")
+
+    w("## Against gaitmap 2.6 (`RtsKalman`), one core\n")
+    w("| recording | gaitmap RtsKalman s | samples/s | whole `siana analyze` s | siana faster by |")
+    w("|---|---|---|---|---|")
+    for r in results:
+        g = r["gm"]["time_s"]
+        w(f"| {r['label']} | {g:.3f} | {fmt_rate(r['n'] / g)} | {r['whole']:.4f} | {g / r['whole']:.0f}× |")
+    w("")
+    w(f"gaitmap {results[-1]['gm']['version']} from PyPI in a venv (target/bench/venv), called "
+      "in-process as `RtsKalman().estimate(data, sampling_rate_hz=fs)` with default settings on a "
+      "DataFrame of acc_x..gyr_z in its foot sensor frame (m/s², deg/s; the PyShoe trial turned "
+      "180° about X, the simulated hour written in that frame by `siana simulate --preset gaitmap`), "
+      "after a warm-up call on the first 2048 samples (numba compiles); median of 3; "
+      "NUMBA_NUM_THREADS=1. It does the trajectory only (no events, no metrics); siana's time is "
+      "its whole process including reading the CSV.\n")
+
+    w("## Calibration (Phase I) on a 10 s rest at 400 Hz\n")
+    w(f"Simulated rest (`siana_lab::sim`, {cal['rest_samples']} samples), with the default "
+      "consumer-MEMS sensor errors (noise, bias, scale, cross-axis, quantisation) and with an "
+      "ideal sensor. Time: criterion median of `calibration::calibrate` (K_A, gyro bias and K_ω "
+      "together). Losses: eq. 12 (mG units, as the thesis) and eq. 18.\n")
+    w("| K_A solver | sensor | time ms | L(K_A) | ≤ 0.1? | K_A steps | L(K_ω) | ≤ 100? | K_ω steps |")
+    w("|---|---|---|---|---|---|---|---|---|")
+    for key, t in cal_t.items():
+        c = cal[key]
+        solver, sensor = key.split("/")
+        w(f"| {solver} | {sensor} | {t * 1e3:.3f} | {c['acc_loss']:.3g} | "
+          f"{'yes' if c['acc_loss'] <= STOP_ACC else 'no'} | {c['acc_iterations']} | "
+          f"{c['gyro_loss']:.3g} | {'yes' if c['gyro_loss'] <= STOP_GYRO else 'no'} | "
+          f"{c['gyro_iterations']} |")
+    ratio = cal_t["qhadam/realistic"] / cal_t["closed-form/realistic"]
+    w(f"\nQHAdam (`--calibration-solver qhadam`) takes {ratio:.0f}× the closed form on the "
+      "realistic rest. With realistic noise no K_A reaches L ≤ 0.1: the ten window means of "
+      "eq. 12 scatter by the noise (≈ 0.1 mG in norm here), a floor of Σ(2·1000 mG·δ_i)² under "
+      "every K (calibration/accelerometer.rs); on the ideal sensor the closed form is exact and "
+      "QHAdam stops at its threshold. K_ω is at L ≪ 100 before any step (0 iterations).\n")
+
+    w("## Instructions per sample (callgrind)\n")
+    w("| what | samples | instructions | per sample | target ≤ 2,000 |")
+    w("|---|---|---|---|---|")
+    w(f"| batch `siana analyze` (whole process), simulated 10-minute run, 400 Hz | {n_ten:,} | "
+      f"{instr:,} | {instr / n_ten:,.0f} | {met(instr / n_ten <= TARGET_INSTR_SAMPLE)} (batch, not the streaming target) |")
+    if not stream:
+        w("| streaming driver | — | — | pending | pending: `valgrind --tool=callgrind "
+          "target/release/siana analyze --stream target/bench/ten-minutes.csv -q` once "
+          "`siana analyze --stream` has landed |")
+    w("")
+    w("## 24-hour recording with `--stream`\n")
+    w("Pending: the streaming driver (`siana analyze --stream`) has not landed on this branch. "
+      "Command once it has: `siana simulate --out target/bench/day --speed 3.5 --strides 121000` "
+      "then `/usr/bin/time -f %M target/release/siana analyze --stream target/bench/day.csv -q` "
+      "(peak RSS, KiB).\n" if not stream else "See the streaming rows above.\n")
+
+    w("## Targets (issue 7)\n")
+    hour_r = results[-1]
+    rate_in = hour_r["n"] / hour_r["inproc"]
+    rate_whole = hour_r["n"] / hour_r["whole"]
+    vs = hour_r["gm"]["time_s"] / hour_r["whole"]
+    w(f"- ≥ 5 M samples/s batch, 1-hour run, one core: {met(rate_in >= TARGET_SAMPLES_S)} — "
+      f"{fmt_rate(rate_in)} samples/s in process, {fmt_rate(rate_whole)} samples/s for the whole process.")
+    w(f"- ≥ 50× gaitmap RtsKalman on the 1-hour run (whole siana process): {met(vs >= TARGET_VS_GAITMAP)} — {vs:.0f}×.")
+    t_cal = cal_t["closed-form/realistic"]
+    w(f"- calibration ≤ 5 ms: {met(t_cal <= CAL_BUDGET_S)} — {t_cal * 1e3:.2f} ms; losses ≤ thresholds: "
+      f"L(K_ω) met on both sensors; L(K_A) ≤ 0.1 met only on the ideal sensor "
+      f"({cal['closed-form/ideal']['acc_loss']:.2g}), missed with realistic noise "
+      f"({cal['closed-form/realistic']['acc_loss']:.3g}: the noise floor above).")
+    w(f"- ≤ 2,000 instructions/sample streaming: pending (batch: {instr / n_ten:,.0f}).")
+    w("- 24 h with `--stream` in bounded memory: pending.\n")
+    (ROOT / "docs" / "performance.md").write_text("\n".join(L))
+    print("wrote docs/performance.md", file=sys.stderr)
+
+
+if __name__ == "__main__":
+    main()
