@@ -56,41 +56,77 @@ pub fn decimal(b: &[u8]) -> Option<f64> {
 
 /// Parses the records after the header (`body`, which starts at a line
 /// start) into rows of the `columns` wanted (indices into each record of
-/// `width` fields); `None` to let the csv crate do it.
+/// `width` fields); `None` to let the csv crate do it. One pass over the
+/// bytes, each field parsed where it lies.
 pub fn records<const K: usize>(body: &str, width: usize, columns: [usize; K]) -> Option<Vec<[f64; K]>> {
     let bytes = body.as_bytes();
-    if bytes.contains(&b'"') {
-        return None;
-    }
-    let mut rows = Vec::with_capacity(bytes.len() / 48);
-    let mut fields: Vec<&[u8]> = Vec::with_capacity(width);
-    for line in bytes.split(|&c| c == b'\n') {
-        let line = line.strip_suffix(b"\r").unwrap_or(line);
+    let n = bytes.len();
+    let mut rows = Vec::with_capacity(n / 48);
+    let mut pos = 0;
+    while pos < n {
         // csv skips empty lines and, with comment(b'#'), lines starting with '#'.
-        if line.is_empty() || line[0] == b'#' {
-            continue;
-        }
-        if line.contains(&b'\r') {
-            return None;
-        }
-        fields.clear();
-        fields.extend(line.split(|&c| c == b','));
-        if fields.len() != width {
-            return None;
+        match bytes[pos] {
+            b'\n' => {
+                pos += 1;
+                continue;
+            }
+            b'\r' if bytes.get(pos + 1) == Some(&b'\n') => {
+                pos += 2;
+                continue;
+            }
+            b'#' => {
+                while pos < n && bytes[pos] != b'\n' {
+                    pos += 1;
+                }
+                continue;
+            }
+            _ => {}
         }
         let mut row = [0.0; K];
-        for (v, &c) in row.iter_mut().zip(&columns) {
-            let f = fields[c].trim_ascii();
-            *v = match decimal(f) {
-                Some(x) => x,
-                None => {
-                    let x: f64 = std::str::from_utf8(f).ok()?.parse().ok()?;
-                    if !x.is_finite() {
-                        return None;
-                    }
-                    x
+        let mut field = 0;
+        loop {
+            let start = pos;
+            while pos < n && !matches!(bytes[pos], b',' | b'\n' | b'\r' | b'"') {
+                pos += 1;
+            }
+            let end = pos;
+            let at_line_end = match bytes.get(pos) {
+                None => true,
+                Some(b'\n') => true,
+                Some(b'\r') if bytes.get(pos + 1) == Some(&b'\n') => {
+                    pos += 1;
+                    true
                 }
+                Some(b',') => false,
+                // A quote, or a lone '\r' (a record terminator to csv).
+                _ => return None,
             };
+            pos += 1;
+            if columns.contains(&field) {
+                let f = bytes[start..end].trim_ascii();
+                let v = match decimal(f) {
+                    Some(x) => x,
+                    None => {
+                        let x: f64 = std::str::from_utf8(f).ok()?.parse().ok()?;
+                        if !x.is_finite() {
+                            return None;
+                        }
+                        x
+                    }
+                };
+                for (slot, &c) in row.iter_mut().zip(&columns) {
+                    if c == field {
+                        *slot = v;
+                    }
+                }
+            }
+            field += 1;
+            if at_line_end {
+                break;
+            }
+        }
+        if field != width {
+            return None;
         }
         rows.push(row);
     }
