@@ -58,7 +58,11 @@ pub fn decimal(b: &[u8]) -> Option<f64> {
 /// start) into rows of the `columns` wanted (indices into each record of
 /// `width` fields); `None` to let the csv crate do it. One pass over the
 /// bytes, each field parsed where it lies.
-pub fn records<const K: usize>(body: &str, width: usize, columns: [usize; K]) -> Option<Vec<[f64; K]>> {
+pub fn records<const K: usize>(
+    body: &str,
+    width: usize,
+    columns: [usize; K],
+) -> Option<Vec<[f64; K]>> {
     let bytes = body.as_bytes();
     let n = bytes.len();
     let mut rows = Vec::with_capacity(n / 48);
@@ -143,22 +147,46 @@ mod tests {
         // fraction part, 17 significant digits, and 0.1 (not exact in
         // binary: the division must round like the parser).
         for s in [
-            "0.002500", "-187.000000", "-1016", "+5", "1.", ".5", "-0.000000", "0.1",
-            "9.80665", "1234567.891234567", "0.3000000000000000", "9007199254740991",
+            "0.002500",
+            "-187.000000",
+            "-1016",
+            "+5",
+            "1.",
+            ".5",
+            "-0.000000",
+            "0.1",
+            "9.80665",
+            "1234567.891234567",
+            "0.3000000000000000",
+            "9007199254740991",
         ] {
             let want: f64 = s.parse().unwrap();
             let got = decimal(s.as_bytes());
             assert_eq!(got.map(f64::to_bits), Some(want.to_bits()), "{s}");
         }
         // Left to the standard parser: exponents, too many digits, words.
-        for s in ["1e3", "9007199254740993", "12345678901234567890", "nan", "inf", "", "-", ".", "1.2.3", "1,5"] {
+        for s in [
+            "1e3",
+            "9007199254740993",
+            "12345678901234567890",
+            "nan",
+            "inf",
+            "",
+            "-",
+            ".",
+            "1.2.3",
+            "1,5",
+        ] {
             assert_eq!(decimal(s.as_bytes()), None, "{s}");
         }
     }
 
     #[test]
     fn irregular_files_are_left_to_the_csv_crate() {
-        assert_eq!(records("1,2\n3,4\n", 2, [1, 0]), Some(vec![[2.0, 1.0], [4.0, 3.0]]));
+        assert_eq!(
+            records("1,2\n3,4\n", 2, [1, 0]),
+            Some(vec![[2.0, 1.0], [4.0, 3.0]])
+        );
         // Comments, blank lines, CRLF and padded fields are handled here.
         assert_eq!(records("# c\n\n 1 ,2\r\n", 2, [0]), Some(vec![[1.0]]));
         assert_eq!(records("1,2\n3\n", 2, [0]), None);

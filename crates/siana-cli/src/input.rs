@@ -373,7 +373,13 @@ mod tests {
             let (fast, slow) = (fast.unwrap(), slow.unwrap());
             // Bits, not tolerance: the fast path must change nothing.
             let bits = |r: &RawRecording| {
-                let mut v: Vec<u64> = r.acc.iter().chain(&r.gyr).flatten().map(|x| x.to_bits()).collect();
+                let mut v: Vec<u64> = r
+                    .acc
+                    .iter()
+                    .chain(&r.gyr)
+                    .flatten()
+                    .map(|x| x.to_bits())
+                    .collect();
                 v.extend(r.time_s.iter().flatten().map(|x| x.to_bits()));
                 v
             };

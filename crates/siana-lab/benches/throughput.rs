@@ -156,7 +156,11 @@ fn batch(c: &mut Criterion) {
     });
     std::fs::write(
         out_dir().join("simulated-hour.txt"),
-        format!("{} {:.1}\n", hour.len(), hour.len() as f64 / hour.sample_rate_hz),
+        format!(
+            "{} {:.1}\n",
+            hour.len(),
+            hour.len() as f64 / hour.sample_rate_hz
+        ),
     )
     .expect("write simulated-hour.txt");
     group.finish();

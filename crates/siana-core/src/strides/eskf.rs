@@ -39,7 +39,7 @@
 //! The backward pass has a fixed lag: a sample is handed out once 20 s of
 //! later samples have been filtered, which is all that reaches it in
 //! practice ([`smoother`](crate::strides::smoother), where memory is
-//! bounded by the lag, ≈ 0.4 MB, not by the recording). [`estimate_each`]
+//! bounded by the lag, ≈ 6 MB at 400 Hz, not by the recording). [`estimate_each`]
 //! hands the smoothed samples to a callback in time order (the pipeline
 //! reads strides off them as they come, [`readout::StrideReadout`]);
 //! [`estimate`] collects them into a [`FootTrajectory`]. [`ZuptKalman`]

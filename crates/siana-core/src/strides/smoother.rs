@@ -19,17 +19,21 @@
 //!    horizontal accelerations alone, carries information far. A block is
 //!    final once `lookahead_s` of samples follow it: its end's correction
 //!    comes from the maps back from the newest sample (`s = 0` there: the
-//!    filter's own estimate), its samples are recomputed from a checkpoint
-//!    of the filter (deterministic, so bit for bit the same), smoothed
+//!    filter's own estimate), its samples (kept, or recomputed from a
+//!    checkpoint of the filter: bit for bit the same), smoothed
 //!    backward and handed out in time order.
 //!
-//! The forward filter runs over the recording once (plus the replays), its
-//! state carried as it is. Memory: a checkpoint and a map (≈ 1.4 KB) per
-//! block of the lookahead and two blocks of samples; blocks of √(lookahead)
-//! samples make that ≈ 0.3 MB for 20 s at 400 Hz. Time: about the classic
-//! smoother's (the replay costs what the 6-state backward pass saves).
-//! [`SmootherSettings::WHOLE_RECORDING`] waits for the end of the
-//! recording: the classic smoother, to rounding, in ≈ 5 bytes per sample.
+//! The forward filter runs over the recording once, its state carried as
+//! it is. Up to a lag of [`KEEP_RECORDS_UP_TO`] samples the blocks of the
+//! lookahead keep their records and the gains computed for their maps
+//! (≈ 0.8 KB per sample: ≈ 6 MB for 20 s at 400 Hz), so each gain is
+//! computed once and nothing is filtered twice; longer lags keep only a
+//! checkpoint and a map (≈ 1.4 KB) per block and replay each block from
+//! its checkpoint when it is handed out (deterministic, so bit for bit the
+//! same; blocks of √(lookahead) samples make that ≈ 0.3 MB for 20 s at
+//! 400 Hz, at twice the time). [`SmootherSettings::WHOLE_RECORDING`] waits
+//! for the end of the recording, replaying: the classic smoother, to
+//! rounding, in ≈ 5 bytes per sample.
 
 use alloc::collections::VecDeque;
 use alloc::vec::Vec;
@@ -49,8 +53,9 @@ pub struct SmootherSettings {
     /// of a stride length against the whole-recording smoother, PyShoe (31
     /// trials, 17–56 s) and gaitmap, 616 strides: 28 mm at 2 s, 11 mm at
     /// 5 s, 2.2 mm at 10 s, 0.13 mm at 20 s, 0.05 mm at 30 s; on a simulated
-    /// 10-minute run (900 strides) 0.24 mm at 20 s. Memory grows as the
-    /// square root of the lag, time not at all.
+    /// 10-minute run (900 strides) 0.24 mm at 20 s. Memory grows in
+    /// proportion to the lag (≈ 0.8 KB per sample of it; as its square
+    /// root beyond [`KEEP_RECORDS_UP_TO`], at twice the time).
     pub lookahead_s: f64,
 }
 
@@ -104,7 +109,26 @@ struct Checkpoint {
     zero_velocity: bool,
     /// Set once the block is complete.
     transfer: Option<Transfer>,
+    /// The block's records and smoother gains, kept from the forward pass
+    /// when the lag is short enough ([`KEEP_RECORDS_UP_TO`]); otherwise the
+    /// block is replayed from the checkpoint.
+    kept: Option<Kept>,
 }
+
+/// A complete block's records and the gains `C_k` computed for its map.
+#[derive(Debug, Clone)]
+struct Kept {
+    records: Vec<Record>,
+    gains: Vec<Mat<M, M>>,
+}
+
+/// Longest lag, in samples, for which the blocks' records and gains are
+/// kept rather than recomputed: ≈ 0.8 KB per sample, 6 MB for the default
+/// 20 s at 400 Hz, 25 MB at this bound. Keeping them halves the smoother's
+/// time (no second filter pass, each gain computed once); the results are
+/// the same bits, as the filter is deterministic. The whole-recording
+/// smoother (and any longer lag) replays, in ≈ 5 bytes per sample.
+const KEEP_RECORDS_UP_TO: usize = 1 << 15;
 
 impl Checkpoint {
     fn new(start: usize, filter: &ZuptKalman, record: &Record) -> Self {
@@ -115,6 +139,7 @@ impl Checkpoint {
             update: record.update,
             zero_velocity: record.zero_velocity,
             transfer: None,
+            kept: None,
         }
     }
 
@@ -147,6 +172,7 @@ fn gain(model: &StepModel, covariance: &Mat<M, M>, next: &Step) -> Mat<M, M> {
 fn backward<F: FnMut(usize, &mut Record, &Mat<M, M>, &[f64; M])>(
     model: &StepModel,
     records: &mut [Record],
+    gains: Option<&[Mat<M, M>]>,
     next: Option<&Record>,
     mut visit: F,
 ) {
@@ -161,31 +187,54 @@ fn backward<F: FnMut(usize, &mut Record, &Mat<M, M>, &[f64; M])>(
             Some(r) => (r.step, smoothed_part(&r.update)),
             None => break,
         };
-        let c = gain(model, &records[k].covariance, &step);
+        let c = match gains.and_then(|g| g.get(k)) {
+            Some(c) => *c,
+            None => gain(model, &records[k].covariance, &step),
+        };
         visit(k, &mut records[k], &c, &update);
     }
 }
 
-/// The block's affine map (module doc, fact 1).
-fn transfer(model: &StepModel, records: &mut [Record], next: Option<&Record>) -> Transfer {
+/// The block's affine map (module doc, fact 1), and the gains `C_k` it
+/// was made of if `keep` (indexed by sample; the block's last sample has
+/// none when the block ends the recording).
+fn transfer(
+    model: &StepModel,
+    records: &mut [Record],
+    next: Option<&Record>,
+    keep: bool,
+) -> (Transfer, Vec<Mat<M, M>>) {
+    let mut gains: Vec<Mat<M, M>> = Vec::new();
+    if keep {
+        gains.resize(records.len(), zeros());
+    }
     let mut offset = [0.0; M];
     let mut gain_ = if next.is_some() {
         identity::<M>()
     } else {
         zeros()
     };
-    backward(model, records, next, |_, _, c, update| {
+    let mut upto = 0;
+    backward(model, records, None, next, |k, _, c, update| {
         let mut d = [0.0; M];
         for (i, di) in d.iter_mut().enumerate() {
             *di = offset[i] + update[i];
         }
         offset = mul_vec(c, &d);
         gain_ = mul_dense(c, &gain_);
+        if let Some(g) = gains.get_mut(k) {
+            *g = *c;
+        }
+        upto = upto.max(k + 1);
     });
-    Transfer {
-        offset,
-        gain: gain_,
-    }
+    gains.truncate(upto);
+    (
+        Transfer {
+            offset,
+            gain: gain_,
+        },
+        gains,
+    )
 }
 
 /// The last sample handed out: its filtered and smoothed position and its
@@ -214,7 +263,7 @@ struct Handed {
 fn hand_out<E: FnMut(usize, &Record)>(
     model: &StepModel,
     start: usize,
-    records: &mut [Record],
+    (records, gains): (&mut [Record], Option<&[Mat<M, M>]>),
     next: Option<(&Record, [f64; M])>,
     scratch: &mut Vec<Option<[f64; M]>>,
     last: &mut Option<Handed>,
@@ -223,14 +272,20 @@ fn hand_out<E: FnMut(usize, &Record)>(
     let mut s = next.map_or([0.0; M], |(_, s)| s);
     scratch.clear();
     scratch.resize(records.len(), None);
-    backward(model, records, next.map(|(r, _)| r), |k, _, c, update| {
-        let mut d = [0.0; M];
-        for (i, di) in d.iter_mut().enumerate() {
-            *di = s[i] + update[i];
-        }
-        s = mul_vec(c, &d);
-        scratch[k] = Some(s);
-    });
+    backward(
+        model,
+        records,
+        gains,
+        next.map(|(r, _)| r),
+        |k, _, c, update| {
+            let mut d = [0.0; M];
+            for (i, di) in d.iter_mut().enumerate() {
+                *di = s[i] + update[i];
+            }
+            s = mul_vec(c, &d);
+            scratch[k] = Some(s);
+        },
+    );
     let dt = model.dt_s();
     for (i, (r, correction)) in records.iter_mut().zip(scratch.iter()).enumerate() {
         let filtered = r.position_m;
@@ -278,6 +333,24 @@ fn block_len(lag: usize) -> usize {
 pub(crate) fn smooth<A, E>(
     settings: &SmootherSettings,
     sample_rate_hz: f64,
+    filter: ZuptKalman,
+    n: usize,
+    advance: A,
+    emit: &mut E,
+) where
+    A: Fn(&mut ZuptKalman, usize) -> Record,
+    E: FnMut(usize, &Record),
+{
+    // Float-to-int casts saturate: an infinite lookahead is usize::MAX.
+    let lag = (settings.lookahead_s * sample_rate_hz) as usize;
+    smooth_lag(lag, lag <= KEEP_RECORDS_UP_TO, filter, n, advance, emit);
+}
+
+/// [`smooth`] with a lag of `lag` samples, keeping the blocks' records if
+/// `keep` or replaying them.
+fn smooth_lag<A, E>(
+    lag: usize,
+    keep: bool,
     mut filter: ZuptKalman,
     n: usize,
     advance: A,
@@ -287,8 +360,6 @@ pub(crate) fn smooth<A, E>(
     E: FnMut(usize, &Record),
 {
     let model = filter.model();
-    // Float-to-int casts saturate: an infinite lookahead is usize::MAX.
-    let lag = (settings.lookahead_s * sample_rate_hz) as usize;
     let block = block_len(lag);
     let mut blocks: VecDeque<Checkpoint> = VecDeque::new();
     let mut current: Vec<Record> = Vec::with_capacity(block);
@@ -308,7 +379,12 @@ pub(crate) fn smooth<A, E>(
         let record = advance(&mut filter, k);
         if k % block == 0 {
             if let Some(last) = blocks.back_mut() {
-                last.transfer = Some(transfer(&model, &mut current, Some(&record)));
+                let (t, gains) = transfer(&model, &mut current, Some(&record), keep);
+                last.transfer = Some(t);
+                if keep {
+                    let records = core::mem::replace(&mut current, Vec::with_capacity(block));
+                    last.kept = Some(Kept { records, gains });
+                }
             }
             blocks.push_back(Checkpoint::new(k, &filter, &record));
             current.clear();
@@ -321,15 +397,21 @@ pub(crate) fn smooth<A, E>(
                     .rev()
                     .skip(1)
                     .fold([0.0; M], |s, cp| apply(cp.transfer.as_ref(), &s));
-                let Some(oldest) = blocks.pop_front() else {
+                let Some(mut oldest) = blocks.pop_front() else {
                     break;
                 };
-                replay_block(&mut replay, &oldest, blocks[0].start);
                 let next = blocks[0].record();
+                let (records, gains) = match oldest.kept.as_mut() {
+                    Some(kept) => (&mut kept.records, Some(kept.gains.as_slice())),
+                    None => {
+                        replay_block(&mut replay, &oldest, blocks[0].start);
+                        (&mut replay, None)
+                    }
+                };
                 hand_out(
                     &model,
                     oldest.start,
-                    &mut replay,
+                    (records, gains),
                     Some((&next, s_next)),
                     &mut scratch,
                     &mut handed,
@@ -344,7 +426,8 @@ pub(crate) fn smooth<A, E>(
         return;
     };
     let mut s_starts: Vec<[f64; M]> = Vec::with_capacity(blocks.len() + 1);
-    let mut s = transfer(&model, &mut current, None).offset;
+    let (t, last_gains) = transfer(&model, &mut current, None, keep);
+    let mut s = t.offset;
     s_starts.push(s);
     for cp in blocks.iter().skip(1).rev() {
         s = apply(cp.transfer.as_ref(), &s);
@@ -357,15 +440,21 @@ pub(crate) fn smooth<A, E>(
         .map(|cp| cp.start)
         .chain([last.start])
         .collect();
-    for (i, cp) in blocks.iter().enumerate() {
-        let end = starts[i + 1];
-        replay_block(&mut replay, cp, end);
+    for i in 0..blocks.len() {
         let next = blocks.get(i + 1).unwrap_or(&last).record();
         let s_next = s_starts[s_starts.len() - 1 - i];
+        let cp = &mut blocks[i];
+        let (records, gains) = match cp.kept.as_mut() {
+            Some(kept) => (&mut kept.records, Some(kept.gains.as_slice())),
+            None => {
+                replay_block(&mut replay, cp, starts[i + 1]);
+                (&mut replay, None)
+            }
+        };
         hand_out(
             &model,
             cp.start,
-            &mut replay,
+            (records, gains),
             Some((&next, s_next)),
             &mut scratch,
             &mut handed,
@@ -375,7 +464,7 @@ pub(crate) fn smooth<A, E>(
     hand_out(
         &model,
         last.start,
-        &mut current,
+        (&mut current, keep.then_some(last_gains.as_slice())),
         None,
         &mut scratch,
         &mut handed,
@@ -519,6 +608,35 @@ mod tests {
         assert!(dv < 1e-11, "velocity {dv:e}");
         assert!(dq < 1e-11, "orientation {dq:e}");
         assert!(dp < 1e-10, "position {dp:e}");
+    }
+
+    #[test]
+    fn kept_and_replayed_blocks_hand_out_the_same_bits() {
+        // The filter is deterministic, so keeping the forward pass's
+        // records and gains must equal replaying them: exact equality.
+        let n = 3000;
+        let (acc, gyr, sigma) = inputs(n);
+        let ks = KalmanSettings::default();
+        let advance = |f: &mut ZuptKalman, k: usize| {
+            let step = if k > 0 {
+                f.propagate(acc[k], gyr[k])
+            } else {
+                Step::default()
+            };
+            let update = sigma[k].map_or([0.0; N], |s| f.zero_velocity(s));
+            f.record(step, update, sigma[k].is_some())
+        };
+        let out = |keep: bool| {
+            let filter = ZuptKalman::new(&ks, FS, Quat::IDENTITY, acc[0], gyr[0]).unwrap();
+            let mut v = Vec::new();
+            smooth_lag(400, keep, filter, n, advance, &mut |k, r: &Record| {
+                v.push((k, r.position_m, r.velocity_m_s, r.orientation));
+            });
+            v
+        };
+        let kept = out(true);
+        assert_eq!(kept.len(), n);
+        assert_eq!(kept, out(false));
     }
 
     #[test]
