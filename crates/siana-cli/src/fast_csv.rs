@@ -27,27 +27,25 @@ pub fn decimal(b: &[u8]) -> Option<f64> {
         Some((b'+', rest)) => (false, rest),
         _ => (false, b),
     };
+    if digits.len() > 20 {
+        return None;
+    }
+    // At most 19 digits (and one point): the mantissa fits in a u64.
     let mut mantissa: u64 = 0;
-    let mut count = 0usize;
-    let mut decimals: Option<usize> = None;
-    for &c in digits {
-        match c {
-            b'0'..=b'9' => {
-                count += 1;
-                if count > 19 {
-                    return None;
-                }
-                mantissa = mantissa * 10 + u64::from(c - b'0');
-                if let Some(d) = decimals.as_mut() {
-                    *d += 1;
-                }
-            }
-            b'.' if decimals.is_none() => decimals = Some(0),
-            _ => return None,
+    let mut point = digits.len();
+    for (i, &c) in digits.iter().enumerate() {
+        let d = c.wrapping_sub(b'0');
+        if d < 10 {
+            mantissa = mantissa * 10 + u64::from(d);
+        } else if c == b'.' && point == digits.len() {
+            point = i;
+        } else {
+            return None;
         }
     }
-    let decimals = decimals.unwrap_or(0);
-    if count == 0 || mantissa >= 1 << 53 || decimals >= POW10.len() {
+    let count = digits.len() - usize::from(point < digits.len());
+    let decimals = digits.len().saturating_sub(point + 1);
+    if count == 0 || count > 19 || mantissa >= 1 << 53 || decimals >= POW10.len() {
         return None;
     }
     let v = mantissa as f64 / POW10[decimals];
@@ -65,6 +63,11 @@ pub fn records<const K: usize>(
 ) -> Option<Vec<[f64; K]>> {
     let bytes = body.as_bytes();
     let n = bytes.len();
+    // For each field of a record, the bit set of the row slots it fills.
+    let mut slots = vec![0u32; width];
+    for (slot, &c) in columns.iter().enumerate() {
+        *slots.get_mut(c)? |= 1 << slot;
+    }
     let mut rows = Vec::with_capacity(n / 48);
     let mut pos = 0;
     while pos < n {
@@ -106,7 +109,8 @@ pub fn records<const K: usize>(
                 _ => return None,
             };
             pos += 1;
-            if columns.contains(&field) {
+            let mask = slots.get(field).copied().unwrap_or(0);
+            if mask != 0 {
                 let f = bytes[start..end].trim_ascii();
                 let v = match decimal(f) {
                     Some(x) => x,
@@ -118,8 +122,8 @@ pub fn records<const K: usize>(
                         x
                     }
                 };
-                for (slot, &c) in row.iter_mut().zip(&columns) {
-                    if c == field {
+                for (i, slot) in row.iter_mut().enumerate() {
+                    if mask & (1 << i) != 0 {
                         *slot = v;
                     }
                 }
