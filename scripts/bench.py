@@ -125,11 +125,11 @@ def gaitmap(csv, kind, fs, reps=3):
     return json.loads(r.stdout.strip().splitlines()[-1])
 
 
-def callgrind(csv, args):
+def callgrind(csv, args, binary=SIANA):
     """Instructions of the whole `siana analyze` process (valgrind counts
     instructions: the same on a busy machine)."""
     r = subprocess.run(["valgrind", "--tool=callgrind", "--callgrind-out-file=/dev/null",
-                        str(SIANA), "analyze", str(csv), "-q"] + args,
+                        str(binary), "analyze", str(csv), "-q"] + args,
                        capture_output=True, text=True, check=True)
     return int(re.search(r"Collected : (\d+)", r.stderr).group(1))
 
@@ -159,6 +159,9 @@ def main():
     rows.append(("simulated 1-hour run (3.5 m/s, 400 Hz, gaitmap frame)", hour,
                  ["--preset", "gaitmap", "--rate", "400"], "gaitmap", 400.0, "simulated-hour"))
     baseline = os.environ.get("BASELINE")
+    base_label = "before" + (f" (commit `{os.environ['BASELINE_COMMIT']}`)"
+                             if os.environ.get("BASELINE_COMMIT") else "")
+    load_start = os.getloadavg()[0]
 
     results = []
     for label, csv, args, kind, fs, cid in rows:
@@ -175,6 +178,8 @@ def main():
     ten = simulate("ten-minutes", 900, "siana")
     n_ten = samples_in(ten)
     instr = callgrind(ten, [])
+    instr_base = callgrind(ten, [], baseline) if baseline else None
+    load_end = os.getloadavg()[0]
     cal = json.loads((OUT / "calibration.json").read_text())
     cal_t = {f"{s}/{k}": estimate_s("calibration", s, k)
              for s in ("closed-form", "qhadam") for k in ("realistic", "ideal")}
@@ -187,12 +192,15 @@ def main():
       "throughput`, then scripts/bench.py); do not edit by hand, re-run it. Every number "
       "below comes from the same run, on one core (`taskset -c 0`).\n")
     w(f"Machine: {m['cpu']}, {m['cores']} cores (shared with other work), Linux {m['kernel']}, "
-      f"{m['rustc']}, Python {m['python']}. Code at commit `{m['commit']}`, {m['date']}.\n")
+      f"{m['rustc']}, Python {m['python']}. Code at commit `{m['commit']}`, {m['date']}. "
+      f"Load average {load_start:.1f} at the start, {load_end:.1f} at the end of the run (other "
+      "work on the machine slows every timing alike; the ratios and callgrind's instruction "
+      "counts are what to compare).\n")
 
     w("## Batch throughput of the default method (gyro-zupt), one core\n")
     hdr = "| recording | samples | in-process s | samples/s | whole `siana analyze` s | samples/s | peak RSS MiB |"
     if baseline:
-        hdr += " before (whole process) s |"
+        hdr += f" {base_label}, whole process s |"
     w(hdr)
     w("|" + "---|" * (hdr.count("|") - 1))
     for r in results:
@@ -247,6 +255,9 @@ def main():
     w("|---|---|---|---|---|")
     w(f"| batch `siana analyze` (whole process), simulated 10-minute run, 400 Hz | {n_ten:,} | "
       f"{instr:,} | {instr / n_ten:,.0f} | {met(instr / n_ten <= TARGET_INSTR_SAMPLE)} (batch, not the streaming target) |")
+    if instr_base:
+        w(f"| the same, {base_label} | {n_ten:,} | {instr_base:,} | {instr_base / n_ten:,.0f} | "
+          f"{instr_base / instr:.2f}× the instructions of this commit |")
     if not stream:
         w("| streaming driver | — | — | pending | pending: `valgrind --tool=callgrind "
           "target/release/siana analyze --stream target/bench/ten-minutes.csv -q` once "
