@@ -18,9 +18,13 @@ metrics per stride and in total.\n\n\
 Input is a CSV file with the columns acc_x, acc_y, acc_z, gyr_x, gyr_y, gyr_z (time_s optional, \
 other columns ignored). Start the recording with a few seconds standing still.",
     after_help = "Examples:\n  \
-siana analyze run.csv                          device format (mG, mdeg/s, 400 Hz)\n  \
+siana analyze run.csv                              device format (mG, mdeg/s, 400 Hz)\n  \
 siana analyze walk.csv --preset pyshoe --json out.json --csv strides.csv\n  \
-siana calibrate rest.csv --out calib.json && siana analyze run.csv --calibration calib.json --mass 70\n\n\
+siana calibrate rest.csv --out calib.json && siana analyze run.csv --calibration calib.json --mass 70\n  \
+siana analyze run.csv --mass 70 --report run.html  one HTML page with the plots\n  \
+siana analyze season/ --out-dir out/               a batch: out/NAME.json, out/summary.csv\n  \
+siana completions bash > ~/.local/share/bash-completion/completions/siana\n\n\
+Input formats: docs/input.md; output keys: docs/output.md; metrics: docs/metrics.md.\n\
 Exit codes: 0 success, 2 bad usage or bad input, 1 internal error."
 )]
 pub struct Cli {
@@ -28,11 +32,18 @@ pub struct Cli {
     pub command: Command,
 }
 
+// Parsed once per run: the size difference of the variants does not matter.
+#[allow(clippy::large_enum_variant)]
 #[derive(Subcommand, Debug)]
 pub enum Command {
-    /// Compute events and the 14 gait metrics of a recording.
+    /// Compute events and the 14 gait metrics of a recording (or a batch).
+    #[command(after_help = crate::commands::batch::ANALYZE_EXAMPLES)]
     Analyze(AnalyzeArgs),
     /// Calibrate the sensor from a standing rest and save the calibration.
+    #[command(after_help = "Examples:\n  \
+siana calibrate rest.csv --out calib.json\n  \
+siana calibrate walk.csv --preset pyshoe --rest 0:4 --out calib.json\n  \
+siana analyze run.csv --calibration calib.json --mass 70")]
     Calibrate(CalibrateArgs),
     /// Compare an analysis (`analyze --json`) with a reference: events,
     /// metrics, detection rates, Bland–Altman.
@@ -72,6 +83,9 @@ siana accuracy --check          fail if the committed report is stale (CI)\n  \
 siana accuracy --speeds 3 --seeds 1 --out /tmp/quick.md --plots /tmp/plots"
     )]
     Accuracy(AccuracyArgs),
+    /// Print a shell completion script (bash, zsh, fish, elvish, powershell).
+    #[command(after_help = crate::commands::completions::EXAMPLES)]
+    Completions(crate::commands::completions::CompletionsArgs),
 }
 
 #[derive(Args, Debug)]
@@ -245,8 +259,16 @@ pub struct CalibrationArgs {
 
 #[derive(Args, Debug)]
 pub struct AnalyzeArgs {
-    /// Recording (CSV).
-    pub input: PathBuf,
+    /// Recording (CSV); several files or directories (their *.csv
+    /// recordings) make a batch run, which needs --out-dir;
+    /// `-` reads standard input (with --stream).
+    #[arg(required = true, value_name = "INPUT")]
+    pub inputs: Vec<PathBuf>,
+    /// Analyse in bounded memory as the samples arrive (the on-device
+    /// driver): one JSON line per stride the moment it completes, then a
+    /// summary line (docs/streaming.md).
+    #[arg(long)]
+    pub stream: bool,
     #[command(flatten)]
     pub frame: FrameArgs,
     #[command(flatten)]
@@ -284,9 +306,11 @@ pub struct AnalyzeArgs {
     /// Print `timing STAGE SECONDS` lines to stderr.
     #[arg(long)]
     pub timings: bool,
-    /// Print nothing on stdout (files are still written).
+    /// Print nothing on stdout and no progress bar (files are still written).
     #[arg(long, short)]
     pub quiet: bool,
+    #[command(flatten)]
+    pub tool: crate::commands::batch::ToolArgs,
 }
 
 #[derive(Args, Debug)]

@@ -5,10 +5,11 @@
 
 mod cli;
 mod commands;
-mod error;
-mod fast_csv;
-mod input;
-mod output;
+mod html;
+
+// Formats and errors live in the library (src/lib.rs), shared with the
+// Python package.
+use siana_cli::{error, input, output};
 
 use clap::Parser;
 
@@ -20,6 +21,7 @@ fn main() {
         cli::Command::Evaluate(args) => commands::evaluate::run(&args),
         cli::Command::Simulate(args) => commands::simulate::run(&args),
         cli::Command::Accuracy(args) => commands::accuracy::run(&args),
+        cli::Command::Completions(args) => commands::completions::run(&args),
     };
     if let Err(err) = result {
         if error::is_broken_pipe(&err) {
