@@ -5,6 +5,6 @@
 //! either gives the same bytes.
 
 pub mod error;
-mod fast_csv;
+pub mod fast_csv;
 pub mod input;
 pub mod output;

@@ -143,8 +143,9 @@ pub fn run(args: &AnalyzeArgs) -> anyhow::Result<()> {
         };
         let value = |i: usize, col: &str| -> Result<f64, UsageError> {
             let raw = fields.get(i).copied().unwrap_or("");
-            raw.parse::<f64>()
-                .ok()
+            // The exact fast path for plain decimals, else the parser.
+            siana_cli::fast_csv::decimal(raw.as_bytes())
+                .or_else(|| raw.parse::<f64>().ok())
                 .filter(|v| v.is_finite())
                 .ok_or_else(|| {
                     UsageError(format!(
