@@ -9,6 +9,7 @@ import json
 import os
 import platform
 import re
+import resource
 import statistics
 import subprocess
 import sys
@@ -76,18 +77,29 @@ def samples_in(csv):
         return sum(1 for _ in f) - 1
 
 
-def whole_process(binary, csv, args):
-    """Median wall time of the whole `siana analyze` process on one core,
-    after one warm-up run (file in the page cache), and its peak RSS."""
-    cmd = ONE_CORE + [str(binary), "analyze", str(csv), "-q"] + args
+def cpu_time(cmd):
+    """CPU time (user + system) of one run of `cmd`, s: on a shared machine
+    it depends far less on the other work than the wall time does."""
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
     subprocess.run(cmd, check=True, capture_output=True)
-    times = []
-    for _ in range(REPS):
-        t = time.perf_counter()
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+
+
+def whole_process(binaries, csv, args):
+    """Median CPU time of the whole `siana analyze` process on one core for
+    each binary, runs interleaved (A B A B ...) so that both see the same
+    machine, after a warm-up run each; and each one's peak RSS."""
+    cmds = [ONE_CORE + [str(b), "analyze", str(csv), "-q"] + args for b in binaries]
+    for cmd in cmds:
         subprocess.run(cmd, check=True, capture_output=True)
-        times.append(time.perf_counter() - t)
-    rss = sh(["/usr/bin/time", "-f", "%M"] + cmd).stderr.strip().splitlines()[-1]
-    return statistics.median(times), int(rss)
+    times = [[] for _ in cmds]
+    for _ in range(REPS):
+        for t, cmd in zip(times, cmds):
+            t.append(cpu_time(cmd))
+    rss = [int(sh(["/usr/bin/time", "-f", "%M"] + cmd).stderr.strip().splitlines()[-1])
+           for cmd in cmds]
+    return [(statistics.median(t), r) for t, r in zip(times, rss)]
 
 
 GAITMAP_SNIPPET = r"""
@@ -107,13 +119,14 @@ if kind == "pyshoe":
 else:
     data = raw[cols].copy()  # already gaitmap's frame and units
 RtsKalman().estimate(data.iloc[:2048], sampling_rate_hz=fs)  # warm-up: numba compiles
-times = []
+times, walls = [], []
 for _ in range(reps):
-    t = time.perf_counter()
+    t, w = time.process_time(), time.perf_counter()
     RtsKalman().estimate(data, sampling_rate_hz=fs)
-    times.append(time.perf_counter() - t)
+    times.append(time.process_time() - t)
+    walls.append(time.perf_counter() - w)
 print(json.dumps({"version": gaitmap.__version__, "samples": len(data),
-                  "time_s": statistics.median(times)}))
+                  "time_s": statistics.median(times), "wall_s": statistics.median(walls)}))
 """
 
 
@@ -207,8 +220,8 @@ def main():
     for label, csv, args, kind, fs, cid in rows:
         n = samples_in(csv)
         inproc = estimate_s("batch", "gyro-zupt", cid)
-        whole, rss = whole_process(SIANA, csv, args)
-        base = whole_process(baseline, csv, args) if baseline else None
+        runs = whole_process([SIANA] + ([baseline] if baseline else []), csv, args)
+        (whole, rss), base = runs[0], (runs[1] if baseline else None)
         gm = gaitmap(csv, kind, fs)
         results.append(dict(label=label, n=n, inproc=inproc, whole=whole, rss=rss,
                             base=base, gm=gm))
@@ -255,22 +268,24 @@ def main():
             line += f" {r['base'][0]:.4f} ({fmt_rate(r['n'] / r['base'][0])}/s) |"
         w(line)
     w("")
-    w("In-process: `siana_core::pipeline::analyze` on the series in memory (criterion median). "
-      "Whole process: wall time of `siana analyze FILE -q` (CSV reading, calibration, analysis, "
-      f"exit), median of {REPS} after a warm-up run, timed by the script.\n")
+    w("In-process: `siana_core::pipeline::analyze` on the series in memory (criterion median, "
+      "wall time). Whole process: CPU time (user + system) of `siana analyze FILE -q` (CSV "
+      f"reading, calibration, analysis, exit), median of {REPS} after a warm-up run"
+      + (", interleaved with the runs of the older binary" if baseline else "") + ".\n")
 
     w("## Against gaitmap 2.6 (`RtsKalman`), one core\n")
-    w("| recording | gaitmap RtsKalman s | samples/s | whole `siana analyze` s | siana faster by |")
+    w("| recording | gaitmap RtsKalman CPU s (wall s) | samples/s | whole `siana analyze` CPU s | siana faster by |")
     w("|---|---|---|---|---|")
     for r in results:
         g = r["gm"]["time_s"]
-        w(f"| {r['label']} | {g:.3f} | {fmt_rate(r['n'] / g)} | {r['whole']:.4f} | {g / r['whole']:.0f}× |")
+        w(f"| {r['label']} | {g:.3f} ({r['gm']['wall_s']:.3f}) | {fmt_rate(r['n'] / g)} | {r['whole']:.4f} | {g / r['whole']:.1f}× |")
     w("")
     w(f"gaitmap {results[-1]['gm']['version']} from PyPI in a venv (target/bench/venv), called "
       "in-process as `RtsKalman().estimate(data, sampling_rate_hz=fs)` with default settings on a "
       "DataFrame of acc_x..gyr_z in its foot sensor frame (m/s², deg/s; the PyShoe trial turned "
       "180° about X, the simulated hour written in that frame by `siana simulate --preset gaitmap`), "
-      "after a warm-up call on the first 2048 samples (numba compiles); median of 3; "
+      "after a warm-up call on the first 2048 samples (numba compiles); CPU time of the "
+      "Python process (`time.process_time`) around the call, median of 3; "
       "NUMBA_NUM_THREADS=1. It does the trajectory only (no events, no metrics); siana's time is "
       "its whole process including reading the CSV.\n")
 
@@ -333,8 +348,15 @@ def main():
     rate_in = hour_r["n"] / hour_r["inproc"]
     rate_whole = hour_r["n"] / hour_r["whole"]
     vs = hour_r["gm"]["time_s"] / hour_r["whole"]
+    instr_rate = instr / n_ten * rate_whole
     w(f"- ≥ 5 M samples/s batch, 1-hour run, one core: {met(rate_in >= TARGET_SAMPLES_S)} — "
-      f"{fmt_rate(rate_in)} samples/s in process, {fmt_rate(rate_whole)} samples/s for the whole process.")
+      f"{fmt_rate(rate_in)} samples/s in process, {fmt_rate(rate_whole)} samples/s for the whole process. "
+      f"At this machine's ≈ {instr_rate / 1e9:.1f} G instructions/s (batch instructions per sample × "
+      f"the whole process's rate), 5 M samples/s would need ≈ {instr_rate / TARGET_SAMPLES_S:,.0f} "
+      f"instructions per sample for everything, CSV text included; batch takes {instr / n_ten:,.0f}: "
+      "a 9-state error-state filter and a 6-state fixed-lag RTS smoother in f64 (a 6×6 Cholesky "
+      "solve per sample), stance and cycle detection with zero-phase filters, and ≈ 86 bytes of "
+      "CSV per sample. The streaming driver (f32, causal) does its part in the budget.")
     w(f"- ≥ 50× gaitmap RtsKalman on the 1-hour run (whole siana process): {met(vs >= TARGET_VS_GAITMAP)} — {vs:.0f}×.")
     t_cal = cal_t["closed-form/realistic"]
     w(f"- calibration ≤ 5 ms: {met(t_cal <= CAL_BUDGET_S)} — {t_cal * 1e3:.2f} ms; losses ≤ thresholds: "
