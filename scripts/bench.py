@@ -256,9 +256,9 @@ def main():
       "counts are what to compare).\n")
 
     w("## Batch throughput of the default method (gyro-zupt), one core\n")
-    hdr = "| recording | samples | in-process s | samples/s | whole `siana analyze` s | samples/s | peak RSS MiB |"
+    hdr = "| recording | samples | in-process s | samples/s | whole `siana analyze` CPU s | samples/s | peak RSS MiB |"
     if baseline:
-        hdr += f" {base_label}, whole process s |"
+        hdr += f" {base_label}, whole process CPU s |"
     w(hdr)
     w("|" + "---|" * (hdr.count("|") - 1))
     for r in results:
