@@ -95,8 +95,7 @@ pub fn run(args: &AnalyzeArgs) -> anyhow::Result<()> {
     let reader: Box<dyn BufRead> = if name == "-" {
         Box::new(BufReader::new(std::io::stdin()))
     } else {
-        let f =
-            File::open(input).map_err(|e| UsageError(format!("{name}: cannot read: {e}")))?;
+        let f = File::open(input).map_err(|e| UsageError(format!("{name}: cannot read: {e}")))?;
         Box::new(BufReader::new(f))
     };
     let fs = frame.sample_rate_hz;
