@@ -170,8 +170,16 @@ pub fn read_csv(path: &Path) -> Result<RawRecording, UsageError> {
 
 /// Parses CSV text; `name` is used in error messages.
 pub fn parse_csv(text: &str, name: &str) -> Result<RawRecording, UsageError> {
+    parse_csv_with(text, name, true)
+}
+
+/// [`parse_csv`], with or without the plain-file fast path
+/// ([`fast_csv`](crate::fast_csv): same numbers, the csv crate's errors).
+fn parse_csv_with(text: &str, name: &str, fast: bool) -> Result<RawRecording, UsageError> {
     let mut reader = csv::ReaderBuilder::new()
-        .trim(csv::Trim::All)
+        // Fields are trimmed below, in place: csv's Trim::All copies every
+        // record (a quarter of `siana analyze`'s time).
+        .trim(csv::Trim::Headers)
         .comment(Some(b'#'))
         .from_reader(text.as_bytes());
     let headers = reader
@@ -193,24 +201,51 @@ pub fn parse_csv(text: &str, name: &str) -> Result<RawRecording, UsageError> {
         })?;
     }
     let time_idx = find("time_s");
+    let body = text.get(reader.position().byte() as usize..).unwrap_or("");
+    if let Some(rows) = fast
+        .then(|| {
+            let t = time_idx.unwrap_or(idx[0]);
+            let cols = [idx[0], idx[1], idx[2], idx[3], idx[4], idx[5], t];
+            crate::fast_csv::records(body, headers.len(), cols)
+        })
+        .flatten()
+        .filter(|rows| !rows.is_empty())
+    {
+        return Ok(RawRecording {
+            acc: rows.iter().map(|r| [r[0], r[1], r[2]]).collect(),
+            gyr: rows.iter().map(|r| [r[3], r[4], r[5]]).collect(),
+            time_s: time_idx.map(|_| rows.iter().map(|r| r[6]).collect()),
+        });
+    }
     let mut rec = RawRecording {
         time_s: time_idx.map(|_| Vec::new()),
         ..RawRecording::default()
     };
-    for result in reader.records() {
-        let record = result.map_err(|e| {
+    // One record reused for every row: no allocation per sample.
+    let mut record = csv::ByteRecord::new();
+    loop {
+        let more = reader.read_byte_record(&mut record).map_err(|e| {
             let line = e.position().map(|p| p.line()).unwrap_or(0);
             UsageError(format!("{name}: line {line}: {e}"))
         })?;
+        if !more {
+            break;
+        }
         let line = record.position().map(|p| p.line()).unwrap_or(0);
         let field = |i: usize, col: &str| -> Result<f64, UsageError> {
-            let raw = record.get(i).unwrap_or("");
-            let v: f64 = raw.parse().map_err(|_| {
-                UsageError(format!(
-                    "{name}: line {line}, column '{col}': '{raw}' is not a number"
-                ))
-            })?;
+            let bytes = record.get(i).unwrap_or(b"").trim_ascii();
+            let raw = || String::from_utf8_lossy(bytes);
+            let v: f64 = std::str::from_utf8(bytes)
+                .ok()
+                .and_then(|t| t.parse().ok())
+                .ok_or_else(|| {
+                    UsageError(format!(
+                        "{name}: line {line}, column '{col}': '{}' is not a number",
+                        raw()
+                    ))
+                })?;
             if !v.is_finite() {
+                let raw = raw();
                 return Err(UsageError(format!(
                     "{name}: line {line}, column '{col}': '{raw}' is not finite"
                 )));
@@ -326,6 +361,31 @@ mod tests {
         assert_eq!(rec.acc, vec![[1.0, 2.0, 3.0]]);
         assert_eq!(rec.gyr, vec![[4.0, 5.0, 6.0]]);
         assert!(rec.time_s.is_none());
+    }
+
+    #[test]
+    fn the_fast_path_reads_what_the_csv_crate_reads() {
+        let example = concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples/pyshoe-jog.csv");
+        let text = std::fs::read_to_string(example).unwrap();
+        let crlf = "# device 7\r\ntime_s, acc_x,acc_y,acc_z,gyr_x,gyr_y,gyr_z\r\n\r\n0.0025, -7.5,1e2,3,4,5,6\r\n# pause\r\n0.005,1,2,3,4,5,+6\r\n";
+        for t in [text.as_str(), crlf] {
+            let (fast, slow) = (parse_csv_with(t, "f", true), parse_csv_with(t, "s", false));
+            let (fast, slow) = (fast.unwrap(), slow.unwrap());
+            // Bits, not tolerance: the fast path must change nothing.
+            let bits = |r: &RawRecording| {
+                let mut v: Vec<u64> = r
+                    .acc
+                    .iter()
+                    .chain(&r.gyr)
+                    .flatten()
+                    .map(|x| x.to_bits())
+                    .collect();
+                v.extend(r.time_s.iter().flatten().map(|x| x.to_bits()));
+                v
+            };
+            assert_eq!(bits(&fast), bits(&slow));
+            assert!(!fast.acc.is_empty() && fast.time_s.is_some());
+        }
     }
 
     #[test]

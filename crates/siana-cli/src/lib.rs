@@ -5,5 +5,6 @@
 //! either gives the same bytes.
 
 pub mod error;
+pub mod fast_csv;
 pub mod input;
 pub mod output;
