@@ -5,9 +5,11 @@
 
 mod cli;
 mod commands;
-mod error;
-mod input;
 mod output;
+
+// The reader and the error type live in the library (src/lib.rs) so the
+// fuzz targets can call them; `crate::input` / `crate::error` stay valid.
+use siana_cli::{error, input};
 
 use clap::Parser;
 

@@ -5,7 +5,7 @@ use std::time::Instant;
 use serde::{Deserialize, Serialize};
 use siana_core::pipeline::{calibrate_series, CalibrationResult};
 
-use super::{calibration_settings, rest_arg, write_file};
+use super::{calibration_settings, rest_arg, write_output};
 use crate::cli::CalibrateArgs;
 use crate::error::UsageError;
 use crate::input;
@@ -56,7 +56,11 @@ pub fn load(path: &std::path::Path) -> Result<CalibrationResult, UsageError> {
 
 pub fn run(args: &CalibrateArgs) -> anyhow::Result<()> {
     let frame = args.frame.frame()?;
-    let series = input::load(&args.input, &frame)?;
+    let recording = input::load_recording(&args.input, &frame, &args.frame.csv()?)?;
+    for w in &recording.warnings {
+        eprintln!("siana: warning: {w}");
+    }
+    let series = recording.series;
     let rest = rest_arg(&args.calibration, &series)?;
     let t = Instant::now();
     let result = calibrate_series(&series, &calibration_settings(&args.calibration), rest)
@@ -72,7 +76,7 @@ pub fn run(args: &CalibrateArgs) -> anyhow::Result<()> {
     };
     let mut bytes = serde_json::to_vec_pretty(&file)?;
     bytes.push(b'\n');
-    write_file(&args.out, &bytes)?;
+    write_output(&args.out, &bytes, &[args.input.as_path()])?;
     let r = &result.report;
     println!(
         "calibrated from rest {:.2}–{:.2} s: accelerometer loss {:.3e} → {:.3e} ({} iterations), gyroscope loss {:.3e} → {:.3e} ({} iterations); saved {}",

@@ -4,6 +4,7 @@ pub mod accuracy;
 pub mod analyze;
 pub mod calibrate;
 pub mod evaluate;
+pub mod gaps;
 pub mod simulate;
 
 use std::io::IsTerminal;
@@ -129,9 +130,15 @@ impl Observer for Watch {
     }
 }
 
-/// Writes a whole output file, naming it on failure (a path the user gave
-/// that cannot be written is bad usage: exit 2).
+/// Writes a whole output file atomically (temporary file + rename: an
+/// existing file is replaced whole or not at all), naming it on failure (a
+/// path the user gave that cannot be written is bad usage: exit 2).
 pub fn write_file(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
-    std::fs::write(path, bytes)
-        .map_err(|e| UsageError(format!("{}: cannot write: {e}", path.display())).into())
+    Ok(siana_cli::atomic::write_atomic(path, bytes)?)
+}
+
+/// [`write_file`], refusing an output that is one of the `inputs`.
+pub fn write_output(path: &Path, bytes: &[u8], inputs: &[&Path]) -> anyhow::Result<()> {
+    siana_cli::atomic::refuse_overwriting_input(path, inputs)?;
+    write_file(path, bytes)
 }

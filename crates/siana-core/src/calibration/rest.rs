@@ -294,7 +294,7 @@ pub fn detect_rest(series: &ImuSeries, settings: &RestSettings) -> Result<RestPe
         );
     }
     msg +=
-        "; give the rest period explicitly with --rest START_S:END_S, or reuse a saved calibration";
+        "; give the rest period explicitly with --rest START_S:END_S, or reuse a saved calibration with --calibration FILE (from `siana calibrate`)";
     Err(CoreError::input(msg))
 }
 

@@ -1,12 +1,19 @@
 //! Reading a recording: CSV columns, presets and unit/axis overrides.
 
-use std::fs::File;
-use std::io::Read;
+pub mod checks;
+pub mod reader;
+pub mod time;
+
 use std::path::Path;
 
 use siana_core::sensor::{AccUnit, AxisMap, GyroUnit, ImuSeries, SensorFrameSettings, SignedAxis};
 
+pub use checks::{check_range, MAX_ACC_M_S2, MAX_GYRO_RAD_S};
+
 use crate::error::UsageError;
+
+pub use reader::{parse_csv, parse_reader, read_csv, CsvOptions, RawRecording, COLUMNS};
+pub use time::{check_time, Gap};
 
 /// Named input conventions (`--preset`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum, serde::Serialize)]
@@ -81,6 +88,25 @@ pub struct FrameArgs {
     /// the device's chirality change).
     #[arg(long)]
     pub left_handed: bool,
+    /// Field delimiter of the CSV: ',' ';' or 'tab' [default: detected from
+    /// the header line].
+    #[arg(long, value_name = "CHAR", value_parser = parse_delimiter)]
+    pub delimiter: Option<u8>,
+    /// Numbers use a decimal comma (1,25); needs a delimiter other than ','
+    /// [default: accepted whenever the delimiter is not ','].
+    #[arg(long)]
+    pub decimal_comma: bool,
+}
+
+/// `--delimiter`: one ASCII character, or `tab`.
+fn parse_delimiter(text: &str) -> Result<u8, String> {
+    match text {
+        "tab" | "\\t" | "\t" => Ok(b'\t'),
+        t if t.len() == 1 && t.is_ascii() && t != "\"" && t != "#" => Ok(t.as_bytes()[0]),
+        _ => Err(format!(
+            "'{text}' is not a delimiter: give one character such as ',' or ';', or 'tab'"
+        )),
+    }
 }
 
 impl FrameArgs {
@@ -112,6 +138,16 @@ impl FrameArgs {
         }
         f.validate().map_err(|e| UsageError(format!("{e}")))?;
         Ok(f)
+    }
+
+    /// The CSV options (`--delimiter`, `--decimal-comma`), validated.
+    pub fn csv(&self) -> Result<CsvOptions, UsageError> {
+        let o = CsvOptions {
+            delimiter: self.delimiter,
+            decimal_comma: self.decimal_comma,
+        };
+        o.validate()?;
+        Ok(o)
     }
 }
 
@@ -149,170 +185,54 @@ pub fn parse_axes(text: &str) -> Result<AxisMap, UsageError> {
     Ok(map)
 }
 
-/// A recording as read: raw rows in input units and axes.
-#[derive(Debug, Clone, Default)]
-pub struct RawRecording {
-    pub acc: Vec<[f64; 3]>,
-    pub gyr: Vec<[f64; 3]>,
-    pub time_s: Option<Vec<f64>>,
+/// A recording loaded for analysis: the series in the local frame (SI),
+/// the gaps of its `time_s` column and the warnings to show.
+#[derive(Debug, Clone)]
+pub struct Recording {
+    pub series: ImuSeries,
+    pub gaps: Vec<Gap>,
+    pub warnings: Vec<String>,
+    /// File line of the first sample.
+    pub first_line: u64,
 }
 
-const COLUMNS: [&str; 6] = ["acc_x", "acc_y", "acc_z", "gyr_x", "gyr_y", "gyr_z"];
-
-/// Reads the CSV at `path`. Errors name the file, line and column.
-pub fn read_csv(path: &Path) -> Result<RawRecording, UsageError> {
-    let mut text = String::new();
-    File::open(path)
-        .and_then(|mut f| f.read_to_string(&mut text))
-        .map_err(|e| UsageError(format!("{}: cannot read: {e}", path.display())))?;
-    parse_csv(&text, &path.display().to_string())
-}
-
-/// Parses CSV text; `name` is used in error messages.
-pub fn parse_csv(text: &str, name: &str) -> Result<RawRecording, UsageError> {
-    let mut reader = csv::ReaderBuilder::new()
-        .trim(csv::Trim::All)
-        .comment(Some(b'#'))
-        .from_reader(text.as_bytes());
-    let headers = reader
-        .headers()
-        .map_err(|e| UsageError(format!("{name}: line 1: cannot read the header: {e}")))?
-        .clone();
-    let find = |col: &str| headers.iter().position(|h| h.eq_ignore_ascii_case(col));
-    let mut idx = [0usize; 6];
-    for (slot, col) in idx.iter_mut().zip(COLUMNS) {
-        *slot = find(col).ok_or_else(|| {
-            let hint = if headers.len() == 1 && headers.get(0).is_some_and(|h| h.contains(';') || h.contains('\t')) {
-                " — the file seems to use ';' or tabs; siana reads comma-separated values"
-            } else {
-                ""
-            };
-            UsageError(format!(
-                "{name}: line 1: the header has no column '{col}' (it needs acc_x, acc_y, acc_z, gyr_x, gyr_y, gyr_z; time_s is optional){hint}"
-            ))
-        })?;
-    }
-    let time_idx = find("time_s");
-    let mut rec = RawRecording {
-        time_s: time_idx.map(|_| Vec::new()),
-        ..RawRecording::default()
-    };
-    for result in reader.records() {
-        let record = result.map_err(|e| {
-            let line = e.position().map(|p| p.line()).unwrap_or(0);
-            UsageError(format!("{name}: line {line}: {e}"))
-        })?;
-        let line = record.position().map(|p| p.line()).unwrap_or(0);
-        let field = |i: usize, col: &str| -> Result<f64, UsageError> {
-            let raw = record.get(i).unwrap_or("");
-            let v: f64 = raw.parse().map_err(|_| {
-                UsageError(format!(
-                    "{name}: line {line}, column '{col}': '{raw}' is not a number"
-                ))
-            })?;
-            if !v.is_finite() {
-                return Err(UsageError(format!(
-                    "{name}: line {line}, column '{col}': '{raw}' is not finite"
-                )));
-            }
-            Ok(v)
-        };
-        let mut v = [0.0; 6];
-        for k in 0..6 {
-            v[k] = field(idx[k], COLUMNS[k])?;
-        }
-        rec.acc.push([v[0], v[1], v[2]]);
-        rec.gyr.push([v[3], v[4], v[5]]);
-        if let (Some(ti), Some(times)) = (time_idx, rec.time_s.as_mut()) {
-            times.push(field(ti, "time_s")?);
-        }
-    }
-    if rec.acc.is_empty() {
-        return Err(UsageError(format!(
-            "{name}: the file has a header but no samples"
-        )));
-    }
-    Ok(rec)
-}
-
-/// Checks a `time_s` column against the sample rate: strictly increasing,
-/// mean period within 1 % of 1/rate, no gap longer than 1.5 periods (the
-/// pipeline assumes uniform sampling).
-pub fn check_time(times: &[f64], rate_hz: f64, name: &str) -> Result<(), UsageError> {
-    if times.len() < 2 {
-        return Ok(());
-    }
-    let period = 1.0 / rate_hz;
-    for (k, w) in times.windows(2).enumerate() {
-        let dt = w[1] - w[0];
-        if dt.is_nan() || dt <= 0.0 || dt > 1.5 * period {
-            // +2: the header is line 1 and k is the earlier of the two rows.
-            return Err(UsageError(format!(
-                "{name}: line {}, column 'time_s': step of {dt:.6} s after {:.6} s; at {rate_hz} Hz each step should be {period:.6} s \
-                 (samples missing, out of order, or a wrong --rate)",
-                k + 3,
-                w[0]
-            )));
-        }
-    }
-    let mean = (times[times.len() - 1] - times[0]) / (times.len() - 1) as f64;
-    if (mean - period).abs() > 0.01 * period {
-        return Err(UsageError(format!(
-            "{name}: column 'time_s' says {:.4} Hz but the rate is {rate_hz} Hz; pass --rate {:.4} if the timestamps are right",
-            1.0 / mean,
-            1.0 / mean
-        )));
-    }
-    Ok(())
-}
-
-/// Largest accelerometer reading accepted, m/s² (1000 g): sports IMUs
-/// saturate at 16–400 g; larger values are wrong units or corrupt data.
-pub const MAX_ACC_M_S2: f64 = 1000.0 * siana_core::sensor::STANDARD_GRAVITY_M_S2;
-/// Largest angular rate accepted, rad/s (≈ 57 000 deg/s; gyros saturate at
-/// 2000–4000 deg/s).
-pub const MAX_GYRO_RAD_S: f64 = 1000.0;
-
-/// Refuses physically impossible readings, naming line and column, with a
-/// hint at the unit flags (the usual cause).
-pub fn check_range(
-    rec: &RawRecording,
+/// Reads a recording and converts it to the local frame in SI: refuses
+/// what cannot be analysed (see docs/errors.md), finds gaps, warns about
+/// saturated axes.
+pub fn load_recording(
+    path: &Path,
     frame: &SensorFrameSettings,
-    name: &str,
-) -> Result<(), UsageError> {
-    let ka = frame.acc_unit.to_m_s2();
-    let kg = frame.gyro_unit.to_rad_s();
-    let rows = rec.acc.iter().zip(&rec.gyr).enumerate();
-    for (i, (a, g)) in rows {
-        for (k, col) in COLUMNS.iter().enumerate() {
-            let (raw, si, limit, hint) = if k < 3 {
-                (a[k], a[k] * ka, MAX_ACC_M_S2, "--acc-unit")
-            } else {
-                (g[k - 3], g[k - 3] * kg, MAX_GYRO_RAD_S, "--gyro-unit")
-            };
-            if si.abs() > limit {
-                return Err(UsageError(format!(
-                    "{name}: line {}, column '{col}': {raw} is beyond any IMU's range ({} in SI; the limit is {limit:.0}); check {hint} or the data",
-                    i + 2,
-                    si
-                )));
-            }
-        }
+    csv: &CsvOptions,
+) -> Result<Recording, UsageError> {
+    let rec = read_csv(path, csv)?;
+    let name = path.display().to_string();
+    let gaps = match &rec.time_s {
+        Some(t) => check_time(t, frame.sample_rate_hz, &name, rec.first_line)?,
+        None => Vec::new(),
+    };
+    // Gravity first: a wrong unit also trips the range check, but this
+    // message names the right unit.
+    checks::check_gravity(&rec, frame, &name)?;
+    checks::check_range(&rec, frame, &name)?;
+    let mut warnings = checks::saturation_warnings(&rec, frame, &name);
+    if !gaps.is_empty() {
+        warnings.push(time::describe_gaps(&gaps, &name, rec.first_line));
     }
-    Ok(())
+    let series = frame
+        .to_local(&rec.acc, &rec.gyr)
+        .map_err(|e| UsageError(format!("{name}: {e}")))?;
+    Ok(Recording {
+        series,
+        gaps,
+        warnings,
+        first_line: rec.first_line,
+    })
 }
 
-/// Reads a recording and converts it to the local frame in SI.
+/// [`load_recording`] with the default CSV options, for recordings known
+/// to be whole (the shared data): the series only.
 pub fn load(path: &Path, frame: &SensorFrameSettings) -> Result<ImuSeries, UsageError> {
-    let rec = read_csv(path)?;
-    let name = path.display().to_string();
-    if let Some(t) = &rec.time_s {
-        check_time(t, frame.sample_rate_hz, &name)?;
-    }
-    check_range(&rec, frame, &name)?;
-    frame
-        .to_local(&rec.acc, &rec.gyr)
-        .map_err(|e| UsageError(format!("{name}: {e}")))
+    load_recording(path, frame, &CsvOptions::default()).map(|r| r.series)
 }
 
 #[cfg(test)]
@@ -359,14 +279,41 @@ mod tests {
     }
 
     #[test]
-    fn semicolon_files_get_a_hint() {
-        let err = parse_csv(
-            "acc_x;acc_y;acc_z;gyr_x;gyr_y;gyr_z\n1;2;3;4;5;6\n",
-            "r.csv",
-        )
-        .unwrap_err()
-        .0;
-        assert!(err.contains("';'"), "{err}");
+    fn semicolons_and_decimal_commas_are_detected_and_a_wrong_delimiter_hinted() {
+        let text = "acc_x;acc_y;acc_z;gyr_x;gyr_y;gyr_z\n1,5;2;3;4;5;6,25\n";
+        let rec = parse_csv(text, "r.csv").unwrap();
+        assert_eq!(rec.acc, vec![[1.5, 2.0, 3.0]]);
+        assert_eq!(rec.gyr, vec![[4.0, 5.0, 6.25]]);
+        let comma = CsvOptions {
+            delimiter: Some(b','),
+            decimal_comma: false,
+        };
+        let err = parse_reader(text.as_bytes(), "r.csv", &comma)
+            .unwrap_err()
+            .0;
+        assert!(err.contains("--delimiter ';'"), "{err}");
+    }
+
+    #[test]
+    fn bom_crlf_and_comment_lines_are_read() {
+        let text = "\u{feff}# exported by an app\r\nacc_x,acc_y,acc_z,gyr_x,gyr_y,gyr_z\r\n1,2,3,4,5,6\r\n";
+        let rec = parse_csv(text, "r.csv").unwrap();
+        assert_eq!(rec.acc, vec![[1.0, 2.0, 3.0]]);
+        assert_eq!(rec.first_line, 3);
+    }
+
+    #[test]
+    fn rows_of_the_wrong_width_are_refused_with_their_line() {
+        let h = "acc_x,acc_y,acc_z,gyr_x,gyr_y,gyr_z\n1,2,3,4,5,6\n";
+        let short = parse_csv(&format!("{h}1,2,3\n"), "r.csv").unwrap_err().0;
+        assert!(
+            short.contains("line 3: 3 fields but the header has 6"),
+            "{short}"
+        );
+        let long = parse_csv(&format!("{h}1,2,3,4,5,6,7\n"), "r.csv")
+            .unwrap_err()
+            .0;
+        assert!(long.contains("line 3: 7 fields"), "{long}");
     }
 
     #[test]
@@ -391,6 +338,8 @@ mod tests {
             gyro_unit: None,
             axes: Some("x,y,-z".into()),
             left_handed: false,
+            delimiter: None,
+            decimal_comma: false,
         };
         let err = args.frame().unwrap_err().0;
         assert!(err.contains("left-handed"), "{err}");
@@ -404,14 +353,37 @@ mod tests {
     #[test]
     fn time_column_is_checked_against_the_rate() {
         let t: Vec<f64> = (0..100).map(|i| i as f64 / 200.0).collect();
-        assert!(check_time(&t, 200.0, "f").is_ok());
-        let err = check_time(&t, 400.0, "f").unwrap_err().0;
+        assert_eq!(check_time(&t, 200.0, "f", 2), Ok(vec![]));
+        let err = check_time(&t, 400.0, "f", 2).unwrap_err().0;
         assert!(err.contains("--rate"), "{err}");
-        let mut gap = t.clone();
-        gap[50] = gap[49];
-        assert!(check_time(&gap, 200.0, "f")
-            .unwrap_err()
-            .0
-            .contains("line 52"));
+        let mut repeat = t.clone();
+        repeat[50] = repeat[49];
+        let err = check_time(&repeat, 200.0, "f", 2).unwrap_err().0;
+        assert!(err.contains("line 52") && err.contains("repeats"), "{err}");
+        let mut back = t.clone();
+        back.swap(10, 11);
+        let err = check_time(&back, 200.0, "f", 2).unwrap_err().0;
+        assert!(
+            err.contains("line 13") && err.contains("backwards"),
+            "{err}"
+        );
+    }
+
+    #[test]
+    fn gaps_are_found_with_their_place_and_length() {
+        // 100 samples at 200 Hz with samples 40..60 (0.1 s) dropped.
+        let t: Vec<f64> = (0..100)
+            .filter(|i| !(40..60).contains(i))
+            .map(|i| i as f64 / 200.0)
+            .collect();
+        let gaps = check_time(&t, 200.0, "f", 2).unwrap();
+        assert_eq!(gaps.len(), 1);
+        let g = gaps[0];
+        assert_eq!((g.index, g.missing), (40, 20));
+        // The step is 21 periods; one period is the normal step: 20 × 5 ms.
+        assert!(
+            (g.after_s - 0.195).abs() < 1e-12 && (g.length_s - 0.1).abs() < 1e-12,
+            "{g:?}"
+        );
     }
 }

@@ -1,0 +1,154 @@
+//! Analysing around gaps (dropped Bluetooth packets): the pipeline assumes
+//! uniform sampling, so integrating across a gap would join two moments
+//! that are seconds apart. Instead the recording is cut at every gap, one
+//! calibration (from the first segment that yields one, or the saved one)
+//! is used for all segments, each segment is analysed on its own, and the
+//! events and strides are merged back at their true times (the time axis
+//! of the result counts the missing samples). No stride spans a gap.
+
+use siana_core::calibration::rest::RestPeriod;
+use siana_core::metrics::summarize;
+use siana_core::pipeline::{analyze, calibrate_series, Analysis, Observer, PipelineSettings};
+use siana_core::sensor::ImuSeries;
+use siana_core::CoreError;
+
+use crate::input::Gap;
+
+/// Segments shorter than this are skipped (s): too short for a stride
+/// between two stances.
+pub const MIN_SEGMENT_S: f64 = 2.0;
+
+/// [`analyze`] on a recording with gaps; without gaps, exactly `analyze`.
+/// Returns the merged analysis and warnings (skipped segments).
+pub fn analyze_around_gaps(
+    series: &ImuSeries,
+    gaps: &[Gap],
+    settings: &PipelineSettings,
+    saved: Option<&siana_core::pipeline::CalibrationResult>,
+    rest: Option<RestPeriod>,
+    observer: &mut dyn Observer,
+) -> Result<(Analysis, Vec<String>), CoreError> {
+    if gaps.is_empty() {
+        return analyze(series, settings, saved, rest, observer).map(|a| (a, Vec::new()));
+    }
+    let fs = series.sample_rate_hz;
+    // [start, end) in samples of the series, and the index of the start on
+    // the true time axis (samples since the first, missing ones counted).
+    let mut segments = Vec::with_capacity(gaps.len() + 1);
+    let (mut start, mut missing_s) = (0usize, 0.0);
+    for g in gaps.iter().chain(core::iter::once(&Gap {
+        index: series.len(),
+        after_s: 0.0,
+        length_s: 0.0,
+        missing: 0,
+    })) {
+        let end = g.index.clamp(start, series.len());
+        segments.push((start, end, start + (missing_s * fs).round() as usize));
+        missing_s += g.length_s;
+        start = end;
+    }
+    let slice = |(a, b, _): (usize, usize, usize)| ImuSeries {
+        sample_rate_hz: fs,
+        acc_m_s2: series.acc_m_s2[a..b].to_vec(),
+        gyr_rad_s: series.gyr_rad_s[a..b].to_vec(),
+    };
+    let mut warnings = Vec::new();
+    let long_enough = |s: &(usize, usize, usize)| (s.1 - s.0) as f64 >= MIN_SEGMENT_S * fs;
+
+    // One calibration: the saved one, or that of the first segment that
+    // has a rest (`--rest` counts in the first segment's seconds).
+    let calibration = match saved {
+        Some(c) => *c,
+        None => {
+            let mut found = None;
+            let mut first_err = None;
+            for (k, s) in segments.iter().enumerate().filter(|(_, s)| long_enough(s)) {
+                let given = if k == 0 { rest } else { None };
+                match calibrate_series(&slice(*s), &settings.calibration, given) {
+                    Ok(mut c) => {
+                        let shift = s.2 as f64 / fs;
+                        c.rest_s = (c.rest_s.0 + shift, c.rest_s.1 + shift);
+                        found = Some(c);
+                        break;
+                    }
+                    Err(e) => {
+                        first_err.get_or_insert(e);
+                    }
+                }
+            }
+            match found {
+                Some(c) => c,
+                None => {
+                    return Err(first_err.unwrap_or_else(|| {
+                        CoreError::input(format!(
+                            "every segment between the gaps is shorter than {MIN_SEGMENT_S} s: nothing to analyse"
+                        ))
+                    }))
+                }
+            }
+        }
+    };
+
+    let mut merged: Option<Analysis> = None;
+    for (k, s) in segments.iter().enumerate() {
+        let (a, b, at) = *s;
+        if !long_enough(s) {
+            if b > a {
+                warnings.push(format!(
+                    "segment {} ({:.3}–{:.3} s) is shorter than {MIN_SEGMENT_S} s: skipped",
+                    k + 1,
+                    at as f64 / fs,
+                    (at + b - a) as f64 / fs
+                ));
+            }
+            continue;
+        }
+        let part = match analyze(&slice(*s), settings, Some(&calibration), None, observer) {
+            Ok(p) => p,
+            Err(e) => {
+                warnings.push(format!(
+                    "segment {} ({:.3}–{:.3} s) could not be analysed and is skipped: {e}",
+                    k + 1,
+                    at as f64 / fs,
+                    (at + b - a) as f64 / fs
+                ));
+                continue;
+            }
+        };
+        let m = merged.get_or_insert_with(|| Analysis {
+            calibration,
+            events: Default::default(),
+            sample_rate_hz: fs,
+            strides: Vec::new(),
+            summary: part.summary,
+        });
+        let shift = |v: &[usize]| v.iter().map(|i| i + at).collect::<Vec<_>>();
+        m.events
+            .right_initial_contact
+            .extend(shift(&part.events.right_initial_contact));
+        m.events
+            .right_toe_off
+            .extend(shift(&part.events.right_toe_off));
+        m.events
+            .left_initial_contact
+            .extend(shift(&part.events.left_initial_contact));
+        let offset_s = at as f64 / fs;
+        for mut stride in part.strides {
+            stride.index = m.strides.len();
+            stride.start_s += offset_s;
+            stride.end_s += offset_s;
+            m.strides.push(stride);
+        }
+    }
+    let mut m = merged.ok_or_else(|| {
+        CoreError::input("no segment between the gaps could be analysed (see the warnings)")
+    })?;
+    let duration_s = series.duration_s() + missing_s;
+    m.summary = summarize(
+        &m.strides,
+        m.events.right_initial_contact.len(),
+        m.events.left_initial_contact.len(),
+        duration_s,
+    );
+    Ok((m, warnings))
+}

@@ -1,0 +1,163 @@
+//! Plausibility of the samples: impossible values, saturation, units.
+
+use siana_core::sensor::{AccUnit, ImuSeries, SensorFrameSettings, STANDARD_GRAVITY_M_S2};
+
+use super::{RawRecording, COLUMNS};
+use crate::error::UsageError;
+
+/// Largest accelerometer reading accepted, m/s² (1000 g): sports IMUs
+/// saturate at 16–400 g; larger values are wrong units or corrupt data.
+pub const MAX_ACC_M_S2: f64 = 1000.0 * STANDARD_GRAVITY_M_S2;
+/// Largest angular rate accepted, rad/s (≈ 57 000 deg/s; gyros saturate at
+/// 2000–4000 deg/s).
+pub const MAX_GYRO_RAD_S: f64 = 1000.0;
+
+/// Refuses physically impossible readings, naming line and column, with a
+/// hint at the unit flags (the usual cause).
+pub fn check_range(
+    rec: &RawRecording,
+    frame: &SensorFrameSettings,
+    name: &str,
+) -> Result<(), UsageError> {
+    let ka = frame.acc_unit.to_m_s2();
+    let kg = frame.gyro_unit.to_rad_s();
+    let rows = rec.acc.iter().zip(&rec.gyr).enumerate();
+    for (i, (a, g)) in rows {
+        for (k, col) in COLUMNS.iter().enumerate() {
+            let (raw, si, limit, hint) = if k < 3 {
+                (a[k], a[k] * ka, MAX_ACC_M_S2, "--acc-unit")
+            } else {
+                (g[k - 3], g[k - 3] * kg, MAX_GYRO_RAD_S, "--gyro-unit")
+            };
+            if si.abs() > limit {
+                return Err(UsageError(format!(
+                    "{name}: line {}, column '{col}': {raw} is beyond any IMU's range ({} in SI; the limit is {limit:.0}); check {hint} or the data",
+                    rec.first_line + i as u64,
+                    si
+                )));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The accelerometer units `--acc-unit` offers, with their flag values.
+const ACC_UNITS: [(AccUnit, &str, &str); 3] = [
+    (AccUnit::MilliG, "mg", "mG"),
+    (AccUnit::G, "g", "g"),
+    (AccUnit::MetersPerSecond2, "m/s2", "m/s²"),
+];
+
+/// Median specific-force magnitude, in input units, of at most ~100 000
+/// evenly spaced samples (enough for a median; bounded memory).
+fn median_magnitude(acc: &[[f64; 3]]) -> f64 {
+    let step = (acc.len() / 100_000).max(1);
+    let mut norms: Vec<f64> = acc
+        .iter()
+        .step_by(step)
+        .map(|a| (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt())
+        .collect();
+    if norms.is_empty() {
+        return 0.0;
+    }
+    let mid = norms.len() / 2;
+    *norms.select_nth_unstable_by(mid, f64::total_cmp).1
+}
+
+/// Refuses an accelerometer unit that makes gravity implausible. The
+/// median specific-force magnitude of a gait recording is within a few
+/// tenths of 1 g (the foot is still or nearly so in stance, about half the
+/// time, and the rests read exactly 1 g); a wrong unit is off by 9.81×,
+/// 1000× or 102×, far outside the accepted 0.3–3 g.
+pub fn check_gravity(
+    rec: &RawRecording,
+    frame: &SensorFrameSettings,
+    name: &str,
+) -> Result<(), UsageError> {
+    let raw = median_magnitude(&rec.acc);
+    let in_g = raw * frame.acc_unit.to_m_s2() / STANDARD_GRAVITY_M_S2;
+    if (0.3..=3.0).contains(&in_g) {
+        return Ok(());
+    }
+    let chosen = ACC_UNITS
+        .iter()
+        .find(|u| u.0 == frame.acc_unit)
+        .map_or("?", |u| u.2);
+    // The unit that puts the median closest to 1 g, if it is plausible.
+    let best = ACC_UNITS
+        .iter()
+        .map(|u| (u, (raw * u.0.to_m_s2() / STANDARD_GRAVITY_M_S2).ln().abs()))
+        .filter(|(_, off)| off.is_finite())
+        .min_by(|a, b| a.1.total_cmp(&b.1))
+        .filter(|(u, off)| *off < 3.0_f64.ln() && u.0 != frame.acc_unit);
+    let advice = match best {
+        Some((u, _)) => format!("that looks like {}: use --acc-unit {}", u.2, u.1),
+        None if raw == 0.0 => "the accelerometer columns are all zero: check the export".into(),
+        None => {
+            "no accelerometer unit makes that 1 g: check the acc_* columns and --acc-unit".into()
+        }
+    };
+    Err(UsageError(format!(
+        "{name}: the accelerometer reads {raw:.4} (median magnitude) in {chosen}, i.e. {in_g:.3} g, \
+         where a foot-worn sensor reads about 1 g; {advice}"
+    )))
+}
+
+/// Fewest samples at an axis's extreme reading that count as clipping: a
+/// real peak is hit once, a saturated sensor repeats its full scale.
+const SATURATION_MIN_SAMPLES: usize = 3;
+
+/// Warnings for axes that hit a full scale: the most extreme reading of
+/// the axis, repeated at least [`SATURATION_MIN_SAMPLES`] times, and large
+/// (over 2 g or 4 rad/s ≈ 230 deg/s, below which no IMU saturates), so a
+/// constant or quiet axis never trips it.
+pub fn saturation_warnings(
+    rec: &RawRecording,
+    frame: &SensorFrameSettings,
+    name: &str,
+) -> Vec<String> {
+    let ka = frame.acc_unit.to_m_s2();
+    let kg = frame.gyro_unit.to_rad_s();
+    let mut out = Vec::new();
+    for (k, col) in COLUMNS.iter().enumerate() {
+        let value = |i: usize| {
+            if k < 3 {
+                rec.acc[i][k]
+            } else {
+                rec.gyr[i][k - 3]
+            }
+        };
+        let (scale, floor) = if k < 3 {
+            (ka, 2.0 * STANDARD_GRAVITY_M_S2)
+        } else {
+            (kg, 4.0)
+        };
+        let n = rec.acc.len();
+        let peak = (0..n).map(|i| value(i).abs()).fold(0.0, f64::max);
+        if peak * scale < floor {
+            continue;
+        }
+        let hits = (0..n).filter(|&i| value(i).abs() >= peak).count();
+        if hits >= SATURATION_MIN_SAMPLES {
+            out.push(format!(
+                "{name}: column '{col}' sits at ±{peak} (its full scale?) in {hits} samples: the sensor saturated; \
+                 peaks there are clipped, so forces and speeds of those strides read low"
+            ));
+        }
+    }
+    out
+}
+
+/// Refuses a recording shorter than `min_s` seconds, saying what it needs.
+pub fn check_duration(series: &ImuSeries, min_s: f64, name: &str) -> Result<(), UsageError> {
+    let d = series.len() as f64 / series.sample_rate_hz;
+    if d < min_s {
+        return Err(UsageError(format!(
+            "{name}: the recording is too short: {} samples at {} Hz = {d:.3} s; an analysis needs at least {min_s} s \
+             (a rest of 0.5 s standing still, then walking or running)",
+            series.len(),
+            series.sample_rate_hz
+        )));
+    }
+    Ok(())
+}

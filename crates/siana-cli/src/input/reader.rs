@@ -1,0 +1,268 @@
+//! The streaming CSV reader: one line at a time into the sample vectors,
+//! never the whole text in memory. Numeric CSV needs no quoting rules, so
+//! lines are split by hand (exact line numbers, which the csv crate gets
+//! wrong for CRLF and skipped comment lines). Accepts a UTF-8 byte-order mark, CRLF
+//! line endings, `,` `;` or tab delimiters (detected from the header or
+//! given with `--delimiter`) and decimal commas (with a delimiter other
+//! than `,`; `--decimal-comma` or detected).
+
+use std::fs::File;
+use std::io::{BufRead, BufReader};
+use std::path::Path;
+
+use crate::error::UsageError;
+
+/// A recording as read: raw rows in input units and axes.
+#[derive(Debug, Clone, Default)]
+pub struct RawRecording {
+    pub acc: Vec<[f64; 3]>,
+    pub gyr: Vec<[f64; 3]>,
+    pub time_s: Option<Vec<f64>>,
+    /// File line of the first sample (1-based; later samples follow on
+    /// consecutive lines unless comment lines sit among them).
+    pub first_line: u64,
+}
+
+/// The required columns, in the order of [`RawRecording`].
+pub const COLUMNS: [&str; 6] = ["acc_x", "acc_y", "acc_z", "gyr_x", "gyr_y", "gyr_z"];
+
+/// How the text is split into numbers.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct CsvOptions {
+    /// Field delimiter; `None`: the most frequent of `,` `;` tab in the header.
+    pub delimiter: Option<u8>,
+    /// Numbers use a decimal comma. Also accepted without it whenever the
+    /// delimiter is not `,` (a comma inside a field can then mean nothing else).
+    pub decimal_comma: bool,
+}
+
+impl CsvOptions {
+    /// Refuses a decimal comma with a comma delimiter (ambiguous).
+    pub fn validate(&self) -> Result<(), UsageError> {
+        if self.decimal_comma && self.delimiter == Some(b',') {
+            return Err(UsageError(
+                "--decimal-comma needs a delimiter other than ',': add --delimiter ';' (the usual European CSV)".into(),
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// Reads the CSV at `path`, streaming. Errors name the file, line and column.
+pub fn read_csv(path: &Path, options: &CsvOptions) -> Result<RawRecording, UsageError> {
+    let name = path.display().to_string();
+    let file = File::open(path).map_err(|e| {
+        let hint = match e.kind() {
+            std::io::ErrorKind::NotFound => " (check the path and the current directory)",
+            std::io::ErrorKind::PermissionDenied => " (check the file's permissions)",
+            _ => "",
+        };
+        UsageError(format!("{name}: cannot read: {e}{hint}"))
+    })?;
+    parse_reader(BufReader::with_capacity(1 << 16, file), &name, options)
+}
+
+/// Parses CSV text with the default options; `name` is used in messages.
+pub fn parse_csv(text: &str, name: &str) -> Result<RawRecording, UsageError> {
+    parse_reader(text.as_bytes(), name, &CsvOptions::default())
+}
+
+/// The delimiter most frequent in the header line (`,` on ties or none).
+fn detect_delimiter(header: &str) -> u8 {
+    let count = |c: char| header.chars().filter(|&h| h == c).count();
+    let mut best = (count(','), b',');
+    for d in [b';', b'\t'] {
+        let n = count(d as char);
+        if n > best.0 {
+            best = (n, d);
+        }
+    }
+    best.1
+}
+
+fn delimiter_name(d: u8) -> String {
+    match d {
+        b'\t' => "tab".into(),
+        d => format!("'{}'", d as char),
+    }
+}
+
+/// Parses CSV from any buffered reader, line by line.
+pub fn parse_reader<R: BufRead>(
+    mut input: R,
+    name: &str,
+    options: &CsvOptions,
+) -> Result<RawRecording, UsageError> {
+    options.validate()?;
+    // One line at a time, counted here so messages name the true line:
+    // comment ('#') and blank lines are skipped wherever they are, a CR
+    // before the LF is dropped, fields are trimmed of spaces and quotes.
+    let mut buf = Vec::new();
+    let mut line_no = 0u64;
+    let mut next_line = |buf: &mut Vec<u8>| -> Result<Option<u64>, UsageError> {
+        loop {
+            buf.clear();
+            let n = input.read_until(b'\n', buf).map_err(|e| {
+                UsageError(format!("{name}: line {}: cannot read: {e}", line_no + 1))
+            })?;
+            if n == 0 {
+                return Ok(None);
+            }
+            line_no += 1;
+            if line_no == 1 && buf.starts_with(b"\xef\xbb\xbf") {
+                buf.drain(..3);
+            }
+            while buf.last().is_some_and(|&c| c == b'\n' || c == b'\r') {
+                buf.pop();
+            }
+            let t = buf.trim_ascii();
+            if !t.is_empty() && !t.starts_with(b"#") {
+                return Ok(Some(line_no));
+            }
+        }
+    };
+    let Some(header_line_no) = next_line(&mut buf)? else {
+        return Err(UsageError(format!(
+            "{name}: the file is empty: a recording needs a header line naming the columns \
+             acc_x, acc_y, acc_z, gyr_x, gyr_y, gyr_z (time_s optional) and one line per sample"
+        )));
+    };
+    let header_line = String::from_utf8_lossy(&buf).into_owned();
+    let delimiter = options
+        .delimiter
+        .unwrap_or_else(|| detect_delimiter(&header_line));
+    let decimal_comma = options.decimal_comma || delimiter != b',';
+    let headers: Vec<String> = header_line
+        .split(delimiter as char)
+        .map(|h| unquote(h).to_string())
+        .collect();
+    let find = |col: &str| -> Result<Option<usize>, UsageError> {
+        let mut hits = headers
+            .iter()
+            .enumerate()
+            .filter(|(_, h)| h.eq_ignore_ascii_case(col))
+            .map(|(i, _)| i);
+        let first = hits.next();
+        if let (Some(a), Some(b)) = (first, hits.next()) {
+            return Err(UsageError(format!(
+                "{name}: line {header_line_no}: the header names column '{col}' twice (fields {} and {}); \
+                 rename or remove one of them",
+                a + 1,
+                b + 1
+            )));
+        }
+        Ok(first)
+    };
+    let mut idx = [0usize; 6];
+    for (slot, col) in idx.iter_mut().zip(COLUMNS) {
+        *slot = find(col)?.ok_or_else(|| {
+            let other = [b',', b';', b'\t']
+                .into_iter()
+                .find(|&d| d != delimiter && header_line.contains(d as char));
+            let hint = match (headers.len(), other) {
+                (1, Some(d)) => format!(
+                    " — the header is split by {} here, but it seems to use {}: give --delimiter {} or leave it out to detect it",
+                    delimiter_name(delimiter),
+                    delimiter_name(d),
+                    if d == b'\t' { "tab".to_string() } else { format!("'{}'", d as char) }
+                ),
+                _ => String::new(),
+            };
+            UsageError(format!(
+                "{name}: line {header_line_no}: the header has no column '{col}' (it needs acc_x, acc_y, acc_z, gyr_x, gyr_y, gyr_z; time_s is optional){hint}"
+            ))
+        })?;
+    }
+    let time_idx = find("time_s")?;
+    let mut rec = RawRecording {
+        time_s: time_idx.map(|_| Vec::new()),
+        ..RawRecording::default()
+    };
+    let width = headers.len();
+    // Which of the seven wanted values (six columns, then time_s) each
+    // field of a line is, so a line is split once, without allocating.
+    let mut slot_of = vec![None; width];
+    for (k, &i) in idx.iter().enumerate() {
+        slot_of[i] = Some(k);
+    }
+    if let Some(ti) = time_idx {
+        slot_of[ti] = Some(6);
+    }
+    while let Some(line) = next_line(&mut buf)? {
+        let text = std::str::from_utf8(&buf).map_err(|e| {
+            UsageError(format!(
+                "{name}: line {line}: not UTF-8 text (byte {} of the line); is this a CSV file?",
+                e.valid_up_to() + 1
+            ))
+        })?;
+        let mut picked = [""; 7];
+        let mut count = 0;
+        for (i, f) in text.split(delimiter as char).enumerate() {
+            if let Some(Some(slot)) = slot_of.get(i) {
+                picked[*slot] = unquote(f);
+            }
+            count += 1;
+        }
+        if count != width {
+            let what = if count < width {
+                "a truncated line?"
+            } else {
+                "two lines run together?"
+            };
+            return Err(UsageError(format!(
+                "{name}: line {line}: {count} fields but the header has {width} ({what}); fix or delete the line"
+            )));
+        }
+        let field = |slot: usize, col: &str| {
+            parse_field(picked[slot], decimal_comma)
+                .map_err(|why| UsageError(format!("{name}: line {line}, column '{col}': {why}")))
+        };
+        let mut v = [0.0; 6];
+        for (k, col) in COLUMNS.iter().enumerate() {
+            v[k] = field(k, col)?;
+        }
+        if rec.acc.is_empty() {
+            rec.first_line = line;
+        }
+        rec.acc.push([v[0], v[1], v[2]]);
+        rec.gyr.push([v[3], v[4], v[5]]);
+        if let Some(times) = rec.time_s.as_mut() {
+            times.push(field(6, "time_s")?);
+        }
+    }
+    if rec.acc.is_empty() {
+        return Err(UsageError(format!(
+            "{name}: the file has a header but no samples (was the recording stopped at once, or cut?)"
+        )));
+    }
+    Ok(rec)
+}
+
+/// One number; the error says why it is not one and what to do.
+fn parse_field(raw: &str, decimal_comma: bool) -> Result<f64, String> {
+    let parsed = if decimal_comma && raw.contains(',') {
+        raw.replacen(',', ".", 1).parse::<f64>()
+    } else {
+        raw.parse::<f64>()
+    };
+    match parsed {
+        Ok(v) if v.is_finite() => Ok(v),
+        Ok(_) => Err(format!(
+            "'{raw}' is not finite (NaN or infinity): the sensor or the export lost this sample; \
+             remove or interpolate the line"
+        )),
+        Err(_) if raw.is_empty() => Err("the field is empty: fill in or delete the line".into()),
+        Err(_) if raw.contains(',') => Err(format!(
+            "'{raw}' is not a number; for decimal commas use --delimiter ';' (commas then read as decimal points)"
+        )),
+        Err(_) => Err(format!("'{raw}' is not a number")),
+    }
+}
+
+/// A field without surrounding spaces and double quotes.
+fn unquote(field: &str) -> &str {
+    let t = field.trim();
+    t.strip_prefix('"')
+        .and_then(|x| x.strip_suffix('"'))
+        .map_or(t, str::trim)
+}
