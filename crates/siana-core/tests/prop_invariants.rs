@@ -56,7 +56,7 @@ fn strictly_increasing(v: &[usize]) -> bool {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 48, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: 128, ..ProptestConfig::default() })]
 
     #[test]
     fn pipeline_outputs_are_finite_ordered_and_counted(
@@ -115,6 +115,23 @@ proptest! {
             // Normalised after every update: |q| = 1 to rounding (a few ulp
             // per operation, 1e-12 leaves orders of margin).
             prop_assert!((q.norm() - 1.0).abs() < 1e-12, "{:?}", q);
+        }
+    }
+}
+
+/// The generator is not vacuous: typical draws give strides with every
+/// method, so the invariants above are checked on real stride lists.
+#[test]
+fn the_generator_makes_strides_for_every_method() {
+    for (cadence_hz, acc_amp, gyr_amp) in [(1.0, 20.0, 8.0), (1.4, 40.0, 12.0), (0.8, 10.0, 5.0)] {
+        let s = gaitish(400.0, cadence_hz, acc_amp, gyr_amp, &[0.3, -0.2, 0.1], 12.0);
+        for m in Method::ALL {
+            let a = analyze(&s, &PipelineSettings::for_method(m), None, None, &mut ()).unwrap();
+            assert!(
+                a.strides.len() >= 5,
+                "{m:?} at {cadence_hz} Hz: {} strides",
+                a.strides.len()
+            );
         }
     }
 }
