@@ -108,9 +108,11 @@ pub fn check_gravity(
 const SATURATION_MIN_SAMPLES: usize = 3;
 
 /// Warnings for axes that hit a full scale: the most extreme reading of
-/// the axis, repeated at least [`SATURATION_MIN_SAMPLES`] times, and large
-/// (over 2 g or 4 rad/s ≈ 230 deg/s, below which no IMU saturates), so a
-/// constant or quiet axis never trips it.
+/// the axis, repeated at least [`SATURATION_MIN_SAMPLES`] times and held
+/// for two consecutive samples at least once (a clipped peak is flat; a
+/// sharp impact peak that merely recurs over a long recording is not),
+/// and large (over 2 g or 4 rad/s ≈ 230 deg/s, below which no IMU
+/// saturates), so a constant or quiet axis never trips it.
 pub fn saturation_warnings(
     rec: &RawRecording,
     frame: &SensorFrameSettings,
@@ -137,8 +139,10 @@ pub fn saturation_warnings(
         if peak * scale < floor {
             continue;
         }
-        let hits = (0..n).filter(|&i| value(i).abs() >= peak).count();
-        if hits >= SATURATION_MIN_SAMPLES {
+        let at_peak = |i: usize| value(i).abs() >= peak;
+        let hits = (0..n).filter(|&i| at_peak(i)).count();
+        let flat = (1..n).any(|i| at_peak(i) && at_peak(i - 1));
+        if hits >= SATURATION_MIN_SAMPLES && flat {
             out.push(format!(
                 "{name}: column '{col}' sits at ±{peak} (its full scale?) in {hits} samples: the sensor saturated; \
                  peaks there are clipped, so forces and speeds of those strides read low"
@@ -160,4 +164,50 @@ pub fn check_duration(series: &ImuSeries, min_s: f64, name: &str) -> Result<(), 
         )));
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn rec(acc_z: &[f64]) -> RawRecording {
+        RawRecording {
+            acc: acc_z.iter().map(|&z| [0.0, 0.0, z]).collect(),
+            gyr: vec![[0.0; 3]; acc_z.len()],
+            time_s: None,
+            first_line: 2,
+        }
+    }
+
+    #[test]
+    fn flat_clipping_warns_but_recurring_sharp_peaks_do_not() {
+        let frame = SensorFrameSettings::SIANA; // mG
+        // A sharp 8 g peak recurring every 100 samples (a repeated stride).
+        let mut z: Vec<f64> = (0..1000)
+            .map(|i| if i % 100 == 50 { -8000.0 } else { -1000.0 })
+            .collect();
+        assert!(saturation_warnings(&rec(&z), &frame, "r").is_empty());
+        // The same peaks clipped flat at 4 g over three samples each.
+        for p in (50..1000).step_by(100) {
+            z[p - 1..=p + 1].fill(-4000.0);
+        }
+        let w = saturation_warnings(&rec(&z), &frame, "r");
+        assert_eq!(w.len(), 1, "{w:?}");
+        assert!(w[0].contains("'acc_z' sits at ±4000") && w[0].contains("30 samples"), "{}", w[0]);
+        // A quiet constant axis never warns.
+        assert!(saturation_warnings(&rec(&[-1000.0; 50]), &frame, "r").is_empty());
+    }
+
+    #[test]
+    fn gravity_in_the_wrong_unit_names_the_right_one() {
+        let g = STANDARD_GRAVITY_M_S2;
+        let frame = SensorFrameSettings::SIANA; // mG
+        assert!(check_gravity(&rec(&[-1000.0; 10]), &frame, "r").is_ok());
+        let err = check_gravity(&rec(&[-g; 10]), &frame, "r").unwrap_err().0;
+        assert!(err.contains("--acc-unit m/s2"), "{err}");
+        let err = check_gravity(&rec(&[-1.0; 10]), &frame, "r").unwrap_err().0;
+        assert!(err.contains("--acc-unit g"), "{err}");
+        let err = check_gravity(&rec(&[0.0; 10]), &frame, "r").unwrap_err().0;
+        assert!(err.contains("all zero"), "{err}");
+    }
 }

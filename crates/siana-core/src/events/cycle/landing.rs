@@ -172,10 +172,7 @@ pub(super) fn cycles(
         c.gait = match s.gait {
             GaitChoice::Walking => Gait::Walking,
             GaitChoice::Running => Gait::Running,
-            GaitChoice::Auto => measured
-                .iter()
-                .min_by_key(|(j, _)| (i.abs_diff(*j), *j > i))
-                .map_or(Gait::Walking, |&(_, g)| g),
+            GaitChoice::Auto => nearest_measured(&measured, i).unwrap_or(Gait::Walking),
         };
         c.initial_contact = match c.gait {
             Gait::Walking => c.zero_fall,
@@ -192,9 +189,38 @@ pub(super) fn cycles(
     Ok((out, toe_offs))
 }
 
+/// The gait of the measured cycle nearest to cycle `i` (the earlier on a
+/// tie). `measured` is sorted by cycle index, so a binary search finds the
+/// two neighbours: O(log n) per cycle, where a scan of all measured cycles
+/// made a day-long recording (~10⁵ cycles) quadratic.
+fn nearest_measured(measured: &[(usize, Gait)], i: usize) -> Option<Gait> {
+    let at = measured.partition_point(|&(j, _)| j < i);
+    match (at.checked_sub(1).map(|b| measured[b]), measured.get(at)) {
+        (Some((b, gb)), Some(&(a, ga))) => Some(if i - b <= a - i { gb } else { ga }),
+        (Some((_, g)), None) | (None, Some(&(_, g))) => Some(g),
+        (None, None) => None,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn nearest_measured_prefers_the_earlier_on_a_tie() {
+        let (w, r) = (Gait::Walking, Gait::Running);
+        let m = [(2, w), (6, r), (9, w)];
+        // Against the scan it replaces: min over (|i − j|, j > i).
+        for i in 0..12usize {
+            let scan = m
+                .iter()
+                .min_by_key(|(j, _)| (i.abs_diff(*j), *j > i))
+                .map(|&(_, g)| g);
+            assert_eq!(nearest_measured(&m, i), scan, "cycle {i}");
+        }
+        assert_eq!(nearest_measured(&[], 3), None);
+        assert_eq!(nearest_measured(&m, 4), Some(w)); // tie 2 vs 6: earlier
+    }
 
     #[test]
     fn bracket_spans_the_first_negative_lobe() {
