@@ -12,6 +12,10 @@ use siana_core::sensor::ImuSeries;
 #[derive(Debug, Arbitrary)]
 struct Input {
     rate_hz: f32,
+    /// Tenths of a second of standing still first (so calibration
+    /// succeeds often and the later stages run), gravity along `down`.
+    rest_tenths: u8,
+    down: [i8; 3],
     method: u8,
     /// A base signal repeated (so short inputs still make long series).
     base: Vec<[i16; 6]>,
@@ -33,11 +37,38 @@ fuzz_target!(|input: Input| {
     if !(ka.is_finite() && kg.is_finite()) || ka.abs() > 1.0 || kg.abs() > 0.05 {
         return;
     }
-    let (mut acc, mut gyr) = (Vec::with_capacity(n), Vec::with_capacity(n));
+    let rest_n = ((f64::from(input.rest_tenths % 40) / 10.0) * rate).min(20_000.0) as usize;
+    let d = Vec3::new(
+        f64::from(input.down[0]),
+        f64::from(input.down[1]),
+        f64::from(input.down[2]),
+    );
+    let g = d
+        .normalized()
+        .unwrap_or(Vec3::new(0.0, 0.0, 1.0))
+        .scale(siana_core::sensor::STANDARD_GRAVITY_M_S2);
+    let (mut acc, mut gyr) = (
+        Vec::with_capacity(n + rest_n),
+        Vec::with_capacity(n + rest_n),
+    );
+    for _ in 0..rest_n {
+        acc.push(g);
+        gyr.push(Vec3::new(0.0, 0.0, 0.0));
+    }
     for i in 0..n {
         let r = input.base[i % input.base.len()];
-        acc.push(Vec3::new(f64::from(r[0]) * ka, f64::from(r[1]) * ka, f64::from(r[2]) * ka));
-        gyr.push(Vec3::new(f64::from(r[3]) * kg, f64::from(r[4]) * kg, f64::from(r[5]) * kg));
+        acc.push(
+            g + Vec3::new(
+                f64::from(r[0]) * ka,
+                f64::from(r[1]) * ka,
+                f64::from(r[2]) * ka,
+            ),
+        );
+        gyr.push(Vec3::new(
+            f64::from(r[3]) * kg,
+            f64::from(r[4]) * kg,
+            f64::from(r[5]) * kg,
+        ));
     }
     let series = ImuSeries {
         sample_rate_hz: rate,

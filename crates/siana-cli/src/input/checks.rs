@@ -182,7 +182,7 @@ mod tests {
     #[test]
     fn flat_clipping_warns_but_recurring_sharp_peaks_do_not() {
         let frame = SensorFrameSettings::SIANA; // mG
-        // A sharp 8 g peak recurring every 100 samples (a repeated stride).
+                                                // A sharp 8 g peak recurring every 100 samples (a repeated stride).
         let mut z: Vec<f64> = (0..1000)
             .map(|i| if i % 100 == 50 { -8000.0 } else { -1000.0 })
             .collect();
@@ -193,7 +193,11 @@ mod tests {
         }
         let w = saturation_warnings(&rec(&z), &frame, "r");
         assert_eq!(w.len(), 1, "{w:?}");
-        assert!(w[0].contains("'acc_z' sits at ±4000") && w[0].contains("30 samples"), "{}", w[0]);
+        assert!(
+            w[0].contains("'acc_z' sits at ±4000") && w[0].contains("30 samples"),
+            "{}",
+            w[0]
+        );
         // A quiet constant axis never warns.
         assert!(saturation_warnings(&rec(&[-1000.0; 50]), &frame, "r").is_empty());
     }
