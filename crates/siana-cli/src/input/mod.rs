@@ -102,7 +102,15 @@ pub struct FrameArgs {
 fn parse_delimiter(text: &str) -> Result<u8, String> {
     match text {
         "tab" | "\\t" | "\t" => Ok(b'\t'),
-        t if t.len() == 1 && t.is_ascii() && t != "\"" && t != "#" => Ok(t.as_bytes()[0]),
+        // Not a character a number, a quote or a comment is made of.
+        t if t.len() == 1
+            && t.is_ascii()
+            && !t
+                .chars()
+                .any(|c| c.is_ascii_alphanumeric() || "\"#.+-".contains(c)) =>
+        {
+            Ok(t.as_bytes()[0])
+        }
         _ => Err(format!(
             "'{text}' is not a delimiter: give one character such as ',' or ';', or 'tab'"
         )),
@@ -292,6 +300,16 @@ mod tests {
             .unwrap_err()
             .0;
         assert!(err.contains("--delimiter ';'"), "{err}");
+    }
+
+    #[test]
+    fn delimiters_are_one_separator_character_or_tab() {
+        assert_eq!(parse_delimiter(";"), Ok(b';'));
+        assert_eq!(parse_delimiter("tab"), Ok(b'\t'));
+        assert_eq!(parse_delimiter("|"), Ok(b'|'));
+        for bad in [".", "-", "e", "1", "#", "\"", ";;", ""] {
+            assert!(parse_delimiter(bad).is_err(), "{bad:?}");
+        }
     }
 
     #[test]
