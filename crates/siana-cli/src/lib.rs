@@ -1,10 +1,13 @@
-//! The file formats of the `siana` command as a library: reading recordings
-//! ([`input`]), the output contract ([`output`], docs/output.md) and the
-//! usage error ([`error`]). The binary (src/main.rs) and the Python package
-//! (crates/siana-py) both use these, so a recording read and rendered by
-//! either gives the same bytes.
+//! The parts of the `siana` command that other targets reuse: reading
+//! recordings ([`input`]), the output contract ([`output`], docs/output.md),
+//! analysing around `time_s` gaps ([`gaps`]), atomic output writing ([`atomic`]) and the usage error with its exit codes
+//! ([`error`]). The binary (src/main.rs), the Python package (crates/siana-py)
+//! and the fuzz targets (fuzz/) all use these, so a recording read and
+//! rendered by any of them gives the same bytes.
 
+pub mod atomic;
 pub mod error;
 pub mod fast_csv;
+pub mod gaps;
 pub mod input;
 pub mod output;

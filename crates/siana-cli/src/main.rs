@@ -7,8 +7,8 @@ mod cli;
 mod commands;
 mod html;
 
-// Formats and errors live in the library (src/lib.rs), shared with the
-// Python package.
+// Formats, errors and atomic writes live in the library (src/lib.rs), shared
+// with the Python package and the fuzz targets; `crate::input` etc. stay valid.
 use siana_cli::{error, input, output};
 
 use clap::Parser;

@@ -14,10 +14,11 @@ mod simulate;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use siana_cli::error::UsageError;
+use siana_cli::gaps::analyze_around_gaps;
 use siana_cli::input::Preset;
 use siana_cli::input::{self, RawRecording};
 use siana_cli::output::{json::Json, Exporter, Report};
-use siana_core::pipeline::{analyze, Method, PipelineSettings};
+use siana_core::pipeline::{Method, PipelineSettings};
 use siana_core::sensor::SensorFrameSettings;
 
 use options::AnalyzeOptions;
@@ -57,17 +58,21 @@ fn run(
     plan: &Plan,
     options: &AnalyzeOptions,
 ) -> Result<String, UsageError> {
-    if let Some(t) = &raw.time_s {
-        input::check_time(t, plan.frame.sample_rate_hz, name)?;
-    }
-    input::check_range(&raw, &plan.frame, name)?;
-    let series = plan
-        .frame
-        .to_local(&raw.acc, &raw.gyr)
-        .map_err(|e| UsageError(format!("{name}: {e}")))?;
+    // The CLI's checks and its analysis around `time_s` gaps; its warnings
+    // (saturation, gaps, skipped segments) are not shown here.
+    let recording = input::check_recording(raw, &plan.frame, name)?;
+    input::checks::check_duration(&recording.series, input::checks::MIN_RECORDING_S, name)?;
+    let series = recording.series;
     let rest = options.rest(&series)?;
-    let analysis = analyze(&series, &plan.settings, None, rest, &mut ())
-        .map_err(|e| UsageError(format!("{name}: {e}")))?;
+    let (analysis, _warnings) = analyze_around_gaps(
+        &series,
+        &recording.gaps,
+        &plan.settings,
+        None,
+        rest,
+        &mut (),
+    )
+    .map_err(|e| UsageError(format!("{name}: {e}")))?;
     let report = Report {
         analysis: &analysis,
         input_path: name,
@@ -88,7 +93,7 @@ fn run(
 fn analyze_csv(py: Python<'_>, path: &str, options: AnalyzeOptions) -> PyResult<String> {
     py.detach(|| {
         let plan = Plan::new(&options)?;
-        let raw = input::read_csv(std::path::Path::new(path))?;
+        let raw = input::read_csv(std::path::Path::new(path), &Default::default())?;
         run(raw, path, &plan, &options)
     })
     .map_err(value_error)
@@ -128,7 +133,11 @@ fn rows(samples: &[u8], time_s: Option<&[u8]>, name: &str) -> Result<RawRecordin
     if values.is_empty() {
         return Err(UsageError(format!("{name}: no samples")));
     }
-    let mut rec = RawRecording::default();
+    // Rows count as CSV lines: row + 2 (the header is line 1).
+    let mut rec = RawRecording {
+        first_line: 2,
+        ..RawRecording::default()
+    };
     for (i, row) in values.chunks_exact(6).enumerate() {
         if let Some(k) = row.iter().position(|v| !v.is_finite()) {
             return Err(UsageError(format!(

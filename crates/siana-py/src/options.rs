@@ -70,6 +70,8 @@ impl AnalyzeOptions {
                 .transpose()?,
             axes: self.axes.clone(),
             left_handed: self.left_handed,
+            delimiter: None,
+            decimal_comma: false,
         };
         Ok((preset, args.frame()?))
     }

@@ -5,7 +5,7 @@ use std::io::Write;
 use std::path::Path;
 
 use siana_core::metrics::StrideBoundary;
-use siana_core::pipeline::{analyze, Analysis, Method, Observer, PipelineSettings};
+use siana_core::pipeline::{Analysis, Method, Observer, PipelineSettings};
 use siana_core::sensor::{ImuSeries, SensorFrameSettings};
 
 use super::{batch, calibration_settings, rest_arg, write_file, Watch};
@@ -13,11 +13,14 @@ use crate::cli::{AnalyzeArgs, MethodArg, StrideBoundaryArg};
 use crate::error::UsageError;
 use crate::html;
 use crate::input;
+use crate::input::checks::MIN_RECORDING_S;
 use crate::output::{self, Exporter, Report};
+use siana_cli::gaps::analyze_around_gaps;
 
 /// What every recording of one `analyze` run shares: the flags, checked once.
 pub struct Prepared {
     pub frame: SensorFrameSettings,
+    pub csv: input::reader::CsvOptions,
     pub method: Method,
     pub settings: PipelineSettings,
     pub saved: Option<siana_core::pipeline::CalibrationResult>,
@@ -25,6 +28,7 @@ pub struct Prepared {
 
 pub fn prepare(args: &AnalyzeArgs) -> anyhow::Result<Prepared> {
     let frame = args.frame.frame()?;
+    let csv = args.frame.csv()?;
     let method = match args.method {
         MethodArg::Seed => Method::Seed,
         MethodArg::Zupt => Method::Zupt,
@@ -56,23 +60,49 @@ pub fn prepare(args: &AnalyzeArgs) -> anyhow::Result<Prepared> {
         .transpose()?;
     Ok(Prepared {
         frame,
+        csv,
         method,
         settings,
         saved,
     })
 }
 
-/// Reads and analyses one recording.
+/// Reads and analyses one recording: input warnings on stderr, the
+/// recording analysed around its `time_s` gaps, a warning when no stride is
+/// found (an empty result is not an error).
 pub fn analyze_file(
     path: &Path,
     p: &Prepared,
     args: &AnalyzeArgs,
     observer: &mut dyn Observer,
 ) -> anyhow::Result<(ImuSeries, Analysis)> {
-    let series = input::load(path, &p.frame)?;
+    let name = path.display().to_string();
+    let recording = input::load_recording(path, &p.frame, &p.csv)?;
+    input::checks::check_duration(&recording.series, MIN_RECORDING_S, &name)?;
+    for w in &recording.warnings {
+        eprintln!("siana: warning: {w}");
+    }
+    let series = recording.series;
     let rest = rest_arg(&args.calibration, &series)?;
-    let analysis = analyze(&series, &p.settings, p.saved.as_ref(), rest, observer)
-        .map_err(|e| UsageError(format!("{}: {e}", path.display())))?;
+    let (analysis, warnings) = analyze_around_gaps(
+        &series,
+        &recording.gaps,
+        &p.settings,
+        p.saved.as_ref(),
+        rest,
+        observer,
+    )
+    .map_err(|e| UsageError(format!("{name}: {e}")))?;
+    for w in warnings {
+        eprintln!("siana: warning: {name}: {w}");
+    }
+    if analysis.strides.is_empty() {
+        eprintln!(
+            "siana: warning: {name}: no strides found ({} right landings detected): \
+             the result is empty. Is the sensor on the right instep, and does the recording contain walking or running?",
+            analysis.events.right_initial_contact.len()
+        );
+    }
     Ok((series, analysis))
 }
 
@@ -88,6 +118,12 @@ pub fn run(args: &AnalyzeArgs) -> anyhow::Result<()> {
         return batch::run(args, &prepared, &plan);
     }
     let input = &args.inputs[0];
+    // Refuse before reading or writing anything: an output named like an input.
+    let mut inputs = vec![input.as_path()];
+    inputs.extend(args.calibration_file.as_deref());
+    for p in args.json.iter().chain(&args.csv).chain(&args.tool.report) {
+        siana_cli::atomic::refuse_overwriting_input(p, &inputs)?;
+    }
     let (series, analysis) = {
         let mut watch = Watch::new(args.timings, args.quiet);
         analyze_file(input, &prepared, args, &mut watch)?
