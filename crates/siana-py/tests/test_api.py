@@ -74,8 +74,8 @@ def test_non_contiguous_and_integer_arrays(sim):
     wide = np.zeros((len(sim["data"]), 12))
     wide[:, ::2] = sim["data"]
     assert diff(siana.analyze(wide[:, ::2], preset="siana"), expected) == []
-    assert diff(siana.analyze(sim["data"][:500].tolist(), preset="siana"),
-                siana.analyze(sim["data"][:500], preset="siana")) == []
+    assert diff(siana.analyze(sim["data"][:1000].tolist(), preset="siana"),
+                siana.analyze(sim["data"][:1000], preset="siana")) == []
 
 
 @pytest.mark.parametrize(
@@ -98,7 +98,7 @@ def test_non_contiguous_and_integer_arrays(sim):
         (EXAMPLE, {"preset": "pyshoe", "rest_s": "1-2"}, "for rest_s"),
         (EXAMPLE, {"preset": "pyshoe", "rest_s": (5, 1)}, "rest_s (5, 1): invalid setting `rest`"),
         (EXAMPLE, {"preset": "pyshoe", "rate_hz": -5}, "invalid setting `rate`"),
-        (EXAMPLE, {"preset": "pyshoe", "rate_hz": 400}, "or a wrong --rate"),
+        (EXAMPLE, {"preset": "pyshoe", "rate_hz": 400}, "pass --rate 200"),
         (EXAMPLE, {"preset": "pyshoe", "mass_kg": -70}, "invalid setting `mass`"),
         (EXAMPLE, {"name": "x"}, "name applies to arrays"),
     ],
