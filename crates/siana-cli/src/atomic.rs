@@ -96,6 +96,7 @@ mod tests {
             1,
             "a temporary file was left"
         );
+        let _ = fs::remove_dir_all(&d);
     }
 
     #[test]
@@ -111,6 +112,7 @@ mod tests {
             .0;
         assert!(err.contains("missing/out.json"), "{err}");
         assert_eq!(fs::read_dir(&d).unwrap().count(), 1);
+        let _ = fs::remove_dir_all(&d);
     }
 
     #[test]
@@ -126,5 +128,6 @@ mod tests {
         let err = refuse_overwriting_input(&other, &[&input]).unwrap_err().0;
         assert!(err.contains("destroy"), "{err}");
         assert!(refuse_overwriting_input(&d.join("out.json"), &[&input]).is_ok());
+        let _ = fs::remove_dir_all(&d);
     }
 }
