@@ -240,6 +240,10 @@ pub fn parse_reader<R: BufRead>(
 
 /// One number; the error says why it is not one and what to do.
 fn parse_field(raw: &str, decimal_comma: bool) -> Result<f64, String> {
+    // Plain decimals exactly as `str::parse` reads them, faster.
+    if let Some(v) = crate::fast_csv::decimal(raw.as_bytes()) {
+        return Ok(v);
+    }
     let parsed = if decimal_comma && raw.contains(',') {
         raw.replacen(',', ".", 1).parse::<f64>()
     } else {
