@@ -185,3 +185,38 @@ fn a_saved_calibration_streams_the_same_strides() {
     assert_eq!(landings(&own), landings(&saved));
     assert!(saved.last().unwrap()["calibration"].is_null());
 }
+
+/// The stream reads with the same reader as the batch: a European export
+/// (UTF-8 BOM, CRLF, `;` and decimal commas) streams the same lines as the
+/// plain file.
+#[test]
+fn a_european_csv_streams_the_same_lines_as_the_plain_file() {
+    let csv = device_csv(5);
+    let european: String = "\u{feff}".to_string()
+        + &csv
+            .lines()
+            .map(|l| l.replace(',', ";").replace('.', ","))
+            .collect::<Vec<_>>()
+            .join("\r\n");
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("stream-eu");
+    std::fs::create_dir_all(&dir).unwrap();
+    let (plain, eu) = (dir.join("plain.csv"), dir.join("eu.csv"));
+    std::fs::write(&plain, &csv).unwrap();
+    std::fs::write(&eu, european).unwrap();
+    let run = |p: &std::path::Path| {
+        let out = siana()
+            .args(["analyze", "--stream"])
+            .arg(p)
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        out.stdout
+    };
+    let a = run(&plain);
+    assert!(String::from_utf8_lossy(&a).contains("\"record\":\"stride\""));
+    assert_eq!(a, run(&eu));
+}

@@ -17,9 +17,8 @@ use siana_core::stream::{StreamAnalyzer, StreamSettings, StreamStride};
 
 use crate::cli::{AnalyzeArgs, MethodArg};
 use crate::error::UsageError;
+use crate::input::reader::{for_each_row, Row, COLUMNS};
 use crate::input::{MAX_ACC_M_S2, MAX_GYRO_RAD_S};
-
-const COLUMNS: [&str; 6] = ["acc_x", "acc_y", "acc_z", "gyr_x", "gyr_y", "gyr_z"];
 
 #[derive(Serialize)]
 struct StrideEvents {
@@ -125,71 +124,54 @@ pub fn run(args: &AnalyzeArgs) -> anyhow::Result<()> {
         Ok(())
     };
 
-    let mut header: Option<([usize; 6], Option<usize>)> = None;
+    // The library's reader (BOM, CRLF, delimiters, decimal commas, exact
+    // line numbers), one row at a time as the lines arrive.
     let mut last_time: Option<f64> = None;
     let mut samples = 0u64;
-    for (n, line) in reader.lines().enumerate() {
-        let line_no = n + 1;
-        let line = line.map_err(|e| UsageError(format!("{name}: line {line_no}: {e}")))?;
-        let text = line.trim();
-        if text.is_empty() || text.starts_with('#') {
-            continue;
-        }
-        let fields: Vec<&str> = text.split(',').map(str::trim).collect();
-        let Some((idx, time_idx)) = header else {
-            header = Some(parse_header(&fields, &name, line_no)?);
-            continue;
-        };
-        let value = |i: usize, col: &str| -> Result<f64, UsageError> {
-            let raw = fields.get(i).copied().unwrap_or("");
-            // The exact fast path for plain decimals, else the parser.
-            siana_cli::fast_csv::decimal(raw.as_bytes())
-                .or_else(|| raw.parse::<f64>().ok())
-                .filter(|v| v.is_finite())
-                .ok_or_else(|| {
-                    UsageError(format!(
-                        "{name}: line {line_no}, column '{col}': '{raw}' is not a finite number"
-                    ))
-                })
-        };
-        let mut v = [0.0f64; 6];
-        for k in 0..6 {
-            v[k] = value(idx[k], COLUMNS[k])?;
-            let (si, limit) = match k < 3 {
-                true => (v[k] * ka, MAX_ACC_M_S2),
-                false => (v[k] * kg, MAX_GYRO_RAD_S),
-            };
-            if si.abs() > limit {
-                return Err(UsageError(format!(
-                    "{name}: line {line_no}, column '{}': {} is beyond any IMU's range; check --acc-unit/--gyro-unit or the data",
-                    COLUMNS[k], v[k]
+    for_each_row(
+        reader,
+        &name,
+        &args.frame.csv()?,
+        |row: &Row| -> anyhow::Result<()> {
+            let line_no = row.line;
+            let v = [
+                row.acc[0], row.acc[1], row.acc[2], row.gyr[0], row.gyr[1], row.gyr[2],
+            ];
+            for (k, &x) in v.iter().enumerate() {
+                let (si, limit) = match k < 3 {
+                    true => (x * ka, MAX_ACC_M_S2),
+                    false => (x * kg, MAX_GYRO_RAD_S),
+                };
+                if si.abs() > limit {
+                    return Err(UsageError(format!(
+                    "{name}: line {line_no}, column '{}': {x} is beyond any IMU's range; check --acc-unit/--gyro-unit or the data",
+                    COLUMNS[k]
                 ))
                 .into());
+                }
             }
-        }
-        if let Some(ti) = time_idx {
-            let t = value(ti, "time_s")?;
-            if let Some(prev) = last_time {
-                let dt = t - prev;
-                if !(dt > 0.0 && dt <= 1.5 / fs) {
-                    return Err(UsageError(format!(
+            if let Some(t) = row.time_s {
+                if let Some(prev) = last_time {
+                    let dt = t - prev;
+                    if !(dt > 0.0 && dt <= 1.5 / fs) {
+                        return Err(UsageError(format!(
                         "{name}: line {line_no}, column 'time_s': step of {dt:.6} s; at {fs} Hz each step should be {:.6} s (samples missing, out of order, or a wrong --rate)",
                         1.0 / fs
                     ))
                     .into());
+                    }
                 }
+                last_time = Some(t);
             }
-            last_time = Some(t);
-        }
-        samples += 1;
-        let f = |x: f64| x as f32;
-        if let Some(s) = analyzer.push([f(v[0]), f(v[1]), f(v[2])], [f(v[3]), f(v[4]), f(v[5])]) {
-            print(&s)?;
-        }
-    }
-    if header.is_none() {
-        return Err(UsageError(format!("{name}: no header line (acc_x, …, gyr_z)")).into());
-    }
+            samples += 1;
+            let f = |x: f64| x as f32;
+            if let Some(s) = analyzer.push([f(v[0]), f(v[1]), f(v[2])], [f(v[3]), f(v[4]), f(v[5])])
+            {
+                print(&s)?;
+            }
+            Ok(())
+        },
+    )?;
     let mut failed: Option<anyhow::Error> = None;
     let summary = analyzer.finish(|s| {
         if failed.is_none() {
@@ -220,22 +202,4 @@ pub fn run(args: &AnalyzeArgs) -> anyhow::Result<()> {
     out.write_all(&text)?;
     out.flush()?;
     Ok(())
-}
-
-/// Column positions of the six signals and `time_s` (as `input::parse_csv`).
-fn parse_header(
-    fields: &[&str],
-    name: &str,
-    line_no: usize,
-) -> Result<([usize; 6], Option<usize>), UsageError> {
-    let find = |col: &str| fields.iter().position(|h| h.eq_ignore_ascii_case(col));
-    let mut idx = [0usize; 6];
-    for (slot, col) in idx.iter_mut().zip(COLUMNS) {
-        *slot = find(col).ok_or_else(|| {
-            UsageError(format!(
-                "{name}: line {line_no}: the header has no column '{col}' (it needs acc_x, acc_y, acc_z, gyr_x, gyr_y, gyr_z; time_s is optional)"
-            ))
-        })?;
-    }
-    Ok((idx, find("time_s")))
 }

@@ -87,12 +87,53 @@ fn delimiter_name(d: u8) -> String {
     }
 }
 
-/// Parses CSV from any buffered reader, line by line.
+/// Parses CSV from any buffered reader, line by line, into a recording.
 pub fn parse_reader<R: BufRead>(
-    mut input: R,
+    input: R,
     name: &str,
     options: &CsvOptions,
 ) -> Result<RawRecording, UsageError> {
+    let mut rec = RawRecording::default();
+    let mut times = Vec::new();
+    let has_time = for_each_row(input, name, options, |row: &Row| {
+        if rec.acc.is_empty() {
+            rec.first_line = row.line;
+        }
+        rec.acc.push(row.acc);
+        rec.gyr.push(row.gyr);
+        times.extend(row.time_s);
+        Ok::<(), UsageError>(())
+    })?;
+    if rec.acc.is_empty() {
+        return Err(UsageError(format!(
+            "{name}: the file has a header but no samples (was the recording stopped at once, or cut?)"
+        )));
+    }
+    rec.time_s = has_time.then_some(times);
+    Ok(rec)
+}
+
+/// One sample line of a CSV, in input units and axes.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Row {
+    /// File line (1-based).
+    pub line: u64,
+    pub acc: [f64; 3],
+    pub gyr: [f64; 3],
+    /// The `time_s` cell, when the header has that column.
+    pub time_s: Option<f64>,
+}
+
+/// The reader itself: hands each sample line to `on_row` as soon as it is
+/// read (so `siana analyze --stream -` sees samples as they arrive), and
+/// returns whether the header has a `time_s` column. Errors name the line
+/// and column; `on_row`'s own errors stop the reading.
+pub fn for_each_row<R: BufRead, E: From<UsageError>>(
+    mut input: R,
+    name: &str,
+    options: &CsvOptions,
+    mut on_row: impl FnMut(&Row) -> Result<(), E>,
+) -> Result<bool, E> {
     options.validate()?;
     // One line at a time, counted here so messages name the true line:
     // comment ('#') and blank lines are skipped wherever they are, a CR
@@ -125,7 +166,8 @@ pub fn parse_reader<R: BufRead>(
         return Err(UsageError(format!(
             "{name}: the file is empty: a recording needs a header line naming the columns \
              acc_x, acc_y, acc_z, gyr_x, gyr_y, gyr_z (time_s optional) and one line per sample"
-        )));
+        ))
+        .into());
     };
     let header_line = String::from_utf8_lossy(&buf).into_owned();
     let delimiter = options
@@ -174,10 +216,6 @@ pub fn parse_reader<R: BufRead>(
         })?;
     }
     let time_idx = find("time_s")?;
-    let mut rec = RawRecording {
-        time_s: time_idx.map(|_| Vec::new()),
-        ..RawRecording::default()
-    };
     let width = headers.len();
     // Which of the seven wanted values (six columns, then time_s) each
     // field of a line is, so a line is split once, without allocating.
@@ -211,7 +249,7 @@ pub fn parse_reader<R: BufRead>(
             };
             return Err(UsageError(format!(
                 "{name}: line {line}: {count} fields but the header has {width} ({what}); fix or delete the line"
-            )));
+            )).into());
         }
         let field = |slot: usize, col: &str| {
             parse_field(picked[slot], decimal_comma)
@@ -221,21 +259,18 @@ pub fn parse_reader<R: BufRead>(
         for (k, col) in COLUMNS.iter().enumerate() {
             v[k] = field(k, col)?;
         }
-        if rec.acc.is_empty() {
-            rec.first_line = line;
-        }
-        rec.acc.push([v[0], v[1], v[2]]);
-        rec.gyr.push([v[3], v[4], v[5]]);
-        if let Some(times) = rec.time_s.as_mut() {
-            times.push(field(6, "time_s")?);
-        }
+        let time_s = match time_idx {
+            Some(_) => Some(field(6, "time_s")?),
+            None => None,
+        };
+        on_row(&Row {
+            line,
+            acc: [v[0], v[1], v[2]],
+            gyr: [v[3], v[4], v[5]],
+            time_s,
+        })?;
     }
-    if rec.acc.is_empty() {
-        return Err(UsageError(format!(
-            "{name}: the file has a header but no samples (was the recording stopped at once, or cut?)"
-        )));
-    }
-    Ok(rec)
+    Ok(time_idx.is_some())
 }
 
 /// One number; the error says why it is not one and what to do.
