@@ -57,14 +57,14 @@ fn run(
     name: &str,
     plan: &Plan,
     options: &AnalyzeOptions,
-) -> Result<String, UsageError> {
-    // The CLI's checks and its analysis around `time_s` gaps; its warnings
-    // (saturation, gaps, skipped segments) are not shown here.
+) -> Result<(String, Vec<String>), UsageError> {
+    // The CLI's checks and its analysis around `time_s` gaps, with the
+    // warnings the CLI prints on stderr (raised as Python warnings).
     let recording = input::check_recording(raw, &plan.frame, name)?;
     input::checks::check_duration(&recording.series, input::checks::MIN_RECORDING_S, name)?;
     let series = recording.series;
     let rest = options.rest(&series)?;
-    let (analysis, _warnings) = analyze_around_gaps(
+    let (analysis, gap_warnings) = analyze_around_gaps(
         &series,
         &recording.gaps,
         &plan.settings,
@@ -73,6 +73,14 @@ fn run(
         &mut (),
     )
     .map_err(|e| UsageError(format!("{name}: {e}")))?;
+    let mut warnings = recording.warnings;
+    warnings.extend(gap_warnings.into_iter().map(|w| format!("{name}: {w}")));
+    if analysis.strides.is_empty() {
+        warnings.push(format!(
+            "{name}: no strides found ({} right landings detected): the result is empty",
+            analysis.events.right_initial_contact.len()
+        ));
+    }
     let report = Report {
         analysis: &analysis,
         input_path: name,
@@ -84,13 +92,19 @@ fn run(
     let bytes = Json
         .render(&report)
         .map_err(|e| UsageError(format!("{name}: cannot render the JSON: {e}")))?;
-    String::from_utf8(bytes).map_err(|e| UsageError(format!("{name}: {e}")))
+    let json = String::from_utf8(bytes).map_err(|e| UsageError(format!("{name}: {e}")))?;
+    Ok((json, warnings))
 }
 
 /// `siana analyze PATH --json`: reads the CSV at `path` (the CLI's reader)
-/// and returns the analysis JSON. Releases the GIL while it works.
+/// and returns the analysis JSON and the warnings the CLI would print.
+/// Releases the GIL while it works.
 #[pyfunction]
-fn analyze_csv(py: Python<'_>, path: &str, options: AnalyzeOptions) -> PyResult<String> {
+fn analyze_csv(
+    py: Python<'_>,
+    path: &str,
+    options: AnalyzeOptions,
+) -> PyResult<(String, Vec<String>)> {
     py.detach(|| {
         let plan = Plan::new(&options)?;
         let raw = input::read_csv(std::path::Path::new(path), &Default::default())?;
@@ -174,7 +188,7 @@ fn analyze_samples(
     time_s: Option<&[u8]>,
     name: &str,
     options: AnalyzeOptions,
-) -> PyResult<String> {
+) -> PyResult<(String, Vec<String>)> {
     py.detach(|| {
         let plan = Plan::new(&options)?;
         run(rows(samples, time_s, name)?, name, &plan, &options)

@@ -127,10 +127,26 @@ def test_dataframe_time_column_is_checked():
         siana.analyze(df, preset="pyshoe")
 
 
+def test_gaps_are_analysed_around_and_warned_like_the_cli():
+    """A dropped Bluetooth burst (0.5 s of the bundled jog missing, seen in
+    time_s) is reported as a SianaWarning, as the CLI prints it, and the
+    recording is analysed around it: no stride spans the gap."""
+    df = pd.read_csv(EXAMPLE)
+    gap = df.iloc[1200:1300]
+    cut = df.drop(gap.index).reset_index(drop=True)
+    with pytest.warns(siana.SianaWarning, match=r"gap"):
+        r = siana.analyze(cut, preset="pyshoe")
+    lo, hi = gap["time_s"].iloc[0], gap["time_s"].iloc[-1]
+    assert r["strides"], "strides on both sides of the gap"
+    for s in r["strides"]:
+        assert s["end_s"] <= lo or s["start_s"] >= hi, s
+
+
 def test_short_constant_and_still_input_do_not_crash():
     """No panic on degenerate input: an error or a result with no stride."""
     still = np.tile([0.0, 0.0, -1000.0, 0.0, 0.0, 0.0], (4000, 1))  # siana preset: 1 g in mG, at rest
-    r = siana.analyze(still)
+    with pytest.warns(siana.SianaWarning, match="no strides found"):
+        r = siana.analyze(still)
     assert r["strides"] == [] and r["summary"]["notes"]
     for n in (1, 2, 50):
         try:

@@ -31,6 +31,7 @@ from __future__ import annotations
 
 import json
 import os
+import warnings
 from typing import Any, Dict, Iterable, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy as np
@@ -41,6 +42,7 @@ __all__ = [
     "COLUMNS",
     "PRESETS",
     "METHODS",
+    "SianaWarning",
     "analyze",
     "simulate",
     "strides_frame",
@@ -50,6 +52,12 @@ __all__ = [
 ]
 
 __version__: str = _native.VERSION
+
+
+class SianaWarning(UserWarning):
+    """A warning about the input that the CLI prints on stderr: saturated
+    samples, gaps in ``time_s`` (the recording is analysed around them), no
+    strides found. Silence it with ``warnings.simplefilter("ignore", siana.SianaWarning)``."""
 
 #: The six input columns, in the order an (n, 6) array holds them.
 COLUMNS: Tuple[str, ...] = ("acc_x", "acc_y", "acc_z", "gyr_x", "gyr_y", "gyr_z")
@@ -219,15 +227,18 @@ def analyze(
         path = os.fspath(data)
         if name is not None:
             raise ValueError("name applies to arrays and DataFrames; a CSV is named by its path")
-        text = _native.analyze_csv(path, options)
+        text, notes = _native.analyze_csv(path, options)
     else:
         rows, time_s, default = _rows(data)
-        text = _native.analyze_samples(
+        text, notes = _native.analyze_samples(
             np.ascontiguousarray(rows).tobytes(),
             None if time_s is None else np.ascontiguousarray(time_s).tobytes(),
             default if name is None else str(name),
             options,
         )
+    # What the CLI prints on stderr (saturation, time gaps, no strides).
+    for note in notes:
+        warnings.warn(note, SianaWarning, stacklevel=2)
     return json.loads(text)
 
 
