@@ -253,11 +253,12 @@ pub struct CalibrationArgs {
     #[arg(long, value_name = "START_S:END_S", allow_hyphen_values = true)]
     pub rest: Option<String>,
     /// Solver for the accelerometer matrix K_A (eq. 12): the closed form
-    /// (≈ 1 ms for a 10 s rest at 400 Hz) or the thesis's QHAdam.
+    /// (≈ 0.4 ms for a 10 s rest at 400 Hz, docs/performance.md) or the thesis's QHAdam.
     #[arg(
         long = "calibration-solver",
         visible_alias = "acc-solver",
         value_enum,
+        value_name = "SOLVER",
         default_value = "closed-form"
     )]
     pub acc_solver: AccSolverArg,
