@@ -11,7 +11,11 @@ use siana_core::pipeline::{analyze, Method, PipelineSettings};
 use siana_core::sensor::SensorFrameSettings;
 use siana_lab::data::{pyshoe_reference, pyshoe_trials};
 use siana_lab::eval::pool::{Dataset, TrialEvaluation};
-use siana_lab::eval::targets::{stride_rule, unsplit_mean_speed_pairs, NonGaitTrial, TargetInputs};
+use siana_lab::eval::targets::{
+    pairs_where, stride_rule, stride_rule_where, strides_with_holds, unsplit_mean_speed_pairs,
+    vicon_holds, NonGaitTrial, TargetInputs,
+};
+use siana_lab::eval::Metric;
 use siana_lab::eval::{evaluate, AnalysisJson, EvaluationSettings, Reference};
 use siana_lab::report::{bland_altman_plots, render_accuracy_markdown_with_targets, ReportMeta};
 
@@ -152,6 +156,24 @@ fn targets(
                     .into_iter()
                     .map(|p| (dataset, p)),
             );
+            let held = held_strides(trial)?;
+            let unheld = |i: usize| !held.get(i).copied().unwrap_or(false);
+            out.unheld_length.extend(
+                pairs_where(
+                    &evaluation,
+                    &analysis,
+                    &trial.reference,
+                    Metric::StrideLengthM,
+                    unheld,
+                )
+                .into_iter()
+                .map(|p| (dataset, p)),
+            );
+            out.rules_unheld
+                .push(stride_rule_where(&analysis, &trial.reference, unheld));
+        } else {
+            out.rules_unheld
+                .push(stride_rule(&analysis, &trial.reference));
         }
         out.mid_stance.push(TrialEvaluation {
             dataset,
@@ -169,6 +191,43 @@ fn targets(
         });
     }
     Ok(out)
+}
+
+/// Per reference stride of a PyShoe trial: whether its VICON track
+/// (TRIAL.vicon.csv beside the recording) holds still while the IMU turns
+/// ([`vicon_holds`]). No track: no holds.
+fn held_strides(trial: &Trial) -> anyhow::Result<Vec<bool>> {
+    let Some(stem) = trial.path.to_str().and_then(|p| p.strip_suffix(".csv")) else {
+        return Ok(Vec::new());
+    };
+    let vicon = PathBuf::from(format!("{stem}.vicon.csv"));
+    let Ok(text) = std::fs::read_to_string(&vicon) else {
+        return Ok(Vec::new());
+    };
+    let (mut times, mut pos) = (Vec::new(), Vec::new());
+    for (n, line) in text.lines().enumerate().skip(1) {
+        let v: Vec<f64> = line
+            .split(',')
+            .map(|f| f.trim().parse::<f64>())
+            .collect::<Result<_, _>>()
+            .with_context(|| format!("{}: line {}", vicon.display(), n + 1))?;
+        if let [t, x, y, z] = v[..] {
+            times.push(t);
+            pos.push([x, y, z]);
+        }
+    }
+    let series = input::load(&trial.path, &trial.frame)?;
+    let fs = series.sample_rate_hz;
+    let rate_at = |t: f64| {
+        let k = (t * fs).round();
+        (k >= 0.0)
+            .then(|| series.gyr_rad_s.get(k as usize).map(|w| w.norm()))
+            .flatten()
+    };
+    Ok(strides_with_holds(
+        &trial.reference,
+        &vicon_holds(&times, &pos, rate_at),
+    ))
 }
 
 /// The CLI's default `--method` (cli.rs), whose targets the report states.

@@ -29,9 +29,21 @@ pub struct StrideRule {
 /// reference stride is `[start_s, end_s)`, so an event on a shared
 /// boundary counts once.
 pub fn stride_rule(analysis: &AnalysisJson, reference: &Reference) -> StrideRule {
+    stride_rule_where(analysis, reference, |_| true)
+}
+
+/// [`stride_rule`] on the reference strides `keep` accepts (by index).
+pub fn stride_rule_where(
+    analysis: &AnalysisJson,
+    reference: &Reference,
+    keep: impl Fn(usize) -> bool,
+) -> StrideRule {
     let inside = |times: &[f64], a: f64, b: f64| times.iter().filter(|&&t| a <= t && t < b).count();
     let mut rule = StrideRule::default();
-    for s in &reference.strides {
+    for (i, s) in reference.strides.iter().enumerate() {
+        if !keep(i) {
+            continue;
+        }
         let (a, b) = (s.record.start_s, s.record.end_s);
         rule.reference_strides += 1;
         if inside(&analysis.events.right_initial_contact_s, a, b) == 1
@@ -41,6 +53,30 @@ pub fn stride_rule(analysis: &AnalysisJson, reference: &Reference) -> StrideRule
         }
     }
     rule
+}
+
+/// The `metric` pairs of the matched strides whose reference stride
+/// `keep` accepts (by its index in the reference).
+pub fn pairs_where(
+    evaluation: &super::Evaluation,
+    analysis: &AnalysisJson,
+    reference: &Reference,
+    metric: Metric,
+    keep: impl Fn(usize) -> bool,
+) -> Vec<PairedValue> {
+    let r = &reference.strides;
+    evaluation
+        .strides
+        .pairs
+        .iter()
+        .filter(|p| keep(p.reference_index))
+        .filter_map(|p| {
+            Some(PairedValue {
+                detected: metric.of(analysis.strides.get(p.detected_index)?)?,
+                reference: metric.of(&r.get(p.reference_index)?.record)?,
+            })
+        })
+        .collect()
 }
 
 /// Mean-speed pairs of the matched strides whose reference stride shares
@@ -62,16 +98,68 @@ pub fn unsplit_mean_speed_pairs(
             && (r[i - 1].record.end_s - r[i].record.start_s).abs() < SAME_S
             && (r[i + 1].record.start_s - r[i].record.end_s).abs() < SAME_S
     };
-    evaluation
+    pairs_where(
+        evaluation,
+        analysis,
+        reference,
+        Metric::MeanSpeedMS,
+        unsplit,
+    )
+}
+
+/// Shortest frozen VICON stretch counted as a hold, s (10 samples at 200 Hz).
+pub const HOLD_MIN_S: f64 = 0.05;
+/// Mean IMU angular rate above which a frozen VICON position cannot be a
+/// still foot, rad/s: a point 5 cm from the rotation axis then moves
+/// ≥ 5 mm in those 50 ms, 500× the track's 10 µm resolution.
+pub const HOLD_MIN_RATE_RAD_S: f64 = 2.0;
+
+/// VICON holds: stretches `[t_a, t_b]` of at least [`HOLD_MIN_S`] where the
+/// position repeats exactly (a dropped marker, the track held) while the
+/// IMU turns faster than [`HOLD_MIN_RATE_RAD_S`] on average. `rate_at(t)`
+/// gives the IMU's |ω| at time `t`. The PyShoe reference's still rule
+/// (speed < 0.35 m/s for ≥ 30 ms) reads such a hold as a stance.
+pub fn vicon_holds(
+    times_s: &[f64],
+    positions_m: &[[f64; 3]],
+    rate_at: impl Fn(f64) -> Option<f64>,
+) -> Vec<(f64, f64)> {
+    let n = times_s.len().min(positions_m.len());
+    let mut holds = Vec::new();
+    let mut k = 1;
+    while k < n {
+        if positions_m[k] != positions_m[k - 1] {
+            k += 1;
+            continue;
+        }
+        let start = k - 1;
+        while k < n && positions_m[k] == positions_m[start] {
+            k += 1;
+        }
+        let (a, b) = (times_s[start], times_s[k - 1]);
+        if b - a >= HOLD_MIN_S {
+            let rates: Vec<f64> = times_s[start..k]
+                .iter()
+                .filter_map(|&t| rate_at(t))
+                .collect();
+            let mean = rates.iter().sum::<f64>() / rates.len().max(1) as f64;
+            if !rates.is_empty() && mean > HOLD_MIN_RATE_RAD_S {
+                holds.push((a, b));
+            }
+        }
+    }
+    holds
+}
+
+/// Per reference stride: whether a hold ([`vicon_holds`]) overlaps it.
+pub fn strides_with_holds(reference: &Reference, holds: &[(f64, f64)]) -> Vec<bool> {
+    reference
         .strides
-        .pairs
         .iter()
-        .filter(|p| unsplit(p.reference_index))
-        .filter_map(|p| {
-            Some(PairedValue {
-                detected: Metric::MeanSpeedMS.of(analysis.strides.get(p.detected_index)?)?,
-                reference: Metric::MeanSpeedMS.of(&r[p.reference_index].record)?,
-            })
+        .map(|s| {
+            holds
+                .iter()
+                .any(|&(a, b)| a < s.record.end_s && b >= s.record.start_s)
         })
         .collect()
 }
@@ -99,6 +187,12 @@ pub struct TargetInputs {
     pub non_gait: Vec<NonGaitTrial>,
     /// [`unsplit_mean_speed_pairs`] per PyShoe dataset (a diagnostic row).
     pub unsplit_speed: Vec<(Dataset, PairedValue)>,
+    /// Stride-length pairs of the PyShoe reference strides without a VICON
+    /// hold ([`vicon_holds`]), per dataset (diagnostic rows).
+    pub unheld_length: Vec<(Dataset, PairedValue)>,
+    /// The stride rule on the reference strides without a hold (all of a
+    /// trial's when it has no VICON track), per real trial (diagnostic).
+    pub rules_unheld: Vec<StrideRule>,
 }
 
 /// One target row.
@@ -208,6 +302,21 @@ pub fn render_targets(inputs: &TargetInputs) -> String {
                 goal: "—".into(),
                 met: None,
             });
+            let h: Vec<PairedValue> = inputs
+                .unheld_length
+                .iter()
+                .filter(|(d, _)| *d == g.dataset)
+                .map(|(_, p)| *p)
+                .collect();
+            rows.push(Row {
+                target:
+                    "(diagnostic) stride length RMSE / bias, reference strides without a VICON hold"
+                        .into(),
+                data: format!("{} (n {}), mid-stance", g.dataset.label(), h.len()),
+                measured: format!("{} / {}", cm(rmse(&h)), cm(mean_bias(&h))),
+                goal: "—".into(),
+                met: None,
+            });
         }
     }
     for g in &ic {
@@ -299,6 +408,30 @@ pub fn render_targets(inputs: &TargetInputs) -> String {
         goal: "≥ 99.5 %".into(),
         met: share.map(|s| s >= 0.995),
     });
+    let unheld = inputs
+        .rules_unheld
+        .iter()
+        .fold(StrideRule::default(), |a, r| StrideRule {
+            reference_strides: a.reference_strides + r.reference_strides,
+            satisfied: a.satisfied + r.satisfied,
+        });
+    let unheld_share = (unheld.reference_strides > 0)
+        .then(|| unheld.satisfied as f64 / unheld.reference_strides as f64);
+    rows.push(Row {
+        target: "(diagnostic) the same rule, reference strides without a VICON hold".into(),
+        data: format!(
+            "../shared/data, {} reference strides",
+            unheld.reference_strides
+        ),
+        measured: format!(
+            "{} ({} of {})",
+            percent(unheld_share),
+            unheld.satisfied,
+            unheld.reference_strides
+        ),
+        goal: "—".into(),
+        met: None,
+    });
     let strides: usize = inputs.non_gait.iter().map(|t| t.strides).sum();
     let minutes: f64 = inputs.non_gait.iter().map(|t| t.duration_s).sum::<f64>() / 60.0;
     let rate = (minutes > 0.0).then(|| strides as f64 / minutes);
@@ -319,7 +452,7 @@ pub fn render_targets(inputs: &TargetInputs) -> String {
 
     let mut s = String::new();
     let _ = writeln!(s, "## Targets (issue 4, method `{}`)\n", inputs.method);
-    let _ = writeln!(s, "Strides on PyShoe and gaitmap are cut mid-stance to mid-stance (`--stride-boundary mid-stance`, as their references); simulator strides and gaitmap events use the default landing-to-landing strides. The stride-detection rule counts detected events inside each reference stride `[start, end)`.\n");
+    let _ = writeln!(s, "Strides on PyShoe and gaitmap are cut mid-stance to mid-stance (`--stride-boundary mid-stance`, as their references); simulator strides and gaitmap events use the default landing-to-landing strides. The stride-detection rule counts detected events inside each reference stride `[start, end)`. A VICON hold is a stretch of ≥ 50 ms where the PyShoe track repeats its position exactly while the IMU turns faster than 2 rad/s: a held marker, which the reference's still rule reads as a stance (diagnostic rows leave those reference strides out; the targets do not).\n");
     let _ = writeln!(s, "| target | data | measured | goal | status |");
     let _ = writeln!(s, "|---|---|---:|---:|---|");
     for r in &rows {
@@ -408,5 +541,36 @@ mod tests {
         // split: only stride 3 (detected speed 1.3) is left.
         assert_eq!(p.len(), 1, "{p:?}");
         assert!((p[0].detected - 1.3).abs() < 1e-12 && p[0].reference == 1.0);
+    }
+
+    #[test]
+    fn holds_need_an_exact_repeat_of_50_ms_while_the_imu_turns() {
+        // 200 Hz: samples 10..=20 frozen (50 ms), 40..=45 frozen (25 ms).
+        let t: Vec<f64> = (0..60).map(|k| k as f64 / 200.0).collect();
+        let pos: Vec<[f64; 3]> = (0..60)
+            .map(|k| {
+                let k = match k {
+                    10..=20 => 10,
+                    40..=45 => 40,
+                    k => k,
+                };
+                [k as f64 * 1e-3, 0.0, 0.0]
+            })
+            .collect();
+        // The IMU turns at 3 rad/s: only the 50 ms stretch is a hold.
+        let turning = vicon_holds(&t, &pos, |_| Some(3.0));
+        assert_eq!(turning, vec![(0.05, 0.1)]);
+        // A still IMU: a frozen track may be a still foot, not a hold.
+        assert!(vicon_holds(&t, &pos, |_| Some(0.5)).is_empty());
+        // No IMU samples there: not counted.
+        assert!(vicon_holds(&t, &pos, |_| None).is_empty());
+        let r = reference();
+        let flags = strides_with_holds(&r, &[(2.95, 3.05)]);
+        let first_hit = r
+            .strides
+            .iter()
+            .position(|s| s.record.start_s <= 3.05 && 2.95 < s.record.end_s);
+        assert_eq!(flags.iter().position(|&f| f), first_hit);
+        assert!(flags.iter().filter(|&&f| f).count() >= 1);
     }
 }
