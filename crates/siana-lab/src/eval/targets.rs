@@ -384,54 +384,39 @@ pub fn render_targets(inputs: &TargetInputs) -> String {
             _ => {}
         }
     }
-    let total = inputs
-        .rules
-        .iter()
-        .fold(StrideRule::default(), |a, r| StrideRule {
+    for (target, rules, data, goal) in [
+        (
+            "reference strides with exactly one D_o and one D_f inside",
+            &inputs.rules,
+            "../shared/data, all",
+            Some(0.995),
+        ),
+        (
+            "(diagnostic) the same rule, reference strides without a VICON hold",
+            &inputs.rules_unheld,
+            "../shared/data,",
+            None,
+        ),
+    ] {
+        let total = rules.iter().fold(StrideRule::default(), |a, r| StrideRule {
             reference_strides: a.reference_strides + r.reference_strides,
             satisfied: a.satisfied + r.satisfied,
         });
-    let share = (total.reference_strides > 0)
-        .then(|| total.satisfied as f64 / total.reference_strides as f64);
-    rows.push(Row {
-        target: "reference strides with exactly one D_o and one D_f inside".into(),
-        data: format!(
-            "../shared/data, all {} reference strides",
-            total.reference_strides
-        ),
-        measured: format!(
-            "{} ({} of {})",
-            percent(share),
-            total.satisfied,
-            total.reference_strides
-        ),
-        goal: "≥ 99.5 %".into(),
-        met: share.map(|s| s >= 0.995),
-    });
-    let unheld = inputs
-        .rules_unheld
-        .iter()
-        .fold(StrideRule::default(), |a, r| StrideRule {
-            reference_strides: a.reference_strides + r.reference_strides,
-            satisfied: a.satisfied + r.satisfied,
+        let share = (total.reference_strides > 0)
+            .then(|| total.satisfied as f64 / total.reference_strides as f64);
+        rows.push(Row {
+            target: target.into(),
+            data: format!("{data} {} reference strides", total.reference_strides),
+            measured: format!(
+                "{} ({} of {})",
+                percent(share),
+                total.satisfied,
+                total.reference_strides
+            ),
+            goal: goal.map_or("—".into(), |g| format!("≥ {} %", fixed(100.0 * g, 1))),
+            met: goal.and_then(|g| share.map(|s| s >= g)),
         });
-    let unheld_share = (unheld.reference_strides > 0)
-        .then(|| unheld.satisfied as f64 / unheld.reference_strides as f64);
-    rows.push(Row {
-        target: "(diagnostic) the same rule, reference strides without a VICON hold".into(),
-        data: format!(
-            "../shared/data, {} reference strides",
-            unheld.reference_strides
-        ),
-        measured: format!(
-            "{} ({} of {})",
-            percent(unheld_share),
-            unheld.satisfied,
-            unheld.reference_strides
-        ),
-        goal: "—".into(),
-        met: None,
-    });
+    }
     let strides: usize = inputs.non_gait.iter().map(|t| t.strides).sum();
     let minutes: f64 = inputs.non_gait.iter().map(|t| t.duration_s).sum::<f64>() / 60.0;
     let rate = (minutes > 0.0).then(|| strides as f64 / minutes);
