@@ -14,7 +14,7 @@ use siana_lab::eval::{evaluate, AnalysisJson, Evaluation, EvaluationSettings};
 use crate::commands::batch::ToolArgs;
 use crate::commands::evaluate::{load_reference, reference_format};
 use crate::error::UsageError;
-use crate::output::{self, Exporter, Report};
+use crate::output::{self, thesis_summary, Exporter, Report};
 use siana_core::sensor::ImuSeries;
 
 const STYLE: &str = include_str!("report.css");
@@ -79,30 +79,19 @@ const LEGEND: &str = r#"<p class="legend"><span class="sw landing"></span>right 
 
 fn summary_rows(r: &Report<'_>) -> Vec<Vec<String>> {
     let s = &r.analysis.summary;
-    let v = with_unit;
-    [
-        ("step time", v(s.mean_step_time_s, 3, "s")),
-        ("stride time", v(s.mean_stride_time_s, 3, "s")),
-        ("stance time", v(s.mean_stance_time_s, 3, "s")),
-        ("swing time", v(s.mean_swing_time_s, 3, "s")),
-        ("stride length", v(s.mean_stride_length_m, 3, "m")),
-        (
-            "vertical oscillation",
-            v(s.mean_vertical_oscillation_m, 3, "m"),
-        ),
-        ("speed (eq. 45)", v(s.mean_speed_m_s, 3, "m/s")),
-        ("mean speed (L/T)", v(s.mean_mean_speed_m_s, 3, "m/s")),
-        ("distance", format!("{} m", fixed(s.distance_m, 2))),
-        ("landing force", v(s.mean_landing_force_n, 0, "N")),
-        ("take-off force", v(s.mean_takeoff_force_n, 0, "N")),
-        ("energy", v(s.mean_energy_j, 1, "J")),
-        ("power", v(s.mean_power_w, 1, "W")),
-        ("step count", s.step_count.to_string()),
-        ("stride count", s.stride_count.to_string()),
-    ]
-    .into_iter()
-    .map(|(a, b)| vec![a.to_string(), b])
-    .collect()
+    let mut rows = Vec::new();
+    for (name, v, digits, unit) in thesis_summary(s) {
+        rows.push(vec![name.to_string(), with_unit(v, digits, unit)]);
+        if name == "speed (eq. 45)" {
+            rows.push(vec![
+                "mean speed (L/T)".to_string(),
+                with_unit(s.mean_mean_speed_m_s, 3, "m/s"),
+            ]);
+        }
+    }
+    rows.push(vec!["step count".into(), s.step_count.to_string()]);
+    rows.push(vec!["stride count".into(), s.stride_count.to_string()]);
+    rows
 }
 
 /// `v` with its unit, or "—".

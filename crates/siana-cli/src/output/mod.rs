@@ -67,3 +67,31 @@ pub fn notes(report: &Report<'_>) -> Vec<String> {
     }
     notes
 }
+
+/// One summary line of the thesis's metrics: label, value, decimals, unit.
+pub type SummaryLine = (&'static str, Option<f64>, usize, &'static str);
+
+/// The thesis's summary metrics (means per stride and the distance) in the
+/// order the text summary lists them; the text and HTML reports format
+/// these same lines, each in its own way.
+pub fn thesis_summary(s: &siana_core::metrics::Summary) -> [SummaryLine; 12] {
+    [
+        ("step time", s.mean_step_time_s, 3, "s"),
+        ("stride time", s.mean_stride_time_s, 3, "s"),
+        ("stance time", s.mean_stance_time_s, 3, "s"),
+        ("swing time", s.mean_swing_time_s, 3, "s"),
+        ("stride length", s.mean_stride_length_m, 3, "m"),
+        (
+            "vertical oscillation",
+            s.mean_vertical_oscillation_m,
+            3,
+            "m",
+        ),
+        ("speed (eq. 45)", s.mean_speed_m_s, 3, "m/s"),
+        ("distance", Some(s.distance_m), 2, "m"),
+        ("landing force", s.mean_landing_force_n, 0, "N"),
+        ("take-off force", s.mean_takeoff_force_n, 0, "N"),
+        ("energy", s.mean_energy_j, 1, "J"),
+        ("power", s.mean_power_w, 1, "W"),
+    ]
+}

@@ -2,7 +2,7 @@
 
 use std::fmt::Write;
 
-use super::{notes, Exporter, Report};
+use super::{notes, thesis_summary, Exporter, Report};
 
 pub struct Text;
 
@@ -42,25 +42,14 @@ impl Exporter for Text {
             a.events.left_initial_contact.len()
         )?;
         writeln!(o)?;
-        let rows: [(&str, String); 14] = [
-            ("step time", opt(s.mean_step_time_s, 3, "s")),
-            ("stride time", opt(s.mean_stride_time_s, 3, "s")),
-            ("stance time", opt(s.mean_stance_time_s, 3, "s")),
-            ("swing time", opt(s.mean_swing_time_s, 3, "s")),
-            ("stride length", opt(s.mean_stride_length_m, 3, "m")),
-            (
-                "vertical oscillation",
-                opt(s.mean_vertical_oscillation_m, 3, "m"),
-            ),
-            ("speed (eq. 45)", opt(s.mean_speed_m_s, 3, "m/s")),
-            ("distance", format!("{:.2} m", s.distance_m)),
-            ("landing force", opt(s.mean_landing_force_n, 0, "N")),
-            ("take-off force", opt(s.mean_takeoff_force_n, 0, "N")),
-            ("energy", opt(s.mean_energy_j, 1, "J")),
-            ("power", opt(s.mean_power_w, 1, "W")),
+        let counts = [
             ("step count", s.step_count.to_string()),
             ("stride count", s.stride_count.to_string()),
         ];
+        let rows = thesis_summary(s)
+            .into_iter()
+            .map(|(name, v, digits, unit)| (name, opt(v, digits, unit)))
+            .chain(counts);
         writeln!(o, "{:<22} value", "metric (mean/stride)")?;
         for (name, value) in rows {
             writeln!(o, "{name:<22} {value}")?;
