@@ -27,6 +27,31 @@ fn siana() -> Command {
     Command::new(env!("CARGO_BIN_EXE_siana"))
 }
 
+/// Writes `contents` to `DIR/NAME` under the test scratch directory.
+fn scratch_file(dir: &str, name: &str, contents: &str) -> std::path::PathBuf {
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join(dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join(name);
+    std::fs::write(&path, contents).unwrap();
+    path
+}
+
+/// `siana analyze --stream [EXTRA…] PATH`, which must succeed: its stdout.
+fn stream_file(path: &std::path::Path, extra: &[&std::ffi::OsStr]) -> Vec<u8> {
+    let out = siana()
+        .args(["analyze", "--stream"])
+        .args(extra)
+        .arg(path)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    out.stdout
+}
+
 #[test]
 fn a_stride_line_arrives_before_stdin_is_closed() {
     let csv = device_csv(8);
@@ -88,16 +113,8 @@ fn a_stride_line_arrives_before_stdin_is_closed() {
 #[test]
 fn file_and_pipe_give_the_same_lines() {
     let csv = device_csv(6);
-    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("stream");
-    std::fs::create_dir_all(&dir).unwrap();
-    let path = dir.join("jog.csv");
-    std::fs::write(&path, &csv).unwrap();
-    let from_file = siana()
-        .args(["analyze", "--stream"])
-        .arg(&path)
-        .output()
-        .unwrap();
-    assert!(from_file.status.success());
+    let path = scratch_file("stream", "jog.csv", &csv);
+    let from_file = stream_file(&path, &[]);
     let mut child = siana()
         .args(["analyze", "--stream", "-"])
         .stdin(Stdio::piped())
@@ -111,8 +128,8 @@ fn file_and_pipe_give_the_same_lines() {
         .write_all(csv.as_bytes())
         .unwrap();
     let from_pipe = child.wait_with_output().unwrap();
-    assert_eq!(from_file.stdout, from_pipe.stdout);
-    let text = String::from_utf8(from_file.stdout).unwrap();
+    assert_eq!(from_file, from_pipe.stdout);
+    let text = String::from_utf8(from_file).unwrap();
     let records: Vec<serde_json::Value> = text
         .lines()
         .map(|l| serde_json::from_str(l).unwrap())
@@ -145,12 +162,8 @@ fn stdin_without_stream_and_unsupported_flags_are_usage_errors() {
 
 #[test]
 fn a_saved_calibration_streams_the_same_strides() {
-    let csv = device_csv(6);
-    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("stream-cal");
-    std::fs::create_dir_all(&dir).unwrap();
-    let path = dir.join("jog.csv");
-    std::fs::write(&path, &csv).unwrap();
-    let cal = dir.join("cal.json");
+    let path = scratch_file("stream-cal", "jog.csv", &device_csv(6));
+    let cal = path.with_file_name("cal.json");
     let o = siana()
         .args(["calibrate", "--out"])
         .arg(&cal)
@@ -159,14 +172,7 @@ fn a_saved_calibration_streams_the_same_strides() {
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let run = |extra: &[&std::ffi::OsStr]| -> Vec<serde_json::Value> {
-        let o = siana()
-            .args(["analyze", "--stream"])
-            .args(extra)
-            .arg(&path)
-            .output()
-            .unwrap();
-        assert!(o.status.success());
-        String::from_utf8(o.stdout)
+        String::from_utf8(stream_file(&path, extra))
             .unwrap()
             .lines()
             .map(|l| serde_json::from_str(l).unwrap())
@@ -198,24 +204,9 @@ fn a_european_csv_streams_the_same_lines_as_the_plain_file() {
             .map(|l| l.replace(',', ";").replace('.', ","))
             .collect::<Vec<_>>()
             .join("\r\n");
-    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("stream-eu");
-    std::fs::create_dir_all(&dir).unwrap();
-    let (plain, eu) = (dir.join("plain.csv"), dir.join("eu.csv"));
-    std::fs::write(&plain, &csv).unwrap();
-    std::fs::write(&eu, european).unwrap();
-    let run = |p: &std::path::Path| {
-        let out = siana()
-            .args(["analyze", "--stream"])
-            .arg(p)
-            .output()
-            .unwrap();
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
-        out.stdout
-    };
+    let plain = scratch_file("stream-eu", "plain.csv", &csv);
+    let eu = scratch_file("stream-eu", "eu.csv", &european);
+    let run = |p: &std::path::Path| stream_file(p, &[]);
     let a = run(&plain);
     assert!(String::from_utf8_lossy(&a).contains("\"record\":\"stride\""));
     assert_eq!(a, run(&eu));
