@@ -229,8 +229,9 @@ pub enum MethodArg {
     /// whole recording (ZUPT + linear de-drift, dynamic-β Madgwick).
     Zupt,
     /// Events read inside each gait cycle of the sagittal angular rate, and
-    /// the Kalman trajectory (error-state Kalman filter with zero-velocity
-    /// updates in every stance, RTS smoother): the most accurate method.
+    /// the Kalman trajectory (error-state Kalman filter with a velocity
+    /// update in every stance that expects the foot's roll about its ground
+    /// pivot, RTS smoother): the most accurate method.
     GyroZupt,
     /// Thesis calibration and events with the Kalman trajectory.
     Kalman,

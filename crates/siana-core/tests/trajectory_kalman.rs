@@ -114,3 +114,40 @@ fn invalid_settings_name_the_parameter() {
     let err = estimate(&series, 0..5, &settings).unwrap_err();
     assert!(err.to_string().contains("stance.stance_spread"), "{err}");
 }
+
+#[test]
+fn a_foot_rolling_toe_down_moves_its_sensor_forward() {
+    // Local frame X right, Y forward, Z up. A toe-down pitch is a negative
+    // rate about X; a sensor h above the ground pivot (heel or metatarsal
+    // heads) then moves forward at |ω| h, and not sideways or vertically.
+    let g = Vec3::Z * STANDARD_GRAVITY_M_S2;
+    let settings = KalmanSettings::default();
+    let kf = ZuptKalman::new(&settings, 200.0, Quat::IDENTITY, g, Vec3::ZERO).unwrap();
+    let v = kf.pivot_velocity(Vec3::new(-2.0, 0.0, 0.0), 0.065);
+    assert!((v.y() - 0.13).abs() < 1e-15, "{v:?}");
+    assert_eq!((v.x(), v.z()), (0.0, 0.0));
+    // A roll to the right (positive rate about Y) moves it to the left…
+    let v = kf.pivot_velocity(Vec3::new(0.0, 1.0, 0.0), 0.1);
+    assert!((v.x() - 0.1).abs() < 1e-15 && v.y() == 0.0, "{v:?}");
+    // … and a turn about the vertical does not move it (h is on the axis).
+    assert_eq!(kf.pivot_velocity(Vec3::Z * 3.0, 0.1), Vec3::ZERO);
+}
+
+#[test]
+fn a_stance_update_pulls_the_velocity_to_the_expected_one() {
+    // After 1 s of propagation at rest, a near-exact
+    // update to 0.13 m/s forward leaves the velocity within a few σ of it,
+    // and the same update to zero leaves it at zero.
+    let g = Vec3::Z * STANDARD_GRAVITY_M_S2;
+    let settings = KalmanSettings::default();
+    let expected = Vec3::new(0.0, 0.13, 0.0);
+    for (target, label) in [(expected, "pivot"), (Vec3::ZERO, "zero")] {
+        let mut kf = ZuptKalman::new(&settings, 100.0, Quat::IDENTITY, g, Vec3::ZERO).unwrap();
+        for _ in 0..100 {
+            kf.propagate(g, Vec3::ZERO);
+        }
+        kf.stance_velocity(target, 1e-4);
+        let e = kf.velocity_m_s - target;
+        assert!(e.norm() < 1e-3, "{label}: {:?}", kf.velocity_m_s);
+    }
+}

@@ -99,6 +99,16 @@ pub struct KalmanSettings {
     /// and leaves PyShoe within 0.1 cm (jogging median 2.3 → 2.4 cm; 2.8
     /// at 0.1).
     pub acc_interpolation_error: f64,
+    /// Height of the sensor above the sole's contact point at foot-flat, m
+    /// (0: the classic zero-velocity update). A foot in stance rolls over
+    /// the heel and then over the metatarsal heads; either pivot is on the
+    /// ground, so a sensor `h` above it moves horizontally at
+    /// `ω_G × (0, 0, h)` (its horizontal offset from the pivot, which
+    /// changes sign between the two rockers, only moves it vertically and
+    /// stays in the update's uncertainty). The stance update expects that
+    /// velocity instead of zero. Default 6.5 cm: an instep sensor on an
+    /// adult shoe (the simulator's foot geometry, from shoe anatomy).
+    pub pivot_height_m: f64,
     /// Run the RTS smoother after the forward filter.
     pub smooth: bool,
     /// The smoother's lag.
@@ -113,6 +123,7 @@ impl Default for KalmanSettings {
             gyro_noise_rad_s: 0.002,
             initial_tilt_rad: 0.01,
             acc_interpolation_error: 0.05,
+            pivot_height_m: 0.065,
             smooth: true,
             smoother: SmootherSettings::default(),
         }
@@ -129,6 +140,12 @@ impl KalmanSettings {
             ("kalman.initial_tilt_rad", self.initial_tilt_rad),
         ];
         CoreError::require_positive(&positive)?;
+        if !(self.pivot_height_m.is_finite() && (0.0..=0.5).contains(&self.pivot_height_m)) {
+            return Err(CoreError::setting(
+                "kalman.pivot_height_m",
+                "must be in [0, 0.5] m",
+            ));
+        }
         if !(self.acc_interpolation_error >= 0.0 && self.acc_interpolation_error <= 0.5) {
             return Err(CoreError::setting(
                 "kalman.acc_interpolation_error",
@@ -445,6 +462,22 @@ impl ZuptKalman {
     /// Returns the error-state correction it applied (zero if S were not
     /// positive definite, which a valid σ > 0 rules out).
     pub fn zero_velocity(&mut self, sigma_m_s: f64) -> [f64; N] {
+        self.stance_velocity(Vec3::ZERO, sigma_m_s)
+    }
+
+    /// The stance velocity of a sensor `h` above its rolling foot's ground
+    /// pivot, `ω_G × (0, 0, h)` for the body rate `gyr_rad_s` (see
+    /// [`KalmanSettings::pivot_height_m`]), in the filter's current
+    /// orientation.
+    pub fn pivot_velocity(&self, gyr_rad_s: Vec3, h_m: f64) -> Vec3 {
+        let w = self.orientation.rotate(gyr_rad_s);
+        Vec3::new(w.y() * h_m, -w.x() * h_m, 0.0)
+    }
+
+    /// Velocity pseudo-measurement `v = expected` with standard deviation
+    /// `sigma_m_s` per axis (as [`zero_velocity`](Self::zero_velocity),
+    /// innovation `expected − v`).
+    pub fn stance_velocity(&mut self, expected: Vec3, sigma_m_s: f64) -> [f64; N] {
         let cov = &self.covariance;
         let r = sigma_m_s * sigma_m_s;
         let mut s = zeros::<3, 3>();
@@ -457,8 +490,8 @@ impl ZuptKalman {
         let Some(l) = cholesky(&s) else {
             return [0.0; N];
         };
-        let v = self.velocity_m_s;
-        let y = [-v.x(), -v.y(), -v.z()];
+        let v = expected - self.velocity_m_s;
+        let y = [v.x(), v.y(), v.z()];
 
         // Kᵀ from S Kᵀ = H P.
         let mut hp = zeros::<3, N>();
@@ -567,7 +600,10 @@ pub fn estimate_each<F: FnMut(usize, &TrajectorySample)>(
         } else {
             Step::default()
         };
-        let update = sigma[k].map_or([0.0; N], |s| f.zero_velocity(s));
+        let update = sigma[k].map_or([0.0; N], |s| {
+            let expected = f.pivot_velocity(gyr[k], settings.pivot_height_m);
+            f.stance_velocity(expected, s)
+        });
         f.record(step, update, sigma[k].is_some())
     };
     if settings.smooth {
