@@ -326,3 +326,41 @@ fn a_given_rest_that_is_not_still_is_warned_about() {
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(!stderr(&o).contains("warning"), "{}", stderr(&o));
 }
+
+#[test]
+fn simulate_gyro_range_clips_the_swing_peaks() {
+    // A 5 m/s run pitches faster than 450 °/s in swing: with --gyro-range
+    // 450 no reading exceeds ±450 000 mdeg/s and some sit at it; the
+    // default ±2000 °/s sensor reads past 450 °/s.
+    let peak = |range: Option<&str>| {
+        let prefix = tmp(&format!("gyro-range-{}", range.unwrap_or("default")));
+        let mut cmd = siana();
+        cmd.args(["simulate", "--speed", "5", "--strides", "6", "--out"])
+            .arg(&prefix);
+        if let Some(r) = range {
+            cmd.args(["--gyro-range", r]);
+        }
+        let o = run(&mut cmd);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let csv = std::fs::read_to_string(prefix.with_extension("csv")).unwrap();
+        let values: Vec<f64> = csv
+            .lines()
+            .skip(1)
+            .flat_map(|l| {
+                l.split(',')
+                    .skip(4)
+                    .take(3)
+                    .map(|v| v.parse::<f64>().unwrap().abs())
+                    .collect::<Vec<_>>()
+            })
+            .collect();
+        let max = values.iter().cloned().fold(0.0, f64::max);
+        let at_max = values.iter().filter(|&&v| v == max).count();
+        (max, at_max)
+    };
+    let (clipped, at_range) = peak(Some("450"));
+    assert_eq!(clipped, 450_000.0);
+    assert!(at_range >= 3, "{at_range}");
+    let (full, _) = peak(None);
+    assert!(full > 450_000.0, "{full}");
+}

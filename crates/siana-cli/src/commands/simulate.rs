@@ -98,6 +98,9 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
     if args.no_impacts {
         settings.impact_scale = 0.0;
     }
+    if let Some(dps) = args.gyro_range {
+        settings.errors.gyroscope.range = dps.to_radians();
+    }
     let (csv, truth) = write(&args.out, &settings, &frame)?;
     println!(
         "simulated {} strides at {} m/s ({} Hz, preset {}): {} and {}",
