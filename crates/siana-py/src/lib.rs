@@ -13,12 +13,13 @@ mod simulate;
 
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
+use siana_cli::calibration_file;
 use siana_cli::error::UsageError;
 use siana_cli::gaps::analyze_around_gaps;
 use siana_cli::input::Preset;
 use siana_cli::input::{self, RawRecording};
 use siana_cli::output::{json::Json, Exporter, Report};
-use siana_core::pipeline::{Method, PipelineSettings};
+use siana_core::pipeline::{CalibrationResult, Method, PipelineSettings};
 use siana_core::sensor::SensorFrameSettings;
 
 use options::AnalyzeOptions;
@@ -35,6 +36,8 @@ struct Plan {
     frame: SensorFrameSettings,
     method: Method,
     settings: PipelineSettings,
+    /// A calibration saved by `siana calibrate` (`calibration=`).
+    saved: Option<CalibrationResult>,
 }
 
 impl Plan {
@@ -42,11 +45,17 @@ impl Plan {
         let (preset, frame) = options.frame()?;
         let method = options.method()?;
         let settings = options.pipeline(method)?;
+        let saved = options
+            .calibration
+            .as_deref()
+            .map(|p| calibration_file::load(std::path::Path::new(p)))
+            .transpose()?;
         Ok(Plan {
             preset,
             frame,
             method,
             settings,
+            saved,
         })
     }
 }
@@ -68,7 +77,7 @@ fn run(
         &series,
         &recording.gaps,
         &plan.settings,
-        None,
+        plan.saved.as_ref(),
         rest,
         &mut (),
     )

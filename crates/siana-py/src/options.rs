@@ -30,6 +30,8 @@ pub struct AnalyzeOptions {
     pub seed: u64,
     pub beta: Option<f64>,
     pub stride_boundary: String,
+    /// Path of a calibration file written by `siana calibrate`.
+    pub calibration: Option<String>,
 }
 
 /// Parses a value of one of the CLI's `ValueEnum`s, naming the parameter.

@@ -84,3 +84,39 @@ def test_simulate_equals_cli_simulate(siana_bin, tmp_path, cli):
     expected = cli("analyze", f"{prefix}.csv", "--preset", "pyshoe", "--mass", "70")
     got = siana.analyze(rec["data"], preset="pyshoe", mass_kg=70, name=f"{prefix}.csv")
     assert diff(got, expected) == []
+
+
+def test_saved_calibration_equals_cli(siana_bin, tmp_path, cli):
+    """`calibration=` reuses a file from `siana calibrate` as `analyze
+    --calibration` does: the same JSON. The calibration is taken from a
+    different recording (a simulated rest), so it is not the example's own."""
+    import subprocess
+
+    prefix = tmp_path / "device"
+    subprocess.run(
+        [siana_bin, "simulate", "--out", str(prefix), "--speed", "2", "--strides", "4", "--seed", "9", "--preset", "pyshoe"],
+        check=True,
+        capture_output=True,
+    )
+    saved = tmp_path / "device.calibration.json"
+    subprocess.run(
+        [siana_bin, "calibrate", f"{prefix}.csv", "--preset", "pyshoe", "--out", str(saved)],
+        check=True,
+        capture_output=True,
+    )
+    expected = cli("analyze", EXAMPLE, "--preset", "pyshoe", "--calibration", str(saved))
+    got = siana.analyze(EXAMPLE, preset="pyshoe", calibration=saved)
+    assert diff(got, expected) == []
+    own = siana.analyze(EXAMPLE, preset="pyshoe")
+    assert got["calibration"] != own["calibration"]  # the saved one was used
+
+
+def test_saved_calibration_errors(tmp_path):
+    bad = tmp_path / "bad.json"
+    bad.write_text("{not json")
+    with pytest.raises(ValueError, match="not a calibration written by `siana calibrate`"):
+        siana.analyze(EXAMPLE, preset="pyshoe", calibration=bad)
+    with pytest.raises(ValueError, match="cannot read the calibration"):
+        siana.analyze(EXAMPLE, preset="pyshoe", calibration=tmp_path / "missing.json")
+    with pytest.raises(ValueError, match="do not apply"):
+        siana.analyze(EXAMPLE, preset="pyshoe", calibration=bad, rest_s=(0, 1))

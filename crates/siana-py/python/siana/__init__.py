@@ -138,6 +138,7 @@ def analyze(
     stride_boundary: str = "initial-contact",
     energy_constant: float = 1.0,
     name: Optional[str] = None,
+    calibration: Union[None, str, "os.PathLike[str]"] = None,
 ) -> Dict[str, Any]:
     """Compute gait events and the 14 metrics of one recording.
 
@@ -185,6 +186,10 @@ def analyze(
         energy_constant: the energy calibration constant K_E (SPEC eq. 49).
         name: what ``result["input"]["path"]`` and error messages call the
             recording (default: the path as given, ``"<array>"`` or ``"<DataFrame>"``).
+        calibration: path of a calibration saved by ``siana calibrate REST.csv
+            --out device.json``, used instead of calibrating from this
+            recording's own rest (as ``siana analyze --calibration``); the
+            recording's rest still sets the initial tilt.
 
     Returns:
         A dict with the keys of docs/output.md: ``format``, ``method``,
@@ -220,9 +225,13 @@ def analyze(
         "seed": int(seed),
         "beta": None if beta is None else float(beta),
         "stride_boundary": stride_boundary,
+        "calibration": None if calibration is None else os.fspath(calibration),
     }
     if seed < 0:
         raise ValueError(f"invalid value {seed} for seed: expected a whole number ≥ 0")
+    if calibration is not None and (rest_s is not None or acc_solver != "closed-form" or seed != 0):
+        # As the CLI's --calibration conflicts with --rest, --acc-solver and --seed.
+        raise ValueError("calibration= reuses a saved calibration: rest_s, acc_solver and seed do not apply")
     if isinstance(data, (str, os.PathLike)):
         path = os.fspath(data)
         if name is not None:
