@@ -181,16 +181,9 @@ impl AccuracyArgs {
     }
 }
 
-/// Reference file formats for `evaluate`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum ReferenceFormatArg {
-    /// The simulator's PREFIX.truth.json: exact events and all metrics.
-    Truth,
-    /// A pyshoe-vicon TRIAL.reference.csv: stride length, foot height, mean speed, event bounds.
-    Pyshoe,
-    /// A gaitmap-walk *_foot.reference.csv: mocap events and stride length.
-    Gaitmap,
-}
+/// Reference file formats for `evaluate` (defined with the reader in the
+/// library, so the Python package shares them).
+pub use siana_cli::reference::ReferenceFormat as ReferenceFormatArg;
 
 #[derive(Args, Debug)]
 pub struct EvaluateArgs {

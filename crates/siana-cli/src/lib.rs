@@ -13,3 +13,4 @@ pub mod fast_csv;
 pub mod gaps;
 pub mod input;
 pub mod output;
+pub mod reference;

@@ -8,6 +8,7 @@
 //! (python/siana/__init__.py) parses that JSON into dicts and holds the
 //! docstrings and defaults.
 
+mod evaluate;
 mod options;
 mod simulate;
 
@@ -210,6 +211,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(analyze_csv, m)?)?;
     m.add_function(wrap_pyfunction!(analyze_samples, m)?)?;
     m.add_function(wrap_pyfunction!(simulate::simulate, m)?)?;
+    m.add_function(wrap_pyfunction!(evaluate::evaluate_json, m)?)?;
     m.add("VERSION", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

@@ -35,7 +35,7 @@ pub struct AnalyzeOptions {
 }
 
 /// Parses a value of one of the CLI's `ValueEnum`s, naming the parameter.
-fn choice<T: ValueEnum>(param: &str, text: &str) -> Result<T, UsageError> {
+pub(crate) fn choice<T: ValueEnum>(param: &str, text: &str) -> Result<T, UsageError> {
     T::from_str(text, true).map_err(|_| {
         let names: Vec<String> = T::value_variants()
             .iter()

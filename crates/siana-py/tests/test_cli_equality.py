@@ -120,3 +120,45 @@ def test_saved_calibration_errors(tmp_path):
         siana.analyze(EXAMPLE, preset="pyshoe", calibration=tmp_path / "missing.json")
     with pytest.raises(ValueError, match="do not apply"):
         siana.analyze(EXAMPLE, preset="pyshoe", calibration=bad, rest_s=(0, 1))
+
+
+@pytest.mark.parametrize("as_dict", [False, True], ids=["json-file", "dict"])
+def test_evaluate_equals_cli(siana_bin, tmp_path, as_dict):
+    """`siana.evaluate` gives `siana evaluate --json`: from the analysis
+    file, or from the dict `siana.analyze` returned (then only the
+    `analysis_source` naming differs)."""
+    import json
+    import subprocess
+
+    reference = "examples/pyshoe-jog.reference.csv"
+    analysis = tmp_path / "a.json"
+    out = tmp_path / "e.json"
+    subprocess.run([siana_bin, "analyze", EXAMPLE, "--preset", "pyshoe", "--json", str(analysis), "-q"], check=True)
+    subprocess.run(
+        [siana_bin, "evaluate", str(analysis), "--reference", reference, "--json", str(out)],
+        check=True,
+        capture_output=True,
+    )
+    expected = json.loads(out.read_text())
+    if as_dict:
+        got = siana.evaluate(siana.analyze(EXAMPLE, preset="pyshoe"), reference)
+        assert got.pop("analysis_source") == EXAMPLE
+        expected.pop("analysis_source")
+    else:
+        got = siana.evaluate(analysis, reference)
+    assert diff(got, expected) == []
+    assert len(got["strides"]["pairs"]) >= 5  # not two empty evaluations
+
+
+def test_evaluate_errors(tmp_path):
+    result = siana.analyze(EXAMPLE, preset="pyshoe")
+    with pytest.raises(ValueError, match="cannot read"):
+        siana.evaluate(tmp_path / "missing.json", "examples/pyshoe-jog.reference.csv")
+    with pytest.raises(ValueError, match="reference_format"):
+        siana.evaluate(result, "examples/pyshoe-jog.reference.csv", reference_format="vicon")
+    with pytest.raises(ValueError, match="gaitmap"):
+        siana.evaluate(result, "examples/pyshoe-jog.reference.csv", left_reference="x.csv")
+    odd = tmp_path / "odd.csv"
+    odd.write_text("a,b\n1,2\n")
+    with pytest.raises(ValueError, match="cannot tell the reference format"):
+        siana.evaluate(result, odd)

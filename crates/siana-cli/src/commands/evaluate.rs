@@ -1,10 +1,10 @@
 //! `siana evaluate`: an analysis JSON against a reference.
 
 use std::io::Write;
-use std::path::Path;
 
+pub use siana_cli::reference::{load_reference, reference_format};
 use siana_lab::eval::{
-    bland_altman_svg, evaluate, render_text, AnalysisJson, EvalError, EvaluationSettings, Reference,
+    bland_altman_svg, evaluate, render_text, AnalysisJson, EvalError, EvaluationSettings,
 };
 
 use super::write_file;
@@ -13,49 +13,6 @@ use crate::error::UsageError;
 
 fn usage(e: EvalError) -> UsageError {
     UsageError(e.to_string())
-}
-
-/// The reference format from the flag, or from the file itself.
-pub fn reference_format(
-    path: &Path,
-    flag: Option<ReferenceFormatArg>,
-) -> Result<ReferenceFormatArg, UsageError> {
-    if let Some(f) = flag {
-        return Ok(f);
-    }
-    let name = path.display();
-    if path
-        .extension()
-        .is_some_and(|e| e.eq_ignore_ascii_case("json"))
-    {
-        return Ok(ReferenceFormatArg::Truth);
-    }
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| UsageError(format!("{name}: cannot read: {e}")))?;
-    let header = text.lines().next().unwrap_or("");
-    if header.contains("still_end_s") {
-        Ok(ReferenceFormatArg::Pyshoe)
-    } else if header.contains("initial_contact_s") {
-        Ok(ReferenceFormatArg::Gaitmap)
-    } else {
-        Err(UsageError(format!(
-            "{name}: line 1: cannot tell the reference format from the header; pass --reference-format truth|pyshoe|gaitmap"
-        )))
-    }
-}
-
-/// Reads a reference in the given format.
-pub fn load_reference(
-    path: &Path,
-    format: ReferenceFormatArg,
-    left: Option<&Path>,
-) -> Result<Reference, UsageError> {
-    match format {
-        ReferenceFormatArg::Truth => Reference::from_truth_json(path),
-        ReferenceFormatArg::Pyshoe => Reference::from_pyshoe_csv(path),
-        ReferenceFormatArg::Gaitmap => Reference::from_gaitmap_csv(path, left),
-    }
-    .map_err(usage)
 }
 
 pub fn run(args: &EvaluateArgs) -> anyhow::Result<()> {

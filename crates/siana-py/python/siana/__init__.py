@@ -44,6 +44,7 @@ __all__ = [
     "METHODS",
     "SianaWarning",
     "analyze",
+    "evaluate",
     "simulate",
     "strides_frame",
     "events_frame",
@@ -249,6 +250,79 @@ def analyze(
     for note in notes:
         warnings.warn(note, SianaWarning, stacklevel=2)
     return json.loads(text)
+
+
+def evaluate(
+    result: Union[Mapping[str, Any], str, "os.PathLike[str]"],
+    reference: Union[str, "os.PathLike[str]"],
+    *,
+    reference_format: Optional[str] = None,
+    left_reference: Union[None, str, "os.PathLike[str]"] = None,
+    tolerance_s: float = 0.25,
+) -> Dict[str, Any]:
+    """Compare an analysis with a reference: events, metrics, detection rates.
+
+    The same computation and output as ``siana evaluate ANALYSIS --reference
+    REF --json OUT``: events matched one-to-one within ``±tolerance_s``,
+    strides matched by their swing, then per event and metric n, RMSE, bias,
+    ICC(2,1), ICC(3,1) and Bland–Altman limits, and sensitivity / precision /
+    specificity of the detections.
+
+    Args:
+        result: what :func:`analyze` returned, or the path of a JSON file
+            written by ``siana analyze --json``.
+        reference: the reference file: a simulator ``PREFIX.truth.json``
+            (exact events and metrics), a pyshoe-vicon ``TRIAL.reference.csv``
+            or a gaitmap-walk ``*_foot.reference.csv`` (mocap).
+        reference_format: ``"truth"``, ``"pyshoe"`` or ``"gaitmap"``
+            (default: told from the file's extension and header).
+        left_reference: gaitmap only: the other foot's reference, whose
+            landings are the left landings.
+        tolerance_s: half-width of the window in which a detected event may
+            match a reference event, s.
+
+    Returns:
+        The evaluation as a dict, the keys of ``siana evaluate --json``:
+        ``reference_format``, ``reference_source``, ``analysis_source``,
+        ``settings``, ``events`` (per event kind: counts, matched pairs and
+        statistics), ``strides`` (``pairs`` of matched strides,
+        ``missed_reference``, ``extra_detected``, ``metrics`` with the
+        statistics of each per-stride metric, ``total_distance``),
+        ``stride_detection`` and ``step_detection``.
+
+    Raises:
+        ValueError: unreadable or malformed files, or bad arguments, with the
+            CLI's message.
+
+    Example:
+        >>> import siana, tempfile, os, json
+        >>> rec = siana.simulate(speed_m_s=3.0, strides=10, seed=1)
+        >>> truth = os.path.join(tempfile.mkdtemp(), "run.truth.json")
+        >>> with open(truth, "w") as f:
+        ...     json.dump(rec["truth"], f)
+        >>> ev = siana.evaluate(siana.analyze(rec["data"], preset=rec["preset"]), truth)
+        >>> len(ev["strides"]["pairs"]), ev["strides"]["missed_reference"]
+        (10, [])
+    """
+    if isinstance(result, (str, os.PathLike)):
+        source = os.fspath(result)
+        try:
+            with open(source, encoding="utf-8") as f:
+                text = f.read()
+        except OSError as e:
+            raise ValueError(f"{source}: cannot read: {e.strerror}") from None
+    else:
+        source = str(result.get("input", {}).get("path", "<result>"))
+        text = json.dumps(result)
+    out = _native.evaluate_json(
+        text,
+        source,
+        os.fspath(reference),
+        reference_format,
+        None if left_reference is None else os.fspath(left_reference),
+        float(tolerance_s),
+    )
+    return json.loads(out)
 
 
 def simulate(
