@@ -167,7 +167,7 @@ def analyze(
         mass_kg: the runner's mass, kg; needed for landing/take-off force,
             energy and power (else those are ``None`` and ``summary["notes"]`` says so).
         method: ``"gyro-zupt"`` (default, the most accurate: gait-cycle events
-            from the sagittal angular rate, Kalman trajectory with zero-velocity
+            from the sagittal angular rate, Kalman trajectory with stance velocity
             updates and RTS smoothing), ``"seed"`` (the 2022 thesis, faithfully),
             ``"zupt"`` or ``"kalman"`` (thesis events with those trajectories).
         acc_unit: override the preset's accelerometer unit: ``"mg"``, ``"g"``, ``"m/s2"``.
