@@ -122,7 +122,9 @@ pub fn analyze_around_gaps(
             strides: Vec::new(),
             summary: part.summary,
             stride_boundary: part.stride_boundary,
+            clipped_gyro_samples: 0,
         });
+        m.clipped_gyro_samples += part.clipped_gyro_samples;
         let shift = |v: &[usize]| v.iter().map(|i| i + at).collect::<Vec<_>>();
         m.events
             .right_initial_contact

@@ -18,6 +18,7 @@ use crate::metrics::{
 use crate::orientation::madgwick::{Madgwick, MadgwickSettings};
 use crate::sensor::ImuSeries;
 use crate::strides::attitude::{heading_from_mean, initial_attitude, tilt_from_rest};
+use crate::strides::declip::declip_gyro;
 use crate::strides::eskf::{self, KalmanSettings};
 use crate::strides::inertial::inertial_series;
 use crate::strides::integration::{global_linear_acceleration, SeedIntegrator, StrideMotion};
@@ -233,6 +234,9 @@ pub struct Analysis {
     /// The stride boundary the strides were cut at (the requested one, or
     /// initial contact when the trajectory has no stances).
     pub stride_boundary: StrideBoundary,
+    /// Gyroscope samples found clipped at the sensor's full scale and
+    /// restored before the trajectory ([`crate::strides::declip`]).
+    pub clipped_gyro_samples: usize,
 }
 
 /// Without a rest at the start and no saved calibration's own, the
@@ -335,6 +339,7 @@ pub fn analyze(
     // The mid-stances around each stride's swing, where the trajectory has them.
     let mut mid_stances: Option<Vec<(usize, usize)>> = None;
     let mut headings: Option<Vec<Option<f64>>> = None;
+    let mut clipped_gyro_samples = 0;
     match settings.strides.trajectory {
         Trajectory::Seed => {
             // Phase IV.1 belongs to the seed's integration only.
@@ -359,7 +364,17 @@ pub fn analyze(
         Trajectory::Kalman(k) => {
             // Strides are read off as the smoother hands the samples out:
             // no whole-recording trajectory is kept.
-            let inertial = inertial_series(series, &calibration.calibration);
+            // Clipped swing peaks are restored first: lost rotation tilts
+            // the gravity the trajectory removes.
+            let declipped = declip_gyro(series, &k.declip);
+            let raw = match &declipped {
+                Some((d, restored)) => {
+                    clipped_gyro_samples = *restored;
+                    d
+                }
+                None => series,
+            };
+            let inertial = inertial_series(raw, &calibration.calibration);
             let detection = detect_stances(&inertial, &k.stance)?;
             let mut strides = StrideReadout::new(&segments, &detection.stances, inertial.len());
             eskf::estimate_each(&inertial, &detection, own_rest.clone(), &k, |i, sample| {
@@ -418,6 +433,7 @@ pub fn analyze(
         strides,
         summary,
         stride_boundary,
+        clipped_gyro_samples,
     })
 }
 

@@ -58,6 +58,12 @@ pub fn notes(report: &Report<'_>) -> Vec<String> {
             report.analysis.stride_boundary.name()
         ));
     }
+    if report.analysis.clipped_gyro_samples > 0 {
+        notes.push(format!(
+            "the gyroscope clipped at its full scale in {} samples (fast swings): their peaks were restored for the trajectory; a sensor with a larger range (≥ 1000 °/s for running) avoids it",
+            report.analysis.clipped_gyro_samples
+        ));
+    }
     if report.analysis.strides.is_empty() {
         notes.push(if report.analysis.events.right_initial_contact.len() < 2 {
             "no stride: fewer than two right landings were detected".to_string()

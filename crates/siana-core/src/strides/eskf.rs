@@ -54,6 +54,7 @@ use crate::error::CoreError;
 use crate::math::{Quat, Vec3};
 use crate::sensor::{ImuSeries, STANDARD_GRAVITY_M_S2};
 use crate::strides::attitude::{rest_mean, tilt_from_rest};
+use crate::strides::declip::DeclipSettings;
 #[cfg(test)]
 use crate::strides::linalg::transpose;
 use crate::strides::linalg::{
@@ -109,6 +110,8 @@ pub struct KalmanSettings {
     /// velocity instead of zero. Default 6.5 cm: an instep sensor on an
     /// adult shoe (the simulator's foot geometry, from shoe anatomy).
     pub pivot_height_m: f64,
+    /// Clipped gyroscope peaks are restored before integration.
+    pub declip: DeclipSettings,
     /// Run the RTS smoother after the forward filter.
     pub smooth: bool,
     /// The smoother's lag.
@@ -124,6 +127,7 @@ impl Default for KalmanSettings {
             initial_tilt_rad: 0.01,
             acc_interpolation_error: 0.05,
             pivot_height_m: 0.065,
+            declip: DeclipSettings::default(),
             smooth: true,
             smoother: SmootherSettings::default(),
         }
@@ -134,6 +138,7 @@ impl KalmanSettings {
     pub fn validate(&self) -> Result<(), CoreError> {
         self.stance.validate()?;
         self.smoother.validate()?;
+        self.declip.validate()?;
         let positive = [
             ("kalman.acc_noise_m_s2", self.acc_noise_m_s2),
             ("kalman.gyro_noise_rad_s", self.gyro_noise_rad_s),

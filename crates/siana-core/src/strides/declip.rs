@@ -1,0 +1,281 @@
+//! Restoring the gyroscope's clipped peaks before strapdown integration.
+//!
+//! A running foot pitches at up to 10–20 rad/s in swing, past the ±500 °/s
+//! (8.7 rad/s) full scale of many MEMS gyroscopes. A clipped peak loses
+//! rotation (3 rad/s for 20 ms is 3.4° of pitch), which tilts the gravity
+//! the trajectory removes for the rest of the swing. The PyShoe recordings
+//! show it: the pitch rate sits flat at ≈ 9 rad/s for 3–9 samples twice a
+//! stride, and jogging strides with ≥ 6 such samples have a median stride
+//! length error of 3.4 cm against 1.9 cm for the others. On the simulator
+//! (the same 5 m/s run through a ±450 °/s and a ±2000 °/s gyroscope,
+//! `siana-lab/tests/sim_declip.rs`) clipping lengthens the mean stride by
+//! 0.9 cm; restored, it is within 0.1 cm of the unclipped sensor's.
+//!
+//! A sample is clipped when it belongs to a plateau at the signal's extreme:
+//! a run of ≥ 2 samples within [`DeclipSettings::band`] of the largest
+//! value of that sign in the recording, entered and left by steps at least
+//! [`DeclipSettings::edge_ratio`] times steeper than it varies inside (a
+//! clipped axis is flat up to the cross-axis terms of the sensor's own
+//! calibration; a real peak rounds off as steeply as it rises). Its samples
+//! are replaced by the larger of themselves and a least-squares parabola
+//! through the [`DeclipSettings::context`] samples either side, when that
+//! parabola is concave and rises above the run by more than the band: the
+//! peak's rounded top, as a smooth swing rate has. (An unclipped peak's
+//! top lies on that parabola, and enters its band only a few times steeper
+//! than it varies inside, ≈ 4× for a parabola, so the rise is the test that
+//! tells them apart. No crate restores clipped samples this way; it is a
+//! dozen lines.)
+
+use alloc::vec::Vec;
+
+use crate::error::CoreError;
+use crate::math::Vec3;
+use crate::sensor::ImuSeries;
+
+/// Settings of the clipped-peak restoration.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DeclipSettings {
+    /// Restore clipped gyroscope peaks at all.
+    pub enabled: bool,
+    /// Extremes below this are never clipping, rad/s (no gyroscope's full
+    /// scale is under ±250 °/s = 4.4 rad/s).
+    pub min_full_scale_rad_s: f64,
+    /// A plateau lies within this fraction of the extreme (dimensionless).
+    pub band: f64,
+    /// Entry and exit steps over the plateau's mean step, at least. A
+    /// parabolic top gives ≈ 4 and a lopsided real peak (slow rise, sharp
+    /// fall) a little less, a clipped axis 30–100 on PyShoe and ∞ for an
+    /// exact clamp: 10 leaves a factor 2.5 over the parabola.
+    pub edge_ratio: f64,
+    /// Samples either side the parabola is fitted to.
+    pub context: usize,
+}
+
+impl Default for DeclipSettings {
+    fn default() -> Self {
+        DeclipSettings {
+            enabled: true,
+            min_full_scale_rad_s: 4.0,
+            band: 0.05,
+            edge_ratio: 10.0,
+            context: 3,
+        }
+    }
+}
+
+impl DeclipSettings {
+    pub fn validate(&self) -> Result<(), CoreError> {
+        CoreError::require_positive(&[
+            ("declip.min_full_scale_rad_s", self.min_full_scale_rad_s),
+            ("declip.edge_ratio", self.edge_ratio),
+        ])?;
+        if !(self.band.is_finite() && self.band > 0.0 && self.band < 0.5) {
+            return Err(CoreError::setting("declip.band", "must be in (0, 0.5)"));
+        }
+        if self.context < 2 {
+            return Err(CoreError::setting("declip.context", "must be at least 2"));
+        }
+        Ok(())
+    }
+}
+
+/// Least-squares parabola `y = a + b t + c t²` through `(t, y)` points
+/// (normal equations, 3×3 by Cramer's rule); `None` if degenerate.
+fn parabola(points: &[(f64, f64)]) -> Option<(f64, f64, f64)> {
+    let mut s = [0.0f64; 5];
+    let mut r = [0.0f64; 3];
+    for &(t, y) in points {
+        let mut p = 1.0;
+        for (k, sk) in s.iter_mut().enumerate() {
+            *sk += p;
+            if k < 3 {
+                r[k] += p * y;
+            }
+            p *= t;
+        }
+    }
+    let m = [[s[0], s[1], s[2]], [s[1], s[2], s[3]], [s[2], s[3], s[4]]];
+    let det = |m: &[[f64; 3]; 3]| {
+        m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1])
+            - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
+            + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0])
+    };
+    let d = det(&m);
+    if !(d.abs() > 1e-12) {
+        return None;
+    }
+    let solve = |col: usize| {
+        let mut mc = m;
+        for (row, &rv) in mc.iter_mut().zip(&r) {
+            row[col] = rv;
+        }
+        det(&mc) / d
+    };
+    Some((solve(0), solve(1), solve(2)))
+}
+
+/// Restores the clipped peaks of one signal in place (see the module);
+/// returns how many samples it raised.
+pub fn declip(x: &mut [f64], settings: &DeclipSettings) -> usize {
+    let n = x.len();
+    let c = settings.context;
+    let mut restored = 0;
+    for sign in [1.0, -1.0] {
+        let extreme = x.iter().fold(f64::NEG_INFINITY, |m, &v| m.max(sign * v));
+        if !(extreme >= settings.min_full_scale_rad_s) {
+            continue;
+        }
+        let level = extreme * (1.0 - settings.band);
+        let mut i = 0;
+        while i < n {
+            if sign * x[i] < level {
+                i += 1;
+                continue;
+            }
+            let start = i;
+            while i < n && sign * x[i] >= level {
+                i += 1;
+            }
+            // The plateau is the run's top: the samples within half the
+            // band of its highest (the rest are the peak's flanks).
+            let top_of_run = x[start..i]
+                .iter()
+                .fold(f64::NEG_INFINITY, |m, &v| m.max(sign * v));
+            let flat = |v: f64| sign * v >= top_of_run - 0.5 * settings.band * extreme;
+            let Some(first) = (start..i).find(|&k| flat(x[k])) else {
+                continue;
+            };
+            let last = (start..i).rev().find(|&k| flat(x[k])).unwrap_or(first);
+            let (start, end) = (first, last + 1); // the plateau is [start, end)
+            if end - start < 2 || start < c || end + c > n {
+                continue;
+            }
+            let run = &x[start..end];
+            let (lo, hi) = run
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &v| {
+                    (l.min(sign * v), h.max(sign * v))
+                });
+            let inner_step = (hi - lo) / (end - start - 1) as f64;
+            let entry = sign * (x[start] - x[start - 1]);
+            let exit = sign * (x[end - 1] - x[end]);
+            if entry.min(exit) < settings.edge_ratio * inner_step.max(f64::EPSILON) {
+                continue;
+            }
+            let points: Vec<(f64, f64)> = (start - c..start)
+                .chain(end..end + c)
+                .map(|k| (k as f64 - start as f64, sign * x[k]))
+                .collect();
+            let Some((a, b, q)) = parabola(&points) else {
+                continue;
+            };
+            if q >= 0.0 {
+                continue;
+            }
+            // A real peak's top is the parabola's own: only a run the fit
+            // rises clearly above (by more than the band) was cut off.
+            let fit = |t: f64| a + b * t + q * t * t;
+            let top = (0..end - start)
+                .map(|k| fit(k as f64))
+                .fold(f64::NEG_INFINITY, f64::max);
+            if top - hi < 0.5 * settings.band * extreme {
+                continue;
+            }
+            for (k, v) in x[start..end].iter_mut().enumerate() {
+                let y = fit(k as f64);
+                if y > sign * *v {
+                    *v = sign * y;
+                    restored += 1;
+                }
+            }
+        }
+    }
+    restored
+}
+
+/// `series` with every gyroscope axis [`declip`]ped and how many samples
+/// were raised, or `None` if nothing was clipped (or the setting is off).
+/// Axes are taken as given: a clipped sensor axis is one of them, up to
+/// the axis map's sign.
+pub fn declip_gyro(series: &ImuSeries, settings: &DeclipSettings) -> Option<(ImuSeries, usize)> {
+    if !settings.enabled {
+        return None;
+    }
+    let mut axes: [Vec<f64>; 3] =
+        core::array::from_fn(|j| series.gyr_rad_s.iter().map(|w| w.0[j]).collect());
+    let restored: usize = axes.iter_mut().map(|a| declip(a, settings)).sum();
+    if restored == 0 {
+        return None;
+    }
+    let gyr_rad_s = (0..series.len())
+        .map(|k| Vec3::new(axes[0][k], axes[1][k], axes[2][k]))
+        .collect();
+    let declipped = ImuSeries {
+        sample_rate_hz: series.sample_rate_hz,
+        acc_m_s2: series.acc_m_s2.clone(),
+        gyr_rad_s,
+    };
+    Some((declipped, restored))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A swing-like pitch-rate pulse: a raised cosine of `peak` rad/s,
+    /// `width` samples wide, on a 1 rad/s wobble.
+    fn pulses(peak: f64, width: usize, n: usize) -> Vec<f64> {
+        (0..n)
+            .map(|k| {
+                let phase = (k % 200) as f64;
+                let w = width as f64;
+                let pulse = if phase < w {
+                    peak * 0.5 * (1.0 - libm::cos(2.0 * core::f64::consts::PI * phase / w))
+                } else {
+                    0.0
+                };
+                pulse + libm::sin(k as f64 * 0.05)
+            })
+            .collect()
+    }
+
+    #[test]
+    fn a_clipped_peak_is_restored_close_to_the_true_one() {
+        let truth = pulses(12.0, 40, 2000);
+        let mut x: Vec<f64> = truth.iter().map(|v| v.clamp(-9.0, 9.0)).collect();
+        let clipped_error: f64 = x.iter().zip(&truth).map(|(a, b)| (a - b).abs()).sum();
+        let n = declip(&mut x, &DeclipSettings::default());
+        assert!(n > 0);
+        let error: f64 = x.iter().zip(&truth).map(|(a, b)| (a - b).abs()).sum();
+        // At least two thirds of the rotation the clipping removed comes
+        // back (the parabola runs a little under a raised cosine's top).
+        assert!(error < clipped_error / 3.0, "{clipped_error} → {error}");
+        // Never below the clipped reading, never wild.
+        assert!(x.iter().all(|v| v.abs() < 13.5));
+    }
+
+    #[test]
+    fn unclipped_signals_are_left_alone() {
+        for (peak, width) in [(12.0, 40), (6.0, 10), (20.0, 80)] {
+            let truth = pulses(peak, width, 2000);
+            let mut x = truth.clone();
+            assert_eq!(
+                declip(&mut x, &DeclipSettings::default()),
+                0,
+                "{peak} {width}"
+            );
+            assert_eq!(x, truth);
+        }
+        // A quiet signal (a standing foot) never trips it even if flat.
+        let mut flat = alloc::vec![0.5; 100];
+        assert_eq!(declip(&mut flat, &DeclipSettings::default()), 0);
+    }
+
+    #[test]
+    fn negative_peaks_are_restored_too() {
+        let truth: Vec<f64> = pulses(12.0, 40, 2000).iter().map(|v| -v).collect();
+        let mut x: Vec<f64> = truth.iter().map(|v| v.clamp(-9.0, 9.0)).collect();
+        assert!(declip(&mut x, &DeclipSettings::default()) > 0);
+        assert!(x.iter().cloned().fold(f64::INFINITY, f64::min) < -10.0);
+    }
+}
