@@ -101,7 +101,7 @@ fn parabola(points: &[(f64, f64)]) -> Option<(f64, f64, f64)> {
             + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0])
     };
     let d = det(&m);
-    if !(d.abs() > 1e-12) {
+    if d.is_nan() || d.abs() <= 1e-12 {
         return None;
     }
     let solve = |col: usize| {
@@ -122,7 +122,7 @@ pub fn declip(x: &mut [f64], settings: &DeclipSettings) -> usize {
     let mut restored = 0;
     for sign in [1.0, -1.0] {
         let extreme = x.iter().fold(f64::NEG_INFINITY, |m, &v| m.max(sign * v));
-        if !(extreme >= settings.min_full_scale_rad_s) {
+        if extreme.is_nan() || extreme < settings.min_full_scale_rad_s {
             continue;
         }
         let level = extreme * (1.0 - settings.band);
