@@ -18,9 +18,9 @@ use crate::metrics::{
 use crate::orientation::madgwick::{Madgwick, MadgwickSettings};
 use crate::sensor::ImuSeries;
 use crate::strides::attitude::{heading_from_mean, initial_attitude, tilt_from_rest};
-use crate::strides::declip::declip_gyro;
+use crate::strides::declip::declip_axes;
 use crate::strides::eskf::{self, KalmanSettings};
-use crate::strides::inertial::inertial_series;
+use crate::strides::inertial::{inertial_series, inertial_series_with};
 use crate::strides::integration::{global_linear_acceleration, SeedIntegrator, StrideMotion};
 use crate::strides::readout::StrideReadout;
 use crate::strides::stance::detect_stances;
@@ -366,15 +366,9 @@ pub fn analyze(
             // no whole-recording trajectory is kept.
             // Clipped swing peaks are restored first: lost rotation tilts
             // the gravity the trajectory removes.
-            let declipped = declip_gyro(series, &k.declip);
-            let raw = match &declipped {
-                Some((d, restored)) => {
-                    clipped_gyro_samples = *restored;
-                    d
-                }
-                None => series,
-            };
-            let inertial = inertial_series(raw, &calibration.calibration);
+            let inertial = inertial_series_with(series, &calibration.calibration, |g| {
+                clipped_gyro_samples = declip_axes(g, &k.declip)
+            });
             let detection = detect_stances(&inertial, &k.stance)?;
             let mut strides = StrideReadout::new(&segments, &detection.stances, inertial.len());
             eskf::estimate_each(&inertial, &detection, own_rest.clone(), &k, |i, sample| {

@@ -19,7 +19,7 @@
 //! calibration; a real peak rounds off as steeply as it rises). Its samples
 //! are replaced by the larger of themselves and a least-squares parabola
 //! through the [`DeclipSettings::context`] samples either side, when that
-//! parabola is concave and rises above the run by more than the band: the
+//! parabola is concave and rises above the run by more than half the band: the
 //! peak's rounded top, as a smooth swing rate has. (An unclipped peak's
 //! top lies on that parabola, and enters its band only a few times steeper
 //! than it varies inside, ≈ 4× for a parabola, so the rise is the test that
@@ -114,57 +114,103 @@ fn parabola(points: &[(f64, f64)]) -> Option<(f64, f64, f64)> {
     Some((solve(0), solve(1), solve(2)))
 }
 
+/// A signal [`declip`] can read and write in place: a slice of numbers,
+/// or one axis of a slice of vectors.
+trait Signal {
+    fn len(&self) -> usize;
+    fn at(&self, k: usize) -> f64;
+    fn set(&mut self, k: usize, v: f64);
+}
+
+impl Signal for [f64] {
+    fn len(&self) -> usize {
+        <[f64]>::len(self)
+    }
+    fn at(&self, k: usize) -> f64 {
+        self[k]
+    }
+    fn set(&mut self, k: usize, v: f64) {
+        self[k] = v;
+    }
+}
+
+/// One axis of a series of vectors.
+struct Axis<'a>(&'a mut [Vec3], usize);
+
+impl Signal for Axis<'_> {
+    fn len(&self) -> usize {
+        self.0.len()
+    }
+    fn at(&self, k: usize) -> f64 {
+        self.0[k].0[self.1]
+    }
+    fn set(&mut self, k: usize, v: f64) {
+        self.0[k].0[self.1] = v;
+    }
+}
+
 /// Restores the clipped peaks of one signal in place (see the module);
 /// returns how many samples it raised.
 pub fn declip(x: &mut [f64], settings: &DeclipSettings) -> usize {
+    declip_signal(x, settings)
+}
+
+/// [`declip`] on each axis of a series of angular rates (in the sensor's
+/// own axes, up to sign and a near-identity calibration: a clipped sensor
+/// axis is one of them); returns how many samples it raised.
+pub fn declip_axes(gyr_rad_s: &mut [Vec3], settings: &DeclipSettings) -> usize {
+    if !settings.enabled {
+        return 0;
+    }
+    (0..3)
+        .map(|axis| declip_signal(&mut Axis(gyr_rad_s, axis), settings))
+        .sum()
+}
+
+fn declip_signal<S: Signal + ?Sized>(x: &mut S, settings: &DeclipSettings) -> usize {
     let n = x.len();
     let c = settings.context;
     let mut restored = 0;
     for sign in [1.0, -1.0] {
-        let extreme = x.iter().fold(f64::NEG_INFINITY, |m, &v| m.max(sign * v));
+        let extreme = (0..n).fold(f64::NEG_INFINITY, |m, k| m.max(sign * x.at(k)));
         if extreme.is_nan() || extreme < settings.min_full_scale_rad_s {
             continue;
         }
         let level = extreme * (1.0 - settings.band);
         let mut i = 0;
         while i < n {
-            if sign * x[i] < level {
+            if sign * x.at(i) < level {
                 i += 1;
                 continue;
             }
             let start = i;
-            while i < n && sign * x[i] >= level {
+            while i < n && sign * x.at(i) >= level {
                 i += 1;
             }
             // The plateau is the run's top: the samples within half the
             // band of its highest (the rest are the peak's flanks).
-            let top_of_run = x[start..i]
-                .iter()
-                .fold(f64::NEG_INFINITY, |m, &v| m.max(sign * v));
+            let top_of_run = (start..i).fold(f64::NEG_INFINITY, |m, k| m.max(sign * x.at(k)));
             let flat = |v: f64| sign * v >= top_of_run - 0.5 * settings.band * extreme;
-            let Some(first) = (start..i).find(|&k| flat(x[k])) else {
+            let Some(first) = (start..i).find(|&k| flat(x.at(k))) else {
                 continue;
             };
-            let last = (start..i).rev().find(|&k| flat(x[k])).unwrap_or(first);
+            let last = (start..i).rev().find(|&k| flat(x.at(k))).unwrap_or(first);
             let (start, end) = (first, last + 1); // the plateau is [start, end)
             if end - start < 2 || start < c || end + c > n {
                 continue;
             }
-            let run = &x[start..end];
-            let (lo, hi) = run
-                .iter()
-                .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &v| {
-                    (l.min(sign * v), h.max(sign * v))
-                });
+            let (lo, hi) = (start..end).fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), k| {
+                (l.min(sign * x.at(k)), h.max(sign * x.at(k)))
+            });
             let inner_step = (hi - lo) / (end - start - 1) as f64;
-            let entry = sign * (x[start] - x[start - 1]);
-            let exit = sign * (x[end - 1] - x[end]);
+            let entry = sign * (x.at(start) - x.at(start - 1));
+            let exit = sign * (x.at(end - 1) - x.at(end));
             if entry.min(exit) < settings.edge_ratio * inner_step.max(f64::EPSILON) {
                 continue;
             }
             let points: Vec<(f64, f64)> = (start - c..start)
                 .chain(end..end + c)
-                .map(|k| (k as f64 - start as f64, sign * x[k]))
+                .map(|k| (k as f64 - start as f64, sign * x.at(k)))
                 .collect();
             let Some((a, b, q)) = parabola(&points) else {
                 continue;
@@ -173,7 +219,7 @@ pub fn declip(x: &mut [f64], settings: &DeclipSettings) -> usize {
                 continue;
             }
             // A real peak's top is the parabola's own: only a run the fit
-            // rises clearly above (by more than the band) was cut off.
+            // rises clearly above (by more than half the band) was cut off.
             let fit = |t: f64| a + b * t + q * t * t;
             let top = (0..end - start)
                 .map(|k| fit(k as f64))
@@ -181,10 +227,10 @@ pub fn declip(x: &mut [f64], settings: &DeclipSettings) -> usize {
             if top - hi < 0.5 * settings.band * extreme {
                 continue;
             }
-            for (k, v) in x[start..end].iter_mut().enumerate() {
-                let y = fit(k as f64);
-                if y > sign * *v {
-                    *v = sign * y;
+            for k in start..end {
+                let y = fit((k - start) as f64);
+                if y > sign * x.at(k) {
+                    x.set(k, sign * y);
                     restored += 1;
                 }
             }
@@ -195,27 +241,17 @@ pub fn declip(x: &mut [f64], settings: &DeclipSettings) -> usize {
 
 /// `series` with every gyroscope axis [`declip`]ped and how many samples
 /// were raised, or `None` if nothing was clipped (or the setting is off).
-/// Axes are taken as given: a clipped sensor axis is one of them, up to
-/// the axis map's sign.
 pub fn declip_gyro(series: &ImuSeries, settings: &DeclipSettings) -> Option<(ImuSeries, usize)> {
-    if !settings.enabled {
-        return None;
-    }
-    let mut axes: [Vec<f64>; 3] =
-        core::array::from_fn(|j| series.gyr_rad_s.iter().map(|w| w.0[j]).collect());
-    let restored: usize = axes.iter_mut().map(|a| declip(a, settings)).sum();
-    if restored == 0 {
-        return None;
-    }
-    let gyr_rad_s = (0..series.len())
-        .map(|k| Vec3::new(axes[0][k], axes[1][k], axes[2][k]))
-        .collect();
-    let declipped = ImuSeries {
-        sample_rate_hz: series.sample_rate_hz,
-        acc_m_s2: series.acc_m_s2.clone(),
-        gyr_rad_s,
-    };
-    Some((declipped, restored))
+    let mut gyr_rad_s = series.gyr_rad_s.clone();
+    let restored = declip_axes(&mut gyr_rad_s, settings);
+    (restored > 0).then(|| {
+        let declipped = ImuSeries {
+            sample_rate_hz: series.sample_rate_hz,
+            acc_m_s2: series.acc_m_s2.clone(),
+            gyr_rad_s,
+        };
+        (declipped, restored)
+    })
 }
 
 #[cfg(test)]

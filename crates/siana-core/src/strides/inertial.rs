@@ -74,7 +74,20 @@ pub fn rotation_part(m: &Mat3) -> Option<Mat3> {
 /// `a = (R a_raw − f ε g ẑ) / (1 + (1 − f) ε)`. The rest still reads
 /// exactly 1 g up.
 pub fn inertial_series(raw: &ImuSeries, calibration: &Calibration) -> ImuSeries {
+    inertial_series_with(raw, calibration, |_| {})
+}
+
+/// [`inertial_series`], with `prepare_gyro` applied to the calibrated
+/// angular rates before they are turned into the accelerometer's frame,
+/// while they are still along the sensor's own axes (where a clipped axis
+/// is flat: [`crate::strides::declip`]).
+pub fn inertial_series_with(
+    raw: &ImuSeries,
+    calibration: &Calibration,
+    prepare_gyro: impl FnOnce(&mut [Vec3]),
+) -> ImuSeries {
     let mut out = calibration.apply(raw);
+    prepare_gyro(&mut out.gyr_rad_s);
     if let Some(r) = rotation_part(&calibration.k_a) {
         out.gyr_rad_s.iter_mut().for_each(|w| *w = r.mul_vec(*w));
         let s = libm::cbrt(calibration.k_a.determinant());
