@@ -20,7 +20,7 @@ use siana_cli::gaps::analyze_around_gaps;
 use siana_cli::input::Preset;
 use siana_cli::input::{self, RawRecording};
 use siana_cli::output::{json::Json, Exporter, Report};
-use siana_core::pipeline::{CalibrationResult, Method, PipelineSettings};
+use siana_core::pipeline::{calibrate_series, CalibrationResult, Method, PipelineSettings};
 use siana_core::sensor::SensorFrameSettings;
 
 use options::AnalyzeOptions;
@@ -46,11 +46,11 @@ impl Plan {
         let (preset, frame) = options.frame()?;
         let method = options.method()?;
         let settings = options.pipeline(method)?;
-        let saved = options
-            .calibration
-            .as_deref()
-            .map(|p| calibration_file::load(std::path::Path::new(p)))
-            .transpose()?;
+        let saved = match (&options.calibration, &options.calibration_json) {
+            (Some(path), _) => Some(calibration_file::load(std::path::Path::new(path))?),
+            (None, Some(text)) => Some(calibration_file::parse(text, "calibration")?),
+            (None, None) => None,
+        };
         Ok(Plan {
             preset,
             frame,
@@ -206,12 +206,62 @@ fn analyze_samples(
     .map_err(value_error)
 }
 
+/// Phase I alone on checked raw rows: the calibration file's text, as
+/// `siana calibrate` writes it.
+fn calibrate_raw(
+    raw: RawRecording,
+    name: &str,
+    options: &AnalyzeOptions,
+) -> Result<(String, Vec<String>), UsageError> {
+    let plan = Plan::new(options)?;
+    let recording = input::check_recording(raw, &plan.frame, name)?;
+    input::checks::check_duration(&recording.series, input::checks::MIN_RECORDING_S, name)?;
+    let series = recording.series;
+    let rest = options.rest(&series)?;
+    let result = calibrate_series(&series, &plan.settings.calibration, rest)
+        .map_err(|e| UsageError(format!("{name}: {e}")))?;
+    let bytes = calibration_file::render(name, series.sample_rate_hz, result);
+    let text = String::from_utf8(bytes).map_err(|e| UsageError(format!("{name}: {e}")))?;
+    Ok((text, recording.warnings))
+}
+
+/// `siana calibrate PATH --out F`: the text of F and the warnings the CLI
+/// prints.
+#[pyfunction]
+fn calibrate_csv(
+    py: Python<'_>,
+    path: &str,
+    options: AnalyzeOptions,
+) -> PyResult<(String, Vec<String>)> {
+    py.detach(|| {
+        let raw = input::read_csv(std::path::Path::new(path), &Default::default())?;
+        calibrate_raw(raw, path, &options)
+    })
+    .map_err(value_error)
+}
+
+/// [`calibrate_csv`] on raw rows (see [`rows`]).
+#[pyfunction]
+#[pyo3(signature = (samples, time_s, name, options))]
+fn calibrate_samples(
+    py: Python<'_>,
+    samples: &[u8],
+    time_s: Option<&[u8]>,
+    name: &str,
+    options: AnalyzeOptions,
+) -> PyResult<(String, Vec<String>)> {
+    py.detach(|| calibrate_raw(rows(samples, time_s, name)?, name, &options))
+        .map_err(value_error)
+}
+
 #[pymodule]
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(analyze_csv, m)?)?;
     m.add_function(wrap_pyfunction!(analyze_samples, m)?)?;
     m.add_function(wrap_pyfunction!(simulate::simulate, m)?)?;
     m.add_function(wrap_pyfunction!(evaluate::evaluate_json, m)?)?;
+    m.add_function(wrap_pyfunction!(calibrate_csv, m)?)?;
+    m.add_function(wrap_pyfunction!(calibrate_samples, m)?)?;
     m.add("VERSION", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

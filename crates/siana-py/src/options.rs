@@ -32,6 +32,8 @@ pub struct AnalyzeOptions {
     pub stride_boundary: String,
     /// Path of a calibration file written by `siana calibrate`.
     pub calibration: Option<String>,
+    /// The text of such a file (a dict from `siana.calibrate`, as JSON).
+    pub calibration_json: Option<String>,
 }
 
 /// Parses a value of one of the CLI's `ValueEnum`s, naming the parameter.

@@ -162,3 +162,45 @@ def test_evaluate_errors(tmp_path):
     odd.write_text("a,b\n1,2\n")
     with pytest.raises(ValueError, match="cannot tell the reference format"):
         siana.evaluate(result, odd)
+
+
+def test_calibrate_equals_cli_and_its_dict_is_reusable(siana_bin, tmp_path, cli):
+    """`siana.calibrate` gives the file `siana calibrate` writes, and the
+    dict (or the file it wrote) used as `calibration=` gives `analyze
+    --calibration`'s JSON. Calibrated on a simulated rest, applied to the
+    example: a calibration that is not the example's own."""
+    import json
+    import subprocess
+
+    prefix = tmp_path / "device"
+    subprocess.run(
+        [siana_bin, "simulate", "--out", str(prefix), "--speed", "2", "--strides", "4", "--seed", "9", "--preset", "pyshoe"],
+        check=True,
+        capture_output=True,
+    )
+    cli_file = tmp_path / "cli.json"
+    subprocess.run(
+        [siana_bin, "calibrate", f"{prefix}.csv", "--preset", "pyshoe", "--out", str(cli_file)],
+        check=True,
+        capture_output=True,
+    )
+    py_file = tmp_path / "py.json"
+    c = siana.calibrate(f"{prefix}.csv", preset="pyshoe", out=py_file)
+    assert py_file.read_bytes() == cli_file.read_bytes()
+    assert diff(c, json.loads(cli_file.read_text())) == []
+    expected = cli("analyze", EXAMPLE, "--preset", "pyshoe", "--calibration", str(cli_file))
+    assert diff(siana.analyze(EXAMPLE, preset="pyshoe", calibration=c), expected) == []
+    assert diff(siana.analyze(EXAMPLE, preset="pyshoe", calibration=py_file), expected) == []
+    # An array gives the same numbers as its CSV (named as given).
+    rows = np.loadtxt(f"{prefix}.csv", delimiter=",", skiprows=1)[:, 1:]
+    from_array = siana.calibrate(rows, preset="pyshoe", name="device")
+    assert from_array["source"] == "device"
+    assert diff({**from_array, "source": c["source"]}, c) == []
+
+
+def test_calibrate_errors():
+    still = np.tile([0.0, 0.0, -9.81, 0.0, 0.0, 0.0], (100, 1))  # 0.5 s: too short
+    with pytest.raises(ValueError, match="short"):
+        siana.calibrate(still, preset="pyshoe")
+    with pytest.raises(ValueError, match="not a calibration"):
+        siana.analyze(EXAMPLE, preset="pyshoe", calibration={"format": 1})

@@ -8,7 +8,8 @@ use super::{calibration_settings, rest_arg, write_output};
 use crate::cli::CalibrateArgs;
 use crate::error::UsageError;
 use crate::input;
-pub use siana_cli::calibration_file::{load, CalibrationFile, FORMAT};
+pub use siana_cli::calibration_file::load;
+use siana_cli::calibration_file::render;
 
 pub fn run(args: &CalibrateArgs) -> anyhow::Result<()> {
     let frame = args.frame.frame()?;
@@ -24,14 +25,11 @@ pub fn run(args: &CalibrateArgs) -> anyhow::Result<()> {
     if args.timings {
         eprintln!("timing calibration {:.6}", t.elapsed().as_secs_f64());
     }
-    let file = CalibrationFile {
-        format: FORMAT.to_string(),
-        source: args.input.display().to_string(),
-        sample_rate_hz: series.sample_rate_hz,
+    let bytes = render(
+        &args.input.display().to_string(),
+        series.sample_rate_hz,
         result,
-    };
-    let mut bytes = serde_json::to_vec_pretty(&file)?;
-    bytes.push(b'\n');
+    );
     write_output(&args.out, &bytes, &[args.input.as_path()])?;
     let r = &result.report;
     println!(

@@ -44,6 +44,7 @@ __all__ = [
     "METHODS",
     "SianaWarning",
     "analyze",
+    "calibrate",
     "evaluate",
     "simulate",
     "strides_frame",
@@ -139,7 +140,7 @@ def analyze(
     stride_boundary: str = "initial-contact",
     energy_constant: float = 1.0,
     name: Optional[str] = None,
-    calibration: Union[None, str, "os.PathLike[str]"] = None,
+    calibration: Union[None, str, "os.PathLike[str]", Mapping[str, Any]] = None,
 ) -> Dict[str, Any]:
     """Compute gait events and the 14 metrics of one recording.
 
@@ -187,9 +188,10 @@ def analyze(
         energy_constant: the energy calibration constant K_E (SPEC eq. 49).
         name: what ``result["input"]["path"]`` and error messages call the
             recording (default: the path as given, ``"<array>"`` or ``"<DataFrame>"``).
-        calibration: path of a calibration saved by ``siana calibrate REST.csv
-            --out device.json``, used instead of calibrating from this
-            recording's own rest (as ``siana analyze --calibration``); the
+        calibration: a calibration to use instead of calibrating from this
+            recording's own rest (as ``siana analyze --calibration``): the
+            dict :func:`calibrate` returned, or the path of a file saved by
+            it or by ``siana calibrate REST.csv --out device.json``. The
             recording's rest still sets the initial tilt.
 
     Returns:
@@ -226,8 +228,13 @@ def analyze(
         "seed": int(seed),
         "beta": None if beta is None else float(beta),
         "stride_boundary": stride_boundary,
-        "calibration": None if calibration is None else os.fspath(calibration),
+        "calibration": None,
+        "calibration_json": None,
     }
+    if isinstance(calibration, Mapping):
+        options["calibration_json"] = json.dumps(calibration)
+    elif calibration is not None:
+        options["calibration"] = os.fspath(calibration)
     if seed < 0:
         raise ValueError(f"invalid value {seed} for seed: expected a whole number ≥ 0")
     if calibration is not None and (rest_s is not None or acc_solver != "closed-form" or seed != 0):
@@ -249,6 +256,99 @@ def analyze(
     # What the CLI prints on stderr (saturation, time gaps, no strides).
     for note in notes:
         warnings.warn(note, SianaWarning, stacklevel=2)
+    return json.loads(text)
+
+
+def calibrate(
+    data: Recording,
+    preset: str = "siana",
+    rate_hz: Optional[float] = None,
+    *,
+    acc_unit: Optional[str] = None,
+    gyro_unit: Optional[str] = None,
+    axes: Optional[str] = None,
+    left_handed: bool = False,
+    rest_s: Union[None, str, Sequence[float]] = None,
+    acc_solver: str = "closed-form",
+    seed: int = 0,
+    name: Optional[str] = None,
+    out: Union[None, str, "os.PathLike[str]"] = None,
+) -> Dict[str, Any]:
+    """Calibrate a sensor from a standing rest (Phase I alone), for reuse.
+
+    The same computation and file as ``siana calibrate FILE --out OUT``:
+    K_A, the gyroscope bias and K_omega from the recording's rest. A device
+    is calibrated once and its calibration reused:
+    ``siana.analyze(run, calibration=c)``.
+
+    Args:
+        data: the recording (a CSV path, an ``(n, 6)`` array or a DataFrame),
+            as for :func:`analyze`; it must contain a standing rest.
+        preset, rate_hz, acc_unit, gyro_unit, axes, left_handed: the input
+            conventions, as for :func:`analyze`.
+        rest_s: the rest ``(start_s, end_s)`` or ``"START_S:END_S"``
+            (default: detected within the first 10 s).
+        acc_solver: ``"closed-form"`` (default) or ``"qhadam"``.
+        seed: seed of the gyroscope calibration's random windows.
+        name: the ``source`` recorded for an array or DataFrame.
+        out: also write the calibration there (the file ``siana analyze
+            --calibration`` reads).
+
+    Returns:
+        The calibration file's content as a dict: ``format``
+        (``"siana-calibration/1"``), ``source``, ``sample_rate_hz``,
+        ``calibration`` (K_A, gyro bias, K_omega), ``report`` (losses and
+        iterations), ``rest_s`` and ``rest_source``.
+
+    Raises:
+        ValueError: bad input or arguments, with the CLI's message.
+
+    Example:
+        >>> import siana
+        >>> rec = siana.simulate(speed_m_s=3.0, strides=10, seed=1)
+        >>> c = siana.calibrate(rec["data"], preset=rec["preset"])
+        >>> c["format"], c["rest_source"]
+        ('siana-calibration/1', 'detected')
+        >>> r = siana.analyze(rec["data"], preset=rec["preset"], calibration=c)
+    """
+    if seed < 0:
+        raise ValueError(f"invalid value {seed} for seed: expected a whole number ≥ 0")
+    options = {
+        "preset": preset,
+        "rate_hz": None if rate_hz is None else float(rate_hz),
+        "acc_unit": acc_unit,
+        "gyro_unit": gyro_unit,
+        "axes": axes,
+        "left_handed": bool(left_handed),
+        "method": "gyro-zupt",
+        "mass_kg": None,
+        "energy_constant": 1.0,
+        "rest_s": _rest(rest_s),
+        "acc_solver": acc_solver,
+        "seed": int(seed),
+        "beta": None,
+        "stride_boundary": "initial-contact",
+        "calibration": None,
+        "calibration_json": None,
+    }
+    if isinstance(data, (str, os.PathLike)):
+        path = os.fspath(data)
+        if name is not None:
+            raise ValueError("name applies to arrays and DataFrames; a CSV is named by its path")
+        text, notes = _native.calibrate_csv(path, options)
+    else:
+        rows, time_s, default = _rows(data)
+        text, notes = _native.calibrate_samples(
+            np.ascontiguousarray(rows).tobytes(),
+            None if time_s is None else np.ascontiguousarray(time_s).tobytes(),
+            default if name is None else str(name),
+            options,
+        )
+    for note in notes:
+        warnings.warn(note, SianaWarning, stacklevel=2)
+    if out is not None:
+        with open(os.fspath(out), "w", encoding="utf-8") as f:
+            f.write(text)
     return json.loads(text)
 
 
