@@ -14,6 +14,9 @@
 //! - Each peak's cycle (toe-off before it, landing bracket and impact
 //!   after it) is read with the batch's rules once the look-ahead the
 //!   rules need has arrived: `landing_search_s + landing_lobe_s` + 50 ms.
+//! - The toe-off is found on the 20 Hz signal and refined, as the batch
+//!   does, to the minimum of ω_x low-passed at `toe_off_low_pass_hz`
+//!   within `toe_off_refine_s` ([`Slot::wx_fine`]).
 //! - The gait of a cycle (walking/running landing rule) comes from the
 //!   latest measured duty factor — the previous cycle's; the batch uses the
 //!   cycle's own, which needs the next cycle. They differ only where the
@@ -55,6 +58,7 @@ struct Spans {
     search: u64,
     lobe: u64,
     toe_off: u64,
+    refine: u64,
     impact: u64,
     min_distance: u64,
 }
@@ -93,6 +97,7 @@ impl CycleDetector {
                 search: n(s.landing_search_s),
                 lobe: n(s.landing_lobe_s).max(1),
                 toe_off: n(s.toe_off_search_s),
+                refine: n(s.toe_off_refine_s),
                 impact: n(0.05),
                 min_distance: (libm::round(s.min_stride_s * fs) as u64).max(1),
             },
@@ -190,7 +195,8 @@ impl CycleDetector {
         let start = p.saturating_sub(sp.toe_off).max(lo);
         let to = (start..p).rev().find(|&k| w(k) < 0.0).map(|rise| {
             let from = rise.saturating_sub(sp.toe_off / 2).max(start);
-            (from..=rise).fold(rise, |b, k| if w(k) < w(b) { k } else { b })
+            let m = (from..=rise).fold(rise, |b, k| if w(k) < w(b) { k } else { b });
+            refine_min(ring, m, sp.refine)
         });
         let prev = self.last_cycle;
         let to = to.filter(|&m| {
@@ -301,4 +307,20 @@ impl CycleDetector {
         }
         (burst(peak) > 0.0).then_some(k)
     }
+}
+
+/// The minimum of the toe-off signal (`Slot::wx_fine`, ω_x low-passed at
+/// `toe_off_low_pass_hz`) within `radius` samples of `k`, as the batch's
+/// `refine_min` (ties keep `k`, then the earliest), within the history.
+fn refine_min<const N: usize>(ring: &Ring<Slot, N>, k: u64, radius: u64) -> u64 {
+    let Some(newest) = ring.next_index().checked_sub(1) else {
+        return k;
+    };
+    let fine = |j: u64| ring.get(j).map_or(i16::MAX, |s| s.wx_fine);
+    let hi = (k + radius).min(newest);
+    let lo = k.saturating_sub(radius).max(ring.oldest()).min(hi);
+    (lo..=hi).fold(
+        k.min(hi),
+        |best, j| if fine(j) < fine(best) { j } else { best },
+    )
 }

@@ -139,6 +139,11 @@ impl Butter4 {
         })
     }
 
+    /// Forgets the input: the next push restarts at its steady state.
+    pub fn reset(&mut self) {
+        self.started = false;
+    }
+
     pub fn push(&mut self, x: f32) -> f32 {
         if let Some(lowpass) = self.pass {
             return if lowpass { x } else { 0.0 };

@@ -78,6 +78,10 @@ const HIGH_PASS_DELAY_AT_HZ: f64 = 50.0;
 pub struct Slot {
     /// Low-passed calibrated ω_x, rad/s (events).
     pub wx: f32,
+    /// Calibrated ω_x low-passed at `toe_off_low_pass_hz` (the toe-off's
+    /// refinement), [`FINE_LSB_RAD_S`] units. It takes the bytes the
+    /// struct's alignment padded before.
+    pub wx_fine: i16,
     /// Accumulated velocity-error variance since the last zero-velocity
     /// instant, m²/s² ([`motion`]'s de-drift weights).
     pub var_m2_s2: f32,
@@ -101,6 +105,11 @@ pub const STANCE_ACC: u8 = 2;
 pub const BURST_LSB_M_S2: f32 = 1e-2;
 /// Windowed-rate quantum, rad/s (u16: up to 65 rad/s).
 pub const GYRO_LSB_RAD_S: f32 = 1e-3;
+/// Quantum of the toe-off's ω_x, rad/s (i16: ±65 rad/s, past a 3,000 °/s
+/// gyroscope). Only its minimum's position is read: one sample from a
+/// push-off trough (depth ≳ 3 rad/s, width ≲ 0.1 s, curvature ≳ 8·3/0.1²
+/// rad/s³) the signal is ≳ 7 mrad/s higher at 400 Hz, more than 2 quanta.
+pub const FINE_LSB_RAD_S: f32 = 2e-3;
 
 impl Slot {
     pub fn burst_m_s2(&self) -> f32 {
@@ -108,6 +117,9 @@ impl Slot {
     }
     pub fn gyro_rad_s(&self) -> f32 {
         f32::from(self.gyro_rms) * GYRO_LSB_RAD_S
+    }
+    pub fn wx_fine_rad_s(&self) -> f32 {
+        f32::from(self.wx_fine) * FINE_LSB_RAD_S
     }
 }
 
@@ -321,14 +333,20 @@ struct Maps {
     /// The strapdown frame (`strides::inertial`).
     acc_in: Affine,
     gyr_in: Affine,
+    /// `K_ω (ω − b)`'s x from the strapdown-frame rate `R K_ω (ω − b)`:
+    /// the first column of K_A's rotation part R (`x = Rᵀ y`), which lets
+    /// the toe-off filter read the delay line instead of a ring of its own.
+    wx_from_in: V3,
 }
 
 impl Maps {
     fn new(c: &Calibration) -> Self {
         let acc_cal = Affine::new(&c.k_a, Vec3::ZERO, Vec3::ZERO, 1.0);
         let gyr_cal = Affine::new(&c.k_omega, c.gyro_bias_rad_s, Vec3::ZERO, 1.0);
+        let mut wx_from_in = [1.0, 0.0, 0.0];
         let (acc_in, gyr_in) = match rotation_part(&c.k_a) {
             Some(r) => {
+                wx_from_in = core::array::from_fn(|i| r.0[i][0] as f32);
                 let s = libm::cbrt(c.k_a.determinant());
                 let gyr_in =
                     Affine::new(&r.mul_mat(&c.k_omega), c.gyro_bias_rad_s, Vec3::ZERO, 1.0);
@@ -349,6 +367,7 @@ impl Maps {
             gyr_cal,
             acc_in,
             gyr_in,
+            wx_from_in,
         }
     }
 }
@@ -363,8 +382,9 @@ struct Running {
     input: Ring<(V3, V3), DELAY>,
     lp_out: Ring<f32, DELAY>,
     hp_out: Ring<f32, DELAY>,
-    lp: Butter4,
-    hp: [Butter4; 3],
+    /// The next input sample the toe-off filter takes, and its latest output.
+    fine_fed: u64,
+    fine_out: f32,
     strapdown: Strapdown,
     window: WindowSums,
 }
@@ -432,9 +452,16 @@ pub struct StreamAnalyzer<const N: usize = DEFAULT_HISTORY> {
     half: u64,
     lp_delay: u64,
     hp_delay: u64,
-    /// The event filters, designed at construction (copied at start).
+    fine_delay: u64,
+    /// The event filters, designed at construction and restarted when the
+    /// calibration starts: ω_x for the cycles, the accelerometer axes for
+    /// the impacts, ω_x at `toe_off_low_pass_hz` for the toe-off. The
+    /// toe-off filter runs on the delay line, `D − fine_delay` samples
+    /// behind the input, so that its compensated output is due when the
+    /// aligned sample is.
     lp: Butter4,
-    hp: Butter4,
+    hp: [Butter4; 3],
+    fine: Butter4,
     calibrator: RestCalibrator,
     rest: Option<StreamRest>,
     running: Option<Running>,
@@ -466,6 +493,12 @@ impl<const N: usize> StreamAnalyzer<N> {
         };
         let lp = Butter4::new(settings.events.gyro_low_pass_hz, FilterKind::LowPass, fs)?;
         let hp = Butter4::new(settings.events.burst_high_pass_hz, FilterKind::HighPass, fs)?;
+        let fine = Butter4::new(settings.events.toe_off_low_pass_hz, FilterKind::LowPass, fs)?;
+        // Compensated at the same 2 Hz as the 20 Hz filter: the 40 Hz one's
+        // group delay is flat to < 1 % up to 10 Hz, beyond the push-off
+        // trough's content.
+        let fine_delay =
+            libm::round(fine.group_delay_samples(LOW_PASS_DELAY_AT_HZ, fs).max(0.0)) as u64;
         let lp_delay =
             libm::round(lp.group_delay_samples(LOW_PASS_DELAY_AT_HZ, fs).max(0.0)) as u64;
         let hp_delay = libm::round(
@@ -490,8 +523,10 @@ impl<const N: usize> StreamAnalyzer<N> {
             half,
             lp_delay,
             hp_delay,
+            fine_delay,
             lp,
-            hp,
+            hp: [hp; 3],
+            fine,
             calibrator: RestCalibrator::new(&settings.rest, fs)?,
             rest: None,
             running: None,
@@ -569,7 +604,9 @@ impl<const N: usize> StreamAnalyzer<N> {
         let maps = Maps::new(&c);
         let settings = &self.settings;
         let fs = self.fs;
-        let (lp, hp) = (self.lp, self.hp);
+        for f in self.hp.iter_mut().chain([&mut self.lp, &mut self.fine]) {
+            f.reset();
+        }
         let q0 = Q::from_f64(tilt_from_rest(mean_acc));
         self.running = Some(Running {
             maps,
@@ -577,8 +614,8 @@ impl<const N: usize> StreamAnalyzer<N> {
             input: Ring::new(([0.0; 3], [0.0; 3])),
             lp_out: Ring::new(0.0),
             hp_out: Ring::new(0.0),
-            lp,
-            hp: [hp; 3],
+            fine_fed: 0,
+            fine_out: 0.0,
             strapdown: Strapdown::new(settings, fs, q0),
             window: WindowSums::default(),
         });
@@ -592,8 +629,9 @@ impl<const N: usize> StreamAnalyzer<N> {
         };
         let a_cal = r.maps.acc_cal.apply(acc);
         let w_cal = r.maps.gyr_cal.apply(gyr);
-        r.lp_out.push(r.lp.push(w_cal[0]));
-        let burst: f32 = (0..3).map(|i| libm::fabsf(r.hp[i].push(a_cal[i]))).sum();
+        r.lp_out.push(self.lp.push(w_cal[0]));
+        let hp = &mut self.hp;
+        let burst: f32 = (0..3).map(|i| libm::fabsf(hp[i].push(a_cal[i]))).sum();
         r.hp_out.push(burst);
         r.input
             .push((r.maps.acc_in.apply(acc), r.maps.gyr_in.apply(gyr)));
@@ -611,6 +649,17 @@ impl<const N: usize> StreamAnalyzer<N> {
         let at = |ring: &Ring<f32, DELAY>, k: u64| ring.get(k.min(newest)).copied().unwrap_or(0.0);
         let wx = at(&r.lp_out, j + self.lp_delay);
         let burst = at(&r.hp_out, j + self.hp_delay);
+        // The toe-off filter takes the delay line up to `j + fine_delay`
+        // (all of it from the start; none past the newest at the end, as
+        // `at` holds the newest there).
+        let fine_to = (j + self.fine_delay).min(newest);
+        while r.fine_fed <= fine_to {
+            if let Some((_, w)) = r.input.get(r.fine_fed) {
+                r.fine_out = self.fine.push(dot(r.maps.wx_from_in, *w));
+            }
+            r.fine_fed += 1;
+        }
+        let wx_fine = r.fine_out;
         // Window statistics as `strides::stance` (centred, 2·half + 1),
         // as running sums over the delay line.
         let lo = j.saturating_sub(self.half).max(r.input.oldest());
@@ -635,6 +684,7 @@ impl<const N: usize> StreamAnalyzer<N> {
         let flags = if still_acc { STILL_ACC } else { 0 } | if stance_acc { STANCE_ACC } else { 0 };
         self.history.push(Slot {
             wx,
+            wx_fine: q(wx_fine, FINE_LSB_RAD_S),
             var_m2_s2: step.var_m2_s2,
             burst: u(burst, BURST_LSB_M_S2),
             gyro_rms: u(gyro_rms, GYRO_LSB_RAD_S),

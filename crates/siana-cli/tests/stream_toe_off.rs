@@ -1,0 +1,213 @@
+//! Streaming toe-off (D_f) against the batch's (`--method gyro-zupt`) and
+//! against the truth: the simulator's exact toe-offs, gaitmap's mocap
+//! (both feet) and, for agreement only, the PyShoe trials (no toe-off
+//! reference there). Prints what it measures.
+
+use std::path::Path;
+
+use siana_core::pipeline::{analyze, Method, PipelineSettings};
+use siana_core::sensor::{AccUnit, AxisMap, GyroUnit, ImuSeries, SensorFrameSettings};
+use siana_core::stream::{StreamAnalyzer, StreamSettings};
+use siana_lab::data::{data_dir_or_skip, pyshoe_trials};
+use siana_lab::sim::{simulate, SimulationSettings};
+
+/// The frame of an `ImuSeries` already in the local frame, SI.
+fn local_frame(fs: f64) -> SensorFrameSettings {
+    SensorFrameSettings {
+        sample_rate_hz: fs,
+        acc_unit: AccUnit::MetersPerSecond2,
+        gyro_unit: GyroUnit::RadPerS,
+        axes: AxisMap::IDENTITY,
+        left_handed: false,
+    }
+}
+
+/// The stream's toe-offs (one per emitted stride that has one), s.
+fn stream_toe_offs(series: &ImuSeries) -> Vec<f64> {
+    let fs = series.sample_rate_hz;
+    let settings = StreamSettings::new(local_frame(fs));
+    let mut s: StreamAnalyzer = StreamAnalyzer::new(&settings).unwrap();
+    let mut out = Vec::new();
+    for (a, w) in series.acc_m_s2.iter().zip(&series.gyr_rad_s) {
+        let f = |v: [f64; 3]| v.map(|x| x as f32);
+        if let Some(st) = s.push(f(a.0), f(w.0)) {
+            out.extend(st.events.toe_off);
+        }
+    }
+    s.finish(|st| out.extend(st.events.toe_off));
+    out.into_iter().map(|k| k as f64 / fs).collect()
+}
+
+/// The batch's toe-offs, s.
+fn batch_toe_offs(series: &ImuSeries) -> Vec<f64> {
+    let settings = PipelineSettings::for_method(Method::GyroZupt);
+    match analyze(series, &settings, None, None, &mut ()) {
+        Ok(a) => a
+            .events
+            .right_toe_off
+            .iter()
+            .map(|&k| k as f64 / a.sample_rate_hz)
+            .collect(),
+        Err(_) => Vec::new(),
+    }
+}
+
+fn load(path: &Path, frame: &SensorFrameSettings) -> ImuSeries {
+    let text = std::fs::read_to_string(path).unwrap();
+    let rows: Vec<Vec<f64>> = text
+        .lines()
+        .skip(1)
+        .filter(|l| !l.trim().is_empty())
+        .map(|l| l.split(',').map(|f| f.trim().parse().unwrap()).collect())
+        .collect();
+    let acc: Vec<[f64; 3]> = rows.iter().map(|r| [r[1], r[2], r[3]]).collect();
+    let gyr: Vec<[f64; 3]> = rows.iter().map(|r| [r[4], r[5], r[6]]).collect();
+    frame.to_local(&acc, &gyr).unwrap()
+}
+
+/// `detected − reference` for each detection with a reference within
+/// `tol_s` (the nearest). 0.1 s is under half the shortest stance
+/// (jogging, ≈ 0.25 s), so a toe-off cannot pair with its neighbour.
+fn differences(detected: &[f64], reference: &[f64], tol_s: f64) -> Vec<f64> {
+    detected
+        .iter()
+        .filter_map(|&d| {
+            reference
+                .iter()
+                .map(|&r| d - r)
+                .min_by(|x, y| x.abs().total_cmp(&y.abs()))
+                .filter(|x| x.abs() <= tol_s)
+        })
+        .collect()
+}
+
+const PAIR_S: f64 = 0.1;
+
+fn quantile(v: &[f64], q: f64) -> f64 {
+    if v.is_empty() {
+        return f64::NAN;
+    }
+    let mut s: Vec<f64> = v.iter().map(|x| x.abs()).collect();
+    s.sort_by(f64::total_cmp);
+    s[((s.len() - 1) as f64 * q).round() as usize]
+}
+
+fn rmse(v: &[f64]) -> f64 {
+    (v.iter().map(|x| x * x).sum::<f64>() / v.len().max(1) as f64).sqrt()
+}
+
+fn mean(v: &[f64]) -> f64 {
+    v.iter().sum::<f64>() / v.len().max(1) as f64
+}
+
+/// Stream − batch toe-off differences of one data set, and the count of
+/// stream toe-offs with no batch toe-off within [`PAIR_S`].
+#[derive(Default)]
+struct Agreement {
+    stream: usize,
+    delta: Vec<f64>,
+}
+
+impl Agreement {
+    fn add(&mut self, stream: &[f64], batch: &[f64]) {
+        self.stream += stream.len();
+        self.delta.extend(differences(stream, batch, PAIR_S));
+    }
+    fn unpaired(&self) -> usize {
+        self.stream - self.delta.len()
+    }
+    fn print(&self, what: &str) {
+        let exact = self.delta.iter().filter(|d| d.abs() < 1e-9).count();
+        eprintln!(
+            "TOE-OFF stream vs batch, {what}: {} stream toe-offs, {} paired, {} equal; \
+             |Δ| median {:.1} ms, p95 {:.1} ms, max {:.1} ms; mean Δ {:+.2} ms",
+            self.stream,
+            self.delta.len(),
+            exact,
+            1e3 * quantile(&self.delta, 0.5),
+            1e3 * quantile(&self.delta, 0.95),
+            1e3 * quantile(&self.delta, 1.0),
+            1e3 * mean(&self.delta),
+        );
+    }
+}
+
+fn print_truth(what: &str, stream: &[f64], batch: &[f64]) {
+    eprintln!(
+        "TOE-OFF vs {what}: stream RMSE {:.1} ms (bias {:+.1} ms, n {}); \
+         batch RMSE {:.1} ms (bias {:+.1} ms, n {})",
+        1e3 * rmse(stream),
+        1e3 * mean(stream),
+        stream.len(),
+        1e3 * rmse(batch),
+        1e3 * mean(batch),
+        batch.len(),
+    );
+}
+
+#[test]
+fn stream_toe_offs_agree_with_batch_on_the_simulator() {
+    let mut agreement = Agreement::default();
+    let (mut truth_s, mut truth_b) = (Vec::new(), Vec::new());
+    for speed in [1.0, 1.5, 2.5, 3.5, 5.0] {
+        for seed in [1, 2] {
+            let rec = simulate(&SimulationSettings {
+                speed_m_s: speed,
+                strides: 12,
+                seed,
+                ..Default::default()
+            })
+            .unwrap();
+            let s = stream_toe_offs(&rec.series);
+            let b = batch_toe_offs(&rec.series);
+            agreement.add(&s, &b);
+            let truth = &rec.truth.events.right_toe_off_s;
+            let ds = differences(&s, truth, PAIR_S);
+            let db = differences(&b, truth, PAIR_S);
+            eprintln!(
+                "sim {speed} m/s seed {seed}: stream {} batch {} truth {}; vs truth stream bias {:+.1} ms, batch {:+.1} ms",
+                s.len(),
+                b.len(),
+                truth.len(),
+                1e3 * mean(&ds),
+                1e3 * mean(&db)
+            );
+            truth_s.extend(ds);
+            truth_b.extend(db);
+        }
+    }
+    agreement.print("simulator 1-5 m/s, 2 seeds");
+    print_truth("simulator truth", &truth_s, &truth_b);
+}
+
+#[test]
+fn stream_toe_offs_agree_with_batch_on_the_shared_recordings() {
+    let Some(dir) = data_dir_or_skip("stream/batch toe-off agreement on shared data") else {
+        return;
+    };
+    let mut gaitmap = Agreement::default();
+    let (mut mocap_s, mut mocap_b) = (Vec::new(), Vec::new());
+    for foot in ["left_foot", "right_foot"] {
+        let path = dir.join("gaitmap-walk").join(format!("{foot}.csv"));
+        let series = load(&path, &SensorFrameSettings::GAITMAP);
+        let s = stream_toe_offs(&series);
+        let b = batch_toe_offs(&series);
+        gaitmap.add(&s, &b);
+        let text = std::fs::read_to_string(path.with_extension("reference.csv")).unwrap();
+        let truth: Vec<f64> = text
+            .lines()
+            .skip(1)
+            .map(|l| l.split(',').nth(3).unwrap().trim().parse().unwrap())
+            .collect();
+        mocap_s.extend(differences(&s, &truth, PAIR_S));
+        mocap_b.extend(differences(&b, &truth, PAIR_S));
+    }
+    let mut pyshoe = Agreement::default();
+    for trial in pyshoe_trials(&dir) {
+        let series = load(&trial, &SensorFrameSettings::PYSHOE);
+        pyshoe.add(&stream_toe_offs(&series), &batch_toe_offs(&series));
+    }
+    gaitmap.print("gaitmap both feet");
+    pyshoe.print("pyshoe all trials");
+    print_truth("gaitmap mocap", &mocap_s, &mocap_b);
+}
