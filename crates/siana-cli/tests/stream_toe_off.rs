@@ -193,6 +193,7 @@ fn stream_toe_offs_agree_with_batch_on_the_shared_recordings() {
         let s = stream_toe_offs(&series);
         let b = batch_toe_offs(&series);
         gaitmap.add(&s, &b);
+        for (x, d) in s.iter().zip(differences(&s, &b, PAIR_S)) { if d.abs() > 0.01 { eprintln!("DEBUG {foot} stream {x:.4} Δ {:.1} ms", 1e3*d); } }
         let text = std::fs::read_to_string(path.with_extension("reference.csv")).unwrap();
         let truth: Vec<f64> = text
             .lines()

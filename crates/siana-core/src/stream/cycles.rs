@@ -16,7 +16,14 @@
 //!   rules need has arrived: `landing_search_s + landing_lobe_s` + 50 ms.
 //! - The toe-off is found on the 20 Hz signal and refined, as the batch
 //!   does, to the minimum of ω_x low-passed at `toe_off_low_pass_hz`
-//!   within `toe_off_refine_s` ([`Slot::wx_fine`]).
+//!   within `toe_off_refine_s`, zero-phase as the batch's: the history
+//!   holds the causal pass ([`Slot::wx_fine`]) and the cycle runs the same
+//!   filter backward over the few samples around the minimum (a
+//!   forward-backward filter is `sosfiltfilt`'s; only its start-up
+//!   transient differs, see [`refine_min`]). A causal 40 Hz filter with
+//!   its group delay compensated instead reads the toe-off 1–2 samples
+//!   early (its skewed impulse response moves a narrow trough's minimum;
+//!   simulator, 400 Hz: 3.5 ms bias).
 //! - The gait of a cycle (walking/running landing rule) comes from the
 //!   latest measured duty factor — the previous cycle's; the batch uses the
 //!   cycle's own, which needs the next cycle. They differ only where the
@@ -26,7 +33,7 @@
 
 use crate::events::cycle::{CycleEventSettings, Gait, GaitChoice};
 
-use super::fixed::Ring;
+use super::fixed::{Butter4, Ring};
 use super::Slot;
 
 /// One gait cycle's landing as read.
@@ -59,6 +66,8 @@ struct Spans {
     lobe: u64,
     toe_off: u64,
     refine: u64,
+    /// Samples the backward pass runs before the refinement window.
+    settle: u64,
     impact: u64,
     min_distance: u64,
 }
@@ -98,6 +107,7 @@ impl CycleDetector {
                 lobe: n(s.landing_lobe_s).max(1),
                 toe_off: n(s.toe_off_search_s),
                 refine: n(s.toe_off_refine_s),
+                settle: libm::ceil(SETTLE_TIME_CONSTANTS * slowest_time_constant_s(s) * fs) as u64,
                 impact: n(0.05),
                 min_distance: (libm::round(s.min_stride_s * fs) as u64).max(1),
             },
@@ -119,7 +129,13 @@ impl CycleDetector {
     }
 
     /// The newest aligned sample `j` is in `ring`.
-    pub fn push<const N: usize>(&mut self, j: u64, ring: &Ring<Slot, N>) -> CycleOutput {
+    /// `fine` is the toe-off filter (its design is used; its state is not).
+    pub fn push<const N: usize>(
+        &mut self,
+        j: u64,
+        ring: &Ring<Slot, N>,
+        fine: &Butter4,
+    ) -> CycleOutput {
         let mut out = CycleOutput::default();
         let w = ring.get(j).map_or(0.0, |s| s.wx);
         let prom = self.s.swing_min_prominence_rad_s as f32;
@@ -143,7 +159,7 @@ impl CycleDetector {
         if let Some((_, p)) = self.pending[0] {
             if j >= p + self.lookahead() {
                 self.pending = [self.pending[1], None];
-                out.stride = self.read_cycle(p, ring);
+                out.stride = self.read_cycle(p, ring, fine);
             }
         }
         out
@@ -174,19 +190,28 @@ impl CycleDetector {
     }
 
     /// Reads every pending cycle with the history there is (end of input).
-    pub fn flush<const N: usize>(&mut self, ring: &Ring<Slot, N>) -> [Option<StrideEvents>; 2] {
+    pub fn flush<const N: usize>(
+        &mut self,
+        ring: &Ring<Slot, N>,
+        fine: &Butter4,
+    ) -> [Option<StrideEvents>; 2] {
         let mut out = [None; 2];
         for o in &mut out {
             if let Some((_, p)) = self.pending[0] {
                 self.pending = [self.pending[1], None];
-                *o = self.read_cycle(p, ring);
+                *o = self.read_cycle(p, ring, fine);
             }
         }
         out
     }
 
     /// The batch's per-cycle rules (`cycle/landing.rs`) on the history.
-    fn read_cycle<const N: usize>(&mut self, p: u64, ring: &Ring<Slot, N>) -> Option<StrideEvents> {
+    fn read_cycle<const N: usize>(
+        &mut self,
+        p: u64,
+        ring: &Ring<Slot, N>,
+        fine: &Butter4,
+    ) -> Option<StrideEvents> {
         let n = ring.next_index();
         let lo = ring.oldest();
         let w = |k: u64| ring.get(k).map_or(0.0, |s| s.wx);
@@ -196,7 +221,7 @@ impl CycleDetector {
         let to = (start..p).rev().find(|&k| w(k) < 0.0).map(|rise| {
             let from = rise.saturating_sub(sp.toe_off / 2).max(start);
             let m = (from..=rise).fold(rise, |b, k| if w(k) < w(b) { k } else { b });
-            refine_min(ring, m, sp.refine)
+            refine_min(ring, m, sp.refine, sp.settle, fine)
         });
         let prev = self.last_cycle;
         let to = to.filter(|&m| {
@@ -309,18 +334,52 @@ impl CycleDetector {
     }
 }
 
-/// The minimum of the toe-off signal (`Slot::wx_fine`, ω_x low-passed at
-/// `toe_off_low_pass_hz`) within `radius` samples of `k`, as the batch's
-/// `refine_min` (ties keep `k`, then the earliest), within the history.
-fn refine_min<const N: usize>(ring: &Ring<Slot, N>, k: u64, radius: u64) -> u64 {
+/// Time constants the backward pass runs before its output is read: its
+/// start-up transient (from the steady state of the first value) decays as
+/// e^(−t/τ), here to e^(−8) ≈ 3·10⁻⁴ of the signal's change over the run
+/// (a few rad/s → ≲ 1 mrad/s, under the history's 2 mrad/s quantum).
+const SETTLE_TIME_CONSTANTS: f64 = 8.0;
+
+/// The slowest time constant of the 4th-order Butterworth low-pass at
+/// `toe_off_low_pass_hz`, s: its slower pole pair has real part
+/// −ω_c sin(π/8) (analog prototype; 10.4 ms at 40 Hz: 33 samples of
+/// settling at 400 Hz).
+fn slowest_time_constant_s(s: &CycleEventSettings) -> f64 {
+    1.0 / (libm::sin(core::f64::consts::PI / 8.0) * 2.0 * core::f64::consts::PI * s.toe_off_low_pass_hz)
+}
+
+/// The minimum within `radius` samples of `k` of ω_x low-passed zero-phase
+/// at `toe_off_low_pass_hz`, as the batch's `refine_min` (ties keep `k`,
+/// then the earliest). The history holds the forward pass y; the backward
+/// pass runs `fine`'s sections over y from `settle` samples after the
+/// window down to its start, which is `sosfiltfilt`'s signal there once
+/// the start-up transient has decayed. Bounded by what the history holds.
+fn refine_min<const N: usize>(
+    ring: &Ring<Slot, N>,
+    k: u64,
+    radius: u64,
+    settle: u64,
+    fine: &Butter4,
+) -> u64 {
     let Some(newest) = ring.next_index().checked_sub(1) else {
         return k;
     };
-    let fine = |j: u64| ring.get(j).map_or(i16::MAX, |s| s.wx_fine);
     let hi = (k + radius).min(newest);
     let lo = k.saturating_sub(radius).max(ring.oldest()).min(hi);
-    (lo..=hi).fold(
-        k.min(hi),
-        |best, j| if fine(j) < fine(best) { j } else { best },
-    )
+    let top = (hi + settle).min(newest);
+    let mut back = *fine;
+    back.reset();
+    let mut best = (f32::INFINITY, k.min(hi));
+    for j in (lo..=top).rev() {
+        let z = back.push(ring.get(j).map_or(0.0, |s| s.wx_fine_rad_s()));
+        if j > hi {
+            continue;
+        }
+        // Descending: on a tie the later-visited (earlier) sample wins,
+        // unless the best is `k` itself.
+        if z < best.0 || (z == best.0 && (j == k || best.1 != k)) {
+            best = (z, j);
+        }
+    }
+    best.1
 }

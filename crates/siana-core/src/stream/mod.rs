@@ -78,9 +78,10 @@ const HIGH_PASS_DELAY_AT_HZ: f64 = 50.0;
 pub struct Slot {
     /// Low-passed calibrated ω_x, rad/s (events).
     pub wx: f32,
-    /// Calibrated ω_x low-passed at `toe_off_low_pass_hz` (the toe-off's
-    /// refinement), [`FINE_LSB_RAD_S`] units. It takes the bytes the
-    /// struct's alignment padded before.
+    /// Calibrated ω_x low-passed causally at `toe_off_low_pass_hz` (the
+    /// forward pass of the toe-off's zero-phase filter, not delayed),
+    /// [`FINE_LSB_RAD_S`] units. It takes the bytes the struct's alignment
+    /// padded before.
     pub wx_fine: i16,
     /// Accumulated velocity-error variance since the last zero-velocity
     /// instant, m²/s² ([`motion`]'s de-drift weights).
@@ -452,13 +453,11 @@ pub struct StreamAnalyzer<const N: usize = DEFAULT_HISTORY> {
     half: u64,
     lp_delay: u64,
     hp_delay: u64,
-    fine_delay: u64,
     /// The event filters, designed at construction and restarted when the
     /// calibration starts: ω_x for the cycles, the accelerometer axes for
     /// the impacts, ω_x at `toe_off_low_pass_hz` for the toe-off. The
-    /// toe-off filter runs on the delay line, `D − fine_delay` samples
-    /// behind the input, so that its compensated output is due when the
-    /// aligned sample is.
+    /// toe-off filter runs on the delay line at the aligned sample (its
+    /// forward pass; [`cycles`] runs the backward pass on the history).
     lp: Butter4,
     hp: [Butter4; 3],
     fine: Butter4,
@@ -494,11 +493,6 @@ impl<const N: usize> StreamAnalyzer<N> {
         let lp = Butter4::new(settings.events.gyro_low_pass_hz, FilterKind::LowPass, fs)?;
         let hp = Butter4::new(settings.events.burst_high_pass_hz, FilterKind::HighPass, fs)?;
         let fine = Butter4::new(settings.events.toe_off_low_pass_hz, FilterKind::LowPass, fs)?;
-        // Compensated at the same 2 Hz as the 20 Hz filter: the 40 Hz one's
-        // group delay is flat to < 1 % up to 10 Hz, beyond the push-off
-        // trough's content.
-        let fine_delay =
-            libm::round(fine.group_delay_samples(LOW_PASS_DELAY_AT_HZ, fs).max(0.0)) as u64;
         let lp_delay =
             libm::round(lp.group_delay_samples(LOW_PASS_DELAY_AT_HZ, fs).max(0.0)) as u64;
         let hp_delay = libm::round(
@@ -523,7 +517,6 @@ impl<const N: usize> StreamAnalyzer<N> {
             half,
             lp_delay,
             hp_delay,
-            fine_delay,
             lp,
             hp: [hp; 3],
             fine,
@@ -649,11 +642,9 @@ impl<const N: usize> StreamAnalyzer<N> {
         let at = |ring: &Ring<f32, DELAY>, k: u64| ring.get(k.min(newest)).copied().unwrap_or(0.0);
         let wx = at(&r.lp_out, j + self.lp_delay);
         let burst = at(&r.hp_out, j + self.hp_delay);
-        // The toe-off filter takes the delay line up to `j + fine_delay`
-        // (all of it from the start; none past the newest at the end, as
-        // `at` holds the newest there).
-        let fine_to = (j + self.fine_delay).min(newest);
-        while r.fine_fed <= fine_to {
+        // The toe-off filter's forward pass takes the delay line up to `j`
+        // (all of it from the start).
+        while r.fine_fed <= j {
             if let Some((_, w)) = r.input.get(r.fine_fed) {
                 r.fine_out = self.fine.push(dot(r.maps.wx_from_in, *w));
             }
@@ -692,7 +683,7 @@ impl<const N: usize> StreamAnalyzer<N> {
             az: q(step.lin[2], AZ_LSB_M_S2),
             flags,
         });
-        let out = self.cycles.push(j, &self.history);
+        let out = self.cycles.push(j, &self.history, &self.fine);
         if let Some(stride) = out.stride {
             self.queue_stride(stride);
         }
@@ -878,7 +869,7 @@ impl<const N: usize> StreamAnalyzer<N> {
                     }
                 }
             }
-            for st in self.cycles.flush(&self.history).into_iter().flatten() {
+            for st in self.cycles.flush(&self.history, &self.fine).into_iter().flatten() {
                 self.queue_stride(st);
             }
             let end = self.history.next_index();
