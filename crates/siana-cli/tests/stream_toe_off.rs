@@ -2,6 +2,19 @@
 //! against the truth: the simulator's exact toe-offs, gaitmap's mocap
 //! (both feet) and, for agreement only, the PyShoe trials (no toe-off
 //! reference there). Prints what it measures.
+//!
+//! The stream reads the toe-off with the batch's rules on the batch's
+//! zero-phase signals (the backward pass over its history,
+//! `stream::cycles`), so the toe-offs are the same samples but for
+//! perturbations of mrad/s order: the stream's K_ω is the identity where
+//! the batch fits one, its bias comes from its own rest, `f32` and the
+//! history's 2 mrad/s quantum, the backward pass's start-up transient
+//! (≤ e⁻⁸). Such a perturbation moves a minimum only where the trough is
+//! flat within it, by a sample or two. Before the zero-phase reading
+//! (causal filters, group delay compensated) the stream read 95 % of the
+//! simulator's toe-offs 1–5 samples away from the batch's (mean −1.5
+//! samples), and 4 of gaitmap's 61 by 9–11 samples (another minimum of a
+//! two-minimum push-off).
 
 use std::path::Path;
 
@@ -83,6 +96,16 @@ fn differences(detected: &[f64], reference: &[f64], tol_s: f64) -> Vec<f64> {
 
 const PAIR_S: f64 = 0.1;
 
+/// The toe-offs of `a` with one of `b` within [`PAIR_S`] (the same strides
+/// for the accuracy comparison: the batch also reads the gait's first
+/// toe-off, from standing, which the stream's strides do not include).
+fn paired(a: &[f64], b: &[f64]) -> Vec<f64> {
+    a.iter()
+        .copied()
+        .filter(|&x| b.iter().any(|&y| (x - y).abs() <= PAIR_S))
+        .collect()
+}
+
 fn quantile(v: &[f64], q: f64) -> f64 {
     if v.is_empty() {
         return f64::NAN;
@@ -113,11 +136,26 @@ impl Agreement {
         self.stream += stream.len();
         self.delta.extend(differences(stream, batch, PAIR_S));
     }
-    fn unpaired(&self) -> usize {
-        self.stream - self.delta.len()
+    fn equal(&self) -> usize {
+        self.delta.iter().filter(|d| d.abs() < 1e-9).count()
+    }
+    fn max(&self) -> f64 {
+        quantile(&self.delta, 1.0)
+    }
+    /// The rules of the module doc: all but `flips` of the paired toe-offs
+    /// the same sample, none more than `samples` apart.
+    fn check(&self, what: &str, min_equal: f64, samples: f64, fs: f64) {
+        assert!(
+            self.equal() as f64 >= min_equal * self.delta.len() as f64,
+            "{what}: {} of {} equal",
+            self.equal(),
+            self.delta.len()
+        );
+        // Half a sample of float slack on the sample times.
+        assert!(self.max() <= (samples + 0.5) / fs, "{what}: {} s", self.max());
     }
     fn print(&self, what: &str) {
-        let exact = self.delta.iter().filter(|d| d.abs() < 1e-9).count();
+        let exact = self.equal();
         eprintln!(
             "TOE-OFF stream vs batch, {what}: {} stream toe-offs, {} paired, {} equal; \
              |Δ| median {:.1} ms, p95 {:.1} ms, max {:.1} ms; mean Δ {:+.2} ms",
@@ -163,7 +201,7 @@ fn stream_toe_offs_agree_with_batch_on_the_simulator() {
             agreement.add(&s, &b);
             let truth = &rec.truth.events.right_toe_off_s;
             let ds = differences(&s, truth, PAIR_S);
-            let db = differences(&b, truth, PAIR_S);
+            let db = differences(&paired(&b, &s), truth, PAIR_S);
             eprintln!(
                 "sim {speed} m/s seed {seed}: stream {} batch {} truth {}; vs truth stream bias {:+.1} ms, batch {:+.1} ms",
                 s.len(),
@@ -178,6 +216,15 @@ fn stream_toe_offs_agree_with_batch_on_the_simulator() {
     }
     agreement.print("simulator 1-5 m/s, 2 seeds");
     print_truth("simulator truth", &truth_s, &truth_b);
+    // Every stream toe-off has the batch's (the same strides, the
+    // agreement test), 95 % the same sample, none more than one apart.
+    assert_eq!(agreement.delta.len(), agreement.stream);
+    assert!(agreement.stream >= 100);
+    agreement.check("simulator", 0.95, 1.0, 400.0);
+    // As accurate as the batch: one-sample flips on ≤ 5 % of the
+    // toe-offs move the RMSE by at most √0.05 · 2.5 ms = 0.56 ms.
+    assert_eq!(truth_s.len(), truth_b.len());
+    assert!(rmse(&truth_s) <= rmse(&truth_b) + 0.56e-3);
 }
 
 #[test]
@@ -193,7 +240,11 @@ fn stream_toe_offs_agree_with_batch_on_the_shared_recordings() {
         let s = stream_toe_offs(&series);
         let b = batch_toe_offs(&series);
         gaitmap.add(&s, &b);
-        for (x, d) in s.iter().zip(differences(&s, &b, PAIR_S)) { if d.abs() > 0.01 { eprintln!("DEBUG {foot} stream {x:.4} Δ {:.1} ms", 1e3*d); } }
+        for (x, d) in s.iter().zip(differences(&s, &b, PAIR_S)) {
+            if d.abs() > 0.01 {
+                eprintln!("DEBUG {foot} stream {x:.4} Δ {:.1} ms", 1e3 * d);
+            }
+        }
         let text = std::fs::read_to_string(path.with_extension("reference.csv")).unwrap();
         let truth: Vec<f64> = text
             .lines()
@@ -201,7 +252,7 @@ fn stream_toe_offs_agree_with_batch_on_the_shared_recordings() {
             .map(|l| l.split(',').nth(3).unwrap().trim().parse().unwrap())
             .collect();
         mocap_s.extend(differences(&s, &truth, PAIR_S));
-        mocap_b.extend(differences(&b, &truth, PAIR_S));
+        mocap_b.extend(differences(&paired(&b, &s), &truth, PAIR_S));
     }
     let mut pyshoe = Agreement::default();
     for trial in pyshoe_trials(&dir) {
@@ -211,4 +262,17 @@ fn stream_toe_offs_agree_with_batch_on_the_shared_recordings() {
     gaitmap.print("gaitmap both feet");
     pyshoe.print("pyshoe all trials");
     print_truth("gaitmap mocap", &mocap_s, &mocap_b);
+    // gaitmap: the same strides, 95 % the same sample, ≤ 1 apart.
+    assert_eq!(gaitmap.delta.len(), gaitmap.stream);
+    gaitmap.check("gaitmap", 0.95, 1.0, 204.8);
+    // PyShoe (turns, stops, jogging; one trial's only rest at its end):
+    // 97 % of the stream's toe-offs have a batch one (as 97 % of its
+    // strides pair in stream_agreement.rs); of those 95 % the same
+    // sample and none more than two apart (the calibration differs more
+    // on real data than on the simulator's: module doc).
+    assert!(pyshoe.delta.len() as f64 >= 0.97 * pyshoe.stream as f64);
+    pyshoe.check("pyshoe", 0.95, 2.0, 200.0);
+    // As accurate against mocap as the batch (flips: see the simulator).
+    assert_eq!(mocap_s.len(), mocap_b.len());
+    assert!(rmse(&mocap_s) <= rmse(&mocap_b) + (0.05f64).sqrt() / 204.8);
 }

@@ -59,6 +59,19 @@ pub struct StrideEvents {
     pub az_toe_off_m_s2: Option<f32>,
 }
 
+/// The event filters' designs (their states are not used): the toe-off
+/// is read zero-phase by running them backward over the history.
+#[derive(Debug, Clone, Copy)]
+pub struct ToeOffFilters<'a> {
+    /// The `gyro_low_pass_hz` filter, whose causal output the history holds
+    /// `coarse_delay` samples early ([`Slot::wx`]).
+    pub coarse: &'a Butter4,
+    pub coarse_delay: u64,
+    /// The `toe_off_low_pass_hz` filter, its causal output not delayed
+    /// ([`Slot::wx_fine`]).
+    pub fine: &'a Butter4,
+}
+
 /// Sample counts derived from the settings.
 #[derive(Debug, Clone, Copy)]
 struct Spans {
@@ -66,8 +79,10 @@ struct Spans {
     lobe: u64,
     toe_off: u64,
     refine: u64,
-    /// Samples the backward pass runs before the refinement window.
+    /// Samples the backward passes run before the samples they are read
+    /// at (the fine and the coarse filter).
     settle: u64,
+    settle_coarse: u64,
     impact: u64,
     min_distance: u64,
 }
@@ -100,6 +115,8 @@ pub struct CycleOutput {
 impl CycleDetector {
     pub fn new(s: &CycleEventSettings, fs: f64) -> Self {
         let n = |t: f64| (t * fs) as u64;
+        let settle =
+            |hz: f64| libm::ceil(SETTLE_TIME_CONSTANTS * slowest_time_constant_s(hz) * fs) as u64;
         CycleDetector {
             s: *s,
             spans: Spans {
@@ -107,7 +124,8 @@ impl CycleDetector {
                 lobe: n(s.landing_lobe_s).max(1),
                 toe_off: n(s.toe_off_search_s),
                 refine: n(s.toe_off_refine_s),
-                settle: libm::ceil(SETTLE_TIME_CONSTANTS * slowest_time_constant_s(s) * fs) as u64,
+                settle: settle(s.toe_off_low_pass_hz),
+                settle_coarse: settle(s.gyro_low_pass_hz),
                 impact: n(0.05),
                 min_distance: (libm::round(s.min_stride_s * fs) as u64).max(1),
             },
@@ -129,12 +147,11 @@ impl CycleDetector {
     }
 
     /// The newest aligned sample `j` is in `ring`.
-    /// `fine` is the toe-off filter (its design is used; its state is not).
     pub fn push<const N: usize>(
         &mut self,
         j: u64,
         ring: &Ring<Slot, N>,
-        fine: &Butter4,
+        filters: ToeOffFilters<'_>,
     ) -> CycleOutput {
         let mut out = CycleOutput::default();
         let w = ring.get(j).map_or(0.0, |s| s.wx);
@@ -159,7 +176,7 @@ impl CycleDetector {
         if let Some((_, p)) = self.pending[0] {
             if j >= p + self.lookahead() {
                 self.pending = [self.pending[1], None];
-                out.stride = self.read_cycle(p, ring, fine);
+                out.stride = self.read_cycle(p, ring, filters);
             }
         }
         out
@@ -193,13 +210,13 @@ impl CycleDetector {
     pub fn flush<const N: usize>(
         &mut self,
         ring: &Ring<Slot, N>,
-        fine: &Butter4,
+        filters: ToeOffFilters<'_>,
     ) -> [Option<StrideEvents>; 2] {
         let mut out = [None; 2];
         for o in &mut out {
             if let Some((_, p)) = self.pending[0] {
                 self.pending = [self.pending[1], None];
-                *o = self.read_cycle(p, ring, fine);
+                *o = self.read_cycle(p, ring, filters);
             }
         }
         out
@@ -210,19 +227,14 @@ impl CycleDetector {
         &mut self,
         p: u64,
         ring: &Ring<Slot, N>,
-        fine: &Butter4,
+        filters: ToeOffFilters<'_>,
     ) -> Option<StrideEvents> {
         let n = ring.next_index();
-        let lo = ring.oldest();
         let w = |k: u64| ring.get(k).map_or(0.0, |s| s.wx);
         let sp = self.spans;
-        // D_f before mid-swing p.
-        let start = p.saturating_sub(sp.toe_off).max(lo);
-        let to = (start..p).rev().find(|&k| w(k) < 0.0).map(|rise| {
-            let from = rise.saturating_sub(sp.toe_off / 2).max(start);
-            let m = (from..=rise).fold(rise, |b, k| if w(k) < w(b) { k } else { b });
-            refine_min(ring, m, sp.refine, sp.settle, fine)
-        });
+        // D_f before mid-swing p, on the zero-phase signals.
+        let to = toe_off(ring, p, sp.toe_off, sp.settle_coarse, &filters)
+            .map(|m| refine_min(ring, m, sp.refine, sp.settle, filters.fine));
         let prev = self.last_cycle;
         let to = to.filter(|&m| {
             prev.is_some_and(|c| c.zero_fall < m) && self.last_toe_off.is_none_or(|l| m > l)
@@ -341,11 +353,66 @@ impl CycleDetector {
 const SETTLE_TIME_CONSTANTS: f64 = 8.0;
 
 /// The slowest time constant of the 4th-order Butterworth low-pass at
-/// `toe_off_low_pass_hz`, s: its slower pole pair has real part
+/// `cutoff_hz`, s: its slower pole pair has real part
 /// −ω_c sin(π/8) (analog prototype; 10.4 ms at 40 Hz: 33 samples of
 /// settling at 400 Hz).
-fn slowest_time_constant_s(s: &CycleEventSettings) -> f64 {
-    1.0 / (libm::sin(core::f64::consts::PI / 8.0) * 2.0 * core::f64::consts::PI * s.toe_off_low_pass_hz)
+fn slowest_time_constant_s(cutoff_hz: f64) -> f64 {
+    1.0 / (libm::sin(core::f64::consts::PI / 8.0) * 2.0 * core::f64::consts::PI * cutoff_hz)
+}
+
+/// The batch's D_f search (`cycle/landing.rs` `toe_off`) on ω_x low-passed
+/// zero-phase at `gyro_low_pass_hz`: the last negative sample `rise`
+/// before mid-swing `p` (within `span`), then the minimum within `span/2`
+/// before it. The zero-phase signal is the backward pass over the
+/// history's causal one; as that is held `coarse_delay` samples early,
+/// the backward output at slot `j` is the zero-phase value at `j +
+/// coarse_delay` (exactly: the delay is a whole number of samples either
+/// way). Both searches run in the one descending pass (ties, which
+/// filtered data does not make, go to the earlier sample as in the
+/// batch's fold). Why zero-phase: a push-off trough with two minima (heel
+/// rise, then toe-off) is read at the same one as the batch; the causal
+/// filter deepens the first (gaitmap: 4 of 61 toe-offs 45–54 ms early).
+fn toe_off<const N: usize>(
+    ring: &Ring<Slot, N>,
+    p: u64,
+    span: u64,
+    settle: u64,
+    f: &ToeOffFilters<'_>,
+) -> Option<u64> {
+    let newest = ring.next_index().checked_sub(1)?;
+    let d = f.coarse_delay;
+    // Zero-phase index i is slot i − d.
+    let first = p.saturating_sub(span).max(ring.oldest() + d);
+    let top = (p + settle).min(newest + d);
+    if p == 0 || top < first {
+        return None;
+    }
+    let mut back = *f.coarse;
+    back.reset();
+    let mut rise: Option<u64> = None;
+    let mut best = (f32::INFINITY, 0u64);
+    for i in (first..=top).rev() {
+        let z = back.push(ring.get(i - d).map_or(0.0, |s| s.wx));
+        if i >= p {
+            continue;
+        }
+        match rise {
+            None if z < 0.0 => {
+                rise = Some(i);
+                best = (z, i);
+            }
+            None => {}
+            Some(r) => {
+                if i < r.saturating_sub(span / 2) {
+                    break;
+                }
+                if z <= best.0 {
+                    best = (z, i);
+                }
+            }
+        }
+    }
+    rise.map(|_| best.1)
 }
 
 /// The minimum within `radius` samples of `k` of ω_x low-passed zero-phase

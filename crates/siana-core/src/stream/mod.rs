@@ -49,7 +49,7 @@ use crate::strides::integration::StrideMotion;
 use crate::strides::stance::StanceSettings;
 use crate::strides::StrideSegment;
 
-use cycles::{CycleDetector, StrideEvents};
+use cycles::{CycleDetector, StrideEvents, ToeOffFilters};
 use fixed::{add, dot, norm, quantize, Affine, Butter4, Ring, Q, V3};
 use motion::{Strapdown, Swing};
 use rest::{RestCalibrator, StreamRest};
@@ -683,7 +683,12 @@ impl<const N: usize> StreamAnalyzer<N> {
             az: q(step.lin[2], AZ_LSB_M_S2),
             flags,
         });
-        let out = self.cycles.push(j, &self.history, &self.fine);
+        let filters = ToeOffFilters {
+            coarse: &self.lp,
+            coarse_delay: self.lp_delay,
+            fine: &self.fine,
+        };
+        let out = self.cycles.push(j, &self.history, filters);
         if let Some(stride) = out.stride {
             self.queue_stride(stride);
         }
@@ -869,7 +874,17 @@ impl<const N: usize> StreamAnalyzer<N> {
                     }
                 }
             }
-            for st in self.cycles.flush(&self.history, &self.fine).into_iter().flatten() {
+            let filters = ToeOffFilters {
+                coarse: &self.lp,
+                coarse_delay: self.lp_delay,
+                fine: &self.fine,
+            };
+            for st in self
+                .cycles
+                .flush(&self.history, filters)
+                .into_iter()
+                .flatten()
+            {
                 self.queue_stride(st);
             }
             let end = self.history.next_index();
