@@ -67,9 +67,10 @@ pub struct ToeOffFilters<'a> {
     /// `coarse_delay` samples early ([`Slot::wx`]).
     pub coarse: &'a Butter4,
     pub coarse_delay: u64,
-    /// The `toe_off_low_pass_hz` filter, its causal output not delayed
-    /// ([`Slot::wx_fine`]).
+    /// The `toe_off_low_pass_hz` filter, whose causal output the history
+    /// holds `fine_delay` samples early ([`Slot::wx_fine`]).
     pub fine: &'a Butter4,
+    pub fine_delay: u64,
 }
 
 /// Sample counts derived from the settings.
@@ -234,7 +235,7 @@ impl CycleDetector {
         let sp = self.spans;
         // D_f before mid-swing p, on the zero-phase signals.
         let to = toe_off(ring, p, sp.toe_off, sp.settle_coarse, &filters)
-            .map(|m| refine_min(ring, m, sp.refine, sp.settle, filters.fine));
+            .map(|m| refine_min(ring, m, sp.refine, sp.settle, &filters));
         let prev = self.last_cycle;
         let to = to.filter(|&m| {
             prev.is_some_and(|c| c.zero_fall < m) && self.last_toe_off.is_none_or(|l| m > l)
@@ -417,35 +418,39 @@ fn toe_off<const N: usize>(
 
 /// The minimum within `radius` samples of `k` of ω_x low-passed zero-phase
 /// at `toe_off_low_pass_hz`, as the batch's `refine_min` (ties keep `k`,
-/// then the earliest). The history holds the forward pass y; the backward
-/// pass runs `fine`'s sections over y from `settle` samples after the
-/// window down to its start, which is `sosfiltfilt`'s signal there once
-/// the start-up transient has decayed. Bounded by what the history holds.
+/// then the earliest). The history holds the forward pass y, `fine_delay`
+/// samples early; the backward pass runs the filter's sections over it
+/// from `settle` samples after the window down to its start, which is
+/// `sosfiltfilt`'s signal there (shifted by the whole `fine_delay`, as in
+/// [`toe_off`]) once the start-up transient has decayed. Bounded by what
+/// the history holds.
 fn refine_min<const N: usize>(
     ring: &Ring<Slot, N>,
     k: u64,
     radius: u64,
     settle: u64,
-    fine: &Butter4,
+    f: &ToeOffFilters<'_>,
 ) -> u64 {
     let Some(newest) = ring.next_index().checked_sub(1) else {
         return k;
     };
-    let hi = (k + radius).min(newest);
-    let lo = k.saturating_sub(radius).max(ring.oldest()).min(hi);
-    let top = (hi + settle).min(newest);
-    let mut back = *fine;
+    let d = f.fine_delay;
+    // Zero-phase index i is slot i − d.
+    let hi = (k + radius).min(newest + d);
+    let lo = k.saturating_sub(radius).max(ring.oldest() + d).min(hi);
+    let top = (hi + settle).min(newest + d);
+    let mut back = *f.fine;
     back.reset();
     let mut best = (f32::INFINITY, k.min(hi));
-    for j in (lo..=top).rev() {
-        let z = back.push(ring.get(j).map_or(0.0, |s| s.wx_fine_rad_s()));
-        if j > hi {
+    for i in (lo..=top).rev() {
+        let z = back.push(ring.get(i - d).map_or(0.0, |s| s.wx_fine_rad_s()));
+        if i > hi {
             continue;
         }
         // Descending: on a tie the later-visited (earlier) sample wins,
         // unless the best is `k` itself.
-        if z < best.0 || (z == best.0 && (j == k || best.1 != k)) {
-            best = (z, j);
+        if z < best.0 || (z == best.0 && (i == k || best.1 != k)) {
+            best = (z, i);
         }
     }
     best.1

@@ -79,7 +79,8 @@ pub struct Slot {
     /// Low-passed calibrated ω_x, rad/s (events).
     pub wx: f32,
     /// Calibrated ω_x low-passed causally at `toe_off_low_pass_hz` (the
-    /// forward pass of the toe-off's zero-phase filter, not delayed),
+    /// forward pass of the toe-off's zero-phase filter) at the newest
+    /// sample, `D` after this one (at the end of input: the last),
     /// [`FINE_LSB_RAD_S`] units. It takes the bytes the struct's alignment
     /// padded before.
     pub wx_fine: i16,
@@ -334,20 +335,14 @@ struct Maps {
     /// The strapdown frame (`strides::inertial`).
     acc_in: Affine,
     gyr_in: Affine,
-    /// `K_ω (ω − b)`'s x from the strapdown-frame rate `R K_ω (ω − b)`:
-    /// the first column of K_A's rotation part R (`x = Rᵀ y`), which lets
-    /// the toe-off filter read the delay line instead of a ring of its own.
-    wx_from_in: V3,
 }
 
 impl Maps {
     fn new(c: &Calibration) -> Self {
         let acc_cal = Affine::new(&c.k_a, Vec3::ZERO, Vec3::ZERO, 1.0);
         let gyr_cal = Affine::new(&c.k_omega, c.gyro_bias_rad_s, Vec3::ZERO, 1.0);
-        let mut wx_from_in = [1.0, 0.0, 0.0];
         let (acc_in, gyr_in) = match rotation_part(&c.k_a) {
             Some(r) => {
-                wx_from_in = core::array::from_fn(|i| r.0[i][0] as f32);
                 let s = libm::cbrt(c.k_a.determinant());
                 let gyr_in =
                     Affine::new(&r.mul_mat(&c.k_omega), c.gyro_bias_rad_s, Vec3::ZERO, 1.0);
@@ -368,7 +363,6 @@ impl Maps {
             gyr_cal,
             acc_in,
             gyr_in,
-            wx_from_in,
         }
     }
 }
@@ -383,8 +377,7 @@ struct Running {
     input: Ring<(V3, V3), DELAY>,
     lp_out: Ring<f32, DELAY>,
     hp_out: Ring<f32, DELAY>,
-    /// The next input sample the toe-off filter takes, and its latest output.
-    fine_fed: u64,
+    /// The toe-off filter's output at the newest sample.
     fine_out: f32,
     strapdown: Strapdown,
     window: WindowSums,
@@ -455,8 +448,7 @@ pub struct StreamAnalyzer<const N: usize = DEFAULT_HISTORY> {
     hp_delay: u64,
     /// The event filters, designed at construction and restarted when the
     /// calibration starts: ω_x for the cycles, the accelerometer axes for
-    /// the impacts, ω_x at `toe_off_low_pass_hz` for the toe-off. The
-    /// toe-off filter runs on the delay line at the aligned sample (its
+    /// the impacts, ω_x at `toe_off_low_pass_hz` for the toe-off (its
     /// forward pass; [`cycles`] runs the backward pass on the history).
     lp: Butter4,
     hp: [Butter4; 3],
@@ -607,7 +599,6 @@ impl<const N: usize> StreamAnalyzer<N> {
             input: Ring::new(([0.0; 3], [0.0; 3])),
             lp_out: Ring::new(0.0),
             hp_out: Ring::new(0.0),
-            fine_fed: 0,
             fine_out: 0.0,
             strapdown: Strapdown::new(settings, fs, q0),
             window: WindowSums::default(),
@@ -623,6 +614,7 @@ impl<const N: usize> StreamAnalyzer<N> {
         let a_cal = r.maps.acc_cal.apply(acc);
         let w_cal = r.maps.gyr_cal.apply(gyr);
         r.lp_out.push(self.lp.push(w_cal[0]));
+        r.fine_out = self.fine.push(w_cal[0]);
         let hp = &mut self.hp;
         let burst: f32 = (0..3).map(|i| libm::fabsf(hp[i].push(a_cal[i]))).sum();
         r.hp_out.push(burst);
@@ -642,14 +634,6 @@ impl<const N: usize> StreamAnalyzer<N> {
         let at = |ring: &Ring<f32, DELAY>, k: u64| ring.get(k.min(newest)).copied().unwrap_or(0.0);
         let wx = at(&r.lp_out, j + self.lp_delay);
         let burst = at(&r.hp_out, j + self.hp_delay);
-        // The toe-off filter's forward pass takes the delay line up to `j`
-        // (all of it from the start).
-        while r.fine_fed <= j {
-            if let Some((_, w)) = r.input.get(r.fine_fed) {
-                r.fine_out = self.fine.push(dot(r.maps.wx_from_in, *w));
-            }
-            r.fine_fed += 1;
-        }
         let wx_fine = r.fine_out;
         // Window statistics as `strides::stance` (centred, 2·half + 1),
         // as running sums over the delay line.
@@ -687,6 +671,7 @@ impl<const N: usize> StreamAnalyzer<N> {
             coarse: &self.lp,
             coarse_delay: self.lp_delay,
             fine: &self.fine,
+            fine_delay: self.delay,
         };
         let out = self.cycles.push(j, &self.history, filters);
         if let Some(stride) = out.stride {
@@ -878,6 +863,7 @@ impl<const N: usize> StreamAnalyzer<N> {
                 coarse: &self.lp,
                 coarse_delay: self.lp_delay,
                 fine: &self.fine,
+                fine_delay: self.delay,
             };
             for st in self
                 .cycles
