@@ -98,6 +98,10 @@ struct Agreement {
     latency: Vec<f64>,
 }
 
+fn mean(v: &[f64]) -> f64 {
+    v.iter().sum::<f64>() / v.len().max(1) as f64
+}
+
 fn quantile(v: &[f64], q: f64) -> f64 {
     if v.is_empty() {
         return f64::NAN;
@@ -249,9 +253,11 @@ fn stream_agrees_with_batch_on_the_shared_recordings() {
     gaitmap.print("gaitmap both feet");
     let rms = |v: &[f64]| (v.iter().map(|x| x * x).sum::<f64>() / v.len() as f64).sqrt();
     eprintln!(
-        "ACCURACY pyshoe stride length vs VICON (strides both methods read): RMSE batch {:.3} m, stream {:.3} m; median |error| batch {:.3} m, stream {:.3} m (n {})",
+        "ACCURACY pyshoe stride length vs VICON (strides both methods read): RMSE batch {:.3} m, stream {:.3} m; bias batch {:+.3} m, stream {:+.3} m; median |error| batch {:.3} m, stream {:.3} m (n {})",
         rms(&vicon.0),
         rms(&vicon.1),
+        mean(&vicon.0),
+        mean(&vicon.1),
         quantile(&vicon.0, 0.5),
         quantile(&vicon.1, 0.5),
         vicon.0.len()
@@ -331,11 +337,13 @@ fn stream_agrees_with_batch_on_the_simulator() {
     assert!(quantile(&agreement.length, 1.0) <= 0.05);
     let rms = |v: &[f64]| (v.iter().map(|x| x * x).sum::<f64>() / v.len() as f64).sqrt();
     eprintln!(
-        "ACCURACY simulator stride length RMSE vs truth: batch {:.3} m (n {}), stream {:.3} m (n {})",
+        "ACCURACY simulator stride length RMSE vs truth: batch {:.3} m (n {}), stream {:.3} m (n {}); bias batch {:+.4} m, stream {:+.4} m",
         rms(&truth_batch),
         truth_batch.len(),
         rms(&truth_stream),
-        truth_stream.len()
+        truth_stream.len(),
+        mean(&truth_batch),
+        mean(&truth_stream)
     );
     // Latency (issue 7): every stride out within one stride + 0.5 s of its end.
     assert!(agreement.latency_excess.iter().all(|&e| e <= 0.0));

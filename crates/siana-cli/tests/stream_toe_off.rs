@@ -152,7 +152,11 @@ impl Agreement {
             self.delta.len()
         );
         // Half a sample of float slack on the sample times.
-        assert!(self.max() <= (samples + 0.5) / fs, "{what}: {} s", self.max());
+        assert!(
+            self.max() <= (samples + 0.5) / fs,
+            "{what}: {} s",
+            self.max()
+        );
     }
     fn print(&self, what: &str) {
         let exact = self.equal();

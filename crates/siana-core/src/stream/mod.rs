@@ -138,6 +138,10 @@ pub struct StreamSettings {
     /// which weight where the stride's velocity error is put.
     pub acc_noise_m_s2: f64,
     pub acc_interpolation_error: f64,
+    /// The batch's [`KalmanSettings::pivot_height_m`]: the velocity the
+    /// mid-stance instants are pinned to is the sensor's roll about its
+    /// ground pivot ([`motion::read_swing`]).
+    pub pivot_height_m: f64,
     pub metrics: MetricSettings,
     /// A saved calibration: used from the first sample, no rest needed
     /// (the initial tilt is then the first sample's, re-levelled at the
@@ -154,6 +158,7 @@ impl StreamSettings {
             stance: KalmanSettings::default().stance,
             acc_noise_m_s2: KalmanSettings::default().acc_noise_m_s2,
             acc_interpolation_error: KalmanSettings::default().acc_interpolation_error,
+            pivot_height_m: KalmanSettings::default().pivot_height_m,
             metrics: MetricSettings::default(),
             calibration: None,
         }
@@ -474,6 +479,13 @@ impl<const N: usize> StreamAnalyzer<N> {
         frame.validate()?;
         settings.events.validate()?;
         settings.stance.validate()?;
+        let h = settings.pivot_height_m;
+        if !(h.is_finite() && (0.0..=0.5).contains(&h)) {
+            return Err(CoreError::setting(
+                "stream.pivot_height_m",
+                "must be in [0, 0.5] m",
+            ));
+        }
         settings.metrics.validate()?;
         let fs = frame.sample_rate_hz;
         let axes = |k: f64| -> [(u8, f32); 3] {
@@ -772,7 +784,8 @@ impl<const N: usize> StreamAnalyzer<N> {
         let dt = (1.0 / self.fs) as f32;
         let (mut motion, length, trajectory) = match swing {
             Some(s) => (s.motion, s.length_m, true),
-            None => match motion::read_swing(&self.history, st.start, st.end, dt) {
+            // The stride's own ends are no stance instants: no pivot.
+            None => match motion::read_swing(&self.history, st.start, st.end, dt, 0.0) {
                 Some((m, l)) => (m, l, false),
                 None => (StrideMotion::default(), 0.0, false),
             },

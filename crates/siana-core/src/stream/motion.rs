@@ -12,7 +12,9 @@
 //!   neighbours within `stance_spread` of its rate — the batch's two rules,
 //!   applied per cycle instead of by `find_peaks` over the recording. The
 //!   mid-stance instant is the middle of the run, as in the batch.
-//! - At each mid-stance instant b the velocity must be zero. The stride's
+//! - At each mid-stance instant b the velocity must be zero, or rather
+//!   the sensor's roll about its ground pivot, as the batch's stance
+//!   update expects (added by [`read_swing`]). The stride's
 //!   velocities since the previous instant a are de-drifted linearly,
 //!   `v_c(k) = v(k) − v(a) − (k − a)/(b − a)·(v(b) − v(a))` (Foxlin 2005;
 //!   the batch's [`zupt`](crate::strides::zupt) does the same over the
@@ -67,6 +69,8 @@ pub struct Swing {
 pub struct Strapdown {
     stance: StanceSettings,
     dt: f32,
+    /// [`read_swing`]'s pivot height, m.
+    pivot_height_m: f32,
     q: Q,
     v: V3,
     prev_lin: V3,
@@ -110,6 +114,7 @@ impl Strapdown {
         Strapdown {
             stance: settings.stance,
             dt: dt as f32,
+            pivot_height_m: settings.pivot_height_m as f32,
             prev_acc: [0.0; 3],
             white_var: (settings.acc_noise_m_s2 * settings.acc_noise_m_s2 * dt) as f32,
             kappa_dt: (settings.acc_interpolation_error * dt) as f32,
@@ -258,7 +263,13 @@ impl Strapdown {
             any_still = true;
             from = stance.end;
             *slot = self.previous.and_then(|a| {
-                let read = read_swing(ring, a.instant, stance.instant, self.dt);
+                let read = read_swing(
+                    ring,
+                    a.instant,
+                    stance.instant,
+                    self.dt,
+                    self.pivot_height_m,
+                );
                 read.map(|(motion, length_m)| Swing {
                     gap: (a.end, stance.start),
                     instants: (a.instant, stance.instant),
@@ -364,11 +375,24 @@ fn run(start: u64, end: u64) -> StanceRun {
 
 /// One stride read between the instants `a ≤ b` (module doc); `None` when
 /// the history no longer holds `a`.
+///
+/// `pivot_height_m` h: the velocity at the instants is the sensor's roll
+/// about its ground pivot rather than zero, as the batch's stance update
+/// expects ([`KalmanSettings::pivot_height_m`]): `ω_G × (0, 0, h)`, here
+/// its forward part `−h ω_x` (the sagittal rate of the history, about the
+/// foot's lateral axis; the lateral roll's part moves the stride sideways,
+/// which changes its length only to second order). It is added along the
+/// stride's horizontal direction, in the same proportion as the drift
+/// (`e_a + share(k) (e_b − e_a)`), which is what pinning the velocity to
+/// it instead of zero gives under the linear de-drift.
+///
+/// [`KalmanSettings::pivot_height_m`]: crate::strides::eskf::KalmanSettings::pivot_height_m
 pub fn read_swing<const N: usize>(
     ring: &Ring<Slot, N>,
     a: u64,
     b: u64,
     dt: f32,
+    pivot_height_m: f32,
 ) -> Option<(StrideMotion, f64)> {
     if b < a {
         return None;
@@ -393,29 +417,42 @@ pub fn read_swing<const N: usize>(
             0.0
         }
     };
-    let corrected = |k: u64| -> Option<V3> { Some(sub(sub(v(k)?, va), scale(drift, share(k)))) };
-    // Pass 1: positions (trapezoid, Δt = 1 sample; scaled at the end).
+    let corrected =
+        |k: u64, share: f32| -> Option<V3> { Some(sub(sub(v(k)?, va), scale(drift, share))) };
+    // The forward pivot speeds at the instants.
+    let pivot = |k: u64| ring.get(k).map_or(0.0, |x| -pivot_height_m * x.wx);
+    let (e_a, e_b) = (pivot(a), pivot(b));
+    // Pass 1: positions (trapezoid, Δt = 1 sample; scaled at the end), and
+    // the trapezoid of the share, which carries the pivot speeds.
     let mut p = [0.0f32; 3];
     let mut max_z = 0.0f32;
-    let mut prev = corrected(a)?;
+    let mut prev_share = share(a);
+    let mut prev = corrected(a, prev_share)?;
+    let mut share_integral = 0.0f32;
     for k in a + 1..=b {
-        let c = corrected(k)?;
+        let sh = share(k);
+        let c = corrected(k, sh)?;
         p = add(p, scale(add(c, prev), 0.5 * dt));
+        share_integral += 0.5 * (sh + prev_share);
         max_z = max_z.max(p[2]);
         prev = c;
+        prev_share = sh;
     }
     let horizontal = [p[0], p[1], 0.0];
-    let length = norm(horizontal);
-    let forward = if length > 0.0 {
-        scale(horizontal, 1.0 / length)
+    let drift_length = norm(horizontal);
+    let forward = if drift_length > 0.0 {
+        scale(horizontal, 1.0 / drift_length)
     } else {
         [0.0, 1.0, 0.0]
     };
+    let pivot_m = dt * (span * e_a + share_integral * (e_b - e_a));
+    let length = (drift_length + pivot_m).abs();
     // Pass 2: forward speeds.
     let (mut vmax, mut vmin, mut integral) = (f32::NEG_INFINITY, f32::INFINITY, 0.0f32);
     let mut previous: Option<f32> = None;
     for k in a..=b {
-        let vf = dot(corrected(k)?, forward);
+        let sh = share(k);
+        let vf = dot(corrected(k, sh)?, forward) + e_a + sh * (e_b - e_a);
         if let Some(pv) = previous {
             integral += 0.5 * (vf + pv);
         }
@@ -438,4 +475,38 @@ pub fn read_swing<const N: usize>(
         vertical_acc_at_toe_off_m_s2: None,
     };
     Some((motion, f64::from(length)))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A foot rolling over its pivot at both instants with no strapdown
+    /// velocity at all: the stride is the pivot's own motion, by hand
+    /// `h · mean(−ω_x(a), −ω_x(b)) · T` (the linear share, no variance).
+    #[test]
+    fn the_pivot_roll_is_pinned_at_the_instants() {
+        let mut ring: Ring<Slot, 64> = Ring::new(Slot::default());
+        for k in 0..64 {
+            let wx = match k {
+                10 => -2.0,
+                50 => -1.0,
+                _ => 0.0,
+            };
+            ring.push(Slot {
+                wx,
+                ..Slot::default()
+            });
+        }
+        let dt = 0.0025;
+        let (m, length) = read_swing(&ring, 10, 50, dt, 0.065).unwrap();
+        // 0.065 m × 1.5 rad/s × 40 samples × 2.5 ms = 9.75 mm (f32: ~1e-7 relative).
+        assert!((length - 0.00975).abs() < 1e-6, "{length}");
+        assert!((m.end_forward_velocity_m_s - 0.0975).abs() < 1e-5, "{m:?}");
+        assert!((m.max_forward_velocity_m_s - 0.13).abs() < 1e-5, "{m:?}");
+        assert!((m.min_forward_velocity_m_s - 0.065).abs() < 1e-5, "{m:?}");
+        // No pivot: nothing moved.
+        let (_, still) = read_swing(&ring, 10, 50, dt, 0.0).unwrap();
+        assert_eq!(still, 0.0);
+    }
 }
