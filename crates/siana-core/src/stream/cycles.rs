@@ -16,14 +16,16 @@
 //!   rules need has arrived: `landing_search_s + landing_lobe_s` + 50 ms.
 //! - The toe-off is found on the 20 Hz signal and refined, as the batch
 //!   does, to the minimum of ω_x low-passed at `toe_off_low_pass_hz`
-//!   within `toe_off_refine_s`, zero-phase as the batch's: the history
-//!   holds the causal pass ([`Slot::wx_fine`]) and the cycle runs the same
-//!   filter backward over the few samples around the minimum (a
+//!   within `toe_off_refine_s`, both zero-phase as the batch's: the
+//!   history holds the causal passes ([`Slot::wx`], [`Slot::wx_fine`]) and
+//!   the cycle runs the same filters backward over the samples it reads (a
 //!   forward-backward filter is `sosfiltfilt`'s; only its start-up
-//!   transient differs, see [`refine_min`]). A causal 40 Hz filter with
-//!   its group delay compensated instead reads the toe-off 1–2 samples
-//!   early (its skewed impulse response moves a narrow trough's minimum;
-//!   simulator, 400 Hz: 3.5 ms bias).
+//!   transient differs, see `toe_off` and `refine_min`). Read on the
+//!   causal signals, with their group delay compensated, the toe-off was
+//!   1–2 samples early (a causal filter's skewed impulse response moves a
+//!   narrow trough's minimum; simulator, 400 Hz: 3.5 ms bias with the
+//!   causal 40 Hz refinement) and, where the push-off has two minima, at
+//!   the other one.
 //! - The gait of a cycle (walking/running landing rule) comes from the
 //!   latest measured duty factor — the previous cycle's; the batch uses the
 //!   cycle's own, which needs the next cycle. They differ only where the
@@ -372,7 +374,7 @@ fn slowest_time_constant_s(cutoff_hz: f64) -> f64 {
 /// filtered data does not make, go to the earlier sample as in the
 /// batch's fold). Why zero-phase: a push-off trough with two minima (heel
 /// rise, then toe-off) is read at the same one as the batch; the causal
-/// filter deepens the first (gaitmap: 4 of 61 toe-offs 45–54 ms early).
+/// filter deepens the first (gaitmap: 4 of 61 toe-offs 44–54 ms early).
 fn toe_off<const N: usize>(
     ring: &Ring<Slot, N>,
     p: u64,
