@@ -395,7 +395,11 @@ fn toe_off<const N: usize>(
     let mut rise: Option<u64> = None;
     let mut best = (f32::INFINITY, 0u64);
     for i in (first..=top).rev() {
-        let z = back.push(ring.get(i - d).map_or(0.0, |s| s.wx));
+        let z = back.push(
+            i.checked_sub(d)
+                .and_then(|j| ring.get(j))
+                .map_or(0.0, |s| s.wx),
+        );
         if i >= p {
             continue;
         }
@@ -445,7 +449,11 @@ fn refine_min<const N: usize>(
     back.reset();
     let mut best = (f32::INFINITY, k.min(hi));
     for i in (lo..=top).rev() {
-        let z = back.push(ring.get(i - d).map_or(0.0, |s| s.wx_fine_rad_s()));
+        let z = back.push(
+            i.checked_sub(d)
+                .and_then(|j| ring.get(j))
+                .map_or(0.0, |s| s.wx_fine_rad_s()),
+        );
         if i > hi {
             continue;
         }
