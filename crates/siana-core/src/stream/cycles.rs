@@ -14,6 +14,18 @@
 //! - Each peak's cycle (toe-off before it, landing bracket and impact
 //!   after it) is read with the batch's rules once the look-ahead the
 //!   rules need has arrived: `landing_search_s + landing_lobe_s` + 50 ms.
+//! - The toe-off is found on the 20 Hz signal and refined, as the batch
+//!   does, to the minimum of ω_x low-passed at `toe_off_low_pass_hz`
+//!   within `toe_off_refine_s`, both zero-phase as the batch's: the
+//!   history holds the causal passes ([`Slot::wx`], [`Slot::wx_fine`]) and
+//!   the cycle runs the same filters backward over the samples it reads (a
+//!   forward-backward filter is `sosfiltfilt`'s; only its start-up
+//!   transient differs, see `toe_off` and `refine_min`). Read on the
+//!   causal signals, with their group delay compensated, the toe-off was
+//!   1–2 samples early (a causal filter's skewed impulse response moves a
+//!   narrow trough's minimum; simulator, 400 Hz: 3.5 ms bias with the
+//!   causal 40 Hz refinement) and, where the push-off has two minima, at
+//!   the other one.
 //! - The gait of a cycle (walking/running landing rule) comes from the
 //!   latest measured duty factor — the previous cycle's; the batch uses the
 //!   cycle's own, which needs the next cycle. They differ only where the
@@ -23,7 +35,7 @@
 
 use crate::events::cycle::{CycleEventSettings, Gait, GaitChoice};
 
-use super::fixed::Ring;
+use super::fixed::{Butter4, Ring};
 use super::Slot;
 
 /// One gait cycle's landing as read.
@@ -49,12 +61,31 @@ pub struct StrideEvents {
     pub az_toe_off_m_s2: Option<f32>,
 }
 
+/// The event filters' designs (their states are not used): the toe-off
+/// is read zero-phase by running them backward over the history.
+#[derive(Debug, Clone, Copy)]
+pub struct ToeOffFilters<'a> {
+    /// The `gyro_low_pass_hz` filter, whose causal output the history holds
+    /// `coarse_delay` samples early ([`Slot::wx`]).
+    pub coarse: &'a Butter4,
+    pub coarse_delay: u64,
+    /// The `toe_off_low_pass_hz` filter, whose causal output the history
+    /// holds `fine_delay` samples early ([`Slot::wx_fine`]).
+    pub fine: &'a Butter4,
+    pub fine_delay: u64,
+}
+
 /// Sample counts derived from the settings.
 #[derive(Debug, Clone, Copy)]
 struct Spans {
     search: u64,
     lobe: u64,
     toe_off: u64,
+    refine: u64,
+    /// Samples the backward passes run before the samples they are read
+    /// at (the fine and the coarse filter).
+    settle: u64,
+    settle_coarse: u64,
     impact: u64,
     min_distance: u64,
 }
@@ -87,12 +118,17 @@ pub struct CycleOutput {
 impl CycleDetector {
     pub fn new(s: &CycleEventSettings, fs: f64) -> Self {
         let n = |t: f64| (t * fs) as u64;
+        let settle =
+            |hz: f64| libm::ceil(SETTLE_TIME_CONSTANTS * slowest_time_constant_s(hz) * fs) as u64;
         CycleDetector {
             s: *s,
             spans: Spans {
                 search: n(s.landing_search_s),
                 lobe: n(s.landing_lobe_s).max(1),
                 toe_off: n(s.toe_off_search_s),
+                refine: n(s.toe_off_refine_s),
+                settle: settle(s.toe_off_low_pass_hz),
+                settle_coarse: settle(s.gyro_low_pass_hz),
                 impact: n(0.05),
                 min_distance: (libm::round(s.min_stride_s * fs) as u64).max(1),
             },
@@ -114,7 +150,12 @@ impl CycleDetector {
     }
 
     /// The newest aligned sample `j` is in `ring`.
-    pub fn push<const N: usize>(&mut self, j: u64, ring: &Ring<Slot, N>) -> CycleOutput {
+    pub fn push<const N: usize>(
+        &mut self,
+        j: u64,
+        ring: &Ring<Slot, N>,
+        filters: ToeOffFilters<'_>,
+    ) -> CycleOutput {
         let mut out = CycleOutput::default();
         let w = ring.get(j).map_or(0.0, |s| s.wx);
         let prom = self.s.swing_min_prominence_rad_s as f32;
@@ -138,7 +179,7 @@ impl CycleDetector {
         if let Some((_, p)) = self.pending[0] {
             if j >= p + self.lookahead() {
                 self.pending = [self.pending[1], None];
-                out.stride = self.read_cycle(p, ring);
+                out.stride = self.read_cycle(p, ring, filters);
             }
         }
         out
@@ -169,29 +210,34 @@ impl CycleDetector {
     }
 
     /// Reads every pending cycle with the history there is (end of input).
-    pub fn flush<const N: usize>(&mut self, ring: &Ring<Slot, N>) -> [Option<StrideEvents>; 2] {
+    pub fn flush<const N: usize>(
+        &mut self,
+        ring: &Ring<Slot, N>,
+        filters: ToeOffFilters<'_>,
+    ) -> [Option<StrideEvents>; 2] {
         let mut out = [None; 2];
         for o in &mut out {
             if let Some((_, p)) = self.pending[0] {
                 self.pending = [self.pending[1], None];
-                *o = self.read_cycle(p, ring);
+                *o = self.read_cycle(p, ring, filters);
             }
         }
         out
     }
 
     /// The batch's per-cycle rules (`cycle/landing.rs`) on the history.
-    fn read_cycle<const N: usize>(&mut self, p: u64, ring: &Ring<Slot, N>) -> Option<StrideEvents> {
+    fn read_cycle<const N: usize>(
+        &mut self,
+        p: u64,
+        ring: &Ring<Slot, N>,
+        filters: ToeOffFilters<'_>,
+    ) -> Option<StrideEvents> {
         let n = ring.next_index();
-        let lo = ring.oldest();
         let w = |k: u64| ring.get(k).map_or(0.0, |s| s.wx);
         let sp = self.spans;
-        // D_f before mid-swing p.
-        let start = p.saturating_sub(sp.toe_off).max(lo);
-        let to = (start..p).rev().find(|&k| w(k) < 0.0).map(|rise| {
-            let from = rise.saturating_sub(sp.toe_off / 2).max(start);
-            (from..=rise).fold(rise, |b, k| if w(k) < w(b) { k } else { b })
-        });
+        // D_f before mid-swing p, on the zero-phase signals.
+        let to = toe_off(ring, p, sp.toe_off, sp.settle_coarse, &filters)
+            .map(|m| refine_min(ring, m, sp.refine, sp.settle, &filters));
         let prev = self.last_cycle;
         let to = to.filter(|&m| {
             prev.is_some_and(|c| c.zero_fall < m) && self.last_toe_off.is_none_or(|l| m > l)
@@ -301,4 +347,121 @@ impl CycleDetector {
         }
         (burst(peak) > 0.0).then_some(k)
     }
+}
+
+/// Time constants the backward pass runs before its output is read: its
+/// start-up transient (from the steady state of the first value) decays as
+/// e^(−t/τ), here to e^(−8) ≈ 3·10⁻⁴ of the signal's change over the run
+/// (a few rad/s → ≲ 1 mrad/s, under the history's 2 mrad/s quantum).
+const SETTLE_TIME_CONSTANTS: f64 = 8.0;
+
+/// The slowest time constant of the 4th-order Butterworth low-pass at
+/// `cutoff_hz`, s: its slower pole pair has real part
+/// −ω_c sin(π/8) (analog prototype; 10.4 ms at 40 Hz: 33 samples of
+/// settling at 400 Hz).
+fn slowest_time_constant_s(cutoff_hz: f64) -> f64 {
+    1.0 / (libm::sin(core::f64::consts::PI / 8.0) * 2.0 * core::f64::consts::PI * cutoff_hz)
+}
+
+/// The batch's D_f search (`cycle/landing.rs` `toe_off`) on ω_x low-passed
+/// zero-phase at `gyro_low_pass_hz`: the last negative sample `rise`
+/// before mid-swing `p` (within `span`), then the minimum within `span/2`
+/// before it. The zero-phase signal is the backward pass over the
+/// history's causal one; as that is held `coarse_delay` samples early,
+/// the backward output at slot `j` is the zero-phase value at `j +
+/// coarse_delay` (exactly: the delay is a whole number of samples either
+/// way). Both searches run in the one descending pass (ties, which
+/// filtered data does not make, go to the earlier sample as in the
+/// batch's fold). Why zero-phase: a push-off trough with two minima (heel
+/// rise, then toe-off) is read at the same one as the batch; the causal
+/// filter deepens the first (gaitmap: 4 of 61 toe-offs 44–54 ms early).
+fn toe_off<const N: usize>(
+    ring: &Ring<Slot, N>,
+    p: u64,
+    span: u64,
+    settle: u64,
+    f: &ToeOffFilters<'_>,
+) -> Option<u64> {
+    let newest = ring.next_index().checked_sub(1)?;
+    let d = f.coarse_delay;
+    // Zero-phase index i is slot i − d.
+    let first = p.saturating_sub(span).max(ring.oldest() + d);
+    let top = (p + settle).min(newest + d);
+    if p == 0 || top < first {
+        return None;
+    }
+    let mut back = *f.coarse;
+    back.reset();
+    let mut rise: Option<u64> = None;
+    let mut best = (f32::INFINITY, 0u64);
+    for i in (first..=top).rev() {
+        let z = back.push(
+            i.checked_sub(d)
+                .and_then(|j| ring.get(j))
+                .map_or(0.0, |s| s.wx),
+        );
+        if i >= p {
+            continue;
+        }
+        match rise {
+            None if z < 0.0 => {
+                rise = Some(i);
+                best = (z, i);
+            }
+            None => {}
+            Some(r) => {
+                if i < r.saturating_sub(span / 2) {
+                    break;
+                }
+                if z <= best.0 {
+                    best = (z, i);
+                }
+            }
+        }
+    }
+    rise.map(|_| best.1)
+}
+
+/// The minimum within `radius` samples of `k` of ω_x low-passed zero-phase
+/// at `toe_off_low_pass_hz`, as the batch's `refine_min` (ties keep `k`,
+/// then the earliest). The history holds the forward pass y, `fine_delay`
+/// samples early; the backward pass runs the filter's sections over it
+/// from `settle` samples after the window down to its start, which is
+/// `sosfiltfilt`'s signal there (shifted by the whole `fine_delay`, as in
+/// [`toe_off`]) once the start-up transient has decayed. Bounded by what
+/// the history holds.
+fn refine_min<const N: usize>(
+    ring: &Ring<Slot, N>,
+    k: u64,
+    radius: u64,
+    settle: u64,
+    f: &ToeOffFilters<'_>,
+) -> u64 {
+    let Some(newest) = ring.next_index().checked_sub(1) else {
+        return k;
+    };
+    let d = f.fine_delay;
+    // Zero-phase index i is slot i − d.
+    let hi = (k + radius).min(newest + d);
+    let lo = k.saturating_sub(radius).max(ring.oldest() + d).min(hi);
+    let top = (hi + settle).min(newest + d);
+    let mut back = *f.fine;
+    back.reset();
+    let mut best = (f32::INFINITY, k.min(hi));
+    for i in (lo..=top).rev() {
+        let z = back.push(
+            i.checked_sub(d)
+                .and_then(|j| ring.get(j))
+                .map_or(0.0, |s| s.wx_fine_rad_s()),
+        );
+        if i > hi {
+            continue;
+        }
+        // Descending: on a tie the later-visited (earlier) sample wins,
+        // unless the best is `k` itself.
+        if z < best.0 || (z == best.0 && (i == k || best.1 != k)) {
+            best = (z, i);
+        }
+    }
+    best.1
 }

@@ -49,7 +49,7 @@ use crate::strides::integration::StrideMotion;
 use crate::strides::stance::StanceSettings;
 use crate::strides::StrideSegment;
 
-use cycles::{CycleDetector, StrideEvents};
+use cycles::{CycleDetector, StrideEvents, ToeOffFilters};
 use fixed::{add, dot, norm, quantize, Affine, Butter4, Ring, Q, V3};
 use motion::{Strapdown, Swing};
 use rest::{RestCalibrator, StreamRest};
@@ -78,6 +78,12 @@ const HIGH_PASS_DELAY_AT_HZ: f64 = 50.0;
 pub struct Slot {
     /// Low-passed calibrated ω_x, rad/s (events).
     pub wx: f32,
+    /// Calibrated ω_x low-passed causally at `toe_off_low_pass_hz` (the
+    /// forward pass of the toe-off's zero-phase filter) at the newest
+    /// sample, `D` after this one (at the end of input: the last),
+    /// [`FINE_LSB_RAD_S`] units. It takes the bytes the struct's alignment
+    /// padded before.
+    pub wx_fine: i16,
     /// Accumulated velocity-error variance since the last zero-velocity
     /// instant, m²/s² ([`motion`]'s de-drift weights).
     pub var_m2_s2: f32,
@@ -101,6 +107,11 @@ pub const STANCE_ACC: u8 = 2;
 pub const BURST_LSB_M_S2: f32 = 1e-2;
 /// Windowed-rate quantum, rad/s (u16: up to 65 rad/s).
 pub const GYRO_LSB_RAD_S: f32 = 1e-3;
+/// Quantum of the toe-off's ω_x, rad/s (i16: ±65 rad/s, past a 3,000 °/s
+/// gyroscope). Only its minimum's position is read: one sample from a
+/// push-off trough (depth ≳ 3 rad/s, width ≲ 0.1 s, curvature ≳ 8·3/0.1²
+/// rad/s³) the signal is ≳ 7 mrad/s higher at 400 Hz, more than 2 quanta.
+pub const FINE_LSB_RAD_S: f32 = 2e-3;
 
 impl Slot {
     pub fn burst_m_s2(&self) -> f32 {
@@ -108,6 +119,9 @@ impl Slot {
     }
     pub fn gyro_rad_s(&self) -> f32 {
         f32::from(self.gyro_rms) * GYRO_LSB_RAD_S
+    }
+    pub fn wx_fine_rad_s(&self) -> f32 {
+        f32::from(self.wx_fine) * FINE_LSB_RAD_S
     }
 }
 
@@ -124,6 +138,10 @@ pub struct StreamSettings {
     /// which weight where the stride's velocity error is put.
     pub acc_noise_m_s2: f64,
     pub acc_interpolation_error: f64,
+    /// The batch's [`KalmanSettings::pivot_height_m`]: the velocity the
+    /// mid-stance instants are pinned to is the sensor's roll about its
+    /// ground pivot ([`motion::read_swing`]).
+    pub pivot_height_m: f64,
     pub metrics: MetricSettings,
     /// A saved calibration: used from the first sample, no rest needed
     /// (the initial tilt is then the first sample's, re-levelled at the
@@ -140,6 +158,7 @@ impl StreamSettings {
             stance: KalmanSettings::default().stance,
             acc_noise_m_s2: KalmanSettings::default().acc_noise_m_s2,
             acc_interpolation_error: KalmanSettings::default().acc_interpolation_error,
+            pivot_height_m: KalmanSettings::default().pivot_height_m,
             metrics: MetricSettings::default(),
             calibration: None,
         }
@@ -363,8 +382,8 @@ struct Running {
     input: Ring<(V3, V3), DELAY>,
     lp_out: Ring<f32, DELAY>,
     hp_out: Ring<f32, DELAY>,
-    lp: Butter4,
-    hp: [Butter4; 3],
+    /// The toe-off filter's output at the newest sample.
+    fine_out: f32,
     strapdown: Strapdown,
     window: WindowSums,
 }
@@ -432,9 +451,13 @@ pub struct StreamAnalyzer<const N: usize = DEFAULT_HISTORY> {
     half: u64,
     lp_delay: u64,
     hp_delay: u64,
-    /// The event filters, designed at construction (copied at start).
+    /// The event filters, designed at construction and restarted when the
+    /// calibration starts: ω_x for the cycles, the accelerometer axes for
+    /// the impacts, ω_x at `toe_off_low_pass_hz` for the toe-off (its
+    /// forward pass; [`cycles`] runs the backward pass on the history).
     lp: Butter4,
-    hp: Butter4,
+    hp: [Butter4; 3],
+    fine: Butter4,
     calibrator: RestCalibrator,
     rest: Option<StreamRest>,
     running: Option<Running>,
@@ -456,6 +479,13 @@ impl<const N: usize> StreamAnalyzer<N> {
         frame.validate()?;
         settings.events.validate()?;
         settings.stance.validate()?;
+        let h = settings.pivot_height_m;
+        if !(h.is_finite() && (0.0..=0.5).contains(&h)) {
+            return Err(CoreError::setting(
+                "stream.pivot_height_m",
+                "must be in [0, 0.5] m",
+            ));
+        }
         settings.metrics.validate()?;
         let fs = frame.sample_rate_hz;
         let axes = |k: f64| -> [(u8, f32); 3] {
@@ -466,6 +496,7 @@ impl<const N: usize> StreamAnalyzer<N> {
         };
         let lp = Butter4::new(settings.events.gyro_low_pass_hz, FilterKind::LowPass, fs)?;
         let hp = Butter4::new(settings.events.burst_high_pass_hz, FilterKind::HighPass, fs)?;
+        let fine = Butter4::new(settings.events.toe_off_low_pass_hz, FilterKind::LowPass, fs)?;
         let lp_delay =
             libm::round(lp.group_delay_samples(LOW_PASS_DELAY_AT_HZ, fs).max(0.0)) as u64;
         let hp_delay = libm::round(
@@ -491,7 +522,8 @@ impl<const N: usize> StreamAnalyzer<N> {
             lp_delay,
             hp_delay,
             lp,
-            hp,
+            hp: [hp; 3],
+            fine,
             calibrator: RestCalibrator::new(&settings.rest, fs)?,
             rest: None,
             running: None,
@@ -569,7 +601,9 @@ impl<const N: usize> StreamAnalyzer<N> {
         let maps = Maps::new(&c);
         let settings = &self.settings;
         let fs = self.fs;
-        let (lp, hp) = (self.lp, self.hp);
+        for f in self.hp.iter_mut().chain([&mut self.lp, &mut self.fine]) {
+            f.reset();
+        }
         let q0 = Q::from_f64(tilt_from_rest(mean_acc));
         self.running = Some(Running {
             maps,
@@ -577,8 +611,7 @@ impl<const N: usize> StreamAnalyzer<N> {
             input: Ring::new(([0.0; 3], [0.0; 3])),
             lp_out: Ring::new(0.0),
             hp_out: Ring::new(0.0),
-            lp,
-            hp: [hp; 3],
+            fine_out: 0.0,
             strapdown: Strapdown::new(settings, fs, q0),
             window: WindowSums::default(),
         });
@@ -592,8 +625,10 @@ impl<const N: usize> StreamAnalyzer<N> {
         };
         let a_cal = r.maps.acc_cal.apply(acc);
         let w_cal = r.maps.gyr_cal.apply(gyr);
-        r.lp_out.push(r.lp.push(w_cal[0]));
-        let burst: f32 = (0..3).map(|i| libm::fabsf(r.hp[i].push(a_cal[i]))).sum();
+        r.lp_out.push(self.lp.push(w_cal[0]));
+        r.fine_out = self.fine.push(w_cal[0]);
+        let hp = &mut self.hp;
+        let burst: f32 = (0..3).map(|i| libm::fabsf(hp[i].push(a_cal[i]))).sum();
         r.hp_out.push(burst);
         r.input
             .push((r.maps.acc_in.apply(acc), r.maps.gyr_in.apply(gyr)));
@@ -611,6 +646,7 @@ impl<const N: usize> StreamAnalyzer<N> {
         let at = |ring: &Ring<f32, DELAY>, k: u64| ring.get(k.min(newest)).copied().unwrap_or(0.0);
         let wx = at(&r.lp_out, j + self.lp_delay);
         let burst = at(&r.hp_out, j + self.hp_delay);
+        let wx_fine = r.fine_out;
         // Window statistics as `strides::stance` (centred, 2·half + 1),
         // as running sums over the delay line.
         let lo = j.saturating_sub(self.half).max(r.input.oldest());
@@ -635,6 +671,7 @@ impl<const N: usize> StreamAnalyzer<N> {
         let flags = if still_acc { STILL_ACC } else { 0 } | if stance_acc { STANCE_ACC } else { 0 };
         self.history.push(Slot {
             wx,
+            wx_fine: q(wx_fine, FINE_LSB_RAD_S),
             var_m2_s2: step.var_m2_s2,
             burst: u(burst, BURST_LSB_M_S2),
             gyro_rms: u(gyro_rms, GYRO_LSB_RAD_S),
@@ -642,7 +679,13 @@ impl<const N: usize> StreamAnalyzer<N> {
             az: q(step.lin[2], AZ_LSB_M_S2),
             flags,
         });
-        let out = self.cycles.push(j, &self.history);
+        let filters = ToeOffFilters {
+            coarse: &self.lp,
+            coarse_delay: self.lp_delay,
+            fine: &self.fine,
+            fine_delay: self.delay,
+        };
+        let out = self.cycles.push(j, &self.history, filters);
         if let Some(stride) = out.stride {
             self.queue_stride(stride);
         }
@@ -741,7 +784,8 @@ impl<const N: usize> StreamAnalyzer<N> {
         let dt = (1.0 / self.fs) as f32;
         let (mut motion, length, trajectory) = match swing {
             Some(s) => (s.motion, s.length_m, true),
-            None => match motion::read_swing(&self.history, st.start, st.end, dt) {
+            // The stride's own ends are no stance instants: no pivot.
+            None => match motion::read_swing(&self.history, st.start, st.end, dt, 0.0) {
                 Some((m, l)) => (m, l, false),
                 None => (StrideMotion::default(), 0.0, false),
             },
@@ -828,7 +872,18 @@ impl<const N: usize> StreamAnalyzer<N> {
                     }
                 }
             }
-            for st in self.cycles.flush(&self.history).into_iter().flatten() {
+            let filters = ToeOffFilters {
+                coarse: &self.lp,
+                coarse_delay: self.lp_delay,
+                fine: &self.fine,
+                fine_delay: self.delay,
+            };
+            for st in self
+                .cycles
+                .flush(&self.history, filters)
+                .into_iter()
+                .flatten()
+            {
                 self.queue_stride(st);
             }
             let end = self.history.next_index();
