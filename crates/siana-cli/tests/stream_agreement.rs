@@ -4,60 +4,16 @@
 //! absent) and on a simulator suite; and the streaming accuracy against
 //! the simulator's truth next to the batch's. Prints the measured agreement.
 
+mod common;
+
 use std::path::Path;
 
+use common::stream::{batch, load, mean, quantile, stream};
 use siana_core::metrics::StrideMetrics;
-use siana_core::pipeline::{analyze, Method, PipelineSettings};
-use siana_core::sensor::{AccUnit, AxisMap, GyroUnit, ImuSeries, SensorFrameSettings};
-use siana_core::stream::{StreamAnalyzer, StreamSettings, StreamStride};
+use siana_core::sensor::SensorFrameSettings;
+use siana_core::stream::StreamStride;
 use siana_lab::data::{data_dir_or_skip, pyshoe_reference, pyshoe_trials};
 use siana_lab::sim::{simulate, SimulationSettings};
-
-/// The frame of an `ImuSeries` already in the local frame, SI.
-fn local_frame(fs: f64) -> SensorFrameSettings {
-    SensorFrameSettings {
-        sample_rate_hz: fs,
-        acc_unit: AccUnit::MetersPerSecond2,
-        gyro_unit: GyroUnit::RadPerS,
-        axes: AxisMap::IDENTITY,
-        left_handed: false,
-    }
-}
-
-fn stream(series: &ImuSeries) -> (Vec<StreamStride>, siana_core::metrics::Summary) {
-    let settings = StreamSettings::new(local_frame(series.sample_rate_hz));
-    let mut s: StreamAnalyzer = StreamAnalyzer::new(&settings).unwrap();
-    let mut out = Vec::new();
-    for (a, w) in series.acc_m_s2.iter().zip(&series.gyr_rad_s) {
-        let f = |v: [f64; 3]| v.map(|x| x as f32);
-        if let Some(st) = s.push(f(a.0), f(w.0)) {
-            out.push(st);
-        }
-    }
-    let summary = s.finish(|st| out.push(st));
-    (out, summary)
-}
-
-fn batch(series: &ImuSeries) -> Vec<StrideMetrics> {
-    let settings = PipelineSettings::for_method(Method::GyroZupt);
-    match analyze(series, &settings, None, None, &mut ()) {
-        Ok(a) => a.strides,
-        Err(_) => Vec::new(),
-    }
-}
-
-fn load(path: &Path, frame: &SensorFrameSettings) -> ImuSeries {
-    let text = std::fs::read_to_string(path).unwrap();
-    let rows: Vec<Vec<f64>> = text
-        .lines()
-        .skip(1)
-        .filter(|l| !l.trim().is_empty())
-        .map(|l| l.split(',').map(|f| f.trim().parse().unwrap()).collect())
-        .collect();
-    let acc: Vec<[f64; 3]> = rows.iter().map(|r| [r[1], r[2], r[3]]).collect();
-    let gyr: Vec<[f64; 3]> = rows.iter().map(|r| [r[4], r[5], r[6]]).collect();
-    frame.to_local(&acc, &gyr).unwrap()
-}
 
 /// Pairs of (batch, stream) strides whose landings are within `tol_s`.
 fn pair<'a>(
@@ -96,19 +52,6 @@ struct Agreement {
     /// for strides emitted before the end of input.
     latency_excess: Vec<f64>,
     latency: Vec<f64>,
-}
-
-fn mean(v: &[f64]) -> f64 {
-    v.iter().sum::<f64>() / v.len().max(1) as f64
-}
-
-fn quantile(v: &[f64], q: f64) -> f64 {
-    if v.is_empty() {
-        return f64::NAN;
-    }
-    let mut s: Vec<f64> = v.iter().map(|x| x.abs()).collect();
-    s.sort_by(f64::total_cmp);
-    s[((s.len() - 1) as f64 * q).round() as usize]
 }
 
 impl Agreement {
@@ -233,7 +176,7 @@ fn stream_agrees_with_batch_on_the_shared_recordings() {
         let series = load(&trial, &SensorFrameSettings::PYSHOE);
         let name = trial.file_stem().unwrap().to_string_lossy().into_owned();
         let (s, _) = stream(&series);
-        let b = batch(&series);
+        let b = batch(&series).map(|a| a.strides).unwrap_or_default();
         match pyshoe_reference(&trial) {
             Some(r) => {
                 vicon_errors(&r, &b, &s, &mut vicon);
@@ -246,7 +189,8 @@ fn stream_agrees_with_batch_on_the_shared_recordings() {
         let path = dir.join("gaitmap-walk").join(format!("{foot}.csv"));
         let series = load(&path, &SensorFrameSettings::GAITMAP);
         let (s, _) = stream(&series);
-        gaitmap.add(foot, &batch(&series), &s, 204.8);
+        let b = batch(&series).map(|a| a.strides).unwrap_or_default();
+        gaitmap.add(foot, &b, &s, 204.8);
     }
     walking.print("pyshoe walking/jogging (with reference)");
     other.print("pyshoe other (no reference)");
@@ -312,7 +256,7 @@ fn stream_agrees_with_batch_on_the_simulator() {
             })
             .unwrap();
             let (s, _) = stream(&rec.series);
-            let b = batch(&rec.series);
+            let b = batch(&rec.series).map(|a| a.strides).unwrap_or_default();
             for t in &rec.truth.strides {
                 let near = |start_s: f64| (start_s - t.start_s).abs() <= 0.1;
                 if let Some(m) = b.iter().find(|m| near(m.start_s)) {

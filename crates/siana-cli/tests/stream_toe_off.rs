@@ -16,70 +16,38 @@
 //! samples), and 4 of gaitmap's 61 by 9–11 samples (another minimum of a
 //! two-minimum push-off).
 
-use std::path::Path;
+mod common;
 
-use siana_core::pipeline::{analyze, Method, PipelineSettings};
-use siana_core::sensor::{AccUnit, AxisMap, GyroUnit, ImuSeries, SensorFrameSettings};
-use siana_core::stream::{StreamAnalyzer, StreamSettings};
+use common::stream::{batch, load, mean, quantile, stream};
+use siana_core::sensor::{ImuSeries, SensorFrameSettings};
 use siana_lab::data::{data_dir_or_skip, pyshoe_trials};
 use siana_lab::sim::{simulate, SimulationSettings};
-
-/// The frame of an `ImuSeries` already in the local frame, SI.
-fn local_frame(fs: f64) -> SensorFrameSettings {
-    SensorFrameSettings {
-        sample_rate_hz: fs,
-        acc_unit: AccUnit::MetersPerSecond2,
-        gyro_unit: GyroUnit::RadPerS,
-        axes: AxisMap::IDENTITY,
-        left_handed: false,
-    }
-}
 
 /// The stream's toe-offs (one per emitted stride that has one), s.
 fn stream_toe_offs(series: &ImuSeries) -> Vec<f64> {
     let fs = series.sample_rate_hz;
-    let settings = StreamSettings::new(local_frame(fs));
-    let mut s: StreamAnalyzer = StreamAnalyzer::new(&settings).unwrap();
-    let mut out = Vec::new();
-    for (a, w) in series.acc_m_s2.iter().zip(&series.gyr_rad_s) {
-        let f = |v: [f64; 3]| v.map(|x| x as f32);
-        if let Some(st) = s.push(f(a.0), f(w.0)) {
-            out.extend(st.events.toe_off);
-        }
-    }
-    s.finish(|st| out.extend(st.events.toe_off));
-    out.into_iter().map(|k| k as f64 / fs).collect()
+    let (strides, _) = stream(series);
+    strides
+        .iter()
+        .filter_map(|st| st.events.toe_off)
+        .map(|k| k as f64 / fs)
+        .collect()
 }
 
 /// The batch's toe-offs, s.
 fn batch_toe_offs(series: &ImuSeries) -> Vec<f64> {
-    let settings = PipelineSettings::for_method(Method::GyroZupt);
-    match analyze(series, &settings, None, None, &mut ()) {
-        Ok(a) => a
-            .events
-            .right_toe_off
-            .iter()
-            .map(|&k| k as f64 / a.sample_rate_hz)
-            .collect(),
-        Err(_) => Vec::new(),
-    }
+    batch(series)
+        .map(|a| {
+            let fs = a.sample_rate_hz;
+            a.events
+                .right_toe_off
+                .iter()
+                .map(|&k| k as f64 / fs)
+                .collect()
+        })
+        .unwrap_or_default()
 }
 
-fn load(path: &Path, frame: &SensorFrameSettings) -> ImuSeries {
-    let text = std::fs::read_to_string(path).unwrap();
-    let rows: Vec<Vec<f64>> = text
-        .lines()
-        .skip(1)
-        .filter(|l| !l.trim().is_empty())
-        .map(|l| l.split(',').map(|f| f.trim().parse().unwrap()).collect())
-        .collect();
-    let acc: Vec<[f64; 3]> = rows.iter().map(|r| [r[1], r[2], r[3]]).collect();
-    let gyr: Vec<[f64; 3]> = rows.iter().map(|r| [r[4], r[5], r[6]]).collect();
-    frame.to_local(&acc, &gyr).unwrap()
-}
-
-/// `detected − reference` for each detection with a reference within
-/// `tol_s` (the nearest). 0.1 s is under half the shortest stance
 /// (jogging, ≈ 0.25 s), so a toe-off cannot pair with its neighbour.
 fn differences(detected: &[f64], reference: &[f64], tol_s: f64) -> Vec<f64> {
     detected
@@ -106,21 +74,8 @@ fn paired(a: &[f64], b: &[f64]) -> Vec<f64> {
         .collect()
 }
 
-fn quantile(v: &[f64], q: f64) -> f64 {
-    if v.is_empty() {
-        return f64::NAN;
-    }
-    let mut s: Vec<f64> = v.iter().map(|x| x.abs()).collect();
-    s.sort_by(f64::total_cmp);
-    s[((s.len() - 1) as f64 * q).round() as usize]
-}
-
 fn rmse(v: &[f64]) -> f64 {
     (v.iter().map(|x| x * x).sum::<f64>() / v.len().max(1) as f64).sqrt()
-}
-
-fn mean(v: &[f64]) -> f64 {
-    v.iter().sum::<f64>() / v.len().max(1) as f64
 }
 
 /// Stream − batch toe-off differences of one data set, and the count of

@@ -7,6 +7,8 @@ use std::process::Command;
 
 use siana_lab::eval::Metric;
 
+pub mod stream;
+
 /// Asserts that an analysis JSON has all 14 metrics: every per-stride
 /// metric is a number for some stride (one stride may lack an event, e.g. a
 /// missed toe-off, and so a value) and the totals are numbers. Returns the

@@ -1,0 +1,70 @@
+//! What the streaming tests share: running the stream and the batch on one
+//! series, reading a shared-data CSV into the local frame, and the
+//! summary statistics they print.
+
+use std::path::Path;
+
+use siana_core::metrics::Summary;
+use siana_core::pipeline::{analyze, Analysis, Method, PipelineSettings};
+use siana_core::sensor::{AccUnit, AxisMap, GyroUnit, ImuSeries, SensorFrameSettings};
+use siana_core::stream::{StreamAnalyzer, StreamSettings, StreamStride};
+
+/// The frame of an `ImuSeries` already in the local frame, SI.
+pub fn local_frame(fs: f64) -> SensorFrameSettings {
+    SensorFrameSettings {
+        sample_rate_hz: fs,
+        acc_unit: AccUnit::MetersPerSecond2,
+        gyro_unit: GyroUnit::RadPerS,
+        axes: AxisMap::IDENTITY,
+        left_handed: false,
+    }
+}
+
+/// The streamed strides (as f32 samples, the device's way) and the summary.
+pub fn stream(series: &ImuSeries) -> (Vec<StreamStride>, Summary) {
+    let settings = StreamSettings::new(local_frame(series.sample_rate_hz));
+    let mut s: StreamAnalyzer = StreamAnalyzer::new(&settings).unwrap();
+    let mut out = Vec::new();
+    for (a, w) in series.acc_m_s2.iter().zip(&series.gyr_rad_s) {
+        let f = |v: [f64; 3]| v.map(|x| x as f32);
+        if let Some(st) = s.push(f(a.0), f(w.0)) {
+            out.push(st);
+        }
+    }
+    let summary = s.finish(|st| out.push(st));
+    (out, summary)
+}
+
+/// The batch analysis with the default method, if it succeeds.
+pub fn batch(series: &ImuSeries) -> Option<Analysis> {
+    let settings = PipelineSettings::for_method(Method::GyroZupt);
+    analyze(series, &settings, None, None, &mut ()).ok()
+}
+
+/// A shared-data CSV (`time_s` first, then the six columns) in the local frame.
+pub fn load(path: &Path, frame: &SensorFrameSettings) -> ImuSeries {
+    let text = std::fs::read_to_string(path).unwrap();
+    let rows: Vec<Vec<f64>> = text
+        .lines()
+        .skip(1)
+        .filter(|l| !l.trim().is_empty())
+        .map(|l| l.split(',').map(|f| f.trim().parse().unwrap()).collect())
+        .collect();
+    let acc: Vec<[f64; 3]> = rows.iter().map(|r| [r[1], r[2], r[3]]).collect();
+    let gyr: Vec<[f64; 3]> = rows.iter().map(|r| [r[4], r[5], r[6]]).collect();
+    frame.to_local(&acc, &gyr).unwrap()
+}
+
+pub fn mean(v: &[f64]) -> f64 {
+    v.iter().sum::<f64>() / v.len().max(1) as f64
+}
+
+/// The `q` quantile of |v| (NaN if empty).
+pub fn quantile(v: &[f64], q: f64) -> f64 {
+    if v.is_empty() {
+        return f64::NAN;
+    }
+    let mut s: Vec<f64> = v.iter().map(|x| x.abs()).collect();
+    s.sort_by(f64::total_cmp);
+    s[((s.len() - 1) as f64 * q).round() as usize]
+}
