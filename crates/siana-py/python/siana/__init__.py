@@ -122,6 +122,51 @@ def _rest(rest_s: Any) -> Optional[Tuple[float, float]]:
     return start, end
 
 
+def _options(preset, rate_hz, acc_unit, gyro_unit, axes, left_handed, rest_s, acc_solver, seed) -> Dict[str, Any]:
+    """The native options dict: the input conventions and Phase I's
+    arguments, with the analysis-only keys at their defaults."""
+    return {
+        "preset": preset,
+        "rate_hz": None if rate_hz is None else float(rate_hz),
+        "acc_unit": acc_unit,
+        "gyro_unit": gyro_unit,
+        "axes": axes,
+        "left_handed": bool(left_handed),
+        "rest_s": _rest(rest_s),
+        "acc_solver": acc_solver,
+        "seed": int(seed),
+        "method": "gyro-zupt",
+        "mass_kg": None,
+        "energy_constant": 1.0,
+        "beta": None,
+        "stride_boundary": "initial-contact",
+        "calibration": None,
+        "calibration_json": None,
+    }
+
+
+def _run(data: Any, name: Optional[str], options: Dict[str, Any], on_csv, on_samples) -> str:
+    """Calls the native function for a CSV path or for rows, raises what the
+    CLI prints on stderr (saturation, time gaps, no strides) as
+    SianaWarning, and returns the JSON text."""
+    if isinstance(data, (str, os.PathLike)):
+        path = os.fspath(data)
+        if name is not None:
+            raise ValueError("name applies to arrays and DataFrames; a CSV is named by its path")
+        text, notes = on_csv(path, options)
+    else:
+        rows, time_s, default = _rows(data)
+        text, notes = on_samples(
+            np.ascontiguousarray(rows).tobytes(),
+            None if time_s is None else np.ascontiguousarray(time_s).tobytes(),
+            default if name is None else str(name),
+            options,
+        )
+    for note in notes:
+        warnings.warn(note, SianaWarning, stacklevel=3)
+    return text
+
+
 def analyze(
     data: Recording,
     preset: str = "siana",
@@ -213,50 +258,26 @@ def analyze(
         >>> r["summary"]["stride_count"]
         11
     """
-    options = {
-        "preset": preset,
-        "rate_hz": None if rate_hz is None else float(rate_hz),
-        "acc_unit": acc_unit,
-        "gyro_unit": gyro_unit,
-        "axes": axes,
-        "left_handed": bool(left_handed),
-        "method": method,
-        "mass_kg": None if mass_kg is None else float(mass_kg),
-        "energy_constant": float(energy_constant),
-        "rest_s": _rest(rest_s),
-        "acc_solver": acc_solver,
-        "seed": int(seed),
-        "beta": None if beta is None else float(beta),
-        "stride_boundary": stride_boundary,
-        "calibration": None,
-        "calibration_json": None,
-    }
-    if isinstance(calibration, Mapping):
-        options["calibration_json"] = json.dumps(calibration)
-    elif calibration is not None:
-        options["calibration"] = os.fspath(calibration)
     if seed < 0:
         raise ValueError(f"invalid value {seed} for seed: expected a whole number ≥ 0")
     if calibration is not None and (rest_s is not None or acc_solver != "closed-form" or seed != 0):
         # As the CLI's --calibration conflicts with --rest, --acc-solver and --seed.
         raise ValueError("calibration= reuses a saved calibration: rest_s, acc_solver and seed do not apply")
-    if isinstance(data, (str, os.PathLike)):
-        path = os.fspath(data)
-        if name is not None:
-            raise ValueError("name applies to arrays and DataFrames; a CSV is named by its path")
-        text, notes = _native.analyze_csv(path, options)
-    else:
-        rows, time_s, default = _rows(data)
-        text, notes = _native.analyze_samples(
-            np.ascontiguousarray(rows).tobytes(),
-            None if time_s is None else np.ascontiguousarray(time_s).tobytes(),
-            default if name is None else str(name),
-            options,
-        )
-    # What the CLI prints on stderr (saturation, time gaps, no strides).
-    for note in notes:
-        warnings.warn(note, SianaWarning, stacklevel=2)
-    return json.loads(text)
+    options = _options(preset, rate_hz, acc_unit, gyro_unit, axes, left_handed, rest_s, acc_solver, seed)
+    options.update(
+        {
+            "method": method,
+            "mass_kg": None if mass_kg is None else float(mass_kg),
+            "energy_constant": float(energy_constant),
+            "beta": None if beta is None else float(beta),
+            "stride_boundary": stride_boundary,
+        }
+    )
+    if isinstance(calibration, Mapping):
+        options["calibration_json"] = json.dumps(calibration)
+    elif calibration is not None:
+        options["calibration"] = os.fspath(calibration)
+    return json.loads(_run(data, name, options, _native.analyze_csv, _native.analyze_samples))
 
 
 def calibrate(
@@ -313,39 +334,8 @@ def calibrate(
     """
     if seed < 0:
         raise ValueError(f"invalid value {seed} for seed: expected a whole number ≥ 0")
-    options = {
-        "preset": preset,
-        "rate_hz": None if rate_hz is None else float(rate_hz),
-        "acc_unit": acc_unit,
-        "gyro_unit": gyro_unit,
-        "axes": axes,
-        "left_handed": bool(left_handed),
-        "method": "gyro-zupt",
-        "mass_kg": None,
-        "energy_constant": 1.0,
-        "rest_s": _rest(rest_s),
-        "acc_solver": acc_solver,
-        "seed": int(seed),
-        "beta": None,
-        "stride_boundary": "initial-contact",
-        "calibration": None,
-        "calibration_json": None,
-    }
-    if isinstance(data, (str, os.PathLike)):
-        path = os.fspath(data)
-        if name is not None:
-            raise ValueError("name applies to arrays and DataFrames; a CSV is named by its path")
-        text, notes = _native.calibrate_csv(path, options)
-    else:
-        rows, time_s, default = _rows(data)
-        text, notes = _native.calibrate_samples(
-            np.ascontiguousarray(rows).tobytes(),
-            None if time_s is None else np.ascontiguousarray(time_s).tobytes(),
-            default if name is None else str(name),
-            options,
-        )
-    for note in notes:
-        warnings.warn(note, SianaWarning, stacklevel=2)
+    options = _options(preset, rate_hz, acc_unit, gyro_unit, axes, left_handed, rest_s, acc_solver, seed)
+    text = _run(data, name, options, _native.calibrate_csv, _native.calibrate_samples)
     if out is not None:
         with open(os.fspath(out), "w", encoding="utf-8") as f:
             f.write(text)
