@@ -122,9 +122,9 @@ pub struct SimulateArgs {
     /// No landing vibrations.
     #[arg(long)]
     pub no_impacts: bool,
-    /// Gyroscope full scale, degrees/s: readings clip at ±DPS, as a
+    /// Gyroscope full scale, degrees/s (≥ 10): readings clip at ±DPS, as a
     /// sensor with a smaller range than the default 2000 °/s would (a
-    /// running foot's swing reaches 500–1000 °/s).
+    /// running foot's swing reaches 570–1150 °/s, 10–20 rad/s).
     #[arg(long, value_name = "DPS")]
     pub gyro_range: Option<f64>,
     /// A turn: FIRST_STRIDE:STRIDES:DEGREES (positive to the left); repeatable.

@@ -363,4 +363,15 @@ fn simulate_gyro_range_clips_the_swing_peaks() {
     assert!(at_range >= 3, "{at_range}");
     let (full, _) = peak(None);
     assert!(full > 450_000.0, "{full}");
+    // A full scale that would clip a standing foot is refused in the flag's unit.
+    let o = run(siana()
+        .args(["simulate", "--out"])
+        .arg(tmp("gyro-range-bad"))
+        .args(["--gyro-range", "3"]));
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("invalid value '3' for --gyro-range"),
+        "{}",
+        stderr(&o)
+    );
 }

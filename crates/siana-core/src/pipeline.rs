@@ -234,8 +234,9 @@ pub struct Analysis {
     /// The stride boundary the strides were cut at (the requested one, or
     /// initial contact when the trajectory has no stances).
     pub stride_boundary: StrideBoundary,
-    /// Gyroscope samples found clipped at the sensor's full scale and
-    /// restored before the trajectory ([`crate::strides::declip`]).
+    /// Gyroscope axis readings (a sample counts once per clipped axis)
+    /// found clipped at the sensor's full scale and restored before the
+    /// trajectory ([`crate::strides::declip`]).
     pub clipped_gyro_samples: usize,
 }
 

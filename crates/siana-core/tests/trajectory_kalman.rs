@@ -126,7 +126,7 @@ fn a_foot_rolling_toe_down_moves_its_sensor_forward() {
     let v = kf.pivot_velocity(Vec3::new(-2.0, 0.0, 0.0), 0.065);
     assert!((v.y() - 0.13).abs() < 1e-15, "{v:?}");
     assert_eq!((v.x(), v.z()), (0.0, 0.0));
-    // A roll to the right (positive rate about Y) moves it to the left…
+    // A roll about +Y (right side down) moves it to the right (+X)…
     let v = kf.pivot_velocity(Vec3::new(0.0, 1.0, 0.0), 0.1);
     assert!((v.x() - 0.1).abs() < 1e-15 && v.y() == 0.0, "{v:?}");
     // … and a turn about the vertical does not move it (h is on the axis).

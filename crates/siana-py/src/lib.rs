@@ -214,8 +214,8 @@ fn calibrate_raw(
     options: &AnalyzeOptions,
 ) -> Result<(String, Vec<String>), UsageError> {
     let plan = Plan::new(options)?;
+    // As `siana calibrate`: no minimum length (a rest alone is enough).
     let recording = input::check_recording(raw, &plan.frame, name)?;
-    input::checks::check_duration(&recording.series, input::checks::MIN_RECORDING_S, name)?;
     let series = recording.series;
     let rest = options.rest(&series)?;
     let result = calibrate_series(&series, &plan.settings.calibration, rest)

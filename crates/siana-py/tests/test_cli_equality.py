@@ -198,9 +198,19 @@ def test_calibrate_equals_cli_and_its_dict_is_reusable(siana_bin, tmp_path, cli)
     assert diff({**from_array, "source": c["source"]}, c) == []
 
 
-def test_calibrate_errors():
-    still = np.tile([0.0, 0.0, -9.81, 0.0, 0.0, 0.0], (100, 1))  # 0.5 s: too short
-    with pytest.raises(ValueError, match="short"):
-        siana.calibrate(still, preset="pyshoe")
+def test_calibrate_errors(tmp_path):
+    k = np.arange(1000)
+    moving = np.column_stack([5 * np.sin(0.3 * k), 0 * k, -9.81 + 0 * k, 3 * np.sin(0.2 * k), 0 * k, 0 * k])
+    with pytest.raises(ValueError, match="no rest found"):
+        siana.calibrate(moving, preset="pyshoe")
+    # A 0.5 s rest alone is enough, as for `siana calibrate`.
+    still = np.tile([0.0, 0.0, -9.81, 0.0, 0.0, 0.0], (100, 1))
+    assert siana.calibrate(still, preset="pyshoe")["rest_s"] == [0.0, 0.5]
+    # The output is never written over the input recording.
+    rec = tmp_path / "rest.csv"
+    rec.write_text("acc_x,acc_y,acc_z,gyr_x,gyr_y,gyr_z\n" + "0,0,-9.81,0,0,0\n" * 100)
+    with pytest.raises(ValueError, match="is the input recording"):
+        siana.calibrate(rec, preset="pyshoe", out=rec)
+    assert rec.read_text().startswith("acc_x")
     with pytest.raises(ValueError, match="not a calibration"):
         siana.analyze(EXAMPLE, preset="pyshoe", calibration={"format": 1})

@@ -99,6 +99,14 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
         settings.impact_scale = 0.0;
     }
     if let Some(dps) = args.gyro_range {
+        // The simulator's own bound (0.1 rad/s) in the flag's unit, and a
+        // floor that leaves a standing foot's noise unclipped.
+        if !(dps.is_finite() && dps >= 10.0) {
+            return Err(UsageError(format!(
+                "invalid value '{dps}' for --gyro-range: expected a full scale of at least 10 °/s (e.g. 250, 500, 2000)"
+            ))
+            .into());
+        }
         settings.errors.gyroscope.range = dps.to_radians();
     }
     let (csv, truth) = write(&args.out, &settings, &frame)?;

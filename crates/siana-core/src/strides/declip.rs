@@ -37,8 +37,9 @@ use crate::sensor::ImuSeries;
 pub struct DeclipSettings {
     /// Restore clipped gyroscope peaks at all.
     pub enabled: bool,
-    /// Extremes below this are never clipping, rad/s (no gyroscope's full
-    /// scale is under ±250 °/s = 4.4 rad/s).
+    /// Extremes below this are not looked at, rad/s (230 °/s): a foot's
+    /// swing peaks pass it even when walking slowly, and a gyroscope with a
+    /// smaller full scale (±125 °/s parts exist) is not one for a foot.
     pub min_full_scale_rad_s: f64,
     /// A plateau lies within this fraction of the extreme (dimensionless).
     pub band: f64,
@@ -179,7 +180,10 @@ fn declip_signal<S: Signal + ?Sized>(x: &mut S, settings: &DeclipSettings) -> us
         let level = extreme * (1.0 - settings.band);
         let mut i = 0;
         while i < n {
-            if sign * x.at(i) < level {
+            // NaN is never at the level, so it is skipped like any sample
+            // below it (and the loop always advances).
+            let v = sign * x.at(i);
+            if v.is_nan() || v < level {
                 i += 1;
                 continue;
             }
@@ -278,7 +282,8 @@ mod tests {
     #[test]
     fn a_clipped_peak_is_restored_close_to_the_true_one() {
         let truth = pulses(12.0, 40, 2000);
-        let mut x: Vec<f64> = truth.iter().map(|v| v.clamp(-9.0, 9.0)).collect();
+        let clamped: Vec<f64> = truth.iter().map(|v| v.clamp(-9.0, 9.0)).collect();
+        let mut x = clamped.clone();
         let clipped_error: f64 = x.iter().zip(&truth).map(|(a, b)| (a - b).abs()).sum();
         let n = declip(&mut x, &DeclipSettings::default());
         assert!(n > 0);
@@ -287,6 +292,7 @@ mod tests {
         // back (the parabola runs a little under a raised cosine's top).
         assert!(error < clipped_error / 3.0, "{clipped_error} → {error}");
         // Never below the clipped reading, never wild.
+        assert!(x.iter().zip(&clamped).all(|(v, c)| v.abs() >= c.abs()));
         assert!(x.iter().all(|v| v.abs() < 13.5));
     }
 
@@ -313,5 +319,18 @@ mod tests {
         let mut x: Vec<f64> = truth.iter().map(|v| v.clamp(-9.0, 9.0)).collect();
         assert!(declip(&mut x, &DeclipSettings::default()) > 0);
         assert!(x.iter().cloned().fold(f64::INFINITY, f64::min) < -10.0);
+    }
+
+    #[test]
+    fn a_nan_sample_is_skipped_not_looped_on() {
+        let mut x: Vec<f64> = pulses(12.0, 40, 400)
+            .iter()
+            .map(|v| v.clamp(-9.0, 9.0))
+            .collect();
+        x[10] = f64::NAN;
+        x[100] = f64::NAN; // inside a plateau's neighbourhood too
+        let n = declip(&mut x, &DeclipSettings::default());
+        assert!(n > 0 && x[10].is_nan() && x[100].is_nan());
+        assert_eq!(declip(&mut [f64::NAN; 20], &DeclipSettings::default()), 0);
     }
 }

@@ -1,4 +1,4 @@
-//! Foot trajectory by an error-state Kalman filter with zero-velocity
+//! Foot trajectory by an error-state Kalman filter with stance velocity
 //! pseudo-measurements and a Rauch–Tung–Striebel smoother (`--method
 //! gyro-zupt` and `kalman`).
 //!
@@ -21,7 +21,9 @@
 //! uncertainty of integrating an acceleration that jumps between samples
 //! (an impact, see [`KalmanSettings::acc_interpolation_error`]).
 //! In stance ([`stance`](crate::strides::stance)) a pseudo-measurement
-//! `v = 0` with the sample's own σ_v corrects all nine errors through their
+//! `v = ω_G × (0, 0, h)` — the sensor rolling about its ground pivot, see
+//! [`KalmanSettings::pivot_height_m`]; `v = 0` with h = 0 — with the
+//! sample's own σ_v corrects all nine errors through their
 //! correlations: velocity directly, tilt through `−[f]× δθ`, position
 //! through `δv`. The update uses the Joseph form, so P stays symmetric
 //! positive definite. Heading is unobservable (no magnetometer), which the
@@ -104,10 +106,11 @@ pub struct KalmanSettings {
     /// (0: the classic zero-velocity update). A foot in stance rolls over
     /// the heel and then over the metatarsal heads; either pivot is on the
     /// ground, so a sensor `h` above it moves horizontally at
-    /// `ω_G × (0, 0, h)` (its horizontal offset from the pivot, which
-    /// changes sign between the two rockers, only moves it vertically and
-    /// stays in the update's uncertainty). The stance update expects that
-    /// velocity instead of zero. Default 6.5 cm: an instep sensor on an
+    /// `ω_G × (0, 0, h)`. Its horizontal offset r from the pivot, which
+    /// changes sign between the two rockers, adds `ω × r`: vertical for the
+    /// pitch and roll, horizontal only through the yaw rate, small in stance
+    /// (a turn pivots about the forefoot); both stay in the update's
+    /// uncertainty. The stance update expects that velocity instead of zero. Default 6.5 cm: an instep sensor on an
     /// adult shoe (the simulator's foot geometry, from shoe anatomy).
     pub pivot_height_m: f64,
     /// Clipped gyroscope peaks are restored before integration.

@@ -18,6 +18,10 @@ Functions:
 
 - :func:`analyze` — a recording (numpy array, pandas DataFrame or CSV path)
   to a dict: ``summary``, ``strides``, ``events``, ``calibration``, ``input``.
+- :func:`calibrate` — Phase I alone from a standing rest, to reuse with
+  ``analyze(..., calibration=)``.
+- :func:`evaluate` — an analysis against a reference (simulator truth,
+  PyShoe VICON or gaitmap mocap): RMSE, bias, ICC, Bland–Altman, detection.
 - :func:`strides_frame`, :func:`events_frame`, :func:`summary_frame` —
   those results as pandas DataFrames (pandas is needed only for these).
 - :func:`simulate` — a synthetic recording with exact truth (for tests,
@@ -337,9 +341,31 @@ def calibrate(
     options = _options(preset, rate_hz, acc_unit, gyro_unit, axes, left_handed, rest_s, acc_solver, seed)
     text = _run(data, name, options, _native.calibrate_csv, _native.calibrate_samples)
     if out is not None:
-        with open(os.fspath(out), "w", encoding="utf-8") as f:
-            f.write(text)
+        _write_atomic(os.fspath(out), text.encode("utf-8"), data)
     return json.loads(text)
+
+
+def _write_atomic(path: str, content: bytes, source: Any) -> None:
+    """Writes `content` as the CLI writes an output: never over the input,
+    through a temporary file in the same directory, renamed into place (the
+    old file stays whole if anything fails)."""
+    if isinstance(source, (str, os.PathLike)) and os.path.exists(path):
+        if os.path.samefile(path, os.fspath(source)):
+            raise ValueError(f"{path}: is the input recording; choose another output")
+    folder = os.path.dirname(os.path.abspath(path))
+    import tempfile
+
+    fd, tmp = tempfile.mkstemp(dir=folder, prefix=".siana-", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "wb") as f:
+            f.write(content)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
 
 
 def evaluate(
