@@ -341,6 +341,9 @@ pub fn analyze(
     let mut mid_stances: Option<Vec<(usize, usize)>> = None;
     let mut headings: Option<Vec<Option<f64>>> = None;
     let mut clipped_gyro_samples = 0;
+    // Both sensors in the accelerometer's levelled frame, kept from the
+    // trajectory for the rotation metrics (one whole-series copy, not two).
+    let mut levelled: Option<ImuSeries> = None;
     match settings.strides.trajectory {
         Trajectory::Seed => {
             // Phase IV.1 belongs to the seed's integration only.
@@ -361,6 +364,7 @@ pub fn analyze(
             let still = zupt::detect_still(&inertial, &z);
             let traj = zupt::integrate(&inertial, &still, own_rest.clone(), &z)?;
             motions.extend(segments.iter().map(|seg| zupt::stride_motion(&traj, seg)));
+            levelled = Some(inertial);
         }
         Trajectory::Kalman(k) => {
             // Strides are read off as the smoother hands the samples out:
@@ -378,6 +382,7 @@ pub fn analyze(
             mid_stances = Some(strides.mid_stances());
             headings = Some(strides.headings_rad());
             motions.extend(strides.finish());
+            levelled = Some(inertial);
         }
     }
     observer.stage_finished(Stage::Strides);
@@ -399,8 +404,8 @@ pub fn analyze(
         .collect();
     // Stance rotation from the gyroscope in the accelerometer's levelled
     // frame (`strides::inertial`): its axes are the foot's, not the tilted
-    // sensor's.
-    let levelled = inertial_series(series, &calibration.calibration);
+    // sensor's (with the Kalman trajectory, its clipped peaks restored).
+    let levelled = levelled.unwrap_or_else(|| inertial_series(series, &calibration.calibration));
     add_rotation_metrics(
         &mut strides,
         &segments,
