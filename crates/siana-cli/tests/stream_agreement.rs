@@ -8,12 +8,11 @@ mod common;
 
 use std::path::Path;
 
-use common::stream::{batch, load, mean, quantile, stream};
+use common::stream::{batch, load, mean, quantile, simulator_suite, stream};
 use siana_core::metrics::StrideMetrics;
 use siana_core::sensor::SensorFrameSettings;
 use siana_core::stream::StreamStride;
 use siana_lab::data::{data_dir_or_skip, pyshoe_reference, pyshoe_trials};
-use siana_lab::sim::{simulate, SimulationSettings};
 
 /// Pairs of (batch, stream) strides whose landings are within `tol_s`.
 fn pair<'a>(
@@ -246,28 +245,19 @@ fn stream_agrees_with_batch_on_the_shared_recordings() {
 fn stream_agrees_with_batch_on_the_simulator() {
     let mut agreement = Agreement::default();
     let (mut truth_batch, mut truth_stream) = (Vec::new(), Vec::new());
-    for speed in [1.0, 1.5, 2.5, 3.5, 5.0] {
-        for seed in [1, 2] {
-            let rec = simulate(&SimulationSettings {
-                speed_m_s: speed,
-                strides: 12,
-                seed,
-                ..Default::default()
-            })
-            .unwrap();
-            let (s, _) = stream(&rec.series);
-            let b = batch(&rec.series).map(|a| a.strides).unwrap_or_default();
-            for t in &rec.truth.strides {
-                let near = |start_s: f64| (start_s - t.start_s).abs() <= 0.1;
-                if let Some(m) = b.iter().find(|m| near(m.start_s)) {
-                    truth_batch.push(m.stride_length_m - t.stride_length_m);
-                }
-                if let Some(x) = s.iter().find(|x| near(x.metrics.start_s)) {
-                    truth_stream.push(x.metrics.stride_length_m - t.stride_length_m);
-                }
+    for (speed, seed, rec) in simulator_suite() {
+        let (s, _) = stream(&rec.series);
+        let b = batch(&rec.series).map(|a| a.strides).unwrap_or_default();
+        for t in &rec.truth.strides {
+            let near = |start_s: f64| (start_s - t.start_s).abs() <= 0.1;
+            if let Some(m) = b.iter().find(|m| near(m.start_s)) {
+                truth_batch.push(m.stride_length_m - t.stride_length_m);
             }
-            agreement.add(&format!("sim {speed} m/s seed {seed}"), &b, &s, 400.0);
+            if let Some(x) = s.iter().find(|x| near(x.metrics.start_s)) {
+                truth_stream.push(x.metrics.stride_length_m - t.stride_length_m);
+            }
         }
+        agreement.add(&format!("sim {speed} m/s seed {seed}"), &b, &s, 400.0);
     }
     agreement.print("simulator");
     // Same strides (equal counts), every batch stride paired.

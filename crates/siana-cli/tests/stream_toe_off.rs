@@ -18,10 +18,9 @@
 
 mod common;
 
-use common::stream::{batch, load, mean, quantile, stream};
+use common::stream::{batch, load, mean, quantile, simulator_suite, stream};
 use siana_core::sensor::{ImuSeries, SensorFrameSettings};
 use siana_lab::data::{data_dir_or_skip, pyshoe_trials};
-use siana_lab::sim::{simulate, SimulationSettings};
 
 /// The stream's toe-offs (one per emitted stride that has one), s.
 fn stream_toe_offs(series: &ImuSeries) -> Vec<f64> {
@@ -146,32 +145,23 @@ fn print_truth(what: &str, stream: &[f64], batch: &[f64]) {
 fn stream_toe_offs_agree_with_batch_on_the_simulator() {
     let mut agreement = Agreement::default();
     let (mut truth_s, mut truth_b) = (Vec::new(), Vec::new());
-    for speed in [1.0, 1.5, 2.5, 3.5, 5.0] {
-        for seed in [1, 2] {
-            let rec = simulate(&SimulationSettings {
-                speed_m_s: speed,
-                strides: 12,
-                seed,
-                ..Default::default()
-            })
-            .unwrap();
-            let s = stream_toe_offs(&rec.series);
-            let b = batch_toe_offs(&rec.series);
-            agreement.add(&s, &b);
-            let truth = &rec.truth.events.right_toe_off_s;
-            let ds = differences(&s, truth, PAIR_S);
-            let db = differences(&paired(&b, &s), truth, PAIR_S);
-            eprintln!(
-                "sim {speed} m/s seed {seed}: stream {} batch {} truth {}; vs truth stream bias {:+.1} ms, batch {:+.1} ms",
-                s.len(),
-                b.len(),
-                truth.len(),
-                1e3 * mean(&ds),
-                1e3 * mean(&db)
-            );
-            truth_s.extend(ds);
-            truth_b.extend(db);
-        }
+    for (speed, seed, rec) in simulator_suite() {
+        let s = stream_toe_offs(&rec.series);
+        let b = batch_toe_offs(&rec.series);
+        agreement.add(&s, &b);
+        let truth = &rec.truth.events.right_toe_off_s;
+        let ds = differences(&s, truth, PAIR_S);
+        let db = differences(&paired(&b, &s), truth, PAIR_S);
+        eprintln!(
+            "sim {speed} m/s seed {seed}: stream {} batch {} truth {}; vs truth stream bias {:+.1} ms, batch {:+.1} ms",
+            s.len(),
+            b.len(),
+            truth.len(),
+            1e3 * mean(&ds),
+            1e3 * mean(&db)
+        );
+        truth_s.extend(ds);
+        truth_b.extend(db);
     }
     agreement.print("simulator 1-5 m/s, 2 seeds");
     print_truth("simulator truth", &truth_s, &truth_b);

@@ -86,31 +86,6 @@ def test_simulate_equals_cli_simulate(siana_bin, tmp_path, cli):
     assert diff(got, expected) == []
 
 
-def test_saved_calibration_equals_cli(siana_bin, tmp_path, cli):
-    """`calibration=` reuses a file from `siana calibrate` as `analyze
-    --calibration` does: the same JSON. The calibration is taken from a
-    different recording (a simulated rest), so it is not the example's own."""
-    import subprocess
-
-    prefix = tmp_path / "device"
-    subprocess.run(
-        [siana_bin, "simulate", "--out", str(prefix), "--speed", "2", "--strides", "4", "--seed", "9", "--preset", "pyshoe"],
-        check=True,
-        capture_output=True,
-    )
-    saved = tmp_path / "device.calibration.json"
-    subprocess.run(
-        [siana_bin, "calibrate", f"{prefix}.csv", "--preset", "pyshoe", "--out", str(saved)],
-        check=True,
-        capture_output=True,
-    )
-    expected = cli("analyze", EXAMPLE, "--preset", "pyshoe", "--calibration", str(saved))
-    got = siana.analyze(EXAMPLE, preset="pyshoe", calibration=saved)
-    assert diff(got, expected) == []
-    own = siana.analyze(EXAMPLE, preset="pyshoe")
-    assert got["calibration"] != own["calibration"]  # the saved one was used
-
-
 def test_saved_calibration_errors(tmp_path):
     bad = tmp_path / "bad.json"
     bad.write_text("{not json")
@@ -191,6 +166,7 @@ def test_calibrate_equals_cli_and_its_dict_is_reusable(siana_bin, tmp_path, cli)
     expected = cli("analyze", EXAMPLE, "--preset", "pyshoe", "--calibration", str(cli_file))
     assert diff(siana.analyze(EXAMPLE, preset="pyshoe", calibration=c), expected) == []
     assert diff(siana.analyze(EXAMPLE, preset="pyshoe", calibration=py_file), expected) == []
+    assert expected["calibration"] != siana.analyze(EXAMPLE, preset="pyshoe")["calibration"]  # the saved one was used
     # An array gives the same numbers as its CSV (named as given).
     rows = np.loadtxt(f"{prefix}.csv", delimiter=",", skiprows=1)[:, 1:]
     from_array = siana.calibrate(rows, preset="pyshoe", name="device")

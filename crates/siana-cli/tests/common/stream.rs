@@ -8,6 +8,7 @@ use siana_core::metrics::Summary;
 use siana_core::pipeline::{analyze, Analysis, Method, PipelineSettings};
 use siana_core::sensor::{AccUnit, AxisMap, GyroUnit, ImuSeries, SensorFrameSettings};
 use siana_core::stream::{StreamAnalyzer, StreamSettings, StreamStride};
+use siana_lab::sim::{simulate, SimulatedRecording, SimulationSettings};
 
 /// The frame of an `ImuSeries` already in the local frame, SI.
 pub fn local_frame(fs: f64) -> SensorFrameSettings {
@@ -67,4 +68,21 @@ pub fn quantile(v: &[f64], q: f64) -> f64 {
     let mut s: Vec<f64> = v.iter().map(|x| x.abs()).collect();
     s.sort_by(f64::total_cmp);
     s[((s.len() - 1) as f64 * q).round() as usize]
+}
+
+/// The streaming tests' simulator suite: 12 strides at 1–5 m/s, two
+/// seeds each, as `(speed, seed, recording)`.
+pub fn simulator_suite() -> impl Iterator<Item = (f64, u64, SimulatedRecording)> {
+    [1.0, 1.5, 2.5, 3.5, 5.0].into_iter().flat_map(|speed| {
+        [1, 2].into_iter().map(move |seed| {
+            let rec = simulate(&SimulationSettings {
+                speed_m_s: speed,
+                strides: 12,
+                seed,
+                ..Default::default()
+            })
+            .unwrap();
+            (speed, seed, rec)
+        })
+    })
 }
