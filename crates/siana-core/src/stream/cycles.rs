@@ -363,6 +363,29 @@ fn slowest_time_constant_s(cutoff_hz: f64) -> f64 {
     1.0 / (libm::sin(core::f64::consts::PI / 8.0) * 2.0 * core::f64::consts::PI * cutoff_hz)
 }
 
+/// The zero-phase signal at indices `top, top − 1, …, first` (descending):
+/// `filter`'s sections, reset, run backward over the history's causal
+/// output `read(slot)`, which it holds `delay` samples early (zero-phase
+/// index i is slot i − delay; a slot the history no longer holds reads 0).
+fn backward<'a, const N: usize>(
+    ring: &'a Ring<Slot, N>,
+    filter: &Butter4,
+    delay: u64,
+    first: u64,
+    top: u64,
+    read: impl Fn(&Slot) -> f32 + 'a,
+) -> impl Iterator<Item = (u64, f32)> + 'a {
+    let mut back = *filter;
+    back.reset();
+    (first..=top).rev().map(move |i| {
+        let x = i
+            .checked_sub(delay)
+            .and_then(|j| ring.get(j))
+            .map_or(0.0, &read);
+        (i, back.push(x))
+    })
+}
+
 /// The batch's D_f search (`cycle/landing.rs` `toe_off`) on ω_x low-passed
 /// zero-phase at `gyro_low_pass_hz`: the last negative sample `rise`
 /// before mid-swing `p` (within `span`), then the minimum within `span/2`
@@ -390,16 +413,9 @@ fn toe_off<const N: usize>(
     if p == 0 || top < first {
         return None;
     }
-    let mut back = *f.coarse;
-    back.reset();
     let mut rise: Option<u64> = None;
     let mut best = (f32::INFINITY, 0u64);
-    for i in (first..=top).rev() {
-        let z = back.push(
-            i.checked_sub(d)
-                .and_then(|j| ring.get(j))
-                .map_or(0.0, |s| s.wx),
-        );
+    for (i, z) in backward(ring, f.coarse, d, first, top, |s| s.wx) {
         if i >= p {
             continue;
         }
@@ -445,15 +461,8 @@ fn refine_min<const N: usize>(
     let hi = (k + radius).min(newest + d);
     let lo = k.saturating_sub(radius).max(ring.oldest() + d).min(hi);
     let top = (hi + settle).min(newest + d);
-    let mut back = *f.fine;
-    back.reset();
     let mut best = (f32::INFINITY, k.min(hi));
-    for i in (lo..=top).rev() {
-        let z = back.push(
-            i.checked_sub(d)
-                .and_then(|j| ring.get(j))
-                .map_or(0.0, |s| s.wx_fine_rad_s()),
-        );
+    for (i, z) in backward(ring, f.fine, d, lo, top, Slot::wx_fine_rad_s) {
         if i > hi {
             continue;
         }
