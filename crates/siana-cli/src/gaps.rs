@@ -92,13 +92,19 @@ pub fn analyze_around_gaps(
     let mut merged: Option<Analysis> = None;
     for (k, s) in segments.iter().enumerate() {
         let (a, b, at) = *s;
+        let segment = || {
+            format!(
+                "segment {} ({:.3}–{:.3} s)",
+                k + 1,
+                at as f64 / fs,
+                (at + b - a) as f64 / fs
+            )
+        };
         if !long_enough(s) {
             if b > a {
                 warnings.push(format!(
-                    "segment {} ({:.3}–{:.3} s) is shorter than {MIN_SEGMENT_S} s: skipped",
-                    k + 1,
-                    at as f64 / fs,
-                    (at + b - a) as f64 / fs
+                    "{} is shorter than {MIN_SEGMENT_S} s: skipped",
+                    segment()
                 ));
             }
             continue;
@@ -107,10 +113,8 @@ pub fn analyze_around_gaps(
             Ok(p) => p,
             Err(e) => {
                 warnings.push(format!(
-                    "segment {} ({:.3}–{:.3} s) could not be analysed and is skipped: {e}",
-                    k + 1,
-                    at as f64 / fs,
-                    (at + b - a) as f64 / fs
+                    "{} could not be analysed and is skipped: {e}",
+                    segment()
                 ));
                 continue;
             }
