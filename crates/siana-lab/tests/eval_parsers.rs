@@ -57,6 +57,9 @@ fn pyshoe_inline() {
         EventTimes::Bounded(b) => assert_eq!(b[0].earliest_s, 4.645),
         t => panic!("{t:?}"),
     }
+    // The still edges come back as the CSV has them.
+    assert_eq!(r.still_edges(1), Some((5.83, 6.495)));
+    assert_eq!(r.still_edges(3), None);
     assert!(r.left_initial_contact.is_none());
     // Rows 1–2 are contiguous; row 3 starts a new covered span.
     assert_eq!(
@@ -143,6 +146,8 @@ fn gaitmap_inline() {
     );
     let right_only = Reference::from_gaitmap_csv_str(GAITMAP_RIGHT, "r.csv", None).unwrap();
     assert!(right_only.left_initial_contact.is_none());
+    // Exact events: no still periods to bound them.
+    assert_eq!(r.still_edges(0), None);
 
     // Toe-off after contact inside a mid-stance stride is impossible.
     let swapped = GAITMAP_RIGHT.replace("2.6807,2.3193", "2.3193,2.6807");

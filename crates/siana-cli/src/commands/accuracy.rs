@@ -12,6 +12,7 @@ use siana_core::sensor::{ImuSeries, SensorFrameSettings};
 use siana_lab::data::{pyshoe_reference, pyshoe_trials};
 use siana_lab::eval::lever::{self, LeverAlignment};
 use siana_lab::eval::pool::{Dataset, TrialEvaluation};
+use siana_lab::eval::stats::PairedValue;
 use siana_lab::eval::targets::{
     pairs_against, pairs_where, stride_rule, stride_rule_where, strides_with_holds,
     unsplit_mean_speed_pairs, vicon_holds, NonGaitTrial, TargetInputs,
@@ -169,6 +170,22 @@ fn targets(
                     Ok(aligned) => {
                         out.alignments.push((dataset, aligned.alignment));
                         let r = &trial.reference.strides;
+                        // Per reference stride, matched or not: both read
+                        // the reference's own instants.
+                        for (values, sink) in [
+                            (&aligned.window_speed_m_s, &mut out.window_speed),
+                            (&aligned.recut_speed_m_s, &mut out.recut_speed),
+                        ] {
+                            sink.extend(r.iter().zip(values).filter_map(|(s, v)| {
+                                Some((
+                                    dataset,
+                                    PairedValue {
+                                        detected: (*v)?,
+                                        reference: s.record.mean_speed_m_s?,
+                                    },
+                                ))
+                            }));
+                        }
                         for (metric, sink, value) in [
                             (
                                 Metric::VerticalOscillationM,
@@ -290,6 +307,15 @@ struct Aligned {
     max_height_m: Vec<Option<f64>>,
     /// Change of the horizontal stride length, m ([`lever::length_changes`]).
     length_change_m: Vec<Option<f64>>,
+    /// The trajectory's mean horizontal speed over the reference stride's
+    /// own `[start_s, end_s]`, m/s: the analysis read at the reference's
+    /// instants, as the data README measures gaitmap's Kalman filter.
+    window_speed_m_s: Vec<Option<f64>>,
+    /// The reference's own mean speed with each end moved from its still
+    /// period's centre to the track's slowest instant in it (gaitmap's
+    /// mid-stance), m/s: how much the quantity depends on where in the
+    /// stance a stride is cut.
+    recut_speed_m_s: Vec<Option<f64>>,
 }
 
 /// The lever-arm fit of a PyShoe track and, per reference stride, the max
@@ -356,10 +382,40 @@ fn aligned_strides(
         .map(|(i, &(start, end))| lever::max_height_m(&moved[i % 2].0, fs, start, end))
         .collect();
     let length_change_m = (0..spans.len()).map(|i| moved[i % 2].1[i]).collect();
+    let position = |t: f64| {
+        let k = (t * fs).round();
+        (k >= 0.0)
+            .then(|| kinematics.position_m.get(k as usize))
+            .flatten()
+    };
+    let window_speed_m_s = spans
+        .iter()
+        .map(|&(start, end)| {
+            let d = *position(end)? - *position(start)?;
+            Some(d.x().hypot(d.y()) / (end - start))
+        })
+        .collect();
+    let speed = lever::track_speed(positions, fs);
+    let recut_speed_m_s = strides
+        .iter()
+        .enumerate()
+        .map(|(i, s)| {
+            let speed = speed.as_ref()?;
+            let (still_end, next_still_start) = trial.reference.still_edges(i)?;
+            let (start, end) = (s.record.start_s, s.record.end_s);
+            // The still periods are centred on the stride's ends.
+            let a = lever::slowest_instant(speed, fs, 2.0 * start - still_end, still_end)?;
+            let b =
+                lever::slowest_instant(speed, fs, next_still_start, 2.0 * end - next_still_start)?;
+            (b > a).then(|| s.record.stride_length_m.map(|l| l / (b - a)))?
+        })
+        .collect();
     Ok(Ok(Aligned {
         alignment,
         max_height_m,
         length_change_m,
+        window_speed_m_s,
+        recut_speed_m_s,
     }))
 }
 

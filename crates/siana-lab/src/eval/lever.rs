@@ -391,6 +391,37 @@ pub fn max_height_m(height_m: &[f64], fs: f64, start_s: f64, end_s: f64) -> Opti
         .try_fold(f64::NEG_INFINITY, |m, h| h.is_finite().then(|| m.max(h)))
 }
 
+/// The speed of the cleaned, low-passed track ([`cleaned`]: spikes and
+/// held samples interpolated, 10 Hz zero-phase low-pass), m/s per sample,
+/// from central differences (one-sided at the ends). `None` when the
+/// track has fewer than 2 usable samples.
+pub fn track_speed(positions_m: &[[f64; 3]], fs: f64) -> Option<Vec<f64>> {
+    let (axes, _) = cleaned(positions_m, fs)?;
+    let n = axes[0].len();
+    let rate = |x: &[f64], k: usize| {
+        let (a, b) = (k.saturating_sub(1), (k + 1).min(n - 1));
+        (x[b] - x[a]) * fs / (b - a).max(1) as f64
+    };
+    Some(
+        (0..n)
+            .map(|k| axes.iter().map(|x| rate(x, k).powi(2)).sum::<f64>().sqrt())
+            .collect(),
+    )
+}
+
+/// The instant of the lowest `speed` (sampled at `fs` from 0 s) within
+/// `[lo_s, hi_s]`, s: gaitmap's mid-stance (its minimum-velocity
+/// definition), where PyShoe's reference takes the still period's centre.
+/// The first among equals; `None` when no sample lies in the interval.
+pub fn slowest_instant(speed: &[f64], fs: f64, lo_s: f64, hi_s: f64) -> Option<f64> {
+    let a = (lo_s * fs).ceil().max(0.0) as usize;
+    let b = ((hi_s * fs).floor().max(-1.0) + 1.0) as usize;
+    (a..b.min(speed.len()))
+        .filter(|&k| speed[k].is_finite())
+        .min_by(|&x, &y| speed[x].total_cmp(&speed[y]).then(x.cmp(&y)))
+        .map(|k| k as f64 / fs)
+}
+
 /// One stride's horizontal displacements: the track's (its frame), the
 /// trajectory's and the arm's (the trajectory's global frame), m.
 #[derive(Debug, Clone, Copy)]
@@ -678,6 +709,37 @@ mod tests {
             gyr_rad_s: &gyr,
         };
         assert_eq!(fit(&track, &imu), None);
+    }
+
+    #[test]
+    fn the_track_speed_is_the_cleaned_tracks_and_its_slowest_instant_is_found() {
+        let fs = 200.0;
+        // A foot moving along x at 1.5 m/s, pausing (still) over 4–6 s,
+        // with a spike and a held stretch in the moving part.
+        let x = |t: f64| 1.5 * t.min(4.0) + 1.5 * (t - 6.0).max(0.0);
+        let mut track: Vec<[f64; 3]> = (0..2000).map(|k| [x(k as f64 / fs), 0.0, 0.1]).collect();
+        track[300][0] += 0.4;
+        for k in 1500..1520 {
+            track[k] = track[1499];
+        }
+        let v = track_speed(&track, fs).expect("speed");
+        assert_eq!(v.len(), track.len());
+        // Away from the pause's edges (the 10 Hz low-pass spreads them over
+        // ≈ 0.1 s) the speed is the foot's, spike and hold included.
+        for (k, &vk) in v.iter().enumerate().skip(40).take(1900) {
+            let t = k as f64 / fs;
+            let truth = if (4.0..6.0).contains(&t) { 0.0 } else { 1.5 };
+            if (t - 4.0).abs() > 0.15 && (t - 6.0).abs() > 0.15 {
+                assert!((vk - truth).abs() < 0.02, "{t} s: {vk}");
+            }
+        }
+        // The slowest instant of a V-shaped speed is its vertex; outside
+        // the record there is none.
+        let vee: Vec<f64> = (0..100).map(|k| (k as f64 - 63.0).abs()).collect();
+        assert_eq!(slowest_instant(&vee, 100.0, 0.2, 0.9), Some(0.63));
+        assert_eq!(slowest_instant(&vee, 100.0, 0.2, 0.5), Some(0.5));
+        assert_eq!(slowest_instant(&vee, 100.0, 1.5, 2.0), None);
+        assert_eq!(slowest_instant(&vee, 100.0, 0.8, 0.7), None);
     }
 
     #[test]

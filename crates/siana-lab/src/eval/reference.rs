@@ -149,6 +149,21 @@ impl Reference {
         }
     }
 
+    /// The still-period edges of reference stride `i` where the format
+    /// bounds its events (PyShoe): `(still_end_s, next_still_start_s)`,
+    /// the end of the still period it starts in and the start of the one
+    /// it ends in (the toe-off's earliest and the landing's latest bound).
+    pub fn still_edges(&self, i: usize) -> Option<(f64, f64)> {
+        let bound = |e: &Option<EventReference>| match e.as_ref().map(|e| &e.times) {
+            Some(EventTimes::Bounded(b)) => b.get(i).copied(),
+            _ => None,
+        };
+        Some((
+            bound(&self.right_toe_off)?.earliest_s,
+            bound(&self.right_initial_contact)?.latest_s,
+        ))
+    }
+
     /// Median reference stride duration (`end_s − start_s`), if any.
     pub fn median_stride_time_s(&self) -> Option<f64> {
         let mut t: Vec<f64> = self

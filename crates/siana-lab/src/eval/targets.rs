@@ -201,6 +201,13 @@ pub struct TargetInputs {
     pub non_gait: Vec<NonGaitTrial>,
     /// [`unsplit_mean_speed_pairs`] per PyShoe dataset (a diagnostic row).
     pub unsplit_speed: Vec<(Dataset, PairedValue)>,
+    /// Per PyShoe reference stride: the trajectory's mean speed over the
+    /// reference's own instants against the reference's (diagnostic).
+    pub window_speed: Vec<(Dataset, PairedValue)>,
+    /// Per PyShoe reference stride: its mean speed cut at the track's
+    /// slowest instants instead of the still centres, against the
+    /// reference's (diagnostic: the reference against itself).
+    pub recut_speed: Vec<(Dataset, PairedValue)>,
     /// Stride-length pairs of the PyShoe reference strides without a VICON
     /// hold ([`vicon_holds`]), per dataset (diagnostic rows).
     pub unheld_length: Vec<(Dataset, PairedValue)>,
@@ -383,6 +390,26 @@ pub fn render_targets(inputs: &TargetInputs) -> String {
                 goal: "—".into(),
                 met: None,
             });
+            for (pairs, what) in [
+                (
+                    &inputs.window_speed,
+                    "(diagnostic) mean speed RMSE over the reference's own stride instants (the trajectory read there, every reference stride)",
+                ),
+                (
+                    &inputs.recut_speed,
+                    "(diagnostic) the reference against itself: its mean speed with the strides cut at VICON's slowest instant of each still period (gaitmap's mid-stance) instead of its centre",
+                ),
+            ] {
+                let p = of_dataset(pairs, g.dataset);
+                let e = rmse(&p);
+                rows.push(Row {
+                    target: what.into(),
+                    data: format!("{} (n {}), mid-stance", g.dataset.label(), p.len()),
+                    measured: e.map_or("—".into(), |v| format!("{} m/s", fixed(v, 3))),
+                    goal: "—".into(),
+                    met: None,
+                });
+            }
             let m = of_dataset(&inputs.aligned_length, g.dataset);
             rows.push(Row {
                 target:
