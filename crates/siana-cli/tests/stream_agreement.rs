@@ -47,6 +47,18 @@ struct Agreement {
     length_rel: Vec<f64>,
     height: Vec<f64>,
     speed: Vec<f64>,
+    /// Stance rotation of the pairs whose landing and toe-off are the
+    /// same samples (the same stance read two ways): foot strike angle,
+    /// pronation excursion (deg), peak pronation velocity (deg/s), and
+    /// whether the strike type is the same.
+    strike: Vec<f64>,
+    excursion: Vec<f64>,
+    peak_rate: Vec<f64>,
+    same_type: Vec<bool>,
+    /// Turning angle of the pairs where both have one, deg.
+    turning: Vec<f64>,
+    /// Pairs with a stance rotation on one side only.
+    rotation_one_sided: usize,
     /// Emission time after the stride's end minus (stride time + 0.5 s),
     /// for strides emitted before the end of input.
     latency_excess: Vec<f64>,
@@ -82,6 +94,26 @@ impl Agreement {
                 .push(y.vertical_oscillation_m - m.vertical_oscillation_m);
             self.speed.push(y.mean_speed_m_s - m.mean_speed_m_s);
             worst = worst.max((y.stride_length_m - m.stride_length_m).abs());
+            let same_stance = (y.start_s - m.start_s).abs() < 0.5 / fs
+                && m.stance_time_s
+                    .zip(y.stance_time_s)
+                    .is_some_and(|(a, c)| (a - c).abs() < 0.5 / fs);
+            match (m.foot_strike_angle_deg, y.foot_strike_angle_deg) {
+                (Some(a), Some(c)) if same_stance => {
+                    self.strike.push(c - a);
+                    let d =
+                        |f: fn(&StrideMetrics) -> Option<f64>| f(y).zip(f(m)).map(|(c, a)| c - a);
+                    self.excursion.extend(d(|x| x.pronation_excursion_deg));
+                    self.peak_rate
+                        .extend(d(|x| x.peak_pronation_velocity_deg_s));
+                    self.same_type.push(m.strike_type == y.strike_type);
+                }
+                (Some(_), None) | (None, Some(_)) => self.rotation_one_sided += 1,
+                _ => {}
+            }
+            if let (Some(a), Some(c)) = (m.turning_angle_deg, y.turning_angle_deg) {
+                self.turning.push(c - a);
+            }
         }
         eprintln!(
             "{name}: batch {} stream {} paired {} worst |ΔL| {:.3} m",
@@ -89,6 +121,30 @@ impl Agreement {
             s.len(),
             pairs.len(),
             worst
+        );
+    }
+
+    fn print_rotation(&self, what: &str) {
+        let same = self.same_type.iter().filter(|&&x| x).count();
+        eprintln!(
+            "ROTATION {what}: same stance {} pairs: |Δ strike angle| median {:.2}° p95 {:.2}° max {:.2}°, \
+             strike type the same {same} of {} ({:.1} %); |Δ pronation excursion| p95 {:.2}° max {:.2}°; \
+             |Δ peak pronation velocity| p95 {:.1} °/s max {:.1} °/s; turning both {} |Δ| median {:.2}° p95 {:.2}°; \
+             rotation on one side only {}",
+            self.strike.len(),
+            quantile(&self.strike, 0.5),
+            quantile(&self.strike, 0.95),
+            quantile(&self.strike, 1.0),
+            self.same_type.len(),
+            100.0 * same as f64 / self.same_type.len().max(1) as f64,
+            quantile(&self.excursion, 0.95),
+            quantile(&self.excursion, 1.0),
+            quantile(&self.peak_rate, 0.95),
+            quantile(&self.peak_rate, 1.0),
+            self.turning.len(),
+            quantile(&self.turning, 0.5),
+            quantile(&self.turning, 0.95),
+            self.rotation_one_sided,
         );
     }
 
@@ -194,6 +250,8 @@ fn stream_agrees_with_batch_on_the_shared_recordings() {
     walking.print("pyshoe walking/jogging (with reference)");
     other.print("pyshoe other (no reference)");
     gaitmap.print("gaitmap both feet");
+    walking.print_rotation("pyshoe walking/jogging (with reference)");
+    gaitmap.print_rotation("gaitmap both feet");
     let rms = |v: &[f64]| (v.iter().map(|x| x * x).sum::<f64>() / v.len() as f64).sqrt();
     eprintln!(
         "ACCURACY pyshoe stride length vs VICON (strides both methods read): RMSE batch {:.3} m, stream {:.3} m; bias batch {:+.3} m, stream {:+.3} m; median |error| batch {:.3} m, stream {:.3} m (n {})",
@@ -239,6 +297,34 @@ fn stream_agrees_with_batch_on_the_shared_recordings() {
     assert!(gaitmap.latency_excess.iter().all(|&e| e <= 0.0));
     // Against VICON the typical stride is as good as the batch's.
     assert!(quantile(&vicon.1, 0.5) <= quantile(&vicon.0, 0.5) + 0.01);
+    for a in [&walking, &gaitmap] {
+        stance_rotation_agrees(a);
+    }
+    // Turning: both read the heading of each stride's displacement, from
+    // different trajectories (strapdown pinned at the mid-stances against
+    // the smoothed ESKF): a few degrees after turns.
+    assert!(quantile(&walking.turning, 0.5) <= 1.5);
+    assert!(quantile(&walking.turning, 0.95) <= 6.0);
+    assert!(quantile(&gaitmap.turning, 0.95) <= 3.0);
+}
+
+/// The stance rotation of a stance both read: pronation from the same ω_y
+/// samples (the stream's 2 mrad/s quantum = 0.11 °/s, its identity K_ω
+/// against the batch's fitted one, ≲ 1 % of a 500 °/s peak); the strike
+/// angle from the events' 20 Hz ω_x instead of the raw rate, which
+/// spreads the slap's rotation over ±12 ms (one 20 Hz half-period):
+/// ≈ 3° at a typical 5 rad/s slap, up to ≈ 7° at 10 rad/s.
+fn stance_rotation_agrees(a: &Agreement) {
+    assert!(a.strike.len() >= 40, "{} same-stance pairs", a.strike.len());
+    assert!(quantile(&a.strike, 0.5) <= 2.0);
+    assert!(quantile(&a.strike, 0.95) <= 3.5);
+    assert!(quantile(&a.strike, 1.0) <= 10.0);
+    let same = a.same_type.iter().filter(|&&x| x).count();
+    assert!(same as f64 >= 0.97 * a.same_type.len() as f64);
+    assert!(quantile(&a.excursion, 0.95) <= 0.1);
+    assert!(quantile(&a.excursion, 1.0) <= 0.5);
+    assert!(quantile(&a.peak_rate, 0.95) <= 0.5);
+    assert!(quantile(&a.peak_rate, 1.0) <= 6.0);
 }
 
 #[test]
@@ -260,6 +346,7 @@ fn stream_agrees_with_batch_on_the_simulator() {
         agreement.add(&format!("sim {speed} m/s seed {seed}"), &b, &s, 400.0);
     }
     agreement.print("simulator");
+    agreement.print_rotation("simulator");
     // Same strides (equal counts), every batch stride paired.
     assert_eq!(agreement.max_count_diff(), 0, "{:?}", agreement.count_diffs);
     assert_eq!(agreement.paired, agreement.batch_strides);
@@ -283,4 +370,12 @@ fn stream_agrees_with_batch_on_the_simulator() {
     assert!(agreement.latency_excess.iter().all(|&e| e <= 0.0));
     // Streaming accuracy next to the batch's: within 1 cm RMSE.
     assert!(rms(&truth_stream) <= rms(&truth_batch) + 0.01);
+    // The simulator's rates are smooth at the landing (no slap spike to
+    // spread): the stance rotations agree to a fraction of a degree, and
+    // the headings of the same mid-stance displacements to 0.5°.
+    assert!(agreement.strike.len() >= 20);
+    assert!(quantile(&agreement.strike, 1.0) <= 1.0);
+    assert!(agreement.same_type.iter().all(|&x| x));
+    assert!(quantile(&agreement.excursion, 1.0) <= 0.1);
+    assert!(quantile(&agreement.turning, 0.95) <= 0.5);
 }

@@ -152,6 +152,17 @@ pub struct StrideMetrics {
     pub step_time_asymmetry_pct: Option<f64>,
 }
 
+impl StrideMetrics {
+    /// The foot strike angle and type, pronation excursion and peak
+    /// pronation velocity of the stride's stance.
+    pub fn set_stance_rotation(&mut self, r: &running::StanceRotation) {
+        self.foot_strike_angle_deg = Some(r.strike_angle_deg);
+        self.strike_type = Some(StrikeType::of_angle(r.strike_angle_deg));
+        self.pronation_excursion_deg = Some(r.pronation_excursion_deg);
+        self.peak_pronation_velocity_deg_s = Some(r.peak_pronation_velocity_deg_s);
+    }
+}
+
 /// Computes the metrics of one stride from its segment and integrated motion.
 /// `stride_length_m` is passed separately: the integration method decides
 /// which displacement is the stride length.
@@ -226,10 +237,7 @@ pub fn add_rotation_metrics(
     for (m, seg) in strides.iter_mut().zip(segments) {
         let Some(toe_off) = seg.toe_off else { continue };
         if let Some(r) = running::stance_rotation(gyr_rad_s, sample_rate_hz, seg.start, toe_off) {
-            m.foot_strike_angle_deg = Some(r.strike_angle_deg);
-            m.strike_type = Some(StrikeType::of_angle(r.strike_angle_deg));
-            m.pronation_excursion_deg = Some(r.pronation_excursion_deg);
-            m.peak_pronation_velocity_deg_s = Some(r.peak_pronation_velocity_deg_s);
+            m.set_stance_rotation(&r);
         }
     }
     if let Some(h) = headings_rad {

@@ -67,34 +67,67 @@ pub fn stance_rotation(
     contact: usize,
     toe_off: usize,
 ) -> Option<StanceRotation> {
-    if toe_off <= contact || toe_off >= gyr_rad_s.len() || fs.is_nan() || fs <= 0.0 {
+    if toe_off <= contact || toe_off >= gyr_rad_s.len() {
         return None;
     }
-    let stance = &gyr_rad_s[contact..=toe_off];
+    stance_rotation_of(
+        gyr_rad_s[contact..=toe_off].iter().map(|w| StanceRate {
+            pitch_rad_s: w.x(),
+            roll_rad_s: w.y(),
+            rotation_rad_s: w.norm(),
+        }),
+        fs,
+    )
+}
+
+/// One stance sample as [`stance_rotation_of`] reads it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StanceRate {
+    /// ω_x, rad/s (dorsiflexing positive).
+    pub pitch_rad_s: f64,
+    /// ω_y, rad/s (eversion negative for the right foot).
+    pub roll_rad_s: f64,
+    /// How much the foot rotates, any non-negative measure (|ω|, or a
+    /// windowed RMS rate): its smallest sample is foot flat.
+    pub rotation_rad_s: f64,
+}
+
+/// [`stance_rotation`] of the stance samples from contact to toe-off (both
+/// included) at `fs` Hz, whatever holds them (the batch's series, the
+/// stream's history). `None` for fewer than two samples.
+pub fn stance_rotation_of(
+    stance: impl Iterator<Item = StanceRate>,
+    fs: f64,
+) -> Option<StanceRotation> {
+    if fs.is_nan() || fs <= 0.0 {
+        return None;
+    }
     let dt = 1.0 / fs;
-    let flat = stance
-        .iter()
-        .enumerate()
-        .min_by(|a, b| a.1.norm().total_cmp(&b.1.norm()))
-        .map_or(0, |(k, _)| k);
-    // Trapezoidal integrals from the contact sample.
+    // Trapezoidal integrals from the contact sample; the strike angle is
+    // the pitch at the first least-rotating sample.
     let mut pitch = 0.0;
     let mut roll = 0.0;
     let mut strike = 0.0;
+    let mut least = f64::INFINITY;
     let mut excursion: f64 = 0.0;
     let mut peak_rate = f64::NEG_INFINITY;
-    for k in 0..stance.len() {
-        if k > 0 {
-            pitch += 0.5 * (stance[k].x() + stance[k - 1].x()) * dt;
-            roll += 0.5 * (stance[k].y() + stance[k - 1].y()) * dt;
+    let mut previous: Option<StanceRate> = None;
+    let mut samples = 0usize;
+    for w in stance {
+        if let Some(p) = previous {
+            pitch += 0.5 * (w.pitch_rad_s + p.pitch_rad_s) * dt;
+            roll += 0.5 * (w.roll_rad_s + p.roll_rad_s) * dt;
         }
-        if k == flat {
+        if w.rotation_rad_s < least {
+            least = w.rotation_rad_s;
             strike = -pitch;
         }
         excursion = excursion.max(-roll);
-        peak_rate = peak_rate.max(-stance[k].y());
+        peak_rate = peak_rate.max(-w.roll_rad_s);
+        previous = Some(w);
+        samples += 1;
     }
-    Some(StanceRotation {
+    (samples >= 2).then(|| StanceRotation {
         strike_angle_deg: strike.to_degrees(),
         pronation_excursion_deg: excursion.to_degrees(),
         peak_pronation_velocity_deg_s: peak_rate.to_degrees(),

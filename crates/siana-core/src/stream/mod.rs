@@ -39,7 +39,7 @@ use crate::dsp::butterworth::FilterKind;
 use crate::error::CoreError;
 use crate::events::cycle::CycleEventSettings;
 use crate::math::Vec3;
-use crate::metrics::running::StrikeType;
+use crate::metrics::running::{self, StanceRate, StanceRotation, StrikeType};
 use crate::metrics::{stride_metrics, MetricSettings, StrideMetrics, Summary};
 use crate::sensor::{SensorFrameSettings, STANDARD_GRAVITY_M_S2};
 use crate::strides::attitude::tilt_from_rest;
@@ -89,20 +89,27 @@ pub struct Slot {
     pub var_m2_s2: f32,
     /// Σ|high-passed calibrated a|, [`BURST_LSB_M_S2`] units (impacts).
     pub burst: u16,
-    /// Windowed RMS angular rate, [`GYRO_LSB_RAD_S`] units (stances).
+    /// Windowed RMS angular rate, [`GYRO_LSB_RAD_S`] units (stances), in
+    /// the low 14 bits ([`RATE_MASK`]: up to 16.4 rad/s, where a stance's
+    /// rate is < 1; faster reads as the most), and the [`STILL_ACC`] and
+    /// [`STANCE_ACC`] flags of the windowed acceleration deviation in the
+    /// top two ([`Slot::pack`]).
     pub gyro_rms: u16,
+    /// ω_y in the strapdown (levelled) frame, [`FINE_LSB_RAD_S`] units:
+    /// the stance's roll (pronation metrics).
+    pub wy: i16,
     /// Strapdown velocity in G, [`V_LSB_M_S`] units.
     pub v: [i16; 3],
     /// Gravity-free vertical acceleration, [`AZ_LSB_M_S2`] units.
     pub az: i16,
-    /// [`STILL_ACC`] and [`STANCE_ACC`] bits of the windowed acceleration deviation.
-    pub flags: u8,
 }
 
 /// Flag: acceleration deviation under `still_acc_m_s2`.
 pub const STILL_ACC: u8 = 1;
 /// Flag: acceleration deviation under `stance_acc_m_s2`.
 pub const STANCE_ACC: u8 = 2;
+/// The rate bits of [`Slot::gyro_rms`].
+pub const RATE_MASK: u16 = (1 << 14) - 1;
 /// Burst quantum, m/s² (u16: up to 655 m/s², 3 axes × 22 g).
 pub const BURST_LSB_M_S2: f32 = 1e-2;
 /// Windowed-rate quantum, rad/s (u16: up to 65 rad/s).
@@ -118,7 +125,24 @@ impl Slot {
         f32::from(self.burst) * BURST_LSB_M_S2
     }
     pub fn gyro_rad_s(&self) -> f32 {
-        f32::from(self.gyro_rms) * GYRO_LSB_RAD_S
+        f32::from(self.gyro_rate()) * GYRO_LSB_RAD_S
+    }
+    /// The windowed rate in [`GYRO_LSB_RAD_S`] units.
+    pub fn gyro_rate(&self) -> u16 {
+        self.gyro_rms & RATE_MASK
+    }
+    /// The [`STILL_ACC`] and [`STANCE_ACC`] flags.
+    pub fn flags(&self) -> u8 {
+        (self.gyro_rms >> 14) as u8
+    }
+    /// [`Slot::gyro_rms`] of a windowed rate (rad/s, clamped to the 14
+    /// bits) and the flags.
+    pub fn pack(rate_rad_s: f32, flags: u8) -> u16 {
+        let rate = quantize(rate_rad_s / GYRO_LSB_RAD_S, 0.0, f32::from(RATE_MASK)) as u16;
+        rate | (u16::from(flags & 3) << 14)
+    }
+    pub fn wy_rad_s(&self) -> f32 {
+        f32::from(self.wy) * FINE_LSB_RAD_S
     }
     pub fn wx_fine_rad_s(&self) -> f32 {
         f32::from(self.wx_fine) * FINE_LSB_RAD_S
@@ -330,6 +354,33 @@ fn fields(m: &StrideMetrics) -> [Option<f64>; MEANS] {
     ]
 }
 
+/// The stance rotation ([`running::stance_rotation_of`]) of the history's
+/// samples `[contact, toe_off]`: the roll rate is the strapdown frame's
+/// ω_y, as the batch's; the pitch rate is the events' 20 Hz ω_x and foot
+/// flat the least windowed rate (the history keeps no raw ω_x or |ω|;
+/// docs/streaming.md measures the difference). `None` once the stance
+/// has left the history.
+fn stance_rotation<const N: usize>(
+    history: &Ring<Slot, N>,
+    contact: u64,
+    toe_off: u64,
+    fs: f64,
+) -> Option<StanceRotation> {
+    if toe_off <= contact || contact < history.oldest() || toe_off >= history.next_index() {
+        return None;
+    }
+    running::stance_rotation_of(
+        (contact..=toe_off)
+            .filter_map(|k| history.get(k))
+            .map(|x| StanceRate {
+                pitch_rad_s: f64::from(x.wx),
+                roll_rad_s: f64::from(x.wy_rad_s()),
+                rotation_rad_s: f64::from(x.gyro_rad_s()),
+            }),
+        fs,
+    )
+}
+
 /// The calibrated maps, `f32`, built once the calibration is known.
 #[derive(Debug, Clone, Copy)]
 struct Maps {
@@ -468,6 +519,9 @@ pub struct StreamAnalyzer<const N: usize = DEFAULT_HISTORY> {
     swings: [Option<Swing>; 4],
     ready: [Option<Ready>; 4],
     summary: RunningSummary,
+    /// The last emitted stride's end and heading (NaN: none), for the
+    /// next one's turning angle.
+    last_heading: Option<(u64, f32)>,
     emitted: u64,
     pushed: u64,
 }
@@ -533,6 +587,7 @@ impl<const N: usize> StreamAnalyzer<N> {
             swings: [None; 4],
             ready: [None; 4],
             summary: RunningSummary::default(),
+            last_heading: None,
             emitted: 0,
             pushed: 0,
         })
@@ -674,10 +729,10 @@ impl<const N: usize> StreamAnalyzer<N> {
             wx_fine: q(wx_fine, FINE_LSB_RAD_S),
             var_m2_s2: step.var_m2_s2,
             burst: u(burst, BURST_LSB_M_S2),
-            gyro_rms: u(gyro_rms, GYRO_LSB_RAD_S),
+            gyro_rms: Slot::pack(gyro_rms, flags),
+            wy: q(gyr_j[1], FINE_LSB_RAD_S),
             v: step.v.map(|c| q(c, V_LSB_M_S)),
             az: q(step.lin[2], AZ_LSB_M_S2),
-            flags,
         });
         let filters = ToeOffFilters {
             coarse: &self.lp,
@@ -782,12 +837,12 @@ impl<const N: usize> StreamAnalyzer<N> {
         };
         let origin = r.origin;
         let dt = (1.0 / self.fs) as f32;
-        let (mut motion, length, trajectory) = match swing {
-            Some(s) => (s.motion, s.length_m, true),
+        let (mut motion, length, heading_rad, trajectory) = match swing {
+            Some(s) => (s.motion, s.length_m, s.heading_rad, true),
             // The stride's own ends are no stance instants: no pivot.
             None => match motion::read_swing(&self.history, st.start, st.end, dt, 0.0) {
-                Some((m, l)) => (m, l, false),
-                None => (StrideMotion::default(), 0.0, false),
+                Some((m, l, h)) => (m, l, h, false),
+                None => (StrideMotion::default(), 0.0, f32::NAN, false),
             },
         };
         motion.vertical_acc_at_start_m_s2 = f64::from(st.az_start_m_s2);
@@ -799,7 +854,7 @@ impl<const N: usize> StreamAnalyzer<N> {
             toe_off: st.toe_off.map(abs),
             left_contact: st.left_contact.map(abs),
         };
-        let metrics = stride_metrics(
+        let mut metrics = stride_metrics(
             self.emitted as usize,
             &segment,
             &motion,
@@ -807,6 +862,21 @@ impl<const N: usize> StreamAnalyzer<N> {
             self.fs,
             &self.settings.metrics,
         );
+        if let Some(r) = st
+            .toe_off
+            .and_then(|toe_off| stance_rotation(&self.history, st.start, toe_off, self.fs))
+        {
+            metrics.set_stance_rotation(&r);
+        }
+        // A turn between consecutive strides (sharing a landing), as the batch.
+        let heading = |h: f32| (!h.is_nan()).then(|| f64::from(h));
+        if let Some((end, previous)) = self.last_heading {
+            if end == st.start {
+                metrics.turning_angle_deg =
+                    running::turning_angle_deg(heading(previous), heading(heading_rad));
+            }
+        }
+        self.last_heading = Some((st.end, heading_rad));
         self.emitted += 1;
         self.summary.add(&metrics);
         let out = Ready {

@@ -31,6 +31,7 @@
 
 use crate::sensor::STANDARD_GRAVITY_M_S2;
 use crate::strides::integration::StrideMotion;
+use crate::strides::readout::MIN_HEADING_LENGTH_M;
 use crate::strides::stance::StanceSettings;
 
 use super::fixed::{add, cross, dot, norm, scale, sub, Ring, Q, V3};
@@ -63,6 +64,11 @@ pub struct Swing {
     pub instants: (u64, u64),
     pub motion: StrideMotion,
     pub length_m: f64,
+    /// The direction of its horizontal displacement in the strapdown
+    /// frame, rad from +X counter-clockwise; NaN under
+    /// [`MIN_HEADING_LENGTH_M`] (turning on the spot), as the batch's
+    /// readout.
+    pub heading_rad: f32,
 }
 
 #[derive(Debug, Clone)]
@@ -205,7 +211,7 @@ impl Strapdown {
         let s = &self.stance;
         let from = from.max(ring.oldest());
         let still =
-            |x: &Slot| f64::from(x.gyro_rad_s()) < s.still_gyro_rad_s && x.flags & STILL_ACC != 0;
+            |x: &Slot| f64::from(x.gyro_rad_s()) < s.still_gyro_rad_s && x.flags() & STILL_ACC != 0;
         let slot = |k: u64| ring.get(k).copied();
         let first = (from..end).find(|&k| slot(k).is_some_and(|x| still(&x)));
         if let Some(first) = first {
@@ -222,16 +228,17 @@ impl Strapdown {
         if any_still {
             return None;
         }
-        let ok =
-            |x: &Slot| f64::from(x.gyro_rad_s()) < s.stance_gyro_rad_s && x.flags & STANCE_ACC != 0;
+        let ok = |x: &Slot| {
+            f64::from(x.gyro_rad_s()) < s.stance_gyro_rad_s && x.flags() & STANCE_ACC != 0
+        };
         let m = (from..end)
             .filter(|&k| slot(k).is_some_and(|x| ok(&x)))
             .min_by(|&a, &b| {
-                let g = |k: u64| ring.get(k).map_or(u16::MAX, |x| x.gyro_rms);
+                let g = |k: u64| ring.get(k).map_or(u16::MAX, |x| x.gyro_rate());
                 g(a).cmp(&g(b))
             })?;
         let limit = ring.get(m)?.gyro_rad_s() * s.stance_spread as f32;
-        let spread = |x: &Slot| x.gyro_rad_s() <= limit && x.flags & STANCE_ACC != 0;
+        let spread = |x: &Slot| x.gyro_rad_s() <= limit && x.flags() & STANCE_ACC != 0;
         let mut lo = m;
         while lo > from && slot(lo - 1).is_some_and(|x| spread(&x)) {
             lo -= 1;
@@ -270,11 +277,12 @@ impl Strapdown {
                     self.dt,
                     self.pivot_height_m,
                 );
-                read.map(|(motion, length_m)| Swing {
+                read.map(|(motion, length_m, heading_rad)| Swing {
                     gap: (a.end, stance.start),
                     instants: (a.instant, stance.instant),
                     motion,
                     length_m,
+                    heading_rad,
                 })
             });
             self.previous = Some(stance);
@@ -393,7 +401,7 @@ pub fn read_swing<const N: usize>(
     b: u64,
     dt: f32,
     pivot_height_m: f32,
-) -> Option<(StrideMotion, f64)> {
+) -> Option<(StrideMotion, f64, f32)> {
     if b < a {
         return None;
     }
@@ -474,7 +482,14 @@ pub fn read_swing<const N: usize>(
         vertical_acc_at_start_m_s2: 0.0,
         vertical_acc_at_toe_off_m_s2: None,
     };
-    Some((motion, f64::from(length)))
+    // The heading of the de-drifted displacement (the pivot's part lies
+    // along it).
+    let heading_rad = if f64::from(length) >= MIN_HEADING_LENGTH_M && drift_length > 0.0 {
+        libm::atan2f(p[1], p[0])
+    } else {
+        f32::NAN
+    };
+    Some((motion, f64::from(length), heading_rad))
 }
 
 #[cfg(test)]
@@ -499,14 +514,16 @@ mod tests {
             });
         }
         let dt = 0.0025;
-        let (m, length) = read_swing(&ring, 10, 50, dt, 0.065).unwrap();
+        let (m, length, _) = read_swing(&ring, 10, 50, dt, 0.065).unwrap();
         // 0.065 m × 1.5 rad/s × 40 samples × 2.5 ms = 9.75 mm (f32: ~1e-7 relative).
         assert!((length - 0.00975).abs() < 1e-6, "{length}");
         assert!((m.end_forward_velocity_m_s - 0.0975).abs() < 1e-5, "{m:?}");
         assert!((m.max_forward_velocity_m_s - 0.13).abs() < 1e-5, "{m:?}");
         assert!((m.min_forward_velocity_m_s - 0.065).abs() < 1e-5, "{m:?}");
         // No pivot: nothing moved.
-        let (_, still) = read_swing(&ring, 10, 50, dt, 0.0).unwrap();
+        let (_, still, heading) = read_swing(&ring, 10, 50, dt, 0.0).unwrap();
         assert_eq!(still, 0.0);
+        // Nothing moved: no heading.
+        assert!(heading.is_nan());
     }
 }
