@@ -11,7 +11,7 @@ use std::path::Path;
 use common::stream::{batch, load, mean, quantile, simulator_suite, stream};
 use siana_core::metrics::StrideMetrics;
 use siana_core::sensor::SensorFrameSettings;
-use siana_core::stream::StreamStride;
+use siana_core::stream::{StreamStride, DEFAULT_HISTORY};
 use siana_lab::data::{data_dir_or_skip, pyshoe_reference, pyshoe_trials};
 
 /// Pairs of (batch, stream) strides whose landings are within `tol_s`.
@@ -57,8 +57,10 @@ struct Agreement {
     same_type: Vec<bool>,
     /// Turning angle of the pairs where both have one, deg.
     turning: Vec<f64>,
-    /// Pairs with a stance rotation on one side only.
+    /// Pairs with a stance rotation on one side only, and of those, with a
+    /// toe-off on both sides (the stance had left the stream's history).
     rotation_one_sided: usize,
+    rotation_lost: usize,
     /// Emission time after the stride's end minus (stride time + 0.5 s),
     /// for strides emitted before the end of input.
     latency_excess: Vec<f64>,
@@ -108,7 +110,23 @@ impl Agreement {
                         .extend(d(|x| x.peak_pronation_velocity_deg_s));
                     self.same_type.push(m.strike_type == y.strike_type);
                 }
-                (Some(_), None) | (None, Some(_)) => self.rotation_one_sided += 1,
+                (Some(_), None) | (None, Some(_)) => {
+                    self.rotation_one_sided += 1;
+                    // A toe-off on both sides but a stance rotation on one:
+                    // the stance left the stream's history.
+                    if m.stance_time_s.is_some() && y.stance_time_s.is_some() {
+                        // Only because of the history bound: the stance began
+                        // more than the history's length before the stride
+                        // was emitted (a stop, a long stance).
+                        let age_s = x.emitted_at as f64 / fs - y.start_s;
+                        assert!(
+                            age_s > DEFAULT_HISTORY as f64 / fs,
+                            "{name}: stride at {} s lost its stance rotation {age_s} s after its landing",
+                            y.start_s
+                        );
+                        self.rotation_lost += 1;
+                    }
+                }
                 _ => {}
             }
             if let (Some(a), Some(c)) = (m.turning_angle_deg, y.turning_angle_deg) {
@@ -130,7 +148,7 @@ impl Agreement {
             "ROTATION {what}: same stance {} pairs: |Δ strike angle| median {:.2}° p95 {:.2}° max {:.2}°, \
              strike type the same {same} of {} ({:.1} %); |Δ pronation excursion| p95 {:.2}° max {:.2}°; \
              |Δ peak pronation velocity| p95 {:.1} °/s max {:.1} °/s; turning both {} |Δ| median {:.2}° p95 {:.2}°; \
-             rotation on one side only {}",
+             rotation on one side only {} (with toe-offs on both: {})",
             self.strike.len(),
             quantile(&self.strike, 0.5),
             quantile(&self.strike, 0.95),
@@ -145,6 +163,7 @@ impl Agreement {
             quantile(&self.turning, 0.5),
             quantile(&self.turning, 0.95),
             self.rotation_one_sided,
+            self.rotation_lost,
         );
     }
 
@@ -302,18 +321,25 @@ fn stream_agrees_with_batch_on_the_shared_recordings() {
     }
     // Turning: both read the heading of each stride's displacement, from
     // different trajectories (strapdown pinned at the mid-stances against
-    // the smoothed ESKF): a few degrees after turns.
+    // the smoothed ESKF), so the stride-length differences above turn into
+    // heading differences; bounds: the measured values with a margin.
     assert!(quantile(&walking.turning, 0.5) <= 1.5);
     assert!(quantile(&walking.turning, 0.95) <= 6.0);
     assert!(quantile(&gaitmap.turning, 0.95) <= 3.0);
 }
 
-/// The stance rotation of a stance both read: pronation from the same ω_y
+/// The stance rotation of a stance both read. Pronation: the same ω_y
 /// samples (the stream's 2 mrad/s quantum = 0.11 °/s, its identity K_ω
-/// against the batch's fitted one, ≲ 1 % of a 500 °/s peak); the strike
-/// angle from the events' 20 Hz ω_x instead of the raw rate, which
-/// spreads the slap's rotation over ±12 ms (one 20 Hz half-period):
-/// ≈ 3° at a typical 5 rad/s slap, up to ≈ 7° at 10 rad/s.
+/// against the batch's fitted one, ≲ 1 % of a 500 °/s peak). Strike
+/// angle: the stream integrates the events' 20 Hz ω_x, in the calibrated
+/// sensor frame (not levelled), where the batch integrates the raw
+/// levelled rate; the low-pass spreads the slap's rotation over ±12 ms
+/// (one 20 Hz half-period), ≈ 3° at a 5 rad/s slap, ≈ 7° at 10 rad/s.
+/// The bounds are the values measured at this commit (docs/streaming.md)
+/// with a margin of about 10 %, the mechanism saying why they are not 0.
+/// A stance whose samples left the stream's history loses its metrics
+/// (checked where counted: only stances that began more than the history
+/// before their stride was emitted, i.e. stops).
 fn stance_rotation_agrees(a: &Agreement) {
     assert!(a.strike.len() >= 40, "{} same-stance pairs", a.strike.len());
     assert!(quantile(&a.strike, 0.5) <= 2.0);
@@ -377,5 +403,48 @@ fn stream_agrees_with_batch_on_the_simulator() {
     assert!(quantile(&agreement.strike, 1.0) <= 1.0);
     assert!(agreement.same_type.iter().all(|&x| x));
     assert!(quantile(&agreement.excursion, 1.0) <= 0.1);
-    assert!(quantile(&agreement.turning, 0.95) <= 0.5);
+    assert_eq!(agreement.rotation_one_sided, 0);
+}
+
+/// A 90° left turn over three strides of a 1.5 m/s walk: the stream's
+/// turning angles are the batch's stride by stride and sum to the turn
+/// (the batch's own test, `siana-lab/tests/running_metrics.rs`: 5° is the
+/// stride heading's noise bound).
+#[test]
+fn the_stream_reads_a_simulated_turn_as_the_batch() {
+    use siana_lab::sim::{simulate, SimulationSettings, Turn};
+    let rec = simulate(&SimulationSettings {
+        speed_m_s: 1.5,
+        strides: 20,
+        turns: vec![Turn {
+            first_stride: 8,
+            strides: 3,
+            angle_deg: 90.0,
+        }],
+        ..Default::default()
+    })
+    .unwrap();
+    let (s, summary) = stream(&rec.series);
+    let b = batch(&rec.series).unwrap();
+    let total = summary.total_turning_angle_deg.unwrap();
+    assert!((total - 90.0).abs() < 5.0, "{total}");
+    let pairs = pair(&b.strides, &s, 0.1);
+    assert!(pairs.len() + 1 >= b.strides.len());
+    let mut compared = 0;
+    for (m, x) in pairs {
+        if let (Some(a), Some(c)) = (m.turning_angle_deg, x.metrics.turning_angle_deg) {
+            assert!(
+                (a - c).abs() < 1.0,
+                "stride at {} s: batch {a}°, stream {c}°",
+                m.start_s
+            );
+            compared += 1;
+        }
+    }
+    // Every stride but the first has a turn on both sides.
+    assert!(
+        compared + 2 >= b.strides.len(),
+        "{compared} of {}",
+        b.strides.len()
+    );
 }

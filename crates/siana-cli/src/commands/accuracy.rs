@@ -164,27 +164,36 @@ fn targets(
                 Some(_) => Some(input::load(&trial.path, &trial.frame)?),
                 None => None,
             };
+            let held = match (&track, &series) {
+                (Some(track), Some(series)) => held_strides(trial, series, track),
+                _ => Vec::new(),
+            };
+            let unheld = |i: usize| !held.get(i).copied().unwrap_or(false);
             if let (Some(track), Some(series)) = (&track, &series) {
                 let settings = PipelineSettings::for_method(method);
                 match aligned_strides(trial, series, track, &settings)? {
                     Ok(aligned) => {
                         out.alignments.push((dataset, aligned.alignment));
                         let r = &trial.reference.strides;
-                        // Per reference stride, matched or not: both read
-                        // the reference's own instants.
+                        // Per reference stride without a VICON hold,
+                        // matched or not: both read the reference's own
+                        // instants.
                         for (values, sink) in [
-                            (&aligned.window_speed_m_s, &mut out.window_speed),
-                            (&aligned.recut_speed_m_s, &mut out.recut_speed),
+                            (&aligned.speeds.window_m_s, &mut out.window_speed),
+                            (&aligned.speeds.recut_m_s, &mut out.recut_speed),
                         ] {
-                            sink.extend(r.iter().zip(values).filter_map(|(s, v)| {
-                                Some((
-                                    dataset,
-                                    PairedValue {
-                                        detected: (*v)?,
-                                        reference: s.record.mean_speed_m_s?,
-                                    },
-                                ))
-                            }));
+                            sink.extend(r.iter().zip(values).enumerate().filter_map(
+                                |(i, (s, v))| {
+                                    unheld(i).then_some(())?;
+                                    Some((
+                                        dataset,
+                                        PairedValue {
+                                            detected: (*v)?,
+                                            reference: s.record.mean_speed_m_s?,
+                                        },
+                                    ))
+                                },
+                            ));
                         }
                         for (metric, sink, value) in [
                             (
@@ -213,11 +222,6 @@ fn targets(
                     Err(why) => out.alignment_skipped.push(format!("{}: {why}", trial.name)),
                 }
             }
-            let held = match (&track, &series) {
-                (Some(track), Some(series)) => held_strides(trial, series, track),
-                _ => Vec::new(),
-            };
-            let unheld = |i: usize| !held.get(i).copied().unwrap_or(false);
             out.unheld_length.extend(
                 pairs_where(
                     &evaluation,
@@ -307,15 +311,10 @@ struct Aligned {
     max_height_m: Vec<Option<f64>>,
     /// Change of the horizontal stride length, m ([`lever::length_changes`]).
     length_change_m: Vec<Option<f64>>,
-    /// The trajectory's mean horizontal speed over the reference stride's
-    /// own `[start_s, end_s]`, m/s: the analysis read at the reference's
-    /// instants, as the data README measures gaitmap's Kalman filter.
-    window_speed_m_s: Vec<Option<f64>>,
-    /// The reference's own mean speed with each end moved from its still
-    /// period's centre to the track's slowest instant in it (gaitmap's
-    /// mid-stance), m/s: how much the quantity depends on where in the
-    /// stance a stride is cut.
-    recut_speed_m_s: Vec<Option<f64>>,
+    /// Per reference stride: the trajectory's mean speed over the
+    /// reference's own instants, and the reference's recut at VICON's
+    /// slowest instants ([`lever::speed_checks`]).
+    speeds: lever::SpeedChecks,
 }
 
 /// The lever-arm fit of a PyShoe track and, per reference stride, the max
@@ -382,40 +381,29 @@ fn aligned_strides(
         .map(|(i, &(start, end))| lever::max_height_m(&moved[i % 2].0, fs, start, end))
         .collect();
     let length_change_m = (0..spans.len()).map(|i| moved[i % 2].1[i]).collect();
-    let position = |t: f64| {
-        let k = (t * fs).round();
-        (k >= 0.0)
-            .then(|| kinematics.position_m.get(k as usize))
-            .flatten()
-    };
-    let window_speed_m_s = spans
-        .iter()
-        .map(|&(start, end)| {
-            let d = *position(end)? - *position(start)?;
-            Some(d.x().hypot(d.y()) / (end - start))
-        })
-        .collect();
-    let speed = lever::track_speed(positions, fs);
-    let recut_speed_m_s = strides
+    let still: Vec<lever::StillStride> = strides
         .iter()
         .enumerate()
         .map(|(i, s)| {
-            let speed = speed.as_ref()?;
-            let (still_end, next_still_start) = trial.reference.still_edges(i)?;
-            let (start, end) = (s.record.start_s, s.record.end_s);
-            // The still periods are centred on the stride's ends.
-            let a = lever::slowest_instant(speed, fs, 2.0 * start - still_end, still_end)?;
-            let b =
-                lever::slowest_instant(speed, fs, next_still_start, 2.0 * end - next_still_start)?;
-            (b > a).then(|| s.record.stride_length_m.map(|l| l / (b - a)))?
+            // A stride without still edges reads NaN: no recut speed.
+            let (still_end_s, next_still_start_s) = trial
+                .reference
+                .still_edges(i)
+                .unwrap_or((f64::NAN, f64::NAN));
+            lever::StillStride {
+                start_s: s.record.start_s,
+                end_s: s.record.end_s,
+                still_end_s,
+                next_still_start_s,
+            }
         })
         .collect();
+    let speeds = lever::speed_checks(positions, &kinematics.position_m, fs, &still);
     Ok(Ok(Aligned {
         alignment,
         max_height_m,
         length_change_m,
-        window_speed_m_s,
-        recut_speed_m_s,
+        speeds,
     }))
 }
 

@@ -90,8 +90,9 @@ pub struct Slot {
     /// Σ|high-passed calibrated a|, [`BURST_LSB_M_S2`] units (impacts).
     pub burst: u16,
     /// Windowed RMS angular rate, [`GYRO_LSB_RAD_S`] units (stances), in
-    /// the low 14 bits ([`RATE_MASK`]: up to 16.4 rad/s, where a stance's
-    /// rate is < 1; faster reads as the most), and the [`STILL_ACC`] and
+    /// the low 14 bits ([`RATE_MASK`]: up to 16.4 rad/s, where the stance
+    /// rules read below `stance_gyro_rad_s` = 2.5 and its spread; faster
+    /// reads as the most), and the [`STILL_ACC`] and
     /// [`STANCE_ACC`] flags of the windowed acceleration deviation in the
     /// top two ([`Slot::pack`]).
     pub gyro_rms: u16,
@@ -112,9 +113,9 @@ pub const STANCE_ACC: u8 = 2;
 pub const RATE_MASK: u16 = (1 << 14) - 1;
 /// Burst quantum, m/s² (u16: up to 655 m/s², 3 axes × 22 g).
 pub const BURST_LSB_M_S2: f32 = 1e-2;
-/// Windowed-rate quantum, rad/s (u16: up to 65 rad/s).
+/// Windowed-rate quantum, rad/s (14 bits of a u16: up to 16.4 rad/s).
 pub const GYRO_LSB_RAD_S: f32 = 1e-3;
-/// Quantum of the toe-off's ω_x, rad/s (i16: ±65 rad/s, past a 3,000 °/s
+/// Quantum of the toe-off's ω_x and of ω_y, rad/s (i16: ±65 rad/s, past a 3,000 °/s
 /// gyroscope). Only its minimum's position is read: one sample from a
 /// push-off trough (depth ≳ 3 rad/s, width ≲ 0.1 s, curvature ≳ 8·3/0.1²
 /// rad/s³) the signal is ≳ 7 mrad/s higher at 400 Hz, more than 2 quanta.
@@ -519,9 +520,10 @@ pub struct StreamAnalyzer<const N: usize = DEFAULT_HISTORY> {
     swings: [Option<Swing>; 4],
     ready: [Option<Ready>; 4],
     summary: RunningSummary,
-    /// The last emitted stride's end and heading (NaN: none), for the
-    /// next one's turning angle.
-    last_heading: Option<(u64, f32)>,
+    /// The last emitted stride's end (`u64::MAX`: none yet) and heading
+    /// (NaN: none), for the next one's turning angle.
+    last_end: u64,
+    last_heading: f32,
     emitted: u64,
     pushed: u64,
 }
@@ -587,7 +589,8 @@ impl<const N: usize> StreamAnalyzer<N> {
             swings: [None; 4],
             ready: [None; 4],
             summary: RunningSummary::default(),
-            last_heading: None,
+            last_end: u64::MAX,
+            last_heading: f32::NAN,
             emitted: 0,
             pushed: 0,
         })
@@ -870,13 +873,12 @@ impl<const N: usize> StreamAnalyzer<N> {
         }
         // A turn between consecutive strides (sharing a landing), as the batch.
         let heading = |h: f32| (!h.is_nan()).then(|| f64::from(h));
-        if let Some((end, previous)) = self.last_heading {
-            if end == st.start {
-                metrics.turning_angle_deg =
-                    running::turning_angle_deg(heading(previous), heading(heading_rad));
-            }
+        if self.last_end == st.start {
+            metrics.turning_angle_deg =
+                running::turning_angle_deg(heading(self.last_heading), heading(heading_rad));
         }
-        self.last_heading = Some((st.end, heading_rad));
+        self.last_end = st.end;
+        self.last_heading = heading_rad;
         self.emitted += 1;
         self.summary.add(&metrics);
         let out = Ready {
@@ -969,5 +971,34 @@ impl<const N: usize> StreamAnalyzer<N> {
             }
         }
         self.current_summary()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_history_slot_is_24_bytes_and_packs_its_rate_with_the_flags() {
+        // The state budget (32 KiB, docs/streaming.md) counts 24 bytes a slot.
+        assert_eq!(core::mem::size_of::<Slot>(), 24);
+        for flags in [0, STILL_ACC, STANCE_ACC, STILL_ACC | STANCE_ACC] {
+            let slot = Slot {
+                gyro_rms: Slot::pack(1.2345, flags),
+                ..Slot::default()
+            };
+            assert_eq!(slot.flags(), flags);
+            assert_eq!(slot.gyro_rate(), 1235);
+            assert!((slot.gyro_rad_s() - 1.235).abs() < 1e-6);
+            // Faster than 14 bits hold reads as the most, flags intact;
+            // negative and NaN as zero.
+            let fast = Slot {
+                gyro_rms: Slot::pack(40.0, flags),
+                ..Slot::default()
+            };
+            assert_eq!((fast.gyro_rate(), fast.flags()), (RATE_MASK, flags));
+            assert_eq!(Slot::pack(-1.0, flags) & RATE_MASK, 0);
+            assert_eq!(Slot::pack(f32::NAN, flags) & RATE_MASK, 0);
+        }
     }
 }

@@ -482,10 +482,16 @@ pub fn read_swing<const N: usize>(
         vertical_acc_at_start_m_s2: 0.0,
         vertical_acc_at_toe_off_m_s2: None,
     };
-    // The heading of the de-drifted displacement (the pivot's part lies
-    // along it).
+    // The heading of the displacement: the de-drifted one, turned round
+    // if the pivot's part along it outweighs it backward (the length took
+    // the absolute value).
     let heading_rad = if f64::from(length) >= MIN_HEADING_LENGTH_M && drift_length > 0.0 {
-        libm::atan2f(p[1], p[0])
+        let sign = if drift_length + pivot_m < 0.0 {
+            -1.0
+        } else {
+            1.0
+        };
+        libm::atan2f(sign * p[1], sign * p[0])
     } else {
         f32::NAN
     };
@@ -525,5 +531,26 @@ mod tests {
         assert_eq!(still, 0.0);
         // Nothing moved: no heading.
         assert!(heading.is_nan());
+    }
+
+    /// A foot moving at 1 m/s along (−1, 1)/√2 for a second reads that
+    /// heading, 135° counter-clockwise from +X.
+    #[test]
+    fn a_swing_reads_the_heading_of_its_displacement() {
+        let mut ring: Ring<Slot, 512> = Ring::new(Slot::default());
+        let c = (1.0 / core::f32::consts::SQRT_2 / V_LSB_M_S) as i16;
+        for k in 0..500 {
+            let moving = (50..450).contains(&k);
+            ring.push(Slot {
+                v: if moving { [-c, c, 0] } else { [0; 3] },
+                ..Slot::default()
+            });
+        }
+        let (_, length, heading) = read_swing(&ring, 10, 490, 0.0025, 0.0).unwrap();
+        assert!((length - 1.0).abs() < 0.01, "{length}");
+        assert!(
+            (heading - 0.75 * core::f32::consts::PI).abs() < 1e-3,
+            "{heading}"
+        );
     }
 }

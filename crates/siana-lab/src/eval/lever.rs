@@ -391,35 +391,106 @@ pub fn max_height_m(height_m: &[f64], fs: f64, start_s: f64, end_s: f64) -> Opti
         .try_fold(f64::NEG_INFINITY, |m, h| h.is_finite().then(|| m.max(h)))
 }
 
-/// The speed of the cleaned, low-passed track ([`cleaned`]: spikes and
-/// held samples interpolated, 10 Hz zero-phase low-pass), m/s per sample,
-/// from central differences (one-sided at the ends). `None` when the
-/// track has fewer than 2 usable samples.
-pub fn track_speed(positions_m: &[[f64; 3]], fs: f64) -> Option<Vec<f64>> {
-    let (axes, _) = cleaned(positions_m, fs)?;
+/// The speed of cleaned, low-passed track axes ([`cleaned`]), m/s per
+/// sample, from central differences (one-sided at the ends).
+fn speed_of(axes: &[Vec<f64>; 3], fs: f64) -> Vec<f64> {
     let n = axes[0].len();
     let rate = |x: &[f64], k: usize| {
-        let (a, b) = (k.saturating_sub(1), (k + 1).min(n - 1));
+        let (a, b) = (k.saturating_sub(1), (k + 1).min(n.saturating_sub(1)));
         (x[b] - x[a]) * fs / (b - a).max(1) as f64
     };
-    Some(
-        (0..n)
-            .map(|k| axes.iter().map(|x| rate(x, k).powi(2)).sum::<f64>().sqrt())
-            .collect(),
-    )
+    (0..n)
+        .map(|k| axes.iter().map(|x| rate(x, k).powi(2)).sum::<f64>().sqrt())
+        .collect()
 }
 
-/// The instant of the lowest `speed` (sampled at `fs` from 0 s) within
-/// `[lo_s, hi_s]`, s: gaitmap's mid-stance (its minimum-velocity
-/// definition), where PyShoe's reference takes the still period's centre.
-/// The first among equals; `None` when no sample lies in the interval.
-pub fn slowest_instant(speed: &[f64], fs: f64, lo_s: f64, hi_s: f64) -> Option<f64> {
-    let a = (lo_s * fs).ceil().max(0.0) as usize;
-    let b = ((hi_s * fs).floor().max(-1.0) + 1.0) as usize;
-    (a..b.min(speed.len()))
+/// The sample of time `t_s` at `fs` from 0 s, rounded (sample instants
+/// written with 3 decimals are not exact multiples of 1/fs).
+fn sample_at(t_s: f64, fs: f64) -> Option<usize> {
+    let k = (t_s * fs).round();
+    (k >= 0.0 && k.is_finite()).then_some(k as usize)
+}
+
+/// The first sample of the lowest `speed` within `[lo_s, hi_s]` (the
+/// ends rounded to samples): gaitmap's mid-stance (its minimum-velocity
+/// definition), where PyShoe's reference takes the still period's
+/// centre. `None` when no finite sample lies in the interval.
+pub fn slowest_sample(speed: &[f64], fs: f64, lo_s: f64, hi_s: f64) -> Option<usize> {
+    let a = sample_at(lo_s, fs)?;
+    let b = sample_at(hi_s, fs)?.min(speed.len().checked_sub(1)?);
+    (a..=b)
         .filter(|&k| speed[k].is_finite())
         .min_by(|&x, &y| speed[x].total_cmp(&speed[y]).then(x.cmp(&y)))
-        .map(|k| k as f64 / fs)
+}
+
+/// One reference stride for [`speed_checks`]: its instants (the centres
+/// of the still periods it starts and ends in) and the two still-period
+/// edges inside it (the end of the first, the start of the second), s.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StillStride {
+    pub start_s: f64,
+    pub end_s: f64,
+    pub still_end_s: f64,
+    pub next_still_start_s: f64,
+}
+
+/// Per reference stride, two mean speeds the reference's own
+/// `mean_speed_m_s` can be compared with (m/s; `None` outside the data):
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct SpeedChecks {
+    /// The analysis's trajectory `position_m` (sampled at the recording's
+    /// instants) read at the stride's own instants: its horizontal
+    /// displacement over the stride's time. The analysis over exactly
+    /// the reference's interval, free of where each side cuts a stance.
+    pub window_m_s: Vec<Option<f64>>,
+    /// The reference against itself: the cleaned track's horizontal
+    /// displacement between the slowest instants of the stride's two still
+    /// periods, over the time between them. How much the per-stride speed
+    /// depends on the cutting convention alone.
+    pub recut_m_s: Vec<Option<f64>>,
+}
+
+/// [`SpeedChecks`] of `strides` from the VICON track `track_m` and the
+/// analysis's positions, both sampled at `fs` from 0 s.
+pub fn speed_checks(
+    track_m: &[[f64; 3]],
+    position_m: &[Vec3],
+    fs: f64,
+    strides: &[StillStride],
+) -> SpeedChecks {
+    let horizontal = |dx: f64, dy: f64, dt: f64| (dt > 0.0).then(|| dx.hypot(dy) / dt);
+    let window_m_s = strides
+        .iter()
+        .map(|s| {
+            let (a, b) = (sample_at(s.start_s, fs)?, sample_at(s.end_s, fs)?);
+            let d = *position_m.get(b)? - *position_m.get(a)?;
+            horizontal(d.x(), d.y(), s.end_s - s.start_s)
+        })
+        .collect();
+    let cleaned = cleaned(track_m, fs).map(|(axes, _)| {
+        let speed = speed_of(&axes, fs);
+        (axes, speed)
+    });
+    let recut_m_s = strides
+        .iter()
+        .map(|s| {
+            let (axes, speed) = cleaned.as_ref()?;
+            // The still periods are centred on the stride's instants.
+            let a = slowest_sample(speed, fs, 2.0 * s.start_s - s.still_end_s, s.still_end_s)?;
+            let b = slowest_sample(
+                speed,
+                fs,
+                s.next_still_start_s,
+                2.0 * s.end_s - s.next_still_start_s,
+            )?;
+            let dt = (b as f64 - a as f64) / fs;
+            horizontal(axes[0][b] - axes[0][a], axes[1][b] - axes[1][a], dt)
+        })
+        .collect();
+    SpeedChecks {
+        window_m_s,
+        recut_m_s,
+    }
 }
 
 /// One stride's horizontal displacements: the track's (its frame), the
@@ -712,34 +783,67 @@ mod tests {
     }
 
     #[test]
-    fn the_track_speed_is_the_cleaned_tracks_and_its_slowest_instant_is_found() {
+    fn speed_checks_read_the_trajectory_and_the_cleaned_track_at_their_instants() {
         let fs = 200.0;
-        // A foot moving along x at 1.5 m/s, pausing (still) over 4–6 s,
-        // with a spike and a held stretch in the moving part.
-        let x = |t: f64| 1.5 * t.min(4.0) + 1.5 * (t - 6.0).max(0.0);
-        let mut track: Vec<[f64; 3]> = (0..2000).map(|k| [x(k as f64 / fs), 0.0, 0.1]).collect();
-        track[300][0] += 0.4;
-        for k in 1500..1520 {
-            track[k] = track[1499];
-        }
-        let v = track_speed(&track, fs).expect("speed");
-        assert_eq!(v.len(), track.len());
-        // Away from the pause's edges (the 10 Hz low-pass spreads them over
-        // ≈ 0.1 s) the speed is the foot's, spike and hold included.
-        for (k, &vk) in v.iter().enumerate().skip(40).take(1900) {
-            let t = k as f64 / fs;
-            let truth = if (4.0..6.0).contains(&t) { 0.0 } else { 1.5 };
-            if (t - 4.0).abs() > 0.15 && (t - 6.0).abs() > 0.15 {
-                assert!((vk - truth).abs() < 0.02, "{t} s: {vk}");
+        // A foot creeping over [0, 1) s (speed 0.02·|t − 0.3| m/s, slowest
+        // at 0.3 s), swinging along x over [1, 2) s, creeping over [2, 3) s
+        // (slowest at 2.7 s); 1.5 m between the slowest instants.
+        let creep = |t: f64, c: f64| 0.01 * (t - c) * (t - c);
+        let x1 = creep(1.0, 0.3);
+        let x = |t: f64| {
+            if t < 1.0 {
+                creep(t, 0.3)
+            } else if t < 2.0 {
+                x1 + 1.5 * (t - 1.0)
+            } else {
+                1.5 + x1 + creep(t, 2.7) - creep(2.0, 2.7)
             }
+        };
+        let n = 600;
+        let mut track: Vec<[f64; 3]> = (0..n).map(|k| [x(k as f64 / fs), 0.0, 0.1]).collect();
+        // A spike and a held stretch in the swing: cleaned away.
+        track[300][0] += 0.4;
+        for k in 320..340 {
+            track[k] = track[319];
         }
-        // The slowest instant of a V-shaped speed is its vertex; outside
-        // the record there is none.
+        // The analysis's trajectory: 1.53 m along y from 0.5 to 2.5 s.
+        let position: Vec<Vec3> = (0..n)
+            .map(|k| Vec3::new(0.0, 1.53 * ((k as f64 / fs - 1.0).clamp(0.0, 1.0)), 0.0))
+            .collect();
+        // Reference instants at the still periods' centres, 3-decimal.
+        let stride = StillStride {
+            start_s: 0.5,
+            end_s: 2.5,
+            still_end_s: 0.95,
+            next_still_start_s: 2.05,
+        };
+        let c = speed_checks(&track, &position, fs, &[stride]);
+        // 1.53 m over 2 s.
+        let w = c.window_m_s[0].expect("window");
+        assert!((w - 0.765).abs() < 1e-12, "{w}");
+        // The track's 1.5 m between its slowest instants (0.3 and 2.7 s,
+        // to a sample or two after the low-pass), over those 2.4 s.
+        let r = c.recut_m_s[0].expect("recut");
+        assert!((r - 1.5 / 2.4).abs() < 0.002, "{r}");
+        // Outside the data: none.
+        let late = StillStride {
+            start_s: 2.5,
+            end_s: 4.5,
+            still_end_s: 2.9,
+            next_still_start_s: 4.1,
+        };
+        let c = speed_checks(&track, &position, fs, &[late]);
+        assert_eq!(c.window_m_s[0], None);
+        assert_eq!(c.recut_m_s[0], None);
+        // The slowest sample of a V-shaped speed is its vertex, ends
+        // included after rounding; an empty or outside interval has none.
         let vee: Vec<f64> = (0..100).map(|k| (k as f64 - 63.0).abs()).collect();
-        assert_eq!(slowest_instant(&vee, 100.0, 0.2, 0.9), Some(0.63));
-        assert_eq!(slowest_instant(&vee, 100.0, 0.2, 0.5), Some(0.5));
-        assert_eq!(slowest_instant(&vee, 100.0, 1.5, 2.0), None);
-        assert_eq!(slowest_instant(&vee, 100.0, 0.8, 0.7), None);
+        assert_eq!(slowest_sample(&vee, 100.0, 0.2, 0.9), Some(63));
+        assert_eq!(slowest_sample(&vee, 100.0, 0.2, 0.5), Some(50));
+        // 0.57·100 is 56.99999…: the end is sample 57 all the same.
+        assert_eq!(slowest_sample(&vee, 100.0, 0.2, 0.57), Some(57));
+        assert_eq!(slowest_sample(&vee, 100.0, 0.8, 0.7), None);
+        assert_eq!(slowest_sample(&vee, 100.0, 1.5, 2.0), None);
     }
 
     #[test]

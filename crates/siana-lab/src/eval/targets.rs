@@ -201,12 +201,13 @@ pub struct TargetInputs {
     pub non_gait: Vec<NonGaitTrial>,
     /// [`unsplit_mean_speed_pairs`] per PyShoe dataset (a diagnostic row).
     pub unsplit_speed: Vec<(Dataset, PairedValue)>,
-    /// Per PyShoe reference stride: the trajectory's mean speed over the
-    /// reference's own instants against the reference's (diagnostic).
+    /// Per PyShoe reference stride without a VICON hold: the trajectory's
+    /// mean speed over the reference's own instants against the
+    /// reference's (diagnostic, [`super::lever::speed_checks`]).
     pub window_speed: Vec<(Dataset, PairedValue)>,
-    /// Per PyShoe reference stride: its mean speed cut at the track's
-    /// slowest instants instead of the still centres, against the
-    /// reference's (diagnostic: the reference against itself).
+    /// The same strides: the track's mean speed cut at its slowest instants
+    /// instead of the still centres, against the reference's (diagnostic:
+    /// the reference against itself).
     pub recut_speed: Vec<(Dataset, PairedValue)>,
     /// Stride-length pairs of the PyShoe reference strides without a VICON
     /// hold ([`vicon_holds`]), per dataset (diagnostic rows).
@@ -393,11 +394,11 @@ pub fn render_targets(inputs: &TargetInputs) -> String {
             for (pairs, what) in [
                 (
                     &inputs.window_speed,
-                    "(diagnostic) mean speed RMSE over the reference's own stride instants (the trajectory read there, every reference stride)",
+                    "(diagnostic) mean speed RMSE over the reference's own stride instants (the trajectory read there; every aligned reference stride without a VICON hold, matched or not)",
                 ),
                 (
                     &inputs.recut_speed,
-                    "(diagnostic) the reference against itself: its mean speed with the strides cut at VICON's slowest instant of each still period (gaitmap's mid-stance) instead of its centre",
+                    "(diagnostic) the reference against itself: the mean speed of the VICON track cut at its slowest instant of each still period (gaitmap's mid-stance) instead of the still's centre (the same strides)",
                 ),
             ] {
                 let p = of_dataset(pairs, g.dataset);
