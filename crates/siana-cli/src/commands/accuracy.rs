@@ -248,11 +248,7 @@ fn targets(
     }
     for trial in non_gait {
         let analysis = analysis_json(trial, method, StrideBoundary::InitialContact, None)?;
-        out.non_gait.push(NonGaitTrial {
-            trial: trial.name.clone(),
-            strides: analysis.strides.len(),
-            duration_s: analysis.duration_s().unwrap_or(0.0),
-        });
+        out.non_gait.push(NonGaitTrial::of(&trial.name, &analysis));
     }
     Ok(out)
 }

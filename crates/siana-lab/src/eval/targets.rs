@@ -184,7 +184,39 @@ pub fn strides_with_holds(reference: &Reference, holds: &[(f64, f64)]) -> Vec<bo
 pub struct NonGaitTrial {
     pub trial: String,
     pub strides: usize,
+    /// Of those, the strides the PyShoe reference's own rule would keep
+    /// (at least [`REFERENCE_MIN_LENGTH_M`], at most
+    /// [`REFERENCE_MAX_TIME_S`]): stride-like motion, walking with a broken
+    /// track, rather than turning on the spot or stopping.
+    pub stride_like: usize,
     pub duration_s: f64,
+}
+
+/// The PyShoe reference leaves out strides shorter than this, m (turning
+/// on the spot; data README).
+pub const REFERENCE_MIN_LENGTH_M: f64 = 0.3;
+/// … and longer than this, s (stopping).
+pub const REFERENCE_MAX_TIME_S: f64 = 2.5;
+
+impl NonGaitTrial {
+    /// The trial's strides and how many of them are stride-like.
+    pub fn of(trial: &str, analysis: &AnalysisJson) -> NonGaitTrial {
+        let stride_like = analysis
+            .strides
+            .iter()
+            .filter(|s| {
+                s.stride_length_m
+                    .is_some_and(|l| l >= REFERENCE_MIN_LENGTH_M)
+                    && s.end_s - s.start_s <= REFERENCE_MAX_TIME_S
+            })
+            .count();
+        NonGaitTrial {
+            trial: trial.to_string(),
+            strides: analysis.strides.len(),
+            stride_like,
+            duration_s: analysis.duration_s().unwrap_or(0.0),
+        }
+    }
 }
 
 /// Everything the targets are read from (module doc).
@@ -532,8 +564,10 @@ pub fn render_targets(inputs: &TargetInputs) -> String {
         });
     }
     let strides: usize = inputs.non_gait.iter().map(|t| t.strides).sum();
+    let stride_like: usize = inputs.non_gait.iter().map(|t| t.stride_like).sum();
     let minutes: f64 = inputs.non_gait.iter().map(|t| t.duration_s).sum::<f64>() / 60.0;
     let rate = (minutes > 0.0).then(|| strides as f64 / minutes);
+    let like_rate = (minutes > 0.0).then(|| stride_like as f64 / minutes);
     rows.push(Row {
         target: "strides in non-gait recordings".into(),
         data: format!(
@@ -542,8 +576,9 @@ pub fn render_targets(inputs: &TargetInputs) -> String {
             fixed(minutes, 1)
         ),
         measured: format!(
-            "{} strides/min ({strides} strides)",
-            rate.map_or("—".into(), |r| fixed(r, 1))
+            "{} strides/min ({strides} strides; {} strides/min, {stride_like}, by the reference's own stride rule)",
+            rate.map_or("—".into(), |r| fixed(r, 1)),
+            like_rate.map_or("—".into(), |r| fixed(r, 1))
         ),
         goal: "few or none (stated)".into(),
         met: None,
@@ -570,15 +605,19 @@ pub fn render_targets(inputs: &TargetInputs) -> String {
     let _ = writeln!(s);
     write_alignments(&mut s, &inputs.alignments, &inputs.alignment_skipped);
     if !inputs.non_gait.is_empty() {
-        let _ = writeln!(s, "Non-gait recordings (strides detected / duration):\n");
-        let _ = writeln!(s, "| trial | strides | duration [s] |");
-        let _ = writeln!(s, "|---|---:|---:|");
+        let _ = writeln!(s, "Non-gait recordings (strides detected / duration). The reference's own stride rule keeps strides of at least {REFERENCE_MIN_LENGTH_M} m and at most {REFERENCE_MAX_TIME_S} s (it leaves out turning on the spot and stopping): what it would keep here is stride-like motion, such as walking whose track broke.\n");
+        let _ = writeln!(
+            s,
+            "| trial | strides | by the reference's stride rule | duration [s] |"
+        );
+        let _ = writeln!(s, "|---|---:|---:|---:|");
         for t in &inputs.non_gait {
             let _ = writeln!(
                 s,
-                "| {} | {} | {} |",
+                "| {} | {} | {} | {} |",
                 t.trial,
                 t.strides,
+                t.stride_like,
                 fixed(t.duration_s, 1)
             );
         }
@@ -641,6 +680,28 @@ mod tests {
         // split: only stride 3 (detected speed 1.3) is left.
         assert_eq!(p.len(), 1, "{p:?}");
         assert!((p[0].detected - 1.3).abs() < 1e-12 && p[0].reference == 1.0);
+    }
+
+    #[test]
+    fn non_gait_strides_count_those_the_reference_rule_would_keep() {
+        // 0.2 m (turning on the spot), 0.3 m in 2.5 s (both bounds kept),
+        // 1 m in 3 s (a stop), no length, and 1 m in 1 s.
+        let strides = serde_json::json!([
+            {"start_s": 0.0, "end_s": 1.0, "stride_length_m": 0.2},
+            {"start_s": 1.0, "end_s": 3.5, "stride_length_m": 0.3},
+            {"start_s": 3.5, "end_s": 6.5, "stride_length_m": 1.0},
+            {"start_s": 6.5, "end_s": 7.5},
+            {"start_s": 7.5, "end_s": 8.5, "stride_length_m": 1.0},
+        ]);
+        let doc = serde_json::json!({
+            "input": {"duration_s": 60.0},
+            "events": {"right_initial_contact_s": [], "right_toe_off_s": [],
+                       "left_initial_contact_s": []},
+            "strides": strides,
+        });
+        let a = AnalysisJson::from_json_str(&doc.to_string(), "test").unwrap();
+        let t = NonGaitTrial::of("x", &a);
+        assert_eq!((t.strides, t.stride_like, t.duration_s), (5, 2, 60.0));
     }
 
     #[test]
