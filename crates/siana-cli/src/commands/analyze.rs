@@ -70,20 +70,22 @@ pub fn prepare(args: &AnalyzeArgs) -> anyhow::Result<Prepared> {
     })
 }
 
-/// Reads and analyses one recording: input warnings on stderr, the
-/// recording analysed around its `time_s` gaps, a warning when no stride is
-/// found (an empty result is not an error).
+/// Reads and analyses one recording: input warnings through `warn` (on
+/// stderr above the progress line, [`super::warn_above`]), the recording
+/// analysed around its `time_s` gaps, a warning when no stride is found
+/// (an empty result is not an error).
 pub fn analyze_file(
     path: &Path,
     p: &Prepared,
     args: &AnalyzeArgs,
     observer: &mut dyn Observer,
+    warn: &dyn Fn(&str),
 ) -> anyhow::Result<(ImuSeries, Analysis)> {
     let name = path.display().to_string();
     let recording = input::load_recording(path, &p.frame, &p.csv)?;
     input::checks::check_duration(&recording.series, MIN_RECORDING_S, &name)?;
     for w in &recording.warnings {
-        eprintln!("siana: warning: {w}");
+        warn(w);
     }
     let series = recording.series;
     let rest = rest_arg(&args.calibration, &series)?;
@@ -97,14 +99,14 @@ pub fn analyze_file(
     )
     .map_err(|e| UsageError(format!("{name}: {e}")))?;
     for w in warnings {
-        eprintln!("siana: warning: {name}: {w}");
+        warn(&format!("{name}: {w}"));
     }
     if analysis.strides.is_empty() {
-        eprintln!(
-            "siana: warning: {name}: no strides found ({} right landings detected): \
+        warn(&format!(
+            "{name}: no strides found ({} right landings detected): \
              the result is empty. Is the sensor on the right instep, and does the recording contain walking or running?",
             analysis.events.right_initial_contact.len()
-        );
+        ));
     }
     Ok((series, analysis))
 }
@@ -217,7 +219,9 @@ pub fn run(args: &AnalyzeArgs) -> anyhow::Result<()> {
             },
             path: foot_path.as_mut(),
         };
-        let result = analyze_file(input, &prepared, args, &mut observers)?;
+        let bar = observers.watch.bar().clone();
+        let warn = |text: &str| super::warn_above(&bar, text);
+        let result = analyze_file(input, &prepared, args, &mut observers, &warn)?;
         let csv = match (observers.csv.take(), &args.trajectory) {
             (Some(csv), Some(p)) => Some(
                 csv.finish()

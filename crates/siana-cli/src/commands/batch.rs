@@ -180,8 +180,10 @@ fn process(
     out_dir: &Path,
     p: &Prepared,
     args: &AnalyzeArgs,
+    bar: &ProgressBar,
 ) -> anyhow::Result<Outcome> {
-    let (series, analysis) = analyze_file(path, p, args, &mut ())?;
+    let warn = |text: &str| super::warn_above(bar, text);
+    let (series, analysis) = analyze_file(path, p, args, &mut (), &warn)?;
     let input_path = path.display().to_string();
     let report = Report {
         analysis: &analysis,
@@ -305,7 +307,7 @@ pub fn run(args: &AnalyzeArgs, p: &Prepared, plan: &Plan) -> anyhow::Result<()> 
         plan.recordings
             .par_iter()
             .map(|(path, name)| {
-                let r = process(path, name, out, p, args);
+                let r = process(path, name, out, p, args, &bar);
                 bar.inc(1);
                 let usage = r
                     .as_ref()

@@ -126,6 +126,20 @@ impl Watch {
     }
 }
 
+impl Watch {
+    /// The progress line, for printing above it ([`warn_above`]).
+    pub fn bar(&self) -> &ProgressBar {
+        &self.bar
+    }
+}
+
+/// Prints `siana: warning: {text}` on stderr above the progress line
+/// `bar` (hidden or not), so a drawn spinner does not overwrite it or
+/// break it in two.
+pub fn warn_above(bar: &ProgressBar, text: &str) {
+    bar.suspend(|| eprintln!("siana: warning: {text}"));
+}
+
 impl Drop for Watch {
     fn drop(&mut self) {
         self.bar.finish_and_clear();
