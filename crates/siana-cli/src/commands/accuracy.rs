@@ -247,7 +247,9 @@ fn targets(
         });
     }
     for trial in non_gait {
-        let analysis = analysis_json(trial, method, StrideBoundary::InitialContact, None)?;
+        // Mid-stance strides, as the reference's own stride rule times them
+        // (the same strides as landing to landing, cut elsewhere).
+        let analysis = analysis_json(trial, method, StrideBoundary::MidStance, None)?;
         out.non_gait.push(NonGaitTrial::of(&trial.name, &analysis));
     }
     Ok(out)

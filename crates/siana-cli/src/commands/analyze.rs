@@ -88,7 +88,7 @@ pub fn analyze_file(
         warn(w);
     }
     let series = recording.series;
-    let rest = rest_arg(&args.calibration, &series)?;
+    let rest = rest_arg(&args.calibration, &series, warn)?;
     let (analysis, warnings) = analyze_around_gaps(
         &series,
         &recording.gaps,

@@ -18,7 +18,10 @@ pub fn run(args: &CalibrateArgs) -> anyhow::Result<()> {
         eprintln!("siana: warning: {w}");
     }
     let series = recording.series;
-    let rest = rest_arg(&args.calibration, &series)?;
+    // No progress line here: plain stderr.
+    let rest = rest_arg(&args.calibration, &series, &|text| {
+        eprintln!("siana: warning: {text}")
+    })?;
     let t = Instant::now();
     let result = calibrate_series(&series, &calibration_settings(&args.calibration), rest)
         .map_err(|e| UsageError(format!("{}: {e}", args.input.display())))?;

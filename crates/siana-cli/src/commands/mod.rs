@@ -27,6 +27,7 @@ use crate::error::UsageError;
 pub fn rest_arg(
     args: &CalibrationArgs,
     series: &ImuSeries,
+    warn: &dyn Fn(&str),
 ) -> Result<Option<RestPeriod>, UsageError> {
     let rest = args
         .rest
@@ -35,9 +36,9 @@ pub fn rest_arg(
         .transpose()?;
     if let (Some(r), Some(text)) = (rest, args.rest.as_deref()) {
         if let Some(why) = not_still(series, r) {
-            eprintln!(
-                "siana: warning: --rest {text} does not look like standing still ({why}); the calibration assumes it is"
-            );
+            warn(&format!(
+                "--rest {text} does not look like standing still ({why}); the calibration assumes it is"
+            ));
         }
     }
     Ok(rest)

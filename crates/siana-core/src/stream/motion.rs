@@ -553,4 +553,29 @@ mod tests {
             "{heading}"
         );
     }
+
+    /// A pivot roll backward (ω_x > 0 at both instants: −h ω_x < 0) that
+    /// outweighs a small forward drift: the stride goes backward, and its
+    /// heading turns by π. 1 s at 400 Hz, still at both instants; 0.05 m
+    /// along +X in between; pivot
+    /// −0.065 m × 3 rad/s × 1 s = −0.195 m; length |0.05 − 0.195|.
+    #[test]
+    fn a_pivot_that_outweighs_the_drift_turns_the_heading_round() {
+        let mut ring: Ring<Slot, 512> = Ring::new(Slot::default());
+        let vx = (0.05 / V_LSB_M_S) as i16;
+        for k in 0..500u64 {
+            let moving = (11..410).contains(&k);
+            ring.push(Slot {
+                wx: if k == 10 || k == 410 { 3.0 } else { 0.0 },
+                v: if moving { [vx, 0, 0] } else { [0; 3] },
+                ..Slot::default()
+            });
+        }
+        let (_, length, heading) = read_swing(&ring, 10, 410, 0.0025, 0.065).unwrap();
+        assert!((length - 0.145).abs() < 0.002, "{length}");
+        assert!(
+            (heading.abs() - core::f32::consts::PI).abs() < 1e-3,
+            "{heading}"
+        );
+    }
 }

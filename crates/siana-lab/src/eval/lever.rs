@@ -416,7 +416,12 @@ fn sample_at(t_s: f64, fs: f64) -> Option<usize> {
 /// definition), where PyShoe's reference takes the still period's
 /// centre. `None` when no finite sample lies in the interval.
 pub fn slowest_sample(speed: &[f64], fs: f64, lo_s: f64, hi_s: f64) -> Option<usize> {
-    let a = sample_at(lo_s, fs)?;
+    // Both ends clipped to the data (a NaN end: none; `max` would take
+    // the 0).
+    if lo_s.is_nan() {
+        return None;
+    }
+    let a = sample_at(lo_s.max(0.0), fs)?;
     let b = sample_at(hi_s, fs)?.min(speed.len().checked_sub(1)?);
     (a..=b)
         .filter(|&k| speed[k].is_finite())
@@ -785,10 +790,11 @@ mod tests {
     #[test]
     fn speed_checks_read_the_trajectory_and_the_cleaned_track_at_their_instants() {
         let fs = 200.0;
-        // A foot creeping over [0, 1) s (speed 0.02·|t − 0.3| m/s, slowest
-        // at 0.3 s), swinging along x over [1, 2) s, creeping over [2, 3) s
-        // (slowest at 2.7 s); 1.5 m between the slowest instants.
-        let creep = |t: f64, c: f64| 0.01 * (t - c) * (t - c);
+        // A foot creeping forward over [0, 1) s (speed 0.4·|t − 0.3| m/s,
+        // slowest at 0.3 s), swinging along x over [1, 2) s, creeping over
+        // [2, 3) s (slowest at 2.7 s): 1.696 m between the slowest
+        // instants, 1.68 m between the reference's (0.5 and 2.5 s).
+        let creep = |t: f64, c: f64| 0.2 * (t - c) * (t - c).abs();
         let x1 = creep(1.0, 0.3);
         let x = |t: f64| {
             if t < 1.0 {
@@ -806,9 +812,10 @@ mod tests {
         for k in 320..340 {
             track[k] = track[319];
         }
-        // The analysis's trajectory: 1.53 m along y from 0.5 to 2.5 s.
+        // The analysis's trajectory: along y at 0.6 m/s throughout, so
+        // any other instants would read another displacement.
         let position: Vec<Vec3> = (0..n)
-            .map(|k| Vec3::new(0.0, 1.53 * ((k as f64 / fs - 1.0).clamp(0.0, 1.0)), 0.0))
+            .map(|k| Vec3::new(0.0, 0.6 * k as f64 / fs, 0.0))
             .collect();
         // Reference instants at the still periods' centres, 3-decimal.
         let stride = StillStride {
@@ -818,13 +825,15 @@ mod tests {
             next_still_start_s: 2.05,
         };
         let c = speed_checks(&track, &position, fs, &[stride]);
-        // 1.53 m over 2 s.
+        // 1.2 m over the reference's 2 s.
         let w = c.window_m_s[0].expect("window");
-        assert!((w - 0.765).abs() < 1e-12, "{w}");
-        // The track's 1.5 m between its slowest instants (0.3 and 2.7 s,
-        // to a sample or two after the low-pass), over those 2.4 s.
+        assert!((w - 0.6).abs() < 1e-12, "{w}");
+        // The track's own 1.696 m between its slowest instants (0.3 and
+        // 2.7 s, to a sample after the low-pass) over those 2.4 s: 0.7067;
+        // the reference's instants would give 0.700, its length over the
+        // recut time 0.625.
         let r = c.recut_m_s[0].expect("recut");
-        assert!((r - 1.5 / 2.4).abs() < 0.002, "{r}");
+        assert!((r - 1.696 / 2.4).abs() < 0.002, "{r}");
         // Outside the data: none.
         let late = StillStride {
             start_s: 2.5,
@@ -843,6 +852,8 @@ mod tests {
         // 0.57·100 is 56.99999…: the end is sample 57 all the same.
         assert_eq!(slowest_sample(&vee, 100.0, 0.2, 0.57), Some(57));
         assert_eq!(slowest_sample(&vee, 100.0, 0.8, 0.7), None);
+        assert_eq!(slowest_sample(&vee, 100.0, -0.5, 0.3), Some(30));
+        assert_eq!(slowest_sample(&vee, 100.0, f64::NAN, 0.3), None);
         assert_eq!(slowest_sample(&vee, 100.0, 1.5, 2.0), None);
     }
 

@@ -186,8 +186,9 @@ pub struct NonGaitTrial {
     pub strides: usize,
     /// Of those, the strides the PyShoe reference's own rule would keep
     /// (at least [`REFERENCE_MIN_LENGTH_M`], at most
-    /// [`REFERENCE_MAX_TIME_S`]): stride-like motion, walking with a broken
-    /// track, rather than turning on the spot or stopping.
+    /// [`REFERENCE_MAX_TIME_S`] mid-stance to mid-stance, as the reference
+    /// times them: pass a mid-stance analysis): stride-like motion, walking
+    /// with a broken track, rather than turning on the spot or stopping.
     pub stride_like: usize,
     pub duration_s: f64,
 }
@@ -430,7 +431,7 @@ pub fn render_targets(inputs: &TargetInputs) -> String {
                 ),
                 (
                     &inputs.recut_speed,
-                    "(diagnostic) the reference against itself: the mean speed of the VICON track cut at its slowest instant of each still period (gaitmap's mid-stance) instead of the still's centre (the same strides)",
+                    "(diagnostic) the reference against itself: the mean speed of the VICON track cut at its slowest instant of each still period (gaitmap's mid-stance) instead of the still's centre (the same strides, where both slowest instants lie in the track)",
                 ),
             ] {
                 let p = of_dataset(pairs, g.dataset);
