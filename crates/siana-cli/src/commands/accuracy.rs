@@ -12,6 +12,7 @@ use siana_core::sensor::{ImuSeries, SensorFrameSettings};
 use siana_lab::data::{pyshoe_reference, pyshoe_trials};
 use siana_lab::eval::lever::{self, LeverAlignment};
 use siana_lab::eval::pool::{Dataset, TrialEvaluation};
+use siana_lab::eval::rate;
 use siana_lab::eval::stats::PairedValue;
 use siana_lab::eval::targets::{
     pairs_against, pairs_where, stride_rule, stride_rule_where, strides_with_holds,
@@ -46,10 +47,22 @@ fn analysis_json(
     mass_kg: Option<f64>,
 ) -> anyhow::Result<AnalysisJson> {
     let series = input::load(&trial.path, &trial.frame)?;
+    analysis_json_of(&series, trial, method, boundary, mass_kg)
+}
+
+/// [`analysis_json`] of a series already loaded (or derived from the
+/// trial's, as [`rate::half_rate`]).
+fn analysis_json_of(
+    series: &ImuSeries,
+    trial: &Trial,
+    method: Method,
+    boundary: StrideBoundary,
+    mass_kg: Option<f64>,
+) -> anyhow::Result<AnalysisJson> {
     let mut settings = PipelineSettings::for_method(method);
     settings.strides.boundary = boundary;
     settings.metrics.mass_kg = mass_kg;
-    let analysis = analyze(&series, &settings, None, None, &mut ())
+    let analysis = analyze(series, &settings, None, None, &mut ())
         .map_err(|e| UsageError(format!("{}: {e}", trial.path.display())))?;
     let path = trial.path.display().to_string();
     let report = Report {
@@ -244,6 +257,17 @@ fn targets(
             method: method.name().to_string(),
             trial: trial.name.clone(),
             evaluation,
+        });
+        // The same trial at half its rate (a slower IMU, `rate`).
+        let slow = rate::half_rate(&input::load(&trial.path, &trial.frame)?)
+            .map_err(|e| UsageError(format!("{}: {e}", trial.path.display())))?;
+        let analysis = analysis_json_of(&slow, trial, method, StrideBoundary::MidStance, None)?;
+        out.half_rate.push(TrialEvaluation {
+            dataset,
+            method: method.name().to_string(),
+            trial: trial.name.clone(),
+            evaluation: evaluate(&analysis, &trial.reference, settings)
+                .with_context(|| format!("evaluating {} at half rate", trial.name))?,
         });
     }
     for trial in non_gait {

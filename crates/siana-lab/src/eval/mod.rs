@@ -24,6 +24,7 @@ pub mod metric;
 mod parse;
 pub mod plot;
 pub mod pool;
+pub mod rate;
 pub mod reference;
 pub mod stats;
 pub mod targets;

@@ -229,6 +229,9 @@ pub struct TargetInputs {
     pub initial_contact: Vec<TrialEvaluation>,
     /// The method's evaluations on the real data, strides mid-stance to mid-stance.
     pub mid_stance: Vec<TrialEvaluation>,
+    /// The same on the real data decimated to half its sample rate
+    /// ([`super::rate::half_rate`]; diagnostic rows).
+    pub half_rate: Vec<TrialEvaluation>,
     /// The stride-detection rule per real trial.
     pub rules: Vec<StrideRule>,
     pub non_gait: Vec<NonGaitTrial>,
@@ -529,6 +532,40 @@ pub fn render_targets(inputs: &TargetInputs) -> String {
                 }
             }
             _ => {}
+        }
+    }
+    // The real data at half its rate: how the targets' quantities fare
+    // with a slower IMU.
+    for g in &pool(&inputs.half_rate) {
+        let length = pairs_of(g, Metric::StrideLengthM);
+        let data = format!(
+            "{} (n {}), mid-stance, at half the sample rate",
+            g.dataset.label(),
+            length.len()
+        );
+        rows.push(Row {
+            target: "(diagnostic) stride length RMSE / bias, the recording decimated by 2 (anti-alias low-pass at 0.8 of the new Nyquist)".into(),
+            data: data.clone(),
+            measured: format!("{} / {}", cm(rmse(length)), cm(mean_bias(length))),
+            goal: "—".into(),
+            met: None,
+        });
+        if g.dataset == Dataset::GaitmapWalk {
+            let p = |e| event_pairs(g, e);
+            let (d_o, d_f) = (p(Event::RightInitialContact), p(Event::RightToeOff));
+            rows.push(Row {
+                target: "(diagnostic) initial contact / toe-off RMSE vs mocap, the recording decimated by 2".into(),
+                data: format!("{} (n {} / {}), at half the sample rate", g.dataset.label(), d_o.len(), d_f.len()),
+                measured: format!(
+                    "{} (bias {}) / {} (bias {})",
+                    ms(rmse(d_o)),
+                    ms(mean_bias(d_o)),
+                    ms(rmse(d_f)),
+                    ms(mean_bias(d_f))
+                ),
+                goal: "—".into(),
+                met: None,
+            });
         }
     }
     for (target, rules, data, goal) in [
