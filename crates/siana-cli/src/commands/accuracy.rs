@@ -159,7 +159,15 @@ fn targets(
         ..TargetInputs::default()
     };
     for trial in real {
-        let analysis = analysis_json(trial, method, StrideBoundary::MidStance, Some(70.0))?;
+        // The recording, read once for every use below.
+        let series = input::load(&trial.path, &trial.frame)?;
+        let analysis = analysis_json_of(
+            &series,
+            trial,
+            method,
+            StrideBoundary::MidStance,
+            Some(70.0),
+        )?;
         out.rules.push(stride_rule(&analysis, &trial.reference));
         let evaluation = evaluate(&analysis, &trial.reference, settings)
             .with_context(|| format!("evaluating {}", trial.name))?;
@@ -172,19 +180,14 @@ fn targets(
                     .map(|p| (dataset, p)),
             );
             let track = read_vicon(trial)?;
-            // The recording, read once for the track's two uses.
-            let series = match &track {
-                Some(_) => Some(input::load(&trial.path, &trial.frame)?),
-                None => None,
-            };
-            let held = match (&track, &series) {
-                (Some(track), Some(series)) => held_strides(trial, series, track),
-                _ => Vec::new(),
+            let held = match &track {
+                Some(track) => held_strides(trial, &series, track),
+                None => Vec::new(),
             };
             let unheld = |i: usize| !held.get(i).copied().unwrap_or(false);
-            if let (Some(track), Some(series)) = (&track, &series) {
+            if let Some(track) = &track {
                 let settings = PipelineSettings::for_method(method);
-                match aligned_strides(trial, series, track, &settings)? {
+                match aligned_strides(trial, &series, track, &settings)? {
                     Ok(aligned) => {
                         out.alignments.push((dataset, aligned.alignment));
                         let r = &trial.reference.strides;
@@ -259,7 +262,7 @@ fn targets(
             evaluation,
         });
         // The same trial at half its rate (a slower IMU, `rate`).
-        let slow = rate::half_rate(&input::load(&trial.path, &trial.frame)?)
+        let slow = rate::half_rate(&series)
             .map_err(|e| UsageError(format!("{}: {e}", trial.path.display())))?;
         let analysis = analysis_json_of(&slow, trial, method, StrideBoundary::MidStance, None)?;
         out.half_rate.push(TrialEvaluation {
