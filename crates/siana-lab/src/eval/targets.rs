@@ -417,17 +417,11 @@ pub fn render_targets(inputs: &TargetInputs) -> String {
                 goal: "≤ 0.05 m/s".into(),
                 met: at_most(ev, 0.05),
             });
-            let u = of_dataset(&inputs.unsplit_speed, g.dataset);
-            let eu = rmse(&u);
-            rows.push(Row {
-                target: "(diagnostic) mean speed RMSE, reference strides without split stills"
-                    .into(),
-                data: format!("{} (n {}), mid-stance", g.dataset.label(), u.len()),
-                measured: eu.map_or("—".into(), |v| format!("{} m/s", fixed(v, 3))),
-                goal: "—".into(),
-                met: None,
-            });
             for (pairs, what) in [
+                (
+                    &inputs.unsplit_speed,
+                    "(diagnostic) mean speed RMSE, reference strides without split stills",
+                ),
                 (
                     &inputs.window_speed,
                     "(diagnostic) mean speed RMSE over the reference's own stride instants (the trajectory read there; every aligned reference stride without a VICON hold, matched or not)",
@@ -447,26 +441,25 @@ pub fn render_targets(inputs: &TargetInputs) -> String {
                     met: None,
                 });
             }
-            let m = of_dataset(&inputs.aligned_length, g.dataset);
-            rows.push(Row {
-                target:
-                    "(diagnostic) stride length RMSE / bias, VICON track moved to the accelerometer"
-                        .into(),
-                data: format!("{} (n {}), mid-stance", g.dataset.label(), m.len()),
-                measured: format!("{} / {}", cm(rmse(&m)), cm(mean_bias(&m))),
-                goal: "—".into(),
-                met: None,
-            });
-            let h = of_dataset(&inputs.unheld_length, g.dataset);
-            rows.push(Row {
-                target:
-                    "(diagnostic) stride length RMSE / bias, reference strides without a VICON hold"
-                        .into(),
-                data: format!("{} (n {}), mid-stance", g.dataset.label(), h.len()),
-                measured: format!("{} / {}", cm(rmse(&h)), cm(mean_bias(&h))),
-                goal: "—".into(),
-                met: None,
-            });
+            for (pairs, what) in [
+                (
+                    &inputs.aligned_length,
+                    "(diagnostic) stride length RMSE / bias, VICON track moved to the accelerometer",
+                ),
+                (
+                    &inputs.unheld_length,
+                    "(diagnostic) stride length RMSE / bias, reference strides without a VICON hold",
+                ),
+            ] {
+                let p = of_dataset(pairs, g.dataset);
+                rows.push(Row {
+                    target: what.into(),
+                    data: format!("{} (n {}), mid-stance", g.dataset.label(), p.len()),
+                    measured: format!("{} / {}", cm(rmse(&p)), cm(mean_bias(&p))),
+                    goal: "—".into(),
+                    met: None,
+                });
+            }
         }
     }
     for g in &ic {
