@@ -8,7 +8,7 @@ mod common;
 
 use std::path::Path;
 
-use common::stream::{batch, load, mean, quantile, simulator_suite, stream};
+use common::stream::{batch, batch_default, load, mean, quantile, simulator_suite, stream};
 use siana_core::metrics::StrideMetrics;
 use siana_core::sensor::SensorFrameSettings;
 use siana_core::stream::{StreamStride, DEFAULT_HISTORY};
@@ -246,11 +246,17 @@ fn stream_agrees_with_batch_on_the_shared_recordings() {
         Agreement::default(),
         Agreement::default(),
     );
+    // Strides of the default batch (with the swing classification), for
+    // the record: the stream matches its twin without it.
+    let mut default_counts = [(0, 0); 2];
     for trial in pyshoe_trials(&dir) {
         let series = load(&trial, &SensorFrameSettings::PYSHOE);
         let name = trial.file_stem().unwrap().to_string_lossy().into_owned();
         let (s, _) = stream(&series);
         let b = batch(&series).map(|a| a.strides).unwrap_or_default();
+        let d = batch_default(&series).map_or(0, |a| a.strides.len());
+        let c = &mut default_counts[usize::from(pyshoe_reference(&trial).is_none())];
+        *c = (c.0 + d, c.1 + s.len());
         match pyshoe_reference(&trial) {
             Some(r) => {
                 vicon_errors(&r, &b, &s, &mut vicon);
@@ -268,6 +274,10 @@ fn stream_agrees_with_batch_on_the_shared_recordings() {
     }
     walking.print("pyshoe walking/jogging (with reference)");
     other.print("pyshoe other (no reference)");
+    eprintln!(
+        "DEFAULT BATCH (swing classification on) strides / stream strides: pyshoe with reference {} / {}, without {} / {}",
+        default_counts[0].0, default_counts[0].1, default_counts[1].0, default_counts[1].1
+    );
     gaitmap.print("gaitmap both feet");
     walking.print_rotation("pyshoe walking/jogging (with reference)");
     gaitmap.print_rotation("gaitmap both feet");

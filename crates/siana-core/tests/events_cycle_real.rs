@@ -96,3 +96,85 @@ fn pyshoe_gait_is_read_from_the_duty_factor() {
         "jogging read as walking: {jog:?}"
     );
 }
+
+/// Backward walking (PyShoe 2017-11-27-11-17-28 walks backward for three
+/// strides at 4.6–7.1 s, before it jogs: the foot moves against its forward axis at 0.9–1.0
+/// of its swing speed, by the trajectory) is read as backward steps, one
+/// landing and one lift-off per reference stride; forward gait never is
+/// (gaitmap's mocap walk, and every PyShoe reference stride at jogging
+/// pace, ≥ 1.5 m/s: these trials walk backward only slowly, at their start).
+#[test]
+fn backward_steps_are_read_where_the_foot_walks_backward() {
+    let Some(dir) = common::data_dir("events_cycle_real", &["pyshoe-vicon", "gaitmap-walk"]) else {
+        return;
+    };
+    let s = CycleEventSettings::default();
+    for foot in ["left_foot", "right_foot"] {
+        let path = dir.join("gaitmap-walk").join(format!("{foot}.csv"));
+        let series = common::read_series(&path, &SensorFrameSettings::GAITMAP);
+        let (cycles, _) = detect_cycles(&series, &s).unwrap();
+        assert!(cycles.iter().all(|c| !c.backward), "gaitmap {foot}");
+    }
+    let p = dir.join("pyshoe-vicon");
+    let mut jogging_strides = 0;
+    for e in std::fs::read_dir(&p).unwrap().filter_map(|e| e.ok()) {
+        let r = e.path();
+        if !r.to_string_lossy().ends_with(".reference.csv") {
+            continue;
+        }
+        let name = r.to_string_lossy().replace(".reference.csv", ".csv");
+        let series = common::read_series(Path::new(&name), &SensorFrameSettings::PYSHOE);
+        let (cycles, _) = detect_cycles(&series, &s).unwrap();
+        for row in common::rows(&r).iter().filter(|row| row[6] >= 1.5) {
+            jogging_strides += 1;
+            let inside = |k: usize| (row[0]..row[1]).contains(&(k as f64 / 200.0));
+            assert!(
+                !cycles
+                    .iter()
+                    .any(|c| c.backward && inside(c.initial_contact)),
+                "{name} {}–{} s",
+                row[0],
+                row[1]
+            );
+        }
+    }
+    assert!(jogging_strides > 200, "{jogging_strides} jogging strides");
+
+    let trial = p.join("2017-11-27-11-17-28.csv");
+    let series = common::read_series(&trial, &SensorFrameSettings::PYSHOE);
+    let (cycles, toe_offs) = detect_cycles(&series, &s).unwrap();
+    let fs = series.sample_rate_hz;
+    let reference = common::rows(&p.join("2017-11-27-11-17-28.reference.csv"));
+    let backward: Vec<&Vec<f64>> = reference
+        .iter()
+        .filter(|r| r[0] >= 4.6 && r[1] <= 7.1)
+        .collect();
+    assert_eq!(backward.len(), 3, "{backward:?}");
+    for r in backward {
+        let (a, b) = (r[0], r[1]);
+        let inside = |k: usize| (a..b).contains(&(k as f64 / fs));
+        let landings: Vec<_> = cycles
+            .iter()
+            .filter(|c| inside(c.initial_contact))
+            .collect();
+        let lift_offs = toe_offs.iter().filter(|&&k| inside(k)).count();
+        assert_eq!(landings.len(), 1, "{a}–{b} s: {landings:?}");
+        assert!(landings[0].backward, "{a}–{b} s: {landings:?}");
+        assert_eq!(lift_offs, 1, "{a}–{b} s");
+    }
+    // With the swing direction ignored the same strides fail the rule.
+    let blind = CycleEventSettings {
+        step_min_length_m: f64::INFINITY,
+        ..s
+    };
+    let (cycles, toe_offs) = detect_cycles(&series, &blind).unwrap();
+    let ok = reference
+        .iter()
+        .filter(|r| r[0] >= 4.6 && r[1] <= 7.1)
+        .all(|r| {
+            let inside = |k: usize| (r[0]..r[1]).contains(&(k as f64 / fs));
+            cycles.iter().filter(|c| inside(c.initial_contact)).count() == 1
+                && toe_offs.iter().filter(|&&k| inside(k)).count() == 1
+        });
+    assert!(!ok, "the forward rules alone pass these strides too");
+}

@@ -5,7 +5,7 @@
 use std::path::Path;
 
 use siana_core::metrics::Summary;
-use siana_core::pipeline::{analyze, Analysis, Method, PipelineSettings};
+use siana_core::pipeline::{analyze, Analysis, EventDetector, Method, PipelineSettings};
 use siana_core::sensor::{AccUnit, AxisMap, GyroUnit, ImuSeries, SensorFrameSettings};
 use siana_core::stream::{StreamAnalyzer, StreamSettings, StreamStride};
 use siana_lab::sim::{simulate, SimulatedRecording, SimulationSettings};
@@ -37,8 +37,20 @@ pub fn stream(series: &ImuSeries) -> (Vec<StreamStride>, Summary) {
 }
 
 /// The batch analysis with the default method, if it succeeds.
-pub fn batch(series: &ImuSeries) -> Option<Analysis> {
+pub fn batch_default(series: &ImuSeries) -> Option<Analysis> {
     let settings = PipelineSettings::for_method(Method::GyroZupt);
+    analyze(series, &settings, None, None, &mut ()).ok()
+}
+
+/// The stream's batch twin: the default method without the swing
+/// classification (`events.step_min_length_m = ∞`: every mid-swing peak a
+/// forward step), which the stream does not have (docs/streaming.md,
+/// Limits). The agreement tests compare the stream with this.
+pub fn batch(series: &ImuSeries) -> Option<Analysis> {
+    let mut settings = PipelineSettings::for_method(Method::GyroZupt);
+    if let EventDetector::Cycle(e) = &mut settings.events {
+        e.step_min_length_m = f64::INFINITY;
+    }
     analyze(series, &settings, None, None, &mut ()).ok()
 }
 

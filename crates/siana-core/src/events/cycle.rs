@@ -43,7 +43,21 @@
 //!   healthy gait split the stride nearly in half (step asymmetry well
 //!   under 10 % of the stride), so the left landing lies within
 //!   ±`left_window_half_width` of mid-cycle.
+//!
+//! **Which way, and whether a step at all** ([`direction`]). Each swing
+//! between two stances is integrated on its own: one that moves the foot
+//! under [`CycleEventSettings::step_min_length_m`] is no step (a shuffle, a
+//! turn on the spot), and its mid-swing peak is dropped; one that moves it
+//! against its forward axis is a backward step. Backward walking is forward
+//! walking in reverse (Grasso et al. 1998), so its mid-swing rate is a
+//! negative peak and its events are the forward rules mirrored in time
+//! ([`landing`]): the lift-off at the zero fall before that peak (a forward
+//! landing reversed), the landing at the positive peak after it (a forward
+//! toe-off reversed). Simulator played backward: landing 1.3–1.7 ms,
+//! lift-off 2.9–3.1 ms RMSE (`siana-lab/tests/sim_backward.rs`).
 
+#[path = "cycle/direction.rs"]
+pub mod direction;
 #[path = "cycle/landing.rs"]
 pub mod landing;
 
@@ -56,7 +70,7 @@ use crate::error::CoreError;
 use crate::events::GaitEvents;
 use crate::sensor::ImuSeries;
 
-pub use landing::{Cycle, Gait, GaitChoice};
+pub use landing::{Anchor, Cycle, Gait, GaitChoice};
 
 /// Settings of the cycle-based detector.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -116,6 +130,13 @@ pub struct CycleEventSettings {
     pub run_max_duty_factor: f64,
     /// Decide the gait per cycle (`Auto`) or force one landing rule.
     pub gait: GaitChoice,
+    /// A swing that moves the foot less than this is not a step, and one
+    /// that moves it at least this far against its forward axis is a
+    /// backward step ([`direction`]), m; `f64::INFINITY` takes every
+    /// mid-swing peak as a forward step. 0.15 m: half the shortest stride a
+    /// gait reference keeps (PyShoe's 0.3 m); shuffles and turns on the
+    /// spot move less.
+    pub step_min_length_m: f64,
 }
 
 impl Default for CycleEventSettings {
@@ -137,6 +158,7 @@ impl Default for CycleEventSettings {
             impact_min_m_s2: 5.0,
             run_max_duty_factor: 0.5,
             gait: GaitChoice::Auto,
+            step_min_length_m: 0.15,
         }
     }
 }
@@ -178,6 +200,12 @@ impl CycleEventSettings {
             if !(v > 0.0 && v <= 1.0) {
                 return Err(CoreError::setting(name, "must be in (0, 1]"));
             }
+        }
+        if self.step_min_length_m.is_nan() || self.step_min_length_m < 0.0 {
+            return Err(CoreError::setting(
+                "events.step_min_length_m",
+                "must be ≥ 0 (infinity: every mid-swing peak is a forward step)",
+            ));
         }
         if !(self.run_max_duty_factor > 0.0 && self.run_max_duty_factor < 1.0) {
             return Err(CoreError::setting(
@@ -240,14 +268,12 @@ pub fn detect_cycles(
         settings.gyro_low_pass_hz,
         FilterKind::LowPass,
     )?;
-    let swings = find_peaks(
-        &w,
-        &PeakSettings {
-            min_height: Some(settings.swing_min_peak_rad_s),
-            min_distance_samples: Some(distance_samples(settings.min_stride_s, fs)?),
-            min_prominence: Some(settings.swing_min_prominence_rad_s),
-        },
-    )?;
+    let peaks = PeakSettings {
+        min_height: Some(settings.swing_min_peak_rad_s),
+        min_distance_samples: Some(distance_samples(settings.min_stride_s, fs)?),
+        min_prominence: Some(settings.swing_min_prominence_rad_s),
+    };
+    let swings = anchors(series, &w, &peaks, settings)?;
     let fine = filtered(
         &series.gyr_axis(0),
         fs,
@@ -256,6 +282,57 @@ pub fn detect_cycles(
     )?;
     let burst = burst_signal(series, settings)?;
     landing::cycles(&w, &fine, &burst, &swings, fs, settings)
+}
+
+/// The mid-swing peaks, in time order: the positive peaks of ω_x outside
+/// the swings [`direction`] finds backward or in place, and in each
+/// backward swing its largest negative peak.
+fn anchors(
+    series: &ImuSeries,
+    w: &[f64],
+    peaks: &PeakSettings,
+    settings: &CycleEventSettings,
+) -> Result<Vec<Anchor>, CoreError> {
+    let forward = find_peaks(w, peaks)?;
+    let swings = direction::classify_swings(series, settings)?;
+    if swings.is_empty() {
+        return Ok(forward
+            .into_iter()
+            .map(|p| Anchor {
+                mid_swing: p,
+                backward: false,
+            })
+            .collect());
+    }
+    // The classified swing containing sample k (the ranges are in time
+    // order and do not overlap).
+    let within = |k: usize| {
+        let i = swings.partition_point(|(r, _)| r.end <= k);
+        swings.get(i).filter(|(r, _)| r.contains(&k)).map(|_| i)
+    };
+    let neg: Vec<f64> = w.iter().map(|&x| -x).collect();
+    let mut best: Vec<Option<usize>> = alloc::vec![None; swings.len()];
+    for p in find_peaks(&neg, peaks)? {
+        if let Some(i) = within(p).filter(|&i| swings[i].1 == direction::Swing::Backward) {
+            if best[i].is_none_or(|b| neg[p] > neg[b]) {
+                best[i] = Some(p);
+            }
+        }
+    }
+    let mut out: Vec<Anchor> = forward
+        .into_iter()
+        .filter(|&p| within(p).is_none())
+        .map(|p| Anchor {
+            mid_swing: p,
+            backward: false,
+        })
+        .chain(best.into_iter().flatten().map(|p| Anchor {
+            mid_swing: p,
+            backward: true,
+        }))
+        .collect();
+    out.sort_by_key(|a| a.mid_swing);
+    Ok(out)
 }
 
 /// D_o, D_f and I_o from the gait cycles of a calibrated series.

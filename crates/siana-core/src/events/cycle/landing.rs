@@ -41,8 +41,20 @@ pub struct Cycle {
     /// the next toe-off, over the bracket-middle stride), when measurable.
     pub duty_factor: Option<f64>,
     pub gait: Gait,
-    /// D_o: `zero_fall` walking, the impact onset (within the bracket) running.
+    /// D_o: `zero_fall` walking, the impact onset (within the bracket)
+    /// running; a backward step's landing (the positive peak after its
+    /// negative mid-swing).
     pub initial_contact: usize,
+    /// A backward step: `mid_swing` is a negative peak, and the bracket
+    /// collapses onto its landing.
+    pub backward: bool,
+}
+
+/// Where a cycle's mid-swing peak is and which way the swing goes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Anchor {
+    pub mid_swing: usize,
+    pub backward: bool,
 }
 
 /// The zero fall after mid-swing `p` and the minimum of the lobe after it:
@@ -72,6 +84,39 @@ fn toe_off(w: &[f64], p: usize, span: usize) -> Option<usize> {
     let rise = (start..p).rev().find(|&k| w[k] < 0.0)?;
     let lo = rise.saturating_sub(span / 2).max(start.min(rise));
     Some((lo..=rise).fold(rise, |best, k| if w[k] < w[best] { k } else { best }))
+}
+
+/// A backward step's lift-off before its negative mid-swing `p`: forward
+/// walking's landing rule in reverse (the parent module), the last sample
+/// before ω_x falls through zero into the mid-swing lobe, within `span`.
+fn backward_lift_off(w: &[f64], p: usize, span: usize) -> Option<usize> {
+    let start = p.saturating_sub(span);
+    (start..p).rev().find(|&k| w[k] >= 0.0 && w[k + 1] < 0.0)
+}
+
+/// A backward step's landing after its negative mid-swing `p`: the forward
+/// toe-off rule in reverse, the peak of the positive lobe ω_x rises into
+/// after the mid-swing, within `span` (toe contact, as forward walking's
+/// toe-off is the peak plantar-flexion rate).
+fn backward_landing(w: &[f64], p: usize, span: usize) -> Option<usize> {
+    let end = (p + span).min(w.len());
+    let rise = (p..end).find(|&k| w[k] > 0.0)?;
+    let hi = (rise + span / 2).min(w.len() - 1).max(rise);
+    Some((rise..=hi).fold(rise, |best, k| if w[k] > w[best] { k } else { best }))
+}
+
+/// The maximum of `fine` within `radius` samples of `k` (the mirror of
+/// [`refine_min`]).
+fn refine_max(fine: &[f64], k: usize, radius: usize) -> usize {
+    if fine.is_empty() {
+        return k;
+    }
+    let hi = (k + radius).min(fine.len().saturating_sub(1));
+    let lo = k.saturating_sub(radius).min(hi);
+    (lo..=hi).fold(
+        k.min(hi),
+        |best, j| if fine[j] > fine[best] { j } else { best },
+    )
 }
 
 /// The minimum of `fine` within `radius` samples of `k`: the toe-off read
@@ -113,13 +158,14 @@ fn impact_onset(
     k.clamp(zero_fall, lobe_min)
 }
 
-/// The cycles (one per landing found after a mid-swing peak in `swings`)
-/// and the toe-offs (each after a landing), all strictly increasing.
+/// The cycles (one per landing found after a mid-swing peak in `swings`,
+/// in time order) and the toe-offs (each after a landing), all strictly
+/// increasing.
 pub(super) fn cycles(
     w: &[f64],
     fine: &[f64],
     burst: &[f64],
-    swings: &[usize],
+    swings: &[Anchor],
     fs: f64,
     s: &CycleEventSettings,
 ) -> Result<(Vec<Cycle>, Vec<usize>), CoreError> {
@@ -134,8 +180,16 @@ pub(super) fn cycles(
     // The toe-off before each landing's swing (None: none found or not after
     // the previous landing), to measure the previous cycle's duty factor.
     let mut to_before: Vec<Option<usize>> = Vec::with_capacity(swings.len());
-    for &p in swings {
-        let to = toe_off(w, p, to_span).map(|m| refine_min(fine, m, refine));
+    for &Anchor {
+        mid_swing: p,
+        backward,
+    } in swings
+    {
+        let to = if backward {
+            backward_lift_off(w, p, to_span)
+        } else {
+            toe_off(w, p, to_span).map(|m| refine_min(fine, m, refine))
+        };
         // The first swing's toe-off is the gait's initiation (from standing,
         // no landing before it); every later one follows a landing.
         let after_landing = |m: usize| out.last().is_none_or(|c| c.zero_fall < m);
@@ -143,7 +197,14 @@ pub(super) fn cycles(
         if let Some(m) = to {
             toe_offs.push(m);
         }
-        let Some((zero_fall, lobe_min)) = bracket(w, p, search, lobe_span) else {
+        let bracketed = if backward {
+            backward_landing(w, p, search)
+                .map(|m| refine_max(fine, m, refine))
+                .map(|m| (m, m))
+        } else {
+            bracket(w, p, search, lobe_span)
+        };
+        let Some((zero_fall, lobe_min)) = bracketed else {
             continue;
         };
         if out.last().is_some_and(|c| zero_fall <= c.lobe_min) {
@@ -156,6 +217,7 @@ pub(super) fn cycles(
             duty_factor: None,
             gait: Gait::Walking,
             initial_contact: zero_fall,
+            backward,
         });
         to_before.push(to);
     }
@@ -187,6 +249,10 @@ pub(super) fn cycles(
         })
         .collect();
     for (i, c) in out.iter_mut().enumerate() {
+        if c.backward {
+            // Backward steps are walked: their landing is fixed above.
+            continue;
+        }
         c.gait = match s.gait {
             GaitChoice::Walking => Gait::Walking,
             GaitChoice::Running => Gait::Running,
@@ -252,6 +318,29 @@ mod tests {
         }
         assert_eq!(nearest_measured(&[], 3), None);
         assert_eq!(nearest_measured(&m, 4), Some(w)); // tie 2 vs 6: earlier
+    }
+
+    #[test]
+    fn a_backward_step_is_the_forward_rules_mirrored_in_time() {
+        // A lift-off lobe, the negative mid-swing (minimum at 6), the
+        // landing's positive lobe (peak at 10), a later bump that is not it.
+        let w = [
+            0.0, 1.0, 2.0, 0.5, -1.0, -3.0, -4.0, -2.0, -0.5, 1.0, 5.0, 3.0, 1.0, 0.5, 2.0,
+        ];
+        // The last sample before the fall into the mid-swing lobe …
+        assert_eq!(backward_lift_off(&w, 6, 6), Some(3));
+        // … within the span, and none with no fall before it.
+        assert_eq!(backward_lift_off(&w, 6, 2), None);
+        // The peak of the lobe ω_x rises into after it, within half the span
+        // from the rise (sample 9: 9..=12, so not the bump at 14).
+        assert_eq!(backward_landing(&w, 6, 6), Some(10));
+        assert_eq!(backward_landing(&w, 6, 2), None);
+        // Refined to the maximum of the finer signal nearby.
+        let fine = [
+            0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 6.0, 5.0, 0.0, 0.0, 0.0, 9.0,
+        ];
+        assert_eq!(refine_max(&fine, 10, 1), 9);
+        assert_eq!(refine_max(&fine, 10, 0), 10);
     }
 
     #[test]

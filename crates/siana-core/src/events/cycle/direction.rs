@@ -1,0 +1,207 @@
+//! Which swings step backward.
+//!
+//! The cycle detector anchors each gait cycle on the positive mid-swing
+//! peak of ω_x. Walking backward is, kinematically, forward walking played
+//! in reverse (Thorstensson 1986; Grasso et al. 1998: joint-angle patterns
+//! of backward walking match time-reversed forward walking): its mid-swing
+//! rate is a *negative* peak, and the positive lobes around it are the
+//! lift-off and the landing. ω_x alone cannot tell the two apart reliably —
+//! a running stance with no zero crossing merges its two negative lobes
+//! into one as large as the mid-swing — but the foot's displacement can:
+//! it moves along the sensor's forward axis in one gait and against it in
+//! the other.
+//!
+//! Each swing between two consecutive stances (found by
+//! [`detect_stances`]) is integrated on its own, from the last sample of
+//! one stance to the first of the next: attitude from the mean
+//! acceleration over the end of the first stance (its last
+//! [`TILT_WINDOW_S`]), strapdown through the swing, and the
+//! velocity error found at the second stance removed as a linear drift
+//! (a drift `v_b t / T` displaces the foot by `v_b T / 2`). A swing whose
+//! horizontal displacement is under [`CycleEventSettings::step_min_length_m`]
+//! is no step at all ([`Swing::InPlace`]: a shuffle, a turn on the spot, a
+//! foot lifted and put back); a longer one is backward when it points more
+//! than 120° away from the foot's forward axis (the sensor's +Y, levelled,
+//! averaged over the swing's two ends). A side step is forward.
+
+use alloc::vec::Vec;
+use core::ops::Range;
+
+use super::CycleEventSettings;
+use crate::error::CoreError;
+use crate::math::{Quat, Vec3};
+use crate::sensor::{ImuSeries, STANDARD_GRAVITY_M_S2};
+use crate::strides::attitude::tilt_from_rest;
+use crate::strides::stance::{detect_stances, StanceSettings};
+
+/// Swings longer than this are not integrated, s: the longest stride a
+/// gait reference keeps (PyShoe's 2.5 s); past it the foot stopped, and an
+/// integration that long drifts more than a step is long.
+pub const MAX_SWING_S: f64 = 2.5;
+
+/// The end of a stance whose mean acceleration gives the swing's initial
+/// tilt, s: long enough to average a walking foot-flat's sensor noise, short
+/// enough to stay in one stance posture.
+pub const TILT_WINDOW_S: f64 = 0.1;
+
+/// A backward displacement points at least this far from forward: its
+/// forward component is below −cos 60° of its length.
+const BACKWARD_COSINE: f64 = -0.5;
+
+/// What a swing between two stances was.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Swing {
+    Forward,
+    Backward,
+    /// The foot moved less than a step.
+    InPlace,
+}
+
+/// Every swing of a calibrated series (m/s², rad/s, frame L) that is not
+/// forward, as the sample range from the end of one stance to the start of
+/// the next, in time order. Empty when
+/// [`CycleEventSettings::step_min_length_m`] is infinite.
+pub fn classify_swings(
+    series: &ImuSeries,
+    settings: &CycleEventSettings,
+) -> Result<Vec<(Range<usize>, Swing)>, CoreError> {
+    if !settings.step_min_length_m.is_finite() {
+        return Ok(Vec::new());
+    }
+    let stances = detect_stances(series, &StanceSettings::default())?.stances;
+    let fs = series.sample_rate_hz;
+    let max_len = (MAX_SWING_S * fs) as usize;
+    let window = ((TILT_WINDOW_S * fs) as usize).max(1);
+    let mut out = Vec::new();
+    for w in stances.windows(2) {
+        let (s0, s1) = (&w[0], &w[1]);
+        // Stances are `[start, end)` with end > start.
+        let (a, b) = (s0.end - 1, s1.start);
+        if b <= a || b - a > max_len {
+            continue;
+        }
+        let from = s0.start.max(s0.end.saturating_sub(window));
+        let tilt = Vec3::mean(&series.acc_m_s2[from..s0.end]).unwrap_or(Vec3::Z);
+        let (d, forward) = swing_displacement(series, tilt_from_rest(tilt), a, b);
+        let length = libm::hypot(d.x(), d.y());
+        if length < settings.step_min_length_m {
+            out.push((a..b, Swing::InPlace));
+        } else if d.dot(forward) < BACKWARD_COSINE * length {
+            out.push((a..b, Swing::Backward));
+        }
+    }
+    Ok(out)
+}
+
+/// The de-drifted horizontal displacement of the foot from sample `a` to
+/// `b` (both still) starting at attitude `q0`, and the levelled forward axis
+/// (unit, horizontal) averaged over the two ends.
+fn swing_displacement(series: &ImuSeries, q0: Quat, a: usize, b: usize) -> (Vec3, Vec3) {
+    let dt = series.dt_s();
+    let acc = &series.acc_m_s2;
+    let gyr = &series.gyr_rad_s;
+    let g = Vec3::Z * STANDARD_GRAVITY_M_S2;
+    let level = |q: Quat| {
+        let f = q.rotate(Vec3::Y);
+        Vec3::new(f.x(), f.y(), 0.0)
+    };
+    let mut q = q0;
+    let mut v = Vec3::ZERO;
+    let mut p = Vec3::ZERO;
+    let mut f_prev = q.rotate(acc[a]) - g;
+    for k in a + 1..=b {
+        q = q.integrate_euler((gyr[k - 1] + gyr[k]) * 0.5, dt);
+        let f = q.rotate(acc[k]) - g;
+        let v_next = v + (f + f_prev) * (0.5 * dt);
+        p += (v + v_next) * (0.5 * dt);
+        v = v_next;
+        f_prev = f;
+    }
+    let d = p - v * (0.5 * (b - a) as f64 * dt);
+    let forward = (level(q0) + level(q)).normalized().unwrap_or(Vec3::Y);
+    (Vec3::new(d.x(), d.y(), 0.0), forward)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A level foot at rest for 0.75 s, then moving `length` m along `dir`
+    /// (its sensor axes at the start) with a half-sine velocity profile
+    /// over `duration_s` while it yaws 0.5 rad (at a rate `(1 − cos)`, zero
+    /// only at the ends: a real swing never stops rotating, so no sample
+    /// inside it looks still), then at rest for 0.75 s.
+    fn stepping(dir: Vec3, length: f64, duration_s: f64, fs: f64) -> ImuSeries {
+        use core::f64::consts::PI;
+        let (t0, t1) = (0.75, 0.75 + duration_s);
+        let n = ((t1 + 0.75) * fs) as usize;
+        let peak = length * PI / (2.0 * duration_s); // m/s
+        let turn = 0.5; // rad
+        let (mut acc, mut gyr) = (Vec::with_capacity(n), Vec::with_capacity(n));
+        for k in 0..n {
+            let t = k as f64 / fs;
+            let (a, yaw, rate) = if (t0..t1).contains(&t) {
+                let s = (t - t0) / duration_s;
+                (
+                    peak * PI / duration_s * libm::cos(PI * s),
+                    turn * (s - libm::sin(2.0 * PI * s) / (2.0 * PI)),
+                    turn / duration_s * (1.0 - libm::cos(2.0 * PI * s)),
+                )
+            } else {
+                (0.0, if t < t0 { 0.0 } else { turn }, 0.0)
+            };
+            let world = dir * a + Vec3::Z * STANDARD_GRAVITY_M_S2;
+            acc.push(Quat::from_axis_angle(Vec3::Z, -yaw).rotate(world));
+            gyr.push(Vec3::Z * rate);
+        }
+        ImuSeries {
+            sample_rate_hz: fs,
+            acc_m_s2: acc,
+            gyr_rad_s: gyr,
+        }
+    }
+
+    #[test]
+    fn a_swing_is_forward_backward_or_in_place_by_its_displacement() {
+        let s = CycleEventSettings::default();
+        let kinds = |dir: Vec3, length: f64, duration_s: f64| -> Vec<Swing> {
+            classify_swings(&stepping(dir, length, duration_s, 400.0), &s)
+                .unwrap()
+                .into_iter()
+                .map(|(_, k)| k)
+                .collect()
+        };
+        let (fwd, side) = (Vec3::Y, Vec3::new(1.0, 0.0, 0.0));
+        assert_eq!(kinds(fwd, 0.6, 0.5), alloc::vec![]);
+        assert_eq!(kinds(fwd * -1.0, 0.6, 0.5), alloc::vec![Swing::Backward]);
+        // A side step is not backward (90° from forward).
+        assert_eq!(kinds(side, 0.6, 0.5), alloc::vec![]);
+        // 135° from forward is.
+        let back_side = (fwd * -1.0 + side).normalized().unwrap();
+        assert_eq!(kinds(back_side, 0.6, 0.5), alloc::vec![Swing::Backward]);
+        // 10 cm in 0.2 s, either way: no step.
+        assert_eq!(kinds(fwd, 0.1, 0.2), alloc::vec![Swing::InPlace]);
+        assert_eq!(kinds(fwd * -1.0, 0.1, 0.2), alloc::vec![Swing::InPlace]);
+        // Switched off: nothing is classified.
+        let off = CycleEventSettings {
+            step_min_length_m: f64::INFINITY,
+            ..s
+        };
+        assert!(
+            classify_swings(&stepping(fwd * -1.0, 0.6, 0.5, 400.0), &off)
+                .unwrap()
+                .is_empty()
+        );
+    }
+
+    #[test]
+    fn the_displacement_of_a_half_sine_step_is_its_integral() {
+        let fs = 400.0;
+        let s = stepping(Vec3::new(0.0, -1.0, 0.0), 0.6, 0.5, fs);
+        let (d, forward) = swing_displacement(&s, Quat::IDENTITY, 0, s.len() - 1);
+        assert!((d.y() + 0.6).abs() < 2e-3 && d.x().abs() < 2e-3, "{d:?}");
+        // The forward axis halfway through the 0.5 rad yaw.
+        let half = Quat::from_axis_angle(Vec3::Z, 0.25).rotate(Vec3::Y);
+        assert!((forward - half).norm() < 1e-3, "{forward:?}");
+    }
+}
