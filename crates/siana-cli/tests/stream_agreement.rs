@@ -278,6 +278,14 @@ fn stream_agrees_with_batch_on_the_shared_recordings() {
         "DEFAULT BATCH (swing classification on) strides / stream strides: pyshoe with reference {} / {}, without {} / {}",
         default_counts[0].0, default_counts[0].1, default_counts[1].0, default_counts[1].1
     );
+    // The classification drops steps in place: on the crawling/shuffling
+    // trials the default batch counts fewer strides than its twin.
+    if other.trials > 0 {
+        assert!(
+            default_counts[1].0 < other.batch_strides,
+            "{default_counts:?}"
+        );
+    }
     gaitmap.print("gaitmap both feet");
     walking.print_rotation("pyshoe walking/jogging (with reference)");
     gaitmap.print_rotation("gaitmap both feet");

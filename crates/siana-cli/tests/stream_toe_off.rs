@@ -1,4 +1,5 @@
-//! Streaming toe-off (D_f) against the batch's (`--method gyro-zupt`) and
+//! Streaming toe-off (D_f) against the batch's (`--method gyro-zupt`
+//! without the swing classification, the stream's twin: `common::stream`) and
 //! against the truth: the simulator's exact toe-offs, gaitmap's mocap
 //! (both feet) and, for agreement only, the PyShoe trials (no toe-off
 //! reference there). Prints what it measures.

@@ -8,7 +8,7 @@ use crate::calibration::{calibrate, Calibration, CalibrationReport, CalibrationS
 use crate::dsp::butterworth::FilterKind;
 use crate::dsp::spectral_filter::{percentile_filter, PercentileFilterSettings};
 use crate::error::CoreError;
-use crate::events::cycle::{detect_cycle_events, CycleEventSettings};
+use crate::events::cycle::{detect_cycle_events, detect_cycle_events_in, CycleEventSettings};
 use crate::events::{detect_events, EventSettings, GaitEvents};
 use crate::math::{Quat, Vec3};
 use crate::metrics::{
@@ -343,6 +343,11 @@ pub fn analyze(
     observer.stage_started(Stage::Events);
     let events = match &settings.events {
         EventDetector::Seed(e) => detect_events(&calibrated, e)?,
+        EventDetector::Cycle(e) if e.step_min_length_m.is_finite() => {
+            // The swings are integrated with both sensors in one frame.
+            let motion = inertial_series(series, &calibration.calibration);
+            detect_cycle_events_in(&calibrated, &motion, e)?
+        }
         EventDetector::Cycle(e) => detect_cycle_events(&calibrated, e)?,
     };
     observer.stage_finished(Stage::Events);

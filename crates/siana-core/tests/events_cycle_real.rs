@@ -125,9 +125,10 @@ fn backward_steps_are_read_where_the_foot_walks_backward() {
         let name = r.to_string_lossy().replace(".reference.csv", ".csv");
         let series = common::read_series(Path::new(&name), &SensorFrameSettings::PYSHOE);
         let (cycles, _) = detect_cycles(&series, &s).unwrap();
+        let fs = series.sample_rate_hz;
         for row in common::rows(&r).iter().filter(|row| row[6] >= 1.5) {
             jogging_strides += 1;
-            let inside = |k: usize| (row[0]..row[1]).contains(&(k as f64 / 200.0));
+            let inside = |k: usize| (row[0]..row[1]).contains(&(k as f64 / fs));
             assert!(
                 !cycles
                     .iter()

@@ -121,6 +121,21 @@ fn a_reversed_walk_is_read_as_backward_steps_with_mirrored_events() {
             ic_rmse < 0.005 && to_rmse < 0.005,
             "{ic_rmse} / {to_rmse} s"
         );
+        // And nothing else detected: every landing and lift-off is one of
+        // the truth's (precision, the other half of the issue's ≥ 99.5 %).
+        let secs = |v: &[usize]| v.iter().map(|&k| k as f64 / fs).collect::<Vec<_>>();
+        let samples = |v: &[f64]| {
+            v.iter()
+                .map(|t| (t * fs).round() as usize)
+                .collect::<Vec<_>>()
+        };
+        let (_, false_landings) = timing(
+            &secs(&a.events.right_initial_contact),
+            &samples(&landings),
+            fs,
+        );
+        let (_, false_lift_offs) = timing(&secs(&a.events.right_toe_off), &samples(&lift_offs), fs);
+        assert_eq!((false_landings, false_lift_offs), (0, 0));
         // The stride length: each backward stride holds one forward swing
         // played in reverse, whose true length is that of the truth stride
         // holding the swing (the first, from standing, has none). Within
@@ -145,21 +160,19 @@ fn a_reversed_walk_is_read_as_backward_steps_with_mirrored_events() {
             }
         }
         let mean = rel.iter().sum::<f64>() / rel.len() as f64;
-        let worst = rel.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
+        let rms = (rel.iter().map(|x| x * x).sum::<f64>() / rel.len() as f64).sqrt();
         eprintln!(
-            "{speed} m/s backward: {} strides, {} paired with the truth, mean length error {:+.2} %, worst {:.2} %",
+            "{speed} m/s backward: {} strides, {} paired with the truth, length error mean {:+.2} %, RMS {:.2} %",
             a.strides.len(),
             rel.len(),
             mean * 100.0,
-            worst * 100.0
+            rms * 100.0
         );
-        assert!(
-            (19..=21).contains(&a.strides.len()),
-            "{} strides",
-            a.strides.len()
-        );
-        assert!(rel.len() >= 18, "{} paired", rel.len());
-        assert!(mean.abs() < 0.02, "mean stride {mean:+.4} off");
+        // 20 strides: the 21 landings; all but the first (from standing,
+        // with no truth stride) paired.
+        assert_eq!(a.strides.len(), 20);
+        assert_eq!(rel.len(), 19);
+        assert!(rms < 0.02, "stride length RMS {rms:.4} of the truth");
 
         // Without the swing direction, the forward rules misread the same
         // recording: the check above can fail.

@@ -250,13 +250,34 @@ fn burst_signal(series: &ImuSeries, s: &CycleEventSettings) -> Result<Vec<f64>, 
 }
 
 /// The right foot's gait cycles of a calibrated series: one per landing,
-/// with its bracket, its gait and the chosen D_o, plus the toe-offs.
+/// with its bracket, its gait and the chosen D_o, plus the toe-offs. The
+/// swings are classified ([`direction`]) on `series` itself: both its
+/// sensors must share one frame (a raw recording does;
+/// [`detect_cycles_in`] takes a separate one).
 pub fn detect_cycles(
     series: &ImuSeries,
     settings: &CycleEventSettings,
 ) -> Result<(Vec<Cycle>, Vec<usize>), CoreError> {
+    detect_cycles_in(series, series, settings)
+}
+
+/// [`detect_cycles`] with the swings integrated on `motion`: the same
+/// recording with both sensors in the accelerometer's frame
+/// ([`inertial_series`](crate::strides::inertial::inertial_series); the
+/// calibrated series rotates only the accelerometer by K_A, which would
+/// tilt every swing by that rotation).
+pub fn detect_cycles_in(
+    series: &ImuSeries,
+    motion: &ImuSeries,
+    settings: &CycleEventSettings,
+) -> Result<(Vec<Cycle>, Vec<usize>), CoreError> {
     settings.validate()?;
     series.validate()?;
+    if motion.len() != series.len() {
+        return Err(CoreError::input(
+            "the swing series and the recording differ in length",
+        ));
+    }
     let fs = series.sample_rate_hz;
     let n = series.len();
     if n < 32 {
@@ -273,7 +294,7 @@ pub fn detect_cycles(
         min_distance_samples: Some(distance_samples(settings.min_stride_s, fs)?),
         min_prominence: Some(settings.swing_min_prominence_rad_s),
     };
-    let swings = anchors(series, &w, &peaks, settings)?;
+    let swings = anchors(motion, &w, &peaks, settings)?;
     let fine = filtered(
         &series.gyr_axis(0),
         fs,
@@ -285,62 +306,63 @@ pub fn detect_cycles(
 }
 
 /// The mid-swing peaks, in time order: the positive peaks of ω_x outside
-/// the swings [`direction`] finds backward or in place, and in each
-/// backward swing its largest negative peak.
+/// the swings [`direction`] finds backward or in place (found with those
+/// swings' positive lobes flattened, so that none of them takes a real
+/// peak's place under the distance rule), and in each backward swing its
+/// lowest ω_x, when at least `swing_min_peak_rad_s` deep.
 fn anchors(
-    series: &ImuSeries,
+    motion: &ImuSeries,
     w: &[f64],
     peaks: &PeakSettings,
     settings: &CycleEventSettings,
 ) -> Result<Vec<Anchor>, CoreError> {
-    let forward = find_peaks(w, peaks)?;
-    let swings = direction::classify_swings(series, settings)?;
-    if swings.is_empty() {
-        return Ok(forward
-            .into_iter()
-            .map(|p| Anchor {
-                mid_swing: p,
-                backward: false,
-            })
-            .collect());
-    }
-    // The classified swing containing sample k (the ranges are in time
-    // order and do not overlap).
-    let within = |k: usize| {
-        let i = swings.partition_point(|(r, _)| r.end <= k);
-        swings.get(i).filter(|(r, _)| r.contains(&k)).map(|_| i)
+    let swings = direction::classify_swings(motion, settings)?;
+    let forward = |p: usize| Anchor {
+        mid_swing: p,
+        backward: false,
     };
-    let neg: Vec<f64> = w.iter().map(|&x| -x).collect();
-    let mut best: Vec<Option<usize>> = alloc::vec![None; swings.len()];
-    for p in find_peaks(&neg, peaks)? {
-        if let Some(i) = within(p).filter(|&i| swings[i].1 == direction::Swing::Backward) {
-            if best[i].is_none_or(|b| neg[p] > neg[b]) {
-                best[i] = Some(p);
+    if swings.is_empty() {
+        return Ok(find_peaks(w, peaks)?.into_iter().map(forward).collect());
+    }
+    let mut flat = w.to_vec();
+    let mut out: Vec<Anchor> = Vec::new();
+    for (r, kind) in &swings {
+        let span = r.start.min(w.len())..r.end.min(w.len());
+        flat[span.clone()].iter_mut().for_each(|x| *x = x.min(0.0));
+        if *kind == direction::Swing::Backward {
+            let lowest = span
+                .clone()
+                .fold(span.start, |m, k| if w[k] < w[m] { k } else { m });
+            if span.contains(&lowest) && -w[lowest] >= settings.swing_min_peak_rad_s {
+                out.push(Anchor {
+                    mid_swing: lowest,
+                    backward: true,
+                });
             }
         }
     }
-    let mut out: Vec<Anchor> = forward
-        .into_iter()
-        .filter(|&p| within(p).is_none())
-        .map(|p| Anchor {
-            mid_swing: p,
-            backward: false,
-        })
-        .chain(best.into_iter().flatten().map(|p| Anchor {
-            mid_swing: p,
-            backward: true,
-        }))
-        .collect();
+    out.extend(find_peaks(&flat, peaks)?.into_iter().map(forward));
     out.sort_by_key(|a| a.mid_swing);
     Ok(out)
 }
 
-/// D_o, D_f and I_o from the gait cycles of a calibrated series.
+/// D_o, D_f and I_o from the gait cycles of a calibrated series (swings
+/// classified on the series itself, as [`detect_cycles`]).
 pub fn detect_cycle_events(
     series: &ImuSeries,
     settings: &CycleEventSettings,
 ) -> Result<GaitEvents, CoreError> {
-    let (cycles, toe_offs) = detect_cycles(series, settings)?;
+    detect_cycle_events_in(series, series, settings)
+}
+
+/// [`detect_cycle_events`] with the swings integrated on `motion`
+/// ([`detect_cycles_in`]).
+pub fn detect_cycle_events_in(
+    series: &ImuSeries,
+    motion: &ImuSeries,
+    settings: &CycleEventSettings,
+) -> Result<GaitEvents, CoreError> {
+    let (cycles, toe_offs) = detect_cycles_in(series, motion, settings)?;
     let mut events = GaitEvents {
         right_initial_contact: cycles.iter().map(|c| c.initial_contact).collect(),
         right_toe_off: toe_offs,

@@ -157,6 +157,8 @@ pub struct StreamSettings {
     /// Units, axes, chirality and rate of the pushed samples.
     pub frame: SensorFrameSettings,
     pub rest: RestSettings,
+    /// The cycle rules. `step_min_length_m` is not used: the stream has no
+    /// swing classification (docs/streaming.md, Limits).
     pub events: CycleEventSettings,
     pub stance: StanceSettings,
     /// σ_a and κ of the batch's Kalman process noise (`strides::eskf`),

@@ -17,19 +17,18 @@ use crate::strides::stance::Stance;
 use crate::strides::StrideSegment;
 
 /// The two stances around the swing of the stride `[start, end)`: of the
-/// gaps between consecutive stances (the swings), the one overlapping the
-/// stride most. A landing detected early or late, even past the mid-stance,
-/// still gives the right pair.
+/// gaps between consecutive stances (the swings) that overlap the stride,
+/// the one whose closing stance starts nearest the stride's end (its
+/// landing). A landing detected early or late, even past the mid-stance,
+/// still gives the right pair; so does a stride over two swings (a step in
+/// place dropped by the event detector, `events::cycle::direction`), where
+/// the swing that lands at its end is the step, however long the other.
 pub fn swing_stances(stances: &[Stance], start: usize, end: usize) -> Option<(&Stance, &Stance)> {
     stances
         .windows(2)
-        .map(|w| {
-            let overlap = w[1].start.min(end).saturating_sub(w[0].end.max(start));
-            (overlap, w)
-        })
-        .filter(|(overlap, _)| *overlap > 0)
-        .max_by_key(|(overlap, _)| *overlap)
-        .map(|(_, w)| (&w[0], &w[1]))
+        .filter(|w| w[1].start.min(end) > w[0].end.max(start))
+        .min_by_key(|w| w[1].start.abs_diff(end))
+        .map(|w| (&w[0], &w[1]))
 }
 
 /// The samples one stride is read from.
@@ -284,6 +283,11 @@ mod tests {
             assert_eq!((a.start, b.start), (150, 300), "{start}..{end}");
         }
         assert!(swing_stances(&stances[..1], 0, 100).is_none());
+        // A stride over two swings, the first longer (a shuffle whose
+        // landing was dropped): the swing landing at its end.
+        let stances = [stance(0, 50), stance(400, 450), stance(600, 700)];
+        let (a, b) = swing_stances(&stances, 20, 580).unwrap();
+        assert_eq!((a.start, b.start), (400, 600));
     }
 
     /// A foot moving along +Y at 2 m/s (1 cm per sample), rising as

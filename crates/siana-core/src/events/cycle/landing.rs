@@ -11,7 +11,9 @@ use crate::error::CoreError;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub enum GaitChoice {
-    /// Per cycle, from its duty factor.
+    /// Per cycle, from its duty factor. (Backward steps, whatever the
+    /// choice, land at the positive peak after their mid-swing: see
+    /// [`Cycle::backward`].)
     #[default]
     Auto,
     /// Every landing at the zero fall of ω_x.
@@ -88,7 +90,8 @@ fn toe_off(w: &[f64], p: usize, span: usize) -> Option<usize> {
 
 /// A backward step's lift-off before its negative mid-swing `p`: forward
 /// walking's landing rule in reverse (the parent module), the last sample
-/// before ω_x falls through zero into the mid-swing lobe, within `span`.
+/// before ω_x falls through zero into the mid-swing lobe, within `span`
+/// (`landing_search_s`, the forward landing's window).
 fn backward_lift_off(w: &[f64], p: usize, span: usize) -> Option<usize> {
     let start = p.saturating_sub(span);
     (start..p).rev().find(|&k| w[k] >= 0.0 && w[k + 1] < 0.0)
@@ -97,7 +100,8 @@ fn backward_lift_off(w: &[f64], p: usize, span: usize) -> Option<usize> {
 /// A backward step's landing after its negative mid-swing `p`: the forward
 /// toe-off rule in reverse, the peak of the positive lobe ω_x rises into
 /// after the mid-swing, within `span` (toe contact, as forward walking's
-/// toe-off is the peak plantar-flexion rate).
+/// toe-off is the peak plantar-flexion rate); `span` is
+/// `toe_off_search_s`, the forward toe-off's window.
 fn backward_landing(w: &[f64], p: usize, span: usize) -> Option<usize> {
     let end = (p + span).min(w.len());
     let rise = (p..end).find(|&k| w[k] > 0.0)?;
@@ -186,7 +190,7 @@ pub(super) fn cycles(
     } in swings
     {
         let to = if backward {
-            backward_lift_off(w, p, to_span)
+            backward_lift_off(w, p, search)
         } else {
             toe_off(w, p, to_span).map(|m| refine_min(fine, m, refine))
         };
@@ -198,7 +202,7 @@ pub(super) fn cycles(
             toe_offs.push(m);
         }
         let bracketed = if backward {
-            backward_landing(w, p, search)
+            backward_landing(w, p, to_span)
                 .map(|m| refine_max(fine, m, refine))
                 .map(|m| (m, m))
         } else {
@@ -234,9 +238,12 @@ pub(super) fn cycles(
     }
     // Gait per cycle; a cycle without a duty factor takes its nearest
     // measured neighbour's (the earlier on a tie), walking when none is.
+    // Backward steps are walked and keep their own landing rule: their
+    // duty factor decides no neighbour's gait.
     let measured: Vec<(usize, Gait)> = out
         .iter()
         .enumerate()
+        .filter(|(_, c)| !c.backward)
         .filter_map(|(i, c)| {
             c.duty_factor.map(|d| {
                 let g = if d < s.run_max_duty_factor {
