@@ -77,6 +77,7 @@ fn a_reversed_walk_is_read_as_backward_steps_with_mirrored_events() {
                 .unwrap()
                 .into_iter()
                 .map(|(_, k)| k)
+                .filter(|k| *k != Swing::Stance)
                 .collect()
         };
         assert!(

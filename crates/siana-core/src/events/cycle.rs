@@ -47,7 +47,8 @@
 //! **Which way, and whether a step at all** ([`direction`]). Each swing
 //! between two stances is integrated on its own: one that moves the foot
 //! under [`CycleEventSettings::step_min_length_m`] is no step (a shuffle, a
-//! turn on the spot), and its mid-swing peak is dropped; one that moves it
+//! turn on the spot), and its mid-swing peak is dropped, as is a rate peak
+//! inside a stance (the foot shifting while it stands); one that moves it
 //! against its forward axis is a backward step. Backward walking is forward
 //! walking in reverse (Grasso et al. 1998), so its mid-swing rate is a
 //! negative peak and its events are the forward rules mirrored in time
@@ -306,7 +307,7 @@ pub fn detect_cycles_in(
 }
 
 /// The mid-swing peaks, in time order: the positive peaks of ω_x outside
-/// the swings [`direction`] finds backward or in place (found with those
+/// the stances and the swings [`direction`] finds backward or in place (found with those
 /// swings' positive lobes flattened, so that none of them takes a real
 /// peak's place under the distance rule), and in each backward swing its
 /// lowest ω_x, when at least `swing_min_peak_rad_s` deep.

@@ -46,7 +46,7 @@ pub const TILT_WINDOW_S: f64 = 0.1;
 
 /// A backward displacement points at least this far from forward: its
 /// forward component is below −cos 60° of its length.
-const BACKWARD_COSINE: f64 = -0.5;
+pub const BACKWARD_COSINE: f64 = -0.5;
 
 /// What a swing between two stances was.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -55,12 +55,17 @@ pub enum Swing {
     Backward,
     /// The foot moved less than a step.
     InPlace,
+    /// Not a swing: a stance (still runs merged across gaps shorter than a
+    /// swing, `strides::stance`), where a rate peak is the foot shifting
+    /// in place.
+    Stance,
 }
 
 /// Every swing of a calibrated series (m/s², rad/s, frame L) that is not
 /// forward, as the sample range from the end of one stance to the start of
-/// the next, in time order. Empty when
-/// [`CycleEventSettings::step_min_length_m`] is infinite.
+/// the next, and every stance (`[start, end)`), in time order, none
+/// overlapping. Empty when [`CycleEventSettings::step_min_length_m`] is
+/// infinite.
 pub fn classify_swings(
     series: &ImuSeries,
     settings: &CycleEventSettings,
@@ -73,9 +78,13 @@ pub fn classify_swings(
     let max_len = (MAX_SWING_S * fs) as usize;
     let window = ((TILT_WINDOW_S * fs) as usize).max(1);
     let mut out = Vec::new();
-    for w in stances.windows(2) {
-        let (s0, s1) = (&w[0], &w[1]);
-        // Stances are `[start, end)` with end > start.
+    for (i, s0) in stances.iter().enumerate() {
+        out.push((s0.start..s0.end, Swing::Stance));
+        let Some(s1) = stances.get(i + 1) else {
+            break;
+        };
+        // Stances are `[start, end)` with end > start; the swing is
+        // integrated from the last stance sample.
         let (a, b) = (s0.end - 1, s1.start);
         if b <= a || b - a > max_len {
             continue;
@@ -85,9 +94,9 @@ pub fn classify_swings(
         let (d, forward) = swing_displacement(series, tilt_from_rest(tilt), a, b);
         let length = libm::hypot(d.x(), d.y());
         if length < settings.step_min_length_m {
-            out.push((a..b, Swing::InPlace));
+            out.push((s0.end..b, Swing::InPlace));
         } else if d.dot(forward) < BACKWARD_COSINE * length {
-            out.push((a..b, Swing::Backward));
+            out.push((s0.end..b, Swing::Backward));
         }
     }
     Ok(out)
@@ -165,10 +174,12 @@ mod tests {
     fn a_swing_is_forward_backward_or_in_place_by_its_displacement() {
         let s = CycleEventSettings::default();
         let kinds = |dir: Vec3, length: f64, duration_s: f64| -> Vec<Swing> {
-            classify_swings(&stepping(dir, length, duration_s, 400.0), &s)
-                .unwrap()
-                .into_iter()
+            let all = classify_swings(&stepping(dir, length, duration_s, 400.0), &s).unwrap();
+            // The rest before and after the step.
+            assert_eq!(all.iter().filter(|(_, k)| *k == Swing::Stance).count(), 2);
+            all.into_iter()
                 .map(|(_, k)| k)
+                .filter(|k| *k != Swing::Stance)
                 .collect()
         };
         let (fwd, side) = (Vec3::Y, Vec3::new(1.0, 0.0, 0.0));
