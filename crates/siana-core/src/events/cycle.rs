@@ -48,7 +48,8 @@
 //! between two stances is integrated on its own: one that moves the foot
 //! under [`CycleEventSettings::step_min_length_m`] is no step (a shuffle, a
 //! turn on the spot), and its mid-swing peak is dropped, as is a rate peak
-//! inside a stance (the foot shifting while it stands); one that moves it
+//! inside a stance (the foot shifting while it stands), and a forward swing
+//! keeps only its highest peak (one swing is one step); one that moves it
 //! against its forward axis is a backward step. Backward walking is forward
 //! walking in reverse (Grasso et al. 1998), so its mid-swing rate is a
 //! negative peak and its events are the forward rules mirrored in time
@@ -307,16 +308,19 @@ pub fn detect_cycles_in(
 }
 
 /// The mid-swing peaks, in time order: the positive peaks of ω_x outside
-/// the stances and the swings [`direction`] finds backward or in place (found with those
-/// swings' positive lobes flattened, so that none of them takes a real
-/// peak's place under the distance rule), and in each backward swing its
-/// lowest ω_x, when at least `swing_min_peak_rad_s` deep.
+/// the stances and the swings [`direction`] finds backward or in place
+/// (found with those ranges' positive lobes flattened, so that none of them
+/// takes a real peak's place under the distance rule), at most one — the
+/// highest — per forward swing (one swing is one step), and in each
+/// backward swing its lowest ω_x, when at least `swing_min_peak_rad_s`
+/// deep.
 fn anchors(
     motion: &ImuSeries,
     w: &[f64],
     peaks: &PeakSettings,
     settings: &CycleEventSettings,
 ) -> Result<Vec<Anchor>, CoreError> {
+    use direction::Swing;
     let swings = direction::classify_swings(motion, settings)?;
     let forward = |p: usize| Anchor {
         mid_swing: p,
@@ -329,8 +333,10 @@ fn anchors(
     let mut out: Vec<Anchor> = Vec::new();
     for (r, kind) in &swings {
         let span = r.start.min(w.len())..r.end.min(w.len());
-        flat[span.clone()].iter_mut().for_each(|x| *x = x.min(0.0));
-        if *kind == direction::Swing::Backward {
+        if *kind != Swing::Forward {
+            flat[span.clone()].iter_mut().for_each(|x| *x = x.min(0.0));
+        }
+        if *kind == Swing::Backward {
             let lowest = span
                 .clone()
                 .fold(span.start, |m, k| if w[k] < w[m] { k } else { m });
@@ -342,7 +348,24 @@ fn anchors(
             }
         }
     }
-    out.extend(find_peaks(&flat, peaks)?.into_iter().map(forward));
+    // The classified range containing sample k (in time order, disjoint).
+    let within = |k: usize| {
+        let i = swings.partition_point(|(r, _)| r.end <= k);
+        swings.get(i).filter(|(r, _)| r.contains(&k)).map(|_| i)
+    };
+    let mut best: Vec<Option<usize>> = alloc::vec![None; swings.len()];
+    for p in find_peaks(&flat, peaks)? {
+        match within(p) {
+            Some(i) if swings[i].1 == Swing::Forward => {
+                if best[i].is_none_or(|b| w[p] > w[b]) {
+                    best[i] = Some(p);
+                }
+            }
+            Some(_) => {}
+            None => out.push(forward(p)),
+        }
+    }
+    out.extend(best.into_iter().flatten().map(forward));
     out.sort_by_key(|a| a.mid_swing);
     Ok(out)
 }

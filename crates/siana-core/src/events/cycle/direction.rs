@@ -61,11 +61,11 @@ pub enum Swing {
     Stance,
 }
 
-/// Every swing of a calibrated series (m/s², rad/s, frame L) that is not
-/// forward, as the sample range from the end of one stance to the start of
-/// the next, and every stance (`[start, end)`), in time order, none
+/// Every swing of a calibrated series (m/s², rad/s, frame L) and what it
+/// was, as the sample range from the end of one stance to the start of the
+/// next, and every stance (`[start, end)`), in time order, none
 /// overlapping. Empty when [`CycleEventSettings::step_min_length_m`] is
-/// infinite.
+/// infinite. (Swings longer than [`MAX_SWING_S`] are not listed.)
 pub fn classify_swings(
     series: &ImuSeries,
     settings: &CycleEventSettings,
@@ -93,11 +93,14 @@ pub fn classify_swings(
         let tilt = Vec3::mean(&series.acc_m_s2[from..s0.end]).unwrap_or(Vec3::Z);
         let (d, forward) = swing_displacement(series, tilt_from_rest(tilt), a, b);
         let length = libm::hypot(d.x(), d.y());
-        if length < settings.step_min_length_m {
-            out.push((s0.end..b, Swing::InPlace));
+        let kind = if length < settings.step_min_length_m {
+            Swing::InPlace
         } else if d.dot(forward) < BACKWARD_COSINE * length {
-            out.push((s0.end..b, Swing::Backward));
-        }
+            Swing::Backward
+        } else {
+            Swing::Forward
+        };
+        out.push((s0.end..b, kind));
     }
     Ok(out)
 }
@@ -183,10 +186,10 @@ mod tests {
                 .collect()
         };
         let (fwd, side) = (Vec3::Y, Vec3::new(1.0, 0.0, 0.0));
-        assert_eq!(kinds(fwd, 0.6, 0.5), alloc::vec![]);
+        assert_eq!(kinds(fwd, 0.6, 0.5), alloc::vec![Swing::Forward]);
         assert_eq!(kinds(fwd * -1.0, 0.6, 0.5), alloc::vec![Swing::Backward]);
         // A side step is not backward (90° from forward).
-        assert_eq!(kinds(side, 0.6, 0.5), alloc::vec![]);
+        assert_eq!(kinds(side, 0.6, 0.5), alloc::vec![Swing::Forward]);
         // 135° from forward is.
         let back_side = (fwd * -1.0 + side).normalized().unwrap();
         assert_eq!(kinds(back_side, 0.6, 0.5), alloc::vec![Swing::Backward]);
