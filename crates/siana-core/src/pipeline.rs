@@ -8,7 +8,9 @@ use crate::calibration::{calibrate, Calibration, CalibrationReport, CalibrationS
 use crate::dsp::butterworth::FilterKind;
 use crate::dsp::spectral_filter::{percentile_filter, PercentileFilterSettings};
 use crate::error::CoreError;
-use crate::events::cycle::{detect_cycle_events, detect_cycle_events_in, CycleEventSettings};
+use crate::events::cycle::{
+    detect_cycle_events, detect_cycle_events_in, CycleEventSettings, SwingInput,
+};
 use crate::events::{detect_events, EventSettings, GaitEvents};
 use crate::math::{Quat, Vec3};
 use crate::metrics::{
@@ -23,7 +25,7 @@ use crate::strides::eskf::{self, KalmanSettings, TrajectorySample};
 use crate::strides::inertial::{inertial_series, inertial_series_with};
 use crate::strides::integration::{global_linear_acceleration, SeedIntegrator, StrideMotion};
 use crate::strides::readout::StrideReadout;
-use crate::strides::stance::detect_stances;
+use crate::strides::stance::{detect_stances, StanceDetection, StanceSettings};
 use crate::strides::zupt::{self, ZuptSettings};
 use crate::strides::{segment_strides, StrideSegment};
 
@@ -308,6 +310,26 @@ pub fn calibrate_series(
     })
 }
 
+/// Both sensors in one frame (`strides::inertial`) and the stances found
+/// on it: with the Kalman trajectory `kalman`, its clipped gyroscope peaks
+/// restored (their count added to `clipped`) and its stance settings.
+fn strapdown_input(
+    series: &ImuSeries,
+    calibration: &Calibration,
+    kalman: Option<&KalmanSettings>,
+    clipped: &mut usize,
+) -> Result<(ImuSeries, StanceDetection), CoreError> {
+    let inertial = match kalman {
+        Some(k) => inertial_series_with(series, calibration, |g| {
+            *clipped = declip_axes(g, &k.declip)
+        }),
+        None => inertial_series(series, calibration),
+    };
+    let stance = kalman.map_or_else(StanceSettings::default, |k| k.stance);
+    let detection = detect_stances(&inertial, &stance)?;
+    Ok((inertial, detection))
+}
+
 /// The whole pipeline. `calibration` reuses a saved calibration instead of
 /// computing one (a device is calibrated once, used many times); `rest`
 /// overrides the automatic rest detection.
@@ -341,14 +363,36 @@ pub fn analyze(
     observer.stage_finished(Stage::Calibration);
 
     observer.stage_started(Stage::Events);
-    let events = match &settings.events {
-        EventDetector::Seed(e) => detect_events(&calibrated, e)?,
-        EventDetector::Cycle(e) if e.step_min_length_m.is_finite() => {
-            // The swings are integrated with both sensors in one frame.
-            let motion = inertial_series(series, &calibration.calibration);
-            detect_cycle_events_in(&calibrated, &motion, e)?
+    // Both sensors in one frame (`strides::inertial`) and the stances found
+    // on it, made once for the swing classification of the events and for
+    // the Kalman trajectory (with its clipped gyro peaks restored: lost
+    // rotation tilts the gravity a strapdown removes).
+    let kalman = match settings.strides.trajectory {
+        Trajectory::Kalman(k) => Some(k),
+        _ => None,
+    };
+    let classify =
+        matches!(&settings.events, EventDetector::Cycle(e) if e.step_min_length_m.is_finite());
+    let mut clipped_gyro_samples = 0;
+    let mut shared = match classify || kalman.is_some() {
+        true => Some(strapdown_input(
+            series,
+            &calibration.calibration,
+            kalman.as_ref(),
+            &mut clipped_gyro_samples,
+        )?),
+        false => None,
+    };
+    let events = match (&settings.events, &shared) {
+        (EventDetector::Seed(e), _) => detect_events(&calibrated, e)?,
+        (EventDetector::Cycle(e), Some((inertial, detection))) if classify => {
+            let motion = SwingInput {
+                series: inertial,
+                stances: &detection.stances,
+            };
+            detect_cycle_events_in(&calibrated, motion, e)?
         }
-        EventDetector::Cycle(e) => detect_cycle_events(&calibrated, e)?,
+        (EventDetector::Cycle(e), _) => detect_cycle_events(&calibrated, e)?,
     };
     observer.stage_finished(Stage::Events);
 
@@ -358,7 +402,6 @@ pub fn analyze(
     // The mid-stances around each stride's swing, where the trajectory has them.
     let mut mid_stances: Option<Vec<(usize, usize)>> = None;
     let mut headings: Option<Vec<Option<f64>>> = None;
-    let mut clipped_gyro_samples = 0;
     // Both sensors in the accelerometer's levelled frame, kept from the
     // trajectory for the rotation metrics (one whole-series copy, not two).
     let mut levelled: Option<ImuSeries> = None;
@@ -378,7 +421,10 @@ pub fn analyze(
             // The zero-velocity detector needs the unsmoothed signals: the
             // low-pass spreads the swing's rotation into the stance. Both
             // sensors must share one frame for strapdown (`strides::inertial`).
-            let inertial = inertial_series(series, &calibration.calibration);
+            let inertial = shared.take().map_or_else(
+                || inertial_series(series, &calibration.calibration),
+                |(s, _)| s,
+            );
             let still = zupt::detect_still(&inertial, &z);
             let traj = zupt::integrate(&inertial, &still, own_rest.clone(), &z)?;
             if observer.wants_trajectory() {
@@ -401,12 +447,16 @@ pub fn analyze(
         Trajectory::Kalman(k) => {
             // Strides are read off as the smoother hands the samples out:
             // no whole-recording trajectory is kept.
-            // Clipped swing peaks are restored first: lost rotation tilts
-            // the gravity the trajectory removes.
-            let inertial = inertial_series_with(series, &calibration.calibration, |g| {
-                clipped_gyro_samples = declip_axes(g, &k.declip)
-            });
-            let detection = detect_stances(&inertial, &k.stance)?;
+            // The declipped series and its stances (made before the events).
+            let (inertial, detection) = match shared.take() {
+                Some(made) => made,
+                None => strapdown_input(
+                    series,
+                    &calibration.calibration,
+                    Some(&k),
+                    &mut clipped_gyro_samples,
+                )?,
+            };
             let mut strides = StrideReadout::new(&segments, &detection.stances, inertial.len());
             let wants = observer.wants_trajectory();
             eskf::estimate_each(&inertial, &detection, own_rest.clone(), &k, |i, sample| {

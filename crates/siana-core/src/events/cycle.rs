@@ -253,29 +253,48 @@ fn burst_signal(series: &ImuSeries, s: &CycleEventSettings) -> Result<Vec<f64>, 
 
 /// The right foot's gait cycles of a calibrated series: one per landing,
 /// with its bracket, its gait and the chosen D_o, plus the toe-offs. The
-/// swings are classified ([`direction`]) on `series` itself: both its
-/// sensors must share one frame (a raw recording does;
-/// [`detect_cycles_in`] takes a separate one).
+/// swings are classified ([`direction`]) on `series` itself, with its
+/// stances found there: both its sensors must share one frame (a raw
+/// recording does; [`detect_cycles_in`] takes a separate one).
 pub fn detect_cycles(
     series: &ImuSeries,
     settings: &CycleEventSettings,
 ) -> Result<(Vec<Cycle>, Vec<usize>), CoreError> {
-    detect_cycles_in(series, series, settings)
+    let stances = if settings.step_min_length_m.is_finite() {
+        crate::strides::stance::detect_stances(series, &Default::default())?.stances
+    } else {
+        Vec::new()
+    };
+    detect_cycles_in(
+        series,
+        SwingInput {
+            series,
+            stances: &stances,
+        },
+        settings,
+    )
 }
 
-/// [`detect_cycles`] with the swings integrated on `motion`: the same
-/// recording with both sensors in the accelerometer's frame
+/// What the swing classification ([`direction`]) reads: the recording with
+/// both sensors in the accelerometer's frame
 /// ([`inertial_series`](crate::strides::inertial::inertial_series); the
 /// calibrated series rotates only the accelerometer by K_A, which would
-/// tilt every swing by that rotation).
+/// tilt every swing by that rotation) and the stances found on it.
+#[derive(Debug, Clone, Copy)]
+pub struct SwingInput<'a> {
+    pub series: &'a ImuSeries,
+    pub stances: &'a [crate::strides::stance::Stance],
+}
+
+/// [`detect_cycles`] with the swings classified on `motion`.
 pub fn detect_cycles_in(
     series: &ImuSeries,
-    motion: &ImuSeries,
+    motion: SwingInput<'_>,
     settings: &CycleEventSettings,
 ) -> Result<(Vec<Cycle>, Vec<usize>), CoreError> {
     settings.validate()?;
     series.validate()?;
-    if motion.len() != series.len() {
+    if motion.series.len() != series.len() {
         return Err(CoreError::input(
             "the swing series and the recording differ in length",
         ));
@@ -315,13 +334,13 @@ pub fn detect_cycles_in(
 /// backward swing its lowest ω_x, when at least `swing_min_peak_rad_s`
 /// deep.
 fn anchors(
-    motion: &ImuSeries,
+    motion: SwingInput<'_>,
     w: &[f64],
     peaks: &PeakSettings,
     settings: &CycleEventSettings,
 ) -> Result<Vec<Anchor>, CoreError> {
     use direction::Swing;
-    let swings = direction::classify_swings(motion, settings)?;
+    let swings = direction::classify_swings_between(motion.series, motion.stances, settings);
     let forward = |p: usize| Anchor {
         mid_swing: p,
         backward: false,
@@ -376,17 +395,28 @@ pub fn detect_cycle_events(
     series: &ImuSeries,
     settings: &CycleEventSettings,
 ) -> Result<GaitEvents, CoreError> {
-    detect_cycle_events_in(series, series, settings)
+    let (cycles, toe_offs) = detect_cycles(series, settings)?;
+    cycle_events(series, cycles, toe_offs, settings)
 }
 
-/// [`detect_cycle_events`] with the swings integrated on `motion`
+/// [`detect_cycle_events`] with the swings classified on `motion`
 /// ([`detect_cycles_in`]).
 pub fn detect_cycle_events_in(
     series: &ImuSeries,
-    motion: &ImuSeries,
+    motion: SwingInput<'_>,
     settings: &CycleEventSettings,
 ) -> Result<GaitEvents, CoreError> {
     let (cycles, toe_offs) = detect_cycles_in(series, motion, settings)?;
+    cycle_events(series, cycles, toe_offs, settings)
+}
+
+/// The events of the cycles found, the left landings added.
+fn cycle_events(
+    series: &ImuSeries,
+    cycles: Vec<Cycle>,
+    toe_offs: Vec<usize>,
+    settings: &CycleEventSettings,
+) -> Result<GaitEvents, CoreError> {
     let mut events = GaitEvents {
         right_initial_contact: cycles.iter().map(|c| c.initial_contact).collect(),
         right_toe_off: toe_offs,

@@ -32,7 +32,7 @@ use crate::error::CoreError;
 use crate::math::{Quat, Vec3};
 use crate::sensor::{ImuSeries, STANDARD_GRAVITY_M_S2};
 use crate::strides::attitude::tilt_from_rest;
-use crate::strides::stance::{detect_stances, StanceSettings};
+use crate::strides::stance::{detect_stances, Stance, StanceSettings};
 
 /// Swings longer than this are not integrated, s: the longest stride a
 /// gait reference keeps (PyShoe's 2.5 s); past it the foot stopped, and an
@@ -74,6 +74,19 @@ pub fn classify_swings(
         return Ok(Vec::new());
     }
     let stances = detect_stances(series, &StanceSettings::default())?.stances;
+    Ok(classify_swings_between(series, &stances, settings))
+}
+
+/// [`classify_swings`] with the stances already found on `series` (the
+/// trajectory's own, `strides::stance::detect_stances`).
+pub fn classify_swings_between(
+    series: &ImuSeries,
+    stances: &[Stance],
+    settings: &CycleEventSettings,
+) -> Vec<(Range<usize>, Swing)> {
+    if !settings.step_min_length_m.is_finite() || stances.iter().any(|s| s.end > series.len()) {
+        return Vec::new();
+    }
     let fs = series.sample_rate_hz;
     let max_len = (MAX_SWING_S * fs) as usize;
     let window = ((TILT_WINDOW_S * fs) as usize).max(1);
@@ -102,7 +115,7 @@ pub fn classify_swings(
         };
         out.push((s0.end..b, kind));
     }
-    Ok(out)
+    out
 }
 
 /// The de-drifted horizontal displacement of the foot from sample `a` to
