@@ -1,4 +1,4 @@
-//! Which swings step backward.
+//! Which swings are steps, and which way they go.
 //!
 //! The cycle detector anchors each gait cycle on the positive mid-swing
 //! peak of ω_x. Walking backward is, kinematically, forward walking played
@@ -22,7 +22,9 @@
 //! is no step at all ([`Swing::InPlace`]: a shuffle, a turn on the spot, a
 //! foot lifted and put back); a longer one is backward when it points more
 //! than 120° away from the foot's forward axis (the sensor's +Y, levelled,
-//! averaged over the swing's two ends). A side step is forward.
+//! averaged over the swing's two ends). A side step is forward. The
+//! stances themselves are listed too ([`Swing::Stance`]): a rate peak there
+//! is the foot shifting while it stands.
 
 use alloc::vec::Vec;
 use core::ops::Range;
