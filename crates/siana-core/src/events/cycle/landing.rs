@@ -109,32 +109,33 @@ fn backward_landing(w: &[f64], p: usize, span: usize) -> Option<usize> {
     Some((rise..=hi).fold(rise, |best, k| if w[k] > w[best] { k } else { best }))
 }
 
-/// The maximum of `fine` within `radius` samples of `k` (the mirror of
-/// [`refine_min`]).
-fn refine_max(fine: &[f64], k: usize, radius: usize) -> usize {
+/// The minimum of `sign × fine` within `radius` samples of `k` (the
+/// earliest on a tie): with `sign` = 1 the toe-off read on the
+/// less-smoothed ω_x (`toe_off_low_pass_hz`), with −1 a backward landing's
+/// peak.
+fn refine(fine: &[f64], k: usize, radius: usize, sign: f64) -> usize {
     if fine.is_empty() {
         return k;
     }
     let hi = (k + radius).min(fine.len().saturating_sub(1));
     let lo = k.saturating_sub(radius).min(hi);
-    (lo..=hi).fold(
-        k.min(hi),
-        |best, j| if fine[j] > fine[best] { j } else { best },
-    )
+    (lo..=hi).fold(k.min(hi), |best, j| {
+        if sign * fine[j] < sign * fine[best] {
+            j
+        } else {
+            best
+        }
+    })
 }
 
-/// The minimum of `fine` within `radius` samples of `k`: the toe-off read
-/// on the less-smoothed ω_x (`toe_off_low_pass_hz`).
+/// The toe-off refined to the minimum of `fine` ([`refine`]).
 fn refine_min(fine: &[f64], k: usize, radius: usize) -> usize {
-    if fine.is_empty() {
-        return k;
-    }
-    let hi = (k + radius).min(fine.len().saturating_sub(1));
-    let lo = k.saturating_sub(radius).min(hi);
-    (lo..=hi).fold(
-        k.min(hi),
-        |best, j| if fine[j] < fine[best] { j } else { best },
-    )
+    refine(fine, k, radius, 1.0)
+}
+
+/// A backward landing refined to the maximum of `fine` ([`refine`]).
+fn refine_max(fine: &[f64], k: usize, radius: usize) -> usize {
+    refine(fine, k, radius, -1.0)
 }
 
 /// Running D_o: where the impact burst first rises above `fraction` of its
