@@ -296,6 +296,17 @@ pub struct AnalyzeArgs {
     /// stance detection: gyro-zupt or kalman).
     #[arg(long, value_enum, default_value = "initial-contact")]
     pub stride_boundary: StrideBoundaryArg,
+    /// How the sensor sits on the foot about the vertical. `auto` (the
+    /// default; gyro-zupt) finds the direction the foot travels in from its
+    /// steps and, when that is 45° or more off the sensor's forward axis (a
+    /// device turned in its mount), turns the axes by the nearest quarter
+    /// turn (`summary.notes` says so). Or give the angle in degrees from the
+    /// sensor's forward axis (+Y, after --axes) to the foot's,
+    /// counter-clockwise seen from above: 180 for a sensor mounted
+    /// backward, 0 to keep the axes as they are (a recording walked
+    /// backward throughout).
+    #[arg(long, value_name = "auto|DEG", allow_hyphen_values = true)]
+    pub sensor_yaw: Option<String>,
     /// Reuse a calibration saved by `siana calibrate` instead of calibrating
     /// (the calibration flags then do not apply).
     #[arg(long = "calibration", value_name = "FILE", conflicts_with_all = ["rest", "acc_solver", "seed"])]

@@ -165,6 +165,8 @@ pub fn analyze_around_gaps(
             summary: part.summary,
             stride_boundary: part.stride_boundary,
             clipped_gyro_samples: 0,
+            // Each part finds its own; the first one's is reported.
+            sensor_yaw: part.sensor_yaw,
         });
         m.clipped_gyro_samples += part.clipped_gyro_samples;
         let shift = |v: &[usize]| v.iter().map(|i| i + at).collect::<Vec<_>>();

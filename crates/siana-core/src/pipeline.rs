@@ -8,6 +8,9 @@ use crate::calibration::{calibrate, Calibration, CalibrationReport, CalibrationS
 use crate::dsp::butterworth::FilterKind;
 use crate::dsp::spectral_filter::{percentile_filter, PercentileFilterSettings};
 use crate::error::CoreError;
+use crate::events::cycle::direction::{
+    classify as classify_measured, measure_swings, travel_direction, TravelDirection,
+};
 use crate::events::cycle::{
     detect_cycle_events, detect_cycle_events_in, CycleEventSettings, SwingInput,
 };
@@ -138,6 +141,8 @@ impl Default for StrideSettings {
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct PipelineSettings {
     pub calibration: CalibrationSettings,
+    /// How the sensor sits on the foot about the vertical.
+    pub sensor_yaw: SensorYaw,
     pub events: EventDetector,
     pub smoothing: SmoothingSettings,
     pub madgwick: MadgwickSettings,
@@ -160,6 +165,134 @@ impl PipelineSettings {
         }
         s
     }
+}
+
+/// The sensor's yaw on the foot: the angle from its forward axis (+Y of
+/// frame L) to the foot's, counter-clockwise seen from above. The analysis
+/// turns the calibrated signals by it, so that +Y is the foot's forward
+/// axis for the events (which read the pitch rate on X) and the rotation
+/// metrics (roll about Y).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub enum SensorYaw {
+    /// From the steps, where the swings are measured (`--method
+    /// gyro-zupt`): a device turned in its mount sits a quarter, half or
+    /// three quarters of a turn from the foot's axis, so the direction the
+    /// foot travels in ([`TravelDirection`]) is rounded to the nearest
+    /// quarter turn, and used when at least [`MOUNT_MIN_STEPS`] steps agree
+    /// on it ([`MOUNT_MIN_RESULTANT`]). A sensor within 45° of the foot's
+    /// axis is left as it is: the foot's own toe-out (≈ 5–20°) is in that
+    /// angle, and the events read the sagittal rate well there.
+    #[default]
+    Auto,
+    /// Turned by this many degrees (0: as it is).
+    Given(f64),
+}
+
+impl SensorYaw {
+    /// `auto`, or an angle in degrees (the CLI's `--sensor-yaw`).
+    pub fn parse(text: &str) -> Result<SensorYaw, CoreError> {
+        match text.trim() {
+            "auto" => Ok(SensorYaw::Auto),
+            v => match v.parse::<f64>() {
+                Ok(deg) if deg.is_finite() => Ok(SensorYaw::Given(deg)),
+                _ => Err(CoreError::setting(
+                    "sensor_yaw",
+                    "takes `auto` or an angle in degrees (e.g. 180 for a sensor mounted backward)",
+                )),
+            },
+        }
+    }
+}
+
+/// Fewest steps (swings of at least `step_min_length_m`) [`SensorYaw::Auto`]
+/// turns the sensor on.
+pub const MOUNT_MIN_STEPS: usize = 6;
+
+/// Mean resultant length of the steps' headings (0–1) [`SensorYaw::Auto`]
+/// needs: 0.5 is a circular spread of ≈ 67°, which walking and running
+/// with turns stay well inside (0.7–1.0 on the shared gait recordings) and
+/// shuffling, crawling and turning on the spot do not.
+pub const MOUNT_MIN_RESULTANT: f64 = 0.5;
+
+/// How the analysis turned the sensor ([`SensorYaw`]).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct SensorYawReport {
+    /// The yaw the signals were turned by, degrees in (−180, 180].
+    pub applied_deg: f64,
+    pub source: YawSource,
+    /// The foot's travel direction in the sensor's frame, where the swings
+    /// were measured.
+    pub travel: Option<TravelDirection>,
+}
+
+/// Where [`SensorYawReport::applied_deg`] came from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum YawSource {
+    /// From the steps ([`SensorYaw::Auto`]).
+    Estimated,
+    /// [`SensorYaw::Given`].
+    Given,
+    /// [`SensorYaw::Auto`] with a method that measures no swings: as it is.
+    #[default]
+    AsIs,
+}
+
+impl YawSource {
+    pub fn name(self) -> &'static str {
+        match self {
+            YawSource::Estimated => "estimated",
+            YawSource::Given => "given",
+            YawSource::AsIs => "as-is",
+        }
+    }
+}
+
+/// `deg` in (−180, 180].
+fn wrap_deg(deg: f64) -> f64 {
+    let d = libm::fmod(deg, 360.0);
+    if d > 180.0 {
+        d - 360.0
+    } else if d <= -180.0 {
+        d + 360.0
+    } else {
+        d
+    }
+}
+
+/// The yaw [`SensorYaw::Auto`] applies for the travel direction found.
+fn mount_yaw_deg(travel: Option<&TravelDirection>) -> f64 {
+    match travel {
+        Some(t) if t.swings >= MOUNT_MIN_STEPS && t.resultant >= MOUNT_MIN_RESULTANT => {
+            wrap_deg(libm::round(t.heading_rad.to_degrees() / 90.0) * 90.0)
+        }
+        _ => 0.0,
+    }
+}
+
+/// Both sensors of `series` expressed in a frame turned by `deg` about Z
+/// (counter-clockwise seen from above): its +Y is the old frame's direction
+/// `deg` from +Y. Quarter turns are exact (axes swapped and negated).
+pub fn turn_about_z(series: &mut ImuSeries, deg: f64) {
+    let d = wrap_deg(deg);
+    if d == 0.0 {
+        return;
+    }
+    let (s, c) = match d {
+        90.0 => (1.0, 0.0),
+        180.0 => (0.0, -1.0),
+        -90.0 => (-1.0, 0.0),
+        _ => {
+            let r = d.to_radians();
+            (libm::sin(r), libm::cos(r))
+        }
+    };
+    // v' = R_z(−d) v.
+    let turn = |v: &mut Vec3| {
+        let (x, y) = (v.x(), v.y());
+        *v = Vec3::new(c * x + s * y, -s * x + c * y, v.z());
+    };
+    series.acc_m_s2.iter_mut().for_each(turn);
+    series.gyr_rad_s.iter_mut().for_each(turn);
 }
 
 /// The pipeline stages, for timings and progress.
@@ -253,6 +386,8 @@ pub struct Analysis {
     /// found clipped at the sensor's full scale and restored before the
     /// trajectory ([`crate::strides::declip`]).
     pub clipped_gyro_samples: usize,
+    /// How the sensor was turned about the vertical ([`SensorYaw`]).
+    pub sensor_yaw: SensorYawReport,
 }
 
 /// Without a rest at the start and no saved calibration's own, the
@@ -359,7 +494,7 @@ pub fn analyze(
             .map(|(r, _)| r.start..r.end)
             .unwrap_or(0..(libm::round(TILT_FALLBACK_S * fs) as usize).min(series.len())),
     };
-    let calibrated = calibration.calibration.apply(series);
+    let mut calibrated = calibration.calibration.apply(series);
     observer.stage_finished(Stage::Calibration);
 
     observer.stage_started(Stage::Events);
@@ -383,16 +518,44 @@ pub fn analyze(
         )?),
         false => None,
     };
-    let events = match (&settings.events, &shared) {
-        (EventDetector::Seed(e), _) => detect_events(&calibrated, e)?,
-        (EventDetector::Cycle(e), Some((inertial, detection))) if classify => {
-            let motion = SwingInput {
-                series: inertial,
-                stances: &detection.stances,
-            };
-            detect_cycle_events_in(&calibrated, motion, e)?
+    // The swings, measured once: for the sensor's yaw and the events.
+    let measured = match (&shared, classify) {
+        (Some((inertial, detection)), true) => measure_swings(inertial, &detection.stances),
+        _ => Vec::new(),
+    };
+    let travel = match &settings.events {
+        EventDetector::Cycle(e) if classify => travel_direction(&measured, e.step_min_length_m),
+        _ => None,
+    };
+    let sensor_yaw = SensorYawReport {
+        applied_deg: match settings.sensor_yaw {
+            SensorYaw::Auto => mount_yaw_deg(travel.as_ref()),
+            SensorYaw::Given(d) => wrap_deg(d),
+        },
+        source: match settings.sensor_yaw {
+            SensorYaw::Given(_) => YawSource::Given,
+            SensorYaw::Auto if classify => YawSource::Estimated,
+            SensorYaw::Auto => YawSource::AsIs,
+        },
+        travel,
+    };
+    let yaw = sensor_yaw.applied_deg;
+    turn_about_z(&mut calibrated, yaw);
+    if let Some((inertial, _)) = &mut shared {
+        turn_about_z(inertial, yaw);
+    }
+    let inertial_of = |s: &ImuSeries| {
+        let mut i = inertial_series(s, &calibration.calibration);
+        turn_about_z(&mut i, yaw);
+        i
+    };
+    let events = match &settings.events {
+        EventDetector::Seed(e) => detect_events(&calibrated, e)?,
+        EventDetector::Cycle(e) if classify => {
+            let swings = classify_measured(&measured, yaw.to_radians(), e);
+            detect_cycle_events_in(&calibrated, SwingInput { swings: &swings }, e)?
         }
-        (EventDetector::Cycle(e), _) => detect_cycle_events(&calibrated, e)?,
+        EventDetector::Cycle(e) => detect_cycle_events(&calibrated, e)?,
     };
     observer.stage_finished(Stage::Events);
 
@@ -421,10 +584,9 @@ pub fn analyze(
             // The zero-velocity detector needs the unsmoothed signals: the
             // low-pass spreads the swing's rotation into the stance. Both
             // sensors must share one frame for strapdown (`strides::inertial`).
-            let inertial = shared.take().map_or_else(
-                || inertial_series(series, &calibration.calibration),
-                |(s, _)| s,
-            );
+            let inertial = shared
+                .take()
+                .map_or_else(|| inertial_of(series), |(s, _)| s);
             let still = zupt::detect_still(&inertial, &z);
             let traj = zupt::integrate(&inertial, &still, own_rest.clone(), &z)?;
             if observer.wants_trajectory() {
@@ -450,12 +612,16 @@ pub fn analyze(
             // The declipped series and its stances (made before the events).
             let (inertial, detection) = match shared.take() {
                 Some(made) => made,
-                None => strapdown_input(
-                    series,
-                    &calibration.calibration,
-                    Some(&k),
-                    &mut clipped_gyro_samples,
-                )?,
+                None => {
+                    let (mut i, d) = strapdown_input(
+                        series,
+                        &calibration.calibration,
+                        Some(&k),
+                        &mut clipped_gyro_samples,
+                    )?;
+                    turn_about_z(&mut i, yaw);
+                    (i, d)
+                }
             };
             let mut strides = StrideReadout::new(&segments, &detection.stances, inertial.len());
             let wants = observer.wants_trajectory();
@@ -491,7 +657,7 @@ pub fn analyze(
     // Stance rotation from the gyroscope in the accelerometer's levelled
     // frame (`strides::inertial`): its axes are the foot's, not the tilted
     // sensor's (with the Kalman trajectory, its clipped peaks restored).
-    let levelled = levelled.unwrap_or_else(|| inertial_series(series, &calibration.calibration));
+    let levelled = levelled.unwrap_or_else(|| inertial_of(series));
     add_rotation_metrics(
         &mut strides,
         &segments,
@@ -520,6 +686,7 @@ pub fn analyze(
         summary,
         stride_boundary,
         clipped_gyro_samples,
+        sensor_yaw,
     })
 }
 
@@ -575,4 +742,72 @@ fn seed_stride_motion(
     integrator
         .finish()
         .ok_or_else(|| CoreError::input("empty stride"))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn travel(deg: f64, resultant: f64, swings: usize) -> TravelDirection {
+        TravelDirection {
+            heading_rad: deg.to_radians(),
+            resultant,
+            swings,
+        }
+    }
+
+    #[test]
+    fn auto_turns_only_a_clear_quarter_turn_or_more() {
+        let yaw = |t: TravelDirection| mount_yaw_deg(Some(&t));
+        // The foot's toe-out and a sensor on the foot's axis: as it is.
+        assert_eq!(yaw(travel(29.0, 0.97, 30)), 0.0);
+        assert_eq!(yaw(travel(-44.0, 0.97, 30)), 0.0);
+        // A device turned in its mount.
+        assert_eq!(yaw(travel(46.0, 0.97, 30)), 90.0);
+        assert_eq!(yaw(travel(-177.0, 0.99, 12)), 180.0);
+        assert_eq!(yaw(travel(178.0, 0.99, 12)), 180.0);
+        assert_eq!(yaw(travel(-95.0, 0.9, 6)), -90.0);
+        // Too few steps, or steps every way (shuffling, turning on the spot).
+        assert_eq!(yaw(travel(180.0, 0.99, MOUNT_MIN_STEPS - 1)), 0.0);
+        assert_eq!(yaw(travel(180.0, 0.49, 30)), 0.0);
+        assert_eq!(mount_yaw_deg(None), 0.0);
+    }
+
+    #[test]
+    fn a_quarter_turn_maps_the_axes_exactly() {
+        let series = |v: Vec3| ImuSeries {
+            sample_rate_hz: 100.0,
+            acc_m_s2: alloc::vec![v],
+            gyr_rad_s: alloc::vec![v * 2.0],
+        };
+        let v = Vec3::new(0.3, -1.7, 9.0);
+        for (deg, want) in [
+            (90.0, Vec3::new(-1.7, -0.3, 9.0)),
+            (180.0, Vec3::new(-0.3, 1.7, 9.0)),
+            (-90.0, Vec3::new(1.7, 0.3, 9.0)),
+            (270.0, Vec3::new(1.7, 0.3, 9.0)),
+            (360.0, v),
+        ] {
+            let mut s = series(v);
+            turn_about_z(&mut s, deg);
+            assert_eq!((s.acc_m_s2[0], s.gyr_rad_s[0]), (want, want * 2.0), "{deg}");
+        }
+        // The foot's forward direction, `deg` from the sensor's +Y, becomes +Y.
+        let mut s = series(Vec3::new(-libm::sin(0.5), libm::cos(0.5), 0.0));
+        turn_about_z(&mut s, 0.5f64.to_degrees());
+        assert!(
+            (s.acc_m_s2[0] - Vec3::Y).norm() < 1e-12,
+            "{:?}",
+            s.acc_m_s2[0]
+        );
+    }
+
+    #[test]
+    fn sensor_yaw_parses_auto_and_degrees_only() {
+        assert_eq!(SensorYaw::parse("auto").unwrap(), SensorYaw::Auto);
+        assert_eq!(SensorYaw::parse(" -90 ").unwrap(), SensorYaw::Given(-90.0));
+        for bad in ["", "backward", "inf", "NaN", "90deg"] {
+            assert!(SensorYaw::parse(bad).is_err(), "{bad}");
+        }
+    }
 }

@@ -10,7 +10,7 @@
 
 use siana_core::events::cycle::direction::{classify_swings, Swing};
 use siana_core::events::cycle::CycleEventSettings;
-use siana_core::pipeline::{analyze, Analysis, EventDetector, Method, PipelineSettings};
+use siana_core::pipeline::{analyze, Analysis, EventDetector, Method, PipelineSettings, SensorYaw};
 use siana_core::sensor::ImuSeries;
 use siana_lab::sim::{simulate, SimulatedRecording, SimulationSettings};
 
@@ -36,9 +36,14 @@ fn reversed(s: &ImuSeries) -> ImuSeries {
     }
 }
 
+/// The default method with `events`, the sensor's axes kept as they are
+/// (`--sensor-yaw 0`): a walk backward from start to end looks like a
+/// forward walk with the sensor turned round, which is what the default
+/// `auto` reads it as (asserted below).
 fn run(series: &ImuSeries, events: CycleEventSettings) -> Analysis {
     let mut settings = PipelineSettings::for_method(Method::GyroZupt);
     settings.events = EventDetector::Cycle(events);
+    settings.sensor_yaw = SensorYaw::Given(0.0);
     analyze(series, &settings, None, None, &mut ()).expect("analyses")
 }
 
@@ -104,6 +109,9 @@ fn a_reversed_walk_is_read_as_backward_steps_with_mirrored_events() {
             .map(|t| t_end - t)
             .collect();
         let a = run(&back, defaults);
+        let auto = PipelineSettings::for_method(Method::GyroZupt);
+        let turned = analyze(&back, &auto, None, None, &mut ()).expect("analyses");
+        assert_eq!(turned.sensor_yaw.applied_deg, 180.0, "{speed} m/s");
         let (ic_rmse, ic_missed) = timing(&landings, &a.events.right_initial_contact, fs);
         let (to_rmse, to_missed) = timing(&lift_offs, &a.events.right_toe_off, fs);
         eprintln!(

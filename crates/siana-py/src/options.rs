@@ -8,7 +8,7 @@ use siana_cli::input::{AccUnitArg, FrameArgs, GyroUnitArg, Preset};
 use siana_core::calibration::rest::RestPeriod;
 use siana_core::calibration::AccelerometerSolver;
 use siana_core::metrics::StrideBoundary;
-use siana_core::pipeline::{Method, PipelineSettings};
+use siana_core::pipeline::{Method, PipelineSettings, SensorYaw};
 use siana_core::sensor::{ImuSeries, SensorFrameSettings};
 
 /// `siana.analyze`'s keyword arguments, as a dict built by the Python layer
@@ -30,6 +30,8 @@ pub struct AnalyzeOptions {
     pub seed: u64,
     pub beta: Option<f64>,
     pub stride_boundary: String,
+    /// `auto` or an angle in degrees, as text.
+    pub sensor_yaw: String,
     /// Path of a calibration file written by `siana calibrate`.
     pub calibration: Option<String>,
     /// The text of such a file (a dict from `siana.calibrate`, as JSON).
@@ -126,6 +128,12 @@ impl AnalyzeOptions {
                 )))
             }
         };
+        s.sensor_yaw = SensorYaw::parse(&self.sensor_yaw).map_err(|_| {
+            UsageError(format!(
+                "invalid value '{}' for sensor_yaw: expected \"auto\" or an angle in degrees (e.g. 180 for a sensor mounted backward)",
+                self.sensor_yaw
+            ))
+        })?;
         s.metrics.mass_kg = self.mass_kg;
         s.metrics.energy_constant = self.energy_constant;
         Ok(s)

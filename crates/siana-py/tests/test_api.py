@@ -21,7 +21,9 @@ def result(sim):
 
 
 def test_result_has_the_documented_keys(result):
-    assert list(result) == ["format", "method", "stride_boundary", "input", "calibration", "events", "strides", "summary"]
+    assert list(result) == [
+        "format", "method", "stride_boundary", "input", "calibration", "events", "strides", "summary", "mounting",
+    ]
     assert result["format"] == "siana-analysis/1"
     assert result["method"] == "gyro-zupt"
     assert set(result["events"]) == {"right_initial_contact_s", "right_toe_off_s", "left_initial_contact_s"}
@@ -101,6 +103,7 @@ def test_non_contiguous_and_integer_arrays(sim):
         (EXAMPLE, {"preset": "pyshoe", "rate_hz": 400}, "pass --rate 200"),
         (EXAMPLE, {"preset": "pyshoe", "mass_kg": -70}, "invalid setting `mass`"),
         (EXAMPLE, {"name": "x"}, "name applies to arrays"),
+        (EXAMPLE, {"preset": "pyshoe", "sensor_yaw": "backward"}, "invalid value 'backward' for sensor_yaw"),
     ],
 )
 def test_bad_input_raises_value_error(data, kwargs, message):
@@ -207,3 +210,22 @@ def test_docstrings_teach():
         assert word in siana.analyze.__doc__
     assert "docs/output.md" in siana.__doc__
     assert siana.__version__
+
+
+def test_a_device_turned_in_its_mount_is_turned_back():
+    """The bundled jog with its device turned 180° about its own Z: the same
+    events (``sensor_yaw="auto"``), other events with the axes kept."""
+    frame = pd.read_csv(EXAMPLE)
+    turned = frame.copy()
+    for c in ["acc_x", "acc_y", "gyr_x", "gyr_y"]:
+        turned[c] = -frame[c]
+    original = siana.analyze(frame, preset="pyshoe")
+    auto = siana.analyze(turned, preset="pyshoe")
+    assert auto["mounting"]["sensor_yaw_deg"] == 180.0
+    assert auto["mounting"]["sensor_yaw_source"] == "estimated"
+    assert auto["events"] == original["events"]
+    kept = siana.analyze(turned, preset="pyshoe", sensor_yaw=0)
+    assert kept["mounting"]["sensor_yaw_source"] == "given"
+    assert kept["events"] != original["events"]
+    given = siana.analyze(turned, preset="pyshoe", sensor_yaw=180.0)
+    assert given["events"] == original["events"]

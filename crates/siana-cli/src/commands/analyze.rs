@@ -5,7 +5,7 @@ use std::io::Write;
 use std::path::Path;
 
 use siana_core::metrics::StrideBoundary;
-use siana_core::pipeline::{Analysis, Method, Observer, PipelineSettings, Stage};
+use siana_core::pipeline::{Analysis, Method, Observer, PipelineSettings, SensorYaw, Stage};
 use siana_core::sensor::{ImuSeries, SensorFrameSettings};
 use siana_core::strides::eskf::TrajectorySample;
 
@@ -54,6 +54,7 @@ pub fn prepare(args: &AnalyzeArgs) -> anyhow::Result<Prepared> {
         StrideBoundaryArg::InitialContact => StrideBoundary::InitialContact,
         StrideBoundaryArg::MidStance => StrideBoundary::MidStance,
     };
+    settings.sensor_yaw = sensor_yaw(args.sensor_yaw.as_deref())?;
     settings.metrics.mass_kg = args.mass;
     settings.metrics.energy_constant = args.energy_constant;
     let saved = args
@@ -67,6 +68,17 @@ pub fn prepare(args: &AnalyzeArgs) -> anyhow::Result<Prepared> {
         method,
         settings,
         saved,
+    })
+}
+
+/// `--sensor-yaw`: `auto` (or absent) or a finite angle in degrees.
+fn sensor_yaw(arg: Option<&str>) -> Result<SensorYaw, UsageError> {
+    arg.map_or(Ok(SensorYaw::Auto), |v| {
+        SensorYaw::parse(v).map_err(|_| {
+            UsageError(format!(
+                "--sensor-yaw takes `auto` or an angle in degrees (e.g. 180 for a sensor mounted backward), got '{v}'"
+            ))
+        })
     })
 }
 

@@ -81,6 +81,11 @@ pub fn run(args: &AnalyzeArgs) -> anyhow::Result<()> {
     if args.tool.out_dir.is_some() || args.tool.report.is_some() {
         return refuse("--out-dir or --report (it prints JSON lines on stdout)");
     }
+    if args.sensor_yaw.is_some() {
+        return refuse(
+            "--sensor-yaw (it keeps the sensor's axes as they are: turn them with --axes)",
+        );
+    }
     let frame = args.frame.frame()?;
     let mut settings = StreamSettings::new(frame);
     settings.metrics.mass_kg = args.mass;

@@ -52,6 +52,15 @@ struct SummaryJson<'a> {
 }
 
 #[derive(Serialize)]
+struct Mounting {
+    sensor_yaw_deg: f64,
+    sensor_yaw_source: &'static str,
+    travel_heading_deg: Option<f64>,
+    travel_steps: usize,
+    travel_resultant: Option<f64>,
+}
+
+#[derive(Serialize)]
 struct Document<'a> {
     format: &'static str,
     method: &'a str,
@@ -62,6 +71,8 @@ struct Document<'a> {
     events: Events,
     strides: &'a [StrideMetrics],
     summary: SummaryJson<'a>,
+    /// Appended: how the sensor sits on the foot (`--sensor-yaw`).
+    mounting: Mounting,
 }
 
 impl Exporter for Json {
@@ -104,6 +115,16 @@ impl Exporter for Json {
             summary: SummaryJson {
                 summary: &a.summary,
                 notes: notes(r),
+            },
+            mounting: {
+                let y = &a.sensor_yaw;
+                Mounting {
+                    sensor_yaw_deg: y.applied_deg,
+                    sensor_yaw_source: y.source.name(),
+                    travel_heading_deg: y.travel.map(|t| t.heading_rad.to_degrees()),
+                    travel_steps: y.travel.map_or(0, |t| t.swings),
+                    travel_resultant: y.travel.map(|t| t.resultant),
+                }
             },
         };
         let mut out = serde_json::to_vec_pretty(&doc)?;

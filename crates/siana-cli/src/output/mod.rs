@@ -59,6 +59,21 @@ pub fn notes(report: &Report<'_>) -> Vec<String> {
             report.analysis.stride_boundary.name()
         ));
     }
+    let yaw = &report.analysis.sensor_yaw;
+    if yaw.applied_deg != 0.0 {
+        notes.push(match (yaw.source, yaw.travel) {
+            (siana_core::pipeline::YawSource::Estimated, Some(t)) => format!(
+                "the foot travelled {:.0}° from the sensor's forward axis over {} steps: the sensor sits turned {:.0}° on the foot (turned in its mount), so its axes were turned back for the events and metrics; --sensor-yaw 0 keeps them as they are (a recording walked backward throughout reads like this)",
+                t.heading_rad.to_degrees(),
+                t.swings,
+                yaw.applied_deg
+            ),
+            _ => format!(
+                "the sensor's axes were turned {:.0}° about the vertical (--sensor-yaw)",
+                yaw.applied_deg
+            ),
+        });
+    }
     if report.analysis.clipped_gyro_samples > 0 {
         notes.push(format!(
             "the gyroscope clipped at its full scale in {} axis readings (fast swings): their peaks were restored for the trajectory; a sensor with a larger range (±2000 °/s for running) avoids it",

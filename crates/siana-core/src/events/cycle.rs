@@ -260,33 +260,22 @@ pub fn detect_cycles(
     series: &ImuSeries,
     settings: &CycleEventSettings,
 ) -> Result<(Vec<Cycle>, Vec<usize>), CoreError> {
-    let stances = if settings.step_min_length_m.is_finite() {
-        crate::strides::stance::detect_stances(series, &Default::default())?.stances
-    } else {
-        Vec::new()
-    };
-    detect_cycles_in(
-        series,
-        SwingInput {
-            series,
-            stances: &stances,
-        },
-        settings,
-    )
+    let swings = direction::classify_swings(series, settings)?;
+    detect_cycles_in(series, SwingInput { swings: &swings }, settings)
 }
 
-/// What the swing classification ([`direction`]) reads: the recording with
-/// both sensors in the accelerometer's frame
+/// The swings the cycle detector reads ([`direction`]): classified on the
+/// recording with both sensors in the accelerometer's frame
 /// ([`inertial_series`](crate::strides::inertial::inertial_series); the
 /// calibrated series rotates only the accelerometer by K_A, which would
-/// tilt every swing by that rotation) and the stances found on it.
+/// tilt every swing by that rotation) and the stances found on it. Empty:
+/// no classification (every positive mid-swing peak is a forward step).
 #[derive(Debug, Clone, Copy)]
 pub struct SwingInput<'a> {
-    pub series: &'a ImuSeries,
-    pub stances: &'a [crate::strides::stance::Stance],
+    pub swings: &'a [(core::ops::Range<usize>, direction::Swing)],
 }
 
-/// [`detect_cycles`] with the swings classified on `motion`.
+/// [`detect_cycles`] with the swings classified beforehand (`motion`).
 pub fn detect_cycles_in(
     series: &ImuSeries,
     motion: SwingInput<'_>,
@@ -294,9 +283,13 @@ pub fn detect_cycles_in(
 ) -> Result<(Vec<Cycle>, Vec<usize>), CoreError> {
     settings.validate()?;
     series.validate()?;
-    if motion.series.len() != series.len() {
+    if motion
+        .swings
+        .last()
+        .is_some_and(|(r, _)| r.end > series.len())
+    {
         return Err(CoreError::input(
-            "the swing series and the recording differ in length",
+            "the swings reach past the end of the recording",
         ));
     }
     let fs = series.sample_rate_hz;
@@ -340,7 +333,7 @@ fn anchors(
     settings: &CycleEventSettings,
 ) -> Result<Vec<Anchor>, CoreError> {
     use direction::Swing;
-    let swings = direction::classify_swings_between(motion.series, motion.stances, settings);
+    let swings = motion.swings;
     let forward = |p: usize| Anchor {
         mid_swing: p,
         backward: false,
@@ -350,7 +343,7 @@ fn anchors(
     }
     let mut flat = w.to_vec();
     let mut out: Vec<Anchor> = Vec::new();
-    for (r, kind) in &swings {
+    for (r, kind) in swings {
         let span = r.start.min(w.len())..r.end.min(w.len());
         if *kind != Swing::Forward {
             flat[span.clone()].iter_mut().for_each(|x| *x = x.min(0.0));

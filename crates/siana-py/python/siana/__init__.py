@@ -145,6 +145,7 @@ def _options(preset, rate_hz, acc_unit, gyro_unit, axes, left_handed, rest_s, ac
         "energy_constant": 1.0,
         "beta": None,
         "stride_boundary": "initial-contact",
+        "sensor_yaw": "auto",
         "calibration": None,
         "calibration_json": None,
     }
@@ -188,6 +189,7 @@ def analyze(
     seed: int = 0,
     beta: Optional[float] = None,
     stride_boundary: str = "initial-contact",
+    sensor_yaw: Union[str, float] = "auto",
     energy_constant: float = 1.0,
     name: Optional[str] = None,
     calibration: Union[None, str, "os.PathLike[str]", Mapping[str, Any]] = None,
@@ -235,6 +237,14 @@ def analyze(
             stride from a right landing to the next) or ``"mid-stance"``
             (between consecutive zero-velocity instants, like mocap references;
             the Kalman methods only, others fall back and say so in the notes).
+        sensor_yaw: how the sensor sits on the foot about the vertical:
+            ``"auto"`` (default; ``"gyro-zupt"``) finds the direction the foot
+            travels in from its steps and, when it is 45° or more off the
+            sensor's forward axis (a device turned in its mount), turns the
+            axes by the nearest quarter turn (``result["mounting"]`` and the
+            notes say so); or the angle in degrees from the sensor's forward
+            axis to the foot's, counter-clockwise seen from above (180 for a
+            sensor mounted backward, 0 to keep the axes as they are).
         energy_constant: the energy calibration constant K_E (SPEC eq. 49).
         name: what ``result["input"]["path"]`` and error messages call the
             recording (default: the path as given, ``"<array>"`` or ``"<DataFrame>"``).
@@ -273,6 +283,7 @@ def analyze(
             "energy_constant": float(energy_constant),
             "beta": None if beta is None else float(beta),
             "stride_boundary": stride_boundary,
+            "sensor_yaw": sensor_yaw if isinstance(sensor_yaw, str) else repr(float(sensor_yaw)),
         }
     )
     return json.loads(_run(data, name, options, _native.analyze_csv, _native.analyze_samples))

@@ -86,7 +86,31 @@ pub fn classify_swings_between(
     stances: &[Stance],
     settings: &CycleEventSettings,
 ) -> Vec<(Range<usize>, Swing)> {
-    if !settings.step_min_length_m.is_finite() || stances.iter().any(|s| s.end > series.len()) {
+    if !settings.step_min_length_m.is_finite() {
+        return Vec::new();
+    }
+    classify(&measure_swings(series, stances), 0.0, settings)
+}
+
+/// A stance, or a swing between two stances with where it took the foot.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MeasuredSwing {
+    /// The stance `[start, end)`, or the swing from the end of one stance
+    /// to the start of the next.
+    pub range: Range<usize>,
+    pub stance: bool,
+    /// Horizontal displacement of the foot over the swing, m (0 for a stance).
+    pub length_m: f64,
+    /// Its direction from the sensor's forward axis (+Y, levelled),
+    /// counter-clockwise seen from above, rad in (−π, π].
+    pub heading_rad: f64,
+}
+
+/// Every stance and every swing between two of them (swings longer than
+/// [`MAX_SWING_S`] left out), in time order, measured on `series` with its
+/// `stances`. Empty if a stance lies past the series.
+pub fn measure_swings(series: &ImuSeries, stances: &[Stance]) -> Vec<MeasuredSwing> {
+    if stances.iter().any(|s| s.end > series.len()) {
         return Vec::new();
     }
     let fs = series.sample_rate_hz;
@@ -94,7 +118,12 @@ pub fn classify_swings_between(
     let window = ((TILT_WINDOW_S * fs) as usize).max(1);
     let mut out = Vec::new();
     for (i, s0) in stances.iter().enumerate() {
-        out.push((s0.start..s0.end, Swing::Stance));
+        out.push(MeasuredSwing {
+            range: s0.start..s0.end,
+            stance: true,
+            length_m: 0.0,
+            heading_rad: 0.0,
+        });
         let Some(s1) = stances.get(i + 1) else {
             break;
         };
@@ -107,17 +136,75 @@ pub fn classify_swings_between(
         let from = s0.start.max(s0.end.saturating_sub(window));
         let tilt = Vec3::mean(&series.acc_m_s2[from..s0.end]).unwrap_or(Vec3::Z);
         let (d, forward) = swing_displacement(series, tilt_from_rest(tilt), a, b);
-        let length = libm::hypot(d.x(), d.y());
-        let kind = if length < settings.step_min_length_m {
-            Swing::InPlace
-        } else if d.dot(forward) < BACKWARD_COSINE * length {
-            Swing::Backward
-        } else {
-            Swing::Forward
-        };
-        out.push((s0.end..b, kind));
+        out.push(MeasuredSwing {
+            range: s0.end..b,
+            stance: false,
+            length_m: libm::hypot(d.x(), d.y()),
+            heading_rad: libm::atan2(forward.x() * d.y() - forward.y() * d.x(), forward.dot(d)),
+        });
     }
     out
+}
+
+/// What each measured swing was, with the foot's forward axis `yaw_rad`
+/// from the sensor's (counter-clockwise seen from above; see
+/// [`travel_direction`]).
+pub fn classify(
+    measured: &[MeasuredSwing],
+    yaw_rad: f64,
+    settings: &CycleEventSettings,
+) -> Vec<(Range<usize>, Swing)> {
+    if !settings.step_min_length_m.is_finite() {
+        return Vec::new();
+    }
+    measured
+        .iter()
+        .map(|m| {
+            let kind = if m.stance {
+                Swing::Stance
+            } else if m.length_m < settings.step_min_length_m {
+                Swing::InPlace
+            } else if libm::cos(m.heading_rad - yaw_rad) < BACKWARD_COSINE {
+                Swing::Backward
+            } else {
+                Swing::Forward
+            };
+            (m.range.clone(), kind)
+        })
+        .collect()
+}
+
+/// Which way the foot travels in the sensor's levelled frame, from its
+/// steps: the length-weighted circular mean of the headings of the swings
+/// of at least `min_length_m`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TravelDirection {
+    /// From the sensor's +Y, counter-clockwise seen from above, rad in (−π, π].
+    pub heading_rad: f64,
+    /// Mean resultant length of the weighted headings, 0–1: 1 when every
+    /// step goes the same way, ≈ 0 when they go every way.
+    pub resultant: f64,
+    /// Steps it was taken from.
+    pub swings: usize,
+}
+
+/// [`TravelDirection`] of the measured swings; `None` without a step.
+pub fn travel_direction(measured: &[MeasuredSwing], min_length_m: f64) -> Option<TravelDirection> {
+    let (mut c, mut s, mut w, mut n) = (0.0, 0.0, 0.0, 0);
+    for m in measured
+        .iter()
+        .filter(|m| !m.stance && m.length_m >= min_length_m)
+    {
+        c += m.length_m * libm::cos(m.heading_rad);
+        s += m.length_m * libm::sin(m.heading_rad);
+        w += m.length_m;
+        n += 1;
+    }
+    (n > 0 && w > 0.0).then(|| TravelDirection {
+        heading_rad: libm::atan2(s, c),
+        resultant: libm::hypot(c, s) / w,
+        swings: n,
+    })
 }
 
 /// The de-drifted horizontal displacement of the foot from sample `a` to
