@@ -216,7 +216,9 @@ pub fn render(
 ) -> anyhow::Result<String> {
     let evaluation = evaluation(r, tool)?;
     let a = r.analysis;
-    let calibrated = a.calibration.calibration.apply(raw);
+    // In the frame the analysis read: turned as the sensor sat on the foot.
+    let mut calibrated = a.calibration.calibration.apply(raw);
+    siana_core::pipeline::turn_about_z(&mut calibrated, a.sensor_yaw.applied_deg);
     let duration = raw.duration_s();
     let mut o = String::new();
     let title = format!("SIANA Motion — {}", r.input_path);
