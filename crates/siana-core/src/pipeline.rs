@@ -223,6 +223,44 @@ pub struct SensorYawReport {
     /// The foot's travel direction in the sensor's frame, where the swings
     /// were measured.
     pub travel: Option<TravelDirection>,
+    /// The steps went backward or sideways along the sensor, but read with
+    /// the sensor as it is their landings matched the impacts better
+    /// ([`landing_impact`]): it was kept as it is (a walk backward or
+    /// sideways, not a turned sensor).
+    pub kept_backward: bool,
+}
+
+/// After a landing, the impact: from [`IMPACT_WINDOW_S`]`.0` before to
+/// `.1` after it. A heel or forefoot strike's transient follows contact
+/// within 10–30 ms; 10 ms before allows for the detector's own error.
+pub const IMPACT_WINDOW_S: (f64, f64) = (0.01, 0.05);
+
+/// How strongly the impacts follow the `landings` (samples) of `series`:
+/// the median over the landings of the largest rate of change of ‖a‖
+/// (m/s³, frame-free) in [`IMPACT_WINDOW_S`]. 0 without a landing.
+pub fn landing_impact(series: &ImuSeries, landings: &[usize]) -> f64 {
+    let fs = series.sample_rate_hz;
+    let acc = &series.acc_m_s2;
+    let (before, after) = (
+        libm::round(IMPACT_WINDOW_S.0 * fs) as usize,
+        libm::round(IMPACT_WINDOW_S.1 * fs) as usize,
+    );
+    let mut peaks: Vec<f64> = landings
+        .iter()
+        .filter_map(|&k| {
+            let (a, b) = (k.checked_sub(before)?.max(1), (k + after).min(acc.len()));
+            (a < b).then(|| {
+                (a..b)
+                    .map(|i| (acc[i].norm() - acc[i - 1].norm()).abs() * fs)
+                    .fold(0.0, f64::max)
+            })
+        })
+        .collect();
+    if peaks.is_empty() {
+        return 0.0;
+    }
+    peaks.sort_by(f64::total_cmp);
+    peaks[peaks.len() / 2]
 }
 
 /// Where [`SensorYawReport::applied_deg`] came from.
@@ -259,11 +297,16 @@ fn wrap_deg(deg: f64) -> f64 {
     }
 }
 
+/// The quarter turn nearest `deg`, degrees in (−180, 180].
+pub fn nearest_quarter_turn_deg(deg: f64) -> f64 {
+    wrap_deg(libm::round(deg / 90.0) * 90.0)
+}
+
 /// The yaw [`SensorYaw::Auto`] applies for the travel direction found.
 fn mount_yaw_deg(travel: Option<&TravelDirection>) -> f64 {
     match travel {
         Some(t) if t.swings >= MOUNT_MIN_STEPS && t.resultant >= MOUNT_MIN_RESULTANT => {
-            wrap_deg(libm::round(t.heading_rad.to_degrees() / 90.0) * 90.0)
+            nearest_quarter_turn_deg(t.heading_rad.to_degrees())
         }
         _ => 0.0,
     }
@@ -527,7 +570,7 @@ pub fn analyze(
         EventDetector::Cycle(e) if classify => travel_direction(&measured, e.step_min_length_m),
         _ => None,
     };
-    let sensor_yaw = SensorYawReport {
+    let mut sensor_yaw = SensorYawReport {
         applied_deg: match settings.sensor_yaw {
             SensorYaw::Auto => mount_yaw_deg(travel.as_ref()),
             SensorYaw::Given(d) => wrap_deg(d),
@@ -538,7 +581,44 @@ pub fn analyze(
             SensorYaw::Auto => YawSource::AsIs,
         },
         travel,
+        kept_backward: false,
     };
+    // The events of the calibrated series turned by `deg`.
+    let events_at = |deg: f64| -> Result<GaitEvents, CoreError> {
+        let turned;
+        let series = match deg {
+            0.0 => &calibrated,
+            _ => {
+                let mut s = calibrated.clone();
+                turn_about_z(&mut s, deg);
+                turned = s;
+                &turned
+            }
+        };
+        Ok(match &settings.events {
+            EventDetector::Seed(e) => detect_events(series, e)?,
+            EventDetector::Cycle(e) if classify => {
+                let swings = classify_measured(&measured, deg.to_radians(), e);
+                detect_cycle_events_in(series, SwingInput { swings: &swings }, e)?
+            }
+            EventDetector::Cycle(e) => detect_cycle_events(series, e)?,
+        })
+    };
+    let mut events = events_at(sensor_yaw.applied_deg)?;
+    // Steps that go backward or sideways along the sensor could also be a
+    // walk backward (or sideways) from start to end with the sensor on the
+    // foot's axis: read as it is, its landings fall on the impacts; read
+    // turned, elsewhere (a backward walk's lift-offs). The reading whose
+    // landings the impacts follow is kept.
+    if sensor_yaw.source == YawSource::Estimated && sensor_yaw.applied_deg != 0.0 {
+        let as_is = events_at(0.0)?;
+        let impact = |e: &GaitEvents| landing_impact(&calibrated, &e.right_initial_contact);
+        if impact(&as_is) > impact(&events) {
+            events = as_is;
+            sensor_yaw.applied_deg = 0.0;
+            sensor_yaw.kept_backward = true;
+        }
+    }
     let yaw = sensor_yaw.applied_deg;
     turn_about_z(&mut calibrated, yaw);
     if let Some((inertial, _)) = &mut shared {
@@ -548,14 +628,6 @@ pub fn analyze(
         let mut i = inertial_series(s, &calibration.calibration);
         turn_about_z(&mut i, yaw);
         i
-    };
-    let events = match &settings.events {
-        EventDetector::Seed(e) => detect_events(&calibrated, e)?,
-        EventDetector::Cycle(e) if classify => {
-            let swings = classify_measured(&measured, yaw.to_radians(), e);
-            detect_cycle_events_in(&calibrated, SwingInput { swings: &swings }, e)?
-        }
-        EventDetector::Cycle(e) => detect_cycle_events(&calibrated, e)?,
     };
     observer.stage_finished(Stage::Events);
 
@@ -800,6 +872,31 @@ mod tests {
             "{:?}",
             s.acc_m_s2[0]
         );
+    }
+
+    #[test]
+    fn the_landings_impacts_follow_score_higher() {
+        // 1 g with a 3 g, 10 ms burst 20 ms after each of three landings.
+        let fs = 200.0;
+        let landings = [100usize, 300, 500];
+        let acc = (0..700)
+            .map(|k| {
+                let burst = landings.iter().any(|&l| (l + 4..l + 6).contains(&k));
+                Vec3::Z * if burst { 30.0 } else { 9.8 }
+            })
+            .collect();
+        let series = ImuSeries {
+            sample_rate_hz: fs,
+            acc_m_s2: acc,
+            gyr_rad_s: alloc::vec![Vec3::ZERO; 700],
+        };
+        let on = landing_impact(&series, &landings);
+        assert!((on - 20.2 * fs).abs() < 1e-9, "{on}");
+        // Landings 100 ms before or 215 ms after the bursts: no impact
+        // follows them.
+        assert_eq!(landing_impact(&series, &[84, 284, 484]), 0.0);
+        assert_eq!(landing_impact(&series, &[148, 348, 548]), 0.0);
+        assert_eq!(landing_impact(&series, &[]), 0.0);
     }
 
     #[test]

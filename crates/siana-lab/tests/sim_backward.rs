@@ -37,9 +37,12 @@ fn reversed(s: &ImuSeries) -> ImuSeries {
 }
 
 /// The default method with `events`, the sensor's axes kept as they are
-/// (`--sensor-yaw 0`): a walk backward from start to end looks like a
-/// forward walk with the sensor turned round, which is what the default
-/// `auto` reads it as (asserted below).
+/// (`--sensor-yaw 0`): a walk backward from start to end goes backward
+/// along the sensor, as a forward walk with the sensor turned round does.
+/// The default `auto` tells them apart by the impacts, which follow a real
+/// walk's landings, backward or forward; played backward, the simulator's
+/// impacts come before its lift-offs instead, so `auto` reads this
+/// recording as a turned sensor (asserted below).
 fn run(series: &ImuSeries, events: CycleEventSettings) -> Analysis {
     let mut settings = PipelineSettings::for_method(Method::GyroZupt);
     settings.events = EventDetector::Cycle(events);

@@ -58,6 +58,7 @@ struct Mounting {
     travel_heading_deg: Option<f64>,
     travel_steps: usize,
     travel_resultant: Option<f64>,
+    kept_by_impacts: bool,
 }
 
 #[derive(Serialize)]
@@ -124,6 +125,7 @@ impl Exporter for Json {
                     travel_heading_deg: y.travel.map(|t| t.heading_rad.to_degrees()),
                     travel_steps: y.travel.map_or(0, |t| t.swings),
                     travel_resultant: y.travel.map(|t| t.resultant),
+                    kept_by_impacts: y.kept_backward,
                 }
             },
         };

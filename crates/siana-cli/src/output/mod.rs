@@ -60,6 +60,14 @@ pub fn notes(report: &Report<'_>) -> Vec<String> {
         ));
     }
     let yaw = &report.analysis.sensor_yaw;
+    if let (true, Some(t)) = (yaw.kept_backward, yaw.travel) {
+        notes.push(format!(
+            "the foot travelled {:.0}° from the sensor's forward axis over {} steps, but with the axes as they are the landings match the impacts better: read as walking backward (or sideways) with the sensor on the foot's axis; --sensor-yaw {:.0} turns it",
+            t.heading_rad.to_degrees(),
+            t.swings,
+            siana_core::pipeline::nearest_quarter_turn_deg(t.heading_rad.to_degrees())
+        ));
+    }
     if yaw.applied_deg != 0.0 {
         notes.push(match (yaw.source, yaw.travel) {
             (siana_core::pipeline::YawSource::Estimated, Some(t)) => format!(
