@@ -8,7 +8,9 @@
 
 use siana_core::calibration::rest::RestPeriod;
 use siana_core::metrics::summarize;
-use siana_core::pipeline::{analyze, calibrate_series, Analysis, Observer, PipelineSettings};
+use siana_core::pipeline::{
+    analyze, calibrate_series, Analysis, Observer, PipelineSettings, SensorYaw,
+};
 use siana_core::sensor::ImuSeries;
 use siana_core::CoreError;
 
@@ -122,6 +124,24 @@ pub fn analyze_around_gaps(
         }
     };
 
+    // One sensor yaw for the whole recording (one mount): with `auto`, the
+    // one the segment with the most steps finds, given to every segment.
+    let mut settings = *settings;
+    let mut sensor_yaw = None;
+    if settings.sensor_yaw == SensorYaw::Auto
+        && segments.iter().filter(|s| long_enough(s)).count() > 1
+    {
+        sensor_yaw = segments
+            .iter()
+            .filter(|s| long_enough(s))
+            .filter_map(|s| analyze(&slice(*s), &settings, Some(&calibration), None, &mut ()).ok())
+            .map(|a| a.sensor_yaw)
+            .max_by_key(|y| y.travel.map_or(0, |t| t.swings));
+        if let Some(y) = sensor_yaw {
+            settings.sensor_yaw = SensorYaw::Given(y.applied_deg);
+        }
+    }
+    let settings = &settings;
     let mut merged: Option<Analysis> = None;
     for (k, s) in segments.iter().enumerate() {
         let (a, b, at) = *s;
@@ -165,8 +185,7 @@ pub fn analyze_around_gaps(
             summary: part.summary,
             stride_boundary: part.stride_boundary,
             clipped_gyro_samples: 0,
-            // Each part finds its own; the first one's is reported.
-            sensor_yaw: part.sensor_yaw,
+            sensor_yaw: sensor_yaw.unwrap_or(part.sensor_yaw),
         });
         m.clipped_gyro_samples += part.clipped_gyro_samples;
         let shift = |v: &[usize]| v.iter().map(|i| i + at).collect::<Vec<_>>();

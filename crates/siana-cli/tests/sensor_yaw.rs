@@ -22,6 +22,11 @@ fn tmp(name: &str) -> PathBuf {
 /// about its own Z axis (PyShoe frame: X forward, Y right, Z down), written
 /// as a new CSV: each turn maps (x, y) → (y, −x) on both sensors, exactly.
 fn turned(quarter_turns: usize, test: &str) -> PathBuf {
+    turned_with_gap(quarter_turns, test, None)
+}
+
+/// [`turned`], the time axis jumping by 1 s after `gap_after_s`.
+fn turned_with_gap(quarter_turns: usize, test: &str, gap_after_s: Option<f64>) -> PathBuf {
     let text = std::fs::read_to_string(repo().join("examples/pyshoe-jog.csv")).unwrap();
     let mut lines = text.lines();
     let mut out = String::from(lines.next().unwrap());
@@ -37,6 +42,12 @@ fn turned(quarter_turns: usize, test: &str) -> PathBuf {
                 let (old_x, old_y) = (c[x].clone(), c[y].clone());
                 c[x] = old_y;
                 c[y] = neg(&old_x);
+            }
+        }
+        if let Some(g) = gap_after_s {
+            let t: f64 = c[0].parse().unwrap();
+            if t > g {
+                c[0] = format!("{:.6}", t + 1.0);
             }
         }
         out.push_str(&c.join(","));
@@ -130,6 +141,26 @@ fn a_device_turned_in_its_mount_gives_the_same_analysis() {
 }
 
 #[test]
+fn a_recording_with_a_gap_is_turned_as_one() {
+    // A first part too short to tell (rest and three strides), then the
+    // rest of the run: both parts are read with the one mount.
+    let original = analyze(&turned_with_gap(0, "gap", Some(4.0)), &[], "gap-0.json");
+    let v = analyze(&turned_with_gap(2, "gap", Some(4.0)), &[], "gap-2.json");
+    assert_eq!(v["mounting"]["sensor_yaw_deg"], 180.0, "{}", v["mounting"]);
+    assert_eq!(v["events"], original["events"]);
+    let first_part_landings = original["events"]["right_initial_contact_s"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|t| t.as_f64().unwrap() < 4.0)
+        .count();
+    assert!(
+        (1..6).contains(&first_part_landings),
+        "{first_part_landings}"
+    );
+}
+
+#[test]
 fn kept_as_it_is_a_backward_device_reads_other_events() {
     let original = analyze(&turned(0, "keep"), &[], "keep-0.json");
     let kept = analyze(&turned(2, "keep"), &["--sensor-yaw", "0"], "keep-2.json");
@@ -161,4 +192,18 @@ fn a_bad_sensor_yaw_and_a_stream_with_one_are_refused() {
         let err = String::from_utf8_lossy(&o.stderr);
         assert!(err.contains("--sensor-yaw"), "{args:?}: {err}");
     }
+    // `--sensor-yaw 0` is what the stream does anyway.
+    let o = Command::new(env!("CARGO_BIN_EXE_siana"))
+        .args([
+            "analyze",
+            "--preset",
+            "pyshoe",
+            "--stream",
+            "--sensor-yaw",
+            "0",
+        ])
+        .arg(&input)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
 }

@@ -223,11 +223,11 @@ pub struct SensorYawReport {
     /// The foot's travel direction in the sensor's frame, where the swings
     /// were measured.
     pub travel: Option<TravelDirection>,
-    /// The steps went backward or sideways along the sensor, but read with
-    /// the sensor as it is their landings matched the impacts better
-    /// ([`landing_impact`]): it was kept as it is (a walk backward or
-    /// sideways, not a turned sensor).
-    pub kept_backward: bool,
+    /// The turn the steps proposed (their travel 45° or more off the
+    /// sensor's axis) when, read with the sensor as it is, the landings
+    /// matched the impacts better ([`landing_impact`]): it was kept as it
+    /// is (a walk backward or sideways, not a turned sensor).
+    pub rejected_deg: Option<f64>,
 }
 
 /// After a landing, the impact: from [`IMPACT_WINDOW_S`]`.0` before to
@@ -248,7 +248,7 @@ pub fn landing_impact(series: &ImuSeries, landings: &[usize]) -> f64 {
     let mut peaks: Vec<f64> = landings
         .iter()
         .filter_map(|&k| {
-            let (a, b) = (k.checked_sub(before)?.max(1), (k + after).min(acc.len()));
+            let (a, b) = (k.saturating_sub(before).max(1), (k + after).min(acc.len()));
             (a < b).then(|| {
                 (a..b)
                     .map(|i| (acc[i].norm() - acc[i - 1].norm()).abs() * fs)
@@ -287,7 +287,7 @@ impl YawSource {
 
 /// `deg` in (−180, 180].
 fn wrap_deg(deg: f64) -> f64 {
-    let d = libm::fmod(deg, 360.0);
+    let d = libm::fmod(deg, 360.0) + 0.0; // + 0.0: no −0
     if d > 180.0 {
         d - 360.0
     } else if d <= -180.0 {
@@ -314,7 +314,12 @@ fn mount_yaw_deg(travel: Option<&TravelDirection>) -> f64 {
 
 /// Both sensors of `series` expressed in a frame turned by `deg` about Z
 /// (counter-clockwise seen from above): its +Y is the old frame's direction
-/// `deg` from +Y. Quarter turns are exact (axes swapped and negated).
+/// `deg` from +Y. Quarter turns are exact (axes swapped and negated). The
+/// calibrated series keeps the gyroscope in the sensor's own axes (only the
+/// accelerometer is levelled by K_A), so there both are turned about the
+/// sensor's Z: a device turned in its mount turns about that axis, and for
+/// another angle the difference from the levelled vertical is at most the
+/// sensor's tilt.
 pub fn turn_about_z(series: &mut ImuSeries, deg: f64) {
     let d = wrap_deg(deg);
     if d == 0.0 {
@@ -570,6 +575,14 @@ pub fn analyze(
         EventDetector::Cycle(e) if classify => travel_direction(&measured, e.step_min_length_m),
         _ => None,
     };
+    if let SensorYaw::Given(d) = settings.sensor_yaw {
+        if !d.is_finite() {
+            return Err(CoreError::setting(
+                "sensor_yaw",
+                "must be a finite angle in degrees",
+            ));
+        }
+    }
     let mut sensor_yaw = SensorYawReport {
         applied_deg: match settings.sensor_yaw {
             SensorYaw::Auto => mount_yaw_deg(travel.as_ref()),
@@ -581,20 +594,10 @@ pub fn analyze(
             SensorYaw::Auto => YawSource::AsIs,
         },
         travel,
-        kept_backward: false,
+        rejected_deg: None,
     };
-    // The events of the calibrated series turned by `deg`.
-    let events_at = |deg: f64| -> Result<GaitEvents, CoreError> {
-        let turned;
-        let series = match deg {
-            0.0 => &calibrated,
-            _ => {
-                let mut s = calibrated.clone();
-                turn_about_z(&mut s, deg);
-                turned = s;
-                &turned
-            }
-        };
+    // The events of `series`, the calibrated series turned by `deg`.
+    let events_of = |series: &ImuSeries, deg: f64| -> Result<GaitEvents, CoreError> {
         Ok(match &settings.events {
             EventDetector::Seed(e) => detect_events(series, e)?,
             EventDetector::Cycle(e) if classify => {
@@ -604,23 +607,31 @@ pub fn analyze(
             EventDetector::Cycle(e) => detect_cycle_events(series, e)?,
         })
     };
-    let mut events = events_at(sensor_yaw.applied_deg)?;
-    // Steps that go backward or sideways along the sensor could also be a
-    // walk backward (or sideways) from start to end with the sensor on the
-    // foot's axis: read as it is, its landings fall on the impacts; read
-    // turned, elsewhere (a backward walk's lift-offs). The reading whose
-    // landings the impacts follow is kept.
-    if sensor_yaw.source == YawSource::Estimated && sensor_yaw.applied_deg != 0.0 {
-        let as_is = events_at(0.0)?;
+    let proposed = sensor_yaw.applied_deg;
+    let events = if sensor_yaw.source == YawSource::Estimated && proposed != 0.0 {
+        // Steps that go backward or sideways along the sensor could also
+        // be a walk backward (or sideways) from start to end with the
+        // sensor on the foot's axis: read as it is, its landings fall on
+        // the impacts; read turned, elsewhere (a backward walk's
+        // lift-offs). The reading whose landings the impacts follow is kept.
+        let mut turned = calibrated.clone();
+        turn_about_z(&mut turned, proposed);
+        let on_turned = events_of(&turned, proposed)?;
+        let as_is = events_of(&calibrated, 0.0)?;
         let impact = |e: &GaitEvents| landing_impact(&calibrated, &e.right_initial_contact);
-        if impact(&as_is) > impact(&events) {
-            events = as_is;
+        if impact(&as_is) > impact(&on_turned) {
             sensor_yaw.applied_deg = 0.0;
-            sensor_yaw.kept_backward = true;
+            sensor_yaw.rejected_deg = Some(proposed);
+            as_is
+        } else {
+            calibrated = turned;
+            on_turned
         }
-    }
+    } else {
+        turn_about_z(&mut calibrated, proposed);
+        events_of(&calibrated, proposed)?
+    };
     let yaw = sensor_yaw.applied_deg;
-    turn_about_z(&mut calibrated, yaw);
     if let Some((inertial, _)) = &mut shared {
         turn_about_z(inertial, yaw);
     }

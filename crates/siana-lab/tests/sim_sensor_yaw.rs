@@ -54,7 +54,7 @@ fn a_turned_sensor_is_turned_back_at_every_speed() {
         for deg in [90.0, 180.0, -90.0] {
             let a = run(&mounted(&series, deg));
             assert_eq!(a.sensor_yaw.applied_deg, deg, "{speed} m/s, {deg}°");
-            assert!(!a.sensor_yaw.kept_backward);
+            assert_eq!(a.sensor_yaw.rejected_deg, None);
             // Quarter turns are exact axis swaps: the same events, sample
             // for sample, and the same strides to rounding.
             assert_eq!(a.events, straight.events, "{speed} m/s, {deg}°");

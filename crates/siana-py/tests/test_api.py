@@ -104,6 +104,7 @@ def test_non_contiguous_and_integer_arrays(sim):
         (EXAMPLE, {"preset": "pyshoe", "mass_kg": -70}, "invalid setting `mass`"),
         (EXAMPLE, {"name": "x"}, "name applies to arrays"),
         (EXAMPLE, {"preset": "pyshoe", "sensor_yaw": "backward"}, "invalid value 'backward' for sensor_yaw"),
+        (EXAMPLE, {"preset": "pyshoe", "sensor_yaw": True}, "invalid value True for sensor_yaw"),
     ],
 )
 def test_bad_input_raises_value_error(data, kwargs, message):

@@ -81,9 +81,14 @@ pub fn run(args: &AnalyzeArgs) -> anyhow::Result<()> {
     if args.tool.out_dir.is_some() || args.tool.report.is_some() {
         return refuse("--out-dir or --report (it prints JSON lines on stdout)");
     }
-    if args.sensor_yaw.is_some() {
+    // The stream keeps the axes as they are: `--sensor-yaw 0` says just that.
+    if args
+        .sensor_yaw
+        .as_deref()
+        .is_some_and(|v| v.trim().parse::<f64>() != Ok(0.0))
+    {
         return refuse(
-            "--sensor-yaw (it keeps the sensor's axes as they are: turn them with --axes)",
+            "--sensor-yaw other than 0 (it keeps the sensor's axes as they are: turn them with --axes)",
         );
     }
     let frame = args.frame.frame()?;

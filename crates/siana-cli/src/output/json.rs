@@ -125,7 +125,7 @@ impl Exporter for Json {
                     travel_heading_deg: y.travel.map(|t| t.heading_rad.to_degrees()),
                     travel_steps: y.travel.map_or(0, |t| t.swings),
                     travel_resultant: y.travel.map(|t| t.resultant),
-                    kept_by_impacts: y.kept_backward,
+                    kept_by_impacts: y.rejected_deg.is_some(),
                 }
             },
         };

@@ -60,12 +60,11 @@ pub fn notes(report: &Report<'_>) -> Vec<String> {
         ));
     }
     let yaw = &report.analysis.sensor_yaw;
-    if let (true, Some(t)) = (yaw.kept_backward, yaw.travel) {
+    if let (Some(rejected), Some(t)) = (yaw.rejected_deg, yaw.travel) {
         notes.push(format!(
-            "the foot travelled {:.0}° from the sensor's forward axis over {} steps, but with the axes as they are the landings match the impacts better: read as walking backward (or sideways) with the sensor on the foot's axis; --sensor-yaw {:.0} turns it",
+            "the foot travelled {:.0}° from the sensor's forward axis over {} steps, but with the axes as they are the landings match the impacts better: read as walking backward (or sideways) with the sensor on the foot's axis; --sensor-yaw {rejected:.0} turns it",
             t.heading_rad.to_degrees(),
             t.swings,
-            siana_core::pipeline::nearest_quarter_turn_deg(t.heading_rad.to_degrees())
         ));
     }
     if yaw.applied_deg != 0.0 {
@@ -77,8 +76,12 @@ pub fn notes(report: &Report<'_>) -> Vec<String> {
                 yaw.applied_deg
             ),
             _ => format!(
-                "the sensor's axes were turned {:.0}° about the vertical (--sensor-yaw)",
-                yaw.applied_deg
+                "the sensor's axes were turned {}° about the vertical (--sensor-yaw)",
+                // Whole degrees as such, anything else to 0.1°.
+                match (yaw.applied_deg * 10.0).round() / 10.0 {
+                    d if d == d.round() => format!("{d:.0}"),
+                    d => format!("{d:.1}"),
+                }
             ),
         });
     }

@@ -283,10 +283,19 @@ def analyze(
             "energy_constant": float(energy_constant),
             "beta": None if beta is None else float(beta),
             "stride_boundary": stride_boundary,
-            "sensor_yaw": sensor_yaw if isinstance(sensor_yaw, str) else repr(float(sensor_yaw)),
+            "sensor_yaw": _sensor_yaw(sensor_yaw),
         }
     )
     return json.loads(_run(data, name, options, _native.analyze_csv, _native.analyze_samples))
+
+
+def _sensor_yaw(value) -> str:
+    """``sensor_yaw`` as the native layer reads it: ``"auto"`` or degrees."""
+    if isinstance(value, str):
+        return value
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ValueError(f"invalid value {value!r} for sensor_yaw: expected \"auto\" or an angle in degrees")
+    return repr(float(value))
 
 
 def _analysis_options(
@@ -320,6 +329,7 @@ def trajectory(
     rest_s: Union[None, str, Sequence[float]] = None,
     acc_solver: str = "closed-form",
     seed: int = 0,
+    sensor_yaw: Union[str, float] = "auto",
     name: Optional[str] = None,
     calibration: Union[None, str, "os.PathLike[str]", Mapping[str, Any]] = None,
 ):
@@ -330,13 +340,14 @@ def trajectory(
     Columns: ``time_s``; ``segment`` (1, 2, … between ``time_s`` gaps, each
     with its own origin); ``x_m, y_m, z_m`` the accelerometer's position
     (global frame: z up, x and y the sensor's right and forward axes at the
-    standing rest, levelled by the shortest rotation); ``vx_m_s, vy_m_s, vz_m_s`` its velocity;
-    ``qw, qx, qy, qz`` the attitude, sensor frame to global (Hamilton); and
+    standing rest, levelled by the shortest rotation, and turned as
+    ``sensor_yaw`` turns the sensor); ``vx_m_s, vy_m_s, vz_m_s`` its velocity;
+    ``qw, qx, qy, qz`` the attitude, sensor frame (so turned) to global (Hamilton); and
     ``zero_velocity`` (1 where the stance update applied).
 
     Args:
         data, preset, rate_hz, acc_unit, gyro_unit, axes, left_handed,
-        rest_s, acc_solver, seed, name, calibration: as for :func:`analyze`.
+        rest_s, acc_solver, seed, sensor_yaw, name, calibration: as for :func:`analyze`.
         method: ``"gyro-zupt"`` (default), ``"kalman"`` or ``"zupt"``; the
             ``"seed"`` method integrates each stride apart and has no
             trajectory (refused).
@@ -358,6 +369,7 @@ def trajectory(
         preset, rate_hz, acc_unit, gyro_unit, axes, left_handed, rest_s, acc_solver, seed, calibration
     )
     options["method"] = method
+    options["sensor_yaw"] = _sensor_yaw(sensor_yaw)
     text = _run(data, name, options, _native.trajectory_csv, _native.trajectory_samples)
     return pd.read_csv(io.StringIO(text))
 
