@@ -338,6 +338,17 @@ fn cases() -> Vec<Case> {
             expect: vec!["--decimal-comma needs a delimiter other than ','"],
         },
         Case {
+            class: "bad --sensor-yaw",
+            made: "`--sensor-yaw backward`",
+            contents: Some(base().as_bytes().to_vec()),
+            args: analyze_with(&["--sensor-yaw", "backward"]),
+            code: 2,
+            expect: vec![
+                "--sensor-yaw takes `auto` or an angle in degrees",
+                "got 'backward'",
+            ],
+        },
+        Case {
             class: "output is the input",
             made: "`--json rec.csv`",
             contents: Some(base().as_bytes().to_vec()),
