@@ -320,4 +320,32 @@ mod tests {
         let half = Quat::from_axis_angle(Vec3::Z, 0.25).rotate(Vec3::Y);
         assert!((forward - half).norm() < 1e-3, "{forward:?}");
     }
+
+    #[test]
+    fn the_travel_direction_is_the_steps_heading_from_the_sensors_forward_axis() {
+        let fs = 400.0;
+        let heading = |deg: f64| {
+            let r = deg.to_radians();
+            // Counter-clockwise from +Y seen from above: +90° is −X.
+            let dir = Vec3::new(-libm::sin(r), libm::cos(r), 0.0);
+            let s = stepping(dir, 0.6, 0.5, fs);
+            let stances = detect_stances(&s, &StanceSettings::default()).unwrap().stances;
+            travel_direction(&measure_swings(&s, &stances), 0.15).expect("one step")
+        };
+        for deg in [0.0, 30.0, 90.0, -120.0, 180.0] {
+            let t = heading(deg);
+            // The step yaws 0.5 rad on its way; the heading is taken from
+            // the forward axis averaged over its ends, so it reads 0.25 rad
+            // (14.3°) less.
+            let want = deg - 0.25f64.to_degrees();
+            let err = libm::remainder(t.heading_rad.to_degrees() - want, 360.0);
+            assert!(err.abs() < 1.0, "{deg}°: {}", t.heading_rad.to_degrees());
+            assert_eq!(t.swings, 1);
+            assert!((t.resultant - 1.0).abs() < 1e-12);
+        }
+        // A step shorter than the minimum is no step.
+        let s = stepping(Vec3::Y, 0.1, 0.2, fs);
+        let stances = detect_stances(&s, &StanceSettings::default()).unwrap().stances;
+        assert_eq!(travel_direction(&measure_swings(&s, &stances), 0.15), None);
+    }
 }
