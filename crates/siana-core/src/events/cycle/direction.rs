@@ -329,7 +329,9 @@ mod tests {
             // Counter-clockwise from +Y seen from above: +90° is −X.
             let dir = Vec3::new(-libm::sin(r), libm::cos(r), 0.0);
             let s = stepping(dir, 0.6, 0.5, fs);
-            let stances = detect_stances(&s, &StanceSettings::default()).unwrap().stances;
+            let stances = detect_stances(&s, &StanceSettings::default())
+                .unwrap()
+                .stances;
             travel_direction(&measure_swings(&s, &stances), 0.15).expect("one step")
         };
         for deg in [0.0, 30.0, 90.0, -120.0, 180.0] {
@@ -345,7 +347,9 @@ mod tests {
         }
         // A step shorter than the minimum is no step.
         let s = stepping(Vec3::Y, 0.1, 0.2, fs);
-        let stances = detect_stances(&s, &StanceSettings::default()).unwrap().stances;
+        let stances = detect_stances(&s, &StanceSettings::default())
+            .unwrap()
+            .stances;
         assert_eq!(travel_direction(&measure_swings(&s, &stances), 0.15), None);
     }
 }
