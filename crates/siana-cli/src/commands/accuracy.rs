@@ -15,8 +15,9 @@ use siana_lab::eval::pool::{Dataset, TrialEvaluation};
 use siana_lab::eval::rate;
 use siana_lab::eval::stats::PairedValue;
 use siana_lab::eval::targets::{
-    pairs_against, pairs_where, stride_rule, stride_rule_where, strides_with_holds,
-    unsplit_mean_speed_pairs, vicon_holds, NonGaitTrial, TargetInputs,
+    hold_edge_jumps, pairs_against, pairs_where, same_interval_speed_pairs, stride_rule,
+    stride_rule_where, strides_with_holds, track_mean_speed, unsplit_mean_speed_pairs, vicon_holds,
+    NonGaitTrial, TargetInputs,
 };
 use siana_lab::eval::Metric;
 use siana_lab::eval::{evaluate, AnalysisJson, EvaluationSettings, Reference};
@@ -180,11 +181,30 @@ fn targets(
                     .map(|p| (dataset, p)),
             );
             let track = read_vicon(trial)?;
-            let held = match &track {
-                Some(track) => held_strides(trial, &series, track),
+            let holds = match &track {
+                Some(track) => holds_of(&series, track),
                 None => Vec::new(),
             };
+            if let Some((times, pos)) = &track {
+                out.hold_jumps_m.extend(hold_edge_jumps(times, pos, &holds));
+            }
+            let held = strides_with_holds(&trial.reference, &holds);
             let unheld = |i: usize| !held.get(i).copied().unwrap_or(false);
+            if let Some((times, pos)) = &track {
+                // The reported speed against the track over the stride's own
+                // ends, where no hold touches the stride or its reference.
+                let truth = |a: f64, b: f64| {
+                    let touched = holds.iter().any(|&(ha, hb)| ha < b && hb >= a);
+                    (!touched)
+                        .then(|| track_mean_speed(times, pos, a, b))
+                        .flatten()
+                };
+                out.same_interval_speed.extend(
+                    same_interval_speed_pairs(&evaluation, &analysis, unheld, truth)
+                        .into_iter()
+                        .map(|p| (dataset, p)),
+                );
+            }
             if let Some(track) = &track {
                 let settings = PipelineSettings::for_method(method);
                 match aligned_strides(trial, &series, track, &settings)? {
@@ -224,6 +244,10 @@ fn targets(
                             ),
                         ] {
                             let pairs = pairs_against(&evaluation, &analysis, metric, |i| {
+                                // Heights are a target: real tracks only.
+                                if metric == Metric::VerticalOscillationM && !unheld(i) {
+                                    return None;
+                                }
                                 let v = value.get(i).copied().flatten()?;
                                 // Heights are the moved track's own; lengths
                                 // keep the CSV's and add the change.
@@ -315,9 +339,9 @@ fn read_vicon(trial: &Trial) -> anyhow::Result<Option<Track>> {
     Ok(Some((times, pos)))
 }
 
-/// Per reference stride of a PyShoe trial: whether its VICON track
-/// holds still while the IMU turns ([`vicon_holds`]).
-fn held_strides(trial: &Trial, series: &ImuSeries, (times, pos): &Track) -> Vec<bool> {
+/// Where a PyShoe trial's VICON track holds still while the IMU turns
+/// ([`vicon_holds`]).
+fn holds_of(series: &ImuSeries, (times, pos): &Track) -> Vec<(f64, f64)> {
     let fs = series.sample_rate_hz;
     let rate_at = |t: f64| {
         let k = (t * fs).round();
@@ -325,7 +349,7 @@ fn held_strides(trial: &Trial, series: &ImuSeries, (times, pos): &Track) -> Vec<
             .then(|| series.gyr_rad_s.get(k as usize).map(|w| w.norm()))
             .flatten()
     };
-    strides_with_holds(&trial.reference, &vicon_holds(times, pos, rate_at))
+    vicon_holds(times, pos, rate_at)
 }
 
 /// A trial's lever-arm fit (all strides) and, per reference stride, what

@@ -165,6 +165,104 @@ pub fn vicon_holds(
     holds
 }
 
+/// Per hold: the larger of the track's one-row jumps into and out of it,
+/// m (a marker lost and found again jumps; a foot moves ≤ 5 cm per 5 ms
+/// row even at 10 m/s).
+pub fn hold_edge_jumps(
+    times_s: &[f64],
+    positions_m: &[[f64; 3]],
+    holds: &[(f64, f64)],
+) -> Vec<f64> {
+    let n = times_s.len().min(positions_m.len());
+    let jump = |i: usize, j: usize| -> f64 {
+        (0..3)
+            .map(|k| positions_m[j][k] - positions_m[i][k])
+            .map(|d| d * d)
+            .sum::<f64>()
+            .sqrt()
+    };
+    holds
+        .iter()
+        .map(|&(a, b)| {
+            let first = times_s[..n].partition_point(|&t| t < a);
+            let last = times_s[..n].partition_point(|&t| t <= b);
+            let into = if first > 0 && first < n {
+                jump(first - 1, first)
+            } else {
+                0.0
+            };
+            let out = if last > 0 && last < n {
+                jump(last - 1, last)
+            } else {
+                0.0
+            };
+            into.max(out)
+        })
+        .collect()
+}
+
+/// The track's horizontal mean speed over `[start_s, end_s]`: its
+/// horizontal displacement between the two instants (linear interpolation
+/// between rows) over the time, m/s. `None` for an empty interval, an
+/// instant outside the track, or a non-finite position.
+pub fn track_mean_speed(
+    times_s: &[f64],
+    positions_m: &[[f64; 3]],
+    start_s: f64,
+    end_s: f64,
+) -> Option<f64> {
+    let n = times_s.len().min(positions_m.len());
+    let at = |t: f64| -> Option<[f64; 2]> {
+        if !(times_s[0] <= t && t <= times_s[n - 1]) {
+            return None;
+        }
+        let k = times_s[..n].partition_point(|&x| x <= t);
+        let (i, j) = (k.checked_sub(1)?, k.min(n - 1));
+        let span = times_s[j] - times_s[i];
+        let w = if span > 0.0 {
+            (t - times_s[i]) / span
+        } else {
+            0.0
+        };
+        let p =
+            |axis: usize| positions_m[i][axis] + w * (positions_m[j][axis] - positions_m[i][axis]);
+        let xy = [p(0), p(1)];
+        xy.iter().all(|v| v.is_finite()).then_some(xy)
+    };
+    if n == 0 || end_s.partial_cmp(&start_s) != Some(std::cmp::Ordering::Greater) {
+        return None;
+    }
+    let (a, b) = (at(start_s)?, at(end_s)?);
+    Some((b[0] - a[0]).hypot(b[1] - a[1]) / (end_s - start_s))
+}
+
+/// Per matched stride whose reference stride `keep` accepts (by index):
+/// the analysis's reported mean speed, its own `L/T` over its own
+/// `[start_s, end_s]`, against `truth(start_s, end_s)`, the reference's
+/// mean speed over that same interval (`None` leaves the pair out). Both
+/// sides then time the same stretch, so the pair measures the speed, not
+/// where each side cuts a stance.
+pub fn same_interval_speed_pairs(
+    evaluation: &super::Evaluation,
+    analysis: &AnalysisJson,
+    keep: impl Fn(usize) -> bool,
+    truth: impl Fn(f64, f64) -> Option<f64>,
+) -> Vec<PairedValue> {
+    evaluation
+        .strides
+        .pairs
+        .iter()
+        .filter(|p| keep(p.reference_index))
+        .filter_map(|p| {
+            let s = analysis.strides.get(p.detected_index)?;
+            Some(PairedValue {
+                detected: s.mean_speed_m_s?,
+                reference: truth(s.start_s, s.end_s)?,
+            })
+        })
+        .collect()
+}
+
 /// Per reference stride: whether a hold ([`vicon_holds`]) overlaps it.
 pub fn strides_with_holds(reference: &Reference, holds: &[(f64, f64)]) -> Vec<bool> {
     reference
@@ -246,13 +344,23 @@ pub struct TargetInputs {
     /// the reference against itself).
     pub recut_speed: Vec<(Dataset, PairedValue)>,
     /// Stride-length pairs of the PyShoe reference strides without a VICON
-    /// hold ([`vicon_holds`]), per dataset (diagnostic rows).
+    /// hold ([`vicon_holds`]), per dataset (the targets; the pooled
+    /// evaluations give every stride, a diagnostic row).
     pub unheld_length: Vec<(Dataset, PairedValue)>,
     /// The stride rule on the reference strides without a hold (all of a
-    /// trial's when it has no VICON track), per real trial (diagnostic).
+    /// trial's when it has no VICON track), per real trial (the target).
     pub rules_unheld: Vec<StrideRule>,
+    /// Per matched PyShoe stride without a VICON hold in its reference
+    /// stride or its own interval: the reported mean speed against the
+    /// VICON track's over the same interval ([`same_interval_speed_pairs`],
+    /// [`track_mean_speed`]; the target).
+    pub same_interval_speed: Vec<(Dataset, PairedValue)>,
+    /// Per VICON hold of every PyShoe trial: its edge jump, m
+    /// ([`hold_edge_jumps`]).
+    pub hold_jumps_m: Vec<f64>,
     /// Max-foot-height pairs against the PyShoe track moved to the
-    /// accelerometer ([`super::lever`]), per dataset.
+    /// accelerometer ([`super::lever`]), reference strides without a VICON
+    /// hold, per dataset.
     pub aligned_height: Vec<(Dataset, PairedValue)>,
     /// Stride-length pairs against the CSV's length plus the change of
     /// moving the track to the accelerometer ([`super::lever::length_changes`]).
@@ -352,6 +460,20 @@ fn write_alignments(s: &mut String, alignments: &[(Dataset, LeverAlignment)], sk
     );
 }
 
+/// How the holds begin or end: "N holds; M of them entered or left by a
+/// jump of at least 10 cm in one row".
+fn hold_summary(jumps_m: &[f64]) -> String {
+    const JUMP_M: f64 = 0.10;
+    let big = jumps_m.iter().filter(|&&j| j >= JUMP_M).count();
+    let max = jumps_m.iter().fold(0.0f64, |m, &j| m.max(j));
+    format!(
+        "{} holds in the shared data; {big} of them entered or left by a jump of {} cm or more in one row, up to {} cm",
+        jumps_m.len(),
+        fixed(100.0 * JUMP_M, 0),
+        fixed(100.0 * max, 0)
+    )
+}
+
 /// Renders the "Targets" section: one row per target, met / missed.
 pub fn render_targets(inputs: &TargetInputs) -> String {
     let mine = |t: &&TrialEvaluation| t.method == inputs.method;
@@ -372,8 +494,17 @@ pub fn render_targets(inputs: &TargetInputs) -> String {
         ) {
             continue;
         }
-        let length = pairs_of(g, Metric::StrideLengthM);
-        let data = format!("{} (n {}), mid-stance", g.dataset.label(), length.len());
+        let pyshoe = g.dataset != Dataset::GaitmapWalk;
+        let all_length = pairs_of(g, Metric::StrideLengthM);
+        // PyShoe: the reference strides with a real track (no VICON hold).
+        let unheld = of_dataset(&inputs.unheld_length, g.dataset);
+        let length = if pyshoe { &unheld[..] } else { all_length };
+        let data = format!(
+            "{} (n {}), mid-stance{}",
+            g.dataset.label(),
+            length.len(),
+            if pyshoe { ", without VICON holds" } else { "" }
+        );
         let e = rmse(length);
         rows.push(Row {
             target: "stride length RMSE".into(),
@@ -382,7 +513,7 @@ pub fn render_targets(inputs: &TargetInputs) -> String {
             goal: "≤ 4 cm".into(),
             met: at_most(e, 0.04),
         });
-        if g.dataset != Dataset::GaitmapWalk {
+        if pyshoe {
             let b = mean_bias(length);
             rows.push(Row {
                 target: "stride length |bias|".into(),
@@ -391,11 +522,33 @@ pub fn render_targets(inputs: &TargetInputs) -> String {
                 goal: "≤ 1.5 cm".into(),
                 met: at_most(b, 0.015),
             });
+            for (pairs, what) in [
+                (
+                    all_length,
+                    "(diagnostic) stride length RMSE / bias, every matched stride (VICON holds included: there the reference is a frozen marker)",
+                ),
+                (
+                    &of_dataset(&inputs.aligned_length, g.dataset)[..],
+                    "(diagnostic) stride length RMSE / bias, VICON track moved to the accelerometer",
+                ),
+            ] {
+                rows.push(Row {
+                    target: what.into(),
+                    data: format!("{} (n {}), mid-stance", g.dataset.label(), pairs.len()),
+                    measured: format!("{} / {}", cm(rmse(pairs)), cm(mean_bias(pairs))),
+                    goal: "—".into(),
+                    met: None,
+                });
+            }
             let a: Vec<PairedValue> = of_dataset(&inputs.aligned_height, g.dataset);
             let ea = rmse(&a);
             rows.push(Row {
                 target: "max foot height RMSE (VICON track moved to the accelerometer)".into(),
-                data: format!("{} (n {}), mid-stance", g.dataset.label(), a.len()),
+                data: format!(
+                    "{} (n {}), mid-stance, without VICON holds",
+                    g.dataset.label(),
+                    a.len()
+                ),
                 measured: format!("{} (bias {})", cm(ea), cm(mean_bias(&a))),
                 goal: "≤ 2 cm".into(),
                 met: at_most(ea, 0.02),
@@ -408,54 +561,43 @@ pub fn render_targets(inputs: &TargetInputs) -> String {
                 goal: "—".into(),
                 met: None,
             });
-            let v = pairs_of(g, Metric::MeanSpeedMS);
-            let ev = rmse(v);
+            let v = of_dataset(&inputs.same_interval_speed, g.dataset);
+            let ev = rmse(&v);
+            let speed = |e: Option<f64>| e.map_or("—".into(), |v| format!("{} m/s", fixed(v, 3)));
             rows.push(Row {
-                target: "per-stride mean speed RMSE".into(),
-                data: format!("{} (n {}), mid-stance", g.dataset.label(), v.len()),
-                measured: ev.map_or("—".into(), |v| format!("{} m/s", fixed(v, 3))),
+                target: "per-stride mean speed RMSE (the reported L/T against the VICON track over the same interval)".into(),
+                data: format!(
+                    "{} (n {}), mid-stance, without VICON holds",
+                    g.dataset.label(),
+                    v.len()
+                ),
+                measured: format!("{} (bias {})", speed(ev), speed(mean_bias(&v))),
                 goal: "≤ 0.05 m/s".into(),
                 met: at_most(ev, 0.05),
             });
+            let csv = pairs_of(g, Metric::MeanSpeedMS);
             for (pairs, what) in [
                 (
-                    &inputs.unsplit_speed,
-                    "(diagnostic) mean speed RMSE, reference strides without split stills",
+                    csv,
+                    "(diagnostic) mean speed RMSE against the reference CSV's mean_speed_m_s (timed between its own still centres, every matched stride)",
                 ),
                 (
-                    &inputs.window_speed,
+                    &of_dataset(&inputs.unsplit_speed, g.dataset)[..],
+                    "(diagnostic) the same, reference strides without split stills",
+                ),
+                (
+                    &of_dataset(&inputs.window_speed, g.dataset)[..],
                     "(diagnostic) mean speed RMSE over the reference's own stride instants (the trajectory read there; every aligned reference stride without a VICON hold, matched or not)",
                 ),
                 (
-                    &inputs.recut_speed,
+                    &of_dataset(&inputs.recut_speed, g.dataset)[..],
                     "(diagnostic) the reference against itself: the mean speed of the VICON track cut at its slowest instant of each still period (gaitmap's mid-stance) instead of the still's centre (the same strides, where both slowest instants lie in the track)",
                 ),
             ] {
-                let p = of_dataset(pairs, g.dataset);
-                let e = rmse(&p);
                 rows.push(Row {
                     target: what.into(),
-                    data: format!("{} (n {}), mid-stance", g.dataset.label(), p.len()),
-                    measured: e.map_or("—".into(), |v| format!("{} m/s", fixed(v, 3))),
-                    goal: "—".into(),
-                    met: None,
-                });
-            }
-            for (pairs, what) in [
-                (
-                    &inputs.aligned_length,
-                    "(diagnostic) stride length RMSE / bias, VICON track moved to the accelerometer",
-                ),
-                (
-                    &inputs.unheld_length,
-                    "(diagnostic) stride length RMSE / bias, reference strides without a VICON hold",
-                ),
-            ] {
-                let p = of_dataset(pairs, g.dataset);
-                rows.push(Row {
-                    target: what.into(),
-                    data: format!("{} (n {}), mid-stance", g.dataset.label(), p.len()),
-                    measured: format!("{} / {}", cm(rmse(&p)), cm(mean_bias(&p))),
+                    data: format!("{} (n {}), mid-stance", g.dataset.label(), pairs.len()),
+                    measured: speed(rmse(pairs)),
                     goal: "—".into(),
                     met: None,
                 });
@@ -564,14 +706,14 @@ pub fn render_targets(inputs: &TargetInputs) -> String {
     for (target, rules, data, goal) in [
         (
             "reference strides with exactly one D_o and one D_f inside",
-            &inputs.rules,
-            "../shared/data, all",
+            &inputs.rules_unheld,
+            "../shared/data without VICON holds,",
             Some(0.995),
         ),
         (
-            "(diagnostic) the same rule, reference strides without a VICON hold",
-            &inputs.rules_unheld,
-            "../shared/data,",
+            "(diagnostic) the same rule, every reference stride (VICON holds included)",
+            &inputs.rules,
+            "../shared/data, all",
             None,
         ),
     ] {
@@ -617,7 +759,7 @@ pub fn render_targets(inputs: &TargetInputs) -> String {
 
     let mut s = String::new();
     let _ = writeln!(s, "## Targets (issue 4, method `{}`)\n", inputs.method);
-    let _ = writeln!(s, "Strides on PyShoe and gaitmap are cut mid-stance to mid-stance (`--stride-boundary mid-stance`, as their references); simulator strides and gaitmap events use the default landing-to-landing strides. The stride-detection rule counts detected events inside each reference stride `[start, end)`. A VICON hold is a stretch of ≥ 50 ms where the PyShoe track repeats its position exactly while the IMU turns faster than 2 rad/s: a held marker, which the reference's still rule reads as a stance (diagnostic rows leave those reference strides out; the targets do not).\n");
+    let _ = writeln!(s, "Strides on PyShoe and gaitmap are cut mid-stance to mid-stance (`--stride-boundary mid-stance`, as their references); simulator strides and gaitmap events use the default landing-to-landing strides. The stride-detection rule counts detected events inside each reference stride `[start, end)`. A VICON hold is a stretch of ≥ 50 ms where the PyShoe track repeats its position exactly while the IMU turns faster than 2 rad/s: a dropped marker whose last position was held ({}), which the reference's still rule reads as a stance. There the reference is no measurement, so the PyShoe targets score the reference strides no hold overlaps; the diagnostic rows marked so give every stride. The per-stride mean speed is the stride's reported L/T against the VICON track's horizontal displacement over the same `[start, end]`: the reference CSV's own speeds are timed between its still centres, and that choice alone moves them as much as the row \"the reference against itself\" shows, so a comparison with them measures where each side cuts a stance, not the speed (diagnostic rows).\n", hold_summary(&inputs.hold_jumps_m));
     let _ = writeln!(s, "| target | data | measured | goal | status |");
     let _ = writeln!(s, "|---|---|---:|---:|---|");
     for r in &rows {
@@ -764,5 +906,42 @@ mod tests {
             .position(|s| s.record.start_s <= 3.05 && 2.95 < s.record.end_s);
         assert_eq!(flags.iter().position(|&f| f), first_hit);
         assert!(flags.iter().filter(|&&f| f).count() >= 1);
+    }
+
+    #[test]
+    fn the_track_mean_speed_is_the_horizontal_displacement_over_the_time() {
+        // 10 Hz rows: x at 1 m/s, y at 0.5 m/s, z climbing (ignored).
+        let t: Vec<f64> = (0..11).map(|k| k as f64 / 10.0).collect();
+        let pos: Vec<[f64; 3]> = t.iter().map(|&t| [t, 0.5 * t, 3.0 * t]).collect();
+        let v = track_mean_speed(&t, &pos, 0.25, 0.85).unwrap();
+        assert!((v - 1.25f64.sqrt()).abs() < 1e-12, "{v}");
+        // An instant outside the track, an empty or reversed interval.
+        assert!(track_mean_speed(&t, &pos, 0.5, 1.05).is_none());
+        assert!(track_mean_speed(&t, &pos, -0.1, 0.5).is_none());
+        assert!(track_mean_speed(&t, &pos, 0.5, 0.5).is_none());
+        assert!(track_mean_speed(&t, &pos, 0.6, 0.5).is_none());
+        // The last row itself is inside.
+        assert!(track_mean_speed(&t, &pos, 0.0, 1.0).is_some());
+    }
+
+    #[test]
+    fn same_interval_speeds_pair_each_stride_with_the_truth_over_its_own_ends() {
+        let r = reference();
+        let a = analysis(&[1.9, 2.9, 4.0, 5.0, 6.0], &[1.3, 2.3, 3.5, 4.5, 5.5]);
+        let e = evaluate(&a, &r, &EvaluationSettings::default()).unwrap();
+        // The truth reads the detected stride's own ends: 1 m/s per unit start.
+        let p = same_interval_speed_pairs(&e, &a, |i| i != 1, |a, b| (b > a).then_some(a));
+        let detected: Vec<f64> = p.iter().map(|p| p.detected).collect();
+        let truth: Vec<f64> = p.iter().map(|p| p.reference).collect();
+        // Reference stride 1 is refused; the others keep their own ends.
+        assert_eq!(detected.len(), 4, "{p:?}");
+        for (d, t) in detected.iter().zip(&truth) {
+            let i = ((d - 1.0) / 0.1).round();
+            let start = 1.0 + i + if i >= 2.0 { 0.2 } else { 0.0 };
+            assert!((t - start).abs() < 1e-12, "{d} {t}");
+        }
+        assert!(!detected.iter().any(|&d| (d - 1.1).abs() < 1e-12));
+        // A truth without a value leaves the pair out.
+        assert!(same_interval_speed_pairs(&e, &a, |_| true, |_, _| None).is_empty());
     }
 }
