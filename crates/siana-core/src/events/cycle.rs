@@ -49,8 +49,11 @@
 //! under [`CycleEventSettings::step_min_length_m`] is no step (a shuffle, a
 //! turn on the spot), and its mid-swing peak is dropped, as is a rate peak
 //! inside a stance (the foot shifting while it stands), and a forward swing
-//! keeps only its highest peak (one swing is one step); one that moves it
-//! against its forward axis is a backward step. Backward walking is forward
+//! keeps only one peak (one swing is one step): its highest, unless that
+//! one sits on an impact ([`REBOUND_REACH_S`]: the slap's rebound of a
+//! high-stepping walk, whose swing rotates slowly) and a maximum clear of
+//! impacts exists; one that moves it against its forward axis is a
+//! backward step. Backward walking is forward
 //! walking in reverse (Grasso et al. 1998), so its mid-swing rate is a
 //! negative peak and its events are the forward rules mirrored in time
 //! ([`landing`]): the lift-off at the zero fall before that peak (a forward
@@ -308,29 +311,46 @@ pub fn detect_cycles_in(
         min_distance_samples: Some(distance_samples(settings.min_stride_s, fs)?),
         min_prominence: Some(settings.swing_min_prominence_rad_s),
     };
-    let swings = anchors(motion, &w, &peaks, settings)?;
+    let burst = burst_signal(series, settings)?;
+    let impact_near = |p: usize| {
+        let reach = (REBOUND_REACH_S * fs) as usize;
+        let hi = (p + reach + 1).min(burst.len());
+        burst[p.saturating_sub(reach)..hi]
+            .iter()
+            .any(|&b| b >= settings.impact_min_m_s2)
+    };
+    let swings = anchors(motion, &w, &peaks, settings, impact_near)?;
     let fine = filtered(
         &series.gyr_axis(0),
         fs,
         settings.toe_off_low_pass_hz,
         FilterKind::LowPass,
     )?;
-    let burst = burst_signal(series, settings)?;
     landing::cycles(&w, &fine, &burst, &swings, fs, settings)
 }
+
+/// A rate peak within this time of an impact burst (at least
+/// `impact_min_m_s2`) is the foot's rebound off the ground, not mid-swing,
+/// s: the 20 Hz low-pass spreads a contact's rate spike ≈ 1/(2·20 Hz) either
+/// side. A high-stepping walk (PyShoe 2017-11-27-11-12-44: the foot lifted
+/// ≈ 20 cm for 0.6 m strides) swings with a low dorsiflexion rate and
+/// lands with a slap whose rebound is the swing's highest peak.
+pub const REBOUND_REACH_S: f64 = 0.025;
 
 /// The mid-swing peaks, in time order: the positive peaks of ω_x outside
 /// the stances and the swings [`direction`] finds backward or in place
 /// (found with those ranges' positive lobes flattened, so that none of them
-/// takes a real peak's place under the distance rule), at most one — the
-/// highest — per forward swing (one swing is one step), and in each
-/// backward swing its lowest ω_x, when at least `swing_min_peak_rad_s`
-/// deep.
+/// takes a real peak's place under the distance rule), at most one per
+/// forward swing (one swing is one step) — the highest of those with no
+/// impact near (`impact_near`, [`REBOUND_REACH_S`]), or the highest when
+/// every one has — and in each backward swing its lowest ω_x, when at
+/// least `swing_min_peak_rad_s` deep.
 fn anchors(
     motion: SwingInput<'_>,
     w: &[f64],
     peaks: &PeakSettings,
     settings: &CycleEventSettings,
+    impact_near: impl Fn(usize) -> bool,
 ) -> Result<Vec<Anchor>, CoreError> {
     use direction::Swing;
     let swings = motion.swings;
@@ -365,19 +385,40 @@ fn anchors(
         let i = swings.partition_point(|(r, _)| r.end <= k);
         swings.get(i).filter(|(r, _)| r.contains(&k)).map(|_| i)
     };
-    let mut best: Vec<Option<usize>> = alloc::vec![None; swings.len()];
+    // Per forward swing: its best peak and whether an impact is near it.
+    let mut best: Vec<Option<(usize, bool)>> = alloc::vec![None; swings.len()];
     for p in find_peaks(&flat, peaks)? {
         match within(p) {
             Some(i) if swings[i].1 == Swing::Forward => {
-                if best[i].is_none_or(|b| w[p] > w[b]) {
-                    best[i] = Some(p);
+                let rebound = impact_near(p);
+                // Clear of impacts beats near one; then the higher.
+                let better = best[i].is_none_or(|(b, b_rebound)| {
+                    (b_rebound && !rebound) || (b_rebound == rebound && w[p] > w[b])
+                });
+                if better {
+                    best[i] = Some((p, rebound));
                 }
             }
             Some(_) => {}
             None => out.push(forward(p)),
         }
     }
-    out.extend(best.into_iter().flatten().map(forward));
+    // A swing whose every peak is a rebound: its mid-swing is the highest
+    // local maximum clear of impacts, if one reaches `swing_min_peak_rad_s`
+    // (a low dorsiflexion rate has too little prominence to be a peak).
+    for (i, b) in best.iter_mut().enumerate() {
+        let Some((p, true)) = *b else { continue };
+        let r = &swings[i].0;
+        let clear = (r.start.max(1)..r.end.min(w.len().saturating_sub(1)))
+            .filter(|&k| w[k - 1] < w[k] && w[k] >= w[k + 1])
+            .filter(|&k| w[k] >= settings.swing_min_peak_rad_s && !impact_near(k))
+            .fold(None, |m: Option<usize>, k| match m {
+                Some(m) if w[m] >= w[k] => Some(m),
+                _ => Some(k),
+            });
+        *b = Some((clear.unwrap_or(p), clear.is_none()));
+    }
+    out.extend(best.into_iter().flatten().map(|(p, _)| forward(p)));
     out.sort_by_key(|a| a.mid_swing);
     Ok(out)
 }
@@ -540,6 +581,52 @@ mod tests {
             b[k..k + 10].iter_mut().for_each(|x| *x = height);
         }
         b
+    }
+
+    /// ω_x of one forward swing over samples 100..400 at 200 Hz: a low
+    /// mid-swing hump (1.5 rad/s at 250) and a tall narrow spike (6 rad/s
+    /// at 380, the slap's rebound), plus a normal swing's peak elsewhere.
+    fn rebound_swing() -> Vec<f64> {
+        (0..500)
+            .map(|k| {
+                let k = k as f64;
+                let hump = 1.5 * libm::exp(-0.5 * ((k - 250.0) / 30.0) * ((k - 250.0) / 30.0));
+                let spike = 6.0 * libm::exp(-0.5 * ((k - 380.0) / 4.0) * ((k - 380.0) / 4.0));
+                hump + spike
+            })
+            .collect()
+    }
+
+    #[test]
+    fn a_swing_peak_on_an_impact_gives_way_to_the_highest_maximum_clear_of_impacts() {
+        use direction::Swing;
+        let s = CycleEventSettings::default();
+        let w = rebound_swing();
+        let swings = [(100..400, Swing::Forward)];
+        let peaks = PeakSettings {
+            min_height: Some(s.swing_min_peak_rad_s),
+            min_distance_samples: Some(90),
+            min_prominence: Some(s.swing_min_prominence_rad_s),
+        };
+        let motion = || SwingInput { swings: &swings };
+        // An impact at 375–385: the spike is a rebound, the hump the swing.
+        let at_impact = |k: usize| (375..=385).any(|i: usize| i.abs_diff(k) <= 5);
+        let a = anchors(motion(), &w, &peaks, &s, at_impact).unwrap();
+        assert_eq!(a.iter().map(|a| a.mid_swing).collect::<Vec<_>>(), [250]);
+        // No impact anywhere: the highest peak, as before.
+        let a = anchors(motion(), &w, &peaks, &s, |_| false).unwrap();
+        assert_eq!(a.iter().map(|a| a.mid_swing).collect::<Vec<_>>(), [380]);
+        // Impacts everywhere: nothing is clear, the highest peak stays.
+        let a = anchors(motion(), &w, &peaks, &s, |_| true).unwrap();
+        assert_eq!(a.iter().map(|a| a.mid_swing).collect::<Vec<_>>(), [380]);
+        // A hump under swing_min_peak_rad_s is no mid-swing either.
+        let low: Vec<f64> = w
+            .iter()
+            .enumerate()
+            .map(|(k, &x)| if (200..300).contains(&k) { 0.5 * x } else { x })
+            .collect();
+        let a = anchors(motion(), &low, &peaks, &s, at_impact).unwrap();
+        assert_eq!(a.iter().map(|a| a.mid_swing).collect::<Vec<_>>(), [380]);
     }
 
     #[test]
