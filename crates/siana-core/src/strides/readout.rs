@@ -24,11 +24,61 @@ use crate::strides::StrideSegment;
 /// place dropped by the event detector, `events::cycle::direction`), where
 /// the swing that lands at its end is the step, however long the other.
 pub fn swing_stances(stances: &[Stance], start: usize, end: usize) -> Option<(&Stance, &Stance)> {
+    nearest_swing(stances, start, end, |_| true).map(|(j, _)| (&stances[j], &stances[j + 1]))
+}
+
+/// [`swing_stances`] as the index `j` of the swing `stances[j]..stances[j
+/// + 1]`, among those `allowed`, with its closing stance's distance from
+/// `end` in samples.
+fn nearest_swing(
+    stances: &[Stance],
+    start: usize,
+    end: usize,
+    allowed: impl Fn(usize) -> bool,
+) -> Option<(usize, usize)> {
     stances
         .windows(2)
-        .filter(|w| w[1].start.min(end) > w[0].end.max(start))
-        .min_by_key(|w| w[1].start.abs_diff(end))
-        .map(|w| (&w[0], &w[1]))
+        .enumerate()
+        .filter(|&(j, w)| allowed(j) && w[1].start.min(end) > w[0].end.max(start))
+        .map(|(j, w)| (j, w[1].start.abs_diff(end)))
+        .min_by_key(|&(_, d)| d)
+}
+
+/// The swing of each stride ([`swing_stances`], as an index into
+/// `stances`' consecutive pairs), one stride per swing: when two
+/// consecutive strides pick the same swing, the one whose landing lies
+/// nearer its closing stance keeps it and the other takes its best swing
+/// on its own side (the earlier stride an earlier swing, the later a later
+/// one), or none. Otherwise an early toe-off followed by an early landing
+/// (a gait's first short step) reads the same two mid-stances twice, and
+/// the distance counts that stride twice. Strides in time order; the
+/// indices that are `Some` increase.
+fn assign_swings(stances: &[Stance], segments: &[StrideSegment]) -> Vec<Option<usize>> {
+    let pick = |s: &StrideSegment, allowed: &dyn Fn(usize) -> bool| {
+        nearest_swing(stances, s.start, s.end, allowed)
+    };
+    let mut best: Vec<Option<(usize, usize)>> =
+        segments.iter().map(|s| pick(s, &|_| true)).collect();
+    for i in 1..segments.len() {
+        if let (Some((j0, d0)), Some((j1, d1))) = (best[i - 1], best[i]) {
+            if j0 == j1 {
+                if d1 < d0 {
+                    best[i - 1] = pick(&segments[i - 1], &|j| j < j1);
+                } else {
+                    best[i] = pick(&segments[i], &|j| j > j0);
+                }
+            }
+        }
+    }
+    // Whatever a re-pick left out of order reads no swing.
+    let mut last: Option<usize> = None;
+    best.into_iter()
+        .map(|b| {
+            let j = b.map(|(j, _)| j).filter(|&j| last.is_none_or(|l| j > l))?;
+            last = Some(j);
+            Some(j)
+        })
+        .collect()
 }
 
 /// The samples one stride is read from.
@@ -156,11 +206,13 @@ impl StrideReadout {
                 ..StrideReadout::default()
             };
         };
+        let swings = assign_swings(stances, segments);
         let spans: Vec<Span> = segments
             .iter()
-            .map(|segment| {
-                let (a, b) = swing_stances(stances, segment.start, segment.end)
-                    .map(|(s0, s1)| (s0.instant, s1.instant))
+            .zip(&swings)
+            .map(|(segment, swing)| {
+                let (a, b) = swing
+                    .map(|j| (stances[j].instant, stances[j + 1].instant))
                     .unwrap_or((segment.start.min(last), segment.end.min(last)));
                 let b = b.max(a);
                 let start = segment.start.min(last);
@@ -288,6 +340,32 @@ mod tests {
         let stances = [stance(0, 50), stance(400, 450), stance(600, 700)];
         let (a, b) = swing_stances(&stances, 20, 580).unwrap();
         assert_eq!((a.start, b.start), (400, 600));
+    }
+
+    #[test]
+    fn two_strides_never_read_the_same_swing() {
+        let stances = [stance(0, 50), stance(150, 200), stance(300, 350)];
+        let seg = |start, end| StrideSegment {
+            start,
+            end,
+            toe_off: None,
+            left_contact: None,
+        };
+        // The second stride's toe-off and landing both came early: alone,
+        // it would pick the first swing too (its landing 70 samples from
+        // that swing's closing stance, 80 from the next one's).
+        let segments = [seg(100, 140), seg(140, 220)];
+        assert_eq!(
+            swing_stances(&stances, 140, 220).map(|(a, _)| a.start),
+            Some(0)
+        );
+        let spans = StrideReadout::new(&segments, &stances, 400).mid_stances();
+        assert_eq!(spans, [(25, 175), (175, 325)]);
+        // The other way round: the later stride lands nearer, so the
+        // earlier one takes the swing before (none here: its ends).
+        let segments = [seg(60, 100), seg(100, 150)];
+        let spans = StrideReadout::new(&segments, &stances, 400).mid_stances();
+        assert_eq!(spans, [(60, 100), (25, 175)]);
     }
 
     /// A foot moving along +Y at 2 m/s (1 cm per sample), rising as
