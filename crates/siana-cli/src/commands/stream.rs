@@ -13,6 +13,7 @@ use std::io::{BufRead, BufReader, Write};
 
 use serde::Serialize;
 use siana_core::metrics::{StrideMetrics, Summary};
+use siana_core::pipeline::SensorYaw;
 use siana_core::stream::{StreamAnalyzer, StreamSettings, StreamStride};
 
 use crate::cli::{AnalyzeArgs, MethodArg};
@@ -85,7 +86,7 @@ pub fn run(args: &AnalyzeArgs) -> anyhow::Result<()> {
     if args
         .sensor_yaw
         .as_deref()
-        .is_some_and(|v| v.trim().parse::<f64>() != Ok(0.0))
+        .is_some_and(|v| SensorYaw::parse(v).ok() != Some(SensorYaw::Given(0.0)))
     {
         return refuse(
             "--sensor-yaw other than 0 (it keeps the sensor's axes as they are: turn them with --axes)",
