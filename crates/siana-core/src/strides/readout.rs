@@ -45,40 +45,37 @@ fn nearest_swing(
 }
 
 /// The swing of each stride ([`swing_stances`], as an index into
-/// `stances`' consecutive pairs), one stride per swing: when two
-/// consecutive strides pick the same swing, the one whose landing lies
-/// nearer its closing stance keeps it and the other takes its best swing
-/// on its own side (the earlier stride an earlier swing, the later a later
-/// one), or none. Otherwise an early toe-off followed by an early landing
-/// (a gait's first short step) reads the same two mid-stances twice, and
-/// the distance counts that stride twice. Strides in time order; the
-/// indices that are `Some` increase.
+/// `stances`' consecutive pairs), moved on for a stride that shares its
+/// swing with another although it lands after that swing's closing stance
+/// is over (so the landing is not that swing's): it reads the best later
+/// swing it overlaps that no stride picked, before the next stride's, if
+/// there is one. An early toe-off and an early landing (a gait's first
+/// short step) otherwise read the same two mid-stances as the stride
+/// before, count that stride twice in the distance and leave the short
+/// step unread. Strides whose landings do lie in or at the end of a
+/// shared swing (extra landings inside a swing, as the seed method detects
+/// at speed) keep sharing it. Strides in time order.
 fn assign_swings(stances: &[Stance], segments: &[StrideSegment]) -> Vec<Option<usize>> {
-    let pick = |s: &StrideSegment, allowed: &dyn Fn(usize) -> bool| {
-        nearest_swing(stances, s.start, s.end, allowed)
-    };
-    let mut best: Vec<Option<(usize, usize)>> =
-        segments.iter().map(|s| pick(s, &|_| true)).collect();
-    for i in 1..segments.len() {
-        if let (Some((j0, d0)), Some((j1, d1))) = (best[i - 1], best[i]) {
-            if j0 == j1 {
-                if d1 < d0 {
-                    best[i - 1] = pick(&segments[i - 1], &|j| j < j1);
-                } else {
-                    best[i] = pick(&segments[i], &|j| j > j0);
-                }
-            }
+    let mut best: Vec<Option<usize>> = segments
+        .iter()
+        .map(|s| nearest_swing(stances, s.start, s.end, |_| true).map(|(j, _)| j))
+        .collect();
+    for i in 0..segments.len() {
+        let Some(j) = best[i] else { continue };
+        let shared = best
+            .iter()
+            .enumerate()
+            .any(|(k, b)| k != i && *b == Some(j));
+        if !shared || segments[i].end <= stances[j + 1].end {
+            continue;
+        }
+        let next = best.get(i + 1).copied().flatten();
+        let free = |c: usize| c > j && next.is_none_or(|n| c < n) && !best.contains(&Some(c));
+        if let Some((c, _)) = nearest_swing(stances, segments[i].start, segments[i].end, free) {
+            best[i] = Some(c);
         }
     }
-    // Whatever a re-pick left out of order reads no swing.
-    let mut last: Option<usize> = None;
-    best.into_iter()
-        .map(|b| {
-            let j = b.map(|(j, _)| j).filter(|&j| last.is_none_or(|l| j > l))?;
-            last = Some(j);
-            Some(j)
-        })
-        .collect()
+    best
 }
 
 /// The samples one stride is read from.
@@ -343,7 +340,7 @@ mod tests {
     }
 
     #[test]
-    fn two_strides_never_read_the_same_swing() {
+    fn a_stride_landing_past_its_shared_swing_reads_the_next_unread_one() {
         let stances = [stance(0, 50), stance(150, 200), stance(300, 350)];
         let seg = |start, end| StrideSegment {
             start,
@@ -361,11 +358,22 @@ mod tests {
         );
         let spans = StrideReadout::new(&segments, &stances, 400).mid_stances();
         assert_eq!(spans, [(25, 175), (175, 325)]);
-        // The other way round: the later stride lands nearer, so the
-        // earlier one takes the swing before (none here: its ends).
-        let segments = [seg(60, 100), seg(100, 150)];
-        let spans = StrideReadout::new(&segments, &stances, 400).mid_stances();
-        assert_eq!(spans, [(60, 100), (25, 175)]);
+        // An extra landing inside a swing: both strides land in or at the
+        // end of it, so they keep sharing it.
+        let stances = [
+            stance(0, 50),
+            stance(150, 200),
+            stance(300, 350),
+            stance(450, 500),
+        ];
+        let segments = [seg(40, 140), seg(140, 240), seg(240, 290), seg(290, 440)];
+        let spans = StrideReadout::new(&segments, &stances, 600).mid_stances();
+        assert_eq!(spans, [(25, 175), (175, 325), (175, 325), (325, 475)]);
+        // A stride landing after the shared swing's closing stance, with
+        // the next swing read already: it has nowhere to go and shares.
+        let segments = [seg(100, 140), seg(140, 220), seg(220, 300)];
+        let spans = StrideReadout::new(&segments, &stances, 600).mid_stances();
+        assert_eq!(spans, [(25, 175), (25, 175), (175, 325)]);
     }
 
     /// A foot moving along +Y at 2 m/s (1 cm per sample), rising as

@@ -121,7 +121,8 @@ pub fn unsplit_mean_speed_pairs(
     )
 }
 
-/// Shortest frozen VICON stretch counted as a hold, s (10 samples at 200 Hz).
+/// Shortest frozen VICON stretch counted as a hold, s (first to last of
+/// 11 identical rows at 200 Hz).
 pub const HOLD_MIN_S: f64 = 0.05;
 /// Mean IMU angular rate above which a frozen VICON position cannot be a
 /// still foot, rad/s: a point 5 cm from the rotation axis then moves
@@ -151,7 +152,8 @@ pub fn vicon_holds(
             k += 1;
         }
         let (a, b) = (times_s[start], times_s[k - 1]);
-        if b - a >= HOLD_MIN_S {
+        // Rows are timed to 10 µs in the CSV: allow for the rounding.
+        if b - a >= HOLD_MIN_S - 1e-6 {
             let rates: Vec<f64> = times_s[start..k]
                 .iter()
                 .filter_map(|&t| rate_at(t))
@@ -351,7 +353,7 @@ pub struct TargetInputs {
     /// trial's when it has no VICON track), per real trial (the target).
     pub rules_unheld: Vec<StrideRule>,
     /// Per matched PyShoe stride without a VICON hold in its reference
-    /// stride or its own interval: the reported mean speed against the
+    /// stride or at either of its own ends: the reported mean speed against the
     /// VICON track's over the same interval ([`same_interval_speed_pairs`],
     /// [`track_mean_speed`]; the target).
     pub same_interval_speed: Vec<(Dataset, PairedValue)>,
@@ -467,7 +469,7 @@ fn hold_summary(jumps_m: &[f64]) -> String {
     let big = jumps_m.iter().filter(|&&j| j >= JUMP_M).count();
     let max = jumps_m.iter().fold(0.0f64, |m, &j| m.max(j));
     format!(
-        "{} holds in the shared data; {big} of them entered or left by a jump of {} cm or more in one row, up to {} cm",
+        "{} holds in the tracks of the trials with a reference; {big} of them entered or left by a jump of {} cm or more in one row, up to {} cm",
         jumps_m.len(),
         fixed(100.0 * JUMP_M, 0),
         fixed(100.0 * max, 0)
@@ -529,7 +531,7 @@ pub fn render_targets(inputs: &TargetInputs) -> String {
                 ),
                 (
                     &of_dataset(&inputs.aligned_length, g.dataset)[..],
-                    "(diagnostic) stride length RMSE / bias, VICON track moved to the accelerometer",
+                    "(diagnostic) stride length RMSE / bias, VICON track moved to the accelerometer (every matched stride)",
                 ),
             ] {
                 rows.push(Row {
