@@ -53,6 +53,53 @@ fn every_pyshoe_trial_runs_and_walking_jogging_trials_have_strides() {
     eprintln!("{}", table.join("\n"));
 }
 
+/// Shortest swing a foot makes in gait, s: walking swings last ≈ 0.4 s and
+/// running's ≈ 0.35–0.45 s even at sprint cadence (Novacheck 1998); under
+/// 0.2 s an event pair is not a swing (e.g. a cycle anchored on a landing's
+/// rebound reads its toe-off 0.04–0.15 s before that landing).
+const MIN_SWING_S: f64 = 0.2;
+
+#[test]
+fn pyshoe_gait_strides_are_read_once_each_with_a_swing_a_foot_can_make() {
+    let Some(dir) = data_dir_or_skip("pyshoe-vicon stride sanity") else {
+        return;
+    };
+    let mut strides = 0;
+    for trial in pyshoe_trials(&dir) {
+        if pyshoe_reference(&trial).is_none() {
+            continue;
+        }
+        let name = trial.file_stem().unwrap().to_string_lossy().into_owned();
+        let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("shared-mid");
+        std::fs::create_dir_all(&dir).unwrap();
+        let v = common::analyze_json(
+            &trial,
+            &["--preset", "pyshoe", "--stride-boundary", "mid-stance"],
+            &dir.join(format!("{name}.json")),
+        );
+        let list = v["strides"].as_array().unwrap();
+        strides += list.len();
+        let f = |s: &serde_json::Value, k: &str| s[k].as_f64();
+        // Mid-stance to mid-stance strides follow each other: two that
+        // overlap read one swing twice (and count it twice in the distance).
+        for w in list.windows(2) {
+            let (a, b) = (f(&w[0], "end_s").unwrap(), f(&w[1], "start_s").unwrap());
+            assert!(b >= a - 1e-9, "{name}: strides overlap ({a} s > {b} s)");
+        }
+        for s in list {
+            if let Some(swing) = f(s, "swing_time_s") {
+                assert!(
+                    swing >= MIN_SWING_S,
+                    "{name}: a {swing:.3} s swing at {} s",
+                    f(s, "start_s").unwrap()
+                );
+            }
+        }
+    }
+    assert!(strides > 600, "{strides} strides");
+    eprintln!("{strides} strides: none overlapping, every swing ≥ {MIN_SWING_S} s");
+}
+
 #[test]
 fn gaitmap_walk_both_feet_run() {
     let Some(dir) = data_dir_or_skip("gaitmap-walk end-to-end") else {
