@@ -37,7 +37,10 @@
 //!   the push-off before mid-swing — the seed's own feature (§2.6.2),
 //!   Falbriard et al.'s for terminal contact — found on the 20 Hz signal
 //!   and read on a 40 Hz one (`toe_off_low_pass_hz`), whose minimum the
-//!   filter moves less;
+//!   filter moves less. A toe-off (or a backward step's lift-off) ends a
+//!   stance, so one found before the middle of the stance its swing leaves
+//!   is none (a short first step read in the slap of the landing before
+//!   it; with the swing classification only, which lists the stances);
 //! - I_o, left landing: the onset of the strongest acceleration burst near
 //!   the middle of the right cycle. The window encodes one prior: steps of
 //!   healthy gait split the stride nearly in half (step asymmetry well
@@ -319,6 +322,14 @@ pub fn detect_cycles_in(
             .iter()
             .any(|&b| b >= settings.impact_min_m_s2)
     };
+    // The middle of each stance (in time order): a toe-off ends a stance,
+    // so it cannot come before the middle of the stance its swing leaves.
+    let stance_mids: Vec<usize> = motion
+        .swings
+        .iter()
+        .filter(|(_, kind)| *kind == direction::Swing::Stance)
+        .map(|(r, _)| (r.start + r.end) / 2)
+        .collect();
     let swings = anchors(motion, &w, &peaks, settings, impact_near)?;
     let fine = filtered(
         &series.gyr_axis(0),
@@ -326,7 +337,7 @@ pub fn detect_cycles_in(
         settings.toe_off_low_pass_hz,
         FilterKind::LowPass,
     )?;
-    landing::cycles(&w, &fine, &burst, &swings, fs, settings)
+    landing::cycles(&w, &fine, &burst, &swings, &stance_mids, fs, settings)
 }
 
 /// A rate peak within this time of an impact burst (at least

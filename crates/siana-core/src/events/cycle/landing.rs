@@ -171,6 +171,7 @@ pub(super) fn cycles(
     fine: &[f64],
     burst: &[f64],
     swings: &[Anchor],
+    stance_mids: &[usize],
     fs: f64,
     s: &CycleEventSettings,
 ) -> Result<(Vec<Cycle>, Vec<usize>), CoreError> {
@@ -198,7 +199,14 @@ pub(super) fn cycles(
         // The first swing's toe-off is the gait's initiation (from standing,
         // no landing before it); every later one follows a landing.
         let after_landing = |m: usize| out.last().is_none_or(|c| c.zero_fall < m);
-        let to = to.filter(|&m| after_landing(m) && toe_offs.last().is_none_or(|&l| m > l));
+        // … and ends a stance: not before the middle of the last one before
+        // the swing (a short step's lift-off read in the slap of the landing
+        // before it).
+        let stance_mid = stance_mids[..stance_mids.partition_point(|&m| m < p)].last();
+        let after_mid_stance = |m: usize| stance_mid.is_none_or(|&c| m > c);
+        let to = to.filter(|&m| {
+            after_landing(m) && after_mid_stance(m) && toe_offs.last().is_none_or(|&l| m > l)
+        });
         if let Some(m) = to {
             toe_offs.push(m);
         }
@@ -296,6 +304,40 @@ fn nearest_measured(measured: &[(usize, Gait)], i: usize) -> Option<Gait> {
 
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn a_toe_off_before_the_middle_of_the_stance_its_swing_leaves_is_dropped() {
+        use super::{cycles, Anchor, CycleEventSettings};
+        // ω_x at 100 Hz: a plantar-flexion dip (−3 rad/s at 265), a swing
+        // peak (+4 at 300), the landing's lobe (−3 at 340).
+        let w: alloc::vec::Vec<f64> = (0..500)
+            .map(|k| {
+                let g = |at: f64, width: f64| {
+                    let z = (k as f64 - at) / width;
+                    libm::exp(-0.5 * z * z)
+                };
+                -3.0 * g(265.0, 3.0) + 4.0 * g(300.0, 10.0) - 3.0 * g(340.0, 3.0)
+            })
+            .collect();
+        let anchor = [Anchor {
+            mid_swing: 300,
+            backward: false,
+        }];
+        let s = CycleEventSettings::default();
+        let run = |mids: &[usize]| {
+            cycles(&w, &w, &[0.0; 500], &anchor, mids, 100.0, &s)
+                .unwrap()
+                .1
+        };
+        // Without stances, or with the stance's middle before the dip, the
+        // dip is the toe-off; with the middle after it, the dip lies in the
+        // first half of the stance and is no toe-off.
+        assert_eq!(run(&[]), [265]);
+        assert_eq!(run(&[240]), [265]);
+        assert!(run(&[268]).is_empty());
+        // A stance after the swing's peak has no say.
+        assert_eq!(run(&[240, 420]), [265]);
+    }
+
     #[test]
     fn refine_min_takes_the_lowest_sample_within_the_radius() {
         let fine = [0.0, -1.0, -3.0, -2.0, -4.0, 0.0, -9.0];
