@@ -36,11 +36,19 @@ fn nearest_swing(
     end: usize,
     allowed: impl Fn(usize) -> bool,
 ) -> Option<(usize, usize)> {
-    stances
-        .windows(2)
-        .enumerate()
-        .filter(|&(j, w)| allowed(j) && w[1].start.min(end) > w[0].end.max(start))
-        .map(|(j, w)| (j, w[1].start.abs_diff(end)))
+    // Only the swings `j` with `stances[j + 1].start > start` and
+    // `stances[j].end < end` can overlap the stride: the few around it,
+    // found by binary search (the stances are sorted and disjoint), so a
+    // day-long recording is not read once per stride.
+    let first = stances
+        .partition_point(|s| s.start <= start)
+        .saturating_sub(1);
+    let last = stances
+        .partition_point(|s| s.end < end)
+        .min(stances.len().saturating_sub(1));
+    (first..last)
+        .filter(|&j| allowed(j) && stances[j + 1].start.min(end) > stances[j].end.max(start))
+        .map(|j| (j, stances[j + 1].start.abs_diff(end)))
         .min_by_key(|&(_, d)| d)
 }
 
@@ -62,15 +70,15 @@ fn assign_swings(stances: &[Stance], segments: &[StrideSegment]) -> Vec<Option<u
         .collect();
     for i in 0..segments.len() {
         let Some(j) = best[i] else { continue };
-        let shared = best
-            .iter()
-            .enumerate()
-            .any(|(k, b)| k != i && *b == Some(j));
+        // Picks follow the strides' time order, so a shared swing is a
+        // neighbour's, and no stride picked a swing between this one's and
+        // the next stride's.
+        let next = best.get(i + 1).copied().flatten();
+        let shared = (i > 0 && best[i - 1] == Some(j)) || next == Some(j);
         if !shared || segments[i].end <= stances[j + 1].end {
             continue;
         }
-        let next = best.get(i + 1).copied().flatten();
-        let free = |c: usize| c > j && next.is_none_or(|n| c < n) && !best.contains(&Some(c));
+        let free = |c: usize| c > j && next.is_none_or(|n| c < n);
         if let Some((c, _)) = nearest_swing(stances, segments[i].start, segments[i].end, free) {
             best[i] = Some(c);
         }
@@ -337,6 +345,43 @@ mod tests {
         let stances = [stance(0, 50), stance(400, 450), stance(600, 700)];
         let (a, b) = swing_stances(&stances, 20, 580).unwrap();
         assert_eq!((a.start, b.start), (400, 600));
+    }
+
+    #[test]
+    fn the_narrowed_swing_search_finds_what_a_scan_of_every_swing_finds() {
+        // Seeded xorshift: random sorted disjoint stances, random strides.
+        let mut x: u64 = 0x9E37_79B9_7F4A_7C15;
+        let mut next = |m: u64| {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            (x % m) as usize
+        };
+        for _ in 0..200 {
+            let mut stances = Vec::new();
+            let mut t = next(20);
+            for _ in 0..next(8) {
+                let start = t + 1 + next(60);
+                let end = start + 1 + next(60);
+                stances.push(stance(start, end));
+                t = end;
+            }
+            for _ in 0..20 {
+                let start = next(t as u64 + 50);
+                let end = start + 1 + next(200);
+                let scan = stances
+                    .windows(2)
+                    .enumerate()
+                    .filter(|&(_, w)| w[1].start.min(end) > w[0].end.max(start))
+                    .map(|(j, w)| (j, w[1].start.abs_diff(end)))
+                    .min_by_key(|&(_, d)| d);
+                assert_eq!(
+                    nearest_swing(&stances, start, end, |_| true),
+                    scan,
+                    "{stances:?} {start}..{end}"
+                );
+            }
+        }
     }
 
     #[test]
