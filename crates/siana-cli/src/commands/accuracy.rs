@@ -192,10 +192,18 @@ fn targets(
             let unheld = |i: usize| !held.get(i).copied().unwrap_or(false);
             if let Some((times, pos)) = &track {
                 // The reported speed against the track over the stride's own
-                // ends, where no hold touches the stride or its reference.
+                // ends (reference strides without a hold). The track is read
+                // at the two ends only, so a pair is left out only when an
+                // end is held: inside a hold or before the row after it,
+                // which the interpolation there blends with the held one.
+                let held_at = |t: f64| {
+                    holds.iter().any(|&(ha, hb)| {
+                        let after = times.get(times.partition_point(|&x| x <= hb));
+                        ha <= t && after.is_none_or(|&r| t < r)
+                    })
+                };
                 let truth = |a: f64, b: f64| {
-                    let touched = holds.iter().any(|&(ha, hb)| ha < b && hb >= a);
-                    (!touched)
+                    (!held_at(a) && !held_at(b))
                         .then(|| track_mean_speed(times, pos, a, b))
                         .flatten()
                 };

@@ -334,7 +334,11 @@ mod tests {
         assert_eq!(run(&[]), [265]);
         assert_eq!(run(&[240]), [265]);
         assert!(run(&[268]).is_empty());
-        // A stance after the swing's peak has no say.
+        // At the middle itself: not after it, dropped.
+        assert!(run(&[265]).is_empty());
+        // The last stance before the peak decides, not an earlier one; a
+        // stance after the peak has no say.
+        assert!(run(&[100, 268]).is_empty());
         assert_eq!(run(&[240, 420]), [265]);
     }
 
