@@ -151,7 +151,7 @@ fn analyze_csv(
 ) -> PyResult<(String, Vec<String>)> {
     py.detach(|| {
         let plan = Plan::new(&options)?;
-        let raw = input::read_csv(std::path::Path::new(path), &Default::default())?;
+        let raw = input::read_samples(std::path::Path::new(path), &Default::default())?;
         run(raw, path, &plan, &options)
     })
     .map_err(value_error)
@@ -249,7 +249,7 @@ fn trajectory_csv(
 ) -> PyResult<(String, Vec<String>)> {
     py.detach(|| {
         let plan = Plan::new(&options)?;
-        let raw = input::read_csv(std::path::Path::new(path), &Default::default())?;
+        let raw = input::read_samples(std::path::Path::new(path), &Default::default())?;
         run_trajectory(raw, path, &plan, &options)
     })
     .map_err(value_error)
@@ -300,7 +300,7 @@ fn calibrate_csv(
     options: AnalyzeOptions,
 ) -> PyResult<(String, Vec<String>)> {
     py.detach(|| {
-        let raw = input::read_csv(std::path::Path::new(path), &Default::default())?;
+        let raw = input::read_samples(std::path::Path::new(path), &Default::default())?;
         calibrate_raw(raw, path, &options)
     })
     .map_err(value_error)

@@ -18,6 +18,7 @@ use siana_core::stream::{StreamAnalyzer, StreamSettings, StreamStride};
 
 use crate::cli::{AnalyzeArgs, MethodArg};
 use crate::error::UsageError;
+use crate::input::npy;
 use crate::input::reader::{for_each_row, Row, COLUMNS};
 use crate::input::{MAX_ACC_M_S2, MAX_GYRO_RAD_S};
 
@@ -102,12 +103,6 @@ pub fn run(args: &AnalyzeArgs) -> anyhow::Result<()> {
     let mut analyzer: Box<StreamAnalyzer> =
         Box::new(StreamAnalyzer::new(&settings).map_err(|e| UsageError(format!("{e}")))?);
     let name = input.display().to_string();
-    let reader: Box<dyn BufRead> = if name == "-" {
-        Box::new(BufReader::new(std::io::stdin()))
-    } else {
-        let f = File::open(input).map_err(|e| UsageError(format!("{name}: cannot read: {e}")))?;
-        Box::new(BufReader::new(f))
-    };
     let fs = frame.sample_rate_hz;
     let ka = frame.acc_unit.to_m_s2();
     let kg = frame.gyro_unit.to_rad_s();
@@ -139,50 +134,67 @@ pub fn run(args: &AnalyzeArgs) -> anyhow::Result<()> {
     // line numbers), one row at a time as the lines arrive.
     let mut last_time: Option<f64> = None;
     let mut samples = 0u64;
-    for_each_row(
-        reader,
-        &name,
-        &args.frame.csv()?,
-        |row: &Row| -> anyhow::Result<()> {
-            let line_no = row.line;
-            let v = [
-                row.acc[0], row.acc[1], row.acc[2], row.gyr[0], row.gyr[1], row.gyr[2],
-            ];
-            for (k, &x) in v.iter().enumerate() {
-                let (si, limit) = match k < 3 {
-                    true => (x * ka, MAX_ACC_M_S2),
-                    false => (x * kg, MAX_GYRO_RAD_S),
-                };
-                if si.abs() > limit {
-                    return Err(UsageError(format!(
+    let mut on_row = |row: &Row| -> anyhow::Result<()> {
+        let line_no = row.line;
+        let v = [
+            row.acc[0], row.acc[1], row.acc[2], row.gyr[0], row.gyr[1], row.gyr[2],
+        ];
+        for (k, &x) in v.iter().enumerate() {
+            let (si, limit) = match k < 3 {
+                true => (x * ka, MAX_ACC_M_S2),
+                false => (x * kg, MAX_GYRO_RAD_S),
+            };
+            if si.abs() > limit {
+                return Err(UsageError(format!(
                     "{name}: line {line_no}, column '{}': {x} is beyond any IMU's range; check --acc-unit/--gyro-unit or the data",
                     COLUMNS[k]
                 ))
                 .into());
-                }
             }
-            if let Some(t) = row.time_s {
-                if let Some(prev) = last_time {
-                    let dt = t - prev;
-                    if !(dt > 0.0 && dt <= 1.5 / fs) {
-                        return Err(UsageError(format!(
+        }
+        if let Some(t) = row.time_s {
+            if let Some(prev) = last_time {
+                let dt = t - prev;
+                if !(dt > 0.0 && dt <= 1.5 / fs) {
+                    return Err(UsageError(format!(
                         "{name}: line {line_no}, column 'time_s': step of {dt:.6} s; at {fs} Hz each step should be {:.6} s (samples missing, out of order, or a wrong --rate)",
                         1.0 / fs
                     ))
                     .into());
-                    }
                 }
-                last_time = Some(t);
             }
-            samples += 1;
-            let f = |x: f64| x as f32;
-            if let Some(s) = analyzer.push([f(v[0]), f(v[1]), f(v[2])], [f(v[3]), f(v[4]), f(v[5])])
-            {
-                print(&s)?;
-            }
-            Ok(())
-        },
-    )?;
+            last_time = Some(t);
+        }
+        samples += 1;
+        let f = |x: f64| x as f32;
+        if let Some(s) = analyzer.push([f(v[0]), f(v[1]), f(v[2])], [f(v[3]), f(v[4]), f(v[5])]) {
+            print(&s)?;
+        }
+        Ok(())
+    };
+    if npy::is_npy(input) {
+        // A binary array is read whole (it holds no lines to wait for),
+        // then pushed sample by sample as the CSV's rows are.
+        let rec = npy::read_npy(input)?;
+        for (k, (&acc, &gyr)) in rec.acc.iter().zip(&rec.gyr).enumerate() {
+            let time_s = rec.time_s.as_ref().map(|t| t[k]);
+            on_row(&Row {
+                line: k as u64 + 1,
+                acc,
+                gyr,
+                time_s,
+            })?;
+        }
+    } else {
+        let reader: Box<dyn BufRead> = if name == "-" {
+            Box::new(BufReader::new(std::io::stdin()))
+        } else {
+            let f =
+                File::open(input).map_err(|e| UsageError(format!("{name}: cannot read: {e}")))?;
+            Box::new(BufReader::new(f))
+        };
+        for_each_row(reader, &name, &args.frame.csv()?, on_row)?;
+    }
     let mut failed: Option<anyhow::Error> = None;
     let summary = analyzer.finish(|s| {
         if failed.is_none() {

@@ -1,6 +1,7 @@
 //! Reading a recording: CSV columns, presets and unit/axis overrides.
 
 pub mod checks;
+pub mod npy;
 pub mod reader;
 pub mod time;
 
@@ -212,8 +213,18 @@ pub fn load_recording(
     frame: &SensorFrameSettings,
     csv: &CsvOptions,
 ) -> Result<Recording, UsageError> {
-    let rec = read_csv(path, csv)?;
+    let rec = read_samples(path, csv)?;
     check_recording(rec, frame, &path.display().to_string())
+}
+
+/// Reads a recording's rows: a NumPy `.npy` array ([`npy`]) or a CSV file
+/// (the CSV options apply to CSV only).
+pub fn read_samples(path: &Path, csv: &CsvOptions) -> Result<RawRecording, UsageError> {
+    if npy::is_npy(path) {
+        npy::read_npy(path)
+    } else {
+        read_csv(path, csv)
+    }
 }
 
 /// The checks of [`load_recording`] on rows already read (a CSV, or the
