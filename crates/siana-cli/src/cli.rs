@@ -272,8 +272,9 @@ pub struct CalibrationArgs {
 
 #[derive(Args, Debug)]
 pub struct AnalyzeArgs {
-    /// Recording (CSV); several files or directories (their *.csv
-    /// recordings) make a batch run, which needs --out-dir;
+    /// Recording (CSV, or a NumPy .npy array of the same columns); several
+    /// files or directories (their *.csv and *.npy recordings) make a batch
+    /// run, which needs --out-dir;
     /// `-` reads standard input (with --stream).
     #[arg(required = true, value_name = "INPUT")]
     pub inputs: Vec<PathBuf>,

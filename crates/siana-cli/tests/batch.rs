@@ -160,7 +160,7 @@ fn several_files_need_an_out_dir_and_distinct_names() {
     let empty = scratch("batch-empty");
     let o = siana(&["analyze", s(&empty), "--out-dir", s(&out)]);
     assert_eq!(o.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&o.stderr).contains("no *.csv recording"));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("no *.csv or *.npy recording"));
 }
 
 #[test]

@@ -24,7 +24,7 @@ siana analyze walk.csv --preset pyshoe --json out.json --csv strides.csv\n  \
 siana analyze run.csv --mass 70 --report run.html      one HTML page with plots\n  \
 siana analyze run.csv --report run.html --reference run.truth.json\n  \
 siana analyze recordings/ --preset pyshoe --out-dir out/   batch: out/NAME.json, out/summary.csv\n\n\
-A directory stands for its *.csv recordings, sorted by name; files named *.reference.csv, \
+A directory stands for its *.csv and *.npy recordings, sorted by name; files named *.reference.csv, \
 *.vicon.csv, *.strides.csv and summary.csv are references or outputs, not recordings, and are \
 skipped. Formats, units and axes: docs/input.md; output keys: docs/output.md.";
 
@@ -121,10 +121,11 @@ pub fn plan(args: &AnalyzeArgs) -> Result<Option<Plan>, UsageError> {
                 .map_err(|e| UsageError(format!("{}: {e}", input.display())))?
                 .path();
             let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("");
-            let is_csv = path
+            let is_recording = path
                 .extension()
-                .is_some_and(|e| e.eq_ignore_ascii_case("csv"));
-            if !is_csv || path.is_dir() {
+                .is_some_and(|e| e.eq_ignore_ascii_case("csv"))
+                || crate::input::npy::is_npy(&path);
+            if !is_recording || path.is_dir() {
                 continue;
             }
             if is_companion(name) {
@@ -135,7 +136,7 @@ pub fn plan(args: &AnalyzeArgs) -> Result<Option<Plan>, UsageError> {
         }
         if found.is_empty() {
             return Err(UsageError(format!(
-                "{}: no *.csv recording in this directory",
+                "{}: no *.csv or *.npy recording in this directory",
                 input.display()
             )));
         }
