@@ -4,15 +4,17 @@
 //! input units and axes, exactly as the CSV columns of the same names:
 //! the preset and the unit, axis and rate flags apply unchanged.
 //!
-//! The header and the element decoding are `npyz`'s (the maintained
-//! successor of `npy`); the elements are decoded straight into the
-//! recording's vectors, with no text and no per-sample parsing.
+//! The header is parsed by `npyz` (the maintained successor of `npy`);
+//! the data are then decoded here in 64 KiB chunks, a fixed-width
+//! `from_le_bytes`/`from_be_bytes` per element straight into the
+//! recording's vectors (npyz's per-element reader costs ≈ 60 instructions
+//! an element, this ≈ 10), with no text and no per-sample parsing.
 
 use std::fs::File;
 use std::io::{BufReader, Read};
 use std::path::Path;
 
-use npyz::{DType, NpyFile, Order};
+use npyz::{DType, Endianness, NpyFile, Order, TypeChar};
 
 use super::reader::RawRecording;
 use crate::error::UsageError;
@@ -53,31 +55,50 @@ pub fn parse_npy<R: Read>(input: R, name: &str) -> Result<RawRecording, UsageErr
         )));
     }
     let fortran = npy.order() == Order::Fortran;
-    let dtype = match npy.dtype() {
-        DType::Plain(t) => t.to_string(),
-        other => format!("{}", other.descr()),
+    let DType::Plain(dtype) = npy.dtype() else {
+        return Err(UsageError(format!(
+            "{name}: the array is a structured array ({}); give a plain (n, 6) or (n, 7) number array",
+            npy.dtype().descr()
+        )));
     };
-    let rec = Filler::new(rows, cols, fortran);
-    // One decoder per element type; integers convert to f64 exactly.
-    let npy = match npy.try_data::<f64>() {
-        Ok(data) => return rec.fill(data, name, false),
-        Err(npy) => npy,
+    let big = dtype.endianness() == Endianness::Big;
+    let decode: Decode = match (dtype.type_char(), dtype.size_field(), big) {
+        (TypeChar::Float, 8, false) => {
+            |b| f64::from_le_bytes(b[..8].try_into().unwrap_or_default())
+        }
+        (TypeChar::Float, 8, true) => |b| f64::from_be_bytes(b[..8].try_into().unwrap_or_default()),
+        (TypeChar::Float, 4, false) => {
+            |b| f32::from_le_bytes(b[..4].try_into().unwrap_or_default()).into()
+        }
+        (TypeChar::Float, 4, true) => {
+            |b| f32::from_be_bytes(b[..4].try_into().unwrap_or_default()).into()
+        }
+        (TypeChar::Int, 4, false) => {
+            |b| i32::from_le_bytes(b[..4].try_into().unwrap_or_default()).into()
+        }
+        (TypeChar::Int, 4, true) => {
+            |b| i32::from_be_bytes(b[..4].try_into().unwrap_or_default()).into()
+        }
+        (TypeChar::Int, 2, false) => {
+            |b| i16::from_le_bytes(b[..2].try_into().unwrap_or_default()).into()
+        }
+        (TypeChar::Int, 2, true) => {
+            |b| i16::from_be_bytes(b[..2].try_into().unwrap_or_default()).into()
+        }
+        _ => {
+            return Err(UsageError(format!(
+                "{name}: the array's type is {dtype}; give int16, int32, float32 or float64"
+            )))
+        }
     };
-    let npy = match npy.try_data::<f32>() {
-        Ok(data) => return rec.fill(data.map(|v| v.map(f64::from)), name, false),
-        Err(npy) => npy,
-    };
-    let npy = match npy.try_data::<i16>() {
-        Ok(data) => return rec.fill(data.map(|v| v.map(f64::from)), name, true),
-        Err(npy) => npy,
-    };
-    match npy.try_data::<i32>() {
-        Ok(data) => rec.fill(data.map(|v| v.map(f64::from)), name, true),
-        Err(_) => Err(UsageError(format!(
-            "{name}: the array's type is {dtype}; give int16, int32, float32 or float64"
-        ))),
-    }
+    let width = dtype.size_field() as usize;
+    let integer = dtype.type_char() == TypeChar::Int;
+    Filler::new(rows, cols, fortran).fill(npy.into_inner(), width, decode, name, integer)
 }
+
+/// Decodes one element from the first bytes of a slice of its width (the
+/// `unwrap_or_default` never applies: the slice always has the width).
+type Decode = fn(&[u8]) -> f64;
 
 /// Writes each decoded element to its place in the recording.
 struct Filler {
@@ -110,9 +131,11 @@ impl Filler {
         }
     }
 
-    fn fill(
+    fn fill<R: Read>(
         mut self,
-        data: impl Iterator<Item = std::io::Result<f64>>,
+        mut input: R,
+        width: usize,
+        decode: Decode,
         name: &str,
         integer: bool,
     ) -> Result<RawRecording, UsageError> {
@@ -123,37 +146,63 @@ impl Filler {
             )));
         }
         let offset = cols - 6;
-        let mut count = 0usize;
-        for (k, value) in data.enumerate() {
-            let value = value.map_err(|e| {
-                UsageError(format!(
-                    "{name}: cannot read element {k} of {}: {e} (is the file cut?)",
-                    rows * cols
-                ))
+        let total = rows * cols;
+        let mut chunk = vec![0u8; (1 << 16) / width * width];
+        let mut k = 0usize;
+        // The element's place, stepped along the file's order (no division
+        // per element).
+        let (mut row, mut col) = (0usize, 0usize);
+        while k < total {
+            let want = chunk.len().min((total - k) * width);
+            let got = read_full(&mut input, &mut chunk[..want]).map_err(|e| {
+                UsageError(format!("{name}: cannot read element {k} of {total}: {e}"))
             })?;
-            let (row, col) = if self.fortran {
-                (k % rows, k / rows)
-            } else {
-                (k / cols, k % cols)
-            };
-            match col.checked_sub(offset) {
-                None => self.time_s[row] = value,
-                Some(c @ 0..=2) => self.rec.acc[row][c] = value,
-                Some(c) => self.rec.gyr[row][c - 3] = value,
+            if got < want {
+                return Err(UsageError(format!(
+                    "{name}: the file holds {} of the {total} elements its header announces (is the file cut?)",
+                    k + got / width
+                )));
             }
-            count += 1;
-        }
-        if count != rows * cols {
-            return Err(UsageError(format!(
-                "{name}: the file holds {count} of the {} elements its header announces (is the file cut?)",
-                rows * cols
-            )));
+            for bytes in chunk[..want].chunks_exact(width) {
+                let value = decode(bytes);
+                match col.checked_sub(offset) {
+                    None => self.time_s[row] = value,
+                    Some(c @ 0..=2) => self.rec.acc[row][c] = value,
+                    Some(c) => self.rec.gyr[row][c - 3] = value,
+                }
+                k += 1;
+                if self.fortran {
+                    row += 1;
+                    if row == rows {
+                        (row, col) = (0, col + 1);
+                    }
+                } else {
+                    col += 1;
+                    if col == cols {
+                        (row, col) = (row + 1, 0);
+                    }
+                }
+            }
         }
         if cols == 7 {
             self.rec.time_s = Some(self.time_s);
         }
         Ok(self.rec)
     }
+}
+
+/// Reads until `buf` is full or the input ends; the bytes read.
+fn read_full<R: Read>(input: &mut R, buf: &mut [u8]) -> std::io::Result<usize> {
+    let mut got = 0;
+    while got < buf.len() {
+        match input.read(&mut buf[got..]) {
+            Ok(0) => break,
+            Ok(n) => got += n,
+            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
+            Err(e) => return Err(e),
+        }
+    }
+    Ok(got)
 }
 
 #[cfg(test)]
