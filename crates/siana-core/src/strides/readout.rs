@@ -62,10 +62,31 @@ fn nearest_swing(
 /// step unread. Strides whose landings do lie in or at the end of a
 /// shared swing (extra landings inside a swing, as the seed method detects
 /// at speed) keep sharing it. Strides in time order.
+///
+/// A swing lasts less than its stride: a gap between consecutive stances
+/// of 1.5 strides or more has lost a stance in it (one too short or too
+/// rotating to be found, as a heel-striking sprint's) and would read two
+/// strides or more as one, so it is no stride's swing, and such a stride
+/// is read at its landings. The bound lies halfway between the longest
+/// real swing (under one stride) and the shortest gap with a stance lost
+/// in it (over two strides less their stances); the stride is the longer
+/// of the stride's own and the median time from one stance's mid-stance to
+/// the next (a stride, wherever most stances are found), as extra landings
+/// inside swings (the seed events at speed) make strides short.
 fn assign_swings(stances: &[Stance], segments: &[StrideSegment]) -> Vec<Option<usize>> {
+    let mut periods: Vec<usize> = stances
+        .windows(2)
+        .map(|w| w[1].instant.saturating_sub(w[0].instant))
+        .collect();
+    periods.sort_unstable();
+    let median = periods.get(periods.len() / 2).copied().unwrap_or(0);
+    let whole = |j: usize, s: &StrideSegment| {
+        let gap = stances[j + 1].start.saturating_sub(stances[j].end);
+        2 * gap < 3 * s.end.saturating_sub(s.start).max(median)
+    };
     let mut best: Vec<Option<usize>> = segments
         .iter()
-        .map(|s| nearest_swing(stances, s.start, s.end, |_| true).map(|(j, _)| j))
+        .map(|s| nearest_swing(stances, s.start, s.end, |j| whole(j, s)).map(|(j, _)| j))
         .collect();
     for i in 0..segments.len() {
         let Some(j) = best[i] else { continue };
@@ -83,7 +104,7 @@ fn assign_swings(stances: &[Stance], segments: &[StrideSegment]) -> Vec<Option<u
         // stride's swing instead, the one such a landing falls in, was
         // measured: the seed events' extra landings then cost the kalman
         // method 0.4 cm of jogging RMSE and 0.7 cm at 5 m/s.)
-        let free = |c: usize| c > j && next.is_none_or(|n| c < n);
+        let free = |c: usize| c > j && next.is_none_or(|n| c < n) && whole(c, &segments[i]);
         if let Some((c, _)) = nearest_swing(stances, segments[i].start, segments[i].end, free) {
             best[i] = Some(c);
         }
@@ -387,6 +408,35 @@ mod tests {
                 );
             }
         }
+    }
+
+    #[test]
+    fn a_gap_that_lost_its_stances_is_no_strides_swing() {
+        // Strides of 250 samples (stances every 250 where they are found);
+        // the stances of the strides 500..750 and 750..1000 were not found,
+        // so the gap 360..990 spans three strides.
+        let stances = [
+            stance(0, 110),
+            stance(240, 260),
+            stance(340, 360),
+            stance(990, 1010),
+            stance(1240, 1260),
+        ];
+        let seg = |start, end| StrideSegment {
+            start,
+            end,
+            toe_off: None,
+            left_contact: None,
+        };
+        let segments = [seg(230, 480), seg(480, 730), seg(730, 980), seg(980, 1230)];
+        let spans = StrideReadout::new(&segments, &stances, 1300).mid_stances();
+        // The strides around the lost stances are read at their landings;
+        // the others between their mid-stances.
+        assert_eq!(spans, [(250, 350), (480, 730), (730, 980), (1000, 1250)]);
+        // A long swing (370 samples: 1.48 strides) is still one.
+        let stances = [stance(240, 260), stance(340, 360), stance(730, 760)];
+        let spans = StrideReadout::new(&segments[..2], &stances, 1300).mid_stances();
+        assert_eq!(spans[1], (350, 745));
     }
 
     #[test]
