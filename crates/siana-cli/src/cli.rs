@@ -134,6 +134,21 @@ pub struct SimulateArgs {
     /// A turn: FIRST_STRIDE:STRIDES:DEGREES (positive to the left); repeatable.
     #[arg(long, value_name = "FIRST:N:DEG", allow_hyphen_values = true)]
     pub turn: Vec<String>,
+    /// How the foot lands [default: heel below 3.5 m/s, mid-foot from 3.5 m/s].
+    #[arg(long, value_enum, value_name = "STYLE")]
+    pub landing: Option<LandingArg>,
+    /// Height of the sensor above the loaded sole, m: the lever of the
+    /// stance's roll over heel and forefoot [default: 0.065].
+    #[arg(long, value_name = "M")]
+    pub sensor_height: Option<f64>,
+    /// Scale of the landing vibrations' frequencies (1: components near 50,
+    /// 85 and 120 Hz; 0.6 and 1.25 span a shoe ringing at 30–150 Hz).
+    #[arg(long, value_name = "FACTOR", default_value_t = 1.0)]
+    pub vibration_scale: f64,
+    /// A loose strap: after each landing the sensor wobbles by up to MM
+    /// millimetres at HZ (e.g. 2:30), decaying in ≈ 0.1 s.
+    #[arg(long, value_name = "MM:HZ")]
+    pub strap: Option<String>,
 }
 
 #[derive(Args, Debug)]
@@ -161,6 +176,11 @@ pub struct AccuracyArgs {
     /// Simulator seeds per speed.
     #[arg(long, value_name = "N", default_value_t = 3)]
     pub seeds: u64,
+    /// Recordings in the simulator sweep (factors the rules were not tuned
+    /// on: speed, rate, gyro range, mount, sensor height, shoe vibration,
+    /// strap, landing, rest); 0 leaves the sweep out.
+    #[arg(long, value_name = "N", default_value_t = 240)]
+    pub sweep: usize,
     /// Write nothing: fail if the report or plots on disk differ from a fresh
     /// rendering (other than the commit they name). CI runs this.
     #[arg(long)]
@@ -173,6 +193,9 @@ impl AccuracyArgs {
         let mut c = String::from("cargo run --release -p siana-cli -- accuracy");
         if self.out != std::path::Path::new("docs/accuracy.md") {
             c.push_str(&format!(" --out {}", self.out.display()));
+        }
+        if self.sweep != 240 {
+            c.push_str(&format!(" --sweep {}", self.sweep));
         }
         if self.speeds != [1.0, 2.0, 3.0, 4.0, 5.0] {
             let s: Vec<String> = self.speeds.iter().map(|v| v.to_string()).collect();
@@ -220,6 +243,15 @@ pub enum AccSolverArg {
     ClosedForm,
     /// QHAdam iterations from identity, as the thesis does (slow).
     Qhadam,
+}
+
+/// The simulated landing (`siana simulate --landing`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum LandingArg {
+    /// Heel first, then a foot slap to flat.
+    Heel,
+    /// Nearly flat, flat within a few tens of ms.
+    MidFoot,
 }
 
 /// Algorithm variants (`--method`).

@@ -9,7 +9,8 @@ use anyhow::Context;
 use siana_core::sensor::SensorFrameSettings;
 use siana_lab::eval::Reference;
 use siana_lab::sim::{
-    simulate, write_csv, write_truth_json, SensorErrors, SimulationSettings, Turn,
+    simulate, write_csv, write_truth_json, LandingStyle, SensorErrors, SimulationSettings,
+    StrapWobble, Turn,
 };
 
 use crate::cli::SimulateArgs;
@@ -98,6 +99,32 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
     }
     if args.no_impacts {
         settings.impact_scale = 0.0;
+    }
+    settings.landing = args.landing.map(|l| match l {
+        crate::cli::LandingArg::Heel => LandingStyle::Heel,
+        crate::cli::LandingArg::MidFoot => LandingStyle::MidFoot,
+    });
+    if let Some(h) = args.sensor_height {
+        settings.foot.sensor_m.0[2] = h;
+    }
+    settings.vibration_frequency_scale = args.vibration_scale;
+    if let Some(text) = &args.strap {
+        let parsed = text.split_once(':').and_then(|(mm, hz)| {
+            Some((
+                mm.trim().parse::<f64>().ok()?,
+                hz.trim().parse::<f64>().ok()?,
+            ))
+        });
+        let Some((mm, hz)) = parsed else {
+            return Err(UsageError(format!(
+                "invalid value '{text}' for --strap: give MM:HZ, e.g. 2:30 (a 2 mm wobble at 30 Hz)"
+            ))
+            .into());
+        };
+        settings.strap = Some(StrapWobble {
+            amplitude_m: mm / 1000.0,
+            frequency_hz: hz,
+        });
     }
     if let Some(dps) = args.gyro_range {
         // The simulator's own bound (0.1 rad/s) in the flag's unit, and a

@@ -50,11 +50,12 @@ pub(crate) enum Side {
 
 impl Burst {
     /// A burst with peak acceleration ≈ `acc_m_s2` and peak rate ≈ `rate_rad_s`.
+    /// `frequency_scale` multiplies the components' frequencies.
     pub fn new(
         side: Side,
         t0_s: f64,
-        acc_m_s2: f64,
-        rate_rad_s: f64,
+        (acc_m_s2, rate_rad_s): (f64, f64),
+        frequency_scale: f64,
         rng: &mut Xoshiro256PlusPlus,
     ) -> Burst {
         let (tau_rise_s, tau_decay_s, freqs): (f64, f64, &[(f64, f64)]) = match side {
@@ -80,7 +81,7 @@ impl Burst {
         let components = freqs
             .iter()
             .map(|&(f, rel)| {
-                let f = f * jitter.map_or(1.0, |u| u.sample(rng));
+                let f = f * frequency_scale * jitter.map_or(1.0, |u| u.sample(rng));
                 let omega = TAU * f;
                 let share = rel / total;
                 Component {
@@ -106,6 +107,42 @@ impl Burst {
         };
         burst.normalise(acc_m_s2, rate_rad_s);
         burst
+    }
+
+    /// A loose strap's wobble after a landing at `t0_s` ([`StrapWobble`]):
+    /// one component, peak displacement `amplitude_m`, peak rotation
+    /// `amplitude_m / 0.1 m`.
+    ///
+    /// [`StrapWobble`]: super::StrapWobble
+    pub fn strap(
+        t0_s: f64,
+        amplitude_m: f64,
+        frequency_hz: f64,
+        rng: &mut Xoshiro256PlusPlus,
+    ) -> Burst {
+        let (tau_rise_s, tau_decay_s) = (0.002, 0.030);
+        let envelope =
+            |tau: f64| (1.0 - (-tau / tau_rise_s).exp()).powi(4) * (-tau / tau_decay_s).exp();
+        let peak = (1..400)
+            .map(|k| envelope(k as f64 * tau_decay_s / 100.0))
+            .fold(0.0, f64::max);
+        let direction = |rng: &mut Xoshiro256PlusPlus| {
+            let d = Vec3(core::array::from_fn(|_| StandardNormal.sample(rng)));
+            d.normalized().unwrap_or(Vec3::Z)
+        };
+        let phase: f64 = Uniform::new(0.0, TAU).map_or(0.0, |u| u.sample(rng));
+        Burst {
+            t0_s,
+            tau_rise_s,
+            tau_decay_s,
+            norm: 1.0 / peak.max(1e-12),
+            components: vec![Component {
+                omega_rad_s: TAU * frequency_hz,
+                phase_rad: phase,
+                displacement_m: direction(rng) * amplitude_m,
+                rotation_rad: direction(rng) * (amplitude_m / 0.1),
+            }],
+        }
     }
 
     /// Scales the components so the burst's peak acceleration and peak

@@ -32,7 +32,7 @@ pub use csv::{write_csv, CSV_HEADER};
 pub use error::SimError;
 pub use sensor_errors::{AxisErrors, SensorErrors, MILLI_DEG_S_RAD_S, MILLI_G_M_S2};
 pub use settings::{
-    FootGeometry, GaitMode, LandingStyle, Mounting, SimulationSettings, Turn,
+    FootGeometry, GaitMode, LandingStyle, Mounting, SimulationSettings, StrapWobble, Turn,
     MID_FOOT_FROM_SPEED_M_S, RUN_FROM_SPEED_M_S,
 };
 pub use truth::{Truth, TruthEvents, TruthStride, TruthSummary, TruthTrajectory, TRUTH_FORMAT};

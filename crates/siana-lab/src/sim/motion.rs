@@ -515,33 +515,42 @@ fn build_bursts(
     rng: &mut Xoshiro256PlusPlus,
 ) -> Vec<Burst> {
     let mut bursts = Vec::new();
-    if s.impact_scale <= 0.0 {
-        return bursts;
-    }
     let n = plan.strides.len();
-    for (i, &t) in ev.right_ic.iter().enumerate() {
+    // No landing vibrations at a zero scale (the strap's wobble is apart).
+    let (right, left) = match s.impact_scale > 0.0 {
+        true => (ev.right_ic.as_slice(), ev.left_ic.as_slice()),
+        false => (&[][..], &[][..]),
+    };
+    for (i, &t) in right.iter().enumerate() {
         let st = &plan.strides[i.min(n - 1)];
         let gain = s.impact_scale * st.right_gain;
         let tp = &st.template;
         bursts.push(Burst::new(
             Side::Right,
             t + tp.right_impact_delay_s,
-            tp.right_impact_m_s2 * gain,
-            tp.right_impact_rad_s * gain,
+            (tp.right_impact_m_s2 * gain, tp.right_impact_rad_s * gain),
+            s.vibration_frequency_scale,
             rng,
         ));
     }
-    for (i, &t) in ev.left_ic.iter().enumerate() {
+    for (i, &t) in left.iter().enumerate() {
         let st = &plan.strides[i.min(n - 1)];
         let gain = s.impact_scale * st.left_gain;
         let tp = &st.template;
         bursts.push(Burst::new(
             Side::Left,
             t,
-            tp.left_impact_m_s2 * gain,
-            tp.left_impact_rad_s * gain,
+            (tp.left_impact_m_s2 * gain, tp.left_impact_rad_s * gain),
+            s.vibration_frequency_scale,
             rng,
         ));
+    }
+    // Drawn after the landings' bursts, so a tight strap's recording is
+    // unchanged by the option.
+    if let Some(strap) = &s.strap {
+        for &t in &ev.right_ic {
+            bursts.push(Burst::strap(t, strap.amplitude_m, strap.frequency_hz, rng));
+        }
     }
     bursts.sort_by(|a, b| a.t0_s().total_cmp(&b.t0_s()));
     bursts

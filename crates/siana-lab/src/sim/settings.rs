@@ -129,6 +129,15 @@ pub struct SimulationSettings {
     pub step_fraction: f64,
     /// Scale of the landing vibrations (right and left), 1 = typical, 0 = none.
     pub impact_scale: f64,
+    /// Scale of the landing vibrations' frequencies (1: the right landing's
+    /// components near 50, 85 and 120 Hz; 0.6–1.25 spans a shoe that rings
+    /// at 30–150 Hz).
+    #[serde(default = "one")]
+    pub vibration_frequency_scale: f64,
+    /// A loose strap: the sensor rocks on the shoe after each right
+    /// landing (`None`: laced tight, the default).
+    #[serde(default)]
+    pub strap: Option<StrapWobble>,
     pub mounting: Mounting,
     pub foot: FootGeometry,
     pub errors: SensorErrors,
@@ -152,6 +161,8 @@ impl Default for SimulationSettings {
             ramp_strides: 2,
             step_fraction: 0.5,
             impact_scale: 1.0,
+            vibration_frequency_scale: 1.0,
+            strap: None,
             mounting: Mounting::default(),
             foot: FootGeometry::default(),
             errors: SensorErrors::default(),
@@ -161,6 +172,22 @@ impl Default for SimulationSettings {
 
 fn half() -> f64 {
     0.5
+}
+
+fn one() -> f64 {
+    1.0
+}
+
+/// The wobble of a sensor on a loose strap: after each right landing it
+/// oscillates on the shoe at `frequency_hz`, decaying in ≈ 0.1 s (τ = 30
+/// ms), by up to `amplitude_m` in translation and `amplitude_m / 0.1 m` in
+/// rotation (it rocks on a ≈ 10 cm strap).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct StrapWobble {
+    /// Peak displacement, m (a loose strap: 1–3 mm).
+    pub amplitude_m: f64,
+    /// Frequency of the oscillation, Hz (20–40 Hz for a strap).
+    pub frequency_hz: f64,
 }
 
 /// Speed from which the default gait is running, m/s (walk–run transition,
@@ -224,6 +251,17 @@ impl SimulationSettings {
         range("final_rest_s", self.final_rest_s, 0.0, 3600.0)?;
         range("variability", self.variability, 0.0, 0.1)?;
         range("impact_scale", self.impact_scale, 0.0, 5.0)?;
+        range(
+            "vibration_frequency_scale",
+            self.vibration_frequency_scale,
+            0.2,
+            5.0,
+        )?;
+        if let Some(strap) = &self.strap {
+            range("strap.amplitude_m", strap.amplitude_m, 0.0, 0.01)?;
+            // Below the burst's own decay the "oscillation" would not be one.
+            range("strap.frequency_hz", strap.frequency_hz, 5.0, 200.0)?;
+        }
         for turn in &self.turns {
             range("turns", turn.angle_deg, -3600.0, 3600.0)?;
             if turn.strides == 0 || turn.first_stride + turn.strides > self.strides {
