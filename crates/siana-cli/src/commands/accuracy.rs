@@ -53,7 +53,7 @@ fn analysis_json(
 
 /// [`analysis_json`] of a series already loaded (or derived from the
 /// trial's, as [`rate::half_rate`]).
-fn analysis_json_of(
+pub(crate) fn analysis_json_of(
     series: &ImuSeries,
     trial: &Trial,
     method: Method,
@@ -583,7 +583,22 @@ pub fn run(args: &AccuracyArgs) -> anyhow::Result<()> {
         .cloned()
         .collect();
     let targets = targets(&real, &non_gait, &evaluations, &settings)?;
-    let markdown = render_accuracy_markdown_with_targets(&evaluations, Some(&targets), &meta);
+    let mut markdown = render_accuracy_markdown_with_targets(&evaluations, Some(&targets), &meta);
+    if args.sweep > 0 {
+        let sweep_settings = super::sweep::SweepSettings {
+            recordings: args.sweep,
+            ..Default::default()
+        };
+        let sweep = super::sweep::run(&sweep_settings, |done, total| {
+            if interactive {
+                eprint!("\r\x1b[Kaccuracy: simulator sweep {done}/{total}");
+            }
+        })?;
+        if interactive {
+            eprint!("\r\x1b[K");
+        }
+        markdown.push_str(&sweep.markdown());
+    }
     let mut files = vec![(args.out.clone(), markdown)];
     if let Some(dir) = &args.plots {
         let groups = siana_lab::eval::pool::pool(&evaluations);

@@ -8,6 +8,7 @@ pub mod completions;
 pub mod evaluate;
 pub mod simulate;
 pub mod stream;
+pub mod sweep;
 
 use std::io::IsTerminal;
 use std::path::Path;

@@ -1,0 +1,450 @@
+//! The simulator sweep of `siana accuracy`: seeded recordings whose gait,
+//! shoe, mount and sensor vary in ways the gait rules were not tuned on,
+//! each factor drawn independently, and the default method's errors
+//! reported against each factor's levels (each marginal over the others).
+//!
+//! What a level is: see [`FACTORS`]. What is measured per recording, from
+//! the same evaluation `siana evaluate` runs against the simulator's truth:
+//! - stride length: relative error of every matched stride, %;
+//! - D_o (right landing): the recording's median offset, ms (a constant
+//!   offset is the detector's definition; its *spread* across recordings is
+//!   what no per-device constant can remove), and gross errors: a landing
+//!   more than [`GROSS_MS`] from the recording's own median offset (a
+//!   landing read in mid-swing), or a true landing missed or an extra one;
+//! - D_f (toe-off) and I_o (left landing): RMSE of the offsets, ms.
+
+use std::fmt::Write as _;
+
+use rand_core::{RngCore, SeedableRng};
+use rand_xoshiro::Xoshiro256PlusPlus;
+use siana_core::metrics::StrideBoundary;
+use siana_core::pipeline::Method;
+use siana_core::sensor::SensorFrameSettings;
+use siana_lab::eval::{evaluate, Evaluation, EvaluationSettings, Event, Metric, Reference};
+use siana_lab::sim::{simulate, LandingStyle, Mounting, SimulationSettings, StrapWobble};
+
+use super::accuracy::{analysis_json_of, Trial};
+
+/// A landing this far from its recording's median offset is a gross error,
+/// ms: beyond any shift a landing's own variability explains (the
+/// simulator's impact timing varies by a few ms), well short of the
+/// ≈ 86 ms of a landing read in mid-swing.
+pub const GROSS_MS: f64 = 40.0;
+
+/// The factors and their levels.
+pub const FACTORS: [(&str, &[&str]); 9] = [
+    (
+        "speed, m/s",
+        &["1", "1.5", "2.5", "3.5", "4.5", "5.5", "6.5"],
+    ),
+    ("sample rate, Hz", &["100", "200", "400", "1000"]),
+    ("gyro full scale, °/s", &["±400", "±1000", "±2000"]),
+    ("mount pitch", &["0°", "−15°", "−30°"]),
+    ("sensor height above the sole", &["3 cm", "6.5 cm", "10 cm"]),
+    ("shoe vibration", &["30–72 Hz", "50–120 Hz", "62–150 Hz"]),
+    (
+        "strap",
+        &[
+            "tight",
+            "loose 1 mm 20 Hz",
+            "loose 2 mm 30 Hz",
+            "loose 3 mm 40 Hz",
+        ],
+    ),
+    ("landing", &["heel", "mid-foot"]),
+    ("rest", &["10 s at the start", "none at either end"]),
+];
+
+/// One recording's draw: the level index of each factor.
+#[derive(Debug, Clone, Copy)]
+struct Draw([usize; FACTORS.len()]);
+
+impl Draw {
+    fn random(rng: &mut Xoshiro256PlusPlus) -> Draw {
+        Draw(core::array::from_fn(|f| {
+            (rng.next_u64() % FACTORS[f].1.len() as u64) as usize
+        }))
+    }
+
+    fn settings(&self, seed: u64, strides: usize) -> SimulationSettings {
+        let [speed, rate, range, pitch, height, vibration, strap, landing, rest] = self.0;
+        let mut s = SimulationSettings {
+            speed_m_s: [1.0, 1.5, 2.5, 3.5, 4.5, 5.5, 6.5][speed],
+            strides,
+            seed,
+            sample_rate_hz: [100.0, 200.0, 400.0, 1000.0][rate],
+            trajectory_rate_hz: 100.0,
+            vibration_frequency_scale: [0.6, 1.0, 1.25][vibration],
+            strap: [
+                None,
+                Some((0.001, 20.0)),
+                Some((0.002, 30.0)),
+                Some((0.003, 40.0)),
+            ][strap]
+                .map(|(amplitude_m, frequency_hz)| StrapWobble {
+                    amplitude_m,
+                    frequency_hz,
+                }),
+            landing: Some([LandingStyle::Heel, LandingStyle::MidFoot][landing]),
+            mounting: Mounting {
+                pitch_deg: [0.0, -15.0, -30.0][pitch],
+                ..Mounting::default()
+            },
+            ..SimulationSettings::default()
+        };
+        s.errors.gyroscope.range = [400.0f64, 1000.0, 2000.0][range].to_radians();
+        s.foot.sensor_m.0[2] = [0.03, 0.065, 0.10][height];
+        if rest == 1 {
+            s.initial_rest_s = 0.0;
+            s.final_rest_s = 0.0;
+        }
+        s
+    }
+
+    fn name(&self) -> String {
+        let levels: Vec<&str> = self.0.iter().zip(&FACTORS).map(|(&l, f)| f.1[l]).collect();
+        levels.join(" / ")
+    }
+}
+
+/// What one recording measured.
+#[derive(Debug, Clone, Default)]
+struct Outcome {
+    /// The analysis refused the recording (the message).
+    failed: Option<String>,
+    /// Relative stride-length errors of the matched strides, %.
+    length_errors_pct: Vec<f64>,
+    /// Reference strides, and those matched.
+    strides: (usize, usize),
+    /// D_o offsets, ms.
+    landing_offsets_ms: Vec<f64>,
+    /// D_o: landings far from the median, missed or extra.
+    gross: usize,
+    /// D_f and I_o offsets, ms.
+    toe_off_offsets_ms: Vec<f64>,
+    left_offsets_ms: Vec<f64>,
+}
+
+fn offsets_ms(e: &Evaluation, event: Event) -> Vec<f64> {
+    e.event(event)
+        .map(|ev| {
+            ev.paired_values()
+                .iter()
+                .map(|p| 1e3 * p.difference())
+                .collect()
+        })
+        .unwrap_or_default()
+}
+
+fn median(v: &[f64]) -> Option<f64> {
+    let mut s = v.to_vec();
+    s.sort_by(f64::total_cmp);
+    let n = s.len();
+    match n {
+        0 => None,
+        _ if n % 2 == 1 => Some(s[n / 2]),
+        _ => Some(0.5 * (s[n / 2 - 1] + s[n / 2])),
+    }
+}
+
+fn outcome(draw: &Draw, seed: u64, strides: usize) -> anyhow::Result<Outcome> {
+    let settings = draw.settings(seed, strides);
+    let rec = simulate(&settings)?;
+    let name = format!("sweep/{seed}");
+    let truth = serde_json::to_string(&rec.truth)?;
+    let trial = Trial {
+        name: name.clone(),
+        path: name.clone().into(),
+        preset: "siana",
+        frame: SensorFrameSettings {
+            sample_rate_hz: settings.sample_rate_hz,
+            ..SensorFrameSettings::SIANA
+        },
+        reference: Reference::from_truth_json_str(&truth, &name)?,
+    };
+    let analysis = match analysis_json_of(
+        &rec.series,
+        &trial,
+        Method::GyroZupt,
+        StrideBoundary::InitialContact,
+        Some(70.0),
+    ) {
+        Ok(a) => a,
+        Err(e) => {
+            return Ok(Outcome {
+                failed: Some(format!("{e:#}")),
+                strides: (rec.truth.strides.len(), 0),
+                ..Outcome::default()
+            })
+        }
+    };
+    let e = evaluate(&analysis, &trial.reference, &EvaluationSettings::default())?;
+    let landing = offsets_ms(&e, Event::RightInitialContact);
+    let centre = median(&landing).unwrap_or(0.0);
+    let counts = e
+        .event(Event::RightInitialContact)
+        .map(|ev| ev.detection.counts);
+    let lengths: Vec<f64> = e
+        .strides
+        .metrics
+        .iter()
+        .find(|m| m.metric == Metric::StrideLengthM)
+        .map(|m| {
+            m.pairs
+                .iter()
+                .map(|p| 100.0 * p.difference() / p.reference)
+                .collect()
+        })
+        .unwrap_or_default();
+    Ok(Outcome {
+        failed: None,
+        strides: (e.strides.reference_count, lengths.len()),
+        length_errors_pct: lengths,
+        gross: landing
+            .iter()
+            .filter(|o| (*o - centre).abs() > GROSS_MS)
+            .count()
+            + counts.map_or(0, |c| c.false_negatives + c.false_positives),
+        landing_offsets_ms: landing,
+        toe_off_offsets_ms: offsets_ms(&e, Event::RightToeOff),
+        left_offsets_ms: offsets_ms(&e, Event::LeftInitialContact),
+    })
+}
+
+/// The sweep's size.
+#[derive(Debug, Clone, Copy)]
+pub struct SweepSettings {
+    pub recordings: usize,
+    pub strides: usize,
+    pub seed: u64,
+}
+
+impl Default for SweepSettings {
+    fn default() -> Self {
+        SweepSettings {
+            recordings: 240,
+            strides: 16,
+            seed: 2026,
+        }
+    }
+}
+
+/// The recordings of the sweep with what each measured.
+pub struct Sweep {
+    settings: SweepSettings,
+    runs: Vec<(Draw, Outcome)>,
+}
+
+/// Runs the sweep; `progress(done, total)` after each recording.
+pub fn run(
+    settings: &SweepSettings,
+    mut progress: impl FnMut(usize, usize),
+) -> anyhow::Result<Sweep> {
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(settings.seed);
+    let mut runs = Vec::with_capacity(settings.recordings);
+    for i in 0..settings.recordings {
+        let draw = Draw::random(&mut rng);
+        let seed = settings.seed * 1000 + i as u64;
+        runs.push((draw, outcome(&draw, seed, settings.strides)?));
+        progress(i + 1, settings.recordings);
+    }
+    Ok(Sweep {
+        settings: *settings,
+        runs,
+    })
+}
+
+fn rms(v: impl Iterator<Item = f64>) -> Option<f64> {
+    let (mut n, mut s) = (0usize, 0.0);
+    for x in v {
+        n += 1;
+        s += x * x;
+    }
+    (n > 0).then(|| (s / n as f64).sqrt())
+}
+
+fn sd(v: &[f64]) -> Option<f64> {
+    let n = v.len();
+    (n >= 2).then(|| {
+        let m = v.iter().sum::<f64>() / n as f64;
+        (v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (n - 1) as f64).sqrt()
+    })
+}
+
+/// One row of a factor's table: everything measured at one level.
+#[derive(Debug, Clone, Default)]
+struct LevelRow {
+    recordings: usize,
+    failed: usize,
+    reference_strides: usize,
+    matched_strides: usize,
+    length_bias_pct: Option<f64>,
+    length_rmse_pct: Option<f64>,
+    /// SD of the per-recording median D_o offsets, ms (recordings ≥ 200 Hz).
+    landing_spread_ms: Option<f64>,
+    gross: usize,
+    toe_off_rmse_ms: Option<f64>,
+    left_rmse_ms: Option<f64>,
+}
+
+impl LevelRow {
+    fn of<'a>(runs: impl Iterator<Item = &'a (Draw, Outcome)>) -> LevelRow {
+        let runs: Vec<&(Draw, Outcome)> = runs.collect();
+        let ok: Vec<&Outcome> = runs
+            .iter()
+            .map(|(_, o)| o)
+            .filter(|o| o.failed.is_none())
+            .collect();
+        let lengths: Vec<f64> = ok
+            .iter()
+            .flat_map(|o| o.length_errors_pct.clone())
+            .collect();
+        let medians: Vec<f64> = runs
+            .iter()
+            .filter(|(d, o)| o.failed.is_none() && d.0[1] >= 1)
+            .filter_map(|(_, o)| median(&o.landing_offsets_ms))
+            .collect();
+        LevelRow {
+            recordings: runs.len(),
+            failed: runs.len() - ok.len(),
+            reference_strides: runs.iter().map(|(_, o)| o.strides.0).sum(),
+            matched_strides: ok.iter().map(|o| o.strides.1).sum(),
+            length_bias_pct: (!lengths.is_empty())
+                .then(|| lengths.iter().sum::<f64>() / lengths.len() as f64),
+            length_rmse_pct: rms(lengths.iter().copied()),
+            landing_spread_ms: sd(&medians),
+            gross: ok.iter().map(|o| o.gross).sum(),
+            toe_off_rmse_ms: rms(ok.iter().flat_map(|o| o.toe_off_offsets_ms.clone())),
+            left_rmse_ms: rms(ok.iter().flat_map(|o| o.left_offsets_ms.clone())),
+        }
+    }
+}
+
+fn cell(v: Option<f64>, decimals: usize) -> String {
+    v.map_or("—".into(), |x| format!("{x:.decimals$}"))
+}
+
+/// Targets of the sweep (issue "Accuracy that transfers"), each level of
+/// each factor judged on its own.
+const LENGTH_RMSE_GOAL_PCT: f64 = 2.0;
+const LANDING_SPREAD_GOAL_MS: f64 = 5.0;
+const TOE_OFF_GOAL_MS: f64 = 5.0;
+const LEFT_GOAL_MS: f64 = 10.0;
+
+impl Sweep {
+    /// The report section (markdown).
+    pub fn markdown(&self) -> String {
+        let s = &self.settings;
+        let mut out = String::new();
+        let _ = writeln!(
+            out,
+            "\n## Simulator sweep: factors the rules were not tuned on\n\n\
+{} simulated recordings of {} strides each (seed {}), the default method (`gyro-zupt`), \
+strides from landing to landing against the simulator's truth. Each recording draws every \
+factor's level independently and uniformly, so each row below is marginal over the other \
+factors (`crates/siana-cli/src/commands/sweep.rs`). A failed recording is one the analysis \
+refused; its strides count as missed. D_o spread: the SD across recordings of each \
+recording's median landing offset, at 200 Hz and above; gross: landings more than {GROSS_MS} ms \
+from their recording's median offset, plus missed and extra landings. Forefoot strikes are not \
+simulated yet (the simulator's contact model pivots on the heel first).\n",
+            s.recordings, s.strides, s.seed
+        );
+        let all = LevelRow::of(self.runs.iter());
+        let mut worst: Vec<(String, f64, f64, String)> = Vec::new();
+        for (f, (factor, levels)) in FACTORS.iter().enumerate() {
+            let _ = writeln!(
+                out,
+                "| {factor} | recordings (failed) | strides matched / reference | length bias % | length RMSE % | D_o spread ms | D_o gross | D_f RMSE ms | I_o RMSE ms |\n|---|---|---|---|---|---|---|---|---|"
+            );
+            for (l, level) in levels.iter().enumerate() {
+                let row = LevelRow::of(self.runs.iter().filter(|(d, _)| d.0[f] == l));
+                let _ = writeln!(
+                    out,
+                    "| {level} | {} ({}) | {} / {} | {} | {} | {} | {} | {} | {} |",
+                    row.recordings,
+                    row.failed,
+                    row.matched_strides,
+                    row.reference_strides,
+                    cell(row.length_bias_pct, 2),
+                    cell(row.length_rmse_pct, 2),
+                    cell(row.landing_spread_ms, 1),
+                    row.gross,
+                    cell(row.toe_off_rmse_ms, 1),
+                    cell(row.left_rmse_ms, 1),
+                );
+                let at = format!("{factor} {level}");
+                for (what, value, goal) in [
+                    (
+                        "stride length RMSE, %",
+                        row.length_rmse_pct,
+                        LENGTH_RMSE_GOAL_PCT,
+                    ),
+                    (
+                        "D_o spread, ms (≥ 200 Hz)",
+                        row.landing_spread_ms,
+                        LANDING_SPREAD_GOAL_MS,
+                    ),
+                    ("D_f RMSE, ms", row.toe_off_rmse_ms, TOE_OFF_GOAL_MS),
+                    ("I_o RMSE, ms", row.left_rmse_ms, LEFT_GOAL_MS),
+                ] {
+                    // A level with a failure or no measurement is its worst.
+                    let v = match (row.failed, value) {
+                        (0, Some(v)) => v,
+                        _ => f64::INFINITY,
+                    };
+                    match worst.iter_mut().find(|w| w.0 == what) {
+                        Some(w) if v > w.1 => *w = (what.into(), v, goal, at.clone()),
+                        Some(_) => {}
+                        None => worst.push((what.into(), v, goal, at.clone())),
+                    }
+                }
+            }
+            out.push('\n');
+        }
+        let _ = writeln!(
+            out,
+            "All {} recordings: {} failed; stride length bias {} %, RMSE {} %; D_o gross errors {}.\n",
+            all.recordings,
+            all.failed,
+            cell(all.length_bias_pct, 2),
+            cell(all.length_rmse_pct, 2),
+            all.gross
+        );
+        let _ = writeln!(
+            out,
+            "| sweep target (every level of every factor) | goal | worst level | value | status |\n|---|---|---|---|---|"
+        );
+        for (what, value, goal, at) in &worst {
+            let shown = match value.is_finite() {
+                true => format!("{value:.2}"),
+                false => "failed or unmeasured".into(),
+            };
+            let status = if *value <= *goal { "met" } else { "**missed**" };
+            let _ = writeln!(out, "| {what} | ≤ {goal} | {at} | {shown} | {status} |");
+        }
+        let _ = writeln!(
+            out,
+            "| D_o gross errors | 0 | all | {} | {} |",
+            all.gross,
+            if all.gross == 0 { "met" } else { "**missed**" }
+        );
+        let failures: Vec<&(Draw, Outcome)> = self
+            .runs
+            .iter()
+            .filter(|(_, o)| o.failed.is_some())
+            .collect();
+        if !failures.is_empty() {
+            let _ = writeln!(
+                out,
+                "\nRefused recordings (first 10 of {}):\n",
+                failures.len()
+            );
+            for (d, o) in failures.iter().take(10) {
+                let msg = o.failed.as_deref().unwrap_or("");
+                let short: String = msg.chars().take(160).collect();
+                let _ = writeln!(out, "- {}: {short}", d.name());
+            }
+        }
+        out
+    }
+}
