@@ -280,6 +280,10 @@ struct LevelRow {
     matched_strides: usize,
     length_bias_pct: Option<f64>,
     length_rmse_pct: Option<f64>,
+    /// Median |error| of the strides, %, and recordings whose own RMSE is
+    /// over the goal.
+    length_median_abs_pct: Option<f64>,
+    recordings_over_goal: usize,
     /// SD of the per-recording median D_o offsets, ms (recordings ≥ 200 Hz).
     landing_spread_ms: Option<f64>,
     gross: usize,
@@ -312,6 +316,14 @@ impl LevelRow {
             length_bias_pct: (!lengths.is_empty())
                 .then(|| lengths.iter().sum::<f64>() / lengths.len() as f64),
             length_rmse_pct: rms(lengths.iter().copied()),
+            length_median_abs_pct: median(&lengths.iter().map(|e| e.abs()).collect::<Vec<_>>()),
+            recordings_over_goal: ok
+                .iter()
+                .filter(|o| {
+                    rms(o.length_errors_pct.iter().copied())
+                        .is_some_and(|r| r > LENGTH_RMSE_GOAL_PCT)
+                })
+                .count(),
             landing_spread_ms: sd(&medians),
             gross: ok.iter().map(|o| o.gross).sum(),
             toe_off_rmse_ms: rms(ok.iter().flat_map(|o| o.toe_off_offsets_ms.clone())),
@@ -354,19 +366,21 @@ simulated yet (the simulator's contact model pivots on the heel first).\n",
         for (f, (factor, levels)) in FACTORS.iter().enumerate() {
             let _ = writeln!(
                 out,
-                "| {factor} | recordings (failed) | strides matched / reference | length bias % | length RMSE % | D_o spread ms | D_o gross | D_f RMSE ms | I_o RMSE ms |\n|---|---|---|---|---|---|---|---|---|"
+                "| {factor} | recordings (failed) | strides matched / reference | length bias % | length RMSE % | length median abs. % | recordings over 2 % | D_o spread ms | D_o gross | D_f RMSE ms | I_o RMSE ms |\n|---|---|---|---|---|---|---|---|---|---|---|"
             );
             for (l, level) in levels.iter().enumerate() {
                 let row = LevelRow::of(self.runs.iter().filter(|(d, _)| d.0[f] == l));
                 let _ = writeln!(
                     out,
-                    "| {level} | {} ({}) | {} / {} | {} | {} | {} | {} | {} | {} |",
+                    "| {level} | {} ({}) | {} / {} | {} | {} | {} | {} | {} | {} | {} | {} |",
                     row.recordings,
                     row.failed,
                     row.matched_strides,
                     row.reference_strides,
                     cell(row.length_bias_pct, 2),
                     cell(row.length_rmse_pct, 2),
+                    cell(row.length_median_abs_pct, 2),
+                    row.recordings_over_goal,
                     cell(row.landing_spread_ms, 1),
                     row.gross,
                     cell(row.toe_off_rmse_ms, 1),
@@ -446,5 +460,61 @@ simulated yet (the simulator's contact model pivots on the heel first).\n",
             }
         }
         out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_level_of_every_factor_is_a_valid_simulation() {
+        for (f, (_, levels)) in FACTORS.iter().enumerate() {
+            for l in 0..levels.len() {
+                let mut draw = Draw([0; FACTORS.len()]);
+                draw.0[f] = l;
+                let s = draw.settings(1, 4);
+                assert!(s.validate().is_ok(), "{}: {:?}", draw.name(), s.validate());
+            }
+        }
+    }
+
+    #[test]
+    fn a_small_sweep_is_deterministic_and_reports_every_factor() {
+        let settings = SweepSettings {
+            recordings: 3,
+            strides: 6,
+            seed: 5,
+        };
+        let a = run(&settings, |_, _| {}).unwrap().markdown();
+        assert_eq!(a, run(&settings, |_, _| {}).unwrap().markdown());
+        for (factor, _) in FACTORS {
+            assert!(a.contains(&format!("| {factor} |")), "{factor}");
+        }
+        // Three recordings of six strides: 18 reference strides in all.
+        let rows: usize = a
+            .lines()
+            .filter(|l| {
+                l.starts_with("| 1 |")
+                    || l.starts_with("| 1.5 |")
+                    || l.starts_with("| 2.5 |")
+                    || l.starts_with("| 3.5 |")
+                    || l.starts_with("| 4.5 |")
+                    || l.starts_with("| 5.5 |")
+                    || l.starts_with("| 6.5 |")
+            })
+            .map(|l| {
+                l.split('|')
+                    .nth(2)
+                    .unwrap()
+                    .trim()
+                    .split(' ')
+                    .next()
+                    .unwrap()
+                    .parse::<usize>()
+                    .unwrap()
+            })
+            .sum();
+        assert_eq!(rows, 3);
     }
 }
