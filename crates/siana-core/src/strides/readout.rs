@@ -69,20 +69,33 @@ fn nearest_swing(
 /// strides or more as one, so it is no stride's swing, and such a stride
 /// is read at its landings. The bound lies halfway between the longest
 /// real swing (under one stride) and the shortest gap with a stance lost
-/// in it (over two strides less their stances); the stride is the longer
-/// of the stride's own and the median time from one stance's mid-stance to
-/// the next (a stride, wherever most stances are found), as extra landings
-/// inside swings (the seed events at speed) make strides short.
+/// in it (over two strides less their stances). The stride is the longer
+/// of the stride's own and the recording's typical stride, as extra
+/// landings inside swings (the seed events at speed) make strides short:
+/// the median time from one mid-stance to the next among those under four
+/// median strides (a period that long spans a rest or lost stances), or
+/// the median stride where there are none (no stance found in the run).
 fn assign_swings(stances: &[Stance], segments: &[StrideSegment]) -> Vec<Option<usize>> {
-    let mut periods: Vec<usize> = stances
+    let median = |mut v: Vec<usize>| {
+        v.sort_unstable();
+        v.get(v.len() / 2).copied()
+    };
+    let stride = median(
+        segments
+            .iter()
+            .map(|s| s.end.saturating_sub(s.start))
+            .collect(),
+    )
+    .unwrap_or(0);
+    let periods = stances
         .windows(2)
         .map(|w| w[1].instant.saturating_sub(w[0].instant))
+        .filter(|&p| p < 4 * stride)
         .collect();
-    periods.sort_unstable();
-    let median = periods.get(periods.len() / 2).copied().unwrap_or(0);
+    let typical = median(periods).unwrap_or(stride);
     let whole = |j: usize, s: &StrideSegment| {
         let gap = stances[j + 1].start.saturating_sub(stances[j].end);
-        2 * gap < 3 * s.end.saturating_sub(s.start).max(median)
+        2 * gap < 3 * s.end.saturating_sub(s.start).max(typical)
     };
     let mut best: Vec<Option<usize>> = segments
         .iter()
