@@ -1,8 +1,13 @@
-//! Phase V — the 14 metrics (SPEC §7, eq. 39–53), and the running
-//! wearables' metrics of [`running`] (docs/metrics.md).
+//! Phase V — the 14 metrics (SPEC §7, eq. 39–53), the running
+//! wearables' metrics of [`running`], and the running dynamics of
+//! [`dynamics`] and [`shock`] (docs/metrics.md).
 
+#[path = "metrics/dynamics.rs"]
+pub mod dynamics;
 #[path = "metrics/running.rs"]
 pub mod running;
+#[path = "metrics/shock.rs"]
+pub mod shock;
 
 use crate::math::Vec3;
 use running::StrikeType;
@@ -52,6 +57,23 @@ pub fn rebound(m: &mut StrideMetrics, start: usize, end: usize, sample_rate_hz: 
     m.power_w = m.energy_j.map(|e| e / m.stride_time_s);
 }
 
+/// Where the spring–mass model ([`dynamics::spring_mass`]) takes the
+/// flight time `t_f` of the step that follows the right foot's contact.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "kebab-case"))]
+pub enum FlightSource {
+    /// The same foot's events only: `t_f = T_Tr / 2 − t_c`, i.e. the step
+    /// `t_c + t_f` is half the stride (symmetric steps). It needs neither
+    /// the left landing I_o (felt through the body, the least precise
+    /// event) nor both feet to be alike beyond their step times
+    /// (docs/metrics.md measures both sources).
+    #[default]
+    SameFoot,
+    /// The measured flight `t_f = I_o − D_f` (`flight_time_s`).
+    LeftLanding,
+}
+
 /// Settings of the metric stage.
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
@@ -60,6 +82,11 @@ pub struct MetricSettings {
     pub mass_kg: Option<f64>,
     /// Energy calibration constant K_E (eq. 49), dimensionless; thesis: 1.
     pub energy_constant: f64,
+    /// Leg length L (great trochanter to the ground standing), m, for the
+    /// leg stiffness; `None`: `leg_stiffness_kn_m` is `None`.
+    pub leg_length_m: Option<f64>,
+    /// The spring–mass model's flight time.
+    pub flight_source: FlightSource,
 }
 
 impl Default for MetricSettings {
@@ -67,6 +94,8 @@ impl Default for MetricSettings {
         MetricSettings {
             mass_kg: None,
             energy_constant: 1.0,
+            leg_length_m: None,
+            flight_source: FlightSource::default(),
         }
     }
 }
@@ -81,6 +110,14 @@ impl MetricSettings {
                 ));
             }
         }
+        if let Some(l) = self.leg_length_m {
+            if !(l.is_finite() && (LEG_LENGTH_RANGE_M.0..=LEG_LENGTH_RANGE_M.1).contains(&l)) {
+                return Err(CoreError::setting(
+                    "leg-length",
+                    "the leg length must be 0.3–1.5 m (great trochanter to the ground; about 0.53 × the height)",
+                ));
+            }
+        }
         if !(self.energy_constant.is_finite() && self.energy_constant >= 0.0) {
             return Err(CoreError::setting(
                 "energy-constant",
@@ -90,6 +127,10 @@ impl MetricSettings {
         Ok(())
     }
 }
+
+/// Leg lengths [`MetricSettings::leg_length_m`] accepts, m: a child's to
+/// the tallest adult's (0.53 × 0.6–2.8 m).
+pub const LEG_LENGTH_RANGE_M: (f64, f64) = (0.3, 1.5);
 
 /// The per-stride metrics. Times in s, lengths in m, speeds in m/s, forces
 /// in N, energy in J, power in W. `None` where an event is missing or the
@@ -150,6 +191,31 @@ pub struct StrideMetrics {
     pub turning_angle_deg: Option<f64>,
     /// Symmetry index of right step `T_P` vs left step `T_Tr − T_P`, %.
     pub step_time_asymmetry_pct: Option<f64>,
+    // Running dynamics (docs/metrics.md, [`dynamics`], [`shock`]); appended.
+    /// The stride's grade, vertical over horizontal displacement of the
+    /// foot between the stride's ends, %.
+    pub grade_pct: Option<f64>,
+    /// Spring–mass peak vertical ground reaction force, N (needs the mass).
+    pub peak_vertical_force_n: Option<f64>,
+    /// The same in body weights.
+    pub peak_vertical_force_bw: Option<f64>,
+    /// The centre of mass's peak-to-trough vertical excursion over the
+    /// step, m (spring–mass model).
+    pub com_vertical_oscillation_m: Option<f64>,
+    /// `com_vertical_oscillation_m` over the step length `L_Tr / 2`, %.
+    pub vertical_ratio_pct: Option<f64>,
+    /// `F_max / Δy_c`, kN/m (needs the mass).
+    pub vertical_stiffness_kn_m: Option<f64>,
+    /// `F_max / ΔL`, kN/m (needs the mass and the leg length).
+    pub leg_stiffness_kn_m: Option<f64>,
+    /// Running power, W (needs the mass).
+    pub running_power_w: Option<f64>,
+    /// Running power per kg, W/kg.
+    pub running_power_w_kg: Option<f64>,
+    /// Peak ‖a‖ at landing, g.
+    pub impact_peak_g: Option<f64>,
+    /// Peak forward deceleration in stance, g.
+    pub braking_peak_g: Option<f64>,
 }
 
 impl StrideMetrics {
@@ -161,6 +227,56 @@ impl StrideMetrics {
         self.pronation_excursion_deg = Some(r.pronation_excursion_deg);
         self.peak_pronation_velocity_deg_s = Some(r.peak_pronation_velocity_deg_s);
     }
+
+    /// The impact and braking peaks of the stride's stance.
+    pub fn set_shock(&mut self, s: &shock::StanceShock) {
+        self.impact_peak_g = Some(s.impact_peak_g);
+        self.braking_peak_g = Some(s.braking_peak_g);
+    }
+
+    /// The contact and flight times the spring–mass model reads: `t_c` the
+    /// ground contact time, `t_f` by `source` ([`FlightSource`]); `None`
+    /// without a toe-off (or, from the left landing, without one).
+    pub fn model_times_s(&self, source: FlightSource) -> Option<(f64, f64)> {
+        let t_c = self.ground_contact_time_s?;
+        let t_f = match source {
+            FlightSource::SameFoot => 0.5 * self.stride_time_s - t_c,
+            FlightSource::LeftLanding => self.flight_time_s?,
+        };
+        Some((t_c, t_f))
+    }
+}
+
+/// The running dynamics of [`StrideMetrics`] from its contact and flight
+/// times, landing-to-landing speed `speed_m_s`, stride length and grade
+/// (docs/metrics.md): spring–mass ([`dynamics::spring_mass`]) and running
+/// power ([`dynamics::running_power_w_kg`]). Without flight (walking) all
+/// of them are `None`: the models are of running.
+pub fn set_dynamics(m: &mut StrideMetrics, speed_m_s: f64, settings: &MetricSettings) {
+    let mass = settings.mass_kg;
+    let times = m.model_times_s(settings.flight_source);
+    let Some(((t_c, _), model)) =
+        times.and_then(|(c, f)| Some(((c, f), dynamics::spring_mass(c, f)?)))
+    else {
+        return;
+    };
+    let g = STANDARD_GRAVITY_M_S2;
+    m.peak_vertical_force_bw = Some(model.peak_force_bw);
+    m.peak_vertical_force_n = mass.map(|kg| kg * g * model.peak_force_bw);
+    m.com_vertical_oscillation_m = Some(model.oscillation_m);
+    let step_m = 0.5 * m.stride_length_m;
+    m.vertical_ratio_pct = (step_m > 0.0).then(|| 100.0 * model.oscillation_m / step_m);
+    m.vertical_stiffness_kn_m = mass.map(|kg| kg * model.vertical_stiffness_n_m_kg / 1e3);
+    m.leg_stiffness_kn_m = match (mass, settings.leg_length_m) {
+        (Some(kg), Some(leg)) => {
+            dynamics::leg_compression_m(leg, speed_m_s, t_c, model.contact_drop_m)
+                .map(|dl| kg * g * model.peak_force_bw / dl / 1e3)
+        }
+        _ => None,
+    };
+    let grade = m.grade_pct.map_or(0.0, |p| p / 100.0);
+    m.running_power_w_kg = dynamics::running_power_w_kg(speed_m_s, grade);
+    m.running_power_w = mass.and_then(|kg| m.running_power_w_kg.map(|p| kg * p));
 }
 
 /// Computes the metrics of one stride from its segment and integrated motion.
@@ -189,7 +305,7 @@ pub fn stride_metrics(
             * (m * STANDARD_GRAVITY_M_S2 * vertical_oscillation_m
                 + 0.5 * m * (vmax * vmax - vmin * vmin))
     });
-    StrideMetrics {
+    let mut m = StrideMetrics {
         index,
         start_s,
         end_s,
@@ -220,6 +336,37 @@ pub fn stride_metrics(
             .then_some(vertical_oscillation_m),
         turning_angle_deg: None,
         step_time_asymmetry_pct: running::step_time_asymmetry_pct(step_time_s, stride_time_s),
+        grade_pct: (motion.horizontal_displacement_m > 0.0 && motion.vertical_displacement_m.is_finite())
+            .then(|| 100.0 * motion.vertical_displacement_m / motion.horizontal_displacement_m),
+        peak_vertical_force_n: None,
+        peak_vertical_force_bw: None,
+        com_vertical_oscillation_m: None,
+        vertical_ratio_pct: None,
+        vertical_stiffness_kn_m: None,
+        leg_stiffness_kn_m: None,
+        running_power_w: None,
+        running_power_w_kg: None,
+        impact_peak_g: None,
+        braking_peak_g: None,
+    };
+    set_dynamics(&mut m, stride_length_m / stride_time_s, settings);
+    m
+}
+
+/// Fills the impact and braking peaks of [`shock::stance_shock`] from the
+/// accelerations `acc_m_s2` (frame L levelled, +Y the foot's forward axis;
+/// the samples the events were found in).
+pub fn add_shock_metrics(
+    strides: &mut [StrideMetrics],
+    segments: &[StrideSegment],
+    acc_m_s2: &[Vec3],
+    sample_rate_hz: f64,
+) {
+    for (m, seg) in strides.iter_mut().zip(segments) {
+        let Some(toe_off) = seg.toe_off else { continue };
+        if let Some(s) = shock::stance_shock(acc_m_s2, sample_rate_hz, seg.start, toe_off) {
+            m.set_shock(&s);
+        }
     }
 }
 
@@ -295,6 +442,18 @@ pub struct Summary {
     pub stride_time_cv_pct: Option<f64>,
     pub stride_length_cv_pct: Option<f64>,
     pub ground_contact_time_cv_pct: Option<f64>,
+    // Running dynamics, appended.
+    pub mean_grade_pct: Option<f64>,
+    pub mean_peak_vertical_force_n: Option<f64>,
+    pub mean_peak_vertical_force_bw: Option<f64>,
+    pub mean_com_vertical_oscillation_m: Option<f64>,
+    pub mean_vertical_ratio_pct: Option<f64>,
+    pub mean_vertical_stiffness_kn_m: Option<f64>,
+    pub mean_leg_stiffness_kn_m: Option<f64>,
+    pub mean_running_power_w: Option<f64>,
+    pub mean_running_power_w_kg: Option<f64>,
+    pub mean_impact_peak_g: Option<f64>,
+    pub mean_braking_peak_g: Option<f64>,
 }
 
 fn mean_of(values: impl Iterator<Item = Option<f64>>) -> Option<f64> {
@@ -352,6 +511,17 @@ pub fn summarize(
         ground_contact_time_cv_pct: running::cv_pct(
             strides.iter().filter_map(|s| s.ground_contact_time_s),
         ),
+        mean_grade_pct: m(|s| s.grade_pct),
+        mean_peak_vertical_force_n: m(|s| s.peak_vertical_force_n),
+        mean_peak_vertical_force_bw: m(|s| s.peak_vertical_force_bw),
+        mean_com_vertical_oscillation_m: m(|s| s.com_vertical_oscillation_m),
+        mean_vertical_ratio_pct: m(|s| s.vertical_ratio_pct),
+        mean_vertical_stiffness_kn_m: m(|s| s.vertical_stiffness_kn_m),
+        mean_leg_stiffness_kn_m: m(|s| s.leg_stiffness_kn_m),
+        mean_running_power_w: m(|s| s.running_power_w),
+        mean_running_power_w_kg: m(|s| s.running_power_w_kg),
+        mean_impact_peak_g: m(|s| s.impact_peak_g),
+        mean_braking_peak_g: m(|s| s.braking_peak_g),
     }
 }
 
@@ -378,6 +548,7 @@ mod tests {
             min_forward_velocity_m_s: -1.0,
             vertical_acc_at_start_m_s2: 25.0,
             vertical_acc_at_toe_off_m_s2: Some(-4.0),
+            vertical_displacement_m: 0.25,
         }
     }
 
@@ -385,7 +556,7 @@ mod tests {
     fn hand_computed_stride() {
         let settings = MetricSettings {
             mass_kg: Some(70.0),
-            energy_constant: 1.0,
+            ..MetricSettings::default()
         };
         let s = stride_metrics(3, &segment(), &motion(), 2.4, 400.0, &settings);
         assert_eq!(s.index, 3);
@@ -448,7 +619,7 @@ mod tests {
     fn a_mid_stance_boundary_retimes_the_stride() {
         let settings = MetricSettings {
             mass_kg: Some(70.0),
-            energy_constant: 1.0,
+            ..MetricSettings::default()
         };
         let mut s = stride_metrics(0, &segment(), &motion(), 2.4, 400.0, &settings);
         let before = s;
@@ -470,14 +641,92 @@ mod tests {
     }
 
     #[test]
+    fn running_dynamics_of_a_hand_computed_stride() {
+        let settings = MetricSettings {
+            mass_kg: Some(70.0),
+            leg_length_m: Some(0.9),
+            ..MetricSettings::default()
+        };
+        let s = stride_metrics(0, &segment(), &motion(), 2.4, 400.0, &settings);
+        // t_c = 0.25 s; t_f = 0.8/2 − 0.25 = 0.15 s (= I_o − D_f here).
+        assert_eq!(s.model_times_s(FlightSource::SameFoot), Some((0.25, 0.15000000000000002)));
+        let (t_c, t_f) = (0.25, 0.15);
+        let model = dynamics::spring_mass(t_c, t_f).unwrap();
+        let g = STANDARD_GRAVITY_M_S2;
+        let bw = core::f64::consts::FRAC_PI_2 * (t_f / t_c + 1.0);
+        assert!((s.peak_vertical_force_bw.unwrap() - bw).abs() < 1e-9);
+        assert!((s.peak_vertical_force_n.unwrap() - 70.0 * g * bw).abs() < 1e-6);
+        assert!((s.com_vertical_oscillation_m.unwrap() - model.oscillation_m).abs() < 1e-12);
+        // Step length 1.2 m.
+        let ratio = 100.0 * model.oscillation_m / 1.2;
+        assert!((s.vertical_ratio_pct.unwrap() - ratio).abs() < 1e-9);
+        let k_vert = 70.0 * g * bw / model.contact_drop_m / 1e3;
+        assert!((s.vertical_stiffness_kn_m.unwrap() - k_vert).abs() < 1e-9);
+        // v = 3 m/s: half sweep 0.375 m of a 0.9 m leg.
+        let dl = 0.9 - libm::sqrt(0.81 - 0.375 * 0.375) + model.contact_drop_m;
+        assert!((s.leg_stiffness_kn_m.unwrap() - 70.0 * g * bw / dl / 1e3).abs() < 1e-9);
+        // Grade 0.25 m over 2.5 m: 10 %; power 3 m/s × C_r(0.1)/C_r(0).
+        assert!((s.grade_pct.unwrap() - 10.0).abs() < 1e-12);
+        let p = 3.0 * dynamics::grade_factor(0.1);
+        assert!((s.running_power_w_kg.unwrap() - p).abs() < 1e-9);
+        assert!((s.running_power_w.unwrap() - 70.0 * p).abs() < 1e-9);
+        // Without mass or leg length, only the mass-free keys.
+        let s = stride_metrics(0, &segment(), &motion(), 2.4, 400.0, &MetricSettings::default());
+        assert!(s.peak_vertical_force_bw.is_some() && s.com_vertical_oscillation_m.is_some());
+        assert!(s.running_power_w_kg.is_some() && s.vertical_ratio_pct.is_some());
+        assert!(s.peak_vertical_force_n.is_none() && s.vertical_stiffness_kn_m.is_none());
+        assert!(s.leg_stiffness_kn_m.is_none() && s.running_power_w.is_none());
+    }
+
+    #[test]
+    fn walking_has_no_running_dynamics() {
+        // Contact 0.5 s of a 0.8 s stride: the steps overlap, no flight.
+        let walk = StrideSegment {
+            toe_off: Some(600),
+            ..segment()
+        };
+        let settings = MetricSettings {
+            mass_kg: Some(70.0),
+            leg_length_m: Some(0.9),
+            ..MetricSettings::default()
+        };
+        for source in [FlightSource::SameFoot, FlightSource::LeftLanding] {
+            let s = stride_metrics(
+                0,
+                &walk,
+                &motion(),
+                2.4,
+                400.0,
+                &MetricSettings {
+                    flight_source: source,
+                    ..settings
+                },
+            );
+            assert!(s.peak_vertical_force_bw.is_none() && s.running_power_w.is_none());
+            assert!(s.com_vertical_oscillation_m.is_none() && s.leg_stiffness_kn_m.is_none());
+            assert!(s.grade_pct.is_some());
+        }
+    }
+
+    #[test]
     fn invalid_mass_is_refused() {
         let s = MetricSettings {
             mass_kg: Some(-3.0),
-            energy_constant: 1.0,
+            ..MetricSettings::default()
         };
         assert!(matches!(
             s.validate(),
             Err(CoreError::InvalidSetting { name: "mass", .. })
         ));
+        for leg in [0.1, 2.0, f64::NAN] {
+            let s = MetricSettings {
+                leg_length_m: Some(leg),
+                ..MetricSettings::default()
+            };
+            assert!(matches!(
+                s.validate(),
+                Err(CoreError::InvalidSetting { name: "leg-length", .. })
+            ));
+        }
     }
 }

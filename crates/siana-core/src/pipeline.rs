@@ -17,7 +17,7 @@ use crate::events::cycle::{
 use crate::events::{detect_events, EventSettings, GaitEvents};
 use crate::math::{Quat, Vec3};
 use crate::metrics::{
-    add_rotation_metrics, rebound, stride_metrics, summarize, MetricSettings, StrideBoundary,
+    add_rotation_metrics, add_shock_metrics, rebound, stride_metrics, summarize, MetricSettings, StrideBoundary,
     StrideMetrics, Summary,
 };
 use crate::orientation::madgwick::{Madgwick, MadgwickSettings};
@@ -748,6 +748,7 @@ pub fn analyze(
         fs,
         headings.as_deref(),
     );
+    add_shock_metrics(&mut strides, &segments, &levelled.acc_m_s2, fs);
     if let Some(bounds) = &mid_stances {
         for (s, &(a, b)) in strides.iter_mut().zip(bounds) {
             rebound(s, a, b, fs);

@@ -324,12 +324,23 @@ impl RunningSummary {
             stride_time_cv_pct: self.spread[0].cv_pct(),
             stride_length_cv_pct: self.spread[1].cv_pct(),
             ground_contact_time_cv_pct: self.spread[2].cv_pct(),
+            mean_grade_pct: m[21],
+            mean_peak_vertical_force_n: m[22],
+            mean_peak_vertical_force_bw: m[23],
+            mean_com_vertical_oscillation_m: m[24],
+            mean_vertical_ratio_pct: m[25],
+            mean_vertical_stiffness_kn_m: m[26],
+            mean_leg_stiffness_kn_m: m[27],
+            mean_running_power_w: m[28],
+            mean_running_power_w_kg: m[29],
+            mean_impact_peak_g: m[30],
+            mean_braking_peak_g: m[31],
         }
     }
 }
 
 /// How many per-stride values the summary averages.
-const MEANS: usize = 21;
+const MEANS: usize = 32;
 
 fn fields(m: &StrideMetrics) -> [Option<f64>; MEANS] {
     [
@@ -354,6 +365,17 @@ fn fields(m: &StrideMetrics) -> [Option<f64>; MEANS] {
         m.peak_pronation_velocity_deg_s,
         m.max_foot_clearance_m,
         m.step_time_asymmetry_pct,
+        m.grade_pct,
+        m.peak_vertical_force_n,
+        m.peak_vertical_force_bw,
+        m.com_vertical_oscillation_m,
+        m.vertical_ratio_pct,
+        m.vertical_stiffness_kn_m,
+        m.leg_stiffness_kn_m,
+        m.running_power_w,
+        m.running_power_w_kg,
+        m.impact_peak_g,
+        m.braking_peak_g,
     ]
 }
 

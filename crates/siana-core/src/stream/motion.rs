@@ -481,6 +481,7 @@ pub fn read_swing<const N: usize>(
         min_forward_velocity_m_s: f64::from(vmin),
         vertical_acc_at_start_m_s2: 0.0,
         vertical_acc_at_toe_off_m_s2: None,
+        vertical_displacement_m: f64::from(p[2]),
     };
     // The heading of the displacement: the de-drifted one, turned round
     // if the pivot's part along it outweighs it backward (the length took

@@ -23,6 +23,9 @@ pub struct StrideMotion {
     pub vertical_acc_at_start_m_s2: f64,
     /// Gravity-free vertical acceleration at the toe-off sample, m/s².
     pub vertical_acc_at_toe_off_m_s2: Option<f64>,
+    /// Vertical displacement over the stride (end − start, up positive),
+    /// m: with the horizontal displacement, the stride's grade.
+    pub vertical_displacement_m: f64,
 }
 
 /// Gravity-free global acceleration: `a_G = q ⊗ a_L ⊗ q* − [0, 0, g]`
@@ -87,6 +90,7 @@ impl SeedIntegrator {
             forward_displacement_m: p.y(),
             horizontal_displacement_m: libm::hypot(p.x(), p.y()),
             end_forward_velocity_m_s: self.velocity_m_s.y(),
+            vertical_displacement_m: p.z(),
             ..self.motion
         })
     }

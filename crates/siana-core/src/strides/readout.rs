@@ -158,6 +158,7 @@ impl Pending {
             vertical_acc_at_start_m_s2: self.vertical_acc_at_start_m_s2,
             vertical_acc_at_toe_off_m_s2: self.vertical_acc_at_toe_off_m_s2,
             end_forward_velocity_m_s: 0.0,
+            vertical_displacement_m: d.z(),
         };
         let mut integral = 0.0;
         let mut previous: Option<f64> = None;

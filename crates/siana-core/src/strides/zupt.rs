@@ -278,6 +278,7 @@ pub fn stride_motion(traj: &Trajectory, segment: &StrideSegment) -> (StrideMotio
         vertical_acc_at_start_m_s2: traj.linear_acc_m_s2[segment.start].z(),
         vertical_acc_at_toe_off_m_s2: segment.toe_off.map(|t| traj.linear_acc_m_s2[t].z()),
         end_forward_velocity_m_s: 0.0,
+        vertical_displacement_m: d.z(),
     };
     let mut sum_forward = 0.0;
     for i in segment.start..segment.end.min(n) {
