@@ -316,10 +316,24 @@ pub struct AnalyzeArgs {
     /// 0.05 rad/s gyro error]. The ZUPT methods use their own dynamic β.
     #[arg(long, value_name = "BETA")]
     pub beta: Option<f64>,
-    /// Runner's mass in kg; needed for landing/take-off force, energy and power.
+    /// Runner's mass in kg; needed for the forces in newtons, the
+    /// stiffnesses, the running power in watts, and the thesis's foot
+    /// force, energy and power. The body-weight force, the centre of mass's
+    /// oscillation and the power per kg need no mass.
     #[arg(long, value_name = "KG", allow_hyphen_values = true)]
     pub mass: Option<f64>,
-    /// Energy calibration constant K_E (SPEC eq. 49).
+    /// Runner's leg length in metres (great trochanter, the bony point at
+    /// the side of the hip, to the ground, standing): with --mass, gives
+    /// `leg_stiffness_kn_m`, the spring–mass leg stiffness (Morin et al.
+    /// 2005). Without it or --height the leg stiffness is null.
+    #[arg(long, value_name = "M", allow_hyphen_values = true, conflicts_with = "height")]
+    pub leg_length: Option<f64>,
+    /// Runner's standing height in metres, when the leg length is not
+    /// measured: the leg is taken as 0.53 × the height (Morin et al. 2005,
+    /// after Winter's body-segment proportions).
+    #[arg(long, value_name = "M", allow_hyphen_values = true)]
+    pub height: Option<f64>,
+    /// Energy calibration constant K_E (SPEC eq. 49) of the thesis's foot energy.
     #[arg(
         long,
         value_name = "K",

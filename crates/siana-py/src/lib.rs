@@ -132,6 +132,7 @@ fn run_observed(
         samples: series.len(),
         method: plan.method.name(),
         requested_boundary: plan.settings.strides.boundary,
+        leg_length_given: plan.settings.metrics.leg_length_m.is_some(),
     };
     let bytes = Json
         .render(&report)

@@ -73,6 +73,7 @@ fn analysis_json_of(
         samples: series.len(),
         method: method.name(),
         requested_boundary: boundary,
+        leg_length_given: false,
     };
     let bytes = Json.render(&report)?;
     let text = String::from_utf8(bytes)?;

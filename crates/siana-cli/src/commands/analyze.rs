@@ -56,6 +56,7 @@ pub fn prepare(args: &AnalyzeArgs) -> anyhow::Result<Prepared> {
     };
     settings.sensor_yaw = sensor_yaw(args.sensor_yaw.as_deref())?;
     settings.metrics.mass_kg = args.mass;
+    settings.metrics.leg_length_m = crate::commands::leg_length_m(args)?;
     settings.metrics.energy_constant = args.energy_constant;
     let saved = args
         .calibration_file
@@ -253,6 +254,7 @@ pub fn run(args: &AnalyzeArgs) -> anyhow::Result<()> {
         samples: series.len(),
         method: prepared.method.name(),
         requested_boundary: prepared.settings.strides.boundary,
+        leg_length_given: prepared.settings.metrics.leg_length_m.is_some(),
     };
     if let Some(p) = &args.json {
         write_file(p, &output::json::Json.render(&report)?)?;

@@ -192,6 +192,7 @@ fn process(
         samples: series.len(),
         method: p.method.name(),
         requested_boundary: p.settings.strides.boundary,
+        leg_length_given: p.settings.metrics.leg_length_m.is_some(),
     };
     write_file(
         &out_dir.join(format!("{name}.json")),

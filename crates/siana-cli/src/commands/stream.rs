@@ -95,6 +95,7 @@ pub fn run(args: &AnalyzeArgs) -> anyhow::Result<()> {
     let frame = args.frame.frame()?;
     let mut settings = StreamSettings::new(frame);
     settings.metrics.mass_kg = args.mass;
+    settings.metrics.leg_length_m = crate::commands::leg_length_m(args)?;
     settings.metrics.energy_constant = args.energy_constant;
     if let Some(path) = &args.calibration_file {
         settings.calibration = Some(super::calibrate::load(path)?.calibration);

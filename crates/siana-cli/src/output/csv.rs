@@ -7,8 +7,9 @@ pub struct Csv;
 
 /// The columns: `index, start_s, end_s`, then the per-stride metric keys in
 /// SPEC §7 order (the same keys the JSON and the evaluator use), then the
-/// running wearables' metrics (docs/metrics.md), appended.
-pub const HEADER: [&str; 26] = [
+/// running wearables' metrics and the running dynamics (docs/metrics.md),
+/// appended.
+pub const HEADER: [&str; 37] = [
     "index",
     "start_s",
     "end_s",
@@ -35,6 +36,17 @@ pub const HEADER: [&str; 26] = [
     "max_foot_clearance_m",
     "turning_angle_deg",
     "step_time_asymmetry_pct",
+    "grade_pct",
+    "peak_vertical_force_n",
+    "peak_vertical_force_bw",
+    "com_vertical_oscillation_m",
+    "vertical_ratio_pct",
+    "vertical_stiffness_kn_m",
+    "leg_stiffness_kn_m",
+    "running_power_w",
+    "running_power_w_kg",
+    "impact_peak_g",
+    "braking_peak_g",
 ];
 
 /// The JSON spelling of a strike type.
@@ -83,6 +95,17 @@ impl Exporter for Csv {
                 opt(s.max_foot_clearance_m),
                 opt(s.turning_angle_deg),
                 opt(s.step_time_asymmetry_pct),
+                opt(s.grade_pct),
+                opt(s.peak_vertical_force_n),
+                opt(s.peak_vertical_force_bw),
+                opt(s.com_vertical_oscillation_m),
+                opt(s.vertical_ratio_pct),
+                opt(s.vertical_stiffness_kn_m),
+                opt(s.leg_stiffness_kn_m),
+                opt(s.running_power_w),
+                opt(s.running_power_w_kg),
+                opt(s.impact_peak_g),
+                opt(s.braking_peak_g),
             ])?;
         }
         Ok(w.into_inner()?)

@@ -17,6 +17,8 @@ pub struct Report<'a> {
     pub method: &'a str,
     /// The `--stride-boundary` asked for (the analysis says which was used).
     pub requested_boundary: siana_core::metrics::StrideBoundary,
+    /// Whether a leg length (or height) was given.
+    pub leg_length_given: bool,
 }
 
 /// One output format.
@@ -40,16 +42,46 @@ pub fn notes(report: &Report<'_>) -> Vec<String> {
             "no standing rest at the start of the recording: calibrated from the still run at {a:.2}–{b:.2} s; start recordings with a few seconds standing still, or pass --rest / --calibration"
         ));
     }
-    if report
-        .analysis
-        .strides
-        .iter()
-        .all(|s| s.landing_force_n.is_none())
-        && !report.analysis.strides.is_empty()
-    {
+    let strides = &report.analysis.strides;
+    if strides.iter().all(|s| s.landing_force_n.is_none()) && !strides.is_empty() {
         notes.push(
-            "landing/take-off force, energy and power are null: they need the runner's mass (--mass KG)".to_string(),
+            "the forces in N, the stiffnesses, the running power in W and the thesis's foot force, energy and power are null: they need the runner's mass (--mass KG)".to_string(),
         );
+    }
+    let running = strides
+        .iter()
+        .filter(|s| s.peak_vertical_force_bw.is_some())
+        .count();
+    if running < strides.len() {
+        notes.push(format!(
+            "{} of {} strides have no flight (walking, or no toe-off): the spring–mass running dynamics and the running power are null for them",
+            strides.len() - running,
+            strides.len()
+        ));
+    }
+    if running > 0 && strides.iter().all(|s| s.leg_stiffness_kn_m.is_none()) {
+        notes.push(
+            if report.leg_length_given {
+                "the leg stiffness is null: it needs the mass (--mass KG), and the body's travel in contact (speed × contact time) shorter than twice the leg"
+            } else {
+                "the leg stiffness is null: it needs the leg length (--leg-length M, or --height M for 0.53 × the height) and the mass"
+            }
+            .to_string(),
+        );
+    }
+    let steep = strides
+        .iter()
+        .filter(|s| {
+            s.running_power_w_kg.is_some()
+                && s.grade_pct.is_some_and(|g| {
+                    g.abs() > 100.0 * siana_core::metrics::dynamics::MAX_GRADE
+                })
+        })
+        .count();
+    if steep > 0 {
+        notes.push(format!(
+            "{steep} strides rose or fell more than 45 % (the range of Minetti's grade factor): their running power is read at ±45 %"
+        ));
     }
     if report.requested_boundary != report.analysis.stride_boundary {
         notes.push(format!(
@@ -115,16 +147,54 @@ pub fn thesis_summary(s: &siana_core::metrics::Summary) -> [SummaryLine; 12] {
         ("swing time", s.mean_swing_time_s, 3, "s"),
         ("stride length", s.mean_stride_length_m, 3, "m"),
         (
-            "vertical oscillation",
+            "foot vertical oscillation (eq. 44)",
             s.mean_vertical_oscillation_m,
             3,
             "m",
         ),
         ("speed (eq. 45)", s.mean_speed_m_s, 3, "m/s"),
         ("distance", Some(s.distance_m), 2, "m"),
-        ("landing force", s.mean_landing_force_n, 0, "N"),
-        ("take-off force", s.mean_takeoff_force_n, 0, "N"),
-        ("energy", s.mean_energy_j, 1, "J"),
-        ("power", s.mean_power_w, 1, "W"),
+        (
+            "foot inertial force, landing (eq. 47)",
+            s.mean_landing_force_n,
+            0,
+            "N",
+        ),
+        (
+            "foot inertial force, take-off (eq. 48)",
+            s.mean_takeoff_force_n,
+            0,
+            "N",
+        ),
+        ("foot energy (eq. 49)", s.mean_energy_j, 1, "J"),
+        ("foot power (eq. 51)", s.mean_power_w, 1, "W"),
+    ]
+}
+
+/// The running dynamics' summary lines (docs/metrics.md), in the order
+/// the text summary lists them; the HTML report shows the same.
+pub fn dynamics_summary(s: &siana_core::metrics::Summary) -> [SummaryLine; 11] {
+    [
+        ("peak vertical force", s.mean_peak_vertical_force_bw, 2, "BW"),
+        ("peak vertical force", s.mean_peak_vertical_force_n, 0, "N"),
+        (
+            "COM vertical oscillation",
+            s.mean_com_vertical_oscillation_m,
+            3,
+            "m",
+        ),
+        ("vertical ratio", s.mean_vertical_ratio_pct, 1, "%"),
+        (
+            "vertical stiffness",
+            s.mean_vertical_stiffness_kn_m,
+            1,
+            "kN/m",
+        ),
+        ("leg stiffness", s.mean_leg_stiffness_kn_m, 1, "kN/m"),
+        ("running power", s.mean_running_power_w, 0, "W"),
+        ("running power", s.mean_running_power_w_kg, 2, "W/kg"),
+        ("grade", s.mean_grade_pct, 1, "%"),
+        ("impact peak", s.mean_impact_peak_g, 1, "g"),
+        ("braking peak", s.mean_braking_peak_g, 1, "g"),
     ]
 }

@@ -2,7 +2,7 @@
 
 use std::fmt::Write;
 
-use super::{notes, thesis_summary, Exporter, Report};
+use super::{dynamics_summary, notes, thesis_summary, Exporter, Report};
 
 pub struct Text;
 
@@ -50,9 +50,9 @@ impl Exporter for Text {
             .into_iter()
             .map(|(name, v, digits, unit)| (name, opt(v, digits, unit)))
             .chain(counts);
-        writeln!(o, "{:<22} value", "metric (mean/stride)")?;
+        writeln!(o, "{:<38} value", "metric (mean/stride; eq.: the thesis's)")?;
         for (name, value) in rows {
-            writeln!(o, "{name:<22} {value}")?;
+            writeln!(o, "{name:<38} {value}")?;
         }
         writeln!(
             o,
@@ -104,6 +104,36 @@ impl Exporter for Text {
         ];
         for (name, value) in running {
             writeln!(o, "{name:<22} {}", value.trim_end())?;
+        }
+        writeln!(
+            o,
+            "running dynamics (spring–mass model, Morin et al. 2005; power ≈ 1 W/kg per m/s × Minetti's grade factor)"
+        )?;
+        let d = dynamics_summary(s);
+        let pair = |a: usize, b: usize| match (d[a].1, d[b].1) {
+            (None, None) => "—".to_string(),
+            (_, None) => opt(d[a].1, d[a].2, d[a].3),
+            _ => format!(
+                "{} ({})",
+                opt(d[a].1, d[a].2, d[a].3),
+                opt(d[b].1, d[b].2, d[b].3)
+            ),
+        };
+        let line = |i: usize| opt(d[i].1, d[i].2, d[i].3);
+        let dynamics: [(&str, String); 7] = [
+            ("peak vertical force", pair(0, 1)),
+            ("COM vert. oscillation", line(2)),
+            ("vertical ratio", line(3)),
+            (
+                "stiffness vert./leg",
+                format!("{} / {}", line(4), line(5)),
+            ),
+            ("running power", format!("{} ({})", line(6), line(7))),
+            ("grade", line(8)),
+            ("impact/braking peak", format!("{} / {}", line(9), line(10))),
+        ];
+        for (name, value) in dynamics {
+            writeln!(o, "{name:<22} {value}")?;
         }
         for n in notes(r) {
             writeln!(o, "note: {n}")?;
