@@ -58,20 +58,23 @@ pub fn rebound(m: &mut StrideMetrics, start: usize, end: usize, sample_rate_hz: 
 }
 
 /// Where the spring–mass model ([`dynamics::spring_mass`]) takes the
-/// flight time `t_f` of the step that follows the right foot's contact.
+/// flight time `t_f` of the step that follows the right foot's contact
+/// (docs/metrics.md measures both on the simulator).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "serde", serde(rename_all = "kebab-case"))]
 pub enum FlightSource {
-    /// The same foot's events only: `t_f = T_Tr / 2 − t_c`, i.e. the step
-    /// `t_c + t_f` is half the stride (symmetric steps). It needs neither
-    /// the left landing I_o (felt through the body, the least precise
-    /// event) nor both feet to be alike beyond their step times
-    /// (docs/metrics.md measures both sources).
+    /// The measured flight `t_f = I_o − D_f` (`flight_time_s`), or, in a
+    /// stride without a left landing, [`FlightSource::SameFoot`]'s. On the
+    /// simulator its per-stride error is the smaller at every speed, and
+    /// it follows asymmetric steps, which the same-foot estimate cannot
+    /// (+7 % on the peak force at a step symmetry index of −12 %).
     #[default]
-    SameFoot,
-    /// The measured flight `t_f = I_o − D_f` (`flight_time_s`).
     LeftLanding,
+    /// The same foot's events only: `t_f = T_Tr / 2 − t_c`, i.e. the step
+    /// `t_c + t_f` is half the stride (symmetric steps). It does not need
+    /// the left landing I_o, felt through the body.
+    SameFoot,
 }
 
 /// Settings of the metric stage.
@@ -236,12 +239,13 @@ impl StrideMetrics {
 
     /// The contact and flight times the spring–mass model reads: `t_c` the
     /// ground contact time, `t_f` by `source` ([`FlightSource`]); `None`
-    /// without a toe-off (or, from the left landing, without one).
+    /// without a toe-off.
     pub fn model_times_s(&self, source: FlightSource) -> Option<(f64, f64)> {
         let t_c = self.ground_contact_time_s?;
+        let same_foot = 0.5 * self.stride_time_s - t_c;
         let t_f = match source {
-            FlightSource::SameFoot => 0.5 * self.stride_time_s - t_c,
-            FlightSource::LeftLanding => self.flight_time_s?,
+            FlightSource::SameFoot => same_foot,
+            FlightSource::LeftLanding => self.flight_time_s.unwrap_or(same_foot),
         };
         Some((t_c, t_f))
     }
@@ -648,8 +652,19 @@ mod tests {
             ..MetricSettings::default()
         };
         let s = stride_metrics(0, &segment(), &motion(), 2.4, 400.0, &settings);
-        // t_c = 0.25 s; t_f = 0.8/2 − 0.25 = 0.15 s (= I_o − D_f here).
-        assert_eq!(s.model_times_s(FlightSource::SameFoot), Some((0.25, 0.15000000000000002)));
+        // t_c = 0.25 s; t_f = I_o − D_f = 0.15 s (= 0.8/2 − 0.25 here).
+        for source in [FlightSource::SameFoot, FlightSource::LeftLanding] {
+            let (c, f) = s.model_times_s(source).unwrap();
+            assert!((c - 0.25).abs() < 1e-12 && (f - 0.15).abs() < 1e-12);
+        }
+        // Without a left landing, the measured source falls back on T/2 − t_c.
+        let no_left = StrideSegment {
+            left_contact: None,
+            ..segment()
+        };
+        let n = stride_metrics(0, &no_left, &motion(), 2.4, 400.0, &settings);
+        let (_, f) = n.model_times_s(FlightSource::LeftLanding).unwrap();
+        assert!((f - 0.15).abs() < 1e-12);
         let (t_c, t_f) = (0.25, 0.15);
         let model = dynamics::spring_mass(t_c, t_f).unwrap();
         let g = STANDARD_GRAVITY_M_S2;

@@ -15,6 +15,7 @@
 
 pub mod analysis;
 pub mod detection;
+pub mod dynamics;
 pub mod error;
 pub mod evaluate;
 pub mod fmt;
