@@ -19,6 +19,7 @@ pub mod dynamics;
 pub mod error;
 pub mod evaluate;
 pub mod fmt;
+pub mod grf;
 pub mod lever;
 pub mod matching;
 pub mod metric;
