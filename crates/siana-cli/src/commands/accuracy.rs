@@ -584,7 +584,8 @@ pub fn run(args: &AccuracyArgs) -> anyhow::Result<()> {
         .cloned()
         .collect();
     let targets = targets(&real, &non_gait, &evaluations, &settings)?;
-    let markdown = render_accuracy_markdown_with_targets(&evaluations, Some(&targets), &meta);
+    let mut markdown = render_accuracy_markdown_with_targets(&evaluations, Some(&targets), &meta);
+    markdown.push_str(&running_dynamics_sections(data.as_deref())?);
     let mut files = vec![(args.out.clone(), markdown)];
     if let Some(dir) = &args.plots {
         let groups = siana_lab::eval::pool::pool(&evaluations);
@@ -611,6 +612,18 @@ pub fn run(args: &AccuracyArgs) -> anyhow::Result<()> {
         Method::ALL.len()
     );
     Ok(())
+}
+
+/// The running dynamics' sections (issue 19), appended to the report: the
+/// simulator check of `siana_lab::eval::dynamics` and, with the shared
+/// data, the force-plate check of `siana_lab::eval::grf`.
+fn running_dynamics_sections(data: Option<&Path>) -> anyhow::Result<String> {
+    let mut o = String::from("\n");
+    if let Some(grf) = data.map(|d| d.join("grf-treadmill")).filter(|d| d.is_dir()) {
+        o.push_str(&siana_lab::eval::grf::grf_section(&grf).map_err(anyhow::Error::msg)?);
+    }
+    o.push_str(&siana_lab::eval::dynamics::simulator_section()?);
+    Ok(o)
 }
 
 /// The line that names the commit: it differs between the commit a report
