@@ -65,6 +65,18 @@ struct Agreement {
     /// for strides emitted before the end of input.
     latency_excess: Vec<f64>,
     latency: Vec<f64>,
+    /// Running dynamics (docs/metrics.md) of the pairs that read the same
+    /// D_o, D_f, I_o and D_o(i+1) samples: the largest relative
+    /// difference of the peak force (BW) and the COM oscillation; and of
+    /// every same-stance pair, the relative difference of the running
+    /// power per kg (which reads each side's own speed and grade).
+    dynamics_same_events: Vec<f64>,
+    power_rel: Vec<f64>,
+    /// `landing_force_n` (thesis eq. 47, m a_z at D_o) of the pairs whose
+    /// D_o is the same sample, stream − batch, N; and of those a sample
+    /// apart.
+    landing_same: Vec<f64>,
+    landing_one_off: Vec<f64>,
 }
 
 impl Agreement {
@@ -100,6 +112,38 @@ impl Agreement {
                 && m.stance_time_s
                     .zip(y.stance_time_s)
                     .is_some_and(|(a, c)| (a - c).abs() < 0.5 / fs);
+            let same = |a: Option<f64>, c: Option<f64>| {
+                a.zip(c).is_some_and(|(a, c)| (a - c).abs() < 0.5 / fs)
+            };
+            if same_stance
+                && same(m.step_time_s, y.step_time_s)
+                && (m.end_s - m.start_s - (y.end_s - y.start_s)).abs() < 0.5 / fs
+            {
+                let rel = |f: fn(&StrideMetrics) -> Option<f64>| {
+                    f(y).zip(f(m)).map(|(c, a)| ((c - a) / a).abs())
+                };
+                let worst = [
+                    rel(|x| x.peak_vertical_force_bw),
+                    rel(|x| x.com_vertical_oscillation_m),
+                ]
+                .into_iter()
+                .flatten()
+                .fold(0.0, f64::max);
+                self.dynamics_same_events.push(worst);
+            }
+            if let (Some(a), Some(c)) = (m.landing_force_n, y.landing_force_n) {
+                let off = ((y.start_s - m.start_s).abs() * fs).round();
+                if off == 0.0 {
+                    self.landing_same.push(c - a);
+                } else if off == 1.0 {
+                    self.landing_one_off.push(c - a);
+                }
+            }
+            if same_stance {
+                if let (Some(a), Some(c)) = (m.running_power_w_kg, y.running_power_w_kg) {
+                    self.power_rel.push((c - a) / a);
+                }
+            }
             match (m.foot_strike_angle_deg, y.foot_strike_angle_deg) {
                 (Some(a), Some(c)) if same_stance => {
                     self.strike.push(c - a);
@@ -164,6 +208,32 @@ impl Agreement {
             quantile(&self.turning, 0.95),
             self.rotation_one_sided,
             self.rotation_lost,
+        );
+    }
+
+    fn print_dynamics(&self, what: &str) {
+        eprintln!(
+            "DYNAMICS {what}: same events {} pairs: |Δ| of peak force (BW) and COM oscillation max {:.4} %; \
+             same stance {} pairs: running power per kg Δ median {:+.2} %, |Δ| p95 {:.2} %",
+            self.dynamics_same_events.len(),
+            100.0 * quantile(&self.dynamics_same_events, 1.0),
+            self.power_rel.len(),
+            100.0 * {
+                let mut v = self.power_rel.clone();
+                v.sort_by(f64::total_cmp);
+                v.get(v.len() / 2).copied().unwrap_or(f64::NAN)
+            },
+            100.0 * quantile(&self.power_rel, 0.95),
+        );
+        eprintln!(
+            "LANDING FORCE {what} (eq. 47, {} kg): same D_o sample {} pairs |Δ| median {:.0} N p95 {:.0} N; one sample apart {} pairs |Δ| median {:.0} N p95 {:.0} N",
+            common::stream::MASS_KG,
+            self.landing_same.len(),
+            quantile(&self.landing_same, 0.5),
+            quantile(&self.landing_same, 0.95),
+            self.landing_one_off.len(),
+            quantile(&self.landing_one_off, 0.5),
+            quantile(&self.landing_one_off, 0.95),
         );
     }
 
@@ -289,6 +359,13 @@ fn stream_agrees_with_batch_on_the_shared_recordings() {
     gaitmap.print("gaitmap both feet");
     walking.print_rotation("pyshoe walking/jogging (with reference)");
     gaitmap.print_rotation("gaitmap both feet");
+    walking.print_dynamics("pyshoe walking/jogging (with reference)");
+    // The same events give the same running dynamics (one function, the
+    // batch's, reads them): within 1 % (issue 19).
+    assert!(
+        walking.dynamics_same_events.is_empty()
+            || quantile(&walking.dynamics_same_events, 1.0) < 0.01
+    );
     let rms = |v: &[f64]| (v.iter().map(|x| x * x).sum::<f64>() / v.len() as f64).sqrt();
     eprintln!(
         "ACCURACY pyshoe stride length vs VICON (strides both methods read): RMSE batch {:.3} m, stream {:.3} m; bias batch {:+.3} m, stream {:+.3} m; median |error| batch {:.3} m, stream {:.3} m (n {})",
@@ -391,6 +468,9 @@ fn stream_agrees_with_batch_on_the_simulator() {
     }
     agreement.print("simulator");
     agreement.print_rotation("simulator");
+    agreement.print_dynamics("simulator");
+    assert!(!agreement.dynamics_same_events.is_empty());
+    assert!(quantile(&agreement.dynamics_same_events, 1.0) < 0.01);
     // Same strides (equal counts), every batch stride paired.
     assert_eq!(agreement.max_count_diff(), 0, "{:?}", agreement.count_diffs);
     assert_eq!(agreement.paired, agreement.batch_strides);

@@ -113,16 +113,42 @@ pub fn main_metrics(strides: &[StrideMetrics]) -> Vec<MetricOf> {
         ("stride time", "s", |s| Some(s.stride_time_s)),
         ("stance time", "s", |s| s.stance_time_s),
         ("swing time", "s", |s| s.swing_time_s),
-        ("vertical oscillation", "m", |s| {
+        ("foot vertical oscillation, eq. 44", "m", |s| {
             Some(s.vertical_oscillation_m)
         }),
         ("mean speed (L/T)", "m/s", |s| Some(s.mean_speed_m_s)),
     ];
     if strides.iter().any(|s| s.landing_force_n.is_some()) {
-        m.push(("landing force", "N", |s| s.landing_force_n));
-        m.push(("power", "W", |s| s.power_w));
+        m.push(("foot inertial force at landing, eq. 47", "N", |s| {
+            s.landing_force_n
+        }));
+        m.push(("foot power, eq. 51", "W", |s| s.power_w));
     }
     m
+}
+
+/// The running dynamics (docs/metrics.md), those with a value in some stride.
+pub fn dynamics_metrics(strides: &[StrideMetrics]) -> Vec<MetricOf> {
+    let all: [MetricOf; 7] = [
+        ("peak vertical force, spring–mass (Morin 2005)", "BW", |s| {
+            s.peak_vertical_force_bw
+        }),
+        ("COM vertical oscillation, spring–mass", "m", |s| {
+            s.com_vertical_oscillation_m
+        }),
+        ("vertical stiffness, spring–mass", "kN/m", |s| {
+            s.vertical_stiffness_kn_m
+        }),
+        ("leg stiffness, spring–mass", "kN/m", |s| s.leg_stiffness_kn_m),
+        ("running power, 1 W/kg per m/s × Minetti grade", "W/kg", |s| {
+            s.running_power_w_kg
+        }),
+        ("impact peak", "g", |s| s.impact_peak_g),
+        ("braking peak", "g", |s| s.braking_peak_g),
+    ];
+    all.into_iter()
+        .filter(|(_, _, f)| strides.iter().any(|s| f(s).is_some()))
+        .collect()
 }
 
 /// Most strides whose trend points are drawn as dots too.
@@ -130,7 +156,12 @@ const TREND_DOTS_MAX: usize = 80;
 
 /// Each main metric against the stride's start time.
 pub fn trends_svg(strides: &[StrideMetrics]) -> anyhow::Result<String> {
-    let panels: Vec<Panel> = main_metrics(strides)
+    trends_of_svg(strides, main_metrics(strides))
+}
+
+/// Each metric of `metrics` against the stride's start time.
+pub fn trends_of_svg(strides: &[StrideMetrics], metrics: Vec<MetricOf>) -> anyhow::Result<String> {
+    let panels: Vec<Panel> = metrics
         .into_iter()
         .map(|(name, unit, f)| {
             let mut p = Panel::new(format!("{name} ({unit})"), "stride start (s)", unit);

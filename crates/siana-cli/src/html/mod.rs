@@ -92,6 +92,14 @@ fn summary_rows(r: &Report<'_>) -> Vec<Vec<String>> {
     }
     rows.push(vec!["step count".into(), s.step_count.to_string()]);
     rows.push(vec!["stride count".into(), s.stride_count.to_string()]);
+    for (name, v, digits, unit) in output::dynamics_summary(s) {
+        if v.is_some() {
+            rows.push(vec![
+                format!("{name} (running dynamics)"),
+                with_unit(v, digits, unit),
+            ]);
+        }
+    }
     rows
 }
 
@@ -257,10 +265,11 @@ pub fn render(
         ("strides", s.stride_count.to_string()),
         ("distance", format!("{} m", fixed(s.distance_m, 1))),
         ("stride length", with_unit(s.mean_stride_length_m, 2, "m")),
+        // The summary's own cadence (120 / T_Tr per stride, averaged), as
+        // stdout and the JSON give it.
         (
             "cadence",
-            s.mean_step_time_s
-                .map_or("—".into(), |t| format!("{} /min", fixed(60.0 / t, 0))),
+            with_unit(s.mean_cadence_steps_min, 1, "steps/min"),
         ),
         ("mean speed", with_unit(s.mean_mean_speed_m_s, 2, "m/s")),
     ] {
@@ -356,6 +365,15 @@ pub fn render(
             &figures::distributions_svg(&a.strides)?,
             "Distributions over the strides (Sturges bins).",
         );
+        let dynamics = figures::dynamics_metrics(&a.strides);
+        if !dynamics.is_empty() {
+            o.push_str("<h3>Running dynamics</h3>");
+            figure(
+                &mut o,
+                &figures::trends_of_svg(&a.strides, dynamics)?,
+                "Running dynamics per stride (docs/metrics.md): the spring–mass model of Morin et al. 2005 from contact and flight times; running power 1 W/kg per m/s scaled by Minetti et al. 2002's grade factor; the foot's impact and braking peaks from the accelerometer.",
+            );
+        }
     }
     o.push_str("</section>\n");
 

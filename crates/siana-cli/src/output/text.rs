@@ -50,17 +50,17 @@ impl Exporter for Text {
             .into_iter()
             .map(|(name, v, digits, unit)| (name, opt(v, digits, unit)))
             .chain(counts);
-        writeln!(o, "{:<38} value", "metric (mean/stride; eq.: the thesis's)")?;
+        writeln!(o, "{:<38} value", "metric (mean/stride; eq.: thesis SPEC)")?;
         for (name, value) in rows {
             writeln!(o, "{name:<38} {value}")?;
         }
         writeln!(
             o,
-            "{:<22} {}",
+            "{:<38} {}",
             "mean speed (L/T)",
             opt(s.mean_mean_speed_m_s, 3, "m/s")
         )?;
-        writeln!(o, "{:<22} {}", "complete strides", a.strides.len())?;
+        writeln!(o, "{:<38} {}", "complete strides", a.strides.len())?;
         let pct = |v: Option<f64>| opt(v, 1, "%");
         let running: [(&str, String); 10] = [
             ("cadence", opt(s.mean_cadence_steps_min, 1, "steps/min")),
@@ -103,7 +103,7 @@ impl Exporter for Text {
             ),
         ];
         for (name, value) in running {
-            writeln!(o, "{name:<22} {}", value.trim_end())?;
+            writeln!(o, "{name:<38} {}", value.trim_end())?;
         }
         writeln!(
             o,
@@ -133,7 +133,7 @@ impl Exporter for Text {
             ("impact/braking peak", format!("{} / {}", line(9), line(10))),
         ];
         for (name, value) in dynamics {
-            writeln!(o, "{name:<22} {value}")?;
+            writeln!(o, "{name:<38} {value}")?;
         }
         for n in notes(r) {
             writeln!(o, "note: {n}")?;

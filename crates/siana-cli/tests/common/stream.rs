@@ -21,9 +21,14 @@ pub fn local_frame(fs: f64) -> SensorFrameSettings {
     }
 }
 
+/// The runner's mass both sides are given, kg.
+pub const MASS_KG: f64 = 70.0;
+
 /// The streamed strides (as f32 samples, the device's way) and the summary.
 pub fn stream(series: &ImuSeries) -> (Vec<StreamStride>, Summary) {
-    let settings = StreamSettings::new(local_frame(series.sample_rate_hz));
+    let mut settings = StreamSettings::new(local_frame(series.sample_rate_hz));
+    // A mass, so that the kinetic metrics are compared too.
+    settings.metrics.mass_kg = Some(MASS_KG);
     let mut s: StreamAnalyzer = StreamAnalyzer::new(&settings).unwrap();
     let mut out = Vec::new();
     for (a, w) in series.acc_m_s2.iter().zip(&series.gyr_rad_s) {
@@ -48,6 +53,7 @@ pub fn batch_default(series: &ImuSeries) -> Option<Analysis> {
 /// Limits). The agreement tests compare the stream with this.
 pub fn batch(series: &ImuSeries) -> Option<Analysis> {
     let mut settings = PipelineSettings::for_method(Method::GyroZupt);
+    settings.metrics.mass_kg = Some(MASS_KG);
     if let EventDetector::Cycle(e) = &mut settings.events {
         e.step_min_length_m = f64::INFINITY;
     }

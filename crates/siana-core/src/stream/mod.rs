@@ -231,7 +231,10 @@ struct Ready {
 struct RunningSummary {
     strides: u64,
     distance_m: f64,
-    sums: [(f64, u32); MEANS],
+    /// Σ and count of each of [`fields`] (apart: a `(f64, u32)` pair pads
+    /// to 16 bytes, these take 12).
+    sums: [f64; MEANS],
+    counts: [u32; MEANS],
     strikes: [usize; 3],
     turning_deg: Option<f64>,
     /// Stride time, stride length, ground contact time.
@@ -268,10 +271,10 @@ impl RunningSummary {
     fn add(&mut self, m: &StrideMetrics) {
         self.strides += 1;
         self.distance_m += m.stride_length_m;
-        for (s, v) in self.sums.iter_mut().zip(fields(m)) {
+        for ((s, n), v) in self.sums.iter_mut().zip(&mut self.counts).zip(fields(m)) {
             if let Some(v) = v {
-                s.0 += v;
-                s.1 += 1;
+                *s += v;
+                *n += 1;
             }
         }
         match m.strike_type {
@@ -287,10 +290,13 @@ impl RunningSummary {
         self.spread[1].add(Some(m.stride_length_m));
         self.spread[2].add(m.ground_contact_time_s);
     }
-    fn summary(&self, right: u64, left: u64, duration_s: f64) -> Summary {
+    fn summary(&self, right: u64, left: u64, duration_s: f64, mass_kg: Option<f64>) -> Summary {
         let m: [Option<f64>; MEANS] = core::array::from_fn(|i| {
-            (self.sums[i].1 > 0).then(|| self.sums[i].0 / f64::from(self.sums[i].1))
+            (self.counts[i] > 0).then(|| self.sums[i] / f64::from(self.counts[i]))
         });
+        // The mass is one for every stride: the means in N and W are the
+        // mass times the means per body weight and per kg (no sums kept).
+        let times = |k: f64, v: Option<f64>| mass_kg.zip(v).map(|(kg, v)| kg * k * v);
         Summary {
             stride_count: right as usize,
             step_count: (right + left) as usize,
@@ -325,22 +331,23 @@ impl RunningSummary {
             stride_length_cv_pct: self.spread[1].cv_pct(),
             ground_contact_time_cv_pct: self.spread[2].cv_pct(),
             mean_grade_pct: m[21],
-            mean_peak_vertical_force_n: m[22],
-            mean_peak_vertical_force_bw: m[23],
-            mean_com_vertical_oscillation_m: m[24],
-            mean_vertical_ratio_pct: m[25],
-            mean_vertical_stiffness_kn_m: m[26],
-            mean_leg_stiffness_kn_m: m[27],
-            mean_running_power_w: m[28],
-            mean_running_power_w_kg: m[29],
-            mean_impact_peak_g: m[30],
-            mean_braking_peak_g: m[31],
+            mean_peak_vertical_force_n: times(STANDARD_GRAVITY_M_S2, m[22]),
+            mean_peak_vertical_force_bw: m[22],
+            mean_com_vertical_oscillation_m: m[23],
+            mean_vertical_ratio_pct: m[24],
+            mean_vertical_stiffness_kn_m: m[25],
+            mean_leg_stiffness_kn_m: m[26],
+            mean_running_power_w: times(1.0, m[27]),
+            mean_running_power_w_kg: m[27],
+            // The stream keeps no raw acceleration (docs/streaming.md).
+            mean_impact_peak_g: None,
+            mean_braking_peak_g: None,
         }
     }
 }
 
 /// How many per-stride values the summary averages.
-const MEANS: usize = 32;
+const MEANS: usize = 28;
 
 fn fields(m: &StrideMetrics) -> [Option<f64>; MEANS] {
     [
@@ -366,16 +373,12 @@ fn fields(m: &StrideMetrics) -> [Option<f64>; MEANS] {
         m.max_foot_clearance_m,
         m.step_time_asymmetry_pct,
         m.grade_pct,
-        m.peak_vertical_force_n,
         m.peak_vertical_force_bw,
         m.com_vertical_oscillation_m,
         m.vertical_ratio_pct,
         m.vertical_stiffness_kn_m,
         m.leg_stiffness_kn_m,
-        m.running_power_w,
         m.running_power_w_kg,
-        m.impact_peak_g,
-        m.braking_peak_g,
     ]
 }
 
@@ -928,6 +931,7 @@ impl<const N: usize> StreamAnalyzer<N> {
             self.cycles.right_landings,
             self.cycles.left_landings,
             self.pushed as f64 / self.fs,
+            self.settings.metrics.mass_kg,
         )
     }
 

@@ -104,8 +104,7 @@ pub fn simulator_check(
     };
     let a = analyze(&rec.series, &p, None, None, &mut ())
         .map_err(|e| SimError::setting("analysis", format!("the analysis of the simulation failed: {e}")))?;
-    // The simulator runs on the level (no grade setting yet).
-    let grade = 0.0;
+    let grade = settings.grade;
     let truth = true_dynamics(&rec.truth, grade);
     let pairs: Vec<(&StrideMetrics, &TrueDynamics)> = a
         .strides
@@ -140,18 +139,27 @@ pub fn simulator_check(
 }
 
 /// The runs of the accuracy report's simulator section: 70 kg at 2.5, 3.5
-/// and 4.5 m/s on the level, and 3.5 m/s with asymmetric steps (the right
-/// step 47 % of the stride, a symmetry index of −12 %), where the
-/// same-foot flight `T/2 − t_c` is off by the asymmetry.
+/// and 4.5 m/s on the level, 3.5 m/s at ±5 % grade (the grade path of the
+/// running power), and 3.5 m/s with asymmetric steps (the right step 47 %
+/// of the stride, a symmetry index of −12 %), where the same-foot flight
+/// `T/2 − t_c` is off by the asymmetry.
 pub fn report_runs() -> Vec<SimulationSettings> {
-    let run = |speed_m_s: f64, step_fraction: f64| SimulationSettings {
+    let run = |speed_m_s: f64, grade: f64, step_fraction: f64| SimulationSettings {
         speed_m_s,
         strides: 30,
         mass_kg: 70.0,
+        grade,
         step_fraction,
         ..SimulationSettings::default()
     };
-    vec![run(2.5, 0.5), run(3.5, 0.5), run(4.5, 0.5), run(3.5, 0.47)]
+    vec![
+        run(2.5, 0.0, 0.5),
+        run(3.5, 0.0, 0.5),
+        run(4.5, 0.0, 0.5),
+        run(3.5, 0.05, 0.5),
+        run(3.5, -0.05, 0.5),
+        run(3.5, 0.0, 0.47),
+    ]
 }
 
 fn source_name(s: FlightSource) -> &'static str {
@@ -201,7 +209,7 @@ pub fn simulator_section() -> Result<String, SimError> {
                 cell(&c.vertical_stiffness, c.mass_kg / 1e3, 1),
                 cell(&c.power_w_kg, 1.0, 2),
             ));
-            if source == FlightSource::default() && run.step_fraction == 0.5 {
+            if source == FlightSource::default() && run.step_fraction == 0.5 && run.grade == 0.0 {
                 summaries.push(c);
             }
         }

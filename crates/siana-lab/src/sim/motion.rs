@@ -323,7 +323,7 @@ impl Motion {
             } else {
                 (strides[i - 1].length_m, strides[i - 1].turn_rad)
             };
-            heel += heading_dir(heading + 0.5 * turn) * length;
+            heel += heading_dir(heading + 0.5 * turn) * length + Vec3::Z * (s.grade * length);
             heading += turn;
             let landing = tp.landing_knots(t, st.stride_time_s);
             let t_ff = t + landing.foot_flat_s;
@@ -348,7 +348,8 @@ impl Motion {
         }
         // The landing that closes the last stride, then standing.
         let tp = &last.template;
-        heel += heading_dir(heading + 0.5 * last.turn_rad) * last.length_m;
+        heel += heading_dir(heading + 0.5 * last.turn_rad) * last.length_m
+            + Vec3::Z * (s.grade * last.length_m);
         heading += last.turn_rad;
         let landing = tp.landing_knots(plan.final_ic_s, last.stride_time_s);
         let t_ff = plan.final_ic_s + landing.foot_flat_s;
@@ -443,10 +444,11 @@ fn landing_contact(
 }
 
 fn build_swings(m: &Motion, plan: &Plan) -> Vec<Swing> {
-    let z_flat = m.foot.sensor_m.z();
     (0..m.contacts.len() - 1)
         .map(|k| {
             let (c0, c1) = (&m.contacts[k], &m.contacts[k + 1]);
+            // Clearance above the higher of the two stances (on a grade).
+            let z_flat = m.foot.sensor_m.z() + c0.heel.z().max(c1.heel.z());
             let (t0, t1) = (c0.t_to, c1.t_ic);
             let (f0, f1) = (
                 m.contact_pose(c0, Jet::time(t0)).0,

@@ -129,6 +129,13 @@ pub struct SimulationSettings {
     pub step_fraction: f64,
     /// Scale of the landing vibrations (right and left), 1 = typical, 0 = none.
     pub impact_scale: f64,
+    /// Grade of the ground, rise over run (0.05: 5 % uphill, −0.05
+    /// downhill): each contact is `grade × the distance travelled` higher
+    /// than the previous one. The foot stays level in stance (a terraced
+    /// slope: at 5 % the ground's tilt, 2.9°, is within the landing's own
+    /// pitch), so only the heights of the contacts change.
+    #[serde(default)]
+    pub grade: f64,
     pub mounting: Mounting,
     pub foot: FootGeometry,
     pub errors: SensorErrors,
@@ -152,6 +159,7 @@ impl Default for SimulationSettings {
             ramp_strides: 2,
             step_fraction: 0.5,
             impact_scale: 1.0,
+            grade: 0.0,
             mounting: Mounting::default(),
             foot: FootGeometry::default(),
             errors: SensorErrors::default(),
@@ -224,6 +232,8 @@ impl SimulationSettings {
         range("final_rest_s", self.final_rest_s, 0.0, 3600.0)?;
         range("variability", self.variability, 0.0, 0.1)?;
         range("impact_scale", self.impact_scale, 0.0, 5.0)?;
+        // Minetti et al. 2002's running measurements span ±45 %.
+        range("grade", self.grade, -0.45, 0.45)?;
         for turn in &self.turns {
             range("turns", turn.angle_deg, -3600.0, 3600.0)?;
             if turn.strides == 0 || turn.first_stride + turn.strides > self.strides {
