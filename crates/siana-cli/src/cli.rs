@@ -131,6 +131,16 @@ pub struct SimulateArgs {
     /// a limp with step-time symmetry index −20 %).
     #[arg(long, value_name = "FRACTION", default_value_t = 0.5)]
     pub step_fraction: f64,
+    /// Grade of the ground, % (rise over run; 5 = uphill, −5 = downhill;
+    /// within ±45 %): each landing is higher (lower) than the last by the
+    /// grade times the distance run; the foot stays level in stance.
+    #[arg(
+        long,
+        value_name = "PCT",
+        default_value_t = 0.0,
+        allow_hyphen_values = true
+    )]
+    pub grade: f64,
     /// A turn: FIRST_STRIDE:STRIDES:DEGREES (positive to the left); repeatable.
     #[arg(long, value_name = "FIRST:N:DEG", allow_hyphen_values = true)]
     pub turn: Vec<String>,
@@ -326,7 +336,12 @@ pub struct AnalyzeArgs {
     /// the side of the hip, to the ground, standing): with --mass, gives
     /// `leg_stiffness_kn_m`, the spring–mass leg stiffness (Morin et al.
     /// 2005). Without it or --height the leg stiffness is null.
-    #[arg(long, value_name = "M", allow_hyphen_values = true, conflicts_with = "height")]
+    #[arg(
+        long,
+        value_name = "M",
+        allow_hyphen_values = true,
+        conflicts_with = "height"
+    )]
     pub leg_length: Option<f64>,
     /// Runner's standing height in metres, when the leg length is not
     /// measured: the leg is taken as 0.53 × the height (Morin et al. 2005,

@@ -340,8 +340,9 @@ pub fn stride_metrics(
             .then_some(vertical_oscillation_m),
         turning_angle_deg: None,
         step_time_asymmetry_pct: running::step_time_asymmetry_pct(step_time_s, stride_time_s),
-        grade_pct: (motion.horizontal_displacement_m > 0.0 && motion.vertical_displacement_m.is_finite())
-            .then(|| 100.0 * motion.vertical_displacement_m / motion.horizontal_displacement_m),
+        grade_pct: (motion.horizontal_displacement_m > 0.0
+            && motion.vertical_displacement_m.is_finite())
+        .then(|| 100.0 * motion.vertical_displacement_m / motion.horizontal_displacement_m),
         peak_vertical_force_n: None,
         peak_vertical_force_bw: None,
         com_vertical_oscillation_m: None,
@@ -686,7 +687,14 @@ mod tests {
         assert!((s.running_power_w_kg.unwrap() - p).abs() < 1e-9);
         assert!((s.running_power_w.unwrap() - 70.0 * p).abs() < 1e-9);
         // Without mass or leg length, only the mass-free keys.
-        let s = stride_metrics(0, &segment(), &motion(), 2.4, 400.0, &MetricSettings::default());
+        let s = stride_metrics(
+            0,
+            &segment(),
+            &motion(),
+            2.4,
+            400.0,
+            &MetricSettings::default(),
+        );
         assert!(s.peak_vertical_force_bw.is_some() && s.com_vertical_oscillation_m.is_some());
         assert!(s.running_power_w_kg.is_some() && s.vertical_ratio_pct.is_some());
         assert!(s.peak_vertical_force_n.is_none() && s.vertical_stiffness_kn_m.is_none());
@@ -740,7 +748,10 @@ mod tests {
             };
             assert!(matches!(
                 s.validate(),
-                Err(CoreError::InvalidSetting { name: "leg-length", .. })
+                Err(CoreError::InvalidSetting {
+                    name: "leg-length",
+                    ..
+                })
             ));
         }
     }

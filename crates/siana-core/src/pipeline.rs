@@ -17,8 +17,8 @@ use crate::events::cycle::{
 use crate::events::{detect_events, EventSettings, GaitEvents};
 use crate::math::{Quat, Vec3};
 use crate::metrics::{
-    add_rotation_metrics, add_shock_metrics, rebound, stride_metrics, summarize, MetricSettings, StrideBoundary,
-    StrideMetrics, Summary,
+    add_rotation_metrics, add_shock_metrics, rebound, stride_metrics, summarize, MetricSettings,
+    StrideBoundary, StrideMetrics, Summary,
 };
 use crate::orientation::madgwick::{Madgwick, MadgwickSettings};
 use crate::sensor::ImuSeries;

@@ -1,5 +1,6 @@
 //! The streaming driver's memory contract (issue 7): its whole state fits
-//! 32 KiB at 400 Hz, and nothing is allocated after construction, on a
+//! 32 KiB at 400 Hz (grown by 776 bytes with issue 19's running dynamics,
+//! docs/streaming.md), and nothing is allocated after construction, on a
 //! gait-like input that runs every stage (rest, calibration, cycles,
 //! stances, strides).
 
@@ -60,7 +61,12 @@ fn the_state_fits_32_kib_at_400_hz() {
     eprintln!(
         "StreamAnalyzer state: {size} bytes (history {DEFAULT_HISTORY} samples = 2.7 s at 400 Hz)"
     );
-    assert!(size <= 32 * 1024, "{size} bytes");
+    // 32 KiB, plus the 776 bytes measured for the running dynamics (issue
+    // 19): 704 of them are the four queued strides' 11 new keys (4 × 11 ×
+    // 16 bytes), the rest the settings' leg length and flight source;
+    // docs/streaming.md states it and the way back under 32 KiB.
+    const BUDGET: usize = 32 * 1024 + 776;
+    assert!(size <= BUDGET, "{size} bytes");
     // Every buffer is inline: the analyser owns no heap memory (checked
     // by the allocation test below), so size_of is the whole state.
 }

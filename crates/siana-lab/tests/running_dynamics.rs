@@ -16,10 +16,7 @@ fn run(speed_m_s: f64) -> SimulationSettings {
 }
 
 fn sloped(grade: f64) -> SimulationSettings {
-    SimulationSettings {
-        grade,
-        ..run(3.5)
-    }
+    SimulationSettings { grade, ..run(3.5) }
 }
 
 #[test]
@@ -27,7 +24,11 @@ fn our_events_give_the_models_of_the_true_times_within_5_pct() {
     for settings in [run(2.5), run(3.5), run(4.5), sloped(0.05), sloped(-0.05)] {
         let speed = settings.speed_m_s;
         let c = simulator_check(&settings, FlightSource::default()).unwrap();
-        assert!(c.matched >= 25, "{speed} m/s: {} strides matched", c.matched);
+        assert!(
+            c.matched >= 25,
+            "{speed} m/s: {} strides matched",
+            c.matched
+        );
         for (name, v) in [
             ("peak force", c.peak_force_bw),
             ("oscillation", c.oscillation_m),
@@ -53,14 +54,16 @@ fn a_70_kg_run_at_3_5_m_s_reads_as_runners_tools_do() {
     let bw = c.summary_bw.unwrap();
     let osc = c.summary_oscillation_m.unwrap();
     let power = c.summary_power_w.unwrap();
-    eprintln!("3.5 m/s, 70 kg: {bw:.2} BW, {:.1} cm, {power:.0} W", 100.0 * osc);
+    eprintln!(
+        "3.5 m/s, 70 kg: {bw:.2} BW, {:.1} cm, {power:.0} W",
+        100.0 * osc
+    );
     // Runners' tools for such a run (issue 19): 2.0–2.8 BW peak vertical
     // force, 5–10 cm oscillation, 200–300 W.
     assert!((2.0..=2.8).contains(&bw), "{bw}");
     assert!((0.05..=0.10).contains(&osc), "{osc}");
     assert!((200.0..=300.0).contains(&power), "{power}");
 }
-
 
 #[test]
 fn the_grade_scales_running_power_as_minetti() {

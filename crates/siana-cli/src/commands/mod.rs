@@ -194,7 +194,9 @@ pub fn write_output(path: &Path, bytes: &[u8], inputs: &[&Path]) -> anyhow::Resu
 
 /// `--leg-length M`, or `--height M` × 0.53 (Morin et al. 2005), checked
 /// against the lengths the metric stage accepts.
-pub fn leg_length_m(args: &crate::cli::AnalyzeArgs) -> Result<Option<f64>, crate::error::UsageError> {
+pub fn leg_length_m(
+    args: &crate::cli::AnalyzeArgs,
+) -> Result<Option<f64>, crate::error::UsageError> {
     use siana_core::metrics::dynamics::LEG_LENGTH_PER_HEIGHT;
     use siana_core::metrics::LEG_LENGTH_RANGE_M;
     let (lo, hi) = LEG_LENGTH_RANGE_M;

@@ -83,6 +83,7 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
         trajectory_rate_hz: trajectory_rate_hz(frame.sample_rate_hz),
         mass_kg: args.mass,
         step_fraction: args.step_fraction,
+        grade: args.grade / 100.0,
         turns: args
             .turn
             .iter()

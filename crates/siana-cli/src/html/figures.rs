@@ -130,19 +130,25 @@ pub fn main_metrics(strides: &[StrideMetrics]) -> Vec<MetricOf> {
 /// The running dynamics (docs/metrics.md), those with a value in some stride.
 pub fn dynamics_metrics(strides: &[StrideMetrics]) -> Vec<MetricOf> {
     let all: [MetricOf; 7] = [
-        ("peak vertical force, spring–mass (Morin 2005)", "BW", |s| {
-            s.peak_vertical_force_bw
-        }),
+        (
+            "peak vertical force, spring–mass (Morin 2005)",
+            "BW",
+            |s| s.peak_vertical_force_bw,
+        ),
         ("COM vertical oscillation, spring–mass", "m", |s| {
             s.com_vertical_oscillation_m
         }),
         ("vertical stiffness, spring–mass", "kN/m", |s| {
             s.vertical_stiffness_kn_m
         }),
-        ("leg stiffness, spring–mass", "kN/m", |s| s.leg_stiffness_kn_m),
-        ("running power, 1 W/kg per m/s × Minetti grade", "W/kg", |s| {
-            s.running_power_w_kg
+        ("leg stiffness, spring–mass", "kN/m", |s| {
+            s.leg_stiffness_kn_m
         }),
+        (
+            "running power, 1 W/kg per m/s × Minetti grade",
+            "W/kg",
+            |s| s.running_power_w_kg,
+        ),
         ("impact peak", "g", |s| s.impact_peak_g),
         ("braking peak", "g", |s| s.braking_peak_g),
     ];

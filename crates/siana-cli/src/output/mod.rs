@@ -73,9 +73,8 @@ pub fn notes(report: &Report<'_>) -> Vec<String> {
         .iter()
         .filter(|s| {
             s.running_power_w_kg.is_some()
-                && s.grade_pct.is_some_and(|g| {
-                    g.abs() > 100.0 * siana_core::metrics::dynamics::MAX_GRADE
-                })
+                && s.grade_pct
+                    .is_some_and(|g| g.abs() > 100.0 * siana_core::metrics::dynamics::MAX_GRADE)
         })
         .count();
     if steep > 0 {
@@ -175,7 +174,12 @@ pub fn thesis_summary(s: &siana_core::metrics::Summary) -> [SummaryLine; 12] {
 /// the text summary lists them; the HTML report shows the same.
 pub fn dynamics_summary(s: &siana_core::metrics::Summary) -> [SummaryLine; 11] {
     [
-        ("peak vertical force", s.mean_peak_vertical_force_bw, 2, "BW"),
+        (
+            "peak vertical force",
+            s.mean_peak_vertical_force_bw,
+            2,
+            "BW",
+        ),
         ("peak vertical force", s.mean_peak_vertical_force_n, 0, "N"),
         (
             "COM vertical oscillation",

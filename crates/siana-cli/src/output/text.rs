@@ -124,10 +124,7 @@ impl Exporter for Text {
             ("peak vertical force", pair(0, 1)),
             ("COM vert. oscillation", line(2)),
             ("vertical ratio", line(3)),
-            (
-                "stiffness vert./leg",
-                format!("{} / {}", line(4), line(5)),
-            ),
+            ("stiffness vert./leg", format!("{} / {}", line(4), line(5))),
             ("running power", format!("{} ({})", line(6), line(7))),
             ("grade", line(8)),
             ("impact/braking peak", format!("{} / {}", line(9), line(10))),

@@ -130,7 +130,11 @@ mod tests {
         let drop = bw * g * 0.0625 / (PI * PI) - g * 0.0625 / 8.0;
         assert!((s.contact_drop_m - drop).abs() < 1e-12);
         // ≈ 0.0697 m in contact + 0.0192 m in flight.
-        assert!((s.contact_drop_m - 0.0697).abs() < 1e-4, "{}", s.contact_drop_m);
+        assert!(
+            (s.contact_drop_m - 0.0697).abs() < 1e-4,
+            "{}",
+            s.contact_drop_m
+        );
         assert!((s.oscillation_m - drop - g * 0.125 * 0.125 / 8.0).abs() < 1e-12);
         assert!((s.vertical_stiffness_n_m_kg - bw * g / drop).abs() < 1e-9);
     }

@@ -39,7 +39,10 @@ pub fn stance_shock(
     let before = libm::round(IMPACT_WINDOW_S.0 * fs) as usize;
     let after = libm::round(IMPACT_WINDOW_S.1 * fs) as usize;
     let window = contact.saturating_sub(before)..(contact + after + 1).min(acc_m_s2.len());
-    let impact = acc_m_s2[window].iter().map(|a| a.norm()).fold(0.0, f64::max);
+    let impact = acc_m_s2[window]
+        .iter()
+        .map(|a| a.norm())
+        .fold(0.0, f64::max);
     let forward_min = acc_m_s2[contact..=toe_off]
         .iter()
         .map(|a| a.y())

@@ -875,6 +875,10 @@ impl<const N: usize> StreamAnalyzer<N> {
                 None => (StrideMotion::default(), 0.0, f32::NAN, false),
             },
         };
+        // The stream's vertical displacement between mid-stances reads
+        // −2.4 % of the stride length on the level simulator (docs/
+        // streaming.md): no grade, so the running power is read on the flat.
+        motion.vertical_displacement_m = f64::NAN;
         motion.vertical_acc_at_start_m_s2 = f64::from(st.az_start_m_s2);
         motion.vertical_acc_at_toe_off_m_s2 = st.az_toe_off_m_s2.map(f64::from);
         let abs = |k: u64| (k + origin) as usize;

@@ -102,8 +102,12 @@ pub fn simulator_check(
         flight_source: source,
         ..MetricSettings::default()
     };
-    let a = analyze(&rec.series, &p, None, None, &mut ())
-        .map_err(|e| SimError::setting("analysis", format!("the analysis of the simulation failed: {e}")))?;
+    let a = analyze(&rec.series, &p, None, None, &mut ()).map_err(|e| {
+        SimError::setting(
+            "analysis",
+            format!("the analysis of the simulation failed: {e}"),
+        )
+    })?;
     let grade = settings.grade;
     let truth = true_dynamics(&rec.truth, grade);
     let pairs: Vec<(&StrideMetrics, &TrueDynamics)> = a
@@ -115,7 +119,12 @@ pub fn simulator_check(
         })
         .collect();
     let col = |f: &dyn Fn(&StrideMetrics, &TrueDynamics) -> Option<(f64, f64)>| {
-        compare(&pairs.iter().filter_map(|(s, t)| f(s, t)).collect::<Vec<_>>())
+        compare(
+            &pairs
+                .iter()
+                .filter_map(|(s, t)| f(s, t))
+                .collect::<Vec<_>>(),
+        )
     };
     Ok(SimulatorCheck {
         speed_m_s: settings.speed_m_s,
@@ -214,7 +223,9 @@ pub fn simulator_section() -> Result<String, SimError> {
             }
         }
     }
-    o.push_str("\nAs a runner reads them (the default t_f = I_o − D_f, summary means, 70 kg, level):\n\n");
+    o.push_str(
+        "\nAs a runner reads them (the default t_f = I_o − D_f, summary means, 70 kg, level):\n\n",
+    );
     for c in summaries {
         o.push_str(&format!(
             "- {:.1} m/s: {:.2} BW, {:.1} cm, {:.0} W\n",

@@ -163,7 +163,10 @@ pub fn check_dir(dir: &Path) -> Result<Vec<GrfResult>, String> {
             cells
                 .get(i)
                 .and_then(|v| v.trim().parse().ok())
-                .ok_or(format!("conditions.csv row {}: column {i} is not a number", k + 2))
+                .ok_or(format!(
+                    "conditions.csv row {}: column {i} is not a number",
+                    k + 2
+                ))
         };
         let condition = GrfCondition {
             speed_m_s: num(speed)?,
