@@ -15,9 +15,11 @@
 
 pub mod analysis;
 pub mod detection;
+pub mod dynamics;
 pub mod error;
 pub mod evaluate;
 pub mod fmt;
+pub mod grf;
 pub mod lever;
 pub mod matching;
 pub mod metric;

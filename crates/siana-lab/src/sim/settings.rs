@@ -138,6 +138,13 @@ pub struct SimulationSettings {
     /// landing (`None`: laced tight, the default).
     #[serde(default)]
     pub strap: Option<StrapWobble>,
+    /// Grade of the ground, rise over run (0.05: 5 % uphill, −0.05
+    /// downhill): each contact is `grade × the distance travelled` higher
+    /// than the previous one. The foot stays level in stance (a terraced
+    /// slope: at 5 % the ground's tilt, 2.9°, is within the landing's own
+    /// pitch), so only the heights of the contacts change.
+    #[serde(default)]
+    pub grade: f64,
     pub mounting: Mounting,
     pub foot: FootGeometry,
     pub errors: SensorErrors,
@@ -163,6 +170,7 @@ impl Default for SimulationSettings {
             impact_scale: 1.0,
             vibration_frequency_scale: 1.0,
             strap: None,
+            grade: 0.0,
             mounting: Mounting::default(),
             foot: FootGeometry::default(),
             errors: SensorErrors::default(),
@@ -262,6 +270,8 @@ impl SimulationSettings {
             // Below the burst's own decay the "oscillation" would not be one.
             range("strap.frequency_hz", strap.frequency_hz, 5.0, 200.0)?;
         }
+        // Minetti et al. 2002's running measurements span ±45 %.
+        range("grade", self.grade, -0.45, 0.45)?;
         for turn in &self.turns {
             range("turns", turn.angle_deg, -3600.0, 3600.0)?;
             if turn.strides == 0 || turn.first_stride + turn.strides > self.strides {
