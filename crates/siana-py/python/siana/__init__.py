@@ -16,7 +16,7 @@ Example::
 
 Functions:
 
-- :func:`analyze` — a recording (numpy array, pandas DataFrame or CSV path)
+- :func:`analyze` — a recording (numpy array, pandas DataFrame, CSV or .npy path)
   to a dict: ``summary``, ``strides``, ``events``, ``calibration``, ``input``.
 - :func:`calibrate` — Phase I alone from a standing rest, to reuse with
   ``analyze(..., calibration=)``.
