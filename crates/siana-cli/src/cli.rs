@@ -13,8 +13,9 @@ use crate::input::FrameArgs;
     about = "Gait metrics from one IMU on the instep of the right shoe",
     long_about = "Gait metrics from one 6-DoF IMU (accelerometer + gyroscope) laced on the instep \
 of the right shoe, following the SIANA Motion thesis (2022): in-place calibration from a standing \
-rest, gait events (right landing, right toe-off, left landing), Madgwick orientation, and the 14 \
-metrics per stride and in total.\n\n\
+rest, gait events (right landing, right toe-off, left landing), the foot's orientation and motion \
+(by default an error-state Kalman filter with stance updates and an RTS smoother; the thesis's \
+Madgwick filter with --method seed), and the 14 metrics per stride and in total.\n\n\
 Input is a CSV file with the columns acc_x, acc_y, acc_z, gyr_x, gyr_y, gyr_z (time_s optional, \
 other columns ignored). Start the recording with a few seconds standing still.",
     after_help = "Examples:\n  \
