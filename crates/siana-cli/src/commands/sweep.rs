@@ -55,6 +55,11 @@ pub const FACTORS: [(&str, &[&str]); 9] = [
     ("rest", &["10 s at the start", "none at either end"]),
 ];
 
+/// The first speed level that runs (2.5 m/s; the simulator runs from 2).
+const RUNNING_FROM_LEVEL: usize = 2;
+/// The index of the landing factor, whose levels apply to running only.
+const LANDING: usize = 7;
+
 /// One recording's draw: the level index of each factor.
 #[derive(Debug, Clone, Copy)]
 struct Draw([usize; FACTORS.len()]);
@@ -85,7 +90,13 @@ impl Draw {
                     amplitude_m,
                     frequency_hz,
                 }),
-            landing: Some([LandingStyle::Heel, LandingStyle::MidFoot][landing]),
+            // Walking lands on the heel: the simulator's mid-foot walk
+            // pitches back up 0.1 s before contact (an overshoot of its
+            // key frames, not a gait), so the landing varies when running.
+            landing: Some(match (landing, speed >= RUNNING_FROM_LEVEL) {
+                (1, true) => LandingStyle::MidFoot,
+                _ => LandingStyle::Heel,
+            }),
             mounting: Mounting {
                 pitch_deg: [0.0, -15.0, -30.0][pitch],
                 ..Mounting::default()
@@ -355,7 +366,9 @@ impl Sweep {
 strides from landing to landing against the simulator's truth. Each recording draws every \
 factor's level independently and uniformly, so each row below is marginal over the other \
 factors (`crates/siana-cli/src/commands/sweep.rs`). A failed recording is one the analysis \
-refused; its strides count as missed. D_o spread: the SD across recordings of each \
+refused; its strides count as missed. The landing varies at running speeds only (walking lands \
+on the heel: the simulator's mid-foot walk pitches back up 0.1 s before contact, an overshoot of \
+its key frames), and its rows count running recordings only. D_o spread: the SD across recordings of each \
 recording's median landing offset, at 200 Hz and above; gross: landings more than {GROSS_MS} ms \
 from their recording's median offset, plus missed and extra landings. Forefoot strikes are not \
 simulated yet (the simulator's contact model pivots on the heel first).\n",
@@ -369,7 +382,9 @@ simulated yet (the simulator's contact model pivots on the heel first).\n",
                 "| {factor} | recordings (failed) | strides matched / reference | length bias % | length RMSE % | length median abs. % | recordings over 2 % | D_o spread ms | D_o gross | D_f RMSE ms | I_o RMSE ms |\n|---|---|---|---|---|---|---|---|---|---|---|"
             );
             for (l, level) in levels.iter().enumerate() {
-                let row = LevelRow::of(self.runs.iter().filter(|(d, _)| d.0[f] == l));
+                let row = LevelRow::of(self.runs.iter().filter(|(d, _)| {
+                    d.0[f] == l && (f != LANDING || d.0[0] >= RUNNING_FROM_LEVEL)
+                }));
                 let _ = writeln!(
                     out,
                     "| {level} | {} ({}) | {} / {} | {} | {} | {} | {} | {} | {} | {} | {} |",
