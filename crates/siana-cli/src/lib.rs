@@ -7,6 +7,7 @@
 //! rendered by any of them gives the same bytes.
 
 pub mod atomic;
+pub mod body;
 pub mod calibration_file;
 pub mod error;
 pub mod fast_csv;

@@ -88,9 +88,10 @@ fn report_has_every_section_and_the_analysis_numbers() {
             "no {id} section"
         );
     }
-    // Signal window, whole run, foot path, trends, distributions,
-    // calibration, Bland–Altman.
-    assert_eq!(html.matches("<svg").count(), 7);
+    // Signal window, whole run, foot path, trends, distributions, the
+    // running dynamics' trends, calibration, Bland–Altman.
+    assert_eq!(html.matches("<svg").count(), 8);
+    assert!(html.contains("Morin"), "the running dynamics name their model");
     assert!(html.contains("foot path, top view (m)") && html.contains("foot height (m)"));
 
     let json: serde_json::Value =
@@ -103,6 +104,20 @@ fn report_has_every_section_and_the_analysis_numbers() {
     assert!(html.contains(&format!(
         "<td>stride length</td><td>{:.3} m</td>",
         summary["mean_stride_length_m"].as_f64().unwrap()
+    )));
+    // One cadence: the card shows the summary's, as stdout prints it.
+    let cadence = format!(
+        "{:.1} steps/min",
+        summary["mean_cadence_steps_min"].as_f64().unwrap()
+    );
+    assert!(String::from_utf8_lossy(&plain.stdout).contains(&cadence));
+    assert!(
+        html.contains(&format!("<div class=\"v\">{cadence}</div><div class=\"k\">cadence")),
+        "{cadence}"
+    );
+    assert!(html.contains(&format!(
+        "<td>peak vertical force (running dynamics)</td><td>{:.2} BW</td>",
+        summary["mean_peak_vertical_force_bw"].as_f64().unwrap()
     )));
     let ka = json["calibration"]["K_A"][1][2].as_f64().unwrap();
     assert!(

@@ -25,6 +25,9 @@ pub struct AnalyzeOptions {
     pub method: String,
     pub mass_kg: Option<f64>,
     pub energy_constant: f64,
+    /// The runner's leg length, m (`--leg-length`), or height (`--height`).
+    pub leg_length_m: Option<f64>,
+    pub height_m: Option<f64>,
     pub rest_s: Option<(f64, f64)>,
     pub acc_solver: String,
     pub seed: u64,
@@ -136,6 +139,12 @@ impl AnalyzeOptions {
         })?;
         s.metrics.mass_kg = self.mass_kg;
         s.metrics.energy_constant = self.energy_constant;
+        s.metrics.leg_length_m = siana_cli::body::leg_length_m(
+            self.leg_length_m,
+            self.height_m,
+            "leg_length_m",
+            "height_m",
+        )?;
         Ok(s)
     }
 

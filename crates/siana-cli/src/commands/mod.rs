@@ -192,33 +192,7 @@ pub fn write_output(path: &Path, bytes: &[u8], inputs: &[&Path]) -> anyhow::Resu
     write_file(path, bytes)
 }
 
-/// `--leg-length M`, or `--height M` × 0.53 (Morin et al. 2005), checked
-/// against the lengths the metric stage accepts.
-pub fn leg_length_m(
-    args: &crate::cli::AnalyzeArgs,
-) -> Result<Option<f64>, crate::error::UsageError> {
-    use siana_core::metrics::dynamics::LEG_LENGTH_PER_HEIGHT;
-    use siana_core::metrics::LEG_LENGTH_RANGE_M;
-    let (lo, hi) = LEG_LENGTH_RANGE_M;
-    let leg = match (args.leg_length, args.height) {
-        (Some(l), _) => l,
-        (None, Some(h)) => {
-            let l = h * LEG_LENGTH_PER_HEIGHT;
-            if !(l.is_finite() && (lo..=hi).contains(&l)) {
-                return Err(crate::error::UsageError(format!(
-                    "--height {h}: a standing height in metres is needed ({:.2}–{:.2} m, the leg being 0.53 × the height)",
-                    lo / LEG_LENGTH_PER_HEIGHT,
-                    hi / LEG_LENGTH_PER_HEIGHT
-                )));
-            }
-            l
-        }
-        (None, None) => return Ok(None),
-    };
-    if !(leg.is_finite() && (lo..=hi).contains(&leg)) {
-        return Err(crate::error::UsageError(format!(
-            "--leg-length {leg}: a leg length in metres is needed ({lo}–{hi} m, great trochanter to the ground)"
-        )));
-    }
-    Ok(Some(leg))
+/// `--leg-length M`, or `--height M` × 0.53 ([`siana_cli::body`]).
+pub fn leg_length_m(args: &crate::cli::AnalyzeArgs) -> Result<Option<f64>, crate::error::UsageError> {
+    siana_cli::body::leg_length_m(args.leg_length, args.height, "--leg-length", "--height")
 }

@@ -143,6 +143,8 @@ def _options(preset, rate_hz, acc_unit, gyro_unit, axes, left_handed, rest_s, ac
         "method": "gyro-zupt",
         "mass_kg": None,
         "energy_constant": 1.0,
+        "leg_length_m": None,
+        "height_m": None,
         "beta": None,
         "stride_boundary": "initial-contact",
         "sensor_yaw": "auto",
@@ -193,6 +195,8 @@ def analyze(
     energy_constant: float = 1.0,
     name: Optional[str] = None,
     calibration: Union[None, str, "os.PathLike[str]", Mapping[str, Any]] = None,
+    leg_length_m: Optional[float] = None,
+    height_m: Optional[float] = None,
 ) -> Dict[str, Any]:
     """Compute gait events and the 14 metrics of one recording.
 
@@ -217,8 +221,13 @@ def analyze(
             ``"pyshoe"`` PyShoe VICON: m/s², rad/s, 200 Hz, X fwd, Y right, Z down;
             ``"gaitmap"`` gaitmap foot frame: m/s², deg/s, 204.8 Hz, X toe, Y left, Z up.
         rate_hz: sample rate in Hz (default: the preset's).
-        mass_kg: the runner's mass, kg; needed for landing/take-off force,
+        mass_kg: the runner's mass, kg; needed for the forces in newtons, the
+            stiffnesses, ``running_power_w`` and the thesis's foot force,
             energy and power (else those are ``None`` and ``summary["notes"]`` says so).
+        leg_length_m: the runner's leg length, m (great trochanter to the
+            ground), for ``leg_stiffness_kn_m`` (as ``--leg-length``).
+        height_m: the runner's standing height, m, when the leg length is not
+            measured: the leg is taken as 0.53 × the height (as ``--height``).
         method: ``"gyro-zupt"`` (default, the most accurate: gait-cycle events
             from the sagittal angular rate, Kalman trajectory with stance velocity
             updates and RTS smoothing), ``"seed"`` (the 2022 thesis, faithfully),
@@ -281,6 +290,8 @@ def analyze(
             "method": method,
             "mass_kg": None if mass_kg is None else float(mass_kg),
             "energy_constant": float(energy_constant),
+            "leg_length_m": None if leg_length_m is None else float(leg_length_m),
+            "height_m": None if height_m is None else float(height_m),
             "beta": None if beta is None else float(beta),
             "stride_boundary": stride_boundary,
             "sensor_yaw": _sensor_yaw(sensor_yaw),
