@@ -46,7 +46,10 @@ mod tests {
         assert!((l - 0.954).abs() < 1e-12);
         assert_eq!(f(None, None).unwrap(), None);
         // Centimetres by mistake, and nonsense.
-        assert!(f(Some(90.0), None).unwrap_err().0.contains("--leg-length 90"));
+        assert!(f(Some(90.0), None)
+            .unwrap_err()
+            .0
+            .contains("--leg-length 90"));
         assert!(f(None, Some(175.0)).unwrap_err().0.contains("--height 175"));
         assert!(f(Some(f64::NAN), None).is_err());
     }

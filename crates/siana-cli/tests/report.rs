@@ -91,7 +91,10 @@ fn report_has_every_section_and_the_analysis_numbers() {
     // Signal window, whole run, foot path, trends, distributions, the
     // running dynamics' trends, calibration, Bland–Altman.
     assert_eq!(html.matches("<svg").count(), 8);
-    assert!(html.contains("Morin"), "the running dynamics name their model");
+    assert!(
+        html.contains("Morin"),
+        "the running dynamics name their model"
+    );
     assert!(html.contains("foot path, top view (m)") && html.contains("foot height (m)"));
 
     let json: serde_json::Value =
@@ -112,7 +115,9 @@ fn report_has_every_section_and_the_analysis_numbers() {
     );
     assert!(String::from_utf8_lossy(&plain.stdout).contains(&cadence));
     assert!(
-        html.contains(&format!("<div class=\"v\">{cadence}</div><div class=\"k\">cadence")),
+        html.contains(&format!(
+            "<div class=\"v\">{cadence}</div><div class=\"k\">cadence"
+        )),
         "{cadence}"
     );
     assert!(html.contains(&format!(

@@ -193,6 +193,8 @@ pub fn write_output(path: &Path, bytes: &[u8], inputs: &[&Path]) -> anyhow::Resu
 }
 
 /// `--leg-length M`, or `--height M` × 0.53 ([`siana_cli::body`]).
-pub fn leg_length_m(args: &crate::cli::AnalyzeArgs) -> Result<Option<f64>, crate::error::UsageError> {
+pub fn leg_length_m(
+    args: &crate::cli::AnalyzeArgs,
+) -> Result<Option<f64>, crate::error::UsageError> {
     siana_cli::body::leg_length_m(args.leg_length, args.height, "--leg-length", "--height")
 }

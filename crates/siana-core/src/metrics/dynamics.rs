@@ -62,7 +62,7 @@ pub fn spring_mass(contact_s: f64, flight_s: f64) -> Option<SpringMass> {
     let contact_drop_m = f_per_kg * tc2 / (PI * PI) - g * tc2 / 8.0;
     // F_max/m > g·π²/8 ≈ 1.23 g always holds with flight (F_max ≥ π/2 BW),
     // so the drop is positive; the check guards the arithmetic.
-    if !(contact_drop_m > 0.0) {
+    if contact_drop_m.is_nan() || contact_drop_m <= 0.0 {
         return None;
     }
     Some(SpringMass {

@@ -33,7 +33,7 @@ pub fn stance_shock(
     contact: usize,
     toe_off: usize,
 ) -> Option<StanceShock> {
-    if toe_off <= contact || toe_off >= acc_m_s2.len() || !(fs > 0.0) {
+    if toe_off <= contact || toe_off >= acc_m_s2.len() || fs.is_nan() || fs <= 0.0 {
         return None;
     }
     let before = libm::round(IMPACT_WINDOW_S.0 * fs) as usize;

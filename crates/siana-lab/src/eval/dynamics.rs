@@ -77,6 +77,9 @@ pub struct SimulatorCheck {
     pub summary_power_w: Option<f64>,
 }
 
+/// One metric of a (detected, true) stride pair: (ours, the truth's).
+type PairOf<'a> = dyn Fn(&StrideMetrics, &TrueDynamics) -> Option<(f64, f64)> + 'a;
+
 fn compare(pairs: &[(f64, f64)]) -> Compared {
     let n = pairs.len().max(1) as f64;
     let mut rel: Vec<f64> = pairs.iter().map(|(o, t)| (o / t - 1.0).abs()).collect();
@@ -118,7 +121,7 @@ pub fn simulator_check(
             s.peak_vertical_force_bw.is_some().then_some((s, t))
         })
         .collect();
-    let col = |f: &dyn Fn(&StrideMetrics, &TrueDynamics) -> Option<(f64, f64)>| {
+    let col = |f: &PairOf<'_>| {
         compare(
             &pairs
                 .iter()
