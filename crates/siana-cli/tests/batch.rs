@@ -144,6 +144,15 @@ fn batch_writes_each_recording_as_a_single_run_would_and_reports_failures() {
     );
     assert!(rows[2][col("error")].contains("acc_z"));
     assert_eq!(&rows[2][col("stride_count")], "");
+    // The running dynamics' means, appended after `error`.
+    assert!(col("mean_running_power_w_kg") > col("error"));
+    assert_eq!(
+        rows[0][col("mean_peak_vertical_force_bw")]
+            .parse::<f64>()
+            .ok(),
+        json["summary"]["mean_peak_vertical_force_bw"].as_f64()
+    );
+    assert_eq!(&rows[2][col("mean_peak_vertical_force_bw")], "");
 }
 
 #[test]

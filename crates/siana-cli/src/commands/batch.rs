@@ -208,8 +208,9 @@ fn process(
     })
 }
 
-/// The columns of summary.csv.
-pub const SUMMARY_HEADER: [&str; 21] = [
+/// The columns of summary.csv; the running dynamics' means are appended
+/// after `error` (columns are only ever added).
+pub const SUMMARY_HEADER: [&str; 32] = [
     "file",
     "status",
     "samples",
@@ -231,7 +232,21 @@ pub const SUMMARY_HEADER: [&str; 21] = [
     "mean_power_w",
     "json",
     "error",
+    "mean_peak_vertical_force_bw",
+    "mean_peak_vertical_force_n",
+    "mean_com_vertical_oscillation_m",
+    "mean_vertical_ratio_pct",
+    "mean_vertical_stiffness_kn_m",
+    "mean_leg_stiffness_kn_m",
+    "mean_running_power_w",
+    "mean_running_power_w_kg",
+    "mean_grade_pct",
+    "mean_impact_peak_g",
+    "mean_braking_peak_g",
 ];
+
+/// Columns up to and including `error`.
+const BEFORE_APPENDED: usize = 21;
 
 fn summary_row(file: &str, name: &str, result: &Result<Outcome, String>) -> Vec<String> {
     let opt = |v: Option<f64>| v.map(|x| x.to_string()).unwrap_or_default();
@@ -266,12 +281,29 @@ fn summary_row(file: &str, name: &str, result: &Result<Outcome, String>) -> Vec<
             );
             row.push(format!("{name}.json"));
             row.push(String::new());
+            row.extend(
+                [
+                    s.mean_peak_vertical_force_bw,
+                    s.mean_peak_vertical_force_n,
+                    s.mean_com_vertical_oscillation_m,
+                    s.mean_vertical_ratio_pct,
+                    s.mean_vertical_stiffness_kn_m,
+                    s.mean_leg_stiffness_kn_m,
+                    s.mean_running_power_w,
+                    s.mean_running_power_w_kg,
+                    s.mean_grade_pct,
+                    s.mean_impact_peak_g,
+                    s.mean_braking_peak_g,
+                ]
+                .map(opt),
+            );
             row
         }
         Err(msg) => {
             let mut row = vec![file.to_string(), "failed".to_string()];
-            row.resize(SUMMARY_HEADER.len() - 1, String::new());
+            row.resize(BEFORE_APPENDED - 1, String::new());
             row.push(msg.clone());
+            row.resize(SUMMARY_HEADER.len(), String::new());
             row
         }
     }
