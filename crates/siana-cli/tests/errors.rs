@@ -349,6 +349,17 @@ fn cases() -> Vec<Case> {
             ],
         },
         Case {
+            class: "bad --height",
+            made: "`--height 175` (centimetres)",
+            contents: Some(base().as_bytes().to_vec()),
+            args: analyze_with(&["--mass", "70", "--height", "175"]),
+            code: 2,
+            expect: vec![
+                "--height 175: a standing height in metres is needed",
+                "0.53 × the height",
+            ],
+        },
+        Case {
             class: "output is the input",
             made: "`--json rec.csv`",
             contents: Some(base().as_bytes().to_vec()),
