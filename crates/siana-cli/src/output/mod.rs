@@ -54,7 +54,7 @@ pub fn notes(report: &Report<'_>) -> Vec<String> {
         .count();
     if running < strides.len() {
         notes.push(format!(
-            "{} of {} strides have no flight (walking, or no toe-off): the spring–mass running dynamics and the running power are null for them",
+            "strides without flight (walking, or no toe-off): {} of {}; the spring–mass running dynamics and the running power are null for them",
             strides.len() - running,
             strides.len()
         ));
