@@ -30,6 +30,7 @@
 
 extern crate alloc;
 
+pub mod axes;
 pub mod calibration;
 pub mod dsp;
 pub mod error;

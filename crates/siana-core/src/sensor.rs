@@ -307,6 +307,29 @@ impl ImuSeries {
     pub fn gyr_axis(&self, axis: usize) -> Vec<f64> {
         self.gyr_rad_s.iter().map(|v| v.0[axis]).collect()
     }
+    /// Mirrors the recording through the sagittal (Y–Z) plane: a left foot's
+    /// signals become those of a right foot moving the same way. The
+    /// specific force is a vector (`x → −x`); the angular rate a
+    /// pseudovector, which a mirror also negates (`ω → −M ω`: `y, z → −y, −z`).
+    /// Its own inverse.
+    pub fn mirror_sagittal(&mut self) {
+        for a in &mut self.acc_m_s2 {
+            a.0[0] = -a.0[0];
+        }
+        for w in &mut self.gyr_rad_s {
+            w.0[1] = -w.0[1];
+            w.0[2] = -w.0[2];
+        }
+    }
+
+    /// Both sensors expressed in another frame: `v → r · v` (`r` a proper
+    /// rotation, e.g. the one `--axes auto` finds).
+    pub fn rotate(&mut self, r: &Mat3) {
+        for v in self.acc_m_s2.iter_mut().chain(self.gyr_rad_s.iter_mut()) {
+            *v = r.mul_vec(*v);
+        }
+    }
+
     /// Checks every sample is finite and the rate is valid.
     pub fn validate(&self) -> Result<(), CoreError> {
         if !(self.sample_rate_hz.is_finite() && self.sample_rate_hz > 0.0) {

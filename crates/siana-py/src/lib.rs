@@ -22,7 +22,6 @@ use siana_cli::input::{self, RawRecording};
 use siana_cli::output::trajectory::TrajectoryCsv;
 use siana_cli::output::{json::Json, Exporter, Report};
 use siana_core::pipeline::{calibrate_series, CalibrationResult, Method, PipelineSettings};
-use siana_core::sensor::SensorFrameSettings;
 
 use options::AnalyzeOptions;
 
@@ -35,7 +34,7 @@ fn value_error(e: UsageError) -> PyErr {
 /// (as clap checks the CLI's flags first).
 struct Plan {
     preset: Preset,
-    frame: SensorFrameSettings,
+    frame: input::InputFrame,
     method: Method,
     settings: PipelineSettings,
     /// A calibration saved by `siana calibrate` (`calibration=`).
@@ -47,11 +46,15 @@ impl Plan {
         let (preset, frame) = options.frame()?;
         let method = options.method()?;
         let settings = options.pipeline(method)?;
-        let saved = match (&options.calibration, &options.calibration_json) {
+        let mut saved = match (&options.calibration, &options.calibration_json) {
             (Some(path), _) => Some(calibration_file::load(std::path::Path::new(path))?),
             (None, Some(text)) => Some(calibration_file::parse(text, "calibration")?),
             (None, None) => None,
         };
+        // In the sensor's own axes; a left foot is analysed mirrored.
+        if let (Some(s), input::Foot::Left) = (&mut saved, frame.foot) {
+            s.calibration = input::foot::mirror_calibration(&s.calibration);
+        }
         Ok(Plan {
             preset,
             frame,
@@ -85,7 +88,7 @@ fn run_trajectory(
             "trajectory needs a method with a whole-recording trajectory (gyro-zupt, kalman, zupt): the seed integrates each stride apart".into(),
         ));
     }
-    let mut csv = TrajectoryCsv::new(Vec::new(), plan.frame.sample_rate_hz);
+    let mut csv = TrajectoryCsv::new(Vec::new(), plan.frame.settings.sample_rate_hz);
     let (_, warnings) = run_observed(raw, name, plan, options, &mut csv)?;
     let (bytes, _) = csv
         .finish()
@@ -108,15 +111,20 @@ fn run_observed(
     input::checks::check_duration(&recording.series, input::checks::MIN_RECORDING_S, name)?;
     let series = recording.series;
     let rest = options.rest(&series)?;
-    let (analysis, gap_warnings) = analyze_around_gaps(
+    let foot = recording.foot;
+    let (mut analysis, gap_warnings) = analyze_around_gaps(
         &series,
         &recording.gaps,
         &plan.settings,
         plan.saved.as_ref(),
         rest,
-        observer,
+        &mut input::foot::FootObserver {
+            inner: observer,
+            foot,
+        },
     )
     .map_err(|e| UsageError(format!("{name}: {e}")))?;
+    input::foot::to_foot(&mut analysis, foot);
     let mut warnings = recording.warnings;
     warnings.extend(gap_warnings.into_iter().map(|w| format!("{name}: {w}")));
     if analysis.strides.is_empty() {
@@ -132,6 +140,7 @@ fn run_observed(
         samples: series.len(),
         method: plan.method.name(),
         requested_boundary: plan.settings.strides.boundary,
+        foot,
     };
     let bytes = Json
         .render(&report)
@@ -151,7 +160,7 @@ fn analyze_csv(
 ) -> PyResult<(String, Vec<String>)> {
     py.detach(|| {
         let plan = Plan::new(&options)?;
-        let raw = input::read_csv(std::path::Path::new(path), &Default::default())?;
+        let raw = input::read_csv(std::path::Path::new(path), &options.csv()?)?;
         run(raw, path, &plan, &options)
     })
     .map_err(value_error)
@@ -249,7 +258,7 @@ fn trajectory_csv(
 ) -> PyResult<(String, Vec<String>)> {
     py.detach(|| {
         let plan = Plan::new(&options)?;
-        let raw = input::read_csv(std::path::Path::new(path), &Default::default())?;
+        let raw = input::read_csv(std::path::Path::new(path), &options.csv()?)?;
         run_trajectory(raw, path, &plan, &options)
     })
     .map_err(value_error)
@@ -284,8 +293,12 @@ fn calibrate_raw(
     let recording = input::check_recording(raw, &plan.frame, name)?;
     let series = recording.series;
     let rest = options.rest(&series)?;
-    let result = calibrate_series(&series, &plan.settings.calibration, rest)
+    let mut result = calibrate_series(&series, &plan.settings.calibration, rest)
         .map_err(|e| UsageError(format!("{name}: {e}")))?;
+    // Saved in the sensor's own axes (a left foot was analysed mirrored).
+    if recording.foot == input::Foot::Left {
+        result.calibration = input::foot::mirror_calibration(&result.calibration);
+    }
     let bytes = calibration_file::render(name, series.sample_rate_hz, result);
     let text = String::from_utf8(bytes).map_err(|e| UsageError(format!("{name}: {e}")))?;
     Ok((text, recording.warnings))
@@ -300,7 +313,7 @@ fn calibrate_csv(
     options: AnalyzeOptions,
 ) -> PyResult<(String, Vec<String>)> {
     py.detach(|| {
-        let raw = input::read_csv(std::path::Path::new(path), &Default::default())?;
+        let raw = input::read_csv(std::path::Path::new(path), &options.csv()?)?;
         calibrate_raw(raw, path, &options)
     })
     .map_err(value_error)

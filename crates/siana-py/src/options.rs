@@ -4,19 +4,20 @@
 use clap::ValueEnum;
 use pyo3::FromPyObject;
 use siana_cli::error::UsageError;
-use siana_cli::input::{AccUnitArg, FrameArgs, GyroUnitArg, Preset};
+use siana_cli::input::{AccUnitArg, ColumnMap, CsvOptions, Foot, FrameArgs, GyroUnitArg, InputFrame, Preset};
 use siana_core::calibration::rest::RestPeriod;
 use siana_core::calibration::AccelerometerSolver;
 use siana_core::metrics::StrideBoundary;
 use siana_core::pipeline::{Method, PipelineSettings, SensorYaw};
-use siana_core::sensor::{ImuSeries, SensorFrameSettings};
+use siana_core::sensor::ImuSeries;
 
 /// `siana.analyze`'s keyword arguments, as a dict built by the Python layer
 /// (python/siana/__init__.py), which holds the defaults and the docstring.
 #[derive(Debug, FromPyObject)]
 #[pyo3(from_item_all)]
 pub struct AnalyzeOptions {
-    pub preset: String,
+    /// `None`: the default `siana`, with the header's unit hints.
+    pub preset: Option<String>,
     pub rate_hz: Option<f64>,
     pub acc_unit: Option<String>,
     pub gyro_unit: Option<String>,
@@ -36,6 +37,10 @@ pub struct AnalyzeOptions {
     pub calibration: Option<String>,
     /// The text of such a file (a dict from `siana.calibrate`, as JSON).
     pub calibration_json: Option<String>,
+    /// `right` or `left`.
+    pub foot: String,
+    /// `ROLE=NAME,…`, as `--columns`.
+    pub columns: Option<String>,
 }
 
 /// Parses a value of one of the CLI's `ValueEnum`s, naming the parameter.
@@ -59,10 +64,11 @@ pub fn preset(text: &str) -> Result<Preset, UsageError> {
 
 impl AnalyzeOptions {
     /// The input conventions: the preset with the overrides applied.
-    pub fn frame(&self) -> Result<(Preset, SensorFrameSettings), UsageError> {
-        let preset = preset(&self.preset)?;
+    pub fn frame(&self) -> Result<(Preset, InputFrame), UsageError> {
+        let given = self.preset.as_deref().map(preset).transpose()?;
+        let preset = given.unwrap_or(Preset::Siana);
         let args = FrameArgs {
-            preset,
+            preset: given,
             rate: self.rate_hz,
             acc_unit: self
                 .acc_unit
@@ -78,8 +84,26 @@ impl AnalyzeOptions {
             left_handed: self.left_handed,
             delimiter: None,
             decimal_comma: false,
+            columns: self.columns()?,
+            foot: choice::<Foot>("foot", &self.foot)?,
         };
-        Ok((preset, args.frame()?))
+        Ok((preset, args.input_frame()?))
+    }
+
+    /// `columns=` as a column map.
+    fn columns(&self) -> Result<Option<ColumnMap>, UsageError> {
+        self.columns
+            .as_deref()
+            .map(|c| ColumnMap::parse(c).map_err(|e| UsageError(format!("invalid value '{c}' for columns: {e}"))))
+            .transpose()
+    }
+
+    /// How a CSV path is read (`columns=`).
+    pub fn csv(&self) -> Result<CsvOptions, UsageError> {
+        Ok(CsvOptions {
+            columns: self.columns()?.unwrap_or_default(),
+            ..CsvOptions::default()
+        })
     }
 
     /// The algorithm variant by its CLI name (`gyro-zupt`, `seed`, `zupt`, `kalman`).

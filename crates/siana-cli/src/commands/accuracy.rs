@@ -67,6 +67,7 @@ fn analysis_json_of(
         .map_err(|e| UsageError(format!("{}: {e}", trial.path.display())))?;
     let path = trial.path.display().to_string();
     let report = Report {
+        foot: crate::input::Foot::Right,
         analysis: &analysis,
         input_path: &path,
         preset: trial.preset,

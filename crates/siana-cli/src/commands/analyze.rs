@@ -23,6 +23,9 @@ use siana_cli::output::trajectory::TrajectoryCsv;
 /// What every recording of one `analyze` run shares: the flags, checked once.
 pub struct Prepared {
     pub frame: SensorFrameSettings,
+    /// The flags' conventions and what they state (units from the header
+    /// where not stated; `--axes auto`; `--foot`).
+    pub input: input::InputFrame,
     pub csv: input::reader::CsvOptions,
     pub method: Method,
     pub settings: PipelineSettings,
@@ -30,7 +33,8 @@ pub struct Prepared {
 }
 
 pub fn prepare(args: &AnalyzeArgs) -> anyhow::Result<Prepared> {
-    let frame = args.frame.frame()?;
+    let input = args.frame.input_frame()?;
+    let frame = input.settings;
     let csv = args.frame.csv()?;
     let method = match args.method {
         MethodArg::Seed => Method::Seed,
@@ -57,13 +61,19 @@ pub fn prepare(args: &AnalyzeArgs) -> anyhow::Result<Prepared> {
     settings.sensor_yaw = sensor_yaw(args.sensor_yaw.as_deref())?;
     settings.metrics.mass_kg = args.mass;
     settings.metrics.energy_constant = args.energy_constant;
-    let saved = args
+    let mut saved = args
         .calibration_file
         .as_deref()
         .map(super::calibrate::load)
         .transpose()?;
+    // A saved calibration is in the sensor's own axes; a left foot is
+    // analysed mirrored.
+    if let (Some(s), input::Foot::Left) = (&mut saved, input.foot) {
+        s.calibration = input::foot::mirror_calibration(&s.calibration);
+    }
     Ok(Prepared {
         frame,
+        input,
         csv,
         method,
         settings,
@@ -94,30 +104,41 @@ pub fn analyze_file(
     warn: &dyn Fn(&str),
 ) -> anyhow::Result<(ImuSeries, Analysis)> {
     let name = path.display().to_string();
-    let recording = input::load_recording(path, &p.frame, &p.csv)?;
+    let recording = input::load_recording(path, &p.input, &p.csv)?;
     input::checks::check_duration(&recording.series, MIN_RECORDING_S, &name)?;
     for w in &recording.warnings {
         warn(w);
     }
-    let series = recording.series;
+    let mut series = recording.series;
     let rest = rest_arg(&args.calibration, &series, warn)?;
-    let (analysis, warnings) = analyze_around_gaps(
+    let foot = recording.foot;
+    let (mut analysis, warnings) = analyze_around_gaps(
         &series,
         &recording.gaps,
         &p.settings,
         p.saved.as_ref(),
         rest,
-        observer,
+        &mut input::foot::FootObserver {
+            inner: observer,
+            foot,
+        },
     )
     .map_err(|e| UsageError(format!("{name}: {e}")))?;
+    // A left foot's results (and its signals, for the report) in its own axes.
+    if foot == input::Foot::Left {
+        input::foot::to_foot(&mut analysis, foot);
+        series.mirror_sagittal();
+    }
     for w in warnings {
         warn(&format!("{name}: {w}"));
     }
     if analysis.strides.is_empty() {
         warn(&format!(
-            "{name}: no strides found ({} right landings detected): \
-             the result is empty. Is the sensor on the right instep, and does the recording contain walking or running?",
-            analysis.events.right_initial_contact.len()
+            "{name}: no strides found ({} {} detected): \
+             the result is empty. Is the sensor on the {} instep (--foot), and does the recording contain walking or running?",
+            analysis.events.right_initial_contact.len(),
+            input::foot::event_names(foot).0,
+            foot.name()
         ));
     }
     Ok((series, analysis))
@@ -249,10 +270,11 @@ pub fn run(args: &AnalyzeArgs) -> anyhow::Result<()> {
     let report = Report {
         analysis: &analysis,
         input_path: &path,
-        preset: args.frame.preset.name(),
+        preset: args.frame.preset().name(),
         samples: series.len(),
         method: prepared.method.name(),
         requested_boundary: prepared.settings.strides.boundary,
+        foot: prepared.input.foot,
     };
     if let Some(p) = &args.json {
         write_file(p, &output::json::Json.render(&report)?)?;

@@ -188,7 +188,8 @@ fn process(
     let report = Report {
         analysis: &analysis,
         input_path: &input_path,
-        preset: args.frame.preset.name(),
+        preset: args.frame.preset().name(),
+        foot: args.frame.foot,
         samples: series.len(),
         method: p.method.name(),
         requested_boundary: p.settings.strides.boundary,

@@ -12,7 +12,7 @@ pub use siana_cli::calibration_file::load;
 use siana_cli::calibration_file::render;
 
 pub fn run(args: &CalibrateArgs) -> anyhow::Result<()> {
-    let frame = args.frame.frame()?;
+    let frame = args.frame.input_frame()?;
     let recording = input::load_recording(&args.input, &frame, &args.frame.csv()?)?;
     for w in &recording.warnings {
         eprintln!("siana: warning: {w}");
@@ -27,6 +27,11 @@ pub fn run(args: &CalibrateArgs) -> anyhow::Result<()> {
         .map_err(|e| UsageError(format!("{}: {e}", args.input.display())))?;
     if args.timings {
         eprintln!("timing calibration {:.6}", t.elapsed().as_secs_f64());
+    }
+    // Saved in the sensor's own axes (a left foot was analysed mirrored).
+    let mut result = result;
+    if recording.foot == input::Foot::Left {
+        result.calibration = input::foot::mirror_calibration(&result.calibration);
     }
     let bytes = render(
         &args.input.display().to_string(),

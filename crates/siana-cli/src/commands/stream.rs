@@ -18,15 +18,56 @@ use siana_core::stream::{StreamAnalyzer, StreamSettings, StreamStride};
 
 use crate::cli::{AnalyzeArgs, MethodArg};
 use crate::error::UsageError;
-use crate::input::reader::{for_each_row, Row, COLUMNS};
-use crate::input::{MAX_ACC_M_S2, MAX_GYRO_RAD_S};
+use crate::input::columns::Header;
+use crate::input::reader::{for_each_row, Row};
+use crate::input::{Foot, MAX_ACC_M_S2, MAX_GYRO_RAD_S};
 
+/// A stride's events named by the foot they belong to: for a right-foot
+/// sensor the four keys of `siana-stream/1`; for a left-foot sensor its
+/// own landings and toe-off under `left_*` keys and the right landing felt
+/// through the body under `right_initial_contact_s`.
 #[derive(Serialize)]
 struct StrideEvents {
-    right_initial_contact_s: f64,
-    next_right_initial_contact_s: f64,
-    right_toe_off_s: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    right_initial_contact_s: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    next_right_initial_contact_s: Option<f64>,
+    #[serde(skip_serializing_if = "skip_right_toe_off")]
+    right_toe_off_s: Option<Option<f64>>,
     left_initial_contact_s: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    next_left_initial_contact_s: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    left_toe_off_s: Option<Option<f64>>,
+}
+
+fn skip_right_toe_off(v: &Option<Option<f64>>) -> bool {
+    v.is_none()
+}
+
+impl StrideEvents {
+    /// The sensor foot's landings `start`, `end` and toe-off, and the other
+    /// foot's landing felt through the body, under the keys of `foot`.
+    fn new(foot: Foot, start: f64, end: f64, toe_off: Option<f64>, other: Option<f64>) -> Self {
+        match foot {
+            Foot::Right => StrideEvents {
+                right_initial_contact_s: Some(start),
+                next_right_initial_contact_s: Some(end),
+                right_toe_off_s: Some(toe_off),
+                left_initial_contact_s: other,
+                next_left_initial_contact_s: None,
+                left_toe_off_s: None,
+            },
+            Foot::Left => StrideEvents {
+                right_initial_contact_s: other,
+                next_right_initial_contact_s: None,
+                right_toe_off_s: None,
+                left_initial_contact_s: Some(start),
+                next_left_initial_contact_s: Some(end),
+                left_toe_off_s: Some(toe_off),
+            },
+        }
+    }
 }
 
 #[derive(Serialize)]
@@ -52,6 +93,8 @@ struct SummaryLine<'a> {
     format: &'static str,
     samples: u64,
     sample_rate_hz: f64,
+    /// The foot that carries the sensor.
+    foot: &'static str,
     calibration: Option<Rest>,
     summary: &'a Summary,
 }
@@ -92,15 +135,20 @@ pub fn run(args: &AnalyzeArgs) -> anyhow::Result<()> {
             "--sensor-yaw other than 0 (it keeps the sensor's axes as they are: turn them with --axes)",
         );
     }
-    let frame = args.frame.frame()?;
+    if args.frame.axes_auto() {
+        return refuse(
+            "--axes auto (it needs the rest and the strides before the first sample is analysed: give the axes, e.g. with --preset)",
+        );
+    }
+    let input_frame = args.frame.input_frame()?;
+    let foot = input_frame.foot;
+    let frame = input_frame.settings;
     let mut settings = StreamSettings::new(frame);
     settings.metrics.mass_kg = args.mass;
     settings.metrics.energy_constant = args.energy_constant;
     if let Some(path) = &args.calibration_file {
         settings.calibration = Some(super::calibrate::load(path)?.calibration);
     }
-    let mut analyzer: Box<StreamAnalyzer> =
-        Box::new(StreamAnalyzer::new(&settings).map_err(|e| UsageError(format!("{e}")))?);
     let name = input.display().to_string();
     let reader: Box<dyn BufRead> = if name == "-" {
         Box::new(BufReader::new(std::io::stdin()))
@@ -109,20 +157,19 @@ pub fn run(args: &AnalyzeArgs) -> anyhow::Result<()> {
         Box::new(BufReader::new(f))
     };
     let fs = frame.sample_rate_hz;
-    let ka = frame.acc_unit.to_m_s2();
-    let kg = frame.gyro_unit.to_rad_s();
     let mut out = std::io::stdout().lock();
     let mut print = |s: &StreamStride| -> anyhow::Result<()> {
         let t = |k: usize| k as f64 / fs;
         let line = StrideLine {
             record: "stride",
             stride: &s.metrics,
-            events: StrideEvents {
-                right_initial_contact_s: t(s.events.start),
-                next_right_initial_contact_s: t(s.events.end),
-                right_toe_off_s: s.events.toe_off.map(t),
-                left_initial_contact_s: s.events.left_contact.map(t),
-            },
+            events: StrideEvents::new(
+                foot,
+                t(s.events.start),
+                t(s.events.end),
+                s.events.toe_off.map(t),
+                s.events.left_contact.map(t),
+            ),
             mid_stances_s: s.mid_stances.map(|(a, b)| [t(a), t(b)]),
             emitted_at_s: s.emitted_at as f64 / fs,
             summary: &s.summary,
@@ -139,24 +186,71 @@ pub fn run(args: &AnalyzeArgs) -> anyhow::Result<()> {
     // line numbers), one row at a time as the lines arrive.
     let mut last_time: Option<f64> = None;
     let mut samples = 0u64;
+    // The header decides the units the flags leave open (and names the
+    // columns in messages); the analyzer is built from it before the
+    // first sample.
+    let header: std::cell::RefCell<Option<Header>> = Default::default();
+    struct Ready {
+        analyzer: Box<StreamAnalyzer>,
+        ka: f64,
+        kg: f64,
+        /// Raw columns a left foot negates (its mirror to a right foot).
+        acc_mirror: [f64; 3],
+        gyr_mirror: [f64; 3],
+        names: [String; 6],
+    }
+    let mut ready: Option<Ready> = None;
+    let mut notes: Vec<String> = Vec::new();
     for_each_row(
         reader,
         &name,
         &args.frame.csv()?,
+        |h: &Header| -> anyhow::Result<()> {
+            *header.borrow_mut() = Some(h.clone());
+            Ok(())
+        },
         |row: &Row| -> anyhow::Result<()> {
+            if ready.is_none() {
+                let h = header.borrow();
+                let (frame, n) = crate::input::apply_unit_hints(&input_frame, h.as_ref(), &name);
+                notes.extend(n);
+                let mut s = settings.clone();
+                s.frame = frame;
+                let analyzer =
+                    Box::new(StreamAnalyzer::new(&s).map_err(|e| UsageError(format!("{e}")))?);
+                let (mut acc_mirror, mut gyr_mirror) = ([1.0; 3], [1.0; 3]);
+                if foot == Foot::Left {
+                    acc_mirror[frame.axes.0[0].column as usize] = -1.0;
+                    gyr_mirror[frame.axes.0[1].column as usize] = -1.0;
+                    gyr_mirror[frame.axes.0[2].column as usize] = -1.0;
+                }
+                ready = Some(Ready {
+                    analyzer,
+                    ka: frame.acc_unit.to_m_s2(),
+                    kg: frame.gyro_unit.to_rad_s(),
+                    acc_mirror,
+                    gyr_mirror,
+                    names: core::array::from_fn(|k| {
+                        h.as_ref().map_or_else(|| crate::input::COLUMNS[k].to_string(), |h| h.names[k].clone())
+                    }),
+                });
+            }
+            let Some(r) = ready.as_mut() else {
+                return Ok(());
+            };
             let line_no = row.line;
             let v = [
                 row.acc[0], row.acc[1], row.acc[2], row.gyr[0], row.gyr[1], row.gyr[2],
             ];
             for (k, &x) in v.iter().enumerate() {
                 let (si, limit) = match k < 3 {
-                    true => (x * ka, MAX_ACC_M_S2),
-                    false => (x * kg, MAX_GYRO_RAD_S),
+                    true => (x * r.ka, MAX_ACC_M_S2),
+                    false => (x * r.kg, MAX_GYRO_RAD_S),
                 };
                 if si.abs() > limit {
                     return Err(UsageError(format!(
                     "{name}: line {line_no}, column '{}': {x} is beyond any IMU's range; check --acc-unit/--gyro-unit or the data",
-                    COLUMNS[k]
+                    r.names[k]
                 ))
                 .into());
                 }
@@ -176,13 +270,24 @@ pub fn run(args: &AnalyzeArgs) -> anyhow::Result<()> {
             }
             samples += 1;
             let f = |x: f64| x as f32;
-            if let Some(s) = analyzer.push([f(v[0]), f(v[1]), f(v[2])], [f(v[3]), f(v[4]), f(v[5])])
-            {
+            let (am, gm) = (r.acc_mirror, r.gyr_mirror);
+            if let Some(s) = r.analyzer.push(
+                [f(v[0] * am[0]), f(v[1] * am[1]), f(v[2] * am[2])],
+                [f(v[3] * gm[0]), f(v[4] * gm[1]), f(v[5] * gm[2])],
+            ) {
                 print(&s)?;
             }
             Ok(())
         },
     )?;
+    for n in &notes {
+        eprintln!("siana: note: {n}");
+    }
+    // A header and no sample: an analyzer that saw nothing.
+    let mut analyzer = match ready {
+        Some(r) => r.analyzer,
+        None => Box::new(StreamAnalyzer::new(&settings).map_err(|e| UsageError(format!("{e}")))?),
+    };
     let mut failed: Option<anyhow::Error> = None;
     let summary = analyzer.finish(|s| {
         if failed.is_none() {
@@ -204,6 +309,7 @@ pub fn run(args: &AnalyzeArgs) -> anyhow::Result<()> {
         format: FORMAT,
         samples,
         sample_rate_hz: fs,
+        foot: foot.name(),
         calibration,
         summary: &summary,
     };

@@ -273,9 +273,10 @@ pub fn render(
     }
     o.push_str("</div>");
     let e = &a.events;
+    let (landings, toe_offs, other) = crate::input::foot::event_names(r.foot);
     let _ = write!(
         o,
-        "<p>{} right landings, {} right toe-offs, {} left landings; {} complete strides.</p>",
+        "<p>{} {landings}, {} {toe_offs}, {} {other}; {} complete strides.</p>",
         e.right_initial_contact.len(),
         e.right_toe_off.len(),
         e.left_initial_contact.len(),
@@ -293,7 +294,17 @@ pub fn render(
 
     // Signals.
     o.push_str("<section id=\"signals\"><h2>Signals</h2>");
-    o.push_str(LEGEND);
+    match r.foot {
+        crate::input::Foot::Right => o.push_str(LEGEND),
+        // The same marks, named for a left-foot sensor.
+        crate::input::Foot::Left => o.push_str(
+            &LEGEND
+                .replace("right landing", "LANDING")
+                .replace("left landing", "right landing")
+                .replace("LANDING", "left landing")
+                .replace("right toe-off", "left toe-off"),
+        ),
+    }
     let win = figures::window_s(a, duration);
     let svg = figures::signals_svg(a, &calibrated, win, 2, 520, 220, true)?;
     figure(

@@ -180,6 +180,7 @@ mod tests {
             gyr: vec![[0.0; 3]; acc_z.len()],
             time_s: None,
             first_line: 2,
+            header: None,
         }
     }
 

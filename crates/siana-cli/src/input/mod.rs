@@ -1,6 +1,9 @@
 //! Reading a recording: CSV columns, presets and unit/axis overrides.
 
 pub mod checks;
+pub mod columns;
+pub mod foot;
+pub mod plausibility;
 pub mod reader;
 pub mod time;
 
@@ -12,6 +15,7 @@ pub use checks::{check_range, MAX_ACC_M_S2, MAX_GYRO_RAD_S};
 
 use crate::error::UsageError;
 
+pub use columns::ColumnMap;
 pub use reader::{parse_csv, parse_reader, read_csv, CsvOptions, RawRecording, COLUMNS};
 pub use time::{check_time, Gap};
 
@@ -64,12 +68,36 @@ pub enum GyroUnitArg {
     RadPerS,
 }
 
+/// Which foot carries the sensor (`--foot`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Foot {
+    /// The right foot (the device's place).
+    #[default]
+    Right,
+    /// The left foot: mirrored through the sagittal plane to a right foot
+    /// for the analysis, its events and angles reported as the left foot's.
+    Left,
+}
+
+impl Foot {
+    pub fn name(self) -> &'static str {
+        match self {
+            Foot::Right => "right",
+            Foot::Left => "left",
+        }
+    }
+}
+
 /// The input-convention flags shared by every command that reads a recording.
 #[derive(Debug, Clone, clap::Args)]
 pub struct FrameArgs {
-    /// Input conventions: units, axes and rate of a known source.
-    #[arg(long, value_enum, default_value = "siana")]
-    pub preset: Preset,
+    /// Input conventions: units, axes and rate of a known source
+    /// [default: siana; units written in the header's names, e.g.
+    /// `acc_x [m/s^2]`, are then used for what --acc-unit/--gyro-unit do
+    /// not give].
+    #[arg(long, value_enum)]
+    pub preset: Option<Preset>,
     /// Sample rate in Hz (overrides the preset).
     #[arg(long, value_name = "HZ", allow_hyphen_values = true)]
     pub rate: Option<f64>,
@@ -81,8 +109,11 @@ pub struct FrameArgs {
     pub gyro_unit: Option<GyroUnitArg>,
     /// Signed input columns giving the local X (right), Y (forward), Z (up)
     /// axes, for both sensors, e.g. `y,x,-z`. A map with determinant -1
-    /// mirrors the frame and needs --left-handed.
-    #[arg(long, value_name = "X,Y,Z", allow_hyphen_values = true)]
+    /// mirrors the frame and needs --left-handed. `auto`: found from the
+    /// data (vertical from gravity at rest, lateral from the swings'
+    /// rotation, forward from the direction of travel, handedness from the
+    /// gyroscope turning gravity), docs/input.md.
+    #[arg(long, value_name = "X,Y,Z|auto", allow_hyphen_values = true)]
     pub axes: Option<String>,
     /// The input frame is left-handed (confirms a mirroring axis map, like
     /// the device's chirality change).
@@ -96,6 +127,58 @@ pub struct FrameArgs {
     /// [default: accepted whenever the delimiter is not ','].
     #[arg(long)]
     pub decimal_comma: bool,
+    /// Header names for the columns, ROLE=NAME,… (roles acc_x … gyr_z,
+    /// time_s), for headers siana does not recognise by itself
+    /// [default: found by name: acc_x, AccX, Acc_X, accel_x, ax, …].
+    #[arg(long, value_name = "ROLE=NAME,...", value_parser = parse_columns)]
+    pub columns: Option<ColumnMap>,
+    /// The foot that carries the sensor. `left` mirrors the recording to a
+    /// right foot for the analysis and reports its events and angles as
+    /// the left foot's.
+    #[arg(long, value_enum, default_value = "right")]
+    pub foot: Foot,
+}
+
+fn parse_columns(text: &str) -> Result<ColumnMap, String> {
+    ColumnMap::parse(text)
+}
+
+/// A recording's conventions as the flags give them: the settings, and
+/// which of them the user stated (the rest may come from the header's unit
+/// hints or be checked against the data).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct InputFrame {
+    pub settings: SensorFrameSettings,
+    /// `--preset` was given.
+    pub preset_given: bool,
+    /// `--rate` was given.
+    pub rate_given: bool,
+    /// `--acc-unit` was given.
+    pub acc_unit_given: bool,
+    /// `--gyro-unit` was given.
+    pub gyro_unit_given: bool,
+    /// `--axes` (a map) was given.
+    pub axes_given: bool,
+    /// `--axes auto`: the axes are found from the data.
+    pub axes_auto: bool,
+    pub foot: Foot,
+}
+
+impl From<SensorFrameSettings> for InputFrame {
+    /// Conventions known for certain (the shared data's presets, the
+    /// simulator's files): nothing is taken from the header or the data.
+    fn from(settings: SensorFrameSettings) -> Self {
+        InputFrame {
+            settings,
+            preset_given: true,
+            rate_given: true,
+            acc_unit_given: true,
+            gyro_unit_given: true,
+            axes_given: true,
+            axes_auto: false,
+            foot: Foot::Right,
+        }
+    }
 }
 
 /// `--delimiter`: one ASCII character, or `tab`.
@@ -118,9 +201,36 @@ fn parse_delimiter(text: &str) -> Result<u8, String> {
 }
 
 impl FrameArgs {
-    /// The preset with the explicit overrides applied, validated.
+    /// The preset (`siana` unless given).
+    pub fn preset(&self) -> Preset {
+        self.preset.unwrap_or(Preset::Siana)
+    }
+
+    /// `--axes auto`.
+    pub fn axes_auto(&self) -> bool {
+        self.axes
+            .as_deref()
+            .is_some_and(|a| a.trim().eq_ignore_ascii_case("auto"))
+    }
+
+    /// The flags as an [`InputFrame`]: the settings and what was stated.
+    pub fn input_frame(&self) -> Result<InputFrame, UsageError> {
+        Ok(InputFrame {
+            settings: self.frame()?,
+            preset_given: self.preset.is_some(),
+            rate_given: self.rate.is_some(),
+            acc_unit_given: self.acc_unit.is_some(),
+            gyro_unit_given: self.gyro_unit.is_some(),
+            axes_given: self.axes.is_some() && !self.axes_auto(),
+            axes_auto: self.axes_auto(),
+            foot: self.foot,
+        })
+    }
+
+    /// The preset with the explicit overrides applied, validated. With
+    /// `--axes auto` the axes are the preset's until the data are read.
     pub fn frame(&self) -> Result<SensorFrameSettings, UsageError> {
-        let mut f = self.preset.frame();
+        let mut f = self.preset().frame();
         if let Some(rate) = self.rate {
             f.sample_rate_hz = rate;
         }
@@ -138,7 +248,13 @@ impl FrameArgs {
                 GyroUnitArg::RadPerS => GyroUnit::RadPerS,
             };
         }
-        if let Some(axes) = &self.axes {
+        if self.axes_auto() {
+            if self.left_handed {
+                return Err(UsageError(
+                    "--axes auto finds the handedness from the data: drop --left-handed".into(),
+                ));
+            }
+        } else if let Some(axes) = &self.axes {
             f.axes = parse_axes(axes)?;
             f.left_handed = self.left_handed;
         } else if self.left_handed {
@@ -153,6 +269,7 @@ impl FrameArgs {
         let o = CsvOptions {
             delimiter: self.delimiter,
             decimal_comma: self.decimal_comma,
+            columns: self.columns.clone().unwrap_or_default(),
         };
         o.validate()?;
         Ok(o)
@@ -202,6 +319,12 @@ pub struct Recording {
     pub warnings: Vec<String>,
     /// File line of the first sample.
     pub first_line: u64,
+    /// The conventions the series was read with: the flags', with the
+    /// header's unit hints (and, with `--axes auto`, the axes found).
+    pub frame: SensorFrameSettings,
+    /// The foot that carries the sensor; a left foot's series is mirrored
+    /// to a right foot's ([`ImuSeries::mirror_sagittal`]).
+    pub foot: Foot,
 }
 
 /// Reads a recording and converts it to the local frame in SI: refuses
@@ -209,49 +332,134 @@ pub struct Recording {
 /// saturated axes.
 pub fn load_recording(
     path: &Path,
-    frame: &SensorFrameSettings,
+    frame: &InputFrame,
     csv: &CsvOptions,
 ) -> Result<Recording, UsageError> {
     let rec = read_csv(path, csv)?;
     check_recording(rec, frame, &path.display().to_string())
 }
 
+/// The units of `frame` with the header's unit hints for those the user
+/// did not state (`--acc-unit`/`--gyro-unit`, or a `--preset`), and the
+/// notes that say what the header decided or where it disagrees.
+pub fn apply_unit_hints(
+    frame: &InputFrame,
+    header: Option<&columns::Header>,
+    name: &str,
+) -> (SensorFrameSettings, Vec<String>) {
+    let mut f = frame.settings;
+    let mut notes = Vec::new();
+    let Some(h) = header else {
+        return (f, notes);
+    };
+    for n in &h.notes {
+        notes.push(format!("{name}: {n}"));
+    }
+    if let Some(u) = h.acc_unit {
+        if !frame.acc_unit_given && !frame.preset_given {
+            if u != f.acc_unit {
+                notes.push(format!(
+                    "{name}: accelerometer unit {} from the header ('{}'), as --acc-unit was not given",
+                    acc_unit_name(u),
+                    h.names[0]
+                ));
+            }
+            f.acc_unit = u;
+        } else if u != f.acc_unit {
+            notes.push(format!(
+                "{name}: the header writes the accelerometer in {} ('{}'), but {} says {}: using {}",
+                acc_unit_name(u),
+                h.names[0],
+                if frame.acc_unit_given { "--acc-unit" } else { "--preset" },
+                acc_unit_name(f.acc_unit),
+                acc_unit_name(f.acc_unit)
+            ));
+        }
+    }
+    if let Some(u) = h.gyro_unit {
+        if !frame.gyro_unit_given && !frame.preset_given {
+            if u != f.gyro_unit {
+                notes.push(format!(
+                    "{name}: gyroscope unit {} from the header ('{}'), as --gyro-unit was not given",
+                    gyro_unit_name(u),
+                    h.names[3]
+                ));
+            }
+            f.gyro_unit = u;
+        } else if u != f.gyro_unit {
+            notes.push(format!(
+                "{name}: the header writes the gyroscope in {} ('{}'), but {} says {}: using {}",
+                gyro_unit_name(u),
+                h.names[3],
+                if frame.gyro_unit_given { "--gyro-unit" } else { "--preset" },
+                gyro_unit_name(f.gyro_unit),
+                gyro_unit_name(f.gyro_unit)
+            ));
+        }
+    }
+    (f, notes)
+}
+
+/// The `--acc-unit` value of a unit.
+pub fn acc_unit_name(u: AccUnit) -> &'static str {
+    match u {
+        AccUnit::MilliG => "mg",
+        AccUnit::G => "g",
+        AccUnit::MetersPerSecond2 => "m/s2",
+    }
+}
+
+/// The `--gyro-unit` value of a unit.
+pub fn gyro_unit_name(u: GyroUnit) -> &'static str {
+    match u {
+        GyroUnit::MilliDegPerS => "mdps",
+        GyroUnit::DegPerS => "dps",
+        GyroUnit::RadPerS => "rad/s",
+    }
+}
+
 /// The checks of [`load_recording`] on rows already read (a CSV, or the
-/// Python package's arrays): `time_s` against the rate and its gaps, the
-/// gravity unit, the range, saturation; then the local frame.
+/// Python package's arrays): the header's unit hints, `time_s` against the
+/// rate and its gaps, the gravity unit, the range, saturation; then the
+/// local frame, checked for plausibility (rate, gyroscope unit, axes) or
+/// found (`--axes auto`), and a left foot mirrored to a right foot.
 pub fn check_recording(
     rec: RawRecording,
-    frame: &SensorFrameSettings,
+    frame: &InputFrame,
     name: &str,
 ) -> Result<Recording, UsageError> {
     let name = name.to_string();
+    let (settings, mut warnings) = apply_unit_hints(frame, rec.header.as_ref(), &name);
     let gaps = match &rec.time_s {
-        Some(t) => check_time(t, frame.sample_rate_hz, &name, rec.first_line)?,
+        Some(t) => check_time(t, settings.sample_rate_hz, &name, rec.first_line)?,
         None => Vec::new(),
     };
     // Gravity first: a wrong unit also trips the range check, but this
     // message names the right unit.
-    checks::check_gravity(&rec, frame, &name)?;
-    checks::check_range(&rec, frame, &name)?;
-    let mut warnings = checks::saturation_warnings(&rec, frame, &name);
+    checks::check_gravity(&rec, &settings, &name)?;
+    checks::check_range(&rec, &settings, &name)?;
+    warnings.extend(checks::saturation_warnings(&rec, &settings, &name));
     if !gaps.is_empty() {
         warnings.push(time::describe_gaps(&gaps, &name, rec.first_line));
     }
-    let series = frame
-        .to_local(&rec.acc, &rec.gyr)
-        .map_err(|e| UsageError(format!("{name}: {e}")))?;
+    let (mut series, settings) = plausibility::local_series(&rec, frame, settings, &name, &mut warnings)?;
+    if frame.foot == Foot::Left {
+        series.mirror_sagittal();
+    }
     Ok(Recording {
         series,
         gaps,
         warnings,
         first_line: rec.first_line,
+        frame: settings,
+        foot: frame.foot,
     })
 }
 
 /// [`load_recording`] with the default CSV options, for recordings known
 /// to be whole (the shared data): the series only.
 pub fn load(path: &Path, frame: &SensorFrameSettings) -> Result<ImuSeries, UsageError> {
-    load_recording(path, frame, &CsvOptions::default()).map(|r| r.series)
+    load_recording(path, &InputFrame::from(*frame), &CsvOptions::default()).map(|r| r.series)
 }
 
 #[cfg(test)]
@@ -306,6 +514,7 @@ mod tests {
         let comma = CsvOptions {
             delimiter: Some(b','),
             decimal_comma: false,
+            columns: ColumnMap::default(),
         };
         let err = parse_reader(text.as_bytes(), "r.csv", &comma)
             .unwrap_err()
@@ -361,7 +570,7 @@ mod tests {
         assert!(parse_axes("x,y").is_err());
         assert!(parse_axes("x,y,w").is_err());
         let args = FrameArgs {
-            preset: Preset::Pyshoe,
+            preset: Some(Preset::Pyshoe),
             rate: None,
             acc_unit: None,
             gyro_unit: None,
@@ -369,6 +578,8 @@ mod tests {
             left_handed: false,
             delimiter: None,
             decimal_comma: false,
+            columns: None,
+            foot: Foot::Right,
         };
         let err = args.frame().unwrap_err().0;
         assert!(err.contains("left-handed"), "{err}");

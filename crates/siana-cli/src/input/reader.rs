@@ -10,6 +10,7 @@ use std::fs::File;
 use std::io::{BufRead, BufReader};
 use std::path::Path;
 
+use super::columns::{self, ColumnMap, Header};
 use crate::error::UsageError;
 
 /// A recording as read: raw rows in input units and axes.
@@ -21,19 +22,24 @@ pub struct RawRecording {
     /// File line of the first sample (1-based; later samples follow on
     /// consecutive lines unless comment lines sit among them).
     pub first_line: u64,
+    /// How the header's columns were read (names, unit hints); `None` for
+    /// samples that came without a header (the Python package's arrays).
+    pub header: Option<Header>,
 }
 
 /// The required columns, in the order of [`RawRecording`].
 pub const COLUMNS: [&str; 6] = ["acc_x", "acc_y", "acc_z", "gyr_x", "gyr_y", "gyr_z"];
 
 /// How the text is split into numbers.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, PartialEq, Eq, Default)]
 pub struct CsvOptions {
     /// Field delimiter; `None`: the most frequent of `,` `;` tab in the header.
     pub delimiter: Option<u8>,
     /// Numbers use a decimal comma. Also accepted without it whenever the
     /// delimiter is not `,` (a comma inside a field can then mean nothing else).
     pub decimal_comma: bool,
+    /// `--columns`: header names given by hand (the rest are found by name).
+    pub columns: ColumnMap,
 }
 
 impl CsvOptions {
@@ -95,7 +101,16 @@ pub fn parse_reader<R: BufRead>(
 ) -> Result<RawRecording, UsageError> {
     let mut rec = RawRecording::default();
     let mut times = Vec::new();
-    let has_time = for_each_row(input, name, options, |row: &Row| {
+    let mut header = None;
+    let has_time = for_each_row(
+        input,
+        name,
+        options,
+        |h: &Header| {
+            header = Some(h.clone());
+            Ok::<(), UsageError>(())
+        },
+        |row: &Row| {
         if rec.acc.is_empty() {
             rec.first_line = row.line;
         }
@@ -104,6 +119,7 @@ pub fn parse_reader<R: BufRead>(
         times.extend(row.time_s);
         Ok::<(), UsageError>(())
     })?;
+    rec.header = header;
     if rec.acc.is_empty() {
         return Err(UsageError(format!(
             "{name}: the file has a header but no samples (was the recording stopped at once, or cut?)"
@@ -124,14 +140,17 @@ pub struct Row {
     pub time_s: Option<f64>,
 }
 
-/// The reader itself: hands each sample line to `on_row` as soon as it is
-/// read (so `siana analyze --stream -` sees samples as they arrive), and
-/// returns whether the header has a `time_s` column. Errors name the line
-/// and column; `on_row`'s own errors stop the reading.
+/// The reader itself: hands the resolved header to `on_header` (its unit
+/// hints decide the units before any sample), then each sample line to
+/// `on_row` as soon as it is read (so `siana analyze --stream -` sees
+/// samples as they arrive), and returns whether the header has a time
+/// column. Times are in seconds (scaled by the header's time unit). Errors
+/// name the line and column; the callbacks' own errors stop the reading.
 pub fn for_each_row<R: BufRead, E: From<UsageError>>(
     mut input: R,
     name: &str,
     options: &CsvOptions,
+    on_header: impl FnOnce(&Header) -> Result<(), E>,
     mut on_row: impl FnMut(&Row) -> Result<(), E>,
 ) -> Result<bool, E> {
     options.validate()?;
@@ -178,44 +197,26 @@ pub fn for_each_row<R: BufRead, E: From<UsageError>>(
         .split(delimiter as char)
         .map(|h| unquote(h).to_string())
         .collect();
-    let find = |col: &str| -> Result<Option<usize>, UsageError> {
-        let mut hits = headers
-            .iter()
-            .enumerate()
-            .filter(|(_, h)| h.eq_ignore_ascii_case(col))
-            .map(|(i, _)| i);
-        let first = hits.next();
-        if let (Some(a), Some(b)) = (first, hits.next()) {
-            return Err(UsageError(format!(
-                "{name}: line {header_line_no}: the header names column '{col}' twice (fields {} and {}); \
-                 rename or remove one of them",
-                a + 1,
-                b + 1
-            )));
-        }
-        Ok(first)
-    };
-    let mut idx = [0usize; 6];
-    for (slot, col) in idx.iter_mut().zip(COLUMNS) {
-        *slot = find(col)?.ok_or_else(|| {
-            let other = [b',', b';', b'\t']
-                .into_iter()
-                .find(|&d| d != delimiter && header_line.contains(d as char));
-            let hint = match (headers.len(), other) {
-                (1, Some(d)) => format!(
-                    " — the header is split by {} here, but it seems to use {}: give --delimiter {} or leave it out to detect it",
-                    delimiter_name(delimiter),
-                    delimiter_name(d),
-                    if d == b'\t' { "tab".to_string() } else { format!("'{}'", d as char) }
-                ),
-                _ => String::new(),
-            };
-            UsageError(format!(
-                "{name}: line {header_line_no}: the header has no column '{col}' (it needs acc_x, acc_y, acc_z, gyr_x, gyr_y, gyr_z; time_s is optional){hint}"
-            ))
-        })?;
-    }
-    let time_idx = find("time_s")?;
+    let header = columns::resolve(&headers, &options.columns).map_err(|why| {
+        let other = [b',', b';', b'\t']
+            .into_iter()
+            .find(|&d| d != delimiter && header_line.contains(d as char));
+        let hint = match (headers.len(), other) {
+            (1, Some(d)) => format!(
+                " — the header is split by {} here, but it seems to use {}: give --delimiter {} or leave it out to detect it",
+                delimiter_name(delimiter),
+                delimiter_name(d),
+                if d == b'\t' { "tab".to_string() } else { format!("'{}'", d as char) }
+            ),
+            _ => String::new(),
+        };
+        UsageError(format!("{name}: line {header_line_no}: {why}{hint}"))
+    })?;
+    on_header(&header)?;
+    let idx = header.index;
+    let time_idx = header.time;
+    let time_to_s = header.time_to_s;
+    let col_names = &header.names;
     let width = headers.len();
     // Which of the seven wanted values (six columns, then time_s) each
     // field of a line is, so a line is split once, without allocating.
@@ -256,11 +257,11 @@ pub fn for_each_row<R: BufRead, E: From<UsageError>>(
                 .map_err(|why| UsageError(format!("{name}: line {line}, column '{col}': {why}")))
         };
         let mut v = [0.0; 6];
-        for (k, col) in COLUMNS.iter().enumerate() {
+        for (k, col) in col_names.iter().take(6).enumerate() {
             v[k] = field(k, col)?;
         }
         let time_s = match time_idx {
-            Some(_) => Some(field(6, "time_s")?),
+            Some(_) => Some(field(6, &col_names[6])? * time_to_s),
             None => None,
         };
         on_row(&Row {

@@ -4,6 +4,7 @@ use serde::Serialize;
 use siana_core::metrics::{StrideMetrics, Summary};
 
 use super::{notes, Exporter, Report};
+use crate::input::Foot;
 
 pub struct Json;
 
@@ -14,6 +15,8 @@ struct Input<'a> {
     samples: usize,
     duration_s: f64,
     preset: &'a str,
+    /// Appended: the foot that carries the sensor (`--foot`).
+    foot: &'static str,
 }
 
 #[derive(Serialize)]
@@ -42,6 +45,8 @@ struct Events {
     right_initial_contact_s: Vec<f64>,
     right_toe_off_s: Vec<f64>,
     left_initial_contact_s: Vec<f64>,
+    /// Appended: a left-foot sensor's toe-offs (empty for a right foot).
+    left_toe_off_s: Vec<f64>,
 }
 
 #[derive(Serialize)]
@@ -91,6 +96,7 @@ impl Exporter for Json {
                 samples: r.samples,
                 duration_s: a.summary.duration_s,
                 preset: r.preset,
+                foot: r.foot.name(),
             },
             calibration: CalibrationJson {
                 K_A: c.calibration.k_a.0,
@@ -107,10 +113,22 @@ impl Exporter for Json {
                 rest_s: [c.rest_s.0, c.rest_s.1],
                 rest_source: c.rest_source,
             },
-            events: Events {
-                right_initial_contact_s: secs(&a.events.right_initial_contact),
-                right_toe_off_s: secs(&a.events.right_toe_off),
-                left_initial_contact_s: secs(&a.events.left_initial_contact),
+            // The analysis names the sensor's foot "right"; a left-foot
+            // sensor's events go under the left keys, the other foot's
+            // landings (felt through the body) under the right.
+            events: match r.foot {
+                Foot::Right => Events {
+                    right_initial_contact_s: secs(&a.events.right_initial_contact),
+                    right_toe_off_s: secs(&a.events.right_toe_off),
+                    left_initial_contact_s: secs(&a.events.left_initial_contact),
+                    left_toe_off_s: Vec::new(),
+                },
+                Foot::Left => Events {
+                    right_initial_contact_s: secs(&a.events.left_initial_contact),
+                    right_toe_off_s: Vec::new(),
+                    left_initial_contact_s: secs(&a.events.right_initial_contact),
+                    left_toe_off_s: secs(&a.events.right_toe_off),
+                },
             },
             strides: &a.strides,
             summary: SummaryJson {

@@ -17,6 +17,8 @@ pub struct Report<'a> {
     pub method: &'a str,
     /// The `--stride-boundary` asked for (the analysis says which was used).
     pub requested_boundary: siana_core::metrics::StrideBoundary,
+    /// The foot that carries the sensor (`--foot`): names the events.
+    pub foot: crate::input::Foot,
 }
 
 /// One output format.
@@ -93,7 +95,10 @@ pub fn notes(report: &Report<'_>) -> Vec<String> {
     }
     if report.analysis.strides.is_empty() {
         notes.push(if report.analysis.events.right_initial_contact.len() < 2 {
-            "no stride: fewer than two right landings were detected".to_string()
+            format!(
+                "no stride: fewer than two {} were detected",
+                crate::input::foot::event_names(report.foot).0
+            )
         } else {
             "no stride".to_string()
         });

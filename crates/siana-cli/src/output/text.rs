@@ -34,9 +34,10 @@ impl Exporter for Text {
             c.report.gyroscope_loss_before,
             c.report.gyroscope_loss_after
         )?;
+        let (landings, toe_offs, other) = crate::input::foot::event_names(r.foot);
         writeln!(
             o,
-            "events: {} right landings, {} right toe-offs, {} left landings",
+            "events: {} {landings}, {} {toe_offs}, {} {other}",
             a.events.right_initial_contact.len(),
             a.events.right_toe_off.len(),
             a.events.left_initial_contact.len()

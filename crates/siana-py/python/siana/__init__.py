@@ -78,11 +78,20 @@ METHODS: Tuple[str, ...] = ("gyro-zupt", "seed", "zupt", "kalman")
 Recording = Union[np.ndarray, "os.PathLike[str]", str, Any]
 
 
-def _rows(data: Any) -> Tuple[np.ndarray, Optional[np.ndarray], str]:
-    """(n, 6) float64 rows, optional time_s and a default name from an array or DataFrame."""
+def _rows(data: Any, given: Optional[str] = None) -> Tuple[np.ndarray, Optional[np.ndarray], str]:
+    """(n, 6) float64 rows, optional time_s and a default name from an array
+    or DataFrame (its columns named as ``columns=`` says, ``given``)."""
     columns = getattr(data, "columns", None)
     if columns is not None:  # a pandas (or pandas-like) DataFrame
         by_name = {str(c).lower(): c for c in columns}
+        for part in (given or "").split(","):
+            if "=" in part:
+                role, name = (p.strip() for p in part.split("=", 1))
+                role = "time_s" if role.lower() == "time" else role.lower()
+                match = [c for c in columns if str(c).strip().lower() == name.lower()]
+                if not match:
+                    raise ValueError(f"<DataFrame>: columns names '{name}' for {role}, but it has {list(columns)}")
+                by_name[role] = match[0]
         missing = [c for c in COLUMNS if c not in by_name]
         if missing:
             raise ValueError(
@@ -127,10 +136,23 @@ def _rest(rest_s: Any) -> Optional[Tuple[float, float]]:
     return start, end
 
 
-def _options(preset, rate_hz, acc_unit, gyro_unit, axes, left_handed, rest_s, acc_solver, seed) -> Dict[str, Any]:
+def _columns(columns: Any) -> Optional[str]:
+    """``columns`` as the native layer reads it: ``"ROLE=NAME,..."``."""
+    if columns is None or isinstance(columns, str):
+        return columns
+    if isinstance(columns, Mapping):
+        return ",".join(f"{role}={name}" for role, name in columns.items())
+    raise ValueError(f"invalid value {columns!r} for columns: expected a dict {{role: name}} or 'ROLE=NAME,...'")
+
+
+def _options(
+    preset, rate_hz, acc_unit, gyro_unit, axes, left_handed, rest_s, acc_solver, seed, foot="right", columns=None
+) -> Dict[str, Any]:
     """The native options dict: the input conventions and Phase I's
     arguments, with the analysis-only keys at their defaults."""
     return {
+        "foot": foot,
+        "columns": _columns(columns),
         "preset": preset,
         "rate_hz": None if rate_hz is None else float(rate_hz),
         "acc_unit": acc_unit,
@@ -161,7 +183,7 @@ def _run(data: Any, name: Optional[str], options: Dict[str, Any], on_csv, on_sam
             raise ValueError("name applies to arrays and DataFrames; a CSV is named by its path")
         text, notes = on_csv(path, options)
     else:
-        rows, time_s, default = _rows(data)
+        rows, time_s, default = _rows(data, options.get("columns"))
         text, notes = on_samples(
             np.ascontiguousarray(rows).tobytes(),
             None if time_s is None else np.ascontiguousarray(time_s).tobytes(),
@@ -175,7 +197,7 @@ def _run(data: Any, name: Optional[str], options: Dict[str, Any], on_csv, on_sam
 
 def analyze(
     data: Recording,
-    preset: str = "siana",
+    preset: Optional[str] = None,
     rate_hz: Optional[float] = None,
     mass_kg: Optional[float] = None,
     method: str = "gyro-zupt",
@@ -184,6 +206,8 @@ def analyze(
     gyro_unit: Optional[str] = None,
     axes: Optional[str] = None,
     left_handed: bool = False,
+    foot: str = "right",
+    columns: Union[None, str, Mapping[str, str]] = None,
     rest_s: Union[None, str, Sequence[float]] = None,
     acc_solver: str = "closed-form",
     seed: int = 0,
@@ -212,7 +236,9 @@ def analyze(
             Values are in the preset's units and axes (below). Start the
             recording with a few seconds standing still: the calibration
             uses that rest.
-        preset: input conventions of a known source:
+        preset: input conventions of a known source (default ``"siana"``;
+            left out, the units a CSV header writes, e.g. ``acc_x [m/s^2]``,
+            are used where ``acc_unit``/``gyro_unit`` are not given):
             ``"siana"`` the SIANA device: mG, mdeg/s, 400 Hz, left-handed frame;
             ``"pyshoe"`` PyShoe VICON: m/s², rad/s, 200 Hz, X fwd, Y right, Z down;
             ``"gaitmap"`` gaitmap foot frame: m/s², deg/s, 204.8 Hz, X toe, Y left, Z up.
@@ -228,6 +254,14 @@ def analyze(
         axes: signed input columns giving the local X (right), Y (forward),
             Z (up) axes, e.g. ``"y,x,-z"``; a mirroring map needs ``left_handed=True``.
         left_handed: the input frame is left-handed.
+        foot: ``"right"`` (default) or ``"left"``: the foot that carries the
+            sensor, as ``--foot`` (a left foot is mirrored to a right foot for
+            the analysis; its events fill the ``left_*`` keys, ``input.foot``
+            says which).
+        columns: header names for the columns, as ``--columns``: a dict
+            ``{"acc_x": "AccelX", ...}`` or ``"acc_x=AccelX,..."``, for CSV
+            files and DataFrames (CSV headers such as ``AccX``, ``accel_x``,
+            ``ax``, ``Gyr_X`` are also found without it; see docs/input.md).
         rest_s: the standing rest to calibrate from, ``(start_s, end_s)`` or
             ``"START_S:END_S"`` (default: detected within the first 10 s).
         acc_solver: ``"closed-form"`` (default, fast) or ``"qhadam"`` (the thesis's iterations).
@@ -276,6 +310,7 @@ def analyze(
     options = _analysis_options(
         preset, rate_hz, acc_unit, gyro_unit, axes, left_handed, rest_s, acc_solver, seed, calibration
     )
+    options.update({"foot": foot, "columns": _columns(columns)})
     options.update(
         {
             "method": method,
@@ -318,7 +353,7 @@ def _analysis_options(
 
 def trajectory(
     data: Recording,
-    preset: str = "siana",
+    preset: Optional[str] = None,
     rate_hz: Optional[float] = None,
     *,
     method: str = "gyro-zupt",
@@ -326,6 +361,8 @@ def trajectory(
     gyro_unit: Optional[str] = None,
     axes: Optional[str] = None,
     left_handed: bool = False,
+    foot: str = "right",
+    columns: Union[None, str, Mapping[str, str]] = None,
     rest_s: Union[None, str, Sequence[float]] = None,
     acc_solver: str = "closed-form",
     seed: int = 0,
@@ -347,7 +384,7 @@ def trajectory(
 
     Args:
         data, preset, rate_hz, acc_unit, gyro_unit, axes, left_handed,
-        rest_s, acc_solver, seed, sensor_yaw, name, calibration: as for :func:`analyze`.
+        foot, columns, rest_s, acc_solver, seed, sensor_yaw, name, calibration: as for :func:`analyze`.
         method: ``"gyro-zupt"`` (default), ``"kalman"`` or ``"zupt"``; the
             ``"seed"`` method integrates each stride apart and has no
             trajectory (refused).
@@ -368,6 +405,7 @@ def trajectory(
     options = _analysis_options(
         preset, rate_hz, acc_unit, gyro_unit, axes, left_handed, rest_s, acc_solver, seed, calibration
     )
+    options.update({"foot": foot, "columns": _columns(columns)})
     options["method"] = method
     options["sensor_yaw"] = _sensor_yaw(sensor_yaw)
     text = _run(data, name, options, _native.trajectory_csv, _native.trajectory_samples)
@@ -376,13 +414,15 @@ def trajectory(
 
 def calibrate(
     data: Recording,
-    preset: str = "siana",
+    preset: Optional[str] = None,
     rate_hz: Optional[float] = None,
     *,
     acc_unit: Optional[str] = None,
     gyro_unit: Optional[str] = None,
     axes: Optional[str] = None,
     left_handed: bool = False,
+    foot: str = "right",
+    columns: Union[None, str, Mapping[str, str]] = None,
     rest_s: Union[None, str, Sequence[float]] = None,
     acc_solver: str = "closed-form",
     seed: int = 0,
@@ -399,8 +439,8 @@ def calibrate(
     Args:
         data: the recording (a CSV path, an ``(n, 6)`` array or a DataFrame),
             as for :func:`analyze`; it must contain a standing rest.
-        preset, rate_hz, acc_unit, gyro_unit, axes, left_handed: the input
-            conventions, as for :func:`analyze`.
+        preset, rate_hz, acc_unit, gyro_unit, axes, left_handed, foot,
+            columns: the input conventions, as for :func:`analyze`.
         rest_s: the rest ``(start_s, end_s)`` or ``"START_S:END_S"``
             (default: detected within the first 10 s).
         acc_solver: ``"closed-form"`` (default) or ``"qhadam"``.
@@ -428,7 +468,7 @@ def calibrate(
     """
     if seed < 0:
         raise ValueError(f"invalid value {seed} for seed: expected a whole number ≥ 0")
-    options = _options(preset, rate_hz, acc_unit, gyro_unit, axes, left_handed, rest_s, acc_solver, seed)
+    options = _options(preset, rate_hz, acc_unit, gyro_unit, axes, left_handed, rest_s, acc_solver, seed, foot, columns)
     text = _run(data, name, options, _native.calibrate_csv, _native.calibrate_samples)
     if out is not None:
         _write_atomic(os.fspath(out), text.encode("utf-8"), data)

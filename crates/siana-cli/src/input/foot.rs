@@ -1,0 +1,130 @@
+//! `--foot left`: a left-foot recording is mirrored through the sagittal
+//! plane to a right foot's ([`ImuSeries::mirror_sagittal`]), analysed as
+//! one, and its results mirrored back where they have a handedness: turns
+//! (left is positive, as seen from above), the sensor's yaw and travel
+//! heading, the calibration (in the sensor's own axes), the trajectory.
+//! Pronation and the strike angle are anatomical (eversion is pronation on
+//! either foot; the pitch lies in the sagittal plane): a mirror keeps them.
+//!
+//! [`ImuSeries::mirror_sagittal`]: siana_core::sensor::ImuSeries::mirror_sagittal
+
+use siana_core::calibration::Calibration;
+use siana_core::math::{Mat3, Quat, Vec3};
+use siana_core::pipeline::Analysis;
+use siana_core::strides::eskf::TrajectorySample;
+
+use super::Foot;
+
+/// The accelerometer's mirror (a vector): `x → −x`.
+const M_ACC: Mat3 = Mat3([[-1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]);
+/// The gyroscope's mirror (a pseudovector): `y, z → −y, −z`.
+const M_GYR: Mat3 = Mat3([[1.0, 0.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, -1.0]]);
+
+/// A calibration moved between the sensor's axes and their mirror image
+/// (its own inverse): `K_A → M K_A M`, `b → P b`, `K_ω → P K_ω P`.
+pub fn mirror_calibration(c: &Calibration) -> Calibration {
+    Calibration {
+        k_a: M_ACC.mul_mat(&c.k_a).mul_mat(&M_ACC),
+        gyro_bias_rad_s: M_GYR.mul_vec(c.gyro_bias_rad_s),
+        k_omega: M_GYR.mul_mat(&c.k_omega).mul_mat(&M_GYR),
+    }
+}
+
+/// An analysis of the mirrored recording as the left foot's: turns and
+/// headings negated, the calibration in the sensor's own axes. (The events
+/// are renamed by the exporters, which know the foot.)
+pub fn to_foot(analysis: &mut Analysis, foot: Foot) {
+    if foot == Foot::Right {
+        return;
+    }
+    for s in &mut analysis.strides {
+        s.turning_angle_deg = s.turning_angle_deg.map(|t| -t);
+    }
+    let sum = &mut analysis.summary;
+    sum.total_turning_angle_deg = sum.total_turning_angle_deg.map(|t| -t);
+    let y = &mut analysis.sensor_yaw;
+    y.applied_deg = -y.applied_deg + 0.0;
+    y.rejected_deg = y.rejected_deg.map(|d| -d);
+    if let Some(t) = &mut y.travel {
+        t.heading_rad = -t.heading_rad;
+    }
+    analysis.calibration.calibration = mirror_calibration(&analysis.calibration.calibration);
+}
+
+/// A trajectory sample of the mirrored recording in the left foot's own
+/// world: `x → −x` for positions, velocities and accelerations, and the
+/// attitude `R → M R M` (quaternion `(w, x, y, z) → (w, x, −y, −z)`).
+pub fn mirror_sample(s: &TrajectorySample) -> TrajectorySample {
+    let m = |v: Vec3| Vec3::new(-v.x(), v.y(), v.z());
+    let q = s.orientation;
+    let v = q.vector();
+    TrajectorySample {
+        orientation: Quat::new(q.w(), v.x(), -v.y(), -v.z()),
+        linear_acc_m_s2: m(s.linear_acc_m_s2),
+        velocity_m_s: m(s.velocity_m_s),
+        position_m: m(s.position_m),
+        zero_velocity: s.zero_velocity,
+    }
+}
+
+/// The event names of `foot`'s recording: (its landings, its toe-offs,
+/// the other foot's landings felt through the body).
+pub fn event_names(foot: Foot) -> (&'static str, &'static str, &'static str) {
+    match foot {
+        Foot::Right => ("right landings", "right toe-offs", "left landings"),
+        Foot::Left => ("left landings", "left toe-offs", "right landings"),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn calibration_mirror_is_its_own_inverse_and_matches_the_series_mirror() {
+        let c = Calibration {
+            k_a: Mat3([[1.01, 0.02, -0.03], [0.04, 0.99, 0.05], [-0.06, 0.07, 1.02]]),
+            gyro_bias_rad_s: Vec3::new(0.01, -0.02, 0.03),
+            k_omega: Mat3([[1.0, 0.01, 0.02], [0.03, 1.0, 0.04], [0.05, 0.06, 1.0]]),
+        };
+        let back = mirror_calibration(&mirror_calibration(&c));
+        assert_eq!(back, c);
+        // K_A applied then mirrored = mirrored K_A applied to the mirrored reading.
+        let a = Vec3::new(0.3, -1.2, 9.7);
+        let m = mirror_calibration(&c);
+        let lhs = M_ACC.mul_vec(c.k_a.mul_vec(a));
+        let rhs = m.k_a.mul_vec(M_ACC.mul_vec(a));
+        assert!((lhs - rhs).norm() < 1e-12);
+    }
+}
+
+/// An observer that hands `inner` the trajectory in the foot's own world
+/// ([`mirror_sample`] for a left foot), everything else as it comes.
+pub struct FootObserver<'a> {
+    pub inner: &'a mut dyn siana_core::pipeline::Observer,
+    pub foot: Foot,
+}
+
+impl siana_core::pipeline::Observer for FootObserver<'_> {
+    fn stage_started(&mut self, stage: siana_core::pipeline::Stage) {
+        self.inner.stage_started(stage);
+    }
+    fn stage_finished(&mut self, stage: siana_core::pipeline::Stage) {
+        self.inner.stage_finished(stage);
+    }
+    fn progress(&mut self, stage: siana_core::pipeline::Stage, done: usize, total: usize) {
+        self.inner.progress(stage, done, total);
+    }
+    fn wants_trajectory(&self) -> bool {
+        self.inner.wants_trajectory()
+    }
+    fn trajectory(&mut self, k: usize, sample: &TrajectorySample) {
+        match self.foot {
+            Foot::Right => self.inner.trajectory(k, sample),
+            Foot::Left => self.inner.trajectory(k, &mirror_sample(sample)),
+        }
+    }
+    fn part(&mut self, number: usize) {
+        self.inner.part(number);
+    }
+}
