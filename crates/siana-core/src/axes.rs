@@ -103,6 +103,101 @@ pub fn gravity_turn(series: &ImuSeries) -> Result<Option<GravityTurn>, CoreError
     }))
 }
 
+/// A swing's edges: it starts and ends where the angular rate falls
+/// below this, rad/s (the foot is then flat, or nearly, in stance).
+pub const SWING_EDGE_RATE_RAD_S: f64 = 1.0;
+/// A swing's peak angular rate is at least this, rad/s (a walking foot
+/// swings at 5–10 rad/s; stance rolls and a shuffle stay under it).
+pub const SWING_PEAK_RATE_RAD_S: f64 = 3.0;
+/// Samples before a swing whose specific force levels its start, s.
+pub const SWING_LEVEL_S: f64 = 0.02;
+
+/// The swings of a recording: runs of samples turning faster than
+/// [`SWING_EDGE_RATE_RAD_S`] that peak above [`SWING_PEAK_RATE_RAD_S`], with
+/// [`SWING_LEVEL_S`] of slower samples before them. Sample ranges.
+pub fn swings(series: &ImuSeries) -> Vec<core::ops::Range<usize>> {
+    let level = (libm::ceil(SWING_LEVEL_S * series.sample_rate_hz) as usize).max(1);
+    let w = &series.gyr_rad_s;
+    let mut out = Vec::new();
+    let mut i = 0;
+    while i < w.len() {
+        if w[i].norm() <= SWING_EDGE_RATE_RAD_S {
+            i += 1;
+            continue;
+        }
+        let start = i;
+        let mut peak = 0.0f64;
+        while i < w.len() && w[i].norm() > SWING_EDGE_RATE_RAD_S {
+            peak = peak.max(w[i].norm());
+            i += 1;
+        }
+        if peak >= SWING_PEAK_RATE_RAD_S && start >= level && i < w.len() {
+            out.push(start..i);
+        }
+    }
+    out
+}
+
+/// How well the swings end at rest when integrated ([`swing_rest`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SwingRest {
+    /// Median over the swings of the speed left at the swing's end,
+    /// divided by what gravity alone adds over the swing (g·T): 0 when
+    /// every swing ends at rest; a frame, rate or gyroscope unit that
+    /// turns gravity wrongly leaves a large share (0.3 and more).
+    pub residual: f64,
+    /// Swings integrated.
+    pub swings: usize,
+    /// Median swing duration, s (at the rate tried).
+    pub median_swing_s: f64,
+}
+
+/// Strapdown integration of each swing ([`swings`]) from rest, its start
+/// levelled by the specific force just before it: a foot swings from one
+/// stance to the next, so in the right frame, at the right rate and with
+/// the right gyroscope unit its velocity returns to about zero. Tried with
+/// the rate multiplied by `rate_factor` and, with `mirror`, the frame made
+/// left-handed (Z negated on both sensors). `None` without swings.
+pub fn swing_rest(series: &ImuSeries, rate_factor: f64, mirror: bool) -> Option<SwingRest> {
+    let fs = series.sample_rate_hz * rate_factor;
+    let dt = 1.0 / fs;
+    let flip = |v: Vec3| match mirror {
+        true => Vec3::new(v.x(), v.y(), -v.z()),
+        false => v,
+    };
+    let level = (libm::ceil(SWING_LEVEL_S * series.sample_rate_hz) as usize).max(1);
+    let mut residuals: Vec<f64> = Vec::new();
+    let mut durations: Vec<f64> = Vec::new();
+    for r in swings(series) {
+        let mut before = Vec3::ZERO;
+        for a in &series.acc_m_s2[r.start - level..r.start] {
+            before += flip(*a);
+        }
+        let mut q = crate::math::Quat::rotation_to(before, Vec3::Z);
+        let mut v = Vec3::ZERO;
+        for k in r.clone() {
+            let a = q.rotate(flip(series.acc_m_s2[k]));
+            v += (a - Vec3::Z * STANDARD_GRAVITY_M_S2) * dt;
+            q = q.integrate_euler(flip(series.gyr_rad_s[k]), dt);
+        }
+        let t = r.len() as f64 * dt;
+        residuals.push(v.norm() / (STANDARD_GRAVITY_M_S2 * t));
+        durations.push(t);
+    }
+    if residuals.is_empty() {
+        return None;
+    }
+    let median = |x: &mut Vec<f64>| {
+        let m = x.len() / 2;
+        *x.select_nth_unstable_by(m, f64::total_cmp).1
+    };
+    Some(SwingRest {
+        residual: median(&mut residuals),
+        swings: durations.len(),
+        median_swing_s: median(&mut durations),
+    })
+}
+
 /// Gravity's direction ("up", where the accelerometer reads +1 g) in the
 /// series' frame: the mean specific force over its still samples
 /// ([`STILL_MAX_RATE_RAD_S`], [`STILL_MAX_DEVIATION`]), or over every

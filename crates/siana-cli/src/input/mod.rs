@@ -157,7 +157,7 @@ pub struct InputFrame {
     pub acc_unit_given: bool,
     /// `--gyro-unit` was given.
     pub gyro_unit_given: bool,
-    /// `--axes` (a map) was given.
+    /// `--axes` (a map) or `--left-handed` was given.
     pub axes_given: bool,
     /// `--axes auto`: the axes are found from the data.
     pub axes_auto: bool,
@@ -221,7 +221,7 @@ impl FrameArgs {
             rate_given: self.rate.is_some(),
             acc_unit_given: self.acc_unit.is_some(),
             gyro_unit_given: self.gyro_unit.is_some(),
-            axes_given: self.axes.is_some() && !self.axes_auto(),
+            axes_given: (self.axes.is_some() && !self.axes_auto()) || self.left_handed,
             axes_auto: self.axes_auto(),
             foot: self.foot,
         })
@@ -429,6 +429,39 @@ pub fn check_recording(
     name: &str,
 ) -> Result<Recording, UsageError> {
     let name = name.to_string();
+    checked(rec, frame, &name).map_err(|(e, rec)| {
+        // A default preset that fails: say so, and which preset fits.
+        if frame.preset_given || frame.axes_auto {
+            return e;
+        }
+        let fits = plausibility::fitting_presets(&rec, &name);
+        if fits.is_empty() {
+            return e;
+        }
+        let names: Vec<String> = fits.iter().map(|p| format!("--preset {}", p.name())).collect();
+        UsageError(format!(
+            "{}. The default --preset siana's checks failed: {} fits these data (its units, rate and axes pass), or --axes auto finds the axes from them",
+            e.0.trim_end_matches('.'),
+            names.join(" or ")
+        ))
+    })
+}
+
+/// [`check_recording`]'s checks; on failure the rows come back with the
+/// error, for the hint at a preset that fits.
+fn checked(
+    rec: RawRecording,
+    frame: &InputFrame,
+    name: &str,
+) -> Result<Recording, (UsageError, RawRecording)> {
+    match checked_ref(&rec, frame, name) {
+        Ok(r) => Ok(r),
+        Err(e) => Err((e, rec)),
+    }
+}
+
+fn checked_ref(rec: &RawRecording, frame: &InputFrame, name: &str) -> Result<Recording, UsageError> {
+    let name = name.to_string();
     let (settings, mut warnings) = apply_unit_hints(frame, rec.header.as_ref(), &name);
     let gaps = match &rec.time_s {
         Some(t) => check_time(t, settings.sample_rate_hz, &name, rec.first_line)?,
@@ -436,13 +469,13 @@ pub fn check_recording(
     };
     // Gravity first: a wrong unit also trips the range check, but this
     // message names the right unit.
-    checks::check_gravity(&rec, &settings, &name)?;
-    checks::check_range(&rec, &settings, &name)?;
-    warnings.extend(checks::saturation_warnings(&rec, &settings, &name));
+    checks::check_gravity(rec, &settings, &name)?;
+    checks::check_range(rec, &settings, &name)?;
+    warnings.extend(checks::saturation_warnings(rec, &settings, &name));
     if !gaps.is_empty() {
         warnings.push(time::describe_gaps(&gaps, &name, rec.first_line));
     }
-    let (mut series, settings) = plausibility::local_series(&rec, frame, settings, &name, &mut warnings)?;
+    let (mut series, settings) = plausibility::local_series(rec, frame, settings, &name, &mut warnings)?;
     if frame.foot == Foot::Left {
         series.mirror_sagittal();
     }

@@ -1,22 +1,269 @@
 //! Units, rate and axes checked against the data, or the axes found from
-//! them (`--axes auto`): see `siana_core::axes`.
+//! them (`--axes auto`); the physics is in `siana_core::axes`.
+//!
+//! - Gyroscope unit: a foot that moves (its specific force varies by more
+//!   than [`MOVING_ACC_SD_G`]) swings at several rad/s; a peak rate under
+//!   [`MIN_MOVING_PEAK_RAD_S`] is a unit too small, over
+//!   [`MAX_PEAK_RAD_S`] (beyond a ±4000 °/s gyroscope's range) too large.
+//! - Rate and handedness: each swing integrated from rest ends at rest
+//!   only at the right rate and in a right-handed frame
+//!   ([`axes::swing_rest`]); another rate or the mirrored frame that ends
+//!   the swings at rest [`DECISIVE_RATIO`] times better says the flags are
+//!   wrong.
+//! - Vertical: at rest gravity lies within [`MAX_VERTICAL_TILT_DEG`] of the
+//!   frame's ±Z axis (an instep's slope tilts a sensor 14–28° on the
+//!   shared PyShoe trials; upside down is fine, the calibration levels it).
 
-use siana_core::sensor::{ImuSeries, SensorFrameSettings};
+use siana_core::axes;
+use siana_core::math::Vec3;
+use siana_core::sensor::{AxisMap, GyroUnit, ImuSeries, SensorFrameSettings, STANDARD_GRAVITY_M_S2};
 
-use super::{InputFrame, RawRecording};
+use super::{gyro_unit_name, InputFrame, Preset, RawRecording};
 use crate::error::UsageError;
+
+/// Standard deviation of ‖a‖ (in g) above which the recording holds
+/// movement: a rest reads 1 g ± a few mg; walking varies by 0.3–1 g.
+pub const MOVING_ACC_SD_G: f64 = 0.2;
+/// Least 99th-percentile angular rate of a moving foot, rad/s: the shared
+/// gait trials peak at 5–11 rad/s, their shuffling and crawling trials at
+/// 1.2–4.5; a unit 57× or 1000× too small reads under 0.2.
+pub const MIN_MOVING_PEAK_RAD_S: f64 = 0.5;
+/// Largest 99th-percentile angular rate any gyroscope reads, rad/s (±4000 °/s = 70 rad/s, minus margin).
+pub const MAX_PEAK_RAD_S: f64 = 60.0;
+/// Fewest swings for the rate and handedness checks.
+pub const MIN_SWINGS: usize = 8;
+/// How much better (residual ratio) another rate or the mirrored frame
+/// must end the swings at rest to refuse the flags. On the shared gait
+/// trials in their right frames, the mirrored frame is at best 1.23×
+/// better (2017-11-22-11-27-30, a shuffle) and a rate 2× off at best 1.22×
+/// (2017-11-22-11-22-46); wrong, they are 1.2–10× worse (docs/input.md).
+pub const DECISIVE_RATIO: f64 = 1.5;
+/// Largest angle between gravity at rest and the frame's ±Z axis, degrees.
+pub const MAX_VERTICAL_TILT_DEG: f64 = 50.0;
+/// Rate factors the rate check tries.
+const RATE_FACTORS: [f64; 6] = [0.125, 0.25, 0.5, 2.0, 4.0, 8.0];
+/// Rates sensors are commonly run at, Hz: a rate found within 6 % of one is
+/// named as it.
+const COMMON_RATES_HZ: [f64; 22] = [
+    25.0, 50.0, 52.0, 60.0, 100.0, 102.4, 104.0, 120.0, 128.0, 200.0, 204.8, 208.0, 250.0, 256.0,
+    400.0, 416.0, 500.0, 512.0, 800.0, 833.0, 1000.0, 1024.0,
+];
 
 /// The recording in the local frame: with the flags' axes, checked for
 /// plausibility, or with the axes found from the data (`--axes auto`).
 pub fn local_series(
     rec: &RawRecording,
-    _frame: &InputFrame,
-    settings: SensorFrameSettings,
+    frame: &InputFrame,
+    mut settings: SensorFrameSettings,
     name: &str,
-    _warnings: &mut Vec<String>,
+    warnings: &mut Vec<String>,
 ) -> Result<(ImuSeries, SensorFrameSettings), UsageError> {
-    let series = settings
+    if frame.axes_auto {
+        settings.axes = AxisMap::IDENTITY;
+        settings.left_handed = false;
+    }
+    let mut series = settings
         .to_local(&rec.acc, &rec.gyr)
         .map_err(|e| UsageError(format!("{name}: {e}")))?;
+    // What the user stated is kept, with a warning; what a preset assumed
+    // is refused.
+    let mut judge = |given: bool, flag: &str, r: Result<(), String>| match r {
+        Ok(()) => Ok(()),
+        Err(m) if given => {
+            warnings.push(format!("{m} (kept, as {flag} was given)"));
+            Ok(())
+        }
+        Err(m) => Err(UsageError(m)),
+    };
+    judge(frame.gyro_unit_given, "--gyro-unit", check_gyro_unit(&series, &settings, name))?;
+    // Without time_s nothing else says the rate.
+    if rec.time_s.is_none() {
+        judge(frame.rate_given, "--rate", check_rate(&series, frame.rate_given, name))?;
+    }
+    if !frame.axes_auto {
+        judge(frame.axes_given, "--axes/--left-handed", check_axes(&series, name))?;
+        return Ok((series, settings));
+    }
+    // --axes auto: handedness, then the rotation.
+    let as_is = axes::swing_rest(&series, 1.0, false);
+    let mirrored = axes::swing_rest(&series, 1.0, true);
+    let mut left = false;
+    if let (Some(a), Some(m)) = (as_is, mirrored) {
+        if m.residual < a.residual {
+            left = true;
+            for v in series.acc_m_s2.iter_mut().chain(series.gyr_rad_s.iter_mut()) {
+                v.0[2] = -v.0[2];
+            }
+        }
+    }
+    let Some(r) = axes::auto_rotation(&series) else {
+        return Err(UsageError(format!(
+            "{name}: --axes auto needs swings to find the axes from (samples turning faster than {} rad/s), and this recording has none; give the axes with --axes or --preset",
+            axes::SWING_MIN_RATE_RAD_S
+        )));
+    };
+    series.rotate(&r);
+    let row = |v: [f64; 3]| format!("({:.2}, {:.2}, {:.2})", v[0], v[1], v[2]);
+    warnings.push(format!(
+        "{name}: --axes auto: {}; up (Z) is {} in the input axes (gravity at rest), right (X) {} (the swings' axis), forward (Y) {}; the direction of travel then turns it by quarter turns (--sensor-yaw auto)",
+        if left {
+            "the frame is left-handed (the gyroscope turns gravity the mirrored way: swings end at rest only with Z negated), made right-handed by negating z"
+        } else {
+            "the frame is right-handed (swings end at rest as it is)"
+        },
+        row(r.0[2]),
+        row(r.0[0]),
+        row(r.0[1]),
+    ));
     Ok((series, settings))
+}
+
+/// Standard deviation of ‖a‖, in g.
+fn acc_sd_g(series: &ImuSeries) -> f64 {
+    let n = series.len().max(1) as f64;
+    let m: Vec<f64> = series.acc_m_s2.iter().map(|a| a.norm() / STANDARD_GRAVITY_M_S2).collect();
+    let mean = m.iter().sum::<f64>() / n;
+    (m.iter().map(|x| (x - mean) * (x - mean)).sum::<f64>() / n).sqrt()
+}
+
+const GYRO_UNITS: [GyroUnit; 3] = [GyroUnit::MilliDegPerS, GyroUnit::DegPerS, GyroUnit::RadPerS];
+
+/// Refuses a gyroscope unit that makes a moving foot turn too slowly or
+/// faster than any gyroscope reads, naming the unit that fits.
+fn check_gyro_unit(series: &ImuSeries, s: &SensorFrameSettings, name: &str) -> Result<(), String> {
+    let peak = axes::peak_rate_rad_s(series);
+    let moving = acc_sd_g(series) > MOVING_ACC_SD_G;
+    let too_slow = moving && peak < MIN_MOVING_PEAK_RAD_S;
+    if !(too_slow || peak > MAX_PEAK_RAD_S) {
+        return Ok(());
+    }
+    let raw = peak / s.gyro_unit.to_rad_s();
+    // The unit that puts the peak nearest 8 rad/s (a swing's), if in range.
+    let best = GYRO_UNITS
+        .iter()
+        .map(|&u| (u, raw * u.to_rad_s()))
+        .filter(|(_, p)| (MIN_MOVING_PEAK_RAD_S..=MAX_PEAK_RAD_S).contains(p))
+        .min_by(|a, b| (a.1 / 8.0).ln().abs().total_cmp(&(b.1 / 8.0).ln().abs()));
+    let advice = match best {
+        Some((u, p)) if u != s.gyro_unit => {
+            format!("in {} it peaks at {p:.1} rad/s, as a swinging foot does: use --gyro-unit {}", gyro_unit_name(u), gyro_unit_name(u))
+        }
+        _ => "check the gyr_* columns and --gyro-unit".into(),
+    };
+    let why = if too_slow {
+        format!("but the accelerometer shows movement (‖a‖ varies by {:.2} g), and a moving foot swings at several rad/s", acc_sd_g(series))
+    } else {
+        format!("faster than any gyroscope reads (±4000 °/s is {MAX_PEAK_RAD_S:.0}+ rad/s)")
+    };
+    Err(format!(
+        "{name}: the gyroscope peaks at {peak:.4} rad/s (99th percentile) read in {}, {why}; {advice}",
+        gyro_unit_name(s.gyro_unit)
+    ))
+}
+
+/// The common rate within 6 % of `hz`, or `hz` rounded.
+fn common_rate(hz: f64) -> f64 {
+    COMMON_RATES_HZ
+        .iter()
+        .copied()
+        .filter(|r| (r / hz - 1.0).abs() < 0.06)
+        .min_by(|a, b| (a / hz - 1.0).abs().total_cmp(&(b / hz - 1.0).abs()))
+        .unwrap_or(hz.round())
+}
+
+/// Refuses a rate at which the swings do not end at rest when another,
+/// 2, 4 or 8 times off, makes them end at rest [`DECISIVE_RATIO`] times
+/// better (a recording without `time_s`: nothing else says the rate).
+fn check_rate(series: &ImuSeries, rate_given: bool, name: &str) -> Result<(), String> {
+    let Some(here) = axes::swing_rest(series, 1.0, false) else {
+        return Ok(());
+    };
+    if here.swings < MIN_SWINGS {
+        return Ok(());
+    }
+    let best = RATE_FACTORS
+        .iter()
+        .filter_map(|&k| axes::swing_rest(series, k, false).map(|r| (k, r)))
+        .min_by(|a, b| a.1.residual.total_cmp(&b.1.residual));
+    let Some((k, there)) = best else {
+        return Ok(());
+    };
+    if there.residual * DECISIVE_RATIO > here.residual {
+        return Ok(());
+    }
+    let fs = series.sample_rate_hz;
+    let found = common_rate(fs * k);
+    Err(format!(
+        "{name}: at {fs} Hz ({}) the foot's swings do not end at rest: integrated from one stance, {:.0} % of gravity's speed is left at the next \
+         (swings {:.2} s long), against {:.0} % at about {found} Hz (swings {:.2} s); the recording has no time_s column to say its rate: \
+         give it with --rate (about {found} Hz from the data)",
+        if rate_given { "--rate" } else { "the preset's rate" },
+        100.0 * here.residual,
+        here.median_swing_s,
+        100.0 * there.residual,
+        there.median_swing_s,
+    ))
+}
+
+/// Refuses axes that put gravity off the vertical at rest or mirror the
+/// frame (the swings end at rest [`DECISIVE_RATIO`] times better mirrored).
+fn check_axes(series: &ImuSeries, name: &str) -> Result<(), String> {
+    if let Some(up) = axes::up_direction(series) {
+        let tilt = axes::vertical_tilt_deg(up);
+        if tilt > MAX_VERTICAL_TILT_DEG && acc_sd_g(series) > MOVING_ACC_SD_G {
+            return Err(format!(
+                "{name}: with these axes gravity at rest points {} — {tilt:.0}° from the vertical (Z), where a sensor on the instep reads it within {MAX_VERTICAL_TILT_DEG:.0}°: \
+                 the axis map is wrong (or the sensor sits on the side of the shoe); use --axes auto to find the axes from the data, or give them with --axes",
+                direction(up)
+            ));
+        }
+    }
+    let (Some(a), Some(m)) = (
+        axes::swing_rest(series, 1.0, false),
+        axes::swing_rest(series, 1.0, true),
+    ) else {
+        return Ok(());
+    };
+    if a.swings >= MIN_SWINGS && m.residual * DECISIVE_RATIO <= a.residual {
+        return Err(format!(
+            "{name}: the axes mirror the sensor's frame: the gyroscope turns gravity the other way from the accelerometer \
+             (integrated from one stance, the swings leave {:.0} % of gravity's speed at the next as given, {:.0} % mirrored); \
+             the axis map or --left-handed is wrong: use --axes auto to find the axes from the data, or negate one axis (or toggle --left-handed)",
+            100.0 * a.residual,
+            100.0 * m.residual
+        ));
+    }
+    Ok(())
+}
+
+/// "+Z", "−X" …: the frame axis nearest `v`.
+fn direction(v: Vec3) -> String {
+    let k = (0..3).max_by(|&i, &j| v.0[i].abs().total_cmp(&v.0[j].abs())).unwrap_or(2);
+    format!("along {}{}", if v.0[k] < 0.0 { "−" } else { "+" }, ["X", "Y", "Z"][k])
+}
+
+/// The presets whose units, rate and axes pass every check on `rec`.
+pub fn fitting_presets(rec: &RawRecording, name: &str) -> Vec<Preset> {
+    [Preset::Siana, Preset::Pyshoe, Preset::Gaitmap]
+        .into_iter()
+        .filter(|p| {
+            let f = p.frame();
+            if let Some(t) = &rec.time_s {
+                if super::check_time(t, f.sample_rate_hz, name, rec.first_line).is_err() {
+                    return false;
+                }
+            }
+            if super::checks::check_gravity(rec, &f, name).is_err()
+                || super::checks::check_range(rec, &f, name).is_err()
+            {
+                return false;
+            }
+            let Ok(series) = f.to_local(&rec.acc, &rec.gyr) else {
+                return false;
+            };
+            check_gyro_unit(&series, &f, name).is_ok()
+                && (rec.time_s.is_some() || check_rate(&series, false, name).is_ok())
+                && check_axes(&series, name).is_ok()
+        })
+        .collect()
 }
