@@ -311,13 +311,17 @@ mod tests {
         for i in 0..n {
             let t = i as f64 / fs;
             let theta = 0.5 * libm::sin(2.0 * core::f64::consts::PI * 1.0 * t);
-            let theta_dot = 0.5 * 2.0 * core::f64::consts::PI * libm::cos(2.0 * core::f64::consts::PI * t);
+            let theta_dot =
+                0.5 * 2.0 * core::f64::consts::PI * libm::cos(2.0 * core::f64::consts::PI * t);
             // Body rotated by θ about X: gravity seen in the body.
             let g = Vec3::new(0.0, libm::sin(theta), libm::cos(theta)) * STANDARD_GRAVITY_M_S2;
             let w = Vec3::new(theta_dot, 0.0, 0.0);
             let (g, w) = match mirror {
                 // z negated in both columns: a left-handed frame.
-                true => (Vec3::new(g.x(), g.y(), -g.z()), Vec3::new(w.x(), w.y(), -w.z())),
+                true => (
+                    Vec3::new(g.x(), g.y(), -g.z()),
+                    Vec3::new(w.x(), w.y(), -w.z()),
+                ),
                 false => (g, w),
             };
             s.acc_m_s2.push(g);

@@ -4,7 +4,9 @@
 use clap::ValueEnum;
 use pyo3::FromPyObject;
 use siana_cli::error::UsageError;
-use siana_cli::input::{AccUnitArg, ColumnMap, CsvOptions, Foot, FrameArgs, GyroUnitArg, InputFrame, Preset};
+use siana_cli::input::{
+    AccUnitArg, ColumnMap, CsvOptions, Foot, FrameArgs, GyroUnitArg, InputFrame, Preset,
+};
 use siana_core::calibration::rest::RestPeriod;
 use siana_core::calibration::AccelerometerSolver;
 use siana_core::metrics::StrideBoundary;
@@ -94,7 +96,10 @@ impl AnalyzeOptions {
     fn columns(&self) -> Result<Option<ColumnMap>, UsageError> {
         self.columns
             .as_deref()
-            .map(|c| ColumnMap::parse(c).map_err(|e| UsageError(format!("invalid value '{c}' for columns: {e}"))))
+            .map(|c| {
+                ColumnMap::parse(c)
+                    .map_err(|e| UsageError(format!("invalid value '{c}' for columns: {e}")))
+            })
             .transpose()
     }
 

@@ -231,7 +231,10 @@ pub fn run(args: &AnalyzeArgs) -> anyhow::Result<()> {
                     acc_mirror,
                     gyr_mirror,
                     names: core::array::from_fn(|k| {
-                        h.as_ref().map_or_else(|| crate::input::COLUMNS[k].to_string(), |h| h.names[k].clone())
+                        h.as_ref().map_or_else(
+                            || crate::input::COLUMNS[k].to_string(),
+                            |h| h.names[k].clone(),
+                        )
                     }),
                 });
             }

@@ -11,7 +11,9 @@ use siana_core::sensor::{AccUnit, GyroUnit};
 use super::COLUMNS;
 
 /// The seven roles a column can play: the six of [`COLUMNS`], then time.
-pub const ROLES: [&str; 7] = ["acc_x", "acc_y", "acc_z", "gyr_x", "gyr_y", "gyr_z", "time_s"];
+pub const ROLES: [&str; 7] = [
+    "acc_x", "acc_y", "acc_z", "gyr_x", "gyr_y", "gyr_z", "time_s",
+];
 
 /// Names of the accelerometer, written before the axis letter (lower case,
 /// without separators): Xsens `Acc_X`, Shimmer/Android `Accel_X`,
@@ -57,7 +59,11 @@ impl ColumnMap {
                 ));
             };
             let role = role.trim().to_ascii_lowercase();
-            let role = if role == "time" { "time_s".into() } else { role };
+            let role = if role == "time" {
+                "time_s".into()
+            } else {
+                role
+            };
             let Some(k) = ROLES.iter().position(|r| *r == role) else {
                 return Err(format!(
                     "'{role}' is not a column role: use one of {}",
@@ -121,7 +127,10 @@ fn split_unit(header: &str) -> (String, Option<String>) {
     };
     if unit.is_none() {
         // A last word that is a unit: `acc_x_mg`, `time_ms`, `gyro x dps`.
-        let words: Vec<&str> = name.split([' ', '_', '-']).filter(|w| !w.is_empty()).collect();
+        let words: Vec<&str> = name
+            .split([' ', '_', '-'])
+            .filter(|w| !w.is_empty())
+            .collect();
         if words.len() >= 2 {
             let last = words[words.len() - 1];
             if unit_kind(last).is_some() {
@@ -152,7 +161,9 @@ fn unit_kind(text: &str) -> Option<UnitKind> {
         .collect();
     let t = t.replace("^2", "2").replace('²', "2").replace("sec", "s");
     Some(match t.as_str() {
-        "m/s2" | "ms2" | "ms-2" | "m/s/s" | "mps2" | "m*s-2" => UnitKind::Acc(AccUnit::MetersPerSecond2),
+        "m/s2" | "ms2" | "ms-2" | "m/s/s" | "mps2" | "m*s-2" => {
+            UnitKind::Acc(AccUnit::MetersPerSecond2)
+        }
         "g" => UnitKind::Acc(AccUnit::G),
         "mg" => UnitKind::Acc(AccUnit::MilliG),
         "deg/s" | "°/s" | "dps" | "degs" | "degree/s" | "degrees/s" | "degs-1" | "deg*s-1" => {
@@ -217,21 +228,17 @@ pub fn resolve(headers: &[String], given: &ColumnMap) -> Result<Header, String> 
             .collect();
         match hits.as_slice() {
             [i] => slot[*role] = Some(*i),
-            [] => {
-                return Err(format!(
-                    "--columns names '{name}' for {}, but the header has no such column (it has {})",
-                    ROLES[*role],
-                    found()
-                ))
-            }
-            [a, b, ..] => {
-                return Err(format!(
-                    "--columns names '{name}' for {}, but the header has it twice (fields {} and {})",
-                    ROLES[*role],
-                    a + 1,
-                    b + 1
-                ))
-            }
+            [] => return Err(format!(
+                "--columns names '{name}' for {}, but the header has no such column (it has {})",
+                ROLES[*role],
+                found()
+            )),
+            [a, b, ..] => return Err(format!(
+                "--columns names '{name}' for {}, but the header has it twice (fields {} and {})",
+                ROLES[*role],
+                a + 1,
+                b + 1
+            )),
         }
     }
     let taken = |slot: &[Option<usize>; 7], i: usize| slot.contains(&Some(i));
@@ -286,10 +293,13 @@ pub fn resolve(headers: &[String], given: &ColumnMap) -> Result<Header, String> 
             )
         })?;
     }
-    let names: [String; 7] =
-        core::array::from_fn(|r| slot[r].map_or_else(|| ROLES[r].to_string(), |i| headers[i].trim().to_string()));
+    let names: [String; 7] = core::array::from_fn(|r| {
+        slot[r].map_or_else(|| ROLES[r].to_string(), |i| headers[i].trim().to_string())
+    });
     let aliased: Vec<String> = (0..7)
-        .filter(|&r| names[r] != ROLES[r] && slot[r].is_some() && !names[r].eq_ignore_ascii_case(ROLES[r]))
+        .filter(|&r| {
+            names[r] != ROLES[r] && slot[r].is_some() && !names[r].eq_ignore_ascii_case(ROLES[r])
+        })
         .map(|r| format!("'{}' as {}", names[r], ROLES[r]))
         .collect();
     if !aliased.is_empty() {
@@ -367,7 +377,9 @@ mod tests {
         for header in [
             ["AccX", "AccY", "AccZ", "GyrX", "GyrY", "GyrZ"],
             ["Acc_X", "Acc_Y", "Acc_Z", "Gyr_X", "Gyr_Y", "Gyr_Z"],
-            ["accel_x", "accel_y", "accel_z", "gyro_x", "gyro_y", "gyro_z"],
+            [
+                "accel_x", "accel_y", "accel_z", "gyro_x", "gyro_y", "gyro_z",
+            ],
             ["ax", "ay", "az", "gx", "gy", "gz"],
             [
                 "Accelerometer X",
@@ -408,17 +420,30 @@ mod tests {
         assert_eq!(r.gyro_unit, Some(GyroUnit::DegPerS));
         assert_eq!(r.time_to_s, 1e-3);
         let r = resolve(
-            &h(&["acc_x_mg", "acc_y_mg", "acc_z_mg", "gyro_x_rad/s", "gyro_y_rad/s", "gyro_z_rad/s"]),
+            &h(&[
+                "acc_x_mg",
+                "acc_y_mg",
+                "acc_z_mg",
+                "gyro_x_rad/s",
+                "gyro_y_rad/s",
+                "gyro_z_rad/s",
+            ]),
             &ColumnMap::default(),
         )
         .unwrap();
-        assert_eq!((r.acc_unit, r.gyro_unit), (Some(AccUnit::MilliG), Some(GyroUnit::RadPerS)));
+        assert_eq!(
+            (r.acc_unit, r.gyro_unit),
+            (Some(AccUnit::MilliG), Some(GyroUnit::RadPerS))
+        );
         let err = resolve(
             &h(&["ax [g]", "ay [g]", "az [mg]", "gx", "gy", "gz"]),
             &ColumnMap::default(),
         )
         .unwrap_err();
-        assert!(err.contains("'ay [g]'") && err.contains("'az [mg]'"), "{err}");
+        assert!(
+            err.contains("'ay [g]'") && err.contains("'az [mg]'"),
+            "{err}"
+        );
     }
 
     #[test]
@@ -428,7 +453,10 @@ mod tests {
             &ColumnMap::default(),
         )
         .unwrap_err();
-        assert!(err.contains("'ax'") && err.contains("'AccX'") && err.contains("--columns acc_x="), "{err}");
+        assert!(
+            err.contains("'ax'") && err.contains("'AccX'") && err.contains("--columns acc_x="),
+            "{err}"
+        );
         // The canonical name wins over an alias: old files keep working.
         let r = resolve(
             &h(&["acc_x", "ax", "acc_y", "acc_z", "gyr_x", "gyr_y", "gyr_z"]),
@@ -443,7 +471,8 @@ mod tests {
         let names = h(&["t", "A1", "A2", "A3", "R1", "R2", "R3"]);
         let err = resolve(&names, &ColumnMap::default()).unwrap_err();
         assert!(err.contains("'A1', 'A2'") && err.contains("acc_x"), "{err}");
-        let map = ColumnMap::parse("acc_x=A1,acc_y=A2,acc_z=A3,gyr_x=R1,gyr_y=R2,gyr_z=R3").unwrap();
+        let map =
+            ColumnMap::parse("acc_x=A1,acc_y=A2,acc_z=A3,gyr_x=R1,gyr_y=R2,gyr_z=R3").unwrap();
         let r = resolve(&names, &map).unwrap();
         assert_eq!((r.index, r.time), ([1, 2, 3, 4, 5, 6], Some(0)));
         assert!(ColumnMap::parse("acc=A1").is_err());

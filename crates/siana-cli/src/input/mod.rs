@@ -391,7 +391,11 @@ pub fn apply_unit_hints(
                 "{name}: the header writes the gyroscope in {} ('{}'), but {} says {}: using {}",
                 gyro_unit_name(u),
                 h.names[3],
-                if frame.gyro_unit_given { "--gyro-unit" } else { "--preset" },
+                if frame.gyro_unit_given {
+                    "--gyro-unit"
+                } else {
+                    "--preset"
+                },
                 gyro_unit_name(f.gyro_unit),
                 gyro_unit_name(f.gyro_unit)
             ));
@@ -460,7 +464,11 @@ fn checked(
     }
 }
 
-fn checked_ref(rec: &RawRecording, frame: &InputFrame, name: &str) -> Result<Recording, UsageError> {
+fn checked_ref(
+    rec: &RawRecording,
+    frame: &InputFrame,
+    name: &str,
+) -> Result<Recording, UsageError> {
     let name = name.to_string();
     let (settings, mut warnings) = apply_unit_hints(frame, rec.header.as_ref(), &name);
     let gaps = match &rec.time_s {
@@ -475,7 +483,8 @@ fn checked_ref(rec: &RawRecording, frame: &InputFrame, name: &str) -> Result<Rec
     if !gaps.is_empty() {
         warnings.push(time::describe_gaps(&gaps, &name, rec.first_line));
     }
-    let (mut series, settings) = plausibility::local_series(rec, frame, settings, &name, &mut warnings)?;
+    let (mut series, settings) =
+        plausibility::local_series(rec, frame, settings, &name, &mut warnings)?;
     if frame.foot == Foot::Left {
         series.mirror_sagittal();
     }

@@ -16,7 +16,9 @@
 
 use siana_core::axes;
 use siana_core::math::Vec3;
-use siana_core::sensor::{AxisMap, GyroUnit, ImuSeries, SensorFrameSettings, STANDARD_GRAVITY_M_S2};
+use siana_core::sensor::{
+    AxisMap, GyroUnit, ImuSeries, SensorFrameSettings, STANDARD_GRAVITY_M_S2,
+};
 
 use super::{gyro_unit_name, InputFrame, Preset, RawRecording};
 use crate::error::UsageError;
@@ -75,13 +77,25 @@ pub fn local_series(
         }
         Err(m) => Err(UsageError(m)),
     };
-    judge(frame.gyro_unit_given, "--gyro-unit", check_gyro_unit(&series, &settings, name))?;
+    judge(
+        frame.gyro_unit_given,
+        "--gyro-unit",
+        check_gyro_unit(&series, &settings, name),
+    )?;
     // Without time_s nothing else says the rate.
     if rec.time_s.is_none() {
-        judge(frame.rate_given, "--rate", check_rate(&series, frame.rate_given, name))?;
+        judge(
+            frame.rate_given,
+            "--rate",
+            check_rate(&series, frame.rate_given, name),
+        )?;
     }
     if !frame.axes_auto {
-        judge(frame.axes_given, "--axes/--left-handed", check_axes(&series, name))?;
+        judge(
+            frame.axes_given,
+            "--axes/--left-handed",
+            check_axes(&series, name),
+        )?;
         return Ok((series, settings));
     }
     // --axes auto: handedness, then the rotation.
@@ -91,7 +105,11 @@ pub fn local_series(
     if let (Some(a), Some(m)) = (as_is, mirrored) {
         if m.residual < a.residual {
             left = true;
-            for v in series.acc_m_s2.iter_mut().chain(series.gyr_rad_s.iter_mut()) {
+            for v in series
+                .acc_m_s2
+                .iter_mut()
+                .chain(series.gyr_rad_s.iter_mut())
+            {
                 v.0[2] = -v.0[2];
             }
         }
@@ -121,7 +139,11 @@ pub fn local_series(
 /// Standard deviation of ‖a‖, in g.
 fn acc_sd_g(series: &ImuSeries) -> f64 {
     let n = series.len().max(1) as f64;
-    let m: Vec<f64> = series.acc_m_s2.iter().map(|a| a.norm() / STANDARD_GRAVITY_M_S2).collect();
+    let m: Vec<f64> = series
+        .acc_m_s2
+        .iter()
+        .map(|a| a.norm() / STANDARD_GRAVITY_M_S2)
+        .collect();
     let mean = m.iter().sum::<f64>() / n;
     (m.iter().map(|x| (x - mean) * (x - mean)).sum::<f64>() / n).sqrt()
 }
@@ -146,7 +168,11 @@ fn check_gyro_unit(series: &ImuSeries, s: &SensorFrameSettings, name: &str) -> R
         .min_by(|a, b| (a.1 / 8.0).ln().abs().total_cmp(&(b.1 / 8.0).ln().abs()));
     let advice = match best {
         Some((u, p)) if u != s.gyro_unit => {
-            format!("in {} it peaks at {p:.1} rad/s, as a swinging foot does: use --gyro-unit {}", gyro_unit_name(u), gyro_unit_name(u))
+            format!(
+                "in {} it peaks at {p:.1} rad/s, as a swinging foot does: use --gyro-unit {}",
+                gyro_unit_name(u),
+                gyro_unit_name(u)
+            )
         }
         _ => "check the gyr_* columns and --gyro-unit".into(),
     };
@@ -238,8 +264,14 @@ fn check_axes(series: &ImuSeries, name: &str) -> Result<(), String> {
 
 /// "+Z", "−X" …: the frame axis nearest `v`.
 fn direction(v: Vec3) -> String {
-    let k = (0..3).max_by(|&i, &j| v.0[i].abs().total_cmp(&v.0[j].abs())).unwrap_or(2);
-    format!("along {}{}", if v.0[k] < 0.0 { "−" } else { "+" }, ["X", "Y", "Z"][k])
+    let k = (0..3)
+        .max_by(|&i, &j| v.0[i].abs().total_cmp(&v.0[j].abs()))
+        .unwrap_or(2);
+    format!(
+        "along {}{}",
+        if v.0[k] < 0.0 { "−" } else { "+" },
+        ["X", "Y", "Z"][k]
+    )
 }
 
 /// The presets whose units, rate and axes pass every check on `rec`.

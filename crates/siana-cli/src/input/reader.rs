@@ -111,14 +111,15 @@ pub fn parse_reader<R: BufRead>(
             Ok::<(), UsageError>(())
         },
         |row: &Row| {
-        if rec.acc.is_empty() {
-            rec.first_line = row.line;
-        }
-        rec.acc.push(row.acc);
-        rec.gyr.push(row.gyr);
-        times.extend(row.time_s);
-        Ok::<(), UsageError>(())
-    })?;
+            if rec.acc.is_empty() {
+                rec.first_line = row.line;
+            }
+            rec.acc.push(row.acc);
+            rec.gyr.push(row.gyr);
+            times.extend(row.time_s);
+            Ok::<(), UsageError>(())
+        },
+    )?;
     rec.header = header;
     if rec.acc.is_empty() {
         return Err(UsageError(format!(
