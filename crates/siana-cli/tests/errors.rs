@@ -138,11 +138,70 @@ fn cases() -> Vec<Case> {
         },
         Case {
             class: "missing required column",
-            made: "header `gyr_z` renamed `gyro_z`",
-            contents: edit(&|l| l[0] = l[0].replace("gyr_z", "gyro_z")),
+            made: "header `gyr_z` renamed `rate_z`",
+            contents: edit(&|l| l[0] = l[0].replace("gyr_z", "rate_z")),
             args: ANALYZE.to_vec(),
             code: 2,
-            expect: vec!["line 1: the header has no column 'gyr_z'"],
+            expect: vec![
+                "line 1: the header has no column for gyr_z (found 'time_s', 'acc_x', 'acc_y', 'acc_z', 'gyr_x', 'gyr_y', 'rate_z')",
+                "--columns gyr_z=NAME",
+            ],
+        },
+        Case {
+            class: "two columns for one role",
+            made: "headers `acc_x`, `acc_y` renamed `ax`, `AccX`",
+            contents: edit(&|l| l[0] = l[0].replace("acc_x", "ax").replace("acc_y", "AccX")),
+            args: ANALYZE.to_vec(),
+            code: 2,
+            expect: vec!["two columns could be acc_x: 'ax' (field 2) and 'AccX' (field 3); say which with --columns acc_x=NAME"],
+        },
+        Case {
+            class: "wrong gyroscope unit",
+            made: "gyr_* converted to rad/s, analysed as mdeg/s (the device default)",
+            contents: edit(&|l| {
+                for line in l.iter_mut().skip(1) {
+                    let mut f: Vec<String> = line.split(',').map(str::to_string).collect();
+                    for x in &mut f[4..7] {
+                        *x = format!("{:.6}", x.parse::<f64>().unwrap() * std::f64::consts::PI / 180_000.0);
+                    }
+                    *line = f.join(",");
+                }
+            }),
+            args: ANALYZE.to_vec(),
+            code: 2,
+            expect: vec!["but the accelerometer shows movement", "use --gyro-unit rad/s"],
+        },
+        Case {
+            class: "rate that does not fit the swings",
+            made: "every other sample of the 400 Hz base (200 Hz), without time_s, at the preset's 400 Hz",
+            contents: edit(&|l| {
+                let kept: Vec<String> = l
+                    .iter()
+                    .enumerate()
+                    .filter(|(i, _)| *i == 0 || i % 2 == 1)
+                    .map(|(_, line)| line.split_once(',').map_or(line.clone(), |(_, rest)| rest.to_string()))
+                    .collect();
+                *l = kept;
+            }),
+            args: ANALYZE.to_vec(),
+            code: 2,
+            expect: vec!["at 400 Hz (the preset's rate) the foot's swings do not end at rest", "about 200 Hz"],
+        },
+        Case {
+            class: "axes that mirror the frame",
+            made: "the device's left-handed base read with --preset pyshoe's axes (units and rate given)",
+            contents: edit(&|_| {}),
+            args: analyze_with(&["--preset", "pyshoe", "--acc-unit", "mg", "--gyro-unit", "mdps", "--rate", "400"]),
+            code: 2,
+            expect: vec!["the axes mirror the sensor's frame", "use --axes auto"],
+        },
+        Case {
+            class: "--axes auto without swings",
+            made: "the base's first 2 s (standing still)",
+            contents: edit(&|l| l.truncate(801)),
+            args: analyze_with(&["--axes", "auto"]),
+            code: 2,
+            expect: vec!["--axes auto needs swings"],
         },
         Case {
             class: "duplicated column",

@@ -113,26 +113,40 @@ pub const SWING_PEAK_RATE_RAD_S: f64 = 3.0;
 pub const SWING_LEVEL_S: f64 = 0.02;
 
 /// The swings of a recording: runs of samples turning faster than
-/// [`SWING_EDGE_RATE_RAD_S`] that peak above [`SWING_PEAK_RATE_RAD_S`], with
-/// [`SWING_LEVEL_S`] of slower samples before them. Sample ranges.
+/// [`SWING_EDGE_RATE_RAD_S`] that peak above [`SWING_PEAK_RATE_RAD_S`],
+/// between slower stretches of at least [`SWING_LEVEL_S`] (a swing's own
+/// sagittal rate crosses zero, briefly slow, inside it; the simulator's
+/// swings do). Sample ranges, each with a slow stretch before it.
 pub fn swings(series: &ImuSeries) -> Vec<core::ops::Range<usize>> {
     let level = (libm::ceil(SWING_LEVEL_S * series.sample_rate_hz) as usize).max(1);
     let w = &series.gyr_rad_s;
+    let slow = |i: usize| w[i].norm() <= SWING_EDGE_RATE_RAD_S;
     let mut out = Vec::new();
     let mut i = 0;
     while i < w.len() {
-        if w[i].norm() <= SWING_EDGE_RATE_RAD_S {
+        if slow(i) {
             i += 1;
             continue;
         }
         let start = i;
         let mut peak = 0.0f64;
-        while i < w.len() && w[i].norm() > SWING_EDGE_RATE_RAD_S {
-            peak = peak.max(w[i].norm());
+        let mut end = i;
+        // Until `level` slow samples in a row.
+        let mut quiet = 0;
+        while i < w.len() && quiet < level {
+            if slow(i) {
+                quiet += 1;
+            } else {
+                quiet = 0;
+                peak = peak.max(w[i].norm());
+                end = i + 1;
+            }
             i += 1;
         }
-        if peak >= SWING_PEAK_RATE_RAD_S && start >= level && i < w.len() {
-            out.push(start..i);
+        let settled = quiet >= level;
+        let rested = start >= level && (start - level..start).all(slow);
+        if peak >= SWING_PEAK_RATE_RAD_S && rested && settled {
+            out.push(start..end);
         }
     }
     out

@@ -228,17 +228,21 @@ pub fn resolve(headers: &[String], given: &ColumnMap) -> Result<Header, String> 
             .collect();
         match hits.as_slice() {
             [i] => slot[*role] = Some(*i),
-            [] => return Err(format!(
+            [] => {
+                return Err(format!(
                 "--columns names '{name}' for {}, but the header has no such column (it has {})",
                 ROLES[*role],
                 found()
-            )),
-            [a, b, ..] => return Err(format!(
+            ))
+            }
+            [a, b, ..] => {
+                return Err(format!(
                 "--columns names '{name}' for {}, but the header has it twice (fields {} and {})",
                 ROLES[*role],
                 a + 1,
                 b + 1
-            )),
+            ))
+            }
         }
     }
     let taken = |slot: &[Option<usize>; 7], i: usize| slot.contains(&Some(i));

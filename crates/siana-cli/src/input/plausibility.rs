@@ -35,10 +35,13 @@ pub const MAX_PEAK_RAD_S: f64 = 60.0;
 /// Fewest swings for the rate and handedness checks.
 pub const MIN_SWINGS: usize = 8;
 /// How much better (residual ratio) another rate or the mirrored frame
-/// must end the swings at rest to refuse the flags. On the shared gait
-/// trials in their right frames, the mirrored frame is at best 1.23×
-/// better (2017-11-22-11-27-30, a shuffle) and a rate 2× off at best 1.22×
-/// (2017-11-22-11-22-46); wrong, they are 1.2–10× worse (docs/input.md).
+/// must end the swings at rest to refuse the flags. Chosen on the
+/// 2017-11-22 PyShoe trials: in their right frames and rates, the
+/// mirrored frame or a rate 2× off is at best 1.11× better (any trial of
+/// that day, shuffles included); wrong, the reference (gait) trials end
+/// 1.76× (rate 2× high) to 2.28× (mirrored) worse. Judged on the other
+/// days and gaitmap: right, at best 1.18× better (2018-02-22, crawling);
+/// wrong, gait trials ≥ 1.77× worse (docs/input.md has the counts).
 pub const DECISIVE_RATIO: f64 = 1.5;
 /// Largest angle between gravity at rest and the frame's ±Z axis, degrees.
 pub const MAX_VERTICAL_TILT_DEG: f64 = 50.0;
@@ -214,6 +217,7 @@ fn check_rate(series: &ImuSeries, rate_given: bool, name: &str) -> Result<(), St
     let Some((k, there)) = best else {
         return Ok(());
     };
+
     if there.residual * DECISIVE_RATIO > here.residual {
         return Ok(());
     }
