@@ -214,7 +214,7 @@ pub fn run(args: &AnalyzeArgs) -> anyhow::Result<()> {
                 let h = header.borrow();
                 let (frame, n) = crate::input::apply_unit_hints(&input_frame, h.as_ref(), &name);
                 notes.extend(n);
-                let mut s = settings.clone();
+                let mut s = settings;
                 s.frame = frame;
                 let analyzer =
                     Box::new(StreamAnalyzer::new(&s).map_err(|e| UsageError(format!("{e}")))?);

@@ -76,28 +76,6 @@ pub fn event_names(foot: Foot) -> (&'static str, &'static str, &'static str) {
     }
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn calibration_mirror_is_its_own_inverse_and_matches_the_series_mirror() {
-        let c = Calibration {
-            k_a: Mat3([[1.01, 0.02, -0.03], [0.04, 0.99, 0.05], [-0.06, 0.07, 1.02]]),
-            gyro_bias_rad_s: Vec3::new(0.01, -0.02, 0.03),
-            k_omega: Mat3([[1.0, 0.01, 0.02], [0.03, 1.0, 0.04], [0.05, 0.06, 1.0]]),
-        };
-        let back = mirror_calibration(&mirror_calibration(&c));
-        assert_eq!(back, c);
-        // K_A applied then mirrored = mirrored K_A applied to the mirrored reading.
-        let a = Vec3::new(0.3, -1.2, 9.7);
-        let m = mirror_calibration(&c);
-        let lhs = M_ACC.mul_vec(c.k_a.mul_vec(a));
-        let rhs = m.k_a.mul_vec(M_ACC.mul_vec(a));
-        assert!((lhs - rhs).norm() < 1e-12);
-    }
-}
-
 /// An observer that hands `inner` the trajectory in the foot's own world
 /// ([`mirror_sample`] for a left foot), everything else as it comes.
 pub struct FootObserver<'a> {
@@ -126,5 +104,27 @@ impl siana_core::pipeline::Observer for FootObserver<'_> {
     }
     fn part(&mut self, number: usize) {
         self.inner.part(number);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn calibration_mirror_is_its_own_inverse_and_matches_the_series_mirror() {
+        let c = Calibration {
+            k_a: Mat3([[1.01, 0.02, -0.03], [0.04, 0.99, 0.05], [-0.06, 0.07, 1.02]]),
+            gyro_bias_rad_s: Vec3::new(0.01, -0.02, 0.03),
+            k_omega: Mat3([[1.0, 0.01, 0.02], [0.03, 1.0, 0.04], [0.05, 0.06, 1.0]]),
+        };
+        let back = mirror_calibration(&mirror_calibration(&c));
+        assert_eq!(back, c);
+        // K_A applied then mirrored = mirrored K_A applied to the mirrored reading.
+        let a = Vec3::new(0.3, -1.2, 9.7);
+        let m = mirror_calibration(&c);
+        let lhs = M_ACC.mul_vec(c.k_a.mul_vec(a));
+        let rhs = m.k_a.mul_vec(M_ACC.mul_vec(a));
+        assert!((lhs - rhs).norm() < 1e-12);
     }
 }

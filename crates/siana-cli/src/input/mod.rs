@@ -433,7 +433,7 @@ pub fn check_recording(
     name: &str,
 ) -> Result<Recording, UsageError> {
     let name = name.to_string();
-    checked(rec, frame, &name).map_err(|(e, rec)| {
+    checked_ref(&rec, frame, &name).map_err(|e| {
         // A default preset that fails: say so, and which preset fits.
         if frame.preset_given || frame.axes_auto {
             return e;
@@ -451,19 +451,7 @@ pub fn check_recording(
     })
 }
 
-/// [`check_recording`]'s checks; on failure the rows come back with the
-/// error, for the hint at a preset that fits.
-fn checked(
-    rec: RawRecording,
-    frame: &InputFrame,
-    name: &str,
-) -> Result<Recording, (UsageError, RawRecording)> {
-    match checked_ref(&rec, frame, name) {
-        Ok(r) => Ok(r),
-        Err(e) => Err((e, rec)),
-    }
-}
-
+/// [`check_recording`]'s checks, before any hint at a preset that fits.
 fn checked_ref(
     rec: &RawRecording,
     frame: &InputFrame,
