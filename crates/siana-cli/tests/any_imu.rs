@@ -648,3 +648,46 @@ fn the_stream_reads_vendor_headers_and_a_left_foot() {
         }
     }
 }
+
+/// `--foot left`'s HTML names left landings, and its trajectory is the
+/// right foot's mirror image (x negated; the attitude mirrored).
+#[test]
+fn foot_left_report_and_trajectory_are_the_left_foots() {
+    let copy = tmp("report-left.csv");
+    mirrored_copy(&jog(), &copy);
+    let (html, left_traj, right_traj) = (tmp("left.html"), tmp("left-traj.csv"), tmp("right-traj.csv"));
+    let o = siana(&[
+        "analyze", "-q", copy.to_str().unwrap(), "--preset", "pyshoe", "--foot", "left",
+        "--report", html.to_str().unwrap(), "--trajectory", left_traj.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let page = std::fs::read_to_string(&html).unwrap();
+    assert!(page.contains("12 left landings, 12 left toe-offs, 11 right landings"));
+    assert!(page.contains("left landing D<sub>o</sub>") && !page.contains("right toe-off"));
+    let o = siana(&[
+        "analyze", "-q", jog().to_str().unwrap(), "--preset", "pyshoe", "--trajectory",
+        right_traj.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let rows = |p: &Path| -> Vec<Vec<String>> {
+        std::fs::read_to_string(p)
+            .unwrap()
+            .lines()
+            .map(|l| l.split(',').map(str::to_string).collect())
+            .collect()
+    };
+    let (l, r) = (rows(&left_traj), rows(&right_traj));
+    assert_eq!(l.len(), r.len());
+    let col = |name: &str| r[0].iter().position(|c| c == name).unwrap();
+    let neg = |s: &str| -> f64 { -s.parse::<f64>().unwrap() };
+    for (a, b) in l.iter().zip(&r).skip(1) {
+        for c in ["x_m", "vx_m_s", "qy", "qz"] {
+            let k = col(c);
+            assert_eq!(a[k].parse::<f64>().unwrap(), neg(&b[k]) + 0.0, "{c}");
+        }
+        for c in ["time_s", "y_m", "z_m", "vy_m_s", "vz_m_s", "qw", "qx", "zero_velocity"] {
+            let k = col(c);
+            assert_eq!(a[k], b[k], "{c}");
+        }
+    }
+}
