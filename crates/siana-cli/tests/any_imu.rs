@@ -691,3 +691,29 @@ fn foot_left_report_and_trajectory_are_the_left_foots() {
         }
     }
 }
+
+/// What worked keeps working under the new checks: a sensor upside down
+/// (turned 180° about its forward axis) and 100 Hz input, with `time_s`
+/// or, without it, with `--rate 100` (and refused at the preset's 200 Hz
+/// with the rate named).
+#[test]
+fn upside_down_and_100_hz_still_pass_the_checks() {
+    let (header, rows) = read(&jog());
+    let reference = analyze(&jog(), &["--preset", "pyshoe"], "keep-ref.json");
+    let upside: Vec<[f64; 7]> = rows.iter().map(|r| [r[0], r[1], -r[2], -r[3], r[4], -r[5], -r[6]]).collect();
+    let path = tmp("upside-down.csv");
+    write(&path, &header, &upside, true);
+    let v = analyze(&path, &["--preset", "pyshoe"], "upside-down.json");
+    same_strides(&reference, &v, 0.01, "upside down");
+    let slow: Vec<[f64; 7]> = rows.iter().step_by(2).copied().collect();
+    let path = tmp("jog-100.csv");
+    write(&path, &header, &slow, true);
+    let with_time = analyze(&path, &["--preset", "pyshoe", "--rate", "100"], "jog-100.json");
+    let path = tmp("jog-100-no-time.csv");
+    write(&path, "acc_x,acc_y,acc_z,gyr_x,gyr_y,gyr_z", &slow, false);
+    let without = analyze(&path, &["--preset", "pyshoe", "--rate", "100"], "jog-100-nt.json");
+    same_strides(&with_time, &without, 0.0, "100 Hz without time_s");
+    let o = siana(&["analyze", "-q", "--preset", "pyshoe", path.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("about 100 Hz"), "{}", stderr(&o));
+}
