@@ -655,17 +655,35 @@ fn the_stream_reads_vendor_headers_and_a_left_foot() {
 fn foot_left_report_and_trajectory_are_the_left_foots() {
     let copy = tmp("report-left.csv");
     mirrored_copy(&jog(), &copy);
-    let (html, left_traj, right_traj) = (tmp("left.html"), tmp("left-traj.csv"), tmp("right-traj.csv"));
+    let (html, left_traj, right_traj) = (
+        tmp("left.html"),
+        tmp("left-traj.csv"),
+        tmp("right-traj.csv"),
+    );
     let o = siana(&[
-        "analyze", "-q", copy.to_str().unwrap(), "--preset", "pyshoe", "--foot", "left",
-        "--report", html.to_str().unwrap(), "--trajectory", left_traj.to_str().unwrap(),
+        "analyze",
+        "-q",
+        copy.to_str().unwrap(),
+        "--preset",
+        "pyshoe",
+        "--foot",
+        "left",
+        "--report",
+        html.to_str().unwrap(),
+        "--trajectory",
+        left_traj.to_str().unwrap(),
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
     let page = std::fs::read_to_string(&html).unwrap();
     assert!(page.contains("12 left landings, 12 left toe-offs, 11 right landings"));
     assert!(page.contains("left landing D<sub>o</sub>") && !page.contains("right toe-off"));
     let o = siana(&[
-        "analyze", "-q", jog().to_str().unwrap(), "--preset", "pyshoe", "--trajectory",
+        "analyze",
+        "-q",
+        jog().to_str().unwrap(),
+        "--preset",
+        "pyshoe",
+        "--trajectory",
         right_traj.to_str().unwrap(),
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
@@ -685,7 +703,16 @@ fn foot_left_report_and_trajectory_are_the_left_foots() {
             let k = col(c);
             assert_eq!(a[k].parse::<f64>().unwrap(), neg(&b[k]) + 0.0, "{c}");
         }
-        for c in ["time_s", "y_m", "z_m", "vy_m_s", "vz_m_s", "qw", "qx", "zero_velocity"] {
+        for c in [
+            "time_s",
+            "y_m",
+            "z_m",
+            "vy_m_s",
+            "vz_m_s",
+            "qw",
+            "qx",
+            "zero_velocity",
+        ] {
             let k = col(c);
             assert_eq!(a[k], b[k], "{c}");
         }
@@ -700,7 +727,10 @@ fn foot_left_report_and_trajectory_are_the_left_foots() {
 fn upside_down_and_100_hz_still_pass_the_checks() {
     let (header, rows) = read(&jog());
     let reference = analyze(&jog(), &["--preset", "pyshoe"], "keep-ref.json");
-    let upside: Vec<[f64; 7]> = rows.iter().map(|r| [r[0], r[1], -r[2], -r[3], r[4], -r[5], -r[6]]).collect();
+    let upside: Vec<[f64; 7]> = rows
+        .iter()
+        .map(|r| [r[0], r[1], -r[2], -r[3], r[4], -r[5], -r[6]])
+        .collect();
     let path = tmp("upside-down.csv");
     write(&path, &header, &upside, true);
     let v = analyze(&path, &["--preset", "pyshoe"], "upside-down.json");
@@ -708,12 +738,26 @@ fn upside_down_and_100_hz_still_pass_the_checks() {
     let slow: Vec<[f64; 7]> = rows.iter().step_by(2).copied().collect();
     let path = tmp("jog-100.csv");
     write(&path, &header, &slow, true);
-    let with_time = analyze(&path, &["--preset", "pyshoe", "--rate", "100"], "jog-100.json");
+    let with_time = analyze(
+        &path,
+        &["--preset", "pyshoe", "--rate", "100"],
+        "jog-100.json",
+    );
     let path = tmp("jog-100-no-time.csv");
     write(&path, "acc_x,acc_y,acc_z,gyr_x,gyr_y,gyr_z", &slow, false);
-    let without = analyze(&path, &["--preset", "pyshoe", "--rate", "100"], "jog-100-nt.json");
+    let without = analyze(
+        &path,
+        &["--preset", "pyshoe", "--rate", "100"],
+        "jog-100-nt.json",
+    );
     same_strides(&with_time, &without, 0.0, "100 Hz without time_s");
-    let o = siana(&["analyze", "-q", "--preset", "pyshoe", path.to_str().unwrap()]);
+    let o = siana(&[
+        "analyze",
+        "-q",
+        "--preset",
+        "pyshoe",
+        path.to_str().unwrap(),
+    ]);
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("about 100 Hz"), "{}", stderr(&o));
 }

@@ -1,35 +1,23 @@
 //! The sensor frame read from the data (issue 18, item 4): whether the
-//! gyroscope and the accelerometer agree on how the foot turns (which
-//! checks the rate, the gyroscope unit and the handedness at once), where
-//! gravity points, about which axis the swings rotate, and from these the
-//! rotation to the local frame L (X right, Y forward, Z up) for `--axes auto`.
+//! rate, the gyroscope unit and the handedness fit the data, where gravity
+//! points, about which axis the swings rotate, and from these the rotation
+//! to the local frame L (X right, Y forward, Z up) for `--axes auto`.
 //!
-//! The agreement is kinematics: a vector fixed in the world, seen from a
-//! rotating sensor, turns as `ġ = g × ω` (ω the sensor's angular rate in
-//! its own right-handed axes). Gravity is such a vector, and away from the
-//! swing's accelerations the accelerometer reads it; so the least-squares
-//! factor `s` in `ġ ≈ s (g × ω)` is +1 when the rate, the gyroscope unit and
-//! the axes are right. A mirrored (left-handed) frame flips the cross
-//! product: `s ≈ −1`. A rate assumed `k` times too high makes `ġ` (per
-//! assumed second) `k` times too large: `s ≈ k`. A gyroscope unit `k` times
-//! too small makes `ω` too small: `s ≈ k`.
+//! The test of rate, unit and handedness is the strapdown's own: a foot
+//! swings from one stance to the next, so a swing integrated from rest
+//! (attitude from the gyroscope, gravity removed from the specific force)
+//! ends at rest only when the gyroscope turns the sensor the way the
+//! accelerometer sees gravity turn. A mirrored (left-handed) frame turns it
+//! the other way; a rate or gyroscope unit off by a factor turns it too
+//! little or too much ([`swing_rest`]). (Tried first and dropped: the
+//! least-squares factor of `ġ = g × ω` on the low-passed accelerometer,
+//! which the swing's and the heel roll's own accelerations swamp on the
+//! shared gait trials: it read −1 in their right frames.)
 
 use alloc::vec::Vec;
 
-use crate::dsp::butterworth::{butter, FilterKind};
-use crate::dsp::filtfilt::sosfiltfilt;
-use crate::error::CoreError;
 use crate::math::{Mat3, Vec3};
 use crate::sensor::{ImuSeries, STANDARD_GRAVITY_M_S2};
-
-/// Low-pass cut-off of both signals before `ġ` is differentiated, Hz: the
-/// foot's roll over heel and forefoot and its swing rotation lie below it
-/// (a stride is ≈ 1 Hz, a stance 0.2–0.7 s), impact ringing above it.
-pub const GRAVITY_TURN_CUTOFF_HZ: f64 = 5.0;
-
-/// A low-passed specific force within this share of 1 g counts as
-/// gravity's direction: the linear acceleration is then small beside it.
-pub const GRAVITY_TURN_MAX_DEVIATION: f64 = 0.15;
 
 /// A sample is still (for gravity's direction) below this angular rate,
 /// rad/s, with its specific force within [`STILL_MAX_DEVIATION`] of 1 g.
@@ -41,67 +29,6 @@ pub const STILL_MAX_DEVIATION: f64 = 0.05;
 /// this, rad/s: a walking foot's swing peaks at 5–10 rad/s, running at
 /// 10–20; stance rolls stay under it.
 pub const SWING_MIN_RATE_RAD_S: f64 = 2.0;
-
-/// How the gyroscope turns the accelerometer's gravity ([`gravity_turn`]).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct GravityTurn {
-    /// The factor `s` in `ġ ≈ s (g × ω)`: +1 right, −1 mirrored, `k` for a
-    /// rate `k` times too high or a gyroscope unit `k` times too small.
-    pub factor: f64,
-    /// Share of the variance of `ġ` the fit explains (0–1): how much the
-    /// factor can be trusted.
-    pub explained: f64,
-    /// Samples used.
-    pub samples: usize,
-}
-
-/// The least-squares factor of [`GravityTurn`], from both sensors low-passed
-/// at [`GRAVITY_TURN_CUTOFF_HZ`] and the samples whose specific force is
-/// within [`GRAVITY_TURN_MAX_DEVIATION`] of 1 g. `None` when the recording
-/// is too short to filter or nothing turns.
-pub fn gravity_turn(series: &ImuSeries) -> Result<Option<GravityTurn>, CoreError> {
-    let fs = series.sample_rate_hz;
-    let n = series.len();
-    if fs <= 2.0 * GRAVITY_TURN_CUTOFF_HZ {
-        return Ok(None);
-    }
-    let sos = butter(2, GRAVITY_TURN_CUTOFF_HZ, FilterKind::LowPass, fs)?;
-    if n < 3 * crate::dsp::filtfilt::sosfiltfilt_padlen(&sos) + 3 {
-        return Ok(None);
-    }
-    let mut a = [Vec::new(), Vec::new(), Vec::new()];
-    let mut w = [Vec::new(), Vec::new(), Vec::new()];
-    for k in 0..3 {
-        a[k] = sosfiltfilt(&sos, &series.acc_axis(k))?;
-        w[k] = sosfiltfilt(&sos, &series.gyr_axis(k))?;
-    }
-    let at = |c: &[Vec<f64>; 3], i: usize| Vec3::new(c[0][i], c[1][i], c[2][i]);
-    let (mut num, mut den, mut total) = (0.0, 0.0, 0.0);
-    let mut used = 0;
-    for i in 1..n - 1 {
-        let g = at(&a, i);
-        if (g.norm() / STANDARD_GRAVITY_M_S2 - 1.0).abs() > GRAVITY_TURN_MAX_DEVIATION {
-            continue;
-        }
-        let g_dot = (at(&a, i + 1) - at(&a, i - 1)) * (fs / 2.0);
-        let predicted = g.cross(at(&w, i));
-        num += g_dot.dot(predicted);
-        den += predicted.norm_squared();
-        total += g_dot.norm_squared();
-        used += 1;
-    }
-    if den <= 0.0 || total <= 0.0 {
-        return Ok(None);
-    }
-    let factor = num / den;
-    // Residual of the fit against the variance of ġ.
-    let residual = total - 2.0 * factor * num + factor * factor * den;
-    Ok(Some(GravityTurn {
-        factor,
-        explained: (1.0 - residual / total).clamp(0.0, 1.0),
-        samples: used,
-    }))
-}
 
 /// A swing's edges: it starts and ends where the angular rate falls
 /// below this, rad/s (the foot is then flat, or nearly, in stance).
@@ -313,46 +240,84 @@ pub fn peak_rate_rad_s(series: &ImuSeries) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::math::Quat;
 
-    /// A sensor rocking about X (gravity turning in the YZ plane), exact
-    /// kinematics: g(t) in the body = R(θ(t))ᵀ ẑ.
-    fn rocking(fs: f64, rate_factor: f64, mirror: bool) -> ImuSeries {
-        let n = (10.0 * fs) as usize;
+    /// A foot-like swing, exact kinematics: from rest, the sensor pitches
+    /// about X by θ(t) = A sin²(πt/T)·sin(2πt/T) (back to level at T) while
+    /// it moves forward and up and comes to rest again; specific force and
+    /// rate derived from that motion, sampled at `fs`, with still stretches
+    /// around each swing.
+    fn swings_series(fs: f64) -> ImuSeries {
+        let (t_swing, still) = (0.5, 0.3);
         let mut s = ImuSeries {
-            sample_rate_hz: fs * rate_factor,
+            sample_rate_hz: fs,
             ..Default::default()
         };
-        for i in 0..n {
-            let t = i as f64 / fs;
-            let theta = 0.5 * libm::sin(2.0 * core::f64::consts::PI * 1.0 * t);
-            let theta_dot =
-                0.5 * 2.0 * core::f64::consts::PI * libm::cos(2.0 * core::f64::consts::PI * t);
-            // Body rotated by θ about X: gravity seen in the body.
-            let g = Vec3::new(0.0, libm::sin(theta), libm::cos(theta)) * STANDARD_GRAVITY_M_S2;
-            let w = Vec3::new(theta_dot, 0.0, 0.0);
-            let (g, w) = match mirror {
-                // z negated in both columns: a left-handed frame.
-                true => (
-                    Vec3::new(g.x(), g.y(), -g.z()),
-                    Vec3::new(w.x(), w.y(), -w.z()),
-                ),
-                false => (g, w),
-            };
-            s.acc_m_s2.push(g);
-            s.gyr_rad_s.push(w);
+        let g = Vec3::new(0.0, 0.0, STANDARD_GRAVITY_M_S2);
+        let pi = core::f64::consts::PI;
+        for _ in 0..10 {
+            for _ in 0..(still * fs) as usize {
+                s.acc_m_s2.push(g);
+                s.gyr_rad_s.push(Vec3::ZERO);
+            }
+            let n = (t_swing * fs) as usize;
+            for i in 0..n {
+                let t = i as f64 / fs;
+                let u = pi * t / t_swing;
+                // Pitch and its rate.
+                let a = 1.2;
+                let theta = a * libm::sin(u) * libm::sin(u) * libm::sin(2.0 * u);
+                let d = |t: f64| {
+                    let u = pi * t / t_swing;
+                    a * libm::sin(u) * libm::sin(u) * libm::sin(2.0 * u)
+                };
+                let h = 1e-5;
+                let theta_dot = (d(t + h) - d(t - h)) / (2.0 * h);
+                // World acceleration, forward and vertical, of the same
+                // smooth shape: its integral over the swing is zero (the
+                // foot ends at rest) and it starts as gently as the pitch.
+                let acc_y = 40.0 * libm::sin(u) * libm::sin(u) * libm::sin(2.0 * u);
+                let acc_z = 15.0 * libm::sin(u) * libm::sin(u) * libm::sin(4.0 * u);
+                let world = Vec3::new(0.0, acc_y, acc_z) + g;
+                // Body from world: rotation by θ about X.
+                let q = Quat::from_axis_angle(Vec3::new(1.0, 0.0, 0.0), theta);
+                s.acc_m_s2.push(q.conjugate().rotate(world));
+                s.gyr_rad_s.push(Vec3::new(theta_dot, 0.0, 0.0));
+            }
         }
         s
     }
 
     #[test]
-    fn gravity_turn_reads_handedness_and_rate() {
-        let right = gravity_turn(&rocking(200.0, 1.0, false)).unwrap().unwrap();
-        assert!((right.factor - 1.0).abs() < 0.01, "{right:?}");
-        let mirrored = gravity_turn(&rocking(200.0, 1.0, true)).unwrap().unwrap();
-        assert!((mirrored.factor + 1.0).abs() < 0.01, "{mirrored:?}");
-        // Read at twice its rate (the low-pass then sits at 2.5 Hz of the
-        // true rate and takes a little more of the 1 Hz rocking: 1.6 %).
-        let fast = gravity_turn(&rocking(200.0, 2.0, false)).unwrap().unwrap();
-        assert!((fast.factor - 2.0).abs() < 0.05, "{fast:?}");
+    fn swings_end_at_rest_only_at_the_right_rate_and_handedness() {
+        let s = swings_series(400.0);
+        let right = swing_rest(&s, 1.0, false).unwrap();
+        assert_eq!(right.swings, 10);
+        let mirrored = swing_rest(&s, 1.0, true).unwrap();
+        let fast = swing_rest(&s, 2.0, false).unwrap();
+        let slow = swing_rest(&s, 0.5, false).unwrap();
+        for wrong in [mirrored, fast, slow] {
+            assert!(
+                wrong.residual > 3.0 * right.residual,
+                "{right:?} vs {wrong:?}"
+            );
+        }
+    }
+
+    #[test]
+    fn the_auto_rotation_turns_with_the_sensor() {
+        let s = swings_series(400.0);
+        let r = auto_rotation(&s).unwrap();
+        // Up along Z, the swing axis along ±X.
+        assert!((r.0[2][2] - 1.0).abs() < 1e-9, "{r:?}");
+        assert!(r.0[0][0].abs() > 0.999, "{r:?}");
+        // The same recording turned by any rotation gives the rotation
+        // that undoes the turn.
+        let turn = Quat::from_axis_angle(Vec3::new(0.3, -0.5, 0.8), 2.0).to_matrix();
+        let mut turned = s.clone();
+        turned.rotate(&turn);
+        let r2 = auto_rotation(&turned).unwrap();
+        let back = r2.mul_mat(&turn);
+        assert!(back.frobenius_distance(&r) < 1e-9, "{back:?} vs {r:?}");
     }
 }
