@@ -761,3 +761,59 @@ fn upside_down_and_100_hz_still_pass_the_checks() {
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("about 100 Hz"), "{}", stderr(&o));
 }
+
+/// The real left foot of gaitmap-walk: read as a right foot its pronation
+/// is far from the right foot's (1.9° against 24.0°); with `--foot left`
+/// near it (18.2°), as a healthy subject's two feet are. Its events and
+/// strides do not change (the sagittal plane is the mirror's), and
+/// `siana evaluate` reads the left keys of a left-foot analysis.
+#[test]
+fn gaitmap_left_foot_reads_as_a_left_foot() {
+    let Some(dir) = siana_lab::data::data_dir_or_skip("gaitmap_left_foot") else {
+        return;
+    };
+    let d = dir.join("gaitmap-walk");
+    let right = analyze(
+        &d.join("right_foot.csv"),
+        &["--preset", "gaitmap"],
+        "gm-right.json",
+    );
+    let as_right = analyze(
+        &d.join("left_foot.csv"),
+        &["--preset", "gaitmap"],
+        "gm-left-as-right.json",
+    );
+    let left = analyze(
+        &d.join("left_foot.csv"),
+        &["--preset", "gaitmap", "--foot", "left"],
+        "gm-left.json",
+    );
+    let p = |v: &Value| {
+        v["summary"]["mean_pronation_excursion_deg"]
+            .as_f64()
+            .unwrap()
+    };
+    eprintln!(
+        "gaitmap pronation: right {:.1}°, left read as right {:.1}°, left with --foot left {:.1}°",
+        p(&right),
+        p(&as_right),
+        p(&left)
+    );
+    assert!((p(&left) - p(&right)).abs() < (p(&as_right) - p(&right)).abs());
+    same_strides(&as_right, &left, 0.0, "gaitmap left foot");
+    let evaluate = |json: &str| {
+        let o = siana(&[
+            "evaluate",
+            tmp(json).to_str().unwrap(),
+            "--reference",
+            d.join("left_foot.reference.csv").to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        String::from_utf8_lossy(&o.stdout)
+            .lines()
+            .skip(2)
+            .collect::<Vec<_>>()
+            .join("\n")
+    };
+    assert_eq!(evaluate("gm-left.json"), evaluate("gm-left-as-right.json"));
+}

@@ -38,6 +38,9 @@ pub struct AnalysisInput {
     pub duration_s: Option<f64>,
     #[serde(default)]
     pub preset: Option<String>,
+    /// `right` or `left` (`--foot`; absent in files from before it: right).
+    #[serde(default)]
+    pub foot: Option<String>,
 }
 
 /// Detected event times in seconds from the first sample.
@@ -52,6 +55,9 @@ pub struct AnalysisEvents {
     /// I_o (SPEC §4).
     #[serde(default)]
     pub left_initial_contact_s: Vec<f64>,
+    /// A left-foot sensor's D_f (`--foot left`).
+    #[serde(default)]
+    pub left_toe_off_s: Vec<f64>,
 }
 
 /// One stride `[start_s, end_s)` = `[D_o(i), D_o(i+1))` and its metrics
@@ -111,11 +117,24 @@ impl AnalysisJson {
     }
 
     /// Parses analysis JSON text; `source` names it in errors.
+    /// A left-foot analysis (`input.foot` = `left`) is read in the sensor
+    /// foot's terms: its own landings and toe-offs as D_o and D_f (the
+    /// `right_*` fields here), the other foot's landings as I_o, so a
+    /// reference of the sensor's foot is matched as a right foot's is.
     pub fn from_json_str(text: &str, source: &str) -> Result<Self, EvalError> {
-        serde_json::from_str(text).map_err(|e| EvalError::Json {
+        let mut a: AnalysisJson = serde_json::from_str(text).map_err(|e| EvalError::Json {
             path: source.to_string(),
             source: e,
-        })
+        })?;
+        if a.input.foot.as_deref() == Some("left") {
+            let e = &mut a.events;
+            std::mem::swap(
+                &mut e.right_initial_contact_s,
+                &mut e.left_initial_contact_s,
+            );
+            std::mem::swap(&mut e.right_toe_off_s, &mut e.left_toe_off_s);
+        }
+        Ok(a)
     }
 
     /// Recording length in seconds: `input.duration_s`, else
