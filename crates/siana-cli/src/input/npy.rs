@@ -122,6 +122,8 @@ impl Filler {
                 // No lines in a binary file: messages name sample numbers
                 // as "line" counted from 1.
                 first_line: 1,
+                // No header: the units are the preset's and the flags'.
+                header: None,
             },
             time_s: if cols == 7 {
                 vec![0.0; rows]

@@ -19,6 +19,8 @@ pub struct Report<'a> {
     pub requested_boundary: siana_core::metrics::StrideBoundary,
     /// Whether a leg length (or height) was given.
     pub leg_length_given: bool,
+    /// The foot that carries the sensor (`--foot`): names the events.
+    pub foot: crate::input::Foot,
 }
 
 /// One output format.
@@ -124,7 +126,10 @@ pub fn notes(report: &Report<'_>) -> Vec<String> {
     }
     if report.analysis.strides.is_empty() {
         notes.push(if report.analysis.events.right_initial_contact.len() < 2 {
-            "no stride: fewer than two right landings were detected".to_string()
+            format!(
+                "no stride: fewer than two {} were detected",
+                crate::input::foot::event_names(report.foot).0
+            )
         } else {
             "no stride".to_string()
         });

@@ -1,0 +1,323 @@
+//! The sensor frame read from the data (issue 18, item 4): whether the
+//! rate, the gyroscope unit and the handedness fit the data, where gravity
+//! points, about which axis the swings rotate, and from these the rotation
+//! to the local frame L (X right, Y forward, Z up) for `--axes auto`.
+//!
+//! The test of rate, unit and handedness is the strapdown's own: a foot
+//! swings from one stance to the next, so a swing integrated from rest
+//! (attitude from the gyroscope, gravity removed from the specific force)
+//! ends at rest only when the gyroscope turns the sensor the way the
+//! accelerometer sees gravity turn. A mirrored (left-handed) frame turns it
+//! the other way; a rate or gyroscope unit off by a factor turns it too
+//! little or too much ([`swing_rest`]). (Tried first and dropped: the
+//! least-squares factor of `ġ = g × ω` on the low-passed accelerometer,
+//! which the swing's and the heel roll's own accelerations swamp on the
+//! shared gait trials: it read −1 in their right frames.)
+
+use alloc::vec::Vec;
+
+use crate::math::{Mat3, Vec3};
+use crate::sensor::{ImuSeries, STANDARD_GRAVITY_M_S2};
+
+/// A sample is still (for gravity's direction) below this angular rate,
+/// rad/s, with its specific force within [`STILL_MAX_DEVIATION`] of 1 g.
+pub const STILL_MAX_RATE_RAD_S: f64 = 0.5;
+/// See [`STILL_MAX_RATE_RAD_S`].
+pub const STILL_MAX_DEVIATION: f64 = 0.05;
+
+/// The swings' rotation axis is found from samples turning faster than
+/// this, rad/s: a walking foot's swing peaks at 5–10 rad/s, running at
+/// 10–20; stance rolls stay under it.
+pub const SWING_MIN_RATE_RAD_S: f64 = 2.0;
+
+/// A swing's edges: it starts and ends where the angular rate falls
+/// below this, rad/s (the foot is then flat, or nearly, in stance).
+pub const SWING_EDGE_RATE_RAD_S: f64 = 1.0;
+/// A swing's peak angular rate is at least this, rad/s (a walking foot
+/// swings at 5–10 rad/s; stance rolls and a shuffle stay under it).
+pub const SWING_PEAK_RATE_RAD_S: f64 = 3.0;
+/// Samples before a swing whose specific force levels its start, s.
+pub const SWING_LEVEL_S: f64 = 0.02;
+
+/// The swings of a recording: runs of samples turning faster than
+/// [`SWING_EDGE_RATE_RAD_S`] that peak above [`SWING_PEAK_RATE_RAD_S`],
+/// between slower stretches of at least [`SWING_LEVEL_S`] (a swing's own
+/// sagittal rate crosses zero, briefly slow, inside it; the simulator's
+/// swings do). Sample ranges, each with a slow stretch before it.
+pub fn swings(series: &ImuSeries) -> Vec<core::ops::Range<usize>> {
+    let level = (libm::ceil(SWING_LEVEL_S * series.sample_rate_hz) as usize).max(1);
+    let w = &series.gyr_rad_s;
+    let slow = |i: usize| w[i].norm() <= SWING_EDGE_RATE_RAD_S;
+    let mut out = Vec::new();
+    let mut i = 0;
+    while i < w.len() {
+        if slow(i) {
+            i += 1;
+            continue;
+        }
+        let start = i;
+        let mut peak = 0.0f64;
+        let mut end = i;
+        // Until `level` slow samples in a row.
+        let mut quiet = 0;
+        while i < w.len() && quiet < level {
+            if slow(i) {
+                quiet += 1;
+            } else {
+                quiet = 0;
+                peak = peak.max(w[i].norm());
+                end = i + 1;
+            }
+            i += 1;
+        }
+        let settled = quiet >= level;
+        let rested = start >= level && (start - level..start).all(slow);
+        if peak >= SWING_PEAK_RATE_RAD_S && rested && settled {
+            out.push(start..end);
+        }
+    }
+    out
+}
+
+/// How well the swings end at rest when integrated ([`swing_rest`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SwingRest {
+    /// Median over the swings of the speed left at the swing's end,
+    /// divided by what gravity alone adds over the swing (g·T): 0 when
+    /// every swing ends at rest; a frame, rate or gyroscope unit that
+    /// turns gravity wrongly leaves a large share (0.3 and more).
+    pub residual: f64,
+    /// Swings integrated.
+    pub swings: usize,
+    /// Median swing duration, s (at the rate tried).
+    pub median_swing_s: f64,
+}
+
+/// Strapdown integration of each swing ([`swings`]) from rest, its start
+/// levelled by the specific force just before it: a foot swings from one
+/// stance to the next, so in the right frame, at the right rate and with
+/// the right gyroscope unit its velocity returns to about zero. Tried with
+/// the rate multiplied by `rate_factor` and, with `mirror`, the frame made
+/// left-handed (Z negated on both sensors). `None` without swings.
+pub fn swing_rest(series: &ImuSeries, rate_factor: f64, mirror: bool) -> Option<SwingRest> {
+    let fs = series.sample_rate_hz * rate_factor;
+    let dt = 1.0 / fs;
+    let flip = |v: Vec3| match mirror {
+        true => Vec3::new(v.x(), v.y(), -v.z()),
+        false => v,
+    };
+    let level = (libm::ceil(SWING_LEVEL_S * series.sample_rate_hz) as usize).max(1);
+    let mut residuals: Vec<f64> = Vec::new();
+    let mut durations: Vec<f64> = Vec::new();
+    for r in swings(series) {
+        let mut before = Vec3::ZERO;
+        for a in &series.acc_m_s2[r.start - level..r.start] {
+            before += flip(*a);
+        }
+        let mut q = crate::math::Quat::rotation_to(before, Vec3::Z);
+        let mut v = Vec3::ZERO;
+        for k in r.clone() {
+            let a = q.rotate(flip(series.acc_m_s2[k]));
+            v += (a - Vec3::Z * STANDARD_GRAVITY_M_S2) * dt;
+            q = q.integrate_euler(flip(series.gyr_rad_s[k]), dt);
+        }
+        let t = r.len() as f64 * dt;
+        residuals.push(v.norm() / (STANDARD_GRAVITY_M_S2 * t));
+        durations.push(t);
+    }
+    if residuals.is_empty() {
+        return None;
+    }
+    let median = |x: &mut Vec<f64>| {
+        let m = x.len() / 2;
+        *x.select_nth_unstable_by(m, f64::total_cmp).1
+    };
+    Some(SwingRest {
+        residual: median(&mut residuals),
+        swings: durations.len(),
+        median_swing_s: median(&mut durations),
+    })
+}
+
+/// Gravity's direction ("up", where the accelerometer reads +1 g) in the
+/// series' frame: the mean specific force over its still samples
+/// ([`STILL_MAX_RATE_RAD_S`], [`STILL_MAX_DEVIATION`]), or over every
+/// sample when none is still (a run that never stops: the swing's
+/// accelerations average out over whole strides, gravity does not).
+pub fn up_direction(series: &ImuSeries) -> Option<Vec3> {
+    let still = |i: &usize| {
+        series.gyr_rad_s[*i].norm() < STILL_MAX_RATE_RAD_S
+            && (series.acc_m_s2[*i].norm() / STANDARD_GRAVITY_M_S2 - 1.0).abs()
+                < STILL_MAX_DEVIATION
+    };
+    let mut sum = Vec3::ZERO;
+    let mut count = 0usize;
+    for i in (0..series.len()).filter(still) {
+        sum += series.acc_m_s2[i];
+        count += 1;
+    }
+    if count == 0 {
+        for a in &series.acc_m_s2 {
+            sum += *a;
+        }
+    }
+    sum.normalized()
+}
+
+/// The axis the swings rotate about, perpendicular to `up`: the principal
+/// axis of the horizontal part of the angular rate over the samples faster
+/// than [`SWING_MIN_RATE_RAD_S`] (the sagittal rotation dominates every
+/// swing). Its sign makes the largest rates positive (the third moment of
+/// the rate along it is positive), a rule of the data alone, so the axis
+/// turns with the sensor; which way is forward is then decided by the
+/// direction of travel (`SensorYaw::Auto`). `None` without swings.
+pub fn swing_axis(series: &ImuSeries, up: Vec3) -> Option<Vec3> {
+    // A basis of the horizontal plane.
+    let helper = if up.x().abs() < 0.9 {
+        Vec3::new(1.0, 0.0, 0.0)
+    } else {
+        Vec3::new(0.0, 1.0, 0.0)
+    };
+    let e1 = helper.cross(up).normalized()?;
+    let e2 = up.cross(e1);
+    let (mut sxx, mut sxy, mut syy) = (0.0, 0.0, 0.0);
+    let mut count = 0usize;
+    for w in &series.gyr_rad_s {
+        if w.norm() < SWING_MIN_RATE_RAD_S {
+            continue;
+        }
+        let (x, y) = (w.dot(e1), w.dot(e2));
+        sxx += x * x;
+        sxy += x * y;
+        syy += y * y;
+        count += 1;
+    }
+    if count < 10 {
+        return None;
+    }
+    // Principal axis of the 2×2 covariance.
+    let angle = 0.5 * libm::atan2(2.0 * sxy, sxx - syy);
+    let mut axis = e1 * libm::cos(angle) + e2 * libm::sin(angle);
+    let skew: f64 = series
+        .gyr_rad_s
+        .iter()
+        .filter(|w| w.norm() >= SWING_MIN_RATE_RAD_S)
+        .map(|w| libm::pow(w.dot(axis), 3.0))
+        .sum();
+    if skew < 0.0 {
+        axis = -axis;
+    }
+    Some(axis)
+}
+
+/// The rotation `R` (rows: local X, Y, Z in the series' frame) with
+/// `local = R · v`: Z up ([`up_direction`]), X along the swings' axis
+/// ([`swing_axis`]), Y = Z × X. `None` when the recording has no swings.
+pub fn auto_rotation(series: &ImuSeries) -> Option<Mat3> {
+    let z = up_direction(series)?;
+    let x = swing_axis(series, z)?;
+    let y = z.cross(x);
+    Some(Mat3([x.0, y.0, z.0]))
+}
+
+/// The angle between gravity's direction and the frame's ±Z axis, degrees
+/// (0: along Z, up or down; 90: lying in the XY plane).
+pub fn vertical_tilt_deg(up: Vec3) -> f64 {
+    libm::acos(up.z().abs().min(1.0)).to_degrees()
+}
+
+/// The 99th percentile of the angular rate's magnitude, rad/s (a swing's
+/// peak rate, robust to a few spikes). 0 for an empty series.
+pub fn peak_rate_rad_s(series: &ImuSeries) -> f64 {
+    let mut r: Vec<f64> = series.gyr_rad_s.iter().map(|w| w.norm()).collect();
+    if r.is_empty() {
+        return 0.0;
+    }
+    let k = (r.len() * 99 / 100).min(r.len() - 1);
+    *r.select_nth_unstable_by(k, f64::total_cmp).1
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::math::Quat;
+
+    /// A foot-like swing, exact kinematics: from rest, the sensor pitches
+    /// about X by θ(t) = A sin²(πt/T)·sin(2πt/T) (back to level at T) while
+    /// it moves forward and up and comes to rest again; specific force and
+    /// rate derived from that motion, sampled at `fs`, with still stretches
+    /// around each swing.
+    fn swings_series(fs: f64) -> ImuSeries {
+        let (t_swing, still) = (0.5, 0.3);
+        let mut s = ImuSeries {
+            sample_rate_hz: fs,
+            ..Default::default()
+        };
+        let g = Vec3::new(0.0, 0.0, STANDARD_GRAVITY_M_S2);
+        let pi = core::f64::consts::PI;
+        for _ in 0..10 {
+            for _ in 0..(still * fs) as usize {
+                s.acc_m_s2.push(g);
+                s.gyr_rad_s.push(Vec3::ZERO);
+            }
+            let n = (t_swing * fs) as usize;
+            for i in 0..n {
+                let t = i as f64 / fs;
+                let u = pi * t / t_swing;
+                // Pitch and its rate.
+                let a = 1.2;
+                let theta = a * libm::sin(u) * libm::sin(u) * libm::sin(2.0 * u);
+                let d = |t: f64| {
+                    let u = pi * t / t_swing;
+                    a * libm::sin(u) * libm::sin(u) * libm::sin(2.0 * u)
+                };
+                let h = 1e-5;
+                let theta_dot = (d(t + h) - d(t - h)) / (2.0 * h);
+                // World acceleration, forward and vertical, of the same
+                // smooth shape: its integral over the swing is zero (the
+                // foot ends at rest) and it starts as gently as the pitch.
+                let acc_y = 40.0 * libm::sin(u) * libm::sin(u) * libm::sin(2.0 * u);
+                let acc_z = 15.0 * libm::sin(u) * libm::sin(u) * libm::sin(4.0 * u);
+                let world = Vec3::new(0.0, acc_y, acc_z) + g;
+                // Body from world: rotation by θ about X.
+                let q = Quat::from_axis_angle(Vec3::new(1.0, 0.0, 0.0), theta);
+                s.acc_m_s2.push(q.conjugate().rotate(world));
+                s.gyr_rad_s.push(Vec3::new(theta_dot, 0.0, 0.0));
+            }
+        }
+        s
+    }
+
+    #[test]
+    fn swings_end_at_rest_only_at_the_right_rate_and_handedness() {
+        let s = swings_series(400.0);
+        let right = swing_rest(&s, 1.0, false).unwrap();
+        assert_eq!(right.swings, 10);
+        let mirrored = swing_rest(&s, 1.0, true).unwrap();
+        let fast = swing_rest(&s, 2.0, false).unwrap();
+        let slow = swing_rest(&s, 0.5, false).unwrap();
+        for wrong in [mirrored, fast, slow] {
+            assert!(
+                wrong.residual > 3.0 * right.residual,
+                "{right:?} vs {wrong:?}"
+            );
+        }
+    }
+
+    #[test]
+    fn the_auto_rotation_turns_with_the_sensor() {
+        let s = swings_series(400.0);
+        let r = auto_rotation(&s).unwrap();
+        // Up along Z, the swing axis along ±X.
+        assert!((r.0[2][2] - 1.0).abs() < 1e-9, "{r:?}");
+        assert!(r.0[0][0].abs() > 0.999, "{r:?}");
+        // The same recording turned by any rotation gives the rotation
+        // that undoes the turn.
+        let turn = Quat::from_axis_angle(Vec3::new(0.3, -0.5, 0.8), 2.0).to_matrix();
+        let mut turned = s.clone();
+        turned.rotate(&turn);
+        let r2 = auto_rotation(&turned).unwrap();
+        let back = r2.mul_mat(&turn);
+        assert!(back.frobenius_distance(&r) < 1e-9, "{back:?} vs {r:?}");
+    }
+}
