@@ -817,3 +817,33 @@ fn gaitmap_left_foot_reads_as_a_left_foot() {
     };
     assert_eq!(evaluate("gm-left.json"), evaluate("gm-left-as-right.json"));
 }
+
+/// `--foot auto` (best effort) tells each shared gait trial's foot, and
+/// its mirrored copy's: the reading whose stances pronate more. gaitmap's
+/// left foot is a real left foot.
+#[test]
+fn foot_auto_tells_the_foot_of_every_shared_trial_and_its_mirror() {
+    let Some(dir) = siana_lab::data::data_dir_or_skip("foot_auto") else {
+        return;
+    };
+    for (path, preset, _) in trials(&dir) {
+        let name = name_of(&path);
+        let own = if name == "left_foot" { "left" } else { "right" };
+        let other = if own == "left" { "right" } else { "left" };
+        let v = analyze(
+            &path,
+            &["--preset", preset, "--foot", "auto"],
+            &format!("auto-foot-{name}.json"),
+        );
+        assert_eq!(v["input"]["foot"], own, "{name}");
+        let copy = tmp(&format!("auto-foot-mirror-{name}.csv"));
+        mirrored_copy(&path, &copy);
+        let m = analyze(
+            &copy,
+            &["--preset", preset, "--foot", "auto"],
+            &format!("auto-foot-mirror-{name}.json"),
+        );
+        assert_eq!(m["input"]["foot"], other, "{name} mirrored");
+        same_strides(&v, &m, 0.0, &name);
+    }
+}

@@ -174,6 +174,7 @@ fn analysis_from(landings: &[f64], toe_offs: &[f64], lengths: &[(f64, f64)]) -> 
             right_initial_contact_s: landings.to_vec(),
             right_toe_off_s: toe_offs.to_vec(),
             left_initial_contact_s: Vec::new(),
+            left_toe_off_s: Vec::new(),
         },
         strides,
         summary: Default::default(),

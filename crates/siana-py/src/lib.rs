@@ -16,7 +16,6 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use siana_cli::calibration_file;
 use siana_cli::error::UsageError;
-use siana_cli::gaps::analyze_around_gaps;
 use siana_cli::input::Preset;
 use siana_cli::input::{self, RawRecording};
 use siana_cli::output::trajectory::TrajectoryCsv;
@@ -46,15 +45,11 @@ impl Plan {
         let (preset, frame) = options.frame()?;
         let method = options.method()?;
         let settings = options.pipeline(method)?;
-        let mut saved = match (&options.calibration, &options.calibration_json) {
+        let saved = match (&options.calibration, &options.calibration_json) {
             (Some(path), _) => Some(calibration_file::load(std::path::Path::new(path))?),
             (None, Some(text)) => Some(calibration_file::parse(text, "calibration")?),
             (None, None) => None,
         };
-        // In the sensor's own axes; a left foot is analysed mirrored.
-        if let (Some(s), input::Foot::Left) = (&mut saved, frame.foot) {
-            s.calibration = input::foot::mirror_calibration(&s.calibration);
-        }
         Ok(Plan {
             preset,
             frame,
@@ -111,20 +106,17 @@ fn run_observed(
     input::checks::check_duration(&recording.series, input::checks::MIN_RECORDING_S, name)?;
     let series = recording.series;
     let rest = options.rest(&series)?;
-    let foot = recording.foot;
-    let (mut analysis, gap_warnings) = analyze_around_gaps(
-        &series,
+    let mut series = series;
+    let (analysis, gap_warnings, foot) = input::foot::analyze_foot(
+        &mut series,
         &recording.gaps,
         &plan.settings,
         plan.saved.as_ref(),
         rest,
-        &mut input::foot::FootObserver {
-            inner: observer,
-            foot,
-        },
+        recording.foot,
+        observer,
     )
     .map_err(|e| UsageError(format!("{name}: {e}")))?;
-    input::foot::to_foot(&mut analysis, foot);
     let mut warnings = recording.warnings;
     warnings.extend(gap_warnings.into_iter().map(|w| format!("{name}: {w}")));
     if analysis.strides.is_empty() {
@@ -289,6 +281,11 @@ fn calibrate_raw(
     options: &AnalyzeOptions,
 ) -> Result<(String, Vec<String>), UsageError> {
     let plan = Plan::new(options)?;
+    if plan.frame.foot == input::Foot::Auto {
+        return Err(UsageError(
+            "calibrate does not take foot='auto' (a rest has no stances to tell the foot by): give foot='left' or 'right'".into(),
+        ));
+    }
     // As `siana calibrate`: no minimum length (a rest alone is enough).
     let recording = input::check_recording(raw, &plan.frame, name)?;
     let series = recording.series;

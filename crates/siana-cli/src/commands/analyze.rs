@@ -17,7 +17,6 @@ use crate::input;
 use crate::input::checks::MIN_RECORDING_S;
 use crate::output::{self, Exporter, Report};
 use siana_cli::atomic::AtomicFile;
-use siana_cli::gaps::analyze_around_gaps;
 use siana_cli::output::trajectory::TrajectoryCsv;
 
 /// What every recording of one `analyze` run shares: the flags, checked once.
@@ -61,16 +60,11 @@ pub fn prepare(args: &AnalyzeArgs) -> anyhow::Result<Prepared> {
     settings.sensor_yaw = sensor_yaw(args.sensor_yaw.as_deref())?;
     settings.metrics.mass_kg = args.mass;
     settings.metrics.energy_constant = args.energy_constant;
-    let mut saved = args
+    let saved = args
         .calibration_file
         .as_deref()
         .map(super::calibrate::load)
         .transpose()?;
-    // A saved calibration is in the sensor's own axes; a left foot is
-    // analysed mirrored.
-    if let (Some(s), input::Foot::Left) = (&mut saved, input.foot) {
-        s.calibration = input::foot::mirror_calibration(&s.calibration);
-    }
     Ok(Prepared {
         frame,
         input,
@@ -102,7 +96,7 @@ pub fn analyze_file(
     args: &AnalyzeArgs,
     observer: &mut dyn Observer,
     warn: &dyn Fn(&str),
-) -> anyhow::Result<(ImuSeries, Analysis)> {
+) -> anyhow::Result<(ImuSeries, Analysis, input::Foot)> {
     let name = path.display().to_string();
     let recording = input::load_recording(path, &p.input, &p.csv)?;
     input::checks::check_duration(&recording.series, MIN_RECORDING_S, &name)?;
@@ -111,24 +105,17 @@ pub fn analyze_file(
     }
     let mut series = recording.series;
     let rest = rest_arg(&args.calibration, &series, warn)?;
-    let foot = recording.foot;
-    let (mut analysis, warnings) = analyze_around_gaps(
-        &series,
+    // A left foot's results (and its signals, for the report) in its own axes.
+    let (analysis, warnings, foot) = input::foot::analyze_foot(
+        &mut series,
         &recording.gaps,
         &p.settings,
         p.saved.as_ref(),
         rest,
-        &mut input::foot::FootObserver {
-            inner: observer,
-            foot,
-        },
+        recording.foot,
+        observer,
     )
     .map_err(|e| UsageError(format!("{name}: {e}")))?;
-    // A left foot's results (and its signals, for the report) in its own axes.
-    if foot == input::Foot::Left {
-        input::foot::to_foot(&mut analysis, foot);
-        series.mirror_sagittal();
-    }
     for w in warnings {
         warn(&format!("{name}: {w}"));
     }
@@ -141,7 +128,7 @@ pub fn analyze_file(
             foot.name()
         ));
     }
-    Ok((series, analysis))
+    Ok((series, analysis, foot))
 }
 
 /// What watches one analysis: the progress bar, and the trajectory's
@@ -240,7 +227,7 @@ pub fn run(args: &AnalyzeArgs) -> anyhow::Result<()> {
     }
     let mut foot_path = (args.tool.report.is_some() && prepared.method != Method::Seed)
         .then(html::path::FootPath::new);
-    let ((series, analysis), trajectory) = {
+    let ((series, analysis, foot), trajectory) = {
         let mut observers = Observers {
             watch: Watch::new(args.timings, args.quiet),
             csv: match &args.trajectory {
@@ -274,7 +261,7 @@ pub fn run(args: &AnalyzeArgs) -> anyhow::Result<()> {
         samples: series.len(),
         method: prepared.method.name(),
         requested_boundary: prepared.settings.strides.boundary,
-        foot: prepared.input.foot,
+        foot,
     };
     if let Some(p) = &args.json {
         write_file(p, &output::json::Json.render(&report)?)?;

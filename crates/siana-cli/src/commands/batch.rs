@@ -183,13 +183,13 @@ fn process(
     bar: &ProgressBar,
 ) -> anyhow::Result<Outcome> {
     let warn = |text: &str| super::warn_above(bar, text);
-    let (series, analysis) = analyze_file(path, p, args, &mut (), &warn)?;
+    let (series, analysis, foot) = analyze_file(path, p, args, &mut (), &warn)?;
     let input_path = path.display().to_string();
     let report = Report {
         analysis: &analysis,
         input_path: &input_path,
         preset: args.frame.preset().name(),
-        foot: args.frame.foot,
+        foot,
         samples: series.len(),
         method: p.method.name(),
         requested_boundary: p.settings.strides.boundary,

@@ -13,6 +13,12 @@ use siana_cli::calibration_file::render;
 
 pub fn run(args: &CalibrateArgs) -> anyhow::Result<()> {
     let frame = args.frame.input_frame()?;
+    if frame.foot == input::Foot::Auto {
+        return Err(UsageError(
+            "calibrate does not take --foot auto (a rest has no stances to tell the foot by): give --foot left or right".into(),
+        )
+        .into());
+    }
     let recording = input::load_recording(&args.input, &frame, &args.frame.csv()?)?;
     for w in &recording.warnings {
         eprintln!("siana: warning: {w}");

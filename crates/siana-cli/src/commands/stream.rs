@@ -50,7 +50,7 @@ impl StrideEvents {
     /// foot's landing felt through the body, under the keys of `foot`.
     fn new(foot: Foot, start: f64, end: f64, toe_off: Option<f64>, other: Option<f64>) -> Self {
         match foot {
-            Foot::Right => StrideEvents {
+            Foot::Right | Foot::Auto => StrideEvents {
                 right_initial_contact_s: Some(start),
                 next_right_initial_contact_s: Some(end),
                 right_toe_off_s: Some(toe_off),
@@ -138,6 +138,11 @@ pub fn run(args: &AnalyzeArgs) -> anyhow::Result<()> {
     if args.frame.axes_auto() {
         return refuse(
             "--axes auto (it needs the rest and the strides before the first sample is analysed: give the axes, e.g. with --preset)",
+        );
+    }
+    if args.frame.foot == Foot::Auto {
+        return refuse(
+            "--foot auto (it reads the whole recording both ways: give --foot left or right)",
         );
     }
     let input_frame = args.frame.input_frame()?;

@@ -295,7 +295,7 @@ pub fn render(
     // Signals.
     o.push_str("<section id=\"signals\"><h2>Signals</h2>");
     match r.foot {
-        crate::input::Foot::Right => o.push_str(LEGEND),
+        crate::input::Foot::Right | crate::input::Foot::Auto => o.push_str(LEGEND),
         // The same marks, named for a left-foot sensor.
         crate::input::Foot::Left => o.push_str(
             &LEGEND

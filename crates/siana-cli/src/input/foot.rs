@@ -8,10 +8,16 @@
 //!
 //! [`ImuSeries::mirror_sagittal`]: siana_core::sensor::ImuSeries::mirror_sagittal
 
+use siana_core::calibration::rest::RestPeriod;
 use siana_core::calibration::Calibration;
+use siana_core::error::CoreError;
 use siana_core::math::{Mat3, Quat, Vec3};
-use siana_core::pipeline::Analysis;
+use siana_core::pipeline::{Analysis, CalibrationResult, Observer, PipelineSettings};
+use siana_core::sensor::ImuSeries;
 use siana_core::strides::eskf::TrajectorySample;
+
+use super::time::Gap;
+use crate::gaps::analyze_around_gaps;
 
 use super::Foot;
 
@@ -34,7 +40,7 @@ pub fn mirror_calibration(c: &Calibration) -> Calibration {
 /// headings negated, the calibration in the sensor's own axes. (The events
 /// are renamed by the exporters, which know the foot.)
 pub fn to_foot(analysis: &mut Analysis, foot: Foot) {
-    if foot == Foot::Right {
+    if foot != Foot::Left {
         return;
     }
     for s in &mut analysis.strides {
@@ -71,8 +77,8 @@ pub fn mirror_sample(s: &TrajectorySample) -> TrajectorySample {
 /// the other foot's landings felt through the body).
 pub fn event_names(foot: Foot) -> (&'static str, &'static str, &'static str) {
     match foot {
-        Foot::Right => ("right landings", "right toe-offs", "left landings"),
         Foot::Left => ("left landings", "left toe-offs", "right landings"),
+        _ => ("right landings", "right toe-offs", "left landings"),
     }
 }
 
@@ -98,13 +104,129 @@ impl siana_core::pipeline::Observer for FootObserver<'_> {
     }
     fn trajectory(&mut self, k: usize, sample: &TrajectorySample) {
         match self.foot {
-            Foot::Right => self.inner.trajectory(k, sample),
             Foot::Left => self.inner.trajectory(k, &mirror_sample(sample)),
+            _ => self.inner.trajectory(k, sample),
         }
     }
     fn part(&mut self, number: usize) {
         self.inner.part(number);
     }
+}
+
+/// The analysis of a recording read by [`super::check_recording`] (a left
+/// foot's series already mirrored, `--foot auto`'s not), for its foot, with
+/// the results in the foot's own terms ([`to_foot`]) and `series` back in
+/// the sensor's own axes. `saved` is a calibration in the sensor's axes.
+/// `--foot auto` (best effort) analyses the recording both ways and keeps
+/// the reading whose stances pronate more ([`auto_foot`]); with an observer
+/// that wants the trajectory the kept reading runs a third time for it.
+/// Returns the analysis, the pipeline's warnings and the foot.
+pub fn analyze_foot(
+    series: &mut ImuSeries,
+    gaps: &[Gap],
+    settings: &PipelineSettings,
+    saved: Option<&CalibrationResult>,
+    rest: Option<RestPeriod>,
+    foot: Foot,
+    observer: &mut dyn Observer,
+) -> Result<(Analysis, Vec<String>, Foot), CoreError> {
+    let mirrored_saved = saved.map(|c| CalibrationResult {
+        calibration: mirror_calibration(&c.calibration),
+        ..*c
+    });
+    let saved_for = |f: Foot| match f {
+        Foot::Left => mirrored_saved.as_ref(),
+        _ => saved,
+    };
+    let (mut analysis, mut warnings, chosen) = match foot {
+        Foot::Right | Foot::Left => {
+            let (a, w) = analyze_around_gaps(
+                series,
+                gaps,
+                settings,
+                saved_for(foot),
+                rest,
+                &mut FootObserver {
+                    inner: observer,
+                    foot,
+                },
+            )?;
+            if foot == Foot::Left {
+                series.mirror_sagittal();
+            }
+            (a, w, foot)
+        }
+        Foot::Auto => {
+            let right = analyze_around_gaps(series, gaps, settings, saved, rest, &mut ())?;
+            let mut mirrored = series.clone();
+            mirrored.mirror_sagittal();
+            let left = analyze_around_gaps(
+                &mirrored,
+                gaps,
+                settings,
+                saved_for(Foot::Left),
+                rest,
+                &mut (),
+            )?;
+            let (chosen, note) = auto_foot(&right.0, &left.0);
+            let (a, mut w) = match (chosen, observer.wants_trajectory()) {
+                (_, true) => {
+                    let s = if chosen == Foot::Left {
+                        &mirrored
+                    } else {
+                        &*series
+                    };
+                    analyze_around_gaps(
+                        s,
+                        gaps,
+                        settings,
+                        saved_for(chosen),
+                        rest,
+                        &mut FootObserver {
+                            inner: observer,
+                            foot: chosen,
+                        },
+                    )?
+                }
+                (Foot::Left, false) => left,
+                _ => right,
+            };
+            w.push(note);
+            (a, w, chosen)
+        }
+    };
+    to_foot(&mut analysis, chosen);
+    warnings.shrink_to_fit();
+    Ok((analysis, warnings, chosen))
+}
+
+/// `--foot auto`'s rule, a best effort: the foot whose reading pronates
+/// more (mean pronation excursion over the strides). After landing the
+/// foot everts (pronates) on either side; read as the other foot, that
+/// eversion is an inversion and the excursion small. On the shared gait
+/// recordings with a reference (31 PyShoe right feet, gaitmap's two feet)
+/// the right reading pronates more on all 33, by 0.5° at the least
+/// (PyShoe 2017-11-22-11-49-03: 7.2° against 6.7°) and by 5° or more on
+/// 30 of them. A foot that supinates would be read as the other.
+pub fn auto_foot(right: &Analysis, left: &Analysis) -> (Foot, String) {
+    let p = |a: &Analysis| a.summary.mean_pronation_excursion_deg;
+    let (chosen, why) = match (p(right), p(left)) {
+        (Some(r), Some(l)) => (
+            if l > r { Foot::Left } else { Foot::Right },
+            format!("the stances pronate {r:.1}° read as a right foot and {l:.1}° as a left"),
+        ),
+        _ => (
+            Foot::Right,
+            "no stance to read the pronation of".to_string(),
+        ),
+    };
+    (
+        chosen,
+        format!(
+            "--foot auto: {why}: analysed as the {} foot (a best effort: the reading that pronates more, right on all 33 shared gait recordings; give --foot to be sure)",
+            chosen.name()
+        ),
+    )
 }
 
 #[cfg(test)]

@@ -78,6 +78,9 @@ pub enum Foot {
     /// The left foot: mirrored through the sagittal plane to a right foot
     /// for the analysis, its events and angles reported as the left foot's.
     Left,
+    /// Best effort: analysed both ways, the reading whose stances pronate
+    /// more is kept (docs/input.md).
+    Auto,
 }
 
 impl Foot {
@@ -85,6 +88,7 @@ impl Foot {
         match self {
             Foot::Right => "right",
             Foot::Left => "left",
+            Foot::Auto => "auto",
         }
     }
 }
@@ -134,7 +138,8 @@ pub struct FrameArgs {
     pub columns: Option<ColumnMap>,
     /// The foot that carries the sensor. `left` mirrors the recording to a
     /// right foot for the analysis and reports its events and angles as
-    /// the left foot's.
+    /// the left foot's. `auto` (best effort): both readings, the one whose
+    /// stances pronate more kept.
     #[arg(long, value_enum, default_value = "right")]
     pub foot: Foot,
 }

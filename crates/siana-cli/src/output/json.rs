@@ -117,7 +117,8 @@ impl Exporter for Json {
             // sensor's events go under the left keys, the other foot's
             // landings (felt through the body) under the right.
             events: match r.foot {
-                Foot::Right => Events {
+                // `auto` is decided before a report is made.
+                Foot::Right | Foot::Auto => Events {
                     right_initial_contact_s: secs(&a.events.right_initial_contact),
                     right_toe_off_s: secs(&a.events.right_toe_off),
                     left_initial_contact_s: secs(&a.events.left_initial_contact),
