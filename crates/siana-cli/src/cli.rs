@@ -122,6 +122,10 @@ pub struct SimulateArgs {
     /// No landing vibrations.
     #[arg(long)]
     pub no_impacts: bool,
+    /// Never still: no standing at either end and no slower strides
+    /// starting or stopping (the analysis then calibrates from the gait).
+    #[arg(long)]
+    pub no_rest: bool,
     /// Gyroscope full scale, degrees/s (≥ 10): readings clip at ±DPS, as a
     /// sensor with a smaller range than the default 2000 °/s would (a
     /// running foot's swing reaches 570–1150 °/s, 10–20 rad/s).

@@ -11,6 +11,10 @@ pub enum CoreError {
     /// The input cannot be processed (too short, non-finite, no rest, …).
     #[error("invalid input: {0}")]
     InvalidInput(String),
+    /// No still period to calibrate from (numbers only: what was looked for
+    /// and what was seen instead).
+    #[error("invalid input: {0}")]
+    NoRest(crate::calibration::rest::NoRestFound),
 }
 
 impl CoreError {

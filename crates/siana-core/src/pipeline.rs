@@ -3,6 +3,8 @@
 
 use alloc::vec::Vec;
 
+use crate::calibration::accelerometer;
+use crate::calibration::gait::{self, calibrate_from_gait};
 use crate::calibration::rest::{detect_rest, RestPeriod, RestSettings};
 use crate::calibration::{calibrate, Calibration, CalibrationReport, CalibrationSettings};
 use crate::dsp::butterworth::FilterKind;
@@ -401,6 +403,11 @@ pub enum RestSource {
     /// No rest at the start: the first still run of at least
     /// [`FALLBACK_MIN_REST_S`] anywhere in the recording was used.
     Fallback,
+    /// No still run anywhere: calibrated from the gait itself
+    /// ([`crate::calibration::gait`]); `rest_s` is the middle of the first
+    /// stance (the trajectory's initial attitude), the calibration used
+    /// every stance.
+    Gait,
 }
 
 /// Shortest still run the fallback rest search accepts, s: two of the
@@ -482,9 +489,53 @@ pub fn calibrate_series(
     rest: Option<RestPeriod>,
 ) -> Result<CalibrationResult, CoreError> {
     series.validate()?;
-    let (rest, rest_source) = find_rest(series, &settings.rest, rest)?;
-    let (calibration, report) = calibrate(series, rest, settings)?;
     let fs = series.sample_rate_hz;
+    let (rest, rest_source) = match find_rest(series, &settings.rest, rest) {
+        Ok(found) => found,
+        Err(CoreError::NoRest(mut seen)) => {
+            settings.validate()?;
+            let gait = calibrate_from_gait(series).map_err(|why| {
+                seen.gait = Some(why);
+                CoreError::NoRest(seen)
+            })?;
+            let r = gait.first_stance;
+            return Ok(CalibrationResult {
+                calibration: gait.calibration,
+                report: CalibrationReport {
+                    accelerometer_loss_before: gait.accelerometer_loss.0,
+                    accelerometer_loss_after: gait.accelerometer_loss.1,
+                    // No rest windows for eq. 18: K_ω is the identity.
+                    gyroscope_loss_before: 0.0,
+                    gyroscope_loss_after: 0.0,
+                    accelerometer_iterations: 0,
+                    gyroscope_iterations: 0,
+                },
+                rest_s: (r.start as f64 / fs, r.end as f64 / fs),
+                rest_source: RestSource::Gait,
+            });
+        }
+        Err(e) => return Err(e),
+    };
+    let (mut calibration, mut report) = calibrate(series, rest, settings)?;
+    // What one rest cannot see, the gait can: the accelerometer offset.
+    let gain = libm::cbrt(calibration.k_a.determinant());
+    if let Some(o) = gait::stances_of(series, calibration.gyro_bias_rad_s, gain)
+        .ok()
+        .and_then(|st| {
+            let g_hat = Vec3::mean(&series.acc_m_s2[rest.start..rest.end]).unwrap_or(Vec3::Z);
+            gait::accelerometer_offset(series, calibration.gyro_bias_rad_s, g_hat, &st)
+        })
+    {
+        let shifted: Vec<Vec3> = series.acc_m_s2[rest.start..rest.end]
+            .iter()
+            .map(|&a| a - o)
+            .collect();
+        let fit = accelerometer::fit_accelerometer(&shifted, &settings.accelerometer)?;
+        calibration.k_a = fit.k_a;
+        calibration.acc_offset_m_s2 = Some(o);
+        report.accelerometer_loss_after = fit.loss_after;
+        report.accelerometer_iterations = fit.iterations;
+    }
     Ok(CalibrationResult {
         calibration,
         report,

@@ -93,10 +93,12 @@ fn rest_only_short_and_empty_inputs_make_no_strides_and_no_panic() {
     let mut s: Box<StreamAnalyzer> = Box::new(StreamAnalyzer::new(&settings).unwrap());
     let summary = s.finish(|_| panic!("no stride expected"));
     assert_eq!((summary.stride_count, summary.step_count), (0, 0));
-    // One sample; a constant non-gravity signal (never calibrates); rest.
+    // One sample; a constant non-gravity signal (never calibrates: 0.52 g,
+    // below the 0.6 g an accelerometer with ±10 % scale and ±150 mG per
+    // axis can read at rest); rest.
     for (n, acc) in [
         (1, [0i16, 0, -1000]),
-        (4000, [500, 500, 500]),
+        (4000, [300, 300, 300]),
         (8000, [0, 0, -1000]),
     ] {
         let mut s: Box<StreamAnalyzer> = Box::new(StreamAnalyzer::new(&settings).unwrap());

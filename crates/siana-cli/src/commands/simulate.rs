@@ -99,6 +99,9 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
     if args.no_impacts {
         settings.impact_scale = 0.0;
     }
+    if args.no_rest {
+        settings.no_rest();
+    }
     if let Some(dps) = args.gyro_range {
         // The simulator's own bound (0.1 rad/s) in the flag's unit, and a
         // floor that leaves a standing foot's noise unclipped.

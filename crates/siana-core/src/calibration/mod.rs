@@ -1,6 +1,7 @@
 //! Phase I — in-place calibration from a standing rest (SPEC §3).
 
 pub mod accelerometer;
+pub mod gait;
 pub mod gyroscope;
 pub mod qhadam;
 pub mod rest;
@@ -17,7 +18,7 @@ pub use gyroscope::GyroscopeSettings;
 pub use qhadam::QhadamSettings;
 pub use rest::{detect_rest, RestPeriod, RestSettings};
 
-/// A device calibration: `a = K_A a_raw`, `ω = K_ω (ω_raw − b)`.
+/// A device calibration: `a = K_A (a_raw − o)`, `ω = K_ω (ω_raw − b)`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Calibration {
@@ -27,6 +28,12 @@ pub struct Calibration {
     pub gyro_bias_rad_s: Vec3,
     /// Gyroscope characteristic matrix K_ω (eq. 13–18), dimensionless.
     pub k_omega: Mat3,
+    /// Accelerometer offset o in the sensor's axes, m/s², when the gait
+    /// measured it ([`gait::accelerometer_offset`]); `None`: not measured
+    /// (a rest alone cannot), and the rest's length error is split between
+    /// offset and scale by [`crate::strides::inertial::offset_share`].
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub acc_offset_m_s2: Option<Vec3>,
 }
 
 impl Default for Calibration {
@@ -35,11 +42,17 @@ impl Default for Calibration {
             k_a: Mat3::IDENTITY,
             gyro_bias_rad_s: Vec3::ZERO,
             k_omega: Mat3::IDENTITY,
+            acc_offset_m_s2: None,
         }
     }
 }
 
 impl Calibration {
+    /// The accelerometer offset o (zero when not measured).
+    pub fn acc_offset(&self) -> Vec3 {
+        self.acc_offset_m_s2.unwrap_or(Vec3::ZERO)
+    }
+
     /// Applies the calibration to a whole series.
     pub fn apply(&self, series: &ImuSeries) -> ImuSeries {
         ImuSeries {
@@ -47,7 +60,7 @@ impl Calibration {
             acc_m_s2: series
                 .acc_m_s2
                 .iter()
-                .map(|&a| self.k_a.mul_vec(a))
+                .map(|&a| self.k_a.mul_vec(a - self.acc_offset()))
                 .collect(),
             gyr_rad_s: series
                 .gyr_rad_s
@@ -135,6 +148,7 @@ pub fn calibrate(
         k_a: acc_fit.k_a,
         gyro_bias_rad_s: bias,
         k_omega: k_fit.k_omega,
+        acc_offset_m_s2: None,
     };
     let report = CalibrationReport {
         accelerometer_loss_before: acc_fit.loss_before,

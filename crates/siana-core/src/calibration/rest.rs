@@ -4,22 +4,42 @@
 //! [`detect_rest`] finds it automatically; [`RestPeriod::from_seconds`]
 //! validates one given by the user. Intervals are `[start, end)` in samples.
 //!
-//! # The still test
+//! # The still test: stillness alone
 //!
 //! The series is cut into consecutive windows of `window_s` (default 0.1 s).
-//! A still sensor reads a constant offset plus white noise, so a window is
-//! *still* when all four hold:
+//! A still sensor reads a constant — its zero-rate offset, gravity through
+//! its scale and offset — plus white noise. The test reads only how much
+//! each sensor *varies* about its own window mean, never what the mean is,
+//! so a rest is found whatever the gyro offset (MPU-6050 class parts allow
+//! ±20 °/s per axis), the accelerometer offset (±150 mG) or scale (±10 %).
+//! A window is *still* when
 //!
-//! 1. ‖mean ω‖ ≤ `gyro_offset_max_rad_s` — the zero-rate offset a MEMS gyro
-//!    may show before calibration (default 0.05 rad/s ≈ 3 °/s, the usual
-//!    datasheet bound for consumer parts);
-//! 2. RMS of ‖ω − mean ω‖ ≤ k·√3·σ_ω — three axes of white noise of σ_ω
-//!    each (default σ_ω = 0.01 rad/s; the PyShoe IMU measures 0.008), k =
-//!    `noise_factor` (default 3);
-//! 3. standard deviation of ‖a‖ ≤ k·σ_a — at rest ‖a‖ fluctuates by the
-//!    noise along gravity (default σ_a = 0.03 m/s²; PyShoe 0.017–0.03);
-//! 4. |mean ‖a‖ − g| ≤ `acc_scale_tolerance`·g — a still accelerometer reads
-//!    1 g up to its scale error (default 5 %); this also catches wrong units.
+//! 1. RMS of ‖ω − mean ω‖ ≤ k·√3·σ_ω — three axes of white noise of σ_ω
+//!    each (default σ_ω = 0.01 rad/s; the PyShoe IMU measures 0.008), and
+//! 2. RMS of ‖a − mean a‖ ≤ k·√3·σ_a — the same for the accelerometer
+//!    (default σ_a = 0.03 m/s²; PyShoe 0.017–0.03): a foot that turns or
+//!    slides moves the gravity vector across the axes even when ‖a‖ stays
+//!    1 g, which the vector deviation sees,
+//!
+//! with k = `noise_factor` (default 3). σ_ω and σ_a are noise *bounds*
+//! stated for the sensor class (a consumer MEMS gyro's noise density of
+//! ≈ 0.005–0.015 °/s/√Hz over a 100 Hz band is 0.001–0.003 rad/s; an
+//! accelerometer's 100–300 µg/√Hz is 0.01–0.03 m/s²), not fitted to a trial:
+//! the PyShoe values are where they were checked (36 of 43 trials have a
+//! rest at their start, the other 7 start walking within 0.4 s; `siana
+//! calibrate` on each).
+//!
+//! Two plausibility bounds on the means follow; a window quiet by 1–2 but
+//! failing one is not a rest, and the error names what it read instead:
+//!
+//! 3. |mean ‖a‖ − g| ≤ `acc_scale_tolerance`·g (default 40 %): the largest
+//!    errors a consumer part shows together (scale ±10 %, offset ±150 mG per
+//!    axis, 260 mG in norm) read 0.64–1.39 g; a wrong unit (×9.81, ×1000,
+//!    ÷1000) or a saturated accelerometer is far outside.
+//! 4. ‖mean ω‖ ≤ `gyro_offset_max_rad_s` (default 1 rad/s = 57 °/s, beyond
+//!    ±20 °/s on all three axes, 0.60 rad/s): a gyro that reads more while
+//!    the accelerometer is still is not an offset but a unit read wrongly
+//!    (deg/s taken as rad/s) or a saturated axis.
 //!
 //! The rest is the first run of consecutive still windows that starts within
 //! `max_start_s` of the beginning and lasts at least `min_duration_s`,
@@ -27,10 +47,15 @@
 //!
 //! `min_duration_s` defaults to 0.5 s: at 200 Hz that is the 100 samples the
 //! longest gyroscope window needs (SPEC §3.4, k ≤ 100), and it averages the
-//! gyro bias down to σ_ω/√100 = 0.001 rad/s. On the PyShoe VICON trials this
-//! finds 0.5–10 s rests in 36 of 43; the other 7 start moving within 0.4 s
-//! and have no such rest (the error says so; pass the rest explicitly or
-//! lower the minimum).
+//! gyro offset down to σ_ω/√100 = 0.001 rad/s.
+//!
+//! # What one rest calibrates
+//!
+//! The rest's mean angular rate is the gyro offset (all of it, whatever its
+//! size), and its mean acceleration gives gravity's direction and magnitude
+//! (K_A, [`accelerometer`](super::accelerometer)). How the magnitude error
+//! is split between a scale and an offset along gravity — which one rest
+//! cannot tell apart — is [`crate::strides::inertial::offset_share`].
 
 use alloc::format;
 
@@ -114,13 +139,14 @@ impl RestPeriod {
 pub struct RestSettings {
     /// Length of one still-test window, s.
     pub window_s: f64,
-    /// Largest gyro zero-rate offset ‖b‖ accepted as still, rad/s.
+    /// Largest steady angular rate ‖mean ω‖ a still window may read, rad/s:
+    /// a plausibility bound far above any zero-rate offset (module docs, 4).
     pub gyro_offset_max_rad_s: f64,
     /// Gyro white-noise standard deviation per axis, rad/s.
     pub gyro_noise_rad_s: f64,
     /// Accelerometer white-noise standard deviation per axis, m/s².
     pub acc_noise_m_s2: f64,
-    /// Accepted |mean ‖a‖ − g| as a fraction of g (accelerometer scale error).
+    /// Accepted |mean ‖a‖ − g| as a fraction of g (module docs, 3).
     pub acc_scale_tolerance: f64,
     /// How many noise standard deviations a still window may show.
     pub noise_factor: f64,
@@ -136,10 +162,10 @@ impl Default for RestSettings {
     fn default() -> Self {
         RestSettings {
             window_s: 0.1,
-            gyro_offset_max_rad_s: 0.05,
+            gyro_offset_max_rad_s: 1.0,
             gyro_noise_rad_s: 0.01,
             acc_noise_m_s2: 0.03,
-            acc_scale_tolerance: 0.05,
+            acc_scale_tolerance: 0.4,
             noise_factor: 3.0,
             min_duration_s: 0.5,
             max_duration_s: 10.0,
@@ -174,46 +200,102 @@ impl RestSettings {
     }
 }
 
-/// Why one window failed the still test (for the error message).
-#[derive(Clone, Copy, PartialEq)]
-enum Verdict {
-    Still,
-    Moving,
-    /// Quiet, but ‖a‖ is not near 1 g: a units or scale problem.
-    NotOneG(f64),
+/// The still-test statistics of one window.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WindowStats {
+    /// RMS of ‖ω − mean ω‖, rad/s.
+    pub gyr_dev_rad_s: f64,
+    /// RMS of ‖a − mean a‖, m/s².
+    pub acc_dev_m_s2: f64,
+    /// ‖mean a‖, m/s².
+    pub acc_mean_m_s2: f64,
+    /// ‖mean ω‖, rad/s.
+    pub gyr_mean_rad_s: f64,
 }
 
-fn window_verdict(acc: &[Vec3], gyr: &[Vec3], s: &RestSettings) -> Verdict {
-    let n = acc.len() as f64;
-    let gyr_mean = Vec3::mean(gyr).unwrap_or(Vec3::ZERO);
-    let gyr_dev_rms = libm::sqrt(
-        gyr.iter()
-            .map(|&w| (w - gyr_mean).norm_squared())
-            .sum::<f64>()
-            / n,
-    );
-    let acc_norm_mean = acc.iter().map(|a| a.norm()).sum::<f64>() / n;
-    let acc_norm_sd = libm::sqrt(
-        acc.iter()
-            .map(|a| {
-                let d = a.norm() - acc_norm_mean;
-                d * d
-            })
-            .sum::<f64>()
-            / n,
-    );
-    let quiet = gyr_mean.norm() <= s.gyro_offset_max_rad_s
-        && gyr_dev_rms <= s.noise_factor * libm::sqrt(3.0) * s.gyro_noise_rad_s
-        && acc_norm_sd <= s.noise_factor * s.acc_noise_m_s2;
-    if !quiet {
-        Verdict::Moving
-    } else if libm::fabs(acc_norm_mean - STANDARD_GRAVITY_M_S2)
-        > s.acc_scale_tolerance * STANDARD_GRAVITY_M_S2
-    {
-        Verdict::NotOneG(acc_norm_mean)
-    } else {
-        Verdict::Still
+impl WindowStats {
+    /// The statistics of one window of both sensors (equal lengths ≥ 1).
+    pub fn of(acc: &[Vec3], gyr: &[Vec3]) -> WindowStats {
+        let n = acc.len().max(1) as f64;
+        let dev = |v: &[Vec3]| {
+            let mean = Vec3::mean(v).unwrap_or(Vec3::ZERO);
+            let rms = libm::sqrt(v.iter().map(|&x| (x - mean).norm_squared()).sum::<f64>() / n);
+            (rms, mean.norm())
+        };
+        let (gyr_dev_rad_s, gyr_mean_rad_s) = dev(gyr);
+        let (acc_dev_m_s2, acc_mean_m_s2) = dev(acc);
+        WindowStats {
+            gyr_dev_rad_s,
+            acc_dev_m_s2,
+            acc_mean_m_s2,
+            gyr_mean_rad_s,
+        }
     }
+}
+
+/// Why one window failed the still test (for the error message).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Verdict {
+    Still,
+    /// The sensors vary more than their noise: the foot moves.
+    Moving,
+    /// Quiet, but ‖a‖ (m/s²) is not gravity within the tolerance: a unit
+    /// or a saturated accelerometer.
+    NotOneG(f64),
+    /// Quiet, but the gyro reads a steady rate (rad/s) no zero-rate offset
+    /// reaches: a unit (deg/s read as rad/s) or a saturated axis.
+    SteadyRate(f64),
+}
+
+impl RestSettings {
+    /// Bound on [`WindowStats::gyr_dev_rad_s`], rad/s (module docs, 1).
+    pub fn gyr_dev_bound_rad_s(&self) -> f64 {
+        self.noise_factor * libm::sqrt(3.0) * self.gyro_noise_rad_s
+    }
+    /// Bound on [`WindowStats::acc_dev_m_s2`], m/s² (module docs, 2).
+    pub fn acc_dev_bound_m_s2(&self) -> f64 {
+        self.noise_factor * libm::sqrt(3.0) * self.acc_noise_m_s2
+    }
+    /// The still test of one window (module docs).
+    pub fn verdict(&self, w: &WindowStats) -> Verdict {
+        // NaN fails every comparison: not still.
+        let quiet = w.gyr_dev_rad_s <= self.gyr_dev_bound_rad_s()
+            && w.acc_dev_m_s2 <= self.acc_dev_bound_m_s2();
+        if !quiet {
+            Verdict::Moving
+        } else if !(libm::fabs(w.acc_mean_m_s2 - STANDARD_GRAVITY_M_S2)
+            <= self.acc_scale_tolerance * STANDARD_GRAVITY_M_S2)
+        {
+            Verdict::NotOneG(w.acc_mean_m_s2)
+        } else if !(w.gyr_mean_rad_s <= self.gyro_offset_max_rad_s) {
+            Verdict::SteadyRate(w.gyr_mean_rad_s)
+        } else {
+            Verdict::Still
+        }
+    }
+}
+
+/// What the rest search saw where it found no rest (numbers only, for
+/// [`CoreError::NoRest`]).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct NoRestFound {
+    /// The rest looked for: at least this long, s …
+    pub min_duration_s: f64,
+    /// … starting within this time of the beginning, s.
+    pub max_start_s: f64,
+    /// The longest run of still windows there, `(start_s, length_s)`.
+    pub longest_s: Option<(f64, f64)>,
+    /// The quietest window: RMS ω and a deviations (rad/s, m/s²) and the
+    /// bounds they were held to.
+    pub quietest: Option<(f64, f64)>,
+    pub bounds: (f64, f64),
+    /// A quiet window read this ‖a‖, m/s², not 1 g (unit or saturation).
+    pub off_gravity_m_s2: Option<f64>,
+    /// A quiet window read this steady ‖ω‖, rad/s (unit or saturation).
+    pub steady_rate_rad_s: Option<f64>,
+    /// Why no calibration from the gait itself was possible either
+    /// ([`crate::calibration::gait`]), when it was tried.
+    pub gait: Option<&'static str>,
 }
 
 /// Finds the standing rest near the start of `series` (module docs).
@@ -229,16 +311,38 @@ pub fn detect_rest(series: &ImuSeries, settings: &RestSettings) -> Result<RestPe
 
     let mut run_start: Option<usize> = None;
     let mut longest = (0usize, 0usize); // (start, len) of the longest still run seen
-    let mut off_gravity: Option<f64> = None;
+    let mut seen = NoRestFound {
+        min_duration_s: settings.min_duration_s,
+        max_start_s: settings.max_start_s,
+        bounds: (
+            settings.gyr_dev_bound_rad_s(),
+            settings.acc_dev_bound_m_s2(),
+        ),
+        ..NoRestFound::default()
+    };
+    // The quietest window, by its larger deviation relative to its bound.
+    let mut quietest = f64::INFINITY;
     for i in 0..=windows {
         let verdict = if i < windows {
             let r = i * w..(i + 1) * w;
-            window_verdict(&series.acc_m_s2[r.clone()], &series.gyr_rad_s[r], settings)
+            let stats = WindowStats::of(&series.acc_m_s2[r.clone()], &series.gyr_rad_s[r]);
+            let q = (stats.gyr_dev_rad_s / seen.bounds.0).max(stats.acc_dev_m_s2 / seen.bounds.1);
+            if q < quietest {
+                quietest = q;
+                seen.quietest = Some((stats.gyr_dev_rad_s, stats.acc_dev_m_s2));
+            }
+            settings.verdict(&stats)
         } else {
             Verdict::Moving // sentinel: closes a run that reaches the end
         };
-        if let Verdict::NotOneG(g) = verdict {
-            off_gravity.get_or_insert(g);
+        match verdict {
+            Verdict::NotOneG(g) => {
+                seen.off_gravity_m_s2.get_or_insert(g);
+            }
+            Verdict::SteadyRate(r) => {
+                seen.steady_rate_rad_s.get_or_insert(r);
+            }
+            _ => {}
         }
         match (verdict == Verdict::Still, run_start) {
             (true, None) => run_start = Some(i * w),
@@ -267,35 +371,58 @@ pub fn detect_rest(series: &ImuSeries, settings: &RestSettings) -> Result<RestPe
             break;
         }
     }
-
-    let mut msg = format!(
-        "no rest found: looked for at least {:.2} s of stillness starting within the first {:.1} s \
-         ({:.2} s windows with ‖mean ω‖ <= {} rad/s, RMS ω deviation <= {:.3} rad/s, ‖a‖ std <= {:.3} \
-         m/s², mean ‖a‖ within {} % of 1 g)",
-        settings.min_duration_s,
-        settings.max_start_s,
-        settings.window_s,
-        settings.gyro_offset_max_rad_s,
-        settings.noise_factor * libm::sqrt(3.0) * settings.gyro_noise_rad_s,
-        settings.noise_factor * settings.acc_noise_m_s2,
-        settings.acc_scale_tolerance * 100.0,
-    );
     if longest.1 > 0 {
-        msg += &format!(
-            "; the longest still run was {:.2} s at {:.2} s",
-            longest.1 as f64 / rate,
-            longest.0 as f64 / rate
-        );
+        seen.longest_s = Some((longest.0 as f64 / rate, longest.1 as f64 / rate));
     }
-    if let Some(g) = off_gravity {
-        msg += &format!(
-            "; quiet windows read ‖a‖ = {g:.3} m/s², not 1 g = {STANDARD_GRAVITY_M_S2} m/s²: check the \
-             accelerometer unit"
-        );
+    Err(CoreError::NoRest(seen))
+}
+
+impl core::fmt::Display for NoRestFound {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        write!(
+            f,
+            "no rest found: looked for at least {:.2} s of stillness starting within the first {:.1} s \
+             (RMS deviation of ω <= {:.3} rad/s and of a <= {:.3} m/s² in every window: the sensors' \
+             noise; their offsets and scale do not matter)",
+            self.min_duration_s, self.max_start_s, self.bounds.0, self.bounds.1,
+        )?;
+        match (self.longest_s, self.quietest) {
+            (Some((at, len)), _) => write!(
+                f,
+                "; the longest still run was {len:.2} s at {at:.2} s"
+            )?,
+            (None, Some((w, a))) => write!(
+                f,
+                "; the foot moves throughout: the quietest window varied by {w:.3} rad/s and {a:.3} m/s²"
+            )?,
+            (None, None) => {}
+        }
+        if let Some(g) = self.off_gravity_m_s2 {
+            write!(
+                f,
+                "; quiet windows read ‖a‖ = {g:.3} m/s² ({:.2} g), which no accelerometer offset or \
+                 scale explains: check the accelerometer unit (or a saturated accelerometer)",
+                g / STANDARD_GRAVITY_M_S2
+            )?;
+        }
+        if let Some(r) = self.steady_rate_rad_s {
+            write!(
+                f,
+                "; quiet windows read a steady ‖ω‖ = {r:.2} rad/s ({:.0} °/s), beyond any gyro \
+                 zero-rate offset (±20 °/s per axis): check the gyroscope unit (deg/s read as \
+                 rad/s?) or a saturated gyro axis",
+                r.to_degrees()
+            )?;
+        }
+        if let Some(why) = self.gait {
+            write!(f, "; nor could the gait calibrate the sensor: {why}")?;
+        }
+        write!(
+            f,
+            "; give the rest period explicitly with --rest START_S:END_S, or reuse a saved \
+             calibration with --calibration FILE (from `siana calibrate`)"
+        )
     }
-    msg +=
-        "; give the rest period explicitly with --rest START_S:END_S, or reuse a saved calibration with --calibration FILE (from `siana calibrate`)";
-    Err(CoreError::input(msg))
 }
 
 #[cfg(test)]
@@ -382,14 +509,68 @@ mod tests {
             msg.contains("no rest found") && msg.contains("0.50 s"),
             "{msg}"
         );
+        assert!(msg.contains("moves throughout"), "{msg}");
         // mG read as m/s²: quiet but 1000 × g.
         let e = detect_rest(
             &series(g * (1000.0 / STANDARD_GRAVITY_M_S2), Vec3::ZERO, 500),
             &RestSettings::default(),
         );
         assert!(alloc::format!("{}", e.unwrap_err()).contains("check the accelerometer unit"));
+        // deg/s read as rad/s: a 3 °/s offset reads 3 "rad/s", steadily.
+        let e = detect_rest(
+            &series(g, Vec3::new(3.0, 0.0, 0.0), 500),
+            &RestSettings::default(),
+        );
+        assert!(alloc::format!("{}", e.unwrap_err()).contains("check the gyroscope unit"));
         // Empty input: an error, not a panic.
         assert!(detect_rest(&series(g, Vec3::ZERO, 0), &RestSettings::default()).is_err());
+    }
+
+    #[test]
+    fn offsets_and_scale_do_not_hide_a_rest() {
+        // ±20 °/s per axis, 150 mG on every axis and a 10 % scale, with
+        // noise at the PyShoe level: the rest is still found, whole.
+        let mut st = 0x1234_5678_u64;
+        let mut noise = move || {
+            st = st
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((st >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * 2.0 * libm::sqrt(3.0)
+        };
+        for (sign, scale) in [(1.0, 1.1), (-1.0, 0.9)] {
+            let b = Vec3::new(1.0, -1.0, 1.0) * (sign * 20f64.to_radians());
+            let o = Vec3::new(1.0, 1.0, -1.0) * (sign * 0.15 * STANDARD_GRAVITY_M_S2);
+            let mut s = series(Vec3::ZERO, Vec3::ZERO, 700);
+            for i in 0..700 {
+                let n =
+                    |f: &mut dyn FnMut() -> f64, sd: f64| Vec3::new(f() * sd, f() * sd, f() * sd);
+                s.acc_m_s2[i] =
+                    Vec3::new(0.0, 0.0, STANDARD_GRAVITY_M_S2) * scale + o + n(&mut noise, 0.02);
+                s.gyr_rad_s[i] = b + n(&mut noise, 0.008);
+            }
+            for i in 600..700 {
+                s.gyr_rad_s[i] = b + Vec3::new(3.0 * libm::sin(i as f64 * 0.2), 0.0, 0.0);
+            }
+            assert_eq!(
+                detect_rest(&s, &RestSettings::default()).unwrap(),
+                RestPeriod { start: 0, end: 600 },
+                "{sign} {scale}"
+            );
+        }
+    }
+
+    #[test]
+    fn a_turning_foot_is_not_still_though_a_stays_1_g() {
+        // The foot turns at 0.5 rad/s about X: ‖a‖ stays 1 g, the gyro
+        // reads a steady rate an offset could explain, but gravity moves
+        // across the axes.
+        let g = STANDARD_GRAVITY_M_S2;
+        let mut s = series(Vec3::ZERO, Vec3::new(0.5, 0.0, 0.0), 500);
+        for i in 0..500 {
+            let t = i as f64 / 100.0 * 0.5;
+            s.acc_m_s2[i] = Vec3::new(0.0, g * libm::sin(t), g * libm::cos(t));
+        }
+        assert!(detect_rest(&s, &RestSettings::default()).is_err());
     }
 
     #[test]

@@ -121,5 +121,6 @@ pub(crate) fn with_context(context: &str, e: CoreError) -> CoreError {
             reason: format!("{context}: {reason}"),
         },
         CoreError::InvalidInput(reason) => CoreError::InvalidInput(format!("{context}: {reason}")),
+        other => other,
     }
 }

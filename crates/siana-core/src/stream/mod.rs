@@ -44,7 +44,7 @@ use crate::metrics::{stride_metrics, MetricSettings, StrideMetrics, Summary};
 use crate::sensor::{SensorFrameSettings, STANDARD_GRAVITY_M_S2};
 use crate::strides::attitude::tilt_from_rest;
 use crate::strides::eskf::KalmanSettings;
-use crate::strides::inertial::{offset_share, rotation_part};
+use crate::strides::inertial::{rotation_part, strapdown_acc};
 use crate::strides::integration::StrideMotion;
 use crate::strides::stance::StanceSettings;
 use crate::strides::StrideSegment;
@@ -398,24 +398,21 @@ struct Maps {
 
 impl Maps {
     fn new(c: &Calibration) -> Self {
-        let acc_cal = Affine::new(&c.k_a, Vec3::ZERO, Vec3::ZERO, 1.0);
+        let acc_cal = Affine::new(&c.k_a, c.acc_offset(), Vec3::ZERO, 1.0);
         let gyr_cal = Affine::new(&c.k_omega, c.gyro_bias_rad_s, Vec3::ZERO, 1.0);
-        let (acc_in, gyr_in) = match rotation_part(&c.k_a) {
-            Some(r) => {
-                let s = libm::cbrt(c.k_a.determinant());
+        let (acc_in, gyr_in) = match (rotation_part(&c.k_a), strapdown_acc(c)) {
+            (Some(r), map) => {
                 let gyr_in =
                     Affine::new(&r.mul_mat(&c.k_omega), c.gyro_bias_rad_s, Vec3::ZERO, 1.0);
-                if s.is_finite() && s > 0.0 {
-                    let eps = 1.0 / s - 1.0;
-                    let f = offset_share();
-                    let offset = Vec3::Z * (f * eps * STANDARD_GRAVITY_M_S2);
-                    let scale = 1.0 / (1.0 + (1.0 - f) * eps);
-                    (Affine::new(&r, Vec3::ZERO, offset, scale), gyr_in)
-                } else {
-                    (acc_cal, gyr_in)
+                match map {
+                    Some(m) => (
+                        Affine::new(&m.rotation, m.pre_offset, m.post_offset, m.scale),
+                        gyr_in,
+                    ),
+                    None => (acc_cal, gyr_in),
                 }
             }
-            None => (acc_cal, gyr_cal),
+            (None, _) => (acc_cal, gyr_cal),
         };
         Maps {
             acc_cal,

@@ -1,7 +1,20 @@
 //! Phase I in a stream: the first still period is found window by window
 //! (the batch [`detect_rest`](crate::calibration::rest::detect_rest) test,
-//! the same windows and thresholds) and calibrated from running sums, so
+//! the same windows and thresholds: stillness alone, the deviations of
+//! both sensors about their window means, so no gyro offset, accelerometer
+//! offset or scale hides a rest) and calibrated from running sums, so
 //! no rest samples are kept.
+//!
+//! Per sample (`f32` only): two vector additions and two dot products into
+//! the window's sums, ≈ 20 instructions; once a window, the still test and
+//! the run's `f64` sums. State: the window's sums are 36 bytes (one `f32`
+//! fewer than before issue 18, which summed ‖a‖ and ‖a‖² where Σ‖a‖² now
+//! does), and the calibrator keeps the still test's four bounds as `f32`
+//! (16 bytes) instead of the whole `RestSettings` (72): 60 bytes fewer,
+//! which pay for the accelerometer offset the [`Calibration`] gained (32
+//! bytes, twice: the settings' and the rest's). Without any still period the stream does not calibrate from the
+//! gait (the batch does, [`crate::calibration::gait`]): it reports no
+//! calibration and no strides (docs/streaming.md).
 //!
 //! K_A is the batch's default closed form (shortest-arc rotation × scale,
 //! [`closed_form`](crate::calibration::accelerometer::closed_form)), fed
@@ -31,8 +44,7 @@ struct Window {
     acc: V3,
     gyr: V3,
     gyr2: f32,
-    acc_norm: f32,
-    acc_norm2: f32,
+    acc2: f32,
 }
 
 /// Sums over the still run so far (f64, updated once per window).
@@ -63,10 +75,21 @@ pub struct StreamRest {
     pub provisional: bool,
 }
 
+/// The still test's bounds (`f32`, squared where compared squared),
+/// from [`RestSettings`] once at construction.
+#[derive(Debug, Clone, Copy)]
+struct StillBounds {
+    gyr_dev2: f32,
+    acc_dev2: f32,
+    /// |‖mean a‖ − g| bound, m/s².
+    acc_off_g: f32,
+    gyr_mean: f32,
+}
+
 /// Finds the first rest and calibrates from it.
 #[derive(Debug, Clone)]
 pub struct RestCalibrator {
-    settings: RestSettings,
+    bounds: StillBounds,
     window_len: u32,
     min_len: u64,
     fallback_len: u64,
@@ -87,8 +110,17 @@ impl RestCalibrator {
         let fallback_len =
             (libm::ceil(FALLBACK_MIN_REST_S.min(settings.min_duration_s) * fs - 1e-9) as u64)
                 .max(1);
+        let sq = |b: f64| {
+            let b = b as f32;
+            b * b
+        };
         Ok(RestCalibrator {
-            settings: *settings,
+            bounds: StillBounds {
+                gyr_dev2: sq(settings.gyr_dev_bound_rad_s()),
+                acc_dev2: sq(settings.acc_dev_bound_m_s2()),
+                acc_off_g: (settings.acc_scale_tolerance * STANDARD_GRAVITY_M_S2) as f32,
+                gyr_mean: settings.gyro_offset_max_rad_s as f32,
+            },
             window_len: w,
             min_len,
             fallback_len,
@@ -112,9 +144,7 @@ impl RestCalibrator {
         w.acc = add(w.acc, acc);
         w.gyr = add(w.gyr, gyr);
         w.gyr2 += dot(gyr, gyr);
-        let an = norm(acc);
-        w.acc_norm += an;
-        w.acc_norm2 += an * an;
+        w.acc2 += dot(acc, acc);
         self.count += 1;
         if w.n < self.window_len {
             return None;
@@ -173,19 +203,23 @@ impl RestCalibrator {
         None
     }
 
-    /// The batch's still test of one window (`rest.rs`), from its sums.
+    /// The batch's still test of one window (`rest.rs`: the deviations of
+    /// both sensors about their window means, then the plausibility of the
+    /// means), from its sums, in `f32` (once a window).
     fn still(&self, w: &Window) -> bool {
-        let s = &self.settings;
+        let b = &self.bounds;
         let n = w.n as f32;
         let gyr_mean = scale(w.gyr, 1.0 / n);
-        let gyr_dev = libm::sqrtf((w.gyr2 / n - dot(gyr_mean, gyr_mean)).max(0.0));
-        let acc_norm_mean = w.acc_norm / n;
-        let acc_norm_sd = libm::sqrtf((w.acc_norm2 / n - acc_norm_mean * acc_norm_mean).max(0.0));
+        let acc_mean = scale(w.acc, 1.0 / n);
+        // E‖x − x̄‖² = E‖x‖² − ‖x̄‖².
+        let gyr_dev2 = w.gyr2 / n - dot(gyr_mean, gyr_mean);
+        let acc_dev2 = w.acc2 / n - dot(acc_mean, acc_mean);
         let g = STANDARD_GRAVITY_M_S2 as f32;
-        f64::from(norm(gyr_mean)) <= s.gyro_offset_max_rad_s
-            && f64::from(gyr_dev) <= s.noise_factor * libm::sqrt(3.0) * s.gyro_noise_rad_s
-            && f64::from(acc_norm_sd) <= s.noise_factor * s.acc_noise_m_s2
-            && f64::from(libm::fabsf(acc_norm_mean - g)) <= s.acc_scale_tolerance * f64::from(g)
+        // NaN fails every comparison: not still.
+        gyr_dev2 <= b.gyr_dev2
+            && acc_dev2 <= b.acc_dev2
+            && libm::fabsf(norm(acc_mean) - g) <= b.acc_off_g
+            && norm(gyr_mean) <= b.gyr_mean
     }
 
     fn finish_run(&mut self, provisional: bool) -> Option<StreamRest> {
@@ -209,6 +243,7 @@ impl RestCalibrator {
             k_a,
             gyro_bias_rad_s: bias,
             k_omega: Mat3::IDENTITY,
+            acc_offset_m_s2: None,
         };
         Some(StreamRest {
             start: run.start,

@@ -90,18 +90,53 @@ pub fn inertial_series_with(
     prepare_gyro(&mut out.gyr_rad_s);
     if let Some(r) = rotation_part(&calibration.k_a) {
         out.gyr_rad_s.iter_mut().for_each(|w| *w = r.mul_vec(*w));
-        let s = libm::cbrt(calibration.k_a.determinant());
-        if s.is_finite() && s > 0.0 {
-            let eps = 1.0 / s - 1.0;
-            let f = offset_share();
-            let offset = Vec3::Z * (f * eps * STANDARD_GRAVITY_M_S2);
-            let scale = 1.0 / (1.0 + (1.0 - f) * eps);
+        if let Some(map) = strapdown_acc(calibration) {
             for (a, &a_raw) in out.acc_m_s2.iter_mut().zip(&raw.acc_m_s2) {
-                *a = (r.mul_vec(a_raw) - offset) * scale;
+                *a = map.apply(a_raw);
             }
         }
     }
     out
+}
+
+/// The accelerometer map for strapdown, `a = (R (a_raw − o) − p) · s`
+/// ([`inertial_series`]): R the rotation part of K_A, o the calibration's
+/// accelerometer offset, p an offset along the levelled vertical and s a
+/// scale that together read the rest's remaining length error.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StrapdownAcc {
+    pub rotation: Mat3,
+    pub pre_offset: Vec3,
+    pub post_offset: Vec3,
+    pub scale: f64,
+}
+
+impl StrapdownAcc {
+    pub fn apply(&self, a_raw: Vec3) -> Vec3 {
+        (self.rotation.mul_vec(a_raw - self.pre_offset) - self.post_offset) * self.scale
+    }
+}
+
+/// The strapdown accelerometer map of `calibration`, or `None` when K_A
+/// has no proper rotation part or no positive scale. The offset o
+/// ([`Calibration::acc_offset_m_s2`], measured from the gait) lies across
+/// gravity; the rest's length error left after removing it is split
+/// between an offset along gravity and a scale by [`offset_share`]
+/// (module docs).
+pub fn strapdown_acc(calibration: &Calibration) -> Option<StrapdownAcc> {
+    let rotation = rotation_part(&calibration.k_a)?;
+    let s = libm::cbrt(calibration.k_a.determinant());
+    if !(s.is_finite() && s > 0.0) {
+        return None;
+    }
+    let eps = 1.0 / s - 1.0;
+    let f = offset_share();
+    Some(StrapdownAcc {
+        rotation,
+        pre_offset: calibration.acc_offset(),
+        post_offset: Vec3::Z * (f * eps * STANDARD_GRAVITY_M_S2),
+        scale: 1.0 / (1.0 + (1.0 - f) * eps),
+    })
 }
 
 #[cfg(test)]
@@ -121,6 +156,7 @@ mod tests {
             k_a: r.scale(1.0 / 1.03),
             gyro_bias_rad_s: Vec3::ZERO,
             k_omega: Mat3::IDENTITY,
+            acc_offset_m_s2: None,
         };
         // A forward swing acceleration of 20 m/s² in the levelled frame.
         let swing_raw = rest_raw + tilt.conjugate().rotate(Vec3::Y * 20.0);
@@ -165,6 +201,7 @@ mod tests {
             k_a: r.to_matrix().scale(1.01),
             gyro_bias_rad_s: Vec3::new(0.01, 0.0, 0.0),
             k_omega: Mat3::IDENTITY,
+            acc_offset_m_s2: None,
         };
         let raw = ImuSeries {
             sample_rate_hz: 100.0,

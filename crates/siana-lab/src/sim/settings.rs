@@ -134,6 +134,17 @@ pub struct SimulationSettings {
     pub errors: SensorErrors,
 }
 
+impl SimulationSettings {
+    /// A recording that never stands still: no rest at either end and no
+    /// ramp of slower strides from and to standing (`siana simulate
+    /// --no-rest`).
+    pub fn no_rest(&mut self) {
+        self.initial_rest_s = 0.0;
+        self.final_rest_s = 0.0;
+        self.ramp_strides = 0;
+    }
+}
+
 impl Default for SimulationSettings {
     fn default() -> Self {
         SimulationSettings {

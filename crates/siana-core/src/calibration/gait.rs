@@ -1,0 +1,381 @@
+//! Phase I without a rest: the calibration a standing rest would give,
+//! read off the gait itself (issue 18, item 2).
+//!
+//! A recording that never stands still still has a mid-stance in every
+//! stride, where the foot is flat on the ground — level, as it is at a
+//! standing rest — and between two consecutive mid-stances on level ground
+//! the foot turns only about the vertical (the walker's turns): its tilt
+//! comes back. Those two facts give what one rest gives:
+//!
+//! 1. **Gravity** (direction and magnitude, hence K_A): the mean
+//!    acceleration over the middle half of every stance, each stance
+//!    weighted alike. At mid-stance the planted foot's own acceleration is
+//!    small next to gravity (it is the body that accelerates), walking or
+//!    running.
+//! 2. **Gyro offset**, the component *across* gravity: the offset b that
+//!    zeroes the net tilt between consecutive mid-stances, i.e. the
+//!    attitude integrated from ω − b over each stride must bring gravity
+//!    ĝ back onto itself. Gauss–Newton on those residuals (two per stride,
+//!    the component along ĝ has none: it is a turn), with the Jacobian by
+//!    finite differences. This holds for running too, where the foot is
+//!    never still at mid-stance (it rolls: a stance mean of ω would read
+//!    the roll as offset).
+//! 3. **Gyro offset along gravity**: unobservable from the tilt (it looks
+//!    like turning), so it is the mean of ω·ĝ over the mid-stances, where a
+//!    planted foot does not yaw.
+//!
+//! 4. **Accelerometer offset** o (what no rest can tell from a tilt or a
+//!    scale): between two zero-velocity instants the specific force,
+//!    turned into the first one's frame by the gyro, integrates to gravity
+//!    alone, `∫ R(t) f_true dt = T g u` with `g u = (f̄₀ − o)/s` the
+//!    first instant's (scaled) reading. A constant offset adds
+//!    `∫ R(t) dt · o`, so `(∫ (R(t) − I) dt) o = ∫ R(t) f dt − T f̄₀`: linear
+//!    in o and free of the scale s. Every stride adds three equations;
+//!    least squares over all of them, with a ridge of 10⁻³ of the mean
+//!    diagonal for the direction the foot never turns about (the
+//!    pitch axis, along which an offset reads as a roll tilt and — the foot
+//!    turning about that axis — cancels in the strapdown anyway). No
+//!    level ground is needed for this one.
+//!
+//! The stances are found by the Kalman trajectory's own detector
+//! ([`detect_stances`]) on the signals corrected by a first guess (the
+//! per-axis median angular rate, the median ‖a‖), then again on the
+//! signals corrected by the first estimate ("refined as the recording
+//! goes": every stride of the recording contributes, the second pass with
+//! stances found on calibrated signals).
+//!
+//! K_ω stays the identity (as in the stream): from rest data it is weakly
+//! determined (SPEC §3.4), and from gait data not at all separately from
+//! the offset. The assumptions: level ground (a stair or a slope tilts the
+//! foot between mid-stances and is read as offset), and enough strides
+//! ([`MIN_STANCES`]).
+
+use alloc::vec::Vec;
+
+use crate::calibration::accelerometer::{closed_form, loss, GRAVITY_MG};
+use crate::calibration::Calibration;
+use crate::math::{Mat3, Quat, Vec3};
+use crate::sensor::{ImuSeries, STANDARD_GRAVITY_M_S2};
+use crate::strides::declip::{declip_axes, DeclipSettings};
+use crate::strides::stance::{detect_stances, Stance, StanceSettings};
+
+/// Fewest stances the gait calibration needs (three strides between them).
+pub const MIN_STANCES: usize = 4;
+
+/// Consecutive mid-stances further apart than this are not one stride
+/// (a pause or a gap between them), s: the slowest walking stride is
+/// ≈ 1.5–2 s.
+pub const MAX_STRIDE_S: f64 = 3.0;
+
+/// A calibration from the gait.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GaitCalibration {
+    pub calibration: Calibration,
+    /// Stances the gravity and the offset along it were read from.
+    pub stances: usize,
+    /// Strides (pairs of consecutive mid-stances) the offset across gravity
+    /// was fitted on.
+    pub strides: usize,
+    /// The middle half of the first stance, samples: the trajectory's
+    /// initial attitude.
+    pub first_stance: core::ops::Range<usize>,
+    /// Eq. 12's loss on the stances' mean accelerations (mG), before
+    /// (K_A = I) and after.
+    pub accelerometer_loss: (f64, f64),
+}
+
+/// The middle half of a stance, at least one sample.
+fn middle(s: &Stance) -> core::ops::Range<usize> {
+    let q = (s.end - s.start) / 4;
+    let (a, b) = (s.start + q, s.end - q);
+    a..b.max(a + 1)
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    if v.is_empty() {
+        return 0.0;
+    }
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+/// The net rotation from the instant `a` to `b` of ω − `bias` (body rates,
+/// `q ← q ⊗ exp(½ ω Δt)`): it turns vectors of the frame at `b` into the
+/// frame at `a`.
+fn net_rotation(gyr: &[Vec3], a: usize, b: usize, bias: Vec3, dt: f64) -> Quat {
+    let mut q = Quat::IDENTITY;
+    for &w in &gyr[a..b] {
+        let w = w - bias;
+        let angle = w.norm() * dt;
+        if angle > 0.0 {
+            q = q.mul(Quat::from_axis_angle(w * (1.0 / w.norm()), angle));
+        }
+    }
+    q.normalized()
+}
+
+/// The stances of `series` corrected by `bias` (rad/s) and `gain` on the
+/// accelerometer, found by [`detect_stances`].
+pub fn stances_of(series: &ImuSeries, bias: Vec3, gain: f64) -> Result<Vec<Stance>, &'static str> {
+    let corrected = ImuSeries {
+        sample_rate_hz: series.sample_rate_hz,
+        acc_m_s2: series.acc_m_s2.iter().map(|&a| a * gain).collect(),
+        gyr_rad_s: series.gyr_rad_s.iter().map(|&w| w - bias).collect(),
+    };
+    detect_stances(&corrected, &StanceSettings::default())
+        .map(|d| d.stances)
+        .map_err(|_| "the stance detector failed")
+}
+
+/// Consecutive mid-stance instants one stride apart.
+fn stride_pairs(stances: &[Stance], fs: f64) -> Vec<(usize, usize)> {
+    let max_gap = (MAX_STRIDE_S * fs) as usize;
+    stances
+        .windows(2)
+        .map(|p| (p[0].instant, p[1].instant))
+        .filter(|&(a, b)| b > a && b - a <= max_gap)
+        .collect()
+}
+
+/// Largest accelerometer offset accepted from the gait, m/s²: twice the
+/// norm of ±150 mG on every axis (0.26 g); a larger one is a failed fit.
+pub const MAX_ACC_OFFSET_M_S2: f64 = 0.52 * STANDARD_GRAVITY_M_S2;
+
+/// The accelerometer offset o across gravity `g_hat` (sensor axes) from
+/// the strides between `stances` (module docs, 4), with the gyro offset
+/// `gyro_bias` (the gyro's clipped peaks restored first,
+/// [`declip_axes`]); `None` with fewer than three strides or a fit beyond
+/// [`MAX_ACC_OFFSET_M_S2`]. The component along gravity is left out: a
+/// foot pitching by θ sees it only through 1 − cos θ, too weakly for a
+/// velocity error of a few cm/s at mid-stance not to swamp it (on the
+/// PyShoe walks it came out 0.2–0.6 m/s² on a calibrated sensor).
+pub fn accelerometer_offset(
+    series: &ImuSeries,
+    gyro_bias: Vec3,
+    g_hat: Vec3,
+    stances: &[Stance],
+) -> Option<Vec3> {
+    let dt = series.dt_s();
+    let acc = &series.acc_m_s2;
+    let mut gyr: Vec<Vec3> = series.gyr_rad_s.iter().map(|&w| w - gyro_bias).collect();
+    declip_axes(&mut gyr, &DeclipSettings::default());
+    let g_hat = g_hat.normalized()?;
+    let e1 = {
+        let t = if g_hat.x().abs() < 0.9 {
+            Vec3::new(1.0, 0.0, 0.0)
+        } else {
+            Vec3::Y
+        };
+        (t - g_hat * t.dot(g_hat)).normalized()?
+    };
+    let e2 = g_hat.cross(e1);
+    let (mut a11, mut a12, mut a22, mut b1, mut b2) = (0.0, 0.0, 0.0, 0.0, 0.0);
+    let mut strides = 0usize;
+    // A stance whose middle rotates at most this RMS rate, rad/s: with the
+    // 0.1 m lever arm of the stance detector the foot moves ≤ 2.5 cm/s there
+    // (a walking foot-flat; a running foot rolls at 0.3–0.8 rad/s and its
+    // strides are not used).
+    const FLAT_RATE_RAD_S: f64 = 0.25;
+    let flat = |s: &Stance| {
+        let r = middle(s);
+        let n = r.len() as f64;
+        libm::sqrt(gyr[r].iter().map(|w| w.norm_squared()).sum::<f64>() / n) <= FLAT_RATE_RAD_S
+    };
+    for (a, z) in stride_pairs(stances, series.sample_rate_hz) {
+        let (Some(sa), Some(sz)) = (
+            stances.iter().find(|s| s.instant == a),
+            stances.iter().find(|s| s.instant == z),
+        ) else {
+            continue;
+        };
+        if !(flat(sa) && flat(sz)) {
+            continue;
+        }
+        let Some(f0) = Vec3::mean(&acc[middle(sa)]) else {
+            continue;
+        };
+        let mut q = Quat::IDENTITY;
+        // ∫ (R − I) e_j dt and ∫ R f dt.
+        let (mut m1, mut m2, mut y) = (Vec3::ZERO, Vec3::ZERO, Vec3::ZERO);
+        for k in a..z {
+            y += q.rotate(acc[k]) * dt;
+            m1 += (q.rotate(e1) - e1) * dt;
+            m2 += (q.rotate(e2) - e2) * dt;
+            let w = gyr[k];
+            let angle = w.norm() * dt;
+            if angle > 0.0 {
+                q = q
+                    .mul(Quat::from_axis_angle(w * (1.0 / w.norm()), angle))
+                    .normalized();
+            }
+        }
+        let y = y - f0 * ((z - a) as f64 * dt);
+        a11 += m1.dot(m1);
+        a12 += m1.dot(m2);
+        a22 += m2.dot(m2);
+        b1 += m1.dot(y);
+        b2 += m2.dot(y);
+        strides += 1;
+    }
+    if strides + 1 < MIN_STANCES {
+        return None;
+    }
+    let ridge = 1e-3 * (a11 + a22) / 2.0;
+    let (a11, a22) = (a11 + ridge, a22 + ridge);
+    let det = a11 * a22 - a12 * a12;
+    if !(det.is_finite() && det > 0.0) {
+        return None;
+    }
+    let h1 = (a22 * b1 - a12 * b2) / det;
+    let h2 = (a11 * b2 - a12 * b1) / det;
+    Some(e1 * h1 + e2 * h2).filter(|o| o.norm() <= MAX_ACC_OFFSET_M_S2)
+}
+
+/// Calibrates `series` (raw, SI) from its gait (module docs), or says why it
+/// cannot.
+pub fn calibrate_from_gait(series: &ImuSeries) -> Result<GaitCalibration, &'static str> {
+    let n = series.len();
+    if n == 0 {
+        return Err("the recording is empty");
+    }
+    let dt = series.dt_s();
+    let (acc, gyr) = (&series.acc_m_s2, &series.gyr_rad_s);
+    // First guess: the median rate per axis (the foot is in stance for
+    // 35–60 % of a stride) and the median ‖a‖.
+    let mut bias = Vec3(core::array::from_fn(|i| {
+        median(gyr.iter().map(|w| w[i]).collect())
+    }));
+    let norm = median(acc.iter().map(|a| a.norm()).collect());
+    if !(norm.is_finite() && norm > 0.0) {
+        return Err("the accelerometer reads no gravity");
+    }
+    let mut gain = STANDARD_GRAVITY_M_S2 / norm;
+    let mut result = Err("no gait cycle found");
+    for _pass in 0..2 {
+        let stances = stances_of(series, bias, gain)?;
+        if stances.len() < MIN_STANCES {
+            return Err("fewer than 4 stances (foot-flat moments of a gait) were found");
+        }
+        // 3. The offset along gravity: the stances' mean rate along ĝ.
+        let stance_rate = Vec3::mean(
+            &stances
+                .iter()
+                .filter_map(|s| Vec3::mean(&gyr[middle(s)]))
+                .collect::<Vec<_>>(),
+        )
+        .ok_or("no stance samples")?;
+        let means: Vec<Vec3> = stances
+            .iter()
+            .filter_map(|s| Vec3::mean(&acc[middle(s)]))
+            .collect();
+        let g_hat = Vec3::mean(&means)
+            .and_then(Vec3::normalized)
+            .ok_or("the accelerometer reads no gravity")?;
+        let b_along = stance_rate.dot(g_hat);
+        // 2. Across gravity: zero net tilt between consecutive mid-stances.
+        let pairs = stride_pairs(&stances, series.sample_rate_hz);
+        if pairs.len() + 1 < MIN_STANCES {
+            return Err("fewer than 3 strides between consecutive stances were found");
+        }
+        // A basis across ĝ.
+        let e1 = {
+            let t = if g_hat.x().abs() < 0.9 {
+                Vec3::new(1.0, 0.0, 0.0)
+            } else {
+                Vec3::Y
+            };
+            (t - g_hat * t.dot(g_hat))
+                .normalized()
+                .ok_or("no basis across gravity")?
+        };
+        let e2 = g_hat.cross(e1);
+        // Start across ĝ from the stance mean (exact for a foot-flat walk).
+        let mut h = [stance_rate.dot(e1), stance_rate.dot(e2)];
+        let bias_of = |h: [f64; 2]| g_hat * b_along + e1 * h[0] + e2 * h[1];
+        let residuals = |b: Vec3| -> Vec<[f64; 2]> {
+            pairs
+                .iter()
+                .map(|&(a, z)| {
+                    let r = net_rotation(gyr, a, z, b, dt).rotate(g_hat) - g_hat;
+                    [r.dot(e1), r.dot(e2)]
+                })
+                .collect()
+        };
+        for _ in 0..4 {
+            let b = bias_of(h);
+            let r0 = residuals(b);
+            let delta = 1e-3; // rad/s
+            let jac: [Vec<[f64; 2]>; 2] = core::array::from_fn(|j| {
+                let mut hd = h;
+                hd[j] += delta;
+                residuals(bias_of(hd))
+                    .iter()
+                    .zip(&r0)
+                    .map(|(r, r0)| [(r[0] - r0[0]) / delta, (r[1] - r0[1]) / delta])
+                    .collect()
+            });
+            // Normal equations JᵀJ Δ = −Jᵀr (2×2).
+            let (mut a11, mut a12, mut a22, mut g1, mut g2) = (0.0, 0.0, 0.0, 0.0, 0.0);
+            for k in 0..r0.len() {
+                let (j1, j2) = (jac[0][k], jac[1][k]);
+                a11 += j1[0] * j1[0] + j1[1] * j1[1];
+                a12 += j1[0] * j2[0] + j1[1] * j2[1];
+                a22 += j2[0] * j2[0] + j2[1] * j2[1];
+                g1 += j1[0] * r0[k][0] + j1[1] * r0[k][1];
+                g2 += j2[0] * r0[k][0] + j2[1] * r0[k][1];
+            }
+            let det = a11 * a22 - a12 * a12;
+            if !(det.is_finite() && det > 1e-12) {
+                return Err("the strides do not determine the gyro offset");
+            }
+            let step = [-(a22 * g1 - a12 * g2) / det, -(a11 * g2 - a12 * g1) / det];
+            h = [h[0] + step[0], h[1] + step[1]];
+            if step[0].abs().max(step[1].abs()) < 1e-6 {
+                break;
+            }
+        }
+        bias = bias_of(h);
+        if !(bias.norm().is_finite()) {
+            return Err("the gyro offset fit diverged");
+        }
+        // 4. The accelerometer offset, then 1. gravity without it.
+        let offset = accelerometer_offset(series, bias, g_hat, &stances);
+        let o = offset.unwrap_or(Vec3::ZERO);
+        let g_raw = Vec3::mean(&means).ok_or("no stance samples")? - o;
+        let g_norm = means.iter().map(|&m| (m - o).norm()).sum::<f64>() / means.len() as f64;
+        let g_hat = g_raw
+            .normalized()
+            .ok_or("the accelerometer reads no gravity")?;
+        gain = STANDARD_GRAVITY_M_S2 / g_norm;
+        // K_A: the closed form on the mean gravity, with the stances' mean
+        // length (mG), as from a rest.
+        let mg = GRAVITY_MG / STANDARD_GRAVITY_M_S2;
+        let k_a = closed_form(&[g_hat * (g_norm * mg)]).map_err(|_| "no gravity")?;
+        let means_mg: Vec<Vec3> = means.iter().map(|&m| (m - o) * mg).collect();
+        result = Ok(GaitCalibration {
+            calibration: Calibration {
+                k_a,
+                gyro_bias_rad_s: bias,
+                k_omega: Mat3::IDENTITY,
+                acc_offset_m_s2: offset,
+            },
+            stances: stances.len(),
+            strides: pairs.len(),
+            first_stance: middle(&stances[0]),
+            accelerometer_loss: (loss(&Mat3::IDENTITY, &means_mg), loss(&k_a, &means_mg)),
+        });
+    }
+    result
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_net_rotation_of_a_constant_rate_is_its_angle() {
+        let gyr = alloc::vec![Vec3::new(0.0, 0.0, 0.5); 100];
+        let q = net_rotation(&gyr, 0, 100, Vec3::new(0.0, 0.0, 0.25), 0.01);
+        assert!((q.angle_rad() - 0.25).abs() < 1e-9, "{}", q.angle_rad());
+    }
+}
