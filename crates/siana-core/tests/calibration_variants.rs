@@ -28,8 +28,8 @@ fn trials(dir: &Path) -> Vec<PathBuf> {
     t
 }
 
-/// (stride count, distance m, rest source).
-fn run(series: &ImuSeries) -> Result<(usize, f64, RestSource), String> {
+/// (stride count, distance m, rest source, accelerometer offset measured).
+fn run(series: &ImuSeries) -> Result<(usize, f64, RestSource, bool), String> {
     let settings = PipelineSettings::for_method(Method::GyroZupt);
     analyze(series, &settings, None, None, &mut ())
         .map(|a| {
@@ -37,6 +37,7 @@ fn run(series: &ImuSeries) -> Result<(usize, f64, RestSource), String> {
                 a.strides.len(),
                 a.summary.distance_m,
                 a.calibration.rest_source,
+                a.calibration.calibration.acc_offset_m_s2.is_some(),
             )
         })
         .map_err(|e| e.to_string())
@@ -148,14 +149,14 @@ fn other_sensors_recordings_give_the_original_strides() {
         };
         for (what, variant, tol) in variants(&series, rest_end) {
             match run(&variant) {
-                Ok((n, d, source)) => {
+                Ok((n, d, source, measured)) => {
                     let rel = (d - d0) / d0;
                     let e = worst.entry(what.clone()).or_default();
                     if rel.abs() > e.abs() {
                         *e = rel;
                     }
                     eprintln!(
-                        "{name} {what}: {n} strides (orig {n0}), distance {d:.2} m ({:+.2} %), rest {source:?}",
+                        "{name} {what}: {n} strides (orig {n0}), distance {d:.2} m ({:+.2} %), rest {source:?}, acc offset measured {measured}",
                         rel * 100.0
                     );
                     if n.abs_diff(n0) > 1 || rel.abs() > tol {

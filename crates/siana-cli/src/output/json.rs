@@ -35,6 +35,7 @@ struct CalibrationJson {
     iterations: Iterations,
     rest_s: [f64; 2],
     rest_source: siana_core::pipeline::RestSource,
+    acc_offset_m_s2: Option<[f64; 3]>,
 }
 
 #[derive(Serialize)]
@@ -106,6 +107,7 @@ impl Exporter for Json {
                 },
                 rest_s: [c.rest_s.0, c.rest_s.1],
                 rest_source: c.rest_source,
+                acc_offset_m_s2: c.calibration.acc_offset_m_s2.map(|o| o.0),
             },
             events: Events {
                 right_initial_contact_s: secs(&a.events.right_initial_contact),

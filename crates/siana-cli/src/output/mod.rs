@@ -40,6 +40,21 @@ pub fn notes(report: &Report<'_>) -> Vec<String> {
             "no standing rest at the start of the recording: calibrated from the still run at {a:.2}–{b:.2} s; start recordings with a few seconds standing still, or pass --rest / --calibration"
         ));
     }
+    if c.rest_source == siana_core::pipeline::RestSource::Gait {
+        notes.push(
+            "no still period anywhere in the recording: calibrated from the gait itself (gravity from the mid-stances, the gyro offset from the zero net tilt between them, level ground assumed); start recordings with a few seconds standing still, or pass --rest / --calibration".to_string(),
+        );
+    }
+    if let Some(o) = c.calibration.acc_offset_m_s2 {
+        let mg = o.norm() / siana_core::sensor::STANDARD_GRAVITY_M_S2 * 1e3;
+        // 2.5 σ of a consumer part's offset (`strides::inertial::ACC_OFFSET_SIGMA_G`,
+        // 20 mG): below, the PyShoe walks' own 10–40 mG, not worth a note.
+        if mg >= 50.0 {
+            notes.push(format!(
+                "the accelerometer reads an offset of {mg:.0} mG across gravity (measured from the walking strides, removed)"
+            ));
+        }
+    }
     if report
         .analysis
         .strides

@@ -57,6 +57,7 @@ use crate::calibration::Calibration;
 use crate::math::{Mat3, Quat, Vec3};
 use crate::sensor::{ImuSeries, STANDARD_GRAVITY_M_S2};
 use crate::strides::declip::{declip_axes, DeclipSettings};
+use crate::strides::inertial::ACC_OFFSET_SIGMA_G;
 use crate::strides::stance::{detect_stances, Stance, StanceSettings};
 
 /// Fewest stances the gait calibration needs (three strides between them).
@@ -171,6 +172,7 @@ pub fn accelerometer_offset(
     let e2 = g_hat.cross(e1);
     let (mut a11, mut a12, mut a22, mut b1, mut b2) = (0.0, 0.0, 0.0, 0.0, 0.0);
     let mut strides = 0usize;
+    let mut rows: Vec<(Vec3, Vec3, Vec3)> = Vec::new();
     // A stance whose middle rotates at most this RMS rate, rad/s: with the
     // 0.1 m lever arm of the stance detector the foot moves ≤ 2.5 cm/s there
     // (a walking foot-flat; a running foot rolls at 0.3–0.8 rad/s and its
@@ -181,7 +183,8 @@ pub fn accelerometer_offset(
         let n = r.len() as f64;
         libm::sqrt(gyr[r].iter().map(|w| w.norm_squared()).sum::<f64>() / n) <= FLAT_RATE_RAD_S
     };
-    for (a, z) in stride_pairs(stances, series.sample_rate_hz) {
+    let pairs = stride_pairs(stances, series.sample_rate_hz);
+    for &(a, z) in &pairs {
         let (Some(sa), Some(sz)) = (
             stances.iter().find(|s| s.instant == a),
             stances.iter().find(|s| s.instant == z),
@@ -215,6 +218,7 @@ pub fn accelerometer_offset(
         a22 += m2.dot(m2);
         b1 += m1.dot(y);
         b2 += m2.dot(y);
+        rows.push((m1, m2, y));
         strides += 1;
     }
     if strides + 1 < MIN_STANCES {
@@ -228,6 +232,24 @@ pub fn accelerometer_offset(
     }
     let h1 = (a22 * b1 - a12 * b2) / det;
     let h2 = (a11 * b2 - a12 * b1) / det;
+    // Its standard error from the strides' own scatter (3 equations a
+    // stride, 2 unknowns): used only when it is below a consumer part's
+    // own 1σ offset (`strides::inertial::ACC_OFFSET_SIGMA_G`, 20 mG), i.e.
+    // when the measurement says more than the prior. A run's few flat
+    // strides (its slow start or end) measured 0.2 g on a calibrated
+    // sensor (PyShoe 2017-11-27-11-12-44) with a standard error above it.
+    let dof = (3 * rows.len()).saturating_sub(2).max(1) as f64;
+    let sigma2 = rows
+        .iter()
+        .map(|&(m1, m2, y)| (y - m1 * h1 - m2 * h2).norm_squared())
+        .sum::<f64>()
+        / dof;
+    // Cov = σ² A⁻¹; its trace.
+    let se = libm::sqrt(sigma2 * (a11 + a22) / det);
+    let prior = ACC_OFFSET_SIGMA_G * STANDARD_GRAVITY_M_S2;
+    if !(se <= prior) {
+        return None;
+    }
     Some(e1 * h1 + e2 * h2).filter(|o| o.norm() <= MAX_ACC_OFFSET_M_S2)
 }
 

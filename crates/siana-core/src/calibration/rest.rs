@@ -19,7 +19,10 @@
 //! 2. RMS of ‖a − mean a‖ ≤ k·√3·σ_a — the same for the accelerometer
 //!    (default σ_a = 0.03 m/s²; PyShoe 0.017–0.03): a foot that turns or
 //!    slides moves the gravity vector across the axes even when ‖a‖ stays
-//!    1 g, which the vector deviation sees,
+//!    1 g, which the vector deviation sees; and the standard deviation of
+//!    ‖a‖ ≤ k·σ_a — along gravity, where one axis of noise is all a still
+//!    sensor shows (the bound before issue 18, which keeps a rest from
+//!    running into the first step's small changes of ‖a‖),
 //!
 //! with k = `noise_factor` (default 3). σ_ω and σ_a are noise *bounds*
 //! stated for the sensor class (a consumer MEMS gyro's noise density of
@@ -207,6 +210,8 @@ pub struct WindowStats {
     pub gyr_dev_rad_s: f64,
     /// RMS of ‖a − mean a‖, m/s².
     pub acc_dev_m_s2: f64,
+    /// Standard deviation of ‖a‖, m/s².
+    pub acc_norm_sd_m_s2: f64,
     /// ‖mean a‖, m/s².
     pub acc_mean_m_s2: f64,
     /// ‖mean ω‖, rad/s.
@@ -224,9 +229,20 @@ impl WindowStats {
         };
         let (gyr_dev_rad_s, gyr_mean_rad_s) = dev(gyr);
         let (acc_dev_m_s2, acc_mean_m_s2) = dev(acc);
+        let norm_mean = acc.iter().map(|a| a.norm()).sum::<f64>() / n;
+        let acc_norm_sd_m_s2 = libm::sqrt(
+            acc.iter()
+                .map(|a| {
+                    let d = a.norm() - norm_mean;
+                    d * d
+                })
+                .sum::<f64>()
+                / n,
+        );
         WindowStats {
             gyr_dev_rad_s,
             acc_dev_m_s2,
+            acc_norm_sd_m_s2,
             acc_mean_m_s2,
             gyr_mean_rad_s,
         }
@@ -256,11 +272,16 @@ impl RestSettings {
     pub fn acc_dev_bound_m_s2(&self) -> f64 {
         self.noise_factor * libm::sqrt(3.0) * self.acc_noise_m_s2
     }
+    /// Bound on [`WindowStats::acc_norm_sd_m_s2`], m/s² (module docs, 2).
+    pub fn acc_norm_sd_bound_m_s2(&self) -> f64 {
+        self.noise_factor * self.acc_noise_m_s2
+    }
     /// The still test of one window (module docs).
     pub fn verdict(&self, w: &WindowStats) -> Verdict {
         // NaN fails every comparison: not still.
         let quiet = w.gyr_dev_rad_s <= self.gyr_dev_bound_rad_s()
-            && w.acc_dev_m_s2 <= self.acc_dev_bound_m_s2();
+            && w.acc_dev_m_s2 <= self.acc_dev_bound_m_s2()
+            && w.acc_norm_sd_m_s2 <= self.acc_norm_sd_bound_m_s2();
         if !quiet {
             Verdict::Moving
         } else if !(libm::fabs(w.acc_mean_m_s2 - STANDARD_GRAVITY_M_S2)
