@@ -400,8 +400,8 @@ pub enum RestSource {
     Given,
     /// Detected at the start of the recording (the normal case).
     Detected,
-    /// No rest at the start: the first still run of at least
-    /// [`FALLBACK_MIN_REST_S`] anywhere in the recording was used.
+    /// No rest at the start: the first still run of at least the rest's
+    /// `min_duration_s` (0.5 s) anywhere in the recording was used.
     Fallback,
     /// No still run anywhere: calibrated from the gait itself
     /// ([`crate::calibration::gait`]); `rest_s` is the middle of the first
@@ -410,8 +410,13 @@ pub enum RestSource {
     Gait,
 }
 
-/// Shortest still run the fallback rest search accepts, s: two of the
-/// detector's 0.1 s windows, enough for the ten eq. 12 window means.
+/// Shortest still run the stream's provisional rest accepts, s: two of the
+/// detector's 0.1 s windows, enough for the ten eq. 12 window means. The
+/// batch's fallback no longer takes such a run (issue 18): a still run
+/// under the rest's `min_duration_s` is a walking foot-flat, and the
+/// calibration from every stance of the gait ([`RestSource::Gait`]) reads
+/// more than one of them (PyShoe trials with their rest cut off: distance
+/// within 1.6 % of the original's, against up to −4 % from a 0.2 s run).
 pub const FALLBACK_MIN_REST_S: f64 = 0.2;
 
 /// A calibration with the rest it came from and its losses.
@@ -451,7 +456,7 @@ pub struct Analysis {
 const TILT_FALLBACK_S: f64 = 0.25;
 
 /// The rest: given, detected within the first seconds, or (fallback) the
-/// first still run of at least [`FALLBACK_MIN_REST_S`] anywhere.
+/// first still run of at least the rest's `min_duration_s` anywhere.
 fn find_rest(
     series: &ImuSeries,
     settings: &RestSettings,
@@ -464,7 +469,7 @@ fn find_rest(
         Ok(r) => Ok((r, RestSource::Detected)),
         Err(first) => {
             let relaxed = RestSettings {
-                min_duration_s: FALLBACK_MIN_REST_S.min(settings.min_duration_s),
+                min_duration_s: settings.min_duration_s,
                 max_start_s: series.duration_s(),
                 ..*settings
             };
