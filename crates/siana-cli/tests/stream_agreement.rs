@@ -65,11 +65,19 @@ struct Agreement {
     /// for strides emitted before the end of input.
     latency_excess: Vec<f64>,
     latency: Vec<f64>,
+    /// Set before `add`: the batch calibrated from another rest than the
+    /// stream can (issue 18: the batch's fallback takes a still run of
+    /// 0.5 s anywhere, or the gait; the stream its first 0.2 s run), so the
+    /// stance rotation and the turning, read in each one's levelled frame,
+    /// are not compared.
+    skip_rotation: bool,
+    rotation_skipped_trials: usize,
 }
 
 impl Agreement {
     fn add(&mut self, name: &str, b: &[StrideMetrics], s: &[StreamStride], fs: f64) {
         self.trials += 1;
+        self.rotation_skipped_trials += usize::from(self.skip_rotation);
         let last = s.iter().map(|x| x.emitted_at).max().unwrap_or(0);
         for x in s.iter().filter(|x| x.emitted_at < last) {
             let after_end = x.emitted_at as f64 / fs - x.metrics.end_s;
@@ -100,6 +108,9 @@ impl Agreement {
                 && m.stance_time_s
                     .zip(y.stance_time_s)
                     .is_some_and(|(a, c)| (a - c).abs() < 0.5 / fs);
+            if self.skip_rotation {
+                continue;
+            }
             match (m.foot_strike_angle_deg, y.foot_strike_angle_deg) {
                 (Some(a), Some(c)) if same_stance => {
                     self.strike.push(c - a);
@@ -144,6 +155,10 @@ impl Agreement {
 
     fn print_rotation(&self, what: &str) {
         let same = self.same_type.iter().filter(|&&x| x).count();
+        eprintln!(
+            "ROTATION {what}: {} of {} trials not compared (the batch calibrated from a rest the stream cannot use)",
+            self.rotation_skipped_trials, self.trials
+        );
         eprintln!(
             "ROTATION {what}: same stance {} pairs: |Δ strike angle| median {:.2}° p95 {:.2}° max {:.2}°, \
              strike type the same {same} of {} ({:.1} %); |Δ pronation excursion| p95 {:.2}° max {:.2}°; \
@@ -253,7 +268,16 @@ fn stream_agrees_with_batch_on_the_shared_recordings() {
         let series = load(&trial, &SensorFrameSettings::PYSHOE);
         let name = trial.file_stem().unwrap().to_string_lossy().into_owned();
         let (s, _) = stream(&series);
-        let b = batch(&series).map(|a| a.strides).unwrap_or_default();
+        let analysis = batch(&series);
+        let own_rest = analysis.as_ref().is_some_and(|a| {
+            matches!(
+                a.calibration.rest_source,
+                siana_core::pipeline::RestSource::Fallback | siana_core::pipeline::RestSource::Gait
+            )
+        });
+        let b = analysis.map(|a| a.strides).unwrap_or_default();
+        walking.skip_rotation = own_rest;
+        other.skip_rotation = own_rest;
         let d = batch_default(&series).map_or(0, |a| a.strides.len());
         let c = &mut default_counts[usize::from(pyshoe_reference(&trial).is_none())];
         *c = (c.0 + d, c.1 + s.len());

@@ -526,6 +526,7 @@ pub fn calibrate_series(
     let gain = libm::cbrt(calibration.k_a.determinant());
     if let Some(o) = gait::stances_of(series, calibration.gyro_bias_rad_s, gain)
         .ok()
+        .filter(|_| settings.gait_acc_offset)
         .and_then(|st| {
             let g_hat = Vec3::mean(&series.acc_m_s2[rest.start..rest.end]).unwrap_or(Vec3::Z);
             gait::accelerometer_offset(series, calibration.gyro_bias_rad_s, g_hat, &st)

@@ -44,10 +44,13 @@ pub fn batch_default(series: &ImuSeries) -> Option<Analysis> {
 
 /// The stream's batch twin: the default method without the swing
 /// classification (`events.step_min_length_m = ∞`: every mid-swing peak a
-/// forward step), which the stream does not have (docs/streaming.md,
-/// Limits). The agreement tests compare the stream with this.
+/// forward step) and without the accelerometer offset from the gait
+/// (`calibration.gait_acc_offset`), which the stream does not have
+/// (docs/streaming.md, Limits). The agreement tests compare the stream
+/// with this.
 pub fn batch(series: &ImuSeries) -> Option<Analysis> {
     let mut settings = PipelineSettings::for_method(Method::GyroZupt);
+    settings.calibration.gait_acc_offset = false;
     if let EventDetector::Cycle(e) = &mut settings.events {
         e.step_min_length_m = f64::INFINITY;
     }

@@ -71,8 +71,9 @@ impl Calibration {
     }
 }
 
-/// Settings of Phase I (SPEC §3). `Default` = the seed's values.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+/// Settings of Phase I (SPEC §3). `Default` = the seed's values, with the
+/// accelerometer offset measured from the gait.
+#[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct CalibrationSettings {
     /// How [`detect_rest`] finds the rest when none is given.
@@ -82,6 +83,27 @@ pub struct CalibrationSettings {
     /// Bias, K_ω windows (incl. the seed of their draw), QHAdam and guards
     /// (eq. 13–18).
     pub gyroscope: GyroscopeSettings,
+    /// Measure the accelerometer offset across gravity from the walking
+    /// strides ([`gait::accelerometer_offset`]; default true). The stream
+    /// cannot, and its batch twin in the agreement tests turns it off.
+    #[cfg_attr(feature = "serde", serde(default = "yes"))]
+    pub gait_acc_offset: bool,
+}
+
+#[cfg(feature = "serde")]
+fn yes() -> bool {
+    true
+}
+
+impl Default for CalibrationSettings {
+    fn default() -> Self {
+        CalibrationSettings {
+            rest: RestSettings::default(),
+            accelerometer: AccelerometerSettings::default(),
+            gyroscope: GyroscopeSettings::default(),
+            gait_acc_offset: true,
+        }
+    }
 }
 
 impl CalibrationSettings {

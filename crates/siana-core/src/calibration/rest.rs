@@ -582,13 +582,14 @@ mod tests {
 
     #[test]
     fn a_turning_foot_is_not_still_though_a_stays_1_g() {
-        // The foot turns at 0.5 rad/s about X: ‖a‖ stays 1 g, the gyro
-        // reads a steady rate an offset could explain, but gravity moves
-        // across the axes.
+        // The foot turns at 0.9 rad/s about X: ‖a‖ stays 1 g, the gyro
+        // reads a steady rate within the plausibility bound, but gravity
+        // moves across the axes: 0.09 rad in a 0.1 s window, an RMS
+        // deviation of g·0.09/√12 = 0.25 m/s², above the 0.16 bound.
         let g = STANDARD_GRAVITY_M_S2;
-        let mut s = series(Vec3::ZERO, Vec3::new(0.5, 0.0, 0.0), 500);
+        let mut s = series(Vec3::ZERO, Vec3::new(0.9, 0.0, 0.0), 500);
         for i in 0..500 {
-            let t = i as f64 / 100.0 * 0.5;
+            let t = i as f64 / 100.0 * 0.9;
             s.acc_m_s2[i] = Vec3::new(0.0, g * libm::sin(t), g * libm::cos(t));
         }
         assert!(detect_rest(&s, &RestSettings::default()).is_err());
@@ -599,7 +600,7 @@ mod tests {
         let g = Vec3::new(0.0, 0.0, STANDARD_GRAVITY_M_S2);
         let mut s = series(g, Vec3::ZERO, 1000);
         for i in 0..300 {
-            s.gyr_rad_s[i] = Vec3::new(0.0, 0.0, 1.0);
+            s.gyr_rad_s[i] = Vec3::new(0.0, 0.0, 2.0 * libm::sin(i as f64 * 0.3));
         }
         assert_eq!(
             detect_rest(&s, &RestSettings::default()).unwrap(),
