@@ -247,7 +247,8 @@ pub fn accelerometer_offset(
     // Cov = σ² A⁻¹; its trace.
     let se = libm::sqrt(sigma2 * (a11 + a22) / det);
     let prior = ACC_OFFSET_SIGMA_G * STANDARD_GRAVITY_M_S2;
-    if !(se <= prior) {
+    // NaN fails too.
+    if se.is_nan() || se > prior {
         return None;
     }
     Some(e1 * h1 + e2 * h2).filter(|o| o.norm() <= MAX_ACC_OFFSET_M_S2)

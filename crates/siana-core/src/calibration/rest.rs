@@ -284,11 +284,16 @@ impl RestSettings {
             && w.acc_norm_sd_m_s2 <= self.acc_norm_sd_bound_m_s2();
         if !quiet {
             Verdict::Moving
-        } else if !(libm::fabs(w.acc_mean_m_s2 - STANDARD_GRAVITY_M_S2)
-            <= self.acc_scale_tolerance * STANDARD_GRAVITY_M_S2)
+        } else if libm::fabs(w.acc_mean_m_s2 - STANDARD_GRAVITY_M_S2)
+            .partial_cmp(&(self.acc_scale_tolerance * STANDARD_GRAVITY_M_S2))
+            .is_none_or(|o| o.is_gt())
         {
             Verdict::NotOneG(w.acc_mean_m_s2)
-        } else if !(w.gyr_mean_rad_s <= self.gyro_offset_max_rad_s) {
+        } else if w
+            .gyr_mean_rad_s
+            .partial_cmp(&self.gyro_offset_max_rad_s)
+            .is_none_or(|o| o.is_gt())
+        {
             Verdict::SteadyRate(w.gyr_mean_rad_s)
         } else {
             Verdict::Still
@@ -297,23 +302,23 @@ impl RestSettings {
 }
 
 /// What the rest search saw where it found no rest (numbers only, for
-/// [`CoreError::NoRest`]).
+/// [`CoreError::NoRest`]; `f32`, to keep the error small).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct NoRestFound {
     /// The rest looked for: at least this long, s …
-    pub min_duration_s: f64,
+    pub min_duration_s: f32,
     /// … starting within this time of the beginning, s.
-    pub max_start_s: f64,
+    pub max_start_s: f32,
     /// The longest run of still windows there, `(start_s, length_s)`.
-    pub longest_s: Option<(f64, f64)>,
+    pub longest_s: Option<(f32, f32)>,
     /// The quietest window: RMS ω and a deviations (rad/s, m/s²) and the
     /// bounds they were held to.
-    pub quietest: Option<(f64, f64)>,
-    pub bounds: (f64, f64),
+    pub quietest: Option<(f32, f32)>,
+    pub bounds: (f32, f32),
     /// A quiet window read this ‖a‖, m/s², not 1 g (unit or saturation).
-    pub off_gravity_m_s2: Option<f64>,
+    pub off_gravity_m_s2: Option<f32>,
     /// A quiet window read this steady ‖ω‖, rad/s (unit or saturation).
-    pub steady_rate_rad_s: Option<f64>,
+    pub steady_rate_rad_s: Option<f32>,
     /// Why no calibration from the gait itself was possible either
     /// ([`crate::calibration::gait`]), when it was tried.
     pub gait: Option<&'static str>,
@@ -332,13 +337,14 @@ pub fn detect_rest(series: &ImuSeries, settings: &RestSettings) -> Result<RestPe
 
     let mut run_start: Option<usize> = None;
     let mut longest = (0usize, 0usize); // (start, len) of the longest still run seen
+    let bounds = (
+        settings.gyr_dev_bound_rad_s(),
+        settings.acc_dev_bound_m_s2(),
+    );
     let mut seen = NoRestFound {
-        min_duration_s: settings.min_duration_s,
-        max_start_s: settings.max_start_s,
-        bounds: (
-            settings.gyr_dev_bound_rad_s(),
-            settings.acc_dev_bound_m_s2(),
-        ),
+        min_duration_s: settings.min_duration_s as f32,
+        max_start_s: settings.max_start_s as f32,
+        bounds: (bounds.0 as f32, bounds.1 as f32),
         ..NoRestFound::default()
     };
     // The quietest window, by its larger deviation relative to its bound.
@@ -347,10 +353,10 @@ pub fn detect_rest(series: &ImuSeries, settings: &RestSettings) -> Result<RestPe
         let verdict = if i < windows {
             let r = i * w..(i + 1) * w;
             let stats = WindowStats::of(&series.acc_m_s2[r.clone()], &series.gyr_rad_s[r]);
-            let q = (stats.gyr_dev_rad_s / seen.bounds.0).max(stats.acc_dev_m_s2 / seen.bounds.1);
+            let q = (stats.gyr_dev_rad_s / bounds.0).max(stats.acc_dev_m_s2 / bounds.1);
             if q < quietest {
                 quietest = q;
-                seen.quietest = Some((stats.gyr_dev_rad_s, stats.acc_dev_m_s2));
+                seen.quietest = Some((stats.gyr_dev_rad_s as f32, stats.acc_dev_m_s2 as f32));
             }
             settings.verdict(&stats)
         } else {
@@ -358,10 +364,10 @@ pub fn detect_rest(series: &ImuSeries, settings: &RestSettings) -> Result<RestPe
         };
         match verdict {
             Verdict::NotOneG(g) => {
-                seen.off_gravity_m_s2.get_or_insert(g);
+                seen.off_gravity_m_s2.get_or_insert(g as f32);
             }
             Verdict::SteadyRate(r) => {
-                seen.steady_rate_rad_s.get_or_insert(r);
+                seen.steady_rate_rad_s.get_or_insert(r as f32);
             }
             _ => {}
         }
@@ -393,7 +399,10 @@ pub fn detect_rest(series: &ImuSeries, settings: &RestSettings) -> Result<RestPe
         }
     }
     if longest.1 > 0 {
-        seen.longest_s = Some((longest.0 as f64 / rate, longest.1 as f64 / rate));
+        seen.longest_s = Some((
+            (longest.0 as f64 / rate) as f32,
+            (longest.1 as f64 / rate) as f32,
+        ));
     }
     Err(CoreError::NoRest(seen))
 }
@@ -423,7 +432,7 @@ impl core::fmt::Display for NoRestFound {
                 f,
                 "; quiet windows read ‖a‖ = {g:.3} m/s² ({:.2} g), which no accelerometer offset or \
                  scale explains: check the accelerometer unit (or a saturated accelerometer)",
-                g / STANDARD_GRAVITY_M_S2
+                g / STANDARD_GRAVITY_M_S2 as f32
             )?;
         }
         if let Some(r) = self.steady_rate_rad_s {
