@@ -35,8 +35,17 @@ pub fn run(args: &CalibrateArgs) -> anyhow::Result<()> {
     );
     write_output(&args.out, &bytes, &[args.input.as_path()])?;
     let r = &result.report;
+    if result.rest_source == siana_core::pipeline::RestSource::Gait {
+        println!(
+            "no still period in the recording: calibrated from the gait itself (gravity from the mid-stances, the gyro offset from the zero net tilt between them; K_ω left at the identity)"
+        );
+    }
+    let from = match result.rest_source {
+        siana_core::pipeline::RestSource::Gait => "every stance, the first at",
+        _ => "rest",
+    };
     println!(
-        "calibrated from rest {:.2}–{:.2} s: accelerometer loss {:.3e} → {:.3e} ({} iterations), gyroscope loss {:.3e} → {:.3e} ({} iterations); saved {}",
+        "calibrated from {from} {:.2}–{:.2} s: accelerometer loss {:.3e} → {:.3e} ({} iterations), gyroscope loss {:.3e} → {:.3e} ({} iterations); saved {}",
         result.rest_s.0,
         result.rest_s.1,
         r.accelerometer_loss_before,
