@@ -127,6 +127,9 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
             frequency_hz: hz,
         });
     }
+    if args.no_rest {
+        settings.no_rest();
+    }
     if let Some(dps) = args.gyro_range {
         // The simulator's own bound (0.1 rad/s) in the flag's unit, and a
         // floor that leaves a standing foot's noise unclipped.

@@ -27,12 +27,15 @@ const M_ACC: Mat3 = Mat3([[-1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]);
 const M_GYR: Mat3 = Mat3([[1.0, 0.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, -1.0]]);
 
 /// A calibration moved between the sensor's axes and their mirror image
-/// (its own inverse): `K_A → M K_A M`, `b → P b`, `K_ω → P K_ω P`.
+/// (its own inverse): `K_A → M K_A M`, `b → P b`, `K_ω → P K_ω P`, the
+/// accelerometer offset `o → M o`.
 pub fn mirror_calibration(c: &Calibration) -> Calibration {
     Calibration {
         k_a: M_ACC.mul_mat(&c.k_a).mul_mat(&M_ACC),
         gyro_bias_rad_s: M_GYR.mul_vec(c.gyro_bias_rad_s),
         k_omega: M_GYR.mul_mat(&c.k_omega).mul_mat(&M_GYR),
+        // An offset is a vector, mirrored as the accelerometer's readings.
+        acc_offset_m_s2: c.acc_offset_m_s2.map(|o| M_ACC.mul_vec(o)),
     }
 }
 
@@ -239,14 +242,16 @@ mod tests {
             k_a: Mat3([[1.01, 0.02, -0.03], [0.04, 0.99, 0.05], [-0.06, 0.07, 1.02]]),
             gyro_bias_rad_s: Vec3::new(0.01, -0.02, 0.03),
             k_omega: Mat3([[1.0, 0.01, 0.02], [0.03, 1.0, 0.04], [0.05, 0.06, 1.0]]),
+            acc_offset_m_s2: Some(Vec3::new(0.2, -0.1, 0.05)),
         };
         let back = mirror_calibration(&mirror_calibration(&c));
         assert_eq!(back, c);
-        // K_A applied then mirrored = mirrored K_A applied to the mirrored reading.
+        // K_A (a − o) applied then mirrored = the mirrored calibration
+        // applied to the mirrored reading.
         let a = Vec3::new(0.3, -1.2, 9.7);
         let m = mirror_calibration(&c);
-        let lhs = M_ACC.mul_vec(c.k_a.mul_vec(a));
-        let rhs = m.k_a.mul_vec(M_ACC.mul_vec(a));
+        let lhs = M_ACC.mul_vec(c.k_a.mul_vec(a - c.acc_offset()));
+        let rhs = m.k_a.mul_vec(M_ACC.mul_vec(a) - m.acc_offset());
         assert!((lhs - rhs).norm() < 1e-12);
     }
 }

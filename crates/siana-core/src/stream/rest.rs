@@ -1,7 +1,22 @@
 //! Phase I in a stream: the first still period is found window by window
 //! (the batch [`detect_rest`](crate::calibration::rest::detect_rest) test,
-//! the same windows and thresholds) and calibrated from running sums, so
+//! the same windows and thresholds: stillness alone, the deviations of
+//! both sensors about their window means, so no gyro offset, accelerometer
+//! offset or scale hides a rest) and calibrated from running sums, so
 //! no rest samples are kept.
+//!
+//! Per sample (`f32` only): two vector additions, two dot products and a
+//! square root into the window's sums; issue 18 added one `f32` addition
+//! (Σ‖a‖²) to them (counted, not measured: callgrind was not run for it),
+//! and took out nothing per sample. Once a window: the still test and the
+//! run's `f64` sums. State: the window's sums gained one `f32`
+//! (Σ‖a‖², for the vector deviation), and the calibrator keeps the still
+//! test's five bounds as `f32` (20 bytes) instead of the whole
+//! `RestSettings` (72) and lost an unread window count: that pays for the
+//! accelerometer offset the [`Calibration`] gained (32 bytes, twice: the
+//! settings' and the rest's). Without any still period the stream does not calibrate from the
+//! gait (the batch does, [`crate::calibration::gait`]): it reports no
+//! calibration and no strides (docs/streaming.md).
 //!
 //! K_A is the batch's default closed form (shortest-arc rotation × scale,
 //! [`closed_form`](crate::calibration::accelerometer::closed_form)), fed
@@ -31,6 +46,7 @@ struct Window {
     acc: V3,
     gyr: V3,
     gyr2: f32,
+    acc2: f32,
     acc_norm: f32,
     acc_norm2: f32,
 }
@@ -45,7 +61,6 @@ struct Run {
     /// Σ‖A_i‖², Σ‖A_i‖⁴ of the window means in mG.
     sum2: f64,
     sum4: f64,
-    windows: u32,
 }
 
 /// The rest a stream was calibrated from.
@@ -63,10 +78,22 @@ pub struct StreamRest {
     pub provisional: bool,
 }
 
+/// The still test's bounds (`f32`, squared where compared squared),
+/// from [`RestSettings`] once at construction.
+#[derive(Debug, Clone, Copy)]
+struct StillBounds {
+    gyr_dev2: f32,
+    acc_dev2: f32,
+    acc_norm_sd2: f32,
+    /// |‖mean a‖ − g| bound, m/s².
+    acc_off_g: f32,
+    gyr_mean: f32,
+}
+
 /// Finds the first rest and calibrates from it.
 #[derive(Debug, Clone)]
 pub struct RestCalibrator {
-    settings: RestSettings,
+    bounds: StillBounds,
     window_len: u32,
     min_len: u64,
     fallback_len: u64,
@@ -87,8 +114,18 @@ impl RestCalibrator {
         let fallback_len =
             (libm::ceil(FALLBACK_MIN_REST_S.min(settings.min_duration_s) * fs - 1e-9) as u64)
                 .max(1);
+        let sq = |b: f64| {
+            let b = b as f32;
+            b * b
+        };
         Ok(RestCalibrator {
-            settings: *settings,
+            bounds: StillBounds {
+                gyr_dev2: sq(settings.gyr_dev_bound_rad_s()),
+                acc_dev2: sq(settings.acc_dev_bound_m_s2()),
+                acc_norm_sd2: sq(settings.acc_norm_sd_bound_m_s2()),
+                acc_off_g: (settings.acc_scale_tolerance * STANDARD_GRAVITY_M_S2) as f32,
+                gyr_mean: settings.gyro_offset_max_rad_s as f32,
+            },
             window_len: w,
             min_len,
             fallback_len,
@@ -112,9 +149,11 @@ impl RestCalibrator {
         w.acc = add(w.acc, acc);
         w.gyr = add(w.gyr, gyr);
         w.gyr2 += dot(gyr, gyr);
-        let an = norm(acc);
+        let a2 = dot(acc, acc);
+        w.acc2 += a2;
+        let an = libm::sqrtf(a2);
         w.acc_norm += an;
-        w.acc_norm2 += an * an;
+        w.acc_norm2 += a2;
         self.count += 1;
         if w.n < self.window_len {
             return None;
@@ -137,7 +176,6 @@ impl RestCalibrator {
             }
             run.sum2 += m2;
             run.sum4 += m2 * m2;
-            run.windows += 1;
             run.samples += u64::from(window.n);
             if run.samples >= self.max_len {
                 return self.finish_run(false);
@@ -173,19 +211,26 @@ impl RestCalibrator {
         None
     }
 
-    /// The batch's still test of one window (`rest.rs`), from its sums.
+    /// The batch's still test of one window (`rest.rs`: the deviations of
+    /// both sensors about their window means, then the plausibility of the
+    /// means), from its sums, in `f32` (once a window).
     fn still(&self, w: &Window) -> bool {
-        let s = &self.settings;
+        let b = &self.bounds;
         let n = w.n as f32;
         let gyr_mean = scale(w.gyr, 1.0 / n);
-        let gyr_dev = libm::sqrtf((w.gyr2 / n - dot(gyr_mean, gyr_mean)).max(0.0));
-        let acc_norm_mean = w.acc_norm / n;
-        let acc_norm_sd = libm::sqrtf((w.acc_norm2 / n - acc_norm_mean * acc_norm_mean).max(0.0));
+        let acc_mean = scale(w.acc, 1.0 / n);
+        // E‖x − x̄‖² = E‖x‖² − ‖x̄‖².
+        let gyr_dev2 = w.gyr2 / n - dot(gyr_mean, gyr_mean);
+        let acc_dev2 = w.acc2 / n - dot(acc_mean, acc_mean);
+        let norm_mean = w.acc_norm / n;
+        let norm_sd2 = w.acc_norm2 / n - norm_mean * norm_mean;
         let g = STANDARD_GRAVITY_M_S2 as f32;
-        f64::from(norm(gyr_mean)) <= s.gyro_offset_max_rad_s
-            && f64::from(gyr_dev) <= s.noise_factor * libm::sqrt(3.0) * s.gyro_noise_rad_s
-            && f64::from(acc_norm_sd) <= s.noise_factor * s.acc_noise_m_s2
-            && f64::from(libm::fabsf(acc_norm_mean - g)) <= s.acc_scale_tolerance * f64::from(g)
+        // NaN fails every comparison: not still.
+        gyr_dev2 <= b.gyr_dev2
+            && acc_dev2 <= b.acc_dev2
+            && norm_sd2 <= b.acc_norm_sd2
+            && libm::fabsf(norm(acc_mean) - g) <= b.acc_off_g
+            && norm(gyr_mean) <= b.gyr_mean
     }
 
     fn finish_run(&mut self, provisional: bool) -> Option<StreamRest> {
@@ -209,6 +254,7 @@ impl RestCalibrator {
             k_a,
             gyro_bias_rad_s: bias,
             k_omega: Mat3::IDENTITY,
+            acc_offset_m_s2: None,
         };
         Some(StreamRest {
             start: run.start,
