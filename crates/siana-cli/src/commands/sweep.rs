@@ -416,9 +416,11 @@ simulated yet (the simulator's contact model pivots on the heel first).\n",
                     ("D_f RMSE, ms", row.toe_off_rmse_ms, TOE_OFF_GOAL_MS),
                     ("I_o RMSE, ms", row.left_rmse_ms, LEFT_GOAL_MS),
                 ] {
-                    // A level with a failure or no measurement is its worst.
+                    // A level with a failure is its worst; one the target
+                    // does not apply to (D_o spread below 200 Hz) is skipped.
                     let v = match (row.failed, value) {
                         (0, Some(v)) => v,
+                        (0, None) => continue,
                         _ => f64::INFINITY,
                     };
                     match worst.iter_mut().find(|w| w.0 == what) {
