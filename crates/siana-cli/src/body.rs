@@ -19,6 +19,10 @@ pub fn leg_length_m(
     let (lo, hi) = LEG_LENGTH_RANGE_M;
     let ok = |l: f64| l.is_finite() && (lo..=hi).contains(&l);
     match (leg, height) {
+        // The CLI refuses the pair too (clap's conflicts_with).
+        (Some(_), Some(_)) => Err(UsageError(format!(
+            "{leg_name} and {height_name} are alternatives: give the leg length, or the height for 0.53 × it"
+        ))),
         (Some(l), _) if ok(l) => Ok(Some(l)),
         (Some(l), _) => Err(UsageError(format!(
             "{leg_name} {l}: a leg length in metres is needed ({lo}–{hi} m, great trochanter to the ground)"
@@ -41,7 +45,10 @@ mod tests {
     fn the_leg_is_given_or_0_53_of_the_height() {
         let f = |l, h| leg_length_m(l, h, "--leg-length", "--height");
         assert_eq!(f(Some(0.9), None).unwrap(), Some(0.9));
-        assert_eq!(f(Some(0.9), Some(2.0)).unwrap(), Some(0.9));
+        assert!(f(Some(0.9), Some(2.0))
+            .unwrap_err()
+            .0
+            .contains("alternatives"));
         let l = f(None, Some(1.8)).unwrap().unwrap();
         assert!((l - 0.954).abs() < 1e-12);
         assert_eq!(f(None, None).unwrap(), None);

@@ -715,7 +715,12 @@ pub fn analyze(
             let smooth = smooth(&calibrated, &settings.smoothing)?;
             observer.stage_finished(Stage::Smoothing);
             for (i, segment) in segments.iter().enumerate() {
-                let m = seed_stride_motion(&smooth, segment, settings)?;
+                let mut m = seed_stride_motion(&smooth, segment, settings)?;
+                // Each stride's double integral from rest at its landing
+                // drifts (the bundled level jog reads grades of 12–41 %):
+                // its rise is no grade, so the running power is read on
+                // the flat.
+                m.vertical_displacement_m = f64::NAN;
                 motions.push((m, m.forward_displacement_m));
                 observer.progress(Stage::Strides, i + 1, segments.len());
             }

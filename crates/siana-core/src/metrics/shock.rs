@@ -19,8 +19,12 @@ pub const IMPACT_WINDOW_S: (f64, f64) = (0.01, 0.05);
 pub struct StanceShock {
     /// `max ‖a‖ / g` in [`IMPACT_WINDOW_S`] around the landing (1 at rest).
     pub impact_peak_g: f64,
-    /// `max(0, −min a_Y) / g` over the stance `[D_o, D_f]`, a_Y the
-    /// sensor's forward axis (gravity's share `g sin(pitch)` included).
+    /// `max(0, −min a_Y) / g` over the braking half of the stance, from
+    /// D_o to the middle of `[D_o, D_f]` (in the spring–mass model the body
+    /// brakes until mid-stance, then propels: a_Y of the push-off, with the
+    /// heel raised 30–60° and gravity's `g sin(pitch)` on the tilted axis,
+    /// is not braking), a_Y the sensor's forward axis (gravity's share at
+    /// the landing's own pitch included).
     pub braking_peak_g: f64,
 }
 
@@ -33,17 +37,22 @@ pub fn stance_shock(
     contact: usize,
     toe_off: usize,
 ) -> Option<StanceShock> {
-    if toe_off <= contact || toe_off >= acc_m_s2.len() || fs.is_nan() || fs <= 0.0 {
+    if toe_off <= contact || toe_off >= acc_m_s2.len() || !(fs.is_finite() && fs > 0.0) {
         return None;
     }
     let before = libm::round(IMPACT_WINDOW_S.0 * fs) as usize;
     let after = libm::round(IMPACT_WINDOW_S.1 * fs) as usize;
-    let window = contact.saturating_sub(before)..(contact + after + 1).min(acc_m_s2.len());
+    let window = contact.saturating_sub(before)
+        ..contact
+            .saturating_add(after)
+            .saturating_add(1)
+            .min(acc_m_s2.len());
     let impact = acc_m_s2[window]
         .iter()
         .map(|a| a.norm())
         .fold(0.0, f64::max);
-    let forward_min = acc_m_s2[contact..=toe_off]
+    let mid_stance = contact + (toe_off - contact) / 2;
+    let forward_min = acc_m_s2[contact..=mid_stance]
         .iter()
         .map(|a| a.y())
         .fold(f64::INFINITY, f64::min);
@@ -75,7 +84,15 @@ mod tests {
         assert!((s.impact_peak_g - 1.0).abs() < 1e-12);
         // No forward deceleration: 0.
         assert_eq!(s.braking_peak_g, 0.0);
+        // A push-off's forward reading (heel raised, at 25, past the
+        // stance's middle at 20) is not braking.
+        let mut push = alloc::vec![Vec3::new(0.0, 0.0, g); 40];
+        push[25] = Vec3::new(0.0, -0.8 * g, 0.6 * g);
+        push[18] = Vec3::new(0.0, -0.5 * g, g);
+        let s = stance_shock(&push, 100.0, 10, 30).unwrap();
+        assert!((s.braking_peak_g - 0.5).abs() < 1e-12);
         assert!(stance_shock(&a, 100.0, 30, 30).is_none());
         assert!(stance_shock(&a, 100.0, 10, 40).is_none());
+        assert!(stance_shock(&a, f64::INFINITY, 10, 30).is_none());
     }
 }
