@@ -79,6 +79,12 @@ pub fn swings(series: &ImuSeries) -> Vec<core::ops::Range<usize>> {
     out
 }
 
+/// Most swings [`swing_rest`] integrates: that many, evenly spread over the
+/// recording, when it has more. The shared trials have at most 65; a
+/// median over 128 is as good a test, and an hour's recording (≈ 4000
+/// swings) is checked in the time of a few minutes'.
+pub const MAX_SWINGS_INTEGRATED: usize = 128;
+
 /// How well the swings end at rest when integrated ([`swing_rest`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SwingRest {
@@ -87,7 +93,7 @@ pub struct SwingRest {
     /// every swing ends at rest; a frame, rate or gyroscope unit that
     /// turns gravity wrongly leaves a large share (0.3 and more).
     pub residual: f64,
-    /// Swings integrated.
+    /// Swings found (at most [`MAX_SWINGS_INTEGRATED`] of them integrated).
     pub swings: usize,
     /// Median swing duration, s (at the rate tried).
     pub median_swing_s: f64,
@@ -109,7 +115,9 @@ pub fn swing_rest(series: &ImuSeries, rate_factor: f64, mirror: bool) -> Option<
     let level = (libm::ceil(SWING_LEVEL_S * series.sample_rate_hz) as usize).max(1);
     let mut residuals: Vec<f64> = Vec::new();
     let mut durations: Vec<f64> = Vec::new();
-    for r in swings(series) {
+    let all = swings(series);
+    let step = all.len().div_ceil(MAX_SWINGS_INTEGRATED).max(1);
+    for r in all.iter().step_by(step).cloned() {
         let mut before = Vec3::ZERO;
         for a in &series.acc_m_s2[r.start - level..r.start] {
             before += flip(*a);
@@ -134,7 +142,7 @@ pub fn swing_rest(series: &ImuSeries, rate_factor: f64, mirror: bool) -> Option<
     };
     Some(SwingRest {
         residual: median(&mut residuals),
-        swings: durations.len(),
+        swings: all.len(),
         median_swing_s: median(&mut durations),
     })
 }
