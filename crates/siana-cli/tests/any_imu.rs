@@ -847,3 +847,52 @@ fn foot_auto_tells_the_foot_of_every_shared_trial_and_its_mirror() {
         same_strides(&v, &m, 0.0, &name);
     }
 }
+
+/// A vendor time column in milliseconds: without a unit in its header the
+/// rate error says how to name it; with `[ms]` it is read as such.
+#[test]
+fn a_millisecond_time_column_is_named_or_hinted() {
+    let (_, rows) = read(&jog());
+    let ms: Vec<[f64; 7]> = rows
+        .iter()
+        .map(|r| {
+            let mut r = *r;
+            r[0] *= 1000.0;
+            r
+        })
+        .collect();
+    let path = tmp("time-ms-bare.csv");
+    write(
+        &path,
+        "timestamp,acc_x,acc_y,acc_z,gyr_x,gyr_y,gyr_z",
+        &ms,
+        true,
+    );
+    let o = siana(&[
+        "analyze",
+        "-q",
+        "--preset",
+        "pyshoe",
+        path.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("if the time column is in ms, say so in its header"),
+        "{}",
+        stderr(&o)
+    );
+    let path = tmp("time-ms.csv");
+    write(
+        &path,
+        "timestamp [ms],acc_x,acc_y,acc_z,gyr_x,gyr_y,gyr_z",
+        &ms,
+        true,
+    );
+    let v = analyze(&path, &["--preset", "pyshoe"], "time-ms.json");
+    same_strides(
+        &analyze(&jog(), &["--preset", "pyshoe"], "time-ms-ref.json"),
+        &v,
+        0.0,
+        "time in ms",
+    );
+}

@@ -89,8 +89,18 @@ pub fn check_time(
 }
 
 fn rate_error(name: &str, rate_hz: f64, step_s: f64) -> UsageError {
+    // A time column in milli-, micro- or nanoseconds read as seconds: its
+    // rate is 1e3, 1e6 or 1e9 times too low (within the 1 % of the check).
+    let unit = [(1e-3, "ms"), (1e-6, "us"), (1e-9, "ns")]
+        .into_iter()
+        .find(|(k, _)| ((step_s * k) * rate_hz - 1.0).abs() < 0.01)
+        .map_or(String::new(), |(_, u)| {
+            format!(
+                "; or, if the time column is in {u}, say so in its header (e.g. `time [{u}]`, `timestamp_{u}`)"
+            )
+        });
     UsageError(format!(
-        "{name}: column 'time_s' says {:.4} Hz but the rate is {rate_hz} Hz; pass --rate {:.4} if the timestamps are right",
+        "{name}: column 'time_s' says {:.4} Hz but the rate is {rate_hz} Hz; pass --rate {:.4} if the timestamps are right{unit}",
         1.0 / step_s,
         1.0 / step_s
     ))
