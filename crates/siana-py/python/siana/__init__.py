@@ -252,12 +252,15 @@ def analyze(
         acc_unit: override the preset's accelerometer unit: ``"mg"``, ``"g"``, ``"m/s2"``.
         gyro_unit: override the gyroscope unit: ``"mdps"``, ``"dps"``, ``"rad/s"``.
         axes: signed input columns giving the local X (right), Y (forward),
-            Z (up) axes, e.g. ``"y,x,-z"``; a mirroring map needs ``left_handed=True``.
+            Z (up) axes, e.g. ``"y,x,-z"``; a mirroring map needs ``left_handed=True``;
+            ``"auto"`` finds them from the data (vertical from gravity, lateral
+            from the swings, handedness from the swings ending at rest).
         left_handed: the input frame is left-handed.
         foot: ``"right"`` (default) or ``"left"``: the foot that carries the
             sensor, as ``--foot`` (a left foot is mirrored to a right foot for
             the analysis; its events fill the ``left_*`` keys, ``input.foot``
-            says which).
+            says which); ``"auto"``: a best effort, the reading whose stances
+            pronate more (as ``--foot auto``).
         columns: header names for the columns, as ``--columns``: a dict
             ``{"acc_x": "AccelX", ...}`` or ``"acc_x=AccelX,..."``, for CSV
             files and DataFrames (CSV headers such as ``AccX``, ``accel_x``,
