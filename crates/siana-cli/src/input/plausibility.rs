@@ -35,13 +35,14 @@ pub const MAX_PEAK_RAD_S: f64 = 60.0;
 /// Fewest swings for the rate and handedness checks.
 pub const MIN_SWINGS: usize = 8;
 /// How much better (residual ratio) another rate or the mirrored frame
-/// must end the swings at rest to refuse the flags. Chosen on the
-/// 2017-11-22 PyShoe trials: in their right frames and rates, the
-/// mirrored frame or a rate 2× off is at best 1.11× better (any trial of
-/// that day, shuffles included); wrong, the reference (gait) trials end
-/// 1.76× (rate 2× high) to 2.28× (mirrored) worse. Judged on the other
-/// days and gaitmap: right, at best 1.18× better (2018-02-22, crawling);
-/// wrong, gait trials ≥ 1.77× worse (docs/input.md has the counts).
+/// must end the swings at rest to refuse the flags. Set at 1.5 while
+/// developing, looking at all shared trials with an earlier swing rule
+/// (no merging of slow dips), so not chosen on a held-out fold; with the
+/// final rule, by recording day: right frame and rate, the best
+/// alternative is at most 1.11× better on 2017-11-22, 0.56× on 2017-11-27,
+/// 0.40× on 2017-12-15, 1.18× on 2018-02 (crawling, shuffling) and 0.37×
+/// on gaitmap; wrong (mirrored, or the rate 2× off), the gait trials with
+/// a reference end 1.76× worse at the least (docs/input.md has the counts).
 pub const DECISIVE_RATIO: f64 = 1.5;
 /// Largest angle between gravity at rest and the frame's ±Z axis, degrees.
 pub const MAX_VERTICAL_TILT_DEG: f64 = 50.0;
