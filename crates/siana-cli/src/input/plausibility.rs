@@ -38,8 +38,8 @@ pub const MIN_SWINGS: usize = 8;
 /// must end the swings at rest to refuse the flags. Set at 1.5 while
 /// developing, looking at all shared trials with an earlier swing rule
 /// (no merging of slow dips), so not chosen on a held-out fold; with the
-/// final rule, by recording day: right frame and rate, the best
-/// alternative is at most 1.11× better on 2017-11-22, 0.56× on 2017-11-27,
+/// final rule, by recording day: right frame and rate, the mirrored frame
+/// or the rate halved or doubled is at most 1.11× better on 2017-11-22, 0.56× on 2017-11-27,
 /// 0.40× on 2017-12-15, 1.18× on 2018-02 (crawling, shuffling) and 0.37×
 /// on gaitmap; wrong (mirrored, or the rate 2× off), the gait trials with
 /// a reference end 1.76× worse at the least (docs/input.md has the counts).
