@@ -307,6 +307,12 @@ pub struct AnalyzeArgs {
     /// backward throughout).
     #[arg(long, value_name = "auto|DEG", allow_hyphen_values = true)]
     pub sensor_yaw: Option<String>,
+    /// The gyroscope's full scale, degrees/s (e.g. 500 for a ±500 °/s
+    /// part): readings at it are clipped, and the trajectory restores the
+    /// rotation they miss from the stances around them. Without it, a
+    /// clipped axis is found in the data (runs of readings at its extreme).
+    #[arg(long, value_name = "DPS")]
+    pub gyro_range: Option<f64>,
     /// Reuse a calibration saved by `siana calibrate` instead of calibrating
     /// (the calibration flags then do not apply).
     #[arg(long = "calibration", value_name = "FILE", conflicts_with_all = ["rest", "acc_solver", "seed"])]

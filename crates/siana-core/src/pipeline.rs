@@ -23,6 +23,7 @@ use crate::metrics::{
 use crate::orientation::madgwick::{Madgwick, MadgwickSettings};
 use crate::sensor::ImuSeries;
 use crate::strides::attitude::{heading_from_mean, initial_attitude, tilt_from_rest};
+use crate::strides::clipping::GyroClipping;
 use crate::strides::declip::declip_axes;
 use crate::strides::eskf::{self, KalmanSettings, TrajectorySample};
 use crate::strides::inertial::{inertial_series, inertial_series_with};
@@ -321,11 +322,27 @@ fn mount_yaw_deg(travel: Option<&TravelDirection>) -> f64 {
 /// another angle the difference from the levelled vertical is at most the
 /// sensor's tilt.
 pub fn turn_about_z(series: &mut ImuSeries, deg: f64) {
+    let Some((s, c)) = turn_sin_cos(deg) else {
+        return;
+    };
+    // v' = R_z(−d) v.
+    let turn = |v: &mut Vec3| *v = turn_by(*v, s, c);
+    series.acc_m_s2.iter_mut().for_each(turn);
+    series.gyr_rad_s.iter_mut().for_each(turn);
+}
+
+/// One vector turned as [`turn_about_z`] turns a series.
+pub fn turned_about_z(v: Vec3, deg: f64) -> Vec3 {
+    turn_sin_cos(deg).map_or(v, |(s, c)| turn_by(v, s, c))
+}
+
+/// `(sin, cos)` of a turn by `deg`, exact for quarter turns; `None` for none.
+fn turn_sin_cos(deg: f64) -> Option<(f64, f64)> {
     let d = wrap_deg(deg);
     if d == 0.0 {
-        return;
+        return None;
     }
-    let (s, c) = match d {
+    Some(match d {
         90.0 => (1.0, 0.0),
         180.0 => (0.0, -1.0),
         -90.0 => (-1.0, 0.0),
@@ -333,14 +350,13 @@ pub fn turn_about_z(series: &mut ImuSeries, deg: f64) {
             let r = d.to_radians();
             (libm::sin(r), libm::cos(r))
         }
-    };
-    // v' = R_z(−d) v.
-    let turn = |v: &mut Vec3| {
-        let (x, y) = (v.x(), v.y());
-        *v = Vec3::new(c * x + s * y, -s * x + c * y, v.z());
-    };
-    series.acc_m_s2.iter_mut().for_each(turn);
-    series.gyr_rad_s.iter_mut().for_each(turn);
+    })
+}
+
+/// `R_z(−d) v` for `(sin d, cos d)`.
+fn turn_by(v: Vec3, s: f64, c: f64) -> Vec3 {
+    let (x, y) = (v.x(), v.y());
+    Vec3::new(c * x + s * y, -s * x + c * y, v.z())
 }
 
 /// The pipeline stages, for timings and progress.
@@ -494,23 +510,81 @@ pub fn calibrate_series(
 }
 
 /// Both sensors in one frame (`strides::inertial`) and the stances found
-/// on it: with the Kalman trajectory `kalman`, its clipped gyroscope peaks
-/// restored (their count added to `clipped`) and its stance settings.
+/// on it: with the Kalman trajectory `kalman`, its clipped gyroscope
+/// readings found on the raw rates ([`GyroClipping`], their count added to
+/// `clipped`), its shape restoration if enabled (`declip`) and its stance
+/// settings.
 fn strapdown_input(
     series: &ImuSeries,
     calibration: &Calibration,
     kalman: Option<&KalmanSettings>,
     clipped: &mut usize,
-) -> Result<(ImuSeries, StanceDetection), CoreError> {
+) -> Result<(ImuSeries, StanceDetection, GyroClipping), CoreError> {
+    let clipping = match kalman {
+        Some(k) => gyro_clipping(series, calibration, k),
+        None => GyroClipping::default(),
+    };
+    let mut restored = 0;
     let inertial = match kalman {
         Some(k) => inertial_series_with(series, calibration, |g| {
-            *clipped = declip_axes(g, &k.declip)
+            restored = declip_axes(g, &k.declip)
         }),
         None => inertial_series(series, calibration),
     };
+    *clipped = clipping.readings.max(restored);
     let stance = kalman.map_or_else(StanceSettings::default, |k| k.stance);
     let detection = detect_stances(&inertial, &stance)?;
-    Ok((inertial, detection))
+    Ok((inertial, detection, clipping))
+}
+
+/// The Kalman trajectory ([`eskf::estimate_each_clipped`]) of `inertial`
+/// with its stances `detection`, handed to `sink` in time order. When the
+/// gyroscope clipped, earlier passes ([`ClipSettings::passes`]) restore the
+/// clipped rates of `inertial` from the stances around them
+/// ([`GyroClipping::restore`]) and the last pass starts from those (an
+/// iterated smoother); without clipping, one pass.
+///
+/// [`ClipSettings::passes`]: crate::strides::clipping::ClipSettings::passes
+pub fn kalman_trajectory_each<F: FnMut(usize, &TrajectorySample)>(
+    inertial: &mut ImuSeries,
+    detection: &StanceDetection,
+    clipping: &GyroClipping,
+    rest: core::ops::Range<usize>,
+    settings: &KalmanSettings,
+    sink: F,
+) -> Result<(), CoreError> {
+    let clipping = (!clipping.is_empty()).then_some(clipping);
+    if let Some(c) = clipping {
+        let dt_s = 1.0 / inertial.sample_rate_hz;
+        for _ in 1..settings.clipping.passes {
+            let mut smoothed = Vec::new();
+            eskf::estimate_each_clipped(
+                inertial,
+                detection,
+                Some(c),
+                rest.clone(),
+                settings,
+                |i, s| {
+                    if c.near_clipped(i) {
+                        smoothed.push((i, s.orientation));
+                    }
+                },
+            )?;
+            c.restore(&mut inertial.gyr_rad_s, &smoothed, dt_s);
+        }
+    }
+    eskf::estimate_each_clipped(inertial, detection, clipping, rest, settings, sink)
+}
+
+/// The clipped gyroscope readings of the raw `series` as the Kalman
+/// trajectory `kalman` finds them, mapped into the trajectory's frame.
+pub fn gyro_clipping(
+    series: &ImuSeries,
+    calibration: &Calibration,
+    kalman: &KalmanSettings,
+) -> GyroClipping {
+    GyroClipping::detect(&series.gyr_rad_s, &kalman.clipping, &kalman.declip)
+        .in_frame_of(calibration)
 }
 
 /// The whole pipeline. `calibration` reuses a saved calibration instead of
@@ -568,7 +642,7 @@ pub fn analyze(
     };
     // The swings, measured once: for the sensor's yaw and the events.
     let measured = match (&shared, classify) {
-        (Some((inertial, detection)), true) => measure_swings(inertial, &detection.stances),
+        (Some((inertial, detection, _)), true) => measure_swings(inertial, &detection.stances),
         _ => Vec::new(),
     };
     let travel = match &settings.events {
@@ -632,8 +706,9 @@ pub fn analyze(
         events_of(&calibrated, proposed)?
     };
     let yaw = sensor_yaw.applied_deg;
-    if let Some((inertial, _)) = &mut shared {
+    if let Some((inertial, _, clipping)) = &mut shared {
         turn_about_z(inertial, yaw);
+        clipping.map_axes(|v| turned_about_z(v, yaw));
     }
     let inertial_of = |s: &ImuSeries| {
         let mut i = inertial_series(s, &calibration.calibration);
@@ -669,7 +744,7 @@ pub fn analyze(
             // sensors must share one frame for strapdown (`strides::inertial`).
             let inertial = shared
                 .take()
-                .map_or_else(|| inertial_of(series), |(s, _)| s);
+                .map_or_else(|| inertial_of(series), |(s, _, _)| s);
             let still = zupt::detect_still(&inertial, &z);
             let traj = zupt::integrate(&inertial, &still, own_rest.clone(), &z)?;
             if observer.wants_trajectory() {
@@ -693,27 +768,37 @@ pub fn analyze(
             // Strides are read off as the smoother hands the samples out:
             // no whole-recording trajectory is kept.
             // The declipped series and its stances (made before the events).
-            let (inertial, detection) = match shared.take() {
+            let (inertial, detection, clipping) = match shared.take() {
                 Some(made) => made,
                 None => {
-                    let (mut i, d) = strapdown_input(
+                    let (mut i, d, mut c) = strapdown_input(
                         series,
                         &calibration.calibration,
                         Some(&k),
                         &mut clipped_gyro_samples,
                     )?;
                     turn_about_z(&mut i, yaw);
-                    (i, d)
+                    c.map_axes(|v| turned_about_z(v, yaw));
+                    (i, d, c)
                 }
             };
             let mut strides = StrideReadout::new(&segments, &detection.stances, inertial.len());
             let wants = observer.wants_trajectory();
-            eskf::estimate_each(&inertial, &detection, own_rest.clone(), &k, |i, sample| {
-                strides.push(i, sample);
-                if wants {
-                    observer.trajectory(i, sample);
-                }
-            })?;
+            let mut inertial = inertial;
+            let rest = own_rest.clone();
+            kalman_trajectory_each(
+                &mut inertial,
+                &detection,
+                &clipping,
+                rest,
+                &k,
+                |i, sample| {
+                    strides.push(i, sample);
+                    if wants {
+                        observer.trajectory(i, sample);
+                    }
+                },
+            )?;
             mid_stances = Some(strides.mid_stances());
             headings = Some(strides.headings_rad());
             motions.extend(strides.finish());

@@ -1,8 +1,10 @@
 //! Restoring clipped gyroscope peaks, against the simulator: the same run
 //! (same seed, so the same motion and noise) recorded by a ±2000 °/s and a
 //! ±450 °/s gyroscope differ only where the smaller one clipped. What
-//! matters is the trajectory: with the peaks restored, the strides of the
-//! clipping sensor must come out as the unclipped sensor's do.
+//! matters is the trajectory: with the clipping restored (by physics, the
+//! default: `strides::clipping`), the strides of the clipping sensor must
+//! come out as the unclipped sensor's do. The shape restoration
+//! (`strides::declip`, off by default) is checked on the rates.
 
 use siana_core::pipeline::{analyze, Analysis, Method, PipelineSettings, Trajectory};
 use siana_core::sensor::ImuSeries;
@@ -20,10 +22,11 @@ fn run(speed_m_s: f64, seed: u64, range_dps: f64) -> ImuSeries {
     simulate(&settings).expect("simulates").series
 }
 
-fn strides(series: &ImuSeries, declip: bool) -> Analysis {
+fn strides(series: &ImuSeries, restore: bool) -> Analysis {
     let mut settings = PipelineSettings::for_method(Method::GyroZupt);
     if let Trajectory::Kalman(k) = &mut settings.strides.trajectory {
-        k.declip.enabled = declip;
+        k.declip.enabled = false;
+        k.clipping.enabled = restore;
     }
     analyze(series, &settings, None, None, &mut ()).expect("analyses")
 }

@@ -5,8 +5,11 @@ use std::io::Write;
 use std::path::Path;
 
 use siana_core::metrics::StrideBoundary;
-use siana_core::pipeline::{Analysis, Method, Observer, PipelineSettings, SensorYaw, Stage};
+use siana_core::pipeline::{
+    Analysis, Method, Observer, PipelineSettings, SensorYaw, Stage, Trajectory,
+};
 use siana_core::sensor::{ImuSeries, SensorFrameSettings};
+use siana_core::strides::clipping::GyroRange;
 use siana_core::strides::eskf::TrajectorySample;
 
 use super::{batch, calibration_settings, rest_arg, write_file, Watch};
@@ -55,6 +58,21 @@ pub fn prepare(args: &AnalyzeArgs) -> anyhow::Result<Prepared> {
         StrideBoundaryArg::MidStance => StrideBoundary::MidStance,
     };
     settings.sensor_yaw = sensor_yaw(args.sensor_yaw.as_deref())?;
+    if let Some(dps) = args.gyro_range {
+        if !(dps.is_finite() && dps >= 10.0) {
+            return Err(UsageError(format!(
+                "--gyro-range takes the gyroscope's full scale in degrees/s, at least 10 (e.g. 500 for a ±500 °/s sensor), got {dps}"
+            ))
+            .into());
+        }
+    }
+    if let Trajectory::Kalman(k) = &mut settings.strides.trajectory {
+        if let Some(dps) = args.gyro_range {
+            k.clipping.range = GyroRange::FullScale {
+                rad_s: dps.to_radians(),
+            };
+        }
+    }
     settings.metrics.mass_kg = args.mass;
     settings.metrics.energy_constant = args.energy_constant;
     let saved = args

@@ -117,7 +117,7 @@ fn parabola(points: &[(f64, f64)]) -> Option<(f64, f64, f64)> {
 
 /// A signal [`declip`] can read and write in place: a slice of numbers,
 /// or one axis of a slice of vectors.
-trait Signal {
+pub(crate) trait Signal {
     fn len(&self) -> usize;
     fn at(&self, k: usize) -> f64;
     fn set(&mut self, k: usize, v: f64);
@@ -136,7 +136,7 @@ impl Signal for [f64] {
 }
 
 /// One axis of a series of vectors.
-struct Axis<'a>(&'a mut [Vec3], usize);
+pub(crate) struct Axis<'a>(pub(crate) &'a mut [Vec3], pub(crate) usize);
 
 impl Signal for Axis<'_> {
     fn len(&self) -> usize {
@@ -168,10 +168,16 @@ pub fn declip_axes(gyr_rad_s: &mut [Vec3], settings: &DeclipSettings) -> usize {
         .sum()
 }
 
-fn declip_signal<S: Signal + ?Sized>(x: &mut S, settings: &DeclipSettings) -> usize {
+/// The clipped plateaus of one signal (module doc): `(start, end, sign)`
+/// with the plateau `[start, end)` at the extreme of that sign (+1 or −1),
+/// each at least 2 samples and entered and left by steep steps.
+pub(crate) fn plateaus<S: Signal + ?Sized>(
+    x: &S,
+    settings: &DeclipSettings,
+) -> Vec<(usize, usize, f64)> {
     let n = x.len();
     let c = settings.context;
-    let mut restored = 0;
+    let mut out = Vec::new();
     for sign in [1.0, -1.0] {
         let extreme = (0..n).fold(f64::NEG_INFINITY, |m, k| m.max(sign * x.at(k)));
         if extreme.is_nan() || extreme < settings.min_full_scale_rad_s {
@@ -212,35 +218,54 @@ fn declip_signal<S: Signal + ?Sized>(x: &mut S, settings: &DeclipSettings) -> us
             if entry.min(exit) < settings.edge_ratio * inner_step.max(f64::EPSILON) {
                 continue;
             }
-            let points: Vec<(f64, f64)> = (start - c..start)
-                .chain(end..end + c)
-                .map(|k| (k as f64 - start as f64, sign * x.at(k)))
-                .collect();
-            let Some((a, b, q)) = parabola(&points) else {
-                continue;
-            };
-            if q >= 0.0 {
-                continue;
-            }
-            // A real peak's top is the parabola's own: only a run the fit
-            // rises clearly above (by more than half the band) was cut off.
-            let fit = |t: f64| a + b * t + q * t * t;
-            let top = (0..end - start)
-                .map(|k| fit(k as f64))
-                .fold(f64::NEG_INFINITY, f64::max);
-            if top - hi < 0.5 * settings.band * extreme {
-                continue;
-            }
-            for k in start..end {
-                let y = fit((k - start) as f64);
-                if y > sign * x.at(k) {
-                    x.set(k, sign * y);
-                    restored += 1;
-                }
+            out.push((start, end, sign));
+        }
+    }
+    out
+}
+
+fn declip_signal<S: Signal + ?Sized>(x: &mut S, settings: &DeclipSettings) -> usize {
+    let c = settings.context;
+    let mut restored = 0;
+    // The extremes of the signal as read (a restoration only raises a
+    // plateau of its own sign, above the others of that sign).
+    let extremes = [signal_extreme(x, 1.0), signal_extreme(x, -1.0)];
+    for (start, end, sign) in plateaus(x, settings) {
+        let hi = (start..end).fold(f64::NEG_INFINITY, |m, k| m.max(sign * x.at(k)));
+        let points: Vec<(f64, f64)> = (start - c..start)
+            .chain(end..end + c)
+            .map(|k| (k as f64 - start as f64, sign * x.at(k)))
+            .collect();
+        let Some((a, b, q)) = parabola(&points) else {
+            continue;
+        };
+        if q >= 0.0 {
+            continue;
+        }
+        // A real peak's top is the parabola's own: only a run the fit
+        // rises clearly above (by more than half the band) was cut off.
+        let fit = |t: f64| a + b * t + q * t * t;
+        let top = (0..end - start)
+            .map(|k| fit(k as f64))
+            .fold(f64::NEG_INFINITY, f64::max);
+        let extreme_of_sign = extremes[usize::from(sign < 0.0)];
+        if top - hi < 0.5 * settings.band * extreme_of_sign {
+            continue;
+        }
+        for k in start..end {
+            let y = fit((k - start) as f64);
+            if y > sign * x.at(k) {
+                x.set(k, sign * y);
+                restored += 1;
             }
         }
     }
     restored
+}
+
+/// The largest value of `sign` (±1) times the signal.
+fn signal_extreme<S: Signal + ?Sized>(x: &S, sign: f64) -> f64 {
+    (0..x.len()).fold(f64::NEG_INFINITY, |m, k| m.max(sign * x.at(k)))
 }
 
 /// `series` with every gyroscope axis [`declip`]ped and how many samples

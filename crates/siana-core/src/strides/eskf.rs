@@ -56,6 +56,7 @@ use crate::error::CoreError;
 use crate::math::{Quat, Vec3};
 use crate::sensor::{ImuSeries, STANDARD_GRAVITY_M_S2};
 use crate::strides::attitude::{rest_mean, tilt_from_rest};
+use crate::strides::clipping::{ClipSettings, GyroClipping};
 use crate::strides::declip::DeclipSettings;
 #[cfg(test)]
 use crate::strides::linalg::transpose;
@@ -113,8 +114,13 @@ pub struct KalmanSettings {
     /// uncertainty. The stance update expects that velocity instead of zero. Default 6.5 cm: an instep sensor on an
     /// adult shoe (the simulator's foot geometry, from shoe anatomy).
     pub pivot_height_m: f64,
-    /// Clipped gyroscope peaks are restored before integration.
+    /// Clipped gyroscope peaks restored by their shape before integration
+    /// ([`declip`](crate::strides::declip); its plateau detection also
+    /// finds the clipped readings for [`clipping`](Self::clipping)).
     pub declip: DeclipSettings,
+    /// Clipped gyroscope readings restored by physics: their missing
+    /// rotation is attitude process noise ([`crate::strides::clipping`]).
+    pub clipping: ClipSettings,
     /// Run the RTS smoother after the forward filter.
     pub smooth: bool,
     /// The smoother's lag.
@@ -130,7 +136,11 @@ impl Default for KalmanSettings {
             initial_tilt_rad: 0.01,
             acc_interpolation_error: 0.05,
             pivot_height_m: 0.065,
-            declip: DeclipSettings::default(),
+            declip: DeclipSettings {
+                enabled: false,
+                ..DeclipSettings::default()
+            },
+            clipping: ClipSettings::default(),
             smooth: true,
             smoother: SmootherSettings::default(),
         }
@@ -142,6 +152,7 @@ impl KalmanSettings {
         self.stance.validate()?;
         self.smoother.validate()?;
         self.declip.validate()?;
+        self.clipping.validate()?;
         let positive = [
             ("kalman.acc_noise_m_s2", self.acc_noise_m_s2),
             ("kalman.gyro_noise_rad_s", self.gyro_noise_rad_s),
@@ -220,6 +231,26 @@ impl StepModel {
     /// The structured transition of one step.
     pub(crate) fn structure(&self, step: &Step) -> Transition {
         Transition::new(step.force_m_s2, self.dt_s)
+    }
+
+    /// Adds the step's attitude noise from clipping ([`Step::attitude_noise`])
+    /// to the δθ block of a prior over the 9 states (S = 9) or (δv, δθ) (S = 6).
+    pub(crate) fn add_attitude_noise<const S: usize>(&self, step: &Step, p: &mut Mat<S, S>) {
+        let q = &step.attitude_noise;
+        if q.iter().all(|&v| v == 0.0) {
+            return;
+        }
+        let t = S - 3;
+        let mut i = 0;
+        for a in 0..3 {
+            for b in a..3 {
+                p[t + a][t + b] += q[i];
+                if a != b {
+                    p[t + b][t + a] += q[i];
+                }
+                i += 1;
+            }
+        }
     }
 
     /// Diagonal of Q for one step.
@@ -368,6 +399,9 @@ pub struct Step {
     force_m_s2: Vec3,
     /// Interpolation variance added to Q's velocity block, m²/s².
     extra_velocity_variance: f64,
+    /// Attitude variance of clipped readings added to Q's δθ block, rad²
+    /// (upper triangle xx, xy, xz, yy, yz, zz; [`crate::strides::clipping`]).
+    attitude_noise: [f64; 6],
 }
 
 impl ZuptKalman {
@@ -441,6 +475,18 @@ impl ZuptKalman {
 
     /// Strapdown step to the next sample `(acc, gyr)`.
     pub fn propagate(&mut self, acc_m_s2: Vec3, gyr_rad_s: Vec3) -> Step {
+        self.propagate_clipped(acc_m_s2, gyr_rad_s, None)
+    }
+
+    /// [`propagate`](Self::propagate) to sample `k` of a recording whose
+    /// clipped readings are `clipping`: their missing rotation is added to
+    /// the attitude's process noise ([`crate::strides::clipping`]).
+    pub fn propagate_clipped(
+        &mut self,
+        acc_m_s2: Vec3,
+        gyr_rad_s: Vec3,
+        clipping: Option<(&GyroClipping, usize)>,
+    ) -> Step {
         let dt = self.model.dt_s;
         let w = (self.last_gyro + gyr_rad_s) * 0.5;
         let q_next = self.orientation.mul(rotation_vector(w * dt)).normalized();
@@ -451,14 +497,20 @@ impl ZuptKalman {
         self.velocity_m_s += a * dt;
         self.orientation = q_next;
         let sd = self.interpolation_error * (acc_m_s2 - self.last_acc).norm() * dt;
+        let attitude_noise = match clipping {
+            Some((c, k)) => c.attitude_noise(k, q_next, dt),
+            None => [0.0; 6],
+        };
         let step = Step {
             force_m_s2: force,
             extra_velocity_variance: sd * sd,
+            attitude_noise,
         };
         self.covariance = self
             .model
             .structure(&step)
             .predict(&self.covariance, &self.model.noise(&step));
+        self.model.add_attitude_noise(&step, &mut self.covariance);
         self.last_force = f_next;
         self.last_acc = acc_m_s2;
         self.last_gyro = gyr_rad_s;
@@ -574,6 +626,21 @@ pub fn estimate_each<F: FnMut(usize, &TrajectorySample)>(
     detection: &StanceDetection,
     rest: Range<usize>,
     settings: &KalmanSettings,
+    sink: F,
+) -> Result<(), CoreError> {
+    estimate_each_clipped(series, detection, None, rest, settings, sink)
+}
+
+/// [`estimate_each`] on a recording whose gyroscope clipped at `clipping`
+/// (found on the raw rates, [`GyroClipping::detect`], and mapped into the
+/// series' frame): the missing rotation of those readings is restored by
+/// the stances around them ([`crate::strides::clipping`]).
+pub fn estimate_each_clipped<F: FnMut(usize, &TrajectorySample)>(
+    series: &ImuSeries,
+    detection: &StanceDetection,
+    clipping: Option<&GyroClipping>,
+    rest: Range<usize>,
+    settings: &KalmanSettings,
     mut sink: F,
 ) -> Result<(), CoreError> {
     settings.validate()?;
@@ -606,7 +673,7 @@ pub fn estimate_each<F: FnMut(usize, &TrajectorySample)>(
     let sigma = &detection.velocity_sigma_m_s;
     let advance = |f: &mut ZuptKalman, k: usize| {
         let step = if k > 0 {
-            f.propagate(acc[k], gyr[k])
+            f.propagate_clipped(acc[k], gyr[k], clipping.map(|c| (c, k)))
         } else {
             Step::default()
         };

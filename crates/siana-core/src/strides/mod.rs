@@ -13,6 +13,7 @@
 //! on [`inertial`] signals (gyroscope and accelerometer in one frame).
 
 pub mod attitude;
+pub mod clipping;
 pub mod declip;
 pub mod eskf;
 pub mod inertial;

@@ -157,7 +157,8 @@ fn gain(model: &StepModel, covariance: &Mat<M, M>, next: &Step) -> Mat<M, M> {
     // F's (δv, δθ) block has F's structure without the δp rows.
     let f = model.structure(next);
     let fp = f.mul(covariance);
-    let prior = f.predict_from(&fp, &smoothed_part(&model.noise(next)));
+    let mut prior = f.predict_from(&fp, &smoothed_part(&model.noise(next)));
+    model.add_attitude_noise(next, &mut prior);
     match cholesky(&prior) {
         // Cᵀ = P_{k+1|k}⁻¹ F P_{k|k}.
         Some(l) => transpose(&cholesky_solve(&l, &fp)),

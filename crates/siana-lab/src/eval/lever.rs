@@ -32,10 +32,11 @@
 
 use siana_core::dsp::{butter, sosfiltfilt, FilterKind};
 use siana_core::math::{Quat, Vec3};
-use siana_core::pipeline::{calibrate_series, PipelineSettings, Trajectory};
+use siana_core::pipeline::{
+    calibrate_series, gyro_clipping, kalman_trajectory_each, PipelineSettings, Trajectory,
+};
 use siana_core::sensor::ImuSeries;
 use siana_core::strides::declip::declip_axes;
-use siana_core::strides::eskf::estimate_each;
 use siana_core::strides::inertial::inertial_series_with;
 use siana_core::strides::linalg::{cholesky, cholesky_solve};
 use siana_core::strides::stance::detect_stances;
@@ -114,9 +115,10 @@ pub fn kinematics_of(
     let fs = series.sample_rate_hz;
     let at = |t: f64| ((t * fs).round().max(0.0) as usize).min(series.len());
     let rest = at(calibration.rest_s.0)..at(calibration.rest_s.1);
-    let inertial = inertial_series_with(series, &calibration.calibration, |g| {
+    let mut inertial = inertial_series_with(series, &calibration.calibration, |g| {
         declip_axes(g, &k.declip);
     });
+    let clipping = gyro_clipping(series, &calibration.calibration, &k);
     let detection = detect_stances(&inertial, &k.stance)?;
     let n = inertial.len();
     let mut out = OwnedKinematics {
@@ -127,12 +129,19 @@ pub fn kinematics_of(
         orientation: vec![Quat::default(); n],
         position_m: vec![Vec3::ZERO; n],
     };
-    estimate_each(&inertial, &detection, rest, &k, |i, sample| {
-        out.up[i] = sample.orientation.conjugate().rotate(Vec3::Z);
-        out.vertical_acc_m_s2[i] = sample.linear_acc_m_s2.z();
-        out.orientation[i] = sample.orientation;
-        out.position_m[i] = sample.position_m;
-    })?;
+    kalman_trajectory_each(
+        &mut inertial,
+        &detection,
+        &clipping,
+        rest,
+        &k,
+        |i, sample| {
+            out.up[i] = sample.orientation.conjugate().rotate(Vec3::Z);
+            out.vertical_acc_m_s2[i] = sample.linear_acc_m_s2.z();
+            out.orientation[i] = sample.orientation;
+            out.position_m[i] = sample.position_m;
+        },
+    )?;
     Ok(out)
 }
 

@@ -1,0 +1,433 @@
+//! Gyroscope clipping restored by physics: which readings sat at the full
+//! scale, and the error model the Kalman trajectory
+//! ([`eskf`](crate::strides::eskf)) gives them.
+//!
+//! A clipped axis reads its full scale while the foot turns faster: the
+//! true rate is the reading plus an unknown excess `e ≥ 0` (of the
+//! reading's sign). Integrated, the orientation misses `e Δt` of rotation
+//! about that axis per clipped sample, an attitude error made in the
+//! swing that gravity, wrongly removed, turns into a velocity error for the
+//! rest of it. Both are observed at the next stance: the accelerometer of a
+//! foot standing still again reads gravity alone, so the tilt the filter
+//! carries into the stance makes the velocity drift there (`δv' = −[f]× δθ`),
+//! and the stance's zero-velocity update sees the velocity error the swing
+//! built. What the filter lacks is the knowledge of *where* that error was
+//! made: with the gyroscope's white noise alone (σ_ω = 0.002 rad/s/√Hz, a
+//! few milliradians over a swing) it explains a large tilt at the stance
+//! mostly by accelerometer noise spread over the whole swing. So each
+//! clipped sample adds the missing rotation's variance to the attitude's
+//! process noise, along the clipped axis as the filter sees it in the
+//! global frame (`R̂ u`, with `u` the raw axis in the trajectory's frame):
+//!
+//! ```text
+//! Q_θ += (2m − 1) (σ_e Δt)² (R̂ u)(R̂ u)ᵀ      at the m-th clipped sample of a run
+//! ```
+//!
+//! so that after a run of m samples the added variance is `(m σ_e Δt)²`, the
+//! variance of an excess of standard deviation σ_e held over the run
+//! (the excess of a clipped peak is one smooth bump, not white noise). The
+//! RTS smoother then puts the tilt found at the stance, and the velocity
+//! error it caused, at the clipped samples — the swing's missing pitch and
+//! roll come back from the accelerometer at the next stance and the
+//! missing velocity from its zero velocity, with no model of the peak's
+//! shape. σ_e is [`ClipSettings::excess_ratio`] times the full scale: a
+//! foot whose swing peaks past a sensor's range rarely reaches twice it.
+//!
+//! What this cannot restore: the rotation about the vertical. The clipped
+//! axis's component along gravity (the yaw in the global frame) changes no
+//! tilt, so the stance's accelerometer cannot see it; only the swing's own
+//! horizontal acceleration, turned by the heading error, leaves a trace in
+//! the velocity at the stance, where it mixes with the other errors. For a
+//! foot pitching about its lateral axis that component is the sine of the
+//! axis's tilt (a few degrees in a level swing), and a heading error δψ
+//! after the clip turns the rest of the swing's displacement d by δψ: the
+//! stride length changes by `d (1 − cos δψ) ≈ d δψ²/2` (0.02 % for 1°), the
+//! lateral position by `d δψ` (the path's direction, not its length). The
+//! tilt is bounded by the stance's measurement (the filter's tilt σ at
+//! mid-stance) and the velocity by the zero-velocity updates on both sides
+//! of the swing, as for any swing; the length error left is that of the
+//! tilt's timing inside the clipped run (the model spreads it over the run,
+//! the truth concentrates it at the peak's top), a fraction of the run's
+//! ≈ 5–40 ms.
+//!
+//! Where the full scale comes from ([`GyroRange`]): given (`--gyro-range
+//! DPS`), a reading within [`ClipSettings::given_margin`] of it is clipped;
+//! from the data, the plateaus at each axis's extreme that
+//! [`declip`](crate::strides::declip) finds (runs of ≥ 2 readings at the
+//! extreme, entered and left by steep steps; a clamp repeats the same
+//! reading exactly).
+
+use alloc::vec;
+use alloc::vec::Vec;
+
+use crate::calibration::Calibration;
+use crate::error::CoreError;
+use crate::math::{Quat, Vec3};
+use crate::strides::declip::{plateaus, Axis, DeclipSettings};
+use crate::strides::inertial::rotation_part;
+
+/// Where the gyroscope's full scale comes from.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub enum GyroRange {
+    /// Found in the data: the plateaus at each axis's extreme.
+    #[default]
+    FromData,
+    /// Given, rad/s (the CLI's `--gyro-range DPS`).
+    FullScale { rad_s: f64 },
+}
+
+/// Settings of the clipping model.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ClipSettings {
+    /// Model clipped readings in the trajectory's attitude noise at all.
+    pub enabled: bool,
+    pub range: GyroRange,
+    /// With a given full scale, readings within this fraction of it count
+    /// as clipped (dimensionless): a reading at the full scale is its
+    /// largest code, and a unit conversion rounds (0.5 %, ≈ 2.5 °/s of
+    /// ±500 °/s, under one quantum of most 16-bit parts at that range
+    /// after rounding to a printed decimal).
+    pub given_margin: f64,
+    /// σ_e, the standard deviation of the rate a clipped reading misses, as
+    /// a fraction of the full scale (module doc).
+    pub excess_ratio: f64,
+    /// Passes of the trajectory when a reading clipped (≥ 1): each pass
+    /// after the first starts from the rates the one before restored
+    /// ([`GyroClipping::restore`]; an iterated smoother, as the missing
+    /// rotation can be tenths of a radian, where one linearisation is
+    /// not enough).
+    pub passes: usize,
+}
+
+impl Default for ClipSettings {
+    fn default() -> Self {
+        ClipSettings {
+            enabled: true,
+            range: GyroRange::FromData,
+            given_margin: 0.005,
+            excess_ratio: 1.0,
+            passes: 2,
+        }
+    }
+}
+
+impl ClipSettings {
+    pub fn validate(&self) -> Result<(), CoreError> {
+        CoreError::require_positive(&[
+            ("clipping.excess_ratio", self.excess_ratio),
+            ("clipping.given_margin", self.given_margin),
+        ])?;
+        if let GyroRange::FullScale { rad_s } = self.range {
+            // 10 °/s: no gyroscope made for motion has a smaller range.
+            if !(rad_s.is_finite() && rad_s >= 10f64.to_radians()) {
+                return Err(CoreError::setting(
+                    "gyro_range",
+                    "must be a full scale of at least 10 degrees/s",
+                ));
+            }
+        }
+        if self.passes == 0 {
+            return Err(CoreError::setting("clipping.passes", "must be at least 1"));
+        }
+        if self.given_margin >= 0.5 {
+            return Err(CoreError::setting(
+                "clipping.given_margin",
+                "must be below 0.5",
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// The clipped gyroscope readings of a recording and what the trajectory's
+/// error model needs of them.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct GyroClipping {
+    /// Per sample and raw axis: the sample's place (1, 2, …) in its run of
+    /// clipped readings, negative where the axis clipped at its negative
+    /// full scale, 0 if not clipped. Empty when nothing clipped.
+    runs: Vec<[i16; 3]>,
+    /// σ_e per raw axis, rad/s.
+    excess_sd_rad_s: [f64; 3],
+    /// Each raw axis in the trajectory's frame (its calibrated image).
+    axes: [Vec3; 3],
+    /// Clipped axis readings (a sample counts once per clipped axis).
+    pub readings: usize,
+    /// The full scale per raw axis, rad/s (the given one, or the largest
+    /// clipped reading found), 0 where that axis never clipped.
+    pub full_scale_rad_s: [f64; 3],
+}
+
+impl GyroClipping {
+    /// Finds the clipped readings of the raw (uncalibrated, SI) angular
+    /// rates, `declip` giving the plateau detection's settings.
+    pub fn detect(gyr_rad_s: &[Vec3], settings: &ClipSettings, declip: &DeclipSettings) -> Self {
+        let n = gyr_rad_s.len();
+        // 0: not clipped; ±1: clipped at the positive / negative full scale.
+        let mut clipped = vec![[0i8; 3]; n];
+        let mut full_scale = [0.0f64; 3];
+        if settings.enabled {
+            match settings.range {
+                GyroRange::FullScale { rad_s } => {
+                    let at = rad_s * (1.0 - settings.given_margin);
+                    for (c, w) in clipped.iter_mut().zip(gyr_rad_s) {
+                        for axis in 0..3 {
+                            if w.0[axis].abs() >= at {
+                                c[axis] = if w.0[axis] > 0.0 { 1 } else { -1 };
+                                full_scale[axis] = rad_s;
+                            }
+                        }
+                    }
+                }
+                GyroRange::FromData => {
+                    // `plateaus` reads through the same trait as `declip`
+                    // (which writes); a copy keeps the input untouched.
+                    let mut copy = gyr_rad_s.to_vec();
+                    for axis in 0..3 {
+                        let signal = Axis(&mut copy, axis);
+                        for (start, end, sign) in plateaus(&signal, declip) {
+                            for (k, c) in clipped[start..end].iter_mut().enumerate() {
+                                c[axis] = if sign > 0.0 { 1 } else { -1 };
+                                let v = sign * gyr_rad_s[start + k].0[axis];
+                                full_scale[axis] = full_scale[axis].max(v);
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        let readings = clipped
+            .iter()
+            .map(|c| c.iter().filter(|&&b| b != 0).count())
+            .sum();
+        let mut runs = Vec::new();
+        if readings > 0 {
+            runs = vec![[0i16; 3]; n];
+            for k in 0..n {
+                for axis in 0..3 {
+                    let sign = clipped[k][axis];
+                    if sign != 0 {
+                        let before = if k > 0 { runs[k - 1][axis] } else { 0 };
+                        // A run continues only at the same full scale.
+                        let m = if before.signum() == i16::from(sign) {
+                            before.unsigned_abs()
+                        } else {
+                            0
+                        };
+                        let m = i16::try_from(m.saturating_add(1)).unwrap_or(i16::MAX);
+                        runs[k][axis] = m * i16::from(sign);
+                    }
+                }
+            }
+        }
+        GyroClipping {
+            runs,
+            excess_sd_rad_s: full_scale.map(|f| f * settings.excess_ratio),
+            axes: [Vec3::new(1.0, 0.0, 0.0), Vec3::new(0.0, 1.0, 0.0), Vec3::Z],
+            readings,
+            full_scale_rad_s: full_scale,
+        }
+    }
+
+    /// The raw axes mapped as the trajectory's gyroscope is
+    /// ([`crate::strides::inertial`]): `R K_ω`.
+    pub fn in_frame_of(mut self, calibration: &Calibration) -> Self {
+        let r = rotation_part(&calibration.k_a);
+        self.axes = self.axes.map(|e| {
+            let w = calibration.k_omega.mul_vec(e);
+            r.map_or(w, |r| r.mul_vec(w))
+        });
+        self
+    }
+
+    /// Each raw axis's image turned by `turn` (as the series is, e.g. a
+    /// mount yaw).
+    pub fn map_axes(&mut self, turn: impl Fn(Vec3) -> Vec3) {
+        self.axes = self.axes.map(turn);
+    }
+
+    /// Whether any reading clipped.
+    pub fn is_empty(&self) -> bool {
+        self.readings == 0
+    }
+
+    /// Whether sample `k` or a neighbour clipped: the samples whose smoothed
+    /// orientation [`restore`](Self::restore) reads.
+    pub fn near_clipped(&self, k: usize) -> bool {
+        let clipped = |j: usize| self.runs.get(j).is_some_and(|r| r.iter().any(|&m| m != 0));
+        clipped(k) || clipped(k + 1) || (k > 0 && clipped(k - 1))
+    }
+
+    /// The next pass's nominal rates (an iterated smoother: the next pass
+    /// linearises about this one's estimate): each clipped reading of `gyr`
+    /// (the trajectory's rates) raised by the rotation the smoothed
+    /// orientations `smoothed` (sample, orientation; at least the samples
+    /// [`near_clipped`](Self::near_clipped), in order) put on its step
+    /// beyond the reading, along the clipped axis and never below the
+    /// reading (the true rate is at least the full scale). The step out of
+    /// a run, whose trapezoid averages its last clipped reading with the
+    /// first free one, is given to the last clipped reading, so the run's
+    /// total rotation is the smoother's. Returns the largest change, rad/s.
+    pub fn restore(&self, gyr: &mut [Vec3], smoothed: &[(usize, Quat)], dt_s: f64) -> f64 {
+        let at = |k: usize| {
+            smoothed
+                .binary_search_by_key(&k, |&(j, _)| j)
+                .ok()
+                .map(|i| smoothed[i].1)
+        };
+        let read = gyr.to_vec();
+        // The rate the smoother adds on the step into sample k, body frame.
+        let extra = |k: usize| -> Option<Vec3> {
+            let (a, b) = (at(k.checked_sub(1)?)?, at(k)?);
+            let w = (read[k - 1] + read[k]) * 0.5;
+            let nominal = rotation(w * dt_s);
+            let r = nominal.conjugate().mul(a.conjugate().mul(b)).normalized();
+            // Rotation vector of r (small): 2 vec(r) with the shorter sign.
+            let v = r.vector() * if r.w() < 0.0 { -2.0 } else { 2.0 };
+            Some(v * (1.0 / dt_s))
+        };
+        let mut largest = 0.0f64;
+        for (k, runs) in self.runs.iter().enumerate() {
+            for axis in 0..3 {
+                let m = runs[axis];
+                if m == 0 {
+                    continue;
+                }
+                let last = self.runs.get(k + 1).is_none_or(|r| r[axis] == 0);
+                let mut add = extra(k).unwrap_or(Vec3::ZERO);
+                if last {
+                    add += extra(k + 1).unwrap_or(Vec3::ZERO);
+                }
+                let u = self.axes[axis];
+                let uu = u.norm_squared();
+                if uu <= 0.0 {
+                    continue;
+                }
+                // The excess on this raw axis, of the reading's sign.
+                let e = u.dot(add) / uu;
+                let sign = f64::from(m.signum());
+                let e = if e * sign > 0.0 { e } else { 0.0 };
+                if let Some(g) = gyr.get_mut(k) {
+                    *g += u * e;
+                    largest = largest.max(e.abs());
+                }
+            }
+        }
+        largest
+    }
+
+    /// The attitude process noise sample `k` adds (module doc) with the
+    /// filter at `orientation`, for steps of `dt_s`: the upper triangle of
+    /// the symmetric 3×3 block (xx, xy, xz, yy, yz, zz), rad².
+    pub(crate) fn attitude_noise(&self, k: usize, orientation: Quat, dt_s: f64) -> [f64; 6] {
+        let mut q = [0.0; 6];
+        let Some(runs) = self.runs.get(k) else {
+            return q;
+        };
+        for ((&run, &excess_sd), &axis) in runs.iter().zip(&self.excess_sd_rad_s).zip(&self.axes) {
+            let m = run.unsigned_abs();
+            if m == 0 {
+                continue;
+            }
+            let sd = excess_sd * dt_s;
+            let var = (2.0 * f64::from(m) - 1.0) * sd * sd;
+            let u = orientation.rotate(axis).0;
+            let mut i = 0;
+            for a in 0..3 {
+                for b in a..3 {
+                    q[i] += var * u[a] * u[b];
+                    i += 1;
+                }
+            }
+        }
+        q
+    }
+}
+
+/// `exp(θ)`: the rotation by the rotation vector θ.
+fn rotation(theta: Vec3) -> Quat {
+    let angle = theta.norm();
+    if angle < 1e-12 {
+        Quat::new(1.0, 0.5 * theta.x(), 0.5 * theta.y(), 0.5 * theta.z()).normalized()
+    } else {
+        Quat::from_axis_angle(theta, angle)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn clamped(limit: f64) -> Vec<Vec3> {
+        (0..1000)
+            .map(|k| {
+                let phase = (k % 200) as f64 / 40.0;
+                let peak = if phase < 1.0 {
+                    12.0 * libm::sin(core::f64::consts::PI * phase)
+                } else {
+                    0.0
+                };
+                Vec3::new(0.1, peak.clamp(-limit, limit), -0.05)
+            })
+            .collect()
+    }
+
+    #[test]
+    fn a_clamp_is_found_from_the_data_and_from_a_given_range() {
+        let gyr = clamped(7.0);
+        let truth: usize = gyr.iter().filter(|w| w.y() >= 7.0).count();
+        let found =
+            GyroClipping::detect(&gyr, &ClipSettings::default(), &DeclipSettings::default());
+        assert_eq!(found.readings, truth);
+        assert_eq!(found.full_scale_rad_s, [0.0, 7.0, 0.0]);
+        let given = ClipSettings {
+            range: GyroRange::FullScale { rad_s: 7.0 },
+            ..ClipSettings::default()
+        };
+        let found = GyroClipping::detect(&gyr, &given, &DeclipSettings::default());
+        assert_eq!(found.readings, truth);
+        // Unclipped, nothing from the data; a range above the peak, nothing.
+        let free = clamped(20.0);
+        assert!(
+            GyroClipping::detect(&free, &ClipSettings::default(), &DeclipSettings::default())
+                .is_empty()
+        );
+        let wide = ClipSettings {
+            range: GyroRange::FullScale { rad_s: 13.0 },
+            ..ClipSettings::default()
+        };
+        assert!(GyroClipping::detect(&free, &wide, &DeclipSettings::default()).is_empty());
+    }
+
+    #[test]
+    fn a_run_adds_the_variance_of_one_held_excess() {
+        let gyr = clamped(7.0);
+        let c = GyroClipping::detect(&gyr, &ClipSettings::default(), &DeclipSettings::default());
+        let dt = 0.005;
+        // Over the first run, the added variance about the clipped axis
+        // (y, the filter level) sums to (m σ_e Δt)².
+        let run: Vec<usize> = (0..200).filter(|&k| c.runs[k][1] != 0).collect();
+        let total: f64 = run
+            .iter()
+            .map(|&k| c.attitude_noise(k, Quat::IDENTITY, dt)[3])
+            .sum();
+        let m = run.len() as f64;
+        let want = (m * 7.0 * dt) * (m * 7.0 * dt);
+        assert!((total - want).abs() < 1e-12 * want, "{total} vs {want}");
+        // Nothing about the other axes, nothing outside the runs.
+        let q = c.attitude_noise(run[0], Quat::IDENTITY, dt);
+        assert_eq!([q[0], q[1], q[2], q[4], q[5]], [0.0; 5]);
+        assert_eq!(c.attitude_noise(150, Quat::IDENTITY, dt), [0.0; 6]);
+    }
+
+    #[test]
+    fn a_bad_range_is_refused() {
+        for rad_s in [0.0, -3.0, f64::NAN, 0.1] {
+            let s = ClipSettings {
+                range: GyroRange::FullScale { rad_s },
+                ..ClipSettings::default()
+            };
+            assert!(s.validate().is_err(), "{rad_s}");
+        }
+    }
+}
