@@ -768,7 +768,7 @@ pub fn analyze(
             // Strides are read off as the smoother hands the samples out:
             // no whole-recording trajectory is kept.
             // The declipped series and its stances (made before the events).
-            let (inertial, detection, clipping) = match shared.take() {
+            let (mut inertial, detection, clipping) = match shared.take() {
                 Some(made) => made,
                 None => {
                     let (mut i, d, mut c) = strapdown_input(
@@ -784,10 +784,14 @@ pub fn analyze(
             };
             let mut strides = StrideReadout::new(&segments, &detection.stances, inertial.len());
             let wants = observer.wants_trajectory();
-            let mut inertial = inertial;
+            // The trajectory's passes restore the clipped rates in a copy:
+            // the rotation metrics read the rates as measured (a clipped
+            // impact's restored excess is the trajectory's estimate, not a
+            // measured stance rate), as the stream does.
+            let mut restored = (!clipping.is_empty()).then(|| inertial.clone());
             let rest = own_rest.clone();
             kalman_trajectory_each(
-                &mut inertial,
+                restored.as_mut().unwrap_or(&mut inertial),
                 &detection,
                 &clipping,
                 rest,

@@ -9,13 +9,13 @@
 //!
 //! Measured at this commit: the stride count holds on all 44 recordings at
 //! all three levels both ways; the distance holds per trial at ±7 and
-//! ±8.7 rad/s (worst 1.6 %), but at ±5.2 rad/s — the swing's whole top
-//! clipped, up to 0.4 rad of pitch missing per peak — 3 of the 31 gait
-//! trials miss it (−2.0, −2.6, +2.1 %). So at ±5.2 the test holds the
-//! target on the distance summed over the gait trials and prints the
-//! per-trial misses (the accuracy report's "clipping" section lists them
-//! as missed); it fails if a fourth trial or a larger miss appears only
-//! through the pooled sum.
+//! ±8.7 rad/s (worst 1.4 %), but at ±5.2 rad/s — the swing's whole top
+//! clipped, tenths of a radian of pitch missing per peak — 2 of the 31
+//! gait trials miss it (2017-11-22-11-40-44 −2.2/−2.3 %, 2017-11-22-11-49-03
+//! −2.2 %). So at ±5.2 the test holds the target on the distance summed
+//! over the gait trials (measured −0.4 / −0.5 %) and prints the per-trial
+//! misses (the accuracy report's "Gyroscope clipping" section lists them
+//! as missed).
 
 mod common;
 

@@ -162,12 +162,23 @@ fn all_recordings(dir: &Path) -> Vec<ImuSeries> {
 /// m/s) from the whole-recording smoother to `smoother`, over all
 /// recordings (the same strides must come out).
 fn largest_change(recordings: &[ImuSeries], smoother: SmootherSettings) -> [f64; 3] {
+    largest_change_with(recordings, smoother, false)
+}
+
+/// [`largest_change`], with the clipping model (`strides::clipping`) on
+/// or off.
+fn largest_change_with(
+    recordings: &[ImuSeries],
+    smoother: SmootherSettings,
+    clipping: bool,
+) -> [f64; 3] {
     let with = |smoother| {
         let mut s = PipelineSettings::for_method(Method::GyroZupt);
         let Trajectory::Kalman(k) = &mut s.strides.trajectory else {
             panic!("gyro-zupt uses the Kalman trajectory");
         };
         k.smoother = smoother;
+        k.clipping.enabled = clipping;
         s
     };
     let (whole, windowed) = (with(SmootherSettings::WHOLE_RECORDING), with(smoother));
@@ -204,9 +215,10 @@ fn the_fixed_lag_smoother_reads_the_whole_recording_strides() {
         return;
     };
     let recordings = all_recordings(&dir);
-    // Measured with the default 20 s lag over the 616 strides: 0.13 mm,
-    // 0.02 mm, 0.11 mm/s (a stride more than 20 s before a trial's end
-    // misses only what the rest of the trial tells about its heading).
+    // Measured with the default 20 s lag over the 616 strides, the
+    // clipping model off (the next test has it on): 0.13 mm, 0.02 mm,
+    // 0.11 mm/s (a stride more than 20 s before a trial's end misses only
+    // what the rest of the trial tells about its heading).
     let worst = largest_change(&recordings, SmootherSettings::default());
     eprintln!("20 s lag vs whole recording: largest change {worst:?}");
     assert!(worst.iter().all(|&w| w < SAME_M), "{worst:?}");
@@ -215,4 +227,25 @@ fn the_fixed_lag_smoother_reads_the_whole_recording_strides() {
     let short = largest_change(&recordings, SmootherSettings { lookahead_s: 2.0 });
     eprintln!("2 s lag: largest change {short:?}");
     assert!(short[0] > 10.0 * SAME_M, "{short:?}");
+}
+
+/// With the clipping model (the default: the PyShoe gyroscope clips at
+/// ≈ 9.2 rad/s in most jogging strides), each clipped reading adds attitude
+/// noise along its axis, yaw included: the heading is then less certain
+/// after every clipped swing, and later stances, through the swing's
+/// horizontal accelerations, tell more about it, from further away. The
+/// 20 s lag then differs from the whole-recording smoother by 2.5 mm on a
+/// stride (measured at this commit, against 0.13 mm without the model):
+/// still 1/10 of the method's median stride-length error, but above the
+/// 0.5 mm of "the same result". The bound is that measurement with a
+/// factor 2 (a change of the model that moves information further shows).
+#[test]
+fn with_clipping_the_fixed_lag_smoother_stays_within_millimetres() {
+    let Some(dir) = common::data_dir("trajectory_pyshoe", &["pyshoe-vicon"]) else {
+        return;
+    };
+    let recordings = all_recordings(&dir);
+    let worst = largest_change_with(&recordings, SmootherSettings::default(), true);
+    eprintln!("clipping model, 20 s lag vs whole recording: largest change {worst:?}");
+    assert!(worst.iter().all(|&w| w < 10.0 * SAME_M), "{worst:?}");
 }

@@ -25,13 +25,24 @@
 //!
 //! so that after a run of m samples the added variance is `(m σ_e Δt)²`, the
 //! variance of an excess of standard deviation σ_e held over the run
-//! (the excess of a clipped peak is one smooth bump, not white noise). The
+//! (the excess of a clipped peak is one smooth bump, not white noise; in
+//! the code σ_e varies over the run, `excess_variance`: the increments
+//! `(S_j)² − (S_{j−1})²` with `S_j = Σ_{i≤j} σ_i`). The
 //! RTS smoother then puts the tilt found at the stance, and the velocity
 //! error it caused, at the clipped samples — the swing's missing pitch and
 //! roll come back from the accelerometer at the next stance and the
 //! missing velocity from its zero velocity, with no model of the peak's
-//! shape. σ_e is [`ClipSettings::excess_ratio`] times the full scale: a
-//! foot whose swing peaks past a sensor's range rarely reaches twice it.
+//! model of the peak's shape. σ_e is the physical bound of the excess at
+//! that sample: a swing's rate peak is concave at its top, so its slope
+//! only falls across the run, and the true rate stays under the lines of
+//! the flanks' slopes from the last free reading before and the first
+//! after (`excess_variance`); it is capped at
+//! [`ClipSettings::excess_ratio`] times the full scale (a foot whose swing
+//! peaks past a sensor's range rarely reaches twice it). A short plateau
+//! entered slowly can then hide little, a long one a lot; without the
+//! bound (σ_e = the full scale everywhere) the smoother explained other
+//! errors of the stance by the clipped samples (PyShoe: 3.3 rad/s of
+//! excess on average over 2-sample plateaus).
 //!
 //! What this cannot restore: the rotation about the vertical. The clipped
 //! axis's component along gravity (the yaw in the global frame) changes no
@@ -88,8 +99,9 @@ pub struct ClipSettings {
     /// ±500 °/s, under one quantum of most 16-bit parts at that range
     /// after rounding to a printed decimal).
     pub given_margin: f64,
-    /// σ_e, the standard deviation of the rate a clipped reading misses, as
-    /// a fraction of the full scale (module doc).
+    /// The largest σ_e, the standard deviation of the rate a clipped
+    /// reading misses, as a fraction of the full scale (module doc; the
+    /// flanks' slopes bound it below that on most runs).
     pub excess_ratio: f64,
     /// Passes of the trajectory when a reading clipped (≥ 1): each pass
     /// after the first starts from the rates the one before restored
@@ -147,8 +159,9 @@ pub struct GyroClipping {
     /// clipped readings, negative where the axis clipped at its negative
     /// full scale, 0 if not clipped. Empty when nothing clipped.
     runs: Vec<[i16; 3]>,
-    /// σ_e per raw axis, rad/s.
-    excess_sd_rad_s: [f64; 3],
+    /// Per sample and raw axis: the attitude variance the sample adds, in
+    /// (rad/s)² (times Δt² in use; module doc). Empty when nothing clipped.
+    variance: Vec<[f64; 3]>,
     /// Each raw axis in the trajectory's frame (its calibrated image).
     axes: [Vec3; 3],
     /// Clipped axis readings (a sample counts once per clipped axis).
@@ -200,7 +213,7 @@ impl GyroClipping {
             .iter()
             .map(|c| c.iter().filter(|&&b| b != 0).count())
             .sum();
-        let mut runs = Vec::new();
+        let mut runs: Vec<[i16; 3]> = Vec::new();
         if readings > 0 {
             runs = vec![[0i16; 3]; n];
             for k in 0..n {
@@ -220,9 +233,10 @@ impl GyroClipping {
                 }
             }
         }
+        let variance = excess_variance(gyr_rad_s, &runs, &full_scale, settings.excess_ratio);
         GyroClipping {
             runs,
-            excess_sd_rad_s: full_scale.map(|f| f * settings.excess_ratio),
+            variance,
             axes: [Vec3::new(1.0, 0.0, 0.0), Vec3::new(0.0, 1.0, 0.0), Vec3::Z],
             readings,
             full_scale_rad_s: full_scale,
@@ -324,13 +338,14 @@ impl GyroClipping {
         let Some(runs) = self.runs.get(k) else {
             return q;
         };
-        for ((&run, &excess_sd), &axis) in runs.iter().zip(&self.excess_sd_rad_s).zip(&self.axes) {
-            let m = run.unsigned_abs();
-            if m == 0 {
+        let Some(variance) = self.variance.get(k) else {
+            return q;
+        };
+        for ((&run, &v), &axis) in runs.iter().zip(variance).zip(&self.axes) {
+            if run == 0 {
                 continue;
             }
-            let sd = excess_sd * dt_s;
-            let var = (2.0 * f64::from(m) - 1.0) * sd * sd;
+            let var = v * dt_s * dt_s;
             let u = orientation.rotate(axis).0;
             let mut i = 0;
             for a in 0..3 {
@@ -342,6 +357,66 @@ impl GyroClipping {
         }
         q
     }
+}
+
+/// Per sample and raw axis, the attitude variance increment of a clipped
+/// reading, (rad/s)² (to be multiplied by Δt²; module doc): over a run,
+/// the increments sum to `(Σ_j σ_j)²`, the variance of an excess whose
+/// standard deviation is σ_j at sample j and that is one bump over the
+/// run (fully correlated), with σ_j the physical bound of the excess there.
+/// A swing's rate peak is concave at its top, so its slope only falls
+/// across the run: past the last free reading `x_{a−1}` the true rate is at
+/// most `FS + s_in (j − a + 1)`, `s_in` the slope into that reading
+/// (`|x_{a−1} − x_{a−2}|`, per sample), and likewise before the first free
+/// reading after it. σ_j is the smaller of the two (capped at
+/// `cap × FS`): a run of 2 samples entered at 1 rad/s per sample can hide
+/// at most ≈ 1 rad/s, a run of 20 some 10. Without a flank (the run at the
+/// recording's edge) the cap is the bound.
+fn excess_variance(
+    gyr_rad_s: &[Vec3],
+    runs: &[[i16; 3]],
+    full_scale: &[f64; 3],
+    cap: f64,
+) -> Vec<[f64; 3]> {
+    let n = runs.len();
+    let mut out = vec![[0.0f64; 3]; n];
+    for axis in 0..3 {
+        let ceiling = cap * full_scale[axis];
+        let x = |k: usize| gyr_rad_s.get(k).map_or(f64::NAN, |w| w.0[axis]);
+        let slope = |a: usize, b: usize| {
+            let d = (x(a) - x(b)).abs();
+            if d.is_finite() {
+                d
+            } else {
+                ceiling
+            }
+        };
+        let mut a = 0;
+        while a < n {
+            if runs[a][axis] == 0 {
+                a += 1;
+                continue;
+            }
+            let sign = runs[a][axis].signum();
+            let mut b = a;
+            while b < n && runs[b][axis].signum() == sign {
+                b += 1;
+            }
+            let s_in = if a >= 2 { slope(a - 1, a - 2) } else { ceiling };
+            let s_out = if b + 1 < n { slope(b, b + 1) } else { ceiling };
+            let mut total = 0.0f64;
+            for (k, o) in out.iter_mut().enumerate().take(b).skip(a) {
+                let from_entry = s_in * (k - a + 1) as f64;
+                let from_exit = s_out * (b - k) as f64;
+                let sd = from_entry.min(from_exit).min(ceiling);
+                let next = total + sd;
+                o[axis] = next * next - total * total;
+                total = next;
+            }
+            a = b;
+        }
+    }
+    out
 }
 
 /// `exp(θ)`: the rotation by the rotation vector θ.
@@ -400,20 +475,44 @@ mod tests {
     }
 
     #[test]
-    fn a_run_adds_the_variance_of_one_held_excess() {
+    fn a_run_adds_the_variance_of_one_excess_bounded_by_its_flanks() {
         let gyr = clamped(7.0);
         let c = GyroClipping::detect(&gyr, &ClipSettings::default(), &DeclipSettings::default());
         let dt = 0.005;
-        // Over the first run, the added variance about the clipped axis
-        // (y, the filter level) sums to (m σ_e Δt)².
+        // The first run on y (the filter level, so y stays y in G).
         let run: Vec<usize> = (0..200).filter(|&k| c.runs[k][1] != 0).collect();
+        let (a, b) = (run[0], run[run.len() - 1] + 1);
+        assert_eq!(run.len(), b - a, "one contiguous run");
         let total: f64 = run
             .iter()
             .map(|&k| c.attitude_noise(k, Quat::IDENTITY, dt)[3])
             .sum();
-        let m = run.len() as f64;
-        let want = (m * 7.0 * dt) * (m * 7.0 * dt);
+        // σ_j: the concave top's bound from the flanks' slopes, capped.
+        let y = |k: usize| gyr[k].y();
+        let (s_in, s_out) = ((y(a - 1) - y(a - 2)).abs(), (y(b) - y(b + 1)).abs());
+        let sum: f64 = (a..b)
+            .map(|k| {
+                (s_in * (k - a + 1) as f64)
+                    .min(s_out * (b - k) as f64)
+                    .min(7.0)
+            })
+            .sum();
+        let want = (sum * dt) * (sum * dt);
         assert!((total - want).abs() < 1e-12 * want, "{total} vs {want}");
+        // The truth's missing rotation lies inside that bound: the sine's
+        // excess over the run is smaller than Σ σ_j Δt.
+        let missing: f64 = (a..b)
+            .map(|k| {
+                let phase = (k % 200) as f64 / 40.0;
+                12.0 * libm::sin(core::f64::consts::PI * phase) - 7.0
+            })
+            .sum::<f64>()
+            * dt;
+        assert!(
+            missing > 0.0 && missing < sum * dt,
+            "{missing} vs {}",
+            sum * dt
+        );
         // Nothing about the other axes, nothing outside the runs.
         let q = c.attitude_noise(run[0], Quat::IDENTITY, dt);
         assert_eq!([q[0], q[1], q[2], q[4], q[5]], [0.0; 5]);

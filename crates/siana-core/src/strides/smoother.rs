@@ -52,7 +52,9 @@ pub struct SmootherSettings {
     /// handed out once this much has been filtered past it. Largest change
     /// of a stride length against the whole-recording smoother, PyShoe (31
     /// trials, 17–56 s) and gaitmap, 616 strides: 28 mm at 2 s, 11 mm at
-    /// 5 s, 2.2 mm at 10 s, 0.13 mm at 20 s, 0.05 mm at 30 s; on a simulated
+    /// 5 s, 2.2 mm at 10 s, 0.13 mm at 20 s, 0.05 mm at 30 s (without the clipping model; with
+    /// it, whose yaw noise lets later stances tell more about the heading,
+    /// 2.5 mm at 20 s: `crate::strides::clipping`); on a simulated
     /// 10-minute run (900 strides) 0.24 mm at 20 s. Memory grows in
     /// proportion to the lag (≈ 0.8 KB per sample of it; as its square
     /// root beyond [`KEEP_RECORDS_UP_TO`], at twice the time).
