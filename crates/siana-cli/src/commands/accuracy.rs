@@ -10,6 +10,7 @@ use siana_core::metrics::StrideBoundary;
 use siana_core::pipeline::{analyze, Method, PipelineSettings};
 use siana_core::sensor::{ImuSeries, SensorFrameSettings};
 use siana_lab::data::{pyshoe_reference, pyshoe_trials};
+use siana_lab::eval::folds::{self, fold_of, ClipRun, FAST_M_S};
 use siana_lab::eval::lever::{self, LeverAlignment};
 use siana_lab::eval::pool::{Dataset, TrialEvaluation};
 use siana_lab::eval::rate;
@@ -270,22 +271,40 @@ fn targets(
                     Err(why) => out.alignment_skipped.push(format!("{}: {why}", trial.name)),
                 }
             }
-            out.unheld_length.extend(
-                pairs_where(
-                    &evaluation,
-                    &analysis,
-                    &trial.reference,
-                    Metric::StrideLengthM,
-                    unheld,
-                )
-                .into_iter()
-                .map(|p| (dataset, p)),
+            let length = pairs_where(
+                &evaluation,
+                &analysis,
+                &trial.reference,
+                Metric::StrideLengthM,
+                unheld,
             );
-            out.rules_unheld
-                .push(stride_rule_where(&analysis, &trial.reference, unheld));
+            let fast = pairs_where(
+                &evaluation,
+                &analysis,
+                &trial.reference,
+                Metric::StrideLengthM,
+                |i| unheld(i) && is_fast(&trial.reference, i),
+            );
+            let fold = fold_of(&trial.name, dataset);
+            out.folds.add_length(&fold, dataset, &length, &fast);
+            out.unheld_length
+                .extend(length.into_iter().map(|p| (dataset, p)));
+            let rule = stride_rule_where(&analysis, &trial.reference, unheld);
+            out.folds.add_rule(&fold, rule);
+            out.rules_unheld.push(rule);
         } else {
-            out.rules_unheld
-                .push(stride_rule(&analysis, &trial.reference));
+            let rule = stride_rule(&analysis, &trial.reference);
+            let fold = fold_of(&trial.name, dataset);
+            let length = pairs_where(
+                &evaluation,
+                &analysis,
+                &trial.reference,
+                Metric::StrideLengthM,
+                |_| true,
+            );
+            out.folds.add_length(&fold, dataset, &length, &[]);
+            out.folds.add_rule(&fold, rule);
+            out.rules_unheld.push(rule);
         }
         out.mid_stance.push(TrialEvaluation {
             dataset,
@@ -305,6 +324,26 @@ fn targets(
                 .with_context(|| format!("evaluating {} at half rate", trial.name))?,
         });
     }
+    // The simulator as a fold of its own (strides landing to landing).
+    for te in initial_contact.iter().filter(|t| t.method == method.name()) {
+        if let Dataset::Simulator { speed_m_s } = te.dataset {
+            let groups = siana_lab::eval::pool::pool(std::slice::from_ref(te));
+            let length: Vec<PairedValue> = groups
+                .iter()
+                .flat_map(|g| g.metrics.iter())
+                .filter(|m| m.metric == Metric::StrideLengthM)
+                .flat_map(|m| m.pairs.iter().copied())
+                .collect();
+            let fast = if speed_m_s >= FAST_M_S {
+                length.clone()
+            } else {
+                Vec::new()
+            };
+            out.folds
+                .add_length(&fold_of(&te.trial, te.dataset), te.dataset, &length, &fast);
+        }
+    }
+    out.folds.clipping = clipping_runs(real, settings)?;
     for trial in non_gait {
         // Mid-stance strides, as the reference's own stride rule times them
         // (the same strides as landing to landing, cut elsewhere).
@@ -312,6 +351,76 @@ fn targets(
         out.non_gait.push(NonGaitTrial::of(&trial.name, &analysis));
     }
     Ok(out)
+}
+
+/// Whether reference stride `i` is at least [`FAST_M_S`] (its mean speed).
+fn is_fast(reference: &Reference, i: usize) -> bool {
+    reference
+        .strides
+        .get(i)
+        .and_then(|s| s.record.mean_speed_m_s)
+        .is_some_and(|v| v >= FAST_M_S)
+}
+
+/// The gyroscope clipping levels of the report's test, rad/s (±300, ±400,
+/// ±500 °/s).
+const CLIP_LEVELS_RAD_S: [f64; 3] = [5.2, 7.0, 8.7];
+
+/// The clipping test ([`siana_lab::eval::folds::render_clipping`]): every
+/// PyShoe gait trial with its gyroscope clamped at each level, against the
+/// same trial unclipped (default method, mid-stance strides, the full
+/// scale found in the data).
+fn clipping_runs(real: &[Trial], settings: &EvaluationSettings) -> anyhow::Result<Vec<ClipRun>> {
+    let mut runs = Vec::new();
+    for trial in real
+        .iter()
+        .filter(|t| t.reference.format == siana_lab::eval::ReferenceFormat::Pyshoe)
+    {
+        let series = input::load(&trial.path, &trial.frame)?;
+        let Some(dataset) = Dataset::of_reference(&trial.reference) else {
+            continue;
+        };
+        let base = analysis_json_of(
+            &series,
+            trial,
+            DEFAULT_METHOD,
+            StrideBoundary::MidStance,
+            None,
+        )?;
+        for level in CLIP_LEVELS_RAD_S {
+            let mut clipped = series.clone();
+            for w in &mut clipped.gyr_rad_s {
+                w.0 = w.0.map(|v| v.clamp(-level, level));
+            }
+            let a = analysis_json_of(
+                &clipped,
+                trial,
+                DEFAULT_METHOD,
+                StrideBoundary::MidStance,
+                None,
+            )?;
+            let evaluation = evaluate(&a, &trial.reference, settings)
+                .with_context(|| format!("evaluating {} clipped", trial.name))?;
+            let length = pairs_where(
+                &evaluation,
+                &a,
+                &trial.reference,
+                Metric::StrideLengthM,
+                |_| true,
+            );
+            let count = |j: &AnalysisJson| j.summary.stride_count.unwrap_or(0);
+            let distance = |j: &AnalysisJson| j.summary.distance_m.unwrap_or(0.0);
+            runs.push(ClipRun {
+                trial: trial.name.clone(),
+                fold: fold_of(&trial.name, dataset),
+                level_rad_s: level,
+                strides: (count(&base), count(&a)),
+                distance_m: (distance(&base), distance(&a)),
+                length,
+            });
+        }
+    }
+    Ok(runs)
 }
 
 /// A VICON track: times, s, and positions, m.
@@ -464,6 +573,17 @@ fn aligned_strides(
     }))
 }
 
+/// The report's cross-validation sections (issue 17), appended after the
+/// others: per recording day, what was chosen on what data, clipping.
+fn cross_validation_sections(targets: &TargetInputs) -> String {
+    let f = &targets.folds;
+    let mut s = String::from("\n");
+    s.push_str(&folds::render_per_day(f));
+    s.push_str(&folds::render_chosen(f));
+    s.push_str(&folds::render_clipping(&f.clipping));
+    s
+}
+
 /// The CLI's default `--method` (cli.rs), whose targets the report states.
 const DEFAULT_METHOD: Method = Method::GyroZupt;
 
@@ -583,7 +703,8 @@ pub fn run(args: &AccuracyArgs) -> anyhow::Result<()> {
         .cloned()
         .collect();
     let targets = targets(&real, &non_gait, &evaluations, &settings)?;
-    let markdown = render_accuracy_markdown_with_targets(&evaluations, Some(&targets), &meta);
+    let mut markdown = render_accuracy_markdown_with_targets(&evaluations, Some(&targets), &meta);
+    markdown.push_str(&cross_validation_sections(&targets));
     let mut files = vec![(args.out.clone(), markdown)];
     if let Some(dir) = &args.plots {
         let groups = siana_lab::eval::pool::pool(&evaluations);

@@ -18,6 +18,7 @@ pub mod detection;
 pub mod error;
 pub mod evaluate;
 pub mod fmt;
+pub mod folds;
 pub mod lever;
 pub mod matching;
 pub mod metric;

@@ -372,6 +372,8 @@ pub struct TargetInputs {
     pub alignments: Vec<(Dataset, LeverAlignment)>,
     /// PyShoe trials whose track could not be aligned, with why.
     pub alignment_skipped: Vec<String>,
+    /// The cross-validation folds and the clipping test ([`super::folds`]).
+    pub folds: super::folds::FoldInputs,
 }
 
 /// One target row.

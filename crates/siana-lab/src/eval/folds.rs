@@ -1,0 +1,512 @@
+//! The accuracy report's cross-validation sections (issue 17): every
+//! stride-length target per recording day of `pyshoe-vicon` (the date in
+//! the trial name), gaitmap and the simulator as folds of their own; the
+//! constants and rules set by looking at data, with the trials they were
+//! designed on and the score on the other days; and the gyroscope
+//! clipping test. Kept apart from [`super::targets`] so that other report
+//! sections merge without touching these.
+//!
+//! A target is met only when it holds pooled **and** on its worst judged
+//! fold within 1.5× the goal; a fold with fewer than [`MIN_JUDGED`]
+//! strides of a kind is reported, not judged.
+
+use std::collections::BTreeMap;
+use std::fmt::Write;
+
+use super::fmt::fixed;
+use super::pool::Dataset;
+use super::stats::{mean_bias, rmse, PairedValue};
+use super::targets::StrideRule;
+
+/// Fewest strides of a kind for a fold to be judged.
+pub const MIN_JUDGED: usize = 30;
+/// The worst judged fold may miss a goal by this factor.
+pub const WORST_FOLD_FACTOR: f64 = 1.5;
+/// Strides at least this fast (reference mean speed, m/s) have goals of
+/// their own.
+pub const FAST_M_S: f64 = 2.0;
+
+/// The fold of a trial: its recording day for PyShoe
+/// (`pyshoe-vicon/2017-11-22-11-22-03` → `2017-11-22`), the dataset
+/// otherwise.
+pub fn fold_of(trial: &str, dataset: Dataset) -> String {
+    match dataset {
+        Dataset::PyshoeWalking | Dataset::PyshoeJogging => {
+            let stem = trial.rsplit('/').next().unwrap_or(trial);
+            stem.get(..10).unwrap_or(stem).to_string()
+        }
+        Dataset::GaitmapWalk => "gaitmap-walk".into(),
+        Dataset::Simulator { .. } => "simulator".into(),
+    }
+}
+
+/// The kinds of stride a goal is set for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Kind {
+    Walking,
+    Jogging,
+    /// Reference mean speed ≥ [`FAST_M_S`], any gait.
+    Fast,
+}
+
+impl Kind {
+    pub const ALL: [Kind; 3] = [Kind::Walking, Kind::Jogging, Kind::Fast];
+
+    fn label(self) -> &'static str {
+        match self {
+            Kind::Walking => "walking",
+            Kind::Jogging => "jogging",
+            Kind::Fast => "strides ≥ 2 m/s",
+        }
+    }
+
+    /// (RMSE, |bias|) goals, m.
+    fn goals(self) -> (f64, f64) {
+        match self {
+            Kind::Walking | Kind::Jogging => (0.04, 0.015),
+            Kind::Fast => (0.05, 0.02),
+        }
+    }
+}
+
+/// One scored stride length, with its fold and kinds.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FoldPair {
+    pub kind: Kind,
+    pub pair: PairedValue,
+}
+
+/// What the cross-validation sections read.
+#[derive(Debug, Clone, Default)]
+pub struct FoldInputs {
+    /// Stride-length pairs per fold (a fast stride appears twice: under
+    /// its gait and as [`Kind::Fast`]).
+    pub length: BTreeMap<String, Vec<FoldPair>>,
+    /// The stride rule per fold, summed over its trials.
+    pub rules: BTreeMap<String, StrideRule>,
+    /// The gyroscope clipping test.
+    pub clipping: Vec<ClipRun>,
+}
+
+impl FoldInputs {
+    /// Adds the pairs of one trial of `dataset`: `all` of them under its
+    /// gait, `fast` also as [`Kind::Fast`].
+    pub fn add_length(
+        &mut self,
+        fold: &str,
+        dataset: Dataset,
+        all: &[PairedValue],
+        fast: &[PairedValue],
+    ) {
+        let gait = match dataset {
+            Dataset::PyshoeJogging => Kind::Jogging,
+            Dataset::Simulator { speed_m_s } if speed_m_s >= 1.5 => Kind::Jogging,
+            _ => Kind::Walking,
+        };
+        let v = self.length.entry(fold.to_string()).or_default();
+        v.extend(all.iter().map(|&pair| FoldPair { kind: gait, pair }));
+        v.extend(fast.iter().map(|&pair| FoldPair {
+            kind: Kind::Fast,
+            pair,
+        }));
+    }
+
+    pub fn add_rule(&mut self, fold: &str, rule: StrideRule) {
+        let r = self.rules.entry(fold.to_string()).or_default();
+        r.reference_strides += rule.reference_strides;
+        r.satisfied += rule.satisfied;
+    }
+}
+
+fn cm(v: Option<f64>) -> String {
+    v.map_or("—".into(), |v| format!("{} cm", fixed(100.0 * v, 1)))
+}
+
+fn pairs(v: &[FoldPair], kind: Kind) -> Vec<PairedValue> {
+    v.iter()
+        .filter(|p| p.kind == kind)
+        .map(|p| p.pair)
+        .collect()
+}
+
+/// Whether the PyShoe days (the folds a rule could be designed on) are the
+/// fold: everything but gaitmap and the simulator.
+fn is_day(fold: &str) -> bool {
+    fold.starts_with("20")
+}
+
+/// The "Per recording day" section: every stride-length target per fold
+/// and the verdict (pooled and worst judged fold within 1.5× the goal),
+/// then the stride rule's misses per fold.
+pub fn render_per_day(inputs: &FoldInputs) -> String {
+    let mut s = String::new();
+    let _ = writeln!(s, "## Per recording day (cross-validation folds)\n");
+    let _ = writeln!(s, "Every stride-length target of the default method per recording day of `pyshoe-vicon` (the date in the trial name: three days have references, two of them with jogging), with gaitmap and the simulator as folds of their own (PyShoe and gaitmap mid-stance strides, PyShoe without VICON holds; simulator strides landing to landing against its truth, walking below 1.5 m/s). A target is met only when it holds on the PyShoe strides pooled **and** its worst judged fold is within {}× the goal; a fold with fewer than {MIN_JUDGED} strides of a kind is reported, not judged (—). Strides ≥ 2 m/s are those whose reference mean speed is at least 2 m/s, of any gait.\n", fixed(WORST_FOLD_FACTOR, 1));
+    let _ = writeln!(
+        s,
+        "| fold | kind | n | RMSE | bias | judged: within 1.5× (RMSE / bias) |"
+    );
+    let _ = writeln!(s, "|---|---|---:|---:|---:|---|");
+    for (fold, v) in &inputs.length {
+        for kind in Kind::ALL {
+            let p = pairs(v, kind);
+            if p.is_empty() {
+                continue;
+            }
+            let (e, b) = (rmse(&p), mean_bias(&p));
+            let (ge, gb) = kind.goals();
+            let judged = if p.len() < MIN_JUDGED {
+                "— (reported)".to_string()
+            } else {
+                let ok = |v: Option<f64>, g: f64| {
+                    if v.is_some_and(|v| v.abs() <= WORST_FOLD_FACTOR * g) {
+                        "yes"
+                    } else {
+                        "**no**"
+                    }
+                };
+                format!("{} / {}", ok(e, ge), ok(b, gb))
+            };
+            let _ = writeln!(
+                s,
+                "| {fold} | {} | {} | {} | {} | {judged} |",
+                kind.label(),
+                p.len(),
+                cm(e),
+                cm(b)
+            );
+        }
+    }
+    let _ = writeln!(s);
+    let _ = writeln!(
+        s,
+        "| target | goal | PyShoe pooled | worst judged fold (≤ 1.5× goal) | met |"
+    );
+    let _ = writeln!(s, "|---|---|---|---|---|");
+    for kind in Kind::ALL {
+        let (ge, gb) = kind.goals();
+        for (what, goal, stat) in [
+            (
+                "RMSE",
+                ge,
+                &(|p: &[PairedValue]| rmse(p)) as &dyn Fn(&[PairedValue]) -> Option<f64>,
+            ),
+            ("|bias|", gb, &|p: &[PairedValue]| mean_bias(p)),
+        ] {
+            let pooled: Vec<PairedValue> = inputs
+                .length
+                .iter()
+                .filter(|(f, _)| is_day(f))
+                .flat_map(|(_, v)| pairs(v, kind))
+                .collect();
+            let pooled_v = stat(&pooled);
+            let worst = inputs
+                .length
+                .iter()
+                .filter_map(|(f, v)| {
+                    let p = pairs(v, kind);
+                    (p.len() >= MIN_JUDGED).then(|| (f.clone(), stat(&p)))
+                })
+                .filter_map(|(f, v)| v.map(|v| (f, v)))
+                .max_by(|a, b| a.1.abs().total_cmp(&b.1.abs()));
+            let pooled_ok = pooled_v.is_some_and(|v| v.abs() <= goal);
+            let worst_ok = worst
+                .as_ref()
+                .is_none_or(|(_, v)| v.abs() <= WORST_FOLD_FACTOR * goal);
+            let _ = writeln!(
+                s,
+                "| stride length {what}, {} | ≤ {} cm | {} (n {}) | {} | {} |",
+                kind.label(),
+                fixed(100.0 * goal, 1),
+                cm(pooled_v),
+                pooled.len(),
+                worst.map_or("—".into(), |(f, v)| format!("{f}: {}", cm(Some(v)))),
+                if pooled_ok && worst_ok {
+                    "met"
+                } else {
+                    "**missed**"
+                }
+            );
+        }
+    }
+    let _ = writeln!(s);
+    let _ = writeln!(s, "Stride rule per fold (reference strides without VICON holds holding exactly one D_o and one D_f; gaitmap all): misses of each fold.\n");
+    let _ = writeln!(s, "| fold | reference strides | misses |");
+    let _ = writeln!(s, "|---|---:|---:|");
+    for (fold, r) in &inputs.rules {
+        let _ = writeln!(
+            s,
+            "| {fold} | {} | {} |",
+            r.reference_strides,
+            r.reference_strides - r.satisfied.min(r.reference_strides)
+        );
+    }
+    let _ = writeln!(s);
+    s
+}
+
+/// One constant or rule set by looking at data.
+struct Chosen {
+    what: &'static str,
+    value: &'static str,
+    /// Where it lives.
+    code: &'static str,
+    /// The trials / days it was designed on and how (from the code's
+    /// comments and the git log).
+    designed_on: &'static str,
+    /// The PyShoe days it was designed on (empty: none, or not a PyShoe
+    /// choice); the score is then given on the other days.
+    days: &'static [&'static str],
+    /// What it mainly moves (the score column's quantity).
+    moves: Kind,
+}
+
+const CHOSEN: &[Chosen] = &[
+    Chosen {
+        what: "stance pivot height h (stance velocity ω_G × (0, 0, h))",
+        value: "6.5 cm",
+        code: "strides/eskf.rs `KalmanSettings::pivot_height_m`",
+        designed_on: "the simulator's foot geometry (shoe anatomy); adopted because the PyShoe walking and jogging strides read 1.6 cm short (all shared trials, docs/metrics.md)",
+        days: &["2017-11-22", "2017-11-27", "2017-12-15"],
+        moves: Kind::Jogging,
+    },
+    Chosen {
+        what: "acceleration interpolation error κ",
+        value: "0.05",
+        code: "strides/eskf.rs `KalmanSettings::acc_interpolation_error`",
+        designed_on: "gaitmap-walk (stride length RMSE 4.8 → 2.6 cm) and all PyShoe trials (kept within 0.1 cm)",
+        days: &["2017-11-22", "2017-11-27", "2017-12-15"],
+        moves: Kind::Walking,
+    },
+    Chosen {
+        what: "accelerometer and gyroscope error densities σ_a, σ_ω",
+        value: "0.05 m/s²/√Hz, 0.002 rad/s/√Hz",
+        code: "strides/eskf.rs `KalmanSettings`",
+        designed_on: "the PyShoe sensor's noise at rest (all trials), scaled for motion; stride length within 1 cm over a decade",
+        days: &["2017-11-22", "2017-11-27", "2017-12-15"],
+        moves: Kind::Jogging,
+    },
+    Chosen {
+        what: "stance: sensor lever r over the pivot (σ_v = √(σ_0² + (r ω)²)) and the running mid-stance rule",
+        value: "0.10–0.12 m measured; rate minimum per cycle",
+        code: "strides/stance.rs",
+        designed_on: "PyShoe VICON speed over angular rate in stance (all trials); jogging mid-stance rates 0.3–0.8 rad/s (the jogging trials, 2017-11-27 and 2017-12-15)",
+        days: &["2017-11-22", "2017-11-27", "2017-12-15"],
+        moves: Kind::Jogging,
+    },
+    Chosen {
+        what: "rebound reach: a swing's rate peak within this of an impact is the slap's rebound",
+        value: "25 ms",
+        code: "events/cycle.rs `REBOUND_REACH_S`",
+        designed_on: "2017-11-27-11-12-44 (a high-stepping walk); checked on six walking/jogging trials and gaitmap (a9bb496)",
+        days: &["2017-11-27"],
+        moves: Kind::Walking,
+    },
+    Chosen {
+        what: "a toe-off before the middle of the stance its swing leaves is dropped",
+        value: "rule",
+        code: "events/cycle/ (969d03b)",
+        designed_on: "2017-11-27-11-17-28's first short step",
+        days: &["2017-11-27"],
+        moves: Kind::Jogging,
+    },
+    Chosen {
+        what: "one stride per swing (two strides never read the same mid-stances)",
+        value: "rule",
+        code: "strides/readout.rs (63bcbe3, 1527a2d)",
+        designed_on: "2017-11-27-11-17-28 and 2017-11-22-11-27-30",
+        days: &["2017-11-22", "2017-11-27"],
+        moves: Kind::Walking,
+    },
+    Chosen {
+        what: "landing search after mid-swing",
+        value: "0.6 s",
+        code: "events/cycle.rs `CycleEventSettings::landing_search_s`",
+        designed_on: "PyShoe slow walking (plateaus up to 0.45 s; walking trials of 2017-11-22 and 2017-12-15)",
+        days: &["2017-11-22", "2017-12-15"],
+        moves: Kind::Walking,
+    },
+    Chosen {
+        what: "running impact threshold",
+        value: "impact_min_m_s2 (PyShoe jogging median peak ≈ 7 g)",
+        code: "events/cycle.rs `CycleEventSettings::impact_min_m_s2`",
+        designed_on: "PyShoe jogging (2017-11-27, 2017-12-15)",
+        days: &["2017-11-27", "2017-12-15"],
+        moves: Kind::Jogging,
+    },
+    Chosen {
+        what: "left-landing window",
+        value: "left_window_half_width, left_onset_fraction",
+        code: "events/cycle.rs",
+        designed_on: "gaitmap's two sensors (the only real left landings)",
+        days: &[],
+        moves: Kind::Walking,
+    },
+    Chosen {
+        what: "walking/jogging split of a PyShoe trial",
+        value: "median stride time < 0.9 s",
+        code: "siana-lab eval/pool.rs `PYSHOE_JOGGING_MAX_STRIDE_TIME_S`",
+        designed_on: "all PyShoe trials (walking 0.96–1.72 s, jogging 0.71–0.82 s)",
+        days: &["2017-11-22", "2017-11-27", "2017-12-15"],
+        moves: Kind::Jogging,
+    },
+    Chosen {
+        what: "VICON-hold filter (the track frozen ≥ 50 ms while the IMU turns > 2 rad/s)",
+        value: "50 ms, 2 rad/s",
+        code: "siana-lab eval/targets.rs `HOLD_MIN_S`, `HOLD_MIN_RATE_RAD_S`",
+        designed_on: "2017-12-15-18-01-18 at 13.50 s (a 78 cm jump and a 175 ms freeze), then every track",
+        days: &["2017-12-15"],
+        moves: Kind::Jogging,
+    },
+    Chosen {
+        what: "gyroscope clipping: excess σ_e over the full scale, passes",
+        value: "1.0 × full scale, 2 passes",
+        code: "strides/clipping.rs `ClipSettings`",
+        designed_on: "physics (a clipped peak rarely reaches twice the range); passes chosen on all PyShoe trials clipped at ±5.2 rad/s (1 pass: 8 of 31 trials miss 2 %, 2 passes: 3); σ_e insensitive over 0.25–4 × full scale",
+        days: &["2017-11-22", "2017-11-27", "2017-12-15"],
+        moves: Kind::Fast,
+    },
+];
+
+/// The "What was chosen on what data" section: each constant or rule set
+/// by looking at data, the trials it was designed on, and the default
+/// method's score (with it) on the PyShoe days it was not designed on.
+pub fn render_chosen(inputs: &FoldInputs) -> String {
+    let mut s = String::new();
+    let _ = writeln!(s, "## What was chosen on what data\n");
+    let _ = writeln!(s, "Every constant or rule of the default method (and of the scoring) set by looking at recordings, from the code's comments and the git log, with the trials it was designed on. The score is the default method's stride length (RMSE / bias, PyShoe mid-stance strides without VICON holds, of the kind the choice mainly moves) on the PyShoe days it was **not** designed on, and on gaitmap and the simulator; a choice designed on every day has no held-out PyShoe day, and only gaitmap and the simulator (folds no PyShoe choice saw) judge it. The score is with the choice in place, not an ablation.\n");
+    let _ = writeln!(
+        s,
+        "| choice | value | where | designed on | score on the other folds |"
+    );
+    let _ = writeln!(s, "|---|---|---|---|---|");
+    for c in CHOSEN {
+        let mut held_out = Vec::new();
+        for (fold, v) in &inputs.length {
+            if c.days.contains(&fold.as_str()) {
+                continue;
+            }
+            let p = pairs(v, c.moves);
+            if p.is_empty() {
+                continue;
+            }
+            held_out.push(format!(
+                "{fold} {}: {} / {} (n {})",
+                c.moves.label(),
+                cm(rmse(&p)),
+                cm(mean_bias(&p)),
+                p.len()
+            ));
+        }
+        let score = if held_out.is_empty() {
+            "— (no other fold has strides of this kind)".to_string()
+        } else {
+            held_out.join("; ")
+        };
+        let _ = writeln!(
+            s,
+            "| {} | {} | {} | {} | {score} |",
+            c.what, c.value, c.code, c.designed_on
+        );
+    }
+    let _ = writeln!(s);
+    s
+}
+
+/// One trial of the clipping test at one level.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ClipRun {
+    pub trial: String,
+    pub fold: String,
+    pub level_rad_s: f64,
+    pub strides: (u64, u64),
+    /// Distance unclipped and clipped, m.
+    pub distance_m: (f64, f64),
+    /// Stride-length pairs of the clipped run against the reference.
+    pub length: Vec<PairedValue>,
+}
+
+/// The clipping target: distance within this fraction of the unclipped run.
+pub const CLIP_DISTANCE_TOLERANCE: f64 = 0.02;
+
+/// The "Gyroscope clipping" section.
+pub fn render_clipping(runs: &[ClipRun]) -> String {
+    let mut s = String::new();
+    let _ = writeln!(s, "## Gyroscope clipping\n");
+    let _ = writeln!(s, "Every PyShoe gait trial's gyroscope clipped at ±5.2, ±7 and ±8.7 rad/s (±300, ±400, ±500 °/s; the trials peak at 9.8 rad/s and their own sensor clips at ≈ 9.2), analysed by the default method with the full scale found in the data (`strides::clipping`: the clipped readings' missing rotation restored from the stances around them). Target: the stride count of the unclipped run and its distance within 2 %, per trial. Stride length against the reference per day (every matched stride).\n");
+    let mut levels: Vec<f64> = runs.iter().map(|r| r.level_rad_s).collect();
+    levels.sort_by(f64::total_cmp);
+    levels.dedup();
+    let _ = writeln!(s, "| clipped at | trials | stride count unchanged | distance within 2 % | worst distance change | misses | met |");
+    let _ = writeln!(s, "|---|---:|---:|---:|---:|---|---|");
+    for &level in &levels {
+        let at: Vec<&ClipRun> = runs.iter().filter(|r| r.level_rad_s == level).collect();
+        let change = |r: &ClipRun| {
+            if r.distance_m.0 > 0.0 {
+                r.distance_m.1 / r.distance_m.0 - 1.0
+            } else {
+                0.0
+            }
+        };
+        let same = at.iter().filter(|r| r.strides.0 == r.strides.1).count();
+        let within = at
+            .iter()
+            .filter(|r| change(r).abs() <= CLIP_DISTANCE_TOLERANCE)
+            .count();
+        let worst =
+            at.iter()
+                .map(|r| change(r))
+                .fold(0.0f64, |m, c| if c.abs() > m.abs() { c } else { m });
+        let misses: Vec<String> = at
+            .iter()
+            .filter(|r| r.strides.0 != r.strides.1 || change(r).abs() > CLIP_DISTANCE_TOLERANCE)
+            .map(|r| {
+                format!(
+                    "{} ({} → {} strides, {:+.1} %)",
+                    r.trial,
+                    r.strides.0,
+                    r.strides.1,
+                    100.0 * change(r)
+                )
+            })
+            .collect();
+        let _ = writeln!(
+            s,
+            "| ±{} rad/s | {} | {same} | {within} | {:+.1} % | {} | {} |",
+            fixed(level, 1),
+            at.len(),
+            100.0 * worst,
+            if misses.is_empty() {
+                "—".to_string()
+            } else {
+                misses.join("; ")
+            },
+            if misses.is_empty() {
+                "met"
+            } else {
+                "**missed**"
+            }
+        );
+    }
+    let _ = writeln!(s);
+    let _ = writeln!(s, "| clipped at | day | n | stride length RMSE | bias |");
+    let _ = writeln!(s, "|---|---|---:|---:|---:|");
+    for &level in &levels {
+        let mut by_day: BTreeMap<&str, Vec<PairedValue>> = BTreeMap::new();
+        for r in runs.iter().filter(|r| r.level_rad_s == level) {
+            by_day.entry(r.fold.as_str()).or_default().extend(&r.length);
+        }
+        for (day, p) in by_day {
+            let _ = writeln!(
+                s,
+                "| ±{} rad/s | {day} | {} | {} | {} |",
+                fixed(level, 1),
+                p.len(),
+                cm(rmse(&p)),
+                cm(mean_bias(&p))
+            );
+        }
+    }
+    let _ = writeln!(s);
+    s
+}
