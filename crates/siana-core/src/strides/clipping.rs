@@ -39,10 +39,15 @@
 //! after (`excess_variance`); it is capped at
 //! [`ClipSettings::excess_ratio`] times the full scale (a foot whose swing
 //! peaks past a sensor's range rarely reaches twice it). A short plateau
-//! entered slowly can then hide little, a long one a lot; without the
-//! bound (σ_e = the full scale everywhere) the smoother explained other
-//! errors of the stance by the clipped samples (PyShoe: 3.3 rad/s of
-//! excess on average over 2-sample plateaus).
+//! entered slowly can then hide little, a long one a lot. (Measured
+//! against σ_e = the full scale everywhere: on the shared PyShoe trials
+//! the stride lengths move by 0.6 cm RMS (654 strides, at most 9.7 cm),
+//! the pooled biases by under 0.1 cm, and the ±5.2
+//! rad/s clipping test of `tests/clipping_pyshoe.rs` misses 2 trials
+//! instead of 3; with σ_e = the full scale the smoother restored 3.3 rad/s
+//! on average over the 104 clipped x readings of 2017-11-27-11-22-22 (and
+//! read 0.8 rad of excess of the wrong sign, which `GyroClipping::restore`
+//! drops, against 1.7 rad of the right one).)
 //!
 //! What this cannot restore: the rotation about the vertical. The clipped
 //! axis's component along gravity (the yaw in the global frame) changes no
