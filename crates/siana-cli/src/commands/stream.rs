@@ -67,6 +67,11 @@ pub fn run(args: &AnalyzeArgs) -> anyhow::Result<()> {
     if args.method != MethodArg::GyroZupt {
         return refuse("--method (it streams the default method, gyro-zupt)");
     }
+    if args.gyro_range.is_some() {
+        return refuse(
+            "--gyro-range (the stream integrates clipped readings as they are: docs/streaming.md)",
+        );
+    }
     if args.json.is_some() || args.csv.is_some() || args.trajectory.is_some() {
         return refuse("--json/--csv/--trajectory (it prints JSON lines on stdout)");
     }

@@ -87,7 +87,7 @@ pub fn notes(report: &Report<'_>) -> Vec<String> {
     }
     if report.analysis.clipped_gyro_samples > 0 {
         notes.push(format!(
-            "the gyroscope clipped at its full scale in {} axis readings (fast swings): the trajectory restored the rotation they miss from the stances around them (not about the vertical); a sensor with a larger range (±2000 °/s for running) avoids it",
+            "the gyroscope clipped at its full scale in {} axis readings (fast swings): the trajectory restored their missing tilt and velocity from the stances around them (the heading is unobservable); a sensor with a larger range (±2000 °/s for running) avoids it",
             report.analysis.clipped_gyro_samples
         ));
     }

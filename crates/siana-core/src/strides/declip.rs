@@ -1,4 +1,9 @@
-//! Restoring the gyroscope's clipped peaks before strapdown integration.
+//! Restoring the gyroscope's clipped peaks before strapdown integration,
+//! by their shape. Off by default since issue 17: the shape does not
+//! transfer to harder clipping (up to +33 % distance with the PyShoe
+//! gyroscope clipped at ±5.2 rad/s), and the trajectory restores clipped
+//! readings by physics instead ([`crate::strides::clipping`], which uses
+//! this module's plateau detection to find them in the data).
 //!
 //! A running foot pitches at up to 10–20 rad/s in swing, past the ±500 °/s
 //! (8.7 rad/s) full scale of many MEMS gyroscopes. A clipped peak loses
