@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::Context;
 use siana_core::metrics::StrideBoundary;
-use siana_core::pipeline::{analyze, Method, PipelineSettings};
+use siana_core::pipeline::{analyze, Method, PipelineSettings, Trajectory};
 use siana_core::sensor::{ImuSeries, SensorFrameSettings};
 use siana_lab::data::{pyshoe_reference, pyshoe_trials};
 use siana_lab::eval::folds::{self, fold_of, ClipRun, FAST_M_S};
@@ -64,7 +64,19 @@ fn analysis_json_of(
     let mut settings = PipelineSettings::for_method(method);
     settings.strides.boundary = boundary;
     settings.metrics.mass_kg = mass_kg;
-    let analysis = analyze(series, &settings, None, None, &mut ())
+    analysis_json_with(series, trial, method, &settings)
+}
+
+/// [`analysis_json_of`] with the pipeline's settings given (`method` names
+/// them in the JSON).
+fn analysis_json_with(
+    series: &ImuSeries,
+    trial: &Trial,
+    method: Method,
+    settings: &PipelineSettings,
+) -> anyhow::Result<AnalysisJson> {
+    let boundary = settings.strides.boundary;
+    let analysis = analyze(series, settings, None, None, &mut ())
         .map_err(|e| UsageError(format!("{}: {e}", trial.path.display())))?;
     let path = trial.path.display().to_string();
     let report = Report {
@@ -287,6 +299,26 @@ fn targets(
             );
             let fold = fold_of(&trial.name, dataset);
             out.folds.add_length(&fold, dataset, &length, &fast);
+            // The same strides with the clipping restored by shape, the
+            // rule before issue 17 (the before/after table).
+            let before = analysis_json_with(&series, trial, method, &shape_declipping())?;
+            let before_eval = evaluate(&before, &trial.reference, settings)
+                .with_context(|| format!("evaluating {} (shape declipping)", trial.name))?;
+            let pairs = |keep: &dyn Fn(usize) -> bool| {
+                pairs_where(
+                    &before_eval,
+                    &before,
+                    &trial.reference,
+                    Metric::StrideLengthM,
+                    keep,
+                )
+            };
+            out.folds.add_previous(
+                &fold,
+                dataset,
+                &pairs(&unheld),
+                &pairs(&|i| unheld(i) && is_fast(&trial.reference, i)),
+            );
             out.unheld_length
                 .extend(length.into_iter().map(|p| (dataset, p)));
             let rule = stride_rule_where(&analysis, &trial.reference, unheld);
@@ -351,6 +383,19 @@ fn targets(
         out.non_gait.push(NonGaitTrial::of(&trial.name, &analysis));
     }
     Ok(out)
+}
+
+/// The default method's mid-stance settings with gyroscope clipping
+/// restored by shape (`strides::declip`) instead of physics: the rule
+/// before issue 17, for the report's before/after table.
+fn shape_declipping() -> PipelineSettings {
+    let mut settings = PipelineSettings::for_method(DEFAULT_METHOD);
+    settings.strides.boundary = StrideBoundary::MidStance;
+    if let Trajectory::Kalman(k) = &mut settings.strides.trajectory {
+        k.declip.enabled = true;
+        k.clipping.enabled = false;
+    }
+    settings
 }
 
 /// Whether reference stride `i` is at least [`FAST_M_S`] (its mean speed).

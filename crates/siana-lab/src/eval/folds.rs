@@ -86,6 +86,9 @@ pub struct FoldInputs {
     pub rules: BTreeMap<String, StrideRule>,
     /// The gyroscope clipping test.
     pub clipping: Vec<ClipRun>,
+    /// The same PyShoe strides with the previous rule (clipping restored
+    /// by shape), for the before/after table.
+    pub previous: BTreeMap<String, Vec<FoldPair>>,
 }
 
 impl FoldInputs {
@@ -109,6 +112,21 @@ impl FoldInputs {
             kind: Kind::Fast,
             pair,
         }));
+    }
+
+    /// [`add_length`](Self::add_length) for the previous rule.
+    pub fn add_previous(
+        &mut self,
+        fold: &str,
+        dataset: Dataset,
+        all: &[PairedValue],
+        fast: &[PairedValue],
+    ) {
+        let mut other = FoldInputs::default();
+        other.add_length(fold, dataset, all, fast);
+        for (f, v) in other.length {
+            self.previous.entry(f).or_default().extend(v);
+        }
     }
 
     pub fn add_rule(&mut self, fold: &str, rule: StrideRule) {
@@ -230,6 +248,37 @@ pub fn render_per_day(inputs: &FoldInputs) -> String {
         }
     }
     let _ = writeln!(s);
+    if !inputs.previous.is_empty() {
+        let _ = writeln!(s, "Before and after issue 17's clipping by physics (`strides::clipping`), the same PyShoe trials: the previous rule restored clipped peaks by their shape (`strides::declip`). RMSE / bias of the same reference strides before and after (mid-stance, without VICON holds).\n");
+        let _ = writeln!(
+            s,
+            "| fold | kind | n before / after | before (shape) | after (physics) |"
+        );
+        let _ = writeln!(s, "|---|---|---|---|---|");
+        for (fold, before) in &inputs.previous {
+            let Some(after) = inputs.length.get(fold) else {
+                continue;
+            };
+            for kind in Kind::ALL {
+                let (b, a) = (pairs(before, kind), pairs(after, kind));
+                if b.is_empty() && a.is_empty() {
+                    continue;
+                }
+                let _ = writeln!(
+                    s,
+                    "| {fold} | {} | {} / {} | {} / {} | {} / {} |",
+                    kind.label(),
+                    b.len(),
+                    a.len(),
+                    cm(rmse(&b)),
+                    cm(mean_bias(&b)),
+                    cm(rmse(&a)),
+                    cm(mean_bias(&a))
+                );
+            }
+        }
+        let _ = writeln!(s);
+    }
     let _ = writeln!(s, "Stride rule per fold (reference strides without VICON holds holding exactly one D_o and one D_f; gaitmap all): misses of each fold.\n");
     let _ = writeln!(s, "| fold | reference strides | misses |");
     let _ = writeln!(s, "|---|---:|---:|");
