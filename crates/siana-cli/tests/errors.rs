@@ -349,6 +349,17 @@ fn cases() -> Vec<Case> {
             ],
         },
         Case {
+            class: "bad --gyro-range",
+            made: "`--gyro-range 5`",
+            contents: Some(base().as_bytes().to_vec()),
+            args: analyze_with(&["--gyro-range", "5"]),
+            code: 2,
+            expect: vec![
+                "--gyro-range takes the gyroscope's full scale in degrees/s, at least 10",
+                "got 5",
+            ],
+        },
+        Case {
             class: "output is the input",
             made: "`--json rec.csv`",
             contents: Some(base().as_bytes().to_vec()),
