@@ -32,7 +32,9 @@
 //! error it caused, at the clipped samples — the swing's missing pitch and
 //! roll come back from the accelerometer at the next stance and the
 //! missing velocity from its zero velocity, with no model of the peak's
-//! model of the peak's shape. σ_e is the physical bound of the excess at
+//! shape. Two passes ([`ClipSettings::passes`]; the missing rotation can be
+//! tenths of a radian, past one linearisation): the second starts from
+//! the rates the first restored ([`GyroClipping::restore`]). σ_e is the physical bound of the excess at
 //! that sample: a swing's rate peak is concave at its top, so its slope
 //! only falls across the run, and the true rate stays under the lines of
 //! the flanks' slopes from the last free reading before and the first
@@ -57,14 +59,24 @@
 //! foot pitching about its lateral axis that component is the sine of the
 //! axis's tilt (a few degrees in a level swing), and a heading error δψ
 //! after the clip turns the rest of the swing's displacement d by δψ: the
-//! stride length changes by `d (1 − cos δψ) ≈ d δψ²/2` (0.02 % for 1°), the
+//! stride length changes by `d (1 − cos δψ) ≈ d δψ²/2` (0.015 % for 1°), the
 //! lateral position by `d δψ` (the path's direction, not its length). The
 //! tilt is bounded by the stance's measurement (the filter's tilt σ at
 //! mid-stance) and the velocity by the zero-velocity updates on both sides
 //! of the swing, as for any swing; the length error left is that of the
 //! tilt's timing inside the clipped run (the model spreads it over the run,
-//! the truth concentrates it at the peak's top), a fraction of the run's
-//! ≈ 5–40 ms.
+//! the truth concentrates it at the peak's top), a fraction τ of the
+//! run's ≈ 5–40 ms: a tilt δθ placed τ early or late gives the rest of the
+//! swing (T) a velocity error `g δθ τ` and the stride `g δθ τ T`, 1 mm for
+//! δθ = 0.05 rad, τ = 10 ms, T = 0.2 s.
+//!
+//! Measured: every shared PyShoe gait trial's gyroscope clamped at ±8.7,
+//! ±7 and ±5.2 rad/s keeps its stride count and its distance within 2 % of
+//! the unclipped run on 31, 31 and 29 of 31 trials (worst −1.2, −1.3,
+//! −2.2 %; the shape restoration: 30, 21 and 5, worst +33 %;
+//! `tests/clipping_pyshoe.rs`, docs/accuracy.md "Gyroscope clipping"); on
+//! the simulator (2.2–5 m/s through ±400 and ±300 °/s against ±2000 °/s)
+//! the mean stride is at most 0.6 cm shorter than the unclipped sensor's.
 //!
 //! Where the full scale comes from ([`GyroRange`]): given (`--gyro-range
 //! DPS`), a reading within [`ClipSettings::given_margin`] of it is clipped;
