@@ -559,3 +559,102 @@ pub fn render_clipping(runs: &[ClipRun]) -> String {
     let _ = writeln!(s);
     s
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn pairs_with_error(n: usize, error_m: f64) -> Vec<PairedValue> {
+        (0..n)
+            .map(|i| PairedValue {
+                detected: 1.0 + 0.01 * i as f64 + error_m,
+                reference: 1.0 + 0.01 * i as f64,
+            })
+            .collect()
+    }
+
+    #[test]
+    fn a_pyshoe_trial_folds_by_its_day() {
+        assert_eq!(
+            fold_of("pyshoe-vicon/2017-11-22-11-22-03", Dataset::PyshoeWalking),
+            "2017-11-22"
+        );
+        assert_eq!(
+            fold_of("gaitmap-walk/right_foot", Dataset::GaitmapWalk),
+            "gaitmap-walk"
+        );
+    }
+
+    #[test]
+    fn a_target_needs_its_worst_judged_day_within_one_and_a_half_goals() {
+        // Walking bias goal 1.5 cm: pooled 1.0 cm is met, but a judged day
+        // at 2.5 cm (> 2.25) misses the target; a day under 30 strides at
+        // 5 cm is reported, not judged.
+        let mut f = FoldInputs::default();
+        f.add_length(
+            "2017-11-22",
+            Dataset::PyshoeWalking,
+            &pairs_with_error(300, 0.008),
+            &[],
+        );
+        f.add_length(
+            "2017-12-15",
+            Dataset::PyshoeWalking,
+            &pairs_with_error(40, 0.025),
+            &[],
+        );
+        let text = render_per_day(&f);
+        let bias_row = text
+            .lines()
+            .find(|l| l.starts_with("| stride length |bias|, walking"))
+            .expect("walking bias row");
+        assert!(bias_row.contains("**missed**"), "{bias_row}");
+        assert!(bias_row.contains("2017-12-15: 2.5 cm"), "{bias_row}");
+        // The small day is reported only; the target then holds.
+        let mut g = FoldInputs::default();
+        g.add_length(
+            "2017-11-22",
+            Dataset::PyshoeWalking,
+            &pairs_with_error(300, 0.008),
+            &[],
+        );
+        g.add_length(
+            "2017-12-15",
+            Dataset::PyshoeWalking,
+            &pairs_with_error(20, 0.05),
+            &[],
+        );
+        let text = render_per_day(&g);
+        assert!(text.contains("| 2017-12-15 | walking | 20 | 5.0 cm | 5.0 cm | — (reported) |"));
+        let bias_row = text
+            .lines()
+            .find(|l| l.starts_with("| stride length |bias|, walking"))
+            .expect("walking bias row");
+        assert!(bias_row.ends_with("| met |"), "{bias_row}");
+    }
+
+    #[test]
+    fn the_clipping_section_lists_each_miss() {
+        let run = |trial: &str, strides: (u64, u64), d: (f64, f64)| ClipRun {
+            trial: trial.into(),
+            fold: "2017-11-27".into(),
+            level_rad_s: 7.0,
+            strides,
+            distance_m: d,
+            length: Vec::new(),
+        };
+        let text = render_clipping(&[
+            run("a", (10, 10), (10.0, 10.1)),
+            run("b", (10, 11), (10.0, 10.0)),
+            run("c", (10, 10), (10.0, 10.5)),
+        ]);
+        let row = text
+            .lines()
+            .find(|l| l.starts_with("| ±7.0 rad/s | 3 |"))
+            .expect("level row");
+        assert!(row.contains("b (10 → 11 strides, +0.0 %)"), "{row}");
+        assert!(row.contains("c (10 → 10 strides, +5.0 %)"), "{row}");
+        assert!(!row.contains("a ("), "{row}");
+        assert!(row.ends_with("**missed** |"), "{row}");
+    }
+}
