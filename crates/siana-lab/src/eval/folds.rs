@@ -408,10 +408,10 @@ const CHOSEN: &[Chosen] = &[
         moves: Kind::Jogging,
     },
     Chosen {
-        what: "gyroscope clipping: excess σ_e over the full scale, passes",
-        value: "1.0 × full scale, 2 passes",
+        what: "gyroscope clipping: the excess σ_e of a clipped reading, passes",
+        value: "the flanks' slope bound, capped at 1.0 × full scale; 2 passes",
         code: "strides/clipping.rs `ClipSettings`",
-        designed_on: "physics (a clipped peak rarely reaches twice the range); passes chosen on all PyShoe trials clipped at ±5.2 rad/s (1 pass: 8 of 31 trials miss 2 %, 2 passes: 3); σ_e insensitive over 0.25–4 × full scale",
+        designed_on: "physics (a swing peak is concave at its top; it rarely reaches twice the range); passes chosen on all PyShoe trials clipped at ±5.2 rad/s (1 pass: 8 of 31 trials beyond 2 %, 2 passes: 3, with the bound 2); the cap alone insensitive over 0.25–4 × full scale",
         days: &["2017-11-22", "2017-11-27", "2017-12-15"],
         moves: Kind::Fast,
     },
