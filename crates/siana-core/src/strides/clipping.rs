@@ -91,7 +91,7 @@ use alloc::vec::Vec;
 use crate::calibration::Calibration;
 use crate::error::CoreError;
 use crate::math::{Quat, Vec3};
-use crate::strides::declip::{plateaus, Axis, DeclipSettings};
+use crate::strides::declip::{plateaus, AxisView, DeclipSettings};
 use crate::strides::inertial::rotation_part;
 
 /// Where the gyroscope's full scale comes from.
@@ -210,11 +210,8 @@ impl GyroClipping {
                     }
                 }
                 GyroRange::FromData => {
-                    // `plateaus` reads through the same trait as `declip`
-                    // (which writes); a copy keeps the input untouched.
-                    let mut copy = gyr_rad_s.to_vec();
                     for axis in 0..3 {
-                        let signal = Axis(&mut copy, axis);
+                        let signal = AxisView(gyr_rad_s, axis);
                         for (start, end, sign) in plateaus(&signal, declip) {
                             for (k, c) in clipped[start..end].iter_mut().enumerate() {
                                 c[axis] = if sign > 0.0 { 1 } else { -1 };

@@ -122,19 +122,26 @@ fn parabola(points: &[(f64, f64)]) -> Option<(f64, f64, f64)> {
 
 /// A signal [`declip`] can read and write in place: a slice of numbers,
 /// or one axis of a slice of vectors.
-pub(crate) trait Signal {
-    fn len(&self) -> usize;
-    fn at(&self, k: usize) -> f64;
+pub(crate) trait Signal: Samples {
     fn set(&mut self, k: usize, v: f64);
 }
 
-impl Signal for [f64] {
+/// A signal [`plateaus`] can read: its length and samples.
+pub(crate) trait Samples {
+    fn len(&self) -> usize;
+    fn at(&self, k: usize) -> f64;
+}
+
+impl Samples for [f64] {
     fn len(&self) -> usize {
         <[f64]>::len(self)
     }
     fn at(&self, k: usize) -> f64 {
         self[k]
     }
+}
+
+impl Signal for [f64] {
     fn set(&mut self, k: usize, v: f64) {
         self[k] = v;
     }
@@ -143,13 +150,28 @@ impl Signal for [f64] {
 /// One axis of a series of vectors.
 pub(crate) struct Axis<'a>(pub(crate) &'a mut [Vec3], pub(crate) usize);
 
-impl Signal for Axis<'_> {
+impl Samples for Axis<'_> {
     fn len(&self) -> usize {
         self.0.len()
     }
     fn at(&self, k: usize) -> f64 {
         self.0[k].0[self.1]
     }
+}
+
+/// One axis of a series of vectors, read only.
+pub(crate) struct AxisView<'a>(pub(crate) &'a [Vec3], pub(crate) usize);
+
+impl Samples for AxisView<'_> {
+    fn len(&self) -> usize {
+        self.0.len()
+    }
+    fn at(&self, k: usize) -> f64 {
+        self.0[k].0[self.1]
+    }
+}
+
+impl Signal for Axis<'_> {
     fn set(&mut self, k: usize, v: f64) {
         self.0[k].0[self.1] = v;
     }
@@ -176,7 +198,7 @@ pub fn declip_axes(gyr_rad_s: &mut [Vec3], settings: &DeclipSettings) -> usize {
 /// The clipped plateaus of one signal (module doc): `(start, end, sign)`
 /// with the plateau `[start, end)` at the extreme of that sign (+1 or −1),
 /// each at least 2 samples and entered and left by steep steps.
-pub(crate) fn plateaus<S: Signal + ?Sized>(
+pub(crate) fn plateaus<S: Samples + ?Sized>(
     x: &S,
     settings: &DeclipSettings,
 ) -> Vec<(usize, usize, f64)> {
@@ -269,7 +291,7 @@ fn declip_signal<S: Signal + ?Sized>(x: &mut S, settings: &DeclipSettings) -> us
 }
 
 /// The largest value of `sign` (±1) times the signal.
-fn signal_extreme<S: Signal + ?Sized>(x: &S, sign: f64) -> f64 {
+fn signal_extreme<S: Samples + ?Sized>(x: &S, sign: f64) -> f64 {
     (0..x.len()).fold(f64::NEG_INFINITY, |m, k| m.max(sign * x.at(k)))
 }
 
