@@ -7,9 +7,10 @@ use std::path::{Path, PathBuf};
 
 use anyhow::Context;
 use siana_core::metrics::StrideBoundary;
-use siana_core::pipeline::{analyze, Method, PipelineSettings};
+use siana_core::pipeline::{analyze, Method, PipelineSettings, Trajectory};
 use siana_core::sensor::{ImuSeries, SensorFrameSettings};
 use siana_lab::data::{pyshoe_reference, pyshoe_trials};
+use siana_lab::eval::folds::{self, fold_of, ClipRun, FAST_M_S};
 use siana_lab::eval::lever::{self, LeverAlignment};
 use siana_lab::eval::pool::{Dataset, TrialEvaluation};
 use siana_lab::eval::rate;
@@ -63,7 +64,19 @@ pub(crate) fn analysis_json_of(
     let mut settings = PipelineSettings::for_method(method);
     settings.strides.boundary = boundary;
     settings.metrics.mass_kg = mass_kg;
-    let analysis = analyze(series, &settings, None, None, &mut ())
+    analysis_json_with(series, trial, method, &settings)
+}
+
+/// [`analysis_json_of`] with the pipeline's settings given (`method` names
+/// them in the JSON).
+fn analysis_json_with(
+    series: &ImuSeries,
+    trial: &Trial,
+    method: Method,
+    settings: &PipelineSettings,
+) -> anyhow::Result<AnalysisJson> {
+    let boundary = settings.strides.boundary;
+    let analysis = analyze(series, settings, None, None, &mut ())
         .map_err(|e| UsageError(format!("{}: {e}", trial.path.display())))?;
     let path = trial.path.display().to_string();
     let report = Report {
@@ -272,22 +285,60 @@ fn targets(
                     Err(why) => out.alignment_skipped.push(format!("{}: {why}", trial.name)),
                 }
             }
-            out.unheld_length.extend(
+            let length = pairs_where(
+                &evaluation,
+                &analysis,
+                &trial.reference,
+                Metric::StrideLengthM,
+                unheld,
+            );
+            let fast = pairs_where(
+                &evaluation,
+                &analysis,
+                &trial.reference,
+                Metric::StrideLengthM,
+                |i| unheld(i) && is_fast(&trial.reference, i),
+            );
+            let fold = fold_of(&trial.name, dataset);
+            out.folds.add_length(&fold, dataset, &length, &fast);
+            // The same strides with the clipping restored by shape, the
+            // rule before issue 17 (the before/after table).
+            let before = analysis_json_with(&series, trial, method, &shape_declipping())?;
+            let before_eval = evaluate(&before, &trial.reference, settings)
+                .with_context(|| format!("evaluating {} (shape declipping)", trial.name))?;
+            let pairs = |keep: &dyn Fn(usize) -> bool| {
                 pairs_where(
-                    &evaluation,
-                    &analysis,
+                    &before_eval,
+                    &before,
                     &trial.reference,
                     Metric::StrideLengthM,
-                    unheld,
+                    keep,
                 )
-                .into_iter()
-                .map(|p| (dataset, p)),
+            };
+            out.folds.add_previous(
+                &fold,
+                dataset,
+                &pairs(&unheld),
+                &pairs(&|i| unheld(i) && is_fast(&trial.reference, i)),
             );
-            out.rules_unheld
-                .push(stride_rule_where(&analysis, &trial.reference, unheld));
+            out.unheld_length
+                .extend(length.into_iter().map(|p| (dataset, p)));
+            let rule = stride_rule_where(&analysis, &trial.reference, unheld);
+            out.folds.add_rule(&fold, rule);
+            out.rules_unheld.push(rule);
         } else {
-            out.rules_unheld
-                .push(stride_rule(&analysis, &trial.reference));
+            let rule = stride_rule(&analysis, &trial.reference);
+            let fold = fold_of(&trial.name, dataset);
+            let length = pairs_where(
+                &evaluation,
+                &analysis,
+                &trial.reference,
+                Metric::StrideLengthM,
+                |_| true,
+            );
+            out.folds.add_length(&fold, dataset, &length, &[]);
+            out.folds.add_rule(&fold, rule);
+            out.rules_unheld.push(rule);
         }
         out.mid_stance.push(TrialEvaluation {
             dataset,
@@ -307,6 +358,26 @@ fn targets(
                 .with_context(|| format!("evaluating {} at half rate", trial.name))?,
         });
     }
+    // The simulator as a fold of its own (strides landing to landing).
+    for te in initial_contact.iter().filter(|t| t.method == method.name()) {
+        if let Dataset::Simulator { speed_m_s } = te.dataset {
+            let groups = siana_lab::eval::pool::pool(std::slice::from_ref(te));
+            let length: Vec<PairedValue> = groups
+                .iter()
+                .flat_map(|g| g.metrics.iter())
+                .filter(|m| m.metric == Metric::StrideLengthM)
+                .flat_map(|m| m.pairs.iter().copied())
+                .collect();
+            let fast = if speed_m_s >= FAST_M_S {
+                length.clone()
+            } else {
+                Vec::new()
+            };
+            out.folds
+                .add_length(&fold_of(&te.trial, te.dataset), te.dataset, &length, &fast);
+        }
+    }
+    out.folds.clipping = clipping_runs(real, settings)?;
     for trial in non_gait {
         // Mid-stance strides, as the reference's own stride rule times them
         // (the same strides as landing to landing, cut elsewhere).
@@ -314,6 +385,89 @@ fn targets(
         out.non_gait.push(NonGaitTrial::of(&trial.name, &analysis));
     }
     Ok(out)
+}
+
+/// The default method's mid-stance settings with gyroscope clipping
+/// restored by shape (`strides::declip`) instead of physics: the rule
+/// before issue 17, for the report's before/after table.
+fn shape_declipping() -> PipelineSettings {
+    let mut settings = PipelineSettings::for_method(DEFAULT_METHOD);
+    settings.strides.boundary = StrideBoundary::MidStance;
+    if let Trajectory::Kalman(k) = &mut settings.strides.trajectory {
+        k.declip.enabled = true;
+        k.clipping.enabled = false;
+    }
+    settings
+}
+
+/// Whether reference stride `i` is at least [`FAST_M_S`] (its mean speed).
+fn is_fast(reference: &Reference, i: usize) -> bool {
+    reference
+        .strides
+        .get(i)
+        .and_then(|s| s.record.mean_speed_m_s)
+        .is_some_and(|v| v >= FAST_M_S)
+}
+
+/// The gyroscope clipping levels of the report's test, rad/s (±300, ±400,
+/// ±500 °/s).
+const CLIP_LEVELS_RAD_S: [f64; 3] = [5.2, 7.0, 8.7];
+
+/// The clipping test ([`siana_lab::eval::folds::render_clipping`]): every
+/// PyShoe gait trial with its gyroscope clamped at each level, against the
+/// same trial unclipped (default method, mid-stance strides, the full
+/// scale found in the data).
+fn clipping_runs(real: &[Trial], settings: &EvaluationSettings) -> anyhow::Result<Vec<ClipRun>> {
+    let mut runs = Vec::new();
+    for trial in real
+        .iter()
+        .filter(|t| t.reference.format == siana_lab::eval::ReferenceFormat::Pyshoe)
+    {
+        let series = input::load(&trial.path, &trial.frame)?;
+        let Some(dataset) = Dataset::of_reference(&trial.reference) else {
+            continue;
+        };
+        let base = analysis_json_of(
+            &series,
+            trial,
+            DEFAULT_METHOD,
+            StrideBoundary::MidStance,
+            None,
+        )?;
+        for level in CLIP_LEVELS_RAD_S {
+            let mut clipped = series.clone();
+            for w in &mut clipped.gyr_rad_s {
+                w.0 = w.0.map(|v| v.clamp(-level, level));
+            }
+            let a = analysis_json_of(
+                &clipped,
+                trial,
+                DEFAULT_METHOD,
+                StrideBoundary::MidStance,
+                None,
+            )?;
+            let evaluation = evaluate(&a, &trial.reference, settings)
+                .with_context(|| format!("evaluating {} clipped", trial.name))?;
+            let length = pairs_where(
+                &evaluation,
+                &a,
+                &trial.reference,
+                Metric::StrideLengthM,
+                |_| true,
+            );
+            let count = |j: &AnalysisJson| j.summary.stride_count.unwrap_or(0);
+            let distance = |j: &AnalysisJson| j.summary.distance_m.unwrap_or(0.0);
+            runs.push(ClipRun {
+                trial: trial.name.clone(),
+                fold: fold_of(&trial.name, dataset),
+                level_rad_s: level,
+                strides: (count(&base), count(&a)),
+                distance_m: (distance(&base), distance(&a)),
+                length,
+            });
+        }
+    }
+    Ok(runs)
 }
 
 /// A VICON track: times, s, and positions, m.
@@ -466,6 +620,17 @@ fn aligned_strides(
     }))
 }
 
+/// The report's cross-validation sections (issue 17), appended after the
+/// others: per recording day, what was chosen on what data, clipping.
+fn cross_validation_sections(targets: &TargetInputs) -> String {
+    let f = &targets.folds;
+    let mut s = String::from("\n");
+    s.push_str(&folds::render_per_day(f));
+    s.push_str(&folds::render_chosen(f));
+    s.push_str(&folds::render_clipping(&f.clipping));
+    s
+}
+
 /// The CLI's default `--method` (cli.rs), whose targets the report states.
 const DEFAULT_METHOD: Method = Method::GyroZupt;
 
@@ -586,6 +751,7 @@ pub fn run(args: &AccuracyArgs) -> anyhow::Result<()> {
         .collect();
     let targets = targets(&real, &non_gait, &evaluations, &settings)?;
     let mut markdown = render_accuracy_markdown_with_targets(&evaluations, Some(&targets), &meta);
+    markdown.push_str(&cross_validation_sections(&targets));
     if args.sweep > 0 {
         let sweep_settings = super::sweep::SweepSettings {
             recordings: args.sweep,

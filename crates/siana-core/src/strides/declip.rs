@@ -1,4 +1,9 @@
-//! Restoring the gyroscope's clipped peaks before strapdown integration.
+//! Restoring the gyroscope's clipped peaks before strapdown integration,
+//! by their shape. Off by default since issue 17: the shape does not
+//! transfer to harder clipping (up to +33 % distance with the PyShoe
+//! gyroscope clipped at ±5.2 rad/s), and the trajectory restores clipped
+//! readings by physics instead ([`crate::strides::clipping`], which uses
+//! this module's plateau detection to find them in the data).
 //!
 //! A running foot pitches at up to 10–20 rad/s in swing, past the ±500 °/s
 //! (8.7 rad/s) full scale of many MEMS gyroscopes. A clipped peak loses
@@ -117,34 +122,56 @@ fn parabola(points: &[(f64, f64)]) -> Option<(f64, f64, f64)> {
 
 /// A signal [`declip`] can read and write in place: a slice of numbers,
 /// or one axis of a slice of vectors.
-trait Signal {
-    fn len(&self) -> usize;
-    fn at(&self, k: usize) -> f64;
+pub(crate) trait Signal: Samples {
     fn set(&mut self, k: usize, v: f64);
 }
 
-impl Signal for [f64] {
+/// A signal [`plateaus`] can read: its length and samples.
+pub(crate) trait Samples {
+    fn len(&self) -> usize;
+    fn at(&self, k: usize) -> f64;
+}
+
+impl Samples for [f64] {
     fn len(&self) -> usize {
         <[f64]>::len(self)
     }
     fn at(&self, k: usize) -> f64 {
         self[k]
     }
+}
+
+impl Signal for [f64] {
     fn set(&mut self, k: usize, v: f64) {
         self[k] = v;
     }
 }
 
 /// One axis of a series of vectors.
-struct Axis<'a>(&'a mut [Vec3], usize);
+pub(crate) struct Axis<'a>(pub(crate) &'a mut [Vec3], pub(crate) usize);
 
-impl Signal for Axis<'_> {
+impl Samples for Axis<'_> {
     fn len(&self) -> usize {
         self.0.len()
     }
     fn at(&self, k: usize) -> f64 {
         self.0[k].0[self.1]
     }
+}
+
+/// One axis of a series of vectors, read only.
+pub(crate) struct AxisView<'a>(pub(crate) &'a [Vec3], pub(crate) usize);
+
+impl Samples for AxisView<'_> {
+    fn len(&self) -> usize {
+        self.0.len()
+    }
+    fn at(&self, k: usize) -> f64 {
+        self.0[k].0[self.1]
+    }
+}
+
+impl Signal for Axis<'_> {
     fn set(&mut self, k: usize, v: f64) {
         self.0[k].0[self.1] = v;
     }
@@ -168,10 +195,16 @@ pub fn declip_axes(gyr_rad_s: &mut [Vec3], settings: &DeclipSettings) -> usize {
         .sum()
 }
 
-fn declip_signal<S: Signal + ?Sized>(x: &mut S, settings: &DeclipSettings) -> usize {
+/// The clipped plateaus of one signal (module doc): `(start, end, sign)`
+/// with the plateau `[start, end)` at the extreme of that sign (+1 or −1),
+/// each at least 2 samples and entered and left by steep steps.
+pub(crate) fn plateaus<S: Samples + ?Sized>(
+    x: &S,
+    settings: &DeclipSettings,
+) -> Vec<(usize, usize, f64)> {
     let n = x.len();
     let c = settings.context;
-    let mut restored = 0;
+    let mut out = Vec::new();
     for sign in [1.0, -1.0] {
         let extreme = (0..n).fold(f64::NEG_INFINITY, |m, k| m.max(sign * x.at(k)));
         if extreme.is_nan() || extreme < settings.min_full_scale_rad_s {
@@ -212,35 +245,54 @@ fn declip_signal<S: Signal + ?Sized>(x: &mut S, settings: &DeclipSettings) -> us
             if entry.min(exit) < settings.edge_ratio * inner_step.max(f64::EPSILON) {
                 continue;
             }
-            let points: Vec<(f64, f64)> = (start - c..start)
-                .chain(end..end + c)
-                .map(|k| (k as f64 - start as f64, sign * x.at(k)))
-                .collect();
-            let Some((a, b, q)) = parabola(&points) else {
-                continue;
-            };
-            if q >= 0.0 {
-                continue;
-            }
-            // A real peak's top is the parabola's own: only a run the fit
-            // rises clearly above (by more than half the band) was cut off.
-            let fit = |t: f64| a + b * t + q * t * t;
-            let top = (0..end - start)
-                .map(|k| fit(k as f64))
-                .fold(f64::NEG_INFINITY, f64::max);
-            if top - hi < 0.5 * settings.band * extreme {
-                continue;
-            }
-            for k in start..end {
-                let y = fit((k - start) as f64);
-                if y > sign * x.at(k) {
-                    x.set(k, sign * y);
-                    restored += 1;
-                }
+            out.push((start, end, sign));
+        }
+    }
+    out
+}
+
+fn declip_signal<S: Signal + ?Sized>(x: &mut S, settings: &DeclipSettings) -> usize {
+    let c = settings.context;
+    let mut restored = 0;
+    // The extremes of the signal as read (a restoration only raises a
+    // plateau of its own sign, above the others of that sign).
+    let extremes = [signal_extreme(x, 1.0), signal_extreme(x, -1.0)];
+    for (start, end, sign) in plateaus(x, settings) {
+        let hi = (start..end).fold(f64::NEG_INFINITY, |m, k| m.max(sign * x.at(k)));
+        let points: Vec<(f64, f64)> = (start - c..start)
+            .chain(end..end + c)
+            .map(|k| (k as f64 - start as f64, sign * x.at(k)))
+            .collect();
+        let Some((a, b, q)) = parabola(&points) else {
+            continue;
+        };
+        if q >= 0.0 {
+            continue;
+        }
+        // A real peak's top is the parabola's own: only a run the fit
+        // rises clearly above (by more than half the band) was cut off.
+        let fit = |t: f64| a + b * t + q * t * t;
+        let top = (0..end - start)
+            .map(|k| fit(k as f64))
+            .fold(f64::NEG_INFINITY, f64::max);
+        let extreme_of_sign = extremes[usize::from(sign < 0.0)];
+        if top - hi < 0.5 * settings.band * extreme_of_sign {
+            continue;
+        }
+        for k in start..end {
+            let y = fit((k - start) as f64);
+            if y > sign * x.at(k) {
+                x.set(k, sign * y);
+                restored += 1;
             }
         }
     }
     restored
+}
+
+/// The largest value of `sign` (±1) times the signal.
+fn signal_extreme<S: Samples + ?Sized>(x: &S, sign: f64) -> f64 {
+    (0..x.len()).fold(f64::NEG_INFINITY, |m, k| m.max(sign * x.at(k)))
 }
 
 /// `series` with every gyroscope axis [`declip`]ped and how many samples
