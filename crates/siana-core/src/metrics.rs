@@ -658,6 +658,17 @@ mod tests {
             let (c, f) = s.model_times_s(source).unwrap();
             assert!((c - 0.25).abs() < 1e-12 && (f - 0.15).abs() < 1e-12);
         }
+        // A left landing 20 ms later tells the two sources apart: I_o − D_f
+        // = 0.2 s, while T/2 − t_c stays 0.15 s.
+        let late_left = StrideSegment {
+            left_contact: Some(580),
+            ..segment()
+        };
+        let l = stride_metrics(0, &late_left, &motion(), 2.4, 400.0, &settings);
+        let (_, f) = l.model_times_s(FlightSource::LeftLanding).unwrap();
+        assert!((f - 0.2).abs() < 1e-12, "{f}");
+        let (_, f) = l.model_times_s(FlightSource::SameFoot).unwrap();
+        assert!((f - 0.15).abs() < 1e-12, "{f}");
         // Without a left landing, the measured source falls back on T/2 − t_c.
         let no_left = StrideSegment {
             left_contact: None,

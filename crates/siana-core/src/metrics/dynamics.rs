@@ -140,6 +140,33 @@ mod tests {
     }
 
     #[test]
+    fn the_drop_is_the_sine_force_integrated_twice() {
+        // The model's own motion, integrated numerically (independent of
+        // the closed form, which the issue once stated with the wrong sign):
+        // landing at −g t_f/2, a = F_max sin(π t/t_c)/m − g over contact.
+        let g = STANDARD_GRAVITY_M_S2;
+        for (t_c, t_f) in [(0.25, 0.125), (0.18, 0.12), (0.3, 0.05)] {
+            let s = spring_mass(t_c, t_f).unwrap();
+            let f = s.peak_force_bw * g;
+            let steps = 200_000;
+            let dt = t_c / steps as f64;
+            let (mut v, mut y, mut lowest) = (-g * t_f / 2.0, 0.0f64, 0.0f64);
+            for k in 0..steps {
+                let t = (k as f64 + 0.5) * dt;
+                let a = f * libm::sin(PI * t / t_c) - g;
+                y += v * dt + 0.5 * a * dt * dt;
+                v += a * dt;
+                lowest = lowest.min(y);
+            }
+            // The drop to mid-stance, and take-off at the landing's speed
+            // reversed (a symmetric bounce).
+            assert!((-lowest - s.contact_drop_m).abs() < 1e-6, "{t_c} {t_f}");
+            assert!((v - g * t_f / 2.0).abs() < 1e-6, "{v}");
+            assert!(y.abs() < 1e-6, "{y}");
+        }
+    }
+
+    #[test]
     fn the_model_needs_flight() {
         assert!(spring_mass(0.6, 0.0).is_none());
         assert!(spring_mass(0.6, -0.1).is_none());
