@@ -26,7 +26,9 @@ def test_result_has_the_documented_keys(result):
     ]
     assert result["format"] == "siana-analysis/1"
     assert result["method"] == "gyro-zupt"
-    assert set(result["events"]) == {"right_initial_contact_s", "right_toe_off_s", "left_initial_contact_s"}
+    assert set(result["events"]) == {
+        "right_initial_contact_s", "right_toe_off_s", "left_initial_contact_s", "left_toe_off_s",
+    }
     assert result["input"]["sample_rate_hz"] == 400.0
 
 

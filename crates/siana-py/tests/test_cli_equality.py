@@ -176,7 +176,9 @@ def test_calibrate_equals_cli_and_its_dict_is_reusable(siana_bin, tmp_path, cli)
 
 def test_calibrate_errors(tmp_path):
     k = np.arange(1000)
-    moving = np.column_stack([5 * np.sin(0.3 * k), 0 * k, -9.81 + 0 * k, 3 * np.sin(0.2 * k), 0 * k, 0 * k])
+    # Turning throughout (3 rad/s, beyond any gyro offset): no rest, and no
+    # gait to calibrate from either.
+    moving = np.column_stack([5 * np.sin(0.3 * k), 0 * k, -9.81 + 0 * k, 3 + 0.5 * np.sin(0.2 * k), 0 * k, 0 * k])
     with pytest.raises(ValueError, match="no rest found"):
         siana.calibrate(moving, preset="pyshoe")
     # A 0.5 s rest alone is enough, as for `siana calibrate`.

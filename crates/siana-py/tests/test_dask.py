@@ -43,7 +43,7 @@ def test_local_cluster_matches_sequential(tmp_path):
 
     names = [EXAMPLE, str(bad)] + [name for name, _ in recordings[2:]]
     assert list(table.index) == names
-    assert table.loc[str(bad), "error"].endswith("the header has no column 'acc_x' (it needs acc_x, acc_y, acc_z, gyr_x, gyr_y, gyr_z; time_s is optional)")
+    assert "the header has no column for acc_x (found 'a', 'b')" in table.loc[str(bad), "error"]
     good = [r for r in recordings if r != str(bad)]
     for rec in good:
         name = rec[0] if isinstance(rec, tuple) else rec

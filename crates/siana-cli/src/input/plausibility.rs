@@ -44,6 +44,10 @@ pub const MIN_SWINGS: usize = 8;
 /// on gaitmap; wrong (mirrored, or the rate 2× off), the gait trials with
 /// a reference end 1.76× worse at the least (docs/input.md has the counts).
 pub const DECISIVE_RATIO: f64 = 1.5;
+/// The same for a frame a named `--preset` stated: twice the margin
+/// (mirrored frames of the shared trials measured 1.76× and more; the
+/// ones between 1.5× and 3× get a warning instead).
+pub const PRESET_DECISIVE_RATIO: f64 = 3.0;
 /// Largest angle between gravity at rest and the frame's ±Z axis, degrees.
 pub const MAX_VERTICAL_TILT_DEG: f64 = 50.0;
 /// Rate factors the rate check tries.
@@ -95,11 +99,26 @@ pub fn local_series(
         )?;
     }
     if !frame.axes_auto {
-        judge(
-            frame.axes_given,
-            "--axes/--left-handed",
-            check_axes(&series, name),
-        )?;
+        if frame.preset_given && !frame.axes_given {
+            // A preset named with --preset states its axes: only decisive
+            // evidence overturns it, a weaker case is a warning (the
+            // handedness test can fail on a recording it was not designed
+            // on: a short simulated 2 m/s run's swings end 167 % of
+            // gravity's speed from rest as given, 110 % mirrored; a
+            // refusal would lose the whole recording).
+            check_axes(&series, name, PRESET_DECISIVE_RATIO).map_err(UsageError)?;
+            if let Err(m) = check_axes(&series, name, DECISIVE_RATIO) {
+                warnings.push(format!(
+                    "{m} (kept, as --preset was given: only a mirrored frame {PRESET_DECISIVE_RATIO}× closer to rest refuses it)"
+                ));
+            }
+        } else {
+            judge(
+                frame.axes_given,
+                "--axes/--left-handed",
+                check_axes(&series, name, DECISIVE_RATIO),
+            )?;
+        }
         return Ok((series, settings));
     }
     // --axes auto: handedness, then the rotation.
@@ -238,7 +257,7 @@ fn check_rate(series: &ImuSeries, rate_given: bool, name: &str) -> Result<(), St
 
 /// Refuses axes that put gravity off the vertical at rest or mirror the
 /// frame (the swings end at rest [`DECISIVE_RATIO`] times better mirrored).
-fn check_axes(series: &ImuSeries, name: &str) -> Result<(), String> {
+fn check_axes(series: &ImuSeries, name: &str, decisive: f64) -> Result<(), String> {
     if let Some(up) = axes::up_direction(series) {
         let tilt = axes::vertical_tilt_deg(up);
         if tilt > MAX_VERTICAL_TILT_DEG && acc_sd_g(series) > MOVING_ACC_SD_G {
@@ -255,7 +274,7 @@ fn check_axes(series: &ImuSeries, name: &str) -> Result<(), String> {
     ) else {
         return Ok(());
     };
-    if a.swings >= MIN_SWINGS && m.residual * DECISIVE_RATIO <= a.residual {
+    if a.swings >= MIN_SWINGS && m.residual * decisive <= a.residual {
         return Err(format!(
             "{name}: the axes mirror the sensor's frame: the gyroscope turns gravity the other way from the accelerometer \
              (integrated from one stance, the swings leave {:.0} % of gravity's speed at the next as given, {:.0} % mirrored); \
@@ -300,7 +319,7 @@ pub fn fitting_presets(rec: &RawRecording, name: &str) -> Vec<Preset> {
             };
             check_gyro_unit(&series, &f, name).is_ok()
                 && (rec.time_s.is_some() || check_rate(&series, false, name).is_ok())
-                && check_axes(&series, name).is_ok()
+                && check_axes(&series, name, DECISIVE_RATIO).is_ok()
         })
         .collect()
 }

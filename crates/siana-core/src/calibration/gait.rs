@@ -361,6 +361,13 @@ pub fn calibrate_from_gait(series: &ImuSeries) -> Result<GaitCalibration, &'stat
         if !(bias.norm().is_finite()) {
             return Err("the gyro offset fit diverged");
         }
+        // The rest's own plausibility bound (`RestSettings::
+        // gyro_offset_max_rad_s`, 1 rad/s = 57 °/s, beyond any MEMS gyro's
+        // offset): a larger one is a recording that turns throughout, not
+        // a gait whose stances stand still.
+        if bias.norm() > crate::calibration::rest::RestSettings::default().gyro_offset_max_rad_s {
+            return Err("the gyro offset the stances imply is beyond any MEMS gyro's (over 1 rad/s): the recording turns throughout, no gait");
+        }
         // 4. The accelerometer offset, then 1. gravity without it.
         let offset = accelerometer_offset(series, bias, g_hat, &stances);
         let o = offset.unwrap_or(Vec3::ZERO);
