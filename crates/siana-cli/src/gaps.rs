@@ -113,13 +113,12 @@ pub fn analyze_around_gaps(
             }
             match found {
                 Some(c) => c,
-                None => {
-                    return Err(first_err.unwrap_or_else(|| {
-                        CoreError::input(format!(
-                            "every segment between the gaps is shorter than {MIN_SEGMENT_S} s: nothing to analyse"
-                        ))
-                    }))
-                }
+                None => return Err(first_err.unwrap_or_else(|| {
+                    CoreError::input_with(
+                        "every segment between the gaps is shorter than {} s: nothing to analyse",
+                        &[MIN_SEGMENT_S],
+                    )
+                })),
             }
         }
     };

@@ -27,7 +27,11 @@
 //! ```
 #![no_std]
 #![forbid(unsafe_code)]
+// Without `alloc` only the streaming driver is built: the batch helpers its
+// modules share are then unused (items needing `Vec` are behind the feature).
+#![cfg_attr(not(feature = "alloc"), allow(dead_code, unused_imports))]
 
+#[cfg(feature = "alloc")]
 extern crate alloc;
 
 pub mod calibration;
@@ -36,7 +40,9 @@ pub mod error;
 pub mod events;
 pub mod math;
 pub mod metrics;
+#[cfg(feature = "alloc")]
 pub mod orientation;
+#[cfg(feature = "alloc")]
 pub mod pipeline;
 pub mod sensor;
 pub mod stream;

@@ -304,6 +304,7 @@ fn mean_of(values: impl Iterator<Item = Option<f64>>) -> Option<f64> {
     (n > 0).then(|| sum / n as f64)
 }
 
+#[cfg(feature = "alloc")]
 /// Summary over strides (means skip missing values).
 pub fn summarize(
     strides: &[StrideMetrics],

@@ -1,6 +1,7 @@
 //! The only code that knows the stage order (DESIGN.md): sensor frame →
 //! calibration → events → smoothing → strides → metrics.
 
+#[cfg(feature = "alloc")]
 use alloc::vec::Vec;
 
 use crate::calibration::rest::{detect_rest, RestPeriod, RestSettings};
@@ -403,9 +404,7 @@ pub enum RestSource {
     Fallback,
 }
 
-/// Shortest still run the fallback rest search accepts, s: two of the
-/// detector's 0.1 s windows, enough for the ten eq. 12 window means.
-pub const FALLBACK_MIN_REST_S: f64 = 0.2;
+pub use crate::calibration::rest::FALLBACK_MIN_REST_S;
 
 /// A calibration with the rest it came from and its losses.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -2,7 +2,7 @@
 //! chirality. Turns raw device columns into the right-handed local frame L
 //! (X right, Y forward, Z up) in SI units: m/s² and rad/s.
 
-use alloc::format;
+#[cfg(feature = "alloc")]
 use alloc::vec::Vec;
 
 use crate::error::CoreError;
@@ -207,12 +207,10 @@ impl SensorFrameSettings {
     /// Validates rate, axis map and handedness.
     pub fn validate(&self) -> Result<(), CoreError> {
         if !(self.sample_rate_hz.is_finite() && self.sample_rate_hz > 0.0) {
-            return Err(CoreError::setting(
+            return Err(CoreError::setting_with(
                 "rate",
-                format!(
-                    "sample rate must be a positive number of Hz, got {}",
-                    self.sample_rate_hz
-                ),
+                "sample rate must be a positive number of Hz, got {}",
+                &[self.sample_rate_hz],
             ));
         }
         self.axes.validate()?;
@@ -235,6 +233,7 @@ impl SensorFrameSettings {
         Ok(())
     }
 
+    #[cfg(feature = "alloc")]
     /// Converts raw rows (input units, input axes) to the local frame in SI.
     pub fn to_local(
         &self,
@@ -256,6 +255,7 @@ impl SensorFrameSettings {
         })
     }
 
+    #[cfg(feature = "alloc")]
     /// The inverse of [`to_local`](Self::to_local): local SI rows back to raw
     /// input units and axes (used by the simulator to write any preset).
     pub fn from_local(&self, series: &ImuSeries) -> (Vec<[f64; 3]>, Vec<[f64; 3]>) {
@@ -276,6 +276,7 @@ impl SensorFrameSettings {
     }
 }
 
+#[cfg(feature = "alloc")]
 /// Six synchronous signals in the local frame L, SI units.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct ImuSeries {
@@ -286,6 +287,7 @@ pub struct ImuSeries {
     pub gyr_rad_s: Vec<Vec3>,
 }
 
+#[cfg(feature = "alloc")]
 impl ImuSeries {
     pub fn len(&self) -> usize {
         self.acc_m_s2.len()
@@ -299,10 +301,12 @@ impl ImuSeries {
     pub fn duration_s(&self) -> f64 {
         self.len() as f64 / self.sample_rate_hz
     }
+    #[cfg(feature = "alloc")]
     /// One component (0 = X, 1 = Y, 2 = Z) of the accelerometer as a series.
     pub fn acc_axis(&self, axis: usize) -> Vec<f64> {
         self.acc_m_s2.iter().map(|v| v.0[axis]).collect()
     }
+    #[cfg(feature = "alloc")]
     /// One component of the gyroscope as a series.
     pub fn gyr_axis(&self, axis: usize) -> Vec<f64> {
         self.gyr_rad_s.iter().map(|v| v.0[axis]).collect()
@@ -323,10 +327,10 @@ impl ImuSeries {
             .chain(self.gyr_rad_s.iter())
             .position(|v| !v.0.iter().all(|x| x.is_finite()));
         if let Some(i) = bad {
-            return Err(CoreError::input(format!(
+            return Err(CoreError::input_with(
                 "sample {} is not finite (NaN or infinity)",
-                i % self.len().max(1)
-            )));
+                &[(i % self.len().max(1)) as f64],
+            ));
         }
         Ok(())
     }

@@ -50,8 +50,6 @@
 //! tiny next to the magnitude floor, leaves gravity up to 20° off. Use it
 //! only to reproduce the seed.
 
-use alloc::format;
-
 use super::qhadam::{Qhadam, QhadamSettings};
 use crate::error::CoreError;
 use crate::math::{Mat3, Quat, Vec3};
@@ -148,11 +146,11 @@ pub fn window_bounds(n: usize) -> [(usize, usize); WINDOW_COUNT] {
 /// The ten window means A_i of the rest accelerometer samples, in mG.
 pub fn window_means_mg(rest_acc_m_s2: &[Vec3]) -> Result<[Vec3; WINDOW_COUNT], CoreError> {
     if rest_acc_m_s2.len() < MIN_REST_SAMPLES {
-        return Err(CoreError::input(format!(
-            "the rest has {} samples; the accelerometer calibration needs at least {MIN_REST_SAMPLES} \
+        return Err(CoreError::input_with(
+            "the rest has {} samples; the accelerometer calibration needs at least {} \
              (10 overlapping windows)",
-            rest_acc_m_s2.len()
-        )));
+            &[rest_acc_m_s2.len() as f64, MIN_REST_SAMPLES as f64],
+        ));
     }
     let to_mg = GRAVITY_MG / STANDARD_GRAVITY_M_S2;
     let bounds = window_bounds(rest_acc_m_s2.len());

@@ -32,7 +32,7 @@
 //! q_k = ĥ_0 ⊗ … ⊗ ĥ_{k−1} and reverse-mode differentiation needs only the
 //! prefix products and one backward sweep (≈ 3 quaternion products a sample).
 
-use alloc::format;
+#[cfg(feature = "alloc")]
 use alloc::vec::Vec;
 
 use rand_core::{RngCore, SeedableRng};
@@ -111,9 +111,10 @@ impl GyroscopeSettings {
                 || v < 0.0
                 || (v.is_infinite() && name != "gyroscope.max_distance_from_identity")
             {
-                return Err(CoreError::setting(
+                return Err(CoreError::setting_with(
                     name,
-                    format!("must be a number >= 0, got {v}"),
+                    "must be a number >= 0, got {}",
+                    &[v],
                 ));
             }
         }
@@ -150,11 +151,11 @@ pub fn draw_windows(
 ) -> Result<Vec<GyroWindow>, CoreError> {
     let k_min = settings.window_min_samples;
     if rest_len < k_min + 1 {
-        return Err(CoreError::input(format!(
-            "the rest has {rest_len} samples; the gyroscope calibration needs at least {} (one window of \
-             {k_min} samples plus its end sample)",
-            k_min + 1
-        )));
+        return Err(CoreError::input_with(
+            "the rest has {} samples; the gyroscope calibration needs at least {} (one window of \
+             {} samples plus its end sample)",
+            &[rest_len as f64, (k_min + 1) as f64, k_min as f64],
+        ));
     }
     let k_max = settings.window_max_samples.min(rest_len - 1);
     let mut rng = Xoshiro256PlusPlus::seed_from_u64(settings.seed);
@@ -263,9 +264,10 @@ pub fn fit_k_omega(
         .iter()
         .find(|w| w.start + w.len >= acc.len().min(gyr.len() + 1))
     {
-        return Err(CoreError::input(format!(
-            "gyroscope window {w:?} runs past the rest"
-        )));
+        return Err(CoreError::input_with(
+            "gyroscope window GyroWindow { start: {}, len: {} } runs past the rest",
+            &[w.start as f64, w.len as f64],
+        ));
     }
     // Usual case at rest: L(I) is already under the stop. Check it without
     // the gradient (a third of the cost of a gradient pass).

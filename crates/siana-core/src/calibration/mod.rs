@@ -1,21 +1,30 @@
 //! Phase I — in-place calibration from a standing rest (SPEC §3).
 
+#[cfg(feature = "alloc")]
 pub mod accelerometer;
+#[cfg(feature = "alloc")]
 pub mod gyroscope;
+#[cfg(feature = "alloc")]
 pub mod qhadam;
 pub mod rest;
 
-use alloc::format;
+#[cfg(feature = "alloc")]
 use alloc::vec::Vec;
 
 use crate::error::CoreError;
 use crate::math::{Mat3, Vec3};
+#[cfg(feature = "alloc")]
 use crate::sensor::ImuSeries;
 
+#[cfg(feature = "alloc")]
 pub use accelerometer::{AccelerometerSettings, AccelerometerSolver};
+#[cfg(feature = "alloc")]
 pub use gyroscope::GyroscopeSettings;
+#[cfg(feature = "alloc")]
 pub use qhadam::QhadamSettings;
-pub use rest::{detect_rest, RestPeriod, RestSettings};
+#[cfg(feature = "alloc")]
+pub use rest::detect_rest;
+pub use rest::{RestPeriod, RestSettings};
 
 /// A device calibration: `a = K_A a_raw`, `ω = K_ω (ω_raw − b)`.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -40,6 +49,7 @@ impl Default for Calibration {
 }
 
 impl Calibration {
+    #[cfg(feature = "alloc")]
     /// Applies the calibration to a whole series.
     pub fn apply(&self, series: &ImuSeries) -> ImuSeries {
         ImuSeries {
@@ -58,6 +68,7 @@ impl Calibration {
     }
 }
 
+#[cfg(feature = "alloc")]
 /// Settings of Phase I (SPEC §3). `Default` = the seed's values.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
@@ -71,6 +82,7 @@ pub struct CalibrationSettings {
     pub gyroscope: GyroscopeSettings,
 }
 
+#[cfg(feature = "alloc")]
 impl CalibrationSettings {
     pub fn validate(&self) -> Result<(), CoreError> {
         self.rest.validate()?;
@@ -98,6 +110,7 @@ pub struct CalibrationReport {
     pub gyroscope_iterations: usize,
 }
 
+#[cfg(feature = "alloc")]
 /// Phase I: calibrates the accelerometer (K_A) and gyroscope (b, K_ω) from
 /// the rest period `rest` of `series` (local frame, SI). Deterministic: the
 /// same input and `settings.gyroscope.seed` give the same bits.
@@ -109,12 +122,10 @@ pub fn calibrate(
     settings.validate()?;
     series.validate()?;
     if rest.is_empty() || rest.end > series.len() {
-        return Err(CoreError::input(format!(
+        return Err(CoreError::input_with(
             "rest period [{}, {}) is empty or outside the recording of {} samples",
-            rest.start,
-            rest.end,
-            series.len()
-        )));
+            &[rest.start as f64, rest.end as f64, series.len() as f64],
+        ));
     }
     let acc = &series.acc_m_s2[rest.start..rest.end];
     let gyr = &series.gyr_rad_s[rest.start..rest.end];

@@ -22,8 +22,6 @@
 //! Written by hand (about 40 lines) because no `no_std` Rust crate provides
 //! QHAdam for a fixed-size parameter array.
 
-use alloc::format;
-
 use crate::error::CoreError;
 
 /// QHAdam hyper-parameters (torch-optimizer's names and defaults).
@@ -60,14 +58,11 @@ impl Default for QhadamSettings {
 impl QhadamSettings {
     /// Checks the ranges torch-optimizer checks (and that ν lie in [0, 1]).
     pub fn validate(&self) -> Result<(), CoreError> {
-        let check = |name: &'static str, v: f64, ok: bool, range: &str| {
+        let check = |name: &'static str, v: f64, ok: bool, range: &'static str| {
             if v.is_finite() && ok {
                 Ok(())
             } else {
-                Err(CoreError::setting(
-                    name,
-                    format!("must be {range}, got {v}"),
-                ))
+                Err(CoreError::setting_with(name, "must be ", &[]).then(&[range, ", got {}"], &[v]))
             }
         };
         check("qhadam.lr", self.lr, self.lr > 0.0, "> 0")?;

@@ -32,11 +32,15 @@
 //! and have no such rest (the error says so; pass the rest explicitly or
 //! lower the minimum).
 
-use alloc::format;
-
 use crate::error::CoreError;
+#[cfg(feature = "alloc")]
 use crate::math::Vec3;
+#[cfg(feature = "alloc")]
 use crate::sensor::{ImuSeries, STANDARD_GRAVITY_M_S2};
+
+/// Shortest still run the fallback rest search accepts, s: two of the
+/// detector's 0.1 s windows, enough for the ten eq. 12 window means.
+pub const FALLBACK_MIN_REST_S: f64 = 0.2;
 
 /// A rest period `[start, end)` in samples.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -79,29 +83,28 @@ impl RestPeriod {
             ));
         }
         if !(start_s.is_finite() && end_s.is_finite()) || start_s < 0.0 || end_s <= start_s {
-            return Err(CoreError::setting(
+            return Err(CoreError::setting_with(
                 "rest",
-                format!(
-                    "rest must be START,END seconds with 0 <= START < END, got {start_s},{end_s}"
-                ),
+                "rest must be START,END seconds with 0 <= START < END, got {},{}",
+                &[start_s, end_s],
             ));
         }
         let duration_s = len as f64 / sample_rate_hz;
         // Half a sample of slack so `--rest 0,<duration>` is accepted.
         if end_s > duration_s + 0.5 / sample_rate_hz {
-            return Err(CoreError::setting(
+            return Err(CoreError::setting_with(
                 "rest",
-                format!("rest ends at {end_s} s but the recording lasts {duration_s:.3} s"),
+                "rest ends at {} s but the recording lasts {:.3} s",
+                &[end_s, duration_s],
             ));
         }
         let start = libm::round(start_s * sample_rate_hz) as usize;
         let end = (libm::round(end_s * sample_rate_hz) as usize).min(len);
         if end <= start {
-            return Err(CoreError::setting(
+            return Err(CoreError::setting_with(
                 "rest",
-                format!(
-                    "rest {start_s}..{end_s} s is shorter than one sample at {sample_rate_hz} Hz"
-                ),
+                "rest {}..{} s is shorter than one sample at {} Hz",
+                &[start_s, end_s, sample_rate_hz],
             ));
         }
         Ok(RestPeriod { start, end })
@@ -183,6 +186,7 @@ enum Verdict {
     NotOneG(f64),
 }
 
+#[cfg(feature = "alloc")]
 fn window_verdict(acc: &[Vec3], gyr: &[Vec3], s: &RestSettings) -> Verdict {
     let n = acc.len() as f64;
     let gyr_mean = Vec3::mean(gyr).unwrap_or(Vec3::ZERO);
@@ -217,6 +221,7 @@ fn window_verdict(acc: &[Vec3], gyr: &[Vec3], s: &RestSettings) -> Verdict {
 }
 
 /// Finds the standing rest near the start of `series` (module docs).
+#[cfg(feature = "alloc")]
 pub fn detect_rest(series: &ImuSeries, settings: &RestSettings) -> Result<RestPeriod, CoreError> {
     settings.validate()?;
     series.validate()?;
@@ -268,34 +273,39 @@ pub fn detect_rest(series: &ImuSeries, settings: &RestSettings) -> Result<RestPe
         }
     }
 
-    let mut msg = format!(
+    let mut e = CoreError::input_with(
         "no rest found: looked for at least {:.2} s of stillness starting within the first {:.1} s \
          ({:.2} s windows with ‖mean ω‖ <= {} rad/s, RMS ω deviation <= {:.3} rad/s, ‖a‖ std <= {:.3} \
          m/s², mean ‖a‖ within {} % of 1 g)",
-        settings.min_duration_s,
-        settings.max_start_s,
-        settings.window_s,
-        settings.gyro_offset_max_rad_s,
-        settings.noise_factor * libm::sqrt(3.0) * settings.gyro_noise_rad_s,
-        settings.noise_factor * settings.acc_noise_m_s2,
-        settings.acc_scale_tolerance * 100.0,
+        &[
+            settings.min_duration_s,
+            settings.max_start_s,
+            settings.window_s,
+            settings.gyro_offset_max_rad_s,
+            settings.noise_factor * libm::sqrt(3.0) * settings.gyro_noise_rad_s,
+            settings.noise_factor * settings.acc_noise_m_s2,
+            settings.acc_scale_tolerance * 100.0,
+        ],
     );
     if longest.1 > 0 {
-        msg += &format!(
-            "; the longest still run was {:.2} s at {:.2} s",
-            longest.1 as f64 / rate,
-            longest.0 as f64 / rate
+        e = e.then(
+            &["; the longest still run was {:.2} s at {:.2} s"],
+            &[longest.1 as f64 / rate, longest.0 as f64 / rate],
         );
     }
     if let Some(g) = off_gravity {
-        msg += &format!(
-            "; quiet windows read ‖a‖ = {g:.3} m/s², not 1 g = {STANDARD_GRAVITY_M_S2} m/s²: check the \
-             accelerometer unit"
+        e = e.then(
+            &[
+                "; quiet windows read ‖a‖ = {:.3} m/s², not 1 g = {} m/s²: check the \
+             accelerometer unit",
+            ],
+            &[g, STANDARD_GRAVITY_M_S2],
         );
     }
-    msg +=
-        "; give the rest period explicitly with --rest START_S:END_S, or reuse a saved calibration with --calibration FILE (from `siana calibrate`)";
-    Err(CoreError::input(msg))
+    Err(e.then(
+        &["; give the rest period explicitly with --rest START_S:END_S, or reuse a saved calibration with --calibration FILE (from `siana calibrate`)"],
+        &[],
+    ))
 }
 
 #[cfg(test)]

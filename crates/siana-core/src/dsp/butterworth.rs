@@ -15,7 +15,7 @@
 //! pairing, the section order and the odd-order padding section match
 //! scipy's exactly.
 
-use alloc::format;
+#[cfg(feature = "alloc")]
 use alloc::vec::Vec;
 
 use num_complex::Complex64;
@@ -39,10 +39,95 @@ pub enum FilterKind {
 pub type Section = [f64; 6];
 
 /// A cascade of second-order sections (scipy's `output='sos'`).
+#[cfg(feature = "alloc")]
 #[derive(Debug, Clone, PartialEq)]
 pub struct Sos {
     pub sections: Vec<Section>,
 }
+
+/// Most sections a design has (`MAX_ORDER / 2`, rounded up).
+pub const MAX_SECTIONS: usize = MAX_ORDER.div_ceil(2);
+
+/// Poles or zeros of one design: at most `MAX_ORDER` plus the odd-order
+/// padding one.
+const CAP: usize = MAX_ORDER + 2;
+
+/// A fixed-capacity list, so the design needs no allocator (the streaming
+/// driver designs its filters on a microcontroller). Elements past the
+/// capacity are dropped, which the order check makes impossible.
+#[derive(Debug, Clone, Copy)]
+pub struct Buf<T: Copy + Default, const N: usize> {
+    items: [T; N],
+    len: usize,
+}
+
+impl<T: Copy + Default, const N: usize> Buf<T, N> {
+    fn new() -> Self {
+        Buf {
+            items: [T::default(); N],
+            len: 0,
+        }
+    }
+    fn push(&mut self, x: T) {
+        if self.len < N {
+            self.items[self.len] = x;
+            self.len += 1;
+        }
+    }
+    /// A stable sort (insertion sort: at most `CAP` elements), as
+    /// `slice::sort_by`, which needs an allocator.
+    fn sort_by(&mut self, mut cmp: impl FnMut(&T, &T) -> core::cmp::Ordering) {
+        for i in 1..self.len {
+            let mut j = i;
+            while j > 0 && cmp(&self.items[j - 1], &self.items[j]) == core::cmp::Ordering::Greater {
+                self.items.swap(j - 1, j);
+                j -= 1;
+            }
+        }
+    }
+    fn remove(&mut self, i: usize) -> T {
+        let x = self.items[i];
+        self.items.copy_within(i + 1..self.len, i);
+        self.len -= 1;
+        x
+    }
+}
+
+impl<T: Copy + Default, const N: usize> core::ops::Deref for Buf<T, N> {
+    type Target = [T];
+    fn deref(&self) -> &[T] {
+        &self.items[..self.len]
+    }
+}
+
+impl<T: Copy + Default, const N: usize> core::ops::DerefMut for Buf<T, N> {
+    fn deref_mut(&mut self) -> &mut [T] {
+        &mut self.items[..self.len]
+    }
+}
+
+impl<T: Copy + Default, const N: usize> FromIterator<T> for Buf<T, N> {
+    fn from_iter<I: IntoIterator<Item = T>>(iter: I) -> Self {
+        let mut b = Buf::new();
+        for x in iter {
+            b.push(x);
+        }
+        b
+    }
+}
+
+impl<T: Copy + Default, const N: usize> Extend<T> for Buf<T, N> {
+    fn extend<I: IntoIterator<Item = T>>(&mut self, iter: I) {
+        for x in iter {
+            self.push(x);
+        }
+    }
+}
+
+type Roots = Buf<Complex64, CAP>;
+
+/// The sections of a design ([`butter_sections`]).
+pub type Sections = Buf<Section, MAX_SECTIONS>;
 
 /// Designs an `order`-th order digital Butterworth filter with cut-off
 /// `cutoff_hz` (−3 dB) at `sample_rate_hz`, as
@@ -50,35 +135,53 @@ pub struct Sos {
 ///
 /// Errors name the offending setting: `order` must be in 1..=[`MAX_ORDER`],
 /// `sample_rate_hz` positive, and `0 < cutoff_hz < sample_rate_hz / 2`.
+#[cfg(feature = "alloc")]
 pub fn butter(
     order: usize,
     cutoff_hz: f64,
     kind: FilterKind,
     sample_rate_hz: f64,
 ) -> Result<Sos, CoreError> {
+    let sections = butter_sections(order, cutoff_hz, kind, sample_rate_hz)?;
+    Ok(Sos {
+        sections: sections.to_vec(),
+    })
+}
+
+/// [`butter`] without an allocator: the same sections, in a fixed-capacity
+/// list.
+pub fn butter_sections(
+    order: usize,
+    cutoff_hz: f64,
+    kind: FilterKind,
+    sample_rate_hz: f64,
+) -> Result<Sections, CoreError> {
     if order == 0 || order > MAX_ORDER {
-        return Err(CoreError::setting(
+        return Err(CoreError::setting_with(
             "order",
-            format!("Butterworth order must be in 1..={MAX_ORDER}, got {order}"),
+            "Butterworth order must be in 1..={}, got {}",
+            &[MAX_ORDER as f64, order as f64],
         ));
     }
     if !(sample_rate_hz.is_finite() && sample_rate_hz > 0.0) {
-        return Err(CoreError::setting(
+        return Err(CoreError::setting_with(
             "sample_rate_hz",
-            format!("sample rate must be a positive number of Hz, got {sample_rate_hz}"),
+            "sample rate must be a positive number of Hz, got {}",
+            &[sample_rate_hz],
         ));
     }
     let nyquist_hz = sample_rate_hz / 2.0;
     if !(cutoff_hz.is_finite() && cutoff_hz > 0.0 && cutoff_hz < nyquist_hz) {
-        return Err(CoreError::setting(
+        return Err(CoreError::setting_with(
             "cutoff_hz",
-            format!("cut-off must satisfy 0 < cutoff < fs/2 = {nyquist_hz} Hz, got {cutoff_hz} Hz"),
+            "cut-off must satisfy 0 < cutoff < fs/2 = {} Hz, got {} Hz",
+            &[nyquist_hz, cutoff_hz],
         ));
     }
 
     // 1. Analog prototype (scipy `buttap`).
     let n = order as f64;
-    let prototype: Vec<Complex64> = (0..order)
+    let prototype: Roots = (0..order)
         .map(|i| {
             let m = -n + 1.0 + 2.0 * i as f64;
             let theta = core::f64::consts::PI * m / (2.0 * n);
@@ -93,11 +196,11 @@ pub fn butter(
     // 3. Frequency transformation (`lp2lp_zpk` / `lp2hp_zpk`).
     let (zeros, poles, gain) = match kind {
         FilterKind::LowPass => {
-            let poles: Vec<Complex64> = prototype.iter().map(|p| p * warped).collect();
-            (Vec::new(), poles, libm::pow(warped, n))
+            let poles: Roots = prototype.iter().map(|p| p * warped).collect();
+            (Roots::new(), poles, libm::pow(warped, n))
         }
         FilterKind::HighPass => {
-            let poles: Vec<Complex64> = prototype
+            let poles: Roots = prototype
                 .iter()
                 .map(|p| Complex64::new(warped, 0.0) / p)
                 .collect();
@@ -105,14 +208,15 @@ pub fn butter(
                 .iter()
                 .fold(Complex64::new(1.0, 0.0), |acc, p| acc * -p);
             let gain = (Complex64::new(1.0, 0.0) / prod_neg_p).re;
-            (alloc::vec![Complex64::new(0.0, 0.0); order], poles, gain)
+            let zeros: Roots = core::iter::repeat_n(Complex64::new(0.0, 0.0), order).collect();
+            (zeros, poles, gain)
         }
     };
 
     // 4. Bilinear transform at fs = 2 (`bilinear_zpk`).
     let fs2 = Complex64::new(4.0, 0.0);
-    let mut z_z: Vec<Complex64> = zeros.iter().map(|z| (fs2 + z) / (fs2 - z)).collect();
-    let p_z: Vec<Complex64> = poles.iter().map(|p| (fs2 + p) / (fs2 - p)).collect();
+    let mut z_z: Roots = zeros.iter().map(|z| (fs2 + z) / (fs2 - z)).collect();
+    let p_z: Roots = poles.iter().map(|p| (fs2 + p) / (fs2 - p)).collect();
     let degree = poles.len() - zeros.len();
     z_z.extend(core::iter::repeat_n(Complex64::new(-1.0, 0.0), degree));
     let prod = |v: &[Complex64], f: &dyn Fn(&Complex64) -> Complex64| {
@@ -125,7 +229,7 @@ pub fn butter(
 
 /// scipy's `_cplxreal`: one member (positive imaginary part) of each complex
 /// pair, sorted by real part, followed by the real values sorted ascending.
-fn cplxreal(mut v: Vec<Complex64>) -> Vec<Complex64> {
+fn cplxreal(mut v: Roots) -> Roots {
     let tol = 100.0 * f64::EPSILON;
     // lexsort((|imag|, real)): by real part, then |imag| (stable).
     v.sort_by(|a, b| {
@@ -133,22 +237,22 @@ fn cplxreal(mut v: Vec<Complex64>) -> Vec<Complex64> {
         by(a.re, b.re).then(by(libm::fabs(a.im), libm::fabs(b.im)))
     });
     let is_real = |z: &Complex64| libm::fabs(z.im) <= tol * z.norm();
-    let reals: Vec<Complex64> = v
+    let reals: Roots = v
         .iter()
         .filter(|z| is_real(z))
         .map(|z| Complex64::new(z.re, 0.0))
         .collect();
-    let complex: Vec<&Complex64> = v.iter().filter(|z| !is_real(z)).collect();
-    let positive: Vec<&Complex64> = complex.iter().copied().filter(|z| z.im > 0.0).collect();
-    let negative: Vec<&Complex64> = complex.iter().copied().filter(|z| z.im < 0.0).collect();
+    let complex: Roots = v.iter().copied().filter(|z| !is_real(z)).collect();
+    let positive: Roots = complex.iter().copied().filter(|z| z.im > 0.0).collect();
+    let negative: Roots = complex.iter().copied().filter(|z| z.im < 0.0).collect();
     // Butterworth poles come in exact conjugate pairs with distinct real parts
     // within each half, so scipy's per-run re-sorting by |imag| is a no-op here.
-    let mut out: Vec<Complex64> = positive
+    let mut out: Roots = positive
         .iter()
         .zip(negative.iter())
-        .map(|(p, n)| (**p + n.conj()) / 2.0)
+        .map(|(p, n)| (*p + n.conj()) / 2.0)
         .collect();
-    out.extend(reals);
+    out.extend(reals.iter().copied());
     out
 }
 
@@ -179,12 +283,12 @@ enum Which {
 /// scipy's `_nearest_real_complex_idx`: the element of `from` nearest to
 /// `to` among the wanted kind (stable order on equal distances).
 fn nearest_idx(from: &[Complex64], to: Complex64, which: Which) -> Option<usize> {
-    let mut order: Vec<usize> = (0..from.len()).collect();
+    let mut order: Buf<usize, CAP> = (0..from.len()).collect();
     order.sort_by(|&a, &b| {
         let (da, db) = ((from[a] - to).norm(), (from[b] - to).norm());
         da.partial_cmp(&db).unwrap_or(core::cmp::Ordering::Equal)
     });
-    order.into_iter().find(|&i| match which {
+    order.iter().copied().find(|&i| match which {
         Which::Any => true,
         Which::Real => is_real(&from[i]),
         Which::Complex => !is_real(&from[i]),
@@ -194,10 +298,11 @@ fn nearest_idx(from: &[Complex64], to: Complex64, which: Which) -> Option<usize>
 /// scipy's `_single_zpksos`: polynomial coefficients of up to two zeros and
 /// poles, right-aligned in their halves of the section.
 fn single_section(z: &[Complex64], p: &[Complex64]) -> Section {
-    fn poly(roots: &[Complex64]) -> Vec<f64> {
-        let mut c = alloc::vec![Complex64::new(1.0, 0.0)];
+    fn poly(roots: &[Complex64]) -> Buf<f64, 3> {
+        let mut c: Buf<Complex64, 3> = core::iter::once(Complex64::new(1.0, 0.0)).collect();
         for r in roots {
-            let mut next = alloc::vec![Complex64::new(0.0, 0.0); c.len() + 1];
+            let mut next: Buf<Complex64, 3> =
+                core::iter::repeat_n(Complex64::new(0.0, 0.0), c.len() + 1).collect();
             for (i, ci) in c.iter().enumerate() {
                 next[i] += ci;
                 next[i + 1] += ci * -r;
@@ -215,7 +320,7 @@ fn single_section(z: &[Complex64], p: &[Complex64]) -> Section {
 }
 
 /// `scipy.signal.zpk2sos(z, p, k, pairing='nearest')` for a digital filter.
-fn zpk2sos_nearest(mut z: Vec<Complex64>, mut p: Vec<Complex64>, k: f64) -> Sos {
+fn zpk2sos_nearest(mut z: Roots, mut p: Roots, k: f64) -> Sections {
     let zero = Complex64::new(0.0, 0.0);
     // Equal numbers of poles and zeros; an odd count gets one extra pole and
     // zero at the origin.
@@ -232,7 +337,7 @@ fn zpk2sos_nearest(mut z: Vec<Complex64>, mut p: Vec<Complex64>, k: f64) -> Sos 
     }
     let mut z = cplxreal(z);
     let mut p = cplxreal(p);
-    let mut sections = alloc::vec![[0.0; 6]; n_sections];
+    let mut sections: Sections = core::iter::repeat_n([0.0; 6], n_sections).collect();
     let count_real = |v: &[Complex64]| v.iter().filter(|x| is_real(x)).count();
 
     for si in (0..n_sections).rev() {
@@ -281,18 +386,18 @@ fn zpk2sos_nearest(mut z: Vec<Complex64>, mut p: Vec<Complex64>, k: f64) -> Sos 
             *c *= k;
         }
     }
-    Sos { sections }
+    sections
 }
 
 /// Removes and returns the element of `v` nearest to `to` (see [`nearest_idx`]).
-fn take_nearest(v: &mut Vec<Complex64>, to: Complex64, which: Which) -> Complex64 {
+fn take_nearest(v: &mut Roots, to: Complex64, which: Which) -> Complex64 {
     let i = nearest_idx(v, to, which);
     take(v, i)
 }
 
 /// Removes and returns `v[i]`; a missing index (impossible for the
 /// Butterworth pole/zero sets built above) yields 0 instead of panicking.
-fn take(v: &mut Vec<Complex64>, i: Option<usize>) -> Complex64 {
+fn take(v: &mut Roots, i: Option<usize>) -> Complex64 {
     match i {
         Some(i) if i < v.len() => v.remove(i),
         _ => Complex64::new(0.0, 0.0),

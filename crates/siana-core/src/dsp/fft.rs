@@ -10,6 +10,7 @@
 //! - other lengths (only when a signal is shorter than the Welch segment):
 //!   the plain O(N²) DFT with a twiddle table indexed by `k·n mod N`.
 
+#[cfg(feature = "alloc")]
 use alloc::vec::Vec;
 
 use num_complex::Complex64;

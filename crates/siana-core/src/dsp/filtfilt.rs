@@ -12,7 +12,7 @@
 //! Gustafsson's optimisation (`filtfilt(method='gust')`), and scipy is what
 //! the seed used, so this is what is implemented.
 
-use alloc::format;
+#[cfg(feature = "alloc")]
 use alloc::vec::Vec;
 
 use super::butterworth::Sos;
@@ -34,11 +34,10 @@ pub fn sosfilt(
 ) -> Result<(Vec<f64>, Vec<SectionState>), CoreError> {
     let mut state: Vec<SectionState> = match zi {
         Some(zi) if zi.len() != sos.sections.len() => {
-            return Err(CoreError::input(format!(
+            return Err(CoreError::input_with(
                 "sosfilt: initial state has {} sections, the filter has {}",
-                zi.len(),
-                sos.sections.len()
-            )))
+                &[zi.len() as f64, sos.sections.len() as f64],
+            ))
         }
         Some(zi) => zi.to_vec(),
         None => alloc::vec![[0.0; 2]; sos.sections.len()],
@@ -107,12 +106,11 @@ pub fn sosfiltfilt_padlen(sos: &Sos) -> usize {
 pub fn sosfiltfilt(sos: &Sos, x: &[f64]) -> Result<Vec<f64>, CoreError> {
     let edge = sosfiltfilt_padlen(sos);
     if x.len() <= edge {
-        return Err(CoreError::input(format!(
-            "sosfiltfilt: the signal has {} samples; it must be longer than padlen = {edge} \
+        return Err(CoreError::input_with(
+            "sosfiltfilt: the signal has {} samples; it must be longer than padlen = {} \
              (3 × (2 × {} sections + 1)) for the odd extension at both ends",
-            x.len(),
-            sos.sections.len()
-        )));
+            &[x.len() as f64, edge as f64, sos.sections.len() as f64],
+        ));
     }
     let ext = odd_ext(x, edge);
     let zi = sosfilt_zi(sos);
@@ -175,7 +173,7 @@ mod tests {
         let sos = butter(4, 10.0, FilterKind::LowPass, 400.0).unwrap();
         assert_eq!(sosfiltfilt_padlen(&sos), 15);
         let e = sosfiltfilt(&sos, &[0.0; 15]).unwrap_err();
-        assert!(format!("{e}").contains("padlen = 15"), "{e}");
+        assert!(alloc::format!("{e}").contains("padlen = 15"), "{e}");
         assert!(sosfiltfilt(&sos, &[]).is_err());
         assert_eq!(sosfiltfilt(&sos, &[1.0; 16]).unwrap().len(), 16);
     }

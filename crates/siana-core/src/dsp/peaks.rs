@@ -6,7 +6,7 @@
 //! then distance, then prominence (computed on the survivors of the first
 //! two, `wlen=None`) — since the order changes the result.
 
-use alloc::format;
+#[cfg(feature = "alloc")]
 use alloc::vec::Vec;
 
 use crate::error::CoreError;
@@ -223,9 +223,10 @@ pub fn find_peaks(x: &[f64], settings: &PeakSettings) -> Result<Vec<usize>, Core
 pub fn distance_samples(distance_s: f64, sample_rate_hz: f64) -> Result<usize, CoreError> {
     let d = distance_s * sample_rate_hz;
     if !(d.is_finite() && d >= 0.0) {
-        return Err(CoreError::setting(
+        return Err(CoreError::setting_with(
             "min_distance_s",
-            format!("peak distance must be a non-negative number of seconds, got {distance_s} s at {sample_rate_hz} Hz"),
+            "peak distance must be a non-negative number of seconds, got {} s at {} Hz",
+            &[distance_s, sample_rate_hz],
         ));
     }
     Ok((libm::ceil(d) as usize).max(1))

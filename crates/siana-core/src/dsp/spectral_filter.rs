@@ -9,7 +9,7 @@
 //! y    = sosfiltfilt(butter(4, fc, kind, fs=fs, output='sos'), x)
 //! ```
 
-use alloc::format;
+#[cfg(feature = "alloc")]
 use alloc::vec::Vec;
 
 use super::butterworth::{butter, FilterKind};
@@ -51,13 +51,10 @@ impl PercentileFilterSettings {
 
     pub fn validate(&self) -> Result<(), CoreError> {
         if self.order == 0 || self.order > super::butterworth::MAX_ORDER {
-            return Err(CoreError::setting(
+            return Err(CoreError::setting_with(
                 "order",
-                format!(
-                    "Butterworth order must be in 1..={}, got {}",
-                    super::butterworth::MAX_ORDER,
-                    self.order
-                ),
+                "Butterworth order must be in 1..={}, got {}",
+                &[super::butterworth::MAX_ORDER as f64, self.order as f64],
             ));
         }
         self.welch.validate()
@@ -106,12 +103,11 @@ pub fn percentile_filter(
     settings.validate()?;
     let padlen = settings.padlen();
     if x.len() <= padlen {
-        return Err(CoreError::input(format!(
+        return Err(CoreError::input_with(
             "percentile filter: the signal has {} samples; the forward-backward Butterworth of \
-             order {} needs more than padlen = {padlen}",
-            x.len(),
-            settings.order
-        )));
+             order {} needs more than padlen = {}",
+            &[x.len() as f64, settings.order as f64, padlen as f64],
+        ));
     }
     let psd = welch(x, sample_rate_hz, &settings.welch)?;
     let mean = x.iter().sum::<f64>() / x.len() as f64;

@@ -14,7 +14,7 @@
 //! The DFT is the f64 one of the private `dsp::fft` module: radix-2 FFT for power-of-two
 //! segment lengths (the default 256), a plain DFT for other lengths.
 
-use alloc::format;
+#[cfg(feature = "alloc")]
 use alloc::vec::Vec;
 
 use super::fft::rfft;
@@ -41,12 +41,10 @@ pub const MAX_NPERSEG: usize = 1 << 16;
 impl WelchSettings {
     pub fn validate(&self) -> Result<(), CoreError> {
         if self.nperseg == 0 || self.nperseg > MAX_NPERSEG {
-            return Err(CoreError::setting(
+            return Err(CoreError::setting_with(
                 "nperseg",
-                format!(
-                    "Welch segment length must be in 1..={MAX_NPERSEG} samples, got {}",
-                    self.nperseg
-                ),
+                "Welch segment length must be in 1..={} samples, got {}",
+                &[MAX_NPERSEG as f64, self.nperseg as f64],
             ));
         }
         Ok(())
@@ -68,16 +66,20 @@ pub struct Psd {
 pub fn welch(x: &[f64], sample_rate_hz: f64, settings: &WelchSettings) -> Result<Psd, CoreError> {
     settings.validate()?;
     if !(sample_rate_hz.is_finite() && sample_rate_hz > 0.0) {
-        return Err(CoreError::setting(
+        return Err(CoreError::setting_with(
             "sample_rate_hz",
-            format!("sample rate must be a positive number of Hz, got {sample_rate_hz}"),
+            "sample rate must be a positive number of Hz, got {}",
+            &[sample_rate_hz],
         ));
     }
     if x.is_empty() {
         return Err(CoreError::input("welch: the signal is empty"));
     }
     if let Some(i) = x.iter().position(|v| !v.is_finite()) {
-        return Err(CoreError::input(format!("welch: sample {i} is not finite")));
+        return Err(CoreError::input_with(
+            "welch: sample {} is not finite",
+            &[i as f64],
+        ));
     }
     let nperseg = settings.nperseg.min(x.len());
     let noverlap = nperseg / 2;
@@ -141,9 +143,10 @@ pub fn hann_periodic(n: usize) -> Vec<f64> {
 /// in (0, 100] or the PSD is not finite.
 pub fn spectral_edge_hz(psd: &Psd, percentile: f64) -> Result<Option<f64>, CoreError> {
     if !(percentile > 0.0 && percentile <= 100.0) {
-        return Err(CoreError::setting(
+        return Err(CoreError::setting_with(
             "percentile",
-            format!("spectral percentile must be in (0, 100], got {percentile}"),
+            "spectral percentile must be in (0, 100], got {}",
+            &[percentile],
         ));
     }
     let mut cumulative = Vec::with_capacity(psd.density.len());

@@ -69,13 +69,19 @@ pub mod direction;
 #[path = "cycle/landing.rs"]
 pub mod landing;
 
+#[cfg(feature = "alloc")]
 use alloc::vec::Vec;
 
+#[cfg(feature = "alloc")]
 use crate::dsp::butterworth::{butter, FilterKind};
+#[cfg(feature = "alloc")]
 use crate::dsp::filtfilt::sosfiltfilt;
+#[cfg(feature = "alloc")]
 use crate::dsp::peaks::{distance_samples, find_peaks, PeakSettings};
 use crate::error::CoreError;
+#[cfg(feature = "alloc")]
 use crate::events::GaitEvents;
+#[cfg(feature = "alloc")]
 use crate::sensor::ImuSeries;
 
 pub use landing::{Anchor, Cycle, Gait, GaitChoice};
@@ -225,6 +231,7 @@ impl CycleEventSettings {
     }
 }
 
+#[cfg(feature = "alloc")]
 /// A filter of `x` at `cutoff_hz`, or `x` itself when the cut-off is at or
 /// above Nyquist (nothing to remove) or the signal is too short to pad.
 fn filtered(x: &[f64], fs: f64, cutoff_hz: f64, kind: FilterKind) -> Result<Vec<f64>, CoreError> {
@@ -238,6 +245,7 @@ fn filtered(x: &[f64], fs: f64, cutoff_hz: f64, kind: FilterKind) -> Result<Vec<
     sosfiltfilt(&sos, x)
 }
 
+#[cfg(feature = "alloc")]
 /// The impact signal: Σ over the accelerometer axes of |high-passed a|.
 fn burst_signal(series: &ImuSeries, s: &CycleEventSettings) -> Result<Vec<f64>, CoreError> {
     let fs = series.sample_rate_hz;
@@ -257,6 +265,7 @@ fn burst_signal(series: &ImuSeries, s: &CycleEventSettings) -> Result<Vec<f64>, 
     Ok(burst)
 }
 
+#[cfg(feature = "alloc")]
 /// The right foot's gait cycles of a calibrated series: one per landing,
 /// with its bracket, its gait and the chosen D_o, plus the toe-offs. The
 /// swings are classified ([`direction`]) on `series` itself, with its
@@ -281,6 +290,7 @@ pub struct SwingInput<'a> {
     pub swings: &'a [(core::ops::Range<usize>, direction::Swing)],
 }
 
+#[cfg(feature = "alloc")]
 /// [`detect_cycles`] with the swings classified beforehand (`motion`).
 pub fn detect_cycles_in(
     series: &ImuSeries,
@@ -348,6 +358,7 @@ pub fn detect_cycles_in(
 /// lands with a slap whose rebound is the swing's highest peak.
 pub const REBOUND_REACH_S: f64 = 0.025;
 
+#[cfg(feature = "alloc")]
 /// The mid-swing peaks, in time order: the positive peaks of ω_x outside
 /// the stances and the swings [`direction`] finds backward or in place
 /// (found with those ranges' positive lobes flattened, so that none of them
@@ -434,6 +445,7 @@ fn anchors(
     Ok(out)
 }
 
+#[cfg(feature = "alloc")]
 /// D_o, D_f and I_o from the gait cycles of a calibrated series (swings
 /// classified on the series itself, as [`detect_cycles`]).
 pub fn detect_cycle_events(
@@ -444,6 +456,7 @@ pub fn detect_cycle_events(
     cycle_events(series, cycles, toe_offs, settings)
 }
 
+#[cfg(feature = "alloc")]
 /// [`detect_cycle_events`] with the swings classified on `motion`
 /// ([`detect_cycles_in`]).
 pub fn detect_cycle_events_in(
@@ -455,6 +468,7 @@ pub fn detect_cycle_events_in(
     cycle_events(series, cycles, toe_offs, settings)
 }
 
+#[cfg(feature = "alloc")]
 /// The events of the cycles found, the left landings added.
 fn cycle_events(
     series: &ImuSeries,
@@ -523,6 +537,7 @@ pub(crate) fn mid_cycle_weight_f32(phase: f32, half_width: f32) -> f32 {
     libm::expf(-0.5 * z * z)
 }
 
+#[cfg(feature = "alloc")]
 /// I_o: in each right cycle, the onset of the strongest high-frequency
 /// acceleration burst within the mid-cycle window, its strength weighed
 /// by [`mid_cycle_weight`]. After the last right

@@ -17,7 +17,7 @@
 //! amplification — which is what lets the seed's thresholds be stated in
 //! mG. A mask that is zero everywhere (A_z constant) stays zero.
 
-use alloc::format;
+#[cfg(feature = "alloc")]
 use alloc::vec::Vec;
 
 use crate::dsp::butterworth::FilterKind;
@@ -25,8 +25,6 @@ use crate::dsp::peaks::{distance_samples, find_peaks, PeakSettings};
 use crate::dsp::spectral_filter::{percentile_filter, PercentileFilterSettings};
 use crate::error::CoreError;
 use crate::sensor::ImuSeries;
-
-use super::with_context;
 
 /// Settings of one impact detector. Accelerations in m/s² (the seed's mG
 /// thresholds converted with 1 g = 9.80665 m/s²).
@@ -62,19 +60,18 @@ impl ImpactSettings {
             ("mask_low_pass_percentile", self.mask_low_pass_percentile),
         ] {
             if !(p > 0.0 && p <= 100.0) {
-                return Err(CoreError::setting(
+                return Err(CoreError::setting_with(
                     name,
-                    format!("percentile must be in (0, 100], got {p}"),
+                    "percentile must be in (0, 100], got {}",
+                    &[p],
                 ));
             }
         }
         if !(self.mask_gain.is_finite() && self.mask_gain > 0.0) {
-            return Err(CoreError::setting(
+            return Err(CoreError::setting_with(
                 "mask_gain",
-                format!(
-                    "mask gain must be a positive number, got {}",
-                    self.mask_gain
-                ),
+                "mask gain must be a positive number, got {}",
+                &[self.mask_gain],
             ));
         }
         for (name, v) in [
@@ -83,9 +80,10 @@ impl ImpactSettings {
             ("min_prominence_m_s2", self.min_prominence_m_s2),
         ] {
             if !(v.is_finite() && v >= 0.0) {
-                return Err(CoreError::setting(
+                return Err(CoreError::setting_with(
                     name,
-                    format!("must be a finite number >= 0, got {v}"),
+                    "must be a finite number >= 0, got {}",
+                    &[v],
                 ));
             }
         }
@@ -109,9 +107,9 @@ pub fn impact_signal(series: &ImuSeries, settings: &ImpactSettings) -> Result<Ve
             &settings.filter,
         )
         .map_err(|e| {
-            with_context(
-                &format!("{name} high-pass at its {p}th spectral percentile"),
-                e,
+            e.prefix(
+                &[name, " high-pass at its {}th spectral percentile: "],
+                &[p],
             )
         })?;
         for (a, v) in artifact.iter_mut().zip(hp.signal) {
@@ -134,9 +132,9 @@ fn mask(series: &ImuSeries, settings: &ImpactSettings) -> Result<Vec<f64>, CoreE
         &settings.filter,
     )
     .map_err(|e| {
-        with_context(
-            &format!("A_z mask low-pass at its {p}th spectral percentile"),
-            e,
+        e.prefix(
+            &["A_z mask low-pass at its {}th spectral percentile: "],
+            &[p],
         )
     })?;
     let mut m = lp.signal;

@@ -7,20 +7,28 @@
 //! right foot and is not computed.
 
 pub mod cycle;
+#[cfg(feature = "alloc")]
 pub mod impact;
+#[cfg(feature = "alloc")]
 pub mod left_landing;
+#[cfg(feature = "alloc")]
 pub mod right_landing;
+#[cfg(feature = "alloc")]
 pub mod right_toe_off;
 
-use alloc::format;
+#[cfg(feature = "alloc")]
 use alloc::vec::Vec;
 
 use crate::error::CoreError;
+#[cfg(feature = "alloc")]
 use crate::sensor::ImuSeries;
 
+#[cfg(feature = "alloc")]
 pub use impact::ImpactSettings;
+#[cfg(feature = "alloc")]
 pub use right_toe_off::ToeOffSettings;
 
+#[cfg(feature = "alloc")]
 /// Detected events as sample indices, each list strictly increasing.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct GaitEvents {
@@ -32,6 +40,7 @@ pub struct GaitEvents {
     pub left_initial_contact: Vec<usize>,
 }
 
+#[cfg(feature = "alloc")]
 /// Settings of Phase II. `Default` = the thesis's values.
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
@@ -44,7 +53,9 @@ pub struct EventSettings {
     pub left_landing: ImpactSettings,
 }
 
+#[cfg(feature = "alloc")]
 impl Default for EventSettings {
+    #[cfg(feature = "alloc")]
     fn default() -> Self {
         EventSettings {
             right_landing: ImpactSettings::RIGHT_LANDING,
@@ -54,6 +65,7 @@ impl Default for EventSettings {
     }
 }
 
+#[cfg(feature = "alloc")]
 impl EventSettings {
     pub fn validate(&self) -> Result<(), CoreError> {
         self.right_landing
@@ -79,6 +91,7 @@ impl EventSettings {
     }
 }
 
+#[cfg(feature = "alloc")]
 /// Phase II: D_o, D_f and I_o of a calibrated series (m/s², rad/s, frame L).
 ///
 /// A recording at rest (constant or noise only) yields empty lists; so does
@@ -95,12 +108,11 @@ pub fn detect_events(
     series.validate()?;
     let need = settings.min_samples();
     if series.len() < need {
-        return Err(CoreError::input(format!(
-            "event detection needs at least {need} samples (the forward-backward filters pad {} \
+        return Err(CoreError::input_with(
+            "event detection needs at least {} samples (the forward-backward filters pad {} \
              samples at each end), the recording has {}",
-            need - 1,
-            series.len()
-        )));
+            &[need as f64, (need - 1) as f64, series.len() as f64],
+        ));
     }
     Ok(GaitEvents {
         right_initial_contact: impact::detect_impacts(series, &settings.right_landing)
@@ -114,12 +126,6 @@ pub fn detect_events(
 
 /// Prefixes an error's message with where it happened, keeping its kind
 /// (and a setting's name).
-pub(crate) fn with_context(context: &str, e: CoreError) -> CoreError {
-    match e {
-        CoreError::InvalidSetting { name, reason } => CoreError::InvalidSetting {
-            name,
-            reason: format!("{context}: {reason}"),
-        },
-        CoreError::InvalidInput(reason) => CoreError::InvalidInput(format!("{context}: {reason}")),
-    }
+pub(crate) fn with_context(context: &'static str, e: CoreError) -> CoreError {
+    e.with_context(context)
 }

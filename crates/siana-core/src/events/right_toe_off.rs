@@ -8,6 +8,7 @@
 //!    spectral percentile;
 //! 2. peaks with prominence ≥ 5 rad/s (the seed sets no height or distance).
 
+#[cfg(feature = "alloc")]
 use alloc::vec::Vec;
 
 use crate::dsp::butterworth::FilterKind;
@@ -15,8 +16,6 @@ use crate::dsp::peaks::{find_peaks, PeakSettings};
 use crate::dsp::spectral_filter::{percentile_filter, PercentileFilterSettings};
 use crate::error::CoreError;
 use crate::sensor::ImuSeries;
-
-use super::with_context;
 
 /// Settings of the toe-off detector.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -41,16 +40,18 @@ impl ToeOffSettings {
     pub fn validate(&self) -> Result<(), CoreError> {
         let p = self.low_pass_percentile;
         if !(p > 0.0 && p <= 100.0) {
-            return Err(CoreError::setting(
+            return Err(CoreError::setting_with(
                 "low_pass_percentile",
-                alloc::format!("percentile must be in (0, 100], got {p}"),
+                "percentile must be in (0, 100], got {}",
+                &[p],
             ));
         }
         let m = self.min_prominence_rad_s;
         if !(m.is_finite() && m >= 0.0) {
-            return Err(CoreError::setting(
+            return Err(CoreError::setting_with(
                 "min_prominence_rad_s",
-                alloc::format!("must be a finite number >= 0, got {m}"),
+                "must be a finite number >= 0, got {}",
+                &[m],
             ));
         }
         self.filter.validate()
@@ -78,12 +79,7 @@ pub fn toe_off_signal(
         p,
         &settings.filter,
     )
-    .map_err(|e| {
-        with_context(
-            &alloc::format!("-w_x low-pass at its {p}th spectral percentile"),
-            e,
-        )
-    })?;
+    .map_err(|e| e.prefix(&["-w_x low-pass at its {}th spectral percentile: "], &[p]))?;
     Ok(lp.signal)
 }
 

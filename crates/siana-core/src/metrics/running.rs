@@ -9,6 +9,7 @@
 //! right foot a rotation of −Y (the top of the foot rolling medially, to
 //! −X) is eversion, i.e. pronation.
 
+#[cfg(feature = "alloc")]
 use alloc::vec::Vec;
 
 use crate::math::Vec3;
@@ -168,6 +169,7 @@ pub fn turning_angle_deg(previous_rad: Option<f64>, this_rad: Option<f64>) -> Op
     Some(w)
 }
 
+#[cfg(feature = "alloc")]
 /// Coefficient of variation, `100 · SD / mean` % (sample SD, n − 1), of
 /// the values; `None` under two values or with a zero mean.
 pub fn cv_pct(values: impl Iterator<Item = f64>) -> Option<f64> {

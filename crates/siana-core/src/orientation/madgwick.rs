@@ -20,8 +20,6 @@
 //! zero gradient (q already fits â exactly). A non-finite gyro sample is
 //! ignored (the state is kept), so one bad sample cannot poison the filter.
 
-use alloc::format;
-
 use crate::error::CoreError;
 use crate::math::{Quat, Vec3};
 
@@ -55,9 +53,10 @@ impl MadgwickSettings {
         if self.beta.is_finite() && self.beta >= 0.0 {
             Ok(())
         } else {
-            Err(CoreError::setting(
+            Err(CoreError::setting_with(
                 "beta",
-                format!("must be a number >= 0, got {}", self.beta),
+                "must be a number >= 0, got {}",
+                &[self.beta],
             ))
         }
     }

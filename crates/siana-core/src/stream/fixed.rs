@@ -3,7 +3,7 @@
 //! first, `x_G = q ⊗ x_L ⊗ q*`), a causal Butterworth cascade, and a ring
 //! buffer sized at compile time.
 
-use crate::dsp::butterworth::{butter, FilterKind};
+use crate::dsp::butterworth::{butter_sections, FilterKind};
 use crate::error::CoreError;
 use crate::math::{Mat3, Vec3};
 
@@ -126,9 +126,9 @@ impl Butter4 {
                 started: false,
             });
         }
-        let sos = butter(4, cutoff_hz, kind, fs)?;
+        let sos = butter_sections(4, cutoff_hz, kind, fs)?;
         let mut sections = [[0.0f32; 5]; 2];
-        for (dst, s) in sections.iter_mut().zip(&sos.sections) {
+        for (dst, s) in sections.iter_mut().zip(sos.iter()) {
             *dst = [s[0], s[1], s[2], s[4], s[5]].map(|x| x as f32);
         }
         Ok(Butter4 {

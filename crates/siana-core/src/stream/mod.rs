@@ -174,6 +174,42 @@ pub struct StreamSettings {
     /// (the initial tilt is then the first sample's, re-levelled at the
     /// first stance).
     pub calibration: Option<Calibration>,
+    /// What one count of [`StreamAnalyzer::push_i16`] is worth.
+    pub i16_lsb: I16Lsb,
+}
+
+/// The size of one sensor count, in the frame's input units
+/// ([`SensorFrameSettings::acc_unit`], [`SensorFrameSettings::gyro_unit`]):
+/// `push_i16` pushes `count as f32 * lsb` (one `f32` multiplication, so
+/// a host fed those products as `f32` runs on the same numbers).
+///
+/// An LSM6DS-class part at ±16 g and ±2000 °/s reads 0.488 mG and
+/// 70 mdeg/s per count ([`I16Lsb::LSM6DS_16G_2000DPS`]); the device's own
+/// mG and mdeg/s would not fit an `i16` at gait rates (2000 °/s is
+/// 2,000,000 mdeg/s).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct I16Lsb {
+    /// Accelerometer input units per count.
+    pub acc: f32,
+    /// Gyroscope input units per count.
+    pub gyr: f32,
+}
+
+impl I16Lsb {
+    /// One count is one input unit (the default).
+    pub const UNIT: I16Lsb = I16Lsb { acc: 1.0, gyr: 1.0 };
+    /// ±16 g, 0.488 mG/LSB; ±2000 °/s, 70 mdeg/s/LSB, for a frame in mG
+    /// and mdeg/s ([`SensorFrameSettings::SIANA`]).
+    pub const LSM6DS_16G_2000DPS: I16Lsb = I16Lsb {
+        acc: 0.488,
+        gyr: 70.0,
+    };
+}
+
+impl Default for I16Lsb {
+    fn default() -> Self {
+        I16Lsb::UNIT
+    }
 }
 
 impl StreamSettings {
@@ -188,6 +224,7 @@ impl StreamSettings {
             pivot_height_m: KalmanSettings::default().pivot_height_m,
             metrics: MetricSettings::default(),
             calibration: None,
+            i16_lsb: I16Lsb::UNIT,
         }
     }
 }
@@ -528,6 +565,31 @@ pub struct StreamAnalyzer<const N: usize = DEFAULT_HISTORY> {
     last_heading: f32,
     emitted: u64,
     pushed: u64,
+    /// The stance settings' still/stance thresholds as `f32` that compare
+    /// exactly as the `f64` settings do ([`f32_above`]): acc still, gyro
+    /// stance, gyro still, acc stance. No f64 per sample (issue 20).
+    thresholds: [f32; 4],
+    /// Half a second in samples (the latency bound's slack).
+    half_second: u64,
+}
+
+/// The smallest `f32` ≥ `t`: for an `f32` x, `x < f32_above(t)` exactly
+/// when `f64::from(x) < t`.
+fn f32_above(t: f64) -> f32 {
+    let r = t as f32;
+    if f64::from(r) >= t || !r.is_finite() {
+        r
+    } else if r >= 0.0 {
+        // Rounded down: the next f32 up (also from -0.0 or 0.0: the
+        // smallest subnormal).
+        if r == 0.0 {
+            f32::from_bits(1)
+        } else {
+            f32::from_bits(r.to_bits() + 1)
+        }
+    } else {
+        f32::from_bits(r.to_bits() - 1)
+    }
 }
 
 impl<const N: usize> StreamAnalyzer<N> {
@@ -545,6 +607,13 @@ impl<const N: usize> StreamAnalyzer<N> {
             ));
         }
         settings.metrics.validate()?;
+        let lsb = settings.i16_lsb;
+        if !(lsb.acc.is_finite() && lsb.acc > 0.0 && lsb.gyr.is_finite() && lsb.gyr > 0.0) {
+            return Err(CoreError::setting(
+                "stream.i16_lsb",
+                "each count's size must be a positive number of input units",
+            ));
+        }
         let fs = frame.sample_rate_hz;
         let axes = |k: f64| -> [(u8, f32); 3] {
             core::array::from_fn(|i| {
@@ -595,6 +664,13 @@ impl<const N: usize> StreamAnalyzer<N> {
             last_heading: f32::NAN,
             emitted: 0,
             pushed: 0,
+            thresholds: [
+                f32_above(settings.stance.still_acc_m_s2),
+                f32_above(settings.stance.stance_gyro_rad_s),
+                f32_above(settings.stance.still_gyro_rad_s),
+                f32_above(settings.stance.stance_acc_m_s2),
+            ],
+            half_second: (0.5 * fs) as u64,
         })
     }
 
@@ -613,10 +689,14 @@ impl<const N: usize> StreamAnalyzer<N> {
         self.delay
     }
 
-    /// One sample in the frame's input units and axes; device integers
-    /// convert exactly to `f32`.
+    /// One sample of sensor counts, each worth [`StreamSettings::i16_lsb`]
+    /// input units (device integers convert exactly to `f32`).
     pub fn push_i16(&mut self, acc: [i16; 3], gyr: [i16; 3]) -> Option<StreamStride> {
-        self.push(acc.map(f32::from), gyr.map(f32::from))
+        let lsb = self.settings.i16_lsb;
+        self.push(
+            acc.map(|c| f32::from(c) * lsb.acc),
+            gyr.map(|c| f32::from(c) * lsb.gyr),
+        )
     }
 
     /// One sample in the frame's input units and axes. Returns a stride
@@ -631,8 +711,7 @@ impl<const N: usize> StreamAnalyzer<N> {
         self.pushed += 1;
         if self.running.is_none() {
             if let Some(c) = self.settings.calibration {
-                let tilt = Vec3::new(f64::from(acc[0]), f64::from(acc[1]), f64::from(acc[2]));
-                self.start(c, c.k_a.mul_vec(tilt), self.pushed - 1);
+                self.start_saved(c, acc);
             } else {
                 if let Some(rest) = self.calibrator.push(acc, gyr) {
                     self.rest = Some(rest);
@@ -643,20 +722,35 @@ impl<const N: usize> StreamAnalyzer<N> {
         } else if self.settings.calibration.is_none() {
             // A full rest replaces a provisional calibration.
             if let Some(rest) = self.calibrator.push(acc, gyr) {
-                self.rest = Some(rest);
-                if let Some(r) = self.running.as_mut() {
-                    r.maps = Maps::new(&rest.calibration);
-                    // The strapdown frame turned with K_A's rotation part.
-                    let q0 = Q::from_f64(tilt_from_rest(rest.mean_acc_m_s2));
-                    let from = rest.start.saturating_sub(r.origin);
-                    r.strapdown.restart(q0, &mut self.history, from);
-                }
+                self.replace_rest(rest);
             }
         }
         self.process(acc, gyr);
         self.pop()
     }
 
+    /// The first sample with a saved calibration (once, f64): its tilt.
+    #[inline(never)]
+    fn start_saved(&mut self, c: Calibration, acc: V3) {
+        let tilt = Vec3::new(f64::from(acc[0]), f64::from(acc[1]), f64::from(acc[2]));
+        self.start(c, c.k_a.mul_vec(tilt), self.pushed - 1);
+    }
+
+    /// A full rest replaces a provisional calibration (once, f64).
+    #[inline(never)]
+    fn replace_rest(&mut self, rest: StreamRest) {
+        self.rest = Some(rest);
+        if let Some(r) = self.running.as_mut() {
+            r.maps = Maps::new(&rest.calibration);
+            // The strapdown frame turned with K_A's rotation part.
+            let q0 = Q::from_f64(tilt_from_rest(rest.mean_acc_m_s2));
+            let from = rest.start.saturating_sub(r.origin);
+            r.strapdown.restart(q0, &mut self.history, from);
+        }
+    }
+
+    // Once at calibration (f64): out of line, as `emit`.
+    #[inline(never)]
     fn start(&mut self, c: Calibration, mean_acc: Vec3, origin: u64) {
         let maps = Maps::new(&c);
         let settings = &self.settings;
@@ -720,11 +814,11 @@ impl<const N: usize> StreamAnalyzer<N> {
         let acc_dev = libm::sqrtf(dev.max(0.0) / m);
         let gyro_rms = libm::sqrtf(sw2.max(0.0) / m);
         let (acc_j, gyr_j) = r.input.get(j).copied().unwrap_or(([0.0; 3], [0.0; 3]));
-        let s = &self.settings.stance;
-        let still_acc = f64::from(acc_dev) < s.still_acc_m_s2;
-        let quasi = still_acc && f64::from(gyro_rms) < s.stance_gyro_rad_s;
-        let still = still_acc && f64::from(gyro_rms) < s.still_gyro_rad_s;
-        let stance_acc = f64::from(acc_dev) < s.stance_acc_m_s2;
+        let [still_acc_max, stance_gyro_max, still_gyro_max, stance_acc_max] = self.thresholds;
+        let still_acc = acc_dev < still_acc_max;
+        let quasi = still_acc && gyro_rms < stance_gyro_max;
+        let still = still_acc && gyro_rms < still_gyro_max;
+        let stance_acc = acc_dev < stance_acc_max;
         let step = r.strapdown.step(acc_j, gyr_j, quasi, still);
         let q = |x: f32, lsb: f32| quantize(x / lsb, -32767.0, 32767.0) as i16;
         let u = |x: f32, lsb: f32| quantize(x / lsb, 0.0, 65535.0) as u16;
@@ -778,8 +872,7 @@ impl<const N: usize> StreamAnalyzer<N> {
     /// The aligned sample by which stride `st` must be emitted: one stride
     /// + 0.5 s after its end, less the alignment delay and a sample.
     fn deadline(&self, st: &StrideEvents) -> u64 {
-        let half_s = (0.5 * self.fs) as u64;
-        (st.end + (st.end - st.start) + half_s).saturating_sub(self.delay + 2)
+        (st.end + (st.end - st.start) + self.half_second).saturating_sub(self.delay + 2)
     }
 
     fn queue_stride(&mut self, s: StrideEvents) {
@@ -832,10 +925,15 @@ impl<const N: usize> StreamAnalyzer<N> {
                 *s = None;
             }
         }
+        // Starts are distinct (one stride per landing): unstable is stable
+        // here, and needs no allocator.
         self.strides
-            .sort_by_key(|s| s.map_or(u64::MAX, |s| s.start));
+            .sort_unstable_by_key(|s| s.map_or(u64::MAX, |s| s.start));
     }
 
+    // Once per stride (its f64 metrics): out of line, so that the
+    // firmware's disassembly check (scripts/mcu_f64.py) can tell it apart.
+    #[inline(never)]
     fn emit(&mut self, st: StrideEvents, swing: Option<Swing>) {
         let Some(r) = self.running.as_ref() else {
             return;
@@ -901,6 +999,8 @@ impl<const N: usize> StreamAnalyzer<N> {
         }
     }
 
+    // Once per returned stride (f64 means): out of line, as `emit`.
+    #[inline(never)]
     fn current_summary(&self) -> Summary {
         self.summary.summary(
             self.cycles.right_landings,

@@ -16,10 +16,10 @@
 //! `tests/stream_agreement.rs`.
 
 use crate::calibration::rest::RestSettings;
+use crate::calibration::rest::FALLBACK_MIN_REST_S;
 use crate::calibration::Calibration;
 use crate::error::CoreError;
 use crate::math::{Mat3, Quat, Vec3};
-use crate::pipeline::FALLBACK_MIN_REST_S;
 use crate::sensor::STANDARD_GRAVITY_M_S2;
 
 use super::fixed::{add, dot, norm, scale, V3};

@@ -26,10 +26,12 @@
 //! tells them apart. No crate restores clipped samples this way; it is a
 //! dozen lines.)
 
+#[cfg(feature = "alloc")]
 use alloc::vec::Vec;
 
 use crate::error::CoreError;
 use crate::math::Vec3;
+#[cfg(feature = "alloc")]
 use crate::sensor::ImuSeries;
 
 /// Settings of the clipped-peak restoration.
@@ -150,12 +152,14 @@ impl Signal for Axis<'_> {
     }
 }
 
+#[cfg(feature = "alloc")]
 /// Restores the clipped peaks of one signal in place (see the module);
 /// returns how many samples it raised.
 pub fn declip(x: &mut [f64], settings: &DeclipSettings) -> usize {
     declip_signal(x, settings)
 }
 
+#[cfg(feature = "alloc")]
 /// [`declip`] on each axis of a series of angular rates (in the sensor's
 /// own axes, up to sign and a near-identity calibration: a clipped sensor
 /// axis is one of them); returns how many samples it raised.
@@ -168,6 +172,7 @@ pub fn declip_axes(gyr_rad_s: &mut [Vec3], settings: &DeclipSettings) -> usize {
         .sum()
 }
 
+#[cfg(feature = "alloc")]
 fn declip_signal<S: Signal + ?Sized>(x: &mut S, settings: &DeclipSettings) -> usize {
     let n = x.len();
     let c = settings.context;
@@ -243,6 +248,7 @@ fn declip_signal<S: Signal + ?Sized>(x: &mut S, settings: &DeclipSettings) -> us
     restored
 }
 
+#[cfg(feature = "alloc")]
 /// `series` with every gyroscope axis [`declip`]ped and how many samples
 /// were raised, or `None` if nothing was clipped (or the setting is off).
 pub fn declip_gyro(series: &ImuSeries, settings: &DeclipSettings) -> Option<(ImuSeries, usize)> {

@@ -49,11 +49,13 @@
 //!
 //! [`readout::StrideReadout`]: crate::strides::readout::StrideReadout
 
+#[cfg(feature = "alloc")]
 use alloc::vec::Vec;
 use core::ops::Range;
 
 use crate::error::CoreError;
 use crate::math::{Quat, Vec3};
+#[cfg(feature = "alloc")]
 use crate::sensor::{ImuSeries, STANDARD_GRAVITY_M_S2};
 use crate::strides::attitude::{rest_mean, tilt_from_rest};
 use crate::strides::declip::DeclipSettings;
@@ -63,7 +65,9 @@ use crate::strides::linalg::{
     cholesky, cholesky_solve, identity, mul, mul_transposed, symmetrize, zeros, Mat,
 };
 use crate::strides::smoother::{self, SmootherSettings};
-use crate::strides::stance::{detect_stances, Stance, StanceDetection, StanceSettings};
+#[cfg(feature = "alloc")]
+use crate::strides::stance::{detect_stances, StanceDetection};
+use crate::strides::stance::{Stance, StanceSettings};
 
 /// Error-state size: δp, δv, δθ.
 pub const N: usize = 9;
@@ -164,6 +168,7 @@ impl KalmanSettings {
     }
 }
 
+#[cfg(feature = "alloc")]
 /// The whole-recording foot trajectory in G (yaw 0 at the initial rest, the
 /// origin at the first sample), as [`estimate`] collects it.
 #[derive(Debug, Clone, PartialEq, Default)]
@@ -439,6 +444,7 @@ impl ZuptKalman {
         &self.covariance
     }
 
+    #[cfg(feature = "alloc")]
     /// Strapdown step to the next sample `(acc, gyr)`.
     pub fn propagate(&mut self, acc_m_s2: Vec3, gyr_rad_s: Vec3) -> Step {
         let dt = self.model.dt_s;
@@ -564,6 +570,7 @@ pub(crate) struct Record {
     pub zero_velocity: bool,
 }
 
+#[cfg(feature = "alloc")]
 /// Filter and, if set, fixed-lag smoother over `series`, with the stances
 /// `detection` found on it (by [`detect_stances`] with `settings.stance`).
 /// `rest` is the initial rest (samples), whose mean acceleration gives the
@@ -628,6 +635,7 @@ pub fn estimate_each<F: FnMut(usize, &TrajectorySample)>(
     Ok(())
 }
 
+#[cfg(feature = "alloc")]
 /// [`estimate_each`] with its own stance detection, collected into a
 /// [`FootTrajectory`] (O(n) memory for the output).
 pub fn estimate(
@@ -657,6 +665,7 @@ pub fn estimate(
     Ok(traj)
 }
 
+#[cfg(feature = "alloc")]
 impl FootTrajectory {
     /// Sample `k`, if every series has it.
     pub fn sample(&self, k: usize) -> Option<TrajectorySample> {

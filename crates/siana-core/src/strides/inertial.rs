@@ -10,6 +10,7 @@
 
 use crate::calibration::Calibration;
 use crate::math::{Mat3, Vec3};
+#[cfg(feature = "alloc")]
 use crate::sensor::{ImuSeries, STANDARD_GRAVITY_M_S2};
 
 /// Typical zero-g offset of a consumer MEMS accelerometer after soldering,
@@ -59,6 +60,7 @@ pub fn rotation_part(m: &Mat3) -> Option<Mat3> {
     Some(x)
 }
 
+#[cfg(feature = "alloc")]
 /// The calibrated series with the gyroscope in the accelerometer's frame
 /// (module doc). A `K_A` without a proper rotation part leaves the
 /// calibrated series as it is.
@@ -77,6 +79,7 @@ pub fn inertial_series(raw: &ImuSeries, calibration: &Calibration) -> ImuSeries 
     inertial_series_with(raw, calibration, |_| {})
 }
 
+#[cfg(feature = "alloc")]
 /// [`inertial_series`], with `prepare_gyro` applied to the calibrated
 /// angular rates before they are turned into the accelerometer's frame,
 /// while they are still along the sensor's own axes (where a clipped axis

@@ -22,6 +22,9 @@ pub mod readout;
 pub mod segmentation;
 pub mod smoother;
 pub mod stance;
+#[cfg(feature = "alloc")]
 pub mod zupt;
 
-pub use segmentation::{segment_strides, StrideSegment};
+#[cfg(feature = "alloc")]
+pub use segmentation::segment_strides;
+pub use segmentation::StrideSegment;

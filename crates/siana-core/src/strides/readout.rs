@@ -8,9 +8,11 @@
 //! needs no whole-recording trajectory. [`stride_motion`] reads one stride
 //! off a collected [`FootTrajectory`].
 
+#[cfg(feature = "alloc")]
 use alloc::vec::Vec;
 
 use crate::math::Vec3;
+#[cfg(feature = "alloc")]
 use crate::strides::eskf::{FootTrajectory, TrajectorySample};
 use crate::strides::integration::StrideMotion;
 use crate::strides::stance::Stance;
@@ -52,6 +54,7 @@ fn nearest_swing(
         .min_by_key(|&(_, d)| d)
 }
 
+#[cfg(feature = "alloc")]
 /// The swing of each stride ([`swing_stances`], as an index into
 /// `stances`' consecutive pairs), moved on for a stride that shares its
 /// swing with another although it lands after that swing's closing stance
@@ -105,6 +108,7 @@ struct Span {
     last: usize,
 }
 
+#[cfg(feature = "alloc")]
 /// A stride whose samples are still arriving.
 #[derive(Debug, Clone)]
 struct Pending {
@@ -119,6 +123,7 @@ struct Pending {
     vertical_acc_at_toe_off_m_s2: Option<f64>,
 }
 
+#[cfg(feature = "alloc")]
 impl Pending {
     fn push(&mut self, k: usize, sample: &TrajectorySample) {
         let span = self.span;
@@ -183,6 +188,7 @@ impl Pending {
     }
 }
 
+#[cfg(feature = "alloc")]
 /// Reads every stride off a trajectory handed over sample by sample
 /// (module doc). Each stride lies between the mid-stance instants `a`, `b`
 /// of the stances around its swing ([`swing_stances`]; the segment's own
@@ -203,7 +209,9 @@ pub struct StrideReadout {
 /// Strides shorter than this have no heading (turning on the spot), m.
 pub const MIN_HEADING_LENGTH_M: f64 = 0.1;
 
+#[cfg(feature = "alloc")]
 impl StrideReadout {
+    #[cfg(feature = "alloc")]
     /// The strides `segments` of a recording of `n` samples with `stances`.
     pub fn new(segments: &[StrideSegment], stances: &[Stance], n: usize) -> Self {
         let motions = alloc::vec![(StrideMotion::default(), 0.0); segments.len()];
@@ -250,6 +258,7 @@ impl StrideReadout {
         }
     }
 
+    #[cfg(feature = "alloc")]
     /// The next sample `k` (every sample, in time order).
     pub fn push(&mut self, k: usize, sample: &TrajectorySample) {
         while let Some(&i) = self.order.get(self.next) {
@@ -285,18 +294,21 @@ impl StrideReadout {
         }
     }
 
+    #[cfg(feature = "alloc")]
     /// The motion and stride length of every segment, in order (a stride
     /// whose samples did not all arrive stays at its default).
     pub fn finish(self) -> Vec<(StrideMotion, f64)> {
         self.motions
     }
 
+    #[cfg(feature = "alloc")]
     /// The heading of each stride's displacement (see the field), in
     /// segment order; call before [`finish`](Self::finish).
     pub fn headings_rad(&self) -> Vec<Option<f64>> {
         self.headings_rad.clone()
     }
 
+    #[cfg(feature = "alloc")]
     /// The mid-stance instants `(a, b)` each stride is read between, in
     /// segment order (the segment's own ends when no stance brackets it).
     pub fn mid_stances(&self) -> Vec<(usize, usize)> {
@@ -309,6 +321,7 @@ impl StrideReadout {
     }
 }
 
+#[cfg(feature = "alloc")]
 /// One stride read off a collected trajectory ([`StrideReadout`]). Returns
 /// the motion and the stride length.
 pub fn stride_motion(traj: &FootTrajectory, segment: &StrideSegment) -> (StrideMotion, f64) {

@@ -1,7 +1,9 @@
 //! Cutting the recording into strides at the detected events (SPEC §6.2).
 
+#[cfg(feature = "alloc")]
 use alloc::vec::Vec;
 
+#[cfg(feature = "alloc")]
 use crate::events::GaitEvents;
 
 /// One stride `[start, end)` in samples, with the events that fall inside.
@@ -26,6 +28,7 @@ impl StrideSegment {
     }
 }
 
+#[cfg(feature = "alloc")]
 /// Strides between consecutive right landings. The events of stride i are the
 /// first of each kind in `(D_o(i), D_o(i+1))`; the seed pairs `D_f(i)` and
 /// `I_o(i)` with `D_o(i)` by ordinal position (eq. 39–42), which is the same

@@ -35,7 +35,9 @@
 //! for the end of the recording, replaying: the classic smoother, to
 //! rounding, in ≈ 5 bytes per sample.
 
+#[cfg(feature = "alloc")]
 use alloc::collections::VecDeque;
+#[cfg(feature = "alloc")]
 use alloc::vec::Vec;
 
 use crate::error::CoreError;
@@ -98,6 +100,7 @@ struct Transfer {
     gain: Mat<M, M>,
 }
 
+#[cfg(feature = "alloc")]
 /// The filter right after a block's first sample, and that sample's record
 /// (its covariance and nominal state are the filter's).
 #[derive(Debug, Clone)]
@@ -115,6 +118,7 @@ struct Checkpoint {
     kept: Option<Kept>,
 }
 
+#[cfg(feature = "alloc")]
 /// A complete block's records and the gains `C_k` computed for its map.
 #[derive(Debug, Clone)]
 struct Kept {
@@ -130,7 +134,9 @@ struct Kept {
 /// smoother (and any longer lag) replays, in ≈ 5 bytes per sample.
 const KEEP_RECORDS_UP_TO: usize = 1 << 15;
 
+#[cfg(feature = "alloc")]
 impl Checkpoint {
+    #[cfg(feature = "alloc")]
     fn new(start: usize, filter: &ZuptKalman, record: &Record) -> Self {
         Checkpoint {
             start,
@@ -195,6 +201,7 @@ fn backward<F: FnMut(usize, &mut Record, &Mat<M, M>, &[f64; M])>(
     }
 }
 
+#[cfg(feature = "alloc")]
 /// The block's affine map (module doc, fact 1), and the gains `C_k` it
 /// was made of if `keep` (indexed by sample; the block's last sample has
 /// none when the block ends the recording).
@@ -246,6 +253,7 @@ struct Handed {
     velocity_correction_m_s: Vec3,
 }
 
+#[cfg(feature = "alloc")]
 /// Smooths a block's records backward from `s_next`, the correction of the
 /// record after it (`next`), and hands them out in time order.
 ///
@@ -326,6 +334,7 @@ fn block_len(lag: usize) -> usize {
     (libm::sqrt(lag as f64) as usize).clamp(16, 256)
 }
 
+#[cfg(feature = "alloc")]
 /// Filters the samples `0..n` with `filter` (which has seen none of them
 /// yet but holds sample 0 as its last) and hands out every sample,
 /// smoothed, in time order. `advance(filter, k)` runs the filter over
@@ -346,6 +355,7 @@ pub(crate) fn smooth<A, E>(
     smooth_lag(lag, lag <= KEEP_RECORDS_UP_TO, filter, n, advance, emit);
 }
 
+#[cfg(feature = "alloc")]
 /// [`smooth`] with a lag of `lag` samples, keeping the blocks' records if
 /// `keep` or replaying them.
 fn smooth_lag<A, E>(

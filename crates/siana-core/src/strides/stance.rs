@@ -25,12 +25,16 @@
 //! stance's terminal swing, where the foot's rotation reverses before a
 //! walking heel strike while it still moves at ≈ 1 m/s, and is skipped.
 
+#[cfg(feature = "alloc")]
 use alloc::vec;
+#[cfg(feature = "alloc")]
 use alloc::vec::Vec;
 
+#[cfg(feature = "alloc")]
 use crate::dsp::peaks::{find_peaks, PeakSettings};
 use crate::error::CoreError;
 use crate::math::Vec3;
+#[cfg(feature = "alloc")]
 use crate::sensor::{ImuSeries, STANDARD_GRAVITY_M_S2};
 
 /// Settings of the stance detector.
@@ -127,6 +131,7 @@ pub struct Stance {
     pub instant: usize,
 }
 
+#[cfg(feature = "alloc")]
 /// The detector's output.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct StanceDetection {
@@ -137,6 +142,7 @@ pub struct StanceDetection {
     pub stances: Vec<Stance>,
 }
 
+#[cfg(feature = "alloc")]
 /// Windowed RMS angular rate and RMS acceleration deviation from gravity
 /// along the window's mean direction, over centred windows of `half` samples
 /// either side (O(n) with prefix sums:
@@ -167,6 +173,7 @@ fn window_statistics(series: &ImuSeries, half: usize) -> (Vec<f64>, Vec<f64>) {
     (gyro, acc)
 }
 
+#[cfg(feature = "alloc")]
 /// Whether each sample is at most `radius` samples from a `true` one.
 fn within(mask: &[bool], radius: usize) -> Vec<bool> {
     let n = mask.len();
@@ -188,6 +195,7 @@ fn within(mask: &[bool], radius: usize) -> Vec<bool> {
     out
 }
 
+#[cfg(feature = "alloc")]
 /// Finds the stances and the zero-velocity uncertainty of every sample.
 pub fn detect_stances(
     series: &ImuSeries,

@@ -20,7 +20,9 @@
 //! [`inertial_series`]: crate::strides::inertial::inertial_series
 //! [`eskf`]: crate::strides::eskf
 
+#[cfg(feature = "alloc")]
 use alloc::vec;
+#[cfg(feature = "alloc")]
 use alloc::vec::Vec;
 use core::ops::Range;
 

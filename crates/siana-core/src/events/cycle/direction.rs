@@ -26,14 +26,17 @@
 //! stances themselves are listed too ([`Swing::Stance`]): a rate peak there
 //! is the foot shifting while it stands.
 
+#[cfg(feature = "alloc")]
 use alloc::vec::Vec;
 use core::ops::Range;
 
 use super::CycleEventSettings;
 use crate::error::CoreError;
 use crate::math::{Quat, Vec3};
+#[cfg(feature = "alloc")]
 use crate::sensor::{ImuSeries, STANDARD_GRAVITY_M_S2};
 use crate::strides::attitude::tilt_from_rest;
+#[cfg(feature = "alloc")]
 use crate::strides::stance::{detect_stances, Stance, StanceSettings};
 
 /// Swings longer than this are not integrated, s: the longest stride a
@@ -63,6 +66,7 @@ pub enum Swing {
     Stance,
 }
 
+#[cfg(feature = "alloc")]
 /// Every swing of a calibrated series (m/s², rad/s, frame L) and what it
 /// was, as the sample range from the end of one stance to the start of the
 /// next, and every stance (`[start, end)`), in time order, none
@@ -79,6 +83,7 @@ pub fn classify_swings(
     Ok(classify_swings_between(series, &stances, settings))
 }
 
+#[cfg(feature = "alloc")]
 /// [`classify_swings`] with the stances already found on `series` (the
 /// trajectory's own, `strides::stance::detect_stances`).
 pub fn classify_swings_between(
@@ -106,6 +111,7 @@ pub struct MeasuredSwing {
     pub heading_rad: f64,
 }
 
+#[cfg(feature = "alloc")]
 /// Every stance and every swing between two of them (swings longer than
 /// [`MAX_SWING_S`] left out), in time order, measured on `series` with its
 /// `stances`. Empty if a stance lies past the series.
@@ -146,6 +152,7 @@ pub fn measure_swings(series: &ImuSeries, stances: &[Stance]) -> Vec<MeasuredSwi
     out
 }
 
+#[cfg(feature = "alloc")]
 /// What each measured swing was, with the foot's forward axis `yaw_rad`
 /// from the sensor's (counter-clockwise seen from above; see
 /// [`travel_direction`]).
@@ -207,6 +214,7 @@ pub fn travel_direction(measured: &[MeasuredSwing], min_length_m: f64) -> Option
     })
 }
 
+#[cfg(feature = "alloc")]
 /// The de-drifted horizontal displacement of the foot from sample `a` to
 /// `b` (both still) starting at attitude `q0`, and the levelled forward axis
 /// (unit, horizontal) averaged over the two ends.

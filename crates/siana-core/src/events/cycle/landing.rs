@@ -2,6 +2,7 @@
 //! (walking or running, from the duty factor) and the landing rule that
 //! gait calls for (see the parent module for the physiology).
 
+#[cfg(feature = "alloc")]
 use alloc::vec::Vec;
 
 use super::CycleEventSettings;
@@ -163,6 +164,7 @@ fn impact_onset(
     k.clamp(zero_fall, lobe_min)
 }
 
+#[cfg(feature = "alloc")]
 /// The cycles (one per landing found after a mid-swing peak in `swings`,
 /// in time order) and the toe-offs (each after a landing), all strictly
 /// increasing.

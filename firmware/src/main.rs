@@ -1,0 +1,311 @@
+//! The streaming driver on an emulated Cortex-M4F (QEMU `mps2-an386`).
+//!
+//! Embeds one recording as a real sensor delivers it (i16 counts with a
+//! stated LSB size, written by `scripts/mcu_recording.py`), pushes it
+//! sample by sample into [`StreamAnalyzer::push_i16`] exactly as a device
+//! would, and prints each stride as the JSON line `siana analyze --stream`
+//! prints, then the summary line, over semihosting. Around each `push` it
+//! reads the board's CMSDK timer 0 (25 MHz of virtual time: with QEMU's
+//! `-icount shift=0`, one tick per 40 instructions), and it paints the
+//! stack to find its high-water mark. The last line (`mcu-raw: …`) holds
+//! the raw counts; `scripts/mcu.sh` turns them into the report.
+//!
+//! Recording layout (little-endian): `b"SIANAREC"`, u32 version (1), u32
+//! frame (0: the SIANA device frame, mG / mdeg/s / 400 Hz; 1: PyShoe,
+//! m/s² / rad/s / 200 Hz), f32 accelerometer and f32 gyroscope input
+//! units per count, u32 sample count, then per sample acc x, y, z and
+//! gyr x, y, z as i16.
+
+#![no_std]
+#![no_main]
+
+use core::fmt::Write as _;
+use core::mem::MaybeUninit;
+use core::panic::PanicInfo;
+use core::ptr::{addr_of, addr_of_mut, read_volatile, write_volatile};
+
+use cortex_m_rt::{entry, exception, ExceptionFrame};
+use cortex_m_semihosting::{debug, hio};
+use serde::Serialize;
+use siana_core::metrics::{StrideMetrics, Summary};
+use siana_core::sensor::SensorFrameSettings;
+use siana_core::stream::{I16Lsb, StreamAnalyzer, StreamSettings, StreamStride};
+
+const RECORDING_LEN: usize = include_bytes!(env!("SIANA_RECORDING")).len();
+
+/// The recording, in its own section (`.recording`, memory.x) so that the
+/// firmware's flash is counted without it.
+#[link_section = ".recording"]
+#[used]
+static RECORDING: [u8; RECORDING_LEN] = *include_bytes!(env!("SIANA_RECORDING"));
+
+const HEADER_BYTES: usize = 28;
+const SAMPLE_BYTES: usize = 12;
+
+/// The analyser lives in static RAM (`size_of` ≈ 32 KiB), not on the stack.
+static mut ANALYZER: MaybeUninit<StreamAnalyzer> = MaybeUninit::uninit();
+/// One JSON line.
+static mut LINE: [u8; 4096] = [0; 4096];
+
+/// CMSDK APB timer 0 of the MPS2 board: CTRL, VALUE (counts down), RELOAD.
+const TIMER0: usize = 0x4000_0000;
+const PAINT: u32 = 0x5EED_C0DE;
+
+extern "C" {
+    /// Top of the stack (cortex-m-rt).
+    static _stack_start: u32;
+    /// First byte after the static RAM (.data, .bss, .uninit; cortex-m-rt).
+    static __sheap: u32;
+}
+
+#[derive(Serialize)]
+struct StrideEvents {
+    right_initial_contact_s: f64,
+    next_right_initial_contact_s: f64,
+    right_toe_off_s: Option<f64>,
+    left_initial_contact_s: Option<f64>,
+}
+
+/// The stride record of `siana analyze --stream`
+/// (crates/siana-cli/src/commands/stream.rs; scripts/mcu.sh compares
+/// every key and value with the host's).
+#[derive(Serialize)]
+struct StrideLine<'a> {
+    record: &'static str,
+    stride: &'a StrideMetrics,
+    events: StrideEvents,
+    mid_stances_s: Option<[f64; 2]>,
+    emitted_at_s: f64,
+    summary: &'a Summary,
+}
+
+#[derive(Serialize)]
+struct Rest {
+    rest_s: [f64; 2],
+    provisional: bool,
+}
+
+#[derive(Serialize)]
+struct SummaryLine<'a> {
+    record: &'static str,
+    format: &'static str,
+    samples: u64,
+    sample_rate_hz: f64,
+    calibration: Option<Rest>,
+    summary: &'a Summary,
+}
+
+fn u32_at(b: &[u8], at: usize) -> u32 {
+    u32::from_le_bytes([b[at], b[at + 1], b[at + 2], b[at + 3]])
+}
+
+fn fail(msg: &str) -> ! {
+    if let Ok(mut e) = hio::hstderr() {
+        let _ = writeln!(e, "firmware: {msg}");
+    }
+    debug::exit(debug::EXIT_FAILURE);
+    #[allow(clippy::empty_loop)]
+    loop {}
+}
+
+#[inline(always)]
+fn ticks() -> u32 {
+    // SAFETY: the MPS2 board's timer register, always mapped.
+    unsafe { read_volatile((TIMER0 + 4) as *const u32) }
+}
+
+fn start_timer() {
+    // SAFETY: the MPS2 board's timer registers, always mapped.
+    unsafe {
+        write_volatile(TIMER0 as *mut u32, 0);
+        write_volatile((TIMER0 + 8) as *mut u32, u32::MAX);
+        write_volatile((TIMER0 + 4) as *mut u32, u32::MAX);
+        write_volatile(TIMER0 as *mut u32, 1);
+    }
+}
+
+/// Fills the free RAM between the statics and the current stack pointer
+/// (less a margin for this frame) with [`PAINT`].
+#[inline(never)]
+fn paint_stack() {
+    let sp = cortex_m::register::msp::read() as usize - 64;
+    // SAFETY: between the end of the statics and below the live stack:
+    // memory nothing uses yet.
+    unsafe {
+        let mut p = addr_of!(__sheap) as usize;
+        while p < sp {
+            write_volatile(p as *mut u32, PAINT);
+            p += 4;
+        }
+    }
+}
+
+/// Bytes of stack used since [`paint_stack`]: from the top of the stack to
+/// the lowest word no longer painted.
+#[inline(never)]
+fn stack_high_water() -> usize {
+    // SAFETY: reads of the painted region.
+    unsafe {
+        let top = addr_of!(_stack_start) as usize;
+        let mut p = addr_of!(__sheap) as usize;
+        while p < top && read_volatile(p as *const u32) == PAINT {
+            p += 4;
+        }
+        top - p
+    }
+}
+
+/// Builds the analyser into its static slot (its own frame, so that the
+/// construction's stack is measured apart from the run's).
+#[inline(never)]
+fn init(settings: &StreamSettings) -> &'static mut StreamAnalyzer {
+    match StreamAnalyzer::new(settings) {
+        // SAFETY: written once, before any use; the only reference.
+        Ok(a) => unsafe { (*addr_of_mut!(ANALYZER)).write(a) },
+        Err(_) => fail("the stream settings were refused"),
+    }
+}
+
+/// One sample into the analyser: kept out of line so that its code is one
+/// symbol in the disassembly (scripts/mcu_f64.py walks from it).
+#[inline(never)]
+fn push_sample(a: &mut StreamAnalyzer, acc: [i16; 3], gyr: [i16; 3]) -> Option<StreamStride> {
+    a.push_i16(acc, gyr)
+}
+
+struct Out {
+    fs: f64,
+    strides: u64,
+}
+
+impl Out {
+    fn line<T: Serialize>(&mut self, value: &T) {
+        // SAFETY: the only reference to the line buffer, single-threaded.
+        let buf = unsafe { &mut *addr_of_mut!(LINE) };
+        let n = match serde_json_core::to_slice(value, &mut buf[..]) {
+            Ok(n) => n,
+            Err(_) => fail("a JSON line does not fit the 4 KiB buffer"),
+        };
+        let Ok(mut o) = hio::hstdout() else {
+            fail("no semihosting stdout")
+        };
+        if o.write_all(&buf[..n]).is_err() || o.write_all(b"\n").is_err() {
+            fail("semihosting write failed");
+        }
+    }
+
+    fn stride(&mut self, s: &StreamStride) {
+        let fs = self.fs;
+        let t = |k: usize| k as f64 / fs;
+        self.strides += 1;
+        self.line(&StrideLine {
+            record: "stride",
+            stride: &s.metrics,
+            events: StrideEvents {
+                right_initial_contact_s: t(s.events.start),
+                next_right_initial_contact_s: t(s.events.end),
+                right_toe_off_s: s.events.toe_off.map(t),
+                left_initial_contact_s: s.events.left_contact.map(t),
+            },
+            mid_stances_s: s.mid_stances.map(|(a, b)| [t(a), t(b)]),
+            emitted_at_s: s.emitted_at as f64 / fs,
+            summary: &s.summary,
+        });
+    }
+}
+
+#[entry]
+fn main() -> ! {
+    let rec: &[u8] = core::hint::black_box(&RECORDING[..]);
+    if rec.len() < HEADER_BYTES || &rec[..8] != b"SIANAREC" || u32_at(rec, 8) != 1 {
+        fail("the embedded recording has no SIANAREC v1 header");
+    }
+    let frame = match u32_at(rec, 12) {
+        0 => SensorFrameSettings::SIANA,
+        1 => SensorFrameSettings::PYSHOE,
+        _ => fail("unknown frame in the recording header"),
+    };
+    let lsb = I16Lsb {
+        acc: f32::from_bits(u32_at(rec, 16)),
+        gyr: f32::from_bits(u32_at(rec, 20)),
+    };
+    let n = u32_at(rec, 24) as usize;
+    if rec.len() != HEADER_BYTES + n * SAMPLE_BYTES {
+        fail("the recording's length does not match its sample count");
+    }
+    let mut settings = StreamSettings::new(frame);
+    settings.i16_lsb = lsb;
+
+    paint_stack();
+    let analyzer = init(&settings);
+    let stack_init = stack_high_water();
+    paint_stack();
+
+    start_timer();
+    let mut out = Out {
+        fs: frame.sample_rate_hz,
+        strides: 0,
+    };
+    // The timer's cost: the same two reads with nothing between them.
+    let mut empty_ticks: u64 = 0;
+    let mut push_ticks: u64 = 0;
+    for k in 0..n {
+        let at = HEADER_BYTES + k * SAMPLE_BYTES;
+        let c = |i: usize| i16::from_le_bytes([rec[at + 2 * i], rec[at + 2 * i + 1]]);
+        let acc = [c(0), c(1), c(2)];
+        let gyr = [c(3), c(4), c(5)];
+        let t0 = ticks();
+        let t1 = ticks();
+        let got = push_sample(analyzer, acc, gyr);
+        let t2 = ticks();
+        empty_ticks += u64::from(t0.wrapping_sub(t1));
+        push_ticks += u64::from(t1.wrapping_sub(t2));
+        if let Some(s) = got {
+            out.stride(&s);
+        }
+    }
+    let t0 = ticks();
+    let summary = analyzer.finish(|s| out.stride(&s));
+    let finish_ticks = t0.wrapping_sub(ticks());
+    let stack_run = stack_high_water();
+    let fs = frame.sample_rate_hz;
+    out.line(&SummaryLine {
+        record: "summary",
+        format: "siana-stream/1",
+        samples: n as u64,
+        sample_rate_hz: fs,
+        calibration: analyzer.rest().map(|r| Rest {
+            rest_s: [r.start as f64 / fs, r.end as f64 / fs],
+            provisional: r.provisional,
+        }),
+        summary: &summary,
+    });
+    if let Ok(mut o) = hio::hstdout() {
+        let _ = writeln!(
+            o,
+            "mcu-raw: samples {n} strides {} push_ticks {push_ticks} empty_ticks {empty_ticks} \
+             finish_ticks {finish_ticks} stack_init_bytes {stack_init} stack_bytes {stack_run} \
+             analyzer_bytes {}",
+            out.strides,
+            core::mem::size_of::<StreamAnalyzer>()
+        );
+    }
+    debug::exit(debug::EXIT_SUCCESS);
+    #[allow(clippy::empty_loop)]
+    loop {}
+}
+
+#[exception]
+unsafe fn HardFault(_frame: &ExceptionFrame) -> ! {
+    fail("hard fault (stack overflow or a bad access)")
+}
+
+#[panic_handler]
+fn panic(info: &PanicInfo) -> ! {
+    if let Ok(mut e) = hio::hstderr() {
+        let _ = writeln!(e, "firmware: panic: {info}");
+    }
+    debug::exit(debug::EXIT_FAILURE);
+    #[allow(clippy::empty_loop)]
+    loop {}
+}

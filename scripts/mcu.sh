@@ -1,0 +1,86 @@
+#!/usr/bin/env bash
+# The streaming driver on an emulated Cortex-M4F (issue 20): builds the
+# firmware (firmware/) for thumbv7em-none-eabihf with a quantised recording
+# embedded, runs it under QEMU's mps2-an386 with -icount shift=0 (one
+# virtual nanosecond per instruction), checks its strides against the
+# host's `siana analyze --stream` on the same samples, checks that no f64
+# routine is reachable per sample, and prints
+#   mcu: samples N strides K instructions_per_sample X stack_bytes S static_ram_bytes R flash_bytes F
+# for the simulated 60 s run (and a line for the bundled jog), then the
+# "On the MCU" section of docs/performance.md (written to
+# target/mcu/performance-mcu.md).
+#
+# Installs qemu-system-arm and binutils-arm-none-eabi with apt-get when
+# missing. Outside CI it prints SKIPPED and exits 0 when it cannot; in CI
+# (CI=true) that is a failure.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+root=$PWD
+out=target/mcu
+mkdir -p "$out"
+
+skip() {
+  if [ "${CI:-}" = "true" ]; then
+    echo "mcu: FAILED (a skip is a failure in CI): $*" >&2
+    exit 1
+  fi
+  echo "mcu: SKIPPED: $*"
+  exit 0
+}
+
+need_apt=()
+command -v qemu-system-arm >/dev/null || need_apt+=(qemu-system-arm)
+command -v arm-none-eabi-objdump >/dev/null || need_apt+=(binutils-arm-none-eabi)
+if [ ${#need_apt[@]} -gt 0 ]; then
+  sudo=""
+  [ "$(id -u)" = 0 ] || sudo="sudo -n"
+  if command -v apt-get >/dev/null && { [ -z "$sudo" ] || sudo -n true 2>/dev/null; }; then
+    echo "mcu: installing ${need_apt[*]} (apt-get)"
+    $sudo apt-get update -qq >/dev/null
+    DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq "${need_apt[@]}" >/dev/null
+  fi
+fi
+command -v qemu-system-arm >/dev/null || skip "qemu-system-arm is not installed and could not be installed"
+command -v arm-none-eabi-objdump >/dev/null || skip "arm-none-eabi-objdump (binutils-arm-none-eabi) is missing"
+rustup target add thumbv7em-none-eabihf >/dev/null 2>&1 || rustup target list --installed | grep -q thumbv7em-none-eabihf \
+  || skip "the thumbv7em-none-eabihf target could not be installed"
+
+echo "mcu: siana-core without alloc for thumbv7em-none-eabihf (the stream needs no allocator)"
+cargo build -q -p siana-core --no-default-features --target thumbv7em-none-eabihf --release
+
+echo "mcu: host CLI, recordings"
+cargo build -q --release -p siana-cli
+siana=$root/target/release/siana
+"$siana" simulate --out "$out/sim-src" --strides 90 --speed 3 --seed 1 >/dev/null
+python3 scripts/mcu_recording.py "$out/sim-src.csv" "$out/sim" --frame siana --seconds 60
+python3 scripts/mcu_recording.py examples/pyshoe-jog.csv "$out/jog" --frame pyshoe
+
+elf=firmware/target/thumbv7em-none-eabihf/release/siana-firmware
+run() { # name preset
+  local name=$1 preset=$2
+  (cd firmware && SIANA_RECORDING="$root/$out/$name.bin" cargo build -q --release)
+  cp "$elf" "$out/$name.elf"
+  timeout 600 qemu-system-arm -M mps2-an386 -nographic -semihosting-config enable=on,target=native \
+    -icount shift=0 -kernel "$out/$name.elf" >"$out/$name.mcu.out" 2>"$out/$name.mcu.err" || {
+    echo "mcu: the firmware failed on $name:" >&2; cat "$out/$name.mcu.err" >&2; exit 1; }
+  "$siana" analyze --stream "$out/$name.csv" --preset "$preset" >"$out/$name.host.jsonl"
+  python3 scripts/mcu_compare.py "$out/$name.host.jsonl" "$out/$name.mcu.out"
+}
+run sim siana
+run jog pyshoe
+
+echo "mcu: f64 on the per-sample path (disassembly of the sim firmware)"
+arm-none-eabi-objdump -d -C --no-show-raw-insn "$out/sim.elf" >"$out/sim.dis"
+# Stops: work done once per stride (emit: the f64 metrics; current_summary:
+# the f64 summary; read_cycle: a cycle's events, once per stride) or once at
+# calibration (start, start_saved, replace_rest).
+python3 scripts/mcu_f64.py "$out/sim.dis" siana_firmware::push_sample \
+  --stop "StreamAnalyzer<_>::emit" --stop "StreamAnalyzer<_>::current_summary" \
+  --stop "StreamAnalyzer<_>::start" --stop "StreamAnalyzer<_>::replace_rest" \
+  --stop "CycleDetector::read_cycle" \
+  --known "RestCalibrator::push" | tee "$out/f64.txt"
+# Known: the stream's rest detection (stream/rest.rs, per sample while
+# calibrating) is being rewritten in f32 by issue 18; until then it is
+# reported, not failed.
+
+python3 scripts/mcu_report.py "$out" | tee "$out/report.txt"
