@@ -113,12 +113,14 @@ pub fn analyze_around_gaps(
             }
             match found {
                 Some(c) => c,
-                None => return Err(first_err.unwrap_or_else(|| {
-                    CoreError::input_with(
+                None => {
+                    return Err(first_err.unwrap_or_else(|| {
+                        CoreError::input_with(
                         "every segment between the gaps is shorter than {} s: nothing to analyse",
                         &[MIN_SEGMENT_S],
                     )
-                })),
+                    }))
+                }
             }
         }
     };

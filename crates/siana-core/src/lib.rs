@@ -26,7 +26,8 @@
 //! assert_eq!(analysis.summary.stride_count, 0);
 //! ```
 #![no_std]
-#![forbid(unsafe_code)]
+// One `unsafe` item: the Cortex-M4F's VSQRT.F32 (stream::fixed::sqrtf).
+#![deny(unsafe_code)]
 // Without `alloc` only the streaming driver is built: the batch helpers its
 // modules share are then unused (items needing `Vec` are behind the feature).
 #![cfg_attr(not(feature = "alloc"), allow(dead_code, unused_imports))]

@@ -106,6 +106,8 @@ pub struct CycleDetector {
     last_gait: Option<Gait>,
     pub right_landings: u64,
     pub left_landings: u64,
+    /// `s.swing_min_prominence_rad_s as f32`, once (no f64 per sample).
+    prominence: f32,
 }
 
 /// What reading one cycle gave.
@@ -143,6 +145,7 @@ impl CycleDetector {
             last_gait: None,
             right_landings: 0,
             left_landings: 0,
+            prominence: s.swing_min_prominence_rad_s as f32,
         }
     }
 
@@ -160,7 +163,7 @@ impl CycleDetector {
     ) -> CycleOutput {
         let mut out = CycleOutput::default();
         let w = ring.get(j).map_or(0.0, |s| s.wx);
-        let prom = self.s.swing_min_prominence_rad_s as f32;
+        let prom = self.prominence;
         if self.rising {
             if w > self.extreme.0 {
                 self.extreme = (w, j);

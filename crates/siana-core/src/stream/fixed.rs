@@ -29,7 +29,78 @@ pub fn cross(a: V3, b: V3) -> V3 {
     ]
 }
 pub fn norm(a: V3) -> f32 {
-    libm::sqrtf(dot(a, a))
+    sqrtf(dot(a, a))
+}
+
+/// √x: the FPU's `VSQRT.F32` on a hard-float Arm core (a Cortex-M4F: libm
+/// has no Arm path, and its software `sqrtf` took ≈ 100 instructions, 2.5
+/// calls a sample, 9 % of the stream on the emulated core, issue 20);
+/// `libm::sqrtf` elsewhere. Both are correctly rounded (IEEE 754), so
+/// the host and the device compute the same bits.
+#[inline(always)]
+pub fn sqrtf(x: f32) -> f32 {
+    #[cfg(all(target_arch = "arm", target_abi = "eabihf"))]
+    {
+        vsqrt(x)
+    }
+    #[cfg(not(all(target_arch = "arm", target_abi = "eabihf")))]
+    {
+        libm::sqrtf(x)
+    }
+}
+
+/// The crate's only `unsafe`: one FPU instruction. rustc lets `asm!` name
+/// FPU registers only with its `vfp2` feature (double precision), which the
+/// single-precision M4F target lacks; so the value goes through a core
+/// register and `s0`, saved and restored around it.
+#[cfg(all(target_arch = "arm", target_abi = "eabihf"))]
+#[allow(unsafe_code)]
+#[inline(always)]
+fn vsqrt(x: f32) -> f32 {
+    let mut bits = x.to_bits();
+    // SAFETY: s0 is pushed and popped, so no FPU register the compiler
+    // uses changes; the only memory touched is the 4 bytes pushed below
+    // the stack pointer; no condition flags change.
+    unsafe {
+        core::arch::asm!(
+            "vpush {{s0}}",
+            "vmov s0, {0}",
+            "vsqrt.f32 s0, s0",
+            "vmov {0}, s0",
+            "vpop {{s0}}",
+            inout(reg) bits,
+            options(pure, nomem, preserves_flags)
+        );
+    }
+    f32::from_bits(bits)
+}
+
+/// `x.max(c)` for a constant `c` that is not NaN, without the `fmaxf`
+/// call `f32::max` is on a Cortex-M4F (no VMAXNM before Armv8): the same
+/// value for every `x`, NaN included (it gives `c`).
+#[inline(always)]
+pub fn at_least(x: f32, c: f32) -> f32 {
+    if x > c {
+        x
+    } else {
+        c
+    }
+}
+
+/// The smallest `f32` ≥ `t`: for an `f32` x, `x < f32_above(t)` exactly
+/// when `f64::from(x) < t`, so `f64` settings compare per sample in `f32`.
+pub fn f32_above(t: f64) -> f32 {
+    let r = t as f32;
+    if f64::from(r) >= t || !r.is_finite() {
+        r
+    } else if r == 0.0 {
+        // Rounded down to zero: the smallest subnormal.
+        f32::from_bits(1)
+    } else if r > 0.0 {
+        f32::from_bits(r.to_bits() + 1)
+    } else {
+        f32::from_bits(r.to_bits() - 1)
+    }
 }
 
 /// A 3×3 matrix and offset in `f32`: `y = M x + o`.
@@ -77,7 +148,7 @@ impl Q {
         ])
     }
     pub fn normalized(self) -> Q {
-        let n = libm::sqrtf(self.0.iter().map(|x| x * x).sum::<f32>());
+        let n = sqrtf(self.0.iter().map(|x| x * x).sum::<f32>());
         if n > 0.0 && n.is_finite() {
             Q(self.0.map(|x| x / n))
         } else {

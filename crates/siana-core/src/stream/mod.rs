@@ -50,7 +50,7 @@ use crate::strides::stance::StanceSettings;
 use crate::strides::StrideSegment;
 
 use cycles::{CycleDetector, StrideEvents, ToeOffFilters};
-use fixed::{add, dot, norm, quantize, Affine, Butter4, Ring, Q, V3};
+use fixed::{add, at_least, dot, f32_above, norm, quantize, sqrtf, Affine, Butter4, Ring, Q, V3};
 use motion::{Strapdown, Swing};
 use rest::{RestCalibrator, StreamRest};
 
@@ -525,7 +525,9 @@ impl WindowSums {
             }
             self.lo += 1;
         }
-        let m = (self.end - self.lo) as f32;
+        // Via u32: one VCVT on a Cortex-M4F, not the soft u64 conversion
+        // (the window is a few dozen samples, exact either way).
+        let m = (self.end - self.lo) as u32 as f32;
         (self.sa, self.sa2, self.sw2, m)
     }
 }
@@ -571,25 +573,6 @@ pub struct StreamAnalyzer<const N: usize = DEFAULT_HISTORY> {
     thresholds: [f32; 4],
     /// Half a second in samples (the latency bound's slack).
     half_second: u64,
-}
-
-/// The smallest `f32` ≥ `t`: for an `f32` x, `x < f32_above(t)` exactly
-/// when `f64::from(x) < t`.
-fn f32_above(t: f64) -> f32 {
-    let r = t as f32;
-    if f64::from(r) >= t || !r.is_finite() {
-        r
-    } else if r >= 0.0 {
-        // Rounded down: the next f32 up (also from -0.0 or 0.0: the
-        // smallest subnormal).
-        if r == 0.0 {
-            f32::from_bits(1)
-        } else {
-            f32::from_bits(r.to_bits() + 1)
-        }
-    } else {
-        f32::from_bits(r.to_bits() - 1)
-    }
 }
 
 impl<const N: usize> StreamAnalyzer<N> {
@@ -810,9 +793,9 @@ impl<const N: usize> StreamAnalyzer<N> {
         let n_sa = norm(sa);
         let proj = if n_sa > 0.0 { n_sa } else { 0.0 };
         let dev = sa2 - 2.0 * g * proj + m * g * g;
-        let m = m.max(1.0);
-        let acc_dev = libm::sqrtf(dev.max(0.0) / m);
-        let gyro_rms = libm::sqrtf(sw2.max(0.0) / m);
+        let m = at_least(m, 1.0);
+        let acc_dev = sqrtf(at_least(dev, 0.0) / m);
+        let gyro_rms = sqrtf(at_least(sw2, 0.0) / m);
         let (acc_j, gyr_j) = r.input.get(j).copied().unwrap_or(([0.0; 3], [0.0; 3]));
         let [still_acc_max, stance_gyro_max, still_gyro_max, stance_acc_max] = self.thresholds;
         let still_acc = acc_dev < still_acc_max;
@@ -926,9 +909,12 @@ impl<const N: usize> StreamAnalyzer<N> {
             }
         }
         // Starts are distinct (one stride per landing): unstable is stable
-        // here, and needs no allocator.
-        self.strides
-            .sort_unstable_by_key(|s| s.map_or(u64::MAX, |s| s.start));
+        // here, and needs no allocator. Usually already in order: then
+        // the (per-sample) check is all it costs.
+        let key = |s: &Option<StrideEvents>| s.map_or(u64::MAX, |s| s.start);
+        if !self.strides.is_sorted_by_key(key) {
+            self.strides.sort_unstable_by_key(key);
+        }
     }
 
     // Once per stride (its f64 metrics): out of line, so that the

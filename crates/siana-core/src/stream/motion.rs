@@ -34,7 +34,7 @@ use crate::strides::integration::StrideMotion;
 use crate::strides::readout::MIN_HEADING_LENGTH_M;
 use crate::strides::stance::StanceSettings;
 
-use super::fixed::{add, cross, dot, norm, scale, sub, Ring, Q, V3};
+use super::fixed::{add, cross, dot, f32_above, norm, scale, sub, Ring, Q, V3};
 use super::{Slot, StreamSettings, STANCE_ACC, STILL_ACC, V_LSB_M_S};
 
 /// What one strapdown step gives the history.
@@ -74,6 +74,10 @@ pub struct Swing {
 #[derive(Debug, Clone)]
 pub struct Strapdown {
     stance: StanceSettings,
+    /// `stance.still_gyro_rad_s` and `stance.stance_gyro_rad_s` as `f32`
+    /// that compare exactly as the `f64` do ([`f32_above`]).
+    still_gyro_max: f32,
+    stance_gyro_max: f32,
     dt: f32,
     /// [`read_swing`]'s pivot height, m.
     pivot_height_m: f32,
@@ -119,6 +123,8 @@ impl Strapdown {
         let dt = 1.0 / fs;
         Strapdown {
             stance: settings.stance,
+            still_gyro_max: f32_above(settings.stance.still_gyro_rad_s),
+            stance_gyro_max: f32_above(settings.stance.stance_gyro_rad_s),
             dt: dt as f32,
             pivot_height_m: settings.pivot_height_m as f32,
             prev_acc: [0.0; 3],
@@ -210,8 +216,8 @@ impl Strapdown {
     ) -> Option<StanceRun> {
         let s = &self.stance;
         let from = from.max(ring.oldest());
-        let still =
-            |x: &Slot| f64::from(x.gyro_rad_s()) < s.still_gyro_rad_s && x.flags() & STILL_ACC != 0;
+        let (still_max, stance_max) = (self.still_gyro_max, self.stance_gyro_max);
+        let still = |x: &Slot| x.gyro_rad_s() < still_max && x.flags() & STILL_ACC != 0;
         let slot = |k: u64| ring.get(k).copied();
         let first = (from..end).find(|&k| slot(k).is_some_and(|x| still(&x)));
         if let Some(first) = first {
@@ -228,9 +234,7 @@ impl Strapdown {
         if any_still {
             return None;
         }
-        let ok = |x: &Slot| {
-            f64::from(x.gyro_rad_s()) < s.stance_gyro_rad_s && x.flags() & STANCE_ACC != 0
-        };
+        let ok = |x: &Slot| x.gyro_rad_s() < stance_max && x.flags() & STANCE_ACC != 0;
         let m = (from..end)
             .filter(|&k| slot(k).is_some_and(|x| ok(&x)))
             .min_by(|&a, &b| {
