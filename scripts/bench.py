@@ -373,7 +373,13 @@ def main():
     else:
         w(f"- ≤ 2,000 instructions/sample streaming: pending (batch: {instr / n_ten:,.0f}).")
         w("- 24 h with `--stream` in bounded memory: pending.\n")
-    (ROOT / "docs" / "performance.md").write_text("\n".join(L))
+    # "On the MCU" is scripts/mcu.sh's (--write-docs): keep it.
+    doc = ROOT / "docs" / "performance.md"
+    old = doc.read_text() if doc.exists() else ""
+    mcu = old.find("\n## On the MCU\n")
+    if mcu >= 0:
+        L.append(old[mcu + 1:].rstrip("\n") + "\n")
+    doc.write_text("\n".join(L))
     print("wrote docs/performance.md", file=sys.stderr)
 
 

@@ -6,9 +6,10 @@
 # host's `siana analyze --stream` on the same samples, checks that no f64
 # routine is reachable per sample, and prints
 #   mcu: samples N strides K instructions_per_sample X stack_bytes S static_ram_bytes R flash_bytes F
-# for the simulated 60 s run (and a line for the bundled jog), then the
-# "On the MCU" section of docs/performance.md (written to
-# target/mcu/performance-mcu.md).
+# for the simulated 60 s run (and a line for the bundled jog), and writes
+# the "On the MCU" section of docs/performance.md to
+# target/mcu/performance-mcu.md (SIANA_MCU_WRITE_DOCS=1 scripts/mcu.sh
+# puts it into docs/performance.md).
 #
 # Installs qemu-system-arm and binutils-arm-none-eabi with apt-get when
 # missing. Outside CI it prints SKIPPED and exits 0 when it cannot; in CI
@@ -83,4 +84,5 @@ python3 scripts/mcu_f64.py "$out/sim.dis" siana_firmware::push_sample \
 # calibrating) is being rewritten in f32 by issue 18; until then it is
 # reported, not failed.
 
-python3 scripts/mcu_report.py "$out" | tee "$out/report.txt"
+# SIANA_MCU_WRITE_DOCS=1: also write the section into docs/performance.md.
+python3 scripts/mcu_report.py "$out" ${SIANA_MCU_WRITE_DOCS:+--write-docs} | tee "$out/report.txt"

@@ -1,7 +1,9 @@
 #!/usr/bin/env python3
 """The `mcu:` lines and the "On the MCU" section of docs/performance.md,
 from scripts/mcu.sh's outputs in DIR (DIR/{sim,jog}.mcu.out, .elf,
-f64.txt). Writes DIR/performance-mcu.md; prints the lines.
+f64.txt). Writes DIR/performance-mcu.md; prints the lines. With
+--write-docs it also puts the section into docs/performance.md (replacing
+the old one; scripts/bench.py keeps it when it rewrites the rest).
 
 Numbers:
 - instructions_per_sample: the CMSDK timer 0 ticks around push alone
@@ -148,6 +150,18 @@ specification), that is {ma * 1000:.0f} µA on average, **{ma:.3f} mAh per hour*
 nor the sensor and the radio).
 """
     open(f"{d}/performance-mcu.md", "w").write(md)
+    if "--write-docs" in sys.argv[2:]:
+        path = "docs/performance.md"
+        text = open(path).read()
+        i = text.find("\n## On the MCU\n")
+        if i >= 0:
+            j = text.find("\n## ", i + 1)
+            tail = text[j + 1 :] if j >= 0 else ""
+            text = text[: i + 1] + md + ("\n" + tail if tail else "")
+        else:
+            text = text.rstrip("\n") + "\n\n" + md
+        open(path, "w").write(text)
+        print(f"mcu_report: wrote the 'On the MCU' section of {path}")
 
 
 if __name__ == "__main__":

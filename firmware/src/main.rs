@@ -20,7 +20,6 @@
 #![no_main]
 
 use core::fmt::Write as _;
-use core::mem::MaybeUninit;
 use core::panic::PanicInfo;
 use core::ptr::{addr_of, addr_of_mut, read_volatile, write_volatile};
 
@@ -30,6 +29,7 @@ use serde::Serialize;
 use siana_core::metrics::{StrideMetrics, Summary};
 use siana_core::sensor::SensorFrameSettings;
 use siana_core::stream::{I16Lsb, StreamAnalyzer, StreamSettings, StreamStride};
+use siana_core::CoreError;
 
 const RECORDING_LEN: usize = include_bytes!(env!("SIANA_RECORDING")).len();
 
@@ -43,7 +43,7 @@ const HEADER_BYTES: usize = 28;
 const SAMPLE_BYTES: usize = 12;
 
 /// The analyser lives in static RAM (`size_of` ≈ 32 KiB), not on the stack.
-static mut ANALYZER: MaybeUninit<StreamAnalyzer> = MaybeUninit::uninit();
+static mut ANALYZER: Option<Result<StreamAnalyzer, CoreError>> = None;
 /// One JSON line.
 static mut LINE: [u8; 4096] = [0; 4096];
 
@@ -159,10 +159,14 @@ fn stack_high_water() -> usize {
 /// construction's stack is measured apart from the run's).
 #[inline(never)]
 fn init(settings: &StreamSettings) -> &'static mut StreamAnalyzer {
-    match StreamAnalyzer::new(settings) {
-        // SAFETY: written once, before any use; the only reference.
-        Ok(a) => unsafe { (*addr_of_mut!(ANALYZER)).write(a) },
-        Err(_) => fail("the stream settings were refused"),
+    // SAFETY: written once, before any use; the only reference. Assigned
+    // straight into the static so that the compiler can build the
+    // analyser there instead of on the stack.
+    let slot = unsafe { &mut *addr_of_mut!(ANALYZER) };
+    *slot = Some(StreamAnalyzer::new(settings));
+    match slot {
+        Some(Ok(a)) => a,
+        _ => fail("the stream settings were refused"),
     }
 }
 
