@@ -57,28 +57,35 @@ python3 scripts/mcu_recording.py "$out/sim-src.csv" "$out/sim" --frame siana --s
 python3 scripts/mcu_recording.py examples/pyshoe-jog.csv "$out/jog" --frame pyshoe
 
 elf=firmware/target/thumbv7em-none-eabihf/release/siana-firmware
-run() { # name preset
-  local name=$1 preset=$2
-  (cd firmware && SIANA_RECORDING="$root/$out/$name.bin" cargo build -q --release)
+profile="--release"
+run() { # name preset (the recording is $name without a -size suffix)
+  local name=$1 preset=$2 rec=${1%-size}
+  (cd firmware && SIANA_RECORDING="$root/$out/$rec.bin" cargo build -q $profile)
   cp "$elf" "$out/$name.elf"
   timeout 600 qemu-system-arm -M mps2-an386 -nographic -semihosting-config enable=on,target=native \
     -icount shift=0 -kernel "$out/$name.elf" >"$out/$name.mcu.out" 2>"$out/$name.mcu.err" || {
     echo "mcu: the firmware failed on $name:" >&2; cat "$out/$name.mcu.err" >&2; exit 1; }
-  "$siana" analyze --stream "$out/$name.csv" --preset "$preset" >"$out/$name.host.jsonl"
+  "$siana" analyze --stream "$out/$rec.csv" --preset "$preset" >"$out/$name.host.jsonl"
   python3 scripts/mcu_compare.py "$out/$name.host.jsonl" "$out/$name.mcu.out"
 }
 run sim siana
 run jog pyshoe
+# The size-optimised build (opt-level "s", firmware/Cargo.toml), on the run.
+elf=firmware/target/thumbv7em-none-eabihf/release-size/siana-firmware
+profile="--profile release-size"
+run sim-size siana
 
 echo "mcu: f64 on the per-sample path (disassembly of the sim firmware)"
 arm-none-eabi-objdump -d -C --no-show-raw-insn "$out/sim.elf" >"$out/sim.dis"
 # Stops: work done once per stride (emit: the f64 metrics; current_summary:
-# the f64 summary; read_cycle: a cycle's events, once per stride) or once at
-# calibration (start, start_saved, replace_rest).
+# the f64 summary; read_cycle: a cycle's events; close_stance: a stance
+# closed at its swing's peak, or once after 0.5 s standing still, or when a
+# stride is overdue, and its swing read) or once at calibration (start,
+# start_saved, replace_rest).
 python3 scripts/mcu_f64.py "$out/sim.dis" siana_firmware::push_sample \
   --stop "StreamAnalyzer<_>::emit" --stop "StreamAnalyzer<_>::current_summary" \
   --stop "StreamAnalyzer<_>::start" --stop "StreamAnalyzer<_>::replace_rest" \
-  --stop "CycleDetector::read_cycle" \
+  --stop "CycleDetector::read_cycle" --stop "Strapdown::close_stance" \
   --known "RestCalibrator::push" | tee "$out/f64.txt"
 # Known: the stream's rest detection (stream/rest.rs, per sample while
 # calibrating) is being rewritten in f32 by issue 18; until then it is

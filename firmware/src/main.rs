@@ -20,6 +20,7 @@
 #![no_main]
 
 use core::fmt::Write as _;
+use core::mem::MaybeUninit;
 use core::panic::PanicInfo;
 use core::ptr::{addr_of, addr_of_mut, read_volatile, write_volatile};
 
@@ -43,9 +44,17 @@ const HEADER_BYTES: usize = 28;
 const SAMPLE_BYTES: usize = 12;
 
 /// The analyser lives in static RAM (`size_of` ≈ 32 KiB), not on the stack.
-static mut ANALYZER: Option<Result<StreamAnalyzer, CoreError>> = None;
+/// In `.uninit` (not `.data`: `None` is not all zero bits, and its image
+/// would take the analyser's size of flash).
+#[link_section = ".uninit.ANALYZER"]
+static mut ANALYZER: MaybeUninit<Option<Result<StreamAnalyzer, CoreError>>> = MaybeUninit::uninit();
 /// One JSON line.
 static mut LINE: [u8; 4096] = [0; 4096];
+/// Pushes by their cost in timer ticks (40 instructions each; the last bin
+/// holds the longer ones), for the typical sample's cost apart from the
+/// few that read a cycle or a stride.
+const BINS: usize = 256;
+static mut HISTOGRAM: [u16; BINS] = [0; BINS];
 
 /// CMSDK APB timer 0 of the MPS2 board: CTRL, VALUE (counts down), RELOAD.
 const TIMER0: usize = 0x4000_0000;
@@ -163,8 +172,7 @@ fn init(settings: &StreamSettings) -> &'static mut StreamAnalyzer {
     // straight into the static so that the compiler can build the
     // analyser there instead of on the stack.
     let slot = unsafe { &mut *addr_of_mut!(ANALYZER) };
-    *slot = Some(StreamAnalyzer::new(settings));
-    match slot {
+    match slot.write(Some(StreamAnalyzer::new(settings))) {
         Some(Ok(a)) => a,
         _ => fail("the stream settings were refused"),
     }
@@ -253,6 +261,7 @@ fn main() -> ! {
     // The timer's cost: the same two reads with nothing between them.
     let mut empty_ticks: u64 = 0;
     let mut push_ticks: u64 = 0;
+    let mut max_ticks: u32 = 0;
     for k in 0..n {
         let at = HEADER_BYTES + k * SAMPLE_BYTES;
         let c = |i: usize| i16::from_le_bytes([rec[at + 2 * i], rec[at + 2 * i + 1]]);
@@ -263,7 +272,13 @@ fn main() -> ! {
         let got = push_sample(analyzer, acc, gyr);
         let t2 = ticks();
         empty_ticks += u64::from(t0.wrapping_sub(t1));
-        push_ticks += u64::from(t1.wrapping_sub(t2));
+        let dt = t1.wrapping_sub(t2);
+        push_ticks += u64::from(dt);
+        max_ticks = max_ticks.max(dt);
+        // SAFETY: the only reference, single-threaded.
+        let h = unsafe { &mut *addr_of_mut!(HISTOGRAM) };
+        let bin = &mut h[(dt as usize).min(BINS - 1)];
+        *bin = bin.saturating_add(1);
         if let Some(s) = got {
             out.stride(&s);
         }
@@ -284,13 +299,28 @@ fn main() -> ! {
         }),
         summary: &summary,
     });
+    // The median push and the 99th percentile, in ticks.
+    // SAFETY: the only reference, single-threaded.
+    let h = unsafe { &*addr_of!(HISTOGRAM) };
+    let quantile = |q: usize| {
+        let mut seen = 0usize;
+        h.iter()
+            .position(|&c| {
+                seen += usize::from(c);
+                seen * 100 >= q * n
+            })
+            .unwrap_or(BINS - 1)
+    };
     if let Ok(mut o) = hio::hstdout() {
         let _ = writeln!(
             o,
             "mcu-raw: samples {n} strides {} push_ticks {push_ticks} empty_ticks {empty_ticks} \
+             median_push_ticks {} p99_push_ticks {} max_push_ticks {max_ticks} \
              finish_ticks {finish_ticks} stack_init_bytes {stack_init} stack_bytes {stack_run} \
              analyzer_bytes {}",
             out.strides,
+            quantile(50),
+            quantile(99),
             core::mem::size_of::<StreamAnalyzer>()
         );
     }

@@ -37,7 +37,7 @@ use crate::events::cycle::{
     first_max, mid_cycle_weight_f32, uphill, CycleEventSettings, Gait, GaitChoice,
 };
 
-use super::fixed::{Butter4, Ring};
+use super::fixed::{f32_above, Butter4, Ring};
 use super::Slot;
 
 /// One gait cycle's landing as read.
@@ -106,8 +106,10 @@ pub struct CycleDetector {
     last_gait: Option<Gait>,
     pub right_landings: u64,
     pub left_landings: u64,
-    /// `s.swing_min_prominence_rad_s as f32`, once (no f64 per sample).
+    /// `s.swing_min_prominence_rad_s as f32`, once (no f64 per sample),
+    /// and the peak height as the `f32` that compares as the `f64` does.
     prominence: f32,
+    min_peak: f32,
 }
 
 /// What reading one cycle gave.
@@ -146,6 +148,7 @@ impl CycleDetector {
             right_landings: 0,
             left_landings: 0,
             prominence: s.swing_min_prominence_rad_s as f32,
+            min_peak: f32_above(s.swing_min_peak_rad_s),
         }
     }
 
@@ -169,7 +172,7 @@ impl CycleDetector {
                 self.extreme = (w, j);
             } else if w < self.extreme.0 - prom {
                 let peak = self.extreme;
-                if f64::from(peak.0) >= self.s.swing_min_peak_rad_s {
+                if peak.0 >= self.min_peak {
                     out.peak = self.accept(peak).then_some(peak.1);
                 }
                 self.rising = false;
