@@ -37,8 +37,9 @@ if [ ${#need_apt[@]} -gt 0 ]; then
   [ "$(id -u)" = 0 ] || sudo="sudo -n"
   if command -v apt-get >/dev/null && { [ -z "$sudo" ] || sudo -n true 2>/dev/null; }; then
     echo "mcu: installing ${need_apt[*]} (apt-get)"
-    $sudo apt-get update -qq >/dev/null
-    DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq "${need_apt[@]}" >/dev/null
+    # A failed install is judged below (SKIPPED outside CI, a failure in CI).
+    $sudo apt-get update -qq >/dev/null || true
+    DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq "${need_apt[@]}" >/dev/null || true
   fi
 fi
 command -v qemu-system-arm >/dev/null || skip "qemu-system-arm is not installed and could not be installed"

@@ -114,6 +114,7 @@ def main():
     share = lambda cpi: cyc(cpi) * RATE_HZ / CORE_HZ
     ma = share(CPI_EST) * RUN_MA
     joules_h = ma * 1e-3 * SUPPLY_V * 3600
+    longest_ms = n["max"] * CPI_EST / CORE_HZ * 1e3
     def row(label, f, target=""):
         return f"| {label} | " + " | ".join(f(runs[k]) for k in ("sim", "jog", "sim-size")) + f" | {target} |"
 
@@ -166,6 +167,13 @@ at {RUN_MA} mA running from flash with cache (DC/DC, {SUPPLY_V:g} V; its product
 specification), that is {ma * 1000:.0f} µA on average, **{ma:.3f} mAh per hour**
 ({joules_h:.2f} J per hour); the core sleeps the rest of the time (not counted,
 nor the sensor and the radio).
+
+Real time: the median sample takes {n['median']:,} instructions, but the push
+that reads a stride (its stance, swing and metrics) up to {n['max']:,}: at
+{CPI_EST} cycles per instruction {longest_ms:.1f} ms on a 64 MHz core, {longest_ms / (1e3 / RATE_HZ):.1f} sample
+periods at 400 Hz. A device must let the sensor's FIFO hold those samples
+(LSM6DS-class parts buffer kilobytes) or run `push` outside the sample
+interrupt; the memory and the results do not depend on when it runs.
 """
     open(f"{d}/performance-mcu.md", "w").write(md)
     if "--write-docs" in sys.argv[2:]:

@@ -55,14 +55,15 @@ fn gait_sample(k: usize, rest_s: f64) -> ([f32; 3], [f32; 3]) {
 }
 
 #[test]
-fn the_state_fits_32_kib_at_400_hz() {
+fn the_state_fits_the_mcu_budget_at_400_hz() {
     let size = std::mem::size_of::<StreamAnalyzer<DEFAULT_HISTORY>>();
     eprintln!(
         "StreamAnalyzer state: {size} bytes (history {DEFAULT_HISTORY} samples = 2.7 s at 400 Hz)"
     );
     // The binding budget is the MCU's (issue 20, scripts/mcu.sh): static
     // RAM + stack <= 48 KiB with a stack <= 8 KiB, so the state may take
-    // 40 KiB; it was 32,752 bytes before the f32 stance thresholds (+24).
+    // 40 KiB. 32,816 bytes here (32,616 on the Cortex-M4F); issue 20's
+    // f32 thresholds, half second and i16 LSB sizes took 64 of them.
     assert!(size <= 40 * 1024, "{size} bytes");
     // Every buffer is inline: the analyser owns no heap memory (checked
     // by the allocation test below), so size_of is the whole state.
