@@ -881,6 +881,14 @@ impl<const N: usize> StreamAnalyzer<N> {
     /// Pairs each waiting stride with the swing overlapping it most, once
     /// no later swing can overlap it (or at the end, `force`).
     fn match_strides(&mut self, force: bool, j: u64) {
+        // Nothing waits and at most one swing is kept: nothing below would
+        // change (it runs every sample; the iterators cost ≈ 300 Thumb-2
+        // instructions, issue 20).
+        if self.strides.iter().all(Option::is_none)
+            && self.swings.iter().filter(|s| s.is_some()).count() <= 1
+        {
+            return;
+        }
         let latest_gap_end = self.swings.iter().flatten().map(|s| s.gap.1).max();
         for i in 0..self.strides.len() {
             let Some(st) = self.strides[i] else { continue };
