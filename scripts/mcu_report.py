@@ -168,6 +168,11 @@ specification), that is {ma * 1000:.0f} µA on average, **{ma:.3f} mAh per hour*
 ({joules_h:.2f} J per hour); the core sleeps the rest of the time (not counted,
 nor the sensor and the radio).
 
+The mean is above the median sample by {n['x'] - n['median']:,.0f} instructions: the work done once
+per stride (its stance and swing read from the history, the cycle's events, the
+metrics and summary in soft-float `f64`), spread over the samples
+(`scripts/mcu_profile.py target/mcu/sim.elf` shows it by function).
+
 Real time: the median sample takes {n['median']:,} instructions, but the push
 that reads a stride (its stance, swing and metrics) up to {n['max']:,}: at
 {CPI_EST} cycles per instruction {longest_ms:.1f} ms on a 64 MHz core, {longest_ms / (1e3 / RATE_HZ):.1f} sample
