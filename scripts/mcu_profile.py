@@ -27,10 +27,13 @@ def main():
     tmp = tempfile.mkdtemp()
     fifo = os.path.join(tmp, "qemu.log")
     os.mkfifo(fifo)
+    # The firmware's output to a file, not a pipe: a full pipe would stop
+    # QEMU while this reads the log.
+    console = open(os.path.join(tmp, "out.txt"), "w+")
     q = subprocess.Popen(
         ["qemu-system-arm", "-M", "mps2-an386", "-nographic", "-semihosting-config", "enable=on,target=native",
          "-icount", "shift=0", "-kernel", elf, "-d", "in_asm,exec,nochain", "-D", fifo],
-        stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True)
+        stdout=console, stderr=subprocess.DEVNULL, text=True)
     trace = re.compile(r"^Trace \d+: \S+ \[[0-9a-f]+/([0-9a-f]+)/[0-9a-f]+/[0-9a-f]+\] (.*)$")
     size, per_fn = {}, collections.Counter()
     pc, n = None, 0
@@ -54,7 +57,11 @@ def main():
                     per_fn[m.group(2).strip()] += size.get(int(m.group(1), 16), 0)
             elif c == "I":
                 n = 0
-    out = q.communicate()[0]
+    q.wait()
+    console.seek(0)
+    out = console.read()
+    console.close()
+    os.unlink(console.name)
     os.unlink(fifo)
     os.rmdir(tmp)
     raw = [l for l in out.splitlines() if l.startswith("mcu-raw:")]
