@@ -26,10 +26,16 @@
 //! assert_eq!(analysis.summary.stride_count, 0);
 //! ```
 #![no_std]
-#![forbid(unsafe_code)]
+// One `unsafe` item: the Cortex-M4F's VSQRT.F32 (stream::fixed::sqrtf).
+#![deny(unsafe_code)]
+// Without `alloc` only the streaming driver is built: the batch helpers its
+// modules share are then unused (items needing `Vec` are behind the feature).
+#![cfg_attr(not(feature = "alloc"), allow(dead_code, unused_imports))]
 
+#[cfg(feature = "alloc")]
 extern crate alloc;
 
+#[cfg(feature = "alloc")]
 pub mod axes;
 pub mod calibration;
 pub mod dsp;
@@ -37,7 +43,9 @@ pub mod error;
 pub mod events;
 pub mod math;
 pub mod metrics;
+#[cfg(feature = "alloc")]
 pub mod orientation;
+#[cfg(feature = "alloc")]
 pub mod pipeline;
 pub mod sensor;
 pub mod stream;

@@ -1,6 +1,7 @@
 //! The only code that knows the stage order (DESIGN.md): sensor frame →
 //! calibration → events → smoothing → strides → metrics.
 
+#[cfg(feature = "alloc")]
 use alloc::vec::Vec;
 
 use crate::calibration::accelerometer;
@@ -426,14 +427,7 @@ pub enum RestSource {
     Gait,
 }
 
-/// Shortest still run the stream's provisional rest accepts, s: two of the
-/// detector's 0.1 s windows, enough for the ten eq. 12 window means. The
-/// batch's fallback no longer takes such a run (issue 18): a still run
-/// under the rest's `min_duration_s` is a walking foot-flat, and the
-/// calibration from every stance of the gait ([`RestSource::Gait`]) reads
-/// more than one of them (PyShoe trials with their rest cut off: distance
-/// within 1.6 % of the original's, against up to −4 % from a 0.2 s run).
-pub const FALLBACK_MIN_REST_S: f64 = 0.2;
+pub use crate::calibration::rest::FALLBACK_MIN_REST_S;
 
 /// A calibration with the rest it came from and its losses.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -56,17 +56,16 @@ fn gait_sample(k: usize, rest_s: f64) -> ([f32; 3], [f32; 3]) {
 }
 
 #[test]
-fn the_state_fits_32_kib_at_400_hz() {
+fn the_state_fits_the_mcu_budget_at_400_hz() {
     let size = std::mem::size_of::<StreamAnalyzer<DEFAULT_HISTORY>>();
     eprintln!(
         "StreamAnalyzer state: {size} bytes (history {DEFAULT_HISTORY} samples = 2.7 s at 400 Hz)"
     );
-    // 32 KiB, plus the 776 bytes measured for the running dynamics (issue
-    // 19): 704 of them are the four queued strides' 11 new keys (4 × 11 ×
-    // 16 bytes), the rest the settings' leg length and flight source;
-    // docs/streaming.md states it and the way back under 32 KiB.
-    const BUDGET: usize = 32 * 1024 + 776;
-    assert!(size <= BUDGET, "{size} bytes");
+    // The binding budget is the MCU's (issue 20, scripts/mcu.sh): static
+    // RAM + stack <= 48 KiB with a stack <= 8 KiB, so the state may take
+    // 40 KiB. 33,528 + 64 bytes here with issue 19's running dynamics (776)
+    // and issue 20's f32 thresholds, half second and i16 LSB sizes (64).
+    assert!(size <= 40 * 1024, "{size} bytes");
     // Every buffer is inline: the analyser owns no heap memory (checked
     // by the allocation test below), so size_of is the whole state.
 }

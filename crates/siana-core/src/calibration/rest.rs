@@ -60,11 +60,11 @@
 //! is split between a scale and an offset along gravity — which one rest
 //! cannot tell apart — is [`crate::strides::inertial::offset_share`].
 
-use alloc::format;
-
 use crate::error::CoreError;
 use crate::math::Vec3;
-use crate::sensor::{ImuSeries, STANDARD_GRAVITY_M_S2};
+#[cfg(feature = "alloc")]
+use crate::sensor::ImuSeries;
+use crate::sensor::STANDARD_GRAVITY_M_S2;
 
 /// A rest period `[start, end)` in samples.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -107,29 +107,28 @@ impl RestPeriod {
             ));
         }
         if !(start_s.is_finite() && end_s.is_finite()) || start_s < 0.0 || end_s <= start_s {
-            return Err(CoreError::setting(
+            return Err(CoreError::setting_with(
                 "rest",
-                format!(
-                    "rest must be START,END seconds with 0 <= START < END, got {start_s},{end_s}"
-                ),
+                "rest must be START,END seconds with 0 <= START < END, got {},{}",
+                &[start_s, end_s],
             ));
         }
         let duration_s = len as f64 / sample_rate_hz;
         // Half a sample of slack so `--rest 0,<duration>` is accepted.
         if end_s > duration_s + 0.5 / sample_rate_hz {
-            return Err(CoreError::setting(
+            return Err(CoreError::setting_with(
                 "rest",
-                format!("rest ends at {end_s} s but the recording lasts {duration_s:.3} s"),
+                "rest ends at {} s but the recording lasts {:.3} s",
+                &[end_s, duration_s],
             ));
         }
         let start = libm::round(start_s * sample_rate_hz) as usize;
         let end = (libm::round(end_s * sample_rate_hz) as usize).min(len);
         if end <= start {
-            return Err(CoreError::setting(
+            return Err(CoreError::setting_with(
                 "rest",
-                format!(
-                    "rest {start_s}..{end_s} s is shorter than one sample at {sample_rate_hz} Hz"
-                ),
+                "rest {}..{} s is shorter than one sample at {} Hz",
+                &[start_s, end_s, sample_rate_hz],
             ));
         }
         Ok(RestPeriod { start, end })
@@ -301,6 +300,15 @@ impl RestSettings {
     }
 }
 
+/// Shortest still run the stream's provisional rest accepts, s: two of the
+/// detector's 0.1 s windows, enough for the ten eq. 12 window means. The
+/// batch's fallback no longer takes such a run (issue 18): a still run
+/// under the rest's `min_duration_s` is a walking foot-flat, and the
+/// calibration from every stance of the gait (`RestSource::Gait`) reads
+/// more than one of them (PyShoe trials with their rest cut off: distance
+/// within 1.6 % of the original's, against up to −4 % from a 0.2 s run).
+pub const FALLBACK_MIN_REST_S: f64 = 0.2;
+
 /// What the rest search saw where it found no rest (numbers only, for
 /// [`CoreError::NoRest`]; `f32`, to keep the error small).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -325,6 +333,7 @@ pub struct NoRestFound {
 }
 
 /// Finds the standing rest near the start of `series` (module docs).
+#[cfg(feature = "alloc")]
 pub fn detect_rest(series: &ImuSeries, settings: &RestSettings) -> Result<RestPeriod, CoreError> {
     settings.validate()?;
     series.validate()?;

@@ -50,7 +50,7 @@ use crate::strides::stance::StanceSettings;
 use crate::strides::StrideSegment;
 
 use cycles::{CycleDetector, StrideEvents, ToeOffFilters};
-use fixed::{add, dot, norm, quantize, Affine, Butter4, Ring, Q, V3};
+use fixed::{add, at_least, dot, f32_above, norm, quantize, sqrtf, Affine, Butter4, Ring, Q, V3};
 use motion::{Strapdown, Swing};
 use rest::{RestCalibrator, StreamRest};
 
@@ -174,6 +174,42 @@ pub struct StreamSettings {
     /// (the initial tilt is then the first sample's, re-levelled at the
     /// first stance).
     pub calibration: Option<Calibration>,
+    /// What one count of [`StreamAnalyzer::push_i16`] is worth.
+    pub i16_lsb: I16Lsb,
+}
+
+/// The size of one sensor count, in the frame's input units
+/// ([`SensorFrameSettings::acc_unit`], [`SensorFrameSettings::gyro_unit`]):
+/// `push_i16` pushes `count as f32 * lsb` (one `f32` multiplication, so
+/// a host fed those products as `f32` runs on the same numbers).
+///
+/// An LSM6DS-class part at ±16 g and ±2000 °/s reads 0.488 mG and
+/// 70 mdeg/s per count ([`I16Lsb::LSM6DS_16G_2000DPS`]); the device's own
+/// mG and mdeg/s would not fit an `i16` at gait rates (2000 °/s is
+/// 2,000,000 mdeg/s).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct I16Lsb {
+    /// Accelerometer input units per count.
+    pub acc: f32,
+    /// Gyroscope input units per count.
+    pub gyr: f32,
+}
+
+impl I16Lsb {
+    /// One count is one input unit (the default).
+    pub const UNIT: I16Lsb = I16Lsb { acc: 1.0, gyr: 1.0 };
+    /// ±16 g, 0.488 mG/LSB; ±2000 °/s, 70 mdeg/s/LSB, for a frame in mG
+    /// and mdeg/s ([`SensorFrameSettings::SIANA`]).
+    pub const LSM6DS_16G_2000DPS: I16Lsb = I16Lsb {
+        acc: 0.488,
+        gyr: 70.0,
+    };
+}
+
+impl Default for I16Lsb {
+    fn default() -> Self {
+        I16Lsb::UNIT
+    }
 }
 
 impl StreamSettings {
@@ -188,6 +224,7 @@ impl StreamSettings {
             pivot_height_m: KalmanSettings::default().pivot_height_m,
             metrics: MetricSettings::default(),
             calibration: None,
+            i16_lsb: I16Lsb::UNIT,
         }
     }
 }
@@ -510,7 +547,9 @@ impl WindowSums {
             }
             self.lo += 1;
         }
-        let m = (self.end - self.lo) as f32;
+        // Via u32: one VCVT on a Cortex-M4F, not the soft u64 conversion
+        // (the window is a few dozen samples, exact either way).
+        let m = (self.end - self.lo) as u32 as f32;
         (self.sa, self.sa2, self.sw2, m)
     }
 }
@@ -550,6 +589,12 @@ pub struct StreamAnalyzer<const N: usize = DEFAULT_HISTORY> {
     last_heading: f32,
     emitted: u64,
     pushed: u64,
+    /// The stance settings' still/stance thresholds as `f32` that compare
+    /// exactly as the `f64` settings do ([`f32_above`]): acc still, gyro
+    /// stance, gyro still, acc stance. No f64 per sample (issue 20).
+    thresholds: [f32; 4],
+    /// Half a second in samples (the latency bound's slack).
+    half_second: u64,
 }
 
 impl<const N: usize> StreamAnalyzer<N> {
@@ -567,6 +612,13 @@ impl<const N: usize> StreamAnalyzer<N> {
             ));
         }
         settings.metrics.validate()?;
+        let lsb = settings.i16_lsb;
+        if !(lsb.acc.is_finite() && lsb.acc > 0.0 && lsb.gyr.is_finite() && lsb.gyr > 0.0) {
+            return Err(CoreError::setting(
+                "stream.i16_lsb",
+                "each count's size must be a positive number of input units",
+            ));
+        }
         let fs = frame.sample_rate_hz;
         let axes = |k: f64| -> [(u8, f32); 3] {
             core::array::from_fn(|i| {
@@ -617,6 +669,13 @@ impl<const N: usize> StreamAnalyzer<N> {
             last_heading: f32::NAN,
             emitted: 0,
             pushed: 0,
+            thresholds: [
+                f32_above(settings.stance.still_acc_m_s2),
+                f32_above(settings.stance.stance_gyro_rad_s),
+                f32_above(settings.stance.still_gyro_rad_s),
+                f32_above(settings.stance.stance_acc_m_s2),
+            ],
+            half_second: (0.5 * fs) as u64,
         })
     }
 
@@ -635,10 +694,14 @@ impl<const N: usize> StreamAnalyzer<N> {
         self.delay
     }
 
-    /// One sample in the frame's input units and axes; device integers
-    /// convert exactly to `f32`.
+    /// One sample of sensor counts, each worth [`StreamSettings::i16_lsb`]
+    /// input units (device integers convert exactly to `f32`).
     pub fn push_i16(&mut self, acc: [i16; 3], gyr: [i16; 3]) -> Option<StreamStride> {
-        self.push(acc.map(f32::from), gyr.map(f32::from))
+        let lsb = self.settings.i16_lsb;
+        self.push(
+            acc.map(|c| f32::from(c) * lsb.acc),
+            gyr.map(|c| f32::from(c) * lsb.gyr),
+        )
     }
 
     /// One sample in the frame's input units and axes. Returns a stride
@@ -653,8 +716,7 @@ impl<const N: usize> StreamAnalyzer<N> {
         self.pushed += 1;
         if self.running.is_none() {
             if let Some(c) = self.settings.calibration {
-                let tilt = Vec3::new(f64::from(acc[0]), f64::from(acc[1]), f64::from(acc[2]));
-                self.start(c, c.k_a.mul_vec(tilt), self.pushed - 1);
+                self.start_saved(c, acc);
             } else {
                 if let Some(rest) = self.calibrator.push(acc, gyr) {
                     self.rest = Some(rest);
@@ -665,20 +727,35 @@ impl<const N: usize> StreamAnalyzer<N> {
         } else if self.settings.calibration.is_none() {
             // A full rest replaces a provisional calibration.
             if let Some(rest) = self.calibrator.push(acc, gyr) {
-                self.rest = Some(rest);
-                if let Some(r) = self.running.as_mut() {
-                    r.maps = Maps::new(&rest.calibration);
-                    // The strapdown frame turned with K_A's rotation part.
-                    let q0 = Q::from_f64(tilt_from_rest(rest.mean_acc_m_s2));
-                    let from = rest.start.saturating_sub(r.origin);
-                    r.strapdown.restart(q0, &mut self.history, from);
-                }
+                self.replace_rest(rest);
             }
         }
         self.process(acc, gyr);
         self.pop()
     }
 
+    /// The first sample with a saved calibration (once, f64): its tilt.
+    #[inline(never)]
+    fn start_saved(&mut self, c: Calibration, acc: V3) {
+        let tilt = Vec3::new(f64::from(acc[0]), f64::from(acc[1]), f64::from(acc[2]));
+        self.start(c, c.k_a.mul_vec(tilt), self.pushed - 1);
+    }
+
+    /// A full rest replaces a provisional calibration (once, f64).
+    #[inline(never)]
+    fn replace_rest(&mut self, rest: StreamRest) {
+        self.rest = Some(rest);
+        if let Some(r) = self.running.as_mut() {
+            r.maps = Maps::new(&rest.calibration);
+            // The strapdown frame turned with K_A's rotation part.
+            let q0 = Q::from_f64(tilt_from_rest(rest.mean_acc_m_s2));
+            let from = rest.start.saturating_sub(r.origin);
+            r.strapdown.restart(q0, &mut self.history, from);
+        }
+    }
+
+    // Once at calibration (f64): out of line, as `emit`.
+    #[inline(never)]
     fn start(&mut self, c: Calibration, mean_acc: Vec3, origin: u64) {
         let maps = Maps::new(&c);
         let settings = &self.settings;
@@ -738,15 +815,15 @@ impl<const N: usize> StreamAnalyzer<N> {
         let n_sa = norm(sa);
         let proj = if n_sa > 0.0 { n_sa } else { 0.0 };
         let dev = sa2 - 2.0 * g * proj + m * g * g;
-        let m = m.max(1.0);
-        let acc_dev = libm::sqrtf(dev.max(0.0) / m);
-        let gyro_rms = libm::sqrtf(sw2.max(0.0) / m);
+        let m = at_least(m, 1.0);
+        let acc_dev = sqrtf(at_least(dev, 0.0) / m);
+        let gyro_rms = sqrtf(at_least(sw2, 0.0) / m);
         let (acc_j, gyr_j) = r.input.get(j).copied().unwrap_or(([0.0; 3], [0.0; 3]));
-        let s = &self.settings.stance;
-        let still_acc = f64::from(acc_dev) < s.still_acc_m_s2;
-        let quasi = still_acc && f64::from(gyro_rms) < s.stance_gyro_rad_s;
-        let still = still_acc && f64::from(gyro_rms) < s.still_gyro_rad_s;
-        let stance_acc = f64::from(acc_dev) < s.stance_acc_m_s2;
+        let [still_acc_max, stance_gyro_max, still_gyro_max, stance_acc_max] = self.thresholds;
+        let still_acc = acc_dev < still_acc_max;
+        let quasi = still_acc && gyro_rms < stance_gyro_max;
+        let still = still_acc && gyro_rms < still_gyro_max;
+        let stance_acc = acc_dev < stance_acc_max;
         let step = r.strapdown.step(acc_j, gyr_j, quasi, still);
         let q = |x: f32, lsb: f32| quantize(x / lsb, -32767.0, 32767.0) as i16;
         let u = |x: f32, lsb: f32| quantize(x / lsb, 0.0, 65535.0) as u16;
@@ -800,8 +877,7 @@ impl<const N: usize> StreamAnalyzer<N> {
     /// The aligned sample by which stride `st` must be emitted: one stride
     /// + 0.5 s after its end, less the alignment delay and a sample.
     fn deadline(&self, st: &StrideEvents) -> u64 {
-        let half_s = (0.5 * self.fs) as u64;
-        (st.end + (st.end - st.start) + half_s).saturating_sub(self.delay + 2)
+        (st.end + (st.end - st.start) + self.half_second).saturating_sub(self.delay + 2)
     }
 
     fn queue_stride(&mut self, s: StrideEvents) {
@@ -827,6 +903,14 @@ impl<const N: usize> StreamAnalyzer<N> {
     /// Pairs each waiting stride with the swing overlapping it most, once
     /// no later swing can overlap it (or at the end, `force`).
     fn match_strides(&mut self, force: bool, j: u64) {
+        // Nothing waits and at most one swing is kept: nothing below would
+        // change (it runs every sample; the iterators cost ≈ 300 Thumb-2
+        // instructions, issue 20).
+        if self.strides.iter().all(Option::is_none)
+            && self.swings.iter().filter(|s| s.is_some()).count() <= 1
+        {
+            return;
+        }
         let latest_gap_end = self.swings.iter().flatten().map(|s| s.gap.1).max();
         for i in 0..self.strides.len() {
             let Some(st) = self.strides[i] else { continue };
@@ -854,10 +938,18 @@ impl<const N: usize> StreamAnalyzer<N> {
                 *s = None;
             }
         }
-        self.strides
-            .sort_by_key(|s| s.map_or(u64::MAX, |s| s.start));
+        // Starts are distinct (one stride per landing): unstable is stable
+        // here, and needs no allocator. Usually already in order: then
+        // the (per-sample) check is all it costs.
+        let key = |s: &Option<StrideEvents>| s.map_or(u64::MAX, |s| s.start);
+        if !self.strides.is_sorted_by_key(key) {
+            self.strides.sort_unstable_by_key(key);
+        }
     }
 
+    // Once per stride (its f64 metrics): out of line, so that the
+    // firmware's disassembly check (scripts/mcu_f64.py) can tell it apart.
+    #[inline(never)]
     fn emit(&mut self, st: StrideEvents, swing: Option<Swing>) {
         let Some(r) = self.running.as_ref() else {
             return;
@@ -927,6 +1019,8 @@ impl<const N: usize> StreamAnalyzer<N> {
         }
     }
 
+    // Once per returned stride (f64 means): out of line, as `emit`.
+    #[inline(never)]
     fn current_summary(&self) -> Summary {
         self.summary.summary(
             self.cycles.right_landings,

@@ -31,10 +31,12 @@
 //! tells them apart. No crate restores clipped samples this way; it is a
 //! dozen lines.)
 
+#[cfg(feature = "alloc")]
 use alloc::vec::Vec;
 
 use crate::error::CoreError;
 use crate::math::Vec3;
+#[cfg(feature = "alloc")]
 use crate::sensor::ImuSeries;
 
 /// Settings of the clipped-peak restoration.
@@ -177,12 +179,14 @@ impl Signal for Axis<'_> {
     }
 }
 
+#[cfg(feature = "alloc")]
 /// Restores the clipped peaks of one signal in place (see the module);
 /// returns how many samples it raised.
 pub fn declip(x: &mut [f64], settings: &DeclipSettings) -> usize {
     declip_signal(x, settings)
 }
 
+#[cfg(feature = "alloc")]
 /// [`declip`] on each axis of a series of angular rates (in the sensor's
 /// own axes, up to sign and a near-identity calibration: a clipped sensor
 /// axis is one of them); returns how many samples it raised.
@@ -195,6 +199,7 @@ pub fn declip_axes(gyr_rad_s: &mut [Vec3], settings: &DeclipSettings) -> usize {
         .sum()
 }
 
+#[cfg(feature = "alloc")]
 /// The clipped plateaus of one signal (module doc): `(start, end, sign)`
 /// with the plateau `[start, end)` at the extreme of that sign (+1 or −1),
 /// each at least 2 samples and entered and left by steep steps.
@@ -251,6 +256,7 @@ pub(crate) fn plateaus<S: Samples + ?Sized>(
     out
 }
 
+#[cfg(feature = "alloc")]
 fn declip_signal<S: Signal + ?Sized>(x: &mut S, settings: &DeclipSettings) -> usize {
     let c = settings.context;
     let mut restored = 0;
@@ -290,11 +296,13 @@ fn declip_signal<S: Signal + ?Sized>(x: &mut S, settings: &DeclipSettings) -> us
     restored
 }
 
+#[cfg(feature = "alloc")]
 /// The largest value of `sign` (±1) times the signal.
 fn signal_extreme<S: Samples + ?Sized>(x: &S, sign: f64) -> f64 {
     (0..x.len()).fold(f64::NEG_INFINITY, |m, k| m.max(sign * x.at(k)))
 }
 
+#[cfg(feature = "alloc")]
 /// `series` with every gyroscope axis [`declip`]ped and how many samples
 /// were raised, or `None` if nothing was clipped (or the setting is off).
 pub fn declip_gyro(series: &ImuSeries, settings: &DeclipSettings) -> Option<(ImuSeries, usize)> {

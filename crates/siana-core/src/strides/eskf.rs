@@ -49,13 +49,17 @@
 //!
 //! [`readout::StrideReadout`]: crate::strides::readout::StrideReadout
 
+#[cfg(feature = "alloc")]
 use alloc::vec::Vec;
 use core::ops::Range;
 
 use crate::error::CoreError;
 use crate::math::{Quat, Vec3};
-use crate::sensor::{ImuSeries, STANDARD_GRAVITY_M_S2};
+#[cfg(feature = "alloc")]
+use crate::sensor::ImuSeries;
+use crate::sensor::STANDARD_GRAVITY_M_S2;
 use crate::strides::attitude::{rest_mean, tilt_from_rest};
+#[cfg(feature = "alloc")]
 use crate::strides::clipping::{ClipSettings, GyroClipping};
 use crate::strides::declip::DeclipSettings;
 #[cfg(test)]
@@ -64,7 +68,9 @@ use crate::strides::linalg::{
     cholesky, cholesky_solve, identity, mul, mul_transposed, symmetrize, zeros, Mat,
 };
 use crate::strides::smoother::{self, SmootherSettings};
-use crate::strides::stance::{detect_stances, Stance, StanceDetection, StanceSettings};
+#[cfg(feature = "alloc")]
+use crate::strides::stance::{detect_stances, StanceDetection};
+use crate::strides::stance::{Stance, StanceSettings};
 
 /// Error-state size: δp, δv, δθ.
 pub const N: usize = 9;
@@ -120,6 +126,7 @@ pub struct KalmanSettings {
     pub declip: DeclipSettings,
     /// Clipped gyroscope readings restored by physics: their missing
     /// rotation is attitude process noise ([`crate::strides::clipping`]).
+    #[cfg(feature = "alloc")]
     pub clipping: ClipSettings,
     /// Run the RTS smoother after the forward filter.
     pub smooth: bool,
@@ -140,6 +147,7 @@ impl Default for KalmanSettings {
                 enabled: false,
                 ..DeclipSettings::default()
             },
+            #[cfg(feature = "alloc")]
             clipping: ClipSettings::default(),
             smooth: true,
             smoother: SmootherSettings::default(),
@@ -152,6 +160,7 @@ impl KalmanSettings {
         self.stance.validate()?;
         self.smoother.validate()?;
         self.declip.validate()?;
+        #[cfg(feature = "alloc")]
         self.clipping.validate()?;
         let positive = [
             ("kalman.acc_noise_m_s2", self.acc_noise_m_s2),
@@ -175,6 +184,7 @@ impl KalmanSettings {
     }
 }
 
+#[cfg(feature = "alloc")]
 /// The whole-recording foot trajectory in G (yaw 0 at the initial rest, the
 /// origin at the first sample), as [`estimate`] collects it.
 #[derive(Debug, Clone, PartialEq, Default)]
@@ -473,6 +483,7 @@ impl ZuptKalman {
         &self.covariance
     }
 
+    #[cfg(feature = "alloc")]
     /// Strapdown step to the next sample `(acc, gyr)`.
     pub fn propagate(&mut self, acc_m_s2: Vec3, gyr_rad_s: Vec3) -> Step {
         self.propagate_clipped(acc_m_s2, gyr_rad_s, None)
@@ -481,6 +492,7 @@ impl ZuptKalman {
     /// [`propagate`](Self::propagate) to sample `k` of a recording whose
     /// clipped readings are `clipping`: their missing rotation is added to
     /// the attitude's process noise ([`crate::strides::clipping`]).
+    #[cfg(feature = "alloc")]
     pub fn propagate_clipped(
         &mut self,
         acc_m_s2: Vec3,
@@ -616,6 +628,7 @@ pub(crate) struct Record {
     pub zero_velocity: bool,
 }
 
+#[cfg(feature = "alloc")]
 /// Filter and, if set, fixed-lag smoother over `series`, with the stances
 /// `detection` found on it (by [`detect_stances`] with `settings.stance`).
 /// `rest` is the initial rest (samples), whose mean acceleration gives the
@@ -635,6 +648,7 @@ pub fn estimate_each<F: FnMut(usize, &TrajectorySample)>(
 /// (found on the raw rates, [`GyroClipping::detect`], and mapped into the
 /// series' frame): the missing rotation of those readings is restored by
 /// the stances around them ([`crate::strides::clipping`]).
+#[cfg(feature = "alloc")]
 pub fn estimate_each_clipped<F: FnMut(usize, &TrajectorySample)>(
     series: &ImuSeries,
     detection: &StanceDetection,
@@ -695,6 +709,7 @@ pub fn estimate_each_clipped<F: FnMut(usize, &TrajectorySample)>(
     Ok(())
 }
 
+#[cfg(feature = "alloc")]
 /// [`estimate_each`] with its own stance detection, collected into a
 /// [`FootTrajectory`] (O(n) memory for the output).
 pub fn estimate(
@@ -724,6 +739,7 @@ pub fn estimate(
     Ok(traj)
 }
 
+#[cfg(feature = "alloc")]
 impl FootTrajectory {
     /// Sample `k`, if every series has it.
     pub fn sample(&self, k: usize) -> Option<TrajectorySample> {

@@ -13,6 +13,7 @@
 //! on [`inertial`] signals (gyroscope and accelerometer in one frame).
 
 pub mod attitude;
+#[cfg(feature = "alloc")]
 pub mod clipping;
 pub mod declip;
 pub mod eskf;
@@ -23,6 +24,9 @@ pub mod readout;
 pub mod segmentation;
 pub mod smoother;
 pub mod stance;
+#[cfg(feature = "alloc")]
 pub mod zupt;
 
-pub use segmentation::{segment_strides, StrideSegment};
+#[cfg(feature = "alloc")]
+pub use segmentation::segment_strides;
+pub use segmentation::StrideSegment;
