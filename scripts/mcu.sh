@@ -88,9 +88,9 @@ python3 scripts/mcu_f64.py "$out/sim.dis" siana_firmware::push_sample \
   --stop "StreamAnalyzer<_>::start" --stop "StreamAnalyzer<_>::replace_rest" \
   --stop "CycleDetector::read_cycle" --stop "Strapdown::close_stance" \
   --known "RestCalibrator::push" | tee "$out/f64.txt"
-# Known: the stream's rest detection (stream/rest.rs, per sample while
-# calibrating) is being rewritten in f32 by issue 18; until then it is
-# reported, not failed.
+# Known: the stream's rest search (stream/rest.rs) sums each sample in f32
+# but closes each 0.1 s window and each still run in f64 inside push (once
+# per window while it searches, 40 samples at 400 Hz): reported, not failed.
 
 # SIANA_MCU_WRITE_DOCS=1: also write the section into docs/performance.md.
 python3 scripts/mcu_report.py "$out" ${SIANA_MCU_WRITE_DOCS:+--write-docs} | tee "$out/report.txt"

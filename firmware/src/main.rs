@@ -100,6 +100,8 @@ struct SummaryLine<'a> {
     format: &'static str,
     samples: u64,
     sample_rate_hz: f64,
+    /// The foot that carries the sensor (the device's: the right).
+    foot: &'static str,
     calibration: Option<Rest>,
     summary: &'a Summary,
 }
@@ -293,6 +295,7 @@ fn main() -> ! {
         format: "siana-stream/1",
         samples: n as u64,
         sample_rate_hz: fs,
+        foot: "right",
         calibration: analyzer.rest().map(|r| Rest {
             rest_s: [r.start as f64 / fs, r.end as f64 / fs],
             provisional: r.provisional,
