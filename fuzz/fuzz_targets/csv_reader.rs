@@ -1,5 +1,6 @@
-//! The CSV reader and the input checks on arbitrary bytes: any outcome but
-//! a panic is fine (bad input must come back as a UsageError).
+//! The CSV and NumPy `.npy` readers and the input checks on arbitrary
+//! bytes: any outcome but a panic is fine (bad input must come back as a
+//! UsageError).
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
@@ -14,8 +15,15 @@ fuzz_target!(|data: &[u8]| {
     let options = CsvOptions {
         delimiter: [None, Some(b','), Some(b';'), Some(b'\t')][(sel & 3) as usize],
         decimal_comma: sel & 4 != 0 && sel & 3 != 1,
+        ..CsvOptions::default()
     };
-    let Ok(rec) = input::parse_reader(text, "fuzz.csv", &options) else {
+    // Bit 3: the bytes are a `.npy` file instead.
+    let parsed = if sel & 8 != 0 {
+        input::npy::parse_npy(text, "fuzz.npy")
+    } else {
+        input::parse_reader(text, "fuzz.csv", &options)
+    };
+    let Ok(rec) = parsed else {
         return;
     };
     let frame = SensorFrameSettings::SIANA;
