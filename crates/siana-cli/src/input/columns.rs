@@ -184,11 +184,13 @@ fn alias_role(squashed: &str) -> Option<usize> {
     if TIME_NAMES.contains(&squashed) {
         return Some(6);
     }
-    let (head, axis) = squashed.split_at(squashed.len().checked_sub(1)?);
-    let axis = match axis {
-        "x" => 0,
-        "y" => 1,
-        "z" => 2,
+    // The last character, not byte: a header may end in any UTF-8 character.
+    let last = squashed.chars().next_back()?;
+    let head = &squashed[..squashed.len() - last.len_utf8()];
+    let axis = match last {
+        'x' => 0,
+        'y' => 1,
+        'z' => 2,
         _ => return None,
     };
     if ACC_PREFIXES.contains(&head) {

@@ -307,3 +307,19 @@ fn unquote(field: &str) -> &str {
         .and_then(|x| x.strip_suffix('"'))
         .map_or(t, str::trim)
 }
+
+#[cfg(test)]
+mod fuzz_regressions {
+    use super::*;
+
+    #[test]
+    fn a_header_of_one_invalid_byte_is_an_error_not_a_panic() {
+        // Found by the csv_reader fuzz target (input [2, 153]: delimiter ';').
+        let options = CsvOptions {
+            delimiter: Some(b';'),
+            ..CsvOptions::default()
+        };
+        assert!(parse_reader(&[153u8][..], "fuzz.csv", &options).is_err());
+        assert!(parse_reader(&[153u8][..], "fuzz.csv", &CsvOptions::default()).is_err());
+    }
+}
