@@ -234,10 +234,9 @@ pub struct SensorYawReport {
     pub rejected_deg: Option<f64>,
 }
 
-/// After a landing, the impact: from [`IMPACT_WINDOW_S`]`.0` before to
-/// `.1` after it. A heel or forefoot strike's transient follows contact
-/// within 10–30 ms; 10 ms before allows for the detector's own error.
-pub const IMPACT_WINDOW_S: (f64, f64) = (0.01, 0.05);
+/// After a landing, the impact window of the shock metrics (one window
+/// for both): from `.0` before to `.1` after it.
+pub use crate::metrics::shock::IMPACT_WINDOW_S;
 
 /// How strongly the impacts follow the `landings` (samples) of `series`:
 /// the median over the landings of the largest rate of change of ‖a‖

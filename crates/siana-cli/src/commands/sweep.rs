@@ -20,6 +20,7 @@ use rand_xoshiro::Xoshiro256PlusPlus;
 use siana_core::metrics::StrideBoundary;
 use siana_core::pipeline::Method;
 use siana_core::sensor::SensorFrameSettings;
+use siana_lab::eval::stats::median;
 use siana_lab::eval::{evaluate, Evaluation, EvaluationSettings, Event, Metric, Reference};
 use siana_lab::sim::{simulate, LandingStyle, Mounting, SimulationSettings, StrapWobble};
 
@@ -145,17 +146,6 @@ fn offsets_ms(e: &Evaluation, event: Event) -> Vec<f64> {
                 .collect()
         })
         .unwrap_or_default()
-}
-
-fn median(v: &[f64]) -> Option<f64> {
-    let mut s = v.to_vec();
-    s.sort_by(f64::total_cmp);
-    let n = s.len();
-    match n {
-        0 => None,
-        _ if n % 2 == 1 => Some(s[n / 2]),
-        _ => Some(0.5 * (s[n / 2 - 1] + s[n / 2])),
-    }
 }
 
 fn outcome(draw: &Draw, seed: u64, strides: usize) -> anyhow::Result<Outcome> {

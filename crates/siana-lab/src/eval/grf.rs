@@ -75,17 +75,8 @@ impl GrfResult {
     }
 }
 
-fn median(mut v: Vec<f64>) -> f64 {
-    if v.is_empty() {
-        return f64::NAN;
-    }
-    v.sort_by(f64::total_cmp);
-    let n = v.len();
-    if n % 2 == 1 {
-        v[n / 2]
-    } else {
-        0.5 * (v[n / 2 - 1] + v[n / 2])
-    }
+fn median(v: Vec<f64>) -> f64 {
+    super::stats::median(&v).unwrap_or(f64::NAN)
 }
 
 /// The complete contacts of one force row (BW at `fs` Hz) and the count

@@ -27,6 +27,19 @@ impl PairedValue {
     }
 }
 
+/// The median (the mean of the two middle values for an even count);
+/// `None` when empty.
+pub fn median(values: &[f64]) -> Option<f64> {
+    let mut v = values.to_vec();
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    match n {
+        0 => None,
+        _ if n % 2 == 1 => Some(v[n / 2]),
+        _ => Some(0.5 * (v[n / 2 - 1] + v[n / 2])),
+    }
+}
+
 /// Root-mean-square of `detected − reference`; `None` when empty.
 pub fn rmse(pairs: &[PairedValue]) -> Option<f64> {
     if pairs.is_empty() {
