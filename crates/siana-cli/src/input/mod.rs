@@ -372,52 +372,84 @@ pub fn apply_unit_hints(
         notes.push(format!("{name}: {n}"));
     }
     if let Some(u) = h.acc_unit {
-        if !frame.acc_unit_given && !frame.preset_given {
-            if u != f.acc_unit {
-                notes.push(format!(
-                    "{name}: accelerometer unit {} from the header ('{}'), as --acc-unit was not given",
-                    acc_unit_name(u),
-                    h.names[0]
-                ));
-            }
-            f.acc_unit = u;
-        } else if u != f.acc_unit {
-            notes.push(format!(
-                "{name}: the header writes the accelerometer in {} ('{}'), but {} says {}: using {}",
-                acc_unit_name(u),
-                h.names[0],
-                if frame.acc_unit_given { "--acc-unit" } else { "--preset" },
-                acc_unit_name(f.acc_unit),
-                acc_unit_name(f.acc_unit)
-            ));
-        }
+        let hint = UnitHint {
+            sensor: "accelerometer",
+            flag: "--acc-unit",
+            given: frame.acc_unit_given,
+            column: &h.names[0],
+        };
+        f.acc_unit = hint.apply(
+            u,
+            f.acc_unit,
+            frame.preset_given,
+            acc_unit_name,
+            name,
+            &mut notes,
+        );
     }
     if let Some(u) = h.gyro_unit {
-        if !frame.gyro_unit_given && !frame.preset_given {
-            if u != f.gyro_unit {
-                notes.push(format!(
-                    "{name}: gyroscope unit {} from the header ('{}'), as --gyro-unit was not given",
-                    gyro_unit_name(u),
-                    h.names[3]
-                ));
-            }
-            f.gyro_unit = u;
-        } else if u != f.gyro_unit {
-            notes.push(format!(
-                "{name}: the header writes the gyroscope in {} ('{}'), but {} says {}: using {}",
-                gyro_unit_name(u),
-                h.names[3],
-                if frame.gyro_unit_given {
-                    "--gyro-unit"
-                } else {
-                    "--preset"
-                },
-                gyro_unit_name(f.gyro_unit),
-                gyro_unit_name(f.gyro_unit)
-            ));
-        }
+        let hint = UnitHint {
+            sensor: "gyroscope",
+            flag: "--gyro-unit",
+            given: frame.gyro_unit_given,
+            column: &h.names[3],
+        };
+        f.gyro_unit = hint.apply(
+            u,
+            f.gyro_unit,
+            frame.preset_given,
+            gyro_unit_name,
+            name,
+            &mut notes,
+        );
     }
     (f, notes)
+}
+
+/// A unit the header writes for one sensor, against what the flags say.
+struct UnitHint<'a> {
+    sensor: &'static str,
+    flag: &'static str,
+    /// The unit flag was given.
+    given: bool,
+    /// The header column the unit came from.
+    column: &'a str,
+}
+
+impl UnitHint<'_> {
+    /// The unit to use: the header's `hint` where neither the unit flag nor
+    /// a `--preset` states one, else `current`; a note says what decided.
+    fn apply<U: PartialEq + Copy>(
+        &self,
+        hint: U,
+        current: U,
+        preset_given: bool,
+        unit_name: fn(U) -> &'static str,
+        name: &str,
+        notes: &mut Vec<String>,
+    ) -> U {
+        let (sensor, column) = (self.sensor, self.column);
+        if !self.given && !preset_given {
+            if hint != current {
+                notes.push(format!(
+                    "{name}: {sensor} unit {} from the header ('{column}'), as {} was not given",
+                    unit_name(hint),
+                    self.flag
+                ));
+            }
+            return hint;
+        }
+        if hint != current {
+            notes.push(format!(
+                "{name}: the header writes the {sensor} in {} ('{column}'), but {} says {}: using {}",
+                unit_name(hint),
+                if self.given { self.flag } else { "--preset" },
+                unit_name(current),
+                unit_name(current)
+            ));
+        }
+        current
+    }
 }
 
 /// The `--acc-unit` value of a unit.
