@@ -113,6 +113,35 @@ impl Draw {
         s
     }
 
+    /// The `siana simulate` flags that write this draw's recording (the
+    /// sweep's analysis then runs `siana analyze` on it with the default
+    /// method and `--mass 70`).
+    fn command(&self, seed: u64, strides: usize) -> String {
+        let [speed, _, range, pitch, height, vibration, _, landing, rest] = self.0;
+        let settings = self.settings(seed, strides);
+        let mut c = format!(
+            "siana simulate --out sweep --seed {seed} --strides {strides} --speed {} --rate {} \
+--gyro-range {} --mount-pitch {} --sensor-height {} --vibration-scale {} --landing {}",
+            settings.speed_m_s,
+            settings.sample_rate_hz,
+            [400, 1000, 2000][range],
+            [0, -15, -30][pitch],
+            [0.03, 0.065, 0.10][height],
+            [0.6, 1.0, 1.25][vibration],
+            match (landing, speed >= RUNNING_FROM_LEVEL) {
+                (1, true) => "mid-foot",
+                _ => "heel",
+            }
+        );
+        if let Some(w) = settings.strap {
+            let _ = write!(c, " --strap {}:{}", w.amplitude_m * 1e3, w.frequency_hz);
+        }
+        if rest == 1 {
+            c.push_str(" --no-rest");
+        }
+        c
+    }
+
     fn name(&self) -> String {
         let levels: Vec<&str> = self.0.iter().zip(&FACTORS).map(|(&l, f)| f.1[l]).collect();
         levels.join(" / ")
@@ -220,6 +249,13 @@ pub struct SweepSettings {
     pub seed: u64,
 }
 
+impl SweepSettings {
+    /// The simulator's seed of the sweep's `i`-th recording.
+    fn recording_seed(&self, i: usize) -> u64 {
+        self.seed * 1000 + i as u64
+    }
+}
+
 impl Default for SweepSettings {
     fn default() -> Self {
         SweepSettings {
@@ -245,7 +281,7 @@ pub fn run(
     let mut runs = Vec::with_capacity(settings.recordings);
     for i in 0..settings.recordings {
         let draw = Draw::random(&mut rng);
-        let seed = settings.seed * 1000 + i as u64;
+        let seed = settings.recording_seed(i);
         runs.push((draw, outcome(&draw, seed, settings.strides)?));
         progress(i + 1, settings.recordings);
     }
@@ -343,6 +379,8 @@ const LENGTH_RMSE_GOAL_PCT: f64 = 2.0;
 const LANDING_SPREAD_GOAL_MS: f64 = 5.0;
 const TOE_OFF_GOAL_MS: f64 = 5.0;
 const LEFT_GOAL_MS: f64 = 10.0;
+/// Recordings listed in the table of the worst.
+const WORST_SHOWN: usize = 12;
 
 impl Sweep {
     /// The report section (markdown).
@@ -449,6 +487,38 @@ simulated yet (the simulator's contact model pivots on the heel first).\n",
             all.gross,
             if all.gross == 0 { "met" } else { "**missed**" }
         );
+        // The recordings that fail worst, each with the command that
+        // writes it, so that a failure can be reproduced and studied.
+        let mut ranked: Vec<(usize, f64)> = self
+            .runs
+            .iter()
+            .enumerate()
+            .filter(|(_, (_, o))| o.failed.is_none())
+            .map(|(i, (_, o))| {
+                let rmse = rms(o.length_errors_pct.iter().copied()).unwrap_or(f64::INFINITY);
+                (i, rmse + 100.0 * o.gross as f64)
+            })
+            .collect();
+        ranked.sort_by(|a, b| b.1.total_cmp(&a.1).then(a.0.cmp(&b.0)));
+        let _ = writeln!(
+            out,
+            "\nThe {WORST_SHOWN} worst recordings (by D_o gross errors, then stride length RMSE), with the command that writes each:\n\n\
+| seed | stride length RMSE % | strides matched / reference | D_o gross | levels | command |\n|---:|---:|---|---:|---|---|"
+        );
+        for &(i, _) in ranked.iter().take(WORST_SHOWN) {
+            let (d, o) = &self.runs[i];
+            let seed = self.settings.recording_seed(i);
+            let _ = writeln!(
+                out,
+                "| {seed} | {} | {} / {} | {} | {} | `{}` |",
+                cell(rms(o.length_errors_pct.iter().copied()), 1),
+                o.strides.1,
+                o.strides.0,
+                o.gross,
+                d.name(),
+                d.command(seed, self.settings.strides)
+            );
+        }
         let failures: Vec<&(Draw, Outcome)> = self
             .runs
             .iter()
