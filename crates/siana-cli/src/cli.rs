@@ -72,18 +72,6 @@ siana simulate --out sim/walk --speed 1.2 --preset pyshoe --turn 10:4:180\n  \
 siana analyze sim/run.csv --json sim/run.json && siana evaluate sim/run.json --reference sim/run.truth.json"
     )]
     Simulate(SimulateArgs),
-    /// Regenerate docs/accuracy.md: every method on the shared data and the simulator suite.
-    #[command(
-        after_help = "Runs every --method on every trial of the shared data that has a reference \
-(gaitmap-walk, pyshoe-vicon walking and jogging) and on a fixed simulator suite (each speed × seeds, \
-40 strides, device format), through the same JSON that `analyze --json` writes and `evaluate` reads, \
-and writes tables shaped like the thesis's Tables 4, 5 and 7 with its numbers beside them, plus \
-Bland–Altman plots. Deterministic: the same code gives the same files.\n\nExamples:\n  \
-siana accuracy                  regenerate docs/accuracy.md and docs/img/accuracy/\n  \
-siana accuracy --check          fail if the committed report is stale (CI)\n  \
-siana accuracy --speeds 3 --seeds 1 --out /tmp/quick.md --plots /tmp/plots"
-    )]
-    Accuracy(AccuracyArgs),
     /// Print a shell completion script (bash, zsh, fish, elvish, powershell).
     #[command(after_help = crate::commands::completions::EXAMPLES)]
     Completions(crate::commands::completions::CompletionsArgs),
@@ -164,63 +152,6 @@ pub struct SimulateArgs {
     /// millimetres at HZ (e.g. 2:30), decaying in ≈ 0.1 s.
     #[arg(long, value_name = "MM:HZ")]
     pub strap: Option<String>,
-}
-
-#[derive(Args, Debug)]
-pub struct AccuracyArgs {
-    /// Shared recordings (default: ../shared/data or $SIANA_DATA_DIR).
-    #[arg(long, value_name = "DIR")]
-    pub data: Option<PathBuf>,
-    /// The report to write.
-    #[arg(long, value_name = "FILE", default_value = "docs/accuracy.md")]
-    pub out: PathBuf,
-    /// Where the Bland–Altman plots go.
-    #[arg(long, value_name = "DIR", default_value = "docs/img/accuracy")]
-    pub plots: Option<PathBuf>,
-    /// Scratch directory for the simulated recordings.
-    #[arg(long, value_name = "DIR", default_value = "target/accuracy")]
-    pub work_dir: PathBuf,
-    /// Simulator speeds, m/s.
-    #[arg(
-        long,
-        value_name = "M_S",
-        value_delimiter = ',',
-        default_value = "1,2,3,4,5"
-    )]
-    pub speeds: Vec<f64>,
-    /// Simulator seeds per speed.
-    #[arg(long, value_name = "N", default_value_t = 3)]
-    pub seeds: u64,
-    /// Recordings in the simulator sweep (factors the rules were not tuned
-    /// on: speed, rate, gyro range, mount, sensor height, shoe vibration,
-    /// strap, landing, rest); 0 leaves the sweep out.
-    #[arg(long, value_name = "N", default_value_t = 240)]
-    pub sweep: usize,
-    /// Write nothing: fail if the report or plots on disk differ from a fresh
-    /// rendering (other than the commit they name). CI runs this.
-    #[arg(long)]
-    pub check: bool,
-}
-
-impl AccuracyArgs {
-    /// The command that regenerates the report, as the report states it.
-    pub fn command_line(&self) -> String {
-        let mut c = String::from("cargo run --release -p siana-cli -- accuracy");
-        if self.out != std::path::Path::new("docs/accuracy.md") {
-            c.push_str(&format!(" --out {}", self.out.display()));
-        }
-        if self.sweep != 240 {
-            c.push_str(&format!(" --sweep {}", self.sweep));
-        }
-        if self.speeds != [1.0, 2.0, 3.0, 4.0, 5.0] {
-            let s: Vec<String> = self.speeds.iter().map(|v| v.to_string()).collect();
-            c.push_str(&format!(" --speeds {}", s.join(",")));
-        }
-        if self.seeds != 3 {
-            c.push_str(&format!(" --seeds {}", self.seeds));
-        }
-        c
-    }
 }
 
 /// Reference file formats for `evaluate` (defined with the reader in the

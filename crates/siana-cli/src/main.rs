@@ -20,7 +20,6 @@ fn main() {
         cli::Command::Calibrate(args) => commands::calibrate::run(&args),
         cli::Command::Evaluate(args) => commands::evaluate::run(&args),
         cli::Command::Simulate(args) => commands::simulate::run(&args),
-        cli::Command::Accuracy(args) => commands::accuracy::run(&args),
         cli::Command::Completions(args) => commands::completions::run(&args),
     };
     if let Err(err) = result {

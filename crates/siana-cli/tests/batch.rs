@@ -227,7 +227,6 @@ fn every_subcommand_help_has_an_example() {
         "calibrate",
         "evaluate",
         "simulate",
-        "accuracy",
         "completions",
     ] {
         let o = siana(&[cmd, "--help"]);
@@ -240,5 +239,10 @@ fn every_subcommand_help_has_an_example() {
         assert!(text.contains(&format!("siana {cmd}")), "siana {cmd} --help");
     }
     let o = siana(&["--help"]);
-    assert!(String::from_utf8_lossy(&o.stdout).contains("Examples:"));
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(text.contains("Examples:"));
+    // The accuracy harness is a development task (`cargo xtask accuracy`),
+    // not a command of the product.
+    assert!(!text.contains("accuracy"), "siana --help: {text}");
+    assert_eq!(siana(&["accuracy"]).status.code(), Some(2));
 }

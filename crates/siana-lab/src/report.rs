@@ -97,11 +97,11 @@ pub fn render_accuracy_markdown(trials: &[TrialEvaluation], meta: &ReportMeta) -
     render_accuracy_markdown_with_targets(trials, None, meta)
 }
 
-/// [`render_accuracy_markdown`] with the issue-4 targets section
-/// ([`crate::eval::targets`]) after the method notes.
+/// [`render_accuracy_markdown`] with a section rendered apart (the
+/// targets of `cargo xtask accuracy`) after the method notes.
 pub fn render_accuracy_markdown_with_targets(
     trials: &[TrialEvaluation],
-    targets: Option<&crate::eval::targets::TargetInputs>,
+    targets: Option<&str>,
     meta: &ReportMeta,
 ) -> String {
     let groups = pool(trials);
@@ -121,7 +121,7 @@ pub fn render_accuracy_markdown_with_targets(
     );
     write_method(&mut s, &settings);
     if let Some(t) = targets {
-        s.push_str(&crate::eval::targets::render_targets(t));
+        s.push_str(t);
     }
     if groups.is_empty() {
         let _ = writeln!(s, "No trials were evaluated.");

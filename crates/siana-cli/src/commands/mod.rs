@@ -1,6 +1,5 @@
 //! One file per subcommand, plus what they share.
 
-pub mod accuracy;
 pub mod analyze;
 pub mod batch;
 pub mod calibrate;
@@ -8,7 +7,6 @@ pub mod completions;
 pub mod evaluate;
 pub mod simulate;
 pub mod stream;
-pub mod sweep;
 
 use std::io::IsTerminal;
 use std::path::Path;

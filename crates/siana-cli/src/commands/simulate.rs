@@ -7,7 +7,6 @@ use std::path::{Path, PathBuf};
 
 use anyhow::Context;
 use siana_core::sensor::SensorFrameSettings;
-use siana_lab::eval::Reference;
 use siana_lab::sim::{
     simulate, write_csv, write_truth_json, LandingStyle, SensorErrors, SimulationSettings,
     StrapWobble, Turn,
@@ -152,36 +151,4 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
         truth.display()
     );
     Ok(())
-}
-
-/// The accuracy report's fixed simulator suite: each speed × `seeds` seeds,
-/// 40 strides, device format (siana preset, 400 Hz).
-pub(crate) fn suite(
-    dir: &Path,
-    speeds: &[f64],
-    seeds: u64,
-) -> anyhow::Result<Vec<super::accuracy::Trial>> {
-    let frame = SensorFrameSettings::SIANA;
-    let mut trials = Vec::new();
-    for &speed in speeds {
-        for seed in 1..=seeds {
-            let name = format!("sim-{speed}ms-seed{seed}");
-            let settings = SimulationSettings {
-                speed_m_s: speed,
-                strides: 40,
-                seed,
-                sample_rate_hz: frame.sample_rate_hz,
-                ..SimulationSettings::default()
-            };
-            let (csv, truth) = write(&dir.join(&name), &settings, &frame)?;
-            trials.push(super::accuracy::Trial {
-                name: format!("simulator/{name}"),
-                path: csv,
-                preset: "siana",
-                frame,
-                reference: Reference::from_truth_json(&truth)?,
-            });
-        }
-    }
-    Ok(trials)
 }

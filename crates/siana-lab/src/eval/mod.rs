@@ -19,18 +19,14 @@ pub mod dynamics;
 pub mod error;
 pub mod evaluate;
 pub mod fmt;
-pub mod folds;
 pub mod grf;
-pub mod lever;
 pub mod matching;
 pub mod metric;
 mod parse;
 pub mod plot;
 pub mod pool;
-pub mod rate;
 pub mod reference;
 pub mod stats;
-pub mod targets;
 pub mod text;
 
 pub use analysis::{AnalysisEvents, AnalysisInput, AnalysisJson, AnalysisSummary, StrideRecord};

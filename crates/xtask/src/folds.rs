@@ -3,7 +3,7 @@
 //! the trial name), gaitmap and the simulator as folds of their own; the
 //! constants and rules set by looking at data, with the trials they were
 //! designed on and the score on the other days; and the gyroscope
-//! clipping test. Kept apart from [`super::targets`] so that other report
+//! clipping test. Kept apart from [`crate::targets`] so that other report
 //! sections merge without touching these.
 //!
 //! A target is met only when it holds pooled **and** on its worst judged
@@ -13,10 +13,10 @@
 use std::collections::BTreeMap;
 use std::fmt::Write;
 
-use super::fmt::fixed;
-use super::pool::Dataset;
-use super::stats::{mean_bias, rmse, PairedValue};
-use super::targets::StrideRule;
+use crate::targets::StrideRule;
+use siana_lab::eval::fmt::fixed;
+use siana_lab::eval::pool::Dataset;
+use siana_lab::eval::stats::{mean_bias, rmse, PairedValue};
 
 /// Fewest strides of a kind for a fold to be judged.
 pub const MIN_JUDGED: usize = 30;

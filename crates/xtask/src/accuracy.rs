@@ -1,164 +1,37 @@
-//! `siana accuracy`: regenerates docs/accuracy.md — every method on every
-//! shared trial with a reference and on a fixed simulator suite, through the
-//! same JSON contract `analyze --json` writes and `evaluate` reads.
+//! `cargo xtask accuracy`: regenerates docs/accuracy.md — every method on
+//! every shared trial with a reference and on a fixed simulator suite,
+//! through the same JSON contract `siana analyze --json` writes and
+//! `siana evaluate` reads.
 
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 
 use anyhow::Context;
+use siana_cli::atomic::write_atomic;
+use siana_cli::error::UsageError;
+use siana_cli::input;
 use siana_core::metrics::StrideBoundary;
-use siana_core::pipeline::{analyze, Method, PipelineSettings, Trajectory};
-use siana_core::sensor::{ImuSeries, SensorFrameSettings};
-use siana_lab::data::{pyshoe_reference, pyshoe_trials};
-use siana_lab::eval::folds::{self, fold_of, ClipRun, FAST_M_S};
-use siana_lab::eval::lever::{self, LeverAlignment};
+use siana_core::pipeline::{Method, PipelineSettings, Trajectory};
+use siana_core::sensor::ImuSeries;
 use siana_lab::eval::pool::{Dataset, TrialEvaluation};
-use siana_lab::eval::rate;
 use siana_lab::eval::stats::PairedValue;
-use siana_lab::eval::targets::{
-    hold_edge_jumps, pairs_against, pairs_where, same_interval_speed_pairs, stride_rule,
-    stride_rule_where, strides_with_holds, track_mean_speed, unsplit_mean_speed_pairs, vicon_holds,
-    NonGaitTrial, TargetInputs,
-};
 use siana_lab::eval::Metric;
 use siana_lab::eval::{evaluate, AnalysisJson, EvaluationSettings, Reference};
 use siana_lab::report::{bland_altman_plots, render_accuracy_markdown_with_targets, ReportMeta};
 
-use super::write_file;
 use crate::cli::AccuracyArgs;
-use crate::error::UsageError;
-use crate::input;
-use crate::output::{json::Json, Exporter, Report};
-
-/// One recording with its reference, ready to analyse.
-#[derive(Clone)]
-pub(crate) struct Trial {
-    pub name: String,
-    pub path: PathBuf,
-    pub preset: &'static str,
-    pub frame: SensorFrameSettings,
-    pub reference: Reference,
-}
-
-/// Analyses one trial with one method and returns the JSON document, parsed
-/// back through the evaluation side's reader (the public contract).
-fn analysis_json(
-    trial: &Trial,
-    method: Method,
-    boundary: StrideBoundary,
-    mass_kg: Option<f64>,
-) -> anyhow::Result<AnalysisJson> {
-    let series = input::load(&trial.path, &trial.frame)?;
-    analysis_json_of(&series, trial, method, boundary, mass_kg)
-}
-
-/// [`analysis_json`] of a series already loaded (or derived from the
-/// trial's, as [`rate::half_rate`]).
-pub(crate) fn analysis_json_of(
-    series: &ImuSeries,
-    trial: &Trial,
-    method: Method,
-    boundary: StrideBoundary,
-    mass_kg: Option<f64>,
-) -> anyhow::Result<AnalysisJson> {
-    let mut settings = PipelineSettings::for_method(method);
-    settings.strides.boundary = boundary;
-    settings.metrics.mass_kg = mass_kg;
-    analysis_json_with(series, trial, method, &settings)
-}
-
-/// [`analysis_json_of`] with the pipeline's settings given (`method` names
-/// them in the JSON).
-fn analysis_json_with(
-    series: &ImuSeries,
-    trial: &Trial,
-    method: Method,
-    settings: &PipelineSettings,
-) -> anyhow::Result<AnalysisJson> {
-    let boundary = settings.strides.boundary;
-    let analysis = analyze(series, settings, None, None, &mut ())
-        .map_err(|e| UsageError(format!("{}: {e}", trial.path.display())))?;
-    let path = trial.path.display().to_string();
-    let report = Report {
-        foot: crate::input::Foot::Right,
-        analysis: &analysis,
-        input_path: &path,
-        preset: trial.preset,
-        samples: series.len(),
-        method: method.name(),
-        requested_boundary: boundary,
-        leg_length_given: false,
-    };
-    let bytes = Json.render(&report)?;
-    let text = String::from_utf8(bytes)?;
-    Ok(AnalysisJson::from_json_str(&text, &path)?)
-}
-
-fn real_trials(data: &Path) -> anyhow::Result<Vec<Trial>> {
-    let mut trials = Vec::new();
-    let gaitmap = data.join("gaitmap-walk");
-    for (foot, other) in [("right_foot", "left_foot"), ("left_foot", "right_foot")] {
-        let rec = gaitmap.join(format!("{foot}.csv"));
-        let reference = gaitmap.join(format!("{foot}.reference.csv"));
-        let other_reference = gaitmap.join(format!("{other}.reference.csv"));
-        if rec.is_file() && reference.is_file() {
-            trials.push(Trial {
-                name: format!("gaitmap-walk/{foot}"),
-                path: rec,
-                preset: "gaitmap",
-                frame: SensorFrameSettings::GAITMAP,
-                reference: Reference::from_gaitmap_csv(
-                    &reference,
-                    Some(&other_reference)
-                        .filter(|p| p.is_file())
-                        .map(|p| p.as_path()),
-                )?,
-            });
-        }
-    }
-    for rec in pyshoe_trials(data) {
-        if let Some(reference) = pyshoe_reference(&rec) {
-            let stem = rec
-                .file_stem()
-                .map(|s| s.to_string_lossy().into_owned())
-                .unwrap_or_default();
-            trials.push(Trial {
-                name: format!("pyshoe-vicon/{stem}"),
-                path: rec,
-                preset: "pyshoe",
-                frame: SensorFrameSettings::PYSHOE,
-                reference: Reference::from_pyshoe_csv(&reference)?,
-            });
-        }
-    }
-    Ok(trials)
-}
-
-/// The pyshoe recordings without a reference (crawling, shuffling, broken
-/// tracks): must not invent strides.
-fn non_gait_trials(data: &Path) -> anyhow::Result<Vec<Trial>> {
-    // No reference strides: an empty pyshoe reference (the header only).
-    let none = Reference::from_pyshoe_csv_str(
-        "stride_start_s,stride_end_s,still_end_s,next_still_start_s,stride_length_m,max_foot_height_m,mean_speed_m_s\n",
-        "no reference",
-    )?;
-    Ok(pyshoe_trials(data)
-        .into_iter()
-        .filter(|rec| pyshoe_reference(rec).is_none())
-        .map(|rec| Trial {
-            name: format!(
-                "pyshoe-vicon/{}",
-                rec.file_stem()
-                    .map(|s| s.to_string_lossy().into_owned())
-                    .unwrap_or_default()
-            ),
-            path: rec,
-            preset: "pyshoe",
-            frame: SensorFrameSettings::PYSHOE,
-            reference: none.clone(),
-        })
-        .collect())
-}
+use crate::folds::{self, fold_of, ClipRun, FAST_M_S};
+use crate::lever::{self, LeverAlignment};
+use crate::rate;
+use crate::targets::{
+    hold_edge_jumps, pairs_against, pairs_where, render_targets, same_interval_speed_pairs,
+    stride_rule, stride_rule_where, strides_with_holds, track_mean_speed, unsplit_mean_speed_pairs,
+    vicon_holds, NonGaitTrial, TargetInputs,
+};
+use crate::trials::{
+    analysis_json, analysis_json_of, analysis_json_with, non_gait_trials, real_trials,
+    simulator_suite, Trial,
+};
 
 /// The issue-4 targets of the default method: its mid-stance strides on
 /// the real data, the stride-detection rule, the non-gait recordings.
@@ -413,7 +286,7 @@ fn is_fast(reference: &Reference, i: usize) -> bool {
 /// ±500 °/s).
 const CLIP_LEVELS_RAD_S: [f64; 3] = [5.2, 7.0, 8.7];
 
-/// The clipping test ([`siana_lab::eval::folds::render_clipping`]): every
+/// The clipping test ([`crate::folds::render_clipping`]): every
 /// PyShoe gait trial with its gyroscope clamped at each level, against the
 /// same trial unclipped (default method, mid-stance strides, the full
 /// scale found in the data).
@@ -631,7 +504,8 @@ fn cross_validation_sections(targets: &TargetInputs) -> String {
     s
 }
 
-/// The CLI's default `--method` (cli.rs), whose targets the report states.
+/// `siana analyze`'s default `--method` (siana-cli's cli.rs), whose
+/// targets the report states.
 const DEFAULT_METHOD: Method = Method::GyroZupt;
 
 fn git_commit() -> String {
@@ -699,7 +573,7 @@ pub fn run(args: &AccuracyArgs) -> anyhow::Result<()> {
     let sim_dir = args.work_dir.join("simulated");
     std::fs::create_dir_all(&sim_dir)
         .with_context(|| format!("cannot create {}", sim_dir.display()))?;
-    trials.extend(super::simulate::suite(&sim_dir, &args.speeds, args.seeds)?);
+    trials.extend(simulator_suite(&sim_dir, &args.speeds, args.seeds)?);
 
     let settings = EvaluationSettings::default();
     let mut evaluations = Vec::new();
@@ -750,14 +624,15 @@ pub fn run(args: &AccuracyArgs) -> anyhow::Result<()> {
         .cloned()
         .collect();
     let targets = targets(&real, &non_gait, &evaluations, &settings)?;
-    let mut markdown = render_accuracy_markdown_with_targets(&evaluations, Some(&targets), &meta);
+    let mut markdown =
+        render_accuracy_markdown_with_targets(&evaluations, Some(&render_targets(&targets)), &meta);
     markdown.push_str(&cross_validation_sections(&targets));
     if args.sweep > 0 {
-        let sweep_settings = super::sweep::SweepSettings {
+        let sweep_settings = crate::sweep::SweepSettings {
             recordings: args.sweep,
             ..Default::default()
         };
-        let sweep = super::sweep::run(&sweep_settings, |done, total| {
+        let sweep = crate::sweep::run(&sweep_settings, |done, total| {
             if interactive {
                 eprint!("\r\x1b[Kaccuracy: simulator sweep {done}/{total}");
             }
@@ -784,7 +659,7 @@ pub fn run(args: &AccuracyArgs) -> anyhow::Result<()> {
         std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
     }
     for (path, text) in &files {
-        write_file(path, text.as_bytes())?;
+        write_atomic(path, text.as_bytes())?;
     }
     println!(
         "wrote {} and {} plots ({} trials × {} methods)",
@@ -831,7 +706,7 @@ fn check(files: &[(PathBuf, String)]) -> anyhow::Result<()> {
         Ok(())
     } else {
         anyhow::bail!(
-            "stale or missing (regenerate with `cargo run --release -p siana-cli -- accuracy`): {}",
+            "stale or missing (regenerate with `cargo xtask accuracy`): {}",
             stale.join(", ")
         )
     }

@@ -1,4 +1,4 @@
-//! The simulator sweep of `siana accuracy`: seeded recordings whose gait,
+//! The simulator sweep of `cargo xtask accuracy`: seeded recordings whose gait,
 //! shoe, mount and sensor vary in ways the gait rules were not tuned on,
 //! each factor drawn independently, and the default method's errors
 //! reported against each factor's levels (each marginal over the others).
@@ -24,7 +24,7 @@ use siana_lab::eval::stats::median;
 use siana_lab::eval::{evaluate, Evaluation, EvaluationSettings, Event, Metric, Reference};
 use siana_lab::sim::{simulate, LandingStyle, Mounting, SimulationSettings, StrapWobble};
 
-use super::accuracy::{analysis_json_of, Trial};
+use crate::trials::{analysis_json_of, Trial};
 
 /// A landing this far from its recording's median offset is a gross error,
 /// ms: beyond any shift a landing's own variability explains (the

@@ -9,13 +9,13 @@
 
 use std::fmt::Write;
 
-use super::analysis::AnalysisJson;
-use super::fmt::{fixed, percent};
-use super::lever::LeverAlignment;
-use super::pool::{pool, Dataset, PooledGroup, TrialEvaluation};
-use super::reference::Reference;
-use super::stats::{mean_bias, rmse, PairedValue};
-use super::{Event, Metric};
+use crate::lever::LeverAlignment;
+use siana_lab::eval::analysis::AnalysisJson;
+use siana_lab::eval::fmt::{fixed, percent};
+use siana_lab::eval::pool::{pool, Dataset, PooledGroup, TrialEvaluation};
+use siana_lab::eval::reference::Reference;
+use siana_lab::eval::stats::{mean_bias, rmse, PairedValue};
+use siana_lab::eval::{Event, Metric};
 
 /// The stride-detection rule on one trial: of the reference strides
 /// (mid-stance to mid-stance), how many hold exactly one detected right
@@ -59,7 +59,7 @@ pub fn stride_rule_where(
 /// The `metric` pairs of the matched strides whose reference stride
 /// `keep` accepts (by its index in the reference).
 pub fn pairs_where(
-    evaluation: &super::Evaluation,
+    evaluation: &siana_lab::eval::Evaluation,
     analysis: &AnalysisJson,
     reference: &Reference,
     metric: Metric,
@@ -73,9 +73,9 @@ pub fn pairs_where(
 
 /// The `metric` of each matched stride against a reference value computed
 /// apart (by reference stride index; `None` leaves the pair out), e.g. a
-/// height from the VICON track moved to the accelerometer ([`super::lever`]).
+/// height from the VICON track moved to the accelerometer ([`crate::lever`]).
 pub fn pairs_against(
-    evaluation: &super::Evaluation,
+    evaluation: &siana_lab::eval::Evaluation,
     analysis: &AnalysisJson,
     metric: Metric,
     reference_value: impl Fn(usize) -> Option<f64>,
@@ -100,7 +100,7 @@ pub fn pairs_against(
 /// 0.35 m/s inside it (≈ 15 % of consecutive strides): such a stride's
 /// end is not its stance's centre, and its time is not comparable.
 pub fn unsplit_mean_speed_pairs(
-    evaluation: &super::Evaluation,
+    evaluation: &siana_lab::eval::Evaluation,
     analysis: &AnalysisJson,
     reference: &Reference,
 ) -> Vec<PairedValue> {
@@ -245,7 +245,7 @@ pub fn track_mean_speed(
 /// sides then time the same stretch, so the pair measures the speed, not
 /// where each side cuts a stance.
 pub fn same_interval_speed_pairs(
-    evaluation: &super::Evaluation,
+    evaluation: &siana_lab::eval::Evaluation,
     analysis: &AnalysisJson,
     keep: impl Fn(usize) -> bool,
     truth: impl Fn(f64, f64) -> Option<f64>,
@@ -330,7 +330,7 @@ pub struct TargetInputs {
     /// The method's evaluations on the real data, strides mid-stance to mid-stance.
     pub mid_stance: Vec<TrialEvaluation>,
     /// The same on the real data decimated to half its sample rate
-    /// ([`super::rate::half_rate`]; diagnostic rows).
+    /// ([`crate::rate::half_rate`]; diagnostic rows).
     pub half_rate: Vec<TrialEvaluation>,
     /// The stride-detection rule per real trial.
     pub rules: Vec<StrideRule>,
@@ -339,7 +339,7 @@ pub struct TargetInputs {
     pub unsplit_speed: Vec<(Dataset, PairedValue)>,
     /// Per PyShoe reference stride without a VICON hold: the trajectory's
     /// mean speed over the reference's own instants against the
-    /// reference's (diagnostic, [`super::lever::speed_checks`]).
+    /// reference's (diagnostic, [`crate::lever::speed_checks`]).
     pub window_speed: Vec<(Dataset, PairedValue)>,
     /// The same strides: the track's mean speed cut at its slowest instants
     /// instead of the still centres, against the reference's (diagnostic:
@@ -361,19 +361,19 @@ pub struct TargetInputs {
     /// ([`hold_edge_jumps`]).
     pub hold_jumps_m: Vec<f64>,
     /// Max-foot-height pairs against the PyShoe track moved to the
-    /// accelerometer ([`super::lever`]), reference strides without a VICON
+    /// accelerometer ([`crate::lever`]), reference strides without a VICON
     /// hold, per dataset.
     pub aligned_height: Vec<(Dataset, PairedValue)>,
     /// Stride-length pairs against the CSV's length plus the change of
-    /// moving the track to the accelerometer ([`super::lever::length_changes`]).
+    /// moving the track to the accelerometer ([`crate::lever::length_changes`]).
     pub aligned_length: Vec<(Dataset, PairedValue)>,
     /// The lever-arm fit of each PyShoe trial with a track (on all its
     /// strides; the heights use the held-out halves).
     pub alignments: Vec<(Dataset, LeverAlignment)>,
     /// PyShoe trials whose track could not be aligned, with why.
     pub alignment_skipped: Vec<String>,
-    /// The cross-validation folds and the clipping test ([`super::folds`]).
-    pub folds: super::folds::FoldInputs,
+    /// The cross-validation folds and the clipping test ([`crate::folds`]).
+    pub folds: crate::folds::FoldInputs,
 }
 
 /// One target row.
@@ -640,7 +640,9 @@ pub fn render_targets(inputs: &TargetInputs) -> String {
                 let counts = g
                     .events
                     .iter()
-                    .fold(super::DetectionCounts::default(), |c, e| c.plus(e.counts));
+                    .fold(siana_lab::eval::DetectionCounts::default(), |c, e| {
+                        c.plus(e.counts)
+                    });
                 let r = counts.rates();
                 let ok = r
                     .sensitivity
@@ -806,7 +808,7 @@ pub fn render_targets(inputs: &TargetInputs) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::eval::{evaluate, EvaluationSettings};
+    use siana_lab::eval::{evaluate, EvaluationSettings};
 
     const HEADER: &str = "stride_start_s,stride_end_s,still_end_s,next_still_start_s,stride_length_m,max_foot_height_m,mean_speed_m_s\n";
 

@@ -1,4 +1,4 @@
-//! The lever-arm alignment of a motion-capture track (`eval::lever`, used
+//! The lever-arm alignment of a motion-capture track (`xtask::lever`, used
 //! by docs/accuracy.md's max-foot-height target) end to end on the
 //! simulator: a marker fixed to the simulated shoe, sampled late, is found
 //! with the analysis's own attitude from the simulated IMU, and the track
@@ -14,8 +14,8 @@
 
 use siana_core::math::{Quat, Vec3};
 use siana_core::pipeline::{Method, PipelineSettings};
-use siana_lab::eval::lever;
 use siana_lab::sim::{simulate, SimulationSettings};
+use xtask::lever;
 
 #[test]
 fn a_marker_on_the_simulated_shoe_is_found_and_moved_to_the_sensor() {

@@ -1,0 +1,19 @@
+//! # xtask — SIANA Motion's development tasks
+//!
+//! `cargo xtask accuracy` (the alias in `.cargo/config.toml`) regenerates
+//! docs/accuracy.md. Everything here exists for that report and is not
+//! part of the `siana` binary or of siana-lab's API: the trials and their
+//! analysis through the JSON contract ([`trials`]), the issue-4 targets as
+//! a table of goals ([`targets`]), the cross-validation folds ([`folds`]),
+//! the lever arm that moves a VICON track to the accelerometer
+//! ([`lever`]), a recording at half its rate ([`rate`]) and the simulator
+//! sweep ([`sweep`]).
+
+pub mod accuracy;
+pub mod cli;
+pub mod folds;
+pub mod lever;
+pub mod rate;
+pub mod sweep;
+pub mod targets;
+pub mod trials;
