@@ -15,5 +15,6 @@ pub mod folds;
 pub mod lever;
 pub mod rate;
 pub mod sweep;
+pub mod target_table;
 pub mod targets;
 pub mod trials;
