@@ -38,7 +38,7 @@ pub struct Cli {
 #[derive(Subcommand, Debug)]
 pub enum Command {
     /// Compute events and the 14 gait metrics of a recording (or a batch).
-    #[command(after_help = crate::commands::batch::ANALYZE_EXAMPLES)]
+    #[command(after_help = ANALYZE_EXAMPLES)]
     Analyze(AnalyzeArgs),
     /// Calibrate the sensor from a standing rest and save the calibration.
     #[command(after_help = "Examples:\n  \
@@ -73,8 +73,8 @@ siana analyze sim/run.csv --json sim/run.json && siana evaluate sim/run.json --r
     )]
     Simulate(SimulateArgs),
     /// Print a shell completion script (bash, zsh, fish, elvish, powershell).
-    #[command(after_help = crate::commands::completions::EXAMPLES)]
-    Completions(crate::commands::completions::CompletionsArgs),
+    #[command(after_help = COMPLETIONS_EXAMPLES)]
+    Completions(CompletionsArgs),
 }
 
 #[derive(Args, Debug)]
@@ -352,7 +352,7 @@ pub struct AnalyzeArgs {
     #[arg(long, short)]
     pub quiet: bool,
     #[command(flatten)]
-    pub tool: crate::commands::batch::ToolArgs,
+    pub tool: ToolArgs,
 }
 
 #[derive(Args, Debug)]
@@ -369,4 +369,59 @@ pub struct CalibrateArgs {
     /// Print `timing STAGE SECONDS` lines to stderr.
     #[arg(long)]
     pub timings: bool,
+}
+
+pub const ANALYZE_EXAMPLES: &str = "Examples:\n  \
+siana analyze run.csv                                  device format (mG, mdeg/s, 400 Hz)\n  \
+siana analyze walk.csv --preset pyshoe --json out.json --csv strides.csv\n  \
+siana analyze run.csv --mass 70 --report run.html      one HTML page with plots\n  \
+siana analyze run.csv --report run.html --reference run.truth.json\n  \
+siana analyze recordings/ --preset pyshoe --out-dir out/   batch: out/NAME.json, out/summary.csv\n\n\
+A directory stands for its *.csv and *.npy recordings, sorted by name; files named *.reference.csv, \
+*.vicon.csv, *.strides.csv and summary.csv are references or outputs, not recordings, and are \
+skipped. Formats, units and axes: docs/input.md; output keys: docs/output.md.";
+
+/// The report and batch flags of `analyze`.
+#[derive(Args, Debug, Clone, Default)]
+#[command(next_help_heading = "Report and batch")]
+pub struct ToolArgs {
+    /// Write one self-contained HTML page: summary, the six signals with the
+    /// events, the foot path (not for --method seed), stride trends,
+    /// distributions, calibration (and agreement with --reference).
+    #[arg(long, value_name = "FILE")]
+    pub report: Option<PathBuf>,
+    /// A reference for the report's Bland–Altman plots and agreement tables:
+    /// truth JSON, pyshoe or gaitmap reference CSV (as `siana evaluate`).
+    #[arg(long, value_name = "FILE", requires = "report")]
+    pub reference: Option<PathBuf>,
+    /// Format of --reference (default: told from the file).
+    #[arg(long, value_enum, requires = "reference")]
+    pub reference_format: Option<ReferenceFormatArg>,
+    /// gaitmap only: the other foot's reference, for left-landing times.
+    #[arg(long, value_name = "FILE", requires = "reference")]
+    pub left_reference: Option<PathBuf>,
+    /// Batch: write OUT/NAME.json and OUT/NAME.strides.csv for every
+    /// recording and OUT/summary.csv with one row per recording.
+    #[arg(long, value_name = "DIR")]
+    pub out_dir: Option<PathBuf>,
+    /// Batch: worker threads [default: one per core]; the output is the same
+    /// for any number.
+    #[arg(long, value_name = "N", requires = "out_dir")]
+    pub jobs: Option<usize>,
+}
+
+/// `siana completions SHELL`.
+pub const COMPLETIONS_EXAMPLES: &str = "Examples:\n  \
+mkdir -p ~/.local/share/bash-completion/completions\n  \
+siana completions bash > ~/.local/share/bash-completion/completions/siana\n  \
+mkdir -p ~/.zfunc\n  \
+siana completions zsh > ~/.zfunc/_siana      (with fpath+=~/.zfunc in ~/.zshrc)\n  \
+mkdir -p ~/.config/fish/completions\n  \
+siana completions fish > ~/.config/fish/completions/siana.fish";
+
+#[derive(clap::Args, Debug)]
+pub struct CompletionsArgs {
+    /// The shell to complete for.
+    #[arg(value_enum)]
+    pub shell: clap_complete::Shell,
 }

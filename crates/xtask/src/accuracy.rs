@@ -23,11 +23,11 @@ use crate::cli::AccuracyArgs;
 use crate::folds::{self, fold_of, ClipRun, FAST_M_S};
 use crate::lever::{self, LeverAlignment};
 use crate::rate;
-use crate::target_table::render_targets;
+use crate::target_table::{render_targets, TargetInputs};
 use crate::targets::{
     hold_edge_jumps, pairs_against, pairs_where, same_interval_speed_pairs, stride_rule,
     stride_rule_where, strides_with_holds, track_mean_speed, unsplit_mean_speed_pairs, vicon_holds,
-    NonGaitTrial, TargetInputs,
+    NonGaitTrial,
 };
 use crate::trials::{
     analysis_json, analysis_json_of, analysis_json_with, non_gait_trials, real_trials,

@@ -7,9 +7,7 @@
 //! PyShoe and gaitmap references), the stride-detection rule per trial
 //! ([`stride_rule`]) and the strides found in the non-gait recordings.
 
-use crate::lever::LeverAlignment;
 use siana_lab::eval::analysis::AnalysisJson;
-use siana_lab::eval::pool::{Dataset, TrialEvaluation};
 use siana_lab::eval::reference::Reference;
 use siana_lab::eval::stats::PairedValue;
 use siana_lab::eval::Metric;
@@ -315,62 +313,6 @@ impl NonGaitTrial {
             duration_s: analysis.duration_s().unwrap_or(0.0),
         }
     }
-}
-
-/// Everything the targets are read from (module doc).
-#[derive(Debug, Clone, Default)]
-pub struct TargetInputs {
-    /// The method whose targets these are.
-    pub method: String,
-    /// Evaluations of every method, strides landing to landing.
-    pub initial_contact: Vec<TrialEvaluation>,
-    /// The method's evaluations on the real data, strides mid-stance to mid-stance.
-    pub mid_stance: Vec<TrialEvaluation>,
-    /// The same on the real data decimated to half its sample rate
-    /// ([`crate::rate::half_rate`]; diagnostic rows).
-    pub half_rate: Vec<TrialEvaluation>,
-    /// The stride-detection rule per real trial.
-    pub rules: Vec<StrideRule>,
-    pub non_gait: Vec<NonGaitTrial>,
-    /// [`unsplit_mean_speed_pairs`] per PyShoe dataset (a diagnostic row).
-    pub unsplit_speed: Vec<(Dataset, PairedValue)>,
-    /// Per PyShoe reference stride without a VICON hold: the trajectory's
-    /// mean speed over the reference's own instants against the
-    /// reference's (diagnostic, [`crate::lever::speed_checks`]).
-    pub window_speed: Vec<(Dataset, PairedValue)>,
-    /// The same strides: the track's mean speed cut at its slowest instants
-    /// instead of the still centres, against the reference's (diagnostic:
-    /// the reference against itself).
-    pub recut_speed: Vec<(Dataset, PairedValue)>,
-    /// Stride-length pairs of the PyShoe reference strides without a VICON
-    /// hold ([`vicon_holds`]), per dataset (the targets; the pooled
-    /// evaluations give every stride, a diagnostic row).
-    pub unheld_length: Vec<(Dataset, PairedValue)>,
-    /// The stride rule on the reference strides without a hold (all of a
-    /// trial's when it has no VICON track), per real trial (the target).
-    pub rules_unheld: Vec<StrideRule>,
-    /// Per matched PyShoe stride without a VICON hold in its reference
-    /// stride or at either of its own ends: the reported mean speed against the
-    /// VICON track's over the same interval ([`same_interval_speed_pairs`],
-    /// [`track_mean_speed`]; the target).
-    pub same_interval_speed: Vec<(Dataset, PairedValue)>,
-    /// Per VICON hold of every PyShoe trial: its edge jump, m
-    /// ([`hold_edge_jumps`]).
-    pub hold_jumps_m: Vec<f64>,
-    /// Max-foot-height pairs against the PyShoe track moved to the
-    /// accelerometer ([`crate::lever`]), reference strides without a VICON
-    /// hold, per dataset.
-    pub aligned_height: Vec<(Dataset, PairedValue)>,
-    /// Stride-length pairs against the CSV's length plus the change of
-    /// moving the track to the accelerometer ([`crate::lever::length_changes`]).
-    pub aligned_length: Vec<(Dataset, PairedValue)>,
-    /// The lever-arm fit of each PyShoe trial with a track (on all its
-    /// strides; the heights use the held-out halves).
-    pub alignments: Vec<(Dataset, LeverAlignment)>,
-    /// PyShoe trials whose track could not be aligned, with why.
-    pub alignment_skipped: Vec<String>,
-    /// The cross-validation folds and the clipping test ([`crate::folds`]).
-    pub folds: crate::folds::FoldInputs,
 }
 
 #[cfg(test)]

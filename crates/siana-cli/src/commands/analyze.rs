@@ -1,154 +1,21 @@
 //! `siana analyze`: the whole pipeline on one recording (or, with several
-//! inputs or `--out-dir`, a batch: [`super::batch`]).
+//! inputs or `--out-dir`, a batch: [`super::batch`]; with `--stream`, the
+//! streaming driver: [`super::stream`]). Both single and batch runs read
+//! and analyse each recording through [`super::runner`].
 
 use std::io::Write;
-use std::path::Path;
 
-use siana_core::metrics::StrideBoundary;
-use siana_core::pipeline::{
-    Analysis, Method, Observer, PipelineSettings, SensorYaw, Stage, Trajectory,
-};
-use siana_core::sensor::{ImuSeries, SensorFrameSettings};
-use siana_core::strides::clipping::GyroRange;
+use siana_core::pipeline::{Method, Observer, Stage};
 use siana_core::strides::eskf::TrajectorySample;
 
-use super::{batch, calibration_settings, rest_arg, write_file, Watch};
-use crate::cli::{AnalyzeArgs, MethodArg, StrideBoundaryArg};
+use super::runner::{analyze_file, prepare};
+use super::{batch, write_file, Watch};
+use crate::cli::AnalyzeArgs;
 use crate::error::UsageError;
 use crate::html;
-use crate::input;
-use crate::input::checks::MIN_RECORDING_S;
 use crate::output::{self, Exporter, Report};
 use siana_cli::atomic::AtomicFile;
 use siana_cli::output::trajectory::TrajectoryCsv;
-
-/// What every recording of one `analyze` run shares: the flags, checked once.
-pub struct Prepared {
-    pub frame: SensorFrameSettings,
-    /// The flags' conventions and what they state (units from the header
-    /// where not stated; `--axes auto`; `--foot`).
-    pub input: input::InputFrame,
-    pub csv: input::reader::CsvOptions,
-    pub method: Method,
-    pub settings: PipelineSettings,
-    pub saved: Option<siana_core::pipeline::CalibrationResult>,
-}
-
-pub fn prepare(args: &AnalyzeArgs) -> anyhow::Result<Prepared> {
-    let input = args.frame.input_frame()?;
-    let frame = input.settings;
-    let csv = args.frame.csv()?;
-    let method = match args.method {
-        MethodArg::Seed => Method::Seed,
-        MethodArg::Zupt => Method::Zupt,
-        MethodArg::GyroZupt => Method::GyroZupt,
-        MethodArg::Kalman => Method::Kalman,
-    };
-    let mut settings = PipelineSettings::for_method(method);
-    settings.calibration = calibration_settings(&args.calibration);
-    if let Some(beta) = args.beta {
-        if method != Method::Seed {
-            return Err(UsageError(format!(
-                "--beta sets the seed method's Madgwick gain; --method {} uses its own dynamic β (add --method seed, or drop --beta)",
-                method.name()
-            ))
-            .into());
-        }
-        settings.madgwick.beta = beta;
-    }
-    settings.strides.boundary = match args.stride_boundary {
-        StrideBoundaryArg::InitialContact => StrideBoundary::InitialContact,
-        StrideBoundaryArg::MidStance => StrideBoundary::MidStance,
-    };
-    settings.sensor_yaw = sensor_yaw(args.sensor_yaw.as_deref())?;
-    if let Some(dps) = args.gyro_range {
-        if !(dps.is_finite() && dps >= 10.0) {
-            return Err(UsageError(format!(
-                "--gyro-range takes the gyroscope's full scale in degrees/s, at least 10 (e.g. 500 for a ±500 °/s sensor), got {dps}"
-            ))
-            .into());
-        }
-    }
-    if let Trajectory::Kalman(k) = &mut settings.strides.trajectory {
-        if let Some(dps) = args.gyro_range {
-            k.clipping.range = GyroRange::FullScale {
-                rad_s: dps.to_radians(),
-            };
-        }
-    }
-    settings.metrics.mass_kg = args.mass;
-    settings.metrics.leg_length_m = crate::commands::leg_length_m(args)?;
-    settings.metrics.energy_constant = args.energy_constant;
-    let saved = args
-        .calibration_file
-        .as_deref()
-        .map(super::calibrate::load)
-        .transpose()?;
-    Ok(Prepared {
-        frame,
-        input,
-        csv,
-        method,
-        settings,
-        saved,
-    })
-}
-
-/// `--sensor-yaw`: `auto` (or absent) or a finite angle in degrees.
-fn sensor_yaw(arg: Option<&str>) -> Result<SensorYaw, UsageError> {
-    arg.map_or(Ok(SensorYaw::Auto), |v| {
-        SensorYaw::parse(v).map_err(|_| {
-            UsageError(format!(
-                "--sensor-yaw takes `auto` or an angle in degrees (e.g. 180 for a sensor mounted backward), got '{v}'"
-            ))
-        })
-    })
-}
-
-/// Reads and analyses one recording: input warnings through `warn` (on
-/// stderr above the progress line, [`super::warn_above`]), the recording
-/// analysed around its `time_s` gaps, a warning when no stride is found
-/// (an empty result is not an error).
-pub fn analyze_file(
-    path: &Path,
-    p: &Prepared,
-    args: &AnalyzeArgs,
-    observer: &mut dyn Observer,
-    warn: &dyn Fn(&str),
-) -> anyhow::Result<(ImuSeries, Analysis, input::Foot)> {
-    let name = path.display().to_string();
-    let recording = input::load_recording(path, &p.input, &p.csv)?;
-    input::checks::check_duration(&recording.series, MIN_RECORDING_S, &name)?;
-    for w in &recording.warnings {
-        warn(w);
-    }
-    let mut series = recording.series;
-    let rest = rest_arg(&args.calibration, &series, warn)?;
-    // A left foot's results (and its signals, for the report) in its own axes.
-    let (analysis, warnings, foot) = input::foot::analyze_foot(
-        &mut series,
-        &recording.gaps,
-        &p.settings,
-        p.saved.as_ref(),
-        rest,
-        recording.foot,
-        observer,
-    )
-    .map_err(|e| UsageError(format!("{name}: {e}")))?;
-    for w in warnings {
-        warn(&format!("{name}: {w}"));
-    }
-    if analysis.strides.is_empty() {
-        warn(&format!(
-            "{name}: no strides found ({} {} detected): \
-             the result is empty. Is the sensor on the {} instep (--foot), and does the recording contain walking or running?",
-            analysis.events.right_initial_contact.len(),
-            input::foot::event_names(foot).0,
-            foot.name()
-        ));
-    }
-    Ok((series, analysis, foot))
-}
 
 /// What watches one analysis: the progress bar, and the trajectory's
 /// consumers (`--trajectory`'s CSV, the report's foot path).

@@ -7,55 +7,15 @@
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
-use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 use siana_core::metrics::Summary;
 
-use super::analyze::{analyze_file, Prepared};
+use super::runner::{analyze_file, Prepared};
 use super::{interactive, write_file};
-use crate::cli::{AnalyzeArgs, ReferenceFormatArg};
+use crate::cli::AnalyzeArgs;
 use crate::error::UsageError;
 use crate::output::{self, Exporter, Report};
-
-pub const ANALYZE_EXAMPLES: &str = "Examples:\n  \
-siana analyze run.csv                                  device format (mG, mdeg/s, 400 Hz)\n  \
-siana analyze walk.csv --preset pyshoe --json out.json --csv strides.csv\n  \
-siana analyze run.csv --mass 70 --report run.html      one HTML page with plots\n  \
-siana analyze run.csv --report run.html --reference run.truth.json\n  \
-siana analyze recordings/ --preset pyshoe --out-dir out/   batch: out/NAME.json, out/summary.csv\n\n\
-A directory stands for its *.csv and *.npy recordings, sorted by name; files named *.reference.csv, \
-*.vicon.csv, *.strides.csv and summary.csv are references or outputs, not recordings, and are \
-skipped. Formats, units and axes: docs/input.md; output keys: docs/output.md.";
-
-/// The report and batch flags of `analyze`.
-#[derive(Args, Debug, Clone, Default)]
-#[command(next_help_heading = "Report and batch")]
-pub struct ToolArgs {
-    /// Write one self-contained HTML page: summary, the six signals with the
-    /// events, the foot path (not for --method seed), stride trends,
-    /// distributions, calibration (and agreement with --reference).
-    #[arg(long, value_name = "FILE")]
-    pub report: Option<PathBuf>,
-    /// A reference for the report's Bland–Altman plots and agreement tables:
-    /// truth JSON, pyshoe or gaitmap reference CSV (as `siana evaluate`).
-    #[arg(long, value_name = "FILE", requires = "report")]
-    pub reference: Option<PathBuf>,
-    /// Format of --reference (default: told from the file).
-    #[arg(long, value_enum, requires = "reference")]
-    pub reference_format: Option<ReferenceFormatArg>,
-    /// gaitmap only: the other foot's reference, for left-landing times.
-    #[arg(long, value_name = "FILE", requires = "reference")]
-    pub left_reference: Option<PathBuf>,
-    /// Batch: write OUT/NAME.json and OUT/NAME.strides.csv for every
-    /// recording and OUT/summary.csv with one row per recording.
-    #[arg(long, value_name = "DIR")]
-    pub out_dir: Option<PathBuf>,
-    /// Batch: worker threads [default: one per core]; the output is the same
-    /// for any number.
-    #[arg(long, value_name = "N", requires = "out_dir")]
-    pub jobs: Option<usize>,
-}
 
 /// The recordings of a batch and where their results go.
 pub struct Plan {

@@ -5,22 +5,8 @@
 use std::io::Write;
 
 use clap::CommandFactory;
-use clap_complete::Shell;
 
-pub const EXAMPLES: &str = "Examples:\n  \
-mkdir -p ~/.local/share/bash-completion/completions\n  \
-siana completions bash > ~/.local/share/bash-completion/completions/siana\n  \
-mkdir -p ~/.zfunc\n  \
-siana completions zsh > ~/.zfunc/_siana      (with fpath+=~/.zfunc in ~/.zshrc)\n  \
-mkdir -p ~/.config/fish/completions\n  \
-siana completions fish > ~/.config/fish/completions/siana.fish";
-
-#[derive(clap::Args, Debug)]
-pub struct CompletionsArgs {
-    /// The shell to complete for.
-    #[arg(value_enum)]
-    pub shell: Shell,
-}
+use crate::cli::CompletionsArgs;
 
 pub fn run(args: &CompletionsArgs) -> anyhow::Result<()> {
     let mut cmd = crate::cli::Cli::command();

@@ -2,7 +2,7 @@
 
 use std::io::Write;
 
-pub use siana_cli::reference::{load_reference, reference_format};
+use siana_cli::reference::{load_reference, reference_format};
 use siana_lab::eval::{
     bland_altman_svg, evaluate, render_text, AnalysisJson, EvalError, EvaluationSettings,
 };

@@ -5,6 +5,7 @@ pub mod batch;
 pub mod calibrate;
 pub mod completions;
 pub mod evaluate;
+pub mod runner;
 pub mod simulate;
 pub mod stream;
 

@@ -12,10 +12,10 @@ use std::fmt::Write;
 use siana_lab::eval::fmt::{agreement_cells, fixed, percent};
 use siana_lab::eval::{evaluate, AnalysisJson, Evaluation, EvaluationSettings};
 
-use crate::commands::batch::ToolArgs;
-use crate::commands::evaluate::{load_reference, reference_format};
+use crate::cli::ToolArgs;
 use crate::error::UsageError;
 use crate::output::{self, thesis_summary, Exporter, Report};
+use siana_cli::reference::{load_reference, reference_format};
 use siana_core::sensor::ImuSeries;
 
 const STYLE: &str = include_str!("report.css");

@@ -22,3 +22,15 @@ impl SimError {
         }
     }
 }
+
+/// `Ok` when `lo ≤ v ≤ hi` and `v` is finite.
+pub(crate) fn range(name: &'static str, v: f64, lo: f64, hi: f64) -> Result<(), SimError> {
+    if v.is_finite() && v >= lo && v <= hi {
+        Ok(())
+    } else {
+        Err(SimError::setting(
+            name,
+            format!("must be within [{lo}, {hi}], got {v}"),
+        ))
+    }
+}

@@ -8,8 +8,7 @@ use serde::{Deserialize, Serialize};
 use siana_core::math::{Mat3, Vec3};
 use siana_core::sensor::STANDARD_GRAVITY_M_S2;
 
-use super::error::SimError;
-use super::settings::range;
+use super::error::{range, SimError};
 
 /// Errors of one triaxial sensor (units: m/s² for the accelerometer,
 /// rad/s for the gyroscope).

@@ -3,7 +3,7 @@
 use serde::{Deserialize, Serialize};
 use siana_core::math::{Quat, Vec3};
 
-use super::error::SimError;
+use super::error::{range, SimError};
 use super::sensor_errors::SensorErrors;
 
 /// Walking (double support, stance ≈ 60 %) or running (flight, stance < 50 %).
@@ -321,17 +321,5 @@ impl SimulationSettings {
             ));
         }
         self.errors.validate()
-    }
-}
-
-/// `Ok` when `lo ≤ v ≤ hi` and `v` is finite.
-pub(crate) fn range(name: &'static str, v: f64, lo: f64, hi: f64) -> Result<(), SimError> {
-    if v.is_finite() && v >= lo && v <= hi {
-        Ok(())
-    } else {
-        Err(SimError::setting(
-            name,
-            format!("must be within [{lo}, {hi}], got {v}"),
-        ))
     }
 }
