@@ -352,7 +352,7 @@ pub struct AnalyzeArgs {
     #[arg(long, short)]
     pub quiet: bool,
     #[command(flatten)]
-    pub tool: ToolArgs,
+    pub report_batch: ReportBatchArgs,
 }
 
 #[derive(Args, Debug)]
@@ -384,7 +384,7 @@ skipped. Formats, units and axes: docs/input.md; output keys: docs/output.md.";
 /// The report and batch flags of `analyze`.
 #[derive(Args, Debug, Clone, Default)]
 #[command(next_help_heading = "Report and batch")]
-pub struct ToolArgs {
+pub struct ReportBatchArgs {
     /// Write one self-contained HTML page: summary, the six signals with the
     /// events, the foot path (not for --method seed), stride trends,
     /// distributions, calibration (and agreement with --reference).

@@ -176,7 +176,7 @@ fn targets(
             let fold = fold_of(&trial.name, dataset);
             out.folds.add_length(&fold, dataset, &length, &fast);
             // The same strides with the clipping restored by shape, the
-            // rule before issue 17 (the before/after table).
+            // rule physics is compared with (the before/after table).
             let before = analysis_json_with(&series, trial, method, &shape_declipping())?;
             let before_eval = evaluate(&before, &trial.reference, settings)
                 .with_context(|| format!("evaluating {} (shape declipping)", trial.name))?;
@@ -262,8 +262,8 @@ fn targets(
 }
 
 /// The default method's mid-stance settings with gyroscope clipping
-/// restored by shape (`strides::declip`) instead of physics: the rule
-/// before issue 17, for the report's before/after table.
+/// restored by shape (`strides::declip`) instead of physics, for the
+/// report's before/after table.
 fn shape_declipping() -> PipelineSettings {
     let mut settings = PipelineSettings::for_method(DEFAULT_METHOD);
     settings.strides.boundary = StrideBoundary::MidStance;

@@ -62,7 +62,7 @@ fn refuse_shared_outputs(args: &AnalyzeArgs) -> Result<(), UsageError> {
         ("--json", args.json.as_deref()),
         ("--csv", args.csv.as_deref()),
         ("--trajectory", args.trajectory.as_deref()),
-        ("--report", args.tool.report.as_deref()),
+        ("--report", args.report_batch.report.as_deref()),
     ];
     for (i, (flag, path)) in outputs.iter().enumerate() {
         let Some(path) = path else { continue };
@@ -100,7 +100,7 @@ pub fn run(args: &AnalyzeArgs) -> anyhow::Result<()> {
         .iter()
         .chain(&args.csv)
         .chain(&args.trajectory)
-        .chain(&args.tool.report)
+        .chain(&args.report_batch.report)
     {
         siana_cli::atomic::refuse_overwriting_input(p, &inputs)?;
     }
@@ -111,7 +111,7 @@ pub fn run(args: &AnalyzeArgs) -> anyhow::Result<()> {
         )
         .into());
     }
-    let mut foot_path = (args.tool.report.is_some() && prepared.method != Method::Seed)
+    let mut foot_path = (args.report_batch.report.is_some() && prepared.method != Method::Seed)
         .then(html::path::FootPath::new);
     let ((series, analysis, foot), trajectory) = {
         let mut observers = Observers {
@@ -156,8 +156,8 @@ pub fn run(args: &AnalyzeArgs) -> anyhow::Result<()> {
     if let Some(p) = &args.csv {
         write_file(p, &output::csv::Csv.render(&report)?)?;
     }
-    if let Some(p) = &args.tool.report {
-        let html = html::render(&report, &series, &args.tool, foot_path.as_ref())?;
+    if let Some(p) = &args.report_batch.report {
+        let html = html::render(&report, &series, &args.report_batch, foot_path.as_ref())?;
         write_file(p, html.as_bytes())?;
     }
     // Last: a run that failed on an earlier output (a bad --reference in

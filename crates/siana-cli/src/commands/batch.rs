@@ -38,12 +38,12 @@ pub fn is_companion(name: &str) -> bool {
 /// The batch to run, or `None` for a single recording without `--out-dir`.
 pub fn plan(args: &AnalyzeArgs) -> Result<Option<Plan>, UsageError> {
     let batch = args.inputs.len() > 1
-        || args.tool.out_dir.is_some()
+        || args.report_batch.out_dir.is_some()
         || args.inputs.iter().any(|p| p.is_dir());
     if !batch {
         return Ok(None);
     }
-    let Some(out_dir) = args.tool.out_dir.clone() else {
+    let Some(out_dir) = args.report_batch.out_dir.clone() else {
         return Err(UsageError(
             "several recordings (or a directory) are a batch: add --out-dir DIR for their results"
                 .into(),
@@ -53,7 +53,7 @@ pub fn plan(args: &AnalyzeArgs) -> Result<Option<Plan>, UsageError> {
         ("--json", args.json.is_some()),
         ("--csv", args.csv.is_some()),
         ("--trajectory", args.trajectory.is_some()),
-        ("--report", args.tool.report.is_some()),
+        ("--report", args.report_batch.report.is_some()),
         ("--timings", args.timings),
     ] {
         if given {
@@ -312,7 +312,7 @@ pub fn run(args: &AnalyzeArgs, p: &Prepared, plan: &Plan) -> anyhow::Result<()> 
             })
             .collect()
     };
-    let results = match args.tool.jobs {
+    let results = match args.report_batch.jobs {
         Some(0) => return Err(UsageError("--jobs must be at least 1".into()).into()),
         Some(j) => rayon::ThreadPoolBuilder::new()
             .num_threads(j)

@@ -128,7 +128,7 @@ pub fn run(args: &AnalyzeArgs) -> anyhow::Result<()> {
     let [input] = args.inputs.as_slice() else {
         return refuse("several inputs (give one file, or - for standard input)");
     };
-    if args.tool.out_dir.is_some() || args.tool.report.is_some() {
+    if args.report_batch.out_dir.is_some() || args.report_batch.report.is_some() {
         return refuse("--out-dir or --report (it prints JSON lines on stdout)");
     }
     // The stream keeps the axes as they are: `--sensor-yaw 0` says just that.

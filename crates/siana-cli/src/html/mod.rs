@@ -12,7 +12,7 @@ use std::fmt::Write;
 use siana_lab::eval::fmt::{agreement_cells, fixed, percent};
 use siana_lab::eval::{evaluate, AnalysisJson, Evaluation, EvaluationSettings};
 
-use crate::cli::ToolArgs;
+use crate::cli::ReportBatchArgs;
 use crate::error::UsageError;
 use crate::output::{self, thesis_summary, Exporter, Report};
 use siana_cli::reference::{load_reference, reference_format};
@@ -38,12 +38,12 @@ pub fn escape(s: &str) -> String {
 
 /// The analysis against `--reference`, through the same JSON contract that
 /// `siana evaluate` reads.
-fn evaluation(report: &Report<'_>, tool: &ToolArgs) -> anyhow::Result<Option<Evaluation>> {
-    let Some(path) = &tool.reference else {
+fn evaluation(report: &Report<'_>, flags: &ReportBatchArgs) -> anyhow::Result<Option<Evaluation>> {
+    let Some(path) = &flags.reference else {
         return Ok(None);
     };
-    let format = reference_format(path, tool.reference_format)?;
-    let reference = load_reference(path, format, tool.left_reference.as_deref())?;
+    let format = reference_format(path, flags.reference_format)?;
+    let reference = load_reference(path, format, flags.left_reference.as_deref())?;
     let json = String::from_utf8(output::json::Json.render(report)?)?;
     let analysis = AnalysisJson::from_json_str(&json, report.input_path)
         .map_err(|e| UsageError(e.to_string()))?;
@@ -219,10 +219,10 @@ fn agreement_section(out: &mut String, e: &Evaluation) -> anyhow::Result<()> {
 pub fn render(
     r: &Report<'_>,
     raw: &ImuSeries,
-    tool: &ToolArgs,
+    flags: &ReportBatchArgs,
     foot_path: Option<&path::FootPath>,
 ) -> anyhow::Result<String> {
-    let evaluation = evaluation(r, tool)?;
+    let evaluation = evaluation(r, flags)?;
     let a = r.analysis;
     // In the frame the analysis read: turned as the sensor sat on the foot.
     let mut calibrated = a.calibration.calibration.apply(raw);
