@@ -24,7 +24,7 @@ siana analyze walk.csv --preset pyshoe --json out.json --csv strides.csv\n  \
 siana calibrate rest.csv --out calib.json && siana analyze run.csv --calibration calib.json --mass 70\n  \
 siana analyze run.csv --mass 70 --report run.html  one HTML page with the plots\n  \
 siana analyze season/ --out-dir out/               a batch: out/NAME.json, out/summary.csv\n  \
-siana completions bash > ~/.local/share/bash-completion/completions/siana\n\n\
+siana completions bash                             a completion script (where it goes: siana completions --help)\n\n\
 Input formats: docs/input.md; output keys: docs/output.md; metrics: docs/metrics.md.\n\
 Exit codes: 0 success, 2 bad usage or bad input, 1 internal error."
 )]
