@@ -39,7 +39,7 @@ pub fn analysis_json(
 }
 
 /// [`analysis_json`] of a series already loaded (or derived from the
-/// trial's, as [`rate::half_rate`]).
+/// trial's, as [`crate::rate::half_rate`]).
 pub fn analysis_json_of(
     series: &ImuSeries,
     trial: &Trial,
