@@ -3,11 +3,13 @@
 
     scripts/layering.py crates/siana-cli crates/siana-lab crates/xtask
 
-Per crate, every `crate::…`, `super::…` and `self::…` path of each file
-under src/ (comments and `#[cfg(test)] mod tests` left out, a `use` with
-braces expanded) is resolved to the file that defines the module it names
-(the longest prefix that is a file: `a/b.rs` or `a/b/mod.rs`); a path into
-the crate's own library from its binary (`siana_cli::…`) counts too. A
+Per crate, every path of each file under src/ (in a `use`, braces
+expanded, or written out in the code: `crate::a::b`, `super::x`, a child
+module's `jet::body_rate`, or a name a `use` brought in) is resolved to the
+file that defines the module it names (the longest prefix that is a file:
+`a/b.rs` or `a/b/mod.rs`); comments, string literals and
+`#[cfg(test)]` modules are left out, and a path into the crate's own
+library from its binary (`siana_cli::…`) counts too. A
 module's `mod` declarations are not imports. Prints each strongly connected
 group of more than one file, with the edges inside it, and exits 1 if there
 is one.
@@ -19,10 +21,12 @@ from pathlib import Path
 
 
 def strip(text):
-    text = re.sub(r"#\[cfg\(test\)\]\s*mod tests\s*\{.*", "", text, flags=re.S)
+    # Test modules sit at the end of a file: drop from the first one on.
+    text = re.sub(r"#\[cfg\(test\)\]\s*mod \w+\s*\{.*", "", text, flags=re.S)
     text = re.sub(r"/\*.*?\*/", "", text, flags=re.S)
     text = re.sub(r"//[^\n]*", "", text)
-    # String literals can hold `crate::` in prose: drop them.
+    # Character and string literals can hold `"` or `crate::` in prose.
+    text = re.sub(r"'(?:\\.|[^\\'\n])'", "' '", text)
     text = re.sub(r'"(?:\\[\s\S]|[^"\\])*"', '""', text)
     return text
 
@@ -60,15 +64,6 @@ def module_of(src, f):
     return parts
 
 
-def resolve(src, modules, segs):
-    """The file of the longest prefix of segs that is a module."""
-    for n in range(len(segs), -1, -1):
-        key = tuple(segs[:n])
-        if key in modules:
-            return modules[key]
-    return None
-
-
 def crate_graph(crate):
     src = crate / "src"
     lib_name = None
@@ -78,33 +73,73 @@ def crate_graph(crate):
         lib_name = m.group(1).replace("-", "_")
     files = sorted(src.rglob("*.rs"))
     modules = {tuple(module_of(src, f)): f for f in files}
+    file_module = {f: module_of(src, f) for f in files}
+
+    def absolute(here, segs, aliases):
+        """The path from the crate root, or None (an external crate)."""
+        if not segs:
+            return None
+        if segs[0] in ("crate", lib_name):
+            return segs[1:]
+        if segs[0] in ("super", "self"):
+            # `self` is this module; each `super` one level up.
+            base = list(here)
+            while segs and segs[0] in ("super", "self"):
+                if segs[0] == "super":
+                    base = base[:-1]
+                segs = segs[1:]
+            return base + segs
+        if tuple(here + [segs[0]]) in modules:
+            return list(here) + segs  # a child module of this one
+        if segs[0] in aliases:
+            return aliases[segs[0]] + segs[1:]
+        return None
+
+    # Pass 1: per file, its `use` paths and the names they bring in.
+    uses, aliases, texts = {}, {}, {}
+    for f in files:
+        here = file_module[f]
+        text = texts[f] = strip(f.read_text())
+        found = []
+        for m in re.finditer(r"\buse\s+([^;]+);", text):
+            flat = re.sub(r"\s*::\s*", "::", re.sub(r"\s+", " ", m.group(1)))
+            found.extend(expand(flat))
+        uses[f] = found
+        names = aliases[f] = {}
+        for p in found:
+            m = re.match(r"^(.*?)(?:\s+as\s+(\w+))?$", p.strip())
+            segs = [x for x in m.group(1).split("::") if x]
+            full = absolute(here, segs, names)
+            if full is None or segs[-1] in ("*", "self"):
+                continue
+            names[m.group(2) or segs[-1]] = full
+
+    def resolve(segs, depth=0):
+        """The file defining segs: the longest prefix that is a module, and
+        through a name that module imported (a re-export) to its source."""
+        for n in range(len(segs), -1, -1):
+            f = modules.get(tuple(segs[:n]))
+            if f is None:
+                continue
+            if n < len(segs) and depth < 10:
+                target = aliases[f].get(segs[n])
+                if target is not None and target != segs[: n + 1]:
+                    return resolve(target + segs[n + 1 :], depth + 1)
+            return f
+        return None
+
+    # Pass 2: every path, in `use` and written out in the code (`a::b::c`).
     edges = {}
     for f in files:
-        here = module_of(src, f)
-        text = strip(f.read_text())
-        paths = []
-        for m in re.finditer(r"\buse\s+([^;]+);", text):
-            paths.extend(expand(m.group(1)))
-        paths.extend(re.findall(r"\b((?:crate|super|self|%s)(?:::\w+)+)" % (lib_name or "crate"), text))
+        here = file_module[f]
+        paths = [re.sub(r"\s+as\s+\w+$", "", p.strip()) for p in uses[f]]
+        paths += re.findall(r"(?<![:\w])(\w+(?:::\w+)+)", texts[f])
         targets = set()
         for p in paths:
-            p = re.sub(r"\s+as\s+\w+$", "", p.strip())
-            segs = [s for s in p.split("::") if s]
-            if not segs:
+            full = absolute(here, [x for x in p.split("::") if x and x != "*"], aliases[f])
+            if full is None:
                 continue
-            if segs[0] in ("crate", lib_name):
-                segs = segs[1:]
-            elif segs[0] in ("super", "self"):
-                # `self` is this module; each `super` one level up.
-                base = list(here)
-                while segs and segs[0] in ("super", "self"):
-                    if segs[0] == "super":
-                        base = base[:-1]
-                    segs = segs[1:]
-                segs = base + segs
-            else:
-                continue
-            t = resolve(src, modules, segs)
+            t = resolve(full)
             if t is not None and t != f:
                 targets.add(t)
         edges[f] = targets

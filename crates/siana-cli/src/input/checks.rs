@@ -2,7 +2,8 @@
 
 use siana_core::sensor::{AccUnit, ImuSeries, SensorFrameSettings, STANDARD_GRAVITY_M_S2};
 
-use super::{RawRecording, COLUMNS};
+use super::columns::COLUMNS;
+use super::reader::RawRecording;
 use crate::error::UsageError;
 
 /// Largest accelerometer reading accepted, m/s² (1000 g): sports IMUs

@@ -8,7 +8,8 @@
 
 use siana_core::sensor::{AccUnit, GyroUnit};
 
-use super::COLUMNS;
+/// The required columns, in the order of [`RawRecording`](super::RawRecording).
+pub const COLUMNS: [&str; 6] = ["acc_x", "acc_y", "acc_z", "gyr_x", "gyr_y", "gyr_z"];
 
 /// The seven roles a column can play: the six of [`COLUMNS`], then time.
 pub const ROLES: [&str; 7] = [

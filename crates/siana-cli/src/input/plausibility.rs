@@ -20,7 +20,8 @@ use siana_core::sensor::{
     AxisMap, GyroUnit, ImuSeries, SensorFrameSettings, STANDARD_GRAVITY_M_S2,
 };
 
-use super::{gyro_unit_name, InputFrame, Preset, RawRecording};
+use super::frame::{gyro_unit_name, InputFrame, Preset};
+use super::reader::RawRecording;
 use crate::error::UsageError;
 
 /// Standard deviation of ‖a‖ (in g) above which the recording holds
@@ -305,7 +306,7 @@ pub fn fitting_presets(rec: &RawRecording, name: &str) -> Vec<Preset> {
         .filter(|p| {
             let f = p.frame();
             if let Some(t) = &rec.time_s {
-                if super::check_time(t, f.sample_rate_hz, name, rec.first_line).is_err() {
+                if super::time::check_time(t, f.sample_rate_hz, name, rec.first_line).is_err() {
                     return false;
                 }
             }

@@ -27,9 +27,6 @@ pub struct RawRecording {
     pub header: Option<Header>,
 }
 
-/// The required columns, in the order of [`RawRecording`].
-pub const COLUMNS: [&str; 6] = ["acc_x", "acc_y", "acc_z", "gyr_x", "gyr_y", "gyr_z"];
-
 /// How the text is split into numbers.
 #[derive(Debug, Clone, PartialEq, Eq, Default)]
 pub struct CsvOptions {
