@@ -699,6 +699,29 @@ mod tests {
     }
 
     #[test]
+    fn each_limit_in_si_is_exactly_the_goal_in_its_unit() {
+        // The limit judged is limit / unit (IEEE division, correctly
+        // rounded), so it is the same f64 as the SI literal.
+        for (target, si) in [
+            (Target::StrideLengthRmse, 0.04),
+            (Target::StrideLengthBias, 0.015),
+            (Target::MaxFootHeightRmse, 0.02),
+            (Target::StrideSpeedRmse, 0.05),
+            (Target::SimulatorRelativeLength, 0.02),
+            (Target::SimulatorRightLanding, 0.005),
+            (Target::SimulatorToeOff, 0.005),
+            (Target::SimulatorLeftLanding, 0.010),
+            (Target::SimulatorDetection, 0.995),
+            (Target::MocapEventRmse, 0.020),
+            (Target::StrideRule, 0.995),
+        ] {
+            let g = goal(target);
+            assert_eq!(g.limit / g.unit.per_si(), si, "{target:?}");
+            assert!(g.met(si), "{target:?}");
+        }
+    }
+
+    #[test]
     fn every_target_has_exactly_one_goal() {
         for (target, _) in GOALS {
             assert_eq!(
