@@ -48,6 +48,9 @@ pub mod orientation;
 #[cfg(feature = "alloc")]
 pub mod pipeline;
 pub mod sensor;
+// Below both the events (swing classification) and the strides (the
+// Kalman filter's zero-velocity updates).
+pub mod stance;
 pub mod stream;
 pub mod strides;
 

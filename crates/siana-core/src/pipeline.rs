@@ -32,7 +32,7 @@ use crate::strides::eskf::{self, KalmanSettings, TrajectorySample};
 use crate::strides::inertial::{inertial_series, inertial_series_with};
 use crate::strides::integration::{global_linear_acceleration, SeedIntegrator, StrideMotion};
 use crate::strides::readout::StrideReadout;
-use crate::strides::stance::{detect_stances, StanceDetection, StanceSettings};
+use crate::stance::{detect_stances, StanceDetection, StanceSettings};
 use crate::strides::zupt::{self, ZuptSettings};
 use crate::strides::{segment_strides, StrideSegment};
 

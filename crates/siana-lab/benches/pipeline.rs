@@ -20,8 +20,8 @@ use siana_core::calibration::{calibrate, detect_rest, AccelerometerSolver, Calib
 use siana_core::pipeline::{analyze, Method, PipelineSettings, Trajectory};
 use siana_core::sensor::{ImuSeries, SensorFrameSettings};
 use siana_core::strides::eskf::{estimate_each, KalmanSettings};
-use siana_core::strides::smoother::SmootherSettings;
-use siana_core::strides::stance::detect_stances;
+use siana_core::strides::eskf::smoother::SmootherSettings;
+use siana_core::stance::detect_stances;
 use siana_lab::sim::{simulate, SimulationSettings};
 
 /// Counts live and peak heap bytes.

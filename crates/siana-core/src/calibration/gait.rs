@@ -58,7 +58,7 @@ use crate::math::{Mat3, Quat, Vec3};
 use crate::sensor::{ImuSeries, STANDARD_GRAVITY_M_S2};
 use crate::strides::declip::{declip_axes, DeclipSettings};
 use crate::strides::inertial::ACC_OFFSET_SIGMA_G;
-use crate::strides::stance::{detect_stances, Stance, StanceSettings};
+use crate::stance::{detect_stances, Stance, StanceSettings};
 
 /// Fewest stances the gait calibration needs (three strides between them).
 pub const MIN_STANCES: usize = 4;

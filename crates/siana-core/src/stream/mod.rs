@@ -46,7 +46,7 @@ use crate::strides::attitude::tilt_from_rest;
 use crate::strides::eskf::KalmanSettings;
 use crate::strides::inertial::{rotation_part, strapdown_acc};
 use crate::strides::integration::StrideMotion;
-use crate::strides::stance::StanceSettings;
+use crate::stance::StanceSettings;
 use crate::strides::StrideSegment;
 
 use cycles::{CycleDetector, StrideEvents, ToeOffFilters};
@@ -806,7 +806,7 @@ impl<const N: usize> StreamAnalyzer<N> {
         let wx = at(&r.lp_out, j + self.lp_delay);
         let burst = at(&r.hp_out, j + self.hp_delay);
         let wx_fine = r.fine_out;
-        // Window statistics as `strides::stance` (centred, 2·half + 1),
+        // Window statistics as `crate::stance` (centred, 2·half + 1),
         // as running sums over the delay line.
         let lo = j.saturating_sub(self.half).max(r.input.oldest());
         let hi = (j + self.half).min(newest);

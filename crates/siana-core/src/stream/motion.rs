@@ -26,13 +26,13 @@
 //!   force over the quasi-static samples of the stance (which must read
 //!   +g ẑ), keeping the heading.
 //!
-//! [`stance`]: crate::strides::stance
+//! [`stance`]: crate::stance
 //! [`readout`]: crate::strides::readout
 
 use crate::sensor::STANDARD_GRAVITY_M_S2;
 use crate::strides::integration::StrideMotion;
 use crate::strides::readout::MIN_HEADING_LENGTH_M;
-use crate::strides::stance::StanceSettings;
+use crate::stance::StanceSettings;
 
 use super::fixed::{add, cross, dot, f32_above, norm, scale, sub, Ring, Q, V3};
 use super::{Slot, StreamSettings, STANCE_ACC, STILL_ACC, V_LSB_M_S};

@@ -20,7 +20,7 @@
 //! `q_v = σ_a² Δt + (κ ‖a_k − a_{k−1}‖ Δt)²`: white error plus the
 //! uncertainty of integrating an acceleration that jumps between samples
 //! (an impact, see [`KalmanSettings::acc_interpolation_error`]).
-//! In stance ([`stance`](crate::strides::stance)) a pseudo-measurement
+//! In stance ([`stance`](crate::stance)) a pseudo-measurement
 //! `v = ω_G × (0, 0, h)` — the sensor rolling about its ground pivot, see
 //! [`KalmanSettings::pivot_height_m`]; `v = 0` with h = 0 — with the
 //! sample's own σ_v corrects all nine errors through their
@@ -40,7 +40,7 @@
 //!
 //! The backward pass has a fixed lag: a sample is handed out once 20 s of
 //! later samples have been filtered, which is all that reaches it in
-//! practice ([`smoother`](crate::strides::smoother), where memory is
+//! practice ([`smoother`], where memory is
 //! bounded by the lag, ≈ 6 MB at 400 Hz, not by the recording). [`estimate_each`]
 //! hands the smoothed samples to a callback in time order (the pipeline
 //! reads strides off them as they come, [`readout::StrideReadout`]);
@@ -48,6 +48,10 @@
 //! alone is the causal, O(1)-memory forward filter.
 //!
 //! [`readout::StrideReadout`]: crate::strides::readout::StrideReadout
+
+// The RTS smoother over a bounded window: part of this filter (it reads
+// the forward pass's records).
+pub mod smoother;
 
 #[cfg(feature = "alloc")]
 use alloc::vec::Vec;
@@ -67,10 +71,10 @@ use crate::strides::linalg::transpose;
 use crate::strides::linalg::{
     cholesky, cholesky_solve, identity, mul, mul_transposed, symmetrize, zeros, Mat,
 };
-use crate::strides::smoother::{self, SmootherSettings};
 #[cfg(feature = "alloc")]
-use crate::strides::stance::{detect_stances, StanceDetection};
-use crate::strides::stance::{Stance, StanceSettings};
+use crate::stance::{detect_stances, StanceDetection};
+use crate::stance::{Stance, StanceSettings};
+use smoother::SmootherSettings;
 
 /// Error-state size: δp, δv, δθ.
 pub const N: usize = 9;

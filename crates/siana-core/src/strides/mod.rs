@@ -8,8 +8,8 @@
 //! The better methods instead follow the foot over the whole recording and
 //! read strides off between mid-stances: [`zupt`] (ZUPT + linear
 //! de-drifting) and [`eskf`] (error-state Kalman filter with zero-velocity
-//! updates from [`stance`], RTS smoother over a bounded window
-//! ([`smoother`]); read off by [`readout`]), both
+//! updates from [`stance`](crate::stance), RTS smoother over a bounded window
+//! ([`smoother`](eskf::smoother)); read off by [`readout`]), both
 //! on [`inertial`] signals (gyroscope and accelerometer in one frame).
 
 pub mod attitude;
@@ -22,8 +22,6 @@ pub mod integration;
 pub mod linalg;
 pub mod readout;
 pub mod segmentation;
-pub mod smoother;
-pub mod stance;
 #[cfg(feature = "alloc")]
 pub mod zupt;
 

@@ -15,7 +15,7 @@ use crate::math::Vec3;
 #[cfg(feature = "alloc")]
 use crate::strides::eskf::{FootTrajectory, TrajectorySample};
 use crate::strides::integration::StrideMotion;
-use crate::strides::stance::Stance;
+use crate::stance::Stance;
 use crate::strides::StrideSegment;
 
 /// The two stances around the swing of the stride `[start, end)`: of the

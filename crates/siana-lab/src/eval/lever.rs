@@ -39,7 +39,7 @@ use siana_core::sensor::ImuSeries;
 use siana_core::strides::declip::declip_axes;
 use siana_core::strides::inertial::inertial_series_with;
 use siana_core::strides::linalg::{cholesky, cholesky_solve};
-use siana_core::strides::stance::detect_stances;
+use siana_core::stance::detect_stances;
 use siana_core::CoreError;
 
 /// Track steps implying a speed above this are spikes, m/s (the data

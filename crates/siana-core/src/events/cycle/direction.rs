@@ -37,7 +37,7 @@ use crate::math::{Quat, Vec3};
 use crate::sensor::{ImuSeries, STANDARD_GRAVITY_M_S2};
 use crate::strides::attitude::tilt_from_rest;
 #[cfg(feature = "alloc")]
-use crate::strides::stance::{detect_stances, Stance, StanceSettings};
+use crate::stance::{detect_stances, Stance, StanceSettings};
 
 /// Swings longer than this are not integrated, s: the longest stride a
 /// gait reference keeps (PyShoe's 2.5 s); past it the foot stopped, and an
@@ -61,7 +61,7 @@ pub enum Swing {
     /// The foot moved less than a step.
     InPlace,
     /// Not a swing: a stance (still runs merged across gaps shorter than a
-    /// swing, `strides::stance`), where a rate peak is the foot shifting
+    /// swing, `crate::stance`), where a rate peak is the foot shifting
     /// in place.
     Stance,
 }
@@ -85,7 +85,7 @@ pub fn classify_swings(
 
 #[cfg(feature = "alloc")]
 /// [`classify_swings`] with the stances already found on `series` (the
-/// trajectory's own, `strides::stance::detect_stances`).
+/// trajectory's own, `stance::detect_stances`).
 pub fn classify_swings_between(
     series: &ImuSeries,
     stances: &[Stance],

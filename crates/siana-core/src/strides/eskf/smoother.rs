@@ -42,7 +42,7 @@ use alloc::vec::Vec;
 
 use crate::error::CoreError;
 use crate::math::Vec3;
-use crate::strides::eskf::{inject, Record, Step, StepModel, ZuptKalman, M, N, V};
+use super::{inject, Record, Step, StepModel, ZuptKalman, M, N, V};
 use crate::strides::linalg::{
     cholesky, cholesky_solve, identity, mul_dense, mul_vec, transpose, zeros, Mat,
 };
@@ -502,7 +502,7 @@ mod tests {
     use super::*;
     use crate::math::Quat;
     use crate::sensor::STANDARD_GRAVITY_M_S2;
-    use crate::strides::eskf::{predict, KalmanSettings};
+    use super::super::{predict, KalmanSettings};
     use crate::strides::linalg::mul;
     use alloc::string::ToString;
     use rand_core::{RngCore, SeedableRng};
