@@ -48,6 +48,8 @@ pub mod orientation;
 #[cfg(feature = "alloc")]
 pub mod pipeline;
 pub mod sensor;
+#[cfg(feature = "alloc")]
+pub mod sensor_yaw;
 // Below both the events (swing classification) and the strides (the
 // Kalman filter's zero-velocity updates).
 pub mod stance;

@@ -19,9 +19,9 @@ use std::time::Instant;
 use siana_core::calibration::{calibrate, detect_rest, AccelerometerSolver, CalibrationSettings};
 use siana_core::pipeline::{analyze, Method, PipelineSettings, Trajectory};
 use siana_core::sensor::{ImuSeries, SensorFrameSettings};
-use siana_core::strides::eskf::{estimate_each, KalmanSettings};
-use siana_core::strides::eskf::smoother::SmootherSettings;
 use siana_core::stance::detect_stances;
+use siana_core::strides::eskf::smoother::SmootherSettings;
+use siana_core::strides::eskf::{estimate_each, KalmanSettings};
 use siana_lab::sim::{simulate, SimulationSettings};
 
 /// Counts live and peak heap bytes.

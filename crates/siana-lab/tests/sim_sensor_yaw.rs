@@ -6,8 +6,9 @@
 //! travel, which includes its toe-out (the simulator's 12° walking, 25°
 //! running: measured 9° and 22°).
 
-use siana_core::pipeline::{analyze, turn_about_z, Analysis, Method, PipelineSettings, YawSource};
+use siana_core::pipeline::{analyze, Analysis, Method, PipelineSettings, YawSource};
 use siana_core::sensor::ImuSeries;
+use siana_core::sensor_yaw::turn_about_z;
 use siana_lab::sim::{simulate, SimulationSettings};
 
 fn run(series: &ImuSeries) -> Analysis {

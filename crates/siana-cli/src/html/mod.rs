@@ -226,7 +226,7 @@ pub fn render(
     let a = r.analysis;
     // In the frame the analysis read: turned as the sensor sat on the foot.
     let mut calibrated = a.calibration.calibration.apply(raw);
-    siana_core::pipeline::turn_about_z(&mut calibrated, a.sensor_yaw.applied_deg);
+    siana_core::sensor_yaw::turn_about_z(&mut calibrated, a.sensor_yaw.applied_deg);
     let duration = raw.duration_s();
     let mut o = String::new();
     let title = format!("SIANA Motion — {}", r.input_path);

@@ -56,9 +56,9 @@ use crate::calibration::accelerometer::{closed_form, loss, GRAVITY_MG};
 use crate::calibration::Calibration;
 use crate::math::{Mat3, Quat, Vec3};
 use crate::sensor::{ImuSeries, STANDARD_GRAVITY_M_S2};
+use crate::stance::{detect_stances, Stance, StanceSettings};
 use crate::strides::declip::{declip_axes, DeclipSettings};
 use crate::strides::inertial::ACC_OFFSET_SIGMA_G;
-use crate::stance::{detect_stances, Stance, StanceSettings};
 
 /// Fewest stances the gait calibration needs (three strides between them).
 pub const MIN_STANCES: usize = 4;

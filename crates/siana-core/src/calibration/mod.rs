@@ -9,6 +9,8 @@ pub mod gyroscope;
 #[cfg(feature = "alloc")]
 pub mod qhadam;
 pub mod rest;
+#[cfg(feature = "alloc")]
+pub mod series;
 
 #[cfg(feature = "alloc")]
 use alloc::vec::Vec;

@@ -42,11 +42,11 @@ use crate::math::Vec3;
 use crate::metrics::running::{self, StanceRate, StanceRotation, StrikeType};
 use crate::metrics::{stride_metrics, MetricSettings, StrideMetrics, Summary};
 use crate::sensor::{SensorFrameSettings, STANDARD_GRAVITY_M_S2};
+use crate::stance::StanceSettings;
 use crate::strides::attitude::tilt_from_rest;
 use crate::strides::eskf::KalmanSettings;
 use crate::strides::inertial::{rotation_part, strapdown_acc};
 use crate::strides::integration::StrideMotion;
-use crate::stance::StanceSettings;
 use crate::strides::StrideSegment;
 
 use cycles::{CycleDetector, StrideEvents, ToeOffFilters};

@@ -30,9 +30,9 @@
 //! [`readout`]: crate::strides::readout
 
 use crate::sensor::STANDARD_GRAVITY_M_S2;
+use crate::stance::StanceSettings;
 use crate::strides::integration::StrideMotion;
 use crate::strides::readout::MIN_HEADING_LENGTH_M;
-use crate::stance::StanceSettings;
 
 use super::fixed::{add, cross, dot, f32_above, norm, scale, sub, Ring, Q, V3};
 use super::{Slot, StreamSettings, STANCE_ACC, STILL_ACC, V_LSB_M_S};

@@ -62,6 +62,9 @@ use crate::math::{Quat, Vec3};
 #[cfg(feature = "alloc")]
 use crate::sensor::ImuSeries;
 use crate::sensor::STANDARD_GRAVITY_M_S2;
+#[cfg(feature = "alloc")]
+use crate::stance::{detect_stances, StanceDetection};
+use crate::stance::{Stance, StanceSettings};
 use crate::strides::attitude::{rest_mean, tilt_from_rest};
 #[cfg(feature = "alloc")]
 use crate::strides::clipping::{ClipSettings, GyroClipping};
@@ -71,9 +74,6 @@ use crate::strides::linalg::transpose;
 use crate::strides::linalg::{
     cholesky, cholesky_solve, identity, mul, mul_transposed, symmetrize, zeros, Mat,
 };
-#[cfg(feature = "alloc")]
-use crate::stance::{detect_stances, StanceDetection};
-use crate::stance::{Stance, StanceSettings};
 use smoother::SmootherSettings;
 
 /// Error-state size: δp, δv, δθ.

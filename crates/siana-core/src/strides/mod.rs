@@ -23,6 +23,10 @@ pub mod linalg;
 pub mod readout;
 pub mod segmentation;
 #[cfg(feature = "alloc")]
+pub mod strapdown;
+#[cfg(feature = "alloc")]
+pub mod thesis;
+#[cfg(feature = "alloc")]
 pub mod zupt;
 
 #[cfg(feature = "alloc")]

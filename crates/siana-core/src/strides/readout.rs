@@ -12,10 +12,10 @@
 use alloc::vec::Vec;
 
 use crate::math::Vec3;
+use crate::stance::Stance;
 #[cfg(feature = "alloc")]
 use crate::strides::eskf::{FootTrajectory, TrajectorySample};
 use crate::strides::integration::StrideMotion;
-use crate::stance::Stance;
 use crate::strides::StrideSegment;
 
 /// The two stances around the swing of the stride `[start, end)`: of the

@@ -32,14 +32,13 @@
 
 use siana_core::dsp::{butter, sosfiltfilt, FilterKind};
 use siana_core::math::{Quat, Vec3};
-use siana_core::pipeline::{
-    calibrate_series, gyro_clipping, kalman_trajectory_each, PipelineSettings, Trajectory,
-};
+use siana_core::pipeline::{calibrate_series, PipelineSettings, Trajectory};
 use siana_core::sensor::ImuSeries;
+use siana_core::stance::detect_stances;
 use siana_core::strides::declip::declip_axes;
 use siana_core::strides::inertial::inertial_series_with;
 use siana_core::strides::linalg::{cholesky, cholesky_solve};
-use siana_core::stance::detect_stances;
+use siana_core::strides::strapdown::{gyro_clipping, kalman_trajectory_each};
 use siana_core::CoreError;
 
 /// Track steps implying a speed above this are spikes, m/s (the data

@@ -35,9 +35,9 @@ use crate::error::CoreError;
 use crate::math::{Quat, Vec3};
 #[cfg(feature = "alloc")]
 use crate::sensor::{ImuSeries, STANDARD_GRAVITY_M_S2};
-use crate::strides::attitude::tilt_from_rest;
 #[cfg(feature = "alloc")]
 use crate::stance::{detect_stances, Stance, StanceSettings};
+use crate::strides::attitude::tilt_from_rest;
 
 /// Swings longer than this are not integrated, s: the longest stride a
 /// gait reference keeps (PyShoe's 2.5 s); past it the foot stopped, and an

@@ -40,9 +40,9 @@ use alloc::collections::VecDeque;
 #[cfg(feature = "alloc")]
 use alloc::vec::Vec;
 
+use super::{inject, Record, Step, StepModel, ZuptKalman, M, N, V};
 use crate::error::CoreError;
 use crate::math::Vec3;
-use super::{inject, Record, Step, StepModel, ZuptKalman, M, N, V};
 use crate::strides::linalg::{
     cholesky, cholesky_solve, identity, mul_dense, mul_vec, transpose, zeros, Mat,
 };
@@ -499,10 +499,10 @@ fn apply(t: Option<&Transfer>, s: &[f64; M]) -> [f64; M] {
 
 #[cfg(test)]
 mod tests {
+    use super::super::{predict, KalmanSettings};
     use super::*;
     use crate::math::Quat;
     use crate::sensor::STANDARD_GRAVITY_M_S2;
-    use super::super::{predict, KalmanSettings};
     use crate::strides::linalg::mul;
     use alloc::string::ToString;
     use rand_core::{RngCore, SeedableRng};

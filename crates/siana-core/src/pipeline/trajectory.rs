@@ -1,0 +1,181 @@
+//! Phase IV, the swappable stage: the foot's motion over each stride by the
+//! method's trajectory ([`Trajectory`]), as one output ([`FootMotion`]).
+
+use alloc::vec::Vec;
+use core::ops::Range;
+
+use super::{Observer, PipelineSettings, Stage, Trajectory};
+use crate::calibration::Calibration;
+use crate::error::CoreError;
+use crate::sensor::ImuSeries;
+use crate::sensor_yaw::{turn_about_z, turned_about_z};
+use crate::stance::StanceDetection;
+use crate::strides::clipping::GyroClipping;
+use crate::strides::eskf::TrajectorySample;
+use crate::strides::inertial::inertial_series;
+use crate::strides::integration::StrideMotion;
+use crate::strides::readout::StrideReadout;
+use crate::strides::strapdown::{kalman_trajectory_each, strapdown_input};
+use crate::strides::{thesis, zupt, StrideSegment};
+
+/// What Phase IV hands the metrics.
+pub(super) struct FootMotion {
+    /// Each stride's motion and the length its metrics report, m.
+    pub motions: Vec<(StrideMotion, f64)>,
+    /// The mid-stances around each stride's swing, where the trajectory
+    /// has them (the Kalman trajectory).
+    pub mid_stances: Option<Vec<(usize, usize)>>,
+    /// Each stride's heading, rad, where the trajectory has them.
+    pub headings: Option<Vec<Option<f64>>>,
+    /// Both sensors in the accelerometer's levelled frame
+    /// (`strides::inertial`), for the rotation and shock metrics (with the
+    /// Kalman trajectory: the one it read, one whole-series copy, not two).
+    pub levelled: ImuSeries,
+}
+
+/// What the trajectories read.
+pub(super) struct MotionInput<'a> {
+    /// The recording as given (the whole-recording trajectories put both
+    /// sensors in one frame from it).
+    pub series: &'a ImuSeries,
+    /// The calibrated series turned by the sensor's yaw.
+    pub calibrated: &'a ImuSeries,
+    pub calibration: &'a Calibration,
+    /// The series in one frame, its stances and its clipped gyroscope
+    /// readings, when the events made them (turned by `yaw`).
+    pub shared: Option<(ImuSeries, StanceDetection, GyroClipping)>,
+    /// This recording's own rest, samples (the initial tilt).
+    pub own_rest: Range<usize>,
+    /// The sensor's yaw applied, degrees.
+    pub yaw_deg: f64,
+    pub segments: &'a [StrideSegment],
+}
+
+/// The foot's motion over each of `input.segments` by the trajectory of
+/// `settings`; `clipped_gyro_samples` counts the restored clipped readings.
+pub(super) fn foot_motion(
+    input: MotionInput<'_>,
+    settings: &PipelineSettings,
+    clipped_gyro_samples: &mut usize,
+    observer: &mut dyn Observer,
+) -> Result<FootMotion, CoreError> {
+    let MotionInput {
+        series,
+        calibrated,
+        calibration,
+        mut shared,
+        own_rest,
+        yaw_deg: yaw,
+        segments,
+    } = input;
+    let inertial_of = |s: &ImuSeries| {
+        let mut i = inertial_series(s, calibration);
+        turn_about_z(&mut i, yaw);
+        i
+    };
+    let mut motions = Vec::with_capacity(segments.len());
+    Ok(match settings.strides.trajectory {
+        Trajectory::Seed => {
+            // Phase IV.1 belongs to the seed's integration only.
+            observer.stage_started(Stage::Smoothing);
+            let smooth = thesis::smooth(calibrated, &settings.smoothing)?;
+            observer.stage_finished(Stage::Smoothing);
+            for (i, segment) in segments.iter().enumerate() {
+                let mut m = thesis::stride_motion(
+                    &smooth,
+                    segment,
+                    settings.strides.rest_window_s,
+                    &settings.madgwick,
+                )?;
+                // Each stride's double integral from rest at its landing
+                // drifts (the bundled level jog reads grades of 12–41 %):
+                // its rise is no grade, so the running power is read on
+                // the flat.
+                m.vertical_displacement_m = f64::NAN;
+                motions.push((m, m.forward_displacement_m));
+                observer.progress(Stage::Strides, i + 1, segments.len());
+            }
+            FootMotion {
+                motions,
+                mid_stances: None,
+                headings: None,
+                levelled: inertial_of(series),
+            }
+        }
+        Trajectory::Zupt(z) => {
+            // The zero-velocity detector needs the unsmoothed signals: the
+            // low-pass spreads the swing's rotation into the stance. Both
+            // sensors must share one frame for strapdown (`strides::inertial`).
+            let inertial = shared
+                .take()
+                .map_or_else(|| inertial_of(series), |(s, _, _)| s);
+            let still = zupt::detect_still(&inertial, &z);
+            let traj = zupt::integrate(&inertial, &still, own_rest, &z)?;
+            if observer.wants_trajectory() {
+                for k in 0..traj.position_m.len() {
+                    observer.trajectory(
+                        k,
+                        &TrajectorySample {
+                            orientation: traj.orientation[k],
+                            linear_acc_m_s2: traj.linear_acc_m_s2[k],
+                            velocity_m_s: traj.velocity_m_s[k],
+                            position_m: traj.position_m[k],
+                            zero_velocity: traj.still[k],
+                        },
+                    );
+                }
+            }
+            motions.extend(segments.iter().map(|seg| zupt::stride_motion(&traj, seg)));
+            FootMotion {
+                motions,
+                mid_stances: None,
+                headings: None,
+                levelled: inertial,
+            }
+        }
+        Trajectory::Kalman(k) => {
+            // Strides are read off as the smoother hands the samples out:
+            // no whole-recording trajectory is kept.
+            // The declipped series and its stances (made before the events).
+            let (mut inertial, detection, clipping) = match shared.take() {
+                Some(made) => made,
+                None => {
+                    let (mut i, d, mut c) =
+                        strapdown_input(series, calibration, Some(&k), clipped_gyro_samples)?;
+                    turn_about_z(&mut i, yaw);
+                    c.map_axes(|v| turned_about_z(v, yaw));
+                    (i, d, c)
+                }
+            };
+            let mut strides = StrideReadout::new(segments, &detection.stances, inertial.len());
+            let wants = observer.wants_trajectory();
+            // The trajectory's passes restore the clipped rates in a copy:
+            // the rotation metrics read the rates as measured (a clipped
+            // impact's restored excess is the trajectory's estimate, not a
+            // measured stance rate), as the stream does.
+            let mut restored = (!clipping.is_empty()).then(|| inertial.clone());
+            kalman_trajectory_each(
+                restored.as_mut().unwrap_or(&mut inertial),
+                &detection,
+                &clipping,
+                own_rest,
+                &k,
+                |i, sample| {
+                    strides.push(i, sample);
+                    if wants {
+                        observer.trajectory(i, sample);
+                    }
+                },
+            )?;
+            let mid_stances = Some(strides.mid_stances());
+            let headings = Some(strides.headings_rad());
+            motions.extend(strides.finish());
+            FootMotion {
+                motions,
+                mid_stances,
+                headings,
+                levelled: inertial,
+            }
+        }
+    })
+}

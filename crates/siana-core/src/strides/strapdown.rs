@@ -1,0 +1,93 @@
+//! The input of the whole-recording trajectories: both sensors in one
+//! frame ([`inertial`](crate::strides::inertial)) with the stances found on
+//! it and, for the Kalman trajectory, the gyroscope's clipped readings; and
+//! the Kalman trajectory's passes over it.
+
+use alloc::vec::Vec;
+
+use crate::calibration::Calibration;
+use crate::error::CoreError;
+use crate::sensor::ImuSeries;
+use crate::stance::{detect_stances, StanceDetection, StanceSettings};
+use crate::strides::clipping::GyroClipping;
+use crate::strides::declip::declip_axes;
+use crate::strides::eskf::{self, KalmanSettings, TrajectorySample};
+use crate::strides::inertial::{inertial_series, inertial_series_with};
+
+/// Both sensors in one frame (`strides::inertial`) and the stances found
+/// on it: with the Kalman trajectory `kalman`, its clipped gyroscope
+/// readings found on the raw rates ([`GyroClipping`], their count added to
+/// `clipped`), its shape restoration if enabled (`declip`) and its stance
+/// settings.
+pub fn strapdown_input(
+    series: &ImuSeries,
+    calibration: &Calibration,
+    kalman: Option<&KalmanSettings>,
+    clipped: &mut usize,
+) -> Result<(ImuSeries, StanceDetection, GyroClipping), CoreError> {
+    let clipping = match kalman {
+        Some(k) => gyro_clipping(series, calibration, k),
+        None => GyroClipping::default(),
+    };
+    let mut restored = 0;
+    let inertial = match kalman {
+        Some(k) => inertial_series_with(series, calibration, |g| {
+            restored = declip_axes(g, &k.declip)
+        }),
+        None => inertial_series(series, calibration),
+    };
+    *clipped = clipping.readings.max(restored);
+    let stance = kalman.map_or_else(StanceSettings::default, |k| k.stance);
+    let detection = detect_stances(&inertial, &stance)?;
+    Ok((inertial, detection, clipping))
+}
+
+/// The Kalman trajectory ([`eskf::estimate_each_clipped`]) of `inertial`
+/// with its stances `detection`, handed to `sink` in time order. When the
+/// gyroscope clipped, earlier passes ([`ClipSettings::passes`]) restore the
+/// clipped rates of `inertial` from the stances around them
+/// ([`GyroClipping::restore`]) and the last pass starts from those (an
+/// iterated smoother); without clipping, one pass.
+///
+/// [`ClipSettings::passes`]: crate::strides::clipping::ClipSettings::passes
+pub fn kalman_trajectory_each<F: FnMut(usize, &TrajectorySample)>(
+    inertial: &mut ImuSeries,
+    detection: &StanceDetection,
+    clipping: &GyroClipping,
+    rest: core::ops::Range<usize>,
+    settings: &KalmanSettings,
+    sink: F,
+) -> Result<(), CoreError> {
+    let clipping = (!clipping.is_empty()).then_some(clipping);
+    if let Some(c) = clipping {
+        let dt_s = 1.0 / inertial.sample_rate_hz;
+        for _ in 1..settings.clipping.passes {
+            let mut smoothed = Vec::new();
+            eskf::estimate_each_clipped(
+                inertial,
+                detection,
+                Some(c),
+                rest.clone(),
+                settings,
+                |i, s| {
+                    if c.near_clipped(i) {
+                        smoothed.push((i, s.orientation));
+                    }
+                },
+            )?;
+            c.restore(&mut inertial.gyr_rad_s, &smoothed, dt_s);
+        }
+    }
+    eskf::estimate_each_clipped(inertial, detection, clipping, rest, settings, sink)
+}
+
+/// The clipped gyroscope readings of the raw `series` as the Kalman
+/// trajectory `kalman` finds them, mapped into the trajectory's frame.
+pub fn gyro_clipping(
+    series: &ImuSeries,
+    calibration: &Calibration,
+    kalman: &KalmanSettings,
+) -> GyroClipping {
+    GyroClipping::detect(&series.gyr_rad_s, &kalman.clipping, &kalman.declip)
+        .in_frame_of(calibration)
+}
