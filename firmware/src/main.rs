@@ -27,10 +27,11 @@ use core::ptr::{addr_of, addr_of_mut, read_volatile, write_volatile};
 use cortex_m_rt::{entry, exception, ExceptionFrame};
 use cortex_m_semihosting::{debug, hio};
 use serde::Serialize;
-use siana_core::metrics::{StrideMetrics, Summary};
-use siana_core::sensor::SensorFrameSettings;
-use siana_core::stream::{I16Lsb, StreamAnalyzer, StreamSettings, StreamStride};
-use siana_core::CoreError;
+// The public face only (no `internals`): what a firmware author needs.
+use siana_core::{
+    CoreError, I16Lsb, SensorFrameSettings, StreamAnalyzer, StreamSettings, StreamStride,
+    StrideMetrics, Summary,
+};
 
 const RECORDING_LEN: usize = include_bytes!(env!("SIANA_RECORDING")).len();
 

@@ -7,13 +7,11 @@
 //!
 //! `#![no_std]` + `alloc`: no I/O, builds for `thumbv7em-none-eabihf`.
 //! Inside the core everything is SI (m/s², rad/s, s) in the right-handed
-//! local frame L (X right, Y forward, Z up); the [`sensor`] stage converts
-//! device units and axes at the edge.
+//! local frame L (X right, Y forward, Z up); the sensor stage
+//! ([`SensorFrameSettings`]) converts device units and axes at the edge.
 //!
 //! ```
-//! use siana_core::pipeline::{analyze, PipelineSettings};
-//! use siana_core::sensor::ImuSeries;
-//! use siana_core::math::Vec3;
+//! use siana_core::{analyze, ImuSeries, PipelineSettings, Vec3};
 //!
 //! // Ten seconds standing still at 400 Hz: a valid recording with no strides.
 //! let n = 4000;
@@ -31,29 +29,83 @@
 // Without `alloc` only the streaming driver is built: the batch helpers its
 // modules share are then unused (items needing `Vec` are behind the feature).
 #![cfg_attr(not(feature = "alloc"), allow(dead_code, unused_imports))]
+// Without `internals` the stages are private: the helpers only siana-lab,
+// siana-cli and the tests reach (reference solvers, single-stage entry
+// points, the whole-trajectory collectors) are then unused here.
+#![cfg_attr(not(feature = "internals"), allow(dead_code, unused_imports))]
+// … and the stages' docs link to what the face hides.
+#![cfg_attr(not(feature = "internals"), allow(rustdoc::private_intra_doc_links))]
 
 #[cfg(feature = "alloc")]
 extern crate alloc;
 
-#[cfg(feature = "alloc")]
-pub mod axes;
-pub mod calibration;
-pub mod dsp;
-pub mod error;
-pub mod events;
-pub mod math;
-pub mod metrics;
-#[cfg(feature = "alloc")]
-pub mod orientation;
-#[cfg(feature = "alloc")]
-pub mod pipeline;
-pub mod sensor;
-#[cfg(feature = "alloc")]
-pub mod sensor_yaw;
-// Below both the events (swing classification) and the strides (the
-// Kalman filter's zero-velocity updates).
-pub mod stance;
-pub mod stream;
-pub mod strides;
+/// The algorithm's stages, one module each. Public with the `internals`
+/// feature (siana-lab, siana-cli, siana-py, the fuzz targets, the firmware
+/// and the tests enable it, to reach single stages); otherwise private, and
+/// the public face is the re-exports below.
+macro_rules! stages {
+    ($($(#[$attr:meta])* mod $name:ident;)*) => {$(
+        $(#[$attr])*
+        #[cfg(feature = "internals")]
+        pub mod $name;
+        $(#[$attr])*
+        #[cfg(not(feature = "internals"))]
+        mod $name;
+    )*};
+}
 
-pub use error::CoreError;
+stages! {
+    #[cfg(feature = "alloc")]
+    mod axes;
+    mod calibration;
+    mod dsp;
+    mod error;
+    mod events;
+    mod math;
+    mod metrics;
+    #[cfg(feature = "alloc")]
+    mod orientation;
+    #[cfg(feature = "alloc")]
+    mod pipeline;
+    mod sensor;
+    #[cfg(feature = "alloc")]
+    mod sensor_yaw;
+    // Below both the events (swing classification) and the strides (the
+    // Kalman filter's zero-velocity updates).
+    mod stance;
+    mod stream;
+    mod strides;
+}
+
+// The public face: the two drivers (the batch `analyze` and the streaming
+// `StreamAnalyzer`), their settings and outputs, the calibration and the
+// error.
+
+// The batch driver and what it takes and gives.
+pub use calibration::rest::RestPeriod;
+#[cfg(feature = "alloc")]
+pub use events::GaitEvents;
+pub use math::Vec3;
+#[cfg(feature = "alloc")]
+pub use pipeline::{
+    analyze, calibrate_series, Analysis, CalibrationResult, Method, Observer, PipelineSettings,
+    RestSource, SensorYaw, Stage, YawSource,
+};
+#[cfg(feature = "alloc")]
+pub use sensor::ImuSeries;
+#[cfg(feature = "alloc")]
+pub use sensor_yaw::SensorYawReport;
+
+// The streaming driver (no allocation) and what it takes and gives.
+pub use stream::{I16Lsb, StreamAnalyzer, StreamSettings, StreamStride, DEFAULT_HISTORY};
+
+// The device's units and axes (both drivers).
+pub use sensor::{AccUnit, AxisMap, GyroUnit, SensorFrameSettings, SignedAxis};
+
+// Both drivers' outputs.
+pub use metrics::running::StrikeType;
+pub use metrics::{FlightSource, StrideBoundary, StrideMetrics, Summary};
+
+pub use calibration::rest::NoRestFound;
+pub use calibration::{Calibration, CalibrationReport};
+pub use error::{CoreError, Reason};
