@@ -319,7 +319,7 @@ pub fn stride_metrics(
         swing_time_s: segment.toe_off.map(|s| end_s - t(s)),
         stride_length_m,
         vertical_oscillation_m,
-        speed_m_s: motion.end_forward_velocity_m_s,
+        speed_m_s: motion.forward_speed_m_s,
         mean_speed_m_s: stride_length_m / stride_time_s,
         landing_force_n: mass.map(|m| m * motion.vertical_acc_at_start_m_s2),
         takeoff_force_n: mass.and_then(|m| motion.vertical_acc_at_toe_off_m_s2.map(|a| m * a)),
@@ -422,7 +422,11 @@ pub struct Summary {
     pub mean_stride_length_m: Option<f64>,
     pub mean_vertical_oscillation_m: Option<f64>,
     pub mean_speed_m_s: Option<f64>,
-    pub mean_mean_speed_m_s: Option<f64>,
+    /// Mean over the strides of L_Tr / T_Tr
+    /// ([`StrideMetrics::mean_speed_m_s`]; its key keeps the `mean_` of
+    /// every summary mean: `mean_mean_speed_m_s`).
+    #[cfg_attr(feature = "serde", serde(rename = "mean_mean_speed_m_s"))]
+    pub mean_stride_speed_m_s: Option<f64>,
     pub mean_landing_force_n: Option<f64>,
     pub mean_takeoff_force_n: Option<f64>,
     pub mean_energy_j: Option<f64>,
@@ -491,7 +495,7 @@ pub fn summarize(
         mean_stride_length_m: m(|s| Some(s.stride_length_m)),
         mean_vertical_oscillation_m: m(|s| Some(s.vertical_oscillation_m)),
         mean_speed_m_s: m(|s| Some(s.speed_m_s)),
-        mean_mean_speed_m_s: m(|s| Some(s.mean_speed_m_s)),
+        mean_stride_speed_m_s: m(|s| Some(s.mean_speed_m_s)),
         mean_landing_force_n: m(|s| s.landing_force_n),
         mean_takeoff_force_n: m(|s| s.takeoff_force_n),
         mean_energy_j: m(|s| s.energy_j),
@@ -549,7 +553,7 @@ mod tests {
             forward_displacement_m: 2.4,
             horizontal_displacement_m: 2.5,
             max_height_m: 0.12,
-            end_forward_velocity_m_s: 0.3,
+            forward_speed_m_s: 0.3,
             max_forward_velocity_m_s: 6.0,
             min_forward_velocity_m_s: -1.0,
             vertical_acc_at_start_m_s2: 25.0,

@@ -29,7 +29,7 @@ use trajectory::{foot_motion, MotionInput};
 pub use crate::calibration::series::{calibrate_series, CalibrationResult, RestSource};
 pub use crate::sensor_yaw::{landing_impact, SensorYaw, YawSource};
 pub use crate::strides::thesis::SmoothingSettings;
-pub use settings::{EventDetector, Method, PipelineSettings, StrideSettings, Trajectory};
+pub use settings::{EventDetector, Method, PipelineSettings, StrideSettings, TrajectoryMethod};
 
 /// The pipeline stages, for timings and progress.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -67,7 +67,8 @@ pub trait Observer {
     }
     /// The foot trajectory's sample `k`, in time order, for the methods
     /// that estimate one over the whole recording (`gyro-zupt`, `kalman`,
-    /// `zupt`; the seed integrates each stride on its own and gives none).
+    /// `zupt`; the thesis's method integrates each stride on its own and gives
+    /// none).
     fn trajectory(&mut self, _k: usize, _sample: &TrajectorySample) {}
     /// The caller analyses the recording in parts (the CLI: between
     /// `time_s` gaps): what follows belongs to part `number` (1, 2, …,
@@ -123,7 +124,7 @@ pub fn analyze(
     // the Kalman trajectory (with its clipped gyro peaks restored: lost
     // rotation tilts the gravity a strapdown removes).
     let kalman = match settings.strides.trajectory {
-        Trajectory::Kalman(k) => Some(k),
+        TrajectoryMethod::Kalman(k) => Some(k),
         _ => None,
     };
     let classify =
@@ -150,7 +151,7 @@ pub fn analyze(
     // The events of `series`, the calibrated series turned by `deg`.
     let events_of = |series: &ImuSeries, deg: f64| -> Result<GaitEvents, CoreError> {
         Ok(match &settings.events {
-            EventDetector::Seed(e) => detect_events(series, e)?,
+            EventDetector::Thesis(e) => detect_events(series, e)?,
             EventDetector::Cycle(e) if classify => {
                 let swings = classify_measured(&measured, deg.to_radians(), e);
                 detect_cycle_events_in(series, SwingInput { swings: &swings }, e)?

@@ -57,7 +57,7 @@ struct Outcome {
 }
 
 fn run(series: &ImuSeries) -> Result<Outcome, String> {
-    let settings = PipelineSettings::for_method(Method::GyroZupt);
+    let settings = PipelineSettings::for_method(Method::CycleKalman);
     analyze(series, &settings, None, None, &mut ())
         .map(|a| Outcome {
             strides: a.strides.len(),
@@ -159,7 +159,7 @@ fn other_sensors_recordings_give_the_original_strides() {
             }
         }
         let series = common::read_pyshoe(&path);
-        let settings = PipelineSettings::for_method(Method::GyroZupt);
+        let settings = PipelineSettings::for_method(Method::CycleKalman);
         let original = analyze(&series, &settings, None, None, &mut ()).unwrap();
         let (n0, d0) = (original.strides.len(), original.summary.distance_m);
         if n0 < 3 {

@@ -24,7 +24,7 @@ mod common;
 use std::path::{Path, PathBuf};
 
 use siana_core::metrics::StrideBoundary;
-use siana_core::pipeline::{analyze, Method, PipelineSettings, Trajectory};
+use siana_core::pipeline::{analyze, Method, PipelineSettings, TrajectoryMethod};
 use siana_core::sensor::ImuSeries;
 use siana_core::strides::clipping::GyroRange;
 
@@ -62,9 +62,9 @@ fn clipped(series: &ImuSeries, limit: f64) -> ImuSeries {
 
 /// Strides and distance of the default method, mid-stance strides.
 fn run(series: &ImuSeries, range: GyroRange) -> (usize, f64) {
-    let mut settings = PipelineSettings::for_method(Method::GyroZupt);
+    let mut settings = PipelineSettings::for_method(Method::CycleKalman);
     settings.strides.boundary = StrideBoundary::MidStance;
-    if let Trajectory::Kalman(k) = &mut settings.strides.trajectory {
+    if let TrajectoryMethod::Kalman(k) = &mut settings.strides.trajectory {
         k.clipping.range = range;
     }
     let a = analyze(series, &settings, None, None, &mut ()).expect("analyses");

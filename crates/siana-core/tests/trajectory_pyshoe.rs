@@ -15,7 +15,7 @@ use std::path::{Path, PathBuf};
 mod common;
 
 use siana_core::metrics::StrideMetrics;
-use siana_core::pipeline::{analyze, Method, PipelineSettings, Trajectory};
+use siana_core::pipeline::{analyze, Method, PipelineSettings, TrajectoryMethod};
 use siana_core::sensor::{ImuSeries, SensorFrameSettings};
 use siana_core::strides::eskf::smoother::SmootherSettings;
 
@@ -76,7 +76,7 @@ fn stride_length_median_error_is_a_few_centimetres_walking_and_jogging() {
     let Some(dir) = common::data_dir("trajectory_pyshoe", &["pyshoe-vicon"]) else {
         return;
     };
-    let settings = PipelineSettings::for_method(Method::GyroZupt);
+    let settings = PipelineSettings::for_method(Method::CycleKalman);
     let (walk, jog) = stride_length_errors(&dir, &settings);
     assert!(
         walk.len() > 300 && jog.len() > 200,
@@ -95,8 +95,8 @@ fn without_zero_velocity_updates_the_bound_fails() {
     let Some(dir) = common::data_dir("trajectory_pyshoe", &["pyshoe-vicon"]) else {
         return;
     };
-    let mut settings = PipelineSettings::for_method(Method::GyroZupt);
-    let Trajectory::Kalman(k) = &mut settings.strides.trajectory else {
+    let mut settings = PipelineSettings::for_method(Method::CycleKalman);
+    let TrajectoryMethod::Kalman(k) = &mut settings.strides.trajectory else {
         panic!("gyro-zupt uses the Kalman trajectory");
     };
     k.stance.still_gyro_rad_s = 1e-9;
@@ -114,7 +114,7 @@ fn gaitmap_walk_stride_length_rmse_beats_gaitmaps_own_pipeline() {
     };
     let walk = dir.join("gaitmap-walk");
     let series = common::read_series(&walk.join("right_foot.csv"), &SensorFrameSettings::GAITMAP);
-    let settings = PipelineSettings::for_method(Method::GyroZupt);
+    let settings = PipelineSettings::for_method(Method::CycleKalman);
     let analysis = analyze(&series, &settings, None, None, &mut ()).unwrap();
     // Reference: stride_start_s, stride_end_s, initial_contact_s,
     // toe_off_s, stride_length_m; swing anchor between toe-off and contact.
@@ -173,8 +173,8 @@ fn largest_change_with(
     clipping: bool,
 ) -> [f64; 3] {
     let with = |smoother| {
-        let mut s = PipelineSettings::for_method(Method::GyroZupt);
-        let Trajectory::Kalman(k) = &mut s.strides.trajectory else {
+        let mut s = PipelineSettings::for_method(Method::CycleKalman);
+        let TrajectoryMethod::Kalman(k) = &mut s.strides.trajectory else {
             panic!("gyro-zupt uses the Kalman trajectory");
         };
         k.smoother = smoother;

@@ -122,9 +122,9 @@ fn known_strides_come_out_with_their_length_and_height() {
         // between the two centres (to 2 samples of 1 s: 1 %).
         let mean_speed = LENGTH_M * FS / (centres[i + 1] - centres[i]) as f64;
         assert!(
-            (motion.end_forward_velocity_m_s - mean_speed).abs() < 0.01 * mean_speed,
+            (motion.forward_speed_m_s - mean_speed).abs() < 0.01 * mean_speed,
             "{seg:?}: {}",
-            motion.end_forward_velocity_m_s
+            motion.forward_speed_m_s
         );
     }
     // The whole walk: STRIDES × L along +Y (heading is yaw 0 at rest).

@@ -17,7 +17,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
 
 use siana_core::calibration::{calibrate, detect_rest, AccelerometerSolver, CalibrationSettings};
-use siana_core::pipeline::{analyze, Method, PipelineSettings, Trajectory};
+use siana_core::pipeline::{analyze, Method, PipelineSettings, TrajectoryMethod};
 use siana_core::sensor::{ImuSeries, SensorFrameSettings};
 use siana_core::stance::detect_stances;
 use siana_core::strides::eskf::smoother::SmootherSettings;
@@ -70,9 +70,9 @@ fn variants() -> Vec<(String, PipelineSettings)> {
     for method in Method::ALL {
         let settings = PipelineSettings::for_method(method);
         out.push((method.name().to_string(), settings));
-        if let Trajectory::Kalman(_) = settings.strides.trajectory {
+        if let TrajectoryMethod::Kalman(_) = settings.strides.trajectory {
             let mut whole = settings;
-            if let Trajectory::Kalman(k) = &mut whole.strides.trajectory {
+            if let TrajectoryMethod::Kalman(k) = &mut whole.strides.trajectory {
                 k.smoother = SmootherSettings::WHOLE_RECORDING;
             }
             out.push((format!("{}/whole", method.name()), whole));

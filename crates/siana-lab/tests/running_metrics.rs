@@ -11,7 +11,7 @@ fn run(settings: SimulationSettings) -> (SimulatedRecording, Analysis) {
     let rec = simulate(&settings).unwrap();
     let a = analyze(
         &rec.series,
-        &PipelineSettings::for_method(Method::GyroZupt),
+        &PipelineSettings::for_method(Method::CycleKalman),
         None,
         None,
         &mut (),

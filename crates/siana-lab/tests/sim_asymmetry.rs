@@ -19,7 +19,7 @@ fn left_landing_errors(speed_m_s: f64, step_fraction: f64) -> (f64, f64) {
     })
     .unwrap();
     let fs = r.series.sample_rate_hz;
-    let settings = PipelineSettings::for_method(Method::GyroZupt);
+    let settings = PipelineSettings::for_method(Method::CycleKalman);
     let a = analyze(&r.series, &settings, None, None, &mut ()).unwrap();
     let detected: Vec<f64> = a
         .events

@@ -44,7 +44,7 @@ fn reversed(s: &ImuSeries) -> ImuSeries {
 /// impacts come before its lift-offs instead, so `auto` reads this
 /// recording as a turned sensor (asserted below).
 fn run(series: &ImuSeries, events: CycleEventSettings) -> Analysis {
-    let mut settings = PipelineSettings::for_method(Method::GyroZupt);
+    let mut settings = PipelineSettings::for_method(Method::CycleKalman);
     settings.events = EventDetector::Cycle(events);
     settings.sensor_yaw = SensorYaw::Given(0.0);
     analyze(series, &settings, None, None, &mut ()).expect("analyses")
@@ -112,7 +112,7 @@ fn a_reversed_walk_is_read_as_backward_steps_with_mirrored_events() {
             .map(|t| t_end - t)
             .collect();
         let a = run(&back, defaults);
-        let auto = PipelineSettings::for_method(Method::GyroZupt);
+        let auto = PipelineSettings::for_method(Method::CycleKalman);
         let turned = analyze(&back, &auto, None, None, &mut ()).expect("analyses");
         assert_eq!(turned.sensor_yaw.applied_deg, 180.0, "{speed} m/s");
         let (ic_rmse, ic_missed) = timing(&landings, &a.events.right_initial_contact, fs);

@@ -6,7 +6,7 @@
 //! come out as the unclipped sensor's do. The shape restoration
 //! (`strides::declip`, off by default) is checked on the rates.
 
-use siana_core::pipeline::{analyze, Analysis, Method, PipelineSettings, Trajectory};
+use siana_core::pipeline::{analyze, Analysis, Method, PipelineSettings, TrajectoryMethod};
 use siana_core::sensor::ImuSeries;
 use siana_core::strides::declip::{declip_gyro, DeclipSettings};
 use siana_lab::sim::{simulate, SimulationSettings};
@@ -23,8 +23,8 @@ fn run(speed_m_s: f64, seed: u64, range_dps: f64) -> ImuSeries {
 }
 
 fn strides(series: &ImuSeries, restore: bool) -> Analysis {
-    let mut settings = PipelineSettings::for_method(Method::GyroZupt);
-    if let Trajectory::Kalman(k) = &mut settings.strides.trajectory {
+    let mut settings = PipelineSettings::for_method(Method::CycleKalman);
+    if let TrajectoryMethod::Kalman(k) = &mut settings.strides.trajectory {
         k.declip.enabled = false;
         k.clipping.enabled = restore;
     }

@@ -46,9 +46,11 @@ fn a_marker_on_the_simulated_shoe_is_found_and_moved_to_the_sensor() {
         };
         let n = tr.position_m.len();
         let track: Vec<[f64; 3]> = (0..n).map(|k| marker(k.saturating_sub(1))).collect();
-        let kinematics =
-            lever::kinematics_of(&r.series, &PipelineSettings::for_method(Method::GyroZupt))
-                .unwrap();
+        let kinematics = lever::kinematics_of(
+            &r.series,
+            &PipelineSettings::for_method(Method::CycleKalman),
+        )
+        .unwrap();
         let a = lever::fit(&track, &kinematics.view()).expect("fit");
         let err = a.lever_m - arm;
         eprintln!(

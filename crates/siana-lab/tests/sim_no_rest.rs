@@ -28,7 +28,7 @@ fn recording(speed_m_s: f64, seed: u64, gyro_bias: Option<Vec3>) -> SimulatedRec
 }
 
 fn analysis(series: &ImuSeries, calibration: Option<&CalibrationResult>) -> Analysis {
-    let settings = PipelineSettings::for_method(Method::GyroZupt);
+    let settings = PipelineSettings::for_method(Method::CycleKalman);
     analyze(series, &settings, calibration, None, &mut ()).expect("analyses")
 }
 

@@ -12,7 +12,7 @@ use siana_core::sensor_yaw::turn_about_z;
 use siana_lab::sim::{simulate, SimulationSettings};
 
 fn run(series: &ImuSeries) -> Analysis {
-    let settings = PipelineSettings::for_method(Method::GyroZupt);
+    let settings = PipelineSettings::for_method(Method::CycleKalman);
     analyze(series, &settings, None, None, &mut ()).expect("analyses")
 }
 

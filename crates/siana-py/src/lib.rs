@@ -78,7 +78,7 @@ fn run_trajectory(
     plan: &Plan,
     options: &AnalyzeOptions,
 ) -> Result<(String, Vec<String>), UsageError> {
-    if plan.method == Method::Seed {
+    if plan.method == Method::Thesis {
         return Err(UsageError(
             "trajectory needs a method with a whole-recording trajectory (gyro-zupt, kalman, zupt): the seed integrates each stride apart".into(),
         ));

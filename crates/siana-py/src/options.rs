@@ -143,7 +143,7 @@ impl AnalyzeOptions {
         };
         s.calibration.gyroscope.seed = self.seed;
         if let Some(beta) = self.beta {
-            if method != Method::Seed {
+            if method != Method::Thesis {
                 return Err(UsageError(format!(
                     "beta sets the seed method's Madgwick gain; method='{}' uses its own dynamic β (pass method='seed', or drop beta)",
                     method.name()

@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::Context;
 use siana_core::metrics::StrideBoundary;
-use siana_core::pipeline::{analyze, Method, PipelineSettings, Trajectory};
+use siana_core::pipeline::{analyze, Method, PipelineSettings, TrajectoryMethod};
 use siana_core::sensor::{ImuSeries, SensorFrameSettings};
 use siana_lab::data::{pyshoe_reference, pyshoe_trials};
 use siana_lab::eval::folds::{self, fold_of, ClipRun, FAST_M_S};
@@ -393,7 +393,7 @@ fn targets(
 fn shape_declipping() -> PipelineSettings {
     let mut settings = PipelineSettings::for_method(DEFAULT_METHOD);
     settings.strides.boundary = StrideBoundary::MidStance;
-    if let Trajectory::Kalman(k) = &mut settings.strides.trajectory {
+    if let TrajectoryMethod::Kalman(k) = &mut settings.strides.trajectory {
         k.declip.enabled = true;
         k.clipping.enabled = false;
     }
@@ -632,7 +632,7 @@ fn cross_validation_sections(targets: &TargetInputs) -> String {
 }
 
 /// The CLI's default `--method` (cli.rs), whose targets the report states.
-const DEFAULT_METHOD: Method = Method::GyroZupt;
+const DEFAULT_METHOD: Method = Method::CycleKalman;
 
 fn git_commit() -> String {
     let run = |args: &[&str]| {

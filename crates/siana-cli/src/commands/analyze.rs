@@ -6,7 +6,7 @@ use std::path::Path;
 
 use siana_core::metrics::StrideBoundary;
 use siana_core::pipeline::{
-    Analysis, Method, Observer, PipelineSettings, SensorYaw, Stage, Trajectory,
+    Analysis, Method, Observer, PipelineSettings, SensorYaw, Stage, TrajectoryMethod,
 };
 use siana_core::sensor::{ImuSeries, SensorFrameSettings};
 use siana_core::strides::clipping::GyroRange;
@@ -39,15 +39,15 @@ pub fn prepare(args: &AnalyzeArgs) -> anyhow::Result<Prepared> {
     let frame = input.settings;
     let csv = args.frame.csv()?;
     let method = match args.method {
-        MethodArg::Seed => Method::Seed,
+        MethodArg::Seed => Method::Thesis,
         MethodArg::Zupt => Method::Zupt,
-        MethodArg::GyroZupt => Method::GyroZupt,
+        MethodArg::GyroZupt => Method::CycleKalman,
         MethodArg::Kalman => Method::Kalman,
     };
     let mut settings = PipelineSettings::for_method(method);
     settings.calibration = calibration_settings(&args.calibration);
     if let Some(beta) = args.beta {
-        if method != Method::Seed {
+        if method != Method::Thesis {
             return Err(UsageError(format!(
                 "--beta sets the seed method's Madgwick gain; --method {} uses its own dynamic β (add --method seed, or drop --beta)",
                 method.name()
@@ -69,7 +69,7 @@ pub fn prepare(args: &AnalyzeArgs) -> anyhow::Result<Prepared> {
             .into());
         }
     }
-    if let Trajectory::Kalman(k) = &mut settings.strides.trajectory {
+    if let TrajectoryMethod::Kalman(k) = &mut settings.strides.trajectory {
         if let Some(dps) = args.gyro_range {
             k.clipping.range = GyroRange::FullScale {
                 rad_s: dps.to_radians(),
@@ -238,13 +238,13 @@ pub fn run(args: &AnalyzeArgs) -> anyhow::Result<()> {
         siana_cli::atomic::refuse_overwriting_input(p, &inputs)?;
     }
     refuse_shared_outputs(args)?;
-    if args.trajectory.is_some() && prepared.method == Method::Seed {
+    if args.trajectory.is_some() && prepared.method == Method::Thesis {
         return Err(UsageError(
             "--trajectory needs a method with a whole-recording trajectory (gyro-zupt, kalman, zupt): the seed integrates each stride apart".into(),
         )
         .into());
     }
-    let mut foot_path = (args.tool.report.is_some() && prepared.method != Method::Seed)
+    let mut foot_path = (args.tool.report.is_some() && prepared.method != Method::Thesis)
         .then(html::path::FootPath::new);
     let ((series, analysis, foot), trajectory) = {
         let mut observers = Observers {

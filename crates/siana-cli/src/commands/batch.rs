@@ -273,7 +273,7 @@ fn summary_row(file: &str, name: &str, result: &Result<Outcome, String>) -> Vec<
                     s.mean_stride_length_m,
                     s.mean_vertical_oscillation_m,
                     s.mean_speed_m_s,
-                    s.mean_mean_speed_m_s,
+                    s.mean_stride_speed_m_s,
                     s.mean_landing_force_n,
                     s.mean_takeoff_force_n,
                     s.mean_energy_j,

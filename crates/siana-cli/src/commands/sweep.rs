@@ -195,7 +195,7 @@ fn outcome(draw: &Draw, seed: u64, strides: usize) -> anyhow::Result<Outcome> {
     let analysis = match analysis_json_of(
         &rec.series,
         &trial,
-        Method::GyroZupt,
+        Method::CycleKalman,
         StrideBoundary::InitialContact,
         Some(70.0),
     ) {

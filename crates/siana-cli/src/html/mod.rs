@@ -86,7 +86,7 @@ fn summary_rows(r: &Report<'_>) -> Vec<Vec<String>> {
         if name == "speed (eq. 45)" {
             rows.push(vec![
                 "mean speed (L/T)".to_string(),
-                with_unit(s.mean_mean_speed_m_s, 3, "m/s"),
+                with_unit(s.mean_stride_speed_m_s, 3, "m/s"),
             ]);
         }
     }
@@ -271,7 +271,7 @@ pub fn render(
             "cadence",
             with_unit(s.mean_cadence_steps_min, 1, "steps/min"),
         ),
-        ("mean speed", with_unit(s.mean_mean_speed_m_s, 2, "m/s")),
+        ("mean speed", with_unit(s.mean_stride_speed_m_s, 2, "m/s")),
     ] {
         let _ = write!(
             o,

@@ -59,7 +59,7 @@ impl Exporter for Text {
             o,
             "{:<38} {}",
             "mean speed (L/T)",
-            opt(s.mean_mean_speed_m_s, 3, "m/s")
+            opt(s.mean_stride_speed_m_s, 3, "m/s")
         )?;
         writeln!(o, "{:<38} {}", "complete strides", a.strides.len())?;
         let pct = |v: Option<f64>| opt(v, 1, "%");

@@ -43,7 +43,7 @@ pub fn stream(series: &ImuSeries) -> (Vec<StreamStride>, Summary) {
 
 /// The batch analysis with the default method, if it succeeds.
 pub fn batch_default(series: &ImuSeries) -> Option<Analysis> {
-    let settings = PipelineSettings::for_method(Method::GyroZupt);
+    let settings = PipelineSettings::for_method(Method::CycleKalman);
     analyze(series, &settings, None, None, &mut ()).ok()
 }
 
@@ -54,7 +54,7 @@ pub fn batch_default(series: &ImuSeries) -> Option<Analysis> {
 /// (docs/streaming.md, Limits). The agreement tests compare the stream
 /// with this.
 pub fn batch(series: &ImuSeries) -> Option<Analysis> {
-    let mut settings = PipelineSettings::for_method(Method::GyroZupt);
+    let mut settings = PipelineSettings::for_method(Method::CycleKalman);
     settings.metrics.mass_kg = Some(MASS_KG);
     settings.calibration.gait_acc_offset = false;
     if let EventDetector::Cycle(e) = &mut settings.events {

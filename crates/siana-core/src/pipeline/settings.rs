@@ -11,32 +11,35 @@ use crate::strides::eskf::KalmanSettings;
 use crate::strides::thesis::SmoothingSettings;
 use crate::strides::zupt::ZuptSettings;
 
-/// A named set of stage choices, selected with `--method`.
+/// A named set of stage choices, selected with `--method` (by
+/// [`Method::name`]: the names the CLI, the outputs and the docs use).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Method {
-    /// The 2022 thesis, reproduced faithfully.
+    /// `seed`: the 2022 thesis (the project's seed), reproduced faithfully.
     #[default]
-    Seed,
-    /// The thesis's calibration and events, with zero-velocity-aided
+    Thesis,
+    /// `zupt`: the thesis's calibration and events, with zero-velocity-aided
     /// strapdown integration and linear de-drifting over the whole
     /// recording ([`zupt`](crate::strides::zupt)).
     Zupt,
-    /// Events read inside each gait cycle of the sagittal angular rate
-    /// ([`cycle`](crate::events::cycle)) and the Kalman trajectory
-    /// ([`eskf`](crate::strides::eskf)): the most accurate method.
-    GyroZupt,
-    /// The thesis's calibration and events with the Kalman trajectory.
+    /// `gyro-zupt`: events read inside each gait cycle of the sagittal
+    /// angular rate ([`cycle`](crate::events::cycle)) and the Kalman
+    /// trajectory ([`eskf`](crate::strides::eskf), zero-velocity updates in
+    /// every stance): the most accurate method.
+    CycleKalman,
+    /// `kalman`: the thesis's calibration and events with the Kalman
+    /// trajectory.
     Kalman,
 }
 
 impl Method {
-    pub const ALL: [Method; 4] = [Method::Seed, Method::Zupt, Method::GyroZupt, Method::Kalman];
+    pub const ALL: [Method; 4] = [Method::Thesis, Method::Zupt, Method::CycleKalman, Method::Kalman];
 
     pub fn name(self) -> &'static str {
         match self {
-            Method::Seed => "seed",
+            Method::Thesis => "seed",
             Method::Zupt => "zupt",
-            Method::GyroZupt => "gyro-zupt",
+            Method::CycleKalman => "gyro-zupt",
             Method::Kalman => "kalman",
         }
     }
@@ -46,24 +49,24 @@ impl Method {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum EventDetector {
     /// The thesis's three detectors (SPEC §4).
-    Seed(EventSettings),
+    Thesis(EventSettings),
     /// Events inside each gait cycle of ω_x.
     Cycle(CycleEventSettings),
 }
 
 impl Default for EventDetector {
     fn default() -> Self {
-        EventDetector::Seed(EventSettings::default())
+        EventDetector::Thesis(EventSettings::default())
     }
 }
 
 /// How Phase IV turns the signals into foot motion (the swappable stage).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub enum Trajectory {
+pub enum TrajectoryMethod {
     #[default]
     /// Per stride: `q_s`, Madgwick, double integral from zero velocity at
     /// the landing (SPEC §6–7).
-    Seed,
+    Thesis,
     /// Whole recording: dynamic-β Madgwick, ZUPT and linear de-drifting.
     Zupt(ZuptSettings),
     /// Whole recording: error-state Kalman filter with zero-velocity
@@ -75,12 +78,12 @@ pub enum Trajectory {
 /// Phase IV.3–4 stride processing.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct StrideSettings {
-    pub trajectory: Trajectory,
+    pub trajectory: TrajectoryMethod,
     /// Window at the start of each stride assumed at rest for `q_z`, s
     /// (thesis: 0.25 s, §2.8 footnote 4).
     pub rest_window_s: f64,
     /// Where strides start and end. [`StrideBoundary::MidStance`] needs a
-    /// stance detector: with [`Trajectory::Seed`] and [`Trajectory::Zupt`]
+    /// stance detector: with [`TrajectoryMethod::Thesis`] and [`TrajectoryMethod::Zupt`]
     /// strides stay landing to landing ([`Analysis::stride_boundary`](crate::pipeline::Analysis::stride_boundary) says
     /// which was used).
     pub boundary: StrideBoundary,
@@ -89,7 +92,7 @@ pub struct StrideSettings {
 impl Default for StrideSettings {
     fn default() -> Self {
         StrideSettings {
-            trajectory: Trajectory::Seed,
+            trajectory: TrajectoryMethod::Thesis,
             rest_window_s: 0.25,
             boundary: StrideBoundary::InitialContact,
         }
@@ -114,11 +117,11 @@ impl PipelineSettings {
     pub fn for_method(method: Method) -> Self {
         let mut s = PipelineSettings::default();
         match method {
-            Method::Seed => {}
-            Method::Zupt => s.strides.trajectory = Trajectory::Zupt(ZuptSettings::default()),
-            Method::Kalman => s.strides.trajectory = Trajectory::Kalman(KalmanSettings::default()),
-            Method::GyroZupt => {
-                s.strides.trajectory = Trajectory::Kalman(KalmanSettings::default());
+            Method::Thesis => {}
+            Method::Zupt => s.strides.trajectory = TrajectoryMethod::Zupt(ZuptSettings::default()),
+            Method::Kalman => s.strides.trajectory = TrajectoryMethod::Kalman(KalmanSettings::default()),
+            Method::CycleKalman => {
+                s.strides.trajectory = TrajectoryMethod::Kalman(KalmanSettings::default());
                 s.events = EventDetector::Cycle(CycleEventSettings::default());
             }
         }

@@ -1,10 +1,10 @@
 //! Phase IV, the swappable stage: the foot's motion over each stride by the
-//! method's trajectory ([`Trajectory`]), as one output ([`FootMotion`]).
+//! method's trajectory ([`TrajectoryMethod`]), as one output ([`FootMotion`]).
 
 use alloc::vec::Vec;
 use core::ops::Range;
 
-use super::{Observer, PipelineSettings, Stage, Trajectory};
+use super::{Observer, PipelineSettings, Stage, TrajectoryMethod};
 use crate::calibration::Calibration;
 use crate::error::CoreError;
 use crate::sensor::ImuSeries;
@@ -75,8 +75,8 @@ pub(super) fn foot_motion(
     };
     let mut motions = Vec::with_capacity(segments.len());
     Ok(match settings.strides.trajectory {
-        Trajectory::Seed => {
-            // Phase IV.1 belongs to the seed's integration only.
+        TrajectoryMethod::Thesis => {
+            // Phase IV.1 belongs to the thesis's integration only.
             observer.stage_started(Stage::Smoothing);
             let smooth = thesis::smooth(calibrated, &settings.smoothing)?;
             observer.stage_finished(Stage::Smoothing);
@@ -102,7 +102,7 @@ pub(super) fn foot_motion(
                 levelled: inertial_of(series),
             }
         }
-        Trajectory::Zupt(z) => {
+        TrajectoryMethod::Zupt(z) => {
             // The zero-velocity detector needs the unsmoothed signals: the
             // low-pass spreads the swing's rotation into the stance. Both
             // sensors must share one frame for strapdown (`strides::inertial`).
@@ -133,7 +133,7 @@ pub(super) fn foot_motion(
                 levelled: inertial,
             }
         }
-        Trajectory::Kalman(k) => {
+        TrajectoryMethod::Kalman(k) => {
             // Strides are read off as the smoother hands the samples out:
             // no whole-recording trajectory is kept.
             // The declipped series and its stances (made before the events).

@@ -307,7 +307,7 @@ impl CycleDetector {
         self.left_landings += u64::from(left_contact.is_some());
         let az = |k: u64| {
             ring.get(k)
-                .map_or(0.0, |s| f32::from(s.az) * super::AZ_LSB_M_S2)
+                .map_or(0.0, |s| f32::from(s.az_cm_s2) * super::AZ_LSB_M_S2)
         };
         Some(StrideEvents {
             start: a,

@@ -51,7 +51,7 @@ use crate::strides::StrideSegment;
 
 use cycles::{CycleDetector, StrideEvents, ToeOffFilters};
 use fixed::{add, at_least, dot, f32_above, norm, quantize, sqrtf, Affine, Butter4, Ring, Q, V3};
-use motion::{Strapdown, Swing};
+use motion::{Strapdown, SwingMotion};
 use rest::{RestCalibrator, StreamRest};
 
 /// History length in samples: 2.7 s at 400 Hz (module doc of [`motion`]: a
@@ -87,8 +87,9 @@ pub struct Slot {
     /// Accumulated velocity-error variance since the last zero-velocity
     /// instant, m²/s² ([`motion`]'s de-drift weights).
     pub var_m2_s2: f32,
-    /// Σ|high-passed calibrated a|, [`BURST_LSB_M_S2`] units (impacts).
-    pub burst: u16,
+    /// Σ|high-passed calibrated a|, [`BURST_LSB_M_S2`] units (cm/s²;
+    /// impacts).
+    pub burst_cm_s2: u16,
     /// Windowed RMS angular rate, [`GYRO_LSB_RAD_S`] units (stances), in
     /// the low 14 bits ([`RATE_MASK`]: up to 16.4 rad/s, where the stance
     /// rules read below `stance_gyro_rad_s` = 2.5 and its spread; faster
@@ -99,10 +100,10 @@ pub struct Slot {
     /// ω_y in the strapdown (levelled) frame, [`FINE_LSB_RAD_S`] units:
     /// the stance's roll (pronation metrics).
     pub wy: i16,
-    /// Strapdown velocity in G, [`V_LSB_M_S`] units.
-    pub v: [i16; 3],
-    /// Gravity-free vertical acceleration, [`AZ_LSB_M_S2`] units.
-    pub az: i16,
+    /// Strapdown velocity in G, [`V_LSB_M_S`] units (mm/s).
+    pub v_mm_s: [i16; 3],
+    /// Gravity-free vertical acceleration, [`AZ_LSB_M_S2`] units (cm/s²).
+    pub az_cm_s2: i16,
 }
 
 /// Flag: acceleration deviation under `still_acc_m_s2`.
@@ -123,7 +124,7 @@ pub const FINE_LSB_RAD_S: f32 = 2e-3;
 
 impl Slot {
     pub fn burst_m_s2(&self) -> f32 {
-        f32::from(self.burst) * BURST_LSB_M_S2
+        f32::from(self.burst_cm_s2) * BURST_LSB_M_S2
     }
     pub fn gyro_rad_s(&self) -> f32 {
         f32::from(self.gyro_rate()) * GYRO_LSB_RAD_S
@@ -346,7 +347,7 @@ impl RunningSummary {
             mean_stride_length_m: m[4],
             mean_vertical_oscillation_m: m[5],
             mean_speed_m_s: m[6],
-            mean_mean_speed_m_s: m[7],
+            mean_stride_speed_m_s: m[7],
             mean_landing_force_n: m[8],
             mean_takeoff_force_n: m[9],
             mean_energy_j: m[10],
@@ -487,7 +488,7 @@ impl Maps {
 
 /// The per-sample machinery, present once calibrated.
 #[derive(Debug, Clone)]
-struct Running {
+struct Processing {
     maps: Maps,
     /// Pushed-sample index of processed sample 0.
     origin: u64,
@@ -575,12 +576,12 @@ pub struct StreamAnalyzer<const N: usize = DEFAULT_HISTORY> {
     fine: Butter4,
     calibrator: RestCalibrator,
     rest: Option<StreamRest>,
-    running: Option<Running>,
+    processing: Option<Processing>,
     history: Ring<Slot, N>,
     cycles: CycleDetector,
     /// Strides whose events are known, waiting for their swing.
     strides: [Option<StrideEvents>; 4],
-    swings: [Option<Swing>; 4],
+    swings: [Option<SwingMotion>; 4],
     ready: [Option<Ready>; 4],
     summary: RunningSummary,
     /// The last emitted stride's end (`u64::MAX`: none yet) and heading
@@ -658,7 +659,7 @@ impl<const N: usize> StreamAnalyzer<N> {
             fine,
             calibrator: RestCalibrator::new(&settings.rest, fs)?,
             rest: None,
-            running: None,
+            processing: None,
             history,
             cycles: CycleDetector::new(&settings.events, fs),
             strides: [None; 4],
@@ -681,7 +682,7 @@ impl<const N: usize> StreamAnalyzer<N> {
 
     /// Whether the calibration is known (from the settings or the rest).
     pub fn is_calibrated(&self) -> bool {
-        self.running.is_some()
+        self.processing.is_some()
     }
 
     /// The rest the stream calibrated from, once found.
@@ -714,7 +715,7 @@ impl<const N: usize> StreamAnalyzer<N> {
         let acc = map(&self.acc_axes, acc);
         let gyr = map(&self.gyr_axes, gyr);
         self.pushed += 1;
-        if self.running.is_none() {
+        if self.processing.is_none() {
             if let Some(c) = self.settings.calibration {
                 self.start_saved(c, acc);
             } else {
@@ -745,7 +746,7 @@ impl<const N: usize> StreamAnalyzer<N> {
     #[inline(never)]
     fn replace_rest(&mut self, rest: StreamRest) {
         self.rest = Some(rest);
-        if let Some(r) = self.running.as_mut() {
+        if let Some(r) = self.processing.as_mut() {
             r.maps = Maps::new(&rest.calibration);
             // The strapdown frame turned with K_A's rotation part.
             let q0 = Q::from_f64(tilt_from_rest(rest.mean_acc_m_s2));
@@ -764,7 +765,7 @@ impl<const N: usize> StreamAnalyzer<N> {
             f.reset();
         }
         let q0 = Q::from_f64(tilt_from_rest(mean_acc));
-        self.running = Some(Running {
+        self.processing = Some(Processing {
             maps,
             origin,
             input: Ring::new(([0.0; 3], [0.0; 3])),
@@ -779,7 +780,7 @@ impl<const N: usize> StreamAnalyzer<N> {
     /// One calibrated-stage sample: filters now, the aligned sample `D`
     /// back into the history and the detectors.
     fn process(&mut self, acc: V3, gyr: V3) {
-        let Some(r) = self.running.as_mut() else {
+        let Some(r) = self.processing.as_mut() else {
             return;
         };
         let a_cal = r.maps.acc_cal.apply(acc);
@@ -799,7 +800,7 @@ impl<const N: usize> StreamAnalyzer<N> {
 
     /// Processes aligned sample `j` with inputs up to `newest`.
     fn aligned(&mut self, j: u64, newest: u64) {
-        let Some(r) = self.running.as_mut() else {
+        let Some(r) = self.processing.as_mut() else {
             return;
         };
         let at = |ring: &Ring<f32, DELAY>, k: u64| ring.get(k.min(newest)).copied().unwrap_or(0.0);
@@ -832,11 +833,11 @@ impl<const N: usize> StreamAnalyzer<N> {
             wx,
             wx_fine: q(wx_fine, FINE_LSB_RAD_S),
             var_m2_s2: step.var_m2_s2,
-            burst: u(burst, BURST_LSB_M_S2),
+            burst_cm_s2: u(burst, BURST_LSB_M_S2),
             gyro_rms: Slot::pack(gyro_rms, flags),
             wy: q(gyr_j[1], FINE_LSB_RAD_S),
-            v: step.v.map(|c| q(c, V_LSB_M_S)),
-            az: q(step.lin[2], AZ_LSB_M_S2),
+            v_mm_s: step.v.map(|c| q(c, V_LSB_M_S)),
+            az_cm_s2: q(step.lin[2], AZ_LSB_M_S2),
         });
         let filters = ToeOffFilters {
             coarse: &self.lp,
@@ -848,7 +849,7 @@ impl<const N: usize> StreamAnalyzer<N> {
         if let Some(stride) = out.stride {
             self.queue_stride(stride);
         }
-        let standstill = match self.running.as_mut() {
+        let standstill = match self.processing.as_mut() {
             Some(r) => r.strapdown.standstill(j, still),
             None => false,
         };
@@ -864,7 +865,7 @@ impl<const N: usize> StreamAnalyzer<N> {
             Some(peak) => Some(peak),
             None => (standstill || overdue).then_some(j + 1),
         };
-        if let (Some(end), Some(r)) = (close_at, self.running.as_mut()) {
+        if let (Some(end), Some(r)) = (close_at, self.processing.as_mut()) {
             let parked = out.peak.is_none();
             let swings = r.strapdown.close_stance(&mut self.history, end, j, parked);
             for swing in swings.into_iter().flatten() {
@@ -891,7 +892,7 @@ impl<const N: usize> StreamAnalyzer<N> {
         }
     }
 
-    fn queue_swing(&mut self, s: Swing) {
+    fn queue_swing(&mut self, s: SwingMotion) {
         if let Some(slot) = self.swings.iter_mut().find(|x| x.is_none()) {
             *slot = Some(s);
         } else {
@@ -918,7 +919,7 @@ impl<const N: usize> StreamAnalyzer<N> {
             if !due && latest_gap_end.is_none_or(|e| e < st.end) {
                 continue;
             }
-            let overlap = |s: &Swing| s.gap.1.min(st.end).saturating_sub(s.gap.0.max(st.start));
+            let overlap = |s: &SwingMotion| s.gap.1.min(st.end).saturating_sub(s.gap.0.max(st.start));
             let best = self
                 .swings
                 .iter()
@@ -950,8 +951,8 @@ impl<const N: usize> StreamAnalyzer<N> {
     // Once per stride (its f64 metrics): out of line, so that the
     // firmware's disassembly check (scripts/mcu_f64.py) can tell it apart.
     #[inline(never)]
-    fn emit(&mut self, st: StrideEvents, swing: Option<Swing>) {
-        let Some(r) = self.running.as_ref() else {
+    fn emit(&mut self, st: StrideEvents, swing: Option<SwingMotion>) {
+        let Some(r) = self.processing.as_ref() else {
             return;
         };
         let origin = r.origin;
@@ -1049,14 +1050,14 @@ impl<const N: usize> StreamAnalyzer<N> {
         while let Some(s) = self.pop() {
             on_stride(s);
         }
-        if self.running.is_none() && self.settings.calibration.is_none() {
+        if self.processing.is_none() && self.settings.calibration.is_none() {
             // All rest (or the rest ran to the end): calibrated, no strides.
             if let Some(rest) = self.calibrator.flush() {
                 self.rest = Some(rest);
                 self.start(rest.calibration, rest.mean_acc_m_s2, self.pushed);
             }
         }
-        if let Some(r) = self.running.as_ref() {
+        if let Some(r) = self.processing.as_ref() {
             let newest = r.input.next_index().checked_sub(1);
             let first = self.history.next_index();
             if let Some(newest) = newest {
@@ -1082,7 +1083,7 @@ impl<const N: usize> StreamAnalyzer<N> {
                 self.queue_stride(st);
             }
             let end = self.history.next_index();
-            if let Some(r) = self.running.as_mut() {
+            if let Some(r) = self.processing.as_mut() {
                 let swings = r.strapdown.close_last(&mut self.history, end);
                 for swing in swings.into_iter().flatten() {
                     self.queue_swing(swing);

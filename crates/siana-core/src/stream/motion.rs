@@ -57,7 +57,7 @@ pub struct StanceRun {
 
 /// One swing between two mid-stance instants, read.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Swing {
+pub struct SwingMotion {
     /// The gap between the stances, `[previous end, next start)`.
     pub gap: (u64, u64),
     /// The mid-stance instants it was read between.
@@ -263,7 +263,7 @@ impl Strapdown {
         peak: u64,
         now: u64,
         parked: bool,
-    ) -> [Option<Swing>; 3] {
+    ) -> [Option<SwingMotion>; 3] {
         let mut out = [None; 3];
         let mut from = self.interval_start + 1;
         let mut any_still = false;
@@ -281,7 +281,7 @@ impl Strapdown {
                     self.dt,
                     self.pivot_height_m,
                 );
-                read.map(|(motion, length_m, heading_rad)| Swing {
+                read.map(|(motion, length_m, heading_rad)| SwingMotion {
                     gap: (a.end, stance.start),
                     instants: (a.instant, stance.instant),
                     motion,
@@ -300,10 +300,10 @@ impl Strapdown {
     /// Removes the velocity error found at `b` from the samples after it
     /// and the live state, and re-levels the attitude.
     fn zero_velocity_at<const N: usize>(&mut self, ring: &mut Ring<Slot, N>, b: u64, now: u64) {
-        if let Some((vb, var_b)) = ring.get(b).map(|x| (x.v, x.var_m2_s2)) {
+        if let Some((vb, var_b)) = ring.get(b).map(|x| (x.v_mm_s, x.var_m2_s2)) {
             for k in b..=now {
                 if let Some(x) = ring.get_mut(k) {
-                    x.v = core::array::from_fn(|i| x.v[i].saturating_sub(vb[i]));
+                    x.v_mm_s = core::array::from_fn(|i| x.v_mm_s[i].saturating_sub(vb[i]));
                     x.var_m2_s2 -= var_b;
                 }
             }
@@ -336,7 +336,7 @@ impl Strapdown {
     pub fn restart<const N: usize>(&mut self, q0: Q, ring: &mut Ring<Slot, N>, from: u64) {
         for k in from.max(ring.oldest())..ring.next_index() {
             if let Some(x) = ring.get_mut(k) {
-                x.v = [0; 3];
+                x.v_mm_s = [0; 3];
                 x.var_m2_s2 = 0.0;
             }
         }
@@ -368,7 +368,7 @@ impl Strapdown {
         &mut self,
         ring: &mut Ring<Slot, N>,
         end: u64,
-    ) -> [Option<Swing>; 3] {
+    ) -> [Option<SwingMotion>; 3] {
         if self.parked {
             return [None; 3];
         }
@@ -409,7 +409,7 @@ pub fn read_swing<const N: usize>(
     if b < a {
         return None;
     }
-    let v = |k: u64| ring.get(k).map(|x| x.v.map(|c| f32::from(c) * V_LSB_M_S));
+    let v = |k: u64| ring.get(k).map(|x| x.v_mm_s.map(|c| f32::from(c) * V_LSB_M_S));
     let va = v(a)?;
     let vb = v(b)?;
     let var = |k: u64| ring.get(k).map_or(0.0, |x| x.var_m2_s2);
@@ -476,7 +476,7 @@ pub fn read_swing<const N: usize>(
         forward_displacement_m: f64::from(length),
         horizontal_displacement_m: f64::from(length),
         max_height_m: f64::from(max_z),
-        end_forward_velocity_m_s: if b > a {
+        forward_speed_m_s: if b > a {
             f64::from(integral / span)
         } else {
             0.0
@@ -528,7 +528,7 @@ mod tests {
         let (m, length, _) = read_swing(&ring, 10, 50, dt, 0.065).unwrap();
         // 0.065 m × 1.5 rad/s × 40 samples × 2.5 ms = 9.75 mm (f32: ~1e-7 relative).
         assert!((length - 0.00975).abs() < 1e-6, "{length}");
-        assert!((m.end_forward_velocity_m_s - 0.0975).abs() < 1e-5, "{m:?}");
+        assert!((m.forward_speed_m_s - 0.0975).abs() < 1e-5, "{m:?}");
         assert!((m.max_forward_velocity_m_s - 0.13).abs() < 1e-5, "{m:?}");
         assert!((m.min_forward_velocity_m_s - 0.065).abs() < 1e-5, "{m:?}");
         // No pivot: nothing moved.
@@ -547,7 +547,7 @@ mod tests {
         for k in 0..500 {
             let moving = (50..450).contains(&k);
             ring.push(Slot {
-                v: if moving { [-c, c, 0] } else { [0; 3] },
+                v_mm_s: if moving { [-c, c, 0] } else { [0; 3] },
                 ..Slot::default()
             });
         }
@@ -572,7 +572,7 @@ mod tests {
             let moving = (11..410).contains(&k);
             ring.push(Slot {
                 wx: if k == 10 || k == 410 { 3.0 } else { 0.0 },
-                v: if moving { [vx, 0, 0] } else { [0; 3] },
+                v_mm_s: if moving { [vx, 0, 0] } else { [0; 3] },
                 ..Slot::default()
             });
         }

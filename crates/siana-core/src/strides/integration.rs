@@ -14,8 +14,11 @@ pub struct StrideMotion {
     pub horizontal_displacement_m: f64,
     /// Highest vertical displacement reached, m (eq. 44).
     pub max_height_m: f64,
-    /// Forward velocity at the end of the stride, m/s (eq. 45).
-    pub end_forward_velocity_m_s: f64,
+    /// The stride's forward speed, m/s (eq. 45, the metrics' `speed_m_s`):
+    /// the thesis's integral reads the forward velocity at the stride's
+    /// end; the whole-recording trajectories (ZUPT, Kalman, the stream) the
+    /// mean forward velocity over the stride.
+    pub forward_speed_m_s: f64,
     /// Largest and smallest running forward velocity, m/s (eq. 50).
     pub max_forward_velocity_m_s: f64,
     pub min_forward_velocity_m_s: f64,
@@ -34,11 +37,11 @@ pub fn global_linear_acceleration(q: Quat, acc_local_m_s2: Vec3) -> Vec3 {
     q.rotate(acc_local_m_s2) - Vec3::Z * STANDARD_GRAVITY_M_S2
 }
 
-/// Running state of the seed's integration: rectangle-rule sums starting from
+/// Running state of the thesis's integration: rectangle-rule sums starting from
 /// zero velocity and position at the stride's first sample (eq. 43–45):
 /// `v_j = Σ_{t≤j} a_t Δt`, `p_j = Σ_{t≤j} v_t Δt`.
 #[derive(Debug, Clone, Copy)]
-pub struct SeedIntegrator {
+pub struct ThesisIntegrator {
     dt_s: f64,
     velocity_m_s: Vec3,
     position_m: Vec3,
@@ -46,9 +49,9 @@ pub struct SeedIntegrator {
     samples: usize,
 }
 
-impl SeedIntegrator {
+impl ThesisIntegrator {
     pub fn new(dt_s: f64) -> Self {
-        SeedIntegrator {
+        ThesisIntegrator {
             dt_s,
             velocity_m_s: Vec3::ZERO,
             position_m: Vec3::ZERO,
@@ -89,7 +92,7 @@ impl SeedIntegrator {
         Some(StrideMotion {
             forward_displacement_m: p.y(),
             horizontal_displacement_m: libm::hypot(p.x(), p.y()),
-            end_forward_velocity_m_s: self.velocity_m_s.y(),
+            forward_speed_m_s: self.velocity_m_s.y(),
             vertical_displacement_m: p.z(),
             ..self.motion
         })
@@ -105,13 +108,13 @@ mod tests {
         // a = 2 m/s² for n samples: v_n = 2 n Δt, p_n = 2 Δt² n(n+1)/2.
         let dt = 0.01;
         let n = 50;
-        let mut integ = SeedIntegrator::new(dt);
+        let mut integ = ThesisIntegrator::new(dt);
         for _ in 0..n {
             integ.push(Vec3::new(0.0, 2.0, 0.0), false);
         }
         let m = integ.finish().unwrap();
         let nf = n as f64;
-        assert!((m.end_forward_velocity_m_s - 2.0 * nf * dt).abs() < 1e-12);
+        assert!((m.forward_speed_m_s - 2.0 * nf * dt).abs() < 1e-12);
         assert!((m.forward_displacement_m - 2.0 * dt * dt * nf * (nf + 1.0) / 2.0).abs() < 1e-12);
         assert_eq!(m.max_height_m, 0.0);
         assert!((m.max_forward_velocity_m_s - 1.0).abs() < 1e-12);
@@ -127,12 +130,12 @@ mod tests {
 
     #[test]
     fn toe_off_and_start_accelerations_are_kept() {
-        let mut integ = SeedIntegrator::new(0.01);
+        let mut integ = ThesisIntegrator::new(0.01);
         integ.push(Vec3::new(0.0, 0.0, 30.0), false);
         integ.push(Vec3::new(0.0, 0.0, -5.0), true);
         let m = integ.finish().unwrap();
         assert_eq!(m.vertical_acc_at_start_m_s2, 30.0);
         assert_eq!(m.vertical_acc_at_toe_off_m_s2, Some(-5.0));
-        assert!(SeedIntegrator::new(0.01).finish().is_none());
+        assert!(ThesisIntegrator::new(0.01).finish().is_none());
     }
 }

@@ -196,7 +196,7 @@ impl Pending {
             min_forward_velocity_m_s: f64::INFINITY,
             vertical_acc_at_start_m_s2: self.vertical_acc_at_start_m_s2,
             vertical_acc_at_toe_off_m_s2: self.vertical_acc_at_toe_off_m_s2,
-            end_forward_velocity_m_s: 0.0,
+            forward_speed_m_s: 0.0,
             vertical_displacement_m: d.z(),
         };
         let mut integral = 0.0;
@@ -214,7 +214,7 @@ impl Pending {
         // construction at a stance; the mean forward velocity between the
         // mid-stances (trapezoidal) is reported instead.
         let b_minus_a = self.span.b - self.span.a;
-        m.end_forward_velocity_m_s = if b_minus_a > 0 {
+        m.forward_speed_m_s = if b_minus_a > 0 {
             integral / b_minus_a as f64
         } else {
             0.0
@@ -540,7 +540,7 @@ mod tests {
         let (m, length) = stride_motion(&traj, &seg);
         assert!((length - 1.5).abs() < 1e-12, "{length}");
         assert!((m.max_height_m - 0.074).abs() < 1e-12, "{}", m.max_height_m);
-        assert!((m.end_forward_velocity_m_s - 2.0).abs() < 1e-12);
+        assert!((m.forward_speed_m_s - 2.0).abs() < 1e-12);
         assert_eq!(m.max_forward_velocity_m_s, m.min_forward_velocity_m_s);
         assert_eq!(m.vertical_acc_at_start_m_s2, 140.0);
         assert_eq!(m.vertical_acc_at_toe_off_m_s2, Some(250.0));

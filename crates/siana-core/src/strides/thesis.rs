@@ -12,7 +12,7 @@ use crate::math::{Quat, Vec3};
 use crate::orientation::madgwick::{Madgwick, MadgwickSettings};
 use crate::sensor::ImuSeries;
 use crate::strides::attitude::{heading_from_mean, initial_attitude, tilt_from_rest};
-use crate::strides::integration::{global_linear_acceleration, SeedIntegrator, StrideMotion};
+use crate::strides::integration::{global_linear_acceleration, ThesisIntegrator, StrideMotion};
 use crate::strides::StrideSegment;
 
 /// Phase IV.1 noise reduction: a forward-backward Butterworth low-pass of
@@ -63,7 +63,7 @@ pub fn smooth(series: &ImuSeries, settings: &SmoothingSettings) -> Result<ImuSer
 
 /// Phase IV.3–4 for one stride of the smoothed `series`: `q_s` from the
 /// first `rest_window_s`, Madgwick from `q_s`, rotation to the
-/// global frame, gravity removed, seed integration.
+/// global frame, gravity removed, the thesis's integration.
 pub fn stride_motion(
     series: &ImuSeries,
     segment: &StrideSegment,
@@ -80,7 +80,7 @@ pub fn stride_motion(
     let q_s: Quat = initial_attitude(q_z, q_xy);
 
     let mut filter = Madgwick::new(madgwick, fs, q_s)?;
-    let mut integrator = SeedIntegrator::new(series.dt_s());
+    let mut integrator = ThesisIntegrator::new(series.dt_s());
     for (k, (&a, &w)) in acc.iter().zip(gyr).enumerate() {
         // The first sample is taken at q_s itself; the filter then advances.
         let q = if k == 0 { q_s } else { filter.update(w, a) };

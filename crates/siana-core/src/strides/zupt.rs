@@ -94,7 +94,7 @@ impl ZuptSettings {
 /// The whole-recording trajectory in the global frame (heading set by the
 /// initial rest: yaw 0 there).
 #[derive(Debug, Clone, PartialEq, Default)]
-pub struct Trajectory {
+pub struct ZuptTrajectory {
     pub orientation: Vec<Quat>,
     /// Gravity-free global acceleration, m/s².
     pub linear_acc_m_s2: Vec<Vec3>,
@@ -165,7 +165,7 @@ pub fn integrate(
     still: &[bool],
     rest: Range<usize>,
     settings: &ZuptSettings,
-) -> Result<Trajectory, CoreError> {
+) -> Result<ZuptTrajectory, CoreError> {
     settings.validate()?;
     let n = series.len();
     if still.len() != n {
@@ -182,7 +182,7 @@ pub fn integrate(
         series.sample_rate_hz,
         q0,
     )?;
-    let mut traj = Trajectory {
+    let mut traj = ZuptTrajectory {
         orientation: Vec::with_capacity(n),
         linear_acc_m_s2: Vec::with_capacity(n),
         velocity_m_s: Vec::with_capacity(n),
@@ -257,7 +257,7 @@ fn dedrift(velocity: &mut [Vec3], still: &[bool]) {
 /// taken at the first still instant at or after each landing, so the stride
 /// length is the horizontal displacement between two consecutive stances
 /// (the same whichever stance instant is used, since the foot is still).
-pub fn stride_motion(traj: &Trajectory, segment: &StrideSegment) -> (StrideMotion, f64) {
+pub fn stride_motion(traj: &ZuptTrajectory, segment: &StrideSegment) -> (StrideMotion, f64) {
     let n = traj.position_m.len();
     let first_still = |from: usize| {
         (from..n)
@@ -279,7 +279,7 @@ pub fn stride_motion(traj: &Trajectory, segment: &StrideSegment) -> (StrideMotio
         min_forward_velocity_m_s: f64::INFINITY,
         vertical_acc_at_start_m_s2: traj.linear_acc_m_s2[segment.start].z(),
         vertical_acc_at_toe_off_m_s2: segment.toe_off.map(|t| traj.linear_acc_m_s2[t].z()),
-        end_forward_velocity_m_s: 0.0,
+        forward_speed_m_s: 0.0,
         vertical_displacement_m: d.z(),
     };
     let mut sum_forward = 0.0;
@@ -293,7 +293,7 @@ pub fn stride_motion(traj: &Trajectory, segment: &StrideSegment) -> (StrideMotio
     // The thesis's V_Tr (eq. 45) is the velocity at the stride's end, which a
     // ZUPT makes zero by construction; this method reports instead the mean
     // forward velocity of the foot over the stride.
-    m.end_forward_velocity_m_s = sum_forward / segment.len().max(1) as f64;
+    m.forward_speed_m_s = sum_forward / segment.len().max(1) as f64;
     (m, length)
 }
 

@@ -99,7 +99,7 @@ pub fn simulator_check(
     source: FlightSource,
 ) -> Result<SimulatorCheck, SimError> {
     let rec = simulate(settings)?;
-    let mut p = PipelineSettings::for_method(Method::GyroZupt);
+    let mut p = PipelineSettings::for_method(Method::CycleKalman);
     p.metrics = MetricSettings {
         mass_kg: Some(settings.mass_kg),
         flight_source: source,

@@ -32,7 +32,7 @@
 
 use siana_core::dsp::{butter, sosfiltfilt, FilterKind};
 use siana_core::math::{Quat, Vec3};
-use siana_core::pipeline::{calibrate_series, PipelineSettings, Trajectory};
+use siana_core::pipeline::{calibrate_series, PipelineSettings, TrajectoryMethod};
 use siana_core::sensor::ImuSeries;
 use siana_core::stance::detect_stances;
 use siana_core::strides::declip::declip_axes;
@@ -104,7 +104,7 @@ pub fn kinematics_of(
     series: &ImuSeries,
     settings: &PipelineSettings,
 ) -> Result<OwnedKinematics, CoreError> {
-    let Trajectory::Kalman(k) = settings.strides.trajectory else {
+    let TrajectoryMethod::Kalman(k) = settings.strides.trajectory else {
         return Err(CoreError::setting(
             "trajectory",
             "the lever-arm fit needs the Kalman trajectory's attitude",
