@@ -33,8 +33,8 @@ pub fn norm(a: V3) -> f32 {
 }
 
 /// √x: the FPU's `VSQRT.F32` on a hard-float Arm core (a Cortex-M4F: libm
-/// has no Arm path, and its software `sqrtf` took ≈ 100 instructions, 2.5
-/// calls a sample, 9 % of the stream on the emulated core, issue 20);
+/// has no Arm path, and its software `sqrtf` takes ≈ 100 instructions, 2.5
+/// calls a sample, 9 % of the stream on the emulated core);
 /// `libm::sqrtf` elsewhere. Both are correctly rounded (IEEE 754), so
 /// the host and the device compute the same bits.
 #[inline(always)]

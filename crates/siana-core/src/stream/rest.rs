@@ -5,16 +5,11 @@
 //! offset or scale hides a rest) and calibrated from running sums, so
 //! no rest samples are kept.
 //!
-//! Per sample (`f32` only): two vector additions, two dot products and a
-//! square root into the window's sums; issue 18 added one `f32` addition
-//! (Σ‖a‖²) to them (counted, not measured: callgrind was not run for it),
-//! and took out nothing per sample. Once a window: the still test and the
-//! run's `f64` sums. State: the window's sums gained one `f32`
-//! (Σ‖a‖², for the vector deviation), and the calibrator keeps the still
-//! test's five bounds as `f32` (20 bytes) instead of the whole
-//! `RestSettings` (72) and lost an unread window count: that pays for the
-//! accelerometer offset the [`Calibration`] gained (32 bytes, twice: the
-//! settings' and the rest's). Without any still period the stream does not calibrate from the
+//! Per sample (`f32` only): two vector additions, two dot products, one
+//! addition (Σ‖a‖², for the vector deviation) and a square root into the
+//! window's sums. Once a window: the still test and the run's `f64` sums.
+//! State: the window's sums, and the still test's five bounds as `f32`
+//! (20 bytes, not the whole `RestSettings`' 72). Without any still period the stream does not calibrate from the
 //! gait (the batch does, [`crate::calibration::gait`]): it reports no
 //! calibration and no strides (docs/streaming.md).
 //!

@@ -1,5 +1,5 @@
 //! Restoring the gyroscope's clipped peaks before strapdown integration,
-//! by their shape. Off by default since issue 17: the shape does not
+//! by their shape. Off by default: the shape does not
 //! transfer to harder clipping (up to +33 % distance with the PyShoe
 //! gyroscope clipped at ±5.2 rad/s), and the trajectory restores clipped
 //! readings by physics instead ([`crate::strides::clipping`], which uses
