@@ -28,11 +28,14 @@
 #![deny(unsafe_code)]
 // Without `alloc` only the streaming driver is built: the batch helpers its
 // modules share are then unused (items needing `Vec` are behind the feature).
-#![cfg_attr(not(feature = "alloc"), allow(dead_code, unused_imports))]
 // Without `internals` the stages are private: the helpers only siana-lab,
 // siana-cli and the tests reach (reference solvers, single-stage entry
-// points, the whole-trajectory collectors) are then unused here.
-#![cfg_attr(not(feature = "internals"), allow(dead_code, unused_imports))]
+// points, the whole-trajectory collectors) are then unused here. (With it,
+// as before the feature, every stage item is public and none is reported.)
+#![cfg_attr(
+    any(not(feature = "alloc"), not(feature = "internals")),
+    allow(dead_code, unused_imports)
+)]
 // … and the stages' docs link to what the face hides.
 #![cfg_attr(not(feature = "internals"), allow(rustdoc::private_intra_doc_links))]
 
