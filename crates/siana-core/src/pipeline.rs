@@ -2,6 +2,7 @@
 //! calibration → sensor yaw and events → strides (with smoothing for the
 //! thesis's method) → metrics.
 
+mod observer;
 mod settings;
 mod trajectory;
 
@@ -21,7 +22,6 @@ use crate::metrics::{
 };
 use crate::sensor::ImuSeries;
 use crate::sensor_yaw::{events_in_foot_frame, turn_about_z, turned_about_z, SensorYawReport};
-use crate::strides::eskf::TrajectorySample;
 use crate::strides::segment_strides;
 use crate::strides::strapdown::strapdown_input;
 use trajectory::{foot_motion, MotionInput};
@@ -29,54 +29,8 @@ use trajectory::{foot_motion, MotionInput};
 pub use crate::calibration::series::{calibrate_series, CalibrationResult, RestSource};
 pub use crate::sensor_yaw::{landing_impact, SensorYaw, YawSource};
 pub use crate::strides::thesis::SmoothingSettings;
+pub use observer::{Observer, Stage};
 pub use settings::{EventDetector, Method, PipelineSettings, StrideSettings, TrajectoryMethod};
-
-/// The pipeline stages, for timings and progress.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Stage {
-    Calibration,
-    Events,
-    Smoothing,
-    Strides,
-    Metrics,
-}
-
-impl Stage {
-    pub fn name(self) -> &'static str {
-        match self {
-            Stage::Calibration => "calibration",
-            Stage::Events => "events",
-            Stage::Smoothing => "smoothing",
-            Stage::Strides => "strides",
-            Stage::Metrics => "metrics",
-        }
-    }
-}
-
-/// Watches the pipeline run (timings, progress). The core has no clock: the
-/// caller measures time in these callbacks.
-pub trait Observer {
-    fn stage_started(&mut self, _stage: Stage) {}
-    fn stage_finished(&mut self, _stage: Stage) {}
-    /// `done` of `total` units of work of a stage are finished.
-    fn progress(&mut self, _stage: Stage, _done: usize, _total: usize) {}
-    /// Whether [`Observer::trajectory`] should be called (building the
-    /// samples of the `zupt` trajectory costs a pass).
-    fn wants_trajectory(&self) -> bool {
-        false
-    }
-    /// The foot trajectory's sample `k`, in time order, for the methods
-    /// that estimate one over the whole recording (`gyro-zupt`, `kalman`,
-    /// `zupt`; the thesis's method integrates each stride on its own and gives
-    /// none).
-    fn trajectory(&mut self, _k: usize, _sample: &TrajectorySample) {}
-    /// The caller analyses the recording in parts (the CLI: between
-    /// `time_s` gaps): what follows belongs to part `number` (1, 2, …,
-    /// counting the parts too short to analyse).
-    fn part(&mut self, _number: usize) {}
-}
-
-impl Observer for () {}
 
 /// The pipeline's output.
 #[derive(Debug, Clone, PartialEq)]

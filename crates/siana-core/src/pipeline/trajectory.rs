@@ -4,7 +4,8 @@
 use alloc::vec::Vec;
 use core::ops::Range;
 
-use super::{Observer, PipelineSettings, Stage, TrajectoryMethod};
+use super::observer::{Observer, Stage};
+use super::settings::{PipelineSettings, TrajectoryMethod};
 use crate::calibration::Calibration;
 use crate::error::CoreError;
 use crate::sensor::ImuSeries;
