@@ -11,7 +11,7 @@ use crate::sensor::STANDARD_GRAVITY_M_S2;
 /// The landing's impact is looked for from `.0` before to `.1` after the
 /// landing, s: a heel or forefoot strike's transient follows contact
 /// within 10–30 ms; 10 ms before allows for the detector's own error
-/// (the mount check's window too: `pipeline::landing_impact`).
+/// (the mount check's window too: `sensor_yaw::landing_impact`).
 pub const IMPACT_WINDOW_S: (f64, f64) = (0.01, 0.05);
 
 /// Shock and braking of one stance.

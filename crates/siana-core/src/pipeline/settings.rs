@@ -83,9 +83,10 @@ pub struct StrideSettings {
     /// (thesis: 0.25 s, §2.8 footnote 4).
     pub rest_window_s: f64,
     /// Where strides start and end. [`StrideBoundary::MidStance`] needs a
-    /// stance detector: with [`TrajectoryMethod::Thesis`] and [`TrajectoryMethod::Zupt`]
-    /// strides stay landing to landing ([`Analysis::stride_boundary`](crate::pipeline::Analysis::stride_boundary) says
-    /// which was used).
+    /// stance detector: with [`TrajectoryMethod::Thesis`] and
+    /// [`TrajectoryMethod::Zupt`] strides stay landing to landing
+    /// ([`Analysis::stride_boundary`](crate::pipeline::Analysis::stride_boundary)
+    /// says which was used).
     pub boundary: StrideBoundary,
 }
 
