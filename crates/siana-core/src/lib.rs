@@ -98,8 +98,11 @@ pub use pipeline::{
 pub use sensor::ImuSeries;
 #[cfg(feature = "alloc")]
 pub use sensor_yaw::SensorYawReport;
+#[cfg(feature = "alloc")]
+pub use strides::eskf::TrajectorySample;
 
 // The streaming driver (no allocation) and what it takes and gives.
+pub use stream::rest::StreamRest;
 pub use stream::{I16Lsb, StreamAnalyzer, StreamSettings, StreamStride, DEFAULT_HISTORY};
 
 // The device's units and axes (both drivers).
@@ -108,6 +111,7 @@ pub use sensor::{AccUnit, AxisMap, GyroUnit, SensorFrameSettings, SignedAxis};
 // Both drivers' outputs.
 pub use metrics::running::StrikeType;
 pub use metrics::{FlightSource, StrideBoundary, StrideMetrics, Summary};
+pub use strides::StrideSegment;
 
 pub use calibration::rest::NoRestFound;
 pub use calibration::{Calibration, CalibrationReport};
