@@ -2,8 +2,18 @@
 //!
 //! From one right-foot instep IMU (accelerometer + gyroscope) to the 14 gait
 //! metrics of the SIANA Motion thesis (see `SPEC.md`): calibration (Phase I),
-//! gait events (Phase II), Madgwick orientation (Phase III), segmentation and
-//! integration (Phase IV) and metrics (Phase V).
+//! gait events (Phase II), orientation (Phase III), segmentation and
+//! integration (Phase IV) and metrics (Phase V). The thesis's method
+//! ([`Method::Thesis`], `--method seed`) follows each stride's attitude with
+//! Madgwick's filter (the Rust default, `PipelineSettings::default()`); the
+//! CLI's default ([`Method::CycleKalman`], `gyro-zupt`)
+//! estimates attitude, velocity and position together with an error-state
+//! Kalman filter and smoother, zero-velocity updates in every stance.
+//!
+//! Two drivers: [`analyze`] (batch, a whole recording in memory) and
+//! [`StreamAnalyzer`] (bounded memory, no allocation, `f32` per sample). The
+//! crate root is their public face; the `internals` feature makes every
+//! stage's module public too.
 //!
 //! `#![no_std]` + `alloc`: no I/O, builds for `thumbv7em-none-eabihf`.
 //! Inside the core everything is SI (m/s², rad/s, s) in the right-handed
