@@ -38,7 +38,7 @@ use crate::events::cycle::{
 };
 
 use super::fixed::{f32_above, Butter4, Ring};
-use super::Slot;
+use super::slot::{Slot, AZ_LSB_M_S2};
 
 /// One gait cycle's landing as read.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -307,7 +307,7 @@ impl CycleDetector {
         self.left_landings += u64::from(left_contact.is_some());
         let az = |k: u64| {
             ring.get(k)
-                .map_or(0.0, |s| f32::from(s.az_cm_s2) * super::AZ_LSB_M_S2)
+                .map_or(0.0, |s| f32::from(s.az_cm_s2) * AZ_LSB_M_S2)
         };
         Some(StrideEvents {
             start: a,

@@ -32,19 +32,17 @@ pub mod cycles;
 pub mod fixed;
 pub mod motion;
 pub mod rest;
+pub mod settings;
+pub mod slot;
 
-use crate::calibration::rest::RestSettings;
 use crate::calibration::Calibration;
 use crate::dsp::butterworth::FilterKind;
 use crate::error::CoreError;
-use crate::events::cycle::CycleEventSettings;
 use crate::math::Vec3;
 use crate::metrics::running::{self, StanceRate, StanceRotation, StrikeType};
-use crate::metrics::{stride_metrics, MetricSettings, StrideMetrics, Summary};
-use crate::sensor::{SensorFrameSettings, STANDARD_GRAVITY_M_S2};
-use crate::stance::StanceSettings;
+use crate::metrics::{stride_metrics, StrideMetrics, Summary};
+use crate::sensor::STANDARD_GRAVITY_M_S2;
 use crate::strides::attitude::tilt_from_rest;
-use crate::strides::eskf::KalmanSettings;
 use crate::strides::inertial::{rotation_part, strapdown_acc};
 use crate::strides::integration::StrideMotion;
 use crate::strides::StrideSegment;
@@ -54,6 +52,12 @@ use fixed::{add, at_least, dot, f32_above, norm, quantize, sqrtf, Affine, Butter
 use motion::{Strapdown, SwingMotion};
 use rest::{RestCalibrator, StreamRest};
 
+pub use settings::{I16Lsb, StreamSettings};
+pub use slot::{
+    Slot, AZ_LSB_M_S2, BURST_LSB_M_S2, FINE_LSB_RAD_S, GYRO_LSB_RAD_S, RATE_MASK, STANCE_ACC,
+    STILL_ACC, V_LSB_M_S,
+};
+
 /// History length in samples: 2.7 s at 400 Hz (module doc of [`motion`]: a
 /// stride is read when the next swing's peak arrives, up to ≈ 1.5 strides
 /// after its first mid-stance: strides up to ≈ 1.8 s at 400 Hz).
@@ -61,10 +65,6 @@ pub const DEFAULT_HISTORY: usize = 1080;
 /// Delay line of incoming samples: covers the alignment delay up to
 /// ≈ 1 kHz sample rates.
 const DELAY: usize = 48;
-/// Velocity quantum of the history, m/s (i16: ±32 m/s).
-pub const V_LSB_M_S: f32 = 1e-3;
-/// Vertical acceleration quantum of the history, m/s² (i16: ±327 m/s²).
-pub const AZ_LSB_M_S2: f32 = 1e-2;
 /// The frequency at which the low-pass delay is compensated, Hz: the
 /// fundamental of ω_x in gait is 0.7–1.5 Hz, its content below 10 Hz, and
 /// the 20 Hz Butterworth's group delay is flat to 2 % up to 5 Hz.
@@ -72,163 +72,6 @@ const LOW_PASS_DELAY_AT_HZ: f64 = 2.0;
 /// … and the high-pass's, Hz: impact bursts carry 30–100 Hz.
 const HIGH_PASS_DELAY_AT_HZ: f64 = 50.0;
 
-/// What the history keeps of one aligned sample (24 bytes; quantised
-/// where a quantum far below the physics suffices).
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct Slot {
-    /// Low-passed calibrated ω_x, rad/s (events).
-    pub wx: f32,
-    /// Calibrated ω_x low-passed causally at `toe_off_low_pass_hz` (the
-    /// forward pass of the toe-off's zero-phase filter) at the newest
-    /// sample, `D` after this one (at the end of input: the last),
-    /// [`FINE_LSB_RAD_S`] units. It takes the bytes the struct's alignment
-    /// padded before.
-    pub wx_fine: i16,
-    /// Accumulated velocity-error variance since the last zero-velocity
-    /// instant, m²/s² ([`motion`]'s de-drift weights).
-    pub var_m2_s2: f32,
-    /// Σ|high-passed calibrated a|, [`BURST_LSB_M_S2`] units (cm/s²;
-    /// impacts).
-    pub burst_cm_s2: u16,
-    /// Windowed RMS angular rate, [`GYRO_LSB_RAD_S`] units (stances), in
-    /// the low 14 bits ([`RATE_MASK`]: up to 16.4 rad/s, where the stance
-    /// rules read below `stance_gyro_rad_s` = 2.5 and its spread; faster
-    /// reads as the most), and the [`STILL_ACC`] and
-    /// [`STANCE_ACC`] flags of the windowed acceleration deviation in the
-    /// top two ([`Slot::pack`]).
-    pub gyro_rms: u16,
-    /// ω_y in the strapdown (levelled) frame, [`FINE_LSB_RAD_S`] units:
-    /// the stance's roll (pronation metrics).
-    pub wy: i16,
-    /// Strapdown velocity in G, [`V_LSB_M_S`] units (mm/s).
-    pub v_mm_s: [i16; 3],
-    /// Gravity-free vertical acceleration, [`AZ_LSB_M_S2`] units (cm/s²).
-    pub az_cm_s2: i16,
-}
-
-/// Flag: acceleration deviation under `still_acc_m_s2`.
-pub const STILL_ACC: u8 = 1;
-/// Flag: acceleration deviation under `stance_acc_m_s2`.
-pub const STANCE_ACC: u8 = 2;
-/// The rate bits of [`Slot::gyro_rms`].
-pub const RATE_MASK: u16 = (1 << 14) - 1;
-/// Burst quantum, m/s² (u16: up to 655 m/s², 3 axes × 22 g).
-pub const BURST_LSB_M_S2: f32 = 1e-2;
-/// Windowed-rate quantum, rad/s (14 bits of a u16: up to 16.4 rad/s).
-pub const GYRO_LSB_RAD_S: f32 = 1e-3;
-/// Quantum of the toe-off's ω_x and of ω_y, rad/s (i16: ±65 rad/s, past a 3,000 °/s
-/// gyroscope). Only its minimum's position is read: one sample from a
-/// push-off trough (depth ≳ 3 rad/s, width ≲ 0.1 s, curvature ≳ 8·3/0.1²
-/// rad/s³) the signal is ≳ 7 mrad/s higher at 400 Hz, more than 2 quanta.
-pub const FINE_LSB_RAD_S: f32 = 2e-3;
-
-impl Slot {
-    pub fn burst_m_s2(&self) -> f32 {
-        f32::from(self.burst_cm_s2) * BURST_LSB_M_S2
-    }
-    pub fn gyro_rad_s(&self) -> f32 {
-        f32::from(self.gyro_rate()) * GYRO_LSB_RAD_S
-    }
-    /// The windowed rate in [`GYRO_LSB_RAD_S`] units.
-    pub fn gyro_rate(&self) -> u16 {
-        self.gyro_rms & RATE_MASK
-    }
-    /// The [`STILL_ACC`] and [`STANCE_ACC`] flags.
-    pub fn flags(&self) -> u8 {
-        (self.gyro_rms >> 14) as u8
-    }
-    /// [`Slot::gyro_rms`] of a windowed rate (rad/s, clamped to the 14
-    /// bits) and the flags.
-    pub fn pack(rate_rad_s: f32, flags: u8) -> u16 {
-        let rate = quantize(rate_rad_s / GYRO_LSB_RAD_S, 0.0, f32::from(RATE_MASK)) as u16;
-        rate | (u16::from(flags & 3) << 14)
-    }
-    pub fn wy_rad_s(&self) -> f32 {
-        f32::from(self.wy) * FINE_LSB_RAD_S
-    }
-    pub fn wx_fine_rad_s(&self) -> f32 {
-        f32::from(self.wx_fine) * FINE_LSB_RAD_S
-    }
-}
-
-/// Settings of the streaming driver: the input frame and the batch stages'
-/// own settings (defaults = the default method's).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct StreamSettings {
-    /// Units, axes, chirality and rate of the pushed samples.
-    pub frame: SensorFrameSettings,
-    pub rest: RestSettings,
-    /// The cycle rules. `step_min_length_m` is not used: the stream has no
-    /// swing classification (docs/streaming.md, Limits).
-    pub events: CycleEventSettings,
-    pub stance: StanceSettings,
-    /// σ_a and κ of the batch's Kalman process noise (`strides::eskf`),
-    /// which weight where the stride's velocity error is put.
-    pub acc_noise_m_s2: f64,
-    pub acc_interpolation_error: f64,
-    /// The batch's [`KalmanSettings::pivot_height_m`]: the velocity the
-    /// mid-stance instants are pinned to is the sensor's roll about its
-    /// ground pivot ([`motion::read_swing`]).
-    pub pivot_height_m: f64,
-    pub metrics: MetricSettings,
-    /// A saved calibration: used from the first sample, no rest needed
-    /// (the initial tilt is then the first sample's, re-levelled at the
-    /// first stance).
-    pub calibration: Option<Calibration>,
-    /// What one count of [`StreamAnalyzer::push_i16`] is worth.
-    pub i16_lsb: I16Lsb,
-}
-
-/// The size of one sensor count, in the frame's input units
-/// ([`SensorFrameSettings::acc_unit`], [`SensorFrameSettings::gyro_unit`]):
-/// `push_i16` pushes `count as f32 * lsb` (one `f32` multiplication, so
-/// a host fed those products as `f32` runs on the same numbers).
-///
-/// An LSM6DS-class part at ±16 g and ±2000 °/s reads 0.488 mG and
-/// 70 mdeg/s per count ([`I16Lsb::LSM6DS_16G_2000DPS`]); the device's own
-/// mG and mdeg/s would not fit an `i16` at gait rates (2000 °/s is
-/// 2,000,000 mdeg/s).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct I16Lsb {
-    /// Accelerometer input units per count.
-    pub acc: f32,
-    /// Gyroscope input units per count.
-    pub gyr: f32,
-}
-
-impl I16Lsb {
-    /// One count is one input unit (the default).
-    pub const UNIT: I16Lsb = I16Lsb { acc: 1.0, gyr: 1.0 };
-    /// ±16 g, 0.488 mG/LSB; ±2000 °/s, 70 mdeg/s/LSB, for a frame in mG
-    /// and mdeg/s ([`SensorFrameSettings::SIANA`]).
-    pub const LSM6DS_16G_2000DPS: I16Lsb = I16Lsb {
-        acc: 0.488,
-        gyr: 70.0,
-    };
-}
-
-impl Default for I16Lsb {
-    fn default() -> Self {
-        I16Lsb::UNIT
-    }
-}
-
-impl StreamSettings {
-    pub fn new(frame: SensorFrameSettings) -> Self {
-        StreamSettings {
-            frame,
-            rest: RestSettings::default(),
-            events: CycleEventSettings::default(),
-            stance: KalmanSettings::default().stance,
-            acc_noise_m_s2: KalmanSettings::default().acc_noise_m_s2,
-            acc_interpolation_error: KalmanSettings::default().acc_interpolation_error,
-            pivot_height_m: KalmanSettings::default().pivot_height_m,
-            metrics: MetricSettings::default(),
-            calibration: None,
-            i16_lsb: I16Lsb::UNIT,
-        }
-    }
-}
 
 /// One completed stride.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -35,7 +35,8 @@ use crate::strides::integration::StrideMotion;
 use crate::strides::readout::MIN_HEADING_LENGTH_M;
 
 use super::fixed::{add, cross, dot, f32_above, norm, scale, sub, Ring, Q, V3};
-use super::{Slot, StreamSettings, STANCE_ACC, STILL_ACC, V_LSB_M_S};
+use super::settings::StreamSettings;
+use super::slot::{Slot, STANCE_ACC, STILL_ACC, V_LSB_M_S};
 
 /// What one strapdown step gives the history.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -1,0 +1,88 @@
+//! The history's record of one aligned sample ([`Slot`]) and its fixed-point
+//! quanta: what the events, the stances and the swing readout read back.
+
+use super::fixed::quantize;
+
+/// Velocity quantum of the history, m/s (i16: ±32 m/s).
+pub const V_LSB_M_S: f32 = 1e-3;
+/// Vertical acceleration quantum of the history, m/s² (i16: ±327 m/s²).
+pub const AZ_LSB_M_S2: f32 = 1e-2;
+
+/// What the history keeps of one aligned sample (24 bytes; quantised
+/// where a quantum far below the physics suffices).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Slot {
+    /// Low-passed calibrated ω_x, rad/s (events).
+    pub wx: f32,
+    /// Calibrated ω_x low-passed causally at `toe_off_low_pass_hz` (the
+    /// forward pass of the toe-off's zero-phase filter) at the newest
+    /// sample, `D` after this one (at the end of input: the last),
+    /// [`FINE_LSB_RAD_S`] units. It takes the bytes the struct's alignment
+    /// padded before.
+    pub wx_fine: i16,
+    /// Accumulated velocity-error variance since the last zero-velocity
+    /// instant, m²/s² ([`motion`](super::motion)'s de-drift weights).
+    pub var_m2_s2: f32,
+    /// Σ|high-passed calibrated a|, [`BURST_LSB_M_S2`] units (cm/s²;
+    /// impacts).
+    pub burst_cm_s2: u16,
+    /// Windowed RMS angular rate, [`GYRO_LSB_RAD_S`] units (stances), in
+    /// the low 14 bits ([`RATE_MASK`]: up to 16.4 rad/s, where the stance
+    /// rules read below `stance_gyro_rad_s` = 2.5 and its spread; faster
+    /// reads as the most), and the [`STILL_ACC`] and
+    /// [`STANCE_ACC`] flags of the windowed acceleration deviation in the
+    /// top two ([`Slot::pack`]).
+    pub gyro_rms: u16,
+    /// ω_y in the strapdown (levelled) frame, [`FINE_LSB_RAD_S`] units:
+    /// the stance's roll (pronation metrics).
+    pub wy: i16,
+    /// Strapdown velocity in G, [`V_LSB_M_S`] units (mm/s).
+    pub v_mm_s: [i16; 3],
+    /// Gravity-free vertical acceleration, [`AZ_LSB_M_S2`] units (cm/s²).
+    pub az_cm_s2: i16,
+}
+
+/// Flag: acceleration deviation under `still_acc_m_s2`.
+pub const STILL_ACC: u8 = 1;
+/// Flag: acceleration deviation under `stance_acc_m_s2`.
+pub const STANCE_ACC: u8 = 2;
+/// The rate bits of [`Slot::gyro_rms`].
+pub const RATE_MASK: u16 = (1 << 14) - 1;
+/// Burst quantum, m/s² (u16: up to 655 m/s², 3 axes × 22 g).
+pub const BURST_LSB_M_S2: f32 = 1e-2;
+/// Windowed-rate quantum, rad/s (14 bits of a u16: up to 16.4 rad/s).
+pub const GYRO_LSB_RAD_S: f32 = 1e-3;
+/// Quantum of the toe-off's ω_x and of ω_y, rad/s (i16: ±65 rad/s, past a 3,000 °/s
+/// gyroscope). Only its minimum's position is read: one sample from a
+/// push-off trough (depth ≳ 3 rad/s, width ≲ 0.1 s, curvature ≳ 8·3/0.1²
+/// rad/s³) the signal is ≳ 7 mrad/s higher at 400 Hz, more than 2 quanta.
+pub const FINE_LSB_RAD_S: f32 = 2e-3;
+
+impl Slot {
+    pub fn burst_m_s2(&self) -> f32 {
+        f32::from(self.burst_cm_s2) * BURST_LSB_M_S2
+    }
+    pub fn gyro_rad_s(&self) -> f32 {
+        f32::from(self.gyro_rate()) * GYRO_LSB_RAD_S
+    }
+    /// The windowed rate in [`GYRO_LSB_RAD_S`] units.
+    pub fn gyro_rate(&self) -> u16 {
+        self.gyro_rms & RATE_MASK
+    }
+    /// The [`STILL_ACC`] and [`STANCE_ACC`] flags.
+    pub fn flags(&self) -> u8 {
+        (self.gyro_rms >> 14) as u8
+    }
+    /// [`Slot::gyro_rms`] of a windowed rate (rad/s, clamped to the 14
+    /// bits) and the flags.
+    pub fn pack(rate_rad_s: f32, flags: u8) -> u16 {
+        let rate = quantize(rate_rad_s / GYRO_LSB_RAD_S, 0.0, f32::from(RATE_MASK)) as u16;
+        rate | (u16::from(flags & 3) << 14)
+    }
+    pub fn wy_rad_s(&self) -> f32 {
+        f32::from(self.wy) * FINE_LSB_RAD_S
+    }
+    pub fn wx_fine_rad_s(&self) -> f32 {
+        f32::from(self.wx_fine) * FINE_LSB_RAD_S
+    }
+}
