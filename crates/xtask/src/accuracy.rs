@@ -11,7 +11,7 @@ use siana_cli::atomic::write_atomic;
 use siana_cli::error::UsageError;
 use siana_cli::input;
 use siana_core::metrics::StrideBoundary;
-use siana_core::pipeline::{Method, PipelineSettings, Trajectory};
+use siana_core::pipeline::{Method, PipelineSettings, TrajectoryMethod};
 use siana_core::sensor::ImuSeries;
 use siana_lab::eval::pool::{Dataset, TrialEvaluation};
 use siana_lab::eval::stats::PairedValue;
@@ -267,7 +267,7 @@ fn targets(
 fn shape_declipping() -> PipelineSettings {
     let mut settings = PipelineSettings::for_method(DEFAULT_METHOD);
     settings.strides.boundary = StrideBoundary::MidStance;
-    if let Trajectory::Kalman(k) = &mut settings.strides.trajectory {
+    if let TrajectoryMethod::Kalman(k) = &mut settings.strides.trajectory {
         k.declip.enabled = true;
         k.clipping.enabled = false;
     }
@@ -507,7 +507,7 @@ fn cross_validation_sections(targets: &TargetInputs) -> String {
 
 /// `siana analyze`'s default `--method` (siana-cli's cli.rs), whose
 /// targets the report states.
-const DEFAULT_METHOD: Method = Method::GyroZupt;
+const DEFAULT_METHOD: Method = Method::CycleKalman;
 
 fn git_commit() -> String {
     let run = |args: &[&str]| {

@@ -105,13 +105,13 @@ pub fn run(args: &AnalyzeArgs) -> anyhow::Result<()> {
         siana_cli::atomic::refuse_overwriting_input(p, &inputs)?;
     }
     refuse_shared_outputs(args)?;
-    if args.trajectory.is_some() && prepared.method == Method::Seed {
+    if args.trajectory.is_some() && prepared.method == Method::Thesis {
         return Err(UsageError(
             "--trajectory needs a method with a whole-recording trajectory (gyro-zupt, kalman, zupt): the seed integrates each stride apart".into(),
         )
         .into());
     }
-    let mut foot_path = (args.report_batch.report.is_some() && prepared.method != Method::Seed)
+    let mut foot_path = (args.report_batch.report.is_some() && prepared.method != Method::Thesis)
         .then(html::path::FootPath::new);
     let ((series, analysis, foot), trajectory) = {
         let mut observers = Observers {
