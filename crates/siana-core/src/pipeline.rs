@@ -592,7 +592,9 @@ fn strapdown_input(
 /// gyroscope clipped, earlier passes ([`ClipSettings::passes`]) restore the
 /// clipped rates of `inertial` from the stances around them
 /// ([`GyroClipping::restore`]) and the last pass starts from those (an
-/// iterated smoother); without clipping, one pass.
+/// iterated smoother); the earlier passes run over the stretches around
+/// the clipped readings alone ([`eskf::estimate_each_restoring`]); without
+/// clipping, one pass.
 ///
 /// [`ClipSettings::passes`]: crate::strides::clipping::ClipSettings::passes
 pub fn kalman_trajectory_each<F: FnMut(usize, &TrajectorySample)>(
@@ -603,27 +605,7 @@ pub fn kalman_trajectory_each<F: FnMut(usize, &TrajectorySample)>(
     settings: &KalmanSettings,
     sink: F,
 ) -> Result<(), CoreError> {
-    let clipping = (!clipping.is_empty()).then_some(clipping);
-    if let Some(c) = clipping {
-        let dt_s = 1.0 / inertial.sample_rate_hz;
-        for _ in 1..settings.clipping.passes {
-            let mut smoothed = Vec::new();
-            eskf::estimate_each_clipped(
-                inertial,
-                detection,
-                Some(c),
-                rest.clone(),
-                settings,
-                |i, s| {
-                    if c.near_clipped(i) {
-                        smoothed.push((i, s.orientation));
-                    }
-                },
-            )?;
-            c.restore(&mut inertial.gyr_rad_s, &smoothed, dt_s);
-        }
-    }
-    eskf::estimate_each_clipped(inertial, detection, clipping, rest, settings, sink)
+    eskf::estimate_each_restoring(inertial, detection, clipping, rest, settings, sink)
 }
 
 /// The clipped gyroscope readings of the raw `series` as the Kalman

@@ -87,12 +87,14 @@
 
 use alloc::vec;
 use alloc::vec::Vec;
+use core::ops::Range;
 
 use crate::calibration::Calibration;
 use crate::error::CoreError;
 use crate::math::{Quat, Vec3};
 use crate::strides::declip::{plateaus, AxisView, DeclipSettings};
 use crate::strides::inertial::rotation_part;
+use crate::strides::stance::Stance;
 
 /// Where the gyroscope's full scale comes from.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -279,6 +281,44 @@ impl GyroClipping {
         self.readings == 0
     }
 
+    /// The stretches of the recording (`n` samples, stances `stances` in
+    /// time order) that the passes before the last need
+    /// ([`ClipSettings::passes`]): each clipped reading's, from the start of
+    /// the last stance that starts at or before it (0 if none) to the end of
+    /// the first stance that starts after it (the recording's end if none),
+    /// plus `tail` samples; overlapping stretches merged, in time order.
+    /// A stance pins the velocity and the tilt, so the trajectory over a
+    /// stretch, started from the filter's state at its start, is the one
+    /// the whole recording gives to first order (the heading, unobservable,
+    /// only turns it); `tail` lets the smoother's lookahead reach the
+    /// stretch's last clipped readings as it does in the whole recording.
+    pub fn stretches(&self, stances: &[Stance], n: usize, tail: usize) -> Vec<Range<usize>> {
+        let mut out: Vec<Range<usize>> = Vec::new();
+        let n = n.min(self.runs.len());
+        for (k, runs) in self.runs.iter().enumerate().take(n) {
+            if runs.iter().all(|&m| m == 0) {
+                continue;
+            }
+            // Stances are in time order: the first that starts after k.
+            let after = stances.partition_point(|s| s.start <= k);
+            // (From the sample before k at the latest: the step into k is
+            // read off the smoothed orientations at k − 1 and k.)
+            let start = after
+                .checked_sub(1)
+                .map_or(0, |i| stances[i].start)
+                .min(k.saturating_sub(1));
+            let end = stances
+                .get(after)
+                .map_or(n, |s| s.end.saturating_add(tail).min(n))
+                .max(k + 1);
+            match out.last_mut() {
+                Some(last) if start <= last.end => last.end = last.end.max(end),
+                _ => out.push(start..end),
+            }
+        }
+        out
+    }
+
     /// Whether sample `k` or a neighbour clipped: the samples whose smoothed
     /// orientation [`restore`](Self::restore) reads.
     pub fn near_clipped(&self, k: usize) -> bool {
@@ -297,17 +337,36 @@ impl GyroClipping {
     /// first free one, is given to the last clipped reading, so the run's
     /// total rotation is the smoother's. Returns the largest change, rad/s.
     pub fn restore(&self, gyr: &mut [Vec3], smoothed: &[(usize, Quat)], dt_s: f64) -> f64 {
+        self.restore_within(gyr, smoothed, dt_s, 0..gyr.len())
+    }
+
+    /// [`restore`](Self::restore) of the clipped readings in `within` alone
+    /// (the samples of one stretch, [`stretches`](Self::stretches)): the
+    /// same changes there, nothing outside, and only that stretch copied.
+    pub fn restore_within(
+        &self,
+        gyr: &mut [Vec3],
+        smoothed: &[(usize, Quat)],
+        dt_s: f64,
+        within: Range<usize>,
+    ) -> f64 {
         let at = |k: usize| {
             smoothed
                 .binary_search_by_key(&k, |&(j, _)| j)
                 .ok()
                 .map(|i| smoothed[i].1)
         };
-        let read = gyr.to_vec();
+        let end = within.end.min(gyr.len()).min(self.runs.len());
+        let start = within.start.min(end);
+        // The readings as they were, from the one before the stretch to the
+        // one after it (the steps into and out of its samples).
+        let first = start.saturating_sub(1);
+        let read_from = gyr[first..(end + 1).min(gyr.len())].to_vec();
+        let read = |k: usize| read_from[k - first];
         // The rate the smoother adds on the step into sample k, body frame.
         let extra = |k: usize| -> Option<Vec3> {
             let (a, b) = (at(k.checked_sub(1)?)?, at(k)?);
-            let w = (read[k - 1] + read[k]) * 0.5;
+            let w = (read(k - 1) + read(k)) * 0.5;
             let nominal = rotation(w * dt_s);
             let r = nominal.conjugate().mul(a.conjugate().mul(b)).normalized();
             // Rotation vector of r (small): 2 vec(r) with the shorter sign.
@@ -315,7 +374,7 @@ impl GyroClipping {
             Some(v * (1.0 / dt_s))
         };
         let mut largest = 0.0f64;
-        for (k, runs) in self.runs.iter().enumerate() {
+        for (k, runs) in self.runs.iter().enumerate().take(end).skip(start) {
             for axis in 0..3 {
                 let m = runs[axis];
                 if m == 0 {
