@@ -16,6 +16,9 @@ import sys
 import time
 from pathlib import Path
 
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import callgrind_stages  # noqa: E402  (scripts/callgrind_stages.py)
+
 ROOT = Path(__file__).resolve().parent.parent
 OUT = ROOT / "target" / "bench"
 SIANA = ROOT / "target" / "release" / "siana"
@@ -138,10 +141,11 @@ def gaitmap(csv, kind, fs, reps=3):
     return json.loads(r.stdout.strip().splitlines()[-1])
 
 
-def callgrind(csv, args, binary=SIANA):
+def callgrind(csv, args, binary=SIANA, out="/dev/null"):
     """Instructions of the whole `siana analyze` process (valgrind counts
-    instructions: the same on a busy machine)."""
-    r = subprocess.run(["valgrind", "--tool=callgrind", "--callgrind-out-file=/dev/null",
+    instructions: the same on a busy machine); the profile goes to `out`
+    (for the stage table, scripts/callgrind_stages.py)."""
+    r = subprocess.run(["valgrind", "--tool=callgrind", f"--callgrind-out-file={out}",
                         str(binary), "analyze", str(csv), "-q"] + args,
                        capture_output=True, text=True, check=True)
     return int(re.search(r"Collected : (\d+)", r.stderr).group(1))
@@ -230,8 +234,10 @@ def main():
 
     ten = simulate("ten-minutes", 900, "siana")
     n_ten = samples_in(ten)
-    instr = callgrind(ten, [])
-    instr_base = callgrind(ten, [], baseline) if baseline else None
+    batch_cg = OUT / "batch.callgrind"
+    instr = callgrind(ten, [], out=batch_cg)
+    base_cg = OUT / "batch-baseline.callgrind"
+    instr_base = callgrind(ten, [], baseline, out=base_cg) if baseline else None
     load_end = os.getloadavg()[0]
     cal = json.loads((OUT / "calibration.json").read_text())
     cal_t = {f"{s}/{k}": estimate_s("calibration", s, k)
@@ -330,6 +336,15 @@ def main():
         w("| streaming driver | — | — | pending | pending: `valgrind --tool=callgrind "
           "target/release/siana analyze --stream target/bench/ten-minutes.csv -q` once "
           "`siana analyze --stream` has landed |")
+    w("")
+    w("## Batch instructions by stage (callgrind)\n")
+    w("The batch run of the table above (`siana analyze` on the simulated 10-minute run, 400 Hz, "
+      f"{n_ten:,} samples), its profile read back by `scripts/callgrind_stages.py`: the inclusive "
+      "instructions of each stage's entry function; the rows without a function are differences, "
+      "so the stages add up to the whole process"
+      + (f" ({base_label} beside it)" if instr_base else "") + ".\n")
+    w(callgrind_stages.table([str(batch_cg)] + ([str(base_cg)] if instr_base else []), n_ten,
+                             ["this commit"] + ([base_label] if instr_base else [])))
     w("")
     w("## 24-hour recording with `--stream`\n")
     if stream:
