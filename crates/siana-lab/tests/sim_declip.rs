@@ -95,3 +95,125 @@ fn restoring_brings_back_rotation_and_never_touches_an_unclipped_recording() {
         );
     }
 }
+
+/// The passes before the last run over the stretches around the clipped
+/// readings alone (`GyroClipping::stretches`, `eskf::estimate_each_restoring`),
+/// not the whole recording: against the whole-recording passes (written
+/// out here with the public pieces), the same restored rates and strides.
+#[test]
+fn the_earlier_passes_over_the_clipped_stretches_give_the_whole_recording_passes() {
+    use siana_core::math::Vec3;
+    use siana_core::pipeline::{calibrate_series, gyro_clipping, kalman_trajectory_each};
+    use siana_core::strides::eskf::estimate_each_clipped;
+    use siana_core::strides::inertial::inertial_series;
+    use siana_core::strides::stance::detect_stances;
+    for (speed, range_dps, lookahead_s) in [
+        (4.0, 430.0, 20.0),
+        (4.0, 470.0, 2.0),
+        (4.0, 460.0, 1.0),
+        (4.5, 500.0, 1.0),
+    ] {
+        let series = run(speed, 3, range_dps);
+        let settings = PipelineSettings::for_method(Method::GyroZupt);
+        let Trajectory::Kalman(mut k) = settings.strides.trajectory else {
+            panic!("the default trajectory is the Kalman filter")
+        };
+        k.smoother.lookahead_s = lookahead_s;
+        let calibration =
+            calibrate_series(&series, &settings.calibration, None).expect("calibrates");
+        let fs = series.sample_rate_hz;
+        let at = |t: f64| ((t * fs).round() as usize).min(series.len());
+        let rest = at(calibration.rest_s.0)..at(calibration.rest_s.1);
+        let inertial = inertial_series(&series, &calibration.calibration);
+        let clipping = gyro_clipping(&series, &calibration.calibration, &k);
+        let detection = detect_stances(&inertial, &k.stance).expect("stances");
+        let n = inertial.len();
+        let tail = (k.smoother.lookahead_s * fs) as usize;
+        let stretches = clipping.stretches(&detection.stances, n, tail);
+        // The whole-recording passes.
+        let mut whole = inertial.clone();
+        for _ in 1..k.clipping.passes {
+            let mut smoothed = Vec::new();
+            estimate_each_clipped(
+                &whole,
+                &detection,
+                Some(&clipping),
+                rest.clone(),
+                &k,
+                |i, s| {
+                    if clipping.near_clipped(i) {
+                        smoothed.push((i, s.orientation));
+                    }
+                },
+            )
+            .expect("filters");
+            clipping.restore(&mut whole.gyr_rad_s, &smoothed, 1.0 / fs);
+        }
+        let mut p_whole = vec![Vec3::ZERO; n];
+        estimate_each_clipped(
+            &whole,
+            &detection,
+            Some(&clipping),
+            rest.clone(),
+            &k,
+            |i, s| p_whole[i] = s.position_m,
+        )
+        .expect("filters");
+        // By stretches.
+        let mut local = inertial.clone();
+        let mut p_local = vec![Vec3::ZERO; n];
+        kalman_trajectory_each(&mut local, &detection, &clipping, rest, &k, |i, s| {
+            p_local[i] = s.position_m
+        })
+        .expect("filters");
+        let rate = whole
+            .gyr_rad_s
+            .iter()
+            .zip(&local.gyr_rad_s)
+            .map(|(a, b)| (*a - *b).norm())
+            .fold(0.0, f64::max);
+        let raised = whole
+            .gyr_rad_s
+            .iter()
+            .zip(&inertial.gyr_rad_s)
+            .map(|(a, b)| (*a - *b).norm())
+            .fold(0.0, f64::max);
+        let mids: Vec<usize> = detection.stances.iter().map(|s| s.instant).collect();
+        let stride = mids
+            .windows(2)
+            .map(|w| {
+                let d = |p: &[Vec3]| p[w[1]] - p[w[0]];
+                (d(&p_whole) - d(&p_local)).norm()
+            })
+            .fold(0.0, f64::max);
+        eprintln!(
+            "{speed} m/s, ±{range_dps} °/s, lookahead {lookahead_s} s: {} clipped readings, {} stretches ({} of {n} samples); restored by up to {raised:.3} rad/s, rates differ by {rate:.2e} rad/s, stride vectors by {stride:.2e} m",
+            clipping.readings,
+            stretches.len(),
+            stretches.iter().map(|r| r.len()).sum::<usize>()
+        );
+        assert!(
+            clipping.readings > 0 && raised > 0.5,
+            "the run must clip and be restored"
+        );
+        if lookahead_s < 20.0 {
+            // Sparse clipping and a short lookahead: separate stretches,
+            // each started from a filter that has passed the restored
+            // stretches before it (the whole-recording pass had not).
+            assert!(stretches.len() >= 2, "{} stretches", stretches.len());
+        }
+        // One stretch from the start is the whole-recording pass, bit for
+        // bit; separate ones differ only through the earlier restorations'
+        // effect on the state at a stretch's start, pinned by the stance
+        // there (measured: the rates within 0.5 % of the largest
+        // restoration, the stride vectors within 0.02 mm). Bounds: 2 % of
+        // the restoration, and 0.1 mm, under the fixed lag's own departure
+        // from the whole-recording smoother (0.13 mm at 20 s,
+        // `SmootherSettings`).
+        assert!(
+            rate <= 0.02 * raised,
+            "rates differ by {rate} of {raised} rad/s"
+        );
+        assert!(stride <= 1e-4, "stride vectors differ by {stride} m");
+    }
+}
