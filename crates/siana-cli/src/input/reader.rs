@@ -229,6 +229,16 @@ pub fn for_each_row<R: BufRead, E: From<UsageError>>(
         slot_of[ti] = Some(6);
     }
     while let Some(line) = next_line(&mut buf)? {
+        // Most lines: plain decimals, read in one pass over the bytes.
+        if let Some(v) = plain_row(&buf, delimiter, &slot_of) {
+            on_row(&Row {
+                line,
+                acc: [v[0], v[1], v[2]],
+                gyr: [v[3], v[4], v[5]],
+                time_s: time_idx.map(|_| v[6] * time_to_s),
+            })?;
+            continue;
+        }
         let text = std::str::from_utf8(&buf).map_err(|e| {
             UsageError(format!(
                 "{name}: line {line}: not UTF-8 text (byte {} of the line); is this a CSV file?",
@@ -273,6 +283,30 @@ pub fn for_each_row<R: BufRead, E: From<UsageError>>(
         })?;
     }
     Ok(time_idx.is_some())
+}
+
+/// A line of ASCII whose wanted fields (`slot_of`, as in [`for_each_row`])
+/// are all plain decimals ([`crate::fast_csv::decimal`], around ASCII
+/// spaces), with as many fields as `slot_of` names: the seven values (the
+/// time last, 0 without one), read in one pass over the bytes with no UTF-8
+/// pass and no allocation. Anything else (quotes, a decimal comma, an
+/// exponent, a wrong field count, a byte beyond ASCII, …) is `None`, and
+/// the general path reads the line: the same values where this one gives
+/// them (the general path tries the same parser first on the same text),
+/// and its errors.
+fn plain_row(line: &[u8], delimiter: u8, slot_of: &[Option<usize>]) -> Option<[f64; 7]> {
+    if !line.is_ascii() {
+        return None;
+    }
+    let mut v = [0.0; 7];
+    let mut fields = line.split(|&c| c == delimiter);
+    for slot in slot_of {
+        let field = fields.next()?;
+        if let Some(k) = *slot {
+            v[k] = crate::fast_csv::decimal(field.trim_ascii())?;
+        }
+    }
+    fields.next().is_none().then_some(v)
 }
 
 /// One number; the error says why it is not one and what to do.
@@ -321,5 +355,67 @@ mod fuzz_regressions {
         };
         assert!(parse_reader(&[153u8][..], "fuzz.csv", &options).is_err());
         assert!(parse_reader(&[153u8][..], "fuzz.csv", &CsvOptions::default()).is_err());
+    }
+}
+
+#[cfg(test)]
+mod plain_rows {
+    use super::*;
+
+    /// The general path's values of a line (the slow half of
+    /// `for_each_row`, by hand): split, unquote, `parse_field`.
+    fn general(line: &str, slot_of: &[Option<usize>]) -> Option<[f64; 7]> {
+        let fields: Vec<&str> = line.split(',').map(unquote).collect();
+        if fields.len() != slot_of.len() {
+            return None;
+        }
+        let mut v = [0.0; 7];
+        for (f, slot) in fields.iter().zip(slot_of) {
+            if let Some(k) = *slot {
+                v[k] = parse_field(f, false).ok()?;
+            }
+        }
+        Some(v)
+    }
+
+    #[test]
+    fn the_one_pass_reader_gives_the_general_values_or_leaves_the_line_to_it() {
+        // time_s first, an ignored column last.
+        let slot_of = [
+            Some(6),
+            Some(0),
+            Some(1),
+            Some(2),
+            Some(3),
+            Some(4),
+            Some(5),
+            None,
+        ];
+        let plain = [
+            "0.0025,-0.123456789,9.80665,+0.1,-12.5,0.0001,3,anything",
+            " 1.5 , 2 ,3,4,5,6,7,",
+            "1,2,3,4,5,.5,-7.,x y",
+        ];
+        for line in plain {
+            let fast = plain_row(line.as_bytes(), b',', &slot_of);
+            assert!(fast.is_some(), "{line}");
+            assert_eq!(
+                fast.map(|v| v.map(f64::to_bits)),
+                general(line, &slot_of).map(|v| v.map(f64::to_bits)),
+                "{line}"
+            );
+        }
+        // Left to the general path: quotes, exponents, too few or too many
+        // fields, a byte beyond ASCII, an empty wanted field.
+        for line in [
+            "\"1\",2,3,4,5,6,7,8",
+            "1e-3,2,3,4,5,6,7,8",
+            "1,2,3,4,5,6,7",
+            "1,2,3,4,5,6,7,8,9",
+            "1,2,3,4,5,6,7,é",
+            "1,,3,4,5,6,7,8",
+        ] {
+            assert_eq!(plain_row(line.as_bytes(), b',', &slot_of), None, "{line}");
+        }
     }
 }
