@@ -34,7 +34,15 @@
 //! missing velocity from its zero velocity, with no model of the peak's
 //! shape. Two passes ([`ClipSettings::passes`]; the missing rotation can be
 //! tenths of a radian, past one linearisation): the second starts from
-//! the rates the first restored ([`GyroClipping::restore`]). σ_e is the physical bound of the excess at
+//! the rates the first restored ([`GyroClipping::restore`]). The passes
+//! before the last run only over the stretches around the clipped readings
+//! ([`GyroClipping::stretches`]: from the stance before to the stance after,
+//! plus the smoother's lookahead), each started from the last pass's filter
+//! as it reaches the stretch (`eskf::estimate_each_restoring`): a stance
+//! pins velocity and tilt, so a stretch is independent of the rest of the
+//! recording to first order, and a recording with a few chance plateaus no
+//! longer pays a second whole pass (on the simulated 10-minute run, 4 of
+//! them cost 6,400 instructions per sample). σ_e is the physical bound of the excess at
 //! that sample: a swing's rate peak is concave at its top, so its slope
 //! only falls across the run, and the true rate stays under the lines of
 //! the flanks' slopes from the last free reading before and the first
