@@ -821,14 +821,19 @@ pub fn analyze(
             };
             let mut strides = StrideReadout::new(&segments, &detection.stances, inertial.len());
             let wants = observer.wants_trajectory();
-            // The trajectory's passes restore the clipped rates in a copy:
-            // the rotation metrics read the rates as measured (a clipped
+            // The trajectory's passes restore the clipped rates in place,
+            // and only those: they are put back afterwards, for the
+            // rotation metrics read the rates as measured (a clipped
             // impact's restored excess is the trajectory's estimate, not a
-            // measured stance rate), as the stream does.
-            let mut restored = (!clipping.is_empty()).then(|| inertial.clone());
+            // measured stance rate), as the stream does. (Saved sparsely:
+            // no whole-recording copy, 48 bytes per sample.)
+            let measured: Vec<(usize, Vec3)> = clipping
+                .clipped_samples()
+                .filter_map(|k| Some((k, *inertial.gyr_rad_s.get(k)?)))
+                .collect();
             let rest = own_rest.clone();
-            kalman_trajectory_each(
-                restored.as_mut().unwrap_or(&mut inertial),
+            let trajectory = kalman_trajectory_each(
+                &mut inertial,
                 &detection,
                 &clipping,
                 rest,
@@ -839,7 +844,11 @@ pub fn analyze(
                         observer.trajectory(i, sample);
                     }
                 },
-            )?;
+            );
+            for (k, w) in measured {
+                inertial.gyr_rad_s[k] = w;
+            }
+            trajectory?;
             mid_stances = Some(strides.mid_stances());
             headings = Some(strides.headings_rad());
             motions.extend(strides.finish());

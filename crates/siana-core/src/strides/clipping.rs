@@ -327,6 +327,16 @@ impl GyroClipping {
         out
     }
 
+    /// The samples with a clipped reading on any axis, in time order: the
+    /// only ones [`restore`](Self::restore) changes.
+    pub fn clipped_samples(&self) -> impl Iterator<Item = usize> + '_ {
+        self.runs
+            .iter()
+            .enumerate()
+            .filter(|(_, r)| r.iter().any(|&m| m != 0))
+            .map(|(k, _)| k)
+    }
+
     /// Whether sample `k` or a neighbour clipped: the samples whose smoothed
     /// orientation [`restore`](Self::restore) reads.
     pub fn near_clipped(&self, k: usize) -> bool {
