@@ -361,6 +361,8 @@ impl GyroClipping {
     /// [`restore`](Self::restore) of the clipped readings in `within` alone
     /// (the samples of one stretch, [`stretches`](Self::stretches)): the
     /// same changes there, nothing outside, and only that stretch copied.
+    /// `within` must not split a run of clipped readings (no stretch does):
+    /// the step into its first sample is read from the rates as they are.
     pub fn restore_within(
         &self,
         gyr: &mut [Vec3],
@@ -608,6 +610,86 @@ mod tests {
         let q = c.attitude_noise(run[0], Quat::IDENTITY, dt);
         assert_eq!([q[0], q[1], q[2], q[4], q[5]], [0.0; 5]);
         assert_eq!(c.attitude_noise(150, Quat::IDENTITY, dt), [0.0; 6]);
+    }
+
+    #[test]
+    fn stretches_run_from_the_stance_before_to_the_stance_after_and_merge() {
+        let gyr = clamped(7.0);
+        let c = GyroClipping::detect(&gyr, &ClipSettings::default(), &DeclipSettings::default());
+        // Every 200-sample period clips in its first 40 samples; stances
+        // in the still part of each period.
+        let stance = |start: usize, end: usize| Stance {
+            start,
+            end,
+            instant: (start + end) / 2,
+        };
+        let stances: Vec<Stance> = (0..5)
+            .map(|p| stance(p * 200 + 60, p * 200 + 180))
+            .collect();
+        let first: Vec<usize> = c.clipped_samples().collect();
+        assert_eq!(first.len(), c.readings, "one axis clips");
+        // No tail: each period's clipping lies between the stance of the
+        // period before (none for the first) and its own stance, and the
+        // stance shared by neighbours merges them into one stretch.
+        assert_eq!(c.stretches(&stances, 1000, 0), vec![0..980]);
+        // Only the stances of the first and last periods: the clipping in
+        // between runs from the first to the last.
+        let sparse = [stances[0], stances[4]];
+        assert_eq!(c.stretches(&sparse, 1000, 0), vec![0..980]);
+        let far = [stance(100, 150), stance(500, 560), stance(590, 599)];
+        // The runs at 0.., 200.., 400.., 600.., 800..: 0 and 200 before the
+        // stance at 500 (one stretch 0..560), 600 and 800 after the stance
+        // at 590 (no stance after: to the end).
+        assert_eq!(c.stretches(&far, 1000, 0), vec![0..560, 590..1000]);
+        // A tail that reaches the next stretch merges them.
+        assert_eq!(c.stretches(&far, 1000, 40), vec![0..1000]);
+        // Every clipped sample lies in a stretch.
+        for r in [c.stretches(&far, 1000, 0), c.stretches(&stances, 1000, 0)] {
+            assert!(first.iter().all(|k| r.iter().any(|s| s.contains(k))));
+        }
+    }
+
+    #[test]
+    fn restoring_within_stretches_is_restoring_the_whole() {
+        let gyr = clamped(7.0);
+        let c = GyroClipping::detect(&gyr, &ClipSettings::default(), &DeclipSettings::default());
+        // Smoothed orientations turning about y faster than the readings.
+        let dt = 0.005;
+        let mut q = Quat::IDENTITY;
+        let smoothed: Vec<(usize, Quat)> = (0..gyr.len())
+            .map(|k| {
+                if k > 0 {
+                    let w = (gyr[k - 1] + gyr[k]) * 0.5 + Vec3::new(0.0, 1.5, 0.0);
+                    q = q.mul(rotation(w * dt)).normalized();
+                }
+                (k, q)
+            })
+            .filter(|&(k, _)| c.near_clipped(k))
+            .collect();
+        let mut whole = gyr.clone();
+        let largest = c.restore(&mut whole, &smoothed, dt);
+        assert!(largest > 1.0, "{largest}");
+        // The stretches of stances at 100, 500 and 590 (the test above):
+        // 0..560 and 590..1000.
+        let stance = |start: usize, end: usize| Stance {
+            start,
+            end,
+            instant: (start + end) / 2,
+        };
+        let far = [stance(100, 150), stance(500, 560), stance(590, 599)];
+        let mut parts = gyr.clone();
+        for r in c.stretches(&far, 1000, 0) {
+            c.restore_within(&mut parts, &smoothed, dt, r);
+        }
+        let differ: Vec<usize> = (0..1000).filter(|&k| whole[k] != parts[k]).collect();
+        assert!(differ.is_empty(), "{differ:?}");
+        // Nothing outside the stretch given.
+        let mut one = gyr.clone();
+        c.restore_within(&mut one, &smoothed, dt, 180..400);
+        assert!((0..1000)
+            .filter(|k| !(180..400).contains(k))
+            .all(|k| one[k] == gyr[k]));
+        assert!(one != gyr);
     }
 
     #[test]
