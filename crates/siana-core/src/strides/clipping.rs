@@ -182,12 +182,17 @@ impl ClipSettings {
 /// error model needs of them.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct GyroClipping {
-    /// Per sample and raw axis: the sample's place (1, 2, …) in its run of
-    /// clipped readings, negative where the axis clipped at its negative
-    /// full scale, 0 if not clipped. Empty when nothing clipped.
+    /// The samples with a clipped reading on any axis, ascending; `runs`
+    /// and `variance` hold theirs, in the same order (kept for those
+    /// samples alone: a few bytes per clipped sample, none per sample of
+    /// the recording).
+    samples: Vec<usize>,
+    /// Per clipped sample and raw axis: the sample's place (1, 2, …) in its
+    /// run of clipped readings, negative where the axis clipped at its
+    /// negative full scale, 0 if that axis did not clip.
     runs: Vec<[i16; 3]>,
-    /// Per sample and raw axis: the attitude variance the sample adds, in
-    /// (rad/s)² (times Δt² in use; module doc). Empty when nothing clipped.
+    /// Per clipped sample and raw axis: the attitude variance the sample
+    /// adds, in (rad/s)² (times Δt² in use; module doc).
     variance: Vec<[f64; 3]>,
     /// Each raw axis in the trajectory's frame (its calibrated image).
     axes: [Vec3; 3],
@@ -237,28 +242,43 @@ impl GyroClipping {
             .iter()
             .map(|c| c.iter().filter(|&&b| b != 0).count())
             .sum();
+        // The clipped samples alone, each with its place in its runs.
+        let mut samples: Vec<usize> = Vec::new();
         let mut runs: Vec<[i16; 3]> = Vec::new();
-        if readings > 0 {
-            runs = vec![[0i16; 3]; n];
-            for k in 0..n {
-                for axis in 0..3 {
-                    let sign = clipped[k][axis];
-                    if sign != 0 {
-                        let before = if k > 0 { runs[k - 1][axis] } else { 0 };
-                        // A run continues only at the same full scale.
-                        let m = if before.signum() == i16::from(sign) {
-                            before.unsigned_abs()
-                        } else {
-                            0
-                        };
-                        let m = i16::try_from(m.saturating_add(1)).unwrap_or(i16::MAX);
-                        runs[k][axis] = m * i16::from(sign);
-                    }
+        for (k, c) in clipped.iter().enumerate() {
+            if c.iter().all(|&b| b == 0) {
+                continue;
+            }
+            let before = match (k.checked_sub(1), samples.last(), runs.last()) {
+                (Some(j), Some(&s), Some(r)) if s == j => *r,
+                _ => [0; 3],
+            };
+            let mut run = [0i16; 3];
+            for axis in 0..3 {
+                let sign = c[axis];
+                if sign != 0 {
+                    // A run continues only at the same full scale.
+                    let m = if before[axis].signum() == i16::from(sign) {
+                        before[axis].unsigned_abs()
+                    } else {
+                        0
+                    };
+                    let m = i16::try_from(m.saturating_add(1)).unwrap_or(i16::MAX);
+                    run[axis] = m * i16::from(sign);
                 }
             }
+            samples.push(k);
+            runs.push(run);
         }
-        let variance = excess_variance(gyr_rad_s, &runs, &full_scale, settings.excess_ratio);
+        let variance = excess_variance(
+            gyr_rad_s,
+            &samples,
+            &runs,
+            &full_scale,
+            settings.excess_ratio,
+        );
         GyroClipping {
+            samples,
             runs,
             variance,
             axes: [Vec3::new(1.0, 0.0, 0.0), Vec3::new(0.0, 1.0, 0.0), Vec3::Z],
@@ -302,11 +322,7 @@ impl GyroClipping {
     /// stretch's last clipped readings as it does in the whole recording.
     pub fn stretches(&self, stances: &[Stance], n: usize, tail: usize) -> Vec<Range<usize>> {
         let mut out: Vec<Range<usize>> = Vec::new();
-        let n = n.min(self.runs.len());
-        for (k, runs) in self.runs.iter().enumerate().take(n) {
-            if runs.iter().all(|&m| m == 0) {
-                continue;
-            }
+        for &k in self.samples.iter().take_while(|&&k| k < n) {
             // Stances are in time order: the first that starts after k.
             let after = stances.partition_point(|s| s.start <= k);
             // (From the sample before k at the latest: the step into k is
@@ -330,17 +346,31 @@ impl GyroClipping {
     /// The samples with a clipped reading on any axis, in time order: the
     /// only ones [`restore`](Self::restore) changes.
     pub fn clipped_samples(&self) -> impl Iterator<Item = usize> + '_ {
-        self.runs
-            .iter()
-            .enumerate()
-            .filter(|(_, r)| r.iter().any(|&m| m != 0))
-            .map(|(k, _)| k)
+        self.samples.iter().copied()
+    }
+
+    /// Where sample `k` is in `samples` (and `runs`, `variance`), if it
+    /// clipped.
+    fn index(&self, k: usize) -> Option<usize> {
+        match (self.samples.first(), self.samples.last()) {
+            (Some(&a), Some(&b)) if (a..=b).contains(&k) => self.samples.binary_search(&k).ok(),
+            _ => None,
+        }
+    }
+
+    /// Sample `k`'s place in its run per raw axis (0 if that axis did not
+    /// clip there; `runs`).
+    fn run(&self, k: usize) -> [i16; 3] {
+        self.index(k)
+            .and_then(|i| self.runs.get(i))
+            .copied()
+            .unwrap_or([0; 3])
     }
 
     /// Whether sample `k` or a neighbour clipped: the samples whose smoothed
     /// orientation [`restore`](Self::restore) reads.
     pub fn near_clipped(&self, k: usize) -> bool {
-        let clipped = |j: usize| self.runs.get(j).is_some_and(|r| r.iter().any(|&m| m != 0));
+        let clipped = |j: usize| self.index(j).is_some();
         clipped(k) || clipped(k + 1) || (k > 0 && clipped(k - 1))
     }
 
@@ -376,7 +406,7 @@ impl GyroClipping {
                 .ok()
                 .map(|i| smoothed[i].1)
         };
-        let end = within.end.min(gyr.len()).min(self.runs.len());
+        let end = within.end.min(gyr.len());
         let start = within.start.min(end);
         // The readings as they were, from the one before the stretch to the
         // one after it (the steps into and out of its samples).
@@ -394,13 +424,15 @@ impl GyroClipping {
             Some(v * (1.0 / dt_s))
         };
         let mut largest = 0.0f64;
-        for (k, runs) in self.runs.iter().enumerate().take(end).skip(start) {
+        let from = self.samples.partition_point(|&k| k < start);
+        let to = self.samples.partition_point(|&k| k < end);
+        for (&k, runs) in self.samples[from..to].iter().zip(&self.runs[from..to]) {
             for axis in 0..3 {
                 let m = runs[axis];
                 if m == 0 {
                     continue;
                 }
-                let last = self.runs.get(k + 1).is_none_or(|r| r[axis] == 0);
+                let last = self.run(k + 1)[axis] == 0;
                 let mut add = extra(k).unwrap_or(Vec3::ZERO);
                 if last {
                     add += extra(k + 1).unwrap_or(Vec3::ZERO);
@@ -428,10 +460,10 @@ impl GyroClipping {
     /// the symmetric 3×3 block (xx, xy, xz, yy, yz, zz), rad².
     pub(crate) fn attitude_noise(&self, k: usize, orientation: Quat, dt_s: f64) -> [f64; 6] {
         let mut q = [0.0; 6];
-        let Some(runs) = self.runs.get(k) else {
+        let Some(i) = self.index(k) else {
             return q;
         };
-        let Some(variance) = self.variance.get(k) else {
+        let (Some(runs), Some(variance)) = (self.runs.get(i), self.variance.get(i)) else {
             return q;
         };
         for ((&run, &v), &axis) in runs.iter().zip(variance).zip(&self.axes) {
@@ -452,8 +484,8 @@ impl GyroClipping {
     }
 }
 
-/// Per sample and raw axis, the attitude variance increment of a clipped
-/// reading, (rad/s)² (to be multiplied by Δt²; module doc): over a run,
+/// Per clipped sample (`samples`, with their `runs`) and raw axis, the
+/// attitude variance increment of a clipped reading, (rad/s)² (to be multiplied by Δt²; module doc): over a run,
 /// the increments sum to `(Σ_j σ_j)²`, the variance of an excess whose
 /// standard deviation is σ_j at sample j and that is one bump over the
 /// run (fully correlated), with σ_j the physical bound of the excess there.
@@ -467,12 +499,14 @@ impl GyroClipping {
 /// recording's edge) the cap is the bound.
 fn excess_variance(
     gyr_rad_s: &[Vec3],
+    samples: &[usize],
     runs: &[[i16; 3]],
     full_scale: &[f64; 3],
     cap: f64,
 ) -> Vec<[f64; 3]> {
-    let n = runs.len();
-    let mut out = vec![[0.0f64; 3]; n];
+    let n = gyr_rad_s.len();
+    let m = samples.len().min(runs.len());
+    let mut out = vec![[0.0f64; 3]; m];
     for axis in 0..3 {
         let ceiling = cap * full_scale[axis];
         let x = |k: usize| gyr_rad_s.get(k).map_or(f64::NAN, |w| w.0[axis]);
@@ -484,21 +518,24 @@ fn excess_variance(
                 ceiling
             }
         };
-        let mut a = 0;
-        while a < n {
-            if runs[a][axis] == 0 {
-                a += 1;
+        // Entries i..j: one run on this axis, samples a..b (consecutive).
+        let mut i = 0;
+        while i < m {
+            if runs[i][axis] == 0 {
+                i += 1;
                 continue;
             }
-            let sign = runs[a][axis].signum();
-            let mut b = a;
-            while b < n && runs[b][axis].signum() == sign {
-                b += 1;
+            let sign = runs[i][axis].signum();
+            let a = samples[i];
+            let mut j = i;
+            while j < m && runs[j][axis].signum() == sign && samples[j] == a + (j - i) {
+                j += 1;
             }
+            let b = a + (j - i);
             let s_in = if a >= 2 { slope(a - 1, a - 2) } else { ceiling };
             let s_out = if b + 1 < n { slope(b, b + 1) } else { ceiling };
             let mut total = 0.0f64;
-            for (k, o) in out.iter_mut().enumerate().take(b).skip(a) {
+            for (&k, o) in samples[i..j].iter().zip(&mut out[i..j]) {
                 let from_entry = s_in * (k - a + 1) as f64;
                 let from_exit = s_out * (b - k) as f64;
                 let sd = from_entry.min(from_exit).min(ceiling);
@@ -506,7 +543,7 @@ fn excess_variance(
                 o[axis] = next * next - total * total;
                 total = next;
             }
-            a = b;
+            i = j;
         }
     }
     out
@@ -573,7 +610,7 @@ mod tests {
         let c = GyroClipping::detect(&gyr, &ClipSettings::default(), &DeclipSettings::default());
         let dt = 0.005;
         // The first run on y (the filter level, so y stays y in G).
-        let run: Vec<usize> = (0..200).filter(|&k| c.runs[k][1] != 0).collect();
+        let run: Vec<usize> = (0..200).filter(|&k| c.run(k)[1] != 0).collect();
         let (a, b) = (run[0], run[run.len() - 1] + 1);
         assert_eq!(run.len(), b - a, "one contiguous run");
         let total: f64 = run
