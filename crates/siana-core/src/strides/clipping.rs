@@ -427,12 +427,12 @@ impl GyroClipping {
         let from = self.samples.partition_point(|&k| k < start);
         let to = self.samples.partition_point(|&k| k < end);
         for (&k, runs) in self.samples[from..to].iter().zip(&self.runs[from..to]) {
-            for axis in 0..3 {
-                let m = runs[axis];
+            let next = self.run(k + 1);
+            for (axis, &m) in runs.iter().enumerate() {
                 if m == 0 {
                     continue;
                 }
-                let last = self.run(k + 1)[axis] == 0;
+                let last = next[axis] == 0;
                 let mut add = extra(k).unwrap_or(Vec3::ZERO);
                 if last {
                     add += extra(k + 1).unwrap_or(Vec3::ZERO);
