@@ -5,7 +5,9 @@
 use std::path::Path;
 
 use siana_core::metrics::StrideBoundary;
-use siana_core::pipeline::{Analysis, Method, Observer, PipelineSettings, SensorYaw, TrajectoryMethod};
+use siana_core::pipeline::{
+    Analysis, Method, Observer, PipelineSettings, SensorYaw, TrajectoryMethod,
+};
 use siana_core::sensor::{ImuSeries, SensorFrameSettings};
 use siana_core::strides::clipping::GyroRange;
 

@@ -9,6 +9,7 @@ use super::settings::{PipelineSettings, TrajectoryMethod};
 use crate::calibration::Calibration;
 use crate::error::CoreError;
 use crate::sensor::ImuSeries;
+use crate::math::Vec3;
 use crate::sensor_yaw::{turn_about_z, turned_about_z};
 use crate::stance::StanceDetection;
 use crate::strides::clipping::GyroClipping;
@@ -150,13 +151,18 @@ pub(super) fn foot_motion(
             };
             let mut strides = StrideReadout::new(segments, &detection.stances, inertial.len());
             let wants = observer.wants_trajectory();
-            // The trajectory's passes restore the clipped rates in a copy:
-            // the rotation metrics read the rates as measured (a clipped
+            // The trajectory's passes restore the clipped rates in place,
+            // and only those: they are put back afterwards, for the
+            // rotation metrics read the rates as measured (a clipped
             // impact's restored excess is the trajectory's estimate, not a
-            // measured stance rate), as the stream does.
-            let mut restored = (!clipping.is_empty()).then(|| inertial.clone());
-            kalman_trajectory_each(
-                restored.as_mut().unwrap_or(&mut inertial),
+            // measured stance rate), as the stream does. (Saved sparsely:
+            // no whole-recording copy, 48 bytes per sample.)
+            let measured: Vec<(usize, Vec3)> = clipping
+                .clipped_samples()
+                .filter_map(|k| Some((k, *inertial.gyr_rad_s.get(k)?)))
+                .collect();
+            let trajectory = kalman_trajectory_each(
+                &mut inertial,
                 &detection,
                 &clipping,
                 own_rest,
@@ -167,7 +173,11 @@ pub(super) fn foot_motion(
                         observer.trajectory(i, sample);
                     }
                 },
-            )?;
+            );
+            for (k, w) in measured {
+                inertial.gyr_rad_s[k] = w;
+            }
+            trajectory?;
             let mid_stances = Some(strides.mid_stances());
             let headings = Some(strides.headings_rad());
             motions.extend(strides.finish());

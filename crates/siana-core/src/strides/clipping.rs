@@ -34,7 +34,15 @@
 //! missing velocity from its zero velocity, with no model of the peak's
 //! shape. Two passes ([`ClipSettings::passes`]; the missing rotation can be
 //! tenths of a radian, past one linearisation): the second starts from
-//! the rates the first restored ([`GyroClipping::restore`]). σ_e is the physical bound of the excess at
+//! the rates the first restored ([`GyroClipping::restore`]). The passes
+//! before the last run only over the stretches around the clipped readings
+//! ([`GyroClipping::stretches`]: from the stance before to the stance after,
+//! plus the smoother's lookahead), each started from the last pass's filter
+//! as it reaches the stretch (`eskf::estimate_each_restoring`): a stance
+//! pins velocity and tilt, so a stretch is independent of the rest of the
+//! recording to first order, and a recording with a few chance plateaus no
+//! longer pays a second whole pass (on the simulated 10-minute run, 4 of
+//! them cost 6,400 instructions per sample). σ_e is the physical bound of the excess at
 //! that sample: a swing's rate peak is concave at its top, so its slope
 //! only falls across the run, and the true rate stays under the lines of
 //! the flanks' slopes from the last free reading before and the first
@@ -87,12 +95,14 @@
 
 use alloc::vec;
 use alloc::vec::Vec;
+use core::ops::Range;
 
 use crate::calibration::Calibration;
 use crate::error::CoreError;
 use crate::math::{Quat, Vec3};
 use crate::strides::declip::{plateaus, AxisView, DeclipSettings};
 use crate::strides::inertial::rotation_part;
+use crate::stance::Stance;
 
 /// Where the gyroscope's full scale comes from.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -172,12 +182,17 @@ impl ClipSettings {
 /// error model needs of them.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct GyroClipping {
-    /// Per sample and raw axis: the sample's place (1, 2, …) in its run of
-    /// clipped readings, negative where the axis clipped at its negative
-    /// full scale, 0 if not clipped. Empty when nothing clipped.
+    /// The samples with a clipped reading on any axis, ascending; `runs`
+    /// and `variance` hold theirs, in the same order (kept for those
+    /// samples alone: a few bytes per clipped sample, none per sample of
+    /// the recording).
+    samples: Vec<usize>,
+    /// Per clipped sample and raw axis: the sample's place (1, 2, …) in its
+    /// run of clipped readings, negative where the axis clipped at its
+    /// negative full scale, 0 if that axis did not clip.
     runs: Vec<[i16; 3]>,
-    /// Per sample and raw axis: the attitude variance the sample adds, in
-    /// (rad/s)² (times Δt² in use; module doc). Empty when nothing clipped.
+    /// Per clipped sample and raw axis: the attitude variance the sample
+    /// adds, in (rad/s)² (times Δt² in use; module doc).
     variance: Vec<[f64; 3]>,
     /// Each raw axis in the trajectory's frame (its calibrated image).
     axes: [Vec3; 3],
@@ -227,28 +242,43 @@ impl GyroClipping {
             .iter()
             .map(|c| c.iter().filter(|&&b| b != 0).count())
             .sum();
+        // The clipped samples alone, each with its place in its runs.
+        let mut samples: Vec<usize> = Vec::new();
         let mut runs: Vec<[i16; 3]> = Vec::new();
-        if readings > 0 {
-            runs = vec![[0i16; 3]; n];
-            for k in 0..n {
-                for axis in 0..3 {
-                    let sign = clipped[k][axis];
-                    if sign != 0 {
-                        let before = if k > 0 { runs[k - 1][axis] } else { 0 };
-                        // A run continues only at the same full scale.
-                        let m = if before.signum() == i16::from(sign) {
-                            before.unsigned_abs()
-                        } else {
-                            0
-                        };
-                        let m = i16::try_from(m.saturating_add(1)).unwrap_or(i16::MAX);
-                        runs[k][axis] = m * i16::from(sign);
-                    }
+        for (k, c) in clipped.iter().enumerate() {
+            if c.iter().all(|&b| b == 0) {
+                continue;
+            }
+            let before = match (k.checked_sub(1), samples.last(), runs.last()) {
+                (Some(j), Some(&s), Some(r)) if s == j => *r,
+                _ => [0; 3],
+            };
+            let mut run = [0i16; 3];
+            for axis in 0..3 {
+                let sign = c[axis];
+                if sign != 0 {
+                    // A run continues only at the same full scale.
+                    let m = if before[axis].signum() == i16::from(sign) {
+                        before[axis].unsigned_abs()
+                    } else {
+                        0
+                    };
+                    let m = i16::try_from(m.saturating_add(1)).unwrap_or(i16::MAX);
+                    run[axis] = m * i16::from(sign);
                 }
             }
+            samples.push(k);
+            runs.push(run);
         }
-        let variance = excess_variance(gyr_rad_s, &runs, &full_scale, settings.excess_ratio);
+        let variance = excess_variance(
+            gyr_rad_s,
+            &samples,
+            &runs,
+            &full_scale,
+            settings.excess_ratio,
+        );
         GyroClipping {
+            samples,
             runs,
             variance,
             axes: [Vec3::new(1.0, 0.0, 0.0), Vec3::new(0.0, 1.0, 0.0), Vec3::Z],
@@ -279,10 +309,68 @@ impl GyroClipping {
         self.readings == 0
     }
 
+    /// The stretches of the recording (`n` samples, stances `stances` in
+    /// time order) that the passes before the last need
+    /// ([`ClipSettings::passes`]): each clipped reading's, from the start of
+    /// the last stance that starts at or before it (0 if none) to the end of
+    /// the first stance that starts after it (the recording's end if none),
+    /// plus `tail` samples; overlapping stretches merged, in time order.
+    /// A stance pins the velocity and the tilt, so the trajectory over a
+    /// stretch, started from the filter's state at its start, is the one
+    /// the whole recording gives to first order (the heading, unobservable,
+    /// only turns it); `tail` lets the smoother's lookahead reach the
+    /// stretch's last clipped readings as it does in the whole recording.
+    pub fn stretches(&self, stances: &[Stance], n: usize, tail: usize) -> Vec<Range<usize>> {
+        let mut out: Vec<Range<usize>> = Vec::new();
+        for &k in self.samples.iter().take_while(|&&k| k < n) {
+            // Stances are in time order: the first that starts after k.
+            let after = stances.partition_point(|s| s.start <= k);
+            // (From the sample before k at the latest: the step into k is
+            // read off the smoothed orientations at k − 1 and k.)
+            let start = after
+                .checked_sub(1)
+                .map_or(0, |i| stances[i].start)
+                .min(k.saturating_sub(1));
+            let end = stances
+                .get(after)
+                .map_or(n, |s| s.end.saturating_add(tail).min(n))
+                .max(k + 1);
+            match out.last_mut() {
+                Some(last) if start <= last.end => last.end = last.end.max(end),
+                _ => out.push(start..end),
+            }
+        }
+        out
+    }
+
+    /// The samples with a clipped reading on any axis, in time order: the
+    /// only ones [`restore`](Self::restore) changes.
+    pub fn clipped_samples(&self) -> impl Iterator<Item = usize> + '_ {
+        self.samples.iter().copied()
+    }
+
+    /// Where sample `k` is in `samples` (and `runs`, `variance`), if it
+    /// clipped.
+    fn index(&self, k: usize) -> Option<usize> {
+        match (self.samples.first(), self.samples.last()) {
+            (Some(&a), Some(&b)) if (a..=b).contains(&k) => self.samples.binary_search(&k).ok(),
+            _ => None,
+        }
+    }
+
+    /// Sample `k`'s place in its run per raw axis (0 if that axis did not
+    /// clip there; `runs`).
+    fn run(&self, k: usize) -> [i16; 3] {
+        self.index(k)
+            .and_then(|i| self.runs.get(i))
+            .copied()
+            .unwrap_or([0; 3])
+    }
+
     /// Whether sample `k` or a neighbour clipped: the samples whose smoothed
     /// orientation [`restore`](Self::restore) reads.
     pub fn near_clipped(&self, k: usize) -> bool {
-        let clipped = |j: usize| self.runs.get(j).is_some_and(|r| r.iter().any(|&m| m != 0));
+        let clipped = |j: usize| self.index(j).is_some();
         clipped(k) || clipped(k + 1) || (k > 0 && clipped(k - 1))
     }
 
@@ -297,17 +385,38 @@ impl GyroClipping {
     /// first free one, is given to the last clipped reading, so the run's
     /// total rotation is the smoother's. Returns the largest change, rad/s.
     pub fn restore(&self, gyr: &mut [Vec3], smoothed: &[(usize, Quat)], dt_s: f64) -> f64 {
+        self.restore_within(gyr, smoothed, dt_s, 0..gyr.len())
+    }
+
+    /// [`restore`](Self::restore) of the clipped readings in `within` alone
+    /// (the samples of one stretch, [`stretches`](Self::stretches)): the
+    /// same changes there, nothing outside, and only that stretch copied.
+    /// `within` must not split a run of clipped readings (no stretch does):
+    /// the step into its first sample is read from the rates as they are.
+    pub fn restore_within(
+        &self,
+        gyr: &mut [Vec3],
+        smoothed: &[(usize, Quat)],
+        dt_s: f64,
+        within: Range<usize>,
+    ) -> f64 {
         let at = |k: usize| {
             smoothed
                 .binary_search_by_key(&k, |&(j, _)| j)
                 .ok()
                 .map(|i| smoothed[i].1)
         };
-        let read = gyr.to_vec();
+        let end = within.end.min(gyr.len());
+        let start = within.start.min(end);
+        // The readings as they were, from the one before the stretch to the
+        // one after it (the steps into and out of its samples).
+        let first = start.saturating_sub(1);
+        let read_from = gyr[first..(end + 1).min(gyr.len())].to_vec();
+        let read = |k: usize| read_from[k - first];
         // The rate the smoother adds on the step into sample k, body frame.
         let extra = |k: usize| -> Option<Vec3> {
             let (a, b) = (at(k.checked_sub(1)?)?, at(k)?);
-            let w = (read[k - 1] + read[k]) * 0.5;
+            let w = (read(k - 1) + read(k)) * 0.5;
             let nominal = rotation(w * dt_s);
             let r = nominal.conjugate().mul(a.conjugate().mul(b)).normalized();
             // Rotation vector of r (small): 2 vec(r) with the shorter sign.
@@ -315,13 +424,15 @@ impl GyroClipping {
             Some(v * (1.0 / dt_s))
         };
         let mut largest = 0.0f64;
-        for (k, runs) in self.runs.iter().enumerate() {
-            for axis in 0..3 {
-                let m = runs[axis];
+        let from = self.samples.partition_point(|&k| k < start);
+        let to = self.samples.partition_point(|&k| k < end);
+        for (&k, runs) in self.samples[from..to].iter().zip(&self.runs[from..to]) {
+            let next = self.run(k + 1);
+            for (axis, &m) in runs.iter().enumerate() {
                 if m == 0 {
                     continue;
                 }
-                let last = self.runs.get(k + 1).is_none_or(|r| r[axis] == 0);
+                let last = next[axis] == 0;
                 let mut add = extra(k).unwrap_or(Vec3::ZERO);
                 if last {
                     add += extra(k + 1).unwrap_or(Vec3::ZERO);
@@ -349,10 +460,10 @@ impl GyroClipping {
     /// the symmetric 3×3 block (xx, xy, xz, yy, yz, zz), rad².
     pub(crate) fn attitude_noise(&self, k: usize, orientation: Quat, dt_s: f64) -> [f64; 6] {
         let mut q = [0.0; 6];
-        let Some(runs) = self.runs.get(k) else {
+        let Some(i) = self.index(k) else {
             return q;
         };
-        let Some(variance) = self.variance.get(k) else {
+        let (Some(runs), Some(variance)) = (self.runs.get(i), self.variance.get(i)) else {
             return q;
         };
         for ((&run, &v), &axis) in runs.iter().zip(variance).zip(&self.axes) {
@@ -373,8 +484,8 @@ impl GyroClipping {
     }
 }
 
-/// Per sample and raw axis, the attitude variance increment of a clipped
-/// reading, (rad/s)² (to be multiplied by Δt²; module doc): over a run,
+/// Per clipped sample (`samples`, with their `runs`) and raw axis, the
+/// attitude variance increment of a clipped reading, (rad/s)² (to be multiplied by Δt²; module doc): over a run,
 /// the increments sum to `(Σ_j σ_j)²`, the variance of an excess whose
 /// standard deviation is σ_j at sample j and that is one bump over the
 /// run (fully correlated), with σ_j the physical bound of the excess there.
@@ -388,12 +499,14 @@ impl GyroClipping {
 /// recording's edge) the cap is the bound.
 fn excess_variance(
     gyr_rad_s: &[Vec3],
+    samples: &[usize],
     runs: &[[i16; 3]],
     full_scale: &[f64; 3],
     cap: f64,
 ) -> Vec<[f64; 3]> {
-    let n = runs.len();
-    let mut out = vec![[0.0f64; 3]; n];
+    let n = gyr_rad_s.len();
+    let m = samples.len().min(runs.len());
+    let mut out = vec![[0.0f64; 3]; m];
     for axis in 0..3 {
         let ceiling = cap * full_scale[axis];
         let x = |k: usize| gyr_rad_s.get(k).map_or(f64::NAN, |w| w.0[axis]);
@@ -405,21 +518,24 @@ fn excess_variance(
                 ceiling
             }
         };
-        let mut a = 0;
-        while a < n {
-            if runs[a][axis] == 0 {
-                a += 1;
+        // Entries i..j: one run on this axis, samples a..b (consecutive).
+        let mut i = 0;
+        while i < m {
+            if runs[i][axis] == 0 {
+                i += 1;
                 continue;
             }
-            let sign = runs[a][axis].signum();
-            let mut b = a;
-            while b < n && runs[b][axis].signum() == sign {
-                b += 1;
+            let sign = runs[i][axis].signum();
+            let a = samples[i];
+            let mut j = i;
+            while j < m && runs[j][axis].signum() == sign && samples[j] == a + (j - i) {
+                j += 1;
             }
+            let b = a + (j - i);
             let s_in = if a >= 2 { slope(a - 1, a - 2) } else { ceiling };
             let s_out = if b + 1 < n { slope(b, b + 1) } else { ceiling };
             let mut total = 0.0f64;
-            for (k, o) in out.iter_mut().enumerate().take(b).skip(a) {
+            for (&k, o) in samples[i..j].iter().zip(&mut out[i..j]) {
                 let from_entry = s_in * (k - a + 1) as f64;
                 let from_exit = s_out * (b - k) as f64;
                 let sd = from_entry.min(from_exit).min(ceiling);
@@ -427,7 +543,7 @@ fn excess_variance(
                 o[axis] = next * next - total * total;
                 total = next;
             }
-            a = b;
+            i = j;
         }
     }
     out
@@ -494,7 +610,7 @@ mod tests {
         let c = GyroClipping::detect(&gyr, &ClipSettings::default(), &DeclipSettings::default());
         let dt = 0.005;
         // The first run on y (the filter level, so y stays y in G).
-        let run: Vec<usize> = (0..200).filter(|&k| c.runs[k][1] != 0).collect();
+        let run: Vec<usize> = (0..200).filter(|&k| c.run(k)[1] != 0).collect();
         let (a, b) = (run[0], run[run.len() - 1] + 1);
         assert_eq!(run.len(), b - a, "one contiguous run");
         let total: f64 = run
@@ -531,6 +647,86 @@ mod tests {
         let q = c.attitude_noise(run[0], Quat::IDENTITY, dt);
         assert_eq!([q[0], q[1], q[2], q[4], q[5]], [0.0; 5]);
         assert_eq!(c.attitude_noise(150, Quat::IDENTITY, dt), [0.0; 6]);
+    }
+
+    #[test]
+    fn stretches_run_from_the_stance_before_to_the_stance_after_and_merge() {
+        let gyr = clamped(7.0);
+        let c = GyroClipping::detect(&gyr, &ClipSettings::default(), &DeclipSettings::default());
+        // Every 200-sample period clips in its first 40 samples; stances
+        // in the still part of each period.
+        let stance = |start: usize, end: usize| Stance {
+            start,
+            end,
+            instant: (start + end) / 2,
+        };
+        let stances: Vec<Stance> = (0..5)
+            .map(|p| stance(p * 200 + 60, p * 200 + 180))
+            .collect();
+        let first: Vec<usize> = c.clipped_samples().collect();
+        assert_eq!(first.len(), c.readings, "one axis clips");
+        // No tail: each period's clipping lies between the stance of the
+        // period before (none for the first) and its own stance, and the
+        // stance shared by neighbours merges them into one stretch.
+        assert_eq!(c.stretches(&stances, 1000, 0), vec![0..980]);
+        // Only the stances of the first and last periods: the clipping in
+        // between runs from the first to the last.
+        let sparse = [stances[0], stances[4]];
+        assert_eq!(c.stretches(&sparse, 1000, 0), vec![0..980]);
+        let far = [stance(100, 150), stance(500, 560), stance(590, 599)];
+        // The runs at 0.., 200.., 400.., 600.., 800..: 0 and 200 before the
+        // stance at 500 (one stretch 0..560), 600 and 800 after the stance
+        // at 590 (no stance after: to the end).
+        assert_eq!(c.stretches(&far, 1000, 0), vec![0..560, 590..1000]);
+        // A tail that reaches the next stretch merges them.
+        assert_eq!(c.stretches(&far, 1000, 40), vec![0..1000]);
+        // Every clipped sample lies in a stretch.
+        for r in [c.stretches(&far, 1000, 0), c.stretches(&stances, 1000, 0)] {
+            assert!(first.iter().all(|k| r.iter().any(|s| s.contains(k))));
+        }
+    }
+
+    #[test]
+    fn restoring_within_stretches_is_restoring_the_whole() {
+        let gyr = clamped(7.0);
+        let c = GyroClipping::detect(&gyr, &ClipSettings::default(), &DeclipSettings::default());
+        // Smoothed orientations turning about y faster than the readings.
+        let dt = 0.005;
+        let mut q = Quat::IDENTITY;
+        let smoothed: Vec<(usize, Quat)> = (0..gyr.len())
+            .map(|k| {
+                if k > 0 {
+                    let w = (gyr[k - 1] + gyr[k]) * 0.5 + Vec3::new(0.0, 1.5, 0.0);
+                    q = q.mul(rotation(w * dt)).normalized();
+                }
+                (k, q)
+            })
+            .filter(|&(k, _)| c.near_clipped(k))
+            .collect();
+        let mut whole = gyr.clone();
+        let largest = c.restore(&mut whole, &smoothed, dt);
+        assert!(largest > 1.0, "{largest}");
+        // The stretches of stances at 100, 500 and 590 (the test above):
+        // 0..560 and 590..1000.
+        let stance = |start: usize, end: usize| Stance {
+            start,
+            end,
+            instant: (start + end) / 2,
+        };
+        let far = [stance(100, 150), stance(500, 560), stance(590, 599)];
+        let mut parts = gyr.clone();
+        for r in c.stretches(&far, 1000, 0) {
+            c.restore_within(&mut parts, &smoothed, dt, r);
+        }
+        let differ: Vec<usize> = (0..1000).filter(|&k| whole[k] != parts[k]).collect();
+        assert!(differ.is_empty(), "{differ:?}");
+        // Nothing outside the stretch given.
+        let mut one = gyr.clone();
+        c.restore_within(&mut one, &smoothed, dt, 180..400);
+        assert!((0..1000)
+            .filter(|k| !(180..400).contains(k))
+            .all(|k| one[k] == gyr[k]));
+        assert!(one != gyr);
     }
 
     #[test]
