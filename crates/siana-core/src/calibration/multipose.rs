@@ -43,9 +43,11 @@
 //! From the Jacobian J at the solution (offsets in g), a pose mean whose
 //! length is off by `pose_error_mg` moves each parameter by
 //! `pose_error · √((JᵀJ)⁻¹)_jj`. The fit is accepted when every parameter
-//! is determined to `max_parameter_error` (0.2 %, or 2 mG for an offset: a
-//! 0.2 % scale error is a 0.2 % stride-length error, under the 0.5 % issue
-//! 18 asks of the multi-pose file). `pose_error_mg` = 1 mG is the spread of
+//! is determined to `max_parameter_error` (0.5 %, or 5 mG for an offset: a
+//! 0.5 % scale error is a 0.5 % stride-length error, the accuracy issue 18
+//! asks of the multi-pose file; 12 random attitudes of the simulator
+//! determine every parameter to 0.21–0.27 % or better, tests/sim_multipose.rs
+//! in siana-lab). `pose_error_mg` = 1 mG is the spread of
 //! window norms in the PyShoe rests (±0.6 mG, [`super::accelerometer`]).
 //! Six axis-aligned poses (the six-position test) determine scale and
 //! offset but not the misalignment, which changes the length of gravity
@@ -92,7 +94,7 @@ impl Default for MultiposeSettings {
             rest: RestSettings::default(),
             min_pose_s: 1.0,
             pose_error_mg: 1.0,
-            max_parameter_error: 0.002,
+            max_parameter_error: 0.005,
             max_iterations: 200,
         }
     }
@@ -487,6 +489,34 @@ fn rms_mg(means_g: &[Vec3], model: &AccelerometerModel) -> f64 {
     1000.0 * libm::sqrt(s / n)
 }
 
+/// Fits the parameters of `kind` to pose means (m/s²) by
+/// Levenberg–Marquardt. Returns the model, the standard error of each
+/// parameter (order: scale x, y, z; misalignment xy, xz, yz; offset x, y, z
+/// in g; 0 where not fitted) for a pose length known to
+/// `settings.pose_error_mg`, `None` when they are not determined at all,
+/// and the steps taken.
+pub fn fit_model(
+    acc_means_m_s2: &[Vec3],
+    kind: ModelKind,
+    settings: &MultiposeSettings,
+) -> (AccelerometerModel, Option<[f64; 9]>, usize) {
+    let means_g: Vec<Vec3> = acc_means_m_s2
+        .iter()
+        .map(|&a| a * (1.0 / STANDARD_GRAVITY_M_S2))
+        .collect();
+    let free = match kind {
+        ModelKind::Full => [true; 9],
+        ModelKind::ScaleOffset => [true, true, true, false, false, false, true, true, true],
+    };
+    let (p, steps, dilution) = levenberg_marquardt(&means_g, &free, settings.max_iterations);
+    let model = model_of(&p);
+    let error = settings.pose_error_mg / 1000.0;
+    let errors = dilution
+        .filter(|_| model.is_finite())
+        .map(|d| d.map(|x| x * error));
+    (model, errors, steps)
+}
+
 /// Fits the model to pose means (m/s²): the full model when at least
 /// [`MIN_POSES`] poses determine it, else scale and offset alone (module
 /// docs). Returns the model, its kind, the worst standard error and the
@@ -506,32 +536,21 @@ pub fn fit_poses(
             &[n as f64, distinct as f64, DISTINCT_DEG, settings.min_pose_s],
         ));
     }
-    let means_g: Vec<Vec3> = acc_means_m_s2
-        .iter()
-        .map(|&a| a * (1.0 / STANDARD_GRAVITY_M_S2))
-        .collect();
-    let error = settings.pose_error_mg / 1000.0;
-    let full = [true; 9];
-    let scale_offset = [true, true, true, false, false, false, true, true, true];
-    let mut worst: Option<(usize, f64)> = None;
-    let kinds: &[(ModelKind, &[bool; 9])] = match n >= MIN_POSES {
-        true => &[
-            (ModelKind::Full, &full),
-            (ModelKind::ScaleOffset, &scale_offset),
-        ],
-        false => &[(ModelKind::ScaleOffset, &scale_offset)],
+    let kinds: &[ModelKind] = match n >= MIN_POSES {
+        true => &[ModelKind::Full, ModelKind::ScaleOffset],
+        false => &[ModelKind::ScaleOffset],
     };
-    for &(kind, free) in kinds {
-        let (p, steps, dil) = levenberg_marquardt(&means_g, free, settings.max_iterations);
-        let model = model_of(&p);
-        let Some(dil) = dil.filter(|_| model.is_finite()) else {
+    let mut worst: Option<(usize, f64)> = None;
+    for &kind in kinds {
+        let (model, errors, steps) = fit_model(acc_means_m_s2, kind, settings);
+        let Some(errors) = errors else {
             continue;
         };
-        let (j, d) = dil
-            .iter()
-            .enumerate()
-            .fold((0, 0.0f64), |m, (j, &d)| if d > m.1 { (j, d) } else { m });
-        let sigma = error * d;
+        let (j, sigma) =
+            errors
+                .iter()
+                .enumerate()
+                .fold((0, 0.0f64), |m, (j, &d)| if d > m.1 { (j, d) } else { m });
         if sigma <= settings.max_parameter_error {
             return Ok((model, kind, sigma, steps));
         }
@@ -655,7 +674,7 @@ mod tests {
         let means: Vec<Vec3> = directions(12).into_iter().map(|u| raw_of(&t, u)).collect();
         let (m, kind, sigma, _) = fit_poses(&means, &MultiposeSettings::default()).unwrap();
         assert_eq!(kind, ModelKind::Full);
-        assert!(sigma <= 0.002, "{sigma}");
+        assert!(sigma <= 0.005, "{sigma}");
         // Noise-free poses: the model is recovered to the solver's precision.
         let d = m.matrix().frobenius_distance(&t.matrix());
         assert!(d < 1e-8, "{d}: {m:?}");

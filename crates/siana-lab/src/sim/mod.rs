@@ -31,9 +31,7 @@ mod truth;
 
 pub use csv::{write_csv, CSV_HEADER};
 pub use error::SimError;
-pub use poses::{
-    simulate_poses, PoseRecordingSettings, PosesTruth, TruthPose, POSES_TRUTH_FORMAT,
-};
+pub use poses::{simulate_poses, PoseRecordingSettings, PosesTruth, TruthPose, POSES_TRUTH_FORMAT};
 pub use sensor_errors::{AxisErrors, SensorErrors, MILLI_DEG_S_RAD_S, MILLI_G_M_S2};
 pub use settings::{
     FootGeometry, GaitMode, LandingStyle, Mounting, SimulationSettings, StrapWobble, Turn,

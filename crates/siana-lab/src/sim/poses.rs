@@ -206,6 +206,9 @@ mod tests {
     fn the_same_seed_gives_the_same_recording() {
         let s = SimulationSettings::default();
         let p = PoseRecordingSettings::new(3);
-        assert_eq!(simulate_poses(&s, &p).unwrap(), simulate_poses(&s, &p).unwrap());
+        assert_eq!(
+            simulate_poses(&s, &p).unwrap(),
+            simulate_poses(&s, &p).unwrap()
+        );
     }
 }
