@@ -164,6 +164,13 @@ pub struct SimulateArgs {
     /// millimetres at HZ (e.g. 2:30), decaying in ≈ 0.1 s.
     #[arg(long, value_name = "MM:HZ")]
     pub strap: Option<String>,
+    /// Instead of a gait, a multi-pose calibration recording (for `siana
+    /// calibrate --poses`): N static poses of random attitude drawn from
+    /// --seed, each held 3 s and turned to the next in 1.5 s, measured with
+    /// the same sensor errors as the gait of the same flags; writes
+    /// PREFIX.csv and PREFIX.poses.json (the poses and the errors).
+    #[arg(long, value_name = "N")]
+    pub poses: Option<usize>,
 }
 
 #[derive(Args, Debug)]
@@ -438,4 +445,12 @@ pub struct CalibrateArgs {
     /// Print `timing STAGE SECONDS` lines to stderr.
     #[arg(long)]
     pub timings: bool,
+    /// The recording holds the shoe still in at least 9 distinct
+    /// orientations (12 or more recommended), or in the 6 axis-aligned
+    /// poses of the six-position test: fit the accelerometer's offset,
+    /// scale and misalignment and the gyro offset (docs/input.md,
+    /// "Multi-pose calibration"). `analyze --calibration` then applies
+    /// them before each recording's own rest levels it.
+    #[arg(long, conflicts_with_all = ["rest", "acc_solver", "seed"])]
+    pub poses: bool,
 }

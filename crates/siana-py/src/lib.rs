@@ -38,6 +38,9 @@ struct Plan {
     settings: PipelineSettings,
     /// A calibration saved by `siana calibrate` (`calibration=`).
     saved: Option<CalibrationResult>,
+    /// A multi-pose calibration (a `poses` file), removed from the samples
+    /// before their own Phase I.
+    model: Option<siana_core::calibration::multipose::SensorModel>,
 }
 
 impl Plan {
@@ -45,10 +48,15 @@ impl Plan {
         let (preset, frame) = options.frame()?;
         let method = options.method()?;
         let settings = options.pipeline(method)?;
-        let saved = match (&options.calibration, &options.calibration_json) {
-            (Some(path), _) => Some(calibration_file::load(std::path::Path::new(path))?),
-            (None, Some(text)) => Some(calibration_file::parse(text, "calibration")?),
+        let file = match (&options.calibration, &options.calibration_json) {
+            (Some(path), _) => Some(calibration_file::load_saved(std::path::Path::new(path))?),
+            (None, Some(text)) => Some(calibration_file::parse_saved(text, "calibration")?),
             (None, None) => None,
+        };
+        let (saved, model) = match file {
+            Some(calibration_file::Saved::Rest(r)) => (Some(r), None),
+            Some(calibration_file::Saved::Poses(m)) => (None, Some(m)),
+            None => (None, None),
         };
         Ok(Plan {
             preset,
@@ -56,6 +64,7 @@ impl Plan {
             method,
             settings,
             saved,
+            model,
         })
     }
 }
@@ -104,9 +113,11 @@ fn run_observed(
     // warnings the CLI prints on stderr (raised as Python warnings).
     let recording = input::check_recording(raw, &plan.frame, name)?;
     input::checks::check_duration(&recording.series, input::checks::MIN_RECORDING_S, name)?;
-    let series = recording.series;
+    let mut series = recording.series;
+    if let Some(m) = &plan.model {
+        series = input::foot::model_for(m, recording.foot).apply(&series);
+    }
     let rest = options.rest(&series)?;
-    let mut series = series;
     let (analysis, gap_warnings, foot) = input::foot::analyze_foot(
         &mut series,
         &recording.gaps,

@@ -20,6 +20,7 @@ use crate::input;
 use crate::input::checks::MIN_RECORDING_S;
 use crate::output::{self, Exporter, Report};
 use siana_cli::atomic::AtomicFile;
+use siana_cli::calibration_file::Saved;
 use siana_cli::output::trajectory::TrajectoryCsv;
 
 /// What every recording of one `analyze` run shares: the flags, checked once.
@@ -32,6 +33,9 @@ pub struct Prepared {
     pub method: Method,
     pub settings: PipelineSettings,
     pub saved: Option<siana_core::pipeline::CalibrationResult>,
+    /// A multi-pose calibration (`--calibration` of a `poses` file): the
+    /// device's errors, removed from each recording before its Phase I.
+    pub model: Option<siana_core::calibration::multipose::SensorModel>,
 }
 
 pub fn prepare(args: &AnalyzeArgs) -> anyhow::Result<Prepared> {
@@ -79,11 +83,16 @@ pub fn prepare(args: &AnalyzeArgs) -> anyhow::Result<Prepared> {
     settings.metrics.mass_kg = args.mass;
     settings.metrics.leg_length_m = crate::commands::leg_length_m(args)?;
     settings.metrics.energy_constant = args.energy_constant;
-    let saved = args
+    let (saved, model) = match args
         .calibration_file
         .as_deref()
-        .map(super::calibrate::load)
-        .transpose()?;
+        .map(siana_cli::calibration_file::load_saved)
+        .transpose()?
+    {
+        Some(Saved::Rest(r)) => (Some(r), None),
+        Some(Saved::Poses(m)) => (None, Some(m)),
+        None => (None, None),
+    };
     Ok(Prepared {
         frame,
         input,
@@ -91,6 +100,7 @@ pub fn prepare(args: &AnalyzeArgs) -> anyhow::Result<Prepared> {
         method,
         settings,
         saved,
+        model,
     })
 }
 
@@ -123,6 +133,9 @@ pub fn analyze_file(
         warn(w);
     }
     let mut series = recording.series;
+    if let Some(m) = &p.model {
+        series = input::foot::model_for(m, recording.foot).apply(&series);
+    }
     let rest = rest_arg(&args.calibration, &series, warn)?;
     // A left foot's results (and its signals, for the report) in its own axes.
     let (analysis, warnings, foot) = input::foot::analyze_foot(

@@ -8,8 +8,9 @@ use super::{calibration_settings, rest_arg, write_output};
 use crate::cli::CalibrateArgs;
 use crate::error::UsageError;
 use crate::input;
-pub use siana_cli::calibration_file::load;
-use siana_cli::calibration_file::render;
+use siana_cli::calibration_file::{render, render_poses};
+use siana_core::calibration::multipose::{calibrate_poses, ModelKind, MultiposeSettings};
+use siana_core::sensor::ImuSeries;
 
 pub fn run(args: &CalibrateArgs) -> anyhow::Result<()> {
     let frame = args.frame.input_frame()?;
@@ -24,6 +25,9 @@ pub fn run(args: &CalibrateArgs) -> anyhow::Result<()> {
         eprintln!("siana: warning: {w}");
     }
     let series = recording.series;
+    if args.poses {
+        return run_poses(args, &series, recording.foot);
+    }
     // No progress line here: plain stderr.
     let rest = rest_arg(&args.calibration, &series, &|text| {
         eprintln!("siana: warning: {text}")
@@ -66,6 +70,63 @@ pub fn run(args: &CalibrateArgs) -> anyhow::Result<()> {
         r.gyroscope_loss_after,
         r.gyroscope_iterations,
         args.out.display()
+    );
+    Ok(())
+}
+
+/// `siana calibrate --poses`: the multi-pose calibration, saved in the
+/// sensor's own axes.
+fn run_poses(args: &CalibrateArgs, series: &ImuSeries, foot: input::Foot) -> anyhow::Result<()> {
+    let t = Instant::now();
+    let fit = calibrate_poses(series, &MultiposeSettings::default())
+        .map_err(|e| UsageError(format!("{}: {e}", args.input.display())))?;
+    if args.timings {
+        eprintln!("timing calibration {:.6}", t.elapsed().as_secs_f64());
+    }
+    // A left foot's series was mirrored on reading: saved unmirrored.
+    let model = match foot {
+        input::Foot::Left => input::foot::mirror_model(&fit.model),
+        _ => fit.model,
+    };
+    let bytes = render_poses(
+        &args.input.display().to_string(),
+        series.sample_rate_hz,
+        model,
+        &fit,
+    );
+    write_output(&args.out, &bytes, &[args.input.as_path()])?;
+    let a = &model.accelerometer;
+    let what = match fit.kind {
+        ModelKind::Full => "offset, scale and misalignment",
+        ModelKind::ScaleOffset => {
+            "offset and scale (the poses do not determine the misalignment, e.g. the six axis-aligned poses: left at zero)"
+        }
+    };
+    println!(
+        "calibrated from {} static poses ({} distinct orientations): accelerometer {what}; |a| − 1 g RMS {:.1} → {:.2} mG ({} iterations, every parameter known to ±{:.2} %); saved {}",
+        fit.poses.len(),
+        fit.distinct_orientations,
+        fit.rms_before_mg,
+        fit.rms_after_mg,
+        fit.iterations,
+        fit.worst_parameter_error * 100.0,
+        args.out.display()
+    );
+    let g = siana_core::sensor::STANDARD_GRAVITY_M_S2;
+    println!(
+        "accelerometer scale {:.4} {:.4} {:.4}, misalignment {:.2} {:.2} {:.2} °, offset {:.1} {:.1} {:.1} mG; gyro offset {:.3} {:.3} {:.3} °/s",
+        a.scale.x(),
+        a.scale.y(),
+        a.scale.z(),
+        a.misalignment_rad.x().to_degrees(),
+        a.misalignment_rad.y().to_degrees(),
+        a.misalignment_rad.z().to_degrees(),
+        a.offset_m_s2.x() / g * 1000.0,
+        a.offset_m_s2.y() / g * 1000.0,
+        a.offset_m_s2.z() / g * 1000.0,
+        model.gyro_bias_rad_s.x().to_degrees(),
+        model.gyro_bias_rad_s.y().to_degrees(),
+        model.gyro_bias_rad_s.z().to_degrees(),
     );
     Ok(())
 }

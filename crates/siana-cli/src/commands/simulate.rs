@@ -9,8 +9,8 @@ use anyhow::Context;
 use siana_core::sensor::SensorFrameSettings;
 use siana_lab::eval::Reference;
 use siana_lab::sim::{
-    simulate, write_csv, write_truth_json, LandingStyle, SensorErrors, SimulationSettings,
-    StrapWobble, Turn,
+    simulate, simulate_poses, write_csv, write_truth_json, LandingStyle, PoseRecordingSettings,
+    SensorErrors, SimulationSettings, StrapWobble, Turn,
 };
 
 use crate::cli::SimulateArgs;
@@ -141,6 +141,9 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
         }
         settings.errors.gyroscope.range = dps.to_radians();
     }
+    if let Some(n) = args.poses {
+        return write_poses(&args.out, &settings, n, &frame, args.preset.name());
+    }
     let (csv, truth) = write(&args.out, &settings, &frame)?;
     println!(
         "simulated {} strides at {} m/s ({} Hz, preset {}): {} and {}",
@@ -150,6 +153,42 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
         args.preset.name(),
         csv.display(),
         truth.display()
+    );
+    Ok(())
+}
+
+/// `siana simulate --poses N`: the pose recording as PREFIX.csv and its
+/// truth as PREFIX.poses.json.
+fn write_poses(
+    prefix: &Path,
+    settings: &SimulationSettings,
+    poses: usize,
+    frame: &SensorFrameSettings,
+    preset: &str,
+) -> anyhow::Result<()> {
+    let (series, truth) = simulate_poses(settings, &PoseRecordingSettings::new(poses))
+        .map_err(|e| UsageError(e.to_string()))?;
+    let (csv, _) = output_paths(prefix);
+    let name = prefix
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let truth_path = prefix.with_file_name(format!("{name}.poses.json"));
+    if let Some(dir) = csv.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    }
+    let f = File::create(&csv).with_context(|| format!("cannot write {}", csv.display()))?;
+    write_csv(BufWriter::new(f), &series, frame)
+        .with_context(|| format!("cannot write {}", csv.display()))?;
+    let mut text = serde_json::to_vec_pretty(&truth)?;
+    text.push(b'\n');
+    std::fs::write(&truth_path, text)
+        .with_context(|| format!("cannot write {}", truth_path.display()))?;
+    println!(
+        "simulated {poses} static poses ({} Hz, preset {preset}): {} and {}",
+        frame.sample_rate_hz,
+        csv.display(),
+        truth_path.display()
     );
     Ok(())
 }

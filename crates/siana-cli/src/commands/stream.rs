@@ -158,7 +158,13 @@ pub fn run(args: &AnalyzeArgs) -> anyhow::Result<()> {
     settings.metrics.mass_kg = args.mass;
     settings.metrics.energy_constant = args.energy_constant;
     if let Some(path) = &args.calibration_file {
-        settings.calibration = Some(super::calibrate::load(path)?.calibration);
+        let saved = siana_cli::calibration_file::load_saved(path)?;
+        let siana_cli::calibration_file::Saved::Rest(saved) = saved else {
+            return refuse(
+                "a multi-pose calibration (--calibration of `siana calibrate --poses`: docs/streaming.md says why)",
+            );
+        };
+        settings.calibration = Some(saved.calibration);
     }
     let name = input.display().to_string();
     let fs = frame.sample_rate_hz;

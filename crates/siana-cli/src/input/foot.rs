@@ -8,6 +8,7 @@
 //!
 //! [`ImuSeries::mirror_sagittal`]: siana_core::sensor::ImuSeries::mirror_sagittal
 
+use siana_core::calibration::multipose::{AccelerometerModel, SensorModel};
 use siana_core::calibration::rest::RestPeriod;
 use siana_core::calibration::Calibration;
 use siana_core::error::CoreError;
@@ -36,6 +37,31 @@ pub fn mirror_calibration(c: &Calibration) -> Calibration {
         k_omega: M_GYR.mul_mat(&c.k_omega).mul_mat(&M_GYR),
         // An offset is a vector, mirrored as the accelerometer's readings.
         acc_offset_m_s2: c.acc_offset_m_s2.map(|o| M_ACC.mul_vec(o)),
+    }
+}
+
+/// A multi-pose sensor model moved between the sensor's axes and their
+/// mirror image (its own inverse): `T K → M T K M` (the scales stay, the
+/// x–y and x–z misalignments change sign), `o → M o`, `b → P b`.
+pub fn mirror_model(m: &SensorModel) -> SensorModel {
+    let a = &m.accelerometer;
+    let [xy, xz, yz] = a.misalignment_rad.0;
+    SensorModel {
+        accelerometer: AccelerometerModel {
+            scale: a.scale,
+            misalignment_rad: Vec3::new(-xy, -xz, yz),
+            offset_m_s2: M_ACC.mul_vec(a.offset_m_s2),
+        },
+        gyro_bias_rad_s: M_GYR.mul_vec(m.gyro_bias_rad_s),
+    }
+}
+
+/// The model as it applies to a series read for `foot` (a left foot's is
+/// mirrored on reading; `auto`'s is not).
+pub fn model_for(m: &SensorModel, foot: Foot) -> SensorModel {
+    match foot {
+        Foot::Left => mirror_model(m),
+        _ => *m,
     }
 }
 
@@ -235,6 +261,33 @@ pub fn auto_foot(right: &Analysis, left: &Analysis) -> (Foot, String) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn model_mirror_applied_to_the_mirrored_series_is_the_mirrored_calibrated_series() {
+        let m = SensorModel {
+            accelerometer: AccelerometerModel {
+                scale: Vec3::new(0.93, 1.01, 0.98),
+                misalignment_rad: Vec3::new(0.01, -0.02, 0.03),
+                offset_m_s2: Vec3::new(0.5, -0.7, 0.9),
+            },
+            gyro_bias_rad_s: Vec3::new(0.05, -0.04, 0.03),
+        };
+        let series = ImuSeries {
+            sample_rate_hz: 100.0,
+            acc_m_s2: vec![Vec3::new(1.0, 2.0, 9.0), Vec3::new(-3.0, 0.5, 8.0)],
+            gyr_rad_s: vec![Vec3::new(0.3, -0.2, 0.1), Vec3::new(-1.0, 2.0, 0.5)],
+        };
+        let mut a = m.apply(&series);
+        a.mirror_sagittal();
+        let mut mirrored = series.clone();
+        mirrored.mirror_sagittal();
+        let b = mirror_model(&m).apply(&mirrored);
+        for k in 0..2 {
+            assert!((a.acc_m_s2[k] - b.acc_m_s2[k]).norm() < 1e-12);
+            assert!((a.gyr_rad_s[k] - b.gyr_rad_s[k]).norm() < 1e-12);
+        }
+        assert_eq!(mirror_model(&mirror_model(&m)), m);
+    }
 
     #[test]
     fn calibration_mirror_is_its_own_inverse_and_matches_the_series_mirror() {
