@@ -20,6 +20,7 @@ use siana_cli::input::Preset;
 use siana_cli::input::{self, RawRecording};
 use siana_cli::output::trajectory::TrajectoryCsv;
 use siana_cli::output::{json::Json, Exporter, Report};
+use siana_core::calibration::multipose::{calibrate_poses, MultiposeSettings};
 use siana_core::pipeline::{calibrate_series, CalibrationResult, Method, PipelineSettings};
 
 use options::AnalyzeOptions;
@@ -301,6 +302,19 @@ fn calibrate_raw(
     // As `siana calibrate`: no minimum length (a rest alone is enough).
     let recording = input::check_recording(raw, &plan.frame, name)?;
     let series = recording.series;
+    if options.poses {
+        if options.rest_s.is_some() {
+            return Err(UsageError(
+                "rest_s does not apply with poses=True (every still pose is used)".into(),
+            ));
+        }
+        let fit = calibrate_poses(&series, &MultiposeSettings::default())
+            .map_err(|e| UsageError(format!("{name}: {e}")))?;
+        let model = input::foot::model_for(&fit.model, recording.foot);
+        let bytes = calibration_file::render_poses(name, series.sample_rate_hz, model, &fit);
+        let text = String::from_utf8(bytes).map_err(|e| UsageError(format!("{name}: {e}")))?;
+        return Ok((text, recording.warnings));
+    }
     let rest = options.rest(&series)?;
     let mut result = calibrate_series(&series, &plan.settings.calibration, rest)
         .map_err(|e| UsageError(format!("{name}: {e}")))?;

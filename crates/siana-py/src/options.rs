@@ -46,6 +46,9 @@ pub struct AnalyzeOptions {
     pub foot: String,
     /// `ROLE=NAME,…`, as `--columns`.
     pub columns: Option<String>,
+    /// `siana.calibrate(poses=True)`: a multi-pose recording, as
+    /// `siana calibrate --poses`.
+    pub poses: bool,
 }
 
 /// Parses a value of one of the CLI's `ValueEnum`s, naming the parameter.

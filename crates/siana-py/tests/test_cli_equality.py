@@ -174,6 +174,34 @@ def test_calibrate_equals_cli_and_its_dict_is_reusable(siana_bin, tmp_path, cli)
     assert diff({**from_array, "source": c["source"]}, c) == []
 
 
+def test_pose_calibration_equals_cli(siana_bin, tmp_path, cli):
+    """`siana.calibrate(poses=True)` writes the file of `siana calibrate
+    --poses`, and `calibration=` with it gives `analyze --calibration`'s JSON."""
+    import json
+    import subprocess
+
+    prefix = tmp_path / "poses"
+    subprocess.run(
+        [siana_bin, "simulate", "--poses", "12", "--seed", "5", "--out", str(prefix), "--preset", "pyshoe"],
+        check=True,
+        capture_output=True,
+    )
+    cli_file = tmp_path / "cli.json"
+    subprocess.run(
+        [siana_bin, "calibrate", f"{prefix}.csv", "--poses", "--preset", "pyshoe", "--out", str(cli_file)],
+        check=True,
+        capture_output=True,
+    )
+    py_file = tmp_path / "py.json"
+    c = siana.calibrate(f"{prefix}.csv", preset="pyshoe", poses=True, out=py_file)
+    assert py_file.read_bytes() == cli_file.read_bytes()
+    assert c["kind"] == "poses" and c["fit"]["model"] == "full"
+    expected = cli("analyze", EXAMPLE, "--preset", "pyshoe", "--calibration", str(cli_file))
+    assert diff(siana.analyze(EXAMPLE, preset="pyshoe", calibration=c), expected) == []
+    with pytest.raises(ValueError, match="static poses"):
+        siana.calibrate(EXAMPLE, preset="pyshoe", poses=True)
+
+
 def test_calibrate_errors(tmp_path):
     k = np.arange(1000)
     # Turning throughout (3 rad/s, beyond any gyro offset): no rest, and no

@@ -36,7 +36,11 @@
 //! A pose is a run of consecutive windows that pass the rest detector's
 //! still test ([`RestSettings::verdict`]: the variance of both sensors
 //! about their window mean, never the mean's magnitude) and lasts at least
-//! `min_pose_s`. Its first and last window are dropped (the shoe settling).
+//! `min_pose_s`. Only its middle half is used: a turn slowing to a stop
+//! passes the still test (its rate varies by less than the gyro's noise
+//! bound, 0.05 rad/s) while it still turns, which biased the gyro offset by
+//! 1e-4 rad/s on the simulator's 200 Hz pose recording when only the first
+//! and last 0.1 s window were dropped.
 //!
 //! # When the poses do not determine the model
 //!
@@ -248,12 +252,10 @@ pub fn find_poses(
             (true, None) => run = Some(i),
             (false, Some(first)) => {
                 if i - first >= min_windows {
-                    // Drop the settling windows at both ends when enough remain.
-                    let (a, b) = match i - first >= 3 {
-                        true => (first + 1, i - 1),
-                        false => (first, i),
-                    };
-                    let (start, end) = (a * w, b * w);
+                    // The middle half of the run: away from the turns'
+                    // slow ends, which pass the still test yet rotate.
+                    let (a, b) = (first * w, i * w);
+                    let (start, end) = (a + (b - a) / 4, b - (b - a) / 4);
                     poses.push(Pose {
                         start,
                         end,

@@ -172,6 +172,7 @@ def _options(
         "sensor_yaw": "auto",
         "calibration": None,
         "calibration_json": None,
+        "poses": False,
     }
 
 
@@ -442,6 +443,7 @@ def calibrate(
     seed: int = 0,
     name: Optional[str] = None,
     out: Union[None, str, "os.PathLike[str]"] = None,
+    poses: bool = False,
 ) -> Dict[str, Any]:
     """Calibrate a sensor from a standing rest (Phase I alone), for reuse.
 
@@ -462,10 +464,16 @@ def calibrate(
         name: the ``source`` recorded for an array or DataFrame.
         out: also write the calibration there (the file ``siana analyze
             --calibration`` reads).
+        poses: the recording holds the shoe still in at least 9 distinct
+            orientations (or the six axis-aligned poses), as ``siana
+            calibrate --poses``: the accelerometer's offset, scale and
+            misalignment and the gyro offset (``kind`` ``"poses"``,
+            ``sensor_model`` and ``fit``); ``analyze(calibration=)`` then
+            removes them before each recording's own rest levels it.
 
     Returns:
         The calibration file's content as a dict: ``format``
-        (``"siana-calibration/1"``), ``source``, ``sample_rate_hz``,
+        (``"siana-calibration/2"``), ``kind`` (``"rest"``), ``source``, ``sample_rate_hz``,
         ``calibration`` (K_A, gyro bias, K_omega), ``report`` (losses and
         iterations), ``rest_s`` and ``rest_source``.
 
@@ -477,12 +485,13 @@ def calibrate(
         >>> rec = siana.simulate(speed_m_s=3.0, strides=10, seed=1)
         >>> c = siana.calibrate(rec["data"], preset=rec["preset"])
         >>> c["format"], c["rest_source"]
-        ('siana-calibration/1', 'detected')
+        ('siana-calibration/2', 'detected')
         >>> r = siana.analyze(rec["data"], preset=rec["preset"], calibration=c)
     """
     if seed < 0:
         raise ValueError(f"invalid value {seed} for seed: expected a whole number ≥ 0")
     options = _options(preset, rate_hz, acc_unit, gyro_unit, axes, left_handed, rest_s, acc_solver, seed, foot, columns)
+    options["poses"] = bool(poses)
     text = _run(data, name, options, _native.calibrate_csv, _native.calibrate_samples)
     if out is not None:
         _write_atomic(os.fspath(out), text.encode("utf-8"), data)
