@@ -349,6 +349,48 @@ fn cases() -> Vec<Case> {
             ],
         },
         Case {
+            class: "too few poses for a multi-pose calibration",
+            made: "the base recording (a rest at each end): `calibrate --poses`",
+            contents: Some(base().as_bytes().to_vec()),
+            args: vec!["calibrate", "rec.csv", "--poses", "--out", "cal.json"],
+            code: 2,
+            expect: vec![
+                "found 2 static poses in 1 distinct orientations",
+                "at least 9 distinct orientations",
+            ],
+        },
+        Case {
+            class: "poses not distinct enough",
+            made: "12 poses of 3 s, all within 12–23° of level, a shake between them",
+            contents: Some({
+                let mut s = String::from("acc_x,acc_y,acc_z,gyr_x,gyr_y,gyr_z\n");
+                for k in 0..12 {
+                    let (tilt, az) = ((12.0 + k as f64).to_radians(), k as f64);
+                    // The device's axes: mG, Z_L = −z (SPEC eq. 8).
+                    let (x, y, z) = (
+                        1000.0 * tilt.sin() * az.cos(),
+                        1000.0 * tilt.sin() * az.sin(),
+                        -1000.0 * tilt.cos(),
+                    );
+                    for i in 0..1400 {
+                        let shake = if i >= 1200 {
+                            90_000.0 * (i as f64 * 0.2).sin()
+                        } else {
+                            0.0
+                        };
+                        s.push_str(&format!("{x:.0},{y:.0},{z:.0},{shake:.0},0,0\n"));
+                    }
+                }
+                s.into_bytes()
+            }),
+            args: vec!["calibrate", "rec.csv", "--poses", "--out", "cal.json"],
+            code: 2,
+            expect: vec![
+                "the 12 static poses (6 distinct orientations) do not determine the calibration",
+                "each axis pointing up and down",
+            ],
+        },
+        Case {
             class: "recording too short",
             made: "the first 200 samples (0.5 s)",
             contents: edit(&|l| l.truncate(201)),

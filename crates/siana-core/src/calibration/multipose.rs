@@ -532,7 +532,7 @@ pub fn fit_poses(
     let distinct = distinct_orientations(acc_means_m_s2);
     if n < MIN_SCALE_OFFSET_POSES || distinct < MIN_SCALE_OFFSET_POSES {
         return Err(CoreError::input_with(
-            "found {} static poses in {} distinct orientations (gravity directions more than {} ° apart); \
+            "found {} static poses in {} distinct orientations (gravity directions more than {}° apart); \
              the multi-pose calibration needs at least 9 distinct orientations (12 or more recommended) \
              or the 6 axis-aligned poses of the six-position test, each held still for at least {} s",
             &[n as f64, distinct as f64, DISTINCT_DEG, settings.min_pose_s],
@@ -560,22 +560,28 @@ pub fn fit_poses(
         worst = Some((j, sigma));
     }
     let reason = match worst {
-        Some((j, sigma)) => Reason::with(
-            "the {} static poses ({} distinct orientations) do not determine the calibration: ",
-            &[n as f64, distinct as f64],
-        )
-        .then(
-            &[
-                NAMES[j],
-                " would be known only to ±{:.2} % (a pose's length known to {} mG; at most {:.2} % accepted); \
-                 turn the shoe to more different orientations, each axis pointing up and down",
-            ],
-            &[
-                sigma * 100.0,
-                settings.pose_error_mg,
-                settings.max_parameter_error * 100.0,
-            ],
-        ),
+        Some((j, sigma)) => {
+            let (unit_text, value, bound) = match j >= 6 {
+                // An offset, in g: said in mG.
+                true => (
+                    " would be known only to ±{:.1} mG (a pose's length known to {} mG; at most {:.1} mG accepted); \
+                     turn the shoe to more different orientations, each axis pointing up and down",
+                    sigma * 1000.0,
+                    settings.max_parameter_error * 1000.0,
+                ),
+                false => (
+                    " would be known only to ±{:.2} % (a pose's length known to {} mG; at most {:.2} % accepted); \
+                     turn the shoe to more different orientations, each axis pointing up and down",
+                    sigma * 100.0,
+                    settings.max_parameter_error * 100.0,
+                ),
+            };
+            Reason::with(
+                "the {} static poses ({} distinct orientations) do not determine the calibration: ",
+                &[n as f64, distinct as f64],
+            )
+            .then(&[NAMES[j], unit_text], &[value, settings.pose_error_mg, bound])
+        }
         None => Reason::with(
             "the {} static poses ({} distinct orientations) do not determine the calibration \
              (the problem is singular): turn the shoe to more different orientations, each axis \
