@@ -379,15 +379,17 @@ fn solve(mut a: [[f64; 9]; 9], mut b: Params) -> Option<Params> {
     }
     for c in 0..9 {
         let p = (c..9).max_by(|&i, &j| a[i][c].abs().total_cmp(&a[j][c].abs()))?;
-        if !(a[p][c].abs() > 1e-12 * scale) {
+        let pivot = a[p][c].abs();
+        if pivot.is_nan() || pivot <= 1e-12 * scale {
             return None;
         }
         a.swap(c, p);
         b.swap(c, p);
-        for i in c + 1..9 {
-            let f = a[i][c] / a[c][c];
-            for j in c..9 {
-                a[i][j] -= f * a[c][j];
+        let row_c = a[c];
+        for (i, row) in a.iter_mut().enumerate().skip(c + 1) {
+            let f = row[c] / row_c[c];
+            for (x, &y) in row[c..].iter_mut().zip(&row_c[c..]) {
+                *x -= f * y;
             }
             b[i] -= f * b[c];
         }
@@ -580,7 +582,10 @@ pub fn fit_poses(
                 "the {} static poses ({} distinct orientations) do not determine the calibration: ",
                 &[n as f64, distinct as f64],
             )
-            .then(&[NAMES[j], unit_text], &[value, settings.pose_error_mg, bound])
+            .then(
+                &[NAMES[j], unit_text],
+                &[value, settings.pose_error_mg, bound],
+            )
         }
         None => Reason::with(
             "the {} static poses ({} distinct orientations) do not determine the calibration \
