@@ -29,7 +29,9 @@
 //! damping) on the residuals `r_i = (‖T K (ā_i − o)‖ − g) / g` of the pose
 //! means ā_i, written by hand: nine parameters and a 9×9 normal equation
 //! solved by Gaussian elimination, because no maintained no_std LM crate
-//! fits the core (nalgebra is not a dependency of the workspace).
+//! fits the core (nalgebra is only a dev-dependency, for the Madgwick
+//! comparison with the `ahrs` crate; making it a dependency of the
+//! firmware's crate for one 9×9 solve is not worth its size).
 //!
 //! # Poses found by stillness alone
 //!
@@ -50,8 +52,8 @@
 //! is determined to `max_parameter_error` (0.5 %, or 5 mG for an offset: a
 //! 0.5 % scale error is a 0.5 % stride-length error, the accuracy issue 18
 //! asks of the multi-pose file; 12 random attitudes of the simulator
-//! determine every parameter to 0.21–0.27 % or better, tests/sim_multipose.rs
-//! in siana-lab). `pose_error_mg` = 1 mG is the spread of
+//! determine every parameter to 0.21–0.27 % in siana-lab's
+//! tests/sim_multipose.rs, and were refused at 0.2 %). `pose_error_mg` = 1 mG is the spread of
 //! window norms in the PyShoe rests (±0.6 mG, [`super::accelerometer`]).
 //! Six axis-aligned poses (the six-position test) determine scale and
 //! offset but not the misalignment, which changes the length of gravity
