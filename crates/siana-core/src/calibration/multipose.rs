@@ -375,13 +375,13 @@ fn solve(mut a: [[f64; 9]; 9], mut b: Params) -> Option<Params> {
     let scale = a
         .iter()
         .flat_map(|r| r.iter())
-        .fold(0.0f64, |m, &x| m.max(x.abs()));
+        .fold(0.0f64, |m, &x| m.max(libm::fabs(x)));
     if !(scale > 0.0 && scale.is_finite()) {
         return None;
     }
     for c in 0..9 {
-        let p = (c..9).max_by(|&i, &j| a[i][c].abs().total_cmp(&a[j][c].abs()))?;
-        let pivot = a[p][c].abs();
+        let p = (c..9).max_by(|&i, &j| libm::fabs(a[i][c]).total_cmp(&libm::fabs(a[j][c])))?;
+        let pivot = libm::fabs(a[p][c]);
         if pivot.is_nan() || pivot <= 1e-12 * scale {
             return None;
         }
@@ -465,7 +465,8 @@ fn levenberg_marquardt(
         let (tr, tj) = residuals(&trial, means_g, free);
         let tc = cost(&tr);
         if tc.is_finite() && tc <= c {
-            let done = c - tc <= 1e-15 * c.max(1e-30) || delta.iter().all(|d| d.abs() < 1e-13);
+            let done =
+                c - tc <= 1e-15 * c.max(1e-30) || delta.iter().all(|&d| libm::fabs(d) < 1e-13);
             p = trial;
             (r, jac, c) = (tr, tj, tc);
             lambda = (lambda * 0.1).max(1e-12);
