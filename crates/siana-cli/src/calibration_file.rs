@@ -60,6 +60,18 @@ pub struct PosesSummary {
     /// The largest standard error of a parameter (fraction; an offset's in g).
     pub worst_parameter_error: f64,
     pub iterations: usize,
+    /// The gyro's K_ω from the turns between the poses, 3×3 row-major,
+    /// null when they did not determine it: its diagonal is
+    /// `sensor_model.gyro_scale` (applied), the rest is not applied
+    /// (`SensorModel::gyro_scale` says why).
+    #[serde(default)]
+    pub gyro_matrix: Option<[[f64; 3]; 3]>,
+    /// RMS of the turns' gravity-direction residuals, rad, with K_ω = I
+    /// and fitted (null when not fitted).
+    #[serde(default)]
+    pub gyro_rms_before_rad: Option<f64>,
+    #[serde(default)]
+    pub gyro_rms_after_rad: Option<f64>,
 }
 
 /// The saved calibration file of a multi-pose recording.
@@ -153,6 +165,7 @@ pub fn parse_saved(text: &str, source: &str) -> Result<Saved, UsageError> {
             let m = &file.sensor_model;
             let ok = m.accelerometer.is_finite()
                 && m.accelerometer.matrix().determinant() > 0.0
+                && m.gyro_scale.0.iter().all(|k| k.is_finite() && *k > 0.0)
                 && m.gyro_bias_rad_s.0.iter().all(|b| b.is_finite());
             if !ok {
                 return Err(UsageError(format!(
@@ -211,6 +224,9 @@ pub fn render_poses(
             rms_after_mg: fit.rms_after_mg,
             worst_parameter_error: fit.worst_parameter_error,
             iterations: fit.iterations,
+            gyro_matrix: fit.gyro.map(|g| g.k_omega.0),
+            gyro_rms_before_rad: fit.gyro.map(|g| g.rms_before_rad),
+            gyro_rms_after_rad: fit.gyro.map(|g| g.rms_after_rad),
         },
     };
     let mut bytes = serde_json::to_vec_pretty(&file).unwrap_or_default();

@@ -13,8 +13,8 @@
 //! original did. The PyShoe sensor's own errors stay in both readings.
 //! Skips visibly when the data directory is absent.
 //!
-//! Measured (31 trials): 7.5 % high and 10 % low are removed to 0.008 and
-//! 0.011 % (rest alone: up to 4.65 and 8.00 %); the mixed error to 0.44 %
+//! Measured (31 trials): 7.5 % high and 10 % low are removed to 0.010 and
+//! 0.010 % (rest alone: up to 4.65 and 8.00 %); the mixed error to 0.44 %
 //! (rest alone: up to 8.24 %). What is left of the mixed one is the
 //! rotation part of its non-symmetric 1° misalignment, 0.5° between the
 //! accelerometer and the gyroscope, which static poses cannot see: the

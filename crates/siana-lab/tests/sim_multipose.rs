@@ -1,11 +1,13 @@
 //! Issue 18, item 3: the multi-pose calibration removes what one rest
 //! cannot tell apart. A sensor whose accelerometer reads 8 % high on the
 //! forward axis, with 100 mG offsets on every axis and 1° of misalignment
-//! (and a 3 °/s gyro offset per axis) is calibrated from a pose recording
+//! (and a 3 °/s gyro offset per axis, with the simulator's 0.4–0.5 % gyro
+//! scale errors) is calibrated from a pose recording
 //! of the same seed (`siana simulate --poses 12`, same sensor errors), and
 //! the gait recording analysed with that calibration gives the distance
 //! within 0.5 % of the truth; without it (one rest alone) it is printed,
-//! and must be worse.
+//! and must be worse. Printed beside: the same recording from a perfect
+//! sensor (the algorithm's own error, which the calibration cannot remove).
 
 use siana_core::calibration::multipose::{calibrate_poses, ModelKind, MultiposeSettings};
 use siana_core::math::{Mat3, Vec3};
@@ -48,12 +50,13 @@ fn the_pose_calibration_removes_scale_offset_and_misalignment() {
         let rel = |a: &Analysis| (a.summary.distance_m - truth_d) / truth_d;
         let plain = analysis(&rec.series);
         let calibrated = analysis(&fit.model.apply(&rec.series));
-        let ideal = {
+        // The same recording from a perfect sensor: the algorithm's own error.
+        let ideal_series = {
             let mut i = s.clone();
-            i.errors.accelerometer.matrix = Mat3::IDENTITY;
-            i.errors.accelerometer.bias = Vec3::ZERO;
-            analysis(&simulate(&i).expect("simulates").series)
+            i.errors = siana_lab::sim::SensorErrors::NONE;
+            simulate(&i).expect("simulates").series
         };
+        let ideal = analysis(&ideal_series);
         // What the fit should find: true = M⁻¹ (raw − b), up to a rotation
         // (the levelling of each recording's rest takes it up), so compare
         // (T K)ᵀ(T K) with M⁻ᵀ M⁻¹: Mᵀ (T K)ᵀ(T K) M = I.
@@ -68,7 +71,7 @@ fn the_pose_calibration_removes_scale_offset_and_misalignment() {
         eprintln!(
             "{speed} m/s seed {seed}: {} poses ({:?}, rms {:.1} → {:.3} mG, worst σ {:.5}); \
              ‖Mᵀ(TK)ᵀ(TK)M − I‖ = {shape_err:.5}, offset error {offset_err_mg:.2} mG, gyro offset error {:.5} rad/s; \
-             distance vs truth {truth_d:.2} m: one rest {:+.2} %, multi-pose {:+.2} %, error-free accelerometer {:+.2} % \
+             distance vs truth {truth_d:.2} m: one rest {:+.2} %, multi-pose {:+.2} %, perfect sensor {:+.2} % \
              ({} / {} / {} strides, truth {})",
             fit.poses.len(),
             fit.kind,
@@ -98,6 +101,13 @@ fn the_pose_calibration_removes_scale_offset_and_misalignment() {
             failures.push(format!(
                 "{speed}: shape error {shape_err:.5}, offset error {offset_err_mg:.2} mG"
             ));
+        }
+        // The gyro's scale from the turns (the diagonal of K_ω; the true
+        // one is 1/M_g's), to the fit's 0.5 %.
+        let g = s.errors.gyroscope.matrix.0;
+        let k = fit.model.gyro_scale.0;
+        if fit.gyro.is_none() || (0..3).any(|i| (k[i] * g[i][i] - 1.0).abs() > bound) {
+            failures.push(format!("{speed}: gyro scale {k:?} (sensor {g:?})"));
         }
         // The gyro's noise averaged over the ~13,000 pose samples is
         // 1.2e-3/√13000 ≈ 1e-5 rad/s per axis: 1e-4 is several σ.

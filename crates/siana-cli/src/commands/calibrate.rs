@@ -128,5 +128,24 @@ fn run_poses(args: &CalibrateArgs, series: &ImuSeries, foot: input::Foot) -> any
         model.gyro_bias_rad_s.y().to_degrees(),
         model.gyro_bias_rad_s.z().to_degrees(),
     );
+    match fit.gyro {
+        Some(g) => {
+            let k = &g.k_omega.0;
+            println!(
+                "gyro K_ω from the {} turns between the poses (gravity residual RMS {:.4} → {:.5} rad, {} iterations): [{:.4} {:.4} {:.4}; {:.4} {:.4} {:.4}; {:.4} {:.4} {:.4}]; its scale {:.4} {:.4} {:.4} is applied, its misalignment is saved, not applied (docs/input.md)",
+                fit.poses.len() - 1,
+                g.rms_before_rad,
+                g.rms_after_rad,
+                g.iterations,
+                k[0][0], k[0][1], k[0][2], k[1][0], k[1][1], k[1][2], k[2][0], k[2][1], k[2][2],
+                model.gyro_scale.x(),
+                model.gyro_scale.y(),
+                model.gyro_scale.z(),
+            );
+        }
+        None => println!(
+            "gyro scale left at 1: the turns between the poses do not determine K_ω (at least 5 turns about different axes)"
+        ),
+    }
     Ok(())
 }

@@ -42,7 +42,8 @@ pub fn mirror_calibration(c: &Calibration) -> Calibration {
 
 /// A multi-pose sensor model moved between the sensor's axes and their
 /// mirror image (its own inverse): `T K → M T K M` (the scales stay, the
-/// x–y and x–z misalignments change sign), `o → M o`, `b → P b`.
+/// x–y and x–z misalignments change sign), `o → M o`, `b → P b`, the
+/// gyro's per-axis scale unchanged.
 pub fn mirror_model(m: &SensorModel) -> SensorModel {
     let a = &m.accelerometer;
     let [xy, xz, yz] = a.misalignment_rad.0;
@@ -53,6 +54,8 @@ pub fn mirror_model(m: &SensorModel) -> SensorModel {
             offset_m_s2: M_ACC.mul_vec(a.offset_m_s2),
         },
         gyro_bias_rad_s: M_GYR.mul_vec(m.gyro_bias_rad_s),
+        // A per-axis scale is its own mirror (P diag(s) P = diag(s)).
+        gyro_scale: m.gyro_scale,
     }
 }
 
@@ -271,6 +274,7 @@ mod tests {
                 offset_m_s2: Vec3::new(0.5, -0.7, 0.9),
             },
             gyro_bias_rad_s: Vec3::new(0.05, -0.04, 0.03),
+            gyro_scale: Vec3::new(1.01, 0.99, 1.02),
         };
         let series = ImuSeries {
             sample_rate_hz: 100.0,

@@ -9,6 +9,8 @@ pub mod gyroscope;
 #[cfg(feature = "alloc")]
 pub mod multipose;
 #[cfg(feature = "alloc")]
+pub mod pose_gyroscope;
+#[cfg(feature = "alloc")]
 pub mod qhadam;
 pub mod rest;
 

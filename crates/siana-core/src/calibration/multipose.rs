@@ -60,9 +60,15 @@
 //! only to second order there: the full model is tried first (with at
 //! least 9 poses), then scale and offset alone with the misalignment left
 //! at zero, and the fit says which.
+//!
+//! The gyroscope's offset is the poses' mean rate; its matrix K_ω (into
+//! the calibrated accelerometer's axes) comes from the turns between the
+//! poses ([`super::pose_gyroscope`]), of which the scale is applied
+//! ([`SensorModel::gyro_scale`] says why not the rest).
 
 use alloc::vec::Vec;
 
+use super::pose_gyroscope::{fit_gyroscope, GyroFit};
 use super::rest::{RestSettings, Verdict, WindowStats};
 use crate::error::{CoreError, Reason};
 use crate::math::{Mat3, Vec3};
@@ -185,6 +191,21 @@ pub struct SensorModel {
     pub accelerometer: AccelerometerModel,
     /// The gyro's zero-rate offset, rad/s (mean over the poses).
     pub gyro_bias_rad_s: Vec3,
+    /// The gyro's per-axis scale, `ω = diag(s) (ω_raw − b)`: the diagonal
+    /// of K_ω from the turns between the poses ([`super::pose_gyroscope`];
+    /// ones when they did not determine it). K_ω's off-diagonal part (the
+    /// gyro's misalignment and its rotation to the accelerometer) is not
+    /// applied: mixing the axes before the pipeline hides clipped readings
+    /// from its clipping restoration, which finds them flat along the
+    /// sensor's own axes (on the PyShoe trials a mixing of 1e-4 moved
+    /// distances by up to 0.33 %; the scale alone, 0.01 %).
+    #[cfg_attr(feature = "serde", serde(default = "ones"))]
+    pub gyro_scale: Vec3,
+}
+
+#[cfg(feature = "serde")]
+fn ones() -> Vec3 {
+    Vec3::new(1.0, 1.0, 1.0)
 }
 
 impl SensorModel {
@@ -198,7 +219,11 @@ impl SensorModel {
             gyr_rad_s: series
                 .gyr_rad_s
                 .iter()
-                .map(|&w| w - self.gyro_bias_rad_s)
+                .map(|&w| {
+                    let d = w - self.gyro_bias_rad_s;
+                    let k = self.gyro_scale;
+                    Vec3::new(d.x() * k.x(), d.y() * k.y(), d.z() * k.z())
+                })
                 .collect(),
         }
     }
@@ -229,6 +254,8 @@ pub struct MultiposeFit {
     /// The largest standard error of a parameter (module docs).
     pub worst_parameter_error: f64,
     pub iterations: usize,
+    /// The gyroscope's K_ω from the turns, when they determined it.
+    pub gyro: Option<GyroFit>,
 }
 
 /// The static poses of `series`, found by stillness (module docs).
@@ -371,7 +398,7 @@ fn normal_equations(r: &[f64], jac: &[Params]) -> ([[f64; 9]; 9], Params) {
 
 /// Solves `a x = b` by Gaussian elimination with partial pivoting; `None`
 /// when `a` is singular to working precision (relative pivot ≤ 1e-12).
-fn solve(mut a: [[f64; 9]; 9], mut b: Params) -> Option<Params> {
+pub(crate) fn solve(mut a: [[f64; 9]; 9], mut b: [f64; 9]) -> Option<[f64; 9]> {
     let scale = a
         .iter()
         .flat_map(|r| r.iter())
@@ -407,7 +434,7 @@ fn solve(mut a: [[f64; 9]; 9], mut b: Params) -> Option<Params> {
 /// The standard error of each free parameter per unit error of a pose
 /// mean's length (`√((JᵀJ)⁻¹)_jj`, frozen parameters 0), or `None` when
 /// the free parameters are not determined at all.
-fn dilution(jtj: &[[f64; 9]; 9], free: &[bool; 9]) -> Option<Params> {
+pub(crate) fn dilution(jtj: &[[f64; 9]; 9], free: &[bool; 9]) -> Option<[f64; 9]> {
     let mut a = *jtj;
     for i in 0..9 {
         if !free[i] {
@@ -617,11 +644,16 @@ pub fn calibrate_poses(
         .iter()
         .map(|&a| a * (1.0 / STANDARD_GRAVITY_M_S2))
         .collect();
+    let gyro = fit_gyroscope(series, &poses, &accelerometer, gyro_bias_rad_s, settings);
     Ok(MultiposeFit {
         model: SensorModel {
             accelerometer,
             gyro_bias_rad_s,
+            gyro_scale: gyro.map_or(Vec3::new(1.0, 1.0, 1.0), |g| {
+                Vec3::new(g.k_omega.0[0][0], g.k_omega.0[1][1], g.k_omega.0[2][2])
+            }),
         },
+        gyro,
         kind,
         distinct_orientations: distinct_orientations(&means),
         rms_before_mg: rms_mg(&means_g, &AccelerometerModel::IDENTITY),
