@@ -308,9 +308,14 @@ fn calibrate_raw(
                 "rest_s does not apply with poses=True (every still pose is used)".into(),
             ));
         }
-        let fit = calibrate_poses(&series, &MultiposeSettings::default())
+        let mut fit = calibrate_poses(&series, &MultiposeSettings::default())
             .map_err(|e| UsageError(format!("{name}: {e}")))?;
         let model = input::foot::model_for(&fit.model, recording.foot);
+        if recording.foot == input::Foot::Left {
+            if let Some(g) = &mut fit.gyro {
+                g.k_omega = input::foot::mirror_gyro_matrix(&g.k_omega);
+            }
+        }
         let bytes = calibration_file::render_poses(name, series.sample_rate_hz, model, &fit);
         let text = String::from_utf8(bytes).map_err(|e| UsageError(format!("{name}: {e}")))?;
         return Ok((text, recording.warnings));

@@ -78,16 +78,18 @@ pub fn run(args: &CalibrateArgs) -> anyhow::Result<()> {
 /// sensor's own axes.
 fn run_poses(args: &CalibrateArgs, series: &ImuSeries, foot: input::Foot) -> anyhow::Result<()> {
     let t = Instant::now();
-    let fit = calibrate_poses(series, &MultiposeSettings::default())
+    let mut fit = calibrate_poses(series, &MultiposeSettings::default())
         .map_err(|e| UsageError(format!("{}: {e}", args.input.display())))?;
     if args.timings {
         eprintln!("timing calibration {:.6}", t.elapsed().as_secs_f64());
     }
     // A left foot's series was mirrored on reading: saved unmirrored.
-    let model = match foot {
-        input::Foot::Left => input::foot::mirror_model(&fit.model),
-        _ => fit.model,
-    };
+    let model = input::foot::model_for(&fit.model, foot);
+    if foot == input::Foot::Left {
+        if let Some(g) = &mut fit.gyro {
+            g.k_omega = input::foot::mirror_gyro_matrix(&g.k_omega);
+        }
+    }
     let bytes = render_poses(
         &args.input.display().to_string(),
         series.sample_rate_hz,

@@ -59,6 +59,12 @@ pub fn mirror_model(m: &SensorModel) -> SensorModel {
     }
 }
 
+/// A gyro matrix K_ω moved between the sensor's axes and their mirror
+/// image: `P K_ω P`.
+pub fn mirror_gyro_matrix(k: &Mat3) -> Mat3 {
+    M_GYR.mul_mat(k).mul_mat(&M_GYR)
+}
+
 /// The model as it applies to a series read for `foot` (a left foot's is
 /// mirrored on reading; `auto`'s is not).
 pub fn model_for(m: &SensorModel, foot: Foot) -> SensorModel {
