@@ -66,6 +66,19 @@ fn pose_file_calibrates_the_device_and_the_analysis_uses_it() {
         s(&cal),
     ]));
     assert!(out.contains("calibrated from 12 static poses"), "{out}");
+    // A left-foot reading is mirrored, fitted and mirrored back: the file
+    // is the same, in the sensor's own axes.
+    let left = d.join("poses.left.json");
+    ok(&siana(&[
+        "calibrate",
+        s(&d.join("poses.csv")),
+        "--poses",
+        "--foot",
+        "left",
+        "--out",
+        s(&left),
+    ]));
+    assert_eq!(json(&left), json(&cal));
     let v = json(&cal);
     assert_eq!(v["format"], "siana-calibration/2");
     assert_eq!(v["kind"], "poses");
