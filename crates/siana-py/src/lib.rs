@@ -20,6 +20,7 @@ use siana_cli::input::Preset;
 use siana_cli::input::{self, RawRecording};
 use siana_cli::output::trajectory::TrajectoryCsv;
 use siana_cli::output::{json::Json, Exporter, Report};
+use siana_core::calibration::multipose::{calibrate_poses, MultiposeSettings};
 use siana_core::pipeline::{calibrate_series, CalibrationResult, Method, PipelineSettings};
 
 use options::AnalyzeOptions;
@@ -38,6 +39,9 @@ struct Plan {
     settings: PipelineSettings,
     /// A calibration saved by `siana calibrate` (`calibration=`).
     saved: Option<CalibrationResult>,
+    /// A multi-pose calibration (a `poses` file), removed from the samples
+    /// before their own Phase I.
+    model: Option<siana_core::calibration::multipose::SensorModel>,
 }
 
 impl Plan {
@@ -45,10 +49,15 @@ impl Plan {
         let (preset, frame) = options.frame()?;
         let method = options.method()?;
         let settings = options.pipeline(method)?;
-        let saved = match (&options.calibration, &options.calibration_json) {
-            (Some(path), _) => Some(calibration_file::load(std::path::Path::new(path))?),
-            (None, Some(text)) => Some(calibration_file::parse(text, "calibration")?),
+        let file = match (&options.calibration, &options.calibration_json) {
+            (Some(path), _) => Some(calibration_file::load_saved(std::path::Path::new(path))?),
+            (None, Some(text)) => Some(calibration_file::parse_saved(text, "calibration")?),
             (None, None) => None,
+        };
+        let (saved, model) = match file {
+            Some(calibration_file::Saved::Rest(r)) => (Some(r), None),
+            Some(calibration_file::Saved::Poses(m)) => (None, Some(m)),
+            None => (None, None),
         };
         Ok(Plan {
             preset,
@@ -56,6 +65,7 @@ impl Plan {
             method,
             settings,
             saved,
+            model,
         })
     }
 }
@@ -104,9 +114,11 @@ fn run_observed(
     // warnings the CLI prints on stderr (raised as Python warnings).
     let recording = input::check_recording(raw, &plan.frame, name)?;
     input::checks::check_duration(&recording.series, input::checks::MIN_RECORDING_S, name)?;
-    let series = recording.series;
+    let mut series = recording.series;
+    if let Some(m) = &plan.model {
+        series = input::foot::model_for(m, recording.foot).apply(&series);
+    }
     let rest = options.rest(&series)?;
-    let mut series = series;
     let (analysis, gap_warnings, foot) = input::foot::analyze_foot(
         &mut series,
         &recording.gaps,
@@ -290,6 +302,24 @@ fn calibrate_raw(
     // As `siana calibrate`: no minimum length (a rest alone is enough).
     let recording = input::check_recording(raw, &plan.frame, name)?;
     let series = recording.series;
+    if options.poses {
+        if options.rest_s.is_some() {
+            return Err(UsageError(
+                "rest_s does not apply with poses=True (every still pose is used)".into(),
+            ));
+        }
+        let mut fit = calibrate_poses(&series, &MultiposeSettings::default())
+            .map_err(|e| UsageError(format!("{name}: {e}")))?;
+        let model = input::foot::model_for(&fit.model, recording.foot);
+        if recording.foot == input::Foot::Left {
+            if let Some(g) = &mut fit.gyro {
+                g.k_omega = input::foot::mirror_gyro_matrix(&g.k_omega);
+            }
+        }
+        let bytes = calibration_file::render_poses(name, series.sample_rate_hz, model, &fit);
+        let text = String::from_utf8(bytes).map_err(|e| UsageError(format!("{name}: {e}")))?;
+        return Ok((text, recording.warnings));
+    }
     let rest = options.rest(&series)?;
     let mut result = calibrate_series(&series, &plan.settings.calibration, rest)
         .map_err(|e| UsageError(format!("{name}: {e}")))?;
