@@ -166,6 +166,15 @@ pub struct SimulateArgs {
     pub strap: Option<String>,
 }
 
+/// The rest factor of the simulator sweep, when fixed (`--sweep-rest`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum SweepRest {
+    /// 10 s standing at the start.
+    Start,
+    /// No rest at either end.
+    None,
+}
+
 #[derive(Args, Debug)]
 pub struct AccuracyArgs {
     /// Shared recordings (default: ../shared/data or $SIANA_DATA_DIR).
@@ -196,6 +205,11 @@ pub struct AccuracyArgs {
     /// strap, landing, rest); 0 leaves the sweep out.
     #[arg(long, value_name = "N", default_value_t = 240)]
     pub sweep: usize,
+    /// Fix the sweep's rest factor instead of drawing it: `start` (10 s
+    /// standing at the start) or `none` (no rest at either end); the other
+    /// factors are drawn as without it.
+    #[arg(long, value_enum, value_name = "REST")]
+    pub sweep_rest: Option<SweepRest>,
     /// Write nothing: fail if the report or plots on disk differ from a fresh
     /// rendering (other than the commit they name). CI runs this.
     #[arg(long)]
@@ -211,6 +225,12 @@ impl AccuracyArgs {
         }
         if self.sweep != 240 {
             c.push_str(&format!(" --sweep {}", self.sweep));
+        }
+        if let Some(rest) = self.sweep_rest {
+            c.push_str(match rest {
+                SweepRest::Start => " --sweep-rest start",
+                SweepRest::None => " --sweep-rest none",
+            });
         }
         if self.speeds != [1.0, 2.0, 3.0, 4.0, 5.0] {
             let s: Vec<String> = self.speeds.iter().map(|v| v.to_string()).collect();

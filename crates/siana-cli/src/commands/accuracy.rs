@@ -755,6 +755,10 @@ pub fn run(args: &AccuracyArgs) -> anyhow::Result<()> {
     if args.sweep > 0 {
         let sweep_settings = super::sweep::SweepSettings {
             recordings: args.sweep,
+            rest: args.sweep_rest.map(|r| match r {
+                crate::cli::SweepRest::Start => 0,
+                crate::cli::SweepRest::None => 1,
+            }),
             ..Default::default()
         };
         let sweep = super::sweep::run(&sweep_settings, |done, total| {

@@ -60,6 +60,8 @@ pub const FACTORS: [(&str, &[&str]); 9] = [
 const RUNNING_FROM_LEVEL: usize = 2;
 /// The index of the landing factor, whose levels apply to running only.
 const LANDING: usize = 7;
+/// The index of the rest factor.
+const REST: usize = 8;
 
 /// One recording's draw: the level index of each factor.
 #[derive(Debug, Clone, Copy)]
@@ -247,6 +249,9 @@ pub struct SweepSettings {
     pub recordings: usize,
     pub strides: usize,
     pub seed: u64,
+    /// The rest factor's level for every recording (an index into its
+    /// levels), or `None` to draw it like the others.
+    pub rest: Option<usize>,
 }
 
 impl SweepSettings {
@@ -262,6 +267,7 @@ impl Default for SweepSettings {
             recordings: 240,
             strides: 16,
             seed: 2026,
+            rest: None,
         }
     }
 }
@@ -280,7 +286,10 @@ pub fn run(
     let mut rng = Xoshiro256PlusPlus::seed_from_u64(settings.seed);
     let mut runs = Vec::with_capacity(settings.recordings);
     for i in 0..settings.recordings {
-        let draw = Draw::random(&mut rng);
+        let mut draw = Draw::random(&mut rng);
+        if let Some(rest) = settings.rest {
+            draw.0[REST] = rest;
+        }
         let seed = settings.recording_seed(i);
         runs.push((draw, outcome(&draw, seed, settings.strides)?));
         progress(i + 1, settings.recordings);
@@ -402,6 +411,13 @@ from their recording's median offset, plus missed and extra landings. Forefoot s
 simulated yet (the simulator's contact model pivots on the heel first).\n",
             s.recordings, s.strides, s.seed
         );
+        if let Some(rest) = s.rest {
+            let _ = writeln!(
+                out,
+                "The rest factor is fixed (`--sweep-rest`): every recording has {}.\n",
+                FACTORS[REST].1[rest]
+            );
+        }
         let all = LevelRow::of(self.runs.iter());
         let mut worst: Vec<(String, f64, f64, String)> = Vec::new();
         for (f, (factor, levels)) in FACTORS.iter().enumerate() {
@@ -562,6 +578,7 @@ mod tests {
             recordings: 3,
             strides: 6,
             seed: 5,
+            rest: None,
         };
         let a = run(&settings, |_, _| {}).unwrap().markdown();
         assert_eq!(a, run(&settings, |_, _| {}).unwrap().markdown());
