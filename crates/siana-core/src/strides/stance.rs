@@ -196,6 +196,38 @@ fn within(mask: &[bool], radius: usize) -> Vec<bool> {
 }
 
 #[cfg(feature = "alloc")]
+/// The vertical in the sensor frame: the mean specific-force direction
+/// over the plainly still samples, if at least one window of them exists.
+fn level_reference(series: &ImuSeries, still: &[bool]) -> Option<Vec3> {
+    let (sum, count) = series
+        .acc_m_s2
+        .iter()
+        .zip(still)
+        .filter(|(_, s)| **s)
+        .fold((Vec3::ZERO, 0usize), |(s, c), (a, _)| (s + *a, c + 1));
+    (count > 0).then(|| sum.normalized()).flatten()
+}
+
+#[cfg(feature = "alloc")]
+/// Over the centred window of `half` samples either side of `i`, with
+/// `f̄` the mean specific force and `g` standard gravity: `|f̄ − g·up|` (how
+/// far from a level, still foot's) and `g·|f̄/|f̄| − up|` (how far its
+/// direction alone is), m/s².
+fn mean_deviation(series: &ImuSeries, half: usize, i: usize, up: Vec3) -> (f64, f64) {
+    let lo = i.saturating_sub(half);
+    let hi = (i + half + 1).min(series.len());
+    let sum = series.acc_m_s2[lo..hi]
+        .iter()
+        .fold(Vec3::ZERO, |s, a| s + *a);
+    let g = STANDARD_GRAVITY_M_S2;
+    let mean = sum * (1.0 / (hi - lo) as f64);
+    let tilt = mean
+        .normalized()
+        .map_or(f64::INFINITY, |d| ((d - up) * g).norm());
+    ((mean - up * g).norm(), tilt)
+}
+
+#[cfg(feature = "alloc")]
 /// Finds the stances and the zero-velocity uncertainty of every sample.
 pub fn detect_stances(
     series: &ImuSeries,
@@ -210,10 +242,36 @@ pub fn detect_stances(
         .map(|i| gyro[i] < settings.still_gyro_rad_s && acc[i] < settings.still_acc_m_s2)
         .collect();
     let mut zupt = still.clone();
+    // At mid-stance the foot is level and still. Still: the acceleration
+    // deviates little from gravity over the window, or on the window's
+    // mean where a loose strap's wobble or the shoe's ringing (zero-mean
+    // oscillations of the sensor on a still foot) shakes it, or at the
+    // sample itself where the foot is flat for less than the window (a
+    // sprint's heel-strike stance: ≈ 15 ms flat in the simulator at
+    // 6.5 m/s, with the slap and the push-off inside the window). Level: the
+    // window's mean specific force points along the vertical the plainly
+    // still samples show (a foot at rest or flat is level), within the
+    // same bound (a still foot tilted by θ is off by 2g·sin(θ/2): 5 m/s²
+    // is ≈ 30°, more than a running grade or a stance's roll at its least
+    // rotating instant); a swing instant whose rate passes through zero,
+    // with the foot pitched, is not. Without still samples, the deviation
+    // alone.
+    let up = level_reference(series, &still);
+    let bound = settings.stance_acc_m_s2;
+    let acc_ok: Vec<bool> = (0..n)
+        .map(|i| match up {
+            Some(u) => {
+                let (mean, tilt) = mean_deviation(series, half, i, u);
+                let sample = (series.acc_m_s2[i] - u * STANDARD_GRAVITY_M_S2).norm();
+                (acc[i] < bound || mean < bound || sample < bound) && tilt < bound
+            }
+            None => acc[i] < bound,
+        })
+        .collect();
     // Mid-stances: the least rotating instant of each gait cycle.
     let score: Vec<f64> = (0..n)
         .map(|i| {
-            let ok = gyro[i] < settings.stance_gyro_rad_s && acc[i] < settings.stance_acc_m_s2;
+            let ok = gyro[i] < settings.stance_gyro_rad_s && acc_ok[i];
             if ok {
                 -gyro[i]
             } else {
@@ -235,12 +293,12 @@ pub fn detect_stances(
         zupt[m] = true;
         let limit = gyro[m] * settings.stance_spread;
         let mut k = m;
-        while k > 0 && gyro[k - 1] <= limit && acc[k - 1] < settings.stance_acc_m_s2 {
+        while k > 0 && gyro[k - 1] <= limit && acc_ok[k - 1] {
             k -= 1;
             zupt[k] = true;
         }
         let mut k = m;
-        while k + 1 < n && gyro[k + 1] <= limit && acc[k + 1] < settings.stance_acc_m_s2 {
+        while k + 1 < n && gyro[k + 1] <= limit && acc_ok[k + 1] {
             k += 1;
             zupt[k] = true;
         }
