@@ -50,7 +50,9 @@ use crate::strides::stance::StanceSettings;
 use crate::strides::StrideSegment;
 
 use cycles::{CycleDetector, StrideEvents, ToeOffFilters};
-use fixed::{add, at_least, dot, f32_above, norm, quantize, sqrtf, Affine, Butter4, Ring, Q, V3};
+use fixed::{
+    add, at_least, dot, f32_above, norm, quantize, scale, sqrtf, sub, Affine, Butter4, Ring, Q, V3,
+};
 use motion::{Strapdown, Swing};
 use rest::{RestCalibrator, StreamRest};
 
@@ -499,6 +501,9 @@ struct Running {
     fine_out: f32,
     strapdown: Strapdown,
     window: WindowSums,
+    /// Σ of the specific force over the still samples so far: the vertical
+    /// the stance rule's level test reads (`strides::stance`).
+    still_acc_sum: V3,
 }
 
 /// Σa, Σ‖a‖², Σ‖ω‖² over the samples `[lo, hi]` of the delay line,
@@ -720,7 +725,12 @@ impl<const N: usize> StreamAnalyzer<N> {
             } else {
                 if let Some(rest) = self.calibrator.push(acc, gyr) {
                     self.rest = Some(rest);
-                    self.start(rest.calibration, rest.mean_acc_m_s2, self.pushed);
+                    self.start(
+                        rest.calibration,
+                        rest.mean_acc_m_s2,
+                        self.pushed,
+                        rest.end - rest.start,
+                    );
                 }
                 return self.pop();
             }
@@ -738,7 +748,7 @@ impl<const N: usize> StreamAnalyzer<N> {
     #[inline(never)]
     fn start_saved(&mut self, c: Calibration, acc: V3) {
         let tilt = Vec3::new(f64::from(acc[0]), f64::from(acc[1]), f64::from(acc[2]));
-        self.start(c, c.k_a.mul_vec(tilt), self.pushed - 1);
+        self.start(c, c.k_a.mul_vec(tilt), self.pushed - 1, 1);
     }
 
     /// A full rest replaces a provisional calibration (once, f64).
@@ -749,6 +759,8 @@ impl<const N: usize> StreamAnalyzer<N> {
             r.maps = Maps::new(&rest.calibration);
             // The strapdown frame turned with K_A's rotation part.
             let q0 = Q::from_f64(tilt_from_rest(rest.mean_acc_m_s2));
+            let n = (rest.end - rest.start) as f64;
+            r.still_acc_sum = rest.mean_acc_m_s2.0.map(|c| (c * n) as f32);
             let from = rest.start.saturating_sub(r.origin);
             r.strapdown.restart(q0, &mut self.history, from);
         }
@@ -756,7 +768,10 @@ impl<const N: usize> StreamAnalyzer<N> {
 
     // Once at calibration (f64): out of line, as `emit`.
     #[inline(never)]
-    fn start(&mut self, c: Calibration, mean_acc: Vec3, origin: u64) {
+    /// `mean_acc` is the specific force at the start, the mean over
+    /// `still_samples` still samples (the rest's; one for a saved
+    /// calibration's first sample).
+    fn start(&mut self, c: Calibration, mean_acc: Vec3, origin: u64, still_samples: u64) {
         let maps = Maps::new(&c);
         let settings = &self.settings;
         let fs = self.fs;
@@ -773,6 +788,11 @@ impl<const N: usize> StreamAnalyzer<N> {
             fine_out: 0.0,
             strapdown: Strapdown::new(settings, fs, q0),
             window: WindowSums::default(),
+            still_acc_sum: [
+                (mean_acc.0[0] * still_samples as f64) as f32,
+                (mean_acc.0[1] * still_samples as f64) as f32,
+                (mean_acc.0[2] * still_samples as f64) as f32,
+            ],
         });
     }
 
@@ -823,7 +843,33 @@ impl<const N: usize> StreamAnalyzer<N> {
         let still_acc = acc_dev < still_acc_max;
         let quasi = still_acc && gyro_rms < stance_gyro_max;
         let still = still_acc && gyro_rms < still_gyro_max;
-        let stance_acc = acc_dev < stance_acc_max;
+        // The batch's stance rule (`strides::stance`): level — the window's
+        // mean specific force along the still samples' vertical — and
+        // still, over the window, on its mean, or at the sample. The
+        // vertical is the still samples' so far (the batch's are the
+        // whole recording's; after a rest at the start, the same).
+        if still {
+            r.still_acc_sum = add(r.still_acc_sum, acc_j);
+        }
+        let n_up = norm(r.still_acc_sum);
+        let stance_acc = if n_up > 0.0 {
+            let up = scale(r.still_acc_sum, g / n_up);
+            let mean = scale(sa, 1.0 / m);
+            let n_mean = norm(mean);
+            let tilt = if n_mean > 0.0 {
+                norm(sub(scale(mean, g / n_mean), up))
+            } else {
+                f32::INFINITY
+            };
+            let level_mean = norm(sub(mean, up));
+            let level_sample = norm(sub(acc_j, up));
+            (acc_dev < stance_acc_max
+                || level_mean < stance_acc_max
+                || level_sample < stance_acc_max)
+                && tilt < stance_acc_max
+        } else {
+            acc_dev < stance_acc_max
+        };
         let step = r.strapdown.step(acc_j, gyr_j, quasi, still);
         let q = |x: f32, lsb: f32| quantize(x / lsb, -32767.0, 32767.0) as i16;
         let u = |x: f32, lsb: f32| quantize(x / lsb, 0.0, 65535.0) as u16;
@@ -1053,7 +1099,12 @@ impl<const N: usize> StreamAnalyzer<N> {
             // All rest (or the rest ran to the end): calibrated, no strides.
             if let Some(rest) = self.calibrator.flush() {
                 self.rest = Some(rest);
-                self.start(rest.calibration, rest.mean_acc_m_s2, self.pushed);
+                self.start(
+                    rest.calibration,
+                    rest.mean_acc_m_s2,
+                    self.pushed,
+                    rest.end - rest.start,
+                );
             }
         }
         if let Some(r) = self.running.as_ref() {
