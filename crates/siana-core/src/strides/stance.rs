@@ -197,15 +197,15 @@ fn within(mask: &[bool], radius: usize) -> Vec<bool> {
 
 #[cfg(feature = "alloc")]
 /// The vertical in the sensor frame: the mean specific-force direction
-/// over the plainly still samples, if at least one window of them exists.
-fn level_reference(series: &ImuSeries, still: &[bool]) -> Option<Vec3> {
+/// over the plainly still samples, if at least `window` of them exist.
+fn level_reference(series: &ImuSeries, still: &[bool], window: usize) -> Option<Vec3> {
     let (sum, count) = series
         .acc_m_s2
         .iter()
         .zip(still)
         .filter(|(_, s)| **s)
         .fold((Vec3::ZERO, 0usize), |(s, c), (a, _)| (s + *a, c + 1));
-    (count > 0).then(|| sum.normalized()).flatten()
+    (count >= window).then(|| sum.normalized()).flatten()
 }
 
 #[cfg(feature = "alloc")]
@@ -256,7 +256,7 @@ pub fn detect_stances(
     // rotating instant); a swing instant whose rate passes through zero,
     // with the foot pitched, is not. Without still samples, the deviation
     // alone.
-    let up = level_reference(series, &still);
+    let up = level_reference(series, &still, 2 * half + 1);
     let bound = settings.stance_acc_m_s2;
     let acc_ok: Vec<bool> = (0..n)
         .map(|i| match up {
