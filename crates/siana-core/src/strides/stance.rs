@@ -24,6 +24,13 @@
 //! within [`StanceSettings::still_exclusion_s`] of a still sample is that
 //! stance's terminal swing, where the foot's rotation reverses before a
 //! walking heel strike while it still moves at ≈ 1 m/s, and is skipped.
+//! A minimum (and its neighbours) must also be level and still: the
+//! window's mean specific force along the vertical of the plainly still
+//! samples (the rest, foot-flats), and the acceleration near gravity over
+//! the window, on its mean or at the sample (`detect_stances`); a swing
+//! instant whose rate passes through zero, the foot pitched, is not a
+//! stance (simulator sweep, 4.5 m/s: such instants put the events half a
+//! cycle off).
 
 #[cfg(feature = "alloc")]
 use alloc::vec;
