@@ -720,13 +720,22 @@ pub fn analyze(
         travel,
         rejected_deg: None,
     };
+    // Where the gyroscope clipped (the toe-off of a clipped push-off).
+    let clipped: Vec<bool> = match &shared {
+        Some((_, _, c)) if !c.is_empty() => (0..series.len()).map(|k| c.near_clipped(k)).collect(),
+        _ => Vec::new(),
+    };
     // The events of `series`, the calibrated series turned by `deg`.
     let events_of = |series: &ImuSeries, deg: f64| -> Result<GaitEvents, CoreError> {
         Ok(match &settings.events {
             EventDetector::Seed(e) => detect_events(series, e)?,
             EventDetector::Cycle(e) if classify => {
                 let swings = classify_measured(&measured, deg.to_radians(), e);
-                detect_cycle_events_in(series, SwingInput { swings: &swings }, e)?
+                let motion = SwingInput {
+                    swings: &swings,
+                    clipped: &clipped,
+                };
+                detect_cycle_events_in(series, motion, e)?
             }
             EventDetector::Cycle(e) => detect_cycle_events(series, e)?,
         })

@@ -276,7 +276,14 @@ pub fn detect_cycles(
     settings: &CycleEventSettings,
 ) -> Result<(Vec<Cycle>, Vec<usize>), CoreError> {
     let swings = direction::classify_swings(series, settings)?;
-    detect_cycles_in(series, SwingInput { swings: &swings }, settings)
+    detect_cycles_in(
+        series,
+        SwingInput {
+            swings: &swings,
+            clipped: &[],
+        },
+        settings,
+    )
 }
 
 /// The swings the cycle detector reads ([`direction`]): classified on the
@@ -288,6 +295,12 @@ pub fn detect_cycles(
 #[derive(Debug, Clone, Copy)]
 pub struct SwingInput<'a> {
     pub swings: &'a [(core::ops::Range<usize>, direction::Swing)],
+    /// Per sample: whether a gyroscope reading there or next to it clipped
+    /// at the sensor's full scale
+    /// ([`GyroClipping::near_clipped`](crate::strides::clipping::GyroClipping::near_clipped));
+    /// empty when none did. A toe-off in a clipped push-off trough is read
+    /// where the trough's flanks meet ([`clipped_trough`]).
+    pub clipped: &'a [bool],
 }
 
 #[cfg(feature = "alloc")]
@@ -347,7 +360,59 @@ pub fn detect_cycles_in(
         settings.toe_off_low_pass_hz,
         FilterKind::LowPass,
     )?;
-    landing::cycles(&w, &fine, &burst, &swings, &stance_mids, fs, settings)
+    let (cycles, mut toe_offs) =
+        landing::cycles(&w, &fine, &burst, &swings, &stance_mids, fs, settings)?;
+    if motion.clipped.len() == n {
+        let raw = series.gyr_axis(0);
+        for i in 0..toe_offs.len() {
+            let Some(t) = clipped_trough(&raw, motion.clipped, toe_offs[i]) else {
+                continue;
+            };
+            let ordered =
+                (i == 0 || toe_offs[i - 1] < t) && toe_offs.get(i + 1).is_none_or(|&b| t < b);
+            if ordered {
+                toe_offs[i] = t;
+            }
+        }
+    }
+    Ok((cycles, toe_offs))
+}
+
+/// D_f in a push-off trough of ω_x (`raw`, unfiltered) that clipped at the
+/// gyroscope's full scale around sample `m` (`clipped`, per sample): the
+/// filtered minimum falls anywhere on the flat run (the simulator at
+/// ±400 °/s: +17 ms late), but the rate's extremum lies where the tangents
+/// of the trough's two flanks, just outside the run, meet (the top of a
+/// concave peak cut off by the full scale is bounded by its flanks' slopes,
+/// as `strides::clipping` bounds the missing rate). `None` when `m` is not
+/// in a clipped run at negative ω_x, or the flanks do not fall into and
+/// rise out of it.
+pub(crate) fn clipped_trough(raw: &[f64], clipped: &[bool], m: usize) -> Option<usize> {
+    let n = raw.len().min(clipped.len());
+    if m >= n || !clipped[m] || raw[m] >= 0.0 {
+        return None;
+    }
+    // The run's ends are the first free samples either side (a sample
+    // next to a clipped one counts as near-clipped).
+    let mut lo = m;
+    while lo > 0 && clipped[lo - 1] {
+        lo -= 1;
+    }
+    let mut hi = m;
+    while hi + 1 < n && clipped[hi + 1] {
+        hi += 1;
+    }
+    if lo == 0 || hi + 1 >= n {
+        return None;
+    }
+    let left = raw[lo] - raw[lo - 1];
+    let right = raw[hi + 1] - raw[hi];
+    if !(left < 0.0 && right > 0.0) {
+        return None;
+    }
+    // raw[lo] + left (k − lo) = raw[hi] + right (k − hi)
+    let k = (raw[hi] - raw[lo] + left * lo as f64 - right * hi as f64) / (left - right);
+    Some(libm::round(k.clamp(lo as f64, hi as f64)) as usize)
 }
 
 /// A rate peak within this time of an impact burst (at least
@@ -634,7 +699,10 @@ mod tests {
             min_distance_samples: Some(90),
             min_prominence: Some(s.swing_min_prominence_rad_s),
         };
-        let motion = || SwingInput { swings: &swings };
+        let motion = || SwingInput {
+            swings: &swings,
+            clipped: &[],
+        };
         // An impact at 375–385: the spike is a rebound, the hump the swing.
         let at_impact = |k: usize| (375..=385).any(|i: usize| i.abs_diff(k) <= 5);
         let a = anchors(motion(), &w, &peaks, &s, at_impact).unwrap();
@@ -653,6 +721,34 @@ mod tests {
             .collect();
         let a = anchors(motion(), &low, &peaks, &s, at_impact).unwrap();
         assert_eq!(a.iter().map(|a| a.mid_swing).collect::<Vec<_>>(), [380]);
+    }
+
+    #[test]
+    fn a_clipped_trough_is_read_where_its_flanks_meet() {
+        // A V-shaped trough, falling 1 per sample to its bottom at 20.4 and
+        // rising 2 per sample after it, clipped at −5.
+        let bottom = 20.4;
+        let raw: Vec<f64> = (0..40)
+            .map(|k| {
+                let k = k as f64;
+                let v = if k < bottom {
+                    -(k - 10.0)
+                } else {
+                    -(bottom - 10.0) + 2.0 * (k - bottom)
+                };
+                v.max(-5.0).min(0.0)
+            })
+            .collect();
+        let clipped: Vec<bool> = (0..40)
+            .map(|k: usize| (k.saturating_sub(1)..=(k + 1).min(39)).any(|j| raw[j] <= -5.0))
+            .collect();
+        // The filtered minimum anywhere on the run reads the bottom.
+        for m in 15..=22 {
+            assert_eq!(clipped_trough(&raw, &clipped, m), Some(20), "from {m}");
+        }
+        // Not clipped there, or no clipping: none.
+        assert_eq!(clipped_trough(&raw, &clipped, 5), None);
+        assert_eq!(clipped_trough(&raw, &[], 18), None);
     }
 
     #[test]
