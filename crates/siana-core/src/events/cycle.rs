@@ -736,7 +736,7 @@ mod tests {
                 } else {
                     -(bottom - 10.0) + 2.0 * (k - bottom)
                 };
-                v.max(-5.0).min(0.0)
+                v.clamp(-5.0, 0.0)
             })
             .collect();
         let clipped: Vec<bool> = (0..40)
