@@ -2,7 +2,7 @@
 
 use std::path::PathBuf;
 
-use clap::{Args, Parser, Subcommand};
+use clap::{Args, Parser, Subcommand, ValueEnum};
 
 #[derive(Parser, Debug)]
 #[command(
@@ -32,6 +32,15 @@ cargo xtask accuracy --check          fail if the committed report is stale (CI)
 cargo xtask accuracy --speeds 3 --seeds 1 --out /tmp/quick.md --plots /tmp/plots"
     )]
     Accuracy(AccuracyArgs),
+}
+
+/// The rest factor of the simulator sweep, when fixed (`--sweep-rest`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum SweepRest {
+    /// 10 s standing at the start.
+    Start,
+    /// No rest at either end.
+    None,
 }
 
 #[derive(Args, Debug)]
@@ -64,6 +73,11 @@ pub struct AccuracyArgs {
     /// strap, landing, rest); 0 leaves the sweep out.
     #[arg(long, value_name = "N", default_value_t = 240)]
     pub sweep: usize,
+    /// Fix the sweep's rest factor instead of drawing it: `start` (10 s
+    /// standing at the start) or `none` (no rest at either end); the other
+    /// factors are drawn as without it.
+    #[arg(long, value_enum, value_name = "REST")]
+    pub sweep_rest: Option<SweepRest>,
     /// Write nothing: fail if the report or plots on disk differ from a fresh
     /// rendering (other than the commit they name). CI runs this.
     #[arg(long)]
@@ -79,6 +93,12 @@ impl AccuracyArgs {
         }
         if self.sweep != 240 {
             c.push_str(&format!(" --sweep {}", self.sweep));
+        }
+        if let Some(rest) = self.sweep_rest {
+            c.push_str(match rest {
+                SweepRest::Start => " --sweep-rest start",
+                SweepRest::None => " --sweep-rest none",
+            });
         }
         if self.speeds != [1.0, 2.0, 3.0, 4.0, 5.0] {
             let s: Vec<String> = self.speeds.iter().map(|v| v.to_string()).collect();

@@ -338,7 +338,7 @@ const CHOSEN: &[Chosen] = &[
     Chosen {
         what: "stance: sensor lever r over the pivot (σ_v = √(σ_0² + (r ω)²)) and the running mid-stance rule",
         value: "0.10–0.12 m measured; rate minimum per cycle",
-        code: "strides/stance.rs",
+        code: "stance.rs",
         designed_on: "PyShoe VICON speed over angular rate in stance (all trials); jogging mid-stance rates 0.3–0.8 rad/s (the jogging trials, 2017-11-27 and 2017-12-15)",
         days: &["2017-11-22", "2017-11-27", "2017-12-15"],
         moves: Kind::Jogging,
