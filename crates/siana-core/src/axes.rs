@@ -147,11 +147,79 @@ pub fn swing_rest(series: &ImuSeries, rate_factor: f64, mirror: bool) -> Option<
     })
 }
 
+/// Length of the windows [`stillest_windows`] ranks, s: short enough to
+/// fit inside the flat part of a stance at 7 m/s (a stance of ≈ 0.17 s).
+pub const STILLNESS_WINDOW_S: f64 = 0.02;
+/// Share of the windows [`stillest_windows`] keeps: under the share of a
+/// stride the foot is flat even in the fastest running (the middle third
+/// of a stance of ≈ 28 % of the stride at 7 m/s is ≈ 9 %), so a recording
+/// that never stands still keeps only mid-stances; one with a rest keeps
+/// (mostly) the rest.
+pub const STILLEST_FRACTION: f64 = 0.05;
+
+/// The stillest windows of a recording, for what only a still foot shows
+/// (gravity's magnitude and direction): consecutive windows of `window`
+/// samples, ranked by the variance of each sensor over the window (the sum
+/// over the axes), the `STILLEST_FRACTION` whose worse rank of the two is
+/// lowest. Ranks, not values: the choice is the same in any unit and with
+/// any constant offset or scale error of either sensor, so the check of a
+/// unit can use it before the unit is known. `acc` and `gyr` give sample
+/// `i`'s readings (any units); at least one window when `n ≥ window`.
+pub fn stillest_windows(
+    n: usize,
+    window: usize,
+    acc: impl Fn(usize) -> Vec3,
+    gyr: impl Fn(usize) -> Vec3,
+) -> Vec<core::ops::Range<usize>> {
+    let window = window.max(1);
+    let variance = |r: core::ops::Range<usize>, f: &dyn Fn(usize) -> Vec3| {
+        let k = r.len() as f64;
+        let mean = r.clone().fold(Vec3::ZERO, |s, i| s + f(i)) * (1.0 / k);
+        r.fold(0.0, |s, i| s + (f(i) - mean).norm_squared()) / k
+    };
+    let windows: Vec<core::ops::Range<usize>> = (0..n / window)
+        .map(|w| w * window..(w + 1) * window)
+        .collect();
+    if windows.is_empty() {
+        return windows;
+    }
+    let ranks = |f: &dyn Fn(usize) -> Vec3| {
+        let v: Vec<f64> = windows.iter().map(|r| variance(r.clone(), f)).collect();
+        let mut order: Vec<usize> = (0..v.len()).collect();
+        order.sort_by(|&a, &b| v[a].total_cmp(&v[b]));
+        let mut rank = alloc::vec![0usize; v.len()];
+        for (k, &i) in order.iter().enumerate() {
+            rank[i] = k;
+        }
+        rank
+    };
+    let (ra, rg) = (ranks(&acc), ranks(&gyr));
+    let mut order: Vec<usize> = (0..windows.len()).collect();
+    order.sort_by_key(|&i| (ra[i].max(rg[i]), ra[i] + rg[i], i));
+    let keep = ((windows.len() as f64 * STILLEST_FRACTION) as usize).max(1);
+    let mut out: Vec<core::ops::Range<usize>> =
+        order[..keep].iter().map(|&i| windows[i].clone()).collect();
+    out.sort_by_key(|r| r.start);
+    out
+}
+
+/// [`stillest_windows`] of a series, with windows of
+/// [`STILLNESS_WINDOW_S`] at its rate.
+pub fn stillest_windows_of(series: &ImuSeries) -> Vec<core::ops::Range<usize>> {
+    let window = libm::round(STILLNESS_WINDOW_S * series.sample_rate_hz) as usize;
+    stillest_windows(
+        series.len(),
+        window,
+        |i| series.acc_m_s2[i],
+        |i| series.gyr_rad_s[i],
+    )
+}
+
 /// Gravity's direction ("up", where the accelerometer reads +1 g) in the
 /// series' frame: the mean specific force over its still samples
-/// ([`STILL_MAX_RATE_RAD_S`], [`STILL_MAX_DEVIATION`]), or over every
-/// sample when none is still (a run that never stops: the swing's
-/// accelerations average out over whole strides, gravity does not).
+/// ([`STILL_MAX_RATE_RAD_S`], [`STILL_MAX_DEVIATION`]), or, when none is
+/// still (a run that never stops), over its stillest windows
+/// ([`stillest_windows_of`]: the mid-stances, where the foot is flat).
 pub fn up_direction(series: &ImuSeries) -> Option<Vec3> {
     let still = |i: &usize| {
         series.gyr_rad_s[*i].norm() < STILL_MAX_RATE_RAD_S
@@ -165,8 +233,10 @@ pub fn up_direction(series: &ImuSeries) -> Option<Vec3> {
         count += 1;
     }
     if count == 0 {
-        for a in &series.acc_m_s2 {
-            sum += *a;
+        for r in stillest_windows_of(series) {
+            for a in &series.acc_m_s2[r] {
+                sum += *a;
+            }
         }
     }
     sum.normalized()

@@ -1,5 +1,7 @@
 //! Plausibility of the samples: impossible values, saturation, units.
 
+use siana_core::axes;
+use siana_core::math::Vec3;
 use siana_core::sensor::{AccUnit, ImuSeries, SensorFrameSettings, STANDARD_GRAVITY_M_S2};
 
 use super::{RawRecording, COLUMNS};
@@ -48,14 +50,34 @@ const ACC_UNITS: [(AccUnit, &str, &str); 3] = [
     (AccUnit::MetersPerSecond2, "m/s2", "m/s²"),
 ];
 
-/// Median specific-force magnitude, in input units, of at most ~100 000
-/// evenly spaced samples (enough for a median; bounded memory).
-fn median_magnitude(acc: &[[f64; 3]]) -> f64 {
-    let step = (acc.len() / 100_000).max(1);
-    let mut norms: Vec<f64> = acc
-        .iter()
+/// The specific force's magnitude where the foot is stillest, in input
+/// units: the median over [`axes::stillest_windows`] (ranked by both
+/// sensors' variance, so in any unit) of each window's mean vector's
+/// length. At a rest that is 1 g; in a run that never stands still it is
+/// the mid-stances', where the foot is flat and (nearly) still, also about
+/// 1 g — unlike the whole recording's median, which fast running lifts to
+/// 3–4 g (a 5.5 m/s simulated run: 3.6 g). At most ~100 000 windows are
+/// ranked (evenly spaced stretches of the recording; bounded work).
+fn still_magnitude(acc: &[[f64; 3]], gyr: &[[f64; 3]], rate_hz: f64) -> f64 {
+    let window = ((axes::STILLNESS_WINDOW_S * rate_hz).round() as usize).clamp(1, acc.len().max(1));
+    // Whole windows of the recording, every `step`-th one.
+    let step = (acc.len() / window / 100_000).max(1);
+    let starts: Vec<usize> = (0..acc.len() / window)
         .step_by(step)
-        .map(|a| (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt())
+        .map(|w| w * window)
+        .collect();
+    let at = |k: usize, v: &[[f64; 3]]| {
+        let (w, j) = (k / window, k % window);
+        Vec3(v[starts[w] + j])
+    };
+    let n = starts.len() * window;
+    let mut norms: Vec<f64> = axes::stillest_windows(n, window, |k| at(k, acc), |k| at(k, gyr))
+        .into_iter()
+        .filter_map(|r| {
+            let k = r.len() as f64;
+            let sum = r.fold(Vec3::ZERO, |s, k| s + at(k, acc));
+            Some((sum * (1.0 / k)).norm()).filter(|m| m.is_finite())
+        })
         .collect();
     if norms.is_empty() {
         return 0.0;
@@ -64,17 +86,17 @@ fn median_magnitude(acc: &[[f64; 3]]) -> f64 {
     *norms.select_nth_unstable_by(mid, f64::total_cmp).1
 }
 
-/// Refuses an accelerometer unit that makes gravity implausible. The
-/// median specific-force magnitude of a gait recording is within a few
-/// tenths of 1 g (the foot is still or nearly so in stance, about half the
-/// time, and the rests read exactly 1 g); a wrong unit is off by 9.81×,
-/// 1000× or 102×, far outside the accepted 0.3–3 g.
+/// Refuses an accelerometer unit that makes gravity implausible. Where
+/// the foot is stillest ([`still_magnitude`]: a rest, or the mid-stances
+/// of a run that never stops) the specific force reads 1 g within a few
+/// tenths; a wrong unit is off by 9.81×, 1000× or 102×, far outside the
+/// accepted 0.3–3 g.
 pub fn check_gravity(
     rec: &RawRecording,
     frame: &SensorFrameSettings,
     name: &str,
 ) -> Result<(), UsageError> {
-    let raw = median_magnitude(&rec.acc);
+    let raw = still_magnitude(&rec.acc, &rec.gyr, frame.sample_rate_hz);
     let in_g = raw * frame.acc_unit.to_m_s2() / STANDARD_GRAVITY_M_S2;
     if (0.3..=3.0).contains(&in_g) {
         return Ok(());
@@ -98,7 +120,7 @@ pub fn check_gravity(
         }
     };
     Err(UsageError(format!(
-        "{name}: the accelerometer reads {raw:.4} (median magnitude) in {chosen}, i.e. {in_g:.3} g, \
+        "{name}: the accelerometer reads {raw:.4} (median magnitude where the foot is stillest) in {chosen}, i.e. {in_g:.3} g, \
          where a foot-worn sensor reads about 1 g; {advice}"
     )))
 }
@@ -218,5 +240,42 @@ mod tests {
         assert!(err.contains("--acc-unit g"), "{err}");
         let err = check_gravity(&rec(&[0.0; 10]), &frame, "r").unwrap_err().0;
         assert!(err.contains("all zero"), "{err}");
+    }
+
+    #[test]
+    fn gravity_is_read_where_the_foot_is_stillest_not_over_the_whole_run() {
+        // A run that never stands still, 400 Hz, strides of 0.25 s: a
+        // 40 ms flat mid-stance (1 g, a few mG of noise, slow rates), then
+        // a swing whose specific force swings between 2 and 6 g and whose
+        // rate swings at 10 rad/s (in mdeg/s). The whole-run median is
+        // ≈ 4 g; the stillest windows read 1 g.
+        let mut r = rec(&[]);
+        for stride in 0..40 {
+            for i in 0..100 {
+                let noise = (((stride * 100 + i) * 7919) % 13) as f64 - 6.0;
+                if i < 16 {
+                    r.acc.push([noise, 0.5 * noise, -1000.0 + noise]);
+                    r.gyr.push([300.0 * noise, -200.0 * noise, 100.0 * noise]);
+                } else {
+                    let p = (i as f64 * 0.3).sin();
+                    r.acc.push([1500.0 * p, 500.0, -4000.0 - 2000.0 * p]);
+                    r.gyr.push([573_000.0 * p, 50_000.0 * p, 0.0]);
+                }
+            }
+        }
+        let frame = SensorFrameSettings::SIANA; // mG, mdeg/s, 400 Hz
+        assert!(median_of(&r.acc) > 3000.0);
+        let still = still_magnitude(&r.acc, &r.gyr, frame.sample_rate_hz);
+        assert!((still - 1000.0).abs() < 20.0, "{still}");
+        assert!(check_gravity(&r, &frame, "r").is_ok());
+    }
+
+    fn median_of(acc: &[[f64; 3]]) -> f64 {
+        let mut n: Vec<f64> = acc
+            .iter()
+            .map(|a| (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt())
+            .collect();
+        n.sort_by(f64::total_cmp);
+        n[n.len() / 2]
     }
 }
