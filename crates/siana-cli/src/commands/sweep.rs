@@ -192,8 +192,21 @@ fn outcome(draw: &Draw, seed: u64, strides: usize) -> anyhow::Result<Outcome> {
         },
         reference: Reference::from_truth_json_str(&truth, &name)?,
     };
+    // The file `siana simulate` writes, read back through the input checks
+    // `siana analyze FILE --rate R` runs on it (units, gravity, range,
+    // rate, axes): a recording a user's analysis would refuse fails here.
+    let series = match as_analyze_reads(&rec.series, &trial.frame, &name) {
+        Ok(s) => s,
+        Err(e) => {
+            return Ok(Outcome {
+                failed: Some(format!("{e:#}")),
+                strides: (rec.truth.strides.len(), 0),
+                ..Outcome::default()
+            })
+        }
+    };
     let analysis = match analysis_json_of(
-        &rec.series,
+        &series,
         &trial,
         Method::GyroZupt,
         StrideBoundary::InitialContact,
@@ -239,6 +252,30 @@ fn outcome(draw: &Draw, seed: u64, strides: usize) -> anyhow::Result<Outcome> {
         toe_off_offsets_ms: offsets_ms(&e, Event::RightToeOff),
         left_offsets_ms: offsets_ms(&e, Event::LeftInitialContact),
     })
+}
+
+/// `series` as `siana analyze FILE --rate R` reads the CSV file `siana
+/// simulate` writes of it in `frame`: written, parsed and checked by the
+/// same code (no unit, axis or preset flag given, as a user would run it).
+fn as_analyze_reads(
+    series: &siana_core::sensor::ImuSeries,
+    frame: &SensorFrameSettings,
+    name: &str,
+) -> anyhow::Result<siana_core::sensor::ImuSeries> {
+    let mut csv = Vec::new();
+    siana_lab::sim::write_csv(&mut csv, series, frame)?;
+    let raw = crate::input::parse_csv(std::str::from_utf8(&csv)?, name)?;
+    let flags = crate::input::InputFrame {
+        settings: *frame,
+        preset_given: false,
+        rate_given: true,
+        acc_unit_given: false,
+        gyro_unit_given: false,
+        axes_given: false,
+        axes_auto: false,
+        foot: crate::input::Foot::Right,
+    };
+    Ok(crate::input::check_recording(raw, &flags, name)?.series)
 }
 
 /// The sweep's size.
