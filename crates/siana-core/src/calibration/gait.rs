@@ -128,6 +128,36 @@ pub fn stances_of(series: &ImuSeries, bias: Vec3, gain: f64) -> Result<Vec<Stanc
         .map_err(|_| "the stance detector failed")
 }
 
+/// The stances the gait calibration reads: [`stances_of`], and when that
+/// finds fewer than [`MIN_STANCES`], the same detector without its
+/// acceleration bound (`StanceSettings::stance_acc_m_s2`, 5 m/s²), which
+/// a fast run's mid-stance exceeds: at 6.5 m/s the foot rolls from heel to
+/// toe in ≈ 0.15 s and the sensor, a lever arm from the pivot, reads
+/// 8–14 m/s² off gravity at its least rotating instant (simulator, seed
+/// 2026005, with and without a loose strap). The rate bound (2.5 rad/s;
+/// a running swing turns at 10–30 rad/s) and one mid-stance per shortest
+/// stride still tell stance from swing, and the foot's acceleration
+/// there averages out of gravity over the stance's middle no worse than
+/// the swing's over a stride.
+fn gait_stances(series: &ImuSeries, bias: Vec3, gain: f64) -> Result<Vec<Stance>, &'static str> {
+    let stances = stances_of(series, bias, gain)?;
+    if stances.len() >= MIN_STANCES {
+        return Ok(stances);
+    }
+    let corrected = ImuSeries {
+        sample_rate_hz: series.sample_rate_hz,
+        acc_m_s2: series.acc_m_s2.iter().map(|&a| a * gain).collect(),
+        gyr_rad_s: series.gyr_rad_s.iter().map(|&w| w - bias).collect(),
+    };
+    let settings = StanceSettings {
+        stance_acc_m_s2: f64::MAX,
+        ..StanceSettings::default()
+    };
+    detect_stances(&corrected, &settings)
+        .map(|d| d.stances)
+        .map_err(|_| "the stance detector failed")
+}
+
 /// Consecutive mid-stance instants one stride apart.
 fn stride_pairs(stances: &[Stance], fs: f64) -> Vec<(usize, usize)> {
     let max_gap = (MAX_STRIDE_S * fs) as usize;
@@ -263,19 +293,32 @@ pub fn calibrate_from_gait(series: &ImuSeries) -> Result<GaitCalibration, &'stat
     }
     let dt = series.dt_s();
     let (acc, gyr) = (&series.acc_m_s2, &series.gyr_rad_s);
-    // First guess: the median rate per axis (the foot is in stance for
-    // 35–60 % of a stride) and the median ‖a‖.
+    // First guess: the rate per axis and ‖a‖ where the foot is stillest
+    // (`axes::stillest_windows_of`: the mid-stances, the median over them).
+    // Not the whole recording's medians: the foot is in stance for 35–60 %
+    // of a walking stride but 25–30 % of a fast run's, whose median ‖a‖ is
+    // 3–4 g (a simulated 5.5 m/s run: 3.6 g) and whose median rate per axis
+    // is the swing's; a stance detector fed a 3.6× low gain finds the wrong
+    // stances.
+    let still = crate::axes::stillest_windows_of(series);
+    let still_means = |v: &[Vec3]| -> Vec<Vec3> {
+        still
+            .iter()
+            .filter_map(|r| Vec3::mean(&v[r.clone()]))
+            .collect()
+    };
+    let (still_acc, still_gyr) = (still_means(acc), still_means(gyr));
     let mut bias = Vec3(core::array::from_fn(|i| {
-        median(gyr.iter().map(|w| w[i]).collect())
+        median(still_gyr.iter().map(|w| w[i]).collect())
     }));
-    let norm = median(acc.iter().map(|a| a.norm()).collect());
+    let norm = median(still_acc.iter().map(|a| a.norm()).collect());
     if !(norm.is_finite() && norm > 0.0) {
         return Err("the accelerometer reads no gravity");
     }
     let mut gain = STANDARD_GRAVITY_M_S2 / norm;
     let mut result = Err("no gait cycle found");
     for _pass in 0..2 {
-        let stances = stances_of(series, bias, gain)?;
+        let stances = gait_stances(series, bias, gain)?;
         if stances.len() < MIN_STANCES {
             return Err("fewer than 4 stances (foot-flat moments of a gait) were found");
         }
