@@ -316,6 +316,13 @@ pub fn calibrate_from_gait(series: &ImuSeries) -> Result<GaitCalibration, &'stat
         return Err("the accelerometer reads no gravity");
     }
     let mut gain = STANDARD_GRAVITY_M_S2 / norm;
+    // The tilt residuals read the gyro with its clipped peaks restored
+    // ([`declip_axes`], as the accelerometer offset below does): a
+    // clipped swing loses rotation about the clipped axis, which the fit
+    // would otherwise read as offset (a ±400 °/s gyro at 6.5 m/s clips in
+    // every swing: 0.15 rad/s of offset read on its pitch axis).
+    let mut gyr_fit = gyr.clone();
+    declip_axes(&mut gyr_fit, &DeclipSettings::default());
     let mut result = Err("no gait cycle found");
     for _pass in 0..2 {
         let stances = gait_stances(series, bias, gain)?;
@@ -362,7 +369,7 @@ pub fn calibrate_from_gait(series: &ImuSeries) -> Result<GaitCalibration, &'stat
             pairs
                 .iter()
                 .map(|&(a, z)| {
-                    let r = net_rotation(gyr, a, z, b, dt).rotate(g_hat) - g_hat;
+                    let r = net_rotation(&gyr_fit, a, z, b, dt).rotate(g_hat) - g_hat;
                     [r.dot(e1), r.dot(e2)]
                 })
                 .collect()
@@ -415,7 +422,14 @@ pub fn calibrate_from_gait(series: &ImuSeries) -> Result<GaitCalibration, &'stat
         let offset = accelerometer_offset(series, bias, g_hat, &stances);
         let o = offset.unwrap_or(Vec3::ZERO);
         let g_raw = Vec3::mean(&means).ok_or("no stance samples")? - o;
-        let g_norm = means.iter().map(|&m| (m - o).norm()).sum::<f64>() / means.len() as f64;
+        // Its length from the mean vector, not the mean of each stance's
+        // length: a stance that still rings (a loose strap, the shoe's
+        // vibration) or whose foot still accelerates adds a zero-mean
+        // error e to gravity, and ‖g + e‖ ≈ √(g² + e²) is biased long
+        // (a 6.5 m/s run on a 3 mm strap read 1.8 g that way); across the
+        // stances e averages out, and at every mid-stance gravity lies the
+        // same way in the foot's frame (the foot is flat).
+        let g_norm = g_raw.norm();
         let g_hat = g_raw
             .normalized()
             .ok_or("the accelerometer reads no gravity")?;
