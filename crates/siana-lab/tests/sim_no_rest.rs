@@ -78,7 +78,7 @@ fn check(what: &str, a: &Analysis, rec: &SimulatedRecording, failures: &mut Vec<
 #[test]
 fn a_recording_that_never_stands_still_gives_the_true_strides() {
     let mut failures = Vec::new();
-    for speed in [1.4, 3.0, 5.0] {
+    for speed in [1.4, 3.0, 5.0, 6.5] {
         for seed in [1, 2] {
             let rec = recording(speed, seed, None);
             let what = format!("{speed} m/s seed {seed}");

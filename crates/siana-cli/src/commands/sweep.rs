@@ -107,8 +107,9 @@ impl Draw {
         s.errors.gyroscope.range = [400.0f64, 1000.0, 2000.0][range].to_radians();
         s.foot.sensor_m.0[2] = [0.03, 0.065, 0.10][height];
         if rest == 1 {
-            s.initial_rest_s = 0.0;
-            s.final_rest_s = 0.0;
+            // As `siana simulate --no-rest` (the command below): no rest
+            // and no ramp of slower strides from and to standing.
+            s.no_rest();
         }
         s
     }

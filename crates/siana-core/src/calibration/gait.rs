@@ -7,17 +7,23 @@
 //! the foot turns only about the vertical (the walker's turns): its tilt
 //! comes back. Those two facts give what one rest gives:
 //!
-//! 1. **Gravity** (direction and magnitude, hence K_A): the mean
-//!    acceleration over the middle half of every stance, each stance
-//!    weighted alike. At mid-stance the planted foot's own acceleration is
-//!    small next to gravity (it is the body that accelerates), walking or
-//!    running.
+//! 1. **Gravity** (direction and magnitude, hence K_A): from the strides
+//!    between consecutive mid-stances, where the velocity is zero at both
+//!    ends, so the specific force turned into the first mid-stance's frame
+//!    by the gyro integrates to gravity alone ([`stride_gravities`]); the
+//!    median over the strides per axis. This holds however the foot moves
+//!    at mid-stance itself: a running foot rolls and its sensor, a lever
+//!    arm from the pivot, accelerates there, and the mean over each
+//!    stance's middle (used first) read a PyShoe jog's gravity 12 % long
+//!    and 3° off. Without strides, that stance mean.
 //! 2. **Gyro offset**, the component *across* gravity: the offset b that
 //!    zeroes the net tilt between consecutive mid-stances, i.e. the
 //!    attitude integrated from ω − b over each stride must bring gravity
 //!    ĝ back onto itself. Gauss–Newton on those residuals (two per stride,
 //!    the component along ĝ has none: it is a turn), with the Jacobian by
-//!    finite differences. This holds for running too, where the foot is
+//!    finite differences, on the gyro with its clipped peaks restored by
+//!    their shape ([`declip_axes`]: a clipped swing's lost rotation would
+//!    read as offset). This holds for running too, where the foot is
 //!    never still at mid-stance (it rolls: a stance mean of ω would read
 //!    the roll as offset).
 //! 3. **Gyro offset along gravity**: unobservable from the tilt (it looks
@@ -38,11 +44,14 @@
 //!    level ground is needed for this one.
 //!
 //! The stances are found by the Kalman trajectory's own detector
-//! ([`detect_stances`]) on the signals corrected by a first guess (the
-//! per-axis median angular rate, the median ‖a‖), then again on the
-//! signals corrected by the first estimate ("refined as the recording
-//! goes": every stride of the recording contributes, the second pass with
-//! stances found on calibrated signals).
+//! ([`detect_stances`], without its acceleration bound when it finds fewer
+//! than [`MIN_STANCES`]: [`gait_stances`]) on the signals corrected by a
+//! first guess (the rate per axis and ‖a‖ over the stillest windows,
+//! `axes::stillest_windows_of`), then again on the signals corrected by
+//! the first estimate ("refined as the recording goes": every stride of
+//! the recording contributes, the second pass with stances found on
+//! calibrated signals). A stride counts only when both its ends are at
+//! rest ([`MAX_STANCE_SPEED_CHANGE_M_S`]).
 //!
 //! K_ω stays the identity (as in the stream): from rest data it is weakly
 //! determined (SPEC §3.4), and from gait data not at all separately from
@@ -136,9 +145,9 @@ pub fn stances_of(series: &ImuSeries, bias: Vec3, gain: f64) -> Result<Vec<Stanc
 /// 8–14 m/s² off gravity at its least rotating instant (simulator, seed
 /// 2026005, with and without a loose strap). The rate bound (2.5 rad/s;
 /// a running swing turns at 10–30 rad/s) and one mid-stance per shortest
-/// stride still tell stance from swing, and the foot's acceleration
-/// there averages out of gravity over the stance's middle no worse than
-/// the swing's over a stride.
+/// stride still tell stance from swing, and gravity is read from the
+/// strides between the mid-stances ([`stride_gravities`]), which the
+/// foot's acceleration at mid-stance does not bias.
 fn gait_stances(series: &ImuSeries, bias: Vec3, gain: f64) -> Result<Vec<Stance>, &'static str> {
     let stances = stances_of(series, bias, gain)?;
     if stances.len() >= MIN_STANCES {
@@ -284,6 +293,106 @@ pub fn accelerometer_offset(
     Some(e1 * h1 + e2 * h2).filter(|o| o.norm() <= MAX_ACC_OFFSET_M_S2)
 }
 
+/// Gravity in the sensor frame at each stride's first mid-stance, from the
+/// strides between consecutive mid-stances `pairs`: the velocity is zero
+/// at both ends, so the specific force `f − o`, turned into the first
+/// mid-stance's frame by the gyro (`gyr` less `bias`), integrates to
+/// gravity alone, `(1/T) ∫ R(t) (f(t) − o) dt = g`, whatever the foot does
+/// in between and however it moves at mid-stance itself (a jogging foot
+/// rolls there and its sensor accelerates: the mean over a stance's
+/// middle read gravity 12 % long and 3° off on PyShoe 2017-11-27-11-19-16
+/// with its rest cut off). On level ground the mid-stance frames differ
+/// by a turn about the vertical only, so every stride gives the same g.
+fn stride_gravities(
+    acc: &[Vec3],
+    gyr: &[Vec3],
+    bias: Vec3,
+    o: Vec3,
+    pairs: &[(usize, usize)],
+    dt: f64,
+) -> Vec<Vec3> {
+    pairs
+        .iter()
+        .map(|&(a, z)| {
+            let mut q = Quat::IDENTITY;
+            let mut y = Vec3::ZERO;
+            for k in a..z {
+                y += q.rotate(acc[k] - o) * dt;
+                let w = gyr[k] - bias;
+                let angle = w.norm() * dt;
+                if angle > 0.0 {
+                    q = q
+                        .mul(Quat::from_axis_angle(w * (1.0 / w.norm()), angle))
+                        .normalized();
+                }
+            }
+            y * (1.0 / ((z - a) as f64 * dt))
+        })
+        .collect()
+}
+
+/// The median per axis of `v`: a "stride" whose ends are not both at rest
+/// (a mid-stance read in a swing's slow turn) gives a wrong g, and a few
+/// of them must not move the rest. `None` when empty.
+fn median_vec(v: &[Vec3]) -> Option<Vec3> {
+    (!v.is_empty()).then(|| {
+        Vec3(core::array::from_fn(|i| {
+            median(v.iter().map(|g| g[i]).collect())
+        }))
+    })
+}
+
+/// Gravity at mid-stance from the strides ([`stride_gravities`], their
+/// median). `None` without strides.
+fn strapdown_gravity(
+    acc: &[Vec3],
+    gyr: &[Vec3],
+    bias: Vec3,
+    o: Vec3,
+    pairs: &[(usize, usize)],
+    dt: f64,
+) -> Option<Vec3> {
+    median_vec(&stride_gravities(acc, gyr, bias, o, pairs, dt))
+}
+
+/// Largest change of velocity between the two ends of a stride, m/s, for
+/// both ends to count as mid-stances: a foot at mid-stance moves at the
+/// lever arm times its roll rate (0.1 m × 0.3–0.8 rad/s on the PyShoe
+/// jogs: ≤ 0.1 m/s), a swinging foot at least at the walker's speed
+/// (≥ 1 m/s, even at the swing's slow turn, where the stance detector can
+/// read a "mid-stance" when a recording starts or ends in a swing).
+pub const MAX_STANCE_SPEED_CHANGE_M_S: f64 = 0.5;
+
+/// The strides of `pairs` whose ends are both at rest: the speed change
+/// `T ‖g_k − g‖` from each stride's gravity ([`stride_gravities`]) against
+/// their median at most [`MAX_STANCE_SPEED_CHANGE_M_S`]; all of them when
+/// fewer than three would be left.
+fn strides_at_rest(
+    acc: &[Vec3],
+    gyr: &[Vec3],
+    bias: Vec3,
+    pairs: Vec<(usize, usize)>,
+    dt: f64,
+) -> Vec<(usize, usize)> {
+    let each = stride_gravities(acc, gyr, bias, Vec3::ZERO, &pairs, dt);
+    let Some(g) = median_vec(&each) else {
+        return pairs;
+    };
+    let kept: Vec<(usize, usize)> = pairs
+        .iter()
+        .zip(&each)
+        .filter(|(&(a, z), &gk)| {
+            ((gk - g) * ((z - a) as f64 * dt)).norm() <= MAX_STANCE_SPEED_CHANGE_M_S
+        })
+        .map(|(&p, _)| p)
+        .collect();
+    if kept.len() + 1 < MIN_STANCES {
+        pairs
+    } else {
+        kept
+    }
+}
+
 /// Calibrates `series` (raw, SI) from its gait (module docs), or says why it
 /// cannot.
 pub fn calibrate_from_gait(series: &ImuSeries) -> Result<GaitCalibration, &'static str> {
@@ -324,6 +433,9 @@ pub fn calibrate_from_gait(series: &ImuSeries) -> Result<GaitCalibration, &'stat
     let mut gyr_fit = gyr.clone();
     declip_axes(&mut gyr_fit, &DeclipSettings::default());
     let mut result = Err("no gait cycle found");
+    // Gravity's direction the previous pass found, for the next one's tilt
+    // residuals.
+    let mut g_prev: Option<Vec3> = None;
     for _pass in 0..2 {
         let stances = gait_stances(series, bias, gain)?;
         if stances.len() < MIN_STANCES {
@@ -341,12 +453,21 @@ pub fn calibrate_from_gait(series: &ImuSeries) -> Result<GaitCalibration, &'stat
             .iter()
             .filter_map(|s| Vec3::mean(&acc[middle(s)]))
             .collect();
-        let g_hat = Vec3::mean(&means)
-            .and_then(Vec3::normalized)
-            .ok_or("the accelerometer reads no gravity")?;
+        let g_hat = match g_prev {
+            Some(g) => g,
+            None => Vec3::mean(&means)
+                .and_then(Vec3::normalized)
+                .ok_or("the accelerometer reads no gravity")?,
+        };
         let b_along = stance_rate.dot(g_hat);
         // 2. Across gravity: zero net tilt between consecutive mid-stances.
-        let pairs = stride_pairs(&stances, series.sample_rate_hz);
+        let pairs = strides_at_rest(
+            acc,
+            &gyr_fit,
+            bias,
+            stride_pairs(&stances, series.sample_rate_hz),
+            dt,
+        );
         if pairs.len() + 1 < MIN_STANCES {
             return Err("fewer than 3 strides between consecutive stances were found");
         }
@@ -421,19 +542,25 @@ pub fn calibrate_from_gait(series: &ImuSeries) -> Result<GaitCalibration, &'stat
         // 4. The accelerometer offset, then 1. gravity without it.
         let offset = accelerometer_offset(series, bias, g_hat, &stances);
         let o = offset.unwrap_or(Vec3::ZERO);
-        let g_raw = Vec3::mean(&means).ok_or("no stance samples")? - o;
-        // Its length from the mean vector, not the mean of each stance's
-        // length: a stance that still rings (a loose strap, the shoe's
-        // vibration) or whose foot still accelerates adds a zero-mean
-        // error e to gravity, and ‖g + e‖ ≈ √(g² + e²) is biased long
-        // (a 6.5 m/s run on a 3 mm strap read 1.8 g that way); across the
-        // stances e averages out, and at every mid-stance gravity lies the
-        // same way in the foot's frame (the foot is flat).
+        // Gravity from the strides (module docs, 1), or, without them,
+        // the stances' mean vector less the offset.
+        let g_raw = match strapdown_gravity(acc, &gyr_fit, bias, o, &pairs, dt) {
+            Some(g) => g,
+            None => Vec3::mean(&means).ok_or("no stance samples")? - o,
+        };
+        // Its length from the mean vector, not the mean of each stride's
+        // (or stance's) length: a stride whose ends still ring (a loose
+        // strap, the shoe's vibration) or roll adds a zero-mean error e to
+        // gravity, and ‖g + e‖ ≈ √(g² + e²) is biased long (a 6.5 m/s run
+        // on a 3 mm strap read 1.8 g that way from the stances); across
+        // the strides e averages out, and at every mid-stance gravity lies
+        // the same way in the foot's frame (the foot is flat).
         let g_norm = g_raw.norm();
         let g_hat = g_raw
             .normalized()
             .ok_or("the accelerometer reads no gravity")?;
         gain = STANDARD_GRAVITY_M_S2 / g_norm;
+        g_prev = Some(g_hat);
         // K_A: the closed form on the mean gravity, with the stances' mean
         // length (mG), as from a rest.
         let mg = GRAVITY_MG / STANDARD_GRAVITY_M_S2;
@@ -448,7 +575,12 @@ pub fn calibrate_from_gait(series: &ImuSeries) -> Result<GaitCalibration, &'stat
             },
             stances: stances.len(),
             strides: pairs.len(),
-            first_stance: middle(&stances[0]),
+            // The first stance a stride at rest starts from (not one read
+            // in a swing the recording starts in).
+            first_stance: stances
+                .iter()
+                .find(|s| s.instant == pairs[0].0)
+                .map_or_else(|| middle(&stances[0]), middle),
             accelerometer_loss: (loss(&Mat3::IDENTITY, &means_mg), loss(&k_a, &means_mg)),
         });
     }
