@@ -11,7 +11,8 @@
 //!    between consecutive mid-stances, where the velocity is zero at both
 //!    ends, so the specific force turned into the first mid-stance's frame
 //!    by the gyro integrates to gravity alone ([`stride_gravities`]); the
-//!    median over the strides per axis. This holds however the foot moves
+//!    mean over the strides whose ends are both at rest. This holds
+//!    however the foot moves
 //!    at mid-stance itself: a running foot rolls and its sensor, a lever
 //!    arm from the pivot, accelerates there, and the mean over each
 //!    stance's middle (used first) read a PyShoe jog's gravity 12 % long
@@ -331,9 +332,10 @@ fn stride_gravities(
         .collect()
 }
 
-/// The median per axis of `v`: a "stride" whose ends are not both at rest
-/// (a mid-stance read in a swing's slow turn) gives a wrong g, and a few
-/// of them must not move the rest. `None` when empty.
+/// The median per axis of `v`, the centre [`strides_at_rest`] judges
+/// each stride's g against: a "stride" whose ends are not both at rest (a
+/// mid-stance read in a swing's slow turn) gives a wrong g, and a few of
+/// them must not move it. `None` when empty.
 fn median_vec(v: &[Vec3]) -> Option<Vec3> {
     (!v.is_empty()).then(|| {
         Vec3(core::array::from_fn(|i| {
@@ -343,7 +345,8 @@ fn median_vec(v: &[Vec3]) -> Option<Vec3> {
 }
 
 /// Gravity at mid-stance from the strides ([`stride_gravities`], their
-/// median). `None` without strides.
+/// mean; the strides already those at rest, [`strides_at_rest`]). `None`
+/// without strides.
 fn strapdown_gravity(
     acc: &[Vec3],
     gyr: &[Vec3],
@@ -352,7 +355,9 @@ fn strapdown_gravity(
     pairs: &[(usize, usize)],
     dt: f64,
 ) -> Option<Vec3> {
-    median_vec(&stride_gravities(acc, gyr, bias, o, pairs, dt))
+    let each = stride_gravities(acc, gyr, bias, o, pairs, dt);
+    (!each.is_empty())
+        .then(|| each.iter().fold(Vec3::ZERO, |s, &g| s + g) * (1.0 / each.len() as f64))
 }
 
 /// Largest change of velocity between the two ends of a stride, m/s, for
