@@ -595,6 +595,37 @@ mod tests {
     }
 
     #[test]
+    fn the_sweep_reads_its_recordings_through_the_input_checks() {
+        let draw = Draw([5, 2, 2, 0, 1, 1, 0, 0, 1]); // 5.5 m/s, 400 Hz, no rest
+        let settings = draw.settings(2026064, 8);
+        let rec = simulate(&settings).unwrap();
+        let frame = SensorFrameSettings {
+            sample_rate_hz: settings.sample_rate_hz,
+            ..SensorFrameSettings::SIANA
+        };
+        // The file as written and checked: the same samples (to the CSV's
+        // six decimals of mG and mdeg/s).
+        let read = as_analyze_reads(&rec.series, &frame, "t").unwrap();
+        assert_eq!(read.len(), rec.series.len());
+        let worst = read
+            .acc_m_s2
+            .iter()
+            .zip(&rec.series.acc_m_s2)
+            .map(|(a, b)| (*a - *b).norm())
+            .fold(0.0, f64::max);
+        assert!(worst < 1e-6, "{worst}");
+        // A recording a user's analysis refuses is refused here too: the
+        // accelerometer 1000× too large (g written as mG) fails the
+        // gravity check.
+        let mut wrong = rec.series.clone();
+        for a in &mut wrong.acc_m_s2 {
+            *a = *a * 1000.0;
+        }
+        let err = format!("{:#}", as_analyze_reads(&wrong, &frame, "t").unwrap_err());
+        assert!(err.contains("--acc-unit"), "{err}");
+    }
+
+    #[test]
     fn a_small_sweep_is_deterministic_and_reports_every_factor() {
         let settings = SweepSettings {
             recordings: 3,
