@@ -109,8 +109,9 @@ impl Draw {
         s.errors.gyroscope.range = [400.0f64, 1000.0, 2000.0][range].to_radians();
         s.foot.sensor_m.0[2] = [0.03, 0.065, 0.10][height];
         if rest == 1 {
-            s.initial_rest_s = 0.0;
-            s.final_rest_s = 0.0;
+            // As `siana simulate --no-rest` (the command below): no rest
+            // and no ramp of slower strides from and to standing.
+            s.no_rest();
         }
         s
     }
@@ -194,8 +195,21 @@ fn outcome(draw: &Draw, seed: u64, strides: usize) -> anyhow::Result<Outcome> {
         },
         reference: Reference::from_truth_json_str(&truth, &name)?,
     };
+    // The file `siana simulate` writes, read back through the input checks
+    // `siana analyze FILE --rate R` runs on it (units, gravity, range,
+    // rate, axes): a recording a user's analysis would refuse fails here.
+    let series = match as_analyze_reads(&rec.series, &trial.frame, &name) {
+        Ok(s) => s,
+        Err(e) => {
+            return Ok(Outcome {
+                failed: Some(format!("{e:#}")),
+                strides: (rec.truth.strides.len(), 0),
+                ..Outcome::default()
+            })
+        }
+    };
     let analysis = match analysis_json_of(
-        &rec.series,
+        &series,
         &trial,
         Method::CycleKalman,
         StrideBoundary::InitialContact,
@@ -241,6 +255,30 @@ fn outcome(draw: &Draw, seed: u64, strides: usize) -> anyhow::Result<Outcome> {
         toe_off_offsets_ms: offsets_ms(&e, Event::RightToeOff),
         left_offsets_ms: offsets_ms(&e, Event::LeftInitialContact),
     })
+}
+
+/// `series` as `siana analyze FILE --rate R` reads the CSV file `siana
+/// simulate` writes of it in `frame`: written, parsed and checked by the
+/// same code (no unit, axis or preset flag given, as a user would run it).
+fn as_analyze_reads(
+    series: &siana_core::sensor::ImuSeries,
+    frame: &SensorFrameSettings,
+    name: &str,
+) -> anyhow::Result<siana_core::sensor::ImuSeries> {
+    let mut csv = Vec::new();
+    siana_lab::sim::write_csv(&mut csv, series, frame)?;
+    let raw = crate::input::parse_csv(std::str::from_utf8(&csv)?, name)?;
+    let flags = crate::input::InputFrame {
+        settings: *frame,
+        preset_given: false,
+        rate_given: true,
+        acc_unit_given: false,
+        gyro_unit_given: false,
+        axes_given: false,
+        axes_auto: false,
+        foot: crate::input::Foot::Right,
+    };
+    Ok(crate::input::check_recording(raw, &flags, name)?.series)
 }
 
 /// The sweep's size.
@@ -570,6 +608,37 @@ mod tests {
                 assert!(s.validate().is_ok(), "{}: {:?}", draw.name(), s.validate());
             }
         }
+    }
+
+    #[test]
+    fn the_sweep_reads_its_recordings_through_the_input_checks() {
+        let draw = Draw([5, 2, 2, 0, 1, 1, 0, 0, 1]); // 5.5 m/s, 400 Hz, no rest
+        let settings = draw.settings(2026064, 8);
+        let rec = simulate(&settings).unwrap();
+        let frame = SensorFrameSettings {
+            sample_rate_hz: settings.sample_rate_hz,
+            ..SensorFrameSettings::SIANA
+        };
+        // The file as written and checked: the same samples (to the CSV's
+        // six decimals of mG and mdeg/s).
+        let read = as_analyze_reads(&rec.series, &frame, "t").unwrap();
+        assert_eq!(read.len(), rec.series.len());
+        let worst = read
+            .acc_m_s2
+            .iter()
+            .zip(&rec.series.acc_m_s2)
+            .map(|(a, b)| (*a - *b).norm())
+            .fold(0.0, f64::max);
+        assert!(worst < 1e-6, "{worst}");
+        // A recording a user's analysis refuses is refused here too: the
+        // accelerometer 1000× too large (g written as mG) fails the
+        // gravity check.
+        let mut wrong = rec.series.clone();
+        for a in &mut wrong.acc_m_s2 {
+            *a = *a * 1000.0;
+        }
+        let err = format!("{:#}", as_analyze_reads(&wrong, &frame, "t").unwrap_err());
+        assert!(err.contains("--acc-unit"), "{err}");
     }
 
     #[test]
