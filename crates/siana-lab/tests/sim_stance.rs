@@ -13,8 +13,8 @@
 //!   fill.
 
 use siana_core::pipeline::{analyze, calibrate_series, Method, PipelineSettings};
-use siana_core::strides::inertial::inertial_series;
 use siana_core::stance::{detect_stances, StanceSettings};
+use siana_core::strides::inertial::inertial_series;
 use siana_lab::sim::{
     simulate, LandingStyle, Mounting, SimulatedRecording, SimulationSettings, StrapWobble,
 };

@@ -267,8 +267,8 @@ fn as_analyze_reads(
 ) -> anyhow::Result<siana_core::sensor::ImuSeries> {
     let mut csv = Vec::new();
     siana_lab::sim::write_csv(&mut csv, series, frame)?;
-    let raw = crate::input::parse_csv(std::str::from_utf8(&csv)?, name)?;
-    let flags = crate::input::InputFrame {
+    let raw = siana_cli::input::parse_csv(std::str::from_utf8(&csv)?, name)?;
+    let flags = siana_cli::input::InputFrame {
         settings: *frame,
         preset_given: false,
         rate_given: true,
@@ -276,9 +276,9 @@ fn as_analyze_reads(
         gyro_unit_given: false,
         axes_given: false,
         axes_auto: false,
-        foot: crate::input::Foot::Right,
+        foot: siana_cli::input::Foot::Right,
     };
-    Ok(crate::input::check_recording(raw, &flags, name)?.series)
+    Ok(siana_cli::input::check_recording(raw, &flags, name)?.series)
 }
 
 /// The sweep's size.
