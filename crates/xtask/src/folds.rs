@@ -402,10 +402,26 @@ const CHOSEN: &[Chosen] = &[
     Chosen {
         what: "VICON-hold filter (the track frozen ≥ 50 ms while the IMU turns > 2 rad/s)",
         value: "50 ms, 2 rad/s",
-        code: "siana-lab eval/targets.rs `HOLD_MIN_S`, `HOLD_MIN_RATE_RAD_S`",
+        code: "xtask targets.rs `HOLD_MIN_S`, `HOLD_MIN_RATE_RAD_S`",
         designed_on: "2017-12-15-18-01-18 at 13.50 s (a 78 cm jump and a 175 ms freeze), then every track",
         days: &["2017-12-15"],
         moves: Kind::Jogging,
+    },
+    Chosen {
+        what: "stance: level and still at mid-stance (the window's mean specific force along the still samples' vertical; still over the window, on its mean or at the sample)",
+        value: "the existing 5 m/s² (≈ 30°); no new constant",
+        code: "stance.rs",
+        designed_on: "physics (the foot is level and still at mid-stance); the two simulator sweep recordings that broke the old test, seeds 2026006 (4.5 m/s, loose 3 mm strap: mid-swing instants taken for stances) and 2026228 (6.5 m/s heel strike: a 15 ms foot-flat); no shared trial",
+        days: &[],
+        moves: Kind::Jogging,
+    },
+    Chosen {
+        what: "toe-off in a clipped push-off trough: where the tangents of its flanks meet",
+        value: "rule",
+        code: "events/cycle.rs `clipped_trough`",
+        designed_on: "the simulator sweep's ±400 °/s recordings (the filtered minimum falls anywhere on the flat run: 17 ms late); no shared trial",
+        days: &[],
+        moves: Kind::Fast,
     },
     Chosen {
         what: "gyroscope clipping: the excess σ_e of a clipped reading, passes",

@@ -440,7 +440,7 @@ impl Sweep {
 {} simulated recordings of {} strides each (seed {}), the default method (`gyro-zupt`), \
 strides from landing to landing against the simulator's truth. Each recording draws every \
 factor's level independently and uniformly, so each row below is marginal over the other \
-factors (`crates/siana-cli/src/commands/sweep.rs`). A failed recording is one the analysis \
+factors (`crates/xtask/src/sweep.rs`). A failed recording is one the analysis \
 refused; its strides count as missed. The landing varies at running speeds only (walking lands \
 on the heel: the simulator's mid-foot walk pitches back up 0.1 s before contact, an overshoot of \
 its key frames), and its rows count running recordings only. D_o spread: the SD across recordings of each \
