@@ -7,6 +7,8 @@ pub mod gait;
 #[cfg(feature = "alloc")]
 pub mod gyroscope;
 #[cfg(feature = "alloc")]
+mod least_squares;
+#[cfg(feature = "alloc")]
 pub mod multipose;
 #[cfg(feature = "alloc")]
 pub mod pose_gyroscope;

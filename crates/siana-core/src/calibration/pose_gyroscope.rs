@@ -24,7 +24,8 @@
 
 use alloc::vec::Vec;
 
-use super::multipose::{dilution, solve, AccelerometerModel, MultiposeSettings, Pose};
+use super::least_squares::{dilution, normal_equations, solve};
+use super::multipose::{AccelerometerModel, MultiposeSettings, Pose};
 use crate::math::{Mat3, Quat, Vec3};
 use crate::sensor::ImuSeries;
 
@@ -101,20 +102,6 @@ fn jacobian(turns: &[Turn<'_>], p: &[f64; 9], dt: f64) -> Vec<[f64; 9]> {
         }
     }
     rows
-}
-
-fn normal_equations(r: &[f64], jac: &[[f64; 9]]) -> ([[f64; 9]; 9], [f64; 9]) {
-    let mut a = [[0.0; 9]; 9];
-    let mut g = [0.0; 9];
-    for (row, &ri) in jac.iter().zip(r) {
-        for i in 0..9 {
-            g[i] += row[i] * ri;
-            for j in 0..9 {
-                a[i][j] += row[i] * row[j];
-            }
-        }
-    }
-    (a, g)
 }
 
 /// Fits K_ω on the turns between `poses` of `series` (module docs), the
