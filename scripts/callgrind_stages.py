@@ -24,16 +24,17 @@ STAGES = [
     ("read the CSV (`input::reader::read_csv`)", ["siana_cli::input::reader::read_csv"]),
     ("input checks: units, plausibility (`input::check_recording`)",
      ["siana_cli::input::check_recording"]),
-    ("calibration, Phase I (`pipeline::calibrate_series`)",
-     ["siana_core::pipeline::calibrate_series"]),
-    ("inertial frame, stances, gyro clipping (`pipeline::strapdown_input`)",
-     ["siana_core::pipeline::strapdown_input"]),
+    ("calibration, Phase I (`calibration::series::calibrate_series`)",
+     ["siana_core::calibration::series::calibrate_series"]),
+    ("inertial frame, stances, gyro clipping (`strides::strapdown::strapdown_input`)",
+     ["siana_core::strides::strapdown::strapdown_input"]),
     ("Kalman filter + RTS smoother, every pass (`eskf::estimate_each_restoring`)",
      ["siana_core::strides::eskf::estimate_each_restoring",
-      "siana_core::pipeline::kalman_trajectory_each"]),
+      "siana_core::strides::strapdown::kalman_trajectory_each"]),
 ]
 # Parts of the Kalman row (indented): the smoother's backward pass.
-SMOOTHER = ["siana_core::strides::smoother::transfer", "siana_core::strides::smoother::hand_out"]
+SMOOTHER = ["siana_core::strides::eskf::smoother::transfer",
+            "siana_core::strides::eskf::smoother::hand_out"]
 LOAD = "siana_cli::input::load_recording"
 ANALYZE = "siana_core::pipeline::analyze"
 FOOT = "siana_cli::input::foot::analyze_foot"
