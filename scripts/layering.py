@@ -22,7 +22,8 @@ from pathlib import Path
 
 def strip(text):
     # Test modules sit at the end of a file: drop from the first one on.
-    text = re.sub(r"#\[cfg\(test\)\]\s*mod \w+\s*\{.*", "", text, flags=re.S)
+    # (`#[cfg(test)]`, or a test module behind a feature: `#[cfg(all(test, …))]`.)
+    text = re.sub(r"#\[cfg\((?:all\(\s*)?test\b[^\]]*\]\s*mod \w+\s*\{.*", "", text, flags=re.S)
     text = re.sub(r"/\*.*?\*/", "", text, flags=re.S)
     text = re.sub(r"//[^\n]*", "", text)
     # Character and string literals can hold `"` or `crate::` in prose.

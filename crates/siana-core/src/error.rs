@@ -9,6 +9,8 @@
 
 use core::fmt;
 
+use crate::math::STANDARD_GRAVITY_M_S2;
+
 /// Numbers one message can carry.
 pub const MAX_ARGS: usize = 12;
 
@@ -24,7 +26,7 @@ pub enum CoreError {
     /// No still period to calibrate from (numbers only: what was looked for
     /// and what was seen instead).
     #[error("invalid input: {0}")]
-    NoRest(crate::calibration::rest::NoRestFound),
+    NoRest(NoRestFound),
 }
 
 /// A message: static text parts, printed in order, and the numbers their
@@ -202,6 +204,77 @@ impl CoreError {
             )),
             None => Ok(()),
         }
+    }
+}
+
+/// What the rest search ([`crate::calibration::rest`]) saw where it found
+/// no rest (numbers only, for [`CoreError::NoRest`]; `f32`, to keep the error small).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct NoRestFound {
+    /// The rest looked for: at least this long, s …
+    pub min_duration_s: f32,
+    /// … starting within this time of the beginning, s.
+    pub max_start_s: f32,
+    /// The longest run of still windows there, `(start_s, length_s)`.
+    pub longest_s: Option<(f32, f32)>,
+    /// The quietest window: RMS ω and a deviations (rad/s, m/s²) and the
+    /// bounds they were held to.
+    pub quietest: Option<(f32, f32)>,
+    pub bounds: (f32, f32),
+    /// A quiet window read this ‖a‖, m/s², not 1 g (unit or saturation).
+    pub off_gravity_m_s2: Option<f32>,
+    /// A quiet window read this steady ‖ω‖, rad/s (unit or saturation).
+    pub steady_rate_rad_s: Option<f32>,
+    /// Why no calibration from the gait itself was possible either
+    /// ([`crate::calibration::gait`]), when it was tried.
+    pub gait: Option<&'static str>,
+}
+
+impl core::fmt::Display for NoRestFound {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        write!(
+            f,
+            "no rest found: looked for at least {:.2} s of stillness starting within the first {:.1} s \
+             (RMS deviation of ω <= {:.3} rad/s and of a <= {:.3} m/s² in every window: the sensors' \
+             noise; their offsets and scale do not matter)",
+            self.min_duration_s, self.max_start_s, self.bounds.0, self.bounds.1,
+        )?;
+        match (self.longest_s, self.quietest) {
+            (Some((at, len)), _) => write!(
+                f,
+                "; the longest still run was {len:.2} s at {at:.2} s"
+            )?,
+            (None, Some((w, a))) => write!(
+                f,
+                "; the foot moves throughout: the quietest window varied by {w:.3} rad/s and {a:.3} m/s²"
+            )?,
+            (None, None) => {}
+        }
+        if let Some(g) = self.off_gravity_m_s2 {
+            write!(
+                f,
+                "; quiet windows read ‖a‖ = {g:.3} m/s² ({:.2} g), which no accelerometer offset or \
+                 scale explains: check the accelerometer unit (or a saturated accelerometer)",
+                g / STANDARD_GRAVITY_M_S2 as f32
+            )?;
+        }
+        if let Some(r) = self.steady_rate_rad_s {
+            write!(
+                f,
+                "; quiet windows read a steady ‖ω‖ = {r:.2} rad/s ({:.0} °/s), beyond any gyro \
+                 zero-rate offset (±20 °/s per axis): check the gyroscope unit (deg/s read as \
+                 rad/s?) or a saturated gyro axis",
+                r.to_degrees()
+            )?;
+        }
+        if let Some(why) = self.gait {
+            write!(f, "; nor could the gait calibrate the sensor: {why}")?;
+        }
+        write!(
+            f,
+            "; give the rest period explicitly with --rest START_S:END_S, or reuse a saved \
+             calibration with --calibration FILE (from `siana calibrate`)"
+        )
     }
 }
 

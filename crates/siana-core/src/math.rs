@@ -8,6 +8,9 @@
 
 use core::ops::{Add, AddAssign, Index, Mul, Neg, Sub};
 
+/// Standard gravity, m/s² (SPEC §1: 1 g = 9.80665 m/s²).
+pub const STANDARD_GRAVITY_M_S2: f64 = 9.80665;
+
 /// A 3-vector. Units are given by the name of the variable holding it.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]

@@ -8,8 +8,7 @@ use alloc::vec::Vec;
 use crate::error::CoreError;
 use crate::math::{Mat3, Vec3};
 
-/// Standard gravity, m/s² (SPEC §1: 1 g = 9.80665 m/s²).
-pub const STANDARD_GRAVITY_M_S2: f64 = 9.80665;
+pub use crate::math::STANDARD_GRAVITY_M_S2;
 
 /// Accelerometer unit of the input columns.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -13,6 +13,8 @@ pub mod multipose;
 #[cfg(feature = "alloc")]
 pub mod pose_gyroscope;
 #[cfg(feature = "alloc")]
+mod poses;
+#[cfg(feature = "alloc")]
 pub mod qhadam;
 pub mod rest;
 #[cfg(feature = "alloc")]

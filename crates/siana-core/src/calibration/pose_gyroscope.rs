@@ -25,7 +25,7 @@
 use alloc::vec::Vec;
 
 use super::least_squares::{dilution, normal_equations, solve};
-use super::multipose::{AccelerometerModel, MultiposeSettings, Pose};
+use super::poses::{AccelerometerModel, MultiposeSettings, Pose};
 use crate::math::{Mat3, Quat, Vec3};
 use crate::sensor::ImuSeries;
 

@@ -30,7 +30,7 @@
 use alloc::vec::Vec;
 use core::ops::Range;
 
-use super::CycleEventSettings;
+use super::settings::CycleEventSettings;
 use crate::error::CoreError;
 use crate::math::{Quat, Vec3};
 #[cfg(feature = "alloc")]

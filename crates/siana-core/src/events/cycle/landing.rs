@@ -5,23 +5,8 @@
 #[cfg(feature = "alloc")]
 use alloc::vec::Vec;
 
-use super::CycleEventSettings;
+use super::settings::{CycleEventSettings, GaitChoice};
 use crate::error::CoreError;
-
-/// Which landing rule to apply.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-pub enum GaitChoice {
-    /// Per cycle, from its duty factor. (Backward steps, whatever the
-    /// choice, land at the positive peak after their mid-swing: see
-    /// [`Cycle::backward`].)
-    #[default]
-    Auto,
-    /// Every landing at the zero fall of ω_x.
-    Walking,
-    /// Every landing at the impact onset inside the bracket.
-    Running,
-}
 
 /// The gait a cycle was read as.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
