@@ -650,6 +650,24 @@ pub fn estimate_each<F: FnMut(usize, &TrajectorySample)>(
     estimate_each_clipped(series, detection, None, rest, settings, sink)
 }
 
+/// The estimators' common checks: the settings, and stances for every
+/// sample; the recording's length, `None` when it is empty.
+#[cfg(feature = "alloc")]
+fn checked_len(
+    series: &ImuSeries,
+    detection: &StanceDetection,
+    settings: &KalmanSettings,
+) -> Result<Option<usize>, CoreError> {
+    settings.validate()?;
+    let n = series.len();
+    if detection.velocity_sigma_m_s.len() != n {
+        return Err(CoreError::input(
+            "stance detection and recording differ in length",
+        ));
+    }
+    Ok((n > 0).then_some(n))
+}
+
 /// [`estimate_each`] on a recording whose gyroscope clipped at `clipping`
 /// (found on the raw rates, [`GyroClipping::detect`], and mapped into the
 /// series' frame): the missing rotation of those readings is restored by
@@ -663,16 +681,9 @@ pub fn estimate_each_clipped<F: FnMut(usize, &TrajectorySample)>(
     settings: &KalmanSettings,
     mut sink: F,
 ) -> Result<(), CoreError> {
-    settings.validate()?;
-    let n = series.len();
-    if detection.velocity_sigma_m_s.len() != n {
-        return Err(CoreError::input(
-            "stance detection and recording differ in length",
-        ));
-    }
-    if n == 0 {
+    let Some(n) = checked_len(series, detection, settings)? else {
         return Ok(());
-    }
+    };
     let acc = &series.acc_m_s2;
     let gyr = &series.gyr_rad_s;
     let q0 = tilt_from_rest(rest_mean(acc, rest));
@@ -734,16 +745,9 @@ pub fn estimate_each_restoring<F: FnMut(usize, &TrajectorySample)>(
     settings: &KalmanSettings,
     mut sink: F,
 ) -> Result<(), CoreError> {
-    settings.validate()?;
-    let n = series.len();
-    if detection.velocity_sigma_m_s.len() != n {
-        return Err(CoreError::input(
-            "stance detection and recording differ in length",
-        ));
-    }
-    if n == 0 {
+    let Some(n) = checked_len(series, detection, settings)? else {
         return Ok(());
-    }
+    };
     let fs = series.sample_rate_hz;
     let dt_s = 1.0 / fs;
     let clip = (!clipping.is_empty()).then_some(clipping);
