@@ -650,6 +650,31 @@ pub fn estimate_each<F: FnMut(usize, &TrajectorySample)>(
     estimate_each_clipped(series, detection, None, rest, settings, sink)
 }
 
+/// Sample `k` through the filter `f`: propagated from `k − 1` (not at the
+/// first sample), with the stance update where `sigma` has one; the record
+/// the smoother keeps.
+#[cfg(feature = "alloc")]
+fn filter_step(
+    f: &mut ZuptKalman,
+    k: usize,
+    acc: &[Vec3],
+    gyr: &[Vec3],
+    sigma: &[Option<f64>],
+    clipping: Option<&GyroClipping>,
+    settings: &KalmanSettings,
+) -> Record {
+    let step = if k > 0 {
+        f.propagate_clipped(acc[k], gyr[k], clipping.map(|c| (c, k)))
+    } else {
+        Step::default()
+    };
+    let update = sigma[k].map_or([0.0; N], |s| {
+        let expected = f.pivot_velocity(gyr[k], settings.pivot_height_m);
+        f.stance_velocity(expected, s)
+    });
+    f.record(step, update, sigma[k].is_some())
+}
+
 /// The estimators' common checks: the settings, and stances for every
 /// sample; the recording's length, `None` when it is empty.
 #[cfg(feature = "alloc")]
@@ -702,18 +727,8 @@ pub fn estimate_each_clipped<F: FnMut(usize, &TrajectorySample)>(
         )
     };
     let sigma = &detection.velocity_sigma_m_s;
-    let advance = |f: &mut ZuptKalman, k: usize| {
-        let step = if k > 0 {
-            f.propagate_clipped(acc[k], gyr[k], clipping.map(|c| (c, k)))
-        } else {
-            Step::default()
-        };
-        let update = sigma[k].map_or([0.0; N], |s| {
-            let expected = f.pivot_velocity(gyr[k], settings.pivot_height_m);
-            f.stance_velocity(expected, s)
-        });
-        f.record(step, update, sigma[k].is_some())
-    };
+    let advance =
+        |f: &mut ZuptKalman, k: usize| filter_step(f, k, acc, gyr, sigma, clipping, settings);
     if settings.smooth {
         let fs = series.sample_rate_hz;
         smoother::smooth(&settings.smoother, fs, filter, n, advance, &mut emit);
@@ -768,16 +783,7 @@ pub fn estimate_each_restoring<F: FnMut(usize, &TrajectorySample)>(
     let acc = &series.acc_m_s2;
     let sigma = &detection.velocity_sigma_m_s;
     let step_at = |f: &mut ZuptKalman, k: usize, gyr: &[Vec3]| {
-        let step = if k > 0 {
-            f.propagate_clipped(acc[k], gyr[k], clip.map(|c| (c, k)))
-        } else {
-            Step::default()
-        };
-        let update = sigma[k].map_or([0.0; N], |s| {
-            let expected = f.pivot_velocity(gyr[k], settings.pivot_height_m);
-            f.stance_velocity(expected, s)
-        });
-        f.record(step, update, sigma[k].is_some())
+        filter_step(f, k, acc, gyr, sigma, clip, settings)
     };
     // The passes before the last over one stretch, from `f` (the last
     // pass's filter one sample before the stretch).
