@@ -237,21 +237,10 @@ pub fn accelerometer_offset(
         let Some(f0) = Vec3::mean(&acc[middle(sa)]) else {
             continue;
         };
-        let mut q = Quat::IDENTITY;
         // ∫ (R − I) e_j dt and ∫ R f dt.
-        let (mut m1, mut m2, mut y) = (Vec3::ZERO, Vec3::ZERO, Vec3::ZERO);
-        for k in a..z {
-            y += q.rotate(acc[k]) * dt;
-            m1 += (q.rotate(e1) - e1) * dt;
-            m2 += (q.rotate(e2) - e2) * dt;
-            let w = gyr[k];
-            let angle = w.norm() * dt;
-            if angle > 0.0 {
-                q = q
-                    .mul(Quat::from_axis_angle(w * (1.0 / w.norm()), angle))
-                    .normalized();
-            }
-        }
+        let [m1, m2, y] = rotated_integrals(&gyr, Vec3::ZERO, a, z, dt, |k, q| {
+            [q.rotate(e1) - e1, q.rotate(e2) - e2, q.rotate(acc[k])]
+        });
         let y = y - f0 * ((z - a) as f64 * dt);
         a11 += m1.dot(m1);
         a12 += m1.dot(m2);
@@ -315,21 +304,48 @@ fn stride_gravities(
     pairs
         .iter()
         .map(|&(a, z)| {
-            let mut q = Quat::IDENTITY;
-            let mut y = Vec3::ZERO;
-            for k in a..z {
-                y += q.rotate(acc[k] - o) * dt;
-                let w = gyr[k] - bias;
-                let angle = w.norm() * dt;
-                if angle > 0.0 {
-                    q = q
-                        .mul(Quat::from_axis_angle(w * (1.0 / w.norm()), angle))
-                        .normalized();
-                }
-            }
+            let [y] = rotated_integrals(gyr, bias, a, z, dt, |k, q| [q.rotate(acc[k] - o)]);
             y * (1.0 / ((z - a) as f64 * dt))
         })
         .collect()
+}
+
+/// `∫ₐᶻ h(t, R(t)) dt` over samples `a..=z` for `M` vector functions `h`,
+/// with `R(t)` the rotation from the frame at `a` (the gyro `gyr` less
+/// `bias` integrated from the identity): the same second-order scheme as
+/// the trajectory (`strides::eskf`: the rotation by the mean of two
+/// consecutive rates, the trapezoid on `h`). A first-order one (the
+/// rectangle rule on the rate and on `h`) lags the attitude by half a
+/// sample: at 100 Hz its error over a walking stride's 1.5 rad of pitch,
+/// which is consistent from stride to stride, passed for an accelerometer
+/// offset of 2.6 m/s² on an ideal simulated sensor (`siana simulate
+/// --speed 1.2 --seed 2 --rate 100 --no-impacts --ideal`).
+fn rotated_integrals<const M: usize>(
+    gyr: &[Vec3],
+    bias: Vec3,
+    a: usize,
+    z: usize,
+    dt: f64,
+    mut h: impl FnMut(usize, Quat) -> [Vec3; M],
+) -> [Vec3; M] {
+    let mut q = Quat::IDENTITY;
+    let mut last = h(a, q);
+    let mut sum = [Vec3::ZERO; M];
+    for k in a..z {
+        let w = (gyr[k] + gyr[k + 1]) * 0.5 - bias;
+        let angle = w.norm() * dt;
+        if angle > 0.0 {
+            q = q
+                .mul(Quat::from_axis_angle(w * (1.0 / w.norm()), angle))
+                .normalized();
+        }
+        let next = h(k + 1, q);
+        for j in 0..M {
+            sum[j] += (last[j] + next[j]) * (0.5 * dt);
+        }
+        last = next;
+    }
+    sum
 }
 
 /// The median per axis of `v`, the centre [`strides_at_rest`] judges
