@@ -646,6 +646,10 @@ pub fn run(args: &AccuracyArgs) -> anyhow::Result<()> {
             eprint!("\r\x1b[K");
         }
         markdown.push_str(&sweep.markdown());
+        if let Some(path) = &args.sweep_csv {
+            std::fs::write(path, sweep.csv())
+                .with_context(|| format!("writing {}", path.display()))?;
+        }
     }
     markdown.push_str(&running_dynamics_sections(data.as_deref())?);
     let mut files = vec![(args.out.clone(), markdown)];

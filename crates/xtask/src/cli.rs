@@ -78,6 +78,12 @@ pub struct AccuracyArgs {
     /// factors are drawn as without it.
     #[arg(long, value_enum, value_name = "REST")]
     pub sweep_rest: Option<SweepRest>,
+    /// Also write each sweep recording's result as CSV (seed, the factors'
+    /// levels, strides, stride-length RMSE and bias %, gross landings, the
+    /// `siana simulate` command): to compare two versions of the method
+    /// recording by recording.
+    #[arg(long, value_name = "FILE")]
+    pub sweep_csv: Option<std::path::PathBuf>,
     /// Write nothing: fail if the report or plots on disk differ from a fresh
     /// rendering (other than the commit they name). CI runs this.
     #[arg(long)]

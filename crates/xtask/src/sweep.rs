@@ -594,6 +594,38 @@ simulated yet (the simulator's contact model pivots on the heel first).\n",
     }
 }
 
+impl Sweep {
+    /// One CSV row per recording (`--sweep-csv`), in sweep order: its seed,
+    /// levels, strides, stride-length RMSE and bias %, gross landings and
+    /// the command that writes it; a refused recording has empty numbers
+    /// and its error.
+    pub fn csv(&self) -> String {
+        let mut out = String::from(
+            "seed,levels,reference_strides,matched_strides,length_rmse_pct,length_bias_pct,gross,failed,command\n",
+        );
+        let quote = |t: &str| format!("\"{}\"", t.replace('"', "\"\""));
+        let num = |v: Option<f64>| v.map_or(String::new(), |x| format!("{x:.3}"));
+        for (i, (d, o)) in self.runs.iter().enumerate() {
+            let seed = self.settings.recording_seed(i);
+            let n = o.length_errors_pct.len();
+            let bias = (n > 0).then(|| o.length_errors_pct.iter().sum::<f64>() / n as f64);
+            let _ = writeln!(
+                out,
+                "{seed},{},{},{},{},{},{},{},{}",
+                quote(&d.name()),
+                o.strides.0,
+                o.strides.1,
+                num(rms(o.length_errors_pct.iter().copied())),
+                num(bias),
+                o.gross,
+                quote(o.failed.as_deref().unwrap_or("")),
+                quote(&d.command(seed, self.settings.strides)),
+            );
+        }
+        out
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
