@@ -148,6 +148,11 @@ pub struct SimulateArgs {
     /// 85 and 120 Hz; 0.6 and 1.25 span a shoe ringing at 30–150 Hz).
     #[arg(long, value_name = "FACTOR", default_value_t = 1.0)]
     pub vibration_scale: f64,
+    /// The IMU's anti-alias low-pass, −3 dB point as a fraction of --rate
+    /// (0.405: Bosch BMI160's normal filter mode); 0 for an ideal sampler
+    /// that aliases the landing vibrations above the Nyquist rate.
+    #[arg(long, value_name = "FRACTION", default_value_t = siana_lab::sim::BMI160_BANDWIDTH_FRACTION)]
+    pub anti_alias: f64,
     /// A loose strap: after each landing the sensor wobbles by up to MM
     /// millimetres at HZ (e.g. 2:30), decaying in ≈ 0.1 s.
     #[arg(long, value_name = "MM:HZ")]

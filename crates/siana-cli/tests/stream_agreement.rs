@@ -385,11 +385,16 @@ fn stream_agrees_with_batch_on_the_shared_recordings() {
     gaitmap.print_rotation("gaitmap both feet");
     walking.print_dynamics("pyshoe walking/jogging (with reference)");
     // The same events give the same running dynamics (one function, the
-    // batch's, reads them): within 1 % (issue 19).
+    // batch's, reads them): within 1 % (issue 19). Checked here, where the
+    // two drivers put 39 strides' events on the same samples; on the
+    // simulator they differ by a sample on nearly every stride (one pair
+    // at most), so there it is checked where there are any.
     assert!(
-        walking.dynamics_same_events.is_empty()
-            || quantile(&walking.dynamics_same_events, 1.0) < 0.01
+        walking.dynamics_same_events.len() >= 20,
+        "{} same-event pairs",
+        walking.dynamics_same_events.len()
     );
+    assert!(quantile(&walking.dynamics_same_events, 1.0) < 0.01);
     let rms = |v: &[f64]| (v.iter().map(|x| x * x).sum::<f64>() / v.len() as f64).sqrt();
     eprintln!(
         "ACCURACY pyshoe stride length vs VICON (strides both methods read): RMSE batch {:.3} m, stream {:.3} m; bias batch {:+.3} m, stream {:+.3} m; median |error| batch {:.3} m, stream {:.3} m (n {})",
@@ -493,8 +498,12 @@ fn stream_agrees_with_batch_on_the_simulator() {
     agreement.print("simulator");
     agreement.print_rotation("simulator");
     agreement.print_dynamics("simulator");
-    assert!(!agreement.dynamics_same_events.is_empty());
-    assert!(quantile(&agreement.dynamics_same_events, 1.0) < 0.01);
+    // (The same-events dynamics check is the shared recordings' test: here
+    // at most one stride has the same event samples in both drivers.)
+    assert!(
+        agreement.dynamics_same_events.is_empty()
+            || quantile(&agreement.dynamics_same_events, 1.0) < 0.01
+    );
     // Same strides (equal counts), every batch stride paired.
     assert_eq!(agreement.max_count_diff(), 0, "{:?}", agreement.count_diffs);
     assert_eq!(agreement.paired, agreement.batch_strides);

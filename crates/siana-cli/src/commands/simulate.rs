@@ -108,6 +108,7 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
         settings.foot.sensor_m.0[2] = h;
     }
     settings.vibration_frequency_scale = args.vibration_scale;
+    settings.anti_alias_fraction = args.anti_alias;
     if let Some(text) = &args.strap {
         let parsed = text.split_once(':').and_then(|(mm, hz)| {
             Some((

@@ -35,7 +35,8 @@ pub use poses::{simulate_poses, PoseRecordingSettings, PosesTruth, TruthPose, PO
 pub use sensor_errors::{AxisErrors, SensorErrors, MILLI_DEG_S_RAD_S, MILLI_G_M_S2};
 pub use settings::{
     FootGeometry, GaitMode, LandingStyle, Mounting, SimulationSettings, StrapWobble, Turn,
-    MID_FOOT_FROM_SPEED_M_S, RUN_FROM_SPEED_M_S,
+    ANTI_ALIAS_INTERNAL_RATE_HZ, BMI160_BANDWIDTH_FRACTION, MID_FOOT_FROM_SPEED_M_S,
+    RUN_FROM_SPEED_M_S,
 };
 pub use truth::{Truth, TruthEvents, TruthStride, TruthSummary, TruthTrajectory, TRUTH_FORMAT};
 
@@ -78,28 +79,39 @@ pub fn simulate(settings: &SimulationSettings) -> Result<SimulatedRecording, Sim
     );
     let gravity = Vec3::new(0.0, 0.0, STANDARD_GRAVITY_M_S2);
 
-    let mut series = ImuSeries {
-        sample_rate_hz: fs,
-        acc_m_s2: Vec::with_capacity(n),
-        gyr_rad_s: Vec::with_capacity(n),
-    };
+    // The sensor's true signals on the internal grid (`oversampling` points
+    // per output sample), then its anti-alias low-pass, then the output
+    // samples with the sensor's errors.
+    let oversampling = settings.anti_alias_oversampling();
+    let fine_n = n * oversampling;
+    let fine_fs = fs * oversampling as f64;
+    let mut force = [
+        Vec::with_capacity(fine_n),
+        Vec::with_capacity(fine_n),
+        Vec::with_capacity(fine_n),
+    ];
+    let mut rate = [
+        Vec::with_capacity(fine_n),
+        Vec::with_capacity(fine_n),
+        Vec::with_capacity(fine_n),
+    ];
     let mut position_m = Vec::with_capacity(n);
     let mut velocity_m_s = Vec::with_capacity(n);
     let mut trajectory = TruthTrajectory::default();
-    for i in 0..n {
-        let t = i as f64 / fs;
+    for j in 0..fine_n {
+        let t = j as f64 / fine_fs;
         let (p, q) = motion.pose(Jet::time(t));
         let q_value = q.value();
         let specific_force = q_value.conjugate().rotate(p.d2() + gravity);
-        let rate = body_rate(&q);
-        series.acc_m_s2.push(errors.accelerometer.measure(
-            specific_force,
-            acc_sigma,
-            &mut noise_rng,
-        ));
-        series
-            .gyr_rad_s
-            .push(errors.gyroscope.measure(rate, gyr_sigma, &mut noise_rng));
+        let omega = body_rate(&q);
+        for axis in 0..3 {
+            force[axis].push(specific_force.0[axis]);
+            rate[axis].push(omega.0[axis]);
+        }
+        if j % oversampling != 0 {
+            continue;
+        }
+        let i = j / oversampling;
         position_m.push(p.value());
         velocity_m_s.push(p.d1());
         if i % decimation == 0 {
@@ -107,6 +119,36 @@ pub fn simulate(settings: &SimulationSettings) -> Result<SimulatedRecording, Sim
             trajectory.position_m.push(p.value().0);
             trajectory.orientation.push(q_value.0);
         }
+    }
+    if oversampling > 1 {
+        anti_alias(
+            &mut force,
+            &mut rate,
+            settings.anti_alias_fraction * fs,
+            fine_fs,
+        )?;
+    }
+    let at = |channels: &[Vec<f64>; 3], i: usize| {
+        Vec3(core::array::from_fn(|axis| {
+            channels[axis][i * oversampling]
+        }))
+    };
+    let mut series = ImuSeries {
+        sample_rate_hz: fs,
+        acc_m_s2: Vec::with_capacity(n),
+        gyr_rad_s: Vec::with_capacity(n),
+    };
+    for i in 0..n {
+        series.acc_m_s2.push(errors.accelerometer.measure(
+            at(&force, i),
+            acc_sigma,
+            &mut noise_rng,
+        ));
+        series.gyr_rad_s.push(
+            errors
+                .gyroscope
+                .measure(at(&rate, i), gyr_sigma, &mut noise_rng),
+        );
     }
 
     let samples = truth::SampleStates {
@@ -138,6 +180,34 @@ pub fn simulate(settings: &SimulationSettings) -> Result<SimulatedRecording, Sim
         trajectory,
     };
     Ok(SimulatedRecording { series, truth })
+}
+
+/// The IMU's anti-alias low-pass on the internal grid: a 2nd-order
+/// Butterworth run forward and backward, so its magnitude is a 4th-order
+/// one's and it adds no delay (the truth's events stay where the motion has
+/// them; a real sensor's filter delays its output by a constant few ms,
+/// which a driver's timestamps may or may not remove). The forward–backward
+/// pair is −3 dB at `bandwidth_hz`: each pass is −1.5 dB there, so the
+/// design cut-off is `bandwidth_hz / (√2 − 1)^(1/4)`.
+fn anti_alias(
+    force: &mut [Vec<f64>; 3],
+    rate: &mut [Vec<f64>; 3],
+    bandwidth_hz: f64,
+    fine_fs: f64,
+) -> Result<(), SimError> {
+    use siana_core::dsp::filtfilt::sosfiltfilt_padlen;
+    use siana_core::dsp::{butter, sosfiltfilt, FilterKind};
+    let cutoff_hz = bandwidth_hz / (core::f64::consts::SQRT_2 - 1.0).powf(0.25);
+    let sos = butter(2, cutoff_hz, FilterKind::LowPass, fine_fs)
+        .map_err(|e| SimError::setting("anti_alias_fraction", e.to_string()))?;
+    for channel in force.iter_mut().chain(rate.iter_mut()) {
+        if channel.len() <= sosfiltfilt_padlen(&sos) {
+            continue; // too short to filter: a recording of a few samples
+        }
+        *channel = sosfiltfilt(&sos, channel)
+            .map_err(|e| SimError::setting("anti_alias_fraction", e.to_string()))?;
+    }
+    Ok(())
 }
 
 /// Writes the truth JSON (same as [`Truth::write_json`]).

@@ -145,6 +145,14 @@ pub struct SimulationSettings {
     /// pitch), so only the heights of the contacts change.
     #[serde(default)]
     pub grade: f64,
+    /// The IMU's anti-alias low-pass, −3 dB point as a fraction of
+    /// `sample_rate_hz` (0.405: Bosch BMI160's "normal" filter mode,
+    /// datasheet BST-BMI160-DS000 §2.4.1, 20.25 Hz at 50 Hz ODR); 0 = an
+    /// ideal sampler that aliases everything above the Nyquist rate. The
+    /// signals are computed at an internal rate of at least
+    /// [`ANTI_ALIAS_INTERNAL_RATE_HZ`], low-passed and decimated.
+    #[serde(default = "bmi160_bandwidth")]
+    pub anti_alias_fraction: f64,
     pub mounting: Mounting,
     pub foot: FootGeometry,
     pub errors: SensorErrors,
@@ -182,11 +190,26 @@ impl Default for SimulationSettings {
             vibration_frequency_scale: 1.0,
             strap: None,
             grade: 0.0,
+            anti_alias_fraction: BMI160_BANDWIDTH_FRACTION,
             mounting: Mounting::default(),
             foot: FootGeometry::default(),
             errors: SensorErrors::default(),
         }
     }
+}
+
+/// The −3 dB point of Bosch BMI160's normal filter mode, as a fraction of
+/// the output data rate (see [`SimulationSettings::anti_alias_fraction`]).
+pub const BMI160_BANDWIDTH_FRACTION: f64 = 0.405;
+
+/// The lowest internal rate the anti-alias filter runs at, Hz: the landing
+/// vibrations reach ≈ 190 Hz (120 Hz × `vibration_frequency_scale` 1.25 ×
+/// the 1.1 jitter) and their products with the gait's rotation a little
+/// more, all far below this grid's 800 Hz Nyquist rate.
+pub const ANTI_ALIAS_INTERNAL_RATE_HZ: f64 = 1600.0;
+
+fn bmi160_bandwidth() -> f64 {
+    BMI160_BANDWIDTH_FRACTION
 }
 
 fn half() -> f64 {
@@ -216,6 +239,18 @@ pub const RUN_FROM_SPEED_M_S: f64 = 2.0;
 pub const MID_FOOT_FROM_SPEED_M_S: f64 = 3.5;
 
 impl SimulationSettings {
+    /// How many internal samples the anti-alias filter runs per output
+    /// sample (1: no filter).
+    pub fn anti_alias_oversampling(&self) -> usize {
+        if self.anti_alias_fraction == 0.0 {
+            1
+        } else {
+            (ANTI_ALIAS_INTERNAL_RATE_HZ / self.sample_rate_hz)
+                .ceil()
+                .max(2.0) as usize
+        }
+    }
+
     /// The gait mode, resolved from the speed when not given.
     pub fn gait_mode(&self) -> GaitMode {
         self.gait
@@ -280,6 +315,11 @@ impl SimulationSettings {
             range("strap.amplitude_m", strap.amplitude_m, 0.0, 0.01)?;
             // Below the burst's own decay the "oscillation" would not be one.
             range("strap.frequency_hz", strap.frequency_hz, 5.0, 200.0)?;
+        }
+        // Below 0.05 the filter's time constant nears a stride: no IMU filter
+        // is that slow; at 0.5 and above it passes what the samples alias.
+        if self.anti_alias_fraction != 0.0 {
+            range("anti_alias_fraction", self.anti_alias_fraction, 0.05, 0.49)?;
         }
         // Minetti et al. 2002's running measurements span ±45 %.
         range("grade", self.grade, -0.45, 0.45)?;
