@@ -304,6 +304,60 @@ impl GyroClipping {
         self.axes = self.axes.map(turn);
     }
 
+    /// The clipped readings of the samples `range` as those of a recording
+    /// of their own: sample `k` becomes `k − range.start`, or, `reversed`,
+    /// `range.end − 1 − k` of the time-reversed recording, whose rates are
+    /// negated (so a reading clipped at the positive full scale clipped at
+    /// the negative one there), its runs counted in the new order.
+    pub fn part(&self, range: Range<usize>, reversed: bool) -> GyroClipping {
+        let from = self.samples.partition_point(|&k| k < range.start);
+        let to = self.samples.partition_point(|&k| k < range.end);
+        let mut order: Vec<usize> = (from..to).collect();
+        if reversed {
+            order.reverse();
+        }
+        let mut samples = Vec::with_capacity(order.len());
+        let mut runs: Vec<[i16; 3]> = Vec::with_capacity(order.len());
+        let mut variance = Vec::with_capacity(order.len());
+        for i in order {
+            let k = self.samples[i];
+            let j = match reversed {
+                true => range.end - 1 - k,
+                false => k - range.start,
+            };
+            let before = match (j.checked_sub(1), samples.last(), runs.last()) {
+                (Some(p), Some(&s), Some(r)) if s == p => *r,
+                _ => [0; 3],
+            };
+            let mut run = [0i16; 3];
+            for axis in 0..3 {
+                let sign = self.runs[i][axis].signum() * if reversed { -1 } else { 1 };
+                if sign != 0 {
+                    let m = match before[axis].signum() == sign {
+                        true => before[axis].unsigned_abs(),
+                        false => 0,
+                    };
+                    run[axis] = i16::try_from(m.saturating_add(1)).unwrap_or(i16::MAX) * sign;
+                }
+            }
+            samples.push(j);
+            runs.push(run);
+            variance.push(self.variance[i]);
+        }
+        let readings = runs
+            .iter()
+            .map(|r| r.iter().filter(|&&m| m != 0).count())
+            .sum();
+        GyroClipping {
+            samples,
+            runs,
+            variance,
+            axes: self.axes,
+            readings,
+            full_scale_rad_s: self.full_scale_rad_s,
+        }
+    }
+
     /// Whether any reading clipped.
     pub fn is_empty(&self) -> bool {
         self.readings == 0

@@ -758,6 +758,21 @@ pub fn estimate_each_restoring<F: FnMut(usize, &TrajectorySample)>(
     clipping: &GyroClipping,
     rest: Range<usize>,
     settings: &KalmanSettings,
+    sink: F,
+) -> Result<(), CoreError> {
+    let q0 = tilt_from_rest(rest_mean(&series.acc_m_s2, rest));
+    estimate_each_restoring_from(series, detection, clipping, q0, settings, sink)
+}
+
+/// [`estimate_each_restoring`] started still at the attitude `q0`
+/// (`strides::start`: a recording that does not start at rest).
+#[cfg(feature = "alloc")]
+pub fn estimate_each_restoring_from<F: FnMut(usize, &TrajectorySample)>(
+    series: &mut ImuSeries,
+    detection: &StanceDetection,
+    clipping: &GyroClipping,
+    q0: Quat,
+    settings: &KalmanSettings,
     mut sink: F,
 ) -> Result<(), CoreError> {
     let Some(n) = checked_len(series, detection, settings)? else {
@@ -777,7 +792,6 @@ pub fn estimate_each_restoring<F: FnMut(usize, &TrajectorySample)>(
         true => clipping.stretches(&detection.stances, n, tail),
         false => Vec::new(),
     };
-    let q0 = tilt_from_rest(rest_mean(&series.acc_m_s2, rest));
     let filter = ZuptKalman::new(settings, fs, q0, series.acc_m_s2[0], series.gyr_rad_s[0])?;
     let gyr = RefCell::new(core::mem::take(&mut series.gyr_rad_s));
     let acc = &series.acc_m_s2;

@@ -23,6 +23,8 @@ pub mod linalg;
 pub mod readout;
 pub mod segmentation;
 #[cfg(feature = "alloc")]
+pub mod start;
+#[cfg(feature = "alloc")]
 pub mod strapdown;
 #[cfg(feature = "alloc")]
 pub mod thesis;

@@ -59,6 +59,12 @@ pub fn kalman_trajectory_each<F: FnMut(usize, &TrajectorySample)>(
     settings: &KalmanSettings,
     sink: F,
 ) -> Result<(), CoreError> {
+    if crate::strides::start::starts_moving(detection, &rest) {
+        // Forwards and backwards from the rest (`strides::start`).
+        return crate::strides::start::estimate_both_ways(
+            inertial, detection, clipping, rest, settings, sink,
+        );
+    }
     eskf::estimate_each_restoring(inertial, detection, clipping, rest, settings, sink)
 }
 
