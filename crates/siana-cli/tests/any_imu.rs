@@ -979,8 +979,8 @@ fn a_fast_run_that_never_stands_still_is_analysed_from_its_gait() {
 /// The bundled PyShoe jog with its rests cut off (1.9–11.5 s: neither the
 /// standing start nor the standing end) is analysed from its gait, not
 /// refused, with the stride count of the whole recording. Its distance
-/// is printed, not judged: 15.14 m against 15.54 m with the rest
-/// (−2.6 %, beyond issue 18's 2 %: a jogging foot is not level and still
+/// is printed, not judged: 15.07 m against 15.54 m with the rest
+/// (−3.0 %, beyond issue 18's 2 %: a jogging foot is not level and still
 /// at mid-stance, so every stride reads 2–5 cm short).
 #[test]
 fn the_bundled_jog_without_its_rests_is_calibrated_from_its_gait() {
