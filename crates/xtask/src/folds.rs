@@ -424,6 +424,14 @@ const CHOSEN: &[Chosen] = &[
         moves: Kind::Fast,
     },
     Chosen {
+        what: "a recording that does not start at rest: the trajectory runs forwards and backwards from the mid-stance of its rest's stance, levelled by the next stride's velocity closure",
+        value: "rule (no constant but the 2.5 s longest stride)",
+        code: "strides/start.rs",
+        designed_on: "physics (the foot is still at mid-stance; strapdown runs backwards as forwards); the two simulator sweep recordings whose first strides read 6–37 % long, seeds 2026011 (6.5 m/s, ±400 °/s, no rest) and 2026168 (5.5 m/s, loose 3 mm strap, no rest); on the shared data only the trials whose rest is not at their start move (third decimal)",
+        days: &[],
+        moves: Kind::Fast,
+    },
+    Chosen {
         what: "gyroscope clipping: the excess σ_e of a clipped reading, passes",
         value: "the flanks' slope bound, capped at 1.0 × full scale; 2 passes",
         code: "strides/clipping.rs `ClipSettings`",
