@@ -628,6 +628,11 @@ pub fn run(args: &AccuracyArgs) -> anyhow::Result<()> {
     let mut markdown =
         render_accuracy_markdown_with_targets(&evaluations, Some(&render_targets(&targets)), &meta);
     markdown.push_str(&cross_validation_sections(&targets));
+    markdown.push_str(&crate::no_rest::render(&crate::no_rest::runs(
+        &real,
+        DEFAULT_METHOD,
+        &settings,
+    )?));
     if args.sweep > 0 {
         let sweep_settings = crate::sweep::SweepSettings {
             recordings: args.sweep,

@@ -6,13 +6,14 @@
 //! analysis through the JSON contract ([`trials`]), the issue-4 targets as
 //! a table of goals ([`targets`]), the cross-validation folds ([`folds`]),
 //! the lever arm that moves a VICON track to the accelerometer
-//! ([`lever`]), a recording at half its rate ([`rate`]) and the simulator
-//! sweep ([`sweep`]).
+//! ([`lever`]), a recording at half its rate ([`rate`]), the trials without their
+//! rest ([`no_rest`]) and the simulator sweep ([`sweep`]).
 
 pub mod accuracy;
 pub mod cli;
 pub mod folds;
 pub mod lever;
+pub mod no_rest;
 pub mod rate;
 pub mod sweep;
 pub mod target_table;
