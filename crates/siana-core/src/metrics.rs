@@ -219,6 +219,11 @@ pub struct StrideMetrics {
     pub impact_peak_g: Option<f64>,
     /// Peak forward deceleration in stance, g.
     pub braking_peak_g: Option<f64>,
+    // Uncertainty (docs/output.md); appended.
+    /// Standard deviation of `stride_length_m` from the Kalman trajectory's
+    /// error model (`strides::length_sd`), m; `None` for the methods
+    /// without one and in the stream.
+    pub stride_length_sd_m: Option<f64>,
 }
 
 impl StrideMetrics {
@@ -353,6 +358,7 @@ pub fn stride_metrics(
         running_power_w_kg: None,
         impact_peak_g: None,
         braking_peak_g: None,
+        stride_length_sd_m: None,
     };
     set_dynamics(&mut m, stride_length_m / stride_time_s, settings);
     m

@@ -182,6 +182,11 @@ pub fn analyze(
         motion.headings.as_deref(),
     );
     add_shock_metrics(&mut strides, &segments, &levelled.acc_m_s2, fs);
+    if let Some(sd) = &motion.length_sd_m {
+        for (s, sd) in strides.iter_mut().zip(sd) {
+            s.stride_length_sd_m = *sd;
+        }
+    }
     if let Some(bounds) = &mid_stances {
         for (s, &(a, b)) in strides.iter_mut().zip(bounds) {
             rebound(s, a, b, fs);

@@ -17,7 +17,9 @@ use crate::strides::eskf::TrajectorySample;
 use crate::strides::inertial::inertial_series;
 use crate::strides::integration::StrideMotion;
 use crate::strides::readout::StrideReadout;
-use crate::strides::strapdown::{kalman_trajectory_each, strapdown_input};
+use crate::strides::eskf::estimate_each_restoring_with_error;
+use crate::strides::length_sd::StrideLengthSd;
+use crate::strides::strapdown::strapdown_input;
 use crate::strides::{thesis, zupt, StrideSegment};
 
 /// What Phase IV hands the metrics.
@@ -29,6 +31,9 @@ pub(super) struct FootMotion {
     pub mid_stances: Option<Vec<(usize, usize)>>,
     /// Each stride's heading, rad, where the trajectory has them.
     pub headings: Option<Vec<Option<f64>>>,
+    /// The SD of each stride's length, m, where the trajectory has an error
+    /// model (the Kalman trajectory, [`StrideLengthSd`]).
+    pub length_sd_m: Option<Vec<Option<f64>>>,
     /// Both sensors in the accelerometer's levelled frame
     /// (`strides::inertial`), for the rotation and shock metrics (with the
     /// Kalman trajectory: the one it read, one whole-series copy, not two).
@@ -101,6 +106,7 @@ pub(super) fn foot_motion(
                 motions,
                 mid_stances: None,
                 headings: None,
+                length_sd_m: None,
                 levelled: inertial_of(series),
             }
         }
@@ -132,6 +138,7 @@ pub(super) fn foot_motion(
                 motions,
                 mid_stances: None,
                 headings: None,
+                length_sd_m: None,
                 levelled: inertial,
             }
         }
@@ -150,6 +157,7 @@ pub(super) fn foot_motion(
                 }
             };
             let mut strides = StrideReadout::new(segments, &detection.stances, inertial.len());
+            let mut sd = StrideLengthSd::new(&strides.mid_stances(), &detection.stances, inertial.len());
             let wants = observer.wants_trajectory();
             // The trajectory's passes restore the clipped rates in place,
             // and only those: they are put back afterwards, for the
@@ -161,14 +169,15 @@ pub(super) fn foot_motion(
                 .clipped_samples()
                 .filter_map(|k| Some((k, *inertial.gyr_rad_s.get(k)?)))
                 .collect();
-            let trajectory = kalman_trajectory_each(
+            let trajectory = estimate_each_restoring_with_error(
                 &mut inertial,
                 &detection,
                 &clipping,
                 own_rest,
                 &k,
-                |i, sample| {
+                |i, sample, error| {
                     strides.push(i, sample);
+                    sd.push(i, sample, error);
                     if wants {
                         observer.trajectory(i, sample);
                     }
@@ -185,6 +194,7 @@ pub(super) fn foot_motion(
                 motions,
                 mid_stances,
                 headings,
+                length_sd_m: Some(sd.finish()),
                 levelled: inertial,
             }
         }

@@ -71,6 +71,8 @@ use crate::strides::attitude::{rest_mean, tilt_from_rest};
 #[cfg(feature = "alloc")]
 use crate::strides::clipping::{ClipSettings, GyroClipping};
 use crate::strides::declip::DeclipSettings;
+#[cfg(feature = "alloc")]
+use crate::strides::length_sd::SampleError;
 #[cfg(test)]
 use crate::strides::linalg::transpose;
 use crate::strides::linalg::{
@@ -760,6 +762,25 @@ pub fn estimate_each_restoring<F: FnMut(usize, &TrajectorySample)>(
     settings: &KalmanSettings,
     mut sink: F,
 ) -> Result<(), CoreError> {
+    let sink = |k: usize, s: &TrajectorySample, _: &SampleError<'_>| sink(k, s);
+    estimate_each_restoring_with_error(series, detection, clipping, rest, settings, sink)
+}
+
+/// [`estimate_each_restoring`] that also hands out each sample's error
+/// model ([`SampleError`]: its filtered covariance, step and update), for
+/// the stride lengths' SD ([`crate::strides::length_sd`]).
+#[cfg(feature = "alloc")]
+pub fn estimate_each_restoring_with_error<F>(
+    series: &mut ImuSeries,
+    detection: &StanceDetection,
+    clipping: &GyroClipping,
+    rest: Range<usize>,
+    settings: &KalmanSettings,
+    mut sink: F,
+) -> Result<(), CoreError>
+where
+    F: FnMut(usize, &TrajectorySample, &SampleError<'_>),
+{
     let Some(n) = checked_len(series, detection, settings)? else {
         return Ok(());
     };
@@ -826,17 +847,17 @@ pub fn estimate_each_restoring<F: FnMut(usize, &TrajectorySample)>(
         step_at(f, k, &gyr.borrow())
     };
     let g = Vec3::Z * STANDARD_GRAVITY_M_S2;
+    let model = filter.model();
     let mut emit = |k: usize, r: &Record| {
-        sink(
-            k,
-            &TrajectorySample {
-                orientation: r.orientation,
-                linear_acc_m_s2: r.orientation.rotate(acc[k]) - g,
-                velocity_m_s: r.velocity_m_s,
-                position_m: r.position_m,
-                zero_velocity: r.zero_velocity,
-            },
-        )
+        let sample = TrajectorySample {
+            orientation: r.orientation,
+            linear_acc_m_s2: r.orientation.rotate(acc[k]) - g,
+            velocity_m_s: r.velocity_m_s,
+            position_m: r.position_m,
+            zero_velocity: r.zero_velocity,
+        };
+        let sigma_m_s = sigma.get(k).copied().flatten();
+        sink(k, &sample, &SampleError { record: r, model, sigma_m_s })
     };
     if settings.smooth {
         smoother::smooth(&settings.smoother, fs, filter, n, advance, &mut emit);

@@ -19,6 +19,8 @@ pub mod declip;
 pub mod eskf;
 pub mod inertial;
 pub mod integration;
+#[cfg(feature = "alloc")]
+pub mod length_sd;
 pub mod linalg;
 pub mod readout;
 pub mod segmentation;

@@ -1,0 +1,494 @@
+//! The standard deviation of each stride length from the Kalman
+//! trajectory's error model ([`eskf`](crate::strides::eskf)): JSON
+//! `stride_length_sd_m`.
+//!
+//! A stride length is `L = ‖(p_b − p_a)_xy‖` between two mid-stances `a`
+//! and `b` ([`readout`](crate::strides::readout)). Position is never
+//! observed (the stance updates see velocity only), so `Var(δp_a)` and
+//! `Var(δp_b)` grow without bound while the increment `δp_b − δp_a` stays
+//! small: what matters is the increment's covariance, cross-covariances
+//! included. It is found by state augmentation (the fixed-point smoother,
+//! e.g. Simon 2006, "Optimal State Estimation", §9.2): a relative position
+//! error `w = δp − δp_a`, reset to exactly zero at `a` (so its variance and
+//! its cross-covariance with (δv, δθ) are zero there), follows the position
+//! row of the error model up to `b`,
+//!
+//! ```text
+//! w_{k+1} = w_k + Δt δv_k          (a ≤ k < b; w constant after b)
+//! ```
+//!
+//! and is conditioned on every stance update by the gain of the velocity
+//! measurement (`H = [0 I 0]`, the same `S = P⁻_vv + σ² I` the filter
+//! used), from `a` to the end of the stance around `b`. `Var(w)` is then
+//! `Var(δp_b − δp_a)` given every update up to the end of that stance;
+//! later samples tell nothing more about the length (the stance pins the
+//! velocity and the tilt; later swings refine the heading, which turns the
+//! displacement but leaves its length unchanged to first order). The
+//! length's variance is `uᵀ Var(w_xy) u`, `u` the stride's horizontal
+//! direction.
+//!
+//! Each tracker carries `Var(w)` (3×3) and `Cov(w, (δv, δθ))` (3×6); the
+//! filter's own (δv, δθ) covariance of each sample comes with it from the
+//! trajectory ([`SampleError`]), and its prior is recomputed from the
+//! previous one as the smoother's gain does. Cost: one 6×6 prediction per
+//! sample plus ≈ 250 multiply-adds per sample and live tracker (one or two:
+//! a stride's tracker ends at the stance after it), 96 bytes of state each.
+//!
+//! What the model leaves out — errors that are not white noise (the
+//! accelerometer's scale, the stance pivot's height, a heel's roll), and
+//! the process noise's tuning (`KalmanSettings::acc_noise_m_s2` is 25× the
+//! sensor's white noise) — it cannot report; the accuracy report measures
+//! how well the SD covers the real errors (`crates/xtask`, "Uncertainty of
+//! the stride length").
+
+use alloc::vec::Vec;
+
+use crate::math::Vec3;
+use crate::stance::Stance;
+use crate::strides::eskf::{Record, StepModel, TrajectorySample, M, V};
+use crate::strides::linalg::{cholesky, cholesky_solve, identity, zeros, Mat};
+
+/// Position noise per step of the filter's error model, m² (`eskf`, "a tiny
+/// position noise keeps P_{k+1|k} invertible").
+const POSITION_NOISE_M2: f64 = 1e-12;
+
+/// One increment `p_b − p_a` being tracked.
+#[derive(Debug, Clone, Copy)]
+struct Tracker {
+    span: usize,
+    a: usize,
+    b: usize,
+    /// Last sample it takes an update from.
+    until: usize,
+    /// `Var(w)`, m².
+    var: Mat<3, 3>,
+    /// `Cov(w, (δv, δθ))` at the last sample.
+    cross: Mat<3, M>,
+    position_a: Vec3,
+    position_b: Vec3,
+}
+
+/// The stride-length SD of every stride, fed sample by sample in time
+/// order beside [`readout::StrideReadout`](crate::strides::readout::StrideReadout).
+#[derive(Debug, Clone)]
+pub struct StrideLengthSd {
+    /// Distinct `(a, b, until)` increments, in order of `a`.
+    spans: Vec<(usize, usize, usize)>,
+    /// The span of each stride.
+    of_stride: Vec<usize>,
+    next: usize,
+    active: Vec<Tracker>,
+    /// The filter's (δv, δθ) covariance at the previous sample.
+    previous: Option<Mat<M, M>>,
+    /// Per span.
+    sd_m: Vec<Option<f64>>,
+}
+
+impl StrideLengthSd {
+    /// For strides read between the mid-stances `mid_stances[i] = (a, b)`
+    /// ([`StrideReadout::mid_stances`](crate::strides::readout::StrideReadout::mid_stances))
+    /// of a recording of `n` samples with `stances`.
+    pub fn new(mid_stances: &[(usize, usize)], stances: &[Stance], n: usize) -> Self {
+        let last = n.saturating_sub(1);
+        // The end of the stance around b (b itself when none is).
+        let until = |b: usize| {
+            let j = stances.partition_point(|s| s.end <= b);
+            match stances.get(j) {
+                Some(s) if s.start <= b => s.end.saturating_sub(1).max(b).min(last),
+                _ => b.min(last),
+            }
+        };
+        let mut spans: Vec<(usize, usize, usize)> = mid_stances
+            .iter()
+            .map(|&(a, b)| (a, b, until(b)))
+            .collect();
+        spans.sort_unstable();
+        spans.dedup();
+        let of_stride = mid_stances
+            .iter()
+            .map(|&(a, b)| spans.partition_point(|&(sa, sb, _)| (sa, sb) < (a, b)))
+            .collect();
+        let sd_m = alloc::vec![None; spans.len()];
+        StrideLengthSd {
+            spans,
+            of_stride,
+            next: 0,
+            active: Vec::new(),
+            previous: None,
+            sd_m,
+        }
+    }
+
+    /// Sample `k` of the trajectory (every sample, in time order) with its
+    /// error model.
+    pub fn push(&mut self, k: usize, sample: &TrajectorySample, error: &SampleError<'_>) {
+        // The filter's prior at k and, if k had a stance update, its gain
+        // on the cross-covariances.
+        let step = match (self.previous, k > 0) {
+            (Some(previous), true) => {
+                let p = prior(error, &previous);
+                let gain = error.sigma_m_s.and_then(|s| velocity_update_gain(&p, s));
+                Some((p, gain))
+            }
+            _ => None,
+        };
+        let dt = error.dt_s();
+        if let Some((_, gain)) = &step {
+            for t in &mut self.active {
+                let previous = self.previous.unwrap_or_else(zeros);
+                t.advance(k, dt, &previous, error, gain.as_ref());
+            }
+        }
+        while let Some(&(a, b, until)) = self.spans.get(self.next) {
+            if a > k {
+                break;
+            }
+            self.active.push(Tracker {
+                span: self.next,
+                a,
+                b,
+                until,
+                var: zeros(),
+                cross: zeros(),
+                position_a: sample.position_m,
+                position_b: sample.position_m,
+            });
+            self.next += 1;
+        }
+        let mut j = 0;
+        while j < self.active.len() {
+            let t = &mut self.active[j];
+            if k == t.b {
+                t.position_b = sample.position_m;
+            }
+            if k >= t.until.max(t.b) {
+                let done = self.active.swap_remove(j);
+                self.sd_m[done.span] = done.length_sd_m();
+            } else {
+                j += 1;
+            }
+        }
+        self.previous = Some(error.covariance());
+    }
+
+    /// The SD of each stride's length, m, in stride order (`None` where the
+    /// samples did not all arrive or the covariance was not finite).
+    pub fn finish(self) -> Vec<Option<f64>> {
+        self.of_stride
+            .iter()
+            .map(|&s| self.sd_m.get(s).copied().flatten())
+            .collect()
+    }
+}
+
+impl Tracker {
+    /// From the posterior at `k − 1` to the posterior at `k`: the position
+    /// row while `k ≤ b`, through the step's transition, and the update's
+    /// gain `gain = S⁻¹ P⁻_{v·}` (3×6, with `S⁻¹` for the variance).
+    fn advance(
+        &mut self,
+        k: usize,
+        dt: f64,
+        previous: &Mat<M, M>,
+        error: &SampleError<'_>,
+        gain: Option<&UpdateGain>,
+    ) {
+        if k <= self.a {
+            return;
+        }
+        if k <= self.b {
+            // w_k = w_{k−1} + Δt δv_{k−1}.
+            let c = self.cross;
+            for i in 0..3 {
+                for j in 0..3 {
+                    self.var[i][j] += dt * (c[i][j] + c[j][i]) + dt * dt * previous[i][j];
+                }
+                self.var[i][i] += POSITION_NOISE_M2;
+                for j in 0..M {
+                    self.cross[i][j] += dt * previous[i][j];
+                }
+            }
+        }
+        // Cov(w, x_k) = Cov(w, x_{k−1}) Fᵀ.
+        self.cross = error.cross_through_step(&self.cross);
+        if let Some(g) = gain {
+            // Cov⁺(w, x) = Cov⁻(w, x) − Cov⁻(w, v) S⁻¹ P⁻_{v·};
+            // Var⁺(w) = Var⁻(w) − Cov⁻(w, v) S⁻¹ Cov⁻(w, v)ᵀ.
+            let cv: Mat<3, 3> = core::array::from_fn(|i| core::array::from_fn(|j| self.cross[i][j]));
+            for i in 0..3 {
+                for j in 0..M {
+                    self.cross[i][j] -= (0..3).map(|l| cv[i][l] * g.gain[l][j]).sum::<f64>();
+                }
+                for j in 0..3 {
+                    let sinv_cvt: f64 = (0..3)
+                        .map(|l| {
+                            cv[i][l] * (0..3).map(|m| g.s_inv[l][m] * cv[j][m]).sum::<f64>()
+                        })
+                        .sum();
+                    self.var[i][j] -= sinv_cvt;
+                }
+            }
+            // Keep Var(w) symmetric under rounding.
+            for i in 0..3 {
+                for j in 0..i {
+                    let m = 0.5 * (self.var[i][j] + self.var[j][i]);
+                    self.var[i][j] = m;
+                    self.var[j][i] = m;
+                }
+            }
+        }
+    }
+
+    /// `√(uᵀ Var(w_xy) u)`, u the horizontal direction of `p_b − p_a` (any
+    /// direction's largest variance when the stride is too short to have
+    /// one).
+    fn length_sd_m(&self) -> Option<f64> {
+        let d = self.position_b - self.position_a;
+        let (x, y) = (d.x(), d.y());
+        let len = libm::hypot(x, y);
+        let v = &self.var;
+        let var = if len > 1e-9 {
+            let (ux, uy) = (x / len, y / len);
+            ux * ux * v[0][0] + 2.0 * ux * uy * v[0][1] + uy * uy * v[1][1]
+        } else {
+            let mean = 0.5 * (v[0][0] + v[1][1]);
+            let half = libm::hypot(0.5 * (v[0][0] - v[1][1]), v[0][1]);
+            mean + half
+        };
+        (var.is_finite() && var >= 0.0).then(|| libm::sqrt(var))
+    }
+}
+
+/// What the Kalman trajectory knows of one sample's errors, handed out
+/// beside its [`TrajectorySample`]
+/// (`eskf::estimate_each_restoring_with_error`).
+#[derive(Debug, Clone, Copy)]
+pub struct SampleError<'a> {
+    pub(crate) record: &'a Record,
+    pub(crate) model: StepModel,
+    /// σ of the sample's stance update, m/s (`None`: no update).
+    pub(crate) sigma_m_s: Option<f64>,
+}
+
+impl SampleError<'_> {
+    /// The filter's (δv, δθ) covariance after this sample's update.
+    fn covariance(&self) -> Mat<M, M> {
+        self.record.covariance
+    }
+
+    fn dt_s(&self) -> f64 {
+        self.model.dt_s()
+    }
+
+    /// `C Fᵀ` for a 3×6 cross-covariance C and the step into this sample.
+    fn cross_through_step(&self, c: &Mat<3, M>) -> Mat<3, M> {
+        let mut padded = zeros::<M, M>();
+        padded[..3].copy_from_slice(c);
+        let out = self.model.structure(&self.record.step).mul_transposed(&padded);
+        core::array::from_fn(|i| out[i])
+    }
+}
+
+/// The filter's prior `P⁻_k = F P_{k−1} Fᵀ + Q` of (δv, δθ) at this sample,
+/// as the filter and the smoother's gain compute it.
+fn prior(error: &SampleError<'_>, previous: &Mat<M, M>) -> Mat<M, M> {
+    let step = &error.record.step;
+    let f = error.model.structure(step);
+    let fp = f.mul(previous);
+    let q = error.model.noise(step);
+    let q6: [f64; M] = core::array::from_fn(|i| q[V + i]);
+    let mut p = f.predict_from(&fp, &q6);
+    error.model.add_attitude_noise(step, &mut p);
+    p
+}
+
+/// A stance update's effect on the cross-covariances: `S⁻¹` and
+/// `S⁻¹ P⁻_{v·}` (S = P⁻_vv + σ² I).
+#[derive(Debug, Clone, Copy)]
+struct UpdateGain {
+    s_inv: Mat<3, 3>,
+    gain: Mat<3, M>,
+}
+
+/// The gain of a velocity update with σ `sigma_m_s` on the prior `p`
+/// (`None` if S were not positive definite: the filter then skipped it).
+fn velocity_update_gain(p: &Mat<M, M>, sigma_m_s: f64) -> Option<UpdateGain> {
+    let mut s: Mat<3, 3> = core::array::from_fn(|i| core::array::from_fn(|j| p[i][j]));
+    for (i, row) in s.iter_mut().enumerate() {
+        row[i] += sigma_m_s * sigma_m_s;
+    }
+    let l = cholesky(&s)?;
+    let rows: Mat<3, M> = core::array::from_fn(|i| p[i]);
+    Some(UpdateGain {
+        s_inv: cholesky_solve(&l, &identity::<3>()),
+        gain: cholesky_solve(&l, &rows),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::math::Quat;
+    use crate::sensor::STANDARD_GRAVITY_M_S2;
+    use crate::strides::eskf::{KalmanSettings, Step, ZuptKalman, N};
+    use crate::strides::linalg::{mul, mul_transposed, transpose};
+    use rand_core::{RngCore, SeedableRng};
+    use rand_xoshiro::Xoshiro256PlusPlus;
+
+    const FS: f64 = 200.0;
+    /// δp, δv, δθ, then the copies c = δp_a and d = δp_b.
+    const A: usize = N + 6;
+
+    /// A foot-like sequence: 0.25 s stances (σ_v = 1 cm/s) every second,
+    /// random swings (±2 g, ±4 rad/s) in between; seeded.
+    fn inputs(n: usize) -> (Vec<Vec3>, Vec<Vec3>, Vec<Option<f64>>) {
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(5);
+        let mut unit = || (rng.next_u64() >> 11) as f64 / (1u64 << 52) as f64 - 1.0;
+        let g = Vec3::Z * STANDARD_GRAVITY_M_S2;
+        let (mut acc, mut gyr, mut sigma) = (Vec::new(), Vec::new(), Vec::new());
+        for k in 0..n {
+            let stance = k % 200 < 50;
+            let a = if stance { 0.05 } else { 20.0 };
+            let w = if stance { 0.005 } else { 4.0 };
+            acc.push(g + Vec3::new(unit() * a, unit() * a, unit() * a));
+            gyr.push(Vec3::new(unit() * w, unit() * w, unit() * w));
+            sigma.push(stance.then_some(0.01));
+        }
+        (acc, gyr, sigma)
+    }
+
+    /// The textbook fixed-point smoother (the obviously correct
+    /// reference): the filter's nine error states augmented by copies
+    /// `c = δp_a` (made at a) and `d = δp_b` (made at b), all fifteen
+    /// propagated by the dense F and conditioned on every update up to
+    /// `until`; `Var(d − c)`.
+    fn reference(
+        records: &[(Step, Option<f64>, Mat<N, N>)],
+        model: &StepModel,
+        (a, b, until): (usize, usize, usize),
+    ) -> Mat<3, 3> {
+        let mut p = zeros::<A, A>();
+        let copy = |p: &mut Mat<A, A>, to: usize| {
+            for i in 0..A {
+                for j in 0..3 {
+                    p[i][to + j] = p[i][j];
+                }
+            }
+            for i in 0..3 {
+                p[to + i] = p[i];
+            }
+        };
+        for (i, row) in records[a].2.iter().enumerate() {
+            p[i][..N].copy_from_slice(row);
+        }
+        copy(&mut p, N);
+        for (k, (step, sigma, _)) in records.iter().enumerate().take(until + 1).skip(a + 1) {
+            let f9 = model.transition(step);
+            let mut f = crate::strides::linalg::identity::<A>();
+            for i in 0..N {
+                f[i][..N].copy_from_slice(&f9[i]);
+            }
+            p = mul_transposed(&mul(&f, &p), &f);
+            let q = model.noise(step);
+            for i in 0..N {
+                p[i][i] += q[i];
+            }
+            if let Some(s) = sigma {
+                let mut sm: Mat<3, 3> =
+                    core::array::from_fn(|i| core::array::from_fn(|j| p[V + i][V + j]));
+                for (i, row) in sm.iter_mut().enumerate() {
+                    row[i] += s * s;
+                }
+                let l = cholesky(&sm).unwrap();
+                let pv: Mat<3, A> = core::array::from_fn(|i| p[V + i]);
+                let sinv_pv = cholesky_solve(&l, &pv);
+                let correction = mul(&transpose(&pv), &sinv_pv);
+                for i in 0..A {
+                    for j in 0..A {
+                        p[i][j] -= correction[i][j];
+                    }
+                }
+            }
+            if k == b {
+                copy(&mut p, N + 3);
+            }
+        }
+        core::array::from_fn(|i| {
+            core::array::from_fn(|j| {
+                p[N + 3 + i][N + 3 + j] + p[N + i][N + j] - p[N + 3 + i][N + j] - p[N + i][N + 3 + j]
+            })
+        })
+    }
+
+    #[test]
+    fn the_tracked_increment_is_the_textbook_fixed_point_smoother() {
+        let n = 1300;
+        let (acc, gyr, sigma) = inputs(n);
+        let ks = KalmanSettings::default();
+        let mut f = ZuptKalman::new(&ks, FS, Quat::IDENTITY, acc[0], gyr[0]).unwrap();
+        let model = f.model();
+        let mut records = Vec::new();
+        let mut full = Vec::new();
+        for k in 0..n {
+            let step = if k > 0 {
+                f.propagate(acc[k], gyr[k])
+            } else {
+                Step::default()
+            };
+            let update = sigma[k].map_or([0.0; N], |s| f.zero_velocity(s));
+            records.push(f.record(step, update, sigma[k].is_some()));
+            full.push((step, sigma[k], *f.covariance()));
+        }
+        // Stances [200 j, 200 j + 50): mid-stances at 25, 225, …; strides
+        // between consecutive ones, two sharing one, and one read at
+        // instants outside any stance (the stride without stances).
+        let stances: Vec<Stance> = (0..7)
+            .map(|j| Stance {
+                start: 200 * j,
+                end: 200 * j + 50,
+                instant: 200 * j + 25,
+            })
+            .collect();
+        let mids = [(25, 225), (225, 425), (225, 425), (425, 625), (700, 900)];
+        let mut sd = StrideLengthSd::new(&mids, &stances, n);
+        // The foot moves along u = (0.6, 0.8) (the SD is read along it).
+        let u = Vec3::new(0.6, 0.8, 0.0);
+        for (k, r) in records.iter().enumerate() {
+            let sample = TrajectorySample {
+                orientation: r.orientation,
+                linear_acc_m_s2: Vec3::ZERO,
+                velocity_m_s: r.velocity_m_s,
+                position_m: u * (0.01 * k as f64),
+                zero_velocity: r.zero_velocity,
+            };
+            let error = SampleError {
+                record: r,
+                model,
+                sigma_m_s: sigma[k],
+            };
+            sd.push(k, &sample, &error);
+        }
+        let got = sd.finish();
+        let untils = [249, 449, 449, 649, 900];
+        for ((&(a, b), until), got) in mids.iter().zip(untils).zip(&got) {
+            let v = reference(&full, &model, (a, b, until));
+            let want = libm::sqrt(
+                u.x() * u.x() * v[0][0] + 2.0 * u.x() * u.y() * v[0][1] + u.y() * u.y() * v[1][1],
+            );
+            let got = got.expect("an SD");
+            // Same mathematics in another order (3 tracked states, the
+            // 6-state block, the information form of the update): rounding
+            // of ≈ 1e-4 m quantities.
+            assert!(
+                (got - want).abs() <= 1e-9 * want.max(1e-6) + 1e-12,
+                "{a}..{b}: {got:e} vs {want:e}"
+            );
+            // A real uncertainty: millimetres to centimetres over a 1 s
+            // swing at these noise densities, not the unbounded
+            // Var(δp_b) (the filter's own, grown since sample 0).
+            assert!(want > 1e-4 && want < 0.2, "{a}..{b}: {want}");
+            let absolute = libm::sqrt(full[b].2[0][0]);
+            assert!(want < absolute, "{want} vs {absolute}");
+        }
+    }
+}
