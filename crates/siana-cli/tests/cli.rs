@@ -104,6 +104,16 @@ fn analyze_example_writes_every_contract_key() {
     // With a mass, the force/energy/power metrics are numbers.
     assert!(strides[0]["landing_force_n"].is_number());
     assert!(strides[0]["energy_j"].is_number());
+    // The default method's error model gives every stride a length SD: a
+    // positive length well under the stride's (its size is judged in the
+    // accuracy report's calibration of it).
+    for s in strides {
+        let sd = s["stride_length_sd_m"]
+            .as_f64()
+            .expect("stride_length_sd_m");
+        let length = s["stride_length_m"].as_f64().unwrap();
+        assert!(sd > 0.0 && sd < 0.1 * length, "sd {sd} of {length}");
+    }
     for k in [
         "stride_count",
         "step_count",

@@ -8,8 +8,8 @@ pub struct Csv;
 /// The columns: `index, start_s, end_s`, then the per-stride metric keys in
 /// SPEC §7 order (the same keys the JSON and the evaluator use), then the
 /// running wearables' metrics and the running dynamics (docs/metrics.md),
-/// appended.
-pub const HEADER: [&str; 37] = [
+/// appended, then the stride length's standard deviation.
+pub const HEADER: [&str; 38] = [
     "index",
     "start_s",
     "end_s",
@@ -47,6 +47,7 @@ pub const HEADER: [&str; 37] = [
     "running_power_w_kg",
     "impact_peak_g",
     "braking_peak_g",
+    "stride_length_sd_m",
 ];
 
 /// The JSON spelling of a strike type.
@@ -106,6 +107,7 @@ impl Exporter for Csv {
                 opt(s.running_power_w_kg),
                 opt(s.impact_peak_g),
                 opt(s.braking_peak_g),
+                opt(s.stride_length_sd_m),
             ])?;
         }
         Ok(w.into_inner()?)
