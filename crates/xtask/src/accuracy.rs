@@ -33,6 +33,7 @@ use crate::trials::{
     analysis_json, analysis_json_of, analysis_json_with, non_gait_trials, real_trials,
     simulator_suite, Trial,
 };
+use crate::uncertainty::{sd_pairs, RealPair, SdPair};
 
 /// The issue-4 targets of the default method: its mid-stance strides on
 /// the real data, the stride-detection rule, the non-gait recordings.
@@ -102,11 +103,13 @@ fn targets(
                         .map(|p| (dataset, p)),
                 );
             }
+            let mut lever_changes: Option<Vec<Option<f64>>> = None;
             if let Some(track) = &track {
                 let settings = PipelineSettings::for_method(method);
                 match aligned_strides(trial, &series, track, &settings)? {
                     Ok(aligned) => {
                         out.alignments.push((dataset, aligned.alignment));
+                        lever_changes = Some(aligned.length_change_m.clone());
                         let r = &trial.reference.strides;
                         // Per reference stride without a VICON hold,
                         // matched or not: both read the reference's own
@@ -175,6 +178,38 @@ fn targets(
             );
             let fold = fold_of(&trial.name, dataset);
             out.folds.add_length(&fold, dataset, &length, &fast);
+            // The SD's calibration: our errors with what moves the
+            // reference off our interval, each from the track.
+            let r = &trial.reference.strides;
+            let speed = |i: usize| r.get(i)?.record.mean_speed_m_s;
+            let real = sd_pairs(&analysis, &evaluation, &trial.reference, unheld, speed);
+            let displacement = |a: f64, b: f64| {
+                let (times, pos) = track.as_ref()?;
+                Some(track_mean_speed(times, pos, a, b)? * (b - a))
+            };
+            out.uncertainty
+                .real
+                .entry(fold.clone())
+                .or_default()
+                .extend(real.into_iter().map(|(d, i, pair)| {
+                    let ours = &analysis.strides[d];
+                    let theirs = &r[i].record;
+                    RealPair {
+                        pair,
+                        lever_m: lever_changes
+                            .as_ref()
+                            .and_then(|l| l.get(i).copied().flatten()),
+                        instants_m: displacement(ours.start_s, ours.end_s)
+                            .zip(displacement(theirs.start_s, theirs.end_s))
+                            .map(|(a, b)| a - b),
+                    }
+                }));
+            if let Some((times, pos)) = &track {
+                out.uncertainty
+                    .noise
+                    .point_sd_m
+                    .extend(still_track_sd_m(times, pos));
+            }
             // The same strides with the clipping restored by shape, the
             // rule physics is compared with (the before/after table).
             let before = analysis_json_with(&series, trial, method, &shape_declipping())?;
@@ -259,6 +294,32 @@ fn targets(
         out.non_gait.push(NonGaitTrial::of(&trial.name, &analysis));
     }
     Ok(out)
+}
+
+/// The white noise of a track's horizontal position, m: over its first
+/// second (each PyShoe trial starts with 1–9 s standing still, data
+/// README), the RMS second difference over √6 (white noise of SD σ has
+/// second differences of SD √6 σ; a slow weight shift, which some trials
+/// have there, adds almost nothing at 200 Hz), both axes pooled. The raw
+/// track's: the reference's 10 Hz low-pass lowers it further.
+fn still_track_sd_m(times: &[f64], pos: &[[f64; 3]]) -> Option<f64> {
+    let t0 = *times.first()?;
+    let still: Vec<&[f64; 3]> = times
+        .iter()
+        .zip(pos)
+        .take_while(|(t, _)| **t < t0 + 1.0)
+        .map(|(_, p)| p)
+        .collect();
+    let second: Vec<f64> = still
+        .windows(3)
+        .flat_map(|w| (0..2).map(move |axis| w[2][axis] - 2.0 * w[1][axis] + w[0][axis]))
+        .filter(|d| d.is_finite())
+        .collect();
+    if second.len() < 20 {
+        return None;
+    }
+    let ms = second.iter().map(|d| d * d).sum::<f64>() / second.len() as f64;
+    Some((ms / 6.0).sqrt())
 }
 
 /// The default method's mid-stance settings with gyroscope clipping
@@ -578,6 +639,7 @@ pub fn run(args: &AccuracyArgs) -> anyhow::Result<()> {
 
     let settings = EvaluationSettings::default();
     let mut evaluations = Vec::new();
+    let mut simulated_sd: Vec<SdPair> = Vec::new();
     let total = trials.len() * Method::ALL.len();
     let interactive = std::io::stderr().is_terminal();
     for method in Method::ALL {
@@ -597,6 +659,16 @@ pub fn run(args: &AccuracyArgs) -> anyhow::Result<()> {
                 .with_context(|| format!("evaluating {}", trial.name))?;
             let dataset = Dataset::of_reference(&trial.reference)
                 .with_context(|| format!("{}: reference has no dataset", trial.name))?;
+            if let (Dataset::Simulator { speed_m_s }, true) = (dataset, method == DEFAULT_METHOD) {
+                let pairs = sd_pairs(
+                    &analysis,
+                    &evaluation,
+                    &trial.reference,
+                    |_| true,
+                    |_| Some(speed_m_s),
+                );
+                simulated_sd.extend(pairs.into_iter().map(|(_, _, p)| p));
+            }
             evaluations.push(TrialEvaluation {
                 dataset,
                 method: method.name().to_string(),
@@ -624,10 +696,12 @@ pub fn run(args: &AccuracyArgs) -> anyhow::Result<()> {
         .filter(|t| t.reference.format != siana_lab::eval::ReferenceFormat::Truth)
         .cloned()
         .collect();
-    let targets = targets(&real, &non_gait, &evaluations, &settings)?;
+    let mut targets = targets(&real, &non_gait, &evaluations, &settings)?;
+    targets.uncertainty.simulator = simulated_sd;
     let mut markdown =
         render_accuracy_markdown_with_targets(&evaluations, Some(&render_targets(&targets)), &meta);
     markdown.push_str(&cross_validation_sections(&targets));
+    markdown.push_str(&targets.uncertainty.markdown());
     if args.sweep > 0 {
         let sweep_settings = crate::sweep::SweepSettings {
             recordings: args.sweep,

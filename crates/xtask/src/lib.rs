@@ -7,7 +7,8 @@
 //! a table of goals ([`targets`]), the cross-validation folds ([`folds`]),
 //! the lever arm that moves a VICON track to the accelerometer
 //! ([`lever`]), a recording at half its rate ([`rate`]) and the simulator
-//! sweep ([`sweep`]).
+//! sweep ([`sweep`]), and the calibration of the stride length's SD
+//! ([`uncertainty`]).
 
 pub mod accuracy;
 pub mod cli;
@@ -18,3 +19,4 @@ pub mod sweep;
 pub mod target_table;
 pub mod targets;
 pub mod trials;
+pub mod uncertainty;

@@ -71,6 +71,8 @@ pub struct TargetInputs {
     pub alignment_skipped: Vec<String>,
     /// The cross-validation folds and the clipping test ([`crate::folds`]).
     pub folds: crate::folds::FoldInputs,
+    /// The calibration of the stride length's SD ([`crate::uncertainty`]).
+    pub uncertainty: crate::uncertainty::UncertaintyInputs,
 }
 
 /// The unit a goal is stated in.

@@ -204,8 +204,8 @@ impl Tracker {
                     self.var[i][j] += dt * (c[i][j] + c[j][i]) + dt * dt * previous[i][j];
                 }
                 self.var[i][i] += POSITION_NOISE_M2;
-                for j in 0..M {
-                    self.cross[i][j] += dt * previous[i][j];
+                for (c, p) in self.cross[i].iter_mut().zip(&previous[i]) {
+                    *c += dt * p;
                 }
             }
         }
@@ -326,6 +326,8 @@ fn velocity_update_gain(p: &Mat<M, M>, sigma_m_s: f64) -> Option<UpdateGain> {
 }
 
 #[cfg(test)]
+// The oracle is written index by index, as the textbook writes it.
+#[allow(clippy::needless_range_loop)]
 mod tests {
     use super::*;
     use crate::math::Quat;

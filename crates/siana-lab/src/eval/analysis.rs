@@ -92,6 +92,10 @@ pub struct StrideRecord {
     pub energy_j: Option<f64>,
     #[serde(default)]
     pub power_w: Option<f64>,
+    /// The SD of `stride_length_m` (the default method's error model), m;
+    /// not part of the simulator's truth.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stride_length_sd_m: Option<f64>,
 }
 
 /// Whole-recording results. The means the CLI adds are kept in `other`.
