@@ -300,8 +300,11 @@ pub struct AnalyzeArgs {
     #[arg(long, value_name = "DPS")]
     pub gyro_range: Option<f64>,
     /// Reuse a calibration saved by `siana calibrate` instead of calibrating
-    /// (the calibration flags then do not apply).
-    #[arg(long = "calibration", value_name = "FILE", conflicts_with_all = ["rest", "acc_solver", "seed"])]
+    /// (the calibration flags then do not apply). A multi-pose file
+    /// (`siana calibrate --poses`) is applied to the samples first and the
+    /// recording's own rest still calibrates the rest: `--rest` then picks
+    /// that rest.
+    #[arg(long = "calibration", value_name = "FILE", conflicts_with_all = ["acc_solver", "seed"])]
     pub calibration_file: Option<PathBuf>,
     /// Madgwick gain β of the seed method's per-stride filter, rad/s; higher
     /// trusts the accelerometer more [default: √(3/4)·0.05 ≈ 0.0433, for a

@@ -1,7 +1,8 @@
 //! Issue 18, item 3, end to end: `siana simulate --poses N`, `siana
 //! calibrate --poses` (format `siana-calibration/2`, kind `poses`), `siana
-//! analyze --calibration` with it, a `/1` file still read, the six-position
-//! test, and the errors for too few poses (exit 2).
+//! analyze --calibration` with it (batch and `--stream`; with `--rest`), a
+//! `/1` file still read, the six-position test, and the errors for too few
+//! poses (exit 2).
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -133,16 +134,78 @@ fn pose_file_calibrates_the_device_and_the_analysis_uses_it() {
     );
     assert!((with / truth_d - 1.0).abs() < 0.005);
 
-    // The stream takes no pose file (docs/streaming.md says why): exit 2.
+    // Every output says the pose file was applied: `input.pose_calibration`
+    // and a note (the text and the HTML print the same notes).
+    let with_json = json(&d.join("with.json"));
+    assert_eq!(with_json["input"]["pose_calibration"], s(&cal));
+    let noted = |v: &serde_json::Value| {
+        v["summary"]["notes"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|n| n.as_str().unwrap().contains("multi-pose calibration"))
+    };
+    assert!(noted(&with_json));
+    let without_json = json(&d.join("without.json"));
+    assert!(without_json["input"]["pose_calibration"].is_null());
+    assert!(!noted(&without_json));
+    let text = ok(&siana(&["analyze", s(&gait_csv), "--calibration", s(&cal)]));
+    assert!(text.contains("multi-pose calibration"), "{text}");
+
+    // With a pose file the recording's own rest is still read, so --rest
+    // may pick it (the simulated recording stands still for its first 2 s):
+    // the same rest as the one found, the same distance.
+    let given = analyse(
+        &["--calibration", s(&cal), "--rest", "0.2:1.8"],
+        "given.json",
+    );
+    assert!((given / with - 1.0).abs() < 0.002, "{given} vs {with}");
+    // A rest file is the rest's calibration: --rest has nothing to pick.
+    let rest_file = d.join("rest.cal.json");
+    ok(&siana(&["calibrate", s(&gait_csv), "--out", s(&rest_file)]));
     let o = siana(&[
         "analyze",
-        "--stream",
-        s(&d.join("gait.csv")),
+        s(&gait_csv),
         "--calibration",
-        s(&cal),
+        s(&rest_file),
+        "--rest",
+        "0.2:1.8",
     ]);
     assert_eq!(o.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&o.stderr).contains("multi-pose"));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("--rest cannot be combined with --calibration"),
+        "{err}"
+    );
+
+    // The stream applies the pose file too (stream::DeviceModel), before
+    // its rest calibration, and says so.
+    let stream = |extra: &[&str]| {
+        let mut args = vec!["analyze", "--stream", s(&gait_csv)];
+        args.extend_from_slice(extra);
+        let o = siana(&args);
+        let out = ok(&o);
+        let last = out.lines().last().unwrap().to_string();
+        let v: serde_json::Value = serde_json::from_str(&last).unwrap();
+        (v, String::from_utf8_lossy(&o.stderr).into_owned())
+    };
+    let (streamed, notes) = stream(&["--calibration", s(&cal)]);
+    let (plain, _) = stream(&[]);
+    assert_eq!(streamed["pose_calibration"], s(&cal));
+    assert!(plain["pose_calibration"].is_null());
+    assert!(notes.contains("multi-pose calibration"), "{notes}");
+    let d_with = streamed["summary"]["distance_m"].as_f64().unwrap();
+    let d_without = plain["summary"]["distance_m"].as_f64().unwrap();
+    eprintln!(
+        "stream: distance {d_with:.3} m with the pose file, {d_without:.3} m without, truth {truth_d:.3} m ({:+.2} % / {:+.2} %)",
+        (d_with / truth_d - 1.0) * 100.0,
+        (d_without / truth_d - 1.0) * 100.0
+    );
+    // The issue's bound for a multi-pose calibration (distance within
+    // 0.5 %), as the batch above, and nearer the truth than the rest alone
+    // (measured: +0.05 % against −0.33 %).
+    assert!((d_with / truth_d - 1.0).abs() < 0.005);
+    assert!((d_with / truth_d - 1.0).abs() < (d_without / truth_d - 1.0).abs());
 }
 
 #[test]

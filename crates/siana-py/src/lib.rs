@@ -42,6 +42,9 @@ struct Plan {
     /// A multi-pose calibration (a `poses` file), removed from the samples
     /// before their own Phase I.
     model: Option<siana_core::calibration::multipose::SensorModel>,
+    /// Where the calibration came from (its path, or `calibration` for
+    /// JSON text), for the note that a multi-pose one was applied.
+    pose_source: Option<String>,
 }
 
 impl Plan {
@@ -66,6 +69,10 @@ impl Plan {
             settings,
             saved,
             model,
+            pose_source: options.calibration.clone().or(options
+                .calibration_json
+                .as_ref()
+                .map(|_| "calibration".into())),
         })
     }
 }
@@ -146,6 +153,7 @@ fn run_observed(
         requested_boundary: plan.settings.strides.boundary,
         leg_length_given: plan.settings.metrics.leg_length_m.is_some(),
         foot,
+        pose_calibration: plan.model.and(plan.pose_source.as_deref()),
     };
     let bytes = Json
         .render(&report)

@@ -74,6 +74,7 @@ pub fn analysis_json_with(
         method: method.name(),
         requested_boundary: boundary,
         leg_length_given: false,
+        pose_calibration: None,
     };
     let bytes = Json.render(&report)?;
     let text = String::from_utf8(bytes)?;

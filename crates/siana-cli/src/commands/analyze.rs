@@ -140,6 +140,10 @@ pub fn run(args: &AnalyzeArgs) -> anyhow::Result<()> {
     };
 
     let path = input.display().to_string();
+    let pose_path = prepared
+        .model
+        .and(args.calibration_file.as_ref())
+        .map(|p| p.display().to_string());
     let report = Report {
         analysis: &analysis,
         input_path: &path,
@@ -149,6 +153,7 @@ pub fn run(args: &AnalyzeArgs) -> anyhow::Result<()> {
         requested_boundary: prepared.settings.strides.boundary,
         leg_length_given: prepared.settings.metrics.leg_length_m.is_some(),
         foot,
+        pose_calibration: pose_path.as_deref(),
     };
     if let Some(p) = &args.json {
         write_file(p, &output::json::Json.render(&report)?)?;

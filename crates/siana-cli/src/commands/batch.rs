@@ -146,6 +146,10 @@ fn process(
     let warn = |text: &str| super::warn_above(bar, text);
     let (series, analysis, foot) = analyze_file(path, p, args, &mut (), &warn)?;
     let input_path = path.display().to_string();
+    let pose_path = p
+        .model
+        .and(args.calibration_file.as_ref())
+        .map(|f| f.display().to_string());
     let report = Report {
         analysis: &analysis,
         input_path: &input_path,
@@ -155,6 +159,7 @@ fn process(
         method: p.method.name(),
         requested_boundary: p.settings.strides.boundary,
         leg_length_given: p.settings.metrics.leg_length_m.is_some(),
+        pose_calibration: pose_path.as_deref(),
     };
     write_file(
         &out_dir.join(format!("{name}.json")),

@@ -84,6 +84,16 @@ pub fn prepare(args: &AnalyzeArgs) -> anyhow::Result<Prepared> {
         .map(siana_cli::calibration_file::load_saved)
         .transpose()?
     {
+        Some(Saved::Rest(_)) if args.calibration.rest.is_some() => {
+            return Err(UsageError(format!(
+                "--rest cannot be combined with --calibration {}: that file is a rest's calibration (`siana calibrate` without --poses), used instead of a rest, so there is no rest left to pick; give one or the other (a multi-pose file, `siana calibrate --poses`, does take --rest: the recording's own rest then gives the gyro offset and the tilt)",
+                args.calibration_file
+                    .as_deref()
+                    .map(|p| p.display().to_string())
+                    .unwrap_or_default()
+            ))
+            .into())
+        }
         Some(Saved::Rest(r)) => (Some(r), None),
         Some(Saved::Poses(m)) => (None, Some(m)),
         None => (None, None),

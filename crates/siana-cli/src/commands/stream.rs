@@ -98,6 +98,8 @@ struct SummaryLine<'a> {
     foot: &'static str,
     calibration: Option<Rest>,
     summary: &'a Summary,
+    /// Appended: the multi-pose calibration file applied, or null.
+    pose_calibration: Option<String>,
 }
 
 /// Version of the JSON-lines records.
@@ -157,14 +159,20 @@ pub fn run(args: &AnalyzeArgs) -> anyhow::Result<()> {
     let mut settings = StreamSettings::new(frame);
     settings.metrics.mass_kg = args.mass;
     settings.metrics.energy_constant = args.energy_constant;
+    let mut pose_file = false;
     if let Some(path) = &args.calibration_file {
-        let saved = siana_cli::calibration_file::load_saved(path)?;
-        let siana_cli::calibration_file::Saved::Rest(saved) = saved else {
-            return refuse(
-                "a multi-pose calibration (--calibration of `siana calibrate --poses`: docs/streaming.md says why)",
-            );
-        };
-        settings.calibration = Some(saved.calibration);
+        match siana_cli::calibration_file::load_saved(path)? {
+            siana_cli::calibration_file::Saved::Rest(saved) => {
+                settings.calibration = Some(saved.calibration);
+            }
+            // The device model, on the samples as the CLI pushes them (a
+            // left foot's mirrored to a right foot's, as the batch reads it).
+            siana_cli::calibration_file::Saved::Poses(model) => {
+                let model = crate::input::foot::model_for(&model, foot);
+                settings.device = Some((&model).into());
+                pose_file = true;
+            }
+        }
     }
     let name = input.display().to_string();
     let fs = frame.sample_rate_hz;
@@ -312,6 +320,9 @@ pub fn run(args: &AnalyzeArgs) -> anyhow::Result<()> {
         };
         for_each_row(reader, &name, &args.frame.csv()?, on_header, on_row)?;
     }
+    if let Some(path) = args.calibration_file.as_ref().filter(|_| pose_file) {
+        notes.push(siana_cli::output::pose_note(&path.display().to_string()));
+    }
     for n in &notes {
         eprintln!("siana: note: {n}");
     }
@@ -344,6 +355,13 @@ pub fn run(args: &AnalyzeArgs) -> anyhow::Result<()> {
         foot: foot.name(),
         calibration,
         summary: &summary,
+        pose_calibration: pose_file
+            .then(|| {
+                args.calibration_file
+                    .as_ref()
+                    .map(|p| p.display().to_string())
+            })
+            .flatten(),
     };
     let mut text = serde_json::to_vec(&line)?;
     text.push(b'\n');

@@ -17,6 +17,8 @@ struct Input<'a> {
     preset: &'a str,
     /// Appended: the foot that carries the sensor (`--foot`).
     foot: &'static str,
+    /// Appended: the multi-pose calibration file applied, or null.
+    pose_calibration: Option<&'a str>,
 }
 
 #[derive(Serialize)]
@@ -98,6 +100,7 @@ impl Exporter for Json {
                 duration_s: a.summary.duration_s,
                 preset: r.preset,
                 foot: r.foot.name(),
+                pose_calibration: r.pose_calibration,
             },
             calibration: CalibrationJson {
                 K_A: c.calibration.k_a.0,

@@ -21,6 +21,9 @@ pub struct Report<'a> {
     pub leg_length_given: bool,
     /// The foot that carries the sensor (`--foot`): names the events.
     pub foot: crate::input::Foot,
+    /// The multi-pose calibration applied (`--calibration` of a
+    /// `siana calibrate --poses` file): its path.
+    pub pose_calibration: Option<&'a str>,
 }
 
 /// One output format.
@@ -28,9 +31,19 @@ pub trait Exporter {
     fn render(&self, report: &Report<'_>) -> anyhow::Result<Vec<u8>>;
 }
 
+/// The note that a multi-pose calibration was applied (batch and stream).
+pub fn pose_note(path: &str) -> String {
+    format!(
+        "the multi-pose calibration {path} (siana calibrate --poses) was applied to every sample first: its accelerometer offset, scale and misalignment and its gyroscope offset and scale; the recording's own rest then gave the tilt and the gyroscope offset left"
+    )
+}
+
 /// Why a summary value is missing, said once in every format.
 pub fn notes(report: &Report<'_>) -> Vec<String> {
     let mut notes = Vec::new();
+    if let Some(path) = report.pose_calibration {
+        notes.push(pose_note(path));
+    }
     let c = &report.analysis.calibration;
     if c.rest_source == siana_core::pipeline::RestSource::Detected && c.rest_s.0 > 1.0 {
         notes.push(format!(

@@ -54,7 +54,7 @@ use fixed::{
 use motion::{Strapdown, SwingMotion};
 use rest::{RestCalibrator, StreamRest};
 
-pub use settings::{I16Lsb, StreamSettings};
+pub use settings::{DeviceModel, I16Lsb, StreamSettings};
 pub use slot::{
     Slot, AZ_LSB_M_S2, BURST_LSB_M_S2, FINE_LSB_RAD_S, GYRO_LSB_RAD_S, RATE_MASK, STANCE_ACC,
     STILL_ACC, V_LSB_M_S,
@@ -560,8 +560,12 @@ impl<const N: usize> StreamAnalyzer<N> {
         let map = |axes: &[(u8, f32); 3], v: [f32; 3]| -> V3 {
             core::array::from_fn(|i| v[axes[i].0 as usize] * axes[i].1)
         };
-        let acc = map(&self.acc_axes, acc);
-        let gyr = map(&self.gyr_axes, gyr);
+        let (acc, gyr) = (map(&self.acc_axes, acc), map(&self.gyr_axes, gyr));
+        // A multi-pose calibration's device model first (settings.rs).
+        let (acc, gyr) = match &self.settings.device {
+            Some(d) => d.apply(acc, gyr),
+            None => (acc, gyr),
+        };
         self.pushed += 1;
         if self.processing.is_none() {
             if let Some(c) = self.settings.calibration {
