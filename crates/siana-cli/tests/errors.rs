@@ -63,6 +63,20 @@ fn run(case: &str, contents: Option<&[u8]>, args: &[&str]) -> Run {
     if let Some(c) = contents {
         std::fs::write(dir.join("rec.csv"), c).unwrap();
     }
+    // The one case that needs a file beside the recording: a rest's
+    // calibration of it, made by `siana calibrate` itself.
+    if args.contains(&REST_FILE) {
+        let made = Command::new(env!("CARGO_BIN_EXE_siana"))
+            .args(["calibrate", "rec.csv", "--out", REST_FILE])
+            .current_dir(&dir)
+            .output()
+            .unwrap();
+        assert!(
+            made.status.success(),
+            "{}",
+            String::from_utf8_lossy(&made.stderr)
+        );
+    }
     let o = Command::new(env!("CARGO_BIN_EXE_siana"))
         .args(args)
         .current_dir(&dir)
@@ -88,6 +102,8 @@ struct Case {
 }
 
 const ANALYZE: [&str; 4] = ["analyze", "-q", "rec.csv", "--json=out.json"];
+/// A rest's calibration of the base recording (made by [`run`]).
+const REST_FILE: &str = "rest.cal.json";
 
 fn analyze_with(extra: &[&'static str]) -> Vec<&'static str> {
     let mut a = ANALYZE.to_vec();
@@ -511,6 +527,17 @@ fn cases() -> Vec<Case> {
         args: ANALYZE.to_vec(),
         code: 0,
         expect: vec!["siana: warning: rec.csv: column 'acc_z' sits at ±3000"],
+    });
+    v.push(Case {
+        class: "--rest with a rest's calibration file",
+        made: "the base recording and its calibration (`siana calibrate rec.csv --out rest.cal.json`)",
+        contents: Some(base().as_bytes().to_vec()),
+        args: analyze_with(&["--calibration", REST_FILE, "--rest", "0:2"]),
+        code: 2,
+        expect: vec![
+            "--rest cannot be combined with --calibration rest.cal.json",
+            "a multi-pose file",
+        ],
     });
     v
 }
