@@ -33,6 +33,8 @@ pub struct SdPair {
     pub sd_m: f64,
     /// The reference's mean speed (or the simulator's nominal speed), m/s.
     pub speed_m_s: f64,
+    /// Our stride length, m.
+    pub length_m: f64,
 }
 
 /// The matched strides of one analysis with an SD and a reference length.
@@ -58,6 +60,7 @@ pub fn sd_pairs(
                     error_m: d.stride_length_m? - r.record.stride_length_m?,
                     sd_m: d.stride_length_sd_m?,
                     speed_m_s: speed_of(p.reference_index)?,
+                    length_m: d.stride_length_m?,
                 },
             ))
         })
@@ -161,6 +164,33 @@ pub fn scale_with_reference(v: &[SdPair], sigma_ref_m: f64) -> Option<f64> {
         }
     }
     Some(hi)
+}
+
+/// The two-term model `σ² = (c SD)² + (ρ L)²`: the filter's SD scaled,
+/// plus an error in proportion to the stride length L (what a scale-like
+/// error, not in the filter's model, gives). `(c, ρ)` by maximum likelihood
+/// of normal errors, `Σ ln σ² + e²/σ²` minimised over a grid (c 0.05–5 in
+/// 0.05, ρ 0–5 % in 0.01 %).
+pub fn fit_scale_and_proportion(v: &[SdPair]) -> Option<(f64, f64)> {
+    let cost = |c: f64, rho: f64| -> f64 {
+        v.iter()
+            .map(|p| {
+                let var = (c * p.sd_m).powi(2) + (rho * p.length_m).powi(2);
+                var.ln() + p.error_m * p.error_m / var
+            })
+            .sum()
+    };
+    let mut best: Option<(f64, f64, f64)> = None;
+    for i in 1..=100 {
+        for j in 0..=500 {
+            let (c, rho) = (0.05 * i as f64, 0.0001 * j as f64);
+            let k = cost(c, rho);
+            if k.is_finite() && best.is_none_or(|b| k < b.0) {
+                best = Some((k, c, rho));
+            }
+        }
+    }
+    best.filter(|_| !v.is_empty()).map(|(_, c, rho)| (c, rho))
 }
 
 fn pct(v: Option<f64>) -> String {
@@ -326,17 +356,71 @@ impl UncertaintyInputs {
                 real_row(&mut o, label, &v);
             }
         }
+        // The two-term model, chosen on the simulator, judged on PyShoe.
+        if let Some((c2, rho)) = fit_scale_and_proportion(&self.simulator) {
+            let _ = writeln!(
+                o,
+                "\n#### A length-proportional term\n\nσ² = (c₂·SD)² + (ρ·L)², L the stride length: the filter's SD scaled plus an error in proportion to the length (a scale-like error, which the filter does not model), c₂ = **{c2:.2}** and ρ = **{:.2} %** by maximum likelihood on the simulator's strides alone (`fit_scale_and_proportion`), then judged on PyShoe with σ_ref added (√(σ² + σ_ref²)). Not applied to `stride_length_sd_m`.\n",
+                100.0 * rho
+            );
+            let _ = writeln!(
+                o,
+                "| strides | n | RMS error cm | RMS σ cm | within ±1σ | within ±2σ |"
+            );
+            let _ = writeln!(o, "|---|---|---|---|---|---|");
+            let model = |p: &SdPair, r: f64| {
+                ((c2 * p.sd_m).powi(2) + (rho * p.length_m).powi(2) + r * r).sqrt()
+            };
+            let line = |o: &mut String, label: &str, v: &[&SdPair], r: f64| {
+                let z: Vec<(f64, f64)> = v.iter().map(|p| (p.error_m, model(p, r))).collect();
+                let _ = writeln!(
+                    o,
+                    "| {label} | {} | {} | {} | {} | {} |",
+                    v.len(),
+                    cm(rms(v.iter().map(|p| p.error_m))),
+                    cm(rms(z.iter().map(|p| p.1))),
+                    pct(share(&z, 1.0)),
+                    pct(share(&z, 2.0)),
+                );
+            };
+            let mut speeds: BTreeMap<String, Vec<&SdPair>> = BTreeMap::new();
+            for p in &self.simulator {
+                speeds
+                    .entry(format!("simulator {:.1} m/s", p.speed_m_s))
+                    .or_default()
+                    .push(p);
+            }
+            for (label, v) in &speeds {
+                line(&mut o, label, v, 0.0);
+            }
+            for (day, v) in &self.real {
+                let v: Vec<&SdPair> = v.iter().map(|p| &p.pair).collect();
+                line(&mut o, &format!("PyShoe {day}"), &v, sr);
+            }
+            for (lo, hi, label) in SPEED_BINS {
+                let v: Vec<&SdPair> = all
+                    .iter()
+                    .filter(|p| lo <= p.speed_m_s && p.speed_m_s < hi)
+                    .collect();
+                if !v.is_empty() {
+                    line(&mut o, &format!("PyShoe {label}"), &v, sr);
+                }
+            }
+        }
         // What the tables say about the SD's shape: the ratio of the RMS
         // error to the RMS SD at the slowest and the fastest simulated speed.
         let ratio =
             |v: &[(f64, f64)]| Some(rms(v.iter().map(|p| p.0))? / rms(v.iter().map(|p| p.1))?);
         let slowest = by_speed.values().next().and_then(|v| ratio(v));
         let fastest = by_speed.values().last().and_then(|v| ratio(v));
+        let two = fit_scale_and_proportion(&self.simulator);
         let _ = writeln!(
             o,
-            "\nReading: the SD is **not calibrated as it stands**, and a single scale cannot calibrate it across speeds. The RMS error over the RMS SD is {} at the slowest simulated speed and {} at the fastest: the model's SD hardly grows with speed while the errors do (on the simulator in proportion to the stride length), on PyShoe as on the simulator (walking over-covered, jogging under-covered in the speed table). What the model lacks are errors that are not white: a scale-like error growing with the stride's accelerations (pivot and heel roll, impacts, clipping at speed). Not done: a term for them (e.g. σ² = (c·SD)² + (ρ·L)², ρ chosen on the simulator and judged on the PyShoe days); until then `stride_length_sd_m` is the raw model SD, documented as covering the modelled white-noise part only.\n",
+            "\nReading: the SD is **not calibrated as it stands**, and a single scale cannot calibrate it across speeds. The RMS error over the RMS SD is {} at the slowest simulated speed and {} at the fastest: the model's SD hardly grows with speed while the errors do, on PyShoe as on the simulator (walking over-covered, jogging under-covered in the speed tables). What the model lacks are errors that are not white noise: on the simulator a length-proportional error (the two-term fit puts c₂ at {} and ρ at {}: the filter's SD explains almost none of the simulator's errors), on PyShoe's jogs larger ones still (clipping, the jogging stance), which a term chosen on the simulator does not cover. So `stride_length_sd_m` stays the raw model SD, documented (docs/output.md) as covering the modelled white-noise part only; a calibrated uncertainty needs an error model of the systematic errors, chosen on one dataset and judged on another, which is not done.\n",
             slowest.map_or("—".into(), |r| format!("{r:.2}")),
             fastest.map_or("—".into(), |r| format!("{r:.2}")),
+            two.map_or("—".into(), |t| format!("{:.2}", t.0)),
+            two.map_or("—".into(), |t| format!("{:.2} %", 100.0 * t.1)),
         );
         o
     }
