@@ -149,8 +149,21 @@ fn pose_file_calibrates_the_device_and_the_analysis_uses_it() {
     let without_json = json(&d.join("without.json"));
     assert!(without_json["input"]["pose_calibration"].is_null());
     assert!(!noted(&without_json));
-    let text = ok(&siana(&["analyze", s(&gait_csv), "--calibration", s(&cal)]));
+    let html = d.join("with.html");
+    let text = ok(&siana(&[
+        "analyze",
+        s(&gait_csv),
+        "--calibration",
+        s(&cal),
+        "--report",
+        s(&html),
+    ]));
     assert!(text.contains("multi-pose calibration"), "{text}");
+    let page = std::fs::read_to_string(&html).unwrap();
+    assert!(
+        page.contains("multi-pose calibration"),
+        "the HTML report's notes"
+    );
 
     // With a pose file the recording's own rest is still read, so --rest
     // may pick it (the simulated recording stands still for its first 2 s):

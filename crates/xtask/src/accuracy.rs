@@ -701,7 +701,7 @@ pub fn run(args: &AccuracyArgs) -> anyhow::Result<()> {
     let mut markdown =
         render_accuracy_markdown_with_targets(&evaluations, Some(&render_targets(&targets)), &meta);
     markdown.push_str(&cross_validation_sections(&targets));
-    markdown.push_str(&targets.uncertainty.markdown());
+    let mut sweep_markdown = String::new();
     if args.sweep > 0 {
         let sweep_settings = crate::sweep::SweepSettings {
             recordings: args.sweep,
@@ -719,8 +719,11 @@ pub fn run(args: &AccuracyArgs) -> anyhow::Result<()> {
         if interactive {
             eprint!("\r\x1b[K");
         }
-        markdown.push_str(&sweep.markdown());
+        targets.uncertainty.sweep = sweep.sd_pairs();
+        sweep_markdown = sweep.markdown();
     }
+    markdown.push_str(&targets.uncertainty.markdown());
+    markdown.push_str(&sweep_markdown);
     markdown.push_str(&running_dynamics_sections(data.as_deref())?);
     let mut files = vec![(args.out.clone(), markdown)];
     if let Some(dir) = &args.plots {

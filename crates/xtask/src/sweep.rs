@@ -167,6 +167,9 @@ struct Outcome {
     /// D_f and I_o offsets, ms.
     toe_off_offsets_ms: Vec<f64>,
     left_offsets_ms: Vec<f64>,
+    /// The matched strides' errors with their `stride_length_sd_m`
+    /// ([`crate::uncertainty`]).
+    sd: Vec<crate::uncertainty::SdPair>,
 }
 
 fn offsets_ms(e: &Evaluation, event: Event) -> Vec<f64> {
@@ -242,8 +245,11 @@ fn outcome(draw: &Draw, seed: u64, strides: usize) -> anyhow::Result<Outcome> {
                 .collect()
         })
         .unwrap_or_default();
+    let speed: Option<f64> = FACTORS[0].1[draw.0[0]].parse().ok();
+    let sd = crate::uncertainty::sd_pairs(&analysis, &e, &trial.reference, |_| true, |_| speed);
     Ok(Outcome {
         failed: None,
+        sd: sd.into_iter().map(|(_, _, p)| p).collect(),
         strides: (e.strides.reference_count, lengths.len()),
         length_errors_pct: lengths,
         gross: landing
@@ -314,6 +320,30 @@ impl Default for SweepSettings {
 pub struct Sweep {
     settings: SweepSettings,
     runs: Vec<(Draw, Outcome)>,
+}
+
+impl Sweep {
+    /// Each matched stride's error and SD with its recording's level of
+    /// every factor `(factor, level)`.
+    pub fn sd_pairs(
+        &self,
+    ) -> Vec<(
+        Vec<(&'static str, &'static str)>,
+        crate::uncertainty::SdPair,
+    )> {
+        self.runs
+            .iter()
+            .flat_map(|(draw, outcome)| {
+                let levels: Vec<(&'static str, &'static str)> = draw
+                    .0
+                    .iter()
+                    .zip(&FACTORS)
+                    .map(|(&l, f)| (f.0, f.1[l]))
+                    .collect();
+                outcome.sd.iter().map(move |p| (levels.clone(), *p))
+            })
+            .collect()
+    }
 }
 
 /// Runs the sweep; `progress(done, total)` after each recording.

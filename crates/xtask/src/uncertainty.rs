@@ -96,6 +96,9 @@ pub struct UncertaintyInputs {
     /// PyShoe strides without a VICON hold, by recording day.
     pub real: BTreeMap<String, Vec<RealPair>>,
     pub noise: ReferenceNoise,
+    /// The simulator sweep's strides with their recording's factor levels
+    /// (`--sweep N`; empty without it).
+    pub sweep: Vec<(Vec<(&'static str, &'static str)>, SdPair)>,
 }
 
 fn rms(v: impl Iterator<Item = f64>) -> Option<f64> {
@@ -279,6 +282,41 @@ impl UncertaintyInputs {
             scale.map_or("—".into(), |s| format!("{s:.2}")),
             sim.len()
         );
+        if !self.sweep.is_empty() {
+            let _ = writeln!(
+                o,
+                "The simulator sweep (section \"Simulator sweep\" below: {} strides, each factor's level marginal over the others, strides landing to landing; \"scaled\" is the suite's c above, judged on these recordings, which it was not chosen on):\n",
+                self.sweep.len()
+            );
+            let _ = writeln!(
+                o,
+                "| factor | level | n | RMS error cm | RMS SD cm | within ±1 SD | within ±2 SD | within ±1 scaled SD | within ±2 scaled SD |"
+            );
+            let _ = writeln!(o, "|---|---|---|---|---|---|---|---|---|");
+            for (f, levels) in crate::sweep::FACTORS {
+                for &l in levels {
+                    let v: Vec<(f64, f64)> = self
+                        .sweep
+                        .iter()
+                        .filter(|(ls, _)| ls.iter().any(|&(g, m)| g == f && m == l))
+                        .map(|(_, p)| (p.error_m, p.sd_m))
+                        .collect();
+                    let scaled: Vec<(f64, f64)> = v.iter().map(|&(e, s)| (e, c * s)).collect();
+                    let _ = writeln!(
+                        o,
+                        "| {f} | {l} | {} | {} | {} | {} | {} | {} | {} |",
+                        v.len(),
+                        cm(rms(v.iter().map(|p| p.0))),
+                        cm(rms(v.iter().map(|p| p.1))),
+                        pct(share(&v, 1.0)),
+                        pct(share(&v, 2.0)),
+                        pct(share(&scaled, 1.0)),
+                        pct(share(&scaled, 2.0)),
+                    );
+                }
+            }
+            let _ = writeln!(o);
+        }
         // PyShoe.
         let (lever, instants, point, sigma_ref) = self.reference_sigma();
         let _ = writeln!(
