@@ -30,9 +30,14 @@
 //! Each tracker carries `Var(w)` (3×3) and `Cov(w, (δv, δθ))` (3×6); the
 //! filter's own (δv, δθ) covariance of each sample comes with it from the
 //! trajectory ([`SampleError`]), and its prior is recomputed from the
-//! previous one as the smoother's gain does. Cost: one 6×6 prediction per
-//! sample plus ≈ 250 multiply-adds per sample and live tracker (one or two:
-//! a stride's tracker ends at the stance after it), 96 bytes of state each.
+//! previous one as the smoother's gain does. Cost: in stance, one 6×6
+//! prediction and a 3×3 Cholesky solve per sample, plus a few hundred
+//! multiply-adds per sample and live tracker (one or two: a stride's
+//! tracker ends at the stance after it), ≈ 300 bytes each; on an
+//! 800-stride simulated run (3.5 m/s, 400 Hz) the strides stage took
+//! 0.22–0.31 s with it (predicting at every sample, before the prior was
+//! limited to stance) and 0.27–0.31 s without (3 runs each on the shared
+//! machine: within its noise).
 //!
 //! What the model leaves out — errors that are not white noise (the
 //! accelerometer's scale, the stance pivot's height, a heel's roll), and
@@ -122,21 +127,16 @@ impl StrideLengthSd {
     /// Sample `k` of the trajectory (every sample, in time order) with its
     /// error model.
     pub fn push(&mut self, k: usize, sample: &TrajectorySample, error: &SampleError<'_>) {
-        // The filter's prior at k and, if k had a stance update, its gain
-        // on the cross-covariances.
-        let step = match (self.previous, k > 0) {
-            (Some(previous), true) => {
-                let p = prior(error, &previous);
-                let gain = error.sigma_m_s.and_then(|s| velocity_update_gain(&p, s));
-                Some((p, gain))
-            }
-            _ => None,
-        };
-        let dt = error.dt_s();
-        if let Some((_, gain)) = &step {
+        // The gain of k's stance update, if it had one (from the filter's
+        // prior at k, recomputed from the posterior at k − 1).
+        let previous = self.previous.filter(|_| k > 0 && !self.active.is_empty());
+        if let Some(previous) = &previous {
+            let gain = error
+                .sigma_m_s
+                .and_then(|s| velocity_update_gain(&prior(error, previous), s));
+            let dt = error.dt_s();
             for t in &mut self.active {
-                let previous = self.previous.unwrap_or_else(zeros);
-                t.advance(k, dt, &previous, error, gain.as_ref());
+                t.advance(k, dt, previous, error, gain.as_ref());
             }
         }
         while let Some(&(a, b, until)) = self.spans.get(self.next) {
