@@ -47,8 +47,9 @@ pub struct StreamSettings {
 /// per-sample path: `a = M (a_raw − o)`, `ω = diag(s) (ω_raw − b)`
 /// ([`SensorModel::apply`](crate::calibration::multipose::SensorModel::apply)'s
 /// maps). Cost: 21 multiply-adds and 6 subtractions per sample
-/// (one 3×3 product, two offsets, a per-axis scale); 48 bytes of state
-/// (52 with the `Option`'s tag).
+/// (one 3×3 product, two offsets, a per-axis scale), an estimated ≈ 40
+/// instructions on the Cortex-M4F (not measured; without a model, one
+/// branch); 48 bytes of state (52 with the `Option`'s tag).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DeviceModel {
     /// `M = T K`, misalignment times scale.
