@@ -6,8 +6,9 @@
 //! analysis through the JSON contract ([`trials`]), the issue-4 targets as
 //! a table of goals ([`targets`]), the cross-validation folds ([`folds`]),
 //! the lever arm that moves a VICON track to the accelerometer
-//! ([`lever`]), a recording at half its rate ([`rate`]), the trials without their
-//! rest ([`no_rest`]) and the simulator sweep ([`sweep`]).
+//! ([`lever`]), a recording at half its rate ([`rate`]), the trials
+//! without their rest ([`no_rest`]), the simulator sweep ([`sweep`]) and
+//! the calibration of the stride length's SD ([`uncertainty`]).
 
 pub mod accuracy;
 pub mod cli;
@@ -19,3 +20,4 @@ pub mod sweep;
 pub mod target_table;
 pub mod targets;
 pub mod trials;
+pub mod uncertainty;

@@ -17,7 +17,8 @@ use crate::strides::eskf::TrajectorySample;
 use crate::strides::inertial::inertial_series;
 use crate::strides::integration::StrideMotion;
 use crate::strides::readout::StrideReadout;
-use crate::strides::strapdown::{kalman_trajectory_each, strapdown_input};
+use crate::strides::length_sd::StrideLengthSd;
+use crate::strides::strapdown::{kalman_trajectory_each_with_error, strapdown_input};
 use crate::strides::{thesis, zupt, StrideSegment};
 
 /// What Phase IV hands the metrics.
@@ -29,6 +30,9 @@ pub(super) struct FootMotion {
     pub mid_stances: Option<Vec<(usize, usize)>>,
     /// Each stride's heading, rad, where the trajectory has them.
     pub headings: Option<Vec<Option<f64>>>,
+    /// The SD of each stride's length, m, where the trajectory has an error
+    /// model (the Kalman trajectory, [`StrideLengthSd`]).
+    pub length_sd_m: Option<Vec<Option<f64>>>,
     /// Both sensors in the accelerometer's levelled frame
     /// (`strides::inertial`), for the rotation and shock metrics (with the
     /// Kalman trajectory: the one it read, one whole-series copy, not two).
@@ -101,6 +105,7 @@ pub(super) fn foot_motion(
                 motions,
                 mid_stances: None,
                 headings: None,
+                length_sd_m: None,
                 levelled: inertial_of(series),
             }
         }
@@ -132,6 +137,7 @@ pub(super) fn foot_motion(
                 motions,
                 mid_stances: None,
                 headings: None,
+                length_sd_m: None,
                 levelled: inertial,
             }
         }
@@ -150,6 +156,7 @@ pub(super) fn foot_motion(
                 }
             };
             let mut strides = StrideReadout::new(segments, &detection.stances, inertial.len());
+            let mut sd = StrideLengthSd::new(&strides.mid_stances(), &detection.stances, inertial.len());
             let wants = observer.wants_trajectory();
             // The trajectory's passes restore the clipped rates in place,
             // and only those: they are put back afterwards, for the
@@ -161,14 +168,21 @@ pub(super) fn foot_motion(
                 .clipped_samples()
                 .filter_map(|k| Some((k, *inertial.gyr_rad_s.get(k)?)))
                 .collect();
-            let trajectory = kalman_trajectory_each(
+            // The first sample with a forward error model (after it, if
+            // the recording does not start at rest: `strides::start`).
+            let mut modelled_from = None;
+            let trajectory = kalman_trajectory_each_with_error(
                 &mut inertial,
                 &detection,
                 &clipping,
                 own_rest,
                 &k,
-                |i, sample| {
+                |i, sample, error| {
                     strides.push(i, sample);
+                    if let Some(error) = error {
+                        modelled_from.get_or_insert(i);
+                        sd.push(i, sample, error);
+                    }
                     if wants {
                         observer.trajectory(i, sample);
                     }
@@ -178,13 +192,22 @@ pub(super) fn foot_motion(
                 inertial.gyr_rad_s[k] = w;
             }
             trajectory?;
-            let mid_stances = Some(strides.mid_stances());
+            let mid_stances = strides.mid_stances();
             let headings = Some(strides.headings_rad());
             motions.extend(strides.finish());
+            // A stride that starts before the error model does has no SD.
+            let from = modelled_from.unwrap_or(usize::MAX);
+            let length_sd_m = sd
+                .finish()
+                .into_iter()
+                .zip(&mid_stances)
+                .map(|(sd, &(a, _))| sd.filter(|_| a >= from))
+                .collect();
             FootMotion {
                 motions,
-                mid_stances,
+                mid_stances: Some(mid_stances),
                 headings,
+                length_sd_m: Some(length_sd_m),
                 levelled: inertial,
             }
         }

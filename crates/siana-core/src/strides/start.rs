@@ -49,6 +49,7 @@ use crate::strides::attitude::{rest_mean, tilt_from_rest};
 use crate::strides::clipping::GyroClipping;
 use crate::strides::declip::{declip_axes, DeclipSettings};
 use crate::strides::eskf::{self, KalmanSettings, TrajectorySample};
+use crate::strides::length_sd::SampleError;
 
 /// Whether the trajectory of a recording with stances `detection` and the
 /// rest `rest` must start moving: some sample before the rest is in no
@@ -178,14 +179,17 @@ fn stances_of(detection: &StanceDetection, range: Range<usize>, reversed: bool) 
 /// [`eskf::estimate_each_restoring`] of a recording that starts moving
 /// (module docs): forwards from the rest `rest` and backwards from it to
 /// sample 0, handed to `sink` in time order.
-pub fn estimate_both_ways<F: FnMut(usize, &TrajectorySample)>(
+pub fn estimate_both_ways<F>(
     inertial: &ImuSeries,
     detection: &StanceDetection,
     clipping: &GyroClipping,
     rest: Range<usize>,
     settings: &KalmanSettings,
     mut sink: F,
-) -> Result<(), CoreError> {
+) -> Result<(), CoreError>
+where
+    F: FnMut(usize, &TrajectorySample, Option<&SampleError<'_>>),
+{
     let n = inertial.len();
     let (a, q0) = anchor(inertial, &rest, &detection.stances);
     // Backwards: samples 0..=a reversed, the anchor first.
@@ -194,7 +198,7 @@ pub fn estimate_both_ways<F: FnMut(usize, &TrajectorySample)>(
         let mut series = part_of(inertial, 0..a + 1, true);
         let stances = stances_of(detection, 0..a + 1, true);
         let clipped = clipping.part(0..a + 1, true);
-        eskf::estimate_each_restoring_from(&mut series, &stances, &clipped, q0, settings, |j, s| {
+        eskf::estimate_each_restoring_with_error(&mut series, &stances, &clipped, q0, settings, |j, s, _| {
             // Reversed sample j is sample a − j; the forward run gives a.
             if j > 0 {
                 before.push(TrajectorySample {
@@ -206,6 +210,8 @@ pub fn estimate_both_ways<F: FnMut(usize, &TrajectorySample)>(
     }
     // The origin at sample 0.
     let origin = before.last().map_or(Vec3::ZERO, |s| s.position_m);
+    // Their error model is the reversed filter's, in reversed time: none
+    // is handed out (a stride's SD needs the forward one).
     for (k, s) in before.iter().rev().enumerate() {
         sink(
             k,
@@ -213,19 +219,21 @@ pub fn estimate_both_ways<F: FnMut(usize, &TrajectorySample)>(
                 position_m: s.position_m - origin,
                 ..*s
             },
+            None,
         );
     }
     drop(before);
     let mut series = part_of(inertial, a..n, false);
     let stances = stances_of(detection, a..n, false);
     let clipped = clipping.part(a..n, false);
-    eskf::estimate_each_restoring_from(&mut series, &stances, &clipped, q0, settings, |j, s| {
+    eskf::estimate_each_restoring_with_error(&mut series, &stances, &clipped, q0, settings, |j, s, e| {
         sink(
             a + j,
             &TrajectorySample {
                 position_m: s.position_m - origin,
                 ..*s
             },
+            Some(e),
         )
     })
 }

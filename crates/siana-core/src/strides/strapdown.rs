@@ -10,7 +10,9 @@ use crate::sensor::ImuSeries;
 use crate::stance::{detect_stances, StanceDetection, StanceSettings};
 use crate::strides::clipping::GyroClipping;
 use crate::strides::declip::declip_axes;
+use crate::strides::attitude::{rest_mean, tilt_from_rest};
 use crate::strides::eskf::{self, KalmanSettings, TrajectorySample};
+use crate::strides::length_sd::SampleError;
 use crate::strides::inertial::{inertial_series, inertial_series_with};
 
 /// Both sensors in one frame (`strides::inertial`) and the stances found
@@ -57,15 +59,37 @@ pub fn kalman_trajectory_each<F: FnMut(usize, &TrajectorySample)>(
     clipping: &GyroClipping,
     rest: core::ops::Range<usize>,
     settings: &KalmanSettings,
-    sink: F,
+    mut sink: F,
 ) -> Result<(), CoreError> {
+    kalman_trajectory_each_with_error(inertial, detection, clipping, rest, settings, |k, s, _| {
+        sink(k, s)
+    })
+}
+
+/// [`kalman_trajectory_each`] that also hands out each sample's error
+/// model (`None` for the samples a recording that does not start at rest
+/// has before it, which the time-reversed run gives: `strides::start`).
+pub fn kalman_trajectory_each_with_error<F>(
+    inertial: &mut ImuSeries,
+    detection: &StanceDetection,
+    clipping: &GyroClipping,
+    rest: core::ops::Range<usize>,
+    settings: &KalmanSettings,
+    mut sink: F,
+) -> Result<(), CoreError>
+where
+    F: FnMut(usize, &TrajectorySample, Option<&SampleError<'_>>),
+{
     if crate::strides::start::starts_moving(detection, &rest) {
         // Forwards and backwards from the rest (`strides::start`).
         return crate::strides::start::estimate_both_ways(
             inertial, detection, clipping, rest, settings, sink,
         );
     }
-    eskf::estimate_each_restoring(inertial, detection, clipping, rest, settings, sink)
+    let q0 = tilt_from_rest(rest_mean(&inertial.acc_m_s2, rest));
+    eskf::estimate_each_restoring_with_error(inertial, detection, clipping, q0, settings, |k, s, e| {
+        sink(k, s, Some(e))
+    })
 }
 
 /// The clipped gyroscope readings of the raw `series` as the Kalman
