@@ -5,7 +5,8 @@ use rand_core::{RngCore, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
 use siana_core::math::{Quat, Vec3};
 use siana_core::sensor::{ImuSeries, STANDARD_GRAVITY_M_S2};
-use siana_core::strides::eskf::{estimate, KalmanSettings, ZuptKalman, N};
+use siana_core::strides::eskf::driver::estimate;
+use siana_core::strides::eskf::{KalmanSettings, ZuptKalman, N};
 use siana_core::strides::linalg::cholesky;
 
 /// Uniform in [-1, 1).

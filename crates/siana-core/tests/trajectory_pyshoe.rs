@@ -17,7 +17,7 @@ mod common;
 use siana_core::metrics::StrideMetrics;
 use siana_core::pipeline::{analyze, Method, PipelineSettings, TrajectoryMethod};
 use siana_core::sensor::{ImuSeries, SensorFrameSettings};
-use siana_core::strides::eskf::smoother::SmootherSettings;
+use siana_core::strides::eskf::SmootherSettings;
 
 /// The PyShoe trials with a reference, sorted.
 fn referenced_trials(dir: &Path) -> Vec<PathBuf> {

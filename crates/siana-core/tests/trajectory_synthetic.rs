@@ -15,7 +15,8 @@
 
 use siana_core::math::{Quat, Vec3};
 use siana_core::sensor::{ImuSeries, STANDARD_GRAVITY_M_S2};
-use siana_core::strides::eskf::{estimate, KalmanSettings};
+use siana_core::strides::eskf::driver::estimate;
+use siana_core::strides::eskf::KalmanSettings;
 use siana_core::strides::readout::stride_motion;
 use siana_core::strides::StrideSegment;
 

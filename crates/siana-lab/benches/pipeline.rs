@@ -20,8 +20,9 @@ use siana_core::calibration::{calibrate, detect_rest, AccelerometerSolver, Calib
 use siana_core::pipeline::{analyze, Method, PipelineSettings, TrajectoryMethod};
 use siana_core::sensor::{ImuSeries, SensorFrameSettings};
 use siana_core::stance::detect_stances;
-use siana_core::strides::eskf::smoother::SmootherSettings;
-use siana_core::strides::eskf::{estimate_each, KalmanSettings};
+use siana_core::strides::eskf::driver::estimate_each;
+use siana_core::strides::eskf::KalmanSettings;
+use siana_core::strides::eskf::SmootherSettings;
 use siana_lab::sim::{simulate, SimulationSettings};
 
 /// Counts live and peak heap bytes.

@@ -97,7 +97,7 @@ fn restoring_brings_back_rotation_and_never_touches_an_unclipped_recording() {
 }
 
 /// The passes before the last run over the stretches around the clipped
-/// readings alone (`GyroClipping::stretches`, `eskf::estimate_each_restoring`),
+/// readings alone (`GyroClipping::stretches`, `eskf::driver::estimate_each_restoring`),
 /// not the whole recording: against the whole-recording passes (written
 /// out here with the public pieces), the same restored rates and strides.
 #[test]
@@ -105,7 +105,7 @@ fn the_earlier_passes_over_the_clipped_stretches_give_the_whole_recording_passes
     use siana_core::calibration::series::calibrate_series;
     use siana_core::math::Vec3;
     use siana_core::stance::detect_stances;
-    use siana_core::strides::eskf::estimate_each_clipped;
+    use siana_core::strides::eskf::driver::estimate_each_clipped;
     use siana_core::strides::inertial::inertial_series;
     use siana_core::strides::strapdown::{gyro_clipping, kalman_trajectory_each};
     for (speed, range_dps, lookahead_s) in [

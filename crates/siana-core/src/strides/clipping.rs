@@ -38,7 +38,7 @@
 //! before the last run only over the stretches around the clipped readings
 //! ([`GyroClipping::stretches`]: from the stance before to the stance after,
 //! plus the smoother's lookahead), each started from the last pass's filter
-//! as it reaches the stretch (`eskf::estimate_each_restoring`): a stance
+//! as it reaches the stretch (`eskf::driver::estimate_each_restoring`): a stance
 //! pins velocity and tilt, so a stretch is independent of the rest of the
 //! recording to first order, and a recording with a few chance plateaus no
 //! longer pays a second whole pass (on the simulated 10-minute run, 4 of

@@ -41,10 +41,10 @@
 //! The backward pass has a fixed lag: a sample is handed out once 20 s of
 //! later samples have been filtered, which is all that reaches it in
 //! practice ([`smoother`], where memory is
-//! bounded by the lag, ≈ 6 MB at 400 Hz, not by the recording). [`estimate_each`]
+//! bounded by the lag, ≈ 6 MB at 400 Hz, not by the recording). [`driver::estimate_each`]
 //! hands the smoothed samples to a callback in time order (the pipeline
 //! reads strides off them as they come, [`readout::StrideReadout`]);
-//! [`estimate`] collects them into a [`FootTrajectory`]. [`ZuptKalman`]
+//! [`driver::estimate`] collects them into a [`FootTrajectory`]. [`ZuptKalman`]
 //! alone is the causal, O(1)-memory forward filter.
 //!
 //! [`readout::StrideReadout`]: crate::strides::readout::StrideReadout
@@ -52,22 +52,18 @@
 // The RTS smoother over a bounded window: part of this filter (it reads
 // the forward pass's records).
 pub mod smoother;
+// The estimators over a recording: the forward filter and the smoother
+// driven together (they use both, so neither imports them).
+#[cfg(feature = "alloc")]
+pub mod driver;
 
 #[cfg(feature = "alloc")]
 use alloc::vec::Vec;
-#[cfg(feature = "alloc")]
-use core::cell::{Cell, RefCell};
-use core::ops::Range;
 
 use crate::error::CoreError;
 use crate::math::{Quat, Vec3};
-#[cfg(feature = "alloc")]
-use crate::sensor::ImuSeries;
 use crate::sensor::STANDARD_GRAVITY_M_S2;
-#[cfg(feature = "alloc")]
-use crate::stance::{detect_stances, StanceDetection};
 use crate::stance::{Stance, StanceSettings};
-use crate::strides::attitude::{rest_mean, tilt_from_rest};
 #[cfg(feature = "alloc")]
 use crate::strides::clipping::{ClipSettings, GyroClipping};
 use crate::strides::declip::DeclipSettings;
@@ -76,7 +72,6 @@ use crate::strides::linalg::transpose;
 use crate::strides::linalg::{
     cholesky, cholesky_solve, identity, mul, mul_transposed, symmetrize, zeros, Mat,
 };
-use smoother::SmootherSettings;
 
 /// Error-state size: δp, δv, δθ.
 pub const N: usize = 9;
@@ -190,9 +185,48 @@ impl KalmanSettings {
     }
 }
 
+/// The smoother's lag (module doc).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SmootherSettings {
+    /// How much of the recording after a sample reaches it, s: a sample is
+    /// handed out once this much has been filtered past it. Largest change
+    /// of a stride length against the whole-recording smoother, PyShoe (31
+    /// trials, 17–56 s) and gaitmap, 616 strides: 28 mm at 2 s, 11 mm at
+    /// 5 s, 2.2 mm at 10 s, 0.13 mm at 20 s, 0.05 mm at 30 s (without the clipping model; with
+    /// it, whose yaw noise lets later stances tell more about the heading,
+    /// 2.5 mm at 20 s: `crate::strides::clipping`); on a simulated
+    /// 10-minute run (900 strides) 0.24 mm at 20 s. Memory grows in
+    /// proportion to the lag (≈ 0.8 KB per sample of it; as its square
+    /// root beyond [`KEEP_RECORDS_UP_TO`](smoother::KEEP_RECORDS_UP_TO), at twice the time).
+    pub lookahead_s: f64,
+}
+
+impl Default for SmootherSettings {
+    fn default() -> Self {
+        SmootherSettings { lookahead_s: 20.0 }
+    }
+}
+
+impl SmootherSettings {
+    /// One backward pass after the whole recording.
+    pub const WHOLE_RECORDING: SmootherSettings = SmootherSettings {
+        lookahead_s: f64::INFINITY,
+    };
+
+    pub fn validate(&self) -> Result<(), CoreError> {
+        if self.lookahead_s.is_nan() || self.lookahead_s < 0.0 {
+            return Err(CoreError::setting(
+                "kalman.smoother.lookahead_s",
+                "must be a non-negative number of seconds",
+            ));
+        }
+        Ok(())
+    }
+}
+
 #[cfg(feature = "alloc")]
 /// The whole-recording foot trajectory in G (yaw 0 at the initial rest, the
-/// origin at the first sample), as [`estimate`] collects it.
+/// origin at the first sample), as [`driver::estimate`] collects it.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct FootTrajectory {
     pub orientation: Vec<Quat>,
@@ -632,253 +666,6 @@ pub(crate) struct Record {
     /// The correction the update at this sample applied (zero if none).
     pub update: [f64; N],
     pub zero_velocity: bool,
-}
-
-#[cfg(feature = "alloc")]
-/// Filter and, if set, fixed-lag smoother over `series`, with the stances
-/// `detection` found on it (by [`detect_stances`] with `settings.stance`).
-/// `rest` is the initial rest (samples), whose mean acceleration gives the
-/// initial tilt. Calls `sink(k, sample)` once for every sample k, in
-/// time order. Memory is bounded by the smoother's lag ([`SmootherSettings`]).
-pub fn estimate_each<F: FnMut(usize, &TrajectorySample)>(
-    series: &ImuSeries,
-    detection: &StanceDetection,
-    rest: Range<usize>,
-    settings: &KalmanSettings,
-    sink: F,
-) -> Result<(), CoreError> {
-    estimate_each_clipped(series, detection, None, rest, settings, sink)
-}
-
-/// Sample `k` through the filter `f`: propagated from `k − 1` (not at the
-/// first sample), with the stance update where `sigma` has one; the record
-/// the smoother keeps.
-#[cfg(feature = "alloc")]
-fn filter_step(
-    f: &mut ZuptKalman,
-    k: usize,
-    acc: &[Vec3],
-    gyr: &[Vec3],
-    sigma: &[Option<f64>],
-    clipping: Option<&GyroClipping>,
-    settings: &KalmanSettings,
-) -> Record {
-    let step = if k > 0 {
-        f.propagate_clipped(acc[k], gyr[k], clipping.map(|c| (c, k)))
-    } else {
-        Step::default()
-    };
-    let update = sigma[k].map_or([0.0; N], |s| {
-        let expected = f.pivot_velocity(gyr[k], settings.pivot_height_m);
-        f.stance_velocity(expected, s)
-    });
-    f.record(step, update, sigma[k].is_some())
-}
-
-/// The estimators' common checks: the settings, and stances for every
-/// sample; the recording's length, `None` when it is empty.
-#[cfg(feature = "alloc")]
-fn checked_len(
-    series: &ImuSeries,
-    detection: &StanceDetection,
-    settings: &KalmanSettings,
-) -> Result<Option<usize>, CoreError> {
-    settings.validate()?;
-    let n = series.len();
-    if detection.velocity_sigma_m_s.len() != n {
-        return Err(CoreError::input(
-            "stance detection and recording differ in length",
-        ));
-    }
-    Ok((n > 0).then_some(n))
-}
-
-/// [`estimate_each`] on a recording whose gyroscope clipped at `clipping`
-/// (found on the raw rates, [`GyroClipping::detect`], and mapped into the
-/// series' frame): the missing rotation of those readings is restored by
-/// the stances around them ([`crate::strides::clipping`]).
-#[cfg(feature = "alloc")]
-pub fn estimate_each_clipped<F: FnMut(usize, &TrajectorySample)>(
-    series: &ImuSeries,
-    detection: &StanceDetection,
-    clipping: Option<&GyroClipping>,
-    rest: Range<usize>,
-    settings: &KalmanSettings,
-    mut sink: F,
-) -> Result<(), CoreError> {
-    let Some(n) = checked_len(series, detection, settings)? else {
-        return Ok(());
-    };
-    let acc = &series.acc_m_s2;
-    let gyr = &series.gyr_rad_s;
-    let q0 = tilt_from_rest(rest_mean(acc, rest));
-    let mut filter = ZuptKalman::new(settings, series.sample_rate_hz, q0, acc[0], gyr[0])?;
-    let g = Vec3::Z * STANDARD_GRAVITY_M_S2;
-    let mut emit = |k: usize, r: &Record| {
-        sink(
-            k,
-            &TrajectorySample {
-                orientation: r.orientation,
-                linear_acc_m_s2: r.orientation.rotate(acc[k]) - g,
-                velocity_m_s: r.velocity_m_s,
-                position_m: r.position_m,
-                zero_velocity: r.zero_velocity,
-            },
-        )
-    };
-    let sigma = &detection.velocity_sigma_m_s;
-    let advance =
-        |f: &mut ZuptKalman, k: usize| filter_step(f, k, acc, gyr, sigma, clipping, settings);
-    if settings.smooth {
-        let fs = series.sample_rate_hz;
-        smoother::smooth(&settings.smoother, fs, filter, n, advance, &mut emit);
-    } else {
-        for k in 0..n {
-            let record = advance(&mut filter, k);
-            emit(k, &record);
-        }
-    }
-    Ok(())
-}
-
-/// [`estimate_each_clipped`] with the clipped rates of `series` restored
-/// first, the iterated smoother of [`ClipSettings::passes`]: every pass but
-/// the last runs over the stretches around the clipped readings alone
-/// ([`GyroClipping::stretches`]: from the stance before to the stance after,
-/// plus the smoother's lookahead), each started from the last pass's
-/// filter as it reaches the stretch, and restores the stretch's rates
-/// ([`GyroClipping::restore_within`]) before the last pass filters it.
-/// The last pass runs over the whole recording and hands its samples to
-/// `sink`; `series`'s gyroscope is left restored. Without clipping (or with
-/// one pass) it is [`estimate_each_clipped`].
-#[cfg(feature = "alloc")]
-pub fn estimate_each_restoring<F: FnMut(usize, &TrajectorySample)>(
-    series: &mut ImuSeries,
-    detection: &StanceDetection,
-    clipping: &GyroClipping,
-    rest: Range<usize>,
-    settings: &KalmanSettings,
-    mut sink: F,
-) -> Result<(), CoreError> {
-    let Some(n) = checked_len(series, detection, settings)? else {
-        return Ok(());
-    };
-    let fs = series.sample_rate_hz;
-    let dt_s = 1.0 / fs;
-    let clip = (!clipping.is_empty()).then_some(clipping);
-    let passes = clip.map_or(1, |_| settings.clipping.passes);
-    // What the smoother lets reach a sample (float-to-int casts saturate),
-    // nothing without it.
-    let tail = match settings.smooth {
-        true => (settings.smoother.lookahead_s * fs) as usize,
-        false => 0,
-    };
-    let stretches = match passes > 1 {
-        true => clipping.stretches(&detection.stances, n, tail),
-        false => Vec::new(),
-    };
-    let q0 = tilt_from_rest(rest_mean(&series.acc_m_s2, rest));
-    let filter = ZuptKalman::new(settings, fs, q0, series.acc_m_s2[0], series.gyr_rad_s[0])?;
-    let gyr = RefCell::new(core::mem::take(&mut series.gyr_rad_s));
-    let acc = &series.acc_m_s2;
-    let sigma = &detection.velocity_sigma_m_s;
-    let step_at = |f: &mut ZuptKalman, k: usize, gyr: &[Vec3]| {
-        filter_step(f, k, acc, gyr, sigma, clip, settings)
-    };
-    // The passes before the last over one stretch, from `f` (the last
-    // pass's filter one sample before the stretch).
-    let restore_stretch = |f: &ZuptKalman, r: &Range<usize>| {
-        let Some(c) = clip else { return };
-        for _ in 1..passes {
-            let mut smoothed = Vec::new();
-            {
-                let g = gyr.borrow();
-                let local = |lf: &mut ZuptKalman, j: usize| step_at(lf, r.start + j, &g);
-                let mut keep = |j: usize, record: &Record| {
-                    if c.near_clipped(r.start + j) {
-                        smoothed.push((r.start + j, record.orientation));
-                    }
-                };
-                if settings.smooth {
-                    smoother::smooth(&settings.smoother, fs, f.clone(), r.len(), local, &mut keep);
-                } else {
-                    let mut lf = f.clone();
-                    for j in 0..r.len() {
-                        let record = local(&mut lf, j);
-                        keep(j, &record);
-                    }
-                }
-            }
-            c.restore_within(&mut gyr.borrow_mut(), &smoothed, dt_s, r.clone());
-        }
-    };
-    // The next stretch to restore: each once, as the last pass's forward
-    // filter first reaches it (the smoother's replays of earlier blocks
-    // come back to samples already passed).
-    let next = Cell::new(0usize);
-    let advance = |f: &mut ZuptKalman, k: usize| {
-        while let Some(r) = stretches.get(next.get()).filter(|r| r.start <= k) {
-            next.set(next.get() + 1);
-            if r.start == k {
-                restore_stretch(f, r);
-            }
-        }
-        step_at(f, k, &gyr.borrow())
-    };
-    let g = Vec3::Z * STANDARD_GRAVITY_M_S2;
-    let mut emit = |k: usize, r: &Record| {
-        sink(
-            k,
-            &TrajectorySample {
-                orientation: r.orientation,
-                linear_acc_m_s2: r.orientation.rotate(acc[k]) - g,
-                velocity_m_s: r.velocity_m_s,
-                position_m: r.position_m,
-                zero_velocity: r.zero_velocity,
-            },
-        )
-    };
-    if settings.smooth {
-        smoother::smooth(&settings.smoother, fs, filter, n, advance, &mut emit);
-    } else {
-        let mut filter = filter;
-        for k in 0..n {
-            let record = advance(&mut filter, k);
-            emit(k, &record);
-        }
-    }
-    series.gyr_rad_s = gyr.into_inner();
-    Ok(())
-}
-
-#[cfg(feature = "alloc")]
-/// [`estimate_each`] with its own stance detection, collected into a
-/// [`FootTrajectory`] (O(n) memory for the output).
-pub fn estimate(
-    series: &ImuSeries,
-    rest: Range<usize>,
-    settings: &KalmanSettings,
-) -> Result<FootTrajectory, CoreError> {
-    settings.validate()?;
-    let detection = detect_stances(series, &settings.stance)?;
-    let n = series.len();
-    let mut traj = FootTrajectory {
-        orientation: Vec::with_capacity(n),
-        linear_acc_m_s2: Vec::with_capacity(n),
-        velocity_m_s: Vec::with_capacity(n),
-        position_m: Vec::with_capacity(n),
-        stances: Vec::new(),
-        zero_velocity: Vec::with_capacity(n),
-    };
-    estimate_each(series, &detection, rest, settings, |_, s| {
-        traj.orientation.push(s.orientation);
-        traj.linear_acc_m_s2.push(s.linear_acc_m_s2);
-        traj.velocity_m_s.push(s.velocity_m_s);
-        traj.position_m.push(s.position_m);
-        traj.zero_velocity.push(s.zero_velocity);
-    })?;
-    traj.stances = detection.stances;
-    Ok(traj)
 }
 
 #[cfg(feature = "alloc")]

@@ -41,13 +41,13 @@ pub fn strapdown_input(
     Ok((inertial, detection, clipping))
 }
 
-/// The Kalman trajectory ([`eskf::estimate_each_clipped`]) of `inertial`
+/// The Kalman trajectory ([`eskf::driver::estimate_each_clipped`]) of `inertial`
 /// with its stances `detection`, handed to `sink` in time order. When the
 /// gyroscope clipped, earlier passes ([`ClipSettings::passes`]) restore the
 /// clipped rates of `inertial` from the stances around them
 /// ([`GyroClipping::restore`]) and the last pass starts from those (an
 /// iterated smoother); the earlier passes run over the stretches around
-/// the clipped readings alone ([`eskf::estimate_each_restoring`]); without
+/// the clipped readings alone ([`eskf::driver::estimate_each_restoring`]); without
 /// clipping, one pass.
 ///
 /// [`ClipSettings::passes`]: crate::strides::clipping::ClipSettings::passes
@@ -59,7 +59,7 @@ pub fn kalman_trajectory_each<F: FnMut(usize, &TrajectorySample)>(
     settings: &KalmanSettings,
     sink: F,
 ) -> Result<(), CoreError> {
-    eskf::estimate_each_restoring(inertial, detection, clipping, rest, settings, sink)
+    eskf::driver::estimate_each_restoring(inertial, detection, clipping, rest, settings, sink)
 }
 
 /// The clipped gyroscope readings of the raw `series` as the Kalman

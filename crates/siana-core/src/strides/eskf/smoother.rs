@@ -40,51 +40,11 @@ use alloc::collections::VecDeque;
 #[cfg(feature = "alloc")]
 use alloc::vec::Vec;
 
-use super::{inject, Record, Step, StepModel, ZuptKalman, M, N, V};
-use crate::error::CoreError;
+use super::{inject, Record, SmootherSettings, Step, StepModel, ZuptKalman, M, N, V};
 use crate::math::Vec3;
 use crate::strides::linalg::{
     cholesky, cholesky_solve, identity, mul_dense, mul_vec, transpose, zeros, Mat,
 };
-
-/// The smoother's lag (module doc).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct SmootherSettings {
-    /// How much of the recording after a sample reaches it, s: a sample is
-    /// handed out once this much has been filtered past it. Largest change
-    /// of a stride length against the whole-recording smoother, PyShoe (31
-    /// trials, 17–56 s) and gaitmap, 616 strides: 28 mm at 2 s, 11 mm at
-    /// 5 s, 2.2 mm at 10 s, 0.13 mm at 20 s, 0.05 mm at 30 s (without the clipping model; with
-    /// it, whose yaw noise lets later stances tell more about the heading,
-    /// 2.5 mm at 20 s: `crate::strides::clipping`); on a simulated
-    /// 10-minute run (900 strides) 0.24 mm at 20 s. Memory grows in
-    /// proportion to the lag (≈ 0.8 KB per sample of it; as its square
-    /// root beyond [`KEEP_RECORDS_UP_TO`], at twice the time).
-    pub lookahead_s: f64,
-}
-
-impl Default for SmootherSettings {
-    fn default() -> Self {
-        SmootherSettings { lookahead_s: 20.0 }
-    }
-}
-
-impl SmootherSettings {
-    /// One backward pass after the whole recording.
-    pub const WHOLE_RECORDING: SmootherSettings = SmootherSettings {
-        lookahead_s: f64::INFINITY,
-    };
-
-    pub fn validate(&self) -> Result<(), CoreError> {
-        if self.lookahead_s.is_nan() || self.lookahead_s < 0.0 {
-            return Err(CoreError::setting(
-                "kalman.smoother.lookahead_s",
-                "must be a non-negative number of seconds",
-            ));
-        }
-        Ok(())
-    }
-}
 
 // The smoothed error states are δv and δθ ([`M`], the filter's from [`V`]
 // on). δp enters no measurement and no other row of F, so the posterior of
@@ -134,7 +94,7 @@ struct Kept {
 /// time (no second filter pass, each gain computed once); the results are
 /// the same bits, as the filter is deterministic. The whole-recording
 /// smoother (and any longer lag) replays, in ≈ 5 bytes per sample.
-const KEEP_RECORDS_UP_TO: usize = 1 << 15;
+pub(crate) const KEEP_RECORDS_UP_TO: usize = 1 << 15;
 
 #[cfg(feature = "alloc")]
 impl Checkpoint {
