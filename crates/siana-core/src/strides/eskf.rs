@@ -389,6 +389,15 @@ impl Transition {
         out
     }
 
+    /// `x ← Fᵀ x` for the (δv, δθ) block of F (`x` over δv, δθ): adds
+    /// `Gᵀ x_v` to the δθ part.
+    pub(crate) fn transpose_apply(&self, x: &mut [f64; M]) {
+        let g = &self.coupling;
+        for j in 0..3 {
+            x[3 + j] += (g[0][j] * x[0] + g[1][j] * x[1]) + g[2][j] * x[2];
+        }
+    }
+
     /// `F P Fᵀ + Q` from `F P` (P symmetric), symmetrized.
     pub(crate) fn predict_from<const S: usize>(&self, fp: &Mat<S, S>, q: &[f64; S]) -> Mat<S, S> {
         let mut out = self.mul_transposed(fp);
@@ -439,6 +448,22 @@ pub struct ZuptKalman {
     last_force: Vec3,
     last_acc: Vec3,
     last_gyro: Vec3,
+    /// The gain of the stance update at the current sample (zero when
+    /// none was applied since the last step), for the smoother.
+    stance_gain: StanceGain,
+}
+
+/// What the smoother's backward pass needs of a stance update at one
+/// sample ([`smoother`]: the modified Bryson–Frazier recursion): the
+/// (δv, δθ) columns of `Kᵀ = S⁻¹ H P⁻` and the weighted innovation
+/// `S⁻¹ y`. All zero without an update, which makes the backward step
+/// through the sample the transition alone.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub(crate) struct StanceGain {
+    /// Row i: the gains of velocity axis i's measurement on (δv, δθ).
+    pub(crate) gain_t: [[f64; M]; 3],
+    /// `S⁻¹ y`, m/s per (m/s)² (the innovation over its covariance).
+    pub(crate) weighted_innovation: [f64; 3],
 }
 
 /// What the error-state transition of one strapdown step depends on, kept
@@ -494,6 +519,7 @@ impl ZuptKalman {
             last_force: q0.rotate(acc_m_s2),
             last_acc: acc_m_s2,
             last_gyro: gyr_rad_s,
+            stance_gain: StanceGain::default(),
         })
     }
 
@@ -514,6 +540,7 @@ impl ZuptKalman {
             }),
             step,
             update,
+            stance_gain: self.stance_gain,
             zero_velocity,
         }
     }
@@ -566,6 +593,7 @@ impl ZuptKalman {
         self.last_force = f_next;
         self.last_acc = acc_m_s2;
         self.last_gyro = gyr_rad_s;
+        self.stance_gain = StanceGain::default();
         step
     }
 
@@ -611,6 +639,11 @@ impl ZuptKalman {
         let mut hp = zeros::<3, N>();
         hp.copy_from_slice(&cov[V..V + 3]);
         let kt = cholesky_solve(&l, &hp);
+        let weighted = cholesky_solve(&l, &[[y[0]], [y[1]], [y[2]]]);
+        self.stance_gain = StanceGain {
+            gain_t: core::array::from_fn(|i| core::array::from_fn(|j| kt[i][V + j])),
+            weighted_innovation: [weighted[0][0], weighted[1][0], weighted[2][0]],
+        };
         let mut dx = [0.0; N];
         for (r_, d) in dx.iter_mut().enumerate() {
             *d = (0..3).map(|i| kt[i][r_] * y[i]).sum();
@@ -665,6 +698,8 @@ pub(crate) struct Record {
     pub step: Step,
     /// The correction the update at this sample applied (zero if none).
     pub update: [f64; N],
+    /// The gain of that update, for the backward pass.
+    pub stance_gain: StanceGain,
     pub zero_velocity: bool,
 }
 

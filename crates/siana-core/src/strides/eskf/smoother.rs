@@ -2,32 +2,47 @@
 //! ([`eskf`](crate::strides::eskf)) with a fixed lag and bounded memory.
 //!
 //! The textbook smoother keeps `P_{k|k}` of every sample (≈ 0.8 KB each:
-//! 1.4 GB for an hour at 400 Hz). Three facts bound it here:
+//! 1.4 GB for an hour at 400 Hz) and solves `C_k = P_{k|k} Fᵀ P_{k+1|k}⁻¹`
+//! at each. Four facts make it cheap here:
 //!
 //! 1. Only δv and δθ need smoothing. Nothing in the filter depends on δp,
 //!    so (δv, δθ) with their block of P is a model of its own whose
 //!    smoother gives the same corrections; positions are the smoothed
 //!    velocity integrated ([`hand_out`]).
-//! 2. The backward pass `s_k = C_k (s_{k+1} + δ_{k+1})` is linear in `s`.
-//!    Over a block of samples `[b, b')` it composes into one affine map
-//!    `s_b = a + Φ s_{b'}` (`Φ = C_b ⋯ C_{b'−1}`, `a` the block's own
-//!    updates carried back), computed once when the block is complete. The
-//!    correction at any block start is then a few matrix–vector products
-//!    back from the newest sample, without the samples in between.
-//! 3. What later samples tell about an earlier one fades: the stances pin
+//! 2. No inverse is needed (the modified Bryson–Frazier form of the same
+//!    smoother; Bierman 1977, "Factorization methods for discrete
+//!    sequential estimation", §X). With `u_k = s_k + δ_k` the correction of
+//!    the prior at k, `ν_k = Fᵀ_k P_{k+1|k}⁻¹ u_{k+1}` is the adjoint and
+//!    `s_k = P_{k|k} ν_k`. As the update gives `P_{k|k} = (I − K H) P_{k|k−1}`
+//!    and `δ_k = K y = P_{k|k−1} Hᵀ S⁻¹ y`,
+//!
+//!    ```text
+//!    ν_{N−1} = 0,   ν_k = F_kᵀ ((I − K_{k+1} H)ᵀ ν_{k+1} + Hᵀ S_{k+1}⁻¹ y_{k+1})
+//!    ```
+//!
+//!    F is the identity but for the δθ → δv block and H selects δv, so a
+//!    step back is a dozen multiply-adds away from a stance and 18 more in
+//!    one ([`back`]); the filter keeps `Kᵀ`'s (δv, δθ) columns and `S⁻¹ y`
+//!    of each update ([`StanceGain`](super::StanceGain)). It is the
+//!    textbook smoother up to rounding (a test holds them to 1e-11).
+//! 3. The backward pass is affine in ν. Over a block of samples `[b, b')`
+//!    it composes into one map `ν_b = a + Φ ν_{b'}`, computed once when the
+//!    block is complete. The correction at any block start is then a few
+//!    matrix–vector products back from the newest sample, without the
+//!    samples in between.
+//! 4. What later samples tell about an earlier one fades: the stances pin
 //!    velocity and tilt; only the heading, observable through the swing's
 //!    horizontal accelerations alone, carries information far. A block is
 //!    final once `lookahead_s` of samples follow it: its end's correction
-//!    comes from the maps back from the newest sample (`s = 0` there: the
+//!    comes from the maps back from the newest sample (`ν = 0` there: the
 //!    filter's own estimate), its samples (kept, or recomputed from a
 //!    checkpoint of the filter: bit for bit the same), smoothed
 //!    backward and handed out in time order.
 //!
 //! The forward filter runs over the recording once, its state carried as
 //! it is. Up to a lag of [`KEEP_RECORDS_UP_TO`] samples the blocks of the
-//! lookahead keep their records and the gains computed for their maps
-//! (≈ 0.8 KB per sample: ≈ 6 MB for 20 s at 400 Hz), so each gain is
-//! computed once and nothing is filtered twice; longer lags keep only a
+//! lookahead keep their records (≈ 0.7 KB per sample: ≈ 6 MB for 20 s at
+//! 400 Hz), so nothing is filtered twice; longer lags keep only a
 //! checkpoint and a map (≈ 1.4 KB) per block and replay each block from
 //! its checkpoint when it is handed out (deterministic, so bit for bit the
 //! same; blocks of √(lookahead) samples make that ≈ 0.3 MB for 20 s at
@@ -40,22 +55,16 @@ use alloc::collections::VecDeque;
 #[cfg(feature = "alloc")]
 use alloc::vec::Vec;
 
-use super::{inject, Record, SmootherSettings, Step, StepModel, ZuptKalman, M, N, V};
+use super::{inject, Record, SmootherSettings, Step, Transition, ZuptKalman, M, N};
 use crate::math::Vec3;
-use crate::strides::linalg::{
-    cholesky, cholesky_solve, identity, mul_dense, mul_vec, transpose, zeros, Mat,
-};
+use crate::strides::linalg::{identity, mul_vec, zeros, Mat};
 
-// The smoothed error states are δv and δθ ([`M`], the filter's from [`V`]
-// on). δp enters no measurement and no other row of F, so the posterior of
-// (δv, δθ) is that of their own model, with their block of P: the 9-state
-// smoother's corrections exactly, at (6/9)³ of the cost.
+// The smoothed error states are δv and δθ ([`M`], the filter's from
+// [`V`](super::V) on). δp enters no measurement and no other row of F, so
+// the posterior of (δv, δθ) is that of their own model, with their block
+// of P: the 9-state smoother's corrections exactly.
 
-fn smoothed_part(x: &[f64; N]) -> [f64; M] {
-    core::array::from_fn(|i| x[V + i])
-}
-
-/// `s_start = offset + gain · s_next` over one block.
+/// `ν_start = offset + gain · ν_next` over one block.
 #[derive(Debug, Clone, Copy)]
 struct Transfer {
     offset: [f64; M],
@@ -74,26 +83,18 @@ struct Checkpoint {
     zero_velocity: bool,
     /// Set once the block is complete.
     transfer: Option<Transfer>,
-    /// The block's records and smoother gains, kept from the forward pass
-    /// when the lag is short enough ([`KEEP_RECORDS_UP_TO`]); otherwise the
-    /// block is replayed from the checkpoint.
-    kept: Option<Kept>,
+    /// The block's records, kept from the forward pass when the lag is
+    /// short enough ([`KEEP_RECORDS_UP_TO`]); otherwise the block is
+    /// replayed from the checkpoint.
+    kept: Option<Vec<Record>>,
 }
 
-#[cfg(feature = "alloc")]
-/// A complete block's records and the gains `C_k` computed for its map.
-#[derive(Debug, Clone)]
-struct Kept {
-    records: Vec<Record>,
-    gains: Vec<Mat<M, M>>,
-}
-
-/// Longest lag, in samples, for which the blocks' records and gains are
-/// kept rather than recomputed: ≈ 0.8 KB per sample, 6 MB for the default
-/// 20 s at 400 Hz, 25 MB at this bound. Keeping them halves the smoother's
-/// time (no second filter pass, each gain computed once); the results are
-/// the same bits, as the filter is deterministic. The whole-recording
-/// smoother (and any longer lag) replays, in ≈ 5 bytes per sample.
+/// Longest lag, in samples, for which the blocks' records are kept rather
+/// than recomputed: ≈ 0.7 KB per sample, 6 MB for the default 20 s at
+/// 400 Hz, 22 MB at this bound. Keeping them halves the smoother's time
+/// (no second filter pass); the results are the same bits, as the filter
+/// is deterministic. The whole-recording smoother (and any longer lag)
+/// replays, in ≈ 5 bytes per sample.
 pub(crate) const KEEP_RECORDS_UP_TO: usize = 1 << 15;
 
 #[cfg(feature = "alloc")]
@@ -117,94 +118,68 @@ impl Checkpoint {
     }
 }
 
-/// The smoother gain `C_k = P_{k|k} F_kᵀ P_{k+1|k}⁻¹` from sample k's
-/// covariance and the step into k + 1. Zero if `P_{k+1|k}` were not positive
-/// definite (Q > 0 and P_{k|k} PD rule that out): the correction then stops
-/// there rather than propagate garbage.
-fn gain(model: &StepModel, covariance: &Mat<M, M>, next: &Step) -> Mat<M, M> {
-    // F's (δv, δθ) block has F's structure without the δp rows.
-    let f = model.structure(next);
-    let fp = f.mul(covariance);
-    let mut prior = f.predict_from(&fp, &smoothed_part(&model.noise(next)));
-    model.add_attitude_noise(next, &mut prior);
-    match cholesky(&prior) {
-        // Cᵀ = P_{k+1|k}⁻¹ F P_{k|k}.
-        Some(l) => transpose(&cholesky_solve(&l, &fp)),
-        None => zeros(),
+/// The linear part of one step back through sample k + 1 (`next`), in
+/// place: `x ← Fᵀ (I − K H)ᵀ x` (module doc, fact 2). `(I − K H)ᵀ x = x −
+/// Hᵀ (Kᵀ x)` changes the δv part alone; Fᵀ adds `Gᵀ x_v` to the δθ part.
+fn back_linear(dt_s: f64, next: &Record, x: &mut [f64; M]) {
+    if next.zero_velocity {
+        let kt = &next.stance_gain.gain_t;
+        let d: [f64; 3] =
+            core::array::from_fn(|i| kt[i].iter().zip(x.iter()).map(|(k, v)| k * v).sum());
+        for (xi, di) in x.iter_mut().zip(d) {
+            *xi -= di;
+        }
     }
+    Transition::new(next.step.force_m_s2, dt_s).transpose_apply(x);
 }
 
-/// Runs the backward recursion over `records` from the last to the first,
-/// calling `visit(k, record_k, C_k, δ_{k+1})`. `next` is the record after the
-/// block; without it the block ends the recording and its last sample is
-/// skipped (`s_{N−1} = 0`).
-fn backward<F: FnMut(usize, &mut Record, &Mat<M, M>, &[f64; M])>(
-    model: &StepModel,
-    records: &mut [Record],
-    gains: Option<&[Mat<M, M>]>,
-    next: Option<&Record>,
-    mut visit: F,
-) {
-    let len = records.len();
-    let upto = if next.is_some() {
-        len
-    } else {
-        len.saturating_sub(1)
-    };
-    for k in (0..upto).rev() {
-        let (step, update) = match records.get(k + 1).or(next) {
-            Some(r) => (r.step, smoothed_part(&r.update)),
-            None => break,
-        };
-        let c = match gains.and_then(|g| g.get(k)) {
-            Some(c) => *c,
-            None => gain(model, &records[k].covariance, &step),
-        };
-        visit(k, &mut records[k], &c, &update);
+/// One step back: `ν_k` from `ν_{k+1}` and sample k + 1's record `next`.
+fn back(dt_s: f64, next: &Record, nu: &[f64; M]) -> [f64; M] {
+    let mut x = *nu;
+    if next.zero_velocity {
+        let kt = &next.stance_gain.gain_t;
+        let w = &next.stance_gain.weighted_innovation;
+        let d: [f64; 3] =
+            core::array::from_fn(|i| kt[i].iter().zip(nu.iter()).map(|(k, v)| k * v).sum());
+        for i in 0..3 {
+            x[i] = (x[i] - d[i]) + w[i];
+        }
     }
+    Transition::new(next.step.force_m_s2, dt_s).transpose_apply(&mut x);
+    x
+}
+
+/// `P_{k|k} ν_k`: the smoothed correction at k ((δv, δθ) block of P).
+fn correction(record: &Record, nu: &[f64; M]) -> [f64; M] {
+    mul_vec(&record.covariance, nu)
 }
 
 #[cfg(feature = "alloc")]
-/// The block's affine map (module doc, fact 1), and the gains `C_k` it
-/// was made of if `keep` (indexed by sample; the block's last sample has
-/// none when the block ends the recording).
-fn transfer(
-    model: &StepModel,
-    records: &mut [Record],
-    next: Option<&Record>,
-    keep: bool,
-) -> (Transfer, Vec<Mat<M, M>>) {
-    let mut gains: Vec<Mat<M, M>> = Vec::new();
-    if keep {
-        gains.resize(records.len(), zeros());
-    }
+/// The block's affine map (module doc, fact 3). `next` is the record after
+/// the block; without it the block ends the recording (`ν = 0` at its last
+/// sample, and the map has no gain).
+fn transfer(dt_s: f64, records: &[Record], next: Option<&Record>) -> Transfer {
     let mut offset = [0.0; M];
-    let mut gain_ = if next.is_some() {
-        identity::<M>()
-    } else {
-        zeros()
+    // Columns of Φ (each carried back by the linear part alone).
+    let mut columns = match next {
+        Some(_) => identity::<M>(),
+        None => zeros(),
     };
-    let mut upto = 0;
-    backward(model, records, None, next, |k, _, c, update| {
-        let mut d = [0.0; M];
-        for (i, di) in d.iter_mut().enumerate() {
-            *di = offset[i] + update[i];
+    for k in (0..records.len()).rev() {
+        let Some(r) = records.get(k + 1).or(next) else {
+            continue;
+        };
+        offset = back(dt_s, r, &offset);
+        if next.is_some() {
+            for c in columns.iter_mut() {
+                back_linear(dt_s, r, c);
+            }
         }
-        offset = mul_vec(c, &d);
-        gain_ = mul_dense(c, &gain_);
-        if let Some(g) = gains.get_mut(k) {
-            *g = *c;
-        }
-        upto = upto.max(k + 1);
-    });
-    gains.truncate(upto);
-    (
-        Transfer {
-            offset,
-            gain: gain_,
-        },
-        gains,
-    )
+    }
+    Transfer {
+        offset,
+        gain: core::array::from_fn(|i| core::array::from_fn(|j| columns[j][i])),
+    }
 }
 
 /// The last sample handed out: its filtered and smoothed position and its
@@ -217,7 +192,7 @@ struct Handed {
 }
 
 #[cfg(feature = "alloc")]
-/// Smooths a block's records backward from `s_next`, the correction of the
+/// Smooths a block's records backward from `ν_next`, the adjoint at the
 /// record after it (`next`), and hands them out in time order.
 ///
 /// Positions are the smoothed velocity integrated in hand-out order. The
@@ -232,32 +207,28 @@ struct Handed {
 /// different times would see differently (jumps of metres after a
 /// kilometre); the integral stays continuous.
 fn hand_out<E: FnMut(usize, &Record)>(
-    model: &StepModel,
+    dt: f64,
     start: usize,
-    (records, gains): (&mut [Record], Option<&[Mat<M, M>]>),
+    records: &mut [Record],
     next: Option<(&Record, [f64; M])>,
     scratch: &mut Vec<Option<[f64; M]>>,
     last: &mut Option<Handed>,
     emit: &mut E,
 ) {
-    let mut s = next.map_or([0.0; M], |(_, s)| s);
     scratch.clear();
     scratch.resize(records.len(), None);
-    backward(
-        model,
-        records,
-        gains,
-        next.map(|(r, _)| r),
-        |k, _, c, update| {
-            let mut d = [0.0; M];
-            for (i, di) in d.iter_mut().enumerate() {
-                *di = s[i] + update[i];
-            }
-            s = mul_vec(c, &d);
-            scratch[k] = Some(s);
-        },
-    );
-    let dt = model.dt_s();
+    // The samples with a correction: all with a record after the block;
+    // all but the last at the recording's end (ν = 0 there).
+    let (mut nu, upto, mut later) = match next {
+        Some((r, nu)) => (nu, records.len(), Some(*r)),
+        None => ([0.0; M], records.len().saturating_sub(1), records.last().copied()),
+    };
+    for k in (0..upto).rev() {
+        let Some(l) = later.as_ref() else { break };
+        nu = back(dt, l, &nu);
+        scratch[k] = Some(correction(&records[k], &nu));
+        later = Some(records[k]);
+    }
     for (i, (r, correction)) in records.iter_mut().zip(scratch.iter()).enumerate() {
         let filtered = r.position_m;
         let c = correction.unwrap_or([0.0; M]);
@@ -332,7 +303,7 @@ fn smooth_lag<A, E>(
     A: Fn(&mut ZuptKalman, usize) -> Record,
     E: FnMut(usize, &Record),
 {
-    let model = filter.model();
+    let dt = filter.model().dt_s();
     let block = block_len(lag);
     let mut blocks: VecDeque<Checkpoint> = VecDeque::new();
     let mut current: Vec<Record> = Vec::with_capacity(block);
@@ -352,19 +323,18 @@ fn smooth_lag<A, E>(
         let record = advance(&mut filter, k);
         if k % block == 0 {
             if let Some(last) = blocks.back_mut() {
-                let (t, gains) = transfer(&model, &mut current, Some(&record), keep);
-                last.transfer = Some(t);
+                last.transfer = Some(transfer(dt, &current, Some(&record)));
                 if keep {
                     let records = core::mem::replace(&mut current, Vec::with_capacity(block));
-                    last.kept = Some(Kept { records, gains });
+                    last.kept = Some(records);
                 }
             }
             blocks.push_back(Checkpoint::new(k, &filter, &record));
             current.clear();
             // Hand out the oldest block once `lag` samples follow its end.
             while blocks.len() >= 2 && k - (blocks[1].start - 1) >= lag {
-                // s at the newest sample (k) is 0; carry it back to blocks[1].
-                let s_next = blocks
+                // ν at the newest sample (k) is 0; carry it back to blocks[1].
+                let nu_next = blocks
                     .iter()
                     .skip(1)
                     .rev()
@@ -374,18 +344,18 @@ fn smooth_lag<A, E>(
                     break;
                 };
                 let next = blocks[0].record();
-                let (records, gains) = match oldest.kept.as_mut() {
-                    Some(kept) => (&mut kept.records, Some(kept.gains.as_slice())),
+                let records = match oldest.kept.as_mut() {
+                    Some(kept) => kept,
                     None => {
                         replay_block(&mut replay, &oldest, blocks[0].start);
-                        (&mut replay, None)
+                        &mut replay
                     }
                 };
                 hand_out(
-                    &model,
+                    dt,
                     oldest.start,
-                    (records, gains),
-                    Some((&next, s_next)),
+                    records,
+                    Some((&next, nu_next)),
                     &mut scratch,
                     &mut handed,
                     emit,
@@ -394,19 +364,18 @@ fn smooth_lag<A, E>(
         }
         current.push(record);
     }
-    // The end: exact, s = 0 at the last sample.
+    // The end: exact, ν = 0 at the last sample.
     let Some(last) = blocks.pop_back() else {
         return;
     };
     let mut s_starts: Vec<[f64; M]> = Vec::with_capacity(blocks.len() + 1);
-    let (t, last_gains) = transfer(&model, &mut current, None, keep);
-    let mut s = t.offset;
+    let mut s = transfer(dt, &current, None).offset;
     s_starts.push(s);
     for cp in blocks.iter().skip(1).rev() {
         s = apply(cp.transfer.as_ref(), &s);
         s_starts.push(s);
     }
-    // s_starts holds the corrections at the starts of blocks[1..] and of
+    // s_starts holds the adjoints at the starts of blocks[1..] and of
     // `last`, newest first.
     let starts: Vec<usize> = blocks
         .iter()
@@ -417,17 +386,17 @@ fn smooth_lag<A, E>(
         let next = blocks.get(i + 1).unwrap_or(&last).record();
         let s_next = s_starts[s_starts.len() - 1 - i];
         let cp = &mut blocks[i];
-        let (records, gains) = match cp.kept.as_mut() {
-            Some(kept) => (&mut kept.records, Some(kept.gains.as_slice())),
+        let records = match cp.kept.as_mut() {
+            Some(kept) => kept,
             None => {
                 replay_block(&mut replay, cp, starts[i + 1]);
-                (&mut replay, None)
+                &mut replay
             }
         };
         hand_out(
-            &model,
+            dt,
             cp.start,
-            (records, gains),
+            records,
             Some((&next, s_next)),
             &mut scratch,
             &mut handed,
@@ -435,9 +404,9 @@ fn smooth_lag<A, E>(
         );
     }
     hand_out(
-        &model,
+        dt,
         last.start,
-        (&mut current, keep.then_some(last_gains.as_slice())),
+        &mut current,
         None,
         &mut scratch,
         &mut handed,
@@ -463,7 +432,7 @@ mod tests {
     use super::*;
     use crate::math::Quat;
     use crate::sensor::STANDARD_GRAVITY_M_S2;
-    use crate::strides::linalg::mul;
+    use crate::strides::linalg::{cholesky, cholesky_solve, mul, transpose};
     use alloc::string::ToString;
     use rand_core::{RngCore, SeedableRng};
     use rand_xoshiro::Xoshiro256PlusPlus;
@@ -573,9 +542,10 @@ mod tests {
             let rel = |r: &Record, r0: &Record| r.position_m - r0.position_m;
             dp = dp.max((rel(g, &got[0]) - rel(w, &want[0])).norm());
         }
-        // Same mathematics in another order (6 states, block maps): the
-        // rounding of O(1) quantities over 3000 steps, measured 2e-14 m/s,
-        // 3e-15 rad, 7e-15 m. The positions also leave out the smoothed
+        // Same mathematics in another form (6 states, the inverse-free
+        // adjoint recursion, block maps): the rounding of O(1) quantities
+        // over 3000 steps, measured 1.2e-14 m/s, 2.9e-15 rad, 7.1e-15 m. The
+        // positions also leave out the smoothed
         // estimate of the 1e-12 m² position noise, which is as small: it is
         // Q_p / P_pp ≲ 1e-6 of a correction under a millimetre.
         assert!(dv < 1e-11, "velocity {dv:e}");
