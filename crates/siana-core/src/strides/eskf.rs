@@ -68,10 +68,8 @@ use crate::stance::{Stance, StanceSettings};
 use crate::strides::clipping::{ClipSettings, GyroClipping};
 use crate::strides::declip::DeclipSettings;
 #[cfg(test)]
-use crate::strides::linalg::transpose;
-use crate::strides::linalg::{
-    cholesky, cholesky_solve, identity, mul, mul_transposed, symmetrize, zeros, Mat,
-};
+use crate::strides::linalg::{identity, mul, mul_transposed, symmetrize, transpose};
+use crate::strides::linalg::{cholesky, cholesky_solve, zeros, Mat};
 
 /// Error-state size: δp, δv, δθ.
 pub const N: usize = 9;
@@ -328,18 +326,12 @@ fn transition(f: Vec3, dt: f64) -> Mat<N, N> {
 }
 
 /// `F = I + A Δt` by its non-zero blocks: Δt I from δv into δp and
-/// `G = −[f]× Δt` from δθ into δv (zero diagonal). Products with it cost
-/// ~2 multiply-adds per entry instead of a dense product's 9 (or 6), and
-/// add the same terms in the same order as the dense product that skips
-/// zeros, so the results are bit for bit those of [`mul`] with the dense F.
+/// `G = −[f]× Δt` from δθ into δv (zero diagonal).
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Transition {
     dt_s: f64,
     coupling: [[f64; 3]; 3],
 }
-
-/// The two other axes of axis i, ascending.
-const OTHERS: [(usize, usize); 3] = [(1, 2), (0, 2), (0, 1)];
 
 impl Transition {
     fn new(f: Vec3, dt: f64) -> Self {
@@ -348,45 +340,6 @@ impl Transition {
             dt_s: dt,
             coupling: core::array::from_fn(|i| core::array::from_fn(|j| -s[i][j] * dt)),
         }
-    }
-
-    /// `F X` for the 9-state F (S = 9) or its (δv, δθ) block (S = 6).
-    pub(crate) fn mul<const S: usize>(&self, x: &Mat<S, S>) -> Mat<S, S> {
-        let v = S - 6;
-        let g = &self.coupling;
-        let mut out = *x;
-        if v == 3 {
-            for i in 0..3 {
-                for j in 0..S {
-                    out[i][j] = x[i][j] + self.dt_s * x[v + i][j];
-                }
-            }
-        }
-        for (i, &(a, b)) in OTHERS.iter().enumerate() {
-            for j in 0..S {
-                out[v + i][j] =
-                    (x[v + i][j] + g[i][a] * x[v + 3 + a][j]) + g[i][b] * x[v + 3 + b][j];
-            }
-        }
-        out
-    }
-
-    /// `X Fᵀ` (each row of X through F), summed as `(F Xᵀ)ᵀ`.
-    pub(crate) fn mul_transposed<const S: usize>(&self, x: &Mat<S, S>) -> Mat<S, S> {
-        let v = S - 6;
-        let g = &self.coupling;
-        let mut out = *x;
-        for (o, row) in out.iter_mut().zip(x) {
-            if v == 3 {
-                for i in 0..3 {
-                    o[i] = row[i] + self.dt_s * row[v + i];
-                }
-            }
-            for (i, &(a, b)) in OTHERS.iter().enumerate() {
-                o[v + i] = (row[v + i] + g[i][a] * row[v + 3 + a]) + g[i][b] * row[v + 3 + b];
-            }
-        }
-        out
     }
 
     /// `x ← Fᵀ x` for the (δv, δθ) block of F (`x` over δv, δθ): adds
@@ -398,19 +351,61 @@ impl Transition {
         }
     }
 
-    /// `F P Fᵀ + Q` from `F P` (P symmetric), symmetrized.
-    pub(crate) fn predict_from<const S: usize>(&self, fp: &Mat<S, S>, q: &[f64; S]) -> Mat<S, S> {
-        let mut out = self.mul_transposed(fp);
-        for (i, qi) in q.iter().enumerate() {
-            out[i][i] += qi;
+    /// `P ← F P Fᵀ + Q` (P symmetric) by blocks, the upper triangle
+    /// computed and mirrored. With `A = F P` (rows: `A_p = P_p + Δt P_v`,
+    /// `A_v = P_v + G P_θ`, `A_θ = P_θ`) and `P' = A Fᵀ` (columns: `·_p +
+    /// Δt ·_v`, `·_v + ·_θ Gᵀ`, `·_θ`):
+    ///
+    /// ```text
+    /// P'_θθ = P_θθ              P'_vθ = P_vθ + G P_θθ      P'_pθ = P_pθ + Δt P_vθ
+    /// P'_vv = (P_vv + G P_θv) + P'_vθ Gᵀ
+    /// P'_pv = (P_pv + Δt P_vv) + P'_pθ Gᵀ
+    /// P'_pp = (P_pp + Δt P_vp) + Δt (P_pv + Δt P_vv)
+    /// ```
+    ///
+    /// ≈ 130 multiply-adds instead of the dense products' 1,458; the same
+    /// sums as the dense `F P Fᵀ` but for their order (a test holds them
+    /// to rounding).
+    pub(crate) fn predict(&self, p: &mut Mat<N, N>, q: &[f64; N]) {
+        let g = &self.coupling;
+        let d = self.dt_s;
+        let o = *p;
+        let at = |r: usize, c: usize| o[r][c];
+        // G X for a 3×3 block X at rows `r0`, columns `c0` of the old P.
+        let g_times = |i: usize, r0: usize, c0: usize, j: usize| {
+            (g[i][0] * at(r0, c0 + j) + g[i][1] * at(r0 + 1, c0 + j)) + g[i][2] * at(r0 + 2, c0 + j)
+        };
+        let vt: [[f64; 3]; 3] =
+            core::array::from_fn(|i| core::array::from_fn(|j| at(V + i, TH + j) + g_times(i, TH, TH, j)));
+        let pt: [[f64; 3]; 3] =
+            core::array::from_fn(|i| core::array::from_fn(|j| at(P + i, TH + j) + d * at(V + i, TH + j)));
+        let apv: [[f64; 3]; 3] =
+            core::array::from_fn(|i| core::array::from_fn(|j| at(P + i, V + j) + d * at(V + i, V + j)));
+        // X Gᵀ for a 3×3 X: (X Gᵀ)[i][j] = Σ_m X[i][m] G[j][m].
+        let times_gt =
+            |x: &[[f64; 3]; 3], i: usize, j: usize| (x[i][0] * g[j][0] + x[i][1] * g[j][1]) + x[i][2] * g[j][2];
+        for i in 0..3 {
+            for j in 0..3 {
+                p[V + i][TH + j] = vt[i][j];
+                p[TH + j][V + i] = vt[i][j];
+                p[P + i][TH + j] = pt[i][j];
+                p[TH + j][P + i] = pt[i][j];
+                let pv = apv[i][j] + times_gt(&pt, i, j);
+                p[P + i][V + j] = pv;
+                p[V + j][P + i] = pv;
+            }
+            for j in i..3 {
+                let vv = (at(V + i, V + j) + g_times(i, TH, V, j)) + times_gt(&vt, i, j);
+                p[V + i][V + j] = vv;
+                p[V + j][V + i] = vv;
+                let pp = (at(P + i, P + j) + d * at(V + i, P + j)) + d * apv[i][j];
+                p[P + i][P + j] = pp;
+                p[P + j][P + i] = pp;
+            }
         }
-        symmetrize(&mut out);
-        out
-    }
-
-    /// `F P Fᵀ + Q` (P symmetric), symmetrized.
-    pub(crate) fn predict<const S: usize>(&self, p: &Mat<S, S>, q: &[f64; S]) -> Mat<S, S> {
-        self.predict_from(&self.mul(p), q)
+        for (i, qi) in q.iter().enumerate() {
+            p[i][i] += qi;
+        }
     }
 }
 
@@ -528,9 +523,10 @@ impl ZuptKalman {
         self.model
     }
 
-    /// The record of the sample just filtered, reached by `step` and
+    /// The record of the sample just filtered, reached by a step with the
+    /// specific force `force_m_s2` and
     /// corrected by `update`.
-    pub(crate) fn record(&self, step: Step, update: [f64; N], zero_velocity: bool) -> Record {
+    pub(crate) fn record(&self, force_m_s2: Vec3, update: [f64; N], zero_velocity: bool) -> Record {
         Record {
             position_m: self.position_m,
             velocity_m_s: self.velocity_m_s,
@@ -538,7 +534,7 @@ impl ZuptKalman {
             covariance: core::array::from_fn(|i| {
                 core::array::from_fn(|j| self.covariance[V + i][V + j])
             }),
-            step,
+            force_m_s2,
             update,
             stance_gain: self.stance_gain,
             zero_velocity,
@@ -585,10 +581,9 @@ impl ZuptKalman {
             extra_velocity_variance: sd * sd,
             attitude_noise,
         };
-        self.covariance = self
-            .model
+        self.model
             .structure(&step)
-            .predict(&self.covariance, &self.model.noise(&step));
+            .predict(&mut self.covariance, &self.model.noise(&step));
         self.model.add_attitude_noise(&step, &mut self.covariance);
         self.last_force = f_next;
         self.last_acc = acc_m_s2;
@@ -648,20 +643,30 @@ impl ZuptKalman {
         for (r_, d) in dx.iter_mut().enumerate() {
             *d = (0..3).map(|i| kt[i][r_] * y[i]).sum();
         }
-        // Joseph form P = (I − KH) P (I − KH)ᵀ + K R Kᵀ.
-        let mut ikh = identity::<N>();
-        for (row, ikh_row) in ikh.iter_mut().enumerate() {
-            for i in 0..3 {
-                ikh_row[V + i] -= kt[i][row];
+        // Joseph form P = (I − KH) P (I − KH)ᵀ + K R Kᵀ, by its structure:
+        // H selects δv, so X = (I − KH) P = P − K (H P) with H P the δv rows
+        // of P, and X (I − KH)ᵀ = X − (X Hᵀ) Kᵀ with X Hᵀ the δv columns of
+        // X; the upper triangle, mirrored (the dense products' sums but
+        // for their order, at a quarter of the multiply-adds).
+        let x: Mat<N, N> = core::array::from_fn(|row| {
+            core::array::from_fn(|col| {
+                cov[row][col]
+                    - ((kt[0][row] * cov[V][col] + kt[1][row] * cov[V + 1][col])
+                        + kt[2][row] * cov[V + 2][col])
+            })
+        });
+        let mut joseph = zeros::<N, N>();
+        for row in 0..N {
+            for col in row..N {
+                let back = (x[row][V] * kt[0][col] + x[row][V + 1] * kt[1][col])
+                    + x[row][V + 2] * kt[2][col];
+                let noise =
+                    (kt[0][row] * kt[0][col] + kt[1][row] * kt[1][col]) + kt[2][row] * kt[2][col];
+                let c = (x[row][col] - back) + r * noise;
+                joseph[row][col] = c;
+                joseph[col][row] = c;
             }
         }
-        let mut joseph = mul_transposed(&mul(&ikh, cov), &ikh);
-        for (row, jrow) in joseph.iter_mut().enumerate() {
-            for (col, c) in jrow.iter_mut().enumerate() {
-                *c += r * (0..3).map(|i| kt[i][row] * kt[i][col]).sum::<f64>();
-            }
-        }
-        symmetrize(&mut joseph);
         self.covariance = joseph;
         inject(
             &mut self.position_m,
@@ -694,8 +699,10 @@ pub(crate) struct Record {
     pub orientation: Quat,
     /// The (δv, δθ) block of P_{k|k}, all the smoother needs.
     pub covariance: Mat<M, M>,
-    /// The step into this sample (default for the first).
-    pub step: Step,
+    /// The global specific force of the step into this sample (zero for
+    /// the first): F's δθ → δv coupling, all the backward pass needs of
+    /// the step.
+    pub force_m_s2: Vec3,
     /// The correction the update at this sample applied (zero if none).
     pub update: [f64; N],
     /// The gain of that update, for the backward pass.
@@ -721,15 +728,9 @@ impl FootTrajectory {
 mod tests {
     use super::*;
 
-    /// The structured products add the dense product's non-zero terms in
-    /// its order, so they agree bit for bit (not merely to rounding) with
-    /// the dense `F P Fᵀ + Q`, for the 9 states and the (δv, δθ) block.
-    #[test]
-    fn structured_prediction_is_the_dense_one_bit_for_bit() {
-        let dt = 1.0 / 400.0;
-        let force = Vec3::new(3.1, -7.25, 11.5);
-        // A symmetric positive definite P with no zero entries.
-        let p: Mat<N, N> = core::array::from_fn(|i| {
+    /// A symmetric positive definite P with no zero entries.
+    fn test_covariance() -> Mat<N, N> {
+        core::array::from_fn(|i| {
             core::array::from_fn(|j| {
                 let base = 1e-3 / (1.0 + (i as f64 - j as f64).abs());
                 if i == j {
@@ -738,15 +739,76 @@ mod tests {
                     base * 0.3
                 }
             })
-        });
+        })
+    }
+
+    /// Largest entry of |a − b| over the largest entry of |b|.
+    fn relative_gap(a: &Mat<N, N>, b: &Mat<N, N>) -> f64 {
+        let scale = b.iter().flatten().fold(0.0_f64, |m, v| m.max(v.abs()));
+        let gap = a
+            .iter()
+            .flatten()
+            .zip(b.iter().flatten())
+            .fold(0.0_f64, |m, (x, y)| m.max((x - y).abs()));
+        gap / scale
+    }
+
+    /// The block prediction is the dense `F P Fᵀ + Q` summed in another
+    /// order: equal to the rounding of a few additions (measured 2.7e-18 of
+    /// the largest entry; bound: a few ulp, 1e-16), and exactly symmetric.
+    #[test]
+    fn block_prediction_is_the_dense_one() {
+        let dt = 1.0 / 400.0;
+        let force = Vec3::new(3.1, -7.25, 11.5);
+        let p = test_covariance();
         let q = [1e-12, 1e-12, 1e-12, 6e-6, 6e-6, 6e-6, 1e-8, 1e-8, 1e-8];
-        let t = Transition::new(force, dt);
-        let dense = transition(force, dt);
-        assert_eq!(t.predict(&p, &q), predict(&dense, &p, &q));
-        assert_eq!(t.mul(&p), mul(&dense, &p));
-        let f6: Mat<M, M> = core::array::from_fn(|i| core::array::from_fn(|j| dense[V + i][V + j]));
-        let p6: Mat<M, M> = core::array::from_fn(|i| core::array::from_fn(|j| p[V + i][V + j]));
-        let q6: [f64; M] = core::array::from_fn(|i| q[V + i]);
-        assert_eq!(t.predict(&p6, &q6), predict(&f6, &p6, &q6));
+        let mut got = p;
+        Transition::new(force, dt).predict(&mut got, &q);
+        let want = predict(&transition(force, dt), &p, &q);
+        let gap = relative_gap(&got, &want);
+        assert!(gap < 1e-16, "relative gap {gap:e}");
+        assert_eq!(got, transpose(&got));
+    }
+
+    /// The structured Joseph update is the dense Joseph form
+    /// `(I − KH) P (I − KH)ᵀ + K R Kᵀ` to rounding (measured 8.7e-17 of the
+    /// largest entry; bound 1e-15: a few ulp of the sums), and symmetric.
+    #[test]
+    fn structured_joseph_update_is_the_dense_one() {
+        let settings = KalmanSettings::default();
+        let mut f = ZuptKalman::new(&settings, 400.0, Quat::IDENTITY, Vec3::Z, Vec3::ZERO).unwrap();
+        f.covariance = test_covariance();
+        f.velocity_m_s = Vec3::new(0.02, -0.01, 0.005);
+        let (p, sigma) = (f.covariance, 0.01);
+        f.stance_velocity(Vec3::ZERO, sigma);
+        // The dense oracle: K from S = H P Hᵀ + R, Joseph by dense products.
+        let r = sigma * sigma;
+        let mut s = zeros::<3, 3>();
+        for i in 0..3 {
+            for j in 0..3 {
+                s[i][j] = p[V + i][V + j];
+            }
+            s[i][i] += r;
+        }
+        let l = cholesky(&s).unwrap();
+        let mut hp = zeros::<3, N>();
+        hp.copy_from_slice(&p[V..V + 3]);
+        let kt = cholesky_solve(&l, &hp);
+        let mut ikh = identity::<N>();
+        for (row, ikh_row) in ikh.iter_mut().enumerate() {
+            for i in 0..3 {
+                ikh_row[V + i] -= kt[i][row];
+            }
+        }
+        let mut want = mul_transposed(&mul(&ikh, &p), &ikh);
+        for (row, w) in want.iter_mut().enumerate() {
+            for (col, c) in w.iter_mut().enumerate() {
+                *c += r * (0..3).map(|i| kt[i][row] * kt[i][col]).sum::<f64>();
+            }
+        }
+        symmetrize(&mut want);
+        let gap = relative_gap(&f.covariance, &want);
+        assert!(gap < 1e-15, "relative gap {gap:e}");
+        assert_eq!(f.covariance, transpose(&f.covariance));
     }
 }

@@ -52,7 +52,7 @@ fn filter_step(
         let expected = f.pivot_velocity(gyr[k], settings.pivot_height_m);
         f.stance_velocity(expected, s)
     });
-    f.record(step, update, sigma[k].is_some())
+    f.record(step.force_m_s2, update, sigma[k].is_some())
 }
 
 /// The estimators' common checks: the settings, and stances for every

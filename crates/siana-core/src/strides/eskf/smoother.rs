@@ -55,7 +55,7 @@ use alloc::collections::VecDeque;
 #[cfg(feature = "alloc")]
 use alloc::vec::Vec;
 
-use super::{inject, Record, SmootherSettings, Step, Transition, ZuptKalman, M, N};
+use super::{inject, Record, SmootherSettings, Transition, ZuptKalman, M, N};
 use crate::math::Vec3;
 use crate::strides::linalg::{identity, mul_vec, zeros, Mat};
 
@@ -78,7 +78,7 @@ struct Transfer {
 struct Checkpoint {
     start: usize,
     filter: ZuptKalman,
-    step: Step,
+    force_m_s2: Vec3,
     update: [f64; N],
     zero_velocity: bool,
     /// Set once the block is complete.
@@ -104,7 +104,7 @@ impl Checkpoint {
         Checkpoint {
             start,
             filter: filter.clone(),
-            step: record.step,
+            force_m_s2: record.force_m_s2,
             update: record.update,
             zero_velocity: record.zero_velocity,
             transfer: None,
@@ -114,14 +114,15 @@ impl Checkpoint {
 
     fn record(&self) -> Record {
         self.filter
-            .record(self.step, self.update, self.zero_velocity)
+            .record(self.force_m_s2, self.update, self.zero_velocity)
     }
 }
 
-/// The linear part of one step back through sample k + 1 (`next`), in
-/// place: `x ← Fᵀ (I − K H)ᵀ x` (module doc, fact 2). `(I − K H)ᵀ x = x −
-/// Hᵀ (Kᵀ x)` changes the δv part alone; Fᵀ adds `Gᵀ x_v` to the δθ part.
-fn back_linear(dt_s: f64, next: &Record, x: &mut [f64; M]) {
+/// The linear part of one step back through sample k + 1 (`next`, whose
+/// step has the transition `f`), in place: `x ← Fᵀ (I − K H)ᵀ x` (module
+/// doc, fact 2). `(I − K H)ᵀ x = x − Hᵀ (Kᵀ x)` changes the δv part
+/// alone; Fᵀ adds `Gᵀ x_v` to the δθ part.
+fn back_linear(f: &Transition, next: &Record, x: &mut [f64; M]) {
     if next.zero_velocity {
         let kt = &next.stance_gain.gain_t;
         let d: [f64; 3] =
@@ -130,11 +131,12 @@ fn back_linear(dt_s: f64, next: &Record, x: &mut [f64; M]) {
             *xi -= di;
         }
     }
-    Transition::new(next.step.force_m_s2, dt_s).transpose_apply(x);
+    f.transpose_apply(x);
 }
 
-/// One step back: `ν_k` from `ν_{k+1}` and sample k + 1's record `next`.
-fn back(dt_s: f64, next: &Record, nu: &[f64; M]) -> [f64; M] {
+/// One step back: `ν_k` from `ν_{k+1}` and sample k + 1's record `next`
+/// (whose step has the transition `f`).
+fn back(f: &Transition, next: &Record, nu: &[f64; M]) -> [f64; M] {
     let mut x = *nu;
     if next.zero_velocity {
         let kt = &next.stance_gain.gain_t;
@@ -145,7 +147,7 @@ fn back(dt_s: f64, next: &Record, nu: &[f64; M]) -> [f64; M] {
             x[i] = (x[i] - d[i]) + w[i];
         }
     }
-    Transition::new(next.step.force_m_s2, dt_s).transpose_apply(&mut x);
+    f.transpose_apply(&mut x);
     x
 }
 
@@ -169,10 +171,11 @@ fn transfer(dt_s: f64, records: &[Record], next: Option<&Record>) -> Transfer {
         let Some(r) = records.get(k + 1).or(next) else {
             continue;
         };
-        offset = back(dt_s, r, &offset);
+        let f = Transition::new(r.force_m_s2, dt_s);
+        offset = back(&f, r, &offset);
         if next.is_some() {
             for c in columns.iter_mut() {
-                back_linear(dt_s, r, c);
+                back_linear(&f, r, c);
             }
         }
     }
@@ -219,15 +222,16 @@ fn hand_out<E: FnMut(usize, &Record)>(
     scratch.resize(records.len(), None);
     // The samples with a correction: all with a record after the block;
     // all but the last at the recording's end (ν = 0 there).
-    let (mut nu, upto, mut later) = match next {
-        Some((r, nu)) => (nu, records.len(), Some(*r)),
-        None => ([0.0; M], records.len().saturating_sub(1), records.last().copied()),
+    let (mut nu, upto) = match next {
+        Some((_, nu)) => (nu, records.len()),
+        None => ([0.0; M], records.len().saturating_sub(1)),
     };
     for k in (0..upto).rev() {
-        let Some(l) = later.as_ref() else { break };
-        nu = back(dt, l, &nu);
+        let Some(l) = records.get(k + 1).or(next.map(|(r, _)| r)) else {
+            break;
+        };
+        nu = back(&Transition::new(l.force_m_s2, dt), l, &nu);
         scratch[k] = Some(correction(&records[k], &nu));
-        later = Some(records[k]);
     }
     for (i, (r, correction)) in records.iter_mut().zip(scratch.iter()).enumerate() {
         let filtered = r.position_m;
@@ -428,7 +432,7 @@ fn apply(t: Option<&Transfer>, s: &[f64; M]) -> [f64; M] {
 
 #[cfg(test)]
 mod tests {
-    use super::super::{predict, KalmanSettings};
+    use super::super::{predict, KalmanSettings, Step};
     use super::*;
     use crate::math::Quat;
     use crate::sensor::STANDARD_GRAVITY_M_S2;
@@ -477,7 +481,7 @@ mod tests {
                 Step::default()
             };
             let update = sigma[k].map_or([0.0; N], |s| f.zero_velocity(s));
-            f.record(step, update, sigma[k].is_some())
+            f.record(step.force_m_s2, update, sigma[k].is_some())
         };
         let (mut ks_out, mut out) = (Vec::new(), Vec::new());
         smooth(settings, FS, filter, n, advance, &mut |k, r: &Record| {
@@ -495,7 +499,7 @@ mod tests {
         let ks = KalmanSettings::default();
         let mut f = ZuptKalman::new(&ks, FS, Quat::IDENTITY, acc[0], gyr[0]).unwrap();
         let model = f.model();
-        let (mut records, mut covariances) = (Vec::new(), Vec::new());
+        let (mut records, mut covariances, mut steps) = (Vec::new(), Vec::new(), Vec::new());
         for k in 0..n {
             let step = if k > 0 {
                 f.propagate(acc[k], gyr[k])
@@ -503,14 +507,15 @@ mod tests {
                 Step::default()
             };
             let update = sigma[k].map_or([0.0; N], |s| f.zero_velocity(s));
-            records.push(f.record(step, update, sigma[k].is_some()));
+            records.push(f.record(step.force_m_s2, update, sigma[k].is_some()));
             covariances.push(*f.covariance());
+            steps.push(step);
         }
         let mut s = [0.0; N];
         for k in (0..n - 1).rev() {
             let next = records[k + 1];
-            let f9 = model.transition(&next.step);
-            let prior = predict(&f9, &covariances[k], &model.noise(&next.step));
+            let f9 = model.transition(&steps[k + 1]);
+            let prior = predict(&f9, &covariances[k], &model.noise(&steps[k + 1]));
             let l = cholesky(&prior).unwrap();
             let c = transpose(&cholesky_solve(&l, &mul(&f9, &covariances[k])));
             let d: [f64; N] = core::array::from_fn(|i| s[i] + next.update[i]);
@@ -567,7 +572,7 @@ mod tests {
                 Step::default()
             };
             let update = sigma[k].map_or([0.0; N], |s| f.zero_velocity(s));
-            f.record(step, update, sigma[k].is_some())
+            f.record(step.force_m_s2, update, sigma[k].is_some())
         };
         let out = |keep: bool| {
             let filter = ZuptKalman::new(&ks, FS, Quat::IDENTITY, acc[0], gyr[0]).unwrap();
