@@ -27,13 +27,15 @@ pub fn decimal(b: &[u8]) -> Option<f64> {
     if digits.len() > 20 {
         return None;
     }
-    // At most 19 digits (and one point): the mantissa fits in a u64.
+    // At most 19 digits (and one point): the mantissa fits in a u64. Twenty
+    // digits (no point) overflow it; wrapping, as the count refuses them
+    // below (an overflow would panic in a debug build).
     let mut mantissa: u64 = 0;
     let mut point = digits.len();
     for (i, &c) in digits.iter().enumerate() {
         let d = c.wrapping_sub(b'0');
         if d < 10 {
-            mantissa = mantissa * 10 + u64::from(d);
+            mantissa = mantissa.wrapping_mul(10).wrapping_add(u64::from(d));
         } else if c == b'.' && point == digits.len() {
             point = i;
         } else {
@@ -47,6 +49,70 @@ pub fn decimal(b: &[u8]) -> Option<f64> {
     }
     let v = mantissa as f64 / POW10[decimals];
     Some(if negative { -v } else { v })
+}
+
+/// The field of `line` that starts at `start` and ends at the next
+/// `delimiter` (or the line's end), read as [`decimal`] reads it with its
+/// ASCII whitespace trimmed, in one pass over its bytes: the value and the
+/// index where the field ends (the delimiter's, or the line's length).
+/// `None` exactly where `decimal(field.trim_ascii())` is `None`, and for a
+/// delimiter that can be part of a number (a digit, a sign or a point:
+/// left to the general path).
+pub fn field(line: &[u8], start: usize, delimiter: u8) -> Option<(f64, usize)> {
+    if delimiter.is_ascii_digit() || matches!(delimiter, b'.' | b'+' | b'-') {
+        return None;
+    }
+    let len = line.len();
+    let mut i = start;
+    while i < len && line[i] != delimiter && line[i].is_ascii_whitespace() {
+        i += 1;
+    }
+    let negative = match line.get(i) {
+        Some(b'-') => {
+            i += 1;
+            true
+        }
+        Some(b'+') => {
+            i += 1;
+            false
+        }
+        _ => false,
+    };
+    let (mut mantissa, mut count, mut decimals) = (0u64, 0usize, 0usize);
+    (mantissa, count, i) = digits(line, i, mantissa, count);
+    if line.get(i) == Some(&b'.') {
+        let before = count;
+        (mantissa, count, i) = digits(line, i + 1, mantissa, count);
+        decimals = count - before;
+    }
+    while i < len && line[i] != delimiter {
+        if !line[i].is_ascii_whitespace() {
+            return None;
+        }
+        i += 1;
+    }
+    // At most 19 digits: the mantissa then fits in a u64 (with more it
+    // wrapped, and is refused here).
+    if count == 0 || count > 19 || mantissa >= 1 << 53 || decimals >= POW10.len() {
+        return None;
+    }
+    let v = mantissa as f64 / POW10[decimals];
+    Some((if negative { -v } else { v }, i))
+}
+
+/// The run of digits from `i`: the mantissa extended by them (wrapping),
+/// the digit count so far, and the index after the run.
+fn digits(line: &[u8], mut i: usize, mut mantissa: u64, mut count: usize) -> (u64, usize, usize) {
+    while let Some(&c) = line.get(i) {
+        let d = c.wrapping_sub(b'0');
+        if d >= 10 {
+            break;
+        }
+        mantissa = mantissa.wrapping_mul(10).wrapping_add(u64::from(d));
+        count += 1;
+        i += 1;
+    }
+    (mantissa, count, i)
 }
 
 #[cfg(test)]
@@ -90,6 +156,64 @@ mod tests {
             "1,5",
         ] {
             assert_eq!(decimal(s.as_bytes()), None, "{s}");
+        }
+    }
+
+    /// `field` is `decimal` of the trimmed field, on every string of a
+    /// seeded random walk over the bytes that matter (digits, signs,
+    /// points, spaces, tabs, the delimiters, a byte beyond ASCII, 'e'),
+    /// with the field at the start, in the middle and at the end of a line.
+    #[test]
+    fn a_field_reads_as_decimal_of_the_trimmed_field() {
+        let alphabet = b"0123456789012345678901234567890123456789-+..  \t,;e\xc3";
+        let mut state = 0x9e37_79b9_7f4a_7c15_u64;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state
+        };
+        let fixed: [&[u8]; 8] = [
+            b"12345678",
+            b" -123456789.12345678 ",
+            b"9007199254740991",
+            b"9007199254740993",
+            b"1234567890123456789",
+            b"12345678901234567890",
+            b"0.00000000000000000001",
+            b"-187.000000",
+        ];
+        let random = (0..200_000).map(|_| {
+            let n = (next() % 32) as usize;
+            (0..n)
+                .map(|_| alphabet[(next() % alphabet.len() as u64) as usize])
+                .collect::<Vec<u8>>()
+        });
+        let cases: Vec<Vec<u8>> = fixed.iter().map(|s| s.to_vec()).chain(random).collect();
+        for s in cases {
+            for delimiter in [b',', b';', b'\t'] {
+                let end = s.iter().position(|&c| c == delimiter).unwrap_or(s.len());
+                let want = decimal(s[..end].trim_ascii());
+                let got = field(&s, 0, delimiter);
+                assert_eq!(
+                    got.map(|(v, _)| v.to_bits()),
+                    want.map(f64::to_bits),
+                    "{s:?}"
+                );
+                if let Some((_, e)) = got {
+                    assert_eq!(e, end, "{s:?}");
+                }
+                // Behind another field.
+                let mut line = b"7".to_vec();
+                line.push(delimiter);
+                line.extend_from_slice(&s);
+                let got = field(&line, 2, delimiter);
+                assert_eq!(
+                    got.map(|(v, _)| v.to_bits()),
+                    want.map(f64::to_bits),
+                    "{line:?}"
+                );
+            }
         }
     }
 }

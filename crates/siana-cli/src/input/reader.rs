@@ -292,18 +292,35 @@ pub fn for_each_row<R: BufRead, E: From<UsageError>>(
 /// them (the general path tries the same parser first on the same text),
 /// and its errors.
 fn plain_row(line: &[u8], delimiter: u8, slot_of: &[Option<usize>]) -> Option<[f64; 7]> {
-    if !line.is_ascii() {
-        return None;
-    }
     let mut v = [0.0; 7];
-    let mut fields = line.split(|&c| c == delimiter);
-    for slot in slot_of {
-        let field = fields.next()?;
-        if let Some(k) = *slot {
-            v[k] = crate::fast_csv::decimal(field.trim_ascii())?;
+    let mut at = 0;
+    for (i, slot) in slot_of.iter().enumerate() {
+        let end = match *slot {
+            Some(k) => {
+                let (x, end) = crate::fast_csv::field(line, at, delimiter)?;
+                v[k] = x;
+                end
+            }
+            None => {
+                let rest = &line[at..];
+                let end = rest
+                    .iter()
+                    .position(|&c| c == delimiter)
+                    .unwrap_or(rest.len());
+                if !rest[..end].is_ascii() {
+                    return None;
+                }
+                at + end
+            }
+        };
+        // A delimiter after every field but the last; nothing after that.
+        match (i + 1 < slot_of.len(), end < line.len()) {
+            (true, true) => at = end + 1,
+            (false, false) => {}
+            _ => return None,
         }
     }
-    fields.next().is_none().then_some(v)
+    (!slot_of.is_empty()).then_some(v)
 }
 
 /// One number; the error says why it is not one and what to do.
