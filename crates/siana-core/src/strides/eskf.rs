@@ -41,7 +41,7 @@
 //! The backward pass has a fixed lag: a sample is handed out once 20 s of
 //! later samples have been filtered, which is all that reaches it in
 //! practice ([`smoother`], where memory is
-//! bounded by the lag, ≈ 6 MB at 400 Hz, not by the recording). [`driver::estimate_each`]
+//! bounded by the lag, ≈ 5 MB at 400 Hz, not by the recording). [`driver::estimate_each`]
 //! hands the smoothed samples to a callback in time order (the pipeline
 //! reads strides off them as they come, [`readout::StrideReadout`]);
 //! [`driver::estimate`] collects them into a [`FootTrajectory`]. [`ZuptKalman`]
@@ -194,7 +194,7 @@ pub struct SmootherSettings {
     /// it, whose yaw noise lets later stances tell more about the heading,
     /// 2.5 mm at 20 s: `crate::strides::clipping`); on a simulated
     /// 10-minute run (900 strides) 0.24 mm at 20 s. Memory grows in
-    /// proportion to the lag (≈ 0.8 KB per sample of it; as its square
+    /// proportion to the lag (≈ 0.6 KB per sample of it; as its square
     /// root beyond [`KEEP_RECORDS_UP_TO`](smoother::KEEP_RECORDS_UP_TO), at twice the time).
     pub lookahead_s: f64,
 }
@@ -527,6 +527,16 @@ impl ZuptKalman {
     /// specific force `force_m_s2` and
     /// corrected by `update`.
     pub(crate) fn record(&self, force_m_s2: Vec3, update: [f64; N], zero_velocity: bool) -> Record {
+        self.record_with(force_m_s2, slice3(&update, P), zero_velocity)
+    }
+
+    /// [`record`](Self::record) from the update's position part alone.
+    pub(crate) fn record_with(
+        &self,
+        force_m_s2: Vec3,
+        position_update_m: Vec3,
+        zero_velocity: bool,
+    ) -> Record {
         Record {
             position_m: self.position_m,
             velocity_m_s: self.velocity_m_s,
@@ -535,7 +545,7 @@ impl ZuptKalman {
                 core::array::from_fn(|j| self.covariance[V + i][V + j])
             }),
             force_m_s2,
-            update,
+            position_update_m,
             stance_gain: self.stance_gain,
             zero_velocity,
         }
@@ -703,8 +713,10 @@ pub(crate) struct Record {
     /// the first): F's δθ → δv coupling, all the backward pass needs of
     /// the step.
     pub force_m_s2: Vec3,
-    /// The correction the update at this sample applied (zero if none).
-    pub update: [f64; N],
+    /// The position part of the correction the update at this sample
+    /// applied (zero if none): the filter's prediction is the position
+    /// less it.
+    pub position_update_m: Vec3,
     /// The gain of that update, for the backward pass.
     pub stance_gain: StanceGain,
     pub zero_velocity: bool,

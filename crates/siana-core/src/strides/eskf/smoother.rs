@@ -41,7 +41,7 @@
 //!
 //! The forward filter runs over the recording once, its state carried as
 //! it is. Up to a lag of [`KEEP_RECORDS_UP_TO`] samples the blocks of the
-//! lookahead keep their records (≈ 0.7 KB per sample: ≈ 6 MB for 20 s at
+//! lookahead keep their records (592 bytes per sample: ≈ 5 MB for 20 s at
 //! 400 Hz), so nothing is filtered twice; longer lags keep only a
 //! checkpoint and a map (≈ 1.4 KB) per block and replay each block from
 //! its checkpoint when it is handed out (deterministic, so bit for bit the
@@ -55,7 +55,7 @@ use alloc::collections::VecDeque;
 #[cfg(feature = "alloc")]
 use alloc::vec::Vec;
 
-use super::{inject, Record, SmootherSettings, Transition, ZuptKalman, M, N};
+use super::{inject, Record, SmootherSettings, Transition, ZuptKalman, M};
 use crate::math::Vec3;
 use crate::strides::linalg::{identity, mul_vec, zeros, Mat};
 
@@ -79,7 +79,8 @@ struct Checkpoint {
     start: usize,
     filter: ZuptKalman,
     force_m_s2: Vec3,
-    update: [f64; N],
+    /// The position part of the record's update ([`Record::position_update_m`]).
+    update: Vec3,
     zero_velocity: bool,
     /// Set once the block is complete.
     transfer: Option<Transfer>,
@@ -90,8 +91,8 @@ struct Checkpoint {
 }
 
 /// Longest lag, in samples, for which the blocks' records are kept rather
-/// than recomputed: ≈ 0.7 KB per sample, 6 MB for the default 20 s at
-/// 400 Hz, 22 MB at this bound. Keeping them halves the smoother's time
+/// than recomputed: 592 bytes per sample (a test holds it), 5 MB for the
+/// default 20 s at 400 Hz, 19 MB at this bound. Keeping them halves the smoother's time
 /// (no second filter pass); the results are the same bits, as the filter
 /// is deterministic. The whole-recording smoother (and any longer lag)
 /// replays, in ≈ 5 bytes per sample.
@@ -105,7 +106,7 @@ impl Checkpoint {
             start,
             filter: filter.clone(),
             force_m_s2: record.force_m_s2,
-            update: record.update,
+            update: record.position_update_m,
             zero_velocity: record.zero_velocity,
             transfer: None,
             kept: None,
@@ -114,7 +115,7 @@ impl Checkpoint {
 
     fn record(&self) -> Record {
         self.filter
-            .record(self.force_m_s2, self.update, self.zero_velocity)
+            .record_with(self.force_m_s2, self.update, self.zero_velocity)
     }
 }
 
@@ -238,7 +239,7 @@ fn hand_out<E: FnMut(usize, &Record)>(
         let c = correction.unwrap_or([0.0; M]);
         let position = match last {
             Some(h) => {
-                let predicted = filtered - Vec3::new(r.update[0], r.update[1], r.update[2]);
+                let predicted = filtered - r.position_update_m;
                 h.position_m + (predicted - h.filtered_position_m) + h.velocity_correction_m_s * dt
             }
             // The recording's first sample: the origin, as filtered.
@@ -432,7 +433,7 @@ fn apply(t: Option<&Transfer>, s: &[f64; M]) -> [f64; M] {
 
 #[cfg(test)]
 mod tests {
-    use super::super::{predict, KalmanSettings, Step};
+    use super::super::{predict, KalmanSettings, Step, N};
     use super::*;
     use crate::math::Quat;
     use crate::sensor::STANDARD_GRAVITY_M_S2;
@@ -499,7 +500,8 @@ mod tests {
         let ks = KalmanSettings::default();
         let mut f = ZuptKalman::new(&ks, FS, Quat::IDENTITY, acc[0], gyr[0]).unwrap();
         let model = f.model();
-        let (mut records, mut covariances, mut steps) = (Vec::new(), Vec::new(), Vec::new());
+        let (mut records, mut covariances) = (Vec::new(), Vec::new());
+        let (mut steps, mut updates) = (Vec::new(), Vec::new());
         for k in 0..n {
             let step = if k > 0 {
                 f.propagate(acc[k], gyr[k])
@@ -510,15 +512,15 @@ mod tests {
             records.push(f.record(step.force_m_s2, update, sigma[k].is_some()));
             covariances.push(*f.covariance());
             steps.push(step);
+            updates.push(update);
         }
         let mut s = [0.0; N];
         for k in (0..n - 1).rev() {
-            let next = records[k + 1];
             let f9 = model.transition(&steps[k + 1]);
             let prior = predict(&f9, &covariances[k], &model.noise(&steps[k + 1]));
             let l = cholesky(&prior).unwrap();
             let c = transpose(&cholesky_solve(&l, &mul(&f9, &covariances[k])));
-            let d: [f64; N] = core::array::from_fn(|i| s[i] + next.update[i]);
+            let d: [f64; N] = core::array::from_fn(|i| s[i] + updates[k + 1][i]);
             s = mul_vec(&c, &d);
             let r = &mut records[k];
             inject(
@@ -585,6 +587,15 @@ mod tests {
         let kept = out(true);
         assert_eq!(kept.len(), n);
         assert_eq!(kept, out(false));
+    }
+
+    /// The record's size, which the memory figures of the module doc and
+    /// of `KEEP_RECORDS_UP_TO` are made of: nominal state 80 bytes, the
+    /// (δv, δθ) covariance 288, the step's force and the update's position
+    /// part 48, the stance gain 168, the flag 8 (padded).
+    #[test]
+    fn a_record_is_592_bytes() {
+        assert_eq!(core::mem::size_of::<Record>(), 592);
     }
 
     #[test]
