@@ -41,10 +41,10 @@
 //! The backward pass has a fixed lag: a sample is handed out once 20 s of
 //! later samples have been filtered, which is all that reaches it in
 //! practice ([`smoother`], where memory is
-//! bounded by the lag, ≈ 6 MB at 400 Hz, not by the recording). [`estimate_each`]
+//! bounded by the lag, ≈ 5 MB at 400 Hz, not by the recording). [`driver::estimate_each`]
 //! hands the smoothed samples to a callback in time order (the pipeline
 //! reads strides off them as they come, [`readout::StrideReadout`]);
-//! [`estimate`] collects them into a [`FootTrajectory`]. [`ZuptKalman`]
+//! [`driver::estimate`] collects them into a [`FootTrajectory`]. [`ZuptKalman`]
 //! alone is the causal, O(1)-memory forward filter.
 //!
 //! [`readout::StrideReadout`]: crate::strides::readout::StrideReadout
@@ -52,33 +52,24 @@
 // The RTS smoother over a bounded window: part of this filter (it reads
 // the forward pass's records).
 pub mod smoother;
+// The estimators over a recording: the forward filter and the smoother
+// driven together (they use both, so neither imports them).
+#[cfg(feature = "alloc")]
+pub mod driver;
 
 #[cfg(feature = "alloc")]
 use alloc::vec::Vec;
-#[cfg(feature = "alloc")]
-use core::cell::{Cell, RefCell};
-use core::ops::Range;
 
 use crate::error::CoreError;
 use crate::math::{Quat, Vec3};
-#[cfg(feature = "alloc")]
-use crate::sensor::ImuSeries;
 use crate::sensor::STANDARD_GRAVITY_M_S2;
-#[cfg(feature = "alloc")]
-use crate::stance::{detect_stances, StanceDetection};
 use crate::stance::{Stance, StanceSettings};
-use crate::strides::attitude::{rest_mean, tilt_from_rest};
 #[cfg(feature = "alloc")]
 use crate::strides::clipping::{ClipSettings, GyroClipping};
 use crate::strides::declip::DeclipSettings;
-#[cfg(feature = "alloc")]
-use crate::strides::length_sd::SampleError;
 #[cfg(test)]
-use crate::strides::linalg::transpose;
-use crate::strides::linalg::{
-    cholesky, cholesky_solve, identity, mul, mul_transposed, symmetrize, zeros, Mat,
-};
-use smoother::SmootherSettings;
+use crate::strides::linalg::{identity, mul, mul_transposed, symmetrize, transpose};
+use crate::strides::linalg::{cholesky, cholesky_solve, zeros, Mat};
 
 /// Error-state size: δp, δv, δθ.
 pub const N: usize = 9;
@@ -192,9 +183,48 @@ impl KalmanSettings {
     }
 }
 
+/// The smoother's lag (module doc).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SmootherSettings {
+    /// How much of the recording after a sample reaches it, s: a sample is
+    /// handed out once this much has been filtered past it. Largest change
+    /// of a stride length against the whole-recording smoother, PyShoe (31
+    /// trials, 17–56 s) and gaitmap, 616 strides: 28 mm at 2 s, 11 mm at
+    /// 5 s, 2.2 mm at 10 s, 0.13 mm at 20 s, 0.05 mm at 30 s (without the clipping model; with
+    /// it, whose yaw noise lets later stances tell more about the heading,
+    /// 2.5 mm at 20 s: `crate::strides::clipping`); on a simulated
+    /// 10-minute run (900 strides) 0.24 mm at 20 s. Memory grows in
+    /// proportion to the lag (≈ 0.6 KB per sample of it; as its square
+    /// root beyond [`KEEP_RECORDS_UP_TO`](smoother::KEEP_RECORDS_UP_TO), at twice the time).
+    pub lookahead_s: f64,
+}
+
+impl Default for SmootherSettings {
+    fn default() -> Self {
+        SmootherSettings { lookahead_s: 20.0 }
+    }
+}
+
+impl SmootherSettings {
+    /// One backward pass after the whole recording.
+    pub const WHOLE_RECORDING: SmootherSettings = SmootherSettings {
+        lookahead_s: f64::INFINITY,
+    };
+
+    pub fn validate(&self) -> Result<(), CoreError> {
+        if self.lookahead_s.is_nan() || self.lookahead_s < 0.0 {
+            return Err(CoreError::setting(
+                "kalman.smoother.lookahead_s",
+                "must be a non-negative number of seconds",
+            ));
+        }
+        Ok(())
+    }
+}
+
 #[cfg(feature = "alloc")]
 /// The whole-recording foot trajectory in G (yaw 0 at the initial rest, the
-/// origin at the first sample), as [`estimate`] collects it.
+/// origin at the first sample), as [`driver::estimate`] collects it.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct FootTrajectory {
     pub orientation: Vec<Quat>,
@@ -212,13 +242,20 @@ fn skew(v: Vec3) -> Mat<3, 3> {
     [[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]]
 }
 
-/// `exp(θ)`: the rotation by the rotation vector θ.
+/// `exp(θ)`: the rotation by the rotation vector θ. Up to 0.1 rad (a
+/// strapdown step at 400 Hz turns < 0.08 rad at 30 rad/s; a correction
+/// far less) by the Taylor series of `cos(|θ|/2)` and `sin(|θ|/2)/|θ|` in
+/// `h² = |θ|²/4` to `h⁸`, whose first term left out is below 3e-20 (far
+/// under the 1.1e-16 of rounding): no square root, no sine, no division.
 fn rotation_vector(theta: Vec3) -> Quat {
-    let angle = theta.norm();
-    if angle < 1e-12 {
-        Quat::new(1.0, 0.5 * theta.x(), 0.5 * theta.y(), 0.5 * theta.z()).normalized()
+    let a2 = theta.dot(theta);
+    if a2 <= 0.01 {
+        let h2 = 0.25 * a2;
+        let c = 1.0 - h2 / 2.0 * (1.0 - h2 / 12.0 * (1.0 - h2 / 30.0 * (1.0 - h2 / 56.0)));
+        let s = 0.5 * (1.0 - h2 / 6.0 * (1.0 - h2 / 20.0 * (1.0 - h2 / 42.0 * (1.0 - h2 / 72.0))));
+        Quat::new(c, s * theta.x(), s * theta.y(), s * theta.z())
     } else {
-        Quat::from_axis_angle(theta, angle)
+        Quat::from_axis_angle(theta, libm::sqrt(a2))
     }
 }
 
@@ -296,18 +333,12 @@ fn transition(f: Vec3, dt: f64) -> Mat<N, N> {
 }
 
 /// `F = I + A Δt` by its non-zero blocks: Δt I from δv into δp and
-/// `G = −[f]× Δt` from δθ into δv (zero diagonal). Products with it cost
-/// ~2 multiply-adds per entry instead of a dense product's 9 (or 6), and
-/// add the same terms in the same order as the dense product that skips
-/// zeros, so the results are bit for bit those of [`mul`] with the dense F.
+/// `G = −[f]× Δt` from δθ into δv (zero diagonal).
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Transition {
     dt_s: f64,
     coupling: [[f64; 3]; 3],
 }
-
-/// The two other axes of axis i, ascending.
-const OTHERS: [(usize, usize); 3] = [(1, 2), (0, 2), (0, 1)];
 
 impl Transition {
     fn new(f: Vec3, dt: f64) -> Self {
@@ -318,58 +349,70 @@ impl Transition {
         }
     }
 
-    /// `F X` for the 9-state F (S = 9) or its (δv, δθ) block (S = 6).
-    pub(crate) fn mul<const S: usize>(&self, x: &Mat<S, S>) -> Mat<S, S> {
-        let v = S - 6;
+    /// `x ← Fᵀ x` for the (δv, δθ) block of F (`x` over δv, δθ): adds
+    /// `Gᵀ x_v` to the δθ part.
+    pub(crate) fn transpose_apply(&self, x: &mut [f64; M]) {
         let g = &self.coupling;
-        let mut out = *x;
-        if v == 3 {
-            for i in 0..3 {
-                for j in 0..S {
-                    out[i][j] = x[i][j] + self.dt_s * x[v + i][j];
-                }
-            }
+        for j in 0..3 {
+            x[3 + j] += (g[0][j] * x[0] + g[1][j] * x[1]) + g[2][j] * x[2];
         }
-        for (i, &(a, b)) in OTHERS.iter().enumerate() {
-            for j in 0..S {
-                out[v + i][j] =
-                    (x[v + i][j] + g[i][a] * x[v + 3 + a][j]) + g[i][b] * x[v + 3 + b][j];
-            }
-        }
-        out
     }
 
-    /// `X Fᵀ` (each row of X through F), summed as `(F Xᵀ)ᵀ`.
-    pub(crate) fn mul_transposed<const S: usize>(&self, x: &Mat<S, S>) -> Mat<S, S> {
-        let v = S - 6;
+    /// `P ← F P Fᵀ + Q` (P symmetric) by blocks, the upper triangle
+    /// computed and mirrored. With `A = F P` (rows: `A_p = P_p + Δt P_v`,
+    /// `A_v = P_v + G P_θ`, `A_θ = P_θ`) and `P' = A Fᵀ` (columns: `·_p +
+    /// Δt ·_v`, `·_v + ·_θ Gᵀ`, `·_θ`):
+    ///
+    /// ```text
+    /// P'_θθ = P_θθ              P'_vθ = P_vθ + G P_θθ      P'_pθ = P_pθ + Δt P_vθ
+    /// P'_vv = (P_vv + G P_θv) + P'_vθ Gᵀ
+    /// P'_pv = (P_pv + Δt P_vv) + P'_pθ Gᵀ
+    /// P'_pp = (P_pp + Δt P_vp) + Δt (P_pv + Δt P_vv)
+    /// ```
+    ///
+    /// ≈ 130 multiply-adds instead of the dense products' 1,458; the same
+    /// sums as the dense `F P Fᵀ` but for their order (a test holds them
+    /// to rounding).
+    pub(crate) fn predict(&self, p: &mut Mat<N, N>, q: &[f64; N]) {
         let g = &self.coupling;
-        let mut out = *x;
-        for (o, row) in out.iter_mut().zip(x) {
-            if v == 3 {
-                for i in 0..3 {
-                    o[i] = row[i] + self.dt_s * row[v + i];
-                }
+        let d = self.dt_s;
+        let o = *p;
+        let at = |r: usize, c: usize| o[r][c];
+        // G X for a 3×3 block X at rows `r0`, columns `c0` of the old P.
+        let g_times = |i: usize, r0: usize, c0: usize, j: usize| {
+            (g[i][0] * at(r0, c0 + j) + g[i][1] * at(r0 + 1, c0 + j)) + g[i][2] * at(r0 + 2, c0 + j)
+        };
+        let vt: [[f64; 3]; 3] =
+            core::array::from_fn(|i| core::array::from_fn(|j| at(V + i, TH + j) + g_times(i, TH, TH, j)));
+        let pt: [[f64; 3]; 3] =
+            core::array::from_fn(|i| core::array::from_fn(|j| at(P + i, TH + j) + d * at(V + i, TH + j)));
+        let apv: [[f64; 3]; 3] =
+            core::array::from_fn(|i| core::array::from_fn(|j| at(P + i, V + j) + d * at(V + i, V + j)));
+        // X Gᵀ for a 3×3 X: (X Gᵀ)[i][j] = Σ_m X[i][m] G[j][m].
+        let times_gt =
+            |x: &[[f64; 3]; 3], i: usize, j: usize| (x[i][0] * g[j][0] + x[i][1] * g[j][1]) + x[i][2] * g[j][2];
+        for i in 0..3 {
+            for j in 0..3 {
+                p[V + i][TH + j] = vt[i][j];
+                p[TH + j][V + i] = vt[i][j];
+                p[P + i][TH + j] = pt[i][j];
+                p[TH + j][P + i] = pt[i][j];
+                let pv = apv[i][j] + times_gt(&pt, i, j);
+                p[P + i][V + j] = pv;
+                p[V + j][P + i] = pv;
             }
-            for (i, &(a, b)) in OTHERS.iter().enumerate() {
-                o[v + i] = (row[v + i] + g[i][a] * row[v + 3 + a]) + g[i][b] * row[v + 3 + b];
+            for j in i..3 {
+                let vv = (at(V + i, V + j) + g_times(i, TH, V, j)) + times_gt(&vt, i, j);
+                p[V + i][V + j] = vv;
+                p[V + j][V + i] = vv;
+                let pp = (at(P + i, P + j) + d * at(V + i, P + j)) + d * apv[i][j];
+                p[P + i][P + j] = pp;
+                p[P + j][P + i] = pp;
             }
         }
-        out
-    }
-
-    /// `F P Fᵀ + Q` from `F P` (P symmetric), symmetrized.
-    pub(crate) fn predict_from<const S: usize>(&self, fp: &Mat<S, S>, q: &[f64; S]) -> Mat<S, S> {
-        let mut out = self.mul_transposed(fp);
         for (i, qi) in q.iter().enumerate() {
-            out[i][i] += qi;
+            p[i][i] += qi;
         }
-        symmetrize(&mut out);
-        out
-    }
-
-    /// `F P Fᵀ + Q` (P symmetric), symmetrized.
-    pub(crate) fn predict<const S: usize>(&self, p: &Mat<S, S>, q: &[f64; S]) -> Mat<S, S> {
-        self.predict_from(&self.mul(p), q)
     }
 }
 
@@ -407,6 +450,22 @@ pub struct ZuptKalman {
     last_force: Vec3,
     last_acc: Vec3,
     last_gyro: Vec3,
+    /// The gain of the stance update at the current sample (zero when
+    /// none was applied since the last step), for the smoother.
+    stance_gain: StanceGain,
+}
+
+/// What the smoother's backward pass needs of a stance update at one
+/// sample ([`smoother`]: the modified Bryson–Frazier recursion): the
+/// (δv, δθ) columns of `Kᵀ = S⁻¹ H P⁻` and the weighted innovation
+/// `S⁻¹ y`. All zero without an update, which makes the backward step
+/// through the sample the transition alone.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub(crate) struct StanceGain {
+    /// Row i: the gains of velocity axis i's measurement on (δv, δθ).
+    pub(crate) gain_t: [[f64; M]; 3],
+    /// `S⁻¹ y`, m/s per (m/s)² (the innovation over its covariance).
+    pub(crate) weighted_innovation: [f64; 3],
 }
 
 /// What the error-state transition of one strapdown step depends on, kept
@@ -420,6 +479,15 @@ pub struct Step {
     /// Attitude variance of clipped readings added to Q's δθ block, rad²
     /// (upper triangle xx, xy, xz, yy, yz, zz; [`crate::strides::clipping`]).
     attitude_noise: [f64; 6],
+}
+
+#[cfg(test)]
+impl Step {
+    /// The global specific force over the step, m/s² (what a record keeps
+    /// of it).
+    pub(crate) fn force_m_s2(&self) -> Vec3 {
+        self.force_m_s2
+    }
 }
 
 impl ZuptKalman {
@@ -462,6 +530,7 @@ impl ZuptKalman {
             last_force: q0.rotate(acc_m_s2),
             last_acc: acc_m_s2,
             last_gyro: gyr_rad_s,
+            stance_gain: StanceGain::default(),
         })
     }
 
@@ -470,9 +539,20 @@ impl ZuptKalman {
         self.model
     }
 
-    /// The record of the sample just filtered, reached by `step` and
+    /// The record of the sample just filtered, reached by a step with the
+    /// specific force `force_m_s2` and
     /// corrected by `update`.
-    pub(crate) fn record(&self, step: Step, update: [f64; N], zero_velocity: bool) -> Record {
+    pub(crate) fn record(&self, force_m_s2: Vec3, update: [f64; N], zero_velocity: bool) -> Record {
+        self.record_with(force_m_s2, slice3(&update, P), zero_velocity)
+    }
+
+    /// [`record`](Self::record) from the update's position part alone.
+    pub(crate) fn record_with(
+        &self,
+        force_m_s2: Vec3,
+        position_update_m: Vec3,
+        zero_velocity: bool,
+    ) -> Record {
         Record {
             position_m: self.position_m,
             velocity_m_s: self.velocity_m_s,
@@ -480,8 +560,9 @@ impl ZuptKalman {
             covariance: core::array::from_fn(|i| {
                 core::array::from_fn(|j| self.covariance[V + i][V + j])
             }),
-            step,
-            update,
+            force_m_s2,
+            position_update_m,
+            stance_gain: self.stance_gain,
             zero_velocity,
         }
     }
@@ -526,14 +607,14 @@ impl ZuptKalman {
             extra_velocity_variance: sd * sd,
             attitude_noise,
         };
-        self.covariance = self
-            .model
+        self.model
             .structure(&step)
-            .predict(&self.covariance, &self.model.noise(&step));
+            .predict(&mut self.covariance, &self.model.noise(&step));
         self.model.add_attitude_noise(&step, &mut self.covariance);
         self.last_force = f_next;
         self.last_acc = acc_m_s2;
         self.last_gyro = gyr_rad_s;
+        self.stance_gain = StanceGain::default();
         step
     }
 
@@ -579,24 +660,39 @@ impl ZuptKalman {
         let mut hp = zeros::<3, N>();
         hp.copy_from_slice(&cov[V..V + 3]);
         let kt = cholesky_solve(&l, &hp);
+        let weighted = cholesky_solve(&l, &[[y[0]], [y[1]], [y[2]]]);
+        self.stance_gain = StanceGain {
+            gain_t: core::array::from_fn(|i| core::array::from_fn(|j| kt[i][V + j])),
+            weighted_innovation: [weighted[0][0], weighted[1][0], weighted[2][0]],
+        };
         let mut dx = [0.0; N];
         for (r_, d) in dx.iter_mut().enumerate() {
             *d = (0..3).map(|i| kt[i][r_] * y[i]).sum();
         }
-        // Joseph form P = (I − KH) P (I − KH)ᵀ + K R Kᵀ.
-        let mut ikh = identity::<N>();
-        for (row, ikh_row) in ikh.iter_mut().enumerate() {
-            for i in 0..3 {
-                ikh_row[V + i] -= kt[i][row];
+        // Joseph form P = (I − KH) P (I − KH)ᵀ + K R Kᵀ, by its structure:
+        // H selects δv, so X = (I − KH) P = P − K (H P) with H P the δv rows
+        // of P, and X (I − KH)ᵀ = X − (X Hᵀ) Kᵀ with X Hᵀ the δv columns of
+        // X; the upper triangle, mirrored (the dense products' sums but
+        // for their order, at a quarter of the multiply-adds).
+        let x: Mat<N, N> = core::array::from_fn(|row| {
+            core::array::from_fn(|col| {
+                cov[row][col]
+                    - ((kt[0][row] * cov[V][col] + kt[1][row] * cov[V + 1][col])
+                        + kt[2][row] * cov[V + 2][col])
+            })
+        });
+        let mut joseph = zeros::<N, N>();
+        for row in 0..N {
+            for col in row..N {
+                let back = (x[row][V] * kt[0][col] + x[row][V + 1] * kt[1][col])
+                    + x[row][V + 2] * kt[2][col];
+                let noise =
+                    (kt[0][row] * kt[0][col] + kt[1][row] * kt[1][col]) + kt[2][row] * kt[2][col];
+                let c = (x[row][col] - back) + r * noise;
+                joseph[row][col] = c;
+                joseph[col][row] = c;
             }
         }
-        let mut joseph = mul_transposed(&mul(&ikh, cov), &ikh);
-        for (row, jrow) in joseph.iter_mut().enumerate() {
-            for (col, c) in jrow.iter_mut().enumerate() {
-                *c += r * (0..3).map(|i| kt[i][row] * kt[i][col]).sum::<f64>();
-            }
-        }
-        symmetrize(&mut joseph);
         self.covariance = joseph;
         inject(
             &mut self.position_m,
@@ -629,280 +725,17 @@ pub(crate) struct Record {
     pub orientation: Quat,
     /// The (δv, δθ) block of P_{k|k}, all the smoother needs.
     pub covariance: Mat<M, M>,
-    /// The step into this sample (default for the first).
-    pub step: Step,
-    /// The correction the update at this sample applied (zero if none).
-    pub update: [f64; N],
+    /// The global specific force of the step into this sample (zero for
+    /// the first): F's δθ → δv coupling, all the backward pass needs of
+    /// the step.
+    pub force_m_s2: Vec3,
+    /// The position part of the correction the update at this sample
+    /// applied (zero if none): the filter's prediction is the position
+    /// less it.
+    pub position_update_m: Vec3,
+    /// The gain of that update, for the backward pass.
+    pub stance_gain: StanceGain,
     pub zero_velocity: bool,
-}
-
-#[cfg(feature = "alloc")]
-/// Filter and, if set, fixed-lag smoother over `series`, with the stances
-/// `detection` found on it (by [`detect_stances`] with `settings.stance`).
-/// `rest` is the initial rest (samples), whose mean acceleration gives the
-/// initial tilt. Calls `sink(k, sample)` once for every sample k, in
-/// time order. Memory is bounded by the smoother's lag ([`SmootherSettings`]).
-pub fn estimate_each<F: FnMut(usize, &TrajectorySample)>(
-    series: &ImuSeries,
-    detection: &StanceDetection,
-    rest: Range<usize>,
-    settings: &KalmanSettings,
-    sink: F,
-) -> Result<(), CoreError> {
-    estimate_each_clipped(series, detection, None, rest, settings, sink)
-}
-
-/// Sample `k` through the filter `f`: propagated from `k − 1` (not at the
-/// first sample), with the stance update where `sigma` has one; the record
-/// the smoother keeps.
-#[cfg(feature = "alloc")]
-fn filter_step(
-    f: &mut ZuptKalman,
-    k: usize,
-    acc: &[Vec3],
-    gyr: &[Vec3],
-    sigma: &[Option<f64>],
-    clipping: Option<&GyroClipping>,
-    settings: &KalmanSettings,
-) -> Record {
-    let step = if k > 0 {
-        f.propagate_clipped(acc[k], gyr[k], clipping.map(|c| (c, k)))
-    } else {
-        Step::default()
-    };
-    let update = sigma[k].map_or([0.0; N], |s| {
-        let expected = f.pivot_velocity(gyr[k], settings.pivot_height_m);
-        f.stance_velocity(expected, s)
-    });
-    f.record(step, update, sigma[k].is_some())
-}
-
-/// The estimators' common checks: the settings, and stances for every
-/// sample; the recording's length, `None` when it is empty.
-#[cfg(feature = "alloc")]
-fn checked_len(
-    series: &ImuSeries,
-    detection: &StanceDetection,
-    settings: &KalmanSettings,
-) -> Result<Option<usize>, CoreError> {
-    settings.validate()?;
-    let n = series.len();
-    if detection.velocity_sigma_m_s.len() != n {
-        return Err(CoreError::input(
-            "stance detection and recording differ in length",
-        ));
-    }
-    Ok((n > 0).then_some(n))
-}
-
-/// [`estimate_each`] on a recording whose gyroscope clipped at `clipping`
-/// (found on the raw rates, [`GyroClipping::detect`], and mapped into the
-/// series' frame): the missing rotation of those readings is restored by
-/// the stances around them ([`crate::strides::clipping`]).
-#[cfg(feature = "alloc")]
-pub fn estimate_each_clipped<F: FnMut(usize, &TrajectorySample)>(
-    series: &ImuSeries,
-    detection: &StanceDetection,
-    clipping: Option<&GyroClipping>,
-    rest: Range<usize>,
-    settings: &KalmanSettings,
-    mut sink: F,
-) -> Result<(), CoreError> {
-    let Some(n) = checked_len(series, detection, settings)? else {
-        return Ok(());
-    };
-    let acc = &series.acc_m_s2;
-    let gyr = &series.gyr_rad_s;
-    let q0 = tilt_from_rest(rest_mean(acc, rest));
-    let mut filter = ZuptKalman::new(settings, series.sample_rate_hz, q0, acc[0], gyr[0])?;
-    let g = Vec3::Z * STANDARD_GRAVITY_M_S2;
-    let mut emit = |k: usize, r: &Record| {
-        sink(
-            k,
-            &TrajectorySample {
-                orientation: r.orientation,
-                linear_acc_m_s2: r.orientation.rotate(acc[k]) - g,
-                velocity_m_s: r.velocity_m_s,
-                position_m: r.position_m,
-                zero_velocity: r.zero_velocity,
-            },
-        )
-    };
-    let sigma = &detection.velocity_sigma_m_s;
-    let advance =
-        |f: &mut ZuptKalman, k: usize| filter_step(f, k, acc, gyr, sigma, clipping, settings);
-    if settings.smooth {
-        let fs = series.sample_rate_hz;
-        smoother::smooth(&settings.smoother, fs, filter, n, advance, &mut emit);
-    } else {
-        for k in 0..n {
-            let record = advance(&mut filter, k);
-            emit(k, &record);
-        }
-    }
-    Ok(())
-}
-
-/// [`estimate_each_clipped`] with the clipped rates of `series` restored
-/// first, the iterated smoother of [`ClipSettings::passes`]: every pass but
-/// the last runs over the stretches around the clipped readings alone
-/// ([`GyroClipping::stretches`]: from the stance before to the stance after,
-/// plus the smoother's lookahead), each started from the last pass's
-/// filter as it reaches the stretch, and restores the stretch's rates
-/// ([`GyroClipping::restore_within`]) before the last pass filters it.
-/// The last pass runs over the whole recording and hands its samples to
-/// `sink`; `series`'s gyroscope is left restored. Without clipping (or with
-/// one pass) it is [`estimate_each_clipped`].
-#[cfg(feature = "alloc")]
-pub fn estimate_each_restoring<F: FnMut(usize, &TrajectorySample)>(
-    series: &mut ImuSeries,
-    detection: &StanceDetection,
-    clipping: &GyroClipping,
-    rest: Range<usize>,
-    settings: &KalmanSettings,
-    sink: F,
-) -> Result<(), CoreError> {
-    let q0 = tilt_from_rest(rest_mean(&series.acc_m_s2, rest));
-    let mut sink = sink;
-    let sink = |k: usize, s: &TrajectorySample, _: &SampleError<'_>| sink(k, s);
-    estimate_each_restoring_with_error(series, detection, clipping, q0, settings, sink)
-}
-
-/// [`estimate_each_restoring`] started still at the attitude `q0` (the
-/// rest's levelling, or `strides::start`'s for a recording that does not
-/// start at rest), also handing out each sample's error model
-/// ([`SampleError`]: its filtered covariance, step and update), for the
-/// stride lengths' SD ([`crate::strides::length_sd`]).
-#[cfg(feature = "alloc")]
-pub fn estimate_each_restoring_with_error<F>(
-    series: &mut ImuSeries,
-    detection: &StanceDetection,
-    clipping: &GyroClipping,
-    q0: Quat,
-    settings: &KalmanSettings,
-    mut sink: F,
-) -> Result<(), CoreError>
-where
-    F: FnMut(usize, &TrajectorySample, &SampleError<'_>),
-{
-    let Some(n) = checked_len(series, detection, settings)? else {
-        return Ok(());
-    };
-    let fs = series.sample_rate_hz;
-    let dt_s = 1.0 / fs;
-    let clip = (!clipping.is_empty()).then_some(clipping);
-    let passes = clip.map_or(1, |_| settings.clipping.passes);
-    // What the smoother lets reach a sample (float-to-int casts saturate),
-    // nothing without it.
-    let tail = match settings.smooth {
-        true => (settings.smoother.lookahead_s * fs) as usize,
-        false => 0,
-    };
-    let stretches = match passes > 1 {
-        true => clipping.stretches(&detection.stances, n, tail),
-        false => Vec::new(),
-    };
-    let filter = ZuptKalman::new(settings, fs, q0, series.acc_m_s2[0], series.gyr_rad_s[0])?;
-    let gyr = RefCell::new(core::mem::take(&mut series.gyr_rad_s));
-    let acc = &series.acc_m_s2;
-    let sigma = &detection.velocity_sigma_m_s;
-    let step_at = |f: &mut ZuptKalman, k: usize, gyr: &[Vec3]| {
-        filter_step(f, k, acc, gyr, sigma, clip, settings)
-    };
-    // The passes before the last over one stretch, from `f` (the last
-    // pass's filter one sample before the stretch).
-    let restore_stretch = |f: &ZuptKalman, r: &Range<usize>| {
-        let Some(c) = clip else { return };
-        for _ in 1..passes {
-            let mut smoothed = Vec::new();
-            {
-                let g = gyr.borrow();
-                let local = |lf: &mut ZuptKalman, j: usize| step_at(lf, r.start + j, &g);
-                let mut keep = |j: usize, record: &Record| {
-                    if c.near_clipped(r.start + j) {
-                        smoothed.push((r.start + j, record.orientation));
-                    }
-                };
-                if settings.smooth {
-                    smoother::smooth(&settings.smoother, fs, f.clone(), r.len(), local, &mut keep);
-                } else {
-                    let mut lf = f.clone();
-                    for j in 0..r.len() {
-                        let record = local(&mut lf, j);
-                        keep(j, &record);
-                    }
-                }
-            }
-            c.restore_within(&mut gyr.borrow_mut(), &smoothed, dt_s, r.clone());
-        }
-    };
-    // The next stretch to restore: each once, as the last pass's forward
-    // filter first reaches it (the smoother's replays of earlier blocks
-    // come back to samples already passed).
-    let next = Cell::new(0usize);
-    let advance = |f: &mut ZuptKalman, k: usize| {
-        while let Some(r) = stretches.get(next.get()).filter(|r| r.start <= k) {
-            next.set(next.get() + 1);
-            if r.start == k {
-                restore_stretch(f, r);
-            }
-        }
-        step_at(f, k, &gyr.borrow())
-    };
-    let g = Vec3::Z * STANDARD_GRAVITY_M_S2;
-    let model = filter.model();
-    let mut emit = |k: usize, r: &Record| {
-        let sample = TrajectorySample {
-            orientation: r.orientation,
-            linear_acc_m_s2: r.orientation.rotate(acc[k]) - g,
-            velocity_m_s: r.velocity_m_s,
-            position_m: r.position_m,
-            zero_velocity: r.zero_velocity,
-        };
-        let sigma_m_s = sigma.get(k).copied().flatten();
-        sink(k, &sample, &SampleError { record: r, model, sigma_m_s })
-    };
-    if settings.smooth {
-        smoother::smooth(&settings.smoother, fs, filter, n, advance, &mut emit);
-    } else {
-        let mut filter = filter;
-        for k in 0..n {
-            let record = advance(&mut filter, k);
-            emit(k, &record);
-        }
-    }
-    series.gyr_rad_s = gyr.into_inner();
-    Ok(())
-}
-
-#[cfg(feature = "alloc")]
-/// [`estimate_each`] with its own stance detection, collected into a
-/// [`FootTrajectory`] (O(n) memory for the output).
-pub fn estimate(
-    series: &ImuSeries,
-    rest: Range<usize>,
-    settings: &KalmanSettings,
-) -> Result<FootTrajectory, CoreError> {
-    settings.validate()?;
-    let detection = detect_stances(series, &settings.stance)?;
-    let n = series.len();
-    let mut traj = FootTrajectory {
-        orientation: Vec::with_capacity(n),
-        linear_acc_m_s2: Vec::with_capacity(n),
-        velocity_m_s: Vec::with_capacity(n),
-        position_m: Vec::with_capacity(n),
-        stances: Vec::new(),
-        zero_velocity: Vec::with_capacity(n),
-    };
-    estimate_each(series, &detection, rest, settings, |_, s| {
-        traj.orientation.push(s.orientation);
-        traj.linear_acc_m_s2.push(s.linear_acc_m_s2);
-        traj.velocity_m_s.push(s.velocity_m_s);
-        traj.position_m.push(s.position_m);
-        traj.zero_velocity.push(s.zero_velocity);
-    })?;
-    traj.stances = detection.stances;
-    Ok(traj)
 }
 
 #[cfg(feature = "alloc")]
@@ -923,15 +756,28 @@ impl FootTrajectory {
 mod tests {
     use super::*;
 
-    /// The structured products add the dense product's non-zero terms in
-    /// its order, so they agree bit for bit (not merely to rounding) with
-    /// the dense `F P Fᵀ + Q`, for the 9 states and the (δv, δθ) block.
+    /// The series form of `exp(θ)` is the trigonometric one to rounding,
+    /// from 1e-9 rad to its 0.1 rad bound (measured ≤ 6.9e-18 per
+    /// component; bound 4.4e-16: two ulp), and a unit quaternion.
     #[test]
-    fn structured_prediction_is_the_dense_one_bit_for_bit() {
-        let dt = 1.0 / 400.0;
-        let force = Vec3::new(3.1, -7.25, 11.5);
-        // A symmetric positive definite P with no zero entries.
-        let p: Mat<N, N> = core::array::from_fn(|i| {
+    fn small_rotations_by_series_are_the_trigonometric_ones() {
+        let mut worst = 0.0_f64;
+        for k in 0..=1000 {
+            let angle = 1e-9 * libm::pow(1e8, k as f64 / 1000.0);
+            let axis = Vec3::new(0.3, -0.5, 0.81).normalized().unwrap();
+            let got = rotation_vector(axis * angle);
+            let want = Quat::from_axis_angle(axis, angle);
+            for (g, w) in got.0.iter().zip(want.0) {
+                worst = worst.max((g - w).abs());
+            }
+            assert!((got.norm() - 1.0).abs() < 4.4e-16, "{angle}");
+        }
+        assert!(worst <= 4.4e-16, "worst {worst:e}");
+    }
+
+    /// A symmetric positive definite P with no zero entries.
+    fn test_covariance() -> Mat<N, N> {
+        core::array::from_fn(|i| {
             core::array::from_fn(|j| {
                 let base = 1e-3 / (1.0 + (i as f64 - j as f64).abs());
                 if i == j {
@@ -940,15 +786,76 @@ mod tests {
                     base * 0.3
                 }
             })
-        });
+        })
+    }
+
+    /// Largest entry of |a − b| over the largest entry of |b|.
+    fn relative_gap(a: &Mat<N, N>, b: &Mat<N, N>) -> f64 {
+        let scale = b.iter().flatten().fold(0.0_f64, |m, v| m.max(v.abs()));
+        let gap = a
+            .iter()
+            .flatten()
+            .zip(b.iter().flatten())
+            .fold(0.0_f64, |m, (x, y)| m.max((x - y).abs()));
+        gap / scale
+    }
+
+    /// The block prediction is the dense `F P Fᵀ + Q` summed in another
+    /// order: equal to the rounding of a few additions (measured 2.7e-18 of
+    /// the largest entry; bound: a few ulp, 1e-16), and exactly symmetric.
+    #[test]
+    fn block_prediction_is_the_dense_one() {
+        let dt = 1.0 / 400.0;
+        let force = Vec3::new(3.1, -7.25, 11.5);
+        let p = test_covariance();
         let q = [1e-12, 1e-12, 1e-12, 6e-6, 6e-6, 6e-6, 1e-8, 1e-8, 1e-8];
-        let t = Transition::new(force, dt);
-        let dense = transition(force, dt);
-        assert_eq!(t.predict(&p, &q), predict(&dense, &p, &q));
-        assert_eq!(t.mul(&p), mul(&dense, &p));
-        let f6: Mat<M, M> = core::array::from_fn(|i| core::array::from_fn(|j| dense[V + i][V + j]));
-        let p6: Mat<M, M> = core::array::from_fn(|i| core::array::from_fn(|j| p[V + i][V + j]));
-        let q6: [f64; M] = core::array::from_fn(|i| q[V + i]);
-        assert_eq!(t.predict(&p6, &q6), predict(&f6, &p6, &q6));
+        let mut got = p;
+        Transition::new(force, dt).predict(&mut got, &q);
+        let want = predict(&transition(force, dt), &p, &q);
+        let gap = relative_gap(&got, &want);
+        assert!(gap < 1e-16, "relative gap {gap:e}");
+        assert_eq!(got, transpose(&got));
+    }
+
+    /// The structured Joseph update is the dense Joseph form
+    /// `(I − KH) P (I − KH)ᵀ + K R Kᵀ` to rounding (measured 8.7e-17 of the
+    /// largest entry; bound 1e-15: a few ulp of the sums), and symmetric.
+    #[test]
+    fn structured_joseph_update_is_the_dense_one() {
+        let settings = KalmanSettings::default();
+        let mut f = ZuptKalman::new(&settings, 400.0, Quat::IDENTITY, Vec3::Z, Vec3::ZERO).unwrap();
+        f.covariance = test_covariance();
+        f.velocity_m_s = Vec3::new(0.02, -0.01, 0.005);
+        let (p, sigma) = (f.covariance, 0.01);
+        f.stance_velocity(Vec3::ZERO, sigma);
+        // The dense oracle: K from S = H P Hᵀ + R, Joseph by dense products.
+        let r = sigma * sigma;
+        let mut s = zeros::<3, 3>();
+        for i in 0..3 {
+            for j in 0..3 {
+                s[i][j] = p[V + i][V + j];
+            }
+            s[i][i] += r;
+        }
+        let l = cholesky(&s).unwrap();
+        let mut hp = zeros::<3, N>();
+        hp.copy_from_slice(&p[V..V + 3]);
+        let kt = cholesky_solve(&l, &hp);
+        let mut ikh = identity::<N>();
+        for (row, ikh_row) in ikh.iter_mut().enumerate() {
+            for i in 0..3 {
+                ikh_row[V + i] -= kt[i][row];
+            }
+        }
+        let mut want = mul_transposed(&mul(&ikh, &p), &ikh);
+        for (row, w) in want.iter_mut().enumerate() {
+            for (col, c) in w.iter_mut().enumerate() {
+                *c += r * (0..3).map(|i| kt[i][row] * kt[i][col]).sum::<f64>();
+            }
+        }
+        symmetrize(&mut want);
+        let gap = relative_gap(&f.covariance, &want);
+        assert!(gap < 1e-15, "relative gap {gap:e}");
+        assert_eq!(f.covariance, transpose(&f.covariance));
     }
 }

@@ -50,8 +50,8 @@ use alloc::vec::Vec;
 
 use crate::math::Vec3;
 use crate::stance::Stance;
-use crate::strides::eskf::{Record, StepModel, TrajectorySample, M, V};
-use crate::strides::linalg::{cholesky, cholesky_solve, identity, zeros, Mat};
+use crate::strides::eskf::{Record, StepModel, TrajectorySample, M};
+use crate::strides::linalg::{zeros, Mat};
 
 /// Position noise per step of the filter's error model, m² (`eskf`, "a tiny
 /// position noise keeps P_{k+1|k} invertible").
@@ -131,9 +131,7 @@ impl StrideLengthSd {
         // prior at k, recomputed from the posterior at k − 1).
         let previous = self.previous.filter(|_| k > 0 && !self.active.is_empty());
         if let Some(previous) = &previous {
-            let gain = error
-                .sigma_m_s
-                .and_then(|s| velocity_update_gain(&prior(error, previous), s));
+            let gain = error.sigma_m_s.and_then(|s| error.update_gain(s));
             let dt = error.dt_s();
             for t in &mut self.active {
                 t.advance(k, dt, previous, error, gain.as_ref());
@@ -280,26 +278,45 @@ impl SampleError<'_> {
         self.model.dt_s()
     }
 
-    /// `C Fᵀ` for a 3×6 cross-covariance C and the step into this sample.
+    /// `C Fᵀ` for a 3×6 cross-covariance C and the step into this sample:
+    /// F over (δv, δθ) is `[[I, A], [0, I]]` with `A = −[f]× Δt` (f the
+    /// step's global specific force), so `C Fᵀ = [C_v + C_θ Aᵀ, C_θ]`.
     fn cross_through_step(&self, c: &Mat<3, M>) -> Mat<3, M> {
-        let mut padded = zeros::<M, M>();
-        padded[..3].copy_from_slice(c);
-        let out = self.model.structure(&self.record.step).mul_transposed(&padded);
-        core::array::from_fn(|i| out[i])
+        let f = self.record.force_m_s2;
+        let dt = self.dt_s();
+        // A = −[f]× Δt; (C_θ Aᵀ)_{ij} = Σ_l C_θ[i][l] A[j][l].
+        let skew = [
+            [0.0, -f.z(), f.y()],
+            [f.z(), 0.0, -f.x()],
+            [-f.y(), f.x(), 0.0],
+        ];
+        core::array::from_fn(|i| {
+            core::array::from_fn(|j| match j {
+                0..=2 => {
+                    c[i][j] - dt * (0..3).map(|l| c[i][3 + l] * skew[j][l]).sum::<f64>()
+                }
+                _ => c[i][j],
+            })
+        })
     }
-}
 
-/// The filter's prior `P⁻_k = F P_{k−1} Fᵀ + Q` of (δv, δθ) at this sample,
-/// as the filter and the smoother's gain compute it.
-fn prior(error: &SampleError<'_>, previous: &Mat<M, M>) -> Mat<M, M> {
-    let step = &error.record.step;
-    let f = error.model.structure(step);
-    let fp = f.mul(previous);
-    let q = error.model.noise(step);
-    let q6: [f64; M] = core::array::from_fn(|i| q[V + i]);
-    let mut p = f.predict_from(&fp, &q6);
-    error.model.add_attitude_noise(step, &mut p);
-    p
+    /// This sample's stance update as the tracker needs it (`None`: no
+    /// update was applied). The filter keeps `Kᵀ = S⁻¹ P⁻_{v·}` of it
+    /// (`eskf::StanceGain`); its velocity block is `S⁻¹ P⁻_vv =
+    /// S⁻¹ (S − σ² I) = I − σ² S⁻¹`, so `S⁻¹ = (I − Kᵀ_v) / σ²`.
+    fn update_gain(&self, sigma_m_s: f64) -> Option<UpdateGain> {
+        let gain = self.record.stance_gain.gain_t;
+        let applied = gain.iter().flatten().any(|&g| g != 0.0);
+        let r = sigma_m_s * sigma_m_s;
+        (applied && r > 0.0).then(|| {
+            let mut s_inv: Mat<3, 3> =
+                core::array::from_fn(|i| core::array::from_fn(|j| -gain[i][j] / r));
+            for (i, row) in s_inv.iter_mut().enumerate() {
+                row[i] += 1.0 / r;
+            }
+            UpdateGain { s_inv, gain }
+        })
+    }
 }
 
 /// A stance update's effect on the cross-covariances: `S⁻¹` and
@@ -310,21 +327,6 @@ struct UpdateGain {
     gain: Mat<3, M>,
 }
 
-/// The gain of a velocity update with σ `sigma_m_s` on the prior `p`
-/// (`None` if S were not positive definite: the filter then skipped it).
-fn velocity_update_gain(p: &Mat<M, M>, sigma_m_s: f64) -> Option<UpdateGain> {
-    let mut s: Mat<3, 3> = core::array::from_fn(|i| core::array::from_fn(|j| p[i][j]));
-    for (i, row) in s.iter_mut().enumerate() {
-        row[i] += sigma_m_s * sigma_m_s;
-    }
-    let l = cholesky(&s)?;
-    let rows: Mat<3, M> = core::array::from_fn(|i| p[i]);
-    Some(UpdateGain {
-        s_inv: cholesky_solve(&l, &identity::<3>()),
-        gain: cholesky_solve(&l, &rows),
-    })
-}
-
 #[cfg(test)]
 // The oracle is written index by index, as the textbook writes it.
 #[allow(clippy::needless_range_loop)]
@@ -332,8 +334,8 @@ mod tests {
     use super::*;
     use crate::math::Quat;
     use crate::sensor::STANDARD_GRAVITY_M_S2;
-    use crate::strides::eskf::{KalmanSettings, Step, ZuptKalman, N};
-    use crate::strides::linalg::{mul, mul_transposed, transpose};
+    use crate::strides::eskf::{KalmanSettings, Step, ZuptKalman, N, V};
+    use crate::strides::linalg::{cholesky, cholesky_solve, mul, mul_transposed, transpose};
     use rand_core::{RngCore, SeedableRng};
     use rand_xoshiro::Xoshiro256PlusPlus;
 
@@ -438,7 +440,7 @@ mod tests {
                 Step::default()
             };
             let update = sigma[k].map_or([0.0; N], |s| f.zero_velocity(s));
-            records.push(f.record(step, update, sigma[k].is_some()));
+            records.push(f.record(step.force_m_s2(), update, sigma[k].is_some()));
             full.push((step, sigma[k], *f.covariance()));
         }
         // Stances [200 j, 200 j + 50): mid-stances at 25, 225, …; strides

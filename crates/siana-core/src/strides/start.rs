@@ -198,7 +198,7 @@ where
         let mut series = part_of(inertial, 0..a + 1, true);
         let stances = stances_of(detection, 0..a + 1, true);
         let clipped = clipping.part(0..a + 1, true);
-        eskf::estimate_each_restoring_with_error(&mut series, &stances, &clipped, q0, settings, |j, s, _| {
+        eskf::driver::estimate_each_restoring_with_error(&mut series, &stances, &clipped, q0, settings, |j, s, _| {
             // Reversed sample j is sample a − j; the forward run gives a.
             if j > 0 {
                 before.push(TrajectorySample {
@@ -226,7 +226,7 @@ where
     let mut series = part_of(inertial, a..n, false);
     let stances = stances_of(detection, a..n, false);
     let clipped = clipping.part(a..n, false);
-    eskf::estimate_each_restoring_with_error(&mut series, &stances, &clipped, q0, settings, |j, s, e| {
+    eskf::driver::estimate_each_restoring_with_error(&mut series, &stances, &clipped, q0, settings, |j, s, e| {
         sink(
             a + j,
             &TrajectorySample {

@@ -43,13 +43,13 @@ pub fn strapdown_input(
     Ok((inertial, detection, clipping))
 }
 
-/// The Kalman trajectory ([`eskf::estimate_each_clipped`]) of `inertial`
+/// The Kalman trajectory ([`eskf::driver::estimate_each_clipped`]) of `inertial`
 /// with its stances `detection`, handed to `sink` in time order. When the
 /// gyroscope clipped, earlier passes ([`ClipSettings::passes`]) restore the
 /// clipped rates of `inertial` from the stances around them
 /// ([`GyroClipping::restore`]) and the last pass starts from those (an
 /// iterated smoother); the earlier passes run over the stretches around
-/// the clipped readings alone ([`eskf::estimate_each_restoring`]); without
+/// the clipped readings alone ([`eskf::driver::estimate_each_restoring`]); without
 /// clipping, one pass.
 ///
 /// [`ClipSettings::passes`]: crate::strides::clipping::ClipSettings::passes
@@ -87,7 +87,7 @@ where
         );
     }
     let q0 = tilt_from_rest(rest_mean(&inertial.acc_m_s2, rest));
-    eskf::estimate_each_restoring_with_error(inertial, detection, clipping, q0, settings, |k, s, e| {
+    eskf::driver::estimate_each_restoring_with_error(inertial, detection, clipping, q0, settings, |k, s, e| {
         sink(k, s, Some(e))
     })
 }

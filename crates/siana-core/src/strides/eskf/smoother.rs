@@ -2,32 +2,47 @@
 //! ([`eskf`](crate::strides::eskf)) with a fixed lag and bounded memory.
 //!
 //! The textbook smoother keeps `P_{k|k}` of every sample (≈ 0.8 KB each:
-//! 1.4 GB for an hour at 400 Hz). Three facts bound it here:
+//! 1.4 GB for an hour at 400 Hz) and solves `C_k = P_{k|k} Fᵀ P_{k+1|k}⁻¹`
+//! at each. Four facts make it cheap here:
 //!
 //! 1. Only δv and δθ need smoothing. Nothing in the filter depends on δp,
 //!    so (δv, δθ) with their block of P is a model of its own whose
 //!    smoother gives the same corrections; positions are the smoothed
 //!    velocity integrated ([`hand_out`]).
-//! 2. The backward pass `s_k = C_k (s_{k+1} + δ_{k+1})` is linear in `s`.
-//!    Over a block of samples `[b, b')` it composes into one affine map
-//!    `s_b = a + Φ s_{b'}` (`Φ = C_b ⋯ C_{b'−1}`, `a` the block's own
-//!    updates carried back), computed once when the block is complete. The
-//!    correction at any block start is then a few matrix–vector products
-//!    back from the newest sample, without the samples in between.
-//! 3. What later samples tell about an earlier one fades: the stances pin
+//! 2. No inverse is needed (the modified Bryson–Frazier form of the same
+//!    smoother; Bierman 1977, "Factorization methods for discrete
+//!    sequential estimation", §X). With `u_k = s_k + δ_k` the correction of
+//!    the prior at k, `ν_k = Fᵀ_k P_{k+1|k}⁻¹ u_{k+1}` is the adjoint and
+//!    `s_k = P_{k|k} ν_k`. As the update gives `P_{k|k} = (I − K H) P_{k|k−1}`
+//!    and `δ_k = K y = P_{k|k−1} Hᵀ S⁻¹ y`,
+//!
+//!    ```text
+//!    ν_{N−1} = 0,   ν_k = F_kᵀ ((I − K_{k+1} H)ᵀ ν_{k+1} + Hᵀ S_{k+1}⁻¹ y_{k+1})
+//!    ```
+//!
+//!    F is the identity but for the δθ → δv block and H selects δv, so a
+//!    step back is a dozen multiply-adds away from a stance and 18 more in
+//!    one ([`back`]); the filter keeps `Kᵀ`'s (δv, δθ) columns and `S⁻¹ y`
+//!    of each update ([`StanceGain`](super::StanceGain)). It is the
+//!    textbook smoother up to rounding (a test holds them to 1e-11).
+//! 3. The backward pass is affine in ν. Over a block of samples `[b, b')`
+//!    it composes into one map `ν_b = a + Φ ν_{b'}`, computed once when the
+//!    block is complete. The correction at any block start is then a few
+//!    matrix–vector products back from the newest sample, without the
+//!    samples in between.
+//! 4. What later samples tell about an earlier one fades: the stances pin
 //!    velocity and tilt; only the heading, observable through the swing's
 //!    horizontal accelerations alone, carries information far. A block is
 //!    final once `lookahead_s` of samples follow it: its end's correction
-//!    comes from the maps back from the newest sample (`s = 0` there: the
+//!    comes from the maps back from the newest sample (`ν = 0` there: the
 //!    filter's own estimate), its samples (kept, or recomputed from a
 //!    checkpoint of the filter: bit for bit the same), smoothed
 //!    backward and handed out in time order.
 //!
 //! The forward filter runs over the recording once, its state carried as
 //! it is. Up to a lag of [`KEEP_RECORDS_UP_TO`] samples the blocks of the
-//! lookahead keep their records and the gains computed for their maps
-//! (≈ 0.8 KB per sample: ≈ 6 MB for 20 s at 400 Hz), so each gain is
-//! computed once and nothing is filtered twice; longer lags keep only a
+//! lookahead keep their records (592 bytes per sample: ≈ 5 MB for 20 s at
+//! 400 Hz), so nothing is filtered twice; longer lags keep only a
 //! checkpoint and a map (≈ 1.4 KB) per block and replay each block from
 //! its checkpoint when it is handed out (deterministic, so bit for bit the
 //! same; blocks of √(lookahead) samples make that ≈ 0.3 MB for 20 s at
@@ -40,62 +55,16 @@ use alloc::collections::VecDeque;
 #[cfg(feature = "alloc")]
 use alloc::vec::Vec;
 
-use super::{inject, Record, Step, StepModel, ZuptKalman, M, N, V};
-use crate::error::CoreError;
+use super::{inject, Record, SmootherSettings, Transition, ZuptKalman, M};
 use crate::math::Vec3;
-use crate::strides::linalg::{
-    cholesky, cholesky_solve, identity, mul_dense, mul_vec, transpose, zeros, Mat,
-};
+use crate::strides::linalg::{identity, mul_vec, zeros, Mat};
 
-/// The smoother's lag (module doc).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct SmootherSettings {
-    /// How much of the recording after a sample reaches it, s: a sample is
-    /// handed out once this much has been filtered past it. Largest change
-    /// of a stride length against the whole-recording smoother, PyShoe (31
-    /// trials, 17–56 s) and gaitmap, 616 strides: 28 mm at 2 s, 11 mm at
-    /// 5 s, 2.2 mm at 10 s, 0.13 mm at 20 s, 0.05 mm at 30 s (without the clipping model; with
-    /// it, whose yaw noise lets later stances tell more about the heading,
-    /// 2.5 mm at 20 s: `crate::strides::clipping`); on a simulated
-    /// 10-minute run (900 strides) 0.24 mm at 20 s. Memory grows in
-    /// proportion to the lag (≈ 0.8 KB per sample of it; as its square
-    /// root beyond [`KEEP_RECORDS_UP_TO`], at twice the time).
-    pub lookahead_s: f64,
-}
+// The smoothed error states are δv and δθ ([`M`], the filter's from
+// [`V`](super::V) on). δp enters no measurement and no other row of F, so
+// the posterior of (δv, δθ) is that of their own model, with their block
+// of P: the 9-state smoother's corrections exactly.
 
-impl Default for SmootherSettings {
-    fn default() -> Self {
-        SmootherSettings { lookahead_s: 20.0 }
-    }
-}
-
-impl SmootherSettings {
-    /// One backward pass after the whole recording.
-    pub const WHOLE_RECORDING: SmootherSettings = SmootherSettings {
-        lookahead_s: f64::INFINITY,
-    };
-
-    pub fn validate(&self) -> Result<(), CoreError> {
-        if self.lookahead_s.is_nan() || self.lookahead_s < 0.0 {
-            return Err(CoreError::setting(
-                "kalman.smoother.lookahead_s",
-                "must be a non-negative number of seconds",
-            ));
-        }
-        Ok(())
-    }
-}
-
-// The smoothed error states are δv and δθ ([`M`], the filter's from [`V`]
-// on). δp enters no measurement and no other row of F, so the posterior of
-// (δv, δθ) is that of their own model, with their block of P: the 9-state
-// smoother's corrections exactly, at (6/9)³ of the cost.
-
-fn smoothed_part(x: &[f64; N]) -> [f64; M] {
-    core::array::from_fn(|i| x[V + i])
-}
-
-/// `s_start = offset + gain · s_next` over one block.
+/// `ν_start = offset + gain · ν_next` over one block.
 #[derive(Debug, Clone, Copy)]
 struct Transfer {
     offset: [f64; M],
@@ -109,32 +78,25 @@ struct Transfer {
 struct Checkpoint {
     start: usize,
     filter: ZuptKalman,
-    step: Step,
-    update: [f64; N],
+    force_m_s2: Vec3,
+    /// The position part of the record's update ([`Record::position_update_m`]).
+    update: Vec3,
     zero_velocity: bool,
     /// Set once the block is complete.
     transfer: Option<Transfer>,
-    /// The block's records and smoother gains, kept from the forward pass
-    /// when the lag is short enough ([`KEEP_RECORDS_UP_TO`]); otherwise the
-    /// block is replayed from the checkpoint.
-    kept: Option<Kept>,
+    /// The block's records, kept from the forward pass when the lag is
+    /// short enough ([`KEEP_RECORDS_UP_TO`]); otherwise the block is
+    /// replayed from the checkpoint.
+    kept: Option<Vec<Record>>,
 }
 
-#[cfg(feature = "alloc")]
-/// A complete block's records and the gains `C_k` computed for its map.
-#[derive(Debug, Clone)]
-struct Kept {
-    records: Vec<Record>,
-    gains: Vec<Mat<M, M>>,
-}
-
-/// Longest lag, in samples, for which the blocks' records and gains are
-/// kept rather than recomputed: ≈ 0.8 KB per sample, 6 MB for the default
-/// 20 s at 400 Hz, 25 MB at this bound. Keeping them halves the smoother's
-/// time (no second filter pass, each gain computed once); the results are
-/// the same bits, as the filter is deterministic. The whole-recording
-/// smoother (and any longer lag) replays, in ≈ 5 bytes per sample.
-const KEEP_RECORDS_UP_TO: usize = 1 << 15;
+/// Longest lag, in samples, for which the blocks' records are kept rather
+/// than recomputed: 592 bytes per sample (a test holds it), 5 MB for the
+/// default 20 s at 400 Hz, 19 MB at this bound. Keeping them halves the smoother's time
+/// (no second filter pass); the results are the same bits, as the filter
+/// is deterministic. The whole-recording smoother (and any longer lag)
+/// replays, in ≈ 5 bytes per sample.
+pub(crate) const KEEP_RECORDS_UP_TO: usize = 1 << 15;
 
 #[cfg(feature = "alloc")]
 impl Checkpoint {
@@ -143,8 +105,8 @@ impl Checkpoint {
         Checkpoint {
             start,
             filter: filter.clone(),
-            step: record.step,
-            update: record.update,
+            force_m_s2: record.force_m_s2,
+            update: record.position_update_m,
             zero_velocity: record.zero_velocity,
             transfer: None,
             kept: None,
@@ -153,98 +115,75 @@ impl Checkpoint {
 
     fn record(&self) -> Record {
         self.filter
-            .record(self.step, self.update, self.zero_velocity)
+            .record_with(self.force_m_s2, self.update, self.zero_velocity)
     }
 }
 
-/// The smoother gain `C_k = P_{k|k} F_kᵀ P_{k+1|k}⁻¹` from sample k's
-/// covariance and the step into k + 1. Zero if `P_{k+1|k}` were not positive
-/// definite (Q > 0 and P_{k|k} PD rule that out): the correction then stops
-/// there rather than propagate garbage.
-fn gain(model: &StepModel, covariance: &Mat<M, M>, next: &Step) -> Mat<M, M> {
-    // F's (δv, δθ) block has F's structure without the δp rows.
-    let f = model.structure(next);
-    let fp = f.mul(covariance);
-    let mut prior = f.predict_from(&fp, &smoothed_part(&model.noise(next)));
-    model.add_attitude_noise(next, &mut prior);
-    match cholesky(&prior) {
-        // Cᵀ = P_{k+1|k}⁻¹ F P_{k|k}.
-        Some(l) => transpose(&cholesky_solve(&l, &fp)),
-        None => zeros(),
+/// The linear part of one step back through sample k + 1 (`next`, whose
+/// step has the transition `f`), in place: `x ← Fᵀ (I − K H)ᵀ x` (module
+/// doc, fact 2). `(I − K H)ᵀ x = x − Hᵀ (Kᵀ x)` changes the δv part
+/// alone; Fᵀ adds `Gᵀ x_v` to the δθ part.
+fn back_linear(f: &Transition, next: &Record, x: &mut [f64; M]) {
+    if next.zero_velocity {
+        let kt = &next.stance_gain.gain_t;
+        let d: [f64; 3] =
+            core::array::from_fn(|i| kt[i].iter().zip(x.iter()).map(|(k, v)| k * v).sum());
+        for (xi, di) in x.iter_mut().zip(d) {
+            *xi -= di;
+        }
     }
+    f.transpose_apply(x);
 }
 
-/// Runs the backward recursion over `records` from the last to the first,
-/// calling `visit(k, record_k, C_k, δ_{k+1})`. `next` is the record after the
-/// block; without it the block ends the recording and its last sample is
-/// skipped (`s_{N−1} = 0`).
-fn backward<F: FnMut(usize, &mut Record, &Mat<M, M>, &[f64; M])>(
-    model: &StepModel,
-    records: &mut [Record],
-    gains: Option<&[Mat<M, M>]>,
-    next: Option<&Record>,
-    mut visit: F,
-) {
-    let len = records.len();
-    let upto = if next.is_some() {
-        len
-    } else {
-        len.saturating_sub(1)
-    };
-    for k in (0..upto).rev() {
-        let (step, update) = match records.get(k + 1).or(next) {
-            Some(r) => (r.step, smoothed_part(&r.update)),
-            None => break,
-        };
-        let c = match gains.and_then(|g| g.get(k)) {
-            Some(c) => *c,
-            None => gain(model, &records[k].covariance, &step),
-        };
-        visit(k, &mut records[k], &c, &update);
+/// One step back: `ν_k` from `ν_{k+1}` and sample k + 1's record `next`
+/// (whose step has the transition `f`).
+fn back(f: &Transition, next: &Record, nu: &[f64; M]) -> [f64; M] {
+    let mut x = *nu;
+    if next.zero_velocity {
+        let kt = &next.stance_gain.gain_t;
+        let w = &next.stance_gain.weighted_innovation;
+        let d: [f64; 3] =
+            core::array::from_fn(|i| kt[i].iter().zip(nu.iter()).map(|(k, v)| k * v).sum());
+        for i in 0..3 {
+            x[i] = (x[i] - d[i]) + w[i];
+        }
     }
+    f.transpose_apply(&mut x);
+    x
+}
+
+/// `P_{k|k} ν_k`: the smoothed correction at k ((δv, δθ) block of P).
+fn correction(record: &Record, nu: &[f64; M]) -> [f64; M] {
+    mul_vec(&record.covariance, nu)
 }
 
 #[cfg(feature = "alloc")]
-/// The block's affine map (module doc, fact 1), and the gains `C_k` it
-/// was made of if `keep` (indexed by sample; the block's last sample has
-/// none when the block ends the recording).
-fn transfer(
-    model: &StepModel,
-    records: &mut [Record],
-    next: Option<&Record>,
-    keep: bool,
-) -> (Transfer, Vec<Mat<M, M>>) {
-    let mut gains: Vec<Mat<M, M>> = Vec::new();
-    if keep {
-        gains.resize(records.len(), zeros());
-    }
+/// The block's affine map (module doc, fact 3). `next` is the record after
+/// the block; without it the block ends the recording (`ν = 0` at its last
+/// sample, and the map has no gain).
+fn transfer(dt_s: f64, records: &[Record], next: Option<&Record>) -> Transfer {
     let mut offset = [0.0; M];
-    let mut gain_ = if next.is_some() {
-        identity::<M>()
-    } else {
-        zeros()
+    // Columns of Φ (each carried back by the linear part alone).
+    let mut columns = match next {
+        Some(_) => identity::<M>(),
+        None => zeros(),
     };
-    let mut upto = 0;
-    backward(model, records, None, next, |k, _, c, update| {
-        let mut d = [0.0; M];
-        for (i, di) in d.iter_mut().enumerate() {
-            *di = offset[i] + update[i];
+    for k in (0..records.len()).rev() {
+        let Some(r) = records.get(k + 1).or(next) else {
+            continue;
+        };
+        let f = Transition::new(r.force_m_s2, dt_s);
+        offset = back(&f, r, &offset);
+        if next.is_some() {
+            for c in columns.iter_mut() {
+                back_linear(&f, r, c);
+            }
         }
-        offset = mul_vec(c, &d);
-        gain_ = mul_dense(c, &gain_);
-        if let Some(g) = gains.get_mut(k) {
-            *g = *c;
-        }
-        upto = upto.max(k + 1);
-    });
-    gains.truncate(upto);
-    (
-        Transfer {
-            offset,
-            gain: gain_,
-        },
-        gains,
-    )
+    }
+    Transfer {
+        offset,
+        gain: core::array::from_fn(|i| core::array::from_fn(|j| columns[j][i])),
+    }
 }
 
 /// The last sample handed out: its filtered and smoothed position and its
@@ -257,7 +196,7 @@ struct Handed {
 }
 
 #[cfg(feature = "alloc")]
-/// Smooths a block's records backward from `s_next`, the correction of the
+/// Smooths a block's records backward from `ν_next`, the adjoint at the
 /// record after it (`next`), and hands them out in time order.
 ///
 /// Positions are the smoothed velocity integrated in hand-out order. The
@@ -272,38 +211,35 @@ struct Handed {
 /// different times would see differently (jumps of metres after a
 /// kilometre); the integral stays continuous.
 fn hand_out<E: FnMut(usize, &Record)>(
-    model: &StepModel,
+    dt: f64,
     start: usize,
-    (records, gains): (&mut [Record], Option<&[Mat<M, M>]>),
+    records: &mut [Record],
     next: Option<(&Record, [f64; M])>,
     scratch: &mut Vec<Option<[f64; M]>>,
     last: &mut Option<Handed>,
     emit: &mut E,
 ) {
-    let mut s = next.map_or([0.0; M], |(_, s)| s);
     scratch.clear();
     scratch.resize(records.len(), None);
-    backward(
-        model,
-        records,
-        gains,
-        next.map(|(r, _)| r),
-        |k, _, c, update| {
-            let mut d = [0.0; M];
-            for (i, di) in d.iter_mut().enumerate() {
-                *di = s[i] + update[i];
-            }
-            s = mul_vec(c, &d);
-            scratch[k] = Some(s);
-        },
-    );
-    let dt = model.dt_s();
+    // The samples with a correction: all with a record after the block;
+    // all but the last at the recording's end (ν = 0 there).
+    let (mut nu, upto) = match next {
+        Some((_, nu)) => (nu, records.len()),
+        None => ([0.0; M], records.len().saturating_sub(1)),
+    };
+    for k in (0..upto).rev() {
+        let Some(l) = records.get(k + 1).or(next.map(|(r, _)| r)) else {
+            break;
+        };
+        nu = back(&Transition::new(l.force_m_s2, dt), l, &nu);
+        scratch[k] = Some(correction(&records[k], &nu));
+    }
     for (i, (r, correction)) in records.iter_mut().zip(scratch.iter()).enumerate() {
         let filtered = r.position_m;
         let c = correction.unwrap_or([0.0; M]);
         let position = match last {
             Some(h) => {
-                let predicted = filtered - Vec3::new(r.update[0], r.update[1], r.update[2]);
+                let predicted = filtered - r.position_update_m;
                 h.position_m + (predicted - h.filtered_position_m) + h.velocity_correction_m_s * dt
             }
             // The recording's first sample: the origin, as filtered.
@@ -372,7 +308,7 @@ fn smooth_lag<A, E>(
     A: Fn(&mut ZuptKalman, usize) -> Record,
     E: FnMut(usize, &Record),
 {
-    let model = filter.model();
+    let dt = filter.model().dt_s();
     let block = block_len(lag);
     let mut blocks: VecDeque<Checkpoint> = VecDeque::new();
     let mut current: Vec<Record> = Vec::with_capacity(block);
@@ -392,19 +328,18 @@ fn smooth_lag<A, E>(
         let record = advance(&mut filter, k);
         if k % block == 0 {
             if let Some(last) = blocks.back_mut() {
-                let (t, gains) = transfer(&model, &mut current, Some(&record), keep);
-                last.transfer = Some(t);
+                last.transfer = Some(transfer(dt, &current, Some(&record)));
                 if keep {
                     let records = core::mem::replace(&mut current, Vec::with_capacity(block));
-                    last.kept = Some(Kept { records, gains });
+                    last.kept = Some(records);
                 }
             }
             blocks.push_back(Checkpoint::new(k, &filter, &record));
             current.clear();
             // Hand out the oldest block once `lag` samples follow its end.
             while blocks.len() >= 2 && k - (blocks[1].start - 1) >= lag {
-                // s at the newest sample (k) is 0; carry it back to blocks[1].
-                let s_next = blocks
+                // ν at the newest sample (k) is 0; carry it back to blocks[1].
+                let nu_next = blocks
                     .iter()
                     .skip(1)
                     .rev()
@@ -414,18 +349,18 @@ fn smooth_lag<A, E>(
                     break;
                 };
                 let next = blocks[0].record();
-                let (records, gains) = match oldest.kept.as_mut() {
-                    Some(kept) => (&mut kept.records, Some(kept.gains.as_slice())),
+                let records = match oldest.kept.as_mut() {
+                    Some(kept) => kept,
                     None => {
                         replay_block(&mut replay, &oldest, blocks[0].start);
-                        (&mut replay, None)
+                        &mut replay
                     }
                 };
                 hand_out(
-                    &model,
+                    dt,
                     oldest.start,
-                    (records, gains),
-                    Some((&next, s_next)),
+                    records,
+                    Some((&next, nu_next)),
                     &mut scratch,
                     &mut handed,
                     emit,
@@ -434,19 +369,18 @@ fn smooth_lag<A, E>(
         }
         current.push(record);
     }
-    // The end: exact, s = 0 at the last sample.
+    // The end: exact, ν = 0 at the last sample.
     let Some(last) = blocks.pop_back() else {
         return;
     };
     let mut s_starts: Vec<[f64; M]> = Vec::with_capacity(blocks.len() + 1);
-    let (t, last_gains) = transfer(&model, &mut current, None, keep);
-    let mut s = t.offset;
+    let mut s = transfer(dt, &current, None).offset;
     s_starts.push(s);
     for cp in blocks.iter().skip(1).rev() {
         s = apply(cp.transfer.as_ref(), &s);
         s_starts.push(s);
     }
-    // s_starts holds the corrections at the starts of blocks[1..] and of
+    // s_starts holds the adjoints at the starts of blocks[1..] and of
     // `last`, newest first.
     let starts: Vec<usize> = blocks
         .iter()
@@ -457,17 +391,17 @@ fn smooth_lag<A, E>(
         let next = blocks.get(i + 1).unwrap_or(&last).record();
         let s_next = s_starts[s_starts.len() - 1 - i];
         let cp = &mut blocks[i];
-        let (records, gains) = match cp.kept.as_mut() {
-            Some(kept) => (&mut kept.records, Some(kept.gains.as_slice())),
+        let records = match cp.kept.as_mut() {
+            Some(kept) => kept,
             None => {
                 replay_block(&mut replay, cp, starts[i + 1]);
-                (&mut replay, None)
+                &mut replay
             }
         };
         hand_out(
-            &model,
+            dt,
             cp.start,
-            (records, gains),
+            records,
             Some((&next, s_next)),
             &mut scratch,
             &mut handed,
@@ -475,9 +409,9 @@ fn smooth_lag<A, E>(
         );
     }
     hand_out(
-        &model,
+        dt,
         last.start,
-        (&mut current, keep.then_some(last_gains.as_slice())),
+        &mut current,
         None,
         &mut scratch,
         &mut handed,
@@ -499,11 +433,11 @@ fn apply(t: Option<&Transfer>, s: &[f64; M]) -> [f64; M] {
 
 #[cfg(test)]
 mod tests {
-    use super::super::{predict, KalmanSettings};
+    use super::super::{predict, KalmanSettings, Step, N};
     use super::*;
     use crate::math::Quat;
     use crate::sensor::STANDARD_GRAVITY_M_S2;
-    use crate::strides::linalg::mul;
+    use crate::strides::linalg::{cholesky, cholesky_solve, mul, transpose};
     use alloc::string::ToString;
     use rand_core::{RngCore, SeedableRng};
     use rand_xoshiro::Xoshiro256PlusPlus;
@@ -548,7 +482,7 @@ mod tests {
                 Step::default()
             };
             let update = sigma[k].map_or([0.0; N], |s| f.zero_velocity(s));
-            f.record(step, update, sigma[k].is_some())
+            f.record(step.force_m_s2, update, sigma[k].is_some())
         };
         let (mut ks_out, mut out) = (Vec::new(), Vec::new());
         smooth(settings, FS, filter, n, advance, &mut |k, r: &Record| {
@@ -567,6 +501,7 @@ mod tests {
         let mut f = ZuptKalman::new(&ks, FS, Quat::IDENTITY, acc[0], gyr[0]).unwrap();
         let model = f.model();
         let (mut records, mut covariances) = (Vec::new(), Vec::new());
+        let (mut steps, mut updates) = (Vec::new(), Vec::new());
         for k in 0..n {
             let step = if k > 0 {
                 f.propagate(acc[k], gyr[k])
@@ -574,17 +509,18 @@ mod tests {
                 Step::default()
             };
             let update = sigma[k].map_or([0.0; N], |s| f.zero_velocity(s));
-            records.push(f.record(step, update, sigma[k].is_some()));
+            records.push(f.record(step.force_m_s2, update, sigma[k].is_some()));
             covariances.push(*f.covariance());
+            steps.push(step);
+            updates.push(update);
         }
         let mut s = [0.0; N];
         for k in (0..n - 1).rev() {
-            let next = records[k + 1];
-            let f9 = model.transition(&next.step);
-            let prior = predict(&f9, &covariances[k], &model.noise(&next.step));
+            let f9 = model.transition(&steps[k + 1]);
+            let prior = predict(&f9, &covariances[k], &model.noise(&steps[k + 1]));
             let l = cholesky(&prior).unwrap();
             let c = transpose(&cholesky_solve(&l, &mul(&f9, &covariances[k])));
-            let d: [f64; N] = core::array::from_fn(|i| s[i] + next.update[i]);
+            let d: [f64; N] = core::array::from_fn(|i| s[i] + updates[k + 1][i]);
             s = mul_vec(&c, &d);
             let r = &mut records[k];
             inject(
@@ -613,9 +549,10 @@ mod tests {
             let rel = |r: &Record, r0: &Record| r.position_m - r0.position_m;
             dp = dp.max((rel(g, &got[0]) - rel(w, &want[0])).norm());
         }
-        // Same mathematics in another order (6 states, block maps): the
-        // rounding of O(1) quantities over 3000 steps, measured 2e-14 m/s,
-        // 3e-15 rad, 7e-15 m. The positions also leave out the smoothed
+        // Same mathematics in another form (6 states, the inverse-free
+        // adjoint recursion, block maps): the rounding of O(1) quantities
+        // over 3000 steps, measured 1.2e-14 m/s, 2.9e-15 rad, 7.1e-15 m. The
+        // positions also leave out the smoothed
         // estimate of the 1e-12 m² position noise, which is as small: it is
         // Q_p / P_pp ≲ 1e-6 of a correction under a millimetre.
         assert!(dv < 1e-11, "velocity {dv:e}");
@@ -637,7 +574,7 @@ mod tests {
                 Step::default()
             };
             let update = sigma[k].map_or([0.0; N], |s| f.zero_velocity(s));
-            f.record(step, update, sigma[k].is_some())
+            f.record(step.force_m_s2, update, sigma[k].is_some())
         };
         let out = |keep: bool| {
             let filter = ZuptKalman::new(&ks, FS, Quat::IDENTITY, acc[0], gyr[0]).unwrap();
@@ -650,6 +587,15 @@ mod tests {
         let kept = out(true);
         assert_eq!(kept.len(), n);
         assert_eq!(kept, out(false));
+    }
+
+    /// The record's size, which the memory figures of the module doc and
+    /// of `KEEP_RECORDS_UP_TO` are made of: nominal state 80 bytes, the
+    /// (δv, δθ) covariance 288, the step's force and the update's position
+    /// part 48, the stance gain 168, the flag 8 (padded).
+    #[test]
+    fn a_record_is_592_bytes() {
+        assert_eq!(core::mem::size_of::<Record>(), 592);
     }
 
     #[test]
