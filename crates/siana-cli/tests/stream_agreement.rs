@@ -293,6 +293,7 @@ impl Agreement {
 /// stride's landing, within 60 % of its duration; strides both methods
 /// have are compared.
 fn vicon_errors(
+    name: &str,
     reference: &Path,
     b: &[StrideMetrics],
     s: &[StreamStride],
@@ -316,6 +317,27 @@ fn vicon_errors(
         if let (Some(rb), Some(rs)) = (find(m), find(&x.metrics)) {
             out.0.push(m.stride_length_m - rb);
             out.1.push(x.metrics.stride_length_m - rs);
+            // The pairs that disagree most, with which side VICON backs.
+            let y = &x.metrics;
+            if (y.stride_length_m - m.stride_length_m).abs() > 0.05 {
+                eprintln!(
+                    "DISAGREE {name} {:.2} s: Δ {:+.3} m; vs VICON batch {:+.3} stream {:+.3}; \
+                     Δ landing {:+.0} ms, Δ end {:+.0} ms, Δ stance {:+.0} ms; speed {:.2} m/s; \
+                     stride {:.2} s",
+                    m.start_s,
+                    y.stride_length_m - m.stride_length_m,
+                    m.stride_length_m - rb,
+                    y.stride_length_m - rs,
+                    1e3 * (y.start_s - m.start_s),
+                    1e3 * (y.end_s - m.end_s),
+                    1e3 * y
+                        .stance_time_s
+                        .zip(m.stance_time_s)
+                        .map_or(f64::NAN, |(c, a)| c - a),
+                    m.mean_speed_m_s,
+                    m.stride_time_s
+                );
+            }
         }
     }
 }
@@ -353,7 +375,7 @@ fn stream_agrees_with_batch_on_the_shared_recordings() {
         *c = (c.0 + d, c.1 + s.len());
         match pyshoe_reference(&trial) {
             Some(r) => {
-                vicon_errors(&r, &b, &s, &mut vicon);
+                vicon_errors(&name, &r, &b, &s, &mut vicon);
                 walking.add(&name, &b, &s, 200.0)
             }
             None => other.add(&name, &b, &s, 200.0),

@@ -8,6 +8,8 @@ pub mod dynamics;
 pub mod running;
 #[path = "metrics/shock.rs"]
 pub mod shock;
+#[path = "metrics/summary.rs"]
+pub mod summary;
 
 use crate::math::Vec3;
 use running::StrikeType;
@@ -465,74 +467,20 @@ pub struct Summary {
     pub mean_braking_peak_g: Option<f64>,
 }
 
-fn mean_of(values: impl Iterator<Item = Option<f64>>) -> Option<f64> {
-    let (sum, n) = values
-        .flatten()
-        .fold((0.0, 0usize), |(s, n), v| (s + v, n + 1));
-    (n > 0).then(|| sum / n as f64)
-}
-
 #[cfg(feature = "alloc")]
-/// Summary over strides (means skip missing values).
+/// Summary over strides (means skip missing values): the fold the stream
+/// runs stride by stride ([`summary::SummaryFold`]).
 pub fn summarize(
     strides: &[StrideMetrics],
     right_landings: usize,
     left_landings: usize,
     duration_s: f64,
 ) -> Summary {
-    let m = |f: fn(&StrideMetrics) -> Option<f64>| mean_of(strides.iter().map(f));
-    let count = |t: StrikeType| strides.iter().filter(|s| s.strike_type == Some(t)).count();
-    Summary {
-        stride_count: right_landings,
-        step_count: right_landings + left_landings,
-        // A fold from +0.0: an empty `sum()` of f64 is −0.0.
-        distance_m: strides.iter().fold(0.0, |d, s| d + s.stride_length_m),
-        duration_s,
-        mean_step_time_s: m(|s| s.step_time_s),
-        mean_stride_time_s: m(|s| Some(s.stride_time_s)),
-        mean_stance_time_s: m(|s| s.stance_time_s),
-        mean_swing_time_s: m(|s| s.swing_time_s),
-        mean_stride_length_m: m(|s| Some(s.stride_length_m)),
-        mean_vertical_oscillation_m: m(|s| Some(s.vertical_oscillation_m)),
-        mean_speed_m_s: m(|s| Some(s.speed_m_s)),
-        mean_stride_speed_m_s: m(|s| Some(s.mean_speed_m_s)),
-        mean_landing_force_n: m(|s| s.landing_force_n),
-        mean_takeoff_force_n: m(|s| s.takeoff_force_n),
-        mean_energy_j: m(|s| s.energy_j),
-        mean_power_w: m(|s| s.power_w),
-        mean_cadence_steps_min: m(|s| s.cadence_steps_min),
-        mean_ground_contact_time_s: m(|s| s.ground_contact_time_s),
-        mean_flight_time_s: m(|s| s.flight_time_s),
-        mean_duty_factor: m(|s| s.duty_factor),
-        mean_foot_strike_angle_deg: m(|s| s.foot_strike_angle_deg),
-        rearfoot_strikes: count(StrikeType::Rearfoot),
-        midfoot_strikes: count(StrikeType::Midfoot),
-        forefoot_strikes: count(StrikeType::Forefoot),
-        mean_pronation_excursion_deg: m(|s| s.pronation_excursion_deg),
-        mean_peak_pronation_velocity_deg_s: m(|s| s.peak_pronation_velocity_deg_s),
-        mean_max_foot_clearance_m: m(|s| s.max_foot_clearance_m),
-        total_turning_angle_deg: strides
-            .iter()
-            .filter_map(|s| s.turning_angle_deg)
-            .fold(None, |acc, t| Some(acc.unwrap_or(0.0) + t)),
-        mean_step_time_asymmetry_pct: m(|s| s.step_time_asymmetry_pct),
-        stride_time_cv_pct: running::cv_pct(strides.iter().map(|s| s.stride_time_s)),
-        stride_length_cv_pct: running::cv_pct(strides.iter().map(|s| s.stride_length_m)),
-        ground_contact_time_cv_pct: running::cv_pct(
-            strides.iter().filter_map(|s| s.ground_contact_time_s),
-        ),
-        mean_grade_pct: m(|s| s.grade_pct),
-        mean_peak_vertical_force_n: m(|s| s.peak_vertical_force_n),
-        mean_peak_vertical_force_bw: m(|s| s.peak_vertical_force_bw),
-        mean_com_vertical_oscillation_m: m(|s| s.com_vertical_oscillation_m),
-        mean_vertical_ratio_pct: m(|s| s.vertical_ratio_pct),
-        mean_vertical_stiffness_kn_m: m(|s| s.vertical_stiffness_kn_m),
-        mean_leg_stiffness_kn_m: m(|s| s.leg_stiffness_kn_m),
-        mean_running_power_w: m(|s| s.running_power_w),
-        mean_running_power_w_kg: m(|s| s.running_power_w_kg),
-        mean_impact_peak_g: m(|s| s.impact_peak_g),
-        mean_braking_peak_g: m(|s| s.braking_peak_g),
+    let mut fold = summary::SummaryFold::<summary::Collected>::default();
+    for s in strides {
+        fold.add(s);
     }
+    fold.summary(right_landings, left_landings, duration_s)
 }
 
 #[cfg(test)]

@@ -39,7 +39,8 @@ use crate::calibration::Calibration;
 use crate::dsp::butterworth::FilterKind;
 use crate::error::CoreError;
 use crate::math::Vec3;
-use crate::metrics::running::{self, StanceRate, StanceRotation, StrikeType};
+use crate::metrics::running::{self, StanceRate, StanceRotation};
+use crate::metrics::summary::{SummaryFold, Welford};
 use crate::metrics::{stride_metrics, StrideMetrics, Summary};
 use crate::sensor::STANDARD_GRAVITY_M_S2;
 use crate::strides::attitude::tilt_from_rest;
@@ -104,165 +105,6 @@ struct Ready {
     emitted_at: u64,
     trajectory: bool,
     mid_stances: Option<(usize, usize)>,
-}
-
-/// Running sums for [`Summary`] (means skip missing values).
-/// The batch [`summarize`](crate::metrics::summarize), kept as running sums
-/// so that no stride needs to be stored: the means, the strike-type counts,
-/// the total turn, and Welford accumulators for the coefficients of variation.
-#[derive(Debug, Clone, Copy, Default)]
-struct RunningSummary {
-    strides: u64,
-    distance_m: f64,
-    /// Σ and count of each of [`fields`] (apart: a `(f64, u32)` pair pads
-    /// to 16 bytes, these take 12).
-    sums: [f64; MEANS],
-    counts: [u32; MEANS],
-    strikes: [usize; 3],
-    turning_deg: Option<f64>,
-    /// Stride time, stride length, ground contact time.
-    spread: [Welford; 3],
-}
-
-/// Running mean and sum of squared deviations (Welford 1962).
-#[derive(Debug, Clone, Copy, Default)]
-struct Welford {
-    n: u32,
-    mean: f64,
-    m2: f64,
-}
-
-impl Welford {
-    fn add(&mut self, x: Option<f64>) {
-        let Some(x) = x.filter(|x| x.is_finite()) else {
-            return;
-        };
-        self.n += 1;
-        let d = x - self.mean;
-        self.mean += d / f64::from(self.n);
-        self.m2 += d * (x - self.mean);
-    }
-    /// As [`running::cv_pct`](crate::metrics::running::cv_pct): sample SD
-    /// over |mean|, %.
-    fn cv_pct(&self) -> Option<f64> {
-        (self.n >= 2 && self.mean != 0.0)
-            .then(|| 100.0 * libm::sqrt(self.m2 / f64::from(self.n - 1)) / libm::fabs(self.mean))
-    }
-}
-
-impl RunningSummary {
-    fn add(&mut self, m: &StrideMetrics) {
-        self.strides += 1;
-        self.distance_m += m.stride_length_m;
-        for ((s, n), v) in self.sums.iter_mut().zip(&mut self.counts).zip(fields(m)) {
-            if let Some(v) = v {
-                *s += v;
-                *n += 1;
-            }
-        }
-        match m.strike_type {
-            Some(StrikeType::Rearfoot) => self.strikes[0] += 1,
-            Some(StrikeType::Midfoot) => self.strikes[1] += 1,
-            Some(StrikeType::Forefoot) => self.strikes[2] += 1,
-            None => {}
-        }
-        if let Some(t) = m.turning_angle_deg {
-            self.turning_deg = Some(self.turning_deg.unwrap_or(0.0) + t);
-        }
-        self.spread[0].add(Some(m.stride_time_s));
-        self.spread[1].add(Some(m.stride_length_m));
-        self.spread[2].add(m.ground_contact_time_s);
-    }
-    fn summary(&self, right: u64, left: u64, duration_s: f64, mass_kg: Option<f64>) -> Summary {
-        let m: [Option<f64>; MEANS] = core::array::from_fn(|i| {
-            (self.counts[i] > 0).then(|| self.sums[i] / f64::from(self.counts[i]))
-        });
-        // The mass is one for every stride: the means in N and W are the
-        // mass times the means per body weight and per kg (no sums kept).
-        let times = |k: f64, v: Option<f64>| mass_kg.zip(v).map(|(kg, v)| kg * k * v);
-        Summary {
-            stride_count: right as usize,
-            step_count: (right + left) as usize,
-            distance_m: self.distance_m,
-            duration_s,
-            mean_step_time_s: m[0],
-            mean_stride_time_s: m[1],
-            mean_stance_time_s: m[2],
-            mean_swing_time_s: m[3],
-            mean_stride_length_m: m[4],
-            mean_vertical_oscillation_m: m[5],
-            mean_speed_m_s: m[6],
-            mean_stride_speed_m_s: m[7],
-            mean_landing_force_n: m[8],
-            mean_takeoff_force_n: m[9],
-            mean_energy_j: m[10],
-            mean_power_w: m[11],
-            mean_cadence_steps_min: m[12],
-            mean_ground_contact_time_s: m[13],
-            mean_flight_time_s: m[14],
-            mean_duty_factor: m[15],
-            mean_foot_strike_angle_deg: m[16],
-            rearfoot_strikes: self.strikes[0],
-            midfoot_strikes: self.strikes[1],
-            forefoot_strikes: self.strikes[2],
-            mean_pronation_excursion_deg: m[17],
-            mean_peak_pronation_velocity_deg_s: m[18],
-            mean_max_foot_clearance_m: m[19],
-            total_turning_angle_deg: self.turning_deg,
-            mean_step_time_asymmetry_pct: m[20],
-            stride_time_cv_pct: self.spread[0].cv_pct(),
-            stride_length_cv_pct: self.spread[1].cv_pct(),
-            ground_contact_time_cv_pct: self.spread[2].cv_pct(),
-            mean_grade_pct: m[21],
-            mean_peak_vertical_force_n: times(STANDARD_GRAVITY_M_S2, m[22]),
-            mean_peak_vertical_force_bw: m[22],
-            mean_com_vertical_oscillation_m: m[23],
-            mean_vertical_ratio_pct: m[24],
-            mean_vertical_stiffness_kn_m: m[25],
-            mean_leg_stiffness_kn_m: m[26],
-            mean_running_power_w: times(1.0, m[27]),
-            mean_running_power_w_kg: m[27],
-            // The stream keeps no raw acceleration (docs/streaming.md).
-            mean_impact_peak_g: None,
-            mean_braking_peak_g: None,
-        }
-    }
-}
-
-/// How many per-stride values the summary averages.
-const MEANS: usize = 28;
-
-fn fields(m: &StrideMetrics) -> [Option<f64>; MEANS] {
-    [
-        m.step_time_s,
-        Some(m.stride_time_s),
-        m.stance_time_s,
-        m.swing_time_s,
-        Some(m.stride_length_m),
-        Some(m.vertical_oscillation_m),
-        Some(m.speed_m_s),
-        Some(m.mean_speed_m_s),
-        m.landing_force_n,
-        m.takeoff_force_n,
-        m.energy_j,
-        m.power_w,
-        m.cadence_steps_min,
-        m.ground_contact_time_s,
-        m.flight_time_s,
-        m.duty_factor,
-        m.foot_strike_angle_deg,
-        m.pronation_excursion_deg,
-        m.peak_pronation_velocity_deg_s,
-        m.max_foot_clearance_m,
-        m.step_time_asymmetry_pct,
-        m.grade_pct,
-        m.peak_vertical_force_bw,
-        m.com_vertical_oscillation_m,
-        m.vertical_ratio_pct,
-        m.vertical_stiffness_kn_m,
-        m.leg_stiffness_kn_m,
-        m.running_power_w_kg,
-    ]
 }
 
 /// The stance rotation ([`running::stance_rotation_of`]) of the history's
@@ -431,7 +273,7 @@ pub struct StreamAnalyzer<const N: usize = DEFAULT_HISTORY> {
     strides: [Option<StrideEvents>; 4],
     swings: [Option<SwingMotion>; 4],
     ready: [Option<Ready>; 4],
-    summary: RunningSummary,
+    summary: SummaryFold<Welford>,
     /// The last emitted stride's end (`u64::MAX`: none yet) and heading
     /// (NaN: none), for the next one's turning angle.
     last_end: u64,
@@ -513,7 +355,7 @@ impl<const N: usize> StreamAnalyzer<N> {
             strides: [None; 4],
             swings: [None; 4],
             ready: [None; 4],
-            summary: RunningSummary::default(),
+            summary: SummaryFold::default(),
             last_end: u64::MAX,
             last_heading: f32::NAN,
             emitted: 0,
@@ -913,10 +755,9 @@ impl<const N: usize> StreamAnalyzer<N> {
     #[inline(never)]
     fn current_summary(&self) -> Summary {
         self.summary.summary(
-            self.cycles.right_landings,
-            self.cycles.left_landings,
+            self.cycles.right_landings as usize,
+            self.cycles.left_landings as usize,
             self.pushed as f64 / self.fs,
-            self.settings.metrics.mass_kg,
         )
     }
 

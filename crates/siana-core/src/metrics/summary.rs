@@ -1,0 +1,197 @@
+//! The summary of a run of strides, as one fold that both drivers share:
+//! the batch folds its list of strides ([`summarize`](super::summarize)),
+//! the stream each stride as it is returned, keeping no stride
+//! (`StreamAnalyzer`). Means skip missing values.
+//!
+//! The one place they may differ is the coefficient of variation
+//! ([`Spread`]): the batch keeps the values and takes the two-pass
+//! sample SD ([`running::cv_pct`](super::running::cv_pct)), the stream
+//! Welford's running form (no values kept); they agree to rounding.
+
+use super::running::StrikeType;
+use super::{StrideMetrics, Summary};
+
+/// Running sums for the coefficients of variation of three per-stride
+/// values (stride time, stride length, ground contact time).
+pub trait Spread: Default {
+    fn add(&mut self, x: f64);
+    /// Sample SD over |mean|, %; `None` under two finite values or with a
+    /// zero mean.
+    fn cv_pct(&self) -> Option<f64>;
+}
+
+/// Running mean and sum of squared deviations (Welford 1962): no values
+/// kept, for the stream.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Welford {
+    n: u32,
+    mean: f64,
+    m2: f64,
+}
+
+impl Spread for Welford {
+    fn add(&mut self, x: f64) {
+        if !x.is_finite() {
+            return;
+        }
+        self.n += 1;
+        let d = x - self.mean;
+        self.mean += d / f64::from(self.n);
+        self.m2 += d * (x - self.mean);
+    }
+    fn cv_pct(&self) -> Option<f64> {
+        (self.n >= 2 && self.mean != 0.0)
+            .then(|| 100.0 * libm::sqrt(self.m2 / f64::from(self.n - 1)) / libm::fabs(self.mean))
+    }
+}
+
+#[cfg(feature = "alloc")]
+/// The values themselves, for the batch's two-pass SD.
+#[derive(Debug, Clone, Default)]
+pub struct Collected(alloc::vec::Vec<f64>);
+
+#[cfg(feature = "alloc")]
+impl Spread for Collected {
+    fn add(&mut self, x: f64) {
+        self.0.push(x);
+    }
+    fn cv_pct(&self) -> Option<f64> {
+        super::running::cv_pct(self.0.iter().copied())
+    }
+}
+
+/// How many per-stride values the summary averages ([`fields`]).
+const MEANS: usize = 32;
+
+/// The per-stride values whose means the summary holds, in the order
+/// [`SummaryFold::summary`] reads them.
+fn fields(m: &StrideMetrics) -> [Option<f64>; MEANS] {
+    [
+        m.step_time_s,
+        Some(m.stride_time_s),
+        m.stance_time_s,
+        m.swing_time_s,
+        Some(m.stride_length_m),
+        Some(m.vertical_oscillation_m),
+        Some(m.speed_m_s),
+        Some(m.mean_speed_m_s),
+        m.landing_force_n,
+        m.takeoff_force_n,
+        m.energy_j,
+        m.power_w,
+        m.cadence_steps_min,
+        m.ground_contact_time_s,
+        m.flight_time_s,
+        m.duty_factor,
+        m.foot_strike_angle_deg,
+        m.pronation_excursion_deg,
+        m.peak_pronation_velocity_deg_s,
+        m.max_foot_clearance_m,
+        m.step_time_asymmetry_pct,
+        m.grade_pct,
+        m.peak_vertical_force_n,
+        m.peak_vertical_force_bw,
+        m.com_vertical_oscillation_m,
+        m.vertical_ratio_pct,
+        m.vertical_stiffness_kn_m,
+        m.leg_stiffness_kn_m,
+        m.running_power_w,
+        m.running_power_w_kg,
+        m.impact_peak_g,
+        m.braking_peak_g,
+    ]
+}
+
+/// The summary's running sums: Σ and count of each mean (apart: a
+/// `(f64, u32)` pair pads to 16 bytes, these take 12), the distance, the
+/// strike types, the total turn and the spreads.
+#[derive(Debug, Clone, Default)]
+pub struct SummaryFold<S: Spread> {
+    distance_m: f64,
+    sums: [f64; MEANS],
+    counts: [u32; MEANS],
+    strikes: [usize; 3],
+    turning_deg: Option<f64>,
+    /// Stride time, stride length, ground contact time.
+    spread: [S; 3],
+}
+
+impl<S: Spread> SummaryFold<S> {
+    /// Adds one stride (in time order).
+    pub fn add(&mut self, m: &StrideMetrics) {
+        self.distance_m += m.stride_length_m;
+        for ((s, n), v) in self.sums.iter_mut().zip(&mut self.counts).zip(fields(m)) {
+            if let Some(v) = v {
+                *s += v;
+                *n += 1;
+            }
+        }
+        match m.strike_type {
+            Some(StrikeType::Rearfoot) => self.strikes[0] += 1,
+            Some(StrikeType::Midfoot) => self.strikes[1] += 1,
+            Some(StrikeType::Forefoot) => self.strikes[2] += 1,
+            None => {}
+        }
+        if let Some(t) = m.turning_angle_deg {
+            self.turning_deg = Some(self.turning_deg.unwrap_or(0.0) + t);
+        }
+        self.spread[0].add(m.stride_time_s);
+        self.spread[1].add(m.stride_length_m);
+        if let Some(t) = m.ground_contact_time_s {
+            self.spread[2].add(t);
+        }
+    }
+
+    /// The summary of the strides added so far, with the landing counts
+    /// (C_Tr = #D_o, C_P = #D_o + #I_o: eq. 52–53) and the duration.
+    pub fn summary(&self, right_landings: usize, left_landings: usize, duration_s: f64) -> Summary {
+        let m: [Option<f64>; MEANS] = core::array::from_fn(|i| {
+            (self.counts[i] > 0).then(|| self.sums[i] / f64::from(self.counts[i]))
+        });
+        Summary {
+            stride_count: right_landings,
+            step_count: right_landings + left_landings,
+            distance_m: self.distance_m,
+            duration_s,
+            mean_step_time_s: m[0],
+            mean_stride_time_s: m[1],
+            mean_stance_time_s: m[2],
+            mean_swing_time_s: m[3],
+            mean_stride_length_m: m[4],
+            mean_vertical_oscillation_m: m[5],
+            mean_speed_m_s: m[6],
+            mean_stride_speed_m_s: m[7],
+            mean_landing_force_n: m[8],
+            mean_takeoff_force_n: m[9],
+            mean_energy_j: m[10],
+            mean_power_w: m[11],
+            mean_cadence_steps_min: m[12],
+            mean_ground_contact_time_s: m[13],
+            mean_flight_time_s: m[14],
+            mean_duty_factor: m[15],
+            mean_foot_strike_angle_deg: m[16],
+            rearfoot_strikes: self.strikes[0],
+            midfoot_strikes: self.strikes[1],
+            forefoot_strikes: self.strikes[2],
+            mean_pronation_excursion_deg: m[17],
+            mean_peak_pronation_velocity_deg_s: m[18],
+            mean_max_foot_clearance_m: m[19],
+            total_turning_angle_deg: self.turning_deg,
+            mean_step_time_asymmetry_pct: m[20],
+            stride_time_cv_pct: self.spread[0].cv_pct(),
+            stride_length_cv_pct: self.spread[1].cv_pct(),
+            ground_contact_time_cv_pct: self.spread[2].cv_pct(),
+            mean_grade_pct: m[21],
+            mean_peak_vertical_force_n: m[22],
+            mean_peak_vertical_force_bw: m[23],
+            mean_com_vertical_oscillation_m: m[24],
+            mean_vertical_ratio_pct: m[25],
+            mean_vertical_stiffness_kn_m: m[26],
+            mean_leg_stiffness_kn_m: m[27],
+            mean_running_power_w: m[28],
+            mean_running_power_w_kg: m[29],
+            mean_impact_peak_g: m[30],
+            mean_braking_peak_g: m[31],
+        }
+    }
+}
