@@ -81,12 +81,16 @@ use crate::dsp::filtfilt::sosfiltfilt;
 #[cfg(feature = "alloc")]
 use crate::dsp::peaks::{distance_samples, find_peaks, PeakSettings};
 use crate::error::CoreError;
+use crate::events::signal::{Real, Signal};
 #[cfg(feature = "alloc")]
 use crate::events::GaitEvents;
 #[cfg(feature = "alloc")]
 use crate::sensor::ImuSeries;
 
 pub use landing::{Anchor, Cycle, Gait};
+pub(crate) use landing::{
+    bracket, chosen_gait, duty_factor, gait_of, impact_onset, initial_contact, toe_off,
+};
 pub use settings::{CycleEventSettings, GaitChoice};
 
 #[cfg(feature = "alloc")]
@@ -420,9 +424,9 @@ fn cycle_events(
 /// window too (measured on gaitmap's two sensors, the only real left
 /// landings here: 44.5 → 35.9 ms RMSE pooled; the simulator's clean bursts
 /// are unchanged).
-pub(crate) fn mid_cycle_weight(phase: f64, half_width: f64) -> f64 {
-    let z = (phase - 0.5) / (0.5 * half_width);
-    libm::exp(-0.5 * z * z)
+pub(crate) fn mid_cycle_weight<T: Real>(phase: T, half_width: T) -> T {
+    let z = (phase - T::of(0.5)) / (T::of(0.5) * half_width);
+    (T::of(-0.5) * z * z).exp()
 }
 
 /// The first index of the largest `score` in `[lo, hi)` (`lo` if the span
@@ -453,11 +457,42 @@ pub(crate) fn uphill<T: PartialOrd>(value: impl Fn(u64) -> T, mut k: u64, lo: u6
     }
 }
 
-/// [`mid_cycle_weight`] in single precision, for the on-device stream
-/// (the Cortex-M4F's FPU has no double precision).
-pub(crate) fn mid_cycle_weight_f32(phase: f32, half_width: f32) -> f32 {
-    let z = (phase - 0.5) / (0.5 * half_width);
-    libm::expf(-0.5 * z * z)
+/// I_o in the right stride `[a, b)`: the onset of the strongest burst
+/// within ±`half_width` (of the stride) of mid-cycle, its strength weighed
+/// by [`mid_cycle_weight`]; the onset is where the burst first rises
+/// above `fraction` of its own top, no earlier than twice the half-width
+/// before mid-cycle. `(onset, top)`, or `None` when the window is empty.
+/// Both drivers' rule ([`Signal`]).
+pub(crate) fn left_onset<S: Signal + ?Sized>(
+    burst: &S,
+    a: u64,
+    b: u64,
+    half_width: f64,
+    fraction: f64,
+) -> Option<(u64, u64)> {
+    let t = (b - a) as f64;
+    let lo = a + ((0.5 - half_width) * t) as u64;
+    let hi = (a + ((0.5 + half_width) * t) as u64)
+        .min(b)
+        .min(burst.end());
+    if hi <= lo {
+        return None;
+    }
+    let of = S::Value::of;
+    let (h, tf) = (of(half_width), of(t));
+    let score = |k: u64| burst.at(k) * mid_cycle_weight(of((k - a) as f64) / tf, h);
+    let chosen = first_max(score, lo, hi);
+    // The weight only chooses the burst: its onset is read from the
+    // burst's own top, which the weight would move onto the flank
+    // nearer mid-cycle (a lower floor, an earlier onset).
+    let peak = uphill(|k| burst.at(k), chosen, lo, hi);
+    let floor = of(fraction) * burst.at(peak);
+    let earliest = a + ((0.5 - 2.0 * half_width) * t) as u64;
+    let mut k = peak;
+    while k > earliest && burst.at(k - 1) >= floor {
+        k -= 1;
+    }
+    Some((k, peak))
 }
 
 #[cfg(feature = "alloc")]
@@ -481,27 +516,12 @@ fn left_landings(burst: &[f64], landings: &[usize], s: &CycleEventSettings) -> V
         }
     }
     for (i, &(a, b)) in pairs.iter().enumerate() {
-        let t = (b - a) as f64;
-        let lo = a + ((0.5 - s.left_window_half_width) * t) as usize;
-        let hi = (a + ((0.5 + s.left_window_half_width) * t) as usize)
-            .min(b)
-            .min(burst.len());
-        if hi <= lo {
-            continue;
-        }
         let h = s.left_window_half_width;
-        let score = |k: u64| burst[k as usize] * mid_cycle_weight((k as usize - a) as f64 / t, h);
-        let chosen = first_max(score, lo as u64, hi as u64);
-        // The weight only chooses the burst: its onset is read from the
-        // burst's own top, which the weight would move onto the flank
-        // nearer mid-cycle (a lower floor, an earlier onset).
-        let peak = uphill(|k| burst[k as usize], chosen, lo as u64, hi as u64) as usize;
-        let floor = s.left_onset_fraction * burst[peak];
-        let earliest = a + ((0.5 - 2.0 * s.left_window_half_width) * t) as usize;
-        let mut k = peak;
-        while k > earliest && burst[k - 1] >= floor {
-            k -= 1;
-        }
+        let Some((k, peak)) = left_onset(burst, a as u64, b as u64, h, s.left_onset_fraction)
+        else {
+            continue;
+        };
+        let (k, peak) = (k as usize, peak as usize);
         if i >= n_real {
             peaks.sort_by(f64::total_cmp);
             let median = peaks.get(peaks.len() / 2).copied().unwrap_or(f64::INFINITY);
@@ -626,7 +646,7 @@ mod tests {
         let b = bursts(&[(0.45, 1.0), (0.50, 0.8)]);
         assert_eq!(left_landings(&b, &[0, 1000], &s), alloc::vec![500]);
         assert!((mid_cycle_weight(0.45, 0.1) - libm::exp(-0.5)).abs() < 1e-12);
-        assert!((mid_cycle_weight_f32(0.45, 0.1) - libm::expf(-0.5)).abs() < 1e-6);
+        assert!((mid_cycle_weight(0.45f32, 0.1) - libm::expf(-0.5)).abs() < 1e-6);
     }
 
     #[test]

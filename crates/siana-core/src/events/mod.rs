@@ -15,6 +15,7 @@ pub mod left_landing;
 pub mod right_landing;
 #[cfg(feature = "alloc")]
 pub mod right_toe_off;
+pub mod signal;
 
 #[cfg(feature = "alloc")]
 use alloc::vec::Vec;

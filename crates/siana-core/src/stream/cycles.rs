@@ -34,8 +34,10 @@
 //! [`landing`]: crate::events::cycle::landing
 
 use crate::events::cycle::{
-    first_max, mid_cycle_weight_f32, uphill, CycleEventSettings, Gait, GaitChoice,
+    bracket, chosen_gait, duty_factor, gait_of, initial_contact, left_onset, toe_off,
+    CycleEventSettings, Gait,
 };
+use crate::events::signal::{least_descending, Read, Signal};
 
 use super::fixed::{f32_above, Butter4, Ring};
 use super::slot::{Slot, AZ_LSB_M_S2};
@@ -240,11 +242,18 @@ impl CycleDetector {
         ring: &Ring<Slot, N>,
         filters: ToeOffFilters<'_>,
     ) -> Option<StrideEvents> {
-        let n = ring.next_index();
-        let w = |k: u64| ring.get(k).map_or(0.0, |s| s.wx);
+        let end = ring.next_index();
+        let w = Read {
+            end,
+            read: |k: u64| ring.get(k).map_or(0.0, |s| s.wx),
+        };
+        let burst = Read {
+            end,
+            read: |k: u64| ring.get(k).map_or(0.0, |s| s.burst_m_s2()),
+        };
         let sp = self.spans;
         // D_f before mid-swing p, on the zero-phase signals.
-        let to = toe_off(ring, p, sp.toe_off, sp.settle_coarse, &filters)
+        let to = toe_off_before(ring, p, sp.toe_off, sp.settle_coarse, &filters)
             .map(|m| refine_min(ring, m, sp.refine, sp.settle, &filters));
         let prev = self.last_cycle;
         let to = to.filter(|&m| {
@@ -254,44 +263,19 @@ impl CycleDetector {
             self.last_toe_off = Some(m);
         }
         // The landing bracket after p.
-        let end = (p + sp.search).min(n.saturating_sub(1));
-        let zero_fall = (p..end).find(|&k| w(k) >= 0.0 && w(k + 1) < 0.0)?;
-        let stop = (zero_fall + 1 + sp.lobe).min(n);
-        let mut lobe_min = zero_fall + 1;
-        for k in zero_fall + 1..stop {
-            if w(k) >= 0.0 {
-                break;
-            }
-            if w(k) < w(lobe_min) {
-                lobe_min = k;
-            }
-        }
+        let (zero_fall, lobe_min) = bracket(&w, p, sp.search, sp.lobe)?;
         if prev.is_some_and(|c| zero_fall <= c.lobe_min) {
             return None;
         }
         // The previous cycle's duty factor, now measurable.
-        let mid = |a: u64, b: u64| 0.5 * (a + b) as f64;
         if let (Some(c), Some(t)) = (prev, to) {
-            let (a, b) = (mid(c.zero_fall, c.lobe_min), mid(zero_fall, lobe_min));
-            let t = t as f64;
-            if b > a && t > a && t < b {
-                let duty = (t - a) / (b - a);
-                self.last_gait = Some(if duty < self.s.run_max_duty_factor {
-                    Gait::Running
-                } else {
-                    Gait::Walking
-                });
+            if let Some(d) = duty_factor((c.zero_fall, c.lobe_min), (zero_fall, lobe_min), t) {
+                self.last_gait = Some(gait_of(d, &self.s));
             }
         }
-        let gait = match self.s.gait {
-            GaitChoice::Walking => Gait::Walking,
-            GaitChoice::Running => Gait::Running,
-            GaitChoice::Auto => self.last_gait.unwrap_or(Gait::Walking),
-        };
-        let initial_contact = match gait {
-            Gait::Walking => zero_fall,
-            Gait::Running => self.impact_onset(ring, zero_fall, lobe_min),
-        };
+        let gait = chosen_gait(self.s.gait, || self.last_gait);
+        let initial_contact =
+            initial_contact(gait, &burst, (zero_fall, lobe_min), sp.impact, &self.s);
         let cycle = CycleRead {
             zero_fall,
             lobe_min,
@@ -303,7 +287,11 @@ impl CycleDetector {
         let c = prev?;
         let (a, b) = (c.initial_contact, initial_contact);
         let toe_off = cycle.toe_off_before.filter(|&t| t > a && t < b);
-        let left_contact = self.left_landing(ring, a, b);
+        // I_o: the batch's rule; a burst of zero is none.
+        let s = &self.s;
+        let left_contact = left_onset(&burst, a, b, s.left_window_half_width, s.left_onset_fraction)
+            .filter(|&(_, peak)| burst.at(peak) > 0.0)
+            .map(|(k, _)| k);
         self.left_landings += u64::from(left_contact.is_some());
         let az = |k: u64| {
             ring.get(k)
@@ -317,47 +305,6 @@ impl CycleDetector {
             az_start_m_s2: az(a),
             az_toe_off_m_s2: toe_off.map(az),
         })
-    }
-
-    /// Running D_o: the onset of the impact burst inside the bracket.
-    fn impact_onset<const N: usize>(&self, ring: &Ring<Slot, N>, zf: u64, lm: u64) -> u64 {
-        let burst = |k: u64| ring.get(k).map_or(0.0, |s| s.burst_m_s2());
-        let hi = (lm + self.spans.impact).min(ring.next_index().saturating_sub(1));
-        let peak = (zf..=hi).fold(zf, |b, k| if burst(k) > burst(b) { k } else { b });
-        if f64::from(burst(peak)) < self.s.impact_min_m_s2 {
-            return lm;
-        }
-        let floor = self.s.right_onset_fraction as f32 * burst(peak);
-        let mut k = peak;
-        while k > zf && burst(k - 1) >= floor {
-            k -= 1;
-        }
-        k.clamp(zf, lm)
-    }
-
-    /// I_o in the stride `[a, b)`: the onset of the strongest burst near
-    /// mid-cycle, weighed by the mid-cycle prior (the batch's `left_landings`).
-    fn left_landing<const N: usize>(&self, ring: &Ring<Slot, N>, a: u64, b: u64) -> Option<u64> {
-        let burst = |k: u64| ring.get(k).map_or(0.0, |s| s.burst_m_s2());
-        let h = self.s.left_window_half_width;
-        let t = (b - a) as f64;
-        let lo = a + ((0.5 - h) * t) as u64;
-        let hi = (a + ((0.5 + h) * t) as u64).min(b);
-        if hi <= lo {
-            return None;
-        }
-        let (hf, tf) = (h as f32, t as f32);
-        let score = |k: u64| burst(k) * mid_cycle_weight_f32((k - a) as f32 / tf, hf);
-        let chosen = first_max(score, lo, hi);
-        // As the batch: the onset is read from the chosen burst's own top.
-        let peak = uphill(burst, chosen, lo, hi);
-        let floor = self.s.left_onset_fraction as f32 * burst(peak);
-        let earliest = a + ((0.5 - 2.0 * h) * t) as u64;
-        let mut k = peak;
-        while k > earliest && burst(k - 1) >= floor {
-            k -= 1;
-        }
-        (burst(peak) > 0.0).then_some(k)
     }
 }
 
@@ -398,19 +345,17 @@ fn backward<'a, const N: usize>(
     })
 }
 
-/// The batch's D_f search (`cycle/landing.rs` `toe_off`) on ω_x low-passed
-/// zero-phase at `gyro_low_pass_hz`: the last negative sample `rise`
-/// before mid-swing `p` (within `span`), then the minimum within `span/2`
-/// before it. The zero-phase signal is the backward pass over the
-/// history's causal one; as that is held `coarse_delay` samples early,
-/// the backward output at slot `j` is the zero-phase value at `j +
-/// coarse_delay` (exactly: the delay is a whole number of samples either
-/// way). Both searches run in the one descending pass (ties, which
-/// filtered data does not make, go to the earlier sample as in the
-/// batch's fold). Why zero-phase: a push-off trough with two minima (heel
-/// rise, then toe-off) is read at the same one as the batch; the causal
-/// filter deepens the first (gaitmap: 4 of 61 toe-offs 44–54 ms early).
-fn toe_off<const N: usize>(
+/// The batch's D_f search ([`toe_off`]) on ω_x low-passed zero-phase at
+/// `gyro_low_pass_hz`, before mid-swing `p` (within `span`). The
+/// zero-phase signal is the backward pass over the history's causal one;
+/// as that is held `coarse_delay` samples early, the backward output at
+/// slot `j` is the zero-phase value at `j + coarse_delay` (exactly: the
+/// delay is a whole number of samples either way), and it comes in the
+/// descending order the rule reads. Why zero-phase: a push-off trough
+/// with two minima (heel rise, then toe-off) is read at the same one as
+/// the batch; the causal filter deepens the first (gaitmap: 4 of 61
+/// toe-offs 44–54 ms early).
+fn toe_off_before<const N: usize>(
     ring: &Ring<Slot, N>,
     p: u64,
     span: u64,
@@ -425,29 +370,8 @@ fn toe_off<const N: usize>(
     if p == 0 || top < first {
         return None;
     }
-    let mut rise: Option<u64> = None;
-    let mut best = (f32::INFINITY, 0u64);
-    for (i, z) in backward(ring, f.coarse, d, first, top, |s| s.wx) {
-        if i >= p {
-            continue;
-        }
-        match rise {
-            None if z < 0.0 => {
-                rise = Some(i);
-                best = (z, i);
-            }
-            None => {}
-            Some(r) => {
-                if i < r.saturating_sub(span / 2) {
-                    break;
-                }
-                if z <= best.0 {
-                    best = (z, i);
-                }
-            }
-        }
-    }
-    rise.map(|_| best.1)
+    let before = backward(ring, f.coarse, d, first, top, |s| s.wx).skip_while(|&(i, _)| i >= p);
+    toe_off(before, span)
 }
 
 /// The minimum within `radius` samples of `k` of ω_x low-passed zero-phase
@@ -473,16 +397,6 @@ fn refine_min<const N: usize>(
     let hi = (k + radius).min(newest + d);
     let lo = k.saturating_sub(radius).max(ring.oldest() + d).min(hi);
     let top = (hi + settle).min(newest + d);
-    let mut best = (f32::INFINITY, k.min(hi));
-    for (i, z) in backward(ring, f.fine, d, lo, top, Slot::wx_fine_rad_s) {
-        if i > hi {
-            continue;
-        }
-        // Descending: on a tie the later-visited (earlier) sample wins,
-        // unless the best is `k` itself.
-        if z < best.0 || (z == best.0 && (i == k || best.1 != k)) {
-            best = (z, i);
-        }
-    }
-    best.1
+    let values = backward(ring, f.fine, d, lo, top, Slot::wx_fine_rad_s).skip_while(|&(i, _)| i > hi);
+    least_descending(values, k.min(hi)).unwrap_or(k.min(hi))
 }

@@ -7,6 +7,7 @@ use alloc::vec::Vec;
 
 use super::settings::{CycleEventSettings, GaitChoice};
 use crate::error::CoreError;
+use crate::events::signal::{least_descending, Real, Signal};
 
 /// The gait a cycle was read as.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -47,31 +48,53 @@ pub struct Anchor {
 
 /// The zero fall after mid-swing `p` and the minimum of the lobe after it:
 /// ω_x's first negative excursion, up to its return above zero or
-/// `lobe_span` samples.
-fn bracket(w: &[f64], p: usize, search: usize, lobe_span: usize) -> Option<(usize, usize)> {
-    let n = w.len();
-    let end = (p + search).min(n - 1);
-    let k = (p..end).find(|&k| w[k] >= 0.0 && w[k + 1] < 0.0)?;
+/// `lobe_span` samples. Both drivers' rule ([`Signal`]).
+pub(crate) fn bracket<S: Signal + ?Sized>(
+    w: &S,
+    p: u64,
+    search: u64,
+    lobe_span: u64,
+) -> Option<(u64, u64)> {
+    let zero = S::Value::ZERO;
+    let n = w.end();
+    let end = (p + search).min(n.saturating_sub(1));
+    let k = (p..end).find(|&k| w.at(k) >= zero && w.at(k + 1) < zero)?;
     let stop = (k + 1 + lobe_span).min(n);
     let mut m = k + 1;
     for j in k + 1..stop {
-        if w[j] >= 0.0 {
+        if w.at(j) >= zero {
             break;
         }
-        if w[j] < w[m] {
+        if w.at(j) < w.at(m) {
             m = j;
         }
     }
     Some((k, m))
 }
 
-/// D_f before mid-swing `p`: the minimum of ω_x in the push-off before
-/// the rise to mid-swing.
-fn toe_off(w: &[f64], p: usize, span: usize) -> Option<usize> {
-    let start = p.saturating_sub(span);
-    let rise = (start..p).rev().find(|&k| w[k] < 0.0)?;
-    let lo = rise.saturating_sub(span / 2).max(start.min(rise));
-    Some((lo..=rise).fold(rise, |best, k| if w[k] < w[best] { k } else { best }))
+/// D_f before a mid-swing peak: the minimum of ω_x in the push-off before
+/// the rise to mid-swing. `before` is ω_x at the samples before the peak,
+/// in descending order down to the search's start (`toe_off_search_s`,
+/// `span` samples, before the peak): the last negative sample (`rise`),
+/// then the least within `span / 2` before it (ties: `rise`, else the
+/// earliest). Descending, so the stream can feed it the zero-phase signal
+/// it computes backward over its history (`stream::cycles`).
+pub(crate) fn toe_off<T: Real>(
+    before: impl Iterator<Item = (u64, T)>,
+    span: u64,
+) -> Option<u64> {
+    let mut before = before;
+    let (rise, z) = before.by_ref().find(|&(_, z)| z < T::ZERO)?;
+    let lo = rise.saturating_sub(span / 2);
+    least_descending(
+        core::iter::once((rise, z)).chain(before.take_while(|&(i, _)| i >= lo)),
+        rise,
+    )
+}
+
+/// [`toe_off`] on a whole signal, before mid-swing `p`.
+fn toe_off_in<S: Signal + ?Sized>(w: &S, p: u64, span: u64) -> Option<u64> {
+    toe_off((p.saturating_sub(span)..p).rev().map(|k| (k, w.at(k))), span)
 }
 
 /// A backward step's lift-off before its negative mid-swing `p`: forward
@@ -95,32 +118,27 @@ fn backward_landing(w: &[f64], p: usize, span: usize) -> Option<usize> {
     Some((rise..=hi).fold(rise, |best, k| if w[k] > w[best] { k } else { best }))
 }
 
-/// The minimum of `sign × fine` within `radius` samples of `k` (the
-/// earliest on a tie): with `sign` = 1 the toe-off read on the
+/// The minimum of `sign × fine` within `radius` samples of `k` (on a tie
+/// `k`, else the earliest): with `sign` = 1 the toe-off read on the
 /// less-smoothed ω_x (`toe_off_low_pass_hz`), with −1 a backward landing's
-/// peak.
-fn refine(fine: &[f64], k: usize, radius: usize, sign: f64) -> usize {
-    if fine.is_empty() {
+/// peak. The stream runs [`least_descending`] over its backward pass.
+fn refine(fine: &[f64], k: u64, radius: u64, sign: f64) -> u64 {
+    let Some(last) = fine.end().checked_sub(1) else {
         return k;
-    }
-    let hi = (k + radius).min(fine.len().saturating_sub(1));
+    };
+    let hi = (k + radius).min(last);
     let lo = k.saturating_sub(radius).min(hi);
-    (lo..=hi).fold(k.min(hi), |best, j| {
-        if sign * fine[j] < sign * fine[best] {
-            j
-        } else {
-            best
-        }
-    })
+    let values = (lo..=hi).rev().map(|j| (j, sign * fine.at(j)));
+    least_descending(values, k.min(hi)).unwrap_or(k.min(hi))
 }
 
 /// The toe-off refined to the minimum of `fine` ([`refine`]).
-fn refine_min(fine: &[f64], k: usize, radius: usize) -> usize {
+fn refine_min(fine: &[f64], k: u64, radius: u64) -> u64 {
     refine(fine, k, radius, 1.0)
 }
 
 /// A backward landing refined to the maximum of `fine` ([`refine`]).
-fn refine_max(fine: &[f64], k: usize, radius: usize) -> usize {
+fn refine_max(fine: &[f64], k: u64, radius: u64) -> u64 {
     refine(fine, k, radius, -1.0)
 }
 
@@ -128,25 +146,83 @@ fn refine_max(fine: &[f64], k: usize, radius: usize) -> usize {
 /// peak, the peak searched from the zero fall to `impact_span` past the
 /// lobe minimum; kept inside `[zero_fall, lobe_min]`. No burst above
 /// `min_peak` (none, or the high-pass at Nyquist): the lobe minimum.
-fn impact_onset(
-    burst: &[f64],
-    zero_fall: usize,
-    lobe_min: usize,
-    impact_span: usize,
+pub(crate) fn impact_onset<S: Signal + ?Sized>(
+    burst: &S,
+    zero_fall: u64,
+    lobe_min: u64,
+    impact_span: u64,
     fraction: f64,
     min_peak: f64,
-) -> usize {
-    let hi = (lobe_min + impact_span).min(burst.len() - 1);
-    let peak = (zero_fall..=hi).fold(zero_fall, |b, k| if burst[k] > burst[b] { k } else { b });
-    if burst[peak] < min_peak {
+) -> u64 {
+    let hi = (lobe_min + impact_span).min(burst.end().saturating_sub(1));
+    let peak = (zero_fall..=hi).fold(zero_fall, |b, k| {
+        if burst.at(k) > burst.at(b) {
+            k
+        } else {
+            b
+        }
+    });
+    if burst.at(peak).to_f64() < min_peak {
         return lobe_min;
     }
-    let floor = fraction * burst[peak];
+    let floor = S::Value::of(fraction) * burst.at(peak);
     let mut k = peak;
-    while k > zero_fall && burst[k - 1] >= floor {
+    while k > zero_fall && burst.at(k - 1) >= floor {
         k -= 1;
     }
     k.clamp(zero_fall, lobe_min)
+}
+
+/// The duty factor of the stance a landing starts: from the middle of its
+/// bracket `a` (zero fall, lobe minimum) to the toe-off `to`, over the time
+/// to the middle of the next landing's bracket `b`; `None` unless `to`
+/// lies between them.
+pub(crate) fn duty_factor(a: (u64, u64), b: (u64, u64), to: u64) -> Option<f64> {
+    let mid = |c: (u64, u64)| 0.5 * (c.0 + c.1) as f64;
+    let (a, b, to) = (mid(a), mid(b), to as f64);
+    (b > a && to > a && to < b).then(|| (to - a) / (b - a))
+}
+
+/// The gait a measured duty factor calls for: running under
+/// `run_max_duty_factor` (a flight phase), else walking.
+pub(crate) fn gait_of(duty_factor: f64, s: &CycleEventSettings) -> Gait {
+    if duty_factor < s.run_max_duty_factor {
+        Gait::Running
+    } else {
+        Gait::Walking
+    }
+}
+
+/// The gait a cycle is read as: the one chosen, or with `auto` the
+/// measured one `measured` gives (walking when there is none).
+pub(crate) fn chosen_gait(choice: GaitChoice, measured: impl FnOnce() -> Option<Gait>) -> Gait {
+    match choice {
+        GaitChoice::Walking => Gait::Walking,
+        GaitChoice::Running => Gait::Running,
+        GaitChoice::Auto => measured().unwrap_or(Gait::Walking),
+    }
+}
+
+/// D_o of a forward cycle read as `gait`: the zero fall walking, the
+/// impact onset ([`impact_onset`]) running.
+pub(crate) fn initial_contact<S: Signal + ?Sized>(
+    gait: Gait,
+    burst: &S,
+    bracket: (u64, u64),
+    impact_span: u64,
+    s: &CycleEventSettings,
+) -> u64 {
+    match gait {
+        Gait::Walking => bracket.0,
+        Gait::Running => impact_onset(
+            burst,
+            bracket.0,
+            bracket.1,
+            impact_span,
+            s.right_onset_fraction,
+            s.impact_min_m_s2,
+        ),
+    }
 }
 
 #[cfg(feature = "alloc")]
@@ -163,11 +239,11 @@ pub(super) fn cycles(
     s: &CycleEventSettings,
 ) -> Result<(Vec<Cycle>, Vec<usize>), CoreError> {
     let search = (s.landing_search_s * fs) as usize;
-    let lobe_span = ((s.landing_lobe_s * fs) as usize).max(1);
+    let lobe_span = ((s.landing_lobe_s * fs) as u64).max(1);
     let to_span = (s.toe_off_search_s * fs) as usize;
-    let refine = (s.toe_off_refine_s * fs) as usize;
+    let refine = (s.toe_off_refine_s * fs) as u64;
     // The impact may peak after the slap's peak rate; look this far beyond it.
-    let impact_span = (0.05 * fs) as usize;
+    let impact_span = (0.05 * fs) as u64;
     let mut out: Vec<Cycle> = Vec::with_capacity(swings.len());
     let mut toe_offs: Vec<usize> = Vec::with_capacity(swings.len());
     // The toe-off before each landing's swing (None: none found or not after
@@ -181,7 +257,7 @@ pub(super) fn cycles(
         let to = if backward {
             backward_lift_off(w, p, search)
         } else {
-            toe_off(w, p, to_span).map(|m| refine_min(fine, m, refine))
+            toe_off_in(w, p as u64, to_span as u64).map(|m| refine_min(fine, m, refine) as usize)
         };
         // The first swing's toe-off is the gait's initiation (from standing,
         // no landing before it); every later one follows a landing.
@@ -199,10 +275,11 @@ pub(super) fn cycles(
         }
         let bracketed = if backward {
             backward_landing(w, p, to_span)
-                .map(|m| refine_max(fine, m, refine))
+                .map(|m| refine_max(fine, m as u64, refine) as usize)
                 .map(|m| (m, m))
         } else {
-            bracket(w, p, search, lobe_span)
+            bracket(w, p as u64, search as u64, lobe_span)
+                .map(|(k, m)| (k as usize, m as usize))
         };
         let Some((zero_fall, lobe_min)) = bracketed else {
             continue;
@@ -223,13 +300,10 @@ pub(super) fn cycles(
     }
     // Duty factor of the stance starting at landing i: its toe-off is the
     // one before landing i + 1's swing.
-    let mid = |c: &Cycle| 0.5 * (c.zero_fall + c.lobe_min) as f64;
+    let bracket_of = |c: &Cycle| (c.zero_fall as u64, c.lobe_min as u64);
     for i in 0..out.len().saturating_sub(1) {
         if let Some(to) = to_before[i + 1] {
-            let (a, b) = (mid(&out[i]), mid(&out[i + 1]));
-            if b > a && (to as f64) > a && (to as f64) < b {
-                out[i].duty_factor = Some((to as f64 - a) / (b - a));
-            }
+            out[i].duty_factor = duty_factor(bracket_of(&out[i]), bracket_of(&out[i + 1]), to as u64);
         }
     }
     // Gait per cycle; a cycle without a duty factor takes its nearest
@@ -241,14 +315,7 @@ pub(super) fn cycles(
         .enumerate()
         .filter(|(_, c)| !c.backward)
         .filter_map(|(i, c)| {
-            c.duty_factor.map(|d| {
-                let g = if d < s.run_max_duty_factor {
-                    Gait::Running
-                } else {
-                    Gait::Walking
-                };
-                (i, g)
-            })
+            c.duty_factor.map(|d| (i, gait_of(d, s)))
         })
         .collect();
     for (i, c) in out.iter_mut().enumerate() {
@@ -256,22 +323,9 @@ pub(super) fn cycles(
             // Backward steps are walked: their landing is fixed above.
             continue;
         }
-        c.gait = match s.gait {
-            GaitChoice::Walking => Gait::Walking,
-            GaitChoice::Running => Gait::Running,
-            GaitChoice::Auto => nearest_measured(&measured, i).unwrap_or(Gait::Walking),
-        };
-        c.initial_contact = match c.gait {
-            Gait::Walking => c.zero_fall,
-            Gait::Running => impact_onset(
-                burst,
-                c.zero_fall,
-                c.lobe_min,
-                impact_span,
-                s.right_onset_fraction,
-                s.impact_min_m_s2,
-            ),
-        };
+        c.gait = chosen_gait(s.gait, || nearest_measured(&measured, i));
+        c.initial_contact =
+            initial_contact(c.gait, burst, bracket_of(c), impact_span, s) as usize;
     }
     Ok((out, toe_offs))
 }
@@ -389,11 +443,11 @@ mod tests {
         // Up, through zero after sample 3, a lobe with its minimum at 6,
         // back above zero at 8, a deeper dip later that is not this lobe's.
         let w = [1.0, 3.0, 2.0, 0.5, -1.0, -2.0, -3.0, -1.0, 0.5, -9.0, 0.0];
-        assert_eq!(bracket(&w, 1, 10, 20), Some((3, 6)));
+        assert_eq!(bracket(&w[..], 1, 10, 20), Some((3, 6)));
         // The lobe span caps the search.
-        assert_eq!(bracket(&w, 1, 10, 2), Some((3, 5)));
+        assert_eq!(bracket(&w[..], 1, 10, 2), Some((3, 5)));
         // No fall through zero within the search.
-        assert_eq!(bracket(&w, 1, 2, 20), None);
+        assert_eq!(bracket(&w[..], 1, 2, 20), None);
     }
 
     #[test]
@@ -404,12 +458,12 @@ mod tests {
             burst[k] = v;
         }
         // 30 % of 10: first sample ≥ 3 walking back from 15 is 13.
-        assert_eq!(impact_onset(&burst, 10, 20, 5, 0.3, 1.0), 13);
+        assert_eq!(impact_onset(&burst[..], 10, 20, 5, 0.3, 1.0), 13);
         // A bracket ending before the onset clamps it to the lobe minimum.
-        assert_eq!(impact_onset(&burst, 5, 11, 5, 0.3, 1.0), 11);
+        assert_eq!(impact_onset(&burst[..], 5, 11, 5, 0.3, 1.0), 11);
         // A burst below the minimum peak is no impact.
-        assert_eq!(impact_onset(&burst, 10, 20, 5, 0.3, 11.0), 20);
+        assert_eq!(impact_onset(&burst[..], 10, 20, 5, 0.3, 11.0), 20);
         // No burst: the lobe minimum.
-        assert_eq!(impact_onset(&[0.0; 40], 10, 20, 5, 0.3, 1.0), 20);
+        assert_eq!(impact_onset(&[0.0; 40][..], 10, 20, 5, 0.3, 1.0), 20);
     }
 }

@@ -1,0 +1,109 @@
+//! The sample store the gait rules read, so each rule is written once for
+//! both drivers: the batch reads `f64` slices of the whole recording, the
+//! stream its `f32` ring history of the last few seconds
+//! ([`Read`] over `stream::fixed::Ring`). A rule takes `&S where S:
+//! Signal + ?Sized` and does its arithmetic in `S::Value` ([`Real`]), so
+//! the batch's results are the `f64` ones it always had and the stream's
+//! the `f32` ones the Cortex-M4F's FPU computes.
+
+use core::ops::{Add, Div, Mul, Neg, Sub};
+
+/// The floating-point type of a store: `f64` (batch) or `f32` (stream).
+pub trait Real:
+    Copy
+    + PartialOrd
+    + Add<Output = Self>
+    + Sub<Output = Self>
+    + Mul<Output = Self>
+    + Div<Output = Self>
+    + Neg<Output = Self>
+{
+    const ZERO: Self;
+    /// `x` in this type (rounded to nearest for `f32`).
+    fn of(x: f64) -> Self;
+    fn to_f64(self) -> f64;
+    fn exp(self) -> Self;
+}
+
+impl Real for f64 {
+    const ZERO: Self = 0.0;
+    fn of(x: f64) -> Self {
+        x
+    }
+    fn to_f64(self) -> f64 {
+        self
+    }
+    fn exp(self) -> Self {
+        libm::exp(self)
+    }
+}
+
+impl Real for f32 {
+    const ZERO: Self = 0.0;
+    fn of(x: f64) -> Self {
+        x as f32
+    }
+    fn to_f64(self) -> f64 {
+        f64::from(self)
+    }
+    fn exp(self) -> Self {
+        libm::expf(self)
+    }
+}
+
+/// A signal indexed by sample: `at(k)` for `k < end()`.
+pub trait Signal {
+    type Value: Real;
+    /// One past the last sample.
+    fn end(&self) -> u64;
+    fn at(&self, k: u64) -> Self::Value;
+}
+
+impl<T: Real> Signal for [T] {
+    type Value = T;
+    fn end(&self) -> u64 {
+        self.len() as u64
+    }
+    fn at(&self, k: u64) -> T {
+        self[k as usize]
+    }
+}
+
+/// A signal read by a closure over the samples before `end` (the stream's
+/// history: `end` is the next sample's index; a slot it no longer holds
+/// reads 0).
+#[derive(Clone, Copy)]
+pub struct Read<F> {
+    pub end: u64,
+    pub read: F,
+}
+
+impl<T: Real, F: Fn(u64) -> T> Signal for Read<F> {
+    type Value = T;
+    fn end(&self) -> u64 {
+        self.end
+    }
+    fn at(&self, k: u64) -> T {
+        (self.read)(k)
+    }
+}
+
+/// The index of the least value of `values`, visited in descending index
+/// order; on a tie `keep` if it is among the least, else the earliest.
+/// The batch's folds (ascending, strict `<`, from `keep`) give the same.
+pub(crate) fn least_descending<T: PartialOrd>(
+    values: impl Iterator<Item = (u64, T)>,
+    keep: u64,
+) -> Option<u64> {
+    let mut best: Option<(u64, T)> = None;
+    for (i, z) in values {
+        let better = match &best {
+            None => true,
+            Some((b, v)) => z < *v || (z == *v && (i == keep || *b != keep)),
+        };
+        if better {
+            best = Some((i, z));
+        }
+    }
+    best.map(|(i, _)| i)
+}
