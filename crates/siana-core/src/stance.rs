@@ -234,6 +234,29 @@ fn mean_deviation(series: &ImuSeries, half: usize, i: usize, up: Vec3) -> (f64, 
     ((mean - up * g).norm(), tilt)
 }
 
+/// The samples around a least-rotating instant `m` that share its stance:
+/// the run within `[first, end)` on which `near` holds (the rate within
+/// `stance_spread` of `m`'s, level and still), `m` always in it; `(lo,
+/// hi)` inclusive. Both drivers' rule.
+pub(crate) fn spread_around(m: u64, first: u64, end: u64, near: impl Fn(u64) -> bool) -> (u64, u64) {
+    let mut lo = m;
+    while lo > first && near(lo - 1) {
+        lo -= 1;
+    }
+    let mut hi = m;
+    while hi + 1 < end && near(hi + 1) {
+        hi += 1;
+    }
+    (lo, hi)
+}
+
+/// Whether zero-velocity samples `last` and `next` (> `last`) are one
+/// stance: fewer than `max_gap` samples (`min_swing_s`, shorter than any
+/// swing) between them. Both drivers' rule.
+pub(crate) fn one_stance(last: u64, next: u64, max_gap: u64) -> bool {
+    next - last - 1 < max_gap
+}
+
 #[cfg(feature = "alloc")]
 /// Finds the stances and the zero-velocity uncertainty of every sample.
 pub fn detect_stances(
@@ -297,18 +320,10 @@ pub fn detect_stances(
         if score[m] <= -settings.stance_gyro_rad_s || near_still[m] {
             continue;
         }
-        zupt[m] = true;
         let limit = gyro[m] * settings.stance_spread;
-        let mut k = m;
-        while k > 0 && gyro[k - 1] <= limit && acc_ok[k - 1] {
-            k -= 1;
-            zupt[k] = true;
-        }
-        let mut k = m;
-        while k + 1 < n && gyro[k + 1] <= limit && acc_ok[k + 1] {
-            k += 1;
-            zupt[k] = true;
-        }
+        let near = |k: u64| gyro[k as usize] <= limit && acc_ok[k as usize];
+        let (lo, hi) = spread_around(m as u64, 0, n as u64, near);
+        zupt[lo as usize..=hi as usize].iter_mut().for_each(|z| *z = true);
     }
     let floor2 = settings.velocity_floor_m_s * settings.velocity_floor_m_s;
     let velocity_sigma_m_s: Vec<Option<f64>> = (0..n)
@@ -333,7 +348,9 @@ pub fn detect_stances(
             i += 1;
         }
         match stances.last_mut() {
-            Some(last) if start - last.end < max_gap => last.end = i,
+            Some(last) if one_stance(last.end as u64 - 1, start as u64, max_gap as u64) => {
+                last.end = i
+            }
             _ => stances.push(Stance {
                 start,
                 end: i,

@@ -89,7 +89,7 @@ use crate::sensor::ImuSeries;
 
 pub use landing::{Anchor, Cycle, Gait};
 pub(crate) use landing::{
-    bracket, chosen_gait, duty_factor, gait_of, impact_onset, initial_contact, toe_off,
+    bracket, chosen_gait, duty_factor, gait_of, initial_contact, toe_off,
 };
 pub use settings::{CycleEventSettings, GaitChoice};
 

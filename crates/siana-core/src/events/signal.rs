@@ -19,6 +19,7 @@ pub trait Real:
     + Neg<Output = Self>
 {
     const ZERO: Self;
+    const INFINITY: Self;
     /// `x` in this type (rounded to nearest for `f32`).
     fn of(x: f64) -> Self;
     fn to_f64(self) -> f64;
@@ -27,6 +28,7 @@ pub trait Real:
 
 impl Real for f64 {
     const ZERO: Self = 0.0;
+    const INFINITY: Self = f64::INFINITY;
     fn of(x: f64) -> Self {
         x
     }
@@ -40,6 +42,7 @@ impl Real for f64 {
 
 impl Real for f32 {
     const ZERO: Self = 0.0;
+    const INFINITY: Self = f32::INFINITY;
     fn of(x: f64) -> Self {
         x as f32
     }
@@ -106,4 +109,25 @@ pub(crate) fn least_descending<T: PartialOrd>(
         }
     }
     best.map(|(i, _)| i)
+}
+
+/// The largest and least of a stride's forward speeds and their trapezoid
+/// sum (Δt = 1 sample), in the order given: `(max, min, Σ)`, `(−∞, ∞, 0)`
+/// for none. Both drivers' readout (`strides::readout`, `stream::motion`).
+pub(crate) fn forward_speeds<T: Real>(speeds: impl Iterator<Item = T>) -> (T, T, T) {
+    let (mut max, mut min, mut integral) = (-T::INFINITY, T::INFINITY, T::ZERO);
+    let mut previous: Option<T> = None;
+    for v in speeds {
+        if let Some(p) = previous {
+            integral = integral + T::of(0.5) * (v + p);
+        }
+        previous = Some(v);
+        if v > max {
+            max = v;
+        }
+        if v < min {
+            min = v;
+        }
+    }
+    (max, min, integral)
 }

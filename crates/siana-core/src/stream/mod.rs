@@ -46,6 +46,7 @@ use crate::sensor::STANDARD_GRAVITY_M_S2;
 use crate::strides::attitude::tilt_from_rest;
 use crate::strides::inertial::{rotation_part, strapdown_acc};
 use crate::strides::integration::StrideMotion;
+use crate::strides::readout::whole_swing;
 use crate::strides::StrideSegment;
 
 use cycles::{CycleDetector, StrideEvents, ToeOffFilters};
@@ -644,18 +645,31 @@ impl<const N: usize> StreamAnalyzer<N> {
             return;
         }
         let latest_gap_end = self.swings.iter().flatten().map(|s| s.gap.1).max();
+        let mut periods = [u64::MAX; 4];
+        for (p, s) in periods.iter_mut().zip(self.swings.iter().flatten()) {
+            *p = s.instants.1 - s.instants.0;
+        }
+        periods.sort_unstable();
+        let kept = periods.iter().filter(|&&p| p < u64::MAX).count();
+        let typical = if kept > 0 { periods[kept / 2] } else { 0 };
         for i in 0..self.strides.len() {
             let Some(st) = self.strides[i] else { continue };
             let due = force || self.deadline(&st) <= j;
             if !due && latest_gap_end.is_none_or(|e| e < st.end) {
                 continue;
             }
+            // The batch's gap bound: a gap of 1.5 strides or more is no
+            // swing; the stride is the longer of its own and the typical
+            // one, here the median mid-stance-to-mid-stance period of the
+            // swings kept (those around it), as the batch's over the
+            // recording.
+            let stride = (st.end - st.start).max(typical);
             let overlap = |s: &SwingMotion| s.gap.1.min(st.end).saturating_sub(s.gap.0.max(st.start));
             let best = self
                 .swings
                 .iter()
                 .flatten()
-                .filter(|s| overlap(s) > 0)
+                .filter(|s| overlap(s) > 0 && whole_swing(s.gap.1.saturating_sub(s.gap.0), stride))
                 .max_by_key(|s| overlap(s))
                 .copied();
             self.strides[i] = None;

@@ -29,8 +29,9 @@
 //! [`stance`]: crate::stance
 //! [`readout`]: crate::strides::readout
 
+use crate::events::signal::forward_speeds;
 use crate::sensor::STANDARD_GRAVITY_M_S2;
-use crate::stance::StanceSettings;
+use crate::stance::{one_stance, spread_around, StanceSettings};
 use crate::strides::integration::StrideMotion;
 use crate::strides::readout::MIN_HEADING_LENGTH_M;
 
@@ -145,7 +146,7 @@ impl Strapdown {
             parked: false,
             standstill: (STANDSTILL_S * fs) as u64,
             min_level: ((MIN_LEVEL_S * fs) as u32).max(1),
-            max_gap: ((settings.stance.min_swing_s * fs) as u64).max(1),
+            max_gap: (settings.stance.min_swing_s * fs) as u64,
         }
     }
 
@@ -224,7 +225,7 @@ impl Strapdown {
         if let Some(first) = first {
             let mut last = first;
             let mut k = first + 1;
-            while k < end && k - last < self.max_gap {
+            while k < end && one_stance(last, k, self.max_gap) {
                 if slot(k).is_some_and(|x| still(&x)) {
                     last = k;
                 }
@@ -243,15 +244,10 @@ impl Strapdown {
                 g(a).cmp(&g(b))
             })?;
         let limit = ring.get(m)?.gyro_rad_s() * s.stance_spread as f32;
-        let spread = |x: &Slot| x.gyro_rad_s() <= limit && x.flags() & STANCE_ACC != 0;
-        let mut lo = m;
-        while lo > from && slot(lo - 1).is_some_and(|x| spread(&x)) {
-            lo -= 1;
-        }
-        let mut hi = m;
-        while hi + 1 < end && slot(hi + 1).is_some_and(|x| spread(&x)) {
-            hi += 1;
-        }
+        let near = |k: u64| {
+            slot(k).is_some_and(|x| x.gyro_rad_s() <= limit && x.flags() & STANCE_ACC != 0)
+        };
+        let (lo, hi) = spread_around(m, from, end, near);
         Some(run(lo, hi + 1))
     }
 
@@ -461,18 +457,12 @@ pub fn read_swing<const N: usize>(
     let pivot_m = dt * (span * e_a + share_integral * (e_b - e_a));
     let length = (drift_length + pivot_m).abs();
     // Pass 2: forward speeds.
-    let (mut vmax, mut vmin, mut integral) = (f32::NEG_INFINITY, f32::INFINITY, 0.0f32);
-    let mut previous: Option<f32> = None;
-    for k in a..=b {
+    let speed = |k: u64| {
         let sh = share(k);
-        let vf = dot(corrected(k, sh)?, forward) + e_a + sh * (e_b - e_a);
-        if let Some(pv) = previous {
-            integral += 0.5 * (vf + pv);
-        }
-        previous = Some(vf);
-        vmax = vmax.max(vf);
-        vmin = vmin.min(vf);
-    }
+        corrected(k, sh).map(|c| dot(c, forward) + e_a + sh * (e_b - e_a))
+    };
+    // `corrected` is Some for every k in a..=b once it was in pass 1.
+    let (vmax, vmin, integral) = forward_speeds((a..=b).filter_map(speed));
     let motion = StrideMotion {
         forward_displacement_m: f64::from(length),
         horizontal_displacement_m: f64::from(length),

@@ -11,6 +11,8 @@
 #[cfg(feature = "alloc")]
 use alloc::vec::Vec;
 
+#[cfg(feature = "alloc")]
+use crate::events::signal::forward_speeds;
 use crate::math::Vec3;
 use crate::stance::Stance;
 #[cfg(feature = "alloc")]
@@ -48,10 +50,38 @@ fn nearest_swing(
     let last = stances
         .partition_point(|s| s.end < end)
         .min(stances.len().saturating_sub(1));
-    (first..last)
-        .filter(|&j| allowed(j) && stances[j + 1].start.min(end) > stances[j].end.max(start))
-        .map(|j| (j, stances[j + 1].start.abs_diff(end)))
+    let gaps = (first..last)
+        .filter(|&j| allowed(j))
+        .map(|j| (j, stances[j].end as u64, stances[j + 1].start as u64));
+    nearest_gap(gaps, start as u64, end as u64).map(|(j, d)| (j, d as usize))
+}
+
+/// Of the gaps between consecutive stances `(id, opening stance's end,
+/// closing stance's start)`, the one that overlaps the stride `[start,
+/// end)` and whose closing stance starts nearest `end` (its landing; the
+/// first on a tie), with that distance in samples. (The stream takes the
+/// swing that overlaps the stride most: it has no second pass that moves
+/// a stride sharing its swing on, `assign_swings`, and with the nearest
+/// rule alone PyShoe's worst |Δ| grew from 0.05 to 1.1 m.)
+fn nearest_gap<T>(
+    gaps: impl Iterator<Item = (T, u64, u64)>,
+    start: u64,
+    end: u64,
+) -> Option<(T, u64)> {
+    gaps.filter(|&(_, opens, closes)| closes.min(end) > opens.max(start))
+        .map(|(id, _, closes)| (id, closes.abs_diff(end)))
         .min_by_key(|&(_, d)| d)
+}
+
+/// Whether a gap of `gap` samples between consecutive stances can be the
+/// swing of a stride of `stride` samples: under 1.5 strides. A swing lasts
+/// less than its stride; a gap that long has lost a stance in it (one too
+/// short or too rotating to be found, as a heel-striking sprint's) and
+/// would read two strides or more as one. The bound lies halfway between
+/// the longest real swing (under one stride) and the shortest gap with a
+/// stance lost in it (over two strides less their stances).
+pub(crate) fn whole_swing(gap: u64, stride: u64) -> bool {
+    2 * gap < 3 * stride
 }
 
 #[cfg(feature = "alloc")]
@@ -66,13 +96,9 @@ fn nearest_swing(
 /// shared swing (extra landings inside a swing, as the seed method detects
 /// at speed) keep sharing it. Strides in time order.
 ///
-/// A swing lasts less than its stride: a gap between consecutive stances
-/// of 1.5 strides or more has lost a stance in it (one too short or too
-/// rotating to be found, as a heel-striking sprint's) and would read two
-/// strides or more as one, so it is no stride's swing, and such a stride
-/// is read at its landings. The bound lies halfway between the longest
-/// real swing (under one stride) and the shortest gap with a stance lost
-/// in it (over two strides less their stances). The stride is the longer
+/// A gap between consecutive stances of 1.5 strides or more is no
+/// stride's swing ([`whole_swing`]), and such a stride is read at its
+/// landings. The stride is the longer
 /// of the stride's own and the recording's typical stride, as extra
 /// landings inside swings (the seed events at speed) make strides short:
 /// the median time from one mid-stance to the next among those under four
@@ -98,7 +124,7 @@ fn assign_swings(stances: &[Stance], segments: &[StrideSegment]) -> Vec<Option<u
     let typical = median(periods).unwrap_or(stride);
     let whole = |j: usize, s: &StrideSegment| {
         let gap = stances[j + 1].start.saturating_sub(stances[j].end);
-        2 * gap < 3 * s.end.saturating_sub(s.start).max(typical)
+        whole_swing(gap as u64, s.end.saturating_sub(s.start).max(typical) as u64)
     };
     let mut best: Vec<Option<usize>> = segments
         .iter()
@@ -199,17 +225,9 @@ impl Pending {
             forward_speed_m_s: 0.0,
             vertical_displacement_m: d.z(),
         };
-        let mut integral = 0.0;
-        let mut previous: Option<f64> = None;
-        for v in &self.velocities {
-            let vf = v.dot(forward);
-            if let Some(p) = previous {
-                integral += 0.5 * (vf + p);
-            }
-            previous = Some(vf);
-            m.max_forward_velocity_m_s = m.max_forward_velocity_m_s.max(vf);
-            m.min_forward_velocity_m_s = m.min_forward_velocity_m_s.min(vf);
-        }
+        let (max, min, integral) = forward_speeds(self.velocities.iter().map(|v| v.dot(forward)));
+        m.max_forward_velocity_m_s = max;
+        m.min_forward_velocity_m_s = min;
         // V_Tr (eq. 45) is the velocity at the stride's end, zero by
         // construction at a stance; the mean forward velocity between the
         // mid-stances (trapezoidal) is reported instead.
