@@ -319,6 +319,14 @@ fn vicon_errors(
             out.1.push(x.metrics.stride_length_m - rs);
             // The pairs that disagree most, with which side VICON backs.
             let y = &x.metrics;
+            if std::env::var_os("SIANA_PAIRS").is_some() {
+                eprintln!(
+                    "PAIR {name} {:.3} {:.4} {:.4}",
+                    m.start_s,
+                    m.stride_length_m - rb,
+                    y.stride_length_m - rs
+                );
+            }
             if (y.stride_length_m - m.stride_length_m).abs() > 0.05 {
                 eprintln!(
                     "DISAGREE {name} {:.2} s: Δ {:+.3} m; vs VICON batch {:+.3} stream {:+.3}; \
@@ -367,6 +375,9 @@ fn stream_agrees_with_batch_on_the_shared_recordings() {
                 siana_core::pipeline::RestSource::Fallback | siana_core::pipeline::RestSource::Gait
             )
         });
+        if let Some(a) = &analysis {
+            eprintln!("CLIPPED {name}: {} gyro readings", a.clipped_gyro_samples);
+        }
         let b = analysis.map(|a| a.strides).unwrap_or_default();
         walking.skip_rotation = own_rest;
         other.skip_rotation = own_rest;

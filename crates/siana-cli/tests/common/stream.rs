@@ -60,6 +60,13 @@ pub fn batch(series: &ImuSeries) -> Option<Analysis> {
     if let EventDetector::Cycle(e) = &mut settings.events {
         e.step_min_length_m = f64::INFINITY;
     }
+    if std::env::var_os("SIANA_TWIN_NO_CLIP").is_some() {
+        if let siana_core::pipeline::TrajectoryMethod::Kalman(k) = &mut settings.strides.trajectory
+        {
+            k.clipping.enabled = false;
+            k.declip.enabled = false;
+        }
+    }
     analyze(series, &settings, None, None, &mut ()).ok()
 }
 

@@ -204,23 +204,30 @@ pub fn loss(k_a: &Mat3, means_mg: &[Vec3]) -> f64 {
 /// exactly; with noisy windows it is the loss-optimal similarity scale).
 pub fn closed_form(means_mg: &[Vec3]) -> Result<Mat3, CoreError> {
     let a_bar = Vec3::mean(means_mg).unwrap_or(Vec3::ZERO);
-    let norm = a_bar.norm();
-    if !(norm > 0.0 && norm.is_finite()) {
-        return Err(CoreError::input(
-            "the mean rest acceleration is zero: no gravity to calibrate against",
-        ));
-    }
     let sum2: f64 = means_mg.iter().map(|a| a.norm_squared()).sum();
     let sum4: f64 = means_mg
         .iter()
         .map(|a| a.norm_squared() * a.norm_squared())
         .sum();
+    closed_form_of_sums(a_bar, sum2, sum4).ok_or_else(|| {
+        CoreError::input("the mean rest acceleration is zero: no gravity to calibrate against")
+    })
+}
+
+/// [`closed_form`] from the mean `a_bar` of the window means and their
+/// sums Σ‖A_i‖², Σ‖A_i‖⁴ (mG): the stream keeps only these running sums
+/// (`stream::rest`). `None` when the mean is zero or not finite.
+pub(crate) fn closed_form_of_sums(a_bar: Vec3, sum2: f64, sum4: f64) -> Option<Mat3> {
+    let norm = a_bar.norm();
+    if !(norm > 0.0 && norm.is_finite()) {
+        return None;
+    }
     let s = if sum4 > 0.0 && sum4.is_finite() {
         libm::sqrt(GRAVITY_MG * GRAVITY_MG * sum2 / sum4)
     } else {
         GRAVITY_MG / norm
     };
-    Ok(Quat::rotation_to(a_bar, Vec3::Z).to_matrix().scale(s))
+    Some(Quat::rotation_to(a_bar, Vec3::Z).to_matrix().scale(s))
 }
 
 /// The seed's QHAdam descent from K_A = I. Returns (K_A, loss, steps).

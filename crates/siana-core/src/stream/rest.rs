@@ -27,9 +27,10 @@
 
 use crate::calibration::rest::RestSettings;
 use crate::calibration::rest::FALLBACK_MIN_REST_S;
+use crate::calibration::accelerometer::{closed_form_of_sums, GRAVITY_MG};
 use crate::calibration::Calibration;
 use crate::error::CoreError;
-use crate::math::{Mat3, Quat, Vec3};
+use crate::math::{Mat3, Vec3};
 use crate::sensor::STANDARD_GRAVITY_M_S2;
 
 use super::fixed::{add, dot, norm, scale, V3};
@@ -234,17 +235,8 @@ impl RestCalibrator {
         let n = run.samples as f64;
         let acc_mean = Vec3(run.acc.map(|x| x / n));
         let bias = Vec3(run.gyr.map(|x| x / n));
-        let norm_mg = acc_mean.norm() / STANDARD_GRAVITY_M_S2 * 1e3;
-        if !(norm_mg > 0.0 && norm_mg.is_finite()) {
-            return None;
-        }
-        // closed_form(): s² = ‖g‖² Σ‖A_i‖² / Σ‖A_i‖⁴ (mG), R the shortest arc.
-        let s = if run.sum4 > 0.0 && run.sum4.is_finite() {
-            libm::sqrt(1e6 * run.sum2 / run.sum4)
-        } else {
-            1e3 / norm_mg
-        };
-        let k_a: Mat3 = Quat::rotation_to(acc_mean, Vec3::Z).to_matrix().scale(s);
+        let acc_mean_mg = acc_mean * (GRAVITY_MG / STANDARD_GRAVITY_M_S2);
+        let k_a = closed_form_of_sums(acc_mean_mg, run.sum2, run.sum4)?;
         let calibration = Calibration {
             k_a,
             gyro_bias_rad_s: bias,
