@@ -14,10 +14,13 @@
 //!   mid-stance instant is the middle of the run, as in the batch.
 //! - At each mid-stance instant b the velocity must be zero, or rather
 //!   the sensor's roll about its ground pivot, as the batch's stance
-//!   update expects (added by [`read_swing`]). The stride's
-//!   velocities since the previous instant a are de-drifted linearly,
-//!   `v_c(k) = v(k) − v(a) − (k − a)/(b − a)·(v(b) − v(a))` (Foxlin 2005;
-//!   the batch's [`zupt`](crate::strides::zupt) does the same over the
+//!   update expects (added by [`read_swing`]); where a stance is a still
+//!   run, at every still sample of it. The stride's velocities across
+//!   the swing, between the pins a′ (the previous stance's last still
+//!   sample, or its instant) and b′, are de-drifted,
+//!   `v_c(k) = v(k) − v(a′) − s(k)·(v(b′) − v(a′))` with `s` the share of
+//!   the error variance accumulated by k (Foxlin 2005; the batch's
+//!   [`zupt`](crate::strides::zupt) de-drifts linearly over the
 //!   recording), positions are the trapezoid of `v_c`, and the stride is
 //!   read as the batch reads it ([`readout`]): length `‖(p_b − p_a)_xy‖`,
 //!   height the highest point above `p_a`, speeds along the stride's
@@ -55,6 +58,8 @@ pub struct StanceRun {
     pub start: u64,
     pub end: u64,
     pub instant: u64,
+    /// A run of still samples (not the least-rotating rule's).
+    pub still: bool,
 }
 
 /// One swing between two mid-stance instants, read.
@@ -231,7 +236,7 @@ impl Strapdown {
                 }
                 k += 1;
             }
-            return Some(run(first, last + 1));
+            return Some(run(first, last + 1, true));
         }
         if any_still {
             return None;
@@ -248,7 +253,7 @@ impl Strapdown {
             slot(k).is_some_and(|x| x.gyro_rad_s() <= limit && x.flags() & STANCE_ACC != 0)
         };
         let (lo, hi) = spread_around(m, from, end, near);
-        Some(run(lo, hi + 1))
+        Some(run(lo, hi + 1, false))
     }
 
     /// A mid-swing peak was confirmed at `peak` (the newest aligned sample
@@ -271,10 +276,12 @@ impl Strapdown {
             any_still = true;
             from = stance.end;
             *slot = self.previous.and_then(|a| {
+                let pins = (a.last_still().unwrap_or(a.instant), stance.first_still().unwrap_or(stance.instant));
                 let read = read_swing(
                     ring,
                     a.instant,
                     stance.instant,
+                    pins,
                     self.dt,
                     self.pivot_height_m,
                 );
@@ -374,10 +381,22 @@ impl Strapdown {
     }
 }
 
-fn run(start: u64, end: u64) -> StanceRun {
+impl StanceRun {
+    /// The last sample of a still run: where its zero velocity ends.
+    fn last_still(&self) -> Option<u64> {
+        self.still.then(|| self.end.saturating_sub(1))
+    }
+    /// The first sample of a still run.
+    fn first_still(&self) -> Option<u64> {
+        self.still.then_some(self.start)
+    }
+}
+
+fn run(start: u64, end: u64, still: bool) -> StanceRun {
     StanceRun {
         start,
         end,
+        still,
         instant: (start + end) / 2,
     }
 }
@@ -385,67 +404,104 @@ fn run(start: u64, end: u64) -> StanceRun {
 /// One stride read between the instants `a ≤ b` (module doc); `None` when
 /// the history no longer holds `a`.
 ///
-/// `pivot_height_m` h: the velocity at the instants is the sensor's roll
-/// about its ground pivot rather than zero, as the batch's stance update
-/// expects ([`KalmanSettings::pivot_height_m`]): `ω_G × (0, 0, h)`, here
-/// its forward part `−h ω_x` (the sagittal rate of the history, about the
-/// foot's lateral axis; the lateral roll's part moves the stride sideways,
-/// which changes its length only to second order). It is added along the
-/// stride's horizontal direction, in the same proportion as the drift
-/// (`e_a + share(k) (e_b − e_a)`), which is what pinning the velocity to
-/// it instead of zero gives under the linear de-drift.
+/// `pins` are where the strapdown velocity is pinned: the instants
+/// themselves, or for a stance that is a run of still samples its sample
+/// next to the swing (the last before it, the first after it). A still
+/// foot has zero velocity at every still sample — the batch's stance
+/// update pins each of them with σ_v = 1 cm/s — so the velocity over the
+/// still samples between an instant and its pin is the pivot roll alone,
+/// and the strapdown's drift is removed across the swing only. A stance
+/// found by the least-rotating rule (running: the foot rolls, σ_v = lever
+/// × ω in the batch, a soft pin) is pinned at its instant. Measured on the
+/// shared data against pinning at both instants (`stream_agreement`):
+/// |Δ length| to the batch median 1.7 → 1.1 cm, p95 10.2 → 7.6 cm on the
+/// PyShoe gait trials (2017-11-22, walking: p95 7.1 → 3.2 cm), 1.3 → 0.7 cm
+/// p95 on the simulator, gaitmap 1.6 → 2.0 cm p95; against VICON the
+/// stream's RMSE 7.3 → 7.0 cm, no recording day worse by more than 0.1 cm
+/// of bias (docs/streaming.md).
+///
+/// `pivot_height_m` h: the velocity at the pins and over the stances is
+/// the sensor's roll about its ground pivot rather than zero, as the
+/// batch's stance update expects ([`KalmanSettings::pivot_height_m`]):
+/// `ω_G × (0, 0, h)`, here its forward part `−h ω_x` (the sagittal rate of
+/// the history, about the foot's lateral axis; the lateral roll's part
+/// moves the stride sideways, which changes its length only to second
+/// order). Across the swing it is shared between the pins' values as the
+/// drift is (`e_a + share(k) (e_b − e_a)`), which is what pinning the
+/// velocity to it instead of zero gives under the de-drift.
 ///
 /// [`KalmanSettings::pivot_height_m`]: crate::strides::eskf::KalmanSettings::pivot_height_m
 pub fn read_swing<const N: usize>(
     ring: &Ring<Slot, N>,
     a: u64,
     b: u64,
+    pins: (u64, u64),
     dt: f32,
     pivot_height_m: f32,
 ) -> Option<(StrideMotion, f64, f32)> {
     if b < a {
         return None;
     }
+    // The samples the strapdown velocity is pinned at: the last of the
+    // stance before the swing and the first of the stance after it
+    // (within [a, b]); outside them the foot stands and only rolls.
+    let pa = pins.0.clamp(a, b);
+    let pb = pins.1.clamp(pa, b);
     let v = |k: u64| ring.get(k).map(|x| x.v_mm_s.map(|c| f32::from(c) * V_LSB_M_S));
-    let va = v(a)?;
-    let vb = v(b)?;
+    let va = v(pa)?;
+    let vb = v(pb)?;
+    v(a)?;
     let var = |k: u64| ring.get(k).map_or(0.0, |x| x.var_m2_s2);
-    let (var_a, var_b) = (var(a), var(b));
-    let span = (b - a) as f32;
+    let (var_a, var_b) = (var(pa), var(pb));
+    let span = (pb - pa) as f32;
     let drift = sub(vb, va);
-    // Where the velocity error was made: the share of the stride's error
+    // Where the velocity error was made: the share of the swing's error
     // variance accumulated by sample k (the RTS smoother's answer for a
     // random-walk error pinned at both ends); linear in time if none.
     let total = var_b - var_a;
     let share = |k: u64| -> f32 {
-        if total > 0.0 {
-            ((var(k) - var_a) / total).clamp(0.0, 1.0)
-        } else if span > 0.0 {
-            (k - a) as f32 / span
-        } else {
+        if k <= pa {
             0.0
+        } else if k >= pb {
+            1.0
+        } else if total > 0.0 {
+            ((var(k) - var_a) / total).clamp(0.0, 1.0)
+        } else {
+            (k - pa) as f32 / span
         }
     };
-    let corrected =
-        |k: u64, share: f32| -> Option<V3> { Some(sub(sub(v(k)?, va), scale(drift, share))) };
-    // The forward pivot speeds at the instants.
-    let pivot = |k: u64| ring.get(k).map_or(0.0, |x| -pivot_height_m * x.wx);
-    let (e_a, e_b) = (pivot(a), pivot(b));
-    // Pass 1: positions (trapezoid, Δt = 1 sample; scaled at the end), and
-    // the trapezoid of the share, which carries the pivot speeds.
+    let corrected = |k: u64| -> Option<V3> {
+        if k <= pa || k >= pb {
+            return Some([0.0; 3]);
+        }
+        Some(sub(sub(v(k)?, va), scale(drift, share(k))))
+    };
+    // The forward pivot speed: in the stances the sensor's roll about its
+    // ground pivot at each sample, across the swing the two pins' values
+    // shared as the drift is.
+    let roll = |k: u64| ring.get(k).map_or(0.0, |x| -pivot_height_m * x.wx);
+    let (e_a, e_b) = (roll(pa), roll(pb));
+    let pivot = |k: u64| {
+        if k <= pa || k >= pb {
+            roll(k)
+        } else {
+            e_a + share(k) * (e_b - e_a)
+        }
+    };
+    // Pass 1: positions (trapezoid) and the trapezoid of the pivot speed.
     let mut p = [0.0f32; 3];
     let mut max_z = 0.0f32;
-    let mut prev_share = share(a);
-    let mut prev = corrected(a, prev_share)?;
-    let mut share_integral = 0.0f32;
+    let mut prev = corrected(a)?;
+    let mut prev_pivot = pivot(a);
+    let mut pivot_sum = 0.0f32;
     for k in a + 1..=b {
-        let sh = share(k);
-        let c = corrected(k, sh)?;
+        let c = corrected(k)?;
+        let e = pivot(k);
         p = add(p, scale(add(c, prev), 0.5 * dt));
-        share_integral += 0.5 * (sh + prev_share);
+        pivot_sum += 0.5 * (e + prev_pivot);
         max_z = max_z.max(p[2]);
         prev = c;
-        prev_share = sh;
+        prev_pivot = e;
     }
     let horizontal = [p[0], p[1], 0.0];
     let drift_length = norm(horizontal);
@@ -454,21 +510,19 @@ pub fn read_swing<const N: usize>(
     } else {
         [0.0, 1.0, 0.0]
     };
-    let pivot_m = dt * (span * e_a + share_integral * (e_b - e_a));
+    let pivot_m = dt * pivot_sum;
     let length = (drift_length + pivot_m).abs();
     // Pass 2: forward speeds.
-    let speed = |k: u64| {
-        let sh = share(k);
-        corrected(k, sh).map(|c| dot(c, forward) + e_a + sh * (e_b - e_a))
-    };
+    let speed = |k: u64| corrected(k).map(|c| dot(c, forward) + pivot(k));
     // `corrected` is Some for every k in a..=b once it was in pass 1.
     let (vmax, vmin, integral) = forward_speeds((a..=b).filter_map(speed));
+    let whole = (b - a) as f32;
     let motion = StrideMotion {
         forward_displacement_m: f64::from(length),
         horizontal_displacement_m: f64::from(length),
         max_height_m: f64::from(max_z),
         forward_speed_m_s: if b > a {
-            f64::from(integral / span)
+            f64::from(integral / whole)
         } else {
             0.0
         },
@@ -516,14 +570,14 @@ mod tests {
             });
         }
         let dt = 0.0025;
-        let (m, length, _) = read_swing(&ring, 10, 50, dt, 0.065).unwrap();
+        let (m, length, _) = read_swing(&ring, 10, 50, (10, 50), dt, 0.065).unwrap();
         // 0.065 m × 1.5 rad/s × 40 samples × 2.5 ms = 9.75 mm (f32: ~1e-7 relative).
         assert!((length - 0.00975).abs() < 1e-6, "{length}");
         assert!((m.forward_speed_m_s - 0.0975).abs() < 1e-5, "{m:?}");
         assert!((m.max_forward_velocity_m_s - 0.13).abs() < 1e-5, "{m:?}");
         assert!((m.min_forward_velocity_m_s - 0.065).abs() < 1e-5, "{m:?}");
         // No pivot: nothing moved.
-        let (_, still, heading) = read_swing(&ring, 10, 50, dt, 0.0).unwrap();
+        let (_, still, heading) = read_swing(&ring, 10, 50, (10, 50), dt, 0.0).unwrap();
         assert_eq!(still, 0.0);
         // Nothing moved: no heading.
         assert!(heading.is_nan());
@@ -542,7 +596,7 @@ mod tests {
                 ..Slot::default()
             });
         }
-        let (_, length, heading) = read_swing(&ring, 10, 490, 0.0025, 0.0).unwrap();
+        let (_, length, heading) = read_swing(&ring, 10, 490, (10, 490), 0.0025, 0.0).unwrap();
         assert!((length - 1.0).abs() < 0.01, "{length}");
         assert!(
             (heading - 0.75 * core::f32::consts::PI).abs() < 1e-3,
@@ -567,7 +621,7 @@ mod tests {
                 ..Slot::default()
             });
         }
-        let (_, length, heading) = read_swing(&ring, 10, 410, 0.0025, 0.065).unwrap();
+        let (_, length, heading) = read_swing(&ring, 10, 410, (10, 410), 0.0025, 0.065).unwrap();
         assert!((length - 0.145).abs() < 0.002, "{length}");
         assert!(
             (heading.abs() - core::f32::consts::PI).abs() < 1e-3,
