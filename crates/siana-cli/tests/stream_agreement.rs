@@ -453,16 +453,20 @@ fn stream_agrees_with_batch_on_the_shared_recordings() {
     // median is exact, the 95th percentile within the 30–50 ms slap lobe.
     assert!(quantile(&walking.start, 0.5) <= 0.005);
     assert!(quantile(&walking.start, 0.95) <= 0.040);
-    // Stride length. Walking with a flat foot (gaitmap): both pin zero
-    // velocity at the same still mid-stances, so only the smoother versus
-    // the weighted linear de-drift differ: 3 cm at the 95th percentile
-    // (2 % of a 1.5 m stride). Jogging (PyShoe): the foot is not still at
-    // mid-stance, σ_v = lever·ω ≈ 0.1 m × 2.5 rad/s = 0.25 m/s, which the
-    // batch weighs softly and the stream pins; that moves a stride by up
-    // to σ_v·T/2 ≈ 0.15 m over a 1.2 s stride.
-    assert!(quantile(&gaitmap.length, 0.95) <= 0.03);
-    assert!(quantile(&walking.length, 0.5) <= 0.04);
-    assert!(quantile(&walking.length, 0.95) <= 0.15);
+    // Stride length (issue 17's goal: median 1 cm, p95 3 cm). Walking
+    // with a flat foot: both pin zero velocity over the still samples, so
+    // only the smoother versus the variance-weighted de-drift differ
+    // (gaitmap measured 2.0 cm p95; PyShoe 2017-11-22, walking, 3.2 cm).
+    // Jogging (PyShoe 2017-11-27): the foot is not still at mid-stance,
+    // σ_v = lever·ω ≈ 0.1 m × 2.5 rad/s = 0.25 m/s, which the batch weighs
+    // softly and the stream pins at the instant, a difference of up to
+    // σ_v·T/2 ≈ 0.1 m over a 0.75 s stride; and where the gyroscope
+    // clipped (2017-12-15) the batch restores the swing's rotation, the
+    // stream does not (docs/streaming.md "Where they disagree"). Bounds:
+    // measured 1.1 cm median, 8.0 cm p95, with a margin of about 25 %.
+    assert!(quantile(&gaitmap.length, 0.95) <= 0.025);
+    assert!(quantile(&walking.length, 0.5) <= 0.014);
+    assert!(quantile(&walking.length, 0.95) <= 0.10);
     // Latency (issue 7) on walking/jogging: within one stride + 0.5 s.
     assert!(walking.latency_excess.iter().all(|&e| e <= 0.0));
     assert!(gaitmap.latency_excess.iter().all(|&e| e <= 0.0));
@@ -534,9 +538,11 @@ fn stream_agrees_with_batch_on_the_simulator() {
     // Landings within 6 samples at 400 Hz (see the shared-data test).
     assert!(quantile(&agreement.start, 0.95) <= 0.015);
     // Strides of 1–3.5 m on a noiseless-attitude simulator, the same
-    // mid-stances: within 3 cm at the 95th percentile, 5 cm at worst.
-    assert!(quantile(&agreement.length, 0.95) <= 0.03);
-    assert!(quantile(&agreement.length, 1.0) <= 0.05);
+    // mid-stances: the issue's 1 cm median and 3 cm p95; measured 0.1 cm,
+    // 0.7 cm p95 and 1.2 cm at worst (bounds with a margin).
+    assert!(quantile(&agreement.length, 0.5) <= 0.01);
+    assert!(quantile(&agreement.length, 0.95) <= 0.01);
+    assert!(quantile(&agreement.length, 1.0) <= 0.02);
     let rms = |v: &[f64]| (v.iter().map(|x| x * x).sum::<f64>() / v.len() as f64).sqrt();
     eprintln!(
         "ACCURACY simulator stride length RMSE vs truth: batch {:.3} m (n {}), stream {:.3} m (n {}); bias batch {:+.4} m, stream {:+.4} m",
