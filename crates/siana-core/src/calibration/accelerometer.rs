@@ -59,8 +59,7 @@ use crate::sensor::STANDARD_GRAVITY_M_S2;
 pub const WINDOW_COUNT: usize = 10;
 /// Overlap of consecutive windows, fraction of the window length (eq. 12).
 pub const WINDOW_OVERLAP: f64 = 0.33;
-/// ‖g‖ in mG.
-pub const GRAVITY_MG: f64 = 1000.0;
+pub use super::GRAVITY_MG;
 /// Fewest rest samples: 10 windows of at least 3 samples each.
 pub const MIN_REST_SAMPLES: usize = 20;
 
@@ -209,25 +208,9 @@ pub fn closed_form(means_mg: &[Vec3]) -> Result<Mat3, CoreError> {
         .iter()
         .map(|a| a.norm_squared() * a.norm_squared())
         .sum();
-    closed_form_of_sums(a_bar, sum2, sum4).ok_or_else(|| {
+    super::closed_form_of_sums(a_bar, sum2, sum4).ok_or_else(|| {
         CoreError::input("the mean rest acceleration is zero: no gravity to calibrate against")
     })
-}
-
-/// [`closed_form`] from the mean `a_bar` of the window means and their
-/// sums Σ‖A_i‖², Σ‖A_i‖⁴ (mG): the stream keeps only these running sums
-/// (`stream::rest`). `None` when the mean is zero or not finite.
-pub(crate) fn closed_form_of_sums(a_bar: Vec3, sum2: f64, sum4: f64) -> Option<Mat3> {
-    let norm = a_bar.norm();
-    if !(norm > 0.0 && norm.is_finite()) {
-        return None;
-    }
-    let s = if sum4 > 0.0 && sum4.is_finite() {
-        libm::sqrt(GRAVITY_MG * GRAVITY_MG * sum2 / sum4)
-    } else {
-        GRAVITY_MG / norm
-    };
-    Some(Quat::rotation_to(a_bar, Vec3::Z).to_matrix().scale(s))
 }
 
 /// The seed's QHAdam descent from K_A = I. Returns (K_A, loss, steps).

@@ -27,7 +27,7 @@
 
 use crate::calibration::rest::RestSettings;
 use crate::calibration::rest::FALLBACK_MIN_REST_S;
-use crate::calibration::accelerometer::{closed_form_of_sums, GRAVITY_MG};
+use crate::calibration::{closed_form_of_sums, GRAVITY_MG};
 use crate::calibration::Calibration;
 use crate::error::CoreError;
 use crate::math::{Mat3, Vec3};
