@@ -479,8 +479,8 @@ pub(crate) fn left_onset<S: Signal + ?Sized>(
         return None;
     }
     let of = S::Value::of;
-    let (h, tf) = (of(half_width), of(t));
-    let score = |k: u64| burst.at(k) * mid_cycle_weight(of((k - a) as f64) / tf, h);
+    let (h, tf) = (of(half_width), S::Value::of_count(b - a));
+    let score = |k: u64| burst.at(k) * mid_cycle_weight(S::Value::of_count(k - a) / tf, h);
     let chosen = first_max(score, lo, hi);
     // The weight only chooses the burst: its onset is read from the
     // burst's own top, which the weight would move onto the flank

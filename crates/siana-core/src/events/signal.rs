@@ -23,6 +23,10 @@ pub trait Real:
     /// `x` in this type (rounded to nearest for `f32`).
     fn of(x: f64) -> Self;
     fn to_f64(self) -> f64;
+    /// A sample count (`f32`: through `u32`, one VCVT on a Cortex-M4F
+    /// instead of the soft `u64` conversion; counts here are far below
+    /// 2³²).
+    fn of_count(n: u64) -> Self;
     fn exp(self) -> Self;
 }
 
@@ -34,6 +38,9 @@ impl Real for f64 {
     }
     fn to_f64(self) -> f64 {
         self
+    }
+    fn of_count(n: u64) -> Self {
+        n as f64
     }
     fn exp(self) -> Self {
         libm::exp(self)
@@ -48,6 +55,9 @@ impl Real for f32 {
     }
     fn to_f64(self) -> f64 {
         f64::from(self)
+    }
+    fn of_count(n: u64) -> Self {
+        n as u32 as f32
     }
     fn exp(self) -> Self {
         libm::expf(self)

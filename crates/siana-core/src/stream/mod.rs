@@ -645,13 +645,6 @@ impl<const N: usize> StreamAnalyzer<N> {
             return;
         }
         let latest_gap_end = self.swings.iter().flatten().map(|s| s.gap.1).max();
-        let mut periods = [u64::MAX; 4];
-        for (p, s) in periods.iter_mut().zip(self.swings.iter().flatten()) {
-            *p = s.instants.1 - s.instants.0;
-        }
-        periods.sort_unstable();
-        let kept = periods.iter().filter(|&&p| p < u64::MAX).count();
-        let typical = if kept > 0 { periods[kept / 2] } else { 0 };
         for i in 0..self.strides.len() {
             let Some(st) = self.strides[i] else { continue };
             let due = force || self.deadline(&st) <= j;
@@ -663,7 +656,7 @@ impl<const N: usize> StreamAnalyzer<N> {
             // one, here the median mid-stance-to-mid-stance period of the
             // swings kept (those around it), as the batch's over the
             // recording.
-            let stride = (st.end - st.start).max(typical);
+            let stride = (st.end - st.start).max(self.typical_period());
             let overlap = |s: &SwingMotion| s.gap.1.min(st.end).saturating_sub(s.gap.0.max(st.start));
             let best = self
                 .swings
@@ -690,6 +683,22 @@ impl<const N: usize> StreamAnalyzer<N> {
         let key = |s: &Option<StrideEvents>| s.map_or(u64::MAX, |s| s.start);
         if !self.strides.is_sorted_by_key(key) {
             self.strides.sort_unstable_by_key(key);
+        }
+    }
+
+    /// The median mid-stance-to-mid-stance period of the swings kept,
+    /// samples (0 with none): once per emitted stride, not per sample.
+    fn typical_period(&self) -> u64 {
+        let mut periods = [u64::MAX; 4];
+        for (p, s) in periods.iter_mut().zip(self.swings.iter().flatten()) {
+            *p = s.instants.1 - s.instants.0;
+        }
+        periods.sort_unstable();
+        let kept = periods.iter().filter(|&&p| p < u64::MAX).count();
+        if kept > 0 {
+            periods[kept / 2]
+        } else {
+            0
         }
     }
 

@@ -453,50 +453,40 @@ pub fn read_swing<const N: usize>(
     v(a)?;
     let var = |k: u64| ring.get(k).map_or(0.0, |x| x.var_m2_s2);
     let (var_a, var_b) = (var(pa), var(pb));
-    let span = (pb - pa) as f32;
+    let span = (pb - pa) as u32 as f32;
     let drift = sub(vb, va);
     // Where the velocity error was made: the share of the swing's error
     // variance accumulated by sample k (the RTS smoother's answer for a
     // random-walk error pinned at both ends); linear in time if none.
     let total = var_b - var_a;
     let share = |k: u64| -> f32 {
-        if k <= pa {
-            0.0
-        } else if k >= pb {
-            1.0
-        } else if total > 0.0 {
+        if total > 0.0 {
             ((var(k) - var_a) / total).clamp(0.0, 1.0)
         } else {
-            (k - pa) as f32 / span
+            (k - pa) as u32 as f32 / span
         }
-    };
-    let corrected = |k: u64| -> Option<V3> {
-        if k <= pa || k >= pb {
-            return Some([0.0; 3]);
-        }
-        Some(sub(sub(v(k)?, va), scale(drift, share(k))))
     };
     // The forward pivot speed: in the stances the sensor's roll about its
     // ground pivot at each sample, across the swing the two pins' values
     // shared as the drift is.
     let roll = |k: u64| ring.get(k).map_or(0.0, |x| -pivot_height_m * x.wx);
     let (e_a, e_b) = (roll(pa), roll(pb));
-    let pivot = |k: u64| {
+    // Sample k's de-drifted strapdown velocity and forward pivot speed
+    // (one share each).
+    let at = |k: u64| -> Option<(V3, f32)> {
         if k <= pa || k >= pb {
-            roll(k)
-        } else {
-            e_a + share(k) * (e_b - e_a)
+            return Some(([0.0; 3], roll(k)));
         }
+        let sh = share(k);
+        Some((sub(sub(v(k)?, va), scale(drift, sh)), e_a + sh * (e_b - e_a)))
     };
     // Pass 1: positions (trapezoid) and the trapezoid of the pivot speed.
     let mut p = [0.0f32; 3];
     let mut max_z = 0.0f32;
-    let mut prev = corrected(a)?;
-    let mut prev_pivot = pivot(a);
+    let (mut prev, mut prev_pivot) = at(a)?;
     let mut pivot_sum = 0.0f32;
     for k in a + 1..=b {
-        let c = corrected(k)?;
-        let e = pivot(k);
+        let (c, e) = at(k)?;
         p = add(p, scale(add(c, prev), 0.5 * dt));
         pivot_sum += 0.5 * (e + prev_pivot);
         max_z = max_z.max(p[2]);
@@ -513,8 +503,8 @@ pub fn read_swing<const N: usize>(
     let pivot_m = dt * pivot_sum;
     let length = (drift_length + pivot_m).abs();
     // Pass 2: forward speeds.
-    let speed = |k: u64| corrected(k).map(|c| dot(c, forward) + pivot(k));
-    // `corrected` is Some for every k in a..=b once it was in pass 1.
+    let speed = |k: u64| at(k).map(|(c, e)| dot(c, forward) + e);
+    // `at` is Some for every k in a..=b once it was in pass 1.
     let (vmax, vmin, integral) = forward_speeds((a..=b).filter_map(speed));
     let whole = (b - a) as f32;
     let motion = StrideMotion {
