@@ -52,7 +52,7 @@
 
 use super::qhadam::{Qhadam, QhadamSettings};
 use crate::error::CoreError;
-use crate::math::{Mat3, Quat, Vec3};
+use crate::math::{Mat3, Vec3};
 use crate::sensor::STANDARD_GRAVITY_M_S2;
 
 /// Number of rest windows (eq. 12).
