@@ -366,3 +366,27 @@ pub fn detect_stances(
         stances,
     })
 }
+
+#[cfg(test)]
+mod shared_rule_tests {
+    use super::*;
+
+    #[test]
+    fn zero_velocity_samples_fewer_than_max_gap_apart_are_one_stance() {
+        // max_gap 3: up to 2 samples between them merge, 3 do not.
+        assert!(one_stance(10, 11, 3));
+        assert!(one_stance(10, 13, 3));
+        assert!(!one_stance(10, 14, 3));
+    }
+
+    #[test]
+    fn the_spread_stops_at_the_first_sample_outside_it_and_at_the_bounds() {
+        let ok = [false, true, true, true, false, true];
+        let near = |k: u64| ok[k as usize];
+        assert_eq!(spread_around(2, 0, 6, near), (1, 3));
+        assert_eq!(spread_around(2, 2, 6, near), (2, 3));
+        assert_eq!(spread_around(2, 0, 3, near), (1, 2));
+        // The instant itself is always in, whatever `near` says there.
+        assert_eq!(spread_around(4, 0, 6, near), (1, 5));
+    }
+}

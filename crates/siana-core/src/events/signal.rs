@@ -141,3 +141,78 @@ pub(crate) fn forward_speeds<T: Real>(speeds: impl Iterator<Item = T>) -> (T, T,
     }
     (max, min, integral)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::events::cycle::landing::impact_onset;
+    use crate::events::cycle::{bracket, left_onset, toe_off};
+
+    /// A deterministic pseudo-random walk, small integers (exact in
+    /// `f32` and `f64`), with ties.
+    fn walk(seed: u64, n: usize) -> alloc::vec::Vec<f64> {
+        let mut x = seed;
+        let mut v = 0.0;
+        (0..n)
+            .map(|_| {
+                x = x.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                v += ((x >> 33) % 7) as f64 - 3.0;
+                v
+            })
+            .collect()
+    }
+
+    #[test]
+    fn least_descending_is_the_batch_fold() {
+        for seed in 0..200 {
+            let w = walk(seed, 40);
+            let keep = (seed % 40) as usize;
+            // The batch's fold: ascending, strict <, from `keep`.
+            let fold = (0..40).fold(keep, |b, k| if w[k] < w[b] { k } else { b });
+            let desc = (0..40u64).rev().map(|k| (k, w[k as usize]));
+            assert_eq!(least_descending(desc, keep as u64), Some(fold as u64), "{seed}");
+        }
+        assert_eq!(least_descending(core::iter::empty::<(u64, f64)>(), 3), None);
+    }
+
+    #[test]
+    fn each_rule_reads_the_same_sample_from_a_slice_and_from_an_f32_store() {
+        for seed in 0..100 {
+            let w = walk(seed, 300);
+            let burst: alloc::vec::Vec<f64> = w.iter().map(|x| x.abs()).collect();
+            let w32 = Read {
+                end: 300,
+                read: |k: u64| w[k as usize] as f32,
+            };
+            let b32 = Read {
+                end: 300,
+                read: |k: u64| burst[k as usize] as f32,
+            };
+            let p = 20 + seed % 200;
+            assert_eq!(bracket(&w[..], p, 60, 20), bracket(&w32, p, 60, 20), "{seed}");
+            assert_eq!(
+                impact_onset(&burst[..], p, p + 15, 10, 0.3, 1.0),
+                impact_onset(&b32, p, p + 15, 10, 0.3, 1.0),
+                "{seed}"
+            );
+            // The left landing's onset (its burst's top may be another
+            // sample of a plateau: the mid-cycle weight is computed in
+            // each store's precision, and integer data ties).
+            assert_eq!(
+                left_onset(&burst[..], p / 2, p + 60, 0.1, 0.5).map(|x| x.0),
+                left_onset(&b32, p / 2, p + 60, 0.1, 0.5).map(|x| x.0),
+                "{seed}"
+            );
+            let before64 = (p.saturating_sub(40)..p).rev().map(|k| (k, w[k as usize]));
+            let before32 = (p.saturating_sub(40)..p).rev().map(|k| (k, w32.at(k)));
+            assert_eq!(toe_off(before64, 40), toe_off(before32, 40), "{seed}");
+        }
+    }
+
+    #[test]
+    fn forward_speeds_are_max_min_and_the_trapezoid() {
+        assert_eq!(forward_speeds([1.0, 3.0, -1.0].into_iter()), (3.0, -1.0, 3.0));
+        let (max, min, sum) = forward_speeds(core::iter::empty::<f32>());
+        assert!(max == f32::NEG_INFINITY && min == f32::INFINITY && sum == 0.0);
+    }
+}

@@ -195,3 +195,63 @@ impl<S: Spread> SummaryFold<S> {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::metrics::{stride_metrics, MetricSettings};
+    use crate::strides::integration::StrideMotion;
+    use crate::strides::StrideSegment;
+
+    /// The stream's fold (Welford) and the batch's (two-pass) give the same
+    /// summary but for the last bits of the coefficients of variation.
+    #[test]
+    fn the_streams_fold_is_the_batchs_but_for_rounding_of_the_spread() {
+        let settings = MetricSettings {
+            mass_kg: Some(70.0),
+            ..MetricSettings::default()
+        };
+        let strides: alloc::vec::Vec<StrideMetrics> = (0..25)
+            .map(|i| {
+                let start = 400 * i + (i * i) % 37;
+                let segment = StrideSegment {
+                    start,
+                    end: start + 400 + (i * 7) % 23,
+                    toe_off: (i % 5 != 0).then_some(start + 150 + i % 11),
+                    left_contact: Some(start + 200),
+                };
+                let motion = StrideMotion {
+                    forward_speed_m_s: 1.0 + 0.01 * i as f64,
+                    max_height_m: 0.1,
+                    ..StrideMotion::default()
+                };
+                stride_metrics(i, &segment, &motion, 1.2 + 0.013 * i as f64, 400.0, &settings)
+            })
+            .collect();
+        let mut stream = SummaryFold::<Welford>::default();
+        let mut batch = SummaryFold::<Collected>::default();
+        for s in &strides {
+            stream.add(s);
+            batch.add(s);
+        }
+        let (a, b) = (stream.summary(26, 25, 30.0), batch.summary(26, 25, 30.0));
+        let cv = |x: Option<f64>, y: Option<f64>| {
+            let (x, y) = (x.unwrap(), y.unwrap());
+            assert!((x - y).abs() <= 1e-9 * y.abs(), "{x} {y}");
+        };
+        cv(a.stride_time_cv_pct, b.stride_time_cv_pct);
+        cv(a.stride_length_cv_pct, b.stride_length_cv_pct);
+        cv(a.ground_contact_time_cv_pct, b.ground_contact_time_cv_pct);
+        let strip = |mut s: Summary| {
+            s.stride_time_cv_pct = None;
+            s.stride_length_cv_pct = None;
+            s.ground_contact_time_cv_pct = None;
+            s
+        };
+        assert_eq!(strip(a), strip(b));
+        assert_eq!(b.stride_count, 26);
+        assert_eq!(b.step_count, 51);
+        let mean = strides.iter().map(|s| s.stride_length_m).sum::<f64>() / 25.0;
+        assert!((b.mean_stride_length_m.unwrap() - mean).abs() < 1e-12);
+    }
+}
