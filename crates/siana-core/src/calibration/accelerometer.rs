@@ -52,15 +52,14 @@
 
 use super::qhadam::{Qhadam, QhadamSettings};
 use crate::error::CoreError;
-use crate::math::{Mat3, Quat, Vec3};
+use crate::math::{Mat3, Vec3};
 use crate::sensor::STANDARD_GRAVITY_M_S2;
 
 /// Number of rest windows (eq. 12).
 pub const WINDOW_COUNT: usize = 10;
 /// Overlap of consecutive windows, fraction of the window length (eq. 12).
 pub const WINDOW_OVERLAP: f64 = 0.33;
-/// ‖g‖ in mG.
-pub const GRAVITY_MG: f64 = 1000.0;
+pub use super::GRAVITY_MG;
 /// Fewest rest samples: 10 windows of at least 3 samples each.
 pub const MIN_REST_SAMPLES: usize = 20;
 
@@ -204,23 +203,14 @@ pub fn loss(k_a: &Mat3, means_mg: &[Vec3]) -> f64 {
 /// exactly; with noisy windows it is the loss-optimal similarity scale).
 pub fn closed_form(means_mg: &[Vec3]) -> Result<Mat3, CoreError> {
     let a_bar = Vec3::mean(means_mg).unwrap_or(Vec3::ZERO);
-    let norm = a_bar.norm();
-    if !(norm > 0.0 && norm.is_finite()) {
-        return Err(CoreError::input(
-            "the mean rest acceleration is zero: no gravity to calibrate against",
-        ));
-    }
     let sum2: f64 = means_mg.iter().map(|a| a.norm_squared()).sum();
     let sum4: f64 = means_mg
         .iter()
         .map(|a| a.norm_squared() * a.norm_squared())
         .sum();
-    let s = if sum4 > 0.0 && sum4.is_finite() {
-        libm::sqrt(GRAVITY_MG * GRAVITY_MG * sum2 / sum4)
-    } else {
-        GRAVITY_MG / norm
-    };
-    Ok(Quat::rotation_to(a_bar, Vec3::Z).to_matrix().scale(s))
+    super::closed_form_of_sums(a_bar, sum2, sum4).ok_or_else(|| {
+        CoreError::input("the mean rest acceleration is zero: no gravity to calibrate against")
+    })
 }
 
 /// The seed's QHAdam descent from K_A = I. Returns (K_A, loss, steps).
