@@ -26,6 +26,8 @@ use core::ptr::{addr_of, addr_of_mut, read_volatile, write_volatile};
 
 use cortex_m_rt::{entry, exception, ExceptionFrame};
 use cortex_m_semihosting::{debug, hio};
+
+mod json;
 use serde::Serialize;
 // The public face only (no `internals`): what a firmware author needs.
 use siana_core::{
@@ -197,7 +199,7 @@ impl Out {
     fn line<T: Serialize>(&mut self, value: &T) {
         // SAFETY: the only reference to the line buffer, single-threaded.
         let buf = unsafe { &mut *addr_of_mut!(LINE) };
-        let n = match serde_json_core::to_slice(value, &mut buf[..]) {
+        let n = match json::to_slice(value, &mut buf[..]) {
             Ok(n) => n,
             Err(_) => fail("a JSON line does not fit the 4 KiB buffer"),
         };

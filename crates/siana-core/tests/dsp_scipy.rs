@@ -15,7 +15,7 @@
 //! spectral edges and bin choices must match exactly.
 
 use serde::Deserialize;
-use siana_core::dsp::butterworth::{butter, FilterKind, Sos};
+use siana_core::dsp::butterworth::{butter, butter4_sections, FilterKind, Sos};
 use siana_core::dsp::filtfilt::{sosfilt, sosfilt_zi, sosfiltfilt, sosfiltfilt_padlen};
 use siana_core::dsp::peaks::{find_peaks, local_maxima, peak_prominences, PeakSettings};
 use siana_core::dsp::spectral_filter::{percentile_filter, PercentileFilterSettings};
@@ -97,6 +97,28 @@ fn butter_matches_scipy_sos() {
             );
         }
     }
+}
+
+/// The streaming driver's closed-form 4th-order design against the same
+/// scipy vectors (every 4th-order case: 0.5 Hz to 0.9 of Nyquist).
+#[test]
+fn closed_form_butter4_matches_scipy_sos() {
+    let cases: Cases<ButterCase> = fixture("butter.json");
+    let mut n = 0;
+    for c in cases.cases.iter().filter(|c| c.order == 4) {
+        let what = format!("butter4({}, {}, fs={})", c.cutoff_hz, c.kind, c.fs_hz);
+        let got = butter4_sections(c.cutoff_hz, kind(&c.kind), c.fs_hz).unwrap();
+        let flat: Vec<f64> = got.iter().flatten().copied().collect();
+        assert_eq!(flat.len(), c.sos.len(), "{what}: sections");
+        for (j, (a, b)) in flat.iter().zip(&c.sos).enumerate() {
+            assert!(
+                (a - b).abs() <= REL_TOL * b.abs(),
+                "{what}: coefficient {j}: {a:e} vs {b:e}"
+            );
+        }
+        n += 1;
+    }
+    assert_eq!(n, 24);
 }
 
 #[derive(Deserialize)]

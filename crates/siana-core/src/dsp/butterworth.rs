@@ -163,21 +163,7 @@ pub fn butter_sections(
             &[MAX_ORDER as f64, order as f64],
         ));
     }
-    if !(sample_rate_hz.is_finite() && sample_rate_hz > 0.0) {
-        return Err(CoreError::setting_with(
-            "sample_rate_hz",
-            "sample rate must be a positive number of Hz, got {}",
-            &[sample_rate_hz],
-        ));
-    }
-    let nyquist_hz = sample_rate_hz / 2.0;
-    if !(cutoff_hz.is_finite() && cutoff_hz > 0.0 && cutoff_hz < nyquist_hz) {
-        return Err(CoreError::setting_with(
-            "cutoff_hz",
-            "cut-off must satisfy 0 < cutoff < fs/2 = {} Hz, got {} Hz",
-            &[nyquist_hz, cutoff_hz],
-        ));
-    }
+    check_band(cutoff_hz, sample_rate_hz)?;
 
     // 1. Analog prototype (scipy `buttap`).
     let n = order as f64;
@@ -225,6 +211,109 @@ pub fn butter_sections(
     let k_z = gain * (prod(&zeros, &|z| fs2 - z) / prod(&poles, &|p| fs2 - p)).re;
 
     Ok(zpk2sos_nearest(z_z, p_z, k_z))
+}
+
+/// `cos` and `sin` of the 4th-order prototype's pole angles π/8 and 3π/8
+/// (as `libm::cos`/`libm::sin` give them; [`butter4_sections`]'s test
+/// checks it against the general design, which calls libm).
+const COS_PI_8: f64 = 0.9238795325112867;
+const SIN_PI_8: f64 = 0.3826834323650898;
+const COS_3PI_8: f64 = 0.38268343236508984;
+const SIN_3PI_8: f64 = 0.9238795325112867;
+
+/// The 4th-order case of [`butter_sections`] in closed form, for the
+/// streaming driver (which designs its filters on a microcontroller, where
+/// the general design's sorting and pairing took 19 KB of flash, issue 20).
+///
+/// The same steps in the same floating-point operations, so the same
+/// coefficients to the bit: the prototype's poles `−exp(±iπ/8)`,
+/// `−exp(±i3π/8)`; pre-warping; `lp2lp`/`lp2hp`; the bilinear transform;
+/// and scipy's `zpk2sos(pairing='nearest')`, which for these poles pairs
+/// each with its conjugate, puts the pair nearer the unit circle last and
+/// the gain in the first section's numerator: `[k, 2k, k]` (low-pass,
+/// zeros at −1) or `[k, −2k, k]` (high-pass, zeros at 1), over
+/// `[1, −2 Re p, |p|²]`. What differs: `w⁴` as `(w·w)·(w·w)` instead of
+/// `pow(w, 4)` (within an ulp of f64).
+pub fn butter4_sections(
+    cutoff_hz: f64,
+    kind: FilterKind,
+    sample_rate_hz: f64,
+) -> Result<[Section; 2], CoreError> {
+    check_band(cutoff_hz, sample_rate_hz)?;
+    let c = Complex64::new;
+    // 1. buttap(4), poles in scipy's order (m = −3, −1, 1, 3).
+    let prototype = [
+        -c(COS_3PI_8, -SIN_3PI_8),
+        -c(COS_PI_8, -SIN_PI_8),
+        -c(COS_PI_8, SIN_PI_8),
+        -c(COS_3PI_8, SIN_3PI_8),
+    ];
+    // 2. Pre-warping at the normalised rate 2.
+    let wn = 2.0 * cutoff_hz / sample_rate_hz;
+    let warped = 2.0 * 2.0 * libm::tan(core::f64::consts::PI * wn / 2.0);
+    // 3. lp2lp / lp2hp; 4. bilinear at rate 2.
+    let fs2 = c(4.0, 0.0);
+    let one = c(1.0, 0.0);
+    let (poles, gain, zeros_factor, b1) = match kind {
+        FilterKind::LowPass => {
+            let w2 = warped * warped;
+            (prototype.map(|p| p * warped), w2 * w2, one, 2.0)
+        }
+        FilterKind::HighPass => {
+            let prod_neg_p = prototype.iter().fold(one, |acc, p| acc * -p);
+            let gain = (one / prod_neg_p).re;
+            // Four zeros at 0: Π (4 − 0) = 256.
+            let zf = (0..4).fold(one, |acc, _| acc * (fs2 - c(0.0, 0.0)));
+            (prototype.map(|p| c(warped, 0.0) / p), gain, zf, -2.0)
+        }
+    };
+    let p_z = poles.map(|p| (fs2 + p) / (fs2 - p));
+    let k_z = gain * (zeros_factor / poles.iter().fold(one, |acc, p| acc * (fs2 - p))).re;
+    // 5. One member of each conjugate pair (positive imaginary part): the
+    // pair nearer the unit circle (larger |p|) goes last.
+    let upper: [Complex64; 2] = {
+        let mut u = [c(0.0, 0.0); 2];
+        let mut n = 0;
+        for p in p_z.iter().filter(|p| p.im > 0.0) {
+            if n < 2 {
+                u[n] = *p;
+                n += 1;
+            }
+        }
+        u
+    };
+    let (first, last) = if upper[0].norm_sqr() > upper[1].norm_sqr() {
+        (upper[1], upper[0])
+    } else {
+        (upper[0], upper[1])
+    };
+    let section = |p: Complex64, k: f64| -> Section {
+        // poly([p, p*]) as scipy's `_single_zpksos` forms it.
+        let a1 = -p.re + -p.re;
+        let a2 = (-p * -p.conj()).re;
+        [k, b1 * k, k, 1.0, a1, a2]
+    };
+    Ok([section(first, k_z), section(last, 1.0)])
+}
+
+/// The rate and cut-off checks of [`butter_sections`].
+fn check_band(cutoff_hz: f64, sample_rate_hz: f64) -> Result<(), CoreError> {
+    if !(sample_rate_hz.is_finite() && sample_rate_hz > 0.0) {
+        return Err(CoreError::setting_with(
+            "sample_rate_hz",
+            "sample rate must be a positive number of Hz, got {}",
+            &[sample_rate_hz],
+        ));
+    }
+    let nyquist_hz = sample_rate_hz / 2.0;
+    if !(cutoff_hz.is_finite() && cutoff_hz > 0.0 && cutoff_hz < nyquist_hz) {
+        return Err(CoreError::setting_with(
+            "cutoff_hz",
+            "cut-off must satisfy 0 < cutoff < fs/2 = {} Hz, got {} Hz",
+            &[nyquist_hz, cutoff_hz],
+        ));
+    }
+    Ok(())
 }
 
 /// scipy's `_cplxreal`: one member (positive imaginary part) of each complex
@@ -425,6 +514,60 @@ mod tests {
         }
         assert!(butter(0, 10.0, FilterKind::LowPass, 400.0).is_err());
         assert!(butter(4, 10.0, FilterKind::LowPass, 0.0).is_err());
+    }
+
+    #[test]
+    fn the_closed_form_4th_order_is_the_general_design() {
+        // The constants are libm's values (the general design calls it).
+        let pi = core::f64::consts::PI;
+        assert_eq!(libm::cos(pi / 8.0), COS_PI_8);
+        assert_eq!(libm::sin(pi / 8.0), SIN_PI_8);
+        assert_eq!(libm::cos(3.0 * pi / 8.0), COS_3PI_8);
+        assert_eq!(libm::sin(3.0 * pi / 8.0), SIN_3PI_8);
+        // Rates and cut-offs the stream meets (0.5–180 Hz at 100–1000 Hz),
+        // on a grid: the same sections within an ulp or two of f64
+        // (`w⁴` by multiplication, not `pow`), and the same f32
+        // coefficients the stream runs on.
+        let mut f32_differ = 0;
+        let mut f64_differ = 0;
+        let mut cases = 0;
+        for fs in [100.0, 104.0, 200.0, 204.8, 256.0, 400.0, 500.0, 800.0, 1000.0] {
+            let mut fc = 0.3;
+            while fc < 0.5 * fs {
+                for kind in [FilterKind::LowPass, FilterKind::HighPass] {
+                    let want = butter_sections(4, fc, kind, fs).unwrap();
+                    let got = butter4_sections(fc, kind, fs).unwrap();
+                    assert_eq!(want.len(), 2);
+                    cases += 1;
+                    for (g, w) in got.iter().flatten().zip(want.iter().flatten()) {
+                        assert!((g - w).abs() <= 4.0 * f64::EPSILON * w.abs(), "{fc} Hz at {fs} Hz {kind:?}: {got:?} vs {want:?}");
+                        if *g as f32 != *w as f32 {
+                            f32_differ += 1;
+                        }
+                        if g != w {
+                            f64_differ += 1;
+                        }
+                    }
+                }
+                fc *= 1.07;
+            }
+        }
+        // Measured: 1,140 of the 16,600 f64 coefficients differ (by at
+        // most 4 ε, from `pow`), none once rounded to f32 (an f64 that close
+        // to an f32 rounding boundary is a ≈ 2⁻²⁸ chance). The defaults
+        // (20, 40 Hz low-pass, 15 Hz high-pass at 200 and 400 Hz) included.
+        assert_eq!(f32_differ, 0, "of {cases} designs ({f64_differ} f64 coefficients differ)");
+        for (fc, fs) in [(20.0, 400.0), (40.0, 400.0), (15.0, 400.0), (20.0, 200.0), (40.0, 200.0), (15.0, 200.0)] {
+            for kind in [FilterKind::LowPass, FilterKind::HighPass] {
+                let want = butter_sections(4, fc, kind, fs).unwrap();
+                let got = butter4_sections(fc, kind, fs).unwrap();
+                for (g, w) in got.iter().flatten().zip(want.iter().flatten()) {
+                    assert_eq!(*g as f32, *w as f32, "{fc} Hz at {fs} Hz {kind:?}");
+                }
+            }
+        }
+        assert!(butter4_sections(200.0, FilterKind::LowPass, 400.0).is_err());
+        assert!(butter4_sections(10.0, FilterKind::LowPass, f64::NAN).is_err());
     }
 
     #[test]

@@ -3,7 +3,7 @@
 //! first, `x_G = q ⊗ x_L ⊗ q*`), a causal Butterworth cascade, and a ring
 //! buffer sized at compile time.
 
-use crate::dsp::butterworth::{butter_sections, FilterKind};
+use crate::dsp::butterworth::{butter4_sections, FilterKind};
 use crate::error::CoreError;
 use crate::math::{Mat3, Vec3};
 
@@ -197,7 +197,8 @@ impl Butter4 {
                 started: false,
             });
         }
-        let sos = butter_sections(4, cutoff_hz, kind, fs)?;
+        // The closed form: the general design's 19 KB of flash (issue 20).
+        let sos = butter4_sections(cutoff_hz, kind, fs)?;
         let mut sections = [[0.0f32; 5]; 2];
         for (dst, s) in sections.iter_mut().zip(sos.iter()) {
             *dst = [s[0], s[1], s[2], s[4], s[5]].map(|x| x as f32);
