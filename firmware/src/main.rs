@@ -31,8 +31,8 @@ mod json;
 use serde::Serialize;
 // The public face only (no `internals`): what a firmware author needs.
 use siana_core::{
-    CoreError, I16Lsb, SensorFrameSettings, StreamAnalyzer, StreamSettings, StreamStride,
-    StrideMetrics, Summary,
+    I16Lsb, SensorFrameSettings, StreamAnalyzer, StreamSettings, StreamStride, StrideMetrics,
+    Summary,
 };
 
 const RECORDING_LEN: usize = include_bytes!(env!("SIANA_RECORDING")).len();
@@ -47,10 +47,10 @@ const HEADER_BYTES: usize = 28;
 const SAMPLE_BYTES: usize = 12;
 
 /// The analyser lives in static RAM (`size_of` ≈ 32 KiB), not on the stack.
-/// In `.uninit` (not `.data`: `None` is not all zero bits, and its image
-/// would take the analyser's size of flash).
+/// In `.uninit` (built by [`StreamAnalyzer::new_in`]; not `.data`, whose
+/// image would take the analyser's size of flash).
 #[link_section = ".uninit.ANALYZER"]
-static mut ANALYZER: MaybeUninit<Option<Result<StreamAnalyzer, CoreError>>> = MaybeUninit::uninit();
+static mut ANALYZER: MaybeUninit<StreamAnalyzer> = MaybeUninit::uninit();
 /// One JSON line.
 static mut LINE: [u8; 4096] = [0; 4096];
 /// Pushes by their cost in timer ticks (40 instructions each; the last bin
@@ -169,17 +169,17 @@ fn stack_high_water() -> usize {
     }
 }
 
-/// Builds the analyser into its static slot (its own frame, so that the
-/// construction's stack is measured apart from the run's).
+/// Builds the analyser in place in its static slot (its own frame, so that
+/// the construction's stack is measured apart from the run's).
 #[inline(never)]
-fn init(settings: &StreamSettings) -> &'static mut StreamAnalyzer {
-    // SAFETY: written once, before any use; the only reference. Assigned
-    // straight into the static so that the compiler can build the
-    // analyser there instead of on the stack.
+fn init(frame: SensorFrameSettings, lsb: I16Lsb) -> &'static mut StreamAnalyzer {
+    let mut settings = StreamSettings::new(frame);
+    settings.i16_lsb = lsb;
+    // SAFETY: taken once, before any use; the only reference.
     let slot = unsafe { &mut *addr_of_mut!(ANALYZER) };
-    match slot.write(Some(StreamAnalyzer::new(settings))) {
-        Some(Ok(a)) => a,
-        _ => fail("the stream settings were refused"),
+    match StreamAnalyzer::new_in(slot, &settings) {
+        Ok(a) => a,
+        Err(_) => fail("the stream settings were refused"),
     }
 }
 
@@ -188,6 +188,44 @@ fn init(settings: &StreamSettings) -> &'static mut StreamAnalyzer {
 #[inline(never)]
 fn push_sample(a: &mut StreamAnalyzer, acc: [i16; 3], gyr: [i16; 3]) -> Option<StreamStride> {
     a.push_i16(acc, gyr)
+}
+
+/// One sample: the timer's empty reading and the ticks around the push
+/// (out of line, so that the stride it may return lives in this frame,
+/// not in `main`'s beside everything else), then the stride printed.
+#[inline(never)]
+fn step(a: &mut StreamAnalyzer, acc: [i16; 3], gyr: [i16; 3], out: &mut Out) -> (u32, u32) {
+    let t0 = ticks();
+    let t1 = ticks();
+    let got = push_sample(a, acc, gyr);
+    let t2 = ticks();
+    if let Some(s) = got {
+        out.stride(&s);
+    }
+    (t0.wrapping_sub(t1), t1.wrapping_sub(t2))
+}
+
+/// Ends the input, prints the last strides and the summary line; the
+/// ticks `finish` took.
+#[inline(never)]
+fn finish(a: &mut StreamAnalyzer, out: &mut Out, n: usize) -> u32 {
+    let t0 = ticks();
+    let summary = a.finish(|s| out.stride(&s));
+    let finish_ticks = t0.wrapping_sub(ticks());
+    let fs = out.fs;
+    out.line(&SummaryLine {
+        record: "summary",
+        format: "siana-stream/1",
+        samples: n as u64,
+        sample_rate_hz: fs,
+        foot: "right",
+        calibration: a.rest().map(|r| Rest {
+            rest_s: [r.start as f64 / fs, r.end as f64 / fs],
+            provisional: r.provisional,
+        }),
+        summary: &summary,
+    });
+    finish_ticks
 }
 
 struct Out {
@@ -250,11 +288,9 @@ fn main() -> ! {
     if rec.len() != HEADER_BYTES + n * SAMPLE_BYTES {
         fail("the recording's length does not match its sample count");
     }
-    let mut settings = StreamSettings::new(frame);
-    settings.i16_lsb = lsb;
 
     paint_stack();
-    let analyzer = init(&settings);
+    let analyzer = init(frame, lsb);
     let stack_init = stack_high_water();
     paint_stack();
 
@@ -270,41 +306,17 @@ fn main() -> ! {
     for k in 0..n {
         let at = HEADER_BYTES + k * SAMPLE_BYTES;
         let c = |i: usize| i16::from_le_bytes([rec[at + 2 * i], rec[at + 2 * i + 1]]);
-        let acc = [c(0), c(1), c(2)];
-        let gyr = [c(3), c(4), c(5)];
-        let t0 = ticks();
-        let t1 = ticks();
-        let got = push_sample(analyzer, acc, gyr);
-        let t2 = ticks();
-        empty_ticks += u64::from(t0.wrapping_sub(t1));
-        let dt = t1.wrapping_sub(t2);
+        let (empty, dt) = step(analyzer, [c(0), c(1), c(2)], [c(3), c(4), c(5)], &mut out);
+        empty_ticks += u64::from(empty);
         push_ticks += u64::from(dt);
         max_ticks = max_ticks.max(dt);
         // SAFETY: the only reference, single-threaded.
         let h = unsafe { &mut *addr_of_mut!(HISTOGRAM) };
         let bin = &mut h[(dt as usize).min(BINS - 1)];
         *bin = bin.saturating_add(1);
-        if let Some(s) = got {
-            out.stride(&s);
-        }
     }
-    let t0 = ticks();
-    let summary = analyzer.finish(|s| out.stride(&s));
-    let finish_ticks = t0.wrapping_sub(ticks());
+    let finish_ticks = finish(analyzer, &mut out, n);
     let stack_run = stack_high_water();
-    let fs = frame.sample_rate_hz;
-    out.line(&SummaryLine {
-        record: "summary",
-        format: "siana-stream/1",
-        samples: n as u64,
-        sample_rate_hz: fs,
-        foot: "right",
-        calibration: analyzer.rest().map(|r| Rest {
-            rest_s: [r.start as f64 / fs, r.end as f64 / fs],
-            provisional: r.provisional,
-        }),
-        summary: &summary,
-    });
     // The median push and the 99th percentile, in ticks.
     // SAFETY: the only reference, single-threaded.
     let h = unsafe { &*addr_of!(HISTOGRAM) };

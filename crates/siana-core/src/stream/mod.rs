@@ -35,6 +35,8 @@ pub mod rest;
 pub mod settings;
 pub mod slot;
 
+use core::mem::MaybeUninit;
+
 use crate::calibration::Calibration;
 use crate::dsp::butterworth::FilterKind;
 use crate::error::CoreError;
@@ -449,6 +451,26 @@ pub struct StreamAnalyzer<const N: usize = DEFAULT_HISTORY> {
 impl<const N: usize> StreamAnalyzer<N> {
     /// Validates the settings and sizes every buffer.
     pub fn new(settings: &StreamSettings) -> Result<Self, CoreError> {
+        let build = Self::builder(settings)?;
+        Ok(build())
+    }
+
+    /// [`new`](Self::new), built in place in `slot` (a static on a
+    /// microcontroller): the analyser is ≈ 33 KiB, and returned by value
+    /// it passed through the stack (34 KB of stack at construction on the
+    /// Cortex-M4F, issue 20). Validation and the filter design come first;
+    /// what is left cannot fail and is written straight into the slot.
+    pub fn new_in<'a>(
+        slot: &'a mut MaybeUninit<Self>,
+        settings: &StreamSettings,
+    ) -> Result<&'a mut Self, CoreError> {
+        let build = Self::builder(settings)?;
+        Ok(slot.write(build()))
+    }
+
+    /// Everything that can fail; then the construction, which cannot.
+    #[inline(always)]
+    fn builder(settings: &StreamSettings) -> Result<impl FnOnce() -> Self + '_, CoreError> {
         let frame = &settings.frame;
         frame.validate()?;
         settings.events.validate()?;
@@ -492,8 +514,8 @@ impl<const N: usize> StreamAnalyzer<N> {
                 "the sample rate is too high for the streaming delay line (at most ≈ 1 kHz)",
             ));
         }
-        let history = Ring::new(Slot::default());
-        Ok(StreamAnalyzer {
+        let calibrator = RestCalibrator::new(&settings.rest, fs)?;
+        Ok(move || StreamAnalyzer {
             settings: *settings,
             fs,
             acc_axes: axes(frame.acc_unit.to_m_s2()),
@@ -505,10 +527,10 @@ impl<const N: usize> StreamAnalyzer<N> {
             lp,
             hp: [hp; 3],
             fine,
-            calibrator: RestCalibrator::new(&settings.rest, fs)?,
+            calibrator,
             rest: None,
             processing: None,
-            history,
+            history: Ring::new(Slot::default()),
             cycles: CycleDetector::new(&settings.events, fs),
             strides: [None; 4],
             swings: [None; 4],
