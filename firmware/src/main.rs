@@ -28,6 +28,8 @@ use cortex_m_rt::{entry, exception, ExceptionFrame};
 use cortex_m_semihosting::{debug, hio};
 
 mod json;
+#[cfg(feature = "profile")]
+mod profile;
 use serde::Serialize;
 // The public face only (no `internals`): what a firmware author needs.
 use siana_core::{
@@ -197,7 +199,11 @@ fn push_sample(a: &mut StreamAnalyzer, acc: [i16; 3], gyr: [i16; 3]) -> Option<S
 fn step(a: &mut StreamAnalyzer, acc: [i16; 3], gyr: [i16; 3], out: &mut Out) -> (u32, u32) {
     let t0 = ticks();
     let t1 = ticks();
+    #[cfg(feature = "profile")]
+    profile::ACTIVE.store(true, core::sync::atomic::Ordering::Relaxed);
     let got = push_sample(a, acc, gyr);
+    #[cfg(feature = "profile")]
+    profile::ACTIVE.store(false, core::sync::atomic::Ordering::Relaxed);
     let t2 = ticks();
     if let Some(s) = got {
         out.stride(&s);
@@ -295,6 +301,8 @@ fn main() -> ! {
     paint_stack();
 
     start_timer();
+    #[cfg(feature = "profile")]
+    profile::start();
     let mut out = Out {
         fs: frame.sample_rate_hz,
         strides: 0,
@@ -341,6 +349,10 @@ fn main() -> ! {
             quantile(99),
             core::mem::size_of::<StreamAnalyzer>()
         );
+    }
+    #[cfg(feature = "profile")]
+    if let Ok(mut o) = hio::hstdout() {
+        profile::dump(&mut o);
     }
     debug::exit(debug::EXIT_SUCCESS);
     #[allow(clippy::empty_loop)]

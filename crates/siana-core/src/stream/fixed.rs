@@ -338,6 +338,16 @@ pub fn quantize(x: f32, lo: f32, hi: f32) -> f32 {
     (r as i32 as f32).clamp(lo, hi)
 }
 
+/// [`quantize`] as an integer, clamped in integers: the same value for
+/// every `x` (NaN gives 0, as `as i32` does), without the conversion back
+/// to `f32` and the two float clamps (eight a sample into the history:
+/// ≈ 10 instructions each on a Cortex-M4F, issue 20).
+#[inline(always)]
+pub fn quantize_int(x: f32, lo: i32, hi: i32) -> i32 {
+    let r = if x >= 0.0 { x + 0.5 } else { x - 0.5 };
+    (r as i32).clamp(lo, hi)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -345,7 +355,13 @@ mod tests {
     #[test]
     fn ring_keeps_the_last_n_by_absolute_index() {
         let mut r: Ring<u32, 4> = Ring::new(0);
-        for v in 0..10 {
+        assert_eq!(r.get(0), None);
+        r.push(0);
+        r.push(1);
+        assert_eq!((r.get(0), r.get(1), r.get(2)), (Some(&0), Some(&1), None));
+        assert_eq!(r.get(u64::MAX), None);
+        assert!(!r.holds(u64::MAX - 2));
+        for v in 2..10 {
             r.push(v);
         }
         assert_eq!(r.oldest(), 6);
@@ -361,6 +377,23 @@ mod tests {
         assert_eq!(quantize(-2.5, -9.0, 9.0), -3.0);
         assert_eq!(quantize(-2.4, -9.0, 9.0), -2.0);
         assert_eq!(quantize(1e9, -9.0, 9.0), 9.0);
+        // The integer form is the float one for every value, NaN and the
+        // infinities included.
+        // Every 7,919th f32 bit pattern from 0 to 1.05e6, both signs
+        // (every exponent), and the special values.
+        let mut bits = 0u32;
+        let specials = [f32::NAN, f32::INFINITY, f32::NEG_INFINITY, 0.5, -0.5, 32767.5, -32767.5, 65535.49];
+        while bits < 0x4980_0000 {
+            let x = f32::from_bits(bits);
+            let extra = if bits == 0 { &specials[..] } else { &[] };
+            for &v in [x, -x].iter().chain(extra) {
+                for (lo, hi) in [(-32767, 32767), (0, 65535), (0, 16383)] {
+                    let want = quantize(v, lo as f32, hi as f32);
+                    assert_eq!(quantize_int(v, lo, hi) as f32, want, "{v}");
+                }
+            }
+            bits += 7919;
+        }
     }
 
     #[test]

@@ -51,7 +51,8 @@ use crate::strides::StrideSegment;
 
 use cycles::{CycleDetector, StrideEvents, ToeOffFilters};
 use fixed::{
-    add, at_least, dot, f32_above, norm, quantize, scale, sqrtf, sub, Affine, Butter4, Ring, Q, V3,
+    add, at_least, dot, f32_above, norm, quantize_int, scale, sqrtf, sub, Affine, Butter4,
+    Ring, Q, V3,
 };
 use motion::{Strapdown, SwingMotion};
 use rest::{RestCalibrator, StreamRest};
@@ -797,8 +798,8 @@ impl<const N: usize> StreamAnalyzer<N> {
             acc_dev < stance_acc_max
         };
         let step = r.strapdown.step(acc_j, gyr_j, quasi, still);
-        let q = |x: f32, lsb: f32| quantize(x / lsb, -32767.0, 32767.0) as i16;
-        let u = |x: f32, lsb: f32| quantize(x / lsb, 0.0, 65535.0) as u16;
+        let q = |x: f32, lsb: f32| quantize_int(x / lsb, -32767, 32767) as i16;
+        let u = |x: f32, lsb: f32| quantize_int(x / lsb, 0, 65535) as u16;
         let flags = if still_acc { STILL_ACC } else { 0 } | if stance_acc { STANCE_ACC } else { 0 };
         self.history.push(Slot {
             wx,
@@ -1091,7 +1092,7 @@ mod tests {
                 // A stance's rates: ω_x a few rad/s with a swing-like
                 // ramp, ω_y ± 3 rad/s, a windowed rate with ties.
                 let wx = 4.0 * (unit() - 0.5) + 0.01 * i as f32;
-                let wy = quantize((6.0 * (unit() - 0.5)) / FINE_LSB_RAD_S, -32767.0, 32767.0) as i16;
+                let wy = quantize_int((6.0 * (unit() - 0.5)) / FINE_LSB_RAD_S, -32767, 32767) as i16;
                 let rate = (unit() * 20.0).floor() * 0.05;
                 h.push(Slot {
                     wx,

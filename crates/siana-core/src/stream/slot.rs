@@ -1,7 +1,7 @@
 //! The history's record of one aligned sample ([`Slot`]) and its fixed-point
 //! quanta: what the events, the stances and the swing readout read back.
 
-use super::fixed::quantize;
+use super::fixed::quantize_int;
 
 /// Velocity quantum of the history, m/s (i16: ±32 m/s).
 pub const V_LSB_M_S: f32 = 1e-3;
@@ -76,7 +76,7 @@ impl Slot {
     /// [`Slot::gyro_rms`] of a windowed rate (rad/s, clamped to the 14
     /// bits) and the flags.
     pub fn pack(rate_rad_s: f32, flags: u8) -> u16 {
-        let rate = quantize(rate_rad_s / GYRO_LSB_RAD_S, 0.0, f32::from(RATE_MASK)) as u16;
+        let rate = quantize_int(rate_rad_s / GYRO_LSB_RAD_S, 0, i32::from(RATE_MASK)) as u16;
         rate | (u16::from(flags & 3) << 14)
     }
     pub fn wy_rad_s(&self) -> f32 {
