@@ -190,8 +190,11 @@ pub struct Butter4 {
 impl Butter4 {
     pub fn new(cutoff_hz: f64, kind: FilterKind, fs: f64) -> Result<Self, CoreError> {
         if cutoff_hz >= 0.5 * fs {
+            // As sections, so that `push` has no branch for it: `y = x`
+            // (low-pass) or `y = 0` (high-pass) for every finite input.
+            let b0 = if kind == FilterKind::LowPass { 1.0 } else { 0.0 };
             return Ok(Butter4 {
-                sections: [[0.0; 5]; 2],
+                sections: [[b0, 0.0, 0.0, 0.0, 0.0]; 2],
                 state: [[0.0; 2]; 2],
                 pass: Some(kind == FilterKind::LowPass),
                 started: false,
@@ -216,20 +219,24 @@ impl Butter4 {
         self.started = false;
     }
 
-    pub fn push(&mut self, x: f32) -> f32 {
-        if let Some(lowpass) = self.pass {
-            return if lowpass { x } else { 0.0 };
+    /// The state at the steady state of a constant `x` (once a start).
+    #[cold]
+    #[inline(never)]
+    fn start(&mut self, x: f32) {
+        self.started = true;
+        let mut u = x;
+        for (s, z) in self.sections.iter().zip(&mut self.state) {
+            let [b0, b1, b2, a1, a2] = *s;
+            let y = u * (b0 + b1 + b2) / (1.0 + a1 + a2);
+            z[1] = b2 * u - a2 * y;
+            z[0] = b1 * u - a1 * y + z[1];
+            u = y;
         }
+    }
+
+    pub fn push(&mut self, x: f32) -> f32 {
         if !self.started {
-            self.started = true;
-            let mut u = x;
-            for (s, z) in self.sections.iter().zip(&mut self.state) {
-                let [b0, b1, b2, a1, a2] = *s;
-                let y = u * (b0 + b1 + b2) / (1.0 + a1 + a2);
-                z[1] = b2 * u - a2 * y;
-                z[0] = b1 * u - a1 * y + z[1];
-                u = y;
-            }
+            self.start(x);
         }
         let mut u = x;
         for (s, z) in self.sections.iter().zip(&mut self.state) {
@@ -418,6 +425,14 @@ mod tests {
         for _ in 0..50 {
             assert!(hp.push(9.8).abs() < 1e-3);
         }
+        // At or above Nyquist: pass-through (low-pass) or zero (high-pass).
+        let mut all = Butter4::new(250.0, FilterKind::LowPass, 400.0).unwrap();
+        let mut none = Butter4::new(250.0, FilterKind::HighPass, 400.0).unwrap();
+        for x in [3.0, -1.5, 1e6, 0.0, 7.25] {
+            assert_eq!(all.push(x), x);
+            assert_eq!(none.push(x), 0.0);
+        }
+        assert_eq!(all.group_delay_samples(2.0, 400.0), 0.0);
         // Analog 4th-order Butterworth: DC group delay 2.613/ω_c; at 20 Hz
         // that is 20.8 ms = 8.3 samples at 400 Hz (the bilinear warp moves
         // it by well under one sample).
