@@ -82,15 +82,13 @@ arm-none-eabi-objdump -d -C --no-show-raw-insn "$out/sim.elf" >"$out/sim.dis"
 # the f64 summary; read_cycle: a cycle's events; close_stance: a stance
 # closed at its swing's peak, or once after 0.5 s standing still, or when a
 # stride is overdue, and its swing read) or once at calibration (start,
-# start_saved, replace_rest).
+# start_saved, replace_rest, and the rest search's finish_run: its window
+# and run sums are f32, the calibration from them f64).
 python3 scripts/mcu_f64.py "$out/sim.dis" siana_firmware::push_sample \
   --stop "StreamAnalyzer<_>::emit" --stop "StreamAnalyzer<_>::current_summary" \
   --stop "StreamAnalyzer<_>::start" --stop "StreamAnalyzer<_>::replace_rest" \
   --stop "CycleDetector::read_cycle" --stop "Strapdown::close_stance" \
-  --known "RestCalibrator::push" | tee "$out/f64.txt"
-# Known: the stream's rest search (stream/rest.rs) sums each sample in f32
-# but closes each 0.1 s window and each still run in f64 inside push (once
-# per window while it searches, 40 samples at 400 Hz): reported, not failed.
+  --stop "RestCalibrator::finish_run" | tee "$out/f64.txt"
 
 # SIANA_MCU_WRITE_DOCS=1: also write the section into docs/performance.md.
 python3 scripts/mcu_report.py "$out" ${SIANA_MCU_WRITE_DOCS:+--write-docs} | tee "$out/report.txt"

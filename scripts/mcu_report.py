@@ -124,7 +124,7 @@ def main():
             row("Thumb-2 instructions per sample (`push` alone), mean", lambda r: f"**{r['x']:,.0f}**", "≤ 2,000"),
             row("the median sample / the 99th percentile / the longest (± 40: one timer tick)", lambda r: f"{r['median']:,} / {r['p99']:,} / {r['max']:,}"),
             row("stack, run (painted, high-water)", lambda r: f"**{r['stack']:,} B**", "≤ 8 KiB"),
-            row("stack, building the analyser (`StreamAnalyzer::new` by value)", lambda r: f"{r['stack_init']:,} B"),
+            row("stack, building the analyser (`StreamAnalyzer::new_in`, in place)", lambda r: f"{r['stack_init']:,} B"),
             row(f"static RAM (.data + .bss + .uninit; the analyser {n['analyzer']:,} B)", lambda r: f"**{r['ram']:,} B**", "+ stack ≤ 48 KiB"),
             row("flash without the recording", lambda r: f"**{r['flash']:,} B**", "≤ 128 KiB"),
             row("the recording (`.recording`)", lambda r: f"{r['recording']:,} B"),
@@ -171,7 +171,9 @@ nor the sensor and the radio).
 The mean is above the median sample by {n['x'] - n['median']:,.0f} instructions: the work done once
 per stride (its stance and swing read from the history, the cycle's events, the
 metrics and summary in soft-float `f64`), spread over the samples
-(`scripts/mcu_profile.py target/mcu/sim.elf` shows it by function).
+(`scripts/mcu_profile.py target/mcu/sim.elf` shows it by function; the
+firmware's `profile` feature samples the PC on a SysTick interrupt, a map by
+source line in seconds).
 
 Real time: the median sample takes {n['median']:,} instructions, but the push
 that reads a stride (its stance, swing and metrics) up to {n['max']:,}: at

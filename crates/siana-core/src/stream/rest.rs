@@ -7,7 +7,8 @@
 //!
 //! Per sample (`f32` only): two vector additions, two dot products, one
 //! addition (Σ‖a‖², for the vector deviation) and a square root into the
-//! window's sums. Once a window: the still test and the run's `f64` sums.
+//! window's sums. Once a window: the still test and the run's compensated
+//! `f32` sums; `f64` only once a rest is found (the calibration).
 //! State: the window's sums, and the still test's five bounds as `f32`
 //! (20 bytes, not the whole `RestSettings`' 72). Without any still period the stream does not calibrate from the
 //! gait (the batch does, [`crate::calibration::gait`]): it reports no
@@ -32,7 +33,10 @@ use crate::error::CoreError;
 use crate::math::{Mat3, Quat, Vec3};
 use crate::sensor::STANDARD_GRAVITY_M_S2;
 
-use super::fixed::{add, dot, norm, scale, V3};
+use super::fixed::{add, dot, norm, scale, sqrtf, V3};
+
+/// g in `f32`, for the window means in mG.
+const G_F32: f32 = STANDARD_GRAVITY_M_S2 as f32;
 
 /// Sums over one still-test window (f32 per sample; the window is short).
 #[derive(Debug, Clone, Copy, Default)]
@@ -46,16 +50,44 @@ struct Window {
     acc_norm2: f32,
 }
 
-/// Sums over the still run so far (f64, updated once per window).
+/// Sums over the still run so far (updated once per window), each an
+/// `f32` with Neumaier's compensation: no `f64` (soft-float on a
+/// Cortex-M4F) inside `push`, and a sum of up to a few hundred windows
+/// exact to about one `f32` rounding of the total, as the `f64` sum was
+/// to within its inputs' (issue 20).
 #[derive(Debug, Clone, Copy, Default)]
 struct Run {
     start: u64,
     samples: u64,
-    acc: [f64; 3],
-    gyr: [f64; 3],
+    acc: [Sum; 3],
+    gyr: [Sum; 3],
     /// Σ‖A_i‖², Σ‖A_i‖⁴ of the window means in mG.
-    sum2: f64,
-    sum4: f64,
+    sum2: Sum,
+    sum4: Sum,
+}
+
+/// A compensated `f32` sum (Neumaier 1974): `hi + lo` carries what each
+/// addition rounded off.
+#[derive(Debug, Clone, Copy, Default)]
+struct Sum {
+    hi: f32,
+    lo: f32,
+}
+
+impl Sum {
+    fn add(&mut self, x: f32) {
+        let t = self.hi + x;
+        self.lo += if libm::fabsf(self.hi) >= libm::fabsf(x) {
+            (self.hi - t) + x
+        } else {
+            (x - t) + self.hi
+        };
+        self.hi = t;
+    }
+    /// The sum, in `f64` (once, at the calibration).
+    fn value(&self) -> f64 {
+        f64::from(self.hi) + f64::from(self.lo)
+    }
 }
 
 /// The rest a stream was calibrated from.
@@ -146,7 +178,7 @@ impl RestCalibrator {
         w.gyr2 += dot(gyr, gyr);
         let a2 = dot(acc, acc);
         w.acc2 += a2;
-        let an = libm::sqrtf(a2);
+        let an = sqrtf(a2);
         w.acc_norm += an;
         w.acc_norm2 += a2;
         self.count += 1;
@@ -160,17 +192,16 @@ impl RestCalibrator {
                 start,
                 ..Run::default()
             });
-            let n = f64::from(window.n);
-            let mean_mg: [f64; 3] = core::array::from_fn(|i| {
-                f64::from(window.acc[i]) / n / STANDARD_GRAVITY_M_S2 * 1e3
-            });
-            let m2 = mean_mg.iter().map(|x| x * x).sum::<f64>();
+            // Via u32: one VCVT (the window is at most a few hundred samples).
+            let n = window.n as f32;
+            let mean_mg: V3 = core::array::from_fn(|i| window.acc[i] / n / G_F32 * 1e3);
+            let m2 = dot(mean_mg, mean_mg);
             for i in 0..3 {
-                run.acc[i] += f64::from(window.acc[i]);
-                run.gyr[i] += f64::from(window.gyr[i]);
+                run.acc[i].add(window.acc[i]);
+                run.gyr[i].add(window.gyr[i]);
             }
-            run.sum2 += m2;
-            run.sum4 += m2 * m2;
+            run.sum2.add(m2);
+            run.sum4.add(m2 * m2);
             run.samples += u64::from(window.n);
             if run.samples >= self.max_len {
                 return self.finish_run(false);
@@ -228,19 +259,23 @@ impl RestCalibrator {
             && norm(gyr_mean) <= b.gyr_mean
     }
 
+    // Once per rest found (f64): out of line, so that the firmware's
+    // disassembly check (scripts/mcu_f64.py) tells it apart from `push`.
+    #[inline(never)]
     fn finish_run(&mut self, provisional: bool) -> Option<StreamRest> {
         let run = self.run.take()?;
         self.done |= !provisional;
         let n = run.samples as f64;
-        let acc_mean = Vec3(run.acc.map(|x| x / n));
-        let bias = Vec3(run.gyr.map(|x| x / n));
+        let acc_mean = Vec3(run.acc.map(|x| x.value() / n));
+        let bias = Vec3(run.gyr.map(|x| x.value() / n));
         let norm_mg = acc_mean.norm() / STANDARD_GRAVITY_M_S2 * 1e3;
         if !(norm_mg > 0.0 && norm_mg.is_finite()) {
             return None;
         }
         // closed_form(): s² = ‖g‖² Σ‖A_i‖² / Σ‖A_i‖⁴ (mG), R the shortest arc.
-        let s = if run.sum4 > 0.0 && run.sum4.is_finite() {
-            libm::sqrt(1e6 * run.sum2 / run.sum4)
+        let (sum2, sum4) = (run.sum2.value(), run.sum4.value());
+        let s = if sum4 > 0.0 && sum4.is_finite() {
+            libm::sqrt(1e6 * sum2 / sum4)
         } else {
             1e3 / norm_mg
         };
