@@ -1,10 +1,12 @@
 //! A sampling profiler for the emulated core (feature `profile`, never in
-//! the measured builds): SysTick interrupts every ~920 instructions of
-//! virtual time (with `-icount shift=0`), and while a push runs the
+//! the measured builds): SysTick interrupts every 24 of its counts of
+//! virtual time (with `-icount shift=0` ≈ 930 instructions: 55,002 samples
+//! over the 60 s run's 51 M pushed instructions), and while a push runs the
 //! interrupted PC goes into a histogram of 4-byte bins, printed at the end
 //! as `prof: ADDR COUNT` lines (mapped to functions and lines on the host
-//! with the ELF's symbols). The interrupt's own instructions are not in
-//! the push's count only in the profile build.
+//! with the ELF's symbols and lines by `scripts/mcu_pc_profile.py`). Only
+//! the profile build runs the interrupt (its instructions then count in
+//! the pushes' timer readings too).
 
 use core::ptr::{addr_of_mut, read_volatile, write_volatile};
 use core::sync::atomic::{AtomicBool, Ordering};
@@ -12,9 +14,6 @@ use core::sync::atomic::{AtomicBool, Ordering};
 /// .text of the firmware: 0..BINS*4.
 const BINS: usize = 40 * 1024;
 static mut HIST: [u16; BINS] = [0; BINS];
-static mut PAIRS: usize = 0;
-const MAX_PAIRS: usize = 1 << 16;
-const PAIR_BASE: usize = 0x2010_0000;
 pub static ACTIVE: AtomicBool = AtomicBool::new(false);
 
 core::arch::global_asm!(
@@ -33,17 +32,6 @@ extern "C" fn tick(frame: *const u32) {
     }
     // SAFETY: the exception frame the core stacked (PC at word 6).
     let pc = unsafe { read_volatile(frame.add(6)) } as usize;
-    let lr = unsafe { read_volatile(frame.add(5)) };
-    // SAFETY: RAM of the board past the linked 256 KiB (memory.x): the
-    // (pc, lr) pairs, for callers of leaf routines.
-    unsafe {
-        let n = &mut *addr_of_mut!(PAIRS);
-        if *n < MAX_PAIRS {
-            write_volatile((PAIR_BASE as *mut u32).add(2 * *n), pc as u32);
-            write_volatile((PAIR_BASE as *mut u32).add(2 * *n + 1), lr);
-            *n += 1;
-        }
-    }
     let bin = pc / 4;
     if bin < BINS {
         // SAFETY: only this handler writes it; read after the run.
@@ -71,16 +59,5 @@ pub fn dump(o: &mut impl core::fmt::Write) {
         if c > 0 {
             let _ = writeln!(o, "prof: {:x} {}", i * 4, c);
         }
-    }
-    // SAFETY: as above.
-    let n = unsafe { *core::ptr::addr_of!(PAIRS) };
-    for k in 0..n {
-        let (pc, lr) = unsafe {
-            (
-                read_volatile((PAIR_BASE as *const u32).add(2 * k)),
-                read_volatile((PAIR_BASE as *const u32).add(2 * k + 1)),
-            )
-        };
-        let _ = writeln!(o, "pair: {pc:x} {lr:x}");
     }
 }
