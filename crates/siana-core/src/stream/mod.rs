@@ -1080,6 +1080,33 @@ mod tests {
     use super::*;
 
     #[test]
+    fn new_in_builds_the_analyser_new_returns() {
+        use crate::sensor::SensorFrameSettings;
+        let settings = StreamSettings::new(SensorFrameSettings::SIANA);
+        let mut by_value: StreamAnalyzer<256> = StreamAnalyzer::new(&settings).unwrap();
+        let mut slot = MaybeUninit::uninit();
+        let in_place: &mut StreamAnalyzer<256> = StreamAnalyzer::new_in(&mut slot, &settings).unwrap();
+        // A rest, then a foot swinging: both calibrate and run alike.
+        for k in 0..2400u32 {
+            let t = k as f32 / 400.0;
+            let (acc, gyr) = if k < 800 {
+                ([0.0, 0.0, -1000.0], [0.0; 3])
+            } else {
+                let w = libm::sinf(2.0 * core::f32::consts::PI * 1.4 * t);
+                ([300.0 * w, 0.0, -1000.0 + 500.0 * w], [200_000.0 * w, 0.0, 0.0])
+            };
+            assert_eq!(by_value.push(acc, gyr), in_place.push(acc, gyr), "sample {k}");
+        }
+        assert!(in_place.is_calibrated() && in_place.rest().is_some());
+        assert_eq!(by_value.rest(), in_place.rest());
+        assert_eq!(by_value.finish(|_| {}), in_place.finish(|_| {}));
+        // Refused settings are refused in place too.
+        let mut bad = settings;
+        bad.pivot_height_m = 2.0;
+        assert!(StreamAnalyzer::<256>::new_in(&mut MaybeUninit::uninit(), &bad).is_err());
+    }
+
+    #[test]
     fn the_stance_rotation_in_f32_and_integers_is_the_f64_routes() {
         use crate::metrics::running::StanceRate;
         use rand_core::{RngCore, SeedableRng};
