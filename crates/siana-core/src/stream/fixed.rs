@@ -279,6 +279,60 @@ impl Butter4 {
     }
 }
 
+/// Three channels through one [`Butter4`] design (the accelerometer's
+/// axes): each channel's arithmetic exactly as `Butter4::push`'s, the
+/// coefficients loaded once for the three (issue 20: three separate
+/// filters each load their own ten).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Butter4x3 {
+    design: Butter4,
+    state: [[[f32; 2]; 2]; 3],
+}
+
+impl Butter4x3 {
+    pub fn new(design: Butter4) -> Self {
+        Butter4x3 {
+            design,
+            state: [[[0.0; 2]; 2]; 3],
+        }
+    }
+
+    /// Forgets the input: the next push restarts at its steady state.
+    pub fn reset(&mut self) {
+        self.design.started = false;
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn start(&mut self, x: V3) {
+        for (c, state) in self.state.iter_mut().enumerate() {
+            let mut f = self.design;
+            f.start(x[c]);
+            *state = f.state;
+        }
+        self.design.started = true;
+    }
+
+    pub fn push(&mut self, x: V3) -> V3 {
+        if !self.design.started {
+            self.start(x);
+        }
+        let [[b00, b01, b02, a01, a02], [b10, b11, b12, a11, a12]] = self.design.sections;
+        let mut y = [0.0; 3];
+        for (c, z) in self.state.iter_mut().enumerate() {
+            let u = x[c];
+            let v = b00 * u + z[0][0];
+            z[0][0] = b01 * u - a01 * v + z[0][1];
+            z[0][1] = b02 * u - a02 * v;
+            let w = b10 * v + z[1][0];
+            z[1][0] = b11 * v - a11 * w + z[1][1];
+            z[1][1] = b12 * v - a12 * w;
+            y[c] = w;
+        }
+        y
+    }
+}
+
 /// The last `N` values pushed, addressed by their absolute sample index.
 #[derive(Debug, Clone)]
 pub struct Ring<T: Copy, const N: usize> {
@@ -424,6 +478,21 @@ mod tests {
         let mut hp = Butter4::new(15.0, FilterKind::HighPass, 400.0).unwrap();
         for _ in 0..50 {
             assert!(hp.push(9.8).abs() < 1e-3);
+        }
+        // Three channels in one: each exactly its own Butter4.
+        let design = Butter4::new(15.0, FilterKind::HighPass, 400.0).unwrap();
+        let mut three = Butter4x3::new(design);
+        let mut one = [design; 3];
+        for round in 0..2 {
+            for k in 0..300 {
+                let x = [k as f32 * 0.37 - 4.0, (k as f32 * 0.11).sin() * 9.0, 9.81 + (k % 7) as f32];
+                let y = three.push(x);
+                for c in 0..3 {
+                    assert_eq!(y[c].to_bits(), one[c].push(x[c]).to_bits(), "{round} {k} {c}");
+                }
+            }
+            three.reset();
+            one.iter_mut().for_each(Butter4::reset);
         }
         // At or above Nyquist: pass-through (low-pass) or zero (high-pass).
         let mut all = Butter4::new(250.0, FilterKind::LowPass, 400.0).unwrap();

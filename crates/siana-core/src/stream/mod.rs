@@ -52,6 +52,7 @@ use crate::strides::StrideSegment;
 use cycles::{CycleDetector, StrideEvents, ToeOffFilters};
 use fixed::{
     add, at_least, dot, f32_above, norm, quantize_int, scale, sqrtf, sub, Affine, Butter4,
+    Butter4x3,
     Ring, Q, V3,
 };
 use motion::{Strapdown, SwingMotion};
@@ -483,7 +484,7 @@ pub struct StreamAnalyzer<const N: usize = DEFAULT_HISTORY> {
     /// the impacts, ω_x at `toe_off_low_pass_hz` for the toe-off (its
     /// forward pass; [`cycles`] runs the backward pass on the history).
     lp: Butter4,
-    hp: [Butter4; 3],
+    hp: Butter4x3,
     fine: Butter4,
     calibrator: RestCalibrator,
     rest: Option<StreamRest>,
@@ -586,7 +587,7 @@ impl<const N: usize> StreamAnalyzer<N> {
             lp_delay,
             hp_delay,
             lp,
-            hp: [hp; 3],
+            hp: Butter4x3::new(hp),
             fine,
             calibrator,
             rest: None,
@@ -702,9 +703,9 @@ impl<const N: usize> StreamAnalyzer<N> {
         let maps = Maps::new(&c);
         let settings = &self.settings;
         let fs = self.fs;
-        for f in self.hp.iter_mut().chain([&mut self.lp, &mut self.fine]) {
-            f.reset();
-        }
+        self.hp.reset();
+        self.lp.reset();
+        self.fine.reset();
         let q0 = Q::from_f64(tilt_from_rest(mean_acc));
         self.processing = Some(Processing {
             maps,
@@ -733,8 +734,8 @@ impl<const N: usize> StreamAnalyzer<N> {
         let w_cal = r.maps.gyr_cal.apply(gyr);
         r.lp_out.push(self.lp.push(w_cal[0]));
         r.fine_out = self.fine.push(w_cal[0]);
-        let hp = &mut self.hp;
-        let burst: f32 = (0..3).map(|i| libm::fabsf(hp[i].push(a_cal[i]))).sum();
+        let h = self.hp.push(a_cal);
+        let burst = libm::fabsf(h[0]) + libm::fabsf(h[1]) + libm::fabsf(h[2]);
         r.hp_out.push(burst);
         r.input
             .push((r.maps.acc_in.apply(acc), r.maps.gyr_in.apply(gyr)));
