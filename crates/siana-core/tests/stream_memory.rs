@@ -63,8 +63,7 @@ fn the_state_fits_the_mcu_budget_at_400_hz() {
     );
     // The binding budget is the MCU's (issue 20, scripts/mcu.sh): static
     // RAM + stack <= 48 KiB with a stack <= 8 KiB, so the state may take
-    // 40 KiB. 33,528 + 64 bytes here with issue 19's running dynamics (776)
-    // and issue 20's f32 thresholds, half second and i16 LSB sizes (64).
+    // 40 KiB; 33,696 bytes at this writing (docs/streaming.md, "state").
     assert!(size <= 40 * 1024, "{size} bytes");
     // Every buffer is inline: the analyser owns no heap memory (checked
     // by the allocation test below), so size_of is the whole state.

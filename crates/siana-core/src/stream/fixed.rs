@@ -3,7 +3,7 @@
 //! first, `x_G = q ⊗ x_L ⊗ q*`), a causal Butterworth cascade, and a ring
 //! buffer sized at compile time.
 
-use crate::dsp::butterworth::{butter_sections, FilterKind};
+use crate::dsp::butterworth::{butter4_sections, FilterKind};
 use crate::error::CoreError;
 use crate::math::{Mat3, Vec3};
 
@@ -190,14 +190,18 @@ pub struct Butter4 {
 impl Butter4 {
     pub fn new(cutoff_hz: f64, kind: FilterKind, fs: f64) -> Result<Self, CoreError> {
         if cutoff_hz >= 0.5 * fs {
+            // As sections, so that `push` has no branch for it: `y = x`
+            // (low-pass) or `y = 0` (high-pass) for every finite input.
+            let b0 = if kind == FilterKind::LowPass { 1.0 } else { 0.0 };
             return Ok(Butter4 {
-                sections: [[0.0; 5]; 2],
+                sections: [[b0, 0.0, 0.0, 0.0, 0.0]; 2],
                 state: [[0.0; 2]; 2],
                 pass: Some(kind == FilterKind::LowPass),
                 started: false,
             });
         }
-        let sos = butter_sections(4, cutoff_hz, kind, fs)?;
+        // The closed form: the general design's 19 KB of flash (issue 20).
+        let sos = butter4_sections(cutoff_hz, kind, fs)?;
         let mut sections = [[0.0f32; 5]; 2];
         for (dst, s) in sections.iter_mut().zip(sos.iter()) {
             *dst = [s[0], s[1], s[2], s[4], s[5]].map(|x| x as f32);
@@ -215,20 +219,24 @@ impl Butter4 {
         self.started = false;
     }
 
-    pub fn push(&mut self, x: f32) -> f32 {
-        if let Some(lowpass) = self.pass {
-            return if lowpass { x } else { 0.0 };
+    /// The state at the steady state of a constant `x` (once a start).
+    #[cold]
+    #[inline(never)]
+    fn start(&mut self, x: f32) {
+        self.started = true;
+        let mut u = x;
+        for (s, z) in self.sections.iter().zip(&mut self.state) {
+            let [b0, b1, b2, a1, a2] = *s;
+            let y = u * (b0 + b1 + b2) / (1.0 + a1 + a2);
+            z[1] = b2 * u - a2 * y;
+            z[0] = b1 * u - a1 * y + z[1];
+            u = y;
         }
+    }
+
+    pub fn push(&mut self, x: f32) -> f32 {
         if !self.started {
-            self.started = true;
-            let mut u = x;
-            for (s, z) in self.sections.iter().zip(&mut self.state) {
-                let [b0, b1, b2, a1, a2] = *s;
-                let y = u * (b0 + b1 + b2) / (1.0 + a1 + a2);
-                z[1] = b2 * u - a2 * y;
-                z[0] = b1 * u - a1 * y + z[1];
-                u = y;
-            }
+            self.start(x);
         }
         let mut u = x;
         for (s, z) in self.sections.iter().zip(&mut self.state) {
@@ -268,6 +276,60 @@ impl Butter4 {
         let dphi = libm::remainder(dphi, 2.0 * core::f64::consts::PI);
         let dw = 2.0 * core::f64::consts::PI * 2.0 * h / fs;
         -dphi / dw
+    }
+}
+
+/// Three channels through one [`Butter4`] design (the accelerometer's
+/// axes): each channel's arithmetic exactly as `Butter4::push`'s, the
+/// coefficients loaded once for the three (issue 20: three separate
+/// filters each load their own ten).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Butter4x3 {
+    design: Butter4,
+    state: [[[f32; 2]; 2]; 3],
+}
+
+impl Butter4x3 {
+    pub fn new(design: Butter4) -> Self {
+        Butter4x3 {
+            design,
+            state: [[[0.0; 2]; 2]; 3],
+        }
+    }
+
+    /// Forgets the input: the next push restarts at its steady state.
+    pub fn reset(&mut self) {
+        self.design.started = false;
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn start(&mut self, x: V3) {
+        for (c, state) in self.state.iter_mut().enumerate() {
+            let mut f = self.design;
+            f.start(x[c]);
+            *state = f.state;
+        }
+        self.design.started = true;
+    }
+
+    pub fn push(&mut self, x: V3) -> V3 {
+        if !self.design.started {
+            self.start(x);
+        }
+        let [[b00, b01, b02, a01, a02], [b10, b11, b12, a11, a12]] = self.design.sections;
+        let mut y = [0.0; 3];
+        for (c, z) in self.state.iter_mut().enumerate() {
+            let u = x[c];
+            let v = b00 * u + z[0][0];
+            z[0][0] = b01 * u - a01 * v + z[0][1];
+            z[0][1] = b02 * u - a02 * v;
+            let w = b10 * v + z[1][0];
+            z[1][0] = b11 * v - a11 * w + z[1][1];
+            z[1][1] = b12 * v - a12 * w;
+            y[c] = w;
+        }
+        y
     }
 }
 
@@ -337,6 +399,16 @@ pub fn quantize(x: f32, lo: f32, hi: f32) -> f32 {
     (r as i32 as f32).clamp(lo, hi)
 }
 
+/// [`quantize`] as an integer, clamped in integers: the same value for
+/// every `x` (NaN gives 0, as `as i32` does), without the conversion back
+/// to `f32` and the two float clamps (eight a sample into the history:
+/// ≈ 10 instructions each on a Cortex-M4F, issue 20).
+#[inline(always)]
+pub fn quantize_int(x: f32, lo: i32, hi: i32) -> i32 {
+    let r = if x >= 0.0 { x + 0.5 } else { x - 0.5 };
+    (r as i32).clamp(lo, hi)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -344,7 +416,13 @@ mod tests {
     #[test]
     fn ring_keeps_the_last_n_by_absolute_index() {
         let mut r: Ring<u32, 4> = Ring::new(0);
-        for v in 0..10 {
+        assert_eq!(r.get(0), None);
+        r.push(0);
+        r.push(1);
+        assert_eq!((r.get(0), r.get(1), r.get(2)), (Some(&0), Some(&1), None));
+        assert_eq!(r.get(u64::MAX), None);
+        assert!(!r.holds(u64::MAX - 2));
+        for v in 2..10 {
             r.push(v);
         }
         assert_eq!(r.oldest(), 6);
@@ -360,6 +438,23 @@ mod tests {
         assert_eq!(quantize(-2.5, -9.0, 9.0), -3.0);
         assert_eq!(quantize(-2.4, -9.0, 9.0), -2.0);
         assert_eq!(quantize(1e9, -9.0, 9.0), 9.0);
+        // The integer form is the float one for every value, NaN and the
+        // infinities included.
+        // Every 7,919th f32 bit pattern from 0 to 1.05e6, both signs
+        // (every exponent), and the special values.
+        let mut bits = 0u32;
+        let specials = [f32::NAN, f32::INFINITY, f32::NEG_INFINITY, 0.5, -0.5, 32767.5, -32767.5, 65535.49];
+        while bits < 0x4980_0000 {
+            let x = f32::from_bits(bits);
+            let extra = if bits == 0 { &specials[..] } else { &[] };
+            for &v in [x, -x].iter().chain(extra) {
+                for (lo, hi) in [(-32767, 32767), (0, 65535), (0, 16383)] {
+                    let want = quantize(v, lo as f32, hi as f32);
+                    assert_eq!(quantize_int(v, lo, hi) as f32, want, "{v}");
+                }
+            }
+            bits += 7919;
+        }
     }
 
     #[test]
@@ -384,6 +479,29 @@ mod tests {
         for _ in 0..50 {
             assert!(hp.push(9.8).abs() < 1e-3);
         }
+        // Three channels in one: each exactly its own Butter4.
+        let design = Butter4::new(15.0, FilterKind::HighPass, 400.0).unwrap();
+        let mut three = Butter4x3::new(design);
+        let mut one = [design; 3];
+        for round in 0..2 {
+            for k in 0..300 {
+                let x = [k as f32 * 0.37 - 4.0, (k as f32 * 0.11).sin() * 9.0, 9.81 + (k % 7) as f32];
+                let y = three.push(x);
+                for c in 0..3 {
+                    assert_eq!(y[c].to_bits(), one[c].push(x[c]).to_bits(), "{round} {k} {c}");
+                }
+            }
+            three.reset();
+            one.iter_mut().for_each(Butter4::reset);
+        }
+        // At or above Nyquist: pass-through (low-pass) or zero (high-pass).
+        let mut all = Butter4::new(250.0, FilterKind::LowPass, 400.0).unwrap();
+        let mut none = Butter4::new(250.0, FilterKind::HighPass, 400.0).unwrap();
+        for x in [3.0, -1.5, 1e6, 0.0, 7.25] {
+            assert_eq!(all.push(x), x);
+            assert_eq!(none.push(x), 0.0);
+        }
+        assert_eq!(all.group_delay_samples(2.0, 400.0), 0.0);
         // Analog 4th-order Butterworth: DC group delay 2.613/ω_c; at 20 Hz
         // that is 20.8 ms = 8.3 samples at 400 Hz (the bilinear warp moves
         // it by well under one sample).

@@ -35,11 +35,13 @@ pub mod rest;
 pub mod settings;
 pub mod slot;
 
+use core::mem::MaybeUninit;
+
 use crate::calibration::Calibration;
 use crate::dsp::butterworth::FilterKind;
 use crate::error::CoreError;
 use crate::math::Vec3;
-use crate::metrics::running::{self, StanceRate, StanceRotation};
+use crate::metrics::running::{self, StanceRotation};
 use crate::metrics::summary::{SummaryFold, Welford};
 use crate::metrics::{stride_metrics, StrideMetrics, Summary};
 use crate::sensor::STANDARD_GRAVITY_M_S2;
@@ -51,7 +53,9 @@ use crate::strides::StrideSegment;
 
 use cycles::{CycleDetector, StrideEvents, ToeOffFilters};
 use fixed::{
-    add, at_least, dot, f32_above, norm, quantize, scale, sqrtf, sub, Affine, Butter4, Ring, Q, V3,
+    add, at_least, dot, f32_above, norm, quantize_int, scale, sqrtf, sub, Affine, Butter4,
+    Butter4x3,
+    Ring, Q, V3,
 };
 use motion::{Strapdown, SwingMotion};
 use rest::{RestCalibrator, StreamRest};
@@ -114,6 +118,17 @@ struct Ready {
 /// flat the least windowed rate (the history keeps no raw ω_x or |ω|;
 /// docs/streaming.md measures the difference). `None` once the stance
 /// has left the history.
+///
+/// The batch routine's arithmetic without its per-sample `f64` (soft-float
+/// on a Cortex-M4F: ≈ 75,000 instructions a stride, 12 % of the stream,
+/// issue 20), on what the history holds: ω_y and the windowed rate are
+/// integers (their LSB), so the roll's trapezoid sums, its extreme and
+/// the least rate are exact integer sums and comparisons; ω_x is `f32`,
+/// summed with Neumaier's compensation (error ≈ one `f32` rounding of the
+/// sum, not one per term). The trapezoid to sample k is
+/// `½·dt·(2·Σ_{i≤k} x_i − x_0 − x_k)`; each result is scaled once, in
+/// `f64`. Against the `f64` route: the same foot-flat sample and roll
+/// extreme, values within `f32` rounding of its inputs.
 fn stance_rotation<const N: usize>(
     history: &Ring<Slot, N>,
     contact: u64,
@@ -123,16 +138,65 @@ fn stance_rotation<const N: usize>(
     if toe_off <= contact || contact < history.oldest() || toe_off >= history.next_index() {
         return None;
     }
-    running::stance_rotation_of(
-        (contact..=toe_off)
-            .filter_map(|k| history.get(k))
-            .map(|x| StanceRate {
-                pitch_rad_s: f64::from(x.wx),
-                roll_rad_s: f64::from(x.wy_rad_s()),
-                rotation_rad_s: f64::from(x.gyro_rad_s()),
-            }),
-        fs,
-    )
+    if fs.is_nan() || fs <= 0.0 {
+        return None;
+    }
+    let mut samples = 0usize;
+    // ω_x: Neumaier's sum (hi + lo), the first sample, and at foot flat
+    // (the first least rate) the sum and the sample.
+    let (mut hi, mut lo) = (0.0f32, 0.0f32);
+    let mut first_wx = 0.0f32;
+    let mut least = u16::MAX;
+    let mut at_flat = None::<(f32, f32, f32)>;
+    // ω_y in LSB: the trapezoid's running sum Σ (y_i + y_{i−1}), its
+    // lowest value (the most eversion), the lowest sample.
+    let mut prev_wy = 0i32;
+    let mut roll = 0i32;
+    let mut roll_min = 0i32;
+    let mut wy_min = i32::MAX;
+    for k in contact..=toe_off {
+        let Some(x) = history.get(k) else { continue };
+        let wy = i32::from(x.wy);
+        if samples == 0 {
+            first_wx = x.wx;
+        } else {
+            roll += wy + prev_wy;
+        }
+        let t = hi + x.wx;
+        lo += if libm::fabsf(hi) >= libm::fabsf(x.wx) {
+            (hi - t) + x.wx
+        } else {
+            (x.wx - t) + hi
+        };
+        hi = t;
+        let rate = x.gyro_rate();
+        if rate < least || at_flat.is_none() {
+            least = rate;
+            at_flat = Some((hi, lo, x.wx));
+        }
+        roll_min = roll_min.min(roll);
+        wy_min = wy_min.min(wy);
+        prev_wy = wy;
+        samples += 1;
+    }
+    let (hi, lo, wx_flat) = at_flat?;
+    if samples < 2 {
+        return None;
+    }
+    let dt = 1.0 / fs;
+    let lsb = f64::from(FINE_LSB_RAD_S);
+    let pitch_at_flat =
+        0.5 * dt * (2.0 * (f64::from(hi) + f64::from(lo)) - f64::from(first_wx) - f64::from(wx_flat));
+    // −roll's maximum, at least 0 (the batch's excursion starts at 0).
+    let excursion = 0.5 * dt * lsb * f64::from(-roll_min);
+    // −ω_y's maximum as the batch reads it (−(y·LSB) in f32, exactly
+    // f32(−y)·LSB).
+    let peak = f64::from((-wy_min) as f32 * FINE_LSB_RAD_S);
+    Some(StanceRotation {
+        strike_angle_deg: (-pitch_at_flat).to_degrees(),
+        pronation_excursion_deg: excursion.to_degrees(),
+        peak_pronation_velocity_deg_s: peak.to_degrees(),
+    })
 }
 
 /// The calibrated maps, `f32`, built once the calibration is known.
@@ -263,7 +327,7 @@ pub struct StreamAnalyzer<const N: usize = DEFAULT_HISTORY> {
     /// the impacts, ω_x at `toe_off_low_pass_hz` for the toe-off (its
     /// forward pass; [`cycles`] runs the backward pass on the history).
     lp: Butter4,
-    hp: [Butter4; 3],
+    hp: Butter4x3,
     fine: Butter4,
     calibrator: RestCalibrator,
     rest: Option<StreamRest>,
@@ -292,6 +356,26 @@ pub struct StreamAnalyzer<const N: usize = DEFAULT_HISTORY> {
 impl<const N: usize> StreamAnalyzer<N> {
     /// Validates the settings and sizes every buffer.
     pub fn new(settings: &StreamSettings) -> Result<Self, CoreError> {
+        let build = Self::builder(settings)?;
+        Ok(build())
+    }
+
+    /// [`new`](Self::new), built in place in `slot` (a static on a
+    /// microcontroller): the analyser is ≈ 33 KiB, and returned by value
+    /// it passed through the stack (34 KB of stack at construction on the
+    /// Cortex-M4F, issue 20). Validation and the filter design come first;
+    /// what is left cannot fail and is written straight into the slot.
+    pub fn new_in<'a>(
+        slot: &'a mut MaybeUninit<Self>,
+        settings: &StreamSettings,
+    ) -> Result<&'a mut Self, CoreError> {
+        let build = Self::builder(settings)?;
+        Ok(slot.write(build()))
+    }
+
+    /// Everything that can fail; then the construction, which cannot.
+    #[inline(always)]
+    fn builder(settings: &StreamSettings) -> Result<impl FnOnce() -> Self + '_, CoreError> {
         let frame = &settings.frame;
         frame.validate()?;
         settings.events.validate()?;
@@ -335,8 +419,8 @@ impl<const N: usize> StreamAnalyzer<N> {
                 "the sample rate is too high for the streaming delay line (at most ≈ 1 kHz)",
             ));
         }
-        let history = Ring::new(Slot::default());
-        Ok(StreamAnalyzer {
+        let calibrator = RestCalibrator::new(&settings.rest, fs)?;
+        Ok(move || StreamAnalyzer {
             settings: *settings,
             fs,
             acc_axes: axes(frame.acc_unit.to_m_s2()),
@@ -346,12 +430,12 @@ impl<const N: usize> StreamAnalyzer<N> {
             lp_delay,
             hp_delay,
             lp,
-            hp: [hp; 3],
+            hp: Butter4x3::new(hp),
             fine,
-            calibrator: RestCalibrator::new(&settings.rest, fs)?,
+            calibrator,
             rest: None,
             processing: None,
-            history,
+            history: Ring::new(Slot::default()),
             cycles: CycleDetector::new(&settings.events, fs),
             strides: [None; 4],
             swings: [None; 4],
@@ -466,9 +550,9 @@ impl<const N: usize> StreamAnalyzer<N> {
         let maps = Maps::new(&c);
         let settings = &self.settings;
         let fs = self.fs;
-        for f in self.hp.iter_mut().chain([&mut self.lp, &mut self.fine]) {
-            f.reset();
-        }
+        self.hp.reset();
+        self.lp.reset();
+        self.fine.reset();
         let q0 = Q::from_f64(tilt_from_rest(mean_acc));
         self.processing = Some(Processing {
             maps,
@@ -497,8 +581,8 @@ impl<const N: usize> StreamAnalyzer<N> {
         let w_cal = r.maps.gyr_cal.apply(gyr);
         r.lp_out.push(self.lp.push(w_cal[0]));
         r.fine_out = self.fine.push(w_cal[0]);
-        let hp = &mut self.hp;
-        let burst: f32 = (0..3).map(|i| libm::fabsf(hp[i].push(a_cal[i]))).sum();
+        let h = self.hp.push(a_cal);
+        let burst = libm::fabsf(h[0]) + libm::fabsf(h[1]) + libm::fabsf(h[2]);
         r.hp_out.push(burst);
         r.input
             .push((r.maps.acc_in.apply(acc), r.maps.gyr_in.apply(gyr)));
@@ -562,8 +646,8 @@ impl<const N: usize> StreamAnalyzer<N> {
             acc_dev < stance_acc_max
         };
         let step = r.strapdown.step(acc_j, gyr_j, quasi, still);
-        let q = |x: f32, lsb: f32| quantize(x / lsb, -32767.0, 32767.0) as i16;
-        let u = |x: f32, lsb: f32| quantize(x / lsb, 0.0, 65535.0) as u16;
+        let q = |x: f32, lsb: f32| quantize_int(x / lsb, -32767, 32767) as i16;
+        let u = |x: f32, lsb: f32| quantize_int(x / lsb, 0, 65535) as u16;
         let flags = if still_acc { STILL_ACC } else { 0 } | if stance_acc { STANCE_ACC } else { 0 };
         self.history.push(Slot {
             wx,
@@ -863,6 +947,86 @@ impl<const N: usize> StreamAnalyzer<N> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn new_in_builds_the_analyser_new_returns() {
+        use crate::sensor::SensorFrameSettings;
+        let settings = StreamSettings::new(SensorFrameSettings::SIANA);
+        let mut by_value: StreamAnalyzer<256> = StreamAnalyzer::new(&settings).unwrap();
+        let mut slot = MaybeUninit::uninit();
+        let in_place: &mut StreamAnalyzer<256> = StreamAnalyzer::new_in(&mut slot, &settings).unwrap();
+        // A rest, then a foot swinging: both calibrate and run alike.
+        for k in 0..2400u32 {
+            let t = k as f32 / 400.0;
+            let (acc, gyr) = if k < 800 {
+                ([0.0, 0.0, -1000.0], [0.0; 3])
+            } else {
+                let w = libm::sinf(2.0 * core::f32::consts::PI * 1.4 * t);
+                ([300.0 * w, 0.0, -1000.0 + 500.0 * w], [200_000.0 * w, 0.0, 0.0])
+            };
+            assert_eq!(by_value.push(acc, gyr), in_place.push(acc, gyr), "sample {k}");
+        }
+        assert!(in_place.is_calibrated() && in_place.rest().is_some());
+        assert_eq!(by_value.rest(), in_place.rest());
+        assert_eq!(by_value.finish(|_| {}), in_place.finish(|_| {}));
+        // Refused settings are refused in place too.
+        let mut bad = settings;
+        bad.pivot_height_m = 2.0;
+        assert!(StreamAnalyzer::<256>::new_in(&mut MaybeUninit::uninit(), &bad).is_err());
+    }
+
+    #[test]
+    fn the_stance_rotation_in_f32_and_integers_is_the_f64_routes() {
+        use crate::metrics::running::StanceRate;
+        use rand_core::{RngCore, SeedableRng};
+        let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(20);
+        let mut unit = || (rng.next_u32() >> 8) as f32 / (1u32 << 24) as f32;
+        for trial in 0..200 {
+            let mut h: Ring<Slot, 256> = Ring::new(Slot::default());
+            let len = 2 + trial % 180;
+            for i in 0..len {
+                // A stance's rates: ω_x a few rad/s with a swing-like
+                // ramp, ω_y ± 3 rad/s, a windowed rate with ties.
+                let wx = 4.0 * (unit() - 0.5) + 0.01 * i as f32;
+                let wy = quantize_int((6.0 * (unit() - 0.5)) / FINE_LSB_RAD_S, -32767, 32767) as i16;
+                let rate = (unit() * 20.0).floor() * 0.05;
+                h.push(Slot {
+                    wx,
+                    wy,
+                    gyro_rms: Slot::pack(rate, 0),
+                    ..Slot::default()
+                });
+            }
+            let (contact, toe_off) = (0, len as u64 - 1);
+            let fs = if trial % 2 == 0 { 400.0 } else { 200.0 };
+            let got = stance_rotation(&h, contact, toe_off, fs).unwrap();
+            let want = running::stance_rotation_of(
+                (contact..=toe_off).filter_map(|k| h.get(k)).map(|x| StanceRate {
+                    pitch_rad_s: f64::from(x.wx),
+                    roll_rad_s: f64::from(x.wy_rad_s()),
+                    rotation_rad_s: f64::from(x.gyro_rad_s()),
+                }),
+                fs,
+            )
+            .unwrap();
+            // Within f32 rounding of the largest partial sum (f32 inputs:
+            // 2⁻²⁴ relative each), in degrees: |Σ|·dt·57.3·2⁻²³.
+            let close = |a: f64, b: f64, scale: f64| (a - b).abs() <= 1.2e-7 * scale + 1e-12;
+            let pitch_scale = 2.0 * 4.0 * len as f64 / fs * 57.3;
+            assert!(close(got.strike_angle_deg, want.strike_angle_deg, pitch_scale), "{trial}: {got:?} {want:?}");
+            let roll_scale = 2.0 * 3.0 * len as f64 / fs * 57.3;
+            assert!(close(got.pronation_excursion_deg, want.pronation_excursion_deg, roll_scale), "{trial}: {got:?} {want:?}");
+            assert_eq!(got.peak_pronation_velocity_deg_s, want.peak_pronation_velocity_deg_s);
+        }
+        // Too short, or gone from the history.
+        let mut h: Ring<Slot, 8> = Ring::new(Slot::default());
+        for _ in 0..20 {
+            h.push(Slot::default());
+        }
+        assert!(stance_rotation(&h, 15, 15, 400.0).is_none());
+        assert!(stance_rotation(&h, 5, 15, 400.0).is_none());
+        assert!(stance_rotation(&h, 14, 19, 400.0).is_some());
+    }
 
     #[test]
     fn a_history_slot_is_24_bytes_and_packs_its_rate_with_the_flags() {
