@@ -109,6 +109,9 @@ struct SummaryLine<'a> {
     foot: &'static str,
     calibration: Option<Rest>,
     summary: &'a Summary,
+    /// The multi-pose calibration file applied (the host's key): the
+    /// device applies none.
+    pose_calibration: Option<&'static str>,
 }
 
 fn u32_at(b: &[u8], at: usize) -> u32 {
@@ -230,6 +233,7 @@ fn finish(a: &mut StreamAnalyzer, out: &mut Out, n: usize) -> u32 {
             provisional: r.provisional,
         }),
         summary: &summary,
+        pose_calibration: None,
     });
     finish_ticks
 }

@@ -159,7 +159,14 @@ impl Q {
     /// normalised: exact to O(|θ|³), |θ| ≤ 0.1 rad per sample even at
     /// 40 rad/s and 400 Hz).
     pub fn small(theta: V3) -> Q {
-        Q([1.0, 0.5 * theta[0], 0.5 * theta[1], 0.5 * theta[2]]).normalized()
+        Q::small_unnormalized(theta).normalized()
+    }
+    /// [`small`](Self::small) before its normalisation, for a product that
+    /// is normalised anyway (the product is bilinear: normalising once, after
+    /// it, gives the same rotation; one square root and four divisions less
+    /// per sample on the stream's attitude step).
+    pub fn small_unnormalized(theta: V3) -> Q {
+        Q([1.0, 0.5 * theta[0], 0.5 * theta[1], 0.5 * theta[2]])
     }
     /// `q ⊗ [0, v] ⊗ q*` (the rotation matrix written out).
     pub fn rotate(self, v: V3) -> V3 {

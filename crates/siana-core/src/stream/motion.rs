@@ -167,7 +167,7 @@ impl Strapdown {
     pub fn step(&mut self, acc: V3, gyr: V3, quasi_static: bool, still: bool) -> Step {
         if self.started {
             let w = scale(add(gyr, self.prev_gyr), 0.5 * self.dt);
-            self.q = self.q.product(Q::small(w)).normalized();
+            self.q = self.q.product(Q::small_unnormalized(w)).normalized();
         }
         let f = self.q.rotate(acc);
         let lin = sub(f, [0.0, 0.0, STANDARD_GRAVITY_M_S2 as f32]);
