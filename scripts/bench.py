@@ -370,8 +370,8 @@ def main():
       f"At this machine's ≈ {instr_rate / 1e9:.1f} G instructions/s (batch instructions per sample × "
       f"the whole process's rate), 5 M samples/s would need ≈ {instr_rate / TARGET_SAMPLES_S:,.0f} "
       f"instructions per sample for everything, CSV text included; batch takes {instr / n_ten:,.0f}: "
-      "a 9-state error-state filter and a 6-state fixed-lag RTS smoother in f64 (a 6×6 Cholesky "
-      "solve per sample), stance and cycle detection with zero-phase filters, and ≈ 86 bytes of "
+      "a 9-state error-state filter and a 6-state fixed-lag RTS smoother in f64 (the inverse-free "
+      "Bryson–Frazier form: no solve per sample), stance and cycle detection with zero-phase filters, and ≈ 86 bytes of "
       "CSV per sample. The streaming driver (f32, causal) does its part in the budget.")
     w(f"- ≥ 50× gaitmap RtsKalman on the 1-hour run (whole siana process): {met(vs >= TARGET_VS_GAITMAP)} — {vs:.0f}×.")
     t_cal = cal_t["closed-form/realistic"]

@@ -28,8 +28,11 @@ STAGES = [
      ["siana_core::calibration::series::calibrate_series"]),
     ("inertial frame, stances, gyro clipping (`strides::strapdown::strapdown_input`)",
      ["siana_core::strides::strapdown::strapdown_input"]),
-    ("Kalman filter + RTS smoother, every pass (`eskf::driver::estimate_each_restoring`)",
-     ["siana_core::strides::eskf::driver::estimate_each_restoring",
+    ("Kalman filter + RTS smoother and the strides' length SD, every pass "
+     "(`strapdown::kalman_trajectory_each_with_error`)",
+     ["siana_core::strides::strapdown::kalman_trajectory_each_with_error",
+      "siana_core::strides::eskf::driver::estimate_each_restoring_with_error",
+      "siana_core::strides::eskf::driver::estimate_each_restoring",
       "siana_core::strides::eskf::estimate_each_restoring",
       "siana_core::strides::strapdown::kalman_trajectory_each"]),
 ]
