@@ -725,6 +725,7 @@ pub fn run(args: &AccuracyArgs) -> anyhow::Result<()> {
             eprint!("\r\x1b[K");
         }
         targets.uncertainty.sweep = sweep.sd_pairs();
+        targets.uncertainty.sweep_factors = &crate::sweep::FACTORS;
         sweep_markdown = sweep.markdown();
         if let Some(path) = &args.sweep_csv {
             std::fs::write(path, sweep.csv())

@@ -99,6 +99,10 @@ pub struct UncertaintyInputs {
     /// The simulator sweep's strides with their recording's factor levels
     /// (`--sweep N`; empty without it).
     pub sweep: Vec<(Vec<(&'static str, &'static str)>, SdPair)>,
+    /// The sweep's factors and their levels, in the order the rows take
+    /// (`sweep::FACTORS`, set with `sweep`: given, so this module does not
+    /// import the sweep, which imports it).
+    pub sweep_factors: &'static [(&'static str, &'static [&'static str])],
 }
 
 fn rms(v: impl Iterator<Item = f64>) -> Option<f64> {
@@ -293,7 +297,7 @@ impl UncertaintyInputs {
                 "| factor | level | n | RMS error cm | RMS SD cm | within ±1 SD | within ±2 SD | within ±1 scaled SD | within ±2 scaled SD |"
             );
             let _ = writeln!(o, "|---|---|---|---|---|---|---|---|---|");
-            for (f, levels) in crate::sweep::FACTORS {
+            for &(f, levels) in self.sweep_factors {
                 for &l in levels {
                     let v: Vec<(f64, f64)> = self
                         .sweep
