@@ -7,7 +7,7 @@
 //! of the result counts the missing samples). No stride spans a gap.
 
 use siana_core::calibration::rest::RestPeriod;
-use siana_core::metrics::summarize;
+use siana_core::metrics::summary::summarize;
 use siana_core::pipeline::{
     analyze, calibrate_series, Analysis, Observer, PipelineSettings, SensorYaw,
 };

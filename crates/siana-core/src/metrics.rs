@@ -473,22 +473,6 @@ pub struct Summary {
     pub mean_braking_peak_g: Option<f64>,
 }
 
-#[cfg(feature = "alloc")]
-/// Summary over strides (means skip missing values): the fold the stream
-/// runs stride by stride ([`summary::SummaryFold`]).
-pub fn summarize(
-    strides: &[StrideMetrics],
-    right_landings: usize,
-    left_landings: usize,
-    duration_s: f64,
-) -> Summary {
-    let mut fold = summary::SummaryFold::<summary::Collected>::default();
-    for s in strides {
-        fold.add(s);
-    }
-    fold.summary(right_landings, left_landings, duration_s)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -571,7 +555,7 @@ mod tests {
             400.0,
             &MetricSettings::default(),
         );
-        let sum = summarize(&[a, b], 3, 2, 10.0);
+        let sum = summary::summarize(&[a, b], 3, 2, 10.0);
         assert_eq!(sum.stride_count, 3);
         assert_eq!(sum.step_count, 5);
         assert_eq!(sum.distance_m, 5.0);

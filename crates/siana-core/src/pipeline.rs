@@ -17,7 +17,7 @@ use crate::events::cycle::direction::{
 use crate::events::cycle::{detect_cycle_events, detect_cycle_events_in, SwingInput};
 use crate::events::{detect_events, GaitEvents};
 use crate::metrics::{
-    add_rotation_metrics, add_shock_metrics, rebound, stride_metrics, summarize, StrideBoundary,
+    add_rotation_metrics, add_shock_metrics, rebound, stride_metrics, StrideBoundary,
     StrideMetrics, Summary,
 };
 use crate::sensor::ImuSeries;
@@ -192,7 +192,7 @@ pub fn analyze(
             rebound(s, a, b, fs);
         }
     }
-    let summary = summarize(
+    let summary = crate::metrics::summary::summarize(
         &strides,
         events.right_initial_contact.len(),
         events.left_initial_contact.len(),

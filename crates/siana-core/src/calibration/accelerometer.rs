@@ -59,7 +59,7 @@ use crate::sensor::STANDARD_GRAVITY_M_S2;
 pub const WINDOW_COUNT: usize = 10;
 /// Overlap of consecutive windows, fraction of the window length (eq. 12).
 pub const WINDOW_OVERLAP: f64 = 0.33;
-pub use super::GRAVITY_MG;
+pub use super::closed_form::GRAVITY_MG;
 /// Fewest rest samples: 10 windows of at least 3 samples each.
 pub const MIN_REST_SAMPLES: usize = 20;
 
@@ -208,7 +208,7 @@ pub fn closed_form(means_mg: &[Vec3]) -> Result<Mat3, CoreError> {
         .iter()
         .map(|a| a.norm_squared() * a.norm_squared())
         .sum();
-    super::closed_form_of_sums(a_bar, sum2, sum4).ok_or_else(|| {
+    super::closed_form::closed_form_of_sums(a_bar, sum2, sum4).ok_or_else(|| {
         CoreError::input("the mean rest acceleration is zero: no gravity to calibrate against")
     })
 }

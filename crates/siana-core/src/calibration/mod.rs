@@ -2,6 +2,7 @@
 
 #[cfg(feature = "alloc")]
 pub mod accelerometer;
+pub mod closed_form;
 #[cfg(feature = "alloc")]
 pub mod gait;
 #[cfg(feature = "alloc")]
@@ -24,7 +25,7 @@ pub mod series;
 use alloc::vec::Vec;
 
 use crate::error::CoreError;
-use crate::math::{Mat3, Quat, Vec3};
+use crate::math::{Mat3, Vec3};
 #[cfg(feature = "alloc")]
 use crate::sensor::ImuSeries;
 
@@ -38,25 +39,8 @@ pub use qhadam::QhadamSettings;
 pub use rest::detect_rest;
 pub use rest::{RestPeriod, RestSettings};
 
-/// ‖g‖ in mG.
-pub const GRAVITY_MG: f64 = 1000.0;
-
-/// [`closed_form`](accelerometer::closed_form) from the mean `a_bar` of the window means and their
-/// sums Σ‖A_i‖², Σ‖A_i‖⁴ (mG): the stream keeps only these running sums
-/// (`stream::rest`). `None` when the mean is zero or not finite.
-pub(crate) fn closed_form_of_sums(a_bar: Vec3, sum2: f64, sum4: f64) -> Option<Mat3> {
-    let norm = a_bar.norm();
-    if !(norm > 0.0 && norm.is_finite()) {
-        return None;
-    }
-    let s = if sum4 > 0.0 && sum4.is_finite() {
-        libm::sqrt(GRAVITY_MG * GRAVITY_MG * sum2 / sum4)
-    } else {
-        GRAVITY_MG / norm
-    };
-    Some(Quat::rotation_to(a_bar, Vec3::Z).to_matrix().scale(s))
-}
-
+pub use closed_form::GRAVITY_MG;
+pub(crate) use closed_form::closed_form_of_sums;
 
 /// A device calibration: `a = K_A (a_raw − o)`, `ω = K_ω (ω_raw − b)`.
 #[derive(Debug, Clone, Copy, PartialEq)]

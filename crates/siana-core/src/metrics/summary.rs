@@ -196,6 +196,22 @@ impl<S: Spread> SummaryFold<S> {
     }
 }
 
+/// Summary over strides (means skip missing values): the fold the stream
+/// runs stride by stride ([`SummaryFold`]).
+#[cfg(feature = "alloc")]
+pub fn summarize(
+    strides: &[StrideMetrics],
+    right_landings: usize,
+    left_landings: usize,
+    duration_s: f64,
+) -> Summary {
+    let mut fold = SummaryFold::<Collected>::default();
+    for s in strides {
+        fold.add(s);
+    }
+    fold.summary(right_landings, left_landings, duration_s)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
