@@ -72,7 +72,9 @@ impl Plan {
             pose_source: options.calibration.clone().or(options
                 .calibration_json
                 .as_ref()
-                .map(|_| "calibration".into())),
+                // A dict has no file to name: the note and
+                // `input.pose_calibration` say where it came from.
+                .map(|_| "passed to analyze()".into())),
         })
     }
 }

@@ -197,7 +197,17 @@ def test_pose_calibration_equals_cli(siana_bin, tmp_path, cli):
     assert py_file.read_bytes() == cli_file.read_bytes()
     assert c["kind"] == "poses" and c["fit"]["model"] == "full"
     expected = cli("analyze", EXAMPLE, "--preset", "pyshoe", "--calibration", str(cli_file))
-    assert diff(siana.analyze(EXAMPLE, preset="pyshoe", calibration=c), expected) == []
+    # The file by its path: the CLI's JSON exactly (the note and
+    # input.pose_calibration name the file).
+    assert diff(siana.analyze(EXAMPLE, preset="pyshoe", calibration=str(cli_file)), expected) == []
+    # The dict: the same but for where the calibration came from, which a
+    # dict cannot name.
+    from_dict = siana.analyze(EXAMPLE, preset="pyshoe", calibration=c)
+    assert from_dict["input"]["pose_calibration"] == "passed to analyze()"
+    rest = [d for d in diff(from_dict, expected)
+            if not d.startswith(("$.input.pose_calibration:", "$.summary.notes[0]:"))]
+    assert rest == []
+    assert "passed to analyze()" in from_dict["summary"]["notes"][0]
     with pytest.raises(ValueError, match="static poses"):
         siana.calibrate(EXAMPLE, preset="pyshoe", poses=True)
 
