@@ -432,6 +432,14 @@ const CHOSEN: &[Chosen] = &[
         moves: Kind::Fast,
     },
     Chosen {
+        what: "a forward swing of 1.5 typical strides or more has lost a stance: each of its mid-swing peaks is a step (not only its highest)",
+        value: "the readout's existing gap bound (`readout::whole_swing`); no new constant",
+        code: "events/cycle.rs `anchors`",
+        designed_on: "the simulator sweep's two recordings with gross landing errors, seeds 2026086 and 2026152 (6.5 m/s heel sprints, ±400 °/s, loose 3 mm strap, 200 and 100 Hz: a stance too short to be found merged two swings, and one cycle was dropped); no shared trial",
+        days: &[],
+        moves: Kind::Fast,
+    },
+    Chosen {
         what: "gyroscope clipping: the excess σ_e of a clipped reading, passes",
         value: "the flanks' slope bound, capped at 1.0 × full scale; 2 passes",
         code: "strides/clipping.rs `ClipSettings`",

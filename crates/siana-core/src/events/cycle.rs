@@ -55,8 +55,9 @@
 //! keeps only one peak (one swing is one step): its highest, unless that
 //! one sits on an impact ([`REBOUND_REACH_S`]: the slap's rebound of a
 //! high-stepping walk, whose swing rotates slowly) and a maximum clear of
-//! impacts exists; one that moves it against its forward axis is a
-//! backward step. Backward walking is forward
+//! impacts exists (a "swing" of 1.5 typical strides or more has lost a
+//! stance, and each of its peaks is a step); one that moves it against its
+//! forward axis is a backward step. Backward walking is forward
 //! walking in reverse (Grasso et al. 1998), so its mid-swing rate is a
 //! negative peak and its events are the forward rules mirrored in time
 //! ([`landing`]): the lift-off at the zero fall before that peak (a forward
@@ -334,10 +335,31 @@ fn anchors(
         let i = swings.partition_point(|(r, _)| r.end <= k);
         swings.get(i).filter(|(r, _)| r.contains(&k)).map(|_| i)
     };
+    // A forward "swing" of 1.5 typical strides or more has lost a stance
+    // (one too short or too rotating to be found: a heel-striking sprint on
+    // a loose strap, simulator sweep seed 2026086) and holds two steps or
+    // more: each of its peaks is one, as between classified swings (the
+    // readout's own gap bound, `readout::whole_swing`). The typical stride:
+    // the median start-to-start of consecutive forward swings (one a
+    // stride; the list holds the stances too).
+    let typical = {
+        let starts: Vec<usize> = swings
+            .iter()
+            .filter(|(_, kind)| *kind == Swing::Forward)
+            .map(|(r, _)| r.start)
+            .collect();
+        let mut d: Vec<u64> = starts.windows(2).map(|p| (p[1] - p[0]) as u64).collect();
+        d.sort_unstable();
+        d.get(d.len() / 2).copied()
+    };
+    let lost_stance = |i: usize| {
+        typical.is_some_and(|t| !crate::strides::readout::whole_swing(swings[i].0.len() as u64, t))
+    };
     // Per forward swing: its best peak and whether an impact is near it.
     let mut best: Vec<Option<(usize, bool)>> = alloc::vec![None; swings.len()];
     for p in find_peaks(&flat, peaks)? {
         match within(p) {
+            Some(i) if swings[i].1 == Swing::Forward && lost_stance(i) => out.push(forward(p)),
             Some(i) if swings[i].1 == Swing::Forward => {
                 let rebound = impact_near(p);
                 // Clear of impacts beats near one; then the higher.
