@@ -58,6 +58,12 @@ impl Plan {
             (None, None) => None,
         };
         let (saved, model) = match file {
+            Some(calibration_file::Saved::Rest(_)) if options.rest_s.is_some() => {
+                // As the CLI's --rest with a rest's --calibration.
+                return Err(UsageError(
+                    "rest_s cannot be combined with calibration=: that is a rest's calibration (`siana.calibrate` without poses=True), used instead of a rest, so there is no rest left to pick; give one or the other (a multi-pose calibration, `calibrate(poses=True)`, does take rest_s: the recording's own rest then gives the gyro offset and the tilt)".into(),
+                ));
+            }
             Some(calibration_file::Saved::Rest(r)) => (Some(r), None),
             Some(calibration_file::Saved::Poses(m)) => (None, Some(m)),
             None => (None, None),

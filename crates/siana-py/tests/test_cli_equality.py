@@ -94,7 +94,7 @@ def test_saved_calibration_errors(tmp_path):
     with pytest.raises(ValueError, match="cannot read the calibration"):
         siana.analyze(EXAMPLE, preset="pyshoe", calibration=tmp_path / "missing.json")
     with pytest.raises(ValueError, match="do not apply"):
-        siana.analyze(EXAMPLE, preset="pyshoe", calibration=bad, rest_s=(0, 1))
+        siana.analyze(EXAMPLE, preset="pyshoe", calibration=bad, seed=1)
 
 
 @pytest.mark.parametrize("as_dict", [False, True], ids=["json-file", "dict"])
@@ -208,6 +208,15 @@ def test_pose_calibration_equals_cli(siana_bin, tmp_path, cli):
             if not d.startswith(("$.input.pose_calibration:", "$.summary.notes[0]:"))]
     assert rest == []
     assert "passed to analyze()" in from_dict["summary"]["notes"][0]
+    # rest_s with a pose calibration: the recording's own rest, as `--rest`.
+    expected_rest = cli("analyze", EXAMPLE, "--preset", "pyshoe", "--calibration", str(cli_file),
+                        "--rest", "0:1.5")
+    got = siana.analyze(EXAMPLE, preset="pyshoe", calibration=str(cli_file), rest_s=(0, 1.5))
+    assert diff(got, expected_rest) == []
+    # ... and refused with a rest's calibration, as the CLI refuses it.
+    rest_cal = siana.calibrate(EXAMPLE, preset="pyshoe")
+    with pytest.raises(ValueError, match="rest's calibration"):
+        siana.analyze(EXAMPLE, preset="pyshoe", calibration=rest_cal, rest_s=(0, 1.5))
     with pytest.raises(ValueError, match="static poses"):
         siana.calibrate(EXAMPLE, preset="pyshoe", poses=True)
 

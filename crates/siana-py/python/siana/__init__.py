@@ -299,7 +299,10 @@ def analyze(
             recording's own rest (as ``siana analyze --calibration``): the
             dict :func:`calibrate` returned, or the path of a file saved by
             it or by ``siana calibrate REST.csv --out device.json``. The
-            recording's rest still sets the initial tilt.
+            recording's rest still sets the initial tilt. ``acc_solver`` and
+            ``seed`` do not apply; ``rest_s`` picks that rest with a
+            multi-pose calibration (``calibrate(poses=True)``) and is refused
+            with a rest's.
 
     Returns:
         A dict with the keys of docs/output.md: ``format``, ``method``,
@@ -355,9 +358,11 @@ def _analysis_options(
     path) refused together with the flags it replaces, as the CLI does."""
     if seed < 0:
         raise ValueError(f"invalid value {seed} for seed: expected a whole number ≥ 0")
-    if calibration is not None and (rest_s is not None or acc_solver != "closed-form" or seed != 0):
-        # As the CLI's --calibration conflicts with --rest, --acc-solver and --seed.
-        raise ValueError("calibration= reuses a saved calibration: rest_s, acc_solver and seed do not apply")
+    if calibration is not None and (acc_solver != "closed-form" or seed != 0):
+        # As the CLI's --calibration conflicts with --acc-solver and --seed;
+        # rest_s is refused with a rest's calibration only (checked with the
+        # file's kind, as the CLI's --rest).
+        raise ValueError("calibration= reuses a saved calibration: acc_solver and seed do not apply")
     options = _options(preset, rate_hz, acc_unit, gyro_unit, axes, left_handed, rest_s, acc_solver, seed)
     if isinstance(calibration, Mapping):
         options["calibration_json"] = json.dumps(calibration)
