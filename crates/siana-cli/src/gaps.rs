@@ -82,11 +82,7 @@ pub fn analyze_around_gaps(
         missing += g.missing;
         start = end;
     }
-    let slice = |(a, b, _): (usize, usize, usize)| ImuSeries {
-        sample_rate_hz: fs,
-        acc_m_s2: series.acc_m_s2[a..b].to_vec(),
-        gyr_rad_s: series.gyr_rad_s[a..b].to_vec(),
-    };
+    let slice = |(a, b, _): (usize, usize, usize)| series.samples(a..b);
     let mut warnings = Vec::new();
     let long_enough = |s: &(usize, usize, usize)| (s.1 - s.0) as f64 >= MIN_SEGMENT_S * fs;
 

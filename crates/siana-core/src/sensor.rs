@@ -288,6 +288,14 @@ pub struct ImuSeries {
 
 #[cfg(feature = "alloc")]
 impl ImuSeries {
+    /// The samples `range` as a recording of their own.
+    pub fn samples(&self, range: core::ops::Range<usize>) -> ImuSeries {
+        ImuSeries {
+            sample_rate_hz: self.sample_rate_hz,
+            acc_m_s2: self.acc_m_s2[range.clone()].to_vec(),
+            gyr_rad_s: self.gyr_rad_s[range].to_vec(),
+        }
+    }
     pub fn len(&self) -> usize {
         self.acc_m_s2.len()
     }

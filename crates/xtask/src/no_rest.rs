@@ -53,14 +53,6 @@ fn first_still_run(series: &ImuSeries) -> Option<(usize, usize)> {
         .map(|r| (r.start, r.end))
 }
 
-fn part(series: &ImuSeries, range: std::ops::Range<usize>) -> ImuSeries {
-    ImuSeries {
-        sample_rate_hz: series.sample_rate_hz,
-        acc_m_s2: series.acc_m_s2[range.clone()].to_vec(),
-        gyr_rad_s: series.gyr_rad_s[range].to_vec(),
-    }
-}
-
 /// `analysis`'s times moved by `t0_s` (its events and strides; the other
 /// `_s` fields are durations).
 fn shifted(mut analysis: AnalysisJson, t0_s: f64) -> AnalysisJson {
@@ -104,7 +96,7 @@ pub fn runs(
         if from >= series.len() {
             continue;
         }
-        let tail = part(&series, from..series.len());
+        let tail = series.samples(from..series.len());
         let to = from + first_still_run(&tail).map_or(tail.len(), |(s, _)| s);
         let (t_from, t_to) = (from as f64 / fs, to as f64 / fs);
         let inside = |i: usize| {
@@ -122,7 +114,7 @@ pub fn runs(
         let whole = analysis_json_of(&series, trial, method, StrideBoundary::MidStance, None)?;
         let e = evaluate(&whole, &trial.reference, settings)?;
         let with_rest = pairs_where(&e, &whole, &trial.reference, Metric::StrideLengthM, inside);
-        let cut = part(&series, from..to);
+        let cut = series.samples(from..to);
         let (without_rest, source) =
             match analysis_json_of(&cut, trial, method, StrideBoundary::MidStance, None) {
                 Ok(a) => {

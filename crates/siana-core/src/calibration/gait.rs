@@ -320,7 +320,7 @@ fn stride_gravities(
 /// which is consistent from stride to stride, passed for an accelerometer
 /// offset of 2.6 m/s² on an ideal simulated sensor (`siana simulate
 /// --speed 1.2 --seed 2 --rate 100 --no-impacts --ideal`).
-fn rotated_integrals<const M: usize>(
+pub(crate) fn rotated_integrals<const M: usize>(
     gyr: &[Vec3],
     bias: Vec3,
     a: usize,

@@ -45,6 +45,7 @@ use crate::error::CoreError;
 use crate::math::{Quat, Vec3};
 use crate::sensor::ImuSeries;
 use crate::stance::{Stance, StanceDetection};
+use crate::calibration::gait::rotated_integrals;
 use crate::strides::attitude::{rest_mean, tilt_from_rest};
 use crate::strides::clipping::GyroClipping;
 use crate::strides::declip::{declip_axes, DeclipSettings};
@@ -96,23 +97,10 @@ fn anchor(inertial: &ImuSeries, rest: &Range<usize>, stances: &[Stance]) -> (usi
     let mut gyr = inertial.gyr_rad_s[k0..=k1].to_vec();
     declip_axes(&mut gyr, &DeclipSettings::default());
     let acc = &inertial.acc_m_s2[k0..=k1];
-    let dt = inertial.dt_s();
-    let mut q = Quat::IDENTITY;
-    let mut sum = Vec3::ZERO;
-    let mut last = acc[0];
-    for j in 0..acc.len() - 1 {
-        let w = (gyr[j] + gyr[j + 1]) * 0.5;
-        let angle = w.norm() * dt;
-        if angle > 0.0 {
-            q = q
-                .mul(Quat::from_axis_angle(w * (1.0 / w.norm()), angle))
-                .normalized();
-        }
-        let next = q.rotate(acc[j + 1]);
-        sum += (last + next) * (0.5 * dt);
-        last = next;
-    }
-    let g = sum * (1.0 / ((k1 - k0) as f64 * dt));
+    let [sum] = rotated_integrals(&gyr, Vec3::ZERO, 0, k1 - k0, inertial.dt_s(), |j, q| {
+        [q.rotate(acc[j])]
+    });
+    let g = sum * (1.0 / ((k1 - k0) as f64 * inertial.dt_s()));
     match g.norm() > 0.0 {
         true => (k0, tilt_from_rest(g)),
         false => by_rest,
@@ -122,20 +110,13 @@ fn anchor(inertial: &ImuSeries, rest: &Range<usize>, stances: &[Stance]) -> (usi
 /// `series` over `range` as a recording of its own, or, `reversed`,
 /// time-reversed (the samples in reverse order, the angular rate negated).
 fn part_of(series: &ImuSeries, range: Range<usize>, reversed: bool) -> ImuSeries {
-    let acc = &series.acc_m_s2[range.clone()];
-    let gyr = &series.gyr_rad_s[range];
-    match reversed {
-        false => ImuSeries {
-            sample_rate_hz: series.sample_rate_hz,
-            acc_m_s2: acc.to_vec(),
-            gyr_rad_s: gyr.to_vec(),
-        },
-        true => ImuSeries {
-            sample_rate_hz: series.sample_rate_hz,
-            acc_m_s2: acc.iter().rev().copied().collect(),
-            gyr_rad_s: gyr.iter().rev().map(|&w| w * -1.0).collect(),
-        },
+    let mut part = series.samples(range);
+    if reversed {
+        part.acc_m_s2.reverse();
+        part.gyr_rad_s.reverse();
+        part.gyr_rad_s.iter_mut().for_each(|w| *w = *w * -1.0);
     }
+    part
 }
 
 /// The stances of `range` as those of the recording [`part_of`] makes of
