@@ -131,34 +131,26 @@ fn the_earlier_passes_over_the_clipped_stretches_give_the_whole_recording_passes
         let n = inertial.len();
         let tail = (k.smoother.lookahead_s * fs) as usize;
         let stretches = clipping.stretches(&detection.stances, n, tail);
-        // The whole-recording passes.
+        // The whole-recording passes: each after the first with the room
+        // the restoration left under the bound (`leave_room_within`).
         let mut whole = inertial.clone();
+        let original = clipping.readings_of(&inertial.gyr_rad_s);
+        let mut room = clipping.clone();
         for _ in 1..k.clipping.passes {
             let mut smoothed = Vec::new();
-            estimate_each_clipped(
-                &whole,
-                &detection,
-                Some(&clipping),
-                rest.clone(),
-                &k,
-                |i, s| {
-                    if clipping.near_clipped(i) {
-                        smoothed.push((i, s.orientation));
-                    }
-                },
-            )
+            estimate_each_clipped(&whole, &detection, Some(&room), rest.clone(), &k, |i, s| {
+                if clipping.near_clipped(i) {
+                    smoothed.push((i, s.orientation));
+                }
+            })
             .expect("filters");
-            clipping.restore(&mut whole.gyr_rad_s, &smoothed, 1.0 / fs);
+            room.restore(&mut whole.gyr_rad_s, &original, &smoothed, 1.0 / fs);
+            room.leave_room_within(&whole.gyr_rad_s, &original, 0..n);
         }
         let mut p_whole = vec![Vec3::ZERO; n];
-        estimate_each_clipped(
-            &whole,
-            &detection,
-            Some(&clipping),
-            rest.clone(),
-            &k,
-            |i, s| p_whole[i] = s.position_m,
-        )
+        estimate_each_clipped(&whole, &detection, Some(&room), rest.clone(), &k, |i, s| {
+            p_whole[i] = s.position_m
+        })
         .expect("filters");
         // By stretches.
         let mut local = inertial.clone();

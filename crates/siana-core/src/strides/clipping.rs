@@ -194,6 +194,9 @@ pub struct GyroClipping {
     /// Per clipped sample and raw axis: the attitude variance the sample
     /// adds, in (rad/s)² (times Δt² in use; module doc).
     variance: Vec<[f64; 3]>,
+    /// Per clipped sample and raw axis: the physical bound of the excess
+    /// there, rad/s (σ_j of `excess_variance`).
+    bound: Vec<[f64; 3]>,
     /// Each raw axis in the trajectory's frame (its calibrated image).
     axes: [Vec3; 3],
     /// Clipped axis readings (a sample counts once per clipped axis).
@@ -270,7 +273,7 @@ impl GyroClipping {
             samples.push(k);
             runs.push(run);
         }
-        let variance = excess_variance(
+        let (variance, bound) = excess_variance(
             gyr_rad_s,
             &samples,
             &runs,
@@ -281,6 +284,7 @@ impl GyroClipping {
             samples,
             runs,
             variance,
+            bound,
             axes: [Vec3::new(1.0, 0.0, 0.0), Vec3::new(0.0, 1.0, 0.0), Vec3::Z],
             readings,
             full_scale_rad_s: full_scale,
@@ -319,6 +323,7 @@ impl GyroClipping {
         let mut samples = Vec::with_capacity(order.len());
         let mut runs: Vec<[i16; 3]> = Vec::with_capacity(order.len());
         let mut variance = Vec::with_capacity(order.len());
+        let mut bound = Vec::with_capacity(order.len());
         for i in order {
             let k = self.samples[i];
             let j = match reversed {
@@ -343,6 +348,7 @@ impl GyroClipping {
             samples.push(j);
             runs.push(run);
             variance.push(self.variance[i]);
+            bound.push(self.bound[i]);
         }
         let readings = runs
             .iter()
@@ -352,6 +358,7 @@ impl GyroClipping {
             samples,
             runs,
             variance,
+            bound,
             axes: self.axes,
             readings,
             full_scale_rad_s: self.full_scale_rad_s,
@@ -428,18 +435,40 @@ impl GyroClipping {
         clipped(k) || clipped(k + 1) || (k > 0 && clipped(k - 1))
     }
 
+    /// The rates `gyr` (the trajectory's) at the clipped samples, in the
+    /// order of [`clipped_samples`](Self::clipped_samples): the readings as
+    /// first read, which [`restore`](Self::restore) bounds its restoration
+    /// against.
+    pub fn readings_of(&self, gyr: &[Vec3]) -> Vec<Vec3> {
+        self.samples
+            .iter()
+            .map(|&k| gyr.get(k).copied().unwrap_or(Vec3::ZERO))
+            .collect()
+    }
+
     /// The next pass's nominal rates (an iterated smoother: the next pass
     /// linearises about this one's estimate): each clipped reading of `gyr`
     /// (the trajectory's rates) raised by the rotation the smoothed
     /// orientations `smoothed` (sample, orientation; at least the samples
     /// [`near_clipped`](Self::near_clipped), in order) put on its step
-    /// beyond the reading, along the clipped axis and never below the
-    /// reading (the true rate is at least the full scale). The step out of
+    /// beyond the reading, along the clipped axis. The step out of
     /// a run, whose trapezoid averages its last clipped reading with the
     /// first free one, is given to the last clipped reading, so the run's
-    /// total rotation is the smoother's. Returns the largest change, rad/s.
-    pub fn restore(&self, gyr: &mut [Vec3], smoothed: &[(usize, Quat)], dt_s: f64) -> f64 {
-        self.restore_within(gyr, smoothed, dt_s, 0..gyr.len())
+    /// total rotation is the smoother's. The excess restored so far, over
+    /// the reading as first read (`original`, [`readings_of`](Self::readings_of)),
+    /// is then held inside what physics allows (the estimate projected on
+    /// its constraints): at least 0 (the true rate is at least the full
+    /// scale) and at most the flanks' bound σ_j of that sample
+    /// (`excess_variance`: a concave peak top stays under the tangents of
+    /// its flanks). Returns the largest change, rad/s.
+    pub fn restore(
+        &self,
+        gyr: &mut [Vec3],
+        original: &[Vec3],
+        smoothed: &[(usize, Quat)],
+        dt_s: f64,
+    ) -> f64 {
+        self.restore_within(gyr, original, smoothed, dt_s, 0..gyr.len())
     }
 
     /// [`restore`](Self::restore) of the clipped readings in `within` alone
@@ -450,6 +479,7 @@ impl GyroClipping {
     pub fn restore_within(
         &self,
         gyr: &mut [Vec3],
+        original: &[Vec3],
         smoothed: &[(usize, Quat)],
         dt_s: f64,
         within: Range<usize>,
@@ -480,7 +510,15 @@ impl GyroClipping {
         let mut largest = 0.0f64;
         let from = self.samples.partition_point(|&k| k < start);
         let to = self.samples.partition_point(|&k| k < end);
-        for (&k, runs) in self.samples[from..to].iter().zip(&self.runs[from..to]) {
+        for (i, (&k, runs)) in self.samples[from..to]
+            .iter()
+            .zip(&self.runs[from..to])
+            .enumerate()
+        {
+            let i = from + i;
+            let (Some(bound), Some(&first_read)) = (self.bound.get(i), original.get(i)) else {
+                continue;
+            };
             let next = self.run(k + 1);
             for (axis, &m) in runs.iter().enumerate() {
                 if m == 0 {
@@ -496,17 +534,64 @@ impl GyroClipping {
                 if uu <= 0.0 {
                     continue;
                 }
-                // The excess on this raw axis, of the reading's sign.
-                let e = u.dot(add) / uu;
+                let Some(g) = gyr.get_mut(k) else {
+                    continue;
+                };
+                // The excess on this raw axis so far and the one this
+                // pass adds, of the reading's sign, projected on
+                // [0, σ_j].
                 let sign = f64::from(m.signum());
-                let e = if e * sign > 0.0 { e } else { 0.0 };
-                if let Some(g) = gyr.get_mut(k) {
-                    *g += u * e;
-                    largest = largest.max(e.abs());
-                }
+                let so_far = sign * u.dot(*g - first_read) / uu;
+                let total = (so_far + sign * u.dot(add) / uu).clamp(0.0, bound[axis]);
+                let e = sign * (total - so_far);
+                *g += u * e;
+                largest = largest.max(e.abs());
             }
         }
         largest
+    }
+
+    /// The error model of the excess not yet restored, for the passes
+    /// after a restoration: over the clipped samples in `within`, each
+    /// reading's σ_j becomes the room its bound leaves above what is
+    /// restored so far (`gyr` against `original`, as in
+    /// [`restore`](Self::restore)), `max(σ_j − r_j, 0)`, its run's
+    /// variance increments recomputed from those.
+    pub fn leave_room_within(&mut self, gyr: &[Vec3], original: &[Vec3], within: Range<usize>) {
+        let from = self.samples.partition_point(|&k| k < within.start);
+        let to = self.samples.partition_point(|&k| k < within.end);
+        for axis in 0..3 {
+            let u = self.axes[axis];
+            let uu = u.norm_squared();
+            let mut i = from;
+            while i < to {
+                let m = self.runs[i][axis];
+                if m == 0 {
+                    i += 1;
+                    continue;
+                }
+                let sign = f64::from(m.signum());
+                let a = self.samples[i];
+                let mut total = 0.0f64;
+                let mut j = i;
+                while j < to
+                    && self.runs[j][axis].signum() == m.signum()
+                    && self.samples[j] == a + (j - i)
+                {
+                    let k = self.samples[j];
+                    let r = match (gyr.get(k), original.get(j), uu > 0.0) {
+                        (Some(&g), Some(&o), true) => sign * u.dot(g - o) / uu,
+                        _ => 0.0,
+                    };
+                    let room = (self.bound[j][axis] - r).max(0.0);
+                    let next = total + room;
+                    self.variance[j][axis] = next * next - total * total;
+                    total = next;
+                    j += 1;
+                }
+                i = j;
+            }
+        }
     }
 
     /// The attitude process noise sample `k` adds (module doc) with the
@@ -557,10 +642,11 @@ fn excess_variance(
     runs: &[[i16; 3]],
     full_scale: &[f64; 3],
     cap: f64,
-) -> Vec<[f64; 3]> {
+) -> (Vec<[f64; 3]>, Vec<[f64; 3]>) {
     let n = gyr_rad_s.len();
     let m = samples.len().min(runs.len());
     let mut out = vec![[0.0f64; 3]; m];
+    let mut bounds = vec![[0.0f64; 3]; m];
     for axis in 0..3 {
         let ceiling = cap * full_scale[axis];
         let x = |k: usize| gyr_rad_s.get(k).map_or(f64::NAN, |w| w.0[axis]);
@@ -589,10 +675,11 @@ fn excess_variance(
             let s_in = if a >= 2 { slope(a - 1, a - 2) } else { ceiling };
             let s_out = if b + 1 < n { slope(b, b + 1) } else { ceiling };
             let mut total = 0.0f64;
-            for (&k, o) in samples[i..j].iter().zip(&mut out[i..j]) {
+            for ((&k, o), bd) in samples[i..j].iter().zip(&mut out[i..j]).zip(&mut bounds[i..j]) {
                 let from_entry = s_in * (k - a + 1) as f64;
                 let from_exit = s_out * (b - k) as f64;
                 let sd = from_entry.min(from_exit).min(ceiling);
+                bd[axis] = sd;
                 let next = total + sd;
                 o[axis] = next * next - total * total;
                 total = next;
@@ -600,7 +687,7 @@ fn excess_variance(
             i = j;
         }
     }
-    out
+    (out, bounds)
 }
 
 /// `exp(θ)`: the rotation by the rotation vector θ.
@@ -758,7 +845,8 @@ mod tests {
             .filter(|&(k, _)| c.near_clipped(k))
             .collect();
         let mut whole = gyr.clone();
-        let largest = c.restore(&mut whole, &smoothed, dt);
+        let original = c.readings_of(&gyr);
+        let largest = c.restore(&mut whole, &original, &smoothed, dt);
         assert!(largest > 1.0, "{largest}");
         // The stretches of stances at 100, 500 and 590 (the test above):
         // 0..560 and 590..1000.
@@ -770,13 +858,13 @@ mod tests {
         let far = [stance(100, 150), stance(500, 560), stance(590, 599)];
         let mut parts = gyr.clone();
         for r in c.stretches(&far, 1000, 0) {
-            c.restore_within(&mut parts, &smoothed, dt, r);
+            c.restore_within(&mut parts, &original, &smoothed, dt, r);
         }
         let differ: Vec<usize> = (0..1000).filter(|&k| whole[k] != parts[k]).collect();
         assert!(differ.is_empty(), "{differ:?}");
         // Nothing outside the stretch given.
         let mut one = gyr.clone();
-        c.restore_within(&mut one, &smoothed, dt, 180..400);
+        c.restore_within(&mut one, &original, &smoothed, dt, 180..400);
         assert!((0..1000)
             .filter(|k| !(180..400).contains(k))
             .all(|k| one[k] == gyr[k]));

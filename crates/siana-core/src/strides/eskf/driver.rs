@@ -179,20 +179,34 @@ where
     let filter = ZuptKalman::new(settings, fs, q0, series.acc_m_s2[0], series.gyr_rad_s[0])?;
     let model = filter.model();
     let gyr = RefCell::new(core::mem::take(&mut series.gyr_rad_s));
+    // The clipped readings as read, which each restoration is bounded
+    // against (a few bytes per clipped sample).
+    let original = match passes > 1 {
+        true => clipping.readings_of(&gyr.borrow()),
+        false => Vec::new(),
+    };
+    // The error model of the excess not yet restored: the first pass's
+    // until a stretch is restored, then the room its bound leaves
+    // (`GyroClipping::leave_room_within`), for the passes after.
+    let room = RefCell::new(clip.cloned());
     let acc = &series.acc_m_s2;
     let sigma = &detection.velocity_sigma_m_s;
-    let step_at = |f: &mut ZuptKalman, k: usize, gyr: &[Vec3]| {
-        filter_step(f, k, acc, gyr, sigma, clip, settings)
+    let step_at = |f: &mut ZuptKalman, k: usize, gyr: &[Vec3], c: Option<&GyroClipping>| {
+        filter_step(f, k, acc, gyr, sigma, c, settings)
     };
     // The passes before the last over one stretch, from `f` (the last
     // pass's filter one sample before the stretch).
     let restore_stretch = |f: &ZuptKalman, r: &Range<usize>| {
-        let Some(c) = clip else { return };
+        if clip.is_none() {
+            return;
+        }
         for _ in 1..passes {
+            let model = room.borrow();
+            let Some(c) = model.as_ref() else { return };
             let mut smoothed = Vec::new();
             {
                 let g = gyr.borrow();
-                let local = |lf: &mut ZuptKalman, j: usize| step_at(lf, r.start + j, &g);
+                let local = |lf: &mut ZuptKalman, j: usize| step_at(lf, r.start + j, &g, Some(c));
                 let mut keep = |j: usize, record: &Record| {
                     if c.near_clipped(r.start + j) {
                         smoothed.push((r.start + j, record.orientation));
@@ -208,7 +222,11 @@ where
                     }
                 }
             }
-            c.restore_within(&mut gyr.borrow_mut(), &smoothed, dt_s, r.clone());
+            c.restore_within(&mut gyr.borrow_mut(), &original, &smoothed, dt_s, r.clone());
+            drop(model);
+            if let Some(c) = room.borrow_mut().as_mut() {
+                c.leave_room_within(&gyr.borrow(), &original, r.clone());
+            }
         }
     };
     // The next stretch to restore: each once, as the last pass's forward
@@ -222,7 +240,7 @@ where
                 restore_stretch(f, r);
             }
         }
-        step_at(f, k, &gyr.borrow())
+        step_at(f, k, &gyr.borrow(), room.borrow().as_ref())
     };
     let g = Vec3::Z * STANDARD_GRAVITY_M_S2;
     let mut emit = |k: usize, r: &Record| {
