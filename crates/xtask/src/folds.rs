@@ -447,6 +447,14 @@ const CHOSEN: &[Chosen] = &[
         days: &["2017-11-22", "2017-11-27", "2017-12-15"],
         moves: Kind::Fast,
     },
+    Chosen {
+        what: "gyroscope clipping: a restored reading held inside its flanks' bound σ_j (the total over the passes projected on [0, σ_j]); the passes after a restoration model only the room left, max(σ_j − r_j, 0)",
+        value: "rule (the bound the model already had; no new constant)",
+        code: "strides/clipping.rs `GyroClipping::restore`, `leave_room_within`",
+        designed_on: "physics (the bound is the concave top's maximum, not a spread); found by splitting the jogging strides of 2017-11-27 and 2017-12-15 by where their gyro clipped: those clipped only at the landing impact read −3.2 cm against −1.1 cm unclipped, the smoother having restored 1.1 × σ_j there; checked on every PyShoe trial clipped at ±5.2, ±7, ±8.7 rad/s (31, 31, 30 of 31 within 2 % at ±8.7, ±7, ±5.2; the last pass without noise instead: 16 of 31 at ±5.2)",
+        days: &["2017-11-27", "2017-12-15"],
+        moves: Kind::Jogging,
+    },
 ];
 
 /// The "What was chosen on what data" section: each constant or rule set

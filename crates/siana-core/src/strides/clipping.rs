@@ -59,6 +59,31 @@
 //! read 0.8 rad of excess of the wrong sign, which `GyroClipping::restore`
 //! drops, against 1.7 rad of the right one).)
 //!
+//! The bound is a bound, not only a spread: a restoration is held inside
+//! it. [`GyroClipping::restore`] projects each reading's restored excess
+//! (the total over the passes) on `[0, σ_j]`, and the passes after a
+//! restoration model only the room it leaves, `max(σ_j − r_j, 0)` with
+//! `r_j` restored so far ([`GyroClipping::leave_room_within`]), where they
+//! used to add σ_j again around the restored rates (the same stances'
+//! evidence fitted once more, free to pass the bound). Why: split by
+//! where the clipped run lies, the PyShoe jogging strides whose gyro
+//! clipped only at the landing impact (74 strides, 2017-11-27 and
+//! 2017-12-15) read −3.2 cm against −1.1 cm for the jogging strides with
+//! no clipped reading, and the smoother had restored 1.1 × σ_j on average
+//! over those runs (0.054 rad against a bound of 0.049): the landing
+//! impact's clipped run sits right before the stance whose accelerometer
+//! and zero velocity measure the tilt, and took the tilt and velocity
+//! errors made elsewhere too. Held by the bound: those strides −2.4 cm,
+//! every jogging stride −2.0 → −1.7 cm (2017-11-27 −1.9 → −1.5,
+//! 2017-12-15 −2.9 → −2.7), walking unchanged on 2017-11-22 and
+//! −1.1 → −0.3 cm on 2017-12-15 (docs/accuracy.md, "Per recording day").
+//! No constant was chosen: the bound is the one the model already had.
+//! Taking the restored rates as known in the last pass instead (no noise
+//! at all there) read jogging −1.5 cm but missed the ±5.2 rad/s clipping
+//! test on 15 of 31 trials (up to +11 %): with a hard clip one
+//! linearisation does not restore all that is missing, and the room lets
+//! the last pass restore the rest.
+//!
 //! What this cannot restore: the rotation about the vertical. The clipped
 //! axis's component along gravity (the yaw in the global frame) changes no
 //! tilt, so the stance's accelerometer cannot see it; only the swing's own
@@ -80,8 +105,9 @@
 //!
 //! Measured: every shared PyShoe gait trial's gyroscope clamped at ±8.7,
 //! ±7 and ±5.2 rad/s keeps its stride count and its distance within 2 % of
-//! the unclipped run on 31, 31 and 29 of 31 trials (worst −1.2, −1.3,
-//! −2.2 %; the shape restoration: 30, 21 and 5, worst +33 %;
+//! the unclipped run on 31, 31 and 30 of 31 trials (worst −1.5, −1.4,
+//! +2.2 %, the last 2017-12-15-18-00-40; without the bound held: 31, 31,
+//! 31, worst −1.2, −1.8, −2.0 %; the shape restoration: 30, 21 and 5, worst +33 %;
 //! `tests/clipping_pyshoe.rs`, docs/accuracy.md "Gyroscope clipping"); on
 //! the simulator (2.2–5 m/s through ±400 and ±300 °/s against ±2000 °/s)
 //! the mean stride is at most 0.6 cm shorter than the unclipped sensor's.
@@ -134,7 +160,8 @@ pub struct ClipSettings {
     /// after the first starts from the rates the one before restored
     /// ([`GyroClipping::restore`]; an iterated smoother, as the missing
     /// rotation can be tenths of a radian, where one linearisation is
-    /// not enough).
+    /// not enough), with the room the restoration left under each
+    /// reading's bound as its noise ([`GyroClipping::leave_room_within`]).
     pub passes: usize,
 }
 
