@@ -7,17 +7,21 @@
 //! data (the clamp repeats its reading) and, separately, given as
 //! `--gyro-range` would give it.
 //!
-//! Measured at this commit (a restoration held inside its flanks' bound,
-//! issue 17): the stride count holds on all 44 recordings at all three
-//! levels both ways; the distance holds per trial at ±8.7 and ±7 rad/s
-//! (worst −1.5 and −1.4 %), and at ±5.2 rad/s on 30 of the 31 gait trials
-//! with the full scale found in the data (2017-12-15-18-00-40 reads
-//! +2.2 %; 31 with it given, worst +1.8 %). (Before the bound was held,
-//! 2017-11-22-11-40-44 read −2.2 % at ±5.2 and ±7 with the full scale
-//! given.) So at ±5.2 and ±7 the test holds the target on the distance
-//! summed over the gait trials (measured −0.15 to −0.33 %) and prints the
-//! per-trial misses (the accuracy report's "Gyroscope clipping" section
-//! lists them as missed); at ±8.7 on every trial.
+//! Measured at this commit (with the accelerometer offset the gait
+//! measures on flat-footed walking strides, issue 18): the stride count
+//! holds on all 44 recordings at all three levels both ways; the distance
+//! holds per trial at ±8.7 rad/s, and at ±5.2 and ±7 rad/s on 30 of the 31
+//! gait trials: 2017-11-22-11-40-44 reads −2.2 % at both with the full
+//! scale given (its walking strides, clipped, measure another offset than
+//! the unclipped ones: the rotation between their stances is not known
+//! where the gyro clipped). So at ±5.2 and ±7 the test holds the target on
+//! the distance summed over the gait trials (measured −0.5 to −0.6 %) and
+//! prints the per-trial misses (the accuracy report's "Gyroscope clipping"
+//! section lists them as missed); at ±8.7 on every trial. With the
+//! restoration held inside its bound (`ClipSettings::hold_bound`, off by
+//! default; issue 17): at ±8.7 and ±7 every trial (worst −1.5, −1.4 %), at
+//! ±5.2 30 of 31 from the data (2017-12-15-18-00-40 +2.2 %) and 31 given
+//! (worst +1.8 %), pooled −0.15 to −0.33 %.
 
 mod common;
 

@@ -108,11 +108,14 @@ fn the_earlier_passes_over_the_clipped_stretches_give_the_whole_recording_passes
     use siana_core::strides::eskf::driver::estimate_each_clipped;
     use siana_core::strides::inertial::inertial_series;
     use siana_core::strides::strapdown::{gyro_clipping, kalman_trajectory_each};
-    for (speed, range_dps, lookahead_s) in [
-        (4.0, 430.0, 20.0),
-        (4.0, 470.0, 2.0),
-        (4.0, 460.0, 1.0),
-        (4.5, 500.0, 1.0),
+    // The last case with the restoration held inside its bound
+    // (`ClipSettings::hold_bound`: the room model between the passes).
+    for (speed, range_dps, lookahead_s, hold_bound) in [
+        (4.0, 430.0, 20.0, false),
+        (4.0, 470.0, 2.0, false),
+        (4.0, 460.0, 1.0, false),
+        (4.5, 500.0, 1.0, false),
+        (4.0, 460.0, 1.0, true),
     ] {
         let series = run(speed, 3, range_dps);
         let settings = PipelineSettings::for_method(Method::CycleKalman);
@@ -120,6 +123,7 @@ fn the_earlier_passes_over_the_clipped_stretches_give_the_whole_recording_passes
             panic!("the default trajectory is the Kalman filter")
         };
         k.smoother.lookahead_s = lookahead_s;
+        k.clipping.hold_bound = hold_bound;
         let calibration =
             calibrate_series(&series, &settings.calibration, None).expect("calibrates");
         let fs = series.sample_rate_hz;

@@ -230,6 +230,26 @@ fn targets(
                 &pairs(&unheld),
                 &pairs(&|i| unheld(i) && is_fast(&trial.reference, i)),
             );
+            // The same strides with the clipping restoration held inside
+            // its bound (off in the default method; reported beside it).
+            let held = analysis_json_with(&series, trial, method, &bound_held())?;
+            let held_eval = evaluate(&held, &trial.reference, settings)
+                .with_context(|| format!("evaluating {} (bound held)", trial.name))?;
+            let pairs = |keep: &dyn Fn(usize) -> bool| {
+                pairs_where(
+                    &held_eval,
+                    &held,
+                    &trial.reference,
+                    Metric::StrideLengthM,
+                    keep,
+                )
+            };
+            out.folds.add_held(
+                &fold,
+                dataset,
+                &pairs(&unheld),
+                &pairs(&|i| unheld(i) && is_fast(&trial.reference, i)),
+            );
             out.unheld_length
                 .extend(length.into_iter().map(|p| (dataset, p)));
             let rule = stride_rule_where(&analysis, &trial.reference, unheld);
@@ -331,6 +351,18 @@ fn shape_declipping() -> PipelineSettings {
     if let TrajectoryMethod::Kalman(k) = &mut settings.strides.trajectory {
         k.declip.enabled = true;
         k.clipping.enabled = false;
+    }
+    settings
+}
+
+/// The default method's mid-stance settings with the clipping restoration
+/// held inside its bound (`ClipSettings::hold_bound`), for the report's
+/// table beside the default.
+fn bound_held() -> PipelineSettings {
+    let mut settings = PipelineSettings::for_method(DEFAULT_METHOD);
+    settings.strides.boundary = StrideBoundary::MidStance;
+    if let TrajectoryMethod::Kalman(k) = &mut settings.strides.trajectory {
+        k.clipping.hold_bound = true;
     }
     settings
 }

@@ -89,6 +89,9 @@ pub struct FoldInputs {
     /// The same PyShoe strides with the previous rule (clipping restored
     /// by shape), for the before/after table.
     pub previous: BTreeMap<String, Vec<FoldPair>>,
+    /// The same PyShoe strides with the clipping restoration held inside
+    /// its bound (`ClipSettings::hold_bound`, off in the default method).
+    pub held: BTreeMap<String, Vec<FoldPair>>,
 }
 
 impl FoldInputs {
@@ -126,6 +129,22 @@ impl FoldInputs {
         other.add_length(fold, dataset, all, fast);
         for (f, v) in other.length {
             self.previous.entry(f).or_default().extend(v);
+        }
+    }
+
+    /// [`add_length`](Self::add_length) for the restoration held inside
+    /// its bound.
+    pub fn add_held(
+        &mut self,
+        fold: &str,
+        dataset: Dataset,
+        all: &[PairedValue],
+        fast: &[PairedValue],
+    ) {
+        let mut other = FoldInputs::default();
+        other.add_length(fold, dataset, all, fast);
+        for (f, v) in other.length {
+            self.held.entry(f).or_default().extend(v);
         }
     }
 
@@ -274,6 +293,37 @@ pub fn render_per_day(inputs: &FoldInputs) -> String {
                     cm(mean_bias(&b)),
                     cm(rmse(&a)),
                     cm(mean_bias(&a))
+                );
+            }
+        }
+        let _ = writeln!(s);
+    }
+    if !inputs.held.is_empty() {
+        let _ = writeln!(s, "The clipping restoration held inside its flanks' bound (`ClipSettings::hold_bound`, **off** in the default method: `strides::clipping`'s module doc): each restored reading projected on [0, σ_j] and the passes after it given only the room left under σ_j. It moves every PyShoe jogging target the right way but misses the ±5.2 rad/s clipping test on one trial and `pyshoe_multipose`'s 0.5 % on one, so it is reported here, not used. RMSE / bias of the same reference strides (mid-stance, without VICON holds).\n");
+        let _ = writeln!(
+            s,
+            "| fold | kind | n default / held | default | bound held |"
+        );
+        let _ = writeln!(s, "|---|---|---|---|---|");
+        for (fold, held) in &inputs.held {
+            let Some(now) = inputs.length.get(fold) else {
+                continue;
+            };
+            for kind in Kind::ALL {
+                let (d, h) = (pairs(now, kind), pairs(held, kind));
+                if d.is_empty() && h.is_empty() {
+                    continue;
+                }
+                let _ = writeln!(
+                    s,
+                    "| {fold} | {} | {} / {} | {} / {} | {} / {} |",
+                    kind.label(),
+                    d.len(),
+                    h.len(),
+                    cm(rmse(&d)),
+                    cm(mean_bias(&d)),
+                    cm(rmse(&h)),
+                    cm(mean_bias(&h))
                 );
             }
         }
@@ -446,14 +496,6 @@ const CHOSEN: &[Chosen] = &[
         designed_on: "physics (a swing peak is concave at its top; it rarely reaches twice the range); passes chosen on all PyShoe trials clipped at ±5.2 rad/s (1 pass: 8 of 31 trials beyond 2 %, 2 passes: 3, with the bound 2); the cap alone insensitive over 0.25–4 × full scale",
         days: &["2017-11-22", "2017-11-27", "2017-12-15"],
         moves: Kind::Fast,
-    },
-    Chosen {
-        what: "gyroscope clipping: a restored reading held inside its flanks' bound σ_j (the total over the passes projected on [0, σ_j]); the passes after a restoration model only the room left, max(σ_j − r_j, 0)",
-        value: "rule (the bound the model already had; no new constant)",
-        code: "strides/clipping.rs `GyroClipping::restore`, `leave_room_within`",
-        designed_on: "physics (the bound is the concave top's maximum, not a spread); found by splitting the jogging strides of 2017-11-27 and 2017-12-15 by where their gyro clipped: those clipped only at the landing impact read −3.2 cm against −1.1 cm unclipped, the smoother having restored 1.1 × σ_j there; checked on every PyShoe trial clipped at ±5.2, ±7, ±8.7 rad/s (31, 31, 30 of 31 within 2 % at ±8.7, ±7, ±5.2; the last pass without noise instead: 16 of 31 at ±5.2)",
-        days: &["2017-11-27", "2017-12-15"],
-        moves: Kind::Jogging,
     },
 ];
 

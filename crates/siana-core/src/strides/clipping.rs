@@ -59,12 +59,13 @@
 //! read 0.8 rad of excess of the wrong sign, which `GyroClipping::restore`
 //! drops, against 1.7 rad of the right one).)
 //!
-//! The bound is a bound, not only a spread: a restoration is held inside
-//! it. [`GyroClipping::restore`] projects each reading's restored excess
+//! The bound held ([`ClipSettings::hold_bound`], **off by default**). The
+//! bound is a bound, not only a spread, so a restoration can be held inside
+//! it: [`GyroClipping::restore`] then projects each reading's restored excess
 //! (the total over the passes) on `[0, σ_j]`, and the passes after a
 //! restoration model only the room it leaves, `max(σ_j − r_j, 0)` with
 //! `r_j` restored so far ([`GyroClipping::leave_room_within`]), where they
-//! used to add σ_j again around the restored rates (the same stances'
+//! otherwise add σ_j again around the restored rates (the same stances'
 //! evidence fitted once more, free to pass the bound). Why: split by
 //! where the clipped run lies, the PyShoe jogging strides whose gyro
 //! clipped only at the landing impact (74 strides, 2017-11-27 and
@@ -73,11 +74,20 @@
 //! over those runs (0.054 rad against a bound of 0.049): the landing
 //! impact's clipped run sits right before the stance whose accelerometer
 //! and zero velocity measure the tilt, and took the tilt and velocity
-//! errors made elsewhere too. Held by the bound: those strides −2.4 cm,
-//! every jogging stride −2.0 → −1.7 cm (2017-11-27 −1.9 → −1.5,
-//! 2017-12-15 −2.9 → −2.7), walking unchanged on 2017-11-22 and
-//! −1.1 → −0.3 cm on 2017-12-15 (docs/accuracy.md, "Per recording day").
-//! No constant was chosen: the bound is the one the model already had.
+//! errors made elsewhere too. Held by the bound: those strides −2.7 cm,
+//! every jogging stride −2.0 → −1.7 cm (RMSE 3.9 → 3.5; 2017-11-27
+//! −1.9 → −1.5, 2017-12-15 −2.9 → −2.7), strides ≥ 2 m/s −2.5 → −1.4 cm,
+//! the jogging speed RMSE 0.052 → 0.046 m/s, walking unchanged on
+//! 2017-11-22 and −1.1 → −0.3 cm on 2017-12-15, the simulator sweep
+//! unchanged to 0.05 % (`cargo xtask accuracy` with it on). No constant
+//! was chosen: the bound is the one the model already had. It is off
+//! because two tests then miss by a hair: the ±5.2 rad/s clipping test on
+//! 2017-12-15-18-00-40 (+2.2 %, 30 of 31 within 2 %), and the multi-pose
+//! test (`siana-lab/tests/pyshoe_multipose.rs`, 0.5 %) on
+//! 2017-12-15-18-01-18 with a 0.5° accelerometer–gyroscope rotation left
+//! (+0.509 %, from +0.243 %): with less freedom at the clipped samples,
+//! tilt errors the model has no term for (that rotation; gyro scale and
+//! cross-axis errors) go into the swing instead.
 //! Taking the restored rates as known in the last pass instead (no noise
 //! at all there) read jogging −1.5 cm but missed the ±5.2 rad/s clipping
 //! test on 15 of 31 trials (up to +11 %): with a hard clip one
@@ -105,9 +115,9 @@
 //!
 //! Measured: every shared PyShoe gait trial's gyroscope clamped at ±8.7,
 //! ±7 and ±5.2 rad/s keeps its stride count and its distance within 2 % of
-//! the unclipped run on 31, 31 and 30 of 31 trials (worst −1.5, −1.4,
-//! +2.2 %, the last 2017-12-15-18-00-40; without the bound held: 31, 31,
-//! 31, worst −1.2, −1.8, −2.0 %; the shape restoration: 30, 21 and 5, worst +33 %;
+//! the unclipped run on 31, 31 and 31 of 31 trials (worst −1.2, −1.8,
+//! −2.0 %; with the bound held 31, 31, 30, worst −1.5, −1.4, +2.2 %; the
+//! shape restoration: 30, 21 and 5, worst +33 %;
 //! `tests/clipping_pyshoe.rs`, docs/accuracy.md "Gyroscope clipping"); on
 //! the simulator (2.2–5 m/s through ±400 and ±300 °/s against ±2000 °/s)
 //! the mean stride is at most 0.6 cm shorter than the unclipped sensor's.
@@ -163,6 +173,14 @@ pub struct ClipSettings {
     /// not enough), with the room the restoration left under each
     /// reading's bound as its noise ([`GyroClipping::leave_room_within`]).
     pub passes: usize,
+    /// Hold each restoration inside its flanks' bound σ_j and give the
+    /// passes after it only the room left under it
+    /// ([`GyroClipping::restore`], [`GyroClipping::leave_room_within`];
+    /// module doc, "The bound held"). Off by default: measured, it moves
+    /// every PyShoe jogging target the right way but misses the ±5.2 rad/s
+    /// clipping test on one trial (+2.2 %) and the multi-pose test's 0.5 %
+    /// on one (0.509 %).
+    pub hold_bound: bool,
 }
 
 impl Default for ClipSettings {
@@ -173,6 +191,7 @@ impl Default for ClipSettings {
             given_margin: 0.005,
             excess_ratio: 1.0,
             passes: 2,
+            hold_bound: false,
         }
     }
 }
@@ -226,6 +245,8 @@ pub struct GyroClipping {
     bound: Vec<[f64; 3]>,
     /// Each raw axis in the trajectory's frame (its calibrated image).
     axes: [Vec3; 3],
+    /// [`ClipSettings::hold_bound`].
+    hold_bound: bool,
     /// Clipped axis readings (a sample counts once per clipped axis).
     pub readings: usize,
     /// The full scale per raw axis, rad/s (the given one, or the largest
@@ -312,6 +333,7 @@ impl GyroClipping {
             runs,
             variance,
             bound,
+            hold_bound: settings.hold_bound,
             axes: [Vec3::new(1.0, 0.0, 0.0), Vec3::new(0.0, 1.0, 0.0), Vec3::Z],
             readings,
             full_scale_rad_s: full_scale,
@@ -386,6 +408,7 @@ impl GyroClipping {
             runs,
             variance,
             bound,
+            hold_bound: self.hold_bound,
             axes: self.axes,
             readings,
             full_scale_rad_s: self.full_scale_rad_s,
@@ -481,13 +504,14 @@ impl GyroClipping {
     /// beyond the reading, along the clipped axis. The step out of
     /// a run, whose trapezoid averages its last clipped reading with the
     /// first free one, is given to the last clipped reading, so the run's
-    /// total rotation is the smoother's. The excess restored so far, over
-    /// the reading as first read (`original`, [`readings_of`](Self::readings_of)),
-    /// is then held inside what physics allows (the estimate projected on
-    /// its constraints): at least 0 (the true rate is at least the full
-    /// scale) and at most the flanks' bound σ_j of that sample
-    /// (`excess_variance`: a concave peak top stays under the tangents of
-    /// its flanks). Returns the largest change, rad/s.
+    /// total rotation is the smoother's. This pass's excess is never below
+    /// the reading (the true rate is at least the full scale). With
+    /// [`ClipSettings::hold_bound`], the excess restored so far, over the
+    /// reading as first read (`original`, [`readings_of`](Self::readings_of)),
+    /// is instead held inside what physics allows (the estimate projected
+    /// on its constraints): at least 0 and at most the flanks' bound σ_j of
+    /// that sample (`excess_variance`: a concave peak top stays under the
+    /// tangents of its flanks). Returns the largest change, rad/s.
     pub fn restore(
         &self,
         gyr: &mut [Vec3],
@@ -564,13 +588,26 @@ impl GyroClipping {
                 let Some(g) = gyr.get_mut(k) else {
                     continue;
                 };
-                // The excess on this raw axis so far and the one this
-                // pass adds, of the reading's sign, projected on
-                // [0, σ_j].
+                // The excess on this raw axis, of the reading's sign (with
+                // the bound held: the total so far and this pass's,
+                // projected on [0, σ_j]).
                 let sign = f64::from(m.signum());
-                let so_far = sign * u.dot(*g - first_read) / uu;
-                let total = (so_far + sign * u.dot(add) / uu).clamp(0.0, bound[axis]);
-                let e = sign * (total - so_far);
+                let e = match self.hold_bound {
+                    true => {
+                        let so_far = sign * u.dot(*g - first_read) / uu;
+                        let total = (so_far + sign * u.dot(add) / uu).clamp(0.0, bound[axis]);
+                        sign * (total - so_far)
+                    }
+                    // This pass's excess alone, never below the reading.
+                    false => {
+                        let e = u.dot(add) / uu;
+                        if e * sign > 0.0 {
+                            e
+                        } else {
+                            0.0
+                        }
+                    }
+                };
                 *g += u * e;
                 largest = largest.max(e.abs());
             }
@@ -583,8 +620,12 @@ impl GyroClipping {
     /// reading's σ_j becomes the room its bound leaves above what is
     /// restored so far (`gyr` against `original`, as in
     /// [`restore`](Self::restore)), `max(σ_j − r_j, 0)`, its run's
-    /// variance increments recomputed from those.
+    /// variance increments recomputed from those. Only with
+    /// [`ClipSettings::hold_bound`]; otherwise each pass adds σ_j again.
     pub fn leave_room_within(&mut self, gyr: &[Vec3], original: &[Vec3], within: Range<usize>) {
+        if !self.hold_bound {
+            return;
+        }
         let from = self.samples.partition_point(|&k| k < within.start);
         let to = self.samples.partition_point(|&k| k < within.end);
         for axis in 0..3 {
@@ -896,6 +937,66 @@ mod tests {
             .filter(|k| !(180..400).contains(k))
             .all(|k| one[k] == gyr[k]));
         assert!(one != gyr);
+    }
+
+    #[test]
+    fn a_held_restoration_stays_inside_the_flanks_bound_and_leaves_its_room() {
+        let gyr = clamped(7.0);
+        let held = ClipSettings {
+            hold_bound: true,
+            ..ClipSettings::default()
+        };
+        let dt = 0.005;
+        // Smoothed orientations turning about y 20 rad/s faster than the
+        // readings: far past what the flanks allow.
+        let mut q = Quat::IDENTITY;
+        let smoothed: Vec<(usize, Quat)> = (0..gyr.len())
+            .map(|k| {
+                if k > 0 {
+                    let w = (gyr[k - 1] + gyr[k]) * 0.5 + Vec3::new(0.0, 20.0, 0.0);
+                    q = q.mul(rotation(w * dt)).normalized();
+                }
+                (k, q)
+            })
+            .collect();
+        let y = |k: usize| gyr[k].y();
+        for (settings, bounded) in [(held, true), (ClipSettings::default(), false)] {
+            let mut c = GyroClipping::detect(&gyr, &settings, &DeclipSettings::default());
+            let original = c.readings_of(&gyr);
+            let mut restored = gyr.clone();
+            c.restore(&mut restored, &original, &smoothed, dt);
+            // The first run on y, its bound from the flanks (the unit
+            // test above), and what was restored there.
+            let run: Vec<usize> = (0..200).filter(|&k| c.run(k)[1] != 0).collect();
+            let (a, b) = (run[0], run[run.len() - 1] + 1);
+            let (s_in, s_out) = ((y(a - 1) - y(a - 2)).abs(), (y(b) - y(b + 1)).abs());
+            for &k in &run {
+                let bound = (s_in * (k - a + 1) as f64)
+                    .min(s_out * (b - k) as f64)
+                    .min(7.0);
+                let e = restored[k].y() - gyr[k].y();
+                if bounded {
+                    assert!((e - bound).abs() < 1e-9, "{k}: {e} vs bound {bound}");
+                } else {
+                    // Unheld, the smoother's 20 rad/s (to the composition
+                    // of the steps' small rotations, 0.05 %; the last
+                    // reading also takes the step out of the run).
+                    assert!(e > 19.98 && e > bound, "{k}: {e}");
+                }
+            }
+            // The room left: none where the bound is reached (held); the
+            // first pass's noise unchanged otherwise.
+            let before: Vec<[f64; 6]> =
+                run.iter().map(|&k| c.attitude_noise(k, Quat::IDENTITY, dt)).collect();
+            c.leave_room_within(&restored, &original, 0..gyr.len());
+            for (&k, q0) in run.iter().zip(&before) {
+                let q = c.attitude_noise(k, Quat::IDENTITY, dt);
+                match bounded {
+                    true => assert!(q[3].abs() < 1e-18, "{k}: {}", q[3]),
+                    false => assert_eq!(q, *q0),
+                }
+            }
+        }
     }
 
     #[test]

@@ -186,7 +186,8 @@ where
         false => Vec::new(),
     };
     // The error model of the excess not yet restored: the first pass's
-    // until a stretch is restored, then the room its bound leaves
+    // until a stretch is restored, then, with the bound held
+    // (`ClipSettings::hold_bound`), the room the bound leaves
     // (`GyroClipping::leave_room_within`), for the passes after.
     let room = RefCell::new(clip.cloned());
     let acc = &series.acc_m_s2;
