@@ -415,6 +415,12 @@ impl GyroClipping {
         }
     }
 
+    /// Whether the restoration is held inside its bound
+    /// ([`ClipSettings::hold_bound`]).
+    pub fn holds_bound(&self) -> bool {
+        self.hold_bound
+    }
+
     /// Whether any reading clipped.
     pub fn is_empty(&self) -> bool {
         self.readings == 0

@@ -189,7 +189,9 @@ where
     // until a stretch is restored, then, with the bound held
     // (`ClipSettings::hold_bound`), the room the bound leaves
     // (`GyroClipping::leave_room_within`), for the passes after.
-    let room = RefCell::new(clip.cloned());
+    // (A copy only when the bound is held: otherwise the model stays the
+    // first pass's.)
+    let room = RefCell::new(clip.filter(|c| c.holds_bound()).cloned());
     let acc = &series.acc_m_s2;
     let sigma = &detection.velocity_sigma_m_s;
     let step_at = |f: &mut ZuptKalman, k: usize, gyr: &[Vec3], c: Option<&GyroClipping>| {
@@ -203,7 +205,9 @@ where
         }
         for _ in 1..passes {
             let model = room.borrow();
-            let Some(c) = model.as_ref() else { return };
+            let Some(c) = model.as_ref().or(clip) else {
+                return;
+            };
             let mut smoothed = Vec::new();
             {
                 let g = gyr.borrow();
@@ -241,7 +245,7 @@ where
                 restore_stretch(f, r);
             }
         }
-        step_at(f, k, &gyr.borrow(), room.borrow().as_ref())
+        step_at(f, k, &gyr.borrow(), room.borrow().as_ref().or(clip))
     };
     let g = Vec3::Z * STANDARD_GRAVITY_M_S2;
     let mut emit = |k: usize, r: &Record| {
