@@ -17,7 +17,11 @@
 //! where the gyro clipped). So at ±5.2 and ±7 the test holds the target on
 //! the distance summed over the gait trials (measured −0.5 to −0.6 %) and
 //! prints the per-trial misses (the accuracy report's "Gyroscope clipping"
-//! section lists them as missed); at ±8.7 on every trial.
+//! section lists them as missed); at ±8.7 on every trial. With the
+//! restoration held inside its bound (`ClipSettings::hold_bound`, off by
+//! default; issue 17): at ±8.7 and ±7 every trial (worst −1.5, −1.4 %), at
+//! ±5.2 30 of 31 from the data (2017-12-15-18-00-40 +2.2 %) and 31 given
+//! (worst +1.8 %), pooled −0.15 to −0.33 %.
 
 mod common;
 

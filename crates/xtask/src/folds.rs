@@ -89,6 +89,9 @@ pub struct FoldInputs {
     /// The same PyShoe strides with the previous rule (clipping restored
     /// by shape), for the before/after table.
     pub previous: BTreeMap<String, Vec<FoldPair>>,
+    /// The same PyShoe strides with the clipping restoration held inside
+    /// its bound (`ClipSettings::hold_bound`, off in the default method).
+    pub held: BTreeMap<String, Vec<FoldPair>>,
 }
 
 impl FoldInputs {
@@ -126,6 +129,22 @@ impl FoldInputs {
         other.add_length(fold, dataset, all, fast);
         for (f, v) in other.length {
             self.previous.entry(f).or_default().extend(v);
+        }
+    }
+
+    /// [`add_length`](Self::add_length) for the restoration held inside
+    /// its bound.
+    pub fn add_held(
+        &mut self,
+        fold: &str,
+        dataset: Dataset,
+        all: &[PairedValue],
+        fast: &[PairedValue],
+    ) {
+        let mut other = FoldInputs::default();
+        other.add_length(fold, dataset, all, fast);
+        for (f, v) in other.length {
+            self.held.entry(f).or_default().extend(v);
         }
     }
 
@@ -274,6 +293,37 @@ pub fn render_per_day(inputs: &FoldInputs) -> String {
                     cm(mean_bias(&b)),
                     cm(rmse(&a)),
                     cm(mean_bias(&a))
+                );
+            }
+        }
+        let _ = writeln!(s);
+    }
+    if !inputs.held.is_empty() {
+        let _ = writeln!(s, "The clipping restoration held inside its flanks' bound (`ClipSettings::hold_bound`, **off** in the default method: `strides::clipping`'s module doc): each restored reading projected on [0, σ_j] and the passes after it given only the room left under σ_j. It moves every PyShoe jogging target the right way but misses the ±5.2 rad/s clipping test on one trial and `pyshoe_multipose`'s 0.5 % on one, so it is reported here, not used. RMSE / bias of the same reference strides (mid-stance, without VICON holds).\n");
+        let _ = writeln!(
+            s,
+            "| fold | kind | n default / held | default | bound held |"
+        );
+        let _ = writeln!(s, "|---|---|---|---|---|");
+        for (fold, held) in &inputs.held {
+            let Some(now) = inputs.length.get(fold) else {
+                continue;
+            };
+            for kind in Kind::ALL {
+                let (d, h) = (pairs(now, kind), pairs(held, kind));
+                if d.is_empty() && h.is_empty() {
+                    continue;
+                }
+                let _ = writeln!(
+                    s,
+                    "| {fold} | {} | {} / {} | {} / {} | {} / {} |",
+                    kind.label(),
+                    d.len(),
+                    h.len(),
+                    cm(rmse(&d)),
+                    cm(mean_bias(&d)),
+                    cm(rmse(&h)),
+                    cm(mean_bias(&h))
                 );
             }
         }
