@@ -978,10 +978,10 @@ fn a_fast_run_that_never_stands_still_is_analysed_from_its_gait() {
 
 /// The bundled PyShoe jog with its rests cut off (1.9–11.5 s: neither the
 /// standing start nor the standing end) is analysed from its gait, not
-/// refused, with the stride count of the whole recording. Its distance
-/// is printed, not judged: 15.07 m against 15.54 m with the rest
-/// (−3.0 %, beyond issue 18's 2 %: a jogging foot is not level and still
-/// at mid-stance, so every stride reads 2–5 cm short).
+/// refused, with the stride count of the whole recording and its
+/// distance within issue 18's 2 % of the whole recording's: 15.47 m
+/// against 15.54 m (−0.5 %; −3.0 % when the gyro offset came from the tilt
+/// closure, which a jogging foot, not level at mid-stance, biases).
 #[test]
 fn the_bundled_jog_without_its_rests_is_calibrated_from_its_gait() {
     let (header, rows) = read(&jog());
@@ -1004,10 +1004,15 @@ fn the_bundled_jog_without_its_rests_is_calibrated_from_its_gait() {
         "{n_cut} strides, {n_full} with the rest"
     );
     let d = |v: &Value| v["summary"]["distance_m"].as_f64().unwrap();
+    let rel = d(&v) / d(&full) - 1.0;
     eprintln!(
         "distance {:.2} m without the rests, {:.2} m with ({:+.1} %)",
         d(&v),
         d(&full),
-        100.0 * (d(&v) / d(&full) - 1.0)
+        100.0 * rel
     );
+    // Issue 18, item 2: within 2 % of the analysis with the rest (the
+    // velocity closure's gyro offset, `calibration::gait_closure`: −0.5 %;
+    // the tilt closure alone read −3.0 %).
+    assert!(rel.abs() <= 0.02, "distance {:+.2} % off", 100.0 * rel);
 }

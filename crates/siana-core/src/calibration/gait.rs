@@ -17,19 +17,29 @@
 //!    arm from the pivot, accelerates there, and the mean over each
 //!    stance's middle (used first) read a PyShoe jog's gravity 12 % long
 //!    and 3° off. Without strides, that stance mean.
-//! 2. **Gyro offset**, the component *across* gravity: the offset b that
-//!    zeroes the net tilt between consecutive mid-stances, i.e. the
-//!    attitude integrated from ω − b over each stride must bring gravity
-//!    ĝ back onto itself. Gauss–Newton on those residuals (two per stride,
-//!    the component along ĝ has none: it is a turn), with the Jacobian by
-//!    finite differences, on the gyro with its clipped peaks restored by
-//!    their shape ([`declip_axes`]: a clipped swing's lost rotation would
-//!    read as offset). This holds for running too, where the foot is
-//!    never still at mid-stance (it rolls: a stance mean of ω would read
-//!    the roll as offset).
+//! 2. **Gyro offset**, first the component *across* gravity from the
+//!    tilt: the offset b that zeroes the net tilt between consecutive
+//!    mid-stances, i.e. the attitude integrated from ω − b over each stride
+//!    must bring gravity ĝ back onto itself. Gauss–Newton on those
+//!    residuals (two per stride, the component along ĝ has none: it is a
+//!    turn), with the Jacobian by finite differences, on the gyro with its
+//!    clipped peaks restored by their shape ([`declip_axes`]: a clipped
+//!    swing's lost rotation would read as offset). This assumes the foot
+//!    lies the same way at every mid-stance, which a walking foot-flat
+//!    does and a jogging foot does not (it rolls, and is pitched
+//!    differently at each stride's least rotating instant): on the bundled
+//!    jog without its rests it read 0.094 rad/s against the rest's 0.003.
+//!    So that is only the start of the **velocity closure**
+//!    ([`gait_closure`]): the offset across ĝ that makes every stride's
+//!    specific force, turned by the gyro into one frame, integrate to one
+//!    gravity (zero velocity at both ends), which assumes nothing about
+//!    the foot's attitude (0.026 rad/s there, distance 3.0 % → 0.5 % short
+//!    of the whole recording's); the tilt closure's when it does not
+//!    converge.
 //! 3. **Gyro offset along gravity**: unobservable from the tilt (it looks
 //!    like turning), so it is the mean of ω·ĝ over the mid-stances, where a
-//!    planted foot does not yaw.
+//!    planted foot does not yaw (the velocity closure leaves it: fitted
+//!    there too it wandered, [`gait_closure`]).
 //!
 //! 4. **Accelerometer offset** o (what no rest can tell from a tilt or a
 //!    scale): between two zero-velocity instants the specific force,
@@ -55,14 +65,16 @@
 //! rest ([`MAX_STANCE_SPEED_CHANGE_M_S`]).
 //!
 //! K_ω stays the identity (as in the stream): from rest data it is weakly
-//! determined (SPEC §3.4), and from gait data not at all separately from
-//! the offset. The assumptions: level ground (a stair or a slope tilts the
-//! foot between mid-stances and is read as offset), and enough strides
+//! determined (SPEC §3.4), and from gait data a fit of it with the offset
+//! gave no sensor's gains ([`gait_closure`]). The assumptions: level
+//! ground (a stair or a slope tilts the foot between mid-stances and is
+//! read as offset), and enough strides
 //! ([`MIN_STANCES`]).
 
 use alloc::vec::Vec;
 
 use crate::calibration::accelerometer::{closed_form, loss, GRAVITY_MG};
+use crate::calibration::gait_closure::fit_closure;
 use crate::calibration::Calibration;
 use crate::math::{Mat3, Quat, Vec3};
 use crate::sensor::{ImuSeries, STANDARD_GRAVITY_M_S2};
@@ -93,6 +105,10 @@ pub struct GaitCalibration {
     /// Eq. 12's loss on the stances' mean accelerations (mG), before
     /// (K_A = I) and after.
     pub accelerometer_loss: (f64, f64),
+    /// The velocity closure's RMS residual a stride, m/s
+    /// ([`fit_closure`]), when it gave the gyro offset (else the tilt
+    /// closure did).
+    pub closure_rms_m_s: Option<f64>,
 }
 
 /// The middle half of a stance, at least one sample.
@@ -550,6 +566,12 @@ pub fn calibrate_from_gait(series: &ImuSeries) -> Result<GaitCalibration, &'stat
             }
         }
         bias = bias_of(h);
+        // 2'. The velocity closure from there ([`gait_closure`]): the
+        // offset across ĝ with no level foot assumed.
+        let closure = fit_closure(acc, &gyr_fit, &pairs, dt, bias, g_hat);
+        if let Some(fit) = closure {
+            bias = fit.bias_rad_s;
+        }
         if !(bias.norm().is_finite()) {
             return Err("the gyro offset fit diverged");
         }
@@ -603,6 +625,7 @@ pub fn calibrate_from_gait(series: &ImuSeries) -> Result<GaitCalibration, &'stat
                 .find(|s| s.instant == pairs[0].0)
                 .map_or_else(|| middle(&stances[0]), middle),
             accelerometer_loss: (loss(&Mat3::IDENTITY, &means_mg), loss(&k_a, &means_mg)),
+            closure_rms_m_s: closure.map(|c| c.rms_m_s),
         });
     }
     result

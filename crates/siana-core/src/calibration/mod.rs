@@ -6,6 +6,8 @@ pub mod closed_form;
 #[cfg(feature = "alloc")]
 pub mod gait;
 #[cfg(feature = "alloc")]
+pub mod gait_closure;
+#[cfg(feature = "alloc")]
 pub mod gyroscope;
 #[cfg(feature = "alloc")]
 mod least_squares;
