@@ -52,7 +52,7 @@ pub fn run(args: &CalibrateArgs) -> anyhow::Result<()> {
     let r = &result.report;
     if result.rest_source == siana_core::pipeline::RestSource::Gait {
         println!(
-            "no still period in the recording: calibrated from the gait itself (gravity from the strides between mid-stances, the gyro offset from the zero net tilt between them; K_ω left at the identity)"
+            "no still period in the recording: calibrated from the gait itself (gravity from the strides between mid-stances, the gyro offset from their velocity closure; K_ω left at the identity)"
         );
     }
     let from = match result.rest_source {

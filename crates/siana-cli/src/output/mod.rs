@@ -59,7 +59,7 @@ pub fn notes(report: &Report<'_>) -> Vec<String> {
     }
     if c.rest_source == siana_core::pipeline::RestSource::Gait {
         notes.push(
-            "no still period anywhere in the recording: calibrated from the gait itself (gravity from the strides between mid-stances, the gyro offset from the zero net tilt between them, level ground assumed); start recordings with a few seconds standing still, or pass --rest / --calibration".to_string(),
+            "no still period anywhere in the recording: calibrated from the gait itself (gravity from the strides between mid-stances, the gyro offset from their velocity closure, level ground assumed); start recordings with a few seconds standing still, or pass --rest / --calibration".to_string(),
         );
     }
     if let Some(o) = c.calibration.acc_offset_m_s2 {

@@ -57,8 +57,8 @@ pub struct ClosureFit {
     pub iterations: usize,
 }
 
-/// Levenberg–Marquardt iterations at most (it converges in 3–4 on the
-/// PyShoe trials).
+/// Levenberg–Marquardt iterations at most (3–4 sufficed on the PyShoe
+/// trials with their rests cut off).
 const MAX_ITERATIONS: usize = 20;
 /// Converged when no component of the step exceeds this, rad/s: over a
 /// 1 s stride 10 µrad of tilt, 0.1 mm/s of velocity.
