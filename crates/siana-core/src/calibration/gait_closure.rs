@@ -226,7 +226,7 @@ mod tests {
     /// rotations cancelling (its attitude differs at every mid-stance, as a
     /// jogging foot's does) and moves 1.5 m a stride with zero velocity at
     /// the mid-stances, sampled at 200 Hz with a gyro offset: the fit finds
-    /// the offset, from a start 0.1 rad/s off.
+    /// the offset, from a start 0.11 rad/s off.
     #[test]
     fn the_offset_is_found_whatever_the_foot_does_at_mid_stance() {
         let fs = 200.0;
