@@ -9,7 +9,7 @@
 use siana_core::calibration::rest::RestPeriod;
 use siana_core::metrics::summary::summarize;
 use siana_core::pipeline::{
-    analyze, calibrate_series, Analysis, Observer, PipelineSettings, SensorYaw,
+    analyze_owned, calibrate_series, Analysis, Observer, PipelineSettings, SensorYaw,
 };
 use siana_core::sensor::ImuSeries;
 use siana_core::CoreError;
@@ -48,10 +48,11 @@ impl Observer for Shifted<'_> {
     }
 }
 
-/// [`analyze`] on a recording with gaps; without gaps, exactly `analyze`.
+/// [`analyze_owned`] on a recording with gaps (each segment a copy of its
+/// own, handed over); without gaps, exactly `analyze_owned` of `series`.
 /// Returns the merged analysis and warnings (skipped segments).
 pub fn analyze_around_gaps(
-    series: &ImuSeries,
+    series: ImuSeries,
     gaps: &[Gap],
     settings: &PipelineSettings,
     saved: Option<&siana_core::pipeline::CalibrationResult>,
@@ -59,7 +60,7 @@ pub fn analyze_around_gaps(
     observer: &mut dyn Observer,
 ) -> Result<(Analysis, Vec<String>), CoreError> {
     if gaps.is_empty() {
-        return analyze(series, settings, saved, rest, observer).map(|a| (a, Vec::new()));
+        return analyze_owned(series, settings, saved, rest, observer).map(|a| (a, Vec::new()));
     }
     let fs = series.sample_rate_hz;
     // [start, end) in samples of the series, and the index of the start on
@@ -131,7 +132,9 @@ pub fn analyze_around_gaps(
         sensor_yaw = segments
             .iter()
             .filter(|s| long_enough(s))
-            .filter_map(|s| analyze(&slice(*s), &settings, Some(&calibration), None, &mut ()).ok())
+            .filter_map(|s| {
+                analyze_owned(slice(*s), &settings, Some(&calibration), None, &mut ()).ok()
+            })
             .map(|a| a.sensor_yaw)
             .max_by_key(|y| y.travel.map_or(0, |t| t.swings));
         if let Some(y) = sensor_yaw {
@@ -164,7 +167,8 @@ pub fn analyze_around_gaps(
             inner: &mut *observer,
             at,
         };
-        let part = match analyze(&slice(*s), settings, Some(&calibration), None, &mut shifted) {
+        let part = match analyze_owned(slice(*s), settings, Some(&calibration), None, &mut shifted)
+        {
             Ok(p) => p,
             Err(e) => {
                 warnings.push(format!(

@@ -101,8 +101,8 @@ pub use events::GaitEvents;
 pub use math::Vec3;
 #[cfg(feature = "alloc")]
 pub use pipeline::{
-    analyze, calibrate_series, Analysis, CalibrationResult, Method, Observer, PipelineSettings,
-    RestSource, SensorYaw, Stage, YawSource,
+    analyze, analyze_owned, calibrate_series, Analysis, CalibrationResult, Method, Observer,
+    PipelineSettings, RestSource, SensorYaw, Stage, YawSource,
 };
 #[cfg(feature = "alloc")]
 pub use sensor::ImuSeries;

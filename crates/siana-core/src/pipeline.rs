@@ -23,6 +23,7 @@ use crate::metrics::{
 use crate::sensor::ImuSeries;
 use crate::sensor_yaw::{events_in_foot_frame, turn_about_z, turned_about_z, SensorYawReport};
 use crate::strides::segment_strides;
+use crate::strides::inertial::inertial_series;
 use crate::strides::strapdown::strapdown_input;
 use trajectory::{foot_motion, MotionInput};
 
@@ -54,9 +55,29 @@ pub struct Analysis {
 
 /// The whole pipeline. `calibration` reuses a saved calibration instead of
 /// computing one (a device is calibrated once, used many times); `rest`
-/// overrides the automatic rest detection.
+/// overrides the automatic rest detection. [`analyze_owned`] on a copy of
+/// `series` (the copy becomes the calibrated series: the same peak memory
+/// as before; a caller done with its series hands it over instead).
 pub fn analyze(
     series: &ImuSeries,
+    settings: &PipelineSettings,
+    calibration: Option<&CalibrationResult>,
+    rest: Option<RestPeriod>,
+    observer: &mut dyn Observer,
+) -> Result<Analysis, CoreError> {
+    analyze_owned(series.clone(), settings, calibration, rest, observer)
+}
+
+/// [`analyze`] of a series the caller hands over: it is calibrated in
+/// place (after the trajectories' input is made from it), so the
+/// recording is held in memory twice at most (the calibrated series and
+/// both sensors in one frame, `strides::inertial`), and the calibrated
+/// copy is dropped once the events are found when the trajectory does not
+/// read it (the Kalman and zero-velocity trajectories). The results are
+/// bit-identical to [`analyze`]'s: each sample goes through the same
+/// arithmetic.
+pub fn analyze_owned(
+    series: ImuSeries,
     settings: &PipelineSettings,
     calibration: Option<&CalibrationResult>,
     rest: Option<RestPeriod>,
@@ -65,11 +86,12 @@ pub fn analyze(
     series.validate()?;
     settings.metrics.validate()?;
     let fs = series.sample_rate_hz;
+    let duration_s = series.duration_s();
+    let n = series.len();
 
     observer.stage_started(Stage::Calibration);
     let (calibration, own_rest) =
-        calibrate_for_analysis(series, &settings.calibration, calibration, rest)?;
-    let mut calibrated = calibration.calibration.apply(series);
+        calibrate_for_analysis(&series, &settings.calibration, calibration, rest)?;
     observer.stage_finished(Stage::Calibration);
 
     observer.stage_started(Stage::Events);
@@ -86,13 +108,22 @@ pub fn analyze(
     let mut clipped_gyro_samples = 0;
     let mut shared = match classify || kalman.is_some() {
         true => Some(strapdown_input(
-            series,
+            &series,
             &calibration.calibration,
             kalman.as_ref(),
             &mut clipped_gyro_samples,
         )?),
         false => None,
     };
+    // Without them, the trajectories still read both sensors in one frame
+    // (and the metrics the levelled rates): made now, from the raw series,
+    // which then becomes the calibrated one in place.
+    let plain = match &shared {
+        None => Some(inertial_series(&series, &calibration.calibration)),
+        Some(_) => None,
+    };
+    let mut calibrated = series;
+    calibration.calibration.apply_in_place(&mut calibrated);
     // The swings, measured once: for the sensor's yaw and the events.
     let measured = match (&shared, classify) {
         (Some((inertial, detection, _)), true) => measure_swings(inertial, &detection.stances),
@@ -104,7 +135,7 @@ pub fn analyze(
     };
     // Where the gyroscope clipped (the toe-off of a clipped push-off).
     let clipped: Vec<bool> = match &shared {
-        Some((_, _, c)) if !c.is_empty() => (0..series.len()).map(|k| c.near_clipped(k)).collect(),
+        Some((_, _, c)) if !c.is_empty() => (0..n).map(|k| c.near_clipped(k)).collect(),
         _ => Vec::new(),
     };
     // The events of `series`, the calibrated series turned by `deg`.
@@ -140,16 +171,14 @@ pub fn analyze(
     let segments = segment_strides(&events);
     let motion = foot_motion(
         MotionInput {
-            series,
-            calibrated: &calibrated,
-            calibration: &calibration.calibration,
+            calibrated,
             shared,
+            plain,
             own_rest,
             yaw_deg: yaw,
             segments: &segments,
         },
         settings,
-        &mut clipped_gyro_samples,
         observer,
     )?;
     observer.stage_finished(Stage::Strides);
@@ -196,7 +225,7 @@ pub fn analyze(
         &strides,
         events.right_initial_contact.len(),
         events.left_initial_contact.len(),
-        series.duration_s(),
+        duration_s,
     );
     observer.stage_finished(Stage::Metrics);
 

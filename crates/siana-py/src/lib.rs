@@ -134,8 +134,10 @@ fn run_observed(
         series = input::foot::model_for(m, recording.foot).apply(&series);
     }
     let rest = options.rest(&series)?;
-    let (analysis, gap_warnings, foot) = input::foot::analyze_foot(
-        &mut series,
+    let samples = series.len();
+    let done = input::foot::analyze_foot(
+        series,
+        false,
         &recording.gaps,
         &plan.settings,
         plan.saved.as_ref(),
@@ -144,6 +146,7 @@ fn run_observed(
         observer,
     )
     .map_err(|e| UsageError(format!("{name}: {e}")))?;
+    let (analysis, gap_warnings, foot) = (done.analysis, done.warnings, done.foot);
     let mut warnings = recording.warnings;
     warnings.extend(gap_warnings.into_iter().map(|w| format!("{name}: {w}")));
     if analysis.strides.is_empty() {
@@ -156,7 +159,7 @@ fn run_observed(
         analysis: &analysis,
         input_path: name,
         preset: plan.preset.name(),
-        samples: series.len(),
+        samples,
         method: plan.method.name(),
         requested_boundary: plan.settings.strides.boundary,
         leg_length_given: plan.settings.metrics.leg_length_m.is_some(),

@@ -113,7 +113,8 @@ pub fn run(args: &AnalyzeArgs) -> anyhow::Result<()> {
     }
     let mut foot_path = (args.report_batch.report.is_some() && prepared.method != Method::Thesis)
         .then(html::path::FootPath::new);
-    let ((series, analysis, foot), trajectory) = {
+    let keep = args.report_batch.report.is_some();
+    let (done, trajectory) = {
         let mut observers = Observers {
             watch: Watch::new(args.timings, args.quiet),
             csv: match &args.trajectory {
@@ -127,7 +128,7 @@ pub fn run(args: &AnalyzeArgs) -> anyhow::Result<()> {
         };
         let bar = observers.watch.bar().clone();
         let warn = |text: &str| super::warn_above(&bar, text);
-        let result = analyze_file(input, &prepared, args, &mut observers, &warn)?;
+        let result = analyze_file(input, &prepared, args, keep, &mut observers, &warn)?;
         let csv = match (observers.csv.take(), &args.trajectory) {
             (Some(csv), Some(p)) => Some(
                 csv.finish()
@@ -144,11 +145,12 @@ pub fn run(args: &AnalyzeArgs) -> anyhow::Result<()> {
         .model
         .and(args.calibration_file.as_ref())
         .map(|p| p.display().to_string());
+    let (analysis, foot) = (&done.analysis, done.foot);
     let report = Report {
-        analysis: &analysis,
+        analysis,
         input_path: &path,
         preset: args.frame.preset().name(),
-        samples: series.len(),
+        samples: done.samples,
         method: prepared.method.name(),
         requested_boundary: prepared.settings.strides.boundary,
         leg_length_given: prepared.settings.metrics.leg_length_m.is_some(),
@@ -162,7 +164,10 @@ pub fn run(args: &AnalyzeArgs) -> anyhow::Result<()> {
         write_file(p, &output::csv::Csv.render(&report)?)?;
     }
     if let Some(p) = &args.report_batch.report {
-        let html = html::render(&report, &series, &args.report_batch, foot_path.as_ref())?;
+        let series = done.series.as_ref().ok_or_else(|| {
+            anyhow::anyhow!("the series for the report was not kept (an internal error)")
+        })?;
+        let html = html::render(&report, series, &args.report_batch, foot_path.as_ref())?;
         write_file(p, html.as_bytes())?;
     }
     // Last: a run that failed on an earlier output (a bad --reference in

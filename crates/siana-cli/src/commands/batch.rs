@@ -144,7 +144,8 @@ fn process(
     bar: &ProgressBar,
 ) -> anyhow::Result<Outcome> {
     let warn = |text: &str| super::warn_above(bar, text);
-    let (series, analysis, foot) = analyze_file(path, p, args, &mut (), &warn)?;
+    let done = analyze_file(path, p, args, false, &mut (), &warn)?;
+    let (analysis, foot, samples) = (done.analysis, done.foot, done.samples);
     let input_path = path.display().to_string();
     let pose_path = p
         .model
@@ -155,7 +156,7 @@ fn process(
         input_path: &input_path,
         preset: args.frame.preset().name(),
         foot,
-        samples: series.len(),
+        samples,
         method: p.method.name(),
         requested_boundary: p.settings.strides.boundary,
         leg_length_given: p.settings.metrics.leg_length_m.is_some(),
@@ -170,7 +171,7 @@ fn process(
         &output::csv::Csv.render(&report)?,
     )?;
     Ok(Outcome {
-        samples: series.len(),
+        samples,
         summary: analysis.summary,
     })
 }

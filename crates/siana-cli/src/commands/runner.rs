@@ -120,17 +120,31 @@ fn sensor_yaw(arg: Option<&str>) -> Result<SensorYaw, UsageError> {
     })
 }
 
+/// One recording analysed ([`analyze_file`]).
+pub struct Analysed {
+    pub analysis: Analysis,
+    pub foot: input::Foot,
+    /// The recording's length, samples.
+    pub samples: usize,
+    /// With `keep`: the series in the sensor's own axes (the report's
+    /// signals); else dropped as soon as the pipeline is done with it.
+    pub series: Option<ImuSeries>,
+}
+
 /// Reads and analyses one recording: input warnings through `warn` (on
 /// stderr above the progress line, [`super::warn_above`]), the recording
 /// analysed around its `time_s` gaps, a warning when no stride is found
-/// (an empty result is not an error).
+/// (an empty result is not an error). The series is kept for the caller
+/// with `keep` only: else it is handed to the pipeline, which calibrates
+/// it in place.
 pub fn analyze_file(
     path: &Path,
     p: &Prepared,
     args: &AnalyzeArgs,
+    keep: bool,
     observer: &mut dyn Observer,
     warn: &dyn Fn(&str),
-) -> anyhow::Result<(ImuSeries, Analysis, input::Foot)> {
+) -> anyhow::Result<Analysed> {
     let name = path.display().to_string();
     let recording = input::load_recording(path, &p.input, &p.csv)?;
     input::checks::check_duration(&recording.series, MIN_RECORDING_S, &name)?;
@@ -142,9 +156,11 @@ pub fn analyze_file(
         series = input::foot::model_for(m, recording.foot).apply(&series);
     }
     let rest = rest_arg(&args.calibration, &series, warn)?;
+    let samples = series.len();
     // A left foot's results (and its signals, for the report) in its own axes.
-    let (analysis, warnings, foot) = input::foot::analyze_foot(
-        &mut series,
+    let done = input::foot::analyze_foot(
+        series,
+        keep,
         &recording.gaps,
         &p.settings,
         p.saved.as_ref(),
@@ -153,9 +169,10 @@ pub fn analyze_file(
         observer,
     )
     .map_err(|e| UsageError(format!("{name}: {e}")))?;
-    for w in warnings {
+    for w in &done.warnings {
         warn(&format!("{name}: {w}"));
     }
+    let (analysis, foot) = (done.analysis, done.foot);
     if analysis.strides.is_empty() {
         warn(&format!(
             "{name}: no strides found ({} {} detected): \
@@ -165,5 +182,10 @@ pub fn analyze_file(
             foot.name()
         ));
     }
-    Ok((series, analysis, foot))
+    Ok(Analysed {
+        analysis,
+        foot,
+        samples,
+        series: done.series,
+    })
 }

@@ -153,21 +153,29 @@ impl siana_core::pipeline::Observer for FootObserver<'_> {
 
 /// The analysis of a recording read by [`super::check_recording`] (a left
 /// foot's series already mirrored, `--foot auto`'s not), for its foot, with
-/// the results in the foot's own terms ([`to_foot`]) and `series` back in
-/// the sensor's own axes. `saved` is a calibration in the sensor's axes.
+/// the results in the foot's own terms ([`to_foot`]). `series` is handed
+/// over (the pipeline calibrates it in place, [`analyze_owned`]); with
+/// `keep` a copy comes back, in the sensor's own axes (for the report's
+/// signals). `saved` is a calibration in the sensor's axes.
 /// `--foot auto` (best effort) analyses the recording both ways and keeps
 /// the reading whose stances pronate more ([`auto_foot`]); with an observer
 /// that wants the trajectory the kept reading runs a third time for it.
-/// Returns the analysis, the pipeline's warnings and the foot.
+/// Each run is handed its own copy only where the series is read again
+/// after it. Returns the analysis, the pipeline's warnings, the foot and
+/// the kept series.
+///
+/// [`analyze_owned`]: siana_core::pipeline::analyze_owned
+#[allow(clippy::too_many_arguments)]
 pub fn analyze_foot(
-    series: &mut ImuSeries,
+    series: ImuSeries,
+    keep: bool,
     gaps: &[Gap],
     settings: &PipelineSettings,
     saved: Option<&CalibrationResult>,
     rest: Option<RestPeriod>,
     foot: Foot,
     observer: &mut dyn Observer,
-) -> Result<(Analysis, Vec<String>, Foot), CoreError> {
+) -> Result<FootAnalysis, CoreError> {
     let mirrored_saved = saved.map(|c| CalibrationResult {
         calibration: mirror_calibration(&c.calibration),
         ..*c
@@ -176,10 +184,17 @@ pub fn analyze_foot(
         Foot::Left => mirrored_saved.as_ref(),
         _ => saved,
     };
+    // `series` to run when `again` (it is read after the run), else itself.
+    let copy_if = |s: &mut Option<ImuSeries>, again: bool| match again {
+        true => s.clone(),
+        false => s.take(),
+    };
+    let mut series = Some(series);
     let (mut analysis, mut warnings, chosen) = match foot {
         Foot::Right | Foot::Left => {
+            let run = copy_if(&mut series, keep).unwrap_or_default();
             let (a, w) = analyze_around_gaps(
-                series,
+                run,
                 gaps,
                 settings,
                 saved_for(foot),
@@ -190,32 +205,35 @@ pub fn analyze_foot(
                 },
             )?;
             if foot == Foot::Left {
-                series.mirror_sagittal();
+                if let Some(s) = &mut series {
+                    s.mirror_sagittal();
+                }
             }
             (a, w, foot)
         }
         Foot::Auto => {
-            let right = analyze_around_gaps(series, gaps, settings, saved, rest, &mut ())?;
-            let mut mirrored = series.clone();
-            mirrored.mirror_sagittal();
-            let left = analyze_around_gaps(
-                &mirrored,
-                gaps,
-                settings,
-                saved_for(Foot::Left),
-                rest,
-                &mut (),
-            )?;
+            let wants = observer.wants_trajectory();
+            let run = copy_if(&mut series, true).unwrap_or_default();
+            let right = analyze_around_gaps(run, gaps, settings, saved, rest, &mut ())?;
+            if let Some(s) = &mut series {
+                s.mirror_sagittal();
+            }
+            let run = copy_if(&mut series, keep || wants).unwrap_or_default();
+            let left =
+                analyze_around_gaps(run, gaps, settings, saved_for(Foot::Left), rest, &mut ())?;
             let (chosen, note) = auto_foot(&right.0, &left.0);
-            let (a, mut w) = match (chosen, observer.wants_trajectory()) {
+            // Back in the sensor's own axes (a mirror is its own inverse).
+            if let Some(s) = &mut series {
+                s.mirror_sagittal();
+            }
+            let (a, mut w) = match (chosen, wants) {
                 (_, true) => {
-                    let s = if chosen == Foot::Left {
-                        &mirrored
-                    } else {
-                        &*series
-                    };
+                    let mut run = copy_if(&mut series, keep).unwrap_or_default();
+                    if chosen == Foot::Left {
+                        run.mirror_sagittal();
+                    }
                     analyze_around_gaps(
-                        s,
+                        run,
                         gaps,
                         settings,
                         saved_for(chosen),
@@ -235,7 +253,23 @@ pub fn analyze_foot(
     };
     to_foot(&mut analysis, chosen);
     warnings.shrink_to_fit();
-    Ok((analysis, warnings, chosen))
+    Ok(FootAnalysis {
+        analysis,
+        warnings,
+        foot: chosen,
+        series: series.filter(|_| keep),
+    })
+}
+
+/// What [`analyze_foot`] gives.
+pub struct FootAnalysis {
+    pub analysis: Analysis,
+    /// The pipeline's warnings (skipped segments, `--foot auto`'s choice).
+    pub warnings: Vec<String>,
+    /// The foot the recording was analysed as.
+    pub foot: Foot,
+    /// With `keep`: the series in the sensor's own axes.
+    pub series: Option<ImuSeries>,
 }
 
 /// `--foot auto`'s rule, a best effort: the foot whose reading pronates

@@ -82,17 +82,26 @@ impl Calibration {
     pub fn apply(&self, series: &ImuSeries) -> ImuSeries {
         ImuSeries {
             sample_rate_hz: series.sample_rate_hz,
-            acc_m_s2: series
-                .acc_m_s2
-                .iter()
-                .map(|&a| self.k_a.mul_vec(a - self.acc_offset()))
-                .collect(),
-            gyr_rad_s: series
-                .gyr_rad_s
-                .iter()
-                .map(|&w| self.k_omega.mul_vec(w - self.gyro_bias_rad_s))
-                .collect(),
+            acc_m_s2: series.acc_m_s2.iter().map(|&a| self.apply_acc(a)).collect(),
+            gyr_rad_s: series.gyr_rad_s.iter().map(|&w| self.apply_gyr(w)).collect(),
         }
+    }
+
+    #[cfg(feature = "alloc")]
+    /// [`Calibration::apply`] in place: the same values, no second copy.
+    pub fn apply_in_place(&self, series: &mut ImuSeries) {
+        series.acc_m_s2.iter_mut().for_each(|a| *a = self.apply_acc(*a));
+        series.gyr_rad_s.iter_mut().for_each(|w| *w = self.apply_gyr(*w));
+    }
+
+    /// One accelerometer reading calibrated: `K_A (a − o)`.
+    pub fn apply_acc(&self, a: Vec3) -> Vec3 {
+        self.k_a.mul_vec(a - self.acc_offset())
+    }
+
+    /// One gyroscope reading calibrated: `K_ω (ω − b)`.
+    pub fn apply_gyr(&self, w: Vec3) -> Vec3 {
+        self.k_omega.mul_vec(w - self.gyro_bias_rad_s)
     }
 }
 

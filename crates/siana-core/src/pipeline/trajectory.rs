@@ -6,19 +6,17 @@ use core::ops::Range;
 
 use super::observer::{Observer, Stage};
 use super::settings::{PipelineSettings, TrajectoryMethod};
-use crate::calibration::Calibration;
 use crate::error::CoreError;
 use crate::sensor::ImuSeries;
 use crate::math::Vec3;
-use crate::sensor_yaw::{turn_about_z, turned_about_z};
+use crate::sensor_yaw::turn_about_z;
 use crate::stance::StanceDetection;
 use crate::strides::clipping::GyroClipping;
 use crate::strides::eskf::TrajectorySample;
-use crate::strides::inertial::inertial_series;
 use crate::strides::integration::StrideMotion;
 use crate::strides::readout::StrideReadout;
 use crate::strides::length_sd::StrideLengthSd;
-use crate::strides::strapdown::{kalman_trajectory_each_with_error, strapdown_input};
+use crate::strides::strapdown::kalman_trajectory_each_with_error;
 use crate::strides::{thesis, zupt, StrideSegment};
 
 /// What Phase IV hands the metrics.
@@ -41,15 +39,15 @@ pub(super) struct FootMotion {
 
 /// What the trajectories read.
 pub(super) struct MotionInput<'a> {
-    /// The recording as given (the whole-recording trajectories put both
-    /// sensors in one frame from it).
-    pub series: &'a ImuSeries,
-    /// The calibrated series turned by the sensor's yaw.
-    pub calibrated: &'a ImuSeries,
-    pub calibration: &'a Calibration,
+    /// The calibrated series turned by the sensor's yaw (handed over: the
+    /// trajectories that do not read it drop it before they run).
+    pub calibrated: ImuSeries,
     /// The series in one frame, its stances and its clipped gyroscope
     /// readings, when the events made them (turned by `yaw`).
     pub shared: Option<(ImuSeries, StanceDetection, GyroClipping)>,
+    /// Otherwise the series in one frame (`strides::inertial`), not yet
+    /// turned by `yaw`.
+    pub plain: Option<ImuSeries>,
     /// This recording's own rest, samples (the initial tilt).
     pub own_rest: Range<usize>,
     /// The sensor's yaw applied, degrees.
@@ -58,33 +56,39 @@ pub(super) struct MotionInput<'a> {
 }
 
 /// The foot's motion over each of `input.segments` by the trajectory of
-/// `settings`; `clipped_gyro_samples` counts the restored clipped readings.
+/// `settings`.
 pub(super) fn foot_motion(
     input: MotionInput<'_>,
     settings: &PipelineSettings,
-    clipped_gyro_samples: &mut usize,
     observer: &mut dyn Observer,
 ) -> Result<FootMotion, CoreError> {
     let MotionInput {
-        series,
         calibrated,
-        calibration,
         mut shared,
+        plain,
         own_rest,
         yaw_deg: yaw,
         segments,
     } = input;
-    let inertial_of = |s: &ImuSeries| {
-        let mut i = inertial_series(s, calibration);
+    // Both sensors in one frame, turned by the yaw: the events' (with its
+    // stances and clipped readings) or the plain one.
+    let mut plain = plain.map(|mut i| {
         turn_about_z(&mut i, yaw);
         i
+    });
+    let mut inertial = || {
+        shared
+            .take()
+            .map(|(s, _, _)| s)
+            .or_else(|| plain.take())
+            .ok_or_else(|| CoreError::input("the trajectory's input was not made"))
     };
     let mut motions = Vec::with_capacity(segments.len());
     Ok(match settings.strides.trajectory {
         TrajectoryMethod::Thesis => {
             // Phase IV.1 belongs to the thesis's integration only.
             observer.stage_started(Stage::Smoothing);
-            let smooth = thesis::smooth(calibrated, &settings.smoothing)?;
+            let smooth = thesis::smooth(&calibrated, &settings.smoothing)?;
             observer.stage_finished(Stage::Smoothing);
             for (i, segment) in segments.iter().enumerate() {
                 let mut m = thesis::stride_motion(
@@ -106,16 +110,15 @@ pub(super) fn foot_motion(
                 mid_stances: None,
                 headings: None,
                 length_sd_m: None,
-                levelled: inertial_of(series),
+                levelled: inertial()?,
             }
         }
         TrajectoryMethod::Zupt(z) => {
             // The zero-velocity detector needs the unsmoothed signals: the
             // low-pass spreads the swing's rotation into the stance. Both
             // sensors must share one frame for strapdown (`strides::inertial`).
-            let inertial = shared
-                .take()
-                .map_or_else(|| inertial_of(series), |(s, _, _)| s);
+            drop(calibrated);
+            let inertial = inertial()?;
             let still = zupt::detect_still(&inertial, &z);
             let traj = zupt::integrate(&inertial, &still, own_rest, &z)?;
             if observer.wants_trajectory() {
@@ -145,15 +148,12 @@ pub(super) fn foot_motion(
             // Strides are read off as the smoother hands the samples out:
             // no whole-recording trajectory is kept.
             // The declipped series and its stances (made before the events).
-            let (mut inertial, detection, clipping) = match shared.take() {
-                Some(made) => made,
-                None => {
-                    let (mut i, d, mut c) =
-                        strapdown_input(series, calibration, Some(&k), clipped_gyro_samples)?;
-                    turn_about_z(&mut i, yaw);
-                    c.map_axes(|v| turned_about_z(v, yaw));
-                    (i, d, c)
-                }
+            // The calibrated copy is not read here: gone before the passes.
+            drop(calibrated);
+            let Some((mut inertial, detection, clipping)) = shared.take() else {
+                return Err(CoreError::input(
+                    "the Kalman trajectory's input (its stances) was not made before the events",
+                ));
             };
             let mut strides = StrideReadout::new(segments, &detection.stances, inertial.len());
             let mut sd = StrideLengthSd::new(&strides.mid_stances(), &detection.stances, inertial.len());
