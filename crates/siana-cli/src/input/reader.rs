@@ -123,6 +123,11 @@ pub fn parse_reader<R: BufRead>(
             "{name}: the file has a header but no samples (was the recording stopped at once, or cut?)"
         )));
     }
+    // Grown by doubling: up to half of each is slack, the largest share of
+    // a long recording's memory while it is read and checked.
+    rec.acc.shrink_to_fit();
+    rec.gyr.shrink_to_fit();
+    times.shrink_to_fit();
     rec.time_s = has_time.then_some(times);
     Ok(rec)
 }

@@ -112,20 +112,25 @@ pub fn sosfiltfilt(sos: &Sos, x: &[f64]) -> Result<Vec<f64>, CoreError> {
             &[x.len() as f64, edge as f64, sos.sections.len() as f64],
         ));
     }
-    let ext = odd_ext(x, edge);
+    // One buffer, filtered in place both ways (the forward pass reads each
+    // sample before it overwrites it), then cut to the signal's span: the
+    // same values as separate copies, one whole-signal array instead of three.
+    let mut y = odd_ext(x, edge);
     let zi = sosfilt_zi(sos);
     let scaled =
         |v: f64| -> Vec<SectionState> { zi.iter().map(|z| [z[0] * v, z[1] * v]).collect() };
 
-    let mut state = scaled(ext[0]);
-    let mut y: Vec<f64> = ext.iter().map(|&v| step(sos, &mut state, v)).collect();
-    let mut state = scaled(y[y.len() - 1]);
-    y.reverse();
+    let mut state = scaled(y[0]);
     for v in y.iter_mut() {
         *v = step(sos, &mut state, *v);
     }
-    y.reverse();
-    Ok(y[edge..y.len() - edge].to_vec())
+    let mut state = scaled(y[y.len() - 1]);
+    for v in y.iter_mut().rev() {
+        *v = step(sos, &mut state, *v);
+    }
+    y.copy_within(edge..edge + x.len(), 0);
+    y.truncate(x.len());
+    Ok(y)
 }
 
 /// scipy's `odd_ext(x, n)`: point reflection about each end sample,
