@@ -40,7 +40,9 @@ STAGES = [
 SMOOTHER = ["siana_core::strides::eskf::smoother::transfer",
             "siana_core::strides::eskf::smoother::hand_out"]
 LOAD = "siana_cli::input::load_recording"
-ANALYZE = "siana_core::pipeline::analyze"
+# The pipeline's entry: `analyze_owned` since the CLI hands its series over
+# (`analyze` borrows and copies), `analyze` before.
+ANALYZE = ["siana_core::pipeline::analyze_owned", "siana_core::pipeline::analyze"]
 FOOT = "siana_cli::input::foot::analyze_foot"
 
 
@@ -80,7 +82,8 @@ def stage_rows(cg):
             rows.append(("  of which the smoother's backward pass (`smoother::transfer`, "
                          "`smoother::hand_out`)",
                          sum(back) if all(b is not None for b in back) else None))
-    load, analyze, foot = cost.get(LOAD), cost.get(ANALYZE), cost.get(FOOT)
+    analyze = next((cost[n] for n in ANALYZE if n in cost), None)
+    load, foot = cost.get(LOAD), cost.get(FOOT)
     read, check = rows[0][1], rows[1][1]
     if None not in (load, read, check):
         rows.insert(2, ("the rest of loading (columns, units, the series)", load - read - check))

@@ -150,7 +150,7 @@ pub struct Row {
 /// column. Times are in seconds (scaled by the header's time unit). Errors
 /// name the line and column; the callbacks' own errors stop the reading.
 pub fn for_each_row<R: BufRead, E: From<UsageError>>(
-    mut input: R,
+    input: R,
     name: &str,
     options: &CsvOptions,
     on_header: impl FnOnce(&Header) -> Result<(), E>,
@@ -160,30 +160,18 @@ pub fn for_each_row<R: BufRead, E: From<UsageError>>(
     // One line at a time, counted here so messages name the true line:
     // comment ('#') and blank lines are skipped wherever they are, a CR
     // before the LF is dropped, fields are trimmed of spaces and quotes.
-    let mut buf = Vec::new();
-    let mut line_no = 0u64;
+    // Lines are read in place from chunks of the input ([`Lines`]), not
+    // copied one by one.
+    let mut lines = Lines::new(input);
     let mut next_line = |buf: &mut Vec<u8>| -> Result<Option<u64>, UsageError> {
-        loop {
-            buf.clear();
-            let n = input.read_until(b'\n', buf).map_err(|e| {
-                UsageError(format!("{name}: line {}: cannot read: {e}", line_no + 1))
-            })?;
-            if n == 0 {
-                return Ok(None);
-            }
-            line_no += 1;
-            if line_no == 1 && buf.starts_with(b"\xef\xbb\xbf") {
-                buf.drain(..3);
-            }
-            while buf.last().is_some_and(|&c| c == b'\n' || c == b'\r') {
-                buf.pop();
-            }
-            let t = buf.trim_ascii();
-            if !t.is_empty() && !t.starts_with(b"#") {
-                return Ok(Some(line_no));
-            }
-        }
+        let Some((no, line)) = lines.next_line(name)? else {
+            return Ok(None);
+        };
+        buf.clear();
+        buf.extend_from_slice(line);
+        Ok(Some(no))
     };
+    let mut buf = Vec::new();
     let Some(header_line_no) = next_line(&mut buf)? else {
         return Err(UsageError(format!(
             "{name}: the file is empty: a recording needs a header line naming the columns \
@@ -230,9 +218,10 @@ pub fn for_each_row<R: BufRead, E: From<UsageError>>(
     if let Some(ti) = time_idx {
         slot_of[ti] = Some(6);
     }
-    while let Some(line) = next_line(&mut buf)? {
+    drop(next_line);
+    while let Some((line, bytes)) = lines.next_line(name)? {
         // Most lines: plain decimals, read in one pass over the bytes.
-        if let Some(v) = plain_row(&buf, delimiter, &slot_of) {
+        if let Some(v) = plain_row(bytes, delimiter, &slot_of) {
             on_row(&Row {
                 line,
                 acc: [v[0], v[1], v[2]],
@@ -241,7 +230,7 @@ pub fn for_each_row<R: BufRead, E: From<UsageError>>(
             })?;
             continue;
         }
-        let text = std::str::from_utf8(&buf).map_err(|e| {
+        let text = std::str::from_utf8(bytes).map_err(|e| {
             UsageError(format!(
                 "{name}: line {line}: not UTF-8 text (byte {} of the line); is this a CSV file?",
                 e.valid_up_to() + 1
@@ -285,6 +274,100 @@ pub fn for_each_row<R: BufRead, E: From<UsageError>>(
         })?;
     }
     Ok(time_idx.is_some())
+}
+
+/// The input's lines, read in chunks of at least [`Lines::CHUNK`] bytes
+/// and handed out in place: no per-line copy or allocation. A line longer
+/// than the buffer grows it. Counts the lines (1-based), drops a UTF-8
+/// byte-order mark before the first, the LF and a CR before it, and skips
+/// blank and comment ('#') lines. Reads only when no whole line is left,
+/// and then what the input has (a pipe's samples are handed out as they
+/// arrive).
+struct Lines<R> {
+    input: R,
+    buf: Vec<u8>,
+    /// The unread bytes are `buf[start..end]`.
+    start: usize,
+    end: usize,
+    eof: bool,
+    line_no: u64,
+}
+
+impl<R: std::io::Read> Lines<R> {
+    const CHUNK: usize = 1 << 16;
+
+    fn new(input: R) -> Self {
+        Lines {
+            input,
+            buf: vec![0; Self::CHUNK],
+            start: 0,
+            end: 0,
+            eof: false,
+            line_no: 0,
+        }
+    }
+
+    /// The next line that is neither blank nor a comment, with its number.
+    fn next_line(&mut self, name: &str) -> Result<Option<(u64, &[u8])>, UsageError> {
+        loop {
+            let (a, b) = match memchr::memchr(b'\n', &self.buf[self.start..self.end]) {
+                Some(i) => (self.start, self.start + i + 1),
+                None if self.eof => {
+                    if self.start == self.end {
+                        return Ok(None);
+                    }
+                    (self.start, self.end)
+                }
+                None => {
+                    self.fill(name)?;
+                    continue;
+                }
+            };
+            self.start = b;
+            self.line_no += 1;
+            let (mut lo, mut hi) = (a, b);
+            if self.line_no == 1 && self.buf[lo..hi].starts_with(b"\xef\xbb\xbf") {
+                lo += 3;
+            }
+            while hi > lo && matches!(self.buf[hi - 1], b'\n' | b'\r') {
+                hi -= 1;
+            }
+            let t = self.buf[lo..hi].trim_ascii();
+            if !t.is_empty() && !t.starts_with(b"#") {
+                return Ok(Some((self.line_no, &self.buf[lo..hi])));
+            }
+        }
+    }
+
+    /// Moves the unread bytes to the front and reads more after them (the
+    /// buffer doubled when a line fills it); sets `eof` at the end.
+    fn fill(&mut self, name: &str) -> Result<(), UsageError> {
+        self.buf.copy_within(self.start..self.end, 0);
+        self.end -= self.start;
+        self.start = 0;
+        if self.end == self.buf.len() {
+            self.buf.resize(2 * self.buf.len(), 0);
+        }
+        loop {
+            match self.input.read(&mut self.buf[self.end..]) {
+                Ok(0) => {
+                    self.eof = true;
+                    return Ok(());
+                }
+                Ok(n) => {
+                    self.end += n;
+                    return Ok(());
+                }
+                Err(e) if e.kind() == std::io::ErrorKind::Interrupted => continue,
+                Err(e) => {
+                    return Err(UsageError(format!(
+                        "{name}: line {}: cannot read: {e}",
+                        self.line_no + 1
+                    )))
+                }
+            }
+        }
+    }
 }
 
 /// A line of ASCII whose wanted fields (`slot_of`, as in [`for_each_row`])
