@@ -101,20 +101,8 @@ pub fn field(line: &[u8], start: usize, delimiter: u8) -> Option<(f64, usize)> {
 }
 
 /// The run of digits from `i`: the mantissa extended by them (wrapping),
-/// the digit count so far, and the index after the run. Eight bytes at a
-/// time where the line has them ([`leading_digits`]), byte by byte at its end.
+/// the digit count so far, and the index after the run.
 fn digits(line: &[u8], mut i: usize, mut mantissa: u64, mut count: usize) -> (u64, usize, usize) {
-    while let Some(chunk) = line.get(i..i + 8) {
-        let mut bytes = [0u8; 8];
-        bytes.copy_from_slice(chunk);
-        let (k, value) = leading_digits(u64::from_le_bytes(bytes));
-        mantissa = mantissa.wrapping_mul(POW10_U64[k]).wrapping_add(value);
-        count += k;
-        i += k;
-        if k < 8 {
-            return (mantissa, count, i);
-        }
-    }
     while let Some(&c) = line.get(i) {
         let d = c.wrapping_sub(b'0');
         if d >= 10 {
@@ -125,45 +113,6 @@ fn digits(line: &[u8], mut i: usize, mut mantissa: u64, mut count: usize) -> (u6
         i += 1;
     }
     (mantissa, count, i)
-}
-
-/// 10^k for the digit counts of [`leading_digits`].
-const POW10_U64: [u64; 9] = [
-    1,
-    10,
-    100,
-    1_000,
-    10_000,
-    100_000,
-    1_000_000,
-    10_000_000,
-    100_000_000,
-];
-
-/// The number of ASCII digits that open the eight bytes `chunk` (its first
-/// byte the lowest) and their value, by SWAR (the 8-digit conversion of
-/// Lemire's fast_float / simdjson, on the run padded with leading zeros).
-fn leading_digits(chunk: u64) -> (usize, u64) {
-    const ONES: u64 = 0x0101_0101_0101_0101;
-    let v = chunk.wrapping_sub(0x30 * ONES);
-    // A byte's high bit where it is not a digit: below '0' (the
-    // subtraction borrows) or above '9' (adding 0x46 carries into it).
-    let not_digit = (v | chunk.wrapping_add(0x46 * ONES)) & (0x80 * ONES);
-    // Bytes before the first non-digit: a borrow only runs from a
-    // non-digit upwards, so the lowest flagged byte is the first one.
-    let k = (not_digit.trailing_zeros() / 8) as usize;
-    if k == 0 {
-        return (0, 0);
-    }
-    // The k digits moved to the top, leading zeros below them.
-    let v = if k == 8 { v } else { v << (8 * (8 - k)) };
-    let v = v.wrapping_mul(10).wrapping_add(v >> 8);
-    const MASK: u64 = 0x0000_00FF_0000_00FF;
-    const MUL1: u64 = 100 + (1_000_000 << 32);
-    const MUL2: u64 = 1 + (10_000 << 32);
-    let v =
-        ((v & MASK).wrapping_mul(MUL1)).wrapping_add(((v >> 16) & MASK).wrapping_mul(MUL2)) >> 32;
-    (k, v)
 }
 
 #[cfg(test)]
@@ -207,31 +156,6 @@ mod tests {
             "1,5",
         ] {
             assert_eq!(decimal(s.as_bytes()), None, "{s}");
-        }
-    }
-
-    /// The SWAR run of digits against a byte-by-byte count and value, on
-    /// every opening of a seeded random walk of digits and other bytes.
-    #[test]
-    fn leading_digits_count_and_read_the_opening_digits() {
-        let alphabet = b"0123456789012345678901234567890123456789/:.-+, \x00\xff";
-        let mut state = 0x2545_f491_4f6c_dd1d_u64;
-        for _ in 0..200_000 {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            let bytes: [u8; 8] = core::array::from_fn(|j| {
-                alphabet[((state >> (6 * j)) % alphabet.len() as u64) as usize]
-            });
-            let k = bytes.iter().take_while(|c| c.is_ascii_digit()).count();
-            let value = bytes[..k]
-                .iter()
-                .fold(0u64, |m, &c| m * 10 + u64::from(c - b'0'));
-            assert_eq!(
-                leading_digits(u64::from_le_bytes(bytes)),
-                (k, value),
-                "{bytes:?}"
-            );
         }
     }
 
