@@ -163,23 +163,14 @@ pub fn for_each_row<R: BufRead, E: From<UsageError>>(
     // Lines are read in place from chunks of the input ([`Lines`]), not
     // copied one by one.
     let mut lines = Lines::new(input);
-    let mut next_line = |buf: &mut Vec<u8>| -> Result<Option<u64>, UsageError> {
-        let Some((no, line)) = lines.next_line(name)? else {
-            return Ok(None);
-        };
-        buf.clear();
-        buf.extend_from_slice(line);
-        Ok(Some(no))
-    };
-    let mut buf = Vec::new();
-    let Some(header_line_no) = next_line(&mut buf)? else {
+    let Some((header_line_no, buf)) = lines.next_line(name)? else {
         return Err(UsageError(format!(
             "{name}: the file is empty: a recording needs a header line naming the columns \
              acc_x, acc_y, acc_z, gyr_x, gyr_y, gyr_z (time_s optional) and one line per sample"
         ))
         .into());
     };
-    let header_line = String::from_utf8_lossy(&buf).into_owned();
+    let header_line = String::from_utf8_lossy(buf).into_owned();
     let delimiter = options
         .delimiter
         .unwrap_or_else(|| detect_delimiter(&header_line));
@@ -218,7 +209,6 @@ pub fn for_each_row<R: BufRead, E: From<UsageError>>(
     if let Some(ti) = time_idx {
         slot_of[ti] = Some(6);
     }
-    drop(next_line);
     while let Some((line, bytes)) = lines.next_line(name)? {
         // Most lines: plain decimals, read in one pass over the bytes.
         if let Some(v) = plain_row(bytes, delimiter, &slot_of) {
