@@ -172,28 +172,13 @@ pub fn stillest_windows(
     gyr: impl Fn(usize) -> Vec3,
 ) -> Vec<core::ops::Range<usize>> {
     let window = window.max(1);
-    let variance = |r: core::ops::Range<usize>, f: &dyn Fn(usize) -> Vec3| {
-        let k = r.len() as f64;
-        let mean = r.clone().fold(Vec3::ZERO, |s, i| s + f(i)) * (1.0 / k);
-        r.fold(0.0, |s, i| s + (f(i) - mean).norm_squared()) / k
-    };
     let windows: Vec<core::ops::Range<usize>> = (0..n / window)
         .map(|w| w * window..(w + 1) * window)
         .collect();
     if windows.is_empty() {
         return windows;
     }
-    let ranks = |f: &dyn Fn(usize) -> Vec3| {
-        let v: Vec<f64> = windows.iter().map(|r| variance(r.clone(), f)).collect();
-        let mut order: Vec<usize> = (0..v.len()).collect();
-        order.sort_by(|&a, &b| v[a].total_cmp(&v[b]));
-        let mut rank = alloc::vec![0usize; v.len()];
-        for (k, &i) in order.iter().enumerate() {
-            rank[i] = k;
-        }
-        rank
-    };
-    let (ra, rg) = (ranks(&acc), ranks(&gyr));
+    let (ra, rg) = (window_ranks(&windows, &acc), window_ranks(&windows, &gyr));
     let mut order: Vec<usize> = (0..windows.len()).collect();
     order.sort_by_key(|&i| (ra[i].max(rg[i]), ra[i] + rg[i], i));
     let keep = ((windows.len() as f64 * STILLEST_FRACTION) as usize).max(1);
@@ -201,6 +186,25 @@ pub fn stillest_windows(
         order[..keep].iter().map(|&i| windows[i].clone()).collect();
     out.sort_by_key(|r| r.start);
     out
+}
+
+/// The rank of each window's variance (`Σ‖f(i) − mean‖² / k`) among
+/// `windows`, lowest first (ties in window order). Generic in `f`, so the
+/// per-sample reads inline (this runs over every sample of a recording).
+fn window_ranks<F: Fn(usize) -> Vec3>(windows: &[core::ops::Range<usize>], f: &F) -> Vec<usize> {
+    let variance = |r: core::ops::Range<usize>| {
+        let k = r.len() as f64;
+        let mean = r.clone().fold(Vec3::ZERO, |s, i| s + f(i)) * (1.0 / k);
+        r.fold(0.0, |s, i| s + (f(i) - mean).norm_squared()) / k
+    };
+    let v: Vec<f64> = windows.iter().map(|r| variance(r.clone())).collect();
+    let mut order: Vec<usize> = (0..v.len()).collect();
+    order.sort_by(|&a, &b| v[a].total_cmp(&v[b]));
+    let mut rank = alloc::vec![0usize; v.len()];
+    for (k, &i) in order.iter().enumerate() {
+        rank[i] = k;
+    }
+    rank
 }
 
 /// [`stillest_windows`] of a series, with windows of

@@ -67,9 +67,11 @@ fn still_magnitude(acc: &[[f64; 3]], gyr: &[[f64; 3]], rate_hz: f64) -> f64 {
         .step_by(step)
         .map(|w| w * window)
         .collect();
-    let at = |k: usize, v: &[[f64; 3]]| {
-        let (w, j) = (k / window, k % window);
-        Vec3(v[starts[w] + j])
+    // With every window (`step` 1) sample k is the recording's own: read
+    // directly, without the index arithmetic.
+    let at = |k: usize, v: &[[f64; 3]]| match step {
+        1 => Vec3(v[k]),
+        _ => Vec3(v[starts[k / window] + k % window]),
     };
     let n = starts.len() * window;
     let mut norms: Vec<f64> = axes::stillest_windows(n, window, |k| at(k, acc), |k| at(k, gyr))
