@@ -173,6 +173,19 @@ pub fn detect_cycles_in(
     motion: SwingInput<'_>,
     settings: &CycleEventSettings,
 ) -> Result<(Vec<Cycle>, Vec<usize>), CoreError> {
+    cycles_with_burst(series, motion, settings).map(|(c, t, _)| (c, t))
+}
+
+#[cfg(feature = "alloc")]
+/// [`detect_cycles_in`] and the impact signal it read ([`burst_signal`],
+/// empty for a series too short for cycles): the left landings are read
+/// on the same signal, made once (three zero-phase filters over the
+/// whole recording).
+fn cycles_with_burst(
+    series: &ImuSeries,
+    motion: SwingInput<'_>,
+    settings: &CycleEventSettings,
+) -> Result<(Vec<Cycle>, Vec<usize>, Vec<f64>), CoreError> {
     settings.validate()?;
     series.validate()?;
     if motion
@@ -187,7 +200,7 @@ pub fn detect_cycles_in(
     let fs = series.sample_rate_hz;
     let n = series.len();
     if n < 32 {
-        return Ok((Vec::new(), Vec::new()));
+        return Ok((Vec::new(), Vec::new(), Vec::new()));
     }
     let w = filtered(
         &series.gyr_axis(0),
@@ -238,7 +251,7 @@ pub fn detect_cycles_in(
             }
         }
     }
-    Ok((cycles, toe_offs))
+    Ok((cycles, toe_offs, burst))
 }
 
 /// D_f in a push-off trough of ω_x (`raw`, unfiltered) that clipped at the
@@ -401,8 +414,13 @@ pub fn detect_cycle_events(
     series: &ImuSeries,
     settings: &CycleEventSettings,
 ) -> Result<GaitEvents, CoreError> {
-    let (cycles, toe_offs) = detect_cycles(series, settings)?;
-    cycle_events(series, cycles, toe_offs, settings)
+    let swings = direction::classify_swings(series, settings)?;
+    let motion = SwingInput {
+        swings: &swings,
+        clipped: &[],
+    };
+    let (cycles, toe_offs, burst) = cycles_with_burst(series, motion, settings)?;
+    Ok(cycle_events(cycles, toe_offs, &burst, settings))
 }
 
 #[cfg(feature = "alloc")]
@@ -413,29 +431,29 @@ pub fn detect_cycle_events_in(
     motion: SwingInput<'_>,
     settings: &CycleEventSettings,
 ) -> Result<GaitEvents, CoreError> {
-    let (cycles, toe_offs) = detect_cycles_in(series, motion, settings)?;
-    cycle_events(series, cycles, toe_offs, settings)
+    let (cycles, toe_offs, burst) = cycles_with_burst(series, motion, settings)?;
+    Ok(cycle_events(cycles, toe_offs, &burst, settings))
 }
 
 #[cfg(feature = "alloc")]
-/// The events of the cycles found, the left landings added.
+/// The events of the cycles found, the left landings added (read on the
+/// cycles' own impact signal `burst`).
 fn cycle_events(
-    series: &ImuSeries,
     cycles: Vec<Cycle>,
     toe_offs: Vec<usize>,
+    burst: &[f64],
     settings: &CycleEventSettings,
-) -> Result<GaitEvents, CoreError> {
+) -> GaitEvents {
     let mut events = GaitEvents {
         right_initial_contact: cycles.iter().map(|c| c.initial_contact).collect(),
         right_toe_off: toe_offs,
         left_initial_contact: Vec::new(),
     };
     if events.right_initial_contact.len() >= 2 {
-        let burst = burst_signal(series, settings)?;
         events.left_initial_contact =
-            left_landings(&burst, &events.right_initial_contact, settings);
+            left_landings(burst, &events.right_initial_contact, settings);
     }
-    Ok(events)
+    events
 }
 
 /// The mid-cycle prior of the left landing at cycle phase `phase` (0 at
