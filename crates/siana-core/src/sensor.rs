@@ -351,6 +351,17 @@ impl ImuSeries {
                 "accelerometer and gyroscope lengths differ",
             ));
         }
+        // `x − x` is 0 for a finite x and NaN for NaN or ±∞: one sum,
+        // which vectorises, says whether any sample is not finite (this runs
+        // over every sample at each stage's entry); only then is it found.
+        let all_finite = |v: &[Vec3]| {
+            v.iter()
+                .fold(0.0, |s, v| s + (v.0[0] - v.0[0]) + (v.0[1] - v.0[1]) + (v.0[2] - v.0[2]))
+                == 0.0
+        };
+        if all_finite(&self.acc_m_s2) && all_finite(&self.gyr_rad_s) {
+            return Ok(());
+        }
         let bad = self
             .acc_m_s2
             .iter()
