@@ -24,6 +24,17 @@ pub fn check_range(
 ) -> Result<(), UsageError> {
     let ka = frame.acc_unit.to_m_s2();
     let kg = frame.gyro_unit.to_rad_s();
+    // No reading beyond a limit unless a column's largest is: |a·k| is
+    // |a|·k, and rounding is monotone, so the largest reading decides
+    // (NaN passes both ways). Only then the rows are searched for the first.
+    let peaks = column_peaks(rec);
+    let beyond = |k: usize| match k < 3 {
+        true => peaks[k] * ka > MAX_ACC_M_S2,
+        false => peaks[k] * kg > MAX_GYRO_RAD_S,
+    };
+    if !(0..6).any(beyond) {
+        return Ok(());
+    }
     let rows = rec.acc.iter().zip(&rec.gyr).enumerate();
     for (i, (a, g)) in rows {
         for (k, col) in COLUMNS.iter().enumerate() {
@@ -42,6 +53,19 @@ pub fn check_range(
         }
     }
     Ok(())
+}
+
+/// The largest absolute reading of each column (`acc_x … gyr_z`, NaN
+/// skipped, 0 for none), in one pass over the rows.
+fn column_peaks(rec: &RawRecording) -> [f64; 6] {
+    let mut peak = [0.0f64; 6];
+    for (a, g) in rec.acc.iter().zip(&rec.gyr) {
+        for k in 0..3 {
+            peak[k] = peak[k].max(a[k].abs());
+            peak[k + 3] = peak[k + 3].max(g[k].abs());
+        }
+    }
+    peak
 }
 
 /// The accelerometer units `--acc-unit` offers, with their flag values.
@@ -146,6 +170,7 @@ pub fn saturation_warnings(
     let ka = frame.acc_unit.to_m_s2();
     let kg = frame.gyro_unit.to_rad_s();
     let mut out = Vec::new();
+    let peaks = column_peaks(rec);
     for (k, col) in COLUMNS.iter().enumerate() {
         let value = |i: usize| {
             if k < 3 {
@@ -160,13 +185,18 @@ pub fn saturation_warnings(
             (kg, 4.0)
         };
         let n = rec.acc.len();
-        let peak = (0..n).map(|i| value(i).abs()).fold(0.0, f64::max);
+        let peak = peaks[k];
         if peak * scale < floor {
             continue;
         }
-        let at_peak = |i: usize| value(i).abs() >= peak;
-        let hits = (0..n).filter(|&i| at_peak(i)).count();
-        let flat = (1..n).any(|i| at_peak(i) && at_peak(i - 1));
+        // The readings at the peak, and whether two follow each other.
+        let (mut hits, mut flat, mut previous) = (0usize, false, false);
+        for i in 0..n {
+            let at_peak = value(i).abs() >= peak;
+            hits += usize::from(at_peak);
+            flat |= at_peak && previous;
+            previous = at_peak;
+        }
         if hits >= SATURATION_MIN_SAMPLES && flat {
             out.push(format!(
                 "{name}: column '{col}' sits at ±{peak} (its full scale?) in {hits} samples: the sensor saturated; \
