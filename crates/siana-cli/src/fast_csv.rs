@@ -58,6 +58,7 @@ pub fn decimal(b: &[u8]) -> Option<f64> {
 /// `None` exactly where `decimal(field.trim_ascii())` is `None`, and for a
 /// delimiter that can be part of a number (a digit, a sign or a point:
 /// left to the general path).
+#[inline]
 pub fn field(line: &[u8], start: usize, delimiter: u8) -> Option<(f64, usize)> {
     if delimiter.is_ascii_digit() || matches!(delimiter, b'.' | b'+' | b'-') {
         return None;
@@ -102,6 +103,7 @@ pub fn field(line: &[u8], start: usize, delimiter: u8) -> Option<(f64, usize)> {
 
 /// The run of digits from `i`: the mantissa extended by them (wrapping),
 /// the digit count so far, and the index after the run.
+#[inline]
 fn digits(line: &[u8], mut i: usize, mut mantissa: u64, mut count: usize) -> (u64, usize, usize) {
     while let Some(&c) = line.get(i) {
         let d = c.wrapping_sub(b'0');
