@@ -351,12 +351,13 @@ impl ImuSeries {
                 "accelerometer and gyroscope lengths differ",
             ));
         }
-        // `x − x` is 0 for a finite x and NaN for NaN or ±∞: one sum,
-        // which vectorises, says whether any sample is not finite (this runs
-        // over every sample at each stage's entry); only then is it found.
+        // `x · 0` is ±0 for a finite x and NaN for NaN or ±∞: one sum,
+        // without a branch per value, says whether any sample is not finite
+        // (this runs over every sample at each stage's entry); only then is
+        // the first one searched for.
         let all_finite = |v: &[Vec3]| {
             v.iter()
-                .fold(0.0, |s, v| s + (v.0[0] - v.0[0]) + (v.0[1] - v.0[1]) + (v.0[2] - v.0[2]))
+                .fold(0.0, |s, v| s + v.0[0] * 0.0 + v.0[1] * 0.0 + v.0[2] * 0.0)
                 == 0.0
         };
         if all_finite(&self.acc_m_s2) && all_finite(&self.gyr_rad_s) {
@@ -380,6 +381,35 @@ impl ImuSeries {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[cfg(feature = "alloc")]
+    #[test]
+    fn a_series_with_any_non_finite_reading_is_refused_at_that_sample() {
+        let series = |acc: Vec3, gyr: Vec3, at: usize| {
+            let mut s = ImuSeries {
+                sample_rate_hz: 100.0,
+                acc_m_s2: alloc::vec![Vec3::new(1e300, -0.0, 9.8); 10],
+                gyr_rad_s: alloc::vec![Vec3::new(-1e-300, 0.0, 1e300); 10],
+            };
+            s.acc_m_s2[at] = acc;
+            s.gyr_rad_s[at] = gyr;
+            s
+        };
+        let ok = Vec3::new(0.0, 0.0, 9.8);
+        // Huge and tiny finite readings pass.
+        assert!(series(ok, ok, 3).validate().is_ok());
+        for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+            for axis in 0..3 {
+                let mut v = ok;
+                v.0[axis] = bad;
+                for (acc, gyr) in [(v, ok), (ok, v)] {
+                    let err = series(acc, gyr, 7).validate().unwrap_err();
+                    assert!(alloc::format!("{err}").contains("sample 7"), "{err}");
+                }
+            }
+        }
+    }
+
 
     #[test]
     fn presets_have_the_documented_handedness() {

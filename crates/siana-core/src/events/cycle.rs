@@ -177,6 +177,10 @@ pub fn detect_cycles_in(
 }
 
 #[cfg(feature = "alloc")]
+/// The cycles, the toe-offs and the impact signal ([`cycles_with_burst`]).
+type CyclesWithBurst = (Vec<Cycle>, Vec<usize>, Vec<f64>);
+
+#[cfg(feature = "alloc")]
 /// [`detect_cycles_in`] and the impact signal it read ([`burst_signal`],
 /// empty for a series too short for cycles): the left landings are read
 /// on the same signal, made once (three zero-phase filters over the
@@ -185,7 +189,7 @@ fn cycles_with_burst(
     series: &ImuSeries,
     motion: SwingInput<'_>,
     settings: &CycleEventSettings,
-) -> Result<(Vec<Cycle>, Vec<usize>, Vec<f64>), CoreError> {
+) -> Result<CyclesWithBurst, CoreError> {
     settings.validate()?;
     series.validate()?;
     if motion
