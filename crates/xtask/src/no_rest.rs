@@ -182,6 +182,10 @@ pub fn render(runs: &[NoRestRun]) -> String {
             cm(&without)
         );
     }
+    let _ = writeln!(
+        s,
+        "\nThe gyro offset across gravity comes from the strides' velocity closure (`calibration::gait_closure`: every stride's specific force, turned by the gyroscope into one frame, integrates to the same gravity between two still mid-stances), which assumes nothing of the foot's attitude at mid-stance; the tilt closure it replaced (consecutive mid-stances equally level) was measured at commit 9802502 with the same cut: 2017-11-22 walking 1.8 / -0.4 cm, 2017-11-27 jogging 4.9 / -2.9 cm, 2017-12-15 walking 3.5 / -1.7 cm, 2017-12-15 jogging 9.3 / -3.5 cm. The jogging days, whose running foot is not level at mid-stance, move 0.6 and 2.2 cm nearer; the walking days 0.2 cm further: a walking foot is flat at mid-stance, where the tilt closure is already exact and the velocity closure adds the noise of the sensor's speed at mid-stance (a rolling foot's, ≈ 0.1 m/s). The rule was chosen on the bundled jog (2017-11-27-11-14-03 cut to 1.9–11.5 s, issue 18); 2017-12-15 is the day it was not designed on."
+    );
     let refused: Vec<&NoRestRun> = runs
         .iter()
         .filter(|r| r.source.starts_with("refused"))
