@@ -34,7 +34,7 @@
 //! assert_eq!(analysis.summary.stride_count, 0);
 //! ```
 #![no_std]
-// One `unsafe` item: the Cortex-M4F's VSQRT.F32 (stream::fixed::sqrtf).
+// One `unsafe` item: the Cortex-M4F's VSQRT.F32 (math32::sqrtf).
 #![deny(unsafe_code)]
 // Without `alloc` only the streaming driver is built: the batch helpers its
 // modules share are then unused (items needing `Vec` are behind the feature).
@@ -75,6 +75,8 @@ stages! {
     mod error;
     mod events;
     mod math;
+    // f32 for the stream's per-sample path.
+    mod math32;
     mod metrics;
     #[cfg(feature = "alloc")]
     mod orientation;
@@ -112,7 +114,7 @@ pub use sensor_yaw::SensorYawReport;
 pub use strides::eskf::TrajectorySample;
 
 // The streaming driver (no allocation) and what it takes and gives.
-pub use stream::rest::StreamRest;
+pub use calibration::online_rest::StreamRest;
 pub use stream::{I16Lsb, StreamAnalyzer, StreamSettings, StreamStride, DEFAULT_HISTORY};
 
 // The device's units and axes (both drivers).

@@ -1,6 +1,6 @@
 //! The accelerometer's closed form from a rest's window sums (eq. 12),
 //! without an allocator: the batch's `accelerometer::closed_form` and the
-//! stream's rest calibration (`stream::rest`) both call it.
+//! stream's rest calibration (`calibration::online_rest`) both call it.
 
 use crate::math::{Mat3, Quat, Vec3};
 
@@ -9,7 +9,7 @@ pub const GRAVITY_MG: f64 = 1000.0;
 
 /// `accelerometer::closed_form` from the mean `a_bar` of the window means and their
 /// sums Σ‖A_i‖², Σ‖A_i‖⁴ (mG): the stream keeps only these running sums
-/// (`stream::rest`). `None` when the mean is zero or not finite.
+/// (`calibration::online_rest`). `None` when the mean is zero or not finite.
 pub(crate) fn closed_form_of_sums(a_bar: Vec3, sum2: f64, sum4: f64) -> Option<Mat3> {
     let norm = a_bar.norm();
     if !(norm > 0.0 && norm.is_finite()) {

@@ -11,6 +11,7 @@ pub mod gyroscope;
 mod least_squares;
 #[cfg(feature = "alloc")]
 pub mod multipose;
+pub mod online_rest;
 #[cfg(feature = "alloc")]
 pub mod pose_gyroscope;
 #[cfg(feature = "alloc")]

@@ -1,7 +1,7 @@
 //! The sample store the gait rules read, so each rule is written once for
 //! both drivers: the batch reads `f64` slices of the whole recording, the
 //! stream its `f32` ring history of the last few seconds
-//! ([`Read`] over `stream::fixed::Ring`). A rule takes `&S where S:
+//! ([`Read`] over `dsp::ring::Ring`). A rule takes `&S where S:
 //! Signal + ?Sized` and does its arithmetic in `S::Value` ([`Real`]), so
 //! the batch's results are the `f64` ones it always had and the stream's
 //! the `f32` ones the Cortex-M4F's FPU computes.

@@ -135,6 +135,82 @@ pub fn stance_rotation_of(
     })
 }
 
+/// [`stance_rotation_of`] on quantised rates, without its per-sample `f64`
+/// (soft-float on a Cortex-M4F: ≈ 75,000 instructions a stride, 12 % of
+/// the stream, issue 20): each sample is ω_x in rad/s (`f32`), ω_y in
+/// units of `roll_lsb_rad_s` and the rotation measure in any integer unit
+/// (its least sample is foot flat). ω_y and the rotation being integers,
+/// the roll's trapezoid sums, its extreme and the least rate are exact
+/// integer sums and comparisons; ω_x is summed with Neumaier's
+/// compensation (error ≈ one `f32` rounding of the sum, not one per term).
+/// The trapezoid to sample k is `½·dt·(2·Σ_{i≤k} x_i − x_0 − x_k)`; each
+/// result is scaled once, in `f64`. Against the `f64` route: the same
+/// foot-flat sample and roll extreme, values within `f32` rounding of its
+/// inputs. `None` for fewer than two samples.
+pub fn stance_rotation_quantized(
+    stance: impl Iterator<Item = (f32, i16, u16)>,
+    roll_lsb_rad_s: f32,
+    fs: f64,
+) -> Option<StanceRotation> {
+    if fs.is_nan() || fs <= 0.0 {
+        return None;
+    }
+    let mut samples = 0usize;
+    // ω_x: Neumaier's sum (hi + lo), the first sample, and at foot flat
+    // (the first least rate) the sum and the sample.
+    let (mut hi, mut lo) = (0.0f32, 0.0f32);
+    let mut first_wx = 0.0f32;
+    let mut least = u16::MAX;
+    let mut at_flat = None::<(f32, f32, f32)>;
+    // ω_y in LSB: the trapezoid's running sum Σ (y_i + y_{i−1}), its
+    // lowest value (the most eversion), the lowest sample.
+    let mut prev_wy = 0i32;
+    let mut roll = 0i32;
+    let mut roll_min = 0i32;
+    let mut wy_min = i32::MAX;
+    for (wx, wy, rate) in stance {
+        let wy = i32::from(wy);
+        if samples == 0 {
+            first_wx = wx;
+        } else {
+            roll += wy + prev_wy;
+        }
+        let t = hi + wx;
+        lo += if libm::fabsf(hi) >= libm::fabsf(wx) {
+            (hi - t) + wx
+        } else {
+            (wx - t) + hi
+        };
+        hi = t;
+        if rate < least || at_flat.is_none() {
+            least = rate;
+            at_flat = Some((hi, lo, wx));
+        }
+        roll_min = roll_min.min(roll);
+        wy_min = wy_min.min(wy);
+        prev_wy = wy;
+        samples += 1;
+    }
+    let (hi, lo, wx_flat) = at_flat?;
+    if samples < 2 {
+        return None;
+    }
+    let dt = 1.0 / fs;
+    let lsb = f64::from(roll_lsb_rad_s);
+    let pitch_at_flat =
+        0.5 * dt * (2.0 * (f64::from(hi) + f64::from(lo)) - f64::from(first_wx) - f64::from(wx_flat));
+    // −roll's maximum, at least 0 (the batch's excursion starts at 0).
+    let excursion = 0.5 * dt * lsb * f64::from(-roll_min);
+    // −ω_y's maximum as the batch reads it (−(y·LSB) in f32, exactly
+    // f32(−y)·LSB).
+    let peak = f64::from((-wy_min) as f32 * roll_lsb_rad_s);
+    Some(StanceRotation {
+        strike_angle_deg: (-pitch_at_flat).to_degrees(),
+        pronation_excursion_deg: excursion.to_degrees(),
+        peak_pronation_velocity_deg_s: peak.to_degrees(),
+    })
+}
+
 /// Cadence, steps per minute, of a stride of `stride_time_s`: two steps
 /// per stride, `120 / T_Tr`.
 pub fn cadence_steps_min(stride_time_s: f64) -> Option<f64> {
@@ -252,5 +328,49 @@ mod tests {
         let cv = cv_pct([1.0, 2.0, 3.0].into_iter()).unwrap();
         assert!((cv - 50.0).abs() < 1e-12);
         assert_eq!(cv_pct([1.0].into_iter()), None);
+    }
+
+    #[test]
+    fn the_stance_rotation_in_f32_and_integers_is_the_f64_routes() {
+        use rand_core::{RngCore, SeedableRng};
+        let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(20);
+        let mut unit = || (rng.next_u32() >> 8) as f32 / (1u32 << 24) as f32;
+        // The stream history's ω_y quantum, rad/s.
+        let lsb = 2e-3f32;
+        for trial in 0..200 {
+            let len = 2 + trial % 180;
+            // A stance's rates: ω_x a few rad/s with a swing-like ramp,
+            // ω_y ± 3 rad/s, an integer rotation measure with ties.
+            let samples: Vec<(f32, i16, u16)> = (0..len)
+                .map(|i| {
+                    let wx = 4.0 * (unit() - 0.5) + 0.01 * i as f32;
+                    let wy = crate::math32::quantize_int(6.0 * (unit() - 0.5) / lsb, -32767, 32767);
+                    let rate = (unit() * 20.0) as u16 * 50;
+                    (wx, wy as i16, rate)
+                })
+                .collect();
+            let fs = if trial % 2 == 0 { 400.0 } else { 200.0 };
+            let got = stance_rotation_quantized(samples.iter().copied(), lsb, fs).unwrap();
+            let want = stance_rotation_of(
+                samples.iter().map(|&(wx, wy, rate)| StanceRate {
+                    pitch_rad_s: f64::from(wx),
+                    roll_rad_s: f64::from(f32::from(wy) * lsb),
+                    rotation_rad_s: f64::from(rate),
+                }),
+                fs,
+            )
+            .unwrap();
+            // Within f32 rounding of the largest partial sum (f32 inputs:
+            // 2⁻²⁴ relative each), in degrees: |Σ|·dt·57.3·2⁻²³.
+            let close = |a: f64, b: f64, scale: f64| (a - b).abs() <= 1.2e-7 * scale + 1e-12;
+            let pitch_scale = 2.0 * 4.0 * len as f64 / fs * 57.3;
+            assert!(close(got.strike_angle_deg, want.strike_angle_deg, pitch_scale), "{trial}: {got:?} {want:?}");
+            let roll_scale = 2.0 * 3.0 * len as f64 / fs * 57.3;
+            assert!(close(got.pronation_excursion_deg, want.pronation_excursion_deg, roll_scale), "{trial}: {got:?} {want:?}");
+            assert_eq!(got.peak_pronation_velocity_deg_s, want.peak_pronation_velocity_deg_s);
+        }
+        // One sample, or no rate: none.
+        assert!(stance_rotation_quantized([(1.0, 1, 1)].into_iter(), lsb, 400.0).is_none());
+        assert!(stance_rotation_quantized([(1.0, 1, 1); 3].into_iter(), lsb, 0.0).is_none());
     }
 }

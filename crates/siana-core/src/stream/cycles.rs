@@ -39,7 +39,9 @@ use crate::events::cycle::{
 };
 use crate::events::signal::{least_descending, Read, Signal};
 
-use super::fixed::{f32_above, Butter4, Ring};
+use crate::dsp::causal::Butter4;
+use crate::dsp::ring::Ring;
+use crate::math32::f32_above;
 use super::slot::{Slot, AZ_LSB_M_S2};
 
 /// One gait cycle's landing as read.

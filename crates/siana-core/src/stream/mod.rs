@@ -20,7 +20,7 @@
 //!
 //! The stages and how each differs from the batch pipeline's default
 //! method (`gyro-zupt`) are in `docs/streaming.md`: calibration from the
-//! first rest's running sums ([`rest`]), the gyro-cycle events on a bounded
+//! first rest's running sums ([`online_rest`](crate::calibration::online_rest)), the gyro-cycle events on a bounded
 //! history with causal filters ([`cycles`]), and strapdown with linear
 //! de-drift between mid-stances ([`motion`]).
 //!
@@ -29,9 +29,7 @@
 //! when sample `j + D` arrives.
 
 pub mod cycles;
-pub mod fixed;
 pub mod motion;
-pub mod rest;
 pub mod settings;
 pub mod slot;
 
@@ -41,7 +39,7 @@ use crate::calibration::Calibration;
 use crate::dsp::butterworth::FilterKind;
 use crate::error::CoreError;
 use crate::math::Vec3;
-use crate::metrics::running::{self, StanceRotation};
+use crate::metrics::running;
 use crate::metrics::summary::{SummaryFold, Welford};
 use crate::metrics::{stride_metrics, StrideMetrics, Summary};
 use crate::sensor::STANDARD_GRAVITY_M_S2;
@@ -52,13 +50,13 @@ use crate::strides::readout::whole_swing;
 use crate::strides::StrideSegment;
 
 use cycles::{CycleDetector, StrideEvents, ToeOffFilters};
-use fixed::{
-    add, at_least, dot, f32_above, norm, quantize_int, scale, sqrtf, sub, Affine, Butter4,
-    Butter4x3,
-    Ring, Q, V3,
+use crate::dsp::causal::{Butter4, Butter4x3};
+use crate::dsp::ring::Ring;
+use crate::math32::{
+    add, at_least, dot, f32_above, norm, quantize_int, scale, sqrtf, sub, Affine, Q, V3,
 };
 use motion::{Strapdown, SwingMotion};
-use rest::{RestCalibrator, StreamRest};
+use crate::calibration::online_rest::{RestCalibrator, StreamRest};
 
 pub use settings::{DeviceModel, I16Lsb, StreamSettings};
 pub use slot::{
@@ -110,93 +108,6 @@ struct Ready {
     emitted_at: u64,
     trajectory: bool,
     mid_stances: Option<(usize, usize)>,
-}
-
-/// The stance rotation ([`running::stance_rotation_of`]) of the history's
-/// samples `[contact, toe_off]`: the roll rate is the strapdown frame's
-/// ω_y, as the batch's; the pitch rate is the events' 20 Hz ω_x and foot
-/// flat the least windowed rate (the history keeps no raw ω_x or |ω|;
-/// docs/streaming.md measures the difference). `None` once the stance
-/// has left the history.
-///
-/// The batch routine's arithmetic without its per-sample `f64` (soft-float
-/// on a Cortex-M4F: ≈ 75,000 instructions a stride, 12 % of the stream,
-/// issue 20), on what the history holds: ω_y and the windowed rate are
-/// integers (their LSB), so the roll's trapezoid sums, its extreme and
-/// the least rate are exact integer sums and comparisons; ω_x is `f32`,
-/// summed with Neumaier's compensation (error ≈ one `f32` rounding of the
-/// sum, not one per term). The trapezoid to sample k is
-/// `½·dt·(2·Σ_{i≤k} x_i − x_0 − x_k)`; each result is scaled once, in
-/// `f64`. Against the `f64` route: the same foot-flat sample and roll
-/// extreme, values within `f32` rounding of its inputs.
-fn stance_rotation<const N: usize>(
-    history: &Ring<Slot, N>,
-    contact: u64,
-    toe_off: u64,
-    fs: f64,
-) -> Option<StanceRotation> {
-    if toe_off <= contact || contact < history.oldest() || toe_off >= history.next_index() {
-        return None;
-    }
-    if fs.is_nan() || fs <= 0.0 {
-        return None;
-    }
-    let mut samples = 0usize;
-    // ω_x: Neumaier's sum (hi + lo), the first sample, and at foot flat
-    // (the first least rate) the sum and the sample.
-    let (mut hi, mut lo) = (0.0f32, 0.0f32);
-    let mut first_wx = 0.0f32;
-    let mut least = u16::MAX;
-    let mut at_flat = None::<(f32, f32, f32)>;
-    // ω_y in LSB: the trapezoid's running sum Σ (y_i + y_{i−1}), its
-    // lowest value (the most eversion), the lowest sample.
-    let mut prev_wy = 0i32;
-    let mut roll = 0i32;
-    let mut roll_min = 0i32;
-    let mut wy_min = i32::MAX;
-    for k in contact..=toe_off {
-        let Some(x) = history.get(k) else { continue };
-        let wy = i32::from(x.wy);
-        if samples == 0 {
-            first_wx = x.wx;
-        } else {
-            roll += wy + prev_wy;
-        }
-        let t = hi + x.wx;
-        lo += if libm::fabsf(hi) >= libm::fabsf(x.wx) {
-            (hi - t) + x.wx
-        } else {
-            (x.wx - t) + hi
-        };
-        hi = t;
-        let rate = x.gyro_rate();
-        if rate < least || at_flat.is_none() {
-            least = rate;
-            at_flat = Some((hi, lo, x.wx));
-        }
-        roll_min = roll_min.min(roll);
-        wy_min = wy_min.min(wy);
-        prev_wy = wy;
-        samples += 1;
-    }
-    let (hi, lo, wx_flat) = at_flat?;
-    if samples < 2 {
-        return None;
-    }
-    let dt = 1.0 / fs;
-    let lsb = f64::from(FINE_LSB_RAD_S);
-    let pitch_at_flat =
-        0.5 * dt * (2.0 * (f64::from(hi) + f64::from(lo)) - f64::from(first_wx) - f64::from(wx_flat));
-    // −roll's maximum, at least 0 (the batch's excursion starts at 0).
-    let excursion = 0.5 * dt * lsb * f64::from(-roll_min);
-    // −ω_y's maximum as the batch reads it (−(y·LSB) in f32, exactly
-    // f32(−y)·LSB).
-    let peak = f64::from((-wy_min) as f32 * FINE_LSB_RAD_S);
-    Some(StanceRotation {
-        strike_angle_deg: (-pitch_at_flat).to_degrees(),
-        pronation_excursion_deg: excursion.to_degrees(),
-        peak_pronation_velocity_deg_s: peak.to_degrees(),
-    })
 }
 
 /// The calibrated maps, `f32`, built once the calibration is known.
@@ -276,7 +187,7 @@ const RESUM_EVERY: u32 = 64;
 impl WindowSums {
     fn add(&mut self, x: &(V3, V3), sign: f32) {
         let (a, w) = x;
-        self.sa = add(self.sa, fixed::scale(*a, sign));
+        self.sa = add(self.sa, scale(*a, sign));
         self.sa2 += sign * dot(*a, *a);
         self.sw2 += sign * dot(*w, *w);
     }
@@ -828,10 +739,19 @@ impl<const N: usize> StreamAnalyzer<N> {
             self.fs,
             &self.settings.metrics,
         );
-        if let Some(r) = st
-            .toe_off
-            .and_then(|toe_off| stance_rotation(&self.history, st.start, toe_off, self.fs))
-        {
+        // The stance rotation of the history's samples [contact, toe_off]:
+        // the roll rate is the strapdown frame's ω_y, as the batch's; the
+        // pitch rate is the events' 20 Hz ω_x and foot flat the least
+        // windowed rate (the history keeps no raw ω_x or |ω|;
+        // docs/streaming.md measures the difference). None once the
+        // stance has left the history.
+        let h = &self.history;
+        let held = |t: u64| t > st.start && st.start >= h.oldest() && t < h.next_index();
+        if let Some(r) = st.toe_off.filter(|&t| held(t)).and_then(|t| {
+            let stance = (st.start..=t).filter_map(|k| h.get(k));
+            let rates = stance.map(|x| (x.wx, x.wy, x.gyro_rate()));
+            running::stance_rotation_quantized(rates, FINE_LSB_RAD_S, self.fs)
+        }) {
             metrics.set_stance_rotation(&r);
         }
         // A turn between consecutive strides (sharing a landing), as the batch.
@@ -941,114 +861,5 @@ impl<const N: usize> StreamAnalyzer<N> {
             }
         }
         self.current_summary()
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn new_in_builds_the_analyser_new_returns() {
-        use crate::sensor::SensorFrameSettings;
-        let settings = StreamSettings::new(SensorFrameSettings::SIANA);
-        let mut by_value: StreamAnalyzer<256> = StreamAnalyzer::new(&settings).unwrap();
-        let mut slot = MaybeUninit::uninit();
-        let in_place: &mut StreamAnalyzer<256> = StreamAnalyzer::new_in(&mut slot, &settings).unwrap();
-        // A rest, then a foot swinging: both calibrate and run alike.
-        for k in 0..2400u32 {
-            let t = k as f32 / 400.0;
-            let (acc, gyr) = if k < 800 {
-                ([0.0, 0.0, -1000.0], [0.0; 3])
-            } else {
-                let w = libm::sinf(2.0 * core::f32::consts::PI * 1.4 * t);
-                ([300.0 * w, 0.0, -1000.0 + 500.0 * w], [200_000.0 * w, 0.0, 0.0])
-            };
-            assert_eq!(by_value.push(acc, gyr), in_place.push(acc, gyr), "sample {k}");
-        }
-        assert!(in_place.is_calibrated() && in_place.rest().is_some());
-        assert_eq!(by_value.rest(), in_place.rest());
-        assert_eq!(by_value.finish(|_| {}), in_place.finish(|_| {}));
-        // Refused settings are refused in place too.
-        let mut bad = settings;
-        bad.pivot_height_m = 2.0;
-        assert!(StreamAnalyzer::<256>::new_in(&mut MaybeUninit::uninit(), &bad).is_err());
-    }
-
-    #[test]
-    fn the_stance_rotation_in_f32_and_integers_is_the_f64_routes() {
-        use crate::metrics::running::StanceRate;
-        use rand_core::{RngCore, SeedableRng};
-        let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(20);
-        let mut unit = || (rng.next_u32() >> 8) as f32 / (1u32 << 24) as f32;
-        for trial in 0..200 {
-            let mut h: Ring<Slot, 256> = Ring::new(Slot::default());
-            let len = 2 + trial % 180;
-            for i in 0..len {
-                // A stance's rates: ω_x a few rad/s with a swing-like
-                // ramp, ω_y ± 3 rad/s, a windowed rate with ties.
-                let wx = 4.0 * (unit() - 0.5) + 0.01 * i as f32;
-                let wy = quantize_int((6.0 * (unit() - 0.5)) / FINE_LSB_RAD_S, -32767, 32767) as i16;
-                let rate = (unit() * 20.0).floor() * 0.05;
-                h.push(Slot {
-                    wx,
-                    wy,
-                    gyro_rms: Slot::pack(rate, 0),
-                    ..Slot::default()
-                });
-            }
-            let (contact, toe_off) = (0, len as u64 - 1);
-            let fs = if trial % 2 == 0 { 400.0 } else { 200.0 };
-            let got = stance_rotation(&h, contact, toe_off, fs).unwrap();
-            let want = running::stance_rotation_of(
-                (contact..=toe_off).filter_map(|k| h.get(k)).map(|x| StanceRate {
-                    pitch_rad_s: f64::from(x.wx),
-                    roll_rad_s: f64::from(x.wy_rad_s()),
-                    rotation_rad_s: f64::from(x.gyro_rad_s()),
-                }),
-                fs,
-            )
-            .unwrap();
-            // Within f32 rounding of the largest partial sum (f32 inputs:
-            // 2⁻²⁴ relative each), in degrees: |Σ|·dt·57.3·2⁻²³.
-            let close = |a: f64, b: f64, scale: f64| (a - b).abs() <= 1.2e-7 * scale + 1e-12;
-            let pitch_scale = 2.0 * 4.0 * len as f64 / fs * 57.3;
-            assert!(close(got.strike_angle_deg, want.strike_angle_deg, pitch_scale), "{trial}: {got:?} {want:?}");
-            let roll_scale = 2.0 * 3.0 * len as f64 / fs * 57.3;
-            assert!(close(got.pronation_excursion_deg, want.pronation_excursion_deg, roll_scale), "{trial}: {got:?} {want:?}");
-            assert_eq!(got.peak_pronation_velocity_deg_s, want.peak_pronation_velocity_deg_s);
-        }
-        // Too short, or gone from the history.
-        let mut h: Ring<Slot, 8> = Ring::new(Slot::default());
-        for _ in 0..20 {
-            h.push(Slot::default());
-        }
-        assert!(stance_rotation(&h, 15, 15, 400.0).is_none());
-        assert!(stance_rotation(&h, 5, 15, 400.0).is_none());
-        assert!(stance_rotation(&h, 14, 19, 400.0).is_some());
-    }
-
-    #[test]
-    fn a_history_slot_is_24_bytes_and_packs_its_rate_with_the_flags() {
-        // The state budget (32 KiB, docs/streaming.md) counts 24 bytes a slot.
-        assert_eq!(core::mem::size_of::<Slot>(), 24);
-        for flags in [0, STILL_ACC, STANCE_ACC, STILL_ACC | STANCE_ACC] {
-            let slot = Slot {
-                gyro_rms: Slot::pack(1.2345, flags),
-                ..Slot::default()
-            };
-            assert_eq!(slot.flags(), flags);
-            assert_eq!(slot.gyro_rate(), 1235);
-            assert!((slot.gyro_rad_s() - 1.235).abs() < 1e-6);
-            // Faster than 14 bits hold reads as the most, flags intact;
-            // negative and NaN as zero.
-            let fast = Slot {
-                gyro_rms: Slot::pack(40.0, flags),
-                ..Slot::default()
-            };
-            assert_eq!((fast.gyro_rate(), fast.flags()), (RATE_MASK, flags));
-            assert_eq!(Slot::pack(-1.0, flags) & RATE_MASK, 0);
-            assert_eq!(Slot::pack(f32::NAN, flags) & RATE_MASK, 0);
-        }
     }
 }

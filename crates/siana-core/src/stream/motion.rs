@@ -38,7 +38,8 @@ use crate::stance::{one_stance, spread_around, StanceSettings};
 use crate::strides::integration::StrideMotion;
 use crate::strides::readout::MIN_HEADING_LENGTH_M;
 
-use super::fixed::{add, cross, dot, f32_above, norm, scale, sub, Ring, Q, V3};
+use crate::dsp::ring::Ring;
+use crate::math32::{add, cross, dot, f32_above, norm, scale, sub, Q, V3};
 use super::settings::StreamSettings;
 use super::slot::{Slot, STANCE_ACC, STILL_ACC, V_LSB_M_S};
 
@@ -536,86 +537,4 @@ pub fn read_swing<const N: usize>(
         f32::NAN
     };
     Some((motion, f64::from(length), heading_rad))
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// A foot rolling over its pivot at both instants with no strapdown
-    /// velocity at all: the stride is the pivot's own motion, by hand
-    /// `h · mean(−ω_x(a), −ω_x(b)) · T` (the linear share, no variance).
-    #[test]
-    fn the_pivot_roll_is_pinned_at_the_instants() {
-        let mut ring: Ring<Slot, 64> = Ring::new(Slot::default());
-        for k in 0..64 {
-            let wx = match k {
-                10 => -2.0,
-                50 => -1.0,
-                _ => 0.0,
-            };
-            ring.push(Slot {
-                wx,
-                ..Slot::default()
-            });
-        }
-        let dt = 0.0025;
-        let (m, length, _) = read_swing(&ring, 10, 50, (10, 50), dt, 0.065).unwrap();
-        // 0.065 m × 1.5 rad/s × 40 samples × 2.5 ms = 9.75 mm (f32: ~1e-7 relative).
-        assert!((length - 0.00975).abs() < 1e-6, "{length}");
-        assert!((m.forward_speed_m_s - 0.0975).abs() < 1e-5, "{m:?}");
-        assert!((m.max_forward_velocity_m_s - 0.13).abs() < 1e-5, "{m:?}");
-        assert!((m.min_forward_velocity_m_s - 0.065).abs() < 1e-5, "{m:?}");
-        // No pivot: nothing moved.
-        let (_, still, heading) = read_swing(&ring, 10, 50, (10, 50), dt, 0.0).unwrap();
-        assert_eq!(still, 0.0);
-        // Nothing moved: no heading.
-        assert!(heading.is_nan());
-    }
-
-    /// A foot moving at 1 m/s along (−1, 1)/√2 for a second reads that
-    /// heading, 135° counter-clockwise from +X.
-    #[test]
-    fn a_swing_reads_the_heading_of_its_displacement() {
-        let mut ring: Ring<Slot, 512> = Ring::new(Slot::default());
-        let c = (1.0 / core::f32::consts::SQRT_2 / V_LSB_M_S) as i16;
-        for k in 0..500 {
-            let moving = (50..450).contains(&k);
-            ring.push(Slot {
-                v_mm_s: if moving { [-c, c, 0] } else { [0; 3] },
-                ..Slot::default()
-            });
-        }
-        let (_, length, heading) = read_swing(&ring, 10, 490, (10, 490), 0.0025, 0.0).unwrap();
-        assert!((length - 1.0).abs() < 0.01, "{length}");
-        assert!(
-            (heading - 0.75 * core::f32::consts::PI).abs() < 1e-3,
-            "{heading}"
-        );
-    }
-
-    /// A pivot roll backward (ω_x > 0 at both instants: −h ω_x < 0) that
-    /// outweighs a small forward drift: the stride goes backward, and its
-    /// heading turns by π. 1 s at 400 Hz, still at both instants; 0.05 m
-    /// along +X in between; pivot
-    /// −0.065 m × 3 rad/s × 1 s = −0.195 m; length |0.05 − 0.195|.
-    #[test]
-    fn a_pivot_that_outweighs_the_drift_turns_the_heading_round() {
-        let mut ring: Ring<Slot, 512> = Ring::new(Slot::default());
-        let vx = (0.05 / V_LSB_M_S) as i16;
-        for k in 0..500u64 {
-            let moving = (11..410).contains(&k);
-            ring.push(Slot {
-                wx: if k == 10 || k == 410 { 3.0 } else { 0.0 },
-                v_mm_s: if moving { [vx, 0, 0] } else { [0; 3] },
-                ..Slot::default()
-            });
-        }
-        let (_, length, heading) = read_swing(&ring, 10, 410, (10, 410), 0.0025, 0.065).unwrap();
-        assert!((length - 0.145).abs() < 0.002, "{length}");
-        assert!(
-            (heading.abs() - core::f32::consts::PI).abs() < 1e-3,
-            "{heading}"
-        );
-    }
 }

@@ -1,7 +1,7 @@
 //! The history's record of one aligned sample ([`Slot`]) and its fixed-point
 //! quanta: what the events, the stances and the swing readout read back.
 
-use super::fixed::quantize_int;
+use crate::math32::quantize_int;
 
 /// Velocity quantum of the history, m/s (i16: ±32 m/s).
 pub const V_LSB_M_S: f32 = 1e-3;

@@ -1,4 +1,5 @@
-//! Phase I in a stream: the first still period is found window by window
+//! Phase I one sample at a time (the streaming driver's): the first still
+//! period is found window by window
 //! (the batch [`detect_rest`](crate::calibration::rest::detect_rest) test,
 //! the same windows and thresholds: stillness alone, the deviations of
 //! both sensors about their window means, so no gyro offset, accelerometer
@@ -26,15 +27,13 @@
 //! difference is part of the streaming/batch agreement measured in
 //! `tests/stream_agreement.rs`.
 
-use crate::calibration::rest::RestSettings;
-use crate::calibration::rest::FALLBACK_MIN_REST_S;
-use crate::calibration::{closed_form_of_sums, GRAVITY_MG};
-use crate::calibration::Calibration;
+use super::rest::{RestSettings, FALLBACK_MIN_REST_S};
+use super::{closed_form_of_sums, Calibration, GRAVITY_MG};
 use crate::error::CoreError;
 use crate::math::{Mat3, Vec3};
 use crate::sensor::STANDARD_GRAVITY_M_S2;
 
-use super::fixed::{add, dot, norm, scale, sqrtf, V3};
+use crate::math32::{add, dot, norm, scale, sqrtf, V3};
 
 /// g in `f32`, for the window means in mG.
 const G_F32: f32 = STANDARD_GRAVITY_M_S2 as f32;
@@ -284,5 +283,58 @@ impl RestCalibrator {
             mean_acc_m_s2: k_a.mul_vec(acc_mean),
             provisional,
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `still` samples at rest (gravity up, a gyro offset), then a foot
+    /// swinging: the rest found and what it calibrates.
+    fn run(still: u64, fs: f64) -> (Option<StreamRest>, u64) {
+        let mut c = RestCalibrator::new(&RestSettings::default(), fs).unwrap();
+        let g = STANDARD_GRAVITY_M_S2 as f32;
+        for k in 0..still + 200 {
+            let (acc, gyr) = if k < still {
+                ([0.0, 0.0, g], [0.01, -0.02, 0.005])
+            } else {
+                let w = if k % 2 == 0 { 3.0 } else { -3.0 };
+                ([w, 0.0, g + w], [w, 0.5 * w, 0.0])
+            };
+            if let Some(rest) = c.push(acc, gyr) {
+                return (Some(rest), k + 1);
+            }
+        }
+        (c.flush(), still + 200)
+    }
+
+    #[test]
+    fn a_still_start_is_the_rest_and_its_means_calibrate() {
+        // 1 s at 100 Hz: ten 0.1 s windows, closed by the first moving one.
+        let (rest, at) = run(100, 100.0);
+        let rest = rest.unwrap();
+        assert_eq!((rest.start, rest.end, rest.provisional, at), (0, 100, false, 110));
+        let b = rest.calibration.gyro_bias_rad_s;
+        // f32 sums of 100 equal values: exact to a few f32 roundings.
+        for (got, want) in b.0.iter().zip([0.01, -0.02, 0.005]) {
+            assert!((got - want).abs() < 1e-8, "{b:?}");
+        }
+        // Gravity read exactly along z: K_A is the identity, the tilt 1 g up.
+        let k = rest.calibration.k_a;
+        assert!(k.frobenius_distance(&Mat3::IDENTITY) < 1e-6, "{k:?}");
+        let up = rest.mean_acc_m_s2;
+        assert!((up - Vec3::Z * STANDARD_GRAVITY_M_S2).norm() < 1e-5, "{up:?}");
+    }
+
+    #[test]
+    fn a_still_run_shorter_than_a_rest_is_provisional_and_moving_is_none() {
+        // 0.3 s: under the 0.5 s rest, over the 0.2 s provisional one.
+        let (rest, _) = run(30, 100.0);
+        let rest = rest.unwrap();
+        assert!(rest.provisional);
+        assert_eq!((rest.start, rest.end), (0, 30));
+        // Moving from the first sample: no rest.
+        assert_eq!(run(0, 100.0).0, None);
     }
 }

@@ -1,0 +1,213 @@
+//! Causal filtering, one sample at a time in `f32`: the 4th-order
+//! Butterworth of [`butterworth`](super::butterworth) as scipy's `sosfilt`
+//! started at `sosfilt_zi` of the first sample, with its group delay, for
+//! drivers that cannot run a filter backward over the whole recording.
+
+use super::butterworth::{butter4_sections, FilterKind};
+use crate::error::CoreError;
+use crate::math32::V3;
+
+/// A 4th-order Butterworth (two second-order sections, direct form II
+/// transposed) run causally, with its initial state at the steady state of
+/// the first input (scipy's `lfilter_zi`), so a recording that starts at
+/// rest starts without a transient.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Butter4 {
+    /// `[b0, b1, b2, a1, a2]` per section.
+    sections: [[f32; 5]; 2],
+    state: [[f32; 2]; 2],
+    /// `None`: the cut-off is at or above Nyquist (pass-through / zero).
+    pass: Option<bool>,
+    started: bool,
+}
+
+impl Butter4 {
+    pub fn new(cutoff_hz: f64, kind: FilterKind, fs: f64) -> Result<Self, CoreError> {
+        if cutoff_hz >= 0.5 * fs {
+            // As sections, so that `push` has no branch for it: `y = x`
+            // (low-pass) or `y = 0` (high-pass) for every finite input.
+            let b0 = if kind == FilterKind::LowPass { 1.0 } else { 0.0 };
+            return Ok(Butter4 {
+                sections: [[b0, 0.0, 0.0, 0.0, 0.0]; 2],
+                state: [[0.0; 2]; 2],
+                pass: Some(kind == FilterKind::LowPass),
+                started: false,
+            });
+        }
+        // The closed form: the general design's 19 KB of flash (issue 20).
+        let sos = butter4_sections(cutoff_hz, kind, fs)?;
+        let mut sections = [[0.0f32; 5]; 2];
+        for (dst, s) in sections.iter_mut().zip(sos.iter()) {
+            *dst = [s[0], s[1], s[2], s[4], s[5]].map(|x| x as f32);
+        }
+        Ok(Butter4 {
+            sections,
+            state: [[0.0; 2]; 2],
+            pass: None,
+            started: false,
+        })
+    }
+
+    /// Forgets the input: the next push restarts at its steady state.
+    pub fn reset(&mut self) {
+        self.started = false;
+    }
+
+    /// The state at the steady state of a constant `x` (once a start).
+    #[cold]
+    #[inline(never)]
+    fn start(&mut self, x: f32) {
+        self.started = true;
+        let mut u = x;
+        for (s, z) in self.sections.iter().zip(&mut self.state) {
+            let [b0, b1, b2, a1, a2] = *s;
+            let y = u * (b0 + b1 + b2) / (1.0 + a1 + a2);
+            z[1] = b2 * u - a2 * y;
+            z[0] = b1 * u - a1 * y + z[1];
+            u = y;
+        }
+    }
+
+    pub fn push(&mut self, x: f32) -> f32 {
+        if !self.started {
+            self.start(x);
+        }
+        let mut u = x;
+        for (s, z) in self.sections.iter().zip(&mut self.state) {
+            let [b0, b1, b2, a1, a2] = *s;
+            let y = b0 * u + z[0];
+            z[0] = b1 * u - a1 * y + z[1];
+            z[1] = b2 * u - a2 * y;
+            u = y;
+        }
+        u
+    }
+
+    /// Group delay at `f_hz`, samples (−dφ/dω by a central difference of
+    /// the phase of the frequency response): the lag the causal filter
+    /// adds, which the driver subtracts from event times.
+    pub fn group_delay_samples(&self, f_hz: f64, fs: f64) -> f64 {
+        if self.pass.is_some() {
+            return 0.0;
+        }
+        let phase = |f: f64| -> f64 {
+            let w = 2.0 * core::f64::consts::PI * f / fs;
+            let mut total = 0.0;
+            for s in &self.sections {
+                let c = |k: f64| (libm::cos(k * w), -libm::sin(k * w));
+                let [b0, b1, b2, a1, a2] = s.map(f64::from);
+                let (c1, s1) = c(1.0);
+                let (c2, s2) = c(2.0);
+                let num = (b0 + b1 * c1 + b2 * c2, b1 * s1 + b2 * s2);
+                let den = (1.0 + a1 * c1 + a2 * c2, a1 * s1 + a2 * s2);
+                total += libm::atan2(num.1, num.0) - libm::atan2(den.1, den.0);
+            }
+            total
+        };
+        let h = 0.01 * f_hz;
+        let dphi = phase(f_hz + h) - phase(f_hz - h);
+        // Unwrap a jump across ±π.
+        let dphi = libm::remainder(dphi, 2.0 * core::f64::consts::PI);
+        let dw = 2.0 * core::f64::consts::PI * 2.0 * h / fs;
+        -dphi / dw
+    }
+}
+
+/// Three channels through one [`Butter4`] design (the accelerometer's
+/// axes): each channel's arithmetic exactly as `Butter4::push`'s, the
+/// coefficients loaded once for the three (issue 20: three separate
+/// filters each load their own ten).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Butter4x3 {
+    design: Butter4,
+    state: [[[f32; 2]; 2]; 3],
+}
+
+impl Butter4x3 {
+    pub fn new(design: Butter4) -> Self {
+        Butter4x3 {
+            design,
+            state: [[[0.0; 2]; 2]; 3],
+        }
+    }
+
+    /// Forgets the input: the next push restarts at its steady state.
+    pub fn reset(&mut self) {
+        self.design.started = false;
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn start(&mut self, x: V3) {
+        for (c, state) in self.state.iter_mut().enumerate() {
+            let mut f = self.design;
+            f.start(x[c]);
+            *state = f.state;
+        }
+        self.design.started = true;
+    }
+
+    pub fn push(&mut self, x: V3) -> V3 {
+        if !self.design.started {
+            self.start(x);
+        }
+        let [[b00, b01, b02, a01, a02], [b10, b11, b12, a11, a12]] = self.design.sections;
+        let mut y = [0.0; 3];
+        for (c, z) in self.state.iter_mut().enumerate() {
+            let u = x[c];
+            let v = b00 * u + z[0][0];
+            z[0][0] = b01 * u - a01 * v + z[0][1];
+            z[0][1] = b02 * u - a02 * v;
+            let w = b10 * v + z[1][0];
+            z[1][0] = b11 * v - a11 * w + z[1][1];
+            z[1][1] = b12 * v - a12 * w;
+            y[c] = w;
+        }
+        y
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn butterworth_starts_at_steady_state_and_has_unit_dc_gain() {
+        let mut lp = Butter4::new(20.0, FilterKind::LowPass, 400.0).unwrap();
+        for _ in 0..50 {
+            assert!((lp.push(3.0) - 3.0).abs() < 1e-4);
+        }
+        let mut hp = Butter4::new(15.0, FilterKind::HighPass, 400.0).unwrap();
+        for _ in 0..50 {
+            assert!(hp.push(9.8).abs() < 1e-3);
+        }
+        // Three channels in one: each exactly its own Butter4.
+        let design = Butter4::new(15.0, FilterKind::HighPass, 400.0).unwrap();
+        let mut three = Butter4x3::new(design);
+        let mut one = [design; 3];
+        for round in 0..2 {
+            for k in 0..300 {
+                let x = [k as f32 * 0.37 - 4.0, (k as f32 * 0.11).sin() * 9.0, 9.81 + (k % 7) as f32];
+                let y = three.push(x);
+                for c in 0..3 {
+                    assert_eq!(y[c].to_bits(), one[c].push(x[c]).to_bits(), "{round} {k} {c}");
+                }
+            }
+            three.reset();
+            one.iter_mut().for_each(Butter4::reset);
+        }
+        // At or above Nyquist: pass-through (low-pass) or zero (high-pass).
+        let mut all = Butter4::new(250.0, FilterKind::LowPass, 400.0).unwrap();
+        let mut none = Butter4::new(250.0, FilterKind::HighPass, 400.0).unwrap();
+        for x in [3.0, -1.5, 1e6, 0.0, 7.25] {
+            assert_eq!(all.push(x), x);
+            assert_eq!(none.push(x), 0.0);
+        }
+        assert_eq!(all.group_delay_samples(2.0, 400.0), 0.0);
+        // Analog 4th-order Butterworth: DC group delay 2.613/ω_c; at 20 Hz
+        // that is 20.8 ms = 8.3 samples at 400 Hz (the bilinear warp moves
+        // it by well under one sample).
+        let d = lp.group_delay_samples(1.0, 400.0);
+        assert!((d - 8.3).abs() < 0.3, "{d}");
+    }
+}

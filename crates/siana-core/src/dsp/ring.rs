@@ -1,0 +1,88 @@
+//! A ring buffer sized at compile time, addressed by absolute sample
+//! index: the bounded history of a streaming driver.
+
+/// The last `N` values pushed, addressed by their absolute sample index.
+#[derive(Debug, Clone)]
+pub struct Ring<T: Copy, const N: usize> {
+    buf: [T; N],
+    /// Index of the next value to push (= values pushed so far).
+    next: u64,
+    /// Its slot, `next % N`, kept to avoid a division per access.
+    pos: usize,
+}
+
+impl<T: Copy, const N: usize> Ring<T, N> {
+    pub fn new(fill: T) -> Self {
+        Ring {
+            buf: [fill; N],
+            next: 0,
+            pos: 0,
+        }
+    }
+    pub fn push(&mut self, v: T) {
+        if N > 0 {
+            self.buf[self.pos] = v;
+            self.pos = if self.pos + 1 == N { 0 } else { self.pos + 1 };
+        }
+        self.next += 1;
+    }
+    /// Absolute index of the next push.
+    pub fn next_index(&self) -> u64 {
+        self.next
+    }
+    /// Oldest absolute index still held.
+    pub fn oldest(&self) -> u64 {
+        self.next.saturating_sub(N as u64)
+    }
+    pub fn holds(&self, k: u64) -> bool {
+        k < self.next && k >= self.oldest()
+    }
+    /// The slot of a held index: `back` = 1..=N samples before `next`.
+    fn slot(&self, k: u64) -> usize {
+        let back = (self.next - k) as usize;
+        if self.pos >= back {
+            self.pos - back
+        } else {
+            self.pos + N - back
+        }
+    }
+    pub fn get(&self, k: u64) -> Option<&T> {
+        self.holds(k).then(|| &self.buf[self.slot(k)])
+    }
+    pub fn get_mut(&mut self, k: u64) -> Option<&mut T> {
+        if self.holds(k) {
+            let i = self.slot(k);
+            Some(&mut self.buf[i])
+        } else {
+            None
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ring_keeps_the_last_n_by_absolute_index() {
+        let mut r: Ring<u32, 4> = Ring::new(0);
+        assert_eq!(r.get(0), None);
+        r.push(0);
+        r.push(1);
+        assert_eq!((r.get(0), r.get(1), r.get(2)), (Some(&0), Some(&1), None));
+        assert_eq!(r.get(u64::MAX), None);
+        assert!(!r.holds(u64::MAX - 2));
+        for v in 2..10 {
+            r.push(v);
+        }
+        assert_eq!(r.oldest(), 6);
+        assert_eq!(r.get(5), None);
+        assert_eq!(r.get(6), Some(&6));
+        assert_eq!(r.get(9), Some(&9));
+        assert_eq!(r.get(10), None);
+        for k in 6..10 {
+            *r.get_mut(k).unwrap() += 100;
+            assert_eq!(r.get(k), Some(&(k as u32 + 100)));
+        }
+    }
+}

@@ -1,0 +1,145 @@
+//! Unit tests of the streaming driver's pieces through the `internals`
+//! API: construction in place, the history slot's packing, and the swing
+//! read-out between two mid-stances.
+
+use core::mem::MaybeUninit;
+
+use siana_core::dsp::ring::Ring;
+use siana_core::sensor::SensorFrameSettings;
+use siana_core::stream::motion::read_swing;
+use siana_core::stream::{
+    Slot, StreamAnalyzer, StreamSettings, RATE_MASK, STANCE_ACC, STILL_ACC, V_LSB_M_S,
+};
+#[test]
+fn new_in_builds_the_analyser_new_returns() {
+    let settings = StreamSettings::new(SensorFrameSettings::SIANA);
+    let mut by_value: StreamAnalyzer<256> = StreamAnalyzer::new(&settings).unwrap();
+    let mut slot = MaybeUninit::uninit();
+    let in_place: &mut StreamAnalyzer<256> = StreamAnalyzer::new_in(&mut slot, &settings).unwrap();
+    // A rest, then a foot swinging: both calibrate and run alike.
+    for k in 0..2400u32 {
+        let t = k as f32 / 400.0;
+        let (acc, gyr) = if k < 800 {
+            ([0.0, 0.0, -1000.0], [0.0; 3])
+        } else {
+            let w = libm::sinf(2.0 * core::f32::consts::PI * 1.4 * t);
+            (
+                [300.0 * w, 0.0, -1000.0 + 500.0 * w],
+                [200_000.0 * w, 0.0, 0.0],
+            )
+        };
+        assert_eq!(
+            by_value.push(acc, gyr),
+            in_place.push(acc, gyr),
+            "sample {k}"
+        );
+    }
+    assert!(in_place.is_calibrated() && in_place.rest().is_some());
+    assert_eq!(by_value.rest(), in_place.rest());
+    assert_eq!(by_value.finish(|_| {}), in_place.finish(|_| {}));
+    // Refused settings are refused in place too.
+    let mut bad = settings;
+    bad.pivot_height_m = 2.0;
+    assert!(StreamAnalyzer::<256>::new_in(&mut MaybeUninit::uninit(), &bad).is_err());
+}
+
+#[test]
+fn a_history_slot_is_24_bytes_and_packs_its_rate_with_the_flags() {
+    // The state budget (32 KiB, docs/streaming.md) counts 24 bytes a slot.
+    assert_eq!(core::mem::size_of::<Slot>(), 24);
+    for flags in [0, STILL_ACC, STANCE_ACC, STILL_ACC | STANCE_ACC] {
+        let slot = Slot {
+            gyro_rms: Slot::pack(1.2345, flags),
+            ..Slot::default()
+        };
+        assert_eq!(slot.flags(), flags);
+        assert_eq!(slot.gyro_rate(), 1235);
+        assert!((slot.gyro_rad_s() - 1.235).abs() < 1e-6);
+        // Faster than 14 bits hold reads as the most, flags intact;
+        // negative and NaN as zero.
+        let fast = Slot {
+            gyro_rms: Slot::pack(40.0, flags),
+            ..Slot::default()
+        };
+        assert_eq!((fast.gyro_rate(), fast.flags()), (RATE_MASK, flags));
+        assert_eq!(Slot::pack(-1.0, flags) & RATE_MASK, 0);
+        assert_eq!(Slot::pack(f32::NAN, flags) & RATE_MASK, 0);
+    }
+}
+
+/// A foot rolling over its pivot at both instants with no strapdown
+/// velocity at all: the stride is the pivot's own motion, by hand
+/// `h · mean(−ω_x(a), −ω_x(b)) · T` (the linear share, no variance).
+#[test]
+fn the_pivot_roll_is_pinned_at_the_instants() {
+    let mut ring: Ring<Slot, 64> = Ring::new(Slot::default());
+    for k in 0..64 {
+        let wx = match k {
+            10 => -2.0,
+            50 => -1.0,
+            _ => 0.0,
+        };
+        ring.push(Slot {
+            wx,
+            ..Slot::default()
+        });
+    }
+    let dt = 0.0025;
+    let (m, length, _) = read_swing(&ring, 10, 50, (10, 50), dt, 0.065).unwrap();
+    // 0.065 m × 1.5 rad/s × 40 samples × 2.5 ms = 9.75 mm (f32: ~1e-7 relative).
+    assert!((length - 0.00975).abs() < 1e-6, "{length}");
+    assert!((m.forward_speed_m_s - 0.0975).abs() < 1e-5, "{m:?}");
+    assert!((m.max_forward_velocity_m_s - 0.13).abs() < 1e-5, "{m:?}");
+    assert!((m.min_forward_velocity_m_s - 0.065).abs() < 1e-5, "{m:?}");
+    // No pivot: nothing moved.
+    let (_, still, heading) = read_swing(&ring, 10, 50, (10, 50), dt, 0.0).unwrap();
+    assert_eq!(still, 0.0);
+    // Nothing moved: no heading.
+    assert!(heading.is_nan());
+}
+
+/// A foot moving at 1 m/s along (−1, 1)/√2 for a second reads that
+/// heading, 135° counter-clockwise from +X.
+#[test]
+fn a_swing_reads_the_heading_of_its_displacement() {
+    let mut ring: Ring<Slot, 512> = Ring::new(Slot::default());
+    let c = (1.0 / core::f32::consts::SQRT_2 / V_LSB_M_S) as i16;
+    for k in 0..500 {
+        let moving = (50..450).contains(&k);
+        ring.push(Slot {
+            v_mm_s: if moving { [-c, c, 0] } else { [0; 3] },
+            ..Slot::default()
+        });
+    }
+    let (_, length, heading) = read_swing(&ring, 10, 490, (10, 490), 0.0025, 0.0).unwrap();
+    assert!((length - 1.0).abs() < 0.01, "{length}");
+    assert!(
+        (heading - 0.75 * core::f32::consts::PI).abs() < 1e-3,
+        "{heading}"
+    );
+}
+
+/// A pivot roll backward (ω_x > 0 at both instants: −h ω_x < 0) that
+/// outweighs a small forward drift: the stride goes backward, and its
+/// heading turns by π. 1 s at 400 Hz, still at both instants; 0.05 m
+/// along +X in between; pivot
+/// −0.065 m × 3 rad/s × 1 s = −0.195 m; length |0.05 − 0.195|.
+#[test]
+fn a_pivot_that_outweighs_the_drift_turns_the_heading_round() {
+    let mut ring: Ring<Slot, 512> = Ring::new(Slot::default());
+    let vx = (0.05 / V_LSB_M_S) as i16;
+    for k in 0..500u64 {
+        let moving = (11..410).contains(&k);
+        ring.push(Slot {
+            wx: if k == 10 || k == 410 { 3.0 } else { 0.0 },
+            v_mm_s: if moving { [vx, 0, 0] } else { [0; 3] },
+            ..Slot::default()
+        });
+    }
+    let (_, length, heading) = read_swing(&ring, 10, 410, (10, 410), 0.0025, 0.065).unwrap();
+    assert!((length - 0.145).abs() < 0.002, "{length}");
+    assert!(
+        (heading.abs() - core::f32::consts::PI).abs() < 1e-3,
+        "{heading}"
+    );
+}
