@@ -275,6 +275,40 @@ impl SensorFrameSettings {
     }
 }
 
+/// The size of one sensor count, in the frame's input units
+/// ([`SensorFrameSettings::acc_unit`], [`SensorFrameSettings::gyro_unit`]):
+/// `push_i16` pushes `count as f32 * lsb` (one `f32` multiplication, so
+/// a host fed those products as `f32` runs on the same numbers).
+///
+/// An LSM6DS-class part at ±16 g and ±2000 °/s reads 0.488 mG and
+/// 70 mdeg/s per count ([`I16Lsb::LSM6DS_16G_2000DPS`]); the device's own
+/// mG and mdeg/s would not fit an `i16` at gait rates (2000 °/s is
+/// 2,000,000 mdeg/s).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct I16Lsb {
+    /// Accelerometer input units per count.
+    pub acc: f32,
+    /// Gyroscope input units per count.
+    pub gyr: f32,
+}
+
+impl I16Lsb {
+    /// One count is one input unit (the default).
+    pub const UNIT: I16Lsb = I16Lsb { acc: 1.0, gyr: 1.0 };
+    /// ±16 g, 0.488 mG/LSB; ±2000 °/s, 70 mdeg/s/LSB, for a frame in mG
+    /// and mdeg/s ([`SensorFrameSettings::SIANA`]).
+    pub const LSM6DS_16G_2000DPS: I16Lsb = I16Lsb {
+        acc: 0.488,
+        gyr: 70.0,
+    };
+}
+
+impl Default for I16Lsb {
+    fn default() -> Self {
+        I16Lsb::UNIT
+    }
+}
+
 #[cfg(feature = "alloc")]
 /// Six synchronous signals in the local frame L, SI units.
 #[derive(Debug, Clone, PartialEq, Default)]

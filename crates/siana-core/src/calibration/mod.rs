@@ -3,6 +3,7 @@
 #[cfg(feature = "alloc")]
 pub mod accelerometer;
 pub mod closed_form;
+pub mod device_model;
 #[cfg(feature = "alloc")]
 pub mod gait;
 #[cfg(feature = "alloc")]

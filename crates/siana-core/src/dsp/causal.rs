@@ -167,6 +167,47 @@ impl Butter4x3 {
     }
 }
 
+/// Time constants a backward pass runs before its output is read: its
+/// start-up transient (from the steady state of the first value) decays as
+/// e^(−t/τ), here to e^(−8) ≈ 3·10⁻⁴ of the signal's change over the run
+/// (a few rad/s → ≲ 1 mrad/s, under the stream history's 2 mrad/s quantum).
+const SETTLE_TIME_CONSTANTS: f64 = 8.0;
+
+/// The slowest time constant of the 4th-order Butterworth low-pass at
+/// `cutoff_hz`, s: its slower pole pair has real part
+/// −ω_c sin(π/8) (analog prototype; 10.4 ms at 40 Hz: 33 samples of
+/// settling at 400 Hz).
+fn slowest_time_constant_s(cutoff_hz: f64) -> f64 {
+    1.0 / (libm::sin(core::f64::consts::PI / 8.0) * 2.0 * core::f64::consts::PI * cutoff_hz)
+}
+
+/// Samples a backward pass of the low-pass at `cutoff_hz` runs before its
+/// output is read ([`SETTLE_TIME_CONSTANTS`] of its slowest pole).
+pub fn settle_samples(cutoff_hz: f64, fs: f64) -> u64 {
+    libm::ceil(SETTLE_TIME_CONSTANTS * slowest_time_constant_s(cutoff_hz) * fs) as u64
+}
+
+/// The zero-phase signal at indices `top, top − 1, …, first` (descending),
+/// from its causal pass: `filter`'s sections, reset, run backward over
+/// `causal(j)`, the forward output held `delay` samples early (zero-phase
+/// index i is causal index i − delay; one not held, `None`, reads 0).
+/// Forward then backward is `sosfiltfilt`; only the start-up transients
+/// differ (run the backward pass [`settle_samples`] past what is read).
+pub fn backward_pass<'a>(
+    filter: &Butter4,
+    delay: u64,
+    first: u64,
+    top: u64,
+    causal: impl Fn(u64) -> Option<f32> + 'a,
+) -> impl Iterator<Item = (u64, f32)> + 'a {
+    let mut back = *filter;
+    back.reset();
+    (first..=top).rev().map(move |i| {
+        let x = i.checked_sub(delay).and_then(&causal).unwrap_or(0.0);
+        (i, back.push(x))
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -209,5 +250,40 @@ mod tests {
         // it by well under one sample).
         let d = lp.group_delay_samples(1.0, 400.0);
         assert!((d - 8.3).abs() < 0.3, "{d}");
+    }
+
+    #[test]
+    fn forward_then_backward_is_sosfiltfilt_once_settled() {
+        use crate::dsp::{butter, sosfiltfilt};
+        let (fs, hz) = (400.0, 20.0);
+        // A gait-like ω_x: a 1.2 Hz swing, a 9 Hz ripple, a step.
+        let x: alloc::vec::Vec<f64> = (0..1200)
+            .map(|k| {
+                let t = k as f64 / fs;
+                4.0 * libm::sin(2.0 * core::f64::consts::PI * 1.2 * t)
+                    + 0.5 * libm::sin(2.0 * core::f64::consts::PI * 9.0 * t)
+                    + if k > 600 { 1.0 } else { 0.0 }
+            })
+            .collect();
+        let want = sosfiltfilt(&butter(4, hz, FilterKind::LowPass, fs).unwrap(), &x).unwrap();
+        let mut forward = Butter4::new(hz, FilterKind::LowPass, fs).unwrap();
+        let y: alloc::vec::Vec<f32> = x.iter().map(|&v| forward.push(v as f32)).collect();
+        let settle = settle_samples(hz, fs);
+        // τ = 1/(sin(π/8)·2π·20 Hz) = 20.8 ms; 8 τ at 400 Hz is 66.5 samples.
+        assert_eq!(settle, 67);
+        // Held 5 samples early (index j holds the forward output at
+        // j + 5); read [300, 800] with the pass started `settle` past it:
+        // the forward start-up at 0 decayed long before.
+        let d = 5u64;
+        let early = |j: u64| y.get((j + d) as usize).copied();
+        let got: alloc::vec::Vec<(u64, f32)> = backward_pass(&forward, d, 300, 800 + settle, early)
+            .skip_while(|&(i, _)| i > 800)
+            .collect();
+        assert_eq!(got.len(), 501);
+        for (i, v) in got {
+            let k = i as usize;
+            // e^(−8) of a ≈ 5 rad/s change, and f32 rounding.
+            assert!((f64::from(v) - want[k]).abs() < 2e-3, "{k}: {v} {}", want[k]);
+        }
     }
 }

@@ -39,7 +39,7 @@ use crate::events::cycle::{
 };
 use crate::events::signal::{least_descending, Read, Signal};
 
-use crate::dsp::causal::Butter4;
+use crate::dsp::causal::{backward_pass, settle_samples, Butter4};
 use crate::dsp::ring::Ring;
 use crate::math32::f32_above;
 use super::slot::{Slot, AZ_LSB_M_S2};
@@ -128,8 +128,7 @@ pub struct CycleOutput {
 impl CycleDetector {
     pub fn new(s: &CycleEventSettings, fs: f64) -> Self {
         let n = |t: f64| (t * fs) as u64;
-        let settle =
-            |hz: f64| libm::ceil(SETTLE_TIME_CONSTANTS * slowest_time_constant_s(hz) * fs) as u64;
+        let settle = |hz: f64| settle_samples(hz, fs);
         CycleDetector {
             s: *s,
             spans: Spans {
@@ -310,43 +309,6 @@ impl CycleDetector {
     }
 }
 
-/// Time constants the backward pass runs before its output is read: its
-/// start-up transient (from the steady state of the first value) decays as
-/// e^(−t/τ), here to e^(−8) ≈ 3·10⁻⁴ of the signal's change over the run
-/// (a few rad/s → ≲ 1 mrad/s, under the history's 2 mrad/s quantum).
-const SETTLE_TIME_CONSTANTS: f64 = 8.0;
-
-/// The slowest time constant of the 4th-order Butterworth low-pass at
-/// `cutoff_hz`, s: its slower pole pair has real part
-/// −ω_c sin(π/8) (analog prototype; 10.4 ms at 40 Hz: 33 samples of
-/// settling at 400 Hz).
-fn slowest_time_constant_s(cutoff_hz: f64) -> f64 {
-    1.0 / (libm::sin(core::f64::consts::PI / 8.0) * 2.0 * core::f64::consts::PI * cutoff_hz)
-}
-
-/// The zero-phase signal at indices `top, top − 1, …, first` (descending):
-/// `filter`'s sections, reset, run backward over the history's causal
-/// output `read(slot)`, which it holds `delay` samples early (zero-phase
-/// index i is slot i − delay; a slot the history no longer holds reads 0).
-fn backward<'a, const N: usize>(
-    ring: &'a Ring<Slot, N>,
-    filter: &Butter4,
-    delay: u64,
-    first: u64,
-    top: u64,
-    read: impl Fn(&Slot) -> f32 + 'a,
-) -> impl Iterator<Item = (u64, f32)> + 'a {
-    let mut back = *filter;
-    back.reset();
-    (first..=top).rev().map(move |i| {
-        let x = i
-            .checked_sub(delay)
-            .and_then(|j| ring.get(j))
-            .map_or(0.0, &read);
-        (i, back.push(x))
-    })
-}
-
 /// The batch's D_f search ([`toe_off`]) on ω_x low-passed zero-phase at
 /// `gyro_low_pass_hz`, before mid-swing `p` (within `span`). The
 /// zero-phase signal is the backward pass over the history's causal one;
@@ -372,7 +334,7 @@ fn toe_off_before<const N: usize>(
     if p == 0 || top < first {
         return None;
     }
-    let before = backward(ring, f.coarse, d, first, top, |s| s.wx).skip_while(|&(i, _)| i >= p);
+    let before = backward_pass(f.coarse, d, first, top, |j| ring.get(j).map(|s| s.wx)).skip_while(|&(i, _)| i >= p);
     toe_off(before, span)
 }
 
@@ -399,6 +361,6 @@ fn refine_min<const N: usize>(
     let hi = (k + radius).min(newest + d);
     let lo = k.saturating_sub(radius).max(ring.oldest() + d).min(hi);
     let top = (hi + settle).min(newest + d);
-    let values = backward(ring, f.fine, d, lo, top, Slot::wx_fine_rad_s).skip_while(|&(i, _)| i > hi);
+    let values = backward_pass(f.fine, d, lo, top, |j| ring.get(j).map(Slot::wx_fine_rad_s)).skip_while(|&(i, _)| i > hi);
     least_descending(values, k.min(hi)).unwrap_or(k.min(hi))
 }

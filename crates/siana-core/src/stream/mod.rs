@@ -44,7 +44,7 @@ use crate::metrics::summary::{SummaryFold, Welford};
 use crate::metrics::{stride_metrics, StrideMetrics, Summary};
 use crate::sensor::STANDARD_GRAVITY_M_S2;
 use crate::strides::attitude::tilt_from_rest;
-use crate::strides::inertial::{rotation_part, strapdown_acc};
+use crate::strides::inertial::CalibratedMaps;
 use crate::strides::integration::StrideMotion;
 use crate::strides::readout::whole_swing;
 use crate::strides::StrideSegment;
@@ -53,12 +53,14 @@ use cycles::{CycleDetector, StrideEvents, ToeOffFilters};
 use crate::dsp::causal::{Butter4, Butter4x3};
 use crate::dsp::ring::Ring;
 use crate::math32::{
-    add, at_least, dot, f32_above, norm, quantize_int, scale, sqrtf, sub, Affine, Q, V3,
+    add, at_least, dot, f32_above, norm, quantize_int, scale, sqrtf, sub, Q, V3,
 };
 use motion::{Strapdown, SwingMotion};
 use crate::calibration::online_rest::{RestCalibrator, StreamRest};
 
-pub use settings::{DeviceModel, I16Lsb, StreamSettings};
+pub use crate::calibration::device_model::DeviceModel;
+pub use crate::sensor::I16Lsb;
+pub use settings::StreamSettings;
 pub use slot::{
     Slot, AZ_LSB_M_S2, BURST_LSB_M_S2, FINE_LSB_RAD_S, GYRO_LSB_RAD_S, RATE_MASK, STANCE_ACC,
     STILL_ACC, V_LSB_M_S,
@@ -110,49 +112,10 @@ struct Ready {
     mid_stances: Option<(usize, usize)>,
 }
 
-/// The calibrated maps, `f32`, built once the calibration is known.
-#[derive(Debug, Clone, Copy)]
-struct Maps {
-    /// `K_A a` (events).
-    acc_cal: Affine,
-    /// Row x of `K_ω (ω − b)` (events).
-    gyr_cal: Affine,
-    /// The strapdown frame (`strides::inertial`).
-    acc_in: Affine,
-    gyr_in: Affine,
-}
-
-impl Maps {
-    fn new(c: &Calibration) -> Self {
-        let acc_cal = Affine::new(&c.k_a, c.acc_offset(), Vec3::ZERO, 1.0);
-        let gyr_cal = Affine::new(&c.k_omega, c.gyro_bias_rad_s, Vec3::ZERO, 1.0);
-        let (acc_in, gyr_in) = match (rotation_part(&c.k_a), strapdown_acc(c)) {
-            (Some(r), map) => {
-                let gyr_in =
-                    Affine::new(&r.mul_mat(&c.k_omega), c.gyro_bias_rad_s, Vec3::ZERO, 1.0);
-                match map {
-                    Some(m) => (
-                        Affine::new(&m.rotation, m.pre_offset, m.post_offset, m.scale),
-                        gyr_in,
-                    ),
-                    None => (acc_cal, gyr_in),
-                }
-            }
-            (None, _) => (acc_cal, gyr_cal),
-        };
-        Maps {
-            acc_cal,
-            gyr_cal,
-            acc_in,
-            gyr_in,
-        }
-    }
-}
-
 /// The per-sample machinery, present once calibrated.
 #[derive(Debug, Clone)]
 struct Processing {
-    maps: Maps,
+    maps: CalibratedMaps,
     /// Pushed-sample index of processed sample 0.
     origin: u64,
     /// Strapdown-frame samples (acc, gyr), processed indices.
@@ -442,7 +405,7 @@ impl<const N: usize> StreamAnalyzer<N> {
     fn replace_rest(&mut self, rest: StreamRest) {
         self.rest = Some(rest);
         if let Some(r) = self.processing.as_mut() {
-            r.maps = Maps::new(&rest.calibration);
+            r.maps = CalibratedMaps::new(&rest.calibration);
             // The strapdown frame turned with K_A's rotation part.
             let q0 = Q::from_f64(tilt_from_rest(rest.mean_acc_m_s2));
             let n = (rest.end - rest.start) as f64;
@@ -458,7 +421,7 @@ impl<const N: usize> StreamAnalyzer<N> {
     /// `still_samples` still samples (the rest's; one for a saved
     /// calibration's first sample).
     fn start(&mut self, c: Calibration, mean_acc: Vec3, origin: u64, still_samples: u64) {
-        let maps = Maps::new(&c);
+        let maps = CalibratedMaps::new(&c);
         let settings = &self.settings;
         let fs = self.fs;
         self.hp.reset();

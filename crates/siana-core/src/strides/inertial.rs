@@ -10,6 +10,7 @@
 
 use crate::calibration::Calibration;
 use crate::math::{Mat3, Vec3};
+use crate::math32::Affine;
 #[cfg(feature = "alloc")]
 use crate::sensor::ImuSeries;
 use crate::sensor::STANDARD_GRAVITY_M_S2;
@@ -143,6 +144,47 @@ pub fn strapdown_acc(calibration: &Calibration) -> Option<StrapdownAcc> {
     })
 }
 
+/// The calibration and the strapdown frame of [`inertial_series`] as `f32`
+/// maps of one raw sample, built once (the streaming driver's per-sample
+/// path).
+#[derive(Debug, Clone, Copy)]
+pub struct CalibratedMaps {
+    /// `K_A a` (events).
+    pub acc_cal: Affine,
+    /// Row x of `K_ω (ω − b)` (events).
+    pub gyr_cal: Affine,
+    /// The strapdown frame (as [`inertial_series`]).
+    pub acc_in: Affine,
+    pub gyr_in: Affine,
+}
+
+impl CalibratedMaps {
+    pub fn new(c: &Calibration) -> Self {
+        let acc_cal = Affine::new(&c.k_a, c.acc_offset(), Vec3::ZERO, 1.0);
+        let gyr_cal = Affine::new(&c.k_omega, c.gyro_bias_rad_s, Vec3::ZERO, 1.0);
+        let (acc_in, gyr_in) = match (rotation_part(&c.k_a), strapdown_acc(c)) {
+            (Some(r), map) => {
+                let gyr_in =
+                    Affine::new(&r.mul_mat(&c.k_omega), c.gyro_bias_rad_s, Vec3::ZERO, 1.0);
+                match map {
+                    Some(m) => (
+                        Affine::new(&m.rotation, m.pre_offset, m.post_offset, m.scale),
+                        gyr_in,
+                    ),
+                    None => (acc_cal, gyr_in),
+                }
+            }
+            (None, _) => (acc_cal, gyr_cal),
+        };
+        CalibratedMaps {
+            acc_cal,
+            gyr_cal,
+            acc_in,
+            gyr_in,
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -221,5 +263,33 @@ mod tests {
         let want_a = (r.rotate(Vec3::Z) - Vec3::Z * (f * eps * STANDARD_GRAVITY_M_S2))
             * (1.0 / (1.0 + (1.0 - f) * eps));
         assert!((out.acc_m_s2[0] - want_a).norm() < 1e-12);
+    }
+
+    #[test]
+    fn the_f32_maps_are_the_calibration_and_the_inertial_series() {
+        let r = Quat::from_axis_angle(Vec3::new(1.0, 0.3, 0.0), 0.29);
+        let cal = Calibration {
+            k_a: r.to_matrix().scale(1.01),
+            gyro_bias_rad_s: Vec3::new(0.01, -0.02, 0.005),
+            k_omega: Mat3([[1.01, 0.002, 0.0], [0.0, 0.99, 0.001], [0.0, 0.0, 1.0]]),
+            acc_offset_m_s2: Some(Vec3::new(0.1, -0.05, 0.0)),
+        };
+        let (a, w) = (Vec3::new(1.5, -2.0, 9.5), Vec3::new(3.0, -1.25, 0.5));
+        let raw = ImuSeries {
+            sample_rate_hz: 100.0,
+            acc_m_s2: alloc::vec![a],
+            gyr_rad_s: alloc::vec![w],
+        };
+        let (calibrated, inertial) = (cal.apply(&raw), inertial_series(&raw, &cal));
+        let maps = CalibratedMaps::new(&cal);
+        let f = |v: Vec3| v.0.map(|x| x as f32);
+        let close = |got: [f32; 3], want: Vec3| {
+            // f32 rounding of ≈ 10 m/s² and ≈ 3 rad/s values.
+            (0..3).all(|i| (f64::from(got[i]) - want.0[i]).abs() < 1e-5)
+        };
+        assert!(close(maps.acc_cal.apply(f(a)), calibrated.acc_m_s2[0]));
+        assert!(close(maps.gyr_cal.apply(f(w)), calibrated.gyr_rad_s[0]));
+        assert!(close(maps.acc_in.apply(f(a)), inertial.acc_m_s2[0]));
+        assert!(close(maps.gyr_in.apply(f(w)), inertial.gyr_rad_s[0]));
     }
 }
