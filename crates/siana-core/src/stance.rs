@@ -41,8 +41,11 @@ use alloc::vec::Vec;
 use crate::dsp::peaks::{find_peaks, PeakSettings};
 use crate::error::CoreError;
 use crate::math::Vec3;
+use crate::dsp::ring::Ring;
+use crate::math32::{add, at_least, dot, f32_above, norm, scale, sqrtf, sub, V3};
 #[cfg(feature = "alloc")]
-use crate::sensor::{ImuSeries, STANDARD_GRAVITY_M_S2};
+use crate::sensor::ImuSeries;
+use crate::sensor::STANDARD_GRAVITY_M_S2;
 
 /// Settings of the stance detector.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -234,6 +237,191 @@ fn mean_deviation(series: &ImuSeries, half: usize, i: usize, up: Vec3) -> (f64, 
     ((mean - up * g).norm(), tilt)
 }
 
+/// The mid-stance's acceleration rule, both drivers': still (the window's
+/// deviation `acc_dev`, or the window mean's from `g` up `level_mean`, or
+/// the sample's `level_sample`, under `bound`) and level (the mean's
+/// direction off the vertical by `tilt` under `bound`), all in m/s²
+/// (`detect_stances`).
+pub(crate) fn level_and_still<T: PartialOrd>(
+    acc_dev: T,
+    level_mean: T,
+    level_sample: T,
+    tilt: T,
+    bound: T,
+) -> bool {
+    (acc_dev < bound || level_mean < bound || level_sample < bound) && tilt < bound
+}
+
+/// Σa, Σ‖a‖², Σ‖ω‖² over the samples `[lo, hi]` of a ring of (a, ω),
+/// updated as the window slides and recomputed every [`RESUM_EVERY`]
+/// slides, which bounds the f32 rounding a running sum accumulates.
+#[derive(Debug, Clone, Copy, Default)]
+struct WindowSums {
+    lo: u64,
+    /// One past the last sample included.
+    end: u64,
+    sa: V3,
+    sa2: f32,
+    sw2: f32,
+    slides: u32,
+}
+
+const RESUM_EVERY: u32 = 64;
+
+impl WindowSums {
+    fn add(&mut self, x: &(V3, V3), sign: f32) {
+        let (a, w) = x;
+        self.sa = add(self.sa, scale(*a, sign));
+        self.sa2 += sign * dot(*a, *a);
+        self.sw2 += sign * dot(*w, *w);
+    }
+
+    /// The sums over `[lo, hi]` (both only ever grow) and the count.
+    fn advance<const D: usize>(
+        &mut self,
+        input: &Ring<(V3, V3), D>,
+        lo: u64,
+        hi: u64,
+    ) -> (V3, f32, f32, f32) {
+        self.slides += 1;
+        if self.slides >= RESUM_EVERY || lo < self.lo || hi + 1 < self.end || self.end < lo {
+            *self = WindowSums {
+                lo,
+                end: lo,
+                ..WindowSums::default()
+            };
+        }
+        while self.end <= hi {
+            if let Some(x) = input.get(self.end) {
+                self.add(x, 1.0);
+            }
+            self.end += 1;
+        }
+        while self.lo < lo {
+            if let Some(x) = input.get(self.lo) {
+                self.add(x, -1.0);
+            }
+            self.lo += 1;
+        }
+        // Via u32: one VCVT on a Cortex-M4F, not the soft u64 conversion
+        // (the window is a few dozen samples, exact either way).
+        let m = (self.end - self.lo) as u32 as f32;
+        (self.sa, self.sa2, self.sw2, m)
+    }
+}
+
+
+/// What [`RunningStance::sample`] says of one sample.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StanceSample {
+    /// Windowed RMS angular rate, rad/s.
+    pub gyro_rms: f32,
+    /// Acceleration deviation under `still_acc_m_s2`.
+    pub still_acc: bool,
+    /// … and the rate under `stance_gyro_rad_s` (quasi-static).
+    pub quasi: bool,
+    /// … and the rate under `still_gyro_rad_s` (plainly still).
+    pub still: bool,
+    /// Level and still enough for a mid-stance ([`level_and_still`]).
+    pub stance_acc: bool,
+}
+
+/// The stance statistics of [`detect_stances`] one sample at a time, in
+/// `f32` (the streaming driver's per-sample path): the windowed RMS rate
+/// and acceleration deviation of the centred window as running sums over
+/// a ring of (a, ω), the still and quasi-static tests, and the level test
+/// against the vertical of the still samples so far (the batch's are the
+/// whole recording's; after a rest at the start, the same). The
+/// thresholds are the `f32` that compare as the `f64` settings do
+/// ([`f32_above`]).
+#[derive(Debug, Clone, Copy)]
+pub struct RunningStance {
+    window: WindowSums,
+    /// Σ of the specific force over the still samples so far, and the
+    /// vertical it gives (`g` along it; `None` while it is zero), kept as
+    /// it changes only on still samples.
+    still_acc_sum: V3,
+    up: Option<V3>,
+    /// Acc still, gyro stance, gyro still, acc stance.
+    thresholds: [f32; 4],
+}
+
+impl RunningStance {
+    /// `still_acc_sum`: Σ of the specific force over the still samples
+    /// before the first (the rest's).
+    pub fn new(settings: &StanceSettings, still_acc_sum: V3) -> Self {
+        let mut s = RunningStance {
+            window: WindowSums::default(),
+            still_acc_sum,
+            up: None,
+            thresholds: [
+                f32_above(settings.still_acc_m_s2),
+                f32_above(settings.stance_gyro_rad_s),
+                f32_above(settings.still_gyro_rad_s),
+                f32_above(settings.stance_acc_m_s2),
+            ],
+        };
+        s.set_vertical(still_acc_sum);
+        s
+    }
+
+    /// Replaces the still samples' Σ of the specific force.
+    pub fn set_vertical(&mut self, still_acc_sum: V3) {
+        self.still_acc_sum = still_acc_sum;
+        let n = norm(still_acc_sum);
+        self.up = (n > 0.0).then(|| scale(still_acc_sum, G / n));
+    }
+
+    /// The sample `acc` whose centred window is `[lo, hi]` of `input`.
+    pub fn sample<const D: usize>(
+        &mut self,
+        input: &Ring<(V3, V3), D>,
+        lo: u64,
+        hi: u64,
+        acc: V3,
+    ) -> StanceSample {
+        let (sa, sa2, sw2, m) = self.window.advance(input, lo, hi);
+        // `window_statistics`: Σ‖a_i − g â̄‖² = Σ‖a_i‖² − 2g |Σa_i| + m g².
+        let n_sa = norm(sa);
+        let proj = if n_sa > 0.0 { n_sa } else { 0.0 };
+        let dev = sa2 - 2.0 * G * proj + m * G * G;
+        let m = at_least(m, 1.0);
+        let acc_dev = sqrtf(at_least(dev, 0.0) / m);
+        let gyro_rms = sqrtf(at_least(sw2, 0.0) / m);
+        let [still_acc_max, stance_gyro_max, still_gyro_max, stance_acc_max] = self.thresholds;
+        let still_acc = acc_dev < still_acc_max;
+        let quasi = still_acc && gyro_rms < stance_gyro_max;
+        let still = still_acc && gyro_rms < still_gyro_max;
+        if still {
+            self.set_vertical(add(self.still_acc_sum, acc));
+        }
+        let stance_acc = match self.up {
+            Some(up) => {
+                let mean = scale(sa, 1.0 / m);
+                let n_mean = norm(mean);
+                let tilt = if n_mean > 0.0 {
+                    norm(sub(scale(mean, G / n_mean), up))
+                } else {
+                    f32::INFINITY
+                };
+                let (level_mean, level_sample) = (norm(sub(mean, up)), norm(sub(acc, up)));
+                level_and_still(acc_dev, level_mean, level_sample, tilt, stance_acc_max)
+            }
+            None => acc_dev < stance_acc_max,
+        };
+        StanceSample {
+            gyro_rms,
+            still_acc,
+            quasi,
+            still,
+            stance_acc,
+        }
+    }
+}
+
+/// g in `f32`.
+const G: f32 = STANDARD_GRAVITY_M_S2 as f32;
+
 /// The samples around a least-rotating instant `m` that share its stance:
 /// the run within `[first, end)` on which `near` holds (the rate within
 /// `stance_spread` of `m`'s, level and still), `m` always in it; `(lo,
@@ -293,7 +481,7 @@ pub fn detect_stances(
             Some(u) => {
                 let (mean, tilt) = mean_deviation(series, half, i, u);
                 let sample = (series.acc_m_s2[i] - u * STANDARD_GRAVITY_M_S2).norm();
-                (acc[i] < bound || mean < bound || sample < bound) && tilt < bound
+                level_and_still(acc[i], mean, sample, tilt, bound)
             }
             None => acc[i] < bound,
         })
@@ -370,6 +558,62 @@ pub fn detect_stances(
 #[cfg(test)]
 mod shared_rule_tests {
     use super::*;
+
+    #[cfg(feature = "alloc")]
+    #[test]
+    fn the_running_statistics_are_the_batchs_window_statistics() {
+        // 2 s at 200 Hz: a rest, then a foot swinging about x.
+        let fs = 200.0;
+        let n = 400;
+        let g = STANDARD_GRAVITY_M_S2;
+        let (acc, gyr): (Vec<Vec3>, Vec<Vec3>) = (0..n)
+            .map(|k| {
+                let t = k as f64 / fs;
+                let w = if k < 150 { 0.0 } else { libm::sin(2.0 * core::f64::consts::PI * 1.3 * t) };
+                (Vec3::new(0.3 * w, 2.0 * w, g + 4.0 * w * w), Vec3::new(5.0 * w, 0.2 * w, 0.0))
+            })
+            .unzip();
+        let series = ImuSeries {
+            sample_rate_hz: fs,
+            acc_m_s2: acc.clone(),
+            gyr_rad_s: gyr.clone(),
+        };
+        let settings = StanceSettings::default();
+        let half = ((settings.window_s * fs * 0.5) as usize).max(1);
+        let (gyro, dev) = window_statistics(&series, half);
+        let f = |v: Vec3| v.0.map(|x| x as f32);
+        let mut ring: Ring<(V3, V3), 512> = Ring::new(([0.0; 3], [0.0; 3]));
+        for k in 0..n {
+            ring.push((f(acc[k]), f(gyr[k])));
+        }
+        let mut running = RunningStance::new(&settings, [0.0; 3]);
+        let mut still_seen = 0;
+        for i in 0..n {
+            let (lo, hi) = (i.saturating_sub(half), (i + half).min(n - 1));
+            let s = running.sample(&ring, lo as u64, hi as u64, f(acc[i]));
+            // f32 running sums of ≈ 100 m²/s² terms over a few dozen
+            // samples: ≈ 1e-4 of the RMS values.
+            assert!((f64::from(s.gyro_rms) - gyro[i]).abs() < 1e-3 * (1.0 + gyro[i]), "{i}");
+            let margin = |x: f64, t: f64| (x - t).abs() > 1e-2;
+            if margin(gyro[i], settings.still_gyro_rad_s) && margin(dev[i], settings.still_acc_m_s2) {
+                let want = gyro[i] < settings.still_gyro_rad_s && dev[i] < settings.still_acc_m_s2;
+                assert_eq!(s.still, want, "{i}");
+                still_seen += usize::from(want);
+            }
+        }
+        // The rest's samples (all but the window's edge) were still.
+        assert!(still_seen > 130, "{still_seen}");
+    }
+
+    #[test]
+    fn a_mid_stance_is_still_on_one_reading_and_level() {
+        // Still by the window, its mean or the sample; never when tilted.
+        assert!(level_and_still(0.5, 9.0, 9.0, 0.5, 1.0));
+        assert!(level_and_still(9.0, 0.5, 9.0, 0.5, 1.0));
+        assert!(level_and_still(9.0, 9.0, 0.5, 0.5, 1.0));
+        assert!(!level_and_still(9.0, 9.0, 9.0, 0.5, 1.0));
+        assert!(!level_and_still(0.5, 0.5, 0.5, 1.5, 1.0));
+    }
 
     #[test]
     fn zero_velocity_samples_fewer_than_max_gap_apart_are_one_stance() {

@@ -42,8 +42,8 @@ use crate::math::Vec3;
 use crate::metrics::running;
 use crate::metrics::summary::{SummaryFold, Welford};
 use crate::metrics::{stride_metrics, StrideMetrics, Summary};
-use crate::sensor::STANDARD_GRAVITY_M_S2;
 use crate::strides::attitude::tilt_from_rest;
+use crate::stance::{RunningStance, StanceSample};
 use crate::strides::inertial::CalibratedMaps;
 use crate::strides::integration::StrideMotion;
 use crate::strides::readout::whole_swing;
@@ -53,7 +53,7 @@ use cycles::{CycleDetector, StrideEvents, ToeOffFilters};
 use crate::dsp::causal::{Butter4, Butter4x3};
 use crate::dsp::ring::Ring;
 use crate::math32::{
-    add, at_least, dot, f32_above, norm, quantize_int, scale, sqrtf, sub, Q, V3,
+    quantize_int, Q, V3,
 };
 use motion::{Strapdown, SwingMotion};
 use crate::calibration::online_rest::{RestCalibrator, StreamRest};
@@ -125,63 +125,8 @@ struct Processing {
     /// The toe-off filter's output at the newest sample.
     fine_out: f32,
     strapdown: Strapdown,
-    window: WindowSums,
-    /// Σ of the specific force over the still samples so far: the vertical
-    /// the stance rule's level test reads (`crate::stance`).
-    still_acc_sum: V3,
-}
-
-/// Σa, Σ‖a‖², Σ‖ω‖² over the samples `[lo, hi]` of the delay line,
-/// updated as the window slides and recomputed every [`RESUM_EVERY`]
-/// slides, which bounds the f32 rounding a running sum accumulates.
-#[derive(Debug, Clone, Copy, Default)]
-struct WindowSums {
-    lo: u64,
-    /// One past the last sample included.
-    end: u64,
-    sa: V3,
-    sa2: f32,
-    sw2: f32,
-    slides: u32,
-}
-
-const RESUM_EVERY: u32 = 64;
-
-impl WindowSums {
-    fn add(&mut self, x: &(V3, V3), sign: f32) {
-        let (a, w) = x;
-        self.sa = add(self.sa, scale(*a, sign));
-        self.sa2 += sign * dot(*a, *a);
-        self.sw2 += sign * dot(*w, *w);
-    }
-
-    /// The sums over `[lo, hi]` (both only ever grow) and the count.
-    fn advance(&mut self, input: &Ring<(V3, V3), DELAY>, lo: u64, hi: u64) -> (V3, f32, f32, f32) {
-        self.slides += 1;
-        if self.slides >= RESUM_EVERY || lo < self.lo || hi + 1 < self.end || self.end < lo {
-            *self = WindowSums {
-                lo,
-                end: lo,
-                ..WindowSums::default()
-            };
-        }
-        while self.end <= hi {
-            if let Some(x) = input.get(self.end) {
-                self.add(x, 1.0);
-            }
-            self.end += 1;
-        }
-        while self.lo < lo {
-            if let Some(x) = input.get(self.lo) {
-                self.add(x, -1.0);
-            }
-            self.lo += 1;
-        }
-        // Via u32: one VCVT on a Cortex-M4F, not the soft u64 conversion
-        // (the window is a few dozen samples, exact either way).
-        let m = (self.end - self.lo) as u32 as f32;
-        (self.sa, self.sa2, self.sw2, m)
-    }
+    /// The stance statistics of the window around the aligned sample.
+    stance: RunningStance,
 }
 
 /// The streaming analyser with a history of `N` samples.
@@ -219,10 +164,6 @@ pub struct StreamAnalyzer<const N: usize = DEFAULT_HISTORY> {
     last_heading: f32,
     emitted: u64,
     pushed: u64,
-    /// The stance settings' still/stance thresholds as `f32` that compare
-    /// exactly as the `f64` settings do ([`f32_above`]): acc still, gyro
-    /// stance, gyro still, acc stance. No f64 per sample (issue 20).
-    thresholds: [f32; 4],
     /// Half a second in samples (the latency bound's slack).
     half_second: u64,
 }
@@ -319,12 +260,6 @@ impl<const N: usize> StreamAnalyzer<N> {
             last_heading: f32::NAN,
             emitted: 0,
             pushed: 0,
-            thresholds: [
-                f32_above(settings.stance.still_acc_m_s2),
-                f32_above(settings.stance.stance_gyro_rad_s),
-                f32_above(settings.stance.still_gyro_rad_s),
-                f32_above(settings.stance.stance_acc_m_s2),
-            ],
             half_second: (0.5 * fs) as u64,
         })
     }
@@ -409,7 +344,7 @@ impl<const N: usize> StreamAnalyzer<N> {
             // The strapdown frame turned with K_A's rotation part.
             let q0 = Q::from_f64(tilt_from_rest(rest.mean_acc_m_s2));
             let n = (rest.end - rest.start) as f64;
-            r.still_acc_sum = rest.mean_acc_m_s2.0.map(|c| (c * n) as f32);
+            r.stance.set_vertical(rest.mean_acc_m_s2.0.map(|c| (c * n) as f32));
             let from = rest.start.saturating_sub(r.origin);
             r.strapdown.restart(q0, &mut self.history, from);
         }
@@ -436,12 +371,10 @@ impl<const N: usize> StreamAnalyzer<N> {
             hp_out: Ring::new(0.0),
             fine_out: 0.0,
             strapdown: Strapdown::new(settings, fs, q0),
-            window: WindowSums::default(),
-            still_acc_sum: [
-                (mean_acc.0[0] * still_samples as f64) as f32,
-                (mean_acc.0[1] * still_samples as f64) as f32,
-                (mean_acc.0[2] * still_samples as f64) as f32,
-            ],
+            stance: RunningStance::new(
+                &settings.stance,
+                core::array::from_fn(|i| (mean_acc.0[i] * still_samples as f64) as f32),
+            ),
         });
     }
 
@@ -479,46 +412,14 @@ impl<const N: usize> StreamAnalyzer<N> {
         // as running sums over the delay line.
         let lo = j.saturating_sub(self.half).max(r.input.oldest());
         let hi = (j + self.half).min(newest);
-        let (sa, sa2, sw2, m) = r.window.advance(&r.input, lo, hi);
-        let g = STANDARD_GRAVITY_M_S2 as f32;
-        let n_sa = norm(sa);
-        let proj = if n_sa > 0.0 { n_sa } else { 0.0 };
-        let dev = sa2 - 2.0 * g * proj + m * g * g;
-        let m = at_least(m, 1.0);
-        let acc_dev = sqrtf(at_least(dev, 0.0) / m);
-        let gyro_rms = sqrtf(at_least(sw2, 0.0) / m);
         let (acc_j, gyr_j) = r.input.get(j).copied().unwrap_or(([0.0; 3], [0.0; 3]));
-        let [still_acc_max, stance_gyro_max, still_gyro_max, stance_acc_max] = self.thresholds;
-        let still_acc = acc_dev < still_acc_max;
-        let quasi = still_acc && gyro_rms < stance_gyro_max;
-        let still = still_acc && gyro_rms < still_gyro_max;
-        // The batch's stance rule (`crate::stance`): level — the window's
-        // mean specific force along the still samples' vertical — and
-        // still, over the window, on its mean, or at the sample. The
-        // vertical is the still samples' so far (the batch's are the
-        // whole recording's; after a rest at the start, the same).
-        if still {
-            r.still_acc_sum = add(r.still_acc_sum, acc_j);
-        }
-        let n_up = norm(r.still_acc_sum);
-        let stance_acc = if n_up > 0.0 {
-            let up = scale(r.still_acc_sum, g / n_up);
-            let mean = scale(sa, 1.0 / m);
-            let n_mean = norm(mean);
-            let tilt = if n_mean > 0.0 {
-                norm(sub(scale(mean, g / n_mean), up))
-            } else {
-                f32::INFINITY
-            };
-            let level_mean = norm(sub(mean, up));
-            let level_sample = norm(sub(acc_j, up));
-            (acc_dev < stance_acc_max
-                || level_mean < stance_acc_max
-                || level_sample < stance_acc_max)
-                && tilt < stance_acc_max
-        } else {
-            acc_dev < stance_acc_max
-        };
+        let StanceSample {
+            gyro_rms,
+            still_acc,
+            quasi,
+            still,
+            stance_acc,
+        } = r.stance.sample(&r.input, lo, hi, acc_j);
         let step = r.strapdown.step(acc_j, gyr_j, quasi, still);
         let q = |x: f32, lsb: f32| quantize_int(x / lsb, -32767, 32767) as i16;
         let u = |x: f32, lsb: f32| quantize_int(x / lsb, 0, 65535) as u16;
