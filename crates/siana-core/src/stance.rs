@@ -372,7 +372,11 @@ impl RunningStance {
         self.up = (n > 0.0).then(|| scale(still_acc_sum, G / n));
     }
 
-    /// The sample `acc` whose centred window is `[lo, hi]` of `input`.
+    /// The sample `acc` whose centred window is `[lo, hi]` of `input`
+    /// (out of line: inlined, it pulled the strapdown step into the
+    /// stream's `aligned`, 1,982 instead of 1,962 instructions a sample on
+    /// the Cortex-M4F, `scripts/mcu.sh`).
+    #[inline(never)]
     pub fn sample<const D: usize>(
         &mut self,
         input: &Ring<(V3, V3), D>,
