@@ -6,10 +6,10 @@ use core::mem::MaybeUninit;
 
 use siana_core::dsp::ring::Ring;
 use siana_core::sensor::SensorFrameSettings;
-use siana_core::stream::motion::read_swing;
 use siana_core::stream::{
     Slot, StreamAnalyzer, StreamSettings, RATE_MASK, STANCE_ACC, STILL_ACC, V_LSB_M_S,
 };
+use siana_core::strides::readout::read_swing;
 #[test]
 fn new_in_builds_the_analyser_new_returns() {
     let settings = StreamSettings::new(SensorFrameSettings::SIANA);
@@ -85,14 +85,30 @@ fn the_pivot_roll_is_pinned_at_the_instants() {
         });
     }
     let dt = 0.0025;
-    let (m, length, _) = read_swing(&ring, 10, 50, (10, 50), dt, 0.065).unwrap();
+    let (m, length, _) = read_swing(
+        |k| ring.get(k).map(Slot::swing_sample),
+        10,
+        50,
+        (10, 50),
+        dt,
+        0.065,
+    )
+    .unwrap();
     // 0.065 m × 1.5 rad/s × 40 samples × 2.5 ms = 9.75 mm (f32: ~1e-7 relative).
     assert!((length - 0.00975).abs() < 1e-6, "{length}");
     assert!((m.forward_speed_m_s - 0.0975).abs() < 1e-5, "{m:?}");
     assert!((m.max_forward_velocity_m_s - 0.13).abs() < 1e-5, "{m:?}");
     assert!((m.min_forward_velocity_m_s - 0.065).abs() < 1e-5, "{m:?}");
     // No pivot: nothing moved.
-    let (_, still, heading) = read_swing(&ring, 10, 50, (10, 50), dt, 0.0).unwrap();
+    let (_, still, heading) = read_swing(
+        |k| ring.get(k).map(Slot::swing_sample),
+        10,
+        50,
+        (10, 50),
+        dt,
+        0.0,
+    )
+    .unwrap();
     assert_eq!(still, 0.0);
     // Nothing moved: no heading.
     assert!(heading.is_nan());
@@ -111,7 +127,15 @@ fn a_swing_reads_the_heading_of_its_displacement() {
             ..Slot::default()
         });
     }
-    let (_, length, heading) = read_swing(&ring, 10, 490, (10, 490), 0.0025, 0.0).unwrap();
+    let (_, length, heading) = read_swing(
+        |k| ring.get(k).map(Slot::swing_sample),
+        10,
+        490,
+        (10, 490),
+        0.0025,
+        0.0,
+    )
+    .unwrap();
     assert!((length - 1.0).abs() < 0.01, "{length}");
     assert!(
         (heading - 0.75 * core::f32::consts::PI).abs() < 1e-3,
@@ -136,7 +160,15 @@ fn a_pivot_that_outweighs_the_drift_turns_the_heading_round() {
             ..Slot::default()
         });
     }
-    let (_, length, heading) = read_swing(&ring, 10, 410, (10, 410), 0.0025, 0.065).unwrap();
+    let (_, length, heading) = read_swing(
+        |k| ring.get(k).map(Slot::swing_sample),
+        10,
+        410,
+        (10, 410),
+        0.0025,
+        0.065,
+    )
+    .unwrap();
     assert!((length - 0.145).abs() < 0.002, "{length}");
     assert!(
         (heading.abs() - core::f32::consts::PI).abs() < 1e-3,

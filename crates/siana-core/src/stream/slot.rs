@@ -2,6 +2,7 @@
 //! quanta: what the events, the stances and the swing readout read back.
 
 use crate::math32::quantize_int;
+use crate::strides::readout::SwingSample;
 
 /// Velocity quantum of the history, m/s (i16: ±32 m/s).
 pub const V_LSB_M_S: f32 = 1e-3;
@@ -81,6 +82,14 @@ impl Slot {
     }
     pub fn wy_rad_s(&self) -> f32 {
         f32::from(self.wy) * FINE_LSB_RAD_S
+    }
+    /// What the swing readout reads of the slot.
+    pub fn swing_sample(&self) -> SwingSample {
+        SwingSample {
+            v_m_s: self.v_mm_s.map(|c| f32::from(c) * V_LSB_M_S),
+            var_m2_s2: self.var_m2_s2,
+            pitch_rate_rad_s: self.wx,
+        }
     }
     pub fn wx_fine_rad_s(&self) -> f32 {
         f32::from(self.wx_fine) * FINE_LSB_RAD_S

@@ -11,9 +11,9 @@
 #[cfg(feature = "alloc")]
 use alloc::vec::Vec;
 
-#[cfg(feature = "alloc")]
 use crate::events::signal::forward_speeds;
 use crate::math::Vec3;
+use crate::math32::{add, dot, norm, scale, sub, V3};
 use crate::stance::Stance;
 #[cfg(feature = "alloc")]
 use crate::strides::eskf::{FootTrajectory, TrajectorySample};
@@ -388,6 +388,164 @@ pub fn stride_motion(traj: &FootTrajectory, segment: &StrideSegment) -> (StrideM
         }
     }
     readout.finish().pop().unwrap_or_default()
+}
+
+/// One sample of a strapdown swing as [`read_swing`] reads it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SwingSample {
+    /// Strapdown velocity in G, m/s.
+    pub v_m_s: [f32; 3],
+    /// Velocity-error variance accumulated since the last zero-velocity
+    /// instant, m²/s² (where the de-drift puts the error).
+    pub var_m2_s2: f32,
+    /// Sagittal angular rate ω_x, rad/s (the pivot roll's forward part).
+    pub pitch_rate_rad_s: f32,
+}
+
+/// One stride of a strapdown integration read between the mid-stance
+/// instants `a ≤ b` of a bounded store (the streaming driver's history:
+/// `sample(k)`, `None` where it no longer holds k): its velocities
+/// de-drifted between the pins, `v_c(k) = v(k) − v(a′) − s(k)·(v(b′) −
+/// v(a′))` with `s` the share of the error variance accumulated by k
+/// (Foxlin 2005), positions their trapezoid, and the stride read as
+/// [`StrideReadout`] reads one: length `‖(p_b − p_a)_xy‖`, height the
+/// highest point above `p_a`, speeds along the stride's horizontal
+/// direction; and its heading (rad from +X counter-clockwise; NaN under
+/// [`MIN_HEADING_LENGTH_M`]). `None` when the store no longer holds `a`.
+///
+/// `pins` are where the strapdown velocity is pinned: the instants
+/// themselves, or for a stance that is a run of still samples its sample
+/// next to the swing (the last before it, the first after it). A still
+/// foot has zero velocity at every still sample — the batch's stance
+/// update pins each of them with σ_v = 1 cm/s — so the velocity over the
+/// still samples between an instant and its pin is the pivot roll alone,
+/// and the strapdown's drift is removed across the swing only. A stance
+/// found by the least-rotating rule (running: the foot rolls, σ_v = lever
+/// × ω in the batch, a soft pin) is pinned at its instant. Measured on the
+/// shared data against pinning at both instants (`stream_agreement`):
+/// |Δ length| to the batch median 1.7 → 1.1 cm, p95 10.2 → 7.6 cm on the
+/// PyShoe gait trials (2017-11-22, walking: p95 7.1 → 3.2 cm), 1.3 → 0.7 cm
+/// p95 on the simulator, gaitmap 1.6 → 2.0 cm p95; against VICON the
+/// stream's RMSE 7.3 → 7.0 cm, no recording day worse by more than 0.1 cm
+/// of bias (docs/streaming.md).
+///
+/// `pivot_height_m` h: the velocity at the pins and over the stances is
+/// the sensor's roll about its ground pivot rather than zero, as the
+/// batch's stance update expects ([`KalmanSettings::pivot_height_m`]):
+/// `ω_G × (0, 0, h)`, here its forward part `−h ω_x` (the sagittal rate of
+/// the history, about the foot's lateral axis; the lateral roll's part
+/// moves the stride sideways, which changes its length only to second
+/// order). Across the swing it is shared between the pins' values as the
+/// drift is (`e_a + share(k) (e_b − e_a)`), which is what pinning the
+/// velocity to it instead of zero gives under the de-drift.
+///
+/// [`KalmanSettings::pivot_height_m`]: crate::strides::eskf::KalmanSettings::pivot_height_m
+pub fn read_swing(
+    sample: impl Fn(u64) -> Option<SwingSample>,
+    a: u64,
+    b: u64,
+    pins: (u64, u64),
+    dt: f32,
+    pivot_height_m: f32,
+) -> Option<(StrideMotion, f64, f32)> {
+    if b < a {
+        return None;
+    }
+    // The samples the strapdown velocity is pinned at: the last of the
+    // stance before the swing and the first of the stance after it
+    // (within [a, b]); outside them the foot stands and only rolls.
+    let pa = pins.0.clamp(a, b);
+    let pb = pins.1.clamp(pa, b);
+    let v = |k: u64| sample(k).map(|x| x.v_m_s);
+    let va = v(pa)?;
+    let vb = v(pb)?;
+    v(a)?;
+    let var = |k: u64| sample(k).map_or(0.0, |x| x.var_m2_s2);
+    let (var_a, var_b) = (var(pa), var(pb));
+    let span = (pb - pa) as u32 as f32;
+    let drift = sub(vb, va);
+    // Where the velocity error was made: the share of the swing's error
+    // variance accumulated by sample k (the RTS smoother's answer for a
+    // random-walk error pinned at both ends); linear in time if none.
+    let total = var_b - var_a;
+    let share = |k: u64, var_k: f32| -> f32 {
+        if total > 0.0 {
+            ((var_k - var_a) / total).clamp(0.0, 1.0)
+        } else {
+            (k - pa) as u32 as f32 / span
+        }
+    };
+    // The forward pivot speed: in the stances the sensor's roll about its
+    // ground pivot at each sample, across the swing the two pins' values
+    // shared as the drift is.
+    let roll = |k: u64| sample(k).map_or(0.0, |x| -pivot_height_m * x.pitch_rate_rad_s);
+    let (e_a, e_b) = (roll(pa), roll(pb));
+    // Sample k's de-drifted strapdown velocity and forward pivot speed
+    // (one share each).
+    let at = |k: u64| -> Option<(V3, f32)> {
+        if k <= pa || k >= pb {
+            return Some(([0.0; 3], roll(k)));
+        }
+        let x = sample(k)?;
+        let sh = share(k, x.var_m2_s2);
+        Some((sub(sub(x.v_m_s, va), scale(drift, sh)), e_a + sh * (e_b - e_a)))
+    };
+    // Pass 1: positions (trapezoid) and the trapezoid of the pivot speed.
+    let mut p = [0.0f32; 3];
+    let mut max_z = 0.0f32;
+    let (mut prev, mut prev_pivot) = at(a)?;
+    let mut pivot_sum = 0.0f32;
+    for k in a + 1..=b {
+        let (c, e) = at(k)?;
+        p = add(p, scale(add(c, prev), 0.5 * dt));
+        pivot_sum += 0.5 * (e + prev_pivot);
+        max_z = max_z.max(p[2]);
+        prev = c;
+        prev_pivot = e;
+    }
+    let horizontal = [p[0], p[1], 0.0];
+    let drift_length = norm(horizontal);
+    let forward = if drift_length > 0.0 {
+        scale(horizontal, 1.0 / drift_length)
+    } else {
+        [0.0, 1.0, 0.0]
+    };
+    let pivot_m = dt * pivot_sum;
+    let length = (drift_length + pivot_m).abs();
+    // Pass 2: forward speeds.
+    let speed = |k: u64| at(k).map(|(c, e)| dot(c, forward) + e);
+    // `at` is Some for every k in a..=b once it was in pass 1.
+    let (vmax, vmin, integral) = forward_speeds((a..=b).filter_map(speed));
+    let whole = (b - a) as f32;
+    let motion = StrideMotion {
+        forward_displacement_m: f64::from(length),
+        horizontal_displacement_m: f64::from(length),
+        max_height_m: f64::from(max_z),
+        forward_speed_m_s: if b > a {
+            f64::from(integral / whole)
+        } else {
+            0.0
+        },
+        max_forward_velocity_m_s: f64::from(vmax),
+        min_forward_velocity_m_s: f64::from(vmin),
+        vertical_acc_at_start_m_s2: 0.0,
+        vertical_acc_at_toe_off_m_s2: None,
+        vertical_displacement_m: f64::from(p[2]),
+    };
+    // The heading of the displacement: the de-drifted one, turned round
+    // if the pivot's part along it outweighs it backward (the length took
+    // the absolute value).
+    let heading_rad = if f64::from(length) >= MIN_HEADING_LENGTH_M && drift_length > 0.0 {
+        let sign = if drift_length + pivot_m < 0.0 {
+            -1.0
+        } else {
+            1.0
+        };
+        libm::atan2f(sign * p[1], sign * p[0])
+    } else {
+        f32::NAN
+    };
+    Some((motion, f64::from(length), heading_rad))
 }
 
 #[cfg(test)]
