@@ -577,7 +577,7 @@ impl<const N: usize> StreamAnalyzer<N> {
         let (mut motion, length, heading_rad, trajectory) = match swing {
             Some(s) => (s.motion, s.length_m, s.heading_rad, true),
             // The stride's own ends are no stance instants: no pivot.
-            None => match read_swing(|k| self.history.get(k).map(Slot::swing_sample), st.start, st.end, (st.start, st.end), dt, 0.0) {
+            None => match read_swing(Slot::swings(&self.history), st.start, st.end, (st.start, st.end), dt, 0.0) {
                 Some((m, l, h)) => (m, l, h, false),
                 None => (StrideMotion::default(), 0.0, f32::NAN, false),
             },

@@ -278,7 +278,7 @@ impl Strapdown {
             *slot = self.previous.and_then(|a| {
                 let pins = (a.last_still().unwrap_or(a.instant), stance.first_still().unwrap_or(stance.instant));
                 let read = read_swing(
-                    |k| ring.get(k).map(Slot::swing_sample),
+                    Slot::swings(ring),
                     a.instant,
                     stance.instant,
                     pins,

@@ -1,6 +1,7 @@
 //! The history's record of one aligned sample ([`Slot`]) and its fixed-point
 //! quanta: what the events, the stances and the swing readout read back.
 
+use crate::dsp::ring::Ring;
 use crate::math32::quantize_int;
 use crate::strides::readout::SwingSample;
 
@@ -82,6 +83,11 @@ impl Slot {
     }
     pub fn wy_rad_s(&self) -> f32 {
         f32::from(self.wy) * FINE_LSB_RAD_S
+    }
+    /// The swing readout's store over a history (one function for every
+    /// caller: one instantiation of the readout in the firmware).
+    pub fn swings<const N: usize>(ring: &Ring<Slot, N>) -> impl Fn(u64) -> Option<SwingSample> + '_ {
+        |k| ring.get(k).map(Slot::swing_sample)
     }
     /// What the swing readout reads of the slot.
     pub fn swing_sample(&self) -> SwingSample {
