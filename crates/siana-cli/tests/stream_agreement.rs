@@ -468,10 +468,11 @@ fn stream_agrees_with_batch_on_the_shared_recordings() {
     // σ_v·T/2 ≈ 0.1 m over a 0.75 s stride; and where the gyroscope
     // clipped (2017-12-15) the batch restores the swing's rotation, the
     // stream does not (docs/streaming.md "Where they disagree"). Bounds:
-    // measured 1.1 cm median, 8.0 cm p95, with a margin of about 25 %.
-    assert!(quantile(&gaitmap.length, 0.95) <= 0.025);
-    assert!(quantile(&walking.length, 0.5) <= 0.014);
-    assert!(quantile(&walking.length, 0.95) <= 0.10);
+    // measured 1.1 cm median, 8.0 cm p95 (gaitmap 2.0 cm p95), with a
+    // margin of about 15 %.
+    assert!(quantile(&gaitmap.length, 0.95) <= 0.023);
+    assert!(quantile(&walking.length, 0.5) <= 0.0125);
+    assert!(quantile(&walking.length, 0.95) <= 0.09);
     // Latency (issue 7) on walking/jogging: within one stride + 0.5 s.
     assert!(walking.latency_excess.iter().all(|&e| e <= 0.0));
     assert!(gaitmap.latency_excess.iter().all(|&e| e <= 0.0));
@@ -548,10 +549,10 @@ fn stream_agrees_with_batch_on_the_simulator() {
     assert!(quantile(&agreement.start, 0.95) <= 0.015);
     // Strides of 1–3.5 m on a noiseless-attitude simulator, the same
     // mid-stances: the issue's 1 cm median and 3 cm p95; measured 0.1 cm,
-    // 0.7 cm p95 and 1.2 cm at worst (bounds with a margin).
-    assert!(quantile(&agreement.length, 0.5) <= 0.01);
-    assert!(quantile(&agreement.length, 0.95) <= 0.01);
-    assert!(quantile(&agreement.length, 1.0) <= 0.02);
+    // 0.5 cm p95 and 0.7 cm at worst (bounds with a margin of 1–2 mm).
+    assert!(quantile(&agreement.length, 0.5) <= 0.002);
+    assert!(quantile(&agreement.length, 0.95) <= 0.006);
+    assert!(quantile(&agreement.length, 1.0) <= 0.009);
     let rms = |v: &[f64]| (v.iter().map(|x| x * x).sum::<f64>() / v.len() as f64).sqrt();
     eprintln!(
         "ACCURACY simulator stride length RMSE vs truth: batch {:.3} m (n {}), stream {:.3} m (n {}); bias batch {:+.4} m, stream {:+.4} m",
