@@ -27,7 +27,7 @@ pub struct StreamSettings {
     pub acc_interpolation_error: f64,
     /// The batch's [`KalmanSettings::pivot_height_m`]: the velocity the
     /// mid-stance instants are pinned to is the sensor's roll about its
-    /// ground pivot ([`read_swing`](super::motion::read_swing)).
+    /// ground pivot ([`read_swing`](crate::strides::readout::read_swing)).
     pub pivot_height_m: f64,
     pub metrics: MetricSettings,
     /// A saved calibration: used from the first sample, no rest needed
