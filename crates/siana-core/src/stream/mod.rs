@@ -44,6 +44,7 @@ use crate::metrics::summary::{SummaryFold, Welford};
 use crate::metrics::{stride_metrics, StrideMetrics, Summary};
 use crate::strides::attitude::tilt_from_rest;
 use crate::stance::{RunningStance, StanceSample};
+use crate::strides::declip::{PlateauBounds, RunningPlateaus};
 use crate::strides::inertial::CalibratedMaps;
 use crate::strides::integration::StrideMotion;
 use crate::strides::readout::{read_swing, whole_swing};
@@ -124,6 +125,8 @@ struct Processing {
     hp_out: Ring<f32, DELAY>,
     /// The toe-off filter's output at the newest sample.
     fine_out: f32,
+    /// The clipped-reading rule on each raw gyroscope axis.
+    plateaus: RunningPlateaus,
     strapdown: Strapdown,
     /// The stance statistics of the window around the aligned sample.
     stance: RunningStance,
@@ -166,6 +169,8 @@ pub struct StreamAnalyzer<const N: usize = DEFAULT_HISTORY> {
     pushed: u64,
     /// Half a second in samples (the latency bound's slack).
     half_second: u64,
+    /// The clipped-reading rule's bounds (`None`: no restoration).
+    plateau_bounds: Option<PlateauBounds>,
 }
 
 impl<const N: usize> StreamAnalyzer<N> {
@@ -195,6 +200,7 @@ impl<const N: usize> StreamAnalyzer<N> {
         frame.validate()?;
         settings.events.validate()?;
         settings.stance.validate()?;
+        settings.clip_plateaus.validate()?;
         let h = settings.pivot_height_m;
         if !(h.is_finite() && (0.0..=0.5).contains(&h)) {
             return Err(CoreError::setting(
@@ -261,6 +267,9 @@ impl<const N: usize> StreamAnalyzer<N> {
             emitted: 0,
             pushed: 0,
             half_second: (0.5 * fs) as u64,
+            plateau_bounds: settings
+                .restore_clipping
+                .then(|| PlateauBounds::new(&settings.clip_plateaus)),
         })
     }
 
@@ -370,6 +379,9 @@ impl<const N: usize> StreamAnalyzer<N> {
             lp_out: Ring::new(0.0),
             hp_out: Ring::new(0.0),
             fine_out: 0.0,
+            plateaus: RunningPlateaus::new(
+                &self.plateau_bounds.unwrap_or(PlateauBounds::new(&settings.clip_plateaus)),
+            ),
             strapdown: Strapdown::new(settings, fs, q0),
             stance: RunningStance::new(
                 &settings.stance,
@@ -394,6 +406,12 @@ impl<const N: usize> StreamAnalyzer<N> {
         r.input
             .push((r.maps.acc_in.apply(acc), r.maps.gyr_in.apply(gyr)));
         let newest = r.input.next_index() - 1;
+        if let Some(bounds) = &self.plateau_bounds {
+            let strapdown = &mut r.strapdown;
+            r.plateaus.push(newest, gyr, bounds, |start, len, level| {
+                strapdown.note_clipped(start, len, level)
+            });
+        }
         if let Some(j) = newest.checked_sub(self.delay) {
             self.aligned(j, newest);
         }
@@ -420,7 +438,7 @@ impl<const N: usize> StreamAnalyzer<N> {
             still,
             stance_acc,
         } = r.stance.sample(&r.input, lo, hi, acc_j);
-        let step = r.strapdown.step(acc_j, gyr_j, quasi, still);
+        let step = r.strapdown.step(j, acc_j, gyr_j, quasi, still);
         let q = |x: f32, lsb: f32| quantize_int(x / lsb, -32767, 32767) as i16;
         let u = |x: f32, lsb: f32| quantize_int(x / lsb, 0, 65535) as u16;
         let flags = if still_acc { STILL_ACC } else { 0 } | if stance_acc { STANCE_ACC } else { 0 };

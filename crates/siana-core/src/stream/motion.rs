@@ -37,6 +37,9 @@ use crate::stance::{one_stance, spread_around, StanceSettings};
 use crate::strides::integration::StrideMotion;
 use crate::strides::readout::read_swing;
 
+/// g in `f32`.
+const G: f32 = STANDARD_GRAVITY_M_S2 as f32;
+
 use crate::dsp::ring::Ring;
 use crate::math32::{add, cross, f32_above, norm, scale, sub, Q, V3};
 use super::settings::StreamSettings;
@@ -110,6 +113,37 @@ pub struct Strapdown {
     standstill: u64,
     min_level: u32,
     max_gap: u64,
+    /// The aligned sample of the last step.
+    now: u64,
+    /// The clipped gyroscope readings' runs `(start, samples)` (plateaus,
+    /// [`RunningPlateau`](crate::strides::declip::RunningPlateau)) and the
+    /// re-levellings `(sample, rotation)`, the latest of each: where a
+    /// swing lost rotation, and the tilt its next stance found.
+    clips: ClipSum,
+    /// The most rotation the clipped readings since the last re-levelling
+    /// can have lost, rad.
+
+    min_level_clipped: u32,
+    level: Option<Level>,
+}
+
+/// The clipped gyroscope readings since the last re-levelling.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+struct ClipSum {
+    first: u64,
+    samples: u32,
+    index_sum: u64,
+    /// The most rotation they can have lost, rad.
+    lost_rad: f32,
+}
+
+/// The last re-levelling: where, by how much (global frame), and the
+/// clipped readings since the one before.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Level {
+    at: u64,
+    theta: V3,
+    clips: ClipSum,
 }
 
 /// A still run this long closes the stance without waiting for the next
@@ -124,6 +158,7 @@ pub const STANDSTILL_S: f64 = 0.5;
 /// from 0.15 s: 1.7 cm, 8.7 cm; gaitmap's walking needs the re-levelling,
 /// 1.0 s: 2.7 cm median there).
 const MIN_LEVEL_S: f64 = 0.15;
+const MIN_LEVEL_CLIPPED_S: f64 = 0.05;
 
 impl Strapdown {
     pub fn new(settings: &StreamSettings, fs: f64, q0: Q) -> Self {
@@ -152,6 +187,11 @@ impl Strapdown {
             standstill: (STANDSTILL_S * fs) as u64,
             min_level: ((MIN_LEVEL_S * fs) as u32).max(1),
             max_gap: (settings.stance.min_swing_s * fs) as u64,
+            now: 0,
+            clips: ClipSum::default(),
+
+            min_level_clipped: ((MIN_LEVEL_CLIPPED_S * fs) as u32).max(1),
+            level: None,
         }
     }
 
@@ -164,7 +204,8 @@ impl Strapdown {
     /// 0.75 s — the batch's ZUPT at every still sample, which a
     /// long pause needs (0.4 m/s² of tilt residual over a 4 s pause is
     /// 1.6 m/s).
-    pub fn step(&mut self, acc: V3, gyr: V3, quasi_static: bool, still: bool) -> Step {
+    pub fn step(&mut self, j: u64, acc: V3, gyr: V3, quasi_static: bool, still: bool) -> Step {
+        self.now = j;
         if self.started {
             let w = scale(add(gyr, self.prev_gyr), 0.5 * self.dt);
             self.q = self.q.product(Q::small_unnormalized(w)).normalized();
@@ -194,6 +235,12 @@ impl Strapdown {
             // The quasi-static run just ended: re-level now, before the swing.
             if self.tilt_n >= self.min_level {
                 self.relevel();
+            } else if self.clips.lost_rad > 0.0 && self.tilt_n >= self.min_level_clipped {
+                // A shorter run after clipped readings, for a tilt they can
+                // have lost.
+                if self.level_rotation().is_some_and(|t| norm(t) <= self.clips.lost_rad) {
+                    self.relevel();
+                }
             }
             self.tilt_sum = [0.0; 3];
             self.tilt_n = 0;
@@ -277,14 +324,23 @@ impl Strapdown {
             from = stance.end;
             *slot = self.previous.and_then(|a| {
                 let pins = (a.last_still().unwrap_or(a.instant), stance.first_still().unwrap_or(stance.instant));
-                let read = read_swing(
-                    Slot::swings(ring),
-                    a.instant,
-                    stance.instant,
-                    pins,
-                    self.dt,
-                    self.pivot_height_m,
-                );
+                let (dt, h) = (self.dt, self.pivot_height_m);
+                let read = match self.clip_correction(ring, a.instant, pins.1, peak) {
+                    None => read_swing(Slot::swings(ring), a.instant, stance.instant, pins, dt, h),
+                    Some((c, vc, theta)) => {
+                        let restored = |k: u64| {
+                            let mut x = ring.get(k)?.swing_sample();
+                            if k > c {
+                                // −[∫f]× δθ: the rotation the clip lost, from it on.
+                                let t = (k - c) as u32 as f32 * dt;
+                                let f = add(sub(x.v_m_s, vc), [0.0, 0.0, G * t]);
+                                x.v_m_s = add(x.v_m_s, cross(theta, f));
+                            }
+                            Some(x)
+                        };
+                        read_swing(restored, a.instant, stance.instant, pins, dt, h)
+                    }
+                };
                 read.map(|(motion, length_m, heading_rad)| SwingMotion {
                     gap: (a.end, stance.start),
                     instants: (a.instant, stance.instant),
@@ -299,6 +355,55 @@ impl Strapdown {
         self.interval_start = peak;
         self.parked = parked;
         out
+    }
+
+    /// A clipped gyroscope reading's missing rotation, restored by physics
+    /// (as the batch's `strides::clipping`, in bounded memory): the swing
+    /// `(a, b′)` had clipped readings and the stance after it re-levelled
+    /// the attitude by θ (its accelerometer reading gravity again) before
+    /// the next swing's `peak`. That tilt was lost at the clipped readings
+    /// (a foot's gyroscope drifts by milliradians over a swing otherwise),
+    /// so from their centre c on the swing's specific force was rotated by
+    /// −θ, and the strapdown velocity misses `θ × ∫_c f dt`, with `∫_c f dt =
+    /// v(k) − v(c) + g ẑ (t_k − t_c)` from the history's own velocities.
+    /// Returns `(c, v(c), θ)`. The rotation about the vertical is not
+    /// restored (θ has none: the stance's accelerometer cannot see it).
+    fn clip_correction<const N: usize>(
+        &self,
+        ring: &Ring<Slot, N>,
+        a: u64,
+        b: u64,
+        peak: u64,
+    ) -> Option<(u64, V3, V3)> {
+        let level = self.level.filter(|l| l.at >= b && l.at < peak)?;
+        let clips = level.clips;
+        // The swing's own clipped readings only (not an earlier swing's
+        // left over where no stance re-levelled).
+        if clips.samples == 0 || clips.first <= a || clips.first >= b {
+            return None;
+        }
+        if norm(level.theta) > clips.lost_rad {
+            // More tilt than the clipped readings can have lost: not theirs.
+            return None;
+        }
+        let c = clips.index_sum / u64::from(clips.samples);
+        let theta = level.theta;
+        let vc = ring.get(c)?.swing_sample().v_m_s;
+        Some((c, vc, theta))
+    }
+
+    /// Clipped gyroscope readings `[start, start + samples)` (aligned
+    /// sample indices).
+    pub fn note_clipped(&mut self, start: u64, samples: u32, level_rad_s: f32) {
+        let c = &mut self.clips;
+        if c.samples == 0 {
+            c.first = start;
+        }
+        c.samples += samples;
+        c.index_sum += u64::from(samples) * start + u64::from(samples) * u64::from(samples - 1) / 2;
+        // The most a run can lose: the full scale again for each of its
+        // readings (`ClipSettings::excess_ratio`, 1).
+        c.lost_rad += samples as f32 * level_rad_s * self.dt;
     }
 
     /// Removes the velocity error found at `b` from the samples after it
@@ -320,6 +425,19 @@ impl Strapdown {
     /// Turns the attitude so the mean specific force of the quasi-static
     /// run reads +g ẑ (shortest arc, heading kept).
     fn relevel(&mut self) {
+        if let Some(theta) = self.level_rotation() {
+            self.q = Q::small(theta).product(self.q).normalized();
+            self.level = Some(Level {
+                at: self.now,
+                theta,
+                clips: core::mem::take(&mut self.clips),
+            });
+        }
+    }
+
+    /// The rotation (global frame) that turns the quasi-static run's mean
+    /// specific force to +g ẑ (shortest arc: none about the vertical).
+    fn level_rotation(&self) -> Option<V3> {
         let f = scale(self.tilt_sum, 1.0 / self.tilt_n as f32);
         let n = norm(f);
         if n > 0.0 {
@@ -327,10 +445,10 @@ impl Strapdown {
             let s = norm(axis);
             let angle = libm::atan2f(s, f[2] / n);
             if s > 1e-9 {
-                let theta = scale(axis, angle / s);
-                self.q = Q::small(theta).product(self.q).normalized();
+                return Some(scale(axis, angle / s));
             }
         }
+        None
     }
 
     /// A new calibration changed the sensor frame (at the end of a still
@@ -400,3 +518,4 @@ fn run(start: u64, end: u64, still: bool) -> StanceRun {
         instant: (start + end) / 2,
     }
 }
+

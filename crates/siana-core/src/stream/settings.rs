@@ -8,6 +8,7 @@ use crate::metrics::MetricSettings;
 use crate::calibration::device_model::DeviceModel;
 use crate::sensor::{I16Lsb, SensorFrameSettings};
 use crate::stance::StanceSettings;
+use crate::strides::declip::DeclipSettings;
 use crate::strides::eskf::KalmanSettings;
 
 /// Settings of the streaming driver: the input frame and the batch stages'
@@ -29,6 +30,13 @@ pub struct StreamSettings {
     /// mid-stance instants are pinned to is the sensor's roll about its
     /// ground pivot ([`read_swing`](crate::strides::readout::read_swing)).
     pub pivot_height_m: f64,
+    /// Restore the rotation clipped gyroscope readings lost
+    /// ([`Strapdown`](super::motion::Strapdown)'s clip correction), with
+    /// the clipped readings found by the batch's plateau rule one sample
+    /// at a time ([`RunningPlateau`](crate::strides::declip::RunningPlateau);
+    /// `clip_plateaus.enabled`, the batch's shape restoration, is not used).
+    pub restore_clipping: bool,
+    pub clip_plateaus: DeclipSettings,
     pub metrics: MetricSettings,
     /// A saved calibration: used from the first sample, no rest needed
     /// (the initial tilt is then the first sample's, re-levelled at the
@@ -54,6 +62,8 @@ impl StreamSettings {
             acc_noise_m_s2: KalmanSettings::default().acc_noise_m_s2,
             acc_interpolation_error: KalmanSettings::default().acc_interpolation_error,
             pivot_height_m: KalmanSettings::default().pivot_height_m,
+            restore_clipping: true,
+            clip_plateaus: KalmanSettings::default().declip,
             metrics: MetricSettings::default(),
             calibration: None,
             i16_lsb: I16Lsb::UNIT,

@@ -256,6 +256,172 @@ pub(crate) fn plateaus<S: Samples + ?Sized>(
     out
 }
 
+/// The plateau rule of [`plateaus`] one sample at a time, for one axis (the
+/// streaming driver's, in `f32`): a run of ≥ 2 samples within the band of
+/// the axis's extreme of that sign *so far*, entered and left by steps
+/// `edge_ratio` times steeper than it varies inside. Against the batch's
+/// rule it lacks the whole recording's extreme (a run before the extreme
+/// is reached is judged against a lower one) and the trim of the run to
+/// its top.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct RunningPlateau {
+    /// |largest| reading so far of each sign (+, −).
+    extreme: [f32; 2],
+    prev: f32,
+    run: Option<PlateauRun>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct PlateauRun {
+    negative: bool,
+    start: u64,
+    len: u32,
+    lo: f32,
+    hi: f32,
+    entry: f32,
+}
+
+/// [`DeclipSettings`]' bounds in `f32`, for [`RunningPlateau::push`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PlateauBounds {
+    pub min_full_scale: f32,
+    pub keep: f32,
+    pub edge_ratio: f32,
+}
+
+impl PlateauBounds {
+    pub fn new(s: &DeclipSettings) -> Self {
+        PlateauBounds {
+            min_full_scale: s.min_full_scale_rad_s as f32,
+            keep: (1.0 - s.band) as f32,
+            edge_ratio: s.edge_ratio as f32,
+        }
+    }
+}
+
+impl RunningPlateau {
+    /// Reading `x` at sample `k`; a plateau `(start, len, level)` when one
+    /// ended at the sample before (`level`: its highest |reading|).
+    pub fn push(&mut self, k: u64, x: f32, b: &PlateauBounds) -> Option<(u64, u32, f32)> {
+        let negative = x < 0.0;
+        let m = libm::fabsf(x);
+        let e = &mut self.extreme[usize::from(negative)];
+        if m > *e {
+            *e = m;
+        }
+        let at = m >= b.keep * *e && *e >= b.min_full_scale;
+        self.at_the_extreme(k, x, negative, m, at, b)
+    }
+
+    /// The least |reading| that can be in the band of either sign (or
+    /// raise an extreme that matters): under it, and with no run open, a
+    /// reading only becomes the one before the next. An extreme below
+    /// `min_full_scale` is never looked at, and the first reading past it
+    /// becomes the extreme whatever came before, so its exact value does
+    /// not matter. (One gate for both signs: a gate per sign measured 4
+    /// instructions a sample more on the Cortex-M4F.)
+    fn gate(&self, b: &PlateauBounds) -> f32 {
+        let t = |e: f32| if e >= b.min_full_scale { b.keep * e } else { b.min_full_scale };
+        let (p, n) = (t(self.extreme[0]), t(self.extreme[1]));
+        if p < n {
+            p
+        } else {
+            n
+        }
+    }
+
+    /// A reading in the band, or the first after a run (rare).
+    fn at_the_extreme(
+        &mut self,
+        k: u64,
+        x: f32,
+        negative: bool,
+        m: f32,
+        at: bool,
+        b: &PlateauBounds,
+    ) -> Option<(u64, u32, f32)> {
+        let mut out = None;
+        if let Some(r) = &mut self.run {
+            if at && r.negative == negative {
+                r.len += 1;
+                r.lo = r.lo.min(m);
+                r.hi = r.hi.max(m);
+                self.prev = x;
+                return None;
+            }
+            // Ended at the sample before: the exit step down to this one.
+            let sign = if r.negative { -1.0 } else { 1.0 };
+            let exit = sign * self.prev - sign * x;
+            let inner = if r.len > 1 { (r.hi - r.lo) / (r.len - 1) as f32 } else { 0.0 };
+            let step = inner.max(f32::EPSILON) * b.edge_ratio;
+            if r.len >= 2 && r.entry >= step && exit >= step {
+                out = Some((r.start, r.len, r.hi));
+            }
+            self.run = None;
+        }
+        if at {
+            let sign = if negative { -1.0 } else { 1.0 };
+            self.run = Some(PlateauRun {
+                negative,
+                start: k,
+                len: 1,
+                lo: m,
+                hi: m,
+                entry: m - sign * self.prev,
+            });
+        }
+        self.prev = x;
+        out
+    }
+}
+
+/// [`RunningPlateau`] on the three gyroscope axes, with a gate that keeps
+/// the usual reading (under every axis's band, no run open) to one
+/// comparison per axis (the per-sample path of the
+/// streaming driver: 3 axes × ≈ 25 Thumb-2 instructions without it).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct RunningPlateaus {
+    axes: [RunningPlateau; 3],
+    /// Each axis's gate ([`RunningPlateau::gate`]).
+    gate: [f32; 3],
+}
+
+impl RunningPlateaus {
+    pub fn new(b: &PlateauBounds) -> Self {
+        RunningPlateaus {
+            axes: [RunningPlateau::default(); 3],
+            gate: [b.min_full_scale; 3],
+        }
+    }
+
+    /// The readings `x` at sample `k`; `found(start, len, level)` for
+    /// each plateau that ended at the sample before.
+    #[inline(always)]
+    pub fn push(&mut self, k: u64, x: [f32; 3], b: &PlateauBounds, found: impl FnMut(u64, u32, f32)) {
+        // Comparisons, not `f32::max` (a call on a Cortex-M4F: no VMAXNM).
+        let g = &self.gate;
+        let below = libm::fabsf(x[0]) < g[0] && libm::fabsf(x[1]) < g[1] && libm::fabsf(x[2]) < g[2];
+        if below && self.axes.iter().all(|a| a.run.is_none()) {
+            for (a, &v) in self.axes.iter_mut().zip(&x) {
+                a.prev = v;
+            }
+            return;
+        }
+        self.slow(k, x, b, found);
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn slow(&mut self, k: u64, x: [f32; 3], b: &PlateauBounds, mut found: impl FnMut(u64, u32, f32)) {
+        for ((a, &v), g) in self.axes.iter_mut().zip(&x).zip(&mut self.gate) {
+            if let Some((start, len, level)) = a.push(k, v, b) {
+                found(start, len, level);
+            }
+            *g = a.gate(b);
+        }
+    }
+}
+
 #[cfg(feature = "alloc")]
 fn declip_signal<S: Signal + ?Sized>(x: &mut S, settings: &DeclipSettings) -> usize {
     let c = settings.context;
@@ -337,6 +503,44 @@ mod tests {
                 pulse + libm::sin(k as f64 * 0.05)
             })
             .collect()
+    }
+
+    #[test]
+    fn the_running_rule_finds_the_batchs_plateaus_and_none_on_free_peaks() {
+        let s = DeclipSettings::default();
+        let b = PlateauBounds::new(&s);
+        let run = |x: &[f64]| {
+            let mut p = RunningPlateaus::new(&b);
+            let mut out = Vec::new();
+            for (k, &v) in x.iter().enumerate() {
+                // The signal on the first axis, quiet ones on the others.
+                p.push(k as u64, [v as f32, 0.1, -0.1], &b, |start, len, level| {
+                    out.push((start as usize, len as usize, level))
+                });
+            }
+            out
+        };
+        for sign in [1.0, -1.0] {
+            let x: Vec<f64> = pulses(12.0, 40, 2000).iter().map(|v| (sign * v).clamp(-9.0, 9.0)).collect();
+            let batch = plateaus(&x[..], &s);
+            let found = run(&x);
+            // All but the first: while the axis first reaches its full
+            // scale the extreme so far rises along the flank, and the run
+            // does not enter by a step (the rule's one difference).
+            assert_eq!(found.len() + 1, batch.len(), "{sign}: {found:?} {batch:?}");
+            for ((start, len, level), (b0, b1, _)) in found.iter().zip(&batch[1..]) {
+                // The same flat top, read from the band's edge (the batch
+                // trims the run to its top: the flanks' sample or two).
+                assert!(*start <= *b0 && start + len >= *b1 && start + len <= b1 + 2, "{start} {len} {b0} {b1}");
+                assert!((level - 9.0).abs() < 1e-6);
+            }
+        }
+        // Free peaks (rounded tops): none, as the batch.
+        for (peak, width) in [(12.0, 40), (6.0, 10), (20.0, 80)] {
+            let x = pulses(peak, width, 2000);
+            assert!(plateaus(&x[..], &s).is_empty());
+            assert!(run(&x).is_empty(), "{peak} {width}");
+        }
     }
 
     #[test]
