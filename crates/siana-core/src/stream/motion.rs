@@ -35,10 +35,8 @@
 use crate::sensor::STANDARD_GRAVITY_M_S2;
 use crate::stance::{one_stance, spread_around, StanceSettings};
 use crate::strides::integration::StrideMotion;
+use crate::strides::clip_restore::{restored_velocity, ClipSum, Level};
 use crate::strides::readout::read_swing;
-
-/// g in `f32`.
-const G: f32 = STANDARD_GRAVITY_M_S2 as f32;
 
 use crate::dsp::ring::Ring;
 use crate::math32::{add, cross, f32_above, norm, scale, sub, Q, V3};
@@ -127,25 +125,6 @@ pub struct Strapdown {
     level: Option<Level>,
 }
 
-/// The clipped gyroscope readings since the last re-levelling.
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
-struct ClipSum {
-    first: u64,
-    samples: u32,
-    index_sum: u64,
-    /// The most rotation they can have lost, rad.
-    lost_rad: f32,
-}
-
-/// The last re-levelling: where, by how much (global frame), and the
-/// clipped readings since the one before.
-#[derive(Debug, Clone, Copy, PartialEq)]
-struct Level {
-    at: u64,
-    theta: V3,
-    clips: ClipSum,
-}
-
 /// A still run this long closes the stance without waiting for the next
 /// swing (the last stride before stopping is emitted then), s: longer
 /// than a slow walk's foot-flat (≈ 0.5 s).
@@ -189,7 +168,6 @@ impl Strapdown {
             max_gap: (settings.stance.min_swing_s * fs) as u64,
             now: 0,
             clips: ClipSum::default(),
-
             min_level_clipped: ((MIN_LEVEL_CLIPPED_S * fs) as u32).max(1),
             level: None,
         }
@@ -331,10 +309,8 @@ impl Strapdown {
                         let restored = |k: u64| {
                             let mut x = ring.get(k)?.swing_sample();
                             if k > c {
-                                // −[∫f]× δθ: the rotation the clip lost, from it on.
                                 let t = (k - c) as u32 as f32 * dt;
-                                let f = add(sub(x.v_m_s, vc), [0.0, 0.0, G * t]);
-                                x.v_m_s = add(x.v_m_s, cross(theta, f));
+                                x.v_m_s = restored_velocity(x.v_m_s, vc, theta, t);
                             }
                             Some(x)
                         };
@@ -357,17 +333,8 @@ impl Strapdown {
         out
     }
 
-    /// A clipped gyroscope reading's missing rotation, restored by physics
-    /// (as the batch's `strides::clipping`, in bounded memory): the swing
-    /// `(a, b′)` had clipped readings and the stance after it re-levelled
-    /// the attitude by θ (its accelerometer reading gravity again) before
-    /// the next swing's `peak`. That tilt was lost at the clipped readings
-    /// (a foot's gyroscope drifts by milliradians over a swing otherwise),
-    /// so from their centre c on the swing's specific force was rotated by
-    /// −θ, and the strapdown velocity misses `θ × ∫_c f dt`, with `∫_c f dt =
-    /// v(k) − v(c) + g ẑ (t_k − t_c)` from the history's own velocities.
-    /// Returns `(c, v(c), θ)`. The rotation about the vertical is not
-    /// restored (θ has none: the stance's accelerometer cannot see it).
+    /// The swing `(a, b′)`'s clip correction (`strides::clip_restore`):
+    /// `(c, v(c), θ)`.
     fn clip_correction<const N: usize>(
         &self,
         ring: &Ring<Slot, N>,
@@ -375,35 +342,14 @@ impl Strapdown {
         b: u64,
         peak: u64,
     ) -> Option<(u64, V3, V3)> {
-        let level = self.level.filter(|l| l.at >= b && l.at < peak)?;
-        let clips = level.clips;
-        // The swing's own clipped readings only (not an earlier swing's
-        // left over where no stance re-levelled).
-        if clips.samples == 0 || clips.first <= a || clips.first >= b {
-            return None;
-        }
-        if norm(level.theta) > clips.lost_rad {
-            // More tilt than the clipped readings can have lost: not theirs.
-            return None;
-        }
-        let c = clips.index_sum / u64::from(clips.samples);
-        let theta = level.theta;
-        let vc = ring.get(c)?.swing_sample().v_m_s;
-        Some((c, vc, theta))
+        let (c, theta) = self.level?.correction(a, b, peak)?;
+        Some((c, ring.get(c)?.swing_sample().v_m_s, theta))
     }
 
     /// Clipped gyroscope readings `[start, start + samples)` (aligned
-    /// sample indices).
+    /// sample indices) at `level_rad_s`.
     pub fn note_clipped(&mut self, start: u64, samples: u32, level_rad_s: f32) {
-        let c = &mut self.clips;
-        if c.samples == 0 {
-            c.first = start;
-        }
-        c.samples += samples;
-        c.index_sum += u64::from(samples) * start + u64::from(samples) * u64::from(samples - 1) / 2;
-        // The most a run can lose: the full scale again for each of its
-        // readings (`ClipSettings::excess_ratio`, 1).
-        c.lost_rad += samples as f32 * level_rad_s * self.dt;
+        self.clips.note(start, samples, level_rad_s, self.dt);
     }
 
     /// Removes the velocity error found at `b` from the samples after it

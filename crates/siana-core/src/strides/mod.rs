@@ -13,6 +13,7 @@
 //! on [`inertial`] signals (gyroscope and accelerometer in one frame).
 
 pub mod attitude;
+pub mod clip_restore;
 #[cfg(feature = "alloc")]
 pub mod clipping;
 pub mod declip;
