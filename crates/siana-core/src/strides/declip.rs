@@ -344,8 +344,13 @@ impl RunningPlateau {
         if let Some(r) = &mut self.run {
             if at && r.negative == negative {
                 r.len += 1;
-                r.lo = r.lo.min(m);
-                r.hi = r.hi.max(m);
+                // Comparisons, not `f32::min`/`max` (calls on a Cortex-M4F).
+                if m < r.lo {
+                    r.lo = m;
+                }
+                if m > r.hi {
+                    r.hi = m;
+                }
                 self.prev = x;
                 return None;
             }
@@ -353,7 +358,7 @@ impl RunningPlateau {
             let sign = if r.negative { -1.0 } else { 1.0 };
             let exit = sign * self.prev - sign * x;
             let inner = if r.len > 1 { (r.hi - r.lo) / (r.len - 1) as f32 } else { 0.0 };
-            let step = inner.max(f32::EPSILON) * b.edge_ratio;
+            let step = if inner > f32::EPSILON { inner } else { f32::EPSILON } * b.edge_ratio;
             if r.len >= 2 && r.entry >= step && exit >= step {
                 out = Some((r.start, r.len, r.hi));
             }

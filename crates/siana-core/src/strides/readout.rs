@@ -440,6 +440,9 @@ pub struct SwingSample {
 /// velocity to it instead of zero gives under the de-drift.
 ///
 /// [`KalmanSettings::pivot_height_m`]: crate::strides::eskf::KalmanSettings::pivot_height_m
+// Out of line: the stream reads a swing two ways (plain, and with a clip
+// correction), and inlined copies cost the firmware 640 B of flash.
+#[inline(never)]
 pub fn read_swing(
     sample: impl Fn(u64) -> Option<SwingSample>,
     a: u64,
