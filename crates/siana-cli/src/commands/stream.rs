@@ -115,7 +115,7 @@ pub fn run(args: &AnalyzeArgs) -> anyhow::Result<()> {
     }
     if args.gyro_range.is_some() {
         return refuse(
-            "--gyro-range (the stream integrates clipped readings as they are: docs/streaming.md)",
+            "--gyro-range (the stream finds clipped readings in the data only: docs/streaming.md)",
         );
     }
     if args.json.is_some() || args.csv.is_some() || args.trajectory.is_some() {
