@@ -137,6 +137,13 @@ pub const STANDSTILL_S: f64 = 0.5;
 /// from 0.15 s: 1.7 cm, 8.7 cm; gaitmap's walking needs the re-levelling,
 /// 1.0 s: 2.7 cm median there).
 const MIN_LEVEL_S: f64 = 0.15;
+/// … after a swing with clipped gyroscope readings, s, when the tilt it
+/// finds is within what they can have lost (`strides::clip_restore`): the
+/// clip's tilt (≈ 0.1 rad on PyShoe 2017-12-15) outweighs a short run's
+/// roll-over error. Set once, looking at the three PyShoe VICON days
+/// (2017-11-22 and 2017-12-15 better, 2017-11-27 a little worse:
+/// docs/streaming.md); judged on the clamped-gyroscope test
+/// (`tests/stream_clipping.rs`), data it was not chosen on.
 const MIN_LEVEL_CLIPPED_S: f64 = 0.05;
 
 impl Strapdown {
