@@ -3,6 +3,7 @@
 #[cfg(feature = "alloc")]
 pub mod accelerometer;
 pub mod closed_form;
+pub mod device_model;
 #[cfg(feature = "alloc")]
 pub mod gait;
 #[cfg(feature = "alloc")]
@@ -13,6 +14,7 @@ pub mod gyroscope;
 mod least_squares;
 #[cfg(feature = "alloc")]
 pub mod multipose;
+pub mod online_rest;
 #[cfg(feature = "alloc")]
 pub mod pose_gyroscope;
 #[cfg(feature = "alloc")]

@@ -20,7 +20,7 @@
 //!
 //! The stages and how each differs from the batch pipeline's default
 //! method (`gyro-zupt`) are in `docs/streaming.md`: calibration from the
-//! first rest's running sums ([`rest`]), the gyro-cycle events on a bounded
+//! first rest's running sums ([`online_rest`](crate::calibration::online_rest)), the gyro-cycle events on a bounded
 //! history with causal filters ([`cycles`]), and strapdown with linear
 //! de-drift between mid-stances ([`motion`]).
 //!
@@ -29,9 +29,7 @@
 //! when sample `j + D` arrives.
 
 pub mod cycles;
-pub mod fixed;
 pub mod motion;
-pub mod rest;
 pub mod settings;
 pub mod slot;
 
@@ -41,26 +39,29 @@ use crate::calibration::Calibration;
 use crate::dsp::butterworth::FilterKind;
 use crate::error::CoreError;
 use crate::math::Vec3;
-use crate::metrics::running::{self, StanceRotation};
+use crate::metrics::running;
 use crate::metrics::summary::{SummaryFold, Welford};
 use crate::metrics::{stride_metrics, StrideMetrics, Summary};
-use crate::sensor::STANDARD_GRAVITY_M_S2;
 use crate::strides::attitude::tilt_from_rest;
-use crate::strides::inertial::{rotation_part, strapdown_acc};
+use crate::stance::{RunningStance, StanceSample};
+use crate::strides::declip::{PlateauBounds, RunningPlateaus};
+use crate::strides::inertial::CalibratedMaps;
 use crate::strides::integration::StrideMotion;
-use crate::strides::readout::whole_swing;
+use crate::strides::readout::{read_swing, whole_swing};
 use crate::strides::StrideSegment;
 
 use cycles::{CycleDetector, StrideEvents, ToeOffFilters};
-use fixed::{
-    add, at_least, dot, f32_above, norm, quantize_int, scale, sqrtf, sub, Affine, Butter4,
-    Butter4x3,
-    Ring, Q, V3,
+use crate::dsp::causal::{Butter4, Butter4x3};
+use crate::dsp::ring::Ring;
+use crate::math32::{
+    quantize_int, Q, V3,
 };
 use motion::{Strapdown, SwingMotion};
-use rest::{RestCalibrator, StreamRest};
+use crate::calibration::online_rest::{RestCalibrator, StreamRest};
 
-pub use settings::{DeviceModel, I16Lsb, StreamSettings};
+pub use crate::calibration::device_model::DeviceModel;
+pub use crate::sensor::I16Lsb;
+pub use settings::StreamSettings;
 pub use slot::{
     Slot, AZ_LSB_M_S2, BURST_LSB_M_S2, FINE_LSB_RAD_S, GYRO_LSB_RAD_S, RATE_MASK, STANCE_ACC,
     STILL_ACC, V_LSB_M_S,
@@ -112,136 +113,10 @@ struct Ready {
     mid_stances: Option<(usize, usize)>,
 }
 
-/// The stance rotation ([`running::stance_rotation_of`]) of the history's
-/// samples `[contact, toe_off]`: the roll rate is the strapdown frame's
-/// ω_y, as the batch's; the pitch rate is the events' 20 Hz ω_x and foot
-/// flat the least windowed rate (the history keeps no raw ω_x or |ω|;
-/// docs/streaming.md measures the difference). `None` once the stance
-/// has left the history.
-///
-/// The batch routine's arithmetic without its per-sample `f64` (soft-float
-/// on a Cortex-M4F: ≈ 75,000 instructions a stride, 12 % of the stream,
-/// issue 20), on what the history holds: ω_y and the windowed rate are
-/// integers (their LSB), so the roll's trapezoid sums, its extreme and
-/// the least rate are exact integer sums and comparisons; ω_x is `f32`,
-/// summed with Neumaier's compensation (error ≈ one `f32` rounding of the
-/// sum, not one per term). The trapezoid to sample k is
-/// `½·dt·(2·Σ_{i≤k} x_i − x_0 − x_k)`; each result is scaled once, in
-/// `f64`. Against the `f64` route: the same foot-flat sample and roll
-/// extreme, values within `f32` rounding of its inputs.
-fn stance_rotation<const N: usize>(
-    history: &Ring<Slot, N>,
-    contact: u64,
-    toe_off: u64,
-    fs: f64,
-) -> Option<StanceRotation> {
-    if toe_off <= contact || contact < history.oldest() || toe_off >= history.next_index() {
-        return None;
-    }
-    if fs.is_nan() || fs <= 0.0 {
-        return None;
-    }
-    let mut samples = 0usize;
-    // ω_x: Neumaier's sum (hi + lo), the first sample, and at foot flat
-    // (the first least rate) the sum and the sample.
-    let (mut hi, mut lo) = (0.0f32, 0.0f32);
-    let mut first_wx = 0.0f32;
-    let mut least = u16::MAX;
-    let mut at_flat = None::<(f32, f32, f32)>;
-    // ω_y in LSB: the trapezoid's running sum Σ (y_i + y_{i−1}), its
-    // lowest value (the most eversion), the lowest sample.
-    let mut prev_wy = 0i32;
-    let mut roll = 0i32;
-    let mut roll_min = 0i32;
-    let mut wy_min = i32::MAX;
-    for k in contact..=toe_off {
-        let Some(x) = history.get(k) else { continue };
-        let wy = i32::from(x.wy);
-        if samples == 0 {
-            first_wx = x.wx;
-        } else {
-            roll += wy + prev_wy;
-        }
-        let t = hi + x.wx;
-        lo += if libm::fabsf(hi) >= libm::fabsf(x.wx) {
-            (hi - t) + x.wx
-        } else {
-            (x.wx - t) + hi
-        };
-        hi = t;
-        let rate = x.gyro_rate();
-        if rate < least || at_flat.is_none() {
-            least = rate;
-            at_flat = Some((hi, lo, x.wx));
-        }
-        roll_min = roll_min.min(roll);
-        wy_min = wy_min.min(wy);
-        prev_wy = wy;
-        samples += 1;
-    }
-    let (hi, lo, wx_flat) = at_flat?;
-    if samples < 2 {
-        return None;
-    }
-    let dt = 1.0 / fs;
-    let lsb = f64::from(FINE_LSB_RAD_S);
-    let pitch_at_flat =
-        0.5 * dt * (2.0 * (f64::from(hi) + f64::from(lo)) - f64::from(first_wx) - f64::from(wx_flat));
-    // −roll's maximum, at least 0 (the batch's excursion starts at 0).
-    let excursion = 0.5 * dt * lsb * f64::from(-roll_min);
-    // −ω_y's maximum as the batch reads it (−(y·LSB) in f32, exactly
-    // f32(−y)·LSB).
-    let peak = f64::from((-wy_min) as f32 * FINE_LSB_RAD_S);
-    Some(StanceRotation {
-        strike_angle_deg: (-pitch_at_flat).to_degrees(),
-        pronation_excursion_deg: excursion.to_degrees(),
-        peak_pronation_velocity_deg_s: peak.to_degrees(),
-    })
-}
-
-/// The calibrated maps, `f32`, built once the calibration is known.
-#[derive(Debug, Clone, Copy)]
-struct Maps {
-    /// `K_A a` (events).
-    acc_cal: Affine,
-    /// Row x of `K_ω (ω − b)` (events).
-    gyr_cal: Affine,
-    /// The strapdown frame (`strides::inertial`).
-    acc_in: Affine,
-    gyr_in: Affine,
-}
-
-impl Maps {
-    fn new(c: &Calibration) -> Self {
-        let acc_cal = Affine::new(&c.k_a, c.acc_offset(), Vec3::ZERO, 1.0);
-        let gyr_cal = Affine::new(&c.k_omega, c.gyro_bias_rad_s, Vec3::ZERO, 1.0);
-        let (acc_in, gyr_in) = match (rotation_part(&c.k_a), strapdown_acc(c)) {
-            (Some(r), map) => {
-                let gyr_in =
-                    Affine::new(&r.mul_mat(&c.k_omega), c.gyro_bias_rad_s, Vec3::ZERO, 1.0);
-                match map {
-                    Some(m) => (
-                        Affine::new(&m.rotation, m.pre_offset, m.post_offset, m.scale),
-                        gyr_in,
-                    ),
-                    None => (acc_cal, gyr_in),
-                }
-            }
-            (None, _) => (acc_cal, gyr_cal),
-        };
-        Maps {
-            acc_cal,
-            gyr_cal,
-            acc_in,
-            gyr_in,
-        }
-    }
-}
-
 /// The per-sample machinery, present once calibrated.
 #[derive(Debug, Clone)]
 struct Processing {
-    maps: Maps,
+    maps: CalibratedMaps,
     /// Pushed-sample index of processed sample 0.
     origin: u64,
     /// Strapdown-frame samples (acc, gyr), processed indices.
@@ -250,64 +125,11 @@ struct Processing {
     hp_out: Ring<f32, DELAY>,
     /// The toe-off filter's output at the newest sample.
     fine_out: f32,
+    /// The clipped-reading rule on each raw gyroscope axis.
+    plateaus: RunningPlateaus,
     strapdown: Strapdown,
-    window: WindowSums,
-    /// Σ of the specific force over the still samples so far: the vertical
-    /// the stance rule's level test reads (`crate::stance`).
-    still_acc_sum: V3,
-}
-
-/// Σa, Σ‖a‖², Σ‖ω‖² over the samples `[lo, hi]` of the delay line,
-/// updated as the window slides and recomputed every [`RESUM_EVERY`]
-/// slides, which bounds the f32 rounding a running sum accumulates.
-#[derive(Debug, Clone, Copy, Default)]
-struct WindowSums {
-    lo: u64,
-    /// One past the last sample included.
-    end: u64,
-    sa: V3,
-    sa2: f32,
-    sw2: f32,
-    slides: u32,
-}
-
-const RESUM_EVERY: u32 = 64;
-
-impl WindowSums {
-    fn add(&mut self, x: &(V3, V3), sign: f32) {
-        let (a, w) = x;
-        self.sa = add(self.sa, fixed::scale(*a, sign));
-        self.sa2 += sign * dot(*a, *a);
-        self.sw2 += sign * dot(*w, *w);
-    }
-
-    /// The sums over `[lo, hi]` (both only ever grow) and the count.
-    fn advance(&mut self, input: &Ring<(V3, V3), DELAY>, lo: u64, hi: u64) -> (V3, f32, f32, f32) {
-        self.slides += 1;
-        if self.slides >= RESUM_EVERY || lo < self.lo || hi + 1 < self.end || self.end < lo {
-            *self = WindowSums {
-                lo,
-                end: lo,
-                ..WindowSums::default()
-            };
-        }
-        while self.end <= hi {
-            if let Some(x) = input.get(self.end) {
-                self.add(x, 1.0);
-            }
-            self.end += 1;
-        }
-        while self.lo < lo {
-            if let Some(x) = input.get(self.lo) {
-                self.add(x, -1.0);
-            }
-            self.lo += 1;
-        }
-        // Via u32: one VCVT on a Cortex-M4F, not the soft u64 conversion
-        // (the window is a few dozen samples, exact either way).
-        let m = (self.end - self.lo) as u32 as f32;
-        (self.sa, self.sa2, self.sw2, m)
-    }
+    /// The stance statistics of the window around the aligned sample.
+    stance: RunningStance,
 }
 
 /// The streaming analyser with a history of `N` samples.
@@ -345,12 +167,10 @@ pub struct StreamAnalyzer<const N: usize = DEFAULT_HISTORY> {
     last_heading: f32,
     emitted: u64,
     pushed: u64,
-    /// The stance settings' still/stance thresholds as `f32` that compare
-    /// exactly as the `f64` settings do ([`f32_above`]): acc still, gyro
-    /// stance, gyro still, acc stance. No f64 per sample (issue 20).
-    thresholds: [f32; 4],
     /// Half a second in samples (the latency bound's slack).
     half_second: u64,
+    /// The clipped-reading rule's bounds (`None`: no restoration).
+    plateau_bounds: Option<PlateauBounds>,
 }
 
 impl<const N: usize> StreamAnalyzer<N> {
@@ -380,6 +200,7 @@ impl<const N: usize> StreamAnalyzer<N> {
         frame.validate()?;
         settings.events.validate()?;
         settings.stance.validate()?;
+        settings.clip_plateaus.validate()?;
         let h = settings.pivot_height_m;
         if !(h.is_finite() && (0.0..=0.5).contains(&h)) {
             return Err(CoreError::setting(
@@ -445,13 +266,10 @@ impl<const N: usize> StreamAnalyzer<N> {
             last_heading: f32::NAN,
             emitted: 0,
             pushed: 0,
-            thresholds: [
-                f32_above(settings.stance.still_acc_m_s2),
-                f32_above(settings.stance.stance_gyro_rad_s),
-                f32_above(settings.stance.still_gyro_rad_s),
-                f32_above(settings.stance.stance_acc_m_s2),
-            ],
             half_second: (0.5 * fs) as u64,
+            plateau_bounds: settings
+                .restore_clipping
+                .then(|| PlateauBounds::new(&settings.clip_plateaus)),
         })
     }
 
@@ -531,11 +349,11 @@ impl<const N: usize> StreamAnalyzer<N> {
     fn replace_rest(&mut self, rest: StreamRest) {
         self.rest = Some(rest);
         if let Some(r) = self.processing.as_mut() {
-            r.maps = Maps::new(&rest.calibration);
+            r.maps = CalibratedMaps::new(&rest.calibration);
             // The strapdown frame turned with K_A's rotation part.
             let q0 = Q::from_f64(tilt_from_rest(rest.mean_acc_m_s2));
             let n = (rest.end - rest.start) as f64;
-            r.still_acc_sum = rest.mean_acc_m_s2.0.map(|c| (c * n) as f32);
+            r.stance.set_vertical(rest.mean_acc_m_s2.0.map(|c| (c * n) as f32));
             let from = rest.start.saturating_sub(r.origin);
             r.strapdown.restart(q0, &mut self.history, from);
         }
@@ -547,7 +365,7 @@ impl<const N: usize> StreamAnalyzer<N> {
     /// `still_samples` still samples (the rest's; one for a saved
     /// calibration's first sample).
     fn start(&mut self, c: Calibration, mean_acc: Vec3, origin: u64, still_samples: u64) {
-        let maps = Maps::new(&c);
+        let maps = CalibratedMaps::new(&c);
         let settings = &self.settings;
         let fs = self.fs;
         self.hp.reset();
@@ -561,13 +379,14 @@ impl<const N: usize> StreamAnalyzer<N> {
             lp_out: Ring::new(0.0),
             hp_out: Ring::new(0.0),
             fine_out: 0.0,
+            plateaus: RunningPlateaus::new(
+                &self.plateau_bounds.unwrap_or(PlateauBounds::new(&settings.clip_plateaus)),
+            ),
             strapdown: Strapdown::new(settings, fs, q0),
-            window: WindowSums::default(),
-            still_acc_sum: [
-                (mean_acc.0[0] * still_samples as f64) as f32,
-                (mean_acc.0[1] * still_samples as f64) as f32,
-                (mean_acc.0[2] * still_samples as f64) as f32,
-            ],
+            stance: RunningStance::new(
+                &settings.stance,
+                core::array::from_fn(|i| (mean_acc.0[i] * still_samples as f64) as f32),
+            ),
         });
     }
 
@@ -587,6 +406,12 @@ impl<const N: usize> StreamAnalyzer<N> {
         r.input
             .push((r.maps.acc_in.apply(acc), r.maps.gyr_in.apply(gyr)));
         let newest = r.input.next_index() - 1;
+        if let Some(bounds) = &self.plateau_bounds {
+            let strapdown = &mut r.strapdown;
+            r.plateaus.push(newest, gyr, bounds, |start, len, level| {
+                strapdown.note_clipped(start, len, level)
+            });
+        }
         if let Some(j) = newest.checked_sub(self.delay) {
             self.aligned(j, newest);
         }
@@ -605,47 +430,15 @@ impl<const N: usize> StreamAnalyzer<N> {
         // as running sums over the delay line.
         let lo = j.saturating_sub(self.half).max(r.input.oldest());
         let hi = (j + self.half).min(newest);
-        let (sa, sa2, sw2, m) = r.window.advance(&r.input, lo, hi);
-        let g = STANDARD_GRAVITY_M_S2 as f32;
-        let n_sa = norm(sa);
-        let proj = if n_sa > 0.0 { n_sa } else { 0.0 };
-        let dev = sa2 - 2.0 * g * proj + m * g * g;
-        let m = at_least(m, 1.0);
-        let acc_dev = sqrtf(at_least(dev, 0.0) / m);
-        let gyro_rms = sqrtf(at_least(sw2, 0.0) / m);
         let (acc_j, gyr_j) = r.input.get(j).copied().unwrap_or(([0.0; 3], [0.0; 3]));
-        let [still_acc_max, stance_gyro_max, still_gyro_max, stance_acc_max] = self.thresholds;
-        let still_acc = acc_dev < still_acc_max;
-        let quasi = still_acc && gyro_rms < stance_gyro_max;
-        let still = still_acc && gyro_rms < still_gyro_max;
-        // The batch's stance rule (`crate::stance`): level — the window's
-        // mean specific force along the still samples' vertical — and
-        // still, over the window, on its mean, or at the sample. The
-        // vertical is the still samples' so far (the batch's are the
-        // whole recording's; after a rest at the start, the same).
-        if still {
-            r.still_acc_sum = add(r.still_acc_sum, acc_j);
-        }
-        let n_up = norm(r.still_acc_sum);
-        let stance_acc = if n_up > 0.0 {
-            let up = scale(r.still_acc_sum, g / n_up);
-            let mean = scale(sa, 1.0 / m);
-            let n_mean = norm(mean);
-            let tilt = if n_mean > 0.0 {
-                norm(sub(scale(mean, g / n_mean), up))
-            } else {
-                f32::INFINITY
-            };
-            let level_mean = norm(sub(mean, up));
-            let level_sample = norm(sub(acc_j, up));
-            (acc_dev < stance_acc_max
-                || level_mean < stance_acc_max
-                || level_sample < stance_acc_max)
-                && tilt < stance_acc_max
-        } else {
-            acc_dev < stance_acc_max
-        };
-        let step = r.strapdown.step(acc_j, gyr_j, quasi, still);
+        let StanceSample {
+            gyro_rms,
+            still_acc,
+            quasi,
+            still,
+            stance_acc,
+        } = r.stance.sample(&r.input, lo, hi, acc_j);
+        let step = r.strapdown.step(j, acc_j, gyr_j, quasi, still);
         let q = |x: f32, lsb: f32| quantize_int(x / lsb, -32767, 32767) as i16;
         let u = |x: f32, lsb: f32| quantize_int(x / lsb, 0, 65535) as u16;
         let flags = if still_acc { STILL_ACC } else { 0 } | if stance_acc { STANCE_ACC } else { 0 };
@@ -802,7 +595,7 @@ impl<const N: usize> StreamAnalyzer<N> {
         let (mut motion, length, heading_rad, trajectory) = match swing {
             Some(s) => (s.motion, s.length_m, s.heading_rad, true),
             // The stride's own ends are no stance instants: no pivot.
-            None => match motion::read_swing(&self.history, st.start, st.end, (st.start, st.end), dt, 0.0) {
+            None => match read_swing(Slot::swings(&self.history), st.start, st.end, (st.start, st.end), dt, 0.0) {
                 Some((m, l, h)) => (m, l, h, false),
                 None => (StrideMotion::default(), 0.0, f32::NAN, false),
             },
@@ -828,10 +621,19 @@ impl<const N: usize> StreamAnalyzer<N> {
             self.fs,
             &self.settings.metrics,
         );
-        if let Some(r) = st
-            .toe_off
-            .and_then(|toe_off| stance_rotation(&self.history, st.start, toe_off, self.fs))
-        {
+        // The stance rotation of the history's samples [contact, toe_off]:
+        // the roll rate is the strapdown frame's ω_y, as the batch's; the
+        // pitch rate is the events' 20 Hz ω_x and foot flat the least
+        // windowed rate (the history keeps no raw ω_x or |ω|;
+        // docs/streaming.md measures the difference). None once the
+        // stance has left the history.
+        let h = &self.history;
+        let held = |t: u64| t > st.start && st.start >= h.oldest() && t < h.next_index();
+        if let Some(r) = st.toe_off.filter(|&t| held(t)).and_then(|t| {
+            let stance = (st.start..=t).filter_map(|k| h.get(k));
+            let rates = stance.map(|x| (x.wx, x.wy, x.gyro_rate()));
+            running::stance_rotation_quantized(rates, FINE_LSB_RAD_S, self.fs)
+        }) {
             metrics.set_stance_rotation(&r);
         }
         // A turn between consecutive strides (sharing a landing), as the batch.
@@ -941,114 +743,5 @@ impl<const N: usize> StreamAnalyzer<N> {
             }
         }
         self.current_summary()
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn new_in_builds_the_analyser_new_returns() {
-        use crate::sensor::SensorFrameSettings;
-        let settings = StreamSettings::new(SensorFrameSettings::SIANA);
-        let mut by_value: StreamAnalyzer<256> = StreamAnalyzer::new(&settings).unwrap();
-        let mut slot = MaybeUninit::uninit();
-        let in_place: &mut StreamAnalyzer<256> = StreamAnalyzer::new_in(&mut slot, &settings).unwrap();
-        // A rest, then a foot swinging: both calibrate and run alike.
-        for k in 0..2400u32 {
-            let t = k as f32 / 400.0;
-            let (acc, gyr) = if k < 800 {
-                ([0.0, 0.0, -1000.0], [0.0; 3])
-            } else {
-                let w = libm::sinf(2.0 * core::f32::consts::PI * 1.4 * t);
-                ([300.0 * w, 0.0, -1000.0 + 500.0 * w], [200_000.0 * w, 0.0, 0.0])
-            };
-            assert_eq!(by_value.push(acc, gyr), in_place.push(acc, gyr), "sample {k}");
-        }
-        assert!(in_place.is_calibrated() && in_place.rest().is_some());
-        assert_eq!(by_value.rest(), in_place.rest());
-        assert_eq!(by_value.finish(|_| {}), in_place.finish(|_| {}));
-        // Refused settings are refused in place too.
-        let mut bad = settings;
-        bad.pivot_height_m = 2.0;
-        assert!(StreamAnalyzer::<256>::new_in(&mut MaybeUninit::uninit(), &bad).is_err());
-    }
-
-    #[test]
-    fn the_stance_rotation_in_f32_and_integers_is_the_f64_routes() {
-        use crate::metrics::running::StanceRate;
-        use rand_core::{RngCore, SeedableRng};
-        let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(20);
-        let mut unit = || (rng.next_u32() >> 8) as f32 / (1u32 << 24) as f32;
-        for trial in 0..200 {
-            let mut h: Ring<Slot, 256> = Ring::new(Slot::default());
-            let len = 2 + trial % 180;
-            for i in 0..len {
-                // A stance's rates: ω_x a few rad/s with a swing-like
-                // ramp, ω_y ± 3 rad/s, a windowed rate with ties.
-                let wx = 4.0 * (unit() - 0.5) + 0.01 * i as f32;
-                let wy = quantize_int((6.0 * (unit() - 0.5)) / FINE_LSB_RAD_S, -32767, 32767) as i16;
-                let rate = (unit() * 20.0).floor() * 0.05;
-                h.push(Slot {
-                    wx,
-                    wy,
-                    gyro_rms: Slot::pack(rate, 0),
-                    ..Slot::default()
-                });
-            }
-            let (contact, toe_off) = (0, len as u64 - 1);
-            let fs = if trial % 2 == 0 { 400.0 } else { 200.0 };
-            let got = stance_rotation(&h, contact, toe_off, fs).unwrap();
-            let want = running::stance_rotation_of(
-                (contact..=toe_off).filter_map(|k| h.get(k)).map(|x| StanceRate {
-                    pitch_rad_s: f64::from(x.wx),
-                    roll_rad_s: f64::from(x.wy_rad_s()),
-                    rotation_rad_s: f64::from(x.gyro_rad_s()),
-                }),
-                fs,
-            )
-            .unwrap();
-            // Within f32 rounding of the largest partial sum (f32 inputs:
-            // 2⁻²⁴ relative each), in degrees: |Σ|·dt·57.3·2⁻²³.
-            let close = |a: f64, b: f64, scale: f64| (a - b).abs() <= 1.2e-7 * scale + 1e-12;
-            let pitch_scale = 2.0 * 4.0 * len as f64 / fs * 57.3;
-            assert!(close(got.strike_angle_deg, want.strike_angle_deg, pitch_scale), "{trial}: {got:?} {want:?}");
-            let roll_scale = 2.0 * 3.0 * len as f64 / fs * 57.3;
-            assert!(close(got.pronation_excursion_deg, want.pronation_excursion_deg, roll_scale), "{trial}: {got:?} {want:?}");
-            assert_eq!(got.peak_pronation_velocity_deg_s, want.peak_pronation_velocity_deg_s);
-        }
-        // Too short, or gone from the history.
-        let mut h: Ring<Slot, 8> = Ring::new(Slot::default());
-        for _ in 0..20 {
-            h.push(Slot::default());
-        }
-        assert!(stance_rotation(&h, 15, 15, 400.0).is_none());
-        assert!(stance_rotation(&h, 5, 15, 400.0).is_none());
-        assert!(stance_rotation(&h, 14, 19, 400.0).is_some());
-    }
-
-    #[test]
-    fn a_history_slot_is_24_bytes_and_packs_its_rate_with_the_flags() {
-        // The state budget (32 KiB, docs/streaming.md) counts 24 bytes a slot.
-        assert_eq!(core::mem::size_of::<Slot>(), 24);
-        for flags in [0, STILL_ACC, STANCE_ACC, STILL_ACC | STANCE_ACC] {
-            let slot = Slot {
-                gyro_rms: Slot::pack(1.2345, flags),
-                ..Slot::default()
-            };
-            assert_eq!(slot.flags(), flags);
-            assert_eq!(slot.gyro_rate(), 1235);
-            assert!((slot.gyro_rad_s() - 1.235).abs() < 1e-6);
-            // Faster than 14 bits hold reads as the most, flags intact;
-            // negative and NaN as zero.
-            let fast = Slot {
-                gyro_rms: Slot::pack(40.0, flags),
-                ..Slot::default()
-            };
-            assert_eq!((fast.gyro_rate(), fast.flags()), (RATE_MASK, flags));
-            assert_eq!(Slot::pack(-1.0, flags) & RATE_MASK, 0);
-            assert_eq!(Slot::pack(f32::NAN, flags) & RATE_MASK, 0);
-        }
     }
 }

@@ -32,13 +32,14 @@
 //! [`stance`]: crate::stance
 //! [`readout`]: crate::strides::readout
 
-use crate::events::signal::forward_speeds;
 use crate::sensor::STANDARD_GRAVITY_M_S2;
 use crate::stance::{one_stance, spread_around, StanceSettings};
 use crate::strides::integration::StrideMotion;
-use crate::strides::readout::MIN_HEADING_LENGTH_M;
+use crate::strides::clip_restore::{restored_velocity, ClipSum, Level};
+use crate::strides::readout::read_swing;
 
-use super::fixed::{add, cross, dot, f32_above, norm, scale, sub, Ring, Q, V3};
+use crate::dsp::ring::Ring;
+use crate::math32::{add, cross, f32_above, norm, scale, sub, Q, V3};
 use super::settings::StreamSettings;
 use super::slot::{Slot, STANCE_ACC, STILL_ACC, V_LSB_M_S};
 
@@ -110,6 +111,18 @@ pub struct Strapdown {
     standstill: u64,
     min_level: u32,
     max_gap: u64,
+    /// The aligned sample of the last step.
+    now: u64,
+    /// The clipped gyroscope readings' runs `(start, samples)` (plateaus,
+    /// [`RunningPlateau`](crate::strides::declip::RunningPlateau)) and the
+    /// re-levellings `(sample, rotation)`, the latest of each: where a
+    /// swing lost rotation, and the tilt its next stance found.
+    clips: ClipSum,
+    /// The most rotation the clipped readings since the last re-levelling
+    /// can have lost, rad.
+
+    min_level_clipped: u32,
+    level: Option<Level>,
 }
 
 /// A still run this long closes the stance without waiting for the next
@@ -124,6 +137,14 @@ pub const STANDSTILL_S: f64 = 0.5;
 /// from 0.15 s: 1.7 cm, 8.7 cm; gaitmap's walking needs the re-levelling,
 /// 1.0 s: 2.7 cm median there).
 const MIN_LEVEL_S: f64 = 0.15;
+/// … after a swing with clipped gyroscope readings, s, when the tilt it
+/// finds is within what they can have lost (`strides::clip_restore`): the
+/// clip's tilt (≈ 0.1 rad on PyShoe 2017-12-15) outweighs a short run's
+/// roll-over error. Set once, looking at the three PyShoe VICON days
+/// (2017-11-22 and 2017-12-15 better, 2017-11-27 a little worse:
+/// docs/streaming.md); judged on the clamped-gyroscope test
+/// (`tests/stream_clipping.rs`), data it was not chosen on.
+const MIN_LEVEL_CLIPPED_S: f64 = 0.05;
 
 impl Strapdown {
     pub fn new(settings: &StreamSettings, fs: f64, q0: Q) -> Self {
@@ -152,6 +173,10 @@ impl Strapdown {
             standstill: (STANDSTILL_S * fs) as u64,
             min_level: ((MIN_LEVEL_S * fs) as u32).max(1),
             max_gap: (settings.stance.min_swing_s * fs) as u64,
+            now: 0,
+            clips: ClipSum::default(),
+            min_level_clipped: ((MIN_LEVEL_CLIPPED_S * fs) as u32).max(1),
+            level: None,
         }
     }
 
@@ -164,7 +189,8 @@ impl Strapdown {
     /// 0.75 s — the batch's ZUPT at every still sample, which a
     /// long pause needs (0.4 m/s² of tilt residual over a 4 s pause is
     /// 1.6 m/s).
-    pub fn step(&mut self, acc: V3, gyr: V3, quasi_static: bool, still: bool) -> Step {
+    pub fn step(&mut self, j: u64, acc: V3, gyr: V3, quasi_static: bool, still: bool) -> Step {
+        self.now = j;
         if self.started {
             let w = scale(add(gyr, self.prev_gyr), 0.5 * self.dt);
             self.q = self.q.product(Q::small_unnormalized(w)).normalized();
@@ -194,6 +220,12 @@ impl Strapdown {
             // The quasi-static run just ended: re-level now, before the swing.
             if self.tilt_n >= self.min_level {
                 self.relevel();
+            } else if self.clips.lost_rad > 0.0 && self.tilt_n >= self.min_level_clipped {
+                // A shorter run after clipped readings, for a tilt they can
+                // have lost.
+                if self.level_rotation().is_some_and(|t| norm(t) <= self.clips.lost_rad) {
+                    self.relevel();
+                }
             }
             self.tilt_sum = [0.0; 3];
             self.tilt_n = 0;
@@ -277,14 +309,21 @@ impl Strapdown {
             from = stance.end;
             *slot = self.previous.and_then(|a| {
                 let pins = (a.last_still().unwrap_or(a.instant), stance.first_still().unwrap_or(stance.instant));
-                let read = read_swing(
-                    ring,
-                    a.instant,
-                    stance.instant,
-                    pins,
-                    self.dt,
-                    self.pivot_height_m,
-                );
+                let (dt, h) = (self.dt, self.pivot_height_m);
+                let read = match self.clip_correction(ring, a.instant, pins.1, peak) {
+                    None => read_swing(Slot::swings(ring), a.instant, stance.instant, pins, dt, h),
+                    Some((c, vc, theta)) => {
+                        let restored = |k: u64| {
+                            let mut x = ring.get(k)?.swing_sample();
+                            if k > c {
+                                let t = (k - c) as u32 as f32 * dt;
+                                x.v_m_s = restored_velocity(x.v_m_s, vc, theta, t);
+                            }
+                            Some(x)
+                        };
+                        read_swing(restored, a.instant, stance.instant, pins, dt, h)
+                    }
+                };
                 read.map(|(motion, length_m, heading_rad)| SwingMotion {
                     gap: (a.end, stance.start),
                     instants: (a.instant, stance.instant),
@@ -299,6 +338,25 @@ impl Strapdown {
         self.interval_start = peak;
         self.parked = parked;
         out
+    }
+
+    /// The swing `(a, b′)`'s clip correction (`strides::clip_restore`):
+    /// `(c, v(c), θ)`.
+    fn clip_correction<const N: usize>(
+        &self,
+        ring: &Ring<Slot, N>,
+        a: u64,
+        b: u64,
+        peak: u64,
+    ) -> Option<(u64, V3, V3)> {
+        let (c, theta) = self.level?.correction(a, b, peak)?;
+        Some((c, ring.get(c)?.swing_sample().v_m_s, theta))
+    }
+
+    /// Clipped gyroscope readings `[start, start + samples)` (aligned
+    /// sample indices) at `level_rad_s`.
+    pub fn note_clipped(&mut self, start: u64, samples: u32, level_rad_s: f32) {
+        self.clips.note(start, samples, level_rad_s, self.dt);
     }
 
     /// Removes the velocity error found at `b` from the samples after it
@@ -320,6 +378,19 @@ impl Strapdown {
     /// Turns the attitude so the mean specific force of the quasi-static
     /// run reads +g ẑ (shortest arc, heading kept).
     fn relevel(&mut self) {
+        if let Some(theta) = self.level_rotation() {
+            self.q = Q::small(theta).product(self.q).normalized();
+            self.level = Some(Level {
+                at: self.now,
+                theta,
+                clips: core::mem::take(&mut self.clips),
+            });
+        }
+    }
+
+    /// The rotation (global frame) that turns the quasi-static run's mean
+    /// specific force to +g ẑ (shortest arc: none about the vertical).
+    fn level_rotation(&self) -> Option<V3> {
         let f = scale(self.tilt_sum, 1.0 / self.tilt_n as f32);
         let n = norm(f);
         if n > 0.0 {
@@ -327,10 +398,10 @@ impl Strapdown {
             let s = norm(axis);
             let angle = libm::atan2f(s, f[2] / n);
             if s > 1e-9 {
-                let theta = scale(axis, angle / s);
-                self.q = Q::small(theta).product(self.q).normalized();
+                return Some(scale(axis, angle / s));
             }
         }
+        None
     }
 
     /// A new calibration changed the sensor frame (at the end of a still
@@ -401,221 +472,3 @@ fn run(start: u64, end: u64, still: bool) -> StanceRun {
     }
 }
 
-/// One stride read between the instants `a ≤ b` (module doc); `None` when
-/// the history no longer holds `a`.
-///
-/// `pins` are where the strapdown velocity is pinned: the instants
-/// themselves, or for a stance that is a run of still samples its sample
-/// next to the swing (the last before it, the first after it). A still
-/// foot has zero velocity at every still sample — the batch's stance
-/// update pins each of them with σ_v = 1 cm/s — so the velocity over the
-/// still samples between an instant and its pin is the pivot roll alone,
-/// and the strapdown's drift is removed across the swing only. A stance
-/// found by the least-rotating rule (running: the foot rolls, σ_v = lever
-/// × ω in the batch, a soft pin) is pinned at its instant. Measured on the
-/// shared data against pinning at both instants (`stream_agreement`):
-/// |Δ length| to the batch median 1.7 → 1.1 cm, p95 10.2 → 7.6 cm on the
-/// PyShoe gait trials (2017-11-22, walking: p95 7.1 → 3.2 cm), 1.3 → 0.7 cm
-/// p95 on the simulator, gaitmap 1.6 → 2.0 cm p95; against VICON the
-/// stream's RMSE 7.3 → 7.0 cm, no recording day worse by more than 0.1 cm
-/// of bias (docs/streaming.md).
-///
-/// `pivot_height_m` h: the velocity at the pins and over the stances is
-/// the sensor's roll about its ground pivot rather than zero, as the
-/// batch's stance update expects ([`KalmanSettings::pivot_height_m`]):
-/// `ω_G × (0, 0, h)`, here its forward part `−h ω_x` (the sagittal rate of
-/// the history, about the foot's lateral axis; the lateral roll's part
-/// moves the stride sideways, which changes its length only to second
-/// order). Across the swing it is shared between the pins' values as the
-/// drift is (`e_a + share(k) (e_b − e_a)`), which is what pinning the
-/// velocity to it instead of zero gives under the de-drift.
-///
-/// [`KalmanSettings::pivot_height_m`]: crate::strides::eskf::KalmanSettings::pivot_height_m
-pub fn read_swing<const N: usize>(
-    ring: &Ring<Slot, N>,
-    a: u64,
-    b: u64,
-    pins: (u64, u64),
-    dt: f32,
-    pivot_height_m: f32,
-) -> Option<(StrideMotion, f64, f32)> {
-    if b < a {
-        return None;
-    }
-    // The samples the strapdown velocity is pinned at: the last of the
-    // stance before the swing and the first of the stance after it
-    // (within [a, b]); outside them the foot stands and only rolls.
-    let pa = pins.0.clamp(a, b);
-    let pb = pins.1.clamp(pa, b);
-    let v = |k: u64| ring.get(k).map(|x| x.v_mm_s.map(|c| f32::from(c) * V_LSB_M_S));
-    let va = v(pa)?;
-    let vb = v(pb)?;
-    v(a)?;
-    let var = |k: u64| ring.get(k).map_or(0.0, |x| x.var_m2_s2);
-    let (var_a, var_b) = (var(pa), var(pb));
-    let span = (pb - pa) as u32 as f32;
-    let drift = sub(vb, va);
-    // Where the velocity error was made: the share of the swing's error
-    // variance accumulated by sample k (the RTS smoother's answer for a
-    // random-walk error pinned at both ends); linear in time if none.
-    let total = var_b - var_a;
-    let share = |k: u64| -> f32 {
-        if total > 0.0 {
-            ((var(k) - var_a) / total).clamp(0.0, 1.0)
-        } else {
-            (k - pa) as u32 as f32 / span
-        }
-    };
-    // The forward pivot speed: in the stances the sensor's roll about its
-    // ground pivot at each sample, across the swing the two pins' values
-    // shared as the drift is.
-    let roll = |k: u64| ring.get(k).map_or(0.0, |x| -pivot_height_m * x.wx);
-    let (e_a, e_b) = (roll(pa), roll(pb));
-    // Sample k's de-drifted strapdown velocity and forward pivot speed
-    // (one share each).
-    let at = |k: u64| -> Option<(V3, f32)> {
-        if k <= pa || k >= pb {
-            return Some(([0.0; 3], roll(k)));
-        }
-        let sh = share(k);
-        Some((sub(sub(v(k)?, va), scale(drift, sh)), e_a + sh * (e_b - e_a)))
-    };
-    // Pass 1: positions (trapezoid) and the trapezoid of the pivot speed.
-    let mut p = [0.0f32; 3];
-    let mut max_z = 0.0f32;
-    let (mut prev, mut prev_pivot) = at(a)?;
-    let mut pivot_sum = 0.0f32;
-    for k in a + 1..=b {
-        let (c, e) = at(k)?;
-        p = add(p, scale(add(c, prev), 0.5 * dt));
-        pivot_sum += 0.5 * (e + prev_pivot);
-        max_z = max_z.max(p[2]);
-        prev = c;
-        prev_pivot = e;
-    }
-    let horizontal = [p[0], p[1], 0.0];
-    let drift_length = norm(horizontal);
-    let forward = if drift_length > 0.0 {
-        scale(horizontal, 1.0 / drift_length)
-    } else {
-        [0.0, 1.0, 0.0]
-    };
-    let pivot_m = dt * pivot_sum;
-    let length = (drift_length + pivot_m).abs();
-    // Pass 2: forward speeds.
-    let speed = |k: u64| at(k).map(|(c, e)| dot(c, forward) + e);
-    // `at` is Some for every k in a..=b once it was in pass 1.
-    let (vmax, vmin, integral) = forward_speeds((a..=b).filter_map(speed));
-    let whole = (b - a) as f32;
-    let motion = StrideMotion {
-        forward_displacement_m: f64::from(length),
-        horizontal_displacement_m: f64::from(length),
-        max_height_m: f64::from(max_z),
-        forward_speed_m_s: if b > a {
-            f64::from(integral / whole)
-        } else {
-            0.0
-        },
-        max_forward_velocity_m_s: f64::from(vmax),
-        min_forward_velocity_m_s: f64::from(vmin),
-        vertical_acc_at_start_m_s2: 0.0,
-        vertical_acc_at_toe_off_m_s2: None,
-        vertical_displacement_m: f64::from(p[2]),
-    };
-    // The heading of the displacement: the de-drifted one, turned round
-    // if the pivot's part along it outweighs it backward (the length took
-    // the absolute value).
-    let heading_rad = if f64::from(length) >= MIN_HEADING_LENGTH_M && drift_length > 0.0 {
-        let sign = if drift_length + pivot_m < 0.0 {
-            -1.0
-        } else {
-            1.0
-        };
-        libm::atan2f(sign * p[1], sign * p[0])
-    } else {
-        f32::NAN
-    };
-    Some((motion, f64::from(length), heading_rad))
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// A foot rolling over its pivot at both instants with no strapdown
-    /// velocity at all: the stride is the pivot's own motion, by hand
-    /// `h · mean(−ω_x(a), −ω_x(b)) · T` (the linear share, no variance).
-    #[test]
-    fn the_pivot_roll_is_pinned_at_the_instants() {
-        let mut ring: Ring<Slot, 64> = Ring::new(Slot::default());
-        for k in 0..64 {
-            let wx = match k {
-                10 => -2.0,
-                50 => -1.0,
-                _ => 0.0,
-            };
-            ring.push(Slot {
-                wx,
-                ..Slot::default()
-            });
-        }
-        let dt = 0.0025;
-        let (m, length, _) = read_swing(&ring, 10, 50, (10, 50), dt, 0.065).unwrap();
-        // 0.065 m × 1.5 rad/s × 40 samples × 2.5 ms = 9.75 mm (f32: ~1e-7 relative).
-        assert!((length - 0.00975).abs() < 1e-6, "{length}");
-        assert!((m.forward_speed_m_s - 0.0975).abs() < 1e-5, "{m:?}");
-        assert!((m.max_forward_velocity_m_s - 0.13).abs() < 1e-5, "{m:?}");
-        assert!((m.min_forward_velocity_m_s - 0.065).abs() < 1e-5, "{m:?}");
-        // No pivot: nothing moved.
-        let (_, still, heading) = read_swing(&ring, 10, 50, (10, 50), dt, 0.0).unwrap();
-        assert_eq!(still, 0.0);
-        // Nothing moved: no heading.
-        assert!(heading.is_nan());
-    }
-
-    /// A foot moving at 1 m/s along (−1, 1)/√2 for a second reads that
-    /// heading, 135° counter-clockwise from +X.
-    #[test]
-    fn a_swing_reads_the_heading_of_its_displacement() {
-        let mut ring: Ring<Slot, 512> = Ring::new(Slot::default());
-        let c = (1.0 / core::f32::consts::SQRT_2 / V_LSB_M_S) as i16;
-        for k in 0..500 {
-            let moving = (50..450).contains(&k);
-            ring.push(Slot {
-                v_mm_s: if moving { [-c, c, 0] } else { [0; 3] },
-                ..Slot::default()
-            });
-        }
-        let (_, length, heading) = read_swing(&ring, 10, 490, (10, 490), 0.0025, 0.0).unwrap();
-        assert!((length - 1.0).abs() < 0.01, "{length}");
-        assert!(
-            (heading - 0.75 * core::f32::consts::PI).abs() < 1e-3,
-            "{heading}"
-        );
-    }
-
-    /// A pivot roll backward (ω_x > 0 at both instants: −h ω_x < 0) that
-    /// outweighs a small forward drift: the stride goes backward, and its
-    /// heading turns by π. 1 s at 400 Hz, still at both instants; 0.05 m
-    /// along +X in between; pivot
-    /// −0.065 m × 3 rad/s × 1 s = −0.195 m; length |0.05 − 0.195|.
-    #[test]
-    fn a_pivot_that_outweighs_the_drift_turns_the_heading_round() {
-        let mut ring: Ring<Slot, 512> = Ring::new(Slot::default());
-        let vx = (0.05 / V_LSB_M_S) as i16;
-        for k in 0..500u64 {
-            let moving = (11..410).contains(&k);
-            ring.push(Slot {
-                wx: if k == 10 || k == 410 { 3.0 } else { 0.0 },
-                v_mm_s: if moving { [vx, 0, 0] } else { [0; 3] },
-                ..Slot::default()
-            });
-        }
-        let (_, length, heading) = read_swing(&ring, 10, 410, (10, 410), 0.0025, 0.065).unwrap();
-        assert!((length - 0.145).abs() < 0.002, "{length}");
-        assert!(
-            (heading.abs() - core::f32::consts::PI).abs() < 1e-3,
-            "{heading}"
-        );
-    }
-}

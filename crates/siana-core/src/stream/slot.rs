@@ -1,7 +1,9 @@
 //! The history's record of one aligned sample ([`Slot`]) and its fixed-point
 //! quanta: what the events, the stances and the swing readout read back.
 
-use super::fixed::quantize_int;
+use crate::dsp::ring::Ring;
+use crate::math32::quantize_int;
+use crate::strides::readout::SwingSample;
 
 /// Velocity quantum of the history, m/s (i16: ±32 m/s).
 pub const V_LSB_M_S: f32 = 1e-3;
@@ -81,6 +83,19 @@ impl Slot {
     }
     pub fn wy_rad_s(&self) -> f32 {
         f32::from(self.wy) * FINE_LSB_RAD_S
+    }
+    /// The swing readout's store over a history (one function for every
+    /// caller: one instantiation of the readout in the firmware).
+    pub fn swings<const N: usize>(ring: &Ring<Slot, N>) -> impl Fn(u64) -> Option<SwingSample> + '_ {
+        |k| ring.get(k).map(Slot::swing_sample)
+    }
+    /// What the swing readout reads of the slot.
+    pub fn swing_sample(&self) -> SwingSample {
+        SwingSample {
+            v_m_s: self.v_mm_s.map(|c| f32::from(c) * V_LSB_M_S),
+            var_m2_s2: self.var_m2_s2,
+            pitch_rate_rad_s: self.wx,
+        }
     }
     pub fn wx_fine_rad_s(&self) -> f32 {
         f32::from(self.wx_fine) * FINE_LSB_RAD_S
