@@ -166,6 +166,42 @@ fn pairs(v: &[FoldPair], kind: Kind) -> Vec<PairedValue> {
         .collect()
 }
 
+/// A per-fold table of two analyses of the same reference strides, RMSE /
+/// bias of each, one row per fold and kind; `heads` names the count
+/// column and the two sides.
+fn side_by_side<'a>(
+    s: &mut String,
+    heads: (&str, &str, &str),
+    rows: impl Iterator<Item = (&'a String, &'a Vec<FoldPair>, &'a Vec<FoldPair>)>,
+) {
+    let _ = writeln!(
+        s,
+        "| fold | kind | {} | {} | {} |",
+        heads.0, heads.1, heads.2
+    );
+    let _ = writeln!(s, "|---|---|---|---|---|");
+    for (fold, left, right) in rows {
+        for kind in Kind::ALL {
+            let (l, r) = (pairs(left, kind), pairs(right, kind));
+            if l.is_empty() && r.is_empty() {
+                continue;
+            }
+            let _ = writeln!(
+                s,
+                "| {fold} | {} | {} / {} | {} / {} | {} / {} |",
+                kind.label(),
+                l.len(),
+                r.len(),
+                cm(rmse(&l)),
+                cm(mean_bias(&l)),
+                cm(rmse(&r)),
+                cm(mean_bias(&r))
+            );
+        }
+    }
+    let _ = writeln!(s);
+}
+
 /// Whether the PyShoe days (the folds a rule could be designed on) are the
 /// fold: everything but gaitmap and the simulator.
 fn is_day(fold: &str) -> bool {
@@ -268,66 +304,25 @@ pub fn render_per_day(inputs: &FoldInputs) -> String {
     }
     let _ = writeln!(s);
     if !inputs.previous.is_empty() {
+        // The old rule's strides on the left, today's on the right.
         let _ = writeln!(s, "Before and after issue 17's clipping by physics (`strides::clipping`), the same PyShoe trials: the previous rule restored clipped peaks by their shape (`strides::declip`). RMSE / bias of the same reference strides before and after (mid-stance, without VICON holds).\n");
-        let _ = writeln!(
-            s,
-            "| fold | kind | n before / after | before (shape) | after (physics) |"
+        let rows = inputs
+            .previous
+            .iter()
+            .filter_map(|(f, b)| Some((f, b, inputs.length.get(f)?)));
+        side_by_side(
+            &mut s,
+            ("n before / after", "before (shape)", "after (physics)"),
+            rows,
         );
-        let _ = writeln!(s, "|---|---|---|---|---|");
-        for (fold, before) in &inputs.previous {
-            let Some(after) = inputs.length.get(fold) else {
-                continue;
-            };
-            for kind in Kind::ALL {
-                let (b, a) = (pairs(before, kind), pairs(after, kind));
-                if b.is_empty() && a.is_empty() {
-                    continue;
-                }
-                let _ = writeln!(
-                    s,
-                    "| {fold} | {} | {} / {} | {} / {} | {} / {} |",
-                    kind.label(),
-                    b.len(),
-                    a.len(),
-                    cm(rmse(&b)),
-                    cm(mean_bias(&b)),
-                    cm(rmse(&a)),
-                    cm(mean_bias(&a))
-                );
-            }
-        }
-        let _ = writeln!(s);
     }
     if !inputs.held.is_empty() {
         let _ = writeln!(s, "The clipping restoration held inside its flanks' bound (`ClipSettings::hold_bound`, **off** in the default method: `strides::clipping`'s module doc): each restored reading projected on [0, σ_j] and the passes after it given only the room left under σ_j. It moves every PyShoe jogging target the right way but misses the ±5.2 rad/s clipping test on one trial and `pyshoe_multipose`'s 0.5 % on one, so it is reported here, not used. RMSE / bias of the same reference strides (mid-stance, without VICON holds).\n");
-        let _ = writeln!(
-            s,
-            "| fold | kind | n default / held | default | bound held |"
-        );
-        let _ = writeln!(s, "|---|---|---|---|---|");
-        for (fold, held) in &inputs.held {
-            let Some(now) = inputs.length.get(fold) else {
-                continue;
-            };
-            for kind in Kind::ALL {
-                let (d, h) = (pairs(now, kind), pairs(held, kind));
-                if d.is_empty() && h.is_empty() {
-                    continue;
-                }
-                let _ = writeln!(
-                    s,
-                    "| {fold} | {} | {} / {} | {} / {} | {} / {} |",
-                    kind.label(),
-                    d.len(),
-                    h.len(),
-                    cm(rmse(&d)),
-                    cm(mean_bias(&d)),
-                    cm(rmse(&h)),
-                    cm(mean_bias(&h))
-                );
-            }
-        }
-        let _ = writeln!(s);
+        let rows = inputs
+            .held
+            .iter()
+            .filter_map(|(f, h)| Some((f, inputs.length.get(f)?, h)));
+        side_by_side(&mut s, ("n default / held", "default", "bound held"), rows);
     }
     let _ = writeln!(s, "Stride rule per fold (reference strides without VICON holds holding exactly one D_o and one D_f; gaitmap all): misses of each fold.\n");
     let _ = writeln!(s, "| fold | reference strides | misses |");

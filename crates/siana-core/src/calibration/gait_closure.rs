@@ -64,22 +64,27 @@ const MAX_ITERATIONS: usize = 20;
 /// 1 s stride 10 µrad of tilt, 0.1 mm/s of velocity.
 const STEP_RAD_S: f64 = 1e-5;
 
-/// One stride from mid-stance `a` to `b`, the gyro less `bias`: its
-/// specific force integrated in the frame at `a` and the net rotation
-/// (frame at `z` to frame at `a`), by the same second-order scheme as
-/// `gait::rotated_integrals` and the trajectory (the rotation by the mean
-/// of two consecutive rates, the trapezoid on the rotated force).
-pub fn stride_integral(
-    acc: &[Vec3],
+/// `∫ₐᶻ h(t, R(t)) dt` over samples `a..=z` for `M` vector functions `h`,
+/// with `R(t)` the rotation from the frame at `a` (the gyro `gyr` less
+/// `bias` integrated from the identity): the same second-order scheme as
+/// the trajectory (`strides::eskf`: the rotation by the mean of two
+/// consecutive rates, the trapezoid on `h`). A first-order one (the
+/// rectangle rule on the rate and on `h`) lags the attitude by half a
+/// sample: at 100 Hz its error over a walking stride's 1.5 rad of pitch,
+/// which is consistent from stride to stride, passed for an accelerometer
+/// offset of 2.6 m/s² on an ideal simulated sensor (`siana simulate
+/// --speed 1.2 --seed 2 --rate 100 --no-impacts --ideal`).
+pub(crate) fn rotated_integrals<const M: usize>(
     gyr: &[Vec3],
     bias: Vec3,
     a: usize,
     z: usize,
     dt: f64,
-) -> (Vec3, Quat) {
+    mut h: impl FnMut(usize, Quat) -> [Vec3; M],
+) -> [Vec3; M] {
     let mut q = Quat::IDENTITY;
-    let mut last = acc[a];
-    let mut sum = Vec3::ZERO;
+    let mut last = h(a, q);
+    let mut sum = [Vec3::ZERO; M];
     for k in a..z {
         let w = (gyr[k] + gyr[k + 1]) * 0.5 - bias;
         let angle = w.norm() * dt;
@@ -88,11 +93,34 @@ pub fn stride_integral(
                 .mul(Quat::from_axis_angle(w * (1.0 / w.norm()), angle))
                 .normalized();
         }
-        let next = q.rotate(acc[k + 1]);
-        sum += (last + next) * (0.5 * dt);
+        let next = h(k + 1, q);
+        for j in 0..M {
+            sum[j] += (last[j] + next[j]) * (0.5 * dt);
+        }
         last = next;
     }
-    (sum, q)
+    sum
+}
+
+/// One stride from mid-stance `a` to `b`, the gyro less `bias`: its
+/// specific force integrated in the frame at `a` and the net rotation
+/// (frame at `z` to frame at `a`), by [`rotated_integrals`], the trajectory's second-order scheme.
+pub fn stride_integral(
+    acc: &[Vec3],
+    gyr: &[Vec3],
+    bias: Vec3,
+    a: usize,
+    z: usize,
+    dt: f64,
+) -> (Vec3, Quat) {
+    // The rotation at `z` is the one `rotated_integrals` hands the
+    // integrand last.
+    let mut end = Quat::IDENTITY;
+    let [sum] = rotated_integrals(gyr, bias, a, z, dt, |k, q| {
+        end = q;
+        [q.rotate(acc[k])]
+    });
+    (sum, end)
 }
 
 /// The residuals (3 a stride, m/s) for `bias`: every stride's integral in

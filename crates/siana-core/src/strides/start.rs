@@ -45,7 +45,7 @@ use crate::error::CoreError;
 use crate::math::{Quat, Vec3};
 use crate::sensor::ImuSeries;
 use crate::stance::{Stance, StanceDetection};
-use crate::calibration::gait::rotated_integrals;
+use crate::calibration::gait_closure::rotated_integrals;
 use crate::strides::attitude::{rest_mean, tilt_from_rest};
 use crate::strides::clipping::GyroClipping;
 use crate::strides::declip::{declip_axes, DeclipSettings};
