@@ -101,10 +101,55 @@ pub fn field(line: &[u8], start: usize, delimiter: u8) -> Option<(f64, usize)> {
     Some((if negative { -v } else { v }, i))
 }
 
+/// Exact powers of ten as integers, for appending `n <= 8` digits.
+const POW10_U64: [u64; 9] = [
+    1,
+    10,
+    100,
+    1_000,
+    10_000,
+    100_000,
+    1_000_000,
+    10_000_000,
+    100_000_000,
+];
+
 /// The run of digits from `i`: the mantissa extended by them (wrapping),
 /// the digit count so far, and the index after the run.
+///
+/// Eight bytes at a time while eight are left in the line (SWAR, as
+/// fast_float does: one load finds how many of them lead with digits and
+/// converts those with three multiplications), then byte by byte. A byte
+/// loop cost about 6 instructions per digit under callgrind, most of the
+/// reader's ~200 instructions per field on the simulator's `-187.000000`.
 #[inline]
 fn digits(line: &[u8], mut i: usize, mut mantissa: u64, mut count: usize) -> (u64, usize, usize) {
+    while let Some(chunk) = line.get(i..i + 8) {
+        let Ok(bytes) = <[u8; 8]>::try_from(chunk) else {
+            break;
+        };
+        // Each byte minus '0' (xor is the same for digits): a digit is a byte < 10.
+        let x = u64::from_le_bytes(bytes) ^ 0x3030_3030_3030_3030;
+        // High bit of each byte that is not a digit (no carry crosses a byte:
+        // 0x7f + 0x76 < 0x100).
+        let not_digit = (((x & 0x7f7f_7f7f_7f7f_7f7f).wrapping_add(0x7676_7676_7676_7676)) | x)
+            & 0x8080_8080_8080_8080;
+        let n = (not_digit.trailing_zeros() / 8) as usize;
+        if n == 0 {
+            return (mantissa, count, i);
+        }
+        // The n leading digits, moved to the top bytes: the bytes below are
+        // zeros, i.e. leading zero digits of an eight-digit number.
+        let v = x << (8 * (8 - n));
+        mantissa = mantissa
+            .wrapping_mul(POW10_U64[n])
+            .wrapping_add(eight_digits(v));
+        count += n;
+        i += n;
+        if n < 8 {
+            return (mantissa, count, i);
+        }
+    }
     while let Some(&c) = line.get(i) {
         let d = c.wrapping_sub(b'0');
         if d >= 10 {
@@ -115,6 +160,20 @@ fn digits(line: &[u8], mut i: usize, mut mantissa: u64, mut count: usize) -> (u6
         i += 1;
     }
     (mantissa, count, i)
+}
+
+/// The number of eight digit values, one a byte, the first (most
+/// significant) in the lowest byte (Lemire, "Fast number parsing", 2020).
+#[inline]
+fn eight_digits(v: u64) -> u64 {
+    const MASK: u64 = 0x0000_00ff_0000_00ff;
+    const MUL1: u64 = 100 + (1_000_000 << 32);
+    const MUL2: u64 = 1 + (10_000 << 32);
+    let v = v.wrapping_mul(10).wrapping_add(v >> 8);
+    ((v & MASK)
+        .wrapping_mul(MUL1)
+        .wrapping_add(((v >> 16) & MASK).wrapping_mul(MUL2)))
+        >> 32
 }
 
 #[cfg(test)]
