@@ -9,7 +9,7 @@
 //! here because `input::parse_csv` needs the whole text.
 
 use std::fs::File;
-use std::io::{BufRead, BufReader, Write};
+use std::io::{Read, Write};
 
 use serde::Serialize;
 use siana_core::metrics::{StrideMetrics, Summary};
@@ -307,12 +307,14 @@ pub fn run(args: &AnalyzeArgs) -> anyhow::Result<()> {
             })?;
         }
     } else {
-        let reader: Box<dyn BufRead> = if name == "-" {
-            Box::new(BufReader::new(std::io::stdin()))
+        // No BufReader: the reader reads in chunks of its own, and a buffer
+        // here would only copy every byte once more.
+        let reader: Box<dyn Read> = if name == "-" {
+            Box::new(std::io::stdin().lock())
         } else {
             let f =
                 File::open(input).map_err(|e| UsageError(format!("{name}: cannot read: {e}")))?;
-            Box::new(BufReader::new(f))
+            Box::new(f)
         };
         let on_header = |h: &Header| -> anyhow::Result<()> {
             *header.borrow_mut() = Some(h.clone());

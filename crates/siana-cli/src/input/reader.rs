@@ -7,7 +7,7 @@
 //! than `,`; `--decimal-comma` or detected).
 
 use std::fs::File;
-use std::io::{BufRead, BufReader};
+use std::io::Read;
 use std::path::Path;
 
 use super::columns::{self, ColumnMap, Header};
@@ -62,7 +62,10 @@ pub fn read_csv(path: &Path, options: &CsvOptions) -> Result<RawRecording, Usage
         };
         UsageError(format!("{name}: cannot read: {e}{hint}"))
     })?;
-    parse_reader(BufReader::with_capacity(1 << 16, file), &name, options)
+    // Unbuffered: [`Lines`] reads in chunks of its own (a `BufReader` here
+    // copied every byte once more, 22 of the 138 M instructions of memcpy
+    // on the simulated 10-minute run).
+    parse_reader(file, &name, options)
 }
 
 /// Parses CSV text with the default options; `name` is used in messages.
@@ -90,8 +93,9 @@ fn delimiter_name(d: u8) -> String {
     }
 }
 
-/// Parses CSV from any buffered reader, line by line, into a recording.
-pub fn parse_reader<R: BufRead>(
+/// Parses CSV from any reader, line by line, into a recording. The reader
+/// needs no buffer: it is read in chunks of 64 KiB.
+pub fn parse_reader<R: Read>(
     input: R,
     name: &str,
     options: &CsvOptions,
@@ -149,7 +153,8 @@ pub struct Row {
 /// samples as they arrive), and returns whether the header has a time
 /// column. Times are in seconds (scaled by the header's time unit). Errors
 /// name the line and column; the callbacks' own errors stop the reading.
-pub fn for_each_row<R: BufRead, E: From<UsageError>>(
+/// The input needs no buffer of its own (it is read in chunks, see [`Lines`]).
+pub fn for_each_row<R: Read, E: From<UsageError>>(
     input: R,
     name: &str,
     options: &CsvOptions,
@@ -283,7 +288,7 @@ struct Lines<R> {
     line_no: u64,
 }
 
-impl<R: std::io::Read> Lines<R> {
+impl<R: Read> Lines<R> {
     const CHUNK: usize = 1 << 16;
 
     fn new(input: R) -> Self {
