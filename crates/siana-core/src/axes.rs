@@ -106,6 +106,19 @@ pub struct SwingRest {
 /// the rate multiplied by `rate_factor` and, with `mirror`, the frame made
 /// left-handed (Z negated on both sensors). `None` without swings.
 pub fn swing_rest(series: &ImuSeries, rate_factor: f64, mirror: bool) -> Option<SwingRest> {
+    swing_rest_of(series, &swings(series), rate_factor, mirror)
+}
+
+/// [`swing_rest`] of the swings `all` (those [`swings`] finds in `series`:
+/// they depend on neither the rate factor nor the mirroring, so a caller
+/// trying several finds them once; finding them costs more than the
+/// integration of at most [`MAX_SWINGS_INTEGRATED`] of them).
+pub fn swing_rest_of(
+    series: &ImuSeries,
+    all: &[core::ops::Range<usize>],
+    rate_factor: f64,
+    mirror: bool,
+) -> Option<SwingRest> {
     let fs = series.sample_rate_hz * rate_factor;
     let dt = 1.0 / fs;
     let flip = |v: Vec3| match mirror {
@@ -115,7 +128,6 @@ pub fn swing_rest(series: &ImuSeries, rate_factor: f64, mirror: bool) -> Option<
     let level = (libm::ceil(SWING_LEVEL_S * series.sample_rate_hz) as usize).max(1);
     let mut residuals: Vec<f64> = Vec::new();
     let mut durations: Vec<f64> = Vec::new();
-    let all = swings(series);
     let step = all.len().div_ceil(MAX_SWINGS_INTEGRATED).max(1);
     for r in all.iter().step_by(step).cloned() {
         let mut before = Vec3::ZERO;

@@ -14,6 +14,8 @@
 //!   frame's ±Z axis (an instep's slope tilts a sensor 14–28° on the
 //!   shared PyShoe trials; upside down is fine, the calibration levels it).
 
+use std::ops::Range;
+
 use siana_core::axes;
 use siana_core::math::Vec3;
 use siana_core::sensor::{
@@ -86,6 +88,9 @@ pub fn local_series(
         }
         Err(m) => Err(UsageError(m)),
     };
+    // The swings, found once for every rate and frame tried on them (they
+    // depend on neither).
+    let all = axes::swings(&series);
     judge(
         frame.gyro_unit_given,
         "--gyro-unit",
@@ -96,7 +101,7 @@ pub fn local_series(
         judge(
             frame.rate_given,
             "--rate",
-            check_rate(&series, frame.rate_given, name),
+            check_rate(&series, &all, frame.rate_given, name),
         )?;
     }
     if !frame.axes_auto {
@@ -107,8 +112,8 @@ pub fn local_series(
             // on: a short simulated 2 m/s run's swings end 167 % of
             // gravity's speed from rest as given, 110 % mirrored; a
             // refusal would lose the whole recording).
-            check_axes(&series, name, PRESET_DECISIVE_RATIO).map_err(UsageError)?;
-            if let Err(m) = check_axes(&series, name, DECISIVE_RATIO) {
+            check_axes(&series, &all, name, PRESET_DECISIVE_RATIO).map_err(UsageError)?;
+            if let Err(m) = check_axes(&series, &all, name, DECISIVE_RATIO) {
                 warnings.push(format!(
                     "{m} (kept, as --preset was given: only a mirrored frame {PRESET_DECISIVE_RATIO}× closer to rest refuses it)"
                 ));
@@ -117,14 +122,14 @@ pub fn local_series(
             judge(
                 frame.axes_given,
                 "--axes/--left-handed",
-                check_axes(&series, name, DECISIVE_RATIO),
+                check_axes(&series, &all, name, DECISIVE_RATIO),
             )?;
         }
         return Ok((series, settings));
     }
     // --axes auto: handedness, then the rotation.
-    let as_is = axes::swing_rest(&series, 1.0, false);
-    let mirrored = axes::swing_rest(&series, 1.0, true);
+    let as_is = axes::swing_rest_of(&series, &all, 1.0, false);
+    let mirrored = axes::swing_rest_of(&series, &all, 1.0, true);
     let mut left = false;
     if let (Some(a), Some(m)) = (as_is, mirrored) {
         if m.residual < a.residual {
@@ -224,8 +229,13 @@ fn common_rate(hz: f64) -> f64 {
 /// Refuses a rate at which the swings do not end at rest when another,
 /// 2, 4 or 8 times off, makes them end at rest [`DECISIVE_RATIO`] times
 /// better (a recording without `time_s`: nothing else says the rate).
-fn check_rate(series: &ImuSeries, rate_given: bool, name: &str) -> Result<(), String> {
-    let Some(here) = axes::swing_rest(series, 1.0, false) else {
+fn check_rate(
+    series: &ImuSeries,
+    all: &[Range<usize>],
+    rate_given: bool,
+    name: &str,
+) -> Result<(), String> {
+    let Some(here) = axes::swing_rest_of(series, all, 1.0, false) else {
         return Ok(());
     };
     if here.swings < MIN_SWINGS {
@@ -233,7 +243,7 @@ fn check_rate(series: &ImuSeries, rate_given: bool, name: &str) -> Result<(), St
     }
     let best = RATE_FACTORS
         .iter()
-        .filter_map(|&k| axes::swing_rest(series, k, false).map(|r| (k, r)))
+        .filter_map(|&k| axes::swing_rest_of(series, all, k, false).map(|r| (k, r)))
         .min_by(|a, b| a.1.residual.total_cmp(&b.1.residual));
     let Some((k, there)) = best else {
         return Ok(());
@@ -258,7 +268,12 @@ fn check_rate(series: &ImuSeries, rate_given: bool, name: &str) -> Result<(), St
 
 /// Refuses axes that put gravity off the vertical at rest or mirror the
 /// frame (the swings end at rest [`DECISIVE_RATIO`] times better mirrored).
-fn check_axes(series: &ImuSeries, name: &str, decisive: f64) -> Result<(), String> {
+fn check_axes(
+    series: &ImuSeries,
+    all: &[Range<usize>],
+    name: &str,
+    decisive: f64,
+) -> Result<(), String> {
     if let Some(up) = axes::up_direction(series) {
         let tilt = axes::vertical_tilt_deg(up);
         if tilt > MAX_VERTICAL_TILT_DEG && acc_sd_g(series) > MOVING_ACC_SD_G {
@@ -270,8 +285,8 @@ fn check_axes(series: &ImuSeries, name: &str, decisive: f64) -> Result<(), Strin
         }
     }
     let (Some(a), Some(m)) = (
-        axes::swing_rest(series, 1.0, false),
-        axes::swing_rest(series, 1.0, true),
+        axes::swing_rest_of(series, all, 1.0, false),
+        axes::swing_rest_of(series, all, 1.0, true),
     ) else {
         return Ok(());
     };
@@ -318,9 +333,10 @@ pub fn fitting_presets(rec: &RawRecording, name: &str) -> Vec<Preset> {
             let Ok(series) = f.to_local(&rec.acc, &rec.gyr) else {
                 return false;
             };
+            let all = axes::swings(&series);
             check_gyro_unit(&series, &f, name).is_ok()
-                && (rec.time_s.is_some() || check_rate(&series, false, name).is_ok())
-                && check_axes(&series, name, DECISIVE_RATIO).is_ok()
+                && (rec.time_s.is_some() || check_rate(&series, &all, false, name).is_ok())
+                && check_axes(&series, &all, name, DECISIVE_RATIO).is_ok()
         })
         .collect()
 }
