@@ -62,43 +62,45 @@ pub fn parse_npy<R: Read>(input: R, name: &str) -> Result<RawRecording, UsageErr
         )));
     };
     let big = dtype.endianness() == Endianness::Big;
-    let decode: Decode = match (dtype.type_char(), dtype.size_field(), big) {
-        (TypeChar::Float, 8, false) => {
-            |b| f64::from_le_bytes(b[..8].try_into().unwrap_or_default())
-        }
-        (TypeChar::Float, 8, true) => |b| f64::from_be_bytes(b[..8].try_into().unwrap_or_default()),
-        (TypeChar::Float, 4, false) => {
-            |b| f32::from_le_bytes(b[..4].try_into().unwrap_or_default()).into()
-        }
-        (TypeChar::Float, 4, true) => {
-            |b| f32::from_be_bytes(b[..4].try_into().unwrap_or_default()).into()
-        }
-        (TypeChar::Int, 4, false) => {
-            |b| i32::from_le_bytes(b[..4].try_into().unwrap_or_default()).into()
-        }
-        (TypeChar::Int, 4, true) => {
-            |b| i32::from_be_bytes(b[..4].try_into().unwrap_or_default()).into()
-        }
-        (TypeChar::Int, 2, false) => {
-            |b| i16::from_le_bytes(b[..2].try_into().unwrap_or_default()).into()
-        }
-        (TypeChar::Int, 2, true) => {
-            |b| i16::from_be_bytes(b[..2].try_into().unwrap_or_default()).into()
-        }
-        _ => {
-            return Err(UsageError(format!(
-                "{name}: the array's type is {dtype}; give int16, int32, float32 or float64"
-            )))
-        }
-    };
     let width = dtype.size_field() as usize;
     let integer = dtype.type_char() == TypeChar::Int;
-    Filler::new(rows, cols, fortran).fill(npy.into_inner(), width, decode, name, integer)
+    // One `fill` per element type, each with its decoder inlined (through
+    // a function pointer the call per element cost more than the decoding).
+    macro_rules! fill {
+        ($decode:expr) => {
+            Filler::new(rows, cols, fortran).fill(npy.into_inner(), width, $decode, name, integer)
+        };
+    }
+    match (dtype.type_char(), dtype.size_field(), big) {
+        (TypeChar::Float, 8, false) => {
+            fill!(|b: &[u8]| f64::from_le_bytes(b[..8].try_into().unwrap_or_default()))
+        }
+        (TypeChar::Float, 8, true) => {
+            fill!(|b: &[u8]| f64::from_be_bytes(b[..8].try_into().unwrap_or_default()))
+        }
+        (TypeChar::Float, 4, false) => {
+            fill!(|b: &[u8]| f32::from_le_bytes(b[..4].try_into().unwrap_or_default()).into())
+        }
+        (TypeChar::Float, 4, true) => {
+            fill!(|b: &[u8]| f32::from_be_bytes(b[..4].try_into().unwrap_or_default()).into())
+        }
+        (TypeChar::Int, 4, false) => {
+            fill!(|b: &[u8]| i32::from_le_bytes(b[..4].try_into().unwrap_or_default()).into())
+        }
+        (TypeChar::Int, 4, true) => {
+            fill!(|b: &[u8]| i32::from_be_bytes(b[..4].try_into().unwrap_or_default()).into())
+        }
+        (TypeChar::Int, 2, false) => {
+            fill!(|b: &[u8]| i16::from_le_bytes(b[..2].try_into().unwrap_or_default()).into())
+        }
+        (TypeChar::Int, 2, true) => {
+            fill!(|b: &[u8]| i16::from_be_bytes(b[..2].try_into().unwrap_or_default()).into())
+        }
+        _ => Err(UsageError(format!(
+            "{name}: the array's type is {dtype}; give int16, int32, float32 or float64"
+        ))),
+    }
 }
-
-/// Decodes one element from the first bytes of a slice of its width (the
-/// `unwrap_or_default` never applies: the slice always has the width).
-type Decode = fn(&[u8]) -> f64;
 
 /// Writes each decoded element to its place in the recording.
 struct Filler {
@@ -133,11 +135,14 @@ impl Filler {
         }
     }
 
+    /// `decode` reads one element from the first bytes of a slice of its
+    /// width (its `unwrap_or_default` never applies: the slice always has
+    /// the width).
     fn fill<R: Read>(
         mut self,
         mut input: R,
         width: usize,
-        decode: Decode,
+        decode: impl Fn(&[u8]) -> f64,
         name: &str,
         integer: bool,
     ) -> Result<RawRecording, UsageError> {
