@@ -154,6 +154,38 @@ impl Filler {
         }
         let offset = cols - 6;
         let total = rows * cols;
+        if !self.fortran {
+            // C order: whole rows per chunk, a sample at a time.
+            let row_bytes = width * cols;
+            let mut chunk = vec![0u8; ((1 << 16) / row_bytes).max(1) * row_bytes];
+            let mut row = 0usize;
+            while row < rows {
+                let k = row * cols;
+                let want = chunk.len().min((rows - row) * row_bytes);
+                let got = read_full(&mut input, &mut chunk[..want]).map_err(|e| {
+                    UsageError(format!("{name}: cannot read element {k} of {total}: {e}"))
+                })?;
+                if got < want {
+                    return Err(UsageError(format!(
+                        "{name}: the file holds {} of the {total} elements its header announces (is the file cut?)",
+                        k + got / width
+                    )));
+                }
+                for bytes in chunk[..want].chunks_exact(row_bytes) {
+                    let v = |c: usize| decode(&bytes[(offset + c) * width..]);
+                    if offset == 1 {
+                        self.time_s[row] = decode(bytes);
+                    }
+                    self.rec.acc[row] = [v(0), v(1), v(2)];
+                    self.rec.gyr[row] = [v(3), v(4), v(5)];
+                    row += 1;
+                }
+            }
+            if cols == 7 {
+                self.rec.time_s = Some(self.time_s);
+            }
+            return Ok(self.rec);
+        }
         let mut chunk = vec![0u8; (1 << 16) / width * width];
         let mut k = 0usize;
         // The element's place, stepped along the file's order (no division
