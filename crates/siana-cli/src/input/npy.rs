@@ -29,7 +29,10 @@ pub fn is_npy(path: &Path) -> bool {
 pub fn read_npy(path: &Path) -> Result<RawRecording, UsageError> {
     let name = path.display().to_string();
     let file = File::open(path).map_err(|e| UsageError(format!("{name}: cannot read: {e}")))?;
-    parse_npy(BufReader::with_capacity(1 << 16, file), &name)
+    // A buffer for the header's small reads, smaller than the data's
+    // chunks: once it is drained, `BufReader` hands those straight to the
+    // file instead of copying every byte through itself.
+    parse_npy(BufReader::with_capacity(1 << 12, file), &name)
 }
 
 /// Parses `.npy` bytes from `input`; `name` is used in messages.
