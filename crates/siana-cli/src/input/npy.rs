@@ -29,7 +29,10 @@ pub fn is_npy(path: &Path) -> bool {
 pub fn read_npy(path: &Path) -> Result<RawRecording, UsageError> {
     let name = path.display().to_string();
     let file = File::open(path).map_err(|e| UsageError(format!("{name}: cannot read: {e}")))?;
-    parse_npy(BufReader::with_capacity(1 << 16, file), &name)
+    // A buffer for the header's small reads, smaller than the data's
+    // chunks: once it is drained, `BufReader` hands those straight to the
+    // file instead of copying every byte through itself.
+    parse_npy(BufReader::with_capacity(1 << 12, file), &name)
 }
 
 /// Parses `.npy` bytes from `input`; `name` is used in messages.
@@ -62,43 +65,45 @@ pub fn parse_npy<R: Read>(input: R, name: &str) -> Result<RawRecording, UsageErr
         )));
     };
     let big = dtype.endianness() == Endianness::Big;
-    let decode: Decode = match (dtype.type_char(), dtype.size_field(), big) {
-        (TypeChar::Float, 8, false) => {
-            |b| f64::from_le_bytes(b[..8].try_into().unwrap_or_default())
-        }
-        (TypeChar::Float, 8, true) => |b| f64::from_be_bytes(b[..8].try_into().unwrap_or_default()),
-        (TypeChar::Float, 4, false) => {
-            |b| f32::from_le_bytes(b[..4].try_into().unwrap_or_default()).into()
-        }
-        (TypeChar::Float, 4, true) => {
-            |b| f32::from_be_bytes(b[..4].try_into().unwrap_or_default()).into()
-        }
-        (TypeChar::Int, 4, false) => {
-            |b| i32::from_le_bytes(b[..4].try_into().unwrap_or_default()).into()
-        }
-        (TypeChar::Int, 4, true) => {
-            |b| i32::from_be_bytes(b[..4].try_into().unwrap_or_default()).into()
-        }
-        (TypeChar::Int, 2, false) => {
-            |b| i16::from_le_bytes(b[..2].try_into().unwrap_or_default()).into()
-        }
-        (TypeChar::Int, 2, true) => {
-            |b| i16::from_be_bytes(b[..2].try_into().unwrap_or_default()).into()
-        }
-        _ => {
-            return Err(UsageError(format!(
-                "{name}: the array's type is {dtype}; give int16, int32, float32 or float64"
-            )))
-        }
-    };
     let width = dtype.size_field() as usize;
     let integer = dtype.type_char() == TypeChar::Int;
-    Filler::new(rows, cols, fortran).fill(npy.into_inner(), width, decode, name, integer)
+    // One `fill` per element type, each with its decoder inlined (through
+    // a function pointer the call per element cost more than the decoding).
+    macro_rules! fill {
+        ($decode:expr) => {
+            Filler::new(rows, cols, fortran).fill(npy.into_inner(), width, $decode, name, integer)
+        };
+    }
+    match (dtype.type_char(), dtype.size_field(), big) {
+        (TypeChar::Float, 8, false) => {
+            fill!(|b: &[u8]| f64::from_le_bytes(b[..8].try_into().unwrap_or_default()))
+        }
+        (TypeChar::Float, 8, true) => {
+            fill!(|b: &[u8]| f64::from_be_bytes(b[..8].try_into().unwrap_or_default()))
+        }
+        (TypeChar::Float, 4, false) => {
+            fill!(|b: &[u8]| f32::from_le_bytes(b[..4].try_into().unwrap_or_default()).into())
+        }
+        (TypeChar::Float, 4, true) => {
+            fill!(|b: &[u8]| f32::from_be_bytes(b[..4].try_into().unwrap_or_default()).into())
+        }
+        (TypeChar::Int, 4, false) => {
+            fill!(|b: &[u8]| i32::from_le_bytes(b[..4].try_into().unwrap_or_default()).into())
+        }
+        (TypeChar::Int, 4, true) => {
+            fill!(|b: &[u8]| i32::from_be_bytes(b[..4].try_into().unwrap_or_default()).into())
+        }
+        (TypeChar::Int, 2, false) => {
+            fill!(|b: &[u8]| i16::from_le_bytes(b[..2].try_into().unwrap_or_default()).into())
+        }
+        (TypeChar::Int, 2, true) => {
+            fill!(|b: &[u8]| i16::from_be_bytes(b[..2].try_into().unwrap_or_default()).into())
+        }
+        _ => Err(UsageError(format!(
+            "{name}: the array's type is {dtype}; give int16, int32, float32 or float64"
+        ))),
+    }
 }
-
-/// Decodes one element from the first bytes of a slice of its width (the
-/// `unwrap_or_default` never applies: the slice always has the width).
-type Decode = fn(&[u8]) -> f64;
 
 /// Writes each decoded element to its place in the recording.
 struct Filler {
@@ -133,11 +138,14 @@ impl Filler {
         }
     }
 
+    /// `decode` reads one element from the first bytes of a slice of its
+    /// width (its `unwrap_or_default` never applies: the slice always has
+    /// the width).
     fn fill<R: Read>(
         mut self,
         mut input: R,
         width: usize,
-        decode: Decode,
+        decode: impl Fn(&[u8]) -> f64,
         name: &str,
         integer: bool,
     ) -> Result<RawRecording, UsageError> {
@@ -149,6 +157,38 @@ impl Filler {
         }
         let offset = cols - 6;
         let total = rows * cols;
+        if !self.fortran {
+            // C order: whole rows per chunk, a sample at a time.
+            let row_bytes = width * cols;
+            let mut chunk = vec![0u8; ((1 << 16) / row_bytes).max(1) * row_bytes];
+            let mut row = 0usize;
+            while row < rows {
+                let k = row * cols;
+                let want = chunk.len().min((rows - row) * row_bytes);
+                let got = read_full(&mut input, &mut chunk[..want]).map_err(|e| {
+                    UsageError(format!("{name}: cannot read element {k} of {total}: {e}"))
+                })?;
+                if got < want {
+                    return Err(UsageError(format!(
+                        "{name}: the file holds {} of the {total} elements its header announces (is the file cut?)",
+                        k + got / width
+                    )));
+                }
+                for bytes in chunk[..want].chunks_exact(row_bytes) {
+                    let v = |c: usize| decode(&bytes[(offset + c) * width..]);
+                    if offset == 1 {
+                        self.time_s[row] = decode(bytes);
+                    }
+                    self.rec.acc[row] = [v(0), v(1), v(2)];
+                    self.rec.gyr[row] = [v(3), v(4), v(5)];
+                    row += 1;
+                }
+            }
+            if cols == 7 {
+                self.rec.time_s = Some(self.time_s);
+            }
+            return Ok(self.rec);
+        }
         let mut chunk = vec![0u8; (1 << 16) / width * width];
         let mut k = 0usize;
         // The element's place, stepped along the file's order (no division
