@@ -156,29 +156,45 @@ pub struct StanceDetection {
 /// Windowed RMS angular rate and RMS acceleration deviation from gravity
 /// along the window's mean direction, over centred windows of `half` samples
 /// either side (O(n) with prefix sums:
-/// `Σ‖a_i − g â̄‖² = Σ‖a_i‖² − 2g â̄·Σa_i + m g²`).
-fn window_statistics(series: &ImuSeries, half: usize) -> (Vec<f64>, Vec<f64>) {
-    let n = series.len();
-    let mut sum_a = vec![Vec3::ZERO; n + 1];
-    let mut sum_a2 = vec![0.0; n + 1];
-    let mut sum_w2 = vec![0.0; n + 1];
-    for i in 0..n {
-        sum_a[i + 1] = sum_a[i] + series.acc_m_s2[i];
-        sum_a2[i + 1] = sum_a2[i] + series.acc_m_s2[i].norm_squared();
-        sum_w2[i + 1] = sum_w2[i] + series.gyr_rad_s[i].norm_squared();
-    }
+/// `Σ‖a_i − g â̄‖² = Σ‖a_i‖² − 2g â̄·Σa_i + m g²`). The prefix sums are
+/// kept only over the window (a ring of `2·half + 2`, the window's ends
+/// `lo` and `hi` at most `2·half + 1` apart): the same running sums in the
+/// same order as whole-recording ones, so the same bits, without their
+/// 40 B a sample (issue 21).
+fn window_statistics(
+    n: usize,
+    acc_at: impl Fn(usize) -> Vec3,
+    gyr_at: impl Fn(usize) -> Vec3,
+    half: usize,
+) -> (Vec<f64>, Vec<f64>) {
+    let len = 2 * half + 2;
+    // Prefix k (the sums of samples [0, k)) sits at k % len.
+    let mut sum_a = vec![Vec3::ZERO; len];
+    let mut sum_a2 = vec![0.0; len];
+    let mut sum_w2 = vec![0.0; len];
+    // Prefixes [0, next) have been computed.
+    let mut next = 1;
     let g = STANDARD_GRAVITY_M_S2;
     let mut gyro = vec![0.0; n];
     let mut acc = vec![0.0; n];
     for i in 0..n {
         let lo = i.saturating_sub(half);
         let hi = (i + half + 1).min(n);
+        while next <= hi {
+            let (p, k) = ((next - 1) % len, next % len);
+            let a = acc_at(next - 1);
+            sum_a[k] = sum_a[p] + a;
+            sum_a2[k] = sum_a2[p] + a.norm_squared();
+            sum_w2[k] = sum_w2[p] + gyr_at(next - 1).norm_squared();
+            next += 1;
+        }
+        let (l, h) = (lo % len, hi % len);
         let m = (hi - lo) as f64;
-        let sa = sum_a[hi] - sum_a[lo];
+        let sa = sum_a[h] - sum_a[l];
         let dir = sa.normalized().unwrap_or(Vec3::Z);
-        let dev = (sum_a2[hi] - sum_a2[lo]) - 2.0 * g * dir.dot(sa) + m * g * g;
+        let dev = (sum_a2[h] - sum_a2[l]) - 2.0 * g * dir.dot(sa) + m * g * g;
         acc[i] = libm::sqrt(dev.max(0.0) / m);
-        gyro[i] = libm::sqrt((sum_w2[hi] - sum_w2[lo]).max(0.0) / m);
+        gyro[i] = libm::sqrt((sum_w2[h] - sum_w2[l]).max(0.0) / m);
     }
     (gyro, acc)
 }
@@ -208,13 +224,12 @@ fn within(mask: &[bool], radius: usize) -> Vec<bool> {
 #[cfg(feature = "alloc")]
 /// The vertical in the sensor frame: the mean specific-force direction
 /// over the plainly still samples, if at least `window` of them exist.
-fn level_reference(series: &ImuSeries, still: &[bool], window: usize) -> Option<Vec3> {
-    let (sum, count) = series
-        .acc_m_s2
+fn level_reference(acc_at: impl Fn(usize) -> Vec3, still: &[bool], window: usize) -> Option<Vec3> {
+    let (sum, count) = still
         .iter()
-        .zip(still)
+        .enumerate()
         .filter(|(_, s)| **s)
-        .fold((Vec3::ZERO, 0usize), |(s, c), (a, _)| (s + *a, c + 1));
+        .fold((Vec3::ZERO, 0usize), |(s, c), (k, _)| (s + acc_at(k), c + 1));
     (count >= window).then(|| sum.normalized()).flatten()
 }
 
@@ -223,12 +238,16 @@ fn level_reference(series: &ImuSeries, still: &[bool], window: usize) -> Option<
 /// `f̄` the mean specific force and `g` standard gravity: `|f̄ − g·up|` (how
 /// far from a level, still foot's) and `g·|f̄/|f̄| − up|` (how far its
 /// direction alone is), m/s².
-fn mean_deviation(series: &ImuSeries, half: usize, i: usize, up: Vec3) -> (f64, f64) {
+fn mean_deviation(
+    acc_at: impl Fn(usize) -> Vec3,
+    n: usize,
+    half: usize,
+    i: usize,
+    up: Vec3,
+) -> (f64, f64) {
     let lo = i.saturating_sub(half);
-    let hi = (i + half + 1).min(series.len());
-    let sum = series.acc_m_s2[lo..hi]
-        .iter()
-        .fold(Vec3::ZERO, |s, a| s + *a);
+    let hi = (i + half + 1).min(n);
+    let sum = (lo..hi).fold(Vec3::ZERO, |s, k| s + acc_at(k));
     let g = STANDARD_GRAVITY_M_S2;
     let mean = sum * (1.0 / (hi - lo) as f64);
     let tilt = mean
@@ -455,11 +474,32 @@ pub fn detect_stances(
     series: &ImuSeries,
     settings: &StanceSettings,
 ) -> Result<StanceDetection, CoreError> {
+    let (acc_m_s2, gyr_rad_s) = (&series.acc_m_s2, &series.gyr_rad_s);
+    detect_stances_of(
+        series.len(),
+        series.sample_rate_hz,
+        |k| acc_m_s2[k],
+        |k| gyr_rad_s[k],
+        settings,
+    )
+}
+
+#[cfg(feature = "alloc")]
+/// [`detect_stances`] on the `n` samples at `fs` Hz that `acc_at` (m/s²)
+/// and `gyr_at` (rad/s) give by index: a series read through a
+/// correction (the gait calibration's gain and gyro offset) without a
+/// corrected copy of it (issue 21: 48 B a sample). Both are called with
+/// every index in `0..n` only.
+pub fn detect_stances_of(
+    n: usize,
+    fs: f64,
+    acc_at: impl Fn(usize) -> Vec3 + Copy,
+    gyr_at: impl Fn(usize) -> Vec3,
+    settings: &StanceSettings,
+) -> Result<StanceDetection, CoreError> {
     settings.validate()?;
-    let n = series.len();
-    let fs = series.sample_rate_hz;
     let half = ((settings.window_s * fs * 0.5) as usize).max(1);
-    let (gyro, acc) = window_statistics(series, half);
+    let (gyro, acc) = window_statistics(n, acc_at, gyr_at, half);
     let still: Vec<bool> = (0..n)
         .map(|i| gyro[i] < settings.still_gyro_rad_s && acc[i] < settings.still_acc_m_s2)
         .collect();
@@ -478,13 +518,13 @@ pub fn detect_stances(
     // rotating instant); a swing instant whose rate passes through zero,
     // with the foot pitched, is not. Without still samples, the deviation
     // alone.
-    let up = level_reference(series, &still, 2 * half + 1);
+    let up = level_reference(acc_at, &still, 2 * half + 1);
     let bound = settings.stance_acc_m_s2;
     let acc_ok: Vec<bool> = (0..n)
         .map(|i| match up {
             Some(u) => {
-                let (mean, tilt) = mean_deviation(series, half, i, u);
-                let sample = (series.acc_m_s2[i] - u * STANDARD_GRAVITY_M_S2).norm();
+                let (mean, tilt) = mean_deviation(acc_at, n, half, i, u);
+                let sample = (acc_at(i) - u * STANDARD_GRAVITY_M_S2).norm();
                 level_and_still(acc[i], mean, sample, tilt, bound)
             }
             None => acc[i] < bound,
@@ -584,7 +624,7 @@ mod shared_rule_tests {
         };
         let settings = StanceSettings::default();
         let half = ((settings.window_s * fs * 0.5) as usize).max(1);
-        let (gyro, dev) = window_statistics(&series, half);
+        let (gyro, dev) = window_statistics(n, |k| series.acc_m_s2[k], |k| series.gyr_rad_s[k], half);
         let f = |v: Vec3| v.0.map(|x| x as f32);
         let mut ring: Ring<(V3, V3), 512> = Ring::new(([0.0; 3], [0.0; 3]));
         for k in 0..n {

@@ -55,7 +55,7 @@
 //!    level ground is needed for this one.
 //!
 //! The stances are found by the Kalman trajectory's own detector
-//! ([`detect_stances`], without its acceleration bound when it finds fewer
+//! ([`detect_stances`](crate::stance::detect_stances), without its acceleration bound when it finds fewer
 //! than [`MIN_STANCES`]: [`gait_stances`]) on the signals corrected by a
 //! first guess (the rate per axis and ‖a‖ over the stillest windows,
 //! `axes::stillest_windows_of`), then again on the signals corrected by
@@ -78,7 +78,7 @@ use crate::calibration::gait_closure::fit_closure;
 use crate::calibration::Calibration;
 use crate::math::{Mat3, Quat, Vec3};
 use crate::sensor::{ImuSeries, STANDARD_GRAVITY_M_S2};
-use crate::stance::{detect_stances, Stance, StanceSettings};
+use crate::stance::{detect_stances_of, Stance, StanceSettings};
 use crate::strides::declip::{declip_axes, DeclipSettings};
 use crate::strides::inertial::ACC_OFFSET_SIGMA_G;
 
@@ -142,16 +142,31 @@ fn net_rotation(gyr: &[Vec3], a: usize, b: usize, bias: Vec3, dt: f64) -> Quat {
 }
 
 /// The stances of `series` corrected by `bias` (rad/s) and `gain` on the
-/// accelerometer, found by [`detect_stances`].
+/// accelerometer, found by [`detect_stances`](crate::stance::detect_stances).
 pub fn stances_of(series: &ImuSeries, bias: Vec3, gain: f64) -> Result<Vec<Stance>, &'static str> {
-    let corrected = ImuSeries {
-        sample_rate_hz: series.sample_rate_hz,
-        acc_m_s2: series.acc_m_s2.iter().map(|&a| a * gain).collect(),
-        gyr_rad_s: series.gyr_rad_s.iter().map(|&w| w - bias).collect(),
-    };
-    detect_stances(&corrected, &StanceSettings::default())
-        .map(|d| d.stances)
-        .map_err(|_| "the stance detector failed")
+    corrected_stances(series, bias, gain, &StanceSettings::default())
+}
+
+/// [`detect_stances`](crate::stance::detect_stances) with `settings` on `series` with its gain and gyro
+/// offset corrected, read through the correction sample by sample
+/// ([`detect_stances_of`]) rather than from a corrected copy (48 B a
+/// sample; issue 21), the same bits.
+fn corrected_stances(
+    series: &ImuSeries,
+    bias: Vec3,
+    gain: f64,
+    settings: &StanceSettings,
+) -> Result<Vec<Stance>, &'static str> {
+    let (acc, gyr) = (&series.acc_m_s2, &series.gyr_rad_s);
+    detect_stances_of(
+        series.len(),
+        series.sample_rate_hz,
+        |k| acc[k] * gain,
+        |k| gyr[k] - bias,
+        settings,
+    )
+    .map(|d| d.stances)
+    .map_err(|_| "the stance detector failed")
 }
 
 /// The stances the gait calibration reads: [`stances_of`], and when that
@@ -170,18 +185,11 @@ fn gait_stances(series: &ImuSeries, bias: Vec3, gain: f64) -> Result<Vec<Stance>
     if stances.len() >= MIN_STANCES {
         return Ok(stances);
     }
-    let corrected = ImuSeries {
-        sample_rate_hz: series.sample_rate_hz,
-        acc_m_s2: series.acc_m_s2.iter().map(|&a| a * gain).collect(),
-        gyr_rad_s: series.gyr_rad_s.iter().map(|&w| w - bias).collect(),
-    };
     let settings = StanceSettings {
         stance_acc_m_s2: f64::MAX,
         ..StanceSettings::default()
     };
-    detect_stances(&corrected, &settings)
-        .map(|d| d.stances)
-        .map_err(|_| "the stance detector failed")
+    corrected_stances(series, bias, gain, &settings)
 }
 
 /// Consecutive mid-stance instants one stride apart.
