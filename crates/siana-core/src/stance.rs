@@ -142,12 +142,72 @@ pub struct Stance {
 }
 
 #[cfg(feature = "alloc")]
+/// The standard deviation of the zero-velocity pseudo-measurement of each
+/// sample, m/s, or none where the foot is not in stance: one `f64` a
+/// sample with NaN for none (8 B a sample, not the 16 of `Option<f64>`,
+/// alive from the stances to the end of the Kalman pass; issue 21). A
+/// sigma is never NaN: `detect_stances` gives one only where the windowed
+/// rate passed its bounds, which a NaN fails, and `√(σ_0² + (r·ω)²)` of a
+/// finite ω is finite.
+#[derive(Debug, Clone, Default)]
+pub struct VelocitySigmas(Vec<f64>);
+
+#[cfg(feature = "alloc")]
+impl VelocitySigmas {
+    /// The number of samples.
+    pub fn len(&self) -> usize {
+        self.0.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.0.is_empty()
+    }
+
+    /// The sigma of sample `k`, m/s; `None` out of stance or past the end.
+    pub fn get(&self, k: usize) -> Option<f64> {
+        self.0.get(k).copied().filter(|s| !s.is_nan())
+    }
+
+    /// Every sample's, in time order.
+    pub fn iter(&self) -> impl DoubleEndedIterator<Item = Option<f64>> + ExactSizeIterator + '_ {
+        self.0.iter().map(|&s| (!s.is_nan()).then_some(s))
+    }
+
+    /// The samples of `range`'s (panics past the end, as a slice).
+    pub fn slice(&self, range: core::ops::Range<usize>) -> VelocitySigmas {
+        VelocitySigmas(self.0[range].to_vec())
+    }
+
+    /// The samples in reverse order.
+    pub fn reversed(mut self) -> VelocitySigmas {
+        self.0.reverse();
+        self
+    }
+}
+
+#[cfg(feature = "alloc")]
+impl FromIterator<Option<f64>> for VelocitySigmas {
+    /// A `Some(NaN)` would read as none: `detect_stances` gives none.
+    fn from_iter<I: IntoIterator<Item = Option<f64>>>(iter: I) -> Self {
+        VelocitySigmas(iter.into_iter().map(|s| s.unwrap_or(f64::NAN)).collect())
+    }
+}
+
+#[cfg(feature = "alloc")]
+impl PartialEq for VelocitySigmas {
+    /// Equal when every sample's `Option` is (NaN is none, not a value).
+    fn eq(&self, other: &Self) -> bool {
+        self.iter().eq(other.iter())
+    }
+}
+
+#[cfg(feature = "alloc")]
 /// The detector's output.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct StanceDetection {
     /// Standard deviation of the zero-velocity pseudo-measurement of each
-    /// sample, m/s; `None` where the foot is not in stance.
-    pub velocity_sigma_m_s: Vec<Option<f64>>,
+    /// sample, m/s; none where the foot is not in stance.
+    pub velocity_sigma_m_s: VelocitySigmas,
     /// The stances, in time order.
     pub stances: Vec<Stance>,
 }
@@ -558,7 +618,7 @@ pub fn detect_stances_of(
         zupt[lo as usize..=hi as usize].iter_mut().for_each(|z| *z = true);
     }
     let floor2 = settings.velocity_floor_m_s * settings.velocity_floor_m_s;
-    let velocity_sigma_m_s: Vec<Option<f64>> = (0..n)
+    let velocity_sigma_m_s: VelocitySigmas = (0..n)
         .map(|i| {
             zupt[i].then(|| {
                 let lever = settings.lever_arm_m * gyro[i];

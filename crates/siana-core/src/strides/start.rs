@@ -57,8 +57,10 @@ use crate::strides::length_sd::SampleError;
 /// stance.
 pub fn starts_moving(detection: &StanceDetection, rest: &Range<usize>) -> bool {
     let before = rest.start.min(detection.velocity_sigma_m_s.len());
-    detection.velocity_sigma_m_s[..before]
+    detection
+        .velocity_sigma_m_s
         .iter()
+        .take(before)
         .any(|s| s.is_none())
 }
 
@@ -122,7 +124,7 @@ fn part_of(series: &ImuSeries, range: Range<usize>, reversed: bool) -> ImuSeries
 /// The stances of `range` as those of the recording [`part_of`] makes of
 /// it (cut to the range).
 fn stances_of(detection: &StanceDetection, range: Range<usize>, reversed: bool) -> StanceDetection {
-    let sigma = &detection.velocity_sigma_m_s[range.clone()];
+    let sigma = detection.velocity_sigma_m_s.slice(range.clone());
     let (a, e) = (range.start, range.end);
     let mut stances: Vec<Stance> = detection
         .stances
@@ -150,8 +152,8 @@ fn stances_of(detection: &StanceDetection, range: Range<usize>, reversed: bool) 
     }
     StanceDetection {
         velocity_sigma_m_s: match reversed {
-            false => sigma.to_vec(),
-            true => sigma.iter().rev().copied().collect(),
+            false => sigma,
+            true => sigma.reversed(),
         },
         stances,
     }

@@ -12,7 +12,7 @@ use super::{FootTrajectory, KalmanSettings, Record, Step, TrajectorySample, Zupt
 use crate::error::CoreError;
 use crate::math::{Quat, Vec3};
 use crate::sensor::{ImuSeries, STANDARD_GRAVITY_M_S2};
-use crate::stance::{detect_stances, StanceDetection};
+use crate::stance::{detect_stances, StanceDetection, VelocitySigmas};
 use crate::strides::attitude::{rest_mean, tilt_from_rest};
 use crate::strides::clipping::GyroClipping;
 use crate::strides::length_sd::SampleError;
@@ -40,7 +40,7 @@ fn filter_step(
     k: usize,
     acc: &[Vec3],
     gyr: &[Vec3],
-    sigma: &[Option<f64>],
+    sigma: &VelocitySigmas,
     clipping: Option<&GyroClipping>,
     settings: &KalmanSettings,
 ) -> Record {
@@ -49,11 +49,12 @@ fn filter_step(
     } else {
         Step::default()
     };
-    let update = sigma[k].map_or([0.0; N], |s| {
+    let sigma_k = sigma.get(k);
+    let update = sigma_k.map_or([0.0; N], |s| {
         let expected = f.pivot_velocity(gyr[k], settings.pivot_height_m);
         f.stance_velocity(expected, s)
     });
-    f.record(step.force_m_s2, update, sigma[k].is_some())
+    f.record(step.force_m_s2, update, sigma_k.is_some())
 }
 
 /// The estimators' common checks: the settings, and stances for every
@@ -256,7 +257,7 @@ where
             position_m: r.position_m,
             zero_velocity: r.zero_velocity,
         };
-        let sigma_m_s = sigma.get(k).copied().flatten();
+        let sigma_m_s = sigma.get(k);
         sink(k, &sample, &SampleError { record: r, model, sigma_m_s })
     };
     if settings.smooth {
