@@ -255,6 +255,32 @@ impl SensorFrameSettings {
     }
 
     #[cfg(feature = "alloc")]
+    /// [`to_local`](Self::to_local) of rows handed over: each converted in
+    /// its own place (`[f64; 3]` and [`Vec3`] share a layout, and a mapped
+    /// `Vec`'s `into_iter` collects into its allocation), so the raw and
+    /// the local series are not held together (issue 21: 48 B a sample);
+    /// the same values.
+    pub fn to_local_owned(
+        &self,
+        acc_raw: Vec<[f64; 3]>,
+        gyr_raw: Vec<[f64; 3]>,
+    ) -> Result<ImuSeries, CoreError> {
+        self.validate()?;
+        if acc_raw.len() != gyr_raw.len() {
+            return Err(CoreError::input(
+                "accelerometer and gyroscope lengths differ",
+            ));
+        }
+        let ka = self.acc_unit.to_m_s2();
+        let kg = self.gyro_unit.to_rad_s();
+        Ok(ImuSeries {
+            sample_rate_hz: self.sample_rate_hz,
+            acc_m_s2: acc_raw.into_iter().map(|v| self.axes.apply(v) * ka).collect(),
+            gyr_rad_s: gyr_raw.into_iter().map(|v| self.axes.apply(v) * kg).collect(),
+        })
+    }
+
+    #[cfg(feature = "alloc")]
     /// The inverse of [`to_local`](Self::to_local): local SI rows back to raw
     /// input units and axes (used by the simulator to write any preset).
     pub fn from_local(&self, series: &ImuSeries) -> (Vec<[f64; 3]>, Vec<[f64; 3]>) {

@@ -167,14 +167,19 @@ impl UnitHint<'_> {
 /// local frame, checked for plausibility (rate, gyroscope unit, axes) or
 /// found (`--axes auto`), and a left foot mirrored to a right foot.
 pub fn check_recording(
-    rec: RawRecording,
+    mut rec: RawRecording,
     frame: &InputFrame,
     name: &str,
 ) -> Result<Recording, UsageError> {
     let name = name.to_string();
-    checked_ref(&rec, frame, &name).map_err(|e| {
+    // With a preset or --axes auto no hint at a fitting preset follows a
+    // failure, so nothing reads the raw rows once the local series is made
+    // from them: it is made in their place (issue 21: 48 B a sample less
+    // at the input's peak).
+    let hint = !(frame.preset_given || frame.axes_auto);
+    checked_ref(&mut rec, frame, &name, !hint).map_err(|e| {
         // A default preset that fails: say so, and which preset fits.
-        if frame.preset_given || frame.axes_auto {
+        if !hint {
             return e;
         }
         let fits = plausibility::fitting_presets(&rec, &name);
@@ -191,10 +196,14 @@ pub fn check_recording(
 }
 
 /// [`check_recording`]'s checks, before any hint at a preset that fits.
+///
+/// `take_rows`: the local series is made in the place of `rec`'s rows,
+/// which are left empty.
 fn checked_ref(
-    rec: &RawRecording,
+    rec: &mut RawRecording,
     frame: &InputFrame,
     name: &str,
+    take_rows: bool,
 ) -> Result<Recording, UsageError> {
     let name = name.to_string();
     let (settings, mut warnings) = apply_unit_hints(frame, rec.header.as_ref(), &name);
@@ -211,7 +220,7 @@ fn checked_ref(
         warnings.push(time::describe_gaps(&gaps, &name, rec.first_line));
     }
     let (mut series, settings) =
-        plausibility::local_series(rec, frame, settings, &name, &mut warnings)?;
+        plausibility::local_series(rec, frame, settings, &name, &mut warnings, take_rows)?;
     if frame.foot == Foot::Left {
         series.mirror_sagittal();
     }

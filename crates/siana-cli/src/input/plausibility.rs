@@ -62,20 +62,27 @@ const COMMON_RATES_HZ: [f64; 22] = [
 
 /// The recording in the local frame: with the flags' axes, checked for
 /// plausibility, or with the axes found from the data (`--axes auto`).
+/// `take_rows`: made in the place of `rec`'s rows, which are left empty
+/// ([`SensorFrameSettings::to_local_owned`]).
 pub fn local_series(
-    rec: &RawRecording,
+    rec: &mut RawRecording,
     frame: &InputFrame,
     mut settings: SensorFrameSettings,
     name: &str,
     warnings: &mut Vec<String>,
+    take_rows: bool,
 ) -> Result<(ImuSeries, SensorFrameSettings), UsageError> {
     if frame.axes_auto {
         settings.axes = AxisMap::IDENTITY;
         settings.left_handed = false;
     }
-    let mut series = settings
-        .to_local(&rec.acc, &rec.gyr)
-        .map_err(|e| UsageError(format!("{name}: {e}")))?;
+    let local = match take_rows {
+        true => {
+            settings.to_local_owned(core::mem::take(&mut rec.acc), core::mem::take(&mut rec.gyr))
+        }
+        false => settings.to_local(&rec.acc, &rec.gyr),
+    };
+    let mut series = local.map_err(|e| UsageError(format!("{name}: {e}")))?;
     // What the user stated is kept, with a warning; what a preset assumed
     // is refused.
     let mut judge = |given: bool, flag: &str, r: Result<(), String>| match r {
