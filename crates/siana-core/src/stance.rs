@@ -709,6 +709,61 @@ mod shared_rule_tests {
         assert!(still_seen > 130, "{still_seen}");
     }
 
+    #[cfg(feature = "alloc")]
+    #[test]
+    fn the_windowed_prefix_sums_give_the_whole_recordings_bits() {
+        // Whole-recording prefix sums, as before issue 21, against the
+        // window-long ring: every output bit-equal, for windows shorter
+        // and longer than the series.
+        let n = 300;
+        let acc: Vec<Vec3> = (0..n)
+            .map(|k| {
+                let t = k as f64 * 0.013;
+                Vec3::new(libm::sin(3.0 * t), 2.0 * libm::cos(t), 9.8 + 4.0 * libm::sin(7.0 * t))
+            })
+            .collect();
+        let gyr: Vec<Vec3> = (0..n)
+            .map(|k| Vec3::new(libm::sin(0.1 * k as f64) * 5.0, 0.3, -0.01 * k as f64))
+            .collect();
+        for half in [1, 4, 17, 299, 400] {
+            let mut sum_a = vec![Vec3::ZERO; n + 1];
+            let mut sum_a2 = vec![0.0; n + 1];
+            let mut sum_w2 = vec![0.0; n + 1];
+            for i in 0..n {
+                sum_a[i + 1] = sum_a[i] + acc[i];
+                sum_a2[i + 1] = sum_a2[i] + acc[i].norm_squared();
+                sum_w2[i + 1] = sum_w2[i] + gyr[i].norm_squared();
+            }
+            let (gyro, dev) = window_statistics(n, |k| acc[k], |k| gyr[k], half);
+            let g = STANDARD_GRAVITY_M_S2;
+            for i in 0..n {
+                let (lo, hi) = (i.saturating_sub(half), (i + half + 1).min(n));
+                let m = (hi - lo) as f64;
+                let sa = sum_a[hi] - sum_a[lo];
+                let dir = sa.normalized().unwrap_or(Vec3::Z);
+                let d = (sum_a2[hi] - sum_a2[lo]) - 2.0 * g * dir.dot(sa) + m * g * g;
+                assert_eq!(dev[i].to_bits(), libm::sqrt(d.max(0.0) / m).to_bits(), "{half} {i}");
+                let w = libm::sqrt((sum_w2[hi] - sum_w2[lo]).max(0.0) / m);
+                assert_eq!(gyro[i].to_bits(), w.to_bits(), "{half} {i}");
+            }
+        }
+    }
+
+    #[cfg(feature = "alloc")]
+    #[test]
+    fn the_velocity_sigmas_read_back_as_given() {
+        let given = [Some(0.01), None, Some(0.25), None, None, Some(1e-300)];
+        let sigmas: VelocitySigmas = given.iter().copied().collect();
+        assert_eq!(sigmas.len(), given.len());
+        assert!(sigmas.iter().eq(given.iter().copied()));
+        assert_eq!(sigmas.get(2), Some(0.25));
+        assert_eq!(sigmas.get(3), None);
+        assert_eq!(sigmas.get(99), None);
+        assert!(sigmas.slice(1..3).iter().eq([None, Some(0.25)]));
+        assert!(sigmas.clone().reversed().iter().eq(given.iter().rev().copied()));
+        assert_ne!(sigmas, sigmas.slice(0..5));
+    }
+
     #[test]
     fn a_mid_stance_is_still_on_one_reading_and_level() {
         // Still by the window, its mean or the sample; never when tilted.
