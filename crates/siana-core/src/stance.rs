@@ -142,12 +142,72 @@ pub struct Stance {
 }
 
 #[cfg(feature = "alloc")]
+/// The standard deviation of the zero-velocity pseudo-measurement of each
+/// sample, m/s, or none where the foot is not in stance: one `f64` a
+/// sample with NaN for none (8 B a sample, not the 16 of `Option<f64>`,
+/// alive from the stances to the end of the Kalman pass; issue 21). A
+/// sigma is never NaN: `detect_stances` gives one only where the windowed
+/// rate passed its bounds, which a NaN fails, and `√(σ_0² + (r·ω)²)` of a
+/// finite ω is finite.
+#[derive(Debug, Clone, Default)]
+pub struct VelocitySigmas(Vec<f64>);
+
+#[cfg(feature = "alloc")]
+impl VelocitySigmas {
+    /// The number of samples.
+    pub fn len(&self) -> usize {
+        self.0.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.0.is_empty()
+    }
+
+    /// The sigma of sample `k`, m/s; `None` out of stance or past the end.
+    pub fn get(&self, k: usize) -> Option<f64> {
+        self.0.get(k).copied().filter(|s| !s.is_nan())
+    }
+
+    /// Every sample's, in time order.
+    pub fn iter(&self) -> impl DoubleEndedIterator<Item = Option<f64>> + ExactSizeIterator + '_ {
+        self.0.iter().map(|&s| (!s.is_nan()).then_some(s))
+    }
+
+    /// The samples of `range`'s (panics past the end, as a slice).
+    pub fn slice(&self, range: core::ops::Range<usize>) -> VelocitySigmas {
+        VelocitySigmas(self.0[range].to_vec())
+    }
+
+    /// The samples in reverse order.
+    pub fn reversed(mut self) -> VelocitySigmas {
+        self.0.reverse();
+        self
+    }
+}
+
+#[cfg(feature = "alloc")]
+impl FromIterator<Option<f64>> for VelocitySigmas {
+    /// A `Some(NaN)` would read as none: `detect_stances` gives none.
+    fn from_iter<I: IntoIterator<Item = Option<f64>>>(iter: I) -> Self {
+        VelocitySigmas(iter.into_iter().map(|s| s.unwrap_or(f64::NAN)).collect())
+    }
+}
+
+#[cfg(feature = "alloc")]
+impl PartialEq for VelocitySigmas {
+    /// Equal when every sample's `Option` is (NaN is none, not a value).
+    fn eq(&self, other: &Self) -> bool {
+        self.iter().eq(other.iter())
+    }
+}
+
+#[cfg(feature = "alloc")]
 /// The detector's output.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct StanceDetection {
     /// Standard deviation of the zero-velocity pseudo-measurement of each
-    /// sample, m/s; `None` where the foot is not in stance.
-    pub velocity_sigma_m_s: Vec<Option<f64>>,
+    /// sample, m/s; none where the foot is not in stance.
+    pub velocity_sigma_m_s: VelocitySigmas,
     /// The stances, in time order.
     pub stances: Vec<Stance>,
 }
@@ -156,29 +216,45 @@ pub struct StanceDetection {
 /// Windowed RMS angular rate and RMS acceleration deviation from gravity
 /// along the window's mean direction, over centred windows of `half` samples
 /// either side (O(n) with prefix sums:
-/// `Σ‖a_i − g â̄‖² = Σ‖a_i‖² − 2g â̄·Σa_i + m g²`).
-fn window_statistics(series: &ImuSeries, half: usize) -> (Vec<f64>, Vec<f64>) {
-    let n = series.len();
-    let mut sum_a = vec![Vec3::ZERO; n + 1];
-    let mut sum_a2 = vec![0.0; n + 1];
-    let mut sum_w2 = vec![0.0; n + 1];
-    for i in 0..n {
-        sum_a[i + 1] = sum_a[i] + series.acc_m_s2[i];
-        sum_a2[i + 1] = sum_a2[i] + series.acc_m_s2[i].norm_squared();
-        sum_w2[i + 1] = sum_w2[i] + series.gyr_rad_s[i].norm_squared();
-    }
+/// `Σ‖a_i − g â̄‖² = Σ‖a_i‖² − 2g â̄·Σa_i + m g²`). The prefix sums are
+/// kept only over the window (a ring of `2·half + 2`, the window's ends
+/// `lo` and `hi` at most `2·half + 1` apart): the same running sums in the
+/// same order as whole-recording ones, so the same bits, without their
+/// 40 B a sample (issue 21).
+fn window_statistics(
+    n: usize,
+    acc_at: impl Fn(usize) -> Vec3,
+    gyr_at: impl Fn(usize) -> Vec3,
+    half: usize,
+) -> (Vec<f64>, Vec<f64>) {
+    let len = 2 * half + 2;
+    // Prefix k (the sums of samples [0, k)) sits at k % len.
+    let mut sum_a = vec![Vec3::ZERO; len];
+    let mut sum_a2 = vec![0.0; len];
+    let mut sum_w2 = vec![0.0; len];
+    // Prefixes [0, next) have been computed.
+    let mut next = 1;
     let g = STANDARD_GRAVITY_M_S2;
     let mut gyro = vec![0.0; n];
     let mut acc = vec![0.0; n];
     for i in 0..n {
         let lo = i.saturating_sub(half);
         let hi = (i + half + 1).min(n);
+        while next <= hi {
+            let (p, k) = ((next - 1) % len, next % len);
+            let a = acc_at(next - 1);
+            sum_a[k] = sum_a[p] + a;
+            sum_a2[k] = sum_a2[p] + a.norm_squared();
+            sum_w2[k] = sum_w2[p] + gyr_at(next - 1).norm_squared();
+            next += 1;
+        }
+        let (l, h) = (lo % len, hi % len);
         let m = (hi - lo) as f64;
-        let sa = sum_a[hi] - sum_a[lo];
+        let sa = sum_a[h] - sum_a[l];
         let dir = sa.normalized().unwrap_or(Vec3::Z);
-        let dev = (sum_a2[hi] - sum_a2[lo]) - 2.0 * g * dir.dot(sa) + m * g * g;
+        let dev = (sum_a2[h] - sum_a2[l]) - 2.0 * g * dir.dot(sa) + m * g * g;
         acc[i] = libm::sqrt(dev.max(0.0) / m);
-        gyro[i] = libm::sqrt((sum_w2[hi] - sum_w2[lo]).max(0.0) / m);
+        gyro[i] = libm::sqrt((sum_w2[h] - sum_w2[l]).max(0.0) / m);
     }
     (gyro, acc)
 }
@@ -208,13 +284,12 @@ fn within(mask: &[bool], radius: usize) -> Vec<bool> {
 #[cfg(feature = "alloc")]
 /// The vertical in the sensor frame: the mean specific-force direction
 /// over the plainly still samples, if at least `window` of them exist.
-fn level_reference(series: &ImuSeries, still: &[bool], window: usize) -> Option<Vec3> {
-    let (sum, count) = series
-        .acc_m_s2
+fn level_reference(acc_at: impl Fn(usize) -> Vec3, still: &[bool], window: usize) -> Option<Vec3> {
+    let (sum, count) = still
         .iter()
-        .zip(still)
+        .enumerate()
         .filter(|(_, s)| **s)
-        .fold((Vec3::ZERO, 0usize), |(s, c), (a, _)| (s + *a, c + 1));
+        .fold((Vec3::ZERO, 0usize), |(s, c), (k, _)| (s + acc_at(k), c + 1));
     (count >= window).then(|| sum.normalized()).flatten()
 }
 
@@ -223,12 +298,16 @@ fn level_reference(series: &ImuSeries, still: &[bool], window: usize) -> Option<
 /// `f̄` the mean specific force and `g` standard gravity: `|f̄ − g·up|` (how
 /// far from a level, still foot's) and `g·|f̄/|f̄| − up|` (how far its
 /// direction alone is), m/s².
-fn mean_deviation(series: &ImuSeries, half: usize, i: usize, up: Vec3) -> (f64, f64) {
+fn mean_deviation(
+    acc_at: impl Fn(usize) -> Vec3,
+    n: usize,
+    half: usize,
+    i: usize,
+    up: Vec3,
+) -> (f64, f64) {
     let lo = i.saturating_sub(half);
-    let hi = (i + half + 1).min(series.len());
-    let sum = series.acc_m_s2[lo..hi]
-        .iter()
-        .fold(Vec3::ZERO, |s, a| s + *a);
+    let hi = (i + half + 1).min(n);
+    let sum = (lo..hi).fold(Vec3::ZERO, |s, k| s + acc_at(k));
     let g = STANDARD_GRAVITY_M_S2;
     let mean = sum * (1.0 / (hi - lo) as f64);
     let tilt = mean
@@ -455,11 +534,32 @@ pub fn detect_stances(
     series: &ImuSeries,
     settings: &StanceSettings,
 ) -> Result<StanceDetection, CoreError> {
+    let (acc_m_s2, gyr_rad_s) = (&series.acc_m_s2, &series.gyr_rad_s);
+    detect_stances_of(
+        series.len(),
+        series.sample_rate_hz,
+        |k| acc_m_s2[k],
+        |k| gyr_rad_s[k],
+        settings,
+    )
+}
+
+#[cfg(feature = "alloc")]
+/// [`detect_stances`] on the `n` samples at `fs` Hz that `acc_at` (m/s²)
+/// and `gyr_at` (rad/s) give by index: a series read through a
+/// correction (the gait calibration's gain and gyro offset) without a
+/// corrected copy of it (issue 21: 48 B a sample). Both are called with
+/// every index in `0..n` only.
+pub fn detect_stances_of(
+    n: usize,
+    fs: f64,
+    acc_at: impl Fn(usize) -> Vec3 + Copy,
+    gyr_at: impl Fn(usize) -> Vec3,
+    settings: &StanceSettings,
+) -> Result<StanceDetection, CoreError> {
     settings.validate()?;
-    let n = series.len();
-    let fs = series.sample_rate_hz;
     let half = ((settings.window_s * fs * 0.5) as usize).max(1);
-    let (gyro, acc) = window_statistics(series, half);
+    let (gyro, acc) = window_statistics(n, acc_at, gyr_at, half);
     let still: Vec<bool> = (0..n)
         .map(|i| gyro[i] < settings.still_gyro_rad_s && acc[i] < settings.still_acc_m_s2)
         .collect();
@@ -478,13 +578,13 @@ pub fn detect_stances(
     // rotating instant); a swing instant whose rate passes through zero,
     // with the foot pitched, is not. Without still samples, the deviation
     // alone.
-    let up = level_reference(series, &still, 2 * half + 1);
+    let up = level_reference(acc_at, &still, 2 * half + 1);
     let bound = settings.stance_acc_m_s2;
     let acc_ok: Vec<bool> = (0..n)
         .map(|i| match up {
             Some(u) => {
-                let (mean, tilt) = mean_deviation(series, half, i, u);
-                let sample = (series.acc_m_s2[i] - u * STANDARD_GRAVITY_M_S2).norm();
+                let (mean, tilt) = mean_deviation(acc_at, n, half, i, u);
+                let sample = (acc_at(i) - u * STANDARD_GRAVITY_M_S2).norm();
                 level_and_still(acc[i], mean, sample, tilt, bound)
             }
             None => acc[i] < bound,
@@ -518,7 +618,7 @@ pub fn detect_stances(
         zupt[lo as usize..=hi as usize].iter_mut().for_each(|z| *z = true);
     }
     let floor2 = settings.velocity_floor_m_s * settings.velocity_floor_m_s;
-    let velocity_sigma_m_s: Vec<Option<f64>> = (0..n)
+    let velocity_sigma_m_s: VelocitySigmas = (0..n)
         .map(|i| {
             zupt[i].then(|| {
                 let lever = settings.lever_arm_m * gyro[i];
@@ -584,7 +684,7 @@ mod shared_rule_tests {
         };
         let settings = StanceSettings::default();
         let half = ((settings.window_s * fs * 0.5) as usize).max(1);
-        let (gyro, dev) = window_statistics(&series, half);
+        let (gyro, dev) = window_statistics(n, |k| series.acc_m_s2[k], |k| series.gyr_rad_s[k], half);
         let f = |v: Vec3| v.0.map(|x| x as f32);
         let mut ring: Ring<(V3, V3), 512> = Ring::new(([0.0; 3], [0.0; 3]));
         for k in 0..n {
@@ -607,6 +707,61 @@ mod shared_rule_tests {
         }
         // The rest's samples (all but the window's edge) were still.
         assert!(still_seen > 130, "{still_seen}");
+    }
+
+    #[cfg(feature = "alloc")]
+    #[test]
+    fn the_windowed_prefix_sums_give_the_whole_recordings_bits() {
+        // Whole-recording prefix sums, as before issue 21, against the
+        // window-long ring: every output bit-equal, for windows shorter
+        // and longer than the series.
+        let n = 300;
+        let acc: Vec<Vec3> = (0..n)
+            .map(|k| {
+                let t = k as f64 * 0.013;
+                Vec3::new(libm::sin(3.0 * t), 2.0 * libm::cos(t), 9.8 + 4.0 * libm::sin(7.0 * t))
+            })
+            .collect();
+        let gyr: Vec<Vec3> = (0..n)
+            .map(|k| Vec3::new(libm::sin(0.1 * k as f64) * 5.0, 0.3, -0.01 * k as f64))
+            .collect();
+        for half in [1, 4, 17, 299, 400] {
+            let mut sum_a = vec![Vec3::ZERO; n + 1];
+            let mut sum_a2 = vec![0.0; n + 1];
+            let mut sum_w2 = vec![0.0; n + 1];
+            for i in 0..n {
+                sum_a[i + 1] = sum_a[i] + acc[i];
+                sum_a2[i + 1] = sum_a2[i] + acc[i].norm_squared();
+                sum_w2[i + 1] = sum_w2[i] + gyr[i].norm_squared();
+            }
+            let (gyro, dev) = window_statistics(n, |k| acc[k], |k| gyr[k], half);
+            let g = STANDARD_GRAVITY_M_S2;
+            for i in 0..n {
+                let (lo, hi) = (i.saturating_sub(half), (i + half + 1).min(n));
+                let m = (hi - lo) as f64;
+                let sa = sum_a[hi] - sum_a[lo];
+                let dir = sa.normalized().unwrap_or(Vec3::Z);
+                let d = (sum_a2[hi] - sum_a2[lo]) - 2.0 * g * dir.dot(sa) + m * g * g;
+                assert_eq!(dev[i].to_bits(), libm::sqrt(d.max(0.0) / m).to_bits(), "{half} {i}");
+                let w = libm::sqrt((sum_w2[hi] - sum_w2[lo]).max(0.0) / m);
+                assert_eq!(gyro[i].to_bits(), w.to_bits(), "{half} {i}");
+            }
+        }
+    }
+
+    #[cfg(feature = "alloc")]
+    #[test]
+    fn the_velocity_sigmas_read_back_as_given() {
+        let given = [Some(0.01), None, Some(0.25), None, None, Some(1e-300)];
+        let sigmas: VelocitySigmas = given.iter().copied().collect();
+        assert_eq!(sigmas.len(), given.len());
+        assert!(sigmas.iter().eq(given.iter().copied()));
+        assert_eq!(sigmas.get(2), Some(0.25));
+        assert_eq!(sigmas.get(3), None);
+        assert_eq!(sigmas.get(99), None);
+        assert!(sigmas.slice(1..3).iter().eq([None, Some(0.25)]));
+        assert!(sigmas.clone().reversed().iter().eq(given.iter().rev().copied()));
+        assert_ne!(sigmas, sigmas.slice(0..5));
     }
 
     #[test]
