@@ -29,6 +29,8 @@ REPS = 5
 
 # Targets of issue 7.
 TARGET_SAMPLES_S = 5e6
+# Issue 21: peak RSS of the whole batch process per input sample.
+TARGET_RSS_B_SAMPLE = 40
 TARGET_VS_GAITMAP = 50.0
 TARGET_INSTR_SAMPLE = 2000
 CAL_BUDGET_S = 5e-3
@@ -263,14 +265,14 @@ def main():
       "counts are what to compare).\n")
 
     w("## Batch throughput of the default method (gyro-zupt), one core\n")
-    hdr = "| recording | samples | in-process s | samples/s | whole `siana analyze` CPU s | samples/s | peak RSS MiB |"
+    hdr = "| recording | samples | in-process s | samples/s | whole `siana analyze` CPU s | samples/s | peak RSS MiB | B per sample |"
     if baseline:
         hdr += f" {base_label}, whole process CPU s |"
     w(hdr)
     w("|" + "---|" * (hdr.count("|") - 1))
     for r in results:
         line = (f"| {r['label']} | {r['n']:,} | {r['inproc']:.4f} | {fmt_rate(r['n'] / r['inproc'])} | "
-                f"{r['whole']:.4f} | {fmt_rate(r['n'] / r['whole'])} | {r['rss'] / 1024:.0f} |")
+                f"{r['whole']:.4f} | {fmt_rate(r['n'] / r['whole'])} | {r['rss'] / 1024:.0f} | {r['rss'] * 1024 / r['n']:.0f} |")
         if baseline:
             line += f" {r['base'][0]:.4f} ({fmt_rate(r['n'] / r['base'][0])}/s) |"
         w(line)
@@ -374,6 +376,10 @@ def main():
       "Bryson–Frazier form: no solve per sample), stance and cycle detection with zero-phase filters, and ≈ 86 bytes of "
       "CSV per sample. The streaming driver (f32, causal) does its part in the budget.")
     w(f"- ≥ 50× gaitmap RtsKalman on the 1-hour run (whole siana process): {met(vs >= TARGET_VS_GAITMAP)} — {vs:.0f}×.")
+    hour = next(r for r in results if "1-hour" in r["label"])
+    per = hour["rss"] * 1024 / hour["n"]
+    w(f"- peak RSS of the batch ≤ {TARGET_RSS_B_SAMPLE} B per sample on the 1-hour run (issue 21): "
+      f"{met(per <= TARGET_RSS_B_SAMPLE)} — {per:.0f} B per sample ({hour['rss'] / 1024:.0f} MiB).")
     t_cal = cal_t["closed-form/realistic"]
     w(f"- calibration ≤ 5 ms: {met(t_cal <= CAL_BUDGET_S)} — {t_cal * 1e3:.2f} ms; losses ≤ thresholds: "
       f"L(K_ω) met on both sensors; L(K_A) ≤ 0.1 met only on the ideal sensor "
