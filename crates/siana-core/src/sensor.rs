@@ -233,20 +233,25 @@ impl SensorFrameSettings {
     }
 
     #[cfg(feature = "alloc")]
+    /// The settings checked for `n_acc` and `n_gyr` raw rows, and the unit
+    /// scales to SI (accelerometer, gyroscope).
+    fn scales_for(&self, n_acc: usize, n_gyr: usize) -> Result<(f64, f64), CoreError> {
+        self.validate()?;
+        if n_acc != n_gyr {
+            return Err(CoreError::input(
+                "accelerometer and gyroscope lengths differ",
+            ));
+        }
+        Ok((self.acc_unit.to_m_s2(), self.gyro_unit.to_rad_s()))
+    }
+
     /// Converts raw rows (input units, input axes) to the local frame in SI.
     pub fn to_local(
         &self,
         acc_raw: &[[f64; 3]],
         gyr_raw: &[[f64; 3]],
     ) -> Result<ImuSeries, CoreError> {
-        self.validate()?;
-        if acc_raw.len() != gyr_raw.len() {
-            return Err(CoreError::input(
-                "accelerometer and gyroscope lengths differ",
-            ));
-        }
-        let ka = self.acc_unit.to_m_s2();
-        let kg = self.gyro_unit.to_rad_s();
+        let (ka, kg) = self.scales_for(acc_raw.len(), gyr_raw.len())?;
         Ok(ImuSeries {
             sample_rate_hz: self.sample_rate_hz,
             acc_m_s2: acc_raw.iter().map(|&v| self.axes.apply(v) * ka).collect(),
@@ -265,14 +270,7 @@ impl SensorFrameSettings {
         acc_raw: Vec<[f64; 3]>,
         gyr_raw: Vec<[f64; 3]>,
     ) -> Result<ImuSeries, CoreError> {
-        self.validate()?;
-        if acc_raw.len() != gyr_raw.len() {
-            return Err(CoreError::input(
-                "accelerometer and gyroscope lengths differ",
-            ));
-        }
-        let ka = self.acc_unit.to_m_s2();
-        let kg = self.gyro_unit.to_rad_s();
+        let (ka, kg) = self.scales_for(acc_raw.len(), gyr_raw.len())?;
         Ok(ImuSeries {
             sample_rate_hz: self.sample_rate_hz,
             acc_m_s2: acc_raw.into_iter().map(|v| self.axes.apply(v) * ka).collect(),

@@ -157,6 +157,21 @@ impl Filler {
         }
         let offset = cols - 6;
         let total = rows * cols;
+        // Fills `buf` from the file, `k` the first element it holds: a cut
+        // file is an error that says so.
+        let fill = |input: &mut _, buf: &mut [u8], k: usize| -> Result<(), UsageError> {
+            let want = buf.len();
+            let got = read_full(input, buf).map_err(|e| {
+                UsageError(format!("{name}: cannot read element {k} of {total}: {e}"))
+            })?;
+            if got < want {
+                return Err(UsageError(format!(
+                    "{name}: the file holds {} of the {total} elements its header announces (is the file cut?)",
+                    k + got / width
+                )));
+            }
+            Ok(())
+        };
         if !self.fortran {
             // C order: whole rows per chunk, a sample at a time.
             let row_bytes = width * cols;
@@ -165,15 +180,7 @@ impl Filler {
             while row < rows {
                 let k = row * cols;
                 let want = chunk.len().min((rows - row) * row_bytes);
-                let got = read_full(&mut input, &mut chunk[..want]).map_err(|e| {
-                    UsageError(format!("{name}: cannot read element {k} of {total}: {e}"))
-                })?;
-                if got < want {
-                    return Err(UsageError(format!(
-                        "{name}: the file holds {} of the {total} elements its header announces (is the file cut?)",
-                        k + got / width
-                    )));
-                }
+                fill(&mut input, &mut chunk[..want], k)?;
                 for bytes in chunk[..want].chunks_exact(row_bytes) {
                     let v = |c: usize| decode(&bytes[(offset + c) * width..]);
                     if offset == 1 {
@@ -196,15 +203,7 @@ impl Filler {
         let (mut row, mut col) = (0usize, 0usize);
         while k < total {
             let want = chunk.len().min((total - k) * width);
-            let got = read_full(&mut input, &mut chunk[..want]).map_err(|e| {
-                UsageError(format!("{name}: cannot read element {k} of {total}: {e}"))
-            })?;
-            if got < want {
-                return Err(UsageError(format!(
-                    "{name}: the file holds {} of the {total} elements its header announces (is the file cut?)",
-                    k + got / width
-                )));
-            }
+            fill(&mut input, &mut chunk[..want], k)?;
             for bytes in chunk[..want].chunks_exact(width) {
                 let value = decode(bytes);
                 match col.checked_sub(offset) {
