@@ -245,6 +245,7 @@ impl SensorFrameSettings {
         Ok((self.acc_unit.to_m_s2(), self.gyro_unit.to_rad_s()))
     }
 
+    #[cfg(feature = "alloc")]
     /// Converts raw rows (input units, input axes) to the local frame in SI.
     pub fn to_local(
         &self,
