@@ -210,46 +210,28 @@ fn targets(
                     .point_sd_m
                     .extend(still_track_sd_m(times, pos));
             }
-            // The same strides with the clipping restored by shape, the
-            // rule physics is compared with (the before/after table).
-            let before = analysis_json_with(&series, trial, method, &shape_declipping())?;
-            let before_eval = evaluate(&before, &trial.reference, settings)
-                .with_context(|| format!("evaluating {} (shape declipping)", trial.name))?;
-            let pairs = |keep: &dyn Fn(usize) -> bool| {
-                pairs_where(
-                    &before_eval,
-                    &before,
-                    &trial.reference,
-                    Metric::StrideLengthM,
-                    keep,
-                )
+            // The same strides under an alternative clipping rule: all and
+            // the fast ones, without VICON holds.
+            let alternative = |alt: &PipelineSettings, what: &str| -> anyhow::Result<_> {
+                let json = analysis_json_with(&series, trial, method, alt)?;
+                let eval = evaluate(&json, &trial.reference, settings)
+                    .with_context(|| format!("evaluating {} ({what})", trial.name))?;
+                let pairs = |keep: &dyn Fn(usize) -> bool| {
+                    pairs_where(&eval, &json, &trial.reference, Metric::StrideLengthM, keep)
+                };
+                Ok((
+                    pairs(&unheld),
+                    pairs(&|i| unheld(i) && is_fast(&trial.reference, i)),
+                ))
             };
-            out.folds.add_previous(
-                &fold,
-                dataset,
-                &pairs(&unheld),
-                &pairs(&|i| unheld(i) && is_fast(&trial.reference, i)),
-            );
-            // The same strides with the clipping restoration held inside
-            // its bound (off in the default method; reported beside it).
-            let held = analysis_json_with(&series, trial, method, &bound_held())?;
-            let held_eval = evaluate(&held, &trial.reference, settings)
-                .with_context(|| format!("evaluating {} (bound held)", trial.name))?;
-            let pairs = |keep: &dyn Fn(usize) -> bool| {
-                pairs_where(
-                    &held_eval,
-                    &held,
-                    &trial.reference,
-                    Metric::StrideLengthM,
-                    keep,
-                )
-            };
-            out.folds.add_held(
-                &fold,
-                dataset,
-                &pairs(&unheld),
-                &pairs(&|i| unheld(i) && is_fast(&trial.reference, i)),
-            );
+            // Restored by shape, the rule physics is compared with (the
+            // before/after table).
+            let (all, fast) = alternative(&shape_declipping(), "shape declipping")?;
+            out.folds.add_previous(&fold, dataset, &all, &fast);
+            // Held inside its bound (off in the default method; reported
+            // beside it).
+            let (all, fast) = alternative(&bound_held(), "bound held")?;
+            out.folds.add_held(&fold, dataset, &all, &fast);
             out.unheld_length
                 .extend(length.into_iter().map(|p| (dataset, p)));
             let rule = stride_rule_where(&analysis, &trial.reference, unheld);

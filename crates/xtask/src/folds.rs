@@ -125,11 +125,7 @@ impl FoldInputs {
         all: &[PairedValue],
         fast: &[PairedValue],
     ) {
-        let mut other = FoldInputs::default();
-        other.add_length(fold, dataset, all, fast);
-        for (f, v) in other.length {
-            self.previous.entry(f).or_default().extend(v);
-        }
+        add_length_to(&mut self.previous, fold, dataset, all, fast);
     }
 
     /// [`add_length`](Self::add_length) for the restoration held inside
@@ -141,11 +137,7 @@ impl FoldInputs {
         all: &[PairedValue],
         fast: &[PairedValue],
     ) {
-        let mut other = FoldInputs::default();
-        other.add_length(fold, dataset, all, fast);
-        for (f, v) in other.length {
-            self.held.entry(f).or_default().extend(v);
-        }
+        add_length_to(&mut self.held, fold, dataset, all, fast);
     }
 
     pub fn add_rule(&mut self, fold: &str, rule: StrideRule) {
@@ -157,6 +149,22 @@ impl FoldInputs {
 
 fn cm(v: Option<f64>) -> String {
     v.map_or("—".into(), |v| format!("{} cm", fixed(100.0 * v, 1)))
+}
+
+/// [`FoldInputs::add_length`] into another map of the same shape (an
+/// alternative rule's strides).
+fn add_length_to(
+    map: &mut BTreeMap<String, Vec<FoldPair>>,
+    fold: &str,
+    dataset: Dataset,
+    all: &[PairedValue],
+    fast: &[PairedValue],
+) {
+    let mut other = FoldInputs::default();
+    other.add_length(fold, dataset, all, fast);
+    for (f, v) in other.length {
+        map.entry(f).or_default().extend(v);
+    }
 }
 
 fn pairs(v: &[FoldPair], kind: Kind) -> Vec<PairedValue> {
