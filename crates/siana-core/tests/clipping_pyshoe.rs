@@ -7,21 +7,19 @@
 //! data (the clamp repeats its reading) and, separately, given as
 //! `--gyro-range` would give it.
 //!
-//! Measured at this commit (with the accelerometer offset the gait
-//! measures on flat-footed walking strides, issue 18): the stride count
-//! holds on all 44 recordings at all three levels both ways; the distance
-//! holds per trial at ±8.7 rad/s, and at ±5.2 and ±7 rad/s on 30 of the 31
-//! gait trials: 2017-11-22-11-40-44 reads −2.2 % at both with the full
-//! scale given (its walking strides, clipped, measure another offset than
-//! the unclipped ones: the rotation between their stances is not known
-//! where the gyro clipped). So at ±5.2 and ±7 the test holds the target on
-//! the distance summed over the gait trials (measured −0.5 to −0.6 %) and
-//! prints the per-trial misses (the accuracy report's "Gyroscope clipping"
-//! section lists them as missed); at ±8.7 on every trial. With the
-//! restoration held inside its bound (`ClipSettings::hold_bound`, off by
-//! default; issue 17): at ±8.7 and ±7 every trial (worst −1.5, −1.4 %), at
-//! ±5.2 30 of 31 from the data (2017-12-15-18-00-40 +2.2 %) and 31 given
-//! (worst +1.8 %), pooled −0.15 to −0.33 %.
+//! Measured at this commit (issue 17's excess prior, uniform inside the
+//! flanks' bound: `ClipSettings::prior`): the stride count holds on all 44
+//! recordings at all three levels both ways; with the full scale found in
+//! the data (the accuracy report's "Gyroscope clipping" test) the distance
+//! holds on every gait trial at every level (worst −1.8 % at ±5.2 on
+//! 2017-11-22-11-49-29, −1.4 % at ±7 and −1.2 % at ±8.7), so the test holds
+//! each trial there. With the full scale given it holds per trial at ±7
+//! and ±8.7 (worst −1.3 %); at ±5.2 2017-12-15-18-00-40 reads +2.04 % (30
+//! of 31), so given at ±5.2 and ±7 the test holds the target on the
+//! distance summed over the gait trials (measured −0.6 and −0.4 %) and
+//! prints the per-trial misses. (Before that prior, from the data: 31, 31
+//! and 31 of 31 within 2 %, worst −2.0, −1.8 and −1.2 %, docs/accuracy.md
+//! at commit cd0c9bf.)
 
 mod common;
 
@@ -114,14 +112,18 @@ fn clipped_gyroscopes_keep_the_strides_and_the_distance() {
                     failures.push(format!("{name} ±{limit} ({how}): {strides} → {n} strides"));
                 }
                 let miss = format!("{name} ±{limit} ({how}): distance {:+.1} %", 100.0 * change);
+                // From the data (the accuracy report's test) every gait
+                // trial at every level; given, at ±5.2 and ±7 pooled.
+                let pooled_only = *gait && way == 1 && LEVELS_RAD_S[..2].contains(&limit);
+                if *gait && change.abs() > DISTANCE_TOLERANCE {
+                    match pooled_only {
+                        true => misses_pooled.push(miss),
+                        false => failures.push(miss),
+                    }
+                }
                 if let Some(level) = (0..2).find(|&l| *gait && limit == LEVELS_RAD_S[l]) {
                     pooled[level][way].0 += distance;
                     pooled[level][way].1 += d;
-                    if change.abs() > DISTANCE_TOLERANCE {
-                        misses_pooled.push(miss);
-                    }
-                } else if *gait && change.abs() > DISTANCE_TOLERANCE {
-                    failures.push(miss);
                 }
             }
         }

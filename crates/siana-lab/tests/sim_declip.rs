@@ -108,14 +108,15 @@ fn the_earlier_passes_over_the_clipped_stretches_give_the_whole_recording_passes
     use siana_core::strides::eskf::driver::estimate_each_clipped;
     use siana_core::strides::inertial::inertial_series;
     use siana_core::strides::strapdown::{gyro_clipping, kalman_trajectory_each};
-    // The last case with the restoration held inside its bound
-    // (`ClipSettings::hold_bound`: the room model between the passes).
-    for (speed, range_dps, lookahead_s, hold_bound) in [
-        (4.0, 430.0, 20.0, false),
-        (4.0, 470.0, 2.0, false),
-        (4.0, 460.0, 1.0, false),
-        (4.5, 500.0, 1.0, false),
-        (4.0, 460.0, 1.0, true),
+    // The last case with the previous prior of the excess
+    // (`ExcessPrior::Bound`: no start at the prior's mean, no hold).
+    use siana_core::strides::clipping::ExcessPrior;
+    for (speed, range_dps, lookahead_s, prior) in [
+        (4.0, 430.0, 20.0, ExcessPrior::Uniform),
+        (4.0, 470.0, 2.0, ExcessPrior::Uniform),
+        (4.0, 460.0, 1.0, ExcessPrior::Uniform),
+        (4.5, 500.0, 1.0, ExcessPrior::Uniform),
+        (4.0, 460.0, 1.0, ExcessPrior::Bound),
     ] {
         let series = run(speed, 3, range_dps);
         let settings = PipelineSettings::for_method(Method::CycleKalman);
@@ -123,7 +124,7 @@ fn the_earlier_passes_over_the_clipped_stretches_give_the_whole_recording_passes
             panic!("the default trajectory is the Kalman filter")
         };
         k.smoother.lookahead_s = lookahead_s;
-        k.clipping.hold_bound = hold_bound;
+        k.clipping.prior = prior;
         let calibration =
             calibrate_series(&series, &settings.calibration, None).expect("calibrates");
         let fs = series.sample_rate_hz;
@@ -135,26 +136,37 @@ fn the_earlier_passes_over_the_clipped_stretches_give_the_whole_recording_passes
         let n = inertial.len();
         let tail = (k.smoother.lookahead_s * fs) as usize;
         let stretches = clipping.stretches(&detection.stances, n, tail);
-        // The whole-recording passes: each after the first with the room
-        // the restoration left under the bound (`leave_room_within`).
+        // The whole-recording passes, the first from the prior's mean of
+        // each excess (`start_restoration`).
         let mut whole = inertial.clone();
         let original = clipping.readings_of(&inertial.gyr_rad_s);
-        let mut room = clipping.clone();
+        clipping.start_restoration(&mut whole.gyr_rad_s);
         for _ in 1..k.clipping.passes {
             let mut smoothed = Vec::new();
-            estimate_each_clipped(&whole, &detection, Some(&room), rest.clone(), &k, |i, s| {
-                if clipping.near_clipped(i) {
-                    smoothed.push((i, s.orientation));
-                }
-            })
+            estimate_each_clipped(
+                &whole,
+                &detection,
+                Some(&clipping),
+                rest.clone(),
+                &k,
+                |i, s| {
+                    if clipping.near_clipped(i) {
+                        smoothed.push((i, s.orientation));
+                    }
+                },
+            )
             .expect("filters");
-            room.restore(&mut whole.gyr_rad_s, &original, &smoothed, 1.0 / fs);
-            room.leave_room_within(&whole.gyr_rad_s, &original, 0..n);
+            clipping.restore(&mut whole.gyr_rad_s, &original, &smoothed, 1.0 / fs);
         }
         let mut p_whole = vec![Vec3::ZERO; n];
-        estimate_each_clipped(&whole, &detection, Some(&room), rest.clone(), &k, |i, s| {
-            p_whole[i] = s.position_m
-        })
+        estimate_each_clipped(
+            &whole,
+            &detection,
+            Some(&clipping),
+            rest.clone(),
+            &k,
+            |i, s| p_whole[i] = s.position_m,
+        )
         .expect("filters");
         // By stretches.
         let mut local = inertial.clone();
@@ -202,15 +214,20 @@ fn the_earlier_passes_over_the_clipped_stretches_give_the_whole_recording_passes
         // One stretch from the start is the whole-recording pass, bit for
         // bit; separate ones differ only through the earlier restorations'
         // effect on the state at a stretch's start, pinned by the stance
-        // there (measured: the rates within 0.5 % of the largest
-        // restoration, the stride vectors within 0.02 mm). Bounds: 2 % of
-        // the restoration, and 0.1 mm, under the fixed lag's own departure
-        // from the whole-recording smoother (0.13 mm at 20 s,
-        // `SmootherSettings`).
+        // there. Measured with the excess's prior uniform in its bound (the
+        // default, `ExcessPrior::Uniform`): the rates within 1.6 % of the
+        // largest restoration, the stride vectors within 0.22 mm (4 m/s,
+        // ±460 °/s, 1 s lag; 0.016 mm and 0.5 % with the previous prior,
+        // `ExcessPrior::Bound`, whose first pass started from the readings;
+        // not the hold at b_j: without it the same 0.22 mm). Bounds: 2 % of
+        // the restoration, and 0.5 mm, a fifth of the fixed lag's own
+        // departure from the whole-recording smoother with the clipping
+        // model (2.5 mm at 20 s, `SmootherSettings`) and 0.02 % of these
+        // 3.2 m strides.
         assert!(
             rate <= 0.02 * raised,
             "rates differ by {rate} of {raised} rad/s"
         );
-        assert!(stride <= 1e-4, "stride vectors differ by {stride} m");
+        assert!(stride <= 5e-4, "stride vectors differ by {stride} m");
     }
 }

@@ -13,6 +13,7 @@ use siana_cli::input;
 use siana_core::metrics::StrideBoundary;
 use siana_core::pipeline::{Method, PipelineSettings, TrajectoryMethod};
 use siana_core::sensor::ImuSeries;
+use siana_core::strides::clipping::ExcessPrior;
 use siana_lab::eval::pool::{Dataset, TrialEvaluation};
 use siana_lab::eval::stats::PairedValue;
 use siana_lab::eval::Metric;
@@ -228,10 +229,9 @@ fn targets(
             // before/after table).
             let (all, fast) = alternative(&shape_declipping(), "shape declipping")?;
             out.folds.add_previous(&fold, dataset, &all, &fast);
-            // Held inside its bound (off in the default method; reported
-            // beside it).
-            let (all, fast) = alternative(&bound_held(), "bound held")?;
-            out.folds.add_held(&fold, dataset, &all, &fast);
+            // The clipping excess's previous prior (before/after table).
+            let (all, fast) = alternative(&bound_prior(), "the previous clipping prior")?;
+            out.folds.add_bound_prior(&fold, dataset, &all, &fast);
             out.unheld_length
                 .extend(length.into_iter().map(|p| (dataset, p)));
             let rule = stride_rule_where(&analysis, &trial.reference, unheld);
@@ -337,14 +337,14 @@ fn shape_declipping() -> PipelineSettings {
     settings
 }
 
-/// The default method's mid-stance settings with the clipping restoration
-/// held inside its bound (`ClipSettings::hold_bound`), for the report's
-/// table beside the default.
-fn bound_held() -> PipelineSettings {
+/// The default method's mid-stance settings with the clipping excess's
+/// previous prior (`ExcessPrior::Bound`: zero mean, SD the flanks' bound,
+/// not held under it), for the report's before/after table of the prior.
+fn bound_prior() -> PipelineSettings {
     let mut settings = PipelineSettings::for_method(DEFAULT_METHOD);
     settings.strides.boundary = StrideBoundary::MidStance;
     if let TrajectoryMethod::Kalman(k) = &mut settings.strides.trajectory {
-        k.clipping.hold_bound = true;
+        k.clipping.prior = ExcessPrior::Bound;
     }
     settings
 }

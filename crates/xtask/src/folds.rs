@@ -89,9 +89,9 @@ pub struct FoldInputs {
     /// The same PyShoe strides with the previous rule (clipping restored
     /// by shape), for the before/after table.
     pub previous: BTreeMap<String, Vec<FoldPair>>,
-    /// The same PyShoe strides with the clipping restoration held inside
-    /// its bound (`ClipSettings::hold_bound`, off in the default method).
-    pub held: BTreeMap<String, Vec<FoldPair>>,
+    /// The same PyShoe strides with the clipping excess's previous prior
+    /// (`ExcessPrior::Bound`; the default is `ExcessPrior::Uniform`).
+    pub bound_prior: BTreeMap<String, Vec<FoldPair>>,
 }
 
 impl FoldInputs {
@@ -128,16 +128,16 @@ impl FoldInputs {
         add_length_to(&mut self.previous, fold, dataset, all, fast);
     }
 
-    /// [`add_length`](Self::add_length) for the restoration held inside
-    /// its bound.
-    pub fn add_held(
+    /// [`add_length`](Self::add_length) for the clipping excess's previous
+    /// prior.
+    pub fn add_bound_prior(
         &mut self,
         fold: &str,
         dataset: Dataset,
         all: &[PairedValue],
         fast: &[PairedValue],
     ) {
-        add_length_to(&mut self.held, fold, dataset, all, fast);
+        add_length_to(&mut self.bound_prior, fold, dataset, all, fast);
     }
 
     pub fn add_rule(&mut self, fold: &str, rule: StrideRule) {
@@ -324,13 +324,22 @@ pub fn render_per_day(inputs: &FoldInputs) -> String {
             rows,
         );
     }
-    if !inputs.held.is_empty() {
-        let _ = writeln!(s, "The clipping restoration held inside its flanks' bound (`ClipSettings::hold_bound`, **off** in the default method: `strides::clipping`'s module doc): each restored reading projected on [0, σ_j] and the passes after it given only the room left under σ_j. It moves every PyShoe jogging target the right way but misses the ±5.2 rad/s clipping test on one trial and `pyshoe_multipose`'s 0.5 % on one, so it is reported here, not used. RMSE / bias of the same reference strides (mid-stance, without VICON holds).\n");
+    if !inputs.bound_prior.is_empty() {
+        // The previous prior's strides on the left, today's on the right.
+        let _ = writeln!(s, "Before and after the clipped excess's prior (`ClipSettings::prior`, `strides::clipping`'s module doc, \"The excess inside its bound\"): before, each clipped reading's missing rate had zero mean and the standard deviation of its flanks' bound b_j, and a restoration was not held under b_j (`ExcessPrior::Bound`); now it is uniform on [0, b_j], all the physics says of it: the first pass starts from b_j/2, the noise is b_j/√12, and each restoration is held inside [0, b_j] (`ExcessPrior::Uniform`, the default). RMSE / bias of the same reference strides (mid-stance, without VICON holds).\n");
         let rows = inputs
-            .held
+            .bound_prior
             .iter()
-            .filter_map(|(f, h)| Some((f, inputs.length.get(f)?, h)));
-        side_by_side(&mut s, ("n default / held", "default", "bound held"), rows);
+            .filter_map(|(f, b)| Some((f, b, inputs.length.get(f)?)));
+        side_by_side(
+            &mut s,
+            (
+                "n before / after",
+                "before (SD = bound)",
+                "after (uniform in the bound)",
+            ),
+            rows,
+        );
     }
     let _ = writeln!(s, "Stride rule per fold (reference strides without VICON holds holding exactly one D_o and one D_f; gaitmap all): misses of each fold.\n");
     let _ = writeln!(s, "| fold | reference strides | misses |");
@@ -501,10 +510,10 @@ const CHOSEN: &[Chosen] = &[
         moves: Kind::Jogging,
     },
     Chosen {
-        what: "gyroscope clipping: the excess σ_e of a clipped reading, passes",
-        value: "the flanks' slope bound, capped at 1.0 × full scale; 2 passes",
+        what: "gyroscope clipping: the excess of a clipped reading, its prior, passes",
+        value: "uniform between the full scale and the flanks' slope bound b_j (capped at 1.0 × full scale): start at b_j/2, SD b_j/√12, held in [0, b_j]; 2 passes",
         code: "strides/clipping.rs `ClipSettings`",
-        designed_on: "physics (a swing peak is concave at its top; it rarely reaches twice the range); passes chosen on all PyShoe trials clipped at ±5.2 rad/s (1 pass: 8 of 31 trials beyond 2 %, 2 passes: 3, with the bound 2); the cap alone insensitive over 0.25–4 × full scale",
+        designed_on: "physics (a swing peak is concave at its top; it rarely reaches twice the range); passes chosen on all PyShoe trials clipped at ±5.2 rad/s (1 pass: 8 of 31 trials beyond 2 %, 2 passes: 3, with the bound 2); the cap alone insensitive over 0.25–4 × full scale; the uniform prior (no constant) adopted on all PyShoe trials after the landing-impact runs of 2017-11-27 and 2017-12-15 were over-restored (every day moves the right way or stays: the before/after table above)",
         days: &["2017-11-22", "2017-11-27", "2017-12-15"],
         moves: Kind::Fast,
     },

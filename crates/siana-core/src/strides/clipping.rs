@@ -42,57 +42,54 @@
 //! pins velocity and tilt, so a stretch is independent of the rest of the
 //! recording to first order, and a recording with a few chance plateaus no
 //! longer pays a second whole pass (on the simulated 10-minute run, 4 of
-//! them cost 6,400 instructions per sample). σ_e is the physical bound of the excess at
-//! that sample: a swing's rate peak is concave at its top, so its slope
-//! only falls across the run, and the true rate stays under the lines of
-//! the flanks' slopes from the last free reading before and the first
-//! after (`excess_variance`); it is capped at
+//! them cost 6,400 instructions per sample). The excess has a physical
+//! bound b_j at each sample: a swing's rate peak is concave at its top, so
+//! its slope only falls across the run, and the true rate stays under the
+//! lines of the flanks' slopes from the last free reading before and the
+//! first after (`excess_variance`); it is capped at
 //! [`ClipSettings::excess_ratio`] times the full scale (a foot whose swing
 //! peaks past a sensor's range rarely reaches twice it). A short plateau
-//! entered slowly can then hide little, a long one a lot. (Measured
-//! against σ_e = the full scale everywhere: on the shared PyShoe trials
-//! the stride lengths move by 0.6 cm RMS (654 strides, at most 9.7 cm),
-//! the pooled biases by under 0.1 cm, and the ±5.2
-//! rad/s clipping test of `tests/clipping_pyshoe.rs` misses 2 trials
-//! instead of 3; with σ_e = the full scale the smoother restored 3.3 rad/s
-//! on average over the 104 clipped x readings of 2017-11-27-11-22-22 (and
-//! read 0.8 rad of excess of the wrong sign, which `GyroClipping::restore`
-//! drops, against 1.7 rad of the right one).)
+//! entered slowly can then hide little, a long one a lot.
 //!
-//! The bound held ([`ClipSettings::hold_bound`], **off by default**). The
-//! bound is a bound, not only a spread, so a restoration can be held inside
-//! it: [`GyroClipping::restore`] then projects each reading's restored excess
-//! (the total over the passes) on `[0, σ_j]`, and the passes after a
-//! restoration model only the room it leaves, `max(σ_j − r_j, 0)` with
-//! `r_j` restored so far ([`GyroClipping::leave_room_within`]), where they
-//! otherwise add σ_j again around the restored rates (the same stances'
-//! evidence fitted once more, free to pass the bound). Why: split by
-//! where the clipped run lies, the PyShoe jogging strides whose gyro
-//! clipped only at the landing impact (74 strides, 2017-11-27 and
-//! 2017-12-15) read −3.2 cm against −1.1 cm for the jogging strides with
-//! no clipped reading, and the smoother had restored 1.1 × σ_j on average
-//! over those runs (0.054 rad against a bound of 0.049): the landing
-//! impact's clipped run sits right before the stance whose accelerometer
-//! and zero velocity measure the tilt, and took the tilt and velocity
-//! errors made elsewhere too. Held by the bound: those strides −2.7 cm,
-//! every jogging stride −2.0 → −1.7 cm (RMSE 3.9 → 3.5; 2017-11-27
-//! −1.9 → −1.5, 2017-12-15 −2.9 → −2.7), strides ≥ 2 m/s −2.5 → −1.4 cm,
-//! the jogging speed RMSE 0.052 → 0.046 m/s, walking unchanged on
-//! 2017-11-22 and −1.1 → −0.3 cm on 2017-12-15, the simulator sweep
-//! unchanged to 0.05 % (`cargo xtask accuracy` with it on). No constant
-//! was chosen: the bound is the one the model already had. It is off
-//! because two tests then miss by a hair: the ±5.2 rad/s clipping test on
-//! 2017-12-15-18-00-40 (+2.2 %, 30 of 31 within 2 %), and the multi-pose
-//! test (`siana-lab/tests/pyshoe_multipose.rs`, 0.5 %) on
-//! 2017-12-15-18-01-18 with a 0.5° accelerometer–gyroscope rotation left
-//! (+0.509 %, from +0.243 %): with less freedom at the clipped samples,
-//! tilt errors the model has no term for (that rotation; gyro scale and
-//! cross-axis errors) go into the swing instead.
-//! Taking the restored rates as known in the last pass instead (no noise
-//! at all there) read jogging −1.5 cm but missed the ±5.2 rad/s clipping
-//! test on 15 of 31 trials (up to +11 %): with a hard clip one
-//! linearisation does not restore all that is missing, and the room lets
-//! the last pass restore the rest.
+//! The excess inside its bound ([`ClipSettings::prior`], issue 17). All the
+//! physics says of the excess is `0 ≤ e_j ≤ b_j` (the true rate is at least
+//! the full scale, at most the flanks' tangents), so its prior is uniform
+//! on `[0, b_j]`, taken to its first two moments: mean `b_j/2`, SD
+//! `σ_j = b_j/√12`. The first pass starts from the mean
+//! ([`GyroClipping::start_restoration`]), each run adds the variance of that
+//! SD held over the run (above), and every restoration, the total over the
+//! passes, is projected on `[0, b_j]` ([`GyroClipping::restore`]). Why:
+//! the rule before ([`ExcessPrior::Bound`]) gave each reading zero mean and
+//! SD b_j, 3.5 times the uniform's, not held under b_j; split by where the
+//! clipped run lies, the PyShoe jogging strides whose gyro clipped only at
+//! the landing impact (74 strides, 2017-11-27 and 2017-12-15) read −3.2 cm
+//! against −1.1 cm for the jogging strides with no clipped reading, and
+//! the smoother had restored 1.1 × b_j on average over those runs (0.054
+//! rad against 0.049): the landing impact's clipped run sits right before
+//! the stance whose accelerometer and zero velocity measure the tilt, and
+//! with that much freedom it took the tilt and velocity errors made
+//! elsewhere too (a tilt-only restoration, the clipped axis's vertical
+//! part dropped, read the same −1.9 cm on 2017-11-27's jogging; without
+//! the landing runs' noise it read 0.0 there but missed the ±5.2 rad/s
+//! test on 13 of 31 trials: the excess is real and must be restored).
+//! Measured (`cargo xtask accuracy`, PyShoe mid-stance strides without
+//! VICON holds, RMSE / bias, before → after): 2017-11-27 jogging 3.9 /
+//! −1.9 → 3.6 / −1.7 cm, its strides ≥ 2 m/s 4.3 / −2.2 → 3.7 / −1.6;
+//! 2017-12-15 jogging 4.1 / −2.9 → 3.8 / −2.7, walking 3.3 / −1.1 → 3.2 /
+//! −0.7; 2017-11-22 walking 2.0 / −0.6 unchanged, gaitmap unchanged
+//! (nothing clips there); the jogging per-stride speed RMSE 0.052 → 0.048
+//! m/s. Every day moves the right way or stays, and no constant was chosen
+//! (1/√12 and 1/2 are the uniform's moments; b_j is the bound the model
+//! already had). 2017-12-15's jogging stays −2.7 cm: its strides with no
+//! clipped reading read as short (2017-12-15-18-01-18 and -18-02-28), so
+//! what is left there is not clipping. The rule before is kept as
+//! [`ExcessPrior::Bound`] for the accuracy report's before/after table.
+//! The multi-pose test (`siana-lab/tests/pyshoe_multipose.rs`, 0.5 %) reads
+//! at most 0.457 % (2017-12-15-18-01-18); an earlier try, the old prior
+//! held under b_j with the passes after modelling only the room left
+//! (`hold_bound`, removed), read 0.509 % there and +2.2 % on the ±5.2 rad/s
+//! test on 2017-12-15-18-00-40: with SD b_j the smoother pressed against
+//! the bound, where the room model then left it nothing.
 //!
 //! What this cannot restore: the rotation about the vertical. The clipped
 //! axis's component along gravity (the yaw in the global frame) changes no
@@ -115,9 +112,9 @@
 //!
 //! Measured: every shared PyShoe gait trial's gyroscope clamped at ±8.7,
 //! ±7 and ±5.2 rad/s keeps its stride count and its distance within 2 % of
-//! the unclipped run on 31, 31 and 31 of 31 trials (worst −1.2, −1.8,
-//! −2.0 %; with the bound held 31, 31, 30, worst −1.5, −1.4, +2.2 %; the
-//! shape restoration: 30, 21 and 5, worst +33 %;
+//! the unclipped run on 31, 31 and 31 of 31 trials (worst −1.2, −1.4,
+//! −1.8 %; with the prior before, 31 of 31 each, worst −1.2, −1.8, −2.0 %;
+//! the shape restoration: 30, 21 and 5, worst +33 %;
 //! `tests/clipping_pyshoe.rs`, docs/accuracy.md "Gyroscope clipping"); on
 //! the simulator (2.2–5 m/s through ±400 and ±300 °/s against ±2000 °/s)
 //! the mean stride is at most 0.6 cm shorter than the unclipped sensor's.
@@ -162,25 +159,39 @@ pub struct ClipSettings {
     /// ±500 °/s, under one quantum of most 16-bit parts at that range
     /// after rounding to a printed decimal).
     pub given_margin: f64,
-    /// The largest σ_e, the standard deviation of the rate a clipped
-    /// reading misses, as a fraction of the full scale (module doc; the
-    /// flanks' slopes bound it below that on most runs).
+    /// The largest bound b_j of the rate a clipped reading misses, as a
+    /// fraction of the full scale (module doc; the flanks' slopes bound it
+    /// below that on most runs).
     pub excess_ratio: f64,
     /// Passes of the trajectory when a reading clipped (≥ 1): each pass
     /// after the first starts from the rates the one before restored
     /// ([`GyroClipping::restore`]; an iterated smoother, as the missing
     /// rotation can be tenths of a radian, where one linearisation is
-    /// not enough), with the room the restoration left under each
-    /// reading's bound as its noise ([`GyroClipping::leave_room_within`]).
+    /// not enough).
     pub passes: usize,
-    /// Hold each restoration inside its flanks' bound σ_j and give the
-    /// passes after it only the room left under it
-    /// ([`GyroClipping::restore`], [`GyroClipping::leave_room_within`];
-    /// module doc, "The bound held"). Off by default: measured, it moves
-    /// every PyShoe jogging target the right way but misses the ±5.2 rad/s
-    /// clipping test on one trial (+2.2 %) and the multi-pose test's 0.5 %
-    /// on one (0.509 %).
-    pub hold_bound: bool,
+    /// What the model knows of a clipped reading's excess before the
+    /// stances speak ([`ExcessPrior`]; module doc, "The excess inside its
+    /// bound").
+    pub prior: ExcessPrior,
+}
+
+/// The prior of a clipped reading's excess `e_j` (the rate it misses), whose
+/// physical bound is `b_j` (the flanks' tangents of a concave peak top,
+/// `excess_variance`): `0 ≤ e_j ≤ b_j`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum ExcessPrior {
+    /// Nothing but the bound: `e_j` uniform on `[0, b_j]`, to first and
+    /// second moment mean `b_j/2` and standard deviation `b_j/√12`. The
+    /// first pass starts from the mean ([`GyroClipping::start_restoration`]),
+    /// the attitude noise is that SD (fully correlated over a run), and
+    /// each restoration is held inside `[0, b_j]`
+    /// ([`GyroClipping::restore`]).
+    #[default]
+    Uniform,
+    /// The rule before it (kept for the accuracy report's before/after
+    /// table): zero mean and standard deviation `b_j`, each pass's
+    /// restoration only kept of the reading's sign, not held under `b_j`.
+    Bound,
 }
 
 impl Default for ClipSettings {
@@ -191,7 +202,7 @@ impl Default for ClipSettings {
             given_margin: 0.005,
             excess_ratio: 1.0,
             passes: 2,
-            hold_bound: false,
+            prior: ExcessPrior::Uniform,
         }
     }
 }
@@ -241,12 +252,12 @@ pub struct GyroClipping {
     /// adds, in (rad/s)² (times Δt² in use; module doc).
     variance: Vec<[f64; 3]>,
     /// Per clipped sample and raw axis: the physical bound of the excess
-    /// there, rad/s (σ_j of `excess_variance`).
+    /// there, rad/s (b_j of `excess_variance`).
     bound: Vec<[f64; 3]>,
     /// Each raw axis in the trajectory's frame (its calibrated image).
     axes: [Vec3; 3],
-    /// [`ClipSettings::hold_bound`].
-    hold_bound: bool,
+    /// [`ClipSettings::prior`].
+    prior: ExcessPrior,
     /// Clipped axis readings (a sample counts once per clipped axis).
     pub readings: usize,
     /// The full scale per raw axis, rad/s (the given one, or the largest
@@ -327,13 +338,14 @@ impl GyroClipping {
             &runs,
             &full_scale,
             settings.excess_ratio,
+            settings.prior,
         );
         GyroClipping {
             samples,
             runs,
             variance,
             bound,
-            hold_bound: settings.hold_bound,
+            prior: settings.prior,
             axes: [Vec3::new(1.0, 0.0, 0.0), Vec3::new(0.0, 1.0, 0.0), Vec3::Z],
             readings,
             full_scale_rad_s: full_scale,
@@ -408,17 +420,11 @@ impl GyroClipping {
             runs,
             variance,
             bound,
-            hold_bound: self.hold_bound,
+            prior: self.prior,
             axes: self.axes,
             readings,
             full_scale_rad_s: self.full_scale_rad_s,
         }
-    }
-
-    /// Whether the restoration is held inside its bound
-    /// ([`ClipSettings::hold_bound`]).
-    pub fn holds_bound(&self) -> bool {
-        self.hold_bound
     }
 
     /// Whether any reading clipped.
@@ -502,6 +508,28 @@ impl GyroClipping {
             .collect()
     }
 
+    /// The first pass's nominal rates with [`ExcessPrior::Uniform`]: each
+    /// clipped reading of `gyr` (the trajectory's rates, as read) raised
+    /// along its clipped axis by the prior's mean, half its bound b_j (the
+    /// midpoint between the full scale, which the true rate is at least,
+    /// and the flanks' tangents, which it stays under). Nothing with
+    /// [`ExcessPrior::Bound`] (zero mean).
+    pub fn start_restoration(&self, gyr: &mut [Vec3]) {
+        if self.prior != ExcessPrior::Uniform {
+            return;
+        }
+        for ((&k, runs), bound) in self.samples.iter().zip(&self.runs).zip(&self.bound) {
+            let Some(g) = gyr.get_mut(k) else {
+                continue;
+            };
+            for ((&m, &b), &u) in runs.iter().zip(bound).zip(&self.axes) {
+                if m != 0 {
+                    *g += u * (f64::from(m.signum()) * 0.5 * b);
+                }
+            }
+        }
+    }
+
     /// The next pass's nominal rates (an iterated smoother: the next pass
     /// linearises about this one's estimate): each clipped reading of `gyr`
     /// (the trajectory's rates) raised by the rotation the smoothed
@@ -512,10 +540,10 @@ impl GyroClipping {
     /// first free one, is given to the last clipped reading, so the run's
     /// total rotation is the smoother's. This pass's excess is never below
     /// the reading (the true rate is at least the full scale). With
-    /// [`ClipSettings::hold_bound`], the excess restored so far, over the
+    /// [`ExcessPrior::Uniform`], the excess restored so far, over the
     /// reading as first read (`original`, [`readings_of`](Self::readings_of)),
     /// is instead held inside what physics allows (the estimate projected
-    /// on its constraints): at least 0 and at most the flanks' bound σ_j of
+    /// on its constraints): at least 0 and at most the flanks' bound b_j of
     /// that sample (`excess_variance`: a concave peak top stays under the
     /// tangents of its flanks). Returns the largest change, rad/s.
     pub fn restore(
@@ -598,7 +626,7 @@ impl GyroClipping {
                 // the bound held: the total so far and this pass's,
                 // projected on [0, σ_j]).
                 let sign = f64::from(m.signum());
-                let e = match self.hold_bound {
+                let e = match self.prior == ExcessPrior::Uniform {
                     true => {
                         let so_far = sign * u.dot(*g - first_read) / uu;
                         let total = (so_far + sign * u.dot(add) / uu).clamp(0.0, bound[axis]);
@@ -619,53 +647,6 @@ impl GyroClipping {
             }
         }
         largest
-    }
-
-    /// The error model of the excess not yet restored, for the passes
-    /// after a restoration: over the clipped samples in `within`, each
-    /// reading's σ_j becomes the room its bound leaves above what is
-    /// restored so far (`gyr` against `original`, as in
-    /// [`restore`](Self::restore)), `max(σ_j − r_j, 0)`, its run's
-    /// variance increments recomputed from those. Only with
-    /// [`ClipSettings::hold_bound`]; otherwise each pass adds σ_j again.
-    pub fn leave_room_within(&mut self, gyr: &[Vec3], original: &[Vec3], within: Range<usize>) {
-        if !self.hold_bound {
-            return;
-        }
-        let from = self.samples.partition_point(|&k| k < within.start);
-        let to = self.samples.partition_point(|&k| k < within.end);
-        for axis in 0..3 {
-            let u = self.axes[axis];
-            let uu = u.norm_squared();
-            let mut i = from;
-            while i < to {
-                let m = self.runs[i][axis];
-                if m == 0 {
-                    i += 1;
-                    continue;
-                }
-                let sign = f64::from(m.signum());
-                let a = self.samples[i];
-                let mut total = 0.0f64;
-                let mut j = i;
-                while j < to
-                    && self.runs[j][axis].signum() == m.signum()
-                    && self.samples[j] == a + (j - i)
-                {
-                    let k = self.samples[j];
-                    let r = match (gyr.get(k), original.get(j), uu > 0.0) {
-                        (Some(&g), Some(&o), true) => sign * u.dot(g - o) / uu,
-                        _ => 0.0,
-                    };
-                    let room = (self.bound[j][axis] - r).max(0.0);
-                    let next = total + room;
-                    self.variance[j][axis] = next * next - total * total;
-                    total = next;
-                    j += 1;
-                }
-                i = j;
-            }
-        }
     }
 
     /// The attitude process noise sample `k` adds (module doc) with the
@@ -698,25 +679,33 @@ impl GyroClipping {
 }
 
 /// Per clipped sample (`samples`, with their `runs`) and raw axis, the
-/// attitude variance increment of a clipped reading, (rad/s)² (to be multiplied by Δt²; module doc): over a run,
-/// the increments sum to `(Σ_j σ_j)²`, the variance of an excess whose
-/// standard deviation is σ_j at sample j and that is one bump over the
-/// run (fully correlated), with σ_j the physical bound of the excess there.
-/// A swing's rate peak is concave at its top, so its slope only falls
-/// across the run: past the last free reading `x_{a−1}` the true rate is at
-/// most `FS + s_in (j − a + 1)`, `s_in` the slope into that reading
+/// attitude variance increment of a clipped reading, (rad/s)² (to be
+/// multiplied by Δt²; module doc), and the physical bound b_j of its excess,
+/// rad/s. A swing's rate peak is concave at its top, so its slope only
+/// falls across the run: past the last free reading `x_{a−1}` the true rate
+/// is at most `FS + s_in (j − a + 1)`, `s_in` the slope into that reading
 /// (`|x_{a−1} − x_{a−2}|`, per sample), and likewise before the first free
-/// reading after it. σ_j is the smaller of the two (capped at
-/// `cap × FS`): a run of 2 samples entered at 1 rad/s per sample can hide
-/// at most ≈ 1 rad/s, a run of 20 some 10. Without a flank (the run at the
-/// recording's edge) the cap is the bound.
+/// reading after it. b_j is the smaller of the two (capped at `cap × FS`):
+/// a run of 2 samples entered at 1 rad/s per sample can hide at most ≈ 1
+/// rad/s, a run of 20 some 10. Without a flank (the run at the recording's
+/// edge) the cap is the bound. Over a run the increments sum to
+/// `(Σ_j σ_j)²`, the variance of an excess whose standard deviation is σ_j
+/// at sample j and that is one bump over the run (fully correlated), with
+/// σ_j the prior's SD: `b_j/√12` for [`ExcessPrior::Uniform`] (uniform on
+/// `[0, b_j]`), b_j itself for [`ExcessPrior::Bound`].
 fn excess_variance(
     gyr_rad_s: &[Vec3],
     samples: &[usize],
     runs: &[[i16; 3]],
     full_scale: &[f64; 3],
     cap: f64,
+    prior: ExcessPrior,
 ) -> (Vec<[f64; 3]>, Vec<[f64; 3]>) {
+    // The prior's SD per unit of bound: 1/√12 for a uniform on [0, b].
+    let spread = match prior {
+        ExcessPrior::Uniform => 1.0 / libm::sqrt(12.0),
+        ExcessPrior::Bound => 1.0,
+    };
     let n = gyr_rad_s.len();
     let m = samples.len().min(runs.len());
     let mut out = vec![[0.0f64; 3]; m];
@@ -752,9 +741,9 @@ fn excess_variance(
             for ((&k, o), bd) in samples[i..j].iter().zip(&mut out[i..j]).zip(&mut bounds[i..j]) {
                 let from_entry = s_in * (k - a + 1) as f64;
                 let from_exit = s_out * (b - k) as f64;
-                let sd = from_entry.min(from_exit).min(ceiling);
-                bd[axis] = sd;
-                let next = total + sd;
+                let b = from_entry.min(from_exit).min(ceiling);
+                bd[axis] = b;
+                let next = total + spread * b;
                 o[axis] = next * next - total * total;
                 total = next;
             }
@@ -832,7 +821,7 @@ mod tests {
             .iter()
             .map(|&k| c.attitude_noise(k, Quat::IDENTITY, dt)[3])
             .sum();
-        // σ_j: the concave top's bound from the flanks' slopes, capped.
+        // b_j: the concave top's bound from the flanks' slopes, capped.
         let y = |k: usize| gyr[k].y();
         let (s_in, s_out) = ((y(a - 1) - y(a - 2)).abs(), (y(b) - y(b + 1)).abs());
         let sum: f64 = (a..b)
@@ -842,7 +831,9 @@ mod tests {
                     .min(7.0)
             })
             .sum();
-        let want = (sum * dt) * (sum * dt);
+        // The default prior's SD: uniform on [0, b_j], b_j/√12.
+        let sd = sum * dt / 12f64.sqrt();
+        let want = sd * sd;
         assert!((total - want).abs() < 1e-12 * want, "{total} vs {want}");
         // The truth's missing rotation lies inside that bound: the sine's
         // excess over the run is smaller than Σ σ_j Δt.
@@ -946,10 +937,10 @@ mod tests {
     }
 
     #[test]
-    fn a_held_restoration_stays_inside_the_flanks_bound_and_leaves_its_room() {
+    fn a_restoration_starts_at_half_the_bound_and_stays_inside_it() {
         let gyr = clamped(7.0);
-        let held = ClipSettings {
-            hold_bound: true,
+        let previous = ClipSettings {
+            prior: ExcessPrior::Bound,
             ..ClipSettings::default()
         };
         let dt = 0.005;
@@ -966,42 +957,54 @@ mod tests {
             })
             .collect();
         let y = |k: usize| gyr[k].y();
-        for (settings, bounded) in [(held, true), (ClipSettings::default(), false)] {
-            let mut c = GyroClipping::detect(&gyr, &settings, &DeclipSettings::default());
+        for (settings, uniform) in [(ClipSettings::default(), true), (previous, false)] {
+            let c = GyroClipping::detect(&gyr, &settings, &DeclipSettings::default());
             let original = c.readings_of(&gyr);
-            let mut restored = gyr.clone();
-            c.restore(&mut restored, &original, &smoothed, dt);
-            // The first run on y, its bound from the flanks (the unit
-            // test above), and what was restored there.
+            // The first run on y and its bound from the flanks (the unit
+            // test above).
             let run: Vec<usize> = (0..200).filter(|&k| c.run(k)[1] != 0).collect();
             let (a, b) = (run[0], run[run.len() - 1] + 1);
             let (s_in, s_out) = ((y(a - 1) - y(a - 2)).abs(), (y(b) - y(b + 1)).abs());
-            for &k in &run {
-                let bound = (s_in * (k - a + 1) as f64)
+            let bound = |k: usize| {
+                (s_in * (k - a + 1) as f64)
                     .min(s_out * (b - k) as f64)
-                    .min(7.0);
+                    .min(7.0)
+            };
+            // The first pass's nominal: the prior's mean (uniform: half the
+            // bound; the previous prior: the reading).
+            let mut start = gyr.clone();
+            c.start_restoration(&mut start);
+            for &k in &run {
+                let e = start[k].y() - gyr[k].y();
+                let want = if uniform { 0.5 * bound(k) } else { 0.0 };
+                assert!((e - want).abs() < 1e-12, "{k}: {e} vs {want}");
+            }
+            assert!((0..1000)
+                .filter(|&k| c.run(k) == [0; 3])
+                .all(|k| start[k] == gyr[k]));
+            let mut restored = start.clone();
+            c.restore(&mut restored, &original, &smoothed, dt);
+            for &k in &run {
                 let e = restored[k].y() - gyr[k].y();
-                if bounded {
-                    assert!((e - bound).abs() < 1e-9, "{k}: {e} vs bound {bound}");
+                if uniform {
+                    // Held: at most the bound, whatever the smoother says.
+                    assert!((e - bound(k)).abs() < 1e-9, "{k}: {e} vs bound {}", bound(k));
                 } else {
                     // Unheld, the smoother's 20 rad/s (to the composition
                     // of the steps' small rotations, 0.05 %; the last
                     // reading also takes the step out of the run).
-                    assert!(e > 19.98 && e > bound, "{k}: {e}");
+                    assert!(e > 19.98 && e > bound(k), "{k}: {e}");
                 }
             }
-            // The room left: none where the bound is reached (held); the
-            // first pass's noise unchanged otherwise.
-            let before: Vec<[f64; 6]> =
-                run.iter().map(|&k| c.attitude_noise(k, Quat::IDENTITY, dt)).collect();
-            c.leave_room_within(&restored, &original, 0..gyr.len());
-            for (&k, q0) in run.iter().zip(&before) {
-                let q = c.attitude_noise(k, Quat::IDENTITY, dt);
-                match bounded {
-                    true => assert!(q[3].abs() < 1e-18, "{k}: {}", q[3]),
-                    false => assert_eq!(q, *q0),
-                }
-            }
+            // The noise: the prior's SD, b_j/√12 (uniform) or b_j, summed
+            // over the run (one bump).
+            let total: f64 = run
+                .iter()
+                .map(|&k| c.attitude_noise(k, Quat::IDENTITY, dt)[3])
+                .sum();
+            let spread = if uniform { 1.0 / 12f64.sqrt() } else { 1.0 };
+            let sum: f64 = run.iter().map(|&k| spread * bound(k)).sum::<f64>() * dt;
+            assert!((total - sum * sum).abs() < 1e-12 * sum * sum, "{total}");
         }
     }
 

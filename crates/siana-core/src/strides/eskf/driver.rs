@@ -122,7 +122,8 @@ pub fn estimate_each_clipped<F: FnMut(usize, &TrajectorySample)>(
 }
 
 /// [`estimate_each_clipped`] with the clipped rates of `series` restored
-/// first, the iterated smoother of [`ClipSettings::passes`]: every pass but
+/// first, the iterated smoother of [`ClipSettings::passes`] started from
+/// the prior's mean of each excess ([`GyroClipping::start_restoration`]): every pass but
 /// the last runs over the stretches around the clipped readings alone
 /// ([`GyroClipping::stretches`]: from the stance before to the stance after,
 /// plus the smoother's lookahead), each started from the last pass's
@@ -186,13 +187,11 @@ where
         true => clipping.readings_of(&gyr.borrow()),
         false => Vec::new(),
     };
-    // The error model of the excess not yet restored: the first pass's
-    // until a stretch is restored, then, with the bound held
-    // (`ClipSettings::hold_bound`), the room the bound leaves
-    // (`GyroClipping::leave_room_within`), for the passes after.
-    // (A copy only when the bound is held: otherwise the model stays the
-    // first pass's.)
-    let room = RefCell::new(clip.filter(|c| c.holds_bound()).cloned());
+    // The first pass starts from the prior's mean of each excess
+    // (`GyroClipping::start_restoration`).
+    if let Some(c) = clip {
+        c.start_restoration(&mut gyr.borrow_mut());
+    }
     let acc = &series.acc_m_s2;
     let sigma = &detection.velocity_sigma_m_s;
     let step_at = |f: &mut ZuptKalman, k: usize, gyr: &[Vec3], c: Option<&GyroClipping>| {
@@ -204,11 +203,10 @@ where
         if clip.is_none() {
             return;
         }
+        let Some(c) = clip else {
+            return;
+        };
         for _ in 1..passes {
-            let model = room.borrow();
-            let Some(c) = model.as_ref().or(clip) else {
-                return;
-            };
             let mut smoothed = Vec::new();
             {
                 let g = gyr.borrow();
@@ -229,10 +227,6 @@ where
                 }
             }
             c.restore_within(&mut gyr.borrow_mut(), &original, &smoothed, dt_s, r.clone());
-            drop(model);
-            if let Some(c) = room.borrow_mut().as_mut() {
-                c.leave_room_within(&gyr.borrow(), &original, r.clone());
-            }
         }
     };
     // The next stretch to restore: each once, as the last pass's forward
@@ -246,7 +240,7 @@ where
                 restore_stretch(f, r);
             }
         }
-        step_at(f, k, &gyr.borrow(), room.borrow().as_ref().or(clip))
+        step_at(f, k, &gyr.borrow(), clip)
     };
     let g = Vec3::Z * STANDARD_GRAVITY_M_S2;
     let mut emit = |k: usize, r: &Record| {
