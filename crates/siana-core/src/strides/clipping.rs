@@ -82,7 +82,12 @@
 //! (1/√12 and 1/2 are the uniform's moments; b_j is the bound the model
 //! already had). 2017-12-15's jogging stays −2.7 cm: its strides with no
 //! clipped reading read as short (2017-12-15-18-01-18 and -18-02-28), so
-//! what is left there is not clipping. The rule before is kept as
+//! what is left there is not clipping. Without the rest (docs/accuracy.md
+//! "No rest", calibrated from the gait) the jogging days read a little
+//! shorter (2017-11-27 −2.3 → −2.4 cm, 2017-12-15 −1.3 → −1.6 cm;
+//! 2017-11-22 walking −0.6 → −0.7, 2017-12-15 walking −1.9 → −1.6): the gait
+//! calibration's own tilt errors, which the wider prior let the clipped
+//! readings take, go into the swing. The rule before is kept as
 //! [`ExcessPrior::Bound`] for the accuracy report's before/after table.
 //! The multi-pose test (`siana-lab/tests/pyshoe_multipose.rs`, 0.5 %) reads
 //! at most 0.457 % (2017-12-15-18-01-18); an earlier try, the old prior
