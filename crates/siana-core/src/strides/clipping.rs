@@ -87,7 +87,9 @@
 //! shorter (2017-11-27 −2.3 → −2.4 cm, 2017-12-15 −1.3 → −1.6 cm;
 //! 2017-11-22 walking −0.6 → −0.7, 2017-12-15 walking −1.9 → −1.6): the gait
 //! calibration's own tilt errors, which the wider prior let the clipped
-//! readings take, go into the swing. The rule before is kept as
+//! readings take, go into the swing. Three passes with it instead of two
+//! gain nothing (jogging the same −1.9 cm, strides ≥ 2 m/s −2.0 cm, the
+//! ±5.2 rad/s test's worst −2.0 %). The rule before is kept as
 //! [`ExcessPrior::Bound`] for the accuracy report's before/after table.
 //! The multi-pose test (`siana-lab/tests/pyshoe_multipose.rs`, 0.5 %) reads
 //! at most 0.457 % (2017-12-15-18-01-18); an earlier try, the old prior
