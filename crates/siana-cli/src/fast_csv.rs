@@ -101,6 +101,123 @@ pub fn field(line: &[u8], start: usize, delimiter: u8) -> Option<(f64, usize)> {
     Some((if negative { -v } else { v }, i))
 }
 
+/// Bytes past a line's end that [`fixed_row`] may load (one load of eight
+/// digits): the caller's slice holds the line and at least this many bytes
+/// after it, whatever they are (they never count: every run of digits is
+/// cut at the line's end).
+pub const PAD: usize = 8;
+
+/// A sample line in the column layout its header gave (`slot_of`: for each
+/// field in order, which of the seven values it is, six columns then the
+/// time, or `None` for a column not read), parsed in one pass in that
+/// order with no per-field search: each wanted field must be
+/// `[-]digits[.digits]` with at most 7 digits before and 7 after the point
+/// (so the mantissa is exact, below 10^14 < 2^53) and nothing else, the
+/// fields split by `delimiter` alone (no spaces, no quotes). The text is
+/// `bytes[..len]` (a line, or the rest of a buffer starting with one);
+/// `bytes` holds at least [`PAD`] bytes more, which are loaded but never
+/// read as part of the text. The values and the index where the last field
+/// ends: whether the line ends there is the caller's to check. Anything
+/// else is `None`, and [`field`]'s line reader reads the line instead:
+/// where this gives a value, it is that reader's, bit for bit (the same
+/// mantissa over the same power of ten, one correctly rounded division),
+/// so it changes no result, only the time. A delimiter that can be part of
+/// a number (a digit, a sign or a point) must not be given (the caller
+/// checks once per file).
+#[inline]
+pub fn fixed_row(
+    bytes: &[u8],
+    len: usize,
+    delimiter: u8,
+    slot_of: &[Option<usize>],
+) -> Option<([f64; 7], usize)> {
+    let mut v = [0.0; 7];
+    let mut i = 0;
+    let last = slot_of.len().checked_sub(1)?;
+    for (f, slot) in slot_of.iter().enumerate() {
+        i = match *slot {
+            Some(k) => {
+                let (x, end) = fixed_number(bytes, i, len)?;
+                *v.get_mut(k)? = x;
+                end
+            }
+            None => skip_field(bytes, i, len, delimiter)?,
+        };
+        // A delimiter after every field but the last.
+        if f < last {
+            if i >= len || bytes.get(i) != Some(&delimiter) {
+                return None;
+            }
+            i += 1;
+        }
+    }
+    Some((v, i))
+}
+
+/// `[-]digits[.digits]` from `i`, at most 7 digits on either side of the
+/// point and at least one in all, cut at `len`: the value and the index
+/// after it (whatever follows is the caller's to check).
+#[inline(always)]
+fn fixed_number(b: &[u8], start: usize, len: usize) -> Option<(f64, usize)> {
+    // A '-' in the padding (`start == len`) leaves no digit before `len`: `None`.
+    let negative = b.get(start) == Some(&b'-');
+    let mut i = start + usize::from(negative);
+    let (int, n_int) = up_to_seven_digits(b, i, len)?;
+    i += n_int;
+    let (mut mantissa, mut decimals) = (int, 0);
+    if i < len && b.get(i) == Some(&b'.') {
+        let (frac, n_frac) = up_to_seven_digits(b, i + 1, len)?;
+        mantissa = int * POW10_U64[n_frac] + frac;
+        decimals = n_frac;
+        i += 1 + n_frac;
+    }
+    // No digit at all ("", "-", "."): not a number.
+    if n_int == 0 && decimals == 0 {
+        return None;
+    }
+    // Below 10^14: exact as an i64 and as an f64 (one conversion instruction).
+    let v = mantissa as i64 as f64 / POW10[decimals];
+    Some((if negative { -v } else { v }, i))
+}
+
+/// The run of digits from `i`, cut at `len`, when it has at most seven: its
+/// value and length (`None` for eight or more: left to the general reader).
+/// One load of eight bytes (the line's [`PAD`] makes it safe at its end),
+/// the digits found and converted as in [`digits`].
+#[inline(always)]
+fn up_to_seven_digits(b: &[u8], i: usize, len: usize) -> Option<(u64, usize)> {
+    let chunk: [u8; 8] = b.get(i..i + 8)?.try_into().ok()?;
+    let x = u64::from_le_bytes(chunk) ^ 0x3030_3030_3030_3030;
+    let not_digit = (((x & 0x7f7f_7f7f_7f7f_7f7f).wrapping_add(0x7676_7676_7676_7676)) | x)
+        & 0x8080_8080_8080_8080;
+    let n = ((not_digit.trailing_zeros() / 8) as usize).min(len.saturating_sub(i));
+    if n == 8 {
+        return None;
+    }
+    // The n digits moved to the top bytes (none: 0).
+    let v = x.checked_shl(64 - 8 * n as u32).unwrap_or(0);
+    Some((eight_digits(v), n))
+}
+
+/// A field not read: the index of the delimiter (or `len`, or a line end,
+/// which the caller then finds where it wants a delimiter) that ends it,
+/// `None` for a byte beyond ASCII in it (the general reader's UTF-8 check
+/// decides about those).
+#[inline]
+fn skip_field(b: &[u8], mut i: usize, len: usize, delimiter: u8) -> Option<usize> {
+    while i < len {
+        let c = *b.get(i)?;
+        if c == delimiter || c == b'\n' || c == b'\r' {
+            break;
+        }
+        if !c.is_ascii() {
+            return None;
+        }
+        i += 1;
+    }
+    Some(i)
+}
+
 /// Exact powers of ten as integers, for appending `n <= 8` digits.
 const POW10_U64: [u64; 9] = [
     1,

@@ -12,6 +12,7 @@ use std::path::Path;
 
 use super::columns::{self, ColumnMap, Header};
 use crate::error::UsageError;
+use crate::fast_csv::PAD;
 
 /// A recording as read: raw rows in input units and axes.
 #[derive(Debug, Clone, Default)]
@@ -168,14 +169,14 @@ pub fn for_each_row<R: Read, E: From<UsageError>>(
     // Lines are read in place from chunks of the input ([`Lines`]), not
     // copied one by one.
     let mut lines = Lines::new(input);
-    let Some((header_line_no, buf)) = lines.next_line(name)? else {
+    let Some((header_line_no, padded, len)) = lines.next_line(name)? else {
         return Err(UsageError(format!(
             "{name}: the file is empty: a recording needs a header line naming the columns \
              acc_x, acc_y, acc_z, gyr_x, gyr_y, gyr_z (time_s optional) and one line per sample"
         ))
         .into());
     };
-    let header_line = String::from_utf8_lossy(buf).into_owned();
+    let header_line = String::from_utf8_lossy(&padded[..len]).into_owned();
     let delimiter = options
         .delimiter
         .unwrap_or_else(|| detect_delimiter(&header_line));
@@ -214,15 +215,38 @@ pub fn for_each_row<R: Read, E: From<UsageError>>(
     if let Some(ti) = time_idx {
         slot_of[ti] = Some(6);
     }
-    while let Some((line, bytes)) = lines.next_line(name)? {
-        // Most lines: plain decimals, read in one pass over the bytes.
-        if let Some(v) = plain_row(bytes, delimiter, &slot_of) {
-            on_row(&Row {
-                line,
-                acc: [v[0], v[1], v[2]],
-                gyr: [v[3], v[4], v[5]],
-                time_s: time_idx.map(|_| v[6] * time_to_s),
-            })?;
+    // The fixed-layout reader takes no delimiter that can be part of a number.
+    let fixed = !(delimiter.is_ascii_digit() || matches!(delimiter, b'.' | b'+' | b'-'));
+    let row = |line: u64, v: [f64; 7]| Row {
+        line,
+        acc: [v[0], v[1], v[2]],
+        gyr: [v[3], v[4], v[5]],
+        time_s: time_idx.map(|_| v[6] * time_to_s),
+    };
+    loop {
+        // Most lines (the device's and the simulator's): short plain
+        // decimals in the header's layout, read field after field straight
+        // from the buffer, with no search for the line's end.
+        if fixed {
+            let parse = |b: &[u8], len| crate::fast_csv::fixed_row(b, len, delimiter, &slot_of);
+            if let Some((line, v)) = lines.next_fixed(parse) {
+                on_row(&row(line, v))?;
+                continue;
+            }
+        }
+        let Some((line, padded, len)) = lines.next_line(name)? else {
+            break;
+        };
+        // Then plain decimals with spaces or longer digit runs, in one
+        // pass over the line; the rest by the general path below.
+        let bytes = &padded[..len];
+        let fast = match fixed {
+            true => crate::fast_csv::fixed_row(padded, len, delimiter, &slot_of)
+                .and_then(|(v, end)| (end == len).then_some(v)),
+            false => None,
+        };
+        if let Some(v) = fast.or_else(|| plain_row(bytes, delimiter, &slot_of)) {
+            on_row(&row(line, v))?;
             continue;
         }
         let text = std::str::from_utf8(bytes).map_err(|e| {
@@ -273,7 +297,9 @@ pub fn for_each_row<R: Read, E: From<UsageError>>(
 
 /// The input's lines, read in chunks of at least [`Lines::CHUNK`] bytes
 /// and handed out in place: no per-line copy or allocation. A line longer
-/// than the buffer grows it. Counts the lines (1-based), drops a UTF-8
+/// than the buffer grows it. The buffer keeps [`PAD`] bytes after the
+/// last byte read, so every line is handed out with that many bytes after
+/// it (for [`crate::fast_csv::fixed_row`]'s loads). Counts the lines (1-based), drops a UTF-8
 /// byte-order mark before the first, the LF and a CR before it, and skips
 /// blank and comment ('#') lines. Reads only when no whole line is left,
 /// and then what the input has (a pipe's samples are handed out as they
@@ -294,7 +320,7 @@ impl<R: Read> Lines<R> {
     fn new(input: R) -> Self {
         Lines {
             input,
-            buf: vec![0; Self::CHUNK],
+            buf: vec![0; Self::CHUNK + PAD],
             start: 0,
             end: 0,
             eof: false,
@@ -302,8 +328,10 @@ impl<R: Read> Lines<R> {
         }
     }
 
-    /// The next line that is neither blank nor a comment, with its number.
-    fn next_line(&mut self, name: &str) -> Result<Option<(u64, &[u8])>, UsageError> {
+    /// The next line that is neither blank nor a comment, with its number:
+    /// the line is the first `len` bytes of the slice, which has [`PAD`]
+    /// bytes more.
+    fn next_line(&mut self, name: &str) -> Result<Option<(u64, &[u8], usize)>, UsageError> {
         loop {
             let (a, b) = match memchr::memchr(b'\n', &self.buf[self.start..self.end]) {
                 Some(i) => (self.start, self.start + i + 1),
@@ -329,22 +357,53 @@ impl<R: Read> Lines<R> {
             }
             let t = self.buf[lo..hi].trim_ascii();
             if !t.is_empty() && !t.starts_with(b"#") {
-                return Ok(Some((self.line_no, &self.buf[lo..hi])));
+                return Ok(Some((self.line_no, &self.buf[lo..hi + PAD], hi - lo)));
             }
         }
     }
 
+    /// The next line when `parse` reads it straight from the buffer: `parse`
+    /// gets the unread bytes (with [`PAD`] more, as [`Self::next_line`]'s
+    /// lines) and their count, and gives a value and where it stopped, which
+    /// must be the line's end: a LF, or a CR and a LF, both among the bytes
+    /// read. Then the line is consumed and counted; else (`None`) nothing
+    /// is, and [`Self::next_line`] hands out the line (after reading more
+    /// when the buffer ends within it).
+    #[inline]
+    fn next_fixed<T>(
+        &mut self,
+        parse: impl FnOnce(&[u8], usize) -> Option<(T, usize)>,
+    ) -> Option<(u64, T)> {
+        let avail = self.end - self.start;
+        let bytes = self.buf.get(self.start..self.end + PAD)?;
+        let (v, e) = parse(bytes, avail)?;
+        let eol = match bytes.get(e..e + 2)? {
+            [b'\n', _] => 1,
+            [b'\r', b'\n'] => 2,
+            _ => return None,
+        };
+        if e + eol > avail {
+            return None;
+        }
+        self.start += e + eol;
+        self.line_no += 1;
+        Some((self.line_no, v))
+    }
+
     /// Moves the unread bytes to the front and reads more after them (the
-    /// buffer doubled when a line fills it); sets `eof` at the end.
+    /// buffer doubled when a line fills it); sets `eof` at the end. The
+    /// last [`PAD`] bytes of the buffer are never read into.
     fn fill(&mut self, name: &str) -> Result<(), UsageError> {
         self.buf.copy_within(self.start..self.end, 0);
         self.end -= self.start;
         self.start = 0;
-        if self.end == self.buf.len() {
-            self.buf.resize(2 * self.buf.len(), 0);
+        let room = self.buf.len() - PAD;
+        if self.end == room {
+            self.buf.resize(2 * room + PAD, 0);
         }
+        let room = self.buf.len() - PAD;
         loop {
-            match self.input.read(&mut self.buf[self.end..]) {
+            match self.input.read(&mut self.buf[self.end..room]) {
                 Ok(0) => {
                     self.eof = true;
                     return Ok(());
@@ -514,5 +573,241 @@ mod plain_rows {
         ] {
             assert_eq!(plain_row(line.as_bytes(), b',', &slot_of), None, "{line}");
         }
+    }
+}
+
+#[cfg(test)]
+mod fixed_rows {
+    use super::*;
+    use crate::fast_csv::fixed_row;
+
+    /// `fixed_row` on `line` followed by `PAD` bytes of `tail`.
+    fn fixed(line: &[u8], tail: u8, delimiter: u8, slot_of: &[Option<usize>]) -> Option<[f64; 7]> {
+        let mut padded = line.to_vec();
+        padded.extend([tail; PAD]);
+        fixed_row(&padded, line.len(), delimiter, slot_of)
+            .and_then(|(v, end)| (end == line.len()).then_some(v))
+    }
+
+    /// A reader that hands out its bytes in pieces of 1 to 40 bytes (seeded),
+    /// so that lines end, and are cut, everywhere in the buffer.
+    struct Trickle<'a> {
+        bytes: &'a [u8],
+        state: u64,
+    }
+
+    impl Read for Trickle<'_> {
+        fn read(&mut self, out: &mut [u8]) -> std::io::Result<usize> {
+            self.state ^= self.state << 13;
+            self.state ^= self.state >> 7;
+            self.state ^= self.state << 17;
+            let n = (1 + (self.state % 40) as usize)
+                .min(out.len())
+                .min(self.bytes.len());
+            out[..n].copy_from_slice(&self.bytes[..n]);
+            self.bytes = &self.bytes[n..];
+            Ok(n)
+        }
+    }
+
+    /// Every row and line number as the standard parser reads them, for
+    /// text straight from the buffer (LF and CRLF, comment and blank
+    /// lines, an ignored column, lines the fixed reader leaves to the
+    /// others, no LF at the end), read in pieces of every size.
+    #[test]
+    fn rows_read_from_the_buffer_are_the_standard_parsers_with_their_lines() {
+        let mut state = 0x9e37_79b9_7f4a_7c15_u64;
+        let mut next = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state
+        };
+        for trial in 0..200 {
+            let mut text = String::from("time_s,acc_x,acc_y,acc_z,note,gyr_x,gyr_y,gyr_z\n");
+            let mut want = Vec::new();
+            let mut line_no = 1;
+            for _ in 0..(next() % 60) {
+                line_no += 1;
+                match next() % 12 {
+                    0 => text.push_str("# a comment, 1,2,3\n"),
+                    1 => text.push_str("\r\n"),
+                    k => {
+                        let v: Vec<String> = (0..7)
+                            .map(|_| match (k, next() % 4) {
+                                // Longer and signed numbers: the other readers'.
+                                (2, _) => format!(" +{}.{} ", next() % 1000, next() % 1000),
+                                (3, _) => format!("{}", next() % 100_000_000_000),
+                                (_, 0) => format!("-{}.{:06}", next() % 10_000, next() % 1_000_000),
+                                (_, 1) => format!("{}", next() % 1000),
+                                (_, 2) => format!(".{}", next() % 100),
+                                _ => format!("{}.", next() % 10),
+                            })
+                            .collect();
+                        let nums: Vec<f64> = v.iter().map(|f| f.trim().parse().unwrap()).collect();
+                        want.push((line_no, nums));
+                        let note = if next() % 2 == 0 { "x y" } else { "" };
+                        let eol = if next() % 3 == 0 { "\r\n" } else { "\n" };
+                        text.push_str(&format!(
+                            "{},{},{},{},{note},{},{},{}{eol}",
+                            v[0], v[1], v[2], v[3], v[4], v[5], v[6]
+                        ));
+                    }
+                }
+            }
+            if trial % 2 == 0 {
+                // No line end after the last line.
+                while text.ends_with(['\n', '\r']) {
+                    text.pop();
+                }
+            }
+            let mut got = Vec::new();
+            let input = Trickle {
+                bytes: text.as_bytes(),
+                state: trial + 1,
+            };
+            for_each_row(
+                input,
+                "t.csv",
+                &CsvOptions::default(),
+                |_| Ok::<(), UsageError>(()),
+                |r: &Row| {
+                    let mut v = vec![r.time_s.unwrap_or(f64::NAN)];
+                    v.extend(r.acc);
+                    v.extend(r.gyr);
+                    got.push((r.line, v));
+                    Ok(())
+                },
+            )
+            .unwrap();
+            let bits = |rows: &[(u64, Vec<f64>)]| {
+                rows.iter()
+                    .map(|(l, v)| (*l, v.iter().map(|x| x.to_bits()).collect::<Vec<_>>()))
+                    .collect::<Vec<_>>()
+            };
+            assert_eq!(bits(&got), bits(&want), "{text}");
+        }
+    }
+
+    #[test]
+    fn the_simulator_and_device_lines_take_the_fixed_layout_path() {
+        let slot_of = [
+            Some(6),
+            Some(0),
+            Some(1),
+            Some(2),
+            Some(3),
+            Some(4),
+            Some(5),
+        ];
+        for line in [
+            "0.000000,-7.000000,-187.000000,-1016.000000,609.000000,-188.000000,-299.000000",
+            "1234567.1234567,1,-2,3.5,.25,-0.,7",
+        ] {
+            // Digits after the line's end (the next line, or stale bytes) never count.
+            for tail in [b'\n', b'9', 0] {
+                let got = fixed(line.as_bytes(), tail, b',', &slot_of);
+                assert!(got.is_some(), "{line}");
+                assert_eq!(
+                    got.map(|v| v.map(f64::to_bits)),
+                    plain_row(line.as_bytes(), b',', &slot_of).map(|v| v.map(f64::to_bits)),
+                    "{line}"
+                );
+            }
+        }
+    }
+
+    /// On every line of a seeded random walk over the bytes that matter
+    /// (digits, signs, points, spaces, the delimiters, a byte beyond ASCII,
+    /// 'e'), in layouts with and without a skipped column: where the fixed
+    /// reader gives values they are the one-pass reader's, bit for bit; and
+    /// it gives them for every line of short plain decimals.
+    #[test]
+    fn the_fixed_layout_reader_gives_the_one_pass_values_or_leaves_the_line() {
+        let alphabet = b"01234567890123456789012345678901234567890123456789-+.. ,;,,,,e\xc3";
+        let mut state = 0x2545_f491_4f6c_dd1d_u64;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state
+        };
+        let layouts: [&[Option<usize>]; 3] = [
+            &[Some(0), Some(1), Some(2), Some(3), Some(4), Some(5)],
+            &[
+                Some(6),
+                Some(0),
+                Some(1),
+                Some(2),
+                Some(3),
+                Some(4),
+                Some(5),
+            ],
+            &[
+                Some(0),
+                None,
+                Some(1),
+                Some(2),
+                Some(3),
+                Some(4),
+                Some(5),
+                None,
+            ],
+        ];
+        let (mut taken, mut plain) = (0, 0);
+        for _ in 0..300_000 {
+            let slot_of = layouts[(next() % 3) as usize];
+            let line: Vec<u8> = if next() % 2 == 0 {
+                // Random bytes.
+                let n = (next() % 64) as usize;
+                (0..n)
+                    .map(|_| alphabet[(next() % alphabet.len() as u64) as usize])
+                    .collect()
+            } else {
+                // Short plain decimals in the layout, now and then with a
+                // random byte changed.
+                let mut fields = Vec::new();
+                for _ in slot_of {
+                    let sign = if next() % 3 == 0 { "-" } else { "" };
+                    let int = next() % 10_000_000;
+                    let frac = next() % 10_000_000;
+                    fields.push(match next() % 4 {
+                        0 => format!("{sign}{int}"),
+                        1 => format!("{sign}{int}.{frac:07}"),
+                        2 => format!("{sign}{}.{}", int % 1000, frac % 1000),
+                        _ => format!("{sign}.{}", frac % 100),
+                    });
+                }
+                let mut l = fields.join(",").into_bytes();
+                if next() % 4 == 0 {
+                    let k = (next() % l.len() as u64) as usize;
+                    l[k] = alphabet[(next() % alphabet.len() as u64) as usize];
+                }
+                l
+            };
+            let want = plain_row(&line, b',', slot_of);
+            let got = fixed(&line, b'7', b',', slot_of);
+            if let Some(v) = got {
+                taken += 1;
+                assert_eq!(
+                    Some(v.map(f64::to_bits)),
+                    want.map(|w| w.map(f64::to_bits)),
+                    "{:?}",
+                    String::from_utf8_lossy(&line)
+                );
+            }
+            // Plain decimals of at most 7 + 7 digits, no spaces or '+': taken.
+            let short = want.is_some()
+                && !line.iter().any(|&c| c == b' ' || c == b'+')
+                && line
+                    .split(|&c| c == b',' || c == b'.' || c == b'-')
+                    .all(|run| run.len() < 8);
+            if short && slot_of.iter().all(Option::is_some) {
+                plain += 1;
+                assert!(got.is_some(), "{:?}", String::from_utf8_lossy(&line));
+            }
+        }
+        // The walk reached both kinds of line.
+        assert!(taken > 10_000 && plain > 10_000, "{taken} {plain}");
     }
 }
