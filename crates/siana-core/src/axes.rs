@@ -191,13 +191,19 @@ pub fn stillest_windows(
         return windows;
     }
     let (ra, rg) = (window_ranks(&windows, &acc), window_ranks(&windows, &gyr));
-    let mut order: Vec<usize> = (0..windows.len()).collect();
-    order.sort_by_key(|&i| (ra[i].max(rg[i]), ra[i] + rg[i], i));
-    let keep = ((windows.len() as f64 * STILLEST_FRACTION) as usize).max(1);
-    let mut out: Vec<core::ops::Range<usize>> =
-        order[..keep].iter().map(|&i| windows[i].clone()).collect();
-    out.sort_by_key(|r| r.start);
-    out
+    // The `keep` lowest keys (all distinct: the window's index is in them)
+    // are a set that needs no sort, only a selection; handed out in window
+    // order.
+    let mut keys: Vec<(usize, usize, usize)> = (0..windows.len())
+        .map(|i| (ra[i].max(rg[i]), ra[i] + rg[i], i))
+        .collect();
+    let keep = ((windows.len() as f64 * STILLEST_FRACTION) as usize).clamp(1, keys.len());
+    if keep < keys.len() {
+        keys.select_nth_unstable(keep - 1);
+    }
+    let mut chosen: Vec<usize> = keys[..keep].iter().map(|k| k.2).collect();
+    chosen.sort_unstable();
+    chosen.into_iter().map(|i| windows[i].clone()).collect()
 }
 
 /// The rank of each window's variance (`Σ‖f(i) − mean‖² / k`) among
@@ -209,14 +215,27 @@ fn window_ranks<F: Fn(usize) -> Vec3>(windows: &[core::ops::Range<usize>], f: &F
         let mean = r.clone().fold(Vec3::ZERO, |s, i| s + f(i)) * (1.0 / k);
         r.fold(0.0, |s, i| s + (f(i) - mean).norm_squared()) / k
     };
-    let v: Vec<f64> = windows.iter().map(|r| variance(r.clone())).collect();
-    let mut order: Vec<usize> = (0..v.len()).collect();
-    order.sort_by(|&a, &b| v[a].total_cmp(&v[b]));
-    let mut rank = alloc::vec![0usize; v.len()];
-    for (k, &i) in order.iter().enumerate() {
+    // Sorted as (key, index) pairs, all distinct, so an unstable sort gives
+    // the stable order of `total_cmp`: the key is the variance's bits
+    // mapped to an integer ordered as `total_cmp` orders the floats.
+    let mut order: Vec<(i64, usize)> = windows
+        .iter()
+        .enumerate()
+        .map(|(i, r)| (total_order_key(variance(r.clone())), i))
+        .collect();
+    order.sort_unstable();
+    let mut rank = alloc::vec![0usize; order.len()];
+    for (k, &(_, i)) in order.iter().enumerate() {
         rank[i] = k;
     }
     rank
+}
+
+/// An integer ordered as [`f64::total_cmp`] orders `x` (the transform it
+/// documents: negative numbers' bits other than the sign flipped).
+fn total_order_key(x: f64) -> i64 {
+    let bits = x.to_bits() as i64;
+    bits ^ ((((bits >> 63) as u64) >> 1) as i64)
 }
 
 /// [`stillest_windows`] of a series, with windows of
@@ -335,6 +354,65 @@ pub fn peak_rate_rad_s(series: &ImuSeries) -> f64 {
 mod tests {
     use super::*;
     use crate::math::Quat;
+
+    /// The stable sorts `stillest_windows` used before its selection
+    /// (issue 21), by hand: the same windows, in the same order, on seeded
+    /// random readings with many ties (readings on a coarse grid, windows
+    /// of constant readings, negative zeros), for several window lengths.
+    #[test]
+    fn the_stillest_windows_are_those_of_the_stable_sorts() {
+        fn reference(
+            n: usize,
+            window: usize,
+            acc: &dyn Fn(usize) -> Vec3,
+            gyr: &dyn Fn(usize) -> Vec3,
+        ) -> Vec<core::ops::Range<usize>> {
+            let windows: Vec<_> = (0..n / window).map(|w| w * window..(w + 1) * window).collect();
+            let ranks = |f: &dyn Fn(usize) -> Vec3| {
+                let v: Vec<f64> = windows
+                    .iter()
+                    .map(|r| {
+                        let k = r.len() as f64;
+                        let mean = r.clone().fold(Vec3::ZERO, |s, i| s + f(i)) * (1.0 / k);
+                        r.clone().fold(0.0, |s, i| s + (f(i) - mean).norm_squared()) / k
+                    })
+                    .collect();
+                let mut order: Vec<usize> = (0..v.len()).collect();
+                order.sort_by(|&a, &b| v[a].total_cmp(&v[b]));
+                let mut rank = alloc::vec![0usize; v.len()];
+                for (k, &i) in order.iter().enumerate() {
+                    rank[i] = k;
+                }
+                rank
+            };
+            let (ra, rg) = (ranks(acc), ranks(gyr));
+            let mut order: Vec<usize> = (0..windows.len()).collect();
+            order.sort_by_key(|&i| (ra[i].max(rg[i]), ra[i] + rg[i], i));
+            let keep = ((windows.len() as f64 * STILLEST_FRACTION) as usize).max(1);
+            let mut out: Vec<_> = order[..keep.min(order.len())].iter().map(|&i| windows[i].clone()).collect();
+            out.sort_by_key(|r| r.start);
+            out
+        }
+        let mut state = 0x9e37_79b9_7f4a_7c15_u64;
+        let mut next = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state
+        };
+        for (n, window) in [(5000, 8), (4096, 1), (999, 40), (7, 8), (300, 3)] {
+            let mut a = Vec::new();
+            let mut g = Vec::new();
+            for i in 0..n {
+                let still = (i / 50) % 3 == 0;
+                let mut r = || if still { 0.0 } else { (next() % 5) as f64 - 2.0 };
+                a.push(Vec3::new(r(), r(), -0.0 + r()));
+                g.push(Vec3::new(r(), r(), r()));
+            }
+            let (fa, fg) = (|i: usize| a[i], |i: usize| g[i]);
+            assert_eq!(stillest_windows(n, window, fa, fg), reference(n, window, &fa, &fg), "{n} {window}");
+        }
+    }
 
     /// A foot-like swing, exact kinematics: from rest, the sensor pitches
     /// about X by θ(t) = A sin²(πt/T)·sin(2πt/T) (back to level at T) while

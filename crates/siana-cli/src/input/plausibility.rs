@@ -119,8 +119,12 @@ pub fn local_series(
             // on: a short simulated 2 m/s run's swings end 167 % of
             // gravity's speed from rest as given, 110 % mirrored; a
             // refusal would lose the whole recording).
-            check_axes(&series, &all, name, PRESET_DECISIVE_RATIO).map_err(UsageError)?;
-            if let Err(m) = check_axes(&series, &all, name, DECISIVE_RATIO) {
+            // The evidence read once, judged at both margins.
+            let evidence = AxesEvidence::of(&series, &all);
+            evidence
+                .check(name, PRESET_DECISIVE_RATIO)
+                .map_err(UsageError)?;
+            if let Err(m) = evidence.check(name, DECISIVE_RATIO) {
                 warnings.push(format!(
                     "{m} (kept, as --preset was given: only a mirrored frame {PRESET_DECISIVE_RATIO}× closer to rest refuses it)"
                 ));
@@ -129,7 +133,7 @@ pub fn local_series(
             judge(
                 frame.axes_given,
                 "--axes/--left-handed",
-                check_axes(&series, &all, name, DECISIVE_RATIO),
+                AxesEvidence::of(&series, &all).check(name, DECISIVE_RATIO),
             )?;
         }
         return Ok((series, settings));
@@ -172,16 +176,18 @@ pub fn local_series(
     Ok((series, settings))
 }
 
-/// Standard deviation of ‖a‖, in g.
+/// Standard deviation of ‖a‖, in g. Two passes over the samples, each
+/// ‖a‖ computed in both (no vector of n of them).
 fn acc_sd_g(series: &ImuSeries) -> f64 {
     let n = series.len().max(1) as f64;
-    let m: Vec<f64> = series
+    let in_g = |a: &Vec3| a.norm() / STANDARD_GRAVITY_M_S2;
+    let mean = series.acc_m_s2.iter().map(in_g).sum::<f64>() / n;
+    let sq = series
         .acc_m_s2
         .iter()
-        .map(|a| a.norm() / STANDARD_GRAVITY_M_S2)
-        .collect();
-    let mean = m.iter().sum::<f64>() / n;
-    (m.iter().map(|x| (x - mean) * (x - mean)).sum::<f64>() / n).sqrt()
+        .map(in_g)
+        .map(|x| (x - mean) * (x - mean));
+    (sq.sum::<f64>() / n).sqrt()
 }
 
 const GYRO_UNITS: [GyroUnit; 3] = [GyroUnit::MilliDegPerS, GyroUnit::DegPerS, GyroUnit::RadPerS];
@@ -190,8 +196,8 @@ const GYRO_UNITS: [GyroUnit; 3] = [GyroUnit::MilliDegPerS, GyroUnit::DegPerS, Gy
 /// faster than any gyroscope reads, naming the unit that fits.
 fn check_gyro_unit(series: &ImuSeries, s: &SensorFrameSettings, name: &str) -> Result<(), String> {
     let peak = axes::peak_rate_rad_s(series);
-    let moving = acc_sd_g(series) > MOVING_ACC_SD_G;
-    let too_slow = moving && peak < MIN_MOVING_PEAK_RAD_S;
+    // Whether the foot moves matters only for a slow peak.
+    let too_slow = peak < MIN_MOVING_PEAK_RAD_S && acc_sd_g(series) > MOVING_ACC_SD_G;
     if !(too_slow || peak > MAX_PEAK_RAD_S) {
         return Ok(());
     }
@@ -273,40 +279,53 @@ fn check_rate(
     ))
 }
 
-/// Refuses axes that put gravity off the vertical at rest or mirror the
-/// frame (the swings end at rest [`DECISIVE_RATIO`] times better mirrored).
-fn check_axes(
-    series: &ImuSeries,
-    all: &[Range<usize>],
-    name: &str,
-    decisive: f64,
-) -> Result<(), String> {
-    if let Some(up) = axes::up_direction(series) {
-        let tilt = axes::vertical_tilt_deg(up);
-        if tilt > MAX_VERTICAL_TILT_DEG && acc_sd_g(series) > MOVING_ACC_SD_G {
+/// What the axes checks read from a series, once for every margin they
+/// are judged at ([`AxesEvidence::check`]; a named `--preset` is judged
+/// at two).
+struct AxesEvidence {
+    /// Gravity at rest and its angle from ±Z, degrees, when that is over
+    /// [`MAX_VERTICAL_TILT_DEG`] in a recording that moves.
+    tilted: Option<(Vec3, f64)>,
+    /// How the swings end at rest as given and mirrored.
+    rest: Option<(axes::SwingRest, axes::SwingRest)>,
+}
+
+impl AxesEvidence {
+    fn of(series: &ImuSeries, all: &[Range<usize>]) -> Self {
+        let tilted = axes::up_direction(series)
+            .map(|up| (up, axes::vertical_tilt_deg(up)))
+            .filter(|&(_, tilt)| {
+                tilt > MAX_VERTICAL_TILT_DEG && acc_sd_g(series) > MOVING_ACC_SD_G
+            });
+        let rest = axes::swing_rest_of(series, all, 1.0, false)
+            .zip(axes::swing_rest_of(series, all, 1.0, true));
+        AxesEvidence { tilted, rest }
+    }
+
+    /// Refuses axes that put gravity off the vertical at rest or mirror
+    /// the frame (the swings end at rest `decisive` times better mirrored).
+    fn check(&self, name: &str, decisive: f64) -> Result<(), String> {
+        if let Some((up, tilt)) = self.tilted {
             return Err(format!(
                 "{name}: with these axes gravity at rest points {} — {tilt:.0}° from the vertical (Z), where a sensor on the instep reads it within {MAX_VERTICAL_TILT_DEG:.0}°: \
                  the axis map is wrong (or the sensor sits on the side of the shoe); use --axes auto to find the axes from the data, or give them with --axes",
                 direction(up)
             ));
         }
-    }
-    let (Some(a), Some(m)) = (
-        axes::swing_rest_of(series, all, 1.0, false),
-        axes::swing_rest_of(series, all, 1.0, true),
-    ) else {
-        return Ok(());
-    };
-    if a.swings >= MIN_SWINGS && m.residual * decisive <= a.residual {
-        return Err(format!(
+        let Some((a, m)) = self.rest else {
+            return Ok(());
+        };
+        if a.swings >= MIN_SWINGS && m.residual * decisive <= a.residual {
+            return Err(format!(
             "{name}: the axes mirror the sensor's frame: the gyroscope turns gravity the other way from the accelerometer \
              (integrated from one stance, the swings leave {:.0} % of gravity's speed at the next as given, {:.0} % mirrored); \
              the axis map or --left-handed is wrong: use --axes auto to find the axes from the data, or negate one axis (or toggle --left-handed)",
             100.0 * a.residual,
             100.0 * m.residual
-        ));
+            ));
+        }
+        Ok(())
     }
-    Ok(())
 }
 
 /// "+Z", "−X" …: the frame axis nearest `v`.
@@ -343,7 +362,9 @@ pub fn fitting_presets(rec: &RawRecording, name: &str) -> Vec<Preset> {
             let all = axes::swings(&series);
             check_gyro_unit(&series, &f, name).is_ok()
                 && (rec.time_s.is_some() || check_rate(&series, &all, false, name).is_ok())
-                && check_axes(&series, &all, name, DECISIVE_RATIO).is_ok()
+                && AxesEvidence::of(&series, &all)
+                    .check(name, DECISIVE_RATIO)
+                    .is_ok()
         })
         .collect()
 }
