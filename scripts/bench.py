@@ -29,6 +29,12 @@ REPS = 5
 
 # Targets of issue 7.
 TARGET_SAMPLES_S = 5e6
+# Issue 21: the whole `siana analyze` process on the 1-hour run, by input
+# format (samples/s), and its stable form (callgrind, 10-minute run).
+TARGET_CSV_SAMPLES_S = 2e6
+TARGET_NPY_SAMPLES_S = 5e6
+TARGET_CSV_INSTR_SAMPLE = 4500
+TARGET_NPY_INSTR_SAMPLE = 1800
 # Issue 21: peak RSS of the whole batch process per input sample.
 TARGET_RSS_B_SAMPLE = 40
 TARGET_VS_GAITMAP = 50.0
@@ -75,6 +81,23 @@ def simulate(prefix, strides, preset, rate=None):
             cmd += ["--rate", str(rate)]
         sh(cmd)
     return csv
+
+
+NPY_COLUMNS = ["time_s", "acc_x", "acc_y", "acc_z", "gyr_x", "gyr_y", "gyr_z"]
+
+
+def as_npy(csv):
+    """The CSV's numbers as a NumPy `.npy` beside it: an (n, 7) float64
+    array, time_s first (docs/input.md), the same samples and times, so
+    `siana analyze` reads the same numbers without parsing text."""
+    npy = csv.with_suffix(".npy")
+    if not npy.exists():
+        import numpy as np  # in the venv (gaitmap needs it)
+        header = csv.open().readline().strip().split(",")
+        cols = [header.index(c) for c in NPY_COLUMNS]
+        data = np.loadtxt(csv, delimiter=",", skiprows=1, usecols=cols, dtype=np.float64, ndmin=2)
+        np.save(npy, np.ascontiguousarray(data))
+    return npy
 
 
 def samples_in(csv):
@@ -215,8 +238,9 @@ def main():
                      DATA / "pyshoe-vicon" / f"{name}.csv", ["--preset", "pyshoe"],
                      "pyshoe", 200.0, "longest-shared"))
     hour = simulate("hour", 5060, "gaitmap", 400)
+    hour_args = ["--preset", "gaitmap", "--rate", "400"]
     rows.append(("simulated 1-hour run (3.5 m/s, 400 Hz, gaitmap frame)", hour,
-                 ["--preset", "gaitmap", "--rate", "400"], "gaitmap", 400.0, "simulated-hour"))
+                 hour_args, "gaitmap", 400.0, "simulated-hour"))
     baseline = os.environ.get("BASELINE")
     base_label = "before" + (f" (commit `{os.environ['BASELINE_COMMIT']}`)"
                              if os.environ.get("BASELINE_COMMIT") else "")
@@ -233,11 +257,22 @@ def main():
                             base=base, gm=gm))
         print(f"{label}: {n} samples, in-process {inproc:.4f} s, whole {whole:.4f} s, "
               f"gaitmap {gm['time_s']:.3f} s", file=sys.stderr)
+    # The 1-hour run's numbers as .npy (issue 21): the same samples, the
+    # same in-process work and gaitmap time (gaitmap is not run again);
+    # only the whole process differs, by the reading.
+    hour_r = results[-1]
+    hour_npy = as_npy(hour)
+    (whole, rss), = whole_process([SIANA], hour_npy, hour_args)
+    results.append(dict(hour_r, label="the same 1-hour run as `.npy` (float64, time_s first)",
+                        whole=whole, rss=rss, base=None, npy=True))
+    print(f"1-hour .npy: whole {whole:.4f} s", file=sys.stderr)
 
     ten = simulate("ten-minutes", 900, "siana")
     n_ten = samples_in(ten)
     batch_cg = OUT / "batch.callgrind"
     instr = callgrind(ten, [], out=batch_cg)
+    npy_cg = OUT / "batch-npy.callgrind"
+    instr_npy = callgrind(as_npy(ten), [], out=npy_cg)
     base_cg = OUT / "batch-baseline.callgrind"
     instr_base = callgrind(ten, [], baseline, out=base_cg) if baseline else None
     load_end = os.getloadavg()[0]
@@ -274,13 +309,17 @@ def main():
         line = (f"| {r['label']} | {r['n']:,} | {r['inproc']:.4f} | {fmt_rate(r['n'] / r['inproc'])} | "
                 f"{r['whole']:.4f} | {fmt_rate(r['n'] / r['whole'])} | {r['rss'] / 1024:.0f} | {r['rss'] * 1024 / r['n']:.0f} |")
         if baseline:
-            line += f" {r['base'][0]:.4f} ({fmt_rate(r['n'] / r['base'][0])}/s) |"
+            line += (f" {r['base'][0]:.4f} ({fmt_rate(r['n'] / r['base'][0])}/s) |"
+                     if r["base"] else " — |")
         w(line)
     w("")
     w("In-process: `siana_core::pipeline::analyze` on the series in memory (criterion median, "
       "wall time). Whole process: CPU time (user + system) of `siana analyze FILE -q` (CSV "
       f"reading, calibration, analysis, exit), median of {REPS} after a warm-up run"
-      + (", interleaved with the runs of the older binary" if baseline else "") + ".\n")
+      + (", interleaved with the runs of the older binary" if baseline else "") + ". The `.npy` "
+      "row is the 1-hour CSV's numbers saved by NumPy as an (n, 7) float64 array (time_s "
+      "first): the same samples and analysis, read without parsing text; its in-process time "
+      "is the CSV row's (the same series).\n")
 
     w("## Against gaitmap 2.6 (`RtsKalman`), one core\n")
     w("| recording | gaitmap RtsKalman CPU s (wall s) | samples/s | whole `siana analyze` CPU s | siana faster by |")
@@ -323,7 +362,11 @@ def main():
     w("| what | samples | instructions | per sample | target ≤ 2,000 |")
     w("|---|---|---|---|---|")
     w(f"| batch `siana analyze` (whole process), simulated 10-minute run, 400 Hz | {n_ten:,} | "
-      f"{instr:,} | {instr / n_ten:,.0f} | {met(instr / n_ten <= TARGET_INSTR_SAMPLE)} (batch, not the streaming target) |")
+      f"{instr:,} | {instr / n_ten:,.0f} | {met(instr / n_ten <= TARGET_INSTR_SAMPLE)} (batch, not the streaming target; "
+      f"issue 21's for CSV: ≤ {TARGET_CSV_INSTR_SAMPLE:,}, {met(instr / n_ten <= TARGET_CSV_INSTR_SAMPLE)}) |")
+    w(f"| the same run as `.npy` (float64, time_s first), whole process | {n_ten:,} | "
+      f"{instr_npy:,} | {instr_npy / n_ten:,.0f} | issue 21's for `.npy`: ≤ {TARGET_NPY_INSTR_SAMPLE:,}, "
+      f"{met(instr_npy / n_ten <= TARGET_NPY_INSTR_SAMPLE)} |")
     if instr_base:
         w(f"| the same, {base_label} | {n_ten:,} | {instr_base:,} | {instr_base / n_ten:,.0f} | "
           f"{instr_base / instr:.2f}× the instructions of this commit |")
@@ -343,10 +386,10 @@ def main():
     w("The batch run of the table above (`siana analyze` on the simulated 10-minute run, 400 Hz, "
       f"{n_ten:,} samples), its profile read back by `scripts/callgrind_stages.py`: the inclusive "
       "instructions of each stage's entry function; the rows without a function are differences, "
-      "so the stages add up to the whole process"
-      + (f" ({base_label} beside it)" if instr_base else "") + ".\n")
-    w(callgrind_stages.table([str(batch_cg)] + ([str(base_cg)] if instr_base else []), n_ten,
-                             ["this commit"] + ([base_label] if instr_base else [])))
+      "so the stages add up to the whole process; the same run as `.npy` beside it"
+      + (f", and {base_label}" if instr_base else "") + ".\n")
+    w(callgrind_stages.table([str(batch_cg), str(npy_cg)] + ([str(base_cg)] if instr_base else []),
+                             n_ten, ["CSV", "`.npy`"] + ([base_label] if instr_base else [])))
     w("")
     w("## 24-hour recording with `--stream`\n")
     if stream:
@@ -362,7 +405,8 @@ def main():
           "(peak RSS, KiB).\n")
 
     w("## Targets (issue 7)\n")
-    hour_r = results[-1]
+    hour_r = next(r for r in results if "1-hour" in r["label"] and not r.get("npy"))
+    npy_r = next(r for r in results if r.get("npy"))
     rate_in = hour_r["n"] / hour_r["inproc"]
     rate_whole = hour_r["n"] / hour_r["whole"]
     vs = hour_r["gm"]["time_s"] / hour_r["whole"]
@@ -375,8 +419,19 @@ def main():
       "a 9-state error-state filter and a 6-state fixed-lag RTS smoother in f64 (the inverse-free "
       "Bryson–Frazier form: no solve per sample), stance and cycle detection with zero-phase filters, and ≈ 86 bytes of "
       "CSV per sample. The streaming driver (f32, causal) does its part in the budget.")
-    w(f"- ≥ 50× gaitmap RtsKalman on the 1-hour run (whole siana process): {met(vs >= TARGET_VS_GAITMAP)} — {vs:.0f}×.")
-    hour = next(r for r in results if "1-hour" in r["label"])
+    rate_npy = npy_r["n"] / npy_r["whole"]
+    vs_npy = npy_r["gm"]["time_s"] / npy_r["whole"]
+    w(f"- ≥ 50× gaitmap RtsKalman on the 1-hour run (whole siana process; issue 21: with the `.npy` "
+      f"input as the fair counterpart of gaitmap's DataFrame in memory): {met(vs_npy >= TARGET_VS_GAITMAP)} — "
+      f"{vs_npy:.0f}× from `.npy`, {vs:.0f}× from CSV.")
+    w(f"- issue 21, whole process on the 1-hour run, one core: ≥ {fmt_rate(TARGET_CSV_SAMPLES_S)} samples/s "
+      f"on CSV: {met(rate_whole >= TARGET_CSV_SAMPLES_S)} — {fmt_rate(rate_whole)}; ≥ "
+      f"{fmt_rate(TARGET_NPY_SAMPLES_S)} on `.npy`: {met(rate_npy >= TARGET_NPY_SAMPLES_S)} — {fmt_rate(rate_npy)}.")
+    w(f"- issue 21, the stable form (callgrind, whole process, 10-minute run): ≤ {TARGET_CSV_INSTR_SAMPLE:,} "
+      f"instructions/sample on CSV: {met(instr / n_ten <= TARGET_CSV_INSTR_SAMPLE)} — {instr / n_ten:,.0f}; "
+      f"≤ {TARGET_NPY_INSTR_SAMPLE:,} on `.npy`: {met(instr_npy / n_ten <= TARGET_NPY_INSTR_SAMPLE)} — "
+      f"{instr_npy / n_ten:,.0f}.")
+    hour = hour_r
     per = hour["rss"] * 1024 / hour["n"]
     w(f"- peak RSS of the batch ≤ {TARGET_RSS_B_SAMPLE} B per sample on the 1-hour run (issue 21): "
       f"{met(per <= TARGET_RSS_B_SAMPLE)} — {per:.0f} B per sample ({hour['rss'] / 1024:.0f} MiB).")

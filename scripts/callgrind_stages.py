@@ -21,7 +21,8 @@ import sys
 
 # (label, entry functions: the first found counts; None = computed below).
 STAGES = [
-    ("read the CSV (`input::reader::read_csv`)", ["siana_cli::input::reader::read_csv"]),
+    ("read the input (`input::reader::read_csv` or `input::npy::read_npy`)",
+     ["siana_cli::input::reader::read_csv", "siana_cli::input::npy::read_npy"]),
     ("input checks: units, plausibility (`input::check_recording`)",
      ["siana_cli::input::check_recording"]),
     ("calibration, Phase I (`calibration::series::calibrate_series`)",
@@ -102,10 +103,16 @@ def table(files, samples, labels=None):
     labels = labels or files
     lines = ["| stage | " + " | ".join(f"{l}: instructions | per sample" for l in labels) + " |",
              "|---|" + "---|---|" * len(files)]
-    for i, (label, _) in enumerate(per[0]):
+    # Rows by label: a file whose profile lacks a stage (or a difference
+    # row) shows "—" there, the others stay in their rows.
+    labels_all = []
+    for rows in per:
+        labels_all += [label for label, _ in rows if label not in labels_all]
+    by_label = [dict(rows) for rows in per]
+    for label in labels_all:
         cells = []
-        for rows in per:
-            v = rows[i][1] if i < len(rows) else None
+        for rows in by_label:
+            v = rows.get(label)
             cells.append("— | —" if v is None else f"{v:,} | {v / samples:,.0f}")
         name = f"&nbsp;&nbsp;{label.strip()}" if label.startswith("  ") else label
         if label == "whole process":

@@ -314,6 +314,10 @@ struct Lines<R> {
     line_no: u64,
 }
 
+/// A line as [`Lines::next_line`] hands it out: its number, the bytes
+/// from its start (the line and [`PAD`] more), its length.
+type NumberedLine<'a> = (u64, &'a [u8], usize);
+
 impl<R: Read> Lines<R> {
     const CHUNK: usize = 1 << 16;
 
@@ -331,7 +335,7 @@ impl<R: Read> Lines<R> {
     /// The next line that is neither blank nor a comment, with its number:
     /// the line is the first `len` bytes of the slice, which has [`PAD`]
     /// bytes more.
-    fn next_line(&mut self, name: &str) -> Result<Option<(u64, &[u8], usize)>, UsageError> {
+    fn next_line(&mut self, name: &str) -> Result<Option<NumberedLine<'_>>, UsageError> {
         loop {
             let (a, b) = match memchr::memchr(b'\n', &self.buf[self.start..self.end]) {
                 Some(i) => (self.start, self.start + i + 1),
