@@ -156,17 +156,20 @@ pub fn fixed_row(
 
 /// `[-]digits[.digits]` from `i`, at most 7 digits on either side of the
 /// point and at least one in all, cut at `len`: the value and the index
-/// after it (whatever follows is the caller's to check).
+/// after it (whatever follows is the caller's to check). A run of more than
+/// seven digits is read as its first seven, with the index at the eighth:
+/// a digit, which no caller accepts after a field (a delimiter or a line
+/// end must follow), so such a field is left to the other readers.
 #[inline(always)]
 fn fixed_number(b: &[u8], start: usize, len: usize) -> Option<(f64, usize)> {
     // A '-' in the padding (`start == len`) leaves no digit before `len`: `None`.
     let negative = b.get(start) == Some(&b'-');
     let mut i = start + usize::from(negative);
-    let (int, n_int) = up_to_seven_digits(b, i, len)?;
+    let (int, n_int) = up_to_seven_digits(b, i, len);
     i += n_int;
     let (mut mantissa, mut decimals) = (int, 0);
     if i < len && b.get(i) == Some(&b'.') {
-        let (frac, n_frac) = up_to_seven_digits(b, i + 1, len)?;
+        let (frac, n_frac) = up_to_seven_digits(b, i + 1, len);
         mantissa = int * POW10_U64[n_frac] + frac;
         decimals = n_frac;
         i += 1 + n_frac;
@@ -175,28 +178,32 @@ fn fixed_number(b: &[u8], start: usize, len: usize) -> Option<(f64, usize)> {
     if n_int == 0 && decimals == 0 {
         return None;
     }
-    // Below 10^14: exact as an i64 and as an f64 (one conversion instruction).
+    // Below 10^14: exact as an i64 and as an f64 (one conversion
+    // instruction); the sign set by its bit (v >= 0: the same as -v).
     let v = mantissa as i64 as f64 / POW10[decimals];
-    Some((if negative { -v } else { v }, i))
+    Some((f64::from_bits(v.to_bits() | (u64::from(negative) << 63)), i))
 }
 
-/// The run of digits from `i`, cut at `len`, when it has at most seven: its
-/// value and length (`None` for eight or more: left to the general reader).
-/// One load of eight bytes (the line's [`PAD`] makes it safe at its end),
-/// the digits found and converted as in [`digits`].
+/// The run of digits from `i`, cut at `len` and at seven digits: its value
+/// and length. One load of eight bytes (the line's [`PAD`] makes it safe at
+/// its end; where it would not be, no digit), the digits found and
+/// converted as in [`digits`].
 #[inline(always)]
-fn up_to_seven_digits(b: &[u8], i: usize, len: usize) -> Option<(u64, usize)> {
-    let chunk: [u8; 8] = b.get(i..i + 8)?.try_into().ok()?;
+fn up_to_seven_digits(b: &[u8], i: usize, len: usize) -> (u64, usize) {
+    let chunk = b
+        .get(i..i + 8)
+        .and_then(|c| <[u8; 8]>::try_from(c).ok())
+        .unwrap_or([b' '; 8]);
     let x = u64::from_le_bytes(chunk) ^ 0x3030_3030_3030_3030;
     let not_digit = (((x & 0x7f7f_7f7f_7f7f_7f7f).wrapping_add(0x7676_7676_7676_7676)) | x)
         & 0x8080_8080_8080_8080;
-    let n = ((not_digit.trailing_zeros() / 8) as usize).min(len.saturating_sub(i));
-    if n == 8 {
-        return None;
-    }
-    // The n digits moved to the top bytes (none: 0).
-    let v = x.checked_shl(64 - 8 * n as u32).unwrap_or(0);
-    Some((eight_digits(v), n))
+    let n = ((not_digit.trailing_zeros() / 8) as usize)
+        .min(7)
+        .min(len.saturating_sub(i));
+    // The n digits moved to the top bytes (none: 0), in two shifts of at
+    // most 32 bits (one of 64 would overflow).
+    let half = 32 - 4 * n as u32;
+    (eight_digits((x << half) << half), n)
 }
 
 /// A field not read: the index of the delimiter (or `len`, or a line end,
