@@ -22,12 +22,21 @@ pub fn check_range(
     frame: &SensorFrameSettings,
     name: &str,
 ) -> Result<(), UsageError> {
+    check_range_with(rec, frame, name, &column_peaks(rec))
+}
+
+/// [`check_range`] with the rows' [`column_peaks`] already found.
+pub fn check_range_with(
+    rec: &RawRecording,
+    frame: &SensorFrameSettings,
+    name: &str,
+    peaks: &[f64; 6],
+) -> Result<(), UsageError> {
     let ka = frame.acc_unit.to_m_s2();
     let kg = frame.gyro_unit.to_rad_s();
     // No reading beyond a limit unless a column's largest is: |a·k| is
     // |a|·k, and rounding is monotone, so the largest reading decides
     // (NaN passes both ways). Only then the rows are searched for the first.
-    let peaks = column_peaks(rec);
     let beyond = |k: usize| match k < 3 {
         true => peaks[k] * ka > MAX_ACC_M_S2,
         false => peaks[k] * kg > MAX_GYRO_RAD_S,
@@ -57,7 +66,7 @@ pub fn check_range(
 
 /// The largest absolute reading of each column (`acc_x … gyr_z`, NaN
 /// skipped, 0 for none), in one pass over the rows.
-fn column_peaks(rec: &RawRecording) -> [f64; 6] {
+pub fn column_peaks(rec: &RawRecording) -> [f64; 6] {
     let mut peak = [0.0f64; 6];
     for (a, g) in rec.acc.iter().zip(&rec.gyr) {
         for k in 0..3 {
@@ -167,36 +176,43 @@ pub fn saturation_warnings(
     frame: &SensorFrameSettings,
     name: &str,
 ) -> Vec<String> {
+    saturation_warnings_with(rec, frame, name, &column_peaks(rec))
+}
+
+/// [`saturation_warnings`] with the rows' [`column_peaks`] already found.
+pub fn saturation_warnings_with(
+    rec: &RawRecording,
+    frame: &SensorFrameSettings,
+    name: &str,
+    peaks: &[f64; 6],
+) -> Vec<String> {
     let ka = frame.acc_unit.to_m_s2();
     let kg = frame.gyro_unit.to_rad_s();
     let mut out = Vec::new();
-    let peaks = column_peaks(rec);
+    // Per column: the readings at the peak, and whether two follow each
+    // other; all six columns in one pass over the rows (those too small to
+    // saturate are counted too, and not reported).
+    let (mut hits, mut flat, mut previous) = ([0usize; 6], [false; 6], [false; 6]);
+    for (a, g) in rec.acc.iter().zip(&rec.gyr) {
+        for k in 0..6 {
+            let v = if k < 3 { a[k] } else { g[k - 3] };
+            let at_peak = v.abs() >= peaks[k];
+            hits[k] += usize::from(at_peak);
+            flat[k] |= at_peak && previous[k];
+            previous[k] = at_peak;
+        }
+    }
     for (k, col) in COLUMNS.iter().enumerate() {
-        let value = |i: usize| {
-            if k < 3 {
-                rec.acc[i][k]
-            } else {
-                rec.gyr[i][k - 3]
-            }
-        };
         let (scale, floor) = if k < 3 {
             (ka, 2.0 * STANDARD_GRAVITY_M_S2)
         } else {
             (kg, 4.0)
         };
-        let n = rec.acc.len();
         let peak = peaks[k];
         if peak * scale < floor {
             continue;
         }
-        // The readings at the peak, and whether two follow each other.
-        let (mut hits, mut flat, mut previous) = (0usize, false, false);
-        for i in 0..n {
-            let at_peak = value(i).abs() >= peak;
-            hits += usize::from(at_peak);
-            flat |= at_peak && previous;
-            previous = at_peak;
-        }
+        let (hits, flat) = (hits[k], flat[k]);
         if hits >= SATURATION_MIN_SAMPLES && flat {
             out.push(format!(
                 "{name}: column '{col}' sits at ±{peak} (its full scale?) in {hits} samples: the sensor saturated; \

@@ -214,8 +214,12 @@ fn checked_ref(
     // Gravity first: a wrong unit also trips the range check, but this
     // message names the right unit.
     checks::check_gravity(rec, &settings, &name)?;
-    checks::check_range(rec, &settings, &name)?;
-    warnings.extend(checks::saturation_warnings(rec, &settings, &name));
+    // The columns' peaks, found once for the range and the saturation.
+    let peaks = checks::column_peaks(rec);
+    checks::check_range_with(rec, &settings, &name, &peaks)?;
+    warnings.extend(checks::saturation_warnings_with(
+        rec, &settings, &name, &peaks,
+    ));
     if !gaps.is_empty() {
         warnings.push(time::describe_gaps(&gaps, &name, rec.first_line));
     }

@@ -98,6 +98,8 @@ pub fn local_series(
     // The swings, found once for every rate and frame tried on them (they
     // depend on neither).
     let all = axes::swings(&series);
+    // How they end at rest as given: for the rate and the axes checks.
+    let as_given = axes::swing_rest_of(&series, &all, 1.0, false);
     judge(
         frame.gyro_unit_given,
         "--gyro-unit",
@@ -108,7 +110,7 @@ pub fn local_series(
         judge(
             frame.rate_given,
             "--rate",
-            check_rate(&series, &all, frame.rate_given, name),
+            check_rate(&series, &all, as_given, frame.rate_given, name),
         )?;
     }
     if !frame.axes_auto {
@@ -120,7 +122,7 @@ pub fn local_series(
             // gravity's speed from rest as given, 110 % mirrored; a
             // refusal would lose the whole recording).
             // The evidence read once, judged at both margins.
-            let evidence = AxesEvidence::of(&series, &all);
+            let evidence = AxesEvidence::of(&series, &all, as_given);
             evidence
                 .check(name, PRESET_DECISIVE_RATIO)
                 .map_err(UsageError)?;
@@ -133,13 +135,13 @@ pub fn local_series(
             judge(
                 frame.axes_given,
                 "--axes/--left-handed",
-                AxesEvidence::of(&series, &all).check(name, DECISIVE_RATIO),
+                AxesEvidence::of(&series, &all, as_given).check(name, DECISIVE_RATIO),
             )?;
         }
         return Ok((series, settings));
     }
     // --axes auto: handedness, then the rotation.
-    let as_is = axes::swing_rest_of(&series, &all, 1.0, false);
+    let as_is = as_given;
     let mirrored = axes::swing_rest_of(&series, &all, 1.0, true);
     let mut left = false;
     if let (Some(a), Some(m)) = (as_is, mirrored) {
@@ -242,13 +244,15 @@ fn common_rate(hz: f64) -> f64 {
 /// Refuses a rate at which the swings do not end at rest when another,
 /// 2, 4 or 8 times off, makes them end at rest [`DECISIVE_RATIO`] times
 /// better (a recording without `time_s`: nothing else says the rate).
+/// `as_given`: [`axes::swing_rest_of`] the series at its rate.
 fn check_rate(
     series: &ImuSeries,
     all: &[Range<usize>],
+    as_given: Option<axes::SwingRest>,
     rate_given: bool,
     name: &str,
 ) -> Result<(), String> {
-    let Some(here) = axes::swing_rest_of(series, all, 1.0, false) else {
+    let Some(here) = as_given else {
         return Ok(());
     };
     if here.swings < MIN_SWINGS {
@@ -291,14 +295,14 @@ struct AxesEvidence {
 }
 
 impl AxesEvidence {
-    fn of(series: &ImuSeries, all: &[Range<usize>]) -> Self {
+    /// `as_given`: [`axes::swing_rest_of`] the series as it is.
+    fn of(series: &ImuSeries, all: &[Range<usize>], as_given: Option<axes::SwingRest>) -> Self {
         let tilted = axes::up_direction(series)
             .map(|up| (up, axes::vertical_tilt_deg(up)))
             .filter(|&(_, tilt)| {
                 tilt > MAX_VERTICAL_TILT_DEG && acc_sd_g(series) > MOVING_ACC_SD_G
             });
-        let rest = axes::swing_rest_of(series, all, 1.0, false)
-            .zip(axes::swing_rest_of(series, all, 1.0, true));
+        let rest = as_given.zip(axes::swing_rest_of(series, all, 1.0, true));
         AxesEvidence { tilted, rest }
     }
 
@@ -360,9 +364,11 @@ pub fn fitting_presets(rec: &RawRecording, name: &str) -> Vec<Preset> {
                 return false;
             };
             let all = axes::swings(&series);
+            let as_given = axes::swing_rest_of(&series, &all, 1.0, false);
             check_gyro_unit(&series, &f, name).is_ok()
-                && (rec.time_s.is_some() || check_rate(&series, &all, false, name).is_ok())
-                && AxesEvidence::of(&series, &all)
+                && (rec.time_s.is_some()
+                    || check_rate(&series, &all, as_given, false, name).is_ok())
+                && AxesEvidence::of(&series, &all, as_given)
                     .check(name, DECISIVE_RATIO)
                     .is_ok()
         })
