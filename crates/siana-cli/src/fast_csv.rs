@@ -116,7 +116,9 @@ pub const PAD: usize = 8;
 /// fields split by `delimiter` alone (no spaces, no quotes). The text is
 /// `bytes[..len]` (a line, or the rest of a buffer starting with one);
 /// `bytes` holds at least [`PAD`] bytes more, which are loaded but never
-/// read as part of the text. The values and the index where the last field
+/// read as part of the text, the first of them not a digit (a line end,
+/// or a 0 the caller wrote after the bytes read; else `None`): every run
+/// of digits then stops within the text. The values and the index where the last field
 /// ends: whether the line ends there is the caller's to check. Anything
 /// else is `None`, and [`field`]'s line reader reads the line instead:
 /// where this gives a value, it is that reader's, bit for bit (the same
@@ -131,13 +133,16 @@ pub fn fixed_row(
     delimiter: u8,
     slot_of: &[Option<usize>],
 ) -> Option<([f64; 7], usize)> {
+    if bytes.get(len).is_none_or(u8::is_ascii_digit) {
+        return None;
+    }
     let mut v = [0.0; 7];
     let mut i = 0;
     let last = slot_of.len().checked_sub(1)?;
     for (f, slot) in slot_of.iter().enumerate() {
         i = match *slot {
             Some(k) => {
-                let (x, end) = fixed_number(bytes, i, len)?;
+                let (x, end) = fixed_number(bytes, i)?;
                 *v.get_mut(k)? = x;
                 end
             }
@@ -161,15 +166,18 @@ pub fn fixed_row(
 /// a digit, which no caller accepts after a field (a delimiter or a line
 /// end must follow), so such a field is left to the other readers.
 #[inline(always)]
-fn fixed_number(b: &[u8], start: usize, len: usize) -> Option<(f64, usize)> {
-    // A '-' in the padding (`start == len`) leaves no digit before `len`: `None`.
+fn fixed_number(b: &[u8], start: usize) -> Option<(f64, usize)> {
+    // A '-' in the padding (`start == len`) starts a run past the text:
+    // the index then passes `len`, which no caller accepts.
     let negative = b.get(start) == Some(&b'-');
     let mut i = start + usize::from(negative);
-    let (int, n_int) = up_to_seven_digits(b, i, len);
+    let (int, n_int) = up_to_seven_digits(b, i);
     i += n_int;
     let (mut mantissa, mut decimals) = (int, 0);
-    if i < len && b.get(i) == Some(&b'.') {
-        let (frac, n_frac) = up_to_seven_digits(b, i + 1, len);
+    // A point at `len` (a caller's padding) starts a run past the text:
+    // the index then passes `len`, which no caller accepts.
+    if b.get(i) == Some(&b'.') {
+        let (frac, n_frac) = up_to_seven_digits(b, i + 1);
         mantissa = int * POW10_U64[n_frac] + frac;
         decimals = n_frac;
         i += 1 + n_frac;
@@ -184,12 +192,13 @@ fn fixed_number(b: &[u8], start: usize, len: usize) -> Option<(f64, usize)> {
     Some((f64::from_bits(v.to_bits() | (u64::from(negative) << 63)), i))
 }
 
-/// The run of digits from `i`, cut at `len` and at seven digits: its value
-/// and length. One load of eight bytes (the line's [`PAD`] makes it safe at
-/// its end; where it would not be, no digit), the digits found and
-/// converted as in [`digits`].
+/// The run of digits from `i`, cut at seven digits: its value and length.
+/// One load of eight bytes (the line's [`PAD`] makes it safe at its end;
+/// where it would not be, no digit), the digits found and converted as in
+/// [`digits`]. The text's end needs no check: the byte after it is not a
+/// digit ([`fixed_row`]).
 #[inline(always)]
-fn up_to_seven_digits(b: &[u8], i: usize, len: usize) -> (u64, usize) {
+fn up_to_seven_digits(b: &[u8], i: usize) -> (u64, usize) {
     let chunk = b
         .get(i..i + 8)
         .and_then(|c| <[u8; 8]>::try_from(c).ok())
@@ -197,9 +206,7 @@ fn up_to_seven_digits(b: &[u8], i: usize, len: usize) -> (u64, usize) {
     let x = u64::from_le_bytes(chunk) ^ 0x3030_3030_3030_3030;
     let not_digit = (((x & 0x7f7f_7f7f_7f7f_7f7f).wrapping_add(0x7676_7676_7676_7676)) | x)
         & 0x8080_8080_8080_8080;
-    let n = ((not_digit.trailing_zeros() / 8) as usize)
-        .min(7)
-        .min(len.saturating_sub(i));
+    let n = ((not_digit.trailing_zeros() / 8) as usize).min(7);
     // The n digits moved to the top bytes (none: 0), in two shifts of at
     // most 32 bits (one of 64 would overflow).
     let half = 32 - 4 * n as u32;

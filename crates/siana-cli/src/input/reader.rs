@@ -414,6 +414,9 @@ impl<R: Read> Lines<R> {
                 }
                 Ok(n) => {
                     self.end += n;
+                    // Not a digit after the bytes read (the padding's first
+                    // byte), for `fixed_row`'s runs of digits.
+                    self.buf[self.end] = 0;
                     return Ok(());
                 }
                 Err(e) if e.kind() == std::io::ErrorKind::Interrupted => continue,
@@ -708,8 +711,9 @@ mod fixed_rows {
             "0.000000,-7.000000,-187.000000,-1016.000000,609.000000,-188.000000,-299.000000",
             "1234567.1234567,1,-2,3.5,.25,-0.,7",
         ] {
-            // Digits after the line's end (the next line, or stale bytes) never count.
-            for tail in [b'\n', b'9', 0] {
+            // A line end or a 0 after the line (`Lines` writes one after
+            // the bytes read).
+            for tail in [b'\n', b'\r', 0] {
                 let got = fixed(line.as_bytes(), tail, b',', &slot_of);
                 assert!(got.is_some(), "{line}");
                 assert_eq!(
@@ -790,7 +794,10 @@ mod fixed_rows {
                 l
             };
             let want = plain_row(&line, b',', slot_of);
-            let got = fixed(&line, b'7', b',', slot_of);
+            let got = fixed(&line, b'\n', b',', slot_of);
+            // A digit after the text: refused (the runs of digits would not
+            // stop at its end).
+            assert_eq!(fixed(&line, b'7', b',', slot_of), None);
             if let Some(v) = got {
                 taken += 1;
                 assert_eq!(
