@@ -103,8 +103,8 @@ pub fn field(line: &[u8], start: usize, delimiter: u8) -> Option<(f64, usize)> {
 
 /// Bytes past a line's end that [`fixed_row`] may load (one load of eight
 /// digits): the caller's slice holds the line and at least this many bytes
-/// after it, whatever they are (they never count: every run of digits is
-/// cut at the line's end).
+/// after it, the first not a digit, the others anything (no run of digits
+/// passes the first, so they never count).
 pub const PAD: usize = 8;
 
 /// A sample line in the column layout its header gave (`slot_of`: for each
@@ -118,8 +118,9 @@ pub const PAD: usize = 8;
 /// `bytes` holds at least [`PAD`] bytes more, which are loaded but never
 /// read as part of the text, the first of them not a digit (a line end,
 /// or a 0 the caller wrote after the bytes read; else `None`): every run
-/// of digits then stops within the text. The values and the index where the last field
-/// ends: whether the line ends there is the caller's to check. Anything
+/// of digits then stops within the text. The values and the index where
+/// the last field ends: whether the line ends there is the caller's to
+/// check. Anything
 /// else is `None`, and [`field`]'s line reader reads the line instead:
 /// where this gives a value, it is that reader's, bit for bit (the same
 /// mantissa over the same power of ten, one correctly rounded division),
@@ -160,8 +161,9 @@ pub fn fixed_row(
 }
 
 /// `[-]digits[.digits]` from `i`, at most 7 digits on either side of the
-/// point and at least one in all, cut at `len`: the value and the index
-/// after it (whatever follows is the caller's to check). A run of more than
+/// point and at least one in all (the runs stop at the text's end, a
+/// non-digit follows it: [`fixed_row`]): the value and the index after it
+/// (whatever follows is the caller's to check). A run of more than
 /// seven digits is read as its first seven, with the index at the eighth:
 /// a digit, which no caller accepts after a field (a delimiter or a line
 /// end must follow), so such a field is left to the other readers.
