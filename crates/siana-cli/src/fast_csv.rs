@@ -101,6 +101,139 @@ pub fn field(line: &[u8], start: usize, delimiter: u8) -> Option<(f64, usize)> {
     Some((if negative { -v } else { v }, i))
 }
 
+/// Bytes past a line's end that [`fixed_row`] may load (one load of eight
+/// digits): the caller's slice holds the line and at least this many bytes
+/// after it, the first not a digit, the others anything (no run of digits
+/// passes the first, so they never count).
+pub const PAD: usize = 8;
+
+/// A sample line in the column layout its header gave (`slot_of`: for each
+/// field in order, which of the seven values it is, six columns then the
+/// time, or `None` for a column not read), parsed in one pass in that
+/// order with no per-field search: each wanted field must be
+/// `[-]digits[.digits]` with at most 7 digits before and 7 after the point
+/// (so the mantissa is exact, below 10^14 < 2^53) and nothing else, the
+/// fields split by `delimiter` alone (no spaces, no quotes). The text is
+/// `bytes[..len]` (a line, or the rest of a buffer starting with one);
+/// `bytes` holds at least [`PAD`] bytes more, which are loaded but never
+/// read as part of the text, the first of them not a digit (a line end,
+/// or a 0 the caller wrote after the bytes read; else `None`): every run
+/// of digits then stops within the text. The values and the index where
+/// the last field ends: whether the line ends there is the caller's to
+/// check. Anything
+/// else is `None`, and [`field`]'s line reader reads the line instead:
+/// where this gives a value, it is that reader's, bit for bit (the same
+/// mantissa over the same power of ten, one correctly rounded division),
+/// so it changes no result, only the time. A delimiter that can be part of
+/// a number (a digit, a sign or a point) must not be given (the caller
+/// checks once per file).
+#[inline]
+pub fn fixed_row(
+    bytes: &[u8],
+    len: usize,
+    delimiter: u8,
+    slot_of: &[Option<usize>],
+) -> Option<([f64; 7], usize)> {
+    if bytes.get(len).is_none_or(u8::is_ascii_digit) {
+        return None;
+    }
+    let mut v = [0.0; 7];
+    let mut i = 0;
+    let last = slot_of.len().checked_sub(1)?;
+    for (f, slot) in slot_of.iter().enumerate() {
+        i = match *slot {
+            Some(k) => {
+                let (x, end) = fixed_number(bytes, i)?;
+                *v.get_mut(k)? = x;
+                end
+            }
+            None => skip_field(bytes, i, len, delimiter)?,
+        };
+        // A delimiter after every field but the last.
+        if f < last {
+            if i >= len || bytes.get(i) != Some(&delimiter) {
+                return None;
+            }
+            i += 1;
+        }
+    }
+    Some((v, i))
+}
+
+/// `[-]digits[.digits]` from `i`, at most 7 digits on either side of the
+/// point and at least one in all (the runs stop at the text's end, a
+/// non-digit follows it: [`fixed_row`]): the value and the index after it
+/// (whatever follows is the caller's to check). A run of more than
+/// seven digits is read as its first seven, with the index at the eighth:
+/// a digit, which no caller accepts after a field (a delimiter or a line
+/// end must follow), so such a field is left to the other readers.
+#[inline(always)]
+fn fixed_number(b: &[u8], start: usize) -> Option<(f64, usize)> {
+    // A '-' in the padding (`start == len`) starts a run past the text:
+    // the index then passes `len`, which no caller accepts.
+    let negative = b.get(start) == Some(&b'-');
+    let mut i = start + usize::from(negative);
+    let (int, n_int) = up_to_seven_digits(b, i);
+    i += n_int;
+    let (mut mantissa, mut decimals) = (int, 0);
+    // A point at `len` (a caller's padding) starts a run past the text:
+    // the index then passes `len`, which no caller accepts.
+    if b.get(i) == Some(&b'.') {
+        let (frac, n_frac) = up_to_seven_digits(b, i + 1);
+        mantissa = int * POW10_U64[n_frac] + frac;
+        decimals = n_frac;
+        i += 1 + n_frac;
+    }
+    // No digit at all ("", "-", "."): not a number.
+    if n_int == 0 && decimals == 0 {
+        return None;
+    }
+    // Below 10^14: exact as an i64 and as an f64 (one conversion
+    // instruction); the sign set by its bit (v >= 0: the same as -v).
+    let v = mantissa as i64 as f64 / POW10[decimals];
+    Some((f64::from_bits(v.to_bits() | (u64::from(negative) << 63)), i))
+}
+
+/// The run of digits from `i`, cut at seven digits: its value and length.
+/// One load of eight bytes (the line's [`PAD`] makes it safe at its end;
+/// where it would not be, no digit), the digits found and converted as in
+/// [`digits`]. The text's end needs no check: the byte after it is not a
+/// digit ([`fixed_row`]).
+#[inline(always)]
+fn up_to_seven_digits(b: &[u8], i: usize) -> (u64, usize) {
+    let chunk = b
+        .get(i..i + 8)
+        .and_then(|c| <[u8; 8]>::try_from(c).ok())
+        .unwrap_or([b' '; 8]);
+    let x = u64::from_le_bytes(chunk) ^ 0x3030_3030_3030_3030;
+    let not_digit = (((x & 0x7f7f_7f7f_7f7f_7f7f).wrapping_add(0x7676_7676_7676_7676)) | x)
+        & 0x8080_8080_8080_8080;
+    let n = ((not_digit.trailing_zeros() / 8) as usize).min(7);
+    // The n digits moved to the top bytes (none: 0), in two shifts of at
+    // most 32 bits (one of 64 would overflow).
+    let half = 32 - 4 * n as u32;
+    (eight_digits((x << half) << half), n)
+}
+
+/// A field not read: the index of the delimiter (or `len`, or a line end,
+/// which the caller then finds where it wants a delimiter) that ends it,
+/// `None` for a byte beyond ASCII in it (the general reader's UTF-8 check
+/// decides about those).
+#[inline]
+fn skip_field(b: &[u8], mut i: usize, len: usize, delimiter: u8) -> Option<usize> {
+    while i < len {
+        let c = *b.get(i)?;
+        if c == delimiter || c == b'\n' || c == b'\r' {
+            break;
+        }
+        if !c.is_ascii() {
+            return None;
+        }
+        i += 1;
+    }
+    Some(i)
+}
+
 /// Exact powers of ten as integers, for appending `n <= 8` digits.
 const POW10_U64: [u64; 9] = [
     1,
