@@ -179,6 +179,47 @@ fn targets(
             );
             let fold = fold_of(&trial.name, dataset);
             out.folds.add_length(&fold, dataset, &length, &fast);
+            // The per-day diagnosis: the same strides with the facts it
+            // splits by.
+            let kind = match dataset {
+                Dataset::PyshoeJogging => folds::Kind::Jogging,
+                _ => folds::Kind::Walking,
+            };
+            let spike_in = |a: f64, b: f64| {
+                track.as_ref().is_some_and(|(times, pos)| {
+                    times.windows(2).zip(pos.windows(2)).any(|(t, p)| {
+                        let dt = t[1] - t[0];
+                        let d = ((p[1][0] - p[0][0]).powi(2)
+                            + (p[1][1] - p[0][1]).powi(2)
+                            + (p[1][2] - p[0][2]).powi(2))
+                        .sqrt();
+                        a <= t[1] && t[1] < b && dt > 0.0 && d / dt > lever::SPIKE_M_S
+                    })
+                })
+            };
+            let rs = &trial.reference.strides;
+            let diagnostics = evaluation.strides.pairs.iter().filter_map(|p| {
+                let i = p.reference_index;
+                unheld(i).then_some(())?;
+                let r = &rs.get(i)?.record;
+                Some(folds::DayDiagnostic {
+                    kind,
+                    pair: PairedValue {
+                        detected: analysis.strides.get(p.detected_index)?.stride_length_m?,
+                        reference: r.stride_length_m?,
+                    },
+                    speed_m_s: r.mean_speed_m_s,
+                    lever_change_m: lever_changes
+                        .as_ref()
+                        .and_then(|c| c.get(i).copied().flatten()),
+                    track_spike: spike_in(r.start_s, r.end_s),
+                })
+            });
+            out.folds
+                .diagnostics
+                .entry(fold.clone())
+                .or_default()
+                .extend(diagnostics);
             // The SD's calibration: our errors with what moves the
             // reference off our interval, each from the track.
             let r = &trial.reference.strides;
@@ -420,11 +461,11 @@ fn clipping_runs(real: &[Trial], settings: &EvaluationSettings) -> anyhow::Resul
 }
 
 /// A VICON track: times, s, and positions, m.
-type Track = (Vec<f64>, Vec<[f64; 3]>);
+pub(crate) type Track = (Vec<f64>, Vec<[f64; 3]>);
 
 /// A PyShoe trial's VICON track (TRIAL.vicon.csv beside the recording),
 /// or `None` when there is none.
-fn read_vicon(trial: &Trial) -> anyhow::Result<Option<Track>> {
+pub(crate) fn read_vicon(trial: &Trial) -> anyhow::Result<Option<Track>> {
     let Some(stem) = trial.path.to_str().and_then(|p| p.strip_suffix(".csv")) else {
         return Ok(None);
     };
@@ -454,7 +495,7 @@ fn read_vicon(trial: &Trial) -> anyhow::Result<Option<Track>> {
 
 /// Where a PyShoe trial's VICON track holds still while the IMU turns
 /// ([`vicon_holds`]).
-fn holds_of(series: &ImuSeries, (times, pos): &Track) -> Vec<(f64, f64)> {
+pub(crate) fn holds_of(series: &ImuSeries, (times, pos): &Track) -> Vec<(f64, f64)> {
     let fs = series.sample_rate_hz;
     let rate_at = |t: f64| {
         let k = (t * fs).round();
@@ -467,12 +508,12 @@ fn holds_of(series: &ImuSeries, (times, pos): &Track) -> Vec<(f64, f64)> {
 
 /// A trial's lever-arm fit (all strides) and, per reference stride, what
 /// the track moved to the accelerometer gives with held-out arms.
-struct Aligned {
-    alignment: LeverAlignment,
+pub(crate) struct Aligned {
+    pub(crate) alignment: LeverAlignment,
     /// Max foot height of the moved track, m.
     max_height_m: Vec<Option<f64>>,
     /// Change of the horizontal stride length, m ([`lever::length_changes`]).
-    length_change_m: Vec<Option<f64>>,
+    pub(crate) length_change_m: Vec<Option<f64>>,
     /// Per reference stride: the trajectory's mean speed over the
     /// reference's own instants, and the reference's recut at VICON's
     /// slowest instants ([`lever::speed_checks`]).
@@ -486,7 +527,7 @@ struct Aligned {
 /// arm it is measured with. `Ok(Err(reason))` when the track cannot be
 /// used: its rows are not the recording's instants (data README), or a
 /// fit fails.
-fn aligned_strides(
+pub(crate) fn aligned_strides(
     trial: &Trial,
     series: &ImuSeries,
     track: &Track,
@@ -575,6 +616,7 @@ fn cross_validation_sections(targets: &TargetInputs) -> String {
     let f = &targets.folds;
     let mut s = String::from("\n");
     s.push_str(&folds::render_per_day(f));
+    s.push_str(&folds::render_day_diagnostics(f));
     s.push_str(&folds::render_chosen(f));
     s.push_str(&folds::render_clipping(&f.clipping));
     s
@@ -582,7 +624,7 @@ fn cross_validation_sections(targets: &TargetInputs) -> String {
 
 /// `siana analyze`'s default `--method` (siana-cli's cli.rs), whose
 /// targets the report states.
-const DEFAULT_METHOD: Method = Method::CycleKalman;
+pub(crate) const DEFAULT_METHOD: Method = Method::CycleKalman;
 
 fn git_commit() -> String {
     let run = |args: &[&str]| {

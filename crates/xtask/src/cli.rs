@@ -32,6 +32,25 @@ cargo xtask accuracy --check          fail if the committed report is stale (CI)
 cargo xtask accuracy --speeds 3 --seeds 1 --out /tmp/quick.md --plots /tmp/plots"
     )]
     Accuracy(AccuracyArgs),
+    /// Diagnostic: one CSV row per PyShoe reference stride with the default method's matched stride
+    /// (mid-stance), for a day's or a trial's bias stride by stride (`crates/xtask/src/stride_dump.rs`).
+    Strides(StridesArgs),
+}
+
+#[derive(Args, Debug)]
+pub struct StridesArgs {
+    /// Shared recordings (default: ../shared/data or $SIANA_DATA_DIR).
+    #[arg(long, value_name = "DIR")]
+    pub data: Option<PathBuf>,
+    /// The CSV to write.
+    #[arg(long, value_name = "FILE")]
+    pub out: PathBuf,
+    /// Override the stance pivot height (KalmanSettings::pivot_height_m), m.
+    #[arg(long, value_name = "M")]
+    pub pivot_height_m: Option<f64>,
+    /// Also fit the lever arm and write the track-moved-to-the-accelerometer length change (slower).
+    #[arg(long)]
+    pub lever: bool,
 }
 
 /// The rest factor of the simulator sweep, when fixed (`--sweep-rest`).

@@ -92,6 +92,27 @@ pub struct FoldInputs {
     /// The same PyShoe strides with the clipping excess's previous prior
     /// (`ExcessPrior::Bound`; the default is `ExcessPrior::Uniform`).
     pub bound_prior: BTreeMap<String, Vec<FoldPair>>,
+    /// The same PyShoe strides with what the day-by-day diagnosis reads
+    /// of each ([`render_day_diagnostics`]).
+    pub diagnostics: BTreeMap<String, Vec<DayDiagnostic>>,
+}
+
+/// One PyShoe stride of a fold (without a VICON hold) with the
+/// reference-side facts the per-day diagnosis splits by.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DayDiagnostic {
+    /// Walking or jogging (the trial's kind).
+    pub kind: Kind,
+    pub pair: PairedValue,
+    /// The reference stride's mean speed, m/s.
+    pub speed_m_s: Option<f64>,
+    /// Stride-length change of the track moved to the accelerometer, m
+    /// (held-out lever arm, [`crate::lever::length_changes`]).
+    pub lever_change_m: Option<f64>,
+    /// Whether the raw track steps faster than [`crate::lever::SPIKE_M_S`]
+    /// inside the stride (the data README's spike rule: the reference was
+    /// interpolated there).
+    pub track_spike: bool,
 }
 
 impl FoldInputs {
@@ -214,6 +235,65 @@ fn side_by_side<'a>(
 /// fold: everything but gaitmap and the simulator.
 fn is_day(fold: &str) -> bool {
     fold.starts_with("20")
+}
+
+/// Bias cell of a set of pairs: "n / bias".
+fn bias_cell(p: &[PairedValue]) -> String {
+    if p.is_empty() {
+        return "—".into();
+    }
+    format!("{} / {}", p.len(), cm(mean_bias(p)))
+}
+
+/// Issue 17's per-day diagnosis of the stride-length bias: the same
+/// PyShoe strides as the per-day table (without VICON holds) split by
+/// what could make one day read differently. Diagnostic only: no row
+/// judges a target.
+pub fn render_day_diagnostics(inputs: &FoldInputs) -> String {
+    let mut s = String::new();
+    if inputs.diagnostics.is_empty() {
+        return s;
+    }
+    let _ = writeln!(s, "Per-day diagnosis of the stride-length bias (diagnostic, no target): the PyShoe strides of the table above, each cell n / bias. \"Track moved\" scores against the VICON track moved to the accelerometer (held-out lever arm, as the diagnostic row of the targets table). The speed bands are the reference's mean speed. \"Track spike\" strides hold a raw track step faster than {} m/s (the data README's cleaning rule: the reference was interpolated there). A day whose bias sits in its ≥ 2 m/s strides or in its spiked strides, while its 1.5–2 m/s strides read as the other days', differs by its strides, not by its sensor or track scale (`cargo xtask strides` writes every stride for a closer look).\n", fixed(crate::lever::SPIKE_M_S, 0));
+    let _ = writeln!(s, "| fold | kind | as scored | track moved | < 1.5 m/s | 1.5–2 m/s | ≥ 2 m/s | track spike | no track spike |");
+    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|");
+    for (fold, v) in &inputs.diagnostics {
+        for kind in [Kind::Walking, Kind::Jogging] {
+            let d: Vec<&DayDiagnostic> = v.iter().filter(|d| d.kind == kind).collect();
+            if d.is_empty() {
+                continue;
+            }
+            let sel = |f: &dyn Fn(&DayDiagnostic) -> bool| -> Vec<PairedValue> {
+                d.iter().filter(|x| f(x)).map(|x| x.pair).collect()
+            };
+            let speed = |lo: f64, hi: f64| {
+                sel(&|x: &DayDiagnostic| x.speed_m_s.is_some_and(|v| lo <= v && v < hi))
+            };
+            let moved: Vec<PairedValue> = d
+                .iter()
+                .filter_map(|x| {
+                    Some(PairedValue {
+                        detected: x.pair.detected,
+                        reference: x.pair.reference + x.lever_change_m?,
+                    })
+                })
+                .collect();
+            let _ = writeln!(
+                s,
+                "| {fold} | {} | {} | {} | {} | {} | {} | {} | {} |",
+                kind.label(),
+                bias_cell(&sel(&|_| true)),
+                bias_cell(&moved),
+                bias_cell(&speed(0.0, 1.5)),
+                bias_cell(&speed(1.5, FAST_M_S)),
+                bias_cell(&speed(FAST_M_S, f64::INFINITY)),
+                bias_cell(&sel(&|x: &DayDiagnostic| x.track_spike)),
+                bias_cell(&sel(&|x: &DayDiagnostic| !x.track_spike)),
+            );
+        }
+    }
+    let _ = writeln!(s);
+    s
 }
 
 /// The "Per recording day" section: every stride-length target per fold

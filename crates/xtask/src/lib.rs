@@ -16,6 +16,7 @@ pub mod folds;
 pub mod lever;
 pub mod no_rest;
 pub mod rate;
+pub mod stride_dump;
 pub mod sweep;
 pub mod target_table;
 pub mod targets;

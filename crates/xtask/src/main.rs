@@ -9,6 +9,7 @@ fn main() {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Accuracy(args) => xtask::accuracy::run(&args),
+        Command::Strides(args) => xtask::stride_dump::run(&args),
     };
     if let Err(err) = result {
         eprintln!("xtask: error: {err:#}");

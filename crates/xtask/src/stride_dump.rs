@@ -1,0 +1,141 @@
+//! `cargo xtask strides`: one CSV row per reference stride of every
+//! PyShoe trial with the default method's matched stride beside it, for
+//! diagnosing a day's bias stride by stride (issue 17: 2017-12-15's
+//! jogging). A development diagnostic, not part of the report.
+//!
+//! Columns: the trial, its day (the fold), its kind (jogging by the
+//! trial's median stride time, as the report), whether a VICON hold
+//! overlaps the reference stride, the reference stride's times, length,
+//! mean speed and max foot height, the matched detected stride's times
+//! and length (empty when unmatched), the stride-length change of the
+//! track moved to the accelerometer (lever arm, empty when the fit
+//! fails), and the trial's fitted lever arm (sensor frame, m).
+
+//!
+//! ## What it found (issue 17: 2017-12-15's jogging bias, measured)
+//!
+//! Default method, mid-stance strides without VICON holds, bias of the
+//! stride length in cm (`cargo xtask strides --out s.csv --lever`, and
+//! `--pivot-height-m 0.04` / `0.09`; analysed per day and speed band).
+//! Days: 11-22 walking (n 312), 11-27 jogging (n 222), 12-15 jogging
+//! (n 35), 12-15 walking (n 32).
+//!
+//! | candidate | 11-22 walk | 11-27 jog | 12-15 jog | 12-15 walk | verdict |
+//! |---|---|---|---|---|---|
+//! | as scored | −0.59 | −1.73 | −2.72 | −0.69 | 12-15 jog misses 2.25 |
+//! | accelerometer scale: rest \|g\| | 9.804 | 9.801 | 9.796 m/s² | 9.796 | ≤ 0.08 % apart (≤ 1.2 mm on 1.5 m); the same day's walking reads as 11-22 (−0.43 % vs −0.53 % of length): not a scale error. No multi-pose recording of the PyShoe sensor exists (`pyshoe_multipose` applies a known error to the trials and simulates the poses), so its own scale cannot be calibrated |
+//! | accelerometer range | — | peaks 6–7 g, single samples | 5.5–7.3 g | — | no clipping |
+//! | pivot height 4 / 6.5 / 9 cm | −1.14 / −0.59 / −0.04 | −2.28 / −1.73 / −1.17 | −3.34 / −2.72 / −2.09 | −1.28 / −0.69 / −0.09 | +0.22–0.25 cm per cm on every day alike: moves all days, cannot explain one day's jogging |
+//! | VICON track moved to the accelerometer (lever arm) | −0.22 | −1.37 | −2.01 | +0.09 | the arm takes 0.7 cm off 12-15's jog vs 0.36 on 11-27; 12-15's sensor is pitched 26° at rest (14–17° other days: another mount), its fitted forward arm 0.7–2.6 cm (3–4 cm other days); 18-02-28's held-out arms disagree (changes alternate −1.5 / +0.5 cm by parity): the fit is unsure there |
+//! | mid-stance instant vs the reference's still centre | −35 / −23 ms | +5 / +10 ms | +5 / +10 ms | −47 / −30 ms | start/end offsets (median) identical on both jog days: not the cause |
+//! | track scale | −0.53 % | — | — | −0.43 % | the same day's walking reads as 11-22: the track's scale on 12-15 is not off by more than ~0.1 % |
+//! | speed | 1.00 m/s | 1.67 (63 of 222 strides < 1.5) | 1.89 (2 of 35 < 1.5) | 1.38 | same speed band, same bias: 1.5–2 m/s 11-27 −2.26 / 12-15 −2.40 (lever-moved −1.49 / −1.44); 11-27 reweighted to 12-15's speeds −2.08. The "jogging" kind is by trial, and 11-27's jogs hold walking-speed strides (−0.99): 0.35 cm of the 1.0 cm gap is composition |
+//! | ≥ 2 m/s strides | — | −1.64 (n 61) | −3.83 (n 11, 10 from 18-02-28) | — | the rest of the gap: 11 strides |
+//! | raw track spikes (> 12 m/s, the data README's cleaning rule) inside the stride | −0.61 (n 21) vs −0.59 | −0.58 (n 6) vs −1.76 | **−5.04 (n 5)** vs −2.33 (n 30) | −5.68 (n 1) vs −0.53 | on 12-15 the strides whose reference was interpolated over a spike read 5 cm short (worst −11.2 cm at 18-01-18 10.06 s, −7.7 at 18-02-28 13.88 s); elsewhere spikes do not bias. Without them 12-15 jog −2.33, lever-moved −1.64 |
+//!
+//! Verdict: no single physical cause of the analysis; the whole PyShoe
+//! jogging reads ≈ 2 cm short at 1.5–2.2 m/s on both days (the simulator
+//! reads −1.5 cm from sensor scale errors). 12-15 looks worse because
+//! its jogs have no walking-speed strides, because of 11 strides
+//! ≥ 2 m/s, and because 5 of its 35 strides have a reference interpolated
+//! over a track spike (−5 cm). Nothing here is a rule: no constant was
+//! changed.
+use std::fmt::Write as _;
+
+use anyhow::Context;
+use siana_cli::input;
+use siana_core::metrics::StrideBoundary;
+use siana_core::pipeline::{PipelineSettings, TrajectoryMethod};
+use siana_lab::eval::pool::Dataset;
+use siana_lab::eval::{evaluate, EvaluationSettings};
+
+use crate::accuracy::{aligned_strides, holds_of, read_vicon, DEFAULT_METHOD};
+use crate::cli::StridesArgs;
+use crate::folds::fold_of;
+use crate::targets::strides_with_holds;
+use crate::trials::{analysis_json_with, real_trials};
+
+fn opt(v: Option<f64>) -> String {
+    v.map_or_else(String::new, |v| format!("{v:.4}"))
+}
+
+pub fn run(args: &StridesArgs) -> anyhow::Result<()> {
+    let data = match &args.data {
+        Some(d) => d.clone(),
+        None => siana_lab::data::data_dir().context("no shared data (--data DIR)")?,
+    };
+    let mut settings = PipelineSettings::for_method(DEFAULT_METHOD);
+    settings.strides.boundary = StrideBoundary::MidStance;
+    settings.metrics.mass_kg = Some(70.0);
+    if let (Some(h), TrajectoryMethod::Kalman(k)) =
+        (args.pivot_height_m, &mut settings.strides.trajectory)
+    {
+        k.pivot_height_m = h;
+    }
+    let mut out = String::from(
+        "trial,day,kind,held,ref_start_s,ref_end_s,ref_still_end_s,ref_next_still_start_s,ref_length_m,ref_speed_m_s,ref_max_height_m,det_start_s,det_end_s,det_length_m,lever_change_m,lever_x_m,lever_y_m,lever_z_m\n",
+    );
+    for trial in real_trials(&data)? {
+        let Some(dataset) = Dataset::of_reference(&trial.reference) else {
+            continue;
+        };
+        if !matches!(dataset, Dataset::PyshoeWalking | Dataset::PyshoeJogging) {
+            continue;
+        }
+        let series = input::load(&trial.path, &trial.frame)?;
+        let analysis = analysis_json_with(&series, &trial, DEFAULT_METHOD, &settings)?;
+        let evaluation = evaluate(&analysis, &trial.reference, &EvaluationSettings::default())?;
+        let track = read_vicon(&trial)?;
+        let holds = track
+            .as_ref()
+            .map(|t| holds_of(&series, t))
+            .unwrap_or_default();
+        let held = strides_with_holds(&trial.reference, &holds);
+        let aligned = match &track {
+            Some(t) if args.lever => aligned_strides(&trial, &series, t, &settings)?.ok(),
+            _ => None,
+        };
+        let kind = match dataset {
+            Dataset::PyshoeJogging => "jogging",
+            _ => "walking",
+        };
+        let name = trial.name.rsplit('/').next().unwrap_or(&trial.name);
+        for (i, s) in trial.reference.strides.iter().enumerate() {
+            let r = &s.record;
+            let (se, ns) = trial.reference.still_edges(i).unzip();
+            let det = evaluation
+                .strides
+                .pairs
+                .iter()
+                .find(|p| p.reference_index == i)
+                .and_then(|p| analysis.strides.get(p.detected_index));
+            let change = aligned
+                .as_ref()
+                .and_then(|a| a.length_change_m.get(i).copied().flatten());
+            let arm = aligned.as_ref().map(|a| a.alignment.lever_m);
+            let _ = writeln!(
+                out,
+                "{name},{},{kind},{},{:.4},{:.4},{},{},{},{},{},{},{},{},{},{},{},{}",
+                fold_of(name, dataset),
+                held.get(i).copied().unwrap_or(false),
+                r.start_s,
+                r.end_s,
+                opt(se),
+                opt(ns),
+                opt(r.stride_length_m),
+                opt(r.mean_speed_m_s),
+                opt(r.vertical_oscillation_m),
+                opt(det.map(|d| d.start_s)),
+                opt(det.map(|d| d.end_s)),
+                opt(det.and_then(|d| d.stride_length_m)),
+                opt(change),
+                opt(arm.map(|a| a.x())),
+                opt(arm.map(|a| a.y())),
+                opt(arm.map(|a| a.z())),
+            );
+        }
+        eprintln!("{name}");
+    }
+    std::fs::write(&args.out, out).with_context(|| format!("writing {}", args.out.display()))?;
+    Ok(())
+}
