@@ -756,6 +756,51 @@ mod tests {
     }
 
     #[test]
+    fn the_day_diagnosis_splits_by_speed_spike_and_lever() {
+        // Jogging: two 1.8 m/s strides 2 cm short, one 2.1 m/s stride
+        // 6 cm short over a track spike whose moved track is 1 cm shorter.
+        let d = |error_m: f64, speed: f64, lever: f64, spike: bool| DayDiagnostic {
+            kind: Kind::Jogging,
+            pair: PairedValue {
+                detected: 1.5 + error_m,
+                reference: 1.5,
+            },
+            speed_m_s: Some(speed),
+            lever_change_m: Some(lever),
+            track_spike: spike,
+        };
+        let mut f = FoldInputs::default();
+        f.diagnostics.insert(
+            "2017-12-15".into(),
+            vec![
+                d(-0.02, 1.8, 0.0, false),
+                d(-0.02, 1.8, 0.0, false),
+                d(-0.06, 2.1, -0.01, true),
+            ],
+        );
+        let text = render_day_diagnostics(&f);
+        let row = text
+            .lines()
+            .find(|l| l.starts_with("| 2017-12-15 | jogging"))
+            .expect("a jogging row");
+        let cells: Vec<&str> = row.split('|').map(str::trim).collect();
+        // as scored, track moved, < 1.5, 1.5–2, ≥ 2, spike, no spike.
+        assert_eq!(
+            &cells[3..10],
+            &[
+                "3 / -3.3 cm",
+                "3 / -3.0 cm",
+                "—",
+                "2 / -2.0 cm",
+                "1 / -6.0 cm",
+                "1 / -6.0 cm",
+                "2 / -2.0 cm"
+            ]
+        );
+        assert!(render_day_diagnostics(&FoldInputs::default()).is_empty());
+    }
+
+    #[test]
     fn a_pyshoe_trial_folds_by_its_day() {
         assert_eq!(
             fold_of("pyshoe-vicon/2017-11-22-11-22-03", Dataset::PyshoeWalking),

@@ -43,6 +43,7 @@
 use std::fmt::Write as _;
 
 use anyhow::Context;
+use siana_cli::error::UsageError;
 use siana_cli::input;
 use siana_core::metrics::StrideBoundary;
 use siana_core::pipeline::{PipelineSettings, TrajectoryMethod};
@@ -62,8 +63,13 @@ fn opt(v: Option<f64>) -> String {
 pub fn run(args: &StridesArgs) -> anyhow::Result<()> {
     let data = match &args.data {
         Some(d) => d.clone(),
-        None => siana_lab::data::data_dir().context("no shared data (--data DIR)")?,
+        None => siana_lab::data::data_dir().ok_or_else(|| {
+            UsageError("the shared recordings were not found (--data DIR or SIANA_DATA_DIR)".into())
+        })?,
     };
+    if !data.is_dir() {
+        return Err(UsageError(format!("--data {}: not a directory", data.display())).into());
+    }
     let mut settings = PipelineSettings::for_method(DEFAULT_METHOD);
     settings.strides.boundary = StrideBoundary::MidStance;
     settings.metrics.mass_kg = Some(70.0);

@@ -25,6 +25,7 @@ fn the_report_names_the_command_that_regenerates_it() {
     use clap::Parser;
     let parse = |args: &[&str]| match xtask::cli::Cli::parse_from(args).command {
         xtask::cli::Command::Accuracy(a) => a.command_line(),
+        other => panic!("not the accuracy task: {other:?}"),
     };
     assert_eq!(parse(&["xtask", "accuracy"]), "cargo xtask accuracy");
     assert_eq!(
@@ -38,6 +39,21 @@ fn a_data_path_that_is_not_a_directory_is_bad_usage() {
     let missing = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("no-such-data-dir");
     let o = xtask(&[
         "accuracy",
+        "--data",
+        missing.to_str().unwrap(),
+        "--out",
+        "/dev/null",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("not a directory"), "{err}");
+}
+
+#[test]
+fn the_strides_diagnostic_rejects_a_data_path_that_is_not_a_directory() {
+    let missing = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("no-such-data-dir");
+    let o = xtask(&[
+        "strides",
         "--data",
         missing.to_str().unwrap(),
         "--out",
