@@ -9,6 +9,9 @@
 //! ([`lever`]), a recording at half its rate ([`rate`]), the trials
 //! without their rest ([`no_rest`]), the simulator sweep ([`sweep`]) and
 //! the calibration of the stride length's SD ([`uncertainty`]).
+//! `cargo xtask strides` writes one CSV row per PyShoe reference stride
+//! with the default method's match, for diagnosing a day's bias
+//! ([`stride_dump`], whose doc holds issue 17's diagnosis of 2017-12-15).
 
 pub mod accuracy;
 pub mod cli;
