@@ -8,7 +8,9 @@ mod common;
 
 use std::path::Path;
 
-use common::stream::{batch, batch_default, load, mean, quantile, simulator_suite, stream};
+use common::stream::{
+    batch, batch_default, batch_mid_stance, load, mean, quantile, simulator_suite, stream,
+};
 use siana_core::metrics::StrideMetrics;
 use siana_core::sensor::SensorFrameSettings;
 use siana_core::stream::{StreamStride, DEFAULT_HISTORY};
@@ -297,6 +299,8 @@ fn vicon_errors(
     reference: &Path,
     b: &[StrideMetrics],
     s: &[StreamStride],
+    mid: &[StrideMetrics],
+    fs: f64,
     out: &mut (Vec<f64>, Vec<f64>),
 ) {
     let text = std::fs::read_to_string(reference).unwrap();
@@ -345,6 +349,18 @@ fn vicon_errors(
                     m.mean_speed_m_s,
                     m.stride_time_s
                 );
+                // Where each side read the stride (its mid-stance
+                // instants: the batch's with the mid-stance boundary).
+                let i = b.iter().position(|q| std::ptr::eq(q, m));
+                if let (Some(bm), Some((sa, sb))) = (i.and_then(|i| mid.get(i)), x.mid_stances) {
+                    eprintln!(
+                        "  MID {name} batch {:.0}..{:.0} stream {sa}..{sb} (Δ {:+.0}, {:+.0} samples)",
+                        bm.start_s * fs,
+                        bm.end_s * fs,
+                        sa as f64 - bm.start_s * fs,
+                        sb as f64 - bm.end_s * fs
+                    );
+                }
             }
         }
     }
@@ -386,7 +402,14 @@ fn stream_agrees_with_batch_on_the_shared_recordings() {
         *c = (c.0 + d, c.1 + s.len());
         match pyshoe_reference(&trial) {
             Some(r) => {
-                vicon_errors(&name, &r, &b, &s, &mut vicon);
+                let mid = if std::env::var_os("SIANA_PAIRS").is_some() {
+                    batch_mid_stance(&series)
+                        .map(|a| a.strides)
+                        .unwrap_or_default()
+                } else {
+                    Vec::new()
+                };
+                vicon_errors(&name, &r, &b, &s, &mid, 200.0, &mut vicon);
                 walking.add(&name, &b, &s, 200.0)
             }
             None => other.add(&name, &b, &s, 200.0),

@@ -9,7 +9,7 @@ use siana_core::sensor::SensorFrameSettings;
 use siana_core::stream::{
     Slot, StreamAnalyzer, StreamSettings, RATE_MASK, STANCE_ACC, STILL_ACC, V_LSB_M_S,
 };
-use siana_core::strides::readout::read_swing;
+use siana_core::strides::readout::{read_swing, TiltPrior};
 #[test]
 fn new_in_builds_the_analyser_new_returns() {
     let settings = StreamSettings::new(SensorFrameSettings::SIANA);
@@ -92,6 +92,7 @@ fn the_pivot_roll_is_pinned_at_the_instants() {
         (10, 50),
         dt,
         0.065,
+        TiltPrior::NONE,
     )
     .unwrap();
     // 0.065 m × 1.5 rad/s × 40 samples × 2.5 ms = 9.75 mm (f32: ~1e-7 relative).
@@ -107,6 +108,7 @@ fn the_pivot_roll_is_pinned_at_the_instants() {
         (10, 50),
         dt,
         0.0,
+        TiltPrior::NONE,
     )
     .unwrap();
     assert_eq!(still, 0.0);
@@ -134,6 +136,7 @@ fn a_swing_reads_the_heading_of_its_displacement() {
         (10, 490),
         0.0025,
         0.0,
+        TiltPrior::NONE,
     )
     .unwrap();
     assert!((length - 1.0).abs() < 0.01, "{length}");
@@ -167,6 +170,7 @@ fn a_pivot_that_outweighs_the_drift_turns_the_heading_round() {
         (10, 410),
         0.0025,
         0.065,
+        TiltPrior::NONE,
     )
     .unwrap();
     assert!((length - 0.145).abs() < 0.002, "{length}");

@@ -54,6 +54,20 @@ pub fn batch_default(series: &ImuSeries) -> Option<Analysis> {
 /// (docs/streaming.md, Limits). The agreement tests compare the stream
 /// with this.
 pub fn batch(series: &ImuSeries) -> Option<Analysis> {
+    analyze(series, &twin_settings(), None, None, &mut ()).ok()
+}
+
+/// [`batch`] with its strides cut at the mid-stance instants it read them
+/// between (the same motions: where each stride was read).
+#[allow(dead_code)]
+pub fn batch_mid_stance(series: &ImuSeries) -> Option<Analysis> {
+    let mut settings = twin_settings();
+    settings.strides.boundary = siana_core::metrics::StrideBoundary::MidStance;
+    analyze(series, &settings, None, None, &mut ()).ok()
+}
+
+/// The settings of [`batch`].
+fn twin_settings() -> PipelineSettings {
     let mut settings = PipelineSettings::for_method(Method::CycleKalman);
     settings.metrics.mass_kg = Some(MASS_KG);
     settings.calibration.gait_acc_offset = false;
@@ -67,7 +81,7 @@ pub fn batch(series: &ImuSeries) -> Option<Analysis> {
             k.declip.enabled = false;
         }
     }
-    analyze(series, &settings, None, None, &mut ()).ok()
+    settings
 }
 
 /// A shared-data CSV (`time_s` first, then the six columns) in the local frame.

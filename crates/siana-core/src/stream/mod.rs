@@ -355,7 +355,7 @@ impl<const N: usize> StreamAnalyzer<N> {
             let n = (rest.end - rest.start) as f64;
             r.stance.set_vertical(rest.mean_acc_m_s2.0.map(|c| (c * n) as f32));
             let from = rest.start.saturating_sub(r.origin);
-            r.strapdown.restart(q0, &mut self.history, from);
+            r.strapdown.restart(q0, &mut self.history, from, rest.end - rest.start);
         }
     }
 
@@ -382,7 +382,7 @@ impl<const N: usize> StreamAnalyzer<N> {
             plateaus: RunningPlateaus::new(
                 &self.plateau_bounds.unwrap_or(PlateauBounds::new(&settings.clip_plateaus)),
             ),
-            strapdown: Strapdown::new(settings, fs, q0),
+            strapdown: Strapdown::new(settings, fs, q0, still_samples),
             stance: RunningStance::new(
                 &settings.stance,
                 core::array::from_fn(|i| (mean_acc.0[i] * still_samples as f64) as f32),
@@ -595,7 +595,7 @@ impl<const N: usize> StreamAnalyzer<N> {
         let (mut motion, length, heading_rad, trajectory) = match swing {
             Some(s) => (s.motion, s.length_m, s.heading_rad, true),
             // The stride's own ends are no stance instants: no pivot.
-            None => match read_swing(Slot::swings(&self.history), st.start, st.end, (st.start, st.end), dt, 0.0) {
+            None => match read_swing(Slot::swings(&self.history), st.start, st.end, (st.start, st.end), dt, 0.0, r.strapdown.tilt_prior((st.start, st.end))) {
                 Some((m, l, h)) => (m, l, h, false),
                 None => (StrideMotion::default(), 0.0, f32::NAN, false),
             },

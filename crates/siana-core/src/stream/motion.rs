@@ -36,7 +36,7 @@ use crate::sensor::STANDARD_GRAVITY_M_S2;
 use crate::stance::{one_stance, spread_around, StanceSettings};
 use crate::strides::integration::StrideMotion;
 use crate::strides::clip_restore::{restored_velocity, ClipSum, Level};
-use crate::strides::readout::read_swing;
+use crate::strides::readout::{read_swing, TiltPrior};
 
 use crate::dsp::ring::Ring;
 use crate::math32::{add, cross, f32_above, norm, scale, sub, Q, V3};
@@ -123,6 +123,18 @@ pub struct Strapdown {
 
     min_level_clipped: u32,
     level: Option<Level>,
+    /// The latest two re-levellings (or the start): the aligned sample and
+    /// the tilt's variance there, rad² (where the tilt was last known, and
+    /// how well).
+    levelled_at: [(u64, f32); 2],
+    /// The initial tilt's σ (rad) and σ_ω (rad/√s), as the batch's filter;
+    /// the stance sigmas' floor σ_0 (m/s).
+    tilt0_rad: f32,
+    gyro_noise_rad_s: f32,
+    velocity_floor_m_s: f32,
+    /// The gyroscope bias's error variance, (rad/s)²: the rest's mean rate
+    /// over its duration T, `σ_ω² / T`.
+    bias_var: f32,
 }
 
 /// A still run this long closes the stance without waiting for the next
@@ -147,8 +159,10 @@ const MIN_LEVEL_S: f64 = 0.15;
 const MIN_LEVEL_CLIPPED_S: f64 = 0.05;
 
 impl Strapdown {
-    pub fn new(settings: &StreamSettings, fs: f64, q0: Q) -> Self {
+    /// `rest_samples`: the still samples the gyroscope bias was read from.
+    pub fn new(settings: &StreamSettings, fs: f64, q0: Q, rest_samples: u64) -> Self {
         let dt = 1.0 / fs;
+        let rest_s = (rest_samples.max(1) as f64 * dt) as f32;
         Strapdown {
             stance: settings.stance,
             still_gyro_max: f32_above(settings.stance.still_gyro_rad_s),
@@ -177,6 +191,11 @@ impl Strapdown {
             clips: ClipSum::default(),
             min_level_clipped: ((MIN_LEVEL_CLIPPED_S * fs) as u32).max(1),
             level: None,
+            levelled_at: [(0, (settings.initial_tilt_rad * settings.initial_tilt_rad) as f32); 2],
+            tilt0_rad: settings.initial_tilt_rad as f32,
+            gyro_noise_rad_s: settings.gyro_noise_rad_s as f32,
+            velocity_floor_m_s: settings.stance.velocity_floor_m_s as f32,
+            bias_var: (settings.gyro_noise_rad_s * settings.gyro_noise_rad_s) as f32 / rest_s,
         }
     }
 
@@ -310,8 +329,9 @@ impl Strapdown {
             *slot = self.previous.and_then(|a| {
                 let pins = (a.last_still().unwrap_or(a.instant), stance.first_still().unwrap_or(stance.instant));
                 let (dt, h) = (self.dt, self.pivot_height_m);
+                let tilt = self.tilt_prior(pins);
                 let read = match self.clip_correction(ring, a.instant, pins.1, peak) {
-                    None => read_swing(Slot::swings(ring), a.instant, stance.instant, pins, dt, h),
+                    None => read_swing(Slot::swings(ring), a.instant, stance.instant, pins, dt, h, tilt),
                     Some((c, vc, theta)) => {
                         let restored = |k: u64| {
                             let mut x = ring.get(k)?.swing_sample();
@@ -321,7 +341,7 @@ impl Strapdown {
                             }
                             Some(x)
                         };
-                        read_swing(restored, a.instant, stance.instant, pins, dt, h)
+                        read_swing(restored, a.instant, stance.instant, pins, dt, h, tilt)
                     }
                 };
                 read.map(|(motion, length_m, heading_rad)| SwingMotion {
@@ -338,6 +358,30 @@ impl Strapdown {
         self.interval_start = peak;
         self.parked = parked;
         out
+    }
+
+    /// The tilt error of the swing between the pins `(a′, b′)`: as known
+    /// at the latest re-levelling before b′, walking with σ_ω since then.
+    pub fn tilt_prior(&self, pins: (u64, u64)) -> TiltPrior {
+        let [older, latest] = self.levelled_at;
+        let (at, var) = if latest.0 <= pins.1 { latest } else { older };
+        let since_s = pins.0.saturating_sub(at) as u32 as f32 * self.dt;
+        let s = self.gyro_noise_rad_s;
+        let var0 = var + s * s * since_s + self.bias_var * since_s * since_s;
+        TiltPrior::new(libm::sqrtf(var0), s, libm::sqrtf(self.bias_var))
+    }
+
+    /// The tilt's variance after a re-levelling from `n` quasi-static
+    /// samples, rad²: what pinning their velocity at the stance sigmas'
+    /// floor σ_0 tells of it (the batch's filter reads the tilt from the
+    /// gravity it leaks into a still foot's velocity, `g δθ t`: a line
+    /// fitted to n samples over T = n Δt has a slope σ of `σ_0 √12 / (T
+    /// √n)`), at most the initial tilt's.
+    fn levelled_var(&self, n: u32) -> f32 {
+        let g = STANDARD_GRAVITY_M_S2 as f32;
+        let t = n as f32 * self.dt;
+        let sigma = self.velocity_floor_m_s * libm::sqrtf(12.0 / n.max(1) as f32) / (g * t);
+        (sigma * sigma).min(self.tilt0_rad * self.tilt0_rad)
     }
 
     /// The swing `(a, b′)`'s clip correction (`strides::clip_restore`):
@@ -380,6 +424,7 @@ impl Strapdown {
     fn relevel(&mut self) {
         if let Some(theta) = self.level_rotation() {
             self.q = Q::small(theta).product(self.q).normalized();
+            self.levelled_at = [self.levelled_at[1], (self.now, self.levelled_var(self.tilt_n))];
             self.level = Some(Level {
                 at: self.now,
                 theta,
@@ -408,7 +453,9 @@ impl Strapdown {
     /// run): restart the attitude from the rest's tilt with the foot still.
     /// The history's velocities over the still run `from..` are zeroed too
     /// (they were integrated in the old frame).
-    pub fn restart<const N: usize>(&mut self, q0: Q, ring: &mut Ring<Slot, N>, from: u64) {
+    pub fn restart<const N: usize>(&mut self, q0: Q, ring: &mut Ring<Slot, N>, from: u64, rest_samples: u64) {
+        let rest_s = rest_samples.max(1) as u32 as f32 * self.dt;
+        self.bias_var = self.gyro_noise_rad_s * self.gyro_noise_rad_s / rest_s;
         for k in from.max(ring.oldest())..ring.next_index() {
             if let Some(x) = ring.get_mut(k) {
                 x.v_mm_s = [0; 3];
@@ -417,6 +464,7 @@ impl Strapdown {
         }
         self.var = 0.0;
         self.q = q0;
+        self.levelled_at = [(self.now, self.tilt0_rad * self.tilt0_rad); 2];
         self.v = [0.0; 3];
         self.started = false;
         self.tilt_sum = [0.0; 3];

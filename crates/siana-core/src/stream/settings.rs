@@ -26,6 +26,11 @@ pub struct StreamSettings {
     /// which weight where the stride's velocity error is put.
     pub acc_noise_m_s2: f64,
     pub acc_interpolation_error: f64,
+    /// σ_ω and the initial tilt's σ of the batch's Kalman filter, which
+    /// bound the tilt error whose leaked gravity the stride's horizontal
+    /// velocity error also is ([`TiltPrior`](crate::strides::readout::TiltPrior)).
+    pub gyro_noise_rad_s: f64,
+    pub initial_tilt_rad: f64,
     /// The batch's [`KalmanSettings::pivot_height_m`]: the velocity the
     /// mid-stance instants are pinned to is the sensor's roll about its
     /// ground pivot ([`read_swing`](crate::strides::readout::read_swing)).
@@ -61,6 +66,8 @@ impl StreamSettings {
             stance: KalmanSettings::default().stance,
             acc_noise_m_s2: KalmanSettings::default().acc_noise_m_s2,
             acc_interpolation_error: KalmanSettings::default().acc_interpolation_error,
+            gyro_noise_rad_s: KalmanSettings::default().gyro_noise_rad_s,
+            initial_tilt_rad: KalmanSettings::default().initial_tilt_rad,
             pivot_height_m: KalmanSettings::default().pivot_height_m,
             restore_clipping: true,
             clip_plateaus: KalmanSettings::default().declip,

@@ -402,6 +402,52 @@ pub struct SwingSample {
     pub pitch_rate_rad_s: f32,
 }
 
+/// What a swing's tilt error is known to be, for where [`read_swing`]
+/// puts the horizontal velocity error it finds: the attitude error δθ
+/// leaks gravity, `δv' = −[g ẑ]× δθ` (`strides::eskf`), a ramp across the
+/// swing; δθ starts with standard deviation σ₀ at the first pin and walks
+/// with the gyroscope's error density σ_ω (the batch's `KalmanSettings`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TiltPrior {
+    /// `g² σ₀²`, m²/s⁴.
+    pub g2_var0: f32,
+    /// `g² σ_ω²`, m²/s⁵.
+    pub g2_rate: f32,
+    /// `g² σ_b²`, m²/s⁶: a gyroscope bias error σ_b (rad/s) turns the
+    /// tilt at a steady rate.
+    pub g2_bias: f32,
+}
+
+impl TiltPrior {
+    /// No tilt error: the error is the accelerometer's random walk alone.
+    pub const NONE: TiltPrior = TiltPrior {
+        g2_var0: 0.0,
+        g2_rate: 0.0,
+        g2_bias: 0.0,
+    };
+
+    /// The tilt `σ0_rad` at the swing's start walking at `rate_rad_s`
+    /// rad/√s and turning at a bias error `bias_rad_s`.
+    pub fn new(sigma0_rad: f32, rate_rad_s: f32, bias_rad_s: f32) -> Self {
+        let g2 = (crate::sensor::STANDARD_GRAVITY_M_S2 * crate::sensor::STANDARD_GRAVITY_M_S2) as f32;
+        TiltPrior {
+            g2_var0: g2 * sigma0_rad * sigma0_rad,
+            g2_rate: g2 * rate_rad_s * rate_rad_s,
+            g2_bias: g2 * bias_rad_s * bias_rad_s,
+        }
+    }
+
+    /// The covariance, per horizontal axis, of the tilt's velocity error
+    /// `t ≤ T` s and `T` s after the swing's start, m²/s²:
+    /// `g² (σ₀² t T + σ_ω² (t² T / 2 − t³ / 6) + σ_b² t² T² / 4)` (the
+    /// integrals of a constant, a random-walk and a steadily turning δθ).
+    pub fn ramp_cov(&self, t: f32, big_t: f32) -> f32 {
+        self.g2_var0 * t * big_t
+            + self.g2_rate * t * t * (big_t / 2.0 - t / 6.0)
+            + self.g2_bias * t * t * big_t * big_t / 4.0
+    }
+}
+
 /// One stride of a strapdown integration read between the mid-stance
 /// instants `a ≤ b` of a bounded store (the streaming driver's history:
 /// `sample(k)`, `None` where it no longer holds k): its velocities
@@ -450,6 +496,7 @@ pub fn read_swing(
     pins: (u64, u64),
     dt: f32,
     pivot_height_m: f32,
+    tilt: TiltPrior,
 ) -> Option<(StrideMotion, f64, f32)> {
     if b < a {
         return None;
@@ -467,16 +514,30 @@ pub fn read_swing(
     let (var_a, var_b) = (var(pa), var(pb));
     let span = (pb - pa) as u32 as f32;
     let drift = sub(vb, va);
-    // Where the velocity error was made: the share of the swing's error
-    // variance accumulated by sample k (the RTS smoother's answer for a
-    // random-walk error pinned at both ends); linear in time if none.
+    // Where the velocity error was made: its covariance with the error
+    // found at the pin b′ over that error's variance (the RTS smoother's
+    // answer for an error known at both pins, zero at a′): the random walk
+    // of the accelerometer's error, the variance accumulated by sample k,
+    // vertically; horizontally also the gravity a tilt error leaks
+    // ([`TiltPrior`]), a ramp. Linear in time if neither.
     let total = var_b - var_a;
-    let share = |k: u64, var_k: f32| -> f32 {
-        if total > 0.0 {
-            ((var_k - var_a) / total).clamp(0.0, 1.0)
+    let big_t = span * dt;
+    let ramp = |t: f32| tilt.ramp_cov(t, big_t);
+    let tilt_total = ramp(big_t);
+    let share = |k: u64, var_k: f32| -> (f32, f32) {
+        let q = var_k - var_a;
+        let linear = (k - pa) as u32 as f32 / span;
+        let v = if total > 0.0 {
+            (q / total).clamp(0.0, 1.0)
         } else {
-            (k - pa) as u32 as f32 / span
-        }
+            linear
+        };
+        let h = if total + tilt_total > 0.0 {
+            ((q + ramp((k - pa) as u32 as f32 * dt)) / (total + tilt_total)).clamp(0.0, 1.0)
+        } else {
+            linear
+        };
+        (h, v)
     };
     // The forward pivot speed: in the stances the sensor's roll about its
     // ground pivot at each sample, across the swing the two pins' values
@@ -490,8 +551,9 @@ pub fn read_swing(
             return Some(([0.0; 3], roll(k)));
         }
         let x = sample(k)?;
-        let sh = share(k, x.var_m2_s2);
-        Some((sub(sub(x.v_m_s, va), scale(drift, sh)), e_a + sh * (e_b - e_a)))
+        let (h, v) = share(k, x.var_m2_s2);
+        let removed = [drift[0] * h, drift[1] * h, drift[2] * v];
+        Some((sub(sub(x.v_m_s, va), removed), e_a + h * (e_b - e_a)))
     };
     // Pass 1: positions (trapezoid) and the trapezoid of the pivot speed.
     let mut p = [0.0f32; 3];
