@@ -331,7 +331,7 @@ fn vicon_errors(
                     y.stride_length_m - rs
                 );
             }
-            if (y.stride_length_m - m.stride_length_m).abs() > 0.05 {
+            if (y.stride_length_m - m.stride_length_m).abs() > 0.03 {
                 eprintln!(
                     "DISAGREE {name} {:.2} s: Δ {:+.3} m; vs VICON batch {:+.3} stream {:+.3}; \
                      Δ landing {:+.0} ms, Δ end {:+.0} ms, Δ stance {:+.0} ms; speed {:.2} m/s; \

@@ -179,3 +179,55 @@ fn a_pivot_that_outweighs_the_drift_turns_the_heading_round() {
         "{heading}"
     );
 }
+
+/// A tilt error leaks gravity into the strapdown velocity as a ramp
+/// (`g δθ t`), while the accelerometer's error variance jumps only at the
+/// landing's impact: shared by the variance alone, the ramp stays in the
+/// swing; with the tilt's prior (`TiltPrior`) it is removed where it was
+/// made. 1 m/s along +X for 1 s at 400 Hz between still pins 1.2 s apart,
+/// a 0.1 m/s² leak (δθ ≈ 10 mrad) from the first pin on, a 0.01 m²/s²
+/// variance step at sample 440: left in, the leak's ∫ 0.1 t dt over the
+/// swing is ≈ 6 cm; the prior's share leaves ≈ 3 % of it (the variance
+/// step's weight, 0.01 against g² σ₀² T² ≈ 0.35 m²/s²).
+#[test]
+fn a_tilt_leak_is_removed_as_a_ramp() {
+    let dt = 0.0025f32;
+    let mut ring: Ring<Slot, 512> = Ring::new(Slot::default());
+    for k in 0..500u64 {
+        let truth = if (50..450).contains(&k) { 1.0 } else { 0.0 };
+        let leak = if k > 10 {
+            0.1 * (k - 10) as f32 * dt
+        } else {
+            0.0
+        };
+        ring.push(Slot {
+            v_mm_s: [((truth + leak) / V_LSB_M_S) as i16, 0, 0],
+            var_m2_s2: if k >= 440 { 0.01 } else { 0.0 },
+            ..Slot::default()
+        });
+    }
+    let read = |tilt: TiltPrior| {
+        read_swing(
+            |k| ring.get(k).map(Slot::swing_sample),
+            10,
+            490,
+            (10, 490),
+            dt,
+            0.0,
+            tilt,
+        )
+        .unwrap()
+        .1
+    };
+    let plain = read(TiltPrior::NONE);
+    let with_tilt = read(TiltPrior::new(0.05, 0.0, 0.0));
+    assert!(plain - 1.0 > 0.03, "{plain}");
+    assert!((with_tilt - 1.0).abs() < 0.005, "{with_tilt}");
+    // The polynomial the readout evaluates is the covariance.
+    let tilt = TiltPrior::new(0.01, 0.002, 0.001);
+    let [c1, c2, c3] = tilt.ramp_polynomial(0.8);
+    for t in [0.0f32, 0.1, 0.4, 0.8] {
+        let poly = t * (c1 + t * (c2 + t * c3));
+        assert!((poly - tilt.ramp_cov(t, 0.8)).abs() < 1e-7, "{t}");
+    }
+}

@@ -437,6 +437,17 @@ impl TiltPrior {
         }
     }
 
+    /// [`ramp_cov`](Self::ramp_cov)`(t, T)` as `t (c₁ + t (c₂ + t c₃))`:
+    /// the coefficients for a swing of `T` s (one product per term where a
+    /// swing is read).
+    pub fn ramp_polynomial(&self, big_t: f32) -> [f32; 3] {
+        [
+            self.g2_var0 * big_t,
+            self.g2_rate * big_t / 2.0 + self.g2_bias * big_t * big_t / 4.0,
+            -self.g2_rate / 6.0,
+        ]
+    }
+
     /// The covariance, per horizontal axis, of the tilt's velocity error
     /// `t ≤ T` s and `T` s after the swing's start, m²/s²:
     /// `g² (σ₀² t T + σ_ω² (t² T / 2 − t³ / 6) + σ_b² t² T² / 4)` (the
@@ -522,18 +533,28 @@ pub fn read_swing(
     // ([`TiltPrior`]), a ramp. Linear in time if neither.
     let total = var_b - var_a;
     let big_t = span * dt;
-    let ramp = |t: f32| tilt.ramp_cov(t, big_t);
-    let tilt_total = ramp(big_t);
+    let [c1, c2, c3] = tilt.ramp_polynomial(big_t);
+    let tilt_total = tilt.ramp_cov(big_t, big_t);
+    // Reciprocals once: the shares are read twice per sample.
+    let inv_span = 1.0 / span;
+    let inv_v = if total > 0.0 { 1.0 / total } else { 0.0 };
+    let inv_h = if total + tilt_total > 0.0 {
+        1.0 / (total + tilt_total)
+    } else {
+        0.0
+    };
     let share = |k: u64, var_k: f32| -> (f32, f32) {
         let q = var_k - var_a;
-        let linear = (k - pa) as u32 as f32 / span;
-        let v = if total > 0.0 {
-            (q / total).clamp(0.0, 1.0)
+        let n = (k - pa) as u32 as f32;
+        let linear = n * inv_span;
+        let v = if inv_v > 0.0 {
+            (q * inv_v).clamp(0.0, 1.0)
         } else {
             linear
         };
-        let h = if total + tilt_total > 0.0 {
-            ((q + ramp((k - pa) as u32 as f32 * dt)) / (total + tilt_total)).clamp(0.0, 1.0)
+        let t = n * dt;
+        let h = if inv_h > 0.0 {
+            ((q + t * (c1 + t * (c2 + t * c3))) * inv_h).clamp(0.0, 1.0)
         } else {
             linear
         };
