@@ -376,12 +376,12 @@ impl Strapdown {
     /// floor σ_0 tells of it (the batch's filter reads the tilt from the
     /// gravity it leaks into a still foot's velocity, `g δθ t`: a line
     /// fitted to n samples over T = n Δt has a slope σ of `σ_0 √12 / (T
-    /// √n)`), at most the initial tilt's.
+    /// √n)`).
     fn levelled_var(&self, n: u32) -> f32 {
         let g = STANDARD_GRAVITY_M_S2 as f32;
         let t = n as f32 * self.dt;
         let sigma = self.velocity_floor_m_s * libm::sqrtf(12.0 / n.max(1) as f32) / (g * t);
-        (sigma * sigma).min(self.tilt0_rad * self.tilt0_rad)
+        sigma * sigma
     }
 
     /// The swing `(a, b′)`'s clip correction (`strides::clip_restore`):
