@@ -46,6 +46,18 @@ impl<T: Copy, const N: usize> Ring<T, N> {
             self.pos + N - back
         }
     }
+    /// The value pushed `n` pushes before the newest (`back(0)`: the
+    /// newest), if held: [`get`](Self::get)`(next − 1 − n)` without the
+    /// 64-bit index arithmetic (a 32-bit core's per-sample reads at fixed
+    /// delays).
+    pub fn back(&self, n: usize) -> Option<&T> {
+        let held = if self.next < N as u64 { self.next as usize } else { N };
+        if n >= held {
+            return None;
+        }
+        let i = if self.pos > n { self.pos - 1 - n } else { self.pos + N - 1 - n };
+        Some(&self.buf[i])
+    }
     pub fn get(&self, k: u64) -> Option<&T> {
         self.holds(k).then(|| &self.buf[self.slot(k)])
     }
@@ -62,6 +74,19 @@ impl<T: Copy, const N: usize> Ring<T, N> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn back_is_get_from_the_newest() {
+        let mut r: Ring<u32, 5> = Ring::new(0);
+        for v in 0..13u32 {
+            r.push(v);
+            let next = r.next_index();
+            for n in 0..7usize {
+                let k = next.checked_sub(1 + n as u64);
+                assert_eq!(r.back(n), k.and_then(|k| r.get(k)), "{v} {n}");
+            }
+        }
+    }
 
     #[test]
     fn ring_keeps_the_last_n_by_absolute_index() {

@@ -422,15 +422,20 @@ impl<const N: usize> StreamAnalyzer<N> {
         let Some(r) = self.processing.as_mut() else {
             return;
         };
-        let at = |ring: &Ring<f32, DELAY>, k: u64| ring.get(k.min(newest)).copied().unwrap_or(0.0);
-        let wx = at(&r.lp_out, j + self.lp_delay);
-        let burst = at(&r.hp_out, j + self.hp_delay);
+        // Read at fixed delays back from the newest sample (the clamp at
+        // the newest: the end of input's drain).
+        let back = (newest - j) as usize;
+        let at = |ring: &Ring<f32, DELAY>, delay: u64| {
+            ring.back(back.saturating_sub(delay as usize)).copied().unwrap_or(0.0)
+        };
+        let wx = at(&r.lp_out, self.lp_delay);
+        let burst = at(&r.hp_out, self.hp_delay);
         let wx_fine = r.fine_out;
         // Window statistics as `crate::stance` (centred, 2·half + 1),
         // as running sums over the delay line.
         let lo = j.saturating_sub(self.half).max(r.input.oldest());
         let hi = (j + self.half).min(newest);
-        let (acc_j, gyr_j) = r.input.get(j).copied().unwrap_or(([0.0; 3], [0.0; 3]));
+        let (acc_j, gyr_j) = r.input.back(back).copied().unwrap_or(([0.0; 3], [0.0; 3]));
         let StanceSample {
             gyro_rms,
             still_acc,
