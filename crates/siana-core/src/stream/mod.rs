@@ -169,6 +169,8 @@ pub struct StreamAnalyzer<const N: usize = DEFAULT_HISTORY> {
     pushed: u64,
     /// Half a second in samples (the latency bound's slack).
     half_second: u64,
+    /// The earliest of the waiting strides' deadlines (`u64::MAX`: none).
+    earliest_deadline: u64,
     /// The clipped-reading rule's bounds (`None`: no restoration).
     plateau_bounds: Option<PlateauBounds>,
 }
@@ -267,6 +269,7 @@ impl<const N: usize> StreamAnalyzer<N> {
             emitted: 0,
             pushed: 0,
             half_second: (0.5 * fs) as u64,
+            earliest_deadline: u64::MAX,
             plateau_bounds: settings
                 .restore_clipping
                 .then(|| PlateauBounds::new(&settings.clip_plateaus)),
@@ -474,11 +477,7 @@ impl<const N: usize> StreamAnalyzer<N> {
         // Latency bound (issue 7): a stride is out within one stride +
         // 0.5 s of its end; if its next stance has not closed by then (a
         // stop without stillness, a turn), close it now.
-        let overdue = self
-            .strides
-            .iter()
-            .flatten()
-            .any(|st| self.deadline(st) <= j);
+        let overdue = self.earliest_deadline <= j;
         let close_at = match out.peak {
             Some(peak) => Some(peak),
             None => (standstill || overdue).then_some(j + 1),
@@ -508,6 +507,19 @@ impl<const N: usize> StreamAnalyzer<N> {
             self.strides.rotate_left(1);
             self.strides[3] = Some(s);
         }
+        self.refresh_deadline();
+    }
+
+    /// The earliest deadline of the waiting strides, kept so that the
+    /// per-sample latency check is one comparison (`u64::MAX`: none).
+    fn refresh_deadline(&mut self) {
+        self.earliest_deadline = self
+            .strides
+            .iter()
+            .flatten()
+            .map(|st| self.deadline(st))
+            .min()
+            .unwrap_or(u64::MAX);
     }
 
     fn queue_swing(&mut self, s: SwingMotion) {
@@ -531,6 +543,7 @@ impl<const N: usize> StreamAnalyzer<N> {
             return;
         }
         let latest_gap_end = self.swings.iter().flatten().map(|s| s.gap.1).max();
+        let mut emitted = false;
         for i in 0..self.strides.len() {
             let Some(st) = self.strides[i] else { continue };
             let due = force || self.deadline(&st) <= j;
@@ -553,6 +566,10 @@ impl<const N: usize> StreamAnalyzer<N> {
                 .copied();
             self.strides[i] = None;
             self.emit(st, best);
+            emitted = true;
+        }
+        if emitted {
+            self.refresh_deadline();
         }
         // Swings entirely before every waiting stride are done with.
         let first_start = self.strides.iter().flatten().map(|s| s.start).min();
