@@ -483,19 +483,20 @@ fn stream_agrees_with_batch_on_the_shared_recordings() {
     assert!(quantile(&walking.start, 0.95) <= 0.040);
     // Stride length (issue 17's goal: median 1 cm, p95 3 cm). Walking
     // with a flat foot: both pin zero velocity over the still samples, so
-    // only the smoother versus the variance-weighted de-drift differ
-    // (gaitmap measured 2.0 cm p95; PyShoe 2017-11-22, walking, 3.2 cm).
-    // Jogging (PyShoe 2017-11-27): the foot is not still at mid-stance,
-    // σ_v = lever·ω ≈ 0.1 m × 2.5 rad/s = 0.25 m/s, which the batch weighs
-    // softly and the stream pins at the instant, a difference of up to
-    // σ_v·T/2 ≈ 0.1 m over a 0.75 s stride; and where the gyroscope
-    // clipped (2017-12-15) the batch restores the swing's rotation, the
-    // stream does not (docs/streaming.md "Where they disagree"). Bounds:
-    // measured 1.1 cm median, 8.0 cm p95 (gaitmap 2.0 cm p95), with a
-    // margin of about 15 %.
+    // only the smoother versus the de-drift differ (gaitmap measured 2.0 cm
+    // p95; PyShoe 2017-11-22, walking, 2.9 cm). Jogging (PyShoe
+    // 2017-11-27): the foot is not still at mid-stance, σ_v = lever·ω ≈
+    // 0.1 m × 2.5 rad/s = 0.25 m/s, which the batch weighs softly and the
+    // stream pins at the instant, a difference of up to σ_v·T/2 ≈ 0.1 m
+    // over a 0.75 s stride; the batch also corrects the tilt at every
+    // stance, where the stream only puts the gravity its tilt leaks where
+    // it was made (`readout::TiltPrior`); and where the gyroscope clipped
+    // the two restore the lost rotation differently (docs/streaming.md
+    // "Where they disagree"). Bounds: measured 0.9 cm median, 5.9 cm p95
+    // (gaitmap 2.0 cm p95), with a margin of about 15 %.
     assert!(quantile(&gaitmap.length, 0.95) <= 0.023);
-    assert!(quantile(&walking.length, 0.5) <= 0.0125);
-    assert!(quantile(&walking.length, 0.95) <= 0.09);
+    assert!(quantile(&walking.length, 0.5) <= 0.0105);
+    assert!(quantile(&walking.length, 0.95) <= 0.068);
     // Latency (issue 7) on walking/jogging: within one stride + 0.5 s.
     assert!(walking.latency_excess.iter().all(|&e| e <= 0.0));
     assert!(gaitmap.latency_excess.iter().all(|&e| e <= 0.0));
@@ -572,10 +573,10 @@ fn stream_agrees_with_batch_on_the_simulator() {
     assert!(quantile(&agreement.start, 0.95) <= 0.015);
     // Strides of 1–3.5 m on a noiseless-attitude simulator, the same
     // mid-stances: the issue's 1 cm median and 3 cm p95; measured 0.1 cm,
-    // 0.5 cm p95 and 0.7 cm at worst (bounds with a margin of 1–2 mm).
+    // 0.2 cm p95 and 0.5 cm at worst (bounds with a margin of 1–2 mm).
     assert!(quantile(&agreement.length, 0.5) <= 0.002);
-    assert!(quantile(&agreement.length, 0.95) <= 0.006);
-    assert!(quantile(&agreement.length, 1.0) <= 0.009);
+    assert!(quantile(&agreement.length, 0.95) <= 0.003);
+    assert!(quantile(&agreement.length, 1.0) <= 0.007);
     let rms = |v: &[f64]| (v.iter().map(|x| x * x).sum::<f64>() / v.len() as f64).sqrt();
     eprintln!(
         "ACCURACY simulator stride length RMSE vs truth: batch {:.3} m (n {}), stream {:.3} m (n {}); bias batch {:+.4} m, stream {:+.4} m",

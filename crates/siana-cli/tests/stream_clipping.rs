@@ -87,8 +87,8 @@ fn the_stream_restores_clipped_gyroscope_readings() {
         // Clipping never changes the stride count; the restoration keeps
         // more trials within 2 % and the pooled distance nearer the
         // unclipped one at every full scale (measured at this commit:
-        // 31 → 31, 17 → 24, 9 → 16 trials; pooled 0.3 → 0.2, 2.2 → 1.3,
-        // 3.9 → 2.6 %).
+        // 31 → 31, 19 → 26, 8 → 15 trials; pooled 0.3 → 0.2, 2.2 → 1.3,
+        // 4.6 → 3.5 %).
         assert_eq!(stats[1].3, trials.len(), "±{limit}");
         assert!(
             stats[1].0 > stats[0].0 || stats[1].0 == trials.len(),

@@ -512,6 +512,9 @@ impl<const N: usize> StreamAnalyzer<N> {
 
     /// The earliest deadline of the waiting strides, kept so that the
     /// per-sample latency check is one comparison (`u64::MAX`: none).
+    /// Once per queued or emitted stride: out of line (inlined into its
+    /// three callers it cost the firmware 2.7 KB of flash).
+    #[inline(never)]
     fn refresh_deadline(&mut self) {
         self.earliest_deadline = self
             .strides
