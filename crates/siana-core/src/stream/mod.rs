@@ -516,13 +516,15 @@ impl<const N: usize> StreamAnalyzer<N> {
     /// three callers it cost the firmware 2.7 KB of flash).
     #[inline(never)]
     fn refresh_deadline(&mut self) {
-        self.earliest_deadline = self
-            .strides
-            .iter()
-            .flatten()
-            .map(|st| self.deadline(st))
-            .min()
-            .unwrap_or(u64::MAX);
+        // The deadline's common part once: `end + (end − start)` per stride.
+        let mut soonest = u64::MAX;
+        for st in self.strides.iter().flatten() {
+            soonest = soonest.min(2 * st.end - st.start);
+        }
+        self.earliest_deadline = match soonest {
+            u64::MAX => u64::MAX,
+            e => (e + self.half_second).saturating_sub(self.delay + 2),
+        };
     }
 
     fn queue_swing(&mut self, s: SwingMotion) {

@@ -330,20 +330,9 @@ impl Strapdown {
                 let pins = (a.last_still().unwrap_or(a.instant), stance.first_still().unwrap_or(stance.instant));
                 let (dt, h) = (self.dt, self.pivot_height_m);
                 let tilt = self.tilt_prior(pins);
-                let read = match self.clip_correction(ring, a.instant, pins.1, peak) {
-                    None => read_swing(Slot::swings(ring), a.instant, stance.instant, pins, dt, h, tilt),
-                    Some((c, vc, theta)) => {
-                        let restored = |k: u64| {
-                            let mut x = ring.get(k)?.swing_sample();
-                            if k > c {
-                                let t = (k - c) as u32 as f32 * dt;
-                                x.v_m_s = restored_velocity(x.v_m_s, vc, theta, t);
-                            }
-                            Some(x)
-                        };
-                        read_swing(restored, a.instant, stance.instant, pins, dt, h, tilt)
-                    }
-                };
+                let clip = self.clip_correction(ring, a.instant, pins.1, peak);
+                let store = Slot::restored_swings(ring, clip.unwrap_or((u64::MAX, [0.0; 3], [0.0; 3])), dt);
+                let read = read_swing(store, a.instant, stance.instant, pins, dt, h, tilt);
                 read.map(|(motion, length_m, heading_rad)| SwingMotion {
                     gap: (a.end, stance.start),
                     instants: (a.instant, stance.instant),

@@ -3,6 +3,8 @@
 
 use crate::dsp::ring::Ring;
 use crate::math32::quantize_int;
+use crate::math32::V3;
+use crate::strides::clip_restore::restored_velocity;
 use crate::strides::readout::SwingSample;
 
 /// Velocity quantum of the history, m/s (i16: ±32 m/s).
@@ -84,10 +86,30 @@ impl Slot {
     pub fn wy_rad_s(&self) -> f32 {
         f32::from(self.wy) * FINE_LSB_RAD_S
     }
-    /// The swing readout's store over a history (one function for every
-    /// caller: one instantiation of the readout in the firmware).
+    /// The swing readout's store over a history ([`Slot::restored_swings`]
+    /// with nothing restored).
     pub fn swings<const N: usize>(ring: &Ring<Slot, N>) -> impl Fn(u64) -> Option<SwingSample> + '_ {
-        |k| ring.get(k).map(Slot::swing_sample)
+        Self::restored_swings(ring, (u64::MAX, [0.0; 3], [0.0; 3]), 0.0)
+    }
+    /// The swing readout's store over a history, the velocities after the
+    /// clipped readings' centre c restored by the tilt θ they lost
+    /// (`clip = (c, v(c), θ)`, [`restored_velocity`]; c = `u64::MAX`: none).
+    /// One closure for every caller: one instantiation of the readout in
+    /// the firmware (two cost 1.9 KB of flash).
+    pub fn restored_swings<const N: usize>(
+        ring: &Ring<Slot, N>,
+        clip: (u64, V3, V3),
+        dt: f32,
+    ) -> impl Fn(u64) -> Option<SwingSample> + '_ {
+        move |k| {
+            let mut x = ring.get(k)?.swing_sample();
+            let (c, v_c, theta) = clip;
+            if k > c {
+                let t = (k - c) as u32 as f32 * dt;
+                x.v_m_s = restored_velocity(x.v_m_s, v_c, theta, t);
+            }
+            Some(x)
+        }
     }
     /// What the swing readout reads of the slot.
     pub fn swing_sample(&self) -> SwingSample {
