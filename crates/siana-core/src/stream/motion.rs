@@ -35,7 +35,7 @@
 use crate::sensor::STANDARD_GRAVITY_M_S2;
 use crate::stance::{one_stance, spread_around, StanceSettings};
 use crate::strides::integration::StrideMotion;
-use crate::strides::clip_restore::{restored_velocity, ClipSum, Level};
+use crate::strides::clip_restore::{ClipSum, Level};
 use crate::strides::readout::{read_swing, TiltPrior};
 
 use crate::dsp::ring::Ring;
