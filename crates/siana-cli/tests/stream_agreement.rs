@@ -8,7 +8,9 @@ mod common;
 
 use std::path::Path;
 
-use common::stream::{batch, batch_default, load, mean, quantile, simulator_suite, stream};
+use common::stream::{
+    batch, batch_default, batch_mid_stance, load, mean, quantile, simulator_suite, stream,
+};
 use siana_core::metrics::StrideMetrics;
 use siana_core::sensor::SensorFrameSettings;
 use siana_core::stream::{StreamStride, DEFAULT_HISTORY};
@@ -297,6 +299,8 @@ fn vicon_errors(
     reference: &Path,
     b: &[StrideMetrics],
     s: &[StreamStride],
+    mid: &[StrideMetrics],
+    fs: f64,
     out: &mut (Vec<f64>, Vec<f64>),
 ) {
     let text = std::fs::read_to_string(reference).unwrap();
@@ -327,7 +331,7 @@ fn vicon_errors(
                     y.stride_length_m - rs
                 );
             }
-            if (y.stride_length_m - m.stride_length_m).abs() > 0.05 {
+            if (y.stride_length_m - m.stride_length_m).abs() > 0.03 {
                 eprintln!(
                     "DISAGREE {name} {:.2} s: Δ {:+.3} m; vs VICON batch {:+.3} stream {:+.3}; \
                      Δ landing {:+.0} ms, Δ end {:+.0} ms, Δ stance {:+.0} ms; speed {:.2} m/s; \
@@ -345,6 +349,18 @@ fn vicon_errors(
                     m.mean_speed_m_s,
                     m.stride_time_s
                 );
+                // Where each side read the stride (its mid-stance
+                // instants: the batch's with the mid-stance boundary).
+                let i = b.iter().position(|q| std::ptr::eq(q, m));
+                if let (Some(bm), Some((sa, sb))) = (i.and_then(|i| mid.get(i)), x.mid_stances) {
+                    eprintln!(
+                        "  MID {name} batch {:.0}..{:.0} stream {sa}..{sb} (Δ {:+.0}, {:+.0} samples)",
+                        bm.start_s * fs,
+                        bm.end_s * fs,
+                        sa as f64 - bm.start_s * fs,
+                        sb as f64 - bm.end_s * fs
+                    );
+                }
             }
         }
     }
@@ -386,7 +402,14 @@ fn stream_agrees_with_batch_on_the_shared_recordings() {
         *c = (c.0 + d, c.1 + s.len());
         match pyshoe_reference(&trial) {
             Some(r) => {
-                vicon_errors(&name, &r, &b, &s, &mut vicon);
+                let mid = if std::env::var_os("SIANA_PAIRS").is_some() {
+                    batch_mid_stance(&series)
+                        .map(|a| a.strides)
+                        .unwrap_or_default()
+                } else {
+                    Vec::new()
+                };
+                vicon_errors(&name, &r, &b, &s, &mid, 200.0, &mut vicon);
                 walking.add(&name, &b, &s, 200.0)
             }
             None => other.add(&name, &b, &s, 200.0),
@@ -460,19 +483,20 @@ fn stream_agrees_with_batch_on_the_shared_recordings() {
     assert!(quantile(&walking.start, 0.95) <= 0.040);
     // Stride length (issue 17's goal: median 1 cm, p95 3 cm). Walking
     // with a flat foot: both pin zero velocity over the still samples, so
-    // only the smoother versus the variance-weighted de-drift differ
-    // (gaitmap measured 2.0 cm p95; PyShoe 2017-11-22, walking, 3.2 cm).
-    // Jogging (PyShoe 2017-11-27): the foot is not still at mid-stance,
-    // σ_v = lever·ω ≈ 0.1 m × 2.5 rad/s = 0.25 m/s, which the batch weighs
-    // softly and the stream pins at the instant, a difference of up to
-    // σ_v·T/2 ≈ 0.1 m over a 0.75 s stride; and where the gyroscope
-    // clipped (2017-12-15) the batch restores the swing's rotation, the
-    // stream does not (docs/streaming.md "Where they disagree"). Bounds:
-    // measured 1.1 cm median, 8.0 cm p95 (gaitmap 2.0 cm p95), with a
-    // margin of about 15 %.
+    // only the smoother versus the de-drift differ (gaitmap measured 2.0 cm
+    // p95; PyShoe 2017-11-22, walking, 2.9 cm). Jogging (PyShoe
+    // 2017-11-27): the foot is not still at mid-stance, σ_v = lever·ω ≈
+    // 0.1 m × 2.5 rad/s = 0.25 m/s, which the batch weighs softly and the
+    // stream pins at the instant, a difference of up to σ_v·T/2 ≈ 0.1 m
+    // over a 0.75 s stride; the batch also corrects the tilt at every
+    // stance, where the stream only puts the gravity its tilt leaks where
+    // it was made (`readout::TiltPrior`); and where the gyroscope clipped
+    // the two restore the lost rotation differently (docs/streaming.md
+    // "Where they disagree"). Bounds: measured 0.9 cm median, 5.9 cm p95
+    // (gaitmap 2.0 cm p95), with a margin of about 15 %.
     assert!(quantile(&gaitmap.length, 0.95) <= 0.023);
-    assert!(quantile(&walking.length, 0.5) <= 0.0125);
-    assert!(quantile(&walking.length, 0.95) <= 0.09);
+    assert!(quantile(&walking.length, 0.5) <= 0.0105);
+    assert!(quantile(&walking.length, 0.95) <= 0.068);
     // Latency (issue 7) on walking/jogging: within one stride + 0.5 s.
     assert!(walking.latency_excess.iter().all(|&e| e <= 0.0));
     assert!(gaitmap.latency_excess.iter().all(|&e| e <= 0.0));
@@ -549,10 +573,10 @@ fn stream_agrees_with_batch_on_the_simulator() {
     assert!(quantile(&agreement.start, 0.95) <= 0.015);
     // Strides of 1–3.5 m on a noiseless-attitude simulator, the same
     // mid-stances: the issue's 1 cm median and 3 cm p95; measured 0.1 cm,
-    // 0.5 cm p95 and 0.7 cm at worst (bounds with a margin of 1–2 mm).
+    // 0.2 cm p95 and 0.5 cm at worst (bounds with a margin of 1–2 mm).
     assert!(quantile(&agreement.length, 0.5) <= 0.002);
-    assert!(quantile(&agreement.length, 0.95) <= 0.006);
-    assert!(quantile(&agreement.length, 1.0) <= 0.009);
+    assert!(quantile(&agreement.length, 0.95) <= 0.003);
+    assert!(quantile(&agreement.length, 1.0) <= 0.007);
     let rms = |v: &[f64]| (v.iter().map(|x| x * x).sum::<f64>() / v.len() as f64).sqrt();
     eprintln!(
         "ACCURACY simulator stride length RMSE vs truth: batch {:.3} m (n {}), stream {:.3} m (n {}); bias batch {:+.4} m, stream {:+.4} m",

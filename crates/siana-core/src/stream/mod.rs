@@ -169,6 +169,8 @@ pub struct StreamAnalyzer<const N: usize = DEFAULT_HISTORY> {
     pushed: u64,
     /// Half a second in samples (the latency bound's slack).
     half_second: u64,
+    /// The earliest of the waiting strides' deadlines (`u64::MAX`: none).
+    earliest_deadline: u64,
     /// The clipped-reading rule's bounds (`None`: no restoration).
     plateau_bounds: Option<PlateauBounds>,
 }
@@ -267,6 +269,7 @@ impl<const N: usize> StreamAnalyzer<N> {
             emitted: 0,
             pushed: 0,
             half_second: (0.5 * fs) as u64,
+            earliest_deadline: u64::MAX,
             plateau_bounds: settings
                 .restore_clipping
                 .then(|| PlateauBounds::new(&settings.clip_plateaus)),
@@ -355,7 +358,7 @@ impl<const N: usize> StreamAnalyzer<N> {
             let n = (rest.end - rest.start) as f64;
             r.stance.set_vertical(rest.mean_acc_m_s2.0.map(|c| (c * n) as f32));
             let from = rest.start.saturating_sub(r.origin);
-            r.strapdown.restart(q0, &mut self.history, from);
+            r.strapdown.restart(q0, &mut self.history, from, rest.end - rest.start);
         }
     }
 
@@ -382,7 +385,7 @@ impl<const N: usize> StreamAnalyzer<N> {
             plateaus: RunningPlateaus::new(
                 &self.plateau_bounds.unwrap_or(PlateauBounds::new(&settings.clip_plateaus)),
             ),
-            strapdown: Strapdown::new(settings, fs, q0),
+            strapdown: Strapdown::new(settings, fs, q0, still_samples),
             stance: RunningStance::new(
                 &settings.stance,
                 core::array::from_fn(|i| (mean_acc.0[i] * still_samples as f64) as f32),
@@ -422,15 +425,20 @@ impl<const N: usize> StreamAnalyzer<N> {
         let Some(r) = self.processing.as_mut() else {
             return;
         };
-        let at = |ring: &Ring<f32, DELAY>, k: u64| ring.get(k.min(newest)).copied().unwrap_or(0.0);
-        let wx = at(&r.lp_out, j + self.lp_delay);
-        let burst = at(&r.hp_out, j + self.hp_delay);
+        // Read at fixed delays back from the newest sample (the clamp at
+        // the newest: the end of input's drain).
+        let back = (newest - j) as usize;
+        let at = |ring: &Ring<f32, DELAY>, delay: u64| {
+            ring.back(back.saturating_sub(delay as usize)).copied().unwrap_or(0.0)
+        };
+        let wx = at(&r.lp_out, self.lp_delay);
+        let burst = at(&r.hp_out, self.hp_delay);
         let wx_fine = r.fine_out;
         // Window statistics as `crate::stance` (centred, 2·half + 1),
         // as running sums over the delay line.
         let lo = j.saturating_sub(self.half).max(r.input.oldest());
         let hi = (j + self.half).min(newest);
-        let (acc_j, gyr_j) = r.input.get(j).copied().unwrap_or(([0.0; 3], [0.0; 3]));
+        let (acc_j, gyr_j) = r.input.back(back).copied().unwrap_or(([0.0; 3], [0.0; 3]));
         let StanceSample {
             gyro_rms,
             still_acc,
@@ -469,11 +477,7 @@ impl<const N: usize> StreamAnalyzer<N> {
         // Latency bound (issue 7): a stride is out within one stride +
         // 0.5 s of its end; if its next stance has not closed by then (a
         // stop without stillness, a turn), close it now.
-        let overdue = self
-            .strides
-            .iter()
-            .flatten()
-            .any(|st| self.deadline(st) <= j);
+        let overdue = self.earliest_deadline <= j;
         let close_at = match out.peak {
             Some(peak) => Some(peak),
             None => (standstill || overdue).then_some(j + 1),
@@ -503,6 +507,24 @@ impl<const N: usize> StreamAnalyzer<N> {
             self.strides.rotate_left(1);
             self.strides[3] = Some(s);
         }
+        self.refresh_deadline();
+    }
+
+    /// The earliest deadline of the waiting strides, kept so that the
+    /// per-sample latency check is one comparison (`u64::MAX`: none).
+    /// Once per queued or emitted stride: out of line (inlined into its
+    /// three callers it cost the firmware 2.7 KB of flash).
+    #[inline(never)]
+    fn refresh_deadline(&mut self) {
+        // The deadline's common part once: `end + (end − start)` per stride.
+        let mut soonest = u64::MAX;
+        for st in self.strides.iter().flatten() {
+            soonest = soonest.min(2 * st.end - st.start);
+        }
+        self.earliest_deadline = match soonest {
+            u64::MAX => u64::MAX,
+            e => (e + self.half_second).saturating_sub(self.delay + 2),
+        };
     }
 
     fn queue_swing(&mut self, s: SwingMotion) {
@@ -526,6 +548,7 @@ impl<const N: usize> StreamAnalyzer<N> {
             return;
         }
         let latest_gap_end = self.swings.iter().flatten().map(|s| s.gap.1).max();
+        let mut emitted = false;
         for i in 0..self.strides.len() {
             let Some(st) = self.strides[i] else { continue };
             let due = force || self.deadline(&st) <= j;
@@ -548,6 +571,10 @@ impl<const N: usize> StreamAnalyzer<N> {
                 .copied();
             self.strides[i] = None;
             self.emit(st, best);
+            emitted = true;
+        }
+        if emitted {
+            self.refresh_deadline();
         }
         // Swings entirely before every waiting stride are done with.
         let first_start = self.strides.iter().flatten().map(|s| s.start).min();
@@ -595,7 +622,7 @@ impl<const N: usize> StreamAnalyzer<N> {
         let (mut motion, length, heading_rad, trajectory) = match swing {
             Some(s) => (s.motion, s.length_m, s.heading_rad, true),
             // The stride's own ends are no stance instants: no pivot.
-            None => match read_swing(Slot::swings(&self.history), st.start, st.end, (st.start, st.end), dt, 0.0) {
+            None => match read_swing(Slot::swings(&self.history), st.start, st.end, (st.start, st.end), dt, 0.0, r.strapdown.tilt_prior((st.start, st.end))) {
                 Some((m, l, h)) => (m, l, h, false),
                 None => (StrideMotion::default(), 0.0, f32::NAN, false),
             },
