@@ -22,6 +22,7 @@ mod poses;
 #[cfg(feature = "alloc")]
 pub mod qhadam;
 pub mod rest;
+pub mod stream_gait;
 #[cfg(feature = "alloc")]
 pub mod series;
 

@@ -103,6 +103,10 @@ pub struct StreamRest {
     /// `min_duration_s` starting within `max_start_s` arrives, which then
     /// replaces it.
     pub provisional: bool,
+    /// No rest: calibrated from the first strides' gait
+    /// ([`stream_gait`](super::stream_gait)); `start..end` is then the
+    /// first stance the trajectory starts from.
+    pub gait: bool,
 }
 
 /// The still test's bounds (`f32`, squared where compared squared),
@@ -282,6 +286,7 @@ impl RestCalibrator {
             calibration,
             mean_acc_m_s2: k_a.mul_vec(acc_mean),
             provisional,
+            gait: false,
         })
     }
 }

@@ -46,6 +46,18 @@ impl<T: Copy, const N: usize> Ring<T, N> {
             self.pos + N - back
         }
     }
+    /// Starts the absolute indices again at 0, the next push at slot
+    /// `pos` (modulo `N`), keeping the stored values (they are no longer
+    /// held: a stream's raw samples in its history's memory, replayed
+    /// from `pos`, `calibration::stream_gait`).
+    pub fn restart_at(&mut self, pos: usize) {
+        self.next = 0;
+        self.pos = if N > 0 { pos % N } else { 0 };
+    }
+    /// The value in slot `pos` (modulo `N`), held or not.
+    pub fn at_slot(&self, pos: usize) -> &T {
+        &self.buf[pos % N]
+    }
     pub fn get(&self, k: u64) -> Option<&T> {
         self.holds(k).then(|| &self.buf[self.slot(k)])
     }

@@ -58,6 +58,7 @@ use crate::math32::{
 };
 use motion::{Strapdown, SwingMotion};
 use crate::calibration::online_rest::{RestCalibrator, StreamRest};
+use crate::calibration::stream_gait;
 
 pub use crate::calibration::device_model::DeviceModel;
 pub use crate::sensor::I16Lsb;
@@ -171,6 +172,9 @@ pub struct StreamAnalyzer<const N: usize = DEFAULT_HISTORY> {
     half_second: u64,
     /// The clipped-reading rule's bounds (`None`: no restoration).
     plateau_bounds: Option<PlateauBounds>,
+    /// Raw samples kept for a calibration from the gait when no rest
+    /// comes (`stream_gait::BUFFER_S`, at most the history's `N`).
+    gait_samples: u64,
 }
 
 impl<const N: usize> StreamAnalyzer<N> {
@@ -270,6 +274,7 @@ impl<const N: usize> StreamAnalyzer<N> {
             plateau_bounds: settings
                 .restore_clipping
                 .then(|| PlateauBounds::new(&settings.clip_plateaus)),
+            gait_samples: ((stream_gait::BUFFER_S * fs) as u64).clamp(1, N.max(1) as u64),
         })
     }
 
@@ -324,6 +329,13 @@ impl<const N: usize> StreamAnalyzer<N> {
                         self.pushed,
                         rest.end - rest.start,
                     );
+                } else {
+                    // No rest yet: the raw sample kept in the history's
+                    // memory, for a calibration from the gait when full.
+                    self.history.push(stream_gait::pack(acc, gyr));
+                    if self.history.next_index() >= self.gait_samples {
+                        self.start_from_gait();
+                    }
                 }
                 return self.pop();
             }
@@ -342,6 +354,39 @@ impl<const N: usize> StreamAnalyzer<N> {
     fn start_saved(&mut self, c: Calibration, acc: V3) {
         let tilt = Vec3::new(f64::from(acc[0]), f64::from(acc[1]), f64::from(acc[2]));
         self.start(c, c.k_a.mul_vec(tilt), self.pushed - 1, 1);
+    }
+
+    /// No rest in the raw samples the history holds: the calibration from
+    /// their gait (`calibration::stream_gait`), and their replay from the
+    /// first mid-stance; else the buffer starts again (once per buffer).
+    #[inline(never)]
+    fn start_from_gait(&mut self) {
+        let n = (self.history.next_index() as usize).min(N);
+        let h = &self.history;
+        let found = stream_gait::calibrate(n, |k| stream_gait::unpack(h.at_slot(k)), self.fs, &self.settings.stance);
+        let Some(g) = found else {
+            self.history.restart_at(0);
+            return;
+        };
+        let at = |k: usize| self.pushed - n as u64 + k as u64;
+        self.rest = Some(StreamRest {
+            start: at(g.stance.0),
+            end: at(g.stance.1),
+            calibration: g.calibration,
+            mean_acc_m_s2: g.mean_acc_m_s2,
+            provisional: false,
+            gait: true,
+        });
+        self.start(g.calibration, g.start_acc_m_s2, at(0), 1);
+        if let Some(r) = self.processing.as_mut() {
+            // The stance rule's vertical: the first mid-stance's gravity.
+            let still = (g.stance.1 - g.stance.0) as f64;
+            r.stance.set_vertical(g.mean_acc_m_s2.0.map(|c| (c * still) as f32));
+        }
+        for k in 0..n {
+            let (acc, gyr) = stream_gait::unpack(self.history.at_slot(k));
+            self.process(acc, gyr);
+        }
     }
 
     /// A full rest replaces a provisional calibration (once, f64).
@@ -372,6 +417,8 @@ impl<const N: usize> StreamAnalyzer<N> {
         self.lp.reset();
         self.fine.reset();
         let q0 = Q::from_f64(tilt_from_rest(mean_acc));
+        // Raw samples kept while uncalibrated are no history.
+        self.history.restart_at(0);
         self.processing = Some(Processing {
             maps,
             origin,
@@ -703,6 +750,12 @@ impl<const N: usize> StreamAnalyzer<N> {
                     self.pushed,
                     rest.end - rest.start,
                 );
+            } else {
+                // No rest: the gait of what the buffer holds.
+                self.start_from_gait();
+                while let Some(s) = self.pop() {
+                    on_stride(s);
+                }
             }
         }
         if let Some(r) = self.processing.as_ref() {
