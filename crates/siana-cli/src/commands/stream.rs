@@ -86,6 +86,9 @@ struct StrideLine<'a> {
 struct Rest {
     rest_s: [f64; 2],
     provisional: bool,
+    /// Appended: `rest` (a still period) or `gait` (none in the first
+    /// strides: calibrated from their gait, `rest_s` the first stance).
+    source: &'static str,
 }
 
 #[derive(Serialize)]
@@ -100,7 +103,14 @@ struct SummaryLine<'a> {
     summary: &'a Summary,
     /// Appended: the multi-pose calibration file applied, or null.
     pose_calibration: Option<String>,
+    /// Appended: the batch's `summary.notes` the stream has (so far: the
+    /// calibration from the gait).
+    notes: Vec<String>,
 }
+
+/// The note of a stream calibrated from its first strides' gait (the
+/// batch's "calibrated from the gait itself", for the stream's buffer).
+pub const GAIT_NOTE: &str = "no still period in the first strides: calibrated from the gait itself (gravity from the strides between mid-stances, the gyro offset from their velocity closure, level ground assumed; the first 2.7 s at most, replayed: the first strides come out late); start recordings with a few seconds standing still, or pass --calibration";
 
 /// Version of the JSON-lines records.
 pub const FORMAT: &str = "siana-stream/1";
@@ -345,9 +355,15 @@ pub fn run(args: &AnalyzeArgs) -> anyhow::Result<()> {
     let calibration = analyzer.rest().map(|r| Rest {
         rest_s: [r.start as f64 / fs, r.end as f64 / fs],
         provisional: r.provisional,
+        source: if r.gait { "gait" } else { "rest" },
     });
+    let mut summary_notes = Vec::new();
+    if analyzer.rest().is_some_and(|r| r.gait) {
+        eprintln!("siana: note: {GAIT_NOTE}");
+        summary_notes.push(GAIT_NOTE.to_string());
+    }
     if calibration.is_none() && settings.calibration.is_none() {
-        eprintln!("siana: warning: {name}: no still period found to calibrate from; no strides were analysed");
+        eprintln!("siana: warning: {name}: no still period and no gait (3 stances in 2.7 s) found to calibrate from; no strides were analysed");
     }
     let line = SummaryLine {
         record: "summary",
@@ -364,6 +380,7 @@ pub fn run(args: &AnalyzeArgs) -> anyhow::Result<()> {
                     .map(|p| p.display().to_string())
             })
             .flatten(),
+        notes: summary_notes,
     };
     let mut text = serde_json::to_vec(&line)?;
     text.push(b'\n');

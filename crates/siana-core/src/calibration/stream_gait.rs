@@ -11,9 +11,12 @@
 //!   ring holds up to `N` samples, here at most [`BUFFER_S`] (2.7 s).
 //! - **Stances**: the mid-stance instants are the least windowed RMS rate
 //!   (the stance detector's window, `StanceSettings::window_s`) of each run
-//!   under `stance_gyro_rad_s` (runs closer than `min_swing_s` are one),
-//!   at least `min_stride_s` apart (the lower rate kept): the batch
-//!   detector's rate rules ([`detect_stances`](crate::stance::detect_stances)), on the raw rate.
+//!   under `stance_gyro_rad_s`, at least `min_stride_s` apart (the lower
+//!   rate kept): the batch detector's rate rules for its per-cycle minima
+//!   ([`detect_stances`](crate::stance::detect_stances)), on the raw rate.
+//!   (Merging runs closer than `min_swing_s`, as the batch merges its
+//!   zero-velocity runs, chained a whole 3 m/s simulated run into one: its
+//!   swing dips under the bound.)
 //!   Its acceleration rule is left out, as the batch's gait calibration
 //!   leaves it out on a fast run: the strides whose ends are not both at
 //!   rest are dropped instead (the batch's `strides_at_rest`: the speed
@@ -123,7 +126,6 @@ fn find_stances(n: usize, raw: &impl Fn(usize) -> (V3, V3), fs: f64, s: &StanceS
     let half = ((s.window_s * fs * 0.5) as usize).max(1);
     let bound = s.stance_gyro_rad_s as f32;
     let bound2 = bound * bound;
-    let gap = (s.min_swing_s * fs) as usize;
     let min_stride = (s.min_stride_s * fs) as usize;
     let mut out: Stances = ([(0, 0, 0); MAX_STANCES], 0);
     let mut rates = [f32::MAX; MAX_STANCES];
@@ -154,7 +156,7 @@ fn find_stances(n: usize, raw: &impl Fn(usize) -> (V3, V3), fs: f64, s: &StanceS
             continue;
         }
         match run.as_mut() {
-            Some(c) if k - c.3 <= gap => {
+            Some(c) if k - c.3 == 1 => {
                 if r2 < c.1 {
                     (c.0, c.1) = (k, r2);
                 }
