@@ -97,6 +97,8 @@ struct StrideLine<'a> {
 struct Rest {
     rest_s: [f64; 2],
     provisional: bool,
+    /// `rest` or `gait` (the host's key).
+    source: &'static str,
 }
 
 #[derive(Serialize)]
@@ -112,6 +114,8 @@ struct SummaryLine<'a> {
     /// The multi-pose calibration file applied (the host's key): the
     /// device applies none.
     pose_calibration: Option<&'static str>,
+    /// The host's `notes`: the calibration from the gait's, or none.
+    notes: &'a [&'static str],
 }
 
 fn u32_at(b: &[u8], at: usize) -> u32 {
@@ -222,6 +226,7 @@ fn finish(a: &mut StreamAnalyzer, out: &mut Out, n: usize) -> u32 {
     let summary = a.finish(|s| out.stride(&s));
     let finish_ticks = t0.wrapping_sub(ticks());
     let fs = out.fs;
+    let note = a.rest().and_then(|r| r.note());
     out.line(&SummaryLine {
         record: "summary",
         format: "siana-stream/1",
@@ -231,9 +236,14 @@ fn finish(a: &mut StreamAnalyzer, out: &mut Out, n: usize) -> u32 {
         calibration: a.rest().map(|r| Rest {
             rest_s: [r.start as f64 / fs, r.end as f64 / fs],
             provisional: r.provisional,
+            source: if r.gait { "gait" } else { "rest" },
         }),
         summary: &summary,
         pose_calibration: None,
+        notes: match &note {
+            Some(n) => core::slice::from_ref(n),
+            None => &[],
+        },
     });
     finish_ticks
 }

@@ -108,9 +108,7 @@ struct SummaryLine<'a> {
     notes: Vec<String>,
 }
 
-/// The note of a stream calibrated from its first strides' gait (the
-/// batch's "calibrated from the gait itself", for the stream's buffer).
-pub const GAIT_NOTE: &str = "no still period in the first strides: calibrated from the gait itself (gravity from the strides between mid-stances, the gyro offset from their velocity closure, level ground assumed; the first 2.7 s at most, replayed: the first strides come out late); start recordings with a few seconds standing still, or pass --calibration";
+
 
 /// Version of the JSON-lines records.
 pub const FORMAT: &str = "siana-stream/1";
@@ -358,9 +356,9 @@ pub fn run(args: &AnalyzeArgs) -> anyhow::Result<()> {
         source: if r.gait { "gait" } else { "rest" },
     });
     let mut summary_notes = Vec::new();
-    if analyzer.rest().is_some_and(|r| r.gait) {
-        eprintln!("siana: note: {GAIT_NOTE}");
-        summary_notes.push(GAIT_NOTE.to_string());
+    if let Some(note) = analyzer.rest().and_then(|r| r.note()) {
+        eprintln!("siana: note: {note}");
+        summary_notes.push(note.to_string());
     }
     if calibration.is_none() && settings.calibration.is_none() {
         eprintln!("siana: warning: {name}: no still period and no gait (3 stances in 2.7 s) found to calibrate from; no strides were analysed");

@@ -109,6 +109,14 @@ pub struct StreamRest {
     pub gait: bool,
 }
 
+impl StreamRest {
+    /// The note a calibration from the gait carries (the batch's
+    /// `summary.notes` has its own), `None` from a rest.
+    pub fn note(&self) -> Option<&'static str> {
+        self.gait.then_some(super::stream_gait::NOTE)
+    }
+}
+
 /// The still test's bounds (`f32`, squared where compared squared),
 /// from [`RestSettings`] once at construction.
 #[derive(Debug, Clone, Copy)]

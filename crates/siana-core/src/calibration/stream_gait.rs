@@ -67,6 +67,11 @@ const MAX_SPEED_CHANGE_M_S: f32 = 0.5;
 /// no stride, s.
 const MAX_STRIDE_S: f64 = 3.0;
 
+/// The note of a stream calibrated from its first strides' gait (the
+/// batch's "calibrated from the gait itself", for the stream's buffer):
+/// the host's `siana analyze --stream` and the firmware print it.
+pub const NOTE: &str = "no still period in the first strides: calibrated from the gait itself (gravity from the strides between mid-stances, the gyro offset from their velocity closure, level ground assumed; the first 2.7 s at most, replayed: the first strides come out late); start recordings with a few seconds standing still, or pass --calibration";
+
 /// One raw sample in a history slot's 24 bytes, bit for bit.
 pub fn pack(acc: V3, gyr: V3) -> Slot {
     let hi = |x: f32| (x.to_bits() >> 16) as u16;
@@ -122,6 +127,7 @@ pub struct GaitStart {
 /// The mid-stances: `(instant, run start, run end)`, at most [`MAX_STANCES`].
 type Stances = ([(usize, usize, usize); MAX_STANCES], usize);
 
+#[inline(never)]
 fn find_stances(n: usize, raw: &impl Fn(usize) -> (V3, V3), fs: f64, s: &StanceSettings) -> Stances {
     let half = ((s.window_s * fs * 0.5) as usize).max(1);
     let bound = s.stance_gyro_rad_s as f32;
@@ -186,6 +192,7 @@ type Pairs = ([(usize, usize); MAX_STANCES], usize);
 /// `b`: the batch's `rotated_integrals` scheme (the rotation by the mean
 /// of two consecutive rates, the trapezoid on the force), the stream's
 /// first-order quaternion step.
+#[inline(never)]
 fn integrals(raw: &impl Fn(usize) -> (V3, V3), pairs: &Pairs, b: V3, dt: f32) -> [(V3, f32, V3); MAX_STANCES] {
     let mut out = [([0.0; 3], 0.0, [0.0; 3]); MAX_STANCES];
     let (list, count) = pairs;
@@ -225,68 +232,79 @@ fn integrals(raw: &impl Fn(usize) -> (V3, V3), pairs: &Pairs, b: V3, dt: f32) ->
 }
 
 /// The closure residuals `m_k − T_k G` (`G` their least-squares value),
-/// three a stride, m/s.
-fn residuals(raw: &impl Fn(usize) -> (V3, V3), pairs: &Pairs, b: Vec3, dt: f32) -> [f64; 3 * MAX_STANCES] {
-    let b32 = b.0.map(|x| x as f32);
-    let each = integrals(raw, pairs, b32, dt);
-    let count = pairs.1;
-    let (mut num, mut den) = (Vec3::ZERO, 0.0);
-    for &(m, t, _) in &each[..count] {
-        let t = f64::from(t);
-        num += Vec3(m.map(f64::from)) * t;
+/// three a stride, m/s, into `r`; their sum of squares.
+#[inline(never)]
+fn residuals(raw: &impl Fn(usize) -> (V3, V3), pairs: &Pairs, b: V3, dt: f32, r: &mut [f32; 3 * MAX_STANCES]) -> f32 {
+    let each = integrals(raw, pairs, b, dt);
+    let each = &each[..pairs.1];
+    let (mut num, mut den) = ([0.0f32; 3], 0.0f32);
+    for &(m, t, _) in each {
+        num = add(num, scale(m, t));
         den += t * t;
     }
-    let g = num * (1.0 / den);
-    let mut r = [0.0; 3 * MAX_STANCES];
-    for (k, &(m, t, _)) in each[..count].iter().enumerate() {
-        for i in 0..3 {
-            r[3 * k + i] = f64::from(m[i]) - g.0[i] * f64::from(t);
-        }
+    let g = scale(num, 1.0 / den);
+    let mut cost = 0.0;
+    for (k, &(m, t, _)) in each.iter().enumerate() {
+        let d = sub(m, scale(g, t));
+        r[3 * k..3 * k + 3].copy_from_slice(&d);
+        cost += dot(d, d);
     }
-    r
+    cost
 }
 
-fn cost(r: &[f64]) -> f64 {
-    r.iter().map(|x| x * x).sum()
+/// `v / ‖v‖`, `None` for a zero or non-finite `v`.
+fn unit(v: V3) -> Option<V3> {
+    let n = norm(v);
+    (n > 0.0 && n.is_finite()).then(|| scale(v, 1.0 / n))
 }
 
 /// The velocity closure's Levenberg–Marquardt fit of the offset across
-/// `g_hat` from `b` (`gait_closure::fit_closure`, bounded): the offset and
-/// the RMS residual a stride, `None` when it does not converge.
-fn fit(raw: &impl Fn(usize) -> (V3, V3), pairs: &Pairs, dt: f32, b: Vec3, g_hat: Vec3) -> Option<(Vec3, f64)> {
-    let t = if g_hat.x().abs() < 0.9 { Vec3::new(1.0, 0.0, 0.0) } else { Vec3::Y };
-    let e1 = (t - g_hat * t.dot(g_hat)).normalized()?;
-    let basis = [e1, g_hat.cross(e1)];
+/// `g_hat` from `b` (`gait_closure::fit_closure`, bounded, in `f32`: the
+/// residuals are ≳ 1e-3 m/s, their rounding ≈ 1e-6): the offset and the
+/// RMS residual a stride, `None` when it does not converge.
+#[inline(never)]
+fn fit(raw: &impl Fn(usize) -> (V3, V3), pairs: &Pairs, dt: f32, b: V3, g_hat: V3) -> Option<(V3, f32)> {
+    let t = if libm::fabsf(g_hat[0]) < 0.9 { [1.0, 0.0, 0.0] } else { [0.0, 1.0, 0.0] };
+    let e1 = unit(sub(t, scale(g_hat, dot(t, g_hat))))?;
+    let basis = [e1, crate::math32::cross(g_hat, e1)];
     let m = 3 * pairs.1;
     let mut b = b;
-    let mut r0 = residuals(raw, pairs, b, dt);
-    let mut c0 = cost(&r0[..m]);
+    let mut r0 = [0.0f32; 3 * MAX_STANCES];
+    let mut r = r0;
+    let mut jac = [r0; 2];
+    let mut c0 = residuals(raw, pairs, b, dt, &mut r0);
     // Finite-difference step, rad/s: far above the f32 integrals' rounding
-    // (≈ 1e-5 m/s over a stride), far below any offset that matters.
-    const DELTA: f64 = 1e-3;
-    let mut lambda = 1e-3;
+    // (≈ 1e-6 m/s over a stride), far below any offset that matters.
+    const DELTA: f32 = 1e-3;
+    let mut lambda = 1e-3f32;
     for _ in 0..MAX_ITERATIONS {
-        let jac: [[f64; 3 * MAX_STANCES]; 2] = core::array::from_fn(|j| {
-            let r = residuals(raw, pairs, b + basis[j] * DELTA, dt);
-            core::array::from_fn(|i| (r[i] - r0[i]) / DELTA)
-        });
-        let dot = |x: &[f64], y: &[f64]| x[..m].iter().zip(&y[..m]).map(|(x, y)| x * y).sum::<f64>();
-        let a: [[f64; 2]; 2] = core::array::from_fn(|i| core::array::from_fn(|j| dot(&jac[i], &jac[j])));
-        let g: [f64; 2] = core::array::from_fn(|i| -dot(&jac[i], &r0));
+        let (mut a, mut g) = ([0.0f32; 3], [0.0f32; 2]);
+        for (jj, e) in jac.iter_mut().zip(basis) {
+            residuals(raw, pairs, add(b, scale(e, DELTA)), dt, jj);
+            for (x, r0) in jj[..m].iter_mut().zip(&r0) {
+                *x = (*x - r0) / DELTA;
+            }
+        }
+        for i in 0..m {
+            let (j0, j1) = (jac[0][i], jac[1][i]);
+            a[0] += j0 * j0;
+            a[1] += j0 * j1;
+            a[2] += j1 * j1;
+            g[0] -= j0 * r0[i];
+            g[1] -= j1 * r0[i];
+        }
         let mut moved = None;
         while lambda <= 1e6 {
-            let (a11, a22) = (a[0][0] * (1.0 + lambda), a[1][1] * (1.0 + lambda));
-            let det = a11 * a22 - a[0][1] * a[1][0];
+            let (a11, a22) = (a[0] * (1.0 + lambda), a[2] * (1.0 + lambda));
+            let det = a11 * a22 - a[1] * a[1];
             if !(det.is_finite() && det > 0.0) {
                 return None;
             }
-            let step = [(a22 * g[0] - a[0][1] * g[1]) / det, (a11 * g[1] - a[1][0] * g[0]) / det];
-            let db = basis[0] * step[0] + basis[1] * step[1];
-            let r = residuals(raw, pairs, b + db, dt);
-            let c = cost(&r[..m]);
+            let step = [(a22 * g[0] - a[1] * g[1]) / det, (a11 * g[1] - a[1] * g[0]) / det];
+            let bn = add(b, add(scale(basis[0], step[0]), scale(basis[1], step[1])));
+            let c = residuals(raw, pairs, bn, dt, &mut r);
             if c <= c0 {
-                b += db;
-                (r0, c0) = (r, c);
+                (b, r0, c0) = (bn, r, c);
                 lambda = (lambda * 0.1).max(1e-9);
                 moved = Some(step);
                 break;
@@ -296,19 +314,33 @@ fn fit(raw: &impl Fn(usize) -> (V3, V3), pairs: &Pairs, dt: f32, b: Vec3, g_hat:
         // No step lowers the cost (at the minimum), or the step is under
         // 10 µrad/s (`gait_closure::STEP_RAD_S`).
         match moved {
-            Some(s) if s.iter().any(|s| s.abs() >= 1e-5) => {}
+            Some(s) if libm::fabsf(s[0]).max(libm::fabsf(s[1])) >= 1e-5 => {}
             _ => {
-                let rms = libm::sqrt(c0 / pairs.1 as f64);
-                return (b.norm().is_finite() && rms.is_finite()).then_some((b, rms));
+                let rms = crate::math32::sqrtf(c0 / pairs.1 as f32);
+                return (norm(b).is_finite() && rms.is_finite()).then_some((b, rms));
             }
         }
     }
     None
 }
 
+/// The median of the `n` ≤ [`MAX_STANCES`] values `v` (an insertion sort:
+/// a few values, and no sort routine in the firmware's flash).
+fn median(mut v: [f32; MAX_STANCES], n: usize) -> f32 {
+    for i in 1..n {
+        let mut k = i;
+        while k > 0 && v[k - 1] > v[k] {
+            v.swap(k - 1, k);
+            k -= 1;
+        }
+    }
+    v[n / 2]
+}
+
 /// Calibrates from the `n` raw samples `raw(k)` (local frame, SI) at `fs`
 /// (module docs), or `None` when they hold fewer than [`MIN_STRIDES`]
 /// strides at rest or the fit fails.
+#[inline(never)]
 pub fn calibrate(n: usize, raw: impl Fn(usize) -> (V3, V3), fs: f64, stance: &StanceSettings) -> Option<GaitStart> {
     let dt = (1.0 / fs) as f32;
     let (st, count) = find_stances(n, &raw, fs, stance);
@@ -317,39 +349,30 @@ pub fn calibrate(n: usize, raw: impl Fn(usize) -> (V3, V3), fs: f64, stance: &St
     }
     // The stances' window means (the stance detector's window).
     let half = ((stance.window_s * fs * 0.5) as usize).max(1);
-    let mut acc_sum = Vec3::ZERO;
-    let mut gyr_sum = Vec3::ZERO;
+    let (mut acc_sum, mut gyr_sum, mut samples) = ([0.0f32; 3], [0.0f32; 3], 0u32);
     for &(k, _, _) in &st[..count] {
         for i in k.saturating_sub(half)..(k + half + 1).min(n) {
             let (a, w) = raw(i);
-            acc_sum += Vec3(a.map(f64::from));
-            gyr_sum += Vec3(w.map(f64::from));
+            acc_sum = add(acc_sum, a);
+            gyr_sum = add(gyr_sum, w);
+            samples += 1;
         }
     }
-    let stance_rate = gyr_sum * (1.0 / (count * (2 * half + 1)) as f64);
+    let stance_rate = scale(gyr_sum, 1.0 / samples as f32);
     let mut pairs: Pairs = ([(0, 0); MAX_STANCES], 0);
     let max_gap = (MAX_STRIDE_S * fs) as usize;
     for p in st[..count].windows(2) {
-        if p[1].0 > p[0].0 && p[1].0 - p[0].0 <= max_gap {
+        if p[1].0 - p[0].0 <= max_gap {
             pairs.0[pairs.1] = (p[0].0, p[1].0);
             pairs.1 += 1;
         }
     }
-    // Both ends at rest: each stride's gravity against their median.
-    let each = integrals(&raw, &pairs, stance_rate.0.map(|x| x as f32), dt);
-    let median = |i: usize| {
-        let mut v = [0.0f32; MAX_STANCES];
-        for (x, e) in v.iter_mut().zip(&each[..pairs.1]) {
-            *x = e.2[i];
-        }
-        let v = &mut v[..pairs.1];
-        v.sort_unstable_by(f32::total_cmp);
-        v[v.len() / 2]
-    };
     if pairs.1 < MIN_STRIDES {
         return None;
     }
-    let med = [median(0), median(1), median(2)];
+    // Both ends at rest: each stride's gravity against their median.
+    let each = integrals(&raw, &pairs, stance_rate, dt);
+    let med: V3 = core::array::from_fn(|i| median(each.map(|e| e.2[i]), pairs.1));
     let mut kept: Pairs = ([(0, 0); MAX_STANCES], 0);
     for (p, e) in pairs.0[..pairs.1].iter().zip(&each) {
         if norm(sub(e.2, med)) * e.1 <= MAX_SPEED_CHANGE_M_S {
@@ -360,56 +383,53 @@ pub fn calibrate(n: usize, raw: impl Fn(usize) -> (V3, V3), fs: f64, stance: &St
     if kept.1 >= MIN_STRIDES {
         pairs = kept;
     }
-    let mut g_hat = acc_sum.normalized()?;
+    let mut g_hat = unit(acc_sum)?;
     let mut b = stance_rate;
-    let mut rms = f64::NAN;
-    let mut g = Vec3::ZERO;
+    let mut rms = f32::NAN;
+    let mut each = each;
+    let mut g = [0.0f32; 3];
     for _pass in 0..2 {
         // Along ĝ: the stances' mean rate; across it: the closure.
-        let along = stance_rate.dot(g_hat);
-        b = b - g_hat * b.dot(g_hat) + g_hat * along;
+        b = add(sub(b, scale(g_hat, dot(b, g_hat))), scale(g_hat, dot(stance_rate, g_hat)));
         (b, rms) = fit(&raw, &pairs, dt, b, g_hat)?;
-        let each = integrals(&raw, &pairs, b.0.map(|x| x as f32), dt);
-        g = Vec3::ZERO;
+        each = integrals(&raw, &pairs, b, dt);
+        g = [0.0; 3];
         for e in &each[..pairs.1] {
-            g += Vec3(e.2.map(f64::from));
+            g = add(g, e.2);
         }
-        g = g * (1.0 / pairs.1 as f64);
-        g_hat = g.normalized()?;
+        g = scale(g, 1.0 / pairs.1 as f32);
+        g_hat = unit(g)?;
     }
     // The rest's own plausibility bound (1 rad/s, beyond any MEMS gyro's).
-    if !(b.norm() <= crate::calibration::rest::RestSettings::default().gyro_offset_max_rad_s) {
+    if !(f64::from(norm(b)) <= crate::calibration::rest::RestSettings::default().gyro_offset_max_rad_s) {
         return None;
     }
-    let g_mg = g * (GRAVITY_MG / STANDARD_GRAVITY_M_S2);
+    let v64 = |v: V3| Vec3(v.map(f64::from));
+    let g_mg = v64(g) * (GRAVITY_MG / STANDARD_GRAVITY_M_S2);
     let n2 = g_mg.norm_squared();
     let k_a = closed_form_of_sums(g_mg, n2, n2 * n2)?;
     let first = pairs.0[0].0;
-    let each = integrals(&raw, &pairs, b.0.map(|x| x as f32), dt);
-    let g_first = Vec3(each[0].2.map(f64::from));
     // Gravity at sample 0: the rotation from there to `first` (it turns
     // the frame at `first` into the frame at 0).
-    let b32 = b.0.map(|x| x as f32);
     let mut q = Q::IDENTITY;
     for k in 0..first {
-        let w = scale(sub(scale(add(raw(k).1, raw(k + 1).1), 0.5), b32), dt);
+        let w = scale(sub(scale(add(raw(k).1, raw(k + 1).1), 0.5), b), dt);
         q = q.product(Q::small_unnormalized(w)).normalized();
     }
-    let g_start = Vec3(q.rotate(each[0].2).map(f64::from));
     let stance = st[..count].iter().find(|s| s.0 == first).map_or((first, first + 1), |s| (s.1, s.2));
     Some(GaitStart {
         calibration: Calibration {
             k_a,
-            gyro_bias_rad_s: b,
+            gyro_bias_rad_s: v64(b),
             k_omega: Mat3::IDENTITY,
             acc_offset_m_s2: None,
         },
-        mean_acc_m_s2: k_a.mul_vec(g_first),
-        start_acc_m_s2: k_a.mul_vec(g_start),
+        mean_acc_m_s2: k_a.mul_vec(v64(each[0].2)),
+        start_acc_m_s2: k_a.mul_vec(v64(q.rotate(each[0].2))),
         first,
         stance,
         strides: pairs.1,
-        rms_m_s: rms,
+        rms_m_s: f64::from(rms),
     })
 }
 

@@ -317,6 +317,9 @@ impl<const N: usize> StreamAnalyzer<N> {
             None => (acc, gyr),
         };
         self.pushed += 1;
+        // Buffered raw samples to replay (the current one among them): a
+        // calibration from the gait just found.
+        let mut replay = 0;
         if self.processing.is_none() {
             if let Some(c) = self.settings.calibration {
                 self.start_saved(c, acc);
@@ -334,10 +337,12 @@ impl<const N: usize> StreamAnalyzer<N> {
                     // memory, for a calibration from the gait when full.
                     self.history.push(stream_gait::pack(acc, gyr));
                     if self.history.next_index() >= self.gait_samples {
-                        self.start_from_gait();
+                        replay = self.start_from_gait();
                     }
                 }
-                return self.pop();
+                if replay == 0 {
+                    return self.pop();
+                }
             }
         } else if self.settings.calibration.is_none() {
             // A full rest replaces a provisional calibration.
@@ -345,7 +350,21 @@ impl<const N: usize> StreamAnalyzer<N> {
                 self.replace_rest(rest);
             }
         }
-        self.process(acc, gyr);
+        // One call site of the per-sample path (a second one, for the
+        // replay, put a second copy of it in flash: 26 KB).
+        let mut k = 0;
+        loop {
+            let (a, w) = if replay > 0 {
+                stream_gait::unpack(self.history.at_slot(k))
+            } else {
+                (acc, gyr)
+            };
+            self.process(a, w);
+            k += 1;
+            if k >= replay {
+                break;
+            }
+        }
         self.pop()
     }
 
@@ -357,16 +376,17 @@ impl<const N: usize> StreamAnalyzer<N> {
     }
 
     /// No rest in the raw samples the history holds: the calibration from
-    /// their gait (`calibration::stream_gait`), and their replay from the
-    /// first mid-stance; else the buffer starts again (once per buffer).
+    /// their gait (`calibration::stream_gait`), and how many to replay
+    /// from the first; else 0, and the buffer starts again (once per
+    /// buffer).
     #[inline(never)]
-    fn start_from_gait(&mut self) {
+    fn start_from_gait(&mut self) -> usize {
         let n = (self.history.next_index() as usize).min(N);
         let h = &self.history;
         let found = stream_gait::calibrate(n, |k| stream_gait::unpack(h.at_slot(k)), self.fs, &self.settings.stance);
         let Some(g) = found else {
             self.history.restart_at(0);
-            return;
+            return 0;
         };
         let at = |k: usize| self.pushed - n as u64 + k as u64;
         self.rest = Some(StreamRest {
@@ -383,10 +403,7 @@ impl<const N: usize> StreamAnalyzer<N> {
             let still = (g.stance.1 - g.stance.0) as f64;
             r.stance.set_vertical(g.mean_acc_m_s2.0.map(|c| (c * still) as f32));
         }
-        for k in 0..n {
-            let (acc, gyr) = stream_gait::unpack(self.history.at_slot(k));
-            self.process(acc, gyr);
-        }
+        n
     }
 
     /// A full rest replaces a provisional calibration (once, f64).
@@ -750,12 +767,6 @@ impl<const N: usize> StreamAnalyzer<N> {
                     self.pushed,
                     rest.end - rest.start,
                 );
-            } else {
-                // No rest: the gait of what the buffer holds.
-                self.start_from_gait();
-                while let Some(s) = self.pop() {
-                    on_stride(s);
-                }
             }
         }
         if let Some(r) = self.processing.as_ref() {
