@@ -226,7 +226,13 @@ fn finish(a: &mut StreamAnalyzer, out: &mut Out, n: usize) -> u32 {
     let summary = a.finish(|s| out.stride(&s));
     let finish_ticks = t0.wrapping_sub(ticks());
     let fs = out.fs;
+    // The calibration from the gait's note (`gait` feature; without it the
+    // stream is never calibrated from the gait, and the text stays out of
+    // flash).
+    #[cfg(feature = "gait")]
     let note = a.rest().and_then(|r| r.note());
+    #[cfg(not(feature = "gait"))]
+    let note: Option<&'static str> = None;
     out.line(&SummaryLine {
         record: "summary",
         format: "siana-stream/1",

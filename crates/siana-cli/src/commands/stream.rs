@@ -108,8 +108,6 @@ struct SummaryLine<'a> {
     notes: Vec<String>,
 }
 
-
-
 /// Version of the JSON-lines records.
 pub const FORMAT: &str = "siana-stream/1";
 

@@ -143,6 +143,11 @@ pub struct RestCalibrator {
     count: u64,
     provisional_given: bool,
     done: bool,
+    /// Raw samples a stream keeps for a calibration from the gait when no
+    /// rest comes ([`stream_gait::BUFFER_S`](super::stream_gait::BUFFER_S),
+    /// at most its history's length; here, in the struct's padding, so
+    /// that the analyser's layout does not move).
+    gait_samples: u32,
 }
 
 impl RestCalibrator {
@@ -175,7 +180,35 @@ impl RestCalibrator {
             count: 0,
             provisional_given: false,
             done: false,
+            gait_samples: 1,
         })
+    }
+
+    /// Sets the gait buffer's length for a history of `n` samples at `fs`
+    /// (once, at construction).
+    pub fn set_gait_samples(&mut self, n: usize, fs: f64) {
+        let want = libm::round(super::stream_gait::BUFFER_S * fs) as usize;
+        self.gait_samples = want.clamp(1, n.max(1)) as u32;
+    }
+
+    /// Whether the still run so far is long enough to be a rest when it
+    /// ends (at least the provisional one's 0.2 s): a stream keeps no raw
+    /// samples for the gait then (they would only be dropped).
+    pub fn holds_rest(&self) -> bool {
+        self.run.is_some_and(|r| r.samples >= self.fallback_len)
+    }
+
+    /// The stream was calibrated from its gait: as after a provisional
+    /// rest, only a full rest (within `max_start_s`) replaces it, and the
+    /// search stops after that (no per-sample sums for the rest of a run
+    /// that never stands still).
+    pub fn gait_given(&mut self) {
+        self.provisional_given = true;
+    }
+
+    /// The gait buffer's length, samples.
+    pub fn gait_samples(&self) -> u64 {
+        u64::from(self.gait_samples)
     }
 
     /// The next sample (local frame, SI); the rest and calibration once found.

@@ -252,6 +252,21 @@ fn residuals(raw: &impl Fn(usize) -> (V3, V3), pairs: &Pairs, b: V3, dt: f32, r:
     cost
 }
 
+/// `Σ x_i y_i`. Out of line, as [`difference`]: the Cortex-M build unrolls
+/// every loop without a call four times, which put 4 KB of `fit` in flash.
+#[inline(never)]
+fn dot_n(x: &[f32], y: &[f32]) -> f32 {
+    x.iter().zip(y).map(|(x, y)| x * y).sum()
+}
+
+/// `x ← (x − y) s`.
+#[inline(never)]
+fn difference(x: &mut [f32], y: &[f32], s: f32) {
+    for (x, y) in x.iter_mut().zip(y) {
+        *x = (*x - y) * s;
+    }
+}
+
 /// `v / ‖v‖`, `None` for a zero or non-finite `v`.
 fn unit(v: V3) -> Option<V3> {
     let n = norm(v);
@@ -278,21 +293,13 @@ fn fit(raw: &impl Fn(usize) -> (V3, V3), pairs: &Pairs, dt: f32, b: V3, g_hat: V
     const DELTA: f32 = 1e-3;
     let mut lambda = 1e-3f32;
     for _ in 0..MAX_ITERATIONS {
-        let (mut a, mut g) = ([0.0f32; 3], [0.0f32; 2]);
         for (jj, e) in jac.iter_mut().zip(basis) {
             residuals(raw, pairs, add(b, scale(e, DELTA)), dt, jj);
-            for (x, r0) in jj[..m].iter_mut().zip(&r0) {
-                *x = (*x - r0) / DELTA;
-            }
+            difference(&mut jj[..m], &r0[..m], 1.0 / DELTA);
         }
-        for i in 0..m {
-            let (j0, j1) = (jac[0][i], jac[1][i]);
-            a[0] += j0 * j0;
-            a[1] += j0 * j1;
-            a[2] += j1 * j1;
-            g[0] -= j0 * r0[i];
-            g[1] -= j1 * r0[i];
-        }
+        let (j0, j1) = (&jac[0][..m], &jac[1][..m]);
+        let a = [dot_n(j0, j0), dot_n(j0, j1), dot_n(j1, j1)];
+        let g = [-dot_n(j0, &r0[..m]), -dot_n(j1, &r0[..m])];
         let mut moved = None;
         while lambda <= 1e6 {
             let (a11, a22) = (a[0] * (1.0 + lambda), a[2] * (1.0 + lambda));
@@ -326,6 +333,7 @@ fn fit(raw: &impl Fn(usize) -> (V3, V3), pairs: &Pairs, dt: f32, b: V3, g_hat: V
 
 /// The median of the `n` ≤ [`MAX_STANCES`] values `v` (an insertion sort:
 /// a few values, and no sort routine in the firmware's flash).
+#[inline(never)]
 fn median(mut v: [f32; MAX_STANCES], n: usize) -> f32 {
     for i in 1..n {
         let mut k = i;

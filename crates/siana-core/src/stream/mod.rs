@@ -58,6 +58,7 @@ use crate::math32::{
 };
 use motion::{Strapdown, SwingMotion};
 use crate::calibration::online_rest::{RestCalibrator, StreamRest};
+#[cfg(feature = "stream-gait")]
 use crate::calibration::stream_gait;
 
 pub use crate::calibration::device_model::DeviceModel;
@@ -172,9 +173,6 @@ pub struct StreamAnalyzer<const N: usize = DEFAULT_HISTORY> {
     half_second: u64,
     /// The clipped-reading rule's bounds (`None`: no restoration).
     plateau_bounds: Option<PlateauBounds>,
-    /// Raw samples kept for a calibration from the gait when no rest
-    /// comes (`stream_gait::BUFFER_S`, at most the history's `N`).
-    gait_samples: u64,
 }
 
 impl<const N: usize> StreamAnalyzer<N> {
@@ -244,7 +242,10 @@ impl<const N: usize> StreamAnalyzer<N> {
                 "the sample rate is too high for the streaming delay line (at most ≈ 1 kHz)",
             ));
         }
-        let calibrator = RestCalibrator::new(&settings.rest, fs)?;
+        #[allow(unused_mut)]
+        let mut calibrator = RestCalibrator::new(&settings.rest, fs)?;
+        #[cfg(feature = "stream-gait")]
+        calibrator.set_gait_samples(N, fs);
         Ok(move || StreamAnalyzer {
             settings: *settings,
             fs,
@@ -274,7 +275,6 @@ impl<const N: usize> StreamAnalyzer<N> {
             plateau_bounds: settings
                 .restore_clipping
                 .then(|| PlateauBounds::new(&settings.clip_plateaus)),
-            gait_samples: ((stream_gait::BUFFER_S * fs) as u64).clamp(1, N.max(1) as u64),
         })
     }
 
@@ -317,9 +317,6 @@ impl<const N: usize> StreamAnalyzer<N> {
             None => (acc, gyr),
         };
         self.pushed += 1;
-        // Buffered raw samples to replay (the current one among them): a
-        // calibration from the gait just found.
-        let mut replay = 0;
         if self.processing.is_none() {
             if let Some(c) = self.settings.calibration {
                 self.start_saved(c, acc);
@@ -333,16 +330,9 @@ impl<const N: usize> StreamAnalyzer<N> {
                         rest.end - rest.start,
                     );
                 } else {
-                    // No rest yet: the raw sample kept in the history's
-                    // memory, for a calibration from the gait when full.
-                    self.history.push(stream_gait::pack(acc, gyr));
-                    if self.history.next_index() >= self.gait_samples {
-                        replay = self.start_from_gait();
-                    }
+                    self.keep_for_gait(acc, gyr);
                 }
-                if replay == 0 {
-                    return self.pop();
-                }
+                return self.pop();
             }
         } else if self.settings.calibration.is_none() {
             // A full rest replaces a provisional calibration.
@@ -350,21 +340,7 @@ impl<const N: usize> StreamAnalyzer<N> {
                 self.replace_rest(rest);
             }
         }
-        // One call site of the per-sample path (a second one, for the
-        // replay, put a second copy of it in flash: 26 KB).
-        let mut k = 0;
-        loop {
-            let (a, w) = if replay > 0 {
-                stream_gait::unpack(self.history.at_slot(k))
-            } else {
-                (acc, gyr)
-            };
-            self.process(a, w);
-            k += 1;
-            if k >= replay {
-                break;
-            }
-        }
+        self.process(acc, gyr);
         self.pop()
     }
 
@@ -375,19 +351,42 @@ impl<const N: usize> StreamAnalyzer<N> {
         self.start(c, c.k_a.mul_vec(tilt), self.pushed - 1, 1);
     }
 
+    /// Uncalibrated, no rest found: with the `stream-gait` feature the raw
+    /// sample is kept in the history's memory, and when the buffer is full
+    /// the stream is calibrated from its gait and replays it
+    /// (`calibration::stream_gait`); without it, nothing.
+    #[inline(always)]
+    fn keep_for_gait(&mut self, acc: V3, gyr: V3) {
+        #[cfg(feature = "stream-gait")]
+        if self.calibrator.holds_rest() {
+            // A rest is coming: no raw samples kept (without this, the
+            // simulated run's 10 s rest tried the gait every 2.7 s: +57
+            // instructions a sample).
+            self.history.restart_at(0);
+        } else {
+            self.history.push(stream_gait::pack(acc, gyr));
+            if self.history.next_index() >= self.calibrator.gait_samples() {
+                self.start_from_gait();
+            }
+        }
+        #[cfg(not(feature = "stream-gait"))]
+        let _ = (acc, gyr);
+    }
+
     /// No rest in the raw samples the history holds: the calibration from
-    /// their gait (`calibration::stream_gait`), and how many to replay
-    /// from the first; else 0, and the buffer starts again (once per
-    /// buffer).
+    /// their gait and their replay from the first (this one among them);
+    /// else the buffer starts again (once per buffer).
+    #[cfg(feature = "stream-gait")]
     #[inline(never)]
-    fn start_from_gait(&mut self) -> usize {
+    fn start_from_gait(&mut self) {
         let n = (self.history.next_index() as usize).min(N);
         let h = &self.history;
         let found = stream_gait::calibrate(n, |k| stream_gait::unpack(h.at_slot(k)), self.fs, &self.settings.stance);
         let Some(g) = found else {
             self.history.restart_at(0);
-            return 0;
+            return;
         };
+        self.calibrator.gait_given();
         let at = |k: usize| self.pushed - n as u64 + k as u64;
         self.rest = Some(StreamRest {
             start: at(g.stance.0),
@@ -403,7 +402,11 @@ impl<const N: usize> StreamAnalyzer<N> {
             let still = (g.stance.1 - g.stance.0) as f64;
             r.stance.set_vertical(g.mean_acc_m_s2.0.map(|c| (c * still) as f32));
         }
-        n
+        // The history's writes trail these reads by the alignment delay.
+        for k in 0..n {
+            let (acc, gyr) = stream_gait::unpack(self.history.at_slot(k));
+            self.process(acc, gyr);
+        }
     }
 
     /// A full rest replaces a provisional calibration (once, f64).
@@ -455,7 +458,10 @@ impl<const N: usize> StreamAnalyzer<N> {
     }
 
     /// One calibrated-stage sample: filters now, the aligned sample `D`
-    /// back into the history and the detectors.
+    /// back into the history and the detectors. Inlined into `push` (and
+    /// the gait's replay, a second copy with `stream-gait`), as it was
+    /// with one caller: out of line it cost ≈ 30 instructions a sample.
+    #[inline(always)]
     fn process(&mut self, acc: V3, gyr: V3) {
         let Some(r) = self.processing.as_mut() else {
             return;
