@@ -11,6 +11,9 @@
 # target/mcu/performance-mcu.md (SIANA_MCU_WRITE_DOCS=1 scripts/mcu.sh
 # puts it into docs/performance.md).
 #
+# SIANA_MCU_FEATURES=gait builds the firmware with those features (gait:
+# the stream's calibration from the gait, off by default: docs/streaming.md).
+#
 # Installs qemu-system-arm and binutils-arm-none-eabi with apt-get when
 # missing. Outside CI it prints SKIPPED and exits 0 when it cannot; in CI
 # (CI=true) that is a failure.
@@ -61,7 +64,7 @@ elf=firmware/target/thumbv7em-none-eabihf/release/siana-firmware
 profile="--release"
 run() { # name preset (the recording is $name without a -size suffix)
   local name=$1 preset=$2 rec=${1%-size}
-  (cd firmware && SIANA_RECORDING="$root/$out/$rec.bin" cargo build -q $profile)
+  (cd firmware && SIANA_RECORDING="$root/$out/$rec.bin" cargo build -q $profile ${SIANA_MCU_FEATURES:+--features "$SIANA_MCU_FEATURES"})
   cp "$elf" "$out/$name.elf"
   timeout 600 qemu-system-arm -M mps2-an386 -nographic -semihosting-config enable=on,target=native \
     -icount shift=0 -kernel "$out/$name.elf" >"$out/$name.mcu.out" 2>"$out/$name.mcu.err" || {
@@ -87,6 +90,7 @@ arm-none-eabi-objdump -d -C --no-show-raw-insn "$out/sim.elf" >"$out/sim.dis"
 python3 scripts/mcu_f64.py "$out/sim.dis" siana_firmware::push_sample \
   --stop "StreamAnalyzer<_>::emit" --stop "StreamAnalyzer<_>::current_summary" \
   --stop "StreamAnalyzer<_>::start" --stop "StreamAnalyzer<_>::replace_rest" \
+  --stop "StreamAnalyzer<_>::start_from_gait" \
   --stop "CycleDetector::read_cycle" --stop "Strapdown::close_stance" \
   --stop "RestCalibrator::finish_run" | tee "$out/f64.txt"
 

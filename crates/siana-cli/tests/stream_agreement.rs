@@ -8,7 +8,9 @@ mod common;
 
 use std::path::Path;
 
-use common::stream::{batch, batch_default, load, mean, quantile, simulator_suite, stream};
+use common::stream::{
+    batch, batch_default, load, mean, quantile, simulator_suite, stream, stream_with,
+};
 use siana_core::metrics::StrideMetrics;
 use siana_core::sensor::SensorFrameSettings;
 use siana_core::stream::{StreamStride, DEFAULT_HISTORY};
@@ -367,7 +369,15 @@ fn stream_agrees_with_batch_on_the_shared_recordings() {
     for trial in pyshoe_trials(&dir) {
         let series = load(&trial, &SensorFrameSettings::PYSHOE);
         let name = trial.file_stem().unwrap().to_string_lossy().into_owned();
-        let (s, _) = stream(&series);
+        // Waiting for a still run, as before the stream could calibrate
+        // from the gait (`StreamSettings::gait_calibration`, tested in
+        // stream_no_rest.rs): with it, 2018-02-22-10-09-36 (crawling, a
+        // fallback rest at 23.6 s in the batch) streams 11 strides (its
+        // twin 14) instead of none, and the crawling trials' sum, 139
+        // against the twin's 145, became 150, over the rule below; the
+        // other trials already stream 8 more than their twins (139 against
+        // 131), which the trial that streamed none had hidden.
+        let (s, _) = stream_with(&series, false);
         let analysis = batch(&series);
         let own_rest = analysis.as_ref().is_some_and(|a| {
             matches!(

@@ -26,7 +26,14 @@ pub const MASS_KG: f64 = 70.0;
 
 /// The streamed strides (as f32 samples, the device's way) and the summary.
 pub fn stream(series: &ImuSeries) -> (Vec<StreamStride>, Summary) {
+    stream_with(series, true)
+}
+
+/// [`stream`] with the calibration from the gait on or off
+/// (`StreamSettings::gait_calibration`).
+pub fn stream_with(series: &ImuSeries, gait_calibration: bool) -> (Vec<StreamStride>, Summary) {
     let mut settings = StreamSettings::new(local_frame(series.sample_rate_hz));
+    settings.gait_calibration = gait_calibration;
     // A mass, so that the kinetic metrics are compared too.
     settings.metrics.mass_kg = Some(MASS_KG);
     let mut s: StreamAnalyzer = StreamAnalyzer::new(&settings).unwrap();

@@ -11,9 +11,10 @@
 //! window's sums. Once a window: the still test and the run's compensated
 //! `f32` sums; `f64` only once a rest is found (the calibration).
 //! State: the window's sums, and the still test's five bounds as `f32`
-//! (20 bytes, not the whole `RestSettings`' 72). Without any still period the stream does not calibrate from the
-//! gait (the batch does, [`crate::calibration::gait`]): it reports no
-//! calibration and no strides (docs/streaming.md).
+//! (20 bytes, not the whole `RestSettings`' 72). Without a still period in its first 2.7 s the stream calibrates
+//! from the gait of those seconds ([`stream_gait`](super::stream_gait),
+//! the `stream-gait` feature; the batch from the whole recording's,
+//! [`crate::calibration::gait`]): docs/streaming.md, row "Rest".
 //!
 //! K_A is the batch's default closed form (shortest-arc rotation × scale,
 //! [`closed_form`](crate::calibration::accelerometer::closed_form)), fed

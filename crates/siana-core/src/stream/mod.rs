@@ -358,7 +358,8 @@ impl<const N: usize> StreamAnalyzer<N> {
     #[inline(always)]
     fn keep_for_gait(&mut self, acc: V3, gyr: V3) {
         #[cfg(feature = "stream-gait")]
-        if self.calibrator.holds_rest() {
+        if !self.settings.gait_calibration {
+        } else if self.calibrator.holds_rest() {
             // A rest is coming: no raw samples kept (without this, the
             // simulated run's 10 s rest tried the gait every 2.7 s: +57
             // instructions a sample).

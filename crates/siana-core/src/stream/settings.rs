@@ -50,6 +50,11 @@ pub struct StreamSettings {
     /// to the series before its Phase I; the rest (or the saved rest
     /// calibration) then calibrates what is left.
     pub device: Option<DeviceModel>,
+    /// Without a rest in the first strides, calibrate from their gait
+    /// (`calibration::stream_gait`, the `stream-gait` feature); off, the
+    /// stream waits for a still run, as the agreement tests' twin of a
+    /// batch calibrated from a rest does.
+    pub gait_calibration: bool,
 }
 
 impl StreamSettings {
@@ -68,6 +73,7 @@ impl StreamSettings {
             calibration: None,
             i16_lsb: I16Lsb::UNIT,
             device: None,
+            gait_calibration: true,
         }
     }
 }
