@@ -61,7 +61,7 @@ fn simulated(speed: f64, seed: u64, bias: Option<Vec3>, failures: &mut Vec<Strin
         ("truth", truth_n, truth_d),
     ] {
         let r = rel(summary.distance_m, d);
-        if strides.len().abs_diff(n) > 1 || !(r.abs() <= 0.02) {
+        if strides.len().abs_diff(n) > 1 || r.is_nan() || r.abs() > 0.02 {
             failures.push(format!(
                 "{what}: {} strides against the {against}'s {n}, distance {:+.2} %",
                 strides.len(),

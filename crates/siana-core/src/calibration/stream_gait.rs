@@ -158,7 +158,8 @@ fn find_stances(n: usize, raw: &impl Fn(usize) -> (V3, V3), fs: f64, s: &StanceS
             sum += dot(w, w);
         }
         let r2 = sum / (2 * half + 1) as f32;
-        if !(r2 < bound2) {
+        // NaN is no stance.
+        if r2.is_nan() || r2 >= bound2 {
             continue;
         }
         match run.as_mut() {
@@ -409,7 +410,8 @@ pub fn calibrate(n: usize, raw: impl Fn(usize) -> (V3, V3), fs: f64, stance: &St
         g_hat = unit(g)?;
     }
     // The rest's own plausibility bound (1 rad/s, beyond any MEMS gyro's).
-    if !(f64::from(norm(b)) <= crate::calibration::rest::RestSettings::default().gyro_offset_max_rad_s) {
+    let b_norm = f64::from(norm(b));
+    if b_norm.is_nan() || b_norm > crate::calibration::rest::RestSettings::default().gyro_offset_max_rad_s {
         return None;
     }
     let v64 = |v: V3| Vec3(v.map(f64::from));

@@ -358,16 +358,17 @@ impl<const N: usize> StreamAnalyzer<N> {
     #[inline(always)]
     fn keep_for_gait(&mut self, acc: V3, gyr: V3) {
         #[cfg(feature = "stream-gait")]
-        if !self.settings.gait_calibration {
-        } else if self.calibrator.holds_rest() {
-            // A rest is coming: no raw samples kept (without this, the
-            // simulated run's 10 s rest tried the gait every 2.7 s: +57
-            // instructions a sample).
-            self.history.restart_at(0);
-        } else {
-            self.history.push(stream_gait::pack(acc, gyr));
-            if self.history.next_index() >= self.calibrator.gait_samples() {
-                self.start_from_gait();
+        if self.settings.gait_calibration {
+            if self.calibrator.holds_rest() {
+                // A rest is coming: no raw samples kept (without this, the
+                // simulated run's 10 s rest tried the gait every 2.7 s: +57
+                // instructions a sample).
+                self.history.restart_at(0);
+            } else {
+                self.history.push(stream_gait::pack(acc, gyr));
+                if self.history.next_index() >= self.calibrator.gait_samples() {
+                    self.start_from_gait();
+                }
             }
         }
         #[cfg(not(feature = "stream-gait"))]
