@@ -86,6 +86,9 @@ struct StrideLine<'a> {
 struct Rest {
     rest_s: [f64; 2],
     provisional: bool,
+    /// Appended: `rest` (a still period) or `gait` (none in the first
+    /// strides: calibrated from their gait, `rest_s` the first stance).
+    source: &'static str,
 }
 
 #[derive(Serialize)]
@@ -100,6 +103,9 @@ struct SummaryLine<'a> {
     summary: &'a Summary,
     /// Appended: the multi-pose calibration file applied, or null.
     pose_calibration: Option<String>,
+    /// Appended: the batch's `summary.notes` the stream has (so far: the
+    /// calibration from the gait).
+    notes: Vec<String>,
 }
 
 /// Version of the JSON-lines records.
@@ -345,9 +351,15 @@ pub fn run(args: &AnalyzeArgs) -> anyhow::Result<()> {
     let calibration = analyzer.rest().map(|r| Rest {
         rest_s: [r.start as f64 / fs, r.end as f64 / fs],
         provisional: r.provisional,
+        source: if r.gait { "gait" } else { "rest" },
     });
+    let mut summary_notes = Vec::new();
+    if let Some(note) = analyzer.rest().and_then(|r| r.note()) {
+        eprintln!("siana: note: {note}");
+        summary_notes.push(note.to_string());
+    }
     if calibration.is_none() && settings.calibration.is_none() {
-        eprintln!("siana: warning: {name}: no still period found to calibrate from; no strides were analysed");
+        eprintln!("siana: warning: {name}: no still period and no gait (3 stances in 2.7 s) found to calibrate from; no strides were analysed");
     }
     let line = SummaryLine {
         record: "summary",
@@ -364,6 +376,7 @@ pub fn run(args: &AnalyzeArgs) -> anyhow::Result<()> {
                     .map(|p| p.display().to_string())
             })
             .flatten(),
+        notes: summary_notes,
     };
     let mut text = serde_json::to_vec(&line)?;
     text.push(b'\n');

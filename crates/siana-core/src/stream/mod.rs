@@ -58,6 +58,8 @@ use crate::math32::{
 };
 use motion::{Strapdown, SwingMotion};
 use crate::calibration::online_rest::{RestCalibrator, StreamRest};
+#[cfg(feature = "stream-gait")]
+use crate::calibration::stream_gait;
 
 pub use crate::calibration::device_model::DeviceModel;
 pub use crate::sensor::I16Lsb;
@@ -242,7 +244,10 @@ impl<const N: usize> StreamAnalyzer<N> {
                 "the sample rate is too high for the streaming delay line (at most ≈ 1 kHz)",
             ));
         }
-        let calibrator = RestCalibrator::new(&settings.rest, fs)?;
+        #[allow(unused_mut)]
+        let mut calibrator = RestCalibrator::new(&settings.rest, fs)?;
+        #[cfg(feature = "stream-gait")]
+        calibrator.set_gait_samples(N, fs);
         Ok(move || StreamAnalyzer {
             settings: *settings,
             fs,
@@ -327,6 +332,8 @@ impl<const N: usize> StreamAnalyzer<N> {
                         self.pushed,
                         rest.end - rest.start,
                     );
+                } else {
+                    self.keep_for_gait(acc, gyr);
                 }
                 return self.pop();
             }
@@ -345,6 +352,66 @@ impl<const N: usize> StreamAnalyzer<N> {
     fn start_saved(&mut self, c: Calibration, acc: V3) {
         let tilt = Vec3::new(f64::from(acc[0]), f64::from(acc[1]), f64::from(acc[2]));
         self.start(c, c.k_a.mul_vec(tilt), self.pushed - 1, 1);
+    }
+
+    /// Uncalibrated, no rest found: with the `stream-gait` feature the raw
+    /// sample is kept in the history's memory, and when the buffer is full
+    /// the stream is calibrated from its gait and replays it
+    /// (`calibration::stream_gait`); without it, nothing.
+    #[inline(always)]
+    fn keep_for_gait(&mut self, acc: V3, gyr: V3) {
+        #[cfg(feature = "stream-gait")]
+        if self.settings.gait_calibration {
+            if self.calibrator.holds_rest() {
+                // A rest is coming: no raw samples kept (without this, the
+                // simulated run's 10 s rest tried the gait every 2.7 s: +57
+                // instructions a sample).
+                self.history.restart_at(0);
+            } else {
+                self.history.push(stream_gait::pack(acc, gyr));
+                if self.history.next_index() >= self.calibrator.gait_samples() {
+                    self.start_from_gait();
+                }
+            }
+        }
+        #[cfg(not(feature = "stream-gait"))]
+        let _ = (acc, gyr);
+    }
+
+    /// No rest in the raw samples the history holds: the calibration from
+    /// their gait and their replay from the first (this one among them);
+    /// else the buffer starts again (once per buffer).
+    #[cfg(feature = "stream-gait")]
+    #[inline(never)]
+    fn start_from_gait(&mut self) {
+        let n = (self.history.next_index() as usize).min(N);
+        let h = &self.history;
+        let found = stream_gait::calibrate(n, |k| stream_gait::unpack(h.at_slot(k)), self.fs, &self.settings.stance);
+        let Some(g) = found else {
+            self.history.restart_at(0);
+            return;
+        };
+        self.calibrator.gait_given();
+        let at = |k: usize| self.pushed - n as u64 + k as u64;
+        self.rest = Some(StreamRest {
+            start: at(g.stance.0),
+            end: at(g.stance.1),
+            calibration: g.calibration,
+            mean_acc_m_s2: g.mean_acc_m_s2,
+            provisional: false,
+            gait: true,
+        });
+        self.start(g.calibration, g.start_acc_m_s2, at(0), 1);
+        if let Some(r) = self.processing.as_mut() {
+            // The stance rule's vertical: the first mid-stance's gravity.
+            let still = (g.stance.1 - g.stance.0) as f64;
+            r.stance.set_vertical(g.mean_acc_m_s2.0.map(|c| (c * still) as f32));
+        }
+        // The history's writes trail these reads by the alignment delay.
+        for k in 0..n {
+            let (acc, gyr) = stream_gait::unpack(self.history.at_slot(k));
+            self.process(acc, gyr);
+        }
     }
 
     /// A full rest replaces a provisional calibration (once, f64).
@@ -375,6 +442,8 @@ impl<const N: usize> StreamAnalyzer<N> {
         self.lp.reset();
         self.fine.reset();
         let q0 = Q::from_f64(tilt_from_rest(mean_acc));
+        // Raw samples kept while uncalibrated are no history.
+        self.history.restart_at(0);
         self.processing = Some(Processing {
             maps,
             origin,
@@ -394,7 +463,10 @@ impl<const N: usize> StreamAnalyzer<N> {
     }
 
     /// One calibrated-stage sample: filters now, the aligned sample `D`
-    /// back into the history and the detectors.
+    /// back into the history and the detectors. Inlined into `push` (and
+    /// the gait's replay, a second copy with `stream-gait`), as it was
+    /// with one caller: out of line it cost ≈ 30 instructions a sample.
+    #[inline(always)]
     fn process(&mut self, acc: V3, gyr: V3) {
         let Some(r) = self.processing.as_mut() else {
             return;
