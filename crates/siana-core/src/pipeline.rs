@@ -11,20 +11,26 @@ use alloc::vec::Vec;
 use crate::calibration::rest::RestPeriod;
 use crate::calibration::series::calibrate_for_analysis;
 use crate::error::CoreError;
+use crate::calibration::CalibratedSamples;
 use crate::events::cycle::direction::{
-    classify as classify_measured, measure_swings, travel_direction,
+    classify as classify_measured, measure_swings, travel_direction, MeasuredSwing,
 };
-use crate::events::cycle::{detect_cycle_events, detect_cycle_events_in, SwingInput};
+use crate::events::cycle::{
+    detect_cycle_events, detect_cycle_events_in, CycleEventSettings, SwingInput,
+};
 use crate::events::{detect_events, GaitEvents};
 use crate::metrics::{
     add_rotation_metrics, add_shock_metrics, rebound, stride_metrics, StrideBoundary,
     StrideMetrics, Summary,
 };
-use crate::sensor::ImuSeries;
-use crate::sensor_yaw::{events_in_foot_frame, turn_about_z, turned_about_z, SensorYawReport};
+use crate::sensor::{ImuSamples, ImuSeries};
+use crate::sensor_yaw::{
+    events_in_foot_frame, events_in_foot_frame_of, landing_impact_of, turn_about_z,
+    turned_about_z, SensorYawReport, ZTurn,
+};
+use crate::strides::inertial::into_inertial;
 use crate::strides::segment_strides;
-use crate::strides::inertial::inertial_series;
-use crate::strides::strapdown::strapdown_input;
+use crate::strides::strapdown::strapdown_stances;
 use trajectory::{foot_motion, MotionInput};
 
 pub use crate::calibration::series::{calibrate_series, CalibrationResult, RestSource};
@@ -68,14 +74,16 @@ pub fn analyze(
     analyze_owned(series.clone(), settings, calibration, rest, observer)
 }
 
-/// [`analyze`] of a series the caller hands over: it is calibrated in
-/// place (after the trajectories' input is made from it), so the
-/// recording is held in memory twice at most (the calibrated series and
-/// both sensors in one frame, `strides::inertial`), and the calibrated
-/// copy is dropped once the events are found when the trajectory does not
-/// read it (the Kalman and zero-velocity trajectories). The results are
-/// bit-identical to [`analyze`]'s: each sample goes through the same
-/// arithmetic.
+/// [`analyze`] of a series the caller hands over. With the cycle detector
+/// and a trajectory that does not read the calibrated series (the Kalman
+/// and zero-velocity ones) the recording is held once: the stances, the
+/// swings and the events read the calibrated and the inertial series on
+/// the fly from it (`CalibratedSamples`, `InertialSamples`), and it then
+/// becomes the inertial series in place (issue 21). Otherwise (the
+/// thesis's trajectory or detector) it is held twice: it is calibrated in
+/// place after both sensors in one frame (`strides::inertial`) are made
+/// from it. The results are bit-identical to [`analyze`]'s: each sample
+/// goes through the same arithmetic.
 pub fn analyze_owned(
     series: ImuSeries,
     settings: &PipelineSettings,
@@ -95,38 +103,31 @@ pub fn analyze_owned(
     observer.stage_finished(Stage::Calibration);
 
     observer.stage_started(Stage::Events);
-    // Both sensors in one frame (`strides::inertial`) and the stances found
-    // on it, made once for the swing classification of the events and for
-    // the Kalman trajectory (with its clipped gyro peaks restored: lost
-    // rotation tilts the gravity a strapdown removes).
+    // The stances of both sensors in one frame (`strides::inertial`, read
+    // on the fly from the raw series: no copy of it yet), found once for
+    // the swing classification of the events and for the Kalman trajectory
+    // (with its clipped gyro peaks restored: lost rotation tilts the
+    // gravity a strapdown removes).
     let kalman = match settings.strides.trajectory {
         TrajectoryMethod::Kalman(k) => Some(k),
         _ => None,
     };
     let classify =
         matches!(&settings.events, EventDetector::Cycle(e) if e.step_min_length_m.is_finite());
+    let cal = &calibration.calibration;
     let mut clipped_gyro_samples = 0;
-    let mut shared = match classify || kalman.is_some() {
-        true => Some(strapdown_input(
+    let shared = match classify || kalman.is_some() {
+        true => Some(strapdown_stances(
             &series,
-            &calibration.calibration,
+            cal,
             kalman.as_ref(),
             &mut clipped_gyro_samples,
         )?),
         false => None,
     };
-    // Without them, the trajectories still read both sensors in one frame
-    // (and the metrics the levelled rates): made now, from the raw series,
-    // which then becomes the calibrated one in place.
-    let plain = match &shared {
-        None => Some(inertial_series(&series, &calibration.calibration)),
-        Some(_) => None,
-    };
-    let mut calibrated = series;
-    calibration.calibration.apply_in_place(&mut calibrated);
     // The swings, measured once: for the sensor's yaw and the events.
     let measured = match (&shared, classify) {
-        (Some((inertial, detection, _)), true) => measure_swings(inertial, &detection.stances),
+        (Some(s), true) => measure_swings(&s.samples(&series), &s.detection.stances),
         _ => Vec::new(),
     };
     let travel = match &settings.events {
@@ -135,36 +136,66 @@ pub fn analyze_owned(
     };
     // Where the gyroscope clipped (the toe-off of a clipped push-off).
     let clipped: Vec<bool> = match &shared {
-        Some((_, _, c)) if !c.is_empty() => (0..n).map(|k| c.near_clipped(k)).collect(),
+        Some(s) if !s.clipping.is_empty() => (0..n).map(|k| s.clipping.near_clipped(k)).collect(),
         _ => Vec::new(),
     };
-    // The events of `series`, the calibrated series turned by `deg`.
-    let events_of = |series: &ImuSeries, deg: f64| -> Result<GaitEvents, CoreError> {
-        Ok(match &settings.events {
-            EventDetector::Thesis(e) => detect_events(series, e)?,
-            EventDetector::Cycle(e) if classify => {
-                let swings = classify_measured(&measured, deg.to_radians(), e);
-                let motion = SwingInput {
-                    swings: &swings,
-                    clipped: &clipped,
-                };
-                detect_cycle_events_in(series, motion, e)?
-            }
-            EventDetector::Cycle(e) => detect_cycle_events(series, e)?,
-        })
-    };
-    let (events, sensor_yaw) = events_in_foot_frame(
-        &mut calibrated,
-        settings.sensor_yaw,
-        travel,
+    let swing_input = SwingMeasures {
         classify,
-        events_of,
-    )?;
+        measured: &measured,
+        clipped: &clipped,
+    };
+    // Both sensors in one frame, as the trajectories read them, made in
+    // the raw series' place when the calibrated one is not kept.
+    let inertial_of = |raw: ImuSeries| match &shared {
+        Some(s) => s.into_inertial(raw, cal),
+        None => into_inertial(raw, cal, |_| {}),
+    };
+    let thesis_trajectory = matches!(settings.strides.trajectory, TrajectoryMethod::Thesis);
+    let (events, sensor_yaw, calibrated, mut inertial) = match &settings.events {
+        // The cycle detector reads the calibrated series on the fly, and
+        // only the thesis's trajectory reads it afterwards: no calibrated
+        // copy (issue 21), the raw series becomes the inertial one.
+        EventDetector::Cycle(e) if !thesis_trajectory => {
+            let calibrated = |deg: f64| CalibratedSamples {
+                raw: &series,
+                calibration: cal,
+                turn: ZTurn::by_deg(deg),
+            };
+            let (events, sensor_yaw) = events_in_foot_frame_of(
+                settings.sensor_yaw,
+                travel,
+                classify,
+                |deg| cycle_events(&calibrated(deg), deg, e, swing_input),
+                |ev| landing_impact_of(&calibrated(0.0), &ev.right_initial_contact),
+            )?;
+            (events, sensor_yaw, None, inertial_of(series))
+        }
+        _ => {
+            let inertial = inertial_of(series.clone());
+            let mut calibrated = series;
+            cal.apply_in_place(&mut calibrated);
+            let events_of = |series: &ImuSeries, deg: f64| -> Result<GaitEvents, CoreError> {
+                match &settings.events {
+                    EventDetector::Thesis(e) => detect_events(series, e),
+                    EventDetector::Cycle(e) => cycle_events(series, deg, e, swing_input),
+                }
+            };
+            let (events, sensor_yaw) = events_in_foot_frame(
+                &mut calibrated,
+                settings.sensor_yaw,
+                travel,
+                classify,
+                events_of,
+            )?;
+            (events, sensor_yaw, Some(calibrated), inertial)
+        }
+    };
     let yaw = sensor_yaw.applied_deg;
-    if let Some((inertial, _, clipping)) = &mut shared {
-        turn_about_z(inertial, yaw);
-        clipping.map_axes(|v| turned_about_z(v, yaw));
-    }
+    turn_about_z(&mut inertial, yaw);
+    let shared = shared.map(|mut s| {
+        s.clipping.map_axes(|v| turned_about_z(v, yaw));
+        (s.detection, s.clipping)
+    });
     observer.stage_finished(Stage::Events);
 
     observer.stage_started(Stage::Strides);
@@ -172,10 +203,9 @@ pub fn analyze_owned(
     let motion = foot_motion(
         MotionInput {
             calibrated,
+            inertial,
             shared,
-            plain,
             own_rest,
-            yaw_deg: yaw,
             segments: &segments,
         },
         settings,
@@ -239,4 +269,33 @@ pub fn analyze_owned(
         clipped_gyro_samples,
         sensor_yaw,
     })
+}
+
+/// What the cycle detector reads of the swings: whether they are
+/// classified, measured once ([`measure_swings`]), and where the gyroscope
+/// clipped.
+#[derive(Clone, Copy)]
+struct SwingMeasures<'a> {
+    classify: bool,
+    measured: &'a [MeasuredSwing],
+    clipped: &'a [bool],
+}
+
+/// The cycle detector's events of `series`, the calibrated series turned
+/// by `deg` (its swings classified in that frame when `swings` are).
+fn cycle_events<S: ImuSamples + ?Sized>(
+    series: &S,
+    deg: f64,
+    e: &CycleEventSettings,
+    swings: SwingMeasures<'_>,
+) -> Result<GaitEvents, CoreError> {
+    if !swings.classify {
+        return detect_cycle_events(series, e);
+    }
+    let classified = classify_measured(swings.measured, deg.to_radians(), e);
+    let motion = SwingInput {
+        swings: &classified,
+        clipped: swings.clipped,
+    };
+    detect_cycle_events_in(series, motion, e)
 }

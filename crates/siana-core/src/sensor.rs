@@ -437,6 +437,81 @@ impl ImuSeries {
     }
 }
 
+#[cfg(feature = "alloc")]
+/// A recording read sample by sample: a stored [`ImuSeries`], or one made
+/// on the fly from another by a per-sample map (the pipeline's calibrated
+/// and inertial series of the raw one: issue 21, no whole-recording copy
+/// for a stage that only reads). Every sample of a map reads the same
+/// value as the stored series the map would have made.
+pub trait ImuSamples {
+    fn sample_rate_hz(&self) -> f64;
+    fn len(&self) -> usize;
+    /// Specific force of sample `k`, m/s² (`k < len()`).
+    fn acc_at(&self, k: usize) -> Vec3;
+    /// Angular rate of sample `k`, rad/s (`k < len()`).
+    fn gyr_at(&self, k: usize) -> Vec3;
+
+    fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+    fn dt_s(&self) -> f64 {
+        1.0 / self.sample_rate_hz()
+    }
+    /// One component (0 = X, 1 = Y, 2 = Z) of the accelerometer as a series.
+    fn acc_axis_of(&self, axis: usize) -> Vec<f64> {
+        (0..self.len()).map(|k| self.acc_at(k).0[axis]).collect()
+    }
+    /// One component of the gyroscope as a series.
+    fn gyr_axis_of(&self, axis: usize) -> Vec<f64> {
+        (0..self.len()).map(|k| self.gyr_at(k).0[axis]).collect()
+    }
+    /// [`ImuSeries::validate`] of the samples as read: the same checks and
+    /// messages.
+    fn validate_samples(&self) -> Result<(), CoreError> {
+        let fs = self.sample_rate_hz();
+        if !(fs.is_finite() && fs > 0.0) {
+            return Err(CoreError::setting("rate", "sample rate must be positive"));
+        }
+        let finite = |v: Vec3| v.0.iter().all(|x| x.is_finite());
+        let n = self.len();
+        let bad = (0..n)
+            .position(|k| !finite(self.acc_at(k)))
+            .or_else(|| (0..n).position(|k| !finite(self.gyr_at(k))));
+        match bad {
+            Some(i) => Err(CoreError::input_with(
+                "sample {} is not finite (NaN or infinity)",
+                &[i as f64],
+            )),
+            None => Ok(()),
+        }
+    }
+}
+
+#[cfg(feature = "alloc")]
+impl ImuSamples for ImuSeries {
+    fn sample_rate_hz(&self) -> f64 {
+        self.sample_rate_hz
+    }
+    fn len(&self) -> usize {
+        self.acc_m_s2.len()
+    }
+    fn acc_at(&self, k: usize) -> Vec3 {
+        self.acc_m_s2[k]
+    }
+    fn gyr_at(&self, k: usize) -> Vec3 {
+        self.gyr_rad_s[k]
+    }
+    fn acc_axis_of(&self, axis: usize) -> Vec<f64> {
+        self.acc_axis(axis)
+    }
+    fn gyr_axis_of(&self, axis: usize) -> Vec<f64> {
+        self.gyr_axis(axis)
+    }
+    fn validate_samples(&self) -> Result<(), CoreError> {
+        self.validate()
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

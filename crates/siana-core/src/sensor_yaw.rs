@@ -10,7 +10,7 @@ use crate::events::cycle::direction::TravelDirection;
 use crate::events::GaitEvents;
 use crate::math::Vec3;
 use crate::metrics::shock::IMPACT_WINDOW_S;
-use crate::sensor::ImuSeries;
+use crate::sensor::{ImuSamples, ImuSeries};
 
 /// The sensor's yaw on the foot: the angle from its forward axis (+Y of
 /// frame L) to the foot's, counter-clockwise seen from above. The analysis
@@ -79,8 +79,14 @@ pub struct SensorYawReport {
 /// the median over the landings of the largest rate of change of ‖a‖
 /// (m/s³, frame-free) in [`IMPACT_WINDOW_S`]. 0 without a landing.
 pub fn landing_impact(series: &ImuSeries, landings: &[usize]) -> f64 {
-    let fs = series.sample_rate_hz;
-    let acc = &series.acc_m_s2;
+    landing_impact_of(series, landings)
+}
+
+/// [`landing_impact`] of samples read on the fly ([`ImuSamples`]).
+pub fn landing_impact_of<S: ImuSamples + ?Sized>(series: &S, landings: &[usize]) -> f64 {
+    let fs = series.sample_rate_hz();
+    let acc = |k: usize| series.acc_at(k);
+    let n = series.len();
     let (before, after) = (
         libm::round(IMPACT_WINDOW_S.0 * fs) as usize,
         libm::round(IMPACT_WINDOW_S.1 * fs) as usize,
@@ -88,10 +94,10 @@ pub fn landing_impact(series: &ImuSeries, landings: &[usize]) -> f64 {
     let mut peaks: Vec<f64> = landings
         .iter()
         .filter_map(|&k| {
-            let (a, b) = (k.saturating_sub(before).max(1), (k + after).min(acc.len()));
+            let (a, b) = (k.saturating_sub(before).max(1), (k + after).min(n));
             (a < b).then(|| {
                 (a..b)
-                    .map(|i| (acc[i].norm() - acc[i - 1].norm()).abs() * fs)
+                    .map(|i| (acc(i).norm() - acc(i - 1).norm()).abs() * fs)
                     .fold(0.0, f64::max)
             })
         })
@@ -152,6 +158,24 @@ fn mount_yaw_deg(travel: Option<&TravelDirection>) -> f64 {
     }
 }
 
+/// The turn of [`turn_about_z`] by one angle, for one sample at a time (a
+/// series read on the fly): the same values as the series turned in place.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ZTurn(Option<(f64, f64)>);
+
+impl ZTurn {
+    /// The turn by `deg` (none for a multiple of 360°).
+    pub fn by_deg(deg: f64) -> Self {
+        ZTurn(turn_sin_cos(deg))
+    }
+    pub fn apply(&self, v: Vec3) -> Vec3 {
+        match self.0 {
+            Some((s, c)) => turn_by(v, s, c),
+            None => v,
+        }
+    }
+}
+
 /// Both sensors of `series` expressed in a frame turned by `deg` about Z
 /// (counter-clockwise seen from above): its +Y is the old frame's direction
 /// `deg` from +Y. Quarter turns are exact (axes swapped and negated). The
@@ -198,18 +222,14 @@ fn turn_by(v: Vec3, s: f64, c: f64) -> Vec3 {
     Vec3::new(c * x + s * y, -s * x + c * y, v.z())
 }
 
-/// The gait events of `calibrated`, read in the foot's frame: the yaw
-/// `setting` ([`SensorYaw::Auto`] from the steps' `travel` where the method
-/// measures swings, `estimated`) is applied to `calibrated` in place, and
-/// `events_of(series, deg)` reads the events of the calibrated series turned
-/// by `deg`.
-pub fn events_in_foot_frame(
-    calibrated: &mut ImuSeries,
+/// The yaw `setting` proposes ([`SensorYaw::Auto`] from the steps'
+/// `travel` where the method measures swings, `estimated`), before the
+/// impacts are checked.
+fn proposed_yaw(
     setting: SensorYaw,
     travel: Option<TravelDirection>,
     estimated: bool,
-    events_of: impl Fn(&ImuSeries, f64) -> Result<GaitEvents, CoreError>,
-) -> Result<(GaitEvents, SensorYawReport), CoreError> {
+) -> Result<SensorYawReport, CoreError> {
     if let SensorYaw::Given(d) = setting {
         if !d.is_finite() {
             return Err(CoreError::setting(
@@ -218,7 +238,7 @@ pub fn events_in_foot_frame(
             ));
         }
     }
-    let mut sensor_yaw = SensorYawReport {
+    Ok(SensorYawReport {
         applied_deg: match setting {
             SensorYaw::Auto => mount_yaw_deg(travel.as_ref()),
             SensorYaw::Given(d) => wrap_deg(d),
@@ -230,30 +250,86 @@ pub fn events_in_foot_frame(
         },
         travel,
         rejected_deg: None,
-    };
+    })
+}
+
+/// Steps that go backward or sideways along the sensor could also be a
+/// walk backward (or sideways) from start to end with the sensor on the
+/// foot's axis: read as it is, its landings fall on the impacts; read
+/// turned, elsewhere (a backward walk's lift-offs). The reading whose
+/// landings the impacts follow is kept (`impact`: [`landing_impact`] on
+/// the calibrated series as it is); only an estimated turn is checked.
+fn checked(report: &SensorYawReport) -> bool {
+    report.source == YawSource::Estimated && report.applied_deg != 0.0
+}
+
+/// The reading kept of the two [`checked`] ones.
+fn keep_followed(
+    report: &mut SensorYawReport,
+    on_turned: GaitEvents,
+    as_is: GaitEvents,
+    impact: impl Fn(&GaitEvents) -> f64,
+) -> GaitEvents {
+    if impact(&as_is) > impact(&on_turned) {
+        report.rejected_deg = Some(report.applied_deg);
+        report.applied_deg = 0.0;
+        as_is
+    } else {
+        on_turned
+    }
+}
+
+/// The gait events of `calibrated`, read in the foot's frame: the yaw
+/// `setting` ([`proposed_yaw`], [`checked`]) is applied to `calibrated` in
+/// place, and `events_of(series, deg)` reads the events of the calibrated
+/// series turned by `deg`.
+pub fn events_in_foot_frame(
+    calibrated: &mut ImuSeries,
+    setting: SensorYaw,
+    travel: Option<TravelDirection>,
+    estimated: bool,
+    events_of: impl Fn(&ImuSeries, f64) -> Result<GaitEvents, CoreError>,
+) -> Result<(GaitEvents, SensorYawReport), CoreError> {
+    let mut sensor_yaw = proposed_yaw(setting, travel, estimated)?;
     let proposed = sensor_yaw.applied_deg;
-    let events = if sensor_yaw.source == YawSource::Estimated && proposed != 0.0 {
-        // Steps that go backward or sideways along the sensor could also
-        // be a walk backward (or sideways) from start to end with the
-        // sensor on the foot's axis: read as it is, its landings fall on
-        // the impacts; read turned, elsewhere (a backward walk's
-        // lift-offs). The reading whose landings the impacts follow is kept.
+    let events = if checked(&sensor_yaw) {
         let mut turned = calibrated.clone();
         turn_about_z(&mut turned, proposed);
         let on_turned = events_of(&turned, proposed)?;
         let as_is = events_of(calibrated, 0.0)?;
         let impact = |e: &GaitEvents| landing_impact(calibrated, &e.right_initial_contact);
-        if impact(&as_is) > impact(&on_turned) {
-            sensor_yaw.applied_deg = 0.0;
-            sensor_yaw.rejected_deg = Some(proposed);
-            as_is
-        } else {
+        let events = keep_followed(&mut sensor_yaw, on_turned, as_is, impact);
+        if sensor_yaw.applied_deg != 0.0 {
             *calibrated = turned;
-            on_turned
         }
+        events
     } else {
         turn_about_z(calibrated, proposed);
         events_of(calibrated, proposed)?
+    };
+    Ok((events, sensor_yaw))
+}
+
+/// [`events_in_foot_frame`] of a calibrated series read on the fly: no
+/// turned copy. `events_of(deg)` reads the events of the calibrated series
+/// turned by `deg`, `impact(events)` how strongly the impacts of the series
+/// as it is follow their landings ([`landing_impact_of`]); the caller
+/// turns what it keeps by the yaw applied.
+pub fn events_in_foot_frame_of(
+    setting: SensorYaw,
+    travel: Option<TravelDirection>,
+    estimated: bool,
+    events_of: impl Fn(f64) -> Result<GaitEvents, CoreError>,
+    impact: impl Fn(&GaitEvents) -> f64,
+) -> Result<(GaitEvents, SensorYawReport), CoreError> {
+    let mut sensor_yaw = proposed_yaw(setting, travel, estimated)?;
+    let proposed = sensor_yaw.applied_deg;
+    let events = if checked(&sensor_yaw) {
+        let on_turned = events_of(proposed)?;
+        let as_is = events_of(0.0)?;
+        keep_followed(&mut sensor_yaw, on_turned, as_is, impact)
+    } else {
+        events_of(proposed)?
     };
     Ok((events, sensor_yaw))
 }

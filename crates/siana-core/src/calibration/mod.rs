@@ -32,6 +32,10 @@ use crate::error::CoreError;
 use crate::math::{Mat3, Vec3};
 #[cfg(feature = "alloc")]
 use crate::sensor::ImuSeries;
+#[cfg(feature = "alloc")]
+use crate::sensor::ImuSamples;
+#[cfg(feature = "alloc")]
+use crate::sensor_yaw::ZTurn;
 
 #[cfg(feature = "alloc")]
 pub use accelerometer::{AccelerometerSettings, AccelerometerSolver};
@@ -106,6 +110,35 @@ impl Calibration {
     /// One gyroscope reading calibrated: `K_ω (ω − b)`.
     pub fn apply_gyr(&self, w: Vec3) -> Vec3 {
         self.k_omega.mul_vec(w - self.gyro_bias_rad_s)
+    }
+}
+
+#[cfg(feature = "alloc")]
+/// The calibrated series of a raw one, read on the fly ([`ImuSamples`]),
+/// turned about the vertical by `turn`: sample by sample the values of
+/// [`Calibration::apply_in_place`] and then
+/// [`turn_about_z`](crate::sensor_yaw::turn_about_z), with no copy of the
+/// recording (issue 21: 48 B a sample).
+#[derive(Debug, Clone, Copy)]
+pub struct CalibratedSamples<'a> {
+    pub raw: &'a ImuSeries,
+    pub calibration: &'a Calibration,
+    pub turn: ZTurn,
+}
+
+#[cfg(feature = "alloc")]
+impl ImuSamples for CalibratedSamples<'_> {
+    fn sample_rate_hz(&self) -> f64 {
+        self.raw.sample_rate_hz
+    }
+    fn len(&self) -> usize {
+        self.raw.len()
+    }
+    fn acc_at(&self, k: usize) -> Vec3 {
+        self.turn.apply(self.calibration.apply_acc(self.raw.acc_m_s2[k]))
+    }
+    fn gyr_at(&self, k: usize) -> Vec3 {
+        self.turn.apply(self.calibration.apply_gyr(self.raw.gyr_rad_s[k]))
     }
 }
 

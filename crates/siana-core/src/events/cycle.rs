@@ -86,7 +86,7 @@ use crate::events::signal::{Real, Signal};
 #[cfg(feature = "alloc")]
 use crate::events::GaitEvents;
 #[cfg(feature = "alloc")]
-use crate::sensor::ImuSeries;
+use crate::sensor::{ImuSamples, ImuSeries};
 
 pub use landing::{Anchor, Cycle, Gait};
 pub(crate) use landing::{
@@ -110,12 +110,15 @@ fn filtered(x: &[f64], fs: f64, cutoff_hz: f64, kind: FilterKind) -> Result<Vec<
 
 #[cfg(feature = "alloc")]
 /// The impact signal: Σ over the accelerometer axes of |high-passed a|.
-fn burst_signal(series: &ImuSeries, s: &CycleEventSettings) -> Result<Vec<f64>, CoreError> {
-    let fs = series.sample_rate_hz;
+fn burst_signal<S: ImuSamples + ?Sized>(
+    series: &S,
+    s: &CycleEventSettings,
+) -> Result<Vec<f64>, CoreError> {
+    let fs = series.sample_rate_hz();
     let mut burst = alloc::vec![0.0; series.len()];
     for axis in 0..3 {
         let hp = filtered(
-            &series.acc_axis(axis),
+            &series.acc_axis_of(axis),
             fs,
             s.burst_high_pass_hz,
             FilterKind::HighPass,
@@ -185,13 +188,13 @@ type CyclesWithBurst = (Vec<Cycle>, Vec<usize>, Vec<f64>);
 /// empty for a series too short for cycles): the left landings are read
 /// on the same signal, made once (three zero-phase filters over the
 /// whole recording).
-fn cycles_with_burst(
-    series: &ImuSeries,
+fn cycles_with_burst<S: ImuSamples + ?Sized>(
+    series: &S,
     motion: SwingInput<'_>,
     settings: &CycleEventSettings,
 ) -> Result<CyclesWithBurst, CoreError> {
     settings.validate()?;
-    series.validate()?;
+    series.validate_samples()?;
     if motion
         .swings
         .last()
@@ -201,13 +204,13 @@ fn cycles_with_burst(
             "the swings reach past the end of the recording",
         ));
     }
-    let fs = series.sample_rate_hz;
+    let fs = series.sample_rate_hz();
     let n = series.len();
     if n < 32 {
         return Ok((Vec::new(), Vec::new(), Vec::new()));
     }
     let w = filtered(
-        &series.gyr_axis(0),
+        &series.gyr_axis_of(0),
         fs,
         settings.gyro_low_pass_hz,
         FilterKind::LowPass,
@@ -235,7 +238,7 @@ fn cycles_with_burst(
         .collect();
     let swings = anchors(motion, &w, &peaks, settings, impact_near)?;
     let fine = filtered(
-        &series.gyr_axis(0),
+        &series.gyr_axis_of(0),
         fs,
         settings.toe_off_low_pass_hz,
         FilterKind::LowPass,
@@ -243,7 +246,7 @@ fn cycles_with_burst(
     let (cycles, mut toe_offs) =
         landing::cycles(&w, &fine, &burst, &swings, &stance_mids, fs, settings)?;
     if motion.clipped.len() == n {
-        let raw = series.gyr_axis(0);
+        let raw = series.gyr_axis_of(0);
         for i in 0..toe_offs.len() {
             let Some(t) = clipped_trough(&raw, motion.clipped, toe_offs[i]) else {
                 continue;
@@ -414,8 +417,8 @@ fn anchors(
 #[cfg(feature = "alloc")]
 /// D_o, D_f and I_o from the gait cycles of a calibrated series (swings
 /// classified on the series itself, as [`detect_cycles`]).
-pub fn detect_cycle_events(
-    series: &ImuSeries,
+pub fn detect_cycle_events<S: ImuSamples + ?Sized>(
+    series: &S,
     settings: &CycleEventSettings,
 ) -> Result<GaitEvents, CoreError> {
     let swings = direction::classify_swings(series, settings)?;
@@ -430,8 +433,8 @@ pub fn detect_cycle_events(
 #[cfg(feature = "alloc")]
 /// [`detect_cycle_events`] with the swings classified on `motion`
 /// ([`detect_cycles_in`]).
-pub fn detect_cycle_events_in(
-    series: &ImuSeries,
+pub fn detect_cycle_events_in<S: ImuSamples + ?Sized>(
+    series: &S,
     motion: SwingInput<'_>,
     settings: &CycleEventSettings,
 ) -> Result<GaitEvents, CoreError> {

@@ -9,7 +9,6 @@ use super::settings::{PipelineSettings, TrajectoryMethod};
 use crate::error::CoreError;
 use crate::sensor::ImuSeries;
 use crate::math::Vec3;
-use crate::sensor_yaw::turn_about_z;
 use crate::stance::StanceDetection;
 use crate::strides::clipping::GyroClipping;
 use crate::strides::eskf::TrajectorySample;
@@ -39,19 +38,18 @@ pub(super) struct FootMotion {
 
 /// What the trajectories read.
 pub(super) struct MotionInput<'a> {
-    /// The calibrated series turned by the sensor's yaw (handed over: the
-    /// trajectories that do not read it drop it before they run).
-    pub calibrated: ImuSeries,
-    /// The series in one frame, its stances and its clipped gyroscope
-    /// readings, when the events made them (turned by `yaw`).
-    pub shared: Option<(ImuSeries, StanceDetection, GyroClipping)>,
-    /// Otherwise the series in one frame (`strides::inertial`), not yet
-    /// turned by `yaw`.
-    pub plain: Option<ImuSeries>,
+    /// The calibrated series turned by the sensor's yaw, where the
+    /// trajectory reads it (the thesis's; the others are given none: it is
+    /// never made for them).
+    pub calibrated: Option<ImuSeries>,
+    /// Both sensors in one frame (`strides::inertial`, turned by the yaw;
+    /// for the Kalman trajectory with its clipped gyro peaks restored).
+    pub inertial: ImuSeries,
+    /// The stances found on `inertial` and its clipped gyroscope readings
+    /// (turned by the yaw), when the events made them.
+    pub shared: Option<(StanceDetection, GyroClipping)>,
     /// This recording's own rest, samples (the initial tilt).
     pub own_rest: Range<usize>,
-    /// The sensor's yaw applied, degrees.
-    pub yaw_deg: f64,
     pub segments: &'a [StrideSegment],
 }
 
@@ -64,29 +62,20 @@ pub(super) fn foot_motion(
 ) -> Result<FootMotion, CoreError> {
     let MotionInput {
         calibrated,
-        mut shared,
-        plain,
+        inertial,
+        shared,
         own_rest,
-        yaw_deg: yaw,
         segments,
     } = input;
-    // Both sensors in one frame, turned by the yaw: the events' (with its
-    // stances and clipped readings) or the plain one.
-    let mut plain = plain.map(|mut i| {
-        turn_about_z(&mut i, yaw);
-        i
-    });
-    let mut inertial = || {
-        shared
-            .take()
-            .map(|(s, _, _)| s)
-            .or_else(|| plain.take())
-            .ok_or_else(|| CoreError::input("the trajectory's input was not made"))
-    };
     let mut motions = Vec::with_capacity(segments.len());
     Ok(match settings.strides.trajectory {
         TrajectoryMethod::Thesis => {
             // Phase IV.1 belongs to the thesis's integration only.
+            let Some(calibrated) = calibrated else {
+                return Err(CoreError::input(
+                    "the thesis's trajectory's input (the calibrated series) was not made",
+                ));
+            };
             observer.stage_started(Stage::Smoothing);
             let smooth = thesis::smooth(&calibrated, &settings.smoothing)?;
             observer.stage_finished(Stage::Smoothing);
@@ -110,15 +99,13 @@ pub(super) fn foot_motion(
                 mid_stances: None,
                 headings: None,
                 length_sd_m: None,
-                levelled: inertial()?,
+                levelled: inertial,
             }
         }
         TrajectoryMethod::Zupt(z) => {
             // The zero-velocity detector needs the unsmoothed signals: the
             // low-pass spreads the swing's rotation into the stance. Both
             // sensors must share one frame for strapdown (`strides::inertial`).
-            drop(calibrated);
-            let inertial = inertial()?;
             let still = zupt::detect_still(&inertial, &z);
             let traj = zupt::integrate(&inertial, &still, own_rest, &z)?;
             if observer.wants_trajectory() {
@@ -148,9 +135,9 @@ pub(super) fn foot_motion(
             // Strides are read off as the smoother hands the samples out:
             // no whole-recording trajectory is kept.
             // The declipped series and its stances (made before the events).
-            // The calibrated copy is not read here: gone before the passes.
-            drop(calibrated);
-            let Some((mut inertial, detection, clipping)) = shared.take() else {
+            // The calibrated series is not read here: never made.
+            let mut inertial = inertial;
+            let Some((detection, clipping)) = shared else {
                 return Err(CoreError::input(
                     "the Kalman trajectory's input (its stances) was not made before the events",
                 ));

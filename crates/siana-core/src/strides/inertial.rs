@@ -12,7 +12,9 @@ use crate::calibration::Calibration;
 use crate::math::{Mat3, Vec3};
 use crate::math32::Affine;
 #[cfg(feature = "alloc")]
-use crate::sensor::ImuSeries;
+use crate::sensor::{ImuSamples, ImuSeries};
+#[cfg(feature = "alloc")]
+use alloc::vec::Vec;
 use crate::sensor::STANDARD_GRAVITY_M_S2;
 
 /// Typical zero-g offset of a consumer MEMS accelerometer after soldering,
@@ -91,17 +93,116 @@ pub fn inertial_series_with(
     calibration: &Calibration,
     prepare_gyro: impl FnOnce(&mut [Vec3]),
 ) -> ImuSeries {
-    let mut out = calibration.apply(raw);
-    prepare_gyro(&mut out.gyr_rad_s);
-    if let Some(r) = rotation_part(&calibration.k_a) {
-        out.gyr_rad_s.iter_mut().for_each(|w| *w = r.mul_vec(*w));
-        if let Some(map) = strapdown_acc(calibration) {
-            for (a, &a_raw) in out.acc_m_s2.iter_mut().zip(&raw.acc_m_s2) {
-                *a = map.apply(a_raw);
-            }
+    into_inertial(raw.clone(), calibration, prepare_gyro)
+}
+
+#[cfg(feature = "alloc")]
+/// [`inertial_series_with`] of a raw series the caller hands over, made in
+/// its place (no second copy of the recording): the same values.
+pub fn into_inertial(
+    mut raw: ImuSeries,
+    calibration: &Calibration,
+    prepare_gyro: impl FnOnce(&mut [Vec3]),
+) -> ImuSeries {
+    let map = InertialMap::new(calibration);
+    raw.acc_m_s2.iter_mut().for_each(|a| *a = map.acc(*a));
+    raw.gyr_rad_s
+        .iter_mut()
+        .for_each(|w| *w = calibration.apply_gyr(*w));
+    prepare_gyro(&mut raw.gyr_rad_s);
+    raw.gyr_rad_s.iter_mut().for_each(|w| *w = map.turn_gyr(*w));
+    raw
+}
+
+/// [`inertial_series`] of one raw sample: the accelerometer's map
+/// ([`strapdown_acc`], or the calibration where there is none) and the
+/// rotation that turns the calibrated gyroscope into its frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct InertialMap {
+    calibration: Calibration,
+    rotation: Option<Mat3>,
+    acc: Option<StrapdownAcc>,
+}
+
+impl InertialMap {
+    pub fn new(calibration: &Calibration) -> Self {
+        let rotation = rotation_part(&calibration.k_a);
+        InertialMap {
+            calibration: *calibration,
+            rotation,
+            acc: rotation.and_then(|_| strapdown_acc(calibration)),
         }
     }
-    out
+    /// One raw accelerometer reading in the inertial frame.
+    pub fn acc(&self, a_raw: Vec3) -> Vec3 {
+        match &self.acc {
+            Some(m) => m.apply(a_raw),
+            None => self.calibration.apply_acc(a_raw),
+        }
+    }
+    /// One calibrated angular rate (sensor axes) in the inertial frame.
+    pub fn turn_gyr(&self, w: Vec3) -> Vec3 {
+        match &self.rotation {
+            Some(r) => r.mul_vec(w),
+            None => w,
+        }
+    }
+}
+
+#[cfg(feature = "alloc")]
+/// The inertial series of a raw one, read on the fly ([`ImuSamples`]):
+/// the values of [`inertial_series_with`] whose `prepare_gyro` changed the
+/// calibrated rates at the samples of `prepared` (in sample order, the
+/// calibrated rate there after it: [`prepared_gyro`]), with no copy of the
+/// recording (issue 21: 48 B a sample).
+#[derive(Debug, Clone, Copy)]
+pub struct InertialSamples<'a> {
+    pub raw: &'a ImuSeries,
+    pub map: &'a InertialMap,
+    pub prepared: &'a [(usize, Vec3)],
+}
+
+#[cfg(feature = "alloc")]
+impl ImuSamples for InertialSamples<'_> {
+    fn sample_rate_hz(&self) -> f64 {
+        self.raw.sample_rate_hz
+    }
+    fn len(&self) -> usize {
+        self.raw.len()
+    }
+    fn acc_at(&self, k: usize) -> Vec3 {
+        self.map.acc(self.raw.acc_m_s2[k])
+    }
+    fn gyr_at(&self, k: usize) -> Vec3 {
+        let w = match self.prepared.binary_search_by_key(&k, |&(i, _)| i) {
+            Ok(i) => self.prepared[i].1,
+            Err(_) => self.map.calibration.apply_gyr(self.raw.gyr_rad_s[k]),
+        };
+        self.map.turn_gyr(w)
+    }
+}
+
+#[cfg(feature = "alloc")]
+/// The calibrated rates of `raw` (sensor axes) that `prepare_gyro` changes,
+/// as `(sample, rate after it)` in sample order, and what it returned. Its
+/// input is made once and dropped (24 B a sample while it runs).
+pub fn prepared_gyro<T>(
+    raw: &ImuSeries,
+    calibration: &Calibration,
+    prepare_gyro: impl FnOnce(&mut [Vec3]) -> T,
+) -> (Vec<(usize, Vec3)>, T) {
+    let calibrated = |w: &Vec3| calibration.apply_gyr(*w);
+    let mut g: Vec<Vec3> = raw.gyr_rad_s.iter().map(calibrated).collect();
+    let out = prepare_gyro(&mut g);
+    let same = |a: Vec3, b: Vec3| (0..3).all(|i| a.0[i].to_bits() == b.0[i].to_bits());
+    let changed = g
+        .iter()
+        .zip(&raw.gyr_rad_s)
+        .enumerate()
+        .filter(|(_, (w, w_raw))| !same(**w, calibrated(w_raw)))
+        .map(|(k, (w, _))| (k, *w))
+        .collect();
+    (changed, out)
 }
 
 /// The accelerometer map for strapdown, `a = (R (a_raw − o) − p) · s`
@@ -226,6 +327,70 @@ mod tests {
             (forward - 20.0 / (1.0 + (1.0 - f) * 0.03)).abs() < 1e-9,
             "{forward}"
         );
+    }
+
+    #[test]
+    fn the_series_read_on_the_fly_are_the_stored_ones_bit_for_bit() {
+        use crate::calibration::CalibratedSamples;
+        use crate::sensor_yaw::{turn_about_z, ZTurn};
+        use crate::strides::declip::{declip_axes, DeclipSettings};
+        let r = Quat::from_axis_angle(Vec3::new(1.0, 0.3, 0.0), 0.29);
+        let cal = Calibration {
+            k_a: r.to_matrix().scale(1.01),
+            gyro_bias_rad_s: Vec3::new(0.01, -0.02, 0.005),
+            k_omega: Mat3([[1.01, 0.002, 0.0], [0.0, 0.99, 0.001], [0.0, 0.0, 1.0]]),
+            acc_offset_m_s2: Some(Vec3::new(0.1, -0.05, 0.0)),
+        };
+        // A swing whose x rate clips flat at 6 rad/s for 6 samples (the
+        // shape restoration raises it there and nowhere else).
+        let n = 200;
+        let raw = ImuSeries {
+            sample_rate_hz: 100.0,
+            acc_m_s2: (0..n)
+                .map(|k| Vec3::new(libm::sin(k as f64 * 0.1), 0.5, 9.7 + 0.01 * k as f64))
+                .collect(),
+            gyr_rad_s: (0..n)
+                .map(|k| {
+                    let x = 9.0 * libm::sin(core::f64::consts::PI * k as f64 / 40.0);
+                    Vec3::new(x.min(6.0), 0.3 * x, -0.1)
+                })
+                .collect(),
+        };
+        let settings = DeclipSettings::default();
+        let mut restored = 0;
+        let stored = inertial_series_with(&raw, &cal, |g| restored = declip_axes(g, &settings));
+        let (prepared, count) = prepared_gyro(&raw, &cal, |g| declip_axes(g, &settings));
+        assert!(restored > 0 && count == restored && !prepared.is_empty());
+        let map = InertialMap::new(&cal);
+        let view = InertialSamples {
+            raw: &raw,
+            map: &map,
+            prepared: &prepared,
+        };
+        let bits = |v: Vec3| v.0.map(f64::to_bits);
+        for k in 0..n {
+            assert_eq!(bits(view.acc_at(k)), bits(stored.acc_m_s2[k]), "{k}");
+            assert_eq!(bits(view.gyr_at(k)), bits(stored.gyr_rad_s[k]), "{k}");
+        }
+        let in_place = into_inertial(raw.clone(), &cal, |g| {
+            prepared.iter().for_each(|&(k, w)| g[k] = w)
+        });
+        assert_eq!(in_place, stored);
+        // The calibrated series, turned.
+        for deg in [0.0, 90.0, 180.0, -37.0] {
+            let mut turned = cal.apply(&raw);
+            turn_about_z(&mut turned, deg);
+            let view = CalibratedSamples {
+                raw: &raw,
+                calibration: &cal,
+                turn: ZTurn::by_deg(deg),
+            };
+            for k in 0..n {
+                assert_eq!(bits(view.acc_at(k)), bits(turned.acc_m_s2[k]), "{deg} {k}");
+                assert_eq!(bits(view.gyr_at(k)), bits(turned.gyr_rad_s[k]), "{deg} {k}");
+            }
+            assert_eq!(view.acc_axis_of(1), turned.acc_axis(1));
+        }
     }
 
     #[test]

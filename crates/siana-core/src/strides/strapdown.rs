@@ -7,13 +7,19 @@
 use crate::calibration::Calibration;
 use crate::error::CoreError;
 use crate::sensor::ImuSeries;
-use crate::stance::{detect_stances, StanceDetection, StanceSettings};
+use crate::stance::{detect_stances, detect_stances_of, StanceDetection, StanceSettings};
 use crate::strides::clipping::GyroClipping;
 use crate::strides::declip::declip_axes;
 use crate::strides::attitude::{rest_mean, tilt_from_rest};
 use crate::strides::eskf::{self, KalmanSettings, TrajectorySample};
 use crate::strides::length_sd::SampleError;
-use crate::strides::inertial::{inertial_series, inertial_series_with};
+use crate::math::Vec3;
+use crate::sensor::ImuSamples;
+use crate::strides::inertial::{
+    inertial_series, inertial_series_with, into_inertial, prepared_gyro, InertialMap,
+    InertialSamples,
+};
+use alloc::vec::Vec;
 
 /// Both sensors in one frame (`strides::inertial`) and the stances found
 /// on it: with the Kalman trajectory `kalman`, its clipped gyroscope
@@ -41,6 +47,82 @@ pub fn strapdown_input(
     let stance = kalman.map_or_else(StanceSettings::default, |k| k.stance);
     let detection = detect_stances(&inertial, &stance)?;
     Ok((inertial, detection, clipping))
+}
+
+/// [`strapdown_input`] without the inertial series: the stances are found
+/// on it read on the fly from the raw `series` ([`InertialSamples`]), and
+/// the calibrated rates the shape restoration changed are returned
+/// (`prepared`, [`prepared_gyro`]) for the series to be made later in the
+/// raw one's place ([`into_inertial`] with them): the same values, one
+/// whole-recording copy less while the events are found (issue 21).
+pub fn strapdown_stances(
+    series: &ImuSeries,
+    calibration: &Calibration,
+    kalman: Option<&KalmanSettings>,
+    clipped: &mut usize,
+) -> Result<StrapdownStances, CoreError> {
+    let clipping = match kalman {
+        Some(k) => gyro_clipping(series, calibration, k),
+        None => GyroClipping::default(),
+    };
+    let (prepared, restored) = match kalman {
+        Some(k) if k.declip.enabled => {
+            prepared_gyro(series, calibration, |g| declip_axes(g, &k.declip))
+        }
+        _ => (Vec::new(), 0),
+    };
+    *clipped = clipping.readings.max(restored);
+    let stance = kalman.map_or_else(StanceSettings::default, |k| k.stance);
+    let map = InertialMap::new(calibration);
+    let inertial = InertialSamples {
+        raw: series,
+        map: &map,
+        prepared: &prepared,
+    };
+    let detection = detect_stances_of(
+        series.len(),
+        series.sample_rate_hz,
+        |k| inertial.acc_at(k),
+        |k| inertial.gyr_at(k),
+        &stance,
+    )?;
+    Ok(StrapdownStances {
+        map,
+        prepared,
+        detection,
+        clipping,
+    })
+}
+
+/// What [`strapdown_stances`] finds: the inertial frame's map, the
+/// restored calibrated rates, the stances and the clipped readings.
+#[derive(Debug, Clone)]
+pub struct StrapdownStances {
+    pub map: InertialMap,
+    pub prepared: Vec<(usize, Vec3)>,
+    pub detection: StanceDetection,
+    pub clipping: GyroClipping,
+}
+
+impl StrapdownStances {
+    /// The inertial series of `raw` read on the fly.
+    pub fn samples<'a>(&'a self, raw: &'a ImuSeries) -> InertialSamples<'a> {
+        InertialSamples {
+            raw,
+            map: &self.map,
+            prepared: &self.prepared,
+        }
+    }
+
+    /// The inertial series made in the place of `raw` (the values of
+    /// [`strapdown_input`]'s).
+    pub fn into_inertial(&self, raw: ImuSeries, calibration: &Calibration) -> ImuSeries {
+        into_inertial(raw, calibration, |g| {
+            for &(k, w) in &self.prepared {
+                g[k] = w;
+            }
+        })
+    }
 }
 
 /// The Kalman trajectory ([`eskf::driver::estimate_each_clipped`]) of `inertial`

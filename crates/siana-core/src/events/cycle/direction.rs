@@ -12,7 +12,7 @@
 //! the other.
 //!
 //! Each swing between two consecutive stances (found by
-//! [`detect_stances`]) is integrated on its own, from the last sample of
+//! [`detect_stances`](crate::stance::detect_stances)) is integrated on its own, from the last sample of
 //! one stance to the first of the next: attitude from the mean
 //! acceleration over the end of the first stance (its last
 //! [`TILT_WINDOW_S`]), strapdown through the swing, and the
@@ -34,9 +34,9 @@ use super::settings::CycleEventSettings;
 use crate::error::CoreError;
 use crate::math::{Quat, Vec3};
 #[cfg(feature = "alloc")]
-use crate::sensor::{ImuSeries, STANDARD_GRAVITY_M_S2};
+use crate::sensor::{ImuSamples, STANDARD_GRAVITY_M_S2};
 #[cfg(feature = "alloc")]
-use crate::stance::{detect_stances, Stance, StanceSettings};
+use crate::stance::{detect_stances_of, Stance, StanceSettings};
 use crate::strides::attitude::tilt_from_rest;
 
 /// Swings longer than this are not integrated, s: the longest stride a
@@ -72,22 +72,29 @@ pub enum Swing {
 /// next, and every stance (`[start, end)`), in time order, none
 /// overlapping. Empty when [`CycleEventSettings::step_min_length_m`] is
 /// infinite. (Swings longer than [`MAX_SWING_S`] are not listed.)
-pub fn classify_swings(
-    series: &ImuSeries,
+pub fn classify_swings<S: ImuSamples + ?Sized>(
+    series: &S,
     settings: &CycleEventSettings,
 ) -> Result<Vec<(Range<usize>, Swing)>, CoreError> {
     if !settings.step_min_length_m.is_finite() {
         return Ok(Vec::new());
     }
-    let stances = detect_stances(series, &StanceSettings::default())?.stances;
+    let stances = detect_stances_of(
+        series.len(),
+        series.sample_rate_hz(),
+        |k| series.acc_at(k),
+        |k| series.gyr_at(k),
+        &StanceSettings::default(),
+    )?
+    .stances;
     Ok(classify_swings_between(series, &stances, settings))
 }
 
 #[cfg(feature = "alloc")]
 /// [`classify_swings`] with the stances already found on `series` (the
 /// trajectory's own, `stance::detect_stances`).
-pub fn classify_swings_between(
-    series: &ImuSeries,
+pub fn classify_swings_between<S: ImuSamples + ?Sized>(
+    series: &S,
     stances: &[Stance],
     settings: &CycleEventSettings,
 ) -> Vec<(Range<usize>, Swing)> {
@@ -115,11 +122,11 @@ pub struct MeasuredSwing {
 /// Every stance and every swing between two of them (swings longer than
 /// [`MAX_SWING_S`] left out), in time order, measured on `series` with its
 /// `stances`. Empty if a stance lies past the series.
-pub fn measure_swings(series: &ImuSeries, stances: &[Stance]) -> Vec<MeasuredSwing> {
+pub fn measure_swings<S: ImuSamples + ?Sized>(series: &S, stances: &[Stance]) -> Vec<MeasuredSwing> {
     if stances.iter().any(|s| s.end > series.len()) {
         return Vec::new();
     }
-    let fs = series.sample_rate_hz;
+    let fs = series.sample_rate_hz();
     let max_len = (MAX_SWING_S * fs) as usize;
     let window = ((TILT_WINDOW_S * fs) as usize).max(1);
     let mut out = Vec::new();
@@ -140,7 +147,14 @@ pub fn measure_swings(series: &ImuSeries, stances: &[Stance]) -> Vec<MeasuredSwi
             continue;
         }
         let from = s0.start.max(s0.end.saturating_sub(window));
-        let tilt = Vec3::mean(&series.acc_m_s2[from..s0.end]).unwrap_or(Vec3::Z);
+        // Vec3::mean's sum, in its order.
+        let tilt = match s0.end - from {
+            0 => Vec3::Z,
+            len => {
+                (from..s0.end).fold(Vec3::ZERO, |acc, k| acc + series.acc_at(k))
+                    * (1.0 / len as f64)
+            }
+        };
         let (d, forward) = swing_displacement(series, tilt_from_rest(tilt), a, b);
         out.push(MeasuredSwing {
             range: s0.end..b,
@@ -218,10 +232,15 @@ pub fn travel_direction(measured: &[MeasuredSwing], min_length_m: f64) -> Option
 /// The de-drifted horizontal displacement of the foot from sample `a` to
 /// `b` (both still) starting at attitude `q0`, and the levelled forward axis
 /// (unit, horizontal) averaged over the two ends.
-fn swing_displacement(series: &ImuSeries, q0: Quat, a: usize, b: usize) -> (Vec3, Vec3) {
+fn swing_displacement<S: ImuSamples + ?Sized>(
+    series: &S,
+    q0: Quat,
+    a: usize,
+    b: usize,
+) -> (Vec3, Vec3) {
     let dt = series.dt_s();
-    let acc = &series.acc_m_s2;
-    let gyr = &series.gyr_rad_s;
+    let acc = |k: usize| series.acc_at(k);
+    let gyr = |k: usize| series.gyr_at(k);
     let g = Vec3::Z * STANDARD_GRAVITY_M_S2;
     let level = |q: Quat| {
         let f = q.rotate(Vec3::Y);
@@ -230,10 +249,10 @@ fn swing_displacement(series: &ImuSeries, q0: Quat, a: usize, b: usize) -> (Vec3
     let mut q = q0;
     let mut v = Vec3::ZERO;
     let mut p = Vec3::ZERO;
-    let mut f_prev = q.rotate(acc[a]) - g;
+    let mut f_prev = q.rotate(acc(a)) - g;
     for k in a + 1..=b {
-        q = q.integrate_euler((gyr[k - 1] + gyr[k]) * 0.5, dt);
-        let f = q.rotate(acc[k]) - g;
+        q = q.integrate_euler((gyr(k - 1) + gyr(k)) * 0.5, dt);
+        let f = q.rotate(acc(k)) - g;
         let v_next = v + (f + f_prev) * (0.5 * dt);
         p += (v + v_next) * (0.5 * dt);
         v = v_next;
@@ -247,6 +266,8 @@ fn swing_displacement(series: &ImuSeries, q0: Quat, a: usize, b: usize) -> (Vec3
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::sensor::ImuSeries;
+    use crate::stance::detect_stances;
 
     /// A level foot at rest for 0.75 s, then moving `length` m along `dir`
     /// (its sensor axes at the start) with a half-sine velocity profile
