@@ -590,26 +590,30 @@ pub fn detect_stances_of(
             None => acc[i] < bound,
         })
         .collect();
+    // The deviations are read no more (each whole-recording signal is
+    // dropped once read: issue 21).
+    drop(acc);
     // Mid-stances: the least rotating instant of each gait cycle.
-    let score: Vec<f64> = (0..n)
-        .map(|i| {
-            let ok = gyro[i] < settings.stance_gyro_rad_s && acc_ok[i];
-            if ok {
-                -gyro[i]
-            } else {
-                -settings.stance_gyro_rad_s
-            }
-        })
-        .collect();
+    let score_at = |i: usize| {
+        let ok = gyro[i] < settings.stance_gyro_rad_s && acc_ok[i];
+        if ok {
+            -gyro[i]
+        } else {
+            -settings.stance_gyro_rad_s
+        }
+    };
+    let score: Vec<f64> = (0..n).map(score_at).collect();
     let criteria = PeakSettings {
         min_height: None,
         min_distance_samples: Some(((settings.min_stride_s * fs) as usize).max(1)),
         min_prominence: None,
     };
     let minima = find_peaks(&score, &criteria)?;
+    drop(score);
     let near_still = within(&still, (settings.still_exclusion_s * fs) as usize);
+    drop(still);
     for &m in &minima {
-        if score[m] <= -settings.stance_gyro_rad_s || near_still[m] {
+        if score_at(m) <= -settings.stance_gyro_rad_s || near_still[m] {
             continue;
         }
         let limit = gyro[m] * settings.stance_spread;

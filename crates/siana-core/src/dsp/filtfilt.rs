@@ -104,18 +104,29 @@ pub fn sosfiltfilt_padlen(sos: &Sos) -> usize {
 ///
 /// Errors when `x.len() <= padlen`, naming padlen (scipy raises the same).
 pub fn sosfiltfilt(sos: &Sos, x: &[f64]) -> Result<Vec<f64>, CoreError> {
+    sosfiltfilt_of(sos, x.len(), |k| x[k])
+}
+
+/// [`sosfiltfilt`] of the `n` samples `x` gives by index (a signal made on
+/// the fly from a series: no whole-signal copy of the input beside the
+/// output; issue 21).
+pub fn sosfiltfilt_of(
+    sos: &Sos,
+    n: usize,
+    x: impl Fn(usize) -> f64,
+) -> Result<Vec<f64>, CoreError> {
     let edge = sosfiltfilt_padlen(sos);
-    if x.len() <= edge {
+    if n <= edge {
         return Err(CoreError::input_with(
             "sosfiltfilt: the signal has {} samples; it must be longer than padlen = {} \
              (3 × (2 × {} sections + 1)) for the odd extension at both ends",
-            &[x.len() as f64, edge as f64, sos.sections.len() as f64],
+            &[n as f64, edge as f64, sos.sections.len() as f64],
         ));
     }
     // One buffer, filtered in place both ways (the forward pass reads each
     // sample before it overwrites it), then cut to the signal's span: the
     // same values as separate copies, one whole-signal array instead of three.
-    let mut y = odd_ext(x, edge);
+    let mut y = odd_ext(n, x, edge);
     let zi = sosfilt_zi(sos);
     let scaled =
         |v: f64| -> Vec<SectionState> { zi.iter().map(|z| [z[0] * v, z[1] * v]).collect() };
@@ -128,20 +139,22 @@ pub fn sosfiltfilt(sos: &Sos, x: &[f64]) -> Result<Vec<f64>, CoreError> {
     for v in y.iter_mut().rev() {
         *v = step(sos, &mut state, *v);
     }
-    y.copy_within(edge..edge + x.len(), 0);
-    y.truncate(x.len());
+    y.copy_within(edge..edge + n, 0);
+    y.truncate(n);
     Ok(y)
 }
 
-/// scipy's `odd_ext(x, n)`: point reflection about each end sample,
-/// `2·x[0] − x[n..=1]` before and `2·x[last] − x[last−1..=last−n]` after.
-/// Needs `x.len() > n` (checked by the caller).
-fn odd_ext(x: &[f64], n: usize) -> Vec<f64> {
-    let last = x.len() - 1;
-    let mut ext = Vec::with_capacity(x.len() + 2 * n);
-    ext.extend((1..=n).rev().map(|i| 2.0 * x[0] - x[i]));
-    ext.extend_from_slice(x);
-    ext.extend((1..=n).map(|i| 2.0 * x[last] - x[last - i]));
+/// scipy's `odd_ext(x, n)` of the `len` samples `x` gives: point
+/// reflection about each end sample, `2·x[0] − x[n..=1]` before and
+/// `2·x[last] − x[last−1..=last−n]` after. Needs `len > n` (checked by
+/// the caller).
+fn odd_ext(len: usize, x: impl Fn(usize) -> f64, n: usize) -> Vec<f64> {
+    let last = len - 1;
+    let (first, end) = (x(0), x(last));
+    let mut ext = Vec::with_capacity(len + 2 * n);
+    ext.extend((1..=n).rev().map(|i| 2.0 * first - x(i)));
+    ext.extend((0..len).map(&x));
+    ext.extend((1..=n).map(|i| 2.0 * end - x(last - i)));
     ext
 }
 
@@ -154,8 +167,9 @@ mod tests {
     fn odd_extension_matches_scipy_docstring() {
         // scipy.signal._arraytools.odd_ext docstring: odd_ext([1,2,3,4,5], 2)
         // = [-1, 0, 1, 2, 3, 4, 5, 6, 7].
+        let x = [1.0, 2.0, 3.0, 4.0, 5.0];
         assert_eq!(
-            odd_ext(&[1.0, 2.0, 3.0, 4.0, 5.0], 2),
+            odd_ext(x.len(), |k| x[k], 2),
             [-1.0, 0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0]
         );
     }

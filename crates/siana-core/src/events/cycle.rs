@@ -78,7 +78,7 @@ use alloc::vec::Vec;
 #[cfg(feature = "alloc")]
 use crate::dsp::butterworth::{butter, FilterKind};
 #[cfg(feature = "alloc")]
-use crate::dsp::filtfilt::sosfiltfilt;
+use crate::dsp::filtfilt::sosfiltfilt_of;
 #[cfg(feature = "alloc")]
 use crate::dsp::peaks::{distance_samples, find_peaks, PeakSettings};
 use crate::error::CoreError;
@@ -95,37 +95,51 @@ pub(crate) use landing::{
 pub use settings::{CycleEventSettings, GaitChoice};
 
 #[cfg(feature = "alloc")]
-/// A filter of `x` at `cutoff_hz`, or `x` itself when the cut-off is at or
-/// above Nyquist (nothing to remove) or the signal is too short to pad.
-fn filtered(x: &[f64], fs: f64, cutoff_hz: f64, kind: FilterKind) -> Result<Vec<f64>, CoreError> {
+/// A filter at `cutoff_hz` of the `n` samples `x` gives, or the samples
+/// themselves when the cut-off is at or above Nyquist (nothing to remove).
+fn filtered(
+    n: usize,
+    x: impl Fn(usize) -> f64,
+    fs: f64,
+    cutoff_hz: f64,
+    kind: FilterKind,
+) -> Result<Vec<f64>, CoreError> {
     if cutoff_hz >= 0.5 * fs {
         return Ok(match kind {
-            FilterKind::LowPass => x.to_vec(),
-            FilterKind::HighPass => alloc::vec![0.0; x.len()],
+            FilterKind::LowPass => (0..n).map(x).collect(),
+            FilterKind::HighPass => alloc::vec![0.0; n],
         });
     }
     let sos = butter(4, cutoff_hz, kind, fs)?;
-    sosfiltfilt(&sos, x)
+    sosfiltfilt_of(&sos, n, x)
 }
 
 #[cfg(feature = "alloc")]
-/// The impact signal: Σ over the accelerometer axes of |high-passed a|.
+/// The impact signal: Σ over the accelerometer axes of |high-passed a|
+/// (summed in axis order into the first axis's filtered signal: no
+/// whole-recording copy but the one being filtered).
 fn burst_signal<S: ImuSamples + ?Sized>(
     series: &S,
     s: &CycleEventSettings,
 ) -> Result<Vec<f64>, CoreError> {
     let fs = series.sample_rate_hz();
-    let mut burst = alloc::vec![0.0; series.len()];
-    for axis in 0..3 {
-        let hp = filtered(
-            &series.acc_axis_of(axis),
+    let n = series.len();
+    let hp = |axis: usize| {
+        filtered(
+            n,
+            |k| series.acc_at(k).0[axis],
             fs,
             s.burst_high_pass_hz,
             FilterKind::HighPass,
-        )?;
+        )
+    };
+    // 0 + |h| is |h|: the first axis's sum is its own magnitude.
+    let mut burst = hp(0)?;
+    burst.iter_mut().for_each(|b| *b = libm::fabs(*b));
+    for axis in 1..3 {
         burst
             .iter_mut()
-            .zip(&hp)
+            .zip(&hp(axis)?)
             .for_each(|(b, h)| *b += libm::fabs(*h));
     }
     Ok(burst)
@@ -209,8 +223,10 @@ fn cycles_with_burst<S: ImuSamples + ?Sized>(
     if n < 32 {
         return Ok((Vec::new(), Vec::new(), Vec::new()));
     }
+    let rate_x = |k: usize| series.gyr_at(k).x();
     let w = filtered(
-        &series.gyr_axis_of(0),
+        n,
+        rate_x,
         fs,
         settings.gyro_low_pass_hz,
         FilterKind::LowPass,
@@ -238,13 +254,16 @@ fn cycles_with_burst<S: ImuSamples + ?Sized>(
         .collect();
     let swings = anchors(motion, &w, &peaks, settings, impact_near)?;
     let fine = filtered(
-        &series.gyr_axis_of(0),
+        n,
+        rate_x,
         fs,
         settings.toe_off_low_pass_hz,
         FilterKind::LowPass,
     )?;
     let (cycles, mut toe_offs) =
         landing::cycles(&w, &fine, &burst, &swings, &stance_mids, fs, settings)?;
+    // Read no more: gone before the unfiltered rate is made (issue 21).
+    drop((w, fine));
     if motion.clipped.len() == n {
         let raw = series.gyr_axis_of(0);
         for i in 0..toe_offs.len() {
