@@ -26,8 +26,12 @@ STAGES = [
      ["siana_cli::input::check_recording"]),
     ("calibration, Phase I (`calibration::series::calibrate_series`)",
      ["siana_core::calibration::series::calibrate_series"]),
-    ("inertial frame, stances, gyro clipping (`strides::strapdown::strapdown_input`)",
-     ["siana_core::strides::strapdown::strapdown_input"]),
+    # Since issue 21's memory steps the stances are found on the inertial
+    # series read on the fly (`strapdown_stances`); the series itself is
+    # made afterwards, in the raw one's place (in "the rest of analyze").
+    ("stances on the inertial frame, gyro clipping (`strides::strapdown::strapdown_stances`)",
+     ["siana_core::strides::strapdown::strapdown_stances",
+      "siana_core::strides::strapdown::strapdown_input"]),
     ("Kalman filter + RTS smoother and the strides' length SD, every pass "
      "(`strapdown::kalman_trajectory_each_with_error`)",
      ["siana_core::strides::strapdown::kalman_trajectory_each_with_error",

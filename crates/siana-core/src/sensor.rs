@@ -451,6 +451,16 @@ pub trait ImuSamples {
     /// Angular rate of sample `k`, rad/s (`k < len()`).
     fn gyr_at(&self, k: usize) -> Vec3;
 
+    /// Component `axis` (0 = X, 1 = Y, 2 = Z) of [`ImuSamples::acc_at`]
+    /// (a map may make it alone, with the same value).
+    fn acc_axis_at(&self, k: usize, axis: usize) -> f64 {
+        self.acc_at(k).0[axis]
+    }
+    /// Component `axis` of [`ImuSamples::gyr_at`].
+    fn gyr_axis_at(&self, k: usize, axis: usize) -> f64 {
+        self.gyr_at(k).0[axis]
+    }
+
     fn is_empty(&self) -> bool {
         self.len() == 0
     }
@@ -459,31 +469,55 @@ pub trait ImuSamples {
     }
     /// One component (0 = X, 1 = Y, 2 = Z) of the accelerometer as a series.
     fn acc_axis_of(&self, axis: usize) -> Vec<f64> {
-        (0..self.len()).map(|k| self.acc_at(k).0[axis]).collect()
+        (0..self.len()).map(|k| self.acc_axis_at(k, axis)).collect()
     }
     /// One component of the gyroscope as a series.
     fn gyr_axis_of(&self, axis: usize) -> Vec<f64> {
-        (0..self.len()).map(|k| self.gyr_at(k).0[axis]).collect()
+        (0..self.len()).map(|k| self.gyr_axis_at(k, axis)).collect()
     }
     /// [`ImuSeries::validate`] of the samples as read: the same checks and
     /// messages.
     fn validate_samples(&self) -> Result<(), CoreError> {
-        let fs = self.sample_rate_hz();
-        if !(fs.is_finite() && fs > 0.0) {
-            return Err(CoreError::setting("rate", "sample rate must be positive"));
-        }
-        let finite = |v: Vec3| v.0.iter().all(|x| x.is_finite());
-        let n = self.len();
-        let bad = (0..n)
-            .position(|k| !finite(self.acc_at(k)))
-            .or_else(|| (0..n).position(|k| !finite(self.gyr_at(k))));
-        match bad {
-            Some(i) => Err(CoreError::input_with(
-                "sample {} is not finite (NaN or infinity)",
-                &[i as f64],
-            )),
-            None => Ok(()),
-        }
+        validate_each(self)
+    }
+}
+
+#[cfg(feature = "alloc")]
+/// [`ImuSamples::validate_samples`] sample by sample, as read.
+pub fn validate_each<S: ImuSamples + ?Sized>(series: &S) -> Result<(), CoreError> {
+    let fs = series.sample_rate_hz();
+    if !(fs.is_finite() && fs > 0.0) {
+        return Err(CoreError::setting("rate", "sample rate must be positive"));
+    }
+    let finite = |v: Vec3| v.0.iter().all(|x| x.is_finite());
+    let n = series.len();
+    let bad = (0..n)
+        .position(|k| !finite(series.acc_at(k)))
+        .or_else(|| (0..n).position(|k| !finite(series.gyr_at(k))));
+    match bad {
+        Some(i) => Err(CoreError::input_with(
+            "sample {} is not finite (NaN or infinity)",
+            &[i as f64],
+        )),
+        None => Ok(()),
+    }
+}
+
+#[cfg(feature = "alloc")]
+/// The largest magnitude of any component of `v`, or NaN if one is not
+/// finite (NaN or ±∞: `x · 0` is ±0 only for a finite x).
+pub fn peak_component(v: &[Vec3]) -> f64 {
+    let (peak, zero) = v.iter().fold((0.0f64, 0.0f64), |(m, z), v| {
+        let [x, y, w] = v.0;
+        (
+            m.max(libm::fabs(x)).max(libm::fabs(y)).max(libm::fabs(w)),
+            z + x * 0.0 + y * 0.0 + w * 0.0,
+        )
+    });
+    if zero == 0.0 {
+        peak
+    } else {
+        f64::NAN
     }
 }
 

@@ -174,6 +174,15 @@ impl ZTurn {
             None => v,
         }
     }
+    /// Component `axis` of [`ZTurn::apply`] of the vector whose components
+    /// `v` gives (only those the component needs are asked for).
+    pub fn apply_axis(&self, axis: usize, v: impl Fn(usize) -> f64) -> f64 {
+        match (self.0, axis) {
+            (None, _) | (_, 2) => v(axis),
+            (Some((s, c)), 0) => c * v(0) + s * v(1),
+            (Some((s, c)), _) => -s * v(0) + c * v(1),
+        }
+    }
 }
 
 /// Both sensors of `series` expressed in a frame turned by `deg` about Z

@@ -294,22 +294,16 @@ fn level_reference(acc_at: impl Fn(usize) -> Vec3, still: &[bool], window: usize
 }
 
 #[cfg(feature = "alloc")]
-/// Over the centred window of `half` samples either side of `i`, with
-/// `f̄` the mean specific force and `g` standard gravity: `|f̄ − g·up|` (how
-/// far from a level, still foot's) and `g·|f̄/|f̄| − up|` (how far its
-/// direction alone is), m/s².
-fn mean_deviation(
-    acc_at: impl Fn(usize) -> Vec3,
-    n: usize,
-    half: usize,
-    i: usize,
-    up: Vec3,
-) -> (f64, f64) {
-    let lo = i.saturating_sub(half);
-    let hi = (i + half + 1).min(n);
-    let sum = (lo..hi).fold(Vec3::ZERO, |s, k| s + acc_at(k));
+/// Over a centred window of samples (in time order: `window`, then
+/// `wrapped`, the part of a ring past its end), with `f̄` the mean specific
+/// force and `g` standard gravity: `|f̄ − g·up|` (how far from a level,
+/// still foot's) and `g·|f̄/|f̄| − up|` (how far its direction alone is),
+/// m/s².
+fn mean_deviation(window: &[Vec3], wrapped: &[Vec3], up: Vec3) -> (f64, f64) {
+    let count = window.len() + wrapped.len();
+    let sum = window.iter().chain(wrapped).fold(Vec3::ZERO, |s, &a| s + a);
     let g = STANDARD_GRAVITY_M_S2;
-    let mean = sum * (1.0 / (hi - lo) as f64);
+    let mean = sum * (1.0 / count as f64);
     let tilt = mean
         .normalized()
         .map_or(f64::INFINITY, |d| ((d - up) * g).norm());
@@ -580,16 +574,34 @@ pub fn detect_stances_of(
     // alone.
     let up = level_reference(acc_at, &still, 2 * half + 1);
     let bound = settings.stance_acc_m_s2;
-    let acc_ok: Vec<bool> = (0..n)
-        .map(|i| match up {
+    // The window's samples in a ring, each read once from `acc_at` (a
+    // series read on the fly makes a sample per read: issue 21) and summed
+    // in the order they were read from it before. The window `[lo, hi)`
+    // spans at most `len` samples, which the ring holds up to `hi`.
+    let len = 2 * half + 1;
+    let mut ring = vec![Vec3::ZERO; if up.is_some() { len } else { 0 }];
+    let mut read = 0;
+    let mut acc_ok: Vec<bool> = Vec::with_capacity(n);
+    for i in 0..n {
+        acc_ok.push(match up {
             Some(u) => {
-                let (mean, tilt) = mean_deviation(acc_at, n, half, i, u);
-                let sample = (acc_at(i) - u * STANDARD_GRAVITY_M_S2).norm();
+                let hi = (i + half + 1).min(n);
+                while read < hi {
+                    ring[read % len] = acc_at(read);
+                    read += 1;
+                }
+                let lo = i.saturating_sub(half);
+                let (start, count) = (lo % len, hi - lo);
+                let end = (start + count).min(len);
+                let wrapped = &ring[..start + count - end];
+                let (mean, tilt) = mean_deviation(&ring[start..end], wrapped, u);
+                let sample = (ring[i % len] - u * STANDARD_GRAVITY_M_S2).norm();
                 level_and_still(acc[i], mean, sample, tilt, bound)
             }
             None => acc[i] < bound,
-        })
-        .collect();
+        });
+    }
+    drop(ring);
     // The deviations are read no more (each whole-recording signal is
     // dropped once read: issue 21).
     drop(acc);

@@ -33,7 +33,7 @@ use crate::math::{Mat3, Vec3};
 #[cfg(feature = "alloc")]
 use crate::sensor::ImuSeries;
 #[cfg(feature = "alloc")]
-use crate::sensor::ImuSamples;
+use crate::sensor::{peak_component, validate_each, ImuSamples};
 #[cfg(feature = "alloc")]
 use crate::sensor_yaw::ZTurn;
 
@@ -140,6 +140,49 @@ impl ImuSamples for CalibratedSamples<'_> {
     fn gyr_at(&self, k: usize) -> Vec3 {
         self.turn.apply(self.calibration.apply_gyr(self.raw.gyr_rad_s[k]))
     }
+    /// A finite raw series through a finite calibration stays finite
+    /// unless a product overflows: each component of `M (x − o)` is at most
+    /// `3 max|M| (max|x| + max|o|)`, and a turn about the vertical keeps the
+    /// norm (≤ √2 that). Only past that bound (or with a non-finite raw
+    /// sample) is each sample checked as read ([`validate_each`]): the same
+    /// outcome, without a map per sample.
+    fn validate_samples(&self) -> Result<(), CoreError> {
+        if self.raw.acc_m_s2.len() != self.raw.gyr_rad_s.len() {
+            return self.raw.validate();
+        }
+        let c = self.calibration;
+        let largest = |m: &Mat3| m.0.iter().flatten().fold(0.0f64, |p, x| p.max(libm::fabs(*x)));
+        let bound = |m: &Mat3, peak: f64, o: Vec3| {
+            let o = peak_component(&[o]);
+            let b = 3.0 * largest(m) * (peak + o) * 2.0;
+            m.0.iter().flatten().all(|x| x.is_finite()) && b < 1e300
+        };
+        let (a, w) = (peak_component(&self.raw.acc_m_s2), peak_component(&self.raw.gyr_rad_s));
+        let fs = self.raw.sample_rate_hz;
+        let safe = fs.is_finite()
+            && fs > 0.0
+            && bound(&c.k_a, a, c.acc_offset())
+            && bound(&c.k_omega, w, c.gyro_bias_rad_s);
+        match safe {
+            true => Ok(()),
+            false => validate_each(self),
+        }
+    }
+    fn acc_axis_at(&self, k: usize, axis: usize) -> f64 {
+        let v = self.raw.acc_m_s2[k] - self.calibration.acc_offset();
+        self.turn.apply_axis(axis, |i| row(&self.calibration.k_a, i, v))
+    }
+    fn gyr_axis_at(&self, k: usize, axis: usize) -> f64 {
+        let v = self.raw.gyr_rad_s[k] - self.calibration.gyro_bias_rad_s;
+        self.turn.apply_axis(axis, |i| row(&self.calibration.k_omega, i, v))
+    }
+}
+
+#[cfg(feature = "alloc")]
+/// Row `i` of `m · v`, as [`Mat3::mul_vec`] computes it.
+fn row(m: &Mat3, i: usize, v: Vec3) -> f64 {
+    let r = &m.0[i];
+    r[0] * v.0[0] + r[1] * v.0[1] + r[2] * v.0[2]
 }
 
 #[cfg(feature = "alloc")]

@@ -127,7 +127,7 @@ fn burst_signal<S: ImuSamples + ?Sized>(
     let hp = |axis: usize| {
         filtered(
             n,
-            |k| series.acc_at(k).0[axis],
+            |k| series.acc_axis_at(k, axis),
             fs,
             s.burst_high_pass_hz,
             FilterKind::HighPass,
@@ -223,7 +223,7 @@ fn cycles_with_burst<S: ImuSamples + ?Sized>(
     if n < 32 {
         return Ok((Vec::new(), Vec::new(), Vec::new()));
     }
-    let rate_x = |k: usize| series.gyr_at(k).x();
+    let rate_x = |k: usize| series.gyr_axis_at(k, 0);
     let w = filtered(
         n,
         rate_x,

@@ -15,6 +15,8 @@ use crate::math32::Affine;
 use crate::sensor::{ImuSamples, ImuSeries};
 #[cfg(feature = "alloc")]
 use alloc::vec::Vec;
+#[cfg(feature = "alloc")]
+use core::cell::Cell;
 use crate::sensor::STANDARD_GRAVITY_M_S2;
 
 /// Typical zero-g offset of a consumer MEMS accelerometer after soldering,
@@ -155,11 +157,41 @@ impl InertialMap {
 /// calibrated rates at the samples of `prepared` (in sample order, the
 /// calibrated rate there after it: [`prepared_gyro`]), with no copy of the
 /// recording (issue 21: 48 B a sample).
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone)]
 pub struct InertialSamples<'a> {
     pub raw: &'a ImuSeries,
     pub map: &'a InertialMap,
     pub prepared: &'a [(usize, Vec3)],
+    /// Where the last look-up in `prepared` ended: the readers go forward
+    /// in time, so the next one starts there (a search only when they go
+    /// back).
+    pub cursor: Cell<usize>,
+}
+
+#[cfg(feature = "alloc")]
+impl<'a> InertialSamples<'a> {
+    pub fn new(raw: &'a ImuSeries, map: &'a InertialMap, prepared: &'a [(usize, Vec3)]) -> Self {
+        InertialSamples {
+            raw,
+            map,
+            prepared,
+            cursor: Cell::new(0),
+        }
+    }
+
+    /// The restored calibrated rate of sample `k`, if it was restored.
+    fn prepared_at(&self, k: usize) -> Option<Vec3> {
+        let p = self.prepared;
+        let mut i = self.cursor.get().min(p.len());
+        if i > 0 && p[i - 1].0 >= k {
+            i = p.partition_point(|&(j, _)| j < k);
+        }
+        while i < p.len() && p[i].0 < k {
+            i += 1;
+        }
+        self.cursor.set(i);
+        p.get(i).filter(|&&(j, _)| j == k).map(|&(_, w)| w)
+    }
 }
 
 #[cfg(feature = "alloc")]
@@ -174,9 +206,9 @@ impl ImuSamples for InertialSamples<'_> {
         self.map.acc(self.raw.acc_m_s2[k])
     }
     fn gyr_at(&self, k: usize) -> Vec3 {
-        let w = match self.prepared.binary_search_by_key(&k, |&(i, _)| i) {
-            Ok(i) => self.prepared[i].1,
-            Err(_) => self.map.calibration.apply_gyr(self.raw.gyr_rad_s[k]),
+        let w = match self.prepared_at(k) {
+            Some(w) => w,
+            None => self.map.calibration.apply_gyr(self.raw.gyr_rad_s[k]),
         };
         self.map.turn_gyr(w)
     }
@@ -184,16 +216,20 @@ impl ImuSamples for InertialSamples<'_> {
 
 #[cfg(feature = "alloc")]
 /// The calibrated rates of `raw` (sensor axes) that `prepare_gyro` changes,
-/// as `(sample, rate after it)` in sample order, and what it returned. Its
-/// input is made once and dropped (24 B a sample while it runs).
-pub fn prepared_gyro<T>(
+/// as `(sample, rate after it)` in sample order, and how many readings it
+/// changed, which it returns (none: nothing to compare). Its input is made
+/// once and dropped (24 B a sample while it runs).
+pub fn prepared_gyro(
     raw: &ImuSeries,
     calibration: &Calibration,
-    prepare_gyro: impl FnOnce(&mut [Vec3]) -> T,
-) -> (Vec<(usize, Vec3)>, T) {
+    prepare_gyro: impl FnOnce(&mut [Vec3]) -> usize,
+) -> (Vec<(usize, Vec3)>, usize) {
     let calibrated = |w: &Vec3| calibration.apply_gyr(*w);
     let mut g: Vec<Vec3> = raw.gyr_rad_s.iter().map(calibrated).collect();
     let out = prepare_gyro(&mut g);
+    if out == 0 {
+        return (Vec::new(), 0);
+    }
     let same = |a: Vec3, b: Vec3| (0..3).all(|i| a.0[i].to_bits() == b.0[i].to_bits());
     let changed = g
         .iter()
@@ -362,14 +398,14 @@ mod tests {
         let (prepared, count) = prepared_gyro(&raw, &cal, |g| declip_axes(g, &settings));
         assert!(restored > 0 && count == restored && !prepared.is_empty());
         let map = InertialMap::new(&cal);
-        let view = InertialSamples {
-            raw: &raw,
-            map: &map,
-            prepared: &prepared,
-        };
+        let view = InertialSamples::new(&raw, &map, &prepared);
         let bits = |v: Vec3| v.0.map(f64::to_bits);
         for k in 0..n {
             assert_eq!(bits(view.acc_at(k)), bits(stored.acc_m_s2[k]), "{k}");
+            assert_eq!(bits(view.gyr_at(k)), bits(stored.gyr_rad_s[k]), "{k}");
+        }
+        // Read backward, too (the look-up's cursor searches again).
+        for k in (0..n).rev() {
             assert_eq!(bits(view.gyr_at(k)), bits(stored.gyr_rad_s[k]), "{k}");
         }
         let in_place = into_inertial(raw.clone(), &cal, |g| {
@@ -389,8 +425,48 @@ mod tests {
                 assert_eq!(bits(view.acc_at(k)), bits(turned.acc_m_s2[k]), "{deg} {k}");
                 assert_eq!(bits(view.gyr_at(k)), bits(turned.gyr_rad_s[k]), "{deg} {k}");
             }
-            assert_eq!(view.acc_axis_of(1), turned.acc_axis(1));
+            for axis in 0..3 {
+                let same = |a: Vec<f64>, b: Vec<f64>| {
+                    a.iter().zip(&b).all(|(x, y)| x.to_bits() == y.to_bits())
+                };
+                assert!(same(view.acc_axis_of(axis), turned.acc_axis(axis)), "{deg} {axis}");
+                assert!(same(view.gyr_axis_of(axis), turned.gyr_axis(axis)), "{deg} {axis}");
+            }
         }
+    }
+
+    #[test]
+    fn the_calibrated_series_read_on_the_fly_is_checked_as_the_stored_one() {
+        use crate::calibration::CalibratedSamples;
+        use crate::sensor_yaw::ZTurn;
+        let cal = Calibration {
+            k_a: Mat3::IDENTITY.scale(1e200),
+            ..Calibration::default()
+        };
+        let mut raw = ImuSeries {
+            sample_rate_hz: 100.0,
+            acc_m_s2: alloc::vec![Vec3::Z; 10],
+            gyr_rad_s: alloc::vec![Vec3::ZERO; 10],
+        };
+        // Sample 6's 1e200 g overflows to ∞ through a K_A of 1e200: past
+        // the bound, each sample is checked, and it is named.
+        raw.acc_m_s2[6] = Vec3::Z * 1e200;
+        let err = |raw: &ImuSeries, cal: &Calibration| {
+            let view = CalibratedSamples {
+                raw,
+                calibration: cal,
+                turn: ZTurn::by_deg(90.0),
+            };
+            let stored = cal.apply(raw);
+            let (a, b) = (view.validate_samples(), stored.validate());
+            assert_eq!(a.is_ok(), b.is_ok());
+            a.err().map(|e| alloc::format!("{e}"))
+        };
+        assert!(err(&raw, &cal).is_some_and(|e| e.contains("sample 6")));
+        // A finite series through a finite calibration, within the bound.
+        assert_eq!(err(&raw, &Calibration::default()), None);
+        raw.gyr_rad_s[3].0[1] = f64::NAN;
+        assert!(err(&raw, &Calibration::default()).is_some_and(|e| e.contains("sample 3")));
     }
 
     #[test]

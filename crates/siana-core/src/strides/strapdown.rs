@@ -74,11 +74,7 @@ pub fn strapdown_stances(
     *clipped = clipping.readings.max(restored);
     let stance = kalman.map_or_else(StanceSettings::default, |k| k.stance);
     let map = InertialMap::new(calibration);
-    let inertial = InertialSamples {
-        raw: series,
-        map: &map,
-        prepared: &prepared,
-    };
+    let inertial = InertialSamples::new(series, &map, &prepared);
     let detection = detect_stances_of(
         series.len(),
         series.sample_rate_hz,
@@ -107,11 +103,7 @@ pub struct StrapdownStances {
 impl StrapdownStances {
     /// The inertial series of `raw` read on the fly.
     pub fn samples<'a>(&'a self, raw: &'a ImuSeries) -> InertialSamples<'a> {
-        InertialSamples {
-            raw,
-            map: &self.map,
-            prepared: &self.prepared,
-        }
+        InertialSamples::new(raw, &self.map, &self.prepared)
     }
 
     /// The inertial series made in the place of `raw` (the values of

@@ -250,8 +250,12 @@ fn swing_displacement<S: ImuSamples + ?Sized>(
     let mut v = Vec3::ZERO;
     let mut p = Vec3::ZERO;
     let mut f_prev = q.rotate(acc(a)) - g;
+    // Each rate read once (a series read on the fly maps it per read).
+    let mut w_prev = gyr(a);
     for k in a + 1..=b {
-        q = q.integrate_euler((gyr(k - 1) + gyr(k)) * 0.5, dt);
+        let w = gyr(k);
+        q = q.integrate_euler((w_prev + w) * 0.5, dt);
+        w_prev = w;
         let f = q.rotate(acc(k)) - g;
         let v_next = v + (f + f_prev) * (0.5 * dt);
         p += (v + v_next) * (0.5 * dt);
