@@ -365,18 +365,25 @@ mod tests {
         );
     }
 
+    /// A calibration with every term away from identity: K_A a rotation
+    /// scaled by 1.01, a gyro offset, K_ω with scale and cross-axis
+    /// terms, an accelerometer offset.
+    fn tilted_calibration() -> Calibration {
+        let r = Quat::from_axis_angle(Vec3::new(1.0, 0.3, 0.0), 0.29);
+        Calibration {
+            k_a: r.to_matrix().scale(1.01),
+            gyro_bias_rad_s: Vec3::new(0.01, -0.02, 0.005),
+            k_omega: Mat3([[1.01, 0.002, 0.0], [0.0, 0.99, 0.001], [0.0, 0.0, 1.0]]),
+            acc_offset_m_s2: Some(Vec3::new(0.1, -0.05, 0.0)),
+        }
+    }
+
     #[test]
     fn the_series_read_on_the_fly_are_the_stored_ones_bit_for_bit() {
         use crate::calibration::CalibratedSamples;
         use crate::sensor_yaw::{turn_about_z, ZTurn};
         use crate::strides::declip::{declip_axes, DeclipSettings};
-        let r = Quat::from_axis_angle(Vec3::new(1.0, 0.3, 0.0), 0.29);
-        let cal = Calibration {
-            k_a: r.to_matrix().scale(1.01),
-            gyro_bias_rad_s: Vec3::new(0.01, -0.02, 0.005),
-            k_omega: Mat3([[1.01, 0.002, 0.0], [0.0, 0.99, 0.001], [0.0, 0.0, 1.0]]),
-            acc_offset_m_s2: Some(Vec3::new(0.1, -0.05, 0.0)),
-        };
+        let cal = tilted_calibration();
         // A swing whose x rate clips flat at 6 rad/s for 6 samples (the
         // shape restoration raises it there and nowhere else).
         let n = 200;
@@ -508,13 +515,7 @@ mod tests {
 
     #[test]
     fn the_f32_maps_are_the_calibration_and_the_inertial_series() {
-        let r = Quat::from_axis_angle(Vec3::new(1.0, 0.3, 0.0), 0.29);
-        let cal = Calibration {
-            k_a: r.to_matrix().scale(1.01),
-            gyro_bias_rad_s: Vec3::new(0.01, -0.02, 0.005),
-            k_omega: Mat3([[1.01, 0.002, 0.0], [0.0, 0.99, 0.001], [0.0, 0.0, 1.0]]),
-            acc_offset_m_s2: Some(Vec3::new(0.1, -0.05, 0.0)),
-        };
+        let cal = tilted_calibration();
         let (a, w) = (Vec3::new(1.5, -2.0, 9.5), Vec3::new(3.0, -1.25, 0.5));
         let raw = ImuSeries {
             sample_rate_hz: 100.0,

@@ -7,7 +7,7 @@
 use crate::calibration::Calibration;
 use crate::error::CoreError;
 use crate::sensor::ImuSeries;
-use crate::stance::{detect_stances, detect_stances_of, StanceDetection, StanceSettings};
+use crate::stance::{detect_stances_of, StanceDetection, StanceSettings};
 use crate::strides::clipping::GyroClipping;
 use crate::strides::declip::declip_axes;
 use crate::strides::attitude::{rest_mean, tilt_from_rest};
@@ -16,7 +16,7 @@ use crate::strides::length_sd::SampleError;
 use crate::math::Vec3;
 use crate::sensor::ImuSamples;
 use crate::strides::inertial::{
-    inertial_series, inertial_series_with, into_inertial, prepared_gyro, InertialMap,
+    into_inertial, prepared_gyro, InertialMap,
     InertialSamples,
 };
 use alloc::vec::Vec;
@@ -25,31 +25,7 @@ use alloc::vec::Vec;
 /// on it: with the Kalman trajectory `kalman`, its clipped gyroscope
 /// readings found on the raw rates ([`GyroClipping`], their count added to
 /// `clipped`), its shape restoration if enabled (`declip`) and its stance
-/// settings.
-pub fn strapdown_input(
-    series: &ImuSeries,
-    calibration: &Calibration,
-    kalman: Option<&KalmanSettings>,
-    clipped: &mut usize,
-) -> Result<(ImuSeries, StanceDetection, GyroClipping), CoreError> {
-    let clipping = match kalman {
-        Some(k) => gyro_clipping(series, calibration, k),
-        None => GyroClipping::default(),
-    };
-    let mut restored = 0;
-    let inertial = match kalman {
-        Some(k) => inertial_series_with(series, calibration, |g| {
-            restored = declip_axes(g, &k.declip)
-        }),
-        None => inertial_series(series, calibration),
-    };
-    *clipped = clipping.readings.max(restored);
-    let stance = kalman.map_or_else(StanceSettings::default, |k| k.stance);
-    let detection = detect_stances(&inertial, &stance)?;
-    Ok((inertial, detection, clipping))
-}
-
-/// [`strapdown_input`] without the inertial series: the stances are found
+/// settings. The inertial series is not made: the stances are found
 /// on it read on the fly from the raw `series` ([`InertialSamples`]), and
 /// the calibrated rates the shape restoration changed are returned
 /// (`prepared`, [`prepared_gyro`]) for the series to be made later in the
@@ -107,7 +83,8 @@ impl StrapdownStances {
     }
 
     /// The inertial series made in the place of `raw` (the values of
-    /// [`strapdown_input`]'s).
+    /// [`inertial_series_with`](crate::strides::inertial::inertial_series_with)
+    /// with the shape restoration).
     pub fn into_inertial(&self, raw: ImuSeries, calibration: &Calibration) -> ImuSeries {
         into_inertial(raw, calibration, |g| {
             for &(k, w) in &self.prepared {
