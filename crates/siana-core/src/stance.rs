@@ -294,14 +294,11 @@ fn level_reference(acc_at: impl Fn(usize) -> Vec3, still: &[bool], window: usize
 }
 
 #[cfg(feature = "alloc")]
-/// Over a centred window of samples (in time order: `window`, then
-/// `wrapped`, the part of a ring past its end), with `f̄` the mean specific
-/// force and `g` standard gravity: `|f̄ − g·up|` (how far from a level,
-/// still foot's) and `g·|f̄/|f̄| − up|` (how far its direction alone is),
-/// m/s².
-fn mean_deviation(window: &[Vec3], wrapped: &[Vec3], up: Vec3) -> (f64, f64) {
-    let count = window.len() + wrapped.len();
-    let sum = window.iter().chain(wrapped).fold(Vec3::ZERO, |s, &a| s + a);
+/// Over a centred window of `count` samples whose specific forces sum to
+/// `sum`, with `f̄` the mean specific force and `g` standard gravity:
+/// `|f̄ − g·up|` (how far from a level, still foot's) and `g·|f̄/|f̄| − up|`
+/// (how far its direction alone is), m/s².
+fn mean_deviation(sum: Vec3, count: usize, up: Vec3) -> (f64, f64) {
     let g = STANDARD_GRAVITY_M_S2;
     let mean = sum * (1.0 / count as f64);
     let tilt = mean
@@ -575,11 +572,17 @@ pub fn detect_stances_of(
     let up = level_reference(acc_at, &still, 2 * half + 1);
     let bound = settings.stance_acc_m_s2;
     // The window's samples in a ring, each read once from `acc_at` (a
-    // series read on the fly makes a sample per read: issue 21) and summed
-    // in the order they were read from it before. The window `[lo, hi)`
-    // spans at most `len` samples, which the ring holds up to `hi`.
+    // series read on the fly makes a sample per read: issue 21), and the
+    // running prefix sums of the specific force in a second ring (prefix k,
+    // the sum of samples [0, k), at k % (len + 1)): the window's sum is a
+    // difference of two, 3 subtractions instead of the window's 3·len
+    // additions (issue 21; `window_statistics` sums the same way). The
+    // window `[lo, hi)` spans at most `len` samples, which the ring holds
+    // up to `hi`.
     let len = 2 * half + 1;
-    let mut ring = vec![Vec3::ZERO; if up.is_some() { len } else { 0 }];
+    let ring_len = if up.is_some() { len } else { 0 };
+    let mut ring = vec![Vec3::ZERO; ring_len];
+    let mut prefix = vec![Vec3::ZERO; ring_len + 1];
     let mut read = 0;
     let mut acc_ok: Vec<bool> = Vec::with_capacity(n);
     for i in 0..n {
@@ -587,21 +590,21 @@ pub fn detect_stances_of(
             Some(u) => {
                 let hi = (i + half + 1).min(n);
                 while read < hi {
-                    ring[read % len] = acc_at(read);
+                    let a = acc_at(read);
+                    ring[read % len] = a;
+                    prefix[(read + 1) % (len + 1)] = prefix[read % (len + 1)] + a;
                     read += 1;
                 }
                 let lo = i.saturating_sub(half);
-                let (start, count) = (lo % len, hi - lo);
-                let end = (start + count).min(len);
-                let wrapped = &ring[..start + count - end];
-                let (mean, tilt) = mean_deviation(&ring[start..end], wrapped, u);
+                let sum = prefix[hi % (len + 1)] - prefix[lo % (len + 1)];
+                let (mean, tilt) = mean_deviation(sum, hi - lo, u);
                 let sample = (ring[i % len] - u * STANDARD_GRAVITY_M_S2).norm();
                 level_and_still(acc[i], mean, sample, tilt, bound)
             }
             None => acc[i] < bound,
         });
     }
-    drop(ring);
+    drop((ring, prefix));
     // The deviations are read no more (each whole-recording signal is
     // dropped once read: issue 21).
     drop(acc);

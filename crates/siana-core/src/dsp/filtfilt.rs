@@ -15,7 +15,7 @@
 #[cfg(feature = "alloc")]
 use alloc::vec::Vec;
 
-use super::butterworth::Sos;
+use super::butterworth::{Section, Sos};
 use crate::error::CoreError;
 
 /// Filter state of one section: the two delay registers of the transposed
@@ -128,20 +128,73 @@ pub fn sosfiltfilt_of(
     // same values as separate copies, one whole-signal array instead of three.
     let mut y = odd_ext(n, x, edge);
     let zi = sosfilt_zi(sos);
-    let scaled =
-        |v: f64| -> Vec<SectionState> { zi.iter().map(|z| [z[0] * v, z[1] * v]).collect() };
-
-    let mut state = scaled(y[0]);
-    for v in y.iter_mut() {
-        *v = step(sos, &mut state, *v);
-    }
-    let mut state = scaled(y[y.len() - 1]);
-    for v in y.iter_mut().rev() {
-        *v = step(sos, &mut state, *v);
+    // The designs in use have one to four sections (order ≤ 8): filtered
+    // with the sections and their state in fixed-size arrays, so the
+    // section loop unrolls and the state stays in registers (the same
+    // operations in the same order as `step`: the same bits, at about half
+    // the instructions: issue 21).
+    match sos.sections.len() {
+        1 => both_ways::<1>(sos, &zi, &mut y),
+        2 => both_ways::<2>(sos, &zi, &mut y),
+        3 => both_ways::<3>(sos, &zi, &mut y),
+        4 => both_ways::<4>(sos, &zi, &mut y),
+        _ => {
+            let scaled = |v: f64| -> Vec<SectionState> {
+                zi.iter().map(|z| [z[0] * v, z[1] * v]).collect()
+            };
+            let mut state = scaled(y[0]);
+            for v in y.iter_mut() {
+                *v = step(sos, &mut state, *v);
+            }
+            let mut state = scaled(y[y.len() - 1]);
+            for v in y.iter_mut().rev() {
+                *v = step(sos, &mut state, *v);
+            }
+        }
     }
     y.copy_within(edge..edge + n, 0);
     y.truncate(n);
     Ok(y)
+}
+
+/// The forward then backward pass of [`sosfiltfilt_of`] over `y` (not
+/// empty) in place, for a design of `K` sections (`sos.sections.len() ==
+/// K`), each pass started from `zi` scaled by its first sample: [`step`]
+/// with fixed-size arrays.
+fn both_ways<const K: usize>(sos: &Sos, zi: &[SectionState], y: &mut [f64]) {
+    let sections: [Section; K] = core::array::from_fn(|i| sos.sections[i]);
+    let scaled = |v: f64| -> [SectionState; K] {
+        core::array::from_fn(|i| [zi[i][0] * v, zi[i][1] * v])
+    };
+    #[inline(always)]
+    fn step_k<const K: usize>(
+        sections: &[Section; K],
+        state: &mut [SectionState; K],
+        xn: f64,
+    ) -> f64 {
+        let mut x_cur = xn;
+        for (s, z) in sections.iter().zip(state.iter_mut()) {
+            let x_new = s[0] * x_cur + z[0];
+            z[0] = s[1] * x_cur - s[4] * x_new + z[1];
+            z[1] = s[2] * x_cur - s[5] * x_new;
+            x_cur = x_new;
+        }
+        x_cur
+    }
+    let Some(&first) = y.first() else {
+        return;
+    };
+    let mut state = scaled(first);
+    for v in y.iter_mut() {
+        *v = step_k(&sections, &mut state, *v);
+    }
+    let Some(&last) = y.last() else {
+        return;
+    };
+    let mut state = scaled(last);
+    for v in y.iter_mut().rev() {
+        *v = step_k(&sections, &mut state, *v);
+    }
 }
 
 /// scipy's `odd_ext(x, n)` of the `len` samples `x` gives: point
