@@ -349,13 +349,32 @@ impl Transition {
         }
     }
 
+    /// Row `i` of `G` times the column `(x0, x1, x2)`. `G = −[f]× Δt` is
+    /// skew-symmetric, its diagonal zero (−0: `−s[i][i]·Δt` of
+    /// [`skew`]'s 0), so each row has two terms, not three: the dense
+    /// row's sum `(g_i0 x0 + g_i1 x1) + g_i2 x2` less its zero term, which
+    /// adds ±0 and changes no bit but an exact zero's sign (issue 21: a
+    /// third of the coupling's multiply-adds).
+    #[inline(always)]
+    fn row_times(&self, i: usize, x0: f64, x1: f64, x2: f64) -> f64 {
+        let g = &self.coupling;
+        match i {
+            0 => g[0][1] * x1 + g[0][2] * x2,
+            1 => g[1][0] * x0 + g[1][2] * x2,
+            _ => g[2][0] * x0 + g[2][1] * x1,
+        }
+    }
+
     /// `x ← Fᵀ x` for the (δv, δθ) block of F (`x` over δv, δθ): adds
-    /// `Gᵀ x_v` to the δθ part.
+    /// `Gᵀ x_v` to the δθ part (`(Gᵀ x_v)_j = Σ_i g_ij x_i`, its zero
+    /// term `g_jj x_j` left out as in [`row_times`](Self::row_times)).
+    #[inline(always)]
     pub(crate) fn transpose_apply(&self, x: &mut [f64; M]) {
         let g = &self.coupling;
-        for j in 0..3 {
-            x[3 + j] += (g[0][j] * x[0] + g[1][j] * x[1]) + g[2][j] * x[2];
-        }
+        let (x0, x1, x2) = (x[0], x[1], x[2]);
+        x[3] += g[1][0] * x1 + g[2][0] * x2;
+        x[4] += g[0][1] * x0 + g[2][1] * x2;
+        x[5] += g[0][2] * x0 + g[1][2] * x1;
     }
 
     /// `P ← F P Fᵀ + Q` (P symmetric) by blocks, the upper triangle
@@ -370,44 +389,60 @@ impl Transition {
     /// P'_pp = (P_pp + Δt P_vp) + Δt (P_pv + Δt P_vv)
     /// ```
     ///
-    /// ≈ 130 multiply-adds instead of the dense products' 1,458; the same
-    /// sums as the dense `F P Fᵀ` but for their order (a test holds them
-    /// to rounding).
+    /// ≈ 100 multiply-adds instead of the dense products' 1,458 (G's zero
+    /// diagonal skipped, [`row_times`](Self::row_times)); the same sums as
+    /// the dense `F P Fᵀ` but for their order (a test holds them to
+    /// rounding). Every new block is computed from the old P before any is
+    /// written, so P is not copied.
     pub(crate) fn predict(&self, p: &mut Mat<N, N>, q: &[f64; N]) {
-        let g = &self.coupling;
         let d = self.dt_s;
-        let o = *p;
-        let at = |r: usize, c: usize| o[r][c];
-        // G X for a 3×3 block X at rows `r0`, columns `c0` of the old P.
-        let g_times = |i: usize, r0: usize, c0: usize, j: usize| {
-            (g[i][0] * at(r0, c0 + j) + g[i][1] * at(r0 + 1, c0 + j)) + g[i][2] * at(r0 + 2, c0 + j)
+        // (G X)[i][j] for the 3×3 block X of P at rows `r0`, column `c`.
+        let g_col = |p: &Mat<N, N>, i: usize, r0: usize, c: usize| {
+            self.row_times(i, p[r0][c], p[r0 + 1][c], p[r0 + 2][c])
         };
-        let vt: [[f64; 3]; 3] =
-            core::array::from_fn(|i| core::array::from_fn(|j| at(V + i, TH + j) + g_times(i, TH, TH, j)));
-        let pt: [[f64; 3]; 3] =
-            core::array::from_fn(|i| core::array::from_fn(|j| at(P + i, TH + j) + d * at(V + i, TH + j)));
-        let apv: [[f64; 3]; 3] =
-            core::array::from_fn(|i| core::array::from_fn(|j| at(P + i, V + j) + d * at(V + i, V + j)));
-        // X Gᵀ for a 3×3 X: (X Gᵀ)[i][j] = Σ_m X[i][m] G[j][m].
-        let times_gt =
-            |x: &[[f64; 3]; 3], i: usize, j: usize| (x[i][0] * g[j][0] + x[i][1] * g[j][1]) + x[i][2] * g[j][2];
+        // (X Gᵀ)[i][j] = Σ_m X[i][m] G[j][m]: row j of G times row i of X.
+        let times_gt = |x: &[[f64; 3]; 3], i: usize, j: usize| {
+            self.row_times(j, x[i][0], x[i][1], x[i][2])
+        };
+        let o: &Mat<N, N> = p;
+        let vt: [[f64; 3]; 3] = core::array::from_fn(|i| {
+            core::array::from_fn(|j| o[V + i][TH + j] + g_col(o, i, TH, TH + j))
+        });
+        let pt: [[f64; 3]; 3] = core::array::from_fn(|i| {
+            core::array::from_fn(|j| o[P + i][TH + j] + d * o[V + i][TH + j])
+        });
+        let apv: [[f64; 3]; 3] = core::array::from_fn(|i| {
+            core::array::from_fn(|j| o[P + i][V + j] + d * o[V + i][V + j])
+        });
+        let pv: [[f64; 3]; 3] =
+            core::array::from_fn(|i| core::array::from_fn(|j| apv[i][j] + times_gt(&pt, i, j)));
+        // The upper triangles (j ≥ i) of the symmetric blocks.
+        let vv: [[f64; 3]; 3] = core::array::from_fn(|i| {
+            core::array::from_fn(|j| match j >= i {
+                true => (o[V + i][V + j] + g_col(o, i, TH, V + j)) + times_gt(&vt, i, j),
+                false => 0.0,
+            })
+        });
+        let pp: [[f64; 3]; 3] = core::array::from_fn(|i| {
+            core::array::from_fn(|j| match j >= i {
+                true => (o[P + i][P + j] + d * o[V + i][P + j]) + d * apv[i][j],
+                false => 0.0,
+            })
+        });
         for i in 0..3 {
             for j in 0..3 {
                 p[V + i][TH + j] = vt[i][j];
                 p[TH + j][V + i] = vt[i][j];
                 p[P + i][TH + j] = pt[i][j];
                 p[TH + j][P + i] = pt[i][j];
-                let pv = apv[i][j] + times_gt(&pt, i, j);
-                p[P + i][V + j] = pv;
-                p[V + j][P + i] = pv;
+                p[P + i][V + j] = pv[i][j];
+                p[V + j][P + i] = pv[i][j];
             }
             for j in i..3 {
-                let vv = (at(V + i, V + j) + g_times(i, TH, V, j)) + times_gt(&vt, i, j);
-                p[V + i][V + j] = vv;
-                p[V + j][V + i] = vv;
-                let pp = (at(P + i, P + j) + d * at(V + i, P + j)) + d * apv[i][j];
-                p[P + i][P + j] = pp;
-                p[P + j][P + i] = pp;
+                p[V + i][V + j] = vv[i][j];
+                p[V + j][V + i] = vv[i][j];
+                p[P + i][P + j] = pp[i][j];
+                p[P + j][P + i] = pp[i][j];
             }
         }
         for (i, qi) in q.iter().enumerate() {

@@ -123,11 +123,20 @@ impl Checkpoint {
 /// step has the transition `f`), in place: `x ← Fᵀ (I − K H)ᵀ x` (module
 /// doc, fact 2). `(I − K H)ᵀ x = x − Hᵀ (Kᵀ x)` changes the δv part
 /// alone; Fᵀ adds `Gᵀ x_v` to the δθ part.
+/// `Σ_c a_c x_c` summed left to right (the bits of the iterator's `sum`,
+/// whose −0 start adds nothing), written out so it inlines wherever it is
+/// used (issue 21: the backward pass runs it 7 times a stance sample).
+#[inline(always)]
+fn dot(a: &[f64; M], x: &[f64; M]) -> f64 {
+    let (a0, x0) = (a[0], x[0]);
+    (1..M).fold(a0 * x0, |s, c| s + a[c] * x[c])
+}
+
+#[inline(always)]
 fn back_linear(f: &Transition, next: &Record, x: &mut [f64; M]) {
     if next.zero_velocity {
         let kt = &next.stance_gain.gain_t;
-        let d: [f64; 3] =
-            core::array::from_fn(|i| kt[i].iter().zip(x.iter()).map(|(k, v)| k * v).sum());
+        let d: [f64; 3] = core::array::from_fn(|i| dot(&kt[i], x));
         for (xi, di) in x.iter_mut().zip(d) {
             *xi -= di;
         }
@@ -135,6 +144,7 @@ fn back_linear(f: &Transition, next: &Record, x: &mut [f64; M]) {
     f.transpose_apply(x);
 }
 
+#[inline(always)]
 /// One step back: `ν_k` from `ν_{k+1}` and sample k + 1's record `next`
 /// (whose step has the transition `f`).
 fn back(f: &Transition, next: &Record, nu: &[f64; M]) -> [f64; M] {
@@ -142,8 +152,7 @@ fn back(f: &Transition, next: &Record, nu: &[f64; M]) -> [f64; M] {
     if next.zero_velocity {
         let kt = &next.stance_gain.gain_t;
         let w = &next.stance_gain.weighted_innovation;
-        let d: [f64; 3] =
-            core::array::from_fn(|i| kt[i].iter().zip(nu.iter()).map(|(k, v)| k * v).sum());
+        let d: [f64; 3] = core::array::from_fn(|i| dot(&kt[i], nu));
         for i in 0..3 {
             x[i] = (x[i] - d[i]) + w[i];
         }
