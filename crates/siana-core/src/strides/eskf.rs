@@ -343,10 +343,13 @@ pub(crate) struct Transition {
 impl Transition {
     fn new(f: Vec3, dt: f64) -> Self {
         let s = skew(f);
-        Transition {
-            dt_s: dt,
-            coupling: core::array::from_fn(|i| core::array::from_fn(|j| -s[i][j] * dt)),
+        let mut coupling = [[0.0; 3]; 3];
+        for (c, s) in coupling.iter_mut().zip(&s) {
+            for (c, &s) in c.iter_mut().zip(s) {
+                *c = -s * dt;
+            }
         }
+        Transition { dt_s: dt, coupling }
     }
 
     /// Row `i` of `G` times the column `(x0, x1, x2)`. `G = −[f]× Δt` is
@@ -394,6 +397,7 @@ impl Transition {
     /// the dense `F P Fᵀ` but for their order (a test holds them to
     /// rounding). Every new block is computed from the old P before any is
     /// written, so P is not copied.
+    #[allow(clippy::needless_range_loop)] // the indices are the formulas'
     pub(crate) fn predict(&self, p: &mut Mat<N, N>, q: &[f64; N]) {
         let d = self.dt_s;
         // (G X)[i][j] for the 3×3 block X of P at rows `r0`, column `c`.
@@ -405,30 +409,27 @@ impl Transition {
             self.row_times(j, x[i][0], x[i][1], x[i][2])
         };
         let o: &Mat<N, N> = p;
-        let vt: [[f64; 3]; 3] = core::array::from_fn(|i| {
-            core::array::from_fn(|j| o[V + i][TH + j] + g_col(o, i, TH, TH + j))
-        });
-        let pt: [[f64; 3]; 3] = core::array::from_fn(|i| {
-            core::array::from_fn(|j| o[P + i][TH + j] + d * o[V + i][TH + j])
-        });
-        let apv: [[f64; 3]; 3] = core::array::from_fn(|i| {
-            core::array::from_fn(|j| o[P + i][V + j] + d * o[V + i][V + j])
-        });
-        let pv: [[f64; 3]; 3] =
-            core::array::from_fn(|i| core::array::from_fn(|j| apv[i][j] + times_gt(&pt, i, j)));
-        // The upper triangles (j ≥ i) of the symmetric blocks.
-        let vv: [[f64; 3]; 3] = core::array::from_fn(|i| {
-            core::array::from_fn(|j| match j >= i {
-                true => (o[V + i][V + j] + g_col(o, i, TH, V + j)) + times_gt(&vt, i, j),
-                false => 0.0,
-            })
-        });
-        let pp: [[f64; 3]; 3] = core::array::from_fn(|i| {
-            core::array::from_fn(|j| match j >= i {
-                true => (o[P + i][P + j] + d * o[V + i][P + j]) + d * apv[i][j],
-                false => 0.0,
-            })
-        });
+        // Plain loops, not `array::from_fn`, whose closures the compiler
+        // left as calls here.
+        let (mut vt, mut pt, mut apv) = ([[0.0; 3]; 3], [[0.0; 3]; 3], [[0.0; 3]; 3]);
+        for i in 0..3 {
+            for j in 0..3 {
+                vt[i][j] = o[V + i][TH + j] + g_col(o, i, TH, TH + j);
+                pt[i][j] = o[P + i][TH + j] + d * o[V + i][TH + j];
+                apv[i][j] = o[P + i][V + j] + d * o[V + i][V + j];
+            }
+        }
+        // P'_pv in full; the upper triangles (j ≥ i) of the symmetric blocks.
+        let (mut pv, mut vv, mut pp) = ([[0.0; 3]; 3], [[0.0; 3]; 3], [[0.0; 3]; 3]);
+        for i in 0..3 {
+            for j in 0..3 {
+                pv[i][j] = apv[i][j] + times_gt(&pt, i, j);
+            }
+            for j in i..3 {
+                vv[i][j] = (o[V + i][V + j] + g_col(o, i, TH, V + j)) + times_gt(&vt, i, j);
+                pp[i][j] = (o[P + i][P + j] + d * o[V + i][P + j]) + d * apv[i][j];
+            }
+        }
         for i in 0..3 {
             for j in 0..3 {
                 p[V + i][TH + j] = vt[i][j];
@@ -592,9 +593,13 @@ impl ZuptKalman {
             position_m: self.position_m,
             velocity_m_s: self.velocity_m_s,
             orientation: self.orientation,
-            covariance: core::array::from_fn(|i| {
-                core::array::from_fn(|j| self.covariance[V + i][V + j])
-            }),
+            covariance: {
+                let mut c = [[0.0; M]; M];
+                for (c, p) in c.iter_mut().zip(&self.covariance[V..]) {
+                    c.copy_from_slice(&p[V..]);
+                }
+                c
+            },
             force_m_s2,
             position_update_m,
             stance_gain: self.stance_gain,
