@@ -27,7 +27,7 @@ DATA = Path(os.environ.get("SIANA_DATA_DIR", ROOT / ".." / "shared" / "data"))
 ONE_CORE = ["taskset", "-c", "0"]
 REPS = 5
 
-# Targets of issue 7.
+# Targets of issue 21 (the batch rate and the streaming ones first set by issue 7).
 TARGET_SAMPLES_S = 5e6
 # Issue 21: the whole `siana analyze` process on the 1-hour run, by input
 # format (samples/s), and its stable form (callgrind, 10-minute run).
@@ -404,7 +404,7 @@ def main():
           "then `/usr/bin/time -f %M target/release/siana analyze --stream target/bench/day.csv -q` "
           "(peak RSS, KiB).\n")
 
-    w("## Targets (issue 7)\n")
+    w("## Targets (issue 21)\n")
     hour_r = next(r for r in results if "1-hour" in r["label"] and not r.get("npy"))
     npy_r = next(r for r in results if r.get("npy"))
     rate_in = hour_r["n"] / hour_r["inproc"]
