@@ -701,8 +701,14 @@ impl ZuptKalman {
         hp.copy_from_slice(&cov[V..V + 3]);
         let kt = cholesky_solve(&l, &hp);
         let weighted = cholesky_solve(&l, &[[y[0]], [y[1]], [y[2]]]);
+        // Plain loops, not `array::from_fn` (its closures were left as
+        // calls); the sums in the same order.
+        let mut gain_t = [[0.0; M]; 3];
+        for (g, k) in gain_t.iter_mut().zip(&kt) {
+            g.copy_from_slice(&k[V..]);
+        }
         self.stance_gain = StanceGain {
-            gain_t: core::array::from_fn(|i| core::array::from_fn(|j| kt[i][V + j])),
+            gain_t,
             weighted_innovation: [weighted[0][0], weighted[1][0], weighted[2][0]],
         };
         let mut dx = [0.0; N];
@@ -714,13 +720,14 @@ impl ZuptKalman {
         // of P, and X (I − KH)ᵀ = X − (X Hᵀ) Kᵀ with X Hᵀ the δv columns of
         // X; the upper triangle, mirrored (the dense products' sums but
         // for their order, at a quarter of the multiply-adds).
-        let x: Mat<N, N> = core::array::from_fn(|row| {
-            core::array::from_fn(|col| {
-                cov[row][col]
+        let mut x: Mat<N, N> = zeros();
+        for (row, xr) in x.iter_mut().enumerate() {
+            for (col, xc) in xr.iter_mut().enumerate() {
+                *xc = cov[row][col]
                     - ((kt[0][row] * cov[V][col] + kt[1][row] * cov[V + 1][col])
-                        + kt[2][row] * cov[V + 2][col])
-            })
-        });
+                        + kt[2][row] * cov[V + 2][col]);
+            }
+        }
         let mut joseph = zeros::<N, N>();
         for row in 0..N {
             for col in row..N {

@@ -119,10 +119,6 @@ impl Checkpoint {
     }
 }
 
-/// The linear part of one step back through sample k + 1 (`next`, whose
-/// step has the transition `f`), in place: `x ← Fᵀ (I − K H)ᵀ x` (module
-/// doc, fact 2). `(I − K H)ᵀ x = x − Hᵀ (Kᵀ x)` changes the δv part
-/// alone; Fᵀ adds `Gᵀ x_v` to the δθ part.
 /// `Σ_c a_c x_c` summed left to right (the bits of the iterator's `sum`,
 /// whose −0 start adds nothing), written out so it inlines wherever it is
 /// used (issue 21: the backward pass runs it 7 times a stance sample).
@@ -132,11 +128,15 @@ fn dot(a: &[f64; M], x: &[f64; M]) -> f64 {
     (1..M).fold(a0 * x0, |s, c| s + a[c] * x[c])
 }
 
+/// The linear part of one step back through sample k + 1 (`next`, whose
+/// step has the transition `f`), in place: `x ← Fᵀ (I − K H)ᵀ x` (module
+/// doc, fact 2). `(I − K H)ᵀ x = x − Hᵀ (Kᵀ x)` changes the δv part
+/// alone; Fᵀ adds `Gᵀ x_v` to the δθ part.
 #[inline(always)]
 fn back_linear(f: &Transition, next: &Record, x: &mut [f64; M]) {
     if next.zero_velocity {
         let kt = &next.stance_gain.gain_t;
-        let d: [f64; 3] = core::array::from_fn(|i| dot(&kt[i], x));
+        let d = [dot(&kt[0], x), dot(&kt[1], x), dot(&kt[2], x)];
         for (xi, di) in x.iter_mut().zip(d) {
             *xi -= di;
         }
@@ -144,15 +144,15 @@ fn back_linear(f: &Transition, next: &Record, x: &mut [f64; M]) {
     f.transpose_apply(x);
 }
 
-#[inline(always)]
 /// One step back: `ν_k` from `ν_{k+1}` and sample k + 1's record `next`
 /// (whose step has the transition `f`).
+#[inline(always)]
 fn back(f: &Transition, next: &Record, nu: &[f64; M]) -> [f64; M] {
     let mut x = *nu;
     if next.zero_velocity {
         let kt = &next.stance_gain.gain_t;
         let w = &next.stance_gain.weighted_innovation;
-        let d: [f64; 3] = core::array::from_fn(|i| dot(&kt[i], nu));
+        let d = [dot(&kt[0], nu), dot(&kt[1], nu), dot(&kt[2], nu)];
         for i in 0..3 {
             x[i] = (x[i] - d[i]) + w[i];
         }
@@ -433,8 +433,11 @@ fn smooth_lag<A, E>(
 fn apply(t: Option<&Transfer>, s: &[f64; M]) -> [f64; M] {
     match t {
         Some(t) => {
-            let g = mul_vec(&t.gain, s);
-            core::array::from_fn(|i| t.offset[i] + g[i])
+            let mut g = mul_vec(&t.gain, s);
+            for (g, o) in g.iter_mut().zip(&t.offset) {
+                *g = *o + *g;
+            }
+            g
         }
         None => [0.0; M],
     }
