@@ -216,6 +216,42 @@ mod tests {
     use super::*;
     use crate::dsp::butterworth::{butter, FilterKind};
 
+    /// The fixed-size passes (`both_ways`, one to four sections) give the
+    /// bits of the general loop over `step` they replace, and designs of
+    /// more sections still take that loop: every order 1–10, low and high
+    /// pass, on a deterministic signal with steps and wiggles.
+    #[test]
+    fn the_fixed_size_passes_are_the_general_ones_bit_for_bit() {
+        let n = 500;
+        let x: Vec<f64> = (0..n)
+            .map(|k| {
+                let t = k as f64 / 200.0;
+                libm::sin(7.0 * t) + 0.3 * libm::sin(91.0 * t) + if k % 97 < 40 { 1.5 } else { 0.0 }
+            })
+            .collect();
+        for order in 1..=10 {
+            for kind in [FilterKind::LowPass, FilterKind::HighPass] {
+                let sos = butter(order, 12.0, kind, 200.0).unwrap();
+                let edge = sosfiltfilt_padlen(&sos);
+                let mut want = odd_ext(n, |k| x[k], edge);
+                let zi = sosfilt_zi(&sos);
+                let scaled = |v: f64| -> Vec<SectionState> {
+                    zi.iter().map(|z| [z[0] * v, z[1] * v]).collect()
+                };
+                let mut state = scaled(want[0]);
+                for v in want.iter_mut() {
+                    *v = step(&sos, &mut state, *v);
+                }
+                let mut state = scaled(want[want.len() - 1]);
+                for v in want.iter_mut().rev() {
+                    *v = step(&sos, &mut state, *v);
+                }
+                let got = sosfiltfilt(&sos, &x).unwrap();
+                assert_eq!(got, want[edge..edge + n], "order {order} {kind:?}");
+            }
+        }
+    }
+
     #[test]
     fn odd_extension_matches_scipy_docstring() {
         // scipy.signal._arraytools.odd_ext docstring: odd_ext([1,2,3,4,5], 2)
