@@ -435,7 +435,7 @@ fn apply(t: Option<&Transfer>, s: &[f64; M]) -> [f64; M] {
         Some(t) => {
             let mut g = mul_vec(&t.gain, s);
             for (g, o) in g.iter_mut().zip(&t.offset) {
-                *g = *o + *g;
+                *g += *o; // o + g: addition commutes exactly
             }
             g
         }
