@@ -273,6 +273,9 @@ fn targets(
             // The clipping excess's previous prior (before/after table).
             let (all, fast) = alternative(&bound_prior(), "the previous clipping prior")?;
             out.folds.add_bound_prior(&fold, dataset, &all, &fast);
+            // The previous stance pivot height (before/after table).
+            let (all, fast) = alternative(&previous_pivot(), "the previous pivot height")?;
+            out.folds.add_previous_pivot(&fold, dataset, &all, &fast);
             out.unheld_length
                 .extend(length.into_iter().map(|p| (dataset, p)));
             let rule = stride_rule_where(&analysis, &trial.reference, unheld);
@@ -386,6 +389,18 @@ fn bound_prior() -> PipelineSettings {
     settings.strides.boundary = StrideBoundary::MidStance;
     if let TrajectoryMethod::Kalman(k) = &mut settings.strides.trajectory {
         k.clipping.prior = ExcessPrior::Bound;
+    }
+    settings
+}
+
+/// The default method's mid-stance settings with the stance pivot height
+/// before it was measured with VICON (`folds::PREVIOUS_PIVOT_HEIGHT_M`),
+/// for the report's before/after table of the pivot height.
+fn previous_pivot() -> PipelineSettings {
+    let mut settings = PipelineSettings::for_method(DEFAULT_METHOD);
+    settings.strides.boundary = StrideBoundary::MidStance;
+    if let TrajectoryMethod::Kalman(k) = &mut settings.strides.trajectory {
+        k.pivot_height_m = crate::folds::PREVIOUS_PIVOT_HEIGHT_M;
     }
     settings
 }

@@ -92,6 +92,9 @@ pub struct FoldInputs {
     /// The same PyShoe strides with the clipping excess's previous prior
     /// (`ExcessPrior::Bound`; the default is `ExcessPrior::Uniform`).
     pub bound_prior: BTreeMap<String, Vec<FoldPair>>,
+    /// The same PyShoe strides with the previous stance pivot height
+    /// ([`PREVIOUS_PIVOT_HEIGHT_M`]), for the before/after table.
+    pub previous_pivot: BTreeMap<String, Vec<FoldPair>>,
     /// The same PyShoe strides with what the day-by-day diagnosis reads
     /// of each ([`render_day_diagnostics`]).
     pub diagnostics: BTreeMap<String, Vec<DayDiagnostic>>,
@@ -159,6 +162,18 @@ impl FoldInputs {
         fast: &[PairedValue],
     ) {
         add_length_to(&mut self.bound_prior, fold, dataset, all, fast);
+    }
+
+    /// [`add_length`](Self::add_length) for the previous stance pivot
+    /// height.
+    pub fn add_previous_pivot(
+        &mut self,
+        fold: &str,
+        dataset: Dataset,
+        all: &[PairedValue],
+        fast: &[PairedValue],
+    ) {
+        add_length_to(&mut self.previous_pivot, fold, dataset, all, fast);
     }
 
     pub fn add_rule(&mut self, fold: &str, rule: StrideRule) {
@@ -421,6 +436,19 @@ pub fn render_per_day(inputs: &FoldInputs) -> String {
             rows,
         );
     }
+    if !inputs.previous_pivot.is_empty() {
+        // The previous pivot height's strides on the left, today's on the right.
+        let _ = writeln!(s, "Before and after the stance pivot height measured with VICON (`KalmanSettings::pivot_height_m`, `crates/xtask/src/pivot.rs`): before, the stance update expected the sensor's roll about its ground pivot `ω_G × (0, 0, h)` with h = {} cm, the simulator's shoe anatomy; now h is what the VICON track, moved to the accelerometer, reads at the update samples of 2017-11-22 alone (the IMU's forward velocity over the forward pivot rate, least squares over the 15 walking trials: 8.6 cm; the other days, not used, read 10.0 cm on 2017-11-27 and 11.5 cm on 2017-12-15; `crates/xtask/tests/pivot_height.rs`). RMSE / bias of the same reference strides (mid-stance, without VICON holds): 2017-11-27 and 2017-12-15 are the days it was not measured on.\n", fixed(100.0 * PREVIOUS_PIVOT_HEIGHT_M, 1));
+        let rows = inputs
+            .previous_pivot
+            .iter()
+            .filter_map(|(f, b)| Some((f, b, inputs.length.get(f)?)));
+        side_by_side(
+            &mut s,
+            ("n before / after", "before (6.5 cm)", "after (8.6 cm)"),
+            rows,
+        );
+    }
     let _ = writeln!(s, "Stride rule per fold (reference strides without VICON holds holding exactly one D_o and one D_f; gaitmap all): misses of each fold.\n");
     let _ = writeln!(s, "| fold | reference strides | misses |");
     let _ = writeln!(s, "|---|---:|---:|");
@@ -452,13 +480,17 @@ struct Chosen {
     moves: Kind,
 }
 
+/// The stance pivot height before it was measured with VICON (the
+/// simulator's shoe anatomy), m: the before/after table's "before".
+pub const PREVIOUS_PIVOT_HEIGHT_M: f64 = 0.065;
+
 const CHOSEN: &[Chosen] = &[
     Chosen {
         what: "stance pivot height h (stance velocity ω_G × (0, 0, h))",
-        value: "6.5 cm",
+        value: "8.6 cm (was 6.5 cm)",
         code: "strides/eskf.rs `KalmanSettings::pivot_height_m`",
-        designed_on: "the simulator's foot geometry (shoe anatomy); adopted because the PyShoe walking and jogging strides read 1.6 cm short (all shared trials, docs/metrics.md)",
-        days: &["2017-11-22", "2017-11-27", "2017-12-15"],
+        designed_on: "measured, not fitted to a stride score: the VICON track moved to the accelerometer, its forward velocity at the stance-update samples over the forward pivot rate, on 2017-11-22's 15 walking trials alone (8.6 cm, `crates/xtask/src/pivot.rs`, `crates/xtask/tests/pivot_height.rs`; the other days read 10.0 and 11.5 cm). Before: 6.5 cm, the simulator's shoe anatomy, adopted because the PyShoe strides read 1.6 cm short with h = 0 (all shared trials, docs/metrics.md)",
+        days: &["2017-11-22"],
         moves: Kind::Jogging,
     },
     Chosen {

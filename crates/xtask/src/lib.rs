@@ -18,6 +18,7 @@ pub mod cli;
 pub mod folds;
 pub mod lever;
 pub mod no_rest;
+pub mod pivot;
 pub mod rate;
 pub mod stride_dump;
 pub mod sweep;

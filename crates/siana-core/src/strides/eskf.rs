@@ -116,8 +116,23 @@ pub struct KalmanSettings {
     /// changes sign between the two rockers, adds `ω × r`: vertical for the
     /// pitch and roll, horizontal only through the yaw rate, small in stance
     /// (a turn pivots about the forefoot); both stay in the update's
-    /// uncertainty. The stance update expects that velocity instead of zero. Default 6.5 cm: an instep sensor on an
-    /// adult shoe (the simulator's foot geometry, from shoe anatomy).
+    /// uncertainty. The stance update expects that velocity instead of zero.
+    ///
+    /// Default 8.6 cm, measured, not fitted to a stride score: the IMU's
+    /// forward velocity at the stance-update samples over the forward pivot
+    /// rate `(ω_G × ẑ)·x̂`, least squares through the origin, from the VICON
+    /// track moved to the accelerometer (its lever arm fitted per trial,
+    /// `xtask::lever`) on the 15 walking trials of **2017-11-22 alone**
+    /// (per trial 6.1–12.7 cm): 8.58 cm with the previous 6.5 cm in the
+    /// filter, 8.64 cm (26,229 update samples) with this default
+    /// (`xtask::pivot`, `crates/xtask/tests/pivot_height.rs`). Measured the
+    /// same way the other days read 10.0 cm (2017-11-27, jogging) and
+    /// 11.5 cm (2017-12-15): a real shoe's roll puts the instep sensor
+    /// higher above its rolling contact than the simulator's 6.5 cm shoe
+    /// anatomy (the previous default). Judged on the days it was not
+    /// measured on (docs/accuracy.md, "What was chosen on what data"); the
+    /// simulator, whose shoe is 6.5 cm, is insensitive to it at running
+    /// speeds (its sweep varies the sensor height 3–10 cm).
     pub pivot_height_m: f64,
     /// Clipped gyroscope peaks restored by their shape before integration
     /// ([`declip`](crate::strides::declip); its plateau detection also
@@ -141,7 +156,7 @@ impl Default for KalmanSettings {
             gyro_noise_rad_s: 0.002,
             initial_tilt_rad: 0.01,
             acc_interpolation_error: 0.05,
-            pivot_height_m: 0.065,
+            pivot_height_m: 0.086,
             declip: DeclipSettings {
                 enabled: false,
                 ..DeclipSettings::default()
