@@ -40,6 +40,48 @@
 //! ≥ 2 m/s, and because 5 of its 35 strides have a reference interpolated
 //! over a track spike (−5 cm). Nothing here is a rule: no constant was
 //! changed.
+//!
+//! ## What the simulator and VICON said next (issue 17, measured)
+//!
+//! The simulator's own jogging bias is not the real one. With every
+//! sensor error of `SensorErrors::default` but one removed (40 strides,
+//! 400 Hz, seed 1, 2–5 m/s, strides landing to landing against the truth;
+//! a throwaway probe, not kept): the default reads −0.56 … −0.65 %, of
+//! which the accelerometer offset along gravity is the most (alone
+//! −0.43 … −0.47 %: one rest cannot tell it from a scale, and 20 % of it is
+//! taken as scale, `strides::inertial::offset_share`; with the true offset
+//! given the default reads −0.16 … −0.20 %). That is a first-order error
+//! (the opposite offset reads +0.35 … +0.45 %), and the PyShoe sensor's rest
+//! reads 1 g within 0.08 % on every day. A 1 % scale error of the
+//! gyroscope's pitch axis moves the strides by only +0.06 … +0.10 % (and
+//! −0.07 … −0.10 % for −1 %); it read −0.6 … −1.2 % whatever its sign
+//! only through the gait accelerometer offset (`calibration::gait::
+//! accelerometer_offset`), which took the rotation error for a 0.24 g
+//! offset (−2.2, −0.9, −0.2 m/s², accepted: its standard-error gate sees
+//! the strides' scatter, not a systematic error); a gyroscope clipped at
+//! ±7 rad/s made it do the same (−1.3 % at 2 m/s), and with that offset
+//! off the restored clipping reads 0.00–0.02 %. No jogging trial has an
+//! accelerometer offset from the gait (none of their strides is flat), so
+//! this does not reach the real jogging bias; on the walking trials
+//! (offsets 0.01–0.43 m/s²) turning it off moves each trial's mean stride
+//! by −0.9 … +1.2 cm, about zero on the day. Not changed here (left for the calibration's owner).
+//!
+//! The simulator's running mid-stance does not roll: with an ideal
+//! sensor, moving its IMU 4–12 cm above the sole (the update keeping
+//! 6.5 cm) moves its strides at 2–4 m/s by 0.00 % (walking ±0.1–0.2 %).
+//! A real running foot rolls at 0.35–0.78 rad/s at the update samples, and
+//! VICON (`crate::pivot`) reads the IMU's height above its rolling contact
+//! there at 8.6 cm (2017-11-22, walking), 10.0 (2017-11-27) and 11.5 cm
+//! (2017-12-15), not 6.5: the pivot height, measured on 2017-11-22 alone,
+//! is the default since (the report's before/after table). Estimated
+//! from the IMU alone (the horizontal velocity change over each contact
+//! regressed on the pivot rate's change, a per-stance drift removed) h
+//! reads the simulator's 6.2–6.5 cm and 6–11 cm on the PyShoe walks but
+//! 2–6 cm on the jogs (a running contact is no roll without slip over its
+//! whole length), so it is no per-recording rule. Loosening the running
+//! update (`StanceSettings::lever_arm_m` 0.1 → 0.2 m) also takes the
+//! jogging bias to −1.1 / −1.9 cm, but has no measurement behind it and
+//! raises 2017-12-15's walking RMSE 3.2 → 3.6 cm: not adopted.
 use std::fmt::Write as _;
 
 use anyhow::Context;
