@@ -62,9 +62,13 @@ impl PinHeight {
     pub fn height_m(&self) -> Option<f64> {
         (self.weight > 0.0).then(|| self.moment / self.weight)
     }
+}
+
+impl std::ops::Add for PinHeight {
+    type Output = PinHeight;
 
     /// The sums of two sets of samples.
-    pub fn add(self, o: PinHeight) -> PinHeight {
+    fn add(self, o: PinHeight) -> PinHeight {
         PinHeight {
             moment: self.moment + o.moment,
             weight: self.weight + o.weight,

@@ -69,7 +69,7 @@ fn the_default_pivot_height_is_the_one_vicon_measures_on_2017_11_22() {
             h.samples
         );
         let day = days.entry(name[..10].to_string()).or_default();
-        *day = day.add(h);
+        *day = *day + h;
     }
     for (day, h) in &days {
         eprintln!(
