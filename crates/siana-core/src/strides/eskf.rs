@@ -653,7 +653,7 @@ impl ZuptKalman {
     /// Velocity pseudo-measurement `v = expected` with standard deviation
     /// `sigma_m_s` per axis (as [`zero_velocity`](Self::zero_velocity),
     /// innovation `expected − v`). `expected` is taken as known: its
-    /// dependence on the attitude error, ≤ |ω|·h·|δθ| ≈ 2.5 rad/s · 6.5 cm ·
+    /// dependence on the attitude error, ≤ |ω|·h·|δθ| ≈ 2.5 rad/s · 8.6 cm ·
     /// 0.01 rad ≈ 2 mm/s in stance, is left out of H.
     pub fn stance_velocity(&mut self, expected: Vec3, sigma_m_s: f64) -> [f64; N] {
         let cov = &self.covariance;
