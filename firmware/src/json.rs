@@ -50,6 +50,9 @@ pub fn to_slice<T: Serialize>(value: &T, buf: &mut [u8]) -> Result<usize, Error>
     Ok(j.n)
 }
 
+// The helpers out of line: every field of every struct serialised would
+// otherwise inline its own copy of the key's escaping and the number's
+// formatting (issue 18: 5 copies of `serialize_field`, 3.1 KB).
 impl Json<'_> {
     fn push(&mut self, b: u8) -> Result<(), Error> {
         let slot = self.buf.get_mut(self.n).ok_or(Error)?;
@@ -57,6 +60,7 @@ impl Json<'_> {
         self.n += 1;
         Ok(())
     }
+    #[inline(never)]
     fn bytes(&mut self, s: &[u8]) -> Result<(), Error> {
         let end = self.n.checked_add(s.len()).ok_or(Error)?;
         self.buf
@@ -66,6 +70,7 @@ impl Json<'_> {
         self.n = end;
         Ok(())
     }
+    #[inline(never)]
     fn string(&mut self, s: &str) -> Result<(), Error> {
         self.push(b'"')?;
         for &b in s.as_bytes() {
@@ -81,6 +86,13 @@ impl Json<'_> {
         }
         self.push(b'"')
     }
+    /// `,` unless first, then `"key":`.
+    #[inline(never)]
+    fn key(&mut self, key: &str) -> Result<(), Error> {
+        self.separator()?;
+        self.string(key)?;
+        self.push(b':')
+    }
     fn separator(&mut self) -> Result<(), Error> {
         if self.first {
             self.first = false;
@@ -89,6 +101,7 @@ impl Json<'_> {
             self.push(b',')
         }
     }
+    #[inline(never)]
     fn integer(&mut self, v: u64, negative: bool) -> Result<(), Error> {
         let mut digits = [0u8; 20];
         let mut i = digits.len();
@@ -106,6 +119,7 @@ impl Json<'_> {
         }
         self.bytes(&digits[i..])
     }
+    #[inline(never)]
     fn float(&mut self, v: f32) -> Result<(), Error> {
         if v.is_finite() {
             let mut b = ryu::Buffer::new();
@@ -286,9 +300,7 @@ impl ser::SerializeStruct for &mut Json<'_> {
         key: &'static str,
         v: &T,
     ) -> Result<(), Error> {
-        self.separator()?;
-        self.string(key)?;
-        self.push(b':')?;
+        self.key(key)?;
         v.serialize(&mut **self)?;
         self.first = false;
         Ok(())

@@ -122,9 +122,14 @@ fn u32_at(b: &[u8], at: usize) -> u32 {
     u32::from_le_bytes([b[at], b[at + 1], b[at + 2], b[at + 3]])
 }
 
+/// Text goes out by `write_str`, never as a `{}` argument: `Display` of a
+/// `str` is `Formatter::pad` (width, precision, fill), 1.6 KB of flash
+/// nothing here needs (issue 18).
 fn fail(msg: &str) -> ! {
     if let Ok(mut e) = hio::hstderr() {
-        let _ = writeln!(e, "firmware: {msg}");
+        let _ = e.write_str("firmware: ");
+        let _ = e.write_str(msg);
+        let _ = e.write_str("\n");
     }
     debug::exit(debug::EXIT_FAILURE);
     #[allow(clippy::empty_loop)]
@@ -386,8 +391,14 @@ unsafe fn HardFault(_frame: &ExceptionFrame) -> ! {
 
 #[panic_handler]
 fn panic(info: &PanicInfo) -> ! {
+    // As `{info}` prints it, but the file name by `write_str` (see `fail`).
     if let Ok(mut e) = hio::hstderr() {
-        let _ = writeln!(e, "firmware: panic: {info}");
+        let _ = write!(e, "firmware: panic: {}", info.message());
+        if let Some(at) = info.location() {
+            let _ = e.write_str(" at ");
+            let _ = e.write_str(at.file());
+            let _ = writeln!(e, ":{}:{}", at.line(), at.column());
+        }
     }
     debug::exit(debug::EXIT_FAILURE);
     #[allow(clippy::empty_loop)]

@@ -217,7 +217,7 @@ pub fn butter_sections(
 /// (as `libm::cos`/`libm::sin` give them; [`butter4_sections`]'s test
 /// checks it against the general design, which calls libm).
 const COS_PI_8: f64 = 0.9238795325112867;
-const SIN_PI_8: f64 = 0.3826834323650898;
+pub(crate) const SIN_PI_8: f64 = 0.3826834323650898;
 const COS_3PI_8: f64 = 0.38268343236508984;
 const SIN_3PI_8: f64 = 0.9238795325112867;
 
@@ -233,7 +233,9 @@ const SIN_3PI_8: f64 = 0.9238795325112867;
 /// the gain in the first section's numerator: `[k, 2k, k]` (low-pass,
 /// zeros at −1) or `[k, −2k, k]` (high-pass, zeros at 1), over
 /// `[1, −2 Re p, |p|²]`. What differs: `w⁴` as `(w·w)·(w·w)` instead of
-/// `pow(w, 4)` (within an ulp of f64).
+/// `pow(w, 4)` (within an ulp of f64), and the pre-warping's `tan` from
+/// [`trig`](super::trig) (within a few ulp of libm's, without its 6 KB of
+/// large-argument reduction on the firmware: issue 18).
 pub fn butter4_sections(
     cutoff_hz: f64,
     kind: FilterKind,
@@ -250,7 +252,7 @@ pub fn butter4_sections(
     ];
     // 2. Pre-warping at the normalised rate 2.
     let wn = 2.0 * cutoff_hz / sample_rate_hz;
-    let warped = 2.0 * 2.0 * libm::tan(core::f64::consts::PI * wn / 2.0);
+    let warped = 2.0 * 2.0 * super::trig::tan(core::f64::consts::PI * wn / 2.0);
     // 3. lp2lp / lp2hp; 4. bilinear at rate 2.
     let fs2 = c(4.0, 0.0);
     let one = c(1.0, 0.0);
@@ -525,8 +527,11 @@ mod tests {
         assert_eq!(libm::cos(3.0 * pi / 8.0), COS_3PI_8);
         assert_eq!(libm::sin(3.0 * pi / 8.0), SIN_3PI_8);
         // Rates and cut-offs the stream meets (0.5–180 Hz at 100–1000 Hz),
-        // on a grid: the same sections within an ulp or two of f64
-        // (`w⁴` by multiplication, not `pow`), and the same f32
+        // on a grid: the same sections within 14 ε of f64, of the section's
+        // scale (its largest numerator coefficient; 1 for the denominator's,
+        // whose a₀ is 1): the gain goes as the pre-warped frequency's 4th
+        // power, so dsp/trig's tan (≤ 2.5 ε from libm's) moves it by ≤ 10 ε,
+        // and `w⁴` by multiplication, not `pow`, by ≤ 4 ε. And the same f32
         // coefficients the stream runs on.
         let mut f32_differ = 0;
         let mut f64_differ = 0;
@@ -539,8 +544,12 @@ mod tests {
                     let got = butter4_sections(fc, kind, fs).unwrap();
                     assert_eq!(want.len(), 2);
                     cases += 1;
-                    for (g, w) in got.iter().flatten().zip(want.iter().flatten()) {
-                        assert!((g - w).abs() <= 4.0 * f64::EPSILON * w.abs(), "{fc} Hz at {fs} Hz {kind:?}: {got:?} vs {want:?}");
+                    for (g, w, scale) in got.iter().zip(want.iter()).flat_map(|(gs, ws)| {
+                        let scale = ws[..3].iter().fold(0.0f64, |m, x| m.max(x.abs()));
+                        gs.iter().zip(ws.iter()).enumerate().map(move |(j, (g, w))| (g, w, if j < 3 { scale } else { 1.0 }))
+                    }) {
+                        let err = (g - w).abs() / (f64::EPSILON * scale);
+                        assert!(err <= 14.0, "{fc} Hz at {fs} Hz {kind:?}: {err} ε: {got:?} vs {want:?}");
                         if *g as f32 != *w as f32 {
                             f32_differ += 1;
                         }
@@ -552,9 +561,10 @@ mod tests {
                 fc *= 1.07;
             }
         }
-        // Measured: 1,140 of the 16,600 f64 coefficients differ (by at
-        // most 4 ε, from `pow`), none once rounded to f32 (an f64 that close
-        // to an f32 rounding boundary is a ≈ 2⁻²⁸ chance). The defaults
+        // Measured: 2,554 of the 19,920 f64 coefficients (1,660 designs) differ (by at most
+        // 5.7 ε of the section's scale; 1,140 with libm's tan, from `pow`
+        // alone), none once rounded to f32 (an f64 that close to an f32
+        // rounding boundary is a ≈ 2⁻²⁸ chance). The defaults
         // (20, 40 Hz low-pass, 15 Hz high-pass at 200 and 400 Hz) included.
         assert_eq!(f32_differ, 0, "of {cases} designs ({f64_differ} f64 coefficients differ)");
         for (fc, fs) in [(20.0, 400.0), (40.0, 400.0), (15.0, 400.0), (20.0, 200.0), (40.0, 200.0), (15.0, 200.0)] {

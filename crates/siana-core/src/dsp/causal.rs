@@ -83,33 +83,35 @@ impl Butter4 {
         u
     }
 
-    /// Group delay at `f_hz`, samples (−dφ/dω by a central difference of
-    /// the phase of the frequency response): the lag the causal filter
-    /// adds, which the driver subtracts from event times.
+    /// Group delay at `f_hz`, samples (−dφ/dω of the frequency response,
+    /// exactly: per polynomial Σ c_k e^(−ikω), −d arg/dω is
+    /// Re(Σ k·c_k e^(−ikω) / Σ c_k e^(−ikω)); the numerators' less the
+    /// denominators'): the lag the causal filter adds, which the driver
+    /// subtracts from event times. Without atan2 or libm's large-argument
+    /// sin/cos (6 KB of the firmware's flash, dsp/trig; issue 18).
     pub fn group_delay_samples(&self, f_hz: f64, fs: f64) -> f64 {
         if self.pass.is_some() {
             return 0.0;
         }
-        let phase = |f: f64| -> f64 {
-            let w = 2.0 * core::f64::consts::PI * f / fs;
-            let mut total = 0.0;
-            for s in &self.sections {
-                let c = |k: f64| (libm::cos(k * w), -libm::sin(k * w));
-                let [b0, b1, b2, a1, a2] = s.map(f64::from);
-                let (c1, s1) = c(1.0);
-                let (c2, s2) = c(2.0);
-                let num = (b0 + b1 * c1 + b2 * c2, b1 * s1 + b2 * s2);
-                let den = (1.0 + a1 * c1 + a2 * c2, a1 * s1 + a2 * s2);
-                total += libm::atan2(num.1, num.0) - libm::atan2(den.1, den.0);
-            }
-            total
+        let w = 2.0 * core::f64::consts::PI * f_hz / fs;
+        let (s1, c1) = super::trig::sin_cos(w);
+        // e^(−iω) and e^(−2iω) as (re, im).
+        let e1 = (c1, -s1);
+        let e2 = ((c1 - s1) * (c1 + s1), -2.0 * s1 * c1);
+        // −d arg/dω of c0 + c1 e^(−iω) + c2 e^(−2iω).
+        let delay = |c: [f64; 3]| -> f64 {
+            let p = (c[0] + c[1] * e1.0 + c[2] * e2.0, c[1] * e1.1 + c[2] * e2.1);
+            let q = (c[1] * e1.0 + 2.0 * c[2] * e2.0, c[1] * e1.1 + 2.0 * c[2] * e2.1);
+            // Re(q / p) = Re(q·p̄) / |p|².
+            (q.0 * p.0 + q.1 * p.1) / (p.0 * p.0 + p.1 * p.1)
         };
-        let h = 0.01 * f_hz;
-        let dphi = phase(f_hz + h) - phase(f_hz - h);
-        // Unwrap a jump across ±π.
-        let dphi = libm::remainder(dphi, 2.0 * core::f64::consts::PI);
-        let dw = 2.0 * core::f64::consts::PI * 2.0 * h / fs;
-        -dphi / dw
+        self.sections
+            .iter()
+            .map(|s| {
+                let [b0, b1, b2, a1, a2] = s.map(f64::from);
+                delay([b0, b1, b2]) - delay([1.0, a1, a2])
+            })
+            .sum()
     }
 }
 
@@ -178,7 +180,8 @@ const SETTLE_TIME_CONSTANTS: f64 = 8.0;
 /// −ω_c sin(π/8) (analog prototype; 10.4 ms at 40 Hz: 33 samples of
 /// settling at 400 Hz).
 fn slowest_time_constant_s(cutoff_hz: f64) -> f64 {
-    1.0 / (libm::sin(core::f64::consts::PI / 8.0) * 2.0 * core::f64::consts::PI * cutoff_hz)
+    // sin(π/8) as libm gives it (dsp/butterworth checks the constant).
+    1.0 / (super::butterworth::SIN_PI_8 * 2.0 * core::f64::consts::PI * cutoff_hz)
 }
 
 /// Samples a backward pass of the low-pass at `cutoff_hz` runs before its
@@ -250,6 +253,42 @@ mod tests {
         // it by well under one sample).
         let d = lp.group_delay_samples(1.0, 400.0);
         assert!((d - 8.3).abs() < 0.3, "{d}");
+    }
+
+    #[test]
+    fn group_delay_is_the_phase_slope() {
+        // The closed form against −dφ/dω by a central difference of the
+        // phase (libm's atan2 of the response, h = 10⁻⁴ of the frequency:
+        // truncation O(h²) ≈ 10⁻⁸ of the delay), for the stream's designs
+        // and rates; the delays the stream rounds to samples included.
+        let phase = |f: &Butter4, hz: f64, fs: f64| -> f64 {
+            let w = 2.0 * core::f64::consts::PI * hz / fs;
+            let mut total = 0.0;
+            for s in &f.sections {
+                let [b0, b1, b2, a1, a2] = s.map(f64::from);
+                let (c1, s1) = (libm::cos(w), -libm::sin(w));
+                let (c2, s2) = (libm::cos(2.0 * w), -libm::sin(2.0 * w));
+                let num = (b0 + b1 * c1 + b2 * c2, b1 * s1 + b2 * s2);
+                let den = (1.0 + a1 * c1 + a2 * c2, a1 * s1 + a2 * s2);
+                total += libm::atan2(num.1, num.0) - libm::atan2(den.1, den.0);
+            }
+            total
+        };
+        let mut n = 0;
+        for fs in [100.0, 200.0, 400.0, 1000.0] {
+            for (fc, kind) in [(20.0, FilterKind::LowPass), (40.0, FilterKind::LowPass), (15.0, FilterKind::HighPass)] {
+                let f = Butter4::new(fc, kind, fs).unwrap();
+                for at in [0.5, 2.0, 10.0, 0.4 * fs] {
+                    let h = 1e-4 * at;
+                    let dphi = libm::remainder(phase(&f, at + h, fs) - phase(&f, at - h, fs), 2.0 * core::f64::consts::PI);
+                    let want = -dphi / (2.0 * core::f64::consts::PI * 2.0 * h / fs);
+                    let got = f.group_delay_samples(at, fs);
+                    assert!((got - want).abs() <= 1e-6 * want.abs().max(1.0), "{fc} Hz {kind:?} at {fs} Hz, {at} Hz: {got} vs {want}");
+                    n += 1;
+                }
+            }
+        }
+        assert_eq!(n, 48);
     }
 
     #[test]

@@ -18,6 +18,7 @@ pub mod filtfilt;
 #[cfg(feature = "alloc")]
 pub mod peaks;
 pub mod ring;
+pub(crate) mod trig;
 #[cfg(feature = "alloc")]
 pub mod spectral_filter;
 #[cfg(feature = "alloc")]
