@@ -11,8 +11,9 @@
 # target/mcu/performance-mcu.md (SIANA_MCU_WRITE_DOCS=1 scripts/mcu.sh
 # puts it into docs/performance.md).
 #
-# SIANA_MCU_FEATURES=gait builds the firmware with those features (gait:
-# the stream's calibration from the gait, off by default: docs/streaming.md).
+# SIANA_MCU_FEATURES=profile builds the firmware with those features too;
+# SIANA_MCU_NO_GAIT=1 without its default `gait` (the stream's calibration
+# from the gait when no rest comes: docs/streaming.md), to measure its cost.
 #
 # Installs qemu-system-arm and binutils-arm-none-eabi with apt-get when
 # missing. Outside CI it prints SKIPPED and exits 0 when it cannot; in CI
@@ -64,7 +65,7 @@ elf=firmware/target/thumbv7em-none-eabihf/release/siana-firmware
 profile="--release"
 run() { # name preset (the recording is $name without a -size suffix)
   local name=$1 preset=$2 rec=${1%-size}
-  (cd firmware && SIANA_RECORDING="$root/$out/$rec.bin" cargo build -q $profile ${SIANA_MCU_FEATURES:+--features "$SIANA_MCU_FEATURES"})
+  (cd firmware && SIANA_RECORDING="$root/$out/$rec.bin" cargo build -q $profile ${SIANA_MCU_NO_GAIT:+--no-default-features} ${SIANA_MCU_FEATURES:+--features "$SIANA_MCU_FEATURES"})
   cp "$elf" "$out/$name.elf"
   timeout 600 qemu-system-arm -M mps2-an386 -nographic -semihosting-config enable=on,target=native \
     -icount shift=0 -kernel "$out/$name.elf" >"$out/$name.mcu.out" 2>"$out/$name.mcu.err" || {

@@ -149,6 +149,10 @@ impl Butter4x3 {
         self.design.started = true;
     }
 
+    /// Inlined: with the `stream-gait` feature the stream's per-sample
+    /// path has a second caller (the gait's replay), and out of line this
+    /// cost the calibrated path ≈ 20 instructions a sample (issue 18).
+    #[inline(always)]
     pub fn push(&mut self, x: V3) -> V3 {
         if !self.design.started {
             self.start(x);
