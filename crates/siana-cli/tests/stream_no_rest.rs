@@ -13,7 +13,9 @@ use std::process::Command;
 
 use common::stream::{batch_default, stream};
 use serde_json::Value;
+use siana_core::calibration::stream_gait::BUFFER_S;
 use siana_core::math::Vec3;
+use siana_core::sensor::ImuSeries;
 use siana_lab::sim::{simulate, SimulationSettings};
 
 /// The stream and the batch on a simulated run that never stands still,
@@ -56,6 +58,23 @@ fn simulated(speed: f64, seed: u64, bias: Option<Vec3>, failures: &mut Vec<Strin
         100.0 * rel(summary.distance_m, batch.summary.distance_m),
         100.0 * rel(summary.distance_m, truth_d),
     );
+    // The latency: a stride the replay holds comes out with the
+    // calibration, at the buffer's end (`stream_gait::BUFFER_S`); any
+    // other within the stream's bound, one stride + 0.5 s after its end
+    // (docs/streaming.md, row "latency"; the last sample's, `finish`'s,
+    // excepted as in stream_agreement.rs).
+    let fs = rec.series.sample_rate_hz;
+    let last = strides.iter().map(|x| x.emitted_at).max().unwrap_or(0);
+    for x in strides.iter().filter(|x| x.emitted_at < last) {
+        let at_s = x.emitted_at as f64 / fs;
+        let bound_s = (x.metrics.end_s + x.metrics.stride_time_s + 0.5).max(BUFFER_S + 1.0 / fs);
+        if at_s > bound_s {
+            failures.push(format!(
+                "{what}: the stride ending at {:.2} s emitted at {at_s:.2} s (bound {bound_s:.2} s)",
+                x.metrics.end_s
+            ));
+        }
+    }
     for (against, n, d) in [
         ("batch", batch.strides.len(), batch.summary.distance_m),
         ("truth", truth_n, truth_d),
@@ -83,6 +102,98 @@ fn a_simulated_run_that_never_stands_still_streams_the_batchs_strides() {
         simulated(speed, 1, Some(b), &mut failures);
     }
     assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+/// A recording shorter than the gait buffer, without a rest: `finish`
+/// calibrates from the gait it holds (before, such a recording gave no
+/// strides in the stream; the batch refuses it: fewer than the three
+/// strides its gait calibration asks). The simulated run at 3 m/s cut to
+/// its first 2.5 s (< `BUFFER_S`), against the simulator's strides inside
+/// the cut: their count ±1, and the length of those the stream read
+/// within issue 18's 2 % in sum.
+#[test]
+fn a_recording_shorter_than_the_gait_buffer_is_calibrated_at_its_end() {
+    let mut settings = SimulationSettings {
+        speed_m_s: 3.0,
+        strides: 30,
+        seed: 1,
+        ..SimulationSettings::default()
+    };
+    settings.no_rest();
+    let rec = simulate(&settings).expect("simulates");
+    let fs = rec.series.sample_rate_hz;
+    let cut_s = 2.5;
+    assert!(cut_s < BUFFER_S);
+    let n = (cut_s * fs) as usize;
+    let cut = ImuSeries {
+        sample_rate_hz: fs,
+        acc_m_s2: rec.series.acc_m_s2[..n].to_vec(),
+        gyr_rad_s: rec.series.gyr_rad_s[..n].to_vec(),
+    };
+    let (strides, summary) = stream(&cut);
+    let truth: Vec<_> = rec
+        .truth
+        .strides
+        .iter()
+        .filter(|t| t.end_s <= cut_s)
+        .collect();
+    // Each streamed stride with the truth's that starts within 0.1 s.
+    let pairs: Vec<(f64, f64)> = strides
+        .iter()
+        .filter_map(|s| {
+            truth
+                .iter()
+                .find(|t| (t.start_s - s.metrics.start_s).abs() < 0.1)
+                .map(|t| (s.metrics.stride_length_m, t.stride_length_m))
+        })
+        .collect();
+    let (got, want) = pairs
+        .iter()
+        .fold((0.0, 0.0), |(a, b), p| (a + p.0, b + p.1));
+    let rel = got / want - 1.0;
+    eprintln!(
+        "NO_REST 3 m/s seed 1 cut to {cut_s} s: stream {} strides ({} paired with the truth's, {got:.2} m against {want:.2} m, {:+.2} %), summary {:.2} m; truth {} strides inside the cut; batch: {}",
+        strides.len(),
+        pairs.len(),
+        100.0 * rel,
+        summary.distance_m,
+        truth.len(),
+        batch_default(&cut).map_or("refused".to_string(), |b| format!("{} strides", b.strides.len()))
+    );
+    assert!(!strides.is_empty(), "no strides from the {cut_s} s cut");
+    assert!(
+        // `finish` stamps them with the last sample.
+        strides.iter().all(|s| s.emitted_at == n as u64 - 1),
+        "emitted at the end ({n}): {:?}",
+        strides.iter().map(|s| s.emitted_at).collect::<Vec<_>>()
+    );
+    assert!(
+        strides.len().abs_diff(truth.len()) <= 1,
+        "{} strides, the truth {}",
+        strides.len(),
+        truth.len()
+    );
+    assert!(
+        !pairs.is_empty() && rel.abs() <= 0.02,
+        "length {:+.2} % of the truth's",
+        100.0 * rel
+    );
+    let (off, _) = stream_with_gait_off(&cut);
+    assert!(
+        off.is_empty(),
+        "without the gait calibration: {} strides",
+        off.len()
+    );
+}
+
+/// [`stream`] with `StreamSettings::gait_calibration` off.
+fn stream_with_gait_off(
+    series: &ImuSeries,
+) -> (
+    Vec<siana_core::stream::StreamStride>,
+    siana_core::metrics::Summary,
+) {
+    common::stream::stream_with(series, false)
 }
 
 /// `siana analyze --stream` on `input`: the stride lines and the summary line.

@@ -804,6 +804,11 @@ impl<const N: usize> StreamAnalyzer<N> {
                 );
             }
         }
+        // Shorter than the gait buffer and no rest: its gait all the same.
+        #[cfg(feature = "stream-gait")]
+        if self.processing.is_none() && self.settings.gait_calibration && self.history.next_index() > 0 {
+            self.start_from_gait();
+        }
         if let Some(r) = self.processing.as_ref() {
             let newest = r.input.next_index().checked_sub(1);
             let first = self.history.next_index();
