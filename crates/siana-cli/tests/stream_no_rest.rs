@@ -276,3 +276,101 @@ fn the_bundled_jog_without_its_rests_streams_the_batchs_strides() {
         100.0 * rel
     );
 }
+
+/// The first still run of the rest detector's 0.5 s anywhere in `series`
+/// (xtask's `no_rest::first_still_run`).
+fn first_still_run(series: &ImuSeries) -> Option<(usize, usize)> {
+    use siana_core::calibration::rest::{detect_rest, RestSettings};
+    let settings = RestSettings {
+        max_start_s: series.len() as f64 / series.sample_rate_hz,
+        ..RestSettings::default()
+    };
+    detect_rest(series, &settings)
+        .ok()
+        .map(|r| (r.start, r.end))
+}
+
+/// The PyShoe trials with VICON reference cut of their rests as the
+/// accuracy report's "No rest" section cuts them (from 0.5 s after the
+/// first still run of 0.5 s to the next such run: nothing still of 0.5 s
+/// left), streamed and calibrated from their first strides' gait, against
+/// the stream's batch twin on the same cut (calibrated from the whole
+/// cut's gait). Per recording day (the natural folds): the strides within
+/// ±1 a trial, and the day's distance within issue 18's 2 %.
+#[test]
+fn the_pyshoe_trials_without_their_rests_stream_the_batchs_strides() {
+    use common::stream::{batch, load};
+    use siana_core::sensor::SensorFrameSettings;
+    use siana_lab::data::{data_dir_or_skip, pyshoe_reference, pyshoe_trials};
+    use std::collections::BTreeMap;
+    let Some(dir) = data_dir_or_skip("the PyShoe trials without their rests, streamed") else {
+        return;
+    };
+    let mut days: BTreeMap<String, (usize, usize, f64, f64, usize)> = BTreeMap::new();
+    let mut failures = Vec::new();
+    for trial in pyshoe_trials(&dir) {
+        if pyshoe_reference(&trial).is_none() {
+            continue;
+        }
+        let name = trial.file_stem().unwrap().to_string_lossy().into_owned();
+        let series = load(&trial, &SensorFrameSettings::PYSHOE);
+        let fs = series.sample_rate_hz;
+        let Some((_, rest_end)) = first_still_run(&series) else {
+            continue;
+        };
+        let from = rest_end + (0.5 * fs) as usize;
+        if from >= series.len() {
+            continue;
+        }
+        let tail = series.samples(from..series.len());
+        let to = from + first_still_run(&tail).map_or(tail.len(), |(s, _)| s);
+        let cut = series.samples(from..to);
+        let Some(b) = batch(&cut) else {
+            eprintln!(
+                "NO_REST_PYSHOE {name}: {:.1} s cut, the batch refuses it",
+                cut.len() as f64 / fs
+            );
+            continue;
+        };
+        let (s, summary) = stream(&cut);
+        let rel = summary.distance_m / b.summary.distance_m - 1.0;
+        eprintln!(
+            "NO_REST_PYSHOE {name}: {:.1}-{:.1} s, stream {} strides {:.2} m, batch {} strides {:.2} m ({:+.2} %), first stride emitted {:.2} s into the cut",
+            from as f64 / fs,
+            to as f64 / fs,
+            s.len(),
+            summary.distance_m,
+            b.strides.len(),
+            b.summary.distance_m,
+            100.0 * rel,
+            s.first().map_or(f64::NAN, |x| x.emitted_at as f64 / fs),
+        );
+        if s.len().abs_diff(b.strides.len()) > 1 {
+            failures.push(format!(
+                "{name}: {} strides, the batch {}",
+                s.len(),
+                b.strides.len()
+            ));
+        }
+        let day = days.entry(name[..10].to_string()).or_default();
+        day.0 += s.len();
+        day.1 += b.strides.len();
+        day.2 += summary.distance_m;
+        day.3 += b.summary.distance_m;
+        day.4 += 1;
+    }
+    for (day, (ns, nb, ds, db, trials)) in &days {
+        let rel = ds / db - 1.0;
+        eprintln!(
+            "NO_REST_PYSHOE day {day}: {trials} trials, stream {ns} strides {ds:.1} m, batch {nb} strides {db:.1} m ({:+.2} %)",
+            100.0 * rel
+        );
+        if rel.is_nan() || rel.abs() > 0.02 {
+            failures.push(format!(
+                "{day}: distance {:+.2} % of the batch's",
+                100.0 * rel
+            ));
+        }
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}

@@ -106,8 +106,13 @@ pub fn unpack(s: &Slot) -> (V3, V3) {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct GaitStart {
     pub calibration: Calibration,
-    /// Gravity in the calibrated sensor frame at the first mid-stance of
-    /// a stride at rest (the stance rule's vertical), m/s².
+    /// Gravity in the calibrated sensor frame: the strides' mean, which
+    /// K_A turns to the vertical, as a rest's mean is (the stance rule's
+    /// vertical). Not the first stride's own: one stride's gravity can be
+    /// far off the mean (PyShoe 2017-11-22-11-40-44 cut of its rests: 40°,
+    /// beyond the stance rule's ≈ 30°, so every second mid-stance was
+    /// missed and the cut streamed 66.2 m against the batch's 36.1 m;
+    /// with the mean, 36.9 m; the other days' cuts unchanged), m/s².
     pub mean_acc_m_s2: Vec3,
     /// … and at the buffer's first sample, turned there by the gyro (the
     /// strapdown's initial tilt: the replay starts at sample 0, so that
@@ -434,7 +439,7 @@ pub fn calibrate(n: usize, raw: impl Fn(usize) -> (V3, V3), fs: f64, stance: &St
             k_omega: Mat3::IDENTITY,
             acc_offset_m_s2: None,
         },
-        mean_acc_m_s2: k_a.mul_vec(v64(each[0].2)),
+        mean_acc_m_s2: k_a.mul_vec(v64(g)),
         start_acc_m_s2: k_a.mul_vec(v64(q.rotate(each[0].2))),
         first,
         stance,

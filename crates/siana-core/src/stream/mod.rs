@@ -403,7 +403,7 @@ impl<const N: usize> StreamAnalyzer<N> {
         });
         self.start(g.calibration, g.start_acc_m_s2, at(0), 1);
         if let Some(r) = self.processing.as_mut() {
-            // The stance rule's vertical: the first mid-stance's gravity.
+            // The stance rule's vertical: the strides' mean gravity.
             let still = (g.stance.1 - g.stance.0) as f64;
             r.stance.set_vertical(g.mean_acc_m_s2.0.map(|c| (c * still) as f32));
         }
