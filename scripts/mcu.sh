@@ -60,6 +60,15 @@ siana=$root/target/release/siana
 "$siana" simulate --out "$out/sim-src" --strides 90 --speed 3 --seed 1 >/dev/null
 python3 scripts/mcu_recording.py "$out/sim-src.csv" "$out/sim" --frame siana --seconds 60
 python3 scripts/mcu_recording.py examples/pyshoe-jog.csv "$out/jog" --frame pyshoe
+# The jog cut to 1.9-11.5 s, no rest at either end: the firmware calibrates
+# from the gait (the default `gait` feature) and must print the host's strides.
+python3 - "$out/jog-norest-src.csv" <<'PY'
+import sys
+lines = open("examples/pyshoe-jog.csv").read().splitlines()
+keep = [lines[0]] + [l for l in lines[1:] if 1.9 <= float(l.split(",")[0]) < 11.5]
+open(sys.argv[1], "w").write("\n".join(keep) + "\n")
+PY
+python3 scripts/mcu_recording.py "$out/jog-norest-src.csv" "$out/jog-norest" --frame pyshoe
 
 elf=firmware/target/thumbv7em-none-eabihf/release/siana-firmware
 profile="--release"
@@ -75,6 +84,12 @@ run() { # name preset (the recording is $name without a -size suffix)
 }
 run sim siana
 run jog pyshoe
+if [ -z "${SIANA_MCU_NO_GAIT:-}" ]; then
+  run jog-norest pyshoe
+  grep -h '"source":"gait"' "$out/jog-norest.mcu.out" >/dev/null \
+    || { echo "mcu: the jog without rests was not calibrated from the gait" >&2; exit 1; }
+  echo "mcu: jog without rests (1.9-11.5 s, calibrated from the gait): $(tail -1 "$out/jog-norest.mcu.out")"
+fi
 # The size-optimised build (opt-level "s", firmware/Cargo.toml), on the run.
 elf=firmware/target/thumbv7em-none-eabihf/release-size/siana-firmware
 profile="--profile release-size"
