@@ -16,8 +16,8 @@
 //! (dsp/butterworth's test of 1,660 designs).
 
 /// π/2: its first 33 bits (fdlibm's `pio2_1`) and the rest (`pio2_1t`).
-const PIO2_HI: f64 = 1.570_796_326_734_125_614_17;
-const PIO2_LO: f64 = 6.077_100_506_506_192_249_32e-11;
+const PIO2_HI: f64 = 1.570_796_326_734_125_6;
+const PIO2_LO: f64 = 6.077_100_506_506_192e-11;
 
 /// sin r and cos r for |r| ≤ π/4 + ε: Taylor to r¹⁹ and r¹⁸ (the next
 /// terms, r²¹/21! and r²⁰/20!, are < 10⁻¹⁹ there), by Horner in the
@@ -92,6 +92,10 @@ mod tests {
         assert!(worst_s <= 1.0, "sin: {worst_s} ε");
         assert!(worst_c <= 1.0, "cos: {worst_c} ε");
         assert!(worst_t <= 2.5, "tan: {worst_t} ε");
+        // π/2's first part has 33 significant bits (its 20 low bits zero:
+        // n·PIO2_HI exact for |n| < 2²⁰), and the parts sum to π/2.
+        assert_eq!(PIO2_HI.to_bits() & ((1 << 20) - 1), 0);
+        assert_eq!(PIO2_HI + PIO2_LO, core::f64::consts::FRAC_PI_2);
         assert_eq!(sin_cos(0.0), (0.0, 1.0));
         assert!(sin_cos(f64::NAN).0.is_nan());
     }
