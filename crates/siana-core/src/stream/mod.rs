@@ -403,7 +403,7 @@ impl<const N: usize> StreamAnalyzer<N> {
         });
         self.start(g.calibration, g.start_acc_m_s2, at(0), 1);
         if let Some(r) = self.processing.as_mut() {
-            // The stance rule's vertical: the first mid-stance's gravity.
+            // The stance rule's vertical: the strides' mean gravity.
             let still = (g.stance.1 - g.stance.0) as f64;
             r.stance.set_vertical(g.mean_acc_m_s2.0.map(|c| (c * still) as f32));
         }
@@ -803,6 +803,11 @@ impl<const N: usize> StreamAnalyzer<N> {
                     rest.end - rest.start,
                 );
             }
+        }
+        // Shorter than the gait buffer and no rest: its gait all the same.
+        #[cfg(feature = "stream-gait")]
+        if self.processing.is_none() && self.settings.gait_calibration && self.history.next_index() > 0 {
+            self.start_from_gait();
         }
         if let Some(r) = self.processing.as_ref() {
             let newest = r.input.next_index().checked_sub(1);
