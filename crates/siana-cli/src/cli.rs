@@ -63,7 +63,7 @@ siana evaluate right.json --reference right_foot.reference.csv --left-reference 
     Evaluate(EvaluateArgs),
     /// Simulate a recording with exact truth (PREFIX.csv + PREFIX.truth.json).
     #[command(
-        after_help = "The model (docs/simulator.md): a rigid foot with heel or mid-foot landing, foot-flat, \
+        after_help = "The model (docs/simulator.md): a rigid foot with heel, mid-foot or forefoot landing, foot-flat, \
 push-off about the forefoot and swing; specific force and angular rate derived from the motion; landing \
 vibrations; sensor scale/cross-axis/bias/noise/quantisation/saturation; a mounting tilt; rests at both \
 ends. Deterministic per --seed.\n\nExamples:\n  \
@@ -137,7 +137,8 @@ pub struct SimulateArgs {
     /// A turn: FIRST_STRIDE:STRIDES:DEGREES (positive to the left); repeatable.
     #[arg(long, value_name = "FIRST:N:DEG", allow_hyphen_values = true)]
     pub turn: Vec<String>,
-    /// How the foot lands [default: heel below 3.5 m/s, mid-foot from 3.5 m/s].
+    /// How the foot lands: heel (rear-foot), mid-foot or fore-foot strike
+    /// [default: heel below 3.5 m/s, mid-foot from 3.5 m/s].
     #[arg(long, value_enum, value_name = "STYLE")]
     pub landing: Option<LandingArg>,
     /// Height of the sensor above the loaded sole, m: the lever of the
@@ -210,6 +211,9 @@ pub enum LandingArg {
     Heel,
     /// Nearly flat, flat within a few tens of ms.
     MidFoot,
+    /// The ball of the foot first, nose-down; the heel drops after (no heel roll).
+    #[value(alias = "forefoot")]
+    ForeFoot,
 }
 
 /// Algorithm variants (`--method`).

@@ -56,10 +56,11 @@ fn timing_metrics_follow_the_truth_events() {
 }
 
 #[test]
-fn heel_and_midfoot_landings_read_as_their_strike_types() {
+fn heel_midfoot_and_forefoot_landings_read_as_their_strike_types() {
     for (landing, expect) in [
         (LandingStyle::Heel, StrikeType::Rearfoot),
         (LandingStyle::MidFoot, StrikeType::Midfoot),
+        (LandingStyle::ForeFoot, StrikeType::Forefoot),
     ] {
         let (_, a) = run(SimulationSettings {
             speed_m_s: 3.0,
@@ -73,7 +74,9 @@ fn heel_and_midfoot_landings_read_as_their_strike_types() {
             .filter_map(|s| s.foot_strike_angle_deg)
             .collect();
         // The simulator's heel landing pitches the foot ≈ 20–25° toes-up
-        // at contact, its mid-foot landing ≈ 5°; the strike angle is read
+        // at contact, its mid-foot landing ≈ 5°, its forefoot landing ≈ 7°
+        // nose-down (the heel drop turns it up at ≈ 0.3°/ms after contact,
+        // so a few ms late still reads below −1.6°); the strike angle is read
         // from the detected contact, a few ms after the truth's.
         assert!(!angles.is_empty());
         let share = a

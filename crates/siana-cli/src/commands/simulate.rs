@@ -103,6 +103,7 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
     settings.landing = args.landing.map(|l| match l {
         crate::cli::LandingArg::Heel => LandingStyle::Heel,
         crate::cli::LandingArg::MidFoot => LandingStyle::MidFoot,
+        crate::cli::LandingArg::ForeFoot => LandingStyle::ForeFoot,
     });
     if let Some(h) = args.sensor_height {
         settings.foot.sensor_m.0[2] = h;

@@ -75,6 +75,17 @@ pub(crate) struct Template {
     /// the pitch rate shows partly on the sensor's Y axis (real jogging
     /// data: mid-swing ω_y ≈ 0.6 ω_x).
     pub toe_out: f64,
+    /// The ball of the foot lands first (forefoot strike): the contact and
+    /// the compression are at the metatarsal heads, the foot pivots there
+    /// until it is flat. Otherwise the heel lands first.
+    pub ball_first: bool,
+    /// The swing's peak dorsiflexion rate and the pitch there follow from
+    /// the pitch left to cover between the swing's minimum and the landing
+    /// (trapezoid rule, as the stance key frames), instead of
+    /// `pitch_at_peak_rate` and `peak_rate`: for the landings whose key
+    /// values were not read off a real trial (mid- and forefoot), so that
+    /// the late swing neither overshoots nor stalls.
+    pub rise_from_landing: bool,
 }
 
 const G: f64 = siana_core::sensor::STANDARD_GRAVITY_M_S2;
@@ -110,6 +121,8 @@ impl Template {
                 swing_roll: -3.0 * deg,
                 swing_yaw: -4.0 * deg,
                 toe_out: 12.0 * deg,
+                ball_first: false,
+                rise_from_landing: false,
             },
             GaitMode::Run => Template {
                 speed_m_s: v,
@@ -138,20 +151,62 @@ impl Template {
                 swing_roll: -4.0 * deg,
                 swing_yaw: -5.0 * deg,
                 toe_out: 25.0 * deg,
+                ball_first: false,
+                rise_from_landing: false,
             },
         };
-        if landing == LandingStyle::MidFoot {
-            // The sole lands nearly flat, still plantar-flexing, and the
-            // ground stops the rotation: the peak rate is at contact and the
-            // foot is flat once the 5° are covered.
-            t.pitch_ic = 5.0 * deg;
-            t.rate_ic = -2.0;
-            t.zero_fall_lead_s = 0.03;
-            t.slap_after_s = 0.0;
-            // Less pitch to cover up to the landing: start the rise lower so
-            // the rate can fall smoothly from its peak (no early zero fall).
-            t.pitch_at_peak_rate = -12.0 * deg;
-            t.heel_rise = t.heel_rise.min(t.stance_fraction * 0.5).max(0.08);
+        match landing {
+            LandingStyle::Heel => {}
+            LandingStyle::MidFoot => {
+                // The sole lands nearly flat, still plantar-flexing, and the
+                // ground stops the rotation: the peak rate is at contact and
+                // the foot is flat once the 5° are covered.
+                t.pitch_ic = 5.0 * deg;
+                t.rate_ic = -2.0;
+                t.zero_fall_lead_s = 0.03;
+                t.slap_after_s = 0.0;
+                t.rise_from_landing = true;
+                t.heel_rise = t.heel_rise.min(t.stance_fraction * 0.5).max(0.08);
+            }
+            LandingStyle::ForeFoot => {
+                // The ball of the foot lands first, the foot pitched
+                // nose-down (forefoot strikers land plantar-flexed,
+                // Lieberman et al. 2010, Nature 463; a foot angle below
+                // −1.6° is a forefoot strike, Altman & Davis 2012, Gait &
+                // Posture 35: −7° is a typical value, not a fit to a
+                // recording) and still plantar-flexing (leg retraction,
+                // as the heel landing's run); the ground stops the nose
+                // and the foot turns the other way about the metatarsal
+                // heads while the heel drops: the heel-drop's peak
+                // dorsiflexion rate ≈ 20 ms after contact, the heel down
+                // ≈ 50 ms after it running. Walking on the forefoot
+                // (toe-walking) lands steeper and slower: −10°, the heel
+                // down ≈ 0.14 s after contact.
+                match mode {
+                    GaitMode::Run => {
+                        t.pitch_ic = -7.0 * deg;
+                        t.rate_ic = -1.5;
+                        t.zero_fall_lead_s = 0.03;
+                        t.slap_after_s = 0.02;
+                        t.slap_rate = 4.0;
+                    }
+                    GaitMode::Walk => {
+                        t.pitch_ic = -10.0 * deg;
+                        t.rate_ic = -1.0;
+                        t.zero_fall_lead_s = 0.04;
+                        t.slap_after_s = 0.04;
+                        t.slap_rate = 3.0;
+                    }
+                }
+                // No heel strike: the shock of a forefoot landing is
+                // smaller (Lieberman et al. 2010: no distinct impact
+                // transient, a several-fold lower loading rate); half the
+                // heel's vibration is a conservative middle.
+                t.right_impact_m_s2 *= 0.5;
+                t.right_impact_rad_s *= 0.5;
+                t.ball_first = true;
+                t.rise_from_landing = true;
+            }
         }
         // The heel rise must start after foot flat and well before toe-off.
         let foot_flat = t.landing_knots(0.0, t.stride_time_s).foot_flat_s / t.stride_time_s;
@@ -164,8 +219,10 @@ impl Template {
     /// The pitch key frames of a landing at `t_ic_s` in a stride of
     /// `stride_s`. Pitches follow from the rates by the trapezoid rule,
     /// backwards from foot flat (pitch 0), so the spline between them
-    /// neither overshoots nor stalls: slap `θ_s = θ_ic − ½(|r_ic| + |r_s|)Δt`,
-    /// foot flat `2 θ_s / |r_s|` after the slap, peak `θ_ic + ½ |r_ic| lead`.
+    /// neither overshoots nor stalls: slap `θ_s = θ_ic + ½(r_ic + r_s)Δt`,
+    /// foot flat `−2 θ_s / r_s` after the slap, peak `θ_ic − ½ r_ic lead`.
+    /// A heel landing's slap plantar-flexes (θ > 0, r_s < 0); a forefoot
+    /// landing's heel drop dorsiflexes (θ < 0, r_s > 0).
     pub fn landing_knots(&self, t_ic_s: f64, stride_s: f64) -> LandingKnots {
         let (r_ic, r_s) = (self.rate_ic / stride_s, self.slap_rate / stride_s);
         let zero_fall = (self.zero_fall_lead_s > 0.0).then_some((
@@ -211,6 +268,17 @@ pub(crate) struct LandingKnots {
     pub slap: Option<(f64, f64, f64)>,
     /// Foot flat after IC, s.
     pub foot_flat_s: f64,
+}
+
+impl LandingKnots {
+    /// The landing's first key frame `(time s, pitch rad, rate rad/s)`:
+    /// the pitch's peak, or IC when that is the peak.
+    pub fn first(&self) -> (f64, f64, f64) {
+        match self.zero_fall {
+            Some((t, theta)) => (t, theta, 0.0),
+            None => self.ic,
+        }
+    }
 }
 
 /// One planned stride `[IC(i), IC(i+1))` of the right foot.

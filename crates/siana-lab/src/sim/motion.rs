@@ -119,6 +119,10 @@ struct Contact {
     t_loaded: f64,
     /// Heel rise start: the pivot moves to the forefoot (+∞ for the last contact).
     t_heel_rise: f64,
+    /// A forefoot landing: the compression is the metatarsal heads', and
+    /// the foot pivots there until foot flat `t_flat` (the heel drop).
+    ball_first: bool,
+    t_flat: f64,
     /// Toe-off (+∞ for the last contact).
     t_to: f64,
     /// Loaded heel position (z = 0), heading of progression (rad, 0 = +Y,
@@ -217,19 +221,26 @@ impl Motion {
     fn contact_pose(&self, c: &Contact, t: Jet) -> (JVec3, JQuat) {
         let q = yaw_quat(Jet::constant(c.foot_heading))
             .mul(JQuat::axis_angle(X_AXIS, self.pitch.eval(t)));
+        let from_mtp = self.foot.sensor_m - self.foot.forefoot_m;
         let (pivot, lever) = match &c.compression {
-            Some(h) if t.v < c.t_loaded => (JVec3(h.map(|h| h.eval(t))), self.foot.sensor_m),
+            Some(h) if t.v < c.t_loaded => (
+                JVec3(h.map(|h| h.eval(t))),
+                if c.ball_first {
+                    from_mtp
+                } else {
+                    self.foot.sensor_m
+                },
+            ),
+            _ if c.ball_first && t.v < c.t_flat => (JVec3::constant(self.mtp(c)), from_mtp),
             _ if t.v < c.t_heel_rise => (JVec3::constant(c.heel), self.foot.sensor_m),
-            _ => {
-                let mtp = c.heel
-                    + Quat::from_axis_angle(Vec3::Z, c.foot_heading).rotate(self.foot.forefoot_m);
-                (
-                    JVec3::constant(mtp),
-                    self.foot.sensor_m - self.foot.forefoot_m,
-                )
-            }
+            _ => (JVec3::constant(self.mtp(c)), from_mtp),
         };
         (pivot + q.rotate(JVec3::constant(lever)), q)
+    }
+
+    /// The loaded metatarsal heads of a contact (z of the heel).
+    fn mtp(&self, c: &Contact) -> Vec3 {
+        c.heel + Quat::from_axis_angle(Vec3::Z, c.foot_heading).rotate(self.foot.forefoot_m)
     }
 
     fn swing_pose(&self, sw: &Swing, t: Jet) -> (JVec3, JQuat) {
@@ -271,25 +282,42 @@ impl Motion {
     ) -> (Motion, Events) {
         let strides = &plan.strides;
         let last = strides[strides.len() - 1];
+        // Every landing's key frames: of strides 0..N, then the closing one.
+        let landings: Vec<LandingKnots> = strides
+            .iter()
+            .map(|st| st.template.landing_knots(st.t_ic_s, st.stride_time_s))
+            .chain(core::iter::once(
+                last.template
+                    .landing_knots(plan.final_ic_s, last.stride_time_s),
+            ))
+            .collect();
         // Pitch key frames.
         let mut knots = vec![Knot::flat(plan.start_heel_rise_s)];
         // Toe-off (after a heel rise starting at `t_hr`), the minimum pitch
-        // and the swing's peak dorsiflexion rate.
+        // and the swing's peak dorsiflexion rate, before landing `next`.
         let swing_knots = |knots: &mut Vec<Knot>,
                            tp: &Template,
                            t_hr: f64,
                            t_to: f64,
                            swing_s: f64,
-                           stride_s: f64| {
+                           stride_s: f64,
+                           next: &LandingKnots| {
             let (pitch_to, pitch_min) = tp.push_off_pitches(t_to - t_hr, stride_s);
             knots.push(Knot::new(t_to, pitch_to, tp.rate_to / stride_s));
-            knots.push(Knot::new(t_to + tp.min_after_to * stride_s, pitch_min, 0.0));
+            let t_min = t_to + tp.min_after_to * stride_s;
+            knots.push(Knot::new(t_min, pitch_min, 0.0));
             let t_peak = t_to + tp.peak_rate_at * swing_s;
-            knots.push(Knot::new(
-                t_peak,
-                tp.pitch_at_peak_rate,
-                tp.peak_rate / stride_s,
-            ));
+            let (pitch_peak, rate_peak) = if tp.rise_from_landing {
+                // Trapezoid rule over [min, peak] and [peak, landing's
+                // first key frame]: the rate that covers the pitch between.
+                let (t_l, pitch_l, rate_l) = next.first();
+                let (d1, d2) = (t_peak - t_min, t_l - t_peak);
+                let rate = (2.0 * (pitch_l - pitch_min) - rate_l * d2) / (d1 + d2);
+                (pitch_min + 0.5 * rate * d1, rate)
+            } else {
+                (tp.pitch_at_peak_rate, tp.peak_rate / stride_s)
+            };
+            knots.push(Knot::new(t_peak, pitch_peak, rate_peak));
         };
         let first = &strides[0];
         swing_knots(
@@ -299,11 +327,14 @@ impl Motion {
             plan.start_toe_off_s,
             first.t_ic_s - plan.start_toe_off_s,
             first.stride_time_s,
+            &landings[0],
         );
         let mut contacts = vec![Contact {
             t_ic: f64::NEG_INFINITY,
             t_loaded: f64::NEG_INFINITY,
             t_heel_rise: plan.start_heel_rise_s,
+            ball_first: false,
+            t_flat: f64::NEG_INFINITY,
             t_to: plan.start_toe_off_s,
             heel: Vec3::ZERO,
             heading: 0.0,
@@ -325,9 +356,9 @@ impl Motion {
             };
             heel += heading_dir(heading + 0.5 * turn) * length + Vec3::Z * (s.grade * length);
             heading += turn;
-            let landing = tp.landing_knots(t, st.stride_time_s);
+            let landing = &landings[i];
             let t_ff = t + landing.foot_flat_s;
-            push_landing(&mut knots, &landing);
+            push_landing(&mut knots, landing);
             knots.push(Knot::flat(t_ff));
             let t_to = t + st.stance_s;
             let t_hr = (t + tp.heel_rise * st.stride_time_s)
@@ -341,8 +372,11 @@ impl Motion {
                 t_to,
                 st.stride_time_s - st.stance_s,
                 st.stride_time_s,
+                &landings[i + 1],
             );
-            contacts.push(landing_contact(tp, t, t_ff, t_hr, t_to, heel, heading));
+            contacts.push(landing_contact(
+                tp, &s.foot, t, t_ff, t_hr, t_to, heel, heading,
+            ));
             events.right_ic.push(t);
             events.right_to.push(t_to);
         }
@@ -351,12 +385,13 @@ impl Motion {
         heel += heading_dir(heading + 0.5 * last.turn_rad) * last.length_m
             + Vec3::Z * (s.grade * last.length_m);
         heading += last.turn_rad;
-        let landing = tp.landing_knots(plan.final_ic_s, last.stride_time_s);
+        let landing = &landings[strides.len()];
         let t_ff = plan.final_ic_s + landing.foot_flat_s;
-        push_landing(&mut knots, &landing);
+        push_landing(&mut knots, landing);
         knots.push(Knot::flat(t_ff));
         contacts.push(landing_contact(
             tp,
+            &s.foot,
             plan.final_ic_s,
             t_ff,
             f64::INFINITY,
@@ -405,10 +440,13 @@ fn push_landing(knots: &mut Vec<Knot>, l: &LandingKnots) {
     }
 }
 
-/// A landing contact: heel touches the ground with the sole unloaded and
-/// is stopped by its compression within `compression_s`.
+/// A landing contact: the heel (the metatarsal heads, `ball_first`)
+/// touches the ground with the sole unloaded and is stopped by its
+/// compression within `compression_s`.
+#[allow(clippy::too_many_arguments)]
 fn landing_contact(
     tp: &Template,
+    foot: &FootGeometry,
     t_ic: f64,
     t_ff: f64,
     t_hr: f64,
@@ -420,21 +458,27 @@ fn landing_contact(
     let fwd = heading_dir(heading);
     let v = fwd * tp.touch_forward_m_s + Vec3::Z * -tp.touch_down_m_s;
     let a = fwd * -TOUCH_ACCEL_BACK_M_S2 + Vec3::Z * -TOUCH_ACCEL_DOWN_M_S2;
-    // Displacement from touch to loaded: v·Δ/2 stops the heel without
-    // overshoot (velocity keeps its sign); zero jerk at both ends lets the
-    // force build up smoothly.
+    let foot_heading = heading - tp.toe_out;
+    let loaded = match tp.ball_first {
+        true => heel + Quat::from_axis_angle(Vec3::Z, foot_heading).rotate(foot.forefoot_m),
+        false => heel,
+    };
+    // Displacement from touch to loaded: v·Δ/2 stops the contact point
+    // without overshoot (velocity keeps its sign); zero jerk at both ends
+    // lets the force build up smoothly.
     let d = v * (0.5 * dur) + a * (dur * dur / 12.0);
-    let touch = heel - d;
+    let touch = loaded - d;
     let compression = [0, 1, 2].map(|i| Hermite7 {
         t0_s: t_ic,
         h_s: dur,
-        ends: [touch.0[i], v.0[i], a.0[i], 0.0, heel.0[i], 0.0, 0.0, 0.0],
+        ends: [touch.0[i], v.0[i], a.0[i], 0.0, loaded.0[i], 0.0, 0.0, 0.0],
     });
-    let foot_heading = heading - tp.toe_out;
     Contact {
         t_ic,
         t_loaded: t_ic + dur,
         t_heel_rise: t_hr,
+        ball_first: tp.ball_first,
+        t_flat: t_ff,
         t_to,
         heel,
         heading,

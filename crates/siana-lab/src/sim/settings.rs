@@ -20,6 +20,10 @@ pub enum LandingStyle {
     Heel,
     /// Nearly flat foot (≈ 5° toes-up), flat within a few tens of ms.
     MidFoot,
+    /// The ball of the foot first, pitched nose-down (−7° running, −10°
+    /// walking) and still plantar-flexing; the foot pivots on the
+    /// metatarsal heads while the heel drops to flat (no heel roll).
+    ForeFoot,
 }
 
 /// A change of heading spread evenly over the swings of `strides`
@@ -113,7 +117,8 @@ pub struct SimulationSettings {
     pub final_rest_s: f64,
     /// `None`: walking below 2 m/s, running from 2 m/s.
     pub gait: Option<GaitMode>,
-    /// `None`: heel landing below 3.5 m/s, mid-foot from 3.5 m/s.
+    /// `None`: heel landing below 3.5 m/s, mid-foot from 3.5 m/s (a
+    /// forefoot landing only when asked for).
     pub landing: Option<LandingStyle>,
     /// Changes of heading (none: a straight line along +Y).
     pub turns: Vec<Turn>,
