@@ -52,14 +52,17 @@ pub const FACTORS: [(&str, &[&str]); 9] = [
             "loose 3 mm 40 Hz",
         ],
     ),
-    ("landing", &["heel", "mid-foot"]),
+    ("strike", &["rear-foot", "mid-foot", "fore-foot"]),
     ("rest", &["10 s at the start", "none at either end"]),
 ];
 
-/// The first speed level that runs (2.5 m/s; the simulator runs from 2).
-const RUNNING_FROM_LEVEL: usize = 2;
-/// The index of the landing factor, whose levels apply to running only.
-const LANDING: usize = 7;
+/// The strike factor's levels as the simulator's landings (rear-foot: the
+/// heel first).
+const STRIKES: [(LandingStyle, &str); 3] = [
+    (LandingStyle::Heel, "heel"),
+    (LandingStyle::MidFoot, "mid-foot"),
+    (LandingStyle::ForeFoot, "fore-foot"),
+];
 /// The index of the rest factor.
 const REST: usize = 8;
 
@@ -75,7 +78,7 @@ impl Draw {
     }
 
     fn settings(&self, seed: u64, strides: usize) -> SimulationSettings {
-        let [speed, rate, range, pitch, height, vibration, strap, landing, rest] = self.0;
+        let [speed, rate, range, pitch, height, vibration, strap, strike, rest] = self.0;
         let mut s = SimulationSettings {
             speed_m_s: [1.0, 1.5, 2.5, 3.5, 4.5, 5.5, 6.5][speed],
             strides,
@@ -93,13 +96,9 @@ impl Draw {
                     amplitude_m,
                     frequency_hz,
                 }),
-            // Walking lands on the heel: the simulator's mid-foot walk
-            // pitches back up 0.1 s before contact (an overshoot of its
-            // key frames, not a gait), so the landing varies when running.
-            landing: Some(match (landing, speed >= RUNNING_FROM_LEVEL) {
-                (1, true) => LandingStyle::MidFoot,
-                _ => LandingStyle::Heel,
-            }),
+            // Every recording, walking or running, draws its strike (a
+            // fore-foot walk is toe-walking).
+            landing: Some(STRIKES[strike].0),
             mounting: Mounting {
                 pitch_deg: [0.0, -15.0, -30.0][pitch],
                 ..Mounting::default()
@@ -120,7 +119,7 @@ impl Draw {
     /// sweep's analysis then runs `siana analyze` on it with the default
     /// method and `--mass 70`).
     fn command(&self, seed: u64, strides: usize) -> String {
-        let [speed, _, range, pitch, height, vibration, _, landing, rest] = self.0;
+        let [_, _, range, pitch, height, vibration, _, strike, rest] = self.0;
         let settings = self.settings(seed, strides);
         let mut c = format!(
             "siana simulate --out sweep --seed {seed} --strides {strides} --speed {} --rate {} \
@@ -131,10 +130,7 @@ impl Draw {
             [0, -15, -30][pitch],
             [0.03, 0.065, 0.10][height],
             [0.6, 1.0, 1.25][vibration],
-            match (landing, speed >= RUNNING_FROM_LEVEL) {
-                (1, true) => "mid-foot",
-                _ => "heel",
-            }
+            STRIKES[strike].1
         );
         if let Some(w) = settings.strap {
             let _ = write!(c, " --strap {}:{}", w.amplitude_m * 1e3, w.frequency_hz);
@@ -471,12 +467,13 @@ impl Sweep {
 strides from landing to landing against the simulator's truth. Each recording draws every \
 factor's level independently and uniformly, so each row below is marginal over the other \
 factors (`crates/xtask/src/sweep.rs`). A failed recording is one the analysis \
-refused; its strides count as missed. The landing varies at running speeds only (walking lands \
-on the heel: the simulator's mid-foot walk pitches back up 0.1 s before contact, an overshoot of \
-its key frames), and its rows count running recordings only. D_o spread: the SD across recordings of each \
+refused; its strides count as missed. The strike is drawn by every recording, walking or \
+running (docs/simulator.md): rear-foot (the heel first, ≈ 20–25° toes-up, a heel roll to flat), \
+mid-foot (≈ 5° toes-up, flat within tens of ms) or fore-foot (the ball of the foot first, ≈ 7° \
+nose-down running and 10° walking, the heel dropping after about the metatarsal heads: no heel \
+roll; a fore-foot walk is toe-walking). D_o spread: the SD across recordings of each \
 recording's median landing offset, at 200 Hz and above; gross: landings more than {GROSS_MS} ms \
-from their recording's median offset, plus missed and extra landings. Forefoot strikes are not \
-simulated yet (the simulator's contact model pivots on the heel first).\n",
+from their recording's median offset, plus missed and extra landings.\n",
             s.recordings, s.strides, s.seed
         );
         if let Some(rest) = s.rest {
@@ -494,9 +491,7 @@ simulated yet (the simulator's contact model pivots on the heel first).\n",
                 "| {factor} | recordings (failed) | strides matched / reference | length bias % | length RMSE % | length median abs. % | recordings over 2 % | D_o spread ms | D_o gross | D_f RMSE ms | I_o RMSE ms |\n|---|---|---|---|---|---|---|---|---|---|---|"
             );
             for (l, level) in levels.iter().enumerate() {
-                let row = LevelRow::of(self.runs.iter().filter(|(d, _)| {
-                    d.0[f] == l && (f != LANDING || d.0[0] >= RUNNING_FROM_LEVEL)
-                }));
+                let row = LevelRow::of(self.runs.iter().filter(|(d, _)| d.0[f] == l));
                 let _ = writeln!(
                     out,
                     "| {level} | {} ({}) | {} / {} | {} | {} | {} | {} | {} | {} | {} | {} |",
