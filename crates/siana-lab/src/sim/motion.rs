@@ -39,6 +39,11 @@ struct Knot {
     theta: f64,
     rate: f64,
     flat: bool,
+    /// The rate's extreme: zero acceleration and jerk (a forefoot contact,
+    /// where the ground reverses the rotation: the reversal starts at
+    /// contact, not in the air before it, as neighbours' central
+    /// differences would have it).
+    extreme: bool,
 }
 
 impl Knot {
@@ -48,6 +53,7 @@ impl Knot {
             theta: 0.0,
             rate: 0.0,
             flat: true,
+            extreme: false,
         }
     }
     fn new(t: f64, theta: f64, rate: f64) -> Knot {
@@ -56,6 +62,13 @@ impl Knot {
             theta,
             rate,
             flat: false,
+            extreme: false,
+        }
+    }
+    fn extreme(t: f64, theta: f64, rate: f64) -> Knot {
+        Knot {
+            extreme: true,
+            ..Knot::new(t, theta, rate)
         }
     }
 }
@@ -70,7 +83,7 @@ impl PitchSpline {
     fn new(knots: &[Knot]) -> PitchSpline {
         let n = knots.len();
         let central = |values: &[f64], i: usize| {
-            if knots[i].flat {
+            if knots[i].flat || knots[i].extreme {
                 return 0.0;
             }
             let (a, b) = (i.saturating_sub(1), (i + 1).min(n - 1));
@@ -429,12 +442,18 @@ impl Motion {
 }
 
 /// The landing's pitch key frames before foot flat: the pitch's peak (when
-/// it precedes IC), IC, the slap's peak rate.
+/// it precedes IC), IC, the slap's peak rate. A contact that reverses the
+/// rotation (the slap turns the other way than the foot arrives) is the
+/// rate's extreme.
 fn push_landing(knots: &mut Vec<Knot>, l: &LandingKnots) {
     if let Some((t, theta)) = l.zero_fall {
         knots.push(Knot::new(t, theta, 0.0));
     }
-    knots.push(Knot::new(l.ic.0, l.ic.1, l.ic.2));
+    let reverses = l.slap.is_some_and(|(_, _, rate)| rate * l.ic.2 < 0.0);
+    knots.push(match reverses {
+        true => Knot::extreme(l.ic.0, l.ic.1, l.ic.2),
+        false => Knot::new(l.ic.0, l.ic.1, l.ic.2),
+    });
     if let Some((t, theta, rate)) = l.slap {
         knots.push(Knot::new(t, theta, rate));
     }
