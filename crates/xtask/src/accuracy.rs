@@ -763,6 +763,7 @@ pub fn run(args: &AccuracyArgs) -> anyhow::Result<()> {
         &settings,
     )?));
     let mut sweep_markdown = String::new();
+    let mut sweep_plots = Vec::new();
     if args.sweep > 0 {
         let sweep_settings = crate::sweep::SweepSettings {
             recordings: args.sweep,
@@ -782,7 +783,10 @@ pub fn run(args: &AccuracyArgs) -> anyhow::Result<()> {
         }
         targets.uncertainty.sweep = sweep.sd_pairs();
         targets.uncertainty.sweep_factors = &crate::sweep::FACTORS;
-        sweep_markdown = sweep.markdown();
+        sweep_markdown = sweep.markdown(plot_dir.as_deref());
+        if args.plots.is_some() {
+            sweep_plots = sweep.plots();
+        }
         if let Some(path) = &args.sweep_csv {
             std::fs::write(path, sweep.csv())
                 .with_context(|| format!("writing {}", path.display()))?;
@@ -797,6 +801,7 @@ pub fn run(args: &AccuracyArgs) -> anyhow::Result<()> {
         files.extend(
             bland_altman_plots(&groups)
                 .into_iter()
+                .chain(sweep_plots)
                 .map(|(name, svg)| (dir.join(name), svg)),
         );
     }

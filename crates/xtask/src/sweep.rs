@@ -456,8 +456,10 @@ const LEFT_GOAL_MS: f64 = 10.0;
 const WORST_SHOWN: usize = 12;
 
 impl Sweep {
-    /// The report section (markdown).
-    pub fn markdown(&self) -> String {
+    /// The report section (markdown); with `plot_dir` (relative to the
+    /// report) each factor's table is followed by its plot
+    /// ([`Sweep::plots`]).
+    pub fn markdown(&self, plot_dir: Option<&str>) -> String {
         let s = &self.settings;
         let mut out = String::new();
         let _ = writeln!(
@@ -538,6 +540,13 @@ from their recording's median offset, plus missed and extra landings.\n",
                 }
             }
             out.push('\n');
+            if let Some(dir) = plot_dir {
+                let _ = writeln!(
+                    out,
+                    "![stride length error by {factor}]({dir}/{})\n",
+                    plot_name(factor)
+                );
+            }
         }
         let _ = writeln!(
             out,
@@ -617,6 +626,150 @@ from their recording's median offset, plus missed and extra landings.\n",
         }
         out
     }
+}
+
+/// The file name of a factor's plot: `sweep_` and the factor's name in
+/// lower-case ASCII words joined by `_` ("speed, m/s" → `sweep_speed_m_s.svg`).
+fn plot_name(factor: &str) -> String {
+    let words: Vec<String> = factor
+        .split(|c: char| !c.is_ascii_alphanumeric())
+        .filter(|w| !w.is_empty())
+        .map(str::to_ascii_lowercase)
+        .collect();
+    format!("sweep_{}.svg", words.join("_"))
+}
+
+impl Sweep {
+    /// One plot per factor (SVG, written by hand as the Bland–Altman plots
+    /// are): each level's stride-length bias (dot) and RMSE (square), %,
+    /// with the ±2 % goal; `(file name, SVG)`.
+    pub fn plots(&self) -> Vec<(String, String)> {
+        FACTORS
+            .iter()
+            .enumerate()
+            .map(|(f, (factor, levels))| {
+                let rows: Vec<LevelRow> = (0..levels.len())
+                    .map(|l| LevelRow::of(self.runs.iter().filter(|(d, _)| d.0[f] == l)))
+                    .collect();
+                (plot_name(factor), level_plot(factor, levels, &rows))
+            })
+            .collect()
+    }
+}
+
+/// A factor's plot ([`Sweep::plots`]).
+fn level_plot(factor: &str, levels: &[&str], rows: &[LevelRow]) -> String {
+    const W: f64 = 640.0;
+    const H: f64 = 360.0;
+    const LEFT: f64 = 70.0;
+    const RIGHT: f64 = 20.0;
+    const TOP: f64 = 40.0;
+    const BOTTOM: f64 = 80.0;
+    let values = rows
+        .iter()
+        .flat_map(|r| [r.length_bias_pct, r.length_rmse_pct])
+        .flatten();
+    let hi = values.clone().fold(LENGTH_RMSE_GOAL_PCT, f64::max).max(0.0) * 1.15;
+    let lo = values.fold(-LENGTH_RMSE_GOAL_PCT, f64::min).min(0.0) * 1.15;
+    let (pw, ph) = (W - LEFT - RIGHT, H - TOP - BOTTOM);
+    let px = |i: usize| LEFT + (i as f64 + 0.5) / levels.len() as f64 * pw;
+    let py = |y: f64| TOP + (hi - y) / (hi - lo) * ph;
+    let esc = |t: &str| {
+        t.replace('&', "&amp;")
+            .replace('<', "&lt;")
+            .replace('>', "&gt;")
+    };
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{W}" height="{H}" viewBox="0 0 {W} {H}" font-family="sans-serif" font-size="12">"#
+    );
+    let _ = writeln!(s, r#"<rect width="{W}" height="{H}" fill="white"/>"#);
+    let _ = writeln!(
+        s,
+        r#"<text x="{:.1}" y="22" text-anchor="middle" font-size="14">Simulator sweep: stride length error by {}</text>"#,
+        W / 2.0,
+        esc(factor)
+    );
+    let _ = writeln!(
+        s,
+        r#"<rect x="{LEFT}" y="{TOP}" width="{pw}" height="{ph}" fill="none" stroke="black"/>"#
+    );
+    // The zero line and the ±goal.
+    for (y, dash) in [
+        (0.0, ""),
+        (LENGTH_RMSE_GOAL_PCT, r#" stroke-dasharray="6 4""#),
+        (-LENGTH_RMSE_GOAL_PCT, r#" stroke-dasharray="6 4""#),
+    ] {
+        let _ = writeln!(
+            s,
+            r#"<line x1="{LEFT}" y1="{:.1}" x2="{:.1}" y2="{:.1}" stroke="gray"{dash}/>"#,
+            py(y),
+            LEFT + pw,
+            py(y)
+        );
+        let _ = writeln!(
+            s,
+            r#"<text x="{:.1}" y="{:.1}" text-anchor="end">{y:+.0} %</text>"#,
+            LEFT - 6.0,
+            py(y) + 4.0
+        );
+    }
+    for (i, (level, row)) in levels.iter().zip(rows).enumerate() {
+        let x = px(i);
+        let _ = writeln!(
+            s,
+            r#"<text x="{x:.1}" y="{:.1}" text-anchor="middle">{}</text>"#,
+            TOP + ph + 18.0,
+            esc(level)
+        );
+        let _ = writeln!(
+            s,
+            r#"<text x="{x:.1}" y="{:.1}" text-anchor="middle" fill="gray">n {}</text>"#,
+            TOP + ph + 34.0,
+            row.matched_strides
+        );
+        if let Some(b) = row.length_bias_pct {
+            let _ = writeln!(
+                s,
+                r#"<circle cx="{x:.1}" cy="{:.1}" r="5" fill="steelblue"/>"#,
+                py(b)
+            );
+        }
+        if let Some(r) = row.length_rmse_pct {
+            let _ = writeln!(
+                s,
+                r#"<rect x="{:.1}" y="{:.1}" width="10" height="10" fill="darkorange"/>"#,
+                x - 5.0,
+                py(r) - 5.0
+            );
+        }
+    }
+    let ly = H - 18.0;
+    let _ = writeln!(
+        s,
+        r#"<circle cx="{LEFT}" cy="{:.1}" r="5" fill="steelblue"/><text x="{:.1}" y="{ly:.1}">bias %</text>"#,
+        ly - 4.0,
+        LEFT + 10.0
+    );
+    let _ = writeln!(
+        s,
+        r#"<rect x="{:.1}" y="{:.1}" width="10" height="10" fill="darkorange"/><text x="{:.1}" y="{ly:.1}">RMSE %</text>"#,
+        LEFT + 95.0,
+        ly - 9.0,
+        LEFT + 110.0
+    );
+    let _ = writeln!(
+        s,
+        r#"<line x1="{:.1}" y1="{:.1}" x2="{:.1}" y2="{:.1}" stroke="gray" stroke-dasharray="6 4"/><text x="{:.1}" y="{ly:.1}">goal: RMSE ≤ {LENGTH_RMSE_GOAL_PCT} %</text>"#,
+        LEFT + 190.0,
+        ly - 4.0,
+        LEFT + 220.0,
+        ly - 4.0,
+        LEFT + 226.0
+    );
+    s.push_str("</svg>\n");
+    s
 }
 
 impl Sweep {
@@ -706,8 +859,20 @@ mod tests {
             seed: 5,
             rest: None,
         };
-        let a = run(&settings, |_, _| {}).unwrap().markdown();
-        assert_eq!(a, run(&settings, |_, _| {}).unwrap().markdown());
+        let sweep = run(&settings, |_, _| {}).unwrap();
+        let a = sweep.markdown(Some("img"));
+        assert_eq!(a, run(&settings, |_, _| {}).unwrap().markdown(Some("img")));
+        // One plot per factor, each linked under its table.
+        let plots = sweep.plots();
+        assert_eq!(plots.len(), FACTORS.len());
+        for (name, svg) in &plots {
+            assert!(a.contains(&format!("(img/{name})")), "{name}");
+            assert!(
+                svg.starts_with("<svg") && svg.ends_with("</svg>\n"),
+                "{name}"
+            );
+        }
+        assert!(plots.iter().any(|(n, _)| n == "sweep_speed_m_s.svg"));
         for (factor, _) in FACTORS {
             assert!(a.contains(&format!("| {factor} |")), "{factor}");
         }
