@@ -52,16 +52,23 @@ pub const FACTORS: [(&str, &[&str]); 9] = [
             "loose 3 mm 40 Hz",
         ],
     ),
-    ("landing", &["heel", "mid-foot"]),
+    ("strike", &["rear-foot", "mid-foot", "fore-foot"]),
     ("rest", &["10 s at the start", "none at either end"]),
 ];
 
-/// The first speed level that runs (2.5 m/s; the simulator runs from 2).
-const RUNNING_FROM_LEVEL: usize = 2;
-/// The index of the landing factor, whose levels apply to running only.
-const LANDING: usize = 7;
+/// The strike factor's levels as the simulator's landings (rear-foot: the
+/// heel first).
+const STRIKES: [(LandingStyle, &str); 3] = [
+    (LandingStyle::Heel, "heel"),
+    (LandingStyle::MidFoot, "mid-foot"),
+    (LandingStyle::ForeFoot, "fore-foot"),
+];
+/// The index of the strike factor.
+const STRIKE: usize = 7;
 /// The index of the rest factor.
 const REST: usize = 8;
+/// The first speed level that runs (2.5 m/s; the simulator runs from 2).
+const RUNNING_FROM_LEVEL: usize = 2;
 
 /// One recording's draw: the level index of each factor.
 #[derive(Debug, Clone, Copy)]
@@ -75,7 +82,7 @@ impl Draw {
     }
 
     fn settings(&self, seed: u64, strides: usize) -> SimulationSettings {
-        let [speed, rate, range, pitch, height, vibration, strap, landing, rest] = self.0;
+        let [speed, rate, range, pitch, height, vibration, strap, strike, rest] = self.0;
         let mut s = SimulationSettings {
             speed_m_s: [1.0, 1.5, 2.5, 3.5, 4.5, 5.5, 6.5][speed],
             strides,
@@ -93,13 +100,9 @@ impl Draw {
                     amplitude_m,
                     frequency_hz,
                 }),
-            // Walking lands on the heel: the simulator's mid-foot walk
-            // pitches back up 0.1 s before contact (an overshoot of its
-            // key frames, not a gait), so the landing varies when running.
-            landing: Some(match (landing, speed >= RUNNING_FROM_LEVEL) {
-                (1, true) => LandingStyle::MidFoot,
-                _ => LandingStyle::Heel,
-            }),
+            // Every recording, walking or running, draws its strike (a
+            // fore-foot walk is toe-walking).
+            landing: Some(STRIKES[strike].0),
             mounting: Mounting {
                 pitch_deg: [0.0, -15.0, -30.0][pitch],
                 ..Mounting::default()
@@ -120,7 +123,7 @@ impl Draw {
     /// sweep's analysis then runs `siana analyze` on it with the default
     /// method and `--mass 70`).
     fn command(&self, seed: u64, strides: usize) -> String {
-        let [speed, _, range, pitch, height, vibration, _, landing, rest] = self.0;
+        let [_, _, range, pitch, height, vibration, _, strike, rest] = self.0;
         let settings = self.settings(seed, strides);
         let mut c = format!(
             "siana simulate --out sweep --seed {seed} --strides {strides} --speed {} --rate {} \
@@ -131,10 +134,7 @@ impl Draw {
             [0, -15, -30][pitch],
             [0.03, 0.065, 0.10][height],
             [0.6, 1.0, 1.25][vibration],
-            match (landing, speed >= RUNNING_FROM_LEVEL) {
-                (1, true) => "mid-foot",
-                _ => "heel",
-            }
+            STRIKES[strike].1
         );
         if let Some(w) = settings.strap {
             let _ = write!(c, " --strap {}:{}", w.amplitude_m * 1e3, w.frequency_hz);
@@ -460,8 +460,10 @@ const LEFT_GOAL_MS: f64 = 10.0;
 const WORST_SHOWN: usize = 12;
 
 impl Sweep {
-    /// The report section (markdown).
-    pub fn markdown(&self) -> String {
+    /// The report section (markdown); with `plot_dir` (relative to the
+    /// report) each factor's table is followed by its plot
+    /// ([`Sweep::plots`]).
+    pub fn markdown(&self, plot_dir: Option<&str>) -> String {
         let s = &self.settings;
         let mut out = String::new();
         let _ = writeln!(
@@ -471,12 +473,13 @@ impl Sweep {
 strides from landing to landing against the simulator's truth. Each recording draws every \
 factor's level independently and uniformly, so each row below is marginal over the other \
 factors (`crates/xtask/src/sweep.rs`). A failed recording is one the analysis \
-refused; its strides count as missed. The landing varies at running speeds only (walking lands \
-on the heel: the simulator's mid-foot walk pitches back up 0.1 s before contact, an overshoot of \
-its key frames), and its rows count running recordings only. D_o spread: the SD across recordings of each \
+refused; its strides count as missed. The strike is drawn by every recording, walking or \
+running (docs/simulator.md): rear-foot (the heel first, ≈ 20–25° toes-up, a heel roll to flat), \
+mid-foot (≈ 5° toes-up, flat within tens of ms) or fore-foot (the ball of the foot first, ≈ 7° \
+nose-down running and 10° walking, the heel dropping after about the metatarsal heads: no heel \
+roll; a fore-foot walk is toe-walking). D_o spread: the SD across recordings of each \
 recording's median landing offset, at 200 Hz and above; gross: landings more than {GROSS_MS} ms \
-from their recording's median offset, plus missed and extra landings. Forefoot strikes are not \
-simulated yet (the simulator's contact model pivots on the heel first).\n",
+from their recording's median offset, plus missed and extra landings.\n",
             s.recordings, s.strides, s.seed
         );
         if let Some(rest) = s.rest {
@@ -494,9 +497,7 @@ simulated yet (the simulator's contact model pivots on the heel first).\n",
                 "| {factor} | recordings (failed) | strides matched / reference | length bias % | length RMSE % | length median abs. % | recordings over 2 % | D_o spread ms | D_o gross | D_f RMSE ms | I_o RMSE ms |\n|---|---|---|---|---|---|---|---|---|---|---|"
             );
             for (l, level) in levels.iter().enumerate() {
-                let row = LevelRow::of(self.runs.iter().filter(|(d, _)| {
-                    d.0[f] == l && (f != LANDING || d.0[0] >= RUNNING_FROM_LEVEL)
-                }));
+                let row = LevelRow::of(self.runs.iter().filter(|(d, _)| d.0[f] == l));
                 let _ = writeln!(
                     out,
                     "| {level} | {} ({}) | {} / {} | {} | {} | {} | {} | {} | {} | {} | {} |",
@@ -543,6 +544,13 @@ simulated yet (the simulator's contact model pivots on the heel first).\n",
                 }
             }
             out.push('\n');
+            if let Some(dir) = plot_dir {
+                let _ = writeln!(
+                    out,
+                    "![stride length error by {factor}]({dir}/{})\n",
+                    plot_name(factor)
+                );
+            }
         }
         let _ = writeln!(
             out,
@@ -571,6 +579,7 @@ simulated yet (the simulator's contact model pivots on the heel first).\n",
             all.gross,
             if all.gross == 0 { "met" } else { "**missed**" }
         );
+        out.push_str(&self.strike_offsets());
         // The recordings that fail worst, each with the command that
         // writes it, so that a failure can be reproduced and studied.
         let mut ranked: Vec<(usize, f64)> = self
@@ -622,6 +631,209 @@ simulated yet (the simulator's contact model pivots on the heel first).\n",
         }
         out
     }
+}
+
+impl Sweep {
+    /// Where each strike's landings are read, walking and running: the
+    /// median over recordings (≥ 200 Hz) of each recording's median D_o
+    /// offset, and the gross errors, with what causes the differences.
+    fn strike_offsets(&self) -> String {
+        let mut out = String::from(
+            "\nD_o by strike and gait: the median over recordings (at 200 Hz and above) of each \
+recording's median landing offset, ms, its spread (SD), and the gross errors (all rates); \
+a constant offset per strike is one no per-device constant removes when strikes mix.\n\n\
+| strike | walking: median offset ms | SD ms | gross | running: median offset ms | SD ms | gross |\n|---|---|---|---|---|---|---|\n",
+        );
+        for (l, level) in FACTORS[STRIKE].1.iter().enumerate() {
+            let mut cells = Vec::new();
+            for running in [false, true] {
+                let runs: Vec<&(Draw, Outcome)> = self
+                    .runs
+                    .iter()
+                    .filter(|(d, o)| {
+                        d.0[STRIKE] == l
+                            && (d.0[0] >= RUNNING_FROM_LEVEL) == running
+                            && o.failed.is_none()
+                    })
+                    .collect();
+                let medians: Vec<f64> = runs
+                    .iter()
+                    .filter(|(d, _)| d.0[1] >= 1)
+                    .filter_map(|(_, o)| median(&o.landing_offsets_ms))
+                    .collect();
+                cells.push(format!(
+                    "{} | {} | {}",
+                    cell(median(&medians), 1),
+                    cell(sd(&medians), 1),
+                    runs.iter().map(|(_, o)| o.gross).sum::<usize>()
+                ));
+            }
+            let _ = writeln!(out, "| {level} | {} | {} |", cells[0], cells[1]);
+        }
+        out.push_str(
+            "\nWhy the strikes differ (`siana simulate --landing fore-foot`, docs/simulator.md): \
+walking, D_o is ω_x's zero fall (the heel lands at peak dorsiflexion); a mid- or fore-foot walk \
+arrives plantar-flexing, its pitch peaks 30–40 ms before contact, so its landings read that much \
+early. A physical fix was tried and not kept: reading a walking landing at the lobe minimum when the \
+lobe after the zero fall covers less than a rear-foot strike's 8° (Altman & Davis 2012) brings the \
+simulator's mid- and fore-foot walks to +10 and −4 ms, but moves the shared data: pyshoe-vicon \
+walking D_o in bounds 370 → 363, the stride rule 99.6 → 99.4 % (2017-11-22: 1 → 2 misses). \
+Running, D_o is the impact burst's onset; a fore-foot landing's vibration is half a heel \
+strike's (no impact transient, Lieberman et al. 2010), so the burst's peak is the sole's \
+compression, whose onset the zero-phase 15 Hz high-pass spreads ≈ 10 ms before contact (a heel \
+strike without vibrations, `--no-impacts`, reads −10 ms as well). The gross errors of the \
+fore-foot recordings without rest are each the first landing, read 42–56 ms late (the 12 \
+recordings listed below, checked one by one): the first swing from standing rotates slowly \
+(ω_x ≈ 3.4 rad/s at 5.5 m/s, seed 2026064), and the heel drop's dorsiflexion peak right \
+after the forefoot lands is taken for its mid-swing peak (the toe-off is read just before it, \
+the landing after it). These are open: the gait rules are not changed here.\n",
+        );
+        out
+    }
+}
+
+/// The file name of a factor's plot: `sweep_` and the factor's name in
+/// lower-case ASCII words joined by `_` ("speed, m/s" → `sweep_speed_m_s.svg`).
+fn plot_name(factor: &str) -> String {
+    let words: Vec<String> = factor
+        .split(|c: char| !c.is_ascii_alphanumeric())
+        .filter(|w| !w.is_empty())
+        .map(str::to_ascii_lowercase)
+        .collect();
+    format!("sweep_{}.svg", words.join("_"))
+}
+
+impl Sweep {
+    /// One plot per factor (SVG, written by hand as the Bland–Altman plots
+    /// are): each level's stride-length bias (dot) and RMSE (square), %,
+    /// with the ±2 % goal; `(file name, SVG)`.
+    pub fn plots(&self) -> Vec<(String, String)> {
+        FACTORS
+            .iter()
+            .enumerate()
+            .map(|(f, (factor, levels))| {
+                let rows: Vec<LevelRow> = (0..levels.len())
+                    .map(|l| LevelRow::of(self.runs.iter().filter(|(d, _)| d.0[f] == l)))
+                    .collect();
+                (plot_name(factor), level_plot(factor, levels, &rows))
+            })
+            .collect()
+    }
+}
+
+/// A factor's plot ([`Sweep::plots`]).
+fn level_plot(factor: &str, levels: &[&str], rows: &[LevelRow]) -> String {
+    const W: f64 = 640.0;
+    const H: f64 = 360.0;
+    const LEFT: f64 = 70.0;
+    const RIGHT: f64 = 20.0;
+    const TOP: f64 = 40.0;
+    const BOTTOM: f64 = 80.0;
+    let values = rows
+        .iter()
+        .flat_map(|r| [r.length_bias_pct, r.length_rmse_pct])
+        .flatten();
+    let hi = values.clone().fold(LENGTH_RMSE_GOAL_PCT, f64::max).max(0.0) * 1.15;
+    let lo = values.fold(-LENGTH_RMSE_GOAL_PCT, f64::min).min(0.0) * 1.15;
+    let (pw, ph) = (W - LEFT - RIGHT, H - TOP - BOTTOM);
+    let px = |i: usize| LEFT + (i as f64 + 0.5) / levels.len() as f64 * pw;
+    let py = |y: f64| TOP + (hi - y) / (hi - lo) * ph;
+    let esc = |t: &str| {
+        t.replace('&', "&amp;")
+            .replace('<', "&lt;")
+            .replace('>', "&gt;")
+    };
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{W}" height="{H}" viewBox="0 0 {W} {H}" font-family="sans-serif" font-size="12">"#
+    );
+    let _ = writeln!(s, r#"<rect width="{W}" height="{H}" fill="white"/>"#);
+    let _ = writeln!(
+        s,
+        r#"<text x="{:.1}" y="22" text-anchor="middle" font-size="14">Simulator sweep: stride length error by {}</text>"#,
+        W / 2.0,
+        esc(factor)
+    );
+    let _ = writeln!(
+        s,
+        r#"<rect x="{LEFT}" y="{TOP}" width="{pw}" height="{ph}" fill="none" stroke="black"/>"#
+    );
+    // The zero line and the ±goal.
+    for (y, dash) in [
+        (0.0, ""),
+        (LENGTH_RMSE_GOAL_PCT, r#" stroke-dasharray="6 4""#),
+        (-LENGTH_RMSE_GOAL_PCT, r#" stroke-dasharray="6 4""#),
+    ] {
+        let _ = writeln!(
+            s,
+            r#"<line x1="{LEFT}" y1="{:.1}" x2="{:.1}" y2="{:.1}" stroke="gray"{dash}/>"#,
+            py(y),
+            LEFT + pw,
+            py(y)
+        );
+        let _ = writeln!(
+            s,
+            r#"<text x="{:.1}" y="{:.1}" text-anchor="end">{y:+.0} %</text>"#,
+            LEFT - 6.0,
+            py(y) + 4.0
+        );
+    }
+    for (i, (level, row)) in levels.iter().zip(rows).enumerate() {
+        let x = px(i);
+        let _ = writeln!(
+            s,
+            r#"<text x="{x:.1}" y="{:.1}" text-anchor="middle">{}</text>"#,
+            TOP + ph + 18.0,
+            esc(level)
+        );
+        let _ = writeln!(
+            s,
+            r#"<text x="{x:.1}" y="{:.1}" text-anchor="middle" fill="gray">n {}</text>"#,
+            TOP + ph + 34.0,
+            row.matched_strides
+        );
+        if let Some(b) = row.length_bias_pct {
+            let _ = writeln!(
+                s,
+                r#"<circle cx="{x:.1}" cy="{:.1}" r="5" fill="steelblue"/>"#,
+                py(b)
+            );
+        }
+        if let Some(r) = row.length_rmse_pct {
+            let _ = writeln!(
+                s,
+                r#"<rect x="{:.1}" y="{:.1}" width="10" height="10" fill="darkorange"/>"#,
+                x - 5.0,
+                py(r) - 5.0
+            );
+        }
+    }
+    let ly = H - 18.0;
+    let _ = writeln!(
+        s,
+        r#"<circle cx="{LEFT}" cy="{:.1}" r="5" fill="steelblue"/><text x="{:.1}" y="{ly:.1}">bias %</text>"#,
+        ly - 4.0,
+        LEFT + 10.0
+    );
+    let _ = writeln!(
+        s,
+        r#"<rect x="{:.1}" y="{:.1}" width="10" height="10" fill="darkorange"/><text x="{:.1}" y="{ly:.1}">RMSE %</text>"#,
+        LEFT + 95.0,
+        ly - 9.0,
+        LEFT + 110.0
+    );
+    let _ = writeln!(
+        s,
+        r#"<line x1="{:.1}" y1="{:.1}" x2="{:.1}" y2="{:.1}" stroke="gray" stroke-dasharray="6 4"/><text x="{:.1}" y="{ly:.1}">goal: RMSE ≤ {LENGTH_RMSE_GOAL_PCT} %</text>"#,
+        LEFT + 190.0,
+        ly - 4.0,
+        LEFT + 220.0,
+        ly - 4.0,
+        LEFT + 226.0
+    );
+    s.push_str("</svg>\n");
+    s
 }
 
 impl Sweep {
@@ -711,8 +923,20 @@ mod tests {
             seed: 5,
             rest: None,
         };
-        let a = run(&settings, |_, _| {}).unwrap().markdown();
-        assert_eq!(a, run(&settings, |_, _| {}).unwrap().markdown());
+        let sweep = run(&settings, |_, _| {}).unwrap();
+        let a = sweep.markdown(Some("img"));
+        assert_eq!(a, run(&settings, |_, _| {}).unwrap().markdown(Some("img")));
+        // One plot per factor, each linked under its table.
+        let plots = sweep.plots();
+        assert_eq!(plots.len(), FACTORS.len());
+        for (name, svg) in &plots {
+            assert!(a.contains(&format!("(img/{name})")), "{name}");
+            assert!(
+                svg.starts_with("<svg") && svg.ends_with("</svg>\n"),
+                "{name}"
+            );
+        }
+        assert!(plots.iter().any(|(n, _)| n == "sweep_speed_m_s.svg"));
         for (factor, _) in FACTORS {
             assert!(a.contains(&format!("| {factor} |")), "{factor}");
         }
