@@ -263,7 +263,7 @@ impl Agreement {
         eprintln!(
             "AGREEMENT {what}: {} trials, strides batch {} stream {} paired {}; \
              |Δ landing| median {:.1} ms p95 {:.1} ms; |Δ stance| median {:.1} ms p95 {:.1} ms; \
-             |Δ length| median {:.3} m p95 {:.3} m max {:.3} m (p95 {:.1} %); \
+             |Δ length| median {:.4} m p95 {:.4} m max {:.3} m (p95 {:.1} %); \
              |Δ height| p95 {:.3} m; |Δ mean speed| p95 {:.3} m/s; \
              emitted after the stride's end: median {:.2} s, max {:.2} s, \
              max over (stride time + 0.5 s) {:+.2} s",
@@ -501,11 +501,11 @@ fn stream_agrees_with_batch_on_the_shared_recordings() {
     // stance, where the stream only puts the gravity its tilt leaks where
     // it was made (`readout::TiltPrior`); and where the gyroscope clipped
     // the two restore the lost rotation differently (docs/streaming.md
-    // "Where they disagree"). Bounds: measured 0.9 cm median, 5.9 cm p95
-    // (gaitmap 2.0 cm p95), with a margin of about 15 %.
+    // "Where they disagree"). Bounds: measured 0.88 cm median, 5.48 cm
+    // p95 (gaitmap 2.02 cm p95), with a margin of about 15 %.
     assert!(quantile(&gaitmap.length, 0.95) <= 0.023);
-    assert!(quantile(&walking.length, 0.5) <= 0.0105);
-    assert!(quantile(&walking.length, 0.95) <= 0.068);
+    assert!(quantile(&walking.length, 0.5) <= 0.010);
+    assert!(quantile(&walking.length, 0.95) <= 0.063);
     // Latency (issue 7) on walking/jogging: within one stride + 0.5 s.
     assert!(walking.latency_excess.iter().all(|&e| e <= 0.0));
     assert!(gaitmap.latency_excess.iter().all(|&e| e <= 0.0));

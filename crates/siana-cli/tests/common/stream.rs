@@ -34,6 +34,11 @@ pub fn stream(series: &ImuSeries) -> (Vec<StreamStride>, Summary) {
 pub fn stream_with(series: &ImuSeries, gait_calibration: bool) -> (Vec<StreamStride>, Summary) {
     let mut settings = StreamSettings::new(local_frame(series.sample_rate_hz));
     settings.gait_calibration = gait_calibration;
+    // Diagnosis (docs/streaming.md, "Where they disagree"): the stream's
+    // clip restoration off.
+    if std::env::var_os("SIANA_STREAM_NO_CLIP").is_some() {
+        settings.restore_clipping = false;
+    }
     // A mass, so that the kinetic metrics are compared too.
     settings.metrics.mass_kg = Some(MASS_KG);
     let mut s: StreamAnalyzer = StreamAnalyzer::new(&settings).unwrap();
