@@ -66,7 +66,8 @@ pub fn read_csv(path: &Path, options: &CsvOptions) -> Result<RawRecording, Usage
     // Unbuffered: [`Lines`] reads in chunks of its own (a `BufReader` here
     // copied every byte once more, 22 of the 138 M instructions of memcpy
     // on the simulated 10-minute run).
-    parse_reader(file, &name, options)
+    let size = file.metadata().ok().map(|m| m.len());
+    parse_sized(file, &name, options, size)
 }
 
 /// Parses CSV text with the default options; `name` is used in messages.
@@ -101,10 +102,43 @@ pub fn parse_reader<R: Read>(
     name: &str,
     options: &CsvOptions,
 ) -> Result<RawRecording, UsageError> {
+    parse_sized(input, name, options, None)
+}
+
+/// The room to add to vectors of `len` samples that are full, for an input
+/// of `size` bytes of which `consumed` are read: the samples the rest holds
+/// at the mean bytes per sample so far, plus 1 % and 1024 (lines of other
+/// lengths later on), so the vectors grow once or twice instead of by
+/// doubling (up to half of each slack: 83 B a sample of heap while the
+/// simulated hour was read, 56 once exact; issue 21). Unmapped room costs
+/// no resident memory, and the slack is returned at the end. Without a
+/// size (a pipe), or before 64 samples: doubling.
+fn room_for(len: usize, consumed: u64, size: Option<u64>) -> usize {
+    match size {
+        Some(size) if len >= 64 && consumed > 0 => {
+            let rest = size.saturating_sub(consumed) as f64;
+            let per_sample = consumed as f64 / len as f64;
+            // At least an eighth more: geometric growth where the size
+            // misleads (a file that grows while read, a special file of
+            // size 0).
+            ((rest / per_sample * 1.01) as usize + 1024).max(len / 8)
+        }
+        _ => len.max(64),
+    }
+}
+
+/// [`parse_reader`] of an input of `size` bytes, when known: the sample
+/// vectors are sized from it ([`room_for`]).
+fn parse_sized<R: Read>(
+    input: R,
+    name: &str,
+    options: &CsvOptions,
+    size: Option<u64>,
+) -> Result<RawRecording, UsageError> {
     let mut rec = RawRecording::default();
     let mut times = Vec::new();
     let mut header = None;
-    let has_time = for_each_row(
+    let has_time = rows_with_offsets(
         input,
         name,
         options,
@@ -112,9 +146,18 @@ pub fn parse_reader<R: Read>(
             header = Some(h.clone());
             Ok::<(), UsageError>(())
         },
-        |row: &Row| {
-            if rec.acc.is_empty() {
+        |row: &Row, consumed: u64| {
+            let len = rec.acc.len();
+            if len == 0 {
                 rec.first_line = row.line;
+            }
+            if len == rec.acc.capacity() {
+                let room = room_for(len, consumed, size);
+                rec.acc.reserve_exact(room);
+                rec.gyr.reserve_exact(room);
+                if row.time_s.is_some() {
+                    times.reserve_exact(room);
+                }
             }
             rec.acc.push(row.acc);
             rec.gyr.push(row.gyr);
@@ -128,8 +171,7 @@ pub fn parse_reader<R: Read>(
             "{name}: the file has a header but no samples (was the recording stopped at once, or cut?)"
         )));
     }
-    // Grown by doubling: up to half of each is slack, the largest share of
-    // a long recording's memory while it is read and checked.
+    // The room left over ([`room_for`]'s margin, or a pipe's doubling).
     rec.acc.shrink_to_fit();
     rec.gyr.shrink_to_fit();
     times.shrink_to_fit();
@@ -162,6 +204,18 @@ pub fn for_each_row<R: Read, E: From<UsageError>>(
     on_header: impl FnOnce(&Header) -> Result<(), E>,
     mut on_row: impl FnMut(&Row) -> Result<(), E>,
 ) -> Result<bool, E> {
+    rows_with_offsets(input, name, options, on_header, |row, _| on_row(row))
+}
+
+/// [`for_each_row`], with the bytes of the input consumed up to the end of
+/// each row's line handed to `on_row` beside it.
+fn rows_with_offsets<R: Read, E: From<UsageError>>(
+    input: R,
+    name: &str,
+    options: &CsvOptions,
+    on_header: impl FnOnce(&Header) -> Result<(), E>,
+    mut on_row: impl FnMut(&Row, u64) -> Result<(), E>,
+) -> Result<bool, E> {
     options.validate()?;
     // One line at a time, counted here so messages name the true line:
     // comment ('#') and blank lines are skipped wherever they are, a CR
@@ -169,7 +223,7 @@ pub fn for_each_row<R: Read, E: From<UsageError>>(
     // Lines are read in place from chunks of the input ([`Lines`]), not
     // copied one by one.
     let mut lines = Lines::new(input);
-    let Some((header_line_no, padded, len)) = lines.next_line(name)? else {
+    let Some((header_line_no, padded, len, _)) = lines.next_line(name)? else {
         return Err(UsageError(format!(
             "{name}: the file is empty: a recording needs a header line naming the columns \
              acc_x, acc_y, acc_z, gyr_x, gyr_y, gyr_z (time_s optional) and one line per sample"
@@ -230,11 +284,11 @@ pub fn for_each_row<R: Read, E: From<UsageError>>(
         if fixed {
             let parse = |b: &[u8], len| crate::fast_csv::fixed_row(b, len, delimiter, &slot_of);
             if let Some((line, v)) = lines.next_fixed(parse) {
-                on_row(&row(line, v))?;
+                on_row(&row(line, v), lines.consumed)?;
                 continue;
             }
         }
-        let Some((line, padded, len)) = lines.next_line(name)? else {
+        let Some((line, padded, len, consumed)) = lines.next_line(name)? else {
             break;
         };
         // Then plain decimals with spaces or longer digit runs, in one
@@ -246,7 +300,7 @@ pub fn for_each_row<R: Read, E: From<UsageError>>(
             false => None,
         };
         if let Some(v) = fast.or_else(|| plain_row(bytes, delimiter, &slot_of)) {
-            on_row(&row(line, v))?;
+            on_row(&row(line, v), consumed)?;
             continue;
         }
         let text = std::str::from_utf8(bytes).map_err(|e| {
@@ -285,12 +339,15 @@ pub fn for_each_row<R: Read, E: From<UsageError>>(
             Some(_) => Some(field(6, &col_names[6])? * time_to_s),
             None => None,
         };
-        on_row(&Row {
-            line,
-            acc: [v[0], v[1], v[2]],
-            gyr: [v[3], v[4], v[5]],
-            time_s,
-        })?;
+        on_row(
+            &Row {
+                line,
+                acc: [v[0], v[1], v[2]],
+                gyr: [v[3], v[4], v[5]],
+                time_s,
+            },
+            consumed,
+        )?;
     }
     Ok(time_idx.is_some())
 }
@@ -312,11 +369,15 @@ struct Lines<R> {
     end: usize,
     eof: bool,
     line_no: u64,
+    /// Bytes of the input handed out (or skipped) so far: up to the end of
+    /// the last line.
+    consumed: u64,
 }
 
 /// A line as [`Lines::next_line`] hands it out: its number, the bytes
-/// from its start (the line and [`PAD`] more), its length.
-type NumberedLine<'a> = (u64, &'a [u8], usize);
+/// from its start (the line and [`PAD`] more), its length, and the bytes
+/// of the input consumed up to its end.
+type NumberedLine<'a> = (u64, &'a [u8], usize, u64);
 
 impl<R: Read> Lines<R> {
     const CHUNK: usize = 1 << 16;
@@ -329,6 +390,7 @@ impl<R: Read> Lines<R> {
             end: 0,
             eof: false,
             line_no: 0,
+            consumed: 0,
         }
     }
 
@@ -351,6 +413,7 @@ impl<R: Read> Lines<R> {
                 }
             };
             self.start = b;
+            self.consumed += (b - a) as u64;
             self.line_no += 1;
             let (mut lo, mut hi) = (a, b);
             if self.line_no == 1 && self.buf[lo..hi].starts_with(b"\xef\xbb\xbf") {
@@ -361,7 +424,12 @@ impl<R: Read> Lines<R> {
             }
             let t = self.buf[lo..hi].trim_ascii();
             if !t.is_empty() && !t.starts_with(b"#") {
-                return Ok(Some((self.line_no, &self.buf[lo..hi + PAD], hi - lo)));
+                return Ok(Some((
+                    self.line_no,
+                    &self.buf[lo..hi + PAD],
+                    hi - lo,
+                    self.consumed,
+                )));
             }
         }
     }
@@ -390,6 +458,7 @@ impl<R: Read> Lines<R> {
             return None;
         }
         self.start += e + eol;
+        self.consumed += (e + eol) as u64;
         self.line_no += 1;
         Some((self.line_no, v))
     }
