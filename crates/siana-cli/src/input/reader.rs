@@ -127,6 +127,16 @@ fn room_for(len: usize, consumed: u64, size: Option<u64>) -> usize {
     }
 }
 
+/// Room for `room` more samples in each of the vectors (out of the
+/// per-line path: it runs a few times per file).
+#[cold]
+#[inline(never)]
+fn grow(rec: &mut RawRecording, times: &mut Vec<f64>, room: usize) {
+    rec.acc.reserve_exact(room);
+    rec.gyr.reserve_exact(room);
+    times.reserve_exact(room);
+}
+
 /// [`parse_reader`] of an input of `size` bytes, when known: the sample
 /// vectors are sized from it ([`room_for`]).
 fn parse_sized<R: Read>(
@@ -152,12 +162,7 @@ fn parse_sized<R: Read>(
                 rec.first_line = row.line;
             }
             if len == rec.acc.capacity() {
-                let room = room_for(len, consumed, size);
-                rec.acc.reserve_exact(room);
-                rec.gyr.reserve_exact(room);
-                if row.time_s.is_some() {
-                    times.reserve_exact(room);
-                }
+                grow(&mut rec, &mut times, room_for(len, consumed, size));
             }
             rec.acc.push(row.acc);
             rec.gyr.push(row.gyr);
