@@ -127,14 +127,24 @@ fn room_for(len: usize, consumed: u64, size: Option<u64>) -> usize {
     }
 }
 
-/// Room for `room` more samples in each of the vectors (out of the
-/// per-line path: it runs a few times per file).
+/// Room for [`room_for`] more samples in each of the vectors (the times
+/// when there are some), out of the per-line path: it runs a few times a
+/// file.
 #[cold]
 #[inline(never)]
-fn grow(rec: &mut RawRecording, times: &mut Vec<f64>, room: usize) {
+fn grow(
+    rec: &mut RawRecording,
+    times: &mut Vec<f64>,
+    with_time: bool,
+    consumed: u64,
+    size: Option<u64>,
+) {
+    let room = room_for(rec.acc.len(), consumed, size);
     rec.acc.reserve_exact(room);
     rec.gyr.reserve_exact(room);
-    times.reserve_exact(room);
+    if with_time {
+        times.reserve_exact(room);
+    }
 }
 
 /// [`parse_reader`] of an input of `size` bytes, when known: the sample
@@ -162,7 +172,7 @@ fn parse_sized<R: Read>(
                 rec.first_line = row.line;
             }
             if len == rec.acc.capacity() {
-                grow(&mut rec, &mut times, room_for(len, consumed, size));
+                grow(&mut rec, &mut times, row.time_s.is_some(), consumed, size);
             }
             rec.acc.push(row.acc);
             rec.gyr.push(row.gyr);
