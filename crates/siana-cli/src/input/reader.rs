@@ -606,6 +606,57 @@ mod fuzz_regressions {
 }
 
 #[cfg(test)]
+mod sized_reading {
+    use super::*;
+
+    /// Whatever size the reader is told (the true one, none, 0, too small,
+    /// far too large: a file that grows or a special file), it reads the
+    /// same samples and keeps no room beyond them.
+    #[test]
+    fn the_size_changes_only_the_room_not_the_samples() {
+        let mut text = String::from("time_s,acc_x,acc_y,acc_z,gyr_x,gyr_y,gyr_z\n");
+        for k in 0..5000 {
+            // Lines of changing length (the estimate is off both ways).
+            let wide = if k % 700 < 350 { 1234.5 } else { 1.0 };
+            text.push_str(&format!(
+                "{:.6},{:.6},-{:.6},{},{:.3},0,{}\n",
+                k as f64 / 400.0,
+                wide * (k % 17) as f64,
+                9.81,
+                k % 3,
+                wide,
+                k
+            ));
+        }
+        let bytes = text.as_bytes();
+        let want = parse_reader(bytes, "t.csv", &CsvOptions::default()).unwrap();
+        assert_eq!(want.acc.len(), 5000);
+        let n = bytes.len() as u64;
+        for size in [Some(n), None, Some(0), Some(n / 3), Some(10 * n)] {
+            let got = parse_sized(bytes, "t.csv", &CsvOptions::default(), size).unwrap();
+            assert_eq!(got.acc, want.acc, "{size:?}");
+            assert_eq!(got.gyr, want.gyr, "{size:?}");
+            assert_eq!(got.time_s, want.time_s, "{size:?}");
+            assert_eq!(got.first_line, want.first_line);
+            assert_eq!(got.acc.capacity(), got.acc.len(), "{size:?}");
+            assert!(got.time_s.is_some_and(|t| t.capacity() == t.len()));
+        }
+    }
+
+    /// The room: the rest of the input at the mean bytes per sample so far
+    /// (plus the margin), at least an eighth more, doubling without a size.
+    #[test]
+    fn the_room_is_the_rest_at_the_bytes_per_sample_so_far() {
+        // 1000 samples of 50 B read, 50,000 B left: 1000 more, + 1 % + 1024.
+        assert_eq!(room_for(1000, 50_000, Some(100_000)), 1010 + 1024);
+        // A size below what was read: an eighth more.
+        assert_eq!(room_for(80_000, 4_000_000, Some(0)), 80_000 / 8);
+        assert_eq!(room_for(100, 5_000, None), 100);
+        assert_eq!(room_for(0, 0, Some(1 << 20)), 64);
+    }
+}
+
+#[cfg(test)]
 mod plain_rows {
     use super::*;
 
