@@ -109,10 +109,12 @@ pub fn parse_reader<R: Read>(
 /// of `size` bytes of which `consumed` are read: the samples the rest holds
 /// at the mean bytes per sample so far, plus 1 % and 1024 (lines of other
 /// lengths later on), so the vectors grow once or twice instead of by
-/// doubling (up to half of each slack: 83 B a sample of heap while the
-/// simulated hour was read, 56 once exact; issue 21). Unmapped room costs
-/// no resident memory, and the slack is returned at the end. Without a
-/// size (a pipe), or before 64 samples: doubling.
+/// doubling (up to half of each slack: the heap's peak while the
+/// simulated hour is read went from 83 B a sample to 61, massif; its early
+/// lines are shorter than the rest, so the estimate runs high, and the
+/// slack is returned at the end: 56 B, the rows and times; issue 21).
+/// Unmapped room costs no resident memory. Without a size (a pipe), or
+/// before 64 samples: doubling.
 fn room_for(len: usize, consumed: u64, size: Option<u64>) -> usize {
     match size {
         Some(size) if len >= 64 && consumed > 0 => {
