@@ -222,10 +222,14 @@ pub struct StrideMetrics {
     /// Peak forward deceleration in stance, g.
     pub braking_peak_g: Option<f64>,
     // Uncertainty (docs/output.md); appended.
-    /// Standard deviation of `stride_length_m` from the Kalman trajectory's
-    /// error model (`strides::length_sd`), m; `None` for the methods
-    /// without one and in the stream.
+    /// Standard deviation of `stride_length_m`, m: the Kalman trajectory's
+    /// white-noise model (`strides::length_sd`) and the sensor errors the
+    /// calibration leaves (`strides::sensor_sd`) combined; `None` for the
+    /// methods without an error model and in the stream.
     pub stride_length_sd_m: Option<f64>,
+    /// The white-noise part of `stride_length_sd_m` alone, m (the SD before
+    /// the sensor errors were added).
+    pub stride_length_noise_sd_m: Option<f64>,
 }
 
 impl StrideMetrics {
@@ -361,6 +365,7 @@ pub fn stride_metrics(
         impact_peak_g: None,
         braking_peak_g: None,
         stride_length_sd_m: None,
+        stride_length_noise_sd_m: None,
     };
     set_dynamics(&mut m, stride_length_m / stride_time_s, settings);
     m

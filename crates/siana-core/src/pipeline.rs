@@ -213,7 +213,8 @@ pub fn analyze_owned(
     add_shock_metrics(&mut strides, &segments, &levelled.acc_m_s2, fs);
     if let Some(sd) = &motion.length_sd_m {
         for (s, sd) in strides.iter_mut().zip(sd) {
-            s.stride_length_sd_m = *sd;
+            s.stride_length_sd_m = sd.map(|sd| sd.total_m());
+            s.stride_length_noise_sd_m = sd.map(|sd| sd.noise_m);
         }
     }
     if let Some(bounds) = &mid_stances {

@@ -712,6 +712,7 @@ pub fn run(args: &AccuracyArgs) -> anyhow::Result<()> {
         .collect();
     let mut targets = targets(&real, &non_gait, &evaluations, &settings)?;
     targets.uncertainty.simulator = simulated_sd;
+    targets.uncertainty.drawn = drawn_sensor_pairs(&sim_dir, &args.speeds, &settings)?;
     let mut markdown =
         render_accuracy_markdown_with_targets(&evaluations, Some(&render_targets(&targets)), &meta);
     markdown.push_str(&cross_validation_sections(&targets));
@@ -816,4 +817,48 @@ fn check(files: &[(PathBuf, String)]) -> anyhow::Result<()> {
             stale.join(", ")
         )
     }
+}
+
+/// The default method's matched simulator strides with their SDs on
+/// recordings whose sensors are drawn from the SD's sensor class
+/// (`uncertainty::drawn_sensor`; section "Uncertainty of the stride length").
+fn drawn_sensor_pairs(
+    dir: &Path,
+    speeds: &[f64],
+    settings: &EvaluationSettings,
+) -> anyhow::Result<Vec<SdPair>> {
+    use crate::uncertainty::{drawn_sensor, DRAWN_SEEDS, DRAWN_STRIDES};
+    let class = siana_core::strides::sensor_sd::SensorErrorClass::default();
+    let trials = crate::trials::simulator_suite_with(dir, speeds, DRAWN_SEEDS, "drawn", |s| {
+        s.strides = DRAWN_STRIDES;
+        // One sensor per recording: the seed and the speed pick it.
+        s.errors = drawn_sensor(&class, s.seed + 1000 * (s.speed_m_s * 10.0).round() as u64);
+    })?;
+    let mut pairs = Vec::new();
+    for trial in &trials {
+        let analysis = analysis_json(
+            trial,
+            DEFAULT_METHOD,
+            StrideBoundary::InitialContact,
+            Some(70.0),
+        )?;
+        let evaluation = evaluate(&analysis, &trial.reference, settings)
+            .with_context(|| format!("evaluating {}", trial.name))?;
+        let speed = match Dataset::of_reference(&trial.reference) {
+            Some(Dataset::Simulator { speed_m_s }) => Some(speed_m_s),
+            _ => None,
+        };
+        pairs.extend(
+            sd_pairs(
+                &analysis,
+                &evaluation,
+                &trial.reference,
+                |_| true,
+                |_| speed,
+            )
+            .into_iter()
+            .map(|(_, _, p)| p),
+        );
+    }
+    Ok(pairs)
 }

@@ -151,18 +151,31 @@ pub fn non_gait_trials(data: &Path) -> anyhow::Result<Vec<Trial>> {
 /// strides, device format (siana preset, 400 Hz), written into `dir` as
 /// `siana simulate` writes a recording (PREFIX.csv, PREFIX.truth.json).
 pub fn simulator_suite(dir: &Path, speeds: &[f64], seeds: u64) -> anyhow::Result<Vec<Trial>> {
+    simulator_suite_with(dir, speeds, seeds, "sim", |_| {})
+}
+
+/// [`simulator_suite`] with each recording's settings edited by `edit`
+/// (after speed, strides, seed and rate are set) and named `{prefix}-…`.
+pub fn simulator_suite_with(
+    dir: &Path,
+    speeds: &[f64],
+    seeds: u64,
+    prefix: &str,
+    edit: impl Fn(&mut SimulationSettings),
+) -> anyhow::Result<Vec<Trial>> {
     let frame = SensorFrameSettings::SIANA;
     let mut trials = Vec::new();
     for &speed in speeds {
         for seed in 1..=seeds {
-            let name = format!("sim-{speed}ms-seed{seed}");
-            let settings = SimulationSettings {
+            let name = format!("{prefix}-{speed}ms-seed{seed}");
+            let mut settings = SimulationSettings {
                 speed_m_s: speed,
                 strides: 40,
                 seed,
                 sample_rate_hz: frame.sample_rate_hz,
                 ..SimulationSettings::default()
             };
+            edit(&mut settings);
             let rec = simulate(&settings).map_err(|e| UsageError(e.to_string()))?;
             let csv = dir.join(format!("{name}.csv"));
             let truth = dir.join(format!("{name}.truth.json"));

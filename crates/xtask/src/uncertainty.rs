@@ -1,24 +1,28 @@
 //! The report's section "Uncertainty of the stride length": how well the
-//! default method's `stride_length_sd_m` (the Kalman trajectory's own
-//! error model, `siana_core::strides::length_sd`) covers its real errors.
+//! default method's `stride_length_sd_m` covers its real errors. The SD is
+//! the Kalman trajectory's white-noise model (`stride_length_noise_sd_m`,
+//! `siana_core::strides::length_sd`) combined with the sensor errors the
+//! in-place calibration leaves, carried through the same filter as
+//! consider parameters of a stated sensor class
+//! (`siana_core::strides::sensor_sd`): nothing in it is fitted to errors.
 //!
 //! On the simulator (exact truth) an SD that is right has ≈ 68.3 % of the
-//! errors within ±1 SD and ≈ 95.4 % within ±2 SD. Against PyShoe's VICON the
-//! reference has errors of its own, so the share is of errors within
-//! ±k √(SD² + σ_ref²), σ_ref measured on the track itself, never on our
-//! errors (see [`ReferenceNoise`]).
-//!
-//! The filter's process noise is tuned (25× the sensor's white noise, for
-//! vibration, impacts and scale error) and the model has no systematic
-//! errors, so the raw SD need not be calibrated. The section states the
-//! raw coverage and one scale, chosen on the simulator alone (the factor
-//! that puts 68.3 % of the simulator's errors within ±1 scaled SD), and
-//! judges it on every PyShoe recording day and on the simulator's ±2 SD.
+//! errors within ±1 SD and ≈ 95.4 % within ±2 SD — over recordings whose
+//! sensors are drawn from the class ([`drawn_sensor`]); the report's suite
+//! has one sensor (the simulator's default), so its coverage is that of one
+//! draw. Against PyShoe's VICON the reference has errors of its own, so the
+//! share is of errors within ±k √(SD² + σ_ref²), σ_ref measured on the
+//! track itself, never on our errors (see [`ReferenceNoise`]).
 
 use std::collections::BTreeMap;
 use std::fmt::Write;
 
+use rand_core::{RngCore, SeedableRng};
+use rand_xoshiro::Xoshiro256PlusPlus;
+use siana_core::math::{Mat3, Vec3};
+use siana_core::strides::sensor_sd::SensorErrorClass;
 use siana_lab::eval::{AnalysisJson, Evaluation, Reference};
+use siana_lab::sim::SensorErrors;
 
 /// ±1 SD of a normal distribution holds this share.
 pub const ONE_SIGMA: f64 = 0.682_689;
@@ -30,7 +34,11 @@ pub const TWO_SIGMA: f64 = 0.954_500;
 pub struct SdPair {
     /// Detected − reference stride length, m.
     pub error_m: f64,
+    /// `stride_length_sd_m`: white noise and the sensor class combined, m.
     pub sd_m: f64,
+    /// `stride_length_noise_sd_m`: the white-noise part alone (the raw
+    /// model SD), m.
+    pub noise_sd_m: f64,
     /// The reference's mean speed (or the simulator's nominal speed), m/s.
     pub speed_m_s: f64,
     /// Our stride length, m.
@@ -59,6 +67,7 @@ pub fn sd_pairs(
                 SdPair {
                     error_m: d.stride_length_m? - r.record.stride_length_m?,
                     sd_m: d.stride_length_sd_m?,
+                    noise_sd_m: d.stride_length_noise_sd_m?,
                     speed_m_s: speed_of(p.reference_index)?,
                     length_m: d.stride_length_m?,
                 },
@@ -92,7 +101,11 @@ pub struct ReferenceNoise {
 /// What the section reads.
 #[derive(Debug, Clone, Default)]
 pub struct UncertaintyInputs {
+    /// The report's simulator suite (one sensor: the simulator's default).
     pub simulator: Vec<SdPair>,
+    /// The simulator with every recording's sensor errors drawn from the
+    /// class the SD assumes ([`drawn_sensor`]).
+    pub drawn: Vec<SdPair>,
     /// PyShoe strides without a VICON hold, by recording day.
     pub real: BTreeMap<String, Vec<RealPair>>,
     pub noise: ReferenceNoise,
@@ -126,78 +139,55 @@ fn share(v: &[(f64, f64)], k: f64) -> Option<f64> {
         .then(|| v.iter().filter(|(e, s)| e.abs() <= k * s).count() as f64 / v.len() as f64)
 }
 
-/// The factor `c` with a share [`ONE_SIGMA`] of `|e| ≤ c σ` (the 68.3rd
-/// percentile of `|e| / σ`).
-pub fn scale_for_one_sigma(v: &[(f64, f64)]) -> Option<f64> {
-    let mut z: Vec<f64> = v
-        .iter()
-        .filter(|(_, s)| *s > 0.0)
-        .map(|(e, s)| e.abs() / s)
-        .collect();
-    if z.is_empty() {
-        return None;
-    }
-    z.sort_by(f64::total_cmp);
-    let at = ((ONE_SIGMA * z.len() as f64).ceil() as usize).clamp(1, z.len()) - 1;
-    Some(z[at])
-}
+/// Recordings per speed of the drawn-sensor simulator set, and strides in
+/// each: 40 sensors in all (5 speeds), 800 strides.
+pub const DRAWN_SEEDS: u64 = 8;
+pub const DRAWN_STRIDES: usize = 20;
 
-/// The PyShoe recording day the real-data scale is chosen on: 2017-11-27,
-/// the day with walking and the most jogging strides (2017-11-22 is
-/// walking, 2017-12-15 has 67 strides); it is judged on the other two.
-pub const SCALE_DAY: &str = "2017-11-27";
-
-/// The factor `c` with a share [`ONE_SIGMA`] of `|e| ≤ √((c σ)² + σ_ref²)`
-/// (bisection: the share grows with c), `None` if no c ≤ 100 reaches it or
-/// σ_ref alone does.
-pub fn scale_with_reference(v: &[SdPair], sigma_ref_m: f64) -> Option<f64> {
-    let covered = |c: f64| {
-        let within = v
-            .iter()
-            .filter(|p| p.error_m.abs() <= ((c * p.sd_m).powi(2) + sigma_ref_m.powi(2)).sqrt())
-            .count();
-        within as f64 / v.len() as f64
-    };
-    if v.is_empty() || covered(0.0) >= ONE_SIGMA || covered(100.0) < ONE_SIGMA {
-        return None;
-    }
-    let (mut lo, mut hi) = (0.0, 100.0);
-    for _ in 0..60 {
-        let mid = 0.5 * (lo + hi);
-        if covered(mid) >= ONE_SIGMA {
-            hi = mid;
-        } else {
-            lo = mid;
-        }
-    }
-    Some(hi)
-}
-
-/// The two-term model `σ² = (c SD)² + (ρ L)²`: the filter's SD scaled,
-/// plus an error in proportion to the stride length L (what a scale-like
-/// error, not in the filter's model, gives). `(c, ρ)` by maximum likelihood
-/// of normal errors, `Σ ln σ² + e²/σ²` minimised over a grid (c 0.05–5 in
-/// 0.05, ρ 0–5 % in 0.01 %).
-pub fn fit_scale_and_proportion(v: &[SdPair]) -> Option<(f64, f64)> {
-    let cost = |c: f64, rho: f64| -> f64 {
-        v.iter()
-            .map(|p| {
-                let var = (c * p.sd_m).powi(2) + (rho * p.length_m).powi(2);
-                var.ln() + p.error_m * p.error_m / var
+/// The simulator's default sensor with its scale, cross-axis and bias
+/// errors drawn from `class` (normal, one SD each; seeded): what the SD
+/// assumes of a sensor, so the drawn recordings test it.
+pub fn drawn_sensor(class: &SensorErrorClass, seed: u64) -> SensorErrors {
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(0x5D_0000 + seed);
+    let matrix = |rng: &mut Xoshiro256PlusPlus, scale: f64, cross: f64| {
+        Mat3(core::array::from_fn(|i| {
+            core::array::from_fn(|j| {
+                if i == j {
+                    1.0 + scale * normal(rng)
+                } else {
+                    cross * normal(rng)
+                }
             })
-            .sum()
+        }))
     };
-    let mut best: Option<(f64, f64, f64)> = None;
-    for i in 1..=100 {
-        for j in 0..=500 {
-            let (c, rho) = (0.05 * i as f64, 0.0001 * j as f64);
-            let k = cost(c, rho);
-            if k.is_finite() && best.is_none_or(|b| k < b.0) {
-                best = Some((k, c, rho));
-            }
-        }
+    let mut s = SensorErrors::default();
+    s.accelerometer.matrix = matrix(&mut rng, class.acc_scale, class.acc_cross_axis);
+    s.gyroscope.matrix = matrix(&mut rng, class.gyro_scale, class.gyro_cross_axis);
+    let b = class.acc_bias_m_s2;
+    s.accelerometer.bias = Vec3::new(
+        b * normal(&mut rng),
+        b * normal(&mut rng),
+        b * normal(&mut rng),
+    );
+    s
+}
+
+/// One standard normal draw (Box–Muller).
+fn normal(rng: &mut Xoshiro256PlusPlus) -> f64 {
+    let mut uniform = || ((rng.next_u64() >> 11) as f64 + 0.5) / (1u64 << 53) as f64;
+    let (u, v) = (uniform(), uniform());
+    (-2.0 * u.ln()).sqrt() * (2.0 * core::f64::consts::PI * v).cos()
+}
+
+/// The strides by speed (tenths of m/s).
+fn by_speed(v: &[SdPair]) -> BTreeMap<u64, Vec<&SdPair>> {
+    let mut m: BTreeMap<u64, Vec<&SdPair>> = BTreeMap::new();
+    for p in v {
+        m.entry((p.speed_m_s * 10.0).round() as u64)
+            .or_default()
+            .push(p);
     }
-    best.filter(|_| !v.is_empty()).map(|(_, c, rho)| (c, rho))
+    m
 }
 
 fn pct(v: Option<f64>) -> String {
@@ -237,234 +227,164 @@ impl UncertaintyInputs {
     /// The section's markdown.
     pub fn markdown(&self) -> String {
         let mut o = String::new();
+        let class = SensorErrorClass::default();
         let _ = writeln!(o, "\n## Uncertainty of the stride length\n");
         let _ = writeln!(
             o,
-            "Each stride of the default method has `stride_length_sd_m`: the standard deviation of its length from the Kalman trajectory's error model, the covariance of the position increment between the stride's two mid-stances given every stance update up to the end of the stance after it (`crates/siana-core/src/strides/length_sd.rs`). An SD that is right has 68.3 % of the errors within ±1 SD and 95.4 % within ±2 SD. The model knows only white noise (the process noise is tuned: 25× the accelerometer's white noise) and none of the systematic errors (pivot height, scale, a heel's roll), so the raw SD is checked, and one scale for it is chosen **on the simulator alone** and judged on every PyShoe recording day (`crates/xtask/src/uncertainty.rs`).\n"
+            "Each stride of the default method has `stride_length_sd_m` = √(noise² + sensor²): **noise**, `stride_length_noise_sd_m`, the Kalman trajectory's white-noise model (the covariance of the position increment between the stride's two mid-stances given every stance update up to the end of the stance after it, `crates/siana-core/src/strides/length_sd.rs`; the process noise is the filter's, 25× the accelerometer's white noise), and **sensor**, the sensor errors the in-place calibration cannot observe, carried through the same filter, gains and stance updates as *consider* parameters (`crates/siana-core/src/strides/sensor_sd.rs`): the accelerometer's response to forces along the levelled x and y axes (per-axis scale relative to the z scale the rest sets, cross-axis) and its bias (the rest makes the rest pose read true, so the bias counts as far as the force leaves that pose), and the gyroscope's scale and cross-axis errors; their spread is a stated sensor class, the consumer MEMS IMU's data-sheet tolerances taken as one SD (accelerometer scale {:.1} %, cross-axis {:.1} %, bias {:.0} mG; gyroscope scale {:.1} %, cross-axis {:.1} %; `SensorErrorClass::CONSUMER_MEMS`). **Nothing in the SD is fitted to errors**: no scale, no term chosen on any dataset below, so every row is a test. The gyroscope's clipped readings restored by physics are already attitude process noise of the filter (`strides/clipping.rs`), so their excess variance is in the noise part; the stance's velocity uncertainty (σ of the stance update, larger in the running stance) likewise; the tilt and heading errors at the mid-stances are in both parts through the filter's own states (a heading error turns the stride, leaving its length unchanged to first order). An SD that is right has 68.3 % of the errors within ±1 SD and 95.4 % within ±2 SD (`crates/xtask/src/uncertainty.rs`).\n",
+            100.0 * class.acc_scale,
+            100.0 * class.acc_cross_axis,
+            1000.0 * class.acc_bias_m_s2 / siana_core::sensor::STANDARD_GRAVITY_M_S2,
+            100.0 * class.gyro_scale,
+            100.0 * class.gyro_cross_axis,
         );
-        // Simulator.
-        let sim: Vec<(f64, f64)> = self.simulator.iter().map(|p| (p.error_m, p.sd_m)).collect();
-        let scale = scale_for_one_sigma(&sim);
-        let _ = writeln!(
-            o,
-            "### Simulator (exact truth; the report's suite, strides landing to landing)\n"
-        );
-        let _ = writeln!(
-            o,
-            "| speed | n | RMS error cm | RMS SD cm | within ±1 SD | within ±2 SD | within ±1 scaled SD | within ±2 scaled SD |"
-        );
-        let _ = writeln!(o, "|---|---|---|---|---|---|---|---|");
-        let c = scale.unwrap_or(1.0);
-        let mut by_speed: BTreeMap<String, Vec<(f64, f64)>> = BTreeMap::new();
-        for p in &self.simulator {
-            by_speed
-                .entry(format!("{:.1} m/s", p.speed_m_s))
-                .or_default()
-                .push((p.error_m, p.sd_m));
-        }
-        let row = |o: &mut String, label: &str, v: &[(f64, f64)], c: f64| {
-            let scaled: Vec<(f64, f64)> = v.iter().map(|&(e, s)| (e, c * s)).collect();
+        let header = |o: &mut String, first: &str, bound: &str| {
             let _ = writeln!(
                 o,
-                "| {label} | {} | {} | {} | {} | {} | {} | {} |",
+                "| {first} | n | RMS error cm | RMS noise SD cm | RMS SD cm | raw: within ±1 {bound} | raw: ±2 | **within ±1 {bound}** | **±2** |"
+            );
+            let _ = writeln!(o, "|---|---|---|---|---|---|---|---|---|");
+        };
+        // One row: the raw (noise-only) and the final bound, each with
+        // σ_ref added in quadrature.
+        let row = |o: &mut String, label: &str, v: &[&SdPair], sigma_ref_m: f64| {
+            let bound = |sd: fn(&SdPair) -> f64| -> Vec<(f64, f64)> {
+                v.iter()
+                    .map(|p| (p.error_m, sd(p).hypot(sigma_ref_m)))
+                    .collect()
+            };
+            let raw = bound(|p| p.noise_sd_m);
+            let fin = bound(|p| p.sd_m);
+            let _ = writeln!(
+                o,
+                "| {label} | {} | {} | {} | {} | {} | {} | **{}** | **{}** |",
                 v.len(),
-                cm(rms(v.iter().map(|p| p.0))),
-                cm(rms(v.iter().map(|p| p.1))),
-                pct(share(v, 1.0)),
-                pct(share(v, 2.0)),
-                pct(share(&scaled, 1.0)),
-                pct(share(&scaled, 2.0)),
+                cm(rms(v.iter().map(|p| p.error_m))),
+                cm(rms(v.iter().map(|p| p.noise_sd_m))),
+                cm(rms(v.iter().map(|p| p.sd_m))),
+                pct(share(&raw, 1.0)),
+                pct(share(&raw, 2.0)),
+                pct(share(&fin, 1.0)),
+                pct(share(&fin, 2.0)),
             );
         };
-        for (label, v) in &by_speed {
-            row(&mut o, label, v, c);
-        }
-        row(&mut o, "all", &sim, c);
+        // Simulator, drawn sensors: the calibration test.
         let _ = writeln!(
             o,
-            "\nScale chosen here: **{}** (the 68.3rd percentile of |error| / SD over the {} simulator strides above; by construction the \"all\" row holds 68.3 % within ±1 scaled SD, so only its ±2 column and the PyShoe tables below judge it).\n",
-            scale.map_or("—".into(), |s| format!("{s:.2}")),
-            sim.len()
+            "### Simulator, sensors drawn from the class (exact truth; strides landing to landing)\n\nThe test of the SD as a statement about a sensor of its class: {DRAWN_SEEDS} recordings per speed, {DRAWN_STRIDES} strides each, every recording's accelerometer and gyroscope scale, cross-axis and accelerometer bias drawn from the class (normal, seeded: `drawn_sensor`), the rest of the simulator at its defaults. Strides of one recording share their sensor, so the shares move in steps of whole recordings ({} sensors in all).\n",
+            self.drawn.len() / DRAWN_STRIDES.max(1)
+        );
+        header(&mut o, "speed", "SD");
+        for (s, v) in by_speed(&self.drawn) {
+            row(&mut o, &format!("{:.1} m/s", s as f64 / 10.0), &v, 0.0);
+        }
+        row(&mut o, "all", &self.drawn.iter().collect::<Vec<_>>(), 0.0);
+        // Simulator suite: one sensor.
+        let _ = writeln!(
+            o,
+            "\n### Simulator, the report's suite (one sensor: the simulator's default instance of the class)\n\nEvery recording of the suite has the same sensor errors (accelerometer scale +1.0 / −0.7 / +0.6 %, gyroscope +0.5 / −0.4 / +0.4 %, `SensorErrors::default`), so its strides test one draw, not the class: an SD right for the class may over- or under-cover it.\n"
+        );
+        header(&mut o, "speed", "SD");
+        for (s, v) in by_speed(&self.simulator) {
+            row(&mut o, &format!("{:.1} m/s", s as f64 / 10.0), &v, 0.0);
+        }
+        row(
+            &mut o,
+            "all",
+            &self.simulator.iter().collect::<Vec<_>>(),
+            0.0,
         );
         if !self.sweep.is_empty() {
             let _ = writeln!(
                 o,
-                "The simulator sweep (section \"Simulator sweep\" below: {} strides, each factor's level marginal over the others, strides landing to landing; \"scaled\" is the suite's c above, judged on these recordings, which it was not chosen on):\n",
+                "\nThe simulator sweep (section \"Simulator sweep\" below: {} strides, each factor's level marginal over the others, strides landing to landing; the simulator's default sensor throughout):\n",
                 self.sweep.len()
             );
-            let _ = writeln!(
-                o,
-                "| factor | level | n | RMS error cm | RMS SD cm | within ±1 SD | within ±2 SD | within ±1 scaled SD | within ±2 scaled SD |"
-            );
-            let _ = writeln!(o, "|---|---|---|---|---|---|---|---|---|");
+            header(&mut o, "factor | level", "SD");
             for &(f, levels) in self.sweep_factors {
                 for &l in levels {
-                    let v: Vec<(f64, f64)> = self
+                    let v: Vec<&SdPair> = self
                         .sweep
                         .iter()
                         .filter(|(ls, _)| ls.iter().any(|&(g, m)| g == f && m == l))
-                        .map(|(_, p)| (p.error_m, p.sd_m))
+                        .map(|(_, p)| p)
                         .collect();
-                    let scaled: Vec<(f64, f64)> = v.iter().map(|&(e, s)| (e, c * s)).collect();
-                    let _ = writeln!(
-                        o,
-                        "| {f} | {l} | {} | {} | {} | {} | {} | {} | {} |",
-                        v.len(),
-                        cm(rms(v.iter().map(|p| p.0))),
-                        cm(rms(v.iter().map(|p| p.1))),
-                        pct(share(&v, 1.0)),
-                        pct(share(&v, 2.0)),
-                        pct(share(&scaled, 1.0)),
-                        pct(share(&scaled, 2.0)),
-                    );
+                    row(&mut o, &format!("{f} | {l}"), &v, 0.0);
                 }
             }
-            let _ = writeln!(o);
         }
         // PyShoe.
         let (lever, instants, point, sigma_ref) = self.reference_sigma();
         let _ = writeln!(
             o,
-            "### PyShoe VICON (strides without a VICON hold, mid-stance to mid-stance)\n"
+            "\n### PyShoe VICON (strides without a VICON hold, mid-stance to mid-stance)\n"
         );
         let _ = writeln!(
             o,
-            "The reference is not the length we estimate. Its own uncertainty σ_ref, measured on the track and never on our errors: (1) the **lever arm** — the track follows the marker body's origin, ≈ 3 cm forward and 4 cm above the accelerometer (section \"Targets\", lever-arm fit); a rigid offset cancels in a displacement except where the foot's attitude differs between the two mid-stances (turns, a tilted stance), and moving the track to the accelerometer changes the reference length by an RMS **{} cm** (`lever::length_changes`, each stride moved by the arm fitted on the trial's other strides); (2) the **instants** — the reference reads the track at the centres of its still periods (VICON speed < 0.35 m/s), we read the accelerometer at our mid-stances, and a rolling foot is not still: the track's displacement between our instants differs from that between the reference's by an RMS **{} cm**; (3) the **track noise** at the two ends: √2 × the white noise of its horizontal position (the RMS second difference over √6 in the first, still second of each trial; the median trial's), **{} cm**. σ_ref = √(sum of squares) = **{} cm**, one value for every stride (the parts are RMS over strides, so they describe the spread, not the stride).\n",
+            "The reference is not the length we estimate. Its own uncertainty σ_ref, measured on the track and never on our errors: (1) the **lever arm** — the track follows the marker body's origin, ≈ 3 cm forward and 4 cm above the accelerometer (section \"Targets\", lever-arm fit); a rigid offset cancels in a displacement except where the foot's attitude differs between the two mid-stances (turns, a tilted stance), and moving the track to the accelerometer changes the reference length by an RMS **{} cm** (`lever::length_changes`, each stride moved by the arm fitted on the trial's other strides); (2) the **instants** — the reference reads the track at the centres of its still periods (VICON speed < 0.35 m/s), we read the accelerometer at our mid-stances, and a rolling foot is not still: the track's displacement between our instants differs from that between the reference's by an RMS **{} cm**; (3) the **track noise** at the two ends: √2 × the white noise of its horizontal position (the RMS second difference over √6 in the first, still second of each trial; the median trial's), **{} cm**. σ_ref = √(sum of squares) = **{} cm**, one value for every stride (the parts are RMS over strides, so they describe the spread, not the stride). The bounds below are ±k √(SD² + σ_ref²). PyShoe's sensor is a VectorNav VN-100, factory-calibrated for bias, scale and misalignment (its user manual, \"Static (Factory) Calibration\"), so the consumer class may overstate its sensor errors: PyShoe tests the class as an upper bound.\n",
             cm(lever),
             cm(instants),
             cm(point),
             cm(sigma_ref)
         );
         let sr = sigma_ref.unwrap_or(0.0);
-        let day_pairs: Vec<SdPair> = self
-            .real
-            .get(SCALE_DAY)
-            .map(|v| v.iter().map(|p| p.pair).collect())
-            .unwrap_or_default();
-        let day_scale = scale_with_reference(&day_pairs, sr);
-        let d = day_scale.unwrap_or(1.0);
-        let _ = writeln!(
-            o,
-            "Two scales are judged: c = {} from the simulator (above), and c_d = **{}**, chosen on PyShoe day {SCALE_DAY} alone (the factor that puts 68.3 % of that day's errors within ±√((c_d·SD)² + σ_ref²); `SCALE_DAY`), so its row is not a test; the other days' rows are.\n",
-            scale.map_or("—".into(), |s| format!("{s:.2}")),
-            day_scale.map_or("—".into(), |s| format!("{s:.2}")),
-        );
-        let header = |o: &mut String, first: &str| {
-            let _ = writeln!(
-                o,
-                "| {first} | n | RMS error cm | RMS SD cm | within ±√(SD²+σ_ref²) | ±2√(SD²+σ_ref²) | ±√((c·SD)²+σ_ref²) | ±2√((c·SD)²+σ_ref²) | ±√((c_d·SD)²+σ_ref²) | ±2√((c_d·SD)²+σ_ref²) | ±1 SD alone |"
-            );
-            let _ = writeln!(o, "|---|---|---|---|---|---|---|---|---|---|---|");
-        };
-        header(&mut o, "day");
-        let real_row = |o: &mut String, label: &str, v: &[SdPair]| {
-            let with_ref = |c: f64| -> Vec<(f64, f64)> {
-                v.iter()
-                    .map(|p| (p.error_m, ((c * p.sd_m).powi(2) + sr * sr).sqrt()))
-                    .collect()
-            };
-            let raw: Vec<(f64, f64)> = v.iter().map(|p| (p.error_m, p.sd_m)).collect();
-            let _ = writeln!(
-                o,
-                "| {label} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
-                v.len(),
-                cm(rms(v.iter().map(|p| p.error_m))),
-                cm(rms(v.iter().map(|p| p.sd_m))),
-                pct(share(&with_ref(1.0), 1.0)),
-                pct(share(&with_ref(1.0), 2.0)),
-                pct(share(&with_ref(c), 1.0)),
-                pct(share(&with_ref(c), 2.0)),
-                pct(share(&with_ref(d), 1.0)),
-                pct(share(&with_ref(d), 2.0)),
-                pct(share(&raw, 1.0)),
-            );
-        };
-        let mut all = Vec::new();
+        header(&mut o, "day", "√(SD²+σ_ref²)");
+        let mut all: Vec<&SdPair> = Vec::new();
         for (day, v) in &self.real {
-            let pairs: Vec<SdPair> = v.iter().map(|p| p.pair).collect();
-            real_row(&mut o, day, &pairs);
+            let pairs: Vec<&SdPair> = v.iter().map(|p| &p.pair).collect();
+            row(&mut o, day, &pairs, sr);
             all.extend(pairs);
         }
-        real_row(&mut o, "all days", &all);
+        row(&mut o, "all days", &all, sr);
         let _ = writeln!(o, "\nBy speed (all days):\n");
-        header(&mut o, "reference speed");
+        header(&mut o, "reference speed", "√(SD²+σ_ref²)");
         for (lo, hi, label) in SPEED_BINS {
-            let v: Vec<SdPair> = all
+            let v: Vec<&SdPair> = all
                 .iter()
                 .filter(|p| lo <= p.speed_m_s && p.speed_m_s < hi)
                 .copied()
                 .collect();
             if !v.is_empty() {
-                real_row(&mut o, label, &v);
+                row(&mut o, label, &v, sr);
             }
         }
-        // The two-term model, chosen on the simulator, judged on PyShoe.
-        if let Some((c2, rho)) = fit_scale_and_proportion(&self.simulator) {
-            let _ = writeln!(
-                o,
-                "\n#### A length-proportional term\n\nσ² = (c₂·SD)² + (ρ·L)², L the stride length: the filter's SD scaled plus an error in proportion to the length (a scale-like error, which the filter does not model), c₂ = **{c2:.2}** and ρ = **{:.2} %** by maximum likelihood on the simulator's strides alone (`fit_scale_and_proportion`), then judged on PyShoe with σ_ref added (√(σ² + σ_ref²)). Not applied to `stride_length_sd_m`.\n",
-                100.0 * rho
-            );
-            let _ = writeln!(
-                o,
-                "| strides | n | RMS error cm | RMS σ cm | within ±1σ | within ±2σ |"
-            );
-            let _ = writeln!(o, "|---|---|---|---|---|---|");
-            let model = |p: &SdPair, r: f64| {
-                ((c2 * p.sd_m).powi(2) + (rho * p.length_m).powi(2) + r * r).sqrt()
-            };
-            let line = |o: &mut String, label: &str, v: &[&SdPair], r: f64| {
-                let z: Vec<(f64, f64)> = v.iter().map(|p| (p.error_m, model(p, r))).collect();
-                let _ = writeln!(
-                    o,
-                    "| {label} | {} | {} | {} | {} | {} |",
-                    v.len(),
-                    cm(rms(v.iter().map(|p| p.error_m))),
-                    cm(rms(z.iter().map(|p| p.1))),
-                    pct(share(&z, 1.0)),
-                    pct(share(&z, 2.0)),
-                );
-            };
-            let mut speeds: BTreeMap<String, Vec<&SdPair>> = BTreeMap::new();
-            for p in &self.simulator {
-                speeds
-                    .entry(format!("simulator {:.1} m/s", p.speed_m_s))
-                    .or_default()
-                    .push(p);
-            }
-            for (label, v) in &speeds {
-                line(&mut o, label, v, 0.0);
-            }
-            for (day, v) in &self.real {
-                let v: Vec<&SdPair> = v.iter().map(|p| &p.pair).collect();
-                line(&mut o, &format!("PyShoe {day}"), &v, sr);
-            }
-            for (lo, hi, label) in SPEED_BINS {
-                let v: Vec<&SdPair> = all
-                    .iter()
-                    .filter(|p| lo <= p.speed_m_s && p.speed_m_s < hi)
-                    .collect();
-                if !v.is_empty() {
-                    line(&mut o, &format!("PyShoe {label}"), &v, sr);
-                }
-            }
-        }
-        // What the tables say about the SD's shape: the ratio of the RMS
-        // error to the RMS SD at the slowest and the fastest simulated speed.
-        let ratio =
-            |v: &[(f64, f64)]| Some(rms(v.iter().map(|p| p.0))? / rms(v.iter().map(|p| p.1))?);
-        let slowest = by_speed.values().next().and_then(|v| ratio(v));
-        let fastest = by_speed.values().last().and_then(|v| ratio(v));
-        let two = fit_scale_and_proportion(&self.simulator);
-        let _ = writeln!(
-            o,
-            "\nReading: the SD is **not calibrated as it stands**, and a single scale cannot calibrate it across speeds. The RMS error over the RMS SD is {} at the slowest simulated speed and {} at the fastest: the model's SD hardly grows with speed while the errors do, on PyShoe as on the simulator (walking over-covered, jogging under-covered in the speed tables). What the model lacks are errors that are not white noise: on the simulator a length-proportional error (the two-term fit puts c₂ at {} and ρ at {}: the filter's SD explains almost none of the simulator's errors), on PyShoe's jogs larger ones still (clipping, the jogging stance), which a term chosen on the simulator does not cover. So `stride_length_sd_m` stays the raw model SD, documented (docs/output.md) as covering the modelled white-noise part only; a calibrated uncertainty needs an error model of the systematic errors, chosen on one dataset and judged on another, which is not done.\n",
-            slowest.map_or("—".into(), |r| format!("{r:.2}")),
-            fastest.map_or("—".into(), |r| format!("{r:.2}")),
-            two.map_or("—".into(), |t| format!("{:.2}", t.0)),
-            two.map_or("—".into(), |t| format!("{:.2} %", 100.0 * t.1)),
-        );
+        let _ = writeln!(o, "\n{}", self.reading(sr));
         o
+    }
+
+    /// The section's closing paragraph, from its numbers.
+    fn reading(&self, sigma_ref_m: f64) -> String {
+        let one = |v: &[&SdPair], r: f64, raw: bool| {
+            let z: Vec<(f64, f64)> = v
+                .iter()
+                .map(|p| {
+                    (
+                        p.error_m,
+                        (if raw { p.noise_sd_m } else { p.sd_m }).hypot(r),
+                    )
+                })
+                .collect();
+            share(&z, 1.0)
+        };
+        let drawn: Vec<&SdPair> = self.drawn.iter().collect();
+        let days: Vec<String> = self
+            .real
+            .iter()
+            .map(|(d, v)| {
+                let v: Vec<&SdPair> = v.iter().map(|p| &p.pair).collect();
+                format!(
+                    "{d} {} → {}",
+                    pct(one(&v, sigma_ref_m, true)),
+                    pct(one(&v, sigma_ref_m, false))
+                )
+            })
+            .collect();
+        format!(
+            "Reading: within ±1 SD, raw → final: simulator with drawn sensors {} → **{}**; PyShoe by day (with σ_ref) {}. The raw SD hardly grows with speed while the errors do; the sensor part grows with the stride (a scale-like error: the force's and the rotation's errors integrate over the swing), which is what the raw SD lacked. Where a row misses 68 % it says so: over-covered rows (walking, the slow simulator) are those whose errors are smaller than a sensor of the class would make; under-covered ones have errors the model has not got (on PyShoe's jogs the running stance and the foot's roll at the mid-stance instants beyond σ_ref's estimate).",
+            pct(one(&drawn, 0.0, true)),
+            pct(one(&drawn, 0.0, false)),
+            days.join(", ")
+        )
     }
 }
 
@@ -473,14 +393,30 @@ mod tests {
     use super::*;
 
     #[test]
-    fn the_one_sigma_scale_is_the_quantile_of_the_normalised_errors() {
-        // |e| / σ = 1 … 100: the 68.3rd percentile is the 69th value.
-        let v: Vec<(f64, f64)> = (1..=100).map(|i| (-(i as f64) * 0.02, 0.02)).collect();
-        let c = scale_for_one_sigma(&v).unwrap();
-        assert!((c - 69.0).abs() < 1e-9, "{c}");
-        let scaled: Vec<(f64, f64)> = v.iter().map(|&(e, s)| (e, c * s)).collect();
-        assert_eq!(share(&scaled, 1.0), Some(0.69));
-        assert_eq!(share(&v, 10.0), Some(0.10));
-        assert_eq!(scale_for_one_sigma(&[]), None);
+    fn the_share_counts_errors_within_k_sigma() {
+        // |e| = 1 … 100 mm against σ = 20 mm: 20 within ±1σ, 40 within ±2σ.
+        let v: Vec<(f64, f64)> = (1..=100).map(|i| (-(i as f64) * 0.001, 0.02)).collect();
+        assert_eq!(share(&v, 1.0), Some(0.20));
+        assert_eq!(share(&v, 2.0), Some(0.40));
+        assert_eq!(share(&[], 1.0), None);
+    }
+
+    #[test]
+    fn drawn_sensors_spread_as_the_class_says() {
+        // 2,000 sensors: the SD of the accelerometer's diagonal errors is
+        // the class's 1 % to within sampling (1/√(2·6000) ≈ 1 % of itself;
+        // 5 % allowed), and a seed repeats its sensor.
+        let class = SensorErrorClass::CONSUMER_MEMS;
+        let (mut s2, mut n) = (0.0, 0usize);
+        for seed in 0..2000 {
+            let m = drawn_sensor(&class, seed).accelerometer.matrix.0;
+            for (i, row) in m.iter().enumerate() {
+                s2 += (row[i] - 1.0).powi(2);
+                n += 1;
+            }
+        }
+        let sd = (s2 / n as f64).sqrt();
+        assert!((sd / class.acc_scale - 1.0).abs() < 0.05, "{sd}");
+        assert_eq!(drawn_sensor(&class, 7), drawn_sensor(&class, 7));
     }
 }

@@ -8,8 +8,8 @@ pub struct Csv;
 /// The columns: `index, start_s, end_s`, then the per-stride metric keys in
 /// SPEC §7 order (the same keys the JSON and the evaluator use), then the
 /// running wearables' metrics and the running dynamics (docs/metrics.md),
-/// appended, then the stride length's standard deviation.
-pub const HEADER: [&str; 38] = [
+/// appended, then the stride length's standard deviation and its white-noise part.
+pub const HEADER: [&str; 39] = [
     "index",
     "start_s",
     "end_s",
@@ -48,6 +48,7 @@ pub const HEADER: [&str; 38] = [
     "impact_peak_g",
     "braking_peak_g",
     "stride_length_sd_m",
+    "stride_length_noise_sd_m",
 ];
 
 /// The JSON spelling of a strike type.
@@ -108,6 +109,7 @@ impl Exporter for Csv {
                 opt(s.impact_peak_g),
                 opt(s.braking_peak_g),
                 opt(s.stride_length_sd_m),
+                opt(s.stride_length_noise_sd_m),
             ])?;
         }
         Ok(w.into_inner()?)

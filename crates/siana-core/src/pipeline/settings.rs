@@ -88,6 +88,9 @@ pub struct StrideSettings {
     /// ([`Analysis::stride_boundary`](crate::pipeline::Analysis::stride_boundary)
     /// says which was used).
     pub boundary: StrideBoundary,
+    /// The sensor errors the stride length's SD allows for beyond white
+    /// noise (`strides::sensor_sd`; the Kalman trajectory only).
+    pub sensor_errors: crate::strides::sensor_sd::SensorErrorClass,
 }
 
 impl Default for StrideSettings {
@@ -96,6 +99,7 @@ impl Default for StrideSettings {
             trajectory: TrajectoryMethod::Thesis,
             rest_window_s: 0.25,
             boundary: StrideBoundary::InitialContact,
+            sensor_errors: crate::strides::sensor_sd::SensorErrorClass::default(),
         }
     }
 }

@@ -15,7 +15,7 @@ use crate::strides::clipping::GyroClipping;
 use crate::strides::eskf::TrajectorySample;
 use crate::strides::integration::StrideMotion;
 use crate::strides::readout::StrideReadout;
-use crate::strides::length_sd::StrideLengthSd;
+use crate::strides::length_sd::{LengthSd, StrideLengthSd};
 use crate::strides::strapdown::kalman_trajectory_each_with_error;
 use crate::strides::{thesis, zupt, StrideSegment};
 
@@ -30,7 +30,7 @@ pub(super) struct FootMotion {
     pub headings: Option<Vec<Option<f64>>>,
     /// The SD of each stride's length, m, where the trajectory has an error
     /// model (the Kalman trajectory, [`StrideLengthSd`]).
-    pub length_sd_m: Option<Vec<Option<f64>>>,
+    pub length_sd_m: Option<Vec<Option<LengthSd>>>,
     /// Both sensors in the accelerometer's levelled frame
     /// (`strides::inertial`), for the rotation and shock metrics (with the
     /// Kalman trajectory: the one it read, one whole-series copy, not two).
@@ -156,7 +156,12 @@ pub(super) fn foot_motion(
                 ));
             };
             let mut strides = StrideReadout::new(segments, &detection.stances, inertial.len());
-            let mut sd = StrideLengthSd::new(&strides.mid_stances(), &detection.stances, inertial.len());
+            let mut sd = StrideLengthSd::new(
+                &strides.mid_stances(),
+                &detection.stances,
+                inertial.len(),
+                &settings.strides.sensor_errors,
+            );
             let wants = observer.wants_trajectory();
             // The trajectory's passes restore the clipped rates in place,
             // and only those: they are put back afterwards, for the

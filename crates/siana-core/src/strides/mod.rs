@@ -22,6 +22,7 @@ pub mod inertial;
 pub mod integration;
 #[cfg(feature = "alloc")]
 pub mod length_sd;
+pub mod sensor_sd;
 pub mod linalg;
 pub mod readout;
 pub mod segmentation;

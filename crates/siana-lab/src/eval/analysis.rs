@@ -96,6 +96,9 @@ pub struct StrideRecord {
     /// not part of the simulator's truth.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub stride_length_sd_m: Option<f64>,
+    /// Its white-noise part alone, m.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stride_length_noise_sd_m: Option<f64>,
 }
 
 /// Whole-recording results. The means the CLI adds are kept in `other`.
