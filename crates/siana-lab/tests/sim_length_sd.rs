@@ -82,11 +82,12 @@ fn check(what: &str, v: &[(f64, f64)]) {
     );
 }
 
-/// KNOWN GAP (measured 12:55–13:40 UTC on this branch): at 1.2 m/s a 1 %
-/// common gyro scale moves each stride by 22 mm (a 1 % scale of the
-/// pitch axis alone: 23 mm; of the other two: < 0.3 mm), the model
-/// predicts 4.5 mm; with the pivot height 0 or without the smoother the
-/// same. Ignored until found.
+/// KNOWN GAP: at 1.2 m/s a 1 % common gyro scale moves each stride by an
+/// RMS 22.4 mm (a 1 % scale of the pitch axis alone: 23 mm; of the other
+/// two: < 0.3 mm), the model predicts 4.5 mm; with the pivot height 0 or
+/// without the smoother the same. The filter and smoother alone follow the
+/// model to 11 % (`siana-core` `length_sd::sensor_tests`), so something
+/// else in the pipeline answers the gyro's scale. Ignored until found.
 #[test]
 #[ignore = "known gap: the gyroscope's sensor SD is ≈ 5× short of the pipeline's change (docs/accuracy.md, Uncertainty)"]
 fn the_sensor_sd_is_the_first_order_change_of_the_length_under_a_gyro_scale() {

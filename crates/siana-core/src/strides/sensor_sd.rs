@@ -161,51 +161,94 @@ pub fn start() -> Sensitivity {
     zeros()
 }
 
-/// The prior sensitivity at sample k from the posterior at k − 1: `F Σ +
-/// G_k`, the step's global specific force `force_m_s2`, the orientations
-/// at k − 1 and k (body → global), Δt.
-pub fn predict(
-    posterior: &Sensitivity,
-    force_m_s2: Vec3,
-    previous: Quat,
-    orientation: Quat,
-    dt_s: f64,
-) -> Sensitivity {
-    let f = force_m_s2;
-    // δv += −[f]× δθ Δt.
-    let skew = [
-        [0.0, -f.z(), f.y()],
-        [f.z(), 0.0, -f.x()],
-        [-f.y(), f.x(), 0.0],
-    ];
+/// One sample of the trajectory as the sensitivity reads it: its
+/// orientation (body → global) and its global specific force, m/s².
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Pose {
+    pub orientation: Quat,
+    pub force_m_s2: Vec3,
+}
+
+/// `−[f]×`'s action on column p of the attitude sensitivity.
+fn cross_force(f: Vec3, theta: &[[f64; P]; 3], p: usize) -> [f64; 3] {
+    let t = [theta[0][p], theta[1][p], theta[2][p]];
+    // −f × t = t × f.
+    [
+        t[1] * f.z() - t[2] * f.y(),
+        t[2] * f.x() - t[0] * f.z(),
+        t[0] * f.y() - t[1] * f.x(),
+    ]
+}
+
+/// The prior sensitivity at sample k from the posterior at k − 1: the
+/// first-order change of the filter's own trapezoidal mechanisation
+/// (`eskf::ZuptKalman::propagate_clipped`: the rate averaged over the
+/// step, the velocity by the mean of the two samples' global forces), not
+/// the filter's simplified F. The difference matters: the stance update
+/// removes most of a swing's velocity error, and the length keeps the
+/// rest, so a 1–2 % error of the propagation (the filter's F against its
+/// mechanisation at 6 rad/s and 200 Hz) would be the whole of a gyro
+/// error's effect.
+///
+/// - attitude: `δθ_k = δθ_{k−1} + R_mid E_ω Δθ_b` (Δθ_b the body rotation
+///   of the step, R_mid its midpoint orientation);
+/// - velocity: `δv_k = δv_{k−1} + ½ Δt Σ_{j ∈ {k−1, k}} (δθ_j × f_j + R_j
+///   (E f_b,j,xy + b (1 − f_b,j,z/g)))`.
+// Index loops: the matrix products as the equations write them.
+#[allow(clippy::needless_range_loop)]
+pub fn predict(posterior: &Sensitivity, previous: &Pose, now: &Pose, dt_s: f64) -> Sensitivity {
     let mut s = *posterior;
-    for i in 0..3 {
-        for p in 0..P {
-            s[i][p] -= dt_s * (0..3).map(|l| skew[i][l] * posterior[3 + l][p]).sum::<f64>();
-        }
-    }
-    let r = orientation.to_matrix().0;
-    let f_b = orientation.conjugate().rotate(f);
     // The body rotation increment: q_{k−1}* ⊗ q_k = exp(Δθ_b / 2).
-    let dq = previous.conjugate().mul(orientation);
+    let dq = previous.orientation.conjugate().mul(now.orientation);
     let dq = if dq.w() < 0.0 { dq.scale(-1.0) } else { dq };
     let v = dq.vector();
     let sin_half = v.norm();
+    let angle = 2.0 * libm::atan2(sin_half, dq.w());
     let dtheta_b = if sin_half > 0.0 {
-        v * (2.0 * libm::atan2(sin_half, dq.w()) / sin_half)
+        v * (angle / sin_half)
     } else {
         Vec3::ZERO
     };
-    let level = 1.0 - f_b.z() / STANDARD_GRAVITY_M_S2;
+    let mid = match dtheta_b.normalized() {
+        Some(axis) => previous.orientation.mul(Quat::from_axis_angle(axis, 0.5 * angle)),
+        None => previous.orientation,
+    };
+    let r_mid = mid.to_matrix().0;
     for i in 0..3 {
-        // Column i of R: body axis i in the global frame.
-        let axis = [r[0][i], r[1][i], r[2][i]];
-        for (row, a) in axis.iter().enumerate() {
-            s[row][2 * i] += dt_s * a * f_b.x();
-            s[row][2 * i + 1] += dt_s * a * f_b.y();
-            s[row][6 + i] += dt_s * a * level;
-            for j in 0..3 {
-                s[3 + row][9 + 3 * i + j] += a * dtheta_b.0[j];
+        for j in 0..3 {
+            for row in 0..3 {
+                s[3 + row][9 + 3 * i + j] += r_mid[row][i] * dtheta_b.0[j];
+            }
+        }
+    }
+    // The velocity: half a step at each end, the attitude error of each.
+    let half = 0.5 * dt_s;
+    let ends = [
+        (previous, [posterior[3], posterior[4], posterior[5]]),
+        (now, [s[3], s[4], s[5]]),
+    ];
+    for (pose, theta_rows) in ends {
+        let r = pose.orientation.to_matrix().0;
+        let f_b = pose.orientation.conjugate().rotate(pose.force_m_s2);
+        let level = 1.0 - f_b.z() / STANDARD_GRAVITY_M_S2;
+        let mut dv = [[0.0; P]; 3];
+        for p in 0..P {
+            let c = cross_force(pose.force_m_s2, &theta_rows, p);
+            for row in 0..3 {
+                dv[row][p] = c[row];
+            }
+        }
+        for i in 0..3 {
+            for row in 0..3 {
+                let a = r[row][i];
+                dv[row][2 * i] += a * f_b.x();
+                dv[row][2 * i + 1] += a * f_b.y();
+                dv[row][6 + i] += a * level;
+            }
+        }
+        for row in 0..3 {
+            for p in 0..P {
+                s[row][p] += half * dv[row][p];
             }
         }
     }
@@ -232,8 +275,11 @@ mod tests {
     fn a_resting_level_sensor_reads_true_and_accrues_no_sensitivity() {
         // At rest, level: f_b = g ẑ, no rotation: the calibration made
         // this pose exact, so no parameter moves the error.
-        let g = Vec3::Z * STANDARD_GRAVITY_M_S2;
-        let s = predict(&start(), g, Quat::IDENTITY, Quat::IDENTITY, 0.005);
+        let rest = Pose {
+            orientation: Quat::IDENTITY,
+            force_m_s2: Vec3::Z * STANDARD_GRAVITY_M_S2,
+        };
+        let s = predict(&start(), &rest, &rest, 0.005);
         assert!(s.iter().flatten().all(|&x| x == 0.0), "{s:?}");
     }
 
@@ -242,14 +288,21 @@ mod tests {
         // 10 m/s² forward for 0.1 s, level: δv_x = 0.1 × 10 per unit of
         // E_xx (and of b_x: 1 − f_z/g = 1 with no vertical force), nothing
         // else on the accelerometer side.
-        let f = Vec3::new(10.0, 0.0, 0.0);
-        let s = predict(&start(), f, Quat::IDENTITY, Quat::IDENTITY, 0.1);
+        let push = Pose {
+            orientation: Quat::IDENTITY,
+            force_m_s2: Vec3::new(10.0, 0.0, 0.0),
+        };
+        let s = predict(&start(), &push, &push, 0.1);
         assert!((s[0][0] - 1.0).abs() < 1e-12);
         assert!((s[0][6] - 0.1).abs() < 1e-12);
         assert_eq!(s[1][0], 0.0);
         // A 0.2 rad turn about z: E_ω[z][z] turns δθ_z by 0.2 per unit.
+        let still = |orientation| Pose {
+            orientation,
+            force_m_s2: Vec3::ZERO,
+        };
         let q = Quat::from_axis_angle(Vec3::Z, 0.2);
-        let s = predict(&start(), Vec3::ZERO, Quat::IDENTITY, q, 0.1);
+        let s = predict(&start(), &still(Quat::IDENTITY), &still(q), 0.1);
         assert!((s[5][17] - 0.2).abs() < 1e-9, "{}", s[5][17]);
         assert!(s[3][17].abs() < 1e-12 && s[4][17].abs() < 1e-12);
     }
