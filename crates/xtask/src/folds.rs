@@ -89,9 +89,30 @@ pub struct FoldInputs {
     /// The same PyShoe strides with the previous rule (clipping restored
     /// by shape), for the before/after table.
     pub previous: BTreeMap<String, Vec<FoldPair>>,
-    /// The same PyShoe strides with the clipping restoration held inside
-    /// its bound (`ClipSettings::hold_bound`, off in the default method).
-    pub held: BTreeMap<String, Vec<FoldPair>>,
+    /// The same PyShoe strides with the clipping excess's previous prior
+    /// (`ExcessPrior::Bound`; the default is `ExcessPrior::Uniform`).
+    pub bound_prior: BTreeMap<String, Vec<FoldPair>>,
+    /// The same PyShoe strides with what the day-by-day diagnosis reads
+    /// of each ([`render_day_diagnostics`]).
+    pub diagnostics: BTreeMap<String, Vec<DayDiagnostic>>,
+}
+
+/// One PyShoe stride of a fold (without a VICON hold) with the
+/// reference-side facts the per-day diagnosis splits by.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DayDiagnostic {
+    /// Walking or jogging (the trial's kind).
+    pub kind: Kind,
+    pub pair: PairedValue,
+    /// The reference stride's mean speed, m/s.
+    pub speed_m_s: Option<f64>,
+    /// Stride-length change of the track moved to the accelerometer, m
+    /// (held-out lever arm, [`crate::lever::length_changes`]).
+    pub lever_change_m: Option<f64>,
+    /// Whether the raw track steps faster than [`crate::lever::SPIKE_M_S`]
+    /// inside the stride (the data README's spike rule: the reference was
+    /// interpolated there).
+    pub track_spike: bool,
 }
 
 impl FoldInputs {
@@ -128,16 +149,16 @@ impl FoldInputs {
         add_length_to(&mut self.previous, fold, dataset, all, fast);
     }
 
-    /// [`add_length`](Self::add_length) for the restoration held inside
-    /// its bound.
-    pub fn add_held(
+    /// [`add_length`](Self::add_length) for the clipping excess's previous
+    /// prior.
+    pub fn add_bound_prior(
         &mut self,
         fold: &str,
         dataset: Dataset,
         all: &[PairedValue],
         fast: &[PairedValue],
     ) {
-        add_length_to(&mut self.held, fold, dataset, all, fast);
+        add_length_to(&mut self.bound_prior, fold, dataset, all, fast);
     }
 
     pub fn add_rule(&mut self, fold: &str, rule: StrideRule) {
@@ -214,6 +235,65 @@ fn side_by_side<'a>(
 /// fold: everything but gaitmap and the simulator.
 fn is_day(fold: &str) -> bool {
     fold.starts_with("20")
+}
+
+/// Bias cell of a set of pairs: "n / bias".
+fn bias_cell(p: &[PairedValue]) -> String {
+    if p.is_empty() {
+        return "—".into();
+    }
+    format!("{} / {}", p.len(), cm(mean_bias(p)))
+}
+
+/// Issue 17's per-day diagnosis of the stride-length bias: the same
+/// PyShoe strides as the per-day table (without VICON holds) split by
+/// what could make one day read differently. Diagnostic only: no row
+/// judges a target.
+pub fn render_day_diagnostics(inputs: &FoldInputs) -> String {
+    let mut s = String::new();
+    if inputs.diagnostics.is_empty() {
+        return s;
+    }
+    let _ = writeln!(s, "Per-day diagnosis of the stride-length bias (diagnostic, no target): the PyShoe strides of the table above, each cell n / bias. \"Track moved\" scores against the VICON track moved to the accelerometer (held-out lever arm, as the diagnostic row of the targets table). The speed bands are the reference's mean speed. \"Track spike\" strides hold a raw track step faster than {} m/s (the data README's cleaning rule: the reference was interpolated there). A day whose bias sits in its ≥ 2 m/s strides or in its spiked strides, while its 1.5–2 m/s strides read as the other days', differs by its strides, not by its sensor or track scale (`cargo xtask strides` writes every stride for a closer look).\n", fixed(crate::lever::SPIKE_M_S, 0));
+    let _ = writeln!(s, "| fold | kind | as scored | track moved | < 1.5 m/s | 1.5–2 m/s | ≥ 2 m/s | track spike | no track spike |");
+    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|");
+    for (fold, v) in &inputs.diagnostics {
+        for kind in [Kind::Walking, Kind::Jogging] {
+            let d: Vec<&DayDiagnostic> = v.iter().filter(|d| d.kind == kind).collect();
+            if d.is_empty() {
+                continue;
+            }
+            let sel = |f: &dyn Fn(&DayDiagnostic) -> bool| -> Vec<PairedValue> {
+                d.iter().filter(|x| f(x)).map(|x| x.pair).collect()
+            };
+            let speed = |lo: f64, hi: f64| {
+                sel(&|x: &DayDiagnostic| x.speed_m_s.is_some_and(|v| lo <= v && v < hi))
+            };
+            let moved: Vec<PairedValue> = d
+                .iter()
+                .filter_map(|x| {
+                    Some(PairedValue {
+                        detected: x.pair.detected,
+                        reference: x.pair.reference + x.lever_change_m?,
+                    })
+                })
+                .collect();
+            let _ = writeln!(
+                s,
+                "| {fold} | {} | {} | {} | {} | {} | {} | {} | {} |",
+                kind.label(),
+                bias_cell(&sel(&|_| true)),
+                bias_cell(&moved),
+                bias_cell(&speed(0.0, 1.5)),
+                bias_cell(&speed(1.5, FAST_M_S)),
+                bias_cell(&speed(FAST_M_S, f64::INFINITY)),
+                bias_cell(&sel(&|x: &DayDiagnostic| x.track_spike)),
+                bias_cell(&sel(&|x: &DayDiagnostic| !x.track_spike)),
+            );
+        }
+    }
+    let _ = writeln!(s);
+    s
 }
 
 /// The "Per recording day" section: every stride-length target per fold
@@ -324,13 +404,22 @@ pub fn render_per_day(inputs: &FoldInputs) -> String {
             rows,
         );
     }
-    if !inputs.held.is_empty() {
-        let _ = writeln!(s, "The clipping restoration held inside its flanks' bound (`ClipSettings::hold_bound`, **off** in the default method: `strides::clipping`'s module doc): each restored reading projected on [0, σ_j] and the passes after it given only the room left under σ_j. It moves every PyShoe jogging target the right way but misses the ±5.2 rad/s clipping test on one trial and `pyshoe_multipose`'s 0.5 % on one, so it is reported here, not used. RMSE / bias of the same reference strides (mid-stance, without VICON holds).\n");
+    if !inputs.bound_prior.is_empty() {
+        // The previous prior's strides on the left, today's on the right.
+        let _ = writeln!(s, "Before and after the clipped excess's prior (`ClipSettings::prior`, `strides::clipping`'s module doc, \"The excess inside its bound\"): before, each clipped reading's missing rate had zero mean and the standard deviation of its flanks' bound b_j, and a restoration was not held under b_j (`ExcessPrior::Bound`); now it is uniform on [0, b_j], all the physics says of it: the first pass starts from b_j/2, the noise is b_j/√12, and each restoration is held inside [0, b_j] (`ExcessPrior::Uniform`, the default). RMSE / bias of the same reference strides (mid-stance, without VICON holds). One section moves the other way: without the rest (section \"No rest\", calibrated from the gait) the jogging days read a little shorter with the uniform prior, measured when it was adopted: 2017-11-27 4.0 / −2.3 → 4.1 / −2.4 cm, 2017-12-15 9.0 / −1.3 → 9.0 / −1.6 cm, 2017-11-22 walking −0.6 → −0.7 cm (2017-12-15 walking −1.9 → −1.6 cm): with less freedom at the clipped readings, the gait calibration's own tilt errors go into the swing instead.\n");
         let rows = inputs
-            .held
+            .bound_prior
             .iter()
-            .filter_map(|(f, h)| Some((f, inputs.length.get(f)?, h)));
-        side_by_side(&mut s, ("n default / held", "default", "bound held"), rows);
+            .filter_map(|(f, b)| Some((f, b, inputs.length.get(f)?)));
+        side_by_side(
+            &mut s,
+            (
+                "n before / after",
+                "before (SD = bound)",
+                "after (uniform in the bound)",
+            ),
+            rows,
+        );
     }
     let _ = writeln!(s, "Stride rule per fold (reference strides without VICON holds holding exactly one D_o and one D_f; gaitmap all): misses of each fold.\n");
     let _ = writeln!(s, "| fold | reference strides | misses |");
@@ -501,10 +590,10 @@ const CHOSEN: &[Chosen] = &[
         moves: Kind::Jogging,
     },
     Chosen {
-        what: "gyroscope clipping: the excess σ_e of a clipped reading, passes",
-        value: "the flanks' slope bound, capped at 1.0 × full scale; 2 passes",
+        what: "gyroscope clipping: the excess of a clipped reading, its prior, passes",
+        value: "uniform between the full scale and the flanks' slope bound b_j (capped at 1.0 × full scale): start at b_j/2, SD b_j/√12, held in [0, b_j]; 2 passes",
         code: "strides/clipping.rs `ClipSettings`",
-        designed_on: "physics (a swing peak is concave at its top; it rarely reaches twice the range); passes chosen on all PyShoe trials clipped at ±5.2 rad/s (1 pass: 8 of 31 trials beyond 2 %, 2 passes: 3, with the bound 2); the cap alone insensitive over 0.25–4 × full scale",
+        designed_on: "physics (a swing peak is concave at its top; it rarely reaches twice the range); passes chosen on all PyShoe trials clipped at ±5.2 rad/s (1 pass: 8 of 31 trials beyond 2 %, 2 passes: 3, with the bound 2); the cap alone insensitive over 0.25–4 × full scale; the uniform prior (no constant) adopted on all PyShoe trials after the landing-impact runs of 2017-11-27 and 2017-12-15 were over-restored (every day moves the right way or stays: the before/after table above)",
         days: &["2017-11-22", "2017-11-27", "2017-12-15"],
         moves: Kind::Fast,
     },
@@ -664,6 +753,51 @@ mod tests {
                 reference: 1.0 + 0.01 * i as f64,
             })
             .collect()
+    }
+
+    #[test]
+    fn the_day_diagnosis_splits_by_speed_spike_and_lever() {
+        // Jogging: two 1.8 m/s strides 2 cm short, one 2.1 m/s stride
+        // 6 cm short over a track spike whose moved track is 1 cm shorter.
+        let d = |error_m: f64, speed: f64, lever: f64, spike: bool| DayDiagnostic {
+            kind: Kind::Jogging,
+            pair: PairedValue {
+                detected: 1.5 + error_m,
+                reference: 1.5,
+            },
+            speed_m_s: Some(speed),
+            lever_change_m: Some(lever),
+            track_spike: spike,
+        };
+        let mut f = FoldInputs::default();
+        f.diagnostics.insert(
+            "2017-12-15".into(),
+            vec![
+                d(-0.02, 1.8, 0.0, false),
+                d(-0.02, 1.8, 0.0, false),
+                d(-0.06, 2.1, -0.01, true),
+            ],
+        );
+        let text = render_day_diagnostics(&f);
+        let row = text
+            .lines()
+            .find(|l| l.starts_with("| 2017-12-15 | jogging"))
+            .expect("a jogging row");
+        let cells: Vec<&str> = row.split('|').map(str::trim).collect();
+        // as scored, track moved, < 1.5, 1.5–2, ≥ 2, spike, no spike.
+        assert_eq!(
+            &cells[3..10],
+            &[
+                "3 / -3.3 cm",
+                "3 / -3.0 cm",
+                "—",
+                "2 / -2.0 cm",
+                "1 / -6.0 cm",
+                "1 / -6.0 cm",
+                "2 / -2.0 cm"
+            ]
+        );
+        assert!(render_day_diagnostics(&FoldInputs::default()).is_empty());
     }
 
     #[test]

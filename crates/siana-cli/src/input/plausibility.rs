@@ -98,6 +98,8 @@ pub fn local_series(
     // The swings, found once for every rate and frame tried on them (they
     // depend on neither).
     let all = axes::swings(&series);
+    // How they end at rest as given: for the rate and the axes checks.
+    let as_given = axes::swing_rest_of(&series, &all, 1.0, false);
     judge(
         frame.gyro_unit_given,
         "--gyro-unit",
@@ -108,7 +110,7 @@ pub fn local_series(
         judge(
             frame.rate_given,
             "--rate",
-            check_rate(&series, &all, frame.rate_given, name),
+            check_rate(&series, &all, as_given, frame.rate_given, name),
         )?;
     }
     if !frame.axes_auto {
@@ -119,8 +121,12 @@ pub fn local_series(
             // on: a short simulated 2 m/s run's swings end 167 % of
             // gravity's speed from rest as given, 110 % mirrored; a
             // refusal would lose the whole recording).
-            check_axes(&series, &all, name, PRESET_DECISIVE_RATIO).map_err(UsageError)?;
-            if let Err(m) = check_axes(&series, &all, name, DECISIVE_RATIO) {
+            // The evidence read once, judged at both margins.
+            let evidence = AxesEvidence::of(&series, &all, as_given);
+            evidence
+                .check(name, PRESET_DECISIVE_RATIO)
+                .map_err(UsageError)?;
+            if let Err(m) = evidence.check(name, DECISIVE_RATIO) {
                 warnings.push(format!(
                     "{m} (kept, as --preset was given: only a mirrored frame {PRESET_DECISIVE_RATIO}× closer to rest refuses it)"
                 ));
@@ -129,13 +135,13 @@ pub fn local_series(
             judge(
                 frame.axes_given,
                 "--axes/--left-handed",
-                check_axes(&series, &all, name, DECISIVE_RATIO),
+                AxesEvidence::of(&series, &all, as_given).check(name, DECISIVE_RATIO),
             )?;
         }
         return Ok((series, settings));
     }
     // --axes auto: handedness, then the rotation.
-    let as_is = axes::swing_rest_of(&series, &all, 1.0, false);
+    let as_is = as_given;
     let mirrored = axes::swing_rest_of(&series, &all, 1.0, true);
     let mut left = false;
     if let (Some(a), Some(m)) = (as_is, mirrored) {
@@ -172,16 +178,18 @@ pub fn local_series(
     Ok((series, settings))
 }
 
-/// Standard deviation of ‖a‖, in g.
+/// Standard deviation of ‖a‖, in g. Two passes over the samples, each
+/// ‖a‖ computed in both (no vector of n of them).
 fn acc_sd_g(series: &ImuSeries) -> f64 {
     let n = series.len().max(1) as f64;
-    let m: Vec<f64> = series
+    let in_g = |a: &Vec3| a.norm() / STANDARD_GRAVITY_M_S2;
+    let mean = series.acc_m_s2.iter().map(in_g).sum::<f64>() / n;
+    let sq = series
         .acc_m_s2
         .iter()
-        .map(|a| a.norm() / STANDARD_GRAVITY_M_S2)
-        .collect();
-    let mean = m.iter().sum::<f64>() / n;
-    (m.iter().map(|x| (x - mean) * (x - mean)).sum::<f64>() / n).sqrt()
+        .map(in_g)
+        .map(|x| (x - mean) * (x - mean));
+    (sq.sum::<f64>() / n).sqrt()
 }
 
 const GYRO_UNITS: [GyroUnit; 3] = [GyroUnit::MilliDegPerS, GyroUnit::DegPerS, GyroUnit::RadPerS];
@@ -190,8 +198,8 @@ const GYRO_UNITS: [GyroUnit; 3] = [GyroUnit::MilliDegPerS, GyroUnit::DegPerS, Gy
 /// faster than any gyroscope reads, naming the unit that fits.
 fn check_gyro_unit(series: &ImuSeries, s: &SensorFrameSettings, name: &str) -> Result<(), String> {
     let peak = axes::peak_rate_rad_s(series);
-    let moving = acc_sd_g(series) > MOVING_ACC_SD_G;
-    let too_slow = moving && peak < MIN_MOVING_PEAK_RAD_S;
+    // Whether the foot moves matters only for a slow peak.
+    let too_slow = peak < MIN_MOVING_PEAK_RAD_S && acc_sd_g(series) > MOVING_ACC_SD_G;
     if !(too_slow || peak > MAX_PEAK_RAD_S) {
         return Ok(());
     }
@@ -236,13 +244,15 @@ fn common_rate(hz: f64) -> f64 {
 /// Refuses a rate at which the swings do not end at rest when another,
 /// 2, 4 or 8 times off, makes them end at rest [`DECISIVE_RATIO`] times
 /// better (a recording without `time_s`: nothing else says the rate).
+/// `as_given`: [`axes::swing_rest_of`] the series at its rate.
 fn check_rate(
     series: &ImuSeries,
     all: &[Range<usize>],
+    as_given: Option<axes::SwingRest>,
     rate_given: bool,
     name: &str,
 ) -> Result<(), String> {
-    let Some(here) = axes::swing_rest_of(series, all, 1.0, false) else {
+    let Some(here) = as_given else {
         return Ok(());
     };
     if here.swings < MIN_SWINGS {
@@ -273,40 +283,53 @@ fn check_rate(
     ))
 }
 
-/// Refuses axes that put gravity off the vertical at rest or mirror the
-/// frame (the swings end at rest [`DECISIVE_RATIO`] times better mirrored).
-fn check_axes(
-    series: &ImuSeries,
-    all: &[Range<usize>],
-    name: &str,
-    decisive: f64,
-) -> Result<(), String> {
-    if let Some(up) = axes::up_direction(series) {
-        let tilt = axes::vertical_tilt_deg(up);
-        if tilt > MAX_VERTICAL_TILT_DEG && acc_sd_g(series) > MOVING_ACC_SD_G {
+/// What the axes checks read from a series, once for every margin they
+/// are judged at ([`AxesEvidence::check`]; a named `--preset` is judged
+/// at two).
+struct AxesEvidence {
+    /// Gravity at rest and its angle from ±Z, degrees, when that is over
+    /// [`MAX_VERTICAL_TILT_DEG`] in a recording that moves.
+    tilted: Option<(Vec3, f64)>,
+    /// How the swings end at rest as given and mirrored.
+    rest: Option<(axes::SwingRest, axes::SwingRest)>,
+}
+
+impl AxesEvidence {
+    /// `as_given`: [`axes::swing_rest_of`] the series as it is.
+    fn of(series: &ImuSeries, all: &[Range<usize>], as_given: Option<axes::SwingRest>) -> Self {
+        let tilted = axes::up_direction(series)
+            .map(|up| (up, axes::vertical_tilt_deg(up)))
+            .filter(|&(_, tilt)| {
+                tilt > MAX_VERTICAL_TILT_DEG && acc_sd_g(series) > MOVING_ACC_SD_G
+            });
+        let rest = as_given.zip(axes::swing_rest_of(series, all, 1.0, true));
+        AxesEvidence { tilted, rest }
+    }
+
+    /// Refuses axes that put gravity off the vertical at rest or mirror
+    /// the frame (the swings end at rest `decisive` times better mirrored).
+    fn check(&self, name: &str, decisive: f64) -> Result<(), String> {
+        if let Some((up, tilt)) = self.tilted {
             return Err(format!(
                 "{name}: with these axes gravity at rest points {} — {tilt:.0}° from the vertical (Z), where a sensor on the instep reads it within {MAX_VERTICAL_TILT_DEG:.0}°: \
                  the axis map is wrong (or the sensor sits on the side of the shoe); use --axes auto to find the axes from the data, or give them with --axes",
                 direction(up)
             ));
         }
-    }
-    let (Some(a), Some(m)) = (
-        axes::swing_rest_of(series, all, 1.0, false),
-        axes::swing_rest_of(series, all, 1.0, true),
-    ) else {
-        return Ok(());
-    };
-    if a.swings >= MIN_SWINGS && m.residual * decisive <= a.residual {
-        return Err(format!(
+        let Some((a, m)) = self.rest else {
+            return Ok(());
+        };
+        if a.swings >= MIN_SWINGS && m.residual * decisive <= a.residual {
+            return Err(format!(
             "{name}: the axes mirror the sensor's frame: the gyroscope turns gravity the other way from the accelerometer \
              (integrated from one stance, the swings leave {:.0} % of gravity's speed at the next as given, {:.0} % mirrored); \
              the axis map or --left-handed is wrong: use --axes auto to find the axes from the data, or negate one axis (or toggle --left-handed)",
             100.0 * a.residual,
             100.0 * m.residual
-        ));
+            ));
+        }
+        Ok(())
     }
-    Ok(())
 }
 
 /// "+Z", "−X" …: the frame axis nearest `v`.
@@ -341,9 +364,13 @@ pub fn fitting_presets(rec: &RawRecording, name: &str) -> Vec<Preset> {
                 return false;
             };
             let all = axes::swings(&series);
+            let as_given = axes::swing_rest_of(&series, &all, 1.0, false);
             check_gyro_unit(&series, &f, name).is_ok()
-                && (rec.time_s.is_some() || check_rate(&series, &all, false, name).is_ok())
-                && check_axes(&series, &all, name, DECISIVE_RATIO).is_ok()
+                && (rec.time_s.is_some()
+                    || check_rate(&series, &all, as_given, false, name).is_ok())
+                && AxesEvidence::of(&series, &all, as_given)
+                    .check(name, DECISIVE_RATIO)
+                    .is_ok()
         })
         .collect()
 }

@@ -26,7 +26,14 @@ pub const MASS_KG: f64 = 70.0;
 
 /// The streamed strides (as f32 samples, the device's way) and the summary.
 pub fn stream(series: &ImuSeries) -> (Vec<StreamStride>, Summary) {
+    stream_with(series, true)
+}
+
+/// [`stream`] with the calibration from the gait on or off
+/// (`StreamSettings::gait_calibration`).
+pub fn stream_with(series: &ImuSeries, gait_calibration: bool) -> (Vec<StreamStride>, Summary) {
     let mut settings = StreamSettings::new(local_frame(series.sample_rate_hz));
+    settings.gait_calibration = gait_calibration;
     // A mass, so that the kinetic metrics are compared too.
     settings.metrics.mass_kg = Some(MASS_KG);
     let mut s: StreamAnalyzer = StreamAnalyzer::new(&settings).unwrap();
@@ -54,6 +61,20 @@ pub fn batch_default(series: &ImuSeries) -> Option<Analysis> {
 /// (docs/streaming.md, Limits). The agreement tests compare the stream
 /// with this.
 pub fn batch(series: &ImuSeries) -> Option<Analysis> {
+    analyze(series, &twin_settings(), None, None, &mut ()).ok()
+}
+
+/// [`batch`] with its strides cut at the mid-stance instants it read them
+/// between (the same motions: where each stride was read).
+#[allow(dead_code)]
+pub fn batch_mid_stance(series: &ImuSeries) -> Option<Analysis> {
+    let mut settings = twin_settings();
+    settings.strides.boundary = siana_core::metrics::StrideBoundary::MidStance;
+    analyze(series, &settings, None, None, &mut ()).ok()
+}
+
+/// The settings of [`batch`].
+fn twin_settings() -> PipelineSettings {
     let mut settings = PipelineSettings::for_method(Method::CycleKalman);
     settings.metrics.mass_kg = Some(MASS_KG);
     settings.calibration.gait_acc_offset = false;
@@ -67,7 +88,7 @@ pub fn batch(series: &ImuSeries) -> Option<Analysis> {
             k.declip.enabled = false;
         }
     }
-    analyze(series, &settings, None, None, &mut ()).ok()
+    settings
 }
 
 /// A shared-data CSV (`time_s` first, then the six columns) in the local frame.

@@ -11,9 +11,10 @@
 //! window's sums. Once a window: the still test and the run's compensated
 //! `f32` sums; `f64` only once a rest is found (the calibration).
 //! State: the window's sums, and the still test's five bounds as `f32`
-//! (20 bytes, not the whole `RestSettings`' 72). Without any still period the stream does not calibrate from the
-//! gait (the batch does, [`crate::calibration::gait`]): it reports no
-//! calibration and no strides (docs/streaming.md).
+//! (20 bytes, not the whole `RestSettings`' 72). Without a still period in its first 2.7 s the stream calibrates
+//! from the gait of those seconds ([`stream_gait`](super::stream_gait),
+//! the `stream-gait` feature; the batch from the whole recording's,
+//! [`crate::calibration::gait`]): docs/streaming.md, row "Rest".
 //!
 //! K_A is the batch's default closed form (shortest-arc rotation × scale,
 //! [`closed_form`](crate::calibration::accelerometer::closed_form)), fed
@@ -103,6 +104,18 @@ pub struct StreamRest {
     /// `min_duration_s` starting within `max_start_s` arrives, which then
     /// replaces it.
     pub provisional: bool,
+    /// No rest: calibrated from the first strides' gait
+    /// ([`stream_gait`](super::stream_gait)); `start..end` is then the
+    /// first stance the trajectory starts from.
+    pub gait: bool,
+}
+
+impl StreamRest {
+    /// The note a calibration from the gait carries (the batch's
+    /// `summary.notes` has its own), `None` from a rest.
+    pub fn note(&self) -> Option<&'static str> {
+        self.gait.then_some(super::stream_gait::NOTE)
+    }
 }
 
 /// The still test's bounds (`f32`, squared where compared squared),
@@ -131,6 +144,11 @@ pub struct RestCalibrator {
     count: u64,
     provisional_given: bool,
     done: bool,
+    /// Raw samples a stream keeps for a calibration from the gait when no
+    /// rest comes ([`stream_gait::BUFFER_S`](super::stream_gait::BUFFER_S),
+    /// at most its history's length; here, in the struct's padding, so
+    /// that the analyser's layout does not move).
+    gait_samples: u32,
 }
 
 impl RestCalibrator {
@@ -163,7 +181,35 @@ impl RestCalibrator {
             count: 0,
             provisional_given: false,
             done: false,
+            gait_samples: 1,
         })
+    }
+
+    /// Sets the gait buffer's length for a history of `n` samples at `fs`
+    /// (once, at construction).
+    pub fn set_gait_samples(&mut self, n: usize, fs: f64) {
+        let want = libm::round(super::stream_gait::BUFFER_S * fs) as usize;
+        self.gait_samples = want.clamp(1, n.max(1)) as u32;
+    }
+
+    /// Whether the still run so far is long enough to be a rest when it
+    /// ends (at least the provisional one's 0.2 s): a stream keeps no raw
+    /// samples for the gait then (they would only be dropped).
+    pub fn holds_rest(&self) -> bool {
+        self.run.is_some_and(|r| r.samples >= self.fallback_len)
+    }
+
+    /// The stream was calibrated from its gait: as after a provisional
+    /// rest, only a full rest (within `max_start_s`) replaces it, and the
+    /// search stops after that (no per-sample sums for the rest of a run
+    /// that never stands still).
+    pub fn gait_given(&mut self) {
+        self.provisional_given = true;
+    }
+
+    /// The gait buffer's length, samples.
+    pub fn gait_samples(&self) -> u64 {
+        u64::from(self.gait_samples)
     }
 
     /// The next sample (local frame, SI); the rest and calibration once found.
@@ -282,6 +328,7 @@ impl RestCalibrator {
             calibration,
             mean_acc_m_s2: k_a.mul_vec(acc_mean),
             provisional,
+            gait: false,
         })
     }
 }

@@ -78,7 +78,7 @@ use alloc::vec::Vec;
 #[cfg(feature = "alloc")]
 use crate::dsp::butterworth::{butter, FilterKind};
 #[cfg(feature = "alloc")]
-use crate::dsp::filtfilt::sosfiltfilt;
+use crate::dsp::filtfilt::sosfiltfilt_of;
 #[cfg(feature = "alloc")]
 use crate::dsp::peaks::{distance_samples, find_peaks, PeakSettings};
 use crate::error::CoreError;
@@ -86,7 +86,7 @@ use crate::events::signal::{Real, Signal};
 #[cfg(feature = "alloc")]
 use crate::events::GaitEvents;
 #[cfg(feature = "alloc")]
-use crate::sensor::ImuSeries;
+use crate::sensor::{ImuSamples, ImuSeries};
 
 pub use landing::{Anchor, Cycle, Gait};
 pub(crate) use landing::{
@@ -95,34 +95,51 @@ pub(crate) use landing::{
 pub use settings::{CycleEventSettings, GaitChoice};
 
 #[cfg(feature = "alloc")]
-/// A filter of `x` at `cutoff_hz`, or `x` itself when the cut-off is at or
-/// above Nyquist (nothing to remove) or the signal is too short to pad.
-fn filtered(x: &[f64], fs: f64, cutoff_hz: f64, kind: FilterKind) -> Result<Vec<f64>, CoreError> {
+/// A filter at `cutoff_hz` of the `n` samples `x` gives, or the samples
+/// themselves when the cut-off is at or above Nyquist (nothing to remove).
+fn filtered(
+    n: usize,
+    x: impl Fn(usize) -> f64,
+    fs: f64,
+    cutoff_hz: f64,
+    kind: FilterKind,
+) -> Result<Vec<f64>, CoreError> {
     if cutoff_hz >= 0.5 * fs {
         return Ok(match kind {
-            FilterKind::LowPass => x.to_vec(),
-            FilterKind::HighPass => alloc::vec![0.0; x.len()],
+            FilterKind::LowPass => (0..n).map(x).collect(),
+            FilterKind::HighPass => alloc::vec![0.0; n],
         });
     }
     let sos = butter(4, cutoff_hz, kind, fs)?;
-    sosfiltfilt(&sos, x)
+    sosfiltfilt_of(&sos, n, x)
 }
 
 #[cfg(feature = "alloc")]
-/// The impact signal: Σ over the accelerometer axes of |high-passed a|.
-fn burst_signal(series: &ImuSeries, s: &CycleEventSettings) -> Result<Vec<f64>, CoreError> {
-    let fs = series.sample_rate_hz;
-    let mut burst = alloc::vec![0.0; series.len()];
-    for axis in 0..3 {
-        let hp = filtered(
-            &series.acc_axis(axis),
+/// The impact signal: Σ over the accelerometer axes of |high-passed a|
+/// (summed in axis order into the first axis's filtered signal: no
+/// whole-recording copy but the one being filtered).
+fn burst_signal<S: ImuSamples + ?Sized>(
+    series: &S,
+    s: &CycleEventSettings,
+) -> Result<Vec<f64>, CoreError> {
+    let fs = series.sample_rate_hz();
+    let n = series.len();
+    let hp = |axis: usize| {
+        filtered(
+            n,
+            |k| series.acc_axis_at(k, axis),
             fs,
             s.burst_high_pass_hz,
             FilterKind::HighPass,
-        )?;
+        )
+    };
+    // 0 + |h| is |h|: the first axis's sum is its own magnitude.
+    let mut burst = hp(0)?;
+    burst.iter_mut().for_each(|b| *b = libm::fabs(*b));
+    for axis in 1..3 {
         burst
             .iter_mut()
-            .zip(&hp)
+            .zip(&hp(axis)?)
             .for_each(|(b, h)| *b += libm::fabs(*h));
     }
     Ok(burst)
@@ -185,13 +202,13 @@ type CyclesWithBurst = (Vec<Cycle>, Vec<usize>, Vec<f64>);
 /// empty for a series too short for cycles): the left landings are read
 /// on the same signal, made once (three zero-phase filters over the
 /// whole recording).
-fn cycles_with_burst(
-    series: &ImuSeries,
+fn cycles_with_burst<S: ImuSamples + ?Sized>(
+    series: &S,
     motion: SwingInput<'_>,
     settings: &CycleEventSettings,
 ) -> Result<CyclesWithBurst, CoreError> {
     settings.validate()?;
-    series.validate()?;
+    series.validate_samples()?;
     if motion
         .swings
         .last()
@@ -201,13 +218,15 @@ fn cycles_with_burst(
             "the swings reach past the end of the recording",
         ));
     }
-    let fs = series.sample_rate_hz;
+    let fs = series.sample_rate_hz();
     let n = series.len();
     if n < 32 {
         return Ok((Vec::new(), Vec::new(), Vec::new()));
     }
+    let rate_x = |k: usize| series.gyr_axis_at(k, 0);
     let w = filtered(
-        &series.gyr_axis(0),
+        n,
+        rate_x,
         fs,
         settings.gyro_low_pass_hz,
         FilterKind::LowPass,
@@ -235,15 +254,18 @@ fn cycles_with_burst(
         .collect();
     let swings = anchors(motion, &w, &peaks, settings, impact_near)?;
     let fine = filtered(
-        &series.gyr_axis(0),
+        n,
+        rate_x,
         fs,
         settings.toe_off_low_pass_hz,
         FilterKind::LowPass,
     )?;
     let (cycles, mut toe_offs) =
         landing::cycles(&w, &fine, &burst, &swings, &stance_mids, fs, settings)?;
+    // Read no more: gone before the unfiltered rate is made (issue 21).
+    drop((w, fine));
     if motion.clipped.len() == n {
-        let raw = series.gyr_axis(0);
+        let raw = series.gyr_axis_of(0);
         for i in 0..toe_offs.len() {
             let Some(t) = clipped_trough(&raw, motion.clipped, toe_offs[i]) else {
                 continue;
@@ -414,8 +436,8 @@ fn anchors(
 #[cfg(feature = "alloc")]
 /// D_o, D_f and I_o from the gait cycles of a calibrated series (swings
 /// classified on the series itself, as [`detect_cycles`]).
-pub fn detect_cycle_events(
-    series: &ImuSeries,
+pub fn detect_cycle_events<S: ImuSamples + ?Sized>(
+    series: &S,
     settings: &CycleEventSettings,
 ) -> Result<GaitEvents, CoreError> {
     let swings = direction::classify_swings(series, settings)?;
@@ -430,8 +452,8 @@ pub fn detect_cycle_events(
 #[cfg(feature = "alloc")]
 /// [`detect_cycle_events`] with the swings classified on `motion`
 /// ([`detect_cycles_in`]).
-pub fn detect_cycle_events_in(
-    series: &ImuSeries,
+pub fn detect_cycle_events_in<S: ImuSamples + ?Sized>(
+    series: &S,
     motion: SwingInput<'_>,
     settings: &CycleEventSettings,
 ) -> Result<GaitEvents, CoreError> {

@@ -58,6 +58,8 @@ use crate::math32::{
 };
 use motion::{Strapdown, SwingMotion};
 use crate::calibration::online_rest::{RestCalibrator, StreamRest};
+#[cfg(feature = "stream-gait")]
+use crate::calibration::stream_gait;
 
 pub use crate::calibration::device_model::DeviceModel;
 pub use crate::sensor::I16Lsb;
@@ -169,6 +171,8 @@ pub struct StreamAnalyzer<const N: usize = DEFAULT_HISTORY> {
     pushed: u64,
     /// Half a second in samples (the latency bound's slack).
     half_second: u64,
+    /// The earliest of the waiting strides' deadlines (`u64::MAX`: none).
+    earliest_deadline: u64,
     /// The clipped-reading rule's bounds (`None`: no restoration).
     plateau_bounds: Option<PlateauBounds>,
 }
@@ -240,7 +244,10 @@ impl<const N: usize> StreamAnalyzer<N> {
                 "the sample rate is too high for the streaming delay line (at most ≈ 1 kHz)",
             ));
         }
-        let calibrator = RestCalibrator::new(&settings.rest, fs)?;
+        #[allow(unused_mut)]
+        let mut calibrator = RestCalibrator::new(&settings.rest, fs)?;
+        #[cfg(feature = "stream-gait")]
+        calibrator.set_gait_samples(N, fs);
         Ok(move || StreamAnalyzer {
             settings: *settings,
             fs,
@@ -267,6 +274,7 @@ impl<const N: usize> StreamAnalyzer<N> {
             emitted: 0,
             pushed: 0,
             half_second: (0.5 * fs) as u64,
+            earliest_deadline: u64::MAX,
             plateau_bounds: settings
                 .restore_clipping
                 .then(|| PlateauBounds::new(&settings.clip_plateaus)),
@@ -324,6 +332,8 @@ impl<const N: usize> StreamAnalyzer<N> {
                         self.pushed,
                         rest.end - rest.start,
                     );
+                } else {
+                    self.keep_for_gait(acc, gyr);
                 }
                 return self.pop();
             }
@@ -344,6 +354,66 @@ impl<const N: usize> StreamAnalyzer<N> {
         self.start(c, c.k_a.mul_vec(tilt), self.pushed - 1, 1);
     }
 
+    /// Uncalibrated, no rest found: with the `stream-gait` feature the raw
+    /// sample is kept in the history's memory, and when the buffer is full
+    /// the stream is calibrated from its gait and replays it
+    /// (`calibration::stream_gait`); without it, nothing.
+    #[inline(always)]
+    fn keep_for_gait(&mut self, acc: V3, gyr: V3) {
+        #[cfg(feature = "stream-gait")]
+        if self.settings.gait_calibration {
+            if self.calibrator.holds_rest() {
+                // A rest is coming: no raw samples kept (without this, the
+                // simulated run's 10 s rest tried the gait every 2.7 s: +57
+                // instructions a sample).
+                self.history.restart_at(0);
+            } else {
+                self.history.push(stream_gait::pack(acc, gyr));
+                if self.history.next_index() >= self.calibrator.gait_samples() {
+                    self.start_from_gait();
+                }
+            }
+        }
+        #[cfg(not(feature = "stream-gait"))]
+        let _ = (acc, gyr);
+    }
+
+    /// No rest in the raw samples the history holds: the calibration from
+    /// their gait and their replay from the first (this one among them);
+    /// else the buffer starts again (once per buffer).
+    #[cfg(feature = "stream-gait")]
+    #[inline(never)]
+    fn start_from_gait(&mut self) {
+        let n = (self.history.next_index() as usize).min(N);
+        let h = &self.history;
+        let found = stream_gait::calibrate(n, |k| stream_gait::unpack(h.at_slot(k)), self.fs, &self.settings.stance);
+        let Some(g) = found else {
+            self.history.restart_at(0);
+            return;
+        };
+        self.calibrator.gait_given();
+        let at = |k: usize| self.pushed - n as u64 + k as u64;
+        self.rest = Some(StreamRest {
+            start: at(g.stance.0),
+            end: at(g.stance.1),
+            calibration: g.calibration,
+            mean_acc_m_s2: g.mean_acc_m_s2,
+            provisional: false,
+            gait: true,
+        });
+        self.start(g.calibration, g.start_acc_m_s2, at(0), 1);
+        if let Some(r) = self.processing.as_mut() {
+            // The stance rule's vertical: the first mid-stance's gravity.
+            let still = (g.stance.1 - g.stance.0) as f64;
+            r.stance.set_vertical(g.mean_acc_m_s2.0.map(|c| (c * still) as f32));
+        }
+        // The history's writes trail these reads by the alignment delay.
+        for k in 0..n {
+            let (acc, gyr) = stream_gait::unpack(self.history.at_slot(k));
+            self.process(acc, gyr);
+        }
+    }
+
     /// A full rest replaces a provisional calibration (once, f64).
     #[inline(never)]
     fn replace_rest(&mut self, rest: StreamRest) {
@@ -355,7 +425,7 @@ impl<const N: usize> StreamAnalyzer<N> {
             let n = (rest.end - rest.start) as f64;
             r.stance.set_vertical(rest.mean_acc_m_s2.0.map(|c| (c * n) as f32));
             let from = rest.start.saturating_sub(r.origin);
-            r.strapdown.restart(q0, &mut self.history, from);
+            r.strapdown.restart(q0, &mut self.history, from, rest.end - rest.start);
         }
     }
 
@@ -372,6 +442,8 @@ impl<const N: usize> StreamAnalyzer<N> {
         self.lp.reset();
         self.fine.reset();
         let q0 = Q::from_f64(tilt_from_rest(mean_acc));
+        // Raw samples kept while uncalibrated are no history.
+        self.history.restart_at(0);
         self.processing = Some(Processing {
             maps,
             origin,
@@ -382,7 +454,7 @@ impl<const N: usize> StreamAnalyzer<N> {
             plateaus: RunningPlateaus::new(
                 &self.plateau_bounds.unwrap_or(PlateauBounds::new(&settings.clip_plateaus)),
             ),
-            strapdown: Strapdown::new(settings, fs, q0),
+            strapdown: Strapdown::new(settings, fs, q0, still_samples),
             stance: RunningStance::new(
                 &settings.stance,
                 core::array::from_fn(|i| (mean_acc.0[i] * still_samples as f64) as f32),
@@ -391,7 +463,10 @@ impl<const N: usize> StreamAnalyzer<N> {
     }
 
     /// One calibrated-stage sample: filters now, the aligned sample `D`
-    /// back into the history and the detectors.
+    /// back into the history and the detectors. Inlined into `push` (and
+    /// the gait's replay, a second copy with `stream-gait`), as it was
+    /// with one caller: out of line it cost ≈ 30 instructions a sample.
+    #[inline(always)]
     fn process(&mut self, acc: V3, gyr: V3) {
         let Some(r) = self.processing.as_mut() else {
             return;
@@ -422,15 +497,20 @@ impl<const N: usize> StreamAnalyzer<N> {
         let Some(r) = self.processing.as_mut() else {
             return;
         };
-        let at = |ring: &Ring<f32, DELAY>, k: u64| ring.get(k.min(newest)).copied().unwrap_or(0.0);
-        let wx = at(&r.lp_out, j + self.lp_delay);
-        let burst = at(&r.hp_out, j + self.hp_delay);
+        // Read at fixed delays back from the newest sample (the clamp at
+        // the newest: the end of input's drain).
+        let back = (newest - j) as usize;
+        let at = |ring: &Ring<f32, DELAY>, delay: u64| {
+            ring.back(back.saturating_sub(delay as usize)).copied().unwrap_or(0.0)
+        };
+        let wx = at(&r.lp_out, self.lp_delay);
+        let burst = at(&r.hp_out, self.hp_delay);
         let wx_fine = r.fine_out;
         // Window statistics as `crate::stance` (centred, 2·half + 1),
         // as running sums over the delay line.
         let lo = j.saturating_sub(self.half).max(r.input.oldest());
         let hi = (j + self.half).min(newest);
-        let (acc_j, gyr_j) = r.input.get(j).copied().unwrap_or(([0.0; 3], [0.0; 3]));
+        let (acc_j, gyr_j) = r.input.back(back).copied().unwrap_or(([0.0; 3], [0.0; 3]));
         let StanceSample {
             gyro_rms,
             still_acc,
@@ -469,11 +549,7 @@ impl<const N: usize> StreamAnalyzer<N> {
         // Latency bound (issue 7): a stride is out within one stride +
         // 0.5 s of its end; if its next stance has not closed by then (a
         // stop without stillness, a turn), close it now.
-        let overdue = self
-            .strides
-            .iter()
-            .flatten()
-            .any(|st| self.deadline(st) <= j);
+        let overdue = self.earliest_deadline <= j;
         let close_at = match out.peak {
             Some(peak) => Some(peak),
             None => (standstill || overdue).then_some(j + 1),
@@ -503,6 +579,24 @@ impl<const N: usize> StreamAnalyzer<N> {
             self.strides.rotate_left(1);
             self.strides[3] = Some(s);
         }
+        self.refresh_deadline();
+    }
+
+    /// The earliest deadline of the waiting strides, kept so that the
+    /// per-sample latency check is one comparison (`u64::MAX`: none).
+    /// Once per queued or emitted stride: out of line (inlined into its
+    /// three callers it cost the firmware 2.7 KB of flash).
+    #[inline(never)]
+    fn refresh_deadline(&mut self) {
+        // The deadline's common part once: `end + (end − start)` per stride.
+        let mut soonest = u64::MAX;
+        for st in self.strides.iter().flatten() {
+            soonest = soonest.min(2 * st.end - st.start);
+        }
+        self.earliest_deadline = match soonest {
+            u64::MAX => u64::MAX,
+            e => (e + self.half_second).saturating_sub(self.delay + 2),
+        };
     }
 
     fn queue_swing(&mut self, s: SwingMotion) {
@@ -526,6 +620,7 @@ impl<const N: usize> StreamAnalyzer<N> {
             return;
         }
         let latest_gap_end = self.swings.iter().flatten().map(|s| s.gap.1).max();
+        let mut emitted = false;
         for i in 0..self.strides.len() {
             let Some(st) = self.strides[i] else { continue };
             let due = force || self.deadline(&st) <= j;
@@ -548,6 +643,10 @@ impl<const N: usize> StreamAnalyzer<N> {
                 .copied();
             self.strides[i] = None;
             self.emit(st, best);
+            emitted = true;
+        }
+        if emitted {
+            self.refresh_deadline();
         }
         // Swings entirely before every waiting stride are done with.
         let first_start = self.strides.iter().flatten().map(|s| s.start).min();
@@ -595,7 +694,7 @@ impl<const N: usize> StreamAnalyzer<N> {
         let (mut motion, length, heading_rad, trajectory) = match swing {
             Some(s) => (s.motion, s.length_m, s.heading_rad, true),
             // The stride's own ends are no stance instants: no pivot.
-            None => match read_swing(Slot::swings(&self.history), st.start, st.end, (st.start, st.end), dt, 0.0) {
+            None => match read_swing(Slot::swings(&self.history), st.start, st.end, (st.start, st.end), dt, 0.0, r.strapdown.tilt_prior((st.start, st.end))) {
                 Some((m, l, h)) => (m, l, h, false),
                 None => (StrideMotion::default(), 0.0, f32::NAN, false),
             },

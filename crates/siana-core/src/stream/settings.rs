@@ -26,6 +26,11 @@ pub struct StreamSettings {
     /// which weight where the stride's velocity error is put.
     pub acc_noise_m_s2: f64,
     pub acc_interpolation_error: f64,
+    /// σ_ω and the initial tilt's σ of the batch's Kalman filter, which
+    /// bound the tilt error whose leaked gravity the stride's horizontal
+    /// velocity error also is ([`TiltPrior`](crate::strides::readout::TiltPrior)).
+    pub gyro_noise_rad_s: f64,
+    pub initial_tilt_rad: f64,
     /// The batch's [`KalmanSettings::pivot_height_m`]: the velocity the
     /// mid-stance instants are pinned to is the sensor's roll about its
     /// ground pivot ([`read_swing`](crate::strides::readout::read_swing)).
@@ -50,6 +55,11 @@ pub struct StreamSettings {
     /// to the series before its Phase I; the rest (or the saved rest
     /// calibration) then calibrates what is left.
     pub device: Option<DeviceModel>,
+    /// Without a rest in the first strides, calibrate from their gait
+    /// (`calibration::stream_gait`, the `stream-gait` feature); off, the
+    /// stream waits for a still run, as the agreement tests' twin of a
+    /// batch calibrated from a rest does.
+    pub gait_calibration: bool,
 }
 
 impl StreamSettings {
@@ -61,6 +71,8 @@ impl StreamSettings {
             stance: KalmanSettings::default().stance,
             acc_noise_m_s2: KalmanSettings::default().acc_noise_m_s2,
             acc_interpolation_error: KalmanSettings::default().acc_interpolation_error,
+            gyro_noise_rad_s: KalmanSettings::default().gyro_noise_rad_s,
+            initial_tilt_rad: KalmanSettings::default().initial_tilt_rad,
             pivot_height_m: KalmanSettings::default().pivot_height_m,
             restore_clipping: true,
             clip_plateaus: KalmanSettings::default().declip,
@@ -68,6 +80,7 @@ impl StreamSettings {
             calibration: None,
             i16_lsb: I16Lsb::UNIT,
             device: None,
+            gait_calibration: true,
         }
     }
 }
