@@ -7,7 +7,9 @@
 //! every frame the pipeline may turn the sensor into: a common scale of the
 //! gyroscope's three axes, and a common scale of the accelerometer's x and
 //! y axes (the mounting aligned, so the sensor's z is the levelled frame's
-//! up to the rest's small tilt).
+//! up to the rest's small tilt). The gait's accelerometer-offset fit is
+//! off in both runs: it answers a gyro scale by a jump, not to first order
+//! (see the gyro test).
 
 use siana_core::math::Mat3;
 use siana_core::pipeline::{analyze, Analysis, Method, PipelineSettings};
@@ -38,6 +40,10 @@ fn recording(speed_m_s: f64, acc: Mat3, gyro: Mat3) -> siana_core::sensor::ImuSe
 fn analysis(series: &siana_core::sensor::ImuSeries, class: SensorErrorClass) -> Analysis {
     let mut settings = PipelineSettings::for_method(Method::CycleKalman);
     settings.strides.sensor_errors = class;
+    // The gait's accelerometer-offset fit (`calibration::gait`) is off: it
+    // integrates the gyro across strides, and a 0.5–1 % gyro scale makes it
+    // jump (module docs): the check is of the trajectory's first order.
+    settings.calibration.gait_acc_offset = false;
     analyze(series, &settings, None, None, &mut ()).expect("analyses")
 }
 
@@ -72,24 +78,24 @@ fn check(what: &str, v: &[(f64, f64)]) {
     // A real effect, not noise: ε = 1 % of a 1–3 m stride moves it by
     // millimetres.
     assert!(measured > 5e-4, "{what}: measured {measured}");
-    // First order: the model's prediction within 25 % of the measured
-    // change over the strides (ε² terms are 1 %; the rest is what the
-    // linearisation cannot follow: the perturbed run's own stance
-    // instants and gains).
+    // First order: the model's prediction within 10 % of the measured
+    // change over the strides (measured within 2 %; ε² terms are 1 %, the
+    // rest is the perturbed run's own gains; a wrong frame or sign is
+    // ≥ 50 %).
     assert!(
-        (predicted / measured - 1.0).abs() < 0.25,
+        (predicted / measured - 1.0).abs() < 0.10,
         "{what}: predicted {predicted} vs measured {measured}"
     );
 }
 
-/// KNOWN GAP: at 1.2 m/s a 1 % common gyro scale moves each stride by an
-/// RMS 22.4 mm (a 1 % scale of the pitch axis alone: 23 mm; of the other
-/// two: < 0.3 mm), the model predicts 4.5 mm; with the pivot height 0 or
-/// without the smoother the same. The filter and smoother alone follow the
-/// model to 11 % (`siana-core` `length_sd::sensor_tests`), so something
-/// else in the pipeline answers the gyro's scale. Ignored until found.
+/// A 1 % common gyro scale: measured 4.52 mm RMS at 1.2 m/s (predicted
+/// 4.51) and 1.86 mm at 3.5 m/s (1.89); the pitch axis carries it. (The
+/// "5× gap" of the last session, 22.4 mm measured, was the gait's
+/// accelerometer-offset fit, on in the default calibration: with the gyro
+/// scaled by 1 % it walks to an offset of ≈ 0.27 g, which turns K_A by
+/// 16°, and the response is no longer first order or even monotone:
+/// −4.5, −22.4, +9.0 mm at ε = 0.5, 1, 2 %, −26.9 mm at ε = −1 %.)
 #[test]
-#[ignore = "known gap: the gyroscope's sensor SD is ≈ 5× short of the pipeline's change (docs/accuracy.md, Uncertainty)"]
 fn the_sensor_sd_is_the_first_order_change_of_the_length_under_a_gyro_scale() {
     let class = SensorErrorClass {
         gyro_scale_common: EPSILON,
@@ -108,15 +114,11 @@ fn the_sensor_sd_is_the_first_order_change_of_the_length_under_a_gyro_scale() {
     }
 }
 
-/// KNOWN GAP: at 1.2 m/s a 1 % scale of the sensor's x and y axes
-/// (lateral and forward; z up, the mounting aligned) moves the strides by
-/// an RMS 0.98 mm against 6.55 mm predicted, while a 1 % scale of z alone
-/// (which the rest's norm turns into −1 % on x and y) moves them by −8 mm:
-/// something in the pipeline other than the filter answers a horizontal
-/// scale (the synthetic test in `length_sd.rs`, the filter and smoother
-/// alone, agrees with the model to 3 %). Ignored until found.
+/// A 1 % scale of the sensor's x and y axes (lateral and forward; z up,
+/// the mounting aligned): measured 6.56 mm RMS at 1.2 m/s (predicted
+/// 6.56), 17.32 mm at 3.5 m/s (17.38). (Last session's 0.98 mm against
+/// 6.55 was the gait's accelerometer-offset fit absorbing the scale.)
 #[test]
-#[ignore = "known gap: the pipeline answers a horizontal accelerometer scale less than the filter alone (docs/accuracy.md, Uncertainty)"]
 fn the_sensor_sd_is_the_first_order_change_of_the_length_under_an_accelerometer_scale() {
     let class = SensorErrorClass {
         acc_scale_common_xy: EPSILON,
