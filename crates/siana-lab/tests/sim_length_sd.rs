@@ -79,9 +79,10 @@ fn check(what: &str, v: &[(f64, f64)]) {
     // millimetres.
     assert!(measured > 5e-4, "{what}: measured {measured}");
     // First order: the model's prediction within 10 % of the measured
-    // change over the strides (measured within 2 %; ε² terms are 1 %, the
-    // rest is the perturbed run's own gains; a wrong frame or sign is
-    // ≥ 50 %).
+    // change over the strides (measured within 9 %; ε² terms are 1 %, the
+    // rest is what the per-swing model leaves out: the tilt the stance
+    // carries into the swing, the stance's soft pins; a wrong frame or
+    // sign is ≥ 50 %).
     assert!(
         (predicted / measured - 1.0).abs() < 0.10,
         "{what}: predicted {predicted} vs measured {measured}"
@@ -89,7 +90,9 @@ fn check(what: &str, v: &[(f64, f64)]) {
 }
 
 /// A 1 % common gyro scale: measured 4.52 mm RMS at 1.2 m/s (predicted
-/// 4.51) and 1.86 mm at 3.5 m/s (1.89); the pitch axis carries it. (The
+/// 4.51 by the per-swing model; 4.51 by last session's whole-recording
+/// propagation) and 1.86 mm at 3.5 m/s (2.02; 1.89); the pitch axis
+/// carries it. (The
 /// "5× gap" of the last session, 22.4 mm measured, was the gait's
 /// accelerometer-offset fit, on in the default calibration: with the gyro
 /// scaled by 1 % it walks to an offset of ≈ 0.27 g, which turns K_A by
@@ -116,7 +119,8 @@ fn the_sensor_sd_is_the_first_order_change_of_the_length_under_a_gyro_scale() {
 
 /// A 1 % scale of the sensor's x and y axes (lateral and forward; z up,
 /// the mounting aligned): measured 6.56 mm RMS at 1.2 m/s (predicted
-/// 6.56), 17.32 mm at 3.5 m/s (17.38). (Last session's 0.98 mm against
+/// 6.49 by the per-swing model; 6.56 by the whole-recording propagation),
+/// 17.32 mm at 3.5 m/s (16.83; 17.38). (Last session's 0.98 mm against
 /// 6.55 was the gait's accelerometer-offset fit absorbing the scale.)
 #[test]
 fn the_sensor_sd_is_the_first_order_change_of_the_length_under_an_accelerometer_scale() {

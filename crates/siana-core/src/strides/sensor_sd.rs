@@ -27,24 +27,41 @@
 //! # How they reach the stride
 //!
 //! The error state `x = (δv, δθ)` (estimate − truth, global frame; the
-//! filter's `F = [[I, −[f]× Δt], [0, I]]`) obeys
-//! `x_k = F x_{k−1} + G_k β` with, per step, `δv += Δt R (E f_b,xy + b (1 −
-//! f_b,z/g))` and `δθ += R E_ω Δθ_b` (R the body-to-global orientation,
-//! `f_b` the body specific force, `Δθ_b` the body rotation increment, both
-//! read from the filter's own trajectory); a stance update applies the
-//! filter's gain, `x⁺ = x⁻ − K δv⁻`, and the fixed-point increment `w`
-//! ([`length_sd`](crate::strides::length_sd)) its own,
-//! `w⁺ = w⁻ − Cov⁻(w, δv) S⁻¹ δv⁻`. So the sensitivities `Σ_k = ∂x_k/∂β`
-//! (6×18, from the recording's start) and `D = ∂w/∂β` (3×18, per stride)
-//! follow the same recursions as the errors, and the length's variance
-//! from the sensor is `Σ_p σ_p² (uᵀ D_p)²`, u the stride's horizontal
-//! direction. The filter's gains are not changed: this is the
-//! uncertainty the estimate has, not a better estimate.
+//! filter's `F = [[I, −[f]× Δt], [0, I]]`) obeys, per step, `δv += Δt (δθ ×
+//! f + R (E f_b,xy + b (1 − f_b,z/g)))` and `δθ += R E_ω Δθ_b` (R the
+//! body-to-global orientation, `f_b` the body specific force, `Δθ_b` the
+//! body rotation increment, all read from the filter's own trajectory, by
+//! its trapezoid). A stride's length is read between two mid-stances, and
+//! the stances pin the velocity: what a sensor error does to it is made in
+//! the stride's own swing, so its sensitivity is computed there, per
+//! stride ([`SwingSensitivity`]): from the last stance update before the
+//! swing (error zero: the stance has pinned the velocity, and the tilt the
+//! foot returns to at every stance reads as it did at the rest), the
+//! strapdown sensitivities `∂δv/∂β`, `∂δθ/∂β` and the position's
+//! `∂δp/∂β` (the trapezoid of the velocity's, as the smoothed positions
+//! take it) to the first stance update after the swing. There the
+//! smoother removes the velocity error the update finds, and moves the
+//! position increment by the fixed-point smoother's own gain for a pinned
+//! velocity, `Cov⁻(w, δv) (P⁻_vv)⁻¹` (w the increment,
+//! [`length_sd`](crate::strides::length_sd), whose white-noise tracker
+//! carries `Cov(w, δv)`): `∂w/∂β = ∂δp/∂β − Cov⁻(w, δv) (P⁻_vv)⁻¹ ∂δv/∂β`.
+//! The length's variance from the sensor is `dᵀ Cov(β) d`, `d_p = uᵀ
+//! ∂w_xy/∂β_p`, u the stride's horizontal direction. The filter's gains
+//! are not changed: this is the uncertainty the estimate has, not a better
+//! estimate.
+//!
+//! Left out: the tilt error a sensor error leaves at the stance (the stance
+//! observes the tilt through the velocity only, weakly in one stance); the
+//! stance's own soft pins (a running stance pins the velocity loosely).
+//! Checked against the whole pipeline's change under a sensor error
+//! (`crates/siana-lab/tests/sim_length_sd.rs`) and the smoothed length's
+//! (`length_sd::sensor_tests`). Cost: nothing outside a swing; in a swing
+//! ≈ 200 multiply-adds per sample (18 parameters × the three velocity
+//! rows, the nine gyroscope parameters' attitude, the position), once per
+//! sample (a swing belongs to one stride), ≈ 1.4 kB per live stride.
 
 use crate::math::{Quat, Vec3};
 use crate::sensor::STANDARD_GRAVITY_M_S2;
-use crate::strides::eskf::M;
-use crate::strides::linalg::{zeros, Mat};
 
 /// Number of consider parameters: the accelerometer's x and y columns (6),
 /// its bias (3), the gyroscope's scale and cross-axis matrix (9).
@@ -136,6 +153,12 @@ impl SensorErrorClass {
         own + acc * acc + gyro * gyro
     }
 
+    /// Whether the class has no sensor errors ([`NONE`](Self::NONE)): the
+    /// sensor part is then zero and not computed.
+    pub fn is_none(&self) -> bool {
+        *self == Self::NONE
+    }
+
     /// Whether every spread is finite and non-negative.
     pub fn is_valid(&self) -> bool {
         [
@@ -152,15 +175,6 @@ impl SensorErrorClass {
     }
 }
 
-/// `∂(δv, δθ)/∂β` of the filter at one sample (6×[`P`]).
-pub type Sensitivity = Mat<M, P>;
-
-/// The zero sensitivity (at the recording's first sample: the rest pose
-/// reads true).
-pub fn start() -> Sensitivity {
-    zeros()
-}
-
 /// One sample of the trajectory as the sensitivity reads it: its
 /// orientation (body → global) and its global specific force, m/s².
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -169,141 +183,265 @@ pub struct Pose {
     pub force_m_s2: Vec3,
 }
 
-/// `−[f]×`'s action on column p of the attitude sensitivity.
-fn cross_force(f: Vec3, theta: &[[f64; P]; 3], p: usize) -> [f64; 3] {
-    let t = [theta[0][p], theta[1][p], theta[2][p]];
-    // −f × t = t × f.
-    [
-        t[1] * f.z() - t[2] * f.y(),
-        t[2] * f.x() - t[0] * f.z(),
-        t[0] * f.y() - t[1] * f.x(),
-    ]
+/// What a step of the trajectory gives every swing in progress: the
+/// injections of the sensor errors at its end pose and its rotation.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Step {
+    /// `R` at the step's end (rows: global axes).
+    r: [[f64; 3]; 3],
+    /// The step's global specific force at its end, m/s².
+    force: [f64; 3],
+    /// The body force at its end, `(f_b,x, f_b,y, 1 − f_b,z/g)`.
+    body: [f64; 3],
+    /// `R_mid Δθ_b` split by the gyroscope's columns: the attitude change
+    /// per unit of `E_ω[i][j]` is `R_mid[:, i] Δθ_b[j]`.
+    r_mid: [[f64; 3]; 3],
+    dtheta_b: [f64; 3],
 }
 
-/// The prior sensitivity at sample k from the posterior at k − 1: the
-/// first-order change of the filter's own trapezoidal mechanisation
-/// (`eskf::ZuptKalman::propagate_clipped`: the rate averaged over the
-/// step, the velocity by the mean of the two samples' global forces), not
-/// the filter's simplified F. The difference matters: the stance update
-/// removes most of a swing's velocity error, and the length keeps the
-/// rest, so a 1–2 % error of the propagation (the filter's F against its
-/// mechanisation at 6 rad/s and 200 Hz) would be the whole of a gyro
-/// error's effect.
-///
-/// - attitude: `δθ_k = δθ_{k−1} + R_mid E_ω Δθ_b` (Δθ_b the body rotation
-///   of the step, R_mid its midpoint orientation);
-/// - velocity: `δv_k = δv_{k−1} + ½ Δt Σ_{j ∈ {k−1, k}} (δθ_j × f_j + R_j
-///   (E f_b,j,xy + b (1 − f_b,j,z/g)))`.
-// Index loops: the matrix products as the equations write them.
-#[allow(clippy::needless_range_loop)]
-pub fn predict(posterior: &Sensitivity, previous: &Pose, now: &Pose, dt_s: f64) -> Sensitivity {
-    let mut s = *posterior;
-    // The body rotation increment: q_{k−1}* ⊗ q_k = exp(Δθ_b / 2).
+/// The step from `previous` (with its rotation matrix `r_previous`) to
+/// `now`.
+pub fn step(previous: &Pose, r_previous: &[[f64; 3]; 3], now: &Pose) -> Step {
+    // The body rotation increment: q_{k−1}* ⊗ q_k = exp(Δθ_b / 2), taken
+    // as 2 vec(·): a step turns by ≤ 0.05 rad (10 rad/s at 200 Hz), where
+    // 2 sin(|Δθ|/2) is |Δθ| to 1e-4.
     let dq = previous.orientation.conjugate().mul(now.orientation);
-    let dq = if dq.w() < 0.0 { dq.scale(-1.0) } else { dq };
-    let v = dq.vector();
-    let sin_half = v.norm();
-    let angle = 2.0 * libm::atan2(sin_half, dq.w());
-    let dtheta_b = if sin_half > 0.0 {
-        v * (angle / sin_half)
-    } else {
-        Vec3::ZERO
-    };
-    let mid = match dtheta_b.normalized() {
-        Some(axis) => previous.orientation.mul(Quat::from_axis_angle(axis, 0.5 * angle)),
-        None => previous.orientation,
-    };
-    let r_mid = mid.to_matrix().0;
-    for i in 0..3 {
-        for j in 0..3 {
-            for row in 0..3 {
-                s[3 + row][9 + 3 * i + j] += r_mid[row][i] * dtheta_b.0[j];
-            }
-        }
+    let v = dq.vector() * if dq.w() < 0.0 { -2.0 } else { 2.0 };
+    let r = now.orientation.to_matrix().0;
+    // The midpoint's orientation, to O(Δθ²).
+    let r_mid: [[f64; 3]; 3] =
+        core::array::from_fn(|i| core::array::from_fn(|j| 0.5 * (r[i][j] + r_previous[i][j])));
+    Step {
+        r,
+        force: now.force_m_s2.0,
+        body: body_force(&r, now.force_m_s2),
+        r_mid,
+        dtheta_b: v.0,
     }
-    // The velocity: half a step at each end, the attitude error of each.
-    let half = 0.5 * dt_s;
-    let ends = [
-        (previous, [posterior[3], posterior[4], posterior[5]]),
-        (now, [s[3], s[4], s[5]]),
-    ];
-    for (pose, theta_rows) in ends {
-        let r = pose.orientation.to_matrix().0;
-        let f_b = pose.orientation.conjugate().rotate(pose.force_m_s2);
-        let level = 1.0 - f_b.z() / STANDARD_GRAVITY_M_S2;
-        let mut dv = [[0.0; P]; 3];
-        for p in 0..P {
-            let c = cross_force(pose.force_m_s2, &theta_rows, p);
-            for row in 0..3 {
-                dv[row][p] = c[row];
-            }
-        }
-        for i in 0..3 {
-            for row in 0..3 {
-                let a = r[row][i];
-                dv[row][2 * i] += a * f_b.x();
-                dv[row][2 * i + 1] += a * f_b.y();
-                dv[row][6 + i] += a * level;
-            }
-        }
-        for row in 0..3 {
-            for p in 0..P {
-                s[row][p] += half * dv[row][p];
-            }
-        }
-    }
-    s
 }
 
-/// The posterior after a stance update with the filter's `Kᵀ = S⁻¹ P⁻_{v·}`
-/// (3×6): `Σ⁺ = Σ⁻ − K Σ⁻_v`.
-pub fn update(prior: &Sensitivity, gain_t: &Mat<3, M>) -> Sensitivity {
-    let mut s = *prior;
-    for (j, row) in s.iter_mut().enumerate() {
-        for (p, x) in row.iter_mut().enumerate() {
-            *x -= (0..3).map(|l| gain_t[l][j] * prior[l][p]).sum::<f64>();
+impl Step {
+    /// The rotation matrix at the step's end (the next step's start).
+    pub fn end_rotation(&self) -> [[f64; 3]; 3] {
+        self.r
+    }
+}
+
+/// `(f_b,x, f_b,y, 1 − f_b,z/g)` of a global force under `r`.
+fn body_force(r: &[[f64; 3]; 3], f: Vec3) -> [f64; 3] {
+    let fb: [f64; 3] = core::array::from_fn(|i| r[0][i] * f.x() + r[1][i] * f.y() + r[2][i] * f.z());
+    [fb[0], fb[1], 1.0 - fb[2] / STANDARD_GRAVITY_M_S2]
+}
+
+/// The sensitivities of one stride's swing ([module docs](self)): rows the
+/// global axes, columns the parameters. The velocity and position are the
+/// trapezoids of the rate `r_k = ∂δv̇_k/∂β` over the swing's samples
+/// `0..=n`, kept as two sums so that a sample costs two multiply-adds per
+/// entry: with `A = Σ r_i`, `B = Σ i r_i`, `v_n = Δt (A − ½ r_0 − ½ r_n)`
+/// and `p_n = Δt (Σ_{k=1..n} v_k − ½ v_n)`, `Σ_{k=1..n} v_k = Δt ((n + ½) A
+/// − B − ½ (n + 1) r_0)`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SwingSensitivity {
+    /// `∂δθ/∂E_ω` (the accelerometer's parameters leave the attitude).
+    theta: [[f64; 9]; 3],
+    /// `A` and `B`.
+    sum: [[f64; P]; 3],
+    moment: [[f64; P]; 3],
+    /// `r_0` and `r_n`.
+    first: [[f64; P]; 3],
+    last: [[f64; P]; 3],
+    /// `n`.
+    n: usize,
+    dt_s: f64,
+}
+
+impl SwingSensitivity {
+    /// At the swing's start pose: the stance's last update has pinned the
+    /// velocity and left the attitude as at every stance.
+    pub fn start(pose: &Pose) -> Self {
+        let r = pose.orientation.to_matrix().0;
+        let body = body_force(&r, pose.force_m_s2);
+        let theta = [[0.0; 9]; 3];
+        let mut first = [[0.0; P]; 3];
+        for (row, out) in first.iter_mut().enumerate() {
+            rate_row(row, &r, &pose.force_m_s2.0, &body, &theta, out);
+        }
+        SwingSensitivity {
+            theta,
+            sum: first,
+            moment: [[0.0; P]; 3],
+            first,
+            last: first,
+            n: 0,
+            dt_s: 0.0,
         }
     }
-    s
+
+    /// One step of `dt_s` of the filter's trapezoid.
+    pub fn advance(&mut self, step: &Step, dt_s: f64) {
+        for (row, theta) in self.theta.iter_mut().enumerate() {
+            for i in 0..3 {
+                let a = step.r_mid[row][i];
+                for j in 0..3 {
+                    theta[3 * i + j] += a * step.dtheta_b[j];
+                }
+            }
+        }
+        self.n += 1;
+        self.dt_s = dt_s;
+        let n = self.n as f64;
+        for row in 0..3 {
+            let r = &mut self.last[row];
+            rate_row(row, &step.r, &step.force, &step.body, &self.theta, r);
+            for ((a, b), x) in self.sum[row].iter_mut().zip(&mut self.moment[row]).zip(r.iter()) {
+                *a += x;
+                *b += n * x;
+            }
+        }
+    }
+
+    /// `∂δv/∂β` (3 rows) and `∂δp_xy/∂β` (2 rows) at the last sample.
+    fn velocity_and_position(&self) -> ([[f64; P]; 3], [[f64; P]; 2]) {
+        let dt = self.dt_s;
+        let n = self.n as f64;
+        let v: [[f64; P]; 3] = core::array::from_fn(|row| {
+            core::array::from_fn(|p| {
+                dt * (self.sum[row][p] - 0.5 * self.first[row][p] - 0.5 * self.last[row][p])
+            })
+        });
+        let position: [[f64; P]; 2] = core::array::from_fn(|row| {
+            core::array::from_fn(|p| {
+                let sum_v = dt
+                    * ((n + 0.5) * self.sum[row][p]
+                        - self.moment[row][p]
+                        - 0.5 * (n + 1.0) * self.first[row][p]);
+                dt * (sum_v - 0.5 * v[row][p])
+            })
+        });
+        (v, position)
+    }
+
+    /// `∂w_xy/∂β` once the stance after the swing pins the velocity, with
+    /// the fixed-point gain `gain = Cov⁻(w, δv) (P⁻_vv)⁻¹` (3×3).
+    pub fn pinned(&self, gain: &[[f64; 3]; 3]) -> [[f64; P]; 2] {
+        let (v, mut d) = self.velocity_and_position();
+        for (row, out) in d.iter_mut().enumerate() {
+            for (p, x) in out.iter_mut().enumerate() {
+                *x -= (0..3).map(|l| gain[row][l] * v[l][p]).sum::<f64>();
+            }
+        }
+        d
+    }
+}
+
+/// Row `row` of `∂δv̇/∂β` at a pose (`r`, global force `f`, body force
+/// `body`) with the attitude sensitivity `theta`.
+fn rate_row(
+    row: usize,
+    r: &[[f64; 3]; 3],
+    f: &[f64; 3],
+    body: &[f64; 3],
+    theta: &[[f64; 9]; 3],
+    out: &mut [f64; P],
+) {
+    for i in 0..3 {
+        let a = r[row][i];
+        out[2 * i] = a * body[0];
+        out[2 * i + 1] = a * body[1];
+        out[6 + i] = a * body[2];
+    }
+    // δθ × f for the gyroscope's columns.
+    let (u, w) = ((row + 1) % 3, (row + 2) % 3);
+    for m in 0..9 {
+        out[9 + m] = theta[u][m] * f[w] - theta[w][m] * f[u];
+    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
 
+    fn pose(orientation: Quat, force_m_s2: Vec3) -> Pose {
+        Pose { orientation, force_m_s2 }
+    }
+
     #[test]
     fn a_resting_level_sensor_reads_true_and_accrues_no_sensitivity() {
         // At rest, level: f_b = g ẑ, no rotation: the calibration made
         // this pose exact, so no parameter moves the error.
-        let rest = Pose {
-            orientation: Quat::IDENTITY,
-            force_m_s2: Vec3::Z * STANDARD_GRAVITY_M_S2,
-        };
-        let s = predict(&start(), &rest, &rest, 0.005);
-        assert!(s.iter().flatten().all(|&x| x == 0.0), "{s:?}");
+        let rest = pose(Quat::IDENTITY, Vec3::Z * STANDARD_GRAVITY_M_S2);
+        let mut s = SwingSensitivity::start(&rest);
+        for _ in 0..100 {
+            s.advance(&step(&rest, &rest.orientation.to_matrix().0, &rest), 0.005);
+        }
+        let (v, p) = s.velocity_and_position();
+        assert!(v.iter().flatten().all(|&x| x == 0.0), "{v:?}");
+        assert!(p.iter().flatten().all(|&x| x == 0.0));
     }
 
     #[test]
     fn a_forward_push_is_felt_by_the_x_scale_and_turns_by_the_gyro_scale() {
         // 10 m/s² forward for 0.1 s, level: δv_x = 0.1 × 10 per unit of
-        // E_xx (and of b_x: 1 − f_z/g = 1 with no vertical force), nothing
-        // else on the accelerometer side.
-        let push = Pose {
-            orientation: Quat::IDENTITY,
-            force_m_s2: Vec3::new(10.0, 0.0, 0.0),
-        };
-        let s = predict(&start(), &push, &push, 0.1);
-        assert!((s[0][0] - 1.0).abs() < 1e-12);
-        assert!((s[0][6] - 0.1).abs() < 1e-12);
-        assert_eq!(s[1][0], 0.0);
-        // A 0.2 rad turn about z: E_ω[z][z] turns δθ_z by 0.2 per unit.
-        let still = |orientation| Pose {
-            orientation,
-            force_m_s2: Vec3::ZERO,
-        };
+        // E_xx (and 0.1 per unit of b_x: 1 − f_z/g = 1 with no vertical
+        // force), δp_x = ½ 0.1² 10 = 0.05; nothing else on the
+        // accelerometer side.
+        let push = pose(Quat::IDENTITY, Vec3::new(10.0, 0.0, 0.0));
+        let mut s = SwingSensitivity::start(&push);
+        for _ in 0..10 {
+            s.advance(&step(&push, &push.orientation.to_matrix().0, &push), 0.01);
+        }
+        let (v, p) = s.velocity_and_position();
+        assert!((v[0][0] - 1.0).abs() < 1e-12, "{}", v[0][0]);
+        assert!((v[0][6] - 0.1).abs() < 1e-12);
+        assert!((p[0][0] - 0.05).abs() < 1e-12, "{}", p[0][0]);
+        assert_eq!(v[1][0], 0.0);
+        // A 0.2 rad turn about z in one step: E_ω[z][z] turns δθ_z by 0.2
+        // per unit (to the small-angle midpoint's 1e-3).
         let q = Quat::from_axis_angle(Vec3::Z, 0.2);
-        let s = predict(&start(), &still(Quat::IDENTITY), &still(q), 0.1);
-        assert!((s[5][17] - 0.2).abs() < 1e-9, "{}", s[5][17]);
-        assert!(s[3][17].abs() < 1e-12 && s[4][17].abs() < 1e-12);
+        let still = |o| pose(o, Vec3::ZERO);
+        let mut s = SwingSensitivity::start(&still(Quat::IDENTITY));
+        s.advance(&step(&still(Quat::IDENTITY), &Quat::IDENTITY.to_matrix().0, &still(q)), 0.1);
+        assert!((s.theta[2][8] - 0.2).abs() < 1e-3, "{}", s.theta[2][8]);
+        assert!(s.theta[0][8].abs() < 1e-12 && s.theta[1][8].abs() < 1e-12);
+    }
+
+    #[test]
+    fn the_two_sums_are_the_filters_trapezoids() {
+        // A force ramping and turning: the sums' velocity and position
+        // against the trapezoids taken step by step.
+        let dt = 0.01;
+        let poses: alloc::vec::Vec<Pose> = (0..50)
+            .map(|k| {
+                let t = k as f64 * dt;
+                pose(
+                    Quat::from_axis_angle(Vec3::new(0.0, 1.0, 0.2).normalized().unwrap(), 2.0 * t),
+                    Vec3::new(5.0 * t, 3.0 - t, STANDARD_GRAVITY_M_S2 + 2.0 * t),
+                )
+            })
+            .collect();
+        let mut s = SwingSensitivity::start(&poses[0]);
+        let (mut v, mut p, mut last) = ([[0.0; P]; 3], [[0.0; P]; 2], s.first);
+        for k in 1..poses.len() {
+            s.advance(&step(&poses[k - 1], &poses[k - 1].orientation.to_matrix().0, &poses[k]), dt);
+            let r = s.last;
+            for row in 0..3 {
+                for q in 0..P {
+                    let v0 = v[row][q];
+                    v[row][q] += 0.5 * dt * (last[row][q] + r[row][q]);
+                    if row < 2 {
+                        p[row][q] += 0.5 * dt * (v0 + v[row][q]);
+                    }
+                }
+            }
+            last = r;
+        }
+        let (v2, p2) = s.velocity_and_position();
+        for (a, b) in v.iter().flatten().zip(v2.iter().flatten()) {
+            assert!((a - b).abs() <= 1e-12 * (1.0 + a.abs()), "{a} vs {b}");
+        }
+        for (a, b) in p.iter().flatten().zip(p2.iter().flatten()) {
+            assert!((a - b).abs() <= 1e-12 * (1.0 + a.abs()), "{a} vs {b}");
+        }
+        assert!(p.iter().flatten().any(|x| x.abs() > 1e-3));
     }
 }
