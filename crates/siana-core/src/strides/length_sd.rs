@@ -51,7 +51,8 @@
 //! 25× the sensor's white noise) stay out; the accuracy report measures
 //! how well the SD covers the real errors (`crates/xtask`, "Uncertainty of
 //! the stride length"). Cost of the sensor part: ≈ 200 multiply-adds per
-//! swing sample (none in stance), ≈ 1.4 kB per live tracker.
+//! swing sample (none in stance), ≈ 1.4 kB per live tracker; measured
+//! ≈ 780 instructions per sample of the whole batch ([`sensor_sd`]).
 
 use alloc::vec::Vec;
 

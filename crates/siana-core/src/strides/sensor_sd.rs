@@ -56,9 +56,13 @@
 //! Checked against the whole pipeline's change under a sensor error
 //! (`crates/siana-lab/tests/sim_length_sd.rs`) and the smoothed length's
 //! (`length_sd::sensor_tests`). Cost: nothing outside a swing; in a swing
-//! ≈ 200 multiply-adds per sample (18 parameters × the three velocity
-//! rows, the nine gyroscope parameters' attitude, the position), once per
-//! sample (a swing belongs to one stride), ≈ 1.4 kB per live stride.
+//! ≈ 200 multiply-adds per sample (the nine gyroscope parameters'
+//! attitude, two sums for each of the 18 parameters × 3 velocity rows),
+//! once per sample (a swing belongs to one stride), ≈ 1.4 kB per live
+//! stride. Measured: the batch at 9,149 instructions per sample against
+//! main's 8,372 (callgrind, `siana analyze` of 900 simulated strides at
+//! 3 m/s, 400 Hz; the whole-recording propagation this replaced took
+//! 12,315).
 
 use crate::math::{Quat, Vec3};
 use crate::sensor::STANDARD_GRAVITY_M_S2;
