@@ -92,8 +92,12 @@ enum SensorPart {
     /// In the swing (boxed: 1.4 kB).
     Swing(alloc::boxed::Box<SwingSensitivity>),
     /// Pinned by the stance after it: `∂w_xy/∂β`, m per unit.
-    Pinned([[f64; P]; 2]),
+    Pinned(alloc::boxed::Box<[[f64; P]; 2]>),
 }
+
+/// A sample's pose, the previous one's and its rotation matrix (when a
+/// swing has already computed it), for the swings' steps.
+type Poses<'a> = (&'a Pose, Option<&'a [[f64; 3]; 3]>, &'a Pose);
 
 /// A stride length's standard deviation in its two parts.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -196,7 +200,7 @@ impl StrideLengthSd {
             // The step's geometry, once for every swing in progress.
             for t in &mut self.active {
                 let poses = sensor.then_some((last, r_last.as_ref(), &pose));
-                t.advance(k, dt, previous, error, gain.as_ref(), poses, &mut step);
+                t.advance(k, dt, previous, error, gain.as_ref(), poses.map(|p| (p, &mut step)));
             }
         }
         self.pose = Some((pose, step.map(|s: sensor_sd::Step| s.end_rotation())));
@@ -256,8 +260,7 @@ impl Tracker {
         previous: &Mat<M, M>,
         error: &SampleError<'_>,
         gain: Option<&UpdateGain>,
-        poses: Option<(&Pose, Option<&[[f64; 3]; 3]>, &Pose)>,
-        step: &mut Option<sensor_sd::Step>,
+        sensor: Option<(Poses<'_>, &mut Option<sensor_sd::Step>)>,
     ) {
         if k <= self.a {
             return;
@@ -277,7 +280,7 @@ impl Tracker {
         }
         // Cov(w, x_k) = Cov(w, x_{k−1}) Fᵀ.
         self.cross = error.cross_through_step(&self.cross);
-        if let Some(poses) = poses {
+        if let Some((poses, step)) = sensor {
             self.advance_sensor(k, dt, previous, gain.is_some(), poses, step);
         }
         if let Some(g) = gain {
@@ -319,7 +322,7 @@ impl Tracker {
         dt: f64,
         previous: &Mat<M, M>,
         updated: bool,
-        (last, r_last, now): (&Pose, Option<&[[f64; 3]; 3]>, &Pose),
+        (last, r_last, now): Poses<'_>,
         step: &mut Option<sensor_sd::Step>,
     ) {
         if k > self.b {
@@ -355,7 +358,7 @@ impl Tracker {
                 }
                 None => zeros(),
             };
-            self.sensor = SensorPart::Pinned(swing.pinned(&gain));
+            self.sensor = SensorPart::Pinned(alloc::boxed::Box::new(swing.pinned(&gain)));
         }
     }
 
