@@ -39,12 +39,20 @@
 //! limited to stance) and 0.27–0.31 s without (3 runs each on the shared
 //! machine: within its noise).
 //!
-//! What the model leaves out — errors that are not white noise (the
-//! accelerometer's scale, the stance pivot's height, a heel's roll), and
-//! the process noise's tuning (`KalmanSettings::acc_noise_m_s2` is 25× the
-//! sensor's white noise) — it cannot report; the accuracy report measures
+//! The white-noise model leaves out errors that are not white noise; the
+//! sensor's scale, cross-axis and bias errors that the rest calibration
+//! leaves are added as consider parameters ([`sensor_sd`]): each tracker
+//! also carries its swing's sensitivity to them
+//! ([`SwingSensitivity`](sensor_sd::SwingSensitivity)), from the last stance
+//! update before the swing to the first after it, where the tracker's own
+//! fixed-point gain `Cov⁻(w, δv) (P⁻_vv)⁻¹` moves the increment by the
+//! velocity error the stance pins. The stance pivot's height, a heel's
+//! roll and the process noise's tuning (`KalmanSettings::acc_noise_m_s2` is
+//! 25× the sensor's white noise) stay out; the accuracy report measures
 //! how well the SD covers the real errors (`crates/xtask`, "Uncertainty of
-//! the stride length").
+//! the stride length"). Cost of the sensor part: ≈ 200 multiply-adds per
+//! swing sample (none in stance), ≈ 1.4 kB per live tracker; measured
+//! ≈ 780 instructions per sample of the whole batch ([`sensor_sd`]).
 
 use alloc::vec::Vec;
 
@@ -52,18 +60,19 @@ use crate::math::Vec3;
 use crate::stance::Stance;
 use crate::strides::eskf::{Record, StepModel, TrajectorySample, M};
 use crate::strides::linalg::{zeros, Mat};
+use crate::strides::sensor_sd::{self, Pose, SensorErrorClass, SwingSensitivity, P};
 
 /// Position noise per step of the filter's error model, m² (`eskf`, "a tiny
 /// position noise keeps P_{k+1|k} invertible").
 const POSITION_NOISE_M2: f64 = 1e-12;
 
 /// One increment `p_b − p_a` being tracked.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone)]
 struct Tracker {
     span: usize,
     a: usize,
     b: usize,
-    /// Last sample it takes an update from.
+    /// Last sample the white-noise part takes an update from.
     until: usize,
     /// `Var(w)`, m².
     var: Mat<3, 3>,
@@ -71,6 +80,42 @@ struct Tracker {
     cross: Mat<3, M>,
     position_a: Vec3,
     position_b: Vec3,
+    /// The sensor errors' part (`sensor_sd`).
+    sensor: SensorPart,
+}
+
+/// Where a tracker's sensor part stands.
+#[derive(Debug, Clone)]
+enum SensorPart {
+    /// Before the swing: the stance around `a` pins the velocity.
+    Stance,
+    /// In the swing (boxed: 1.4 kB).
+    Swing(alloc::boxed::Box<SwingSensitivity>),
+    /// Pinned by the stance after it: `∂w_xy/∂β`, m per unit.
+    Pinned(alloc::boxed::Box<[[f64; P]; 2]>),
+}
+
+/// A sample's pose, the previous one's and its rotation matrix (when a
+/// swing has already computed it), for the swings' steps.
+type Poses<'a> = (&'a Pose, Option<&'a [[f64; 3]; 3]>, &'a Pose);
+
+/// A stride length's standard deviation in its two parts.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LengthSd {
+    /// From the filter's white-noise model alone, m (JSON
+    /// `stride_length_noise_sd_m`).
+    pub noise_m: f64,
+    /// From the sensor errors the calibration leaves, m
+    /// ([`sensor_sd`](crate::strides::sensor_sd)).
+    pub sensor_m: f64,
+}
+
+impl LengthSd {
+    /// `√(noise² + sensor²)`, m (JSON `stride_length_sd_m`): the two are
+    /// independent.
+    pub fn total_m(&self) -> f64 {
+        libm::hypot(self.noise_m, self.sensor_m)
+    }
 }
 
 /// The stride-length SD of every stride, fed sample by sample in time
@@ -85,15 +130,26 @@ pub struct StrideLengthSd {
     active: Vec<Tracker>,
     /// The filter's (δv, δθ) covariance at the previous sample.
     previous: Option<Mat<M, M>>,
+    /// The previous sample's pose and, once a swing has needed it, its
+    /// rotation matrix, for the swings' steps.
+    pose: Option<(Pose, Option<[[f64; 3]; 3]>)>,
+    /// The sensor class.
+    class: SensorErrorClass,
     /// Per span.
-    sd_m: Vec<Option<f64>>,
+    sd_m: Vec<Option<LengthSd>>,
 }
 
 impl StrideLengthSd {
     /// For strides read between the mid-stances `mid_stances[i] = (a, b)`
     /// ([`StrideReadout::mid_stances`](crate::strides::readout::StrideReadout::mid_stances))
-    /// of a recording of `n` samples with `stances`.
-    pub fn new(mid_stances: &[(usize, usize)], stances: &[Stance], n: usize) -> Self {
+    /// of a recording of `n` samples with `stances`, from a sensor of
+    /// `class`.
+    pub fn new(
+        mid_stances: &[(usize, usize)],
+        stances: &[Stance],
+        n: usize,
+        class: &SensorErrorClass,
+    ) -> Self {
         let last = n.saturating_sub(1);
         // The end of the stance around b (b itself when none is).
         let until = |b: usize| {
@@ -120,6 +176,8 @@ impl StrideLengthSd {
             next: 0,
             active: Vec::new(),
             previous: None,
+            pose: None,
+            class: *class,
             sd_m,
         }
     }
@@ -129,14 +187,23 @@ impl StrideLengthSd {
     pub fn push(&mut self, k: usize, sample: &TrajectorySample, error: &SampleError<'_>) {
         // The gain of k's stance update, if it had one (from the filter's
         // prior at k, recomputed from the posterior at k − 1).
+        let gain = error.sigma_m_s.and_then(|s| error.update_gain(s));
+        let pose = Pose {
+            orientation: sample.orientation,
+            force_m_s2: sample.linear_acc_m_s2 + Vec3::Z * crate::sensor::STANDARD_GRAVITY_M_S2,
+        };
         let previous = self.previous.filter(|_| k > 0 && !self.active.is_empty());
-        if let Some(previous) = &previous {
-            let gain = error.sigma_m_s.and_then(|s| error.update_gain(s));
+        let mut step = None;
+        if let (Some(previous), Some((last, r_last))) = (&previous, &self.pose) {
             let dt = error.dt_s();
+            let sensor = !self.class.is_none();
+            // The step's geometry, once for every swing in progress.
             for t in &mut self.active {
-                t.advance(k, dt, previous, error, gain.as_ref());
+                let poses = sensor.then_some((last, r_last.as_ref(), &pose));
+                t.advance(k, dt, previous, error, gain.as_ref(), poses.map(|p| (p, &mut step)));
             }
         }
+        self.pose = Some((pose, step.map(|s: sensor_sd::Step| s.end_rotation())));
         while let Some(&(a, b, until)) = self.spans.get(self.next) {
             if a > k {
                 break;
@@ -150,6 +217,7 @@ impl StrideLengthSd {
                 cross: zeros(),
                 position_a: sample.position_m,
                 position_b: sample.position_m,
+                sensor: SensorPart::Stance,
             });
             self.next += 1;
         }
@@ -161,7 +229,7 @@ impl StrideLengthSd {
             }
             if k >= t.until.max(t.b) {
                 let done = self.active.swap_remove(j);
-                self.sd_m[done.span] = done.length_sd_m();
+                self.sd_m[done.span] = done.length_sd_m(&self.class);
             } else {
                 j += 1;
             }
@@ -171,7 +239,7 @@ impl StrideLengthSd {
 
     /// The SD of each stride's length, m, in stride order (`None` where the
     /// samples did not all arrive or the covariance was not finite).
-    pub fn finish(self) -> Vec<Option<f64>> {
+    pub fn finish(self) -> Vec<Option<LengthSd>> {
         self.of_stride
             .iter()
             .map(|&s| self.sd_m.get(s).copied().flatten())
@@ -183,6 +251,8 @@ impl Tracker {
     /// From the posterior at `k − 1` to the posterior at `k`: the position
     /// row while `k ≤ b`, through the step's transition, and the update's
     /// gain `gain = S⁻¹ P⁻_{v·}` (3×6, with `S⁻¹` for the variance).
+    // Index loops: the matrix products as the equations write them.
+    #[allow(clippy::needless_range_loop)]
     fn advance(
         &mut self,
         k: usize,
@@ -190,6 +260,7 @@ impl Tracker {
         previous: &Mat<M, M>,
         error: &SampleError<'_>,
         gain: Option<&UpdateGain>,
+        sensor: Option<(Poses<'_>, &mut Option<sensor_sd::Step>)>,
     ) {
         if k <= self.a {
             return;
@@ -209,6 +280,9 @@ impl Tracker {
         }
         // Cov(w, x_k) = Cov(w, x_{k−1}) Fᵀ.
         self.cross = error.cross_through_step(&self.cross);
+        if let Some((poses, step)) = sensor {
+            self.advance_sensor(k, dt, previous, gain.is_some(), poses, step);
+        }
         if let Some(g) = gain {
             // Cov⁺(w, x) = Cov⁻(w, x) − Cov⁻(w, v) S⁻¹ P⁻_{v·};
             // Var⁺(w) = Var⁻(w) − Cov⁻(w, v) S⁻¹ Cov⁻(w, v)ᵀ.
@@ -237,23 +311,100 @@ impl Tracker {
         }
     }
 
+    /// The sensor part from `k − 1` to `k` (before k's update: the cross
+    /// covariance is the prior's): nothing in the stance before the swing,
+    /// the swing's step, and at the first update after it (or at b) the
+    /// pin ([`sensor_sd`] module docs). `step` is the step's geometry,
+    /// shared by the trackers of one sample.
+    fn advance_sensor(
+        &mut self,
+        k: usize,
+        dt: f64,
+        previous: &Mat<M, M>,
+        updated: bool,
+        (last, r_last, now): Poses<'_>,
+        step: &mut Option<sensor_sd::Step>,
+    ) {
+        if k > self.b {
+            return;
+        }
+        let swing = match &mut self.sensor {
+            SensorPart::Pinned(_) => return,
+            SensorPart::Stance if updated && k < self.b => return,
+            SensorPart::Stance => {
+                self.sensor = SensorPart::Swing(alloc::boxed::Box::new(SwingSensitivity::start(last)));
+                match &mut self.sensor {
+                    SensorPart::Swing(s) => s,
+                    _ => return,
+                }
+            }
+            SensorPart::Swing(s) => s,
+        };
+        let step = step.get_or_insert_with(|| {
+            let r = r_last.copied().unwrap_or_else(|| last.orientation.to_matrix().0);
+            sensor_sd::step(last, &r, now)
+        });
+        swing.advance(step, dt);
+        if updated || k == self.b {
+            // The fixed-point gain for a pinned velocity: Cov⁻(w, δv)
+            // (P⁻_vv)⁻¹, P⁻_vv the swing's end (the posterior at k − 1;
+            // one step short of the prior).
+            let p: Mat<3, 3> = core::array::from_fn(|i| core::array::from_fn(|j| previous[i][j]));
+            let cv_t: Mat<3, 3> = core::array::from_fn(|i| core::array::from_fn(|j| self.cross[j][i]));
+            let gain: Mat<3, 3> = match crate::strides::linalg::cholesky(&p) {
+                Some(l) => {
+                    let x = crate::strides::linalg::cholesky_solve(&l, &cv_t);
+                    core::array::from_fn(|i| core::array::from_fn(|j| x[j][i]))
+                }
+                None => zeros(),
+            };
+            self.sensor = SensorPart::Pinned(alloc::boxed::Box::new(swing.pinned(&gain)));
+        }
+    }
+
+    /// The horizontal direction of `p_b − p_a` (`None`: too short to
+    /// have one).
+    fn direction(&self) -> Option<(f64, f64)> {
+        let d = self.position_b - self.position_a;
+        let len = libm::hypot(d.x(), d.y());
+        (len > 1e-9).then(|| (d.x() / len, d.y() / len))
+    }
+
     /// `√(uᵀ Var(w_xy) u)`, u the horizontal direction of `p_b − p_a` (any
     /// direction's largest variance when the stride is too short to have
     /// one).
-    fn length_sd_m(&self) -> Option<f64> {
-        let d = self.position_b - self.position_a;
-        let (x, y) = (d.x(), d.y());
-        let len = libm::hypot(x, y);
+    fn noise_sd_m(&self) -> Option<f64> {
         let v = &self.var;
-        let var = if len > 1e-9 {
-            let (ux, uy) = (x / len, y / len);
-            ux * ux * v[0][0] + 2.0 * ux * uy * v[0][1] + uy * uy * v[1][1]
-        } else {
-            let mean = 0.5 * (v[0][0] + v[1][1]);
-            let half = libm::hypot(0.5 * (v[0][0] - v[1][1]), v[0][1]);
-            mean + half
+        let var = match self.direction() {
+            Some((ux, uy)) => ux * ux * v[0][0] + 2.0 * ux * uy * v[0][1] + uy * uy * v[1][1],
+            None => {
+                let mean = 0.5 * (v[0][0] + v[1][1]);
+                let half = libm::hypot(0.5 * (v[0][0] - v[1][1]), v[0][1]);
+                mean + half
+            }
         };
         (var.is_finite() && var >= 0.0).then(|| libm::sqrt(var))
+    }
+
+    /// Both parts; the sensor part `dᵀ Cov(β) d`, `d_p = uᵀ ∂w_xy/∂β_p`
+    /// (without a direction, the larger of x's and y's).
+    fn length_sd_m(&self, class: &SensorErrorClass) -> Option<LengthSd> {
+        let noise = self.noise_sd_m()?;
+        let sensor = match &self.sensor {
+            SensorPart::Pinned(s) => match self.direction() {
+                Some((ux, uy)) => {
+                    let d: [f64; P] = core::array::from_fn(|p| ux * s[0][p] + uy * s[1][p]);
+                    class.variance(&d)
+                }
+                None => class.variance(&s[0]).max(class.variance(&s[1])),
+            },
+            // No swing between the mid-stances: nothing moved.
+            _ => 0.0,
+        };
+        sensor.is_finite().then(|| LengthSd {
+            noise_m: noise,
+            sensor_m: libm::sqrt(sensor),
+        })
     }
 }
 
@@ -454,7 +605,7 @@ mod tests {
             })
             .collect();
         let mids = [(25, 225), (225, 425), (225, 425), (425, 625), (700, 900)];
-        let mut sd = StrideLengthSd::new(&mids, &stances, n);
+        let mut sd = StrideLengthSd::new(&mids, &stances, n, &SensorErrorClass::NONE);
         // The foot moves along u = (0.6, 0.8) (the SD is read along it).
         let u = Vec3::new(0.6, 0.8, 0.0);
         for (k, r) in records.iter().enumerate() {
@@ -480,6 +631,8 @@ mod tests {
                 u.x() * u.x() * v[0][0] + 2.0 * u.x() * u.y() * v[0][1] + u.y() * u.y() * v[1][1],
             );
             let got = got.expect("an SD");
+            assert_eq!(got.sensor_m, 0.0);
+            let got = got.total_m();
             // Same mathematics in another order (3 tracked states, the
             // 6-state block, the information form of the update): rounding
             // of ≈ 1e-4 m quantities.
@@ -494,5 +647,133 @@ mod tests {
             let absolute = libm::sqrt(full[b].2[0][0]);
             assert!(want < absolute, "{want} vs {absolute}");
         }
+    }
+}
+
+#[cfg(test)]
+mod sensor_tests {
+    use super::*;
+    use crate::math::Quat;
+    use crate::sensor::STANDARD_GRAVITY_M_S2;
+    use crate::strides::eskf::KalmanSettings;
+
+    /// A foot-like swing every second: pitch out and back (±1 rad about y),
+    /// a forward push and brake, 0.3 s stances (σ_v = 1 cm/s).
+    fn inputs(n: usize) -> (Vec<Vec3>, Vec<Vec3>, Vec<Option<f64>>) {
+        let g = STANDARD_GRAVITY_M_S2;
+        let (mut acc, mut gyr, mut sigma) = (Vec::new(), Vec::new(), Vec::new());
+        let mut q = Quat::IDENTITY;
+        let mut last = Vec3::ZERO;
+        for k in 0..n {
+            let t = (k % 200) as f64 / 200.0;
+            let stance = t < 0.3;
+            let s = (t - 0.3) / 0.7;
+            let w = if stance { 0.0 } else { 6.0 * libm::sin(2.0 * core::f64::consts::PI * s) };
+            let a_fwd = if stance { 0.0 } else { 8.0 * libm::sin(2.0 * core::f64::consts::PI * s) };
+            let omega = Vec3::new(0.3 * w, w, 0.1 * w);
+            // The filter's own mechanisation (the trapezoid rate), so the
+            // unperturbed run sees consistent signals: its stance updates
+            // find (nearly) nothing to correct.
+            let mean = (last + omega) * (0.5 / 200.0);
+            if let Some(axis) = mean.normalized() {
+                q = q.mul(Quat::from_axis_angle(axis, mean.norm())).normalized();
+            }
+            last = omega;
+            let f_g = Vec3::new(a_fwd, 0.2 * a_fwd, g + 0.5 * a_fwd);
+            acc.push(q.conjugate().rotate(f_g));
+            gyr.push(omega);
+            sigma.push(stance.then_some(0.01));
+        }
+        (acc, gyr, sigma)
+    }
+
+    /// The smoothed stride lengths `‖(p_b − p_a)_xy‖` of the Kalman
+    /// trajectory (`estimate_each_restoring_with_error`, the batch's) and
+    /// the SD for `class`, for the strides between consecutive stances.
+    fn smoothed(
+        acc: &[Vec3],
+        gyr: &[Vec3],
+        sigma: &[Option<f64>],
+        stances: &[Stance],
+        class: &SensorErrorClass,
+    ) -> Vec<(f64, LengthSd)> {
+        use crate::stance::{StanceDetection, VelocitySigmas};
+        use crate::strides::clipping::GyroClipping;
+        use crate::strides::eskf::driver::estimate_each_restoring_with_error;
+        let n = acc.len();
+        let mut series = crate::sensor::ImuSeries {
+            sample_rate_hz: 200.0,
+            acc_m_s2: acc.to_vec(),
+            gyr_rad_s: gyr.to_vec(),
+        };
+        let detection = StanceDetection {
+            velocity_sigma_m_s: sigma.iter().copied().collect::<VelocitySigmas>(),
+            stances: stances.to_vec(),
+        };
+        let mids: Vec<(usize, usize)> = stances.windows(2).map(|w| (w[0].instant, w[1].instant)).collect();
+        let mut sd = StrideLengthSd::new(&mids, stances, n, class);
+        let mut positions = alloc::vec![Vec3::ZERO; n];
+        estimate_each_restoring_with_error(
+            &mut series,
+            &detection,
+            &GyroClipping::default(),
+            Quat::IDENTITY,
+            &KalmanSettings::default(),
+            |k, sample, error| {
+                positions[k] = sample.position_m;
+                sd.push(k, sample, error);
+            },
+        )
+        .unwrap();
+        mids.iter()
+            .zip(sd.finish())
+            .map(|(&(a, b), sd)| {
+                let d = positions[b] - positions[a];
+                (libm::hypot(d.x(), d.y()), sd.unwrap())
+            })
+            .collect()
+    }
+
+    /// The accelerometer's part of the sensor SD against the smoothed
+    /// length's change (measured within 5.1 %: 2.5 % high on the first
+    /// stride, 5 % low on the last).
+    ///
+    /// The gyroscope's part is not checked here: on this idealised swing
+    /// (a pitch out and back that never changes sign, so the velocity error
+    /// it leaks is one-signed and large) the smoothed length moves by
+    /// 0.028, 0.016, 0.011, 0.008, 0.007, 0.007 m per unit of a common gyro
+    /// scale over the six strides, the per-swing model says 0.004, 0.043,
+    /// 0.057, 0.063, 0.065, 0.066: the forward filter's stance update tilts
+    /// its attitude by what it finds, and that tilt, which the model leaves
+    /// out (each swing starts level), carries into the next swing. A foot's
+    /// pitch changes sign over the swing, and through the whole pipeline on
+    /// the simulator the model holds (`siana-lab/tests/sim_length_sd.rs`:
+    /// within 9 %).
+    #[test]
+    fn the_sensor_sd_is_the_smoothed_lengths_change_under_an_accelerometer_scale() {
+        let n = 1400;
+        let (acc, gyr, sigma) = inputs(n);
+        let stances: Vec<Stance> = (0..7)
+            .map(|j| Stance { start: 200 * j, end: 200 * j + 60, instant: 200 * j + 30 })
+            .collect();
+        let eps = 1e-4;
+        let class = SensorErrorClass { acc_scale_common_xy: eps, ..SensorErrorClass::NONE };
+        let moved_acc: Vec<Vec3> =
+            acc.iter().map(|a| Vec3::new(a.x() * (1.0 + eps), a.y() * (1.0 + eps), a.z())).collect();
+        let base = smoothed(&acc, &gyr, &sigma, &stances, &class);
+        let moved = smoothed(&moved_acc, &gyr, &sigma, &stances, &SensorErrorClass::NONE);
+        let gaps: Vec<(f64, f64)> = base
+            .iter()
+            .zip(&moved)
+            .map(|((l0, sd), (l1, _))| ((l1 - l0).abs() / eps, sd.sensor_m / eps))
+            .collect();
+        // 8 %: the model pins the velocity perfectly at the stance's first
+        // update, where the filter's σ_v = 1 cm/s leaves σ²/(P_vv + σ²) ≈
+        // 6 % of the swing's velocity error to the stance's later updates;
+        // a wrong frame, sign or step is ≥ 50 %.
+        assert!(
+            gaps.iter().all(|(m, p)| (p - m).abs() <= 0.08 * m.max(1e-3)),
+            "|ΔL|/ε measured vs predicted, m: {gaps:?}"
+        );
     }
 }

@@ -1,0 +1,142 @@
+//! The sensor part of `stride_length_sd_m` (`siana_core::strides::sensor_sd`)
+//! is the stride length's first-order sensitivity to the sensor errors the
+//! rest calibration leaves. Oracle: the whole pipeline run twice on one
+//! simulated walk/run, once with a perfect scale and once with a scale
+//! error ε, against the SD the model gives for a class whose only error is
+//! that one (so `SD_sensor = |∂L/∂β| ε`). Two errors that look the same in
+//! every frame the pipeline may turn the sensor into: a common scale of the
+//! gyroscope's three axes, and a common scale of the accelerometer's x and
+//! y axes (the mounting aligned, so the sensor's z is the levelled frame's
+//! up to the rest's small tilt). The gait's accelerometer-offset fit is
+//! off in both runs: it answers a gyro scale by a jump, not to first order
+//! (see the gyro test).
+
+use siana_core::math::Mat3;
+use siana_core::pipeline::{analyze, Analysis, Method, PipelineSettings};
+use siana_core::strides::sensor_sd::SensorErrorClass;
+use siana_lab::sim::{simulate, Mounting, SensorErrors, SimulationSettings};
+
+/// ε: large enough that the change dwarfs the run-to-run noise of the
+/// pipeline (the same seed: identical noise), small enough that the
+/// second-order terms (ε², relative ε = 1 % of the effect) stay small.
+const EPSILON: f64 = 0.01;
+
+fn recording(speed_m_s: f64, acc: Mat3, gyro: Mat3) -> siana_core::sensor::ImuSeries {
+    let mut errors = SensorErrors::default();
+    errors.accelerometer.matrix = acc;
+    errors.gyroscope.matrix = gyro;
+    errors.accelerometer.bias = siana_core::math::Vec3::ZERO;
+    let settings = SimulationSettings {
+        speed_m_s,
+        strides: 12,
+        seed: 3,
+        mounting: Mounting::ALIGNED,
+        errors,
+        ..SimulationSettings::default()
+    };
+    simulate(&settings).expect("simulates").series
+}
+
+fn analysis(series: &siana_core::sensor::ImuSeries, class: SensorErrorClass) -> Analysis {
+    let mut settings = PipelineSettings::for_method(Method::CycleKalman);
+    settings.strides.sensor_errors = class;
+    // The gait's accelerometer-offset fit (`calibration::gait`) is off: it
+    // integrates the gyro across strides, and a 0.5–1 % gyro scale makes it
+    // jump (module docs): the check is of the trajectory's first order.
+    settings.calibration.gait_acc_offset = false;
+    analyze(series, &settings, None, None, &mut ()).expect("analyses")
+}
+
+/// Per stride: (|ΔL| measured, |ΔL| the model predicts), m.
+fn changes(speed_m_s: f64, perturbed: (Mat3, Mat3), class: SensorErrorClass) -> Vec<(f64, f64)> {
+    let base = analysis(&recording(speed_m_s, Mat3::IDENTITY, Mat3::IDENTITY), class);
+    let moved = analysis(&recording(speed_m_s, perturbed.0, perturbed.1), class);
+    assert_eq!(base.strides.len(), moved.strides.len(), "same strides");
+    base.strides
+        .iter()
+        .zip(&moved.strides)
+        .filter_map(|(b, m)| {
+            let total = b.stride_length_sd_m?;
+            let noise = b.stride_length_noise_sd_m?;
+            let predicted = (total * total - noise * noise).max(0.0).sqrt();
+            Some(((m.stride_length_m - b.stride_length_m).abs(), predicted))
+        })
+        .collect()
+}
+
+fn check(what: &str, v: &[(f64, f64)]) {
+    assert!(v.len() >= 8, "{what}: {} strides with an SD", v.len());
+    let rms = |f: fn(&(f64, f64)) -> f64| {
+        (v.iter().map(|p| f(p).powi(2)).sum::<f64>() / v.len() as f64).sqrt()
+    };
+    let (measured, predicted) = (rms(|p| p.0), rms(|p| p.1));
+    eprintln!(
+        "{what}: RMS |ΔL| measured {:.2} mm, predicted {:.2} mm; per stride {v:?}",
+        1e3 * measured,
+        1e3 * predicted
+    );
+    // A real effect, not noise: ε = 1 % of a 1–3 m stride moves it by
+    // millimetres.
+    assert!(measured > 5e-4, "{what}: measured {measured}");
+    // First order: the model's prediction within 10 % of the measured
+    // change over the strides (measured within 9 %; ε² terms are 1 %, the
+    // rest is what the per-swing model leaves out: the tilt the stance
+    // carries into the swing, the stance's soft pins; a wrong frame or
+    // sign is ≥ 50 %).
+    assert!(
+        (predicted / measured - 1.0).abs() < 0.10,
+        "{what}: predicted {predicted} vs measured {measured}"
+    );
+}
+
+/// A 1 % common gyro scale: measured 4.52 mm RMS at 1.2 m/s (predicted
+/// 4.51 by the per-swing model; 4.51 by last session's whole-recording
+/// propagation) and 1.86 mm at 3.5 m/s (2.02; 1.89); the pitch axis
+/// carries it. (The
+/// "5× gap" of the last session, 22.4 mm measured, was the gait's
+/// accelerometer-offset fit, on in the default calibration: with the gyro
+/// scaled by 1 % it walks to an offset of ≈ 0.27 g, which turns K_A by
+/// 16°, and the response is no longer first order or even monotone:
+/// −4.5, −22.4, +9.0 mm at ε = 0.5, 1, 2 %, −26.9 mm at ε = −1 %.)
+#[test]
+fn the_sensor_sd_is_the_first_order_change_of_the_length_under_a_gyro_scale() {
+    let class = SensorErrorClass {
+        gyro_scale_common: EPSILON,
+        ..SensorErrorClass::NONE
+    };
+    let gyro = Mat3([
+        [1.0 + EPSILON, 0.0, 0.0],
+        [0.0, 1.0 + EPSILON, 0.0],
+        [0.0, 0.0, 1.0 + EPSILON],
+    ]);
+    for speed in [1.2, 3.5] {
+        check(
+            &format!("gyro scale, {speed} m/s"),
+            &changes(speed, (Mat3::IDENTITY, gyro), class),
+        );
+    }
+}
+
+/// A 1 % scale of the sensor's x and y axes (lateral and forward; z up,
+/// the mounting aligned): measured 6.56 mm RMS at 1.2 m/s (predicted
+/// 6.49 by the per-swing model; 6.56 by the whole-recording propagation),
+/// 17.32 mm at 3.5 m/s (16.83; 17.38). (Last session's 0.98 mm against
+/// 6.55 was the gait's accelerometer-offset fit absorbing the scale.)
+#[test]
+fn the_sensor_sd_is_the_first_order_change_of_the_length_under_an_accelerometer_scale() {
+    let class = SensorErrorClass {
+        acc_scale_common_xy: EPSILON,
+        ..SensorErrorClass::NONE
+    };
+    let acc = Mat3([
+        [1.0 + EPSILON, 0.0, 0.0],
+        [0.0, 1.0 + EPSILON, 0.0],
+        [0.0, 0.0, 1.0],
+    ]);
+    for speed in [1.2, 3.5] {
+        check(
+            &format!("accelerometer x–y scale, {speed} m/s"),
+            &changes(speed, (acc, Mat3::IDENTITY), class),
+        );
+    }
+}
