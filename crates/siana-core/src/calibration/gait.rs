@@ -52,7 +52,26 @@
 //!    diagonal for the direction the foot never turns about (the
 //!    pitch axis, along which an offset reads as a roll tilt and — the foot
 //!    turning about that axis — cancels in the strapdown anyway). No
-//!    level ground is needed for this one.
+//!    level ground is needed for this one. The rotation R comes from the
+//!    gyro, so a gyro *scale* error κ (a consumer part's ±1–3 %) enters
+//!    the same equations, `∂(∫ R f dt)/∂κ · κ`, and the strides alone
+//!    barely tell it from an offset: fitted without it, a 1 % scale on
+//!    the simulator (1.2 m/s, seed 3) read as an offset of 0.27 g, which
+//!    turned K_A by 16° and every stride by −22 mm (the response to
+//!    +0.5/+1/+2/−1 % was −4.5/−22.4/+9.0/−26.9 mm, against ±2.3/4.5/9.0
+//!    mm with the fit off). So κ is fitted with o (a third unknown, no
+//!    ridge, then dropped: K_ω stays the identity), and the offset is used
+//!    only when its standard error from the strides' scatter (the
+//!    covariance's offset block, which grows with how much of it a scale
+//!    could explain) is below a consumer part's 1σ offset and its norm
+//!    within [`MAX_ACC_OFFSET_M_S2`] ([`AccOffsetFit::accepted`]). With κ
+//!    in the fit the same runs move by the fit-off amounts to within
+//!    0.04 mm (fitted offsets ≤ 7 mG); the PyShoe walks whose offset is
+//!    used read κ = −1.3…+2.4 %. The cost: a gyro clipped far below its
+//!    peaks (PyShoe walks at ±5.2 rad/s, peaks 9.8) scatters the strides
+//!    more, and an offset the unclipped run uses can fall below
+//!    significance there (2017-11-22-11-40-44: 0.23 m/s² standard error,
+//!    refused; distance −4.4 % against the unclipped run).
 //!
 //! The stances are found by the Kalman trajectory's own detector
 //! ([`detect_stances`](crate::stance::detect_stances), without its acceleration bound when it finds fewer
@@ -204,13 +223,19 @@ fn stride_pairs(stances: &[Stance], fs: f64) -> Vec<(usize, usize)> {
 
 /// Largest accelerometer offset accepted from the gait, m/s²: twice the
 /// norm of ±150 mG on every axis (0.26 g); a larger one is a failed fit.
+/// Not the class's norm itself: a recording with ±150 mG added to its
+/// sensor's own offset (PyShoe 2017-12-15-18-00-13 + (150, 150, 150) mG,
+/// `calibration_variants`) fits beyond it, and refused it reads −17.8 %
+/// against +2.9 % (a tighter bound is not what keeps a gyro scale out:
+/// [`accelerometer_offset`]'s joint fit does).
 pub const MAX_ACC_OFFSET_M_S2: f64 = 0.52 * STANDARD_GRAVITY_M_S2;
 
 /// The accelerometer offset o across gravity `g_hat` (sensor axes) from
 /// the strides between `stances` (module docs, 4), with the gyro offset
 /// `gyro_bias` (the gyro's clipped peaks restored first,
-/// [`declip_axes`]); `None` with fewer than three strides or a fit beyond
-/// [`MAX_ACC_OFFSET_M_S2`]. The component along gravity is left out: a
+/// [`declip_axes`]), fitted jointly with the gyro's common scale (module
+/// docs, 4); `None` with fewer than three strides or a fit not
+/// [`AccOffsetFit::accepted`]. The component along gravity is left out: a
 /// foot pitching by θ sees it only through 1 − cos θ, too weakly for a
 /// velocity error of a few cm/s at mid-stance not to swamp it (on the
 /// PyShoe walks it came out 0.2–0.6 m/s² on a calibrated sensor).
@@ -220,6 +245,46 @@ pub fn accelerometer_offset(
     g_hat: Vec3,
     stances: &[Stance],
 ) -> Option<Vec3> {
+    accelerometer_offset_fit(series, gyro_bias, g_hat, stances)
+        .filter(|f| f.accepted())
+        .map(|f| f.offset_m_s2)
+}
+
+/// The joint fit behind [`accelerometer_offset`], accepted or not.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AccOffsetFit {
+    /// The offset across gravity, m/s² (sensor axes).
+    pub offset_m_s2: Vec3,
+    /// The gyro's common scale error fitted with it (dimensionless; the
+    /// gyro read as (1 + κ) ω): a nuisance, not used.
+    pub gyro_scale_error: f64,
+    /// The offset's standard error from the strides' scatter, m/s².
+    pub offset_se_m_s2: f64,
+    /// Strides fitted.
+    pub strides: usize,
+}
+
+impl AccOffsetFit {
+    /// The offset is used: its standard error below a consumer part's 1σ
+    /// offset (`strides::inertial::ACC_OFFSET_SIGMA_G`, 20 mG: the
+    /// measurement says more than the prior) and its norm within
+    /// [`MAX_ACC_OFFSET_M_S2`].
+    pub fn accepted(&self) -> bool {
+        let prior = ACC_OFFSET_SIGMA_G * STANDARD_GRAVITY_M_S2;
+        // NaN fails too.
+        self.offset_se_m_s2 <= prior && self.offset_m_s2.norm() <= MAX_ACC_OFFSET_M_S2
+    }
+}
+
+/// [`accelerometer_offset`]'s fit with its standard error, whether
+/// accepted or not; `None` with fewer than three strides or a singular
+/// system.
+pub fn accelerometer_offset_fit(
+    series: &ImuSeries,
+    gyro_bias: Vec3,
+    g_hat: Vec3,
+    stances: &[Stance],
+) -> Option<AccOffsetFit> {
     let dt = series.dt_s();
     let acc = &series.acc_m_s2;
     let mut gyr: Vec<Vec3> = series.gyr_rad_s.iter().map(|&w| w - gyro_bias).collect();
@@ -234,9 +299,13 @@ pub fn accelerometer_offset(
         (t - g_hat * t.dot(g_hat)).normalized()?
     };
     let e2 = g_hat.cross(e1);
-    let (mut a11, mut a12, mut a22, mut b1, mut b2) = (0.0, 0.0, 0.0, 0.0, 0.0);
+    // The normal matrix and right-hand side of the three unknowns
+    // (h1, h2, κ): the offset along e1, e2 and the gyro's common scale
+    // error κ (module docs, 4).
+    let mut a = [[0.0f64; 3]; 3];
+    let mut b = [0.0f64; 3];
     let mut strides = 0usize;
-    let mut rows: Vec<(Vec3, Vec3, Vec3)> = Vec::new();
+    let mut rows: Vec<[Vec3; 4]> = Vec::new();
     // A stance whose middle rotates at most this RMS rate, rad/s: with the
     // 0.1 m lever arm of the stance detector the foot moves ≤ 2.5 cm/s there
     // (a walking foot-flat; a running foot rolls at 0.3–0.8 rad/s and its
@@ -248,63 +317,101 @@ pub fn accelerometer_offset(
         libm::sqrt(gyr[r].iter().map(|w| w.norm_squared()).sum::<f64>() / n) <= FLAT_RATE_RAD_S
     };
     let pairs = stride_pairs(stances, series.sample_rate_hz);
-    for &(a, z) in &pairs {
+    for &(sa_i, z) in &pairs {
         let (Some(sa), Some(sz)) = (
-            stances.iter().find(|s| s.instant == a),
+            stances.iter().find(|s| s.instant == sa_i),
             stances.iter().find(|s| s.instant == z),
         ) else {
             continue;
         };
-        if !(flat(sa) && flat(sz)) {
+        if !(flat(sa) && flat(sz)) || z >= gyr.len() {
             continue;
         }
         let Some(f0) = Vec3::mean(&acc[middle(sa)]) else {
             continue;
         };
         // ∫ (R − I) e_j dt and ∫ R f dt.
-        let [m1, m2, y] = rotated_integrals(&gyr, Vec3::ZERO, a, z, dt, |k, q| {
+        let [m1, m2, y] = rotated_integrals(&gyr, Vec3::ZERO, sa_i, z, dt, |k, q| {
             [q.rotate(e1) - e1, q.rotate(e2) - e2, q.rotate(acc[k])]
         });
-        let y = y - f0 * ((z - a) as f64 * dt);
-        a11 += m1.dot(m1);
-        a12 += m1.dot(m2);
-        a22 += m2.dot(m2);
-        b1 += m1.dot(y);
-        b2 += m2.dot(y);
-        rows.push((m1, m2, y));
+        // ∂/∂κ of ∫ R f dt, the gyro read as (1 + κ) ω: by a difference
+        // of GYRO_SCALE_STEP on the stride's own samples.
+        let scaled: Vec<Vec3> = gyr[sa_i..=z]
+            .iter()
+            .map(|&w| w * (1.0 + GYRO_SCALE_STEP))
+            .collect();
+        let [ys] = rotated_integrals(&scaled, Vec3::ZERO, 0, z - sa_i, dt, |k, q| {
+            [q.rotate(acc[sa_i + k])]
+        });
+        let m3 = (ys - y) * (1.0 / GYRO_SCALE_STEP);
+        let y = y - f0 * ((z - sa_i) as f64 * dt);
+        let m = [m1, m2, m3];
+        for i in 0..3 {
+            for j in 0..3 {
+                a[i][j] += m[i].dot(m[j]);
+            }
+            b[i] += m[i].dot(y);
+        }
+        rows.push([m1, m2, m3, y]);
         strides += 1;
     }
     if strides + 1 < MIN_STANCES {
         return None;
     }
-    let ridge = 1e-3 * (a11 + a22) / 2.0;
-    let (a11, a22) = (a11 + ridge, a22 + ridge);
-    let det = a11 * a22 - a12 * a12;
-    if !(det.is_finite() && det > 0.0) {
-        return None;
-    }
-    let h1 = (a22 * b1 - a12 * b2) / det;
-    let h2 = (a11 * b2 - a12 * b1) / det;
+    // The ridge on the offset's two unknowns only (module docs, 4): the
+    // scale is left free, so that nothing a gyro scale explains is read
+    // as an offset.
+    let ridge = 1e-3 * (a[0][0] + a[1][1]) / 2.0;
+    a[0][0] += ridge;
+    a[1][1] += ridge;
+    let inv = inverse_symmetric(&a)?;
+    let x: [f64; 3] = core::array::from_fn(|i| (0..3).map(|j| inv[i][j] * b[j]).sum());
+    let (h1, h2) = (x[0], x[1]);
     // Its standard error from the strides' own scatter (3 equations a
-    // stride, 2 unknowns): used only when it is below a consumer part's
+    // stride, 3 unknowns): used only when it is below a consumer part's
     // own 1σ offset (`strides::inertial::ACC_OFFSET_SIGMA_G`, 20 mG), i.e.
     // when the measurement says more than the prior. A run's few flat
     // strides (its slow start or end) measured 0.2 g on a calibrated
     // sensor (PyShoe 2017-11-27-11-12-44) with a standard error above it.
-    let dof = (3 * rows.len()).saturating_sub(2).max(1) as f64;
+    // With the scale in the fit, an offset the strides cannot tell from a
+    // gyro scale has a large standard error here (its covariance is the
+    // inverse's block) and is refused, rather than fitted to 0.25 g.
+    let dof = (3 * rows.len()).saturating_sub(3).max(1) as f64;
     let sigma2 = rows
         .iter()
-        .map(|&(m1, m2, y)| (y - m1 * h1 - m2 * h2).norm_squared())
+        .map(|&[m1, m2, m3, y]| (y - m1 * h1 - m2 * h2 - m3 * x[2]).norm_squared())
         .sum::<f64>()
         / dof;
-    // Cov = σ² A⁻¹; its trace.
-    let se = libm::sqrt(sigma2 * (a11 + a22) / det);
-    let prior = ACC_OFFSET_SIGMA_G * STANDARD_GRAVITY_M_S2;
-    // NaN fails too.
-    if se.is_nan() || se > prior {
+    // Cov = σ² A⁻¹; the trace of its offset block.
+    let se = libm::sqrt(sigma2 * (inv[0][0] + inv[1][1]));
+    Some(AccOffsetFit {
+        offset_m_s2: e1 * h1 + e2 * h2,
+        gyro_scale_error: x[2],
+        offset_se_m_s2: se,
+        strides,
+    })
+}
+
+/// The finite-difference step of the gyro scale in
+/// [`accelerometer_offset`]'s fit (dimensionless): small against a
+/// consumer gyro's ±1–3 % scale error, large against rounding.
+const GYRO_SCALE_STEP: f64 = 1e-3;
+
+/// The inverse of a symmetric 3×3 matrix by its cofactors; `None` when it
+/// is singular or not finite.
+fn inverse_symmetric(m: &[[f64; 3]; 3]) -> Option<[[f64; 3]; 3]> {
+    let c = |i: usize, j: usize| {
+        let (r0, r1) = ((i + 1) % 3, (i + 2) % 3);
+        let (c0, c1) = ((j + 1) % 3, (j + 2) % 3);
+        m[r0][c0] * m[r1][c1] - m[r0][c1] * m[r1][c0]
+    };
+    let det = m[0][0] * c(0, 0) + m[0][1] * c(0, 1) + m[0][2] * c(0, 2);
+    if !(det.is_finite() && det > 0.0) {
         return None;
     }
-    Some(e1 * h1 + e2 * h2).filter(|o| o.norm() <= MAX_ACC_OFFSET_M_S2)
+    Some(core::array::from_fn(|i| {
+        core::array::from_fn(|j| c(j, i) / det)
+    }))
 }
 
 /// Gravity in the sensor frame at each stride's first mid-stance, from the
