@@ -50,7 +50,9 @@ const MAX_STRIDE_CHANGE_M: f64 = 1e-3;
 #[test]
 fn a_gyro_scale_is_not_read_as_an_accelerometer_offset() {
     let speed = 1.2;
-    for scale in [0.005, 0.01, 0.02, -0.01] {
+    for scale in [
+        0.001, 0.002, 0.005, 0.01, 0.02, -0.002, -0.005, -0.01, -0.02,
+    ] {
         let series = recording(speed, scale);
         let (on, off) = (analysis(&series, true), analysis(&series, false));
         assert_eq!(on.strides.len(), off.strides.len(), "{scale}: same strides");
@@ -71,15 +73,22 @@ fn a_gyro_scale_is_not_read_as_an_accelerometer_offset() {
             scale * 100.0,
             worst * 1e3
         );
-        if let Some(o) = offset {
-            assert!(
-                o.norm() <= NO_OFFSET_M_S2,
-                "{scale}: the fit read the gyro scale as an offset {o:?}"
-            );
-        }
         assert!(
             worst <= MAX_STRIDE_CHANGE_M,
             "{scale}: the fit moved a stride by {worst} m"
         );
+        // From 0.5 % the fit detects the scale (beyond 3 of its standard
+        // errors) and fits it; below, it keeps the model without it
+        // (`calibration::gait::accelerometer_offset_fit`), which still
+        // reads the scale as an offset in proportion (0.27 m/s² at
+        // 0.1 %), harmless by the bound above.
+        if scale.abs() >= 0.005 {
+            if let Some(o) = offset {
+                assert!(
+                    o.norm() <= NO_OFFSET_M_S2,
+                    "{scale}: the fit read the gyro scale as an offset {o:?}"
+                );
+            }
+        }
     }
 }

@@ -67,11 +67,13 @@
 //!    within [`MAX_ACC_OFFSET_M_S2`] ([`AccOffsetFit::accepted`]). With κ
 //!    in the fit the same runs move by the fit-off amounts to within
 //!    0.04 mm (fitted offsets ≤ 7 mG); the PyShoe walks whose offset is
-//!    used read κ = −1.3…+2.4 %. The cost: a gyro clipped far below its
-//!    peaks (PyShoe walks at ±5.2 rad/s, peaks 9.8) scatters the strides
-//!    more, and an offset the unclipped run uses can fall below
-//!    significance there (2017-11-22-11-40-44: 0.23 m/s² standard error,
-//!    refused; distance −4.4 % against the unclipped run).
+//!    used read κ = −1.3…+2.4 %. When the strides do not detect a scale
+//!    (|κ| within three of its standard errors) the fit without κ is kept
+//!    (the nested model: the scale's unknown would only inflate the
+//!    offset's covariance, which refused a used offset on a PyShoe walk
+//!    clipped at ±5.2 rad/s and moved it −4.4 %); on the simulator the
+//!    scale is detected from 0.2 %, and at 0.1 % the kept fit reads
+//!    0.27 m/s², which moves a stride by 0.3 mm.
 //!
 //! The stances are found by the Kalman trajectory's own detector
 //! ([`detect_stances`](crate::stance::detect_stances), without its acceleration bound when it finds fewer
@@ -382,8 +384,37 @@ pub fn accelerometer_offset_fit(
         .map(|&[m1, m2, m3, y]| (y - m1 * h1 - m2 * h2 - m3 * x[2]).norm_squared())
         .sum::<f64>()
         / dof;
-    // Cov = σ² A⁻¹; the trace of its offset block.
+    // Cov = σ² A⁻¹; the trace of its offset block, and the scale's SE.
     let se = libm::sqrt(sigma2 * (inv[0][0] + inv[1][1]));
+    let se_scale = libm::sqrt(sigma2 * inv[2][2]);
+    // The nested model without the scale (κ = 0: the fit as it was), used
+    // when the strides do not detect a scale (|κ| within
+    // SCALE_DETECTED_SE of its standard error): then the scale's unknown
+    // only inflates the offset's covariance (a gyro clipped far below its
+    // peaks scatters the strides: PyShoe 2017-11-22-11-40-44 at ±5.2
+    // rad/s read κ = 2.2 % and an offset of 0.23 m/s² standard error,
+    // refused, against 0.17 m/s² used unclipped: −4.4 % distance). A
+    // detected scale (the simulator's 1 %) keeps the joint fit.
+    if libm::fabs(x[2]) <= SCALE_DETECTED_SE * se_scale {
+        let det = a[0][0] * a[1][1] - a[0][1] * a[0][1];
+        if !(det.is_finite() && det > 0.0) {
+            return None;
+        }
+        let g1 = (a[1][1] * b[0] - a[0][1] * b[1]) / det;
+        let g2 = (a[0][0] * b[1] - a[0][1] * b[0]) / det;
+        let dof2 = (3 * rows.len()).saturating_sub(2).max(1) as f64;
+        let s2 = rows
+            .iter()
+            .map(|&[m1, m2, _, y]| (y - m1 * g1 - m2 * g2).norm_squared())
+            .sum::<f64>()
+            / dof2;
+        return Some(AccOffsetFit {
+            offset_m_s2: e1 * g1 + e2 * g2,
+            gyro_scale_error: 0.0,
+            offset_se_m_s2: libm::sqrt(s2 * (a[0][0] + a[1][1]) / det),
+            strides,
+        });
+    }
     Some(AccOffsetFit {
         offset_m_s2: e1 * h1 + e2 * h2,
         gyro_scale_error: x[2],
@@ -391,6 +422,10 @@ pub fn accelerometer_offset_fit(
         strides,
     })
 }
+
+/// A fitted gyro scale counts as detected beyond this many of its
+/// standard errors (a three-sigma test of the nested model κ = 0).
+const SCALE_DETECTED_SE: f64 = 3.0;
 
 /// The finite-difference step of the gyro scale in
 /// [`accelerometer_offset`]'s fit (dimensionless): small against a
