@@ -40,9 +40,12 @@ fn recording(speed_m_s: f64, acc: Mat3, gyro: Mat3) -> siana_core::sensor::ImuSe
 fn analysis(series: &siana_core::sensor::ImuSeries, class: SensorErrorClass) -> Analysis {
     let mut settings = PipelineSettings::for_method(Method::CycleKalman);
     settings.strides.sensor_errors = class;
-    // The gait's accelerometer-offset fit (`calibration::gait`) is off: it
-    // integrates the gyro across strides, and a 0.5–1 % gyro scale makes it
-    // jump (module docs): the check is of the trajectory's first order.
+    // The gait's accelerometer-offset fit (`calibration::gait`) is off: the
+    // check is of the trajectory's first order. (Until session 14 a 0.5–1 %
+    // gyro scale made that fit jump to ≈ 0.27 g; it now fits the gyro's
+    // common scale with the offset. With it on: 4.51 mm measured vs 4.51
+    // predicted at 1.2 m/s, but 1.84 vs 2.09 mm at 3.5 m/s, outside the
+    // 10 % this test allows; not analysed.)
     settings.calibration.gait_acc_offset = false;
     analyze(series, &settings, None, None, &mut ()).expect("analyses")
 }
@@ -93,9 +96,10 @@ fn check(what: &str, v: &[(f64, f64)]) {
 /// 4.51 by the per-swing model; 4.51 by last session's whole-recording
 /// propagation) and 1.86 mm at 3.5 m/s (2.02; 1.89); the pitch axis
 /// carries it. (The
-/// "5× gap" of the last session, 22.4 mm measured, was the gait's
-/// accelerometer-offset fit, on in the default calibration: with the gyro
-/// scaled by 1 % it walks to an offset of ≈ 0.27 g, which turns K_A by
+/// "5× gap" of session 13, 22.4 mm measured, was the gait's
+/// accelerometer-offset fit, then on in the default calibration without the
+/// gyro scale among its unknowns (fixed since, `calibration::gait`): with the gyro
+/// scaled by 1 % it walked to an offset of ≈ 0.27 g, which turned K_A by
 /// 16°, and the response is no longer first order or even monotone:
 /// −4.5, −22.4, +9.0 mm at ε = 0.5, 1, 2 %, −26.9 mm at ε = −1 %.)
 #[test]

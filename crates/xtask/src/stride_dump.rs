@@ -56,7 +56,7 @@
 //! gyroscope's pitch axis moves the strides by only +0.06 … +0.10 % (and
 //! −0.07 … −0.10 % for −1 %); it read −0.6 … −1.2 % whatever its sign
 //! only through the gait accelerometer offset (`calibration::gait::
-//! accelerometer_offset`), which took the rotation error for a 0.24 g
+//! accelerometer_offset`, before it fitted the gyro scale jointly, session 14), which took the rotation error for a 0.24 g
 //! offset (−2.2, −0.9, −0.2 m/s², accepted: its standard-error gate sees
 //! the strides' scatter, not a systematic error); a gyroscope clipped at
 //! ±7 rad/s made it do the same (−1.3 % at 2 m/s), and with that offset
