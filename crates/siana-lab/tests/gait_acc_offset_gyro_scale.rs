@@ -8,26 +8,15 @@
 //! simulated sensor has no accelerometer offset, so the fit must find none
 //! beyond its noise, and the strides must be those of the fit-off run.
 
-use siana_core::math::{Mat3, Vec3};
+mod common;
+use siana_core::math::Mat3;
 use siana_core::pipeline::{analyze, Analysis, Method, PipelineSettings};
 use siana_core::sensor::STANDARD_GRAVITY_M_S2;
-use siana_lab::sim::{simulate, Mounting, SensorErrors, SimulationSettings};
 
 fn recording(speed_m_s: f64, gyro_scale: f64) -> siana_core::sensor::ImuSeries {
-    let mut errors = SensorErrors::default();
-    errors.accelerometer.matrix = Mat3::IDENTITY;
-    errors.accelerometer.bias = Vec3::ZERO;
     let k = 1.0 + gyro_scale;
-    errors.gyroscope.matrix = Mat3([[k, 0.0, 0.0], [0.0, k, 0.0], [0.0, 0.0, k]]);
-    let settings = SimulationSettings {
-        speed_m_s,
-        strides: 12,
-        seed: 3,
-        mounting: Mounting::ALIGNED,
-        errors,
-        ..SimulationSettings::default()
-    };
-    simulate(&settings).expect("simulates").series
+    let gyro = Mat3([[k, 0.0, 0.0], [0.0, k, 0.0], [0.0, 0.0, k]]);
+    common::aligned_recording(speed_m_s, Mat3::IDENTITY, gyro)
 }
 
 fn analysis(series: &siana_core::sensor::ImuSeries, fit: bool) -> Analysis {

@@ -8,13 +8,13 @@
 //! gyroscope's three axes, and a common scale of the accelerometer's x and
 //! y axes (the mounting aligned, so the sensor's z is the levelled frame's
 //! up to the rest's small tilt). The gait's accelerometer-offset fit is
-//! off in both runs: it answers a gyro scale by a jump, not to first order
-//! (see the gyro test).
+//! off in both runs, to isolate the trajectory's first order (see the gyro
+//! test).
 
+mod common;
 use siana_core::math::Mat3;
 use siana_core::pipeline::{analyze, Analysis, Method, PipelineSettings};
 use siana_core::strides::sensor_sd::SensorErrorClass;
-use siana_lab::sim::{simulate, Mounting, SensorErrors, SimulationSettings};
 
 /// ε: large enough that the change dwarfs the run-to-run noise of the
 /// pipeline (the same seed: identical noise), small enough that the
@@ -22,19 +22,7 @@ use siana_lab::sim::{simulate, Mounting, SensorErrors, SimulationSettings};
 const EPSILON: f64 = 0.01;
 
 fn recording(speed_m_s: f64, acc: Mat3, gyro: Mat3) -> siana_core::sensor::ImuSeries {
-    let mut errors = SensorErrors::default();
-    errors.accelerometer.matrix = acc;
-    errors.gyroscope.matrix = gyro;
-    errors.accelerometer.bias = siana_core::math::Vec3::ZERO;
-    let settings = SimulationSettings {
-        speed_m_s,
-        strides: 12,
-        seed: 3,
-        mounting: Mounting::ALIGNED,
-        errors,
-        ..SimulationSettings::default()
-    };
-    simulate(&settings).expect("simulates").series
+    common::aligned_recording(speed_m_s, acc, gyro)
 }
 
 fn analysis(series: &siana_core::sensor::ImuSeries, class: SensorErrorClass) -> Analysis {

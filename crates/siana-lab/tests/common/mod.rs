@@ -1,10 +1,34 @@
 //! What the simulated sensor integrates back to: the truth's position and
 //! orientation from its own accelerometer and gyroscope (shared by
-//! sim_strapdown.rs and sim_strike.rs).
+//! sim_strapdown.rs and sim_strike.rs); and the aligned simulated
+//! recording with given sensor matrices (gait_acc_offset_gyro_scale.rs,
+//! sim_length_sd.rs).
 
-use siana_core::math::{Quat, Vec3};
-use siana_core::sensor::STANDARD_GRAVITY_M_S2;
-use siana_lab::sim::SimulatedRecording;
+// Each test binary uses only some of these helpers.
+#![allow(dead_code)]
+
+use siana_core::math::{Mat3, Quat, Vec3};
+use siana_core::sensor::{ImuSeries, STANDARD_GRAVITY_M_S2};
+use siana_lab::sim::{simulate, Mounting, SensorErrors, SimulatedRecording, SimulationSettings};
+
+/// 12 strides at `speed_m_s` (seed 3, the mounting aligned) from a sensor
+/// whose only errors are the accelerometer's matrix `acc` and the
+/// gyroscope's `gyro` (no accelerometer offset).
+pub fn aligned_recording(speed_m_s: f64, acc: Mat3, gyro: Mat3) -> ImuSeries {
+    let mut errors = SensorErrors::default();
+    errors.accelerometer.matrix = acc;
+    errors.gyroscope.matrix = gyro;
+    errors.accelerometer.bias = Vec3::ZERO;
+    let settings = SimulationSettings {
+        speed_m_s,
+        strides: 12,
+        seed: 3,
+        mounting: Mounting::ALIGNED,
+        errors,
+        ..SimulationSettings::default()
+    };
+    simulate(&settings).expect("simulates").series
+}
 
 /// Max |position error| of trapezoidal double integration of
 /// `q f_L q* − g` from the true initial state (standing: zero velocity).
