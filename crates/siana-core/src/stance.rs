@@ -331,7 +331,7 @@ pub struct StanceDetection {
 /// along the window's mean direction, over centred windows of `half` samples
 /// either side (O(n) with prefix sums:
 /// `Σ‖a_i − g â̄‖² = Σ‖a_i‖² − 2g â̄·Σa_i + m g²`). The prefix sums are
-/// kept only over the window (a ring of `2·half + 2`, the window's ends
+/// kept only over the window (a ring of at least `2·half + 2`, the window's ends
 /// `lo` and `hi` at most `2·half + 1` apart): the same running sums in the
 /// same order as whole-recording ones, so the same bits, without their
 /// 40 B a sample (issue 21).
@@ -341,8 +341,12 @@ fn window_statistics(
     gyr_at: impl Fn(usize) -> Vec3,
     half: usize,
 ) -> (Vec<f64>, Vec<f64>) {
-    let len = 2 * half + 2;
-    // Prefix k (the sums of samples [0, k)) sits at k % len.
+    // Prefix k (the sums of samples [0, k)) sits at k & mask, in a ring
+    // of at least `2·half + 2`: a power of two, so the index is a mask, not
+    // a division (issue 21: the two `%` a sample were a fifth of the
+    // detector's instructions; the same sums, so the same bits).
+    let len = (2 * half + 2).next_power_of_two();
+    let mask = len - 1;
     let mut sum_a = vec![Vec3::ZERO; len];
     let mut sum_a2 = vec![0.0; len];
     let mut sum_w2 = vec![0.0; len];
@@ -355,14 +359,14 @@ fn window_statistics(
         let lo = i.saturating_sub(half);
         let hi = (i + half + 1).min(n);
         while next <= hi {
-            let (p, k) = ((next - 1) % len, next % len);
+            let (p, k) = ((next - 1) & mask, next & mask);
             let a = acc_at(next - 1);
             sum_a[k] = sum_a[p] + a;
             sum_a2[k] = sum_a2[p] + a.norm_squared();
             sum_w2[k] = sum_w2[p] + gyr_at(next - 1).norm_squared();
             next += 1;
         }
-        let (l, h) = (lo % len, hi % len);
+        let (l, h) = (lo & mask, hi & mask);
         let m = (hi - lo) as f64;
         let sa = sum_a[h] - sum_a[l];
         let dir = sa.normalized().unwrap_or(Vec3::Z);
@@ -688,15 +692,22 @@ pub fn detect_stances_of(
     // The window's samples in a ring, each read once from `acc_at` (a
     // series read on the fly makes a sample per read: issue 21), and the
     // running prefix sums of the specific force in a second ring (prefix k,
-    // the sum of samples [0, k), at k % (len + 1)): the window's sum is a
+    // the sum of samples [0, k), at k & mask, in a ring of at least len + 1): the window's sum is a
     // difference of two, 3 subtractions instead of the window's 3·len
     // additions (issue 21; `window_statistics` sums the same way). The
     // window `[lo, hi)` spans at most `len` samples, which the ring holds
     // up to `hi`.
+    // Both rings are powers of two at least as long as they need to be
+    // (`len` samples, `len + 1` prefixes), indexed by a mask rather than a
+    // division (issue 21; the same values read, so the same bits).
     let len = 2 * half + 1;
-    let ring_len = if up.is_some() { len } else { 0 };
-    let mut ring = vec![Vec3::ZERO; ring_len];
-    let mut prefix = vec![Vec3::ZERO; ring_len + 1];
+    let (samples, prefixes) = match up {
+        Some(_) => (len.next_power_of_two(), (len + 1).next_power_of_two()),
+        None => (1, 1),
+    };
+    let (sample_mask, prefix_mask) = (samples - 1, prefixes - 1);
+    let mut ring = vec![Vec3::ZERO; samples];
+    let mut prefix = vec![Vec3::ZERO; prefixes];
     let mut read = 0;
     let mut acc_ok: Vec<bool> = Vec::with_capacity(n);
     for i in 0..n {
@@ -705,14 +716,14 @@ pub fn detect_stances_of(
                 let hi = (i + half + 1).min(n);
                 while read < hi {
                     let a = acc_at(read);
-                    ring[read % len] = a;
-                    prefix[(read + 1) % (len + 1)] = prefix[read % (len + 1)] + a;
+                    ring[read & sample_mask] = a;
+                    prefix[(read + 1) & prefix_mask] = prefix[read & prefix_mask] + a;
                     read += 1;
                 }
                 let lo = i.saturating_sub(half);
-                let sum = prefix[hi % (len + 1)] - prefix[lo % (len + 1)];
+                let sum = prefix[hi & prefix_mask] - prefix[lo & prefix_mask];
                 let (mean, tilt) = mean_deviation(sum, hi - lo, u);
-                let sample = (ring[i % len] - u * STANDARD_GRAVITY_M_S2).norm();
+                let sample = (ring[i & sample_mask] - u * STANDARD_GRAVITY_M_S2).norm();
                 level_and_still(acc[i], mean, sample, tilt, bound)
             }
             None => acc[i] < bound,
