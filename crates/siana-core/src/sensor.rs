@@ -410,14 +410,17 @@ impl ImuSeries {
                 "accelerometer and gyroscope lengths differ",
             ));
         }
-        // `x · 0` is ±0 for a finite x and NaN for NaN or ±∞: one sum,
-        // without a branch per value, says whether any sample is not finite
-        // (this runs over every sample at each stage's entry); only then is
-        // the first one searched for.
+        // The sum of every value is finite unless one is NaN or ±∞ (which
+        // the sum carries to its end) or the sum overflows: one sum, without
+        // a branch or a product per value, says whether any sample may not
+        // be finite (this runs over every sample at each stage's entry;
+        // issue 21: 3 additions a triple instead of 3 products and 3
+        // additions); only then is the first one searched for, which finds
+        // none after a mere overflow.
         let all_finite = |v: &[Vec3]| {
             v.iter()
-                .fold(0.0, |s, v| s + v.0[0] * 0.0 + v.0[1] * 0.0 + v.0[2] * 0.0)
-                == 0.0
+                .fold(0.0, |s: f64, v| s + v.0[0] + v.0[1] + v.0[2])
+                .is_finite()
         };
         if all_finite(&self.acc_m_s2) && all_finite(&self.gyr_rad_s) {
             return Ok(());
@@ -564,8 +567,17 @@ mod tests {
             s
         };
         let ok = Vec3::new(0.0, 0.0, 9.8);
-        // Huge and tiny finite readings pass.
+        // Huge and tiny finite readings pass, also where their sum
+        // overflows (the quick sum's false alarm; the search finds none).
         assert!(series(ok, ok, 3).validate().is_ok());
+        let huge = Vec3::new(f64::MAX, f64::MAX, -f64::MAX);
+        assert!(series(huge, huge, 3).validate().is_ok());
+        let all_huge = ImuSeries {
+            sample_rate_hz: 100.0,
+            acc_m_s2: alloc::vec![Vec3::new(f64::MAX, f64::MAX, f64::MAX); 4],
+            gyr_rad_s: alloc::vec![Vec3::new(-f64::MAX, -f64::MAX, -f64::MAX); 4],
+        };
+        assert!(all_huge.validate().is_ok());
         for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
             for axis in 0..3 {
                 let mut v = ok;
