@@ -411,9 +411,21 @@ impl Transition {
     /// diagonal skipped, [`row_times`](Self::row_times)); the same sums as
     /// the dense `F P Fᵀ` but for their order (a test holds them to
     /// rounding). Every new block is computed from the old P before any is
-    /// written, so P is not copied.
+    /// written, so P is not copied. Without `position_block`, `P_pp` is
+    /// left as it is (see [`ZuptKalman::without_position_covariance`]);
+    /// every other entry gets the same bits.
+    pub(crate) fn predict(&self, p: &mut Mat<N, N>, q: &[f64; N], position_block: bool) {
+        // One loop body per case, each without a test per entry.
+        match position_block {
+            true => self.predict_blocks::<true>(p, q),
+            false => self.predict_blocks::<false>(p, q),
+        }
+    }
+
+    /// [`predict`](Self::predict), `PP` its `position_block`.
+    #[inline(always)]
     #[allow(clippy::needless_range_loop)] // the indices are the formulas'
-    pub(crate) fn predict(&self, p: &mut Mat<N, N>, q: &[f64; N]) {
+    fn predict_blocks<const PP: bool>(&self, p: &mut Mat<N, N>, q: &[f64; N]) {
         let d = self.dt_s;
         // (G X)[i][j] for the 3×3 block X of P at rows `r0`, column `c`.
         let g_col = |p: &Mat<N, N>, i: usize, r0: usize, c: usize| {
@@ -442,7 +454,9 @@ impl Transition {
             }
             for j in i..3 {
                 vv[i][j] = (o[V + i][V + j] + g_col(o, i, TH, V + j)) + times_gt(&vt, i, j);
-                pp[i][j] = (o[P + i][P + j] + d * o[V + i][P + j]) + d * apv[i][j];
+                if PP {
+                    pp[i][j] = (o[P + i][P + j] + d * o[V + i][P + j]) + d * apv[i][j];
+                }
             }
         }
         for i in 0..3 {
@@ -457,11 +471,14 @@ impl Transition {
             for j in i..3 {
                 p[V + i][V + j] = vv[i][j];
                 p[V + j][V + i] = vv[i][j];
-                p[P + i][P + j] = pp[i][j];
-                p[P + j][P + i] = pp[i][j];
+                if PP {
+                    p[P + i][P + j] = pp[i][j];
+                    p[P + j][P + i] = pp[i][j];
+                }
             }
         }
-        for (i, qi) in q.iter().enumerate() {
+        let first = if PP { 0 } else { V };
+        for (i, qi) in q.iter().enumerate().skip(first) {
             p[i][i] += qi;
         }
     }
@@ -504,6 +521,9 @@ pub struct ZuptKalman {
     /// The gain of the stance update at the current sample (zero when
     /// none was applied since the last step), for the smoother.
     stance_gain: StanceGain,
+    /// Whether P's δp–δp block is kept up to date
+    /// ([`without_position_covariance`](Self::without_position_covariance)).
+    position_covariance: bool,
 }
 
 /// What the smoother's backward pass needs of a stance update at one
@@ -582,7 +602,22 @@ impl ZuptKalman {
             last_acc: acc_m_s2,
             last_gyro: gyr_rad_s,
             stance_gain: StanceGain::default(),
+            position_covariance: true,
         })
+    }
+
+    /// The filter without the δp–δp block of P, which is left at its
+    /// start. Nothing else reads it: δp enters no measurement and no other
+    /// row of F, the gain's δp rows are `P_pv S⁻¹`, and the Joseph update
+    /// and the prediction of every other block read `P_pv`, `P_pθ` and the
+    /// (δv, δθ) block only (module doc), so every estimate, update, record
+    /// and smoothed sample has the same bits; only
+    /// [`covariance`](Self::covariance)'s δp–δp block is stale. The
+    /// drivers use it (issue 21: 6 of the prediction's 45 distinct entries
+    /// and their stores, and 6 of the stance update's).
+    pub(crate) fn without_position_covariance(mut self) -> Self {
+        self.position_covariance = false;
+        self
     }
 
     /// The step model, for the smoother.
@@ -592,7 +627,9 @@ impl ZuptKalman {
 
     /// The record of the sample just filtered, reached by a step with the
     /// specific force `force_m_s2` and
-    /// corrected by `update`.
+    /// corrected by `update` (the tests'; the drivers write theirs in place,
+    /// [`record_into`](Self::record_into)).
+    #[cfg(test)]
     pub(crate) fn record(&self, force_m_s2: Vec3, update: [f64; N], zero_velocity: bool) -> Record {
         self.record_with(force_m_s2, slice3(&update, P), zero_velocity)
     }
@@ -622,7 +659,32 @@ impl ZuptKalman {
         }
     }
 
-    /// The error-state covariance P (δp, δv, δθ).
+    /// [`record_with`](Self::record_with) written into `out` field by
+    /// field, in place (issue 21: building the 592-byte record and
+    /// returning it cost two copies of it a sample).
+    pub(crate) fn record_into(
+        &self,
+        out: &mut Record,
+        force_m_s2: Vec3,
+        position_update_m: Vec3,
+        zero_velocity: bool,
+    ) {
+        out.position_m = self.position_m;
+        out.velocity_m_s = self.velocity_m_s;
+        out.orientation = self.orientation;
+        for (c, p) in out.covariance.iter_mut().zip(&self.covariance[V..]) {
+            c.copy_from_slice(&p[V..]);
+        }
+        out.force_m_s2 = force_m_s2;
+        out.position_update_m = position_update_m;
+        out.stance_gain = self.stance_gain;
+        out.zero_velocity = zero_velocity;
+    }
+
+    /// The error-state covariance P (δp, δv, δθ); its δp–δp block is the
+    /// start's in a filter made
+    /// [`without_position_covariance`](Self::without_position_covariance)
+    /// (the drivers').
     pub fn covariance(&self) -> &Mat<N, N> {
         &self.covariance
     }
@@ -662,9 +724,11 @@ impl ZuptKalman {
             extra_velocity_variance: sd * sd,
             attitude_noise,
         };
-        self.model
-            .structure(&step)
-            .predict(&mut self.covariance, &self.model.noise(&step));
+        self.model.structure(&step).predict(
+            &mut self.covariance,
+            &self.model.noise(&step),
+            self.position_covariance,
+        );
         self.model.add_attitude_noise(&step, &mut self.covariance);
         self.last_force = f_next;
         self.last_acc = acc_m_s2;
@@ -743,19 +807,11 @@ impl ZuptKalman {
                         + kt[2][row] * cov[V + 2][col]);
             }
         }
-        let mut joseph = zeros::<N, N>();
-        for row in 0..N {
-            for col in row..N {
-                let back = (x[row][V] * kt[0][col] + x[row][V + 1] * kt[1][col])
-                    + x[row][V + 2] * kt[2][col];
-                let noise =
-                    (kt[0][row] * kt[0][col] + kt[1][row] * kt[1][col]) + kt[2][row] * kt[2][col];
-                let c = (x[row][col] - back) + r * noise;
-                joseph[row][col] = c;
-                joseph[col][row] = c;
-            }
+        // X holds all the update reads of P: P is written in place.
+        match self.position_covariance {
+            true => joseph::<true>(&mut self.covariance, &x, &kt, r),
+            false => joseph::<false>(&mut self.covariance, &x, &kt, r),
         }
-        self.covariance = joseph;
         inject(
             &mut self.position_m,
             &mut self.velocity_m_s,
@@ -763,6 +819,26 @@ impl ZuptKalman {
             &dx,
         );
         dx
+    }
+}
+
+/// The Joseph update's upper triangle, mirrored, written into `p` from
+/// `X = (I − KH) P` and `Kᵀ` ([`ZuptKalman::stance_velocity`]), every
+/// entry but, without `PP`, the δp–δp block, left as it is
+/// ([`ZuptKalman::without_position_covariance`]).
+#[inline(always)]
+fn joseph<const PP: bool>(joseph: &mut Mat<N, N>, x: &Mat<N, N>, kt: &Mat<3, N>, r: f64) {
+    for row in 0..N {
+        let from = if !PP && row < V { V } else { row };
+        for col in from..N {
+            let back = (x[row][V] * kt[0][col] + x[row][V + 1] * kt[1][col])
+                + x[row][V + 2] * kt[2][col];
+            let noise =
+                (kt[0][row] * kt[0][col] + kt[1][row] * kt[1][col]) + kt[2][row] * kt[2][col];
+            let c = (x[row][col] - back) + r * noise;
+            joseph[row][col] = c;
+            joseph[col][row] = c;
+        }
     }
 }
 
@@ -872,11 +948,57 @@ mod tests {
         let p = test_covariance();
         let q = [1e-12, 1e-12, 1e-12, 6e-6, 6e-6, 6e-6, 1e-8, 1e-8, 1e-8];
         let mut got = p;
-        Transition::new(force, dt).predict(&mut got, &q);
+        Transition::new(force, dt).predict(&mut got, &q, true);
         let want = predict(&transition(force, dt), &p, &q);
         let gap = relative_gap(&got, &want);
         assert!(gap < 1e-16, "relative gap {gap:e}");
         assert_eq!(got, transpose(&got));
+    }
+
+    /// A filter without P's δp–δp block is the full filter bit for bit in
+    /// everything else: states, the rest of P, and the stance gains, over
+    /// swings and stance updates (foot-like inputs, seeded).
+    #[test]
+    fn the_filter_without_the_position_block_has_the_same_bits() {
+        let settings = KalmanSettings::default();
+        let new = || {
+            ZuptKalman::new(&settings, 400.0, Quat::IDENTITY, Vec3::Z * 9.81, Vec3::ZERO).unwrap()
+        };
+        let (mut full, mut lean) = (new(), new().without_position_covariance());
+        let mut seed = 0x2545_f491_4f6c_dd1d_u64;
+        let mut unit = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        for k in 0..4000 {
+            let stance = k % 400 < 120;
+            let (a, w) = if stance { (0.1, 0.05) } else { (30.0, 8.0) };
+            let acc = Vec3::new(unit() * a, unit() * a, 9.81 + unit() * a);
+            let gyr = Vec3::new(unit() * w, unit() * w, unit() * w);
+            let (sf, sl) = (full.propagate(acc, gyr), lean.propagate(acc, gyr));
+            assert_eq!(sf, sl);
+            if stance {
+                let expected = full.pivot_velocity(gyr, 0.086);
+                assert_eq!(full.stance_velocity(expected, 0.02), lean.stance_velocity(expected, 0.02));
+            }
+            assert_eq!(full.stance_gain, lean.stance_gain);
+            assert_eq!(
+                (full.position_m, full.velocity_m_s, full.orientation),
+                (lean.position_m, lean.velocity_m_s, lean.orientation)
+            );
+            for i in 0..N {
+                for j in 0..N {
+                    if i >= V || j >= V {
+                        assert_eq!(full.covariance[i][j].to_bits(), lean.covariance[i][j].to_bits());
+                    }
+                }
+            }
+        }
+        // The full filter's position block moved; the lean one's did not.
+        assert!(full.covariance[P][P] > 1e-6);
+        assert_eq!(lean.covariance[P][P], 1e-6);
     }
 
     /// The structured Joseph update is the dense Joseph form

@@ -8,7 +8,7 @@ use core::cell::{Cell, RefCell};
 use core::ops::Range;
 
 use super::smoother;
-use super::{FootTrajectory, KalmanSettings, Record, Step, TrajectorySample, ZuptKalman, N};
+use super::{slice3, FootTrajectory, KalmanSettings, Record, Step, TrajectorySample, ZuptKalman, N};
 use crate::error::CoreError;
 use crate::math::{Quat, Vec3};
 use crate::sensor::{ImuSeries, STANDARD_GRAVITY_M_S2};
@@ -34,16 +34,18 @@ pub fn estimate_each<F: FnMut(usize, &TrajectorySample)>(
 
 /// Sample `k` through the filter `f`: propagated from `k − 1` (not at the
 /// first sample), with the stance update where `sigma` has one; the record
-/// the smoother keeps.
+/// the smoother keeps, written into `out`.
+#[allow(clippy::too_many_arguments)] // the step's inputs and its output
 fn filter_step(
     f: &mut ZuptKalman,
+    out: &mut Record,
     k: usize,
     acc: &[Vec3],
     gyr: &[Vec3],
     sigma: &VelocitySigmas,
     clipping: Option<&GyroClipping>,
     settings: &KalmanSettings,
-) -> Record {
+) {
     let step = if k > 0 {
         f.propagate_clipped(acc[k], gyr[k], clipping.map(|c| (c, k)))
     } else {
@@ -54,7 +56,7 @@ fn filter_step(
         let expected = f.pivot_velocity(gyr[k], settings.pivot_height_m);
         f.stance_velocity(expected, s)
     });
-    f.record(step.force_m_s2, update, sigma_k.is_some())
+    f.record_into(out, step.force_m_s2, slice3(&update, 0), sigma_k.is_some());
 }
 
 /// The estimators' common checks: the settings, and stances for every
@@ -92,7 +94,8 @@ pub fn estimate_each_clipped<F: FnMut(usize, &TrajectorySample)>(
     let acc = &series.acc_m_s2;
     let gyr = &series.gyr_rad_s;
     let q0 = tilt_from_rest(rest_mean(acc, rest));
-    let mut filter = ZuptKalman::new(settings, series.sample_rate_hz, q0, acc[0], gyr[0])?;
+    let mut filter = ZuptKalman::new(settings, series.sample_rate_hz, q0, acc[0], gyr[0])?
+        .without_position_covariance();
     let g = Vec3::Z * STANDARD_GRAVITY_M_S2;
     let mut emit = |k: usize, r: &Record| {
         sink(
@@ -107,14 +110,16 @@ pub fn estimate_each_clipped<F: FnMut(usize, &TrajectorySample)>(
         )
     };
     let sigma = &detection.velocity_sigma_m_s;
-    let advance =
-        |f: &mut ZuptKalman, k: usize| filter_step(f, k, acc, gyr, sigma, clipping, settings);
+    let advance = |f: &mut ZuptKalman, k: usize, out: &mut Record| {
+        filter_step(f, out, k, acc, gyr, sigma, clipping, settings)
+    };
     if settings.smooth {
         let fs = series.sample_rate_hz;
         smoother::smooth(&settings.smoother, fs, filter, n, advance, &mut emit);
     } else {
+        let mut record = filter.record_with(Vec3::ZERO, Vec3::ZERO, false);
         for k in 0..n {
-            let record = advance(&mut filter, k);
+            advance(&mut filter, k, &mut record);
             emit(k, &record);
         }
     }
@@ -178,7 +183,8 @@ where
         true => clipping.stretches(&detection.stances, n, tail),
         false => Vec::new(),
     };
-    let filter = ZuptKalman::new(settings, fs, q0, series.acc_m_s2[0], series.gyr_rad_s[0])?;
+    let filter = ZuptKalman::new(settings, fs, q0, series.acc_m_s2[0], series.gyr_rad_s[0])?
+        .without_position_covariance();
     let model = filter.model();
     let gyr = RefCell::new(core::mem::take(&mut series.gyr_rad_s));
     // The clipped readings as read, which each restoration is bounded
@@ -194,8 +200,12 @@ where
     }
     let acc = &series.acc_m_s2;
     let sigma = &detection.velocity_sigma_m_s;
-    let step_at = |f: &mut ZuptKalman, k: usize, gyr: &[Vec3], c: Option<&GyroClipping>| {
-        filter_step(f, k, acc, gyr, sigma, c, settings)
+    let step_at = |f: &mut ZuptKalman,
+                   out: &mut Record,
+                   k: usize,
+                   gyr: &[Vec3],
+                   c: Option<&GyroClipping>| {
+        filter_step(f, out, k, acc, gyr, sigma, c, settings)
     };
     // The passes before the last over one stretch, from `f` (the last
     // pass's filter one sample before the stretch).
@@ -210,7 +220,9 @@ where
             let mut smoothed = Vec::new();
             {
                 let g = gyr.borrow();
-                let local = |lf: &mut ZuptKalman, j: usize| step_at(lf, r.start + j, &g, Some(c));
+                let local = |lf: &mut ZuptKalman, j: usize, out: &mut Record| {
+                    step_at(lf, out, r.start + j, &g, Some(c))
+                };
                 let mut keep = |j: usize, record: &Record| {
                     if c.near_clipped(r.start + j) {
                         smoothed.push((r.start + j, record.orientation));
@@ -220,8 +232,9 @@ where
                     smoother::smooth(&settings.smoother, fs, f.clone(), r.len(), local, &mut keep);
                 } else {
                     let mut lf = f.clone();
+                    let mut record = lf.record_with(Vec3::ZERO, Vec3::ZERO, false);
                     for j in 0..r.len() {
-                        let record = local(&mut lf, j);
+                        local(&mut lf, j, &mut record);
                         keep(j, &record);
                     }
                 }
@@ -233,14 +246,14 @@ where
     // filter first reaches it (the smoother's replays of earlier blocks
     // come back to samples already passed).
     let next = Cell::new(0usize);
-    let advance = |f: &mut ZuptKalman, k: usize| {
+    let advance = |f: &mut ZuptKalman, k: usize, out: &mut Record| {
         while let Some(r) = stretches.get(next.get()).filter(|r| r.start <= k) {
             next.set(next.get() + 1);
             if r.start == k {
                 restore_stretch(f, r);
             }
         }
-        step_at(f, k, &gyr.borrow(), clip)
+        step_at(f, out, k, &gyr.borrow(), clip)
     };
     let g = Vec3::Z * STANDARD_GRAVITY_M_S2;
     let mut emit = |k: usize, r: &Record| {
@@ -258,8 +271,9 @@ where
         smoother::smooth(&settings.smoother, fs, filter, n, advance, &mut emit);
     } else {
         let mut filter = filter;
+        let mut record = filter.record_with(Vec3::ZERO, Vec3::ZERO, false);
         for k in 0..n {
-            let record = advance(&mut filter, k);
+            advance(&mut filter, k, &mut record);
             emit(k, &record);
         }
     }

@@ -53,6 +53,8 @@
 #[cfg(feature = "alloc")]
 use alloc::collections::VecDeque;
 #[cfg(feature = "alloc")]
+use alloc::vec;
+#[cfg(feature = "alloc")]
 use alloc::vec::Vec;
 
 use super::{inject, Record, SmootherSettings, Transition, ZuptKalman, M};
@@ -177,6 +179,12 @@ fn transfer(dt_s: f64, records: &[Record], next: Option<&Record>) -> Transfer {
         Some(_) => identity::<M>(),
         None => zeros(),
     };
+    // The δθ columns start as unit vectors with a zero δv part, which a
+    // step without a stance update leaves as they are (it adds `Gᵀ·0`, a
+    // ±0 for a finite G, to entries that are 1 or +0: the same bits); so
+    // they are carried back only from the block's last stance sample on
+    // (issue 21: half the columns' work in a swing).
+    let mut theta_columns_moved = false;
     for k in (0..records.len()).rev() {
         let Some(r) = records.get(k + 1).or(next) else {
             continue;
@@ -184,7 +192,9 @@ fn transfer(dt_s: f64, records: &[Record], next: Option<&Record>) -> Transfer {
         let f = Transition::new(r.force_m_s2, dt_s);
         offset = back(&f, r, &offset);
         if next.is_some() {
-            for c in columns.iter_mut() {
+            theta_columns_moved |= r.zero_velocity;
+            let moving = if theta_columns_moved { M } else { M - 3 };
+            for c in columns.iter_mut().take(moving) {
                 back_linear(&f, r, c);
             }
         }
@@ -285,8 +295,10 @@ fn block_len(lag: usize) -> usize {
 #[cfg(feature = "alloc")]
 /// Filters the samples `0..n` with `filter` (which has seen none of them
 /// yet but holds sample 0 as its last) and hands out every sample,
-/// smoothed, in time order. `advance(filter, k)` runs the filter over
-/// sample k and returns its record; it is called again on checkpoints.
+/// smoothed, in time order. `advance(filter, k, out)` runs the filter over
+/// sample k and writes its record into `out` (in place: a 592-byte record
+/// returned and pushed was two copies a sample, issue 21); it is called
+/// again on checkpoints.
 pub(crate) fn smooth<A, E>(
     settings: &SmootherSettings,
     sample_rate_hz: f64,
@@ -295,7 +307,7 @@ pub(crate) fn smooth<A, E>(
     advance: A,
     emit: &mut E,
 ) where
-    A: Fn(&mut ZuptKalman, usize) -> Record,
+    A: Fn(&mut ZuptKalman, usize, &mut Record),
     E: FnMut(usize, &Record),
 {
     // Float-to-int casts saturate: an infinite lookahead is usize::MAX.
@@ -314,76 +326,110 @@ fn smooth_lag<A, E>(
     advance: A,
     emit: &mut E,
 ) where
-    A: Fn(&mut ZuptKalman, usize) -> Record,
+    A: Fn(&mut ZuptKalman, usize, &mut Record),
     E: FnMut(usize, &Record),
 {
     let dt = filter.model().dt_s();
     let block = block_len(lag);
     let mut blocks: VecDeque<Checkpoint> = VecDeque::new();
-    let mut current: Vec<Record> = Vec::with_capacity(block);
+    // The current block's records, `used` of them so far, in a buffer of
+    // `block` slots the filter writes into; finished blocks' buffers come
+    // back to `spare` once handed out (no per-sample copy or allocation).
+    let template = filter.record_with(Vec3::ZERO, Vec3::ZERO, false);
+    let mut spare: Vec<Vec<Record>> = Vec::new();
+    let mut current: Vec<Record> = Vec::new();
+    let mut used = 0;
     let mut replay: Vec<Record> = Vec::with_capacity(block);
     let mut scratch: Vec<Option<[f64; M]>> = Vec::with_capacity(block);
     let mut handed: Option<Handed> = None;
     // Recomputes a finished block's records from its checkpoint.
     let replay_block = |out: &mut Vec<Record>, cp: &Checkpoint, end: usize| {
         out.clear();
-        out.push(cp.record());
+        out.resize(end - cp.start, template);
         let mut f = cp.filter.clone();
-        for k in cp.start + 1..end {
-            out.push(advance(&mut f, k));
+        let mut slots = out.iter_mut();
+        if let Some(first) = slots.next() {
+            *first = cp.record();
+        }
+        for (k, slot) in (cp.start + 1..end).zip(slots) {
+            advance(&mut f, k, slot);
         }
     };
     for k in 0..n {
-        let record = advance(&mut filter, k);
-        if k % block == 0 {
-            if let Some(last) = blocks.back_mut() {
-                last.transfer = Some(transfer(dt, &current, Some(&record)));
+        if k % block != 0 {
+            if let Some(slot) = current.get_mut(used) {
+                advance(&mut filter, k, slot);
+                used += 1;
+            }
+            continue;
+        }
+        // A new block: its first record goes into a buffer of its own, as
+        // the finished block's map reads it after the finished block.
+        let fresh = spare.pop().unwrap_or_else(|| vec![template; block]);
+        let finished = core::mem::replace(&mut current, fresh);
+        let Some(record) = current.first_mut() else {
+            break; // a block holds at least 16 slots (`block_len`)
+        };
+        advance(&mut filter, k, record);
+        let record = &*record;
+        match blocks.back_mut() {
+            Some(last) => {
+                last.transfer = Some(transfer(dt, &finished[..used], Some(record)));
                 if keep {
-                    let records = core::mem::replace(&mut current, Vec::with_capacity(block));
-                    last.kept = Some(records);
+                    last.kept = Some(finished);
+                } else {
+                    spare.push(finished);
                 }
             }
-            blocks.push_back(Checkpoint::new(k, &filter, &record));
-            current.clear();
-            // Hand out the oldest block once `lag` samples follow its end.
-            while blocks.len() >= 2 && k - (blocks[1].start - 1) >= lag {
-                // ν at the newest sample (k) is 0; carry it back to blocks[1].
-                let nu_next = blocks
-                    .iter()
-                    .skip(1)
-                    .rev()
-                    .skip(1)
-                    .fold([0.0; M], |s, cp| apply(cp.transfer.as_ref(), &s));
-                let Some(mut oldest) = blocks.pop_front() else {
-                    break;
-                };
-                let next = blocks[0].record();
-                let records = match oldest.kept.as_mut() {
-                    Some(kept) => kept,
-                    None => {
-                        replay_block(&mut replay, &oldest, blocks[0].start);
-                        &mut replay
-                    }
-                };
-                hand_out(
-                    dt,
-                    oldest.start,
-                    records,
-                    Some((&next, nu_next)),
-                    &mut scratch,
-                    &mut handed,
-                    emit,
-                );
+            None => {
+                if !finished.is_empty() {
+                    spare.push(finished);
+                }
             }
         }
-        current.push(record);
+        blocks.push_back(Checkpoint::new(k, &filter, record));
+        used = 1;
+        // Hand out the oldest block once `lag` samples follow its end.
+        while blocks.len() >= 2 && k - (blocks[1].start - 1) >= lag {
+            // ν at the newest sample (k) is 0; carry it back to blocks[1].
+            let nu_next = blocks
+                .iter()
+                .skip(1)
+                .rev()
+                .skip(1)
+                .fold([0.0; M], |s, cp| apply(cp.transfer.as_ref(), &s));
+            let Some(mut oldest) = blocks.pop_front() else {
+                break;
+            };
+            let next = blocks[0].record();
+            let records = match oldest.kept.as_mut() {
+                Some(kept) => kept,
+                None => {
+                    replay_block(&mut replay, &oldest, blocks[0].start);
+                    &mut replay
+                }
+            };
+            hand_out(
+                dt,
+                oldest.start,
+                records,
+                Some((&next, nu_next)),
+                &mut scratch,
+                &mut handed,
+                emit,
+            );
+            if let Some(kept) = oldest.kept.take() {
+                spare.push(kept);
+            }
+        }
     }
+    let current = &mut current[..used];
     // The end: exact, ν = 0 at the last sample.
     let Some(last) = blocks.pop_back() else {
         return;
     };
     let mut s_starts: Vec<[f64; M]> = Vec::with_capacity(blocks.len() + 1);
-    let mut s = transfer(dt, &current, None).offset;
+    let mut s = transfer(dt, current, None).offset;
     s_starts.push(s);
     for cp in blocks.iter().skip(1).rev() {
         s = apply(cp.transfer.as_ref(), &s);
@@ -420,7 +466,7 @@ fn smooth_lag<A, E>(
     hand_out(
         dt,
         last.start,
-        &mut current,
+        current,
         None,
         &mut scratch,
         &mut handed,
@@ -487,14 +533,14 @@ mod tests {
             w0.unwrap_or(Vec3::ZERO),
         )
         .unwrap();
-        let advance = |f: &mut ZuptKalman, k: usize| {
+        let advance = |f: &mut ZuptKalman, k: usize, out: &mut Record| {
             let step = if k > 0 {
                 f.propagate(acc[k], gyr[k])
             } else {
                 Step::default()
             };
             let update = sigma[k].map_or([0.0; N], |s| f.zero_velocity(s));
-            f.record(step.force_m_s2, update, sigma[k].is_some())
+            *out = f.record(step.force_m_s2, update, sigma[k].is_some());
         };
         let (mut ks_out, mut out) = (Vec::new(), Vec::new());
         smooth(settings, FS, filter, n, advance, &mut |k, r: &Record| {
@@ -572,6 +618,60 @@ mod tests {
         assert!(dp < 1e-10, "position {dp:e}");
     }
 
+    /// [`transfer`] carries the δθ columns back only from the block's last
+    /// stance sample on; carrying all six through every sample (the
+    /// textbook loop) gives the same bits, for blocks inside swings, across
+    /// stances and at the recording's end.
+    #[test]
+    fn the_block_maps_skip_no_bit() {
+        let n = 3000;
+        let (acc, gyr, sigma) = inputs(n);
+        let ks = KalmanSettings::default();
+        let mut f = ZuptKalman::new(&ks, FS, Quat::IDENTITY, acc[0], gyr[0]).unwrap();
+        let dt = f.model().dt_s();
+        let mut records = Vec::new();
+        for k in 0..n {
+            let step = if k > 0 {
+                f.propagate(acc[k], gyr[k])
+            } else {
+                Step::default()
+            };
+            let update = sigma[k].map_or([0.0; N], |s| f.zero_velocity(s));
+            records.push(f.record(step.force_m_s2, update, sigma[k].is_some()));
+        }
+        let every_column = |block: &[Record], next: Option<&Record>| {
+            let mut offset = [0.0; M];
+            let mut columns = match next {
+                Some(_) => identity::<M>(),
+                None => zeros(),
+            };
+            for k in (0..block.len()).rev() {
+                let Some(r) = block.get(k + 1).or(next) else {
+                    continue;
+                };
+                let t = Transition::new(r.force_m_s2, dt);
+                offset = back(&t, r, &offset);
+                for c in columns.iter_mut() {
+                    back_linear(&t, r, c);
+                }
+            }
+            (offset, columns)
+        };
+        let bits = |m: &[[f64; M]]| -> Vec<u64> { m.iter().flatten().map(|v| v.to_bits()).collect() };
+        let mut swing_only = 0;
+        for start in (0..n).step_by(37) {
+            let end = (start + 64).min(n);
+            let next = records.get(end);
+            let got = transfer(dt, &records[start..end], next);
+            let (offset, columns) = every_column(&records[start..end], next);
+            let gain: Mat<M, M> = core::array::from_fn(|i| core::array::from_fn(|j| columns[j][i]));
+            assert_eq!(bits(&[got.offset]), bits(&[offset]), "offset at {start}");
+            assert_eq!(bits(&got.gain), bits(&gain), "gain at {start}");
+            swing_only += usize::from(records[start..=end.min(n - 1)].iter().all(|r| !r.zero_velocity));
+        }
+        assert!(swing_only > 0, "some blocks lie inside a swing");
+    }
+
     #[test]
     fn kept_and_replayed_blocks_hand_out_the_same_bits() {
         // The filter is deterministic, so keeping the forward pass's
@@ -579,14 +679,14 @@ mod tests {
         let n = 3000;
         let (acc, gyr, sigma) = inputs(n);
         let ks = KalmanSettings::default();
-        let advance = |f: &mut ZuptKalman, k: usize| {
+        let advance = |f: &mut ZuptKalman, k: usize, out: &mut Record| {
             let step = if k > 0 {
                 f.propagate(acc[k], gyr[k])
             } else {
                 Step::default()
             };
             let update = sigma[k].map_or([0.0; N], |s| f.zero_velocity(s));
-            f.record(step.force_m_s2, update, sigma[k].is_some())
+            *out = f.record(step.force_m_s2, update, sigma[k].is_some());
         };
         let out = |keep: bool| {
             let filter = ZuptKalman::new(&ks, FS, Quat::IDENTITY, acc[0], gyr[0]).unwrap();
