@@ -332,20 +332,7 @@ pub fn accelerometer_offset_fit(
         let Some(f0) = Vec3::mean(&acc[middle(sa)]) else {
             continue;
         };
-        // ∫ (R − I) e_j dt and ∫ R f dt.
-        let [m1, m2, y] = rotated_integrals(&gyr, Vec3::ZERO, sa_i, z, dt, |k, q| {
-            [q.rotate(e1) - e1, q.rotate(e2) - e2, q.rotate(acc[k])]
-        });
-        // ∂/∂κ of ∫ R f dt, the gyro read as (1 + κ) ω: by a difference
-        // of GYRO_SCALE_STEP on the stride's own samples.
-        let scaled: Vec<Vec3> = gyr[sa_i..=z]
-            .iter()
-            .map(|&w| w * (1.0 + GYRO_SCALE_STEP))
-            .collect();
-        let [ys] = rotated_integrals(&scaled, Vec3::ZERO, 0, z - sa_i, dt, |k, q| {
-            [q.rotate(acc[sa_i + k])]
-        });
-        let m3 = (ys - y) * (1.0 / GYRO_SCALE_STEP);
+        let [m1, m2, y, m3] = stride_row(acc, &gyr, e1, e2, sa_i, z, dt);
         let y = y - f0 * ((z - sa_i) as f64 * dt);
         let m = [m1, m2, m3];
         for i in 0..3 {
@@ -423,14 +410,43 @@ pub fn accelerometer_offset_fit(
     })
 }
 
+/// One stride's terms of [`accelerometer_offset_fit`] from mid-stance `a`
+/// to `z` (`gyr` already less its offset): `∫ (R − I) e1 dt`,
+/// `∫ (R − I) e2 dt`, `∫ R f dt` and that integral's derivative along the
+/// gyro's common scale κ (the gyro read as (1 + κ) ω), in one pass of
+/// [`rotated_integrals`]. The attitude perturbed by the scale is
+/// R exp([κ φ]×), whose body angle follows φ' = ω − ω × φ (discretely
+/// φ_{k+1} = C_kᵀ φ_k + ω_k Δt, C_k the step's rotation), so
+/// ∂(R f)/∂κ = R (φ × f) = ψ × (R f) with ψ = R φ in the first
+/// mid-stance's frame, and ψ sums R_k ω_k Δt (C_k leaves ω_k, its own
+/// axis, unturned: the step's rate turned by the attitude at either of its
+/// ends). Exact to first order for the scheme's own steps; it replaced a
+/// finite difference of 10⁻³ in κ that integrated every stride twice
+/// (+309 instructions a sample of the batch, issue 21) and agreed with it
+/// within that step's own error (the fitted offsets within 0.007 m/s², κ
+/// within 6·10⁻⁵, on the simulator and PyShoe).
+fn stride_row(
+    acc: &[Vec3],
+    gyr: &[Vec3],
+    e1: Vec3,
+    e2: Vec3,
+    a: usize,
+    z: usize,
+    dt: f64,
+) -> [Vec3; 4] {
+    let mut psi = Vec3::ZERO;
+    rotated_integrals(gyr, Vec3::ZERO, a, z, dt, |k, q| {
+        if k > a {
+            psi += q.rotate((gyr[k - 1] + gyr[k]) * 0.5) * dt;
+        }
+        let rf = q.rotate(acc[k]);
+        [q.rotate(e1) - e1, q.rotate(e2) - e2, rf, psi.cross(rf)]
+    })
+}
+
 /// A fitted gyro scale counts as detected beyond this many of its
 /// standard errors (a three-sigma test of the nested model κ = 0).
 const SCALE_DETECTED_SE: f64 = 3.0;
-
-/// The finite-difference step of the gyro scale in
-/// [`accelerometer_offset`]'s fit (dimensionless): small against a
-/// consumer gyro's ±1–3 % scale error, large against rounding.
-const GYRO_SCALE_STEP: f64 = 1e-3;
 
 /// The inverse of a symmetric 3×3 matrix by its cofactors; `None` when it
 /// is singular or not finite.
@@ -752,5 +768,46 @@ mod tests {
         let gyr = alloc::vec![Vec3::new(0.0, 0.0, 0.5); 100];
         let q = net_rotation(&gyr, 0, 100, Vec3::new(0.0, 0.0, 0.25), 0.01);
         assert!((q.angle_rad() - 0.25).abs() < 1e-9, "{}", q.angle_rad());
+    }
+    #[test]
+    fn the_scale_derivative_is_the_central_difference_of_the_integral() {
+        // A stride-like motion: a pitch swing with roll and yaw, and a
+        // specific force that varies, 200 samples at 100 Hz.
+        let dt = 0.01;
+        let n = 200;
+        let gyr: Vec<Vec3> = (0..=n)
+            .map(|k| {
+                let t = k as f64 * dt;
+                Vec3::new(
+                    0.8 * libm::sin(3.1 * t),
+                    6.0 * libm::sin(core::f64::consts::PI * t),
+                    -1.5 * libm::cos(2.3 * t),
+                )
+            })
+            .collect();
+        let acc: Vec<Vec3> = (0..=n)
+            .map(|k| {
+                let t = k as f64 * dt;
+                Vec3::new(2.0 * libm::cos(5.0 * t), 0.5, 9.8 + 4.0 * libm::sin(7.0 * t))
+            })
+            .collect();
+        let (e1, e2) = (Vec3::new(1.0, 0.0, 0.0), Vec3::Y);
+        let [_, _, y, m3] = stride_row(&acc, &gyr, e1, e2, 0, n, dt);
+        // Central difference of ∫ R f dt in κ: its error is h² times the
+        // third derivative (≈ 10⁻¹⁰ of it here) plus rounding ≈ ε ‖y‖ / h
+        // (≈ 10⁻¹⁰ m/s), far below the bound.
+        let h = 1e-5;
+        let at = |kappa: f64| {
+            let g: Vec<Vec3> = gyr.iter().map(|&w| w * (1.0 + kappa)).collect();
+            let [y] = rotated_integrals(&g, Vec3::ZERO, 0, n, dt, |k, q| [q.rotate(acc[k])]);
+            y
+        };
+        let central = (at(h) - at(-h)) * (0.5 / h);
+        let err = (m3 - central).norm();
+        assert!(
+            err <= 1e-6 * central.norm(),
+            "analytic {m3:?} vs central {central:?} ({err}), y {y:?}"
+        );
+        assert!(central.norm() > 1.0, "the motion must depend on the scale");
     }
 }
