@@ -14,8 +14,15 @@
 //!   calibration, issue 18 item 3, is what removes it.)
 //! - an offset across gravity reads as a tilt at the rest; it is measured
 //!   from the flat-footed strides of a walk, and asserted where it was
-//!   (`Calibration::acc_offset_m_s2`); a jog keeps the tilt error
-//!   (10–25 % on the distance for 150 mG), printed, not asserted.
+//!   (`Calibration::acc_offset_m_s2`); a jog keeps the tilt error,
+//!   printed, not asserted: a running foot rolls at mid-stance, so fewer
+//!   than three strides have both ends flat (`calibration::gait`'s
+//!   `FLAT_RATE_RAD_S`) and the fit gives nothing (13 of the 31 trials:
+//!   ten of the eleven of 2017-11-27, whose eleventh is fitted and
+//!   refused, two of 2017-12-15 and 2017-11-22-11-30-14). Measured on
+//!   those 13: (+150, +150, +150) mG −12.5 … +13.7 %, (+150, −150, 0)
+//!   −12.2 … +10.3 %, (−150, −150, −150) −12.4 … +25.5 %, each within 2 %
+//!   on one of them only.
 //!
 //! The gyro offset variants must also find the original's rest (the rest
 //! test reads stillness, not the offset: no "no standing rest at the start"

@@ -73,7 +73,25 @@
 //!    offset's covariance, which refused a used offset on a PyShoe walk
 //!    clipped at ±5.2 rad/s and moved it −4.4 %); on the simulator the
 //!    scale is detected from 0.2 %, and at 0.1 % the kept fit reads
-//!    0.27 m/s², which moves a stride by 0.3 mm.
+//!    0.27 m/s², which moves a stride by 0.3 mm. Not detecting a scale is
+//!    not showing it absent when the strides cannot tell the two apart:
+//!    the simulator's strides are all alike (seed 3, aligned mounting, its
+//!    default sensor errors), the joint fit's offset standard error is
+//!    0.3–0.8 m/s² there against 0.02–0.13 on the PyShoe walks, and with
+//!    (+150, −150, 0) mG added at 1.2 m/s κ fell within its three standard
+//!    errors, so the fit without κ was used (standard error 0.06 m/s²) and
+//!    read (−2.54, −1.98, 0.08) m/s², 3.2 m/s² for an added 2.1: −3.8 %
+//!    distance against the run without the offset (open, issue 18).
+//!    Running strides have no flat end (the fit's `FLAT_RATE_RAD_S`) and
+//!    give nothing. Tried outside the code, not used: the *norm closure*,
+//!    which needs no level foot (between zero-velocity instants
+//!    ‖∫ R f dt − ∫ R dt · o‖ = T ‖ā_rest − o‖ for an isotropic scale: one
+//!    equation a stride in o across gravity and κ). On the 13 PyShoe
+//!    trials this fit gives nothing on, it brought the (+150, +150, +150)
+//!    mG variants from −12.5 … +13.7 % to −8.1 … +0.9 % (5 of 13 within
+//!    2 %), with standard errors of 0.23–1.33 m/s², all above the prior;
+//!    on the 18 others it read worse than this fit (3 within 2 %, this
+//!    fit 14).
 //!
 //! The stances are found by the Kalman trajectory's own detector
 //! ([`detect_stances`](crate::stance::detect_stances), without its acceleration bound when it finds fewer
