@@ -56,7 +56,12 @@
 //! one sits on an impact ([`REBOUND_REACH_S`]: the slap's rebound of a
 //! high-stepping walk, whose swing rotates slowly) and a maximum clear of
 //! impacts exists (a "swing" of 1.5 typical strides or more has lost a
-//! stance, and each of its peaks is a step); one that moves it against its
+//! stance, and each of its peaks is a step). The recording's opening swing,
+//! before its first stance, is one forward swing too (a recording that
+//! starts in motion has no stance to integrate it from): a fore-foot
+//! landing's heel drop rotates faster than the first half swing from
+//! standing, and was read as its mid-swing, the landing ≈ 50 ms late. One
+//! that moves it against its
 //! forward axis is a backward step. Backward walking is forward
 //! walking in reverse (Grasso et al. 1998), so its mid-swing rate is a
 //! negative peak and its events are the forward rules mirrored in time
@@ -330,7 +335,8 @@ pub const REBOUND_REACH_S: f64 = 0.025;
 /// the stances and the swings [`direction`] finds backward or in place
 /// (found with those ranges' positive lobes flattened, so that none of them
 /// takes a real peak's place under the distance rule), at most one per
-/// forward swing (one swing is one step) — the highest of those with no
+/// forward swing (one swing is one step; the opening swing before the
+/// first stance counts as one unless it spans 1.5 typical strides) — the highest of those with no
 /// impact near (`impact_near`, [`REBOUND_REACH_S`]), or the highest when
 /// every one has — and in each backward swing its lowest ω_x, when at
 /// least `swing_min_peak_rad_s` deep.
@@ -394,21 +400,39 @@ fn anchors(
     let lost_stance = |i: usize| {
         typical.is_some_and(|t| !crate::strides::readout::whole_swing(swings[i].0.len() as u64, t))
     };
-    // Per forward swing: its best peak and whether an impact is near it.
-    let mut best: Vec<Option<(usize, bool)>> = alloc::vec![None; swings.len()];
+    // The recording's opening swing, before its first stance (a recording
+    // that starts in motion, or the first step from standing with no rest
+    // at the start): no stance before it to integrate from, so it is not
+    // classified, but it is one swing as well, its landing the first
+    // stance's, unless it is too long for one ([`lost_stance`]'s bound). A
+    // fore-foot landing's heel drop rotates the foot toward dorsiflexion
+    // right after the forefoot's impact, faster than a first half swing
+    // from standing (simulator sweep, fore-foot runs with no rest: 6.1 vs
+    // 3.4 rad/s at 5.5 m/s, seed 2026064): one peak, the rebound rule's.
+    let opening = swings.first().map_or(0, |(r, _)| r.start.min(w.len()));
+    let opening_is_swing = opening > 0
+        && typical.is_some_and(|t| crate::strides::readout::whole_swing(opening as u64, t));
+    // Per forward swing (the opening swing last): its best peak and whether
+    // an impact is near it.
+    let mut best: Vec<Option<(usize, bool)>> = alloc::vec![None; swings.len() + 1];
+    let mut keep_best = |i: usize, p: usize| {
+        let rebound = impact_near(p);
+        // Clear of impacts beats near one; then the higher.
+        let better = best[i].is_none_or(|(b, b_rebound)| {
+            (b_rebound && !rebound) || (b_rebound == rebound && w[p] > w[b])
+        });
+        if better {
+            best[i] = Some((p, rebound));
+        }
+    };
     for p in find_peaks(&flat, peaks)? {
+        if p < opening && opening_is_swing {
+            keep_best(swings.len(), p);
+            continue;
+        }
         match within(p) {
             Some(i) if swings[i].1 == Swing::Forward && lost_stance(i) => out.push(forward(p)),
-            Some(i) if swings[i].1 == Swing::Forward => {
-                let rebound = impact_near(p);
-                // Clear of impacts beats near one; then the higher.
-                let better = best[i].is_none_or(|(b, b_rebound)| {
-                    (b_rebound && !rebound) || (b_rebound == rebound && w[p] > w[b])
-                });
-                if better {
-                    best[i] = Some((p, rebound));
-                }
-            }
+            Some(i) if swings[i].1 == Swing::Forward => keep_best(i, p),
             Some(_) => {}
             None => out.push(forward(p)),
         }
@@ -418,7 +442,7 @@ fn anchors(
     // (a low dorsiflexion rate has too little prominence to be a peak).
     for (i, b) in best.iter_mut().enumerate() {
         let Some((p, true)) = *b else { continue };
-        let r = &swings[i].0;
+        let r = swings.get(i).map_or(0..opening, |(r, _)| r.clone());
         let clear = (r.start.max(1)..r.end.min(w.len().saturating_sub(1)))
             .filter(|&k| w[k - 1] < w[k] && w[k] >= w[k + 1])
             .filter(|&k| w[k] >= settings.swing_min_peak_rad_s && !impact_near(k))
@@ -665,6 +689,73 @@ mod tests {
             .collect();
         let a = anchors(motion(), &low, &peaks, &s, at_impact).unwrap();
         assert_eq!(a.iter().map(|a| a.mid_swing).collect::<Vec<_>>(), [380]);
+    }
+
+    #[test]
+    fn the_opening_swing_before_the_first_stance_is_one_step() {
+        use direction::Swing;
+        let s = CycleEventSettings::default();
+        let gauss = |k: usize, at: f64, width: f64| {
+            let z = (k as f64 - at) / width;
+            libm::exp(-0.5 * z * z)
+        };
+        // The rebound swing (hump at 250, spike at 380) opens the recording
+        // before its first stance (from `shift` + 400); two classified
+        // forward swings follow, 400 samples apart (the typical stride),
+        // peaking at 650 and 1050 (all `shift` later).
+        let opening = rebound_swing();
+        let signal = |shift: usize| -> Vec<f64> {
+            (0..1300 + shift)
+                .map(|k| {
+                    let j = k.wrapping_sub(shift);
+                    let rest = 4.0 * gauss(j, 650.0, 30.0) + 4.0 * gauss(j, 1050.0, 30.0);
+                    let early = if k < shift { 4.0 * gauss(k, 100.0, 20.0) } else { 0.0 };
+                    opening.get(j).copied().unwrap_or(0.0) + rest + early
+                })
+                .collect()
+        };
+        let layout = |shift: usize| -> Vec<(core::ops::Range<usize>, Swing)> {
+            [
+                (400..500, Swing::Stance),
+                (500..800, Swing::Forward),
+                (800..900, Swing::Stance),
+                (900..1200, Swing::Forward),
+                (1200..1300, Swing::Stance),
+            ]
+            .into_iter()
+            .map(|(r, kind)| (r.start + shift..r.end + shift, kind))
+            .collect()
+        };
+        let peaks = PeakSettings {
+            min_height: Some(s.swing_min_peak_rad_s),
+            min_distance_samples: Some(90),
+            min_prominence: Some(s.swing_min_prominence_rad_s),
+        };
+        let mids = |shift: usize, impact_near: &dyn Fn(usize) -> bool| -> Vec<usize> {
+            let swings = layout(shift);
+            let motion = SwingInput {
+                swings: &swings,
+                clipped: &[],
+            };
+            anchors(motion, &signal(shift), &peaks, &s, impact_near)
+                .unwrap()
+                .iter()
+                .map(|a| a.mid_swing)
+                .collect()
+        };
+        let at_impact = |k: usize| (375..=385).any(|i: usize| i.abs_diff(k) <= 5);
+        // One peak in the opening swing: the hump, the spike being a
+        // rebound (before this rule, both were mid-swings) …
+        assert_eq!(mids(0, &at_impact), [250, 650, 1050]);
+        // … or with no impact near either the highest, as in any forward
+        // swing.
+        assert_eq!(mids(0, &|_| false), [380, 650, 1050]);
+        // An opening of 1.5 typical strides or more (600 samples here) has
+        // lost a stance: every peak `find_peaks` keeps in it is a step (the
+        // low hump, under `swing_min_prominence_rad_s`, is none), the
+        // rebound included, as before this rule.
+        let late = |k: usize| at_impact(k.wrapping_sub(200));
+        assert_eq!(mids(200, &late), [100, 580, 850, 1250]);
     }
 
     #[test]
