@@ -678,15 +678,26 @@ early. A physical fix was tried and not kept: reading a walking landing at the l
 lobe after the zero fall covers less than a rear-foot strike's 8° (Altman & Davis 2012) brings the \
 simulator's mid- and fore-foot walks to +10 and −4 ms, but moves the shared data: pyshoe-vicon \
 walking D_o in bounds 370 → 363, the stride rule 99.6 → 99.4 % (2017-11-22: 1 → 2 misses). \
-Running, D_o is the impact burst's onset; a fore-foot landing's vibration is half a heel \
+A second rule, picked by what the accelerometer shows at each landing, was tried and not kept \
+either: a walking landing at the lobe minimum when the impact burst's onset (the running rule's, \
+not clamped to the bracket) comes only after that minimum (the foot still in the air through the \
+lobe), else at the zero fall. Fore-foot walks −37.8 → −4.4 ms (SD 0.6), mid-foot walks split \
+(median −30.2 ms, SD 0.7 → 16.7 ms, 12 gross errors at 100 Hz), the worst level's spread \
+16.9 → 15.1 ms; and the shared data moved: pyshoe-vicon walking D_o in bounds 370 → 368, the \
+stride rule 99.6 → 99.4 % (683 of 687; 2017-11-22: 1 → 2 misses), gaitmap I_o 35.9 → 34.0 ms \
+RMSE. Running, D_o is the impact burst's onset; a fore-foot landing's vibration is half a heel \
 strike's (no impact transient, Lieberman et al. 2010), so the burst's peak is the sole's \
 compression, whose onset the zero-phase 15 Hz high-pass spreads ≈ 10 ms before contact (a heel \
-strike without vibrations, `--no-impacts`, reads −10 ms as well). The gross errors of the \
-fore-foot recordings without rest are each the first landing, read 42–56 ms late (the 12 \
-recordings listed below, checked one by one): the first swing from standing rotates slowly \
-(ω_x ≈ 3.4 rad/s at 5.5 m/s, seed 2026064), and the heel drop's dorsiflexion peak right \
-after the forefoot lands is taken for its mid-swing peak (the toe-off is read just before it, \
-the landing after it). These are open: the gait rules are not changed here.\n",
+strike without vibrations, `--no-impacts`, reads −10 ms as well); open. A fore-foot run without \
+rest read its first landing 42–56 ms late (21 gross errors, one in each such recording, before \
+the opening-swing rule): the first swing from standing rotates slowly (ω_x ≈ 3.4 rad/s at \
+5.5 m/s, seed 2026064), the heel drop right after the forefoot lands faster (6.1 rad/s), and the \
+swing before the recording's first stance was not a classified swing, so the distance rule kept \
+the heel drop as its mid-swing peak. That opening swing is now one forward swing under the \
+rebound rule (`events::cycle`, `anchors`): the heel drop sits on the forefoot's impact, so the \
+swing's highest maximum clear of impacts is its mid-swing. Gross errors 21 → 0, the shared data \
+unchanged (its recordings start at rest: no opening swing); the stream keeps the old reading \
+(docs/streaming.md, row \"Swing direction\").\n",
         );
         out
     }
