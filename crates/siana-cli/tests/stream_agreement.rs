@@ -9,7 +9,8 @@ mod common;
 use std::path::Path;
 
 use common::stream::{
-    batch, batch_default, batch_mid_stance, load, mean, quantile, simulator_suite, stream,
+    batch, batch_default, batch_mid_stance, batch_without_restoration, load, mean, quantile,
+    simulator_suite, stream,
 };
 use siana_core::metrics::StrideMetrics;
 use siana_core::sensor::SensorFrameSettings;
@@ -296,6 +297,57 @@ impl Agreement {
     }
 }
 
+/// One paired stride's error against VICON (m): the batch twin, the twin
+/// without its clipping restoration, the stream.
+struct Restored {
+    day: String,
+    batch: f64,
+    unrestored: f64,
+    stream: f64,
+}
+
+/// Diagnosis (`SIANA_PAIRS`; docs/streaming.md, "Where they disagree"):
+/// per recording day, the strides the batch's restoration moves by more
+/// than 0.5 cm against those it does not (the day's own bias, the
+/// control); strides under 15 cm of error.
+fn print_restoration(all: &[Restored]) {
+    let mut days: Vec<&str> = all.iter().map(|r| r.day.as_str()).collect();
+    days.sort_unstable();
+    days.dedup();
+    let rms = |v: &[f64]| (v.iter().map(|x| x * x).sum::<f64>() / v.len().max(1) as f64).sqrt();
+    for day in days {
+        let of = |moved: bool| -> Vec<&Restored> {
+            all.iter()
+                .filter(|r| r.day == day && r.unrestored.abs() < 0.15)
+                .filter(|r| ((r.batch - r.unrestored).abs() > 0.005) == moved)
+                .collect()
+        };
+        let (moved, still) = (of(true), of(false));
+        let col =
+            |v: &[&Restored], f: fn(&Restored) -> f64| v.iter().map(|r| f(r)).collect::<Vec<f64>>();
+        let (b, u, st) = (
+            col(&moved, |r| r.batch),
+            col(&moved, |r| r.unrestored),
+            col(&moved, |r| r.stream),
+        );
+        let moves = col(&moved, |r| r.batch - r.unrestored);
+        eprintln!(
+            "RESTORATION {day}: moved {} (mean move {:+.1} cm): batch without -> with RMSE {:.1} -> {:.1} cm, bias {:+.1} -> {:+.1} cm; stream RMSE {:.1} bias {:+.1} cm; unmoved {}: bias batch {:+.1} stream {:+.1} cm",
+            moved.len(),
+            100.0 * mean(&moves),
+            100.0 * rms(&u),
+            100.0 * rms(&b),
+            100.0 * mean(&u),
+            100.0 * mean(&b),
+            100.0 * rms(&st),
+            100.0 * mean(&st),
+            still.len(),
+            100.0 * mean(&col(&still, |r| r.batch)),
+            100.0 * mean(&col(&still, |r| r.stream)),
+        );
+    }
+}
+
 /// Stride-length errors against the VICON reference: the reference
 /// stride (mid-stance to mid-stance) is the first starting after the
 /// stride's landing, within 60 % of its duration; strides both methods
@@ -305,9 +357,9 @@ fn vicon_errors(
     reference: &Path,
     b: &[StrideMetrics],
     s: &[StreamStride],
-    mid: &[StrideMetrics],
+    (mid, off): (&[StrideMetrics], &[StrideMetrics]),
     fs: f64,
-    out: &mut (Vec<f64>, Vec<f64>),
+    (out, restoration): (&mut (Vec<f64>, Vec<f64>), &mut Vec<Restored>),
 ) {
     let text = std::fs::read_to_string(reference).unwrap();
     let refs: Vec<(f64, f64)> = text
@@ -327,6 +379,19 @@ fn vicon_errors(
         if let (Some(rb), Some(rs)) = (find(m), find(&x.metrics)) {
             out.0.push(m.stride_length_m - rb);
             out.1.push(x.metrics.stride_length_m - rs);
+            // The batch twin without its restoration, at the same landing.
+            let unrestored = off
+                .iter()
+                .find(|q| (q.start_s - m.start_s).abs() < 0.5 / fs)
+                .and_then(|q| find(q).map(|r| q.stride_length_m - r));
+            if let Some(e) = unrestored {
+                restoration.push(Restored {
+                    day: name.get(..10).unwrap_or(name).to_string(),
+                    batch: m.stride_length_m - rb,
+                    unrestored: e,
+                    stream: x.metrics.stride_length_m - rs,
+                });
+            }
             // The pairs that disagree most, with which side VICON backs.
             let y = &x.metrics;
             if std::env::var_os("SIANA_PAIRS").is_some() {
@@ -406,6 +471,7 @@ fn stream_agrees_with_batch_on_the_shared_recordings() {
         return;
     };
     let mut vicon = (Vec::new(), Vec::new());
+    let mut restoration = Vec::new();
     let (mut walking, mut other, mut gaitmap) = (
         Agreement::default(),
         Agreement::default(),
@@ -451,7 +517,22 @@ fn stream_agrees_with_batch_on_the_shared_recordings() {
                 } else {
                     Vec::new()
                 };
-                vicon_errors(&name, &r, &b, &s, &mid, 200.0, &mut vicon);
+                let off = if std::env::var_os("SIANA_PAIRS").is_some() {
+                    batch_without_restoration(&series)
+                        .map(|a| a.strides)
+                        .unwrap_or_default()
+                } else {
+                    Vec::new()
+                };
+                vicon_errors(
+                    &name,
+                    &r,
+                    &b,
+                    &s,
+                    (&mid, &off),
+                    200.0,
+                    (&mut vicon, &mut restoration),
+                );
                 walking.add(&name, &b, &s, 200.0)
             }
             None => other.add(&name, &b, &s, 200.0),
@@ -465,6 +546,7 @@ fn stream_agrees_with_batch_on_the_shared_recordings() {
         gaitmap.add(foot, &b, &s, 204.8);
     }
     walking.print("pyshoe walking/jogging (with reference)");
+    print_restoration(&restoration);
     other.print("pyshoe other (no reference)");
     eprintln!(
         "DEFAULT BATCH (swing classification on) strides / stream strides: pyshoe with reference {} / {}, without {} / {}",
@@ -514,8 +596,8 @@ fn stream_agrees_with_batch_on_the_shared_recordings() {
     assert!(walking.max_count_diff() <= 1, "{:?}", walking.count_diffs);
     assert_eq!(gaitmap.max_count_diff(), 0, "{:?}", gaitmap.count_diffs);
     // Crawling/shuffling trials (no reference): the stream reads at most
-    // three strides more than the batch on a trial (it splits a long stop
-    // or shuffle, 2.5-5.6 s, that the batch reads as one stride: +3 on
+    // three strides more than the batch on a trial (where the batch reads
+    // a stop or a shuffle, strides of 1.1-6.4 s, as fewer strides: +3 on
     // 2018-02-09-11-29-43, +2 on 2017-11-22-11-28-03; 150 against 145 in
     // all; no reference says which is right; the bound is the measured
     // count), and fewer only by the batch's strides that begin

@@ -78,6 +78,18 @@ pub fn batch_mid_stance(series: &ImuSeries) -> Option<Analysis> {
     analyze(series, &settings, None, None, &mut ()).ok()
 }
 
+/// [`batch`] with its clipping restoration off (as `SIANA_TWIN_NO_CLIP`
+/// does to [`batch`]): what the restoration moves.
+#[allow(dead_code)]
+pub fn batch_without_restoration(series: &ImuSeries) -> Option<Analysis> {
+    let mut settings = twin_settings();
+    if let siana_core::pipeline::TrajectoryMethod::Kalman(k) = &mut settings.strides.trajectory {
+        k.clipping.enabled = false;
+        k.declip.enabled = false;
+    }
+    analyze(series, &settings, None, None, &mut ()).ok()
+}
+
 /// The settings of [`batch`].
 fn twin_settings() -> PipelineSettings {
     let mut settings = PipelineSettings::for_method(Method::CycleKalman);
