@@ -472,6 +472,7 @@ fn stream_agrees_with_batch_on_the_shared_recordings() {
     };
     let mut vicon = (Vec::new(), Vec::new());
     let mut restoration = Vec::new();
+    let mut left_diffs: [std::collections::BTreeMap<i64, usize>; 2] = Default::default();
     let (mut walking, mut other, mut gaitmap) = (
         Agreement::default(),
         Agreement::default(),
@@ -488,7 +489,7 @@ fn stream_agrees_with_batch_on_the_shared_recordings() {
         // stream_no_rest.rs). Only 2018-02-22-10-09-36 (crawling, no still
         // run: the batch's fallback rest at 23.6 s) uses it; `SIANA_PAIRS`
         // prints when each trial without a reference calibrated.
-        let (s, _) = stream(&series);
+        let (s, stream_summary) = stream(&series);
         if std::env::var_os("SIANA_PAIRS").is_some() && pyshoe_reference(&trial).is_none() {
             print_calibration(&name, &series);
         }
@@ -501,6 +502,15 @@ fn stream_agrees_with_batch_on_the_shared_recordings() {
         });
         if let Some(a) = &analysis {
             eprintln!("CLIPPED {name}: {} gyro readings", a.clipped_gyro_samples);
+            // Left landings (step_count − stride_count), stream − batch:
+            // the batch also counts one after the last right landing
+            // (docs/streaming.md, row "Cycle events"), the stream not.
+            let left =
+                |x: &siana_core::metrics::Summary| x.step_count as i64 - x.stride_count as i64;
+            let d = left(&stream_summary) - left(&a.summary);
+            *left_diffs[usize::from(pyshoe_reference(&trial).is_none())]
+                .entry(d)
+                .or_insert(0) += 1;
         }
         let b = analysis.map(|a| a.strides).unwrap_or_default();
         walking.skip_rotation = own_rest;
@@ -547,6 +557,10 @@ fn stream_agrees_with_batch_on_the_shared_recordings() {
     }
     walking.print("pyshoe walking/jogging (with reference)");
     print_restoration(&restoration);
+    eprintln!(
+        "LEFT LANDINGS stream − batch (count of trials): pyshoe with reference {:?}, without {:?}",
+        left_diffs[0], left_diffs[1]
+    );
     other.print("pyshoe other (no reference)");
     eprintln!(
         "DEFAULT BATCH (swing classification on) strides / stream strides: pyshoe with reference {} / {}, without {} / {}",
