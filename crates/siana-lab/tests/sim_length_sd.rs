@@ -26,8 +26,19 @@ fn recording(speed_m_s: f64, acc: Mat3, gyro: Mat3) -> siana_core::sensor::ImuSe
 }
 
 fn analysis(series: &siana_core::sensor::ImuSeries, class: SensorErrorClass) -> Analysis {
+    analysis_with(series, class, false)
+}
+
+fn analysis_with(
+    series: &siana_core::sensor::ImuSeries,
+    class: SensorErrorClass,
+    gait_acc_offset: bool,
+) -> Analysis {
     let mut settings = PipelineSettings::for_method(Method::CycleKalman);
     settings.strides.sensor_errors = class;
+    if gait_acc_offset {
+        return analyze(series, &settings, None, None, &mut ()).expect("analyses");
+    }
     // The gait's accelerometer-offset fit (`calibration::gait`) is off: the
     // check is of the trajectory's first order. (Until session 14 a 0.5–1 %
     // gyro scale made that fit jump to ≈ 0.27 g; it now fits the gyro's
@@ -129,6 +140,75 @@ fn the_sensor_sd_is_the_first_order_change_of_the_length_under_an_accelerometer_
         check(
             &format!("accelerometer x–y scale, {speed} m/s"),
             &changes(speed, (acc, Mat3::IDENTITY), class),
+        );
+    }
+}
+
+/// The accelerometer's bias, the term the rest calibration partly absorbs
+/// (the rest makes the rest pose read true, so the model counts the bias
+/// only as far as the force leaves that pose, `b (1 − f_z/g)`): a bias of
+/// ε_b = 30 mG (the class's SD) along the sensor's x, y and z in turn, each
+/// stride's three changes in quadrature against the model's SD for a class
+/// whose only error is a bias of ε_b per axis (independent axes: the
+/// variance is the sum of the three). Double counting what the rest
+/// absorbs would read high; missing a path, low.
+///
+/// **Fails: the model over-predicts the bias's effect** (session 15,
+/// RMS over 12 strides, measured vs predicted): 5.51 vs 6.62 mm at
+/// 1.2 m/s and 13.04 vs 16.17 mm at 3.5 m/s with the gait's offset fit
+/// off (+20 %, +24 %); 4.93 vs 6.62 and 12.87 vs 16.28 mm with it on, the
+/// default (+34 %, +27 %). Two candidates, neither measured yet: the
+/// per-swing model leaves the filter's own tilt correction at the stance
+/// out (a bias at the stance reads as a tilt the velocity update partly
+/// removes), and if the rest calibration turns the frame to absorb a
+/// horizontal bias, it moves part of it into the vertical (`b_x f_x / g`),
+/// which the model's `b (1 − f_z/g)` lacks. Open (docs/accuracy.md,
+/// "Uncertainty of the stride length"); run with `--run-ignored only`.
+#[test]
+#[ignore = "the sensor SD over-predicts an accelerometer bias's effect by 20–34 %: open"]
+fn the_sensor_sd_is_the_first_order_change_of_the_length_under_an_accelerometer_bias() {
+    let bias = 0.030 * siana_core::sensor::STANDARD_GRAVITY_M_S2;
+    let class = SensorErrorClass {
+        acc_bias_m_s2: bias,
+        ..SensorErrorClass::NONE
+    };
+    for (speed, gait) in [(1.2, false), (3.5, false), (1.2, true), (3.5, true)] {
+        let analysis = |s: &siana_core::sensor::ImuSeries, c| analysis_with(s, c, gait);
+        let base = analysis(
+            &common::aligned_recording(speed, Mat3::IDENTITY, Mat3::IDENTITY),
+            class,
+        );
+        let moved: Vec<Analysis> = (0..3)
+            .map(|axis| {
+                let mut series = common::aligned_recording(speed, Mat3::IDENTITY, Mat3::IDENTITY);
+                for a in &mut series.acc_m_s2 {
+                    a.0[axis] += bias;
+                }
+                analysis(&series, class)
+            })
+            .collect();
+        let v: Vec<(f64, f64)> = base
+            .strides
+            .iter()
+            .enumerate()
+            .filter_map(|(i, b)| {
+                let total = b.stride_length_sd_m?;
+                let noise = b.stride_length_noise_sd_m?;
+                let predicted = (total * total - noise * noise).max(0.0).sqrt();
+                let measured = moved
+                    .iter()
+                    .map(|m| Some((m.strides.get(i)?.stride_length_m - b.stride_length_m).powi(2)))
+                    .sum::<Option<f64>>()?
+                    .sqrt();
+                Some((measured, predicted))
+            })
+            .collect();
+        for m in &moved {
+            assert_eq!(m.strides.len(), base.strides.len(), "same strides");
+        }
+        check(
+            &format!("accelerometer bias, {speed} m/s, gait offset fit {gait}"),
+            &v,
         );
     }
 }
