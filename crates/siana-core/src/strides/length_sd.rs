@@ -50,9 +50,11 @@
 //! roll and the process noise's tuning (`KalmanSettings::acc_noise_m_s2` is
 //! 25× the sensor's white noise) stay out; the accuracy report measures
 //! how well the SD covers the real errors (`crates/xtask`, "Uncertainty of
-//! the stride length"). Cost of the sensor part: ≈ 200 multiply-adds per
-//! swing sample (none in stance), ≈ 1.4 kB per live tracker; measured
-//! ≈ 780 instructions per sample of the whole batch ([`sensor_sd`]).
+//! the stride length"). Cost of the sensor part: in a swing, ≈ 20
+//! multiply-adds per sample and ≈ 500 per 10 ms step (the steps' ends are
+//! decimation points shared by every swing in progress; a swing's first
+//! step and its pin take their own), none in stance, 2,248 B per live
+//! tracker; measured in [`sensor_sd`] ("Cost").
 
 use alloc::vec::Vec;
 
@@ -95,9 +97,18 @@ enum SensorPart {
     Pinned(alloc::boxed::Box<[[f64; P]; 2]>),
 }
 
-/// A sample's pose, the previous one's and its rotation matrix (when a
-/// swing has already computed it), for the swings' steps.
-type Poses<'a> = (&'a Pose, Option<&'a [[f64; 3]; 3]>, &'a Pose);
+/// What a sample gives the swings in progress: the previous sample's pose
+/// (a swing starting), the last decimation point's (sample, pose, rotation
+/// matrix once computed), this sample's pose, whether it is a decimation
+/// point, and the step from the decimation point to it, made once for
+/// every swing that takes it.
+struct SensorSample<'a> {
+    last: &'a Pose,
+    anchor: Option<&'a (usize, Pose, Option<[[f64; 3]; 3]>)>,
+    now: &'a Pose,
+    decimation_point: bool,
+    shared: &'a mut Option<sensor_sd::Step>,
+}
 
 /// A stride length's standard deviation in its two parts.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -130,9 +141,15 @@ pub struct StrideLengthSd {
     active: Vec<Tracker>,
     /// The filter's (δv, δθ) covariance at the previous sample.
     previous: Option<Mat<M, M>>,
-    /// The previous sample's pose and, once a swing has needed it, its
-    /// rotation matrix, for the swings' steps.
-    pose: Option<(Pose, Option<[[f64; 3]; 3]>)>,
+    /// The previous sample's pose (a swing starting takes it).
+    pose: Option<Pose>,
+    /// The last decimation point: its sample, pose and, once a swing has
+    /// needed it, rotation matrix (the swings' shared steps start there).
+    anchor: Option<(usize, Pose, Option<[[f64; 3]; 3]>)>,
+    /// The swings' step, s ([`sensor_sd::SENSOR_STEP_S`]), and in samples
+    /// once the first sample has given the rate.
+    step_s: f64,
+    every: Option<usize>,
     /// The sensor class.
     class: SensorErrorClass,
     /// Per span.
@@ -177,9 +194,21 @@ impl StrideLengthSd {
             active: Vec::new(),
             previous: None,
             pose: None,
+            anchor: None,
+            step_s: sensor_sd::SENSOR_STEP_S,
+            every: None,
             class: *class,
             sd_m,
         }
+    }
+
+    /// The swings' sensitivities stepped every `step_s` seconds (a whole
+    /// number of samples, at least one; every sample with 0) instead of
+    /// [`sensor_sd::SENSOR_STEP_S`]: to measure what the decimation costs.
+    pub fn with_sensor_step_s(mut self, step_s: f64) -> Self {
+        self.step_s = step_s;
+        self.every = None;
+        self
     }
 
     /// Sample `k` of the trajectory (every sample, in time order) with its
@@ -193,17 +222,36 @@ impl StrideLengthSd {
             force_m_s2: sample.linear_acc_m_s2 + Vec3::Z * crate::sensor::STANDARD_GRAVITY_M_S2,
         };
         let previous = self.previous.filter(|_| k > 0 && !self.active.is_empty());
-        let mut step = None;
-        if let (Some(previous), Some((last, r_last))) = (&previous, &self.pose) {
-            let dt = error.dt_s();
+        let dt = error.dt_s();
+        // Decimation points every `every` samples, shared by the swings
+        // (the rate is the recording's: found once, a rounding and a
+        // division cost 70 instructions).
+        let every = *self.every.get_or_insert_with(|| {
+            if dt > 0.0 && self.step_s > dt {
+                (libm::round(self.step_s / dt) as usize).max(1)
+            } else {
+                1
+            }
+        });
+        let decimation_point = k % every == 0;
+        let mut shared = None;
+        if let (Some(previous), Some(last)) = (&previous, &self.pose) {
             let sensor = !self.class.is_none();
-            // The step's geometry, once for every swing in progress.
             for t in &mut self.active {
-                let poses = sensor.then_some((last, r_last.as_ref(), &pose));
-                t.advance(k, dt, previous, error, gain.as_ref(), poses.map(|p| (p, &mut step)));
+                let sample = SensorSample {
+                    last,
+                    anchor: self.anchor.as_ref(),
+                    now: &pose,
+                    decimation_point,
+                    shared: &mut shared,
+                };
+                t.advance(k, dt, previous, error, gain.as_ref(), sensor.then_some(sample));
             }
         }
-        self.pose = Some((pose, step.map(|s: sensor_sd::Step| s.end_rotation())));
+        if decimation_point {
+            self.anchor = Some((k, pose, shared.map(|s: sensor_sd::Step| s.end_rotation())));
+        }
+        self.pose = Some(pose);
         while let Some(&(a, b, until)) = self.spans.get(self.next) {
             if a > k {
                 break;
@@ -260,7 +308,7 @@ impl Tracker {
         previous: &Mat<M, M>,
         error: &SampleError<'_>,
         gain: Option<&UpdateGain>,
-        sensor: Option<(Poses<'_>, &mut Option<sensor_sd::Step>)>,
+        sensor: Option<SensorSample<'_>>,
     ) {
         if k <= self.a {
             return;
@@ -280,8 +328,8 @@ impl Tracker {
         }
         // Cov(w, x_k) = Cov(w, x_{k−1}) Fᵀ.
         self.cross = error.cross_through_step(&self.cross);
-        if let Some((poses, step)) = sensor {
-            self.advance_sensor(k, dt, previous, gain.is_some(), poses, step);
+        if let Some(sample) = sensor {
+            self.advance_sensor(k, dt, previous, gain.is_some(), sample);
         }
         if let Some(g) = gain {
             // Cov⁺(w, x) = Cov⁻(w, x) − Cov⁻(w, v) S⁻¹ P⁻_{v·};
@@ -311,19 +359,19 @@ impl Tracker {
         }
     }
 
-    /// The sensor part from `k − 1` to `k` (before k's update: the cross
-    /// covariance is the prior's): nothing in the stance before the swing,
-    /// the swing's step, and at the first update after it (or at b) the
-    /// pin ([`sensor_sd`] module docs). `step` is the step's geometry,
-    /// shared by the trackers of one sample.
+    /// The sensor part at `k` (before k's update: the cross covariance is
+    /// the prior's): nothing in the stance before the swing; in the swing
+    /// a step at every decimation point (from the last one: the step's
+    /// geometry is shared by the trackers of one sample) and at the first
+    /// update after it (or at b), the pin ([`sensor_sd`] module docs),
+    /// which takes the step from the swing's last point to k.
     fn advance_sensor(
         &mut self,
         k: usize,
         dt: f64,
         previous: &Mat<M, M>,
         updated: bool,
-        (last, r_last, now): Poses<'_>,
-        step: &mut Option<sensor_sd::Step>,
+        sample: SensorSample<'_>,
     ) {
         if k > self.b {
             return;
@@ -332,7 +380,10 @@ impl Tracker {
             SensorPart::Pinned(_) => return,
             SensorPart::Stance if updated && k < self.b => return,
             SensorPart::Stance => {
-                self.sensor = SensorPart::Swing(alloc::boxed::Box::new(SwingSensitivity::start(last)));
+                self.sensor = SensorPart::Swing(alloc::boxed::Box::new(SwingSensitivity::start(
+                    k - 1,
+                    sample.last,
+                )));
                 match &mut self.sensor {
                     SensorPart::Swing(s) => s,
                     _ => return,
@@ -340,12 +391,29 @@ impl Tracker {
             }
             SensorPart::Swing(s) => s,
         };
-        let step = step.get_or_insert_with(|| {
-            let r = r_last.copied().unwrap_or_else(|| last.orientation.to_matrix().0);
-            sensor_sd::step(last, &r, now)
-        });
-        swing.advance(step, dt);
-        if updated || k == self.b {
+        let pin = updated || k == self.b;
+        if !pin && !sample.decimation_point {
+            swing.accumulate(sample.now);
+            return;
+        }
+        let (from, from_pose, from_r) = {
+            let (i, p, r) = swing.from();
+            (i, *p, *r)
+        };
+        match sample.anchor {
+            Some((a, pose, r)) if *a == from => {
+                let step = sample.shared.get_or_insert_with(|| {
+                    let r = r.unwrap_or_else(|| pose.orientation.to_matrix().0);
+                    sensor_sd::step(pose, &r, sample.now)
+                });
+                swing.advance(step, dt, k, sample.now);
+            }
+            _ => {
+                let step = sensor_sd::step(&from_pose, &from_r, sample.now);
+                swing.advance(&step, dt, k, sample.now);
+            }
+        }
+        if pin {
             // The fixed-point gain for a pinned velocity: Cov⁻(w, δv)
             // (P⁻_vv)⁻¹, P⁻_vv the swing's end (the posterior at k − 1;
             // one step short of the prior).

@@ -55,14 +55,28 @@
 //! stance's own soft pins (a running stance pins the velocity loosely).
 //! Checked against the whole pipeline's change under a sensor error
 //! (`crates/siana-lab/tests/sim_length_sd.rs`) and the smoothed length's
-//! (`length_sd::sensor_tests`). Cost: nothing outside a swing; in a swing
-//! ≈ 200 multiply-adds per sample (the nine gyroscope parameters'
-//! attitude, two sums for each of the 18 parameters × 3 velocity rows),
-//! once per sample (a swing belongs to one stride), ≈ 1.4 kB per live
-//! stride. Measured: the batch at 9,149 instructions per sample against
-//! main's 8,372 (callgrind, `siana analyze` of 900 simulated strides at
-//! 3 m/s, 400 Hz; the whole-recording propagation this replaced took
-//! 12,315).
+//! (`length_sd::sensor_tests`).
+//!
+//! # Cost
+//!
+//! Nothing outside a swing. In a swing, per sample, the six forces into
+//! three sums (≈ 20 multiply-adds and a rotation); per step of
+//! [`SENSOR_STEP_S`] (10 ms: every fourth sample at 400 Hz) the step's
+//! contribution to the two sums of the 18 parameters × 3 rows (≈ 500
+//! multiply-adds, [`SwingSensitivity`]); 2,248 B per live stride (its
+//! fields; 1,960 B with a step per sample, not the 1.4 kB said before).
+//! Measured (callgrind, `siana analyze` of 900 simulated strides at
+//! 3 m/s, 400 Hz, `siana simulate --strides 900 --preset siana`): the
+//! batch at 9,150 instructions per sample with every sample a step (the
+//! sensor part ≈ 780 of them: 8,372 without it) and 8,974 with
+//! 10 ms steps (−176: the sensor part ≈ 600). What the steps cost the SD: at most 0.08 % of the sensor
+//! part (0.07 % of the SD) on simulated runs at 1, 3 and 5 m/s sampled at
+//! 400 and 1,000 Hz (20 strides each), 0.28 % (0.25 %) on a 3 m/s run
+//! with 3× the landing vibration and a 3 mm, 40 Hz strap wobble (the
+//! wobble turns the sensor at 40 Hz: the one coefficient that is not
+//! smooth); at 100 Hz a step is one sample (exact). Point samples every
+//! 10 ms instead of the forces' sums were off by 5–17 % (the landing's
+//! impact, caught or missed).
 
 use crate::math::{Quat, Vec3};
 use crate::sensor::STANDARD_GRAVITY_M_S2;
@@ -239,30 +253,59 @@ fn body_force(r: &[[f64; 3]; 3], f: Vec3) -> [f64; 3] {
 
 /// The sensitivities of one stride's swing ([module docs](self)): rows the
 /// global axes, columns the parameters. The velocity and position are the
-/// trapezoids of the rate `r_k = ∂δv̇_k/∂β` over the swing's samples
-/// `0..=n`, kept as two sums so that a sample costs two multiply-adds per
-/// entry: with `A = Σ r_i`, `B = Σ i r_i`, `v_n = Δt (A − ½ r_0 − ½ r_n)`
-/// and `p_n = Δt (Σ_{k=1..n} v_k − ½ v_n)`, `Σ_{k=1..n} v_k = Δt ((n + ½) A
-/// − B − ½ (n + 1) r_0)`.
+/// filter's trapezoids of the rate `r_k = ∂δv̇_k/∂β` over the swing's
+/// samples `0..=n`, kept as two sums: with `A = Σ r_i`, `B = Σ i r_i`,
+/// `v_n = Δt (A − ½ r_0 − ½ r_n)` and `p_n = Δt (Σ_{k=1..n} v_k − ½ v_n)`,
+/// `Σ_{k=1..n} v_k = Δt ((n + ½) A − B − ½ (n + 1) r_0)`.
+///
+/// Each rate is a smooth coefficient times a force: `R[row][i] x_j` (x the
+/// body force's `(f_x, f_y, 1 − f_z/g)`) for the accelerometer's
+/// parameters, `δθ_u f_w − δθ_w f_u` (f the global force) for the
+/// gyroscope's. The force is not smooth — the landing's impact, a few
+/// milliseconds of tens of m/s², ends every swing before the stance's first
+/// update — but the coefficients are (the foot's attitude and its
+/// integral): so every sample adds only its six forces to three sums
+/// (`Σ x`, `Σ τ x`, `Σ τ² x`, τ the sample's place in the step), and every
+/// step of [`SENSOR_STEP_S`] adds the step's exact contribution to `A` and
+/// `B` with the coefficients linear between its ends. One sample per step
+/// is the filter's trapezoid exactly.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SwingSensitivity {
-    /// `∂δθ/∂E_ω` (the accelerometer's parameters leave the attitude).
+    /// `∂δθ/∂E_ω` at the last step's end (the accelerometer's parameters
+    /// leave the attitude).
     theta: [[f64; 9]; 3],
     /// `A` and `B`.
     sum: [[f64; P]; 3],
     moment: [[f64; P]; 3],
-    /// `r_0` and `r_n`.
+    /// `r_0` and `r_n` (the rate at the last step's end).
     first: [[f64; P]; 3],
     last: [[f64; P]; 3],
-    /// `n`.
+    /// `n`: samples since the swing's start to the last step's end.
     n: usize,
     dt_s: f64,
+    /// The swing's first sample.
+    start: usize,
+    /// The last step's end: its pose and rotation matrix.
+    from_pose: Pose,
+    from_r: [[f64; 3]; 3],
+    /// The forces of the samples since then: `Σ x`, `Σ τ x`, `Σ τ² x` of
+    /// `(body x, body y, 1 − body z/g, global x, y, z)`, and their number.
+    forces: [[f64; 6]; 3],
+    pending: usize,
 }
 
+/// The length of the swing's steps, s (≈; a whole number of samples, at
+/// least one): 10 ms, 100 Hz. Over a step the foot's attitude and the
+/// gyroscope errors' attitude change smoothly (≤ 0.2 rad at 20 rad/s), so
+/// the coefficients' linear interpolation is good to their curvature; the
+/// force enters every sample. Measured: the sensor SD at this step against
+/// every sample's ([`length_sd`](crate::strides::length_sd) module docs).
+pub const SENSOR_STEP_S: f64 = 0.01;
+
 impl SwingSensitivity {
-    /// At the swing's start pose: the stance's last update has pinned the
-    /// velocity and left the attitude as at every stance.
-    pub fn start(pose: &Pose) -> Self {
+    /// At the swing's start pose, sample `index`: the stance's last update
+    /// has pinned the velocity and left the attitude as at every stance.
+    pub fn start(index: usize, pose: &Pose) -> Self {
         let r = pose.orientation.to_matrix().0;
         let body = body_force(&r, pose.force_m_s2);
         let theta = [[0.0; 9]; 3];
@@ -278,11 +321,47 @@ impl SwingSensitivity {
             last: first,
             n: 0,
             dt_s: 0.0,
+            start: index,
+            from_pose: *pose,
+            from_r: r,
+            forces: [[0.0; 6]; 3],
+            pending: 0,
         }
     }
 
-    /// One step of `dt_s` of the filter's trapezoid.
-    pub fn advance(&mut self, step: &Step, dt_s: f64) {
+    /// The sample the current step starts from, its pose and rotation
+    /// matrix.
+    pub fn from(&self) -> (usize, &Pose, &[[f64; 3]; 3]) {
+        (self.start + self.n, &self.from_pose, &self.from_r)
+    }
+
+    /// A sample inside the current step (not its end): its forces.
+    pub fn accumulate(&mut self, now: &Pose) {
+        self.pending += 1;
+        let x = forces(now);
+        add_forces(&mut self.forces, self.pending as f64, &x);
+    }
+
+    /// The current step's end, sample `index` at pose `now` (`step` is
+    /// `step(from, now)`), samples of `dt_s`: the step's contribution to
+    /// `A` and `B`.
+    // Index loops: the sums as the module docs write them.
+    #[allow(clippy::needless_range_loop)]
+    pub fn advance(&mut self, step: &Step, dt_s: f64, index: usize, now: &Pose) {
+        self.pending += 1;
+        let steps = self.pending;
+        debug_assert_eq!(index, self.start + self.n + steps);
+        let x = [
+            step.body[0],
+            step.body[1],
+            step.body[2],
+            step.force[0],
+            step.force[1],
+            step.force[2],
+        ];
+        let mut f = self.forces;
+        add_forces(&mut f, steps as f64, &x);
+        let theta_s = self.theta;
         for (row, theta) in self.theta.iter_mut().enumerate() {
             for i in 0..3 {
                 let a = step.r_mid[row][i];
@@ -291,20 +370,49 @@ impl SwingSensitivity {
                 }
             }
         }
-        self.n += 1;
-        self.dt_s = dt_s;
-        let n = self.n as f64;
+        let per = 1.0 / steps as f64;
+        let s0 = self.n as f64;
+        let rs = &self.from_r;
         for row in 0..3 {
-            let r = &mut self.last[row];
-            rate_row(row, &step.r, &step.force, &step.body, &self.theta, r);
-            for ((a, b), x) in self.sum[row].iter_mut().zip(&mut self.moment[row]).zip(r.iter()) {
-                *a += x;
-                *b += n * x;
+            // T0 = Σ_τ r_τ and T1 = Σ_τ τ r_τ over the step's samples
+            // τ = 1..=steps, r_τ = (c_s + τ/steps Δc) x_τ.
+            let (t0, t1) = {
+                let mut t0 = [0.0; P];
+                let mut t1 = [0.0; P];
+                for i in 0..3 {
+                    let c = rs[row][i];
+                    let d = (step.r[row][i] - c) * per;
+                    for (j, q) in [(0, 2 * i), (1, 2 * i + 1), (2, 6 + i)] {
+                        t0[q] = c * f[0][j] + d * f[1][j];
+                        t1[q] = c * f[1][j] + d * f[2][j];
+                    }
+                }
+                let (u, w) = ((row + 1) % 3, (row + 2) % 3);
+                for m in 0..9 {
+                    let (cu, cw) = (theta_s[u][m], theta_s[w][m]);
+                    let (du, dw) = ((self.theta[u][m] - cu) * per, (self.theta[w][m] - cw) * per);
+                    t0[9 + m] = cu * f[0][3 + w] - cw * f[0][3 + u] + du * f[1][3 + w]
+                        - dw * f[1][3 + u];
+                    t1[9 + m] = cu * f[1][3 + w] - cw * f[1][3 + u] + du * f[2][3 + w]
+                        - dw * f[2][3 + u];
+                }
+                (t0, t1)
+            };
+            for q in 0..P {
+                self.sum[row][q] += t0[q];
+                self.moment[row][q] += s0 * t0[q] + t1[q];
             }
+            rate_row(row, &step.r, &step.force, &step.body, &self.theta, &mut self.last[row]);
         }
+        self.n += steps;
+        self.dt_s = dt_s;
+        self.from_pose = *now;
+        self.from_r = step.r;
+        self.forces = [[0.0; 6]; 3];
+        self.pending = 0;
     }
 
-    /// `∂δv/∂β` (3 rows) and `∂δp_xy/∂β` (2 rows) at the last sample.
+    /// `∂δv/∂β` (3 rows) and `∂δp_xy/∂β` (2 rows) at the last step's end.
     fn velocity_and_position(&self) -> ([[f64; P]; 3], [[f64; P]; 2]) {
         let dt = self.dt_s;
         let n = self.n as f64;
@@ -335,6 +443,30 @@ impl SwingSensitivity {
             }
         }
         d
+    }
+}
+
+/// A pose's six forces: the body force's `(f_x, f_y, 1 − f_z/g)` and the
+/// global force.
+fn forces(pose: &Pose) -> [f64; 6] {
+    let b = pose.orientation.conjugate().rotate(pose.force_m_s2);
+    let f = pose.force_m_s2;
+    [
+        b.x(),
+        b.y(),
+        1.0 - b.z() / STANDARD_GRAVITY_M_S2,
+        f.x(),
+        f.y(),
+        f.z(),
+    ]
+}
+
+/// `Σ x`, `Σ τ x`, `Σ τ² x` += the sample at `tau`.
+fn add_forces(sums: &mut [[f64; 6]; 3], tau: f64, x: &[f64; 6]) {
+    for (j, &v) in x.iter().enumerate() {
+        sums[0][j] += v;
+        sums[1][j] += tau * v;
+        sums[2][j] += tau * tau * v;
     }
 }
 
@@ -374,9 +506,13 @@ mod tests {
         // At rest, level: f_b = g ẑ, no rotation: the calibration made
         // this pose exact, so no parameter moves the error.
         let rest = pose(Quat::IDENTITY, Vec3::Z * STANDARD_GRAVITY_M_S2);
-        let mut s = SwingSensitivity::start(&rest);
-        for _ in 0..100 {
-            s.advance(&step(&rest, &rest.orientation.to_matrix().0, &rest), 0.005);
+        let mut s = SwingSensitivity::start(0, &rest);
+        for k in 1..=100 {
+            if k % 4 == 0 {
+                s.advance(&step(&rest, &rest.orientation.to_matrix().0, &rest), 0.005, k, &rest);
+            } else {
+                s.accumulate(&rest);
+            }
         }
         let (v, p) = s.velocity_and_position();
         assert!(v.iter().flatten().all(|&x| x == 0.0), "{v:?}");
@@ -390,9 +526,9 @@ mod tests {
         // force), δp_x = ½ 0.1² 10 = 0.05; nothing else on the
         // accelerometer side.
         let push = pose(Quat::IDENTITY, Vec3::new(10.0, 0.0, 0.0));
-        let mut s = SwingSensitivity::start(&push);
-        for _ in 0..10 {
-            s.advance(&step(&push, &push.orientation.to_matrix().0, &push), 0.01);
+        let mut s = SwingSensitivity::start(0, &push);
+        for k in 1..=10 {
+            s.advance(&step(&push, &push.orientation.to_matrix().0, &push), 0.01, k, &push);
         }
         let (v, p) = s.velocity_and_position();
         assert!((v[0][0] - 1.0).abs() < 1e-12, "{}", v[0][0]);
@@ -403,16 +539,79 @@ mod tests {
         // per unit (to the small-angle midpoint's 1e-3).
         let q = Quat::from_axis_angle(Vec3::Z, 0.2);
         let still = |o| pose(o, Vec3::ZERO);
-        let mut s = SwingSensitivity::start(&still(Quat::IDENTITY));
-        s.advance(&step(&still(Quat::IDENTITY), &Quat::IDENTITY.to_matrix().0, &still(q)), 0.1);
+        let mut s = SwingSensitivity::start(0, &still(Quat::IDENTITY));
+        s.advance(&step(&still(Quat::IDENTITY), &Quat::IDENTITY.to_matrix().0, &still(q)), 0.1, 1, &still(q));
         assert!((s.theta[2][8] - 0.2).abs() < 1e-3, "{}", s.theta[2][8]);
         assert!(s.theta[0][8].abs() < 1e-12 && s.theta[1][8].abs() < 1e-12);
     }
 
     #[test]
-    fn the_two_sums_are_the_filters_trapezoids() {
-        // A force ramping and turning: the sums' velocity and position
-        // against the trapezoids taken step by step.
+    fn steps_of_several_samples_keep_the_sensitivity_of_a_smooth_swing() {
+        // A force swinging at 2 Hz while the foot turns at up to 6 rad/s,
+        // 400 Hz, and at the end a landing's impact (5 samples, 12 ms, of
+        // 150 m/s² forward and up, which point samples 10 ms apart would
+        // catch or miss): the sensitivities taken every sample and every
+        // fourth (10 ms), with a last step of 2 samples, agree to 2e-3 of
+        // the largest entry: the coefficients' linear interpolation is off
+        // by at most their curvature's chord error over a step, (θ'² +
+        // |θ''|) h² / 8 = (6² + 6 · 4π) · 0.01² / 8 ≈ 1.4e-3 of their
+        // amplitude (measured 1.0e-3 on the position, one-signed over the
+        // swing); point samples every fourth are off by ≥ 5 % (measured
+        // through the pipeline), a lost step by more.
+        let dt = 0.0025;
+        let poses: alloc::vec::Vec<Pose> = (0..171)
+            .map(|k| {
+                let t = k as f64 * dt;
+                let w = 2.0 * core::f64::consts::PI * 2.0;
+                pose(
+                    Quat::from_axis_angle(
+                        Vec3::new(0.0, 1.0, 0.2).normalized().unwrap(),
+                        3.0 / w * libm::sin(w * t) * 2.0,
+                    ),
+                    Vec3::new(
+                        20.0 * libm::sin(w * t),
+                        3.0 - t,
+                        STANDARD_GRAVITY_M_S2 + 8.0 * libm::cos(w * t),
+                    ) + if (161..166).contains(&k) {
+                        Vec3::new(150.0, 0.0, 150.0)
+                    } else {
+                        Vec3::ZERO
+                    },
+                )
+            })
+            .collect();
+        let run = |every: usize| {
+            let mut s = SwingSensitivity::start(0, &poses[0]);
+            let last = poses.len() - 1;
+            for k in 1..=last {
+                if k % every == 0 || k == last {
+                    let (_, p0, r0) = s.from();
+                    let (p0, r0) = (*p0, *r0);
+                    s.advance(&step(&p0, &r0, &poses[k]), dt, k, &poses[k]);
+                } else {
+                    s.accumulate(&poses[k]);
+                }
+            }
+            s.velocity_and_position()
+        };
+        let (v1, p1) = run(1);
+        let (v4, p4) = run(4);
+        let scale = |a: &[[f64; P]]| a.iter().flatten().fold(0.0f64, |m, x| m.max(x.abs()));
+        let (sv, sp) = (scale(&v1), scale(&p1));
+        assert!(sv > 0.1 && sp > 0.01, "{sv} {sp}");
+        for (a, b) in v1.iter().flatten().zip(v4.iter().flatten()) {
+            assert!((a - b).abs() <= 2e-3 * sv, "velocity {a} vs {b} (of {sv})");
+        }
+        for (a, b) in p1.iter().flatten().zip(p4.iter().flatten()) {
+            assert!((a - b).abs() <= 2e-3 * sp, "position {a} vs {b} (of {sp})");
+        }
+    }
+
+    #[test]
+    fn the_steps_are_the_filters_trapezoids() {
+        // A force ramping and turning: the velocity and position against
+        // the trapezoids of the rate taken step by step, one step per
+        // sample.
         let dt = 0.01;
         let poses: alloc::vec::Vec<Pose> = (0..50)
             .map(|k| {
@@ -423,10 +622,10 @@ mod tests {
                 )
             })
             .collect();
-        let mut s = SwingSensitivity::start(&poses[0]);
+        let mut s = SwingSensitivity::start(0, &poses[0]);
         let (mut v, mut p, mut last) = ([[0.0; P]; 3], [[0.0; P]; 2], s.first);
         for k in 1..poses.len() {
-            s.advance(&step(&poses[k - 1], &poses[k - 1].orientation.to_matrix().0, &poses[k]), dt);
+            s.advance(&step(&poses[k - 1], &poses[k - 1].orientation.to_matrix().0, &poses[k]), dt, k, &poses[k]);
             let r = s.last;
             for row in 0..3 {
                 for q in 0..P {
