@@ -97,6 +97,10 @@ enum SensorPart {
     Pinned(alloc::boxed::Box<[[f64; P]; 2]>),
 }
 
+/// A decimation point: its sample, pose and, once a swing has needed it,
+/// rotation matrix.
+type Anchor = (usize, Pose, Option<[[f64; 3]; 3]>);
+
 /// What a sample gives the swings in progress: the previous sample's pose
 /// (a swing starting), the last decimation point's (sample, pose, rotation
 /// matrix once computed), this sample's pose, whether it is a decimation
@@ -104,7 +108,7 @@ enum SensorPart {
 /// every swing that takes it.
 struct SensorSample<'a> {
     last: &'a Pose,
-    anchor: Option<&'a (usize, Pose, Option<[[f64; 3]; 3]>)>,
+    anchor: Option<&'a Anchor>,
     now: &'a Pose,
     decimation_point: bool,
     shared: &'a mut Option<sensor_sd::Step>,
@@ -145,7 +149,7 @@ pub struct StrideLengthSd {
     pose: Option<Pose>,
     /// The last decimation point: its sample, pose and, once a swing has
     /// needed it, rotation matrix (the swings' shared steps start there).
-    anchor: Option<(usize, Pose, Option<[[f64; 3]; 3]>)>,
+    anchor: Option<Anchor>,
     /// The swings' step, s ([`sensor_sd::SENSOR_STEP_S`]), and in samples
     /// once the first sample has given the rate.
     step_s: f64,

@@ -583,13 +583,13 @@ mod tests {
         let run = |every: usize| {
             let mut s = SwingSensitivity::start(0, &poses[0]);
             let last = poses.len() - 1;
-            for k in 1..=last {
+            for (k, now) in poses.iter().enumerate().skip(1) {
                 if k % every == 0 || k == last {
                     let (_, p0, r0) = s.from();
                     let (p0, r0) = (*p0, *r0);
-                    s.advance(&step(&p0, &r0, &poses[k]), dt, k, &poses[k]);
+                    s.advance(&step(&p0, &r0, now), dt, k, now);
                 } else {
-                    s.accumulate(&poses[k]);
+                    s.accumulate(now);
                 }
             }
             s.velocity_and_position()
