@@ -224,7 +224,10 @@ fn targets(
             // reference off our interval, each from the track.
             let r = &trial.reference.strides;
             let speed = |i: usize| r.get(i)?.record.mean_speed_m_s;
-            let real = sd_pairs(&analysis, &evaluation, &trial.reference, unheld, speed);
+            let mut real = sd_pairs(&analysis, &evaluation, &trial.reference, unheld, speed);
+            for (_, _, p) in &mut real {
+                p.recording = Some(crate::uncertainty::recording_id(&trial.name));
+            }
             let displacement = |a: f64, b: f64| {
                 let (times, pos) = track.as_ref()?;
                 Some(track_mean_speed(times, pos, a, b)? * (b - a))
@@ -738,7 +741,8 @@ pub fn run(args: &AccuracyArgs) -> anyhow::Result<()> {
                     |_| true,
                     |_| Some(speed_m_s),
                 );
-                simulated_sd.extend(pairs.into_iter().map(|(_, _, p)| p));
+                let recording = Some(crate::uncertainty::recording_id(&trial.name));
+                simulated_sd.extend(pairs.into_iter().map(|(_, _, p)| SdPair { recording, ..p }));
             }
             evaluations.push(TrialEvaluation {
                 dataset,
@@ -919,7 +923,10 @@ fn drawn_sensor_pairs(
                 |_| speed,
             )
             .into_iter()
-            .map(|(_, _, p)| p),
+            .map(|(_, _, p)| SdPair {
+                recording: Some(crate::uncertainty::recording_id(&trial.name)),
+                ..p
+            }),
         );
     }
     Ok(pairs)

@@ -43,6 +43,19 @@ pub struct SdPair {
     pub speed_m_s: f64,
     /// Our stride length, m.
     pub length_m: f64,
+    /// The recording the stride is from ([`recording_id`] of its trial's
+    /// name; `None`: not known). Strides of one recording share its sensor
+    /// and its reference's set-up, so the shares' sampling uncertainty is
+    /// taken over recordings ([`share_se`]).
+    pub recording: Option<u64>,
+}
+
+/// A recording's id for [`SdPair::recording`]: its trial's name, hashed
+/// (FNV-1a; deterministic).
+pub fn recording_id(name: &str) -> u64 {
+    name.bytes().fold(0xcbf2_9ce4_8422_2325, |h, b| {
+        (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
+    })
 }
 
 /// The matched strides of one analysis with an SD and a reference length.
@@ -70,6 +83,7 @@ pub fn sd_pairs(
                     noise_sd_m: d.stride_length_noise_sd_m?,
                     speed_m_s: speed_of(p.reference_index)?,
                     length_m: d.stride_length_m?,
+                    recording: None,
                 },
             ))
         })
@@ -139,10 +153,40 @@ fn share(v: &[(f64, f64)], k: f64) -> Option<f64> {
         .then(|| v.iter().filter(|(e, s)| e.abs() <= k * s).count() as f64 / v.len() as f64)
 }
 
+/// The standard error of [`share`] with the strides' errors correlated
+/// within a recording (one sensor, one set-up): the cluster (sandwich)
+/// estimate over recordings, `√(R/(R − 1) Σ_r (c_r − p n_r)²) / Σ_r n_r`
+/// (`c_r` of the `n_r` strides of recording r inside, `p` the share; e.g.
+/// Cameron & Miller 2015, "A Practitioner's Guide to Cluster-Robust
+/// Inference"). It is the binomial `√(p (1 − p) / R)` over recordings when
+/// a recording's strides are all in or all out, and the binomial over
+/// strides when they are independent. `None` with fewer than two
+/// recordings or a stride without one.
+fn share_se(v: &[(f64, f64, Option<u64>)], k: f64) -> Option<(usize, f64)> {
+    let mut by: BTreeMap<u64, (f64, f64)> = BTreeMap::new();
+    for &(e, s, r) in v {
+        let c = by.entry(r?).or_default();
+        c.0 += f64::from(u8::from(e.abs() <= k * s));
+        c.1 += 1.0;
+    }
+    let r = by.len();
+    let n: f64 = by.values().map(|c| c.1).sum();
+    if r < 2 || n == 0.0 {
+        return None;
+    }
+    let p = by.values().map(|c| c.0).sum::<f64>() / n;
+    let ss: f64 = by.values().map(|c| (c.0 - p * c.1).powi(2)).sum();
+    Some((r, (r as f64 / (r as f64 - 1.0) * ss).sqrt() / n))
+}
+
 /// Recordings per speed of the drawn-sensor simulator set, and strides in
-/// each: 40 sensors in all (5 speeds), 800 strides.
-pub const DRAWN_SEEDS: u64 = 8;
-pub const DRAWN_STRIDES: usize = 20;
+/// each: 200 sensors in all (5 speeds), ≈ 1,000 strides. The strides of
+/// one recording share its sensor, so the coverage is a statement about
+/// the recordings' number of sensors, not the strides': few strides of
+/// many sensors test the class (40 sensors of 20 strides, session 14, read
+/// 92.5 % in steps of whole recordings; 200 of 6 read 88.7 % ± 2.2 %).
+pub const DRAWN_SEEDS: u64 = 40;
+pub const DRAWN_STRIDES: usize = 6;
 
 /// The simulator's default sensor with its scale, cross-axis and bias
 /// errors drawn from `class` (normal, one SD each; seeded): what the SD
@@ -241,9 +285,9 @@ impl UncertaintyInputs {
         let header = |o: &mut String, first: &str, bound: &str| {
             let _ = writeln!(
                 o,
-                "| {first} | n | RMS error cm | RMS noise SD cm | RMS SD cm | raw: within ±1 {bound} | raw: ±2 | **within ±1 {bound}** | **±2** |"
+                "| {first} | n | RMS error cm | RMS noise SD cm | RMS SD cm | raw: within ±1 {bound} | raw: ±2 | **within ±1 {bound}** | **±2** | recordings | SE of ±1, over recordings |"
             );
-            let _ = writeln!(o, "|---|---|---|---|---|---|---|---|---|");
+            let _ = writeln!(o, "|---|---|---|---|---|---|---|---|---|---|---|");
         };
         // One row: the raw (noise-only) and the final bound, each with
         // σ_ref added in quadrature.
@@ -255,9 +299,14 @@ impl UncertaintyInputs {
             };
             let raw = bound(|p| p.noise_sd_m);
             let fin = bound(|p| p.sd_m);
+            let clustered: Vec<(f64, f64, Option<u64>)> = v
+                .iter()
+                .map(|p| (p.error_m, p.sd_m.hypot(sigma_ref_m), p.recording))
+                .collect();
+            let se = share_se(&clustered, 1.0);
             let _ = writeln!(
                 o,
-                "| {label} | {} | {} | {} | {} | {} | {} | **{}** | **{}** |",
+                "| {label} | {} | {} | {} | {} | {} | {} | **{}** | **{}** | {} | {} |",
                 v.len(),
                 cm(rms(v.iter().map(|p| p.error_m))),
                 cm(rms(v.iter().map(|p| p.noise_sd_m))),
@@ -266,13 +315,19 @@ impl UncertaintyInputs {
                 pct(share(&raw, 2.0)),
                 pct(share(&fin, 1.0)),
                 pct(share(&fin, 2.0)),
+                se.map_or("—".into(), |(r, _)| r.to_string()),
+                pct(se.map(|(_, x)| x)),
             );
         };
         // Simulator, drawn sensors: the calibration test.
         let _ = writeln!(
             o,
-            "### Simulator, sensors drawn from the class (exact truth; strides landing to landing)\n\nThe test of the SD as a statement about a sensor of its class: {DRAWN_SEEDS} recordings per speed, {DRAWN_STRIDES} strides each, every recording's accelerometer and gyroscope scale, cross-axis and accelerometer bias drawn from the class (normal, seeded: `drawn_sensor`), the rest of the simulator at its defaults. Strides of one recording share their sensor, so the shares move in steps of whole recordings ({} sensors in all).\n",
-            self.drawn.len() / DRAWN_STRIDES.max(1)
+            "### Simulator, sensors drawn from the class (exact truth; strides landing to landing)\n\nThe test of the SD as a statement about a sensor of its class: {DRAWN_SEEDS} recordings per speed, {DRAWN_STRIDES} strides each, every recording's accelerometer and gyroscope scale, cross-axis and accelerometer bias drawn from the class (normal, seeded: `drawn_sensor`), the rest of the simulator at its defaults. Strides of one recording share their sensor, so the shares' sampling uncertainty is over recordings ({} sensors in all), not strides: the last column is the ±1 share's standard error, the cluster estimate over recordings (`share_se`; for all-in-or-all-out recordings it is the binomial √(p (1 − p) / R)). A right SD reads 68.3 % to within about 2 of it.\n",
+            self.drawn
+                .iter()
+                .filter_map(|p| p.recording)
+                .collect::<std::collections::BTreeSet<_>>()
+                .len()
         );
         header(&mut o, "speed", "SD");
         for (s, v) in by_speed(&self.drawn) {
@@ -379,8 +434,32 @@ impl UncertaintyInputs {
                 )
             })
             .collect();
+        let se = share_se(
+            &self
+                .drawn
+                .iter()
+                .map(|p| (p.error_m, p.sd_m, p.recording))
+                .collect::<Vec<_>>(),
+            1.0,
+        );
+        let verdict = match (one(&drawn, 0.0, false), se) {
+            (Some(p), Some((r, se))) if se > 0.0 => format!(
+                " On the simulator the ±1 share is {} ± {} over {r} sensors (SE over recordings): {:+.1} SE from 68.3 %, so the SD is {}.",
+                pct(Some(p)),
+                pct(Some(se)),
+                (p - ONE_SIGMA) / se,
+                if (p - ONE_SIGMA).abs() <= 2.0 * se {
+                    "right to within its sampling"
+                } else if p > ONE_SIGMA {
+                    "too large for its class (over-covers beyond sampling)"
+                } else {
+                    "too small for its class (under-covers beyond sampling)"
+                }
+            ),
+            _ => String::new(),
+        };
         format!(
-            "Reading: within ±1 SD, raw → final: simulator with drawn sensors {} → **{}**; PyShoe by day (with σ_ref) {}. The raw SD hardly grows with speed while the errors do; the sensor part grows with the stride (a scale-like error: the force's and the rotation's errors integrate over the swing), which is what the raw SD lacked. Rows that over-cover (walking, the slow simulator) have errors smaller than a sensor of the class would make (PyShoe's VN-100 is factory-calibrated; the suite's one sensor is a mild draw); rows that under-cover have errors the model has not got. **Checked**: the sensor part is the length's first-order change under a sensor error: run through the whole pipeline on the simulator (`crates/siana-lab/tests/sim_length_sd.rs`, 12 strides at 1.2 and 3.5 m/s), a 1 % common gyroscope scale moves each stride by an RMS 4.52 / 1.86 mm against 4.51 / 2.02 mm predicted, a 1 % scale of the accelerometer's horizontal axes by 6.56 / 17.32 mm against 6.49 / 16.83 mm. That check runs with the gait's accelerometer-offset fit off (`CalibrationSettings::gait_acc_offset`), to isolate the trajectory's first order. Until this fit took the gyroscope's common scale among its unknowns (`calibration::gait`, module docs 4), a 1 % gyroscope scale made it jump to an offset of ≈ 0.27 g that turned K_A by 16° and every stride by −22 mm; with the joint fit the default calibration reads 4.51 mm against the 4.51 predicted at 1.2 m/s (1.84 against 2.09 mm at 3.5 m/s). The shares above are with the default calibration.",
+            "Reading: within ±1 SD, raw → final: simulator with drawn sensors {} → **{}**; PyShoe by day (with σ_ref) {}.{verdict} The raw SD hardly grows with speed while the errors do; the sensor part grows with the stride (a scale-like error: the force's and the rotation's errors integrate over the swing), which is what the raw SD lacked. Rows that over-cover (walking, the slow simulator) have errors smaller than a sensor of the class would make (PyShoe's VN-100 is factory-calibrated; the suite's one sensor is a mild draw); rows that under-cover have errors the model has not got. **Checked**: the sensor part is the length's first-order change under a sensor error: run through the whole pipeline on the simulator (`crates/siana-lab/tests/sim_length_sd.rs`, 12 strides at 1.2 and 3.5 m/s), a 1 % common gyroscope scale moves each stride by an RMS 4.52 / 1.86 mm against 4.51 / 2.02 mm predicted, a 1 % scale of the accelerometer's horizontal axes by 6.56 / 17.32 mm against 6.49 / 16.83 mm. That check runs with the gait's accelerometer-offset fit off (`CalibrationSettings::gait_acc_offset`), to isolate the trajectory's first order. Until this fit took the gyroscope's common scale among its unknowns (`calibration::gait`, module docs 4), a 1 % gyroscope scale made it jump to an offset of ≈ 0.27 g that turned K_A by 16° and every stride by −22 mm; with the joint fit the default calibration reads 4.51 mm against the 4.51 predicted at 1.2 m/s (1.84 against 2.09 mm at 3.5 m/s). The shares above are with the default calibration. **One term over-predicts**: the accelerometer's bias, checked the same way (a 30 mG bias along each sensor axis in turn, the three changes in quadrature, `sim_length_sd.rs`, ignored while open), moves each stride by an RMS 5.51 / 13.04 mm against 6.62 / 16.17 mm predicted with the offset fit off and 4.93 / 12.87 against 6.62 / 16.28 mm with the default calibration: the SD counts 20–34 % more of the bias than the pipeline keeps (the filter's tilt correction at the stance, which the per-swing model leaves out, or the rest calibration's turn, are the candidates; not resolved). The cross-axis terms are not checked one at a time.",
             pct(one(&drawn, 0.0, true)),
             pct(one(&drawn, 0.0, false)),
             days.join(", ")
@@ -399,6 +478,32 @@ mod tests {
         assert_eq!(share(&v, 1.0), Some(0.20));
         assert_eq!(share(&v, 2.0), Some(0.40));
         assert_eq!(share(&[], 1.0), None);
+    }
+
+    #[test]
+    fn the_shares_error_is_over_recordings() {
+        // 10 recordings of 8 strides, 4 all inside ±1σ, 6 all outside: the
+        // share is 0.4 and its SE the binomial over the 10 recordings,
+        // √(10/9 · (4 · 4.8² + 6 · 3.2²)) / 80 = √(0.24 / 9) (not the
+        // 80 strides' √(0.24 / 80)).
+        let v: Vec<(f64, f64, Option<u64>)> = (0..80u64)
+            .map(|i| (if i / 8 < 4 { 0.01 } else { 0.03 }, 0.02, Some(i / 8)))
+            .collect();
+        let (r, se) = share_se(&v, 1.0).unwrap();
+        assert_eq!(r, 10);
+        assert!((se - (0.24f64 / 9.0).sqrt()).abs() < 1e-12, "{se}");
+        // Independent strides, one per recording: the binomial over strides
+        // with the R/(R − 1) correction.
+        let w: Vec<(f64, f64, Option<u64>)> = (0..80u64)
+            .map(|i| (if i % 5 < 2 { 0.01 } else { 0.03 }, 0.02, Some(i)))
+            .collect();
+        let (_, se) = share_se(&w, 1.0).unwrap();
+        assert!((se - (0.24f64 / 79.0).sqrt()).abs() < 1e-12, "{se}");
+        // A stride of no known recording: no SE.
+        assert_eq!(
+            share_se(&[(0.0, 1.0, None), (0.0, 1.0, Some(1))], 1.0),
+            None
+        );
     }
 
     #[test]
