@@ -10,6 +10,9 @@ use crate::math::{Mat3, Vec3};
 
 pub use crate::math::STANDARD_GRAVITY_M_S2;
 
+#[cfg(feature = "alloc")]
+pub mod packed;
+
 /// Accelerometer unit of the input columns.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
