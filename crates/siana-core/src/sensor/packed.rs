@@ -81,20 +81,26 @@ fn decode(m: i32, pow10: f64, factor: f64) -> f64 {
     (d / pow10) * factor
 }
 
-/// The mantissa of `x` over `10^decimals` (times `factor`), if it decodes
-/// to `x` bit for bit.
-fn mantissa_of(x: f64, decimals: usize, factor: f64) -> Option<i32> {
-    if x == 0.0 && x.is_sign_negative() {
-        return (decode(NEGATIVE_ZERO, POW10[decimals], factor).to_bits() == x.to_bits())
-            .then_some(NEGATIVE_ZERO);
-    }
-    let guess = libm::round(x / factor * POW10[decimals]);
-    // NaN fails both comparisons.
-    if !(guess.abs() <= i32::MAX as f64) {
+/// The mantissa of `x` over `pow10` (times `factor`), if it decodes to
+/// `x` bit for bit. The guess is rounded half away from zero by adding
+/// ±0.5 and truncating (a few instructions where `libm::round` is a call:
+/// packing the six columns of the simulated 10-minute run's rows took
+/// 475 instructions a sample with it, 373 so, callgrind); a wrong guess
+/// could only fail the check that follows, never pass it.
+#[inline(always)]
+fn mantissa_of(x: f64, pow10: f64, factor: f64) -> Option<i32> {
+    let y = x / factor * pow10;
+    let half = if y < 0.0 { -0.5 } else { 0.5 };
+    let guess = y + half;
+    // NaN fails the comparison.
+    if !(guess.abs() < i32::MAX as f64) {
         return None;
     }
-    let m = guess as i32;
-    (decode(m, POW10[decimals], factor).to_bits() == x.to_bits()).then_some(m)
+    let mut m = guess as i32;
+    if m == 0 && x.is_sign_negative() {
+        m = NEGATIVE_ZERO;
+    }
+    (decode(m, pow10, factor).to_bits() == x.to_bits()).then_some(m)
 }
 
 impl PackedColumn {
@@ -108,15 +114,16 @@ impl PackedColumn {
         let mut rest = None;
         let ok = factor.is_finite() && factor != 0.0;
         let mut values = values;
+        let mut pow10 = POW10[decimals];
         while ok {
             let Some(x) = values.next() else { break };
-            if let Some(m) = mantissa_of(x, decimals, factor) {
+            if let Some(m) = mantissa_of(x, pow10, factor) {
                 mantissas.push(m);
                 continue;
             }
             // A finer power of ten for this value, the earlier ones rescaled.
             let finer = (decimals + 1..=MAX_DECIMALS).find_map(|k| {
-                let m = mantissa_of(x, k, factor)?;
+                let m = mantissa_of(x, POW10[k], factor)?;
                 let scale = POW10_I64[k - decimals];
                 let fits = mantissas.iter().all(|&p| {
                     p == NEGATIVE_ZERO || (i64::from(p) * scale).abs() <= i64::from(i32::MAX)
@@ -129,6 +136,7 @@ impl PackedColumn {
                         *p = (i64::from(*p) * scale) as i32;
                     }
                     decimals = k;
+                    pow10 = POW10[k];
                     mantissas.push(m);
                 }
                 None => {
