@@ -92,8 +92,7 @@ fn mantissa_of(x: f64, pow10: f64, factor: f64) -> Option<i32> {
     let y = x / factor * pow10;
     let half = if y < 0.0 { -0.5 } else { 0.5 };
     let guess = y + half;
-    // NaN fails the comparison.
-    if !(guess.abs() < i32::MAX as f64) {
+    if guess.is_nan() || guess.abs() >= i32::MAX as f64 {
         return None;
     }
     let mut m = guess as i32;
@@ -108,15 +107,18 @@ impl PackedColumn {
     /// `decimal · factor` as read: 1 for values in their input unit).
     /// Lossless: see the module docs.
     pub fn pack(values: impl IntoIterator<Item = f64>, factor: f64) -> PackedColumn {
-        let values = values.into_iter();
+        let mut values = values.into_iter();
         let mut mantissas: Vec<i32> = Vec::with_capacity(values.size_hint().0);
         let mut decimals = 0;
         let mut rest = None;
+        // A non-finite or zero factor packs nothing.
         let ok = factor.is_finite() && factor != 0.0;
-        let mut values = values;
         let mut pow10 = POW10[decimals];
-        while ok {
-            let Some(x) = values.next() else { break };
+        for x in values.by_ref() {
+            if !ok {
+                rest = Some(x);
+                break;
+            }
             if let Some(m) = mantissa_of(x, pow10, factor) {
                 mantissas.push(m);
                 continue;
@@ -145,7 +147,7 @@ impl PackedColumn {
                 }
             }
         }
-        if ok && rest.is_none() {
+        if rest.is_none() {
             return PackedColumn {
                 store: Store::Decimal {
                     mantissas,
@@ -451,9 +453,12 @@ mod tests {
             assert_eq!(c.bytes_per_value(), 8);
             assert_eq!(bits(c.iter()), bits(values.into_iter()), "{odd}");
         }
-        // A non-finite or zero factor packs nothing.
-        assert!(!PackedColumn::pack([1.0], 0.0).is_packed());
-        assert!(!PackedColumn::pack([1.0], f64::NAN).is_packed());
+        // A non-finite or zero factor packs nothing, and keeps every value.
+        for factor in [0.0, f64::NAN, f64::INFINITY] {
+            let c = PackedColumn::pack([1.0, -0.0, 2.5], factor);
+            assert!(!c.is_packed());
+            assert_eq!(bits(c.iter()), bits([1.0, -0.0, 2.5].into_iter()));
+        }
     }
 
     #[test]
