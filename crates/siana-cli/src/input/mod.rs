@@ -11,7 +11,6 @@ pub mod time;
 
 use std::path::Path;
 
-use siana_core::sensor::packed::{pack_rows, unpack_rows};
 use siana_core::sensor::{ImuSeries, SensorFrameSettings};
 
 pub use checks::{check_range, MAX_ACC_M_S2, MAX_GYRO_RAD_S};
@@ -173,27 +172,15 @@ pub fn check_recording(
     name: &str,
 ) -> Result<Recording, UsageError> {
     let name = name.to_string();
-    // The local series is made in the place of the raw rows (issue 21:
-    // 48 B a sample less at the input's peak). With a preset or --axes
-    // auto no hint at a fitting preset follows a failure, so nothing reads
-    // the rows again; with the default preset the hint does, so they are
-    // kept packed (`sensor::packed`: 4 bytes a value where that is exact,
-    // else 8; read back bit for bit) and restored for it: the simulated
-    // 10-minute run (default preset) went from a heap peak of 114 B a
-    // sample while it is checked (rows, times, the local series and its
-    // checks) to 83 there (massif), its whole-process peak RSS from
-    // 33,584 to 28,324 KiB (/usr/bin/time -v): its peak is now the
-    // Kalman trajectory's.
+    // With a preset or --axes auto no hint at a fitting preset follows a
+    // failure, so nothing reads the raw rows once the local series is made
+    // from them: it is made in their place (issue 21: 48 B a sample less
+    // at the input's peak).
     let hint = !(frame.preset_given || frame.axes_auto);
-    let kept = hint.then(|| (pack_rows(&rec.acc, 1.0), pack_rows(&rec.gyr, 1.0)));
-    checked_ref(&mut rec, frame, &name, true).map_err(|e| {
+    checked_ref(&mut rec, frame, &name, !hint).map_err(|e| {
         // A default preset that fails: say so, and which preset fits.
-        let Some((acc, gyr)) = &kept else {
+        if !hint {
             return e;
-        };
-        if rec.acc.is_empty() && rec.gyr.is_empty() {
-            rec.acc = unpack_rows(acc);
-            rec.gyr = unpack_rows(gyr);
         }
         let fits = plausibility::fitting_presets(&rec, &name);
         if fits.is_empty() {
@@ -211,8 +198,7 @@ pub fn check_recording(
 /// [`check_recording`]'s checks, before any hint at a preset that fits.
 ///
 /// `take_rows`: the local series is made in the place of `rec`'s rows,
-/// which are left empty (whatever the outcome: the caller restores them
-/// if it needs them).
+/// which are left empty.
 fn checked_ref(
     rec: &mut RawRecording,
     frame: &InputFrame,
