@@ -10,7 +10,9 @@ interrupted PC while a push runs) on scripts/mcu.sh's simulated run
 prints the TOP functions (default 25) by their share of the samples. With
 FUNCTION_SUBSTRING, also that function's samples by source line (DEPTH:
 how many inlining levels, outermost first, default 1; addr2line -i).
-Inlined code counts in the function it was inlined into. Seconds, where
+Inlined code counts in the function it was inlined into.
+SIANA_MCU_PROFILE=release-size profiles the size build (opt-level "s").
+Seconds, where
 scripts/mcu_profile.py (every executed block, exact) takes minutes.
 """
 import bisect
@@ -32,9 +34,11 @@ def main():
     if not os.path.exists(rec):
         sys.exit("mcu_pc_profile: no target/mcu/sim.bin (run scripts/mcu.sh first)")
     env = dict(os.environ, SIANA_RECORDING=rec)
-    subprocess.run(["cargo", "build", "-q", "--release", "--features", "profile"], cwd=os.path.join(ROOT, "firmware"), env=env, check=True)
+    # SIANA_MCU_PROFILE=release-size: the size build (opt-level "s").
+    profile = os.environ.get("SIANA_MCU_PROFILE", "release")
+    subprocess.run(["cargo", "build", "-q", "--profile", profile, "--features", "profile"], cwd=os.path.join(ROOT, "firmware"), env=env, check=True)
     elf = os.path.join(OUT, "prof.elf")
-    subprocess.run(["cp", os.path.join(ROOT, "firmware/target/thumbv7em-none-eabihf/release/siana-firmware"), elf], check=True)
+    subprocess.run(["cp", os.path.join(ROOT, f"firmware/target/thumbv7em-none-eabihf/{profile}/siana-firmware"), elf], check=True)
     out = subprocess.run(
         ["qemu-system-arm", "-M", "mps2-an386", "-nographic", "-semihosting-config", "enable=on,target=native",
          "-icount", "shift=0", "-kernel", elf],

@@ -119,6 +119,7 @@ impl Affine {
             o: core::array::from_fn(|i| (-(shift.0[i] + post_offset.0[i]) * s) as f32),
         }
     }
+    #[inline(always)]
     pub fn apply(&self, x: V3) -> V3 {
         let m = &self.m;
         [
@@ -137,6 +138,7 @@ impl Q {
     pub const IDENTITY: Q = Q([1.0, 0.0, 0.0, 0.0]);
 
     /// The Hamilton product `self ⊗ o`.
+    #[inline(always)]
     pub fn product(self, o: Q) -> Q {
         let [a1, b1, c1, d1] = self.0;
         let [a2, b2, c2, d2] = o.0;
@@ -147,10 +149,14 @@ impl Q {
             a1 * d2 + b1 * c2 - c1 * b2 + d1 * a2,
         ])
     }
+    #[inline(always)]
     pub fn normalized(self) -> Q {
-        let n = sqrtf(self.0.iter().map(|x| x * x).sum::<f32>());
+        // Written out (the sum in the same order as `iter().sum()`): at
+        // opt-level "s" the iterator and `array::map` stay loops.
+        let [w, x, y, z] = self.0;
+        let n = sqrtf(w * w + x * x + y * y + z * z);
         if n > 0.0 && n.is_finite() {
-            Q(self.0.map(|x| x / n))
+            Q([w / n, x / n, y / n, z / n])
         } else {
             Q::IDENTITY
         }
@@ -158,6 +164,7 @@ impl Q {
     /// The small rotation by the rotation vector `theta` (first order,
     /// normalised: exact to O(|θ|³), |θ| ≤ 0.1 rad per sample even at
     /// 40 rad/s and 400 Hz).
+    #[inline(always)]
     pub fn small(theta: V3) -> Q {
         Q::small_unnormalized(theta).normalized()
     }
@@ -165,10 +172,12 @@ impl Q {
     /// is normalised anyway (the product is bilinear: normalising once, after
     /// it, gives the same rotation; one square root and four divisions less
     /// per sample on the stream's attitude step).
+    #[inline(always)]
     pub fn small_unnormalized(theta: V3) -> Q {
         Q([1.0, 0.5 * theta[0], 0.5 * theta[1], 0.5 * theta[2]])
     }
     /// `q ⊗ [0, v] ⊗ q*` (the rotation matrix written out).
+    #[inline(always)]
     pub fn rotate(self, v: V3) -> V3 {
         let [w, x, y, z] = self.0;
         let u = [x, y, z];

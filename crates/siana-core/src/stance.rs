@@ -453,6 +453,7 @@ struct WindowSums {
 const RESUM_EVERY: u32 = 64;
 
 impl WindowSums {
+    #[inline(always)]
     fn add(&mut self, x: &(V3, V3), sign: f32) {
         let (a, w) = x;
         self.sa = add(self.sa, scale(*a, sign));

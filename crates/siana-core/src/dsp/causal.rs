@@ -68,6 +68,7 @@ impl Butter4 {
         }
     }
 
+    #[inline(always)]
     pub fn push(&mut self, x: f32) -> f32 {
         if !self.started {
             self.start(x);

@@ -19,6 +19,7 @@ impl<T: Copy, const N: usize> Ring<T, N> {
             pos: 0,
         }
     }
+    #[inline(always)]
     pub fn push(&mut self, v: T) {
         if N > 0 {
             self.buf[self.pos] = v;
@@ -27,17 +28,21 @@ impl<T: Copy, const N: usize> Ring<T, N> {
         self.next += 1;
     }
     /// Absolute index of the next push.
+    #[inline(always)]
     pub fn next_index(&self) -> u64 {
         self.next
     }
     /// Oldest absolute index still held.
+    #[inline(always)]
     pub fn oldest(&self) -> u64 {
         self.next.saturating_sub(N as u64)
     }
+    #[inline(always)]
     pub fn holds(&self, k: u64) -> bool {
         k < self.next && k >= self.oldest()
     }
     /// The slot of a held index: `back` = 1..=N samples before `next`.
+    #[inline(always)]
     fn slot(&self, k: u64) -> usize {
         let back = (self.next - k) as usize;
         if self.pos >= back {
@@ -50,6 +55,7 @@ impl<T: Copy, const N: usize> Ring<T, N> {
     /// newest), if held: [`get`](Self::get)`(next − 1 − n)` without the
     /// 64-bit index arithmetic (a 32-bit core's per-sample reads at fixed
     /// delays).
+    #[inline(always)]
     pub fn back(&self, n: usize) -> Option<&T> {
         let held = if self.next < N as u64 { self.next as usize } else { N };
         if n >= held {
@@ -70,9 +76,11 @@ impl<T: Copy, const N: usize> Ring<T, N> {
     pub fn at_slot(&self, pos: usize) -> &T {
         &self.buf[pos % N]
     }
+    #[inline(always)]
     pub fn get(&self, k: u64) -> Option<&T> {
         self.holds(k).then(|| &self.buf[self.slot(k)])
     }
+    #[inline(always)]
     pub fn get_mut(&mut self, k: u64) -> Option<&mut T> {
         if self.holds(k) {
             let i = self.slot(k);

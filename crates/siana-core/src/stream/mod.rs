@@ -300,18 +300,20 @@ impl<const N: usize> StreamAnalyzer<N> {
     /// input units (device integers convert exactly to `f32`).
     pub fn push_i16(&mut self, acc: [i16; 3], gyr: [i16; 3]) -> Option<StreamStride> {
         let lsb = self.settings.i16_lsb;
-        self.push(
-            acc.map(|c| f32::from(c) * lsb.acc),
-            gyr.map(|c| f32::from(c) * lsb.gyr),
-        )
+        // Written out, not `array::map` (the three elements, in order):
+        // at opt-level "s" the map stays a loop with its drop guard.
+        let s = |v: [i16; 3], k: f32| [f32::from(v[0]) * k, f32::from(v[1]) * k, f32::from(v[2]) * k];
+        self.push(s(acc, lsb.acc), s(gyr, lsb.gyr))
     }
 
     /// One sample in the frame's input units and axes. Returns a stride
     /// when one completed (if two complete at once, the second comes with
     /// the next sample).
     pub fn push(&mut self, acc: [f32; 3], gyr: [f32; 3]) -> Option<StreamStride> {
+        // Written out, not `array::from_fn` (as in `push_i16`).
         let map = |axes: &[(u8, f32); 3], v: [f32; 3]| -> V3 {
-            core::array::from_fn(|i| v[axes[i].0 as usize] * axes[i].1)
+            let c = |i: usize| v[axes[i].0 as usize] * axes[i].1;
+            [c(0), c(1), c(2)]
         };
         let (acc, gyr) = (map(&self.acc_axes, acc), map(&self.gyr_axes, gyr));
         // A multi-pose calibration's device model first (settings.rs).
@@ -529,7 +531,7 @@ impl<const N: usize> StreamAnalyzer<N> {
             burst_cm_s2: u(burst, BURST_LSB_M_S2),
             gyro_rms: Slot::pack(gyro_rms, flags),
             wy: q(gyr_j[1], FINE_LSB_RAD_S),
-            v_mm_s: step.v.map(|c| q(c, V_LSB_M_S)),
+            v_mm_s: [q(step.v[0], V_LSB_M_S), q(step.v[1], V_LSB_M_S), q(step.v[2], V_LSB_M_S)],
             az_cm_s2: q(step.lin[2], AZ_LSB_M_S2),
         });
         let filters = ToeOffFilters {

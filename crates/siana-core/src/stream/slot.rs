@@ -112,9 +112,16 @@ impl Slot {
         }
     }
     /// What the swing readout reads of the slot.
+    #[inline(always)]
     pub fn swing_sample(&self) -> SwingSample {
         SwingSample {
-            v_m_s: self.v_mm_s.map(|c| f32::from(c) * V_LSB_M_S),
+            // Written out, not `array::map` (a loop at opt-level "s"; read
+            // for every sample of every swing).
+            v_m_s: [
+                f32::from(self.v_mm_s[0]) * V_LSB_M_S,
+                f32::from(self.v_mm_s[1]) * V_LSB_M_S,
+                f32::from(self.v_mm_s[2]) * V_LSB_M_S,
+            ],
             var_m2_s2: self.var_m2_s2,
             pitch_rate_rad_s: self.wx,
         }
