@@ -512,7 +512,12 @@ impl<const N: usize> StreamAnalyzer<N> {
         // as running sums over the delay line.
         let lo = j.saturating_sub(self.half).max(r.input.oldest());
         let hi = (j + self.half).min(newest);
-        let (acc_j, gyr_j) = r.input.back(back).copied().unwrap_or(([0.0; 3], [0.0; 3]));
+        // A match, not `unwrap_or`: at opt-level "s" the default was
+        // built (a 24-byte memclr call) on every sample.
+        let (acc_j, gyr_j) = match r.input.back(back) {
+            Some(&x) => x,
+            None => ([0.0; 3], [0.0; 3]),
+        };
         let StanceSample {
             gyro_rms,
             still_acc,
@@ -563,7 +568,10 @@ impl<const N: usize> StreamAnalyzer<N> {
                 self.queue_swing(swing);
             }
         }
-        self.match_strides(false, j);
+        // The early return checked here too: the call is per sample.
+        if !self.nothing_to_match() {
+            self.match_strides(false, j);
+        }
     }
 
     /// The aligned sample by which stride `st` must be emitted: one stride
@@ -610,15 +618,27 @@ impl<const N: usize> StreamAnalyzer<N> {
         }
     }
 
+    /// No stride waits and at most one swing is kept ([`match_strides`]'s
+    /// early return). Written out, not as iterators over the four slots:
+    /// at opt-level "s" they stay loops (≈ 35 instructions a sample on the
+    /// Cortex-M4F's size build).
+    ///
+    /// [`match_strides`]: Self::match_strides
+    #[inline(always)]
+    fn nothing_to_match(&self) -> bool {
+        let [a, b, c, d] = &self.strides;
+        let [w, x, y, z] = &self.swings;
+        let kept = u8::from(w.is_some()) + u8::from(x.is_some()) + u8::from(y.is_some()) + u8::from(z.is_some());
+        a.is_none() && b.is_none() && c.is_none() && d.is_none() && kept <= 1
+    }
+
     /// Pairs each waiting stride with the swing overlapping it most, once
     /// no later swing can overlap it (or at the end, `force`).
     fn match_strides(&mut self, force: bool, j: u64) {
         // Nothing waits and at most one swing is kept: nothing below would
         // change (it runs every sample; the iterators cost ≈ 300 Thumb-2
         // instructions, issue 20).
-        if self.strides.iter().all(Option::is_none)
-            && self.swings.iter().filter(|s| s.is_some()).count() <= 1
-        {
+        if self.nothing_to_match() {
             return;
         }
         let latest_gap_end = self.swings.iter().flatten().map(|s| s.gap.1).max();
@@ -775,7 +795,18 @@ impl<const N: usize> StreamAnalyzer<N> {
         )
     }
 
+    /// Per sample: the check inline, the copy out of line (out of line
+    /// whole, it cost the size build ≈ 20 instructions a sample).
+    #[inline(always)]
     fn pop(&mut self) -> Option<StreamStride> {
+        if self.ready[0].is_none() {
+            return None;
+        }
+        self.pop_ready()
+    }
+
+    #[inline(never)]
+    fn pop_ready(&mut self) -> Option<StreamStride> {
         let r = self.ready[0].take()?;
         self.ready.rotate_left(1);
         Some(StreamStride {
