@@ -21,6 +21,17 @@ pub struct Butter4 {
     started: bool,
 }
 
+/// One second-order section `[b0, b1, b2, a1, a2]` (transposed direct
+/// form II, state `z`) on `u`.
+#[inline(always)]
+fn section_step(s: &[f32; 5], z: &mut [f32; 2], u: f32) -> f32 {
+    let [b0, b1, b2, a1, a2] = *s;
+    let y = b0 * u + z[0];
+    z[0] = b1 * u - a1 * y + z[1];
+    z[1] = b2 * u - a2 * y;
+    y
+}
+
 impl Butter4 {
     pub fn new(cutoff_hz: f64, kind: FilterKind, fs: f64) -> Result<Self, CoreError> {
         if cutoff_hz >= 0.5 * fs {
@@ -73,15 +84,12 @@ impl Butter4 {
         if !self.started {
             self.start(x);
         }
-        let mut u = x;
-        for (s, z) in self.sections.iter().zip(&mut self.state) {
-            let [b0, b1, b2, a1, a2] = *s;
-            let y = b0 * u + z[0];
-            z[0] = b1 * u - a1 * y + z[1];
-            z[1] = b2 * u - a2 * y;
-            u = y;
-        }
-        u
+        // The two sections written out, not a loop over them: at
+        // opt-level "s" the loop stays (and its zip) on every sample.
+        let [s0, s1] = &self.sections;
+        let [z0, z1] = &mut self.state;
+        let y = section_step(s0, z0, x);
+        section_step(s1, z1, y)
     }
 
     /// Group delay at `f_hz`, samples (−dφ/dω of the frequency response,
@@ -158,19 +166,18 @@ impl Butter4x3 {
         if !self.design.started {
             self.start(x);
         }
-        let [[b00, b01, b02, a01, a02], [b10, b11, b12, a11, a12]] = self.design.sections;
-        let mut y = [0.0; 3];
-        for (c, z) in self.state.iter_mut().enumerate() {
-            let u = x[c];
-            let v = b00 * u + z[0][0];
-            z[0][0] = b01 * u - a01 * v + z[0][1];
-            z[0][1] = b02 * u - a02 * v;
-            let w = b10 * v + z[1][0];
-            z[1][0] = b11 * v - a11 * w + z[1][1];
-            z[1][1] = b12 * v - a12 * w;
-            y[c] = w;
-        }
-        y
+        // The three channels written out, not a loop over them: at
+        // opt-level "s" the loop stays on every sample.
+        let [s0, s1] = &self.design.sections;
+        let [c0, c1, c2] = &mut self.state;
+        let [z00, z01] = c0;
+        let [z10, z11] = c1;
+        let [z20, z21] = c2;
+        [
+            section_step(s1, z01, section_step(s0, z00, x[0])),
+            section_step(s1, z11, section_step(s0, z10, x[1])),
+            section_step(s1, z21, section_step(s0, z20, x[2])),
+        ]
     }
 }
 
