@@ -96,6 +96,9 @@ impl<T: Real, F: Fn(u64) -> T> Signal for Read<F> {
     fn end(&self) -> u64 {
         self.end
     }
+    // Inlined: the stream reads its history through it, sample by sample
+    // (out of line at opt-level "s").
+    #[inline(always)]
     fn at(&self, k: u64) -> T {
         (self.read)(k)
     }

@@ -398,7 +398,10 @@ impl Strapdown {
         if let Some((vb, var_b)) = ring.get(b).map(|x| (x.v_mm_s, x.var_m2_s2)) {
             for k in b..=now {
                 if let Some(x) = ring.get_mut(k) {
-                    x.v_mm_s = core::array::from_fn(|i| x.v_mm_s[i].saturating_sub(vb[i]));
+                    // Written out, not `array::from_fn` (a loop with its
+                    // drop guard at opt-level "s"; per history sample).
+                    let v = x.v_mm_s;
+                    x.v_mm_s = [v[0].saturating_sub(vb[0]), v[1].saturating_sub(vb[1]), v[2].saturating_sub(vb[2])];
                     x.var_m2_s2 -= var_b;
                 }
             }

@@ -406,10 +406,13 @@ impl RunningPlateaus {
         // Comparisons, not `f32::max` (a call on a Cortex-M4F: no VMAXNM).
         let g = &self.gate;
         let below = libm::fabsf(x[0]) < g[0] && libm::fabsf(x[1]) < g[1] && libm::fabsf(x[2]) < g[2];
-        if below && self.axes.iter().all(|a| a.run.is_none()) {
-            for (a, &v) in self.axes.iter_mut().zip(&x) {
-                a.prev = v;
-            }
+        // The three axes written out, not iterated: at opt-level "s" the
+        // iterators stay loops on every sample.
+        let [a0, a1, a2] = &mut self.axes;
+        if below && a0.run.is_none() && a1.run.is_none() && a2.run.is_none() {
+            a0.prev = x[0];
+            a1.prev = x[1];
+            a2.prev = x[2];
             return;
         }
         self.slow(k, x, b, found);
