@@ -127,6 +127,7 @@ pub(crate) fn least_descending<T: PartialOrd>(
 /// The largest and least of a stride's forward speeds and their trapezoid
 /// sum (Δt = 1 sample), in the order given: `(max, min, Σ)`, `(−∞, ∞, 0)`
 /// for none. Both drivers' readout (`strides::readout`, `stream::motion`).
+#[inline(always)]
 pub(crate) fn forward_speeds<T: Real>(speeds: impl Iterator<Item = T>) -> (T, T, T) {
     let (mut max, mut min, mut integral) = (-T::INFINITY, T::INFINITY, T::ZERO);
     let mut previous: Option<T> = None;
