@@ -11,6 +11,40 @@
 use super::running::StrikeType;
 use super::{StrideMetrics, Summary};
 
+/// The type the summary's running sums are kept in: `f64`, or `f32` with
+/// the `f32-summary` feature (the firmware's: a Cortex-M4F has an `f32`
+/// FPU and runs `f64` in software: in `f32` the fold costs the simulated
+/// run's speed build 47 instructions a sample less, 1,975 → 1,927, the
+/// size build 50, 2,002 → 1,951; the chip budget of issues 17/18). The
+/// values added and the summary are `f64` either way. In `f32` the
+/// summary of the simulated run's 69 strides moves by 1.6e-6 relative at
+/// most (its stride-length CV; `scripts/mcu_compare.py` holds the
+/// firmware to the host's `f64` at 1e-4); the host never enables it (its
+/// goldens are `f64`-printed).
+#[cfg(not(feature = "f32-summary"))]
+pub type Sum = f64;
+/// See the `f64` definition above.
+#[cfg(feature = "f32-summary")]
+pub type Sum = f32;
+
+/// `x` as a [`Sum`] (the identity without `f32-summary`).
+#[inline(always)]
+#[allow(clippy::unnecessary_cast)]
+fn sum_of(x: f64) -> Sum {
+    x as Sum
+}
+
+/// A count as a [`Sum`] (exact: counts stay far below 2²⁴).
+#[inline(always)]
+fn count_of(n: u32) -> Sum {
+    n as Sum
+}
+
+#[cfg(not(feature = "f32-summary"))]
+use libm::{fabs as abs_sum, sqrt as sqrt_sum};
+#[cfg(feature = "f32-summary")]
+use libm::{fabsf as abs_sum, sqrtf as sqrt_sum};
+
 /// Running sums for the coefficients of variation of three per-stride
 /// values (stride time, stride length, ground contact time).
 pub trait Spread: Default {
@@ -25,8 +59,8 @@ pub trait Spread: Default {
 #[derive(Debug, Clone, Copy, Default)]
 pub struct Welford {
     n: u32,
-    mean: f64,
-    m2: f64,
+    mean: Sum,
+    m2: Sum,
 }
 
 impl Spread for Welford {
@@ -34,14 +68,16 @@ impl Spread for Welford {
         if !x.is_finite() {
             return;
         }
+        let x = sum_of(x);
         self.n += 1;
         let d = x - self.mean;
-        self.mean += d / f64::from(self.n);
+        self.mean += d / count_of(self.n);
         self.m2 += d * (x - self.mean);
     }
     fn cv_pct(&self) -> Option<f64> {
-        (self.n >= 2 && self.mean != 0.0)
-            .then(|| 100.0 * libm::sqrt(self.m2 / f64::from(self.n - 1)) / libm::fabs(self.mean))
+        (self.n >= 2 && self.mean != 0.0).then(|| {
+            f64::from(100.0 * sqrt_sum(self.m2 / count_of(self.n - 1)) / abs_sum(self.mean))
+        })
     }
 }
 
@@ -107,11 +143,11 @@ fn fields(m: &StrideMetrics) -> [Option<f64>; MEANS] {
 /// strike types, the total turn and the spreads.
 #[derive(Debug, Clone, Default)]
 pub struct SummaryFold<S: Spread> {
-    distance_m: f64,
-    sums: [f64; MEANS],
+    distance_m: Sum,
+    sums: [Sum; MEANS],
     counts: [u32; MEANS],
     strikes: [usize; 3],
-    turning_deg: Option<f64>,
+    turning_deg: Option<Sum>,
     /// Stride time, stride length, ground contact time.
     spread: [S; 3],
 }
@@ -119,10 +155,10 @@ pub struct SummaryFold<S: Spread> {
 impl<S: Spread> SummaryFold<S> {
     /// Adds one stride (in time order).
     pub fn add(&mut self, m: &StrideMetrics) {
-        self.distance_m += m.stride_length_m;
+        self.distance_m += sum_of(m.stride_length_m);
         for ((s, n), v) in self.sums.iter_mut().zip(&mut self.counts).zip(fields(m)) {
             if let Some(v) = v {
-                *s += v;
+                *s += sum_of(v);
                 *n += 1;
             }
         }
@@ -133,7 +169,7 @@ impl<S: Spread> SummaryFold<S> {
             None => {}
         }
         if let Some(t) = m.turning_angle_deg {
-            self.turning_deg = Some(self.turning_deg.unwrap_or(0.0) + t);
+            self.turning_deg = Some(self.turning_deg.unwrap_or(0.0) + sum_of(t));
         }
         self.spread[0].add(m.stride_time_s);
         self.spread[1].add(m.stride_length_m);
@@ -146,12 +182,12 @@ impl<S: Spread> SummaryFold<S> {
     /// (C_Tr = #D_o, C_P = #D_o + #I_o: eq. 52–53) and the duration.
     pub fn summary(&self, right_landings: usize, left_landings: usize, duration_s: f64) -> Summary {
         let m: [Option<f64>; MEANS] = core::array::from_fn(|i| {
-            (self.counts[i] > 0).then(|| self.sums[i] / f64::from(self.counts[i]))
+            (self.counts[i] > 0).then(|| f64::from(self.sums[i] / count_of(self.counts[i])))
         });
         Summary {
             stride_count: right_landings,
             step_count: right_landings + left_landings,
-            distance_m: self.distance_m,
+            distance_m: f64::from(self.distance_m),
             duration_s,
             mean_step_time_s: m[0],
             mean_stride_time_s: m[1],
@@ -176,7 +212,7 @@ impl<S: Spread> SummaryFold<S> {
             mean_pronation_excursion_deg: m[17],
             mean_peak_pronation_velocity_deg_s: m[18],
             mean_max_foot_clearance_m: m[19],
-            total_turning_angle_deg: self.turning_deg,
+            total_turning_angle_deg: self.turning_deg.map(f64::from),
             mean_step_time_asymmetry_pct: m[20],
             stride_time_cv_pct: self.spread[0].cv_pct(),
             stride_length_cv_pct: self.spread[1].cv_pct(),
