@@ -170,10 +170,11 @@ nor the sensor and the radio).
 
 The mean is above the median sample by {n['x'] - n['median']:,.0f} instructions: the work done once
 per stride (its stance and swing read from the history, the cycle's events, the
-metrics and summary in soft-float `f64`), spread over the samples
+metrics in soft-float `f64`, the summary's sums in `f32`: siana-core's
+`f32-summary`, which the firmware enables), spread over the samples
 (`scripts/mcu_profile.py target/mcu/sim.elf` shows it by function; the
 firmware's `profile` feature samples the PC on a SysTick interrupt, a map by
-source line in seconds).
+source line in seconds, `SIANA_MCU_PROFILE=release-size` of the size build).
 
 Real time: the median sample takes {n['median']:,} instructions, but the push
 that reads a stride (its stance, swing and metrics) up to {n['max']:,}: at

@@ -1,5 +1,9 @@
 //! A ring buffer sized at compile time, addressed by absolute sample
 //! index: the bounded history of a streaming driver.
+//!
+//! The accessors are `#[inline(always)]`: a few instructions each on the
+//! stream's per-sample path, which the firmware's size build (opt-level
+//! "s", scripts/mcu.sh) otherwise calls out of line.
 
 /// The last `N` values pushed, addressed by their absolute sample index.
 #[derive(Debug, Clone)]
