@@ -34,6 +34,13 @@ fn sum_of(x: f64) -> Sum {
     x as Sum
 }
 
+/// A [`Sum`] as `f64` (the identity without `f32-summary`).
+#[inline(always)]
+#[allow(clippy::useless_conversion)]
+fn wide(x: Sum) -> f64 {
+    f64::from(x)
+}
+
 /// A count as a [`Sum`] (exact: counts stay far below 2²⁴).
 #[inline(always)]
 fn count_of(n: u32) -> Sum {
@@ -76,7 +83,7 @@ impl Spread for Welford {
     }
     fn cv_pct(&self) -> Option<f64> {
         (self.n >= 2 && self.mean != 0.0).then(|| {
-            f64::from(100.0 * sqrt_sum(self.m2 / count_of(self.n - 1)) / abs_sum(self.mean))
+            wide(100.0 * sqrt_sum(self.m2 / count_of(self.n - 1)) / abs_sum(self.mean))
         })
     }
 }
@@ -182,12 +189,12 @@ impl<S: Spread> SummaryFold<S> {
     /// (C_Tr = #D_o, C_P = #D_o + #I_o: eq. 52–53) and the duration.
     pub fn summary(&self, right_landings: usize, left_landings: usize, duration_s: f64) -> Summary {
         let m: [Option<f64>; MEANS] = core::array::from_fn(|i| {
-            (self.counts[i] > 0).then(|| f64::from(self.sums[i] / count_of(self.counts[i])))
+            (self.counts[i] > 0).then(|| wide(self.sums[i] / count_of(self.counts[i])))
         });
         Summary {
             stride_count: right_landings,
             step_count: right_landings + left_landings,
-            distance_m: f64::from(self.distance_m),
+            distance_m: wide(self.distance_m),
             duration_s,
             mean_step_time_s: m[0],
             mean_stride_time_s: m[1],
@@ -212,7 +219,7 @@ impl<S: Spread> SummaryFold<S> {
             mean_pronation_excursion_deg: m[17],
             mean_peak_pronation_velocity_deg_s: m[18],
             mean_max_foot_clearance_m: m[19],
-            total_turning_angle_deg: self.turning_deg.map(f64::from),
+            total_turning_angle_deg: self.turning_deg.map(wide),
             mean_step_time_asymmetry_pct: m[20],
             stride_time_cv_pct: self.spread[0].cv_pct(),
             stride_length_cv_pct: self.spread[1].cv_pct(),

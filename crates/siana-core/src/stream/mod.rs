@@ -799,9 +799,8 @@ impl<const N: usize> StreamAnalyzer<N> {
     /// whole, it cost the size build ≈ 20 instructions a sample).
     #[inline(always)]
     fn pop(&mut self) -> Option<StreamStride> {
-        if self.ready[0].is_none() {
-            return None;
-        }
+        // By reference: the check, no copy of the stride.
+        self.ready[0].as_ref()?;
         self.pop_ready()
     }
 
