@@ -300,18 +300,20 @@ impl<const N: usize> StreamAnalyzer<N> {
     /// input units (device integers convert exactly to `f32`).
     pub fn push_i16(&mut self, acc: [i16; 3], gyr: [i16; 3]) -> Option<StreamStride> {
         let lsb = self.settings.i16_lsb;
-        self.push(
-            acc.map(|c| f32::from(c) * lsb.acc),
-            gyr.map(|c| f32::from(c) * lsb.gyr),
-        )
+        // Written out, not `array::map` (the three elements, in order):
+        // at opt-level "s" the map stays a loop with its drop guard.
+        let s = |v: [i16; 3], k: f32| [f32::from(v[0]) * k, f32::from(v[1]) * k, f32::from(v[2]) * k];
+        self.push(s(acc, lsb.acc), s(gyr, lsb.gyr))
     }
 
     /// One sample in the frame's input units and axes. Returns a stride
     /// when one completed (if two complete at once, the second comes with
     /// the next sample).
     pub fn push(&mut self, acc: [f32; 3], gyr: [f32; 3]) -> Option<StreamStride> {
+        // Written out, not `array::from_fn` (as in `push_i16`).
         let map = |axes: &[(u8, f32); 3], v: [f32; 3]| -> V3 {
-            core::array::from_fn(|i| v[axes[i].0 as usize] * axes[i].1)
+            let c = |i: usize| v[axes[i].0 as usize] * axes[i].1;
+            [c(0), c(1), c(2)]
         };
         let (acc, gyr) = (map(&self.acc_axes, acc), map(&self.gyr_axes, gyr));
         // A multi-pose calibration's device model first (settings.rs).
@@ -510,7 +512,12 @@ impl<const N: usize> StreamAnalyzer<N> {
         // as running sums over the delay line.
         let lo = j.saturating_sub(self.half).max(r.input.oldest());
         let hi = (j + self.half).min(newest);
-        let (acc_j, gyr_j) = r.input.back(back).copied().unwrap_or(([0.0; 3], [0.0; 3]));
+        // A match, not `unwrap_or`: at opt-level "s" the default was
+        // built (a 24-byte memclr call) on every sample.
+        let (acc_j, gyr_j) = match r.input.back(back) {
+            Some(&x) => x,
+            None => ([0.0; 3], [0.0; 3]),
+        };
         let StanceSample {
             gyro_rms,
             still_acc,
@@ -529,7 +536,7 @@ impl<const N: usize> StreamAnalyzer<N> {
             burst_cm_s2: u(burst, BURST_LSB_M_S2),
             gyro_rms: Slot::pack(gyro_rms, flags),
             wy: q(gyr_j[1], FINE_LSB_RAD_S),
-            v_mm_s: step.v.map(|c| q(c, V_LSB_M_S)),
+            v_mm_s: [q(step.v[0], V_LSB_M_S), q(step.v[1], V_LSB_M_S), q(step.v[2], V_LSB_M_S)],
             az_cm_s2: q(step.lin[2], AZ_LSB_M_S2),
         });
         let filters = ToeOffFilters {
@@ -561,7 +568,10 @@ impl<const N: usize> StreamAnalyzer<N> {
                 self.queue_swing(swing);
             }
         }
-        self.match_strides(false, j);
+        // The early return checked here too: the call is per sample.
+        if !self.nothing_to_match() {
+            self.match_strides(false, j);
+        }
     }
 
     /// The aligned sample by which stride `st` must be emitted: one stride
@@ -608,15 +618,27 @@ impl<const N: usize> StreamAnalyzer<N> {
         }
     }
 
+    /// No stride waits and at most one swing is kept ([`match_strides`]'s
+    /// early return). Written out, not as iterators over the four slots:
+    /// at opt-level "s" they stay loops (≈ 35 instructions a sample on the
+    /// Cortex-M4F's size build).
+    ///
+    /// [`match_strides`]: Self::match_strides
+    #[inline(always)]
+    fn nothing_to_match(&self) -> bool {
+        let [a, b, c, d] = &self.strides;
+        let [w, x, y, z] = &self.swings;
+        let kept = u8::from(w.is_some()) + u8::from(x.is_some()) + u8::from(y.is_some()) + u8::from(z.is_some());
+        a.is_none() && b.is_none() && c.is_none() && d.is_none() && kept <= 1
+    }
+
     /// Pairs each waiting stride with the swing overlapping it most, once
     /// no later swing can overlap it (or at the end, `force`).
     fn match_strides(&mut self, force: bool, j: u64) {
         // Nothing waits and at most one swing is kept: nothing below would
         // change (it runs every sample; the iterators cost ≈ 300 Thumb-2
         // instructions, issue 20).
-        if self.strides.iter().all(Option::is_none)
-            && self.swings.iter().filter(|s| s.is_some()).count() <= 1
-        {
+        if self.nothing_to_match() {
             return;
         }
         let latest_gap_end = self.swings.iter().flatten().map(|s| s.gap.1).max();
@@ -773,7 +795,17 @@ impl<const N: usize> StreamAnalyzer<N> {
         )
     }
 
+    /// Per sample: the check inline, the copy out of line (out of line
+    /// whole, it cost the size build ≈ 20 instructions a sample).
+    #[inline(always)]
     fn pop(&mut self) -> Option<StreamStride> {
+        // By reference: the check, no copy of the stride.
+        self.ready[0].as_ref()?;
+        self.pop_ready()
+    }
+
+    #[inline(never)]
+    fn pop_ready(&mut self) -> Option<StreamStride> {
         let r = self.ready[0].take()?;
         self.ready.rotate_left(1);
         Some(StreamStride {
