@@ -491,7 +491,7 @@ fn apply(t: Option<&Transfer>, s: &[f64; M]) -> [f64; M] {
 
 #[cfg(test)]
 mod tests {
-    use super::super::{predict, KalmanSettings, Step, N};
+    use super::super::{predict, KalmanSettings, Step, StepModel, N};
     use super::*;
     use crate::math::Quat;
     use crate::sensor::STANDARD_GRAVITY_M_S2;
@@ -553,7 +553,10 @@ mod tests {
     /// The textbook smoother (the obviously correct reference): all nine
     /// error states, every filtered covariance kept, one backward pass from
     /// `s_{N−1} = 0`, each correction added to its sample.
-    fn reference(n: usize) -> Vec<Record> {
+    /// The filter's forward pass over [`inputs`]`(n)`: its model, and per
+    /// sample the record, the step, the stance update and the covariance.
+    #[allow(clippy::type_complexity)]
+    fn forward(n: usize) -> (StepModel, Vec<Record>, Vec<Step>, Vec<[f64; N]>, Vec<Mat<N, N>>) {
         let (acc, gyr, sigma) = inputs(n);
         let ks = KalmanSettings::default();
         let mut f = ZuptKalman::new(&ks, FS, Quat::IDENTITY, acc[0], gyr[0]).unwrap();
@@ -572,6 +575,11 @@ mod tests {
             steps.push(step);
             updates.push(update);
         }
+        (model, records, steps, updates, covariances)
+    }
+
+    fn reference(n: usize) -> Vec<Record> {
+        let (model, mut records, steps, updates, covariances) = forward(n);
         let mut s = [0.0; N];
         for k in (0..n - 1).rev() {
             let f9 = model.transition(&steps[k + 1]);
@@ -625,20 +633,8 @@ mod tests {
     #[test]
     fn the_block_maps_skip_no_bit() {
         let n = 3000;
-        let (acc, gyr, sigma) = inputs(n);
-        let ks = KalmanSettings::default();
-        let mut f = ZuptKalman::new(&ks, FS, Quat::IDENTITY, acc[0], gyr[0]).unwrap();
-        let dt = f.model().dt_s();
-        let mut records = Vec::new();
-        for k in 0..n {
-            let step = if k > 0 {
-                f.propagate(acc[k], gyr[k])
-            } else {
-                Step::default()
-            };
-            let update = sigma[k].map_or([0.0; N], |s| f.zero_velocity(s));
-            records.push(f.record(step.force_m_s2, update, sigma[k].is_some()));
-        }
+        let (model, records, ..) = forward(n);
+        let dt = model.dt_s();
         let every_column = |block: &[Record], next: Option<&Record>| {
             let mut offset = [0.0; M];
             let mut columns = match next {
