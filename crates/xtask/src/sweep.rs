@@ -678,6 +678,25 @@ early. A physical fix was tried and not kept: reading a walking landing at the l
 lobe after the zero fall covers less than a rear-foot strike's 8° (Altman & Davis 2012) brings the \
 simulator's mid- and fore-foot walks to +10 and −4 ms, but moves the shared data: pyshoe-vicon \
 walking D_o in bounds 370 → 363, the stride rule 99.6 → 99.4 % (2017-11-22: 1 → 2 misses). \
+On this sweep it takes the worst level's D_o spread 16.9 → 7.0 ms (loose strap, 3 mm; walking \
+mid-foot −30.7 → +9.6 ms, fore-foot −37.8 → −4.1 ms; 0 gross, stride lengths unchanged). \
+The extra miss is one stride: 2017-11-22-11-37-47's reference stride 37.130–38.085 s (0.86 m, \
+0.90 m/s), the step into a turn on the spot (the reference resumes at 38.53 s; yaw rate 3–4.5 rad/s \
+at the landing). Its zero fall, 38.050 s, is where the VICON foot becomes still (38.050 s); the lobe \
+after it covers ≈ 4° (raw gyroscope), so the rule reads the lobe minimum, 38.155 s (+105 ms), past \
+the reference's stride end and before its next stride: the stride holds no D_o. The accelerometer \
+does not separate it: at the zero fall |a| is 1 g (no burst), the burst (24 m/s²) comes at \
+38.16 s, at the lobe minimum, so a test for an impact at the zero fall reads it late as well (the \
+second rule below also loses a stride that day). The marker still while the foot yaws at 3 rad/s \
+reads as a pivot on the forefoot from the zero fall, the heel dropping at the burst: here the zero \
+fall is the contact although the lobe is small. \
+Of the 684 pyshoe-vicon landings, the rule moves 47 (5–125 ms later); the 6 it moves past their \
+stride's VICON still start (of the report's 7 out of bounds) are slow stopping or turning steps (0.30–0.90 m/s, slower than any simulated \
+walk, ≥ 1 m/s), moved 35–110 ms where the simulator's walks move 34–41 ms, with yaw rates \
+1.0–3.7 rad/s where landings kept in bounds reach 9.3, and |a| at the zero fall 10.0–15.3 m/s² \
+where the 41 others moved span 2.8–36.5: neither the lobe's length, the yaw rate, |a| nor the \
+burst's timing separates them from the simulator's mid- and fore-foot walks, so walking keeps \
+the zero fall. \
 A second rule, picked by what the accelerometer shows at each landing, was tried and not kept \
 either: a walking landing at the lobe minimum when the impact burst's onset (the running rule's, \
 not clamped to the bracket) comes only after that minimum (the foot still in the air through the \
