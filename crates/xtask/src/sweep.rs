@@ -678,7 +678,7 @@ early. A physical fix was tried and not kept: reading a walking landing at the l
 lobe after the zero fall covers less than a rear-foot strike's 8° (Altman & Davis 2012) brings the \
 simulator's mid- and fore-foot walks to +10 and −4 ms, but moves the shared data: pyshoe-vicon \
 walking D_o in bounds 370 → 363, the stride rule 99.6 → 99.4 % (2017-11-22: 1 → 2 misses). \
-On this sweep it takes the worst level's D_o spread 16.9 → 7.0 ms (loose strap, 3 mm; walking \
+On the 240-recording sweep it takes the worst level's D_o spread 16.9 → 7.0 ms (loose strap, 3 mm; walking \
 mid-foot −30.7 → +9.6 ms, fore-foot −37.8 → −4.1 ms; 0 gross, stride lengths unchanged). \
 The extra miss is one stride: 2017-11-22-11-37-47's reference stride 37.130–38.085 s (0.86 m, \
 0.90 m/s), the step into a turn on the spot (the reference resumes at 38.53 s; yaw rate 3–4.5 rad/s \
