@@ -190,45 +190,80 @@ pub fn stillest_windows(
     if windows.is_empty() {
         return windows;
     }
-    let (ra, rg) = (window_ranks(&windows, &acc), window_ranks(&windows, &gyr));
+    let keep = ((windows.len() as f64 * STILLEST_FRACTION) as usize).clamp(1, windows.len());
+    let (va, vg) = (window_keys(&windows, &acc), window_keys(&windows, &gyr));
+    // A window whose worse rank is below `m` is among the `m` lowest of
+    // both sensors, and those windows' ranks are their places in the `m`
+    // lowest, sorted: with at least `keep` windows in both sets the `keep`
+    // lowest keys are all among them (the worse rank orders first), and
+    // no other window's rank is needed. `m` starts at `keep` (at most `m`
+    // windows are in both) and doubles; at the windows' count it is the
+    // full ranking. The same windows as ranking all of them (issue 21: the
+    // two whole sorts were most of the check's cost), a test below.
+    let len = windows.len();
+    let mut m = keep;
+    let mut ra = alloc::vec![usize::MAX; len];
+    let mut rg = alloc::vec![usize::MAX; len];
+    let mut keys: Vec<(usize, usize, usize)> = Vec::new();
+    loop {
+        lowest_ranks(&va, m, &mut ra);
+        lowest_ranks(&vg, m, &mut rg);
+        keys.clear();
+        keys.extend(
+            (0..len)
+                .filter(|&i| ra[i] < m && rg[i] < m)
+                .map(|i| (ra[i].max(rg[i]), ra[i] + rg[i], i)),
+        );
+        if keys.len() >= keep || m >= len {
+            break;
+        }
+        m = (2 * m).min(len);
+    }
     // The `keep` lowest keys (all distinct: the window's index is in them)
     // are a set that needs no sort, only a selection; handed out in window
     // order.
-    let mut keys: Vec<(usize, usize, usize)> = (0..windows.len())
-        .map(|i| (ra[i].max(rg[i]), ra[i] + rg[i], i))
-        .collect();
-    let keep = ((windows.len() as f64 * STILLEST_FRACTION) as usize).clamp(1, keys.len());
     if keep < keys.len() {
         keys.select_nth_unstable(keep - 1);
     }
-    let mut chosen: Vec<usize> = keys[..keep].iter().map(|k| k.2).collect();
+    let mut chosen: Vec<usize> = keys[..keep.min(keys.len())].iter().map(|k| k.2).collect();
     chosen.sort_unstable();
     chosen.into_iter().map(|i| windows[i].clone()).collect()
 }
 
-/// The rank of each window's variance (`Σ‖f(i) − mean‖² / k`) among
-/// `windows`, lowest first (ties in window order). Generic in `f`, so the
-/// per-sample reads inline (this runs over every sample of a recording).
-fn window_ranks<F: Fn(usize) -> Vec3>(windows: &[core::ops::Range<usize>], f: &F) -> Vec<usize> {
+/// Each window's variance (`Σ‖f(i) − mean‖² / k`) among `windows` as a
+/// key ordered as `total_cmp` orders the variances, with the window's
+/// index (ties in window order). Generic in `f`, so the per-sample reads
+/// inline (this runs over every sample of a recording).
+fn window_keys<F: Fn(usize) -> Vec3>(
+    windows: &[core::ops::Range<usize>],
+    f: &F,
+) -> Vec<(i64, usize)> {
     let variance = |r: core::ops::Range<usize>| {
         let k = r.len() as f64;
         let mean = r.clone().fold(Vec3::ZERO, |s, i| s + f(i)) * (1.0 / k);
         r.fold(0.0, |s, i| s + (f(i) - mean).norm_squared()) / k
     };
-    // Sorted as (key, index) pairs, all distinct, so an unstable sort gives
-    // the stable order of `total_cmp`: the key is the variance's bits
-    // mapped to an integer ordered as `total_cmp` orders the floats.
-    let mut order: Vec<(i64, usize)> = windows
+    windows
         .iter()
         .enumerate()
         .map(|(i, r)| (total_order_key(variance(r.clone())), i))
-        .collect();
-    order.sort_unstable();
-    let mut rank = alloc::vec![0usize; order.len()];
-    for (k, &(_, i)) in order.iter().enumerate() {
+        .collect()
+}
+
+/// The rank of each of the `m` lowest of `keys` (all distinct: (key,
+/// index) pairs, so an unstable selection and sort give the stable order
+/// of `total_cmp`) into `rank`, by index; the others' ranks are left as
+/// they were (at least `m`, or `usize::MAX`).
+fn lowest_ranks(keys: &[(i64, usize)], m: usize, rank: &mut [usize]) {
+    let mut lowest = keys.to_vec();
+    if m < lowest.len() {
+        lowest.select_nth_unstable(m - 1);
+        lowest.truncate(m);
+    }
+    lowest.sort_unstable();
+    for (k, &(_, i)) in lowest.iter().enumerate() {
         rank[i] = k;
     }
-    rank
 }
 
 /// An integer ordered as [`f64::total_cmp`] orders `x` (the transform it
@@ -400,17 +435,30 @@ mod tests {
             state ^= state << 17;
             state
         };
-        for (n, window) in [(5000, 8), (4096, 1), (999, 40), (7, 8), (300, 3)] {
-            let mut a = Vec::new();
-            let mut g = Vec::new();
-            for i in 0..n {
-                let still = (i / 50) % 3 == 0;
-                let mut r = || if still { 0.0 } else { (next() % 5) as f64 - 2.0 };
-                a.push(Vec3::new(r(), r(), -0.0 + r()));
-                g.push(Vec3::new(r(), r(), r()));
+        // `apart`: the two sensors still at different times (overlapping
+        // by one window in 50 at most), so that the `keep` lowest of each
+        // have few windows in common and the selection widens its search.
+        for apart in [false, true] {
+            for (n, window) in [(5000, 8), (4096, 1), (999, 40), (7, 8), (300, 3), (40_000, 8)] {
+                let mut a = Vec::new();
+                let mut g = Vec::new();
+                for i in 0..n {
+                    let still_a = (i / 50) % 3 == 0;
+                    let still_g = match apart {
+                        false => still_a,
+                        true => ((i + 1) / 50) % 3 == 1,
+                    };
+                    let mut r = |still: bool| if still { 0.0 } else { (next() % 5) as f64 - 2.0 };
+                    a.push(Vec3::new(r(still_a), r(still_a), -0.0 + r(still_a)));
+                    g.push(Vec3::new(r(still_g), r(still_g), r(still_g)));
+                }
+                let (fa, fg) = (|i: usize| a[i], |i: usize| g[i]);
+                assert_eq!(
+                    stillest_windows(n, window, fa, fg),
+                    reference(n, window, &fa, &fg),
+                    "{n} {window} {apart}"
+                );
             }
-            let (fa, fg) = (|i: usize| a[i], |i: usize| g[i]);
-            assert_eq!(stillest_windows(n, window, fa, fg), reference(n, window, &fa, &fg), "{n} {window}");
         }
     }
 
