@@ -412,17 +412,25 @@ fn level_reference(acc_at: impl Fn(usize) -> Vec3, still: &[bool], window: usize
 }
 
 #[cfg(feature = "alloc")]
-/// Over a centred window of `count` samples whose specific forces sum to
-/// `sum`, with `f̄` the mean specific force and `g` standard gravity:
-/// `|f̄ − g·up|` (how far from a level, still foot's) and `g·|f̄/|f̄| − up|`
-/// (how far its direction alone is), m/s².
-fn mean_deviation(sum: Vec3, count: usize, up: Vec3) -> (f64, f64) {
-    let g = STANDARD_GRAVITY_M_S2;
-    let mean = sum * (1.0 / count as f64);
-    let tilt = mean
-        .normalized()
-        .map_or(f64::INFINITY, |d| ((d - up) * g).norm());
-    ((mean - up * g).norm(), tilt)
+/// The mean specific force `f̄` of a centred window of `count` samples
+/// whose specific forces sum to `sum`.
+fn window_mean(sum: Vec3, count: usize) -> Vec3 {
+    sum * (1.0 / count as f64)
+}
+
+#[cfg(feature = "alloc")]
+/// `|f̄ − g·up|`, m/s², with `g` standard gravity: how far the window's
+/// mean `mean` ([`window_mean`]) is from a level, still foot's.
+fn level_offset(mean: Vec3, up: Vec3) -> f64 {
+    (mean - up * STANDARD_GRAVITY_M_S2).norm()
+}
+
+#[cfg(feature = "alloc")]
+/// `g·|f̄/|f̄| − up|`, m/s²: how far the direction of the window's mean
+/// `mean` alone is from the vertical (infinite for a zero mean).
+fn level_tilt(mean: Vec3, up: Vec3) -> f64 {
+    mean.normalized()
+        .map_or(f64::INFINITY, |d| ((d - up) * STANDARD_GRAVITY_M_S2).norm())
 }
 
 /// The mid-stance's acceleration rule, both drivers': still (the window's
@@ -723,9 +731,15 @@ pub fn detect_stances_of(
                 }
                 let lo = i.saturating_sub(half);
                 let sum = prefix[hi & prefix_mask] - prefix[lo & prefix_mask];
-                let (mean, tilt) = mean_deviation(sum, hi - lo, u);
-                let sample = (ring[i & sample_mask] - u * STANDARD_GRAVITY_M_S2).norm();
-                level_and_still(acc[i], mean, sample, tilt, bound)
+                // `level_and_still` with each measure computed only when
+                // the rule reads it (a swing sample is decided by its
+                // first three, most by the window's deviation alone: issue
+                // 21), the same values, so the same answer.
+                let mean = window_mean(sum, hi - lo);
+                let still = acc[i] < bound
+                    || level_offset(mean, u) < bound
+                    || (ring[i & sample_mask] - u * STANDARD_GRAVITY_M_S2).norm() < bound;
+                still && level_tilt(mean, u) < bound
             }
             None => acc[i] < bound,
         });
