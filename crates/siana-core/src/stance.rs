@@ -378,25 +378,47 @@ fn window_statistics(
 }
 
 #[cfg(feature = "alloc")]
-/// Whether each sample is at most `radius` samples from a `true` one.
-fn within(mask: &[bool], radius: usize) -> Vec<bool> {
+/// Whether each of the samples `at` (increasing, as `find_peaks` gives
+/// them) is at most `radius` samples from a `true` of `mask`: the nearest
+/// `true` at or before it and at or after it, found by two cursors that
+/// only move forward, so O(n) reads of the mask in all (issue 21: a
+/// whole-recording mask, 27 instructions a sample, was made to be read
+/// at the mid-stances only). An index out of order starts the cursors
+/// again (still right, only slower).
+fn near_true(mask: &[bool], at: &[usize], radius: usize) -> Vec<bool> {
     let n = mask.len();
-    let mut out = vec![false; n];
-    let mut last: Option<usize> = None;
-    for i in 0..n {
-        if mask[i] {
-            last = Some(i);
-        }
-        out[i] = last.is_some_and(|l| i - l <= radius);
-    }
-    let mut next: Option<usize> = None;
-    for i in (0..n).rev() {
-        if mask[i] {
-            next = Some(i);
-        }
-        out[i] |= next.is_some_and(|j| j - i <= radius);
-    }
-    out
+    // `before`: the last `true` below `read`; `after`: the first `true` at
+    // or beyond `seek` (n when none).
+    let (mut read, mut before) = (0usize, None::<usize>);
+    let (mut seek, mut after) = (0usize, n);
+    let mut previous = 0usize;
+    at.iter()
+        .map(|&m| {
+            if m < previous {
+                (read, before, seek, after) = (0, None, 0, n);
+            }
+            previous = m;
+            let m = m.min(n.saturating_sub(1));
+            while read <= m && read < n {
+                if mask[read] {
+                    before = Some(read);
+                }
+                read += 1;
+            }
+            if after < m || (seek <= m && after == n) {
+                seek = seek.max(m);
+                after = n;
+                while seek < n {
+                    if mask[seek] {
+                        after = seek;
+                        break;
+                    }
+                    seek += 1;
+                }
+            }
+            before.is_some_and(|l| m - l <= radius) || (after < n && after - m <= radius)
+        })
+        .collect()
 }
 
 #[cfg(feature = "alloc")]
@@ -765,10 +787,10 @@ pub fn detect_stances_of(
     };
     let minima = find_peaks(&score, &criteria)?;
     drop(score);
-    let near_still = within(&still, (settings.still_exclusion_s * fs) as usize);
+    let near_still = near_true(&still, &minima, (settings.still_exclusion_s * fs) as usize);
     drop(still);
-    for &m in &minima {
-        if score_at(m) <= -settings.stance_gyro_rad_s || near_still[m] {
+    for (&m, &near_still) in minima.iter().zip(&near_still) {
+        if score_at(m) <= -settings.stance_gyro_rad_s || near_still {
             continue;
         }
         let limit = gyro[m] * settings.stance_spread;
@@ -973,6 +995,51 @@ mod shared_rule_tests {
         assert!(level_and_still(9.0, 9.0, 0.5, 0.5, 1.0));
         assert!(!level_and_still(9.0, 9.0, 9.0, 0.5, 1.0));
         assert!(!level_and_still(0.5, 0.5, 0.5, 1.5, 1.0));
+    }
+
+    /// `near_true` reads as the whole-recording mask it replaced (every
+    /// sample within `radius` of a `true` one, by a forward and a backward
+    /// pass), on seeded random masks, at increasing and at unordered
+    /// indices.
+    #[test]
+    fn near_true_is_the_whole_masks_reading() {
+        fn within(mask: &[bool], radius: usize) -> Vec<bool> {
+            let n = mask.len();
+            let mut out = vec![false; n];
+            let mut last: Option<usize> = None;
+            for i in 0..n {
+                if mask[i] {
+                    last = Some(i);
+                }
+                out[i] = last.is_some_and(|l| i - l <= radius);
+            }
+            let mut next: Option<usize> = None;
+            for i in (0..n).rev() {
+                if mask[i] {
+                    next = Some(i);
+                }
+                out[i] |= next.is_some_and(|j| j - i <= radius);
+            }
+            out
+        }
+        let mut state = 0x2545_f491_4f6c_dd1d_u64;
+        let mut next = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state
+        };
+        for (n, one_in, radius) in [(0, 2, 3), (1, 1, 0), (500, 40, 7), (500, 3, 0), (2000, 400, 60), (300, 1000, 5)] {
+            let mask: Vec<bool> = (0..n).map(|_| next() % one_in == 0).collect();
+            let whole = within(&mask, radius);
+            let increasing: Vec<usize> = (0..n).filter(|_| next() % 4 == 0).collect();
+            let unordered: Vec<usize> = (0..n / 3).map(|_| (next() % n.max(1) as u64) as usize).filter(|_| n > 0).collect();
+            let all: Vec<usize> = (0..n).collect();
+            for at in [&increasing, &unordered, &all] {
+                let expected: Vec<bool> = at.iter().map(|&m| whole[m]).collect();
+                assert_eq!(near_true(&mask, at, radius), expected, "{n} {one_in} {radius}");
+            }
+        }
     }
 
     #[test]
