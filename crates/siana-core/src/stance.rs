@@ -378,25 +378,47 @@ fn window_statistics(
 }
 
 #[cfg(feature = "alloc")]
-/// Whether each sample is at most `radius` samples from a `true` one.
-fn within(mask: &[bool], radius: usize) -> Vec<bool> {
+/// Whether each of the samples `at` (increasing, as `find_peaks` gives
+/// them) is at most `radius` samples from a `true` of `mask`: the nearest
+/// `true` at or before it and at or after it, found by two cursors that
+/// only move forward, so O(n) reads of the mask in all (issue 21: a
+/// whole-recording mask, 27 instructions a sample, was made to be read
+/// at the mid-stances only). An index out of order starts the cursors
+/// again (still right, only slower).
+fn near_true(mask: &[bool], at: &[usize], radius: usize) -> Vec<bool> {
     let n = mask.len();
-    let mut out = vec![false; n];
-    let mut last: Option<usize> = None;
-    for i in 0..n {
-        if mask[i] {
-            last = Some(i);
-        }
-        out[i] = last.is_some_and(|l| i - l <= radius);
-    }
-    let mut next: Option<usize> = None;
-    for i in (0..n).rev() {
-        if mask[i] {
-            next = Some(i);
-        }
-        out[i] |= next.is_some_and(|j| j - i <= radius);
-    }
-    out
+    // `before`: the last `true` below `read`; `after`: the first `true` at
+    // or beyond `seek` (n when none).
+    let (mut read, mut before) = (0usize, None::<usize>);
+    let (mut seek, mut after) = (0usize, n);
+    let mut previous = 0usize;
+    at.iter()
+        .map(|&m| {
+            if m < previous {
+                (read, before, seek, after) = (0, None, 0, n);
+            }
+            previous = m;
+            let m = m.min(n.saturating_sub(1));
+            while read <= m && read < n {
+                if mask[read] {
+                    before = Some(read);
+                }
+                read += 1;
+            }
+            if after < m || (seek <= m && after == n) {
+                seek = seek.max(m);
+                after = n;
+                while seek < n {
+                    if mask[seek] {
+                        after = seek;
+                        break;
+                    }
+                    seek += 1;
+                }
+            }
+            before.is_some_and(|l| m - l <= radius) || (after < n && after - m <= radius)
+        })
+        .collect()
 }
 
 #[cfg(feature = "alloc")]
@@ -412,17 +434,25 @@ fn level_reference(acc_at: impl Fn(usize) -> Vec3, still: &[bool], window: usize
 }
 
 #[cfg(feature = "alloc")]
-/// Over a centred window of `count` samples whose specific forces sum to
-/// `sum`, with `f̄` the mean specific force and `g` standard gravity:
-/// `|f̄ − g·up|` (how far from a level, still foot's) and `g·|f̄/|f̄| − up|`
-/// (how far its direction alone is), m/s².
-fn mean_deviation(sum: Vec3, count: usize, up: Vec3) -> (f64, f64) {
-    let g = STANDARD_GRAVITY_M_S2;
-    let mean = sum * (1.0 / count as f64);
-    let tilt = mean
-        .normalized()
-        .map_or(f64::INFINITY, |d| ((d - up) * g).norm());
-    ((mean - up * g).norm(), tilt)
+/// The mean specific force `f̄` of a centred window of `count` samples
+/// whose specific forces sum to `sum`.
+fn window_mean(sum: Vec3, count: usize) -> Vec3 {
+    sum * (1.0 / count as f64)
+}
+
+#[cfg(feature = "alloc")]
+/// `|f̄ − g·up|`, m/s², with `g` standard gravity: how far the window's
+/// mean `mean` ([`window_mean`]) is from a level, still foot's.
+fn level_offset(mean: Vec3, up: Vec3) -> f64 {
+    (mean - up * STANDARD_GRAVITY_M_S2).norm()
+}
+
+#[cfg(feature = "alloc")]
+/// `g·|f̄/|f̄| − up|`, m/s²: how far the direction of the window's mean
+/// `mean` alone is from the vertical (infinite for a zero mean).
+fn level_tilt(mean: Vec3, up: Vec3) -> f64 {
+    mean.normalized()
+        .map_or(f64::INFINITY, |d| ((d - up) * STANDARD_GRAVITY_M_S2).norm())
 }
 
 /// The mid-stance's acceleration rule, both drivers': still (the window's
@@ -723,9 +753,15 @@ pub fn detect_stances_of(
                 }
                 let lo = i.saturating_sub(half);
                 let sum = prefix[hi & prefix_mask] - prefix[lo & prefix_mask];
-                let (mean, tilt) = mean_deviation(sum, hi - lo, u);
-                let sample = (ring[i & sample_mask] - u * STANDARD_GRAVITY_M_S2).norm();
-                level_and_still(acc[i], mean, sample, tilt, bound)
+                // `level_and_still` with each measure computed only when
+                // the rule reads it (a swing sample is decided by its
+                // first three, most by the window's deviation alone: issue
+                // 21), the same values, so the same answer.
+                let mean = window_mean(sum, hi - lo);
+                let still = acc[i] < bound
+                    || level_offset(mean, u) < bound
+                    || (ring[i & sample_mask] - u * STANDARD_GRAVITY_M_S2).norm() < bound;
+                still && level_tilt(mean, u) < bound
             }
             None => acc[i] < bound,
         });
@@ -751,10 +787,10 @@ pub fn detect_stances_of(
     };
     let minima = find_peaks(&score, &criteria)?;
     drop(score);
-    let near_still = within(&still, (settings.still_exclusion_s * fs) as usize);
+    let near_still = near_true(&still, &minima, (settings.still_exclusion_s * fs) as usize);
     drop(still);
-    for &m in &minima {
-        if score_at(m) <= -settings.stance_gyro_rad_s || near_still[m] {
+    for (&m, &near_still) in minima.iter().zip(&near_still) {
+        if score_at(m) <= -settings.stance_gyro_rad_s || near_still {
             continue;
         }
         let limit = gyro[m] * settings.stance_spread;
@@ -959,6 +995,51 @@ mod shared_rule_tests {
         assert!(level_and_still(9.0, 9.0, 0.5, 0.5, 1.0));
         assert!(!level_and_still(9.0, 9.0, 9.0, 0.5, 1.0));
         assert!(!level_and_still(0.5, 0.5, 0.5, 1.5, 1.0));
+    }
+
+    /// `near_true` reads as the whole-recording mask it replaced (every
+    /// sample within `radius` of a `true` one, by a forward and a backward
+    /// pass), on seeded random masks, at increasing and at unordered
+    /// indices.
+    #[test]
+    fn near_true_is_the_whole_masks_reading() {
+        fn within(mask: &[bool], radius: usize) -> Vec<bool> {
+            let n = mask.len();
+            let mut out = vec![false; n];
+            let mut last: Option<usize> = None;
+            for i in 0..n {
+                if mask[i] {
+                    last = Some(i);
+                }
+                out[i] = last.is_some_and(|l| i - l <= radius);
+            }
+            let mut next: Option<usize> = None;
+            for i in (0..n).rev() {
+                if mask[i] {
+                    next = Some(i);
+                }
+                out[i] |= next.is_some_and(|j| j - i <= radius);
+            }
+            out
+        }
+        let mut state = 0x2545_f491_4f6c_dd1d_u64;
+        let mut next = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state
+        };
+        for (n, one_in, radius) in [(0, 2, 3), (1, 1, 0), (500, 40, 7), (500, 3, 0), (2000, 400, 60), (300, 1000, 5)] {
+            let mask: Vec<bool> = (0..n).map(|_| next() % one_in == 0).collect();
+            let whole = within(&mask, radius);
+            let increasing: Vec<usize> = (0..n).filter(|_| next() % 4 == 0).collect();
+            let unordered: Vec<usize> = (0..n / 3).map(|_| (next() % n.max(1) as u64) as usize).filter(|_| n > 0).collect();
+            let all: Vec<usize> = (0..n).collect();
+            for at in [&increasing, &unordered, &all] {
+                let expected: Vec<bool> = at.iter().map(|&m| whole[m]).collect();
+                assert_eq!(near_true(&mask, at, radius), expected, "{n} {one_in} {radius}");
+            }
+        }
     }
 
     #[test]
