@@ -26,14 +26,17 @@
 //!   integrates to `T g`: the batch's `stride_gravities`), its length
 //!   giving K_A's scale, its direction at the first mid-stance the
 //!   strapdown's initial tilt.
-//! - **Gyro offset**: along gravity the stances' mean rate; across it the
+//! - **Gyro offset**: along gravity the stances' rate (each axis's median
+//!   of the stances' window means: a turn in stance is a real rotation
+//!   about the vertical, which the closure cannot tell from an offset,
+//!   and the pooled mean took it for one); across it the
 //!   batch's velocity closure ([`gait_closure`](crate::calibration::gait_closure):
 //!   every stride's integral in one frame equals `T_k G`, Levenberg–Marquardt
 //!   on the two components across ĝ, finite-difference Jacobian, at most
-//!   [`MAX_ITERATIONS`]), from the stances' mean rate. Two passes, the
+//!   [`MAX_ITERATIONS`]), from the stances' rate. Two passes, the
 //!   second about the gravity the first found, as the batch.
 //! - Not done here (the batch does them): the tilt closure's start (the
-//!   closure starts from the stances' mean rate), the clipped peaks'
+//!   closure starts from the stances' rate), the clipped peaks'
 //!   restoration before the fit, the accelerometer offset across gravity,
 //!   a second stance detection on calibrated signals.
 //!
@@ -363,16 +366,32 @@ pub fn calibrate(n: usize, raw: impl Fn(usize) -> (V3, V3), fs: f64, stance: &St
     }
     // The stances' window means (the stance detector's window).
     let half = ((stance.window_s * fs * 0.5) as usize).max(1);
-    let (mut acc_sum, mut gyr_sum, mut samples) = ([0.0f32; 3], [0.0f32; 3], 0u32);
-    for &(k, _, _) in &st[..count] {
+    // The rate: each axis's median of the stances' means, not their pooled
+    // mean: a turn in stance (a real rotation about the vertical, up to
+    // ≈ 50 °/s on the PyShoe walking cuts) moved the pooled mean's vertical
+    // component to 0.90 rad/s on 2017-11-22-11-40-44 cut of its rests, where
+    // the trial's rest reads 0.002 rad/s; the median keeps the stances that
+    // do not turn (most of them).
+    let mut acc_sum = [0.0f32; 3];
+    let mut rates = [[0.0f32; MAX_STANCES]; 3];
+    for (j, &(k, _, _)) in st[..count].iter().enumerate() {
+        let mut gyr_sum = [0.0f32; 3];
+        let mut samples = 0u32;
         for i in k.saturating_sub(half)..(k + half + 1).min(n) {
             let (a, w) = raw(i);
             acc_sum = add(acc_sum, a);
             gyr_sum = add(gyr_sum, w);
             samples += 1;
         }
+        for (axis, r) in rates.iter_mut().enumerate() {
+            r[j] = gyr_sum[axis] / samples.max(1) as f32;
+        }
     }
-    let stance_rate = scale(gyr_sum, 1.0 / samples as f32);
+    let stance_median: V3 = core::array::from_fn(|i| median(rates[i], count));
+    // The pooled mean still starts the closure and tests the strides at
+    // rest: started from the median, the 2017-11-22-11-40-44 cut's first
+    // two buffers failed to calibrate (29 strides streamed, the batch 35).
+    let stance_rate: V3 = core::array::from_fn(|i| rates[i][..count].iter().sum::<f32>() / count as f32);
     let mut pairs: Pairs = ([(0, 0); MAX_STANCES], 0);
     let max_gap = (MAX_STRIDE_S * fs) as usize;
     for p in st[..count].windows(2) {
@@ -397,14 +416,16 @@ pub fn calibrate(n: usize, raw: impl Fn(usize) -> (V3, V3), fs: f64, stance: &St
     if kept.1 >= MIN_STRIDES {
         pairs = kept;
     }
+    // Along ĝ the stances' median rate, or, when the fit fails from it,
+    // their pooled mean (as before the median); across ĝ the closure.
+    let solve = |along: V3| {
     let mut g_hat = unit(acc_sum)?;
     let mut b = stance_rate;
     let mut rms = f32::NAN;
     let mut each = each;
     let mut g = [0.0f32; 3];
     for _pass in 0..2 {
-        // Along ĝ: the stances' mean rate; across it: the closure.
-        b = add(sub(b, scale(g_hat, dot(b, g_hat))), scale(g_hat, dot(stance_rate, g_hat)));
+        b = add(sub(b, scale(g_hat, dot(b, g_hat))), scale(g_hat, dot(along, g_hat)));
         (b, rms) = fit(&raw, &pairs, dt, b, g_hat)?;
         each = integrals(&raw, &pairs, b, dt);
         g = [0.0; 3];
@@ -419,6 +440,9 @@ pub fn calibrate(n: usize, raw: impl Fn(usize) -> (V3, V3), fs: f64, stance: &St
     if b_norm.is_nan() || b_norm > crate::calibration::rest::RestSettings::default().gyro_offset_max_rad_s {
         return None;
     }
+    Some((b, rms, each, g))
+    };
+    let (b, rms, each, g) = solve(stance_median).or_else(|| solve(stance_rate))?;
     let v64 = |v: V3| Vec3(v.map(f64::from));
     let g_mg = v64(g) * (GRAVITY_MG / STANDARD_GRAVITY_M_S2);
     let n2 = g_mg.norm_squared();
