@@ -428,13 +428,7 @@ mod tests {
             out.sort_by_key(|r| r.start);
             out
         }
-        let mut state = 0x9e37_79b9_7f4a_7c15_u64;
-        let mut next = move || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            state
-        };
+        let mut next = crate::xorshift64(0x9e37_79b9_7f4a_7c15_u64);
         // `apart`: the two sensors still at different times (overlapping
         // by one window in 50 at most), so that the `keep` lowest of each
         // have few windows in common and the selection widens its search.

@@ -128,3 +128,15 @@ pub use strides::StrideSegment;
 pub use calibration::rest::NoRestFound;
 pub use calibration::{Calibration, CalibrationReport};
 pub use error::{CoreError, Reason};
+
+/// Tests' seeded random numbers: Marsaglia's xorshift64 from `state`
+/// (non-zero), one `u64` a call.
+#[cfg(test)]
+pub(crate) fn xorshift64(mut state: u64) -> impl FnMut() -> u64 {
+    move || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        state
+    }
+}

@@ -952,13 +952,7 @@ mod shared_rule_tests {
     #[cfg(feature = "alloc")]
     #[test]
     fn the_runs_read_as_the_per_sample_list_in_any_order() {
-        let mut state = 0x2545_f491_4f6c_dd1d_u64;
-        let mut next = move || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            state
-        };
+        let mut next = crate::xorshift64(0x2545_f491_4f6c_dd1d_u64);
         for _ in 0..300 {
             let n = (next() % 200) as usize;
             let mut given: Vec<Option<f64>> = Vec::with_capacity(n);
@@ -1022,13 +1016,7 @@ mod shared_rule_tests {
             }
             out
         }
-        let mut state = 0x2545_f491_4f6c_dd1d_u64;
-        let mut next = move || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            state
-        };
+        let mut next = crate::xorshift64(0x2545_f491_4f6c_dd1d_u64);
         for (n, one_in, radius) in [(0, 2, 3), (1, 1, 0), (500, 40, 7), (500, 3, 0), (2000, 400, 60), (300, 1000, 5)] {
             let mask: Vec<bool> = (0..n).map(|_| next() % one_in == 0).collect();
             let whole = within(&mask, radius);
