@@ -24,6 +24,13 @@
 //! rescales the mantissas so far by `10^d` (exact in `i32` when it fits):
 //! `(m · 10^d) / 10^(k+d)` is the same rational as `m / 10^k`, and both
 //! divisions round it to the same `f64`.
+//!
+//! Not yet on the analysis path: no stage reads a [`PackedSeries`] today
+//! (its one use, the default preset's raw rows kept for the fitting-preset
+//! hint, cost 379 instructions a sample and was reverted). It is the store
+//! the 40 B a sample of issue 21 needs once calibration, the Kalman path
+//! and the events read through [`ImuSamples`] (`crates/siana-cli/tests/
+//! packed.rs` checks every shared recording packs bit for bit).
 
 use alloc::vec::Vec;
 
