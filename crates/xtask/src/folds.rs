@@ -614,7 +614,7 @@ const CHOSEN: &[Chosen] = &[
         moves: Kind::Fast,
     },
     Chosen {
-        what: "a recording with no rest: the gyro offset across gravity from the strides' velocity closure (each stride's specific force, turned into one frame, integrates to the same gravity), not from level mid-stances; the offset along gravity from the stance means; at most 20 Levenberg–Marquardt steps, else the tilt closure's offset",
+        what: "a recording with no rest: the gyro offset across gravity from the strides' velocity closure (each stride's specific force, turned into one frame, integrates to the same gravity), not from level mid-stances; the offset along gravity from the median of the stance means (the stream's rule; a turn made in stance is a real yaw); at most 20 Levenberg–Marquardt steps, else the tilt closure's offset",
         value: "rule (20 steps)",
         code: "calibration/gait_closure.rs",
         designed_on: "physics (the velocity is zero at both mid-stances of a stride; a running foot is not level there); the bundled jog 2017-11-27-11-14-03 cut to 1.9–11.5 s (−3.0 % → −0.5 % distance); its own score is in the section \"No rest\" (the default with a rest does not use it)",
