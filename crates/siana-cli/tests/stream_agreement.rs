@@ -519,7 +519,12 @@ fn vicon_errors(
     reference: &Path,
     b: &[StrideMetrics],
     s: &[StreamStride],
-    (mid, off, runs): (&[StrideMetrics], &[StrideMetrics], &[ClipRun]),
+    (mid, off, runs, gyr): (
+        &[StrideMetrics],
+        &[StrideMetrics],
+        &[ClipRun],
+        &[siana_core::math::Vec3],
+    ),
     fs: f64,
     (out, restoration): (&mut (Vec<f64>, Vec<f64>), &mut Vec<Restored>),
 ) {
@@ -568,11 +573,29 @@ fn vicon_errors(
             // The pairs that disagree most, with which side VICON backs.
             let y = &x.metrics;
             if std::env::var_os("SIANA_PAIRS").is_some() {
+                // And the swing's rotation (toe-off to the closing
+                // landing): its peak |ω| (rad/s) and ∫|ω| dt (rad), the
+                // batch without its restoration (NaN if unpaired), the
+                // stride's speed (m/s) and its clipped runs' bound (rad).
+                let toe_off = m.start_s + m.stance_time_s.unwrap_or(0.0);
+                let swing = (toe_off * fs).round() as usize..(m.end_s * fs).round() as usize;
+                let rates: Vec<f64> = gyr
+                    .get(swing)
+                    .unwrap_or_default()
+                    .iter()
+                    .map(|w| w.norm())
+                    .collect();
+                let (impact, swing) = stride_clips(m, runs, &landings);
                 eprintln!(
-                    "PAIR {name} {:.3} {:.4} {:.4}",
+                    "PAIR {name} {:.3} {:.4} {:.4} {:.2} {:.3} {:.4} {:.3} {:.3}",
                     m.start_s,
                     m.stride_length_m - rb,
-                    y.stride_length_m - rs
+                    y.stride_length_m - rs,
+                    rates.iter().copied().fold(0.0, f64::max),
+                    rates.iter().sum::<f64>() / fs,
+                    unrestored.unwrap_or(f64::NAN),
+                    m.mean_speed_m_s,
+                    impact + swing
                 );
             }
             if (y.stride_length_m - m.stride_length_m).abs() > 0.03 {
@@ -717,7 +740,7 @@ fn stream_agrees_with_batch_on_the_shared_recordings() {
                     &r,
                     &b,
                     &s,
-                    (&mid, &off, &runs),
+                    (&mid, &off, &runs, &series.gyr_rad_s),
                     200.0,
                     (&mut vicon, &mut restoration),
                 );

@@ -157,7 +157,54 @@ pub fn load(path: &Path, frame: &SensorFrameSettings) -> ImuSeries {
         .collect();
     let acc: Vec<[f64; 3]> = rows.iter().map(|r| [r[1], r[2], r[3]]).collect();
     let gyr: Vec<[f64; 3]> = rows.iter().map(|r| [r[4], r[5], r[6]]).collect();
-    frame.to_local(&acc, &gyr).unwrap()
+    let mut series = frame.to_local(&acc, &gyr).unwrap();
+    perturb(&mut series);
+    series
+}
+
+/// Diagnosis (docs/streaming.md, "High-rate strides read long"): the
+/// recording perturbed before both sides see it, to test a rate-dependent
+/// sensor error against VICON. `SIANA_GYRO_LAG=τ` delays the gyroscope by
+/// τ samples against the accelerometer (linear interpolation between
+/// neighbours, |τ| ≤ 1; negative advances it): an attitude error `ω τ Δt`
+/// at every sample, as a sample-time skew between the two sensors would
+/// give. `SIANA_GYRO_SCALE=s` scales every rate by 1 + s: a tilt error
+/// `s θ(t)` growing with the rotation, as a scale error would give.
+pub fn perturb(series: &mut ImuSeries) {
+    let var = |k: &str| std::env::var(k).ok().and_then(|v| v.parse::<f64>().ok());
+    if let Some(tau) = var("SIANA_GYRO_LAG") {
+        delay(&mut series.gyr_rad_s, tau);
+    }
+    // `SIANA_ACC_LAG=τ` delays the accelerometer the same way: with both
+    // delayed by ½ both pass the same two-tap mean (the control of a
+    // half-sample delay, which also low-passes).
+    if let Some(tau) = var("SIANA_ACC_LAG") {
+        delay(&mut series.acc_m_s2, tau);
+    }
+    if let Some(s) = var("SIANA_GYRO_SCALE") {
+        for v in &mut series.gyr_rad_s {
+            v.0 = v.0.map(|x| x * (1.0 + s));
+        }
+    }
+}
+
+/// `x` delayed by `tau` samples, |τ| ≤ 1 (else unchanged), by linear
+/// interpolation between neighbours (negative: advanced).
+fn delay(x: &mut [siana_core::math::Vec3], tau: f64) {
+    if tau == 0.0 || tau.abs() > 1.0 || x.is_empty() {
+        return;
+    }
+    let w: Vec<[f64; 3]> = x.iter().map(|v| v.0).collect();
+    let n = w.len();
+    for (k, out) in x.iter_mut().enumerate() {
+        let j = if tau > 0.0 {
+            k.saturating_sub(1)
+        } else {
+            (k + 1).min(n - 1)
+        };
+        let f = tau.abs();
+        out.0 = core::array::from_fn(|i| (1.0 - f) * w[k][i] + f * w[j][i]);
+    }
 }
 
 pub fn mean(v: &[f64]) -> f64 {
