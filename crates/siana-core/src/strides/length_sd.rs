@@ -171,8 +171,13 @@ pub struct StrideLengthSd {
     of_stride: Vec<usize>,
     next: usize,
     active: Vec<Tracker>,
-    /// The filter's (δv, δθ) covariance at the previous sample.
-    previous: Option<Mat<M, M>>,
+    /// The δv rows of the filter's (δv, δθ) covariance at the previous
+    /// sample (all a tracker reads of it), once there was one: written in
+    /// place (issue 21: the whole 6×6 as an `Option`, copied in and copied
+    /// out every sample, cost two 288-byte `memcpy` calls, ≈ 115
+    /// instructions a sample).
+    previous: Mat<3, M>,
+    has_previous: bool,
     /// The previous sample's pose (a swing starting takes it).
     pose: Option<Pose>,
     /// The last decimation point: its sample, pose and, once a swing has
@@ -224,7 +229,8 @@ impl StrideLengthSd {
             of_stride,
             next: 0,
             active: Vec::new(),
-            previous: None,
+            previous: zeros(),
+            has_previous: false,
             pose: None,
             anchor: None,
             step_s: sensor_sd::SENSOR_STEP_S,
@@ -253,7 +259,7 @@ impl StrideLengthSd {
             orientation: sample.orientation,
             force_m_s2: sample.linear_acc_m_s2 + Vec3::Z * crate::sensor::STANDARD_GRAVITY_M_S2,
         };
-        let previous = self.previous.filter(|_| k > 0 && !self.active.is_empty());
+        let live = self.has_previous && k > 0 && !self.active.is_empty();
         let dt = error.dt_s();
         // Decimation points every `every` samples, shared by the swings
         // (the rate is the recording's: found once, a rounding and a
@@ -267,7 +273,8 @@ impl StrideLengthSd {
         });
         let decimation_point = k % every == 0;
         let mut shared = None;
-        if let (Some(previous), Some(last)) = (&previous, &self.pose) {
+        if let (true, Some(last)) = (live, &self.pose) {
+            let previous = &self.previous;
             let sensor = !self.class.is_none();
             for t in &mut self.active {
                 let sample = SensorSample {
@@ -315,7 +322,10 @@ impl StrideLengthSd {
                 j += 1;
             }
         }
-        self.previous = Some(error.covariance());
+        for (p, c) in self.previous.iter_mut().zip(&error.record.covariance) {
+            *p = *c;
+        }
+        self.has_previous = true;
     }
 
     /// The SD of each stride's length, m, in stride order (`None` where the
@@ -338,7 +348,7 @@ impl Tracker {
         &mut self,
         k: usize,
         dt: f64,
-        previous: &Mat<M, M>,
+        previous: &Mat<3, M>,
         error: &SampleError<'_>,
         gain: Option<&UpdateGain>,
         sensor: Option<SensorSample<'_>>,
@@ -347,14 +357,22 @@ impl Tracker {
             return;
         }
         if k <= self.b {
-            // w_k = w_{k−1} + Δt δv_{k−1}.
-            let c = self.cross;
+            // w_k = w_{k−1} + Δt δv_{k−1}. Var(w) and P_vv are exactly
+            // symmetric (Var(w) starts at zero and is mirrored after every
+            // update; the filter mirrors P), so the upper triangle is
+            // computed and mirrored: the lower one's sums are the same
+            // bits (`c_ij + c_ji` commutes exactly).
+            let c = &self.cross;
             for i in 0..3 {
-                for j in 0..3 {
-                    self.var[i][j] += dt * (c[i][j] + c[j][i]) + dt * dt * previous[i][j];
+                for j in i..3 {
+                    let v = self.var[i][j] + (dt * (c[i][j] + c[j][i]) + dt * dt * previous[i][j]);
+                    self.var[i][j] = v;
+                    self.var[j][i] = v;
                 }
                 self.var[i][i] += POSITION_NOISE_M2;
-                for (c, p) in self.cross[i].iter_mut().zip(&previous[i]) {
+            }
+            for (c, p) in self.cross.iter_mut().zip(previous) {
+                for (c, p) in c.iter_mut().zip(p) {
                     *c += dt * p;
                 }
             }
@@ -402,7 +420,7 @@ impl Tracker {
         &mut self,
         k: usize,
         dt: f64,
-        previous: &Mat<M, M>,
+        previous: &Mat<3, M>,
         updated: bool,
         sample: SensorSample<'_>,
     ) {
@@ -540,11 +558,6 @@ pub struct SampleError<'a> {
 }
 
 impl SampleError<'_> {
-    /// The filter's (δv, δθ) covariance after this sample's update.
-    fn covariance(&self) -> Mat<M, M> {
-        self.record.covariance
-    }
-
     fn dt_s(&self) -> f64 {
         self.model.dt_s()
     }
@@ -767,6 +780,50 @@ mod tests {
             let absolute = libm::sqrt(full[b].2[0][0]);
             assert!(want < absolute, "{want} vs {absolute}");
         }
+    }
+
+    /// The premise of the trackers' triangular prediction of `Var(w)`:
+    /// the filter's P_vv and every tracker's `Var(w)` are exactly
+    /// symmetric at every sample (bit for bit), so the mirrored upper
+    /// triangle has the bits the full 3×3 loop had.
+    #[test]
+    fn the_increments_variance_and_the_filters_vv_block_stay_bitwise_symmetric() {
+        let n = 1300;
+        let (acc, gyr, sigma) = inputs(n);
+        let ks = KalmanSettings::default();
+        let mut f = ZuptKalman::new(&ks, FS, Quat::IDENTITY, acc[0], gyr[0]).unwrap();
+        let model = f.model();
+        let stances: Vec<Stance> = (0..7)
+            .map(|j| Stance { start: 200 * j, end: 200 * j + 50, instant: 200 * j + 25 })
+            .collect();
+        let mids = [(25, 225), (225, 425), (425, 625), (625, 825)];
+        let mut sd = StrideLengthSd::new(&mids, &stances, n, &SensorErrorClass::default());
+        let bits = |m: &Mat<3, 3>| -> bool {
+            (0..3).all(|i| (0..3).all(|j| m[i][j].to_bits() == m[j][i].to_bits()))
+        };
+        let mut checked = 0;
+        for k in 0..n {
+            let step = if k > 0 { f.propagate(acc[k], gyr[k]) } else { Step::default() };
+            let update = sigma[k].map_or([0.0; N], |s| f.zero_velocity(s));
+            let r = f.record(step.force_m_s2(), update, sigma[k].is_some());
+            let vv: Mat<3, 3> = core::array::from_fn(|i| core::array::from_fn(|j| r.covariance[i][j]));
+            assert!(bits(&vv), "P_vv at {k}: {vv:?}");
+            let sample = TrajectorySample {
+                orientation: r.orientation,
+                linear_acc_m_s2: r.orientation.rotate(acc[k]) - Vec3::Z * STANDARD_GRAVITY_M_S2,
+                velocity_m_s: r.velocity_m_s,
+                position_m: Vec3::new(0.01 * k as f64, 0.0, 0.0),
+                zero_velocity: r.zero_velocity,
+            };
+            sd.push(k, &sample, &SampleError { record: &r, model, sigma_m_s: sigma[k] });
+            for t in &sd.active {
+                assert!(bits(&t.var), "Var(w) at {k}: {:?}", t.var);
+                checked += usize::from(t.var[0][1] != 0.0);
+            }
+        }
+        // Off-diagonal terms that are not zero were compared.
+        assert!(checked > 500, "{checked}");
+        assert!(sd.finish().iter().all(|s| s.is_some_and(|s| s.filter_m > 0.0)));
     }
 }
 
