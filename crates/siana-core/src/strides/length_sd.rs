@@ -189,6 +189,11 @@ pub struct StrideLengthSd {
     every: Option<usize>,
     /// The sensor class.
     class: SensorErrorClass,
+    /// Whether it has sensor errors or white noise (not
+    /// [`SensorErrorClass::NONE`]): the swings' sensitivities are computed.
+    /// Found once (issue 21: the class's ten-field comparison at every
+    /// sample cost ≈ 75 instructions a sample).
+    sensor: bool,
     /// Per span.
     sd_m: Vec<Option<LengthSd>>,
 }
@@ -236,6 +241,7 @@ impl StrideLengthSd {
             step_s: sensor_sd::SENSOR_STEP_S,
             every: None,
             class: *class,
+            sensor: !class.is_none(),
             sd_m,
         }
     }
@@ -275,7 +281,7 @@ impl StrideLengthSd {
         let mut shared = None;
         if let (true, Some(last)) = (live, &self.pose) {
             let previous = &self.previous;
-            let sensor = !self.class.is_none();
+            let sensor = self.sensor;
             for t in &mut self.active {
                 let sample = SensorSample {
                     last,
@@ -390,12 +396,15 @@ impl Tracker {
                 for j in 0..M {
                     self.cross[i][j] -= (0..3).map(|l| cv[i][l] * g.gain[l][j]).sum::<f64>();
                 }
+            }
+            // (S⁻¹ Cov⁻(w, v)ᵀ)ᵀ: row j, entry l is Σ_m S⁻¹[l][m] cv[j][m]
+            // (the sums the loop below took for every i, once each).
+            let sinv_cv: Mat<3, 3> = core::array::from_fn(|j| {
+                core::array::from_fn(|l| (0..3).map(|m| g.s_inv[l][m] * cv[j][m]).sum::<f64>())
+            });
+            for i in 0..3 {
                 for j in 0..3 {
-                    let sinv_cvt: f64 = (0..3)
-                        .map(|l| {
-                            cv[i][l] * (0..3).map(|m| g.s_inv[l][m] * cv[j][m]).sum::<f64>()
-                        })
-                        .sum();
+                    let sinv_cvt: f64 = (0..3).map(|l| cv[i][l] * sinv_cv[j][l]).sum();
                     self.var[i][j] -= sinv_cvt;
                 }
             }
