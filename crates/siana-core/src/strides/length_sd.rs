@@ -4,7 +4,8 @@
 //! the stance after it by the gain of the fixed-point smoother found here
 //! from the Kalman trajectory's error model ([`eskf`](crate::strides::eskf)).
 //! The smoother's own covariance of the increment (below) is kept as
-//! [`LengthSd::filter_m`], not in the SD: its process noise is a robustness
+//! [`LengthSd::filter_m`] when asked for
+//! ([`StrideLengthSd::with_filter_sd`]), not in the SD: its process noise is a robustness
 //! tuning, 25× a sensor's white noise (until session 16 it was the SD's
 //! noise part, and the SD over-covered the simulator's errors: 86.3 %
 //! within ±1 SD on sensors drawn from the class).
@@ -45,6 +46,14 @@
 //! 0.22–0.31 s with it (predicting at every sample, before the prior was
 //! limited to stance) and 0.27–0.31 s without (3 runs each on the shared
 //! machine: within its noise).
+//!
+//! The SD itself reads `Cov(w, δv)` at the swing's pin (below) and nothing
+//! of `Var(w)`: unless [`LengthSd::filter_m`] is asked for, a tracker
+//! carries the cross-covariance alone, and only up to the pin (issue 21:
+//! on the simulated 10-minute run, `StrideLengthSd::push` took 1,091
+//! instructions a sample with `Var(w)` carried to the end of the stance
+//! around b, 979 without, callgrind; the noise and sensor parts have the
+//! same bits either way, a test holds it).
 //!
 //! The sensor's white noise (the class's densities,
 //! [`SensorErrorClass::white_noise_variance`]) and its scale, cross-axis
@@ -147,7 +156,9 @@ pub struct LengthSd {
     /// increment with the filter's process noise, which is a robustness
     /// tuning (`KalmanSettings::acc_noise_m_s2`, 25× a sensor's white
     /// noise), not a model of the error; not in [`total_m`](Self::total_m).
-    pub filter_m: f64,
+    /// `None` unless asked for ([`StrideLengthSd::with_filter_sd`]): no
+    /// output reads it, and it is most of the trackers' work (issue 21).
+    pub filter_m: Option<f64>,
     /// From the sensor errors the calibration leaves, m
     /// ([`sensor_sd`](crate::strides::sensor_sd)).
     pub sensor_m: f64,
@@ -194,6 +205,9 @@ pub struct StrideLengthSd {
     /// Found once (issue 21: the class's ten-field comparison at every
     /// sample cost ≈ 75 instructions a sample).
     sensor: bool,
+    /// Whether each tracker carries `Var(w)` for [`LengthSd::filter_m`]
+    /// ([`with_filter_sd`](Self::with_filter_sd)).
+    filter: bool,
     /// Per span.
     sd_m: Vec<Option<LengthSd>>,
 }
@@ -242,6 +256,7 @@ impl StrideLengthSd {
             every: None,
             class: *class,
             sensor: !class.is_none(),
+            filter: false,
             sd_m,
         }
     }
@@ -252,6 +267,19 @@ impl StrideLengthSd {
     pub fn with_sensor_step_s(mut self, step_s: f64) -> Self {
         self.step_s = step_s;
         self.every = None;
+        self
+    }
+
+    /// The filter's own covariance of each increment too
+    /// ([`LengthSd::filter_m`]). Without it a tracker carries only
+    /// `Cov(w, (δv, δθ))`, and only up to its swing's pin, which is all the
+    /// SD reads ([module docs](self)): the noise and sensor parts are the
+    /// same bits either way (`Var(w)` feeds nothing else), at a fraction
+    /// of the work (issue 21: no `Var(w)` at any sample, and nothing from
+    /// the pin to the end of the stance around b, where two trackers with
+    /// their stance updates were live).
+    pub fn with_filter_sd(mut self) -> Self {
+        self.filter = true;
         self
     }
 
@@ -290,7 +318,7 @@ impl StrideLengthSd {
                     decimation_point,
                     shared: &mut shared,
                 };
-                t.advance(k, dt, previous, error, gain.as_ref(), sensor.then_some(sample));
+                t.advance(k, dt, self.filter, previous, error, gain.as_ref(), sensor.then_some(sample));
             }
         }
         if decimation_point {
@@ -323,7 +351,7 @@ impl StrideLengthSd {
             }
             if k >= t.until.max(t.b) {
                 let done = self.active.swap_remove(j);
-                self.sd_m[done.span] = done.length_sd_m(&self.class);
+                self.sd_m[done.span] = done.length_sd_m(&self.class, self.filter);
             } else {
                 j += 1;
             }
@@ -347,13 +375,16 @@ impl StrideLengthSd {
 impl Tracker {
     /// From the posterior at `k − 1` to the posterior at `k`: the position
     /// row while `k ≤ b`, through the step's transition, and the update's
-    /// gain `gain = S⁻¹ P⁻_{v·}` (3×6, with `S⁻¹` for the variance).
+    /// gain `gain = S⁻¹ P⁻_{v·}` (3×6, with `S⁻¹` for the variance);
+    /// `Var(w)` only with `filter`, and without it nothing once the sensor
+    /// part is pinned (or at all without a sensor part: nothing reads it).
     // Index loops: the matrix products as the equations write them.
-    #[allow(clippy::needless_range_loop)]
+    #[allow(clippy::needless_range_loop, clippy::too_many_arguments)]
     fn advance(
         &mut self,
         k: usize,
         dt: f64,
+        filter: bool,
         previous: &Mat<3, M>,
         error: &SampleError<'_>,
         gain: Option<&UpdateGain>,
@@ -362,7 +393,10 @@ impl Tracker {
         if k <= self.a {
             return;
         }
-        if k <= self.b {
+        if !filter && (sensor.is_none() || matches!(self.sensor, SensorPart::Pinned(_))) {
+            return;
+        }
+        if filter && k <= self.b {
             // w_k = w_{k−1} + Δt δv_{k−1}. Var(w) and P_vv are exactly
             // symmetric (Var(w) starts at zero and is mirrored after every
             // update; the filter mirrors P), so the upper triangle is
@@ -377,6 +411,8 @@ impl Tracker {
                 }
                 self.var[i][i] += POSITION_NOISE_M2;
             }
+        }
+        if k <= self.b {
             for (c, p) in self.cross.iter_mut().zip(previous) {
                 for (c, p) in c.iter_mut().zip(p) {
                     *c += dt * p;
@@ -396,6 +432,9 @@ impl Tracker {
                 for j in 0..M {
                     self.cross[i][j] -= (0..3).map(|l| cv[i][l] * g.gain[l][j]).sum::<f64>();
                 }
+            }
+            if !filter {
+                return;
             }
             // (S⁻¹ Cov⁻(w, v)ᵀ)ᵀ: row j, entry l is Σ_m S⁻¹[l][m] cv[j][m]
             // (the sums the loop below took for every i, once each).
@@ -523,8 +562,11 @@ impl Tracker {
     /// Both parts; the sensor part `dᵀ Cov(β) d`, `d_p = uᵀ ∂w_xy/∂β_p`
     /// (without a direction, the larger of x's and y's), and the white
     /// noise's through the same swing ([`SensorErrorClass::white_noise_variance`]).
-    fn length_sd_m(&self, class: &SensorErrorClass) -> Option<LengthSd> {
-        let filter = self.noise_sd_m()?;
+    fn length_sd_m(&self, class: &SensorErrorClass, filter: bool) -> Option<LengthSd> {
+        let filter = match filter {
+            true => Some(self.noise_sd_m()?),
+            false => None,
+        };
         let (sensor, white) = match &self.sensor {
             SensorPart::Pinned(s) => {
                 let white = |ux: f64, uy: f64| {
@@ -747,7 +789,7 @@ mod tests {
             })
             .collect();
         let mids = [(25, 225), (225, 425), (225, 425), (425, 625), (700, 900)];
-        let mut sd = StrideLengthSd::new(&mids, &stances, n, &SensorErrorClass::NONE);
+        let mut sd = StrideLengthSd::new(&mids, &stances, n, &SensorErrorClass::NONE).with_filter_sd();
         // The foot moves along u = (0.6, 0.8) (the SD is read along it).
         let u = Vec3::new(0.6, 0.8, 0.0);
         for (k, r) in records.iter().enumerate() {
@@ -774,7 +816,7 @@ mod tests {
             );
             let got = got.expect("an SD");
             assert_eq!((got.sensor_m, got.noise_m), (0.0, 0.0));
-            let got = got.filter_m;
+            let got = got.filter_m.expect("asked for");
             // Same mathematics in another order (3 tracked states, the
             // 6-state block, the information form of the update): rounding
             // of ≈ 1e-4 m quantities.
@@ -794,7 +836,9 @@ mod tests {
     /// The premise of the trackers' triangular prediction of `Var(w)`:
     /// the filter's P_vv and every tracker's `Var(w)` are exactly
     /// symmetric at every sample (bit for bit), so the mirrored upper
-    /// triangle has the bits the full 3×3 loop had.
+    /// triangle has the bits the full 3×3 loop had. And the SD without
+    /// the filter's own part (the pipeline's: trackers stop at their pin)
+    /// has the same bits in its noise and sensor parts as with it.
     #[test]
     fn the_increments_variance_and_the_filters_vv_block_stay_bitwise_symmetric() {
         let n = 1300;
@@ -806,7 +850,9 @@ mod tests {
             .map(|j| Stance { start: 200 * j, end: 200 * j + 50, instant: 200 * j + 25 })
             .collect();
         let mids = [(25, 225), (225, 425), (425, 625), (625, 825)];
-        let mut sd = StrideLengthSd::new(&mids, &stances, n, &SensorErrorClass::default());
+        let class = SensorErrorClass::default();
+        let mut sd = StrideLengthSd::new(&mids, &stances, n, &class).with_filter_sd();
+        let mut lean = StrideLengthSd::new(&mids, &stances, n, &class);
         let bits = |m: &Mat<3, 3>| -> bool {
             (0..3).all(|i| (0..3).all(|j| m[i][j].to_bits() == m[j][i].to_bits()))
         };
@@ -824,7 +870,9 @@ mod tests {
                 position_m: Vec3::new(0.01 * k as f64, 0.0, 0.0),
                 zero_velocity: r.zero_velocity,
             };
-            sd.push(k, &sample, &SampleError { record: &r, model, sigma_m_s: sigma[k] });
+            let error = SampleError { record: &r, model, sigma_m_s: sigma[k] };
+            sd.push(k, &sample, &error);
+            lean.push(k, &sample, &error);
             for t in &sd.active {
                 assert!(bits(&t.var), "Var(w) at {k}: {:?}", t.var);
                 checked += usize::from(t.var[0][1] != 0.0);
@@ -832,7 +880,15 @@ mod tests {
         }
         // Off-diagonal terms that are not zero were compared.
         assert!(checked > 500, "{checked}");
-        assert!(sd.finish().iter().all(|s| s.is_some_and(|s| s.filter_m > 0.0)));
+        let (full, lean) = (sd.finish(), lean.finish());
+        assert_eq!(full.len(), 4);
+        for (f, l) in full.iter().zip(&lean) {
+            let (f, l) = (f.expect("an SD"), l.expect("an SD"));
+            assert!(f.filter_m.is_some_and(|x| x > 0.0) && l.filter_m.is_none(), "{f:?} {l:?}");
+            assert!(f.noise_m > 0.0 && f.sensor_m > 0.0, "{f:?}");
+            assert_eq!(f.noise_m.to_bits(), l.noise_m.to_bits(), "{f:?} {l:?}");
+            assert_eq!(f.sensor_m.to_bits(), l.sensor_m.to_bits(), "{f:?} {l:?}");
+        }
     }
 }
 
