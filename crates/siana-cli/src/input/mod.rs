@@ -211,6 +211,17 @@ fn checked_ref(
         Some(t) => check_time(t, settings.sample_rate_hz, &name, rec.first_line)?,
         None => Vec::new(),
     };
+    // Once checked, the times are read only for a hint at a fitting preset
+    // (`plausibility::fitting_presets`); without one, only whether the
+    // recording had them (`local_series`: the rate check): they are freed
+    // here, before the local series and its checks (issue 21: 8 B a sample
+    // less at the input's peak, which the axes checks' whole-recording
+    // signals sit on).
+    if take_rows {
+        if let Some(t) = rec.time_s.as_mut() {
+            *t = Vec::new();
+        }
+    }
     // Gravity first: a wrong unit also trips the range check, but this
     // message names the right unit.
     checks::check_gravity(rec, &settings, &name)?;
