@@ -78,3 +78,91 @@ fn every_shared_recording_packs_into_four_bytes_a_value_and_reads_back_bit_for_b
         files.len()
     );
 }
+
+/// The events stage on a packed raw series: the cycle detector reading the
+/// calibrated series on the fly ([`CalibratedSamples`], as the pipeline's
+/// Kalman path does) finds the same events, sample for sample, over the
+/// packed store as over the `f64` one, on every shared recording (the
+/// stance detector over the inertial view, too). Skips visibly when the
+/// shared data is absent.
+#[test]
+fn the_events_and_stances_of_a_packed_raw_series_are_those_of_the_f64_one() {
+    use siana_core::calibration::{CalibratedSamples, CalibrationSettings};
+    use siana_core::events::cycle::{detect_cycle_events, CycleEventSettings};
+    use siana_core::pipeline::calibrate_series;
+    use siana_core::sensor_yaw::ZTurn;
+    use siana_core::stance::{detect_stances_of, StanceSettings};
+    use siana_core::strides::inertial::{InertialMap, InertialSamples};
+    let Some(dir) = data_dir_or_skip("events on packed storage of the shared recordings") else {
+        return;
+    };
+    let mut files: Vec<(PathBuf, SensorFrameSettings)> = pyshoe_trials(&dir)
+        .into_iter()
+        .map(|p| (p, SensorFrameSettings::PYSHOE))
+        .collect();
+    files.push((
+        dir.join("gaitmap-walk").join("right_foot.csv"),
+        SensorFrameSettings::GAITMAP,
+    ));
+    let mut events = 0;
+    for (path, frame) in &files {
+        let name = path.display();
+        let series = load(path, frame).unwrap();
+        let packed = PackedSeries::pack(
+            series.clone(),
+            frame.acc_unit.to_m_s2(),
+            frame.gyro_unit.to_rad_s(),
+        );
+        assert_eq!(packed.bytes_per_sample(), 24, "{name}");
+        let cal = calibrate_series(&series, &CalibrationSettings::default(), None)
+            .unwrap()
+            .calibration;
+        let settings = CycleEventSettings::default();
+        let view = |turn| CalibratedSamples {
+            raw: &series,
+            calibration: &cal,
+            turn,
+        };
+        let packed_view = |turn| CalibratedSamples {
+            raw: &packed,
+            calibration: &cal,
+            turn,
+        };
+        for deg in [0.0, 180.0] {
+            let want = detect_cycle_events(&view(ZTurn::by_deg(deg)), &settings);
+            let got = detect_cycle_events(&packed_view(ZTurn::by_deg(deg)), &settings);
+            match (&want, &got) {
+                (Ok(w), Ok(g)) => {
+                    assert_eq!(g, w, "{name} {deg}");
+                    events += w.right_initial_contact.len();
+                }
+                (Err(w), Err(g)) => assert_eq!(format!("{g}"), format!("{w}"), "{name} {deg}"),
+                _ => panic!("{name} {deg}: {want:?} against {got:?}"),
+            }
+        }
+        let map = InertialMap::new(&cal);
+        let stances = |acc: &dyn Fn(usize) -> siana_core::math::Vec3,
+                       gyr: &dyn Fn(usize) -> siana_core::math::Vec3| {
+            detect_stances_of(
+                series.len(),
+                series.sample_rate_hz,
+                acc,
+                gyr,
+                &StanceSettings::default(),
+            )
+            .map(|d| d.stances)
+        };
+        let (a, b) = (
+            InertialSamples::new(&series, &map, &[]),
+            InertialSamples::new(&packed, &map, &[]),
+        );
+        let want = stances(&|k| a.acc_at(k), &|k| a.gyr_at(k)).unwrap();
+        let got = stances(&|k| b.acc_at(k), &|k| b.gyr_at(k)).unwrap();
+        assert_eq!(got, want, "{name}");
+    }
+    assert!(events > 0, "no events found on the shared recordings");
+    eprintln!(
+        "{} recordings, {events} initial contacts: the same events and stances over the packed store",
+        files.len()
+    );
+}

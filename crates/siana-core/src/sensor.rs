@@ -486,6 +486,14 @@ pub trait ImuSamples {
     fn validate_samples(&self) -> Result<(), CoreError> {
         validate_each(self)
     }
+    /// The largest magnitude of any accelerometer and of any gyroscope
+    /// component ([`peak_component`] of each sensor: NaN where one is not
+    /// finite), when the store has them at hand for both sensors of the
+    /// same length; `None` (the default) when it does not, and a reader
+    /// checks each sample instead.
+    fn component_peaks(&self) -> Option<(f64, f64)> {
+        None
+    }
 }
 
 #[cfg(feature = "alloc")]
@@ -535,9 +543,11 @@ impl ImuSamples for ImuSeries {
     fn len(&self) -> usize {
         self.acc_m_s2.len()
     }
+    #[inline]
     fn acc_at(&self, k: usize) -> Vec3 {
         self.acc_m_s2[k]
     }
+    #[inline]
     fn gyr_at(&self, k: usize) -> Vec3 {
         self.gyr_rad_s[k]
     }
@@ -549,6 +559,10 @@ impl ImuSamples for ImuSeries {
     }
     fn validate_samples(&self) -> Result<(), CoreError> {
         self.validate()
+    }
+    fn component_peaks(&self) -> Option<(f64, f64)> {
+        (self.acc_m_s2.len() == self.gyr_rad_s.len())
+            .then(|| (peak_component(&self.acc_m_s2), peak_component(&self.gyr_rad_s)))
     }
 }
 

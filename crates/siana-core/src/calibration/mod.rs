@@ -121,36 +121,45 @@ impl Calibration {
 /// [`turn_about_z`](crate::sensor_yaw::turn_about_z), with no copy of the
 /// recording (issue 21: 48 B a sample).
 #[derive(Debug, Clone, Copy)]
-pub struct CalibratedSamples<'a> {
-    pub raw: &'a ImuSeries,
+pub struct CalibratedSamples<'a, R: ?Sized = ImuSeries> {
+    /// The raw series: stored as [`ImuSeries`], or in any other store
+    /// read through [`ImuSamples`] (e.g. [`PackedSeries`], 24 B a sample).
+    ///
+    /// [`PackedSeries`]: crate::sensor::packed::PackedSeries
+    pub raw: &'a R,
     pub calibration: &'a Calibration,
     pub turn: ZTurn,
 }
 
 #[cfg(feature = "alloc")]
-impl ImuSamples for CalibratedSamples<'_> {
+impl<R: ImuSamples + ?Sized> ImuSamples for CalibratedSamples<'_, R> {
     fn sample_rate_hz(&self) -> f64 {
-        self.raw.sample_rate_hz
+        self.raw.sample_rate_hz()
     }
     fn len(&self) -> usize {
         self.raw.len()
     }
+    #[inline]
     fn acc_at(&self, k: usize) -> Vec3 {
-        self.turn.apply(self.calibration.apply_acc(self.raw.acc_m_s2[k]))
+        self.turn.apply(self.calibration.apply_acc(self.raw.acc_at(k)))
     }
+    #[inline]
     fn gyr_at(&self, k: usize) -> Vec3 {
-        self.turn.apply(self.calibration.apply_gyr(self.raw.gyr_rad_s[k]))
+        self.turn.apply(self.calibration.apply_gyr(self.raw.gyr_at(k)))
     }
     /// A finite raw series through a finite calibration stays finite
     /// unless a product overflows: each component of `M (x − o)` is at most
     /// `3 max|M| (max|x| + max|o|)`, and a turn about the vertical keeps the
     /// norm (≤ √2 that). Only past that bound (or with a non-finite raw
     /// sample) is each sample checked as read ([`validate_each`]): the same
-    /// outcome, without a map per sample.
+    /// outcome, without a map per sample. A store that does not know its
+    /// peaks ([`ImuSamples::component_peaks`]) is checked as itself first
+    /// (rate, lengths, finite values), then sample by sample as read.
     fn validate_samples(&self) -> Result<(), CoreError> {
-        if self.raw.acc_m_s2.len() != self.raw.gyr_rad_s.len() {
-            return self.raw.validate();
-        }
+        let Some((a, w)) = self.raw.component_peaks() else {
+            self.raw.validate_samples()?;
+            return validate_each(self);
+        };
         let c = self.calibration;
         let largest = |m: &Mat3| m.0.iter().flatten().fold(0.0f64, |p, x| p.max(libm::fabs(*x)));
         let bound = |m: &Mat3, peak: f64, o: Vec3| {
@@ -158,8 +167,7 @@ impl ImuSamples for CalibratedSamples<'_> {
             let b = 3.0 * largest(m) * (peak + o) * 2.0;
             m.0.iter().flatten().all(|x| x.is_finite()) && b < 1e300
         };
-        let (a, w) = (peak_component(&self.raw.acc_m_s2), peak_component(&self.raw.gyr_rad_s));
-        let fs = self.raw.sample_rate_hz;
+        let fs = self.raw.sample_rate_hz();
         let safe = fs.is_finite()
             && fs > 0.0
             && bound(&c.k_a, a, c.acc_offset())
@@ -170,11 +178,11 @@ impl ImuSamples for CalibratedSamples<'_> {
         }
     }
     fn acc_axis_at(&self, k: usize, axis: usize) -> f64 {
-        let v = self.raw.acc_m_s2[k] - self.calibration.acc_offset();
+        let v = self.raw.acc_at(k) - self.calibration.acc_offset();
         self.turn.apply_axis(axis, |i| row(&self.calibration.k_a, i, v))
     }
     fn gyr_axis_at(&self, k: usize, axis: usize) -> f64 {
-        let v = self.raw.gyr_rad_s[k] - self.calibration.gyro_bias_rad_s;
+        let v = self.raw.gyr_at(k) - self.calibration.gyro_bias_rad_s;
         self.turn.apply_axis(axis, |i| row(&self.calibration.k_omega, i, v))
     }
 }

@@ -199,6 +199,39 @@ impl PackedColumn {
         }
     }
 
+    /// The largest magnitude of any value, NaN if one is not finite
+    /// ([`crate::sensor::peak_component`] of the column). A decimal
+    /// column's is its largest `|m|` decoded with `|factor|`: `|(m / p) · f|`
+    /// is `(|m| / p) · |f|` bit for bit (IEEE rounding is symmetric in
+    /// sign) and rounding is monotone, so no other value decodes larger.
+    pub fn peak(&self) -> f64 {
+        match &self.store {
+            Store::Decimal {
+                mantissas,
+                decimals,
+                factor,
+            } => {
+                let m = mantissas
+                    .iter()
+                    .filter(|&&m| m != NEGATIVE_ZERO)
+                    .map(|&m| m.unsigned_abs())
+                    .max()
+                    .unwrap_or(0);
+                decode(m as i32, POW10[*decimals], libm::fabs(*factor))
+            }
+            Store::Float(v) => {
+                let (peak, zero) = v.iter().fold((0.0f64, 0.0f64), |(p, z), &x| {
+                    (p.max(libm::fabs(x)), z + x * 0.0)
+                });
+                if zero == 0.0 {
+                    peak
+                } else {
+                    f64::NAN
+                }
+            }
+        }
+    }
+
     /// Whether the column is stored in 4 bytes a value (else 8: a value
     /// did not fit).
     pub fn is_packed(&self) -> bool {
@@ -343,6 +376,20 @@ impl ImuSamples for PackedSeries {
     #[inline]
     fn gyr_axis_at(&self, k: usize, axis: usize) -> f64 {
         self.gyr[axis].at(k)
+    }
+    fn component_peaks(&self) -> Option<(f64, f64)> {
+        let n = self.len();
+        if self.acc.iter().chain(&self.gyr).any(|c| c.len() != n) {
+            return None;
+        }
+        // NaN wins as in `peak_component` (`f64::max` would drop it).
+        let peak = |c: &[PackedColumn; 3]| {
+            c.iter().map(PackedColumn::peak).fold(0.0f64, |p, x| match x.is_nan() {
+                true => f64::NAN,
+                false => p.max(x),
+            })
+        };
+        Some((peak(&self.acc), peak(&self.gyr)))
     }
     fn validate_samples(&self) -> Result<(), CoreError> {
         // The same message as `ImuSeries::validate`: the first sample
@@ -499,6 +546,83 @@ mod tests {
             format!("{}", packed.validate().unwrap_err()),
             format!("{}", bad.validate().unwrap_err())
         );
+    }
+
+    /// The stages' views of the raw series ([`CalibratedSamples`] for the
+    /// events, [`InertialSamples`] for the stances and swings) read a packed
+    /// raw series bit for bit as they read the `f64` one, check it alike,
+    /// and its peaks are the `f64` series' (the calibrated view's overflow
+    /// bound).
+    ///
+    /// [`CalibratedSamples`]: crate::calibration::CalibratedSamples
+    /// [`InertialSamples`]: crate::strides::inertial::InertialSamples
+    #[test]
+    fn the_stage_views_read_a_packed_raw_series_bit_for_bit() {
+        use crate::calibration::{CalibratedSamples, Calibration};
+        use crate::math::{Mat3, Quat};
+        use crate::sensor::peak_component;
+        use crate::sensor_yaw::ZTurn;
+        use crate::strides::inertial::{InertialMap, InertialSamples};
+        let mut rng = Rng(11);
+        // gaitmap's units: m/s² with 6 decimals, deg/s with 3.
+        let f = 1.0;
+        let g = crate::sensor::GyroUnit::DegPerS.to_rad_s();
+        let mut v = |d: usize, k: f64| decimal_text(&mut rng, 2, d).parse::<f64>().unwrap() * k;
+        let n = 400;
+        let mut series = ImuSeries {
+            sample_rate_hz: 204.8,
+            acc_m_s2: (0..n).map(|_| Vec3([v(6, f), v(6, f), v(6, f)])).collect(),
+            gyr_rad_s: (0..n).map(|_| Vec3([v(3, g), v(3, g), v(3, g)])).collect(),
+        };
+        series.acc_m_s2[5].0[2] = -0.0;
+        let packed = PackedSeries::pack(series.clone(), f, g);
+        assert_eq!(packed.bytes_per_sample(), 24);
+        let peaks = (peak_component(&series.acc_m_s2), peak_component(&series.gyr_rad_s));
+        let got = packed.component_peaks().unwrap();
+        assert_eq!((got.0.to_bits(), got.1.to_bits()), (peaks.0.to_bits(), peaks.1.to_bits()));
+        let r = Quat::from_axis_angle(Vec3::new(1.0, 0.3, 0.0), 0.29);
+        let cal = Calibration {
+            k_a: r.to_matrix().scale(1.01),
+            gyro_bias_rad_s: Vec3::new(0.01, -0.02, 0.005),
+            k_omega: Mat3([[1.01, 0.002, 0.0], [0.0, 0.99, 0.001], [0.0, 0.0, 1.0]]),
+            acc_offset_m_s2: Some(Vec3::new(0.1, -0.05, 0.0)),
+        };
+        let b = |v: Vec3| v.0.map(f64::to_bits);
+        for deg in [0.0, 90.0, -37.0] {
+            let turn = ZTurn::by_deg(deg);
+            let of_f64 = CalibratedSamples { raw: &series, calibration: &cal, turn };
+            let of_packed = CalibratedSamples { raw: &packed, calibration: &cal, turn };
+            for k in 0..n {
+                assert_eq!(b(of_packed.acc_at(k)), b(of_f64.acc_at(k)), "{deg} {k}");
+                assert_eq!(b(of_packed.gyr_at(k)), b(of_f64.gyr_at(k)), "{deg} {k}");
+                for axis in 0..3 {
+                    let (p, q) = (of_packed.acc_axis_at(k, axis), of_f64.acc_axis_at(k, axis));
+                    assert_eq!(p.to_bits(), q.to_bits(), "{deg} {k} {axis}");
+                    let (p, q) = (of_packed.gyr_axis_at(k, axis), of_f64.gyr_axis_at(k, axis));
+                    assert_eq!(p.to_bits(), q.to_bits(), "{deg} {k} {axis}");
+                }
+            }
+            assert!(of_packed.validate_samples().is_ok() && of_f64.validate_samples().is_ok());
+        }
+        let map = InertialMap::new(&cal);
+        let prepared = [(17, Vec3::new(9.0, 0.0, 0.0)), (18, Vec3::new(9.5, 0.1, 0.0))];
+        let of_f64 = InertialSamples::new(&series, &map, &prepared);
+        let of_packed = InertialSamples::new(&packed, &map, &prepared);
+        for k in 0..n {
+            assert_eq!(b(of_packed.acc_at(k)), b(of_f64.acc_at(k)), "{k}");
+            assert_eq!(b(of_packed.gyr_at(k)), b(of_f64.gyr_at(k)), "{k}");
+        }
+        // Through a calibration whose products overflow, the first sample
+        // that does is named alike (the packed store is checked per sample).
+        let huge = Calibration {
+            k_a: Mat3::IDENTITY.scale(1e307),
+            ..Calibration::default()
+        };
+        let err = |raw: &dyn Fn() -> Result<(), CoreError>| raw().err().map(|e| format!("{e}"));
+        let turn = ZTurn::by_deg(0.0);
+        let a = err(&|| CalibratedSamples { raw: &packed, calibration: &huge, turn }.validate_samples());
+        let c = err(&|| CalibratedSamples { raw: &series, calibration: &huge, turn }.validate_samples());
+        assert!(a.is_some() && a == c, "{a:?} {c:?}");
     }
 
     #[test]

@@ -158,8 +158,9 @@ impl InertialMap {
 /// calibrated rate there after it: [`prepared_gyro`]), with no copy of the
 /// recording (issue 21: 48 B a sample).
 #[derive(Debug, Clone)]
-pub struct InertialSamples<'a> {
-    pub raw: &'a ImuSeries,
+pub struct InertialSamples<'a, R: ?Sized = ImuSeries> {
+    /// The raw series, in any store read through [`ImuSamples`].
+    pub raw: &'a R,
     pub map: &'a InertialMap,
     pub prepared: &'a [(usize, Vec3)],
     /// Where the last look-up in `prepared` ended: the readers go forward
@@ -169,8 +170,8 @@ pub struct InertialSamples<'a> {
 }
 
 #[cfg(feature = "alloc")]
-impl<'a> InertialSamples<'a> {
-    pub fn new(raw: &'a ImuSeries, map: &'a InertialMap, prepared: &'a [(usize, Vec3)]) -> Self {
+impl<'a, R: ?Sized> InertialSamples<'a, R> {
+    pub fn new(raw: &'a R, map: &'a InertialMap, prepared: &'a [(usize, Vec3)]) -> Self {
         InertialSamples {
             raw,
             map,
@@ -196,9 +197,9 @@ impl<'a> InertialSamples<'a> {
 }
 
 #[cfg(feature = "alloc")]
-impl ImuSamples for InertialSamples<'_> {
+impl<R: ImuSamples + ?Sized> ImuSamples for InertialSamples<'_, R> {
     fn sample_rate_hz(&self) -> f64 {
-        self.raw.sample_rate_hz
+        self.raw.sample_rate_hz()
     }
     fn len(&self) -> usize {
         self.raw.len()
@@ -208,13 +209,13 @@ impl ImuSamples for InertialSamples<'_> {
     // of its 80 instructions (callgrind), the two matrix products the rest.
     #[inline]
     fn acc_at(&self, k: usize) -> Vec3 {
-        self.map.acc(self.raw.acc_m_s2[k])
+        self.map.acc(self.raw.acc_at(k))
     }
     #[inline]
     fn gyr_at(&self, k: usize) -> Vec3 {
         let w = match self.prepared_at(k) {
             Some(w) => w,
-            None => self.map.calibration.apply_gyr(self.raw.gyr_rad_s[k]),
+            None => self.map.calibration.apply_gyr(self.raw.gyr_at(k)),
         };
         self.map.turn_gyr(w)
     }
