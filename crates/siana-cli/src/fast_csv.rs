@@ -139,7 +139,7 @@ pub fn fixed_row(
     slot_of: &[Option<usize>],
 ) -> Option<([f64; 7], usize)> {
     if let Some(slots) = dense_slots(slot_of) {
-        return fixed_row_dense(bytes, len, delimiter, slots.as_slice());
+        return fixed_row_dense(bytes, len, delimiter, &slots);
     }
     if bytes.get(len).is_none_or(u8::is_ascii_digit) {
         return None;
@@ -150,7 +150,7 @@ pub fn fixed_row(
     for (f, slot) in slot_of.iter().enumerate() {
         i = match *slot {
             Some(k) => {
-                let (x, end) = fixed_number(bytes, i)?;
+                let (x, end, _) = fixed_number(bytes, i)?;
                 *v.get_mut(k)? = x;
                 end
             }
@@ -169,14 +169,14 @@ pub fn fixed_row(
 
 /// The slots of a layout that reads every one of its (at most seven)
 /// fields: field f is value `slots[f]` ([`fixed_row`]'s `slot_of` with
-/// no `None`); `None` for any other layout.
+/// no `None`, every slot below 7); `None` for any other layout.
 pub fn dense_slots(slot_of: &[Option<usize>]) -> Option<DenseSlots> {
     if slot_of.is_empty() || slot_of.len() > 7 {
         return None;
     }
     let mut slots = [0; 7];
     for (s, k) in slots.iter_mut().zip(slot_of) {
-        *s = (*k)?;
+        *s = (*k).filter(|&k| k < 7)?;
     }
     Some(DenseSlots {
         slots,
@@ -184,7 +184,8 @@ pub fn dense_slots(slot_of: &[Option<usize>]) -> Option<DenseSlots> {
     })
 }
 
-/// [`dense_slots`]: which value each field of a line is, every field read.
+/// [`dense_slots`]: which value each field of a line is, every field read
+/// (each below 7).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct DenseSlots {
     slots: [usize; 7],
@@ -204,54 +205,107 @@ impl DenseSlots {
 /// between them. A loop with fewer branches and live values than the
 /// general one (which keeps its layout in memory and tests each field for
 /// a `None`): 1,019 -> 975 instructions a sample for reading the
-/// simulated 10-minute run (callgrind).
+/// simulated 10-minute run (callgrind). The slots are below 7
+/// ([`dense_slots`]), so a value is stored with no bounds check (in an
+/// array of eight, at the slot masked to three bits: the slot itself).
 #[inline]
 pub fn fixed_row_dense(
     bytes: &[u8],
     len: usize,
     delimiter: u8,
-    slots: &[usize],
+    slots: &DenseSlots,
 ) -> Option<([f64; 7], usize)> {
     if bytes.get(len).is_none_or(u8::is_ascii_digit) {
         return None;
     }
-    let mut v = [0.0; 7];
-    let (last, init) = slots.split_last()?;
+    let mut v = [0.0; 8];
+    let (last, init) = slots.as_slice().split_last()?;
     let mut i = 0;
     for &k in init {
-        let (x, end) = fixed_number(bytes, i)?;
-        *v.get_mut(k)? = x;
-        if end >= len || bytes.get(end) != Some(&delimiter) {
+        let (x, end, after) = fixed_number(bytes, i)?;
+        v[k & 7] = x;
+        if end >= len || after != delimiter {
             return None;
         }
         i = end + 1;
     }
-    let (x, end) = fixed_number(bytes, i)?;
-    *v.get_mut(*last)? = x;
-    Some((v, end))
+    let (x, end, _) = fixed_number(bytes, i)?;
+    v[*last & 7] = x;
+    Some(([v[0], v[1], v[2], v[3], v[4], v[5], v[6]], end))
 }
 
-/// `[-]digits[.digits]` from `i`, at most 7 digits on either side of the
-/// point and at least one in all (the runs stop at the text's end, a
-/// non-digit follows it: [`fixed_row`]): the value and the index after it
-/// (whatever follows is the caller's to check). A run of more than
-/// seven digits is read as its first seven, with the index at the eighth:
-/// a digit, which no caller accepts after a field (a delimiter or a line
-/// end must follow), so such a field is left to the other readers.
+/// Bytes of the input [`fixed_number`] works on, from a field's start: a
+/// sign, seven digits, a point (index 8 at most), eight bytes loaded from
+/// the fraction's start (9..17) and the byte after the number (16 at
+/// most), rounded up to whole eight-byte words.
+const WINDOW: usize = 24;
+
+/// `[-]digits[.digits]` from `start`, at most 7 digits on either side of
+/// the point and at least one in all (the runs stop at the text's end, a
+/// non-digit follows it: [`fixed_row`]): the value, the index after it and
+/// the byte there (0 past the slice; whatever follows is the caller's to
+/// check). A run of more than seven digits is `None` (before: read as its
+/// first seven with the index at the eighth, a digit, which no caller
+/// accepts after a field; the same lines are left to the other readers).
+///
+/// The [`WINDOW`] bytes from `start` are taken with one bounds check and
+/// read at offsets the compiler sees are inside them (each run is at most
+/// seven digits long), so the loads and table look-ups of a field need no
+/// check of their own (issue 21: about 124 instructions a field before,
+/// callgrind, a third of them bounds checks and their branches). A field
+/// closer than that to the slice's end (once a chunk of the input, the
+/// last line) is copied into a window padded with zeros (not digits), so
+/// its runs stop where they stopped before.
 #[inline(always)]
-fn fixed_number(b: &[u8], start: usize) -> Option<(f64, usize)> {
+fn fixed_number(b: &[u8], start: usize) -> Option<(f64, usize, u8)> {
+    let (v, n, after) = match b
+        .get(start..start.wrapping_add(WINDOW))
+        .and_then(|w| <&[u8; WINDOW]>::try_from(w).ok())
+    {
+        Some(w) => number_in(w)?,
+        None => number_near_end(b, start)?,
+    };
+    Some((v, start + n, after))
+}
+
+/// [`fixed_number`] for a field with fewer than [`WINDOW`] bytes left in
+/// the slice: those bytes, then zeros.
+#[cold]
+#[inline(never)]
+fn number_near_end(b: &[u8], start: usize) -> Option<(f64, usize, u8)> {
+    let rest = b.get(start..).unwrap_or(&[]);
+    let mut w = [0u8; WINDOW];
+    for (x, &c) in w.iter_mut().zip(rest) {
+        *x = c;
+    }
+    number_in(&w)
+}
+
+/// [`fixed_number`] on its window: the value, the length of the number in
+/// bytes and the byte after it.
+#[inline(always)]
+fn number_in(w: &[u8; WINDOW]) -> Option<(f64, usize, u8)> {
     // A '-' in the padding (`start == len`) starts a run past the text:
     // the index then passes `len`, which no caller accepts.
-    let negative = b.get(start) == Some(&b'-');
-    let mut i = start + usize::from(negative);
-    let (int, n_int) = up_to_seven_digits(b, i);
+    let negative = w[0] == b'-';
+    let mut i = usize::from(negative);
+    let x = word(w, i);
+    let n_int = leading_digits(x) as usize;
+    if n_int >= 8 {
+        return None;
+    }
+    let int = top_digits(x, n_int);
     i += n_int;
     let (mut mantissa, mut decimals) = (int, 0);
     // A point at `len` (a caller's padding) starts a run past the text:
     // the index then passes `len`, which no caller accepts.
-    if b.get(i) == Some(&b'.') {
-        let (frac, n_frac) = up_to_seven_digits(b, i + 1);
-        mantissa = int * POW10_U64[n_frac] + frac;
+    if w[i] == b'.' {
+        let y = word(w, i + 1);
+        let n_frac = leading_digits(y) as usize;
+        if n_frac >= 8 {
+            return None;
+        }
+        mantissa = int * POW10_U64[n_frac] + top_digits(y, n_frac);
         decimals = n_frac;
         i += 1 + n_frac;
     }
@@ -262,26 +316,34 @@ fn fixed_number(b: &[u8], start: usize) -> Option<(f64, usize)> {
     // Below 10^14: exact as an i64 and as an f64 (one conversion
     // instruction); the sign set by its bit (v >= 0: the same as -v).
     let v = mantissa as i64 as f64 / POW10[decimals];
-    Some((f64::from_bits(v.to_bits() | (u64::from(negative) << 63)), i))
+    // At most 16 (a sign, seven digits, a point, seven digits).
+    let after = w.get(i).copied().unwrap_or(0);
+    Some((
+        f64::from_bits(v.to_bits() | (u64::from(negative) << 63)),
+        i,
+        after,
+    ))
 }
 
-/// The run of digits from `i`, cut at seven digits: its value and length.
-/// One load of eight bytes (the line's [`PAD`] makes it safe at its end;
-/// where it would not be, no digit), the digits found and converted as in
-/// [`digits`]. The text's end needs no check: the byte after it is not a
-/// digit ([`fixed_row`]).
+/// The eight bytes of `w` from `i` (at most 9 here: never past the
+/// window; spaces, not digits, if it were), each minus '0'.
 #[inline(always)]
-fn up_to_seven_digits(b: &[u8], i: usize) -> (u64, usize) {
-    let chunk = b
+fn word(w: &[u8; WINDOW], i: usize) -> u64 {
+    let chunk = w
         .get(i..i + 8)
         .and_then(|c| <[u8; 8]>::try_from(c).ok())
         .unwrap_or([b' '; 8]);
-    let x = u64::from_le_bytes(chunk) ^ 0x3030_3030_3030_3030;
-    let n = (leading_digits(x) as usize).min(7);
-    // The n digits moved to the top bytes (none: 0), in two shifts of at
-    // most 32 bits (one of 64 would overflow).
-    let half = 32 - 4 * n as u32;
-    (eight_digits((x << half) << half), n)
+    u64::from_le_bytes(chunk) ^ 0x3030_3030_3030_3030
+}
+
+/// The number of the first `n < 8` digit values of `x` (each byte minus
+/// '0', the first in the lowest byte; none: 0): moved to the top bytes,
+/// zeros below (leading zero digits), in two shifts (one of 64 bits would
+/// overflow), then converted as eight.
+#[inline(always)]
+fn top_digits(x: u64, n: usize) -> u64 {
+    let shift = 8 * (7 - (n & 7)) as u32;
+    eight_digits((x << shift) << 8)
 }
 
 /// A field not read: the index of the delimiter (or `len`, or a line end,
@@ -464,6 +526,67 @@ mod tests {
             assert_eq!(of(b), naive(b), "{b:?}");
         }
         assert_eq!(of(*b"12345678"), 8);
+    }
+
+    /// `fixed_number` reads every `[-]digits[.digits]` of at most seven
+    /// digits either side of the point as `str::parse` does, bit for bit,
+    /// with the index after it and the byte there, and leaves longer runs:
+    /// seeded random decimals of every length (0 to 9 digits either side,
+    /// with and without a point and a sign), followed by a delimiter, a
+    /// line end or a 0 and then random digits, placed from 0 to 30 bytes
+    /// before the slice's end (the window's path and the one near the end).
+    #[test]
+    fn fixed_numbers_parse_bit_for_bit_like_the_standard_parser() {
+        let mut state = 0x6a09_e667_f3bc_c909_u64;
+        let mut next = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state
+        };
+        let digits = |n: u64, next: &mut dyn FnMut() -> u64| {
+            (0..n)
+                .map(|_| char::from(b'0' + (next() % 10) as u8))
+                .collect::<String>()
+        };
+        let (mut read, mut left) = (0, 0);
+        for _ in 0..300_000 {
+            let sign = if next() % 2 == 0 { "-" } else { "" };
+            let int = digits(next() % 10, &mut next);
+            let frac = match next() % 3 {
+                0 => None,
+                _ => Some(digits(next() % 10, &mut next)),
+            };
+            let number = match &frac {
+                Some(f) => format!("{sign}{int}.{f}"),
+                None => format!("{sign}{int}"),
+            };
+            let end_byte = [b',', b';', b'\t', b'\n', b'\r', 0][(next() % 6) as usize];
+            let mut bytes = number.clone().into_bytes();
+            bytes.push(end_byte);
+            let tail = next() % 31;
+            bytes.extend(digits(tail, &mut next).bytes());
+            let n_frac = frac.as_ref().map_or(0, String::len);
+            let got = fixed_number(&bytes, 0);
+            if int.len() > 7 || n_frac > 7 {
+                assert_eq!(got, None, "{number}");
+                left += 1;
+                continue;
+            }
+            let want = number.parse::<f64>().ok();
+            match (got, want) {
+                (Some((v, end, after)), Some(w)) => {
+                    assert_eq!(v.to_bits(), w.to_bits(), "{number}");
+                    assert_eq!((end, after), (number.len(), end_byte), "{number}");
+                    read += 1;
+                }
+                // No digit at all: "", "-", ".", "-.".
+                (None, None) => assert!(int.is_empty() && n_frac == 0, "{number}"),
+                (got, want) => panic!("{number}: {got:?} but the parser {want:?}"),
+            }
+        }
+        // Both kinds of case were drawn often.
+        assert!(read > 100_000 && left > 50_000, "{read} {left}");
     }
 
     /// `field` is `decimal` of the trimmed field, on every string of a

@@ -303,7 +303,7 @@ fn rows_with_offsets<R: Read, E: From<UsageError>>(
         if fixed {
             let next = match &dense {
                 Some(slots) => lines.next_fixed(|b: &[u8], len| {
-                    crate::fast_csv::fixed_row_dense(b, len, delimiter, slots.as_slice())
+                    crate::fast_csv::fixed_row_dense(b, len, delimiter, slots)
                 }),
                 None => lines.next_fixed(|b: &[u8], len| {
                     crate::fast_csv::fixed_row(b, len, delimiter, &slot_of)
@@ -734,12 +734,22 @@ mod fixed_rows {
     use super::*;
     use crate::fast_csv::fixed_row;
 
-    /// `fixed_row` on `line` followed by `PAD` bytes of `tail`.
+    /// `fixed_row` on `line` followed by `PAD` bytes of `tail`; the same
+    /// (checked here) with 32 digits more after those, which never count
+    /// but let every field be read in the fixed reader's window (the
+    /// shorter slice reads the last fields near its end, as at the end of
+    /// the input).
     fn fixed(line: &[u8], tail: u8, delimiter: u8, slot_of: &[Option<usize>]) -> Option<[f64; 7]> {
         let mut padded = line.to_vec();
         padded.extend([tail; PAD]);
-        fixed_row(&padded, line.len(), delimiter, slot_of)
-            .and_then(|(v, end)| (end == line.len()).then_some(v))
+        let got = fixed_row(&padded, line.len(), delimiter, slot_of)
+            .and_then(|(v, end)| (end == line.len()).then_some(v));
+        padded.extend([b'5'; 32]);
+        let long = fixed_row(&padded, line.len(), delimiter, slot_of)
+            .and_then(|(v, end)| (end == line.len()).then_some(v));
+        let bits = |v: Option<[f64; 7]>| v.map(|v| v.map(f64::to_bits));
+        assert_eq!(bits(got), bits(long), "{:?}", String::from_utf8_lossy(line));
+        got
     }
 
     /// A reader that hands out its bytes in pieces of 1 to 40 bytes (seeded),
