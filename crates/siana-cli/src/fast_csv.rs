@@ -294,28 +294,36 @@ fn number_in(w: &[u8; WINDOW]) -> Option<(f64, usize, u8)> {
     if n_int >= 8 {
         return None;
     }
-    let int = top_digits(x, n_int);
     i += n_int;
-    let (mut mantissa, mut decimals) = (int, 0);
+    // The number scaled to seven decimals, `int * 10^7 + frac * 10^(7 -
+    // n_frac)`: below 10^14 < 2^53, exact as an i64 and as an f64, and its
+    // quotient by 10^7 (exact too) is the same real number as the
+    // mantissa's by 10^n_frac, so the one correctly rounded division gives
+    // the same f64 (Clinger's fast path either way). The fraction's digits
+    // are then read in place, their bytes after the run zeroed and a zero
+    // digit put before them (n_frac < 8: its top byte is free), the form
+    // the compiler folds into one multiplication as it does the integer
+    // part's shift, and there is no power of ten to look up: 902 -> 885
+    // instructions a sample (callgrind, the 10-minute run).
+    let mut scaled = top_digits(x, n_int) * 10_000_000;
+    let mut n_frac = 0;
     // A point at `len` (a caller's padding) starts a run past the text:
     // the index then passes `len`, which no caller accepts.
     if w[i] == b'.' {
         let y = word(w, i + 1);
-        let n_frac = leading_digits(y) as usize;
+        n_frac = leading_digits(y) as usize;
         if n_frac >= 8 {
             return None;
         }
-        mantissa = int * POW10_U64[n_frac] + top_digits(y, n_frac);
-        decimals = n_frac;
+        scaled += eight_digits((y & LOW_BYTES[n_frac]) << 8);
         i += 1 + n_frac;
     }
     // No digit at all ("", "-", "."): not a number.
-    if n_int == 0 && decimals == 0 {
+    if n_int == 0 && n_frac == 0 {
         return None;
     }
-    // Below 10^14: exact as an i64 and as an f64 (one conversion
-    // instruction); the sign set by its bit (v >= 0: the same as -v).
-    let v = mantissa as i64 as f64 / POW10[decimals];
+    // The sign set by its bit (v >= 0: the same as -v).
+    let v = scaled as i64 as f64 / 1e7;
     // At most 16 (a sign, seven digits, a point, seven digits).
     let after = w.get(i).copied().unwrap_or(0);
     Some((
@@ -324,6 +332,18 @@ fn number_in(w: &[u8; WINDOW]) -> Option<(f64, usize, u8)> {
         after,
     ))
 }
+
+/// Masks of the lowest `n` bytes of a word, `n < 8`.
+const LOW_BYTES: [u64; 8] = [
+    0,
+    0xff,
+    0xffff,
+    0xff_ffff,
+    0xffff_ffff,
+    0xff_ffff_ffff,
+    0xffff_ffff_ffff,
+    0xff_ffff_ffff_ffff,
+];
 
 /// The eight bytes of `w` from `i` (at most 9 here: never past the
 /// window; spaces, not digits, if it were), each minus '0'.
