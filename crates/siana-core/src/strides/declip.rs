@@ -262,53 +262,101 @@ pub(crate) fn plateaus<S: Samples + ?Sized>(
     x: &S,
     settings: &DeclipSettings,
 ) -> Vec<(usize, usize, f64)> {
+    plateaus_within(x, settings, signal_extremes(x))
+}
+
+#[cfg(feature = "alloc")]
+/// [`plateaus`] with the signal's extremes of each sign given
+/// ([`signal_extremes`]): both signs' scans in one pass over the samples,
+/// each sign's with its own cursor, so each visits the samples, finds its
+/// runs and keeps its plateaus exactly as a scan of its own would; the
+/// positive sign's plateaus first, as before (issue 21: one fold and one
+/// scan a signal instead of two of each, the same plateaus).
+fn plateaus_within<S: Samples + ?Sized>(
+    x: &S,
+    settings: &DeclipSettings,
+    extremes: [f64; 2],
+) -> Vec<(usize, usize, f64)> {
+    const SIGNS: [f64; 2] = [1.0, -1.0];
     let n = x.len();
     let c = settings.context;
-    let mut out = Vec::new();
-    for sign in [1.0, -1.0] {
-        let extreme = (0..n).fold(f64::NEG_INFINITY, |m, k| m.max(sign * x.at(k)));
-        if extreme.is_nan() || extreme < settings.min_full_scale_rad_s {
+    let active = extremes.map(|e| !(e.is_nan() || e < settings.min_full_scale_rad_s));
+    let levels = extremes.map(|e| e * (1.0 - settings.band));
+    let mut out: [Vec<(usize, usize, f64)>; 2] = [Vec::new(), Vec::new()];
+    if !(active[0] || active[1]) {
+        return Vec::new();
+    }
+    // `resume[s]`: where sign s's scan looks next (past its last run).
+    let mut resume = [0usize; 2];
+    // A sample under both active levels starts no run of either sign (an
+    // inactive sign's level is +∞ here; NaN and the rest take the full
+    // test below): the one comparison most samples need.
+    let fast = [0, 1].map(|s| if active[s] { levels[s] } else { f64::INFINITY });
+    for i in 0..n {
+        let v0 = x.at(i);
+        if v0 < fast[0] && -v0 < fast[1] {
             continue;
         }
-        let level = extreme * (1.0 - settings.band);
-        let mut i = 0;
-        while i < n {
+        for s in 0..2 {
+            if !active[s] || resume[s] > i {
+                continue;
+            }
+            let (sign, level) = (SIGNS[s], levels[s]);
             // NaN is never at the level, so it is skipped like any sample
-            // below it (and the loop always advances).
-            let v = sign * x.at(i);
+            // below it (and the scan always advances).
+            let v = sign * v0;
             if v.is_nan() || v < level {
-                i += 1;
                 continue;
             }
-            let start = i;
-            while i < n && sign * x.at(i) >= level {
-                i += 1;
+            let mut j = i;
+            while j < n && sign * x.at(j) >= level {
+                j += 1;
             }
-            // The plateau is the run's top: the samples within half the
-            // band of its highest (the rest are the peak's flanks).
-            let top_of_run = (start..i).fold(f64::NEG_INFINITY, |m, k| m.max(sign * x.at(k)));
-            let flat = |v: f64| sign * v >= top_of_run - 0.5 * settings.band * extreme;
-            let Some(first) = (start..i).find(|&k| flat(x.at(k))) else {
-                continue;
-            };
-            let last = (start..i).rev().find(|&k| flat(x.at(k))).unwrap_or(first);
-            let (start, end) = (first, last + 1); // the plateau is [start, end)
-            if end - start < 2 || start < c || end + c > n {
-                continue;
+            resume[s] = j;
+            if let Some(p) = plateau_of_run(x, settings, sign, extremes[s], i, j, c, n) {
+                out[s].push(p);
             }
-            let (lo, hi) = (start..end).fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), k| {
-                (l.min(sign * x.at(k)), h.max(sign * x.at(k)))
-            });
-            let inner_step = (hi - lo) / (end - start - 1) as f64;
-            let entry = sign * (x.at(start) - x.at(start - 1));
-            let exit = sign * (x.at(end - 1) - x.at(end));
-            if entry.min(exit) < settings.edge_ratio * inner_step.max(f64::EPSILON) {
-                continue;
-            }
-            out.push((start, end, sign));
         }
     }
-    out
+    let [mut positive, negative] = out;
+    positive.extend(negative);
+    positive
+}
+
+#[cfg(feature = "alloc")]
+/// The plateau of the run `[start, i)` at or above the level of `sign`
+/// (`extreme`: that sign's extreme), if it is one ([`plateaus`]).
+#[allow(clippy::too_many_arguments)]
+fn plateau_of_run<S: Samples + ?Sized>(
+    x: &S,
+    settings: &DeclipSettings,
+    sign: f64,
+    extreme: f64,
+    start: usize,
+    i: usize,
+    c: usize,
+    n: usize,
+) -> Option<(usize, usize, f64)> {
+    // The plateau is the run's top: the samples within half the
+    // band of its highest (the rest are the peak's flanks).
+    let top_of_run = (start..i).fold(f64::NEG_INFINITY, |m, k| m.max(sign * x.at(k)));
+    let flat = |v: f64| sign * v >= top_of_run - 0.5 * settings.band * extreme;
+    let first = (start..i).find(|&k| flat(x.at(k)))?;
+    let last = (start..i).rev().find(|&k| flat(x.at(k))).unwrap_or(first);
+    let (start, end) = (first, last + 1); // the plateau is [start, end)
+    if end - start < 2 || start < c || end + c > n {
+        return None;
+    }
+    let (lo, hi) = (start..end).fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), k| {
+        (l.min(sign * x.at(k)), h.max(sign * x.at(k)))
+    });
+    let inner_step = (hi - lo) / (end - start - 1) as f64;
+    let entry = sign * (x.at(start) - x.at(start - 1));
+    let exit = sign * (x.at(end - 1) - x.at(end));
+    if entry.min(exit) < settings.edge_ratio * inner_step.max(f64::EPSILON) {
+        return None;
+    }
+    Some((start, end, sign))
 }
 
 /// The plateau rule of [`plateaus`] one sample at a time, for one axis (the
@@ -491,8 +539,8 @@ fn declip_signal<S: Signal + ?Sized>(x: &mut S, settings: &DeclipSettings) -> us
     let mut restored = 0;
     // The extremes of the signal as read (a restoration only raises a
     // plateau of its own sign, above the others of that sign).
-    let extremes = [signal_extreme(x, 1.0), signal_extreme(x, -1.0)];
-    for (start, end, sign) in plateaus(x, settings) {
+    let extremes = signal_extremes(x);
+    for (start, end, sign) in plateaus_within(x, settings, extremes) {
         let hi = (start..end).fold(f64::NEG_INFINITY, |m, k| m.max(sign * x.at(k)));
         let points: Vec<(f64, f64)> = (start - c..start)
             .chain(end..end + c)
@@ -526,9 +574,14 @@ fn declip_signal<S: Signal + ?Sized>(x: &mut S, settings: &DeclipSettings) -> us
 }
 
 #[cfg(feature = "alloc")]
-/// The largest value of `sign` (±1) times the signal.
-fn signal_extreme<S: Samples + ?Sized>(x: &S, sign: f64) -> f64 {
-    (0..x.len()).fold(f64::NEG_INFINITY, |m, k| m.max(sign * x.at(k)))
+/// The largest value of the signal and of its negative, in one pass: each
+/// the fold of `m.max(sign · x)` from −∞ of its own (±1 · x is exact, so
+/// the same values; NaN is passed over by `max` either way).
+fn signal_extremes<S: Samples + ?Sized>(x: &S) -> [f64; 2] {
+    (0..x.len()).fold([f64::NEG_INFINITY; 2], |[p, m], k| {
+        let v = x.at(k);
+        [p.max(1.0 * v), m.max(-1.0 * v)]
+    })
 }
 
 #[cfg(feature = "alloc")]
@@ -550,6 +603,89 @@ pub fn declip_gyro(series: &ImuSeries, settings: &DeclipSettings) -> Option<(Imu
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// `plateaus` as it was before its two signs shared one scan and one
+    /// fold (two folds, two scans): the reference the fused one must match.
+    fn plateaus_two_scans(x: &[f64], settings: &DeclipSettings) -> Vec<(usize, usize, f64)> {
+        let n = x.len();
+        let c = settings.context;
+        let mut out = Vec::new();
+        for sign in [1.0, -1.0] {
+            let extreme = (0..n).fold(f64::NEG_INFINITY, |m, k| m.max(sign * x[k]));
+            if extreme.is_nan() || extreme < settings.min_full_scale_rad_s {
+                continue;
+            }
+            let level = extreme * (1.0 - settings.band);
+            let mut i = 0;
+            while i < n {
+                let v = sign * x[i];
+                if v.is_nan() || v < level {
+                    i += 1;
+                    continue;
+                }
+                let start = i;
+                while i < n && sign * x[i] >= level {
+                    i += 1;
+                }
+                if let Some(p) = plateau_of_run(x, settings, sign, extreme, start, i, c, n) {
+                    out.push(p);
+                }
+            }
+        }
+        out
+    }
+
+    /// One scan for both signs finds the plateaus (and their order) of a
+    /// scan per sign, and one fold the extremes of a fold per sign, bit for
+    /// bit: clipped pulses of either sign and both at once, NaNs, a level
+    /// at or below zero (settings never validated), and seeded noise.
+    #[test]
+    fn the_one_scan_plateaus_are_the_two_scans_ones() {
+        let mut next = crate::xorshift64(0x5eed_dec1_1b00_0017);
+        let mut uniform = move || (next() >> 11) as f64 / (1u64 << 53) as f64;
+        let mut signals: Vec<Vec<f64>> = Vec::new();
+        for (peak, width, clamp) in [(12.0, 40, 9.0), (6.0, 10, 5.0), (20.0, 80, 30.0), (12.0, 40, 11.5)] {
+            let x = pulses(peak, width, 2000);
+            signals.push(x.iter().map(|v| v.clamp(-clamp, clamp)).collect());
+            signals.push(x.iter().map(|v| (-v).clamp(-clamp, clamp)).collect());
+            // Both signs clipped: alternate pulses up and down.
+            signals.push(
+                x.iter()
+                    .enumerate()
+                    .map(|(k, v)| if (k / 200) % 2 == 0 { *v } else { -*v }.clamp(-clamp, clamp))
+                    .collect(),
+            );
+        }
+        for _ in 0..6 {
+            signals.push((0..3000).map(|_| 24.0 * uniform() - 12.0).map(|v: f64| v.clamp(-10.0, 10.0)).collect());
+        }
+        let mut with_nan = signals[0].clone();
+        for k in (0..with_nan.len()).step_by(37) {
+            with_nan[k] = f64::NAN;
+        }
+        signals.push(with_nan);
+        signals.push(alloc::vec![f64::NAN; 50]);
+        signals.push(Vec::new());
+        let loose = DeclipSettings {
+            min_full_scale_rad_s: -1.0,
+            band: 1.5,
+            ..DeclipSettings::default()
+        };
+        for settings in [DeclipSettings::default(), loose] {
+            for x in &signals {
+                let want = plateaus_two_scans(x, &settings);
+                assert_eq!(plateaus(&x[..], &settings), want);
+                let extremes = signal_extremes(&x[..]);
+                for (e, sign) in extremes.iter().zip([1.0, -1.0]) {
+                    let one = x.iter().fold(f64::NEG_INFINITY, |m, v| m.max(sign * v));
+                    assert_eq!(e.to_bits(), one.to_bits());
+                }
+            }
+        }
+        // The clipped signals do have plateaus (the test reads some).
+        assert!(!plateaus(&signals[0][..], &DeclipSettings::default()).is_empty());
+        assert!(!plateaus(&signals[2][..], &DeclipSettings::default()).is_empty());
+    }
 
     /// A swing-like pitch-rate pulse: a raised cosine of `peak` rad/s,
     /// `width` samples wide, on a 1 rad/s wobble.
