@@ -195,6 +195,20 @@ fn filter_both_ways(
     }
 }
 
+/// [`step`] for a design of `K` sections, in fixed-size arrays (the same
+/// operations in the same order, so the same bits).
+#[inline(always)]
+fn step_k<const K: usize>(sections: &[Section; K], state: &mut [SectionState; K], xn: f64) -> f64 {
+    let mut x_cur = xn;
+    for (s, z) in sections.iter().zip(state.iter_mut()) {
+        let x_new = s[0] * x_cur + z[0];
+        z[0] = s[1] * x_cur - s[4] * x_new + z[1];
+        z[1] = s[2] * x_cur - s[5] * x_new;
+        x_cur = x_new;
+    }
+    x_cur
+}
+
 /// [`filter_both_ways`] for a design of `K` sections (`sos.sections.len()
 /// == K`): [`step`] with fixed-size arrays.
 fn both_ways<const K: usize>(
@@ -208,21 +222,6 @@ fn both_ways<const K: usize>(
     let scaled = |v: f64| -> [SectionState; K] {
         core::array::from_fn(|i| [zi[i][0] * v, zi[i][1] * v])
     };
-    #[inline(always)]
-    fn step_k<const K: usize>(
-        sections: &[Section; K],
-        state: &mut [SectionState; K],
-        xn: f64,
-    ) -> f64 {
-        let mut x_cur = xn;
-        for (s, z) in sections.iter().zip(state.iter_mut()) {
-            let x_new = s[0] * x_cur + z[0];
-            z[0] = s[1] * x_cur - s[4] * x_new + z[1];
-            z[1] = s[2] * x_cur - s[5] * x_new;
-            x_cur = x_new;
-        }
-        x_cur
-    }
     let Some(&first) = y.first() else {
         return;
     };
@@ -337,15 +336,46 @@ impl<X: Fn(usize) -> f64> FiltfiltStates<X> {
             let states = c * sections..(c + 1) * sections;
             let values = &mut cache.1;
             values.clear();
-            let mut state = self.forward[states.clone()].to_vec();
-            values.extend((start..end).map(|j| step(&self.sos, &mut state, self.extended(j))));
-            let mut state = self.backward[states].to_vec();
-            for v in values.iter_mut().rev() {
-                *v = step(&self.sos, &mut state, *v);
+            // With the fixed-size step of the passes that found the states
+            // for the designs in use (one to four sections; issue 21: the
+            // general loop and two state copies a block were 47
+            // instructions a sample of the toe-off's rate), the same bits.
+            match sections {
+                1 => self.regenerate::<1>(values, start..end, states),
+                2 => self.regenerate::<2>(values, start..end, states),
+                3 => self.regenerate::<3>(values, start..end, states),
+                4 => self.regenerate::<4>(values, start..end, states),
+                _ => {
+                    let mut state = self.forward[states.clone()].to_vec();
+                    values.extend((start..end).map(|j| step(&self.sos, &mut state, self.extended(j))));
+                    let mut state = self.backward[states].to_vec();
+                    for v in values.iter_mut().rev() {
+                        *v = step(&self.sos, &mut state, *v);
+                    }
+                }
             }
             cache.0 = c;
         }
         cache.1[i - c * STATE_BLOCK]
+    }
+
+    /// The block `range` of the odd extension filtered forward from its
+    /// forward state and back from its backward state (`states`, in
+    /// `forward` and `backward`) into `values`, for a design of `K`
+    /// sections ([`step_k`]).
+    fn regenerate<const K: usize>(
+        &self,
+        values: &mut Vec<f64>,
+        range: core::ops::Range<usize>,
+        states: core::ops::Range<usize>,
+    ) {
+        let sections: [Section; K] = core::array::from_fn(|i| self.sos.sections[i]);
+        let mut state: [SectionState; K] = core::array::from_fn(|i| self.forward[states.start + i]);
+        values.extend(range.map(|j| step_k(&sections, &mut state, self.extended(j))));
+        let mut state: [SectionState; K] = core::array::from_fn(|i| self.backward[states.start + i]);
+        for v in values.iter_mut().rev() {
+            *v = step_k(&sections, &mut state, *v);
+        }
     }
 }
 
@@ -407,7 +437,8 @@ mod tests {
     /// The states kept every `STATE_BLOCK` samples regenerate the
     /// whole-signal filter's output bit for bit, read in any order (blocks
     /// of the padding, the last short block, jumps back and forth), for
-    /// lengths around a block's multiple and designs of 1 to 5 sections.
+    /// lengths around a block's multiple and designs of 1 to 5 sections
+    /// (1 to 4: the fixed-size regeneration, 5: the general one).
     #[test]
     fn the_kept_states_give_the_whole_filters_bits_anywhere() {
         for n in [16, 63, 64, 65, 200, 3 * STATE_BLOCK + 17] {
@@ -415,7 +446,7 @@ mod tests {
                 let t = k as f64 / 200.0;
                 libm::sin(5.0 * t) + 0.2 * libm::sin(77.0 * t) + if k % 53 < 20 { 1.0 } else { 0.0 }
             };
-            for order in [1, 4, 9] {
+            for order in [1, 3, 4, 6, 8, 9] {
                 for kind in [FilterKind::LowPass, FilterKind::HighPass] {
                     let sos = butter(order, 20.0, kind, 200.0).unwrap();
                     if n <= sosfiltfilt_padlen(&sos) {
