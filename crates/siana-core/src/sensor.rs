@@ -140,6 +140,22 @@ impl AxisMap {
         Vec3([pick(self.0[0]), pick(self.0[1]), pick(self.0[2])])
     }
 
+    /// [`apply`](Self::apply) with the map read once, for a whole series:
+    /// each local axis's column (at most 2: a validated map's are; a
+    /// larger one is read as 2 here, where `apply` would panic) and its
+    /// sign flipped by the sign bit, which is what `-x` does, so the same
+    /// bits (NaN included), without a branch or a bounds check a component
+    /// (issue 21: the input's conversion to the local frame).
+    pub fn applier(&self) -> impl Fn([f64; 3]) -> Vec3 + Copy {
+        let columns = self.0.map(|a| usize::from(a.column).min(2));
+        let signs = self.0.map(|a| u64::from(a.negate) << 63);
+        move |v: [f64; 3]| {
+            Vec3(core::array::from_fn(|i| {
+                f64::from_bits(v[columns[i]].to_bits() ^ signs[i])
+            }))
+        }
+    }
+
     /// The map that undoes this one (`inverse().apply(apply(v)) == v`).
     pub fn inverse(&self) -> AxisMap {
         let mut out = AxisMap::IDENTITY;
@@ -256,10 +272,12 @@ impl SensorFrameSettings {
         gyr_raw: &[[f64; 3]],
     ) -> Result<ImuSeries, CoreError> {
         let (ka, kg) = self.scales_for(acc_raw.len(), gyr_raw.len())?;
+        // The map is validated (`scales_for`): its applier is `apply`.
+        let apply = self.axes.applier();
         Ok(ImuSeries {
             sample_rate_hz: self.sample_rate_hz,
-            acc_m_s2: acc_raw.iter().map(|&v| self.axes.apply(v) * ka).collect(),
-            gyr_rad_s: gyr_raw.iter().map(|&v| self.axes.apply(v) * kg).collect(),
+            acc_m_s2: acc_raw.iter().map(|&v| apply(v) * ka).collect(),
+            gyr_rad_s: gyr_raw.iter().map(|&v| apply(v) * kg).collect(),
         })
     }
 
@@ -275,10 +293,11 @@ impl SensorFrameSettings {
         gyr_raw: Vec<[f64; 3]>,
     ) -> Result<ImuSeries, CoreError> {
         let (ka, kg) = self.scales_for(acc_raw.len(), gyr_raw.len())?;
+        let apply = self.axes.applier();
         Ok(ImuSeries {
             sample_rate_hz: self.sample_rate_hz,
-            acc_m_s2: acc_raw.into_iter().map(|v| self.axes.apply(v) * ka).collect(),
-            gyr_rad_s: gyr_raw.into_iter().map(|v| self.axes.apply(v) * kg).collect(),
+            acc_m_s2: acc_raw.into_iter().map(|v| apply(v) * ka).collect(),
+            gyr_rad_s: gyr_raw.into_iter().map(|v| apply(v) * kg).collect(),
         })
     }
 
@@ -512,16 +531,22 @@ pub fn validate_each<S: ImuSamples + ?Sized>(series: &S) -> Result<(), CoreError
 #[cfg(feature = "alloc")]
 /// The largest magnitude of any component of `v`, or NaN if one is not
 /// finite (NaN or ±∞: `x · 0` is ±0 only for a finite x).
+///
+/// Read on the magnitudes' bits (the sign bit cleared): for numbers that
+/// are not NaN their order as integers is their order as magnitudes, and
+/// ±∞ and NaN are exactly the bits from `0x7ff0…0` up, so one integer
+/// maximum gives both the peak (the same value `max` of the magnitudes
+/// gives) and whether any component is not finite (issue 21: a third of
+/// the instructions of the float maximum and the `x · 0` sum it replaces).
 pub fn peak_component(v: &[Vec3]) -> f64 {
-    let (peak, zero) = v.iter().fold((0.0f64, 0.0f64), |(m, z), v| {
-        let [x, y, w] = v.0;
-        (
-            m.max(libm::fabs(x)).max(libm::fabs(y)).max(libm::fabs(w)),
-            z + x * 0.0 + y * 0.0 + w * 0.0,
-        )
+    const MAGNITUDE: u64 = !(1 << 63);
+    const NOT_FINITE: u64 = 0x7ff0_0000_0000_0000;
+    let top = v.iter().fold(0u64, |m, v| {
+        let [x, y, w] = v.0.map(|c| c.to_bits() & MAGNITUDE);
+        m.max(x).max(y).max(w)
     });
-    if zero == 0.0 {
-        peak
+    if top < NOT_FINITE {
+        f64::from_bits(top)
     } else {
         f64::NAN
     }
@@ -555,6 +580,94 @@ impl ImuSamples for ImuSeries {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[cfg(feature = "alloc")]
+    /// The series applier gives `apply`'s bits for every valid axis map
+    /// (all 48 signed permutations) on values of every kind: ±0, ±∞, NaN of
+    /// either sign, subnormals and seeded random ones.
+    #[test]
+    fn the_applier_is_apply_bit_for_bit() {
+        let mut next = crate::xorshift64(0x00a1_1e55_0021_0017);
+        let mut values = alloc::vec![
+            0.0,
+            -0.0,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+            -f64::NAN,
+            f64::MIN_POSITIVE / 4.0,
+            -1.5,
+            1e300
+        ];
+        values.extend((0..60).map(|_| f64::from_bits(next())));
+        let perms = [[0, 1, 2], [0, 2, 1], [1, 0, 2], [1, 2, 0], [2, 0, 1], [2, 1, 0]];
+        for p in perms {
+            for signs in 0..8u8 {
+                let map = AxisMap(core::array::from_fn(|i| SignedAxis {
+                    column: p[i],
+                    negate: signs & (1 << i) != 0,
+                }));
+                map.validate().unwrap();
+                let apply = map.applier();
+                for w in values.chunks(3).filter(|w| w.len() == 3) {
+                    let v = [w[0], w[1], w[2]];
+                    let (want, got) = (map.apply(v), apply(v));
+                    for i in 0..3 {
+                        assert_eq!(got.0[i].to_bits(), want.0[i].to_bits(), "{map:?} {v:?}");
+                    }
+                }
+            }
+        }
+    }
+
+    #[cfg(feature = "alloc")]
+    /// `peak_component` on the magnitudes' bits is the float maximum with
+    /// the `x · 0` test for a non-finite component it replaced, bit for
+    /// bit: empty, zeros of both signs, one non-finite component anywhere,
+    /// and seeded random vectors of every exponent.
+    #[test]
+    fn the_peak_on_bits_is_the_float_peak() {
+        fn float_peak(v: &[Vec3]) -> f64 {
+            let (peak, zero) = v.iter().fold((0.0f64, 0.0f64), |(m, z), v| {
+                let [x, y, w] = v.0;
+                (
+                    m.max(libm::fabs(x)).max(libm::fabs(y)).max(libm::fabs(w)),
+                    z + x * 0.0 + y * 0.0 + w * 0.0,
+                )
+            });
+            if zero == 0.0 {
+                peak
+            } else {
+                f64::NAN
+            }
+        }
+        let mut next = crate::xorshift64(0x0beb_0017_0021_5eed);
+        let same = |v: &[Vec3]| {
+            let (a, b) = (peak_component(v), float_peak(v));
+            assert!(a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan()), "{a} {b} {v:?}");
+        };
+        same(&[]);
+        same(&[Vec3::new(-0.0, 0.0, -0.0)]);
+        for bad in [f64::NAN, -f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+            for at in 0..3 {
+                let mut v = alloc::vec![Vec3::new(1.0, -2.0, 3.0); 5];
+                v[2].0[at] = bad;
+                same(&v);
+            }
+        }
+        for _ in 0..200 {
+            // Random bits: every exponent, now and then a non-finite one.
+            let v: Vec<Vec3> = (0..7)
+                .map(|_| Vec3::new(f64::from_bits(next()), f64::from_bits(next()), f64::from_bits(next())))
+                .collect();
+            same(&v);
+            // Ordinary readings, all finite.
+            let v: Vec<Vec3> = (0..50)
+                .map(|_| Vec3::new((next() >> 11) as f64 * 1e-12 - 4e3, -((next() >> 40) as f64), 9.81))
+                .collect();
+            same(&v);
+        }
+    }
 
     #[cfg(feature = "alloc")]
     #[test]
