@@ -207,15 +207,61 @@ pub fn find_peaks(x: &[f64], settings: &PeakSettings) -> Result<Vec<usize>, Core
             .collect();
     }
     if let Some(pmin) = settings.min_prominence {
-        let prominences = peak_prominences(x, &peaks);
-        peaks = peaks
-            .iter()
-            .zip(prominences)
-            .filter(|(_, pr)| pmin <= pr.prominence)
-            .map(|(&p, _)| p)
-            .collect();
+        peaks.retain(|&p| prominent(x, p, pmin));
     }
     Ok(peaks)
+}
+
+/// Whether `peak`'s prominence ([`peak_prominences`]) is at least `pmin`,
+/// without always walking to its bases: with `m` the higher of the two
+/// walks' minima, the test `pmin ≤ x[peak] − m` only becomes false as `m`
+/// grows (a rounded subtraction is monotone), so it holds for the higher
+/// minimum exactly when it holds for both, and each walk's minimum only
+/// falls as it goes on: a walk stops as soon as its minimum passes the
+/// test (the rest of it could not undo that), or where scipy's walk
+/// stops. The same answer as the whole walks (issue 21: the highest swing
+/// peaks walked strides back to a higher one; most walks now end on the
+/// peak's own flank).
+fn prominent(x: &[f64], peak: usize, pmin: f64) -> bool {
+    let Some(&top) = x.get(peak) else {
+        // Out of range: prominence 0 (`peak_prominences`).
+        return pmin <= 0.0;
+    };
+    let passes = |m: f64| pmin <= top - m;
+    if passes(top) {
+        return true;
+    }
+    // Left: from the peak down to the first sample that rises above it.
+    let mut left_min = top;
+    let mut left = false;
+    for &v in x[..=peak].iter().rev() {
+        if rises_above(v, top) {
+            break;
+        }
+        if v < left_min {
+            left_min = v;
+            if passes(left_min) {
+                left = true;
+                break;
+            }
+        }
+    }
+    if !left {
+        return false;
+    }
+    let mut right_min = top;
+    for &v in &x[peak..] {
+        if rises_above(v, top) {
+            break;
+        }
+        if v < right_min {
+            right_min = v;
+            if passes(right_min) {
+                return true;
+            }
+        }
+    }
+    false
 }
 
 /// Peak distance in samples for a distance in seconds: `ceil(distance_s · fs)`,
@@ -235,6 +281,54 @@ pub fn distance_samples(distance_s: f64, sample_rate_hz: f64) -> Result<usize, C
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The prominence test with early-stopping walks keeps exactly the
+    /// peaks the whole walks' prominences keep (`peak_prominences` then
+    /// `pmin <= prominence`), on seeded random walks, smoothed ones with
+    /// plateaus, NaNs, and every threshold from none to all.
+    #[test]
+    fn the_early_stopping_prominence_test_keeps_the_whole_walks_peaks() {
+        let mut next = crate::xorshift64(0x0000_9ea4_0017_0021);
+        let mut uniform = move || (next() >> 11) as f64 / (1u64 << 53) as f64;
+        for case in 0..60 {
+            let n = 50 + case * 37;
+            let mut v = 0.0;
+            let mut x: Vec<f64> = (0..n)
+                .map(|_| {
+                    v += uniform() - 0.5;
+                    v
+                })
+                .collect();
+            if case % 3 == 1 {
+                // Coarse steps: plateaus and equal heights.
+                x.iter_mut().for_each(|v| *v = libm::round(*v * 2.0) / 2.0);
+            }
+            if case % 5 == 2 {
+                for k in (3..n).step_by(41) {
+                    x[k] = f64::NAN;
+                }
+            }
+            let all: Vec<usize> = local_maxima(&x).iter().map(|m| m.index).collect();
+            let proms = peak_prominences(&x, &all);
+            for pmin in [f64::NEG_INFINITY, -1.0, 0.0, 0.1, 0.3, 0.5, 1.0, 2.0, 5.0, f64::INFINITY] {
+                let want: Vec<usize> = all
+                    .iter()
+                    .zip(&proms)
+                    .filter(|(_, pr)| pmin <= pr.prominence)
+                    .map(|(&p, _)| p)
+                    .collect();
+                let got: Vec<usize> = all.iter().copied().filter(|&p| prominent(&x, p, pmin)).collect();
+                assert_eq!(got, want, "case {case}, pmin {pmin}");
+                let settings = PeakSettings {
+                    min_prominence: Some(pmin),
+                    ..PeakSettings::default()
+                };
+                assert_eq!(find_peaks(&x, &settings).unwrap(), want);
+            }
+        }
+        assert!(!prominent(&[0.0, 1.0, 0.0], 5, 0.1));
+        assert!(prominent(&[0.0, 1.0, 0.0], 5, 0.0));
+    }
 
     #[test]
     fn plateau_midpoint_rounds_left() {
