@@ -575,12 +575,13 @@ fn declip_signal<S: Signal + ?Sized>(x: &mut S, settings: &DeclipSettings) -> us
 
 #[cfg(feature = "alloc")]
 /// The largest value of the signal and of its negative, in one pass: each
-/// the fold of `m.max(sign · x)` from −∞ of its own (±1 · x is exact, so
-/// the same values; NaN is passed over by `max` either way).
+/// the fold of `m.max(sign · x)` from −∞ of its own (`x` and `−x` are
+/// ±1 · x exactly but for a NaN's sign, and `max` passes over NaN either
+/// way: the same values).
 fn signal_extremes<S: Samples + ?Sized>(x: &S) -> [f64; 2] {
     (0..x.len()).fold([f64::NEG_INFINITY; 2], |[p, m], k| {
         let v = x.at(k);
-        [p.max(1.0 * v), m.max(-1.0 * v)]
+        [p.max(v), m.max(-v)]
     })
 }
 
