@@ -11,8 +11,11 @@
 //! **The landing bracket.** After mid-swing ω_x falls through zero (the
 //! foot stops dorsiflexing) and then dips into one plantar-flexion lobe
 //! (the foot slap, ended when the forefoot is down). The first contact
-//! lies inside `[zero fall, lobe minimum]` in every gait; where depends on
-//! the gait ([`landing`]):
+//! lies inside `[zero fall, lobe minimum]` in every gait (the minimum found
+//! on the 20 Hz signal and read on the 40 Hz one, as the toe-off: a
+//! fore-foot landing's minimum is where the ground turns the rotation into
+//! the heel drop, a lopsided extreme the 20 Hz filter moves ≈ 11 ms early);
+//! where depends on the gait ([`landing`]):
 //!
 //! - **walking**: the heel meets the ground with the foot at its peak
 //!   dorsiflexion, so the contact *is* the zero fall (gaitmap mocap:

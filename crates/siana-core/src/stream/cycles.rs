@@ -265,6 +265,10 @@ impl CycleDetector {
         }
         // The landing bracket after p.
         let (zero_fall, lobe_min) = bracket(&w, p, sp.search, sp.lobe)?;
+        // Its end refined on the zero-phase 40 Hz signal, as the batch's
+        // (`landing::refine_lobe_min`); within the look-ahead (the refine
+        // radius is under the impact span).
+        let lobe_min = refine_min(ring, lobe_min, sp.refine, sp.settle, &filters).max(zero_fall + 1);
         if prev.is_some_and(|c| zero_fall <= c.lobe_min) {
             return None;
         }

@@ -24,7 +24,8 @@ pub struct Cycle {
     pub mid_swing: usize,
     /// Last sample before ω_x falls through zero (start of the bracket).
     pub zero_fall: usize,
-    /// Minimum of ω_x's plantar-flexion lobe after it (end of the bracket).
+    /// Minimum of ω_x's plantar-flexion lobe after it (end of the bracket),
+    /// refined on the 40 Hz signal ([`refine_lobe_min`]).
     pub lobe_min: usize,
     /// Duty factor of the stance this landing starts (bracket middle to
     /// the next toe-off, over the bracket-middle stride), when measurable.
@@ -130,6 +131,21 @@ fn refine<F: Signal<Value = f64> + ?Sized>(fine: &F, k: u64, radius: u64, sign: 
     let lo = k.saturating_sub(radius).min(hi);
     let values = (lo..=hi).rev().map(|j| (j, sign * fine.at(j)));
     least_descending(values, k.min(hi)).unwrap_or(k.min(hi))
+}
+
+/// The bracket's end, the lobe minimum `m` of the 20 Hz ω_x after the
+/// zero fall `k`, refined to the minimum of `fine` within `radius`
+/// ([`refine`]; `toe_off_low_pass_hz` and `toe_off_refine_s`, the toe-off's
+/// own), and kept after the zero fall. A fore-foot landing's lobe minimum is
+/// where the ground reverses the rotation (the heel drops): a sharp,
+/// lopsided extreme, a slow plantar flexion into a fast dorsiflexion, that
+/// the 20 Hz filter moves ≈ 11 ms early and the 40 Hz one ≈ 3 ms
+/// (simulator, 3.5 m/s fore-foot run at 400 Hz; the raw rate's +2 ms), as it
+/// moves the toe-off's trough. The running rule keeps its impact onset
+/// inside the bracket, so the early end read fore-foot runs 10.6 ms early
+/// (the onset itself is ≈ +5 ms).
+fn refine_lobe_min<F: Signal<Value = f64> + ?Sized>(fine: &F, k: u64, m: u64, radius: u64) -> u64 {
+    refine_min(fine, m, radius).max(k + 1)
 }
 
 /// The toe-off refined to the minimum of `fine` ([`refine`]).
@@ -285,7 +301,7 @@ pub(super) fn cycles<F: Signal<Value = f64> + ?Sized>(
                 .map(|m| (m, m))
         } else {
             bracket(w, p as u64, search as u64, lobe_span)
-                .map(|(k, m)| (k as usize, m as usize))
+                .map(|(k, m)| (k as usize, refine_lobe_min(fine, k, m, refine) as usize))
         };
         let Some((zero_fall, lobe_min)) = bracketed else {
             continue;
@@ -387,6 +403,19 @@ mod tests {
         // stance after the peak has no say.
         assert!(run(&[100, 268]).is_empty());
         assert_eq!(run(&[240, 420]), [265]);
+    }
+
+    #[test]
+    fn the_bracket_end_moves_to_the_finer_minimum_and_stays_after_the_zero_fall() {
+        // The 20 Hz lobe minimum at 5; the 40 Hz one at 6 (a lopsided
+        // extreme the coarser filter moved early).
+        let fine = [0.0, 1.0, 0.5, -0.5, -1.0, -2.0, -3.0, 2.0, 4.0];
+        assert_eq!(super::refine_lobe_min(&fine[..], 2, 5, 2), 6);
+        // Radius 0 keeps the coarse minimum.
+        assert_eq!(super::refine_lobe_min(&fine[..], 2, 5, 0), 5);
+        // Never at or before the zero fall, whatever the finer signal says.
+        let early = [-9.0, 0.0, 0.5, -0.5, -1.0, 0.0];
+        assert_eq!(super::refine_lobe_min(&early[..], 2, 3, 3), 3);
     }
 
     #[test]
