@@ -103,7 +103,7 @@ pub struct CycleDetector {
     rising: bool,
     extreme: (f32, u64),
     /// Confirmed peaks not yet read (at most two within the look-ahead).
-    pending: [Option<(f32, u64)>; 2],
+    pending: [Option<Pending>; 2],
     last_peak: Option<(f32, u64)>,
     last_cycle: Option<CycleRead>,
     last_toe_off: Option<u64>,
@@ -114,6 +114,15 @@ pub struct CycleDetector {
     /// and the peak height as the `f32` that compares as the `f64` does.
     prominence: f32,
     min_peak: f32,
+}
+
+/// A confirmed mid-swing peak not yet read, and a later one within
+/// `min_stride_s` of it (its rival under the distance rule), whose
+/// contest is decided when the first is read ([`rival_wins`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Pending {
+    peak: (f32, u64),
+    rival: Option<(f32, u64)>,
 }
 
 /// What reading one cycle gave.
@@ -187,32 +196,78 @@ impl CycleDetector {
             self.rising = true;
             self.extreme = (w, j);
         }
-        if let Some((_, p)) = self.pending[0] {
-            if j >= p + self.lookahead() {
-                self.pending = [self.pending[1], None];
-                out.stride = self.read_cycle(p, ring, filters);
+        if let Some(e) = self.pending[0] {
+            if j >= e.peak.1 + self.lookahead() && !self.contest(ring, filters) {
+                out.stride = self.read_next(ring, filters);
             }
         }
         out
     }
 
-    /// Applies the distance rule; true when the peak is kept.
+    /// Decides the first pending peak's contest with its rival, if it has
+    /// one: true when the rival, higher on the zero-phase signal, took its
+    /// place (to be read after its own look-ahead: it comes later).
+    fn contest<const N: usize>(&mut self, ring: &Ring<Slot, N>, filters: ToeOffFilters<'_>) -> bool {
+        let Some(e) = self.pending[0] else {
+            return false;
+        };
+        let Some(r) = e.rival else {
+            return false;
+        };
+        self.pending[0] = Some(if rival_wins(ring, e.peak.1, r.1, self.spans.settle_coarse, &filters) {
+            Pending { peak: r, rival: None }
+        } else {
+            Pending { peak: e.peak, rival: None }
+        });
+        self.pending[0] != Some(Pending { peak: e.peak, rival: None })
+    }
+
+    /// Reads the first pending peak's cycle.
+    fn read_next<const N: usize>(
+        &mut self,
+        ring: &Ring<Slot, N>,
+        filters: ToeOffFilters<'_>,
+    ) -> Option<StrideEvents> {
+        let e = self.pending[0]?;
+        self.pending = [self.pending[1], None];
+        self.read_cycle(e.peak.1, ring, filters)
+    }
+
+    /// Applies the distance rule; true when the peak is kept (higher than
+    /// the previous one within `min_stride_s` on the causal signal: it ends
+    /// the stance search there). A peak within `min_stride_s` of a pending
+    /// one becomes that one's rival (the higher of two rivals on the causal
+    /// signal stays), and which of the two is read is decided on the
+    /// zero-phase signal when the first is read ([`rival_wins`]), as the
+    /// batch's `find_peaks` keeps the higher of two close peaks of its
+    /// zero-phase ω_x.
     fn accept(&mut self, peak: (f32, u64)) -> bool {
         if let Some((v, p)) = self.last_peak {
             if peak.1 - p < self.spans.min_distance {
-                // Replace the previous one if it is lower and still pending.
-                let slot = self.pending.iter_mut().flatten().find(|(_, q)| *q == p);
-                match slot {
-                    Some(s) if peak.0 > v => *s = peak,
-                    _ => return false,
+                let entry = self
+                    .pending
+                    .iter_mut()
+                    .flatten()
+                    .find(|e| e.peak.1 == p || e.rival.is_some_and(|r| r.1 == p));
+                let Some(e) = entry else {
+                    // The previous one is read: too late for a contest.
+                    return false;
+                };
+                match e.rival {
+                    Some(r) if peak.0 <= r.0 => return false,
+                    _ => e.rival = Some(peak),
                 }
-                self.last_peak = Some(peak);
-                return true;
+                if peak.0 > v {
+                    self.last_peak = Some(peak);
+                    return true;
+                }
+                return false;
             }
         }
         self.last_peak = Some(peak);
+        let new = Pending { peak, rival: None };
         match self.pending.iter_mut().find(|s| s.is_none()) {
-            Some(s) => *s = Some(peak),
+            Some(s) => *s = Some(new),
             // Two unread peaks within the look-ahead: impossible with
             // min_stride_s ≥ the look-ahead / 2; drop the newest.
             None => return false,
@@ -228,9 +283,10 @@ impl CycleDetector {
     ) -> [Option<StrideEvents>; 2] {
         let mut out = [None; 2];
         for o in &mut out {
-            if let Some((_, p)) = self.pending[0] {
-                self.pending = [self.pending[1], None];
-                *o = self.read_cycle(p, ring, filters);
+            if self.pending[0].is_some() {
+                // The contest first, with the history there is.
+                self.contest(ring, filters);
+                *o = self.read_next(ring, filters);
             }
         }
         out
@@ -340,6 +396,44 @@ fn toe_off_before<const N: usize>(
     }
     let before = backward_pass(f.coarse, d, first, top, |j| ring.get(j).map(|s| s.wx)).skip_while(|&(i, _)| i >= p);
     toe_off(before, span)
+}
+
+/// Whether the rival peak `r` beats the pending peak `p` under the batch's
+/// distance rule: higher on ω_x low-passed zero-phase at
+/// `gyro_low_pass_hz` (the backward pass over the history, as in
+/// [`toe_off_before`]), each peak's height the signal's maximum within
+/// `coarse_delay` samples of it (the causal signal's peaks, compensated at
+/// the low-pass's group delay at 2 Hz, sit within a fraction of that delay
+/// of the zero-phase ones). PyShoe 2017-11-27-11-23-18 at 5.65 s: two
+/// peaks 85 ms apart after the heel's impact, the first higher zero-phase
+/// (7.14 against 6.98 rad/s) and the second causally (7.71 against 7.20);
+/// the batch read the landing after the first, the stream 105 ms later.
+fn rival_wins<const N: usize>(
+    ring: &Ring<Slot, N>,
+    p: u64,
+    r: u64,
+    settle: u64,
+    f: &ToeOffFilters<'_>,
+) -> bool {
+    let Some(newest) = ring.next_index().checked_sub(1) else {
+        return false;
+    };
+    let d = f.coarse_delay;
+    let first = p.saturating_sub(d).max(ring.oldest() + d);
+    let top = (r + d + settle).min(newest + d);
+    if top < first {
+        return false;
+    }
+    let (mut at_p, mut at_r) = (f32::NEG_INFINITY, f32::NEG_INFINITY);
+    for (i, v) in backward_pass(f.coarse, d, first, top, |j| ring.get(j).map(|s| s.wx)) {
+        if i.abs_diff(r) <= d {
+            at_r = at_r.max(v);
+        }
+        if i.abs_diff(p) <= d {
+            at_p = at_p.max(v);
+        }
+    }
+    at_r > at_p
 }
 
 /// The minimum within `radius` samples of `k` of ω_x low-passed zero-phase
