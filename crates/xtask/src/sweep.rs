@@ -821,20 +821,26 @@ RMSE. Running, D_o is the impact burst's onset, kept inside the bracket. Fore-fo
 −10.6 ms, and the 15 Hz high-pass was thought the cause; it is not: it is zero-phase (no group \
 delay to compensate), and the onset itself reads ≈ +5 ms after contact (a throwaway probe on \
 `siana simulate --landing fore-foot --speed 3.5 --rate 400 --seed 11`, not a sweep recording). \
-The bracket's end is: a fore-foot landing's lobe minimum is where the ground turns the rotation \
+The bracket's end was: a fore-foot landing's lobe minimum is where the ground turns the rotation \
 into the heel drop (the raw rate's minimum +2 ms after contact), a lopsided extreme, slow \
 plantar flexion into a fast dorsiflexion, that the 20 Hz low-pass moves 11 ms early (the 40 Hz one \
-3 ms), and the onset is clamped to it. Refining the bracket's end as the toe-off is, to the 40 Hz \
-signal's minimum within 20 ms (no new constant; batch and stream), was tried and not kept: on \
-this 240-recording sweep fore-foot running −10.6 → −3.1 ms (SD 0.5 → 1.0), mid-foot running \
+3 ms), and the onset was clamped to it. The bracket's end is now refined as the toe-off is, to the \
+40 Hz signal's minimum within 20 ms (no new constant; batch and stream, `landing::refine_lobe_min`): \
+on this 240-recording sweep fore-foot running −10.6 → −3.1 ms (SD 0.5 → 1.0), mid-foot running \
 +0.7 → +0.4 ms, the running speed levels' D_o spread 5.1–5.8 → 1.9–2.8 ms, the spread without \
-the mid- and fore-foot walks 5.82 → 2.87 ms, walking unchanged; the shared data's D_o in bounds, \
-stride rule and per-day tables unchanged (pyshoe-vicon jogging mean-speed RMSE 0.167 → \
-0.166 m/s); but the batch moved one landing of the jog 2017-11-27-11-23-18 (2.3–2.6 m/s, 54 \
-clipped gyro readings) that the stream's, bracketed on its causal signal, did not, and the \
-stream-agreement test lost that pair (PyShoe paired 653 → 652), taking its median |Δ length| just \
-past the issue's 1.00 cm, a bound measured with no margin (`tests/stream_agreement.rs`); that \
-landing was not studied for lack of time. What the zero-phase high-pass does do: a heel strike \
+the mid- and fore-foot walks 5.82 ms (its worst level, strap loose 3 mm 40 Hz, was the fore-foot \
+runs' −10.6 ms among the other runs' +0.7–1.0 ms) → 2.87 ms, met; walking unchanged; the shared \
+data's D_o in bounds, stride rule and per-day tables unchanged (pyshoe-vicon jogging mean-speed \
+RMSE 0.167 → 0.166 m/s). It first moved one landing of the jog 2017-11-27-11-23-18 (5.690 → \
+5.685 s) whose stream reading was already 100 ms later (5.790 s), and the stream-agreement test \
+lost that pair (its pairing tolerance is 0.1 s). The disagreement was the mid-swing peak, not the \
+rule: after the heel's impact (≈ 5.62 s: the VICON marker's horizontal speed falls 4.4 → 2.3 m/s \
+in 45 ms, |a| 60 m/s²) ω_x has two peaks 85 ms apart, 5.650 and 5.735 s, the first higher on the \
+batch's zero-phase 20 Hz signal (7.14 against 6.98 rad/s), the second on the stream's causal one \
+(7.71 against 7.20), and the distance rule keeps the higher; both landings lie before the VICON \
+foot is still (5.785 s), the batch's nearer the impact. The stream now decides such a contest on \
+the zero-phase signal, as the batch (`stream::cycles::rival_wins`): PyShoe pairs 653 → 654. \
+What the zero-phase high-pass does do: a heel strike \
 without vibrations (`--no-impacts`) reads its onset −10 ms (the filter's acausal precursor on the \
 sole's compression; +1.5 ms on a causal high-pass of the same order, whose group delay, 22 ms at \
 20 Hz and 2.6 ms at 50 Hz, depends on the burst's spectrum, so no constant compensates it either); \

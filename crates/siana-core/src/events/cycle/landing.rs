@@ -162,12 +162,11 @@ fn refine_max<F: Signal<Value = f64> + ?Sized>(fine: &F, k: u64, radius: u64) ->
 /// peak, the peak searched from the zero fall to `impact_span` past the
 /// lobe minimum; kept inside `[zero_fall, lobe_min]`. No burst above
 /// `min_peak` (none, or the high-pass at Nyquist): the lobe minimum.
-/// That end is the 20 Hz signal's: a fore-foot landing's minimum (the ground
-/// turning the rotation into the heel drop, a lopsided extreme) sits ≈ 11 ms
-/// early there, and the onset clamped to it reads fore-foot runs −10.6 ms
-/// (simulator sweep); refining it on the 40 Hz signal, as the toe-off, was
-/// tried and not kept (docs/accuracy.md, the sweep's prose: batch–stream
-/// agreement).
+/// That end is refined on the 40 Hz signal ([`refine_lobe_min`]): on the
+/// 20 Hz one a fore-foot landing's minimum (the ground turning the rotation
+/// into the heel drop, a lopsided extreme) sits ≈ 11 ms early, and the onset
+/// clamped to it read fore-foot runs −10.6 ms (simulator sweep; −3.1 ms
+/// refined).
 pub(crate) fn impact_onset<S: Signal + ?Sized>(
     burst: &S,
     zero_fall: u64,
