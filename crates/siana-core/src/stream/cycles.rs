@@ -293,6 +293,9 @@ impl CycleDetector {
     }
 
     /// The batch's per-cycle rules (`cycle/landing.rs`) on the history.
+    /// Out of line: its f64 (the duty factor) is per cycle, and
+    /// scripts/mcu.sh's check of the per-sample path stops at this symbol.
+    #[inline(never)]
     fn read_cycle<const N: usize>(
         &mut self,
         p: u64,
@@ -461,4 +464,115 @@ fn refine_min<const N: usize>(
     let top = (hi + settle).min(newest + d);
     let values = backward_pass(f.fine, d, lo, top, |j| ring.get(j).map(Slot::wx_fine_rad_s)).skip_while(|&(i, _)| i > hi);
     least_descending(values, k.min(hi)).unwrap_or(k.min(hi))
+}
+
+#[cfg(all(test, feature = "alloc"))]
+mod tests {
+    use super::*;
+    use crate::dsp::butterworth::{butter, FilterKind};
+    use crate::dsp::filtfilt::sosfiltfilt;
+    use alloc::vec::Vec;
+
+    /// ω_x (local frame: the sensor's gyr_y), rad/s, of PyShoe
+    /// 2017-11-27-11-23-18 from 5.400 to 5.900 s at 200 Hz: the swing's
+    /// peak (5.535 s), the heel's impact (≈ 5.62 s), two peaks after it
+    /// (5.650 and 5.735 s), the stance.
+    const PYSHOE_5_4_S: [f64; 101] = [
+        1.274, 2.314, 2.405, 1.970, 1.865, 1.840, 1.784, 1.881, 2.252, 2.617, 3.013, 3.291, 3.499,
+        3.622, 3.675, 3.770, 3.890, 4.011, 4.107, 4.196, 4.394, 4.621, 5.026, 5.473, 5.780, 6.063,
+        6.158, 6.151, 6.048, 5.933, 5.798, 5.685, 5.638, 5.620, 5.597, 5.481, 5.237, 4.907, 4.379,
+        3.629, 2.676, 1.768, 1.077, 0.598, 0.270, 0.618, 1.737, 3.854, 5.845, 7.308, 8.207, 7.631,
+        5.668, 2.966, 0.436, -1.803, -3.279, -3.537, -3.162, -2.634, -1.458, -0.495, -0.350,
+        -0.828, 1.354, 6.005, 8.134, 8.895, 8.516, 5.741, 3.482, 2.817, 2.622, 3.081, 3.683,
+        3.302, 2.281, 0.770, 0.039, -0.857, -1.322, -1.035, -1.543, -0.873, -0.516, -0.711,
+        -0.774, -0.785, -0.710, -0.593, -0.500, -0.486, -0.483, -0.519, -0.541, -0.570, -0.626,
+        -0.720, -0.878, -1.004, -1.180,
+    ];
+
+    struct Case {
+        /// The contest's verdict, the zero-phase one (`sosfiltfilt`, f64,
+        /// each peak's maximum within the delay) and the causal history's.
+        contest: bool,
+        zero_phase: (f64, f64),
+        causal: bool,
+    }
+
+    /// The history of `x` (200 Hz) as the stream holds it, the peaks near
+    /// `t1` and `t2` found on it, and the three rankings of the two.
+    fn case(x: &[f64], t1: u64, t2: u64) -> Case {
+        let fs = 200.0;
+        let lp = Butter4::new(20.0, FilterKind::LowPass, fs).unwrap();
+        let d = libm::round(lp.group_delay_samples(2.0, fs)) as u64;
+        let filters = ToeOffFilters {
+            coarse: &lp,
+            coarse_delay: d,
+            fine: &lp,
+            fine_delay: d,
+        };
+        let zero_phase = sosfiltfilt(&butter(4, 20.0, FilterKind::LowPass, fs).unwrap(), x).unwrap();
+        let mut f = lp;
+        let y: Vec<f32> = x.iter().map(|&v| f.push(v as f32)).collect();
+        // Slot j holds the causal output at j + d (compensated).
+        let mut ring: Ring<Slot, 512> = Ring::new(Slot::default());
+        for &wx in &y[d as usize..] {
+            ring.push(Slot { wx, ..Slot::default() });
+        }
+        let wx = |k: u64| ring.get(k).unwrap().wx;
+        let peak_near = |at: u64| (at - 6..=at + 6).max_by(|&a, &b| wx(a).total_cmp(&wx(b))).unwrap();
+        let (p, r) = (peak_near(t1), peak_near(t2));
+        let zp_max = |k: u64| {
+            (k - d..=k + d)
+                .map(|i| zero_phase[i as usize])
+                .fold(f64::NEG_INFINITY, f64::max)
+        };
+        Case {
+            contest: rival_wins(&ring, p, r, settle_samples(20.0, fs), &filters),
+            zero_phase: (zp_max(p), zp_max(r)),
+            causal: wx(r) > wx(p),
+        }
+    }
+
+    #[test]
+    fn the_rival_contest_ranks_the_recorded_peaks_as_the_batch() {
+        // 0.5 s of the edge values either side (the filters' memory is
+        // ≈ 40 ms): the two peaks at 150 and 167.
+        let x: Vec<f64> = core::iter::repeat_n(PYSHOE_5_4_S[0], 100)
+            .chain(PYSHOE_5_4_S)
+            .chain(core::iter::repeat_n(PYSHOE_5_4_S[100], 100))
+            .collect();
+        let c = case(&x, 150, 167);
+        // Zero-phase the first is higher (the batch's 7.14 against 6.98
+        // rad/s, there on the calibrated rate), causally the second: the
+        // contest keeps the first.
+        assert!(c.zero_phase.0 > c.zero_phase.1 + 0.05, "{:?}", c.zero_phase);
+        assert!(c.causal);
+        assert!(!c.contest);
+    }
+
+    /// Two peaks 85 ms apart at 200 Hz, the first narrow, the second
+    /// broader, the second's height stepped through the first's.
+    #[test]
+    fn the_rival_contest_ranks_two_close_peaks_as_the_zero_phase_signal() {
+        let mut compared = 0;
+        for step in 0..41 {
+            let h2 = 0.8 + 0.01 * step as f64;
+            let x: Vec<f64> = (0..400)
+                .map(|k| {
+                    let g = |at: f64, width: f64| {
+                        let z = (k as f64 - at) / width;
+                        libm::exp(-0.5 * z * z)
+                    };
+                    g(150.0, 1.5) + h2 * g(167.0, 3.0)
+                })
+                .collect();
+            let c = case(&x, 150, 167);
+            let (zp, zr) = c.zero_phase;
+            if (zp - zr).abs() < 1e-3 {
+                continue; // a tie within the f32 history's precision
+            }
+            compared += 1;
+            assert_eq!(c.contest, zr > zp, "h2 {h2}: zero-phase {zp} vs {zr}");
+        }
+        assert!(compared >= 30, "{compared}");
+    }
 }
