@@ -180,6 +180,25 @@ pub struct ClipSettings {
     /// stances speak ([`ExcessPrior`]; module doc, "The excess inside its
     /// bound").
     pub prior: ExcessPrior,
+    /// Where each flank's tangent starts ([`FlankTangent`]; module doc,
+    /// "The tangents through the free readings").
+    pub tangent: FlankTangent,
+}
+
+/// Where the flanks' tangents that bound a clipped run's excess start
+/// (`excess_variance`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum FlankTangent {
+    /// Through the last free reading before the run and the first after
+    /// it, where the run's own readings allow a concave top (each tangent
+    /// reaches the full scale by the run's first or last reading: `s ≥
+    /// gap`); through the full scale on the runs whose readings refute it.
+    #[default]
+    FreeReading,
+    /// The rule before it (kept for the accuracy report's before/after
+    /// table): each tangent through the full scale at the free reading's
+    /// instant, looser by that reading's gap below the full scale.
+    FullScale,
 }
 
 /// The prior of a clipped reading's excess `e_j` (the rate it misses), whose
@@ -210,6 +229,7 @@ impl Default for ClipSettings {
             excess_ratio: 1.0,
             passes: 2,
             prior: ExcessPrior::Uniform,
+            tangent: FlankTangent::FreeReading,
         }
     }
 }
@@ -346,6 +366,7 @@ impl GyroClipping {
             &full_scale,
             settings.excess_ratio,
             settings.prior,
+            settings.tangent,
         );
         GyroClipping {
             samples,
@@ -707,6 +728,7 @@ fn excess_variance(
     full_scale: &[f64; 3],
     cap: f64,
     prior: ExcessPrior,
+    tangent: FlankTangent,
 ) -> (Vec<[f64; 3]>, Vec<[f64; 3]>) {
     // The prior's SD per unit of bound: 1/√12 for a uniform on [0, b].
     let spread = match prior {
@@ -744,10 +766,35 @@ fn excess_variance(
             let b = a + (j - i);
             let s_in = if a >= 2 { slope(a - 1, a - 2) } else { ceiling };
             let s_out = if b + 1 < n { slope(b, b + 1) } else { ceiling };
+            // How far the free readings next to the run sit below the full
+            // scale (0 at the recording's edge).
+            let fs = full_scale[axis];
+            let gap = |k: usize| {
+                let g = fs - f64::from(sign) * x(k);
+                if g.is_finite() {
+                    g.max(0.0)
+                } else {
+                    0.0
+                }
+            };
+            let gap_in = if a >= 1 { gap(a - 1) } else { 0.0 };
+            let gap_out = if b < n { gap(b) } else { 0.0 };
+            // A concave top lies under the tangents through the free
+            // readings, and each of them must then reach the full scale by
+            // the run's first (last) reading, which is at least the full
+            // scale: s_in ≥ gap_in and s_out ≥ gap_out. A run that
+            // violates it was entered (or left) faster than its flank's
+            // last step, not concave there (a landing impact's spike), and
+            // keeps the looser lines through the full scale.
+            let concave = s_in >= gap_in && s_out >= gap_out;
+            let (gap_in, gap_out) = match (tangent, concave) {
+                (FlankTangent::FreeReading, true) => (gap_in, gap_out),
+                _ => (0.0, 0.0),
+            };
             let mut total = 0.0f64;
             for ((&k, o), bd) in samples[i..j].iter().zip(&mut out[i..j]).zip(&mut bounds[i..j]) {
-                let from_entry = s_in * (k - a + 1) as f64;
-                let from_exit = s_out * (b - k) as f64;
+                let from_entry = (s_in * (k - a + 1) as f64 - gap_in).max(0.0);
+                let from_exit = (s_out * (b - k) as f64 - gap_out).max(0.0);
                 let b = from_entry.min(from_exit).min(ceiling);
                 bd[axis] = b;
                 let next = total + spread * b;
@@ -786,6 +833,58 @@ mod tests {
                 Vec3::new(0.1, peak.clamp(-limit, limit), -0.05)
             })
             .collect()
+    }
+
+    /// The bound b_k of the y run `a..b` of `gyr` clamped at `fs`: the
+    /// flanks' tangents (the slope of the last two free readings either
+    /// side) through the free readings next to the run, capped at `fs`.
+    fn tangent_bound(gyr: &[Vec3], a: usize, b: usize, k: usize, fs: f64) -> f64 {
+        let y = |k: usize| gyr[k].y();
+        let (s_in, s_out) = ((y(a - 1) - y(a - 2)).abs(), (y(b) - y(b + 1)).abs());
+        let (gap_in, gap_out) = (fs - y(a - 1), fs - y(b));
+        assert!(s_in >= gap_in && s_out >= gap_out, "a concave top");
+        (s_in * (k - a + 1) as f64 - gap_in)
+            .max(0.0)
+            .min((s_out * (b - k) as f64 - gap_out).max(0.0))
+            .min(fs)
+    }
+
+    #[test]
+    fn a_run_whose_readings_refute_a_concave_top_keeps_the_full_scale_tangents() {
+        // A spike entered faster than its flank's last step (convex): the
+        // reading before the run sits 3 rad/s under the full scale, the
+        // step into it is 1 rad/s, so the tangent through it reaches the
+        // full scale only 3 samples into the run.
+        let mut gyr = vec![Vec3::ZERO; 40];
+        for (k, v) in [(10, 2.0), (11, 3.0), (12, 4.0), (13, 7.0), (14, 7.0), (15, 7.0), (16, 7.0)] {
+            gyr[k] = Vec3::new(0.0, v, 0.0);
+        }
+        for (k, v) in [(17, 6.5), (18, 5.5), (19, 4.5), (20, 3.0)] {
+            gyr[k] = Vec3::new(0.0, v, 0.0);
+        }
+        let given = ClipSettings {
+            range: GyroRange::FullScale { rad_s: 7.0 },
+            ..ClipSettings::default()
+        };
+        let full_scale = ClipSettings {
+            tangent: FlankTangent::FullScale,
+            ..given
+        };
+        let bounds = |gyr: &[Vec3], s: &ClipSettings| {
+            let c = GyroClipping::detect(gyr, s, &DeclipSettings::default());
+            c.bound.iter().map(|b| b[1]).collect::<Vec<f64>>()
+        };
+        // Refuted: both rules give the lines through the full scale,
+        // min(1 (k − 12), 1 (17 − k)).
+        assert_eq!(bounds(&gyr, &given), vec![1.0, 2.0, 2.0, 1.0]);
+        assert_eq!(bounds(&gyr, &full_scale), bounds(&gyr, &given));
+        // Entered at 3 rad/s per sample from 1 rad/s under the full scale
+        // (concave enough): the tangents through the free readings,
+        // min(3 (k − 12) − 1, 1 (17 − k) − 0.5).
+        gyr[12] = Vec3::new(0.0, 6.0, 0.0);
+        gyr[11] = Vec3::new(0.0, 3.0, 0.0);
+        assert_eq!(bounds(&gyr, &given), vec![2.0, 2.5, 1.5, 0.5]);
+        assert_eq!(bounds(&gyr, &full_scale), vec![3.0, 3.0, 2.0, 1.0]);
     }
 
     #[test]
@@ -828,16 +927,9 @@ mod tests {
             .iter()
             .map(|&k| c.attitude_noise(k, Quat::IDENTITY, dt)[3])
             .sum();
-        // b_j: the concave top's bound from the flanks' slopes, capped.
-        let y = |k: usize| gyr[k].y();
-        let (s_in, s_out) = ((y(a - 1) - y(a - 2)).abs(), (y(b) - y(b + 1)).abs());
-        let sum: f64 = (a..b)
-            .map(|k| {
-                (s_in * (k - a + 1) as f64)
-                    .min(s_out * (b - k) as f64)
-                    .min(7.0)
-            })
-            .sum();
+        // b_j: the concave top's bound from the flanks' tangents through
+        // the free readings next to the run, capped.
+        let sum: f64 = (a..b).map(|k| tangent_bound(&gyr, a, b, k, 7.0)).sum();
         // The default prior's SD: uniform on [0, b_j], b_j/√12.
         let sd = sum * dt / 12f64.sqrt();
         let want = sd * sd;
@@ -963,7 +1055,6 @@ mod tests {
                 (k, q)
             })
             .collect();
-        let y = |k: usize| gyr[k].y();
         for (settings, uniform) in [(ClipSettings::default(), true), (previous, false)] {
             let c = GyroClipping::detect(&gyr, &settings, &DeclipSettings::default());
             let original = c.readings_of(&gyr);
@@ -971,12 +1062,7 @@ mod tests {
             // test above).
             let run: Vec<usize> = (0..200).filter(|&k| c.run(k)[1] != 0).collect();
             let (a, b) = (run[0], run[run.len() - 1] + 1);
-            let (s_in, s_out) = ((y(a - 1) - y(a - 2)).abs(), (y(b) - y(b + 1)).abs());
-            let bound = |k: usize| {
-                (s_in * (k - a + 1) as f64)
-                    .min(s_out * (b - k) as f64)
-                    .min(7.0)
-            };
+            let bound = |k: usize| tangent_bound(&gyr, a, b, k, 7.0);
             // The first pass's nominal: the prior's mean (uniform: half the
             // bound; the previous prior: the reading).
             let mut start = gyr.clone();
