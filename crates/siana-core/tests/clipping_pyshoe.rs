@@ -153,3 +153,127 @@ fn clipped_gyroscopes_keep_the_strides_and_the_distance() {
     }
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
+
+/// What the clipped runs truly missed (the unclipped trial holds it)
+/// against the flanks' bound b_j the model holds each restoration under
+/// (`GyroClipping::excess_bounds`), per level, day and kind of run (a
+/// landing's impact: an acceleration over 3 g within 4 samples of the run,
+/// clip2's split; else a swing's peak), for the runs whose readings allow a
+/// concave top (`FlankTangent::FreeReading`: each tangent through its
+/// free reading reaches the full scale by the run's first or last reading)
+/// and for the rest, and both with the tangents through the full scale
+/// (`FlankTangent::FullScale`). Asserts the physics the tight bound stands
+/// on: over the runs that allow a concave top, the true excess summed stays
+/// under the bound summed, per level, day and kind. (It is no bound per
+/// run: a real top is not exactly concave, and some runs exceed it; the
+/// p90 printed says how far.)
+#[test]
+fn the_clipped_runs_true_excess_against_the_flanks_bound() {
+    use siana_core::strides::clipping::{ClipSettings, FlankTangent, GyroClipping};
+    use siana_core::strides::declip::DeclipSettings;
+    use std::collections::BTreeMap;
+    let Some(dir) = common::data_dir("clipped runs' true excess", &["pyshoe-vicon"]) else {
+        return;
+    };
+    let g = 9.80665;
+    let tight = ClipSettings::default();
+    assert_eq!(tight.tangent, FlankTangent::FreeReading);
+    let loose = ClipSettings {
+        tangent: FlankTangent::FullScale,
+        ..tight
+    };
+    // (level, day, kind, allows a concave top) → runs, Σ true excess,
+    // Σ bound (tight, loose), the runs' true / tight bound.
+    type Tally = (usize, f64, f64, f64, Vec<f64>);
+    let mut by: BTreeMap<(String, String, &str, bool), Tally> = BTreeMap::new();
+    for (path, gait) in trials(&dir) {
+        if !gait {
+            continue;
+        }
+        let name = path.file_stem().and_then(|s| s.to_str()).unwrap_or("?");
+        let day = name.get(..10).unwrap_or("").to_string();
+        let series = common::read_pyshoe(&path);
+        let raw = &series.gyr_rad_s;
+        let n = raw.len();
+        for limit in LEVELS_RAD_S {
+            let c = clipped(&series, limit);
+            let declip = DeclipSettings::default();
+            let found = GyroClipping::detect(&c.gyr_rad_s, &tight, &declip);
+            let before = GyroClipping::detect(&c.gyr_rad_s, &loose, &declip);
+            let fs = found.full_scale_rad_s;
+            assert_eq!(fs, before.full_scale_rad_s);
+            // Runs per raw axis: (start, samples, Σ true, Σ tight, Σ loose).
+            let mut runs: Vec<(usize, usize, usize, f64, f64, f64)> = Vec::new();
+            let mut open: [Option<usize>; 3] = [None; 3];
+            for ((k, place, b), (k2, _, b_loose)) in
+                found.excess_bounds().zip(before.excess_bounds())
+            {
+                assert_eq!(k, k2);
+                for axis in 0..3 {
+                    let m = place[axis];
+                    if m == 0 {
+                        open[axis] = None;
+                        continue;
+                    }
+                    if m.abs() == 1 || open[axis].is_none() {
+                        runs.push((axis, k, 0, 0.0, 0.0, 0.0));
+                        open[axis] = Some(runs.len() - 1);
+                    }
+                    let Some(r) = open[axis].and_then(|i| runs.get_mut(i)) else {
+                        continue;
+                    };
+                    let sign = f64::from(m.signum());
+                    r.2 += 1;
+                    r.3 += (sign * raw[k].0[axis] - fs[axis]).max(0.0);
+                    r.4 += b[axis];
+                    r.5 += b_loose[axis];
+                }
+            }
+            for (axis, start, len, e, b, b_loose) in runs {
+                let _ = axis;
+                let end = start + len;
+                let impact = (start.saturating_sub(4)..(end + 4).min(n))
+                    .any(|k| series.acc_m_s2[k].norm() > 3.0 * g);
+                let kind = if impact { "impact" } else { "swing" };
+                // Tight where the readings allow a concave top.
+                let concave = b < b_loose;
+                let t = by
+                    .entry((format!("{limit}"), day.clone(), kind, concave))
+                    .or_default();
+                t.0 += 1;
+                t.1 += e;
+                t.2 += b;
+                t.3 += b_loose;
+                if b > 0.0 {
+                    t.4.push(e / b);
+                }
+            }
+        }
+    }
+    let mut failures = Vec::new();
+    for ((limit, day, kind, concave), (n, e, b, b_loose, mut r)) in by {
+        r.sort_by(f64::total_cmp);
+        let q = |f: f64| {
+            r.get(((r.len() as f64 - 1.0) * f).round() as usize)
+                .copied()
+                .unwrap_or(f64::NAN)
+        };
+        let what = if concave { "concave top" } else { "through the full scale" };
+        eprintln!(
+            "EXCESS ±{limit} {day} {kind} ({what}): {n} runs, Σ true {:.3} rad, bound {:.3} rad (true/bound {:.2}; through the full scale {:.3} rad, {:.2}), runs p50/p90 {:.2}/{:.2}",
+            e * 0.005,
+            b * 0.005,
+            e / b,
+            b_loose * 0.005,
+            e / b_loose,
+            q(0.5),
+            q(0.9)
+        );
+        if concave && e > b {
+            failures.push(format!(
+                "±{limit} {day} {kind}: true {e} over the bound {b}"
+            ));
+        }
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}

@@ -455,6 +455,18 @@ impl GyroClipping {
         }
     }
 
+    /// Per clipped sample, in time order: the sample, its place in its run
+    /// per raw axis (1, 2, …; negative at the negative full scale, 0 where
+    /// that axis did not clip) and the bound b_j of its excess per raw axis,
+    /// rad/s (`excess_variance`). For tests and diagnostics.
+    pub fn excess_bounds(&self) -> impl Iterator<Item = (usize, [i16; 3], [f64; 3])> + '_ {
+        self.samples
+            .iter()
+            .zip(&self.runs)
+            .zip(&self.bound)
+            .map(|((&k, &r), &b)| (k, r, b))
+    }
+
     /// Whether any reading clipped.
     pub fn is_empty(&self) -> bool {
         self.readings == 0
