@@ -8,18 +8,22 @@
 //! `--gyro-range` would give it.
 //!
 //! Measured at this commit (issue 17's excess prior, uniform inside the
-//! flanks' bound: `ClipSettings::prior`): the stride count holds on all 44
-//! recordings at all three levels both ways; with the full scale found in
-//! the data (the accuracy report's "Gyroscope clipping" test) the distance
-//! holds on every gait trial at every level (worst −1.8 % at ±5.2 on
-//! 2017-11-22-11-49-29, −1.4 % at ±7 and −1.2 % at ±8.7), so the test holds
+//! flanks' bound, `ClipSettings::prior`, the flanks' tangents through the
+//! free readings where the run allows a concave top, `ClipSettings::tangent`):
+//! the stride count holds on all 44 recordings at all three levels both
+//! ways; with the full scale found in the data (the accuracy report's
+//! "Gyroscope clipping" test) the distance holds on every gait trial at
+//! every level (worst +1.9 % at ±5.2 on 2017-12-15-18-00-40, −1.9 % on
+//! 2017-11-27-11-22-22, −1.4 % at ±7 and −1.2 % at ±8.7), so the test holds
 //! each trial there. With the full scale given it holds per trial at ±7
-//! and ±8.7 (worst −1.3 %); at ±5.2 2017-12-15-18-00-40 reads +2.04 % (30
+//! and ±8.7 (worst −1.5 %); at ±5.2 2017-12-15-18-00-40 reads +2.3 % (30
 //! of 31), so given at ±5.2 and ±7 the test holds the target on the
-//! distance summed over the gait trials (measured −0.6 and −0.4 %) and
-//! prints the per-trial misses. (Before that prior, from the data: 31, 31
-//! and 31 of 31 within 2 %, worst −2.0, −1.8 and −1.2 %, docs/accuracy.md
-//! at commit cd0c9bf.)
+//! distance summed over the gait trials (measured −0.43 and −0.29 %) and
+//! prints the per-trial misses. (With the tangents through the full scale:
+//! from the data worst −1.8, −1.4, −1.2 %, given +2.04 % on
+//! 2017-12-15-18-00-40, pooled −0.6 and −0.4 %. Before that prior, from the
+//! data: 31, 31 and 31 of 31 within 2 %, worst −2.0, −1.8 and −1.2 %,
+//! docs/accuracy.md at commit cd0c9bf.)
 
 mod common;
 
@@ -258,7 +262,11 @@ fn the_clipped_runs_true_excess_against_the_flanks_bound() {
                 .copied()
                 .unwrap_or(f64::NAN)
         };
-        let what = if concave { "concave top" } else { "through the full scale" };
+        let what = if concave {
+            "concave top"
+        } else {
+            "through the full scale"
+        };
         eprintln!(
             "EXCESS ±{limit} {day} {kind} ({what}): {n} runs, Σ true {:.3} rad, bound {:.3} rad (true/bound {:.2}; through the full scale {:.3} rad, {:.2}), runs p50/p90 {:.2}/{:.2}",
             e * 0.005,

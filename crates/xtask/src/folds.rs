@@ -623,9 +623,9 @@ const CHOSEN: &[Chosen] = &[
     },
     Chosen {
         what: "gyroscope clipping: the excess of a clipped reading, its prior, passes",
-        value: "uniform between the full scale and the flanks' slope bound b_j (capped at 1.0 × full scale): start at b_j/2, SD b_j/√12, held in [0, b_j]; 2 passes",
+        value: "uniform between the full scale and the flanks' slope bound b_j (the tangents through the free readings next to the run where its readings allow a concave top, else through the full scale; capped at 1.0 × full scale): start at b_j/2, SD b_j/√12, held in [0, b_j]; 2 passes",
         code: "strides/clipping.rs `ClipSettings`",
-        designed_on: "physics (a swing peak is concave at its top; it rarely reaches twice the range); passes chosen on all PyShoe trials clipped at ±5.2 rad/s (1 pass: 8 of 31 trials beyond 2 %, 2 passes: 3, with the bound 2); the cap alone insensitive over 0.25–4 × full scale; the uniform prior (no constant) adopted on all PyShoe trials after the landing-impact runs of 2017-11-27 and 2017-12-15 were over-restored (every day moves the right way or stays: the before/after table above)",
+        designed_on: "physics (a swing peak is concave at its top; it rarely reaches twice the range); passes chosen on all PyShoe trials clipped at ±5.2 rad/s (1 pass: 8 of 31 trials beyond 2 %, 2 passes: 3, with the bound 2); the cap alone insensitive over 0.25–4 × full scale; the uniform prior (no constant) adopted on all PyShoe trials after the landing-impact runs of 2017-11-27 and 2017-12-15 were over-restored (every day moves the right way or stays: the before/after table above); the tangents through the free readings (no constant; a run whose readings refute a concave top keeps the full scale's) adopted on all PyShoe trials clamped at ±5.2, ±7 and ±8.7 rad/s against the same trials unclipped (strides/clipping.rs module doc, \"The tangents through the free readings\")",
         days: &["2017-11-22", "2017-11-27", "2017-12-15"],
         moves: Kind::Fast,
     },

@@ -45,11 +45,51 @@
 //! them cost 6,400 instructions per sample). The excess has a physical
 //! bound b_j at each sample: a swing's rate peak is concave at its top, so
 //! its slope only falls across the run, and the true rate stays under the
-//! lines of the flanks' slopes from the last free reading before and the
-//! first after (`excess_variance`); it is capped at
+//! lines of the flanks' slopes through the last free reading before and the
+//! first after (`excess_variance`; "The tangents through the free
+//! readings" below); it is capped at
 //! [`ClipSettings::excess_ratio`] times the full scale (a foot whose swing
 //! peaks past a sensor's range rarely reaches twice it). A short plateau
 //! entered slowly can then hide little, a long one a lot.
+//!
+//! The tangents through the free readings ([`ClipSettings::tangent`],
+//! issue 17). The free reading next to a run sits below the full scale by
+//! its gap, so the tangent through it is lower than a line of the same
+//! slope through the full scale, by that gap at every clipped sample (the
+//! rule before, [`FlankTangent::FullScale`]: 2–4 times the true excess on
+//! the shallow clips, clip2, session 16). But the tangent bounds only a
+//! concave top, and a run's own readings can refute that: a concave rate
+//! past the free reading rises at most by the step into it, so the first
+//! clipped reading, at least the full scale, needs `s_in ≥ gap_in` (and
+//! the last `s_out ≥ gap_out`). A run that fails either was entered (or
+//! left) faster than its flank's last step — a landing impact's spike, or a
+//! peak with a shoulder — and keeps the lines through the full scale; no
+//! constant is chosen. Measured on the PyShoe gait trials clamped at ±5.2 /
+//! ±7 / ±8.7 rad/s against the unclipped trial (every run of the exact clamp,
+//! any length, by a throwaway probe, bound2, session 17; at ±8.7 the
+//! truth itself stops at the sensor's own ≈ 9.2 rad/s): the runs that fail the test have a true
+//! excess pooled per day of 0.94–1.18 / 0.76–1.26 / 0.35–0.43 of the tight
+//! tangents (the tangents through the full scale: 0.74–0.82 / 0.54–0.65 /
+//! 0.15–0.24), and exceed them on 66–79 % / 54–77 % / 10–50 % of runs; the
+//! runs that pass 0.64–0.67 / 0.50–0.65 / 0.23–0.26, exceeding them on
+//! 17–24 % / 16–22 % / 0–8 % of runs (no bound per run: a real top is not
+//! exactly concave; `tests/clipping_pyshoe.rs`, the runs as the batch
+//! finds them, asserts it pooled per level, day and kind). On the shared
+//! data (`cargo xtask strides`, mid-stance strides without VICON holds,
+//! RMSE / bias, full scale → this rule): 2017-11-27 jogging 3.37 / −1.26 →
+//! 3.29 / −1.18 cm, its strides ≥ 2 m/s 3.39 / −1.05 → 3.33 / −0.85;
+//! 2017-12-15 jogging 3.52 / −2.19 → 3.51 / −2.14; 2017-11-22 walking 1.90
+//! / −0.13 unchanged; 2017-12-15 walking 3.11 / −0.19 → 3.20 / −0.04 (one
+//! stride, 2017-12-15-18-00-40 at 6.35 s, +6.1 → +7.3 cm); the jogging
+//! pool 3.39 / −1.39 → 3.32 / −1.31, walking 2.05 / −0.14 → 2.06 / −0.12.
+//! Not kept: the tight tangents on every run (the lead's experiment,
+//! f8aaf09: jogging 3.1 / −0.9 cm but ±5.2 rad/s 29 of 31, 2017-12-15-18-00-40
+//! +9.1 %); only on flanks whose slope falls towards the run (973f163: still
+//! 29 of 31); the test above per flank instead of per run (each flank's
+//! tangent through its reading where that flank passes: jogging 3.26 /
+//! −1.27 cm, every day at least as good, but ±5.2 rad/s 30 of 31,
+//! 2017-12-15-18-00-40 +2.7 %: a refuted flank says the top is not concave,
+//! so the other flank's tangent is no bound either).
 //!
 //! The excess inside its bound ([`ClipSettings::prior`], issue 17). All the
 //! physics says of the excess is `0 ≤ e_j ≤ b_j` (the true rate is at least
@@ -120,7 +160,9 @@
 //! Measured: every shared PyShoe gait trial's gyroscope clamped at ±8.7,
 //! ±7 and ±5.2 rad/s keeps its stride count and its distance within 2 % of
 //! the unclipped run on 31, 31 and 31 of 31 trials (worst −1.2, −1.4,
-//! −1.8 %; with the prior before, 31 of 31 each, worst −1.2, −1.8, −2.0 %;
+//! +1.9 %, 2017-12-15-18-00-40; with the tangents through the full scale
+//! −1.2, −1.4, −1.8 %; with the prior before, 31 of 31 each, worst −1.2,
+//! −1.8, −2.0 %;
 //! the shape restoration: 30, 21 and 5, worst +33 %;
 //! `tests/clipping_pyshoe.rs`, docs/accuracy.md "Gyroscope clipping"); on
 //! the simulator (2.2–5 m/s through ±400 and ±300 °/s against ±2000 °/s)
@@ -723,9 +765,12 @@ impl GyroClipping {
 /// multiplied by Δt²; module doc), and the physical bound b_j of its excess,
 /// rad/s. A swing's rate peak is concave at its top, so its slope only
 /// falls across the run: past the last free reading `x_{a−1}` the true rate
-/// is at most `FS + s_in (j − a + 1)`, `s_in` the slope into that reading
-/// (`|x_{a−1} − x_{a−2}|`, per sample), and likewise before the first free
-/// reading after it. b_j is the smaller of the two (capped at `cap × FS`):
+/// is at most `x_{a−1} + s_in (j − a + 1)`, `s_in` the slope into that
+/// reading (`|x_{a−1} − x_{a−2}|`, per sample), and likewise before the
+/// first free reading after it ([`FlankTangent::FreeReading`]; where the
+/// run's readings refute a concave top, `s_in` below the gap `FS − x_{a−1}`
+/// or `s_out` below its own, and with [`FlankTangent::FullScale`], the
+/// lines start at FS instead). b_j is the smaller of the two (capped at `cap × FS`):
 /// a run of 2 samples entered at 1 rad/s per sample can hide at most ≈ 1
 /// rad/s, a run of 20 some 10. Without a flank (the run at the recording's
 /// edge) the cap is the bound. Over a run the increments sum to
