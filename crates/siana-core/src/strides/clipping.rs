@@ -45,11 +45,51 @@
 //! them cost 6,400 instructions per sample). The excess has a physical
 //! bound b_j at each sample: a swing's rate peak is concave at its top, so
 //! its slope only falls across the run, and the true rate stays under the
-//! lines of the flanks' slopes from the last free reading before and the
-//! first after (`excess_variance`); it is capped at
+//! lines of the flanks' slopes through the last free reading before and the
+//! first after (`excess_variance`; "The tangents through the free
+//! readings" below); it is capped at
 //! [`ClipSettings::excess_ratio`] times the full scale (a foot whose swing
 //! peaks past a sensor's range rarely reaches twice it). A short plateau
 //! entered slowly can then hide little, a long one a lot.
+//!
+//! The tangents through the free readings ([`ClipSettings::tangent`],
+//! issue 17). The free reading next to a run sits below the full scale by
+//! its gap, so the tangent through it is lower than a line of the same
+//! slope through the full scale, by that gap at every clipped sample (the
+//! rule before, [`FlankTangent::FullScale`]: 2–4 times the true excess on
+//! the shallow clips, clip2, session 16). But the tangent bounds only a
+//! concave top, and a run's own readings can refute that: a concave rate
+//! past the free reading rises at most by the step into it, so the first
+//! clipped reading, at least the full scale, needs `s_in ≥ gap_in` (and
+//! the last `s_out ≥ gap_out`). A run that fails either was entered (or
+//! left) faster than its flank's last step — a landing impact's spike, or a
+//! peak with a shoulder — and keeps the lines through the full scale; no
+//! constant is chosen. Measured on the PyShoe gait trials clamped at ±5.2 /
+//! ±7 / ±8.7 rad/s against the unclipped trial (every run of the exact clamp,
+//! any length, by a throwaway probe, bound2, session 17; at ±8.7 the
+//! truth itself stops at the sensor's own ≈ 9.2 rad/s): the runs that fail the test have a true
+//! excess pooled per day of 0.94–1.18 / 0.76–1.26 / 0.35–0.43 of the tight
+//! tangents (the tangents through the full scale: 0.74–0.82 / 0.54–0.65 /
+//! 0.15–0.24), and exceed them on 66–79 % / 54–77 % / 10–50 % of runs; the
+//! runs that pass 0.64–0.67 / 0.50–0.65 / 0.23–0.26, exceeding them on
+//! 17–24 % / 16–22 % / 0–8 % of runs (no bound per run: a real top is not
+//! exactly concave; `tests/clipping_pyshoe.rs`, the runs as the batch
+//! finds them, asserts it pooled per level, day and kind). On the shared
+//! data (`cargo xtask strides`, mid-stance strides without VICON holds,
+//! RMSE / bias, full scale → this rule): 2017-11-27 jogging 3.37 / −1.26 →
+//! 3.29 / −1.18 cm, its strides ≥ 2 m/s 3.39 / −1.05 → 3.33 / −0.85;
+//! 2017-12-15 jogging 3.52 / −2.19 → 3.51 / −2.14; 2017-11-22 walking 1.90
+//! / −0.13 unchanged; 2017-12-15 walking 3.11 / −0.19 → 3.20 / −0.04 (one
+//! stride, 2017-12-15-18-00-40 at 6.35 s, +6.1 → +7.3 cm); the jogging
+//! pool 3.39 / −1.39 → 3.32 / −1.31, walking 2.05 / −0.14 → 2.06 / −0.12.
+//! Not kept: the tight tangents on every run (the lead's experiment,
+//! f8aaf09: jogging 3.1 / −0.9 cm but ±5.2 rad/s 29 of 31, 2017-12-15-18-00-40
+//! +9.1 %); only on flanks whose slope falls towards the run (973f163: still
+//! 29 of 31); the test above per flank instead of per run (each flank's
+//! tangent through its reading where that flank passes: jogging 3.26 /
+//! −1.27 cm, every day at least as good, but ±5.2 rad/s 30 of 31,
+//! 2017-12-15-18-00-40 +2.7 %: a refuted flank says the top is not concave,
+//! so the other flank's tangent is no bound either).
 //!
 //! The excess inside its bound ([`ClipSettings::prior`], issue 17). All the
 //! physics says of the excess is `0 ≤ e_j ≤ b_j` (the true rate is at least
@@ -120,7 +160,9 @@
 //! Measured: every shared PyShoe gait trial's gyroscope clamped at ±8.7,
 //! ±7 and ±5.2 rad/s keeps its stride count and its distance within 2 % of
 //! the unclipped run on 31, 31 and 31 of 31 trials (worst −1.2, −1.4,
-//! −1.8 %; with the prior before, 31 of 31 each, worst −1.2, −1.8, −2.0 %;
+//! +1.9 %, 2017-12-15-18-00-40; with the tangents through the full scale
+//! −1.2, −1.4, −1.8 %; with the prior before, 31 of 31 each, worst −1.2,
+//! −1.8, −2.0 %;
 //! the shape restoration: 30, 21 and 5, worst +33 %;
 //! `tests/clipping_pyshoe.rs`, docs/accuracy.md "Gyroscope clipping"); on
 //! the simulator (2.2–5 m/s through ±400 and ±300 °/s against ±2000 °/s)
@@ -180,6 +222,25 @@ pub struct ClipSettings {
     /// stances speak ([`ExcessPrior`]; module doc, "The excess inside its
     /// bound").
     pub prior: ExcessPrior,
+    /// Where each flank's tangent starts ([`FlankTangent`]; module doc,
+    /// "The tangents through the free readings").
+    pub tangent: FlankTangent,
+}
+
+/// Where the flanks' tangents that bound a clipped run's excess start
+/// (`excess_variance`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum FlankTangent {
+    /// Through the last free reading before the run and the first after
+    /// it, where the run's own readings allow a concave top (each tangent
+    /// reaches the full scale by the run's first or last reading: `s ≥
+    /// gap`); through the full scale on the runs whose readings refute it.
+    #[default]
+    FreeReading,
+    /// The rule before it (kept for the accuracy report's before/after
+    /// table): each tangent through the full scale at the free reading's
+    /// instant, looser by that reading's gap below the full scale.
+    FullScale,
 }
 
 /// The prior of a clipped reading's excess `e_j` (the rate it misses), whose
@@ -210,6 +271,7 @@ impl Default for ClipSettings {
             excess_ratio: 1.0,
             passes: 2,
             prior: ExcessPrior::Uniform,
+            tangent: FlankTangent::FreeReading,
         }
     }
 }
@@ -346,6 +408,7 @@ impl GyroClipping {
             &full_scale,
             settings.excess_ratio,
             settings.prior,
+            settings.tangent,
         );
         GyroClipping {
             samples,
@@ -432,6 +495,18 @@ impl GyroClipping {
             readings,
             full_scale_rad_s: self.full_scale_rad_s,
         }
+    }
+
+    /// Per clipped sample, in time order: the sample, its place in its run
+    /// per raw axis (1, 2, …; negative at the negative full scale, 0 where
+    /// that axis did not clip) and the bound b_j of its excess per raw axis,
+    /// rad/s (`excess_variance`). For tests and diagnostics.
+    pub fn excess_bounds(&self) -> impl Iterator<Item = (usize, [i16; 3], [f64; 3])> + '_ {
+        self.samples
+            .iter()
+            .zip(&self.runs)
+            .zip(&self.bound)
+            .map(|((&k, &r), &b)| (k, r, b))
     }
 
     /// Whether any reading clipped.
@@ -690,9 +765,12 @@ impl GyroClipping {
 /// multiplied by Δt²; module doc), and the physical bound b_j of its excess,
 /// rad/s. A swing's rate peak is concave at its top, so its slope only
 /// falls across the run: past the last free reading `x_{a−1}` the true rate
-/// is at most `FS + s_in (j − a + 1)`, `s_in` the slope into that reading
-/// (`|x_{a−1} − x_{a−2}|`, per sample), and likewise before the first free
-/// reading after it. b_j is the smaller of the two (capped at `cap × FS`):
+/// is at most `x_{a−1} + s_in (j − a + 1)`, `s_in` the slope into that
+/// reading (`|x_{a−1} − x_{a−2}|`, per sample), and likewise before the
+/// first free reading after it ([`FlankTangent::FreeReading`]; where the
+/// run's readings refute a concave top, `s_in` below the gap `FS − x_{a−1}`
+/// or `s_out` below its own, and with [`FlankTangent::FullScale`], the
+/// lines start at FS instead). b_j is the smaller of the two (capped at `cap × FS`):
 /// a run of 2 samples entered at 1 rad/s per sample can hide at most ≈ 1
 /// rad/s, a run of 20 some 10. Without a flank (the run at the recording's
 /// edge) the cap is the bound. Over a run the increments sum to
@@ -707,6 +785,7 @@ fn excess_variance(
     full_scale: &[f64; 3],
     cap: f64,
     prior: ExcessPrior,
+    tangent: FlankTangent,
 ) -> (Vec<[f64; 3]>, Vec<[f64; 3]>) {
     // The prior's SD per unit of bound: 1/√12 for a uniform on [0, b].
     let spread = match prior {
@@ -744,10 +823,35 @@ fn excess_variance(
             let b = a + (j - i);
             let s_in = if a >= 2 { slope(a - 1, a - 2) } else { ceiling };
             let s_out = if b + 1 < n { slope(b, b + 1) } else { ceiling };
+            // How far the free readings next to the run sit below the full
+            // scale (0 at the recording's edge).
+            let fs = full_scale[axis];
+            let gap = |k: usize| {
+                let g = fs - f64::from(sign) * x(k);
+                if g.is_finite() {
+                    g.max(0.0)
+                } else {
+                    0.0
+                }
+            };
+            let gap_in = if a >= 1 { gap(a - 1) } else { 0.0 };
+            let gap_out = if b < n { gap(b) } else { 0.0 };
+            // A concave top lies under the tangents through the free
+            // readings, and each of them must then reach the full scale by
+            // the run's first (last) reading, which is at least the full
+            // scale: s_in ≥ gap_in and s_out ≥ gap_out. A run that
+            // violates it was entered (or left) faster than its flank's
+            // last step, not concave there (a landing impact's spike), and
+            // keeps the looser lines through the full scale.
+            let concave = s_in >= gap_in && s_out >= gap_out;
+            let (gap_in, gap_out) = match (tangent, concave) {
+                (FlankTangent::FreeReading, true) => (gap_in, gap_out),
+                _ => (0.0, 0.0),
+            };
             let mut total = 0.0f64;
             for ((&k, o), bd) in samples[i..j].iter().zip(&mut out[i..j]).zip(&mut bounds[i..j]) {
-                let from_entry = s_in * (k - a + 1) as f64;
-                let from_exit = s_out * (b - k) as f64;
+                let from_entry = (s_in * (k - a + 1) as f64 - gap_in).max(0.0);
+                let from_exit = (s_out * (b - k) as f64 - gap_out).max(0.0);
                 let b = from_entry.min(from_exit).min(ceiling);
                 bd[axis] = b;
                 let next = total + spread * b;
@@ -786,6 +890,58 @@ mod tests {
                 Vec3::new(0.1, peak.clamp(-limit, limit), -0.05)
             })
             .collect()
+    }
+
+    /// The bound b_k of the y run `a..b` of `gyr` clamped at `fs`: the
+    /// flanks' tangents (the slope of the last two free readings either
+    /// side) through the free readings next to the run, capped at `fs`.
+    fn tangent_bound(gyr: &[Vec3], a: usize, b: usize, k: usize, fs: f64) -> f64 {
+        let y = |k: usize| gyr[k].y();
+        let (s_in, s_out) = ((y(a - 1) - y(a - 2)).abs(), (y(b) - y(b + 1)).abs());
+        let (gap_in, gap_out) = (fs - y(a - 1), fs - y(b));
+        assert!(s_in >= gap_in && s_out >= gap_out, "a concave top");
+        (s_in * (k - a + 1) as f64 - gap_in)
+            .max(0.0)
+            .min((s_out * (b - k) as f64 - gap_out).max(0.0))
+            .min(fs)
+    }
+
+    #[test]
+    fn a_run_whose_readings_refute_a_concave_top_keeps_the_full_scale_tangents() {
+        // A spike entered faster than its flank's last step (convex): the
+        // reading before the run sits 3 rad/s under the full scale, the
+        // step into it is 1 rad/s, so the tangent through it reaches the
+        // full scale only 3 samples into the run.
+        let mut gyr = vec![Vec3::ZERO; 40];
+        for (k, v) in [(10, 2.0), (11, 3.0), (12, 4.0), (13, 7.0), (14, 7.0), (15, 7.0), (16, 7.0)] {
+            gyr[k] = Vec3::new(0.0, v, 0.0);
+        }
+        for (k, v) in [(17, 6.5), (18, 5.5), (19, 4.5), (20, 3.0)] {
+            gyr[k] = Vec3::new(0.0, v, 0.0);
+        }
+        let given = ClipSettings {
+            range: GyroRange::FullScale { rad_s: 7.0 },
+            ..ClipSettings::default()
+        };
+        let full_scale = ClipSettings {
+            tangent: FlankTangent::FullScale,
+            ..given
+        };
+        let bounds = |gyr: &[Vec3], s: &ClipSettings| {
+            let c = GyroClipping::detect(gyr, s, &DeclipSettings::default());
+            c.bound.iter().map(|b| b[1]).collect::<Vec<f64>>()
+        };
+        // Refuted: both rules give the lines through the full scale,
+        // min(1 (k − 12), 1 (17 − k)).
+        assert_eq!(bounds(&gyr, &given), vec![1.0, 2.0, 2.0, 1.0]);
+        assert_eq!(bounds(&gyr, &full_scale), bounds(&gyr, &given));
+        // Entered at 3 rad/s per sample from 1 rad/s under the full scale
+        // (concave enough): the tangents through the free readings,
+        // min(3 (k − 12) − 1, 1 (17 − k) − 0.5).
+        gyr[12] = Vec3::new(0.0, 6.0, 0.0);
+        gyr[11] = Vec3::new(0.0, 3.0, 0.0);
+        assert_eq!(bounds(&gyr, &given), vec![2.0, 2.5, 1.5, 0.5]);
+        assert_eq!(bounds(&gyr, &full_scale), vec![3.0, 3.0, 2.0, 1.0]);
     }
 
     #[test]
@@ -828,16 +984,9 @@ mod tests {
             .iter()
             .map(|&k| c.attitude_noise(k, Quat::IDENTITY, dt)[3])
             .sum();
-        // b_j: the concave top's bound from the flanks' slopes, capped.
-        let y = |k: usize| gyr[k].y();
-        let (s_in, s_out) = ((y(a - 1) - y(a - 2)).abs(), (y(b) - y(b + 1)).abs());
-        let sum: f64 = (a..b)
-            .map(|k| {
-                (s_in * (k - a + 1) as f64)
-                    .min(s_out * (b - k) as f64)
-                    .min(7.0)
-            })
-            .sum();
+        // b_j: the concave top's bound from the flanks' tangents through
+        // the free readings next to the run, capped.
+        let sum: f64 = (a..b).map(|k| tangent_bound(&gyr, a, b, k, 7.0)).sum();
         // The default prior's SD: uniform on [0, b_j], b_j/√12.
         let sd = sum * dt / 12f64.sqrt();
         let want = sd * sd;
@@ -963,7 +1112,6 @@ mod tests {
                 (k, q)
             })
             .collect();
-        let y = |k: usize| gyr[k].y();
         for (settings, uniform) in [(ClipSettings::default(), true), (previous, false)] {
             let c = GyroClipping::detect(&gyr, &settings, &DeclipSettings::default());
             let original = c.readings_of(&gyr);
@@ -971,12 +1119,7 @@ mod tests {
             // test above).
             let run: Vec<usize> = (0..200).filter(|&k| c.run(k)[1] != 0).collect();
             let (a, b) = (run[0], run[run.len() - 1] + 1);
-            let (s_in, s_out) = ((y(a - 1) - y(a - 2)).abs(), (y(b) - y(b + 1)).abs());
-            let bound = |k: usize| {
-                (s_in * (k - a + 1) as f64)
-                    .min(s_out * (b - k) as f64)
-                    .min(7.0)
-            };
+            let bound = |k: usize| tangent_bound(&gyr, a, b, k, 7.0);
             // The first pass's nominal: the prior's mean (uniform: half the
             // bound; the previous prior: the reading).
             let mut start = gyr.clone();
