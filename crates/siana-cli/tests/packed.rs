@@ -8,11 +8,37 @@ use std::path::PathBuf;
 
 use siana_cli::input::{load, read_csv, CsvOptions};
 use siana_core::sensor::packed::{pack_rows, unpack_rows, PackedSeries};
-use siana_core::sensor::{ImuSamples, SensorFrameSettings};
+use siana_core::sensor::{ImuSamples, ImuSeries, SensorFrameSettings};
 use siana_lab::data::{data_dir_or_skip, pyshoe_trials};
 
 fn bits(rows: &[[f64; 3]]) -> Vec<u64> {
     rows.iter().flatten().map(|x| x.to_bits()).collect()
+}
+
+/// Every PyShoe trial in its frame, then the gaitmap walk's `feet`.
+fn shared_recordings(dir: &std::path::Path, feet: &[&str]) -> Vec<(PathBuf, SensorFrameSettings)> {
+    let mut files: Vec<(PathBuf, SensorFrameSettings)> = pyshoe_trials(dir)
+        .into_iter()
+        .map(|p| (p, SensorFrameSettings::PYSHOE))
+        .collect();
+    for foot in feet {
+        files.push((
+            dir.join("gaitmap-walk").join(foot),
+            SensorFrameSettings::GAITMAP,
+        ));
+    }
+    files
+}
+
+/// A recording in the local frame, SI, and its packed store.
+fn load_packed(path: &std::path::Path, frame: &SensorFrameSettings) -> (ImuSeries, PackedSeries) {
+    let series = load(path, frame).unwrap();
+    let packed = PackedSeries::pack(
+        series.clone(),
+        frame.acc_unit.to_m_s2(),
+        frame.gyro_unit.to_rad_s(),
+    );
+    (series, packed)
 }
 
 #[test]
@@ -20,16 +46,7 @@ fn every_shared_recording_packs_into_four_bytes_a_value_and_reads_back_bit_for_b
     let Some(dir) = data_dir_or_skip("packed storage of the shared recordings") else {
         return;
     };
-    let mut files: Vec<(PathBuf, SensorFrameSettings)> = pyshoe_trials(&dir)
-        .into_iter()
-        .map(|p| (p, SensorFrameSettings::PYSHOE))
-        .collect();
-    for foot in ["left_foot.csv", "right_foot.csv"] {
-        files.push((
-            dir.join("gaitmap-walk").join(foot),
-            SensorFrameSettings::GAITMAP,
-        ));
-    }
+    let files = shared_recordings(&dir, &["left_foot.csv", "right_foot.csv"]);
     assert!(
         files.len() >= 32,
         "expected the shared recordings, found {}",
@@ -48,12 +65,7 @@ fn every_shared_recording_packs_into_four_bytes_a_value_and_reads_back_bit_for_b
             assert_eq!(bits(&unpack_rows(&packed)), bits(rows), "{name}");
         }
         // In the local frame, SI: the decimals times the unit factors.
-        let series = load(path, frame).unwrap();
-        let packed = PackedSeries::pack(
-            series.clone(),
-            frame.acc_unit.to_m_s2(),
-            frame.gyro_unit.to_rad_s(),
-        );
+        let (series, packed) = load_packed(path, frame);
         assert_eq!(packed.bytes_per_sample(), 24, "{name}");
         assert_eq!(packed.len(), series.len());
         assert!(packed.to_series() == series, "{name}: not the same samples");
@@ -96,23 +108,11 @@ fn the_events_and_stances_of_a_packed_raw_series_are_those_of_the_f64_one() {
     let Some(dir) = data_dir_or_skip("events on packed storage of the shared recordings") else {
         return;
     };
-    let mut files: Vec<(PathBuf, SensorFrameSettings)> = pyshoe_trials(&dir)
-        .into_iter()
-        .map(|p| (p, SensorFrameSettings::PYSHOE))
-        .collect();
-    files.push((
-        dir.join("gaitmap-walk").join("right_foot.csv"),
-        SensorFrameSettings::GAITMAP,
-    ));
+    let files = shared_recordings(&dir, &["right_foot.csv"]);
     let mut events = 0;
     for (path, frame) in &files {
         let name = path.display();
-        let series = load(path, frame).unwrap();
-        let packed = PackedSeries::pack(
-            series.clone(),
-            frame.acc_unit.to_m_s2(),
-            frame.gyro_unit.to_rad_s(),
-        );
+        let (series, packed) = load_packed(path, frame);
         assert_eq!(packed.bytes_per_sample(), 24, "{name}");
         let cal = calibrate_series(&series, &CalibrationSettings::default(), None)
             .unwrap()
