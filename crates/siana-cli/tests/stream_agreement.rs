@@ -510,6 +510,56 @@ fn print_restoration(all: &[Restored]) {
     }
 }
 
+/// Diagnosis (`SIANA_PAIRS`; issue 17 item 3): per recording day, the
+/// pairs whose stride's own swing or closing landing has clipped gyro
+/// readings (so a restoration acts on it) against those without, and of
+/// each the pairs more than 3 cm apart (the goal's p95 line): how many,
+/// and which side VICON backs there (RMSE and bias against it, the count
+/// nearer). Strides under 15 cm of error without the batch's restoration,
+/// as in [`print_restoration`].
+fn print_causes(all: &[Restored]) {
+    let mut days: Vec<&str> = all.iter().map(|r| r.day.as_str()).collect();
+    days.sort_unstable();
+    days.dedup();
+    let rms = |v: &[f64]| (v.iter().map(|x| x * x).sum::<f64>() / v.len().max(1) as f64).sqrt();
+    for day in days {
+        for clipped in [true, false] {
+            let of: Vec<&Restored> = all
+                .iter()
+                .filter(|r| r.day == day && r.unrestored.abs() < 0.15)
+                .filter(|r| (r.impact_rad + r.swing_rad > 0.0) == clipped)
+                .collect();
+            let apart: Vec<&Restored> = of
+                .iter()
+                .copied()
+                .filter(|r| (r.batch - r.stream).abs() > 0.03)
+                .collect();
+            let col = |v: &[&Restored], f: fn(&Restored) -> f64| -> Vec<f64> {
+                v.iter().map(|r| f(r)).collect()
+            };
+            let nearer = apart
+                .iter()
+                .filter(|r| r.batch.abs() < r.stream.abs())
+                .count();
+            eprintln!(
+                "CAUSE {day} {}: {} pairs (batch RMSE {:.1} bias {:+.1}, stream RMSE {:.1} bias {:+.1} cm); over 3 cm apart {}: batch RMSE {:.1} bias {:+.1}, stream RMSE {:.1} bias {:+.1} cm, batch nearer VICON on {}",
+                if clipped { "own clipped readings" } else { "no own clipped readings" },
+                of.len(),
+                100.0 * rms(&col(&of, |r| r.batch)),
+                100.0 * mean(&col(&of, |r| r.batch)),
+                100.0 * rms(&col(&of, |r| r.stream)),
+                100.0 * mean(&col(&of, |r| r.stream)),
+                apart.len(),
+                100.0 * rms(&col(&apart, |r| r.batch)),
+                100.0 * mean(&col(&apart, |r| r.batch)),
+                100.0 * rms(&col(&apart, |r| r.stream)),
+                100.0 * mean(&col(&apart, |r| r.stream)),
+                nearer,
+            );
+        }
+    }
+}
+
 /// Stride-length errors against the VICON reference: the reference
 /// stride (mid-stance to mid-stance) is the first starting after the
 /// stride's landing, within 60 % of its duration; strides both methods
@@ -758,6 +808,7 @@ fn stream_agrees_with_batch_on_the_shared_recordings() {
     }
     walking.print("pyshoe walking/jogging (with reference)");
     print_restoration(&restoration);
+    print_causes(&restoration);
     eprintln!(
         "LEFT LANDINGS stream − batch (count of trials): pyshoe with reference {:?}, without {:?}",
         left_diffs[0], left_diffs[1]
