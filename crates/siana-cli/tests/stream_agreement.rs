@@ -409,16 +409,25 @@ fn stride_clips(m: &StrideMetrics, runs: &[ClipRun], landings: &[f64]) -> (f64, 
     (impact, swing)
 }
 
+/// The recording days of `all`, sorted, once each.
+fn days(all: &[Restored]) -> Vec<&str> {
+    let mut days: Vec<&str> = all.iter().map(|r| r.day.as_str()).collect();
+    days.sort_unstable();
+    days.dedup();
+    days
+}
+
+/// Root mean square (0 for none).
+fn rms(v: &[f64]) -> f64 {
+    (v.iter().map(|x| x * x).sum::<f64>() / v.len().max(1) as f64).sqrt()
+}
+
 /// Diagnosis (`SIANA_PAIRS`; docs/streaming.md, "Where they disagree"):
 /// per recording day, the strides the batch's restoration moves by more
 /// than 0.5 cm against those it does not (the day's own bias, the
 /// control); strides under 15 cm of error.
 fn print_restoration(all: &[Restored]) {
-    let mut days: Vec<&str> = all.iter().map(|r| r.day.as_str()).collect();
-    days.sort_unstable();
-    days.dedup();
-    let rms = |v: &[f64]| (v.iter().map(|x| x * x).sum::<f64>() / v.len().max(1) as f64).sqrt();
-    for day in days {
+    for day in days(all) {
         let of = |moved: bool| -> Vec<&Restored> {
             all.iter()
                 .filter(|r| r.day == day && r.unrestored.abs() < 0.15)
@@ -518,11 +527,7 @@ fn print_restoration(all: &[Restored]) {
 /// nearer). Strides under 15 cm of error without the batch's restoration,
 /// as in [`print_restoration`].
 fn print_causes(all: &[Restored]) {
-    let mut days: Vec<&str> = all.iter().map(|r| r.day.as_str()).collect();
-    days.sort_unstable();
-    days.dedup();
-    let rms = |v: &[f64]| (v.iter().map(|x| x * x).sum::<f64>() / v.len().max(1) as f64).sqrt();
-    for day in days {
+    for day in days(all) {
         for clipped in [true, false] {
             let of: Vec<&Restored> = all
                 .iter()
