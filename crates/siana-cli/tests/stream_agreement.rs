@@ -409,16 +409,25 @@ fn stride_clips(m: &StrideMetrics, runs: &[ClipRun], landings: &[f64]) -> (f64, 
     (impact, swing)
 }
 
+/// The recording days of `all`, sorted, once each.
+fn days(all: &[Restored]) -> Vec<&str> {
+    let mut days: Vec<&str> = all.iter().map(|r| r.day.as_str()).collect();
+    days.sort_unstable();
+    days.dedup();
+    days
+}
+
+/// Root mean square (0 for none).
+fn rms(v: &[f64]) -> f64 {
+    (v.iter().map(|x| x * x).sum::<f64>() / v.len().max(1) as f64).sqrt()
+}
+
 /// Diagnosis (`SIANA_PAIRS`; docs/streaming.md, "Where they disagree"):
 /// per recording day, the strides the batch's restoration moves by more
 /// than 0.5 cm against those it does not (the day's own bias, the
 /// control); strides under 15 cm of error.
 fn print_restoration(all: &[Restored]) {
-    let mut days: Vec<&str> = all.iter().map(|r| r.day.as_str()).collect();
-    days.sort_unstable();
-    days.dedup();
-    let rms = |v: &[f64]| (v.iter().map(|x| x * x).sum::<f64>() / v.len().max(1) as f64).sqrt();
-    for day in days {
+    for day in days(all) {
         let of = |moved: bool| -> Vec<&Restored> {
             all.iter()
                 .filter(|r| r.day == day && r.unrestored.abs() < 0.15)
@@ -505,6 +514,52 @@ fn print_restoration(all: &[Restored]) {
                 100.0 * rms(&col(&v, |r| r.batch)),
                 100.0 * mean(&col(&v, |r| r.stream)),
                 100.0 * rms(&col(&v, |r| r.stream)),
+            );
+        }
+    }
+}
+
+/// Diagnosis (`SIANA_PAIRS`; issue 17 item 3): per recording day, the
+/// pairs whose stride's own swing or closing landing has clipped gyro
+/// readings (so a restoration acts on it) against those without, and of
+/// each the pairs more than 3 cm apart (the goal's p95 line): how many,
+/// and which side VICON backs there (RMSE and bias against it, the count
+/// nearer). Strides under 15 cm of error without the batch's restoration,
+/// as in [`print_restoration`].
+fn print_causes(all: &[Restored]) {
+    for day in days(all) {
+        for clipped in [true, false] {
+            let of: Vec<&Restored> = all
+                .iter()
+                .filter(|r| r.day == day && r.unrestored.abs() < 0.15)
+                .filter(|r| (r.impact_rad + r.swing_rad > 0.0) == clipped)
+                .collect();
+            let apart: Vec<&Restored> = of
+                .iter()
+                .copied()
+                .filter(|r| (r.batch - r.stream).abs() > 0.03)
+                .collect();
+            let col = |v: &[&Restored], f: fn(&Restored) -> f64| -> Vec<f64> {
+                v.iter().map(|r| f(r)).collect()
+            };
+            let nearer = apart
+                .iter()
+                .filter(|r| r.batch.abs() < r.stream.abs())
+                .count();
+            eprintln!(
+                "CAUSE {day} {}: {} pairs (batch RMSE {:.1} bias {:+.1}, stream RMSE {:.1} bias {:+.1} cm); over 3 cm apart {}: batch RMSE {:.1} bias {:+.1}, stream RMSE {:.1} bias {:+.1} cm, batch nearer VICON on {}",
+                if clipped { "own clipped readings" } else { "no own clipped readings" },
+                of.len(),
+                100.0 * rms(&col(&of, |r| r.batch)),
+                100.0 * mean(&col(&of, |r| r.batch)),
+                100.0 * rms(&col(&of, |r| r.stream)),
+                100.0 * mean(&col(&of, |r| r.stream)),
+                apart.len(),
+                100.0 * rms(&col(&apart, |r| r.batch)),
+                100.0 * mean(&col(&apart, |r| r.batch)),
+                100.0 * rms(&col(&apart, |r| r.stream)),
+                100.0 * mean(&col(&apart, |r| r.stream)),
+                nearer,
             );
         }
     }
@@ -758,6 +813,7 @@ fn stream_agrees_with_batch_on_the_shared_recordings() {
     }
     walking.print("pyshoe walking/jogging (with reference)");
     print_restoration(&restoration);
+    print_causes(&restoration);
     eprintln!(
         "LEFT LANDINGS stream − batch (count of trials): pyshoe with reference {:?}, without {:?}",
         left_diffs[0], left_diffs[1]
