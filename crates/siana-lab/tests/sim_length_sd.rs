@@ -301,11 +301,26 @@ fn the_sensor_sd_is_the_first_order_change_of_the_length_under_accelerometer_cro
 /// turn). OPEN: the model over-predicts at walking speed and
 /// under-predicts running (session 16: 1.69 mm measured vs 2.53 predicted
 /// at 1.2 m/s with the offset fit off; 2.24 vs 2.54 and 2.44 vs 1.79 mm at
-/// 1.2 and 3 m/s with it on). Candidates: the tilt a gyroscope error leaves
-/// at the stance, which the per-swing model leaves out (each swing starts
-/// as the stance before it; the same gap as the idealised swing of
-/// `length_sd::sensor_tests`). The smallest of the five terms on PyShoe
+/// 1.2 and 3 m/s with it on). The smallest of the five terms on PyShoe
 /// and the simulator (≈ 0.2–0.6 cm of a 1.4–3 cm sensor part).
+///
+/// Cause, measured (session 18, offset fit off; 1.2 / 3.5 m/s, measured
+/// 1.69 / 1.08 mm): the tilt a gyroscope error leaves at the swing's end
+/// is carried into the next swing, and the smoother estimates it from the
+/// velocity drift of many stances after it, not the first alone: a
+/// scratch probe that carried the nine gyroscope columns' (δv, δθ)
+/// sensitivity through the whole recording with the filter's own stance
+/// gains, and moved each stride's increment by its fixed-point gain
+/// `Cov⁻(w, δv) S⁻¹` at every update after `a`, predicts 2.25 / 1.01 mm
+/// with the updates up to the end of the stance around b (the per-swing
+/// model's window, with the tilt carried in and the stance's soft pins;
+/// the per-swing model says 2.53 / 1.56), 2.06 / 1.01 with those of
+/// the next 1 s, 1.95 / 1.03 (2 s), 1.92 / 1.06 (3 s), 1.84 / 1.07 (4 s)
+/// and 1.73 / 1.11 mm with every later update to the recording's end:
+/// within 3 % (the 10 % below would pass), and the same probe moves
+/// the common scale's 4.51 / 2.06 to 4.48 / 1.90 (measured 4.52 / 1.91).
+/// The model needs the smoother's own backward pass on these columns
+/// (forward, each stride's tracker would live the whole lookahead).
 #[test]
 #[ignore = "open: the gyroscope's cross-axis term is off by up to 50 % (see the doc comment)"]
 fn the_sensor_sd_is_the_first_order_change_of_the_length_under_gyro_cross_axis_terms() {

@@ -73,7 +73,9 @@
 //! stance pose read level, constant in the global frame over the swing
 //! ([`stance_tilt`]). Left out: the tilt error the other sensor errors
 //! leave at the stance (the stance observes the tilt through the velocity
-//! only, weakly in one stance); the
+//! only, weakly in one stance, so the smoother learns it from many
+//! stances after the swing: the gyroscope's cross-axis term is 50 % high
+//! at 1.2 m/s without it, measured in `sim_length_sd.rs`); the
 //! stance's own soft pins (a running stance pins the velocity loosely).
 //! Checked against the whole pipeline's change under a sensor error
 //! (`crates/siana-lab/tests/sim_length_sd.rs`) and the smoothed length's
