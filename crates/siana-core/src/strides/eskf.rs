@@ -254,6 +254,7 @@ pub struct FootTrajectory {
     pub zero_velocity: Vec<bool>,
 }
 
+#[cfg(test)]
 fn skew(v: Vec3) -> Mat<3, 3> {
     let [x, y, z] = v.0;
     [[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]]
@@ -351,22 +352,30 @@ fn transition(f: Vec3, dt: f64) -> Mat<N, N> {
 
 /// `F = I + A Δt` by its non-zero blocks: Δt I from δv into δp and
 /// `G = −[f]× Δt` from δθ into δv (zero diagonal).
+///
+/// G is kept as `u = f Δt`, its three distinct magnitudes:
+/// `G = [[0, u_z, −u_y], [−u_z, 0, u_x], [u_y, −u_x, 0]]`. The dense
+/// `−[f]× Δt` has the same entries bit for bit (`−(−z)·Δt = z·Δt`, and
+/// `(−y)·Δt = −(y·Δt)`: rounding is symmetric), and a product with a
+/// negated entry added, `a + (−u)·x`, is `a − u·x` exactly (IEEE 754
+/// defines the subtraction so), so [`row_times`](Self::row_times) and
+/// [`transpose_apply`](Self::transpose_apply) give the dense entries' bits
+/// with 3 multiplications to build G instead of 9 and no negations
+/// (issue 21: G is built three times a sample, in the filter, the block
+/// maps and the hand-out).
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Transition {
     dt_s: f64,
-    coupling: [[f64; 3]; 3],
+    /// `f Δt`, m/s.
+    force_dt: [f64; 3],
 }
 
 impl Transition {
     fn new(f: Vec3, dt: f64) -> Self {
-        let s = skew(f);
-        let mut coupling = [[0.0; 3]; 3];
-        for (c, s) in coupling.iter_mut().zip(&s) {
-            for (c, &s) in c.iter_mut().zip(s) {
-                *c = -s * dt;
-            }
+        Transition {
+            dt_s: dt,
+            force_dt: [f.x() * dt, f.y() * dt, f.z() * dt],
         }
-        Transition { dt_s: dt, coupling }
     }
 
     /// Row `i` of `G` times the column `(x0, x1, x2)`. `G = −[f]× Δt` is
@@ -374,27 +383,52 @@ impl Transition {
     /// [`skew`]'s 0), so each row has two terms, not three: the dense
     /// row's sum `(g_i0 x0 + g_i1 x1) + g_i2 x2` less its zero term, which
     /// adds ±0 and changes no bit but an exact zero's sign (issue 21: a
-    /// third of the coupling's multiply-adds).
+    /// third of the coupling's multiply-adds). With the entries of
+    /// [`Transition`]: `g_01 x1 + g_02 x2 = u_z x1 − u_y x2`, and so on (a
+    /// sum's terms swapped where the negative one comes first: addition
+    /// commutes exactly).
     #[inline(always)]
     fn row_times(&self, i: usize, x0: f64, x1: f64, x2: f64) -> f64 {
-        let g = &self.coupling;
+        let [ux, uy, uz] = self.force_dt;
         match i {
-            0 => g[0][1] * x1 + g[0][2] * x2,
-            1 => g[1][0] * x0 + g[1][2] * x2,
-            _ => g[2][0] * x0 + g[2][1] * x1,
+            0 => uz * x1 - uy * x2,
+            1 => ux * x2 - uz * x0,
+            _ => uy * x0 - ux * x1,
         }
     }
 
     /// `x ← Fᵀ x` for the (δv, δθ) block of F (`x` over δv, δθ): adds
     /// `Gᵀ x_v` to the δθ part (`(Gᵀ x_v)_j = Σ_i g_ij x_i`, its zero
-    /// term `g_jj x_j` left out as in [`row_times`](Self::row_times)).
+    /// term `g_jj x_j` left out as in [`row_times`](Self::row_times)):
+    /// `g_10 x1 + g_20 x2 = u_y x2 − u_z x1`, and so on.
     #[inline(always)]
     pub(crate) fn transpose_apply(&self, x: &mut [f64; M]) {
-        let g = &self.coupling;
+        let [ux, uy, uz] = self.force_dt;
         let (x0, x1, x2) = (x[0], x[1], x[2]);
-        x[3] += g[1][0] * x1 + g[2][0] * x2;
-        x[4] += g[0][1] * x0 + g[2][1] * x2;
-        x[5] += g[0][2] * x0 + g[1][2] * x1;
+        x[3] += uy * x2 - uz * x1;
+        x[4] += uz * x0 - ux * x2;
+        x[5] += ux * x1 - uy * x0;
+    }
+
+    /// [`transpose_apply`](Self::transpose_apply) on the three columns
+    /// whose δv parts are still the unit vectors `e_0, e_1, e_2` (the block
+    /// maps' δv columns before a stance, `smoother::transfer`): column i's
+    /// δθ entry j gains `g_ij` alone, as `g_ij·1 + g_mj·0` is `g_ij` plus a
+    /// signed zero, which changes no entry (the entries start at +0 and
+    /// an IEEE sum is −0 only of two −0s, so none is ever −0). The same
+    /// bits at 6 additions instead of 12 multiplications and 12 additions
+    /// (a test holds them, `smoother::tests::the_block_maps_skip_no_bit`).
+    #[inline(always)]
+    pub(crate) fn transpose_apply_unit_columns(&self, columns: &mut [[f64; M]]) {
+        let [ux, uy, uz] = self.force_dt;
+        if let [c0, c1, c2, ..] = columns {
+            c0[4] += uz;
+            c0[5] -= uy;
+            c1[3] -= uz;
+            c1[5] += ux;
+            c2[3] += uy;
+            c2[4] -= ux;
+        }
     }
 
     /// `P ← F P Fᵀ + Q` (P symmetric) by blocks, the upper triangle
@@ -1022,6 +1056,45 @@ mod tests {
         let gap = relative_gap(&got, &want);
         assert!(gap < 1e-16, "relative gap {gap:e}");
         assert_eq!(got, transpose(&got));
+    }
+
+    /// [`Transition`]'s G from `f Δt` is the dense `−[f]× Δt` bit for bit:
+    /// its row and column products are the dense entries' two-term sums,
+    /// in their order, on seeded forces and vectors over ten decades
+    /// (signed zeros among them).
+    #[test]
+    fn the_coupling_is_the_dense_ones_bit_for_bit() {
+        let mut next = crate::xorshift64(0x9e37_79b9_7f4a_7c15_u64);
+        let mut value = || {
+            let u = next();
+            match u % 9 {
+                0 => 0.0,
+                1 => -0.0,
+                _ => ((u >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * libm::pow(10.0, ((u >> 4) % 10) as f64 - 3.0),
+            }
+        };
+        let dt = 1.0 / 400.0;
+        for _ in 0..20_000 {
+            let f = Vec3::new(value(), value(), value());
+            let x: [f64; M] = core::array::from_fn(|_| value());
+            let dense = transition(f, dt);
+            let g = |i: usize, j: usize| dense[V + i][TH + j];
+            let t = Transition::new(f, dt);
+            let bits = |v: f64| v.to_bits();
+            // Rows of G times x_v (the prediction's products).
+            let rows = [g(0, 1) * x[1] + g(0, 2) * x[2], g(1, 0) * x[0] + g(1, 2) * x[2], g(2, 0) * x[0] + g(2, 1) * x[1]];
+            for (i, want) in rows.iter().enumerate() {
+                assert_eq!(bits(t.row_times(i, x[0], x[1], x[2])), bits(*want), "row {i} {f:?} {x:?}");
+            }
+            // Fᵀ x (the smoother's step back).
+            let mut want = x;
+            want[3] += g(1, 0) * x[1] + g(2, 0) * x[2];
+            want[4] += g(0, 1) * x[0] + g(2, 1) * x[2];
+            want[5] += g(0, 2) * x[0] + g(1, 2) * x[1];
+            let mut got = x;
+            t.transpose_apply(&mut got);
+            assert_eq!(got.map(bits), want.map(bits), "{f:?} {x:?}");
+        }
     }
 
     /// Seeded noise uniform on [−0.5, 0.5) for the lean-filter tests

@@ -165,12 +165,33 @@ fn back(f: &Transition, next: &Record, nu: &[f64; M]) -> [f64; M] {
     x
 }
 
-/// `P_{k|k} ν_k`: the smoothed correction at k ((δv, δθ) block of P), by
-/// rows with [`dot`]: `linalg::mul_vec`'s sums and bits, inlined (issue
-/// 21: the call and its loop cost ≈ 60 instructions a sample).
+/// `P_{k|k} ν_k`: the smoothed correction at k ((δv, δθ) block of P).
+/// The filter keeps P symmetric bit for bit (it writes each entry and its
+/// mirror from one value), so row i's [`dot`] is column i's: the product
+/// is `Σ_j ν_j P_j` with the rows `P_j` as columns ([`mul_symmetric`]),
+/// each entry the same sum in the same order, and the six entries side
+/// by side, which the compiler does two at a time (issue 21).
 #[inline(always)]
 fn correction(record: &Record, nu: &[f64; M]) -> [f64; M] {
-    mul_rows(&record.covariance, nu)
+    mul_symmetric(&record.covariance, nu)
+}
+
+/// `a · x` for a symmetric `a` (`a[i][j]` and `a[j][i]` the same bits):
+/// [`mul_rows`]' sums, accumulated over the rows of `a` as its columns,
+/// every entry at once.
+#[inline(always)]
+#[allow(clippy::needless_range_loop)] // constant bounds: fully unrolled
+fn mul_symmetric(a: &Mat<M, M>, x: &[f64; M]) -> [f64; M] {
+    let mut out = [0.0; M];
+    for i in 0..M {
+        out[i] = a[0][i] * x[0];
+    }
+    for j in 1..M {
+        for i in 0..M {
+            out[i] += a[j][i] * x[j];
+        }
+    }
+    out
 }
 
 /// `a · x` by [`dot`] per row.
@@ -198,7 +219,10 @@ fn transfer(dt_s: f64, records: &[Record], next: Option<&Record>) -> Transfer {
     // step without a stance update leaves as they are (it adds `Gᵀ·0`, a
     // ±0 for a finite G, to entries that are 1 or +0: the same bits); so
     // they are carried back only from the block's last stance sample on
-    // (issue 21: half the columns' work in a swing).
+    // (issue 21: half the columns' work in a swing). Until then the δv
+    // columns' δv parts are the unit vectors too, so a step adds G's
+    // entries alone to their δθ parts
+    // ([`Transition::transpose_apply_unit_columns`]).
     let mut theta_columns_moved = false;
     for k in (0..records.len()).rev() {
         let Some(r) = records.get(k + 1).or(next) else {
@@ -208,9 +232,11 @@ fn transfer(dt_s: f64, records: &[Record], next: Option<&Record>) -> Transfer {
         offset = back(&f, r, &offset);
         if next.is_some() {
             theta_columns_moved |= r.zero_velocity;
-            let moving = if theta_columns_moved { M } else { M - 3 };
-            for c in columns.iter_mut().take(moving) {
-                back_linear(&f, r, c);
+            match theta_columns_moved {
+                true => columns.iter_mut().for_each(|c| back_linear(&f, r, c)),
+                // Swing since the block's end: the δv columns are still
+                // unit vectors there.
+                false => f.transpose_apply_unit_columns(&mut columns),
             }
         }
     }
