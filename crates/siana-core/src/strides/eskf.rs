@@ -820,7 +820,10 @@ impl ZuptKalman {
             &self.model.noise(&step),
             self.position,
         );
-        self.model.add_attitude_noise(&step, &mut self.covariance);
+        // Without clipping the attitude noise is zero: nothing to add.
+        if clipping.is_some() {
+            self.model.add_attitude_noise(&step, &mut self.covariance);
+        }
         self.last_force = f_next;
         self.last_acc = acc_m_s2;
         self.last_gyro = gyr_rad_s;
@@ -866,10 +869,27 @@ impl ZuptKalman {
         let v = expected - self.velocity_m_s;
         let y = [v.x(), v.y(), v.z()];
 
-        // Kᵀ from S Kᵀ = H P.
-        let mut hp = zeros::<3, N>();
-        hp.copy_from_slice(&cov[V..V + 3]);
-        let kt = cholesky_solve(&l, &hp);
+        // Kᵀ from S Kᵀ = H P, column by column (each column's solve is its
+        // own: the same bits for any set of columns). Without δp its
+        // columns are read by nothing and left zero (issue 21: a third of
+        // the solve).
+        let mut kt = zeros::<3, N>();
+        match self.position {
+            PositionErrors::Without => {
+                let mut hp = zeros::<3, M>();
+                for (h, c) in hp.iter_mut().zip(&cov[V..V + 3]) {
+                    h.copy_from_slice(&c[V..]);
+                }
+                for (k, solved) in kt.iter_mut().zip(&cholesky_solve(&l, &hp)) {
+                    k[V..].copy_from_slice(solved);
+                }
+            }
+            _ => {
+                let mut hp = zeros::<3, N>();
+                hp.copy_from_slice(&cov[V..V + 3]);
+                kt = cholesky_solve(&l, &hp);
+            }
+        }
         let weighted = cholesky_solve(&l, &[[y[0]], [y[1]], [y[2]]]);
         // Plain loops, not `array::from_fn` (its closures were left as
         // calls); the sums in the same order.
@@ -891,24 +911,11 @@ impl ZuptKalman {
         for (r_, d) in dx.iter_mut().enumerate().skip(first) {
             *d = (0..3).map(|i| kt[i][r_] * y[i]).sum();
         }
-        // Joseph form P = (I − KH) P (I − KH)ᵀ + K R Kᵀ, by its structure:
-        // H selects δv, so X = (I − KH) P = P − K (H P) with H P the δv rows
-        // of P, and X (I − KH)ᵀ = X − (X Hᵀ) Kᵀ with X Hᵀ the δv columns of
-        // X; the upper triangle, mirrored (the dense products' sums but
-        // for their order, at a quarter of the multiply-adds).
-        let mut x: Mat<N, N> = zeros();
-        for (row, xr) in x.iter_mut().enumerate().skip(first) {
-            for (col, xc) in xr.iter_mut().enumerate().skip(first) {
-                *xc = cov[row][col]
-                    - ((kt[0][row] * cov[V][col] + kt[1][row] * cov[V + 1][col])
-                        + kt[2][row] * cov[V + 2][col]);
-            }
-        }
-        // X holds all the update reads of P: P is written in place.
+        // The covariance by the Joseph form, in place.
         match self.position {
-            PositionErrors::Full => joseph::<2>(&mut self.covariance, &x, &kt, r),
-            PositionErrors::WithoutBlock => joseph::<1>(&mut self.covariance, &x, &kt, r),
-            PositionErrors::Without => joseph::<0>(&mut self.covariance, &x, &kt, r),
+            PositionErrors::Full => joseph::<2>(&mut self.covariance, &kt, r),
+            PositionErrors::WithoutBlock => joseph::<1>(&mut self.covariance, &kt, r),
+            PositionErrors::Without => joseph::<0>(&mut self.covariance, &kt, r),
         }
         inject(
             &mut self.position_m,
@@ -920,14 +927,29 @@ impl ZuptKalman {
     }
 }
 
-/// The Joseph update's upper triangle, mirrored, written into `p` from
-/// `X = (I − KH) P` and `Kᵀ` ([`ZuptKalman::stance_velocity`]), every
-/// entry but, with `POS` 1, the δp–δp block, with `POS` 0 every δp row and
-/// column, left as it is ([`PositionErrors`]).
+/// The Joseph form `P = (I − KH) P (I − KH)ᵀ + K R Kᵀ` in place from `Kᵀ`
+/// ([`ZuptKalman::stance_velocity`]), by its structure: H selects δv, so
+/// `X = (I − KH) P = P − K (H P)` with `H P` the δv rows of P, and
+/// `X (I − KH)ᵀ = X − (X Hᵀ) Kᵀ` with `X Hᵀ` the δv columns of X; the
+/// upper triangle, mirrored (the dense products' sums but for their
+/// order, at a quarter of the multiply-adds). Every entry but, with `POS`
+/// 1, the δp–δp block, with `POS` 0 every δp row and column, is written
+/// ([`PositionErrors`]); X is computed over the rows and columns from
+/// `first` (0, or δv's without δp), a constant, so its loops unroll.
 #[inline(always)]
-fn joseph<const POS: u8>(joseph: &mut Mat<N, N>, x: &Mat<N, N>, kt: &Mat<3, N>, r: f64) {
-    let rows = if POS == 0 { V } else { 0 };
-    for row in rows..N {
+#[allow(clippy::needless_range_loop)] // the indices are the formulas'
+fn joseph<const POS: u8>(p: &mut Mat<N, N>, kt: &Mat<3, N>, r: f64) {
+    let first = if POS == 0 { V } else { P };
+    let mut x: Mat<N, N> = zeros();
+    for row in first..N {
+        for col in first..N {
+            x[row][col] = p[row][col]
+                - ((kt[0][row] * p[V][col] + kt[1][row] * p[V + 1][col])
+                    + kt[2][row] * p[V + 2][col]);
+        }
+    }
+    // X holds all the update reads of P: P is written in place.
+    for row in first..N {
         let from = if POS == 1 && row < V { V } else { row };
         for col in from..N {
             let back = (x[row][V] * kt[0][col] + x[row][V + 1] * kt[1][col])
@@ -935,8 +957,8 @@ fn joseph<const POS: u8>(joseph: &mut Mat<N, N>, x: &Mat<N, N>, kt: &Mat<3, N>, 
             let noise =
                 (kt[0][row] * kt[0][col] + kt[1][row] * kt[1][col]) + kt[2][row] * kt[2][col];
             let c = (x[row][col] - back) + r * noise;
-            joseph[row][col] = c;
-            joseph[col][row] = c;
+            p[row][col] = c;
+            p[col][row] = c;
         }
     }
 }
