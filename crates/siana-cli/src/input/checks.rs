@@ -22,10 +22,10 @@ pub fn check_range(
     frame: &SensorFrameSettings,
     name: &str,
 ) -> Result<(), UsageError> {
-    check_range_with(rec, frame, name, &column_peaks(rec))
+    check_range_with(rec, frame, name, &column_peaks(rec).peak)
 }
 
-/// [`check_range`] with the rows' [`column_peaks`] already found.
+/// [`check_range`] with the rows' peaks ([`ColumnPeaks::peak`]) already found.
 pub fn check_range_with(
     rec: &RawRecording,
     frame: &SensorFrameSettings,
@@ -64,17 +64,50 @@ pub fn check_range_with(
     Ok(())
 }
 
-/// The largest absolute reading of each column (`acc_x … gyr_z`, NaN
-/// skipped, 0 for none), in one pass over the rows.
-pub fn column_peaks(rec: &RawRecording) -> [f64; 6] {
-    let mut peak = [0.0f64; 6];
+/// Each column's (`acc_x … gyr_z`) largest absolute reading, with what
+/// [`saturation_warnings`] reads at it, from one pass over the rows.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ColumnPeaks {
+    /// The largest absolute reading (NaN skipped, 0 for none).
+    pub peak: [f64; 6],
+    /// Readings at the peak (`|v| ≥ peak`).
+    pub hits: [usize; 6],
+    /// Two consecutive readings at the peak, somewhere.
+    pub flat: [bool; 6],
+}
+
+/// The rows' [`ColumnPeaks`], in one pass: the peak so far, and the hits
+/// and the flat pair counted at it, started again when it rises. No
+/// reading before a new peak is at it, so these are the counts at the
+/// last peak, the recording's (the peak as the fold of `f64::max` from 0:
+/// a NaN is neither above nor at it). Issue 21: one pass instead of a pass
+/// for the peaks and another for the hits.
+pub fn column_peaks(rec: &RawRecording) -> ColumnPeaks {
+    let mut p = ColumnPeaks {
+        peak: [0.0; 6],
+        hits: [0; 6],
+        flat: [false; 6],
+    };
+    // Whether the row before was at the peak so far.
+    let mut previous = [false; 6];
     for (a, g) in rec.acc.iter().zip(&rec.gyr) {
-        for k in 0..3 {
-            peak[k] = peak[k].max(a[k].abs());
-            peak[k + 3] = peak[k + 3].max(g[k].abs());
+        for k in 0..6 {
+            let v = if k < 3 { a[k] } else { g[k - 3] }.abs();
+            if v > p.peak[k] {
+                p.peak[k] = v;
+                p.hits[k] = 1;
+                p.flat[k] = false;
+                previous[k] = true;
+            } else if v == p.peak[k] {
+                p.hits[k] += 1;
+                p.flat[k] |= previous[k];
+                previous[k] = true;
+            } else {
+                previous[k] = false;
+            }
         }
     }
-    peak
+    p
 }
 
 /// The accelerometer units `--acc-unit` offers, with their flag values.
@@ -176,43 +209,29 @@ pub fn saturation_warnings(
     frame: &SensorFrameSettings,
     name: &str,
 ) -> Vec<String> {
-    saturation_warnings_with(rec, frame, name, &column_peaks(rec))
+    saturation_warnings_with(frame, name, &column_peaks(rec))
 }
 
 /// [`saturation_warnings`] with the rows' [`column_peaks`] already found.
 pub fn saturation_warnings_with(
-    rec: &RawRecording,
     frame: &SensorFrameSettings,
     name: &str,
-    peaks: &[f64; 6],
+    peaks: &ColumnPeaks,
 ) -> Vec<String> {
     let ka = frame.acc_unit.to_m_s2();
     let kg = frame.gyro_unit.to_rad_s();
     let mut out = Vec::new();
-    // Per column: the readings at the peak, and whether two follow each
-    // other; all six columns in one pass over the rows (those too small to
-    // saturate are counted too, and not reported).
-    let (mut hits, mut flat, mut previous) = ([0usize; 6], [false; 6], [false; 6]);
-    for (a, g) in rec.acc.iter().zip(&rec.gyr) {
-        for k in 0..6 {
-            let v = if k < 3 { a[k] } else { g[k - 3] };
-            let at_peak = v.abs() >= peaks[k];
-            hits[k] += usize::from(at_peak);
-            flat[k] |= at_peak && previous[k];
-            previous[k] = at_peak;
-        }
-    }
     for (k, col) in COLUMNS.iter().enumerate() {
         let (scale, floor) = if k < 3 {
             (ka, 2.0 * STANDARD_GRAVITY_M_S2)
         } else {
             (kg, 4.0)
         };
-        let peak = peaks[k];
+        let peak = peaks.peak[k];
         if peak * scale < floor {
             continue;
         }
-        let (hits, flat) = (hits[k], flat[k]);
+        let (hits, flat) = (peaks.hits[k], peaks.flat[k]);
         if hits >= SATURATION_MIN_SAMPLES && flat {
             out.push(format!(
                 "{name}: column '{col}' sits at ±{peak} (its full scale?) in {hits} samples: the sensor saturated; \
@@ -252,6 +271,61 @@ mod tests {
             time_s: None,
             first_line: 2,
             header: None,
+        }
+    }
+
+    /// The one-pass peaks, hits and flat pairs are those of the two
+    /// passes they replaced (the peaks' fold, then the hits counted at
+    /// them): on seeded rows on a coarse grid (many ties, peaks that
+    /// rise, negative zeros, NaN).
+    #[test]
+    fn the_column_peaks_are_those_of_two_passes() {
+        fn reference(rec: &RawRecording) -> ColumnPeaks {
+            let col = |i: usize, k: usize| {
+                if k < 3 {
+                    rec.acc[i][k]
+                } else {
+                    rec.gyr[i][k - 3]
+                }
+            };
+            let n = rec.acc.len();
+            let peak: [f64; 6] =
+                std::array::from_fn(|k| (0..n).fold(0.0f64, |m, i| m.max(col(i, k).abs())));
+            let at = |i: usize, k: usize| col(i, k).abs() >= peak[k];
+            ColumnPeaks {
+                peak,
+                hits: std::array::from_fn(|k| (0..n).filter(|&i| at(i, k)).count()),
+                flat: std::array::from_fn(|k| (1..n).any(|i| at(i, k) && at(i - 1, k))),
+            }
+        }
+        let mut state = 21_u64;
+        let mut next = move || {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (state >> 33) % 9
+        };
+        for n in [0usize, 1, 2, 5, 50, 400] {
+            let mut value = || match next() {
+                0 => f64::NAN,
+                1 => -0.0,
+                v => (v as f64 - 5.0) * 1000.0,
+            };
+            let rows: Vec<[f64; 3]> = (0..2 * n).map(|_| [value(), value(), value()]).collect();
+            let r = RawRecording {
+                acc: rows[..n].to_vec(),
+                gyr: rows[n..].to_vec(),
+                time_s: None,
+                first_line: 2,
+                header: None,
+            };
+            let (got, want) = (column_peaks(&r), reference(&r));
+            assert_eq!(
+                got.peak.map(f64::to_bits),
+                want.peak.map(f64::to_bits),
+                "n {n}"
+            );
+            assert_eq!((got.hits, got.flat), (want.hits, want.flat), "n {n}");
         }
     }
 

@@ -227,10 +227,8 @@ fn checked_ref(
     checks::check_gravity(rec, &settings, &name)?;
     // The columns' peaks, found once for the range and the saturation.
     let peaks = checks::column_peaks(rec);
-    checks::check_range_with(rec, &settings, &name, &peaks)?;
-    warnings.extend(checks::saturation_warnings_with(
-        rec, &settings, &name, &peaks,
-    ));
+    checks::check_range_with(rec, &settings, &name, &peaks.peak)?;
+    warnings.extend(checks::saturation_warnings_with(&settings, &name, &peaks));
     if !gaps.is_empty() {
         warnings.push(time::describe_gaps(&gaps, &name, rec.first_line));
     }

@@ -197,12 +197,17 @@ const GYRO_UNITS: [GyroUnit; 3] = [GyroUnit::MilliDegPerS, GyroUnit::DegPerS, Gy
 /// Refuses a gyroscope unit that makes a moving foot turn too slowly or
 /// faster than any gyroscope reads, naming the unit that fits.
 fn check_gyro_unit(series: &ImuSeries, s: &SensorFrameSettings, name: &str) -> Result<(), String> {
-    let peak = axes::peak_rate_rad_s(series);
+    let (slow, fast) = peak_rate_beyond(series, MIN_MOVING_PEAK_RAD_S, MAX_PEAK_RAD_S)
+        .unwrap_or_else(|| {
+            let peak = axes::peak_rate_rad_s(series);
+            (peak < MIN_MOVING_PEAK_RAD_S, peak > MAX_PEAK_RAD_S)
+        });
     // Whether the foot moves matters only for a slow peak.
-    let too_slow = peak < MIN_MOVING_PEAK_RAD_S && acc_sd_g(series) > MOVING_ACC_SD_G;
-    if !(too_slow || peak > MAX_PEAK_RAD_S) {
+    let too_slow = slow && acc_sd_g(series) > MOVING_ACC_SD_G;
+    if !(too_slow || fast) {
         return Ok(());
     }
+    let peak = axes::peak_rate_rad_s(series);
     let raw = peak / s.gyro_unit.to_rad_s();
     // The unit that puts the peak nearest 8 rad/s (a swing's), if in range.
     let best = GYRO_UNITS
@@ -229,6 +234,25 @@ fn check_gyro_unit(series: &ImuSeries, s: &SensorFrameSettings, name: &str) -> R
         "{name}: the gyroscope peaks at {peak:.4} rad/s (99th percentile) read in {}, {why}; {advice}",
         gyro_unit_name(s.gyro_unit)
     ))
+}
+
+/// Whether [`axes::peak_rate_rad_s`] (the rates' k-th smallest, k = 99 %
+/// of them) is below `lo_rad_s` and whether above `hi_rad_s`, from two
+/// counts in one pass rather than a selection over a vector of every rate
+/// (issue 21): the k-th smallest is below `lo` exactly when more than k
+/// rates are, and above `hi` exactly when at most k are not. `None` for
+/// an empty series or a NaN rate (where `total_cmp`'s order decides).
+fn peak_rate_beyond(series: &ImuSeries, lo_rad_s: f64, hi_rad_s: f64) -> Option<(bool, bool)> {
+    let n = series.len();
+    let k = (n * 99 / 100).min(n.checked_sub(1)?);
+    let (mut below, mut within, mut nan) = (0usize, 0usize, false);
+    for w in &series.gyr_rad_s {
+        let r = w.norm();
+        below += usize::from(r < lo_rad_s);
+        within += usize::from(r <= hi_rad_s);
+        nan |= r.is_nan();
+    }
+    (!nan).then_some((below > k, within <= k))
 }
 
 /// The common rate within 6 % of `hz`, or `hz` rounded.
@@ -373,4 +397,56 @@ pub fn fitting_presets(rec: &RawRecording, name: &str) -> Vec<Preset> {
                     .is_ok()
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The counts decide as the selection does: on seeded rates on a
+    /// coarse grid (many ties), with the bounds at the 99th percentile
+    /// itself, just beside it and far off.
+    #[test]
+    fn the_peak_rate_counts_decide_as_the_selection() {
+        let mut state = 2026_u64;
+        let mut next = move || {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (state >> 33) as f64 / (1u64 << 31) as f64
+        };
+        for n in [1usize, 2, 7, 100, 101, 1000] {
+            let gyr: Vec<Vec3> = (0..n)
+                .map(|_| Vec3::new((8.0 * next()).round() * 0.5, 0.0, (4.0 * next()).round()))
+                .collect();
+            let series = ImuSeries {
+                sample_rate_hz: 100.0,
+                acc_m_s2: vec![Vec3::Z; n],
+                gyr_rad_s: gyr,
+            };
+            let p = axes::peak_rate_rad_s(&series);
+            // The neighbouring doubles (p ≥ 0).
+            let up = f64::from_bits(p.to_bits() + 1);
+            let down = if p > 0.0 {
+                f64::from_bits(p.to_bits() - 1)
+            } else {
+                -1e-300
+            };
+            for bound in [0.0, p, down, up, 0.5 * p, 2.0 * p + 1.0] {
+                for (lo, hi) in [(bound, 1e9), (-1.0, bound), (bound, bound)] {
+                    assert_eq!(
+                        peak_rate_beyond(&series, lo, hi),
+                        Some((p < lo, p > hi)),
+                        "n {n}, peak {p}, bounds {lo} {hi}"
+                    );
+                }
+            }
+        }
+        let empty = ImuSeries {
+            sample_rate_hz: 100.0,
+            acc_m_s2: Vec::new(),
+            gyr_rad_s: Vec::new(),
+        };
+        assert_eq!(peak_rate_beyond(&empty, 0.5, 60.0), None);
+    }
 }
