@@ -336,11 +336,7 @@ pub fn accelerometer_offset_fit(
     // (`declip_overlay`) rather than as a whole-recording copy (issue 21):
     // the same values.
     let raw = &series.gyr_rad_s;
-    let restored = declip_overlay(
-        raw.len(),
-        |k, i| raw[k].0[i] - gyro_bias.0[i],
-        &DeclipSettings::default(),
-    );
+    let restored = declip_overlay(raw, gyro_bias, &DeclipSettings::default());
     let clipped = restored.iter().any(|r| !r.is_empty());
     let gyr_at = |k: usize| -> Vec3 {
         let mut w = raw[k] - gyro_bias;
@@ -384,11 +380,19 @@ pub fn accelerometer_offset_fit(
         libm::sqrt(r.map(|k| gyr_at(k).norm_squared()).sum::<f64>() / n) <= FLAT_RATE_RAD_S
     };
     let pairs = stride_pairs(stances, series.sample_rate_hz);
+    // The first stance at an instant: by bisection when the instants
+    // increase, as the detector's do (the same stance as a search from the
+    // start, without its cost of stances × strides).
+    let increasing = stances.windows(2).all(|w| w[0].instant < w[1].instant);
+    let stance_at = |instant: usize| match increasing {
+        true => stances
+            .binary_search_by_key(&instant, |s| s.instant)
+            .ok()
+            .map(|i| &stances[i]),
+        false => stances.iter().find(|s| s.instant == instant),
+    };
     for &(sa_i, z) in &pairs {
-        let (Some(sa), Some(sz)) = (
-            stances.iter().find(|s| s.instant == sa_i),
-            stances.iter().find(|s| s.instant == z),
-        ) else {
+        let (Some(sa), Some(sz)) = (stance_at(sa_i), stance_at(z)) else {
             continue;
         };
         if !(flat(sa) && flat(sz)) || z >= raw.len() {
@@ -539,7 +543,7 @@ struct Declipped<'a> {
 
 impl<'a> Declipped<'a> {
     fn of(raw: &'a [Vec3]) -> Self {
-        let axes = declip_overlay(raw.len(), |k, i| raw[k].0[i], &DeclipSettings::default());
+        let axes = declip_overlay(raw, Vec3::ZERO, &DeclipSettings::default());
         let mut at: Vec<usize> = axes.iter().flat_map(|a| a.keys().copied()).collect();
         at.sort_unstable();
         at.dedup();

@@ -200,56 +200,98 @@ pub fn declip_axes(gyr_rad_s: &mut [Vec3], settings: &DeclipSettings) -> usize {
 }
 
 #[cfg(feature = "alloc")]
-/// What [`declip_axes`] would write into a copy of the three axes that
-/// `axis(k, i)` reads (`k < n`, axis `i`), without the copy: per axis, the
-/// restored samples and their values (each axis copied in turn into one
-/// buffer and declipped there, the same rule on the same values). The
-/// gait fit reads the gyro less its bias this way (issue 21: one axis at a
-/// time instead of a whole-recording copy of all three).
+/// What [`declip_axes`] would write into a copy of `raw` less `bias`
+/// (axis `i` of sample `k` read as `raw[k][i] − bias[i]`), without the
+/// copy: per axis, the restored samples and their values, by the same rule
+/// on the same values (a test). The gait fit reads the gyro less its bias
+/// this way (issue 21: no whole-recording copy).
+///
+/// Two passes over the three axes together, where a copy of each axis and
+/// its own two passes read them nine times (issue 21): each axis's
+/// extremes from `raw`'s (`v − b` rounds monotonically in `v`, so the
+/// largest shifted value is the largest value shifted, and the least
+/// likewise; a zero extreme's sign, which `max` may pick either way, is
+/// never looked at: it is under any full scale), then the samples the
+/// plateau scan would not pass over at once ([`scan_levels`]). The scan,
+/// its plateaus and their restoration are then [`declip_signal`]'s own, on
+/// those samples, reading each axis through the restorations so far
+/// ([`Overlay`]).
 pub(crate) fn declip_overlay(
-    n: usize,
-    axis: impl Fn(usize, usize) -> f64,
+    raw: &[Vec3],
+    bias: Vec3,
     settings: &DeclipSettings,
 ) -> [alloc::collections::BTreeMap<usize, f64>; 3] {
     let mut out: [alloc::collections::BTreeMap<usize, f64>; 3] = Default::default();
     if !settings.enabled {
         return out;
     }
-    let mut buffer: Vec<f64> = Vec::with_capacity(n);
+    let (hi, lo) = raw.iter().fold(
+        ([f64::NEG_INFINITY; 3], [f64::INFINITY; 3]),
+        |(hi, lo), v| {
+            (
+                core::array::from_fn(|i| hi[i].max(v.0[i])),
+                core::array::from_fn(|i| lo[i].min(v.0[i])),
+            )
+        },
+    );
+    // `signal_extremes` of each shifted axis: its largest value and its
+    // negative's.
+    let extremes: [[f64; 2]; 3] =
+        core::array::from_fn(|i| [hi[i] - bias.0[i], -(lo[i] - bias.0[i])]);
+    let levels = extremes.map(|e| scan_levels(e, settings));
+    if levels.iter().all(|l| l.is_none()) {
+        return out;
+    }
+    let fast = levels.map(|l| l.map_or([f64::INFINITY; 2], |l| l.1));
+    let mut candidates: [Vec<usize>; 3] = Default::default();
+    for (k, v) in raw.iter().enumerate() {
+        for i in 0..3 {
+            let x = v.0[i] - bias.0[i];
+            if !(x < fast[i][0] && -x < fast[i][1]) {
+                candidates[i].push(k);
+            }
+        }
+    }
     for (i, restored) in out.iter_mut().enumerate() {
-        buffer.clear();
-        buffer.extend((0..n).map(|k| axis(k, i)));
-        let mut x = Recorded {
-            x: &mut buffer,
+        let mut x = Overlay {
+            raw,
+            axis: i,
+            bias: bias.0[i],
             restored,
         };
-        declip_signal(&mut x, settings);
+        let plateaus = plateaus_at(&x, settings, extremes[i], candidates[i].iter().copied());
+        restore_plateaus(&mut x, settings, extremes[i], plateaus);
     }
     out
 }
 
 #[cfg(feature = "alloc")]
-/// A signal declipped in place, each sample [`declip_signal`] writes also
-/// kept apart ([`declip_overlay`]).
-struct Recorded<'a> {
-    x: &'a mut [f64],
+/// Axis `axis` of `raw` less `bias` with the samples [`declip_signal`]
+/// writes kept apart ([`declip_overlay`]): read as written there, else as
+/// the shifted sample.
+struct Overlay<'a> {
+    raw: &'a [Vec3],
+    axis: usize,
+    bias: f64,
     restored: &'a mut alloc::collections::BTreeMap<usize, f64>,
 }
 
 #[cfg(feature = "alloc")]
-impl Samples for Recorded<'_> {
+impl Samples for Overlay<'_> {
     fn len(&self) -> usize {
-        self.x.len()
+        self.raw.len()
     }
     fn at(&self, k: usize) -> f64 {
-        self.x[k]
+        match self.restored.get(&k) {
+            Some(&v) => v,
+            None => self.raw[k].0[self.axis] - self.bias,
+        }
     }
 }
 
 #[cfg(feature = "alloc")]
-impl Signal for Recorded<'_> {
+impl Signal for Overlay<'_> {
     fn set(&mut self, k: usize, v: f64) {
-        self.x[k] = v;
         self.restored.insert(k, v);
     }
 }
@@ -266,33 +308,56 @@ pub(crate) fn plateaus<S: Samples + ?Sized>(
 }
 
 #[cfg(feature = "alloc")]
+/// Which signs of a signal with `extremes` ([`signal_extremes`]) the
+/// plateau scan looks at, their levels (the band below each extreme), and
+/// the levels of its first test, which passes over a sample under both
+/// (an inactive sign's is +∞); `None` when neither sign is looked at.
+#[allow(clippy::type_complexity)]
+fn scan_levels(extremes: [f64; 2], settings: &DeclipSettings) -> Option<([bool; 2], [f64; 2], [f64; 2])> {
+    let active = extremes.map(|e| !(e.is_nan() || e < settings.min_full_scale_rad_s));
+    let levels = extremes.map(|e| e * (1.0 - settings.band));
+    let fast = [0, 1].map(|s| if active[s] { levels[s] } else { f64::INFINITY });
+    (active[0] || active[1]).then_some((active, levels, fast))
+}
+
+#[cfg(feature = "alloc")]
 /// [`plateaus`] with the signal's extremes of each sign given
-/// ([`signal_extremes`]): both signs' scans in one pass over the samples,
-/// each sign's with its own cursor, so each visits the samples, finds its
-/// runs and keeps its plateaus exactly as a scan of its own would; the
-/// positive sign's plateaus first, as before (issue 21: one fold and one
-/// scan a signal instead of two of each, the same plateaus).
+/// ([`signal_extremes`]), scanning every sample ([`plateaus_at`]).
 fn plateaus_within<S: Samples + ?Sized>(
     x: &S,
     settings: &DeclipSettings,
     extremes: [f64; 2],
 ) -> Vec<(usize, usize, f64)> {
+    plateaus_at(x, settings, extremes, 0..x.len())
+}
+
+#[cfg(feature = "alloc")]
+/// [`plateaus`] with the signal's extremes given, scanning the samples
+/// `at` (increasing, and among them every sample the scan's first test
+/// does not pass over: [`scan_levels`]): both signs' scans in one pass
+/// over the samples, each sign's with its own cursor, so each visits the
+/// samples, finds its runs and keeps its plateaus exactly as a scan of its
+/// own would; the positive sign's plateaus first, as before (issue 21: one
+/// fold and one scan a signal instead of two of each, the same plateaus).
+fn plateaus_at<S: Samples + ?Sized>(
+    x: &S,
+    settings: &DeclipSettings,
+    extremes: [f64; 2],
+    at: impl IntoIterator<Item = usize>,
+) -> Vec<(usize, usize, f64)> {
     const SIGNS: [f64; 2] = [1.0, -1.0];
     let n = x.len();
     let c = settings.context;
-    let active = extremes.map(|e| !(e.is_nan() || e < settings.min_full_scale_rad_s));
-    let levels = extremes.map(|e| e * (1.0 - settings.band));
-    let mut out: [Vec<(usize, usize, f64)>; 2] = [Vec::new(), Vec::new()];
-    if !(active[0] || active[1]) {
+    let Some((active, levels, fast)) = scan_levels(extremes, settings) else {
         return Vec::new();
-    }
+    };
+    let mut out: [Vec<(usize, usize, f64)>; 2] = [Vec::new(), Vec::new()];
     // `resume[s]`: where sign s's scan looks next (past its last run).
     let mut resume = [0usize; 2];
     // A sample under both active levels starts no run of either sign (an
     // inactive sign's level is +∞ here; NaN and the rest take the full
     // test below): the one comparison most samples need.
-    let fast = [0, 1].map(|s| if active[s] { levels[s] } else { f64::INFINITY });
-    for i in 0..n {
+    for i in at {
         let v0 = x.at(i);
         if v0 < fast[0] && -v0 < fast[1] {
             continue;
@@ -535,12 +600,25 @@ impl RunningPlateaus {
 
 #[cfg(feature = "alloc")]
 fn declip_signal<S: Signal + ?Sized>(x: &mut S, settings: &DeclipSettings) -> usize {
-    let c = settings.context;
-    let mut restored = 0;
     // The extremes of the signal as read (a restoration only raises a
     // plateau of its own sign, above the others of that sign).
     let extremes = signal_extremes(x);
-    for (start, end, sign) in plateaus_within(x, settings, extremes) {
+    let plateaus = plateaus_within(x, settings, extremes);
+    restore_plateaus(x, settings, extremes, plateaus)
+}
+
+#[cfg(feature = "alloc")]
+/// Restores the `plateaus` of a signal with `extremes` (the module's rule,
+/// one after another); returns how many samples it raised.
+fn restore_plateaus<S: Signal + ?Sized>(
+    x: &mut S,
+    settings: &DeclipSettings,
+    extremes: [f64; 2],
+    plateaus: Vec<(usize, usize, f64)>,
+) -> usize {
+    let c = settings.context;
+    let mut restored = 0;
+    for (start, end, sign) in plateaus {
         let hi = (start..end).fold(f64::NEG_INFINITY, |m, k| m.max(sign * x.at(k)));
         let points: Vec<(f64, f64)> = (start - c..start)
             .chain(end..end + c)
@@ -716,23 +794,27 @@ mod tests {
         let gyr: Vec<Vec3> = (0..n)
             .map(|k| Vec3::new(a[k].clamp(-9.0, 9.0), -b[k].clamp(-6.5, 6.5), 0.3 * a[k]))
             .collect();
-        let mut copy = gyr.clone();
-        let changed = declip_axes(&mut copy, &s);
-        assert!(changed > 0);
-        let overlay = declip_overlay(n, |k, i| gyr[k].0[i], &s);
-        assert_eq!(overlay.iter().map(|o| o.len()).sum::<usize>(), changed);
-        assert!(overlay[2].is_empty());
-        for k in 0..n {
-            for (i, restored) in overlay.iter().enumerate() {
-                let v = restored.get(&k).copied().unwrap_or(gyr[k].0[i]);
-                assert_eq!(v.to_bits(), copy[k].0[i].to_bits(), "{k} {i}");
+        // Without a bias, and with one (the gait fit's gyro less its
+        // offset: the extremes shifted, not found on a shifted copy).
+        for bias in [Vec3::ZERO, Vec3::new(0.013, -0.21, 0.05)] {
+            let mut copy: Vec<Vec3> = gyr.iter().map(|&w| w - bias).collect();
+            let changed = declip_axes(&mut copy, &s);
+            assert!(changed > 0);
+            let overlay = declip_overlay(&gyr, bias, &s);
+            assert_eq!(overlay.iter().map(|o| o.len()).sum::<usize>(), changed);
+            assert!(overlay[2].is_empty());
+            for k in 0..n {
+                for (i, restored) in overlay.iter().enumerate() {
+                    let v = restored.get(&k).copied().unwrap_or(gyr[k].0[i] - bias.0[i]);
+                    assert_eq!(v.to_bits(), copy[k].0[i].to_bits(), "{k} {i}");
+                }
             }
         }
         let off = DeclipSettings {
             enabled: false,
             ..s
         };
-        assert!(declip_overlay(n, |k, i| gyr[k].0[i], &off).iter().all(|o| o.is_empty()));
+        assert!(declip_overlay(&gyr, Vec3::ZERO, &off).iter().all(|o| o.is_empty()));
     }
 
     #[test]
