@@ -93,7 +93,10 @@ pub fn column_peaks(rec: &RawRecording) -> ColumnPeaks {
     for (a, g) in rec.acc.iter().zip(&rec.gyr) {
         for k in 0..6 {
             let v = if k < 3 { a[k] } else { g[k - 3] }.abs();
-            if v > p.peak[k] {
+            // Most readings are under the peak: one comparison.
+            if v < p.peak[k] {
+                previous[k] = false;
+            } else if v > p.peak[k] {
                 p.peak[k] = v;
                 p.hits[k] = 1;
                 p.flat[k] = false;
@@ -103,6 +106,7 @@ pub fn column_peaks(rec: &RawRecording) -> ColumnPeaks {
                 p.flat[k] |= previous[k];
                 previous[k] = true;
             } else {
+                // NaN.
                 previous[k] = false;
             }
         }
@@ -134,13 +138,18 @@ fn still_magnitude(acc: &[[f64; 3]], gyr: &[[f64; 3]], rate_hz: f64) -> f64 {
         .map(|w| w * window)
         .collect();
     // With every window (`step` 1) sample k is the recording's own: read
-    // directly, without the index arithmetic.
+    // directly, without the index arithmetic (and the choice made once,
+    // not at every read).
     let at = |k: usize, v: &[[f64; 3]]| match step {
         1 => Vec3(v[k]),
         _ => Vec3(v[starts[k / window] + k % window]),
     };
     let n = starts.len() * window;
-    let mut norms: Vec<f64> = axes::stillest_windows(n, window, |k| at(k, acc), |k| at(k, gyr))
+    let still = match step {
+        1 => axes::stillest_windows(n, window, |k| Vec3(acc[k]), |k| Vec3(gyr[k])),
+        _ => axes::stillest_windows(n, window, |k| at(k, acc), |k| at(k, gyr)),
+    };
+    let mut norms: Vec<f64> = still
         .into_iter()
         .filter_map(|r| {
             let k = r.len() as f64;
