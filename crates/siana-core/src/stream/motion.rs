@@ -111,6 +111,8 @@ pub struct Strapdown {
     standstill: u64,
     min_level: u32,
     max_gap: u64,
+    /// `stance.still_exclusion_s` in samples (the batch's truncation).
+    still_exclusion: u64,
     /// The aligned sample of the last step.
     now: u64,
     /// The clipped gyroscope readings' runs `(start, samples)` (plateaus,
@@ -187,6 +189,7 @@ impl Strapdown {
             standstill: (STANDSTILL_S * fs) as u64,
             min_level: ((MIN_LEVEL_S * fs) as u32).max(1),
             max_gap: (settings.stance.min_swing_s * fs) as u64,
+            still_exclusion: (settings.stance.still_exclusion_s * fs) as u64,
             now: 0,
             clips: ClipSum::default(),
             min_level_clipped: ((MIN_LEVEL_CLIPPED_S * fs) as u32).max(1),
@@ -299,6 +302,19 @@ impl Strapdown {
                 let g = |k: u64| ring.get(k).map_or(u16::MAX, |x| x.gyro_rate());
                 g(a).cmp(&g(b))
             })?;
+        // The batch's still exclusion (`crate::stance`): a least-rotating
+        // instant within `still_exclusion_s` of a still sample is the
+        // swing next to that stance, the foot moving, and no stance. The
+        // still sample before the interval is the previous stance's last
+        // (a still run's end); still samples after `end` are not looked
+        // for (the batch's rule looks both ways). PyShoe 2017-11-22-11-52-02
+        // at 15.1 s: a standstill closed the stance at 14.7 s and the last
+        // step's push-off (windowed rate 2.0 rad/s, 0.4 s after the still
+        // run) was read as a mid-stance, the stride 59 cm short of VICON.
+        let last_still = self.previous.and_then(|p| p.last_still());
+        if last_still.is_some_and(|l| m.abs_diff(l) <= self.still_exclusion) {
+            return None;
+        }
         let limit = ring.get(m)?.gyro_rad_s() * s.stance_spread as f32;
         let near = |k: u64| {
             slot(k).is_some_and(|x| x.gyro_rad_s() <= limit && x.flags() & STANCE_ACC != 0)
