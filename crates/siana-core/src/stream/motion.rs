@@ -528,3 +528,52 @@ fn run(start: u64, end: u64, still: bool) -> StanceRun {
     }
 }
 
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sensor::SensorFrameSettings;
+
+    /// The swings read from a history at 400 Hz: a still run [0, 200)
+    /// closed by a standstill at 201, a push-off dip of the windowed rate
+    /// to 2 rad/s (level and still by the acceleration) at `dip`, a
+    /// mid-swing peak at `dip + 90`, a still run [dip + 140, dip + 340)
+    /// closed at its end; the mid-stance instants of the swings read.
+    fn instants_with_dip_at(dip: u64) -> [Option<(u64, u64)>; 3] {
+        let settings = StreamSettings::new(SensorFrameSettings::SIANA);
+        let mut s = Strapdown::new(&settings, 400.0, Q::IDENTITY, 400);
+        let mut ring: Ring<Slot, 1080> = Ring::new(Slot::default());
+        let end = dip + 340;
+        for k in 0..end {
+            let still = k < 200 || k >= dip + 140;
+            let gyro_rms = match k {
+                _ if still => Slot::pack(0.05, STILL_ACC | STANCE_ACC),
+                _ if k.abs_diff(dip) <= 3 => Slot::pack(2.0 + 0.1 * k.abs_diff(dip) as f32, STANCE_ACC),
+                _ => Slot::pack(5.0, 0),
+            };
+            ring.push(Slot { gyro_rms, ..Slot::default() });
+        }
+        let mut out = [None; 3];
+        let mut n = 0;
+        for (close, now, parked) in [(201, 201, true), (dip + 90, dip + 100, false), (end, end - 1, true)] {
+            for w in s.close_stance(&mut ring, close, now, parked).into_iter().flatten() {
+                out[n] = Some(w.instants);
+                n += 1;
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn a_push_off_next_to_a_still_run_is_no_stance() {
+        // Within `still_exclusion_s` (0.5 s: 200 samples) of the still
+        // run's last sample (200): the batch skips it; one swing from
+        // still run to still run.
+        let near = instants_with_dip_at(300);
+        assert_eq!(near, [Some((100, 540)), None, None]);
+        // Beyond it, the least-rotating rule's stance, as the batch's.
+        let far = instants_with_dip_at(500);
+        assert_eq!(far[0], Some((100, 500)));
+        assert_eq!(far[1], Some((500, 740)));
+    }
+}
