@@ -198,6 +198,8 @@ pub struct StrideLengthSd {
     /// once the first sample has given the rate.
     step_s: f64,
     every: Option<usize>,
+    /// The previous sample and its place in its step (`k % every`).
+    phase: Option<(usize, usize)>,
     /// The sensor class.
     class: SensorErrorClass,
     /// Whether it has sensor errors or white noise (not
@@ -254,6 +256,7 @@ impl StrideLengthSd {
             anchor: None,
             step_s: sensor_sd::SENSOR_STEP_S,
             every: None,
+            phase: None,
             class: *class,
             sensor: !class.is_none(),
             filter: false,
@@ -267,6 +270,7 @@ impl StrideLengthSd {
     pub fn with_sensor_step_s(mut self, step_s: f64) -> Self {
         self.step_s = step_s;
         self.every = None;
+        self.phase = None;
         self
     }
 
@@ -305,7 +309,15 @@ impl StrideLengthSd {
                 1
             }
         });
-        let decimation_point = k % every == 0;
+        // `k % every`, counted on from the previous sample's (a division
+        // a sample, ≈ 20 instructions, where the samples come in order).
+        let phase = match self.phase {
+            Some((j, p)) if j.checked_add(1) == Some(k) && p + 1 < every => p + 1,
+            Some((j, _)) if j.checked_add(1) == Some(k) => 0,
+            _ => k % every,
+        };
+        self.phase = Some((k, phase));
+        let decimation_point = phase == 0;
         let mut shared = None;
         if let (true, Some(last)) = (live, &self.pose) {
             let previous = &self.previous;

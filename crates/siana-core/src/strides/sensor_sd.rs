@@ -550,8 +550,10 @@ impl SwingSensitivity {
             step.force[1],
             step.force[2],
         ];
-        let mut f = self.forces;
-        add_forces(&mut f, steps as f64, &x);
+        // The step's end adds to the sums in place (they start again from
+        // zero after it).
+        add_forces(&mut self.forces, steps as f64, &x);
+        let f = &self.forces;
         let theta_s = self.theta;
         for (row, theta) in self.theta.iter_mut().enumerate() {
             for i in 0..3 {
@@ -562,6 +564,11 @@ impl SwingSensitivity {
             }
         }
         let per = 1.0 / steps as f64;
+        // The attitude sensitivity's change per sample over the step, once
+        // per row (each row is read as u and as w).
+        let d_theta: [[f64; 9]; 3] = core::array::from_fn(|row| {
+            core::array::from_fn(|m| (self.theta[row][m] - theta_s[row][m]) * per)
+        });
         let s0 = self.n as f64;
         let rs = &self.from_r;
         for row in 0..3 {
@@ -610,7 +617,7 @@ impl SwingSensitivity {
                 let (u, w) = ((row + 1) % 3, (row + 2) % 3);
                 for m in 0..9 {
                     let (cu, cw) = (theta_s[u][m], theta_s[w][m]);
-                    let (du, dw) = ((self.theta[u][m] - cu) * per, (self.theta[w][m] - cw) * per);
+                    let (du, dw) = (d_theta[u][m], d_theta[w][m]);
                     t0[9 + m] = cu * f[0][3 + w] - cw * f[0][3 + u] + du * f[1][3 + w]
                         - dw * f[1][3 + u];
                     t1[9 + m] = cu * f[1][3 + w] - cw * f[1][3 + u] + du * f[2][3 + w]
