@@ -22,6 +22,47 @@ use crate::error::CoreError;
 /// direct form II (scipy's `zi[section]`).
 pub type SectionState = [f64; 2];
 
+/// What the cascade filters: one signal's sample (`f64`), or `L` signals'
+/// samples at one instant side by side (`[f64; L]`, [`sosfiltfilt_lanes_of`]),
+/// each lane through the same operations in the same order as alone, so
+/// with the same bits.
+pub trait Lanes: Copy {
+    /// `c · self`, per lane.
+    fn scale(self, c: f64) -> Self;
+    fn add(self, o: Self) -> Self;
+    fn sub(self, o: Self) -> Self;
+}
+
+impl Lanes for f64 {
+    #[inline(always)]
+    fn scale(self, c: f64) -> Self {
+        c * self
+    }
+    #[inline(always)]
+    fn add(self, o: Self) -> Self {
+        self + o
+    }
+    #[inline(always)]
+    fn sub(self, o: Self) -> Self {
+        self - o
+    }
+}
+
+impl<const L: usize> Lanes for [f64; L] {
+    #[inline(always)]
+    fn scale(self, c: f64) -> Self {
+        self.map(|x| c * x)
+    }
+    #[inline(always)]
+    fn add(self, o: Self) -> Self {
+        core::array::from_fn(|i| self[i] + o[i])
+    }
+    #[inline(always)]
+    fn sub(self, o: Self) -> Self {
+        core::array::from_fn(|i| self[i] - o[i])
+    }
+}
+
 /// `scipy.signal.sosfilt(sos, x, zi=zi)`: filters `x` through the cascade,
 /// transposed direct form II per section. `zi = None` starts at rest.
 /// Returns the output and the final state (scipy's `zf`).
@@ -48,15 +89,22 @@ pub fn sosfilt(
 
 /// One sample through all sections (the loop of scipy's `_sosfilt`).
 #[inline]
-fn step(sos: &Sos, state: &mut [SectionState], xn: f64) -> f64 {
+fn step<T: Lanes>(sos: &Sos, state: &mut [[T; 2]], xn: T) -> T {
     let mut x_cur = xn;
     for (s, z) in sos.sections.iter().zip(state.iter_mut()) {
-        let x_new = s[0] * x_cur + z[0];
-        z[0] = s[1] * x_cur - s[4] * x_new + z[1];
-        z[1] = s[2] * x_cur - s[5] * x_new;
-        x_cur = x_new;
+        x_cur = section(s, z, x_cur);
     }
     x_cur
+}
+
+/// One section, transposed direct form II: `y = b0 x + z0`, `z0 = b1 x −
+/// a1 y + z1`, `z1 = b2 x − a2 y`.
+#[inline(always)]
+fn section<T: Lanes>(s: &Section, z: &mut [T; 2], x: T) -> T {
+    let y = x.scale(s[0]).add(z[0]);
+    z[0] = x.scale(s[1]).sub(y.scale(s[4])).add(z[1]);
+    z[1] = x.scale(s[2]).sub(y.scale(s[5]));
+    y
 }
 
 /// `scipy.signal.sosfilt_zi(sos)`: the state of each section in the steady
@@ -130,6 +178,39 @@ pub fn sosfiltfilt_of(
     Ok(y)
 }
 
+/// [`sosfiltfilt_of`] of `L` signals at once, `x` giving each sample's `L`
+/// values (each read once: a series read on the fly makes all of a sensor's
+/// axes in one read), combined per sample by `combine` into one output
+/// signal in place of the `L` filtered ones (issue 21: the impact signal,
+/// the sum of three axes' magnitudes, was three filters, three reads of
+/// each sample and two sums over the recording). Each lane has the bits of
+/// its own [`sosfiltfilt_of`]; `L` whole-signal arrays are held while it
+/// filters.
+pub fn sosfiltfilt_lanes_of<const L: usize>(
+    sos: &Sos,
+    n: usize,
+    x: impl Fn(usize) -> [f64; L],
+    combine: impl Fn([f64; L]) -> f64,
+) -> Result<Vec<f64>, CoreError> {
+    let edge = sosfiltfilt_padlen(sos);
+    if n <= edge {
+        return Err(too_short(sos, n, edge));
+    }
+    let mut y = odd_ext(n, x, edge);
+    let whole = y.len();
+    filter_both_ways(sos, &mut y, whole, &mut |_, _, _| {});
+    // Combined in the same buffer: output k is written at k, after lanes
+    // L·(k + edge) … (which are further on) are read.
+    let mut out = y.into_flattened();
+    for k in 0..n {
+        let at = L * (k + edge);
+        out[k] = combine(core::array::from_fn(|l| out[at + l]));
+    }
+    out.truncate(n);
+    out.shrink_to_fit();
+    Ok(out)
+}
+
 /// The error for a signal of `n <= edge` samples (scipy raises the same).
 fn too_short(sos: &Sos, n: usize, edge: usize) -> CoreError {
     CoreError::input_with(
@@ -153,11 +234,11 @@ enum Pass {
 /// the last one shorter) is filtered, in each pass's order (the
 /// backward pass's state before the block's last sample). Blocks change
 /// nothing in the arithmetic: the same operations in the same order.
-fn filter_both_ways(
+fn filter_both_ways<T: Lanes>(
     sos: &Sos,
-    y: &mut [f64],
+    y: &mut [T],
     chunk: usize,
-    record: &mut dyn FnMut(Pass, usize, &[SectionState]),
+    record: &mut dyn FnMut(Pass, usize, &[[T; 2]]),
 ) {
     let zi = sosfilt_zi(sos);
     // The designs in use have one to four sections (order ≤ 8): filtered
@@ -166,13 +247,13 @@ fn filter_both_ways(
     // operations in the same order as `step`: the same bits, at about half
     // the instructions: issue 21).
     match sos.sections.len() {
-        1 => both_ways::<1>(sos, &zi, y, chunk, record),
-        2 => both_ways::<2>(sos, &zi, y, chunk, record),
-        3 => both_ways::<3>(sos, &zi, y, chunk, record),
-        4 => both_ways::<4>(sos, &zi, y, chunk, record),
+        1 => both_ways::<_, 1>(sos, &zi, y, chunk, record),
+        2 => both_ways::<_, 2>(sos, &zi, y, chunk, record),
+        3 => both_ways::<_, 3>(sos, &zi, y, chunk, record),
+        4 => both_ways::<_, 4>(sos, &zi, y, chunk, record),
         _ => {
-            let scaled = |v: f64| -> Vec<SectionState> {
-                zi.iter().map(|z| [z[0] * v, z[1] * v]).collect()
+            let scaled = |v: T| -> Vec<[T; 2]> {
+                zi.iter().map(|z| [v.scale(z[0]), v.scale(z[1])]).collect()
             };
             let (Some(&first), Some(_)) = (y.first(), y.last()) else {
                 return;
@@ -198,29 +279,26 @@ fn filter_both_ways(
 /// [`step`] for a design of `K` sections, in fixed-size arrays (the same
 /// operations in the same order, so the same bits).
 #[inline(always)]
-fn step_k<const K: usize>(sections: &[Section; K], state: &mut [SectionState; K], xn: f64) -> f64 {
+fn step_k<T: Lanes, const K: usize>(sections: &[Section; K], state: &mut [[T; 2]; K], xn: T) -> T {
     let mut x_cur = xn;
     for (s, z) in sections.iter().zip(state.iter_mut()) {
-        let x_new = s[0] * x_cur + z[0];
-        z[0] = s[1] * x_cur - s[4] * x_new + z[1];
-        z[1] = s[2] * x_cur - s[5] * x_new;
-        x_cur = x_new;
+        x_cur = section(s, z, x_cur);
     }
     x_cur
 }
 
 /// [`filter_both_ways`] for a design of `K` sections (`sos.sections.len()
 /// == K`): [`step`] with fixed-size arrays.
-fn both_ways<const K: usize>(
+fn both_ways<T: Lanes, const K: usize>(
     sos: &Sos,
     zi: &[SectionState],
-    y: &mut [f64],
+    y: &mut [T],
     chunk: usize,
-    record: &mut dyn FnMut(Pass, usize, &[SectionState]),
+    record: &mut dyn FnMut(Pass, usize, &[[T; 2]]),
 ) {
     let sections: [Section; K] = core::array::from_fn(|i| sos.sections[i]);
-    let scaled = |v: f64| -> [SectionState; K] {
-        core::array::from_fn(|i| [zi[i][0] * v, zi[i][1] * v])
+    let scaled = |v: T| -> [[T; 2]; K] {
+        core::array::from_fn(|i| [v.scale(zi[i][0]), v.scale(zi[i][1])])
     };
     let Some(&first) = y.first() else {
         return;
@@ -383,13 +461,13 @@ impl<X: Fn(usize) -> f64> FiltfiltStates<X> {
 /// reflection about each end sample, `2·x[0] − x[n..=1]` before and
 /// `2·x[last] − x[last−1..=last−n]` after. Needs `len > n` (checked by
 /// the caller).
-fn odd_ext(len: usize, x: impl Fn(usize) -> f64, n: usize) -> Vec<f64> {
+fn odd_ext<T: Lanes>(len: usize, x: impl Fn(usize) -> T, n: usize) -> Vec<T> {
     let last = len - 1;
     let (first, end) = (x(0), x(last));
     let mut ext = Vec::with_capacity(len + 2 * n);
-    ext.extend((1..=n).rev().map(|i| 2.0 * first - x(i)));
+    ext.extend((1..=n).rev().map(|i| first.scale(2.0).sub(x(i))));
     ext.extend((0..len).map(&x));
-    ext.extend((1..=n).map(|i| 2.0 * end - x(last - i)));
+    ext.extend((1..=n).map(|i| end.scale(2.0).sub(x(last - i))));
     ext
 }
 
@@ -461,6 +539,45 @@ mod tests {
                     for k in order_read {
                         assert_eq!(states.value(k).to_bits(), want[k].to_bits(), "{n} {order} {k}");
                     }
+                }
+            }
+        }
+    }
+
+    /// Signals filtered side by side: each lane has the bits of its own
+    /// filter, and the combination is taken per sample in lane order, for
+    /// every order 1–10 (the fixed-size passes and the general loop), low
+    /// and high pass, lengths just above the padding and longer.
+    #[test]
+    fn the_lanes_are_each_signals_own_filter_bit_for_bit() {
+        let x = |k: usize, lane: usize| {
+            let t = k as f64 / 200.0;
+            let l = lane as f64;
+            libm::sin((5.0 + l) * t) + 0.2 * libm::sin((77.0 - 9.0 * l) * t)
+                + if (k + 13 * lane) % 53 < 20 { 1.0 - l } else { 0.0 }
+        };
+        for n in [40, 64, 500] {
+            for order in 1..=10 {
+                for kind in [FilterKind::LowPass, FilterKind::HighPass] {
+                    let sos = butter(order, 20.0, kind, 200.0).unwrap();
+                    let lanes = |k: usize| [x(k, 0), x(k, 1), x(k, 2)];
+                    let sum = |h: [f64; 3]| libm::fabs(h[0]) + libm::fabs(h[1]) + libm::fabs(h[2]);
+                    if n <= sosfiltfilt_padlen(&sos) {
+                        assert!(sosfiltfilt_lanes_of(&sos, n, lanes, sum).is_err());
+                        continue;
+                    }
+                    let got = sosfiltfilt_lanes_of(&sos, n, lanes, sum).unwrap();
+                    let own: Vec<Vec<f64>> =
+                        (0..3).map(|l| sosfiltfilt_of(&sos, n, |k| x(k, l)).unwrap()).collect();
+                    assert_eq!(got.len(), n);
+                    for k in 0..n {
+                        let want = libm::fabs(own[0][k]) + libm::fabs(own[1][k]) + libm::fabs(own[2][k]);
+                        assert_eq!(got[k].to_bits(), want.to_bits(), "{n} {order} {kind:?} {k}");
+                    }
+                    // The second lane alone, through a combination that
+                    // picks it: the lanes are not mixed.
+                    let second = sosfiltfilt_lanes_of(&sos, n, lanes, |h| h[1]).unwrap();
+                    assert!(second.iter().zip(&own[1]).all(|(a, b)| a.to_bits() == b.to_bits()));
                 }
             }
         }

@@ -86,7 +86,7 @@ use alloc::vec::Vec;
 #[cfg(feature = "alloc")]
 use crate::dsp::butterworth::{butter, FilterKind};
 #[cfg(feature = "alloc")]
-use crate::dsp::filtfilt::{sosfiltfilt_of, FiltfiltStates};
+use crate::dsp::filtfilt::{sosfiltfilt_lanes_of, sosfiltfilt_of, FiltfiltStates};
 #[cfg(feature = "alloc")]
 use crate::dsp::peaks::{distance_samples, find_peaks, PeakSettings};
 use crate::error::CoreError;
@@ -162,34 +162,30 @@ impl<X: Fn(usize) -> f64> Signal for LowPassed<X> {
 }
 
 #[cfg(feature = "alloc")]
-/// The impact signal: Σ over the accelerometer axes of |high-passed a|
-/// (summed in axis order into the first axis's filtered signal: no
-/// whole-recording copy but the one being filtered).
+/// The impact signal: Σ over the accelerometer axes of |high-passed a|,
+/// summed in axis order. The three axes are filtered side by side, each
+/// sample read once ([`sosfiltfilt_lanes_of`], each axis the bits of its
+/// own filter; issue 21: three filters of one axis each read every sample
+/// three times, 342 instructions a sample on the simulated 10-minute run,
+/// callgrind), and summed in the filter's buffer: three whole-recording
+/// arrays while it filters, one after.
 fn burst_signal<S: ImuSamples + ?Sized>(
     series: &S,
     s: &CycleEventSettings,
 ) -> Result<Vec<f64>, CoreError> {
     let fs = series.sample_rate_hz();
     let n = series.len();
-    let hp = |axis: usize| {
-        filtered(
-            n,
-            |k| series.acc_axis_at(k, axis),
-            fs,
-            s.burst_high_pass_hz,
-            FilterKind::HighPass,
-        )
-    };
-    // 0 + |h| is |h|: the first axis's sum is its own magnitude.
-    let mut burst = hp(0)?;
-    burst.iter_mut().for_each(|b| *b = libm::fabs(*b));
-    for axis in 1..3 {
-        burst
-            .iter_mut()
-            .zip(&hp(axis)?)
-            .for_each(|(b, h)| *b += libm::fabs(*h));
+    // At or above Nyquist the high-pass leaves nothing (`filtered`).
+    if s.burst_high_pass_hz >= 0.5 * fs {
+        return Ok(alloc::vec![0.0; n]);
     }
-    Ok(burst)
+    let sos = butter(4, s.burst_high_pass_hz, FilterKind::HighPass, fs)?;
+    sosfiltfilt_lanes_of(
+        &sos,
+        n,
+        |k| series.acc_at(k).0,
+        |h| libm::fabs(h[0]) + libm::fabs(h[1]) + libm::fabs(h[2]),
+    )
 }
 
 #[cfg(feature = "alloc")]
