@@ -68,7 +68,7 @@
 //! height and a heel's roll stay out; the accuracy report measures
 //! how well the SD covers the real errors (`crates/xtask`, "Uncertainty of
 //! the stride length"). Cost of the sensor part: in a swing, ≈ 20
-//! multiply-adds per sample and ≈ 500 per 10 ms step (the steps' ends are
+//! multiply-adds per sample and ≈ 500 per 20 ms step (the steps' ends are
 //! decimation points shared by every swing in progress; a swing's first
 //! step and its pin take their own), none in stance, 2,320 B per live
 //! tracker; measured in [`sensor_sd`] ("Cost").

@@ -83,7 +83,7 @@
 //!
 //! Nothing outside a swing. In a swing, per sample, the six forces into
 //! three sums (≈ 20 multiply-adds and a rotation); per step of
-//! [`SENSOR_STEP_S`] (10 ms: every fourth sample at 400 Hz) the step's
+//! [`SENSOR_STEP_S`] (20 ms: every eighth sample at 400 Hz) the step's
 //! contribution to the two sums of the 18 parameters × 3 rows (≈ 500
 //! multiply-adds, [`SwingSensitivity`]); 2,320 B per live stride (its
 //! fields, with the bias's 72 B stance tilt; 2,032 B with a step per
@@ -100,6 +100,17 @@
 //! smooth); at 100 Hz a step is one sample (exact). Point samples every
 //! 10 ms instead of the forces' sums were off by 5–17 % (the landing's
 //! impact, caught or missed).
+//!
+//! Session 18 (issue 21) doubled the step to 20 ms: on the simulated
+//! 10-minute run (`siana simulate --speed 3.5 --strides 900 --preset
+//! siana`, 256,112 samples) `SwingSensitivity::advance` went from 94.8 M
+//! to 48.1 M instructions (callgrind; the whole batch 6,640 → 6,428 a
+//! sample), and the 900 strides' `stride_length_sd_m` moved by at most
+//! 0.054 % (RMS 0.014 %) from the 10 ms step's, nothing else in the
+//! output; in the accuracy report's uncertainty section the drawn-sensor
+//! simulator's ±1 SD share went 65.0 → 64.9 % (one stride of 1,200 at
+//! 1 m/s), ±2 94.3 → 94.4 %, PyShoe's by day unchanged (84.6 / 67.6 /
+//! 70.1 %).
 
 use crate::math::{Quat, Vec3};
 use crate::sensor::STANDARD_GRAVITY_M_S2;
@@ -484,12 +495,13 @@ pub struct SwingSensitivity {
 }
 
 /// The length of the swing's steps, s (≈; a whole number of samples, at
-/// least one): 10 ms, 100 Hz. Over a step the foot's attitude and the
-/// gyroscope errors' attitude change smoothly (≤ 0.2 rad at 20 rad/s), so
+/// least one): 20 ms, 50 Hz (10 ms until session 18: the module docs'
+/// "Cost"). Over a step the foot's attitude and the gyroscope errors'
+/// attitude change smoothly (≤ 0.4 rad at 20 rad/s), so
 /// the coefficients' linear interpolation is good to their curvature; the
 /// force enters every sample. Measured: the sensor SD at this step against
 /// every sample's ([`length_sd`](crate::strides::length_sd) module docs).
-pub const SENSOR_STEP_S: f64 = 0.01;
+pub const SENSOR_STEP_S: f64 = 0.02;
 
 impl SwingSensitivity {
     /// At the swing's start pose, sample `index`: the stance's last update
