@@ -163,19 +163,30 @@ pub fn sosfiltfilt_of(
     n: usize,
     x: impl Fn(usize) -> f64,
 ) -> Result<Vec<f64>, CoreError> {
+    let (mut y, edge) = filtered_extension(sos, n, x)?;
+    y.copy_within(edge..edge + n, 0);
+    y.truncate(n);
+    Ok(y)
+}
+
+/// The odd extension of the `n` samples `x` gives, filtered both ways, and
+/// the extension's length at each end (padlen). One buffer, filtered in
+/// place both ways (the forward pass reads each sample before it
+/// overwrites it), for the caller to cut to the signal's span: the same
+/// values as separate copies, one whole-signal array instead of three.
+fn filtered_extension<T: Lanes>(
+    sos: &Sos,
+    n: usize,
+    x: impl Fn(usize) -> T,
+) -> Result<(Vec<T>, usize), CoreError> {
     let edge = sosfiltfilt_padlen(sos);
     if n <= edge {
         return Err(too_short(sos, n, edge));
     }
-    // One buffer, filtered in place both ways (the forward pass reads each
-    // sample before it overwrites it), then cut to the signal's span: the
-    // same values as separate copies, one whole-signal array instead of three.
     let mut y = odd_ext(n, x, edge);
     let whole = y.len();
     filter_both_ways(sos, &mut y, whole, &mut |_, _, _| {});
-    y.copy_within(edge..edge + n, 0);
-    y.truncate(n);
-    Ok(y)
+    Ok((y, edge))
 }
 
 /// [`sosfiltfilt_of`] of `L` signals at once, `x` giving each sample's `L`
@@ -192,13 +203,7 @@ pub fn sosfiltfilt_lanes_of<const L: usize>(
     x: impl Fn(usize) -> [f64; L],
     combine: impl Fn([f64; L]) -> f64,
 ) -> Result<Vec<f64>, CoreError> {
-    let edge = sosfiltfilt_padlen(sos);
-    if n <= edge {
-        return Err(too_short(sos, n, edge));
-    }
-    let mut y = odd_ext(n, x, edge);
-    let whole = y.len();
-    filter_both_ways(sos, &mut y, whole, &mut |_, _, _| {});
+    let (y, edge) = filtered_extension(sos, n, x)?;
     // Combined in the same buffer: output k is written at k, after lanes
     // L·(k + edge) … (which are further on) are read.
     let mut out = y.into_flattened();
@@ -220,6 +225,10 @@ fn too_short(sos: &Sos, n: usize, edge: usize) -> CoreError {
     )
 }
 
+/// What [`filter_both_ways`] tells of each block: the pass, the block and
+/// the state before it.
+type Record<'a, T> = dyn FnMut(Pass, usize, &[[T; 2]]) + 'a;
+
 /// Which pass a recorded filter state belongs to ([`filter_both_ways`]).
 #[derive(Clone, Copy, PartialEq, Eq, Debug)]
 enum Pass {
@@ -238,7 +247,7 @@ fn filter_both_ways<T: Lanes>(
     sos: &Sos,
     y: &mut [T],
     chunk: usize,
-    record: &mut dyn FnMut(Pass, usize, &[[T; 2]]),
+    record: &mut Record<'_, T>,
 ) {
     let zi = sosfilt_zi(sos);
     // The designs in use have one to four sections (order ≤ 8): filtered
@@ -294,7 +303,7 @@ fn both_ways<T: Lanes, const K: usize>(
     zi: &[SectionState],
     y: &mut [T],
     chunk: usize,
-    record: &mut dyn FnMut(Pass, usize, &[[T; 2]]),
+    record: &mut Record<'_, T>,
 ) {
     let sections: [Section; K] = core::array::from_fn(|i| sos.sections[i]);
     let scaled = |v: T| -> [[T; 2]; K] {
