@@ -2,9 +2,10 @@
 //! every PyShoe gait trial (those with a VICON reference) with its
 //! gyroscope clamped at ±8.7, ±7 and ±5.2 rad/s (±500, ±400, ±300 °/s; the
 //! trials peak at ≈ 9.8), streamed with the clipped-reading restoration
-//! (`StreamSettings::restore_clipping`, `stream::motion`'s clip
-//! correction) and without, against the same trial unclipped. Prints what
-//! it measures; the rule it asserts is in its body.
+//! (`StreamSettings::restore_clipping`, `strides::clip_restore`) and
+//! without, against the same trial unclipped. Prints what it measures,
+//! pooled and per recording day (`SIANA_CLIP_TRIALS=1`: per trial too);
+//! the rule it asserts is in its body.
 
 mod common;
 
@@ -32,22 +33,78 @@ fn run(series: &ImuSeries, restore: bool) -> (usize, f64) {
     (strides.len(), distance)
 }
 
+/// Per full scale and restoration off/on: trials within 2 % of the
+/// unclipped distance, Σ |Δ distance| (m), the worst relative Δ, trials
+/// with the stride count unchanged, and the unclipped distance (m).
+#[derive(Debug, Clone, Copy, Default)]
+struct Tally {
+    within: usize,
+    abs_m: f64,
+    worst: f64,
+    same_count: usize,
+    trials: usize,
+    total_m: f64,
+}
+
+impl Tally {
+    fn add(&mut self, (n0, d0): (usize, f64), (n, d): (usize, f64)) {
+        let rel = if d0 > 0.0 { (d - d0) / d0 } else { 0.0 };
+        self.within += usize::from(rel.abs() <= 0.02);
+        self.abs_m += (d - d0).abs();
+        if rel.abs() > self.worst.abs() {
+            self.worst = rel;
+        }
+        self.same_count += usize::from(n == n0);
+        self.trials += 1;
+        self.total_m += d0;
+    }
+    fn pooled(&self) -> f64 {
+        self.abs_m / self.total_m
+    }
+    fn line(&self) -> String {
+        format!(
+            "distance within 2 % on {} of {} trials, pooled |Δ| {:.1} %, worst {:+.1} %; stride count unchanged on {} of {}",
+            self.within,
+            self.trials,
+            100.0 * self.pooled(),
+            100.0 * self.worst,
+            self.same_count,
+            self.trials
+        )
+    }
+}
+
+/// The recording day of a PyShoe trial (`2017-11-22-11-22-03.csv`): the
+/// folds of the accuracy report.
+fn day(trial: &std::path::Path) -> String {
+    let name = trial.file_name().and_then(|n| n.to_str()).unwrap_or("");
+    name.get(..10).unwrap_or(name).to_string()
+}
+
 #[test]
 fn the_stream_restores_clipped_gyroscope_readings() {
     let Some(dir) = data_dir_or_skip("stream on clipped gyroscopes") else {
         return;
     };
-    let trials: Vec<ImuSeries> = pyshoe_trials(&dir)
+    let trials: Vec<(String, ImuSeries)> = pyshoe_trials(&dir)
         .into_iter()
         .filter(|t| pyshoe_reference(t).is_some())
-        .map(|t| load(&t, &SensorFrameSettings::PYSHOE))
+        .map(|t| (day(&t), load(&t, &SensorFrameSettings::PYSHOE)))
         .collect();
+    let mut days: Vec<String> = trials.iter().map(|t| t.0.clone()).collect();
+    days.dedup();
+    // Each trial unclipped, streamed the same way: [without, with].
+    let unclipped: Vec<[(usize, f64); 2]> = trials
+        .iter()
+        .map(|(_, s)| [run(s, false), run(s, true)])
+        .collect();
+    let per_trial = std::env::var_os("SIANA_CLIP_TRIALS").is_some();
+    let mut measured = Vec::new();
     for limit in [8.7, 7.0, 5.2] {
-        // [without, with] the restoration: trials within 2 % of the
-        // unclipped distance, pooled |Δ distance| %, worst, same counts.
-        let mut stats = [(0usize, 0.0f64, 0.0f64, 0usize); 2];
-        let mut total = [0.0; 2];
-        for series in &trials {
+        // [without, with] the restoration, pooled and per day.
+        let mut stats = [Tally::default(); 2];
+        let mut by_day = vec![[Tally::default(); 2]; days.len()];
+        for ((name, series), before) in trials.iter().zip(&unclipped) {
             let mut clipped = series.clone();
             let clamp = |v: Vec3| {
                 Vec3::new(
@@ -57,46 +114,47 @@ fn the_stream_restores_clipped_gyroscope_readings() {
                 )
             };
             clipped.gyr_rad_s.iter_mut().for_each(|w| *w = clamp(*w));
+            let d = days.iter().position(|d| d == name).unwrap_or(0);
             for (i, restore) in [false, true].into_iter().enumerate() {
-                // Against the same trial unclipped, streamed the same way.
-                let (n0, d0) = run(series, restore);
-                total[i] += d0;
-                let (n, d) = run(&clipped, restore);
-                let rel = if d0 > 0.0 { (d - d0) / d0 } else { 0.0 };
-                let s = &mut stats[i];
-                s.0 += usize::from(rel.abs() <= 0.02);
-                s.1 += (d - d0).abs();
-                if rel.abs() > s.2.abs() {
-                    s.2 = rel;
+                if per_trial && restore {
+                    eprintln!("RUN ±{limit} {name}");
                 }
-                s.3 += usize::from(n == n0);
+                let after = run(&clipped, restore);
+                stats[i].add(before[i], after);
+                by_day[d][i].add(before[i], after);
+                if per_trial && restore {
+                    let rel = 100.0 * (after.1 - before[i].1) / before[i].1;
+                    eprintln!(
+                        "TRIAL ±{limit} {name}: {} → {} strides, {:.2} → {:.2} m ({rel:+.1} %)",
+                        before[i].0, after.0, before[i].1, after.1
+                    );
+                }
             }
         }
         for (i, what) in ["without", "with"].iter().enumerate() {
-            let s = stats[i];
             eprintln!(
-                "CLIPPED ±{limit} rad/s, {what} the restoration: distance within 2 % on {} of {} trials, pooled |Δ| {:.1} %, worst {:+.1} %; stride count unchanged on {} of {}",
-                s.0,
-                trials.len(),
-                100.0 * s.1 / total[i],
-                100.0 * s.2,
-                s.3,
-                trials.len()
+                "CLIPPED ±{limit} rad/s, {what} the restoration: {}",
+                stats[i].line()
             );
+            for (name, t) in days.iter().zip(&by_day) {
+                eprintln!("  DAY {name} ±{limit} rad/s, {what}: {}", t[i].line());
+            }
         }
-        // Clipping never changes the stride count; the restoration keeps
-        // more trials within 2 % and the pooled distance nearer the
-        // unclipped one at every full scale (measured at this commit:
-        // 31 → 31, 19 → 26, 8 → 15 trials; pooled 0.3 → 0.2, 2.2 → 1.3,
-        // 4.6 → 3.5 %).
-        assert_eq!(stats[1].3, trials.len(), "±{limit}");
+        measured.push((limit, stats));
+    }
+    // Clipping never changes the stride count; the restoration keeps
+    // more trials within 2 % and the pooled distance nearer the
+    // unclipped one at every full scale, and at least as many trials
+    // within 2 % as measured at this commit (31, 25 and 20 of 31 at ±8.7,
+    // ±7 and ±5.2; without it 31, 19 and 8; pooled |Δ| 0.3 → 0.2, 2.2 →
+    // 1.4, 4.6 → 3.2 %). Asserted after every full scale is printed.
+    for ((limit, stats), least) in measured.into_iter().zip([31, 25, 20]) {
+        assert_eq!(stats[1].same_count, trials.len(), "±{limit}");
         assert!(
-            stats[1].0 > stats[0].0 || stats[1].0 == trials.len(),
+            stats[1].within > stats[0].within || stats[1].within == trials.len(),
             "±{limit}: {stats:?}"
         );
-        assert!(
-            stats[1].1 / total[1] < stats[0].1 / total[0],
-            "±{limit}: {stats:?}"
-        );
+        assert!(stats[1].within >= least, "±{limit}: {stats:?}");
+        assert!(stats[1].pooled() < stats[0].pooled(), "±{limit}: {stats:?}");
     }
 }

@@ -35,7 +35,7 @@
 use crate::sensor::STANDARD_GRAVITY_M_S2;
 use crate::stance::{one_stance, spread_around, StanceSettings};
 use crate::strides::integration::StrideMotion;
-use crate::strides::clip_restore::{ClipSum, Level};
+use crate::strides::clip_restore::{ClipRuns, ClipSum, Level};
 use crate::strides::readout::{read_swing, TiltPrior};
 
 use crate::dsp::ring::Ring;
@@ -113,16 +113,17 @@ pub struct Strapdown {
     max_gap: u64,
     /// The aligned sample of the last step.
     now: u64,
-    /// The clipped gyroscope readings' runs `(start, samples)` (plateaus,
-    /// [`RunningPlateau`](crate::strides::declip::RunningPlateau)) and the
-    /// re-levellings `(sample, rotation)`, the latest of each: where a
-    /// swing lost rotation, and the tilt its next stance found.
+    /// The clipped gyroscope readings since the last re-levelling (runs
+    /// from the plateaus,
+    /// [`RunningPlateau`](crate::strides::declip::RunningPlateau)), and the
+    /// latest re-levelling with those before it: where a swing lost
+    /// rotation, and the tilt its next stance found.
     clips: ClipSum,
-    /// The most rotation the clipped readings since the last re-levelling
-    /// can have lost, rad.
-
-    min_level_clipped: u32,
     level: Option<Level>,
+    /// The latest clipped runs, each swing's ([`ClipRuns`]).
+    runs: ClipRuns,
+    /// [`MIN_LEVEL_CLIPPED_S`] in samples.
+    min_level_clipped: u32,
     /// The latest two re-levellings (or the start): the aligned sample and
     /// the tilt's variance there, rad² (where the tilt was last known, and
     /// how well).
@@ -190,6 +191,7 @@ impl Strapdown {
             now: 0,
             clips: ClipSum::default(),
             min_level_clipped: ((MIN_LEVEL_CLIPPED_S * fs) as u32).max(1),
+            runs: ClipRuns::default(),
             level: None,
             levelled_at: [(0, (settings.initial_tilt_rad * settings.initial_tilt_rad) as f32); 2],
             tilt0_rad: settings.initial_tilt_rad as f32,
@@ -330,9 +332,8 @@ impl Strapdown {
                 let pins = (a.last_still().unwrap_or(a.instant), stance.first_still().unwrap_or(stance.instant));
                 let (dt, h) = (self.dt, self.pivot_height_m);
                 let tilt = self.tilt_prior(pins);
-                let clip = self.clip_correction(ring, a.instant, pins.1, peak);
-                let store = Slot::restored_swings(ring, clip.unwrap_or((u64::MAX, [0.0; 3], [0.0; 3])), dt);
-                let read = read_swing(store, a.instant, stance.instant, pins, dt, h, tilt);
+                self.restore_clipped(ring, pins, peak, now, &tilt);
+                let read = read_swing(Slot::swings(ring), a.instant, stance.instant, pins, dt, h, tilt);
                 read.map(|(motion, length_m, heading_rad)| SwingMotion {
                     gap: (a.end, stance.start),
                     instants: (a.instant, stance.instant),
@@ -373,23 +374,41 @@ impl Strapdown {
         sigma * sigma
     }
 
-    /// The swing `(a, b′)`'s clip correction (`strides::clip_restore`):
-    /// `(c, v(c), θ)`.
-    fn clip_correction<const N: usize>(
-        &self,
-        ring: &Ring<Slot, N>,
-        a: u64,
-        b: u64,
+    /// The clipped readings of the swing between the pins `(a′, b′)`
+    /// restored on the history, once, before it is read, the newest sample
+    /// `now` and the live velocity with it ([`ClipRamp`](crate::strides::clip_restore::ClipRamp): a share of the
+    /// residual at b′ removed as a ramp from the first clipped reading).
+    fn restore_clipped<const N: usize>(
+        &mut self,
+        ring: &mut Ring<Slot, N>,
+        pins: (u64, u64),
         peak: u64,
-    ) -> Option<(u64, V3, V3)> {
-        let (c, theta) = self.level?.correction(a, b, peak)?;
-        Some((c, ring.get(c)?.swing_sample().v_m_s, theta))
+        now: u64,
+        tilt: &TiltPrior,
+    ) {
+        let theta = self.level.map_or([0.0; 3], |l| l.theta);
+        let ramp = self.level.and_then(|l| l.ramp(pins.0, pins.1, peak));
+        let Some(ramp) = ramp.or_else(|| self.runs.at_full_scale(pins.0, pins.1, theta)) else {
+            return;
+        };
+        let f = ramp.first.max(pins.0);
+        let slot = |k: u64| ring.get(k).map(|x| (x.swing_sample().v_m_s, x.var_m2_s2));
+        if let (Some((va, var_a)), Some((vf, _)), Some((vb, var_b))) = (slot(pins.0), slot(f), slot(pins.1)) {
+            let t = pins.1.saturating_sub(f) as u32 as f32 * self.dt;
+            // The horizontal error variance the readout shares the rest by.
+            let big_t = pins.1.saturating_sub(pins.0) as u32 as f32 * self.dt;
+            let readout_var = var_b - var_a + tilt.ramp_cov(big_t, big_t);
+            let amplitude = ramp.amplitude(va, vf, vb, t, readout_var);
+            Slot::remove_ramp(ring, f, pins.1, now, amplitude);
+            self.v = sub(self.v, amplitude);
+        }
     }
 
     /// Clipped gyroscope readings `[start, start + samples)` (aligned
     /// sample indices) at `level_rad_s`.
     pub fn note_clipped(&mut self, start: u64, samples: u32, level_rad_s: f32) {
         self.clips.note(start, samples, level_rad_s, self.dt);
+        self.runs.note(start, samples, level_rad_s, self.dt);
     }
 
     /// Removes the velocity error found at `b` from the samples after it

@@ -2,9 +2,7 @@
 //! quanta: what the events, the stances and the swing readout read back.
 
 use crate::dsp::ring::Ring;
-use crate::math32::quantize_int;
-use crate::math32::V3;
-use crate::strides::clip_restore::restored_velocity;
+use crate::math32::{quantize_int, scale, V3};
 use crate::strides::readout::SwingSample;
 
 /// Velocity quantum of the history, m/s (i16: ±32 m/s).
@@ -86,29 +84,26 @@ impl Slot {
     pub fn wy_rad_s(&self) -> f32 {
         f32::from(self.wy) * FINE_LSB_RAD_S
     }
-    /// The swing readout's store over a history ([`Slot::restored_swings`]
-    /// with nothing restored).
+    /// The swing readout's store over a history.
     pub fn swings<const N: usize>(ring: &Ring<Slot, N>) -> impl Fn(u64) -> Option<SwingSample> + '_ {
-        Self::restored_swings(ring, (u64::MAX, [0.0; 3], [0.0; 3]), 0.0)
+        move |k| ring.get(k).map(Slot::swing_sample)
     }
-    /// The swing readout's store over a history, the velocities after the
-    /// clipped readings' centre c restored by the tilt θ they lost
-    /// (`clip = (c, v(c), θ)`, [`restored_velocity`]; c = `u64::MAX`: none).
-    /// One closure for every caller: one instantiation of the readout in
-    /// the firmware (two cost 1.9 KB of flash).
-    pub fn restored_swings<const N: usize>(
-        ring: &Ring<Slot, N>,
-        clip: (u64, V3, V3),
-        dt: f32,
-    ) -> impl Fn(u64) -> Option<SwingSample> + '_ {
-        move |k| {
-            let mut x = ring.get(k)?.swing_sample();
-            let (c, v_c, theta) = clip;
-            if k > c {
-                let t = (k - c) as u32 as f32 * dt;
-                x.v_m_s = restored_velocity(x.v_m_s, v_c, theta, t);
+    /// Removes the velocity `r` (m/s) from the history as a ramp, `r (k −
+    /// from) / (to − from)` at samples `k` in `(from, to]`, and `r` whole
+    /// after `to` up to `end` (the clipped readings' restoration,
+    /// [`ClipRamp`](crate::strides::clip_restore::ClipRamp): once per swing
+    /// that had them, on the history, so that every later read of it reads
+    /// the restored velocities).
+    pub fn remove_ramp<const N: usize>(ring: &mut Ring<Slot, N>, from: u64, to: u64, end: u64, r: V3) {
+        let span = to.saturating_sub(from).max(1);
+        let step = scale(r, 1.0 / (span as u32 as f32 * V_LSB_M_S));
+        for k in from.max(ring.oldest()) + 1..=end {
+            if let Some(x) = ring.get_mut(k) {
+                let n = (k - from).min(span) as u32 as f32;
+                let q = |i: usize| quantize_int(step[i] * n, -32767, 32767) as i16;
+                let v = x.v_mm_s;
+                x.v_mm_s = [v[0].saturating_sub(q(0)), v[1].saturating_sub(q(1)), v[2].saturating_sub(q(2))];
             }
-            Some(x)
         }
     }
     /// What the swing readout reads of the slot.

@@ -4,43 +4,121 @@
 //! A clipped reading misses rotation, and the attitude carries the tilt it
 //! lost into the rest of the swing, where gravity, wrongly removed, turns
 //! it into a velocity error. The stream keeps no covariance to smooth it
-//! back; instead, the stance after the swing re-levels the attitude by θ
-//! from its accelerometer (the foot reads gravity again), and when the
-//! swing had clipped readings that tilt is taken as theirs (a foot's
-//! gyroscope drifts by milliradians over a swing otherwise; a tilt larger
-//! than the readings can have lost, their count × Δt × the full scale,
-//! `ClipSettings::excess_ratio` 1, is not theirs). From the readings'
-//! centre c on, the swing's specific force was rotated by −θ, so the
-//! strapdown velocity misses `θ × ∫_c f dt`, with `∫_c f dt = v(k) − v(c) +
-//! g ẑ (t_k − t_c)` from the history's own velocities
-//! ([`restored_velocity`]). The rotation about the vertical is not
-//! restored (θ has none: the stance's accelerometer cannot see it).
+//! back; instead the stance after the swing gives back what it can:
+//!
+//! - Pitch and roll: the stance re-levels the attitude by θ from its
+//!   accelerometer (the foot reads gravity again). When the swing had
+//!   clipped readings that tilt is taken as theirs (a foot's gyroscope
+//!   drifts by milliradians over a swing otherwise; a tilt larger than the
+//!   readings can have lost, their count × Δt × the full scale
+//!   ([`ClipSum::lost_rad`]), is not theirs).
+//! - Velocity: the foot stands at the stance, so the strapdown velocity
+//!   left at its first pinned sample b′, `r = v(b′) − v(a′)`, is error. A
+//!   tilt δθ lost from the first clipped reading f on leaks `g δθ (t − t_f)`
+//!   of gravity into the horizontal velocity: a ramp from f to b′, of
+//!   variance `C = g² σ² (t_b′ − t_f)²` at b′, with σ the tilt the foot was
+//!   last re-levelled by. The readout's de-drift
+//!   ([`read_swing`](crate::strides::readout::read_swing)) shares `r` by
+//!   the variance `D` of every other error it knows (the accelerometer's
+//!   random walk, the tilt's prior); the smoother's answer for both is the
+//!   share `C / (C + D)` of `r` removed as the ramp ([`ClipRamp`], once per
+//!   swing, on the history) and the rest left to the readout. The ramp is
+//!   bounded by what the readings can have lost: `|r| ≤ lost × |∫_f^{b′} f
+//!   dt|`, with `∫ f dt = v(b′) − v(f) + g ẑ (t_b′ − t_f)` from the
+//!   history's own velocities.
+//! - Which swings: those whose stance re-levelled them by a tilt within
+//!   what their clipped readings can have lost, and those with a run at the
+//!   full scale ([`ClipRuns`]: a clipping gyroscope saturates at one value,
+//!   so a run at the level of the one before is at it; a jog re-levels
+//!   seldom).
+//! - Heading is not restored: the rotation about the vertical lost in the
+//!   clipped readings is invisible to the stance's accelerometer (θ has no
+//!   vertical part) and to its zero velocity; the strides after the clip
+//!   carry it as a turn. A stride's length (the norm of its horizontal
+//!   displacement) does not depend on it.
 
-use crate::math32::{add, cross, norm, sub, V3};
+use crate::math32::{add, norm, sub, V3};
 use crate::sensor::STANDARD_GRAVITY_M_S2;
 
 /// The clipped gyroscope readings since the last re-levelling.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct ClipSum {
+    /// The first clipped reading (aligned sample).
     first: u64,
     samples: u32,
-    index_sum: u64,
     /// The most rotation they can have lost, rad.
     pub lost_rad: f32,
 }
 
+/// The most rotation `samples` readings at `level` rad/s (the full scale),
+/// `dt` s apart, can have lost: the full scale again for each reading.
+fn most_lost_rad(samples: u32, level: f32, dt: f32) -> f32 {
+    samples as f32 * level * dt
+}
+
 impl ClipSum {
-    /// Readings `[start, start + samples)` at `level` rad/s (the full
-    /// scale), `dt` s apart.
+    /// Readings `[start, start + samples)` at `level` rad/s, `dt` s apart.
     pub fn note(&mut self, start: u64, samples: u32, level: f32, dt: f32) {
         if self.samples == 0 {
             self.first = start;
         }
         self.samples += samples;
-        let n = u64::from(samples);
-        self.index_sum += n * start + n * n.saturating_sub(1) / 2;
-        // The most a run can lose: the full scale again for each reading.
-        self.lost_rad += samples as f32 * level * dt;
+        self.lost_rad += most_lost_rad(samples, level, dt);
+    }
+}
+
+/// The latest clipped runs (a swing has a few: one per axis and peak): its
+/// first reading, the most rotation it can have lost (rad), and whether it
+/// sat at the full scale (at the level of the run before it).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ClipRuns {
+    runs: [(u64, f32, bool); RUNS],
+    next: usize,
+    last_level: f32,
+}
+
+/// Runs [`ClipRuns`] keeps (a swing of a ±300 °/s gyroscope clips ≈ 4–8).
+const RUNS: usize = 16;
+
+/// Two runs at levels closer than this (relative) are at one full scale: a
+/// saturated reading repeats one value, where two peaks of a foot's rate
+/// differ by percents.
+const SAME_LEVEL: f32 = 1e-4;
+
+impl Default for ClipRuns {
+    fn default() -> Self {
+        ClipRuns {
+            runs: [(u64::MAX, 0.0, false); RUNS],
+            next: 0,
+            last_level: 0.0,
+        }
+    }
+}
+
+impl ClipRuns {
+    /// Readings `[start, start + samples)` at `level` rad/s, `dt` s apart.
+    pub fn note(&mut self, start: u64, samples: u32, level: f32, dt: f32) {
+        let full = libm::fabsf(level - self.last_level) <= SAME_LEVEL * level;
+        self.last_level = level;
+        self.runs[self.next % RUNS] = (start, most_lost_rad(samples, level, dt), full);
+        self.next = (self.next + 1) % RUNS;
+    }
+
+    /// The ramp of the swing between the pins `(a, b)` when it has a run at
+    /// the full scale: from its first run, bounded by all its runs, for the
+    /// tilt `theta` the foot was last re-levelled by.
+    pub fn at_full_scale(&self, a: u64, b: u64, theta: V3) -> Option<ClipRamp> {
+        let mut first = u64::MAX;
+        let mut lost_rad = 0.0;
+        let mut full = false;
+        for &(s, lost, f) in &self.runs {
+            if s > a && s < b {
+                first = first.min(s);
+                lost_rad += lost;
+                full |= f;
+            }
+        }
+        full.then_some(ClipRamp { first, lost_rad, theta })
     }
 }
 
@@ -53,51 +131,113 @@ pub struct Level {
     pub clips: ClipSum,
 }
 
+/// The velocity restoration of one swing's clipped readings: a share of the
+/// residual at the closing pin removed as a ramp from the first clipped
+/// reading (module doc).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ClipRamp {
+    /// The first clipped reading (aligned sample).
+    pub first: u64,
+    /// The most tilt the readings can have lost, rad.
+    pub lost_rad: f32,
+    /// The tilt the foot was last re-levelled by (global frame), rad.
+    pub theta: V3,
+}
+
 impl Level {
     /// For the swing `(a, b)` (`b` its closing stance's first pinned
-    /// sample) read before the next swing's `peak`: the clipped readings'
-    /// centre c and the tilt θ they lost, when this re-levelling belongs to
-    /// that stance and its clipped readings to that swing.
-    pub fn correction(&self, a: u64, b: u64, peak: u64) -> Option<(u64, V3)> {
+    /// sample) read before the next swing's `peak`: its clipped readings'
+    /// ramp, when this re-levelling belongs to that stance, its clipped
+    /// readings to that swing, and its tilt θ is within what they can have
+    /// lost.
+    pub fn ramp(&self, a: u64, b: u64, peak: u64) -> Option<ClipRamp> {
         let c = &self.clips;
         let ours = self.at >= b && self.at < peak && c.samples > 0 && c.first > a && c.first < b;
-        (ours && norm(self.theta) <= c.lost_rad).then(|| (c.index_sum / u64::from(c.samples), self.theta))
+        (ours && norm(self.theta) <= c.lost_rad).then_some(ClipRamp {
+            first: c.first,
+            lost_rad: c.lost_rad,
+            theta: self.theta,
+        })
     }
 }
 
-/// The velocity `v` at `t` s after the clipped readings' centre, where the
-/// velocity was `v_c`, restored by the tilt `theta` they lost.
-pub fn restored_velocity(v: V3, v_c: V3, theta: V3, t: f32) -> V3 {
-    let g = STANDARD_GRAVITY_M_S2 as f32;
-    add(v, cross(theta, add(sub(v, v_c), [0.0, 0.0, g * t])))
+impl ClipRamp {
+    /// The velocity to remove at the closing pin b, `t_b` s after the first
+    /// clipped reading f, where the readout's de-drift knows a horizontal
+    /// error variance `readout_var` (m²/s²): the share `C / (C +
+    /// readout_var)` of the horizontal residual `v_b − v_a` (the foot
+    /// stands at b), that residual first shortened to the most a tilt of
+    /// `lost_rad` turns of the specific force integrated from f, `v_b − v_f
+    /// + g ẑ t_b`.
+    pub fn amplitude(&self, v_a: V3, v_f: V3, v_b: V3, t_b: f32, readout_var: f32) -> V3 {
+        let g = STANDARD_GRAVITY_M_S2 as f32;
+        let residual = sub(v_b, v_a);
+        let most = self.lost_rad * norm(add(sub(v_b, v_f), [0.0, 0.0, g * t_b]));
+        let n = norm(residual);
+        let bounded = if n > most { most / n } else { 1.0 };
+        let sigma = norm(self.theta).min(self.lost_rad);
+        let c = g * g * sigma * sigma * t_b * t_b;
+        let share = if c > 0.0 { c / (c + readout_var.max(0.0)) } else { 0.0 };
+        let k = bounded * share;
+        [residual[0] * k, residual[1] * k, 0.0]
+    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::math32::scale;
 
     #[test]
-    fn the_lost_tilt_is_the_swings_and_turns_gravity_back() {
+    fn the_lost_tilt_is_the_swings_and_bounds_the_ramp() {
         let mut clips = ClipSum::default();
-        // Two runs of 4 and 2 readings at 9 rad/s, 200 Hz.
+        // Two runs of 4 and 2 readings at 9 rad/s, 200 Hz: at most
+        // 6 × 5 ms × 9 rad/s = 0.27 rad lost.
         clips.note(100, 4, 9.0, 0.005);
         clips.note(110, 2, 9.0, 0.005);
-        // Centre: (100 + 101 + 102 + 103 + 110 + 111) / 6 = 104.5 → 104.
         let level = |theta: V3| Level { at: 150, theta, clips };
-        assert_eq!(level([0.1, 0.0, 0.0]).correction(50, 140, 200), Some((104, [0.1, 0.0, 0.0])));
-        // More than 6 × 5 ms × 9 rad/s = 0.27 rad: not the readings'.
-        assert_eq!(level([0.3, 0.0, 0.0]).correction(50, 140, 200), None);
+        let lost_rad = 6.0 * 9.0 * 0.005;
+        let theta = [0.1, 0.0, 0.0];
+        let ramp = ClipRamp { first: 100, lost_rad, theta };
+        assert_eq!(level(theta).ramp(50, 140, 200), Some(ramp));
+        // More than the readings can have lost: not theirs.
+        assert_eq!(level([0.3, 0.0, 0.0]).ramp(50, 140, 200), None);
         // Another swing's readings, or a re-levelling of another stance.
-        assert_eq!(level([0.1, 0.0, 0.0]).correction(100, 140, 200), None);
-        assert_eq!(level([0.1, 0.0, 0.0]).correction(50, 160, 200), None);
-        assert_eq!(level([0.1, 0.0, 0.0]).correction(50, 140, 150), None);
-        // Standing still 1 s after the clip with the tilt θ about x: the
-        // strapdown read g sin θ of gravity as forward acceleration, the
-        // restored velocity removes it (to first order: θ × g ẑ t).
-        let theta = [0.01, 0.0, 0.0];
+        assert_eq!(level(theta).ramp(100, 140, 200), None);
+        assert_eq!(level(theta).ramp(50, 160, 200), None);
+        assert_eq!(level(theta).ramp(50, 140, 150), None);
+        // Standing still 0.2 s after the clip, the readout knowing no
+        // other error: the residual g θ t of gravity is removed whole …
         let g = STANDARD_GRAVITY_M_S2 as f32;
-        let v = [0.0, g * 0.01, 0.0];
-        let r = restored_velocity(v, [0.0; 3], theta, 1.0);
-        assert!(norm(r) < 1e-3 * g, "{r:?}");
+        let v = [0.0, g * 0.1 * 0.2, 0.0];
+        assert_eq!(ramp.amplitude([0.0; 3], [0.0; 3], v, 0.2, 0.0), v);
+        // … as much of it as the clip's variance is of the whole …
+        let c = g * g * 0.1 * 0.1 * 0.2 * 0.2;
+        let half = ramp.amplitude([0.0; 3], [0.0; 3], v, 0.2, c);
+        assert!((half[1] - v[1] / 2.0).abs() < 1e-6, "{half:?}");
+        // … and one larger than 0.27 rad can leak is shortened to that.
+        let r = ramp.amplitude([0.0; 3], [0.0; 3], scale(v, 5.0), 0.2, 0.0);
+        assert!((norm(r) - 0.27 * g * 0.2).abs() < 1e-4, "{r:?}");
+        assert!(r[0] == 0.0 && r[2] == 0.0 && r[1] > 0.0, "{r:?}");
+    }
+
+    #[test]
+    fn a_run_at_the_level_of_the_one_before_is_at_the_full_scale() {
+        let mut runs = ClipRuns::default();
+        let theta = [0.05, 0.0, 0.0];
+        // A natural peak's plateau, then another at another level: none at
+        // the full scale.
+        runs.note(100, 3, 8.91, 0.005);
+        runs.note(120, 2, 9.37, 0.005);
+        assert_eq!(runs.at_full_scale(50, 200, theta), None);
+        // Two runs at 7 rad/s: the second is at the full scale, and the
+        // swing's ramp starts at its first run.
+        runs.note(300, 4, 7.0, 0.005);
+        runs.note(320, 2, 7.0, 0.005);
+        let ramp = runs.at_full_scale(250, 400, theta).unwrap();
+        assert_eq!(ramp.first, 300);
+        assert!((ramp.lost_rad - 6.0 * 7.0 * 0.005).abs() < 1e-6);
+        // Not another swing's.
+        assert_eq!(runs.at_full_scale(400, 600, theta), None);
     }
 }
