@@ -215,9 +215,11 @@ mod tests {
         let c = g * g * 0.1 * 0.1 * 0.2 * 0.2;
         let half = ramp.amplitude([0.0; 3], [0.0; 3], v, 0.2, c);
         assert!((half[1] - v[1] / 2.0).abs() < 1e-6, "{half:?}");
-        // … and one larger than 0.27 rad can leak is shortened to that.
-        let r = ramp.amplitude([0.0; 3], [0.0; 3], scale(v, 5.0), 0.2, 0.0);
-        assert!((norm(r) - 0.27 * g * 0.2).abs() < 1e-4, "{r:?}");
+        // … and one larger than 0.27 rad can turn of ∫ f dt = v_b + g ẑ t
+        // is shortened to that.
+        let big = scale(v, 5.0);
+        let r = ramp.amplitude([0.0; 3], [0.0; 3], big, 0.2, 0.0);
+        assert!((norm(r) - 0.27 * norm([0.0, big[1], g * 0.2])).abs() < 1e-4, "{r:?}");
         assert!(r[0] == 0.0 && r[2] == 0.0 && r[1] > 0.0, "{r:?}");
     }
 
