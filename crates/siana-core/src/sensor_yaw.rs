@@ -289,7 +289,7 @@ fn keep_followed(
 }
 
 /// The gait events of `calibrated`, read in the foot's frame: the yaw
-/// `setting` ([`proposed_yaw`], [`checked`]) is applied to `calibrated` in
+/// `setting` (`proposed_yaw`, `checked`) is applied to `calibrated` in
 /// place, and `events_of(series, deg)` reads the events of the calibrated
 /// series turned by `deg`.
 pub fn events_in_foot_frame(

@@ -552,7 +552,7 @@ pub struct StanceSample {
     pub quasi: bool,
     /// … and the rate under `still_gyro_rad_s` (plainly still).
     pub still: bool,
-    /// Level and still enough for a mid-stance ([`level_and_still`]).
+    /// Level and still enough for a mid-stance (`level_and_still`).
     pub stance_acc: bool,
 }
 

@@ -46,7 +46,7 @@ pub struct SdPair {
     /// The recording the stride is from ([`recording_id`] of its trial's
     /// name; `None`: not known). Strides of one recording share its sensor
     /// and its reference's set-up, so the shares' sampling uncertainty is
-    /// taken over recordings ([`share_se`]).
+    /// taken over recordings (`share_se`).
     pub recording: Option<u64>,
 }
 

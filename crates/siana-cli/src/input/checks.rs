@@ -165,7 +165,7 @@ fn still_magnitude(acc: &[[f64; 3]], gyr: &[[f64; 3]], rate_hz: f64) -> f64 {
 }
 
 /// Refuses an accelerometer unit that makes gravity implausible. Where
-/// the foot is stillest ([`still_magnitude`]: a rest, or the mid-stances
+/// the foot is stillest (`still_magnitude`: a rest, or the mid-stances
 /// of a run that never stops) the specific force reads 1 g within a few
 /// tenths; a wrong unit is off by 9.81×, 1000× or 102×, far outside the
 /// accepted 0.3–3 g.
@@ -208,7 +208,7 @@ pub fn check_gravity(
 const SATURATION_MIN_SAMPLES: usize = 3;
 
 /// Warnings for axes that hit a full scale: the most extreme reading of
-/// the axis, repeated at least [`SATURATION_MIN_SAMPLES`] times and held
+/// the axis, repeated at least `SATURATION_MIN_SAMPLES` times and held
 /// for two consecutive samples at least once (a clipped peak is flat; a
 /// sharp impact peak that merely recurs over a long recording is not),
 /// and large (over 2 g or 4 rad/s ≈ 230 deg/s, below which no IMU

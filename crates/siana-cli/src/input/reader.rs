@@ -213,7 +213,7 @@ pub struct Row {
 /// samples as they arrive), and returns whether the header has a time
 /// column. Times are in seconds (scaled by the header's time unit). Errors
 /// name the line and column; the callbacks' own errors stop the reading.
-/// The input needs no buffer of its own (it is read in chunks, see [`Lines`]).
+/// The input needs no buffer of its own (it is read in chunks, see `Lines`).
 pub fn for_each_row<R: Read, E: From<UsageError>>(
     input: R,
     name: &str,

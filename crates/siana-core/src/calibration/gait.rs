@@ -10,7 +10,7 @@
 //! 1. **Gravity** (direction and magnitude, hence K_A): from the strides
 //!    between consecutive mid-stances, where the velocity is zero at both
 //!    ends, so the specific force turned into the first mid-stance's frame
-//!    by the gyro integrates to gravity alone ([`stride_gravities`]); the
+//!    by the gyro integrates to gravity alone (`stride_gravities`); the
 //!    mean over the strides whose ends are both at rest. This holds
 //!    however the foot moves
 //!    at mid-stance itself: a running foot rolls and its sensor, a lever
@@ -30,7 +30,7 @@
 //!    differently at each stride's least rotating instant): on the bundled
 //!    jog without its rests it read 0.094 rad/s against the rest's 0.003.
 //!    So that is only the start of the **velocity closure**
-//!    ([`gait_closure`]): the offset across ĝ that makes every stride's
+//!    ([`gait_closure`](super::gait_closure)): the offset across ĝ that makes every stride's
 //!    specific force, turned by the gyro into one frame, integrate to one
 //!    gravity (zero velocity at both ends), which assumes nothing about
 //!    the foot's attitude (0.026 rad/s there, distance 3.0 % → 0.5 % short
@@ -41,7 +41,7 @@
 //!    axis's median of the stance means, as in the stream), where a
 //!    planted foot does not yaw: the median, not the pooled mean, because
 //!    a turn made in stance is a real yaw and moves a mean (the velocity
-//!    closure leaves it: fitted there too it wandered, [`gait_closure`]).
+//!    closure leaves it: fitted there too it wandered, [`gait_closure`](super::gait_closure)).
 //!
 //! 4. **Accelerometer offset** o (what no rest can tell from a tilt or a
 //!    scale): between two zero-velocity instants the specific force,
@@ -119,7 +119,7 @@
 //!
 //! The stances are found by the Kalman trajectory's own detector
 //! ([`detect_stances`](crate::stance::detect_stances), without its acceleration bound when it finds fewer
-//! than [`MIN_STANCES`]: [`gait_stances`]) on the signals corrected by a
+//! than [`MIN_STANCES`]: `gait_stances`) on the signals corrected by a
 //! first guess (the rate per axis and ‖a‖ over the stillest windows,
 //! `axes::stillest_windows_of`), then again on the signals corrected by
 //! the first estimate ("refined as the recording goes": every stride of
@@ -129,7 +129,7 @@
 //!
 //! K_ω stays the identity (as in the stream): from rest data it is weakly
 //! determined (SPEC §3.4), and from gait data a fit of it with the offset
-//! gave no sensor's gains ([`gait_closure`]). The assumptions: level
+//! gave no sensor's gains ([`gait_closure`](super::gait_closure)). The assumptions: level
 //! ground (a stair or a slope tilts the foot between mid-stances and is
 //! read as offset), and enough strides
 //! ([`MIN_STANCES`]).
@@ -833,7 +833,7 @@ pub fn calibrate_from_gait(series: &ImuSeries) -> Result<GaitCalibration, &'stat
             }
         }
         bias = bias_of(h);
-        // 2'. The velocity closure from there ([`gait_closure`]): the
+        // 2'. The velocity closure from there ([`gait_closure`](super::gait_closure)): the
         // offset across ĝ with no level foot assumed.
         let closure = fit_closure(acc, &gyr_fit, &pairs, dt, bias, g_hat);
         if let Some(fit) = closure {

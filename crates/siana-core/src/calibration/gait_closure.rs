@@ -105,7 +105,7 @@ pub(crate) fn rotated_integrals<const M: usize, G: Index<usize, Output = Vec3> +
 
 /// One stride from mid-stance `a` to `b`, the gyro less `bias`: its
 /// specific force integrated in the frame at `a` and the net rotation
-/// (frame at `z` to frame at `a`), by [`rotated_integrals`], the trajectory's second-order scheme.
+/// (frame at `z` to frame at `a`), by `rotated_integrals`, the trajectory's second-order scheme.
 pub fn stride_integral<G: Index<usize, Output = Vec3> + ?Sized>(
     acc: &[Vec3],
     gyr: &G,
@@ -162,7 +162,7 @@ fn residuals<G: Index<usize, Output = Vec3> + ?Sized>(
 /// pairs `pairs` (in order, none overlapping the next; module docs) from `bias` (whose component along
 /// `g_hat` is kept), on `gyr` (the gyro with its clipped peaks restored).
 /// `None` with fewer than [`MIN_STRIDES`] strides, or a fit that does not
-/// converge to finite values in [`MAX_ITERATIONS`].
+/// converge to finite values in `MAX_ITERATIONS`.
 pub fn fit_closure<G: Index<usize, Output = Vec3> + ?Sized>(
     acc: &[Vec3],
     gyr: &G,

@@ -36,7 +36,7 @@
 //! # Poses found by stillness alone
 //!
 //! A pose is a run of consecutive windows that pass the rest detector's
-//! still test ([`RestSettings::verdict`]: the variance of both sensors
+//! still test ([`RestSettings::verdict`](crate::calibration::rest::RestSettings::verdict): the variance of both sensors
 //! about their window mean, never the mean's magnitude) and lasts at least
 //! `min_pose_s`. Only its middle half is used: a turn slowing to a stop
 //! passes the still test (its rate varies by less than the gyro's noise

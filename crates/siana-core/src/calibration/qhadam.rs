@@ -3,7 +3,7 @@
 //! for both calibration losses (SPEC §3, eq. 12 and 18).
 //!
 //! The update rule and the defaults are those of torch-optimizer's `QHAdam`
-//! (the implementation the seed cites, [28]): `lr = 1e-3`,
+//! (the implementation the seed cites, \[28\]): `lr = 1e-3`,
 //! `betas = (0.9, 0.999)`, `nus = (1.0, 1.0)`, `eps = 1e-8`. Per parameter,
 //! at step t:
 //!

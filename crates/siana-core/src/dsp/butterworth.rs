@@ -234,7 +234,7 @@ const SIN_3PI_8: f64 = 0.9238795325112867;
 /// zeros at −1) or `[k, −2k, k]` (high-pass, zeros at 1), over
 /// `[1, −2 Re p, |p|²]`. What differs: `w⁴` as `(w·w)·(w·w)` instead of
 /// `pow(w, 4)` (within an ulp of f64), and the pre-warping's `tan` from
-/// [`trig`](super::trig) (within a few ulp of libm's, without its 6 KB of
+/// `trig` (within a few ulp of libm's, without its 6 KB of
 /// large-argument reduction on the firmware: issue 18).
 pub fn butter4_sections(
     cutoff_hz: f64,

@@ -197,7 +197,7 @@ fn slowest_time_constant_s(cutoff_hz: f64) -> f64 {
 }
 
 /// Samples a backward pass of the low-pass at `cutoff_hz` runs before its
-/// output is read ([`SETTLE_TIME_CONSTANTS`] of its slowest pole).
+/// output is read (`SETTLE_TIME_CONSTANTS` of its slowest pole).
 pub fn settle_samples(cutoff_hz: f64, fs: f64) -> u64 {
     libm::ceil(SETTLE_TIME_CONSTANTS * slowest_time_constant_s(cutoff_hz) * fs) as u64
 }

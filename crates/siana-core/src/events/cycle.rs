@@ -222,7 +222,7 @@ pub struct SwingInput<'a> {
     /// at the sensor's full scale
     /// ([`GyroClipping::near_clipped`](crate::strides::clipping::GyroClipping::near_clipped));
     /// empty when none did. A toe-off in a clipped push-off trough is read
-    /// where the trough's flanks meet ([`clipped_trough`]).
+    /// where the trough's flanks meet (`clipped_trough`).
     pub clipped: &'a [bool],
 }
 

@@ -1,5 +1,5 @@
 //! The summary of a run of strides, as one fold that both drivers share:
-//! the batch folds its list of strides ([`summarize`](super::summarize)),
+//! the batch folds its list of strides ([`summarize`]),
 //! the stream each stride as it is returned, keeping no stride
 //! (`StreamAnalyzer`). Means skip missing values.
 //!

@@ -74,7 +74,7 @@ pub struct SwingMotion {
     pub length_m: f64,
     /// The direction of its horizontal displacement in the strapdown
     /// frame, rad from +X counter-clockwise; NaN under
-    /// [`MIN_HEADING_LENGTH_M`] (turning on the spot), as the batch's
+    /// [`MIN_HEADING_LENGTH_M`](crate::strides::readout::MIN_HEADING_LENGTH_M) (turning on the spot), as the batch's
     /// readout.
     pub heading_rad: f32,
 }

@@ -424,7 +424,7 @@ fn plateau_of_run<S: Samples + ?Sized>(
     Some((start, end, sign))
 }
 
-/// The plateau rule of [`plateaus`] one sample at a time, for one axis (the
+/// The plateau rule of `plateaus` one sample at a time, for one axis (the
 /// streaming driver's, in `f32`): a run of ≥ 2 samples within the band of
 /// the axis's extreme of that sign *so far*, entered and left by steps
 /// `edge_ratio` times steeper than it varies inside. Against the batch's

@@ -27,7 +27,7 @@
 //! correlations: velocity directly, tilt through `−[f]× δθ`, position
 //! through `δv` (the smoothing drivers leave δp out, as their positions
 //! are the smoothed velocity integrated:
-//! [`ZuptKalman::without_position_errors`]). The update uses the Joseph form, so P stays symmetric
+//! `ZuptKalman::without_position_errors`). The update uses the Joseph form, so P stays symmetric
 //! positive definite. Heading is unobservable (no magnetometer), which the
 //! stride length — a horizontal distance — does not need.
 //!
@@ -212,7 +212,7 @@ pub struct SmootherSettings {
     /// 2.5 mm at 20 s: `crate::strides::clipping`); on a simulated
     /// 10-minute run (900 strides) 0.24 mm at 20 s. Memory grows in
     /// proportion to the lag (≈ 0.6 KB per sample of it; as its square
-    /// root beyond [`KEEP_RECORDS_UP_TO`](smoother::KEEP_RECORDS_UP_TO), at twice the time).
+    /// root beyond `KEEP_RECORDS_UP_TO`, at twice the time).
     pub lookahead_s: f64,
 }
 
@@ -774,7 +774,7 @@ impl ZuptKalman {
 
     /// The error-state covariance P (δp, δv, δθ); its δp–δp block is the
     /// start's in a filter made
-    /// [`without_position_covariance`](Self::without_position_covariance)
+    /// `without_position_covariance`
     /// (the drivers').
     pub fn covariance(&self) -> &Mat<N, N> {
         &self.covariance

@@ -60,7 +60,7 @@
 //! and bias errors that the rest calibration leaves (consider parameters,
 //! [`sensor_sd`]) make the SD: each tracker
 //! also carries its swing's sensitivity to them
-//! ([`SwingSensitivity`](sensor_sd::SwingSensitivity)), from the last stance
+//! ([`SwingSensitivity`]), from the last stance
 //! update before the swing to the first after it, where the tracker's own
 //! fixed-point gain `Cov⁻(w, δv) (P⁻_vv)⁻¹` moves the increment by the
 //! velocity error the stance pins, and the white noise's variance comes in
@@ -160,7 +160,7 @@ pub struct LengthSd {
     /// output reads it, and it is most of the trackers' work (issue 21).
     pub filter_m: Option<f64>,
     /// From the sensor errors the calibration leaves, m
-    /// ([`sensor_sd`](crate::strides::sensor_sd)).
+    /// ([`sensor_sd`]).
     pub sensor_m: f64,
 }
 

@@ -71,7 +71,7 @@
 //! The accelerometer bias's tilt is in: the filter starts from the rest
 //! (and each stance re-levels it) with the attitude error that makes the
 //! stance pose read level, constant in the global frame over the swing
-//! ([`stance_tilt`]). Left out: the tilt error the other sensor errors
+//! (`stance_tilt`). Left out: the tilt error the other sensor errors
 //! leave at the stance (the stance observes the tilt through the velocity
 //! only, weakly in one stance, so the smoother learns it from many
 //! stances after the swing: the gyroscope's cross-axis term is 50 % high
@@ -152,7 +152,7 @@ pub struct SensorErrorClass {
     pub acc_bias_across_gravity_m_s2: Option<f64>,
     /// The accelerometer's white-noise density, m/s²/√Hz per axis (the
     /// data sheets' noise spectral density): the white-noise part of the
-    /// stride-length SD ([`white_noise_variance`]).
+    /// stride-length SD ([`white_noise_variance`](SensorErrorClass::white_noise_variance)).
     pub acc_noise_m_s2_per_sqrt_hz: f64,
     /// The gyroscope's white-noise density, rad/s/√Hz per axis.
     pub gyro_noise_rad_s_per_sqrt_hz: f64,
@@ -219,7 +219,7 @@ impl SensorErrorClass {
         self
     }
 
-    /// The variance of each consider parameter, in [`Sensitivity`]'s order:
+    /// The variance of each consider parameter, in `Sensitivity`'s order:
     /// `E[i][j]` at `2 i + j` (i: x, y, z row; j: x, y column), `b[i]` at
     /// `6 + i`, `E_ω[i][j]` at `9 + 3 i + j`: the x and y scales' own
     /// spread (the z scale's share is [`variance`](Self::variance)'s), the
@@ -402,7 +402,7 @@ impl Step {
 ///
 /// The rest's horizontal bias is not removed by Q: it is what makes the
 /// filter start (and the stance re-level it) with the tilt that cancels it
-/// at the stance pose ([`stance_tilt`]). The model until session 15,
+/// at the stance pose (`stance_tilt`). The model until session 15,
 /// `b (1 − f_z/g)` in the body frame, took that tilt as turning with the
 /// foot, and the whole ε as a scale (a closed-form `s Q`), which moved the
 /// vertical bias by `b_z/g` of every forward force: 5 times the 20 % it is.

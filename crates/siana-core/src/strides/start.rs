@@ -159,7 +159,7 @@ fn stances_of(detection: &StanceDetection, range: Range<usize>, reversed: bool) 
     }
 }
 
-/// [`eskf::estimate_each_restoring`] of a recording that starts moving
+/// [`eskf::driver::estimate_each_restoring`] of a recording that starts moving
 /// (module docs): forwards from the rest `rest` and backwards from it to
 /// sample 0, handed to `sink` in time order.
 pub fn estimate_both_ways<F>(

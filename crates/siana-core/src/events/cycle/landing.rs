@@ -25,7 +25,7 @@ pub struct Cycle {
     /// Last sample before ω_x falls through zero (start of the bracket).
     pub zero_fall: usize,
     /// Minimum of ω_x's plantar-flexion lobe after it (end of the bracket),
-    /// refined on the 40 Hz signal ([`refine_lobe_min`]).
+    /// refined on the 40 Hz signal (`refine_lobe_min`).
     pub lobe_min: usize,
     /// Duty factor of the stance this landing starts (bracket middle to
     /// the next toe-off, over the bracket-middle stride), when measurable.

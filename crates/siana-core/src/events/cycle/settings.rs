@@ -78,7 +78,7 @@ pub struct CycleEventSettings {
     pub gait: GaitChoice,
     /// A swing that moves the foot less than this is not a step, and one
     /// that moves it at least this far against its forward axis is a
-    /// backward step ([`direction`]), m; `f64::INFINITY` takes every
+    /// backward step (`direction`), m; `f64::INFINITY` takes every
     /// mid-swing peak as a forward step. 0.15 m: half the shortest stride a
     /// gait reference keeps (PyShoe's 0.3 m); shuffles and turns on the
     /// spot move less.

@@ -1,6 +1,6 @@
 //! The Kalman trajectory over a recording: the forward filter
 //! ([`ZuptKalman`]) and, if set, the fixed-lag smoother
-//! ([`smoother`](super::smoother)) driven sample by sample, with the
+//! ([`smoother`]) driven sample by sample, with the
 //! iterated passes that restore clipped gyroscope readings.
 
 use alloc::vec::Vec;
@@ -140,7 +140,7 @@ pub fn estimate_each_clipped<F: FnMut(usize, &TrajectorySample)>(
 }
 
 /// [`estimate_each_clipped`] with the clipped rates of `series` restored
-/// first, the iterated smoother of [`ClipSettings::passes`] started from
+/// first, the iterated smoother of [`ClipSettings::passes`](crate::strides::clipping::ClipSettings::passes) started from
 /// the prior's mean of each excess ([`GyroClipping::start_restoration`]): every pass but
 /// the last runs over the stretches around the clipped readings alone
 /// ([`GyroClipping::stretches`]: from the stance before to the stance after,

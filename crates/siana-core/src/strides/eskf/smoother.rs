@@ -8,7 +8,7 @@
 //! 1. Only δv and δθ need smoothing. Nothing in the filter depends on δp,
 //!    so (δv, δθ) with their block of P is a model of its own whose
 //!    smoother gives the same corrections; positions are the smoothed
-//!    velocity integrated ([`hand_out`]).
+//!    velocity integrated (`hand_out`).
 //! 2. No inverse is needed (the modified Bryson–Frazier form of the same
 //!    smoother; Bierman 1977, "Factorization methods for discrete
 //!    sequential estimation", §X). With `u_k = s_k + δ_k` the correction of
@@ -22,14 +22,14 @@
 //!
 //!    F is the identity but for the δθ → δv block and H selects δv, so a
 //!    step back is a dozen multiply-adds away from a stance and 18 more in
-//!    one ([`back`]); the filter keeps `Kᵀ`'s (δv, δθ) columns and `S⁻¹ y`
-//!    of each update ([`StanceGain`](super::StanceGain)). It is the
+//!    one (`back`); the filter keeps `Kᵀ`'s (δv, δθ) columns and `S⁻¹ y`
+//!    of each update (`StanceGain`). It is the
 //!    textbook smoother up to rounding (a test holds them to 1e-11).
 //! 3. The backward pass is affine in ν. Over a block of samples `[b, b')`
 //!    it composes into one map `ν_b = a + Φ ν_{b'}`, computed once when the
 //!    block is complete. The correction at any block start is then the
 //!    maps back from the newest sample, without the samples in between;
-//!    their composition is kept in a two-stack queue ([`MapWindow`]), so a
+//!    their composition is kept in a two-stack queue (`MapWindow`), so a
 //!    hand-out reads it with one matrix–vector product instead of one per
 //!    block of the lag.
 //! 4. What later samples tell about an earlier one fades: the stances pin
@@ -42,7 +42,7 @@
 //!    backward and handed out in time order.
 //!
 //! The forward filter runs over the recording once, its state carried as
-//! it is. Up to a lag of [`KEEP_RECORDS_UP_TO`] samples the blocks of the
+//! it is. Up to a lag of `KEEP_RECORDS_UP_TO` samples the blocks of the
 //! lookahead keep their records (592 bytes per sample: ≈ 5 MB for 20 s at
 //! 400 Hz), so nothing is filtered twice; longer lags keep only a
 //! checkpoint and a map (≈ 1.4 KB) per block and replay each block from
