@@ -242,7 +242,7 @@ pub(crate) fn declip_overlay(
     if levels.iter().all(|l| l.is_none()) {
         return out;
     }
-    let fast = levels.map(|l| l.map_or([f64::INFINITY; 2], |l| l.1));
+    let fast = levels.map(|l| l.map_or([f64::INFINITY; 2], |l| l.levels));
     let mut candidates: [Vec<usize>; 3] = Default::default();
     for (k, v) in raw.iter().enumerate() {
         for i in 0..3 {
@@ -308,16 +308,33 @@ pub(crate) fn plateaus<S: Samples + ?Sized>(
 }
 
 #[cfg(feature = "alloc")]
-/// Which signs of a signal with `extremes` ([`signal_extremes`]) the
-/// plateau scan looks at, their levels (the band below each extreme), and
-/// the levels of its first test, which passes over a sample under both
-/// (an inactive sign's is +∞); `None` when neither sign is looked at.
-#[allow(clippy::type_complexity)]
-fn scan_levels(extremes: [f64; 2], settings: &DeclipSettings) -> Option<([bool; 2], [f64; 2], [f64; 2])> {
+/// The levels the plateau scan of one signal uses, per sign (positive,
+/// negative): [`scan_levels`].
+#[derive(Debug, Clone, Copy)]
+struct ScanLevels {
+    /// Whether the scan looks at that sign (its extreme reaches the least
+    /// full scale).
+    active: [bool; 2],
+    /// The band below each sign's extreme: a run at or above it may be a
+    /// plateau.
+    levels: [f64; 2],
+    /// The levels of the scan's first test, which passes over a sample
+    /// under both: an active sign's level, an inactive sign's +∞.
+    fast: [f64; 2],
+}
+
+#[cfg(feature = "alloc")]
+/// The [`ScanLevels`] of a signal with `extremes` ([`signal_extremes`]);
+/// `None` when neither sign is looked at.
+fn scan_levels(extremes: [f64; 2], settings: &DeclipSettings) -> Option<ScanLevels> {
     let active = extremes.map(|e| !(e.is_nan() || e < settings.min_full_scale_rad_s));
     let levels = extremes.map(|e| e * (1.0 - settings.band));
     let fast = [0, 1].map(|s| if active[s] { levels[s] } else { f64::INFINITY });
-    (active[0] || active[1]).then_some((active, levels, fast))
+    (active[0] || active[1]).then_some(ScanLevels {
+        active,
+        levels,
+        fast,
+    })
 }
 
 #[cfg(feature = "alloc")]
@@ -348,7 +365,12 @@ fn plateaus_at<S: Samples + ?Sized>(
     const SIGNS: [f64; 2] = [1.0, -1.0];
     let n = x.len();
     let c = settings.context;
-    let Some((active, levels, fast)) = scan_levels(extremes, settings) else {
+    let Some(ScanLevels {
+        active,
+        levels,
+        fast,
+    }) = scan_levels(extremes, settings)
+    else {
         return Vec::new();
     };
     let mut out: [Vec<(usize, usize, f64)>; 2] = [Vec::new(), Vec::new()];
