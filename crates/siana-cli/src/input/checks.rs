@@ -307,15 +307,9 @@ mod tests {
                 flat: std::array::from_fn(|k| (1..n).any(|i| at(i, k) && at(i - 1, k))),
             }
         }
-        let mut state = 21_u64;
-        let mut next = move || {
-            state = state
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (state >> 33) % 9
-        };
+        let mut rng = crate::input::seeded::Seeded::new(21);
         for n in [0usize, 1, 2, 5, 50, 400] {
-            let mut value = || match next() {
+            let mut value = || match rng.next_u31() % 9 {
                 0 => f64::NAN,
                 1 => -0.0,
                 v => (v as f64 - 5.0) * 1000.0,

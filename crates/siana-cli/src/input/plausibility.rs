@@ -408,16 +408,16 @@ mod tests {
     /// itself, just beside it and far off.
     #[test]
     fn the_peak_rate_counts_decide_as_the_selection() {
-        let mut state = 2026_u64;
-        let mut next = move || {
-            state = state
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (state >> 33) as f64 / (1u64 << 31) as f64
-        };
+        let mut rng = crate::input::seeded::Seeded::new(2026);
         for n in [1usize, 2, 7, 100, 101, 1000] {
             let gyr: Vec<Vec3> = (0..n)
-                .map(|_| Vec3::new((8.0 * next()).round() * 0.5, 0.0, (4.0 * next()).round()))
+                .map(|_| {
+                    Vec3::new(
+                        (8.0 * rng.unit()).round() * 0.5,
+                        0.0,
+                        (4.0 * rng.unit()).round(),
+                    )
+                })
                 .collect();
             let series = ImuSeries {
                 sample_rate_hz: 100.0,
