@@ -137,31 +137,42 @@ fn still_magnitude(acc: &[[f64; 3]], gyr: &[[f64; 3]], rate_hz: f64) -> f64 {
         .step_by(step)
         .map(|w| w * window)
         .collect();
-    // With every window (`step` 1) sample k is the recording's own: read
-    // directly, without the index arithmetic (and the choice made once,
-    // not at every read).
-    let at = |k: usize, v: &[[f64; 3]]| match step {
-        1 => Vec3(v[k]),
-        _ => Vec3(v[starts[k / window] + k % window]),
-    };
     let n = starts.len() * window;
-    let still = match step {
-        1 => axes::stillest_windows(n, window, |k| Vec3(acc[k]), |k| Vec3(gyr[k])),
-        _ => axes::stillest_windows(n, window, |k| at(k, acc), |k| at(k, gyr)),
+    // Sample k of the kept windows joined. With every window (`step` 1) it
+    // is the recording's own, read directly without the index arithmetic:
+    // the choice is made once, here, by the readers the ranking and the
+    // means are given, not at every read.
+    let mut norms = match step {
+        1 => still_window_norms(n, window, |k| Vec3(acc[k]), |k| Vec3(gyr[k])),
+        _ => {
+            let at = |k: usize, v: &[[f64; 3]]| Vec3(v[starts[k / window] + k % window]);
+            still_window_norms(n, window, |k| at(k, acc), |k| at(k, gyr))
+        }
     };
-    let mut norms: Vec<f64> = still
-        .into_iter()
-        .filter_map(|r| {
-            let k = r.len() as f64;
-            let sum = r.fold(Vec3::ZERO, |s, k| s + at(k, acc));
-            Some((sum * (1.0 / k)).norm()).filter(|m| m.is_finite())
-        })
-        .collect();
     if norms.is_empty() {
         return 0.0;
     }
     let mid = norms.len() / 2;
     *norms.select_nth_unstable_by(mid, f64::total_cmp).1
+}
+
+/// The finite lengths of the mean specific force of the stillest windows
+/// ([`axes::stillest_windows`]) of the `n` samples that `acc` and `gyr`
+/// read ([`still_magnitude`]).
+fn still_window_norms(
+    n: usize,
+    window: usize,
+    acc: impl Fn(usize) -> Vec3 + Copy,
+    gyr: impl Fn(usize) -> Vec3,
+) -> Vec<f64> {
+    axes::stillest_windows(n, window, acc, gyr)
+        .into_iter()
+        .filter_map(|r| {
+            let k = r.len() as f64;
+            let sum = r.fold(Vec3::ZERO, |s, k| s + acc(k));
+            Some((sum * (1.0 / k)).norm()).filter(|m| m.is_finite())
+        })
+        .collect()
 }
 
 /// Refuses an accelerometer unit that makes gravity implausible. Where
