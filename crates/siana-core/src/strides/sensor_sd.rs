@@ -94,14 +94,18 @@
 //! 3 m/s, 400 Hz, `siana simulate --strides 900 --preset siana`): the
 //! batch at 9,150 instructions per sample with every sample a step (the
 //! sensor part ≈ 780 of them: 8,372 without it) and 8,974 with
-//! 10 ms steps (−176: the sensor part ≈ 600). What the steps cost the SD: at most 0.08 % of the sensor
+//! 10 ms steps (−176: the sensor part ≈ 600). What 10 ms steps cost the
+//! SD (measured at 10 ms, before session 18): at most 0.08 % of the sensor
 //! part (0.07 % of the SD) on simulated runs at 1, 3 and 5 m/s sampled at
 //! 400 and 1,000 Hz (20 strides each), 0.28 % (0.25 %) on a 3 m/s run
 //! with 3× the landing vibration and a 3 mm, 40 Hz strap wobble (the
 //! wobble turns the sensor at 40 Hz: the one coefficient that is not
-//! smooth); at 100 Hz a step is one sample (exact). Point samples every
-//! 10 ms instead of the forces' sums were off by 5–17 % (the landing's
-//! impact, caught or missed).
+//! smooth); at 100 Hz a 10 ms step was one sample (exact). Point samples
+//! every 10 ms instead of the forces' sums were off by 5–17 % (the
+//! landing's impact, caught or missed). At the 20 ms step a step is one
+//! sample (exact) at 50 Hz; its interpolation bound and measured error on
+//! a smooth swing are in the test
+//! `steps_of_several_samples_keep_the_sensitivity_of_a_smooth_swing`.
 //!
 //! Session 18 (issue 21) doubled the step to 20 ms: on the simulated
 //! 10-minute run (`siana simulate --speed 3.5 --strides 900 --preset
@@ -893,13 +897,15 @@ mod tests {
         // 400 Hz, and at the end a landing's impact (5 samples, 12 ms, of
         // 150 m/s² forward and up, which point samples 10 ms apart would
         // catch or miss): the sensitivities taken every sample and every
-        // fourth (10 ms), with a last step of 2 samples, agree to 2e-3 of
-        // the largest entry: the coefficients' linear interpolation is off
-        // by at most their curvature's chord error over a step, (θ'² +
-        // |θ''|) h² / 8 = (6² + 6 · 4π) · 0.01² / 8 ≈ 1.4e-3 of their
-        // amplitude (measured 1.0e-3 on the position, one-signed over the
-        // swing); point samples every fourth are off by ≥ 5 % (measured
-        // through the pipeline), a lost step by more.
+        // step of h = SENSOR_STEP_S (the shipped step) or 10 ms (its value
+        // until session 18), with a last step of 2 samples, agree to the
+        // coefficients' linear interpolation's bound, their curvature's
+        // chord error over a step, (θ'² + |θ''|) h² / 8 = (6² + 6 · 4π) h² / 8
+        // of the largest entry: ≈ 1.4e-3 at 10 ms, ≈ 5.6e-3 at 20 ms
+        // (measured: 1.0e-3 on the position and 0.6e-3 on the velocity at
+        // 10 ms, 4.4e-3 and 2.3e-3 at 20 ms, one-signed over the swing);
+        // point samples every fourth are off by ≥ 5 % (measured through the
+        // pipeline), a lost step by more.
         let dt = 0.0025;
         let poses: alloc::vec::Vec<Pose> = (0..171)
             .map(|k| {
@@ -937,15 +943,21 @@ mod tests {
             s.velocity_and_position()
         };
         let (v1, p1) = run(1);
-        let (v4, p4) = run(4);
         let scale = |a: &[[f64; P]]| a.iter().flatten().fold(0.0f64, |m, x| m.max(x.abs()));
         let (sv, sp) = (scale(&v1), scale(&p1));
         assert!(sv > 0.1 && sp > 0.01, "{sv} {sp}");
-        for (a, b) in v1.iter().flatten().zip(v4.iter().flatten()) {
-            assert!((a - b).abs() <= 2e-3 * sv, "velocity {a} vs {b} (of {sv})");
-        }
-        for (a, b) in p1.iter().flatten().zip(p4.iter().flatten()) {
-            assert!((a - b).abs() <= 2e-3 * sp, "position {a} vs {b} (of {sp})");
+        let shipped = libm::round(SENSOR_STEP_S / dt) as usize;
+        assert!(shipped > 1 && 170 % shipped != 0, "a step of {shipped} samples");
+        for every in [4, shipped] {
+            let h = every as f64 * dt;
+            let bound = (6.0 * 6.0 + 6.0 * 4.0 * core::f64::consts::PI) * h * h / 8.0;
+            let (v, p) = run(every);
+            for (a, b) in v1.iter().flatten().zip(v.iter().flatten()) {
+                assert!((a - b).abs() <= bound * sv, "{h} s: velocity {a} vs {b} (of {sv})");
+            }
+            for (a, b) in p1.iter().flatten().zip(p.iter().flatten()) {
+                assert!((a - b).abs() <= bound * sp, "{h} s: position {a} vs {b} (of {sp})");
+            }
         }
     }
 
