@@ -26,7 +26,7 @@ pub type SectionState = [f64; 2];
 /// samples at one instant side by side (`[f64; L]`, [`sosfiltfilt_lanes_of`]),
 /// each lane through the same operations in the same order as alone, so
 /// with the same bits.
-pub trait Lanes: Copy {
+pub(crate) trait Lanes: Copy {
     /// `c · self`, per lane.
     fn scale(self, c: f64) -> Self;
     fn add(self, o: Self) -> Self;
