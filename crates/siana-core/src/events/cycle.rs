@@ -84,7 +84,7 @@ mod settings;
 use alloc::vec::Vec;
 
 #[cfg(feature = "alloc")]
-use crate::dsp::butterworth::{butter, FilterKind};
+use crate::dsp::butterworth::{butter, FilterKind, Sos};
 #[cfg(feature = "alloc")]
 use crate::dsp::filtfilt::{sosfiltfilt_lanes_of, sosfiltfilt_of, FiltfiltStates};
 #[cfg(feature = "alloc")]
@@ -112,14 +112,24 @@ fn filtered(
     cutoff_hz: f64,
     kind: FilterKind,
 ) -> Result<Vec<f64>, CoreError> {
-    if cutoff_hz >= 0.5 * fs {
-        return Ok(match kind {
+    match design(fs, cutoff_hz, kind)? {
+        Some(sos) => sosfiltfilt_of(&sos, n, x),
+        None => Ok(match kind {
             FilterKind::LowPass => (0..n).map(x).collect(),
             FilterKind::HighPass => alloc::vec![0.0; n],
-        });
+        }),
     }
-    let sos = butter(4, cutoff_hz, kind, fs)?;
-    sosfiltfilt_of(&sos, n, x)
+}
+
+#[cfg(feature = "alloc")]
+/// The 4th-order Butterworth at `cutoff_hz` the event signals are filtered
+/// with, or `None` when the cut-off is at or above Nyquist (nothing to
+/// design: a low-pass keeps the samples, a high-pass leaves nothing).
+fn design(fs: f64, cutoff_hz: f64, kind: FilterKind) -> Result<Option<Sos>, CoreError> {
+    if cutoff_hz >= 0.5 * fs {
+        return Ok(None);
+    }
+    butter(4, cutoff_hz, kind, fs).map(Some)
 }
 
 #[cfg(feature = "alloc")]
@@ -136,11 +146,10 @@ enum LowPassed<X> {
 #[cfg(feature = "alloc")]
 impl<X: Fn(usize) -> f64> LowPassed<X> {
     fn new(n: usize, x: X, fs: f64, cutoff_hz: f64) -> Result<Self, CoreError> {
-        if cutoff_hz >= 0.5 * fs {
-            return Ok(LowPassed::Raw { n, x });
-        }
-        let sos = butter(4, cutoff_hz, FilterKind::LowPass, fs)?;
-        Ok(LowPassed::Filtered(FiltfiltStates::new(&sos, n, x)?))
+        Ok(match design(fs, cutoff_hz, FilterKind::LowPass)? {
+            Some(sos) => LowPassed::Filtered(FiltfiltStates::new(&sos, n, x)?),
+            None => LowPassed::Raw { n, x },
+        })
     }
 }
 
@@ -176,10 +185,9 @@ fn burst_signal<S: ImuSamples + ?Sized>(
     let fs = series.sample_rate_hz();
     let n = series.len();
     // At or above Nyquist the high-pass leaves nothing (`filtered`).
-    if s.burst_high_pass_hz >= 0.5 * fs {
+    let Some(sos) = design(fs, s.burst_high_pass_hz, FilterKind::HighPass)? else {
         return Ok(alloc::vec![0.0; n]);
-    }
-    let sos = butter(4, s.burst_high_pass_hz, FilterKind::HighPass, fs)?;
+    };
     sosfiltfilt_lanes_of(
         &sos,
         n,
