@@ -35,10 +35,15 @@ pub struct StreamSettings {
     /// mid-stance instants are pinned to is the sensor's roll about its
     /// ground pivot ([`read_swing`](crate::strides::readout::read_swing)).
     pub pivot_height_m: f64,
-    /// Restore the rotation clipped gyroscope readings lost
-    /// ([`Strapdown`](super::motion::Strapdown)'s clip correction), with
-    /// the clipped readings found by the batch's plateau rule one sample
-    /// at a time ([`RunningPlateau`](crate::strides::declip::RunningPlateau);
+    /// Remove the velocity error clipped gyroscope readings leave: a
+    /// share of the swing's residual at its closing pin taken off the
+    /// history as a ramp from the first clipped reading
+    /// ([`ClipRamp`](crate::strides::clip_restore::ClipRamp)), and
+    /// re-level after such a swing from a shorter quasi-static run
+    /// ([`Strapdown`](super::motion::Strapdown)); the lost rotation itself
+    /// is not restored. The clipped readings are found
+    /// by the batch's plateau rule one sample at a time
+    /// ([`RunningPlateau`](crate::strides::declip::RunningPlateau);
     /// `clip_plateaus.enabled`, the batch's shape restoration, is not used).
     pub restore_clipping: bool,
     pub clip_plateaus: DeclipSettings,

@@ -497,8 +497,10 @@ impl TiltPrior {
 /// velocity to it instead of zero gives under the de-drift.
 ///
 /// [`KalmanSettings::pivot_height_m`]: crate::strides::eskf::KalmanSettings::pivot_height_m
-// Out of line: the stream reads a swing two ways (plain, and with a clip
-// correction), and inlined copies cost the firmware 640 B of flash.
+// Out of line: written when the stream read a swing two ways (640 B of
+// flash for the inlined copies then); it has one caller now and the
+// attribute stays only until a flash measurement says whether inlining
+// that one call costs or saves.
 #[inline(never)]
 pub fn read_swing(
     sample: impl Fn(u64) -> Option<SwingSample>,
