@@ -415,6 +415,10 @@ impl Strapdown {
             let big_t = pins.1.saturating_sub(pins.0) as u32 as f32 * self.dt;
             let readout_var = var_b - var_a + tilt.ramp_cov(big_t, big_t);
             let amplitude = ramp.amplitude(va, vf, vb, t, readout_var);
+            if amplitude == [0.0; 3] {
+                // No re-levelling yet (θ = 0, so σ = 0) or nothing to share.
+                return;
+            }
             Slot::remove_ramp(ring, f, pins.1, now, amplitude);
             self.v = sub(self.v, amplitude);
         }
@@ -433,10 +437,7 @@ impl Strapdown {
         if let Some((vb, var_b)) = ring.get(b).map(|x| (x.v_mm_s, x.var_m2_s2)) {
             for k in b..=now {
                 if let Some(x) = ring.get_mut(k) {
-                    // Written out, not `array::from_fn` (a loop with its
-                    // drop guard at opt-level "s"; per history sample).
-                    let v = x.v_mm_s;
-                    x.v_mm_s = [v[0].saturating_sub(vb[0]), v[1].saturating_sub(vb[1]), v[2].saturating_sub(vb[2])];
+                    x.sub_velocity_mm(vb);
                     x.var_m2_s2 -= var_b;
                 }
             }

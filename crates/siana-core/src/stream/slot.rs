@@ -97,14 +97,23 @@ impl Slot {
     pub fn remove_ramp<const N: usize>(ring: &mut Ring<Slot, N>, from: u64, to: u64, end: u64, r: V3) {
         let span = to.saturating_sub(from).max(1);
         let step = scale(r, 1.0 / (span as u32 as f32 * V_LSB_M_S));
+        let q = |x: f32| quantize_int(x, -32767, 32767) as i16;
+        let quantized = |n: f32| [q(step[0] * n), q(step[1] * n), q(step[2] * n)];
+        let whole = quantized(span as u32 as f32);
         for k in from.max(ring.oldest()) + 1..=end {
             if let Some(x) = ring.get_mut(k) {
-                let n = (k - from).min(span) as u32 as f32;
-                let q = |i: usize| quantize_int(step[i] * n, -32767, 32767) as i16;
-                let v = x.v_mm_s;
-                x.v_mm_s = [v[0].saturating_sub(q(0)), v[1].saturating_sub(q(1)), v[2].saturating_sub(q(2))];
+                let n = k - from;
+                x.sub_velocity_mm(if n < span { quantized(n as u32 as f32) } else { whole });
             }
         }
+    }
+    /// Subtracts `d` ([`V_LSB_M_S`] units) from the velocity, saturating.
+    #[inline(always)]
+    pub fn sub_velocity_mm(&mut self, d: [i16; 3]) {
+        // Written out, not `array::from_fn` (a loop with its drop guard at
+        // opt-level "s"; per history sample).
+        let v = self.v_mm_s;
+        self.v_mm_s = [v[0].saturating_sub(d[0]), v[1].saturating_sub(d[1]), v[2].saturating_sub(d[2])];
     }
     /// What the swing readout reads of the slot.
     #[inline(always)]
