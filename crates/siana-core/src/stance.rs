@@ -40,7 +40,7 @@ use alloc::vec::Vec;
 use core::sync::atomic::{AtomicUsize, Ordering};
 
 #[cfg(feature = "alloc")]
-use crate::dsp::peaks::{find_peaks, PeakSettings};
+use crate::dsp::peaks::{find_peaks_of, PeakSettings};
 use crate::error::CoreError;
 use crate::math::Vec3;
 use crate::dsp::ring::Ring;
@@ -340,13 +340,18 @@ pub struct StanceDetection {
 /// `rate_bound` (`f64::INFINITY`: everywhere); elsewhere it is `+∞` (its
 /// reader decides nothing there: [`detect_stances_of`]), which saves its
 /// normalisation and roots in the swings.
+///
+/// Each sample's pair is handed to `sink(rate, deviation)` in order, not
+/// kept: the detector keeps the rate and only the two comparisons it makes
+/// of the deviation (issue 21: 8 B a sample less at the batch's peak).
 fn window_statistics(
     n: usize,
     acc_at: impl Fn(usize) -> Vec3,
     gyr_at: impl Fn(usize) -> Vec3,
     half: usize,
     rate_bound: f64,
-) -> (Vec<f64>, Vec<f64>) {
+    mut sink: impl FnMut(f64, f64),
+) {
     // Prefix k (the sums of samples [0, k)) sits at k & mask, in a ring
     // of at least `2·half + 2`: a power of two, so the index is a mask, not
     // a division (issue 21: the two `%` a sample were a fifth of the
@@ -359,8 +364,6 @@ fn window_statistics(
     // Prefixes [0, next) have been computed.
     let mut next = 1;
     let g = STANDARD_GRAVITY_M_S2;
-    let mut gyro = vec![0.0; n];
-    let mut acc = vec![0.0; n];
     for i in 0..n {
         let lo = i.saturating_sub(half);
         let hi = (i + half + 1).min(n);
@@ -374,18 +377,17 @@ fn window_statistics(
         }
         let (l, h) = (lo & mask, hi & mask);
         let m = (hi - lo) as f64;
-        gyro[i] = libm::sqrt((sum_w2[h] - sum_w2[l]).max(0.0) / m);
+        let gyro = libm::sqrt((sum_w2[h] - sum_w2[l]).max(0.0) / m);
         // Not at most the bound: above it, or NaN.
-        if gyro[i] > rate_bound || gyro[i].is_nan() {
-            acc[i] = f64::INFINITY;
+        if gyro > rate_bound || gyro.is_nan() {
+            sink(gyro, f64::INFINITY);
             continue;
         }
         let sa = sum_a[h] - sum_a[l];
         let dir = sa.normalized().unwrap_or(Vec3::Z);
         let dev = (sum_a2[h] - sum_a2[l]) - 2.0 * g * dir.dot(sa) + m * g * g;
-        acc[i] = libm::sqrt(dev.max(0.0) / m);
+        sink(gyro, libm::sqrt(dev.max(0.0) / m));
     }
-    (gyro, acc)
 }
 
 #[cfg(feature = "alloc")]
@@ -719,10 +721,19 @@ pub fn detect_stances_of(
     // `still_gyro_rad_s` only) alone read: the same stances.
     let rate_gate = settings.stance_gyro_rad_s * settings.stance_spread;
     let deviation_gate = rate_gate.max(settings.still_gyro_rad_s);
-    let (gyro, acc) = window_statistics(n, acc_at, gyr_at, half, deviation_gate);
-    let still: Vec<bool> = (0..n)
-        .map(|i| gyro[i] < settings.still_gyro_rad_s && acc[i] < settings.still_acc_m_s2)
-        .collect();
+    // The deviation is only compared with two bounds: the comparisons are
+    // kept (`still`, and `acc_below` for the level-and-still test), not the
+    // values (issue 21: 1 B a sample instead of 8; the same comparisons of
+    // the same values, so the same answers).
+    let bound = settings.stance_acc_m_s2;
+    let mut gyro: Vec<f64> = Vec::with_capacity(n);
+    let mut still: Vec<bool> = Vec::with_capacity(n);
+    let mut acc_below: Vec<bool> = Vec::with_capacity(n);
+    window_statistics(n, acc_at, gyr_at, half, deviation_gate, |rate, dev| {
+        gyro.push(rate);
+        still.push(rate < settings.still_gyro_rad_s && dev < settings.still_acc_m_s2);
+        acc_below.push(dev < bound);
+    });
     let mut zupt = still.clone();
     // At mid-stance the foot is level and still. Still: the acceleration
     // deviates little from gravity over the window, or on the window's
@@ -739,7 +750,6 @@ pub fn detect_stances_of(
     // with the foot pitched, is not. Without still samples, the deviation
     // alone.
     let up = level_reference(acc_at, &still, 2 * half + 1);
-    let bound = settings.stance_acc_m_s2;
     // The window's samples in a ring, each read once from `acc_at` (a
     // series read on the fly makes a sample per read: issue 21), and the
     // running prefix sums of the specific force in a second ring (prefix k,
@@ -784,19 +794,19 @@ pub fn detect_stances_of(
                 // first three, most by the window's deviation alone: issue
                 // 21), the same values, so the same answer.
                 let mean = window_mean(sum, hi - lo);
-                let still = acc[i] < bound
+                let still = acc_below[i]
                     || level_offset(mean, u) < bound
                     || (ring[i & sample_mask] - u * STANDARD_GRAVITY_M_S2).norm() < bound;
                 still && level_tilt(mean, u) < bound
             }
-            None => acc[i] < bound,
+            None => acc_below[i],
         };
         acc_ok.push(ok);
     }
     drop((ring, prefix));
     // The deviations are read no more (each whole-recording signal is
     // dropped once read: issue 21).
-    drop(acc);
+    drop(acc_below);
     // Mid-stances: the least rotating instant of each gait cycle.
     let score_at = |i: usize| {
         let ok = gyro[i] < settings.stance_gyro_rad_s && acc_ok[i];
@@ -806,14 +816,14 @@ pub fn detect_stances_of(
             -settings.stance_gyro_rad_s
         }
     };
-    let score: Vec<f64> = (0..n).map(score_at).collect();
     let criteria = PeakSettings {
         min_height: None,
         min_distance_samples: Some(((settings.min_stride_s * fs) as usize).max(1)),
         min_prominence: None,
     };
-    let minima = find_peaks(&score, &criteria)?;
-    drop(score);
+    // The score read as it is made (issue 21: no whole-recording array of
+    // it beside the rates, 8 B a sample at the batch's peak).
+    let minima = find_peaks_of(n, score_at, &criteria)?;
     let near_still = near_true(&still, &minima, (settings.still_exclusion_s * fs) as usize);
     drop(still);
     for (&m, &near_still) in minima.iter().zip(&near_still) {
@@ -872,6 +882,23 @@ mod shared_rule_tests {
     use super::*;
 
     #[cfg(feature = "alloc")]
+    /// [`window_statistics`]' rates and deviations, collected.
+    fn statistics(
+        n: usize,
+        acc_at: impl Fn(usize) -> Vec3,
+        gyr_at: impl Fn(usize) -> Vec3,
+        half: usize,
+        rate_bound: f64,
+    ) -> (Vec<f64>, Vec<f64>) {
+        let (mut gyro, mut dev) = (Vec::with_capacity(n), Vec::with_capacity(n));
+        window_statistics(n, acc_at, gyr_at, half, rate_bound, |r, d| {
+            gyro.push(r);
+            dev.push(d);
+        });
+        (gyro, dev)
+    }
+
+    #[cfg(feature = "alloc")]
     #[test]
     fn the_running_statistics_are_the_batchs_window_statistics() {
         // 2 s at 200 Hz: a rest, then a foot swinging about x.
@@ -892,7 +919,7 @@ mod shared_rule_tests {
         };
         let settings = StanceSettings::default();
         let half = ((settings.window_s * fs * 0.5) as usize).max(1);
-        let (gyro, dev) = window_statistics(
+        let (gyro, dev) = statistics(
             n,
             |k| series.acc_m_s2[k],
             |k| series.gyr_rad_s[k],
@@ -948,7 +975,7 @@ mod shared_rule_tests {
                 sum_a2[i + 1] = sum_a2[i] + acc[i].norm_squared();
                 sum_w2[i + 1] = sum_w2[i] + gyr[i].norm_squared();
             }
-            let (gyro, dev) = window_statistics(n, |k| acc[k], |k| gyr[k], half, f64::INFINITY);
+            let (gyro, dev) = statistics(n, |k| acc[k], |k| gyr[k], half, f64::INFINITY);
             let g = STANDARD_GRAVITY_M_S2;
             for i in 0..n {
                 let (lo, hi) = (i.saturating_sub(half), (i + half + 1).min(n));

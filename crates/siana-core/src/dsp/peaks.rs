@@ -61,28 +61,45 @@ pub struct LocalMaximum {
 /// both neighbours. The first and last samples are never peaks, and a flat
 /// run touching either end is not one either.
 pub fn local_maxima(x: &[f64]) -> Vec<LocalMaximum> {
+    local_maxima_of(x.len(), |i| x[i])
+}
+
+/// [`local_maxima`] of the `n` samples `x` gives by index.
+fn local_maxima_of(n: usize, x: impl Fn(usize) -> f64) -> Vec<LocalMaximum> {
     let mut out = Vec::new();
-    if x.len() < 3 {
+    if n < 3 {
         return out;
     }
-    let i_max = x.len() - 1;
+    let i_max = n - 1;
+    // `before` is x(i − 1): each sample is read once outside plateaus (a
+    // signal made on the fly makes a value per read).
+    let mut before = x(0);
     let mut i = 1;
     while i < i_max {
-        if x[i - 1] < x[i] {
-            let mut ahead = i + 1;
-            while ahead < i_max && x[ahead] == x[i] {
-                ahead += 1;
+        let xi = x(i);
+        before = match before < xi {
+            false => xi,
+            true => {
+                let mut ahead = i + 1;
+                let mut next = x(ahead);
+                while ahead < i_max && next == xi {
+                    ahead += 1;
+                    next = x(ahead);
+                }
+                if next < xi {
+                    let (left, right) = (i, ahead - 1);
+                    out.push(LocalMaximum {
+                        index: (left + right) / 2,
+                        left_edge: left,
+                        right_edge: right,
+                    });
+                    i = ahead;
+                    next
+                } else {
+                    xi
+                }
             }
-            if x[ahead] < x[i] {
-                let (left, right) = (i, ahead - 1);
-                out.push(LocalMaximum {
-                    index: (left + right) / 2,
-                    left_edge: left,
-                    right_edge: right,
-                });
-                i = ahead;
-            }
-        }
+        };
         i += 1;
     }
     out
@@ -160,12 +177,12 @@ fn rises_above(v: f64, top: f64) -> bool {
 /// kept one. Equal heights: the peak with the larger index is visited first
 /// (a stable ascending sort visited from the end, as numpy's argsort gives
 /// on small inputs; scipy's own tie order depends on numpy's sort kind).
-fn select_by_distance(peaks: &[usize], x: &[f64], distance: usize) -> Vec<bool> {
+fn select_by_distance(peaks: &[usize], x: impl Fn(usize) -> f64, distance: usize) -> Vec<bool> {
     let mut keep = alloc::vec![true; peaks.len()];
     let mut order: Vec<usize> = (0..peaks.len()).collect();
     order.sort_by(|&a, &b| {
-        x[peaks[a]]
-            .partial_cmp(&x[peaks[b]])
+        x(peaks[a])
+            .partial_cmp(&x(peaks[b]))
             .unwrap_or(core::cmp::Ordering::Equal)
     });
     for &j in order.iter().rev() {
@@ -192,10 +209,21 @@ fn select_by_distance(peaks: &[usize], x: &[f64], distance: usize) -> Vec<bool> 
 /// Errors only on invalid settings; any input (empty, constant, NaN) is
 /// accepted (NaN samples compare false and so are never peaks).
 pub fn find_peaks(x: &[f64], settings: &PeakSettings) -> Result<Vec<usize>, CoreError> {
+    find_peaks_of(x.len(), |i| x[i], settings)
+}
+
+/// [`find_peaks`] of the `n` samples `x` gives by index (a signal made on
+/// the fly, without a whole-recording array of it: issue 21); the same
+/// reads of the same values, so the same peaks.
+pub fn find_peaks_of(
+    n: usize,
+    x: impl Fn(usize) -> f64 + Copy,
+    settings: &PeakSettings,
+) -> Result<Vec<usize>, CoreError> {
     settings.validate()?;
-    let mut peaks: Vec<usize> = local_maxima(x).iter().map(|m| m.index).collect();
+    let mut peaks: Vec<usize> = local_maxima_of(n, x).iter().map(|m| m.index).collect();
     if let Some(h) = settings.min_height {
-        peaks.retain(|&p| h <= x[p]);
+        peaks.retain(|&p| h <= x(p));
     }
     if let Some(d) = settings.min_distance_samples {
         let keep = select_by_distance(&peaks, x, d);
@@ -207,7 +235,7 @@ pub fn find_peaks(x: &[f64], settings: &PeakSettings) -> Result<Vec<usize>, Core
             .collect();
     }
     if let Some(pmin) = settings.min_prominence {
-        peaks.retain(|&p| prominent(x, p, pmin));
+        peaks.retain(|&p| prominent(n, x, p, pmin));
     }
     Ok(peaks)
 }
@@ -222,11 +250,12 @@ pub fn find_peaks(x: &[f64], settings: &PeakSettings) -> Result<Vec<usize>, Core
 /// stops. The same answer as the whole walks (issue 21: the highest swing
 /// peaks walked strides back to a higher one; most walks now end on the
 /// peak's own flank).
-fn prominent(x: &[f64], peak: usize, pmin: f64) -> bool {
-    let Some(&top) = x.get(peak) else {
+fn prominent(n: usize, x: impl Fn(usize) -> f64, peak: usize, pmin: f64) -> bool {
+    if peak >= n {
         // Out of range: prominence 0 (`peak_prominences`).
         return pmin <= 0.0;
-    };
+    }
+    let top = x(peak);
     let passes = |m: f64| pmin <= top - m;
     if passes(top) {
         return true;
@@ -234,7 +263,7 @@ fn prominent(x: &[f64], peak: usize, pmin: f64) -> bool {
     // Left: from the peak down to the first sample that rises above it.
     let mut left_min = top;
     let mut left = false;
-    for &v in x[..=peak].iter().rev() {
+    for v in (0..=peak).rev().map(&x) {
         if rises_above(v, top) {
             break;
         }
@@ -250,7 +279,7 @@ fn prominent(x: &[f64], peak: usize, pmin: f64) -> bool {
         return false;
     }
     let mut right_min = top;
-    for &v in &x[peak..] {
+    for v in (peak..n).map(&x) {
         if rises_above(v, top) {
             break;
         }
@@ -281,6 +310,11 @@ pub fn distance_samples(distance_s: f64, sample_rate_hz: f64) -> Result<usize, C
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// [`prominent`] of a slice.
+    fn prominent_in(x: &[f64], peak: usize, pmin: f64) -> bool {
+        prominent(x.len(), |k| x[k], peak, pmin)
+    }
 
     /// The prominence test with early-stopping walks keeps exactly the
     /// peaks the whole walks' prominences keep (`peak_prominences` then
@@ -317,7 +351,7 @@ mod tests {
                     .filter(|(_, pr)| pmin <= pr.prominence)
                     .map(|(&p, _)| p)
                     .collect();
-                let got: Vec<usize> = all.iter().copied().filter(|&p| prominent(&x, p, pmin)).collect();
+                let got: Vec<usize> = all.iter().copied().filter(|&p| prominent_in(&x, p, pmin)).collect();
                 assert_eq!(got, want, "case {case}, pmin {pmin}");
                 let settings = PeakSettings {
                     min_prominence: Some(pmin),
@@ -326,8 +360,8 @@ mod tests {
                 assert_eq!(find_peaks(&x, &settings).unwrap(), want);
             }
         }
-        assert!(!prominent(&[0.0, 1.0, 0.0], 5, 0.1));
-        assert!(prominent(&[0.0, 1.0, 0.0], 5, 0.0));
+        assert!(!prominent_in(&[0.0, 1.0, 0.0], 5, 0.1));
+        assert!(prominent_in(&[0.0, 1.0, 0.0], 5, 0.0));
     }
 
     #[test]
