@@ -190,14 +190,98 @@ fn filtered_extension<T: Lanes>(
 }
 
 /// [`sosfiltfilt_of`] of `L` signals at once, `x` giving each sample's `L`
-/// values (each read once: a series read on the fly makes all of a sensor's
-/// axes in one read), combined per sample by `combine` into one output
-/// signal in place of the `L` filtered ones (issue 21: the impact signal,
-/// the sum of three axes' magnitudes, was three filters, three reads of
-/// each sample and two sums over the recording). Each lane has the bits of
-/// its own [`sosfiltfilt_of`]; `L` whole-signal arrays are held while it
-/// filters.
+/// values (a series read on the fly makes all of a sensor's axes in one
+/// read), combined per sample by `combine` into one output signal in place
+/// of the `L` filtered ones (issue 21: the impact signal, the sum of three
+/// axes' magnitudes, was three filters, three reads of each sample and two
+/// sums over the recording). Each lane has the bits of its own
+/// [`sosfiltfilt_of`].
+///
+/// For the designs in use (one to four sections) no whole-signal array of
+/// the lanes is held (`8·L` B a sample: the process's peak with three,
+/// massif, 1-hour run): the forward pass keeps its state before every
+/// [`LANE_BLOCK`] samples, and the backward pass filters each block
+/// forward again from it before it filters it back and combines it
+/// ([`lanes_in_blocks`]): the output alone, 8 B a sample, for a second
+/// read and forward pass of each sample. (Keeping two of three lanes'
+/// forward outputs and filtering only the third again, 16 B a sample,
+/// cost more, not less: 1,162 instructions a sample for the events stage
+/// against 1,148, callgrind, the 10-minute run.)
 pub fn sosfiltfilt_lanes_of<const L: usize>(
+    sos: &Sos,
+    n: usize,
+    x: impl Fn(usize) -> [f64; L],
+    combine: impl Fn([f64; L]) -> f64,
+) -> Result<Vec<f64>, CoreError> {
+    match sos.sections.len() {
+        1 => lanes_in_blocks::<L, 1>(sos, n, x, combine),
+        2 => lanes_in_blocks::<L, 2>(sos, n, x, combine),
+        3 => lanes_in_blocks::<L, 3>(sos, n, x, combine),
+        4 => lanes_in_blocks::<L, 4>(sos, n, x, combine),
+        _ => lanes_whole(sos, n, x, combine),
+    }
+}
+
+/// Samples per block of [`lanes_in_blocks`]: the forward state kept per
+/// block is `2·K·L` values (two sections, three lanes: 96 B, 0.1 B a
+/// sample), the block filtered again is held as `LANE_BLOCK · L` values.
+pub const LANE_BLOCK: usize = 1024;
+
+/// [`sosfiltfilt_lanes_of`] for a design of `K` sections: the forward pass
+/// once over the whole odd extension (made on the fly, [`extended`]) for
+/// its state before each block and its last output, then, block by block
+/// from the end, the forward pass again from the block's state and the
+/// backward pass over it, combined as it goes. The same operations in the
+/// same order as [`both_ways`]'s on the whole array: the same bits.
+fn lanes_in_blocks<const L: usize, const K: usize>(
+    sos: &Sos,
+    n: usize,
+    x: impl Fn(usize) -> [f64; L],
+    combine: impl Fn([f64; L]) -> f64,
+) -> Result<Vec<f64>, CoreError> {
+    let edge = sosfiltfilt_padlen(sos);
+    if n <= edge {
+        return Err(too_short(sos, n, edge));
+    }
+    let whole = n + 2 * edge;
+    let zi = sosfilt_zi(sos);
+    let sections: [Section; K] = core::array::from_fn(|i| sos.sections[i]);
+    let scaled = |v: [f64; L]| -> [[[f64; L]; 2]; K] {
+        core::array::from_fn(|i| [v.scale(zi[i][0]), v.scale(zi[i][1])])
+    };
+    let ext = |j: usize| extended(&x, n, edge, j);
+    let span = |c: usize| c * LANE_BLOCK..((c + 1) * LANE_BLOCK).min(whole);
+    let blocks = whole.div_ceil(LANE_BLOCK);
+    let mut starts = Vec::with_capacity(blocks);
+    let mut state = scaled(ext(0));
+    let mut last = [0.0; L];
+    for c in 0..blocks {
+        starts.push(state);
+        for j in span(c) {
+            last = step_k(&sections, &mut state, ext(j));
+        }
+    }
+    let mut out = alloc::vec![0.0; n];
+    let mut block: Vec<[f64; L]> = Vec::with_capacity(LANE_BLOCK.min(whole));
+    let mut back = scaled(last);
+    for (c, start) in starts.into_iter().enumerate().rev() {
+        let mut state = start;
+        block.clear();
+        block.extend(span(c).map(|j| step_k(&sections, &mut state, ext(j))));
+        for (j, &v) in span(c).zip(&block).rev() {
+            let y = step_k(&sections, &mut back, v);
+            // The padding's outputs are filtered, not kept.
+            if let Some(o) = j.checked_sub(edge).and_then(|k| out.get_mut(k)) {
+                *o = combine(y);
+            }
+        }
+    }
+    Ok(out)
+}
+
+/// [`sosfiltfilt_lanes_of`] for any design: the lanes filtered in one
+/// whole-signal array (`L` values a sample) and combined in it.
+fn lanes_whole<const L: usize>(
     sos: &Sos,
     n: usize,
     x: impl Fn(usize) -> [f64; L],
@@ -214,6 +298,21 @@ pub fn sosfiltfilt_lanes_of<const L: usize>(
     out.truncate(n);
     out.shrink_to_fit();
     Ok(out)
+}
+
+/// Sample `j < n + 2·edge` of the odd extension of the `n > edge` samples
+/// `x` gives, by `edge` at each end: [`odd_ext`]'s value, made on the fly
+/// (the same operations, so the same bits).
+#[inline(always)]
+fn extended<T: Lanes>(x: &impl Fn(usize) -> T, n: usize, edge: usize, j: usize) -> T {
+    let last = n - 1;
+    if j < edge {
+        x(0).scale(2.0).sub(x(edge - j))
+    } else if j < edge + n {
+        x(j - edge)
+    } else {
+        x(last).scale(2.0).sub(x(last - (j - edge - last)))
+    }
 }
 
 /// The error for a signal of `n <= edge` samples (scipy raises the same).
@@ -390,15 +489,7 @@ impl<X: Fn(usize) -> f64> FiltfiltStates<X> {
 
     /// Sample `i` of the odd extension (as `odd_ext` makes it).
     fn extended(&self, i: usize) -> f64 {
-        let (n, edge) = (self.n, self.edge);
-        if i < edge {
-            2.0 * (self.x)(0) - (self.x)(edge - i)
-        } else if i < edge + n {
-            (self.x)(i - edge)
-        } else {
-            let last = n - 1;
-            2.0 * (self.x)(last) - (self.x)(last - (i - edge - last))
-        }
+        extended(&self.x, self.n, self.edge, i)
     }
 
     /// The signal's length `n`.
@@ -555,8 +646,9 @@ mod tests {
 
     /// Signals filtered side by side: each lane has the bits of its own
     /// filter, and the combination is taken per sample in lane order, for
-    /// every order 1–10 (the fixed-size passes and the general loop), low
-    /// and high pass, lengths just above the padding and longer.
+    /// every order 1–10 (the blocks of one to four sections and the
+    /// general loop), low and high pass, lengths just above the padding,
+    /// longer, and over several blocks.
     #[test]
     fn the_lanes_are_each_signals_own_filter_bit_for_bit() {
         let x = |k: usize, lane: usize| {
@@ -565,7 +657,7 @@ mod tests {
             libm::sin((5.0 + l) * t) + 0.2 * libm::sin((77.0 - 9.0 * l) * t)
                 + if (k + 13 * lane) % 53 < 20 { 1.0 - l } else { 0.0 }
         };
-        for n in [40, 64, 500] {
+        for n in [40, 64, 500, 3 * LANE_BLOCK + 17] {
             for order in 1..=10 {
                 for kind in [FilterKind::LowPass, FilterKind::HighPass] {
                     let sos = butter(order, 20.0, kind, 200.0).unwrap();
@@ -583,10 +675,12 @@ mod tests {
                         let want = libm::fabs(own[0][k]) + libm::fabs(own[1][k]) + libm::fabs(own[2][k]);
                         assert_eq!(got[k].to_bits(), want.to_bits(), "{n} {order} {kind:?} {k}");
                     }
-                    // The second lane alone, through a combination that
-                    // picks it: the lanes are not mixed.
-                    let second = sosfiltfilt_lanes_of(&sos, n, lanes, |h| h[1]).unwrap();
-                    assert!(second.iter().zip(&own[1]).all(|(a, b)| a.to_bits() == b.to_bits()));
+                    // Each lane alone, through a combination that picks
+                    // it: the lanes are not mixed.
+                    for l in 0..3 {
+                        let alone = sosfiltfilt_lanes_of(&sos, n, lanes, |h| h[l]).unwrap();
+                        assert!(alone.iter().zip(&own[l]).all(|(a, b)| a.to_bits() == b.to_bits()));
+                    }
                 }
             }
         }

@@ -176,8 +176,9 @@ impl<X: Fn(usize) -> f64> Signal for LowPassed<X> {
 /// sample read once ([`sosfiltfilt_lanes_of`], each axis the bits of its
 /// own filter; issue 21: three filters of one axis each read every sample
 /// three times, 342 instructions a sample on the simulated 10-minute run,
-/// callgrind), and summed in the filter's buffer: three whole-recording
-/// arrays while it filters, one after.
+/// callgrind), and summed as the backward pass goes: the one
+/// whole-recording array of the sum (the lanes' three were the process's
+/// peak, 24 B a sample: massif, 1-hour run).
 fn burst_signal<S: ImuSamples + ?Sized>(
     series: &S,
     s: &CycleEventSettings,
