@@ -213,6 +213,12 @@ impl RestCalibrator {
     }
 
     /// The next sample (local frame, SI); the rest and calibration once found.
+    ///
+    /// `#[inline]`: compiled in the caller's package, so the firmware's
+    /// push (opt-level 3) has it at its level while the rest of siana-core
+    /// is built for size there (firmware/Cargo.toml: 3.6 instructions a
+    /// sample less than at "s", scripts/mcu.sh's run).
+    #[inline]
     pub fn push(&mut self, acc: V3, gyr: V3) -> Option<StreamRest> {
         if self.done {
             return None;

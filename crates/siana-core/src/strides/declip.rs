@@ -492,6 +492,10 @@ impl PlateauBounds {
 impl RunningPlateau {
     /// Reading `x` at sample `k`; a plateau `(start, len, level)` when one
     /// ended at the sample before (`level`: its highest |reading|).
+    /// `#[inline]` as `RestCalibrator::push`: the firmware's push runs it
+    /// at opt-level 3, not siana-core's "s" there (5.6 instructions a
+    /// sample, scripts/mcu.sh's run).
+    #[inline]
     pub fn push(&mut self, k: u64, x: f32, b: &PlateauBounds) -> Option<(u64, u32, f32)> {
         let negative = x < 0.0;
         let m = libm::fabsf(x);
