@@ -410,25 +410,41 @@ impl Transition {
         x[5] += ux * x1 - uy * x0;
     }
 
-    /// [`transpose_apply`](Self::transpose_apply) on the three columns
-    /// whose δv parts are still the unit vectors `e_0, e_1, e_2` (the block
-    /// maps' δv columns before a stance, `smoother::transfer`): column i's
+    /// [`transpose_apply`](Self::transpose_apply) on every column of `rows`
+    /// (a 6 × C matrix by rows, `rows[c][j]` entry c of column j): each
+    /// column gets the same sums as [`transpose_apply`](Self::transpose_apply)
+    /// gives it alone, the columns side by side (two at a time in the
+    /// compiler's vector registers: issue 21, the block maps').
+    #[inline(always)]
+    #[allow(clippy::needless_range_loop)] // constant bounds: fully unrolled
+    pub(crate) fn transpose_apply_rows<const C: usize>(&self, rows: &mut [[f64; C]; M]) {
+        let [ux, uy, uz] = self.force_dt;
+        for j in 0..C {
+            let (x0, x1, x2) = (rows[0][j], rows[1][j], rows[2][j]);
+            rows[3][j] += uy * x2 - uz * x1;
+            rows[4][j] += uz * x0 - ux * x2;
+            rows[5][j] += ux * x1 - uy * x0;
+        }
+    }
+
+    /// [`transpose_apply_rows`](Self::transpose_apply_rows) on a 6 × 6
+    /// `rows` whose first three columns' δv parts are still the unit vectors
+    /// `e_0, e_1, e_2` (the block maps' δv columns before a stance,
+    /// `smoother::transfer`): column i's
     /// δθ entry j gains `g_ij` alone, as `g_ij·1 + g_mj·0` is `g_ij` plus a
     /// signed zero, which changes no entry (the entries start at +0 and
     /// an IEEE sum is −0 only of two −0s, so none is ever −0). The same
     /// bits at 6 additions instead of 12 multiplications and 12 additions
     /// (a test holds them, `smoother::tests::the_block_maps_skip_no_bit`).
     #[inline(always)]
-    pub(crate) fn transpose_apply_unit_columns(&self, columns: &mut [[f64; M]]) {
+    pub(crate) fn transpose_apply_unit_columns(&self, rows: &mut [[f64; M]; M]) {
         let [ux, uy, uz] = self.force_dt;
-        if let [c0, c1, c2, ..] = columns {
-            c0[4] += uz;
-            c0[5] -= uy;
-            c1[3] -= uz;
-            c1[5] += ux;
-            c2[3] += uy;
-            c2[4] -= ux;
-        }
+        rows[4][0] += uz;
+        rows[5][0] -= uy;
+        rows[3][1] -= uz;
+        rows[5][1] += ux;
+        rows[3][2] += uy;
+        rows[4][2] -= ux;
     }
 
     /// `P ← F P Fᵀ + Q` (P symmetric) by blocks, the upper triangle
@@ -546,8 +562,19 @@ pub(crate) fn predict<const S: usize>(f: &Mat<S, S>, p: &Mat<S, S>, q: &[f64; S]
 /// Adds an error-state correction to a nominal state.
 pub(crate) fn inject(p: &mut Vec3, v: &mut Vec3, q: &mut Quat, dx: &[f64; N]) {
     *p += slice3(dx, P);
-    *v += slice3(dx, V);
-    *q = rotation_vector(slice3(dx, TH)).mul(*q).normalized();
+    let mut motion = [0.0; M];
+    motion.copy_from_slice(&dx[V..]);
+    inject_motion(v, q, &motion);
+}
+
+/// [`inject`]'s velocity and attitude part: adds the correction
+/// `(δv, δθ)` to `v` and `q` (the smoother's hand-out, whose positions are
+/// its own: issue 21, no zero δp added to a position then overwritten,
+/// inlined there instead of a call with a 9-entry correction built).
+#[inline(always)]
+pub(crate) fn inject_motion(v: &mut Vec3, q: &mut Quat, dx: &[f64; M]) {
+    *v += Vec3::new(dx[0], dx[1], dx[2]);
+    *q = rotation_vector(Vec3::new(dx[3], dx[4], dx[5])).mul(*q).normalized();
 }
 
 /// The forward error-state filter: one call per sample, O(1) memory (the

@@ -59,7 +59,7 @@ use alloc::vec;
 #[cfg(feature = "alloc")]
 use alloc::vec::Vec;
 
-use super::{inject, Record, SmootherSettings, Transition, ZuptKalman, M};
+use super::{inject_motion, Record, SmootherSettings, Transition, ZuptKalman, M};
 use crate::math::Vec3;
 use crate::strides::linalg::{identity, zeros, Mat};
 
@@ -136,7 +136,7 @@ fn dot(a: &[f64; M], x: &[f64; M]) -> f64 {
 /// step has the transition `f`), in place: `x ← Fᵀ (I − K H)ᵀ x` (module
 /// doc, fact 2). `(I − K H)ᵀ x = x − Hᵀ (Kᵀ x)` changes the δv part
 /// alone; Fᵀ adds `Gᵀ x_v` to the δθ part.
-#[inline(always)]
+#[cfg(test)]
 fn back_linear(f: &Transition, next: &Record, x: &mut [f64; M]) {
     if next.zero_velocity {
         let kt = &next.stance_gain.gain_t;
@@ -146,6 +146,40 @@ fn back_linear(f: &Transition, next: &Record, x: &mut [f64; M]) {
         }
     }
     f.transpose_apply(x);
+}
+
+/// [`back_linear`] on every column of a 6 × 6 matrix kept by rows
+/// (`rows[c][j]`, entry c of column j): the block maps' gain as
+/// [`Transfer`] holds it. Each entry is the same sum in the same order as
+/// [`back_linear`] gives its column (the [`dot`]s' left-to-right folds,
+/// then `Fᵀ`), the six columns side by side, which the compiler does two
+/// at a time, where a column's own [`dot`]s are sums across one register
+/// (issue 21: a stance sample's step through the map cost ≈ 465
+/// instructions by columns). A test holds the bits
+/// (`the_block_maps_skip_no_bit`).
+#[inline(always)]
+#[allow(clippy::needless_range_loop)] // constant bounds: fully unrolled
+fn back_linear_rows(f: &Transition, next: &Record, rows: &mut Mat<M, M>) {
+    if next.zero_velocity {
+        let kt = &next.stance_gain.gain_t;
+        let mut d = [[0.0; M]; 3];
+        for (d, k) in d.iter_mut().zip(kt) {
+            for j in 0..M {
+                d[j] = k[0] * rows[0][j];
+            }
+            for c in 1..M {
+                for j in 0..M {
+                    d[j] += k[c] * rows[c][j];
+                }
+            }
+        }
+        for (row, d) in rows.iter_mut().zip(&d) {
+            for (x, d) in row.iter_mut().zip(d) {
+                *x -= d;
+            }
+        }
+    }
+    f.transpose_apply_rows(rows);
 }
 
 /// One step back: `ν_k` from `ν_{k+1}` and sample k + 1's record `next`
@@ -210,8 +244,9 @@ fn mul_rows(a: &Mat<M, M>, x: &[f64; M]) -> [f64; M] {
 /// sample, and the map has no gain).
 fn transfer(dt_s: f64, records: &[Record], next: Option<&Record>) -> Transfer {
     let mut offset = [0.0; M];
-    // Columns of Φ (each carried back by the linear part alone).
-    let mut columns = match next {
+    // Φ by rows, as the map holds it (each column carried back by the
+    // linear part alone).
+    let mut gain = match next {
         Some(_) => identity::<M>(),
         None => zeros(),
     };
@@ -233,17 +268,14 @@ fn transfer(dt_s: f64, records: &[Record], next: Option<&Record>) -> Transfer {
         if next.is_some() {
             theta_columns_moved |= r.zero_velocity;
             match theta_columns_moved {
-                true => columns.iter_mut().for_each(|c| back_linear(&f, r, c)),
+                true => back_linear_rows(&f, r, &mut gain),
                 // Swing since the block's end: the δv columns are still
                 // unit vectors there.
-                false => f.transpose_apply_unit_columns(&mut columns),
+                false => f.transpose_apply_unit_columns(&mut gain),
             }
         }
     }
-    Transfer {
-        offset,
-        gain: core::array::from_fn(|i| core::array::from_fn(|j| columns[j][i])),
-    }
+    Transfer { offset, gain }
 }
 
 /// The last sample handed out: its filtered and smoothed position and its
@@ -305,14 +337,9 @@ fn hand_out<E: FnMut(usize, &Record)>(
             // The recording's first sample: the origin, as filtered.
             None => filtered,
         };
+        // The position is the integral above, not the filter's corrected.
         if correction.is_some() {
-            let dx = [0.0, 0.0, 0.0, c[0], c[1], c[2], c[3], c[4], c[5]];
-            inject(
-                &mut r.position_m,
-                &mut r.velocity_m_s,
-                &mut r.orientation,
-                &dx,
-            );
+            inject_motion(&mut r.velocity_m_s, &mut r.orientation, &c);
         }
         r.position_m = position;
         *last = Some(Handed {
@@ -615,7 +642,7 @@ fn apply(t: Option<&Transfer>, s: &[f64; M]) -> [f64; M] {
 
 #[cfg(test)]
 mod tests {
-    use super::super::{predict, KalmanSettings, Step, StepModel, N};
+    use super::super::{inject, predict, KalmanSettings, Step, StepModel, N};
     use super::*;
     use crate::math::Quat;
     use crate::sensor::STANDARD_GRAVITY_M_S2;
