@@ -816,7 +816,11 @@ impl ZuptKalman {
     /// [`propagate`](Self::propagate) to sample `k` of a recording whose
     /// clipped readings are `clipping`: their missing rotation is added to
     /// the attitude's process noise ([`crate::strides::clipping`]).
+    /// Inlined into the drivers' step (issue 21: the call, its saved
+    /// registers and the returned [`Step`]'s unread stores cost ≈ 40
+    /// instructions a sample).
     #[cfg(feature = "alloc")]
+    #[inline(always)]
     pub fn propagate_clipped(
         &mut self,
         acc_m_s2: Vec3,

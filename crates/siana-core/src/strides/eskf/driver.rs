@@ -36,6 +36,7 @@ pub fn estimate_each<F: FnMut(usize, &TrajectorySample)>(
 /// first sample), with the stance update where `sigma` has one; the record
 /// the smoother keeps, written into `out`.
 #[allow(clippy::too_many_arguments)] // the step's inputs and its output
+#[inline(always)] // into each driver's step closure: one call a sample less
 fn filter_step(
     f: &mut ZuptKalman,
     out: &mut Record,
