@@ -13,16 +13,18 @@
 //!   ±10 % scale is not met by one rest: up to 8.5 % here; a multi-pose
 //!   calibration, issue 18 item 3, is what removes it.)
 //! - an offset across gravity reads as a tilt at the rest; it is measured
-//!   from the flat-footed strides of a walk, and asserted where it was
-//!   (`Calibration::acc_offset_m_s2`); a jog keeps the tilt error,
-//!   printed, not asserted: a running foot rolls at mid-stance, so fewer
-//!   than three strides have both ends flat (`calibration::gait`'s
-//!   `FLAT_RATE_RAD_S`) and the fit gives nothing (13 of the 31 trials:
-//!   ten of the eleven of 2017-11-27, whose eleventh is fitted and
-//!   refused, two of 2017-12-15 and 2017-11-22-11-30-14). Measured on
-//!   those 13: (+150, +150, +150) mG −12.5 … +13.7 %, (+150, −150, 0)
-//!   −12.2 … +10.3 %, (−150, −150, −150) −12.4 … +25.5 %, each within 2 %
-//!   on one of them only.
+//!   from the flat-footed strides of a walk, or, where fewer than three
+//!   strides have both ends flat (`calibration::gait`'s `FLAT_RATE_RAD_S`:
+//!   a running foot rolls at mid-stance), from the strides chained from
+//!   the rest (`calibration::gait_offset_closure`), used only beyond a
+//!   consumer part's 1σ offset by three standard errors; asserted where it
+//!   was used (`Calibration::acc_offset_m_s2`), printed, not asserted,
+//!   where not. Session 18: 352 → 379 asserted, no trial as recorded
+//!   moved; the acc-offset variants beyond 2 % 62 → 46 (2017-11-22 8 → 5,
+//!   2017-11-27 39 → 30, 2017-12-15 15 → 11); before it, on the 13 trials
+//!   the flat-ended fit gives nothing on, (+150, +150, +150) mG read
+//!   −12.5 … +13.7 %, (+150, −150, 0) −12.2 … +10.3 %, (−150, −150, −150)
+//!   −12.4 … +25.5 %.
 //!
 //! The gyro offset variants must also find the original's rest (the rest
 //! test reads stillness, not the offset: no "no standing rest at the start"
@@ -273,7 +275,8 @@ fn other_sensors_recordings_give_the_original_strides() {
         "{asserted} variants asserted, {unasserted} not (an offset across gravity the gait did not measure: a jog)"
     );
     // 31 trials × 14 variants, less the jogs' unmeasured offsets (349 of
-    // 429 when written): the check must not quietly shrink.
-    assert!(asserted >= 300, "only {asserted} variants asserted");
+    // 429 when written, 379 with the chained fit, session 18): the check
+    // must not quietly shrink.
+    assert!(asserted >= 379, "only {asserted} variants asserted");
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }

@@ -96,7 +96,8 @@
 //!    17-59-50's variants (within 2 % as used), at three the simulator's
 //!    run without an offset and most walks' variants.
 //!    Running strides have no flat end (the fit's `FLAT_RATE_RAD_S`) and
-//!    give nothing. Tried in commit b6daa08 (its message has the numbers)
+//!    give nothing here; after a standing rest the strides chained from
+//!    it do ([`rest_chained_offset`], session 18). Tried in commit b6daa08 (its message has the numbers)
 //!    and taken out: the velocity closure of the strides chained from the
 //!    standing rest, `∫_k Q f dt − T_k ā = (M_k − T_k I) o + λ T_k ĝ`
 //!    with the gyro offset across gravity and the gyro scale fitted with
@@ -138,6 +139,7 @@ use alloc::vec::Vec;
 
 use crate::calibration::accelerometer::{closed_form, loss, GRAVITY_MG};
 use crate::calibration::gait_closure::{fit_closure, rotated_integrals};
+use crate::calibration::gait_offset_closure::{rest_chained_offset_fit, ChainedFit};
 use crate::calibration::Calibration;
 use crate::math::{Mat3, Quat, Vec3};
 use crate::sensor::{ImuSeries, STANDARD_GRAVITY_M_S2};
@@ -292,6 +294,28 @@ pub fn accelerometer_offset(
     accelerometer_offset_fit(series, gyro_bias, g_hat, stances)
         .filter(|f| f.accepted())
         .map(|f| f.offset_m_s2)
+}
+
+/// Without three strides whose ends are flat (a run: the foot rolls at
+/// mid-stance), the offset across gravity from the strides chained from
+/// the standing rest `rest` (samples): [`rest_chained_offset_fit`] on the
+/// strides after the rest whose ends are both at rest
+/// ([`strides_at_rest`]), the gyro less `gyro_bias` with its clipped peaks
+/// restored. Used or not is the caller's.
+pub fn rest_chained_offset(
+    series: &ImuSeries,
+    gyro_bias: Vec3,
+    stances: &[Stance],
+    rest: core::ops::Range<usize>,
+) -> Option<ChainedFit> {
+    let dt = series.dt_s();
+    let acc = &series.acc_m_s2;
+    let gyr = Declipped::of(&series.gyr_rad_s);
+    let after: Vec<(usize, usize)> = stride_pairs(stances, series.sample_rate_hz)
+        .into_iter()
+        .filter(|&(a, _)| a >= rest.end)
+        .collect();
+    rest_chained_offset_fit(acc, &gyr, rest, &after, dt, gyro_bias)
 }
 
 /// The joint fit behind [`accelerometer_offset`], accepted or not.

@@ -9,6 +9,8 @@ pub mod gait;
 #[cfg(feature = "alloc")]
 pub mod gait_closure;
 #[cfg(feature = "alloc")]
+pub mod gait_offset_closure;
+#[cfg(feature = "alloc")]
 pub mod gyroscope;
 #[cfg(feature = "alloc")]
 mod least_squares;

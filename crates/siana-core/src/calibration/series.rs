@@ -134,8 +134,18 @@ pub fn calibrate_series(
         .and_then(|st| {
             let g_hat = Vec3::mean(&series.acc_m_s2[rest.start..rest.end]).unwrap_or(Vec3::Z);
             // `gait::accelerometer_offset`, with its standard error kept.
-            gait::accelerometer_offset_fit(series, calibration.gyro_bias_rad_s, g_hat, &st)
-                .filter(|f| f.accepted())
+            match gait::accelerometer_offset_fit(series, calibration.gyro_bias_rad_s, g_hat, &st) {
+                Some(f) => Some(f).filter(|f| f.accepted()),
+                // No three flat-ended strides (a run): the strides chained
+                // from the rest (`gait_offset_closure`).
+                None => gait::rest_chained_offset(
+                    series,
+                    calibration.gyro_bias_rad_s,
+                    &st,
+                    rest.start..rest.end,
+                )
+                .and_then(|f| f.used()),
+            }
         })
     {
         let o = fit.offset_m_s2;

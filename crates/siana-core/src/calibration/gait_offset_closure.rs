@@ -1,0 +1,392 @@
+//! The accelerometer offset across gravity from the velocity closure of
+//! the strides chained in one frame from the standing rest: no flat foot
+//! at mid-stance (issue 18: the running strides the flat-ended fit of
+//! [`gait`](super::gait) gives nothing on).
+//!
+//! Between two consecutive mid-stances `a` and `z` the true specific
+//! force, turned by the gyro into the rest's frame (`Q(t)`, run on from
+//! the rest through every stride and every gap between them), integrates
+//! to gravity and the change of velocity: `∫_k Q f dt = T_k G + v_z − v_a`.
+//! In the rest's frame gravity is what the rest read less the offset,
+//! `ā − o`, up to its length (the scale and the offset along gravity, one
+//! unknown λ along ĝ = ā/‖ā‖); a constant offset `o` adds `M_k o` with
+//! `M_k = ∫_k Q dt`. A running foot is not still at mid-stance (it rolls
+//! about its contact, and the sensor, a lever arm from it, moves at
+//! ≈ 0.1 m/s), but it rolls the same way at every mid-stance: its velocity
+//! there is one vector `u` in the sensor's frame, `v_a = Q_a u`. So
+//!
+//! `y_k − T_k ā = (M_k − T_k I) o + λ T_k ĝ + (Q_z − Q_a) u`:
+//!
+//! three equations a stride, linear in `o` (across ĝ), λ and `u`, whatever
+//! attitude the foot has at each mid-stance. The rest reads gravity tilted
+//! by `o/g`, so gravity leaks into every stride's integral by `−T_k o`,
+//! while the offset itself turns with the foot (`M_k o`): with the
+//! walker's turns about the vertical (the PyShoe trials circle a room)
+//! the two differ. What is assumed: the rest is still (its reading is
+//! gravity plus the offset), and the foot's velocity at mid-stance is the
+//! same vector in the foot's frame every stride; nothing about its tilt
+//! there (a true tilt at mid-stance is in `Q`, read by the gyro).
+//!
+//! Two nuisances enter the same integrals and are fitted with it, to
+//! first order (finite differences, one integration pass each):
+//!
+//! - the gyro offset across gravity left by the rest (`δb`, two
+//!   unknowns): over the chain it tilts the frame by `∫ δb dt`
+//!   (0.002 rad/s over 30 s is 0.6 m/s² of gravity), a signature that
+//!   grows with time;
+//! - the gyro's common scale κ (the flat-ended fit's, `gait` module docs,
+//!   4).
+//!
+//! Least squares on the three equations a stride (nine unknowns). The
+//! offset's standard error is the larger of the covariance's (from the
+//! strides' scatter) and half the difference between the odd and the even
+//! strides' fits: the strides of one trial are not independent, and the
+//! scatter alone passes an offset the trial's other half does not
+//! confirm. The caller uses it only beyond a consumer part's own offset
+//! ([`ChainedFit::used`]).
+
+use alloc::vec::Vec;
+use core::ops::{Index, Range};
+
+use crate::calibration::gait::{AccOffsetFit, MAX_STANCE_SPEED_CHANGE_M_S};
+use crate::calibration::least_squares::{dilution, normal_equations, solve};
+use crate::math::{Quat, Vec3};
+use crate::sensor::STANDARD_GRAVITY_M_S2;
+use crate::strides::inertial::ACC_OFFSET_SIGMA_G;
+
+/// Fewest strides a half of the split check needs: 18 equations for the
+/// ten unknowns, so that each half's fit has a scatter of its own (at
+/// five strides a half, PyShoe 2017-11-27-11-14-52 + (150, −150, 0) mG
+/// read its 2.1 m/s² as 1.9 at a standard error of 0.14 and moved the
+/// distance −2.3 %; the 2017-11-22 and 2017-12-15 trials' fits have 19
+/// strides or more).
+pub const MIN_STRIDES_HALF: usize = 6;
+
+/// Finite-difference step of the gyro offset, rad/s (as
+/// [`gait_closure`](super::gait_closure)'s: far below any offset that
+/// matters, far above the integrals' rounding).
+const DELTA_BIAS_RAD_S: f64 = 1e-4;
+/// Finite-difference step of the gyro scale (a consumer part's scale error
+/// is 1–3 %; the integrals are smooth in it).
+const DELTA_SCALE: f64 = 1e-3;
+
+/// Unknowns: o along e1, e2 and ĝ; λ; δb along e1, e2; κ; u (three).
+const N: usize = 10;
+/// The mid-stance velocity's unknowns.
+const U: core::ops::Range<usize> = 7..10;
+/// The prior of the foot's speed at mid-stance, m/s: the sensor a lever
+/// arm of ≈ 0.1 m from the rolling contact at 0.3–0.8 rad/s (the PyShoe
+/// jogs, `gait::MAX_STANCE_SPEED_CHANGE_M_S`).
+const MID_STANCE_SPEED_M_S: f64 = 0.1;
+
+/// The chained fit.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ChainedFit {
+    /// The offset across the rest's gravity, m/s² (sensor axes).
+    pub offset_m_s2: Vec3,
+    /// Its standard error: the larger of the covariance's and the split
+    /// halves' (module docs), m/s².
+    pub offset_se_m_s2: f64,
+    /// The gyro's common scale error fitted with it (a nuisance).
+    pub gyro_scale_error: f64,
+    /// The foot's velocity at mid-stance, m/s (sensor axes).
+    pub mid_stance_velocity_m_s: Vec3,
+    /// Strides fitted.
+    pub strides: usize,
+}
+
+impl ChainedFit {
+    /// The fit as the flat-ended fit's, when it is used: its standard
+    /// error below a consumer part's 1σ offset (`strides::inertial::
+    /// ACC_OFFSET_SIGMA_G`, 20 mG, as [`AccOffsetFit::accepted`]) and the
+    /// offset beyond that 1σ by [`DETECTED_SE`] of its standard errors: a
+    /// part within its class's own 1σ is left as the rest reads it. Not
+    /// the offset beyond [`DETECTED_SE`] standard errors of zero: the
+    /// strides of a jog are not independent (the foot rolls alike every
+    /// stride), and PyShoe 2017-11-27-11-25-12 as recorded read 0.40 m/s²
+    /// at 0.07 (5.5 of them; used, its distance +0.4 %, and in the lost
+    /// branch of session 17 its strides against VICON worse).
+    pub fn used(&self) -> Option<AccOffsetFit> {
+        let prior = ACC_OFFSET_SIGMA_G * STANDARD_GRAVITY_M_S2;
+        let f = AccOffsetFit {
+            offset_m_s2: self.offset_m_s2,
+            gyro_scale_error: self.gyro_scale_error,
+            offset_se_m_s2: self.offset_se_m_s2,
+            strides: self.strides,
+        };
+        (f.accepted() && self.offset_m_s2.norm() - DETECTED_SE * self.offset_se_m_s2 > prior)
+            .then_some(f)
+    }
+}
+
+/// Standard errors beyond a consumer part's 1σ offset for the chained fit
+/// to be used ([`ChainedFit::used`]; the three-sigma test of the gait
+/// fit's gyro scale, `gait::SCALE_DETECTED_SE`).
+pub const DETECTED_SE: f64 = 3.0;
+
+/// One stride's integrals in the rest's frame: `∫ Q f dt`, `∫ Q e dt`
+/// for the three basis vectors, and `Q_z − Q_a` applied to the sensor's
+/// three axes.
+type Row = [Vec3; 7];
+
+/// Every stride's [`Row`] in the frame at `start`, the gyro
+/// `(ω − bias)(1 + scale)` integrated on through the gaps between strides
+/// (the second-order scheme of `gait_closure::rotated_integrals`: the
+/// rotation by the mean of two consecutive rates, the trapezoid on the
+/// integrands). `None` when the strides overlap, are out of order or run
+/// past the samples.
+#[allow(clippy::too_many_arguments)]
+fn chain<G: Index<usize, Output = Vec3> + ?Sized>(
+    acc: &[Vec3],
+    gyr: &G,
+    start: usize,
+    pairs: &[(usize, usize)],
+    dt: f64,
+    bias: Vec3,
+    scale: f64,
+    basis: [Vec3; 3],
+) -> Option<Vec<Row>> {
+    let step = |q: Quat, k: usize| -> Quat {
+        let w = ((gyr[k] + gyr[k + 1]) * 0.5 - bias) * scale;
+        let norm = w.norm();
+        if norm * dt > 0.0 {
+            q.mul(Quat::from_axis_angle(w * (1.0 / norm), norm * dt))
+                .normalized()
+        } else {
+            q
+        }
+    };
+    let h = |q: Quat, k: usize| -> [Vec3; 4] {
+        [q.rotate(acc[k]), q.rotate(basis[0]), q.rotate(basis[1]), q.rotate(basis[2])]
+    };
+    let axes = [Vec3::new(1.0, 0.0, 0.0), Vec3::Y, Vec3::Z];
+    let mut out = Vec::with_capacity(pairs.len());
+    let (mut q, mut k) = (Quat::IDENTITY, start);
+    for &(a, z) in pairs {
+        if a < k || z <= a || z >= acc.len() {
+            return None;
+        }
+        while k < a {
+            q = step(q, k);
+            k += 1;
+        }
+        let q_a = q;
+        let mut last = h(q, k);
+        let mut sum = [Vec3::ZERO; 4];
+        while k < z {
+            q = step(q, k);
+            k += 1;
+            let next = h(q, k);
+            for j in 0..4 {
+                sum[j] += (last[j] + next[j]) * (0.5 * dt);
+            }
+            last = next;
+        }
+        let du = axes.map(|e| q.rotate(e) - q_a.rotate(e));
+        out.push([sum[0], sum[1], sum[2], sum[3], du[0], du[1], du[2]]);
+    }
+    Some(out)
+}
+
+/// One least-squares solve of the columns `cols` and right-hand sides
+/// `ys` (a stride each), the mid-stance velocity held to zero by `ridge`
+/// on its three unknowns (module docs): the unknowns, the residuals' sum
+/// of squares and the square roots of the inverse normal matrix's
+/// diagonal.
+fn fit(cols: &[[Vec3; N]], ys: &[Vec3], ridge: f64) -> Option<([f64; N], f64, [f64; N])> {
+    let (r, jac): (Vec<f64>, Vec<[f64; N]>) = cols
+        .iter()
+        .zip(ys)
+        .flat_map(|(c, y)| (0..3).map(move |i| (y.0[i], core::array::from_fn(|j| c[j].0[i]))))
+        .unzip();
+    let (mut a, b) = normal_equations(&r, &jac);
+    for i in U {
+        a[i][i] += ridge;
+    }
+    let x = solve(a, b)?;
+    let ss = residuals(cols, ys, &x).map(|e| e * e).sum();
+    Some((x, ss, dilution(&a, &[true; N])?))
+}
+
+/// Each stride's residual norm, m/s: the velocity it fails to close by.
+fn residuals<'a>(
+    cols: &'a [[Vec3; N]],
+    ys: &'a [Vec3],
+    x: &'a [f64; N],
+) -> impl Iterator<Item = f64> + 'a {
+    cols.iter()
+        .zip(ys)
+        .map(|(c, &y)| (y - (0..N).fold(Vec3::ZERO, |s, i| s + c[i] * x[i])).norm())
+}
+
+/// The offset across the rest's gravity from the strides between the
+/// mid-stance pairs `pairs` (in order, after the rest), the frame chained
+/// from the middle of the rest `rest` (samples) on `gyr` less `bias` (its
+/// clipped peaks restored), with the nuisances fitted with it (module
+/// docs). The strides whose residual exceeds
+/// [`MAX_STANCE_SPEED_CHANGE_M_S`] after a first fit are not both at rest
+/// (a "mid-stance" read in a swing's slow turn) and are left out. `None`
+/// with fewer than 2 × [`MIN_STRIDES_HALF`] strides, strides not after
+/// the rest, or a singular system.
+pub fn rest_chained_offset_fit<G: Index<usize, Output = Vec3> + ?Sized>(
+    acc: &[Vec3],
+    gyr: &G,
+    rest: Range<usize>,
+    pairs: &[(usize, usize)],
+    dt: f64,
+    bias: Vec3,
+) -> Option<ChainedFit> {
+    if pairs.len() < 2 * MIN_STRIDES_HALF || rest.is_empty() || rest.end > acc.len() {
+        return None;
+    }
+    let a_rest = Vec3::mean(&acc[rest.clone()])?;
+    let g_hat = a_rest.normalized()?;
+    let t = if libm::fabs(g_hat.x()) < 0.9 {
+        Vec3::new(1.0, 0.0, 0.0)
+    } else {
+        Vec3::Y
+    };
+    let e1 = (t - g_hat * t.dot(g_hat)).normalized()?;
+    let e2 = g_hat.cross(e1);
+    // The chain starts inside the rest (the foot is still there: any of
+    // its instants has the rest's attitude).
+    let start = (rest.start + rest.end) / 2;
+    let run = |b: Vec3, s: f64| chain(acc, gyr, start, pairs, dt, b, s, [e1, e2, g_hat]);
+    let base = run(bias, 1.0)?;
+    let b1 = run(bias + e1 * DELTA_BIAS_RAD_S, 1.0)?;
+    let b2 = run(bias + e2 * DELTA_BIAS_RAD_S, 1.0)?;
+    let scaled = run(bias, 1.0 + DELTA_SCALE)?;
+    let mut cols: Vec<[Vec3; N]> = Vec::with_capacity(pairs.len());
+    let mut ys: Vec<Vec3> = Vec::with_capacity(pairs.len());
+    for (k, &(a, z)) in pairs.iter().enumerate() {
+        let [y, m1, m2, m3, u1, u2, u3] = base[k];
+        let t_k = (z - a) as f64 * dt;
+        let d = |other: &[Row], h: f64| (other[k][0] - y) * (1.0 / h);
+        cols.push([
+            m1 - e1 * t_k,
+            m2 - e2 * t_k,
+            // Along ĝ the offset is λ's at the rest; in the strides it
+            // turns with the foot (a nuisance here: one rest cannot tell
+            // it from a scale, `strides::inertial::offset_share`).
+            m3 - g_hat * t_k,
+            g_hat * t_k,
+            // ∂y/∂(δb): the chain's integrals move against the offset's
+            // direction (ω − bias), hence the sign.
+            d(&b1, -DELTA_BIAS_RAD_S),
+            d(&b2, -DELTA_BIAS_RAD_S),
+            d(&scaled, DELTA_SCALE),
+            u1,
+            u2,
+            u3,
+        ]);
+        ys.push(y - a_rest * t_k);
+    }
+    // A first fit, its residual's scale taken as the velocity's prior
+    // (ridge 1), to find the strides not at rest.
+    let (x, _, _) = fit(&cols, &ys, 1.0)?;
+    let keep: Vec<bool> = residuals(&cols, &ys, &x)
+        .map(|e| e <= MAX_STANCE_SPEED_CHANGE_M_S)
+        .collect();
+    let (cols, ys): (Vec<[Vec3; N]>, Vec<Vec3>) = cols
+        .into_iter()
+        .zip(ys)
+        .zip(&keep)
+        .filter(|(_, &k)| k)
+        .map(|(p, _)| p)
+        .unzip();
+    if cols.len() < 2 * MIN_STRIDES_HALF {
+        return None;
+    }
+    let dof = (3 * cols.len()).saturating_sub(N).max(1) as f64;
+    let (_, ss, _) = fit(&cols, &ys, 1.0)?;
+    // The ridge: the residual's variance a component over the velocity's
+    // prior (a pseudo-observation u = 0 ± MID_STANCE_SPEED_M_S).
+    let ridge = ss / dof / (MID_STANCE_SPEED_M_S * MID_STANCE_SPEED_M_S);
+    let (x, ss, sd) = fit(&cols, &ys, ridge)?;
+    let sigma2 = ss / dof;
+    let se = libm::sqrt(sigma2 * (sd[0] * sd[0] + sd[1] * sd[1]));
+    let offset = e1 * x[0] + e2 * x[1];
+    // The split check: the odd and the even strides fitted apart must
+    // tell the same offset; half their difference is the error of the
+    // whole fit that its own scatter does not show.
+    let half = |parity: usize| {
+        let (c, y): (Vec<[Vec3; N]>, Vec<Vec3>) = cols
+            .iter()
+            .zip(&ys)
+            .enumerate()
+            .filter(|(k, _)| k % 2 == parity)
+            .map(|(_, (c, y))| (*c, *y))
+            .unzip();
+        fit(&c, &y, ridge).map(|(x, _, _)| e1 * x[0] + e2 * x[1])
+    };
+    let split = match (half(0), half(1)) {
+        (Some(a), Some(b)) => (a - b).norm() * 0.5,
+        _ => f64::INFINITY,
+    };
+    let fit = ChainedFit {
+        offset_m_s2: offset,
+        offset_se_m_s2: se.max(split),
+        gyro_scale_error: x[6],
+        mid_stance_velocity_m_s: Vec3::new(x[7], x[8], x[9]),
+        strides: cols.len(),
+    };
+    (offset.norm().is_finite() && fit.offset_se_m_s2.is_finite()).then_some(fit)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A second's standing rest, then 14 strides of a foot that pitches,
+    /// rolls and turns (its heading goes round: 0.8 rad/s about the
+    /// sensor's z) with zero velocity at the mid-stances, 200 Hz, with an
+    /// accelerometer offset across gravity: the fit finds it and uses it.
+    #[test]
+    fn an_offset_across_gravity_is_found_from_turning_strides() {
+        let fs = 200.0;
+        let dt = 1.0 / fs;
+        let (t_stride, strides, rest) = (0.8, 14, 200);
+        let per = (t_stride * fs) as usize;
+        let n = rest + per * strides + 1;
+        let offset = Vec3::new(1.5, -1.0, 0.0);
+        let tau = core::f64::consts::TAU;
+        let rate = |t: f64| {
+            if t < 0.0 {
+                return Vec3::ZERO;
+            }
+            let p = tau * t / t_stride;
+            Vec3::new(0.6 * libm::sin(p), 6.0 * libm::sin(p) + 0.05, 0.8 + 0.8 * libm::sin(2.0 * p))
+        };
+        // x(t) = L (t/T − sin(2πt/T)/2π) a stride, z(t) = h (1 − cos(2πt/T))/2.
+        let (l, h) = (1.5, 0.12);
+        let acc_world = |t: f64| {
+            let g = Vec3::new(0.0, 0.0, STANDARD_GRAVITY_M_S2);
+            if t < 0.0 {
+                return g;
+            }
+            let (p, w) = (tau * t / t_stride, tau / t_stride);
+            Vec3::new(l / t_stride * w * libm::sin(p), 0.0, h / 2.0 * w * w * libm::cos(p)) + g
+        };
+        let mut q = Quat::IDENTITY;
+        let (mut acc, mut gyr) = (Vec::with_capacity(n), Vec::with_capacity(n));
+        for i in 0..n {
+            let t = (i as f64 - rest as f64) * dt;
+            acc.push(q.conjugate().rotate(acc_world(t)) + offset);
+            gyr.push(rate(t));
+            for s in 0..20 {
+                let w = rate(t + (s as f64 + 0.5) * dt / 20.0);
+                if w.norm() > 0.0 {
+                    q = q
+                        .mul(Quat::from_axis_angle(w * (1.0 / w.norm()), w.norm() * dt / 20.0))
+                        .normalized();
+                }
+            }
+        }
+        let pairs: Vec<(usize, usize)> =
+            (0..strides).map(|k| (rest + k * per, rest + (k + 1) * per)).collect();
+        let fit = rest_chained_offset_fit(&acc, &gyr, 0..rest, &pairs, dt, Vec3::ZERO).unwrap();
+        let err = (fit.offset_m_s2 - offset).norm();
+        assert!(err < 0.1, "{fit:?}: {err} m/s² off");
+        assert!(fit.used().is_some(), "{fit:?}");
+    }
+}
