@@ -340,7 +340,8 @@ mod tests {
     /// A second's standing rest, then 14 strides of a foot that pitches,
     /// rolls and turns (its heading goes round: 0.8 rad/s about the
     /// sensor's z) with zero velocity at the mid-stances, 200 Hz, with an
-    /// accelerometer offset across gravity: the fit finds it and uses it.
+    /// accelerometer offset of 1.8 m/s² across gravity: the fit finds it
+    /// and uses it.
     #[test]
     fn an_offset_across_gravity_is_found_from_turning_strides() {
         let fs = 200.0;
@@ -385,8 +386,14 @@ mod tests {
         let pairs: Vec<(usize, usize)> =
             (0..strides).map(|k| (rest + k * per, rest + (k + 1) * per)).collect();
         let fit = rest_chained_offset_fit(&acc, &gyr, 0..rest, &pairs, dt, Vec3::ZERO).unwrap();
-        let err = (fit.offset_m_s2 - offset).norm();
-        assert!(err < 0.1, "{fit:?}: {err} m/s² off");
+        // The fit reads the offset across the rest's reading ĝ (which the
+        // offset tilts): o − ĝ (ĝ · o).
+        let g_hat = acc[0].normalized().unwrap();
+        let across = offset - g_hat * g_hat.dot(offset);
+        let err = (fit.offset_m_s2 - across).norm();
+        // The second-order scheme's error at 200 Hz over 6 rad/s swings
+        // against the substepped truth is far below this.
+        assert!(err < 0.02, "{fit:?}: {err} m/s² off {across:?}");
         assert!(fit.used().is_some(), "{fit:?}");
     }
 }
