@@ -19,9 +19,12 @@
 //!   the rest (`calibration::gait_offset_closure`), used only beyond a
 //!   consumer part's 1σ offset by three standard errors; asserted where it
 //!   was used (`Calibration::acc_offset_m_s2`), printed, not asserted,
-//!   where not. Session 18: 352 → 379 asserted, no trial as recorded
-//!   moved; the acc-offset variants beyond 2 % 62 → 46 (2017-11-22 8 → 5,
-//!   2017-11-27 39 → 30, 2017-12-15 15 → 11); before it, on the 13 trials
+//!   where not. Sessions 18–19: 352 → 370 asserted, no trial as recorded
+//!   moved; the acc-offset variants beyond 2 % 62 → 51 (2017-11-22 8 → 8,
+//!   2017-11-27 39 → 31, 2017-12-15 15 → 12). (Session 18's standard error
+//!   from the odd and even strides' split read 379 and 46, 5 / 30 / 11,
+//!   but used offsets the trial as recorded did not on the same trials
+//!   clipped or decimated: chained_offset_pyshoe.) Before it, on the 13 trials
 //!   the flat-ended fit gives nothing on, (+150, +150, +150) mG read
 //!   −12.5 … +13.7 %, (+150, −150, 0) −12.2 … +10.3 %, (−150, −150, −150)
 //!   −12.4 … +25.5 %.
@@ -275,8 +278,8 @@ fn other_sensors_recordings_give_the_original_strides() {
         "{asserted} variants asserted, {unasserted} not (an offset across gravity the gait did not measure: a jog)"
     );
     // 31 trials × 14 variants, less the jogs' unmeasured offsets (349 of
-    // 429 when written, 379 with the chained fit, session 18): the check
+    // 429 when written, 370 with the chained fit, session 19): the check
     // must not quietly shrink.
-    assert!(asserted >= 379, "only {asserted} variants asserted");
+    assert!(asserted >= 370, "only {asserted} variants asserted");
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }

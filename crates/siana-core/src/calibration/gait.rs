@@ -97,7 +97,8 @@
 //!    run without an offset and most walks' variants.
 //!    Running strides have no flat end (the fit's `FLAT_RATE_RAD_S`) and
 //!    give nothing here; after a standing rest the strides chained from
-//!    it do ([`rest_chained_offset`], session 18). Tried in commit b6daa08 (its message has the numbers)
+//!    it do ([`rest_chained_offset`], sessions 18–19). Tried in commit
+//!    b6daa08 (its message has the numbers)
 //!    and taken out: the velocity closure of the strides chained from the
 //!    standing rest, `∫_k Q f dt − T_k ā = (M_k − T_k I) o + λ T_k ĝ`
 //!    with the gyro offset across gravity and the gyro scale fitted with
@@ -301,7 +302,8 @@ pub fn accelerometer_offset(
 /// the standing rest `rest` (samples): [`rest_chained_offset_fit`] on the
 /// strides after the rest whose ends are both at rest
 /// ([`strides_at_rest`]), the gyro less `gyro_bias` with its clipped peaks
-/// restored. Used or not is the caller's.
+/// restored, and the restoration's SD over the strides
+/// (`Declipped::restoration_sd_rad`). Used or not is the caller's.
 pub fn rest_chained_offset(
     series: &ImuSeries,
     gyro_bias: Vec3,
@@ -315,7 +317,9 @@ pub fn rest_chained_offset(
         .into_iter()
         .filter(|&(a, _)| a >= rest.end)
         .collect();
-    rest_chained_offset_fit(acc, &gyr, rest, &after, dt, gyro_bias)
+    let span = rest.end..after.last().map_or(rest.end, |p| p.1);
+    let sd = gyr.restoration_sd_rad(span, dt);
+    rest_chained_offset_fit(acc, &gyr, rest, &after, dt, gyro_bias, sd)
 }
 
 /// The joint fit behind [`accelerometer_offset`], accepted or not.
@@ -584,6 +588,22 @@ impl<'a> Declipped<'a> {
             })
             .collect();
         Declipped { raw, restored }
+    }
+
+    /// The SD of the rotation restored over the samples `span`, rad: each
+    /// run of consecutive restored samples adds its rotation `r`
+    /// (∫ ‖restored − raw‖ dt), taken as uniform on [0, 2r], SD r/√3, the
+    /// runs independent (`gait_offset_closure` module docs).
+    fn restoration_sd_rad(&self, span: core::ops::Range<usize>, dt: f64) -> f64 {
+        let mut runs: Vec<(usize, f64)> = Vec::new();
+        for &(k, w) in self.restored.iter().filter(|(k, _)| span.contains(k)) {
+            let r = (w - self.raw[k]).norm() * dt;
+            match runs.last_mut() {
+                Some((end, sum)) if *end + 1 == k => (*end, *sum) = (k, *sum + r),
+                _ => runs.push((k, r)),
+            }
+        }
+        libm::sqrt(runs.iter().map(|(_, r)| r * r).sum::<f64>() / 3.0)
     }
 }
 

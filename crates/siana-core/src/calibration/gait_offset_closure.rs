@@ -37,13 +37,42 @@
 //! - the gyro's common scale κ (the flat-ended fit's, `gait` module docs,
 //!   4).
 //!
-//! Least squares on the three equations a stride (nine unknowns). The
-//! offset's standard error is the larger of the covariance's (from the
-//! strides' scatter) and half the difference between the odd and the even
-//! strides' fits: the strides of one trial are not independent, and the
-//! scatter alone passes an offset the trial's other half does not
-//! confirm. The caller uses it only beyond a consumer part's own offset
-//! ([`ChainedFit::used`]).
+//! Least squares on the three equations a stride (ten unknowns). The
+//! offset's standard error is the largest of three (session 19):
+//!
+//! - the covariance's, from the strides' scatter;
+//! - the delete-one-stride jackknife's: the fit again without each stride
+//!   in turn, `√((n − 1)/n · Σ ‖ô₍ₖ₎ − ô₍·₎‖²)`, which needs no model of
+//!   the scatter, and grows where a few strides carry the fit (the
+//!   covariance assumes every stride's error alike). It replaced half the
+//!   odd and even strides' fits' difference (session 18): interleaved
+//!   halves share what the strides of one trial have in common, and PyShoe
+//!   2017-11-27-11-25-12, as recorded, read 0.40 m/s² at a split of 0.04
+//!   (covariance 0.07), used as soon as it was decimated by 2 (0.48) or
+//!   clipped at ±8.7 rad/s (0.49); its jackknife is 0.13;
+//! - the clipped swings' restoration (the caller's
+//!   `restored_rotation_sd_rad`): the chain runs through every swing, and
+//!   a rotation restored in a clipped run is an estimate; an error δ in it
+//!   tilts the frame of every later stride by δ, which leaks gravity by
+//!   g δ, read as an offset across it. A run whose restoration is `r` is
+//!   taken as uniform on [0, 2r] (the clipping's own prior on the excess,
+//!   `strides::clipping`: uniform between the full scale and its bound),
+//!   SD r/√3, the runs independent: g √(Σ r²/3). (Measured against the
+//!   fit's change when PyShoe jogs as recorded are clipped at ±8.7 rad/s:
+//!   0.16, 0.41, 0.08, 0.25, 0.31 m/s² moved for 0.23, 0.45, 0.07, 0.07,
+//!   0.79 of this term, 2017-11-27-11-12-18, -23-18, -25-12, -17-28,
+//!   -22-22.)
+//!
+//! The caller uses the offset only beyond a consumer part's own offset by
+//! three of these ([`ChainedFit::used`]).
+//!
+//! What is identifiable: an offset across gravity reads at the rest as a
+//! tilt, the same in every stride's frame; the offset itself turns with
+//! the foot. Only the walker's turns about the vertical (`M_k ≠ T_k I`)
+//! tell them apart, so a trial walked straight gives a standard error
+//! that refuses the fit. The foot's true tilt at mid-stance is in `Q`
+//! (the gyro reads it) and needs no assumption; what is assumed is the
+//! rest's stillness and one mid-stance velocity in the sensor's frame.
 
 use alloc::vec::Vec;
 use core::ops::{Index, Range};
@@ -54,13 +83,14 @@ use crate::math::{Quat, Vec3};
 use crate::sensor::STANDARD_GRAVITY_M_S2;
 use crate::strides::inertial::ACC_OFFSET_SIGMA_G;
 
-/// Fewest strides a half of the split check needs: 18 equations for the
-/// ten unknowns, so that each half's fit has a scatter of its own (at
-/// five strides a half, PyShoe 2017-11-27-11-14-52 + (150, −150, 0) mG
-/// read its 2.1 m/s² as 1.9 at a standard error of 0.14 and moved the
-/// distance −2.3 %; the 2017-11-22 and 2017-12-15 trials' fits have 19
-/// strides or more).
-pub const MIN_STRIDES_HALF: usize = 6;
+/// Fewest strides the fit needs: the residuals' degrees of freedom at
+/// least the unknowns' number (3 n − N ≥ N), so the scatter behind the
+/// covariance's and the jackknife's errors is not itself a guess. (Session
+/// 18's 12, two halves of six, chosen after PyShoe 2017-11-27-11-14-52 +
+/// (150, −150, 0) mG moved −2.3 % with halves of five, gives the same
+/// result on all 31 PyShoe trials' variants as 7 and 10 with the
+/// jackknife, calibration_variants.)
+pub const MIN_STRIDES: usize = (2 * N).div_ceil(3);
 
 /// Finite-difference step of the gyro offset, rad/s (as
 /// [`gait_closure`](super::gait_closure)'s: far below any offset that
@@ -84,8 +114,8 @@ const MID_STANCE_SPEED_M_S: f64 = 0.1;
 pub struct ChainedFit {
     /// The offset across the rest's gravity, m/s² (sensor axes).
     pub offset_m_s2: Vec3,
-    /// Its standard error: the larger of the covariance's and the split
-    /// halves' (module docs), m/s².
+    /// Its standard error: the largest of the covariance's, the
+    /// jackknife's and the restoration's (module docs), m/s².
     pub offset_se_m_s2: f64,
     /// The gyro's common scale error fitted with it (a nuisance).
     pub gyro_scale_error: f64,
@@ -93,6 +123,12 @@ pub struct ChainedFit {
     pub mid_stance_velocity_m_s: Vec3,
     /// Strides fitted.
     pub strides: usize,
+    /// The covariance's standard error alone, m/s².
+    pub covariance_se_m_s2: f64,
+    /// The delete-one-stride jackknife's standard error, m/s².
+    pub jackknife_se_m_s2: f64,
+    /// The clipped swings' restoration's, m/s² (module docs).
+    pub restoration_se_m_s2: f64,
 }
 
 impl ChainedFit {
@@ -104,8 +140,9 @@ impl ChainedFit {
     /// the offset beyond [`DETECTED_SE`] standard errors of zero: the
     /// strides of a jog are not independent (the foot rolls alike every
     /// stride), and PyShoe 2017-11-27-11-25-12 as recorded read 0.40 m/s²
-    /// at 0.07 (5.5 of them; used, its distance +0.4 %, and in the lost
-    /// branch of session 17 its strides against VICON worse).
+    /// at a covariance's 0.07 (5.5 of them; used, its distance +0.4 %, and
+    /// in the lost branch of session 17 its strides against VICON worse;
+    /// its jackknife's standard error is 0.13).
     pub fn used(&self) -> Option<AccOffsetFit> {
         let prior = ACC_OFFSET_SIGMA_G * STANDARD_GRAVITY_M_S2;
         let f = AccOffsetFit {
@@ -223,10 +260,12 @@ fn residuals<'a>(
 /// mid-stance pairs `pairs` (in order, after the rest), the frame chained
 /// from the middle of the rest `rest` (samples) on `gyr` less `bias` (its
 /// clipped peaks restored), with the nuisances fitted with it (module
-/// docs). The strides whose residual exceeds
+/// docs); `restored_rotation_sd_rad` is the SD of the rotation the
+/// restoration added over the chain (module docs; 0 unclipped). The
+/// strides whose residual exceeds
 /// [`MAX_STANCE_SPEED_CHANGE_M_S`] after a first fit are not both at rest
 /// (a "mid-stance" read in a swing's slow turn) and are left out. `None`
-/// with fewer than 2 × [`MIN_STRIDES_HALF`] strides, strides not after
+/// with fewer than [`MIN_STRIDES`] strides, strides not after
 /// the rest, or a singular system.
 pub fn rest_chained_offset_fit<G: Index<usize, Output = Vec3> + ?Sized>(
     acc: &[Vec3],
@@ -235,8 +274,9 @@ pub fn rest_chained_offset_fit<G: Index<usize, Output = Vec3> + ?Sized>(
     pairs: &[(usize, usize)],
     dt: f64,
     bias: Vec3,
+    restored_rotation_sd_rad: f64,
 ) -> Option<ChainedFit> {
-    if pairs.len() < 2 * MIN_STRIDES_HALF || rest.is_empty() || rest.end > acc.len() {
+    if pairs.len() < MIN_STRIDES || rest.is_empty() || rest.end > acc.len() {
         return None;
     }
     let a_rest = Vec3::mean(&acc[rest.clone()])?;
@@ -294,7 +334,7 @@ pub fn rest_chained_offset_fit<G: Index<usize, Output = Vec3> + ?Sized>(
         .filter(|(_, &k)| k)
         .map(|(p, _)| p)
         .unzip();
-    if cols.len() < 2 * MIN_STRIDES_HALF {
+    if cols.len() < MIN_STRIDES {
         return None;
     }
     let dof = (3 * cols.len()).saturating_sub(N).max(1) as f64;
@@ -306,29 +346,35 @@ pub fn rest_chained_offset_fit<G: Index<usize, Output = Vec3> + ?Sized>(
     let sigma2 = ss / dof;
     let se = libm::sqrt(sigma2 * (sd[0] * sd[0] + sd[1] * sd[1]));
     let offset = e1 * x[0] + e2 * x[1];
-    // The split check: the odd and the even strides fitted apart must
-    // tell the same offset; half their difference is the error of the
-    // whole fit that its own scatter does not show.
-    let half = |parity: usize| {
-        let (c, y): (Vec<[Vec3; N]>, Vec<Vec3>) = cols
-            .iter()
-            .zip(&ys)
-            .enumerate()
-            .filter(|(k, _)| k % 2 == parity)
-            .map(|(_, (c, y))| (*c, *y))
-            .unzip();
-        fit(&c, &y, ridge).map(|(x, _, _)| e1 * x[0] + e2 * x[1])
-    };
-    let split = match (half(0), half(1)) {
-        (Some(a), Some(b)) => (a - b).norm() * 0.5,
-        _ => f64::INFINITY,
-    };
+    // The delete-one-stride jackknife (module docs).
+    let n = cols.len();
+    let deleted: Option<Vec<Vec3>> = (0..n)
+        .map(|skip| {
+            let (c, y): (Vec<[Vec3; N]>, Vec<Vec3>) = cols
+                .iter()
+                .zip(&ys)
+                .enumerate()
+                .filter(|(k, _)| *k != skip)
+                .map(|(_, (c, y))| (*c, *y))
+                .unzip();
+            fit(&c, &y, ridge).map(|(x, _, _)| e1 * x[0] + e2 * x[1])
+        })
+        .collect();
+    let jackknife = deleted.map_or(f64::INFINITY, |d| {
+        let mean = d.iter().fold(Vec3::ZERO, |s, &v| s + v) * (1.0 / n as f64);
+        let ss: f64 = d.iter().map(|&v| (v - mean).dot(v - mean)).sum();
+        libm::sqrt(ss * (n - 1) as f64 / n as f64)
+    });
+    let restoration = restored_rotation_sd_rad * STANDARD_GRAVITY_M_S2;
     let fit = ChainedFit {
         offset_m_s2: offset,
-        offset_se_m_s2: se.max(split),
+        offset_se_m_s2: se.max(jackknife).max(restoration),
         gyro_scale_error: x[6],
         mid_stance_velocity_m_s: Vec3::new(x[7], x[8], x[9]),
-        strides: cols.len(),
+        strides: n,
+        covariance_se_m_s2: se,
+        jackknife_se_m_s2: jackknife,
+        restoration_se_m_s2: restoration,
     };
     (offset.norm().is_finite() && fit.offset_se_m_s2.is_finite()).then_some(fit)
 }
@@ -385,7 +431,7 @@ mod tests {
         }
         let pairs: Vec<(usize, usize)> =
             (0..strides).map(|k| (rest + k * per, rest + (k + 1) * per)).collect();
-        let fit = rest_chained_offset_fit(&acc, &gyr, 0..rest, &pairs, dt, Vec3::ZERO).unwrap();
+        let fit = rest_chained_offset_fit(&acc, &gyr, 0..rest, &pairs, dt, Vec3::ZERO, 0.0).unwrap();
         // The fit reads the offset across the rest's reading ĝ (which the
         // offset tilts): o − ĝ (ĝ · o).
         let g_hat = acc[0].normalized().unwrap();
