@@ -59,8 +59,8 @@
 //!   `strides::clipping`: uniform between the full scale and its bound),
 //!   SD r/√3, the runs independent: g √(Σ r²/3). (Measured against the
 //!   fit's change when PyShoe jogs as recorded are clipped at ±8.7 rad/s:
-//!   0.16, 0.41, 0.08, 0.25, 0.31 m/s² moved for 0.23, 0.45, 0.07, 0.07,
-//!   0.79 of this term, 2017-11-27-11-12-18, -23-18, -25-12, -17-28,
+//!   its norm moved 0.16, 0.41, 0.08, 0.25, 0.31 m/s² for 0.23, 0.45,
+//!   0.07, 0.07, 0.79 of this term, 2017-11-27-11-12-18, -23-18, -25-12, -17-28,
 //!   -22-22.)
 //!
 //! The caller uses the offset only beyond a consumer part's own offset by
