@@ -629,6 +629,14 @@ const CHOSEN: &[Chosen] = &[
         days: &["2017-11-22", "2017-11-27", "2017-12-15"],
         moves: Kind::Fast,
     },
+    Chosen {
+        what: "an accelerometer offset across gravity on a jog (no stride flat at both ends): the strides chained from the rest by the gyro, their velocity closure fitted with one mid-stance velocity in the sensor frame; used only beyond a consumer part's 1σ offset by 3 standard errors, the error the largest of the covariance's, a delete-one-stride jackknife's and the clipped swings' restoration's; at least 7 strides",
+        value: "0.1 m/s mid-stance speed prior, 3 SE, 7 strides (degrees of freedom)",
+        code: "calibration/gait_offset_closure.rs",
+        designed_on: "physics (velocity closes between mid-stances; the offset turns with the foot, the rest's tilt does not); the gate judged on every PyShoe trial with offsets added (calibration_variants: variants asserted 352 → 370) and every PyShoe trial clipped at ±5.2, ±7, ±8.7 rad/s or decimated by 2 with none added (crates/xtask/tests/chained_offset.rs: no offset used); it fires on none of the unmodified trials, so its score below is the default's",
+        days: &["2017-11-22", "2017-11-27", "2017-12-15"],
+        moves: Kind::Jogging,
+    },
 ];
 
 /// The "What was chosen on what data" section: each constant or rule set
