@@ -708,6 +708,49 @@ pub fn detect_stances_of(
     gyr_at: impl Fn(usize) -> Vec3,
     settings: &StanceSettings,
 ) -> Result<StanceDetection, CoreError> {
+    let (gyro, zupt) = zero_velocity(n, fs, acc_at, gyr_at, settings)?;
+    let floor2 = settings.velocity_floor_m_s * settings.velocity_floor_m_s;
+    let velocity_sigma_m_s: VelocitySigmas = (0..n)
+        .map(|i| {
+            zupt[i].then(|| {
+                let lever = settings.lever_arm_m * gyro[i];
+                libm::sqrt(floor2 + lever * lever)
+            })
+        })
+        .collect();
+    drop(gyro);
+    Ok(StanceDetection {
+        velocity_sigma_m_s,
+        stances: stance_runs(&zupt, fs, settings),
+    })
+}
+
+#[cfg(feature = "alloc")]
+/// [`detect_stances_of`]'s stances alone, without the per-sample sigmas
+/// (the gait calibration reads no more: issue 21, the sigmas' pass and
+/// their arrays were 16 of its detector's 349 instructions a sample on
+/// the simulated 10-minute run, callgrind).
+pub fn detect_stance_runs_of(
+    n: usize,
+    fs: f64,
+    acc_at: impl Fn(usize) -> Vec3 + Copy,
+    gyr_at: impl Fn(usize) -> Vec3,
+    settings: &StanceSettings,
+) -> Result<Vec<Stance>, CoreError> {
+    let (_, zupt) = zero_velocity(n, fs, acc_at, gyr_at, settings)?;
+    Ok(stance_runs(&zupt, fs, settings))
+}
+
+#[cfg(feature = "alloc")]
+/// [`detect_stances_of`]'s windowed RMS rate of every sample and which
+/// samples get a zero-velocity update.
+fn zero_velocity(
+    n: usize,
+    fs: f64,
+    acc_at: impl Fn(usize) -> Vec3 + Copy,
+    gyr_at: impl Fn(usize) -> Vec3,
+    settings: &StanceSettings,
+) -> Result<(Vec<f64>, Vec<bool>), CoreError> {
     settings.validate()?;
     let half = ((settings.window_s * fs * 0.5) as usize).max(1);
     // Level and still is read only where the rate is low enough for a
@@ -825,16 +868,14 @@ pub fn detect_stances_of(
         let (lo, hi) = spread_around(m as u64, 0, n as u64, near);
         zupt[lo as usize..=hi as usize].iter_mut().for_each(|z| *z = true);
     }
-    let floor2 = settings.velocity_floor_m_s * settings.velocity_floor_m_s;
-    let velocity_sigma_m_s: VelocitySigmas = (0..n)
-        .map(|i| {
-            zupt[i].then(|| {
-                let lever = settings.lever_arm_m * gyro[i];
-                libm::sqrt(floor2 + lever * lever)
-            })
-        })
-        .collect();
-    // Stances: zero-velocity runs, merged across gaps shorter than a swing.
+    Ok((gyro, zupt))
+}
+
+#[cfg(feature = "alloc")]
+/// Stances: the zero-velocity runs of `zupt`, merged across gaps shorter
+/// than a swing, each with its middle as its instant.
+fn stance_runs(zupt: &[bool], fs: f64, settings: &StanceSettings) -> Vec<Stance> {
+    let n = zupt.len();
     let max_gap = (settings.min_swing_s * fs) as usize;
     let mut stances: Vec<Stance> = Vec::new();
     let mut i = 0;
@@ -861,10 +902,7 @@ pub fn detect_stances_of(
     for s in &mut stances {
         s.instant = (s.start + s.end) / 2;
     }
-    Ok(StanceDetection {
-        velocity_sigma_m_s,
-        stances,
-    })
+    stances
 }
 
 #[cfg(test)]

@@ -141,7 +141,7 @@ use crate::calibration::gait_closure::{fit_closure, rotated_integrals};
 use crate::calibration::Calibration;
 use crate::math::{Mat3, Quat, Vec3};
 use crate::sensor::{ImuSeries, STANDARD_GRAVITY_M_S2};
-use crate::stance::{detect_stances_of, Stance, StanceSettings};
+use crate::stance::{detect_stance_runs_of, Stance, StanceSettings};
 use crate::strides::declip::{declip_overlay, DeclipSettings};
 use crate::strides::inertial::ACC_OFFSET_SIGMA_G;
 
@@ -212,7 +212,7 @@ pub fn stances_of(series: &ImuSeries, bias: Vec3, gain: f64) -> Result<Vec<Stanc
 
 /// [`detect_stances`](crate::stance::detect_stances) with `settings` on `series` with its gain and gyro
 /// offset corrected, read through the correction sample by sample
-/// ([`detect_stances_of`]) rather than from a corrected copy (48 B a
+/// ([`detect_stance_runs_of`]) rather than from a corrected copy (48 B a
 /// sample; issue 21), the same bits.
 fn corrected_stances(
     series: &ImuSeries,
@@ -221,14 +221,13 @@ fn corrected_stances(
     settings: &StanceSettings,
 ) -> Result<Vec<Stance>, &'static str> {
     let (acc, gyr) = (&series.acc_m_s2, &series.gyr_rad_s);
-    detect_stances_of(
+    detect_stance_runs_of(
         series.len(),
         series.sample_rate_hz,
         |k| acc[k] * gain,
         |k| gyr[k] - bias,
         settings,
     )
-    .map(|d| d.stances)
     .map_err(|_| "the stance detector failed")
 }
 

@@ -36,7 +36,7 @@ use crate::math::{Quat, Vec3};
 #[cfg(feature = "alloc")]
 use crate::sensor::{ImuSamples, STANDARD_GRAVITY_M_S2};
 #[cfg(feature = "alloc")]
-use crate::stance::{detect_stances_of, Stance, StanceSettings};
+use crate::stance::{detect_stance_runs_of, Stance, StanceSettings};
 use crate::strides::attitude::tilt_from_rest;
 
 /// Swings longer than this are not integrated, s: the longest stride a
@@ -79,14 +79,13 @@ pub fn classify_swings<S: ImuSamples + ?Sized>(
     if !settings.step_min_length_m.is_finite() {
         return Ok(Vec::new());
     }
-    let stances = detect_stances_of(
+    let stances = detect_stance_runs_of(
         series.len(),
         series.sample_rate_hz(),
         |k| series.acc_at(k),
         |k| series.gyr_at(k),
         &StanceSettings::default(),
-    )?
-    .stances;
+    )?;
     Ok(classify_swings_between(series, &stances, settings))
 }
 
