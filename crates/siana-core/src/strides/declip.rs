@@ -225,12 +225,13 @@ pub(crate) fn declip_overlay(
     if !settings.enabled {
         return out;
     }
+    // Each axis's largest and smallest value (`larger`, `smaller`).
     let (hi, lo) = raw.iter().fold(
         ([f64::NEG_INFINITY; 3], [f64::INFINITY; 3]),
         |(hi, lo), v| {
             (
-                core::array::from_fn(|i| hi[i].max(v.0[i])),
-                core::array::from_fn(|i| lo[i].min(v.0[i])),
+                core::array::from_fn(|i| larger(hi[i], v.0[i])),
+                core::array::from_fn(|i| smaller(lo[i], v.0[i])),
             )
         },
     );
@@ -675,14 +676,41 @@ fn restore_plateaus<S: Signal + ?Sized>(
 
 #[cfg(feature = "alloc")]
 /// The largest value of the signal and of its negative, in one pass: each
-/// the fold of `m.max(sign · x)` from −∞ of its own (`x` and `−x` are
-/// ±1 · x exactly but for a NaN's sign, and `max` passes over NaN either
-/// way: the same values).
+/// the fold of `larger(m, sign · x)` from −∞ of its own (`x` and `−x` are
+/// ±1 · x exactly but for a NaN's sign, and `larger` passes over NaN
+/// either way: the same values).
 fn signal_extremes<S: Samples + ?Sized>(x: &S) -> [f64; 2] {
     (0..x.len()).fold([f64::NEG_INFINITY; 2], |[p, m], k| {
         let v = x.at(k);
-        [p.max(v), m.max(-v)]
+        [larger(p, v), larger(m, -v)]
     })
+}
+
+#[cfg(feature = "alloc")]
+/// `m.max(x)` for an `m` that is not NaN (a running maximum from −∞): `m`
+/// when `x` is NaN, as `max` gives, in one compare-and-select (`maxsd` on
+/// x86-64), where `max` adds the NaN test and a blend, 6 instructions
+/// (issue 21: the extremes of the declip scans, 6 values a sample each).
+/// Of two zeros it keeps `m`: an extreme of zero is below any full scale
+/// and scans nothing, whatever its sign.
+#[inline(always)]
+fn larger(m: f64, x: f64) -> f64 {
+    if x > m {
+        x
+    } else {
+        m
+    }
+}
+
+#[cfg(feature = "alloc")]
+/// `m.min(x)` for an `m` that is not NaN ([`larger`]'s mirror).
+#[inline(always)]
+fn smaller(m: f64, x: f64) -> f64 {
+    if x < m {
+        x
+    } else {
+        m
+    }
 }
 
 #[cfg(feature = "alloc")]
