@@ -35,7 +35,7 @@
 use crate::sensor::STANDARD_GRAVITY_M_S2;
 use crate::stance::{one_stance, spread_around, StanceSettings};
 use crate::strides::integration::StrideMotion;
-use crate::strides::clip_restore::{ClipRuns, ClipSum, Level};
+use crate::strides::clip_restore::{ClipRuns, Level};
 use crate::strides::readout::{read_swing, TiltPrior};
 
 use crate::dsp::ring::Ring;
@@ -115,14 +115,12 @@ pub struct Strapdown {
     still_exclusion: u64,
     /// The aligned sample of the last step.
     now: u64,
-    /// The clipped gyroscope readings since the last re-levelling (runs
-    /// from the plateaus,
-    /// [`RunningPlateau`](crate::strides::declip::RunningPlateau)), and the
-    /// latest re-levelling with those before it: where a swing lost
-    /// rotation, and the tilt its next stance found.
-    clips: ClipSum,
+    /// The latest re-levelling with the clipped gyroscope readings before
+    /// it: where a swing lost rotation, and the tilt its next stance found.
     level: Option<Level>,
-    /// The latest clipped runs, each swing's ([`ClipRuns`]).
+    /// The latest clipped runs, each swing's, and those since the last
+    /// re-levelling ([`ClipRuns`]; runs from the plateaus,
+    /// [`RunningPlateau`](crate::strides::declip::RunningPlateau)).
     runs: ClipRuns,
     /// [`MIN_LEVEL_CLIPPED_S`] in samples.
     min_level_clipped: u32,
@@ -192,7 +190,6 @@ impl Strapdown {
             max_gap: (settings.stance.min_swing_s * fs) as u64,
             still_exclusion: (settings.stance.still_exclusion_s * fs) as u64,
             now: 0,
-            clips: ClipSum::default(),
             min_level_clipped: ((MIN_LEVEL_CLIPPED_S * fs) as u32).max(1),
             runs: ClipRuns::default(),
             level: None,
@@ -244,10 +241,10 @@ impl Strapdown {
             // The quasi-static run just ended: re-level now, before the swing.
             if self.tilt_n >= self.min_level {
                 self.relevel();
-            } else if self.clips.lost_rad > 0.0 && self.tilt_n >= self.min_level_clipped {
+            } else if self.runs.lost_since_rad() > 0.0 && self.tilt_n >= self.min_level_clipped {
                 // A shorter run after clipped readings, for a tilt they can
                 // have lost.
-                if self.level_rotation().is_some_and(|t| norm(t) <= self.clips.lost_rad) {
+                if self.level_rotation().is_some_and(|t| norm(t) <= self.runs.lost_since_rad()) {
                     self.relevel();
                 }
             }
@@ -427,7 +424,6 @@ impl Strapdown {
     /// Clipped gyroscope readings `[start, start + samples)` (aligned
     /// sample indices) at `level_rad_s`.
     pub fn note_clipped(&mut self, start: u64, samples: u32, level_rad_s: f32) {
-        self.clips.note(start, samples, level_rad_s, self.dt);
         self.runs.note(start, samples, level_rad_s, self.dt);
     }
 
@@ -456,7 +452,7 @@ impl Strapdown {
             self.level = Some(Level {
                 at: self.now,
                 theta,
-                clips: core::mem::take(&mut self.clips),
+                clips: self.runs.take_since(),
             });
         }
     }

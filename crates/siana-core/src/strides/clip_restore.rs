@@ -56,29 +56,26 @@ fn most_lost_rad(samples: u32, level: f32, dt: f32) -> f32 {
     samples as f32 * level * dt
 }
 
-impl ClipSum {
-    /// Readings `[start, start + samples)` at `level` rad/s, `dt` s apart.
-    pub fn note(&mut self, start: u64, samples: u32, level: f32, dt: f32) {
-        if self.samples == 0 {
-            self.first = start;
-        }
-        self.samples += samples;
-        self.lost_rad += most_lost_rad(samples, level, dt);
-    }
-}
-
 /// The latest clipped runs (a swing has a few: one per axis and peak): its
 /// first reading, the most rotation it can have lost (rad), and whether it
-/// sat at the full scale (at the level of the run before it).
+/// sat at the full scale (at the level of the run before it); and their sum
+/// since the last re-levelling ([`ClipSum`]), both from one note per run.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ClipRuns {
     runs: [(u64, f32, bool); RUNS],
     next: usize,
     last_level: f32,
+    since: ClipSum,
 }
 
-/// Runs [`ClipRuns`] keeps (a swing of a ±300 °/s gyroscope clips ≈ 4–8).
-const RUNS: usize = 16;
+/// Runs [`ClipRuns`] keeps: those from a swing's opening stance to the
+/// next swing's peak, where the swing is read, and the history's delay
+/// after it (≈ 1.5 s of a jog). In any 1.5 s of the PyShoe VICON trials
+/// (all three days) with the gyroscope clamped at ±5.2 rad/s there are at
+/// most 27 runs of ≥ 2 readings on the three axes (2017-11-27-11-13-41;
+/// 15 at ±7, 9 at ±8.7). Past it the oldest run's loss is handed on
+/// ([`ClipRuns::note`]).
+const RUNS: usize = 32;
 
 /// Two runs at levels closer than this (relative) are at one full scale: a
 /// saturated reading repeats one value, where two peaks of a foot's rate
@@ -91,17 +88,45 @@ impl Default for ClipRuns {
             runs: [(u64::MAX, 0.0, false); RUNS],
             next: 0,
             last_level: 0.0,
+            since: ClipSum::default(),
         }
     }
 }
 
 impl ClipRuns {
     /// Readings `[start, start + samples)` at `level` rad/s, `dt` s apart.
+    /// When the ring is full the oldest run's loss is added to the next
+    /// one's (which keeps its first reading): a swing's bound may count it
+    /// once too often, never lose it.
     pub fn note(&mut self, start: u64, samples: u32, level: f32, dt: f32) {
+        let lost = most_lost_rad(samples, level, dt);
+        let s = &mut self.since;
+        if s.samples == 0 {
+            s.first = start;
+        }
+        s.samples += samples;
+        s.lost_rad += lost;
         let full = libm::fabsf(level - self.last_level) <= SAME_LEVEL * level;
         self.last_level = level;
-        self.runs[self.next % RUNS] = (start, most_lost_rad(samples, level, dt), full);
-        self.next = (self.next + 1) % RUNS;
+        let slot = self.next;
+        self.next = (slot + 1) % RUNS;
+        let (dropped, dropped_lost, _) = self.runs[slot];
+        if dropped != u64::MAX {
+            self.runs[self.next].1 += dropped_lost;
+        }
+        self.runs[slot] = (start, lost, full);
+    }
+
+    /// The most rotation the readings since the last re-levelling can have
+    /// lost, rad.
+    pub fn lost_since_rad(&self) -> f32 {
+        self.since.lost_rad
+    }
+
+    /// The clipped readings since the last re-levelling, which a
+    /// re-levelling takes.
+    pub fn take_since(&mut self) -> ClipSum {
+        core::mem::take(&mut self.since)
     }
 
     /// The ramp of the swing between the pins `(a, b)` when it has a run at
@@ -190,11 +215,13 @@ mod tests {
 
     #[test]
     fn the_lost_tilt_is_the_swings_and_bounds_the_ramp() {
-        let mut clips = ClipSum::default();
+        let mut runs = ClipRuns::default();
         // Two runs of 4 and 2 readings at 9 rad/s, 200 Hz: at most
         // 6 × 5 ms × 9 rad/s = 0.27 rad lost.
-        clips.note(100, 4, 9.0, 0.005);
-        clips.note(110, 2, 9.0, 0.005);
+        runs.note(100, 4, 9.0, 0.005);
+        runs.note(110, 2, 9.0, 0.005);
+        let clips = runs.take_since();
+        assert_eq!(runs.lost_since_rad(), 0.0);
         let level = |theta: V3| Level { at: 150, theta, clips };
         let lost_rad = 6.0 * 9.0 * 0.005;
         let theta = [0.1, 0.0, 0.0];
@@ -241,5 +268,20 @@ mod tests {
         assert!((ramp.lost_rad - 6.0 * 7.0 * 0.005).abs() < 1e-6);
         // Not another swing's.
         assert_eq!(runs.at_full_scale(400, 600, theta), None);
+    }
+
+    #[test]
+    fn a_full_ring_hands_its_oldest_loss_on() {
+        let mut runs = ClipRuns::default();
+        let theta = [0.05, 0.0, 0.0];
+        // RUNS + 1 runs of 2 readings at 7 rad/s, 10 samples apart: the
+        // first is dropped, its loss counted with the second's.
+        for i in 0..=RUNS as u64 {
+            runs.note(100 + 10 * i, 2, 7.0, 0.005);
+        }
+        let ramp = runs.at_full_scale(50, 100_000, theta).unwrap();
+        assert_eq!(ramp.first, 110);
+        let all = (RUNS + 1) as f32 * 2.0 * 7.0 * 0.005;
+        assert!((ramp.lost_rad - all).abs() < 1e-4, "{} {all}", ramp.lost_rad);
     }
 }
