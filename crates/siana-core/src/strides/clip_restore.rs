@@ -71,11 +71,13 @@ pub struct ClipRuns {
 /// Runs [`ClipRuns`] keeps: those from a swing's opening stance to the
 /// next swing's peak, where the swing is read, and the history's delay
 /// after it (≈ 1.5 s of a jog). In any 1.5 s of the PyShoe VICON trials
-/// (all three days) with the gyroscope clamped at ±5.2 rad/s there are at
-/// most 27 runs of ≥ 2 readings on the three axes (2017-11-27-11-13-41;
-/// 15 at ±7, 9 at ±8.7). Past it the oldest run's loss is handed on
-/// ([`ClipRuns::note`]).
-const RUNS: usize = 32;
+/// (all three days) with the gyroscope clamped at ±7 rad/s there are at
+/// most 15 runs of ≥ 2 readings on the three axes (9 at ±8.7; at ±5.2 up
+/// to 27, all on 2017-11-27-11-13-41). Past it the oldest run's loss is
+/// handed on ([`ClipRuns::note`]). (32 runs measured 2,004 instructions
+/// a sample on the MCU's speed build against 1,965, `scripts/mcu.sh`: the
+/// analyser's later fields moved.)
+const RUNS: usize = 16;
 
 /// Two runs at levels closer than this (relative) are at one full scale: a
 /// saturated reading repeats one value, where two peaks of a foot's rate
