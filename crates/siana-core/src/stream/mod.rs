@@ -24,6 +24,12 @@
 //! history with causal filters ([`cycles`]), and strapdown with linear
 //! de-drift between mid-stances ([`motion`]).
 //!
+//! On the MCU the firmware builds siana-core at opt-level "s" and only
+//! its own crate at 3 (`firmware/Cargo.toml`): code here that runs per
+//! sample is generic or `#[inline]`, so it is compiled at 3 in the
+//! firmware; a new non-generic per-sample helper needs `#[inline]` too
+//! (`scripts/mcu.sh` shows the instructions a sample either way).
+//!
 //! Samples are aligned at a fixed delay `D` (the filters' group delay and
 //! half the stance window): the history [`Slot`] of sample `j` is written
 //! when sample `j + D` arrives.
