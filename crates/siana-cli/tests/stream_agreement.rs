@@ -125,6 +125,20 @@ impl Agreement {
                 .push(y.vertical_oscillation_m - m.vertical_oscillation_m);
             self.speed.push(y.mean_speed_m_s - m.mean_speed_m_s);
             worst = worst.max((y.stride_length_m - m.stride_length_m).abs());
+            // Diagnosis (`SIANA_PAIRS`): every pair over 3 cm apart, with
+            // or without a reference, and where each side read it.
+            if std::env::var_os("SIANA_PAIRS").is_some()
+                && (y.stride_length_m - m.stride_length_m).abs() > 0.03
+            {
+                eprintln!(
+                    "APART {name} {:.3}..{:.3} s: batch {:.3} m stream {:.3} m, stream mid-stances {:?}",
+                    m.start_s,
+                    m.end_s,
+                    m.stride_length_m,
+                    y.stride_length_m,
+                    x.mid_stances
+                );
+            }
             let same_stance = (y.start_s - m.start_s).abs() < 0.5 / fs
                 && m.stance_time_s
                     .zip(y.stance_time_s)

@@ -175,6 +175,10 @@ pub struct StreamAnalyzer<const N: usize = DEFAULT_HISTORY> {
     earliest_deadline: u64,
     /// The clipped-reading rule's bounds (`None`: no restoration).
     plateau_bounds: Option<PlateauBounds>,
+    /// A mid-swing peak whose stance is not closed yet, and the aligned
+    /// sample it is due at ([`Strapdown::close_due`]: the still
+    /// exclusion's look forward).
+    deferred: Option<(u64, u64)>,
 }
 
 impl<const N: usize> StreamAnalyzer<N> {
@@ -278,6 +282,7 @@ impl<const N: usize> StreamAnalyzer<N> {
             plateau_bounds: settings
                 .restore_clipping
                 .then(|| PlateauBounds::new(&settings.clip_plateaus)),
+            deferred: None,
         })
     }
 
@@ -557,20 +562,42 @@ impl<const N: usize> StreamAnalyzer<N> {
         // 0.5 s of its end; if its next stance has not closed by then (a
         // stop without stillness, a turn), close it now.
         let overdue = self.earliest_deadline <= j;
-        let close_at = match out.peak {
-            Some(peak) => Some(peak),
-            None => (standstill || overdue).then_some(j + 1),
-        };
-        if let (Some(end), Some(r)) = (close_at, self.processing.as_mut()) {
-            let parked = out.peak.is_none();
-            let swings = r.strapdown.close_stance(&mut self.history, end, j, parked);
-            for swing in swings.into_iter().flatten() {
-                self.queue_swing(swing);
+        // A peak's stance closes when due (`Strapdown::close_due`), or
+        // before anything else closes one (a peak, a standstill, the
+        // latency bound).
+        if let Some((peak, due)) = self.deferred {
+            if due <= j || out.peak.is_some() || standstill || overdue {
+                self.deferred = None;
+                self.close(peak, j, false);
             }
+        }
+        if let Some(peak) = out.peak {
+            let due = match self.processing.as_ref() {
+                Some(r) => r.strapdown.close_due(&self.history, peak),
+                None => 0,
+            };
+            self.deferred = Some((peak, due));
+            if due <= j {
+                self.deferred = None;
+                self.close(peak, j, false);
+            }
+        } else if standstill || overdue {
+            self.close(j + 1, j, true);
         }
         // The early return checked here too: the call is per sample.
         if !self.nothing_to_match() {
             self.match_strides(false, j);
+        }
+    }
+
+    /// Closes the stance before `end` (the newest aligned sample `j`) and
+    /// queues the swings it ends.
+    fn close(&mut self, end: u64, j: u64, parked: bool) {
+        if let Some(r) = self.processing.as_mut() {
+            let swings = r.strapdown.close_stance(&mut self.history, end, j, parked);
+            for swing in swings.into_iter().flatten() {
+                self.queue_swing(swing);
+            }
         }
     }
 
@@ -867,6 +894,9 @@ impl<const N: usize> StreamAnalyzer<N> {
                 self.queue_stride(st);
             }
             let end = self.history.next_index();
+            if let Some((peak, _)) = self.deferred.take() {
+                self.close(peak, end.saturating_sub(1), false);
+            }
             if let Some(r) = self.processing.as_mut() {
                 let swings = r.strapdown.close_last(&mut self.history, end);
                 for swing in swings.into_iter().flatten() {

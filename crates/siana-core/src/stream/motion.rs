@@ -297,24 +297,26 @@ impl Strapdown {
         if any_still {
             return None;
         }
-        let ok = |x: &Slot| x.gyro_rad_s() < stance_max && x.flags() & STANCE_ACC != 0;
-        let m = (from..end)
-            .filter(|&k| slot(k).is_some_and(|x| ok(&x)))
-            .min_by(|&a, &b| {
-                let g = |k: u64| ring.get(k).map_or(u16::MAX, |x| x.gyro_rate());
-                g(a).cmp(&g(b))
-            })?;
+        let m = least_rotating(ring, from, end, stance_max)?;
         // The batch's still exclusion (`crate::stance`): a least-rotating
         // instant within `still_exclusion_s` of a still sample is the
         // swing next to that stance, the foot moving, and no stance. The
         // still sample before the interval is the previous stance's last
-        // (a still run's end); still samples after `end` are not looked
-        // for (the batch's rule looks both ways). PyShoe 2017-11-22-11-52-02
-        // at 15.1 s: a standstill closed the stance at 14.7 s and the last
-        // step's push-off (windowed rate 2.0 rad/s, 0.4 s after the still
-        // run) was read as a mid-stance, the stride 59 cm short of VICON.
+        // (a still run's end); after it, the still samples the history
+        // holds (the stance is closed once it holds `still_exclusion_s`
+        // after `m`: [`close_due`](Self::close_due)). PyShoe
+        // 2017-11-22-11-52-02 at 15.1 s: a standstill closed the stance
+        // at 14.7 s and the last step's push-off (windowed rate 2.0
+        // rad/s, 0.4 s after the still run) was read as a mid-stance, the
+        // stride 59 cm short of VICON. After: PyShoe 2017-11-22-11-37-47
+        // at 6.7 and 8.1 s, a slow shuffle's swing whose rate reverses
+        // (0.9–1.2 rad/s) 0.3–0.45 s before the next still run: read as
+        // stances, strides 0.6–1.0 m short of the batch and VICON.
         let last_still = self.previous.and_then(|p| p.last_still());
         if last_still.is_some_and(|l| m.abs_diff(l) <= self.still_exclusion) {
+            return None;
+        }
+        if (m + 1..=m + self.still_exclusion).any(|k| slot(k).is_some_and(|x| still(&x))) {
             return None;
         }
         let limit = ring.get(m)?.gyro_rad_s() * s.stance_spread as f32;
@@ -323,6 +325,25 @@ impl Strapdown {
         };
         let (lo, hi) = spread_around(m, from, end, near);
         Some(run(lo, hi + 1, false))
+    }
+
+    /// The aligned sample from which the stance before the mid-swing peak
+    /// `peak` can be closed: once the history holds `still_exclusion_s`
+    /// after its least-rotating instant (the still exclusion's look
+    /// forward, [`find_stance`](Self::find_stance)); at once when the
+    /// interval has a still sample (a still run is the stance) or no
+    /// candidate.
+    pub fn close_due<const N: usize>(&self, ring: &Ring<Slot, N>, peak: u64) -> u64 {
+        let from = (self.interval_start + 1).max(ring.oldest());
+        let still_max = self.still_gyro_max;
+        let any_still = (from..peak).any(|k| {
+            ring.get(k)
+                .is_some_and(|x| x.gyro_rad_s() < still_max && x.flags() & STILL_ACC != 0)
+        });
+        match least_rotating(ring, from, peak, self.stance_gyro_max) {
+            Some(m) if !any_still => m + self.still_exclusion,
+            _ => 0,
+        }
     }
 
     /// A mid-swing peak was confirmed at `peak` (the newest aligned sample
@@ -537,6 +558,19 @@ impl StanceRun {
     fn first_still(&self) -> Option<u64> {
         self.still.then_some(self.start)
     }
+}
+
+/// The least-rotating sample of `[from, end)` whose window is level and
+/// still (the batch's mid-stance candidate, `crate::stance`), the windowed
+/// rate under `stance_max`; the earliest of equals.
+fn least_rotating<const N: usize>(ring: &Ring<Slot, N>, from: u64, end: u64, stance_max: f32) -> Option<u64> {
+    let ok = |x: &Slot| x.gyro_rad_s() < stance_max && x.flags() & STANCE_ACC != 0;
+    (from..end)
+        .filter(|&k| ring.get(k).is_some_and(ok))
+        .min_by(|&a, &b| {
+            let g = |k: u64| ring.get(k).map_or(u16::MAX, |x| x.gyro_rate());
+            g(a).cmp(&g(b))
+        })
 }
 
 fn run(start: u64, end: u64, still: bool) -> StanceRun {
