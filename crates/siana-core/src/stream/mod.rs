@@ -176,9 +176,10 @@ pub struct StreamAnalyzer<const N: usize = DEFAULT_HISTORY> {
     /// The clipped-reading rule's bounds (`None`: no restoration).
     plateau_bounds: Option<PlateauBounds>,
     /// A mid-swing peak whose stance is not closed yet, and the aligned
-    /// sample it is due at ([`Strapdown::close_due`]: the still
-    /// exclusion's look forward).
-    deferred: Option<(u64, u64)>,
+    /// sample it is due at (`u64::MAX`: none; [`Strapdown::close_due`]:
+    /// the still exclusion's look forward).
+    deferred_peak: u64,
+    deferred_due: u64,
 }
 
 impl<const N: usize> StreamAnalyzer<N> {
@@ -282,7 +283,8 @@ impl<const N: usize> StreamAnalyzer<N> {
             plateau_bounds: settings
                 .restore_clipping
                 .then(|| PlateauBounds::new(&settings.clip_plateaus)),
-            deferred: None,
+            deferred_peak: 0,
+            deferred_due: u64::MAX,
         })
     }
 
@@ -562,27 +564,10 @@ impl<const N: usize> StreamAnalyzer<N> {
         // 0.5 s of its end; if its next stance has not closed by then (a
         // stop without stillness, a turn), close it now.
         let overdue = self.earliest_deadline <= j;
-        // A peak's stance closes when due (`Strapdown::close_due`), or
-        // before anything else closes one (a peak, a standstill, the
-        // latency bound).
-        if let Some((peak, due)) = self.deferred {
-            if due <= j || out.peak.is_some() || standstill || overdue {
-                self.deferred = None;
-                self.close(peak, j, false);
-            }
-        }
-        if let Some(peak) = out.peak {
-            let due = match self.processing.as_ref() {
-                Some(r) => r.strapdown.close_due(&self.history, peak),
-                None => 0,
-            };
-            self.deferred = Some((peak, due));
-            if due <= j {
-                self.deferred = None;
-                self.close(peak, j, false);
-            }
-        } else if standstill || overdue {
-            self.close(j + 1, j, true);
+        // One comparison a sample when nothing closes (`deferred_due` is
+        // `u64::MAX` with no stance waiting).
+        if out.peak.is_some() || standstill || overdue || self.deferred_due <= j {
+            self.close_stances(out.peak, j, standstill || overdue);
         }
         // The early return checked here too: the call is per sample.
         if !self.nothing_to_match() {
@@ -590,8 +575,35 @@ impl<const N: usize> StreamAnalyzer<N> {
         }
     }
 
+    /// A peak confirmed (`peak`), a stance due, or a standstill or the
+    /// latency bound (`park`) at aligned sample `j`: a peak's stance closes
+    /// when due ([`Strapdown::close_due`]: the still exclusion's look
+    /// forward), or before anything else closes one (the next peak, a
+    /// standstill, the latency bound). Out of line: once per stance.
+    #[inline(never)]
+    fn close_stances(&mut self, peak: Option<u64>, j: u64, park: bool) {
+        if self.deferred_due != u64::MAX {
+            self.deferred_due = u64::MAX;
+            self.close(self.deferred_peak, j, false);
+        }
+        if let Some(peak) = peak {
+            let due = match self.processing.as_ref() {
+                Some(r) => r.strapdown.close_due(&self.history, peak),
+                None => 0,
+            };
+            if due <= j {
+                self.close(peak, j, false);
+            } else {
+                (self.deferred_peak, self.deferred_due) = (peak, due);
+            }
+        } else if park {
+            self.close(j + 1, j, true);
+        }
+    }
+
     /// Closes the stance before `end` (the newest aligned sample `j`) and
-    /// queues the swings it ends.
+    /// queues the swings it ends (out of line: three callers).
+    #[inline(never)]
     fn close(&mut self, end: u64, j: u64, parked: bool) {
         if let Some(r) = self.processing.as_mut() {
             let swings = r.strapdown.close_stance(&mut self.history, end, j, parked);
@@ -894,8 +906,9 @@ impl<const N: usize> StreamAnalyzer<N> {
                 self.queue_stride(st);
             }
             let end = self.history.next_index();
-            if let Some((peak, _)) = self.deferred.take() {
-                self.close(peak, end.saturating_sub(1), false);
+            if self.deferred_due != u64::MAX {
+                self.deferred_due = u64::MAX;
+                self.close(self.deferred_peak, end.saturating_sub(1), false);
             }
             if let Some(r) = self.processing.as_mut() {
                 let swings = r.strapdown.close_last(&mut self.history, end);

@@ -282,8 +282,7 @@ impl Strapdown {
         let (still_max, stance_max) = (self.still_gyro_max, self.stance_gyro_max);
         let still = |x: &Slot| x.gyro_rad_s() < still_max && x.flags() & STILL_ACC != 0;
         let slot = |k: u64| ring.get(k).copied();
-        let first = (from..end).find(|&k| slot(k).is_some_and(|x| still(&x)));
-        if let Some(first) = first {
+        if let Some(first) = self.first_still(ring, from, end) {
             let mut last = first;
             let mut k = first + 1;
             while k < end && one_stance(last, k, self.max_gap) {
@@ -316,7 +315,7 @@ impl Strapdown {
         if last_still.is_some_and(|l| m.abs_diff(l) <= self.still_exclusion) {
             return None;
         }
-        if (m + 1..=m + self.still_exclusion).any(|k| slot(k).is_some_and(|x| still(&x))) {
+        if self.first_still(ring, m + 1, m + self.still_exclusion + 1).is_some() {
             return None;
         }
         let limit = ring.get(m)?.gyro_rad_s() * s.stance_spread as f32;
@@ -327,6 +326,16 @@ impl Strapdown {
         Some(run(lo, hi + 1, false))
     }
 
+    /// The first still sample of `[from, end)` the history holds.
+    #[inline(never)]
+    fn first_still<const N: usize>(&self, ring: &Ring<Slot, N>, from: u64, end: u64) -> Option<u64> {
+        let still_max = self.still_gyro_max;
+        (from..end).find(|&k| {
+            ring.get(k)
+                .is_some_and(|x| x.gyro_rad_s() < still_max && x.flags() & STILL_ACC != 0)
+        })
+    }
+
     /// The aligned sample from which the stance before the mid-swing peak
     /// `peak` can be closed: once the history holds `still_exclusion_s`
     /// after its least-rotating instant (the still exclusion's look
@@ -335,15 +344,10 @@ impl Strapdown {
     /// candidate.
     pub fn close_due<const N: usize>(&self, ring: &Ring<Slot, N>, peak: u64) -> u64 {
         let from = (self.interval_start + 1).max(ring.oldest());
-        let still_max = self.still_gyro_max;
-        let any_still = (from..peak).any(|k| {
-            ring.get(k)
-                .is_some_and(|x| x.gyro_rad_s() < still_max && x.flags() & STILL_ACC != 0)
-        });
-        match least_rotating(ring, from, peak, self.stance_gyro_max) {
-            Some(m) if !any_still => m + self.still_exclusion,
-            _ => 0,
+        if self.first_still(ring, from, peak).is_some() {
+            return 0;
         }
+        least_rotating(ring, from, peak, self.stance_gyro_max).map_or(0, |m| m + self.still_exclusion)
     }
 
     /// A mid-swing peak was confirmed at `peak` (the newest aligned sample
@@ -563,6 +567,7 @@ impl StanceRun {
 /// The least-rotating sample of `[from, end)` whose window is level and
 /// still (the batch's mid-stance candidate, `crate::stance`), the windowed
 /// rate under `stance_max`; the earliest of equals.
+#[inline(never)]
 fn least_rotating<const N: usize>(ring: &Ring<Slot, N>, from: u64, end: u64, stance_max: f32) -> Option<u64> {
     let ok = |x: &Slot| x.gyro_rad_s() < stance_max && x.flags() & STANCE_ACC != 0;
     (from..end)
