@@ -596,15 +596,16 @@ mod tests {
     /// The swings read from a history at 400 Hz: a still run [0, 200)
     /// closed by a standstill at 201, a push-off dip of the windowed rate
     /// to 2 rad/s (level and still by the acceleration) at `dip`, a
-    /// mid-swing peak at `dip + 90`, a still run [dip + 140, dip + 340)
-    /// closed at its end; the mid-stance instants of the swings read.
-    fn instants_with_dip_at(dip: u64) -> [Option<(u64, u64)>; 3] {
+    /// mid-swing peak at `dip + 90`, a still run [dip + after, dip + after
+    /// + 200) closed at its end; the mid-stance instants of the swings
+    /// read, and when the peak's stance was due ([`Strapdown::close_due`]).
+    fn instants_with_dip_at(dip: u64, after: u64) -> ([Option<(u64, u64)>; 3], u64) {
         let settings = StreamSettings::new(SensorFrameSettings::SIANA);
         let mut s = Strapdown::new(&settings, 400.0, Q::IDENTITY, 400);
         let mut ring: Ring<Slot, 1080> = Ring::new(Slot::default());
-        let end = dip + 340;
+        let end = dip + after + 200;
         for k in 0..end {
-            let still = k < 200 || k >= dip + 140;
+            let still = k < 200 || k >= dip + after;
             let gyro_rms = match k {
                 _ if still => Slot::pack(0.05, STILL_ACC | STANCE_ACC),
                 _ if k.abs_diff(dip) <= 3 => Slot::pack(2.0 + 0.1 * k.abs_diff(dip) as f32, STANCE_ACC),
@@ -614,13 +615,17 @@ mod tests {
         }
         let mut out = [None; 3];
         let mut n = 0;
+        let mut due = 0;
         for (close, now, parked) in [(201, 201, true), (dip + 90, dip + 100, false), (end, end - 1, true)] {
+            if close == dip + 90 {
+                due = s.close_due(&ring, close);
+            }
             for w in s.close_stance(&mut ring, close, now, parked).into_iter().flatten() {
                 out[n] = Some(w.instants);
                 n += 1;
             }
         }
-        out
+        (out, due)
     }
 
     #[test]
@@ -628,11 +633,18 @@ mod tests {
         // Within `still_exclusion_s` (0.5 s: 200 samples) of the still
         // run's last sample (200): the batch skips it; one swing from
         // still run to still run.
-        let near = instants_with_dip_at(300);
+        let (near, _) = instants_with_dip_at(300, 140);
         assert_eq!(near, [Some((100, 540)), None, None]);
-        // Beyond it, the least-rotating rule's stance, as the batch's.
-        let far = instants_with_dip_at(500);
+        // Beyond it both ways, the least-rotating rule's stance, as the
+        // batch's, due once the history holds the exclusion after it.
+        let (far, due) = instants_with_dip_at(500, 240);
         assert_eq!(far[0], Some((100, 500)));
-        assert_eq!(far[1], Some((500, 740)));
+        assert_eq!(far[1], Some((500, 840)));
+        assert_eq!(due, 700);
+        // Within it of the next still run's first sample (140 samples
+        // after the dip): the batch's look forward skips it too.
+        let (before, due) = instants_with_dip_at(500, 140);
+        assert_eq!(before, [Some((100, 740)), None, None]);
+        assert_eq!(due, 700);
     }
 }
