@@ -918,12 +918,12 @@ fn stream_agrees_with_batch_on_the_shared_recordings() {
     // stance, where the stream only puts the gravity its tilt leaks where
     // it was made (`readout::TiltPrior`); and where the gyroscope clipped
     // the two restore the lost rotation differently (docs/streaming.md
-    // "Where they disagree"). Bounds: measured 1.00 cm median (the goal
-    // itself, no margin), 5.79 cm p95 (a margin of 9 %; gaitmap 2.03 cm
+    // "Where they disagree"). Bounds: measured 0.99 cm median (the goal
+    // itself, no margin), 5.57 cm p95 (a margin of 9 %; gaitmap 2.03 cm
     // p95, 13 %).
     assert!(quantile(&gaitmap.length, 0.95) <= 0.023);
     assert!(quantile(&walking.length, 0.5) <= 0.010);
-    assert!(quantile(&walking.length, 0.95) <= 0.063);
+    assert!(quantile(&walking.length, 0.95) <= 0.061);
     // Latency (issue 7) on walking/jogging: within one stride + 0.5 s.
     assert!(walking.latency_excess.iter().all(|&e| e <= 0.0));
     assert!(gaitmap.latency_excess.iter().all(|&e| e <= 0.0));

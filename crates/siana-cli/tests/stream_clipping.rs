@@ -29,6 +29,13 @@ fn run(series: &ImuSeries, restore: bool) -> (usize, f64) {
         }
     }
     s.finish(|st| strides.push(st));
+    if std::env::var_os("SIANA_CLIP_STRIDES").is_some() {
+        let l: Vec<String> = strides
+            .iter()
+            .map(|s| format!("{:.2}:{:.3}", s.metrics.start_s, s.metrics.stride_length_m))
+            .collect();
+        eprintln!("STRIDES {} {restore}: {}", series.len(), l.join(" "));
+    }
     let distance = strides.iter().map(|s| s.metrics.stride_length_m).sum();
     (strides.len(), distance)
 }
