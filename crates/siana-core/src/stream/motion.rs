@@ -596,9 +596,10 @@ mod tests {
     /// The swings read from a history at 400 Hz: a still run [0, 200)
     /// closed by a standstill at 201, a push-off dip of the windowed rate
     /// to 2 rad/s (level and still by the acceleration) at `dip`, a
-    /// mid-swing peak at `dip + 90`, a still run [dip + after, dip + after
-    /// + 200) closed at its end; the mid-stance instants of the swings
-    /// read, and when the peak's stance was due ([`Strapdown::close_due`]).
+    /// mid-swing peak at `dip + 90`, a still run of 200 samples from
+    /// `dip + after` closed at its end; the mid-stance instants of the
+    /// swings read, and when the peak's stance was due
+    /// ([`Strapdown::close_due`]).
     fn instants_with_dip_at(dip: u64, after: u64) -> ([Option<(u64, u64)>; 3], u64) {
         let settings = StreamSettings::new(SensorFrameSettings::SIANA);
         let mut s = Strapdown::new(&settings, 400.0, Q::IDENTITY, 400);
