@@ -279,8 +279,7 @@ impl Strapdown {
         let (still_max, stance_max) = (self.still_gyro_max, self.stance_gyro_max);
         let still = |x: &Slot| x.gyro_rad_s() < still_max && x.flags() & STILL_ACC != 0;
         let slot = |k: u64| ring.get(k).copied();
-        let first = (from..end).find(|&k| slot(k).is_some_and(|x| still(&x)));
-        if let Some(first) = first {
+        if let Some(first) = self.first_still(ring, from, end) {
             let mut last = first;
             let mut k = first + 1;
             while k < end && one_stance(last, k, self.max_gap) {
@@ -294,24 +293,26 @@ impl Strapdown {
         if any_still {
             return None;
         }
-        let ok = |x: &Slot| x.gyro_rad_s() < stance_max && x.flags() & STANCE_ACC != 0;
-        let m = (from..end)
-            .filter(|&k| slot(k).is_some_and(|x| ok(&x)))
-            .min_by(|&a, &b| {
-                let g = |k: u64| ring.get(k).map_or(u16::MAX, |x| x.gyro_rate());
-                g(a).cmp(&g(b))
-            })?;
+        let m = least_rotating(ring, from, end, stance_max)?;
         // The batch's still exclusion (`crate::stance`): a least-rotating
         // instant within `still_exclusion_s` of a still sample is the
         // swing next to that stance, the foot moving, and no stance. The
         // still sample before the interval is the previous stance's last
-        // (a still run's end); still samples after `end` are not looked
-        // for (the batch's rule looks both ways). PyShoe 2017-11-22-11-52-02
-        // at 15.1 s: a standstill closed the stance at 14.7 s and the last
-        // step's push-off (windowed rate 2.0 rad/s, 0.4 s after the still
-        // run) was read as a mid-stance, the stride 59 cm short of VICON.
+        // (a still run's end); after it, the still samples the history
+        // holds (the stance is closed once it holds `still_exclusion_s`
+        // after `m`: [`close_due`](Self::close_due)). PyShoe
+        // 2017-11-22-11-52-02 at 15.1 s: a standstill closed the stance
+        // at 14.7 s and the last step's push-off (windowed rate 2.0
+        // rad/s, 0.4 s after the still run) was read as a mid-stance, the
+        // stride 59 cm short of VICON. After: PyShoe 2017-11-22-11-37-47
+        // at 6.7 and 8.1 s, a slow shuffle's swing whose rate reverses
+        // (0.9–1.2 rad/s) 0.3–0.45 s before the next still run: read as
+        // stances, strides 0.6–1.0 m short of the batch and VICON.
         let last_still = self.previous.and_then(|p| p.last_still());
         if last_still.is_some_and(|l| m.abs_diff(l) <= self.still_exclusion) {
+            return None;
+        }
+        if self.first_still(ring, m + 1, m + self.still_exclusion + 1).is_some() {
             return None;
         }
         let limit = ring.get(m)?.gyro_rad_s() * s.stance_spread as f32;
@@ -320,6 +321,30 @@ impl Strapdown {
         };
         let (lo, hi) = spread_around(m, from, end, near);
         Some(run(lo, hi + 1, false))
+    }
+
+    /// The first still sample of `[from, end)` the history holds.
+    #[inline(never)]
+    fn first_still<const N: usize>(&self, ring: &Ring<Slot, N>, from: u64, end: u64) -> Option<u64> {
+        let still_max = self.still_gyro_max;
+        (from..end).find(|&k| {
+            ring.get(k)
+                .is_some_and(|x| x.gyro_rad_s() < still_max && x.flags() & STILL_ACC != 0)
+        })
+    }
+
+    /// The aligned sample from which the stance before the mid-swing peak
+    /// `peak` can be closed: once the history holds `still_exclusion_s`
+    /// after its least-rotating instant (the still exclusion's look
+    /// forward, [`find_stance`](Self::find_stance)); at once when the
+    /// interval has a still sample (a still run is the stance) or no
+    /// candidate.
+    pub fn close_due<const N: usize>(&self, ring: &Ring<Slot, N>, peak: u64) -> u64 {
+        let from = (self.interval_start + 1).max(ring.oldest());
+        if self.first_still(ring, from, peak).is_some() {
+            return 0;
+        }
+        least_rotating(ring, from, peak, self.stance_gyro_max).map_or(0, |m| m + self.still_exclusion)
     }
 
     /// A mid-swing peak was confirmed at `peak` (the newest aligned sample
@@ -535,6 +560,20 @@ impl StanceRun {
     }
 }
 
+/// The least-rotating sample of `[from, end)` whose window is level and
+/// still (the batch's mid-stance candidate, `crate::stance`), the windowed
+/// rate under `stance_max`; the earliest of equals.
+#[inline(never)]
+fn least_rotating<const N: usize>(ring: &Ring<Slot, N>, from: u64, end: u64, stance_max: f32) -> Option<u64> {
+    let ok = |x: &Slot| x.gyro_rad_s() < stance_max && x.flags() & STANCE_ACC != 0;
+    (from..end)
+        .filter(|&k| ring.get(k).is_some_and(ok))
+        .min_by(|&a, &b| {
+            let g = |k: u64| ring.get(k).map_or(u16::MAX, |x| x.gyro_rate());
+            g(a).cmp(&g(b))
+        })
+}
+
 fn run(start: u64, end: u64, still: bool) -> StanceRun {
     StanceRun {
         start,
@@ -553,15 +592,17 @@ mod tests {
     /// The swings read from a history at 400 Hz: a still run [0, 200)
     /// closed by a standstill at 201, a push-off dip of the windowed rate
     /// to 2 rad/s (level and still by the acceleration) at `dip`, a
-    /// mid-swing peak at `dip + 90`, a still run [dip + 140, dip + 340)
-    /// closed at its end; the mid-stance instants of the swings read.
-    fn instants_with_dip_at(dip: u64) -> [Option<(u64, u64)>; 3] {
+    /// mid-swing peak at `dip + 90`, a still run of 200 samples from
+    /// `dip + after` closed at its end; the mid-stance instants of the
+    /// swings read, and when the peak's stance was due
+    /// ([`Strapdown::close_due`]).
+    fn instants_with_dip_at(dip: u64, after: u64) -> ([Option<(u64, u64)>; 3], u64) {
         let settings = StreamSettings::new(SensorFrameSettings::SIANA);
         let mut s = Strapdown::new(&settings, 400.0, Q::IDENTITY, 400);
         let mut ring: Ring<Slot, 1080> = Ring::new(Slot::default());
-        let end = dip + 340;
+        let end = dip + after + 200;
         for k in 0..end {
-            let still = k < 200 || k >= dip + 140;
+            let still = k < 200 || k >= dip + after;
             let gyro_rms = match k {
                 _ if still => Slot::pack(0.05, STILL_ACC | STANCE_ACC),
                 _ if k.abs_diff(dip) <= 3 => Slot::pack(2.0 + 0.1 * k.abs_diff(dip) as f32, STANCE_ACC),
@@ -571,13 +612,17 @@ mod tests {
         }
         let mut out = [None; 3];
         let mut n = 0;
+        let mut due = 0;
         for (close, now, parked) in [(201, 201, true), (dip + 90, dip + 100, false), (end, end - 1, true)] {
+            if close == dip + 90 {
+                due = s.close_due(&ring, close);
+            }
             for w in s.close_stance(&mut ring, close, now, parked).into_iter().flatten() {
                 out[n] = Some(w.instants);
                 n += 1;
             }
         }
-        out
+        (out, due)
     }
 
     #[test]
@@ -585,11 +630,18 @@ mod tests {
         // Within `still_exclusion_s` (0.5 s: 200 samples) of the still
         // run's last sample (200): the batch skips it; one swing from
         // still run to still run.
-        let near = instants_with_dip_at(300);
+        let (near, _) = instants_with_dip_at(300, 140);
         assert_eq!(near, [Some((100, 540)), None, None]);
-        // Beyond it, the least-rotating rule's stance, as the batch's.
-        let far = instants_with_dip_at(500);
+        // Beyond it both ways, the least-rotating rule's stance, as the
+        // batch's, due once the history holds the exclusion after it.
+        let (far, due) = instants_with_dip_at(500, 240);
         assert_eq!(far[0], Some((100, 500)));
-        assert_eq!(far[1], Some((500, 740)));
+        assert_eq!(far[1], Some((500, 840)));
+        assert_eq!(due, 700);
+        // Within it of the next still run's first sample (140 samples
+        // after the dip): the batch's look forward skips it too.
+        let (before, due) = instants_with_dip_at(500, 140);
+        assert_eq!(before, [Some((100, 740)), None, None]);
+        assert_eq!(due, 700);
     }
 }
