@@ -173,10 +173,11 @@ impl<X: Fn(usize) -> f64> Signal for LowPassed<X> {
 #[cfg(feature = "alloc")]
 /// The impact signal: Σ over the accelerometer axes of |high-passed a|,
 /// summed in axis order. The three axes are filtered side by side, each
-/// sample read once ([`sosfiltfilt_lanes_of`], each axis the bits of its
-/// own filter; issue 21: three filters of one axis each read every sample
-/// three times, 342 instructions a sample on the simulated 10-minute run,
-/// callgrind), and summed as the backward pass goes: the one
+/// sample read twice, by the forward pass and by its block's re-run
+/// before the backward pass ([`sosfiltfilt_lanes_of`], each axis the bits
+/// of its own filter; issue 21: three filters of one axis each read every
+/// sample three times, 342 instructions a sample on the simulated
+/// 10-minute run, callgrind), and summed as the backward pass goes: the one
 /// whole-recording array of the sum (the lanes' three were the process's
 /// peak, 24 B a sample: massif, 1-hour run).
 fn burst_signal<S: ImuSamples + ?Sized>(
