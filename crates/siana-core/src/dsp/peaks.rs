@@ -71,8 +71,12 @@ fn local_maxima_of(n: usize, x: impl Fn(usize) -> f64) -> Vec<LocalMaximum> {
         return out;
     }
     let i_max = n - 1;
-    // `before` is x(i − 1): each sample is read once outside plateaus (a
-    // signal made on the fly makes a value per read).
+    // `before` is x(i − 1), carried so that a sample is not read again as
+    // the next one's left neighbour (a signal made on the fly makes a value
+    // per read). After a rise the samples read ahead (`next`, through a
+    // plateau) are read once more as `xi` unless they end a peak, which the
+    // loop jumps past: a rise that is not a peak reads its next sample, or
+    // its plateau, twice.
     let mut before = x(0);
     let mut i = 1;
     while i < i_max {
