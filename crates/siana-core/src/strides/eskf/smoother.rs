@@ -132,26 +132,11 @@ fn dot(a: &[f64; M], x: &[f64; M]) -> f64 {
     (1..M).fold(a0 * x0, |s, c| s + a[c] * x[c])
 }
 
-/// The linear part of one step back through sample k + 1 (`next`, whose
-/// step has the transition `f`), in place: `x ← Fᵀ (I − K H)ᵀ x` (module
-/// doc, fact 2). `(I − K H)ᵀ x = x − Hᵀ (Kᵀ x)` changes the δv part
-/// alone; Fᵀ adds `Gᵀ x_v` to the δθ part.
-#[cfg(test)]
-fn back_linear(f: &Transition, next: &Record, x: &mut [f64; M]) {
-    if next.zero_velocity {
-        let kt = &next.stance_gain.gain_t;
-        let d = [dot(&kt[0], x), dot(&kt[1], x), dot(&kt[2], x)];
-        for (xi, di) in x.iter_mut().zip(d) {
-            *xi -= di;
-        }
-    }
-    f.transpose_apply(x);
-}
-
-/// [`back_linear`] on every column of a 6 × 6 matrix kept by rows
+/// `back_linear` (the tests' reference: one column's step back through
+/// sample k + 1) on every column of a 6 × 6 matrix kept by rows
 /// (`rows[c][j]`, entry c of column j): the block maps' gain as
 /// [`Transfer`] holds it. Each entry is the same sum in the same order as
-/// [`back_linear`] gives its column (the [`dot`]s' left-to-right folds,
+/// `back_linear` gives its column (the [`dot`]s' left-to-right folds,
 /// then `Fᵀ`), the six columns side by side, which the compiler does two
 /// at a time, where a column's own [`dot`]s are sums across one register
 /// (issue 21: a stance sample's step through the map cost ≈ 465
@@ -652,6 +637,22 @@ mod tests {
     use rand_xoshiro::Xoshiro256PlusPlus;
 
     const FS: f64 = 200.0;
+
+    /// The linear part of one step back through sample k + 1 (`next`, whose
+    /// step has the transition `f`), in place: `x ← Fᵀ (I − K H)ᵀ x` (module
+    /// doc, fact 2). `(I − K H)ᵀ x = x − Hᵀ (Kᵀ x)` changes the δv part
+    /// alone; Fᵀ adds `Gᵀ x_v` to the δθ part. The reference whose bits
+    /// `back_linear_rows` gives column by column (`the_block_maps_skip_no_bit`).
+    fn back_linear(f: &Transition, next: &Record, x: &mut [f64; M]) {
+        if next.zero_velocity {
+            let kt = &next.stance_gain.gain_t;
+            let d = [dot(&kt[0], x), dot(&kt[1], x), dot(&kt[2], x)];
+            for (xi, di) in x.iter_mut().zip(d) {
+                *xi -= di;
+            }
+        }
+        f.transpose_apply(x);
+    }
 
     /// A foot-like sequence: 0.25 s stances (σ_v = 1 cm/s) every second,
     /// random swings (±2 g, ±4 rad/s) in between; seeded.
