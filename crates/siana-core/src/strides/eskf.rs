@@ -573,8 +573,16 @@ pub(crate) fn inject(p: &mut Vec3, v: &mut Vec3, q: &mut Quat, dx: &[f64; N]) {
 /// inlined there instead of a call with a 9-entry correction built).
 #[inline(always)]
 pub(crate) fn inject_motion(v: &mut Vec3, q: &mut Quat, dx: &[f64; M]) {
-    *v += Vec3::new(dx[0], dx[1], dx[2]);
-    *q = rotation_vector(Vec3::new(dx[3], dx[4], dx[5])).mul(*q).normalized();
+    *v += motion3(dx, V);
+    *q = rotation_vector(motion3(dx, TH)).mul(*q).normalized();
+}
+
+/// [`slice3`] of a motion correction (the error state from [`V`] on), `at`
+/// indexing the whole error state.
+#[inline(always)]
+fn motion3(dx: &[f64; M], at: usize) -> Vec3 {
+    let at = at - V;
+    Vec3::new(dx[at], dx[at + 1], dx[at + 2])
 }
 
 /// The forward error-state filter: one call per sample, O(1) memory (the
