@@ -648,7 +648,11 @@ mod tests {
     /// filter, and the combination is taken per sample in lane order, for
     /// every order 1–10 (the blocks of one to four sections and the
     /// general loop), low and high pass, lengths just above the padding,
-    /// longer, and over several blocks.
+    /// longer, and over several blocks. Per design (padding p): n = p is
+    /// refused with the whole-array filter's error, n = p + 1 is the
+    /// shortest accepted, n = `LANE_BLOCK` − 2p and `2·LANE_BLOCK` − 2p make
+    /// the odd extension exactly one and two blocks, one more sample a
+    /// 1-sample last block, and n = 2·`LANE_BLOCK`.
     #[test]
     fn the_lanes_are_each_signals_own_filter_bit_for_bit() {
         let x = |k: usize, lane: usize| {
@@ -657,14 +661,19 @@ mod tests {
             libm::sin((5.0 + l) * t) + 0.2 * libm::sin((77.0 - 9.0 * l) * t)
                 + if (k + 13 * lane) % 53 < 20 { 1.0 - l } else { 0.0 }
         };
-        for n in [40, 64, 500, 3 * LANE_BLOCK + 17] {
-            for order in 1..=10 {
-                for kind in [FilterKind::LowPass, FilterKind::HighPass] {
-                    let sos = butter(order, 20.0, kind, 200.0).unwrap();
+        for order in 1..=10 {
+            for kind in [FilterKind::LowPass, FilterKind::HighPass] {
+                let sos = butter(order, 20.0, kind, 200.0).unwrap();
+                let p = sosfiltfilt_padlen(&sos);
+                let at_blocks = [LANE_BLOCK - 2 * p, 2 * LANE_BLOCK - 2 * p];
+                let at_edges = [p, p + 1, at_blocks[0], at_blocks[0] + 1, at_blocks[1], at_blocks[1] + 1];
+                for n in [40, 64, 500, 3 * LANE_BLOCK + 17, 2 * LANE_BLOCK].into_iter().chain(at_edges) {
                     let lanes = |k: usize| [x(k, 0), x(k, 1), x(k, 2)];
                     let sum = |h: [f64; 3]| libm::fabs(h[0]) + libm::fabs(h[1]) + libm::fabs(h[2]);
-                    if n <= sosfiltfilt_padlen(&sos) {
-                        assert!(sosfiltfilt_lanes_of(&sos, n, lanes, sum).is_err());
+                    if n <= p {
+                        let e = sosfiltfilt_lanes_of(&sos, n, lanes, sum).unwrap_err();
+                        let whole = sosfiltfilt_of(&sos, n, |k| x(k, 0)).unwrap_err();
+                        assert_eq!(e, whole, "{n} {order} {kind:?}");
                         continue;
                     }
                     let got = sosfiltfilt_lanes_of(&sos, n, lanes, sum).unwrap();
