@@ -300,7 +300,7 @@ pub fn accelerometer_offset(
 /// mid-stance), the offset across gravity from the strides chained from
 /// the standing rest `rest` (samples): [`rest_chained_offset_fit`] on the
 /// strides after the rest whose ends are both at rest
-/// ([`strides_at_rest`]), the gyro less `gyro_bias` with its clipped peaks
+/// (`strides_at_rest`), the gyro less `gyro_bias` with its clipped peaks
 /// restored, and the restoration's SD over the strides
 /// (`Declipped::restoration_sd_rad`). Used or not is the caller's.
 pub fn rest_chained_offset(

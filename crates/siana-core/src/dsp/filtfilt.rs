@@ -202,7 +202,7 @@ fn filtered_extension<T: Lanes>(
 /// massif, 1-hour run): the forward pass keeps its state before every
 /// [`LANE_BLOCK`] samples, and the backward pass filters each block
 /// forward again from it before it filters it back and combines it
-/// ([`lanes_in_blocks`]): the output alone, 8 B a sample, for a second
+/// (`lanes_in_blocks`): the output alone, 8 B a sample, for a second
 /// read and forward pass of each sample. (Keeping two of three lanes'
 /// forward outputs and filtering only the third again, 16 B a sample,
 /// cost more, not less: 1,162 instructions a sample for the events stage
@@ -222,7 +222,7 @@ pub fn sosfiltfilt_lanes_of<const L: usize>(
     }
 }
 
-/// Samples per block of [`lanes_in_blocks`]: the forward state kept per
+/// Samples per block of `lanes_in_blocks`: the forward state kept per
 /// block is `2·K·L` values (two sections, three lanes: 96 B, 0.1 B a
 /// sample), the block filtered again is held as `LANE_BLOCK · L` values.
 pub const LANE_BLOCK: usize = 1024;

@@ -336,7 +336,7 @@ impl Strapdown {
     /// The aligned sample from which the stance before the mid-swing peak
     /// `peak` can be closed: once the history holds `still_exclusion_s`
     /// after its least-rotating instant (the still exclusion's look
-    /// forward, [`find_stance`](Self::find_stance)); at once when the
+    /// forward, `find_stance`); at once when the
     /// interval has a still sample (a still run is the stance) or no
     /// candidate.
     pub fn close_due<const N: usize>(&self, ring: &Ring<Slot, N>, peak: u64) -> u64 {
