@@ -36,7 +36,7 @@ use crate::sensor::STANDARD_GRAVITY_M_S2;
 use crate::stance::{one_stance, spread_around, StanceSettings};
 use crate::strides::integration::StrideMotion;
 use crate::strides::clip_restore::{ClipRuns, Level};
-use crate::strides::readout::{read_swing, TiltPrior};
+use crate::strides::readout::{horizontal_var, read_swing, TiltPrior};
 
 use crate::dsp::ring::Ring;
 use crate::math32::{add, cross, f32_above, norm, scale, sub, Q, V3};
@@ -370,7 +370,7 @@ impl Strapdown {
                 let pins = (a.last_still().unwrap_or(a.instant), stance.first_still().unwrap_or(stance.instant));
                 let (dt, h) = (self.dt, self.pivot_height_m);
                 let tilt = self.tilt_prior(pins);
-                self.restore_clipped(ring, pins, peak, now, &tilt);
+                self.restore_clipped(ring, (a.instant, stance.instant), pins, peak, now, &tilt);
                 let read = read_swing(Slot::swings(ring), a.instant, stance.instant, pins, dt, h, tilt);
                 read.map(|(motion, length_m, heading_rad)| SwingMotion {
                     gap: (a.end, stance.start),
@@ -419,6 +419,7 @@ impl Strapdown {
     fn restore_clipped<const N: usize>(
         &mut self,
         ring: &mut Ring<Slot, N>,
+        instants: (u64, u64),
         pins: (u64, u64),
         peak: u64,
         now: u64,
@@ -430,12 +431,12 @@ impl Strapdown {
             return;
         };
         let f = ramp.first.max(pins.0);
-        let slot = |k: u64| ring.get(k).map(|x| (x.swing_sample().v_m_s, x.var_m2_s2));
-        if let (Some((va, var_a)), Some((vf, _)), Some((vb, var_b))) = (slot(pins.0), slot(f), slot(pins.1)) {
+        let v = |k: u64| ring.get(k).map(|x| x.swing_sample().v_m_s);
+        if let (Some(va), Some(vf), Some(vb)) = (v(pins.0), v(f), v(pins.1)) {
             let t = pins.1.saturating_sub(f) as u32 as f32 * self.dt;
             // The horizontal error variance the readout shares the rest by.
-            let big_t = pins.1.saturating_sub(pins.0) as u32 as f32 * self.dt;
-            let readout_var = var_b - var_a + tilt.ramp_cov(big_t, big_t);
+            let (a, b) = instants;
+            let readout_var = horizontal_var(Slot::swings(ring), a, b, pins, self.dt, tilt);
             let amplitude = ramp.amplitude(va, vf, vb, t, readout_var);
             if amplitude == [0.0; 3] {
                 // No re-levelling yet (θ = 0, so σ = 0) or nothing to share.

@@ -459,6 +459,49 @@ impl TiltPrior {
     }
 }
 
+/// The samples a swing read between the instants `a ≤ b` pins its
+/// strapdown velocity at, within `[a, b]`: the last of the stance before
+/// the swing and the first of the stance after it ([`read_swing`]);
+/// outside them the foot stands and only rolls.
+fn clamped_pins(a: u64, b: u64, pins: (u64, u64)) -> (u64, u64) {
+    let pa = pins.0.clamp(a, b);
+    (pa, pins.1.clamp(pa, b))
+}
+
+fn sample_var(sample: &impl Fn(u64) -> Option<SwingSample>, k: u64) -> f32 {
+    sample(k).map_or(0.0, |x| x.var_m2_s2)
+}
+
+/// The variance of the velocity error found at the closing pin b′ (pins
+/// clamped): the accelerometer's random walk accumulated from a′ (every
+/// axis), and the gravity a tilt error leaks over the swing ([`TiltPrior`],
+/// horizontally), m²/s².
+fn pinned_var(
+    sample: &impl Fn(u64) -> Option<SwingSample>,
+    (pa, pb): (u64, u64),
+    dt: f32,
+    tilt: &TiltPrior,
+) -> (f32, f32) {
+    let big_t = pb.saturating_sub(pa) as u32 as f32 * dt;
+    (sample_var(sample, pb) - sample_var(sample, pa), tilt.ramp_cov(big_t, big_t))
+}
+
+/// The horizontal error variance `D` that [`read_swing`] between the
+/// instants `a ≤ b` shares the residual at the pins by, m²/s²: the random
+/// walk's and the tilt's ([`pinned_var`], the pins clamped as the readout
+/// clamps them).
+pub fn horizontal_var(
+    sample: impl Fn(u64) -> Option<SwingSample>,
+    a: u64,
+    b: u64,
+    pins: (u64, u64),
+    dt: f32,
+    tilt: &TiltPrior,
+) -> f32 {
+    let (walk, tilt_var) = pinned_var(&sample, clamped_pins(a, b, pins), dt, tilt);
+    walk + tilt_var
+}
+
 /// One stride of a strapdown integration read between the mid-stance
 /// instants `a ≤ b` of a bounded store (the streaming driver's history:
 /// `sample(k)`, `None` where it no longer holds k): its velocities
@@ -514,29 +557,21 @@ pub fn read_swing(
     if b < a {
         return None;
     }
-    // The samples the strapdown velocity is pinned at: the last of the
-    // stance before the swing and the first of the stance after it
-    // (within [a, b]); outside them the foot stands and only rolls.
-    let pa = pins.0.clamp(a, b);
-    let pb = pins.1.clamp(pa, b);
+    let (pa, pb) = clamped_pins(a, b, pins);
     let v = |k: u64| sample(k).map(|x| x.v_m_s);
     let va = v(pa)?;
     let vb = v(pb)?;
     v(a)?;
-    let var = |k: u64| sample(k).map_or(0.0, |x| x.var_m2_s2);
-    let (var_a, var_b) = (var(pa), var(pb));
+    let var_a = sample_var(&sample, pa);
     let span = (pb - pa) as u32 as f32;
     let drift = sub(vb, va);
     // Where the velocity error was made: its covariance with the error
     // found at the pin b′ over that error's variance (the RTS smoother's
-    // answer for an error known at both pins, zero at a′): the random walk
-    // of the accelerometer's error, the variance accumulated by sample k,
-    // vertically; horizontally also the gravity a tilt error leaks
-    // ([`TiltPrior`]), a ramp. Linear in time if neither.
-    let total = var_b - var_a;
+    // answer for an error known at both pins, zero at a′; [`pinned_var`]).
+    // Linear in time if there is none.
+    let (total, tilt_total) = pinned_var(&sample, (pa, pb), dt, &tilt);
     let big_t = span * dt;
     let [c1, c2, c3] = tilt.ramp_polynomial(big_t);
-    let tilt_total = tilt.ramp_cov(big_t, big_t);
     // Reciprocals once: the shares are read twice per sample.
     let inv_span = 1.0 / span;
     let inv_v = if total > 0.0 { 1.0 / total } else { 0.0 };
