@@ -136,6 +136,12 @@ impl InertialMap {
         }
     }
     /// One raw accelerometer reading in the inertial frame.
+    // `#[inline]`: copied into every codegen unit, so the detectors' loops
+    // inline it (`acc_at`) wherever the crate's partition puts them (a
+    // helper added to dsp/filtfilt.rs moved the partition and left it a
+    // call in `detect_stances_of` and `measure_swings`: +66 instructions
+    // a sample, callgrind, the bench's 10-minute run).
+    #[inline]
     pub fn acc(&self, a_raw: Vec3) -> Vec3 {
         match &self.acc {
             Some(m) => m.apply(a_raw),
