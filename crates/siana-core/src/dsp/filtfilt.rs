@@ -246,14 +246,11 @@ fn lanes_in_blocks<const L: usize, const K: usize>(
     let whole = n + 2 * edge;
     let zi = sosfilt_zi(sos);
     let sections: [Section; K] = core::array::from_fn(|i| sos.sections[i]);
-    let scaled = |v: [f64; L]| -> [[[f64; L]; 2]; K] {
-        core::array::from_fn(|i| [v.scale(zi[i][0]), v.scale(zi[i][1])])
-    };
     let ext = |j: usize| extended(&x, n, edge, j);
     let span = |c: usize| c * LANE_BLOCK..((c + 1) * LANE_BLOCK).min(whole);
     let blocks = whole.div_ceil(LANE_BLOCK);
     let mut starts = Vec::with_capacity(blocks);
-    let mut state = scaled(ext(0));
+    let mut state = scaled_k(&zi, ext(0));
     let mut last = [0.0; L];
     for c in 0..blocks {
         starts.push(state);
@@ -263,11 +260,11 @@ fn lanes_in_blocks<const L: usize, const K: usize>(
     }
     let mut out = alloc::vec![0.0; n];
     let mut block: Vec<[f64; L]> = Vec::with_capacity(LANE_BLOCK.min(whole));
-    let mut back = scaled(last);
+    let mut back = scaled_k(&zi, last);
     for (c, start) in starts.into_iter().enumerate().rev() {
         let mut state = start;
         block.clear();
-        block.extend(span(c).map(|j| step_k(&sections, &mut state, ext(j))));
+        forward_k(&sections, &mut state, span(c), ext, &mut block);
         for (j, &v) in span(c).zip(&block).rev() {
             let y = step_k(&sections, &mut back, v);
             // The padding's outputs are filtered, not kept.
@@ -360,20 +357,18 @@ fn filter_both_ways<T: Lanes>(
         3 => both_ways::<_, 3>(sos, &zi, y, chunk, record),
         4 => both_ways::<_, 4>(sos, &zi, y, chunk, record),
         _ => {
-            let scaled = |v: T| -> Vec<[T; 2]> {
-                zi.iter().map(|z| [v.scale(z[0]), v.scale(z[1])]).collect()
-            };
+            let start = |v: T| -> Vec<[T; 2]> { zi.iter().map(|z| scaled(z, v)).collect() };
             let (Some(&first), Some(_)) = (y.first(), y.last()) else {
                 return;
             };
-            let mut state = scaled(first);
+            let mut state = start(first);
             for (c, block) in y.chunks_mut(chunk).enumerate() {
                 record(Pass::Forward, c, &state);
                 for v in block.iter_mut() {
                     *v = step(sos, &mut state, *v);
                 }
             }
-            let mut state = scaled(y[y.len() - 1]);
+            let mut state = start(y[y.len() - 1]);
             for (c, block) in y.chunks_mut(chunk).enumerate().rev() {
                 record(Pass::Backward, c, &state);
                 for v in block.iter_mut().rev() {
@@ -395,6 +390,40 @@ fn step_k<T: Lanes, const K: usize>(sections: &[Section; K], state: &mut [[T; 2]
     x_cur
 }
 
+/// A pass's start: each section's `zi` scaled by the pass's first sample
+/// `v` (scipy's `zi · x[0]`).
+#[inline(always)]
+fn scaled<T: Lanes>(z: &SectionState, v: T) -> [T; 2] {
+    [v.scale(z[0]), v.scale(z[1])]
+}
+
+/// [`scaled`] for a design of `K` sections, in a fixed-size array.
+#[inline(always)]
+fn scaled_k<T: Lanes, const K: usize>(zi: &[SectionState], v: T) -> [[T; 2]; K] {
+    core::array::from_fn(|i| scaled(&zi[i], v))
+}
+
+/// The forward pass from a kept `state` over the samples `x` gives at
+/// `range`, appended to `out` ([`step_k`]: the bits of the whole pass).
+#[inline(always)]
+fn forward_k<T: Lanes, const K: usize>(
+    sections: &[Section; K],
+    state: &mut [[T; 2]; K],
+    range: core::ops::Range<usize>,
+    x: impl Fn(usize) -> T,
+    out: &mut Vec<T>,
+) {
+    out.extend(range.map(|j| step_k(sections, state, x(j))));
+}
+
+/// The backward pass from `state` over `values` in place, last first.
+#[inline(always)]
+fn backward_k<T: Lanes, const K: usize>(sections: &[Section; K], state: &mut [[T; 2]; K], values: &mut [T]) {
+    for v in values.iter_mut().rev() {
+        *v = step_k(sections, state, *v);
+    }
+}
+
 /// [`filter_both_ways`] for a design of `K` sections (`sos.sections.len()
 /// == K`): [`step`] with fixed-size arrays.
 fn both_ways<T: Lanes, const K: usize>(
@@ -405,13 +434,10 @@ fn both_ways<T: Lanes, const K: usize>(
     record: &mut Record<'_, T>,
 ) {
     let sections: [Section; K] = core::array::from_fn(|i| sos.sections[i]);
-    let scaled = |v: T| -> [[T; 2]; K] {
-        core::array::from_fn(|i| [v.scale(zi[i][0]), v.scale(zi[i][1])])
-    };
     let Some(&first) = y.first() else {
         return;
     };
-    let mut state = scaled(first);
+    let mut state = scaled_k(zi, first);
     for (c, block) in y.chunks_mut(chunk).enumerate() {
         record(Pass::Forward, c, &state);
         for v in block.iter_mut() {
@@ -421,12 +447,10 @@ fn both_ways<T: Lanes, const K: usize>(
     let Some(&last) = y.last() else {
         return;
     };
-    let mut state = scaled(last);
+    let mut state = scaled_k(zi, last);
     for (c, block) in y.chunks_mut(chunk).enumerate().rev() {
         record(Pass::Backward, c, &state);
-        for v in block.iter_mut().rev() {
-            *v = step_k(&sections, &mut state, *v);
-        }
+        backward_k(&sections, &mut state, block);
     }
 }
 
@@ -549,11 +573,9 @@ impl<X: Fn(usize) -> f64> FiltfiltStates<X> {
     ) {
         let sections: [Section; K] = core::array::from_fn(|i| self.sos.sections[i]);
         let mut state: [SectionState; K] = core::array::from_fn(|i| self.forward[states.start + i]);
-        values.extend(range.map(|j| step_k(&sections, &mut state, self.extended(j))));
+        forward_k(&sections, &mut state, range, |j| self.extended(j), values);
         let mut state: [SectionState; K] = core::array::from_fn(|i| self.backward[states.start + i]);
-        for v in values.iter_mut().rev() {
-            *v = step_k(&sections, &mut state, *v);
-        }
+        backward_k(&sections, &mut state, values);
     }
 }
 
@@ -595,14 +617,12 @@ mod tests {
                 let edge = sosfiltfilt_padlen(&sos);
                 let mut want = odd_ext(n, |k| x[k], edge);
                 let zi = sosfilt_zi(&sos);
-                let scaled = |v: f64| -> Vec<SectionState> {
-                    zi.iter().map(|z| [z[0] * v, z[1] * v]).collect()
-                };
-                let mut state = scaled(want[0]);
+                let start = |v: f64| -> Vec<SectionState> { zi.iter().map(|z| scaled(z, v)).collect() };
+                let mut state = start(want[0]);
                 for v in want.iter_mut() {
                     *v = step(&sos, &mut state, *v);
                 }
-                let mut state = scaled(want[want.len() - 1]);
+                let mut state = start(want[want.len() - 1]);
                 for v in want.iter_mut().rev() {
                     *v = step(&sos, &mut state, *v);
                 }
