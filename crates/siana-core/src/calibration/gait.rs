@@ -140,6 +140,7 @@ use alloc::vec::Vec;
 
 use crate::calibration::accelerometer::{closed_form, loss, GRAVITY_MG};
 use crate::calibration::gait_closure::{fit_closure, rotated_integrals};
+pub use crate::calibration::acc_offset_fit::{AccOffsetFit, MAX_ACC_OFFSET_M_S2, MAX_STANCE_SPEED_CHANGE_M_S};
 use crate::calibration::gait_offset_closure::{rest_chained_offset_fit, ChainedFit};
 use crate::calibration::Calibration;
 use crate::math::{Mat3, Quat, Vec3};
@@ -267,15 +268,6 @@ fn stride_pairs(stances: &[Stance], fs: f64) -> Vec<(usize, usize)> {
         .collect()
 }
 
-/// Largest accelerometer offset accepted from the gait, m/s²: twice the
-/// norm of ±150 mG on every axis (0.26 g); a larger one is a failed fit.
-/// Not the class's norm itself: a recording with ±150 mG added to its
-/// sensor's own offset (PyShoe 2017-12-15-18-00-13 + (150, 150, 150) mG,
-/// `calibration_variants`) fits beyond it, and refused it reads −17.8 %
-/// against +2.9 % (a tighter bound is not what keeps a gyro scale out:
-/// [`accelerometer_offset`]'s joint fit does).
-pub const MAX_ACC_OFFSET_M_S2: f64 = 0.52 * STANDARD_GRAVITY_M_S2;
-
 /// The accelerometer offset o across gravity `g_hat` (sensor axes) from
 /// the strides between `stances` (module docs, 4), with the gyro offset
 /// `gyro_bias` (the gyro's clipped peaks restored first,
@@ -319,32 +311,6 @@ pub fn rest_chained_offset(
     let span = rest.end..after.last().map_or(rest.end, |p| p.1);
     let sd = gyr.restoration_sd_rad(span, dt);
     rest_chained_offset_fit(acc, &gyr, rest, &after, dt, gyro_bias, sd)
-}
-
-/// The joint fit behind [`accelerometer_offset`], accepted or not.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct AccOffsetFit {
-    /// The offset across gravity, m/s² (sensor axes).
-    pub offset_m_s2: Vec3,
-    /// The gyro's common scale error fitted with it (dimensionless; the
-    /// gyro read as (1 + κ) ω): a nuisance, not used.
-    pub gyro_scale_error: f64,
-    /// The offset's standard error from the strides' scatter, m/s².
-    pub offset_se_m_s2: f64,
-    /// Strides fitted.
-    pub strides: usize,
-}
-
-impl AccOffsetFit {
-    /// The offset is used: its standard error below a consumer part's 1σ
-    /// offset (`strides::inertial::ACC_OFFSET_SIGMA_G`, 20 mG: the
-    /// measurement says more than the prior) and its norm within
-    /// [`MAX_ACC_OFFSET_M_S2`].
-    pub fn accepted(&self) -> bool {
-        let prior = ACC_OFFSET_SIGMA_G * STANDARD_GRAVITY_M_S2;
-        // NaN fails too.
-        self.offset_se_m_s2 <= prior && self.offset_m_s2.norm() <= MAX_ACC_OFFSET_M_S2
-    }
 }
 
 /// [`accelerometer_offset`]'s fit with its standard error, whether
@@ -694,14 +660,6 @@ fn strapdown_gravity<G: core::ops::Index<usize, Output = Vec3> + ?Sized>(
     (!each.is_empty())
         .then(|| each.iter().fold(Vec3::ZERO, |s, &g| s + g) * (1.0 / each.len() as f64))
 }
-
-/// Largest change of velocity between the two ends of a stride, m/s, for
-/// both ends to count as mid-stances: a foot at mid-stance moves at the
-/// lever arm times its roll rate (0.1 m × 0.3–0.8 rad/s on the PyShoe
-/// jogs: ≤ 0.1 m/s), a swinging foot at least at the walker's speed
-/// (≥ 1 m/s, even at the swing's slow turn, where the stance detector can
-/// read a "mid-stance" when a recording starts or ends in a swing).
-pub const MAX_STANCE_SPEED_CHANGE_M_S: f64 = 0.5;
 
 /// The strides of `pairs` whose ends are both at rest: the speed change
 /// `T ‖g_k − g‖` from each stride's gravity ([`stride_gravities`]) against

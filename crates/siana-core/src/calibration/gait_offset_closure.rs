@@ -77,7 +77,7 @@
 use alloc::vec::Vec;
 use core::ops::{Index, Range};
 
-use crate::calibration::gait::{AccOffsetFit, MAX_STANCE_SPEED_CHANGE_M_S};
+use crate::calibration::acc_offset_fit::{AccOffsetFit, MAX_STANCE_SPEED_CHANGE_M_S};
 use crate::calibration::least_squares::{dilution, normal_equations, solve};
 use crate::math::{Quat, Vec3};
 use crate::sensor::STANDARD_GRAVITY_M_S2;

@@ -1,6 +1,8 @@
 //! Phase I — in-place calibration from a standing rest (SPEC §3).
 
 #[cfg(feature = "alloc")]
+pub mod acc_offset_fit;
+#[cfg(feature = "alloc")]
 pub mod accelerometer;
 pub mod closed_form;
 pub mod device_model;
