@@ -147,7 +147,6 @@ use crate::math::{Mat3, Quat, Vec3};
 use crate::sensor::{ImuSeries, STANDARD_GRAVITY_M_S2};
 use crate::stance::{detect_stance_runs_of, Stance, StanceSettings};
 use crate::strides::declip::{declip_overlay, DeclipSettings};
-use crate::strides::inertial::ACC_OFFSET_SIGMA_G;
 
 /// Fewest stances the gait calibration needs (three strides between them).
 pub const MIN_STANCES: usize = 4;

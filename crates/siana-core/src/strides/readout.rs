@@ -488,7 +488,7 @@ fn pinned_var(
 
 /// The horizontal error variance `D` that [`read_swing`] between the
 /// instants `a ≤ b` shares the residual at the pins by, m²/s²: the random
-/// walk's and the tilt's ([`pinned_var`], the pins clamped as the readout
+/// walk's and the tilt's (`pinned_var`, the pins clamped as the readout
 /// clamps them).
 pub fn horizontal_var(
     sample: impl Fn(u64) -> Option<SwingSample>,
@@ -567,7 +567,7 @@ pub fn read_swing(
     let drift = sub(vb, va);
     // Where the velocity error was made: its covariance with the error
     // found at the pin b′ over that error's variance (the RTS smoother's
-    // answer for an error known at both pins, zero at a′; [`pinned_var`]).
+    // answer for an error known at both pins, zero at a′; `pinned_var`).
     // Linear in time if there is none.
     let (total, tilt_total) = pinned_var(&sample, (pa, pb), dt, &tilt);
     let big_t = span * dt;
