@@ -24,7 +24,10 @@ STAGES = [
     ("read the input (`input::reader::read_csv` or `input::npy::read_npy`)",
      ["siana_cli::input::reader::read_csv", "siana_cli::input::npy::read_npy"]),
     ("input checks: units, plausibility (`input::check_recording`)",
-     ["siana_cli::input::check_recording"]),
+     # A file's checks (read again for the hint at a fitting preset after
+     # a failure) are inlined into `load_recording`: their `checked_ref`,
+     # which the Python package's `check_recording` calls too.
+     ["siana_cli::input::check_recording", "siana_cli::input::checked_ref"]),
     ("calibration, Phase I (`calibration::series::calibrate_series`)",
      ["siana_core::calibration::series::calibrate_series"]),
     # Since issue 21's memory steps the stances are found on the inertial

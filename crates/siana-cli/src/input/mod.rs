@@ -53,7 +53,16 @@ pub fn load_recording(
     csv: &CsvOptions,
 ) -> Result<Recording, UsageError> {
     let rec = read_samples(path, csv)?;
-    check_recording(rec, frame, &path.display().to_string())
+    let name = path.display().to_string();
+    // A regular file can be read again, for the hint at a fitting preset
+    // after a failure: the raw rows need not be kept beside the local
+    // series while it is checked (issue 21: the default preset's peak on
+    // the simulated 10-minute run, 104 B a sample of heap with the rows
+    // and times kept, massif). A pipe or a FIFO is not read twice.
+    if path.metadata().is_ok_and(|m| m.is_file()) {
+        return checked_with_hint(rec, frame, &name, Some(|| read_samples(path, csv)));
+    }
+    check_recording(rec, frame, &name)
 }
 
 /// Reads a recording's rows: a NumPy `.npy` array ([`npy`]) or a CSV file
@@ -169,22 +178,47 @@ impl UnitHint<'_> {
 /// local frame, checked for plausibility (rate, gyroscope unit, axes) or
 /// found (`--axes auto`), and a left foot mirrored to a right foot.
 pub fn check_recording(
-    mut rec: RawRecording,
+    rec: RawRecording,
     frame: &InputFrame,
     name: &str,
 ) -> Result<Recording, UsageError> {
+    checked_with_hint(
+        rec,
+        frame,
+        name,
+        None::<fn() -> Result<RawRecording, UsageError>>,
+    )
+}
+
+/// [`check_recording`], where `read_again` (if any) gives the same rows
+/// once more for the hint at a fitting preset after a failure (a file
+/// read again), so `rec`'s are not kept for it. A second read that fails
+/// leaves the error without the hint.
+fn checked_with_hint(
+    mut rec: RawRecording,
+    frame: &InputFrame,
+    name: &str,
+    read_again: Option<impl FnOnce() -> Result<RawRecording, UsageError>>,
+) -> Result<Recording, UsageError> {
     let name = name.to_string();
     // With a preset or --axes auto no hint at a fitting preset follows a
-    // failure, so nothing reads the raw rows once the local series is made
-    // from them: it is made in their place (issue 21: 48 B a sample less
-    // at the input's peak).
+    // failure; with one, the rows can be read again: either way nothing
+    // reads the raw rows once the local series is made from them, which
+    // is made in their place (issue 21: 48 B a sample less at the input's
+    // peak, and the times' 8 B).
     let hint = !(frame.preset_given || frame.axes_auto);
-    checked_ref(&mut rec, frame, &name, !hint).map_err(|e| {
+    let take_rows = !hint || read_again.is_some();
+    checked_ref(&mut rec, frame, &name, take_rows).map_err(|e| {
         // A default preset that fails: say so, and which preset fits.
         if !hint {
             return e;
         }
-        let fits = plausibility::fitting_presets(&rec, &name);
+        let fits = match read_again {
+            None => plausibility::fitting_presets(&rec, &name),
+            Some(read) => read()
+                .map(|again| plausibility::fitting_presets(&again, &name))
+                .unwrap_or_default(),
+        };
         if fits.is_empty() {
             return e;
         }
@@ -313,6 +347,29 @@ mod tests {
             .unwrap_err()
             .0;
         assert!(err.contains("--delimiter ';'"), "{err}");
+    }
+
+    /// A file is read again for the hint at a fitting preset, its rows not
+    /// kept beside the local series: the message the kept rows give.
+    #[test]
+    fn a_file_read_again_hints_the_preset_its_kept_rows_hint() {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/pyshoe-jog.csv");
+        let frame = InputFrame {
+            preset_given: false,
+            rate_given: false,
+            acc_unit_given: false,
+            gyro_unit_given: false,
+            axes_given: false,
+            ..InputFrame::from(SensorFrameSettings::SIANA)
+        };
+        let name = path.display().to_string();
+        let again = load_recording(&path, &frame, &CsvOptions::default())
+            .unwrap_err()
+            .0;
+        let rows = read_csv(&path, &CsvOptions::default()).unwrap();
+        let kept = check_recording(rows, &frame, &name).unwrap_err().0;
+        assert_eq!(again, kept);
+        assert!(again.contains("--preset pyshoe fits these data"), "{again}");
     }
 
     #[test]
