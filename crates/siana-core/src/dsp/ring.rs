@@ -80,6 +80,27 @@ impl<T: Copy, const N: usize> Ring<T, N> {
     pub fn at_slot(&self, pos: usize) -> &T {
         &self.buf[pos % N]
     }
+    /// `f` on the indices `first..=last` and their values, in order,
+    /// while it gives `Some`: `None` if it gave `None` or the ring does not
+    /// hold them all (then `f` is called on none). Slot after slot: no
+    /// range check or 64-bit index arithmetic per value.
+    #[inline(always)]
+    pub fn try_each(&self, first: u64, last: u64, mut f: impl FnMut(u64, &T) -> Option<()>) -> Option<()> {
+        if last < first {
+            return Some(());
+        }
+        if !(self.holds(first) && self.holds(last)) {
+            return None;
+        }
+        let mut i = self.slot(first);
+        // Held, so fewer than 2³² of them.
+        let count = (last - first) as u32;
+        for n in 0..=count {
+            f(first + u64::from(n), &self.buf[i])?;
+            i = if i + 1 == N { 0 } else { i + 1 };
+        }
+        Some(())
+    }
     #[inline(always)]
     pub fn get(&self, k: u64) -> Option<&T> {
         self.holds(k).then(|| &self.buf[self.slot(k)])
@@ -110,6 +131,33 @@ mod tests {
                 assert_eq!(r.back(n), k.and_then(|k| r.get(k)), "{v} {n}");
             }
         }
+    }
+
+    #[test]
+    fn try_each_is_get_over_the_run() {
+        let mut r: Ring<u32, 5> = Ring::new(0);
+        for v in 0..13u32 {
+            r.push(v);
+            for first in 0..15u64 {
+                for last in first.saturating_sub(1)..15 {
+                    let mut seen = alloc::vec::Vec::new();
+                    let all = r.try_each(first, last, |k, &x| {
+                        seen.push((k, x));
+                        Some(())
+                    });
+                    let want: Option<alloc::vec::Vec<(u64, u32)>> =
+                        (first..=last).map(|k| r.get(k).map(|&x| (k, x))).collect();
+                    match want {
+                        Some(w) => assert_eq!((all, seen), (Some(()), w), "{v} {first}..={last}"),
+                        None => assert_eq!((all, seen.len()), (None, 0), "{v} {first}..={last}"),
+                    }
+                }
+            }
+        }
+        // Stops where `f` does.
+        let mut calls = 0;
+        assert_eq!(r.try_each(9, 12, |k, _| { calls += 1; (k < 10).then_some(()) }), None);
+        assert_eq!(calls, 2);
     }
 
     #[test]

@@ -129,21 +129,51 @@ pub(crate) fn least_descending<T: PartialOrd>(
 /// for none. Both drivers' readout (`strides::readout`, `stream::motion`).
 #[inline(always)]
 pub(crate) fn forward_speeds<T: Real>(speeds: impl Iterator<Item = T>) -> (T, T, T) {
-    let (mut max, mut min, mut integral) = (-T::INFINITY, T::INFINITY, T::ZERO);
-    let mut previous: Option<T> = None;
+    let mut acc = ForwardSpeeds::new();
     for v in speeds {
-        if let Some(p) = previous {
-            integral = integral + T::of(0.5) * (v + p);
-        }
-        previous = Some(v);
-        if v > max {
-            max = v;
-        }
-        if v < min {
-            min = v;
+        acc.push(v);
+    }
+    acc.finish()
+}
+
+/// [`forward_speeds`] one speed at a time (the stream's readout pushes
+/// them from a pass over its history).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct ForwardSpeeds<T: Real> {
+    max: T,
+    min: T,
+    integral: T,
+    previous: Option<T>,
+}
+
+impl<T: Real> ForwardSpeeds<T> {
+    #[inline(always)]
+    pub(crate) fn new() -> Self {
+        ForwardSpeeds {
+            max: -T::INFINITY,
+            min: T::INFINITY,
+            integral: T::ZERO,
+            previous: None,
         }
     }
-    (max, min, integral)
+    #[inline(always)]
+    pub(crate) fn push(&mut self, v: T) {
+        if let Some(p) = self.previous {
+            self.integral = self.integral + T::of(0.5) * (v + p);
+        }
+        self.previous = Some(v);
+        if v > self.max {
+            self.max = v;
+        }
+        if v < self.min {
+            self.min = v;
+        }
+    }
+    /// `(max, min, Σ)`.
+    #[inline(always)]
+    pub(crate) fn finish(self) -> (T, T, T) {
+        (self.max, self.min, self.integral)
+    }
 }
 
 #[cfg(test)]

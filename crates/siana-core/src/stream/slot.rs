@@ -3,7 +3,7 @@
 
 use crate::dsp::ring::Ring;
 use crate::math32::{quantize_int, scale, V3};
-use crate::strides::readout::SwingSample;
+use crate::strides::readout::{SwingSample, SwingStore};
 
 /// Velocity quantum of the history, m/s (i16: ±32 m/s).
 pub const V_LSB_M_S: f32 = 1e-3;
@@ -42,6 +42,22 @@ pub struct Slot {
     pub v_mm_s: [i16; 3],
     /// Gravity-free vertical acceleration, [`AZ_LSB_M_S2`] units (cm/s²).
     pub az_cm_s2: i16,
+}
+
+/// A history as the swing readout's store ([`Slot::swings`]): its runs
+/// read slot after slot ([`Ring::try_each`]).
+#[derive(Debug, Clone, Copy)]
+pub struct Swings<'a, const N: usize>(&'a Ring<Slot, N>);
+
+impl<const N: usize> SwingStore for Swings<'_, N> {
+    #[inline(always)]
+    fn sample(&self, k: u64) -> Option<SwingSample> {
+        self.0.get(k).map(Slot::swing_sample)
+    }
+    #[inline(always)]
+    fn run(&self, first: u64, last: u64, mut f: impl FnMut(u64, SwingSample) -> Option<()>) -> Option<()> {
+        self.0.try_each(first, last, |k, x| f(k, x.swing_sample()))
+    }
 }
 
 /// Flag: acceleration deviation under `still_acc_m_s2`.
@@ -85,8 +101,9 @@ impl Slot {
         f32::from(self.wy) * FINE_LSB_RAD_S
     }
     /// The swing readout's store over a history.
-    pub fn swings<const N: usize>(ring: &Ring<Slot, N>) -> impl Fn(u64) -> Option<SwingSample> + '_ {
-        move |k| ring.get(k).map(Slot::swing_sample)
+    #[inline(always)]
+    pub fn swings<const N: usize>(ring: &Ring<Slot, N>) -> Swings<'_, N> {
+        Swings(ring)
     }
     /// Removes the velocity `r` (m/s) from the history as a ramp, `r (k −
     /// from) / (to − from)` at samples `k` in `(from, to]`, and `r` whole

@@ -11,7 +11,7 @@
 #[cfg(feature = "alloc")]
 use alloc::vec::Vec;
 
-use crate::events::signal::forward_speeds;
+use crate::events::signal::{forward_speeds, ForwardSpeeds};
 use crate::math::Vec3;
 use crate::math32::{add, dot, norm, scale, sub, V3};
 use crate::stance::Stance;
@@ -402,6 +402,33 @@ pub struct SwingSample {
     pub pitch_rate_rad_s: f32,
 }
 
+/// Where [`read_swing`] reads a swing's samples: one by index (`None`
+/// where it no longer holds it), or a run of them in order. A closure
+/// `Fn(u64) -> Option<SwingSample>` is one (its runs read index by
+/// index); the streaming driver's history reads its runs slot after slot
+/// (`stream::slot::Swings`), without an index's range check and ring
+/// arithmetic per sample.
+pub trait SwingStore {
+    fn sample(&self, k: u64) -> Option<SwingSample>;
+    /// `f` on the samples `first..=last` in order while it gives `Some`:
+    /// `None` if it gave `None`, or where the store does not hold them all
+    /// (a store may then call `f` on none of them).
+    #[inline(always)]
+    fn run(&self, first: u64, last: u64, mut f: impl FnMut(u64, SwingSample) -> Option<()>) -> Option<()> {
+        for k in first..=last {
+            f(k, self.sample(k)?)?;
+        }
+        Some(())
+    }
+}
+
+impl<F: Fn(u64) -> Option<SwingSample>> SwingStore for F {
+    #[inline(always)]
+    fn sample(&self, k: u64) -> Option<SwingSample> {
+        self(k)
+    }
+}
+
 /// What a swing's tilt error is known to be, for where [`read_swing`]
 /// puts the horizontal velocity error it finds: the attitude error δθ
 /// leaks gravity, `δv' = −[g ẑ]× δθ` (`strides::eskf`), a ramp across the
@@ -468,8 +495,8 @@ fn clamped_pins(a: u64, b: u64, pins: (u64, u64)) -> (u64, u64) {
     (pa, pins.1.clamp(pa, b))
 }
 
-fn sample_var(sample: &impl Fn(u64) -> Option<SwingSample>, k: u64) -> f32 {
-    sample(k).map_or(0.0, |x| x.var_m2_s2)
+fn sample_var(store: &impl SwingStore, k: u64) -> f32 {
+    store.sample(k).map_or(0.0, |x| x.var_m2_s2)
 }
 
 /// The variance of the velocity error found at the closing pin b′ (pins
@@ -477,13 +504,13 @@ fn sample_var(sample: &impl Fn(u64) -> Option<SwingSample>, k: u64) -> f32 {
 /// axis), and the gravity a tilt error leaks over the swing ([`TiltPrior`],
 /// horizontally), m²/s².
 fn pinned_var(
-    sample: &impl Fn(u64) -> Option<SwingSample>,
+    store: &impl SwingStore,
     (pa, pb): (u64, u64),
     dt: f32,
     tilt: &TiltPrior,
 ) -> (f32, f32) {
     let big_t = pb.saturating_sub(pa) as u32 as f32 * dt;
-    (sample_var(sample, pb) - sample_var(sample, pa), tilt.ramp_cov(big_t, big_t))
+    (sample_var(store, pb) - sample_var(store, pa), tilt.ramp_cov(big_t, big_t))
 }
 
 /// The horizontal error variance `D` that [`read_swing`] between the
@@ -491,27 +518,30 @@ fn pinned_var(
 /// walk's and the tilt's (`pinned_var`, the pins clamped as the readout
 /// clamps them).
 pub fn horizontal_var(
-    sample: impl Fn(u64) -> Option<SwingSample>,
+    store: impl SwingStore,
     a: u64,
     b: u64,
     pins: (u64, u64),
     dt: f32,
     tilt: &TiltPrior,
 ) -> f32 {
-    let (walk, tilt_var) = pinned_var(&sample, clamped_pins(a, b, pins), dt, tilt);
+    let (walk, tilt_var) = pinned_var(&store, clamped_pins(a, b, pins), dt, tilt);
     walk + tilt_var
 }
 
 /// One stride of a strapdown integration read between the mid-stance
-/// instants `a ≤ b` of a bounded store (the streaming driver's history:
-/// `sample(k)`, `None` where it no longer holds k): its velocities
+/// instants `a ≤ b` of a bounded store (the streaming driver's history,
+/// [`SwingStore`]): its velocities
 /// de-drifted between the pins, `v_c(k) = v(k) − v(a′) − s(k)·(v(b′) −
 /// v(a′))` with `s` the share of the error variance accumulated by k
 /// (Foxlin 2005), positions their trapezoid, and the stride read as
 /// [`StrideReadout`] reads one: length `‖(p_b − p_a)_xy‖`, height the
 /// highest point above `p_a`, speeds along the stride's horizontal
 /// direction; and its heading (rad from +X counter-clockwise; NaN under
-/// [`MIN_HEADING_LENGTH_M`]). `None` when the store no longer holds `a`.
+/// [`MIN_HEADING_LENGTH_M`]). `None` unless the store holds every sample
+/// of `[a, b]` (a history no longer holds `a` once the swing is old; it
+/// holds up to its newest sample, which `b`, a stance's instant or the
+/// stride's end read there, never passes).
 ///
 /// `pins` are where the strapdown velocity is pinned: the instants
 /// themselves, or for a stance that is a run of still samples its sample
@@ -546,7 +576,7 @@ pub fn horizontal_var(
 // that one call costs or saves.
 #[inline(never)]
 pub fn read_swing(
-    sample: impl Fn(u64) -> Option<SwingSample>,
+    store: impl SwingStore,
     a: u64,
     b: u64,
     pins: (u64, u64),
@@ -558,18 +588,18 @@ pub fn read_swing(
         return None;
     }
     let (pa, pb) = clamped_pins(a, b, pins);
-    let v = |k: u64| sample(k).map(|x| x.v_m_s);
+    let v = |k: u64| store.sample(k).map(|x| x.v_m_s);
     let va = v(pa)?;
     let vb = v(pb)?;
-    v(a)?;
-    let var_a = sample_var(&sample, pa);
+    let first = store.sample(a)?;
+    let var_a = sample_var(&store, pa);
     let span = (pb - pa) as u32 as f32;
     let drift = sub(vb, va);
     // Where the velocity error was made: its covariance with the error
     // found at the pin b′ over that error's variance (the RTS smoother's
     // answer for an error known at both pins, zero at a′; `pinned_var`).
     // Linear in time if there is none.
-    let (total, tilt_total) = pinned_var(&sample, (pa, pb), dt, &tilt);
+    let (total, tilt_total) = pinned_var(&store, (pa, pb), dt, &tilt);
     let big_t = span * dt;
     let [c1, c2, c3] = tilt.ramp_polynomial(big_t);
     // Reciprocals once: the shares are read twice per sample.
@@ -600,32 +630,37 @@ pub fn read_swing(
     // The forward pivot speed: in the stances the sensor's roll about its
     // ground pivot at each sample, across the swing the two pins' values
     // shared as the drift is.
-    let roll = |k: u64| sample(k).map_or(0.0, |x| -pivot_height_m * x.pitch_rate_rad_s);
-    let (e_a, e_b) = (roll(pa), roll(pb));
+    let roll = |x: &SwingSample| -pivot_height_m * x.pitch_rate_rad_s;
+    let e_a = store.sample(pa).map_or(0.0, |x| roll(&x));
+    let e_b = store.sample(pb).map_or(0.0, |x| roll(&x));
     // Sample k's de-drifted strapdown velocity and forward pivot speed
     // (one share each).
-    let at = |k: u64| -> Option<(V3, f32)> {
+    let at = |k: u64, x: &SwingSample| -> (V3, f32) {
         if k <= pa || k >= pb {
-            return Some(([0.0; 3], roll(k)));
+            return ([0.0; 3], roll(x));
         }
-        let x = sample(k)?;
         let (h, v) = share(k, x.var_m2_s2);
         let removed = [drift[0] * h, drift[1] * h, drift[2] * v];
-        Some((sub(sub(x.v_m_s, va), removed), e_a + h * (e_b - e_a)))
+        (sub(sub(x.v_m_s, va), removed), e_a + h * (e_b - e_a))
     };
     // Pass 1: positions (trapezoid) and the trapezoid of the pivot speed.
     let mut p = [0.0f32; 3];
     let mut max_z = 0.0f32;
-    let (mut prev, mut prev_pivot) = at(a)?;
+    let (mut prev, mut prev_pivot) = at(a, &first);
     let mut pivot_sum = 0.0f32;
-    for k in a + 1..=b {
-        let (c, e) = at(k)?;
+    store.run(a + 1, b, |k, x| {
+        let (c, e) = at(k, &x);
         p = add(p, scale(add(c, prev), 0.5 * dt));
         pivot_sum += 0.5 * (e + prev_pivot);
-        max_z = max_z.max(p[2]);
+        // `f32::max` without its `fmaxf` call (no VMAXNM on a Cortex-M4F):
+        // the same value, as `max_z` is never NaN.
+        if max_z < p[2] {
+            max_z = p[2];
+        }
         prev = c;
         prev_pivot = e;
-    }
+        Some(())
+    })?;
     let horizontal = [p[0], p[1], 0.0];
     let drift_length = norm(horizontal);
     let forward = if drift_length > 0.0 {
@@ -635,10 +670,15 @@ pub fn read_swing(
     };
     let pivot_m = dt * pivot_sum;
     let length = (drift_length + pivot_m).abs();
-    // Pass 2: forward speeds.
-    let speed = |k: u64| at(k).map(|(c, e)| dot(c, forward) + e);
-    // `at` is Some for every k in a..=b once it was in pass 1.
-    let (vmax, vmin, integral) = forward_speeds((a..=b).filter_map(speed));
+    // Pass 2: forward speeds (every sample of [a, b] is held: pass 1 read
+    // them).
+    let mut speeds = ForwardSpeeds::new();
+    store.run(a, b, |k, x| {
+        let (c, e) = at(k, &x);
+        speeds.push(dot(c, forward) + e);
+        Some(())
+    })?;
+    let (vmax, vmin, integral) = speeds.finish();
     let whole = (b - a) as f32;
     let motion = StrideMotion {
         forward_displacement_m: f64::from(length),
