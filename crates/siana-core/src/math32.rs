@@ -155,7 +155,10 @@ impl Q {
         // opt-level "s" the iterator and `array::map` stay loops.
         let [w, x, y, z] = self.0;
         let n = sqrtf(w * w + x * x + y * y + z * z);
-        if n > 0.0 && n.is_finite() {
+        // Positive and finite (NaN fails both) in two float comparisons:
+        // `is_finite` is integer work on the bits (≈ 10 instructions a
+        // sample on a Cortex-M4F).
+        if n > 0.0 && n < f32::INFINITY {
             Q([w / n, x / n, y / n, z / n])
         } else {
             Q::IDENTITY

@@ -472,15 +472,17 @@ fn level_tilt(mean: Vec3, up: Vec3) -> f64 {
 /// deviation `acc_dev`, or the window mean's from `g` up `level_mean`, or
 /// the sample's `level_sample`, under `bound`) and level (the mean's
 /// direction off the vertical by `tilt` under `bound`), all in m/s²
-/// (`detect_stances`).
-pub(crate) fn level_and_still<T: PartialOrd>(
+/// (`detect_stances`). Each measure after the first is computed only
+/// when the rule reads it.
+#[inline(always)]
+pub(crate) fn level_and_still<T: PartialOrd + Copy>(
     acc_dev: T,
-    level_mean: T,
-    level_sample: T,
-    tilt: T,
+    level_mean: impl FnOnce() -> T,
+    level_sample: impl FnOnce() -> T,
+    tilt: impl FnOnce() -> T,
     bound: T,
 ) -> bool {
-    (acc_dev < bound || level_mean < bound || level_sample < bound) && tilt < bound
+    (acc_dev < bound || level_mean() < bound || level_sample() < bound) && tilt() < bound
 }
 
 /// Σa, Σ‖a‖², Σ‖ω‖² over the samples `[lo, hi]` of a ring of (a, ω),
@@ -633,14 +635,20 @@ impl RunningStance {
         }
         let stance_acc = match self.up {
             Some(up) => {
+                // Each measure only when the rule reads it (most swing
+                // samples end at the sample's level, most stance samples
+                // at the window's deviation): the same values, so the
+                // same answer.
                 let mean = scale(sa, 1.0 / m);
-                let n_mean = norm(mean);
-                let tilt = if n_mean > 0.0 {
-                    norm(sub(scale(mean, G / n_mean), up))
-                } else {
-                    f32::INFINITY
+                let tilt = || {
+                    let n_mean = norm(mean);
+                    if n_mean > 0.0 {
+                        norm(sub(scale(mean, G / n_mean), up))
+                    } else {
+                        f32::INFINITY
+                    }
                 };
-                let (level_mean, level_sample) = (norm(sub(mean, up)), norm(sub(acc, up)));
+                let (level_mean, level_sample) = (|| norm(sub(mean, up)), || norm(sub(acc, up)));
                 level_and_still(acc_dev, level_mean, level_sample, tilt, stance_acc_max)
             }
             None => acc_dev < stance_acc_max,
@@ -1082,11 +1090,11 @@ mod shared_rule_tests {
     #[test]
     fn a_mid_stance_is_still_on_one_reading_and_level() {
         // Still by the window, its mean or the sample; never when tilted.
-        assert!(level_and_still(0.5, 9.0, 9.0, 0.5, 1.0));
-        assert!(level_and_still(9.0, 0.5, 9.0, 0.5, 1.0));
-        assert!(level_and_still(9.0, 9.0, 0.5, 0.5, 1.0));
-        assert!(!level_and_still(9.0, 9.0, 9.0, 0.5, 1.0));
-        assert!(!level_and_still(0.5, 0.5, 0.5, 1.5, 1.0));
+        assert!(level_and_still(0.5, || 9.0, || 9.0, || 0.5, 1.0));
+        assert!(level_and_still(9.0, || 0.5, || 9.0, || 0.5, 1.0));
+        assert!(level_and_still(9.0, || 9.0, || 0.5, || 0.5, 1.0));
+        assert!(!level_and_still(9.0, || 9.0, || 9.0, || 0.5, 1.0));
+        assert!(!level_and_still(0.5, || 0.5, || 0.5, || 1.5, 1.0));
     }
 
     /// `near_true` reads as the whole-recording mask it replaced (every

@@ -323,14 +323,25 @@ impl Strapdown {
         Some(run(lo, hi + 1, false))
     }
 
-    /// The first still sample of `[from, end)` the history holds.
+    /// The first still sample of `[from, end)` the history holds (the
+    /// held part read slot after slot, [`Ring::try_each`]).
     #[inline(never)]
     fn first_still<const N: usize>(&self, ring: &Ring<Slot, N>, from: u64, end: u64) -> Option<u64> {
         let still_max = self.still_gyro_max;
-        (from..end).find(|&k| {
-            ring.get(k)
-                .is_some_and(|x| x.gyro_rad_s() < still_max && x.flags() & STILL_ACC != 0)
-        })
+        let (lo, hi) = (from.max(ring.oldest()), end.min(ring.next_index()));
+        if lo >= hi {
+            return None;
+        }
+        let mut found = None;
+        // `try_each` stops where the closure gives `None`: at the first.
+        let _ = ring.try_each(lo, hi - 1, |k, x| {
+            let still = x.gyro_rad_s() < still_max && x.flags() & STILL_ACC != 0;
+            if still {
+                found = Some(k);
+            }
+            (!still).then_some(())
+        });
+        found
     }
 
     /// The aligned sample from which the stance before the mid-swing peak
