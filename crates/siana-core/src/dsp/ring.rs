@@ -93,9 +93,10 @@ impl<T: Copy, const N: usize> Ring<T, N> {
             return None;
         }
         let mut i = self.slot(first);
-        // Held, so fewer than 2³² of them.
-        let count = (last - first) as u32;
-        for n in 0..=count {
+        // Held, so at most N ≤ 2³² − 1 of them (`0..=count` keeps an
+        // exhaustion flag per step).
+        let count = (last - first) as u32 + 1;
+        for n in 0..count {
             f(first + u64::from(n), &self.buf[i])?;
             i = if i + 1 == N { 0 } else { i + 1 };
         }

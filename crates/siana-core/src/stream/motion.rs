@@ -82,10 +82,11 @@ pub struct SwingMotion {
 #[derive(Debug, Clone)]
 pub struct Strapdown {
     stance: StanceSettings,
-    /// `stance.still_gyro_rad_s` and `stance.stance_gyro_rad_s` as `f32`
-    /// that compare exactly as the `f64` do ([`f32_above`]).
-    still_gyro_max: f32,
-    stance_gyro_max: f32,
+    /// `stance.still_gyro_rad_s` and `stance.stance_gyro_rad_s` as the
+    /// history's windowed rates under them ([`Slot::rate_end`] of the `f32`
+    /// that compare exactly as the `f64` do, [`f32_above`]).
+    still_gyro_max: u16,
+    stance_gyro_max: u16,
     dt: f32,
     /// [`read_swing`]'s pivot height, m.
     pivot_height_m: f32,
@@ -166,8 +167,8 @@ impl Strapdown {
         let rest_s = (rest_samples.max(1) as f64 * dt) as f32;
         Strapdown {
             stance: settings.stance,
-            still_gyro_max: f32_above(settings.stance.still_gyro_rad_s),
-            stance_gyro_max: f32_above(settings.stance.stance_gyro_rad_s),
+            still_gyro_max: Slot::rate_end(f32_above(settings.stance.still_gyro_rad_s)),
+            stance_gyro_max: Slot::rate_end(f32_above(settings.stance.stance_gyro_rad_s)),
             dt: dt as f32,
             pivot_height_m: settings.pivot_height_m as f32,
             prev_acc: [0.0; 3],
@@ -277,7 +278,7 @@ impl Strapdown {
         let s = &self.stance;
         let from = from.max(ring.oldest());
         let (still_max, stance_max) = (self.still_gyro_max, self.stance_gyro_max);
-        let still = |x: &Slot| x.gyro_rad_s() < still_max && x.flags() & STILL_ACC != 0;
+        let still = |x: &Slot| x.gyro_rate() < still_max && x.flags() & STILL_ACC != 0;
         let slot = |k: u64| ring.get(k).copied();
         if let Some(first) = self.first_still(ring, from, end) {
             let mut last = first;
@@ -335,7 +336,7 @@ impl Strapdown {
         let mut found = None;
         // `try_each` stops where the closure gives `None`: at the first.
         let _ = ring.try_each(lo, hi - 1, |k, x| {
-            let still = x.gyro_rad_s() < still_max && x.flags() & STILL_ACC != 0;
+            let still = x.gyro_rate() < still_max && x.flags() & STILL_ACC != 0;
             if still {
                 found = Some(k);
             }
@@ -576,8 +577,8 @@ impl StanceRun {
 /// still (the batch's mid-stance candidate, `crate::stance`), the windowed
 /// rate under `stance_max`; the earliest of equals.
 #[inline(never)]
-fn least_rotating<const N: usize>(ring: &Ring<Slot, N>, from: u64, end: u64, stance_max: f32) -> Option<u64> {
-    let ok = |x: &Slot| x.gyro_rad_s() < stance_max && x.flags() & STANCE_ACC != 0;
+fn least_rotating<const N: usize>(ring: &Ring<Slot, N>, from: u64, end: u64, stance_max: u16) -> Option<u64> {
+    let ok = |x: &Slot| x.gyro_rate() < stance_max && x.flags() & STANCE_ACC != 0;
     (from..end)
         .filter(|&k| ring.get(k).is_some_and(ok))
         .min_by(|&a, &b| {

@@ -87,6 +87,25 @@ impl Slot {
     pub fn gyro_rate(&self) -> u16 {
         self.gyro_rms & RATE_MASK
     }
+    /// The least windowed rate, [`GYRO_LSB_RAD_S`] units, that does not
+    /// read under `limit_rad_s`: `gyro_rad_s() < limit_rad_s` exactly when
+    /// `gyro_rate() < Slot::rate_end(limit_rad_s)` (the reading is
+    /// monotone in the rate), so the history's scans compare integers
+    /// (once per setting, a binary search of the 14 bits).
+    pub fn rate_end(limit_rad_s: f32) -> u16 {
+        let under = |r: u16| f32::from(r) * GYRO_LSB_RAD_S < limit_rad_s;
+        let (mut lo, mut hi) = (0u16, RATE_MASK + 1);
+        // Invariant: every rate under `lo` reads under, none from `hi` on.
+        while lo < hi {
+            let mid = lo + (hi - lo) / 2;
+            if under(mid) {
+                lo = mid + 1;
+            } else {
+                hi = mid;
+            }
+        }
+        lo
+    }
     /// The [`STILL_ACC`] and [`STANCE_ACC`] flags.
     pub fn flags(&self) -> u8 {
         (self.gyro_rms >> 14) as u8
@@ -149,5 +168,24 @@ impl Slot {
     }
     pub fn wx_fine_rad_s(&self) -> f32 {
         f32::from(self.wx_fine) * FINE_LSB_RAD_S
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_rate_reads_under_a_limit_exactly_when_it_is_under_its_end() {
+        // The stance settings' limits, limits between and at quanta, and
+        // the special values, against every 14-bit rate.
+        let limits = [0.0, 1e-9, 0.0005, 0.001, 0.0010001, 0.6, 0.600_000_02, 2.5, 1.234_567, 16.383, 16.384, 100.0, -1.0];
+        for limit in limits.into_iter().chain([f32::NAN, f32::INFINITY, f32::NEG_INFINITY]) {
+            let end = Slot::rate_end(limit);
+            for r in 0..=RATE_MASK {
+                let x = Slot { gyro_rms: r, ..Slot::default() };
+                assert_eq!(x.gyro_rad_s() < limit, x.gyro_rate() < end, "{limit} {r}");
+            }
+        }
     }
 }
