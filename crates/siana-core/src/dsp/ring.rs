@@ -92,16 +92,47 @@ impl<T: Copy, const N: usize> Ring<T, N> {
         if !(self.holds(first) && self.holds(last)) {
             return None;
         }
-        let mut i = self.slot(first);
-        // Held, so at most N ≤ 2³² − 1 of them (`0..=count` keeps an
-        // exhaustion flag per step).
+        // Held, so at most N ≤ 2³² − 1 of them.
         let count = (last - first) as u32 + 1;
-        for n in 0..count {
+        for (n, i) in (0..count).zip(self.slots_from(first)) {
             f(first + u64::from(n), &self.buf[i])?;
-            i = if i + 1 == N { 0 } else { i + 1 };
         }
         Some(())
     }
+
+    /// `f` on each value of `first..=last` the ring holds, in order:
+    /// `for k in first..=last { if let Some(x) = get_mut(k) { f(x) } }`
+    /// slot after slot (the held indices are one run).
+    #[inline(always)]
+    pub fn each_held_mut(&mut self, first: u64, last: u64, mut f: impl FnMut(&mut T)) {
+        if let Some((lo, hi)) = self.held_part(first, last) {
+            let count = (hi - lo) as u32 + 1;
+            for (_, i) in (0..count).zip(self.slots_from(lo)) {
+                f(&mut self.buf[i]);
+            }
+        }
+    }
+
+    /// The held part of `first..=last`, if any.
+    #[inline(always)]
+    fn held_part(&self, first: u64, last: u64) -> Option<(u64, u64)> {
+        let lo = first.max(self.oldest());
+        let hi = last.min(self.next.checked_sub(1)?);
+        (lo <= hi).then_some((lo, hi))
+    }
+
+    /// The slots of the held index `first` and those after it, in order
+    /// (wrapping at `N`).
+    #[inline(always)]
+    fn slots_from(&self, first: u64) -> impl Iterator<Item = usize> {
+        let mut i = self.slot(first);
+        core::iter::repeat_with(move || {
+            let s = i;
+            i = if i + 1 == N { 0 } else { i + 1 };
+            s
+        })
+    }
+
     #[inline(always)]
     pub fn get(&self, k: u64) -> Option<&T> {
         self.holds(k).then(|| &self.buf[self.slot(k)])
@@ -153,6 +184,21 @@ mod tests {
                         None => assert_eq!((all, seen.len()), (None, 0), "{v} {first}..={last}"),
                     }
                 }
+            }
+        }
+        let mut empty: Ring<u32, 5> = Ring::new(0);
+        empty.each_held_mut(0, 3, |_| panic!("nothing is held"));
+        // Mutable: what `get_mut` over the run changes, for every run.
+        for first in 0..15u64 {
+            for last in 0..15u64 {
+                let (mut by_slot, mut by_get) = (r.clone(), r.clone());
+                by_slot.each_held_mut(first, last, |x| *x += 100);
+                for k in first..=last {
+                    if let Some(x) = by_get.get_mut(k) {
+                        *x += 100;
+                    }
+                }
+                assert_eq!(by_slot.buf, by_get.buf, "{first}..={last}");
             }
         }
         // Stops where `f` does.

@@ -469,12 +469,10 @@ impl Strapdown {
     /// and the live state, and re-levels the attitude.
     fn zero_velocity_at<const N: usize>(&mut self, ring: &mut Ring<Slot, N>, b: u64, now: u64) {
         if let Some((vb, var_b)) = ring.get(b).map(|x| (x.v_mm_s, x.var_m2_s2)) {
-            for k in b..=now {
-                if let Some(x) = ring.get_mut(k) {
-                    x.sub_velocity_mm(vb);
-                    x.var_m2_s2 -= var_b;
-                }
-            }
+            ring.each_held_mut(b, now, |x| {
+                x.sub_velocity_mm(vb);
+                x.var_m2_s2 -= var_b;
+            });
             let err = vb.map(|x| f32::from(x) * V_LSB_M_S);
             self.v = sub(self.v, err);
             self.var -= var_b;

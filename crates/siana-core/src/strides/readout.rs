@@ -529,6 +529,35 @@ pub fn horizontal_var(
     walk + tilt_var
 }
 
+/// `f(k, sample, in_swing)` on the samples `first..=b` in order, in the
+/// parts the pins `(a′, b′)` cut them into: the stance before the swing
+/// (`k ≤ a′`), the swing (`a′ < k < b′`, `in_swing`) and the stance after
+/// it (`k ≥ b′`), each part one run of the store, so that the case is
+/// decided once a part, not once a sample. `None` as [`SwingStore::run`].
+#[inline(always)]
+fn by_part(
+    store: &impl SwingStore,
+    first: u64,
+    (pa, pb): (u64, u64),
+    b: u64,
+    mut f: impl FnMut(u64, SwingSample, bool),
+) -> Option<()> {
+    store.run(first, pa, |k, x| {
+        f(k, x, false);
+        Some(())
+    })?;
+    if pa + 1 < pb {
+        store.run(pa + 1, pb - 1, |k, x| {
+            f(k, x, true);
+            Some(())
+        })?;
+    }
+    store.run(pb.max(pa + 1).max(first), b, |k, x| {
+        f(k, x, false);
+        Some(())
+    })
+}
+
 /// One stride of a strapdown integration read between the mid-stance
 /// instants `a ≤ b` of a bounded store (the streaming driver's history,
 /// [`SwingStore`]): its velocities
@@ -634,9 +663,10 @@ pub fn read_swing(
     let e_a = store.sample(pa).map_or(0.0, |x| roll(&x));
     let e_b = store.sample(pb).map_or(0.0, |x| roll(&x));
     // Sample k's de-drifted strapdown velocity and forward pivot speed
-    // (one share each).
-    let at = |k: u64, x: &SwingSample| -> (V3, f32) {
-        if k <= pa || k >= pb {
+    // (one share each): in the stances (k ≤ a′ or k ≥ b′, `in_swing`
+    // false, [`by_part`]) no strapdown velocity.
+    let at = |k: u64, x: &SwingSample, in_swing: bool| -> (V3, f32) {
+        if !in_swing {
             return ([0.0; 3], roll(x));
         }
         let (h, v) = share(k, x.var_m2_s2);
@@ -646,10 +676,11 @@ pub fn read_swing(
     // Pass 1: positions (trapezoid) and the trapezoid of the pivot speed.
     let mut p = [0.0f32; 3];
     let mut max_z = 0.0f32;
-    let (mut prev, mut prev_pivot) = at(a, &first);
+    // a ≤ a′: a stance sample.
+    let (mut prev, mut prev_pivot) = at(a, &first, false);
     let mut pivot_sum = 0.0f32;
-    store.run(a + 1, b, |k, x| {
-        let (c, e) = at(k, &x);
+    by_part(&store, a + 1, (pa, pb), b, |k, x, in_swing| {
+        let (c, e) = at(k, &x, in_swing);
         p = add(p, scale(add(c, prev), 0.5 * dt));
         pivot_sum += 0.5 * (e + prev_pivot);
         // `f32::max` without its `fmaxf` call (no VMAXNM on a Cortex-M4F):
@@ -659,7 +690,6 @@ pub fn read_swing(
         }
         prev = c;
         prev_pivot = e;
-        Some(())
     })?;
     let horizontal = [p[0], p[1], 0.0];
     let drift_length = norm(horizontal);
@@ -673,10 +703,9 @@ pub fn read_swing(
     // Pass 2: forward speeds (every sample of [a, b] is held: pass 1 read
     // them).
     let mut speeds = ForwardSpeeds::new();
-    store.run(a, b, |k, x| {
-        let (c, e) = at(k, &x);
+    by_part(&store, a, (pa, pb), b, |k, x, in_swing| {
+        let (c, e) = at(k, &x, in_swing);
         speeds.push(dot(c, forward) + e);
-        Some(())
     })?;
     let (vmax, vmin, integral) = speeds.finish();
     let whole = (b - a) as f32;
