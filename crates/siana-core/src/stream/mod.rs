@@ -323,9 +323,20 @@ impl<const N: usize> StreamAnalyzer<N> {
     /// when one completed (if two complete at once, the second comes with
     /// the next sample).
     pub fn push(&mut self, acc: [f32; 3], gyr: [f32; 3]) -> Option<StreamStride> {
-        // Written out, not `array::from_fn` (as in `push_i16`).
+        // Written out, not `array::from_fn` (as in `push_i16`). The column
+        // by comparisons, not an index: a validated frame's are 0, 1, 2
+        // (`AxisMap::validate`), and indexed, the vector went through the
+        // stack with a bounds check per axis.
         let map = |axes: &[(u8, f32); 3], v: [f32; 3]| -> V3 {
-            let c = |i: usize| v[axes[i].0 as usize] * axes[i].1;
+            let c = |i: usize| {
+                let (column, factor) = axes[i];
+                let x = match column {
+                    0 => v[0],
+                    1 => v[1],
+                    _ => v[2],
+                };
+                x * factor
+            };
             [c(0), c(1), c(2)]
         };
         let (acc, gyr) = (map(&self.acc_axes, acc), map(&self.gyr_axes, gyr));
