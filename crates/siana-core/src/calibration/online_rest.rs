@@ -217,12 +217,21 @@ impl RestCalibrator {
     /// `#[inline]`: compiled in the caller's package, so the firmware's
     /// push (opt-level 3) has it at its level while the rest of siana-core
     /// is built for size there (firmware/Cargo.toml: 3.6 instructions a
-    /// sample less than at "s", scripts/mcu.sh's run).
-    #[inline]
+    /// sample less than at "s", scripts/mcu.sh's run). The check that
+    /// the search is over is inlined into the caller's push: a call that
+    /// returns `None` for every sample after the rest cost the firmware
+    /// ≈ 25 instructions a sample (`scripts/mcu.sh`'s run).
+    #[inline(always)]
     pub fn push(&mut self, acc: V3, gyr: V3) -> Option<StreamRest> {
         if self.done {
             return None;
         }
+        self.push_searching(acc, gyr)
+    }
+
+    /// [`push`](Self::push) while the search goes on.
+    #[inline]
+    fn push_searching(&mut self, acc: V3, gyr: V3) -> Option<StreamRest> {
         let w = &mut self.window;
         w.n += 1;
         w.acc = add(w.acc, acc);
