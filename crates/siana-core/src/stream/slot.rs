@@ -179,8 +179,10 @@ mod tests {
     fn a_rate_reads_under_a_limit_exactly_when_it_is_under_its_end() {
         // The stance settings' limits, limits between and at quanta, and
         // the special values, against every 14-bit rate.
-        let limits = [0.0, 1e-9, 0.0005, 0.001, 0.0010001, 0.6, 0.600_000_02, 2.5, 1.234_567, 16.383, 16.384, 100.0, -1.0];
-        for limit in limits.into_iter().chain([f32::NAN, f32::INFINITY, f32::NEG_INFINITY]) {
+        let limits = [0.0, 1e-9, 0.0005, 0.001, 0.0010001, 0.6, 2.5, 1.234_567, 16.383, 16.384, 100.0, -1.0];
+        let next_up = |x: f32| f32::from_bits(x.to_bits() + 1);
+        let specials = [next_up(0.6), next_up(0.001), f32::NAN, f32::INFINITY, f32::NEG_INFINITY];
+        for limit in limits.into_iter().chain(specials) {
             let end = Slot::rate_end(limit);
             for r in 0..=RATE_MASK {
                 let x = Slot { gyro_rms: r, ..Slot::default() };
