@@ -80,6 +80,59 @@ impl<T: Copy, const N: usize> Ring<T, N> {
     pub fn at_slot(&self, pos: usize) -> &T {
         &self.buf[pos % N]
     }
+    /// `f` on the indices `first..=last` and their values, in order,
+    /// while it gives `Some`: `None` if it gave `None` or the ring does not
+    /// hold them all (then `f` is called on none). Slot after slot: no
+    /// range check or 64-bit index arithmetic per value.
+    #[inline(always)]
+    pub fn try_each(&self, first: u64, last: u64, mut f: impl FnMut(u64, &T) -> Option<()>) -> Option<()> {
+        if last < first {
+            return Some(());
+        }
+        if !(self.holds(first) && self.holds(last)) {
+            return None;
+        }
+        // Held, so at most N ≤ 2³² − 1 of them.
+        let count = (last - first) as u32 + 1;
+        for (n, i) in (0..count).zip(self.slots_from(first)) {
+            f(first + u64::from(n), &self.buf[i])?;
+        }
+        Some(())
+    }
+
+    /// `f` on each value of `first..=last` the ring holds, in order:
+    /// `for k in first..=last { if let Some(x) = get_mut(k) { f(x) } }`
+    /// slot after slot (the held indices are one run).
+    #[inline(always)]
+    pub fn each_held_mut(&mut self, first: u64, last: u64, mut f: impl FnMut(&mut T)) {
+        if let Some((lo, hi)) = self.held_part(first, last) {
+            let count = (hi - lo) as u32 + 1;
+            for (_, i) in (0..count).zip(self.slots_from(lo)) {
+                f(&mut self.buf[i]);
+            }
+        }
+    }
+
+    /// The held part of `first..=last`, if any.
+    #[inline(always)]
+    fn held_part(&self, first: u64, last: u64) -> Option<(u64, u64)> {
+        let lo = first.max(self.oldest());
+        let hi = last.min(self.next.checked_sub(1)?);
+        (lo <= hi).then_some((lo, hi))
+    }
+
+    /// The slots of the held index `first` and those after it, in order
+    /// (wrapping at `N`).
+    #[inline(always)]
+    fn slots_from(&self, first: u64) -> impl Iterator<Item = usize> {
+        let mut i = self.slot(first);
+        core::iter::repeat_with(move || {
+            let s = i;
+            i = if i + 1 == N { 0 } else { i + 1 };
+            s
+        })
+    }
+
     #[inline(always)]
     pub fn get(&self, k: u64) -> Option<&T> {
         self.holds(k).then(|| &self.buf[self.slot(k)])
@@ -110,6 +163,48 @@ mod tests {
                 assert_eq!(r.back(n), k.and_then(|k| r.get(k)), "{v} {n}");
             }
         }
+    }
+
+    #[test]
+    fn try_each_is_get_over_the_run() {
+        let mut r: Ring<u32, 5> = Ring::new(0);
+        for v in 0..13u32 {
+            r.push(v);
+            for first in 0..15u64 {
+                for last in first.saturating_sub(1)..15 {
+                    let mut seen = alloc::vec::Vec::new();
+                    let all = r.try_each(first, last, |k, &x| {
+                        seen.push((k, x));
+                        Some(())
+                    });
+                    let want: Option<alloc::vec::Vec<(u64, u32)>> =
+                        (first..=last).map(|k| r.get(k).map(|&x| (k, x))).collect();
+                    match want {
+                        Some(w) => assert_eq!((all, seen), (Some(()), w), "{v} {first}..={last}"),
+                        None => assert_eq!((all, seen.len()), (None, 0), "{v} {first}..={last}"),
+                    }
+                }
+            }
+        }
+        let mut empty: Ring<u32, 5> = Ring::new(0);
+        empty.each_held_mut(0, 3, |_| panic!("nothing is held"));
+        // Mutable: what `get_mut` over the run changes, for every run.
+        for first in 0..15u64 {
+            for last in 0..15u64 {
+                let (mut by_slot, mut by_get) = (r.clone(), r.clone());
+                by_slot.each_held_mut(first, last, |x| *x += 100);
+                for k in first..=last {
+                    if let Some(x) = by_get.get_mut(k) {
+                        *x += 100;
+                    }
+                }
+                assert_eq!(by_slot.buf, by_get.buf, "{first}..={last}");
+            }
+        }
+        // Stops where `f` does.
+        let mut calls = 0;
+        assert_eq!(r.try_each(9, 12, |k, _| { calls += 1; (k < 10).then_some(()) }), None);
+        assert_eq!(calls, 2);
     }
 
     #[test]

@@ -82,10 +82,11 @@ pub struct SwingMotion {
 #[derive(Debug, Clone)]
 pub struct Strapdown {
     stance: StanceSettings,
-    /// `stance.still_gyro_rad_s` and `stance.stance_gyro_rad_s` as `f32`
-    /// that compare exactly as the `f64` do ([`f32_above`]).
-    still_gyro_max: f32,
-    stance_gyro_max: f32,
+    /// `stance.still_gyro_rad_s` and `stance.stance_gyro_rad_s` as the
+    /// history's windowed rates under them ([`Slot::rate_end`] of the `f32`
+    /// that compare exactly as the `f64` do, [`f32_above`]).
+    still_gyro_max: u16,
+    stance_gyro_max: u16,
     dt: f32,
     /// [`read_swing`]'s pivot height, m.
     pivot_height_m: f32,
@@ -166,8 +167,8 @@ impl Strapdown {
         let rest_s = (rest_samples.max(1) as f64 * dt) as f32;
         Strapdown {
             stance: settings.stance,
-            still_gyro_max: f32_above(settings.stance.still_gyro_rad_s),
-            stance_gyro_max: f32_above(settings.stance.stance_gyro_rad_s),
+            still_gyro_max: Slot::rate_end(f32_above(settings.stance.still_gyro_rad_s)),
+            stance_gyro_max: Slot::rate_end(f32_above(settings.stance.stance_gyro_rad_s)),
             dt: dt as f32,
             pivot_height_m: settings.pivot_height_m as f32,
             prev_acc: [0.0; 3],
@@ -277,7 +278,7 @@ impl Strapdown {
         let s = &self.stance;
         let from = from.max(ring.oldest());
         let (still_max, stance_max) = (self.still_gyro_max, self.stance_gyro_max);
-        let still = |x: &Slot| x.gyro_rad_s() < still_max && x.flags() & STILL_ACC != 0;
+        let still = |x: &Slot| x.gyro_rate() < still_max && x.flags() & STILL_ACC != 0;
         let slot = |k: u64| ring.get(k).copied();
         if let Some(first) = self.first_still(ring, from, end) {
             let mut last = first;
@@ -323,14 +324,25 @@ impl Strapdown {
         Some(run(lo, hi + 1, false))
     }
 
-    /// The first still sample of `[from, end)` the history holds.
+    /// The first still sample of `[from, end)` the history holds (the
+    /// held part read slot after slot, [`Ring::try_each`]).
     #[inline(never)]
     fn first_still<const N: usize>(&self, ring: &Ring<Slot, N>, from: u64, end: u64) -> Option<u64> {
         let still_max = self.still_gyro_max;
-        (from..end).find(|&k| {
-            ring.get(k)
-                .is_some_and(|x| x.gyro_rad_s() < still_max && x.flags() & STILL_ACC != 0)
-        })
+        let (lo, hi) = (from.max(ring.oldest()), end.min(ring.next_index()));
+        if lo >= hi {
+            return None;
+        }
+        let mut found = None;
+        // `try_each` stops where the closure gives `None`: at the first.
+        let _ = ring.try_each(lo, hi - 1, |k, x| {
+            let still = x.gyro_rate() < still_max && x.flags() & STILL_ACC != 0;
+            if still {
+                found = Some(k);
+            }
+            (!still).then_some(())
+        });
+        found
     }
 
     /// The aligned sample from which the stance before the mid-swing peak
@@ -457,12 +469,10 @@ impl Strapdown {
     /// and the live state, and re-levels the attitude.
     fn zero_velocity_at<const N: usize>(&mut self, ring: &mut Ring<Slot, N>, b: u64, now: u64) {
         if let Some((vb, var_b)) = ring.get(b).map(|x| (x.v_mm_s, x.var_m2_s2)) {
-            for k in b..=now {
-                if let Some(x) = ring.get_mut(k) {
-                    x.sub_velocity_mm(vb);
-                    x.var_m2_s2 -= var_b;
-                }
-            }
+            ring.each_held_mut(b, now, |x| {
+                x.sub_velocity_mm(vb);
+                x.var_m2_s2 -= var_b;
+            });
             let err = vb.map(|x| f32::from(x) * V_LSB_M_S);
             self.v = sub(self.v, err);
             self.var -= var_b;
@@ -565,8 +575,8 @@ impl StanceRun {
 /// still (the batch's mid-stance candidate, `crate::stance`), the windowed
 /// rate under `stance_max`; the earliest of equals.
 #[inline(never)]
-fn least_rotating<const N: usize>(ring: &Ring<Slot, N>, from: u64, end: u64, stance_max: f32) -> Option<u64> {
-    let ok = |x: &Slot| x.gyro_rad_s() < stance_max && x.flags() & STANCE_ACC != 0;
+fn least_rotating<const N: usize>(ring: &Ring<Slot, N>, from: u64, end: u64, stance_max: u16) -> Option<u64> {
+    let ok = |x: &Slot| x.gyro_rate() < stance_max && x.flags() & STANCE_ACC != 0;
     (from..end)
         .filter(|&k| ring.get(k).is_some_and(ok))
         .min_by(|&a, &b| {

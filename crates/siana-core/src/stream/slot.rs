@@ -3,7 +3,7 @@
 
 use crate::dsp::ring::Ring;
 use crate::math32::{quantize_int, scale, V3};
-use crate::strides::readout::SwingSample;
+use crate::strides::readout::{SwingSample, SwingStore};
 
 /// Velocity quantum of the history, m/s (i16: ±32 m/s).
 pub const V_LSB_M_S: f32 = 1e-3;
@@ -44,6 +44,22 @@ pub struct Slot {
     pub az_cm_s2: i16,
 }
 
+/// A history as the swing readout's store ([`Slot::swings`]): its runs
+/// read slot after slot ([`Ring::try_each`]).
+#[derive(Debug, Clone, Copy)]
+pub struct Swings<'a, const N: usize>(&'a Ring<Slot, N>);
+
+impl<const N: usize> SwingStore for Swings<'_, N> {
+    #[inline(always)]
+    fn sample(&self, k: u64) -> Option<SwingSample> {
+        self.0.get(k).map(Slot::swing_sample)
+    }
+    #[inline(always)]
+    fn run(&self, first: u64, last: u64, mut f: impl FnMut(u64, SwingSample) -> Option<()>) -> Option<()> {
+        self.0.try_each(first, last, |k, x| f(k, x.swing_sample()))
+    }
+}
+
 /// Flag: acceleration deviation under `still_acc_m_s2`.
 pub const STILL_ACC: u8 = 1;
 /// Flag: acceleration deviation under `stance_acc_m_s2`.
@@ -71,6 +87,25 @@ impl Slot {
     pub fn gyro_rate(&self) -> u16 {
         self.gyro_rms & RATE_MASK
     }
+    /// The least windowed rate, [`GYRO_LSB_RAD_S`] units, that does not
+    /// read under `limit_rad_s`: `gyro_rad_s() < limit_rad_s` exactly when
+    /// `gyro_rate() < Slot::rate_end(limit_rad_s)` (the reading is
+    /// monotone in the rate), so the history's scans compare integers
+    /// (once per setting, a binary search of the 14 bits).
+    pub fn rate_end(limit_rad_s: f32) -> u16 {
+        let under = |r: u16| f32::from(r) * GYRO_LSB_RAD_S < limit_rad_s;
+        let (mut lo, mut hi) = (0u16, RATE_MASK + 1);
+        // Invariant: every rate under `lo` reads under, none from `hi` on.
+        while lo < hi {
+            let mid = lo + (hi - lo) / 2;
+            if under(mid) {
+                lo = mid + 1;
+            } else {
+                hi = mid;
+            }
+        }
+        lo
+    }
     /// The [`STILL_ACC`] and [`STANCE_ACC`] flags.
     pub fn flags(&self) -> u8 {
         (self.gyro_rms >> 14) as u8
@@ -85,8 +120,9 @@ impl Slot {
         f32::from(self.wy) * FINE_LSB_RAD_S
     }
     /// The swing readout's store over a history.
-    pub fn swings<const N: usize>(ring: &Ring<Slot, N>) -> impl Fn(u64) -> Option<SwingSample> + '_ {
-        move |k| ring.get(k).map(Slot::swing_sample)
+    #[inline(always)]
+    pub fn swings<const N: usize>(ring: &Ring<Slot, N>) -> Swings<'_, N> {
+        Swings(ring)
     }
     /// Removes the velocity `r` (m/s) from the history as a ramp, `r (k −
     /// from) / (to − from)` at samples `k` in `(from, to]`, and `r` whole
@@ -132,5 +168,26 @@ impl Slot {
     }
     pub fn wx_fine_rad_s(&self) -> f32 {
         f32::from(self.wx_fine) * FINE_LSB_RAD_S
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_rate_reads_under_a_limit_exactly_when_it_is_under_its_end() {
+        // The stance settings' limits, limits between and at quanta, and
+        // the special values, against every 14-bit rate.
+        let limits = [0.0, 1e-9, 0.0005, 0.001, 0.0010001, 0.6, 2.5, 1.234_567, 16.383, 16.384, 100.0, -1.0];
+        let next_up = |x: f32| f32::from_bits(x.to_bits() + 1);
+        let specials = [next_up(0.6), next_up(0.001), f32::NAN, f32::INFINITY, f32::NEG_INFINITY];
+        for limit in limits.into_iter().chain(specials) {
+            let end = Slot::rate_end(limit);
+            for r in 0..=RATE_MASK {
+                let x = Slot { gyro_rms: r, ..Slot::default() };
+                assert_eq!(x.gyro_rad_s() < limit, x.gyro_rate() < end, "{limit} {r}");
+            }
+        }
     }
 }
