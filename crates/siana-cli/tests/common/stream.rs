@@ -39,6 +39,10 @@ pub fn stream_with(series: &ImuSeries, gait_calibration: bool) -> (Vec<StreamStr
     if std::env::var_os("SIANA_STREAM_NO_CLIP").is_some() {
         settings.restore_clipping = false;
     }
+    // Diagnosis (issue 17 item 3): both sides' pivot height (m).
+    if let Some(h) = pivot_probe_m() {
+        settings.pivot_height_m = h;
+    }
     // A mass, so that the kinetic metrics are compared too.
     settings.metrics.mass_kg = Some(MASS_KG);
     let mut s: StreamAnalyzer = StreamAnalyzer::new(&settings).unwrap();
@@ -112,6 +116,15 @@ pub fn batch_without_restoration(series: &ImuSeries) -> Option<Analysis> {
     analyze(series, &settings, None, None, &mut ()).ok()
 }
 
+/// Diagnosis (issue 17 item 3): `SIANA_PIVOT_M`, the stance pivot height
+/// both the stream and its batch twin use, m (the default's part in their
+/// difference).
+fn pivot_probe_m() -> Option<f64> {
+    std::env::var("SIANA_PIVOT_M")
+        .ok()
+        .and_then(|v| v.parse().ok())
+}
+
 /// The settings of [`batch`].
 fn twin_settings() -> PipelineSettings {
     let mut settings = PipelineSettings::for_method(Method::CycleKalman);
@@ -124,6 +137,9 @@ fn twin_settings() -> PipelineSettings {
         if std::env::var_os("SIANA_TWIN_NO_CLIP").is_some() {
             k.clipping.enabled = false;
             k.declip.enabled = false;
+        }
+        if let Some(h) = pivot_probe_m() {
+            k.pivot_height_m = h;
         }
         // Diagnosis (docs/streaming.md, "Where they disagree"): the batch
         // restoration's passes (`ClipSettings::passes`).
