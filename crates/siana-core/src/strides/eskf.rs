@@ -427,24 +427,15 @@ impl Transition {
         }
     }
 
-    /// [`transpose_apply_rows`](Self::transpose_apply_rows) on a 6 × 6
-    /// `rows` whose first three columns' δv parts are still the unit vectors
-    /// `e_0, e_1, e_2` (the block maps' δv columns before a stance,
-    /// `smoother::transfer`): column i's
-    /// δθ entry j gains `g_ij` alone, as `g_ij·1 + g_mj·0` is `g_ij` plus a
-    /// signed zero, which changes no entry (the entries start at +0 and
-    /// an IEEE sum is −0 only of two −0s, so none is ever −0). The same
-    /// bits at 6 additions instead of 12 multiplications and 12 additions
-    /// (a test holds them, `smoother::tests::the_block_maps_skip_no_bit`).
+    /// `self` followed, one step back, by `earlier`: the transition of the
+    /// two steps, as `Fᵀ_earlier Fᵀ_self = [[I, 0], [(G + G')ᵀ, I]]` over
+    /// (δv, δθ) exactly and G is linear in `f Δt` (summed here, which
+    /// rounds: `smoother::transfer`'s gain over a swing).
     #[inline(always)]
-    pub(crate) fn transpose_apply_unit_columns(&self, rows: &mut [[f64; M]; M]) {
-        let [ux, uy, uz] = self.force_dt;
-        rows[4][0] += uz;
-        rows[5][0] -= uy;
-        rows[3][1] -= uz;
-        rows[5][1] += ux;
-        rows[3][2] += uy;
-        rows[4][2] -= ux;
+    pub(crate) fn absorb(&mut self, earlier: &Transition) {
+        for (u, e) in self.force_dt.iter_mut().zip(&earlier.force_dt) {
+            *u += e;
+        }
     }
 
     /// `P ← F P Fᵀ + Q` (P symmetric) by blocks, the upper triangle
@@ -469,6 +460,9 @@ impl Transition {
     /// [`PositionErrors::Without`] every δp row and column
     /// ([`ZuptKalman::without_position_errors`]); every other entry gets
     /// the same bits.
+    /// Inlined into the filter's step (issue 21: the call and its
+    /// argument copies).
+    #[inline(always)]
     pub(crate) fn predict(&self, p: &mut Mat<N, N>, q: &[f64; N], position: PositionErrors) {
         // One loop body per case, each without a test per entry.
         match position {
@@ -912,24 +906,30 @@ impl ZuptKalman {
         // own: the same bits for any set of columns). Without δp its
         // columns are read by nothing and left zero (issue 21: a third of
         // the solve).
+        // Without δp the innovation is solved beside them, one more column
+        // of the same solve (issue 21: a second call cost ≈ 70
+        // instructions an update).
         let mut kt = zeros::<3, N>();
-        match self.position {
+        let weighted = match self.position {
             PositionErrors::Without => {
-                let mut hp = zeros::<3, M>();
-                for (h, c) in hp.iter_mut().zip(&cov[V..V + 3]) {
-                    h.copy_from_slice(&c[V..]);
+                let mut hp = zeros::<3, { M + 1 }>();
+                for ((h, c), yi) in hp.iter_mut().zip(&cov[V..V + 3]).zip(y) {
+                    h[..M].copy_from_slice(&c[V..]);
+                    h[M] = yi;
                 }
-                for (k, solved) in kt.iter_mut().zip(&cholesky_solve(&l, &hp)) {
-                    k[V..].copy_from_slice(solved);
+                let solved = cholesky_solve(&l, &hp);
+                for (k, solved) in kt.iter_mut().zip(&solved) {
+                    k[V..].copy_from_slice(&solved[..M]);
                 }
+                solved.map(|row| [row[M]])
             }
             _ => {
                 let mut hp = zeros::<3, N>();
                 hp.copy_from_slice(&cov[V..V + 3]);
                 kt = cholesky_solve(&l, &hp);
+                cholesky_solve(&l, &[[y[0]], [y[1]], [y[2]]])
             }
-        }
-        let weighted = cholesky_solve(&l, &[[y[0]], [y[1]], [y[2]]]);
+        };
         // Plain loops, not `array::from_fn` (its closures were left as
         // calls); the sums in the same order.
         let mut gain_t = [[0.0; M]; 3];

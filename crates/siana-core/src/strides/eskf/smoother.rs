@@ -132,39 +132,63 @@ fn dot(a: &[f64; M], x: &[f64; M]) -> f64 {
     (1..M).fold(a0 * x0, |s, c| s + a[c] * x[c])
 }
 
-/// `back_linear` (the tests' reference: one column's step back through
-/// sample k + 1) on every column of a 6 × 6 matrix kept by rows
-/// (`rows[c][j]`, entry c of column j): the block maps' gain as
-/// [`Transfer`] holds it. Each entry is the same sum in the same order as
-/// `back_linear` gives its column (the [`dot`]s' left-to-right folds,
-/// then `Fᵀ`), the six columns side by side, which the compiler does two
-/// at a time, where a column's own [`dot`]s are sums across one register
-/// (issue 21: a stance sample's step through the map cost ≈ 465
-/// instructions by columns). A test holds the bits
-/// (`the_block_maps_skip_no_bit`).
+/// The stance part of `back_linear` (the tests' reference: one column's
+/// step back through sample k + 1), `x ← (I − K H)ᵀ x = x − Hᵀ (Kᵀ x)`, on
+/// every column of a 6 × 6 matrix kept by rows (`rows[c][j]`, entry c of
+/// column j): the block maps' gain as [`Transfer`] holds it. Each entry
+/// is the same sum in the same order as `back_linear` gives its column
+/// (the [`dot`]s' left-to-right folds), the six columns side by side,
+/// which the compiler does two at a time, where a column's own [`dot`]s
+/// are sums across one register (issue 21: a stance sample's step
+/// through the map cost ≈ 465 instructions by columns). `Fᵀ` is left to
+/// the caller ([`transfer`]: one per run of steps, [`SwingRun`]).
 #[inline(always)]
 #[allow(clippy::needless_range_loop)] // constant bounds: fully unrolled
-fn back_linear_rows(f: &Transition, next: &Record, rows: &mut Mat<M, M>) {
-    if next.zero_velocity {
-        let kt = &next.stance_gain.gain_t;
-        let mut d = [[0.0; M]; 3];
-        for (d, k) in d.iter_mut().zip(kt) {
-            for j in 0..M {
-                d[j] = k[0] * rows[0][j];
-            }
-            for c in 1..M {
-                for j in 0..M {
-                    d[j] += k[c] * rows[c][j];
-                }
-            }
+fn remove_stance_rows(next: &Record, rows: &mut Mat<M, M>) {
+    let kt = &next.stance_gain.gain_t;
+    let mut d = [[0.0; M]; 3];
+    for (d, k) in d.iter_mut().zip(kt) {
+        for j in 0..M {
+            d[j] = k[0] * rows[0][j];
         }
-        for (row, d) in rows.iter_mut().zip(&d) {
-            for (x, d) in row.iter_mut().zip(d) {
-                *x -= d;
+        for c in 1..M {
+            for j in 0..M {
+                d[j] += k[c] * rows[c][j];
             }
         }
     }
-    f.transpose_apply_rows(rows);
+    for (row, d) in rows.iter_mut().zip(&d) {
+        for (x, d) in row.iter_mut().zip(d) {
+            *x -= d;
+        }
+    }
+}
+
+/// The steps back since the last stance sample whose `Fᵀ` the block map's
+/// gain has still to take, as one: `Fᵀ = [[I, 0], [Gᵀ, I]]` over (δv, δθ),
+/// so a run of them is `[[I, 0], [(Σ G)ᵀ, I]]` exactly, and G is linear in
+/// `f Δt` ([`Transition::absorb`]). Carrying the six columns through each
+/// swing step cost ≈ 50 instructions a sample (issue 21); the run's sum
+/// moves the gain by rounding (`the_block_maps_are_the_step_by_step_ones`).
+#[derive(Debug, Default)]
+struct SwingRun(Option<Transition>);
+
+impl SwingRun {
+    #[inline(always)]
+    fn push(&mut self, f: &Transition) {
+        match &mut self.0 {
+            Some(run) => run.absorb(f),
+            None => self.0 = Some(*f),
+        }
+    }
+
+    /// Applies the run to the gain `rows` and empties it.
+    #[inline(always)]
+    fn apply_to(&mut self, rows: &mut Mat<M, M>) {
+        if let Some(run) = self.0.take() {
+            run.transpose_apply_rows(rows);
+        }
+    }
 }
 
 /// One step back: `ν_k` from `ν_{k+1}` and sample k + 1's record `next`
@@ -235,15 +259,15 @@ fn transfer(dt_s: f64, records: &[Record], next: Option<&Record>) -> Transfer {
         Some(_) => identity::<M>(),
         None => zeros(),
     };
-    // The δθ columns start as unit vectors with a zero δv part, which a
-    // step without a stance update leaves as they are (it adds `Gᵀ·0`, a
-    // ±0 for a finite G, to entries that are 1 or +0: the same bits); so
-    // they are carried back only from the block's last stance sample on
-    // (issue 21: half the columns' work in a swing). Until then the δv
-    // columns' δv parts are the unit vectors too, so a step adds G's
-    // entries alone to their δθ parts
-    // ([`Transition::transpose_apply_unit_columns`]).
-    let mut theta_columns_moved = false;
+    // A step without a stance update leaves the columns' δv parts as
+    // they are, so the steps between two stance samples are one
+    // `Fᵀ` ([`SwingRun`]), applied at the stance or the block's start
+    // (issue 21: carrying the six columns through each swing step cost
+    // ≈ 50 instructions a sample). Before the block's last stance sample
+    // (from its end) the columns are unit vectors, whose δθ parts the run
+    // makes the sums of G's entries alone, as adding them step by step
+    // did.
+    let mut run = SwingRun::default();
     for k in (0..records.len()).rev() {
         let Some(r) = records.get(k + 1).or(next) else {
             continue;
@@ -251,15 +275,14 @@ fn transfer(dt_s: f64, records: &[Record], next: Option<&Record>) -> Transfer {
         let f = Transition::new(r.force_m_s2, dt_s);
         offset = back(&f, r, &offset);
         if next.is_some() {
-            theta_columns_moved |= r.zero_velocity;
-            match theta_columns_moved {
-                true => back_linear_rows(&f, r, &mut gain),
-                // Swing since the block's end: the δv columns are still
-                // unit vectors there.
-                false => f.transpose_apply_unit_columns(&mut gain),
+            if r.zero_velocity {
+                run.apply_to(&mut gain);
+                remove_stance_rows(r, &mut gain);
             }
+            run.push(&f);
         }
     }
+    run.apply_to(&mut gain);
     Transfer { offset, gain }
 }
 
@@ -641,9 +664,17 @@ mod tests {
     /// The linear part of one step back through sample k + 1 (`next`, whose
     /// step has the transition `f`), in place: `x ← Fᵀ (I − K H)ᵀ x` (module
     /// doc, fact 2). `(I − K H)ᵀ x = x − Hᵀ (Kᵀ x)` changes the δv part
-    /// alone; Fᵀ adds `Gᵀ x_v` to the δθ part. The reference whose bits
-    /// `back_linear_rows` gives column by column (`the_block_maps_skip_no_bit`).
+    /// alone ([`remove_stance`]); Fᵀ adds `Gᵀ x_v` to the δθ part. The
+    /// textbook step the block maps' gain is held to
+    /// (`the_block_maps_skip_no_bit`).
     fn back_linear(f: &Transition, next: &Record, x: &mut [f64; M]) {
+        remove_stance(next, x);
+        f.transpose_apply(x);
+    }
+
+    /// `x ← (I − K H)ᵀ x` for the update at `next` (none without one): the
+    /// column whose bits `remove_stance_rows` gives each of its columns.
+    fn remove_stance(next: &Record, x: &mut [f64; M]) {
         if next.zero_velocity {
             let kt = &next.stance_gain.gain_t;
             let d = [dot(&kt[0], x), dot(&kt[1], x), dot(&kt[2], x)];
@@ -651,7 +682,6 @@ mod tests {
                 *xi -= di;
             }
         }
-        f.transpose_apply(x);
     }
 
     /// A foot-like sequence: 0.25 s stances (σ_v = 1 cm/s) every second,
@@ -789,45 +819,74 @@ mod tests {
     }
 
     /// [`transfer`] carries the δθ columns back only from the block's last
-    /// stance sample on; carrying all six through every sample (the
-    /// textbook loop) gives the same bits, for blocks inside swings, across
-    /// stances and at the recording's end.
+    /// stance sample on, and a run of swing steps as one ([`SwingRun`]).
+    /// Carrying all six columns column by column, each run's `Σ f Δt`
+    /// taken at once, gives the same bits, for blocks inside swings, across
+    /// stances and at the recording's end; the offset has the textbook
+    /// loop's bits (carried step by step). The gain is the textbook loop's
+    /// (every step's `Fᵀ` on every column) to the rounding of the runs'
+    /// sums: entries of up to ≈ 20 over ≤ 64 steps, each sum rounding by
+    /// ≈ 1e-16 of its size, so a bound of 64 · 2⁻⁵² ≈ 1.4e-14 of the
+    /// largest entry (measured 6.7e-16).
     #[test]
     fn the_block_maps_skip_no_bit() {
         let n = 3000;
         let (model, records, ..) = forward(n);
         let dt = model.dt_s();
-        let every_column = |block: &[Record], next: Option<&Record>| {
+        let every_column = |block: &[Record], next: Option<&Record>, by_runs: bool| {
             let mut offset = [0.0; M];
             let mut columns = match next {
                 Some(_) => identity::<M>(),
                 None => zeros(),
             };
+            let mut run: Option<Transition> = None;
             for k in (0..block.len()).rev() {
                 let Some(r) = block.get(k + 1).or(next) else {
                     continue;
                 };
                 let t = Transition::new(r.force_m_s2, dt);
                 offset = back(&t, r, &offset);
-                for c in columns.iter_mut() {
-                    back_linear(&t, r, c);
+                if !by_runs {
+                    columns.iter_mut().for_each(|c| back_linear(&t, r, c));
+                    continue;
+                }
+                if r.zero_velocity {
+                    if let Some(u) = run.take() {
+                        columns.iter_mut().for_each(|c| u.transpose_apply(c));
+                    }
+                    columns.iter_mut().for_each(|c| remove_stance(r, c));
+                }
+                match &mut run {
+                    Some(u) => u.absorb(&t),
+                    None => run = Some(t),
                 }
             }
-            (offset, columns)
+            if let Some(u) = run {
+                columns.iter_mut().for_each(|c| u.transpose_apply(c));
+            }
+            let gain: Mat<M, M> = core::array::from_fn(|i| core::array::from_fn(|j| columns[j][i]));
+            (offset, gain)
         };
         let bits = |m: &[[f64; M]]| -> Vec<u64> { m.iter().flatten().map(|v| v.to_bits()).collect() };
-        let mut swing_only = 0;
+        let (mut swing_only, mut worst) = (0, 0.0_f64);
         for start in (0..n).step_by(37) {
             let end = (start + 64).min(n);
             let next = records.get(end);
             let got = transfer(dt, &records[start..end], next);
-            let (offset, columns) = every_column(&records[start..end], next);
-            let gain: Mat<M, M> = core::array::from_fn(|i| core::array::from_fn(|j| columns[j][i]));
+            let (offset, gain) = every_column(&records[start..end], next, true);
             assert_eq!(bits(&[got.offset]), bits(&[offset]), "offset at {start}");
             assert_eq!(bits(&got.gain), bits(&gain), "gain at {start}");
+            let (offset, gain) = every_column(&records[start..end], next, false);
+            assert_eq!(bits(&[got.offset]), bits(&[offset]), "textbook offset at {start}");
+            let scale = gain.iter().flatten().fold(0.0_f64, |m, v| m.max(v.abs()));
+            for (g, w) in got.gain.iter().flatten().zip(gain.iter().flatten()) {
+                worst = worst.max((g - w).abs() / scale.max(f64::MIN_POSITIVE));
+            }
             swing_only += usize::from(records[start..=end.min(n - 1)].iter().all(|r| !r.zero_velocity));
         }
         assert!(swing_only > 0, "some blocks lie inside a swing");
+        assert!(worst < 1.4e-14, "gain's rounding {worst:e} of its largest entry");
+        assert!(worst > 0.0, "the runs' sums round (else this test checks nothing new)");
     }
 
     #[test]
