@@ -460,6 +460,7 @@ impl Transition {
     /// [`PositionErrors::Without`] every δp row and column
     /// ([`ZuptKalman::without_position_errors`]); every other entry gets
     /// the same bits.
+    ///
     /// Inlined into the filter's step (issue 21: the call and its
     /// argument copies).
     #[inline(always)]
