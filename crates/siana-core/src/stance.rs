@@ -358,9 +358,10 @@ fn window_statistics(
     // detector's instructions; the same sums, so the same bits).
     let len = (2 * half + 2).next_power_of_two();
     let mask = len - 1;
-    let mut sum_a = vec![Vec3::ZERO; len];
-    let mut sum_a2 = vec![0.0; len];
-    let mut sum_w2 = vec![0.0; len];
+    let (mut sum_a, mut sum_a2, mut sum_w2) = (vec![Vec3::ZERO; len], vec![0.0; len], vec![0.0; len]);
+    // Slices of `mask + 1` elements: an index `& mask` needs no bounds
+    // check (issue 21).
+    let (sum_a, sum_a2, sum_w2) = (&mut sum_a[..=mask], &mut sum_a2[..=mask], &mut sum_w2[..=mask]);
     // Prefixes [0, next) have been computed.
     let mut next = 1;
     let g = STANDARD_GRAVITY_M_S2;
@@ -769,13 +770,14 @@ fn zero_velocity(
     // values (issue 21: 1 B a sample instead of 8; the same comparisons of
     // the same values, so the same answers).
     let bound = settings.stance_acc_m_s2;
-    let mut gyro: Vec<f64> = Vec::with_capacity(n);
-    let mut still: Vec<bool> = Vec::with_capacity(n);
-    let mut acc_below: Vec<bool> = Vec::with_capacity(n);
+    // Written in place, sample by sample (issue 21: three pushes a sample
+    // were a capacity test each).
+    let (mut gyro, mut still, mut acc_below) = (vec![0.0; n], vec![false; n], vec![false; n]);
+    let mut slots = gyro.iter_mut().zip(still.iter_mut()).zip(acc_below.iter_mut());
     window_statistics(n, acc_at, gyr_at, half, deviation_gate, |rate, dev| {
-        gyro.push(rate);
-        still.push(rate < settings.still_gyro_rad_s && dev < settings.still_acc_m_s2);
-        acc_below.push(dev < bound);
+        if let Some(((g, s), b)) = slots.next() {
+            (*g, *s, *b) = (rate, rate < settings.still_gyro_rad_s && dev < settings.still_acc_m_s2, dev < bound);
+        }
     });
     let mut zupt = still.clone();
     // At mid-stance the foot is level and still. Still: the acceleration
@@ -810,14 +812,17 @@ fn zero_velocity(
         None => (1, 1),
     };
     let (sample_mask, prefix_mask) = (samples - 1, prefixes - 1);
-    let mut ring = vec![Vec3::ZERO; samples];
-    let mut prefix = vec![Vec3::ZERO; prefixes];
+    let (mut ring, mut prefix) = (vec![Vec3::ZERO; samples], vec![Vec3::ZERO; prefixes]);
+    // Indexed `& mask` in slices of `mask + 1`, and the per-sample arrays
+    // in slices of `n`: no bounds checks in the loop (issue 21).
+    let (ring, prefix) = (&mut ring[..=sample_mask], &mut prefix[..=prefix_mask]);
+    let (gyro_n, acc_below_n) = (&gyro[..n], &acc_below[..n]);
     let mut read = 0;
     // Above `rate_gate` the window's tests are skipped (the sums still
     // slide over every sample).
-    let mut acc_ok: Vec<bool> = Vec::with_capacity(n);
-    for i in 0..n {
-        let ok = match up {
+    let mut acc_ok = vec![false; n];
+    for (i, slot) in acc_ok.iter_mut().enumerate() {
+        *slot = match up {
             Some(u) => {
                 let hi = (i + half + 1).min(n);
                 while read < hi {
@@ -826,8 +831,7 @@ fn zero_velocity(
                     prefix[(read + 1) & prefix_mask] = prefix[read & prefix_mask] + a;
                     read += 1;
                 }
-                if gyro[i] > rate_gate || gyro[i].is_nan() {
-                    acc_ok.push(false);
+                if gyro_n[i] > rate_gate || gyro_n[i].is_nan() {
                     continue;
                 }
                 let lo = i.saturating_sub(half);
@@ -837,24 +841,23 @@ fn zero_velocity(
                 // first three, most by the window's deviation alone: issue
                 // 21), the same values, so the same answer.
                 let mean = window_mean(sum, hi - lo);
-                let still = acc_below[i]
+                let still = acc_below_n[i]
                     || level_offset(mean, u) < bound
                     || (ring[i & sample_mask] - u * STANDARD_GRAVITY_M_S2).norm() < bound;
                 still && level_tilt(mean, u) < bound
             }
-            None => acc_below[i],
+            None => acc_below_n[i],
         };
-        acc_ok.push(ok);
     }
-    drop((ring, prefix));
     // The deviations are read no more (each whole-recording signal is
     // dropped once read: issue 21).
     drop(acc_below);
     // Mid-stances: the least rotating instant of each gait cycle.
+    let (gyro_n, acc_ok_n) = (&gyro[..n], &acc_ok[..n]);
     let score_at = |i: usize| {
-        let ok = gyro[i] < settings.stance_gyro_rad_s && acc_ok[i];
+        let ok = gyro_n[i] < settings.stance_gyro_rad_s && acc_ok_n[i];
         if ok {
-            -gyro[i]
+            -gyro_n[i]
         } else {
             -settings.stance_gyro_rad_s
         }
