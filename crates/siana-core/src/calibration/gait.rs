@@ -139,7 +139,7 @@
 use alloc::vec::Vec;
 
 use crate::calibration::accelerometer::{closed_form, loss, GRAVITY_MG};
-use crate::calibration::gait_closure::{fit_closure, rotated_integrals};
+use crate::calibration::gait_closure::{fit_closure, rotated_integrals, turned};
 pub use crate::calibration::acc_offset_fit::{AccOffsetFit, MAX_ACC_OFFSET_M_S2, MAX_STANCE_SPEED_CHANGE_M_S};
 use crate::calibration::gait_offset_closure::{rest_chained_offset_fit, ChainedFit};
 use crate::calibration::Calibration;
@@ -393,13 +393,12 @@ pub fn accelerometer_offset_fit(
         let Some(f0) = Vec3::mean(&acc[middle(sa)]) else {
             continue;
         };
+        let Some(stride_acc) = acc.get(sa_i..=z) else {
+            continue;
+        };
         window.clear();
         window.extend((sa_i..=z).map(gyr_at));
-        let stride = Window {
-            start: sa_i,
-            values: &window,
-        };
-        let [m1, m2, y, m3] = stride_row(acc, &stride, e1, e2, sa_i, z, dt);
+        let [m1, m2, y, m3] = stride_row(stride_acc, &window, e1, e2, dt);
         let y = y - f0 * ((z - sa_i) as f64 * dt);
         let m = [m1, m2, m3];
         for i in 0..3 {
@@ -477,13 +476,14 @@ pub fn accelerometer_offset_fit(
     })
 }
 
-/// One stride's terms of [`accelerometer_offset_fit`] from mid-stance `a`
-/// to `z` (`gyr` already less its offset): `∫ (R − I) e1 dt`,
-/// `∫ (R − I) e2 dt`, `∫ R f dt` and that integral's derivative along the
-/// gyro's common scale κ (the gyro read as (1 + κ) ω), in one pass of
-/// [`rotated_integrals`]. The attitude perturbed by the scale is
-/// R exp([κ φ]×), whose body angle follows φ' = ω − ω × φ (discretely
-/// φ_{k+1} = C_kᵀ φ_k + ω_k Δt, C_k the step's rotation), so
+/// One stride's terms of [`accelerometer_offset_fit`], its samples from
+/// mid-stance to mid-stance given (`acc`, and `gyr` already less its
+/// offset; as long as each other): `∫ (R − I) e1 dt`, `∫ (R − I) e2 dt`,
+/// `∫ R f dt` and that integral's derivative along the gyro's common
+/// scale κ (the gyro read as (1 + κ) ω), by [`rotated_integrals`]' scheme
+/// (its step, [`turned`], and the trapezoid). The attitude perturbed by
+/// the scale is R exp([κ φ]×), whose body angle follows φ' = ω − ω × φ
+/// (discretely φ_{k+1} = C_kᵀ φ_k + ω_k Δt, C_k the step's rotation), so
 /// ∂(R f)/∂κ = R (φ × f) = ψ × (R f) with ψ = R φ in the first
 /// mid-stance's frame, and ψ sums R_k ω_k Δt (C_k leaves ω_k, its own
 /// axis, unturned: the step's rate turned by the attitude at either of its
@@ -492,37 +492,51 @@ pub fn accelerometer_offset_fit(
 /// (+309 instructions a sample of the batch, issue 21) and agreed with it
 /// within that step's own error (the fitted offsets within 0.007 m/s², κ
 /// within 6·10⁻⁵, on the simulator and PyShoe).
-fn stride_row<G: core::ops::Index<usize, Output = Vec3> + ?Sized>(
-    acc: &[Vec3],
-    gyr: &G,
-    e1: Vec3,
-    e2: Vec3,
-    a: usize,
-    z: usize,
-    dt: f64,
-) -> [Vec3; 4] {
+///
+/// Its own loop rather than [`rotated_integrals`]' (issue 21; the same
+/// integrals to rounding, a test below): the attitude is turned into its
+/// matrix once a step, one product for `R f` and one for ψ's rate instead
+/// of four rotations of a quaternion, and `∫ R dt` summed by its entries
+/// (`∫ (R − I) e dt = (∫ R dt) e − T e`); the trapezoid as the plain sum of
+/// the samples less half of its two ends, times Δt once at the end, not a
+/// mean of every two samples; and the step's rate, read once, serves ψ.
+fn stride_row(acc: &[Vec3], gyr: &[Vec3], e1: Vec3, e2: Vec3, dt: f64) -> [Vec3; 4] {
+    let n = acc.len().min(gyr.len());
+    let mut q = Quat::IDENTITY;
     let mut psi = Vec3::ZERO;
-    rotated_integrals(gyr, Vec3::ZERO, a, z, dt, |k, q| {
-        if k > a {
-            psi += q.rotate((gyr[k - 1] + gyr[k]) * 0.5) * dt;
+    // Σ R, Σ R f, Σ ψ × R f over the samples; the first one's (R = I,
+    // ψ = 0) is in from the start, the last one's kept to halve it.
+    let first_f = acc.first().copied().unwrap_or(Vec3::ZERO);
+    let (mut sum_r, mut sum_f, mut sum_d) = (Mat3::IDENTITY, first_f, Vec3::ZERO);
+    let (mut last_r, mut last_f, mut last_d) = (Mat3::IDENTITY, first_f, Vec3::ZERO);
+    for (w, &f) in gyr[..n].windows(2).zip(&acc[1..n]) {
+        let rate = (w[0] + w[1]) * 0.5;
+        q = turned(q, rate, dt);
+        let r = q.to_matrix();
+        psi += r.mul_vec(rate) * dt;
+        let rf = r.mul_vec(f);
+        let d = psi.cross(rf);
+        for (s, x) in sum_r.0.iter_mut().zip(&r.0) {
+            *s = [s[0] + x[0], s[1] + x[1], s[2] + x[2]];
         }
-        let rf = q.rotate(acc[k]);
-        [q.rotate(e1) - e1, q.rotate(e2) - e2, rf, psi.cross(rf)]
-    })
-}
-
-/// Samples `start..start + values.len()` of a signal, indexed as the
-/// whole recording's (one stride of [`accelerometer_offset_fit`]'s gyro).
-struct Window<'a> {
-    start: usize,
-    values: &'a [Vec3],
-}
-
-impl core::ops::Index<usize> for Window<'_> {
-    type Output = Vec3;
-    fn index(&self, k: usize) -> &Vec3 {
-        &self.values[k - self.start]
+        sum_f += rf;
+        sum_d += d;
+        (last_r, last_f, last_d) = (r, rf, d);
     }
+    // The trapezoid: the ends count half (a one-sample stride: nothing).
+    let ends = |s: f64, a: f64, b: f64| (s - (a + b) * 0.5) * dt;
+    let int_r = Mat3(core::array::from_fn(|i| {
+        core::array::from_fn(|j| ends(sum_r.0[i][j], f64::from(u8::from(i == j)), last_r.0[i][j]))
+    }));
+    let int_v = |s: Vec3, a: Vec3, b: Vec3| Vec3(core::array::from_fn(|i| ends(s[i], a[i], b[i])));
+    let t = n.saturating_sub(1) as f64 * dt;
+    let less_identity = |e: Vec3| int_r.mul_vec(e) - e * t;
+    [
+        less_identity(e1),
+        less_identity(e2),
+        int_v(sum_f, first_f, last_f),
+        int_v(sum_d, Vec3::ZERO, last_d),
+    ]
 }
 
 /// A gyro series with its clipped peaks restored ([`declip_axes`](crate::strides::declip::declip_axes)),
@@ -908,6 +922,48 @@ mod tests {
         let q = net_rotation(&gyr, 0, 100, Vec3::new(0.0, 0.0, 0.25), 0.01);
         assert!((q.angle_rad() - 0.25).abs() < 1e-9, "{}", q.angle_rad());
     }
+    /// [`stride_row`]'s own loop (the attitude's matrix, the plain sum for
+    /// the trapezoid) gives the rows [`rotated_integrals`] with the
+    /// quaternion's rotations gave (`∫ (R − I) e dt` term by term,
+    /// `∫ R f dt`, its scale derivative) to rounding: a stride-like
+    /// motion, 300 samples at 100 Hz, the basis of a tilted gravity.
+    #[test]
+    fn the_matrix_stride_row_is_the_quaternion_one() {
+        let dt = 0.01;
+        let n = 300;
+        let gyr: Vec<Vec3> = (0..=n)
+            .map(|k| {
+                let t = k as f64 * dt;
+                Vec3::new(0.9 * libm::sin(2.7 * t), 7.0 * libm::sin(2.1 * t), -1.2 * libm::cos(1.9 * t))
+            })
+            .collect();
+        let acc: Vec<Vec3> = (0..=n)
+            .map(|k| {
+                let t = k as f64 * dt;
+                Vec3::new(3.0 * libm::cos(4.0 * t), 0.7, 9.7 + 5.0 * libm::sin(6.0 * t))
+            })
+            .collect();
+        let g = Vec3::new(0.2, -0.3, 1.0).normalized().unwrap();
+        let e1 = (Vec3::new(1.0, 0.0, 0.0) - g * g.x()).normalized().unwrap();
+        let e2 = g.cross(e1);
+        let (a, z) = (7, n - 3);
+        let got = stride_row(&acc[a..=z], &gyr[a..=z], e1, e2, dt);
+        let mut psi = Vec3::ZERO;
+        let want = rotated_integrals(&gyr, Vec3::ZERO, a, z, dt, |k, q| {
+            if k > a {
+                psi += q.rotate((gyr[k - 1] + gyr[k]) * 0.5) * dt;
+            }
+            let rf = q.rotate(acc[k]);
+            [q.rotate(e1) - e1, q.rotate(e2) - e2, rf, psi.cross(rf)]
+        });
+        for (i, (g, w)) in got.iter().zip(&want).enumerate() {
+            // Rounding: ≈ 10⁻¹⁶ of each integrand's size (≤ 50) a step
+            // over ≈ 300 steps.
+            let err = (*g - *w).norm();
+            assert!(err <= 1e-11 * (1.0 + w.norm()), "term {i}: {g:?} vs {w:?} ({err})");
+            assert!(w.norm() > 1e-3, "term {i} must not vanish: {w:?}");
+        }
+    }
     #[test]
     fn the_scale_derivative_is_the_central_difference_of_the_integral() {
         // A stride-like motion: a pitch swing with roll and yaw, and a
@@ -931,7 +987,7 @@ mod tests {
             })
             .collect();
         let (e1, e2) = (Vec3::new(1.0, 0.0, 0.0), Vec3::Y);
-        let [_, _, y, m3] = stride_row(&acc, &gyr, e1, e2, 0, n, dt);
+        let [_, _, y, m3] = stride_row(&acc, &gyr, e1, e2, dt);
         // Central difference of ∫ R f dt in κ: its error is h² times the
         // third derivative (≈ 10⁻¹⁰ of it here) plus rounding ≈ ε ‖y‖ / h
         // (≈ 10⁻¹⁰ m/s), far below the bound.

@@ -87,13 +87,7 @@ pub(crate) fn rotated_integrals<const M: usize, G: Index<usize, Output = Vec3> +
     let mut last = h(a, q);
     let mut sum = [Vec3::ZERO; M];
     for k in a..z {
-        let w = (gyr[k] + gyr[k + 1]) * 0.5 - bias;
-        let angle = w.norm() * dt;
-        if angle > 0.0 {
-            q = q
-                .mul(Quat::from_axis_angle(w * (1.0 / w.norm()), angle))
-                .normalized();
-        }
+        q = turned(q, (gyr[k] + gyr[k + 1]) * 0.5 - bias, dt);
         let next = h(k + 1, q);
         for j in 0..M {
             sum[j] += (last[j] + next[j]) * (0.5 * dt);
@@ -101,6 +95,18 @@ pub(crate) fn rotated_integrals<const M: usize, G: Index<usize, Output = Vec3> +
         last = next;
     }
     sum
+}
+
+/// One step of [`rotated_integrals`]' scheme: the attitude `q` turned by
+/// the rate `w` (the mean of the step's two samples, less the offset) for
+/// `dt` (`q ⊗ exp(½ w dt)`, normalised); `q` itself for a zero rate.
+#[inline]
+pub(crate) fn turned(q: Quat, w: Vec3, dt: f64) -> Quat {
+    let angle = w.norm() * dt;
+    match angle > 0.0 {
+        true => q.mul(Quat::from_axis_angle(w * (1.0 / w.norm()), angle)).normalized(),
+        false => q,
+    }
 }
 
 /// One stride from mid-stance `a` to `b`, the gyro less `bias`: its
