@@ -922,27 +922,39 @@ mod tests {
         let q = net_rotation(&gyr, 0, 100, Vec3::new(0.0, 0.0, 0.25), 0.01);
         assert!((q.angle_rad() - 0.25).abs() < 1e-9, "{}", q.angle_rad());
     }
+    /// A stride-like motion, `n + 1` samples `dt` apart: the rates (a
+    /// pitch swing with roll and yaw) and a specific force that varies.
+    fn stride_like(n: usize, dt: f64) -> (Vec<Vec3>, Vec<Vec3>) {
+        let t = |k: usize| k as f64 * dt;
+        let gyr = (0..=n)
+            .map(|k| {
+                let t = t(k);
+                Vec3::new(
+                    0.8 * libm::sin(3.1 * t),
+                    6.0 * libm::sin(core::f64::consts::PI * t),
+                    -1.5 * libm::cos(2.3 * t),
+                )
+            })
+            .collect();
+        let acc = (0..=n)
+            .map(|k| {
+                let t = t(k);
+                Vec3::new(2.0 * libm::cos(5.0 * t), 0.5, 9.8 + 4.0 * libm::sin(7.0 * t))
+            })
+            .collect();
+        (gyr, acc)
+    }
     /// [`stride_row`]'s own loop (the attitude's matrix, the plain sum for
     /// the trapezoid) gives the rows [`rotated_integrals`] with the
     /// quaternion's rotations gave (`∫ (R − I) e dt` term by term,
     /// `∫ R f dt`, its scale derivative) to rounding: a stride-like
-    /// motion, 300 samples at 100 Hz, the basis of a tilted gravity.
+    /// motion ([`stride_like`]), 300 samples at 100 Hz, the basis of a
+    /// tilted gravity.
     #[test]
     fn the_matrix_stride_row_is_the_quaternion_one() {
         let dt = 0.01;
         let n = 300;
-        let gyr: Vec<Vec3> = (0..=n)
-            .map(|k| {
-                let t = k as f64 * dt;
-                Vec3::new(0.9 * libm::sin(2.7 * t), 7.0 * libm::sin(2.1 * t), -1.2 * libm::cos(1.9 * t))
-            })
-            .collect();
-        let acc: Vec<Vec3> = (0..=n)
-            .map(|k| {
-                let t = k as f64 * dt;
-                Vec3::new(3.0 * libm::cos(4.0 * t), 0.7, 9.7 + 5.0 * libm::sin(6.0 * t))
-            })
-            .collect();
+        let (gyr, acc) = stride_like(n, dt);
         let g = Vec3::new(0.2, -0.3, 1.0).normalized().unwrap();
         let e1 = (Vec3::new(1.0, 0.0, 0.0) - g * g.x()).normalized().unwrap();
         let e2 = g.cross(e1);
@@ -970,22 +982,7 @@ mod tests {
         // specific force that varies, 200 samples at 100 Hz.
         let dt = 0.01;
         let n = 200;
-        let gyr: Vec<Vec3> = (0..=n)
-            .map(|k| {
-                let t = k as f64 * dt;
-                Vec3::new(
-                    0.8 * libm::sin(3.1 * t),
-                    6.0 * libm::sin(core::f64::consts::PI * t),
-                    -1.5 * libm::cos(2.3 * t),
-                )
-            })
-            .collect();
-        let acc: Vec<Vec3> = (0..=n)
-            .map(|k| {
-                let t = k as f64 * dt;
-                Vec3::new(2.0 * libm::cos(5.0 * t), 0.5, 9.8 + 4.0 * libm::sin(7.0 * t))
-            })
-            .collect();
+        let (gyr, acc) = stride_like(n, dt);
         let (e1, e2) = (Vec3::new(1.0, 0.0, 0.0), Vec3::Y);
         let [_, _, y, m3] = stride_row(&acc, &gyr, e1, e2, dt);
         // Central difference of ∫ R f dt in κ: its error is h² times the

@@ -100,7 +100,9 @@ pub(crate) fn rotated_integrals<const M: usize, G: Index<usize, Output = Vec3> +
 /// One step of [`rotated_integrals`]' scheme: the attitude `q` turned by
 /// the rate `w` (the mean of the step's two samples, less the offset) for
 /// `dt` (`q ⊗ exp(½ w dt)`, normalised); `q` itself for a zero rate.
-#[inline]
+/// Inlined into the loops (issue 21: a call of its own, its quaternions
+/// passed through memory, on every sample the gait fits integrate).
+#[inline(always)]
 pub(crate) fn turned(q: Quat, w: Vec3, dt: f64) -> Quat {
     let angle = w.norm() * dt;
     match angle > 0.0 {
