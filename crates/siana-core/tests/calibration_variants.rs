@@ -21,7 +21,13 @@
 //!   was used (`Calibration::acc_offset_m_s2`), printed, not asserted,
 //!   where not. Sessions 18–19: 352 → 370 asserted, no trial as recorded
 //!   moved; the acc-offset variants beyond 2 % 62 → 51 (2017-11-22 8 → 8,
-//!   2017-11-27 39 → 31, 2017-12-15 15 → 12). (Session 18's standard error
+//!   2017-11-27 39 → 31, 2017-12-15 15 → 12). Session 20 (the restored
+//!   runs' uncertainty propagated through the fit instead of bounded by
+//!   g · their rotation): 370 → 375 asserted, 51 → 49 beyond 2 %
+//!   (2017-11-22 8 → 5: the jog 11-30-14's (±150, ±150, ±150) and
+//!   (+150, −150, 0) mG −12.8 / +25.1 / −6.9 → −3.5 / −0.5 / −1.8 %;
+//!   2017-11-27 31 → 32: 11-23-18 (0, 0, −150) mG +1.0 → +3.0 %, within
+//!   its asserted 4.9 %; 2017-12-15 12 → 12). (Session 18's standard error
 //!   from the odd and even strides' split read 379 and 46, 5 / 30 / 11,
 //!   but used offsets the trial as recorded did not on the same trials
 //!   clipped or decimated: chained_offset_pyshoe.) Before it, on the 13 trials
@@ -278,8 +284,9 @@ fn other_sensors_recordings_give_the_original_strides() {
         "{asserted} variants asserted, {unasserted} not (an offset across gravity the gait did not measure: a jog)"
     );
     // 31 trials × 14 variants, less the jogs' unmeasured offsets (349 of
-    // 429 when written, 370 with the chained fit, session 19): the check
-    // must not quietly shrink.
-    assert!(asserted >= 370, "only {asserted} variants asserted");
+    // 429 when written, 370 with the chained fit, session 19, 375 with its
+    // restoration's error propagated, session 20): the check must not
+    // quietly shrink.
+    assert!(asserted >= 375, "only {asserted} variants asserted");
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }

@@ -292,8 +292,8 @@ pub fn accelerometer_offset(
 /// the standing rest `rest` (samples): [`rest_chained_offset_fit`] on the
 /// strides after the rest whose ends are both at rest
 /// (`strides_at_rest`), the gyro less `gyro_bias` with its clipped peaks
-/// restored, and the restoration's SD over the strides
-/// (`Declipped::restoration_sd_rad`). Used or not is the caller's.
+/// restored, and the rotation each restored run added
+/// (`Declipped::restored_runs`). Used or not is the caller's.
 pub fn rest_chained_offset(
     series: &ImuSeries,
     gyro_bias: Vec3,
@@ -308,8 +308,8 @@ pub fn rest_chained_offset(
         .filter(|&(a, _)| a >= rest.end)
         .collect();
     let span = rest.end..after.last().map_or(rest.end, |p| p.1);
-    let sd = gyr.restoration_sd_rad(span, dt);
-    rest_chained_offset_fit(acc, &gyr, rest, &after, dt, gyro_bias, sd)
+    let runs = gyr.restored_runs(span, dt);
+    rest_chained_offset_fit(acc, &gyr, rest, &after, dt, gyro_bias, &runs)
 }
 
 /// [`accelerometer_offset`]'s fit with its standard error, whether
@@ -554,20 +554,23 @@ impl<'a> Declipped<'a> {
         Declipped { raw, restored }
     }
 
-    /// The SD of the rotation restored over the samples `span`, rad: each
-    /// run of consecutive restored samples adds its rotation `r`
-    /// (∫ ‖restored − raw‖ dt), taken as uniform on [0, 2r], SD r/√3, the
-    /// runs independent (`gait_offset_closure` module docs).
-    fn restoration_sd_rad(&self, span: core::ops::Range<usize>, dt: f64) -> f64 {
-        let mut runs: Vec<(usize, f64)> = Vec::new();
+    /// The runs of consecutive restored samples within `span`, each as
+    /// its first sample and the rotation the restoration added there
+    /// (∫ (restored − raw) dt, rad, sensor axes): what
+    /// `gait_offset_closure` propagates as the restoration's uncertainty
+    /// (its module docs).
+    fn restored_runs(&self, span: core::ops::Range<usize>, dt: f64) -> Vec<(usize, Vec3)> {
+        let mut runs: Vec<(usize, Vec3)> = Vec::new();
+        let mut end = 0;
         for &(k, w) in self.restored.iter().filter(|(k, _)| span.contains(k)) {
-            let r = (w - self.raw[k]).norm() * dt;
+            let r = (w - self.raw[k]) * dt;
             match runs.last_mut() {
-                Some((end, sum)) if *end + 1 == k => (*end, *sum) = (k, *sum + r),
+                Some((_, sum)) if end + 1 == k => *sum += r,
                 _ => runs.push((k, r)),
             }
+            end = k;
         }
-        libm::sqrt(runs.iter().map(|(_, r)| r * r).sum::<f64>() / 3.0)
+        runs
     }
 }
 

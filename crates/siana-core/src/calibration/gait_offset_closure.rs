@@ -50,18 +50,29 @@
 //!   2017-11-27-11-25-12, as recorded, read 0.40 m/s² at a split of 0.04
 //!   (covariance 0.07), used as soon as it was decimated by 2 (0.48) or
 //!   clipped at ±8.7 rad/s (0.49); its jackknife is 0.13;
-//! - the clipped swings' restoration (the caller's
-//!   `restored_rotation_sd_rad`): the chain runs through every swing, and
-//!   a rotation restored in a clipped run is an estimate; an error δ in it
-//!   tilts the frame of every later stride by δ, which leaks gravity by
-//!   g δ, read as an offset across it. A run whose restoration is `r` is
-//!   taken as uniform on [0, 2r] (the clipping's own prior on the excess,
-//!   `strides::clipping`: uniform between the full scale and its bound),
-//!   SD r/√3, the runs independent: g √(Σ r²/3). (Measured against the
-//!   fit's change when PyShoe jogs as recorded are clipped at ±8.7 rad/s:
-//!   its norm moved 0.16, 0.41, 0.08, 0.25, 0.31 m/s² for 0.23, 0.45,
-//!   0.07, 0.07, 0.79 of this term, 2017-11-27-11-12-18, -23-18, -25-12, -17-28,
-//!   -22-22.)
+//! - the clipped swings' restoration (the caller's `restored_runs`): the
+//!   chain runs through every swing, and a rotation restored in a clipped
+//!   run is an estimate; an error δ in it turns the frame of everything
+//!   after it by δ about the run's axis φ̂, so every later stride's
+//!   `∫ Q f dt` by `δ φ̂ × ∫ Q f dt` (gravity leaking across it). A run
+//!   whose restoration is `r` is taken as uniform on [0, 2r] (the
+//!   clipping's own prior on the excess, `strides::clipping`: uniform
+//!   between the full scale and its bound), SD r/√3, the runs
+//!   independent, and each run's leak is carried to the offset by the
+//!   fit's own linear map (`restoration_se`). Session 19 bounded it by
+//!   g √(Σ r²/3), as if each tilt were read wholly as offset; but a tilt
+//!   stays put in the rest's frame while the offset turns with the
+//!   walker, so most of it goes to λ, δb and the residuals. (Session 20:
+//!   the trial whose variants the bound refused most, PyShoe
+//!   2017-11-22-11-30-14 as recorded, two restored runs of 0.08 rad: bound
+//!   0.43 m/s², propagated 0.04 in a Python copy of the fit; its
+//!   (±150, ±150, ±150) and (+150, −150, 0) mG variants read
+//!   −3.5 / −0.5 / −1.8 % where refused they read −12.8 / +25.1 / −6.9 %,
+//!   calibration_variants.) What the term cannot hold are clipped samples
+//!   the restoration does not find: the same jogs clamped at ±8.7 rad/s
+//!   leave most of them unrestored (2017-11-27-11-12-18: 45 of 58; at
+//!   ±7, 129 of 272), and the jackknife and the covariance are what refuse
+//!   those copies (`xtask/tests/chained_offset.rs`).
 //!
 //! The caller uses the offset only beyond a consumer part's own offset by
 //! three of these ([`ChainedFit::used`]).
@@ -127,7 +138,8 @@ pub struct ChainedFit {
     pub covariance_se_m_s2: f64,
     /// The delete-one-stride jackknife's standard error, m/s².
     pub jackknife_se_m_s2: f64,
-    /// The clipped swings' restoration's, m/s² (module docs).
+    /// The clipped swings' restoration's, propagated through the fit,
+    /// m/s² (module docs).
     pub restoration_se_m_s2: f64,
 }
 
@@ -166,12 +178,25 @@ pub const DETECTED_SE: f64 = 3.0;
 /// three axes.
 type Row = [Vec3; 7];
 
+/// A restored run as the chain meets it (module docs): the rotation it
+/// added, turned into the rest's frame at its first sample, the first
+/// stride whose integrals it turns, and, when it lies inside that
+/// stride, the stride's `∫ Q f dt` and `∫ Q e dt` up to it (what it does
+/// not turn).
+#[derive(Clone, Copy)]
+struct RunAt {
+    rotation_rad: Vec3,
+    stride: usize,
+    before: [Vec3; 4],
+}
+
 /// Every stride's [`Row`] in the frame at `start`, the gyro
 /// `(ω − bias)(1 + scale)` integrated on through the gaps between strides
 /// (the second-order scheme of `gait_closure::rotated_integrals`: the
 /// rotation by the mean of two consecutive rates, the trapezoid on the
-/// integrands). `None` when the strides overlap, are out of order or run
-/// past the samples.
+/// integrands), with each of the restored `runs` (first sample, rotation
+/// added, sensor axes; in order) as the chain meets it ([`RunAt`]). `None`
+/// when the strides overlap, are out of order or run past the samples.
 #[allow(clippy::too_many_arguments)]
 fn chain<G: Index<usize, Output = Vec3> + ?Sized>(
     acc: &[Vec3],
@@ -182,7 +207,8 @@ fn chain<G: Index<usize, Output = Vec3> + ?Sized>(
     bias: Vec3,
     scale: f64,
     basis: [Vec3; 3],
-) -> Option<Vec<Row>> {
+    runs: &[(usize, Vec3)],
+) -> Option<(Vec<Row>, Vec<RunAt>)> {
     let step = |q: Quat, k: usize| -> Quat {
         let w = ((gyr[k] + gyr[k + 1]) * 0.5 - bias) * scale;
         let norm = w.norm();
@@ -198,12 +224,23 @@ fn chain<G: Index<usize, Output = Vec3> + ?Sized>(
     };
     let axes = [Vec3::new(1.0, 0.0, 0.0), Vec3::Y, Vec3::Z];
     let mut out = Vec::with_capacity(pairs.len());
+    let mut met = Vec::with_capacity(runs.len());
+    // The runs before the chain's start turn nothing it integrates.
+    let mut next_run = runs.partition_point(|r| r.0 < start);
+    let mut meet = |k: usize, q: Quat, stride: usize, before: [Vec3; 4]| {
+        while next_run < runs.len() && runs[next_run].0 <= k {
+            let rotation_rad = q.rotate(runs[next_run].1);
+            met.push(RunAt { rotation_rad, stride, before });
+            next_run += 1;
+        }
+    };
     let (mut q, mut k) = (Quat::IDENTITY, start);
-    for &(a, z) in pairs {
+    for (i, &(a, z)) in pairs.iter().enumerate() {
         if a < k || z <= a || z >= acc.len() {
             return None;
         }
         while k < a {
+            meet(k, q, i, [Vec3::ZERO; 4]);
             q = step(q, k);
             k += 1;
         }
@@ -211,6 +248,7 @@ fn chain<G: Index<usize, Output = Vec3> + ?Sized>(
         let mut last = h(q, k);
         let mut sum = [Vec3::ZERO; 4];
         while k < z {
+            meet(k, q, i, sum);
             q = step(q, k);
             k += 1;
             let next = h(q, k);
@@ -222,15 +260,20 @@ fn chain<G: Index<usize, Output = Vec3> + ?Sized>(
         let du = axes.map(|e| q.rotate(e) - q_a.rotate(e));
         out.push([sum[0], sum[1], sum[2], sum[3], du[0], du[1], du[2]]);
     }
-    Some(out)
+    Some((out, met))
 }
 
 /// One least-squares solve of the columns `cols` and right-hand sides
 /// `ys` (a stride each), the mid-stance velocity held to zero by `ridge`
 /// on its three unknowns (module docs): the unknowns, the residuals' sum
-/// of squares and the square roots of the inverse normal matrix's
-/// diagonal.
-fn fit(cols: &[[Vec3; N]], ys: &[Vec3], ridge: f64) -> Option<([f64; N], f64, [f64; N])> {
+/// of squares, the square roots of the inverse normal matrix's diagonal
+/// and that matrix.
+#[allow(clippy::type_complexity)]
+fn fit(
+    cols: &[[Vec3; N]],
+    ys: &[Vec3],
+    ridge: f64,
+) -> Option<([f64; N], f64, [f64; N], [[f64; N]; N])> {
     let (r, jac): (Vec<f64>, Vec<[f64; N]>) = cols
         .iter()
         .zip(ys)
@@ -242,7 +285,7 @@ fn fit(cols: &[[Vec3; N]], ys: &[Vec3], ridge: f64) -> Option<([f64; N], f64, [f
     }
     let x = solve(a, b)?;
     let ss = residuals(cols, ys, &x).map(|e| e * e).sum();
-    Some((x, ss, dilution(&a, &[true; N])?))
+    Some((x, ss, dilution(&a, &[true; N])?, a))
 }
 
 /// Each stride's residual norm, m/s: the velocity it fails to close by.
@@ -260,8 +303,10 @@ fn residuals<'a>(
 /// mid-stance pairs `pairs` (in order, after the rest), the frame chained
 /// from the middle of the rest `rest` (samples) on `gyr` less `bias` (its
 /// clipped peaks restored), with the nuisances fitted with it (module
-/// docs); `restored_rotation_sd_rad` is the SD of the rotation the
-/// restoration added over the chain (module docs; 0 unclipped). The
+/// docs); `restored_runs` are the runs of the gyro's restored samples
+/// (first sample and the rotation the restoration added, sensor axes, in
+/// order; none unclipped), whose uncertainty the fit propagates (module
+/// docs). The
 /// strides whose residual exceeds
 /// [`MAX_STANCE_SPEED_CHANGE_M_S`] after a first fit are not both at rest
 /// (a "mid-stance" read in a swing's slow turn) and are left out. `None`
@@ -274,7 +319,7 @@ pub fn rest_chained_offset_fit<G: Index<usize, Output = Vec3> + ?Sized>(
     pairs: &[(usize, usize)],
     dt: f64,
     bias: Vec3,
-    restored_rotation_sd_rad: f64,
+    restored_runs: &[(usize, Vec3)],
 ) -> Option<ChainedFit> {
     if pairs.len() < MIN_STRIDES || rest.is_empty() || rest.end > acc.len() {
         return None;
@@ -291,11 +336,13 @@ pub fn rest_chained_offset_fit<G: Index<usize, Output = Vec3> + ?Sized>(
     // The chain starts inside the rest (the foot is still there: any of
     // its instants has the rest's attitude).
     let start = (rest.start + rest.end) / 2;
-    let run = |b: Vec3, s: f64| chain(acc, gyr, start, pairs, dt, b, s, [e1, e2, g_hat]);
-    let base = run(bias, 1.0)?;
-    let b1 = run(bias + e1 * DELTA_BIAS_RAD_S, 1.0)?;
-    let b2 = run(bias + e2 * DELTA_BIAS_RAD_S, 1.0)?;
-    let scaled = run(bias, 1.0 + DELTA_SCALE)?;
+    let run = |b: Vec3, s: f64, runs: &[(usize, Vec3)]| {
+        chain(acc, gyr, start, pairs, dt, b, s, [e1, e2, g_hat], runs)
+    };
+    let (base, runs_at) = run(bias, 1.0, restored_runs)?;
+    let b1 = run(bias + e1 * DELTA_BIAS_RAD_S, 1.0, &[])?.0;
+    let b2 = run(bias + e2 * DELTA_BIAS_RAD_S, 1.0, &[])?.0;
+    let scaled = run(bias, 1.0 + DELTA_SCALE, &[])?.0;
     let mut cols: Vec<[Vec3; N]> = Vec::with_capacity(pairs.len());
     let mut ys: Vec<Vec3> = Vec::with_capacity(pairs.len());
     for (k, &(a, z)) in pairs.iter().enumerate() {
@@ -323,10 +370,12 @@ pub fn rest_chained_offset_fit<G: Index<usize, Output = Vec3> + ?Sized>(
     }
     // A first fit, its residual's scale taken as the velocity's prior
     // (ridge 1), to find the strides not at rest.
-    let (x, _, _) = fit(&cols, &ys, 1.0)?;
+    let (x, _, _, _) = fit(&cols, &ys, 1.0)?;
     let keep: Vec<bool> = residuals(&cols, &ys, &x)
         .map(|e| e <= MAX_STANCE_SPEED_CHANGE_M_S)
         .collect();
+    // The kept strides' indices among `pairs` (for the restored runs).
+    let kept: Vec<usize> = (0..keep.len()).filter(|&k| keep[k]).collect();
     let (cols, ys): (Vec<[Vec3; N]>, Vec<Vec3>) = cols
         .into_iter()
         .zip(ys)
@@ -338,11 +387,11 @@ pub fn rest_chained_offset_fit<G: Index<usize, Output = Vec3> + ?Sized>(
         return None;
     }
     let dof = (3 * cols.len()).saturating_sub(N).max(1) as f64;
-    let (_, ss, _) = fit(&cols, &ys, 1.0)?;
+    let (_, ss, _, _) = fit(&cols, &ys, 1.0)?;
     // The ridge: the residual's variance a component over the velocity's
     // prior (a pseudo-observation u = 0 ± MID_STANCE_SPEED_M_S).
     let ridge = ss / dof / (MID_STANCE_SPEED_M_S * MID_STANCE_SPEED_M_S);
-    let (x, ss, sd) = fit(&cols, &ys, ridge)?;
+    let (x, ss, sd, normal) = fit(&cols, &ys, ridge)?;
     let sigma2 = ss / dof;
     let se = libm::sqrt(sigma2 * (sd[0] * sd[0] + sd[1] * sd[1]));
     let offset = e1 * x[0] + e2 * x[1];
@@ -357,7 +406,7 @@ pub fn rest_chained_offset_fit<G: Index<usize, Output = Vec3> + ?Sized>(
                 .filter(|(k, _)| *k != skip)
                 .map(|(_, (c, y))| (*c, *y))
                 .unzip();
-            fit(&c, &y, ridge).map(|(x, _, _)| e1 * x[0] + e2 * x[1])
+            fit(&c, &y, ridge).map(|(x, _, _, _)| e1 * x[0] + e2 * x[1])
         })
         .collect();
     let jackknife = deleted.map_or(f64::INFINITY, |d| {
@@ -365,7 +414,7 @@ pub fn rest_chained_offset_fit<G: Index<usize, Output = Vec3> + ?Sized>(
         let ss: f64 = d.iter().map(|&v| (v - mean).dot(v - mean)).sum();
         libm::sqrt(ss * (n - 1) as f64 / n as f64)
     });
-    let restoration = restored_rotation_sd_rad * STANDARD_GRAVITY_M_S2;
+    let restoration = restoration_se(&runs_at, &base, &kept, &cols, &normal, &x, [e1, e2])?;
     let fit = ChainedFit {
         offset_m_s2: offset,
         offset_se_m_s2: se.max(jackknife).max(restoration),
@@ -379,6 +428,52 @@ pub fn rest_chained_offset_fit<G: Index<usize, Output = Vec3> + ?Sized>(
     (offset.norm().is_finite() && fit.offset_se_m_s2.is_finite()).then_some(fit)
 }
 
+/// The offset's standard error from the restored runs (module docs): a
+/// run whose restoration added the rotation `φ` (rest's frame) is wrong
+/// by `δ φ̂` with `δ` uniform on [−‖φ‖, ‖φ‖] (SD ‖φ‖/√3), which turns
+/// every later part of the chain, so each kept stride's integrals after
+/// the run: its residual by `δ φ̂ × (∫ Q f dt − ∫ Q dt · o)`, `o` the
+/// fitted offset `x[0..3]` on `basis` (the offset's own columns turn with
+/// the frame; gravity, λ and the rest's reading do not). The fit's own
+/// linear map (`normal⁻¹ Jᵀ`, the final fit's normal matrix) carries that
+/// to the offset, and the runs add in quadrature (independent). `None`
+/// when the normal matrix is singular.
+#[allow(clippy::too_many_arguments)]
+fn restoration_se(
+    runs: &[RunAt],
+    rows: &[Row],
+    kept: &[usize],
+    cols: &[[Vec3; N]],
+    normal: &[[f64; N]; N],
+    x: &[f64; N],
+    basis: [Vec3; 2],
+) -> Option<f64> {
+    let mut var = 0.0;
+    for run in runs {
+        let Some(axis) = run.rotation_rad.normalized() else {
+            continue;
+        };
+        let mut jt_r = [0.0; N];
+        for (&k, c) in kept.iter().zip(cols) {
+            let before = match k.cmp(&run.stride) {
+                core::cmp::Ordering::Less => continue,
+                core::cmp::Ordering::Equal => run.before,
+                core::cmp::Ordering::Greater => [Vec3::ZERO; 4],
+            };
+            let after = |j: usize| rows[k][j] - before[j];
+            let turned = after(0) - (after(1) * x[0] + after(2) * x[1] + after(3) * x[2]);
+            let dr = axis.cross(turned);
+            for (g, ci) in jt_r.iter_mut().zip(c) {
+                *g += ci.dot(dr);
+            }
+        }
+        let dx = solve(*normal, jt_r)?;
+        let d_offset = basis[0] * dx[0] + basis[1] * dx[1];
+        var += run.rotation_rad.norm_squared() / 3.0 * d_offset.norm_squared();
+    }
+    Some(libm::sqrt(var))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -386,16 +481,19 @@ mod tests {
     /// A second's standing rest, then 14 strides of a foot that pitches,
     /// rolls and turns (its heading goes round: 0.8 rad/s about the
     /// sensor's z) with zero velocity at the mid-stances, 200 Hz, with an
-    /// accelerometer offset of 1.8 m/s² across gravity: the fit finds it
-    /// and uses it.
-    #[test]
-    fn an_offset_across_gravity_is_found_from_turning_strides() {
+    /// accelerometer offset of `offset` (sensor axes) and white noise of
+    /// `noise_m_s2` per axis (uniform, seeded): the samples, the
+    /// mid-stance pairs, the rest's samples and the step.
+    #[allow(clippy::type_complexity)]
+    fn turning_strides(
+        offset: Vec3,
+        noise_m_s2: f64,
+    ) -> (Vec<Vec3>, Vec<Vec3>, Vec<(usize, usize)>, usize, f64) {
         let fs = 200.0;
         let dt = 1.0 / fs;
         let (t_stride, strides, rest) = (0.8, 14, 200);
         let per = (t_stride * fs) as usize;
         let n = rest + per * strides + 1;
-        let offset = Vec3::new(1.5, -1.0, 0.0);
         let tau = core::f64::consts::TAU;
         let rate = |t: f64| {
             if t < 0.0 {
@@ -415,10 +513,15 @@ mod tests {
             Vec3::new(l / t_stride * w * libm::sin(p), 0.0, h / 2.0 * w * w * libm::cos(p)) + g
         };
         let mut q = Quat::IDENTITY;
+        let mut seed: u64 = 18;
         let (mut acc, mut gyr) = (Vec::with_capacity(n), Vec::with_capacity(n));
         for i in 0..n {
             let t = (i as f64 - rest as f64) * dt;
-            acc.push(q.conjugate().rotate(acc_world(t)) + offset);
+            let noise = Vec3(core::array::from_fn(|_| {
+                seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+            }));
+            acc.push(q.conjugate().rotate(acc_world(t)) + offset + noise * noise_m_s2);
             gyr.push(rate(t));
             for s in 0..20 {
                 let w = rate(t + (s as f64 + 0.5) * dt / 20.0);
@@ -431,7 +534,15 @@ mod tests {
         }
         let pairs: Vec<(usize, usize)> =
             (0..strides).map(|k| (rest + k * per, rest + (k + 1) * per)).collect();
-        let fit = rest_chained_offset_fit(&acc, &gyr, 0..rest, &pairs, dt, Vec3::ZERO, 0.0).unwrap();
+        (acc, gyr, pairs, rest, dt)
+    }
+
+    /// The offset of 1.8 m/s² across gravity: the fit finds it and uses it.
+    #[test]
+    fn an_offset_across_gravity_is_found_from_turning_strides() {
+        let offset = Vec3::new(1.5, -1.0, 0.0);
+        let (acc, gyr, pairs, rest, dt) = turning_strides(offset, 0.0);
+        let fit = rest_chained_offset_fit(&acc, &gyr, 0..rest, &pairs, dt, Vec3::ZERO, &[]).unwrap();
         // The fit reads the offset across the rest's reading ĝ (which the
         // offset tilts): o − ĝ (ĝ · o).
         let g_hat = acc[0].normalized().unwrap();
@@ -441,5 +552,39 @@ mod tests {
         // against the substepped truth is far below this.
         assert!(err < 0.02, "{fit:?}: {err} m/s² off {across:?}");
         assert!(fit.used().is_some(), "{fit:?}");
+    }
+
+    /// The restoration's standard error is the fit's own response to a
+    /// run's rotation: one sample in the fifth stride's swing turned by
+    /// 0.01 rad more (about the sensor's x, the roll a clipped run would
+    /// lose) moves the fitted offset by what the propagation predicts for
+    /// that run (`restoration_se` is its SD, δ/√3 times the response per
+    /// radian). The accelerometer's noise (2 m/s² a sample, ≈ 0.1 m/s a
+    /// stride) sets the residuals' scale, hence the mid-stance velocity's
+    /// ridge, which the turn would move on noise-free strides (a ridge
+    /// refitted from near-zero residuals: 0.026 m/s² moved for 0.002
+    /// predicted at 0.001 rad, more than at 0.01). Within 10 %: the first
+    /// order of a 0.01 rad turn and the ridge's own move.
+    #[test]
+    fn the_restorations_error_is_the_fits_response_to_a_turned_run() {
+        let (acc, gyr, pairs, rest, dt) = turning_strides(Vec3::new(0.4, -0.3, 0.0), 2.0);
+        let delta = 0.01;
+        let k = pairs[4].0 + 80;
+        let turn = Vec3::new(delta, 0.0, 0.0);
+        let fit = |g: &[Vec3], runs: &[(usize, Vec3)]| {
+            rest_chained_offset_fit(&acc, g, 0..rest, &pairs, dt, Vec3::ZERO, runs).unwrap()
+        };
+        let base = fit(&gyr, &[(k, turn)]);
+        // The chain turns by the mean of two consecutive rates: half the
+        // extra rate in each of the two steps around `k`.
+        let mut turned = gyr.clone();
+        turned[k] += turn * (1.0 / dt);
+        let moved = (fit(&turned, &[]).offset_m_s2 - base.offset_m_s2).norm();
+        let predicted = base.restoration_se_m_s2 * libm::sqrt(3.0);
+        assert!(moved > 1e-3, "the turn must move the offset: {moved}");
+        assert!(
+            libm::fabs(moved - predicted) <= 0.1 * moved,
+            "moved {moved} m/s², predicted {predicted}"
+        );
     }
 }
