@@ -74,6 +74,26 @@
 //!   ±7, 129 of 272), and the jackknife and the covariance are what refuse
 //!   those copies (`xtask/tests/chained_offset.rs`).
 //!
+//! The model error on jogs as recorded (session 20, a Python copy of this
+//! fit, the same numbers): the strides' residuals are 0.09–0.43 m/s RMS
+//! (13 PyShoe jogs), and they are not one mid-stance velocity's scatter:
+//! on 2017-11-27-11-25-12, whose heading turns 60–70° a stride, the
+//! residual across gravity stays put in the rest's frame for 5–20 strides
+//! (+0.07…+0.34 m/s on one axis over strides 0–19, −0.04…−0.34 over
+//! 20–39, the step at a restored run): the chain's tilt wanders (0.3 m/s
+//! in a 0.76 s stride is 2.7°). Their norm correlates with no stance
+//! feature alike on every jog (stance rate, tilt, stride time, restored
+//! samples: |r| ≤ 0.5, signs differing). Tried there, not used: the
+//! pivot's roll velocity ω × r at each mid-stance instead of `u` (RMS
+//! 0.233 → 0.226 on -25-12, 0.283 → 0.341 on -19-16); a finer gyro
+//! integration (cubic rates, 4 substeps: 0.233 → 0.234, not the scheme);
+//! the full K_ω (0.233 → 0.196, at gains of 1–20 %, the jackknife ×2–3);
+//! the tilt as a random walk (generalised least squares, its variance by
+//! maximum likelihood per trial, preferred on 10 of 13 jogs: 2017-11-27-
+//! 11-22-22 read 1.58 → 0.35 m/s², 2017-12-15-18-00-40 0.98 → 0.17), which
+//! with this restoration term would use an offset on 2017-11-27-11-25-12
+//! clamped at ±7 rad/s (0.75 m/s², standard error 0.18).
+//!
 //! The caller uses the offset only beyond a consumer part's own offset by
 //! three of these ([`ChainedFit::used`]).
 //!
