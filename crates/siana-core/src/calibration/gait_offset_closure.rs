@@ -65,7 +65,7 @@
 //!   walker, so most of it goes to λ, δb and the residuals. (Session 20:
 //!   the trial whose variants the bound refused most, PyShoe
 //!   2017-11-22-11-30-14 as recorded, two restored runs of 0.08 rad: bound
-//!   0.43 m/s², propagated 0.04 in a Python copy of the fit; its
+//!   0.43 m/s², propagated 0.046 (jackknife 0.077, covariance 0.032); its
 //!   (±150, ±150, ±150) and (+150, −150, 0) mG variants read
 //!   −3.5 / −0.5 / −1.8 % where refused they read −12.8 / +25.1 / −6.9 %,
 //!   calibration_variants.) What the term cannot hold are clipped samples
