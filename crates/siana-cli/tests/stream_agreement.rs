@@ -914,16 +914,16 @@ fn stream_agrees_with_batch_on_the_shared_recordings() {
     // 2017-11-27): the foot is not still at mid-stance, σ_v = lever·ω ≈
     // 0.1 m × 2.5 rad/s = 0.25 m/s, which the batch weighs softly and the
     // stream pins at the instant, a difference of up to σ_v·T/2 ≈ 0.1 m
-    // over a 0.75 s stride; the batch also corrects the tilt at every
-    // stance, where the stream only puts the gravity its tilt leaks where
-    // it was made (`readout::TiltPrior`); and where the gyroscope clipped
-    // the two restore the lost rotation differently (docs/streaming.md
-    // "Where they disagree"). Bounds: measured 0.99 cm median (the goal
-    // itself, no margin), 5.57 cm p95 (a margin of 9 %; gaitmap 2.03 cm
-    // p95, 13 %).
+    // over a 0.75 s stride; both correct the tilt at every stance, the
+    // batch at every stance sample, the stream once at its pin
+    // (`strides::stance_tilt`); and where the gyroscope clipped the two
+    // restore the lost rotation differently (docs/streaming.md "Where
+    // they disagree"). Bounds: measured 0.96 cm median (the goal itself),
+    // 5.19 cm p95 (a margin of 9 %, as before the stance tilt update's
+    // 5.57 cm under 0.061; gaitmap 2.03 cm p95, 13 %).
     assert!(quantile(&gaitmap.length, 0.95) <= 0.023);
     assert!(quantile(&walking.length, 0.5) <= 0.010);
-    assert!(quantile(&walking.length, 0.95) <= 0.061);
+    assert!(quantile(&walking.length, 0.95) <= 0.057);
     // Latency (issue 7) on walking/jogging: within one stride + 0.5 s.
     assert!(walking.latency_excess.iter().all(|&e| e <= 0.0));
     assert!(gaitmap.latency_excess.iter().all(|&e| e <= 0.0));

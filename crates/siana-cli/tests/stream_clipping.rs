@@ -152,9 +152,12 @@ fn the_stream_restores_clipped_gyroscope_readings() {
     // Clipping never changes the stride count; the restoration keeps
     // more trials within 2 % and the pooled distance nearer the
     // unclipped one at every full scale, and at least as many trials
-    // within 2 % as measured at this commit (31, 25 and 19 of 31 at ±8.7,
-    // ±7 and ±5.2; without it 31, 19 and 7; pooled |Δ| 0.3 → 0.2, 2.2 →
-    // 1.4, 4.6 → 3.2 %). Asserted after every full scale is printed.
+    // within 2 % as measured at this commit (31, 29 and 19 of 31 at ±8.7,
+    // ±7 and ±5.2; without it 31, 20 and 12; pooled |Δ| 0.2 → 0.2, 1.9 →
+    // 1.0, 3.4 → 2.8 %). Session 20 raised ±7 from 25: the stance's
+    // zero-velocity tilt update (`strides::stance_tilt`, every stance,
+    // so the "without" runs moved too: they were 31, 19 and 7, pooled
+    // 0.3, 2.2, 4.6 %). Asserted after every full scale is printed.
     // ±5.2 was 20 until session 19 corrected the UNCLIPPED stream of
     // 2017-11-22-11-49-03 (the still exclusion looking forward: its
     // 14.86 s stride 0.264 → 0.770 m, the batch's 0.772): that trial's
@@ -162,7 +165,7 @@ fn the_stream_restores_clipped_gyroscope_readings() {
     // unclipped run where it read +0.9 % against a wrong one
     // (SIANA_CLIP_STRIDES=1 prints its strides); no trial's restoration
     // changed.
-    for ((limit, stats), least) in measured.into_iter().zip([31, 25, 19]) {
+    for ((limit, stats), least) in measured.into_iter().zip([31, 29, 19]) {
         assert_eq!(stats[1].same_count, trials.len(), "±{limit}");
         assert!(
             stats[1].within > stats[0].within || stats[1].within == trials.len(),

@@ -28,6 +28,12 @@
 //!   the samples after b, and the tilt is re-levelled from the mean specific
 //!   force over the quasi-static samples of the stance (which must read
 //!   +g ẑ), keeping the heading.
+//! - A stance with no quasi-static run long enough to re-level from (a
+//!   jog's) corrects the tilt from its zero velocity instead, as the
+//!   batch's filter does at every stance: the velocity left at b′ is the
+//!   gravity the tilt leaked since a′, and a closed-form two-state update
+//!   ([`stance_tilt`]) gives the tilt, its variance for the next swing's
+//!   prior, and the clipped readings' lost rotation with it.
 //!
 //! [`stance`]: crate::stance
 //! [`readout`]: crate::strides::readout
@@ -37,6 +43,7 @@ use crate::stance::{one_stance, spread_around, StanceSettings};
 use crate::strides::integration::StrideMotion;
 use crate::strides::clip_restore::{ClipRuns, Level};
 use crate::strides::readout::{horizontal_var, read_swing, TiltPrior};
+use crate::strides::stance_tilt::{stance_tilt, ClipTilt, TiltUpdate};
 
 use crate::dsp::ring::Ring;
 use crate::math32::{add, cross, f32_above, norm, scale, sub, Q, V3};
@@ -136,7 +143,11 @@ pub struct Strapdown {
     /// The gyroscope bias's error variance, (rad/s)²: the rest's mean rate
     /// over its duration T, `σ_ω² / T`.
     bias_var: f32,
+    /// The sensor's lever arm from the stance pivot, m (the stance pins'
+    /// velocity variance, [`stance_tilt`]).
+    lever_arm_m: f32,
 }
+
 
 /// A still run this long closes the stance without waiting for the next
 /// swing (the last stride before stopping is emitted then), s: longer
@@ -198,6 +209,7 @@ impl Strapdown {
             gyro_noise_rad_s: settings.gyro_noise_rad_s as f32,
             velocity_floor_m_s: settings.stance.velocity_floor_m_s as f32,
             bias_var: (settings.gyro_noise_rad_s * settings.gyro_noise_rad_s) as f32 / rest_s,
+            lever_arm_m: settings.stance.lever_arm_m as f32,
         }
     }
 
@@ -361,6 +373,7 @@ impl Strapdown {
         let mut from = self.interval_start + 1;
         let mut any_still = false;
         for slot in &mut out {
+            let mut update = None;
             let Some(stance) = self.find_stance(ring, from, peak, any_still) else {
                 break;
             };
@@ -370,6 +383,7 @@ impl Strapdown {
                 let pins = (a.last_still().unwrap_or(a.instant), stance.first_still().unwrap_or(stance.instant));
                 let (dt, h) = (self.dt, self.pivot_height_m);
                 let tilt = self.tilt_prior(pins);
+                update = self.stance_update(ring, (a.instant, stance.instant), pins, &tilt);
                 self.restore_clipped(ring, (a.instant, stance.instant), pins, peak, now, &tilt);
                 let read = read_swing(Slot::swings(ring), a.instant, stance.instant, pins, dt, h, tilt);
                 read.map(|(motion, length_m, heading_rad)| SwingMotion {
@@ -382,6 +396,9 @@ impl Strapdown {
             });
             self.previous = Some(stance);
             self.zero_velocity_at(ring, stance.instant, now);
+            if let Some((u, pin)) = update {
+                self.correct_tilt(ring, u, pin, stance.instant, now);
+            }
         }
         self.interval_start = peak;
         self.parked = parked;
@@ -397,6 +414,71 @@ impl Strapdown {
         let s = self.gyro_noise_rad_s;
         let var0 = var + s * s * since_s + self.bias_var * since_s * since_s;
         TiltPrior::new(libm::sqrtf(var0), s, libm::sqrtf(self.bias_var))
+    }
+
+    /// What the zero velocity at the closing pin b′ of the swing between
+    /// the instants `(a, b)` tells of the tilt ([`stance_tilt`]), with b′:
+    /// none where the stance re-levelled from its accelerometer after b′
+    /// (which measured the tilt itself). The prior is the tilt as last
+    /// known ([`tilt_prior`](Self::tilt_prior)) and, for a swing with a
+    /// run at the full scale ([`ClipRuns::within`]), the rotation its runs
+    /// can have lost from its first one on (a natural peak's plateau, not
+    /// at the full scale, lost nothing). Every stance, clipped or not: the
+    /// unclipped jogs' tilt drifts too (the batch corrects it at every
+    /// stance). Measured (`tests/stream_clipping.rs`, `tests/stream_agreement.rs`,
+    /// before → after): clamped at ±8.7 / ±7 / ±5.2 rad/s 31 / 25 / 19 → 31
+    /// / 29 / 19 of 31 trials within 2 %, pooled |Δ| 0.2 / 1.4 / 3.2 → 0.2 /
+    /// 1.0 / 2.8 %; unclipped, against the batch, PyShoe |Δ length| median
+    /// 0.99 → 0.96 cm, p95 5.57 → 5.19 cm, the simulator's p95 0.25 →
+    /// 0.21 cm; against VICON the stream's RMSE / bias per day 2017-11-27
+    /// 3.7 / −1.7 → 3.5 / −1.4 cm (strides with clipped readings) and 3.5 /
+    /// −1.3 → 3.3 / −1.0 (without), 2017-12-15 4.4 / −0.1 → 4.4 / −0.0 and
+    /// 3.1 / −1.1 → 3.0 / −1.0, 2017-11-22 (walking: it re-levels)
+    /// unchanged. Only on swings with clipped runs: 31 / 28 / 20, the
+    /// unclipped stream unchanged, but at ±8.7 rad/s a pooled |Δ| of
+    /// 0.33 % against 0.27 % without the restoration (the test's rule).
+    fn stance_update<const N: usize>(
+        &self,
+        ring: &Ring<Slot, N>,
+        (a, b): (u64, u64),
+        pins: (u64, u64),
+        tilt: &TiltPrior,
+    ) -> Option<(TiltUpdate, u64)> {
+        if self.levelled_at[1].0 > pins.1 || b < a {
+            return None;
+        }
+        // The pins as the readout clamps them.
+        let pa = pins.0.clamp(a, b);
+        let pb = pins.1.clamp(pa, b);
+        let (first, lost_rad, full) = self.runs.within(pa, pb);
+        let (sa, sb) = (ring.get(pa)?, ring.get(pb)?);
+        let z = sub(sb.swing_sample().v_m_s, sa.swing_sample().v_m_s);
+        let dt = self.dt;
+        let clip = if full {
+            ClipTilt::of_lost(lost_rad, pb.saturating_sub(first) as u32 as f32 * dt)
+        } else {
+            ClipTilt::default()
+        };
+        let (floor, r) = (self.velocity_floor_m_s, self.lever_arm_m);
+        let pin_var = |x: &Slot| floor * floor + (r * x.gyro_rad_s()) * (r * x.gyro_rad_s());
+        let big_t = (pb - pa) as u32 as f32 * dt;
+        let walk = sb.var_m2_s2 - sa.var_m2_s2;
+        Some((stance_tilt(z, tilt, big_t, walk, clip, pin_var(sa) + pin_var(sb)), pb))
+    }
+
+    /// Corrects the attitude by the tilt error `u` found at the pin `pin`,
+    /// and the velocities its gravity leaked after the zero-velocity
+    /// instant `b` (zeroed there) up to the newest sample `now`: a ramp
+    /// `g (δθ̂ × ẑ)(t − t_b)` off the history and the live velocity. The
+    /// tilt is then known at `pin` with the update's variance.
+    fn correct_tilt<const N: usize>(&mut self, ring: &mut Ring<Slot, N>, u: TiltUpdate, pin: u64, b: u64, now: u64) {
+        self.q = Q::small(scale(u.error_rad, -1.0)).product(self.q).normalized();
+        let g = STANDARD_GRAVITY_M_S2 as f32;
+        let since_s = now.saturating_sub(b) as u32 as f32 * self.dt;
+        let leak = scale(cross(u.error_rad, [0.0, 0.0, 1.0]), g * since_s);
+        Slot::remove_ramp(ring, b, now, now, leak);
+        self.v = sub(self.v, leak);
+        self.levelled_at = [self.levelled_at[1], (pin, u.var_rad2)];
     }
 
     /// The tilt's variance after a re-levelling from `n` quasi-static

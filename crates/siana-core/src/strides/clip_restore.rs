@@ -135,6 +135,14 @@ impl ClipRuns {
     /// the full scale: from its first run, bounded by all its runs, for the
     /// tilt `theta` the foot was last re-levelled by.
     pub fn at_full_scale(&self, a: u64, b: u64, theta: V3) -> Option<ClipRamp> {
+        let (first, lost_rad, full) = self.within(a, b);
+        full.then_some(ClipRamp { first, lost_rad, theta })
+    }
+
+    /// The runs that start in `(a, b)`: the first one's start (`u64::MAX`
+    /// for none), the most rotation they can have lost (rad), and whether
+    /// one is at the full scale.
+    pub fn within(&self, a: u64, b: u64) -> (u64, f32, bool) {
         let mut first = u64::MAX;
         let mut lost_rad = 0.0;
         let mut full = false;
@@ -145,7 +153,7 @@ impl ClipRuns {
                 full |= f;
             }
         }
-        full.then_some(ClipRamp { first, lost_rad, theta })
+        (first, lost_rad, full)
     }
 }
 

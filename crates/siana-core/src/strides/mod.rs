@@ -26,6 +26,7 @@ pub mod sensor_sd;
 pub mod linalg;
 pub mod readout;
 pub mod segmentation;
+pub mod stance_tilt;
 #[cfg(feature = "alloc")]
 pub mod start;
 #[cfg(feature = "alloc")]
