@@ -143,9 +143,6 @@ pub struct Strapdown {
     /// The gyroscope bias's error variance, (rad/s)²: the rest's mean rate
     /// over its duration T, `σ_ω² / T`.
     bias_var: f32,
-    /// The sensor's lever arm from the stance pivot, m (the stance pins'
-    /// velocity variance, [`stance_tilt`]).
-    lever_arm_m: f32,
 }
 
 
@@ -209,7 +206,6 @@ impl Strapdown {
             gyro_noise_rad_s: settings.gyro_noise_rad_s as f32,
             velocity_floor_m_s: settings.stance.velocity_floor_m_s as f32,
             bias_var: (settings.gyro_noise_rad_s * settings.gyro_noise_rad_s) as f32 / rest_s,
-            lever_arm_m: settings.stance.lever_arm_m as f32,
         }
     }
 
@@ -395,9 +391,11 @@ impl Strapdown {
                 })
             });
             self.previous = Some(stance);
-            self.zero_velocity_at(ring, stance.instant, now);
+            let g = STANDARD_GRAVITY_M_S2 as f32;
+            let leak = update.map_or([0.0; 3], |(u, _)| scale(cross(u.error_rad, [0.0, 0.0, 1.0]), g));
+            self.zero_velocity_at(ring, stance.instant, now, leak);
             if let Some((u, pin)) = update {
-                self.correct_tilt(ring, u, pin, stance.instant, now);
+                self.correct_tilt(u, pin);
             }
         }
         self.interval_start = peak;
@@ -459,25 +457,21 @@ impl Strapdown {
         } else {
             ClipTilt::default()
         };
-        let (floor, r) = (self.velocity_floor_m_s, self.lever_arm_m);
+        // The sensor's lever arm from the stance pivot (once per stance:
+        // no field for it, whose bytes cost the per-sample path on the MCU).
+        let (floor, r) = (self.velocity_floor_m_s, self.stance.lever_arm_m as f32);
         let pin_var = |x: &Slot| floor * floor + (r * x.gyro_rad_s()) * (r * x.gyro_rad_s());
         let big_t = (pb - pa) as u32 as f32 * dt;
         let walk = sb.var_m2_s2 - sa.var_m2_s2;
         Some((stance_tilt(z, tilt, big_t, walk, clip, pin_var(sa) + pin_var(sb)), pb))
     }
 
-    /// Corrects the attitude by the tilt error `u` found at the pin `pin`,
-    /// and the velocities its gravity leaked after the zero-velocity
-    /// instant `b` (zeroed there) up to the newest sample `now`: a ramp
-    /// `g (δθ̂ × ẑ)(t − t_b)` off the history and the live velocity. The
-    /// tilt is then known at `pin` with the update's variance.
-    fn correct_tilt<const N: usize>(&mut self, ring: &mut Ring<Slot, N>, u: TiltUpdate, pin: u64, b: u64, now: u64) {
+    /// Corrects the attitude by the tilt error `u` found at the pin `pin`
+    /// (the velocity its gravity leaked after the stance's instant is
+    /// removed with its zero velocity, [`zero_velocity_at`](Self::zero_velocity_at)).
+    /// The tilt is then known at `pin` with the update's variance.
+    fn correct_tilt(&mut self, u: TiltUpdate, pin: u64) {
         self.q = Q::small(scale(u.error_rad, -1.0)).product(self.q).normalized();
-        let g = STANDARD_GRAVITY_M_S2 as f32;
-        let since_s = now.saturating_sub(b) as u32 as f32 * self.dt;
-        let leak = scale(cross(u.error_rad, [0.0, 0.0, 1.0]), g * since_s);
-        Slot::remove_ramp(ring, b, now, now, leak);
-        self.v = sub(self.v, leak);
         self.levelled_at = [self.levelled_at[1], (pin, u.var_rad2)];
     }
 
@@ -536,17 +530,31 @@ impl Strapdown {
     }
 
     /// Removes the velocity error found at `b` from the samples after it
-    /// and the live state, and re-levels the attitude.
-    fn zero_velocity_at<const N: usize>(&mut self, ring: &mut Ring<Slot, N>, b: u64, now: u64) {
+    /// up to the newest, `now`, and from the live state, with the
+    /// horizontal velocity a tilt error leaks at `leak` (m/s², `g δθ̂ × ẑ`
+    /// of the stance's tilt update) after b: the ramp `leak (t − t_b)`.
+    /// The ramp is summed in integer steps of 2⁻¹⁶ of the history's
+    /// quantum (a few instructions per history sample, once per stance).
+    fn zero_velocity_at<const N: usize>(&mut self, ring: &mut Ring<Slot, N>, b: u64, now: u64, leak: V3) {
+        let since_s = now.saturating_sub(b) as u32 as f32 * self.dt;
+        // A ramp past the history's ±32 m/s is no tilt's: none.
+        let leak = if norm(leak) * since_s < 30.0 { leak } else { [0.0; 3] };
+        let step = |a: f32| (a * self.dt * (65536.0 / V_LSB_M_S)) as i32;
+        let (sx, sy) = (step(leak[0]), step(leak[1]));
         if let Some((vb, var_b)) = ring.get(b).map(|x| (x.v_mm_s, x.var_m2_s2)) {
+            // From half a quantum: the steps round, not floor.
+            let (mut rx, mut ry) = (1i32 << 15, 1i32 << 15);
             for k in b..=now {
                 if let Some(x) = ring.get_mut(k) {
-                    x.sub_velocity_mm(vb);
+                    let d = [vb[0].saturating_add((rx >> 16) as i16), vb[1].saturating_add((ry >> 16) as i16), vb[2]];
+                    x.sub_velocity_mm(d);
                     x.var_m2_s2 -= var_b;
                 }
+                rx += sx;
+                ry += sy;
             }
             let err = vb.map(|x| f32::from(x) * V_LSB_M_S);
-            self.v = sub(self.v, err);
+            self.v = sub(self.v, add(err, scale(leak, since_s)));
             self.var -= var_b;
         }
     }
