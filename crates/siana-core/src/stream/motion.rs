@@ -442,7 +442,14 @@ impl Strapdown {
         pins: (u64, u64),
         tilt: &TiltPrior,
     ) -> Option<(TiltUpdate, u64)> {
-        if self.levelled_at[1].0 > pins.1 || b < a {
+        // Without a measured rest (a calibration from the gait or a saved
+        // one: `bias_var` from a single sample) the prior's bias term is no
+        // measurement, and the update would weigh the tilt by it: none
+        // (tests/stream_no_rest.rs, 2017-12-15: +3.6 % of the batch's
+        // distance with it, over the test's 2 %).
+        let s = self.gyro_noise_rad_s;
+        let rest_measured = self.bias_var * self.dt < 0.5 * s * s;
+        if !rest_measured || self.levelled_at[1].0 > pins.1 || b < a {
             return None;
         }
         // The pins as the readout clamps them.
