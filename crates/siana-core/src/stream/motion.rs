@@ -28,6 +28,12 @@
 //!   the samples after b, and the tilt is re-levelled from the mean specific
 //!   force over the quasi-static samples of the stance (which must read
 //!   +g ẑ), keeping the heading.
+//! - A stance with no quasi-static run long enough to re-level from (a
+//!   jog's) corrects the tilt from its zero velocity instead, as the
+//!   batch's filter does at every stance: the velocity left at b′ is the
+//!   gravity the tilt leaked since a′, and a closed-form two-state update
+//!   ([`stance_tilt`]) gives the tilt, its variance for the next swing's
+//!   prior, and the clipped readings' lost rotation with it.
 //!
 //! [`stance`]: crate::stance
 //! [`readout`]: crate::strides::readout
@@ -37,6 +43,7 @@ use crate::stance::{one_stance, spread_around, StanceSettings};
 use crate::strides::integration::StrideMotion;
 use crate::strides::clip_restore::{ClipRuns, Level};
 use crate::strides::readout::{horizontal_var, read_swing, TiltPrior};
+use crate::strides::stance_tilt::{stance_tilt, ClipTilt, TiltUpdate};
 
 use crate::dsp::ring::Ring;
 use crate::math32::{add, cross, f32_above, norm, scale, sub, Q, V3};
@@ -138,6 +145,7 @@ pub struct Strapdown {
     /// over its duration T, `σ_ω² / T`.
     bias_var: f32,
 }
+
 
 /// A still run this long closes the stance without waiting for the next
 /// swing (the last stride before stopping is emitted then), s: longer
@@ -373,6 +381,7 @@ impl Strapdown {
         let mut from = self.interval_start + 1;
         let mut any_still = false;
         for slot in &mut out {
+            let mut update = None;
             let Some(stance) = self.find_stance(ring, from, peak, any_still) else {
                 break;
             };
@@ -382,6 +391,7 @@ impl Strapdown {
                 let pins = (a.last_still().unwrap_or(a.instant), stance.first_still().unwrap_or(stance.instant));
                 let (dt, h) = (self.dt, self.pivot_height_m);
                 let tilt = self.tilt_prior(pins);
+                update = self.stance_update(ring, (a.instant, stance.instant), pins, &tilt);
                 self.restore_clipped(ring, (a.instant, stance.instant), pins, peak, now, &tilt);
                 let read = read_swing(Slot::swings(ring), a.instant, stance.instant, pins, dt, h, tilt);
                 read.map(|(motion, length_m, heading_rad)| SwingMotion {
@@ -393,7 +403,12 @@ impl Strapdown {
                 })
             });
             self.previous = Some(stance);
-            self.zero_velocity_at(ring, stance.instant, now);
+            let g = STANDARD_GRAVITY_M_S2 as f32;
+            let leak = update.map_or([0.0; 3], |(u, _)| scale(cross(u.error_rad, [0.0, 0.0, 1.0]), g));
+            self.zero_velocity_at(ring, stance.instant, now, leak);
+            if let Some((u, pin)) = update {
+                self.correct_tilt(u, pin);
+            }
         }
         self.interval_start = peak;
         self.parked = parked;
@@ -409,6 +424,74 @@ impl Strapdown {
         let s = self.gyro_noise_rad_s;
         let var0 = var + s * s * since_s + self.bias_var * since_s * since_s;
         TiltPrior::new(libm::sqrtf(var0), s, libm::sqrtf(self.bias_var))
+    }
+
+    /// What the zero velocity at the closing pin b′ of the swing between
+    /// the instants `(a, b)` tells of the tilt ([`stance_tilt`]), with b′:
+    /// none where the stance re-levelled from its accelerometer after b′
+    /// (which measured the tilt itself). The prior is the tilt as last
+    /// known ([`tilt_prior`](Self::tilt_prior)) and, for a swing with a
+    /// run at the full scale ([`ClipRuns::within`]), the rotation its runs
+    /// can have lost from its first one on (a natural peak's plateau, not
+    /// at the full scale, lost nothing). Every stance, clipped or not: the
+    /// unclipped jogs' tilt drifts too (the batch corrects it at every
+    /// stance). Measured (`tests/stream_clipping.rs`, `tests/stream_agreement.rs`,
+    /// before → after): clamped at ±8.7 / ±7 / ±5.2 rad/s 31 / 25 / 19 → 31
+    /// / 29 / 19 of 31 trials within 2 %, pooled |Δ| 0.2 / 1.4 / 3.2 → 0.2 /
+    /// 1.0 / 2.8 %; unclipped, against the batch, PyShoe |Δ length| median
+    /// 0.99 → 0.96 cm, p95 5.57 → 5.19 cm, the simulator's p95 0.25 →
+    /// 0.21 cm; against VICON the stream's RMSE / bias per day 2017-11-27
+    /// 3.7 / −1.7 → 3.5 / −1.4 cm (strides with clipped readings) and 3.5 /
+    /// −1.3 → 3.3 / −1.0 (without), 2017-12-15 4.4 / −0.1 → 4.4 / −0.0 and
+    /// 3.1 / −1.1 → 3.0 / −1.0, 2017-11-22 (walking: it re-levels)
+    /// unchanged. Only on swings with clipped runs: 31 / 28 / 20, the
+    /// unclipped stream unchanged, but at ±8.7 rad/s a pooled |Δ| of
+    /// 0.33 % against 0.27 % without the restoration (the test's rule).
+    fn stance_update<const N: usize>(
+        &self,
+        ring: &Ring<Slot, N>,
+        (a, b): (u64, u64),
+        pins: (u64, u64),
+        tilt: &TiltPrior,
+    ) -> Option<(TiltUpdate, u64)> {
+        // Without a measured rest (a calibration from the gait or a saved
+        // one: `bias_var` from a single sample) the prior's bias term is no
+        // measurement, and the update would weigh the tilt by it: none
+        // (tests/stream_no_rest.rs, 2017-12-15: +3.6 % of the batch's
+        // distance with it, over the test's 2 %).
+        let s = self.gyro_noise_rad_s;
+        let rest_measured = self.bias_var * self.dt < 0.5 * s * s;
+        if !rest_measured || self.levelled_at[1].0 > pins.1 || b < a {
+            return None;
+        }
+        // The pins as the readout clamps them.
+        let pa = pins.0.clamp(a, b);
+        let pb = pins.1.clamp(pa, b);
+        let (first, lost_rad, full) = self.runs.within(pa, pb);
+        let (sa, sb) = (ring.get(pa)?, ring.get(pb)?);
+        let z = sub(sb.swing_sample().v_m_s, sa.swing_sample().v_m_s);
+        let dt = self.dt;
+        let clip = if full {
+            ClipTilt::of_lost(lost_rad, pb.saturating_sub(first) as u32 as f32 * dt)
+        } else {
+            ClipTilt::default()
+        };
+        // The sensor's lever arm from the stance pivot (once per stance:
+        // no field for it, whose bytes cost the per-sample path on the MCU).
+        let (floor, r) = (self.velocity_floor_m_s, self.stance.lever_arm_m as f32);
+        let pin_var = |x: &Slot| floor * floor + (r * x.gyro_rad_s()) * (r * x.gyro_rad_s());
+        let big_t = (pb - pa) as u32 as f32 * dt;
+        let walk = sb.var_m2_s2 - sa.var_m2_s2;
+        Some((stance_tilt(z, tilt, big_t, walk, clip, pin_var(sa) + pin_var(sb)), pb))
+    }
+
+    /// Corrects the attitude by the tilt error `u` found at the pin `pin`
+    /// (the velocity its gravity leaked after the stance's instant is
+    /// removed with its zero velocity, [`zero_velocity_at`](Self::zero_velocity_at)).
+    /// The tilt is then known at `pin` with the update's variance.
+    fn correct_tilt(&mut self, u: TiltUpdate, pin: u64) {
+        self.q = Q::small(scale(u.error_rad, -1.0)).product(self.q).normalized();
+        self.levelled_at = [self.levelled_at[1], (pin, u.var_rad2)];
     }
 
     /// The tilt's variance after a re-levelling from `n` quasi-static
@@ -466,15 +549,31 @@ impl Strapdown {
     }
 
     /// Removes the velocity error found at `b` from the samples after it
-    /// and the live state, and re-levels the attitude.
-    fn zero_velocity_at<const N: usize>(&mut self, ring: &mut Ring<Slot, N>, b: u64, now: u64) {
+    /// up to the newest, `now`, and from the live state, with the
+    /// horizontal velocity a tilt error leaks at `leak` (m/s², `g δθ̂ × ẑ`
+    /// of the stance's tilt update) after b: the ramp `leak (t − t_b)`.
+    /// The ramp is summed in integer steps of 2⁻¹⁶ of the history's
+    /// quantum (a few instructions per history sample, once per stance).
+    fn zero_velocity_at<const N: usize>(&mut self, ring: &mut Ring<Slot, N>, b: u64, now: u64, leak: V3) {
+        let since_s = now.saturating_sub(b) as u32 as f32 * self.dt;
+        // A ramp past the history's ±32 m/s is no tilt's: none.
+        let leak = if norm(leak) * since_s < 30.0 { leak } else { [0.0; 3] };
+        let step = |a: f32| (a * self.dt * (65536.0 / V_LSB_M_S)) as i32;
+        let (sx, sy) = (step(leak[0]), step(leak[1]));
         if let Some((vb, var_b)) = ring.get(b).map(|x| (x.v_mm_s, x.var_m2_s2)) {
+            // From half a quantum: the steps round, not floor. b is held
+            // (just read), so the held run starts at b: the k-th slot
+            // visited is b + k, as the ramp needs.
+            let (mut rx, mut ry) = (1i32 << 15, 1i32 << 15);
             ring.each_held_mut(b, now, |x| {
-                x.sub_velocity_mm(vb);
+                let d = [vb[0].saturating_add((rx >> 16) as i16), vb[1].saturating_add((ry >> 16) as i16), vb[2]];
+                x.sub_velocity_mm(d);
                 x.var_m2_s2 -= var_b;
+                rx += sx;
+                ry += sy;
             });
             let err = vb.map(|x| f32::from(x) * V_LSB_M_S);
-            self.v = sub(self.v, err);
+            self.v = sub(self.v, add(err, scale(leak, since_s)));
             self.var -= var_b;
         }
     }
