@@ -9,6 +9,8 @@ mod common;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
+use rand_core::{RngCore, SeedableRng};
+use rand_xoshiro::Xoshiro256PlusPlus;
 use serde_json::Value;
 
 fn repo() -> PathBuf {
@@ -368,15 +370,8 @@ fn following_the_hints_without_a_preset_ends_in_the_right_axes() {
 
 /// A deterministic proper rotation (seeded, not an axis permutation).
 fn rotation(seed: u64) -> [[f64; 3]; 3] {
-    let mut x = seed
-        .wrapping_mul(6364136223846793005)
-        .wrapping_add(1442695040888963407);
-    let mut next = || {
-        x = x
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        ((x >> 11) as f64) / ((1u64 << 53) as f64)
-    };
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
+    let mut next = || (rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64;
     // A unit quaternion from three uniforms (Shoemake).
     let (u1, u2, u3) = (next(), next(), next());
     let tau = 2.0 * std::f64::consts::PI;

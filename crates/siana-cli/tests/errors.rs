@@ -111,7 +111,10 @@ fn analyze_with(extra: &[&'static str]) -> Vec<&'static str> {
     a
 }
 
-/// Deterministic noise in [-1, 1) (a 64-bit LCG; the test needs no crate).
+/// Deterministic noise in [-1, 1): Knuth's 64-bit LCG, not the workspace's
+/// seeded generator (`rand_xoshiro`, as in the other tests), because
+/// docs/errors.md quotes the numbers this very sequence gives ("no rest
+/// found": the quietest window's 1.355 rad/s and 2.820 m/s²).
 fn noise(state: &mut u64) -> f64 {
     *state = state
         .wrapping_mul(6364136223846793005)

@@ -318,9 +318,10 @@ mod tests {
                 flat: std::array::from_fn(|k| (1..n).any(|i| at(i, k) && at(i - 1, k))),
             }
         }
-        let mut rng = crate::input::seeded::Seeded::new(21);
+        use rand_core::{RngCore, SeedableRng};
+        let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(21);
         for n in [0usize, 1, 2, 5, 50, 400] {
-            let mut value = || match rng.next_u31() % 9 {
+            let mut value = || match rng.next_u64() % 9 {
                 0 => f64::NAN,
                 1 => -0.0,
                 v => (v as f64 - 5.0) * 1000.0,

@@ -7,8 +7,6 @@ pub mod frame;
 pub mod npy;
 pub mod plausibility;
 pub mod reader;
-#[cfg(test)]
-mod seeded;
 pub mod time;
 
 use std::path::Path;

@@ -408,16 +408,13 @@ mod tests {
     /// itself, just beside it and far off.
     #[test]
     fn the_peak_rate_counts_decide_as_the_selection() {
-        let mut rng = crate::input::seeded::Seeded::new(2026);
+        use rand_core::{RngCore, SeedableRng};
+        let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(2026);
+        // Uniform in [0, 1).
+        let mut unit = || (rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64;
         for n in [1usize, 2, 7, 100, 101, 1000] {
             let gyr: Vec<Vec3> = (0..n)
-                .map(|_| {
-                    Vec3::new(
-                        (8.0 * rng.unit()).round() * 0.5,
-                        0.0,
-                        (4.0 * rng.unit()).round(),
-                    )
-                })
+                .map(|_| Vec3::new((8.0 * unit()).round() * 0.5, 0.0, (4.0 * unit()).round()))
                 .collect();
             let series = ImuSeries {
                 sample_rate_hz: 100.0,

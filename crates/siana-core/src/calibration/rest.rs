@@ -499,12 +499,11 @@ mod tests {
     fn offsets_and_scale_do_not_hide_a_rest() {
         // ±20 °/s per axis, 150 mG on every axis and a 10 % scale, with
         // noise at the PyShoe level: the rest is still found, whole.
-        let mut st = 0x1234_5678_u64;
+        use rand_core::{RngCore, SeedableRng};
+        let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(0x1234_5678);
+        // Uniform with unit variance: [-√3, √3).
         let mut noise = move || {
-            st = st
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            ((st >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * 2.0 * libm::sqrt(3.0)
+            ((rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * 2.0 * libm::sqrt(3.0)
         };
         for (sign, scale) in [(1.0, 1.1), (-1.0, 0.9)] {
             let b = Vec3::new(1.0, -1.0, 1.0) * (sign * 20f64.to_radians());

@@ -155,12 +155,12 @@ mod tests {
     /// A deterministic pseudo-random walk, small integers (exact in
     /// `f32` and `f64`), with ties.
     fn walk(seed: u64, n: usize) -> alloc::vec::Vec<f64> {
-        let mut x = seed;
+        use rand_core::{RngCore, SeedableRng};
+        let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(seed);
         let mut v = 0.0;
         (0..n)
             .map(|_| {
-                x = x.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-                v += ((x >> 33) % 7) as f64 - 3.0;
+                v += (rng.next_u64() % 7) as f64 - 3.0;
                 v
             })
             .collect()
