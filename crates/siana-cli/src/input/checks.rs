@@ -408,6 +408,32 @@ mod tests {
         assert!(check_gravity(&r, &frame, "r").is_ok());
     }
 
+    /// Past 100 000 windows only every `step`-th is ranked (here every
+    /// other one): 400 000 samples at 100 Hz, windows of 2 samples, the
+    /// even windows varying a little at 1000, the odd ones perfectly still
+    /// at 3000. Ranking every window would keep only odd ones (3000); the
+    /// kept even ones, read through the joined index, read 1000.
+    #[test]
+    fn still_magnitude_ranks_only_every_step_th_window_of_a_long_recording() {
+        let (mut acc, mut gyr) = (Vec::new(), Vec::new());
+        for w in 0..200_000usize {
+            let d = 1.0 + (w % 7) as f64;
+            let (a, g) = if w % 2 == 0 {
+                (
+                    [[0.0, 0.0, 1000.0 + d], [0.0, 0.0, 1000.0 - d]],
+                    [[d, 0.0, 0.0], [-d, 0.0, 0.0]],
+                )
+            } else {
+                ([[0.0, 0.0, 3000.0]; 2], [[0.0; 3]; 2])
+            };
+            acc.extend_from_slice(&a);
+            gyr.extend_from_slice(&g);
+        }
+        assert_eq!(still_magnitude(&acc, &gyr, 100.0), 1000.0);
+        // Under 100 000 windows, every one is ranked: the still odd ones.
+        assert_eq!(still_magnitude(&acc[..1000], &gyr[..1000], 100.0), 3000.0);
+    }
+
     fn median_of(acc: &[[f64; 3]]) -> f64 {
         let mut n: Vec<f64> = acc
             .iter()
