@@ -147,7 +147,7 @@ pub fn analyze_owned(
     // Both sensors in one frame, as the trajectories read them, made in
     // the raw series' place when the calibrated one is not kept.
     let inertial_of = |raw: ImuSeries| match &shared {
-        Some(s) => s.into_inertial(raw, cal),
+        Some(s) => s.inertial_in_place(raw, cal),
         None => into_inertial(raw, cal, |_| {}),
     };
     let thesis_trajectory = matches!(settings.strides.trajectory, TrajectoryMethod::Thesis);

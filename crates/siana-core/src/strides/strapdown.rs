@@ -84,8 +84,9 @@ impl StrapdownStances {
 
     /// The inertial series made in the place of `raw` (the values of
     /// [`inertial_series_with`](crate::strides::inertial::inertial_series_with)
-    /// with the shape restoration).
-    pub fn into_inertial(&self, raw: ImuSeries, calibration: &Calibration) -> ImuSeries {
+    /// with the shape restoration). Named for `raw`, which it consumes, not
+    /// for `self` (an `into_*` method would take `self` by value).
+    pub fn inertial_in_place(&self, raw: ImuSeries, calibration: &Calibration) -> ImuSeries {
         into_inertial(raw, calibration, |g| {
             for &(k, w) in &self.prepared {
                 g[k] = w;
