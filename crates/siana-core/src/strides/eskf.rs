@@ -859,9 +859,10 @@ impl ZuptKalman {
             &self.model.noise(&step),
             self.position,
         );
-        // Without clipping the attitude noise is zero: nothing to add (the
-        // function's own check).
-        self.model.add_attitude_noise(&step, &mut self.covariance);
+        // Without clipping the attitude noise is zero: nothing to add.
+        if clipping.is_some() {
+            self.model.add_attitude_noise(&step, &mut self.covariance);
+        }
         self.last_force = f_next;
         self.last_acc = acc_m_s2;
         self.last_gyro = gyr_rad_s;
