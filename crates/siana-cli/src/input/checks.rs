@@ -318,9 +318,10 @@ mod tests {
                 flat: std::array::from_fn(|k| (1..n).any(|i| at(i, k) && at(i - 1, k))),
             }
         }
-        let mut rng = crate::input::seeded::Seeded::new(21);
+        use rand_core::{RngCore, SeedableRng};
+        let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(21);
         for n in [0usize, 1, 2, 5, 50, 400] {
-            let mut value = || match rng.next_u31() % 9 {
+            let mut value = || match rng.next_u64() % 9 {
                 0 => f64::NAN,
                 1 => -0.0,
                 v => (v as f64 - 5.0) * 1000.0,
@@ -405,6 +406,32 @@ mod tests {
         let still = still_magnitude(&r.acc, &r.gyr, frame.sample_rate_hz);
         assert!((still - 1000.0).abs() < 20.0, "{still}");
         assert!(check_gravity(&r, &frame, "r").is_ok());
+    }
+
+    /// Past 100 000 windows only every `step`-th is ranked (here every
+    /// other one): 400 000 samples at 100 Hz, windows of 2 samples, the
+    /// even windows varying a little at 1000, the odd ones perfectly still
+    /// at 3000. Ranking every window would keep only odd ones (3000); the
+    /// kept even ones, read through the joined index, read 1000.
+    #[test]
+    fn still_magnitude_ranks_only_every_step_th_window_of_a_long_recording() {
+        let (mut acc, mut gyr) = (Vec::new(), Vec::new());
+        for w in 0..200_000usize {
+            let d = 1.0 + (w % 7) as f64;
+            let (a, g) = if w % 2 == 0 {
+                (
+                    [[0.0, 0.0, 1000.0 + d], [0.0, 0.0, 1000.0 - d]],
+                    [[d, 0.0, 0.0], [-d, 0.0, 0.0]],
+                )
+            } else {
+                ([[0.0, 0.0, 3000.0]; 2], [[0.0; 3]; 2])
+            };
+            acc.extend_from_slice(&a);
+            gyr.extend_from_slice(&g);
+        }
+        assert_eq!(still_magnitude(&acc, &gyr, 100.0), 1000.0);
+        // Under 100 000 windows, every one is ranked: the still odd ones.
+        assert_eq!(still_magnitude(&acc[..1000], &gyr[..1000], 100.0), 3000.0);
     }
 
     fn median_of(acc: &[[f64; 3]]) -> f64 {
