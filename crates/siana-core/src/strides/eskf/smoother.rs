@@ -666,7 +666,7 @@ mod tests {
     /// doc, fact 2). `(I − K H)ᵀ x = x − Hᵀ (Kᵀ x)` changes the δv part
     /// alone ([`remove_stance`]); Fᵀ adds `Gᵀ x_v` to the δθ part. The
     /// textbook step the block maps' gain is held to
-    /// (`the_block_maps_skip_no_bit`).
+    /// (`the_block_maps_are_the_step_by_step_ones`).
     fn back_linear(f: &Transition, next: &Record, x: &mut [f64; M]) {
         remove_stance(next, x);
         f.transpose_apply(x);
@@ -829,7 +829,7 @@ mod tests {
     /// ≈ 1e-16 of its size, so a bound of 64 · 2⁻⁵² ≈ 1.4e-14 of the
     /// largest entry (measured 6.7e-16).
     #[test]
-    fn the_block_maps_skip_no_bit() {
+    fn the_block_maps_are_the_step_by_step_ones() {
         let n = 3000;
         let (model, records, ..) = forward(n);
         let dt = model.dt_s();
