@@ -556,8 +556,13 @@ impl Strapdown {
     /// quantum (a few instructions per history sample, once per stance).
     fn zero_velocity_at<const N: usize>(&mut self, ring: &mut Ring<Slot, N>, b: u64, now: u64, leak: V3) {
         let since_s = now.saturating_sub(b) as u32 as f32 * self.dt;
-        // A ramp past the history's ±32 m/s is no tilt's: none.
-        let leak = if norm(leak) * since_s < 30.0 { leak } else { [0.0; 3] };
+        // A ramp past the history's ±32 m/s is no tilt's: none. The sums
+        // below take one step per held slot, `now − b + 1` of them, each
+        // at most `‖leak‖ Δt` in 2⁻¹⁶ of the quantum: under 30 m/s
+        // (1.97·10⁹ of them) over those steps, `rx` and `ry` stay inside
+        // i32 (a NaN or infinite leak fails the test: none).
+        let held_s = (now.saturating_sub(b) + 1) as u32 as f32 * self.dt;
+        let leak = if norm(leak) * held_s < 30.0 { leak } else { [0.0; 3] };
         let step = |a: f32| (a * self.dt * (65536.0 / V_LSB_M_S)) as i32;
         let (sx, sy) = (step(leak[0]), step(leak[1]));
         if let Some((vb, var_b)) = ring.get(b).map(|x| (x.v_mm_s, x.var_m2_s2)) {
