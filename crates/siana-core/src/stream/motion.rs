@@ -30,7 +30,10 @@
 //!   +g ẑ), keeping the heading.
 //! - A stance with no quasi-static run long enough to re-level from (a
 //!   jog's) corrects the tilt from its zero velocity instead, as the
-//!   batch's filter does at every stance: the velocity left at b′ is the
+//!   batch's filter does at every stance — but only where the gyroscope
+//!   bias was read from a measured rest of several samples (a calibration
+//!   from the gait, or a saved one, has no measured bias variance to weigh
+//!   the tilt by: no update then): the velocity left at b′ is the
 //!   gravity the tilt leaked since a′, and a closed-form two-state update
 //!   ([`stance_tilt`]) gives the tilt, its variance for the next swing's
 //!   prior, and the clipped readings' lost rotation with it.
