@@ -782,11 +782,15 @@ fn zero_velocity(
     // were a capacity test each).
     let (mut gyro, mut still, mut acc_below) = (vec![0.0; n], vec![false; n], vec![false; n]);
     let mut slots = gyro.iter_mut().zip(still.iter_mut()).zip(acc_below.iter_mut());
+    let mut calls = 0usize;
     window_statistics(n, acc_at, gyr_at, half, deviation_gate, |rate, dev| {
+        calls += 1;
         if let Some(((g, s), b)) = slots.next() {
             (*g, *s, *b) = (rate, rate < settings.still_gyro_rad_s && dev < settings.still_acc_m_s2, dev < bound);
         }
     });
+    // One call a sample: fewer would leave a rate of 0.0 (read as still).
+    debug_assert_eq!(calls, n, "window_statistics called back {calls} times for {n} samples");
     let mut zupt = still.clone();
     // At mid-stance the foot is level and still. Still: the acceleration
     // deviates little from gravity over the window, or on the window's
