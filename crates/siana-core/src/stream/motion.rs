@@ -45,7 +45,7 @@ use crate::sensor::STANDARD_GRAVITY_M_S2;
 use crate::stance::{one_stance, spread_around, StanceSettings};
 use crate::strides::integration::StrideMotion;
 use crate::strides::clip_restore::{ClipRuns, Level};
-use crate::strides::readout::{horizontal_var, read_swing, TiltPrior};
+use crate::strides::readout::{clamped_pins, horizontal_var, pinned_var, read_swing, TiltPrior};
 use crate::strides::stance_tilt::{stance_tilt, ClipTilt, TiltUpdate};
 
 use crate::dsp::ring::Ring;
@@ -407,8 +407,8 @@ impl Strapdown {
             });
             self.previous = Some(stance);
             let g = STANDARD_GRAVITY_M_S2 as f32;
-            let leak = update.map_or([0.0; 3], |(u, _)| scale(cross(u.error_rad, [0.0, 0.0, 1.0]), g));
-            self.zero_velocity_at(ring, stance.instant, now, leak);
+            let leak_m_s2 = update.map_or([0.0; 3], |(u, _)| scale(cross(u.error_rad, [0.0, 0.0, 1.0]), g));
+            self.zero_velocity_at(ring, stance.instant, now, leak_m_s2);
             if let Some((u, pin)) = update {
                 self.correct_tilt(u, pin);
             }
@@ -468,8 +468,7 @@ impl Strapdown {
             return None;
         }
         // The pins as the readout clamps them.
-        let pa = pins.0.clamp(a, b);
-        let pb = pins.1.clamp(pa, b);
+        let (pa, pb) = clamped_pins(a, b, pins);
         let (first, lost_rad, full) = self.runs.within(pa, pb);
         let (sa, sb) = (ring.get(pa)?, ring.get(pb)?);
         let z = sub(sb.swing_sample().v_m_s, sa.swing_sample().v_m_s);
@@ -482,10 +481,12 @@ impl Strapdown {
         // The sensor's lever arm from the stance pivot (once per stance:
         // no field for it, whose bytes cost the per-sample path on the MCU).
         let (floor, r) = (self.velocity_floor_m_s, self.stance.lever_arm_m as f32);
-        let pin_var = |x: &Slot| floor * floor + (r * x.gyro_rad_s()) * (r * x.gyro_rad_s());
-        let big_t = (pb - pa) as u32 as f32 * dt;
-        let walk = sb.var_m2_s2 - sa.var_m2_s2;
-        Some((stance_tilt(z, tilt, big_t, walk, clip, pin_var(sa) + pin_var(sb)), pb))
+        let pin_var_m2_s2 = |x: &Slot| floor * floor + (r * x.gyro_rad_s()) * (r * x.gyro_rad_s());
+        let big_t_s = (pb - pa) as u32 as f32 * dt;
+        // The random walk from a′ to b′ as the readout takes it.
+        let (walk_var_m2_s2, _) = pinned_var(&Slot::swings(ring), (pa, pb), dt, tilt);
+        let pins_var_m2_s2 = pin_var_m2_s2(sa) + pin_var_m2_s2(sb);
+        Some((stance_tilt(z, tilt, big_t_s, walk_var_m2_s2, clip, pins_var_m2_s2), pb))
     }
 
     /// Corrects the attitude by the tilt error `u` found at the pin `pin`
@@ -553,21 +554,21 @@ impl Strapdown {
 
     /// Removes the velocity error found at `b` from the samples after it
     /// up to the newest, `now`, and from the live state, with the
-    /// horizontal velocity a tilt error leaks at `leak` (m/s², `g δθ̂ × ẑ`
-    /// of the stance's tilt update) after b: the ramp `leak (t − t_b)`.
+    /// horizontal velocity a tilt error leaks at `leak_m_s2` (`g δθ̂ × ẑ`
+    /// of the stance's tilt update) after b: the ramp `leak_m_s2 (t − t_b)`.
     /// The ramp is summed in integer steps of 2⁻¹⁶ of the history's
     /// quantum (a few instructions per history sample, once per stance).
-    fn zero_velocity_at<const N: usize>(&mut self, ring: &mut Ring<Slot, N>, b: u64, now: u64, leak: V3) {
+    fn zero_velocity_at<const N: usize>(&mut self, ring: &mut Ring<Slot, N>, b: u64, now: u64, leak_m_s2: V3) {
         let since_s = now.saturating_sub(b) as u32 as f32 * self.dt;
         // A ramp past the history's ±32 m/s is no tilt's: none. The sums
         // below take one step per held slot, `now − b + 1` of them, each
-        // at most `‖leak‖ Δt` in 2⁻¹⁶ of the quantum: under 30 m/s
+        // at most `‖leak_m_s2‖ Δt` in 2⁻¹⁶ of the quantum: under 30 m/s
         // (1.97·10⁹ of them) over those steps, `rx` and `ry` stay inside
         // i32 (a NaN or infinite leak fails the test: none).
         let held_s = (now.saturating_sub(b) + 1) as u32 as f32 * self.dt;
-        let leak = if norm(leak) * held_s < 30.0 { leak } else { [0.0; 3] };
+        let leak_m_s2 = if norm(leak_m_s2) * held_s < 30.0 { leak_m_s2 } else { [0.0; 3] };
         let step = |a: f32| (a * self.dt * (65536.0 / V_LSB_M_S)) as i32;
-        let (sx, sy) = (step(leak[0]), step(leak[1]));
+        let (sx, sy) = (step(leak_m_s2[0]), step(leak_m_s2[1]));
         if let Some((vb, var_b)) = ring.get(b).map(|x| (x.v_mm_s, x.var_m2_s2)) {
             // From half a quantum: the steps round, not floor. b is held
             // (just read), so the held run starts at b: the k-th slot
@@ -581,7 +582,7 @@ impl Strapdown {
                 ry += sy;
             });
             let err = vb.map(|x| f32::from(x) * V_LSB_M_S);
-            self.v = sub(self.v, add(err, scale(leak, since_s)));
+            self.v = sub(self.v, add(err, scale(leak_m_s2, since_s)));
             self.var -= var_b;
         }
     }

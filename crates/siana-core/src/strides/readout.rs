@@ -490,7 +490,7 @@ impl TiltPrior {
 /// strapdown velocity at, within `[a, b]`: the last of the stance before
 /// the swing and the first of the stance after it ([`read_swing`]);
 /// outside them the foot stands and only rolls.
-fn clamped_pins(a: u64, b: u64, pins: (u64, u64)) -> (u64, u64) {
+pub(crate) fn clamped_pins(a: u64, b: u64, pins: (u64, u64)) -> (u64, u64) {
     let pa = pins.0.clamp(a, b);
     (pa, pins.1.clamp(pa, b))
 }
@@ -503,7 +503,7 @@ fn sample_var(store: &impl SwingStore, k: u64) -> f32 {
 /// clamped): the accelerometer's random walk accumulated from a′ (every
 /// axis), and the gravity a tilt error leaks over the swing ([`TiltPrior`],
 /// horizontally), m²/s².
-fn pinned_var(
+pub(crate) fn pinned_var(
     store: &impl SwingStore,
     (pa, pb): (u64, u64),
     dt: f32,
