@@ -59,7 +59,9 @@
 //!   clipping's own prior on the excess, `strides::clipping`: uniform
 //!   between the full scale and its bound), SD r/√3, the runs
 //!   independent, and each run's leak is carried to the offset by the
-//!   fit's own linear map (`restoration_se`). Session 19 bounded it by
+//!   fit's own first order (`restoration_se`: the run turns the sensor's
+//!   part of every column after it, the mid-stance velocity's `Q u` and
+//!   the gyro's nuisances' as well as the offset's). Session 19 bounded it by
 //!   g √(Σ r²/3), as if each tilt were read wholly as offset; but a tilt
 //!   stays put in the rest's frame while the offset turns with the
 //!   walker, so most of it goes to λ, δb and the residuals. (Session 20:
@@ -201,13 +203,14 @@ type Row = [Vec3; 7];
 /// A restored run as the chain meets it (module docs): the rotation it
 /// added, turned into the rest's frame at its first sample, the first
 /// stride whose integrals it turns, and, when it lies inside that
-/// stride, the stride's `∫ Q f dt` and `∫ Q e dt` up to it (what it does
-/// not turn).
+/// stride, the part of the stride's [`Row`] it does not turn: `∫ Q f dt`
+/// and `∫ Q e dt` up to it, and `−Q_a` of the mid-stance velocity's
+/// columns (`Q_z` turns, `Q_a` does not).
 #[derive(Clone, Copy)]
 struct RunAt {
     rotation_rad: Vec3,
     stride: usize,
-    before: [Vec3; 4],
+    before: Row,
 }
 
 /// Every stride's [`Row`] in the frame at `start`, the gyro
@@ -247,7 +250,7 @@ fn chain<G: Index<usize, Output = Vec3> + ?Sized>(
     let mut met = Vec::with_capacity(runs.len());
     // The runs before the chain's start turn nothing it integrates.
     let mut next_run = runs.partition_point(|r| r.0 < start);
-    let mut meet = |k: usize, q: Quat, stride: usize, before: [Vec3; 4]| {
+    let mut meet = |k: usize, q: Quat, stride: usize, before: Row| {
         while next_run < runs.len() && runs[next_run].0 <= k {
             let rotation_rad = q.rotate(runs[next_run].1);
             met.push(RunAt { rotation_rad, stride, before });
@@ -260,15 +263,16 @@ fn chain<G: Index<usize, Output = Vec3> + ?Sized>(
             return None;
         }
         while k < a {
-            meet(k, q, i, [Vec3::ZERO; 4]);
+            meet(k, q, i, [Vec3::ZERO; 7]);
             q = step(q, k);
             k += 1;
         }
         let q_a = q;
+        let open = axes.map(|e| -q_a.rotate(e));
         let mut last = h(q, k);
         let mut sum = [Vec3::ZERO; 4];
         while k < z {
-            meet(k, q, i, sum);
+            meet(k, q, i, [sum[0], sum[1], sum[2], sum[3], open[0], open[1], open[2]]);
             q = step(q, k);
             k += 1;
             let next = h(q, k);
@@ -314,9 +318,12 @@ fn residuals<'a>(
     ys: &'a [Vec3],
     x: &'a [f64; N],
 ) -> impl Iterator<Item = f64> + 'a {
-    cols.iter()
-        .zip(ys)
-        .map(|(c, &y)| (y - (0..N).fold(Vec3::ZERO, |s, i| s + c[i] * x[i])).norm())
+    cols.iter().zip(ys).map(|(c, &y)| (y - combined(c, x)).norm())
+}
+
+/// The columns `c` weighted by the unknowns `x`.
+fn combined(c: &[Vec3; N], x: &[f64; N]) -> Vec3 {
+    (0..N).fold(Vec3::ZERO, |s, i| s + c[i] * x[i])
 }
 
 /// The offset across the rest's gravity from the strides between the
@@ -360,9 +367,22 @@ pub fn rest_chained_offset_fit<G: Index<usize, Output = Vec3> + ?Sized>(
         chain(acc, gyr, start, pairs, dt, b, s, [e1, e2, g_hat], runs)
     };
     let (base, runs_at) = run(bias, 1.0, restored_runs)?;
-    let b1 = run(bias + e1 * DELTA_BIAS_RAD_S, 1.0, &[])?.0;
-    let b2 = run(bias + e2 * DELTA_BIAS_RAD_S, 1.0, &[])?.0;
-    let scaled = run(bias, 1.0 + DELTA_SCALE, &[])?.0;
+    let (b1, b1_at) = run(bias + e1 * DELTA_BIAS_RAD_S, 1.0, restored_runs)?;
+    let (b2, b2_at) = run(bias + e2 * DELTA_BIAS_RAD_S, 1.0, restored_runs)?;
+    let (scaled, scaled_at) = run(bias, 1.0 + DELTA_SCALE, restored_runs)?;
+    // The nuisances' columns before each run, as their columns below.
+    let d_before = |i: usize, other: &[RunAt], h: f64| {
+        (other[i].before[0] - runs_at[i].before[0]) * (1.0 / h)
+    };
+    let nuisance_before: Vec<[Vec3; 3]> = (0..runs_at.len())
+        .map(|i| {
+            [
+                d_before(i, &b1_at, -DELTA_BIAS_RAD_S),
+                d_before(i, &b2_at, -DELTA_BIAS_RAD_S),
+                d_before(i, &scaled_at, DELTA_SCALE),
+            ]
+        })
+        .collect();
     let mut cols: Vec<[Vec3; N]> = Vec::with_capacity(pairs.len());
     let mut ys: Vec<Vec3> = Vec::with_capacity(pairs.len());
     for (k, &(a, z)) in pairs.iter().enumerate() {
@@ -434,7 +454,7 @@ pub fn rest_chained_offset_fit<G: Index<usize, Output = Vec3> + ?Sized>(
         let ss: f64 = d.iter().map(|&v| (v - mean).dot(v - mean)).sum();
         libm::sqrt(ss * (n - 1) as f64 / n as f64)
     });
-    let restoration = restoration_se(&runs_at, &base, &kept, &cols, &normal, &x, [e1, e2])?;
+    let restoration = restoration_se(&runs_at, &nuisance_before, &base, &kept, &cols, &ys, &normal, &x, [e1, e2])?;
     let fit = ChainedFit {
         offset_m_s2: offset,
         offset_se_m_s2: se.max(jackknife).max(restoration),
@@ -452,39 +472,60 @@ pub fn rest_chained_offset_fit<G: Index<usize, Output = Vec3> + ?Sized>(
 /// run whose restoration added the rotation `φ` (rest's frame) is wrong
 /// by `δ φ̂` with `δ` uniform on [−‖φ‖, ‖φ‖] (SD ‖φ‖/√3), which turns
 /// every later part of the chain, so each kept stride's integrals after
-/// the run: its residual by `δ φ̂ × (∫ Q f dt − ∫ Q dt · o)`, `o` the
-/// fitted offset `x[0..3]` on `basis` (the offset's own columns turn with
-/// the frame; gravity, λ and the rest's reading do not). The fit's own
-/// linear map (`normal⁻¹ Jᵀ`, the final fit's normal matrix) carries that
-/// to the offset, and the runs add in quadrature (independent). `None`
-/// when the normal matrix is singular.
+/// the run: what of each column is the sensor's after the run (`∫ Q e dt`
+/// of the offset's, the gyro offset's and scale's, `Q u` of the
+/// mid-stance velocity's; gravity, λ and the rest's reading do not turn)
+/// turns by `δ φ̂ ×`, `δC`, and the stride's residual by
+/// `δ φ̂ × ∫ Q f dt − δC x`. The least squares' first order,
+/// `dx = normal⁻¹ (Cᵀ dr + δCᵀ r)` (the final fit's normal matrix,
+/// columns `C` and residuals `r`), carries that to the offset, and the
+/// runs add in quadrature (independent). (Session 20's first form turned
+/// the offset's columns alone and left out `δCᵀ r`: 9.7 % under the fit's
+/// response on strides rolling at 1 m/s at mid-stance, 8.8 % at rest,
+/// the test below.) `None` when the normal matrix is singular.
 #[allow(clippy::too_many_arguments)]
 fn restoration_se(
     runs: &[RunAt],
+    nuisance_before: &[[Vec3; 3]],
     rows: &[Row],
     kept: &[usize],
     cols: &[[Vec3; N]],
+    ys: &[Vec3],
     normal: &[[f64; N]; N],
     x: &[f64; N],
     basis: [Vec3; 2],
 ) -> Option<f64> {
     let mut var = 0.0;
-    for run in runs {
+    for (run, nb) in runs.iter().zip(nuisance_before) {
         let Some(axis) = run.rotation_rad.normalized() else {
             continue;
         };
         let mut jt_r = [0.0; N];
-        for (&k, c) in kept.iter().zip(cols) {
-            let before = match k.cmp(&run.stride) {
+        for ((&k, c), &y) in kept.iter().zip(cols).zip(ys) {
+            let (before, nb) = match k.cmp(&run.stride) {
                 core::cmp::Ordering::Less => continue,
-                core::cmp::Ordering::Equal => run.before,
-                core::cmp::Ordering::Greater => [Vec3::ZERO; 4],
+                core::cmp::Ordering::Equal => (run.before, *nb),
+                core::cmp::Ordering::Greater => ([Vec3::ZERO; 7], [Vec3::ZERO; 3]),
             };
             let after = |j: usize| rows[k][j] - before[j];
-            let turned = after(0) - (after(1) * x[0] + after(2) * x[1] + after(3) * x[2]);
-            let dr = axis.cross(turned);
-            for (g, ci) in jt_r.iter_mut().zip(c) {
-                *g += ci.dot(dr);
+            // What of each column the run turns: the sensor's integrals
+            // after it (∫ Q e dt, the nuisances', `Q u`), not gravity's.
+            let turning: [Vec3; N] = [
+                after(1),
+                after(2),
+                after(3),
+                Vec3::ZERO,
+                (c[4] - nb[0]),
+                (c[5] - nb[1]),
+                (c[6] - nb[2]),
+                after(4),
+                after(5),
+                after(6),
+            ];
+            let dr = axis.cross(after(0) - combined(&turning, x));
+            let residual = y - combined(c, x);
+            for ((g, ci), ti) in jt_r.iter_mut().zip(c).zip(&turning) {
+                *g += ci.dot(dr) + axis.cross(*ti).dot(residual);
             }
         }
         let dx = solve(*normal, jt_r)?;
@@ -500,13 +541,15 @@ mod tests {
 
     /// A second's standing rest, then 14 strides of a foot that pitches,
     /// rolls and turns (its heading goes round: 0.8 rad/s about the
-    /// sensor's z) with zero velocity at the mid-stances, 200 Hz, with an
-    /// accelerometer offset of `offset` (sensor axes) and white noise of
+    /// sensor's z) with the velocity `u_m_s` (sensor axes) at every
+    /// mid-stance (the model's `Q u`; the rest ends at zero), 200 Hz, with
+    /// an accelerometer offset of `offset` (sensor axes) and white noise of
     /// `noise_m_s2` per axis (uniform, seeded): the samples, the
     /// mid-stance pairs, the rest's samples and the step.
     #[allow(clippy::type_complexity)]
     fn turning_strides(
         offset: Vec3,
+        u_m_s: Vec3,
         noise_m_s2: f64,
     ) -> (Vec<Vec3>, Vec<Vec3>, Vec<(usize, usize)>, usize, f64) {
         let fs = 200.0;
@@ -532,16 +575,12 @@ mod tests {
             let (p, w) = (tau * t / t_stride, tau / t_stride);
             Vec3::new(l / t_stride * w * libm::sin(p), 0.0, h / 2.0 * w * w * libm::cos(p)) + g
         };
+        // The attitude at every sample (substepped), then the samples.
         let mut q = Quat::IDENTITY;
-        let mut seed: u64 = 18;
-        let (mut acc, mut gyr) = (Vec::with_capacity(n), Vec::with_capacity(n));
+        let (mut qs, mut gyr) = (Vec::with_capacity(n), Vec::with_capacity(n));
         for i in 0..n {
             let t = (i as f64 - rest as f64) * dt;
-            let noise = Vec3(core::array::from_fn(|_| {
-                seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-                (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
-            }));
-            acc.push(q.conjugate().rotate(acc_world(t)) + offset + noise * noise_m_s2);
+            qs.push(q);
             gyr.push(rate(t));
             for s in 0..20 {
                 let w = rate(t + (s as f64 + 0.5) * dt / 20.0);
@@ -552,6 +591,28 @@ mod tests {
                 }
             }
         }
+        // Each stride's velocity goes from `Q_a u` to `Q_z u` as
+        // (1 − cos(πτ/T))/2, its acceleration zero at both mid-stances.
+        let mid_stance = |k: usize| qs[rest + k * per].rotate(u_m_s);
+        let mut seed: u64 = 18;
+        let mut acc = Vec::with_capacity(n);
+        for (i, q) in qs.iter().enumerate() {
+            let t = (i as f64 - rest as f64) * dt;
+            let noise = Vec3(core::array::from_fn(|_| {
+                seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+            }));
+            let stride = (i.saturating_sub(rest) / per).min(strides - 1);
+            let roll = if t < 0.0 {
+                Vec3::ZERO
+            } else {
+                let tau_s = t - stride as f64 * t_stride;
+                (mid_stance(stride + 1) - mid_stance(stride))
+                    * (core::f64::consts::PI / (2.0 * t_stride)
+                        * libm::sin(core::f64::consts::PI * tau_s / t_stride))
+            };
+            acc.push(q.conjugate().rotate(acc_world(t) + roll) + offset + noise * noise_m_s2);
+        }
         let pairs: Vec<(usize, usize)> =
             (0..strides).map(|k| (rest + k * per, rest + (k + 1) * per)).collect();
         (acc, gyr, pairs, rest, dt)
@@ -561,7 +622,7 @@ mod tests {
     #[test]
     fn an_offset_across_gravity_is_found_from_turning_strides() {
         let offset = Vec3::new(1.5, -1.0, 0.0);
-        let (acc, gyr, pairs, rest, dt) = turning_strides(offset, 0.0);
+        let (acc, gyr, pairs, rest, dt) = turning_strides(offset, Vec3::ZERO, 0.0);
         let fit = rest_chained_offset_fit(&acc, &gyr, 0..rest, &pairs, dt, Vec3::ZERO, &[]).unwrap();
         // The fit reads the offset across the rest's reading ĝ (which the
         // offset tilts): o − ĝ (ĝ · o).
@@ -576,18 +637,26 @@ mod tests {
 
     /// The restoration's standard error is the fit's own response to a
     /// run's rotation: one sample in the fifth stride's swing turned by
-    /// 0.01 rad more (about the sensor's x, the roll a clipped run would
+    /// ±0.01 rad more (about the sensor's x, the roll a clipped run would
     /// lose) moves the fitted offset by what the propagation predicts for
     /// that run (`restoration_se` is its SD, δ/√3 times the response per
-    /// radian). The accelerometer's noise (2 m/s² a sample, ≈ 0.1 m/s a
-    /// stride) sets the residuals' scale, hence the mid-stance velocity's
-    /// ridge, which the turn would move on noise-free strides (a ridge
-    /// refitted from near-zero residuals: 0.026 m/s² moved for 0.002
-    /// predicted at 0.001 rad, more than at 0.01). Within 10 %: the first
-    /// order of a 0.01 rad turn and the ridge's own move.
+    /// radian), on strides with a mid-stance velocity of 1 m/s (ten times
+    /// a jog's, so the velocity's turned columns weigh in the response).
+    /// The accelerometer's noise (2 m/s² a sample, ≈ 0.1 m/s a stride)
+    /// sets the residuals' scale, hence the mid-stance velocity's ridge,
+    /// which the turn would move on noise-free strides (a ridge refitted
+    /// from near-zero residuals: 0.026 m/s² moved for 0.002 predicted at
+    /// 0.001 rad, more than at 0.01). Half the difference of the two turns
+    /// is the first order alone (one turn's response is 13 % larger at
+    /// −0.01 rad than at +0.01). Within 10 %: the ridge's own refit (2.8 %
+    /// of the response here, measured with the ridge held; it moves with
+    /// the noise's draw). The propagation without the turned velocity,
+    /// nuisance and residual terms (session 20's first) predicted 9.7 %
+    /// less: a bound this wide does not refuse it.
     #[test]
     fn the_restorations_error_is_the_fits_response_to_a_turned_run() {
-        let (acc, gyr, pairs, rest, dt) = turning_strides(Vec3::new(0.4, -0.3, 0.0), 2.0);
+        let u = Vec3::new(0.3, 0.9, -0.3) * (1.0 / libm::sqrt(0.99));
+        let (acc, gyr, pairs, rest, dt) = turning_strides(Vec3::new(0.4, -0.3, 0.0), u, 2.0);
         let delta = 0.01;
         let k = pairs[4].0 + 80;
         let turn = Vec3::new(delta, 0.0, 0.0);
@@ -597,9 +666,12 @@ mod tests {
         let base = fit(&gyr, &[(k, turn)]);
         // The chain turns by the mean of two consecutive rates: half the
         // extra rate in each of the two steps around `k`.
-        let mut turned = gyr.clone();
-        turned[k] += turn * (1.0 / dt);
-        let moved = (fit(&turned, &[]).offset_m_s2 - base.offset_m_s2).norm();
+        let turned = |sign: f64| {
+            let mut g = gyr.clone();
+            g[k] += turn * (sign / dt);
+            fit(&g, &[]).offset_m_s2
+        };
+        let moved = ((turned(1.0) - turned(-1.0)) * 0.5).norm();
         let predicted = base.restoration_se_m_s2 * libm::sqrt(3.0);
         assert!(moved > 1e-3, "the turn must move the offset: {moved}");
         assert!(
