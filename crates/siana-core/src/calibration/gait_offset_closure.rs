@@ -538,6 +538,8 @@ fn restoration_se(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use rand_core::{RngCore, SeedableRng};
+    use rand_xoshiro::Xoshiro256PlusPlus;
 
     /// A second's standing rest, then 14 strides of a foot that pitches,
     /// rolls and turns (its heading goes round: 0.8 rad/s about the
@@ -594,13 +596,12 @@ mod tests {
         // Each stride's velocity goes from `Q_a u` to `Q_z u` as
         // (1 − cos(πτ/T))/2, its acceleration zero at both mid-stances.
         let mid_stance = |k: usize| qs[rest + k * per].rotate(u_m_s);
-        let mut seed: u64 = 18;
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(18);
         let mut acc = Vec::with_capacity(n);
         for (i, q) in qs.iter().enumerate() {
             let t = (i as f64 - rest as f64) * dt;
             let noise = Vec3(core::array::from_fn(|_| {
-                seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-                (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+                (rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
             }));
             let stride = (i.saturating_sub(rest) / per).min(strides - 1);
             let roll = if t < 0.0 {
@@ -648,11 +649,13 @@ mod tests {
     /// from near-zero residuals: 0.026 m/s² moved for 0.002 predicted at
     /// 0.001 rad, more than at 0.01). Half the difference of the two turns
     /// is the first order alone (one turn's response is 13 % larger at
-    /// −0.01 rad than at +0.01). Within 10 %: the ridge's own refit (2.8 %
-    /// of the response here, measured with the ridge held; it moves with
-    /// the noise's draw). The propagation without the turned velocity,
-    /// nuisance and residual terms (session 20's first) predicted 9.7 %
-    /// less: a bound this wide does not refuse it.
+    /// −0.01 rad than at +0.01). Within 10 %: the ridge's own refit, which
+    /// moves with the noise's draw (the propagation +2.4 % of the response
+    /// with an LCG's draw, 2.8 % of it the ridge's, measured with the ridge
+    /// held; −9.2 % with this generator's). The propagation without the
+    /// turned velocity, nuisance and residual terms (session 20's first)
+    /// predicted 9.7 % less on the LCG's draw: a bound this wide does not
+    /// refuse it.
     #[test]
     fn the_restorations_error_is_the_fits_response_to_a_turned_run() {
         let u = Vec3::new(0.3, 0.9, -0.3) * (1.0 / libm::sqrt(0.99));
