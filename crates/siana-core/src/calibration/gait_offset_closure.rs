@@ -454,7 +454,17 @@ pub fn rest_chained_offset_fit<G: Index<usize, Output = Vec3> + ?Sized>(
         let ss: f64 = d.iter().map(|&v| (v - mean).dot(v - mean)).sum();
         libm::sqrt(ss * (n - 1) as f64 / n as f64)
     });
-    let restoration = restoration_se(&runs_at, &nuisance_before, &base, &kept, &cols, &ys, &normal, &x, [e1, e2])?;
+    let restoration = restoration_se(
+        &runs_at,
+        &nuisance_before,
+        &base,
+        &kept,
+        &cols,
+        &ys,
+        &normal,
+        &x,
+        [e1, e2],
+    )?;
     let fit = ChainedFit {
         offset_m_s2: offset,
         offset_se_m_s2: se.max(jackknife).max(restoration),
@@ -515,9 +525,9 @@ fn restoration_se(
                 after(2),
                 after(3),
                 Vec3::ZERO,
-                (c[4] - nb[0]),
-                (c[5] - nb[1]),
-                (c[6] - nb[2]),
+                c[4] - nb[0],
+                c[5] - nb[1],
+                c[6] - nb[2],
                 after(4),
                 after(5),
                 after(6),
