@@ -42,6 +42,7 @@ use core::sync::atomic::{AtomicUsize, Ordering};
 #[cfg(feature = "alloc")]
 use crate::dsp::peaks::{find_peaks_of, PeakSettings};
 use crate::error::CoreError;
+use crate::events::signal::Real;
 use crate::math::Vec3;
 use crate::dsp::ring::Ring;
 use crate::math32::{add, at_least, dot, f32_above, norm, scale, sqrtf, sub, V3};
@@ -720,20 +721,27 @@ pub fn detect_stances_of(
     settings: &StanceSettings,
 ) -> Result<StanceDetection, CoreError> {
     let (gyro, zupt) = zero_velocity(n, fs, acc_at, gyr_at, settings)?;
-    let floor2 = settings.velocity_floor_m_s * settings.velocity_floor_m_s;
+    let (floor, lever) = (settings.velocity_floor_m_s, settings.lever_arm_m);
     let velocity_sigma_m_s: VelocitySigmas = (0..n)
-        .map(|i| {
-            zupt[i].then(|| {
-                let lever = settings.lever_arm_m * gyro[i];
-                libm::sqrt(floor2 + lever * lever)
-            })
-        })
+        .map(|i| zupt[i].then(|| libm::sqrt(stance_velocity_var(floor, lever, gyro[i]))))
         .collect();
     drop(gyro);
     Ok(StanceDetection {
         velocity_sigma_m_s,
         stances: stance_runs(&zupt, fs, settings),
     })
+}
+
+/// The variance of a stance sample's velocity, m²/s²: the still foot's
+/// floor `floor_m_s` and the sensor's roll about its ground pivot, the
+/// lever arm `lever_arm_m` times the windowed rate `rate_rad_s`,
+/// `σ_0² + (r ω)²`. The batch's stance update (its σ_v, `f64`) and the
+/// stream's per-stance tilt update (`strides::stance_tilt`, `f32`) both
+/// weigh a pin by it.
+#[inline(always)]
+pub fn stance_velocity_var<T: Real>(floor_m_s: T, lever_arm_m: T, rate_rad_s: T) -> T {
+    let lever = lever_arm_m * rate_rad_s;
+    floor_m_s * floor_m_s + lever * lever
 }
 
 #[cfg(feature = "alloc")]

@@ -42,7 +42,7 @@
 //! [`readout`]: crate::strides::readout
 
 use crate::sensor::STANDARD_GRAVITY_M_S2;
-use crate::stance::{one_stance, spread_around, StanceSettings};
+use crate::stance::{one_stance, spread_around, stance_velocity_var, StanceSettings};
 use crate::strides::integration::StrideMotion;
 use crate::strides::clip_restore::{ClipRuns, Level};
 use crate::strides::readout::{clamped_pins, horizontal_var, pinned_var, read_swing, TiltPrior};
@@ -148,7 +148,6 @@ pub struct Strapdown {
     /// over its duration T, `σ_ω² / T`.
     bias_var: f32,
 }
-
 
 /// A still run this long closes the stance without waiting for the next
 /// swing (the last stride before stopping is emitted then), s: longer
@@ -481,7 +480,7 @@ impl Strapdown {
         // The sensor's lever arm from the stance pivot (once per stance:
         // no field for it, whose bytes cost the per-sample path on the MCU).
         let (floor, r) = (self.velocity_floor_m_s, self.stance.lever_arm_m as f32);
-        let pin_var_m2_s2 = |x: &Slot| floor * floor + (r * x.gyro_rad_s()) * (r * x.gyro_rad_s());
+        let pin_var_m2_s2 = |x: &Slot| stance_velocity_var(floor, r, x.gyro_rad_s());
         let big_t_s = (pb - pa) as u32 as f32 * dt;
         // The random walk from a′ to b′ as the readout takes it.
         let (walk_var_m2_s2, _) = pinned_var(&Slot::swings(ring), (pa, pb), dt, tilt);
