@@ -363,13 +363,11 @@ pub fn rest_chained_offset_fit<G: Index<usize, Output = Vec3> + ?Sized>(
     // The chain starts inside the rest (the foot is still there: any of
     // its instants has the rest's attitude).
     let start = (rest.start + rest.end) / 2;
-    let run = |b: Vec3, s: f64, runs: &[(usize, Vec3)]| {
-        chain(acc, gyr, start, pairs, dt, b, s, [e1, e2, g_hat], runs)
-    };
-    let (base, runs_at) = run(bias, 1.0, restored_runs)?;
-    let (b1, b1_at) = run(bias + e1 * DELTA_BIAS_RAD_S, 1.0, restored_runs)?;
-    let (b2, b2_at) = run(bias + e2 * DELTA_BIAS_RAD_S, 1.0, restored_runs)?;
-    let (scaled, scaled_at) = run(bias, 1.0 + DELTA_SCALE, restored_runs)?;
+    let run = |b: Vec3, s: f64| chain(acc, gyr, start, pairs, dt, b, s, [e1, e2, g_hat], restored_runs);
+    let (base, runs_at) = run(bias, 1.0)?;
+    let (b1, b1_at) = run(bias + e1 * DELTA_BIAS_RAD_S, 1.0)?;
+    let (b2, b2_at) = run(bias + e2 * DELTA_BIAS_RAD_S, 1.0)?;
+    let (scaled, scaled_at) = run(bias, 1.0 + DELTA_SCALE)?;
     // The nuisances' columns before each run, as their columns below.
     let d_before = |i: usize, other: &[RunAt], h: f64| {
         (other[i].before[0] - runs_at[i].before[0]) * (1.0 / h)
