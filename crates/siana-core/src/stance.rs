@@ -744,6 +744,18 @@ pub fn stance_velocity_var<T: Real>(floor_m_s: T, lever_arm_m: T, rate_rad_s: T)
     floor_m_s * floor_m_s + lever * lever
 }
 
+/// The horizontal velocity of a sensor `h_m` above its rolling foot's
+/// ground pivot, `ω_G × (0, 0, h)` for the angular rate `(ω_x, ω_y)` in
+/// the global frame G (its vertical part moves nothing): `(h ω_y, −h ω_x)`,
+/// m/s. The batch's stance update expects it at every stance sample
+/// (`strides::eskf::ZuptKalman::pivot_velocity`, `f64`), the stream's swing
+/// readout at its pins and over its stances (`strides::readout::read_swing`,
+/// `f32`): one rule for both (issue 17 item 3).
+#[inline(always)]
+pub fn pivot_velocity_xy<T: Real>(rate_g_rad_s: [T; 2], h_m: T) -> [T; 2] {
+    [rate_g_rad_s[1] * h_m, -(rate_g_rad_s[0] * h_m)]
+}
+
 #[cfg(feature = "alloc")]
 /// [`detect_stances_of`]'s stances alone, without the per-sample sigmas
 /// (the gait calibration reads no more: issue 21, the sigmas' pass and

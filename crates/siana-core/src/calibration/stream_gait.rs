@@ -88,6 +88,7 @@ pub fn pack(acc: V3, gyr: V3) -> Slot {
         wy: lo(acc[0]) as i16,
         v_mm_s: [hi(acc[1]) as i16, lo(acc[1]) as i16, hi(acc[2]) as i16],
         az_cm_s2: lo(acc[2]) as i16,
+        w_g: [0; 2],
     }
 }
 

@@ -562,6 +562,7 @@ impl<const N: usize> StreamAnalyzer<N> {
             wy: q(gyr_j[1], FINE_LSB_RAD_S),
             v_mm_s: [q(step.v[0], V_LSB_M_S), q(step.v[1], V_LSB_M_S), q(step.v[2], V_LSB_M_S)],
             az_cm_s2: q(step.lin[2], AZ_LSB_M_S2),
+            w_g: [q(step.rate_g_rad_s[0], FINE_LSB_RAD_S), q(step.rate_g_rad_s[1], FINE_LSB_RAD_S)],
         });
         let filters = ToeOffFilters {
             coarse: &self.lp,

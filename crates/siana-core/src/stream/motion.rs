@@ -61,6 +61,9 @@ pub struct Step {
     pub lin: V3,
     /// Velocity-error variance accumulated since the last instant, m²/s².
     pub var_m2_s2: f32,
+    /// The angular rate's horizontal part in G, rad/s (the pivot roll,
+    /// [`pivot_velocity_xy`](crate::stance::pivot_velocity_xy)).
+    pub rate_g_rad_s: [f32; 2],
 }
 
 /// A stance `[start, end)` and its instant, aligned samples.
@@ -228,6 +231,7 @@ impl Strapdown {
             self.q = self.q.product(Q::small_unnormalized(w)).normalized();
         }
         let f = self.q.rotate(acc);
+        let w_g = self.q.rotate(gyr);
         let lin = sub(f, [0.0, 0.0, STANDARD_GRAVITY_M_S2 as f32]);
         if self.started {
             self.v = add(self.v, scale(add(lin, self.prev_lin), 0.5 * self.dt));
@@ -270,6 +274,7 @@ impl Strapdown {
             v: self.v,
             lin,
             var_m2_s2: self.var,
+            rate_g_rad_s: [w_g[0], w_g[1]],
         }
     }
 

@@ -42,6 +42,9 @@ pub struct Slot {
     pub v_mm_s: [i16; 3],
     /// Gravity-free vertical acceleration, [`AZ_LSB_M_S2`] units (cm/s²).
     pub az_cm_s2: i16,
+    /// The angular rate's horizontal part in G, [`FINE_LSB_RAD_S`] units
+    /// (the pivot roll the swing readout adds at its pins and stances).
+    pub w_g: [i16; 2],
 }
 
 /// A history as the swing readout's store ([`Slot::swings`]): its runs
@@ -163,7 +166,10 @@ impl Slot {
                 f32::from(self.v_mm_s[2]) * V_LSB_M_S,
             ],
             var_m2_s2: self.var_m2_s2,
-            pitch_rate_rad_s: self.wx,
+            rate_g_rad_s: [
+                f32::from(self.w_g[0]) * FINE_LSB_RAD_S,
+                f32::from(self.w_g[1]) * FINE_LSB_RAD_S,
+            ],
         }
     }
     pub fn wx_fine_rad_s(&self) -> f32 {

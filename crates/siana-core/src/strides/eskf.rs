@@ -878,7 +878,8 @@ impl ZuptKalman {
     /// orientation.
     pub fn pivot_velocity(&self, gyr_rad_s: Vec3, h_m: f64) -> Vec3 {
         let w = self.orientation.rotate(gyr_rad_s);
-        Vec3::new(w.y() * h_m, -w.x() * h_m, 0.0)
+        let [x, y] = crate::stance::pivot_velocity_xy([w.x(), w.y()], h_m);
+        Vec3::new(x, y, 0.0)
     }
 
     /// Velocity pseudo-measurement `v = expected` with standard deviation

@@ -14,7 +14,7 @@ use alloc::vec::Vec;
 use crate::events::signal::{forward_speeds, ForwardSpeeds};
 use crate::math::Vec3;
 use crate::math32::{add, dot, norm, scale, sub, V3};
-use crate::stance::Stance;
+use crate::stance::{pivot_velocity_xy, Stance};
 #[cfg(feature = "alloc")]
 use crate::strides::eskf::{FootTrajectory, TrajectorySample};
 use crate::strides::integration::StrideMotion;
@@ -398,8 +398,9 @@ pub struct SwingSample {
     /// Velocity-error variance accumulated since the last zero-velocity
     /// instant, m²/s² (where the de-drift puts the error).
     pub var_m2_s2: f32,
-    /// Sagittal angular rate ω_x, rad/s (the pivot roll's forward part).
-    pub pitch_rate_rad_s: f32,
+    /// The angular rate's horizontal part in G, rad/s (the pivot roll,
+    /// [`pivot_velocity_xy`]).
+    pub rate_g_rad_s: [f32; 2],
 }
 
 /// Where [`read_swing`] reads a swing's samples: one by index (`None`
@@ -656,33 +657,34 @@ pub fn read_swing(
         };
         (h, v)
     };
-    // The forward pivot speed: in the stances the sensor's roll about its
-    // ground pivot at each sample, across the swing the two pins' values
-    // shared as the drift is.
-    let roll = |x: &SwingSample| -pivot_height_m * x.pitch_rate_rad_s;
-    let e_a = store.sample(pa).map_or(0.0, |x| roll(&x));
-    let e_b = store.sample(pb).map_or(0.0, |x| roll(&x));
+    // The pivot velocity (horizontal, in G): in the stances the sensor's
+    // roll about its ground pivot at each sample, across the swing the two
+    // pins' values shared as the drift is.
+    let roll = |x: &SwingSample| pivot_velocity_xy(x.rate_g_rad_s, pivot_height_m);
+    let e_a = store.sample(pa).map_or([0.0; 2], |x| roll(&x));
+    let e_b = store.sample(pb).map_or([0.0; 2], |x| roll(&x));
+    let e_ab = [e_b[0] - e_a[0], e_b[1] - e_a[1]];
     // Sample k's de-drifted strapdown velocity and forward pivot speed
     // (one share each): in the stances (k ≤ a′ or k ≥ b′, `in_swing`
     // false, [`by_part`]) no strapdown velocity.
-    let at = |k: u64, x: &SwingSample, in_swing: bool| -> (V3, f32) {
+    let at = |k: u64, x: &SwingSample, in_swing: bool| -> (V3, [f32; 2]) {
         if !in_swing {
             return ([0.0; 3], roll(x));
         }
         let (h, v) = share(k, x.var_m2_s2);
         let removed = [drift[0] * h, drift[1] * h, drift[2] * v];
-        (sub(sub(x.v_m_s, va), removed), e_a + h * (e_b - e_a))
+        (sub(sub(x.v_m_s, va), removed), [e_a[0] + h * e_ab[0], e_a[1] + h * e_ab[1]])
     };
     // Pass 1: positions (trapezoid) and the trapezoid of the pivot speed.
     let mut p = [0.0f32; 3];
     let mut max_z = 0.0f32;
     // a ≤ a′: a stance sample.
     let (mut prev, mut prev_pivot) = at(a, &first, false);
-    let mut pivot_sum = 0.0f32;
+    let mut pivot_sum = [0.0f32; 2];
     by_part(&store, a + 1, (pa, pb), b, |k, x, in_swing| {
         let (c, e) = at(k, &x, in_swing);
         p = add(p, scale(add(c, prev), 0.5 * dt));
-        pivot_sum += 0.5 * (e + prev_pivot);
+        pivot_sum = [pivot_sum[0] + 0.5 * (e[0] + prev_pivot[0]), pivot_sum[1] + 0.5 * (e[1] + prev_pivot[1])];
         // `f32::max` without its `fmaxf` call (no VMAXNM on a Cortex-M4F):
         // the same value, as `max_z` is never NaN.
         if max_z < p[2] {
@@ -691,21 +693,21 @@ pub fn read_swing(
         prev = c;
         prev_pivot = e;
     })?;
-    let horizontal = [p[0], p[1], 0.0];
-    let drift_length = norm(horizontal);
-    let forward = if drift_length > 0.0 {
-        scale(horizontal, 1.0 / drift_length)
+    // The displacement with the pivot's: the batch's velocity is the
+    // pivot's at its stance samples, a vector in G.
+    let horizontal = [p[0] + dt * pivot_sum[0], p[1] + dt * pivot_sum[1], 0.0];
+    let length = norm(horizontal);
+    let forward = if length > 0.0 {
+        scale(horizontal, 1.0 / length)
     } else {
         [0.0, 1.0, 0.0]
     };
-    let pivot_m = dt * pivot_sum;
-    let length = (drift_length + pivot_m).abs();
     // Pass 2: forward speeds (every sample of [a, b] is held: pass 1 read
     // them).
     let mut speeds = ForwardSpeeds::new();
     by_part(&store, a, (pa, pb), b, |k, x, in_swing| {
         let (c, e) = at(k, &x, in_swing);
-        speeds.push(dot(c, forward) + e);
+        speeds.push(dot(c, forward) + e[0] * forward[0] + e[1] * forward[1]);
     })?;
     let (vmax, vmin, integral) = speeds.finish();
     let whole = (b - a) as f32;
@@ -724,16 +726,9 @@ pub fn read_swing(
         vertical_acc_at_toe_off_m_s2: None,
         vertical_displacement_m: f64::from(p[2]),
     };
-    // The heading of the displacement: the de-drifted one, turned round
-    // if the pivot's part along it outweighs it backward (the length took
-    // the absolute value).
-    let heading_rad = if f64::from(length) >= MIN_HEADING_LENGTH_M && drift_length > 0.0 {
-        let sign = if drift_length + pivot_m < 0.0 {
-            -1.0
-        } else {
-            1.0
-        };
-        libm::atan2f(sign * p[1], sign * p[0])
+    // The heading of the displacement, the pivot's with it.
+    let heading_rad = if f64::from(length) >= MIN_HEADING_LENGTH_M {
+        libm::atan2f(horizontal[1], horizontal[0])
     } else {
         f32::NAN
     };
