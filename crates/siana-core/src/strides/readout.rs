@@ -592,12 +592,16 @@ fn by_part(
 /// `pivot_height_m` h: the velocity at the pins and over the stances is
 /// the sensor's roll about its ground pivot rather than zero, as the
 /// batch's stance update expects ([`KalmanSettings::pivot_height_m`]):
-/// `ω_G × (0, 0, h)`, here its forward part `−h ω_x` (the sagittal rate of
-/// the history, about the foot's lateral axis; the lateral roll's part
-/// moves the stride sideways, which changes its length only to second
-/// order). Across the swing it is shared between the pins' values as the
-/// drift is (`e_a + share(k) (e_b − e_a)`), which is what pinning the
-/// velocity to it instead of zero gives under the de-drift.
+/// `ω_G × (0, 0, h)` from the rate in G ([`pivot_velocity_xy`], the
+/// batch's own rule), a horizontal vector added to the displacement.
+/// Across the swing it is shared between the pins' values as the drift
+/// is (`e_a + share(k) (e_b − e_a)`), which is what pinning the velocity
+/// to it instead of zero gives under the de-drift. Measured against the
+/// sagittal rate of the sensor frame, `−h ω_x` along the stride (before,
+/// `tests/stream_agreement.rs`): the batch's smoothed velocity at the pins
+/// follows its G-frame pivot (correlation 0.77–0.86 per PyShoe day), not
+/// `−h ω_x` (0.26 on 2017-11-22); PyShoe |Δ length| to the batch median
+/// 0.96 → 0.68 cm, p95 5.19 → 4.58 cm (docs/streaming.md).
 ///
 /// [`KalmanSettings::pivot_height_m`]: crate::strides::eskf::KalmanSettings::pivot_height_m
 // Out of line: written when the stream read a swing two ways (640 B of
