@@ -44,9 +44,10 @@ fn new_in_builds_the_analyser_new_returns() {
 }
 
 #[test]
-fn a_history_slot_is_24_bytes_and_packs_its_rate_with_the_flags() {
-    // The state budget (32 KiB, docs/streaming.md) counts 24 bytes a slot.
-    assert_eq!(core::mem::size_of::<Slot>(), 24);
+fn a_history_slot_is_28_bytes_and_packs_its_rate_with_the_flags() {
+    // The state budget (40 KiB, docs/streaming.md) counts 28 bytes a slot
+    // (24 before the pivot's rate in G, session 21).
+    assert_eq!(core::mem::size_of::<Slot>(), 28);
     for flags in [0, STILL_ACC, STANCE_ACC, STILL_ACC | STANCE_ACC] {
         let slot = Slot {
             gyro_rms: Slot::pack(1.2345, flags),
