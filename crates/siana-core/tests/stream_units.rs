@@ -7,7 +7,8 @@ use core::mem::MaybeUninit;
 use siana_core::dsp::ring::Ring;
 use siana_core::sensor::SensorFrameSettings;
 use siana_core::stream::{
-    Slot, StreamAnalyzer, StreamSettings, RATE_MASK, STANCE_ACC, STILL_ACC, V_LSB_M_S,
+    Slot, StreamAnalyzer, StreamSettings, FINE_LSB_RAD_S, RATE_MASK, STANCE_ACC, STILL_ACC,
+    V_LSB_M_S,
 };
 use siana_core::strides::readout::{read_swing, TiltPrior};
 #[test]
@@ -70,7 +71,8 @@ fn a_history_slot_is_28_bytes_and_packs_its_rate_with_the_flags() {
 
 /// A foot rolling over its pivot at both instants with no strapdown
 /// velocity at all: the stride is the pivot's own motion, by hand
-/// `h · mean(−ω_x(a), −ω_x(b)) · T` (the linear share, no variance).
+/// `h · mean(−ω_x(a), −ω_x(b)) · T` (ω_x the rate in G about +X: the
+/// pivot `ω_G × (0, 0, h)` along +Y; the linear share, no variance).
 #[test]
 fn the_pivot_roll_is_pinned_at_the_instants() {
     let mut ring: Ring<Slot, 64> = Ring::new(Slot::default());
@@ -81,7 +83,7 @@ fn the_pivot_roll_is_pinned_at_the_instants() {
             _ => 0.0,
         };
         ring.push(Slot {
-            wx,
+            w_g: [(wx / FINE_LSB_RAD_S).round() as i16, 0],
             ..Slot::default()
         });
     }
@@ -147,11 +149,11 @@ fn a_swing_reads_the_heading_of_its_displacement() {
     );
 }
 
-/// A pivot roll backward (ω_x > 0 at both instants: −h ω_x < 0) that
-/// outweighs a small forward drift: the stride goes backward, and its
-/// heading turns by π. 1 s at 400 Hz, still at both instants; 0.05 m
-/// along +X in between; pivot
-/// −0.065 m × 3 rad/s × 1 s = −0.195 m; length |0.05 − 0.195|.
+/// A pivot roll backward (the rate in G about +Y −3 rad/s at both
+/// instants: `ω_G × (0, 0, h)` along −X) that outweighs a small forward
+/// drift along +X: the stride goes backward, and its heading turns by π.
+/// 1 s at 400 Hz, still at both instants; 0.05 m along +X in between;
+/// pivot −0.065 m × 3 rad/s × 1 s = −0.195 m; length |0.05 − 0.195|.
 #[test]
 fn a_pivot_that_outweighs_the_drift_turns_the_heading_round() {
     let mut ring: Ring<Slot, 512> = Ring::new(Slot::default());
@@ -159,7 +161,11 @@ fn a_pivot_that_outweighs_the_drift_turns_the_heading_round() {
     for k in 0..500u64 {
         let moving = (11..410).contains(&k);
         ring.push(Slot {
-            wx: if k == 10 || k == 410 { 3.0 } else { 0.0 },
+            w_g: if k == 10 || k == 410 {
+                [0, (-3.0f32 / FINE_LSB_RAD_S).round() as i16]
+            } else {
+                [0; 2]
+            },
             v_mm_s: if moving { [vx, 0, 0] } else { [0; 3] },
             ..Slot::default()
         });
