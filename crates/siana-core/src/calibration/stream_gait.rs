@@ -6,7 +6,7 @@
 //! replays them and goes on (docs/streaming.md, row "Rest").
 //!
 //! - **Storage**: one raw sample (local frame, SI, `f32`: what the stream
-//!   would have processed) per history [`Slot`] (24 bytes: six `f32`, bit
+//!   would have processed) per history [`Slot`] (24 of its 28 bytes: six `f32`, bit
 //!   for bit, [`pack`] / [`unpack`]), so no byte of state is added: the
 //!   ring holds up to `N` samples, here at most [`BUFFER_S`] (2.7 s).
 //! - **Stances**: the mid-stance instants are the least windowed RMS rate
@@ -75,7 +75,8 @@ const MAX_STRIDE_S: f64 = 3.0;
 /// the host's `siana analyze --stream` and the firmware print it.
 pub const NOTE: &str = "no still period in the first strides: calibrated from the gait itself (gravity from the strides between mid-stances, the gyro offset from their velocity closure, level ground assumed; the first 2.7 s at most, replayed: the first strides come out late); start recordings with a few seconds standing still, or pass --calibration";
 
-/// One raw sample in a history slot's 24 bytes, bit for bit.
+/// One raw sample in 24 of a history slot's 28 bytes, bit for bit (the
+/// pivot's rate in G left zero).
 pub fn pack(acc: V3, gyr: V3) -> Slot {
     let hi = |x: f32| (x.to_bits() >> 16) as u16;
     let lo = |x: f32| x.to_bits() as u16;

@@ -10,7 +10,7 @@ pub const V_LSB_M_S: f32 = 1e-3;
 /// Vertical acceleration quantum of the history, m/s² (i16: ±327 m/s²).
 pub const AZ_LSB_M_S2: f32 = 1e-2;
 
-/// What the history keeps of one aligned sample (24 bytes; quantised
+/// What the history keeps of one aligned sample (28 bytes; quantised
 /// where a quantum far below the physics suffices).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Slot {
