@@ -339,7 +339,7 @@ impl CycleDetector {
         }
         let gait = chosen_gait(self.s.gait, || self.last_gait);
         let initial_contact =
-            initial_contact(gait, &burst, (zero_fall, lobe_min), sp.impact, &self.s);
+            initial_contact(gait, &burst, (zero_fall, lobe_min), sp.impact, &self.s, || false);
         let cycle = CycleRead {
             zero_fall,
             lobe_min,
