@@ -313,9 +313,7 @@ fn cycles_with_burst<S: ImuSamples + ?Sized>(
         .collect();
     let swings = anchors(motion, &mut w, &peaks, settings, impact_near)?;
     let (cycles, mut toe_offs) =
-        landing::cycles(&w, &fine, &burst, &swings, &stance_mids, fs, settings, |k| {
-            swing_braking(series, k)
-        })?;
+        landing::cycles(&w, &fine, &burst, &swings, &stance_mids, fs, settings)?;
     // Read no more: gone before the unfiltered rate is made (issue 21).
     drop((w, fine));
     if motion.clipped.len() == n {
@@ -332,21 +330,6 @@ fn cycles_with_burst<S: ImuSamples + ?Sized>(
         }
     }
     Ok((cycles, toe_offs, burst))
-}
-
-/// Whether the foot is still braking its swing at sample `k`: the mean
-/// specific force over ±1/(4 · 20 Hz) (half the 20 Hz ω_x low-pass's
-/// impulse response) exceeds 2 g, a kinematic acceleration above gravity's,
-/// which a foot resting on the ground does not reach without an impact.
-fn swing_braking<S: ImuSamples + ?Sized>(series: &S, k: usize) -> bool {
-    let half = ((0.0125 * series.sample_rate_hz()) as usize).max(1);
-    let lo = k.saturating_sub(half);
-    let hi = (k + half + 1).min(series.len());
-    if hi <= lo {
-        return false;
-    }
-    let sum: f64 = (lo..hi).map(|j| series.acc_at(j).norm()).sum();
-    sum / (hi - lo) as f64 > 2.0 * crate::sensor::STANDARD_GRAVITY_M_S2
 }
 
 /// D_f in a push-off trough of ω_x (`raw`, unfiltered) that clipped at the

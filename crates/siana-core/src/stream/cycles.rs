@@ -339,7 +339,7 @@ impl CycleDetector {
         }
         let gait = chosen_gait(self.s.gait, || self.last_gait);
         let initial_contact =
-            initial_contact(gait, &burst, (zero_fall, lobe_min), sp.impact, &self.s, || false);
+            initial_contact(gait, &burst, (zero_fall, lobe_min), sp.impact, &self.s);
         let cycle = CycleRead {
             zero_fall,
             lobe_min,

@@ -224,31 +224,7 @@ pub(crate) fn chosen_gait(choice: GaitChoice, measured: impl FnOnce() -> Option<
     }
 }
 
-/// A rear-foot strike's foot angle at contact is at least this, rad
-/// (8°, Altman & Davis 2012, Gait & Posture 35): a walking landing whose
-/// plantar-flexion lobe after the zero fall covers less arrived nearly
-/// flat or nose-down (a mid- or fore-foot strike).
-pub(crate) const REAR_FOOT_LOBE_RAD: f64 = 8.0 * core::f64::consts::PI / 180.0;
-
-/// The pitch ω_x's lobe after the zero fall `k` covers, rad (> 0): the
-/// integral of −ω_x from the fall to its return above zero or `lobe_span`
-/// samples.
-pub(crate) fn lobe_angle<S: Signal + ?Sized>(w: &S, k: u64, lobe_span: u64, fs: f64) -> f64 {
-    let stop = (k + 1 + lobe_span).min(w.end());
-    let mut sum = 0.0;
-    for j in k + 1..stop {
-        let v = w.at(j).to_f64();
-        if v >= 0.0 {
-            break;
-        }
-        sum -= v;
-    }
-    sum / fs
-}
-
-/// D_o of a forward cycle read as `gait`: walking, the zero fall, or the
-/// lobe minimum when the foot was still in flight there (`flat_in_flight`:
-/// a lobe under [`REAR_FOOT_LOBE_RAD`] with the swing still braking); the
+/// D_o of a forward cycle read as `gait`: the zero fall walking, the
 /// impact onset ([`impact_onset`]) running.
 pub(crate) fn initial_contact<S: Signal + ?Sized>(
     gait: Gait,
@@ -256,10 +232,8 @@ pub(crate) fn initial_contact<S: Signal + ?Sized>(
     bracket: (u64, u64),
     impact_span: u64,
     s: &CycleEventSettings,
-    flat_in_flight: impl FnOnce() -> bool,
 ) -> u64 {
     match gait {
-        Gait::Walking if flat_in_flight() => bracket.1,
         Gait::Walking => bracket.0,
         Gait::Running => impact_onset(
             burst,
@@ -284,7 +258,6 @@ pub(super) fn cycles<F: Signal<Value = f64> + ?Sized>(
     stance_mids: &[usize],
     fs: f64,
     s: &CycleEventSettings,
-    braking: impl Fn(usize) -> bool,
 ) -> Result<(Vec<Cycle>, Vec<usize>), CoreError> {
     let search = (s.landing_search_s * fs) as usize;
     let lobe_span = ((s.landing_lobe_s * fs) as u64).max(1);
@@ -372,13 +345,8 @@ pub(super) fn cycles<F: Signal<Value = f64> + ?Sized>(
             continue;
         }
         c.gait = chosen_gait(s.gait, || nearest_measured(&measured, i));
-        let flat_in_flight = || {
-            lobe_angle(w, c.zero_fall as u64, lobe_span, fs) < REAR_FOOT_LOBE_RAD
-                && braking(c.zero_fall)
-        };
         c.initial_contact =
-            initial_contact(c.gait, burst, bracket_of(c), impact_span, s, flat_in_flight)
-                as usize;
+            initial_contact(c.gait, burst, bracket_of(c), impact_span, s) as usize;
     }
     Ok((out, toe_offs))
 }
@@ -418,7 +386,7 @@ mod tests {
         }];
         let s = CycleEventSettings::default();
         let run = |mids: &[usize]| {
-            cycles(&w, &w[..], &[0.0; 500], &anchor, mids, 100.0, &s, |_| false)
+            cycles(&w, &w[..], &[0.0; 500], &anchor, mids, 100.0, &s)
                 .unwrap()
                 .1
         };
