@@ -817,7 +817,21 @@ lobe), else at the zero fall. Fore-foot walks −37.8 → −4.4 ms (SD 0.6), mi
 (median −30.2 ms, SD 0.7 → 16.7 ms, 12 gross errors at 100 Hz), the worst level's spread \
 16.9 → 15.1 ms; and the shared data moved: pyshoe-vicon walking D_o in bounds 370 → 368, the \
 stride rule 99.6 → 99.4 % (683 of 687; 2017-11-22: 1 → 2 misses), gaitmap I_o 35.9 → 34.0 ms \
-RMSE. Running, D_o is the impact burst's onset, kept inside the bracket. Fore-foot runs read \
+RMSE. A third rule, tried and not kept (commit 71c3035, reverted): the first rule's small \
+lobe (< 8°) and the foot still braking its swing at the zero fall (mean |a| over ±12.5 ms above \
+2 g; a foot resting on the ground reads ≈ 1 g) read the lobe minimum. The sweep's worst level \
+16.9 → 5.7 ms (speed 1.5 m/s: walking mid-foot −30.7 → +9.3 ms, SD 0.7 → 4.2, its flat lobe \
+minimum read late; fore-foot −37.8 → +0.1 ms), still missed, and 7 gross errors (first \
+landings from rest at 1 m/s: |a| 17–22 m/s², left at the zero fall). The shared data did not \
+move at 2 g (pyshoe-vicon D_o in bounds 370, stride-rule misses per day unchanged, jogging \
+mean-speed RMSE 0.165 → 0.163 m/s), but the bound was set between the slow and turning steps of \
+2017-11-22 whose lobe minimum leaves its VICON bounds (|a| 10.0–16.3 m/s²) and the simulator's \
+first steps from rest (17–22 m/s²; its later walking steps ≥ 24), 0.7 m/s² apart: at 1.5 g the \
+gross errors are 0 but pyshoe-vicon walking D_o in bounds 370 → 366 (gaitmap I_o 35.9 → \
+34.0 ms). The accelerometer's |a| minimum between the zero fall and the lobe minimum (the end of \
+the swing's braking, where the sole starts to push) reads the simulator's contact 2–4 ms early \
+at 1000 Hz but 13–21 ms early at 200 Hz (a throwaway probe on 16 mid- and fore-foot walks, not \
+kept). Running, D_o is the impact burst's onset, kept inside the bracket. Fore-foot runs read \
 −10.6 ms, and the 15 Hz high-pass was thought the cause; it is not: it is zero-phase (no group \
 delay to compensate), and the onset itself reads ≈ +5 ms after contact (a throwaway probe on \
 `siana simulate --landing fore-foot --speed 3.5 --rate 400 --seed 11`, not a sweep recording). \
