@@ -139,9 +139,10 @@
 use alloc::vec::Vec;
 
 use crate::calibration::accelerometer::{closed_form, loss, GRAVITY_MG};
-use crate::calibration::gait_closure::{fit_closure, rotated_integrals, turned};
+use crate::calibration::gait_closure::{fit_closure, rotated_integrals};
 pub use crate::calibration::acc_offset_fit::{AccOffsetFit, MAX_ACC_OFFSET_M_S2, MAX_STANCE_SPEED_CHANGE_M_S};
 use crate::calibration::gait_offset_closure::{rest_chained_offset_fit, ChainedFit};
+use crate::calibration::stride_row::stride_rows;
 use crate::calibration::Calibration;
 use crate::math::{Mat3, Quat, Vec3};
 use crate::sensor::{ImuSeries, STANDARD_GRAVITY_M_S2};
@@ -342,8 +343,6 @@ pub fn accelerometer_offset_fit(
         }
         w
     };
-    // One stride's samples at a time.
-    let mut window: Vec<Vec3> = Vec::new();
     let g_hat = g_hat.normalized()?;
     let e1 = {
         let t = if g_hat.x().abs() < 0.9 {
@@ -383,6 +382,10 @@ pub fn accelerometer_offset_fit(
             .map(|i| &stances[i]),
         false => stances.iter().find(|s| s.instant == instant),
     };
+    // The strides used (each its first mid-stance, last, and the first's
+    // mean specific force), integrated together (`stride_rows`: two at a
+    // time), then summed in their order.
+    let mut used: Vec<(usize, usize, Vec3)> = Vec::new();
     for &(sa_i, z) in &pairs {
         let (Some(sa), Some(sz)) = (stance_at(sa_i), stance_at(z)) else {
             continue;
@@ -393,12 +396,14 @@ pub fn accelerometer_offset_fit(
         let Some(f0) = Vec3::mean(&acc[middle(sa)]) else {
             continue;
         };
-        let Some(stride_acc) = acc.get(sa_i..=z) else {
+        if acc.get(sa_i..=z).is_none() {
             continue;
-        };
-        window.clear();
-        window.extend((sa_i..=z).map(gyr_at));
-        let [m1, m2, y, m3] = stride_row(stride_acc, &window, e1, e2, dt);
+        }
+        used.push((sa_i, z, f0));
+    }
+    let spans: Vec<(usize, usize)> = used.iter().map(|&(a, z, _)| (a, z - a + 1)).collect();
+    let each = stride_rows(&spans, |k| acc[k], gyr_at, e1, e2, dt);
+    for (&(sa_i, z, f0), &[m1, m2, y, m3]) in used.iter().zip(&each) {
         let y = y - f0 * ((z - sa_i) as f64 * dt);
         let m = [m1, m2, m3];
         for i in 0..3 {
@@ -474,69 +479,6 @@ pub fn accelerometer_offset_fit(
         offset_se_m_s2: se,
         strides,
     })
-}
-
-/// One stride's terms of [`accelerometer_offset_fit`], its samples from
-/// mid-stance to mid-stance given (`acc`, and `gyr` already less its
-/// offset; as long as each other): `∫ (R − I) e1 dt`, `∫ (R − I) e2 dt`,
-/// `∫ R f dt` and that integral's derivative along the gyro's common
-/// scale κ (the gyro read as (1 + κ) ω), by [`rotated_integrals`]' scheme
-/// (its step, [`turned`], and the trapezoid). The attitude perturbed by
-/// the scale is R exp([κ φ]×), whose body angle follows φ' = ω − ω × φ
-/// (discretely φ_{k+1} = C_kᵀ φ_k + ω_k Δt, C_k the step's rotation), so
-/// ∂(R f)/∂κ = R (φ × f) = ψ × (R f) with ψ = R φ in the first
-/// mid-stance's frame, and ψ sums R_k ω_k Δt (C_k leaves ω_k, its own
-/// axis, unturned: the step's rate turned by the attitude at either of its
-/// ends). Exact to first order for the scheme's own steps; it replaced a
-/// finite difference of 10⁻³ in κ that integrated every stride twice
-/// (+309 instructions a sample of the batch, issue 21) and agreed with it
-/// within that step's own error (the fitted offsets within 0.007 m/s², κ
-/// within 6·10⁻⁵, on the simulator and PyShoe).
-///
-/// Its own loop rather than [`rotated_integrals`]' (issue 21; the same
-/// integrals to rounding, a test below): the attitude is turned into its
-/// matrix once a step, one product for `R f` and one for ψ's rate instead
-/// of four rotations of a quaternion, and `∫ R dt` summed by its entries
-/// (`∫ (R − I) e dt = (∫ R dt) e − T e`); the trapezoid as the plain sum of
-/// the samples less half of its two ends, times Δt once at the end, not a
-/// mean of every two samples; and the step's rate, read once, serves ψ.
-fn stride_row(acc: &[Vec3], gyr: &[Vec3], e1: Vec3, e2: Vec3, dt: f64) -> [Vec3; 4] {
-    let n = acc.len().min(gyr.len());
-    let mut q = Quat::IDENTITY;
-    let mut psi = Vec3::ZERO;
-    // Σ R, Σ R f, Σ ψ × R f over the samples; the first one's (R = I,
-    // ψ = 0) is in from the start, the last one's kept to halve it.
-    let first_f = acc.first().copied().unwrap_or(Vec3::ZERO);
-    let (mut sum_r, mut sum_f, mut sum_d) = (Mat3::IDENTITY, first_f, Vec3::ZERO);
-    let (mut last_r, mut last_f, mut last_d) = (Mat3::IDENTITY, first_f, Vec3::ZERO);
-    for (w, &f) in gyr[..n].windows(2).zip(&acc[1..n]) {
-        let rate = (w[0] + w[1]) * 0.5;
-        q = turned(q, rate, dt);
-        let r = q.to_matrix();
-        psi += r.mul_vec(rate) * dt;
-        let rf = r.mul_vec(f);
-        let d = psi.cross(rf);
-        for (s, x) in sum_r.0.iter_mut().zip(&r.0) {
-            *s = [s[0] + x[0], s[1] + x[1], s[2] + x[2]];
-        }
-        sum_f += rf;
-        sum_d += d;
-        (last_r, last_f, last_d) = (r, rf, d);
-    }
-    // The trapezoid: the ends count half (a one-sample stride: nothing).
-    let ends = |s: f64, a: f64, b: f64| (s - (a + b) * 0.5) * dt;
-    let int_r = Mat3(core::array::from_fn(|i| {
-        core::array::from_fn(|j| ends(sum_r.0[i][j], f64::from(u8::from(i == j)), last_r.0[i][j]))
-    }));
-    let int_v = |s: Vec3, a: Vec3, b: Vec3| Vec3(core::array::from_fn(|i| ends(s[i], a[i], b[i])));
-    let t = n.saturating_sub(1) as f64 * dt;
-    let less_identity = |e: Vec3| int_r.mul_vec(e) - e * t;
-    [
-        less_identity(e1),
-        less_identity(e2),
-        int_v(sum_f, first_f, last_f),
-        int_v(sum_d, Vec3::ZERO, last_d),
-    ]
 }
 
 /// A gyro series with its clipped peaks restored ([`declip_axes`](crate::strides::declip::declip_axes)),
@@ -918,6 +860,7 @@ pub fn calibrate_from_gait(series: &ImuSeries) -> Result<GaitCalibration, &'stat
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::calibration::stride_row::stride_row;
 
     #[test]
     fn the_net_rotation_of_a_constant_rate_is_its_angle() {

@@ -29,6 +29,8 @@ pub mod rest;
 pub mod stream_gait;
 #[cfg(feature = "alloc")]
 pub mod series;
+#[cfg(feature = "alloc")]
+mod stride_row;
 
 #[cfg(feature = "alloc")]
 use alloc::vec::Vec;
