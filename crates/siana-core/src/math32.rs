@@ -49,7 +49,8 @@ pub fn sqrtf(x: f32) -> f32 {
     }
 }
 
-/// The crate's only `unsafe`: one FPU instruction. rustc lets `asm!` name
+/// One of the crate's two `unsafe` places (the other: the SSE2 lanes of
+/// `calibration::stride_row`): one FPU instruction. rustc lets `asm!` name
 /// FPU registers only with its `vfp2` feature (double precision), which the
 /// single-precision M4F target lacks; so the value goes through a core
 /// register and `s0`, saved and restored around it.
