@@ -424,15 +424,9 @@ impl Tracker {
                 self.var[i][i] += POSITION_NOISE_M2;
             }
         }
-        if k <= self.b {
-            for (c, p) in self.cross.iter_mut().zip(previous) {
-                for (c, p) in c.iter_mut().zip(p) {
-                    *c += dt * p;
-                }
-            }
-        }
-        // Cov(w, x_k) = Cov(w, x_{k−1}) Fᵀ.
-        self.cross = error.cross_through_step(&self.cross);
+        // Cov(w, x_k) = (Cov(w, x_{k−1}) + Δt P_{v·}) Fᵀ while k ≤ b, then
+        // Cov(w, x_{k−1}) Fᵀ.
+        error.cross_through_step(&mut self.cross, (k <= self.b).then_some(previous));
         if let Some(sample) = sensor {
             self.advance_sensor(k, dt, previous, gain.is_some(), sample);
         }
@@ -625,26 +619,34 @@ impl SampleError<'_> {
         self.model.dt_s()
     }
 
-    /// `C Fᵀ` for a 3×6 cross-covariance C and the step into this sample:
-    /// F over (δv, δθ) is `[[I, A], [0, I]]` with `A = −[f]× Δt` (f the
-    /// step's global specific force), so `C Fᵀ = [C_v + C_θ Aᵀ, C_θ]`.
-    fn cross_through_step(&self, c: &Mat<3, M>) -> Mat<3, M> {
+    /// `C ← (C + Δt S) Fᵀ` for a 3×6 cross-covariance C and the step into
+    /// this sample, with the source `S` (the posterior's δv rows at k − 1)
+    /// while the stride's position row grows, `C ← C Fᵀ` without: F over
+    /// (δv, δθ) is `[[I, A], [0, I]]` with `A = −[f]× Δt` (f the step's
+    /// global specific force), so `C Fᵀ = [C_v + C_θ Aᵀ, C_θ]`, computed in
+    /// place row by row. `(C_θ Aᵀ)_ij = −Δt Σ_l C_θ[i][l] [f]×[j][l]` less
+    /// its zero term `[f]×[j][j] = 0`, which added ±0 and changes no bit but
+    /// an exact zero's sign (as `eskf::Transition::row_times`; issue 21:
+    /// the dense sum's 9 of 27 multiply-adds a tracker a sample); the
+    /// source is added first, entry by entry, as it was in its own pass.
+    #[inline(always)]
+    fn cross_through_step(&self, c: &mut Mat<3, M>, source: Option<&Mat<3, M>>) {
         let f = self.record.force_m_s2;
         let dt = self.dt_s();
-        // A = −[f]× Δt; (C_θ Aᵀ)_{ij} = Σ_l C_θ[i][l] A[j][l].
-        let skew = [
-            [0.0, -f.z(), f.y()],
-            [f.z(), 0.0, -f.x()],
-            [-f.y(), f.x(), 0.0],
-        ];
-        core::array::from_fn(|i| {
-            core::array::from_fn(|j| match j {
-                0..=2 => {
-                    c[i][j] - dt * (0..3).map(|l| c[i][3 + l] * skew[j][l]).sum::<f64>()
+        let (fx, fy, fz) = (f.x(), f.y(), f.z());
+        if let Some(source) = source {
+            for (c, p) in c.iter_mut().zip(source) {
+                for (c, p) in c.iter_mut().zip(p) {
+                    *c += dt * p;
                 }
-                _ => c[i][j],
-            })
-        })
+            }
+        }
+        for c in c.iter_mut() {
+            let (t0, t1, t2) = (c[3], c[4], c[5]);
+            c[0] -= dt * (t1 * -fz + t2 * fy);
+            c[1] -= dt * (t0 * fz + t2 * -fx);
+            c[2] -= dt * (t0 * -fy + t1 * fx);
+        }
     }
 
     /// This sample's stance update as the tracker needs it (`None`: no
