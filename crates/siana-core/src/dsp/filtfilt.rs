@@ -163,7 +163,64 @@ pub fn sosfiltfilt_of(
     n: usize,
     x: impl Fn(usize) -> f64,
 ) -> Result<Vec<f64>, CoreError> {
-    let (mut y, edge) = filtered_extension(sos, n, x)?;
+    sosfiltfilt_extended(sos, OddExtension::new(sos, n, x)?)
+}
+
+/// The odd extension of a signal by the `padlen` of a design at each end
+/// ([`sosfiltfilt_padlen`]), the input of [`sosfiltfilt_of`]'s passes,
+/// made once: a copy of it (a `memcpy`) is the input of another design of
+/// the same `padlen` (issue 21: the events' two low-passes of ω_x read
+/// the calibrated rate twice, ≈ 40 instructions a sample each).
+#[derive(Debug, Clone)]
+pub struct OddExtension {
+    values: Vec<f64>,
+    n: usize,
+    edge: usize,
+}
+
+impl OddExtension {
+    /// The odd extension of the `n` samples `x` gives for `sos`; the error
+    /// of [`sosfiltfilt_of`] when the signal is too short for it.
+    pub fn new(sos: &Sos, n: usize, x: impl Fn(usize) -> f64) -> Result<Self, CoreError> {
+        let edge = sosfiltfilt_padlen(sos);
+        if n <= edge {
+            return Err(too_short(sos, n, edge));
+        }
+        Ok(OddExtension {
+            values: odd_ext(n, x, edge),
+            n,
+            edge,
+        })
+    }
+
+    /// Whether it is the extension `sos` filters (the same `padlen`).
+    pub fn fits(&self, sos: &Sos) -> bool {
+        sosfiltfilt_padlen(sos) == self.edge
+    }
+
+    /// The error for a design it does not fit.
+    fn misfit(&self, sos: &Sos) -> CoreError {
+        CoreError::input_with(
+            "sosfiltfilt: an odd extension by {} samples given to a design of padlen {}",
+            &[self.edge as f64, sosfiltfilt_padlen(sos) as f64],
+        )
+    }
+}
+
+/// [`sosfiltfilt_of`] of the signal whose odd extension `ext` is: the same
+/// passes over the same values, so the same bits. Errors when `ext` does
+/// not fit `sos` ([`OddExtension::fits`]).
+pub fn sosfiltfilt_extended(sos: &Sos, ext: OddExtension) -> Result<Vec<f64>, CoreError> {
+    if !ext.fits(sos) {
+        return Err(ext.misfit(sos));
+    }
+    let OddExtension {
+        values: mut y,
+        n,
+        edge,
+    } = ext;
+    let whole = y.len();
+    filter_both_ways(sos, &mut y, whole, &mut |_, _, _| {});
     y.copy_within(edge..edge + n, 0);
     y.truncate(n);
     Ok(y)
@@ -483,11 +540,23 @@ pub struct FiltfiltStates<X> {
 impl<X: Fn(usize) -> f64> FiltfiltStates<X> {
     /// The states of [`sosfiltfilt_of`]`(sos, n, x)`; the same errors.
     pub fn new(sos: &Sos, n: usize, x: X) -> Result<Self, CoreError> {
-        let edge = sosfiltfilt_padlen(sos);
-        if n <= edge {
-            return Err(too_short(sos, n, edge));
+        let ext = OddExtension::new(sos, n, &x)?;
+        Self::from_extension(sos, x, ext)
+    }
+
+    /// [`FiltfiltStates::new`] of the signal `x` whose odd extension `ext`
+    /// is ([`OddExtension::new`] of the same `x`: the extension is filtered,
+    /// `x` read again only where a block is regenerated); the same states.
+    /// Errors when `ext` does not fit `sos` ([`OddExtension::fits`]).
+    pub fn from_extension(sos: &Sos, x: X, ext: OddExtension) -> Result<Self, CoreError> {
+        if !ext.fits(sos) {
+            return Err(ext.misfit(sos));
         }
-        let mut y = odd_ext(n, &x, edge);
+        let OddExtension {
+            values: mut y,
+            n,
+            edge,
+        } = ext;
         let sections = sos.sections.len();
         let blocks = y.len().div_ceil(STATE_BLOCK);
         let mut forward = alloc::vec![[0.0; 2]; blocks * sections];
@@ -713,6 +782,55 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// One odd extension, copied, filtered by two designs of the same
+    /// padlen (the events' two low-passes of ω_x) gives each design's own
+    /// `sosfiltfilt_of` bits and `FiltfiltStates::new` values; the
+    /// whole-array path it replaced (`filtered_extension`, cut) gives the
+    /// same bits too; a design of another padlen is refused, not misread.
+    #[test]
+    fn one_extension_filtered_by_two_designs_gives_each_ones_bits() {
+        let signal = |k: usize| {
+            let t = k as f64 / 400.0;
+            libm::sin(9.0 * t) + 0.4 * libm::sin(150.0 * t) + if k % 211 < 90 { 2.0 } else { 0.0 }
+        };
+        for n in [16, 17, 64, 65, 1000] {
+            for order in 1..=8 {
+                let fine = butter(order, 40.0, FilterKind::LowPass, 400.0).unwrap();
+                let coarse = butter(order, 20.0, FilterKind::LowPass, 400.0).unwrap();
+                if n <= sosfiltfilt_padlen(&fine) {
+                    assert!(OddExtension::new(&fine, n, signal).is_err());
+                    continue;
+                }
+                let ext = OddExtension::new(&fine, n, signal).unwrap();
+                assert!(ext.fits(&coarse), "{order}: the same padlen");
+                let copy = ext.clone();
+                let states = FiltfiltStates::from_extension(&fine, signal, ext).unwrap();
+                let own = FiltfiltStates::new(&fine, n, signal).unwrap();
+                let whole = sosfiltfilt_of(&fine, n, signal).unwrap();
+                for k in 0..n {
+                    assert_eq!(states.value(k).to_bits(), whole[k].to_bits(), "{n} {order} {k}");
+                    assert_eq!(own.value(k).to_bits(), whole[k].to_bits(), "{n} {order} {k}");
+                }
+                let got = sosfiltfilt_extended(&coarse, copy).unwrap();
+                let want = sosfiltfilt_of(&coarse, n, signal).unwrap();
+                let (before, edge) = filtered_extension(&coarse, n, signal).unwrap();
+                assert_eq!(got.len(), n);
+                for k in 0..n {
+                    assert_eq!(got[k].to_bits(), want[k].to_bits(), "{n} {order} {k}");
+                    assert_eq!(got[k].to_bits(), before[edge + k].to_bits(), "{n} {order} {k}");
+                }
+            }
+        }
+        // Order 2 (one section, padlen 9) and order 4 (two, padlen 15).
+        let short = butter(2, 20.0, FilterKind::LowPass, 400.0).unwrap();
+        let long = butter(4, 20.0, FilterKind::LowPass, 400.0).unwrap();
+        let ext = OddExtension::new(&short, 100, signal).unwrap();
+        assert!(!ext.fits(&long));
+        let e = sosfiltfilt_extended(&long, ext.clone()).unwrap_err();
+        assert!(alloc::format!("{e}").contains("padlen 15"), "{e}");
+        assert!(FiltfiltStates::from_extension(&long, signal, ext).is_err());
     }
 
     #[test]

@@ -86,7 +86,9 @@ use alloc::vec::Vec;
 #[cfg(feature = "alloc")]
 use crate::dsp::butterworth::{butter, FilterKind, Sos};
 #[cfg(feature = "alloc")]
-use crate::dsp::filtfilt::{sosfiltfilt_lanes_of, sosfiltfilt_of, FiltfiltStates};
+use crate::dsp::filtfilt::{
+    sosfiltfilt_extended, sosfiltfilt_lanes_of, sosfiltfilt_of, FiltfiltStates, OddExtension,
+};
 #[cfg(feature = "alloc")]
 use crate::dsp::peaks::{distance_samples, find_peaks, PeakSettings};
 use crate::error::CoreError;
@@ -103,16 +105,16 @@ pub(crate) use landing::{
 pub use settings::{CycleEventSettings, GaitChoice};
 
 #[cfg(feature = "alloc")]
-/// A filter at `cutoff_hz` of the `n` samples `x` gives, or the samples
-/// themselves when the cut-off is at or above Nyquist (nothing to remove).
-fn filtered(
+/// The filter `design` ([`design`]) of the `n` samples `x` gives, or the
+/// samples themselves when the cut-off is at or above Nyquist (`None`:
+/// nothing to remove).
+fn filtered_by(
+    design: Option<Sos>,
     n: usize,
     x: impl Fn(usize) -> f64,
-    fs: f64,
-    cutoff_hz: f64,
     kind: FilterKind,
 ) -> Result<Vec<f64>, CoreError> {
-    match design(fs, cutoff_hz, kind)? {
+    match design {
         Some(sos) => sosfiltfilt_of(&sos, n, x),
         None => Ok(match kind {
             FilterKind::LowPass => (0..n).map(x).collect(),
@@ -136,21 +138,11 @@ fn design(fs: f64, cutoff_hz: f64, kind: FilterKind) -> Result<Option<Sos>, Core
 /// A low-pass at `cutoff_hz` of the `n` samples `x` gives, read sample by
 /// sample ([`Signal`]) without a whole-recording array: the filter's
 /// states every few samples ([`FiltfiltStates`]: each value the bit of
-/// [`filtered`]'s), or the samples themselves at or above Nyquist. For a
+/// [`filtered_by`]'s), or the samples themselves at or above Nyquist. For a
 /// signal read in a few short windows (the toe-off's refinement: issue 21).
 enum LowPassed<X> {
     Filtered(FiltfiltStates<X>),
     Raw { n: usize, x: X },
-}
-
-#[cfg(feature = "alloc")]
-impl<X: Fn(usize) -> f64> LowPassed<X> {
-    fn new(n: usize, x: X, fs: f64, cutoff_hz: f64) -> Result<Self, CoreError> {
-        Ok(match design(fs, cutoff_hz, FilterKind::LowPass)? {
-            Some(sos) => LowPassed::Filtered(FiltfiltStates::new(&sos, n, x)?),
-            None => LowPassed::Raw { n, x },
-        })
-    }
 }
 
 #[cfg(feature = "alloc")]
@@ -282,15 +274,32 @@ fn cycles_with_burst<S: ImuSamples + ?Sized>(
     // (its values are read only around each toe-off: kept as its filter's
     // states, the array that found them freed), then the impact signal
     // (with one axis's filtered signal beside it), then ω_x at 20 Hz.
-    let fine = LowPassed::new(n, rate_x, fs, settings.toe_off_low_pass_hz)?;
+    // Both low-passes of ω_x filter one odd extension of it when their
+    // designs pad alike (the 4th-order designs in use do): read once, its
+    // copy kept for the 20 Hz one while the impact signal is made (two
+    // arrays at once, as when that one is filtered; issue 21: the rate
+    // read and extended twice, ≈ 40 instructions a sample each). The same
+    // values filtered the same way: the same bits.
+    let fine_design = design(fs, settings.toe_off_low_pass_hz, FilterKind::LowPass)?;
+    // Its error, if any, comes where the 20 Hz filter is made, as before.
+    let w_design = design(fs, settings.gyro_low_pass_hz, FilterKind::LowPass);
+    let (fine, mut w_extension) = match &fine_design {
+        Some(sos) => {
+            let ext = OddExtension::new(sos, n, rate_x)?;
+            let copy = match &w_design {
+                Ok(Some(w_sos)) if ext.fits(w_sos) => Some(ext.clone()),
+                _ => None,
+            };
+            let fine = LowPassed::Filtered(FiltfiltStates::from_extension(sos, rate_x, ext)?);
+            (fine, copy)
+        }
+        None => (LowPassed::Raw { n, x: rate_x }, None),
+    };
     let burst = burst_signal(series, settings)?;
-    let mut w = filtered(
-        n,
-        rate_x,
-        fs,
-        settings.gyro_low_pass_hz,
-        FilterKind::LowPass,
-    )?;
+    let mut w = match (w_design?, w_extension.take()) {
+        (Some(sos), Some(ext)) => sosfiltfilt_extended(&sos, ext)?,
+        (w_design, _) => filtered_by(w_design, n, rate_x, FilterKind::LowPass)?,
+    };
     let peaks = PeakSettings {
         min_height: Some(settings.swing_min_peak_rad_s),
         min_distance_samples: Some(distance_samples(settings.min_stride_s, fs)?),

@@ -342,15 +342,27 @@ impl GyroClipping {
         // 0: not clipped; ±1: clipped at the positive / negative full scale.
         let mut clipped = vec![[0i8; 3]; n];
         let mut full_scale = [0.0f64; 3];
+        // The samples from the first marked one to the last: outside them
+        // every entry is 0 and the passes below find nothing (issue 21:
+        // two whole-recording passes over the marks, 31 instructions a
+        // sample on the simulated 10-minute run, which clips nowhere).
+        let (mut first, mut end_marked) = (n, 0usize);
+        let mut mark = |span: core::ops::Range<usize>| {
+            if !span.is_empty() {
+                first = first.min(span.start);
+                end_marked = end_marked.max(span.end);
+            }
+        };
         if settings.enabled {
             match settings.range {
                 GyroRange::FullScale { rad_s } => {
                     let at = rad_s * (1.0 - settings.given_margin);
-                    for (c, w) in clipped.iter_mut().zip(gyr_rad_s) {
+                    for (k, (c, w)) in clipped.iter_mut().zip(gyr_rad_s).enumerate() {
                         for axis in 0..3 {
                             if w.0[axis].abs() >= at {
                                 c[axis] = if w.0[axis] > 0.0 { 1 } else { -1 };
                                 full_scale[axis] = rad_s;
+                                mark(k..k + 1);
                             }
                         }
                     }
@@ -359,6 +371,7 @@ impl GyroClipping {
                     for axis in 0..3 {
                         let signal = AxisView(gyr_rad_s, axis);
                         for (start, end, sign) in plateaus(&signal, declip) {
+                            mark(start..end);
                             for (k, c) in clipped[start..end].iter_mut().enumerate() {
                                 c[axis] = if sign > 0.0 { 1 } else { -1 };
                                 let v = sign * gyr_rad_s[start + k].0[axis];
@@ -369,14 +382,15 @@ impl GyroClipping {
                 }
             }
         }
-        let readings = clipped
+        let marked = first.min(end_marked)..end_marked;
+        let readings = clipped[marked.clone()]
             .iter()
             .map(|c| c.iter().filter(|&&b| b != 0).count())
             .sum();
         // The clipped samples alone, each with its place in its runs.
         let mut samples: Vec<usize> = Vec::new();
         let mut runs: Vec<[i16; 3]> = Vec::new();
-        for (k, c) in clipped.iter().enumerate() {
+        for (k, c) in clipped.iter().enumerate().take(marked.end).skip(marked.start) {
             if c.iter().all(|&b| b == 0) {
                 continue;
             }
@@ -969,6 +983,44 @@ mod tests {
             ..ClipSettings::default()
         };
         assert!(GyroClipping::detect(&free, &wide, &DeclipSettings::default()).is_empty());
+    }
+
+    /// The passes over the marks cover the first marked sample to the last
+    /// (here the recording's first and last samples): every clipped reading
+    /// is counted and listed with its run, and unclipped samples around the
+    /// recording change nothing but the indices.
+    #[test]
+    fn clipped_readings_at_both_ends_are_counted_and_listed() {
+        let n = 40;
+        let mut gyr = vec![Vec3::new(1.0, -2.0, 0.5); n];
+        gyr[0] = Vec3::new(7.0, 0.0, 0.0);
+        for w in &mut gyr[10..15] {
+            *w = Vec3::new(0.0, -7.0, 7.0);
+        }
+        gyr[n - 1] = Vec3::new(0.0, 0.0, 7.0);
+        let given = ClipSettings {
+            range: GyroRange::FullScale { rad_s: 7.0 },
+            ..ClipSettings::default()
+        };
+        let found = GyroClipping::detect(&gyr, &given, &DeclipSettings::default());
+        assert_eq!(found.readings, 1 + 5 * 2 + 1);
+        let listed: Vec<usize> = [0].into_iter().chain(10..15).chain([n - 1]).collect();
+        assert_eq!(found.samples, listed);
+        assert_eq!(found.run(0), [1, 0, 0]);
+        assert_eq!(found.run(14), [0, -5, 5]);
+        assert_eq!(found.run(n - 1), [0, 0, 1]);
+        let pad = 7;
+        let quiet = Vec3::new(1.0, -2.0, 0.5);
+        let padded: Vec<Vec3> = core::iter::repeat_n(quiet, pad)
+            .chain(gyr.iter().copied())
+            .chain(core::iter::repeat_n(quiet, pad))
+            .collect();
+        let shifted = GyroClipping::detect(&padded, &given, &DeclipSettings::default());
+        assert_eq!(shifted.readings, found.readings);
+        let moved: Vec<usize> = listed.iter().map(|k| k + pad).collect();
+        assert_eq!(shifted.samples, moved);
+        assert_eq!(shifted.runs, found.runs);
+        assert_eq!(shifted.bound, found.bound);
     }
 
     #[test]
