@@ -396,6 +396,11 @@ enum Pass {
 /// the last one shorter) is filtered, in each pass's order (the
 /// backward pass's state before the block's last sample). Blocks change
 /// nothing in the arithmetic: the same operations in the same order.
+// Not inlined: [`sosfiltfilt_extended`]'s copy, inlined into it, took 95
+// instructions a sample where this one, called from
+// [`FiltfiltStates::from_extension`], takes 66 for the same passes of the
+// same design (callgrind, the 10-minute run).
+#[inline(never)]
 fn filter_both_ways<T: Lanes>(
     sos: &Sos,
     y: &mut [T],
