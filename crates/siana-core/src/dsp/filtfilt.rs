@@ -198,12 +198,16 @@ impl OddExtension {
         sosfiltfilt_padlen(sos) == self.edge
     }
 
-    /// The error for a design it does not fit.
-    fn misfit(&self, sos: &Sos) -> CoreError {
-        CoreError::input_with(
-            "sosfiltfilt: an odd extension by {} samples given to a design of padlen {}",
-            &[self.edge as f64, sosfiltfilt_padlen(sos) as f64],
-        )
+    /// Its values, the signal's length and the extension's, for `sos` to
+    /// filter; an error when it does not fit `sos`.
+    fn for_design(self, sos: &Sos) -> Result<(Vec<f64>, usize, usize), CoreError> {
+        if !self.fits(sos) {
+            return Err(CoreError::input_with(
+                "sosfiltfilt: an odd extension by {} samples given to a design of padlen {}",
+                &[self.edge as f64, sosfiltfilt_padlen(sos) as f64],
+            ));
+        }
+        Ok((self.values, self.n, self.edge))
     }
 }
 
@@ -211,14 +215,7 @@ impl OddExtension {
 /// passes over the same values, so the same bits. Errors when `ext` does
 /// not fit `sos` ([`OddExtension::fits`]).
 pub fn sosfiltfilt_extended(sos: &Sos, ext: OddExtension) -> Result<Vec<f64>, CoreError> {
-    if !ext.fits(sos) {
-        return Err(ext.misfit(sos));
-    }
-    let OddExtension {
-        values: mut y,
-        n,
-        edge,
-    } = ext;
+    let (mut y, n, edge) = ext.for_design(sos)?;
     let whole = y.len();
     filter_both_ways(sos, &mut y, whole, &mut |_, _, _| {});
     y.copy_within(edge..edge + n, 0);
@@ -554,14 +551,7 @@ impl<X: Fn(usize) -> f64> FiltfiltStates<X> {
     /// `x` read again only where a block is regenerated); the same states.
     /// Errors when `ext` does not fit `sos` ([`OddExtension::fits`]).
     pub fn from_extension(sos: &Sos, x: X, ext: OddExtension) -> Result<Self, CoreError> {
-        if !ext.fits(sos) {
-            return Err(ext.misfit(sos));
-        }
-        let OddExtension {
-            values: mut y,
-            n,
-            edge,
-        } = ext;
+        let (mut y, n, edge) = ext.for_design(sos)?;
         let sections = sos.sections.len();
         let blocks = y.len().div_ceil(STATE_BLOCK);
         let mut forward = alloc::vec![[0.0; 2]; blocks * sections];
