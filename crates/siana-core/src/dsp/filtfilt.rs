@@ -804,9 +804,10 @@ mod tests {
                 let states = FiltfiltStates::from_extension(&fine, signal, ext).unwrap();
                 let own = FiltfiltStates::new(&fine, n, signal).unwrap();
                 let whole = sosfiltfilt_of(&fine, n, signal).unwrap();
-                for k in 0..n {
-                    assert_eq!(states.value(k).to_bits(), whole[k].to_bits(), "{n} {order} {k}");
-                    assert_eq!(own.value(k).to_bits(), whole[k].to_bits(), "{n} {order} {k}");
+                assert_eq!(whole.len(), n);
+                for (k, w) in whole.iter().enumerate() {
+                    assert_eq!(states.value(k).to_bits(), w.to_bits(), "{n} {order} {k}");
+                    assert_eq!(own.value(k).to_bits(), w.to_bits(), "{n} {order} {k}");
                 }
                 let got = sosfiltfilt_extended(&coarse, copy).unwrap();
                 let want = sosfiltfilt_of(&coarse, n, signal).unwrap();
