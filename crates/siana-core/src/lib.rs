@@ -34,7 +34,8 @@
 //! assert_eq!(analysis.summary.stride_count, 0);
 //! ```
 #![no_std]
-// One `unsafe` item: the Cortex-M4F's VSQRT.F32 (math32::sqrtf).
+// Two `unsafe` places: the Cortex-M4F's VSQRT.F32 (math32::sqrtf) and the
+// SSE2 lanes of calibration::stride_row (x86-64 only).
 #![deny(unsafe_code)]
 // Without `alloc` only the streaming driver is built: the batch helpers its
 // modules share are then unused (items needing `Vec` are behind the feature).

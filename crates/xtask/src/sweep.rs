@@ -822,8 +822,8 @@ lobe (< 8°) and the foot still braking its swing at the zero fall (mean |a| ove
 2 g; a foot resting on the ground reads ≈ 1 g) read the lobe minimum. The sweep's worst level \
 16.9 → 5.7 ms (speed 1.5 m/s: walking mid-foot −30.7 → +9.3 ms, SD 0.7 → 4.2, its flat lobe \
 minimum read late; fore-foot −37.8 → +0.1 ms), still missed, and 7 gross errors (first \
-landings from rest at 1 m/s: |a| 17–22 m/s², left at the zero fall). The shared data did not \
-move at 2 g (pyshoe-vicon D_o in bounds 370, stride-rule misses per day unchanged, jogging \
+landings from rest at 1 m/s: |a| 17–22 m/s², left at the zero fall). The shared data barely \
+moved at 2 g (pyshoe-vicon D_o in bounds 370, stride-rule misses per day unchanged, jogging \
 mean-speed RMSE 0.165 → 0.163 m/s), but the bound was set between the slow and turning steps of \
 2017-11-22 whose lobe minimum leaves its VICON bounds (|a| 10.0–16.3 m/s²) and the simulator's \
 first steps from rest (17–22 m/s²; its later walking steps ≥ 24), 0.7 m/s² apart: at 1.5 g the \
