@@ -97,10 +97,21 @@ impl Lane for f64 {
     }
 }
 
+/// Two strides' values, lane by lane ([`Pair`], or the plain pair in the
+/// tests): the step's [`Lane`] arithmetic and the pair made of, and read
+/// back into, its two strides' `f64`s.
+trait Lanes: Lane {
+    /// Lane 0 `a`, lane 1 `b`.
+    fn new(a: f64, b: f64) -> Self;
+    /// Lane `l` (0 or 1).
+    fn lane(self, l: usize) -> f64;
+}
+
 /// Two strides' values, lane by lane: SSE2's two `f64` lanes on x86-64
 /// (each instruction is the IEEE operation of each lane: `addpd`,
 /// `sqrtpd`, … and a compare's mask for the choices), a plain pair
-/// elsewhere (the compiler left the plain pair's arithmetic in scalars on
+/// elsewhere (`plain`, also built for the tests on x86-64 so that they run
+/// it; the compiler left the plain pair's arithmetic in scalars on
 /// x86-64: 455 instructions a step of two strides, against ≈ 370 of one
 /// stride alone before, callgrind on the 10-minute run).
 ///
@@ -134,13 +145,13 @@ mod pair {
     pair_op!(Mul, mul, _mm_mul_pd);
     pair_op!(Div, div, _mm_div_pd);
 
-    impl Pair {
+    impl super::Lanes for Pair {
         #[inline(always)]
-        pub(super) fn new(a: f64, b: f64) -> Pair {
+        fn new(a: f64, b: f64) -> Pair {
             Pair(unsafe { _mm_set_pd(b, a) })
         }
         #[inline(always)]
-        pub(super) fn lane(self, l: usize) -> f64 {
+        fn lane(self, l: usize) -> f64 {
             match l {
                 0 => unsafe { _mm_cvtsd_f64(self.0) },
                 _ => unsafe { _mm_cvtsd_f64(_mm_unpackhi_pd(self.0, self.0)) },
@@ -180,14 +191,15 @@ mod pair {
         }
         #[inline(always)]
         fn sincos(self) -> (Self, Self) {
+            use super::Lanes;
             let ((s0, c0), (s1, c1)) = (libm::sincos(self.lane(0)), libm::sincos(self.lane(1)));
             (Pair::new(s0, s1), Pair::new(c0, c1))
         }
     }
 }
 
-#[cfg(not(all(target_arch = "x86_64", target_feature = "sse2")))]
-mod pair {
+#[cfg(any(test, not(all(target_arch = "x86_64", target_feature = "sse2"))))]
+mod plain {
     use super::Lane;
 
     #[derive(Clone, Copy)]
@@ -209,13 +221,13 @@ mod pair {
     pair_op!(Mul, mul, *);
     pair_op!(Div, div, /);
 
-    impl Pair {
+    impl super::Lanes for Pair {
         #[inline(always)]
-        pub(super) fn new(a: f64, b: f64) -> Pair {
+        fn new(a: f64, b: f64) -> Pair {
             Pair([a, b])
         }
         #[inline(always)]
-        pub(super) fn lane(self, l: usize) -> f64 {
+        fn lane(self, l: usize) -> f64 {
             self.0[l]
         }
     }
@@ -250,7 +262,10 @@ mod pair {
     }
 }
 
+#[cfg(all(target_arch = "x86_64", target_feature = "sse2"))]
 use pair::Pair;
+#[cfg(not(all(target_arch = "x86_64", target_feature = "sse2")))]
+use plain::Pair;
 
 type V<T> = [T; 3];
 
@@ -315,10 +330,10 @@ impl State<f64> {
     }
 }
 
-impl State<Pair> {
+impl<P: Lanes> State<P> {
     /// Two strides' states side by side.
     fn pair(a: &State<f64>, b: &State<f64>) -> Self {
-        let p = Pair::new;
+        let p = P::new;
         State {
             q: core::array::from_fn(|i| p(a.q[i], b.q[i])),
             psi: core::array::from_fn(|i| p(a.psi[i], b.psi[i])),
@@ -444,6 +459,21 @@ pub(crate) fn stride_rows(
     e2: Vec3,
     dt: f64,
 ) -> Vec<[Vec3; 4]> {
+    stride_rows_in::<Pair>(spans, acc, gyr, e1, e2, dt)
+}
+
+/// [`stride_rows`] on the pair `P` (the build's [`Pair`]; the tests run the
+/// plain pair too).
+#[inline(always)]
+fn stride_rows_in<P: Lanes>(
+    spans: &[(usize, usize)],
+    acc: impl Fn(usize) -> Vec3,
+    gyr: impl Fn(usize) -> Vec3,
+    e1: Vec3,
+    e2: Vec3,
+    dt: f64,
+) -> Vec<[Vec3; 4]> {
+    debug_assert!(spans.iter().all(|&(_, n)| n >= 1), "a stride of no sample: {spans:?}");
     // One stride alone from its step `from` (its state there), to the end.
     let alone = |s: &mut State<f64>, (a, n): (usize, usize), from: usize| {
         let mut w0 = gyr(a + from - 1).0;
@@ -461,20 +491,20 @@ pub(crate) fn stride_rows(
     for p in &mut pairs {
         let (sa, sb) = (p[0], p[1]);
         let (fa, fb) = (acc(sa.0), acc(sb.0));
-        let mut both = State::pair(&State::start(fa), &State::start(fb));
+        let mut both = State::<P>::pair(&State::start(fa), &State::start(fb));
         // The steps both strides have, side by side.
         let common = sa.1.min(sb.1);
         let two = |k: usize| {
             let (x, y) = (gyr(sa.0 + k).0, gyr(sb.0 + k).0);
-            core::array::from_fn(|i| Pair::new(x[i], y[i]))
+            core::array::from_fn(|i| P::new(x[i], y[i]))
         };
-        let dt2 = Pair::splat(dt);
+        let dt2 = P::splat(dt);
         if common >= 2 {
-            let mut w0: V<Pair> = two(0);
+            let mut w0: V<P> = two(0);
             for k in 1..common {
                 let w1 = two(k);
                 let (x, y) = (acc(sa.0 + k).0, acc(sb.0 + k).0);
-                let f: V<Pair> = core::array::from_fn(|i| Pair::new(x[i], y[i]));
+                let f: V<P> = core::array::from_fn(|i| P::new(x[i], y[i]));
                 step(&mut both, w0, w1, f, dt2);
                 w0 = w1;
             }
@@ -556,10 +586,11 @@ mod tests {
     }
 
     /// A stride-like motion of `n` samples at 100 Hz whose rate is exactly
-    /// zero over `still` (the step's branch that leaves the attitude).
-    fn motion(n: usize, phase: f64, still: core::ops::Range<usize>) -> (Vec<Vec3>, Vec<Vec3>) {
+    /// zero over each of `still` (the step's branch that leaves the
+    /// attitude).
+    fn motion(n: usize, phase: f64, still: &[core::ops::Range<usize>]) -> (Vec<Vec3>, Vec<Vec3>) {
         let gyr = (0..n)
-            .map(|k| match still.contains(&k) {
+            .map(|k| match still.iter().any(|r| r.contains(&k)) {
                 true => Vec3::ZERO,
                 false => {
                     let t = k as f64 * 0.01 + phase;
@@ -580,19 +611,24 @@ mod tests {
         r.map(|v| v.0.map(f64::to_bits))
     }
 
-    /// Two strides at a time give each stride the bits it gives alone, in
-    /// the order given: strides of unequal lengths (the longer one's tail
-    /// alone), an odd one out, one of a single sample and one of two, and
-    /// a stretch of zero rate.
-    #[test]
-    fn pairs_give_each_stride_its_own_bits() {
+    /// Two strides at a time, on the pair `P`, give each stride the bits it
+    /// gives alone, in the order given: strides of unequal lengths (the
+    /// longer one's tail alone), an odd one out, one of a single sample and
+    /// one of two, stretches of zero rate at several attitudes in both lanes
+    /// (the attitude left as it is, ‖q‖ not rounded to 1), and one huge
+    /// finite rate in lane 1 (its square overflows: the axis that does not
+    /// normalise and the quaternion that does not, per lane).
+    fn pairs_give_each_stride_its_own_bits_on<P: Lanes>() {
         let dt = 0.01;
-        let (acc, gyr) = motion(1200, 0.3, 400..410);
+        let still = [40..50, 100..104, 200..210, 260..263, 400..410, 460..470, 620..625, 740..750, 850..860];
+        let (acc, mut gyr) = motion(1200, 0.3, &still);
+        // Inside (600, 170), lane 1 of the third pair, away from its stills.
+        gyr[700] = Vec3::new(1e200, 0.0, 0.0);
         let g = Vec3::new(0.2, -0.3, 1.0).normalized().unwrap();
         let e1 = (Vec3::new(1.0, 0.0, 0.0) - g * g.x()).normalized().unwrap();
         let e2 = g.cross(e1);
         let spans = [(5, 140), (150, 131), (300, 1), (320, 2), (390, 150), (600, 170), (800, 160)];
-        let got = stride_rows(&spans, |k| acc[k], |k| gyr[k], e1, e2, dt);
+        let got = stride_rows_in::<P>(&spans, |k| acc[k], |k| gyr[k], e1, e2, dt);
         assert_eq!(got.len(), spans.len());
         for (&(a, n), g) in spans.iter().zip(&got) {
             let want = one_at_a_time(&acc[a..a + n], &gyr[a..a + n], e1, e2, dt);
@@ -602,5 +638,17 @@ mod tests {
         }
         // The motion turns: the rows are not trivially equal.
         assert!(got[0][3].norm() > 1e-3 && got[0][0].norm() > 1e-3, "{:?}", got[0]);
+    }
+
+    /// The build's pair (SSE2's lanes on x86-64).
+    #[test]
+    fn pairs_give_each_stride_its_own_bits() {
+        pairs_give_each_stride_its_own_bits_on::<Pair>();
+    }
+
+    /// The plain pair, the other targets' (built for the tests everywhere).
+    #[test]
+    fn plain_pairs_give_each_stride_its_own_bits() {
+        pairs_give_each_stride_its_own_bits_on::<plain::Pair>();
     }
 }
