@@ -140,6 +140,14 @@ fn push_sample(a: &mut StreamAnalyzer, acc: [i16; 3], gyr: [i16; 3]) -> Option<S
     a.push_i16(acc, gyr)
 }
 
+/// A returned stride's line with the summary it completes (out of line:
+/// the summary and the JSON writer's frames sit beside the push's, not
+/// under them).
+#[inline(never)]
+fn print(a: &StreamAnalyzer, s: &StreamStride, out: &mut Out) {
+    out.stride(s, &a.summary());
+}
+
 /// One sample: the timer's empty reading and the ticks around the push
 /// (out of line, so that the stride it may return lives in this frame,
 /// not in `main`'s beside everything else), then the stride printed.
@@ -153,8 +161,8 @@ fn step(a: &mut StreamAnalyzer, acc: [i16; 3], gyr: [i16; 3], out: &mut Out) -> 
     #[cfg(feature = "profile")]
     profile::ACTIVE.store(false, core::sync::atomic::Ordering::Relaxed);
     let t2 = ticks();
-    if let Some(s) = got {
-        out.stride(&s);
+    if let Some(s) = &got {
+        print(a, s, out);
     }
     (t0.wrapping_sub(t1), t1.wrapping_sub(t2))
 }
@@ -164,7 +172,7 @@ fn step(a: &mut StreamAnalyzer, acc: [i16; 3], gyr: [i16; 3], out: &mut Out) -> 
 #[inline(never)]
 fn finish(a: &mut StreamAnalyzer, out: &mut Out, n: usize) -> u32 {
     let t0 = ticks();
-    let summary = a.finish(|s| out.stride(&s));
+    let summary = a.finish(|s, summary| out.stride(&s, summary));
     let finish_ticks = t0.wrapping_sub(ticks());
     out.summary(a, &summary, n as u64);
     finish_ticks

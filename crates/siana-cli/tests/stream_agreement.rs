@@ -125,6 +125,14 @@ impl Agreement {
                 .push(y.vertical_oscillation_m - m.vertical_oscillation_m);
             self.speed.push(y.mean_speed_m_s - m.mean_speed_m_s);
             worst = worst.max((y.stride_length_m - m.stride_length_m).abs());
+            // Diagnosis (`SIANA_PAIRS`): every pair, to set beside a
+            // reference or another build's stream (issue 17 item 3).
+            if std::env::var_os("SIANA_PAIRS").is_some() {
+                eprintln!(
+                    "STRIDE {name} {:.3} batch {:.4} stream {:.4} mid-stances {:?}",
+                    m.start_s, m.stride_length_m, y.stride_length_m, x.mid_stances
+                );
+            }
             // Diagnosis (`SIANA_PAIRS`): every pair over 3 cm apart, with
             // or without a reference, and where each side read it.
             if std::env::var_os("SIANA_PAIRS").is_some()

@@ -28,7 +28,7 @@ fn run(series: &ImuSeries, restore: bool) -> (usize, f64) {
             strides.push(st);
         }
     }
-    s.finish(|st| strides.push(st));
+    s.finish(|st, _| strides.push(st));
     if std::env::var_os("SIANA_CLIP_STRIDES").is_some() {
         let l: Vec<String> = strides
             .iter()

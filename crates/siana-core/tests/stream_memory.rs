@@ -7,6 +7,7 @@
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
+use siana_core::metrics::summary::{SummaryFold, Welford};
 use siana_core::sensor::SensorFrameSettings;
 use siana_core::stream::{StreamAnalyzer, StreamSettings, DEFAULT_HISTORY};
 
@@ -81,7 +82,7 @@ fn no_allocation_after_construction() {
             strides += 1;
         }
     }
-    let summary = s.finish(|_| strides += 1);
+    let summary = s.finish(|_, _| strides += 1);
     let after = allocations();
     assert!(s.is_calibrated());
     // The input ran every stage: strides came out.
@@ -90,12 +91,56 @@ fn no_allocation_after_construction() {
     assert_eq!(after - before, 0, "allocations after construction");
 }
 
+/// The queue keeps what a stride's metrics are computed from and the
+/// summary's sums take each stride when the first stride after its
+/// emission is returned: each returned stride's summary (`summary()` after
+/// its push, the callback's in `finish`) must still be the fold of the
+/// strides emitted by then, in order: the first n of the returned strides,
+/// n at least its own place (those emitted with it and not yet returned
+/// included), and `finish`'s the fold of all.
+#[test]
+fn each_strides_summary_folds_the_strides_emitted_by_then() {
+    let settings = StreamSettings::new(SensorFrameSettings::SIANA);
+    let mut s: Box<StreamAnalyzer> = Box::new(StreamAnalyzer::new(&settings).unwrap());
+    let (mut strides, mut summaries) = (Vec::new(), Vec::new());
+    for k in 0..400 * 40 {
+        let (a, w) = gait_sample(k, 5.0);
+        if let Some(st) = s.push(a, w) {
+            strides.push(st.metrics);
+            summaries.push(s.summary());
+        }
+    }
+    let last = s.finish(|st, summary| {
+        strides.push(st.metrics);
+        summaries.push(*summary);
+    });
+    assert!(strides.len() >= 20, "{} strides", strides.len());
+    let fold = |n: usize, like: &siana_core::metrics::Summary| {
+        let mut f = SummaryFold::<Welford>::default();
+        for m in &strides[..n] {
+            f.add(m);
+        }
+        f.summary(
+            like.stride_count,
+            like.step_count - like.stride_count,
+            like.duration_s,
+        )
+    };
+    for (k, got) in summaries.iter().enumerate() {
+        assert!(
+            (k + 1..=strides.len()).any(|n| fold(n, got) == *got),
+            "stride {k}: its summary is no fold of the strides so far: {got:?}"
+        );
+    }
+    assert_eq!(fold(strides.len(), &last), last);
+}
+
 #[test]
 fn rest_only_short_and_empty_inputs_make_no_strides_and_no_panic() {
     let settings = StreamSettings::new(SensorFrameSettings::SIANA);
     // Empty.
     let mut s: Box<StreamAnalyzer> = Box::new(StreamAnalyzer::new(&settings).unwrap());
-    let summary = s.finish(|_| panic!("no stride expected"));
+    let summary = s.finish(|_, _| panic!("no stride expected"));
     assert_eq!((summary.stride_count, summary.step_count), (0, 0));
     // One sample; a constant non-gravity signal (never calibrates: 0.52 g,
     // below the 0.6 g an accelerometer with ±10 % scale and ±150 mG per
@@ -109,7 +154,7 @@ fn rest_only_short_and_empty_inputs_make_no_strides_and_no_panic() {
         for _ in 0..n {
             assert!(s.push_i16(acc, [0, 0, 0]).is_none());
         }
-        let summary = s.finish(|_| panic!("no stride expected"));
+        let summary = s.finish(|_, _| panic!("no stride expected"));
         assert_eq!(summary.stride_count, 0);
         assert_eq!(s.is_calibrated(), n == 8000, "{n} samples of {acc:?}");
     }

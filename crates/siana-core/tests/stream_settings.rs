@@ -64,7 +64,7 @@ fn odd_rates_and_noise_keep_toe_offs_inside_their_strides() {
             let gyr = [mdps(wx + noise(0.01)), mdps(noise(0.01)), mdps(noise(0.01))];
             strides.extend(s.push(acc, gyr));
         }
-        s.finish(|st| strides.push(st));
+        s.finish(|st, _| strides.push(st));
         for st in &strides {
             let e = &st.events;
             if let Some(t) = e.toe_off {

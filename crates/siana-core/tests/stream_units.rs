@@ -37,7 +37,7 @@ fn new_in_builds_the_analyser_new_returns() {
     }
     assert!(in_place.is_calibrated() && in_place.rest().is_some());
     assert_eq!(by_value.rest(), in_place.rest());
-    assert_eq!(by_value.finish(|_| {}), in_place.finish(|_| {}));
+    assert_eq!(by_value.finish(|_, _| {}), in_place.finish(|_, _| {}));
     // Refused settings are refused in place too.
     let mut bad = settings;
     bad.pivot_height_m = 2.0;

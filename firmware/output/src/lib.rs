@@ -102,8 +102,9 @@ impl Out {
         }
     }
 
-    /// A stride's line.
-    pub fn stride(&mut self, s: &StreamStride) {
+    /// A stride's line, with the summary as of it
+    /// ([`StreamAnalyzer::summary`] after the push that returned it).
+    pub fn stride(&mut self, s: &StreamStride, summary: &Summary) {
         let fs = self.fs;
         let t = |k: usize| k as f64 / fs;
         self.strides += 1;
@@ -118,7 +119,7 @@ impl Out {
             },
             mid_stances_s: s.mid_stances.map(|(a, b)| [t(a), t(b)]),
             emitted_at_s: s.emitted_at as f64 / fs,
-            summary: &s.summary,
+            summary,
         });
     }
 

@@ -183,7 +183,7 @@ pub fn run(args: &AnalyzeArgs) -> anyhow::Result<()> {
     let name = input.display().to_string();
     let fs = frame.sample_rate_hz;
     let mut out = std::io::stdout().lock();
-    let mut print = |s: &StreamStride| -> anyhow::Result<()> {
+    let mut print = |s: &StreamStride, summary: &Summary| -> anyhow::Result<()> {
         let t = |k: usize| k as f64 / fs;
         let line = StrideLine {
             record: "stride",
@@ -197,7 +197,7 @@ pub fn run(args: &AnalyzeArgs) -> anyhow::Result<()> {
             ),
             mid_stances_s: s.mid_stances.map(|(a, b)| [t(a), t(b)]),
             emitted_at_s: s.emitted_at as f64 / fs,
-            summary: &s.summary,
+            summary,
         };
         let mut text = serde_json::to_vec(&line)?;
         text.push(b'\n');
@@ -295,7 +295,7 @@ pub fn run(args: &AnalyzeArgs) -> anyhow::Result<()> {
             [f(v[0] * am[0]), f(v[1] * am[1]), f(v[2] * am[2])],
             [f(v[3] * gm[0]), f(v[4] * gm[1]), f(v[5] * gm[2])],
         ) {
-            print(&s)?;
+            print(&s, &r.analyzer.summary())?;
         }
         Ok(())
     };
@@ -340,9 +340,9 @@ pub fn run(args: &AnalyzeArgs) -> anyhow::Result<()> {
         None => Box::new(StreamAnalyzer::new(&settings).map_err(|e| UsageError(format!("{e}")))?),
     };
     let mut failed: Option<anyhow::Error> = None;
-    let summary = analyzer.finish(|s| {
+    let summary = analyzer.finish(|s, summary| {
         if failed.is_none() {
-            failed = print(&s).err();
+            failed = print(&s, summary).err();
         }
     });
     if let Some(e) = failed {

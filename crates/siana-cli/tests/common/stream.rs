@@ -53,7 +53,7 @@ pub fn stream_with(series: &ImuSeries, gait_calibration: bool) -> (Vec<StreamStr
             out.push(st);
         }
     }
-    let summary = s.finish(|st| out.push(st));
+    let summary = s.finish(|st, _| out.push(st));
     (out, summary)
 }
 

@@ -13,7 +13,7 @@
 //!     // Left-handed IMU frame: the device reads −1 g on its Z at rest (eq. 8).
 //!     assert!(s.push([0.0, 0.0, -1000.0], [0.0; 3]).is_none());
 //! }
-//! let summary = s.finish(|_| {});
+//! let summary = s.finish(|_, _| {});
 //! assert_eq!(summary.stride_count, 0);
 //! assert!(s.is_calibrated());
 //! ```
@@ -47,7 +47,7 @@ use crate::error::CoreError;
 use crate::math::Vec3;
 use crate::metrics::running;
 use crate::metrics::summary::{SummaryFold, Welford};
-use crate::metrics::{stride_metrics, StrideMetrics, Summary};
+use crate::metrics::{stride_metrics, MetricSettings, StrideMetrics, Summary};
 use crate::strides::attitude::tilt_from_rest;
 use crate::stance::{RunningStance, StanceSample};
 use crate::strides::declip::{PlateauBounds, RunningPlateaus};
@@ -90,7 +90,11 @@ const LOW_PASS_DELAY_AT_HZ: f64 = 2.0;
 const HIGH_PASS_DELAY_AT_HZ: f64 = 50.0;
 
 
-/// One completed stride.
+/// One completed stride. The summary of the strides so far is
+/// [`StreamAnalyzer::summary`] (after the `push` that returned it) or the
+/// second argument of [`StreamAnalyzer::finish`]'s callback: not a copy
+/// in each stride (632 bytes that went through the Cortex-M4F's stack with
+/// every returned stride).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct StreamStride {
     /// The 14 metrics as the batch gives them (times in s from the first
@@ -107,18 +111,94 @@ pub struct StreamStride {
     /// The mid-stance instants the motion was read between, samples from
     /// the first pushed sample.
     pub mid_stances: Option<(usize, usize)>,
-    /// The summary of all strides so far (as of the sample it is returned at).
-    pub summary: Summary,
 }
 
-/// A stride waiting to be returned (its summary is added then).
+/// The swing's motion as the stream reads it: the readout's `f32`s (its
+/// [`StrideMotion`] holds them widened to `f64`, exactly), the landing's
+/// and toe-off's vertical acceleration from the events.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct ReadyMotion {
+    length_m: f32,
+    max_height_m: f32,
+    forward_speed_m_s: f32,
+    max_forward_velocity_m_s: f32,
+    min_forward_velocity_m_s: f32,
+    vertical_acc_at_start_m_s2: f32,
+    vertical_acc_at_toe_off_m_s2: Option<f32>,
+}
+
+impl ReadyMotion {
+    /// Narrowed exactly: every field of the stream's motion is an `f32`
+    /// widened (`read_swing`), its length the forward and horizontal
+    /// displacement; the vertical displacement is not kept (the stream
+    /// reads no grade: [`StreamAnalyzer::emit`]).
+    fn new(m: &StrideMotion, length_m: f64, az_start: f32, az_toe_off: Option<f32>) -> Self {
+        let narrow = |x: f64| {
+            let y = x as f32;
+            debug_assert!(f64::from(y) == x, "{x} is no widened f32");
+            y
+        };
+        debug_assert!(m.forward_displacement_m == length_m && m.horizontal_displacement_m == length_m);
+        ReadyMotion {
+            length_m: narrow(length_m),
+            max_height_m: narrow(m.max_height_m),
+            forward_speed_m_s: narrow(m.forward_speed_m_s),
+            max_forward_velocity_m_s: narrow(m.max_forward_velocity_m_s),
+            min_forward_velocity_m_s: narrow(m.min_forward_velocity_m_s),
+            vertical_acc_at_start_m_s2: az_start,
+            vertical_acc_at_toe_off_m_s2: az_toe_off,
+        }
+    }
+
+    /// The [`StrideMotion`] the metrics are computed from (no grade: NaN).
+    fn motion(&self) -> StrideMotion {
+        let length = f64::from(self.length_m);
+        StrideMotion {
+            forward_displacement_m: length,
+            horizontal_displacement_m: length,
+            max_height_m: f64::from(self.max_height_m),
+            forward_speed_m_s: f64::from(self.forward_speed_m_s),
+            max_forward_velocity_m_s: f64::from(self.max_forward_velocity_m_s),
+            min_forward_velocity_m_s: f64::from(self.min_forward_velocity_m_s),
+            vertical_acc_at_start_m_s2: f64::from(self.vertical_acc_at_start_m_s2),
+            vertical_acc_at_toe_off_m_s2: self.vertical_acc_at_toe_off_m_s2.map(f64::from),
+            vertical_displacement_m: f64::NAN,
+        }
+    }
+}
+
+/// A stride waiting to be returned: what its metrics are computed from
+/// (built by [`Ready::metrics`] when it is returned, and for the summary's
+/// sums; 136 bytes on the Cortex-M4F where the metrics took 640).
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct Ready {
-    metrics: StrideMetrics,
+    index: usize,
     events: StrideSegment,
     emitted_at: u64,
     trajectory: bool,
+    /// Its metrics are in the summary's sums.
+    summed: bool,
     mid_stances: Option<(usize, usize)>,
+    motion: ReadyMotion,
+    /// The stance rotation (read from the history at emission).
+    rotation: Option<running::StanceRotation>,
+    turning_angle_deg: Option<f64>,
+}
+
+impl Ready {
+    /// The stride's metrics (f64, once per stride: out of line, and
+    /// `scripts/mcu.sh`'s f64 walk stops here).
+    #[inline(never)]
+    fn metrics(&self, fs: f64, settings: &MetricSettings) -> StrideMetrics {
+        let motion = self.motion.motion();
+        let length = f64::from(self.motion.length_m);
+        let mut m = stride_metrics(self.index, &self.events, &motion, length, fs, settings);
+        if let Some(r) = &self.rotation {
+            m.set_stance_rotation(r);
+        }
+        m.turning_angle_deg = self.turning_angle_deg;
+        m
+    }
 }
 
 /// The per-sample machinery, present once calibrated.
@@ -770,7 +850,7 @@ impl<const N: usize> StreamAnalyzer<N> {
         };
         let origin = r.origin;
         let dt = (1.0 / self.fs) as f32;
-        let (mut motion, length, heading_rad, trajectory) = match swing {
+        let (motion, length, heading_rad, trajectory) = match swing {
             Some(s) => (s.motion, s.length_m, s.heading_rad, true),
             // The stride's own ends are no stance instants: no pivot.
             None => match read_swing(Slot::swings(&self.history), st.start, st.end, (st.start, st.end), dt, 0.0, r.strapdown.tilt_prior((st.start, st.end))) {
@@ -780,10 +860,9 @@ impl<const N: usize> StreamAnalyzer<N> {
         };
         // The stream's vertical displacement between mid-stances reads
         // −2.4 % of the stride length on the level simulator (docs/
-        // streaming.md): no grade, so the running power is read on the flat.
-        motion.vertical_displacement_m = f64::NAN;
-        motion.vertical_acc_at_start_m_s2 = f64::from(st.az_start_m_s2);
-        motion.vertical_acc_at_toe_off_m_s2 = st.az_toe_off_m_s2.map(f64::from);
+        // streaming.md): no grade, so the running power is read on the flat
+        // (`ReadyMotion::motion`: NaN).
+        let motion = ReadyMotion::new(&motion, length, st.az_start_m_s2, st.az_toe_off_m_s2);
         let abs = |k: u64| (k + origin) as usize;
         let segment = StrideSegment {
             start: abs(st.start),
@@ -791,14 +870,6 @@ impl<const N: usize> StreamAnalyzer<N> {
             toe_off: st.toe_off.map(abs),
             left_contact: st.left_contact.map(abs),
         };
-        let mut metrics = stride_metrics(
-            self.emitted as usize,
-            &segment,
-            &motion,
-            length,
-            self.fs,
-            &self.settings.metrics,
-        );
         // The stance rotation of the history's samples [contact, toe_off]:
         // the roll rate is the strapdown frame's ω_y, as the batch's; the
         // pitch rate is the events' 20 Hz ω_x and foot flat the least
@@ -807,35 +878,42 @@ impl<const N: usize> StreamAnalyzer<N> {
         // stance has left the history.
         let h = &self.history;
         let held = |t: u64| t > st.start && st.start >= h.oldest() && t < h.next_index();
-        if let Some(r) = st.toe_off.filter(|&t| held(t)).and_then(|t| {
+        let rotation = st.toe_off.filter(|&t| held(t)).and_then(|t| {
             let stance = (st.start..=t).filter_map(|k| h.get(k));
             let rates = stance.map(|x| (x.wx, x.wy, x.gyro_rate()));
             running::stance_rotation_quantized(rates, FINE_LSB_RAD_S, self.fs)
-        }) {
-            metrics.set_stance_rotation(&r);
-        }
+        });
         // A turn between consecutive strides (sharing a landing), as the batch.
         let heading = |h: f32| (!h.is_nan()).then(|| f64::from(h));
-        if self.last_end == st.start {
-            metrics.turning_angle_deg =
-                running::turning_angle_deg(heading(self.last_heading), heading(heading_rad));
-        }
+        let turning_angle_deg = if self.last_end == st.start {
+            running::turning_angle_deg(heading(self.last_heading), heading(heading_rad))
+        } else {
+            None
+        };
         self.last_end = st.end;
         self.last_heading = heading_rad;
-        self.emitted += 1;
-        self.summary.add(&metrics);
         let out = Ready {
-            metrics,
+            index: self.emitted as usize,
             events: segment,
             emitted_at: self.pushed.saturating_sub(1),
             trajectory,
+            summed: false,
             mid_stances: swing.map(|s| (abs(s.instants.0), abs(s.instants.1))),
+            motion,
+            rotation,
+            turning_angle_deg,
         };
+        self.emitted += 1;
         match self.ready.iter_mut().find(|x| x.is_none()) {
             Some(slot) => *slot = Some(out),
             // Four strides ready at one sample cannot happen (at most one
-            // per closed stance and one per read cycle); keep the newest.
+            // per closed stance and one per read cycle); keep the newest
+            // (the one dropped in the summary all the same, as it was
+            // emitted).
             None => {
+                if let Some(r) = self.ready[0].filter(|r| !r.summed) {
+                    self.summary.add(&r.metrics(self.fs, &self.settings.metrics));
+                }
                 self.ready.rotate_left(1);
                 self.ready[3] = Some(out);
             }
@@ -861,26 +939,52 @@ impl<const N: usize> StreamAnalyzer<N> {
         self.pop_ready()
     }
 
+    /// The stride first ready, its metrics built. The summary's sums
+    /// take each stride at the first return after its emission, every
+    /// ready one in emission order: after a return they hold every stride
+    /// emitted so far, as when each was added at its emission (the same
+    /// sums, in the same order).
     #[inline(never)]
     fn pop_ready(&mut self) -> Option<StreamStride> {
         let r = self.ready[0].take()?;
         self.ready.rotate_left(1);
+        let (fs, settings) = (self.fs, &self.settings.metrics);
+        let metrics = r.metrics(fs, settings);
+        if !r.summed {
+            self.summary.add(&metrics);
+        }
+        for w in self.ready.iter_mut().flatten().filter(|w| !w.summed) {
+            w.summed = true;
+            self.summary.add(&w.metrics(fs, settings));
+        }
         Some(StreamStride {
-            metrics: r.metrics,
+            metrics,
             events: r.events,
             emitted_at: r.emitted_at,
             trajectory: r.trajectory,
             mid_stances: r.mid_stances,
-            summary: self.current_summary(),
         })
     }
 
+    /// The summary of all strides so far, as of the last pushed sample
+    /// (after a `push` that returned a stride: the summary that stride
+    /// completes, `siana analyze --stream`'s per-stride `summary`). Once
+    /// per call, f64: out of line.
+    #[inline(never)]
+    pub fn summary(&self) -> Summary {
+        self.current_summary()
+    }
+
     /// Ends the input: drains the delay line, reads the last cycles and
-    /// strides (handed to `on_stride`) and returns the summary.
-    pub fn finish(&mut self, mut on_stride: impl FnMut(StreamStride)) -> Summary {
-        while let Some(s) = self.pop() {
-            on_stride(s);
-        }
+    /// strides (handed to `on_stride` with the summary as of each) and
+    /// returns the summary.
+    pub fn finish(&mut self, mut on_stride: impl FnMut(StreamStride, &Summary)) -> Summary {
+        let mut drain = |a: &mut Self| {
+            while let Some(s) = a.pop() {
+                on_stride(s, &a.current_summary());
+            }
+        };
+        drain(self);
         if self.processing.is_none() && self.settings.calibration.is_none() {
             // All rest (or the rest ran to the end): calibrated, no strides.
             if let Some(rest) = self.calibrator.flush() {
@@ -904,9 +1008,7 @@ impl<const N: usize> StreamAnalyzer<N> {
             if let Some(newest) = newest {
                 for j in first..=newest {
                     self.aligned(j, newest);
-                    while let Some(s) = self.pop() {
-                        on_stride(s);
-                    }
+                    drain(self);
                 }
             }
             let filters = ToeOffFilters {
@@ -935,9 +1037,7 @@ impl<const N: usize> StreamAnalyzer<N> {
                 }
             }
             self.match_strides(true, u64::MAX);
-            while let Some(s) = self.pop() {
-                on_stride(s);
-            }
+            drain(self);
         }
         self.current_summary()
     }
