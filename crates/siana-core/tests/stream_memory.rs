@@ -64,7 +64,7 @@ fn the_state_fits_the_mcu_budget_at_400_hz() {
     );
     // The binding budget is the MCU's (issue 20, scripts/mcu.sh): static
     // RAM + stack <= 48 KiB with a stack <= 8 KiB, so the state may take
-    // 40 KiB; 33,696 bytes at this writing (docs/streaming.md, "state").
+    // 40 KiB; 36,944 bytes at this writing (docs/streaming.md, "state").
     assert!(size <= 40 * 1024, "{size} bytes");
     // Every buffer is inline: the analyser owns no heap memory (checked
     // by the allocation test below), so size_of is the whole state.

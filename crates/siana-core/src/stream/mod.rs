@@ -93,8 +93,8 @@ const HIGH_PASS_DELAY_AT_HZ: f64 = 50.0;
 /// One completed stride. The summary of the strides so far is
 /// [`StreamAnalyzer::summary`] (after the `push` that returned it) or the
 /// second argument of [`StreamAnalyzer::finish`]'s callback: not a copy
-/// in each stride (632 bytes that went through the Cortex-M4F's stack with
-/// every returned stride).
+/// in each stride (616 bytes on the Cortex-M4F that went through its stack
+/// with every returned stride).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct StreamStride {
     /// The 14 metrics as the batch gives them (times in s from the first
@@ -169,7 +169,7 @@ impl ReadyMotion {
 
 /// A stride waiting to be returned: what its metrics are computed from
 /// (built by [`Ready::metrics`] when it is returned, and for the summary's
-/// sums; 136 bytes on the Cortex-M4F where the metrics took 640).
+/// sums; 136 bytes on the Cortex-M4F, 592 with the full metrics).
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct Ready {
     index: usize,
