@@ -799,7 +799,6 @@ fn zero_velocity(
     });
     // One call a sample: fewer would leave a rate of 0.0 (read as still).
     debug_assert_eq!(calls, n, "window_statistics called back {calls} times for {n} samples");
-    let mut zupt = still.clone();
     // At mid-stance the foot is level and still. Still: the acceleration
     // deviates little from gravity over the window, or on the window's
     // mean where a loose strap's wobble or the shoe's ringing (zero-mean
@@ -836,12 +835,15 @@ fn zero_velocity(
     // Indexed `& mask` in slices of `mask + 1`, and the per-sample arrays
     // in slices of `n`: no bounds checks in the loop (issue 21).
     let (ring, prefix) = (&mut ring[..=sample_mask], &mut prefix[..=prefix_mask]);
-    let (gyro_n, acc_below_n) = (&gyro[..n], &acc_below[..n]);
+    let gyro_n = &gyro[..n];
     let mut read = 0;
     // Above `rate_gate` the window's tests are skipped (the sums still
-    // slide over every sample).
-    let mut acc_ok = vec![false; n];
-    for (i, slot) in acc_ok.iter_mut().enumerate() {
+    // slide over every sample). Level and still is written in the place of
+    // the deviation's comparison, which only its own sample reads, before
+    // it is overwritten (issue 21: 1 B a sample less, no second array).
+    let mut acc_ok = acc_below;
+    for (i, slot) in acc_ok[..n].iter_mut().enumerate() {
+        let acc_below = *slot;
         *slot = match up {
             Some(u) => {
                 let hi = (i + half + 1).min(n);
@@ -852,6 +854,8 @@ fn zero_velocity(
                     read += 1;
                 }
                 if gyro_n[i] > rate_gate || gyro_n[i].is_nan() {
+                    // Not decided, as in a fresh array (never read).
+                    *slot = false;
                     continue;
                 }
                 let lo = i.saturating_sub(half);
@@ -861,17 +865,14 @@ fn zero_velocity(
                 // first three, most by the window's deviation alone: issue
                 // 21), the same values, so the same answer.
                 let mean = window_mean(sum, hi - lo);
-                let still = acc_below_n[i]
+                let still = acc_below
                     || level_offset(mean, u) < bound
                     || (ring[i & sample_mask] - u * STANDARD_GRAVITY_M_S2).norm() < bound;
                 still && level_tilt(mean, u) < bound
             }
-            None => acc_below_n[i],
+            None => acc_below,
         };
     }
-    // The deviations are read no more (each whole-recording signal is
-    // dropped once read: issue 21).
-    drop(acc_below);
     // Mid-stances: the least rotating instant of each gait cycle.
     let (gyro_n, acc_ok_n) = (&gyro[..n], &acc_ok[..n]);
     let score_at = |i: usize| {
@@ -891,7 +892,10 @@ fn zero_velocity(
     // it beside the rates, 8 B a sample at the batch's peak).
     let minima = find_peaks_of(n, score_at, &criteria)?;
     let near_still = near_true(&still, &minima, (settings.still_exclusion_s * fs) as usize);
-    drop(still);
+    // The zero-velocity samples: the still ones and the spreads around the
+    // mid-stances, marked in `still`'s place once it is read no more
+    // (issue 21: no copy of it, 1 B a sample).
+    let mut zupt = still;
     for (&m, &near_still) in minima.iter().zip(&near_still) {
         if score_at(m) <= -settings.stance_gyro_rad_s || near_still {
             continue;
