@@ -67,8 +67,16 @@ pub fn local_maxima(x: &[f64]) -> Vec<LocalMaximum> {
 /// [`local_maxima`] of the `n` samples `x` gives by index.
 fn local_maxima_of(n: usize, x: impl Fn(usize) -> f64) -> Vec<LocalMaximum> {
     let mut out = Vec::new();
+    each_local_maximum(n, x, |m| out.push(m));
+    out
+}
+
+/// [`local_maxima_of`] handed to `found` in order, not collected (issue 21:
+/// [`find_peaks_of`] keeps their indices alone, 8 B each instead of 24: the
+/// 20 Hz ω_x's maxima were 0.8 MB at the 1-hour run's peak, massif).
+fn each_local_maximum(n: usize, x: impl Fn(usize) -> f64, mut found: impl FnMut(LocalMaximum)) {
     if n < 3 {
-        return out;
+        return;
     }
     let i_max = n - 1;
     // `before` is x(i − 1), carried so that a sample is not read again as
@@ -92,7 +100,7 @@ fn local_maxima_of(n: usize, x: impl Fn(usize) -> f64) -> Vec<LocalMaximum> {
                 }
                 if next < xi {
                     let (left, right) = (i, ahead - 1);
-                    out.push(LocalMaximum {
+                    found(LocalMaximum {
                         index: (left + right) / 2,
                         left_edge: left,
                         right_edge: right,
@@ -106,7 +114,6 @@ fn local_maxima_of(n: usize, x: impl Fn(usize) -> f64) -> Vec<LocalMaximum> {
         };
         i += 1;
     }
-    out
 }
 
 /// Prominence of one peak and the bases it was measured from.
@@ -225,7 +232,8 @@ pub fn find_peaks_of(
     settings: &PeakSettings,
 ) -> Result<Vec<usize>, CoreError> {
     settings.validate()?;
-    let mut peaks: Vec<usize> = local_maxima_of(n, x).iter().map(|m| m.index).collect();
+    let mut peaks: Vec<usize> = Vec::new();
+    each_local_maximum(n, x, |m| peaks.push(m.index));
     if let Some(h) = settings.min_height {
         peaks.retain(|&p| h <= x(p));
     }
