@@ -49,6 +49,61 @@ use siana_core::pipeline::{analyze, Method, PipelineSettings, RestSource};
 use siana_core::sensor::{ImuSeries, STANDARD_GRAVITY_M_S2};
 use siana_core::strides::inertial::offset_share;
 
+/// With `SIANA_VARIANT_FIT` set, what the gait's offset fit read on a
+/// series, as Phase I runs it (`calibration::series::calibrate_series`):
+/// the flat-ended fit when it gives one, else the chained fit with its
+/// three standard errors (issue 18's per-variant list).
+fn fit_line(series: &ImuSeries) -> String {
+    use siana_core::calibration::gait;
+    let mut settings = PipelineSettings::for_method(Method::CycleKalman).calibration;
+    settings.gait_acc_offset = false;
+    let Ok(c) = siana_core::pipeline::calibrate_series(series, &settings, None) else {
+        return "no calibration".into();
+    };
+    let fs = series.sample_rate_hz;
+    let at = |t: f64| ((t * fs).round().max(0.0) as usize).min(series.len());
+    let rest = at(c.rest_s.0)..at(c.rest_s.1);
+    let bias = c.calibration.gyro_bias_rad_s;
+    let gain = c.calibration.k_a.determinant().cbrt();
+    let Ok(st) = gait::stances_of(series, bias, gain) else {
+        return "no stances".into();
+    };
+    let g_hat = Vec3::mean(&series.acc_m_s2[rest.clone()]).unwrap_or(Vec3::Z);
+    let r3 = |v: Vec3| v.0.map(|x| (x * 1000.0).round() / 1000.0);
+    let mut line = String::new();
+    if let Some(f) = gait::accelerometer_offset_fit(series, bias, g_hat, &st) {
+        line = format!(
+            "flat fit {:?} se {:.3} strides {} accepted {} | ",
+            r3(f.offset_m_s2),
+            f.offset_se_m_s2,
+            f.strides,
+            f.accepted()
+        );
+        if f.accepted() {
+            return line;
+        }
+    }
+    line + &match gait::rest_chained_offset(series, bias, &st, rest) {
+        None => "chained fit none".into(),
+        Some(f) => format!(
+            "chained fit {:?} |o| {:.3} se {:.3} (cov {:.3} jack {:.3} rest {:.3}) block {:.3} b {} gains {:.3} strides {} kappa {:.4} u {:?} used {}",
+            r3(f.offset_m_s2),
+            f.offset_m_s2.norm(),
+            f.offset_se_m_s2,
+            f.covariance_se_m_s2,
+            f.jackknife_se_m_s2,
+            f.restoration_se_m_s2,
+            f.block_jackknife_se_m_s2,
+            f.block_strides,
+            f.gyro_gain_se_m_s2,
+            f.strides,
+            f.gyro_scale_error,
+            r3(f.mid_stance_velocity_m_s),
+            f.used().is_some()
+        ),
+    }
+}
+
 fn trials(dir: &Path) -> Vec<PathBuf> {
     let mut t: Vec<PathBuf> = std::fs::read_dir(dir.join("pyshoe-vicon"))
         .unwrap()
@@ -166,6 +221,10 @@ fn other_sensors_recordings_give_the_original_strides() {
         return;
     };
     let only = std::env::var("SIANA_VARIANT_TRIALS").ok();
+    if let Ok(g) = std::env::var("SIANA_PROBE_GATE") {
+        siana_core::calibration::gait_offset_closure::PROBE_GATE
+            .store(g.parse().unwrap(), std::sync::atomic::Ordering::Relaxed);
+    }
     let mut failures = Vec::new();
     let (mut asserted, mut unasserted) = (0usize, 0usize);
     let mut worst: std::collections::BTreeMap<String, f64> = Default::default();
@@ -210,7 +269,14 @@ fn other_sensors_recordings_give_the_original_strides() {
             .and_then(Vec3::normalized)
             .unwrap_or(Vec3::Z);
         let f = offset_share();
+        let probe = std::env::var_os("SIANA_VARIANT_FIT").is_some();
+        if probe {
+            eprintln!("FIT {name} original: {}", fit_line(&series));
+        }
         for (what, variant, change) in variants(&series, rest_end) {
+            if probe && matches!(change, Change::AccOffset(_)) {
+                eprintln!("FIT {name} {what}: {}", fit_line(&variant));
+            }
             let out = match run(&variant) {
                 Ok(o) => o,
                 Err(e) => {
