@@ -50,9 +50,14 @@ use siana_core::sensor::{ImuSeries, STANDARD_GRAVITY_M_S2};
 use siana_core::strides::inertial::offset_share;
 
 /// With `SIANA_VARIANT_FIT` set, what the gait's offset fit read on a
-/// series, as Phase I runs it (`calibration::series::calibrate_series`):
-/// the flat-ended fit when it gives one, else the chained fit with its
-/// three standard errors (issue 18's per-variant list).
+/// series (printed as `FIT` lines for the original and each accelerometer
+/// offset variant: issue 18's per-variant list, session 22), with the
+/// rest and gyro offset Phase I finds (`calibration::series::
+/// calibrate_series`): the flat-ended fit when it gives one; when that is
+/// refused, also the chained fit with its three standard errors, which
+/// Phase I does not try then (PyShoe 2017-11-27-11-12-44 and
+/// 2017-12-15-18-02-28: four to eight flat strides, standard error
+/// 0.8–1.5 m/s²); else the chained fit alone.
 fn fit_line(series: &ImuSeries) -> String {
     use siana_core::calibration::gait;
     let mut settings = PipelineSettings::for_method(Method::CycleKalman).calibration;
@@ -86,16 +91,13 @@ fn fit_line(series: &ImuSeries) -> String {
     line + &match gait::rest_chained_offset(series, bias, &st, rest) {
         None => "chained fit none".into(),
         Some(f) => format!(
-            "chained fit {:?} |o| {:.3} se {:.3} (cov {:.3} jack {:.3} rest {:.3}) block {:.3} b {} gains {:.3} strides {} kappa {:.4} u {:?} used {}",
+            "chained fit {:?} |o| {:.3} se {:.3} (cov {:.3} jack {:.3} rest {:.3}) strides {} kappa {:.4} u {:?} used {}",
             r3(f.offset_m_s2),
             f.offset_m_s2.norm(),
             f.offset_se_m_s2,
             f.covariance_se_m_s2,
             f.jackknife_se_m_s2,
             f.restoration_se_m_s2,
-            f.block_jackknife_se_m_s2,
-            f.block_strides,
-            f.gyro_gain_se_m_s2,
             f.strides,
             f.gyro_scale_error,
             r3(f.mid_stance_velocity_m_s),
@@ -221,10 +223,6 @@ fn other_sensors_recordings_give_the_original_strides() {
         return;
     };
     let only = std::env::var("SIANA_VARIANT_TRIALS").ok();
-    if let Ok(g) = std::env::var("SIANA_PROBE_GATE") {
-        siana_core::calibration::gait_offset_closure::PROBE_GATE
-            .store(g.parse().unwrap(), std::sync::atomic::Ordering::Relaxed);
-    }
     let mut failures = Vec::new();
     let (mut asserted, mut unasserted) = (0usize, 0usize);
     let mut worst: std::collections::BTreeMap<String, f64> = Default::default();

@@ -34,10 +34,6 @@ fn clipping_or_decimating_a_recording_makes_no_accelerometer_offset() {
     let Some(dir) = data_dir_or_skip("chained accelerometer offset") else {
         return;
     };
-    if let Ok(g) = std::env::var("SIANA_PROBE_GATE") {
-        siana_core::calibration::gait_offset_closure::PROBE_GATE
-            .store(g.parse().unwrap(), std::sync::atomic::Ordering::Relaxed);
-    }
     let mut failures = Vec::new();
     let mut trials = 0;
     for trial in pyshoe_trials(&dir) {

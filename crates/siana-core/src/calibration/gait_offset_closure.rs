@@ -112,10 +112,9 @@ use core::ops::{Index, Range};
 
 use crate::calibration::acc_offset_fit::{AccOffsetFit, MAX_STANCE_SPEED_CHANGE_M_S};
 use crate::calibration::least_squares::{dilution, normal_equations, solve};
-use crate::math::{Mat3, Quat, Vec3};
+use crate::math::{Quat, Vec3};
 use crate::sensor::STANDARD_GRAVITY_M_S2;
 use crate::strides::inertial::ACC_OFFSET_SIGMA_G;
-use crate::strides::sensor_sd::SensorErrorClass;
 
 /// Fewest strides the fit needs: the residuals' degrees of freedom at
 /// least the unknowns' number (3 n − N ≥ N), so the scatter behind the
@@ -164,22 +163,7 @@ pub struct ChainedFit {
     /// The clipped swings' restoration's, propagated through the fit,
     /// m/s² (module docs).
     pub restoration_se_m_s2: f64,
-    /// The block jackknife's standard error (runs of `block_strides`
-    /// consecutive strides left out), m/s².
-    pub block_jackknife_se_m_s2: f64,
-    /// The block's length, strides: the residuals' lag-one correlation ρ
-    /// as an AR(1)'s variance inflation (1 + ρ)/(1 − ρ).
-    pub block_strides: usize,
-    /// The gyro's per-axis scale and cross-axis errors' (a consumer
-    /// part's 1σ, `SensorErrorClass::CONSUMER_MEMS`), propagated through
-    /// the fit, m/s².
-    pub gyro_gain_se_m_s2: f64,
 }
-
-/// PROBE (temporary, not for merge): which gate [`ChainedFit::used`]
-/// applies, and whether Phase I falls through to the chained fit when the
-/// flat-ended fit is refused (bit 4).
-pub static PROBE_GATE: core::sync::atomic::AtomicU8 = core::sync::atomic::AtomicU8::new(0);
 
 impl ChainedFit {
     /// The fit as the flat-ended fit's, when it is used: its standard
@@ -195,25 +179,14 @@ impl ChainedFit {
     /// its jackknife's standard error is 0.13).
     pub fn used(&self) -> Option<AccOffsetFit> {
         let prior = ACC_OFFSET_SIGMA_G * STANDARD_GRAVITY_M_S2;
-        let mode = PROBE_GATE.load(core::sync::atomic::Ordering::Relaxed);
-        let mut se = self.offset_se_m_s2;
-        if mode & 1 != 0 {
-            se = se.max(self.block_jackknife_se_m_s2);
-        }
-        if mode & 8 != 0 {
-            se = se.max(self.gyro_gain_se_m_s2);
-        }
         let f = AccOffsetFit {
             offset_m_s2: self.offset_m_s2,
             gyro_scale_error: self.gyro_scale_error,
-            offset_se_m_s2: se,
+            offset_se_m_s2: self.offset_se_m_s2,
             strides: self.strides,
         };
-        let gate = match mode & 2 != 0 {
-            true => se.is_finite() && self.offset_m_s2.norm() <= super::acc_offset_fit::MAX_ACC_OFFSET_M_S2,
-            false => f.accepted(),
-        };
-        (gate && self.offset_m_s2.norm() - DETECTED_SE * se > prior).then_some(f)
+        (f.accepted() && self.offset_m_s2.norm() - DETECTED_SE * self.offset_se_m_s2 > prior)
+            .then_some(f)
     }
 }
 
@@ -258,11 +231,9 @@ fn chain<G: Index<usize, Output = Vec3> + ?Sized>(
     scale: f64,
     basis: [Vec3; 3],
     runs: &[(usize, Vec3)],
-    gains: Option<&Mat3>,
 ) -> Option<(Vec<Row>, Vec<RunAt>)> {
     let step = |q: Quat, k: usize| -> Quat {
         let w = ((gyr[k] + gyr[k + 1]) * 0.5 - bias) * scale;
-        let w = gains.map_or(w, |m| m.mul_vec(w));
         let norm = w.norm();
         if norm * dt > 0.0 {
             q.mul(Quat::from_axis_angle(w * (1.0 / norm), norm * dt))
@@ -392,7 +363,7 @@ pub fn rest_chained_offset_fit<G: Index<usize, Output = Vec3> + ?Sized>(
     // The chain starts inside the rest (the foot is still there: any of
     // its instants has the rest's attitude).
     let start = (rest.start + rest.end) / 2;
-    let run = |b: Vec3, s: f64| chain(acc, gyr, start, pairs, dt, b, s, [e1, e2, g_hat], restored_runs, None);
+    let run = |b: Vec3, s: f64| chain(acc, gyr, start, pairs, dt, b, s, [e1, e2, g_hat], restored_runs);
     let (base, runs_at) = run(bias, 1.0)?;
     let (b1, b1_at) = run(bias + e1 * DELTA_BIAS_RAD_S, 1.0)?;
     let (b2, b2_at) = run(bias + e2 * DELTA_BIAS_RAD_S, 1.0)?;
@@ -481,32 +452,6 @@ pub fn rest_chained_offset_fit<G: Index<usize, Output = Vec3> + ?Sized>(
         let ss: f64 = d.iter().map(|&v| (v - mean).dot(v - mean)).sum();
         libm::sqrt(ss * (n - 1) as f64 / n as f64)
     });
-    // The block jackknife: runs of `b` consecutive strides left out
-    // (Künsch 1989's moving blocks), `b` from the residuals' lag-one
-    // correlation.
-    let res: Vec<Vec3> = cols.iter().zip(&ys).map(|(c, &y)| y - combined(c, &x)).collect();
-    let (num, den) = res.windows(2).fold((0.0, 0.0), |(nu, de), w| (nu + w[0].dot(w[1]), de));
-    let den = res.iter().map(|r| r.dot(*r)).sum::<f64>().max(den);
-    let rho = if den > 0.0 { (num / den).clamp(0.0, 0.95) } else { 0.0 };
-    let b = (libm::round((1.0 + rho) / (1.0 - rho)) as usize).clamp(1, (n / 2).max(1));
-    let m = n - b + 1;
-    let blocks: Option<Vec<Vec3>> = (0..m)
-        .map(|skip| {
-            let (c, y): (Vec<[Vec3; N]>, Vec<Vec3>) = cols
-                .iter()
-                .zip(&ys)
-                .enumerate()
-                .filter(|(k, _)| *k < skip || *k >= skip + b)
-                .map(|(_, (c, y))| (*c, *y))
-                .unzip();
-            fit(&c, &y, ridge).map(|(x, _, _, _)| e1 * x[0] + e2 * x[1])
-        })
-        .collect();
-    let block_jackknife = blocks.map_or(f64::INFINITY, |d| {
-        let mean = d.iter().fold(Vec3::ZERO, |s, &v| s + v) * (1.0 / m as f64);
-        let ss: f64 = d.iter().map(|&v| (v - mean).dot(v - mean)).sum();
-        libm::sqrt(ss * (n - b) as f64 / (b * m) as f64)
-    });
     let restoration = restoration_se(
         &runs_at,
         &nuisance_before,
@@ -518,39 +463,7 @@ pub fn rest_chained_offset_fit<G: Index<usize, Output = Vec3> + ?Sized>(
         &x,
         [e1, e2],
     )?;
-    // The gyro's gains (module docs): each element of K_ω moved by a
-    // step, the chain and the kept strides' integrals again, the fit
-    // again at the same ridge; its response times the class's 1σ, the
-    // nine elements independent.
-    let class = SensorErrorClass::CONSUMER_MEMS;
-    let kept_cols = cols.clone();
-    let mut gain_var = 0.0;
-    for i in 0..3 {
-        for j in 0..3 {
-            let mut m = Mat3::IDENTITY;
-            m.0[i][j] += DELTA_SCALE;
-            let (rows, _) = chain(acc, gyr, start, pairs, dt, bias, 1.0, [e1, e2, g_hat], restored_runs, Some(&m))?;
-            let (c2, y2): (Vec<[Vec3; N]>, Vec<Vec3>) = kept
-                .iter()
-                .zip(&kept_cols)
-                .map(|(&k, c)| {
-                    let [y, m1, m2, m3, u1, u2, u3] = rows[k];
-                    let (a, z) = pairs[k];
-                    let t_k = (z - a) as f64 * dt;
-                    (
-                        [m1 - e1 * t_k, m2 - e2 * t_k, m3 - g_hat * t_k, g_hat * t_k, c[4], c[5], c[6], u1, u2, u3],
-                        y - a_rest * t_k,
-                    )
-                })
-                .unzip();
-            let (x2, _, _, _) = fit(&c2, &y2, ridge)?;
-            let d = (e1 * (x2[0] - x[0]) + e2 * (x2[1] - x[1])) * (1.0 / DELTA_SCALE);
-            let sd = if i == j { class.gyro_scale } else { class.gyro_cross_axis };
-            gain_var += sd * sd * d.norm_squared();
-        }
-    }
     let fit = ChainedFit {
-        gyro_gain_se_m_s2: libm::sqrt(gain_var),
         offset_m_s2: offset,
         offset_se_m_s2: se.max(jackknife).max(restoration),
         gyro_scale_error: x[6],
@@ -559,8 +472,6 @@ pub fn rest_chained_offset_fit<G: Index<usize, Output = Vec3> + ?Sized>(
         covariance_se_m_s2: se,
         jackknife_se_m_s2: jackknife,
         restoration_se_m_s2: restoration,
-        block_jackknife_se_m_s2: block_jackknife,
-        block_strides: b,
     };
     (offset.norm().is_finite() && fit.offset_se_m_s2.is_finite()).then_some(fit)
 }

@@ -134,13 +134,7 @@ pub fn calibrate_series(
         .and_then(|st| {
             let g_hat = Vec3::mean(&series.acc_m_s2[rest.start..rest.end]).unwrap_or(Vec3::Z);
             // `gait::accelerometer_offset`, with its standard error kept.
-            let fall = crate::calibration::gait_offset_closure::PROBE_GATE
-                .load(core::sync::atomic::Ordering::Relaxed)
-                & 4
-                != 0;
-            match gait::accelerometer_offset_fit(series, calibration.gyro_bias_rad_s, g_hat, &st)
-                .filter(|f| !fall || f.accepted())
-            {
+            match gait::accelerometer_offset_fit(series, calibration.gyro_bias_rad_s, g_hat, &st) {
                 Some(f) => Some(f).filter(|f| f.accepted()),
                 // No three flat-ended strides (a run): the strides chained
                 // from the rest (`gait_offset_closure`).
