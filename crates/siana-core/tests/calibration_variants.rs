@@ -78,7 +78,7 @@ fn fit_line(series: &ImuSeries) -> String {
     let mut line = String::new();
     if let Some(f) = gait::accelerometer_offset_fit(series, bias, g_hat, &st) {
         line = format!(
-            "flat fit {:?} se {:.3} strides {} accepted {} | ",
+            "flat fit {:?} se {:.3} strides {} accepted {}",
             r3(f.offset_m_s2),
             f.offset_se_m_s2,
             f.strides,
@@ -87,6 +87,7 @@ fn fit_line(series: &ImuSeries) -> String {
         if f.accepted() {
             return line;
         }
+        line += " | ";
     }
     line + &match gait::rest_chained_offset(series, bias, &st, rest) {
         None => "chained fit none".into(),
