@@ -215,7 +215,10 @@ impl DenseSlots {
 /// array of eight, at the slot masked to three bits: the slot itself),
 /// and they are walked one a byte in a register (no slot loaded from
 /// memory, fewer values spilled): 885 -> 866 instructions a sample.
-#[inline]
+/// Inlined into its caller's loop: a call returned the eight values
+/// through memory, copied again by the caller, and saved and restored six
+/// registers a line (issue 21, callgrind on the 10-minute run).
+#[inline(always)]
 pub fn fixed_row_dense(
     bytes: &[u8],
     len: usize,

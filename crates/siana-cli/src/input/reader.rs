@@ -178,7 +178,11 @@ fn parse_sized<R: Read>(
             }
             rec.acc.push(row.acc);
             rec.gyr.push(row.gyr);
-            times.extend(row.time_s);
+            // A push, not `extend` of the option: that was a call a line
+            // (issue 21).
+            if let Some(t) = row.time_s {
+                times.push(t);
+            }
             Ok::<(), UsageError>(())
         },
     )?;
