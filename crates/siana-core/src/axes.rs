@@ -232,12 +232,17 @@ pub fn stillest_windows(
 
 /// Each window's variance (`Σ‖f(i) − mean‖² / k`) among `windows` as a
 /// key ordered as `total_cmp` orders the variances, with the window's
-/// index (ties in window order). Generic in `f`, so the per-sample reads
-/// inline (this runs over every sample of a recording).
+/// index (ties in window order): the pair `(total_order_key, index)`
+/// packed in one `u128` ordered as the pair is ([`pack_key`]), so the
+/// selection and the sort compare inline (issue 21: the pairs' comparison
+/// was a call each, ≈ 20 instructions a sample on the simulated 10-minute
+/// run, callgrind; the keys are distinct, so the same selection). Generic
+/// in `f`, so the per-sample reads inline (this runs over every sample of
+/// a recording).
 fn window_keys<F: Fn(usize) -> Vec3>(
     windows: &[core::ops::Range<usize>],
     f: &F,
-) -> Vec<(i64, usize)> {
+) -> Vec<u128> {
     let variance = |r: core::ops::Range<usize>| {
         let k = r.len() as f64;
         let mean = r.clone().fold(Vec3::ZERO, |s, i| s + f(i)) * (1.0 / k);
@@ -246,23 +251,31 @@ fn window_keys<F: Fn(usize) -> Vec3>(
     windows
         .iter()
         .enumerate()
-        .map(|(i, r)| (total_order_key(variance(r.clone())), i))
+        .map(|(i, r)| pack_key(total_order_key(variance(r.clone())), i))
         .collect()
+}
+
+/// `(key, index)` as one `u128` whose order is the pair's: the key's sign
+/// bit flipped (`i64` order as `u64` order) in the high half, the index in
+/// the low one.
+fn pack_key(key: i64, index: usize) -> u128 {
+    (u128::from((key as u64) ^ (1 << 63)) << 64) | index as u128
 }
 
 /// The rank of each of the `m` lowest of `keys` (all distinct: (key,
 /// index) pairs, so an unstable selection and sort give the stable order
 /// of `total_cmp`) into `rank`, by index; the others' ranks are left as
 /// they were (at least `m`, or `usize::MAX`).
-fn lowest_ranks(keys: &[(i64, usize)], m: usize, rank: &mut [usize]) {
+fn lowest_ranks(keys: &[u128], m: usize, rank: &mut [usize]) {
     let mut lowest = keys.to_vec();
     if m < lowest.len() {
         lowest.select_nth_unstable(m - 1);
         lowest.truncate(m);
     }
     lowest.sort_unstable();
-    for (k, &(_, i)) in lowest.iter().enumerate() {
-        rank[i] = k;
+    for (k, &p) in lowest.iter().enumerate() {
+        // The index: the low half.
+        rank[p as u64 as usize] = k;
     }
 }
 

@@ -156,6 +156,27 @@ impl AxisMap {
         }
     }
 
+    #[cfg(feature = "alloc")]
+    /// `rows` mapped by [`applier`](Self::applier) and scaled by `k`
+    /// (`apply(v) * k`), each row in its own place (a mapped `Vec`'s
+    /// `into_iter` collects into its allocation). A map that keeps every
+    /// column in place (the device's, which negates z, and the identity)
+    /// only flips sign bits: its rows are read with no indexed pick or
+    /// bounds check (issue 21: 32 instructions a row, callgrind, most of
+    /// them the pick's), the same operations, so the same bits.
+    pub(crate) fn apply_owned(&self, rows: Vec<[f64; 3]>, k: f64) -> Vec<Vec3> {
+        if self.0.iter().enumerate().all(|(i, a)| usize::from(a.column) == i) {
+            let [s0, s1, s2] = self.0.map(|a| u64::from(a.negate) << 63);
+            let flip = |x: f64, s: u64| f64::from_bits(x.to_bits() ^ s);
+            rows.into_iter()
+                .map(|v| Vec3([flip(v[0], s0) * k, flip(v[1], s1) * k, flip(v[2], s2) * k]))
+                .collect()
+        } else {
+            let apply = self.applier();
+            rows.into_iter().map(|v| apply(v) * k).collect()
+        }
+    }
+
     /// The map that undoes this one (`inverse().apply(apply(v)) == v`).
     pub fn inverse(&self) -> AxisMap {
         let mut out = AxisMap::IDENTITY;
@@ -293,11 +314,10 @@ impl SensorFrameSettings {
         gyr_raw: Vec<[f64; 3]>,
     ) -> Result<ImuSeries, CoreError> {
         let (ka, kg) = self.scales_for(acc_raw.len(), gyr_raw.len())?;
-        let apply = self.axes.applier();
         Ok(ImuSeries {
             sample_rate_hz: self.sample_rate_hz,
-            acc_m_s2: acc_raw.into_iter().map(|v| apply(v) * ka).collect(),
-            gyr_rad_s: gyr_raw.into_iter().map(|v| apply(v) * kg).collect(),
+            acc_m_s2: self.axes.apply_owned(acc_raw, ka),
+            gyr_rad_s: self.axes.apply_owned(gyr_raw, kg),
         })
     }
 
@@ -631,9 +651,10 @@ mod tests {
     use super::*;
 
     #[cfg(feature = "alloc")]
-    /// The series applier gives `apply`'s bits for every valid axis map
-    /// (all 48 signed permutations) on values of every kind: ±0, ±∞, NaN of
-    /// either sign, subnormals and seeded random ones.
+    /// The series applier, and the whole-series `apply_owned` with a
+    /// scale, give `apply`'s bits for every valid axis map (all 48 signed
+    /// permutations) on values of every kind: ±0, ±∞, NaN of either sign,
+    /// subnormals and seeded random ones.
     #[test]
     fn the_applier_is_apply_bit_for_bit() {
         let mut next = crate::xorshift64(0x00a1_1e55_0021_0017);
@@ -663,6 +684,22 @@ mod tests {
                     let (want, got) = (map.apply(v), apply(v));
                     for i in 0..3 {
                         assert_eq!(got.0[i].to_bits(), want.0[i].to_bits(), "{map:?} {v:?}");
+                    }
+                }
+                // The whole-series form, scaled, by either of its loops.
+                let rows: Vec<[f64; 3]> = values
+                    .chunks(3)
+                    .filter(|w| w.len() == 3)
+                    .map(|w| [w[0], w[1], w[2]])
+                    .collect();
+                for k in [1.0, 0.009_806_65, -3.5e-310, f64::NAN] {
+                    let got = map.apply_owned(rows.clone(), k);
+                    assert_eq!(got.len(), rows.len());
+                    for (g, &v) in got.iter().zip(&rows) {
+                        let want = map.apply(v) * k;
+                        for i in 0..3 {
+                            assert_eq!(g.0[i].to_bits(), want.0[i].to_bits(), "{map:?} {v:?} {k}");
+                        }
                     }
                 }
             }
