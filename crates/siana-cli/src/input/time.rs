@@ -66,7 +66,7 @@ pub fn check_time(
     for (k, w) in times.windows(2).enumerate() {
         let dt = w[1] - w[0];
         // Zero, negative or NaN: an error (which, below).
-        if !(dt > 0.0) {
+        if dt <= 0.0 || dt.is_nan() {
             bad = Some(k);
             break;
         }
