@@ -300,84 +300,89 @@ fn rows_with_offsets<R: Read, E: From<UsageError>>(
         gyr: [v[3], v[4], v[5]],
         time_s: time_idx.map(|_| v[6] * time_to_s),
     };
-    loop {
-        // Most lines (the device's and the simulator's): short plain
-        // decimals in the header's layout, read field after field straight
-        // from the buffer, with no search for the line's end.
-        if fixed {
-            let next = match &dense {
-                Some(slots) => lines.next_fixed(|b: &[u8], len| {
-                    crate::fast_csv::fixed_row_dense(b, len, delimiter, slots)
-                }),
-                None => lines.next_fixed(|b: &[u8], len| {
-                    crate::fast_csv::fixed_row(b, len, delimiter, &slot_of)
-                }),
-            };
-            if let Some((line, v)) = next {
-                on_row(&row(line, v), lines.consumed)?;
-                continue;
+    // Each path gives its row to one call of `on_row` at the loop's end:
+    // a callback called once is inlined (called from each path it was a
+    // call a line, its row copied through memory: issue 21, callgrind).
+    'lines: loop {
+        let (r, consumed) = 'row: {
+            // Most lines (the device's and the simulator's): short plain
+            // decimals in the header's layout, read field after field straight
+            // from the buffer, with no search for the line's end.
+            if fixed {
+                let next = match &dense {
+                    Some(slots) => lines.next_fixed(|b: &[u8], len| {
+                        crate::fast_csv::fixed_row_dense(b, len, delimiter, slots)
+                    }),
+                    None => lines.next_fixed(|b: &[u8], len| {
+                        crate::fast_csv::fixed_row(b, len, delimiter, &slot_of)
+                    }),
+                };
+                if let Some((line, v)) = next {
+                    break 'row (row(line, v), lines.consumed);
+                }
             }
-        }
-        let Some((line, padded, len, consumed)) = lines.next_line(name)? else {
-            break;
-        };
-        // Then plain decimals with spaces or longer digit runs, in one
-        // pass over the line; the rest by the general path below.
-        let bytes = &padded[..len];
-        let fast = match fixed {
-            true => crate::fast_csv::fixed_row(padded, len, delimiter, &slot_of)
-                .and_then(|(v, end)| (end == len).then_some(v)),
-            false => None,
-        };
-        if let Some(v) = fast.or_else(|| plain_row(bytes, delimiter, &slot_of)) {
-            on_row(&row(line, v), consumed)?;
-            continue;
-        }
-        let text = std::str::from_utf8(bytes).map_err(|e| {
-            UsageError(format!(
+            let Some((line, padded, len, consumed)) = lines.next_line(name)? else {
+                break 'lines;
+            };
+            // Then plain decimals with spaces or longer digit runs, in one
+            // pass over the line; the rest by the general path below.
+            let bytes = &padded[..len];
+            let fast = match fixed {
+                true => crate::fast_csv::fixed_row(padded, len, delimiter, &slot_of)
+                    .and_then(|(v, end)| (end == len).then_some(v)),
+                false => None,
+            };
+            if let Some(v) = fast.or_else(|| plain_row(bytes, delimiter, &slot_of)) {
+                break 'row (row(line, v), consumed);
+            }
+            let text = std::str::from_utf8(bytes).map_err(|e| {
+                UsageError(format!(
                 "{name}: line {line}: not UTF-8 text (byte {} of the line); is this a CSV file?",
                 e.valid_up_to() + 1
             ))
-        })?;
-        let mut picked = [""; 7];
-        let mut count = 0;
-        for (i, f) in text.split(delimiter as char).enumerate() {
-            if let Some(Some(slot)) = slot_of.get(i) {
-                picked[*slot] = unquote(f);
+            })?;
+            let mut picked = [""; 7];
+            let mut count = 0;
+            for (i, f) in text.split(delimiter as char).enumerate() {
+                if let Some(Some(slot)) = slot_of.get(i) {
+                    picked[*slot] = unquote(f);
+                }
+                count += 1;
             }
-            count += 1;
-        }
-        if count != width {
-            let what = if count < width {
-                "a truncated line?"
-            } else {
-                "two lines run together?"
-            };
-            return Err(UsageError(format!(
+            if count != width {
+                let what = if count < width {
+                    "a truncated line?"
+                } else {
+                    "two lines run together?"
+                };
+                return Err(UsageError(format!(
                 "{name}: line {line}: {count} fields but the header has {width} ({what}); fix or delete the line"
             )).into());
-        }
-        let field = |slot: usize, col: &str| {
-            parse_field(picked[slot], decimal_comma)
-                .map_err(|why| UsageError(format!("{name}: line {line}, column '{col}': {why}")))
+            }
+            let field = |slot: usize, col: &str| {
+                parse_field(picked[slot], decimal_comma).map_err(|why| {
+                    UsageError(format!("{name}: line {line}, column '{col}': {why}"))
+                })
+            };
+            let mut v = [0.0; 6];
+            for (k, col) in col_names.iter().take(6).enumerate() {
+                v[k] = field(k, col)?;
+            }
+            let time_s = match time_idx {
+                Some(_) => Some(field(6, &col_names[6])? * time_to_s),
+                None => None,
+            };
+            (
+                Row {
+                    line,
+                    acc: [v[0], v[1], v[2]],
+                    gyr: [v[3], v[4], v[5]],
+                    time_s,
+                },
+                consumed,
+            )
         };
-        let mut v = [0.0; 6];
-        for (k, col) in col_names.iter().take(6).enumerate() {
-            v[k] = field(k, col)?;
-        }
-        let time_s = match time_idx {
-            Some(_) => Some(field(6, &col_names[6])? * time_to_s),
-            None => None,
-        };
-        on_row(
-            &Row {
-                line,
-                acc: [v[0], v[1], v[2]],
-                gyr: [v[3], v[4], v[5]],
-                time_s,
-            },
-            consumed,
-        )?;
+        on_row(&r, consumed)?;
     }
     Ok(time_idx.is_some())
 }
