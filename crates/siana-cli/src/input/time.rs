@@ -424,6 +424,43 @@ mod tests {
         assert!(ok > 1_000 && refused > 1_000, "{ok} {refused}");
     }
 
+    /// Which steps the median reads: columns whose every `q`-th step
+    /// (from `r`) is 3 % long and the others on the rate, so the median of
+    /// a different choice of steps (a shifted or wider sampling) decides
+    /// otherwise; short ones (every step read) and long ones (every other
+    /// step read).
+    #[test]
+    fn the_median_reads_the_same_steps_as_the_selecting_check() {
+        let period = 1.0 / 400.0;
+        let (mut ok, mut refused) = (0, 0);
+        for n in (2..40).chain([200_001, 200_002, 200_003, 300_001]) {
+            for q in 2..=4 {
+                for r in 0..q {
+                    let mut times = Vec::with_capacity(n);
+                    let mut t = 0.0;
+                    for k in 0..n {
+                        times.push(t);
+                        t += if k % q == r { period * 1.03 } else { period };
+                    }
+                    let want = check_time_by_selection(&times, 400.0, "t.csv", 2);
+                    let got = check_time(&times, 400.0, "t.csv", 2);
+                    match (&got, &want) {
+                        (Ok(g), Ok(w)) => {
+                            assert_eq!(g, w, "{n} {q} {r}");
+                            ok += 1;
+                        }
+                        (Err(g), Err(w)) => {
+                            assert_eq!(g.0, w.0, "{n} {q} {r}");
+                            refused += 1;
+                        }
+                        _ => panic!("{n} {q} {r}: {got:?} but {want:?}"),
+                    }
+                }
+            }
+        }
+        assert!(ok > 50 && refused > 50, "{ok} {refused}");
+    }
+
     /// A column at the rate or within 1 % of it passes, one off by more
     /// is refused naming the median's rate.
     #[test]
