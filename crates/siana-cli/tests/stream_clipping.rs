@@ -152,7 +152,7 @@ fn the_stream_restores_clipped_gyroscope_readings() {
     // Clipping never changes the stride count; the restoration keeps
     // more trials within 2 % and the pooled distance nearer the
     // unclipped one at every full scale, and at least as many trials
-    // within 2 % as measured at this commit (31, 29 and 19 of 31 at ±8.7,
+    // within 2 % as measured at this commit (31, 29 and 20 of 31 at ±8.7,
     // ±7 and ±5.2; without it 31, 20 and 12; pooled |Δ| 0.2 → 0.2, 1.9 →
     // 1.0, 3.4 → 2.8 %). Session 20 raised ±7 from 25: the stance's
     // zero-velocity tilt update (`strides::stance_tilt`, every stance,
@@ -164,8 +164,12 @@ fn the_stream_restores_clipped_gyroscope_readings() {
     // clipped run, restored as before, now reads +2.8 % against a right
     // unclipped run where it read +0.9 % against a wrong one
     // (SIANA_CLIP_STRIDES=1 prints its strides); no trial's restoration
-    // changed.
-    for ((limit, stats), least) in measured.into_iter().zip([31, 29, 19]) {
+    // changed. Session 22 raised ±5.2 from 19 (2017-11-27-11-23-18 or
+    // its day's neighbour: 2017-11-27 4 → 5 of 11, no day lower): the
+    // stance tilt update's clip prior from each run's flanks' tangents
+    // (`declip::Flanks`, the batch's bound) instead of the full scale
+    // again for each reading.
+    for ((limit, stats), least) in measured.into_iter().zip([31, 29, 20]) {
         assert_eq!(stats[1].same_count, trials.len(), "±{limit}");
         assert!(
             stats[1].within > stats[0].within || stats[1].within == trials.len(),

@@ -509,8 +509,8 @@ impl<const N: usize> StreamAnalyzer<N> {
         let newest = r.input.next_index() - 1;
         if let Some(bounds) = &self.plateau_bounds {
             let strapdown = &mut r.strapdown;
-            r.plateaus.push(newest, gyr, bounds, |start, len, level| {
-                strapdown.note_clipped(start, len, level)
+            r.plateaus.push(newest, gyr, bounds, |axis, p| {
+                strapdown.note_clipped(axis, p)
             });
         }
         if let Some(j) = newest.checked_sub(self.delay) {

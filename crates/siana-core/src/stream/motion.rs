@@ -45,6 +45,7 @@ use crate::sensor::STANDARD_GRAVITY_M_S2;
 use crate::stance::{one_stance, spread_around, stance_velocity_var, StanceSettings};
 use crate::strides::integration::StrideMotion;
 use crate::strides::clip_restore::{ClipRuns, Level};
+use crate::strides::declip::Plateau;
 use crate::strides::readout::{clamped_pins, horizontal_var, pinned_var, read_swing, TiltPrior};
 use crate::strides::stance_tilt::{stance_tilt, ClipTilt, TiltUpdate};
 
@@ -473,12 +474,13 @@ impl Strapdown {
         }
         // The pins as the readout clamps them.
         let (pa, pb) = clamped_pins(a, b, pins);
-        let (first, lost_rad, full) = self.runs.within(pa, pb);
+        let runs = self.runs.within(pa, pb);
         let (sa, sb) = (ring.get(pa)?, ring.get(pb)?);
         let z = sub(sb.swing_sample().v_m_s, sa.swing_sample().v_m_s);
         let dt = self.dt;
-        let clip = if full {
-            ClipTilt::of_lost(lost_rad, pb.saturating_sub(first) as u32 as f32 * dt)
+        let clip = if runs.full {
+            let lever_s = pb.saturating_sub(runs.first) as u32 as f32 * dt;
+            ClipTilt { var_rad2: runs.tilt_var_rad2, lever_s }
         } else {
             ClipTilt::default()
         };
@@ -550,10 +552,10 @@ impl Strapdown {
         }
     }
 
-    /// Clipped gyroscope readings `[start, start + samples)` (aligned
-    /// sample indices) at `level_rad_s`.
-    pub fn note_clipped(&mut self, start: u64, samples: u32, level_rad_s: f32) {
-        self.runs.note(start, samples, level_rad_s, self.dt);
+    /// A plateau of clipped readings of gyroscope axis `axis` (aligned
+    /// sample indices), its excess bounded by its flanks' tangents.
+    pub fn note_clipped(&mut self, axis: usize, p: Plateau) {
+        self.runs.note(p.start, p.len, p.level, p.bound, axis, p.negative, self.dt);
     }
 
     /// Removes the velocity error found at `b` from the samples after it

@@ -38,6 +38,8 @@
 //!   displacement) does not depend on it.
 
 use crate::math32::{add, norm, sub, V3};
+#[cfg(doc)]
+use crate::strides::declip::Flanks;
 use crate::sensor::STANDARD_GRAVITY_M_S2;
 
 /// The clipped gyroscope readings since the last re-levelling.
@@ -57,12 +59,13 @@ fn most_lost_rad(samples: u32, level: f32, dt: f32) -> f32 {
 }
 
 /// The latest clipped runs (a swing has a few: one per axis and peak): its
-/// first reading, the most rotation it can have lost (rad), and whether it
-/// sat at the full scale (at the level of the run before it); and their sum
-/// since the last re-levelling ([`ClipSum`]), both from one note per run.
+/// first reading, the most rotation it can have lost (rad), what its flanks'
+/// tangents bound that loss by (rad, [`Flanks`]), and whether it sat at the
+/// full scale (at the level of the run before it); and their sum since the
+/// last re-levelling ([`ClipSum`]), both from one note per run.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ClipRuns {
-    runs: [(u64, f32, bool); RUNS],
+    runs: [ClipRun; RUNS],
     next: usize,
     last_level: f32,
     since: ClipSum,
@@ -84,10 +87,44 @@ const RUNS: usize = 16;
 /// differ by percents.
 const SAME_LEVEL: f32 = 1e-4;
 
+/// One clipped run of [`ClipRuns`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct ClipRun {
+    /// The first reading (aligned sample; `u64::MAX` for none).
+    start: u64,
+    /// The most rotation it can have lost, rad: the full scale again for
+    /// each reading.
+    lost_rad: f32,
+    /// The most its flanks' tangents allow it to have lost, rad, with the
+    /// run's sign (the rotation it missed is about its axis, that way).
+    tangent_rad: f32,
+    /// The gyroscope axis.
+    axis: u8,
+    /// At the level of the run before it (the full scale).
+    full: bool,
+}
+
+/// What the runs between two pins can have lost ([`ClipRuns::within`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Within {
+    /// The first run's start (`u64::MAX` for none).
+    pub first: u64,
+    /// The most rotation the runs can have lost, rad (the full scale for
+    /// each reading).
+    pub lost_rad: f32,
+    /// The second moment of the rotation they missed, rad²: each run's
+    /// excess uniform on `[0, B]` (B its flanks' tangents' bound, at most
+    /// its share of `lost_rad`), independent, with its run's sign about its
+    /// axis, summed as vectors: `Σ_axis (Σ ±B/2)² + Σ B²/12`.
+    pub tilt_var_rad2: f32,
+    /// Whether one is at the full scale.
+    pub full: bool,
+}
+
 impl Default for ClipRuns {
     fn default() -> Self {
         ClipRuns {
-            runs: [(u64::MAX, 0.0, false); RUNS],
+            runs: [ClipRun { start: u64::MAX, lost_rad: 0.0, tangent_rad: 0.0, axis: 0, full: false }; RUNS],
             next: 0,
             last_level: 0.0,
             since: ClipSum::default(),
@@ -96,11 +133,14 @@ impl Default for ClipRuns {
 }
 
 impl ClipRuns {
-    /// Readings `[start, start + samples)` at `level` rad/s, `dt` s apart.
-    /// When the ring is full the oldest run's loss is added to the next
-    /// one's (which keeps its first reading): a swing's bound may count it
-    /// once too often, never lose it.
-    pub fn note(&mut self, start: u64, samples: u32, level: f32, dt: f32) {
+    /// Readings `[start, start + samples)` of gyroscope axis `axis` at
+    /// `level` rad/s (`negative`: at the negative extreme), `dt` s apart,
+    /// whose flanks' tangents bound their excess by `bound` rad/s × samples
+    /// ([`Flanks`]). When the ring is full the oldest run's loss is added
+    /// to the next one's (which keeps its first reading): a swing's bound
+    /// may count it once too often, never lose it.
+    #[allow(clippy::too_many_arguments)]
+    pub fn note(&mut self, start: u64, samples: u32, level: f32, bound: f32, axis: usize, negative: bool, dt: f32) {
         let lost = most_lost_rad(samples, level, dt);
         let s = &mut self.since;
         if s.samples == 0 {
@@ -112,11 +152,21 @@ impl ClipRuns {
         self.last_level = level;
         let slot = self.next;
         self.next = (slot + 1) % RUNS;
-        let (dropped, dropped_lost, _) = self.runs[slot];
-        if dropped != u64::MAX {
-            self.runs[self.next].1 += dropped_lost;
+        let dropped = self.runs[slot];
+        if dropped.start != u64::MAX {
+            let next = &mut self.runs[self.next];
+            next.lost_rad += dropped.lost_rad;
+            // Its excess joins the next run's, on that run's axis and
+            // sign: counted, never lost.
+            next.tangent_rad += if (next.tangent_rad < 0.0) == (dropped.tangent_rad < 0.0) {
+                dropped.tangent_rad
+            } else {
+                -dropped.tangent_rad
+            };
         }
-        self.runs[slot] = (start, lost, full);
+        let b = (bound * dt).min(lost);
+        let tangent_rad = if negative { -b } else { b };
+        self.runs[slot] = ClipRun { start, lost_rad: lost, tangent_rad, axis: axis as u8, full };
     }
 
     /// The most rotation the readings since the last re-levelling can have
@@ -135,25 +185,26 @@ impl ClipRuns {
     /// the full scale: from its first run, bounded by all its runs, for the
     /// tilt `theta` the foot was last re-levelled by.
     pub fn at_full_scale(&self, a: u64, b: u64, theta: V3) -> Option<ClipRamp> {
-        let (first, lost_rad, full) = self.within(a, b);
-        full.then_some(ClipRamp { first, lost_rad, theta })
+        let w = self.within(a, b);
+        w.full.then_some(ClipRamp { first: w.first, lost_rad: w.lost_rad, theta })
     }
 
-    /// The runs that start in `(a, b)`: the first one's start (`u64::MAX`
-    /// for none), the most rotation they can have lost (rad), and whether
-    /// one is at the full scale.
-    pub fn within(&self, a: u64, b: u64) -> (u64, f32, bool) {
-        let mut first = u64::MAX;
-        let mut lost_rad = 0.0;
-        let mut full = false;
-        for &(s, lost, f) in &self.runs {
-            if s > a && s < b {
-                first = first.min(s);
-                lost_rad += lost;
-                full |= f;
+    /// The runs that start in `(a, b)`.
+    pub fn within(&self, a: u64, b: u64) -> Within {
+        let mut w = Within { first: u64::MAX, lost_rad: 0.0, tilt_var_rad2: 0.0, full: false };
+        let mut mean = [0.0f32; 3];
+        let mut var = 0.0f32;
+        for r in &self.runs {
+            if r.start > a && r.start < b {
+                w.first = w.first.min(r.start);
+                w.lost_rad += r.lost_rad;
+                w.full |= r.full;
+                mean[usize::from(r.axis).min(2)] += 0.5 * r.tangent_rad;
+                var += r.tangent_rad * r.tangent_rad / 12.0;
             }
         }
-        (first, lost_rad, full)
+        w.tilt_var_rad2 = mean[0] * mean[0] + mean[1] * mean[1] + mean[2] * mean[2] + var;
+        w
     }
 }
 
@@ -228,8 +279,8 @@ mod tests {
         let mut runs = ClipRuns::default();
         // Two runs of 4 and 2 readings at 9 rad/s, 200 Hz: at most
         // 6 × 5 ms × 9 rad/s = 0.27 rad lost.
-        runs.note(100, 4, 9.0, 0.005);
-        runs.note(110, 2, 9.0, 0.005);
+        runs.note(100, 4, 9.0, 9.0 * 4.0, 0, false, 0.005);
+        runs.note(110, 2, 9.0, 9.0 * 2.0, 0, false, 0.005);
         let clips = runs.take_since();
         assert_eq!(runs.lost_since_rad(), 0.0);
         let level = |theta: V3| Level { at: 150, theta, clips };
@@ -266,13 +317,13 @@ mod tests {
         let theta = [0.05, 0.0, 0.0];
         // A natural peak's plateau, then another at another level: none at
         // the full scale.
-        runs.note(100, 3, 8.91, 0.005);
-        runs.note(120, 2, 9.37, 0.005);
+        runs.note(100, 3, 8.91, 8.91 * 3.0, 0, false, 0.005);
+        runs.note(120, 2, 9.37, 9.37 * 2.0, 0, false, 0.005);
         assert_eq!(runs.at_full_scale(50, 200, theta), None);
         // Two runs at 7 rad/s: the second is at the full scale, and the
         // swing's ramp starts at its first run.
-        runs.note(300, 4, 7.0, 0.005);
-        runs.note(320, 2, 7.0, 0.005);
+        runs.note(300, 4, 7.0, 7.0 * 4.0, 0, false, 0.005);
+        runs.note(320, 2, 7.0, 7.0 * 2.0, 0, false, 0.005);
         let ramp = runs.at_full_scale(250, 400, theta).unwrap();
         assert_eq!(ramp.first, 300);
         assert!((ramp.lost_rad - 6.0 * 7.0 * 0.005).abs() < 1e-6);
@@ -287,7 +338,7 @@ mod tests {
         // RUNS + 1 runs of 2 readings at 7 rad/s, 10 samples apart: the
         // first is dropped, its loss counted with the second's.
         for i in 0..=RUNS as u64 {
-            runs.note(100 + 10 * i, 2, 7.0, 0.005);
+            runs.note(100 + 10 * i, 2, 7.0, 7.0 * 2.0, 0, false, 0.005);
         }
         let ramp = runs.at_full_scale(50, 100_000, theta).unwrap();
         assert_eq!(ramp.first, 110);

@@ -182,7 +182,7 @@ use core::ops::Range;
 use crate::calibration::Calibration;
 use crate::error::CoreError;
 use crate::math::{Quat, Vec3};
-use crate::strides::declip::{plateaus, AxisView, DeclipSettings};
+use crate::strides::declip::{plateaus, AxisView, DeclipSettings, Flanks};
 use crate::strides::inertial::rotation_part;
 use crate::stance::Stance;
 
@@ -851,22 +851,18 @@ fn excess_variance(
             let gap_in = if a >= 1 { gap(a - 1) } else { 0.0 };
             let gap_out = if b < n { gap(b) } else { 0.0 };
             // A concave top lies under the tangents through the free
-            // readings, and each of them must then reach the full scale by
-            // the run's first (last) reading, which is at least the full
-            // scale: s_in ≥ gap_in and s_out ≥ gap_out. A run that
-            // violates it was entered (or left) faster than its flank's
-            // last step, not concave there (a landing impact's spike), and
-            // keeps the looser lines through the full scale.
-            let concave = s_in >= gap_in && s_out >= gap_out;
-            let (gap_in, gap_out) = match (tangent, concave) {
-                (FlankTangent::FreeReading, true) => (gap_in, gap_out),
-                _ => (0.0, 0.0),
+            // readings, unless the run's readings refute it (`Flanks::concave`,
+            // the stream's rule too): then the looser lines through the full
+            // scale.
+            let flanks = Flanks { s_in, gap_in, s_out, gap_out };
+            let flanks = match (tangent, flanks.concave()) {
+                (FlankTangent::FreeReading, true) => flanks,
+                _ => flanks.through_full_scale(),
             };
+            let len = b - a;
             let mut total = 0.0f64;
             for ((&k, o), bd) in samples[i..j].iter().zip(&mut out[i..j]).zip(&mut bounds[i..j]) {
-                let from_entry = (s_in * (k - a + 1) as f64 - gap_in).max(0.0);
-                let from_exit = (s_out * (b - k) as f64 - gap_out).max(0.0);
-                let b = from_entry.min(from_exit).min(ceiling);
+                let b = flanks.bound(k - a, len, ceiling);
                 bd[axis] = b;
                 let next = total + spread * b;
                 o[axis] = next * next - total * total;

@@ -447,29 +447,197 @@ fn plateau_of_run<S: Samples + ?Sized>(
     Some((start, end, sign))
 }
 
+/// The flanks of a clipped run, for the bound on what its readings miss
+/// (the batch's `strides::clipping`, "The tangents through the free
+/// readings", and the stream's `strides::clip_restore`: one rule). A swing's
+/// rate peak is concave at its top, so the true rate under the run stays
+/// below the lines of the flanks' slopes through the last free reading
+/// before the run and the first after it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Flanks<T> {
+    /// |slope| of the last two free readings before the run (per sample).
+    pub s_in: T,
+    /// How far the free reading before the run sits below the full scale.
+    pub gap_in: T,
+    /// |slope| of the first two free readings after the run.
+    pub s_out: T,
+    /// How far the free reading after the run sits below the full scale.
+    pub gap_out: T,
+}
+
+/// The numbers [`Flanks`] is read in: the batch's `f64`, the stream's
+/// `f32` (no `f64` on its per-sample path, `scripts/mcu.sh`).
+pub trait Real:
+    Copy + PartialOrd + core::ops::Add<Output = Self> + core::ops::Sub<Output = Self> + core::ops::Mul<Output = Self>
+{
+    const ZERO: Self;
+    fn of_count(n: usize) -> Self;
+}
+
+impl Real for f64 {
+    const ZERO: f64 = 0.0;
+    fn of_count(n: usize) -> f64 {
+        n as f64
+    }
+}
+
+impl Real for f32 {
+    const ZERO: f32 = 0.0;
+    fn of_count(n: usize) -> f32 {
+        n as f32
+    }
+}
+
+impl<T: Real> Flanks<T> {
+    /// Whether the run's readings allow a concave top: each tangent through
+    /// its free reading must reach the full scale by the run's first (last)
+    /// reading, which is at least the full scale (`s_in ≥ gap_in`, `s_out ≥
+    /// gap_out`). A run that fails it was entered (or left) faster than its
+    /// flank's last step (a landing impact's spike, or a peak with a
+    /// shoulder) and keeps the lines through the full scale.
+    pub fn concave(&self) -> bool {
+        self.s_in >= self.gap_in && self.s_out >= self.gap_out
+    }
+
+    /// The lines through the full scale instead of the free readings (the
+    /// gaps zeroed: `ClipSettings::tangent`'s `FullScale`).
+    pub fn through_full_scale(self) -> Self {
+        Flanks { gap_in: T::ZERO, gap_out: T::ZERO, ..self }
+    }
+
+    /// The most the `j`-th reading of a run of `len` can miss: the lower of
+    /// the two tangents there, above the full scale, at most `ceiling`.
+    /// (Comparisons, as `max(0)` and `min` give for the numbers they meet:
+    /// a NaN line reads 0; no call on a Cortex-M4F.)
+    pub fn bound(&self, j: usize, len: usize, ceiling: T) -> T {
+        let above = |x: T| if x > T::ZERO { x } else { T::ZERO };
+        let lower = |a: T, b: T| if b < a { b } else { a };
+        let from_entry = above(self.s_in * T::of_count(j + 1) - self.gap_in);
+        let from_exit = above(self.s_out * T::of_count(len - j) - self.gap_out);
+        lower(lower(from_entry, from_exit), ceiling)
+    }
+
+    /// The sum of [`bound`](Self::bound) over a run of `len` readings, the
+    /// tight tangents where the run allows a concave top (`concave`), else
+    /// the lines through the full scale: the most rotation the run can have
+    /// lost, in rate × samples.
+    pub fn run_bound(self, len: usize, ceiling: T) -> T {
+        let f = if self.concave() { self } else { self.through_full_scale() };
+        (0..len).fold(T::ZERO, |sum, j| sum + f.bound(j, len, ceiling))
+    }
+}
+
 /// The plateau rule of `plateaus` one sample at a time, for one axis (the
 /// streaming driver's, in `f32`): a run of ≥ 2 samples within the band of
 /// the axis's extreme of that sign *so far*, entered and left by steps
 /// `edge_ratio` times steeper than it varies inside. Against the batch's
 /// rule it lacks the whole recording's extreme (a run before the extreme
 /// is reached is judged against a lower one) and the trim of the run to
-/// its top.
+/// its top. A plateau is reported one reading after its first free one,
+/// with its flanks' bound ([`Flanks`]: the slope after it needs that
+/// reading).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct RunningPlateau {
     /// |largest| reading so far of each sign (+, −).
     extreme: [f32; 2],
     prev: f32,
+    /// The reading before `prev` (the slope into a run).
+    prev2: f32,
     run: Option<PlateauRun>,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct PlateauRun {
     negative: bool,
+    /// The run has ended and passed the rule: waiting for the two readings
+    /// after its top (the slope out of it).
+    closed: bool,
     start: u64,
     len: u32,
     lo: f32,
     hi: f32,
     entry: f32,
+    /// The run's top, as the batch trims a run (`plateau_of_run`): the
+    /// readings from the first to the last within half the band of its
+    /// highest. Its length, its first reading, the |slope| of the two
+    /// readings before it and the one before it (× the run's sign).
+    top_len: u32,
+    top_first: f32,
+    s_in: f32,
+    before: f32,
+    /// Readings since the top's last, the first of them (× sign) and the
+    /// |slope| from it to the next.
+    since_top: u32,
+    after: f32,
+    s_out: f32,
+}
+
+/// A plateau [`RunningPlateau::push`] found: its first reading, length,
+/// highest |reading| (the full scale), and the most its readings can have
+/// missed, Σ of [`Flanks::bound`] (rad/s × samples, at most the level for
+/// each reading).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Plateau {
+    pub start: u64,
+    pub len: u32,
+    pub level: f32,
+    pub bound: f32,
+    /// At the negative extreme.
+    pub negative: bool,
+}
+
+impl PlateauRun {
+    /// A run's reading `m` (|x|, of the run's sign; `hi` already raised to
+    /// it), `prev` and `prev2` the two readings before it, `flat` the share
+    /// of `hi` the top's readings reach.
+    fn top(&mut self, m: f32, prev: f32, prev2: f32, flat: f32) {
+        let sign = if self.negative { -1.0 } else { 1.0 };
+        if m >= flat * self.hi {
+            if self.top_first < flat * self.hi {
+                // A higher top: the readings before are its flank.
+                self.top_len = 1;
+                self.top_first = m;
+                self.s_in = libm::fabsf(prev - prev2);
+                self.before = sign * prev;
+            } else {
+                self.top_len += self.since_top + 1;
+            }
+            self.since_top = 0;
+        } else {
+            self.past_top(m);
+        }
+    }
+
+    /// A reading `v` (× the run's sign) after the top's last.
+    fn past_top(&mut self, v: f32) {
+        if self.since_top == 0 {
+            self.after = v;
+        } else if self.since_top == 1 {
+            self.s_out = libm::fabsf(self.after - v);
+        }
+        self.since_top += 1;
+    }
+
+    /// The plateau: the run, its excess bounded by its top's flanks
+    /// ([`Flanks`], the full scale as the level `hi`; without the two
+    /// readings after the top, the full scale's bound on that side).
+    fn plateau(&self) -> Plateau {
+        let fs = self.hi;
+        let gap = |x: f32| if fs - x > 0.0 { fs - x } else { 0.0 };
+        let flanks = Flanks {
+            s_in: self.s_in,
+            gap_in: gap(self.before),
+            s_out: if self.since_top >= 2 { self.s_out } else { fs },
+            gap_out: if self.since_top >= 1 { gap(self.after) } else { 0.0 },
+        };
+        Plateau {
+            start: self.start,
+            len: self.len,
+            level: fs,
+            bound: flanks.run_bound(self.top_len as usize, fs),
+            negative: self.negative,
+        }
+    }
 }
 
 /// [`DeclipSettings`]' bounds in `f32`, for [`RunningPlateau::push`].
@@ -491,13 +659,13 @@ impl PlateauBounds {
 }
 
 impl RunningPlateau {
-    /// Reading `x` at sample `k`; a plateau `(start, len, level)` when one
-    /// ended at the sample before (`level`: its highest |reading|).
+    /// Reading `x` at sample `k`; a [`Plateau`] when one ended two samples
+    /// before (its first free reading the one before this).
     /// `#[inline]` as `RestCalibrator::push`: the firmware's push runs it
     /// at opt-level 3, not siana-core's "s" there (5.6 instructions a
     /// sample, scripts/mcu.sh's run).
     #[inline]
-    pub fn push(&mut self, k: u64, x: f32, b: &PlateauBounds) -> Option<(u64, u32, f32)> {
+    pub fn push(&mut self, k: u64, x: f32, b: &PlateauBounds) -> Option<Plateau> {
         let negative = x < 0.0;
         let m = libm::fabsf(x);
         let e = &mut self.extreme[usize::from(negative)];
@@ -525,7 +693,14 @@ impl RunningPlateau {
         }
     }
 
-    /// A reading in the band, or the first after a run (rare).
+    /// The reading `x` becomes the one before the next.
+    #[inline(always)]
+    fn pass(&mut self, x: f32) {
+        self.prev2 = self.prev;
+        self.prev = x;
+    }
+
+    /// A reading in the band, or one of the two after a run (rare).
     fn at_the_extreme(
         &mut self,
         k: u64,
@@ -534,10 +709,18 @@ impl RunningPlateau {
         m: f32,
         at: bool,
         b: &PlateauBounds,
-    ) -> Option<(u64, u32, f32)> {
+    ) -> Option<Plateau> {
         let mut out = None;
+        // Half the band: the batch's top of a run (`plateau_of_run`).
+        let flat = 0.5 * (1.0 + b.keep);
         if let Some(r) = &mut self.run {
-            if at && r.negative == negative {
+            let sign = if r.negative { -1.0 } else { 1.0 };
+            if r.closed {
+                // The second reading after the top: the plateau is complete.
+                r.past_top(sign * x);
+                out = Some(r.plateau());
+                self.run = None;
+            } else if at && r.negative == negative {
                 r.len += 1;
                 // Comparisons, not `f32::min`/`max` (calls on a Cortex-M4F).
                 if m < r.lo {
@@ -546,31 +729,49 @@ impl RunningPlateau {
                 if m > r.hi {
                     r.hi = m;
                 }
-                self.prev = x;
+                r.top(m, self.prev, self.prev2, flat);
+                self.pass(x);
                 return None;
+            } else {
+                // Ended at the sample before: the exit step down to this one.
+                let exit = sign * self.prev - sign * x;
+                let inner = if r.len > 1 { (r.hi - r.lo) / (r.len - 1) as f32 } else { 0.0 };
+                let step = if inner > f32::EPSILON { inner } else { f32::EPSILON } * b.edge_ratio;
+                if r.len >= 2 && r.entry >= step && exit >= step {
+                    r.past_top(sign * x);
+                    if r.since_top < 2 && !at {
+                        // Reported with the next reading's slope.
+                        r.closed = true;
+                        self.pass(x);
+                        return None;
+                    }
+                    // Complete, or a run of the other sign starts at once
+                    // (no slope after this one: the full scale's bound).
+                    out = Some(r.plateau());
+                }
+                self.run = None;
             }
-            // Ended at the sample before: the exit step down to this one.
-            let sign = if r.negative { -1.0 } else { 1.0 };
-            let exit = sign * self.prev - sign * x;
-            let inner = if r.len > 1 { (r.hi - r.lo) / (r.len - 1) as f32 } else { 0.0 };
-            let step = if inner > f32::EPSILON { inner } else { f32::EPSILON } * b.edge_ratio;
-            if r.len >= 2 && r.entry >= step && exit >= step {
-                out = Some((r.start, r.len, r.hi));
-            }
-            self.run = None;
         }
         if at {
             let sign = if negative { -1.0 } else { 1.0 };
             self.run = Some(PlateauRun {
                 negative,
+                closed: false,
                 start: k,
                 len: 1,
                 lo: m,
                 hi: m,
                 entry: m - sign * self.prev,
+                top_len: 1,
+                top_first: m,
+                s_in: libm::fabsf(self.prev - self.prev2),
+                before: sign * self.prev,
+                since_top: 0,
+                after: 0.0,
+                s_out: 0.0,
             });
         }
-        self.prev = x;
+        self.pass(x);
         out
     }
 }
@@ -594,10 +795,10 @@ impl RunningPlateaus {
         }
     }
 
-    /// The readings `x` at sample `k`; `found(start, len, level)` for
-    /// each plateau that ended at the sample before.
+    /// The readings `x` at sample `k`; `found(axis, plateau)` for each
+    /// plateau reported ([`RunningPlateau::push`]).
     #[inline(always)]
-    pub fn push(&mut self, k: u64, x: [f32; 3], b: &PlateauBounds, found: impl FnMut(u64, u32, f32)) {
+    pub fn push(&mut self, k: u64, x: [f32; 3], b: &PlateauBounds, found: impl FnMut(usize, Plateau)) {
         // Comparisons, not `f32::max` (a call on a Cortex-M4F: no VMAXNM).
         let g = &self.gate;
         let below = libm::fabsf(x[0]) < g[0] && libm::fabsf(x[1]) < g[1] && libm::fabsf(x[2]) < g[2];
@@ -605,9 +806,9 @@ impl RunningPlateaus {
         // iterators stay loops on every sample.
         let [a0, a1, a2] = &mut self.axes;
         if below && a0.run.is_none() && a1.run.is_none() && a2.run.is_none() {
-            a0.prev = x[0];
-            a1.prev = x[1];
-            a2.prev = x[2];
+            a0.pass(x[0]);
+            a1.pass(x[1]);
+            a2.pass(x[2]);
             return;
         }
         self.slow(k, x, b, found);
@@ -615,10 +816,10 @@ impl RunningPlateaus {
 
     #[cold]
     #[inline(never)]
-    fn slow(&mut self, k: u64, x: [f32; 3], b: &PlateauBounds, mut found: impl FnMut(u64, u32, f32)) {
-        for ((a, &v), g) in self.axes.iter_mut().zip(&x).zip(&mut self.gate) {
-            if let Some((start, len, level)) = a.push(k, v, b) {
-                found(start, len, level);
+    fn slow(&mut self, k: u64, x: [f32; 3], b: &PlateauBounds, mut found: impl FnMut(usize, Plateau)) {
+        for (axis, ((a, &v), g)) in self.axes.iter_mut().zip(&x).zip(&mut self.gate).enumerate() {
+            if let Some(p) = a.push(k, v, b) {
+                found(axis, p);
             }
             *g = a.gate(b);
         }
@@ -880,8 +1081,8 @@ mod tests {
             let mut out = Vec::new();
             for (k, &v) in x.iter().enumerate() {
                 // The signal on the first axis, quiet ones on the others.
-                p.push(k as u64, [v as f32, 0.1, -0.1], &b, |start, len, level| {
-                    out.push((start as usize, len as usize, level))
+                p.push(k as u64, [v as f32, 0.1, -0.1], &b, |_, p| {
+                    out.push((p.start as usize, p.len as usize, p.level))
                 });
             }
             out
@@ -907,6 +1108,51 @@ mod tests {
             assert!(plateaus(&x[..], &s).is_empty());
             assert!(run(&x).is_empty(), "{peak} {width}");
         }
+    }
+
+    #[test]
+    fn the_running_rule_bounds_each_plateau_by_its_flanks_tangents() {
+        // Raised-cosine peaks of 12 rad/s (concave tops) clamped at 9: each
+        // plateau's bound is the batch's `Flanks` rule on the batch's run
+        // (the top), at least what the clamp took off and under half the
+        // full scale again for each of the stream's readings (what it took
+        // before).
+        let s = DeclipSettings::default();
+        let b = PlateauBounds::new(&s);
+        let truth = pulses(12.0, 40, 2000);
+        let x: Vec<f64> = truth.iter().map(|v| v.clamp(-9.0, 9.0)).collect();
+        let mut p = RunningPlateaus::new(&b);
+        let mut found = Vec::new();
+        for (k, &v) in x.iter().enumerate() {
+            p.push(k as u64, [v as f32, 0.1, -0.1], &b, |_, p| found.push(p));
+        }
+        assert!(found.len() >= 8, "{found:?}");
+        let batch = plateaus(&x[..], &s);
+        let mut concave = 0;
+        for q in &found {
+            // The batch's run (its top) inside the stream's.
+            let (a, e, _) = *batch
+                .iter()
+                .find(|p| p.0 >= q.start as usize && p.1 <= (q.start + u64::from(q.len)) as usize)
+                .unwrap_or_else(|| panic!("{q:?} {batch:?}"));
+            let n = e - a;
+            let at = |k: usize| x[k] as f32;
+            let gap = |k: usize| (q.level - at(k)).max(0.0);
+            let flanks = Flanks {
+                s_in: (at(a - 1) - at(a - 2)).abs(),
+                gap_in: gap(a - 1),
+                s_out: (at(e) - at(e + 1)).abs(),
+                gap_out: gap(e),
+            };
+            assert_eq!(q.bound, flanks.run_bound(n, q.level), "{q:?}");
+            concave += usize::from(flanks.concave());
+            let lost: f64 = (a..e).map(|k| (truth[k] - 9.0).max(0.0)).sum();
+            assert!(f64::from(q.bound) >= lost, "{q:?} {lost}");
+            assert!(q.bound < 0.5 * q.len as f32 * q.level, "{q:?}");
+        }
+        // Both kinds of run are met (the sine moves where the top's flanks
+        // cross the band).
+        assert!(concave > 0 && concave < found.len(), "{concave} of {}", found.len());
     }
 
     #[test]

@@ -45,10 +45,17 @@ pub struct ClipTilt {
 
 impl ClipTilt {
     /// The rotation of readings that can have lost up to `lost_rad` (the
-    /// sum of their bounds, [`ClipRuns`](crate::strides::clip_restore::ClipRuns)),
-    /// `lever_s` before the pin: the loss uniform on `[0, lost]` (as the
-    /// batch's prior, `strides::clipping`), of second moment `lost²/3`
-    /// about zero (its sign in the horizontal plane is not kept).
+    /// sum of their bounds, [`ClipRuns`](crate::strides::clip_restore::ClipRuns):
+    /// the flanks' tangents of each run, `declip::Flanks`, the batch's
+    /// b_j), `lever_s` before the pin: the loss uniform on `[0, lost]` (as
+    /// the batch's prior, `strides::clipping`), of second moment `lost²/3`
+    /// about zero (its sign in the horizontal plane is not kept). With the
+    /// full scale for each reading as the bound instead (before session
+    /// 22) the prior was 3–7 times too wide: on the PyShoe VICON trials
+    /// clamped at ±7 rad/s the runs' true loss is 0.14 / 0.14 / 0.16 of
+    /// that per day (2017-11-22 / 2017-11-27 / 2017-12-15) and 0.65 / 0.58
+    /// / 0.51 of the tangents' (the uniform's mean is 0.5); at ±5.2 0.23 /
+    /// 0.28 / 0.34 against 0.69 / 0.67 / 0.67.
     pub fn of_lost(lost_rad: f32, lever_s: f32) -> Self {
         ClipTilt {
             var_rad2: lost_rad * lost_rad / 3.0,
