@@ -164,9 +164,9 @@ fn the_stream_restores_clipped_gyroscope_readings() {
     // clipped run, restored as before, now reads +2.8 % against a right
     // unclipped run where it read +0.9 % against a wrong one
     // (SIANA_CLIP_STRIDES=1 prints its strides); no trial's restoration
-    // changed. Session 22 raised ±5.2 from 19 (2017-11-27-11-23-18 or
-    // its day's neighbour: 2017-11-27 4 → 5 of 11, no day lower): the
-    // stance tilt update's clip prior from each run's flanks' tangents
+    // changed. Session 22 raised ±5.2 from 19 (2017-11-27-11-22-22,
+    // −2.2 → −1.8 %: 2017-11-27 4 → 5 of 11, no day lower): the stance
+    // tilt update's clip prior from each run's flanks' tangents
     // (`declip::Flanks`, the batch's bound) instead of the full scale
     // again for each reading.
     for ((limit, stats), least) in measured.into_iter().zip([31, 29, 20]) {
