@@ -135,10 +135,12 @@ impl ReadyMotion {
     fn new(m: &StrideMotion, length_m: f64, az_start: f32, az_toe_off: Option<f32>) -> Self {
         let narrow = |x: f64| {
             let y = x as f32;
-            debug_assert!(f64::from(y) == x, "{x} is no widened f32");
+            // NaN is no number equal to itself: it narrows to NaN.
+            debug_assert!(x.is_nan() || f64::from(y) == x, "{x} is no widened f32");
             y
         };
-        debug_assert!(m.forward_displacement_m == length_m && m.horizontal_displacement_m == length_m);
+        let same = |x: f64| (x.is_nan() && length_m.is_nan()) || x == length_m;
+        debug_assert!(same(m.forward_displacement_m) && same(m.horizontal_displacement_m));
         ReadyMotion {
             length_m: narrow(length_m),
             max_height_m: narrow(m.max_height_m),
