@@ -99,14 +99,14 @@ echo "mcu: f64 on the per-sample path (disassembly of the sim firmware)"
 arm-none-eabi-objdump -d -C --no-show-raw-insn "$out/sim.elf" >"$out/sim.dis"
 # Stops: work done once per stride (emit: the stride's turn and stance
 # rotation; pop_ready: its f64 metrics, built when it is returned, and the
-# summary's sums; current_summary: the f64 summary; read_cycle: a cycle's events; close_stance: a stance
+# summary's sums; summary: the f64 summary; read_cycle: a cycle's events; close_stance: a stance
 # closed at its swing's peak, or once after 0.5 s standing still, or when a
 # stride is overdue, and its swing read) or once at calibration (start,
 # start_saved, replace_rest, and the rest search's finish_run: its window
 # and run sums are f32, the calibration from them f64).
 python3 scripts/mcu_f64.py "$out/sim.dis" siana_firmware::push_sample \
   --stop "StreamAnalyzer<_>::emit" --stop "StreamAnalyzer<_>::pop_ready" \
-  --stop "StreamAnalyzer<_>::current_summary" \
+  --stop "StreamAnalyzer<_>::summary" \
   --stop "StreamAnalyzer<_>::start" --stop "StreamAnalyzer<_>::replace_rest" \
   --stop "StreamAnalyzer<_>::start_from_gait" \
   --stop "CycleDetector::read_cycle" --stop "Strapdown::close_stance" \

@@ -188,8 +188,9 @@ struct Ready {
 }
 
 impl Ready {
-    /// The stride's metrics (f64, once per stride: out of line, and
-    /// `scripts/mcu.sh`'s f64 walk stops here).
+    /// The stride's metrics (f64, once per stride: out of line;
+    /// `scripts/mcu.sh`'s f64 walk stops at its callers `pop_ready` and
+    /// `emit`).
     #[inline(never)]
     fn metrics(&self, fs: f64, settings: &MetricSettings) -> StrideMetrics {
         let motion = self.motion.motion();
@@ -250,6 +251,10 @@ pub struct StreamAnalyzer<const N: usize = DEFAULT_HISTORY> {
     strides: [Option<StrideEvents>; 4],
     swings: [Option<SwingMotion>; 4],
     ready: [Option<Ready>; 4],
+    /// The sums of the strides returned or dropped so far, and of those
+    /// still waiting in `ready` at the last return (`pop_ready` adds each
+    /// stride at the first return after its emission; `summed` marks
+    /// them).
     summary: SummaryFold<Welford>,
     /// The last emitted stride's end (`u64::MAX`: none yet) and heading
     /// (NaN: none), for the next one's turning angle.
@@ -922,15 +927,6 @@ impl<const N: usize> StreamAnalyzer<N> {
         }
     }
 
-    // Once per returned stride (f64 means): out of line, as `emit`.
-    #[inline(never)]
-    fn current_summary(&self) -> Summary {
-        self.summary.summary(
-            self.cycles.right_landings as usize,
-            self.cycles.left_landings as usize,
-            self.pushed as f64 / self.fs,
-        )
-    }
 
     /// Per sample: the check inline, the copy out of line (out of line
     /// whole, it cost the size build ≈ 20 instructions a sample).
@@ -971,10 +967,15 @@ impl<const N: usize> StreamAnalyzer<N> {
     /// The summary of all strides so far, as of the last pushed sample
     /// (after a `push` that returned a stride: the summary that stride
     /// completes, `siana analyze --stream`'s per-stride `summary`). Once
-    /// per call, f64: out of line.
+    /// per returned stride, f64 means: out of line, as `emit` (and
+    /// `scripts/mcu.sh`'s f64 walk stops here).
     #[inline(never)]
     pub fn summary(&self) -> Summary {
-        self.current_summary()
+        self.summary.summary(
+            self.cycles.right_landings as usize,
+            self.cycles.left_landings as usize,
+            self.pushed as f64 / self.fs,
+        )
     }
 
     /// Ends the input: drains the delay line, reads the last cycles and
@@ -983,7 +984,7 @@ impl<const N: usize> StreamAnalyzer<N> {
     pub fn finish(&mut self, mut on_stride: impl FnMut(StreamStride, &Summary)) -> Summary {
         let mut drain = |a: &mut Self| {
             while let Some(s) = a.pop() {
-                on_stride(s, &a.current_summary());
+                on_stride(s, &a.summary());
             }
         };
         drain(self);
@@ -1041,6 +1042,6 @@ impl<const N: usize> StreamAnalyzer<N> {
             self.match_strides(true, u64::MAX);
             drain(self);
         }
-        self.current_summary()
+        self.summary()
     }
 }
