@@ -548,3 +548,46 @@ mod tests {
         assert!(back.frobenius_distance(&r) < 1e-9, "{back:?} vs {r:?}");
     }
 }
+
+#[cfg(test)]
+mod pack_key_tests {
+    use super::*;
+    use alloc::vec::Vec;
+
+    /// The packed `(total_order_key, index)` orders as `f64::total_cmp`
+    /// then the index order, over the values whose order is special (both
+    /// NaNs, both infinities, both zeros, the subnormals next to zero) and
+    /// equal keys at different indices (0 to `usize::MAX`).
+    #[test]
+    fn the_packed_key_orders_as_total_cmp_then_index() {
+        let values = [
+            -f64::NAN,
+            f64::NEG_INFINITY,
+            -f64::MAX,
+            -1.0,
+            -f64::from_bits(1),
+            -0.0,
+            0.0,
+            f64::from_bits(1),
+            f64::MIN_POSITIVE,
+            1.0,
+            f64::MAX,
+            f64::INFINITY,
+            f64::NAN,
+        ];
+        let indices = [0, 1, 2, usize::MAX - 1, usize::MAX];
+        let pairs: Vec<(f64, usize)> = values
+            .iter()
+            .flat_map(|&x| indices.iter().map(move |&i| (x, i)))
+            .collect();
+        for &(x, i) in &pairs {
+            for &(y, j) in &pairs {
+                let want = x.total_cmp(&y).then(i.cmp(&j));
+                let got = pack_key(total_order_key(x), i).cmp(&pack_key(total_order_key(y), j));
+                assert_eq!(got, want, "({x:?}, {i}) against ({y:?}, {j})");
+            }
+        }
+        // The list is in total_cmp order, −NaN first and +NaN last.
+        assert!(values.windows(2).all(|w| w[0].total_cmp(&w[1]).is_lt()));
+    }
+}

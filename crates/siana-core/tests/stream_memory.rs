@@ -94,27 +94,43 @@ fn no_allocation_after_construction() {
 /// The queue keeps what a stride's metrics are computed from and the
 /// summary's sums take each stride when the first stride after its
 /// emission is returned: each returned stride's summary (`summary()` after
-/// its push, the callback's in `finish`) must still be the fold of the
-/// strides emitted by then, in order: the first n of the returned strides,
-/// n at least its own place (those emitted with it and not yet returned
-/// included), and `finish`'s the fold of all.
+/// its push, the callback's in `finish`) must be the fold of the first n
+/// returned strides, n the strides returned or dropped so far plus those
+/// still waiting (emitted by then, returned later); n never decreases from
+/// one returned stride to the next, and `finish`'s summary is the fold of
+/// all. After a push (sample k) the waiting ones are exactly those
+/// returned later with `emitted_at <= k` (`push` emits before it returns);
+/// in `finish`, which pushes nothing, every stride's `emitted_at` is the
+/// last sample, so there n is bounded: at least the strides returned
+/// so far and those emitted before the last sample.
 #[test]
 fn each_strides_summary_folds_the_strides_emitted_by_then() {
     let settings = StreamSettings::new(SensorFrameSettings::SIANA);
     let mut s: Box<StreamAnalyzer> = Box::new(StreamAnalyzer::new(&settings).unwrap());
-    let (mut strides, mut summaries) = (Vec::new(), Vec::new());
-    for k in 0..400 * 40 {
+    let (mut strides, mut emitted_at, mut summaries) = (Vec::new(), Vec::new(), Vec::new());
+    // The sample each returned stride came with (None: from `finish`).
+    let mut returned_at = Vec::new();
+    let samples = 400 * 40;
+    for k in 0..samples {
         let (a, w) = gait_sample(k, 5.0);
         if let Some(st) = s.push(a, w) {
             strides.push(st.metrics);
+            emitted_at.push(st.emitted_at);
             summaries.push(s.summary());
+            returned_at.push(Some(k as u64));
         }
     }
     let last = s.finish(|st, summary| {
         strides.push(st.metrics);
+        emitted_at.push(st.emitted_at);
         summaries.push(*summary);
+        returned_at.push(None);
     });
     assert!(strides.len() >= 20, "{} strides", strides.len());
+    // None dropped: the strides' indices are their places.
+    for (k, m) in strides.iter().enumerate() {
+        assert_eq!(m.index, k, "a stride dropped before stride {k}");
+    }
     let fold = |n: usize, like: &siana_core::metrics::Summary| {
         let mut f = SummaryFold::<Welford>::default();
         for m in &strides[..n] {
@@ -126,12 +142,42 @@ fn each_strides_summary_folds_the_strides_emitted_by_then() {
             like.duration_s,
         )
     };
+    let last_sample = samples as u64 - 1;
+    let mut previous = 0;
+    let mut pushed_returns = 0;
     for (k, got) in summaries.iter().enumerate() {
+        let n = match returned_at[k] {
+            Some(at) => {
+                pushed_returns += 1;
+                let waiting = emitted_at[k + 1..].iter().filter(|&&e| e <= at).count();
+                let n = k + 1 + waiting;
+                assert_eq!(
+                    fold(n, got),
+                    *got,
+                    "stride {k} (sample {at}): its summary is no fold of the {n} strides returned or waiting"
+                );
+                n
+            }
+            None => {
+                let before = emitted_at.iter().filter(|&&e| e < last_sample).count();
+                let from = (k + 1).max(before).max(previous);
+                let n = (from..=strides.len()).find(|&n| fold(n, got) == *got);
+                n.unwrap_or_else(|| {
+                    panic!("stride {k} (finish): its summary is no fold of {from} or more strides: {got:?}")
+                })
+            }
+        };
         assert!(
-            (k + 1..=strides.len()).any(|n| fold(n, got) == *got),
-            "stride {k}: its summary is no fold of the strides so far: {got:?}"
+            n >= previous,
+            "stride {k}: the summary's strides fell {previous} -> {n}"
         );
+        previous = n;
     }
+    eprintln!(
+        "SUMMARY_FOLD {} strides, {pushed_returns} returned by a push",
+        strides.len()
+    );
+    assert!(pushed_returns > 0, "no stride returned by a push");
     assert_eq!(fold(strides.len(), &last), last);
 }
 

@@ -1045,3 +1045,66 @@ impl<const N: usize> StreamAnalyzer<N> {
         self.summary()
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sensor::SensorFrameSettings;
+    use alloc::boxed::Box;
+    use alloc::vec::Vec;
+
+    /// Five strides emitted with no return between them: the four-ready
+    /// overflow (which a gait cannot reach: at most one stride per closed
+    /// stance and one per read cycle) drops the oldest from the queue, not
+    /// from the summary, whose sums then hold all five in emission order:
+    /// each of the four returned strides' summary is the fold of the five.
+    #[test]
+    fn five_strides_without_a_return_fold_all_five_in_order() {
+        let mut settings = StreamSettings::new(SensorFrameSettings::SIANA);
+        settings.calibration = Some(Calibration::default());
+        let mut a: Box<StreamAnalyzer> = Box::new(StreamAnalyzer::new(&settings).unwrap());
+        // Standing still (mG, mdeg/s): calibrated, no stride.
+        for _ in 0..400 {
+            assert!(a.push([0.0, 0.0, -1000.0], [0.0; 3]).is_none());
+        }
+        assert!(a.is_calibrated());
+        // Strides of different lengths in time, within the history.
+        let stride = |i: u64| StrideEvents {
+            start: 40 * i,
+            end: 40 * i + 30 + 3 * i,
+            toe_off: None,
+            left_contact: None,
+            az_start_m_s2: i as f32,
+            az_toe_off_m_s2: None,
+        };
+        let fs = a.fs;
+        let mut emitted = Vec::new();
+        for i in 0..5 {
+            a.emit(stride(i), None);
+            // The newest is the last ready one: its metrics as emitted.
+            let newest = a.ready.iter().flatten().last().unwrap();
+            assert_eq!(newest.index, i as usize);
+            emitted.push(newest.metrics(fs, &a.settings.metrics));
+        }
+        let ready: Vec<usize> = a.ready.iter().flatten().map(|r| r.index).collect();
+        assert_eq!(ready, [1, 2, 3, 4], "the oldest is dropped");
+        let (mut returned, mut summaries) = (Vec::new(), Vec::new());
+        while let Some(s) = a.pop() {
+            returned.push(s.metrics.index);
+            summaries.push(a.summary());
+        }
+        assert_eq!(returned, [1, 2, 3, 4]);
+        let mut fold = SummaryFold::<Welford>::default();
+        for m in &emitted {
+            fold.add(m);
+        }
+        for (k, got) in summaries.iter().enumerate() {
+            let want = fold.summary(
+                got.stride_count,
+                got.step_count - got.stride_count,
+                got.duration_s,
+            );
+            assert_eq!(*got, want, "return {k}: not the five strides' fold in emission order");
+        }
+    }
+}
