@@ -58,9 +58,9 @@ pub fn check_time(
         return Err(rate_error(name, rate_hz, median_of(steps())));
     }
     let (mut sum, mut steps_in) = (0.0, 0usize);
-    // The sampled steps off the rate below and above it (all are positive
-    // here: a step that is not ends the pass).
-    let (mut sampled, mut below, mut above) = (0usize, 0usize, 0usize);
+    // The sampled steps by class (all are positive here: a step that is
+    // not ends the pass).
+    let mut sampled = StepCount::default();
     let mut until_sampled = 0usize;
     let mut bad = None;
     for (k, w) in times.windows(2).enumerate() {
@@ -72,10 +72,7 @@ pub fn check_time(
         }
         if until_sampled == 0 {
             until_sampled = stride;
-            let off = step_is_off(dt, period);
-            sampled += 1;
-            below += usize::from(off && dt < period);
-            above += usize::from(off && dt > period);
+            sampled.add_positive(dt, period);
         }
         until_sampled -= 1;
         if dt > GAP_PERIODS * period {
@@ -97,11 +94,9 @@ pub fn check_time(
         }
         return Err(step_error(times, k, name, first_line));
     }
-    // Every step positive: the sampled ones in `total_cmp` order are those
-    // off below, then those on the rate, then those off above (+∞
-    // included; [`median_is_off`]'s classes 1–3).
-    let mid = sampled / 2;
-    if counted && (mid < below || mid >= sampled - above) {
+    // Every step positive: the sampled ones are in [`StepCount`]'s classes
+    // 1–3 only.
+    if counted && sampled.median_is_off() {
         return Err(rate_error(name, rate_hz, median_of(steps())));
     }
     if steps_in > 0 {
@@ -149,34 +144,66 @@ fn median_of(steps: impl Iterator<Item = f64>) -> f64 {
 }
 
 /// `step_is_off(median_of(steps), period)`, decided by counting instead
-/// of selecting (issue 21: the copy of the steps and their selection were
-/// most of `check_time`'s 39 instructions a sample on the simulated
-/// 10-minute run, callgrind). In `total_cmp`'s order the steps fall into
-/// five consecutive classes: (0) not above zero (the negative NaNs, −∞ to
-/// +0), (1) positive, off and below `period`, (2) positive and not off,
-/// (3) off and above `period` (+∞ included), (4) the positive NaNs. Class
-/// 2 is an interval around `period` (`d − period` rounds monotonically in
-/// `d`, so its magnitude falls up to `period` and rises after it), so each
-/// class lies wholly below the next, and the median is off exactly when
-/// the middle index falls in class 1 or 3. A period that is not positive
-/// and finite (never, for a validated rate) takes the selection.
-fn median_is_off(steps: impl Iterator<Item = f64> + Clone, period: f64) -> bool {
-    if !(period.is_finite() && period > 0.0) {
-        return step_is_off(median_of(steps), period);
-    }
-    let (mut len, mut below, mut near, mut above, mut nan_up) = (0, 0, 0, 0, 0usize);
+/// of selecting ([`StepCount`]; issue 21: the copy of the steps and their
+/// selection were most of `check_time`'s 39 instructions a sample on the
+/// simulated 10-minute run, callgrind). `period` is positive and finite
+/// (the one caller checks: otherwise it takes the selection).
+fn median_is_off(steps: impl Iterator<Item = f64>, period: f64) -> bool {
+    debug_assert!(period.is_finite() && period > 0.0, "{period}");
+    let mut count = StepCount::default();
     for d in steps {
-        let off = step_is_off(d, period);
-        len += 1;
-        below += usize::from(off && d < period);
-        above += usize::from(off && d > period);
-        near += usize::from(d > 0.0 && !off);
-        nan_up += usize::from(d.is_nan() && d.is_sign_positive());
+        count.add(d, period);
     }
-    let mid = len / 2;
-    let not_above_zero = len - below - near - above - nan_up;
-    let from = not_above_zero + below + near;
-    (not_above_zero..not_above_zero + below).contains(&mid) || (from..from + above).contains(&mid)
+    count.median_is_off()
+}
+
+/// Steps counted against a positive, finite `period`, by the five
+/// consecutive classes they fall into in `total_cmp`'s order: (0) not
+/// above zero (the negative NaNs, −∞ to +0), (1) positive, off and below
+/// `period`, (2) positive and not off, (3) off and above `period` (+∞
+/// included), (4) the positive NaNs. Class 2 is an interval around
+/// `period` (`d − period` rounds monotonically in `d`, so its magnitude
+/// falls up to `period` and rises after it), so each class lies wholly
+/// below the next, and the median is off exactly when the middle index
+/// falls in class 1 or 3.
+#[derive(Debug, Default, Clone, Copy)]
+struct StepCount {
+    len: usize,
+    /// Class 0.
+    low: usize,
+    below: usize,
+    above: usize,
+    nan_up: usize,
+}
+
+impl StepCount {
+    /// Counts step `d`.
+    fn add(&mut self, d: f64, period: f64) {
+        self.low += usize::from(d <= 0.0 || (d.is_nan() && d.is_sign_negative()));
+        self.nan_up += usize::from(d.is_nan() && d.is_sign_positive());
+        self.add_positive(d, period);
+    }
+
+    /// Counts step `d` known positive and not NaN (`check_time`'s, past
+    /// its test: classes 0 and 4 left uncounted; per sampled step, inline,
+    /// as cheap as the two counts it replaced).
+    #[inline(always)]
+    fn add_positive(&mut self, d: f64, period: f64) {
+        let off = step_is_off(d, period);
+        self.len += 1;
+        self.below += usize::from(off && d < period);
+        self.above += usize::from(off && d > period);
+    }
+
+    /// Whether the median of the steps counted (the element at the
+    /// middle index in `total_cmp`'s order) is off the rate: the middle
+    /// index in class 1 or 3.
+    fn median_is_off(&self) -> bool {
+        let mid = self.len / 2;
+        let above_from = self.len - self.nan_up - self.above;
+        (self.low..self.low + self.below).contains(&mid)
+            || (above_from..above_from + self.above).contains(&mid)
+    }
 }
 
 fn rate_error(name: &str, rate_hz: f64, step_s: f64) -> UsageError {
