@@ -135,10 +135,12 @@ impl ReadyMotion {
     fn new(m: &StrideMotion, length_m: f64, az_start: f32, az_toe_off: Option<f32>) -> Self {
         let narrow = |x: f64| {
             let y = x as f32;
-            debug_assert!(f64::from(y) == x, "{x} is no widened f32");
+            // NaN is no number equal to itself: it narrows to NaN.
+            debug_assert!(x.is_nan() || f64::from(y) == x, "{x} is no widened f32");
             y
         };
-        debug_assert!(m.forward_displacement_m == length_m && m.horizontal_displacement_m == length_m);
+        let same = |x: f64| (x.is_nan() && length_m.is_nan()) || x == length_m;
+        debug_assert!(same(m.forward_displacement_m) && same(m.horizontal_displacement_m));
         ReadyMotion {
             length_m: narrow(length_m),
             max_height_m: narrow(m.max_height_m),
@@ -186,8 +188,9 @@ struct Ready {
 }
 
 impl Ready {
-    /// The stride's metrics (f64, once per stride: out of line, and
-    /// `scripts/mcu.sh`'s f64 walk stops here).
+    /// The stride's metrics (f64, once per stride: out of line;
+    /// `scripts/mcu.sh`'s f64 walk stops at its callers `pop_ready` and
+    /// `emit`).
     #[inline(never)]
     fn metrics(&self, fs: f64, settings: &MetricSettings) -> StrideMetrics {
         let motion = self.motion.motion();
@@ -248,6 +251,10 @@ pub struct StreamAnalyzer<const N: usize = DEFAULT_HISTORY> {
     strides: [Option<StrideEvents>; 4],
     swings: [Option<SwingMotion>; 4],
     ready: [Option<Ready>; 4],
+    /// The sums of the strides returned or dropped so far, and of those
+    /// still waiting in `ready` at the last return (`pop_ready` adds each
+    /// stride at the first return after its emission; `summed` marks
+    /// them).
     summary: SummaryFold<Welford>,
     /// The last emitted stride's end (`u64::MAX`: none yet) and heading
     /// (NaN: none), for the next one's turning angle.
@@ -920,15 +927,6 @@ impl<const N: usize> StreamAnalyzer<N> {
         }
     }
 
-    // Once per returned stride (f64 means): out of line, as `emit`.
-    #[inline(never)]
-    fn current_summary(&self) -> Summary {
-        self.summary.summary(
-            self.cycles.right_landings as usize,
-            self.cycles.left_landings as usize,
-            self.pushed as f64 / self.fs,
-        )
-    }
 
     /// Per sample: the check inline, the copy out of line (out of line
     /// whole, it cost the size build ≈ 20 instructions a sample).
@@ -969,10 +967,15 @@ impl<const N: usize> StreamAnalyzer<N> {
     /// The summary of all strides so far, as of the last pushed sample
     /// (after a `push` that returned a stride: the summary that stride
     /// completes, `siana analyze --stream`'s per-stride `summary`). Once
-    /// per call, f64: out of line.
+    /// per returned stride, f64 means: out of line, as `emit` (and
+    /// `scripts/mcu.sh`'s f64 walk stops here).
     #[inline(never)]
     pub fn summary(&self) -> Summary {
-        self.current_summary()
+        self.summary.summary(
+            self.cycles.right_landings as usize,
+            self.cycles.left_landings as usize,
+            self.pushed as f64 / self.fs,
+        )
     }
 
     /// Ends the input: drains the delay line, reads the last cycles and
@@ -981,7 +984,7 @@ impl<const N: usize> StreamAnalyzer<N> {
     pub fn finish(&mut self, mut on_stride: impl FnMut(StreamStride, &Summary)) -> Summary {
         let mut drain = |a: &mut Self| {
             while let Some(s) = a.pop() {
-                on_stride(s, &a.current_summary());
+                on_stride(s, &a.summary());
             }
         };
         drain(self);
@@ -1039,6 +1042,69 @@ impl<const N: usize> StreamAnalyzer<N> {
             self.match_strides(true, u64::MAX);
             drain(self);
         }
-        self.current_summary()
+        self.summary()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sensor::SensorFrameSettings;
+    use alloc::boxed::Box;
+    use alloc::vec::Vec;
+
+    /// Five strides emitted with no return between them: the four-ready
+    /// overflow (which a gait cannot reach: at most one stride per closed
+    /// stance and one per read cycle) drops the oldest from the queue, not
+    /// from the summary, whose sums then hold all five in emission order:
+    /// each of the four returned strides' summary is the fold of the five.
+    #[test]
+    fn five_strides_without_a_return_fold_all_five_in_order() {
+        let mut settings = StreamSettings::new(SensorFrameSettings::SIANA);
+        settings.calibration = Some(Calibration::default());
+        let mut a: Box<StreamAnalyzer> = Box::new(StreamAnalyzer::new(&settings).unwrap());
+        // Standing still (mG, mdeg/s): calibrated, no stride.
+        for _ in 0..400 {
+            assert!(a.push([0.0, 0.0, -1000.0], [0.0; 3]).is_none());
+        }
+        assert!(a.is_calibrated());
+        // Strides of different lengths in time, within the history.
+        let stride = |i: u64| StrideEvents {
+            start: 40 * i,
+            end: 40 * i + 30 + 3 * i,
+            toe_off: None,
+            left_contact: None,
+            az_start_m_s2: i as f32,
+            az_toe_off_m_s2: None,
+        };
+        let fs = a.fs;
+        let mut emitted = Vec::new();
+        for i in 0..5 {
+            a.emit(stride(i), None);
+            // The newest is the last ready one: its metrics as emitted.
+            let newest = a.ready.iter().flatten().last().unwrap();
+            assert_eq!(newest.index, i as usize);
+            emitted.push(newest.metrics(fs, &a.settings.metrics));
+        }
+        let ready: Vec<usize> = a.ready.iter().flatten().map(|r| r.index).collect();
+        assert_eq!(ready, [1, 2, 3, 4], "the oldest is dropped");
+        let (mut returned, mut summaries) = (Vec::new(), Vec::new());
+        while let Some(s) = a.pop() {
+            returned.push(s.metrics.index);
+            summaries.push(a.summary());
+        }
+        assert_eq!(returned, [1, 2, 3, 4]);
+        let mut fold = SummaryFold::<Welford>::default();
+        for m in &emitted {
+            fold.add(m);
+        }
+        for (k, got) in summaries.iter().enumerate() {
+            let want = fold.summary(
+                got.stride_count,
+                got.step_count - got.stride_count,
+                got.duration_s,
+            );
+            assert_eq!(*got, want, "return {k}: not the five strides' fold in emission order");
+        }
     }
 }
