@@ -323,6 +323,25 @@ mod tests {
         assert!(off > 20_000 && on > 20_000, "{off} {on}");
     }
 
+    /// `check_time` and the selecting check on the same column give the
+    /// same gaps or the same message (asserted, `what` naming the case);
+    /// true when the column is kept.
+    fn same_answer_as_selection(times: &[f64], rate: f64, first_line: u64, what: &str) -> bool {
+        let want = check_time_by_selection(times, rate, "t.csv", first_line);
+        let got = check_time(times, rate, "t.csv", first_line);
+        match (&got, &want) {
+            (Ok(g), Ok(w)) => {
+                assert_eq!(g, w, "{what}");
+                true
+            }
+            (Err(g), Err(w)) => {
+                assert_eq!(g.0, w.0, "{what}");
+                false
+            }
+            _ => panic!("{what}: {got:?} but {want:?}"),
+        }
+    }
+
     /// `check_time` before the count (issue 21), the oracle.
     fn check_time_by_selection(
         times: &[f64],
@@ -432,18 +451,10 @@ mod tests {
                 t += d;
             }
             for first_line in [1, 7] {
-                let want = check_time_by_selection(&times, rate, "t.csv", first_line);
-                let got = check_time(&times, rate, "t.csv", first_line);
-                match (&got, &want) {
-                    (Ok(g), Ok(w)) => {
-                        assert_eq!(g, w, "case {case}");
-                        ok += 1;
-                    }
-                    (Err(g), Err(w)) => {
-                        assert_eq!(g.0, w.0, "case {case}");
-                        refused += 1;
-                    }
-                    _ => panic!("case {case}: {got:?} but {want:?}"),
+                if same_answer_as_selection(&times, rate, first_line, &format!("case {case}")) {
+                    ok += 1;
+                } else {
+                    refused += 1;
                 }
             }
         }
@@ -469,18 +480,10 @@ mod tests {
                         times.push(t);
                         t += if k % q == r { period * 1.03 } else { period };
                     }
-                    let want = check_time_by_selection(&times, 400.0, "t.csv", 2);
-                    let got = check_time(&times, 400.0, "t.csv", 2);
-                    match (&got, &want) {
-                        (Ok(g), Ok(w)) => {
-                            assert_eq!(g, w, "{n} {q} {r}");
-                            ok += 1;
-                        }
-                        (Err(g), Err(w)) => {
-                            assert_eq!(g.0, w.0, "{n} {q} {r}");
-                            refused += 1;
-                        }
-                        _ => panic!("{n} {q} {r}: {got:?} but {want:?}"),
+                    if same_answer_as_selection(&times, 400.0, 2, &format!("{n} {q} {r}")) {
+                        ok += 1;
+                    } else {
+                        refused += 1;
                     }
                 }
             }
